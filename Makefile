@@ -1,0 +1,31 @@
+# One-command set-up: each target creates .venv, installs the project with its test extras,
+# and makes sure the system BLAS/LAPACK that openseespy's Linux wheel links against is present.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: verify test test-all figures clean sysdeps
+
+verify: $(STAMP)
+	$(PY) -m compare table1
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+# The slow OpenSees convergence studies as well (minutes, not part of CI's budget).
+test-all: $(STAMP)
+	$(PY) -m pytest -q -m "slow or not slow"
+
+sysdeps:
+	@$(PYTHON) tools/check_sysdeps.py
+
+$(STAMP): pyproject.toml tools/check_sysdeps.py
+	@$(PYTHON) tools/check_sysdeps.py
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e ".[test]"
+	@touch $(STAMP)
+
+clean:
+	rm -rf $(VENV) reports/*.csv reports/*.md.tmp reports/*.png reports/*.json

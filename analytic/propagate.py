@@ -1,0 +1,129 @@
+"""Exact time integration of the modal equations for closed-form loads (paper Eq 15-17, 26).
+
+The modal equations of one state,
+
+    q'' + C q' + diag(omega^2) q = p a(t) + f0,
+
+are written in first-order form x' = A x + B(t), x = [q, q'], and A is diagonalised once per
+state: z = V^-1 x, z' = lambda z + g a(t) + g0. On a `bridge.Segment` the ground
+acceleration is a(t0 + tau) = c0 + c1 tau + sum_j c_j exp(mu_j tau), and every term has a
+closed-form convolution with exp(lambda tau):
+
+    int_0^tau exp(lambda (tau - s)) exp(mu s) ds = tau exp(lambda tau) phi1((mu - lambda) tau)
+    int_0^tau exp(lambda (tau - s)) s ds          = tau^2 phi2(lambda tau)
+
+with phi1(x) = (e^x - 1)/x and phi2(x) = (e^x - 1 - x)/x^2 evaluated without cancellation.
+This is the paper's Duhamel integral (Eq 17) in closed form; it stays exact at resonance and
+without damping, and it takes a full (non-proportional) damping matrix, which the bearing
+dashpot gives. A recorded motion is linear between samples, the Nigam-Jennings case.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def phi1(x: np.ndarray) -> np.ndarray:
+    """(exp(x) - 1) / x, 1 at x = 0."""
+    x = np.asarray(x, dtype=complex)
+    out = np.ones_like(x)
+    nz = x != 0
+    out[nz] = np.expm1(x[nz]) / x[nz]
+    return out
+
+
+def phi2(x: np.ndarray) -> np.ndarray:
+    """(exp(x) - 1 - x) / x^2, 1/2 at x = 0; a Taylor series where the direct form cancels."""
+    x = np.asarray(x, dtype=complex)
+    out = np.empty_like(x)
+    small = np.abs(x) < 1e-2
+    xs = x[small]
+    out[small] = 0.5 + xs * (1 / 6 + xs * (1 / 24 + xs * (1 / 120 + xs / 720)))
+    xl = x[~small]
+    out[~small] = (np.expm1(xl) - xl) / xl**2
+    return out
+
+
+def exp_convolution(lam: np.ndarray, mu: complex, tau: np.ndarray) -> np.ndarray:
+    """int_0^tau exp(lam (tau - s)) exp(mu s) ds for tau (nt,) and lam (m,) -> (nt, m)."""
+    tau = np.asarray(tau, dtype=float)[:, None]
+    lam = np.asarray(lam)[None, :]
+    d = (mu - lam) * tau
+    near = np.abs(d) < 1.0
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        far = (np.exp(mu * tau) - np.exp(lam * tau)) / (mu - lam)
+    out = np.where(near, np.exp(lam * tau) * tau * phi1(np.where(near, d, 0.0)), far)
+    return out
+
+
+@dataclass(frozen=True)
+class ModalSystem:
+    """One state's modal equations, diagonalised for exact propagation.
+
+    omega : (r,) circular frequencies [rad/s]
+    damping : (r, r) modal damping matrix C [1/s]
+    load : (r,) p, modal load per unit ground acceleration [N per m/s2 for unit-mass modes]
+    constant : (r,) f0, constant modal load (gravity, bearing pre-strain)
+    """
+
+    omega: np.ndarray
+    damping: np.ndarray
+    load: np.ndarray
+    constant: np.ndarray
+    lam: np.ndarray
+    V: np.ndarray
+    Vinv: np.ndarray
+    g: np.ndarray
+    g0: np.ndarray
+
+    @classmethod
+    def build(cls, omega, damping, load, constant) -> "ModalSystem":
+        omega = np.asarray(omega, dtype=float)
+        r = omega.size
+        A = np.zeros((2 * r, 2 * r))
+        A[:r, r:] = np.eye(r)
+        A[r:, :r] = -np.diag(omega**2)
+        A[r:, r:] = -np.asarray(damping, dtype=float)
+        lam, V = np.linalg.eig(A)
+        Vinv = np.linalg.inv(V)
+        zeros = np.zeros(r)
+        g = Vinv @ np.concatenate([zeros, load])
+        g0 = Vinv @ np.concatenate([zeros, constant])
+        return cls(omega, np.asarray(damping, dtype=float), np.asarray(load, dtype=float),
+                   np.asarray(constant, dtype=float), lam, V, Vinv, g, g0)
+
+    @property
+    def size(self) -> int:
+        return self.omega.size
+
+    def to_modal(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        return self.Vinv @ np.concatenate([q, qdot])
+
+    def propagate(self, z0: np.ndarray, segment, t0: float, tau: np.ndarray) -> np.ndarray:
+        """z at t0 + tau (nt,) -> (nt, 2r), starting from z0 at t0.
+
+        `segment` is the `bridge.Segment` of the ground acceleration that covers
+        [t0, t0 + max(tau)], or None for no ground acceleration.
+        """
+        tau = np.atleast_1d(np.asarray(tau, dtype=float))
+        lam = self.lam
+        z = np.exp(np.outer(tau, lam)) * z0[None, :]
+        e0 = exp_convolution(lam, 0.0, tau)
+        z = z + self.g0[None, :] * e0
+        if segment is None:
+            return z
+        # the segment's expression is in tau measured from segment.t0, not from t0
+        shift = t0 - segment.t0
+        forcing = (segment.const + segment.slope * shift) * e0
+        if segment.slope != 0.0:
+            forcing = forcing + segment.slope * tau[:, None] ** 2 * phi2(np.outer(tau, lam))
+        for coef, rate in segment.terms:
+            forcing = forcing + coef * np.exp(rate * shift) * exp_convolution(lam, rate, tau)
+        return z + self.g[None, :] * forcing
+
+    def displacement_velocity(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q, q') from modal-state rows z (nt, 2r) -> each (nt, r), real."""
+        x = (z @ self.V.T).real
+        r = self.size
+        return x[:, :r], x[:, r:]

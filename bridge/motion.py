@@ -1,0 +1,265 @@
+"""Ground motions shared by both solvers (DESIGN.md §3).
+
+A `GroundMotion` gives the horizontal (y) and vertical (z) ground accelerations [m/s2] as
+functions of time [s]. Besides point values, it describes itself as a list of `Segment`s on
+which each component is an exact closed-form expression (constant + ramp + complex
+exponentials). The analytic solver integrates those expressions exactly; the finite-element
+solver samples them on its own time grid.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from .parameters import EXCITATION
+
+Direction = Literal["horizontal", "vertical"]
+DIRECTIONS: tuple[str, str] = ("horizontal", "vertical")
+
+
+def dynamic_vh(period: float, alpha: float = EXCITATION["vh_alpha"],
+               beta: float = EXCITATION["vh_beta"]) -> float:
+    """Period-dependent V/H ratio of the paper's Eq 29 (near-field, hard soil).
+
+    Parameters
+    ----------
+    period : float
+        Excitation period T [s].
+    alpha : float
+        Peak V/H ratio [-] (paper: 1.5).
+    beta : float
+        Linear attenuation coefficient [1/s] (paper: 5).
+
+    Notes
+    -----
+    lambda = alpha for T < 0.1 s; alpha - beta (T - 0.1) for 0.1 <= T < 0.3 s; 0.5 for T >= 0.3 s.
+    """
+    if period < 0.1:
+        return alpha
+    if period < 0.3:
+        return alpha - beta * (period - 0.1)
+    return 0.5
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One interval [t0, t1) on which a ground acceleration is a closed-form expression.
+
+    a(t0 + tau) = const + slope * tau + sum_j Re-paired coef_j * exp(rate_j * tau),
+    where the exponential terms come in complex-conjugate pairs so the sum is real.
+    Units: const [m/s2], slope [m/s3], coef [m/s2], rate [1/s].
+    """
+
+    t0: float
+    t1: float
+    const: float = 0.0
+    slope: float = 0.0
+    terms: tuple[tuple[complex, complex], ...] = ()
+
+    def value(self, t: np.ndarray) -> np.ndarray:
+        tau = np.asarray(t, dtype=float) - self.t0
+        out = self.const + self.slope * tau + 0.0j
+        for coef, rate in self.terms:
+            out = out + coef * np.exp(rate * tau)
+        return out.real
+
+
+def _sine_terms(amplitude: float, omega: float, phase: float) -> tuple[tuple[complex, complex], ...]:
+    """amplitude * sin(omega tau + phase) as two complex exponentials in tau."""
+    c = amplitude * np.exp(1j * phase) / 2j
+    return ((complex(c), complex(1j * omega)), (complex(np.conj(c)), complex(-1j * omega)))
+
+
+@dataclass(frozen=True)
+class GroundMotion:
+    """Uniform bidirectional ground acceleration: horizontal D''(t) in y, vertical B''(t) in z.
+
+    Build one with `GroundMotion.harmonic(...)` or `GroundMotion.sampled(...)`.
+
+    Attributes
+    ----------
+    kind : {"harmonic", "sampled"}
+    t_end : float
+        End of the analysis [s].
+    period : float
+        Excitation period T [s] (harmonic), NaN for sampled motions.
+    amplitude : float
+        Horizontal amplitude a_H [m/s2] (harmonic).
+    vh : float
+        V/H ratio lambda actually used [-] (harmonic).
+    vh_model : {"fixed", "dynamic"}
+        Whether `vh` was given or taken from Eq 29 (harmonic).
+    duration : float
+        Length of the harmonic input t_d [s]; free vibration after it.
+    delay : float
+        Arrival-time difference t_cr [s]: the vertical component starts `delay` later.
+    time, ag_h, ag_v : numpy arrays
+        Samples [s], [m/s2], [m/s2] of a sampled motion (empty for harmonic).
+    """
+
+    kind: Literal["harmonic", "sampled"]
+    t_end: float
+    period: float = math.nan
+    amplitude: float = 0.0
+    vh: float = 0.0
+    vh_model: str = "fixed"
+    duration: float = 0.0
+    delay: float = 0.0
+    time: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    ag_h: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    ag_v: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+
+    # ---- construction -------------------------------------------------------------------
+    @classmethod
+    def harmonic(
+        cls,
+        period: float,
+        amplitude: float = EXCITATION["amplitude"],
+        vh: float | str = EXCITATION["vh"],
+        duration: float = EXCITATION["duration"],
+        delay: float = 0.0,
+        t_end: float = EXCITATION["t_end"],
+    ) -> "GroundMotion":
+        """Harmonic bidirectional motion of DESIGN.md §3.
+
+        D''(t) = amplitude sin(2 pi t / T) for 0 <= t < duration;
+        B''(t) = vh amplitude sin(2 pi (t - delay) / T) for delay <= t < delay + duration.
+
+        Parameters
+        ----------
+        period : float
+            Excitation period T [s], > 0.
+        amplitude : float
+            Horizontal peak acceleration a_H [m/s2], >= 0 (paper: 5.10).
+        vh : float or "dynamic"
+            V/H ratio [-], >= 0 (paper: 0.65), or "dynamic" for the paper's Eq 29 at `period`.
+            0 switches the vertical excitation off.
+        duration : float
+            Length of the harmonic input [s], > 0.
+        delay : float
+            Arrival-time difference t_cr of the vertical component [s], >= 0.
+        t_end : float
+            End of the analysis [s], > 0.
+        """
+        _check_positive("period", period)
+        _check_non_negative("amplitude", amplitude)
+        _check_positive("duration", duration)
+        _check_non_negative("delay", delay)
+        _check_positive("t_end", t_end)
+        if isinstance(vh, str):
+            if vh != "dynamic":
+                raise ValueError(f"GroundMotion.vh must be a number or 'dynamic', got {vh!r}")
+            ratio, model = dynamic_vh(period), "dynamic"
+        else:
+            _check_non_negative("vh", vh)
+            ratio, model = float(vh), "fixed"
+        return cls(kind="harmonic", t_end=float(t_end), period=float(period),
+                   amplitude=float(amplitude), vh=ratio, vh_model=model,
+                   duration=float(duration), delay=float(delay))
+
+    @classmethod
+    def sampled(cls, t, ag_h, ag_v=None) -> "GroundMotion":
+        """A recorded or synthetic accelerogram, linear between samples.
+
+        Parameters
+        ----------
+        t : array_like
+            Strictly increasing sample times [s], starting at 0.
+        ag_h : array_like
+            Horizontal ground acceleration at `t` [m/s2].
+        ag_v : array_like, optional
+            Vertical ground acceleration at `t` [m/s2]; zero if omitted.
+        """
+        t = np.asarray(t, dtype=float)
+        ag_h = np.asarray(ag_h, dtype=float)
+        ag_v = np.zeros_like(t) if ag_v is None else np.asarray(ag_v, dtype=float)
+        if t.ndim != 1 or t.size < 2:
+            raise ValueError("GroundMotion.time must be a 1-D array of at least 2 samples")
+        for name, arr in (("ag_h", ag_h), ("ag_v", ag_v)):
+            if arr.shape != t.shape:
+                raise ValueError(f"GroundMotion.{name} has {arr.size} samples, time has {t.size}")
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"GroundMotion.{name} contains NaN or infinite values")
+        if not np.all(np.isfinite(t)) or abs(t[0]) > 1e-12:
+            raise ValueError("GroundMotion.time must be finite and start at 0")
+        if np.any(np.diff(t) <= 0.0):
+            raise ValueError("GroundMotion.time must be strictly increasing")
+        return cls(kind="sampled", t_end=float(t[-1]), time=t, ag_h=ag_h, ag_v=ag_v)
+
+    # ---- evaluation ---------------------------------------------------------------------
+    def has(self, direction: Direction) -> bool:
+        """Whether the component in `direction` is non-zero somewhere."""
+        if self.kind == "harmonic":
+            return self.amplitude * (1.0 if direction == "horizontal" else self.vh) > 0.0
+        return bool(np.any(self._samples(direction) != 0.0))
+
+    def acceleration(self, direction: Direction, t) -> np.ndarray:
+        """Ground acceleration of one component at times `t` [m/s2]."""
+        t = np.asarray(t, dtype=float)
+        out = np.zeros_like(t)
+        for seg in self.segments(direction):
+            inside = (t >= seg.t0) & (t < seg.t1)
+            out[inside] = seg.value(t[inside])
+        if self.kind == "sampled":
+            at_end = t >= self.t_end
+            out[at_end] = self._samples(direction)[-1]
+        return out
+
+    def segments(self, direction: Direction) -> list[Segment]:
+        """The component as closed-form pieces covering [0, t_end] (zero pieces omitted)."""
+        if direction not in DIRECTIONS:
+            raise ValueError(f"direction must be one of {DIRECTIONS}, got {direction!r}")
+        if self.kind == "sampled":
+            values = self._samples(direction)
+            dt = np.diff(self.time)
+            slopes = np.diff(values) / dt
+            return [Segment(float(t0), float(t1), float(v0), float(s))
+                    for t0, t1, v0, s in zip(self.time[:-1], self.time[1:], values[:-1], slopes)]
+        start = 0.0 if direction == "horizontal" else self.delay
+        amp = self.amplitude * (1.0 if direction == "horizontal" else self.vh)
+        stop = min(start + self.duration, self.t_end)
+        if amp == 0.0 or start >= stop:
+            return []
+        omega = 2.0 * math.pi / self.period
+        return [Segment(start, stop, terms=_sine_terms(amp, omega, 0.0))]
+
+    def breakpoints(self, direction: Direction) -> np.ndarray:
+        """Times [s] where the closed form of a component changes, within [0, t_end]."""
+        pts = {0.0, self.t_end}
+        for seg in self.segments(direction):
+            pts.update((seg.t0, seg.t1))
+        return np.array(sorted(p for p in pts if 0.0 <= p <= self.t_end))
+
+    def default_dt(self) -> float:
+        """Output time step [s]: T/200 for harmonic motions, the sample step for records."""
+        if self.kind == "harmonic":
+            return self.period / 200.0
+        return float(np.min(np.diff(self.time)))
+
+    def describe(self) -> dict:
+        """A JSON-friendly description (for result metadata)."""
+        if self.kind == "harmonic":
+            return {"kind": "harmonic", "period_s": self.period, "amplitude_m_s2": self.amplitude,
+                    "vh": self.vh, "vh_model": self.vh_model, "duration_s": self.duration,
+                    "delay_s": self.delay, "t_end_s": self.t_end}
+        return {"kind": "sampled", "samples": int(self.time.size), "t_end_s": self.t_end,
+                "pga_h_m_s2": float(np.max(np.abs(self.ag_h))),
+                "pga_v_m_s2": float(np.max(np.abs(self.ag_v)))}
+
+    def _samples(self, direction: Direction) -> np.ndarray:
+        return self.ag_h if direction == "horizontal" else self.ag_v
+
+
+def _check_positive(name: str, value: float) -> None:
+    if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value) \
+            or value <= 0.0:
+        raise ValueError(f"GroundMotion.{name} must be a finite number > 0, got {value!r}")
+
+
+def _check_non_negative(name: str, value: float) -> None:
+    if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value) \
+            or value < 0.0:
+        raise ValueError(f"GroundMotion.{name} must be a finite number >= 0, got {value!r}")

@@ -1,0 +1,212 @@
+"""The bridge parameter set shared by both solvers (DESIGN.md §1-2).
+
+`Bridge` is frozen and validated on construction: a bad value raises a `ValueError` that names
+the field. The values come from one shipped file, `baseline.toml`, that gives each value with
+its unit and its source (a section of the paper, or "assumed" and why).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from typing import Any
+
+
+def _load_file() -> dict[str, Any]:
+    with resources.files("bridge").joinpath("baseline.toml").open("rb") as f:
+        return tomllib.load(f)
+
+
+BASELINE_FILE: dict[str, Any] = _load_file()
+
+
+def _values(section: str) -> dict[str, Any]:
+    return {name: entry["value"] for name, entry in BASELINE_FILE[section].items()}
+
+
+def sources(section: str = "bridge") -> dict[str, str]:
+    """Where each baseline value comes from, by parameter name (paper section or 'assumed: ...')."""
+    return {name: entry["source"] for name, entry in BASELINE_FILE[section].items()}
+
+
+def units(section: str = "bridge") -> dict[str, str]:
+    """The unit of each baseline value, by parameter name."""
+    return {name: entry["unit"] for name, entry in BASELINE_FILE[section].items()}
+
+
+def assumed(section: str = "bridge") -> list[str]:
+    """Names of the baseline values the paper does not give (marked 'assumed' in the file)."""
+    return [name for name, src in sources(section).items() if src.startswith("assumed")]
+
+
+EXCITATION: dict[str, float] = _values("excitation")
+ANALYSIS: dict[str, Any] = _values("analysis")
+VARIANTS: dict[str, dict[str, Any]] = BASELINE_FILE.get("variants", {})
+
+
+@dataclass(frozen=True)
+class Bridge:
+    """Two-span girder on a single pier with one bearing and two shear keys.
+
+    Geometry of DESIGN.md §1: girder over x in [-span, +span], hinged at both abutments;
+    pier of height `pier_height` fixed at its base, cap mass at its top; bearing at x = 0.
+    y is the horizontal transverse direction, z the vertical one.
+
+    Parameters
+    ----------
+    span : float
+        Length L of each of the two spans [m].
+    girder_density : float
+        Girder density rho_b [kg/m3].
+    girder_modulus : float
+        Girder Young's modulus E_b [Pa].
+    girder_area : float
+        Girder cross-section area A_b [m2].
+    girder_inertia_transverse : float
+        Girder second moment of area I_bx for bending in y [m4].
+    girder_inertia_vertical : float
+        Girder second moment of area I_bz for bending in z [m4].
+    pier_height : float
+        Pier height H [m].
+    pier_modulus : float
+        Pier Young's modulus E_c [Pa].
+    pier_area : float
+        Pier cross-section area A_c [m2]; the section is circular.
+    pier_density : float
+        Pier density rho_c [kg/m3].
+    cap_mass : float
+        Lumped cap-beam mass M_a at the pier top [kg].
+    bearing_kh : float
+        Horizontal (y) bearing stiffness K_h [N/m].
+    bearing_kz : float
+        Vertical (z) compression-only bearing stiffness K_z [N/m].
+    bearing_damping_ratio : float
+        Damping ratio zeta of the horizontal response (paper Eq 15) [-].
+    shear_key_kp : float
+        Shear-key cushion stiffness K_p [N/m].
+    shear_key_gap : float
+        Clear gap d between girder and each shear key [m].
+    gravity : float
+        Gravitational acceleration g [m/s2].
+    variant : str
+        Name of the variant of the baseline file this set came from (informative only).
+    """
+
+    span: float
+    girder_density: float
+    girder_modulus: float
+    girder_area: float
+    girder_inertia_transverse: float
+    girder_inertia_vertical: float
+    pier_height: float
+    pier_modulus: float
+    pier_area: float
+    pier_density: float
+    cap_mass: float
+    bearing_kh: float
+    bearing_kz: float
+    bearing_damping_ratio: float
+    shear_key_kp: float
+    shear_key_gap: float
+    gravity: float
+    variant: str = field(default="custom", compare=False)
+
+    # Fields that must be strictly positive (lengths, stiffnesses, masses, moduli).
+    _POSITIVE = (
+        "span", "girder_density", "girder_modulus", "girder_area", "girder_inertia_transverse",
+        "girder_inertia_vertical", "pier_height", "pier_modulus", "pier_area", "pier_density",
+        "bearing_kh", "bearing_kz", "shear_key_kp", "shear_key_gap",
+    )
+    _NON_NEGATIVE = ("cap_mass", "gravity")
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            if f.name == "variant":
+                continue
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ValueError(f"Bridge.{f.name} must be a number, got {value!r}")
+            if not math.isfinite(value):
+                raise ValueError(f"Bridge.{f.name} must be finite, got {value!r}")
+            object.__setattr__(self, f.name, float(value))
+        for name in self._POSITIVE:
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f"Bridge.{name} must be > 0, got {getattr(self, name)!r}")
+        for name in self._NON_NEGATIVE:
+            if getattr(self, name) < 0.0:
+                raise ValueError(f"Bridge.{name} must be >= 0, got {getattr(self, name)!r}")
+        if not 0.0 <= self.bearing_damping_ratio < 1.0:
+            raise ValueError(
+                "Bridge.bearing_damping_ratio must be in [0, 1), "
+                f"got {self.bearing_damping_ratio!r}"
+            )
+
+    # ---- construction -------------------------------------------------------------------
+    @classmethod
+    def baseline(cls, variant: str | None = None) -> "Bridge":
+        """The baseline bridge of `baseline.toml`, optionally with a named variant applied.
+
+        Raises
+        ------
+        ValueError
+            If `variant` is not a variant of the file (the message lists the known ones).
+        """
+        values = _values("bridge")
+        name = "baseline"
+        if variant is not None:
+            if variant not in VARIANTS:
+                raise ValueError(
+                    f"unknown variant {variant!r}; known variants: {sorted(VARIANTS)}"
+                )
+            changes = {k: v for k, v in VARIANTS[variant].items() if k != "description"}
+            unknown = set(changes) - set(values)
+            if unknown:
+                raise ValueError(f"variant {variant!r} sets unknown parameters {sorted(unknown)}")
+            values.update(changes)
+            name = variant
+        return cls(**values, variant=name)
+
+    def replace(self, **changes: Any) -> "Bridge":
+        """A validated copy with some parameters changed (names as in `baseline.toml`)."""
+        names = {f.name for f in dataclasses.fields(self)}
+        unknown = set(changes) - names
+        if unknown:
+            raise ValueError(f"unknown Bridge parameters {sorted(unknown)}; known: {sorted(names)}")
+        changes.setdefault("variant", "custom")
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """All parameters by name, SI units (for result metadata and reports)."""
+        return dataclasses.asdict(self)
+
+    # ---- derived properties (SI) --------------------------------------------------------
+    @property
+    def girder_mass_per_length(self) -> float:
+        """rho_b A_b [kg/m]."""
+        return self.girder_density * self.girder_area
+
+    @property
+    def pier_mass_per_length(self) -> float:
+        """rho_c A_c [kg/m]."""
+        return self.pier_density * self.pier_area
+
+    @property
+    def pier_diameter(self) -> float:
+        """Diameter of the circular pier section [m]."""
+        return math.sqrt(4.0 * self.pier_area / math.pi)
+
+    @property
+    def pier_inertia(self) -> float:
+        """Second moment of area of the circular pier section, A_c^2 / (4 pi) [m4]."""
+        return self.pier_area**2 / (4.0 * math.pi)
+
+    @property
+    def total_mass(self) -> float:
+        """Girder, pier and cap mass together [kg]."""
+        return (
+            2.0 * self.span * self.girder_mass_per_length
+            + self.pier_height * self.pier_mass_per_length
+            + self.cap_mass
+        )

@@ -1,0 +1,80 @@
+"""The response container both solvers return, so the comparison never asks which one ran."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+#: Columns of every `Response.frame`, SI units. Displacements are relative to the ground;
+#: vertical ones are measured from the static equilibrium under gravity (zero at rest).
+COLUMNS: dict[str, str] = {
+    "girder_y": "horizontal displacement of the girder at x = 0 (over the pier) [m]",
+    "pier_top_y": "horizontal displacement of the pier top [m]",
+    "bearing_y": "bearing deformation, girder_y - pier_top_y [m]",
+    "girder_z": "vertical displacement of the girder at x = 0 from static equilibrium [m]",
+    "pier_top_z": "vertical displacement of the pier top from static equilibrium [m]",
+    "contact_force": "vertical bearing contact force N(t), compression positive [N]",
+    "pier_base_moment": "pier-base bending moment E_c I_c y''(0) (Eq 31) [N m]",
+    "shear_key_force": "shear-key collision force F_col(t) (Eq 33-36) [N]",
+    "bearing_force_y": "horizontal bearing force on the girder's side, spring + dashpot [N]",
+    "state": "vertical contact state: 'contact' or 'separated'",
+    "coupling": "horizontal bearing: 'coupled' or 'decoupled' (follows `state` by the switching policy)",
+}
+
+
+@dataclass
+class Response:
+    """Time histories of one solver run on one case.
+
+    Attributes
+    ----------
+    frame : pandas.DataFrame
+        Indexed by time [s] (index name "time"), with the columns of `COLUMNS`.
+    meta : dict
+        At least "solver" ("analytic" or "opensees"), "options" (the solver keywords used),
+        "bridge" (parameter dict), "motion" (motion description) and "events"
+        (list of {"time": s, "kind": str}).
+    """
+
+    frame: pd.DataFrame
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        missing = [c for c in COLUMNS if c not in self.frame.columns]
+        if missing:
+            raise ValueError(f"Response.frame lacks columns {missing}")
+        if self.frame.index.name != "time":
+            raise ValueError("Response.frame must be indexed by 'time' [s]")
+
+    @classmethod
+    def from_arrays(cls, time: np.ndarray, meta: dict[str, Any], **columns) -> "Response":
+        frame = pd.DataFrame({name: columns[name] for name in COLUMNS},
+                             index=pd.Index(np.asarray(time, dtype=float), name="time"))
+        return cls(frame=frame, meta=meta)
+
+    @property
+    def time(self) -> np.ndarray:
+        """Output times [s]."""
+        return self.frame.index.to_numpy()
+
+    @property
+    def solver(self) -> str:
+        return str(self.meta.get("solver", "?"))
+
+    @property
+    def events(self) -> list[dict[str, Any]]:
+        """Switching events as {"time": t [s], "kind": str}, in time order."""
+        return list(self.meta.get("events", []))
+
+    def peak(self, column: str) -> float:
+        """max |column| over the history (SI units of the column)."""
+        return float(np.max(np.abs(self.frame[column].to_numpy())))
+
+    def first_event(self, kind: str) -> float:
+        """Time [s] of the first event of `kind`, NaN if there is none."""
+        for ev in self.events:
+            if ev["kind"] == kind:
+                return float(ev["time"])
+        return float("nan")

@@ -1,0 +1,6 @@
+"""The OpenSeesPy finite-element model generated from the same `bridge.Bridge`."""
+from .eigen import periods
+from .model import Mesh, build
+from .solver import ConvergenceError, Options, solve
+
+__all__ = ["ConvergenceError", "Mesh", "Options", "build", "periods", "solve"]

@@ -1,0 +1,187 @@
+"""The OpenSeesPy model generated from a `bridge.Bridge` (DESIGN.md §7, paper §4).
+
+3D model (ndm 3, ndf 6). Global axes: X along the girder, Y horizontal transverse (the
+paper's y, bending with I_bx), Z vertical. Girder from x = -L to +L at z = 0, hinged at both
+ends; pier from z = -H (fixed base) to z = 0 under x = 0, with the cap mass lumped at its top
+node. The girder's mid node and the pier's top node coincide and are joined by the bearing,
+a zeroLength element: direction 2 (Y) the Kelvin-Voigt spring K_h, direction 3 (Z) the
+vertical spring K_z. It transmits forces only, so the girder is continuous over it and the
+pier top is moment-free, as in the analytic model.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+import openseespy.opensees as ops
+
+# OpenSees echoes warnings (e.g. "fullGenLapack is VERY SLOW") without a newline into stdout;
+# this package reports every failure through its own exceptions instead.
+ops.logFile(os.devnull, "-noEcho")
+
+MASS_TYPES = ("consistent", "lumped")
+VERTICAL_SPRINGS = ("linear", "compression-only")
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """Mesh options of the finite-element model.
+
+    elements_per_span : int
+        Girder elements in each of the two spans (>= 2).
+    pier_elements : int
+        Pier elements (>= 1).
+    mass : {"consistent", "lumped"}
+        Element mass matrix. Consistent (OpenSees `-cMass`, translational Hermitian, no rotary
+        inertia) is exact for Euler-Bernoulli beams at O(h^4); lumped converges as O(h^2).
+    """
+
+    elements_per_span: int = 20
+    pier_elements: int = 10
+    mass: str = "consistent"
+
+    def __post_init__(self) -> None:
+        for name, low in (("elements_per_span", 2), ("pier_elements", 1)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise ValueError(f"Mesh.{name} must be an integer >= {low}, got {value!r}")
+        if self.mass not in MASS_TYPES:
+            raise ValueError(f"Mesh.mass must be one of {MASS_TYPES}, got {self.mass!r}")
+
+
+@dataclass
+class Model:
+    """Tags of the model built in the OpenSees domain."""
+
+    mesh: Mesh
+    girder_nodes: list[int]
+    pier_nodes: list[int]
+    girder_mid: int
+    pier_top: int
+    pier_base: int
+    girder_elements: list[int]
+    pier_elements: list[int]
+    base_element: int
+    bearing: int | None
+    materials: dict[str, int] = field(default_factory=dict)
+    node_mass: dict[int, float] = field(default_factory=dict)   # tributary mass [kg], for modes
+
+
+GIRDER_TRANSF, PIER_TRANSF = 1, 2
+MAT_KH, MAT_KZ = 1, 2
+BEARING_TAG = 9000
+
+
+def build(bridge, mesh: Mesh, bearing: bool = True, vertical_spring: str = "linear",
+          dashpot: float = 0.0) -> Model:
+    """Wipe the domain and build the model of `bridge`.
+
+    Parameters
+    ----------
+    bridge : bridge.Bridge
+    mesh : Mesh
+    bearing : bool
+        Whether the bearing joins girder and pier (contact state) or not (separated state).
+    vertical_spring : {"linear", "compression-only"}
+        Vertical bearing law: linear elastic K_z, or K_z in compression and none in tension (ENT).
+    dashpot : float
+        Viscous coefficient of the horizontal bearing [N s/m] (0: no dashpot).
+    """
+    if vertical_spring not in VERTICAL_SPRINGS:
+        raise ValueError(f"vertical_spring must be one of {VERTICAL_SPRINGS}, got {vertical_spring!r}")
+    ops.wipe()
+    ops.model("basic", "-ndm", 3, "-ndf", 6)
+    L, H = bridge.span, bridge.pier_height
+    ne, npier = mesh.elements_per_span, mesh.pier_elements
+    m_b, m_c = bridge.girder_mass_per_length, bridge.pier_mass_per_length
+
+    girder_nodes = []
+    for i in range(2 * ne + 1):
+        tag = 1 + i
+        ops.node(tag, -L + i * L / ne, 0.0, 0.0)
+        girder_nodes.append(tag)
+    girder_mid = girder_nodes[ne]
+    pier_nodes = []
+    for i in range(npier + 1):
+        tag = 1001 + i
+        ops.node(tag, 0.0, 0.0, -H + i * H / npier)
+        pier_nodes.append(tag)
+    pier_base, pier_top = pier_nodes[0], pier_nodes[-1]
+
+    # hinged girder ends (torsion held so the girder has no torsional mechanism); fixed base
+    for tag in (girder_nodes[0], girder_nodes[-1]):
+        ops.fix(tag, 1, 1, 1, 1, 0, 0)
+    ops.fix(pier_base, 1, 1, 1, 1, 1, 1)
+    ops.mass(pier_top, bridge.cap_mass, bridge.cap_mass, bridge.cap_mass, 0.0, 0.0, 0.0)
+
+    # girder local y = global Y (bending about local z uses I_bx), local z = global Z
+    ops.geomTransf("Linear", GIRDER_TRANSF, 0.0, 0.0, 1.0)
+    ops.geomTransf("Linear", PIER_TRANSF, 1.0, 0.0, 0.0)
+    mass_flag = ["-cMass"] if mesh.mass == "consistent" else []
+    nu = 0.2
+    girder_elements = []
+    for i in range(2 * ne):
+        tag = 1 + i
+        J = bridge.girder_inertia_transverse + bridge.girder_inertia_vertical
+        ops.element("elasticBeamColumn", tag, girder_nodes[i], girder_nodes[i + 1],
+                    bridge.girder_area, bridge.girder_modulus, bridge.girder_modulus / (2 + 2 * nu),
+                    J, bridge.girder_inertia_vertical, bridge.girder_inertia_transverse,
+                    GIRDER_TRANSF, "-mass", m_b, *mass_flag)
+        girder_elements.append(tag)
+    pier_elements = []
+    for i in range(npier):
+        tag = 1001 + i
+        I = bridge.pier_inertia
+        ops.element("elasticBeamColumn", tag, pier_nodes[i], pier_nodes[i + 1], bridge.pier_area,
+                    bridge.pier_modulus, bridge.pier_modulus / (2 + 2 * nu), 2 * I, I, I,
+                    PIER_TRANSF, "-mass", m_c, *mass_flag)
+        pier_elements.append(tag)
+
+    materials = {}
+    bearing_tag = None
+    if bearing:
+        ops.uniaxialMaterial("Elastic", MAT_KH, bridge.bearing_kh, dashpot)
+        if vertical_spring == "linear":
+            ops.uniaxialMaterial("Elastic", MAT_KZ, bridge.bearing_kz)
+        else:
+            ops.uniaxialMaterial("ENT", MAT_KZ, bridge.bearing_kz)
+        # deformation = girder (node j) - pier top (node i)
+        ops.element("zeroLength", BEARING_TAG, pier_top, girder_mid, "-mat", MAT_KH, MAT_KZ,
+                    "-dir", 2, 3)
+        bearing_tag = BEARING_TAG
+        materials = {"kh": MAT_KH, "kz": MAT_KZ}
+
+    node_mass = {tag: m_b * L / ne * (0.5 if tag in (girder_nodes[0], girder_nodes[-1]) else 1.0)
+                 for tag in girder_nodes}
+    for tag in pier_nodes:
+        share = 0.5 if tag in (pier_base, pier_top) else 1.0
+        node_mass[tag] = m_c * H / npier * share + (bridge.cap_mass if tag == pier_top else 0.0)
+    return Model(mesh, girder_nodes, pier_nodes, girder_mid, pier_top, pier_base,
+                 girder_elements, pier_elements, pier_elements[0], bearing_tag, materials,
+                 node_mass)
+
+
+def apply_gravity(bridge, model: Model) -> None:
+    """Static gravity step (loads held constant afterwards, time reset to 0)."""
+    g = bridge.gravity
+    ops.timeSeries("Constant", 100)
+    ops.pattern("Plain", 100, 100)
+    # girder: local z = global Z; pier: local x = global Z (axial, positive from base to top)
+    ops.eleLoad("-ele", *model.girder_elements, "-type", "-beamUniform", 0.0,
+                -bridge.girder_mass_per_length * g, 0.0)
+    ops.eleLoad("-ele", *model.pier_elements, "-type", "-beamUniform", 0.0, 0.0,
+                -bridge.pier_mass_per_length * g)
+    ops.load(model.pier_top, 0.0, 0.0, -bridge.cap_mass * g, 0.0, 0.0, 0.0)
+    ops.constraints("Plain")
+    ops.numberer("RCM")
+    ops.system("BandGeneral")
+    ops.test("NormDispIncr", 1e-12, 25, 0)
+    ops.algorithm("Newton")
+    ops.integrator("LoadControl", 1.0)
+    ops.analysis("Static")
+    code = ops.analyze(1)
+    if code != 0:
+        raise RuntimeError(f"OpenSees gravity step failed (analyze returned {code})")
+    ops.loadConst("-time", 0.0)
+    ops.wipeAnalysis()
+
