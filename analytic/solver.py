@@ -211,8 +211,11 @@ def _vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray) ->
             break
         q, qd = systems[state].displacement_velocity(z_b[None, :])
         new = "separated" if state == "contact" else "contact"
+        # gap / gap rate at the located instant is its timing error [s]
         events.append({"time": float(t_switch),
-                       "kind": "separation" if new == "separated" else "recontact"})
+                       "kind": "separation" if new == "separated" else "recontact",
+                       "gap_m": float(q[0] @ modes[state].bearing),
+                       "gap_rate_m_s": float(qd[0] @ modes[state].bearing)})
         q_new = project(space, modes[state], modes[new], q[0])
         qd_new = project(space, modes[state], modes[new], qd[0])
         state, t = new, t_switch
@@ -292,12 +295,24 @@ def _horizontal(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray, 
         constant = Kh * offset * m.bearing if state == "contact" else np.zeros(m.omega.size)
         return ModalSystem.build(m.omega, C, -m.participation, constant)
 
-    names = ("girder_y", "pier_top_y", "pier_base_moment", "bearing_force_y")
+    names = ("girder_y", "pier_top_y", "pier_base_moment", "bearing_force_y", "energy")
     out = {k: np.full(t_out.size, np.nan) for k in names}
     coupling = np.empty(t_out.size, dtype=object)
     trace = _Trace(t_out, {})
 
-    def recorder(state, offset, system):
+    def energy(state, offset, q, qd):
+        """Kinetic, beam strain and bearing strain energy [J] of modal states (rows)."""
+        m = modes[state]
+        kinetic = 0.5 * np.sum(qd**2, axis=-1)
+        strain = 0.5 * np.sum(m.omega**2 * q**2, axis=-1)
+        if state == "contact":
+            b = q @ m.bearing
+            # the contact stiffness holds K_h b^2 / 2 about b = 0; the bearing's own energy
+            # is measured from its re-engagement offset
+            return kinetic, strain - 0.5 * Kh * b**2, 0.5 * Kh * (b - offset) ** 2
+        return kinetic, strain, np.zeros_like(kinetic)
+
+    def recorder(state, offset):
         fm = modes[state]
 
         def record(m, q, qd):
@@ -310,24 +325,37 @@ def _horizontal(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray, 
                 out["bearing_force_y"][m] = spring + dash
             else:
                 out["bearing_force_y"][m] = 0.0
+            out["energy"][m] = sum(energy(state, offset, q, qd))
             coupling[m] = "coupled" if state == "contact" else "decoupled"
         return record
+
+    def snapshot(state, offset, q, qd):
+        f = modes[state].fields
+        kinetic, beam, bearing = energy(state, offset, q, qd)
+        return {"state": state, "girder_u": float(q @ f.girder_mid),
+                "girder_v": float(qd @ f.girder_mid), "pier_top_u": float(q @ f.pier_top),
+                "pier_top_v": float(qd @ f.pier_top), "kinetic_J": float(kinetic),
+                "beam_strain_J": float(beam), "bearing_strain_J": float(bearing)}
 
     r0 = modes[intervals[0][2]].omega.size
     q, qd = np.zeros(r0), np.zeros(r0)
     prev, offset = None, 0.0
+    switches = []
     for k, (t0, t1, state) in enumerate(intervals):
         if prev is not None and prev != state:
+            before = snapshot(prev, offset, q, qd)
             q = project(space, modes[prev], modes[state], q)
             qd = project(space, modes[prev], modes[state], qd)
             offset = float(q @ modes[state].bearing) if state == "contact" else 0.0
+            switches.append({"time": float(t0), "before": before,
+                             "after": snapshot(state, offset, q, qd)})
         system = system_for(state, offset)
         z = system.to_modal(q, qd)
-        z = _advance(system, z, t0, t1, segments, trace, recorder(state, offset, system),
+        z = _advance(system, z, t0, t1, segments, trace, recorder(state, offset),
                      last=k == len(intervals) - 1)
         qq, qqd = system.displacement_velocity(z[None, :])
         q, qd, prev = qq[0], qqd[0], state
-    return out, coupling
+    return out, coupling, switches
 
 
 # ---- public entry point -----------------------------------------------------------------------
@@ -356,7 +384,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         raise ValueError(f"dt = {dt} s leaves less than one step before t_end = {motion.t_end} s")
     vertical = _vertical(bridge, motion, opts, t_out)
     intervals = _coupling_intervals(vertical, opts.switching, float(t_out[-1]))
-    horizontal, coupling = _horizontal(bridge, motion, opts, t_out, intervals)
+    horizontal, coupling, switches = _horizontal(bridge, motion, opts, t_out, intervals)
     meta = {
         "solver": "analytic",
         "options": {**asdict(opts), "dt": dt},
@@ -366,6 +394,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         "static_contact_force_N": vertical.static_force,
         "bearing_dashpot_N_s_per_m": bearing_dashpot(bridge),
         "coupling_intervals": [(float(a), float(b), s) for a, b, s in intervals],
+        "horizontal_switches": switches,
         "wall_time_s": _time.perf_counter() - start,
     }
     return Response.from_arrays(
@@ -376,4 +405,5 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         contact_force=vertical.contact_force, pier_base_moment=horizontal["pier_base_moment"],
         shear_key_force=np.zeros(t_out.size), state=vertical.state,
         coupling=coupling, bearing_force_y=horizontal["bearing_force_y"],
+        horizontal_energy=horizontal["energy"],
     )

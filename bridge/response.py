@@ -50,7 +50,12 @@ class Response:
 
     @classmethod
     def from_arrays(cls, time: np.ndarray, meta: dict[str, Any], **columns) -> "Response":
-        frame = pd.DataFrame({name: columns[name] for name in COLUMNS},
+        missing = [name for name in COLUMNS if name not in columns]
+        if missing:
+            raise ValueError(f"Response.from_arrays lacks columns {missing}")
+        # solver-specific extras (e.g. the analytic energy) follow the shared columns
+        order = list(COLUMNS) + [name for name in columns if name not in COLUMNS]
+        frame = pd.DataFrame({name: columns[name] for name in order},
                              index=pd.Index(np.asarray(time, dtype=float), name="time"))
         return cls(frame=frame, meta=meta)
 
