@@ -31,6 +31,11 @@ import numpy as np
 from .members import members
 from .modes import STATES, Fields, MassMetric, exact_modes, metric_for, static_field
 
+#: Directions of V whose Gram eigenvalue is below this fraction of the largest are dropped.
+#: Dropping more loses parts of the exact functions: at 1e-11 the static contact force of the
+#: 10-mode space is off by 3e-8 and the 5-mode switching sequence is no longer converged.
+GRAM_CUTOFF = 1e-14
+
 
 @dataclass(frozen=True)
 class TrialSpace:
@@ -50,10 +55,20 @@ class TrialSpace:
     eigenvalue: np.ndarray
     load_scale: np.ndarray
     bearing_stiffness: float
+    gram: np.ndarray
+    orthonormal: np.ndarray
 
-    @property
-    def gram(self) -> np.ndarray:
-        return self.metric.gram(self.fields, self.fields)
+    @staticmethod
+    def orthonormalize(gram: np.ndarray) -> np.ndarray:
+        """T with T^T G T = I over the well-conditioned part of V (shared by both states).
+
+        Directions whose Gram eigenvalue is below GRAM_CUTOFF of the largest are dropped: the
+        trial functions span them twice over (K -> 0 makes the contact modes the separated
+        ones, high contact modes are nearly member modes).
+        """
+        evals, evecs = np.linalg.eigh(gram)
+        keep = evals > GRAM_CUTOFF * evals.max()
+        return evecs[:, keep] / np.sqrt(evals[keep])
 
 
 @dataclass(frozen=True)
@@ -66,6 +81,7 @@ class StateModes:
     participation : (r,) Gamma_k = m(1, phi_k) [kg], the load of a unit ground acceleration
     bearing : (r,) b(phi_k) = phi_k(girder, 0) - phi_k(pier, H), bearing deformation per mode
     n_exact : how many of the lowest modes are exact modes of the state
+    rotation : (k, r) the modes in the orthonormal coordinates of the trial space, coef = T rotation
     """
 
     direction: str
@@ -76,6 +92,7 @@ class StateModes:
     participation: np.ndarray
     bearing: np.ndarray
     n_exact: int
+    rotation: np.ndarray
 
 
 def trial_space(bridge, direction: str, n: int) -> TrialSpace:
@@ -101,8 +118,10 @@ def _trial_space(bridge, direction: str, n: int) -> TrialSpace:
         lam.append(np.array([np.nan]))
         scale.append(np.array([1.0 / norm]))
     _, _, K = members(bridge, direction)
-    return TrialSpace(direction, n, metric, Fields.stack(parts), tuple(home),
-                      np.concatenate(lam), np.concatenate(scale), K)
+    fields = Fields.stack(parts)
+    gram = metric.gram(fields, fields)
+    return TrialSpace(direction, n, metric, fields, tuple(home), np.concatenate(lam),
+                      np.concatenate(scale), K, gram, TrialSpace.orthonormalize(gram))
 
 
 def stiffness(space: TrialSpace, state: str) -> np.ndarray:
@@ -131,12 +150,7 @@ def state_modes(bridge, direction: str, state: str, n: int) -> StateModes:
 @lru_cache(maxsize=128)
 def _state_modes(bridge, direction: str, state: str, n: int) -> StateModes:
     space = trial_space(bridge, direction, n)
-    gram = space.gram
-    # Drop directions of V the trial functions span twice over (e.g. K -> 0 makes the contact
-    # modes the separated ones): keep the well-conditioned part of the Gram matrix.
-    evals, evecs = np.linalg.eigh(gram)
-    keep = evals > 1e-11 * evals.max()
-    T = evecs[:, keep] / np.sqrt(evals[keep])
+    T = space.orthonormal
     Kt = T.T @ stiffness(space, state) @ T
     w2, V = np.linalg.eigh(0.5 * (Kt + Kt.T))
     if np.any(w2 <= 0.0):
@@ -145,13 +159,15 @@ def _state_modes(bridge, direction: str, state: str, n: int) -> StateModes:
     fields = space.fields.combine(coef)
     n_exact = n if state == "contact" else 2 * n
     return StateModes(direction, state, np.sqrt(w2), coef, fields,
-                      space.metric.rigid_overlap(fields), fields.bearing, n_exact)
+                      space.metric.rigid_overlap(fields), fields.bearing, n_exact, V)
 
 
 def project(space: TrialSpace, source: StateModes, target: StateModes, q: np.ndarray) -> np.ndarray:
     """Modal coordinates in `target` of the field sum_k q_k phi_k(source) (paper Eq 28).
 
-    q_target = Phi_target^T M Phi_source q, the mass-weighted projection; lossless here
-    because both states' modes span the same trial space.
+    The mass-weighted projection q_target = Phi_target^T M Phi_source q, lossless here because
+    both states' modes span the same trial space. Both are rotations of the same orthonormal
+    coordinates (Phi = T R with T^T M T = I), so it is evaluated as R_target^T R_source q,
+    which keeps round-off at machine precision however ill-conditioned the trial functions.
     """
-    return target.coef.T @ space.gram @ (source.coef @ q)
+    return target.rotation.T @ (source.rotation @ q)

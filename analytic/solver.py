@@ -42,7 +42,10 @@ class Options:
         "none": the linear model, a bilateral vertical spring (N may become negative) and
         the horizontal bearing engaged throughout.
     n_modes : int
-        Exact modes per state and member (the paper keeps 5).
+        Exact modes per state and member, 5 by default as in the paper. With the static
+        shapes in the trial space that is converged: at the baseline, T = 0.2 s, every peak
+        is within 0.2 % of the 20-mode result and the switching instants within 1e-4 s
+        (reports/convergence_modes.md).
     damping : {"modal", "dashpot", "none"}
         Horizontal damping. "modal": zeta 2 omega_k on every mode of the current state
         (the paper's Eq 15). "dashpot": a bearing dashpot c_h = 2 zeta K_h / omega_1 (see

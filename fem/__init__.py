@@ -1,6 +1,7 @@
 """The OpenSeesPy finite-element model generated from the same `bridge.Bridge`."""
 from .eigen import periods
 from .model import Mesh, build
-from .solver import ConvergenceError, Options, solve
+from .solver import Options, solve
+from .stepping import ConvergenceError
 
 __all__ = ["ConvergenceError", "Mesh", "Options", "build", "periods", "solve"]

@@ -56,6 +56,21 @@ def classify(model: Model, count: int) -> tuple[np.ndarray, dict[str, list[int]]
     return np.sqrt(np.abs(lam)), kept
 
 
+def horizontal_modes(model: Model, count: int) -> tuple[int, set[int]]:
+    """Run `ops.eigen(count)`; return the count and the 1-based numbers of the Y-dominant
+    modes (symmetric or not), the ones modal damping gives zeta (DESIGN.md §7)."""
+    nodes = list(model.node_mass)
+    mass = np.array([model.node_mass[n] for n in nodes])
+    lam = ops.eigen("-fullGenLapack", count)
+    horizontal = set()
+    for k in range(1, len(lam) + 1):
+        vec = np.array([ops.nodeEigenvector(n, k)[:3] for n in nodes])
+        energy = (mass[:, None] * vec**2).sum(axis=0)
+        if energy.sum() > 0.0 and energy[1] / energy.sum() > 0.5:
+            horizontal.add(k)
+    return len(lam), horizontal
+
+
 def modes(bridge, direction: str, state: str, n: int, mesh: Mesh) -> FEModes:
     """The n lowest excited modes of the model in `state` and `direction`."""
     model = build(bridge, mesh, bearing=(state == "contact"))

@@ -20,7 +20,6 @@ import openseespy.opensees as ops
 ops.logFile(os.devnull, "-noEcho")
 
 MASS_TYPES = ("consistent", "lumped")
-VERTICAL_SPRINGS = ("linear", "compression-only")
 
 
 @dataclass(frozen=True)
@@ -63,17 +62,19 @@ class Model:
     pier_elements: list[int]
     base_element: int
     bearing: int | None
-    materials: dict[str, int] = field(default_factory=dict)
     node_mass: dict[int, float] = field(default_factory=dict)   # tributary mass [kg], for modes
 
 
 GIRDER_TRANSF, PIER_TRANSF = 1, 2
-MAT_KH, MAT_KZ = 1, 2
+MAT_KH_BASE, MAT_KZ, MAT_KH = 1, 2, 3
 BEARING_TAG = 9000
+#: OpenSees parameter tags of the bearing: (material number in the zeroLength, name)
+P_KH_E, P_KH_ETA, P_KH_EPS, P_KZ_E = 1, 2, 3, 4
+PARAMETERS = {P_KH_E: ("1", "E"), P_KH_ETA: ("1", "eta"), P_KH_EPS: ("1", "epsInit"),
+              P_KZ_E: ("2", "E")}
 
 
-def build(bridge, mesh: Mesh, bearing: bool = True, vertical_spring: str = "linear",
-          dashpot: float = 0.0) -> Model:
+def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0) -> Model:
     """Wipe the domain and build the model of `bridge`.
 
     Parameters
@@ -82,13 +83,9 @@ def build(bridge, mesh: Mesh, bearing: bool = True, vertical_spring: str = "line
     mesh : Mesh
     bearing : bool
         Whether the bearing joins girder and pier (contact state) or not (separated state).
-    vertical_spring : {"linear", "compression-only"}
-        Vertical bearing law: linear elastic K_z, or K_z in compression and none in tension (ENT).
     dashpot : float
         Viscous coefficient of the horizontal bearing [N s/m] (0: no dashpot).
     """
-    if vertical_spring not in VERTICAL_SPRINGS:
-        raise ValueError(f"vertical_spring must be one of {VERTICAL_SPRINGS}, got {vertical_spring!r}")
     ops.wipe()
     ops.model("basic", "-ndm", 3, "-ndf", 6)
     L, H = bridge.span, bridge.pier_height
@@ -137,19 +134,20 @@ def build(bridge, mesh: Mesh, bearing: bool = True, vertical_spring: str = "line
                     PIER_TRANSF, "-mass", m_c, *mass_flag)
         pier_elements.append(tag)
 
-    materials = {}
     bearing_tag = None
     if bearing:
-        ops.uniaxialMaterial("Elastic", MAT_KH, bridge.bearing_kh, dashpot)
-        if vertical_spring == "linear":
-            ops.uniaxialMaterial("Elastic", MAT_KZ, bridge.bearing_kz)
-        else:
-            ops.uniaxialMaterial("ENT", MAT_KZ, bridge.bearing_kz)
-        # deformation = girder (node j) - pier top (node i)
+        # Horizontal: Kelvin-Voigt spring wrapped in an initial strain, so that it can be
+        # switched off (E, eta -> 0) and re-engaged unstrained at any deformation (epsInit).
+        # Vertical: elastic K_z, switched off while the girder is lifted off the bearing.
+        ops.uniaxialMaterial("Elastic", MAT_KH_BASE, bridge.bearing_kh, dashpot)
+        ops.uniaxialMaterial("InitStrainMaterial", MAT_KH, MAT_KH_BASE, 0.0)
+        ops.uniaxialMaterial("Elastic", MAT_KZ, bridge.bearing_kz)
+        # deformation = girder (node j) - pier top (node i); material 1 is y, material 2 is z
         ops.element("zeroLength", BEARING_TAG, pier_top, girder_mid, "-mat", MAT_KH, MAT_KZ,
                     "-dir", 2, 3)
         bearing_tag = BEARING_TAG
-        materials = {"kh": MAT_KH, "kz": MAT_KZ}
+        for tag, (mat, name) in PARAMETERS.items():
+            ops.parameter(tag, "element", BEARING_TAG, "material", mat, name)
 
     node_mass = {tag: m_b * L / ne * (0.5 if tag in (girder_nodes[0], girder_nodes[-1]) else 1.0)
                  for tag in girder_nodes}
@@ -157,8 +155,7 @@ def build(bridge, mesh: Mesh, bearing: bool = True, vertical_spring: str = "line
         share = 0.5 if tag in (pier_base, pier_top) else 1.0
         node_mass[tag] = m_c * H / npier * share + (bridge.cap_mass if tag == pier_top else 0.0)
     return Model(mesh, girder_nodes, pier_nodes, girder_mid, pier_top, pier_base,
-                 girder_elements, pier_elements, pier_elements[0], bearing_tag, materials,
-                 node_mass)
+                 girder_elements, pier_elements, pier_elements[0], bearing_tag, node_mass)
 
 
 def apply_gravity(bridge, model: Model) -> None:

@@ -1,0 +1,196 @@
+"""Event-driven transient stepping of the OpenSees model with a unilateral bearing.
+
+Between switches the model is linear, so each step is solved exactly by the `Linear`
+algorithm on an operator factorised once (`-factorOnce`); that keeps the dense matrix of
+`ops.modalDamping` in the operator and costs about 0.5 ms a step, where Newton iterations
+cost ten times more. The vertical bearing obeys Eq 1: its spring K_z is switched off when
+the girder lifts (the z-deformation g = w_girder - u_pier reaches 0 from below) and back on
+when the gap closes. Each crossing is predicted inside the step from g, g' and g'' (a
+quadratic, so the event lands within O(h^3) of the crossing), the step is cut there, the
+bearing is switched through `ops.updateParameter`, and the operator is re-factorised. A
+crossing the prediction misses is switched at the end of its step and counted as late.
+
+The horizontal bearing follows the switching policy. Decoupling sets its E and eta to 0;
+re-coupling first sets its initial strain to minus the current deformation, so it
+re-engages unstrained at the landing position, then restores E and eta (updating the
+material keeps displacement continuous and the dashpot right; removing and re-adding the
+element would bias the dashpot). With modal damping, the modes of the new state are
+computed and damped, as the analytic solver does.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import openseespy.opensees as ops
+
+from .eigen import horizontal_modes
+from .model import P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, Model
+
+
+class ConvergenceError(RuntimeError):
+    """A transient step failed even after sub-stepping."""
+
+
+def first_crossing(g: float, v: float, a: float, h: float, rising: bool) -> float | None:
+    """Smallest tau in (0, h] where g + v tau + a tau^2 / 2 crosses 0 in the given sense."""
+    roots = []
+    if abs(a) < 1e-300:
+        if v != 0.0:
+            roots = [-g / v]
+    else:
+        disc = v * v - 2.0 * a * g
+        if disc >= 0.0:
+            s = math.sqrt(disc)
+            # numerically stable pair of roots of a/2 tau^2 + v tau + g
+            qq = -(v + math.copysign(s, v)) if v != 0.0 else s
+            roots = [qq / a] + ([2.0 * g / qq] if qq != 0.0 else [])
+    good = [r for r in roots if 1e-12 * h < r <= h and ((v + a * r > 0) == rising)]
+    return min(good) if good else None
+
+
+@dataclass
+class Stepper:
+    """Advances the OpenSees domain, switching the bearing as the policy says.
+
+    switching : "none" (linear, never switches), "paper" or "full" (as in the analytic solver)
+    modal_zeta : damping ratio of the horizontal modes, None for no modal damping
+    dashpot : viscous coefficient of the horizontal bearing [N s/m]
+    """
+
+    bridge: object
+    model: Model
+    switching: str
+    modal_zeta: float | None
+    dashpot: float
+    modal_count: int
+    max_halvings: int = 6
+    vertical: str = "contact"
+    coupled: bool = True
+    events: list = field(default_factory=list)
+    refactorizations: int = 0
+    late_switches: int = 0
+    event_substeps: int = 0
+    halvings: int = 0
+    _h: float | None = None
+    _dirty: bool = True
+
+    # ---- analysis objects -----------------------------------------------------------------
+    def _rebuild(self) -> None:
+        """(Re)create the analysis, so the next step factorises the current operator.
+
+        A full re-creation is needed after `ops.eigen`: continuing the old analysis objects
+        after an eigen-analysis corrupts the next step (openseespy 3.7.1).
+        """
+        ops.wipeAnalysis()
+        ops.constraints("Plain")
+        ops.numberer("RCM")
+        ops.system("FullGeneral" if self.modal_zeta is not None else "BandGeneral")
+        ops.test("NormDispIncr", 1e-10, 10, 0)
+        ops.algorithm("Linear", "-factorOnce")
+        ops.integrator("Newmark", 0.5, 0.25)
+        ops.analysis("Transient")
+        self.refactorizations += 1
+        self._dirty = False
+
+    def apply_modal_damping(self) -> dict:
+        """Damp the horizontal modes of the current state with zeta (none on the others)."""
+        if self.modal_zeta is None:
+            return {}
+        count, horizontal = horizontal_modes(self.model, self.modal_count)
+        ops.modalDamping(*[self.modal_zeta if k in horizontal else 0.0
+                           for k in range(1, count + 1)])
+        self._dirty = True
+        return {"modal_damping_modes": count, "damped_horizontal_modes": len(horizontal)}
+
+    # ---- bearing kinematics -----------------------------------------------------------------
+    def gap(self) -> tuple[float, float, float]:
+        """Vertical bearing deformation w_girder - u_pier [m] and its two rates."""
+        top, mid = self.model.pier_top, self.model.girder_mid
+        return (ops.nodeDisp(mid, 3) - ops.nodeDisp(top, 3),
+                ops.nodeVel(mid, 3) - ops.nodeVel(top, 3),
+                ops.nodeAccel(mid, 3) - ops.nodeAccel(top, 3))
+
+    def bearing_y(self) -> float:
+        return ops.nodeDisp(self.model.girder_mid, 2) - ops.nodeDisp(self.model.pier_top, 2)
+
+    # ---- switching --------------------------------------------------------------------------
+    def _set_vertical(self, state: str, t: float, late: bool) -> None:
+        ops.updateParameter(P_KZ_E, self.bridge.bearing_kz if state == "contact" else 0.0)
+        self.vertical = state
+        self.events.append({"time": t, "kind": "separation" if state == "separated" else "recontact",
+                            "late": late})
+        want = self.coupled
+        if self.switching == "full":
+            want = state == "contact"
+        elif self.switching == "paper" and state == "separated":
+            want = False
+        if want != self.coupled:
+            self._set_coupling(want)
+        self._dirty = True
+
+    def _set_coupling(self, coupled: bool) -> None:
+        if coupled:
+            ops.updateParameter(P_KH_EPS, -self.bearing_y())
+            ops.updateParameter(P_KH_E, self.bridge.bearing_kh)
+            ops.updateParameter(P_KH_ETA, self.dashpot)
+        else:
+            ops.updateParameter(P_KH_E, 0.0)
+            ops.updateParameter(P_KH_ETA, 0.0)
+        self.coupled = coupled
+        self.apply_modal_damping()
+
+    # ---- stepping ---------------------------------------------------------------------------
+    def _analyze(self, h: float, t: float) -> None:
+        if self._dirty or self._h is None or h != self._h:
+            self._rebuild()
+            self._h = h
+        for level in range(self.max_halvings + 1):
+            n = 2**level
+            if all(ops.analyze(1, h / n) == 0 for _ in range(n)):
+                if level:
+                    self.halvings += 1
+                    self._h = None          # the operator was factorised for h / n
+                return
+            ops.revertToLastCommit()
+            ops.setTime(t)
+            self._h, self._dirty = None, True
+            self._rebuild()
+        raise ConvergenceError(f"OpenSees step at t = {t:.6f} s failed even with "
+                               f"{2**self.max_halvings} sub-steps")
+
+    def advance(self, t0: float, h_step: float) -> None:
+        """One step of h_step [s] from t0, cut at every bearing switch inside it.
+
+        The nominal h_step is used as given when no switch cuts the step, so the operator
+        factorised for it is reused (t1 - t would differ from it by round-off).
+        """
+        t, t1 = t0, t0 + h_step
+        while t < t1 - 1e-9 * h_step:
+            h = h_step if t == t0 else t1 - t
+            tau = None
+            if self.switching != "none":
+                g, v, a = self.gap()
+                tau = first_crossing(g, v, a, h, rising=self.vertical == "contact")
+            if tau is not None and tau < h * (1.0 - 1e-9):
+                self._analyze(tau, t)
+                t += tau
+                self.event_substeps += 1
+                self._set_vertical("separated" if self.vertical == "contact" else "contact",
+                                   t, late=False)
+                continue
+            self._analyze(h, t)
+            t = t1
+            if self.switching != "none":
+                g = self.gap()[0]
+                crossed = g >= 0.0 if self.vertical == "contact" else g <= 0.0
+                if crossed:
+                    if tau is None:
+                        self.late_switches += 1
+                    self._set_vertical("separated" if self.vertical == "contact" else "contact",
+                                       t, late=tau is None)
+
+    def summary(self) -> dict:
+        return {"refactorizations": self.refactorizations, "late_switches": self.late_switches,
+                "event_substeps": self.event_substeps, "halved_steps": self.halvings}

@@ -1,0 +1,73 @@
+"""OpenSees state switching (issue 4): the same events and policies as the analytic solver."""
+import numpy as np
+import pytest
+
+import analytic
+import fem
+from bridge import GroundMotion
+from fem.stepping import first_crossing
+
+
+@pytest.fixture(scope="module", params=[0.65, 1.5], ids=["vh0.65", "vh1.5"])
+def pair(request, baseline):
+    motion = GroundMotion.harmonic(0.2, vh=request.param)
+    return (analytic.solve(baseline, motion, switching="full"),
+            fem.solve(baseline, motion, switching="full"))
+
+
+def test_first_separation_within_one_step_and_same_count(pair):
+    an, fe = pair
+    dt = fe.meta["options"]["dt"]
+    assert abs(fe.first_event("separation") - an.first_event("separation")) < dt
+    count = lambda r: sum(ev["kind"] == "separation" for ev in r.events)
+    assert count(fe) == count(an) > 0
+    assert fe.meta["stepping"]["late_switches"] == 0
+
+
+def test_peaks_agree_under_full_switching(pair):
+    an, fe = pair
+    for col, tol in (("pier_top_y", 0.02), ("girder_y", 0.05), ("bearing_y", 0.05),
+                     ("contact_force", 0.02)):
+        assert fe.peak(col) == pytest.approx(an.peak(col), rel=tol), col
+
+
+def test_opensees_contact_force_is_compression_only(pair):
+    _, fe = pair
+    frame = fe.frame
+    assert frame.contact_force.min() >= -1e-6 * frame.contact_force.max()
+    assert np.all(frame.contact_force[frame.state == "separated"] == 0.0)
+
+
+def test_horizontal_displacement_is_continuous_across_opensees_switches(pair):
+    """No jump at a switch larger than the step-to-step change around it (+-10 steps: the
+    OpenSees history carries a small ripple of its undamped high modes; the failure this
+    guards against, a bearing snapping back with its whole drift, is a jump of millimetres)."""
+    _, fe = pair
+    t = fe.time
+    for col in ("girder_y", "pier_top_y"):
+        u = fe.frame[col].to_numpy()
+        du = np.abs(np.diff(u))
+        for ev in fe.events:
+            i = int(np.searchsorted(t, ev["time"]))         # the step that holds the switch
+            if 11 <= i < t.size - 11:
+                around = np.concatenate([du[i - 11:i - 1], du[i + 1:i + 11]])
+                assert du[i - 1] <= 2.0 * around.max() + 1e-12, (col, ev["time"])
+
+
+def test_paper_policy_decouples_for_good(baseline):
+    motion = GroundMotion.harmonic(0.2)
+    an = analytic.solve(baseline, motion, switching="paper")
+    fe = fem.solve(baseline, motion, switching="paper")
+    t1 = fe.first_event("separation")
+    assert set(fe.frame.coupling[fe.frame.index > t1]) == {"decoupled"}
+    for col in ("pier_top_y", "girder_y", "bearing_y"):
+        assert fe.peak(col) == pytest.approx(an.peak(col), rel=0.01), col
+
+
+def test_first_crossing_prediction():
+    # g = -1 + t^2: rises through 0 at t = 1
+    assert first_crossing(-1.0, 0.0, 2.0, 2.0, rising=True) == pytest.approx(1.0)
+    assert first_crossing(-1.0, 0.0, 2.0, 0.5, rising=True) is None
+    # falling crossing of g = 1 - t
+    assert first_crossing(1.0, -1.0, 0.0, 2.0, rising=False) == pytest.approx(1.0)
+    assert first_crossing(1.0, -1.0, 0.0, 2.0, rising=True) is None
