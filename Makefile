@@ -8,7 +8,7 @@ STAMP  := $(VENV)/.installed
 .PHONY: verify test test-all figures clean sysdeps
 
 verify: $(STAMP)
-	$(PY) -m compare table1
+	$(PY) -m compare verify
 
 test: $(STAMP)
 	$(PY) -m pytest -q

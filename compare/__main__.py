@@ -11,18 +11,20 @@ def _bridge(args) -> Bridge:
     return Bridge.baseline(args.variant)
 
 
-def cmd_table1(args) -> int:
-    from . import report, table1
-    bridge = _bridge(args)
-    study = table1.CONTACT_STUDY
-    if args.tolerance is not None:
-        study = table1.Study(**{**study.__dict__, "tolerance_pct": args.tolerance})
-    df, responses = table1.run_study(bridge, study, progress=not args.quiet)
-    summary = report.write(bridge, [(study, df, responses)], command="python -m compare table1")
+def cmd_verify(args) -> int:
+    from . import report, verify
+    summary = verify.run(_bridge(args), progress=not args.quiet, exact_pct=args.exact,
+                         acceptable_pct=args.acceptable,
+                         command="python -m compare verify" + (f" --variant {args.variant}"
+                                                               if args.variant else ""))
     print(f"wrote {report.REPORTS / 'table1.md'}")
-    if not summary["all_within_tolerance"]:
-        bad = df[~df["within_tolerance"]]
-        print("rows out of tolerance:\n" + bad.to_string(index=False), file=sys.stderr)
+    if not summary["pass"]:
+        bad = [r for r in summary["gated"]
+               if not (r["within_tolerance"] and r["first_separation_within_step"])]
+        for r in bad:
+            print(f"out of tolerance: {r['study']} T = {r['period_s']:g} s {r['quantity']}: "
+                  f"{r['difference_pct']:+.2f} % (tolerance {r['tolerance_pct']:g} %), "
+                  f"t1 difference {r['first_separation_difference_s']:.3g} s", file=sys.stderr)
         return 1
     return 0
 
@@ -56,18 +58,21 @@ def main(argv=None) -> int:
                         help="named parameter variant of bridge/baseline.toml (default: baseline)")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    p = sub.add_parser("table1", help="regenerate the paper's Table 1 in reports/ (make verify)")
-    p.add_argument("--tolerance", type=float, default=None,
-                   help="largest |peak difference| [%%] counted as agreement")
+    p = sub.add_parser("verify", help="regenerate Table 1 and its verification report in "
+                       "reports/ (what `make verify` runs); exits 1 if a row is out of tolerance")
+    p.add_argument("--exact", type=float, default=1.0,
+                   help="largest |peak difference| [%%] called 'exact' (default 1)")
+    p.add_argument("--acceptable", type=float, default=5.0,
+                   help="largest |peak difference| [%%] called 'acceptable' (default 5)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=cmd_table1)
+    p.set_defaults(func=cmd_verify)
 
     p = sub.add_parser("case", help="run one harmonic case with one solver and print its peaks")
     p.add_argument("--period", type=float, required=True, help="excitation period T [s]")
     p.add_argument("--amplitude", type=float, default=5.10, help="horizontal amplitude [m/s2]")
     p.add_argument("--vh", default="0.65", help="V/H ratio, or 'dynamic' for the paper's Eq 29")
     p.add_argument("--solver", choices=("analytic", "opensees"), default="analytic")
-    p.add_argument("--switching", choices=("full", "paper", "none"), default="none")
+    p.add_argument("--switching", choices=("full", "paper", "none"), default="full")
     p.add_argument("--csv", default=None, help="write the time histories to this CSV file")
     p.set_defaults(func=cmd_case)
 

@@ -1,8 +1,20 @@
 """Agreement metrics between a reference history (analytic) and a test history (OpenSees).
 
 All functions take plain arrays sampled on the same time grid and are unit-free unless said.
+
+References
+----------
+.. [1] Sprague M.A., Geers T.L. (2004) A spectral-element method for modelling cavitation in
+   transient fluid-structure interaction. Int J Numer Meth Eng 60:2467-2499 (the M, P, C
+   comparison metrics).
+.. [2] Schwer L.E. (2007) Validation metrics for response histories: perspectives and case
+   studies. Engineering with Computers 23:295-309.
+.. [3] Roache P.J. (1994) Perspective: a method for uniform reporting of grid refinement
+   studies. J Fluids Eng 116:405-413 (grid convergence index, F_s = 1.25 for three grids).
 """
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -23,3 +35,58 @@ def max_norm_error(reference, test) -> float:
     ref = peak(reference)
     diff = np.max(np.abs(np.asarray(test, dtype=float) - np.asarray(reference, dtype=float)))
     return float("nan") if ref == 0.0 else float(diff / ref)
+
+
+def sprague_geers(reference, test) -> tuple[float, float, float]:
+    """Sprague-Geers magnitude, phase and combined metrics (M, P, C) [-] ([1], [2]).
+
+    With psi_rr = sum r^2, psi_tt = sum t^2, psi_rt = sum r t on a uniform grid:
+    M = sqrt(psi_tt / psi_rr) - 1, P = arccos(psi_rt / sqrt(psi_rr psi_tt)) / pi,
+    C = sqrt(M^2 + P^2). M is insensitive to phase, P to magnitude; 0 is a perfect match.
+    """
+    r = np.asarray(reference, dtype=float)
+    t = np.asarray(test, dtype=float)
+    rr, tt, rt = float(r @ r), float(t @ t), float(r @ t)
+    if rr == 0.0 or tt == 0.0:
+        return float("nan"), float("nan"), float("nan")
+    magnitude = math.sqrt(tt / rr) - 1.0
+    phase = math.acos(max(-1.0, min(1.0, rt / math.sqrt(rr * tt)))) / math.pi
+    return magnitude, phase, math.hypot(magnitude, phase)
+
+
+def verdict(difference_pct: float, exact_pct: float = 1.0, acceptable_pct: float = 5.0) -> str:
+    """CSI-style level of a difference: "exact", "acceptable" or "not acceptable".
+
+    "exact": within the numerical error of the two solvers (|d| <= exact_pct, 1 % by
+    default); "acceptable": |d| <= acceptable_pct (5 %); otherwise "not acceptable".
+    """
+    d = abs(difference_pct)
+    if not math.isfinite(d):
+        return "n/a"
+    if d <= exact_pct:
+        return "exact"
+    if d <= acceptable_pct:
+        return "acceptable"
+    return "not acceptable"
+
+
+def observed_order(f_fine: float, f_medium: float, f_coarse: float, ratio: float) -> float:
+    """Observed order of convergence p from three solutions refined by a constant ratio r."""
+    e21, e32 = f_medium - f_fine, f_coarse - f_medium
+    if e21 == 0.0 or e32 == 0.0 or e32 / e21 <= 0.0:
+        return float("nan")      # converged to round-off, or not monotone
+    return math.log(e32 / e21) / math.log(ratio)
+
+
+def gci_fine(f_fine: float, f_medium: float, ratio: float, order: float,
+             safety: float = 1.25) -> float:
+    """Grid convergence index of the fine solution [-] (Roache [3], F_s = 1.25).
+
+    GCI = F_s |(f_medium - f_fine) / f_fine| / (r^p - 1): a band that holds the converged
+    value with about 95 % confidence. Where p is not defined (non-monotone), the theoretical
+    order 2 of the Newmark and Hermite discretisations is used instead.
+    """
+    p = order if math.isfinite(order) and order > 0 else 2.0
+    if f_fine == 0.0:
+        return float("nan")
+    return safety * abs((f_medium - f_fine) / f_fine) / (ratio**p - 1.0)

@@ -54,3 +54,24 @@ def overlay(responses, path: Path, title: str) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def separation_survey(df, path: Path) -> Path:
+    """Minimum contact force of the linear model and separations over excitation periods."""
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True, constrained_layout=True)
+    ax1.axhline(0.0, color="k", lw=0.8)
+    ax1.plot(df.period_s, df.min_linear_contact_force_MN, "o-", color="C0",
+             label="min N(t), linear (bilateral) model")
+    ax1.plot(df.period_s, df.static_contact_force_MN, "--", color="0.5", label="static N_0")
+    ax1.set_ylabel("contact force [MN]")
+    ax1.legend(fontsize=9)
+    ax1.grid(True, lw=0.3)
+    ax2.bar(df.period_s, df.separations, width=0.015, color="C3")
+    ax2.set_ylabel("separations\n(full switching)")
+    ax2.set_xlabel("excitation period T [s]")
+    ax2.grid(True, lw=0.3)
+    fig.suptitle("Where the bearing separates: V/H = 0.65, a_H = 5.10 m/s2")
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

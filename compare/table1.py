@@ -2,19 +2,23 @@
 
 One row per excitation period and response quantity. The analytic result is the reference,
 as in the paper: difference = 100 (OpenSees / analytic - 1) [%].
+
+Studies that gate `make verify` use the matched options of both solvers (same physics);
+the error-budget studies rebuild the OpenSees model the paper's way (paper §4: a linear
+vertical spring, a Kelvin-Voigt bearing with 2 % viscous damping, no decoupling) to see
+how much of the paper's 4-9 % gaps such choices explain.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
 import pandas as pd
-from tqdm import tqdm
 
-import analytic
-import fem
 from bridge import Bridge, GroundMotion, Response
 
 from . import metrics, paper
+from .cases import Case
 
 PERIODS_S = (0.1, 0.2, 0.4)
 QUANTITIES = {"pier_top_y": "pier top", "girder_y": "girder at x = 0", "bearing_y": "bearing"}
@@ -25,64 +29,98 @@ class Study:
     """One Table 1 study: the excitation and the solver options of both sides.
 
     vh : V/H ratio of the vertical excitation, or "dynamic" (Eq 29); 0 switches it off
-    switching : switching policy, the same for both solvers
-    tolerance_pct : largest |peak difference| of a row counted as agreement [%]
+    tolerance_pct : largest |peak difference| counted as agreement, per quantity [%]
+    gate : whether a row out of tolerance makes `make verify` fail
     """
 
     name: str
     title: str
-    vh: float | str = 0.0
-    switching: str = "none"
-    periods: tuple[float, ...] = PERIODS_S
-    tolerance_pct: float = 1.0
+    vh: float | str
     analytic_options: dict = field(default_factory=dict)
     fem_options: dict = field(default_factory=dict)
+    tolerance_pct: dict = field(default_factory=lambda: {"pier_top_y": 2.0, "girder_y": 5.0,
+                                                          "bearing_y": 5.0})
+    gate: bool = True
+    periods: tuple[float, ...] = PERIODS_S
+    note: str = ""
+
+    def motion(self, period: float) -> GroundMotion:
+        return GroundMotion.harmonic(period, vh=self.vh)
+
+    def cases(self, bridge: Bridge, period: float) -> tuple[Case, Case]:
+        motion = self.motion(period)
+        return (Case(bridge, motion, "analytic", dict(self.analytic_options)),
+                Case(bridge, motion, "opensees", dict(self.fem_options)))
 
 
-CONTACT_STUDY = Study(
-    name="contact",
-    title="Contact state throughout (vertical excitation off)",
-    vh=0.0, switching="none", tolerance_pct=1.0,
-)
+MATCHED = dict(switching="full", damping="modal")
+FIXED = Study("fixed", "V/H = 0.65 (the paper's Table 1 excitation), matched models", 0.65,
+              MATCHED, MATCHED)
+DYNAMIC = Study("dynamic", "Dynamic V/H of Eq 29, matched models", "dynamic", MATCHED, MATCHED)
+CONTACT = Study("contact", "Vertical excitation off: contact state throughout", 0.0,
+                dict(switching="none"), dict(switching="none"),
+                tolerance_pct={"pier_top_y": 1.0, "girder_y": 1.0, "bearing_y": 1.0})
+PAPER_STYLE = Study(
+    "paper_fe", "Error budget: OpenSees built the paper's way (V/H = 0.65)", 0.65, MATCHED,
+    dict(switching="none", damping="dashpot"), gate=False,
+    note="OpenSees: linear vertical spring (no uplift), bearing dashpot as the only damping, "
+         "no horizontal decoupling; analytic: matched (full switching, modal damping).")
+LINEAR_ONLY = Study(
+    "paper_fe_linear", "Error budget: linear vertical spring and no decoupling only", 0.65,
+    MATCHED, dict(switching="none", damping="modal"), gate=False,
+    note="OpenSees: linear vertical spring, no decoupling, modal damping as the analytic side.")
+DASHPOT_ONLY = Study(
+    "paper_fe_dashpot", "Error budget: bearing dashpot instead of modal damping only", 0.65,
+    MATCHED, dict(switching="full", damping="dashpot"), gate=False,
+    note="OpenSees: switching as the analytic side, but the bearing dashpot as its only damping.")
+
+GATED = (FIXED, DYNAMIC, CONTACT)
+BUDGET = (PAPER_STYLE, LINEAR_ONLY, DASHPOT_ONLY)
 
 
-def run_case(bridge: Bridge, study: Study, period: float) -> tuple[Response, Response]:
-    """(analytic, OpenSees) responses of one row's excitation."""
-    motion = GroundMotion.harmonic(period, vh=study.vh)
-    an = analytic.solve(bridge, motion, switching=study.switching, **study.analytic_options)
-    fe = fem.solve(bridge, motion, switching=study.switching, **study.fem_options)
-    return an, fe
-
-
-def rows(study: Study, period: float, an: Response, fe: Response) -> list[dict]:
+def rows(study: Study, period: float, an: Response, fe: Response, exact_pct: float = 1.0,
+         acceptable_pct: float = 5.0) -> list[dict]:
     """Table rows of one period, displacements in mm."""
+    dt = float(an.meta["options"]["dt"])
+    t1_an, t1_fe = an.first_event("separation"), fe.first_event("separation")
     out = []
     for column, label in QUANTITIES.items():
         a, f = an.frame[column].to_numpy(), fe.frame[column].to_numpy()
         diff = metrics.peak_difference_pct(a, f)
-        row = {
+        m, p, c = metrics.sprague_geers(a, f)
+        tol = study.tolerance_pct[column]
+        published = paper.TABLE1.get(period) if column == "pier_top_y" else None
+        out.append({
             "study": study.name,
             "period_s": period,
             "quantity": label,
             "analytic_mm": 1e3 * metrics.peak(a),
             "opensees_mm": 1e3 * metrics.peak(f),
             "difference_pct": diff,
+            "tolerance_pct": tol,
+            "within_tolerance": bool(abs(diff) <= tol),
+            "verdict": metrics.verdict(diff, exact_pct, acceptable_pct),
             "history_error_pct": 100.0 * metrics.max_norm_error(a, f),
-            "within_tolerance": bool(abs(diff) <= study.tolerance_pct),
-        }
-        published = paper.TABLE1.get(period) if column == "pier_top_y" else None
-        row["paper_analytic_mm"] = published["analytic_mm"] if published else float("nan")
-        row["paper_opensees_mm"] = published["opensees_mm"] if published else float("nan")
-        row["paper_error_pct"] = published["error_pct"] if published else float("nan")
-        out.append(row)
+            "sg_magnitude": m, "sg_phase": p, "sg_combined": c,
+            "separations_analytic": sum(ev["kind"] == "separation" for ev in an.events),
+            "separations_opensees": sum(ev["kind"] == "separation" for ev in fe.events),
+            "first_separation_analytic_s": t1_an,
+            "first_separation_opensees_s": t1_fe,
+            "first_separation_difference_s": t1_fe - t1_an,
+            "first_separation_within_step": bool(np.isnan(t1_an) and np.isnan(t1_fe)
+                                                 or abs(t1_fe - t1_an) <= dt),
+            "paper_analytic_mm": published["analytic_mm"] if published else float("nan"),
+            "paper_opensees_mm": published["opensees_mm"] if published else float("nan"),
+            "paper_error_pct": published["error_pct"] if published else float("nan"),
+        })
     return out
 
 
-def run_study(bridge: Bridge, study: Study, progress: bool = True):
-    """All rows of a study and the responses behind them, keyed by period [s]."""
-    table, responses = [], {}
-    for period in tqdm(study.periods, desc=study.name, disable=not progress, unit="case"):
-        an, fe = run_case(bridge, study, period)
-        responses[period] = (an, fe)
-        table.extend(rows(study, period, an, fe))
-    return pd.DataFrame(table), responses
+def table(studies, bridge: Bridge, responses: dict, **verdict_levels) -> pd.DataFrame:
+    """All rows of `studies` from responses keyed (study name, period) -> (analytic, fe)."""
+    out = []
+    for study in studies:
+        for period in study.periods:
+            an, fe = responses[(study.name, period)]
+            out.extend(rows(study, period, an, fe, **verdict_levels))
+    return pd.DataFrame(out)

@@ -1,4 +1,4 @@
-"""Drift guards on top of the physics tests: the regenerated Table 1 rows (pytest-regressions).
+"""Drift guards on top of the physics tests: the contact-state Table 1 rows (pytest-regressions).
 
 Tolerances: the analytic peaks are exact to round-off for fixed inputs, so 1e-9 relative
 catches any change of the model; the OpenSees peaks depend on the linear solver's round-off
@@ -6,15 +6,21 @@ and on the platform's BLAS, so they get 1e-7. Regenerate with --force-regen only
 change of the model is intended, and say why in the commit.
 """
 import numpy as np
+import pandas as pd
 import pytest
 
 from compare import table1
+from compare.cases import run_all
 
 
 @pytest.fixture(scope="module")
 def contact_table(baseline):
-    df, _ = table1.run_study(baseline, table1.CONTACT_STUDY, progress=False)
-    return df
+    study = table1.CONTACT
+    cases = [c for p in study.periods for c in study.cases(baseline, p)]
+    res = run_all(cases, progress=False)
+    rows = [r for i, p in enumerate(study.periods)
+            for r in table1.rows(study, p, res[2 * i], res[2 * i + 1])]
+    return pd.DataFrame(rows)
 
 
 def test_contact_table1_rows(contact_table, num_regression):

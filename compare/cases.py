@@ -1,0 +1,74 @@
+"""One comparison case (bridge, motion, solver and options) and a parallel runner for many.
+
+Each case runs in a worker process: OpenSees keeps one global domain per process, so
+processes (not threads) are the unit of parallelism. Results come back as `Response`s.
+"""
+from __future__ import annotations
+
+import os
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+
+from tqdm import tqdm
+
+from bridge import Bridge, GroundMotion, Response
+
+
+@dataclass(frozen=True)
+class Case:
+    """solver : "analytic" or "opensees"; options : keywords of that solver's `solve`."""
+
+    bridge: Bridge
+    motion: GroundMotion
+    solver: str
+    options: dict = field(default_factory=dict)
+    label: str = ""
+
+    def run(self) -> Response:
+        if self.solver == "analytic":
+            import analytic
+            return analytic.solve(self.bridge, self.motion, **self.options)
+        if self.solver == "opensees":
+            import fem
+            return fem.solve(self.bridge, self.motion, **self.options)
+        raise ValueError(f"solver must be 'analytic' or 'opensees', got {self.solver!r}")
+
+
+def _run(case: Case) -> Response:
+    return case.run()
+
+
+def key(case: Case) -> tuple:
+    """Identity of a case within one run: equal keys give equal responses."""
+    return (case.solver, case.bridge, repr(case.motion.describe()),
+            tuple(sorted(case.options.items())))
+
+
+def run_unique(cases: list[Case], **kwargs) -> list[Response]:
+    """`run_all`, computing each distinct case once."""
+    unique: dict[tuple, Case] = {}
+    for case in cases:
+        unique.setdefault(key(case), case)
+    keys = list(unique)
+    done = dict(zip(keys, run_all([unique[k] for k in keys], **kwargs)))
+    return [done[key(case)] for case in cases]
+
+
+def run_all(cases: list[Case], progress: bool = True, executor: Executor | None = None,
+            desc: str = "cases") -> list[Response]:
+    """Responses of `cases`, in order, computed on `executor` (default: a process pool on all
+    cores). The slowest cases (OpenSees) are submitted first so the pool stays busy."""
+    order = sorted(range(len(cases)), key=lambda i: cases[i].solver != "opensees")
+    own = executor is None
+    pool = executor or ProcessPoolExecutor(max_workers=os.cpu_count() or 1)
+    try:
+        futures = {pool.submit(_run, cases[i]): i for i in order}
+        results: dict[int, Response] = {}
+        with tqdm(total=len(cases), desc=desc, disable=not progress, unit="case") as bar:
+            for future in as_completed(futures):
+                results[futures[future]] = future.result()
+                bar.update()
+        return [results[i] for i in range(len(cases))]
+    finally:
+        if own:
+            pool.shutdown()

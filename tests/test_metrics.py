@@ -1,0 +1,62 @@
+"""Comparison metrics against worked examples (Sprague-Geers, GCI, verdict levels).
+
+Sprague-Geers worked cases (Schwer 2007, §3): a response 20 % larger in amplitude and in
+phase has M = 0.2 and P = 0; a pure phase shift phi of a sinusoid over whole periods has
+M = 0 and P = phi / pi. GCI: Roache's formula with a hand-worked three-grid example.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from compare import metrics
+
+T = np.linspace(0.0, 2.0, 20001)[:-1]     # whole periods of sin(2 pi t)
+REF = np.sin(2 * np.pi * T)
+
+
+def test_sprague_geers_magnitude_only():
+    m, p, c = metrics.sprague_geers(REF, 1.2 * REF)
+    assert m == pytest.approx(0.2, abs=1e-12)
+    assert p == pytest.approx(0.0, abs=1e-6)
+    assert c == pytest.approx(0.2, abs=1e-6)
+
+
+@pytest.mark.parametrize("phi", [0.1 * math.pi, 0.25 * math.pi, 0.5 * math.pi])
+def test_sprague_geers_phase_only(phi):
+    m, p, c = metrics.sprague_geers(REF, np.sin(2 * np.pi * T + phi))
+    assert m == pytest.approx(0.0, abs=1e-9)
+    assert p == pytest.approx(phi / math.pi, rel=1e-9)
+    assert c == pytest.approx(math.hypot(m, p))
+
+
+def test_sprague_geers_identity_and_opposite():
+    assert metrics.sprague_geers(REF, REF) == pytest.approx((0.0, 0.0, 0.0), abs=1e-7)
+    assert metrics.sprague_geers(REF, -REF)[1] == pytest.approx(1.0)
+
+
+def test_peak_difference_and_history_error():
+    assert metrics.peak_difference_pct([0.0, -2.0, 1.0], [0.0, 2.1, 0.0]) == pytest.approx(5.0)
+    assert metrics.max_norm_error([0.0, 2.0], [0.5, 2.0]) == pytest.approx(0.25)
+
+
+def test_observed_order_and_gci_by_hand():
+    # f = 1 + h^2 at h = 1, 2, 4: e21 = 3, e32 = 12 -> p = log(12/3)/log 2 = 2
+    f1, f2, f3 = 2.0, 5.0, 17.0
+    p = metrics.observed_order(f1, f2, f3, ratio=2.0)
+    assert p == pytest.approx(2.0)
+    # GCI = 1.25 |(5 - 2)/2| / (2^2 - 1) = 0.625
+    assert metrics.gci_fine(f1, f2, 2.0, p) == pytest.approx(0.625)
+    assert math.isnan(metrics.observed_order(1.0, 1.0, 1.0, 2.0))
+
+
+@pytest.mark.parametrize("d, expected", [(0.5, "exact"), (-1.0, "exact"), (3.0, "acceptable"),
+                                         (-5.0, "acceptable"), (5.01, "not acceptable"),
+                                         (float("nan"), "n/a")])
+def test_verdict_levels(d, expected):
+    assert metrics.verdict(d) == expected
+
+
+def test_verdict_levels_are_configurable():
+    assert metrics.verdict(3.0, exact_pct=5.0) == "exact"
+    assert metrics.verdict(3.0, acceptable_pct=2.0) == "not acceptable"
