@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: verify test test-all figures clean sysdeps
+.PHONY: verify test test-all bench clean sysdeps
 
 verify: $(STAMP)
 	$(PY) -m compare verify
@@ -16,6 +16,10 @@ test: $(STAMP)
 # The slow OpenSees convergence studies as well (minutes, not part of CI's budget).
 test-all: $(STAMP)
 	$(PY) -m pytest -q -m "slow or not slow"
+
+# Speed of both solvers as ratios measured in one run (prints a table; never a test).
+bench: $(STAMP)
+	$(PY) bench/benchmark.py
 
 sysdeps:
 	@$(PYTHON) tools/check_sysdeps.py

@@ -45,15 +45,26 @@ def phi2(x: np.ndarray) -> np.ndarray:
     return out
 
 
-def exp_convolution(lam: np.ndarray, mu: complex, tau: np.ndarray) -> np.ndarray:
-    """int_0^tau exp(lam (tau - s)) exp(mu s) ds for tau (nt,) and lam (m,) -> (nt, m)."""
-    tau = np.asarray(tau, dtype=float)[:, None]
-    lam = np.asarray(lam)[None, :]
-    d = (mu - lam) * tau
-    near = np.abs(d) < 1.0
+def exp_convolution(lam: np.ndarray, mu: complex, tau: np.ndarray,
+                    e_lam: np.ndarray | None = None) -> np.ndarray:
+    """int_0^tau exp(lam (tau - s)) exp(mu s) ds for tau (nt,) and lam (m,) -> (nt, m).
+
+    (exp(mu tau) - exp(lam tau)) / (mu - lam), or exp(lam tau) tau phi1((mu - lam) tau)
+    where |(mu - lam) tau| < 1 and the first form would cancel (at resonance it is 0/0).
+    `e_lam` = exp(lam tau) if the caller has it.
+    """
+    tau = np.asarray(tau, dtype=float)
+    lam = np.asarray(lam)
+    if e_lam is None:
+        e_lam = np.exp(np.outer(tau, lam))
+    diff = mu - lam
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        far = (np.exp(mu * tau) - np.exp(lam * tau)) / (mu - lam)
-    out = np.where(near, np.exp(lam * tau) * tau * phi1(np.where(near, d, 0.0)), far)
+        out = (np.exp(mu * tau)[:, None] - e_lam) / diff[None, :]
+    d = np.outer(tau, diff)
+    near = np.abs(d) < 1.0
+    if np.any(near):
+        rows, cols = np.nonzero(near)
+        out[rows, cols] = e_lam[rows, cols] * tau[rows] * phi1(d[rows, cols])
     return out
 
 
@@ -108,8 +119,9 @@ class ModalSystem:
         """
         tau = np.atleast_1d(np.asarray(tau, dtype=float))
         lam = self.lam
-        z = np.exp(np.outer(tau, lam)) * z0[None, :]
-        e0 = exp_convolution(lam, 0.0, tau)
+        e_lam = np.exp(np.outer(tau, lam))
+        z = e_lam * z0[None, :]
+        e0 = exp_convolution(lam, 0.0, tau, e_lam)
         z = z + self.g0[None, :] * e0
         if segment is None:
             return z
@@ -119,7 +131,7 @@ class ModalSystem:
         if segment.slope != 0.0:
             forcing = forcing + segment.slope * tau[:, None] ** 2 * phi2(np.outer(tau, lam))
         for coef, rate in segment.terms:
-            forcing = forcing + coef * np.exp(rate * shift) * exp_convolution(lam, rate, tau)
+            forcing = forcing + coef * np.exp(rate * shift) * exp_convolution(lam, rate, tau, e_lam)
         return z + self.g[None, :] * forcing
 
     def displacement_velocity(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

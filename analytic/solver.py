@@ -26,6 +26,7 @@ from .propagate import ModalSystem
 
 SWITCHING = ("none", "paper", "full")
 DAMPING = ("modal", "dashpot", "none")
+SCAN_WINDOW = 64          # check points evaluated at once when looking for the next switch
 
 
 @dataclass(frozen=True)
@@ -248,19 +249,22 @@ def _find_switch(system: ModalSystem, modes, z, ta: float, t_end: float, segment
         q, _ = system.displacement_velocity(system.propagate(zs, seg, t0, taus))
         return sign * (q @ modes.bearing)
 
-    zs = z
     for t0, t1, seg in _pieces(segments, ta, t_end):
+        # scan in windows, so the search stops at the next crossing instead of sampling
+        # the whole remaining record after every switch
         npts = max(2, int(math.ceil((t1 - t0) / h)) + 1)
-        taus = np.linspace(0.0, t1 - t0, npts)
-        vals = gap_at(seg, t0, zs, taus)
-        start = 1 if t0 == ta else 0   # at a switch instant b = 0: look strictly after it
-        hits = np.nonzero((vals[start + 1:] >= 0.0) & (vals[start:-1] < 0.0))[0]
-        if hits.size:
-            i = hits[0] + start
-            root = brentq(lambda tt: float(gap_at(seg, t0, zs, np.array([tt]))[0]),
-                          taus[i], taus[i + 1], xtol=1e-13, rtol=1e-15, maxiter=200)
-            return t0 + root
-        zs = system.propagate(zs, seg, t0, np.array([t1 - t0]))[0]
+        grid = np.linspace(0.0, t1 - t0, npts)
+        for lo in range(0, npts - 1, SCAN_WINDOW):
+            taus = grid[lo:lo + SCAN_WINDOW + 1]
+            vals = gap_at(seg, t0, z, taus)
+            skip = 1 if (lo == 0 and t0 == ta) else 0   # at a switch b = 0: look after it
+            hits = np.nonzero((vals[skip + 1:] >= 0.0) & (vals[skip:-1] < 0.0))[0]
+            if hits.size:
+                i = hits[0] + skip
+                root = brentq(lambda tt: float(gap_at(seg, t0, z, np.array([tt]))[0]),
+                              taus[i], taus[i + 1], xtol=1e-13, rtol=1e-15, maxiter=200)
+                return t0 + root
+        z = system.propagate(z, seg, t0, np.array([t1 - t0]))[0]
     return None
 
 
