@@ -19,7 +19,7 @@ from analytic.solver import bearing_dashpot, output_times
 from bridge import GroundMotion, Response
 
 from .model import Mesh, apply_gravity, build
-from .stepping import Stepper
+from .stepping import Stepper, run_transient
 
 SWITCHING = ("none", "paper", "full")
 DAMPING = ("modal", "dashpot", "none")
@@ -80,7 +80,35 @@ class Options:
         return Mesh(self.elements_per_span, self.pier_elements, self.mass)
 
 
-def _ground_series(motion: GroundMotion, t_grid: np.ndarray) -> None:
+@dataclass(frozen=True)
+class Plan:
+    """The time grids and derived constants of one run (shared with `fem.export`).
+
+    dt : output step [s]; t_out : output times [s]; substeps : analysis steps per output
+    step; series_grid : times [s] at which a harmonic motion is sampled; dashpot [N s/m].
+    """
+
+    dt: float
+    t_out: np.ndarray
+    substeps: int
+    series_grid: np.ndarray
+    dashpot: float
+
+    @classmethod
+    def of(cls, bridge, motion: GroundMotion, opts: Options) -> "Plan":
+        dt = opts.dt if opts.dt is not None else motion.default_dt()
+        substeps = max(1, math.ceil(dt / opts.max_step - 1e-9))
+        dashpot = bearing_dashpot(bridge) if opts.damping == "dashpot" else 0.0
+        return cls(dt, output_times(motion.t_end, dt), substeps,
+                   output_times(motion.t_end, dt / substeps), dashpot)
+
+    def stepper(self, bridge, model, opts: Options) -> Stepper:
+        return Stepper(bridge, model, opts.switching,
+                       bridge.bearing_damping_ratio if opts.damping == "modal" else None,
+                       self.dashpot, opts.modal_count, opts.max_halvings)
+
+
+def ground_series(motion: GroundMotion, t_grid: np.ndarray) -> None:
     """UniformExcitation patterns in Y (dir 2) and Z (dir 3).
 
     A harmonic component is sampled on `t_grid` (Newmark sees the load only at step ends);
@@ -122,46 +150,16 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     """
     opts = Options(**options)
     start = _time.perf_counter()
-    dt = opts.dt if opts.dt is not None else motion.default_dt()
-    t_out = output_times(motion.t_end, dt)
-    dashpot = bearing_dashpot(bridge) if opts.damping == "dashpot" else 0.0
-    model = build(bridge, opts.mesh, bearing=True, dashpot=dashpot)
+    plan = Plan.of(bridge, motion, opts)
+    model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot)
     apply_gravity(bridge, model)
     static_z = (ops.nodeDisp(model.girder_mid, 3), ops.nodeDisp(model.pier_top, 3))
-    stepper = Stepper(bridge, model, opts.switching,
-                      bridge.bearing_damping_ratio if opts.damping == "modal" else None,
-                      dashpot, opts.modal_count, opts.max_halvings)
+    stepper = plan.stepper(bridge, model, opts)
     damping_info = stepper.apply_modal_damping()
-    substeps = max(1, math.ceil(dt / opts.max_step - 1e-9))
-    _ground_series(motion, output_times(motion.t_end, dt / substeps))
-
-    names = ("girder_y", "pier_top_y", "girder_z", "pier_top_z", "contact_force",
-             "pier_base_moment", "bearing_force_y")
-    cols = {k: np.empty(t_out.size) for k in names}
-    state = np.empty(t_out.size, dtype=object)
-    coupling = np.empty(t_out.size, dtype=object)
-
-    def record(i: int) -> None:
-        cols["girder_y"][i] = ops.nodeDisp(model.girder_mid, 2)
-        cols["pier_top_y"][i] = ops.nodeDisp(model.pier_top, 2)
-        cols["girder_z"][i] = ops.nodeDisp(model.girder_mid, 3) - static_z[0]
-        cols["pier_top_z"][i] = ops.nodeDisp(model.pier_top, 3) - static_z[1]
-        force = ops.eleResponse(model.bearing, "basicForce")
-        cols["bearing_force_y"][i] = force[0]
-        cols["contact_force"][i] = -force[1]
-        # global end forces of the base element at its base node: Mx is the moment of the
-        # pier bending in the Y-Z plane, positive as E_c I_c y''(0) (checked in the tests)
-        cols["pier_base_moment"][i] = ops.eleResponse(model.base_element, "force")[3]
-        state[i] = stepper.vertical
-        coupling[i] = "coupled" if stepper.coupled else "decoupled"
-
-    record(0)
-    h = dt / substeps
-    for i in range(1, t_out.size):
-        for k in range(substeps):
-            stepper.advance(t_out[i - 1] + k * h, h)
-        record(i)
+    ground_series(motion, plan.series_grid)
+    cols = run_transient(stepper, plan.t_out, plan.substeps, static_z)
     ops.wipe()
+    dt, t_out = plan.dt, plan.t_out
 
     meta = {
         "solver": "opensees",
@@ -169,15 +167,13 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         "bridge": bridge.to_dict(),
         "motion": motion.describe(),
         "events": stepper.events,
-        "bearing_dashpot_N_s_per_m": dashpot,
+        "bearing_dashpot_N_s_per_m": plan.dashpot,
         "static_contact_force_N": float(cols["contact_force"][0]),
-        "stepping": {**stepper.summary(), "substeps": substeps, "analysis_step_s": h},
+        "stepping": {**stepper.summary(), "substeps": plan.substeps,
+                     "analysis_step_s": plan.dt / plan.substeps},
         "wall_time_s": _time.perf_counter() - start,
         **damping_info,
     }
     return Response.from_arrays(
-        t_out, meta, girder_y=cols["girder_y"], pier_top_y=cols["pier_top_y"],
-        bearing_y=cols["girder_y"] - cols["pier_top_y"], girder_z=cols["girder_z"],
-        pier_top_z=cols["pier_top_z"], contact_force=cols["contact_force"],
-        pier_base_moment=cols["pier_base_moment"], shear_key_force=np.zeros(t_out.size),
-        state=state, coupling=coupling, bearing_force_y=cols["bearing_force_y"])
+        t_out, meta, bearing_y=cols["girder_y"] - cols["pier_top_y"],
+        shear_key_force=np.zeros(t_out.size), **cols)

@@ -194,3 +194,39 @@ class Stepper:
     def summary(self) -> dict:
         return {"refactorizations": self.refactorizations, "late_switches": self.late_switches,
                 "event_substeps": self.event_substeps, "halved_steps": self.halvings}
+
+
+COLUMNS = ("girder_y", "pier_top_y", "girder_z", "pier_top_z", "contact_force",
+           "pier_base_moment", "bearing_force_y")
+
+
+def run_transient(stepper: Stepper, t_out, substeps: int, static_z) -> dict:
+    """Step the domain over the output grid `t_out` [s] with `substeps` steps per output
+    step; returns the recorded columns (SI), "state" and "coupling"."""
+    model = stepper.model
+    n = len(t_out)
+    cols = {k: np.empty(n) for k in COLUMNS}
+    state, coupling = [None] * n, [None] * n
+
+    def record(i: int) -> None:
+        cols["girder_y"][i] = ops.nodeDisp(model.girder_mid, 2)
+        cols["pier_top_y"][i] = ops.nodeDisp(model.pier_top, 2)
+        cols["girder_z"][i] = ops.nodeDisp(model.girder_mid, 3) - static_z[0]
+        cols["pier_top_z"][i] = ops.nodeDisp(model.pier_top, 3) - static_z[1]
+        force = ops.eleResponse(model.bearing, "basicForce")
+        cols["bearing_force_y"][i] = force[0]
+        cols["contact_force"][i] = -force[1]
+        # global end forces of the base element at its base node: Mx is the moment of the
+        # pier bending in the Y-Z plane, positive as E_c I_c y''(0) (checked in the tests)
+        cols["pier_base_moment"][i] = ops.eleResponse(model.base_element, "force")[3]
+        state[i] = stepper.vertical
+        coupling[i] = "coupled" if stepper.coupled else "decoupled"
+
+    record(0)
+    h = (t_out[1] - t_out[0]) / substeps if n > 1 else 0.0
+    for i in range(1, n):
+        for k in range(substeps):
+            stepper.advance(t_out[i - 1] + k * h, h)
+        record(i)
+    return {**cols, "state": np.array(state, dtype=object),
+            "coupling": np.array(coupling, dtype=object)}

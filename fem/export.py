@@ -1,0 +1,143 @@
+"""A standalone OpenSeesPy script of the generated model and analysis (`fem.export_script`).
+
+The model, gravity and ground-motion commands are recorded while they run, exactly as
+`fem.solve` issues them, and written out as plain `ops.` calls; the event-driven stepping
+(`fem.stepping`) is copied in from its source. The script needs only numpy and openseespy,
+runs the same analysis, prints the peaks and writes the histories to a CSV file, so a user
+can inspect and change the model without this project.
+"""
+from __future__ import annotations
+
+import inspect
+from contextlib import contextmanager
+from pathlib import Path
+
+import openseespy.opensees as ops
+
+from . import eigen, model as model_module, solver, stepping
+from .model import PARAMETERS, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, apply_gravity, build
+
+LONG_ARGUMENT_LISTS = 50
+
+
+class _Recorder:
+    """Forwards every `ops.<command>(...)` to openseespy and keeps it as a line of Python."""
+
+    def __init__(self):
+        self.lines: list[str] = []
+        self._arrays = 0
+
+    def __getattr__(self, name):
+        command = getattr(ops, name)
+
+        def call(*args):
+            if len(args) > LONG_ARGUMENT_LISTS and "-values" in args:   # a time series
+                split = args.index("-values") + 1
+                self._arrays += 1
+                var = f"_values_{self._arrays}"
+                self.lines.append(f"{var} = {list(args[split:])!r}")
+                self.lines.append(f"ops.{name}({', '.join(map(repr, args[:split]))}, *{var})")
+            else:
+                self.lines.append(f"ops.{name}({', '.join(map(repr, args))})")
+            return command(*args)
+        return call
+
+
+@contextmanager
+def _recording(recorder: _Recorder):
+    modules = (model_module, solver)
+    saved = [m.ops for m in modules]
+    try:
+        for m in modules:
+            m.ops = recorder
+        yield recorder
+    finally:
+        for m, original in zip(modules, saved):
+            m.ops = original
+
+
+HEADER = '''"""Standalone OpenSeesPy model of the two-span girder bridge, written by fem.export_script.
+
+Bridge: {bridge}
+Motion: {motion}
+Options: {options}
+
+Run it with plain `python {name}` (needs numpy and openseespy). It prints the peaks and
+writes the time histories [SI units] to {csv}. The model part below is the exact sequence of
+commands the workbench issued; the stepping part is the workbench's event-driven stepper:
+between bearing switches the model is linear (Linear -factorOnce), each vertical crossing is
+predicted inside its step and the step cut there, and the bearing springs are switched
+through ops.updateParameter.
+"""
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, field
+from types import SimpleNamespace
+
+import numpy as np
+import openseespy.opensees as ops
+
+ops.logFile("{log}", "-noEcho")
+'''
+
+
+def export_script(bridge, motion, path, **options) -> Path:
+    """Write a standalone OpenSeesPy script of `fem.solve(bridge, motion, **options)`.
+
+    The script reproduces `fem.solve`'s histories to round-off and writes them to
+    `<path stem>.csv` beside itself. Returns the path of the script.
+    """
+    opts = solver.Options(**options)
+    path = Path(path)
+    plan = solver.Plan.of(bridge, motion, opts)
+    recorder = _Recorder()
+    with _recording(recorder):
+        model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot)
+        apply_gravity(bridge, model)
+        recorder.lines.append("static_z = (ops.nodeDisp(MODEL.girder_mid, 3), "
+                              "ops.nodeDisp(MODEL.pier_top, 3))")
+        recorder.lines.append("STEPPER = Stepper(BRIDGE, MODEL, {!r}, {!r}, {!r}, {!r}, {!r})".format(
+            opts.switching, bridge.bearing_damping_ratio if opts.damping == "modal" else None,
+            plan.dashpot, opts.modal_count, opts.max_halvings))
+        recorder.lines.append("STEPPER.apply_modal_damping()")
+        solver.ground_series(motion, plan.series_grid)
+    ops.wipe()
+
+    model_ns = (f"MODEL = SimpleNamespace(girder_mid={model.girder_mid}, pier_top={model.pier_top}, "
+                f"bearing={model.bearing}, base_element={model.base_element}, "
+                f"node_mass={model.node_mass!r})")
+    bridge_ns = (f"BRIDGE = SimpleNamespace(bearing_kz={bridge.bearing_kz!r}, "
+                 f"bearing_kh={bridge.bearing_kh!r})")
+    constants = (f"P_KH_E, P_KH_ETA, P_KH_EPS, P_KZ_E = {P_KH_E}, {P_KH_ETA}, {P_KH_EPS}, {P_KZ_E}"
+                 f"  # bearing parameters {PARAMETERS!r}")
+    code = [
+        HEADER.format(bridge=bridge.to_dict(), motion=motion.describe(), options=options,
+                      name=path.name, csv=path.with_suffix(".csv").name, log="/dev/null"),
+        "# ---- the workbench's stepping (fem.stepping and fem.eigen.horizontal_modes) ----",
+        constants, "",
+        inspect.getsource(eigen.horizontal_modes), "",
+        inspect.getsource(stepping.ConvergenceError), "",
+        inspect.getsource(stepping.first_crossing), "",
+        inspect.getsource(stepping.Stepper), "",
+        f"COLUMNS = {stepping.COLUMNS!r}", "",
+        inspect.getsource(stepping.run_transient), "",
+        "# ---- the model, gravity and ground motion, as issued by fem.solve ----",
+        model_ns, bridge_ns, "",
+        *recorder.lines, "",
+        "# ---- the transient analysis ----",
+        f"T_OUT = {plan.dt!r} * np.arange({plan.t_out.size})",
+        f"cols = run_transient(STEPPER, T_OUT, {plan.substeps}, static_z)",
+        "for name in ('girder_y', 'pier_top_y', 'contact_force', 'pier_base_moment'):",
+        "    print(f'peak {name}: {np.max(np.abs(cols[name])):.6g}')",
+        "print(f'bearing switches: {len(STEPPER.events)}')",
+        "names = ['time', *COLUMNS]",
+        "table = np.column_stack([T_OUT] + [cols[c] for c in COLUMNS])",
+        f"np.savetxt(sys.argv[1] if len(sys.argv) > 1 else {path.with_suffix('.csv').name!r}, "
+        "table, delimiter=',', header=','.join(names), comments='', fmt='%.17g')",
+        "",
+    ]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(code))
+    return path

@@ -1,0 +1,31 @@
+"""fem.export_script: a standalone OpenSeesPy script that reproduces fem.solve (issue 4)."""
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+
+import fem
+from bridge import GroundMotion
+
+
+def test_exported_script_reproduces_fem_solve(baseline, tmp_path):
+    motion = GroundMotion.harmonic(0.2, t_end=1.0)        # four switches within 1 s
+    script = fem.export_script(baseline, motion, tmp_path / "bridge_model.py")
+    text = script.read_text()
+    for package in ("bridge", "analytic", "fem", "compare"):
+        assert f"import {package}" not in text and f"from {package}" not in text
+    env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin")}   # nothing of this project
+    out = tmp_path / "histories.csv"
+    run = subprocess.run([sys.executable, str(script), str(out)], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    assert "bearing switches:" in run.stdout
+    replay = pd.read_csv(out)
+    reference = fem.solve(baseline, motion)
+    assert len(reference.events) > 0
+    np.testing.assert_allclose(replay.time, reference.time, rtol=0, atol=1e-12)
+    for col in ("girder_y", "pier_top_y", "girder_z", "contact_force", "pier_base_moment"):
+        ref = reference.frame[col].to_numpy()
+        np.testing.assert_allclose(replay[col], ref, rtol=0, atol=1e-9 * np.max(np.abs(ref)))
