@@ -15,7 +15,7 @@ from pathlib import Path
 import openseespy.opensees as ops
 
 from . import eigen, model as model_module, solver, stepping
-from .model import PARAMETERS, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, apply_gravity, build
+from .model import PARAMETERS, P_KEY_E, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, apply_gravity, build
 
 LONG_ARGUMENT_LISTS = 50
 
@@ -94,7 +94,8 @@ def export_script(bridge, motion, path, **options) -> Path:
     plan = solver.Plan.of(bridge, motion, opts)
     recorder = _Recorder()
     with _recording(recorder):
-        model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot)
+        model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot,
+                      shear_keys=opts.shear_keys)
         apply_gravity(bridge, model)
         recorder.lines.append("static_z = (ops.nodeDisp(MODEL.girder_mid, 3), "
                               "ops.nodeDisp(MODEL.pier_top, 3))")
@@ -107,11 +108,13 @@ def export_script(bridge, motion, path, **options) -> Path:
 
     model_ns = (f"MODEL = SimpleNamespace(girder_mid={model.girder_mid}, pier_top={model.pier_top}, "
                 f"bearing={model.bearing}, base_element={model.base_element}, "
+                f"shear_keys={model.shear_keys!r}, "
                 f"node_mass={model.node_mass!r})")
     bridge_ns = (f"BRIDGE = SimpleNamespace(bearing_kz={bridge.bearing_kz!r}, "
-                 f"bearing_kh={bridge.bearing_kh!r})")
-    constants = (f"P_KH_E, P_KH_ETA, P_KH_EPS, P_KZ_E = {P_KH_E}, {P_KH_ETA}, {P_KH_EPS}, {P_KZ_E}"
-                 f"  # bearing parameters {PARAMETERS!r}")
+                 f"bearing_kh={bridge.bearing_kh!r}, shear_key_kp={bridge.shear_key_kp!r}, "
+                 f"shear_key_gap={bridge.shear_key_gap!r})")
+    constants = (f"P_KH_E, P_KH_ETA, P_KH_EPS, P_KZ_E = {P_KH_E}, {P_KH_ETA}, {P_KH_EPS}, {P_KZ_E}\n"
+                 f"P_KEY_E = {P_KEY_E!r}  # parameters: {PARAMETERS!r}")
     code = [
         HEADER.format(bridge=bridge.to_dict(), motion=motion.describe(), options=options,
                       name=path.name, csv=path.with_suffix(".csv").name, log="/dev/null"),

@@ -62,19 +62,26 @@ class Model:
     pier_elements: list[int]
     base_element: int
     bearing: int | None
+    shear_keys: dict
     node_mass: dict[int, float] = field(default_factory=dict)   # tributary mass [kg], for modes
 
 
 GIRDER_TRANSF, PIER_TRANSF = 1, 2
 MAT_KH_BASE, MAT_KZ, MAT_KH = 1, 2, 3
+MAT_KEY_BASE = {+1: 4, -1: 5}
+MAT_KEY = {+1: 6, -1: 7}
 BEARING_TAG = 9000
-#: OpenSees parameter tags of the bearing: (material number in the zeroLength, name)
+KEY_TAG = {+1: 9001, -1: 9002}
+#: OpenSees parameter tags: element, (material number in the zeroLength, name)
 P_KH_E, P_KH_ETA, P_KH_EPS, P_KZ_E = 1, 2, 3, 4
-PARAMETERS = {P_KH_E: ("1", "E"), P_KH_ETA: ("1", "eta"), P_KH_EPS: ("1", "epsInit"),
-              P_KZ_E: ("2", "E")}
+P_KEY_E = {+1: 5, -1: 6}
+PARAMETERS = {P_KH_E: (BEARING_TAG, "1", "E"), P_KH_ETA: (BEARING_TAG, "1", "eta"),
+              P_KH_EPS: (BEARING_TAG, "1", "epsInit"), P_KZ_E: (BEARING_TAG, "2", "E"),
+              P_KEY_E[+1]: (KEY_TAG[+1], "1", "E"), P_KEY_E[-1]: (KEY_TAG[-1], "1", "E")}
 
 
-def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0) -> Model:
+def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
+          shear_keys: bool = False) -> Model:
     """Wipe the domain and build the model of `bridge`.
 
     Parameters
@@ -85,6 +92,8 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0) -> Mod
         Whether the bearing joins girder and pier (contact state) or not (separated state).
     dashpot : float
         Viscous coefficient of the horizontal bearing [N s/m] (0: no dashpot).
+    shear_keys : bool
+        Whether the two shear keys (cushion K_p beyond the gap d) are modelled.
     """
     ops.wipe()
     ops.model("basic", "-ndm", 3, "-ndf", 6)
@@ -146,8 +155,21 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0) -> Mod
         ops.element("zeroLength", BEARING_TAG, pier_top, girder_mid, "-mat", MAT_KH, MAT_KZ,
                     "-dir", 2, 3)
         bearing_tag = BEARING_TAG
-        for tag, (mat, name) in PARAMETERS.items():
-            ops.parameter(tag, "element", BEARING_TAG, "material", mat, name)
+    key_tags = {}
+    if shear_keys:
+        # One key on each side of the girder on the cap beam: an elastic cushion K_p acting
+        # beyond the clear gap d, F = K_p (b - d) on the + side, K_p (b + d) on the - side,
+        # b = girder - pier top. Its E is 0 until the gap closes (switched by fem.stepping).
+        for side in (+1, -1):
+            ops.uniaxialMaterial("Elastic", MAT_KEY_BASE[side], 0.0)
+            ops.uniaxialMaterial("InitStrainMaterial", MAT_KEY[side], MAT_KEY_BASE[side],
+                                 -side * bridge.shear_key_gap)
+            ops.element("zeroLength", KEY_TAG[side], pier_top, girder_mid, "-mat", MAT_KEY[side],
+                        "-dir", 2)
+            key_tags[side] = KEY_TAG[side]
+    for tag, (element, mat, name) in PARAMETERS.items():
+        if element == BEARING_TAG and bearing or element in key_tags.values():
+            ops.parameter(tag, "element", element, "material", mat, name)
 
     node_mass = {tag: m_b * L / ne * (0.5 if tag in (girder_nodes[0], girder_nodes[-1]) else 1.0)
                  for tag in girder_nodes}
@@ -155,7 +177,8 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0) -> Mod
         share = 0.5 if tag in (pier_base, pier_top) else 1.0
         node_mass[tag] = m_c * H / npier * share + (bridge.cap_mass if tag == pier_top else 0.0)
     return Model(mesh, girder_nodes, pier_nodes, girder_mid, pier_top, pier_base,
-                 girder_elements, pier_elements, pier_elements[0], bearing_tag, node_mass)
+                 girder_elements, pier_elements, pier_elements[0], bearing_tag, key_tags,
+                 node_mass)
 
 
 def apply_gravity(bridge, model: Model) -> None:

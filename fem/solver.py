@@ -46,6 +46,10 @@ class Options:
         Mesh (see `fem.model.Mesh`).
     max_halvings : int
         How often a failing step is halved before the run stops with a `ConvergenceError`.
+    shear_keys : bool
+        Model the two shear keys (cushion K_p beyond the gap d, Eq 34). Off by default: the
+        analytic solver has no shear keys yet, and the matched comparison needs the same
+        physics on both sides.
     """
 
     switching: str = "full"
@@ -57,6 +61,7 @@ class Options:
     pier_elements: int = 10
     mass: str = "consistent"
     max_halvings: int = 6
+    shear_keys: bool = False
 
     def __post_init__(self) -> None:
         if self.switching not in SWITCHING:
@@ -151,7 +156,8 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     opts = Options(**options)
     start = _time.perf_counter()
     plan = Plan.of(bridge, motion, opts)
-    model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot)
+    model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot,
+                  shear_keys=opts.shear_keys)
     apply_gravity(bridge, model)
     static_z = (ops.nodeDisp(model.girder_mid, 3), ops.nodeDisp(model.pier_top, 3))
     stepper = plan.stepper(bridge, model, opts)
@@ -174,6 +180,5 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         "wall_time_s": _time.perf_counter() - start,
         **damping_info,
     }
-    return Response.from_arrays(
-        t_out, meta, bearing_y=cols["girder_y"] - cols["pier_top_y"],
-        shear_key_force=np.zeros(t_out.size), **cols)
+    return Response.from_arrays(t_out, meta, bearing_y=cols["girder_y"] - cols["pier_top_y"],
+                                **cols)

@@ -26,7 +26,7 @@ import numpy as np
 import openseespy.opensees as ops
 
 from .eigen import horizontal_modes
-from .model import P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, Model
+from .model import P_KEY_E, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, Model
 
 
 class ConvergenceError(RuntimeError):
@@ -68,6 +68,7 @@ class Stepper:
     max_halvings: int = 6
     vertical: str = "contact"
     coupled: bool = True
+    keys_engaged: dict = field(default_factory=lambda: {+1: False, -1: False})
     events: list = field(default_factory=list)
     refactorizations: int = 0
     late_switches: int = 0
@@ -114,6 +115,56 @@ class Stepper:
 
     def bearing_y(self) -> float:
         return ops.nodeDisp(self.model.girder_mid, 2) - ops.nodeDisp(self.model.pier_top, 2)
+
+    def bearing_y_rates(self) -> tuple[float, float, float]:
+        """Horizontal deformation b = y_girder - y_pier [m] and its two rates."""
+        top, mid = self.model.pier_top, self.model.girder_mid
+        return (ops.nodeDisp(mid, 2) - ops.nodeDisp(top, 2),
+                ops.nodeVel(mid, 2) - ops.nodeVel(top, 2),
+                ops.nodeAccel(mid, 2) - ops.nodeAccel(top, 2))
+
+    def _switch_functions(self) -> list[tuple[str, float, float, float, bool]]:
+        """(name, value, rate, acceleration, rising) of each function whose zero is a switch.
+
+        The vertical gap (Eq 1) and, with shear keys, b - d and b + d (Eq 34): a key engages
+        when |b| reaches d and releases when it falls back.
+        """
+        out = []
+        if self.switching != "none":
+            g, v, a = self.gap()
+            out.append(("vertical", g, v, a, self.vertical == "contact"))
+        if self.model.shear_keys:
+            b, v, a = self.bearing_y_rates()
+            d = self.bridge.shear_key_gap
+            for side in (+1, -1):
+                engaged = self.keys_engaged[side]
+                # +key: f = b - d, engage rising; -key: f = -(b + d), engage rising
+                f, fv, fa = side * b - d, side * v, side * a
+                out.append((f"key{side:+d}", f, fv, fa, not engaged))
+        return out
+
+    def _crossed(self, name: str, value: float) -> bool:
+        if name == "vertical":
+            return value >= 0.0 if self.vertical == "contact" else value <= 0.0
+        engaged = self.keys_engaged[+1 if name == "key+1" else -1]
+        return value <= 0.0 if engaged else value >= 0.0
+
+    def _switch(self, name: str, t: float, late: bool) -> None:
+        if name == "vertical":
+            self._set_vertical("separated" if self.vertical == "contact" else "contact", t, late)
+            return
+        side = +1 if name == "key+1" else -1
+        engage = not self.keys_engaged[side]
+        ops.updateParameter(P_KEY_E[side], self.bridge.shear_key_kp if engage else 0.0)
+        self.keys_engaged[side] = engage
+        self.events.append({"time": t, "kind": f"key{'+' if side > 0 else '-'} "
+                            f"{'impact' if engage else 'release'}", "late": late})
+        self._dirty = True
+
+    def key_force(self) -> float:
+        """Magnitude of the collision force on the shear keys, |F_col| [N] (Eq 33)."""
+        return sum(abs(ops.eleResponse(tag, "basicForce")[0])
+                   for tag in self.model.shear_keys.values())
 
     # ---- switching --------------------------------------------------------------------------
     def _set_vertical(self, state: str, t: float, late: bool) -> None:
@@ -169,27 +220,22 @@ class Stepper:
         t, t1 = t0, t0 + h_step
         while t < t1 - 1e-9 * h_step:
             h = h_step if t == t0 else t1 - t
-            tau = None
-            if self.switching != "none":
-                g, v, a = self.gap()
-                tau = first_crossing(g, v, a, h, rising=self.vertical == "contact")
-            if tau is not None and tau < h * (1.0 - 1e-9):
+            candidates = [(tau, name) for name, f, v, a, rising in self._switch_functions()
+                          if (tau := first_crossing(f, v, a, h, rising)) is not None
+                          and tau < h * (1.0 - 1e-9)]
+            if candidates:
+                tau, name = min(candidates)
                 self._analyze(tau, t)
                 t += tau
                 self.event_substeps += 1
-                self._set_vertical("separated" if self.vertical == "contact" else "contact",
-                                   t, late=False)
+                self._switch(name, t, late=False)
                 continue
             self._analyze(h, t)
             t = t1
-            if self.switching != "none":
-                g = self.gap()[0]
-                crossed = g >= 0.0 if self.vertical == "contact" else g <= 0.0
-                if crossed:
-                    if tau is None:
-                        self.late_switches += 1
-                    self._set_vertical("separated" if self.vertical == "contact" else "contact",
-                                       t, late=tau is None)
+            for name, f, *_ in self._switch_functions():
+                if self._crossed(name, f):
+                    self.late_switches += 1
+                    self._switch(name, t, late=True)
 
     def summary(self) -> dict:
         return {"refactorizations": self.refactorizations, "late_switches": self.late_switches,
@@ -197,7 +243,7 @@ class Stepper:
 
 
 COLUMNS = ("girder_y", "pier_top_y", "girder_z", "pier_top_z", "contact_force",
-           "pier_base_moment", "bearing_force_y")
+           "pier_base_moment", "bearing_force_y", "shear_key_force")
 
 
 def run_transient(stepper: Stepper, t_out, substeps: int, static_z) -> dict:
@@ -219,6 +265,7 @@ def run_transient(stepper: Stepper, t_out, substeps: int, static_z) -> dict:
         # global end forces of the base element at its base node: Mx is the moment of the
         # pier bending in the Y-Z plane, positive as E_c I_c y''(0) (checked in the tests)
         cols["pier_base_moment"][i] = ops.eleResponse(model.base_element, "force")[3]
+        cols["shear_key_force"][i] = stepper.key_force()
         state[i] = stepper.vertical
         coupling[i] = "coupled" if stepper.coupled else "decoupled"
 

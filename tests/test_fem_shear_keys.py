@@ -1,0 +1,39 @@
+"""OpenSees shear keys (issue 4): gap elements on both sides, events located in the step."""
+import numpy as np
+import pytest
+
+import fem
+from bridge import GroundMotion
+
+
+@pytest.fixture(scope="module")
+def keyed(baseline):
+    """T = 0.3 s: the bearing deformation reaches about 136 mm without keys, d = 50 mm."""
+    motion = GroundMotion.harmonic(0.3)
+    return fem.solve(baseline, motion, shear_keys=True), fem.solve(baseline, motion)
+
+
+def test_key_force_follows_the_cushion_law(baseline, keyed):
+    with_keys, _ = keyed
+    frame = with_keys.frame
+    d, kp = baseline.shear_key_gap, baseline.shear_key_kp
+    expected = kp * np.clip(np.abs(frame.bearing_y) - d, 0.0, None)
+    np.testing.assert_allclose(frame.shear_key_force, expected, atol=1e-6 * expected.max())
+    assert frame.shear_key_force.max() > 0.0
+    assert np.all(frame.shear_key_force[np.abs(frame.bearing_y) < d] == 0.0)
+
+
+def test_impacts_and_releases_alternate_per_key(keyed):
+    with_keys, _ = keyed
+    for side in "+-":
+        kinds = [ev["kind"] for ev in with_keys.events if ev["kind"].startswith(f"key{side}")]
+        assert all(a != b for a, b in zip(kinds, kinds[1:]))
+        assert not kinds or kinds[0].endswith("impact")
+    assert with_keys.meta["stepping"]["late_switches"] == 0
+
+
+def test_keys_limit_the_bearing_deformation(keyed):
+    with_keys, without = keyed
+    assert without.peak("bearing_y") > 0.1
+    assert with_keys.peak("bearing_y") < without.peak("bearing_y")
+    assert np.all(without.frame.shear_key_force == 0.0)      # off by default
