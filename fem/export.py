@@ -95,7 +95,8 @@ def export_script(bridge, motion, path, **options) -> Path:
     recorder = _Recorder()
     with _recording(recorder):
         model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot,
-                      shear_keys=opts.shear_keys)
+                      shear_keys=opts.shear_keys, bearing_kind=opts.bearing,
+                      friction=opts.friction)
         apply_gravity(bridge, model)
         recorder.lines.append("static_z = (ops.nodeDisp(MODEL.girder_mid, 3), "
                               "ops.nodeDisp(MODEL.pier_top, 3))")
@@ -108,7 +109,7 @@ def export_script(bridge, motion, path, **options) -> Path:
 
     model_ns = (f"MODEL = SimpleNamespace(girder_mid={model.girder_mid}, pier_top={model.pier_top}, "
                 f"bearing={model.bearing}, base_element={model.base_element}, "
-                f"shear_keys={model.shear_keys!r}, "
+                f"shear_keys={model.shear_keys!r}, bearing_kind={model.bearing_kind!r}, "
                 f"node_mass={model.node_mass!r})")
     bridge_ns = (f"BRIDGE = SimpleNamespace(bearing_kz={bridge.bearing_kz!r}, "
                  f"bearing_kh={bridge.bearing_kh!r}, shear_key_kp={bridge.shear_key_kp!r}, "

@@ -20,6 +20,7 @@ import openseespy.opensees as ops
 ops.logFile(os.devnull, "-noEcho")
 
 MASS_TYPES = ("consistent", "lumped")
+BEARINGS = ("switched", "friction")
 
 
 @dataclass(frozen=True)
@@ -63,12 +64,14 @@ class Model:
     base_element: int
     bearing: int | None
     shear_keys: dict
+    bearing_kind: str
     node_mass: dict[int, float] = field(default_factory=dict)   # tributary mass [kg], for modes
 
 
 GIRDER_TRANSF, PIER_TRANSF = 1, 2
 MAT_KH_BASE, MAT_KZ, MAT_KH = 1, 2, 3
 MAT_KEY_BASE = {+1: 4, -1: 5}
+MAT_FREE = 8
 MAT_KEY = {+1: 6, -1: 7}
 BEARING_TAG = 9000
 KEY_TAG = {+1: 9001, -1: 9002}
@@ -81,7 +84,8 @@ PARAMETERS = {P_KH_E: (BEARING_TAG, "1", "E"), P_KH_ETA: (BEARING_TAG, "1", "eta
 
 
 def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
-          shear_keys: bool = False) -> Model:
+          shear_keys: bool = False, bearing_kind: str = "switched",
+          friction: float = 10.0) -> Model:
     """Wipe the domain and build the model of `bridge`.
 
     Parameters
@@ -94,6 +98,14 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
         Viscous coefficient of the horizontal bearing [N s/m] (0: no dashpot).
     shear_keys : bool
         Whether the two shear keys (cushion K_p beyond the gap d) are modelled.
+    bearing_kind : {"switched", "friction"}
+        "switched": the zeroLength bearing whose springs fem.stepping switches (the
+        idealisation of the analytic model). "friction": a flatSliderBearing, elastic K_h in
+        shear up to a Coulomb capacity `friction` N, with a no-tension axial spring K_z: its
+        horizontal force vanishes with the normal force, with no switching logic at all.
+    friction : float
+        Coulomb friction coefficient of the "friction" bearing [-]; high, so that it sticks
+        while in contact.
     """
     ops.wipe()
     ops.model("basic", "-ndm", 3, "-ndf", 6)
@@ -143,8 +155,20 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
                     PIER_TRANSF, "-mass", m_c, *mass_flag)
         pier_elements.append(tag)
 
+    if bearing_kind not in BEARINGS:
+        raise ValueError(f"bearing must be one of {BEARINGS}, got {bearing_kind!r}")
     bearing_tag = None
-    if bearing:
+    if bearing and bearing_kind == "friction":
+        ops.frictionModel("Coulomb", 1, friction)
+        ops.uniaxialMaterial("Elastic", MAT_KZ, bridge.bearing_kz)    # made no-tension
+        ops.uniaxialMaterial("Elastic", MAT_FREE, 1.0)                # no moment, no torsion
+        # iNode: sliding surface on the pier; local x = global Z (axial), y = global Y
+        ops.element("flatSliderBearing", BEARING_TAG, pier_top, girder_mid, 1,
+                    bridge.bearing_kh, "-P", MAT_KZ, "-T", MAT_FREE, "-My", MAT_FREE,
+                    "-Mz", MAT_FREE, "-orient", 0.0, 0.0, 1.0, 0.0, 1.0, 0.0,
+                    "-iter", 100, 1e-3)
+        bearing_tag = BEARING_TAG
+    elif bearing:
         # Horizontal: Kelvin-Voigt spring wrapped in an initial strain, so that it can be
         # switched off (E, eta -> 0) and re-engaged unstrained at any deformation (epsInit).
         # Vertical: elastic K_z, switched off while the girder is lifted off the bearing.
@@ -168,7 +192,8 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
                         "-dir", 2)
             key_tags[side] = KEY_TAG[side]
     for tag, (element, mat, name) in PARAMETERS.items():
-        if element == BEARING_TAG and bearing or element in key_tags.values():
+        if element == BEARING_TAG and bearing and bearing_kind == "switched" \
+                or element in key_tags.values():
             ops.parameter(tag, "element", element, "material", mat, name)
 
     node_mass = {tag: m_b * L / ne * (0.5 if tag in (girder_nodes[0], girder_nodes[-1]) else 1.0)
@@ -178,7 +203,7 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
         node_mass[tag] = m_c * H / npier * share + (bridge.cap_mass if tag == pier_top else 0.0)
     return Model(mesh, girder_nodes, pier_nodes, girder_mid, pier_top, pier_base,
                  girder_elements, pier_elements, pier_elements[0], bearing_tag, key_tags,
-                 node_mass)
+                 bearing_kind, node_mass)
 
 
 def apply_gravity(bridge, model: Model) -> None:

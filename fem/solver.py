@@ -46,6 +46,14 @@ class Options:
         Mesh (see `fem.model.Mesh`).
     max_halvings : int
         How often a failing step is halved before the run stops with a `ConvergenceError`.
+    bearing : {"switched", "friction"}
+        "switched" (default): the bearing whose springs follow the switching policy, the
+        analytic model's idealisation. "friction": a flatSliderBearing that sticks (Coulomb
+        coefficient `friction`) while loaded and carries nothing horizontally when the girder
+        lifts, with no switching logic; it steps with Newton iterations (about ten times
+        slower) and needs `switching="full"`. It shows what the idealisation costs.
+    friction : float
+        Coulomb coefficient of the friction bearing [-], 10 by default (it sticks).
     shear_keys : bool
         Model the two shear keys (cushion K_p beyond the gap d, Eq 34). Off by default: the
         analytic solver has no shear keys yet, and the matched comparison needs the same
@@ -62,6 +70,8 @@ class Options:
     mass: str = "consistent"
     max_halvings: int = 6
     shear_keys: bool = False
+    bearing: str = "switched"
+    friction: float = 10.0
 
     def __post_init__(self) -> None:
         if self.switching not in SWITCHING:
@@ -79,6 +89,13 @@ class Options:
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
         self.mesh  # validates the mesh fields
+        if self.bearing not in ("switched", "friction"):
+            raise ValueError(f"bearing must be 'switched' or 'friction', got {self.bearing!r}")
+        if self.bearing == "friction" and self.switching != "full":
+            raise ValueError("bearing='friction' opens and closes by itself: it needs "
+                             f"switching='full', got {self.switching!r}")
+        if not (isinstance(self.friction, (int, float)) and self.friction > 0):
+            raise ValueError(f"friction must be a number > 0, got {self.friction!r}")
 
     @property
     def mesh(self) -> Mesh:
@@ -157,7 +174,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     start = _time.perf_counter()
     plan = Plan.of(bridge, motion, opts)
     model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot,
-                  shear_keys=opts.shear_keys)
+                  shear_keys=opts.shear_keys, bearing_kind=opts.bearing, friction=opts.friction)
     apply_gravity(bridge, model)
     static_z = (ops.nodeDisp(model.girder_mid, 3), ops.nodeDisp(model.pier_top, 3))
     stepper = plan.stepper(bridge, model, opts)

@@ -88,8 +88,12 @@ class Stepper:
         ops.constraints("Plain")
         ops.numberer("RCM")
         ops.system("FullGeneral" if self.modal_zeta is not None else "BandGeneral")
-        ops.test("NormDispIncr", 1e-10, 10, 0)
-        ops.algorithm("Linear", "-factorOnce")
+        if self.model.bearing_kind == "friction":     # nonlinear element: iterate
+            ops.test("NormDispIncr", 1e-9, 50, 0)
+            ops.algorithm("Newton")
+        else:
+            ops.test("NormDispIncr", 1e-10, 10, 0)
+            ops.algorithm("Linear", "-factorOnce")
         ops.integrator("Newmark", 0.5, 0.25)
         ops.analysis("Transient")
         self.refactorizations += 1
@@ -130,7 +134,7 @@ class Stepper:
         when |b| reaches d and releases when it falls back.
         """
         out = []
-        if self.switching != "none":
+        if self.switching != "none" and self.model.bearing_kind == "switched":
             g, v, a = self.gap()
             out.append(("vertical", g, v, a, self.vertical == "contact"))
         if self.model.shear_keys:
@@ -236,6 +240,26 @@ class Stepper:
                 if self._crossed(name, f):
                     self.late_switches += 1
                     self._switch(name, t, late=True)
+            if self.model.bearing_kind == "friction":
+                self._follow_friction_bearing(t)
+
+    def _follow_friction_bearing(self, t: float) -> None:
+        """The friction bearing opens and closes by itself: record its state at step ends."""
+        state = "contact" if self.contact_force() > 0.0 else "separated"
+        if state != self.vertical:
+            self.vertical, self.coupled = state, state == "contact"
+            self.events.append({"time": t, "kind": "separation" if state == "separated"
+                                else "recontact", "late": False, "resolution": "step"})
+
+    def contact_force(self) -> float:
+        """Vertical bearing force N, compression positive [N]."""
+        force = ops.eleResponse(self.model.bearing, "basicForce")
+        return -force[0] if self.model.bearing_kind == "friction" else -force[1]
+
+    def bearing_force_y(self) -> float:
+        """Horizontal bearing force [N] (spring + dashpot, or friction)."""
+        force = ops.eleResponse(self.model.bearing, "basicForce")
+        return force[1] if self.model.bearing_kind == "friction" else force[0]
 
     def summary(self) -> dict:
         return {"refactorizations": self.refactorizations, "late_switches": self.late_switches,
@@ -259,9 +283,8 @@ def run_transient(stepper: Stepper, t_out, substeps: int, static_z) -> dict:
         cols["pier_top_y"][i] = ops.nodeDisp(model.pier_top, 2)
         cols["girder_z"][i] = ops.nodeDisp(model.girder_mid, 3) - static_z[0]
         cols["pier_top_z"][i] = ops.nodeDisp(model.pier_top, 3) - static_z[1]
-        force = ops.eleResponse(model.bearing, "basicForce")
-        cols["bearing_force_y"][i] = force[0]
-        cols["contact_force"][i] = -force[1]
+        cols["bearing_force_y"][i] = stepper.bearing_force_y()
+        cols["contact_force"][i] = stepper.contact_force()
         # global end forces of the base element at its base node: Mx is the moment of the
         # pier bending in the Y-Z plane, positive as E_c I_c y''(0) (checked in the tests)
         cols["pier_base_moment"][i] = ops.eleResponse(model.base_element, "force")[3]
