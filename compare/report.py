@@ -21,7 +21,7 @@ REPORTS = Path(__file__).resolve().parent.parent / "reports"
 
 def _fmt(x, digits=2) -> str:
     if isinstance(x, (bool, np.bool_)):
-        return "yes" if x else "**no**"
+        return "yes" if x else "no"
     if x is None:
         return "—"
     if isinstance(x, (float, np.floating)):
@@ -87,6 +87,8 @@ SEPARATION_COLUMNS = {
     "first_separation_s": ("first at [s]", 4),
     "min_linear_contact_force_MN": ("min N, linear model [MN]", 2),
     "max_contact_force_MN": ("max N [MN]", 2),
+    "girder_peak_mm": ("girder peak [mm]", 2),
+    "girder_peak_no_vertical_mm": ("without vertical [mm]", 2),
     "bearing_peak_mm": ("bearing peak [mm]", 2),
     "bearing_peak_no_vertical_mm": ("without vertical [mm]", 2),
 }
@@ -232,8 +234,9 @@ def write(bridge: Bridge, results: dict, command: str, wall_time_s: float,
         separation.summary(sep),
         "",
         "At T = 0.2 s the paper reports seven separations and a horizontal relative "
-        "displacement of 44.98 mm without and 77.15 mm with the vertical excitation; the "
-        "bearing columns below are this model's counterpart.",
+        "displacement of 44.98 mm without and 77.15 mm with the vertical excitation (a factor "
+        "of 1.72), without saying relative to what. Below are both readings: the girder "
+        "relative to the ground, and the bearing deformation (girder minus pier top).",
         "",
         markdown_table(sep, SEPARATION_COLUMNS),
         "",

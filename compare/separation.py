@@ -4,9 +4,10 @@ The paper: at V/H = 0.65 and a_H = 0.5 g the girder separates at T = 0.2 s (seve
 F_min = 0) and not at T = 0.1 s or 0.5 s. This survey runs the analytic solver over
 T = 0.1 ... 0.5 s and reports, for each period, the number of separations, the first
 separation time, the minimum contact force of the linear (bilateral) model, whose sign says
-whether contact would be lost at all, and the peak bearing (girder minus pier top)
-displacement with and without the vertical excitation (the paper: 44.98 mm without and
-77.15 mm with it at T = 0.2 s).
+whether contact would be lost at all, and the peak girder displacement (relative to the
+ground) and bearing deformation (girder minus pier top) with and without the vertical
+excitation (the paper: a horizontal relative displacement of 44.98 mm without and 77.15 mm
+with it at T = 0.2 s, without saying relative to what).
 """
 from __future__ import annotations
 
@@ -45,6 +46,8 @@ def table(results: dict) -> pd.DataFrame:
             "min_linear_contact_force_MN": linear.frame.contact_force.min() / 1e6,
             "static_contact_force_MN": n0 / 1e6,
             "max_contact_force_MN": full.frame.contact_force.max() / 1e6,
+            "girder_peak_mm": 1e3 * full.peak("girder_y"),
+            "girder_peak_no_vertical_mm": 1e3 * results[("horizontal", T)].peak("girder_y"),
             "bearing_peak_mm": 1e3 * full.peak("bearing_y"),
             "bearing_peak_no_vertical_mm": 1e3 * results[("horizontal", T)].peak("bearing_y"),
             "paper_says_separates": paper.SEPARATION_CLAIM.get(round(float(T), 3)),
