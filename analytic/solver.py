@@ -119,14 +119,9 @@ def _pieces(segments, ta: float, tb: float):
 
 @dataclass
 class _Trace:
-    """Output-grid samples of one direction: modal displacement per output time."""
+    """The output grid [s], and which of its times fall inside an interval."""
 
     t_out: np.ndarray
-    values: dict
-
-    @classmethod
-    def empty(cls, t_out: np.ndarray, names) -> "_Trace":
-        return cls(t_out, {name: np.full(t_out.size, np.nan) for name in names})
 
     def mask(self, ta: float, tb: float, last: bool) -> np.ndarray:
         eps = 1e-12 * max(1.0, tb)
@@ -183,7 +178,7 @@ def _vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray) ->
 
     out = {k: np.full(t_out.size, np.nan) for k in ("girder_z", "pier_top_z", "contact_force")}
     state_col = np.empty(t_out.size, dtype=object)
-    trace = _Trace(t_out, {})
+    trace = _Trace(t_out)
 
     def recorder(state):
         fm = modes[state].fields
@@ -305,7 +300,7 @@ def _horizontal(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray, 
     names = ("girder_y", "pier_top_y", "pier_base_moment", "bearing_force_y", "energy")
     out = {k: np.full(t_out.size, np.nan) for k in names}
     coupling = np.empty(t_out.size, dtype=object)
-    trace = _Trace(t_out, {})
+    trace = _Trace(t_out)
 
     def energy(state, offset, q, qd):
         """Kinetic, beam strain and bearing strain energy [J] of modal states (rows)."""
