@@ -236,13 +236,19 @@ def _find_switch(system: ModalSystem, modes, z, ta: float, t_end: float, segment
     """First time after ta where the gap b(t) = w_girder(0) - u_pier(H) crosses zero.
 
     In contact N = -K_z b > 0, so separation is b rising through 0; separated, the gap b > 0
-    and re-contact is b falling through 0 (Eq 1).
+    and re-contact is b falling through 0 (Eq 1). Besides sign changes of b on the scan
+    grid, each extremum of b between two grid points (a sign change of its rate, which is
+    exact too) is checked, so a crossing that goes and comes back within one scan step, a
+    graze, is found as well.
     """
     sign = 1.0 if state == "contact" else -1.0   # look for sign * b >= 0
 
     def gap_at(seg, t0, zs, taus):
-        q, _ = system.displacement_velocity(system.propagate(zs, seg, t0, taus))
-        return sign * (q @ modes.bearing)
+        q, qd = system.displacement_velocity(system.propagate(zs, seg, t0, taus))
+        return sign * (q @ modes.bearing), sign * (qd @ modes.bearing)
+
+    def value(seg, t0, zs, which):
+        return lambda tt: float(gap_at(seg, t0, zs, np.array([tt]))[which][0])
 
     for t0, t1, seg in _pieces(segments, ta, t_end):
         # scan in windows, so the search stops at the next crossing instead of sampling
@@ -251,14 +257,27 @@ def _find_switch(system: ModalSystem, modes, z, ta: float, t_end: float, segment
         grid = np.linspace(0.0, t1 - t0, npts)
         for lo in range(0, npts - 1, SCAN_WINDOW):
             taus = grid[lo:lo + SCAN_WINDOW + 1]
-            vals = gap_at(seg, t0, z, taus)
+            vals, rates = gap_at(seg, t0, z, taus)
             skip = 1 if (lo == 0 and t0 == ta) else 0   # at a switch b = 0: look after it
-            hits = np.nonzero((vals[skip + 1:] >= 0.0) & (vals[skip:-1] < 0.0))[0]
-            if hits.size:
-                i = hits[0] + skip
-                root = brentq(lambda tt: float(gap_at(seg, t0, z, np.array([tt]))[0]),
-                              taus[i], taus[i + 1], xtol=1e-13, rtol=1e-15, maxiter=200)
-                return t0 + root
+            crossing = (vals[:-1] < 0.0) & (vals[1:] >= 0.0)
+            # near a maximum b is concave, so it stays below both end tangents: only where
+            # both tangents reach 0 inside the step can b reach it
+            step = np.diff(taus)
+            graze = ((rates[:-1] > 0.0) & (rates[1:] < 0.0) & (vals[:-1] < 0.0) & (vals[1:] < 0.0)
+                     & (vals[:-1] + rates[:-1] * step >= 0.0) & (vals[1:] - rates[1:] * step >= 0.0))
+            for i in np.flatnonzero(crossing | graze):
+                if i < skip:
+                    continue
+                left, right = taus[i], taus[i + 1]
+                if crossing[i]:
+                    return t0 + brentq(value(seg, t0, z, 0), left, right, xtol=1e-13,
+                                       rtol=1e-15, maxiter=200)
+                if rates[i] > 0.0 > rates[i + 1] and vals[i] < 0.0 and vals[i + 1] < 0.0:
+                    peak = brentq(value(seg, t0, z, 1), left, right, xtol=1e-13, rtol=1e-15,
+                                  maxiter=200)
+                    if value(seg, t0, z, 0)(peak) >= 0.0:
+                        return t0 + brentq(value(seg, t0, z, 0), left, peak, xtol=1e-13,
+                                           rtol=1e-15, maxiter=200)
         z = system.propagate(z, seg, t0, np.array([t1 - t0]))[0]
     return None
 

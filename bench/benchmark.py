@@ -56,7 +56,8 @@ def main(argv=None) -> int:
         for per_span in (10, 20, 40):
             row = []
             for h in steps.values():
-                row.append(timed(lambda: fem.solve(bridge, motion, switching="full", dt=0.001,
+                # output step = analysis step, so the column's step is the one used
+                row.append(timed(lambda: fem.solve(bridge, motion, switching="full", dt=h,
                                                    max_step=h, elements_per_span=per_span,
                                                    pier_elements=per_span // 2), 1))
             print(f"{per_span:<20}" + "".join(f"{t:>10.2f}" for t in row))

@@ -1,0 +1,88 @@
+"""Property tests over random but valid bridges (hypothesis): invariants of the physics.
+
+Each example is kept small (3 modes, short records) so that the whole module runs in
+about a minute; the invariants do not depend on the size.
+"""
+import math
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import analytic
+from analytic.members import members
+from analytic.modes import exact_modes, metric_for
+from bridge import Bridge, GroundMotion
+
+BASE = Bridge.baseline()
+
+bridges = st.builds(
+    lambda span, height, cap, kh, kz, ibz: BASE.replace(
+        span=span, pier_height=height, cap_mass=cap, bearing_kh=kh, bearing_kz=kz,
+        girder_inertia_vertical=ibz),
+    span=st.floats(20.0, 50.0), height=st.floats(4.0, 10.0), cap=st.floats(0.0, 4e5),
+    kh=st.floats(1e7, 1e10), kz=st.floats(1e8, 1e10), ibz=st.floats(5.0, 30.0))
+
+FAST = settings(max_examples=20, deadline=None,
+                suppress_health_check=[HealthCheck.too_slow])
+
+
+@FAST
+@given(bridges, st.sampled_from(["horizontal", "vertical"]))
+def test_contact_roots_lie_between_member_poles(bridge, direction):
+    girder, pier, K = members(bridge, direction)
+    omega = 2 * math.pi / analytic.periods(bridge, direction, "contact", 4)
+    poles = np.sort(np.concatenate([girder.frequencies(5), pier.frequencies(5)]))
+    for j, w in enumerate(omega):
+        assert poles[j] <= w <= poles[j + 1]
+        f = 1.0 + K * (girder.receptance(w) + pier.receptance(w))
+        assert abs(f) < 1e-6 * (1.0 + K * (abs(girder.receptance(w)) + abs(pier.receptance(w))))
+
+
+@FAST
+@given(bridges, st.sampled_from(["horizontal", "vertical"]),
+       st.sampled_from(["contact", "separated"]))
+def test_exact_modes_are_mass_orthonormal(bridge, direction, state):
+    metric = metric_for(bridge, direction, 4)
+    modes = exact_modes(bridge, direction, state, 4, metric)
+    gram = metric.gram(modes.fields, modes.fields)
+    np.testing.assert_allclose(gram, np.eye(gram.shape[0]), atol=1e-9)
+
+
+@FAST
+@given(bridges, st.floats(0.08, 0.6), st.floats(0.5, 8.0))
+def test_contact_state_is_linear_in_the_amplitude(bridge, period, amplitude):
+    kw = dict(vh=0.0, duration=0.4, t_end=0.5)
+    one = analytic.solve(bridge, GroundMotion.harmonic(period, amplitude=1.0, **kw),
+                         switching="none", n_modes=3)
+    many = analytic.solve(bridge, GroundMotion.harmonic(period, amplitude=amplitude, **kw),
+                          switching="none", n_modes=3)
+    for col in ("girder_y", "pier_top_y", "pier_base_moment"):
+        np.testing.assert_allclose(many.frame[col], amplitude * one.frame[col],
+                                   atol=1e-10 * max(many.peak(col), 1e-30))
+
+
+@FAST
+@given(bridges, st.floats(0.1, 0.4))
+def test_mirrored_motion_mirrors_the_horizontal_response(bridge, period):
+    t = np.linspace(0.0, 0.5, 501)
+    ag = 2.0 * np.sin(2 * np.pi * t / period)
+    plus = analytic.solve(bridge, GroundMotion.sampled(t, ag), switching="none", n_modes=3)
+    minus = analytic.solve(bridge, GroundMotion.sampled(t, -ag), switching="none", n_modes=3)
+    for col in ("girder_y", "pier_top_y", "bearing_y"):
+        np.testing.assert_allclose(minus.frame[col], -plus.frame[col],
+                                   atol=1e-10 * max(plus.peak(col), 1e-30))
+
+
+@FAST
+@given(bridges, st.floats(0.12, 0.4), st.floats(0.65, 2.0))
+def test_switching_keeps_complementarity_and_finite_values(bridge, period, vh):
+    resp = analytic.solve(bridge, GroundMotion.harmonic(period, vh=vh, duration=0.8, t_end=1.0),
+                          switching="full", n_modes=3)
+    frame = resp.frame
+    numeric = frame.drop(columns=["state", "coupling"])
+    assert np.all(np.isfinite(numeric.to_numpy(dtype=float)))
+    assert frame.contact_force.min() >= 0.0                      # Eq 1: N never negative
+    assert np.all(frame.contact_force[frame.state == "separated"] == 0.0)
+    times = [ev["time"] for ev in resp.events]
+    assert times == sorted(times)
