@@ -224,11 +224,15 @@ def _vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray) ->
 
 
 def check_step(modes, n: int, t_out: np.ndarray) -> float:
-    """Spacing [s] of the scan for sign changes of the gap: a tenth of the n-th exact mode's
-    period, and no coarser than the output step."""
-    omega_n = np.sort(modes.omega)[min(n, modes.omega.size) - 1]
+    """Spacing [s] of the scan for sign changes of the gap: a tenth of the shortest period
+    among the modes that carry the gap (|b_k| >= 5 % of the largest), and no coarser than
+    the output step. The static-correction Ritz modes can carry most of the gap (a stiff
+    bearing on a short span: periods of 2 ms with 3 exact modes reaching 19 ms), so the
+    number of exact modes alone does not set it."""
+    carrying = np.abs(modes.bearing) >= 0.05 * np.max(np.abs(modes.bearing))
+    shortest = 2.0 * math.pi / np.max(modes.omega[carrying])
     dt_out = t_out[1] - t_out[0] if t_out.size > 1 else t_out[-1]
-    return min(dt_out, 2.0 * math.pi / omega_n / 10.0)
+    return min(dt_out, shortest / 10.0)
 
 
 def _find_switch(system: ModalSystem, modes, z, ta: float, t_end: float, segments, state: str,

@@ -74,7 +74,7 @@ def test_mirrored_motion_mirrors_the_horizontal_response(bridge, period):
                                    atol=1e-10 * max(plus.peak(col), 1e-30))
 
 
-@FAST
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(bridges, st.floats(0.12, 0.4), st.floats(0.65, 2.0))
 def test_switching_keeps_complementarity_and_finite_values(bridge, period, vh):
     resp = analytic.solve(bridge, GroundMotion.harmonic(period, vh=vh, duration=0.8, t_end=1.0),
