@@ -12,6 +12,7 @@ switching model itself.
 """
 from __future__ import annotations
 
+import bisect
 import math
 import time as _time
 from dataclasses import asdict, dataclass
@@ -102,9 +103,16 @@ def output_times(t_end: float, dt: float) -> np.ndarray:
 
 # ---- piecewise driver -------------------------------------------------------------------------
 def _pieces(segments, ta: float, tb: float):
-    """Split [ta, tb] where the ground-acceleration expression changes: (t0, t1, segment|None)."""
+    """Split [ta, tb] where the ground-acceleration expression changes: (t0, t1, segment|None).
+
+    `segments` are sorted and do not overlap (bridge.GroundMotion.segments); a record has
+    one per sample interval, so they are found by bisection.
+    """
+    starts = [seg.t0 for seg in segments]
+    first = max(0, bisect.bisect_right(starts, ta) - 1)
+    last = bisect.bisect_left(starts, tb)
     cuts = {ta, tb}
-    for seg in segments:
+    for seg in segments[first:last + 1]:
         for t in (seg.t0, seg.t1):
             if ta < t < tb:
                 cuts.add(t)
@@ -112,7 +120,8 @@ def _pieces(segments, ta: float, tb: float):
     out = []
     for t0, t1 in zip(edges[:-1], edges[1:]):
         mid = 0.5 * (t0 + t1)
-        seg = next((s for s in segments if s.t0 <= mid < s.t1), None)
+        i = bisect.bisect_right(starts, mid) - 1
+        seg = segments[i] if i >= 0 and segments[i].t0 <= mid < segments[i].t1 else None
         out.append((t0, t1, seg))
     return out
 

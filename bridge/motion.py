@@ -189,6 +189,80 @@ class GroundMotion:
             raise ValueError("GroundMotion.time must be strictly increasing")
         return cls(kind="sampled", t_end=float(t[-1]), time=t, ag_h=ag_h, ag_v=ag_v)
 
+    @classmethod
+    def from_at2(cls, horizontal_path, vertical_path=None, vertical_delay: float = 0.0,
+                 pga: float | None = None, t_end: float | None = None) -> "GroundMotion":
+        """A motion from PEER NGA `.AT2` files (values in g).
+
+        Parameters
+        ----------
+        horizontal_path, vertical_path : paths of the two components (vertical optional)
+        vertical_delay : the vertical component starts this much later [s], >= 0
+        pga : scale both components by one factor so the horizontal peak is `pga` [m/s2]
+        t_end : end of the analysis [s]; zeros (free vibration) after the record
+        """
+        from .records import RecordError, read_at2
+        h = read_at2(horizontal_path)
+        v = read_at2(vertical_path) if vertical_path is not None else None
+        if v is not None and abs(v.dt - h.dt) > 1e-9 * h.dt:
+            raise RecordError(f"{vertical_path}: DT = {v.dt} s but {horizontal_path} has "
+                              f"DT = {h.dt} s (mismatched components)")
+        return cls._assemble(h.dt, h.accel, None if v is None else v.accel, vertical_delay,
+                             pga, t_end)
+
+    @classmethod
+    def from_table(cls, path, units: str = "m/s2", columns=(0, 1, 2), vertical_delay: float = 0.0,
+                   pga: float | None = None, t_end: float | None = None) -> "GroundMotion":
+        """A motion from a text/CSV table: time [s], horizontal, optional vertical, in `units`
+        ("m/s2", "g", "cm/s2"/"gal", "mm/s2"); the other keywords as in `from_at2`."""
+        from .records import read_table
+        t, h, v = read_table(path, units=units, columns=tuple(columns))
+        return cls._assemble(float(t[1] - t[0]), h, v, vertical_delay, pga, t_end)
+
+    @classmethod
+    def pulse(cls, period: float, peak_velocity: float, gamma: float = 2.0, phase: float = 0.0,
+              t0: float = 0.6, vh: float = 0.65, vertical_delay: float = 0.0, dt: float = 0.001,
+              t_end: float = 3.0) -> "GroundMotion":
+        """A near-fault velocity pulse (Mavroeidis & Papageorgiou 2003) sampled at dt [s].
+
+        The horizontal acceleration is the derivative of the pulse of period T_p [s], peak
+        velocity A [m/s], oscillation gamma and phase nu [rad] centred at t0 [s]; the vertical
+        one is `vh` times it, `vertical_delay` [s] later.
+        """
+        from .records import mavroeidis_papageorgiou
+        _check_positive("period", period)
+        _check_positive("peak_velocity", peak_velocity)
+        _check_positive("dt", dt)
+        _check_positive("t_end", t_end)
+        _check_non_negative("vh", vh)
+        _check_non_negative("vertical_delay", vertical_delay)
+        t = dt * np.arange(int(math.floor(t_end / dt + 1e-9)) + 1)
+        h = mavroeidis_papageorgiou(t, period, peak_velocity, gamma, phase, t0)
+        v = vh * mavroeidis_papageorgiou(t - vertical_delay, period, peak_velocity, gamma,
+                                         phase, t0)
+        return cls.sampled(t, h, v)
+
+    @classmethod
+    def _assemble(cls, dt, h, v, vertical_delay, pga, t_end) -> "GroundMotion":
+        _check_non_negative("vertical_delay", vertical_delay)
+        n = h.size
+        shift = int(round(vertical_delay / dt))
+        length = n + shift
+        if t_end is not None:
+            _check_positive("t_end", t_end)
+            length = max(length, int(math.floor(t_end / dt + 1e-9)) + 1)
+        ag_h = np.zeros(length)
+        ag_h[:n] = h
+        ag_v = np.zeros(length)
+        if v is not None:
+            m = min(v.size, length - shift)
+            ag_v[shift:shift + m] = v[:m]
+        if pga is not None:
+            _check_positive("pga", pga)
+            factor = pga / np.max(np.abs(ag_h))
+            ag_h, ag_v = ag_h * factor, ag_v * factor
+        return cls.sampled(dt * np.arange(length), ag_h, ag_v)
+
     # ---- evaluation ---------------------------------------------------------------------
     def has(self, direction: Direction) -> bool:
         """Whether the component in `direction` is non-zero somewhere."""

@@ -187,8 +187,8 @@ def write(bridge: Bridge, results: dict, command: str, wall_time_s: float,
         "## Conclusion",
         "",
         f"`make verify` result: **{'pass' if ok else 'FAIL'}** (every gated row within its "
-        "tolerance — pier top 2 %, girder and bearing 5 %, contact state 1 % — and every first "
-        "separation within one output step).",
+        "tolerance — pier top 2 %, girder and bearing 5 %, contact state 1 %, near-fault "
+        "pulse 2 % — and every first separation within one output step).",
         "",
         *conclusion(gated, budget),
         "",

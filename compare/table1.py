@@ -43,8 +43,12 @@ class Study:
     gate: bool = True
     periods: tuple[float, ...] = PERIODS_S
     note: str = ""
+    pulse: dict | None = None
 
     def motion(self, period: float) -> GroundMotion:
+        """The excitation of one row: harmonic of period T, or a pulse of period T_p [s]."""
+        if self.pulse is not None:
+            return GroundMotion.pulse(period, vh=self.vh, **self.pulse)
         return GroundMotion.harmonic(period, vh=self.vh)
 
     def cases(self, bridge: Bridge, period: float) -> tuple[Case, Case]:
@@ -74,7 +78,15 @@ DASHPOT_ONLY = Study(
     MATCHED, dict(switching="full", damping="dashpot"), gate=False,
     note="OpenSees: switching as the analytic side, but the bearing dashpot as its only damping.")
 
-GATED = (FIXED, DYNAMIC, CONTACT)
+PULSE = Study(
+    "pulse", "Near-fault velocity pulse (Mavroeidis-Papageorgiou), matched models", 0.65,
+    MATCHED, MATCHED, periods=(0.25,), pulse=dict(peak_velocity=0.25, gamma=2.0),
+    tolerance_pct={"pier_top_y": 2.0, "girder_y": 2.0, "bearing_y": 2.0},
+    note="T is the pulse period T_p; peak velocity 0.25 m/s (PGA 5.7 m/s2), gamma = 2, "
+         "nu = 0, centred at 0.6 s, vertical = 0.65 x horizontal; a record sampled at 1 ms, "
+         "linear between samples in both solvers.")
+
+GATED = (FIXED, DYNAMIC, CONTACT, PULSE)
 BUDGET = (PAPER_STYLE, LINEAR_ONLY, DASHPOT_ONLY)
 
 

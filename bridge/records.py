@@ -1,0 +1,169 @@
+"""Accelerogram files: PEER NGA `.AT2` and plain two- or three-column tables.
+
+Readers return SI samples and refuse, with the file and line named, a malformed header, a
+count that disagrees with it, non-numeric or NaN values and non-uniform time steps.
+
+AT2 layout (PEER NGA flatfile records): three free header lines, the third naming the
+units ("... IN UNITS OF G"), a fourth with the count and step, either
+"NPTS=  5000, DT=   .0050 SEC" (NGA-West2) or "5000    0.0050    NPTS, DT" (older files),
+then the values, several per line.
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+#: Standard gravity [m/s2], the "g" of accelerogram files.
+G0 = 9.80665
+
+UNITS = {"g": G0, "m/s2": 1.0, "cm/s2": 0.01, "gal": 0.01, "mm/s2": 0.001}
+
+_NEW = re.compile(r"NPTS\s*=\s*(\d+)\s*,\s*DT\s*=\s*([0-9.eE+-]+)", re.IGNORECASE)
+_OLD = re.compile(r"^\s*(\d+)\s+([0-9.eE+-]+)\s+NPTS", re.IGNORECASE)
+
+
+class RecordError(ValueError):
+    """A record file that cannot be read as it claims to be; the message names file and line."""
+
+
+@dataclass(frozen=True)
+class Record:
+    """One accelerogram component: uniform step dt [s], accelerations [m/s2]."""
+
+    dt: float
+    accel: np.ndarray
+    source: str
+
+    @property
+    def time(self) -> np.ndarray:
+        return self.dt * np.arange(self.accel.size)
+
+
+def _numbers(text: str, path: Path, line_no: int) -> list[float]:
+    values = []
+    for token in text.replace(",", " ").split():
+        try:
+            value = float(token)
+        except ValueError:
+            raise RecordError(f"{path}: line {line_no}: {token!r} is not a number") from None
+        if not math.isfinite(value):
+            raise RecordError(f"{path}: line {line_no}: value {token!r} is not finite")
+        values.append(value)
+    return values
+
+
+def read_at2(path) -> Record:
+    """Read a PEER NGA `.AT2` file (values in g) into SI units."""
+    path = Path(path)
+    lines = path.read_text().splitlines()
+    if len(lines) < 4:
+        raise RecordError(f"{path}: an AT2 file has 4 header lines, this one has {len(lines)} lines")
+    if not re.search(r"UNITS\s+OF\s+G\b", lines[2].upper()):
+        raise RecordError(f"{path}: line 3 must give the units as '... UNITS OF G', "
+                          f"got {lines[2].strip()!r}")
+    match = _NEW.search(lines[3]) or _OLD.search(lines[3])
+    if not match:
+        raise RecordError(f"{path}: line 4 must give 'NPTS= n, DT= dt SEC' (or 'n dt NPTS, DT'), "
+                          f"got {lines[3].strip()!r}")
+    npts, dt = int(match.group(1)), float(match.group(2))
+    if npts < 2 or not dt > 0.0:
+        raise RecordError(f"{path}: line 4: NPTS = {npts} and DT = {dt} are not a record")
+    values: list[float] = []
+    for number, line in enumerate(lines[4:], start=5):
+        values += _numbers(line, path, number)
+    if len(values) != npts:
+        raise RecordError(f"{path}: line 4 announces NPTS = {npts} but the file holds "
+                          f"{len(values)} values")
+    return Record(dt, G0 * np.array(values), str(path))
+
+
+def write_at2(path, dt: float, accel, title: str = "synthetic record") -> Path:
+    """Write accelerations [m/s2] at step dt [s] as a PEER NGA `.AT2` file (values in g)."""
+    path = Path(path)
+    accel_g = np.asarray(accel, dtype=float) / G0
+    # 10 significant digits: a written record reads back to 1e-10 relative
+    rows = [" ".join(f"{v: .9E}" for v in accel_g[i:i + 5]) for i in range(0, accel_g.size, 5)]
+    path.write_text("\n".join([
+        "PEER NGA STRONG MOTION DATABASE RECORD", title,
+        "ACCELERATION TIME SERIES IN UNITS OF G",
+        f"NPTS= {accel_g.size:7d}, DT= {dt:.7f} SEC", *rows]) + "\n")
+    return path
+
+
+def read_table(path, units: str = "m/s2", columns: tuple[int, ...] = (0, 1, 2)):
+    """Read a whitespace- or comma-separated table: time [s], horizontal, optional vertical.
+
+    Lines starting with '#' and a first non-numeric line (a header) are skipped. Returns
+    (time [s], horizontal [m/s2], vertical [m/s2] or None).
+    """
+    path = Path(path)
+    if units not in UNITS:
+        raise RecordError(f"{path}: units must be one of {sorted(UNITS)}, got {units!r}")
+    rows, first = [], None
+    for number, line in enumerate(path.read_text().splitlines(), start=1):
+        text = line.strip()
+        if not text or text.startswith("#"):
+            continue
+        if first is None and not re.match(r"^[-+0-9.]", text):
+            first = number                    # a header line
+            continue
+        first = first or number
+        values = _numbers(text, path, number)
+        if len(values) < max(columns[:2]) + 1:
+            raise RecordError(f"{path}: line {number}: {len(values)} columns, need at least "
+                              f"{max(columns[:2]) + 1}")
+        rows.append((number, values))
+    if len(rows) < 2:
+        raise RecordError(f"{path}: fewer than two data lines")
+    width = len(rows[0][1])
+    for number, values in rows:
+        if len(values) != width:
+            raise RecordError(f"{path}: line {number}: {len(values)} columns where the first "
+                              f"data line has {width} (mismatched components)")
+    data = np.array([v for _, v in rows])
+    t = data[:, columns[0]]
+    steps = np.diff(t)
+    bad = np.flatnonzero(np.abs(steps - steps[0]) > 1e-6 * abs(steps[0]))
+    if steps[0] <= 0.0 or bad.size:
+        i = int(bad[0]) + 1 if bad.size else 1
+        raise RecordError(f"{path}: line {rows[i][0]}: time step {steps[i - 1]:.6g} s differs "
+                          f"from the first step {steps[0]:.6g} s (non-uniform time steps)")
+    scale = UNITS[units]
+    horizontal = scale * data[:, columns[1]]
+    vertical = scale * data[:, columns[2]] if len(columns) > 2 and width > columns[2] else None
+    return t - t[0], horizontal, vertical
+
+
+def mavroeidis_papageorgiou(t, period: float, peak_velocity: float, gamma: float = 2.0,
+                            phase: float = 0.0, t0: float = 1.0) -> np.ndarray:
+    """Ground acceleration [m/s2] of the Mavroeidis-Papageorgiou (2003) velocity pulse.
+
+    v(t) = A/2 [1 + cos(2 pi f (t - t0) / gamma)] cos(2 pi f (t - t0) + nu) for
+    |t - t0| <= gamma / (2 f), zero elsewhere (BSSA 93(3):1099-1131, Eq 1), f = 1 / T_p.
+    Returned is its exact derivative.
+
+    Parameters
+    ----------
+    t : array of times [s]
+    period : pulse period T_p [s]
+    peak_velocity : A [m/s]
+    gamma : oscillation parameter (> 1) [-]
+    phase : nu [rad]
+    t0 : time of the envelope's peak [s]
+    """
+    if not period > 0 or not gamma > 1.0:
+        raise ValueError(f"pulse period must be > 0 and gamma > 1, got {period!r}, {gamma!r}")
+    t = np.asarray(t, dtype=float)
+    w = 2.0 * math.pi / period
+    tau = t - t0
+    inside = np.abs(tau) <= gamma / 2.0 * period
+    envelope = 1.0 + np.cos(w * tau / gamma)
+    d_envelope = -(w / gamma) * np.sin(w * tau / gamma)
+    carrier = np.cos(w * tau + phase)
+    d_carrier = -w * np.sin(w * tau + phase)
+    accel = 0.5 * peak_velocity * (d_envelope * carrier + envelope * d_carrier)
+    return np.where(inside, accel, 0.0)
