@@ -126,28 +126,23 @@ def _pieces(segments, ta: float, tb: float):
     return out
 
 
-@dataclass
-class _Trace:
-    """The output grid [s], and which of its times fall inside an interval."""
-
-    t_out: np.ndarray
-
-    def mask(self, ta: float, tb: float, last: bool) -> np.ndarray:
-        eps = 1e-12 * max(1.0, tb)
-        m = (self.t_out >= ta - eps) & (self.t_out < tb - eps)
-        if last:
-            m |= np.abs(self.t_out - tb) <= eps
-        return m
+def _output_mask(t_out: np.ndarray, ta: float, tb: float, last: bool) -> np.ndarray:
+    """Output times in [ta, tb), and tb itself when it ends the record."""
+    eps = 1e-12 * max(1.0, tb)
+    m = (t_out >= ta - eps) & (t_out < tb - eps)
+    if last:
+        m |= np.abs(t_out - tb) <= eps
+    return m
 
 
-def _advance(system: ModalSystem, z: np.ndarray, ta: float, tb: float, segments, trace: _Trace,
-             record, last: bool) -> np.ndarray:
+def _advance(system: ModalSystem, z: np.ndarray, ta: float, tb: float, segments,
+             t_out: np.ndarray, record, last: bool) -> np.ndarray:
     """Propagate z from ta to tb, calling record(mask, q, qdot) at the output times inside."""
     for t0, t1, seg in _pieces(segments, ta, tb):
         is_last = last and t1 == tb
-        m = trace.mask(t0, t1, is_last)
+        m = _output_mask(t_out, t0, t1, is_last)
         if np.any(m):
-            q, qd = system.displacement_velocity(system.propagate(z, seg, t0, trace.t_out[m] - t0))
+            q, qd = system.displacement_velocity(system.propagate(z, seg, t0, t_out[m] - t0))
             record(m, q, qd)
         z = system.propagate(z, seg, t0, np.array([t1 - t0]))[0]
     return z
@@ -187,7 +182,6 @@ def _vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray) ->
 
     out = {k: np.full(t_out.size, np.nan) for k in ("girder_z", "pier_top_z", "contact_force")}
     state_col = np.empty(t_out.size, dtype=object)
-    trace = _Trace(t_out)
 
     def recorder(state):
         fm = modes[state].fields
@@ -212,7 +206,7 @@ def _vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray) ->
             t_switch = _find_switch(systems[state], modes[state], z, t, t_end, segments, state,
                                     check_step(modes[state], n, t_out))
         tb = t_end if t_switch is None else t_switch
-        z_b = _advance(systems[state], z, t, tb, segments, trace, recorder(state),
+        z_b = _advance(systems[state], z, t, tb, segments, t_out, recorder(state),
                        last=t_switch is None)
         intervals.append((t, tb, state))
         if t_switch is None:
@@ -332,7 +326,6 @@ def _horizontal(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray, 
     names = ("girder_y", "pier_top_y", "pier_base_moment", "bearing_force_y", "energy")
     out = {k: np.full(t_out.size, np.nan) for k in names}
     coupling = np.empty(t_out.size, dtype=object)
-    trace = _Trace(t_out)
 
     def energy(state, offset, q, qd):
         """Kinetic, beam strain and bearing strain energy [J] of modal states (rows)."""
@@ -385,7 +378,7 @@ def _horizontal(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray, 
                              "after": snapshot(state, offset, q, qd)})
         system = system_for(state, offset)
         z = system.to_modal(q, qd)
-        z = _advance(system, z, t0, t1, segments, trace, recorder(state, offset),
+        z = _advance(system, z, t0, t1, segments, t_out, recorder(state, offset),
                      last=k == len(intervals) - 1)
         qq, qqd = system.displacement_velocity(z[None, :])
         q, qd, prev = qq[0], qqd[0], state

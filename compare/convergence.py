@@ -55,8 +55,7 @@ def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFram
             p_mesh = metrics.observed_order(*mesh, ratio=2.0)
             # the default OpenSees run is the finest step and the middle mesh
             err_step = metrics.gci_fine(step[0], step[1], 2.0, p_step)
-            p_m = p_mesh if p_mesh == p_mesh and p_mesh > 0 else 2.0
-            err_mesh = 1.25 * abs(mesh[1] - mesh[0]) * 2.0**p_m / (2.0**p_m - 1.0) / abs(mesh[1])
+            err_mesh = metrics.gci_coarse(mesh[0], mesh[1], 2.0, p_mesh)
             err_modes = abs(modes[0] - modes[2]) / abs(modes[2])
             diff = differences.loc[(differences.period_s == period)
                                    & (differences.quantity == label), "difference_pct"].iloc[0]

@@ -86,7 +86,22 @@ def gci_fine(f_fine: float, f_medium: float, ratio: float, order: float,
     value with about 95 % confidence. Where p is not defined (non-monotone), the theoretical
     order 2 of the Newmark and Hermite discretisations is used instead.
     """
-    p = order if math.isfinite(order) and order > 0 else 2.0
+    p = _order_or_theoretical(order)
     if f_fine == 0.0:
         return float("nan")
     return safety * abs((f_medium - f_fine) / f_fine) / (ratio**p - 1.0)
+
+
+def gci_coarse(f_fine: float, f_medium: float, ratio: float, order: float,
+               safety: float = 1.25) -> float:
+    """Grid convergence index of the coarser solution f_medium [-] (Roache [3]):
+    F_s |(f_medium - f_fine) / f_medium| r^p / (r^p - 1)."""
+    p = _order_or_theoretical(order)
+    if f_medium == 0.0:
+        return float("nan")
+    return safety * abs((f_medium - f_fine) / f_medium) * ratio**p / (ratio**p - 1.0)
+
+
+def _order_or_theoretical(order: float) -> float:
+    """The observed order, or 2 (Newmark, Hermite elements) where it is not defined."""
+    return order if math.isfinite(order) and order > 0 else 2.0

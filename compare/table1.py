@@ -128,7 +128,7 @@ def rows(study: Study, period: float, an: Response, fe: Response, exact_pct: flo
     return out
 
 
-def table(studies, bridge: Bridge, responses: dict, **verdict_levels) -> pd.DataFrame:
+def table(studies, responses: dict, **verdict_levels) -> pd.DataFrame:
     """All rows of `studies` from responses keyed (study name, period) -> (analytic, fe)."""
     out = []
     for study in studies:

@@ -29,8 +29,8 @@ def run(bridge: Bridge, progress: bool = True, exact_pct: float = 1.0,
     responses = {(s.name, p): (done[("an", s.name, p)], done[("fe", s.name, p)])
                  for s in (*table1.GATED, *table1.BUDGET) for p in s.periods}
     levels = dict(exact_pct=exact_pct, acceptable_pct=acceptable_pct)
-    gated = table1.table(table1.GATED, bridge, responses, **levels)
-    budget = table1.table(table1.BUDGET, bridge, responses, **levels)
+    gated = table1.table(table1.GATED, responses, **levels)
+    budget = table1.table(table1.BUDGET, responses, **levels)
     conv = convergence.table(table1.FIXED, {k: done[k] for k in conv_cases},
                              gated[gated.study == table1.FIXED.name])
     sep = separation.table({k: done[k] for k in sep_cases})

@@ -35,40 +35,42 @@ class FEModes:
         return 2.0 * math.pi / self.omega
 
 
-def classify(model: Model, count: int) -> tuple[np.ndarray, dict[str, list[int]]]:
-    """Run `ops.eigen(count)`; return all omegas and the 1-based mode numbers per direction."""
+def mode_table(model: Model, count: int):
+    """Run `ops.eigen(count)`; per mode, its kinetic-energy share and its participation in a
+    uniform motion, in X, Y and Z (tributary masses).
+
+    Returns (omega [rad/s] (k,), share (k, 3), participation (k, 3)).
+    """
     nodes = list(model.node_mass)
     mass = np.array([model.node_mass[n] for n in nodes])
     lam = np.asarray(ops.eigen("-fullGenLapack", count), dtype=float)
-    kept: dict[str, list[int]] = {"horizontal": [], "vertical": []}
+    share = np.zeros((lam.size, 3))
+    participation = np.zeros((lam.size, 3))
     for k in range(1, lam.size + 1):
         vec = np.array([ops.nodeEigenvector(n, k)[:3] for n in nodes])  # (nodes, 3)
         energy = (mass[:, None] * vec**2).sum(axis=0)
-        total = energy.sum()
-        if total == 0.0:
+        if energy.sum() == 0.0:
             continue
-        for direction, dof in DOF.items():
-            comp = vec[:, dof - 1]
-            share = energy[dof - 1] / total
-            participation = abs(mass @ comp) / math.sqrt(mass.sum() * energy[dof - 1] + 1e-300)
-            if share > 0.5 and participation > 1e-6:
-                kept[direction].append(k)
-    return np.sqrt(np.abs(lam)), kept
+        share[k - 1] = energy / energy.sum()
+        participation[k - 1] = np.abs(mass @ vec) / np.sqrt(mass.sum() * energy + 1e-300)
+    return np.sqrt(np.abs(lam)), share, participation
+
+
+def classify(model: Model, count: int) -> tuple[np.ndarray, dict[str, list[int]]]:
+    """All omegas [rad/s] and, per direction, the 1-based numbers of the modes a uniform
+    motion in it excites (energy mostly in it, participation not zero by symmetry)."""
+    omega, share, participation = mode_table(model, count)
+    kept = {direction: [k + 1 for k in range(omega.size)
+                        if share[k, dof - 1] > 0.5 and participation[k, dof - 1] > 1e-6]
+            for direction, dof in DOF.items()}
+    return omega, kept
 
 
 def horizontal_modes(model: Model, count: int) -> tuple[int, set[int]]:
-    """Run `ops.eigen(count)`; return the count and the 1-based numbers of the Y-dominant
-    modes (symmetric or not), the ones modal damping gives zeta (DESIGN.md §7)."""
-    nodes = list(model.node_mass)
-    mass = np.array([model.node_mass[n] for n in nodes])
-    lam = ops.eigen("-fullGenLapack", count)
-    horizontal = set()
-    for k in range(1, len(lam) + 1):
-        vec = np.array([ops.nodeEigenvector(n, k)[:3] for n in nodes])
-        energy = (mass[:, None] * vec**2).sum(axis=0)
-        if energy.sum() > 0.0 and energy[1] / energy.sum() > 0.5:
-            horizontal.add(k)
-    return len(lam), horizontal
+    """The number of modes and the 1-based numbers of the Y-dominant ones (symmetric or
+    not), which modal damping gives zeta (DESIGN.md §7)."""
+    omega, share, _ = mode_table(model, count)
+    return omega.size, {k + 1 for k in range(omega.size) if share[k, 1] > 0.5}
 
 
 def modes(bridge, direction: str, state: str, n: int, mesh: Mesh) -> FEModes:

@@ -119,8 +119,10 @@ def export_script(bridge, motion, path, **options) -> Path:
     code = [
         HEADER.format(bridge=bridge.to_dict(), motion=motion.describe(), options=options,
                       name=path.name, csv=path.with_suffix(".csv").name, log="/dev/null"),
-        "# ---- the workbench's stepping (fem.stepping and fem.eigen.horizontal_modes) ----",
+        "# ---- the workbench's stepping (fem.stepping, fem.eigen.mode_table/horizontal_modes) ----",
         constants, "",
+        "DOF = " + repr(eigen.DOF), "",
+        inspect.getsource(eigen.mode_table), "",
         inspect.getsource(eigen.horizontal_modes), "",
         inspect.getsource(stepping.ConvergenceError), "",
         inspect.getsource(stepping.first_crossing), "",

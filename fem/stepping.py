@@ -110,22 +110,12 @@ class Stepper:
         return {"modal_damping_modes": count, "damped_horizontal_modes": len(horizontal)}
 
     # ---- bearing kinematics -----------------------------------------------------------------
-    def gap(self) -> tuple[float, float, float]:
-        """Vertical bearing deformation w_girder - u_pier [m] and its two rates."""
+    def relative(self, dof: int) -> tuple[float, float, float]:
+        """Girder minus pier top in `dof` (2 = y, 3 = z) [m], and its two rates."""
         top, mid = self.model.pier_top, self.model.girder_mid
-        return (ops.nodeDisp(mid, 3) - ops.nodeDisp(top, 3),
-                ops.nodeVel(mid, 3) - ops.nodeVel(top, 3),
-                ops.nodeAccel(mid, 3) - ops.nodeAccel(top, 3))
-
-    def bearing_y(self) -> float:
-        return ops.nodeDisp(self.model.girder_mid, 2) - ops.nodeDisp(self.model.pier_top, 2)
-
-    def bearing_y_rates(self) -> tuple[float, float, float]:
-        """Horizontal deformation b = y_girder - y_pier [m] and its two rates."""
-        top, mid = self.model.pier_top, self.model.girder_mid
-        return (ops.nodeDisp(mid, 2) - ops.nodeDisp(top, 2),
-                ops.nodeVel(mid, 2) - ops.nodeVel(top, 2),
-                ops.nodeAccel(mid, 2) - ops.nodeAccel(top, 2))
+        return (ops.nodeDisp(mid, dof) - ops.nodeDisp(top, dof),
+                ops.nodeVel(mid, dof) - ops.nodeVel(top, dof),
+                ops.nodeAccel(mid, dof) - ops.nodeAccel(top, dof))
 
     def _switch_functions(self) -> list[tuple[str, float, float, float, bool]]:
         """(name, value, rate, acceleration, rising) of each function whose zero is a switch.
@@ -135,10 +125,10 @@ class Stepper:
         """
         out = []
         if self.switching != "none" and self.model.bearing_kind == "switched":
-            g, v, a = self.gap()
+            g, v, a = self.relative(3)      # the vertical gap w_girder - u_pier
             out.append(("vertical", g, v, a, self.vertical == "contact"))
         if self.model.shear_keys:
-            b, v, a = self.bearing_y_rates()
+            b, v, a = self.relative(2)
             d = self.bridge.shear_key_gap
             for side in (+1, -1):
                 engaged = self.keys_engaged[side]
@@ -187,7 +177,7 @@ class Stepper:
 
     def _set_coupling(self, coupled: bool) -> None:
         if coupled:
-            ops.updateParameter(P_KH_EPS, -self.bearing_y())
+            ops.updateParameter(P_KH_EPS, -self.relative(2)[0])
             ops.updateParameter(P_KH_E, self.bridge.bearing_kh)
             ops.updateParameter(P_KH_ETA, self.dashpot)
         else:

@@ -47,6 +47,8 @@ def test_observed_order_and_gci_by_hand():
     assert p == pytest.approx(2.0)
     # GCI = 1.25 |(5 - 2)/2| / (2^2 - 1) = 0.625
     assert metrics.gci_fine(f1, f2, 2.0, p) == pytest.approx(0.625)
+    # coarse: 1.25 |(5 - 2)/5| 2^2 / (2^2 - 1) = 1.0
+    assert metrics.gci_coarse(f1, f2, 2.0, p) == pytest.approx(1.0)
     assert math.isnan(metrics.observed_order(1.0, 1.0, 1.0, 2.0))
 
 
