@@ -80,7 +80,6 @@ class StateModes:
     fields : the mode shapes
     participation : (r,) Gamma_k = m(1, phi_k) [kg], the load of a unit ground acceleration
     bearing : (r,) b(phi_k) = phi_k(girder, 0) - phi_k(pier, H), bearing deformation per mode
-    n_exact : how many of the lowest modes are exact modes of the state
     rotation : (k, r) the modes in the orthonormal coordinates of the trial space, coef = T rotation
     """
 
@@ -91,7 +90,6 @@ class StateModes:
     fields: Fields
     participation: np.ndarray
     bearing: np.ndarray
-    n_exact: int
     rotation: np.ndarray
 
 
@@ -157,9 +155,8 @@ def _state_modes(bridge, direction: str, state: str, n: int) -> StateModes:
         raise ArithmeticError(f"{direction} {state}: non-positive Ritz eigenvalue {w2.min():.3e}")
     coef = T @ V
     fields = space.fields.combine(coef)
-    n_exact = n if state == "contact" else 2 * n
     return StateModes(direction, state, np.sqrt(w2), coef, fields,
-                      space.metric.rigid_overlap(fields), fields.bearing, n_exact, V)
+                      space.metric.rigid_overlap(fields), fields.bearing, V)
 
 
 def project(space: TrialSpace, source: StateModes, target: StateModes, q: np.ndarray) -> np.ndarray:

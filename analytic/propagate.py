@@ -73,15 +73,12 @@ class ModalSystem:
     """One state's modal equations, diagonalised for exact propagation.
 
     omega : (r,) circular frequencies [rad/s]
-    damping : (r, r) modal damping matrix C [1/s]
-    load : (r,) p, modal load per unit ground acceleration [N per m/s2 for unit-mass modes]
-    constant : (r,) f0, constant modal load (gravity, bearing pre-strain)
+    lam, V, Vinv : eigen-decomposition of the first-order operator
+    g, g0 : V^-1 applied to the modal load per unit ground acceleration p and to the
+        constant modal load f0 (gravity, bearing pre-strain)
     """
 
     omega: np.ndarray
-    damping: np.ndarray
-    load: np.ndarray
-    constant: np.ndarray
     lam: np.ndarray
     V: np.ndarray
     Vinv: np.ndarray
@@ -101,8 +98,7 @@ class ModalSystem:
         zeros = np.zeros(r)
         g = Vinv @ np.concatenate([zeros, load])
         g0 = Vinv @ np.concatenate([zeros, constant])
-        return cls(omega, np.asarray(damping, dtype=float), np.asarray(load, dtype=float),
-                   np.asarray(constant, dtype=float), lam, V, Vinv, g, g0)
+        return cls(omega, lam, V, Vinv, g, g0)
 
     @property
     def size(self) -> int:

@@ -204,7 +204,7 @@ def _vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray) ->
             t_switch = None
         else:
             t_switch = _find_switch(systems[state], modes[state], z, t, t_end, segments, state,
-                                    check_step(modes[state], n, t_out))
+                                    check_step(modes[state], t_out))
         tb = t_end if t_switch is None else t_switch
         z_b = _advance(systems[state], z, t, tb, segments, t_out, recorder(state),
                        last=t_switch is None)
@@ -226,7 +226,7 @@ def _vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray) ->
                      state_col, static_force)
 
 
-def check_step(modes, n: int, t_out: np.ndarray) -> float:
+def check_step(modes, t_out: np.ndarray) -> float:
     """Spacing [s] of the scan for sign changes of the gap: a tenth of the shortest period
     among the modes that carry the gap (|b_k| >= 5 % of the largest), and no coarser than
     the output step. The static-correction Ritz modes can carry most of the gap (a stiff

@@ -15,14 +15,12 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import openseespy.opensees as ops
 
-from analytic.solver import bearing_dashpot, output_times
+from analytic.solver import DAMPING, SWITCHING, bearing_dashpot, output_times
 from bridge import GroundMotion, Response
 
 from .model import Mesh, apply_gravity, build
 from .stepping import Stepper, run_transient
 
-SWITCHING = ("none", "paper", "full")
-DAMPING = ("modal", "dashpot", "none")
 
 
 @dataclass(frozen=True)
