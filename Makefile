@@ -5,10 +5,14 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: verify test test-all bench clean sysdeps
+.PHONY: verify figures test test-all bench clean sysdeps
 
 verify: $(STAMP)
 	$(PY) -m compare verify
+
+# The paper's Figs 5-15 regenerated (analytic; add ARGS=--opensees for spot checks).
+figures: $(STAMP)
+	$(PY) -m compare figures $(ARGS)
 
 test: $(STAMP)
 	$(PY) -m pytest -q
@@ -28,8 +32,8 @@ $(STAMP): pyproject.toml tools/check_sysdeps.py
 	@$(PYTHON) tools/check_sysdeps.py
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e ".[test]"
+	$(PY) -m pip install -q -e ".[test,dask]"
 	@touch $(STAMP)
 
 clean:
-	rm -rf $(VENV) reports/*.csv reports/*.md.tmp reports/*.png reports/*.json
+	rm -rf $(VENV) reports/*.csv reports/*.md.tmp reports/*.png reports/*.json reports/.cache

@@ -29,7 +29,7 @@ from functools import lru_cache
 import numpy as np
 
 from .members import members
-from .modes import STATES, Fields, MassMetric, exact_modes, metric_for, static_field
+from .modes import Fields, MassMetric, exact_modes, metric_for, static_field
 
 #: Directions of V whose Gram eigenvalue is below this fraction of the largest are dropped.
 #: Dropping more loses parts of the exact functions: at 1e-11 the static contact force of the
@@ -42,16 +42,18 @@ class TrialSpace:
     """The functions spanning V for one direction, with their defining properties.
 
     fields : the functions, each mass-normalized
-    home : for each function, the state whose eigen/static relation it satisfies
+    home : for each function, the coupling stiffness [N/m] of the state whose eigen/static
+        relation it satisfies (0 for the separated members)
     eigenvalue : omega^2 [rad2/s2] for an exact mode, NaN for a static shape
     load_scale : for a static shape r/|r|, 1/|r|, so that a_T(e, v) = load_scale m(1, v)
+    bearing_stiffness : K of the contact state [N/m]
     """
 
     direction: str
     n: int
     metric: MassMetric
     fields: Fields
-    home: tuple[str, ...]
+    home: np.ndarray
     eigenvalue: np.ndarray
     load_scale: np.ndarray
     bearing_stiffness: float
@@ -70,11 +72,16 @@ class TrialSpace:
         keep = evals > GRAM_CUTOFF * evals.max()
         return evecs[:, keep] / np.sqrt(evals[keep])
 
+    def coupling(self, state: str) -> float:
+        """The coupling stiffness [N/m] of a named state."""
+        return self.bearing_stiffness if state == "contact" else 0.0
+
 
 @dataclass(frozen=True)
 class StateModes:
     """Ritz modes of one state in the shared trial space, mass-orthonormal.
 
+    coupling : the stiffness [N/m] between girder (x = 0) and pier top (xi = H) in the state
     omega : (r,) circular frequencies, ascending [rad/s]
     coef : (f, r) coefficients over the trial functions
     fields : the mode shapes
@@ -84,7 +91,7 @@ class StateModes:
     """
 
     direction: str
-    state: str
+    coupling: float
     omega: np.ndarray
     coef: np.ndarray
     fields: Fields
@@ -93,69 +100,87 @@ class StateModes:
     rotation: np.ndarray
 
 
-def trial_space(bridge, direction: str, n: int) -> TrialSpace:
-    """V for `direction` with n exact modes per state and member (cached per bridge)."""
-    return _trial_space(bridge, direction, int(n))
+def trial_space(bridge, direction: str, n: int, extra: tuple[float, ...] = ()) -> TrialSpace:
+    """V for `direction` with n exact modes per state and member (cached per bridge).
+
+    extra : further coupling stiffnesses [N/m] whose exact modes and static shape join V, so
+        that those states' lowest n modes are exact as well (the shear-key states).
+    """
+    return _trial_space(bridge, direction, int(n), tuple(float(k) for k in extra))
 
 
 @lru_cache(maxsize=64)
-def _trial_space(bridge, direction: str, n: int) -> TrialSpace:
+def _trial_space(bridge, direction: str, n: int, extra: tuple[float, ...]) -> TrialSpace:
     metric = metric_for(bridge, direction, n)
+    _, _, K = members(bridge, direction)
+    # each member of V: (state kind, coupling stiffness it belongs to)
+    homes = [("contact", K), ("separated", 0.0)] + [("contact", k) for k in extra]
     parts, home, lam, scale = [], [], [], []
-    for state in STATES:
-        modes = exact_modes(bridge, direction, state, n, metric)
+    for state, k in homes:
+        modes = exact_modes(bridge, direction, state, n, metric, stiffness=k)
         parts.append(modes.fields)
-        home += [state] * modes.fields.count
+        home += [k] * modes.fields.count
         lam.append(modes.omega**2)
         scale.append(np.full(modes.fields.count, np.nan))
-    for state in STATES:
-        shape, _ = static_field(bridge, direction, state, metric)
+    for state, k in homes:
+        shape, _ = static_field(bridge, direction, state, metric, stiffness=k)
         norm = np.sqrt(metric.gram(shape, shape)[0, 0])
         parts.append(shape.combine(np.array([[1.0 / norm]])))
-        home.append(state)
+        home.append(k)
         lam.append(np.array([np.nan]))
         scale.append(np.array([1.0 / norm]))
-    _, _, K = members(bridge, direction)
     fields = Fields.stack(parts)
     gram = metric.gram(fields, fields)
-    return TrialSpace(direction, n, metric, fields, tuple(home), np.concatenate(lam),
+    return TrialSpace(direction, n, metric, fields, np.asarray(home), np.concatenate(lam),
                       np.concatenate(scale), K, gram, TrialSpace.orthonormalize(gram))
 
 
-def stiffness(space: TrialSpace, state: str) -> np.ndarray:
-    """The stiffness matrix a_S(e_i, e_j) of `state` over the trial functions (module notes)."""
-    K_state = space.bearing_stiffness if state == "contact" else 0.0
+def stiffness(space: TrialSpace, coupling: float) -> np.ndarray:
+    """The stiffness matrix a_S(e_i, e_j) over the trial functions of the state whose
+    girder-pier coupling is `coupling` [N/m] (module notes)."""
     gram = space.gram
     rigid = space.metric.rigid_overlap(space.fields)
     b = space.fields.bearing
     rows = np.empty_like(gram)
     for i, (home, lam, scale) in enumerate(zip(space.home, space.eigenvalue, space.load_scale)):
         base = scale * rigid if np.isnan(lam) else lam * gram[i]
-        K_home = space.bearing_stiffness if home == "contact" else 0.0
-        rows[i] = base + (K_state - K_home) * b[i] * b
+        rows[i] = base + (coupling - home) * b[i] * b
     asym = np.max(np.abs(rows - rows.T)) / np.max(np.abs(rows))
     if asym > 1e-6:
-        raise ArithmeticError(f"{space.direction} {state} stiffness not symmetric ({asym:.2e}): "
-                              "the trial functions do not satisfy their defining relations")
+        raise ArithmeticError(f"{space.direction} K = {coupling:.3g} N/m stiffness not symmetric "
+                              f"({asym:.2e}): the trial functions do not satisfy their defining "
+                              "relations")
     return 0.5 * (rows + rows.T)
 
 
-def state_modes(bridge, direction: str, state: str, n: int) -> StateModes:
-    """Ritz modes of `state` in the shared trial space (cached per bridge, direction, state, n)."""
-    return _state_modes(bridge, direction, state, int(n))
+def state_modes(bridge, direction: str, state: str, n: int,
+                extra: tuple[float, ...] = ()) -> StateModes:
+    """Ritz modes of `state` ("contact" or "separated") in the trial space (cached)."""
+    space = trial_space(bridge, direction, n, extra)
+    return coupled_modes(bridge, direction, space.coupling(state), n, extra)
+
+
+def coupled_modes(bridge, direction: str, coupling: float, n: int,
+                  extra: tuple[float, ...] = ()) -> StateModes:
+    """Ritz modes, in the trial space with `extra`, of the state whose girder-pier coupling
+    stiffness is `coupling` [N/m] (cached per bridge, direction, coupling, n, extra)."""
+    return _coupled_modes(bridge, direction, float(coupling), int(n),
+                          tuple(float(k) for k in extra))
 
 
 @lru_cache(maxsize=128)
-def _state_modes(bridge, direction: str, state: str, n: int) -> StateModes:
-    space = trial_space(bridge, direction, n)
+def _coupled_modes(bridge, direction: str, coupling: float, n: int,
+                   extra: tuple[float, ...]) -> StateModes:
+    space = _trial_space(bridge, direction, n, extra)
     T = space.orthonormal
-    Kt = T.T @ stiffness(space, state) @ T
+    Kt = T.T @ stiffness(space, coupling) @ T
     w2, V = np.linalg.eigh(0.5 * (Kt + Kt.T))
     if np.any(w2 <= 0.0):
-        raise ArithmeticError(f"{direction} {state}: non-positive Ritz eigenvalue {w2.min():.3e}")
+        raise ArithmeticError(f"{direction} K = {coupling:.3g} N/m: non-positive Ritz eigenvalue "
+                              f"{w2.min():.3e}")
     coef = T @ V
     fields = space.fields.combine(coef)
-    return StateModes(direction, state, np.sqrt(w2), coef, fields,
+    return StateModes(direction, coupling, np.sqrt(w2), coef, fields,
                       space.metric.rigid_overlap(fields), fields.bearing, V)
 
 

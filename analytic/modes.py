@@ -195,15 +195,18 @@ def metric_for(bridge, direction: str, n: int) -> MassMetric:
     return MassMetric(grid, girder.m, pier.m, pier.Ma)
 
 
-def exact_modes(bridge, direction: str, state: str, n: int, metric: MassMetric | None = None
-                ) -> ModeSet:
+def exact_modes(bridge, direction: str, state: str, n: int, metric: MassMetric | None = None,
+                stiffness: float | None = None) -> ModeSet:
     """The n lowest exact modes of `state` per member, mass-normalized.
 
     In contact: the n lowest coupled modes. Separated: n girder modes and n pier modes
-    (the paper's Eq 26 keeps i = 1..n of each), sorted by frequency.
+    (the paper's Eq 26 keeps i = 1..n of each), sorted by frequency. `stiffness` [N/m]
+    replaces the bearing's in contact: a shear key engaged couples the same two points
+    (Eq 34), through K_p alone or K_h + K_p.
     """
     _check(direction, state, n)
     girder, pier, K = members(bridge, direction)
+    K = K if stiffness is None else stiffness
     metric = metric or metric_for(bridge, direction, n)
     pts = (metric.grid.x, metric.grid.xi)
 
@@ -235,15 +238,18 @@ def exact_modes(bridge, direction: str, state: str, n: int, metric: MassMetric |
                    tuple(parts[i] for i in order))
 
 
-def static_field(bridge, direction: str, state: str, metric: MassMetric) -> tuple[Fields, float]:
+def static_field(bridge, direction: str, state: str, metric: MassMetric,
+                 stiffness: float | None = None) -> tuple[Fields, float]:
     """Static response to a unit uniform acceleration load (density m, M_a at the cap).
 
     Returns the field and the bearing force on the girder [N per m/s2] (0 when separated).
+    `stiffness` [N/m] replaces the bearing's in contact, as in `exact_modes`.
     Gravity is this load times -g in the vertical direction; a ground acceleration a(t) loads
     the structure with -a(t) times it. In contact the bearing force follows from
     compatibility, F = (u_p(H) - y_g(0)) / (1/K + c_g + c_p) with the members' flexibilities.
     """
     girder, pier, K = members(bridge, direction)
+    K = K if stiffness is None else stiffness
     if state == "contact":
         a_g = float(girder.static_uniform(np.array([0.0]))[0])
         c_g = float(girder.static_point(np.array([0.0]))[0])

@@ -112,9 +112,18 @@ class ModalSystem:
 
         `segment` is the `bridge.Segment` of the ground acceleration that covers
         [t0, t0 + max(tau)], or None for no ground acceleration.
+
+        Away from resonance the solution is written as free vibration plus the particular
+        solution of each forcing term, z = e^(lam tau) (z0 - P(0)) + P(tau): one exponential
+        per mode and one per term, no division over the time grid. Within 1e-6 relative of a
+        resonance, where that splitting cancels, the convolution form below is used instead.
         """
         tau = np.atleast_1d(np.asarray(tau, dtype=float))
         lam = self.lam
+        rates = [rate for _, rate in segment.terms] if segment is not None else []
+        scale = np.max(np.abs(lam))
+        if all(np.min(np.abs(rate - lam)) > 1e-6 * scale for rate in rates):
+            return self._propagate_particular(z0, segment, t0, tau)
         e_lam = np.exp(np.outer(tau, lam))
         z = e_lam * z0[None, :]
         e0 = exp_convolution(lam, 0.0, tau, e_lam)
@@ -129,6 +138,38 @@ class ModalSystem:
         for coef, rate in segment.terms:
             forcing = forcing + coef * np.exp(rate * shift) * exp_convolution(lam, rate, tau, e_lam)
         return z + self.g[None, :] * forcing
+
+    def _propagate_particular(self, z0, segment, t0: float, tau: np.ndarray) -> np.ndarray:
+        """`propagate` by particular solutions (lam != 0 always: every omega > 0).
+
+        z' = lam z + g0 + g a(t0 + tau), with a = c + s tau + sum_j c_j e^(mu_j tau):
+        P = -(g0 + g c) / lam - g s (tau / lam + 1 / lam^2) + sum_j g c_j e^(mu_j tau) / (mu_j - lam).
+        """
+        lam = self.lam
+        steady = -self.g0 / lam
+        slope = 0.0
+        terms = []
+        if segment is not None:
+            shift = t0 - segment.t0
+            steady = steady - self.g * (segment.const + segment.slope * shift) / lam
+            slope = segment.slope
+            if slope != 0.0:
+                steady = steady - self.g * slope / lam**2
+            terms = [(self.g * (coef * np.exp(rate * shift)) / (rate - lam), rate)
+                     for coef, rate in segment.terms]
+        start = steady + sum((d for d, _ in terms), np.zeros_like(lam))
+        z = np.exp(np.outer(tau, lam)) * (z0 - start)[None, :] + steady[None, :]
+        if slope != 0.0:
+            z = z - np.outer(tau, self.g * slope / lam)
+        for d, rate in terms:
+            z = z + np.outer(np.exp(rate * tau), d)
+        return z
+
+    def observer(self, vectors: np.ndarray) -> np.ndarray:
+        """(2r, 2w) map from modal-state rows to [vectors^T q, vectors^T q'] for (r, w)
+        `vectors`: the watched combinations without forming q and q' themselves."""
+        r = self.size
+        return np.concatenate([self.V[:r].T @ vectors, self.V[r:].T @ vectors], axis=1)
 
     def displacement_velocity(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, q') from modal-state rows z (nt, 2r) -> each (nt, r), real."""

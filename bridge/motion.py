@@ -8,6 +8,7 @@ solver samples them on its own time grid.
 """
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass, field
 from typing import Literal
@@ -319,9 +320,12 @@ class GroundMotion:
             return {"kind": "harmonic", "period_s": self.period, "amplitude_m_s2": self.amplitude,
                     "vh": self.vh, "vh_model": self.vh_model, "duration_s": self.duration,
                     "delay_s": self.delay, "t_end_s": self.t_end}
+        digest = hashlib.sha256(b"".join(np.ascontiguousarray(a, dtype=float).tobytes()
+                                         for a in (self.time, self.ag_h, self.ag_v)))
         return {"kind": "sampled", "samples": int(self.time.size), "t_end_s": self.t_end,
                 "pga_h_m_s2": float(np.max(np.abs(self.ag_h))),
-                "pga_v_m_s2": float(np.max(np.abs(self.ag_v)))}
+                "pga_v_m_s2": float(np.max(np.abs(self.ag_v))),
+                "sha256": digest.hexdigest()[:16]}
 
     def _samples(self, direction: Direction) -> np.ndarray:
         return self.ag_h if direction == "horizontal" else self.ag_v

@@ -90,6 +90,20 @@ class Bridge:
         Clear gap d between girder and each shear key [m].
     gravity : float
         Gravitational acceleration g [m/s2].
+    pier_concrete_strength : float
+        Design compressive strength f_c of the pier concrete (Eq 32) [Pa].
+    pier_steel_yield : float
+        Design yield strength f_y of the pier's longitudinal bars (Eq 32) [Pa].
+    pier_steel_ratio : float
+        Longitudinal reinforcement ratio A_s / A_c of the pier [-].
+    pier_steel_cover : float
+        Distance from the pier surface to the bars' centroid circle, r - r_s [m].
+    shear_key_friction : float
+        Shear-friction coefficient mu of Eq 37 [-].
+    shear_key_area_vf, shear_key_area_vs : float
+        Areas of the bars crossing the shear plane and the key-base interface (Eq 37) [m2].
+    shear_key_strength_vf, shear_key_strength_vs : float
+        Their yield strengths (Eq 37) [Pa].
     variant : str
         Name of the variant of the baseline file this set came from (informative only).
     """
@@ -111,15 +125,27 @@ class Bridge:
     shear_key_kp: float
     shear_key_gap: float
     gravity: float
+    pier_concrete_strength: float
+    pier_steel_yield: float
+    pier_steel_ratio: float
+    pier_steel_cover: float
+    shear_key_friction: float
+    shear_key_area_vf: float
+    shear_key_strength_vf: float
+    shear_key_area_vs: float
+    shear_key_strength_vs: float
     variant: str = field(default="custom", compare=False)
 
     # Fields that must be strictly positive (lengths, stiffnesses, masses, moduli).
     _POSITIVE = (
         "span", "girder_density", "girder_modulus", "girder_area", "girder_inertia_transverse",
         "girder_inertia_vertical", "pier_height", "pier_modulus", "pier_area", "pier_density",
-        "bearing_kh", "bearing_kz", "shear_key_kp", "shear_key_gap",
+        "bearing_kh", "bearing_kz", "shear_key_kp", "shear_key_gap", "pier_concrete_strength",
+        "pier_steel_yield", "shear_key_friction", "shear_key_strength_vf",
+        "shear_key_strength_vs",
     )
-    _NON_NEGATIVE = ("cap_mass", "gravity")
+    _NON_NEGATIVE = ("cap_mass", "gravity", "pier_steel_ratio", "pier_steel_cover",
+                     "shear_key_area_vf", "shear_key_area_vs")
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -142,6 +168,13 @@ class Bridge:
                 "Bridge.bearing_damping_ratio must be in [0, 1), "
                 f"got {self.bearing_damping_ratio!r}"
             )
+        if self.pier_steel_ratio >= 0.1:
+            raise ValueError("Bridge.pier_steel_ratio must be in [0, 0.1) (A_s / A_c), "
+                             f"got {self.pier_steel_ratio!r}")
+        radius = math.sqrt(self.pier_area / math.pi)
+        if self.pier_steel_cover >= radius:
+            raise ValueError(f"Bridge.pier_steel_cover must be < the pier radius {radius:.4g} m, "
+                             f"got {self.pier_steel_cover!r}")
 
     # ---- construction -------------------------------------------------------------------
     @classmethod

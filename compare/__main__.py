@@ -34,10 +34,16 @@ def cmd_case(args) -> int:
     import fem
     from bridge import GroundMotion
     bridge = _bridge(args)
-    vh = args.vh if args.vh == "dynamic" else float(args.vh)
+    try:
+        vh = args.vh if args.vh == "dynamic" else float(args.vh)
+    except ValueError:
+        raise ValueError(f"--vh must be a number or 'dynamic', got {args.vh!r}") from None
     motion = GroundMotion.harmonic(args.period, amplitude=args.amplitude, vh=vh)
     solver = analytic if args.solver == "analytic" else fem
-    resp = solver.solve(bridge, motion, switching=args.switching)
+    options = dict(switching=args.switching, shear_keys=args.shear_keys)
+    if args.solver == "analytic":
+        options["n_modes"] = args.n_modes
+    resp = solver.solve(bridge, motion, **options)
     for col in ("pier_top_y", "girder_y", "bearing_y"):
         print(f"peak {col}: {1e3 * resp.peak(col):.3f} mm")
     print(f"peak contact force: {resp.frame['contact_force'].max() / 1e6:.3f} MN, "
@@ -50,6 +56,63 @@ def cmd_case(args) -> int:
     return 0
 
 
+def _executor(args):
+    if getattr(args, "scheduler", None):
+        from .sweep import dask_executor
+        return dask_executor(args.scheduler)
+    return None
+
+
+def _cache(args):
+    from .sweep import DEFAULT_CACHE
+    return None if args.no_cache else DEFAULT_CACHE
+
+
+def cmd_study(args) -> int:
+    from . import studies
+    names = list(studies.STUDIES) if args.command == "figures" else args.names
+    results = studies.run(names, variant=args.variant, executor=_executor(args),
+                          cache=_cache(args), progress=not args.quiet, opensees=args.opensees)
+    for r in results:
+        verdicts = ", ".join(c.verdict for c in r.claims)
+        print(f"{r.name}: reports/{r.figure}, reports/{r.table} ({verdicts})")
+    print("wrote reports/studies.md")
+    return 0
+
+
+def load_sweep(path: str):
+    """A `compare.sweep.Sweep` from a TOML file (see the README for its layout)."""
+    import tomllib
+    from pathlib import Path
+
+    from .sweep import Sweep
+    with Path(path).open("rb") as f:
+        spec = tomllib.load(f)
+    known = {"name", "solver", "variant", "motion", "bridge", "options"}
+    unknown = set(spec) - known
+    if unknown:
+        raise ValueError(f"{path}: unknown keys {sorted(unknown)}; known: {sorted(known)}")
+    if "motion" not in spec:
+        raise ValueError(f"{path}: a [motion] table with at least 'period' is required")
+    return Sweep(name=str(spec.get("name", Path(path).stem)), motion=spec["motion"],
+                 bridge=spec.get("bridge", {}), options=spec.get("options", {}),
+                 solver=spec.get("solver", "analytic"), variant=spec.get("variant"))
+
+
+def cmd_sweep(args) -> int:
+    from pathlib import Path
+
+    from . import report
+    from .sweep import run
+    grid = load_sweep(args.file)
+    table = run(grid, executor=_executor(args), cache=_cache(args), progress=not args.quiet)
+    out = Path(args.out) if args.out else report.REPORTS / f"sweep_{grid.name}.csv"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    table.to_csv(out, index=False, float_format="%.6g")
+    print(f"{len(table)} cases; wrote {out}")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m compare",
@@ -58,8 +121,9 @@ def main(argv=None) -> int:
                         help="named parameter variant of bridge/baseline.toml (default: baseline)")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    p = sub.add_parser("verify", help="regenerate Table 1 and its verification report in "
-                       "reports/ (what `make verify` runs); exits 1 if a row is out of tolerance")
+    p = sub.add_parser("verify", aliases=["table1"],
+                       help="regenerate Table 1 and its verification report in reports/ (what "
+                       "`make verify` runs); exits 1 if a row is out of tolerance")
     p.add_argument("--exact", type=float, default=1.0,
                    help="largest |peak difference| [%%] called 'exact' (default 1)")
     p.add_argument("--acceptable", type=float, default=5.0,
@@ -73,13 +137,46 @@ def main(argv=None) -> int:
     p.add_argument("--vh", default="0.65", help="V/H ratio, or 'dynamic' for the paper's Eq 29")
     p.add_argument("--solver", choices=("analytic", "opensees"), default="analytic")
     p.add_argument("--switching", choices=("full", "paper", "none"), default="full")
+    p.add_argument("--shear-keys", action="store_true", help="model the shear-key collisions")
+    p.add_argument("--n-modes", type=int, default=5, help="analytic modes per state (default 5)")
     p.add_argument("--csv", default=None, help="write the time histories to this CSV file")
     p.set_defaults(func=cmd_case)
+
+    def runner_flags(p):
+        p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="run on the Dask scheduler at ADDRESS (tcp://host:8786; needs the "
+                       "[dask] extra) instead of a local process pool on all cores")
+        p.add_argument("--no-cache", action="store_true",
+                       help="recompute every case (default: reuse reports/.cache)")
+        p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    from .studies import STUDIES
+    p = sub.add_parser("study", help="run named studies of the paper's figures, writing their "
+                       f"PNG and CSV to reports/ and reports/studies.md ({', '.join(STUDIES)})")
+    p.add_argument("names", nargs="+", choices=list(STUDIES), metavar="NAME",
+                   help=f"one or more of: {', '.join(STUDIES)}")
+    p.add_argument("--opensees", action="store_true",
+                   help="spot-check a few points of each study with OpenSees")
+    runner_flags(p)
+    p.set_defaults(func=cmd_study)
+
+    p = sub.add_parser("figures", help="run every study (Figs 5-15; what `make figures` runs)")
+    p.add_argument("--opensees", action="store_true",
+                   help="spot-check a few points of each study with OpenSees")
+    runner_flags(p)
+    p.set_defaults(func=cmd_study)
+
+    p = sub.add_parser("sweep", help="run your own sweep from a TOML file ([motion], [bridge], "
+                       "[options] tables of value lists) into one CSV row per case")
+    p.add_argument("file", help="the sweep's TOML file (see README, 'Your own sweep')")
+    p.add_argument("--out", default=None, help="CSV to write (default reports/sweep_NAME.csv)")
+    runner_flags(p)
+    p.set_defaults(func=cmd_sweep)
 
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except ValueError as err:
+    except (ValueError, OSError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
 

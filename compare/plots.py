@@ -13,6 +13,14 @@ SOLVER_STYLE = {"analytic": dict(color="C0", lw=1.6, label="analytic (modal, exa
                 "opensees": dict(color="C3", lw=1.0, ls="--", label="OpenSees")}
 
 
+def _save(fig, path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _shade_separation(ax, response) -> None:
     state = response.frame["state"].to_numpy()
     t = response.time
@@ -24,15 +32,26 @@ def _shade_separation(ax, response) -> None:
         ax.axvspan(t[a], t[min(b, t.size - 1)], color="0.85", lw=0, zorder=0)
 
 
-def overlay(responses, path: Path, title: str) -> Path:
-    """Pier-top and girder horizontal displacement and contact force of several responses.
+DISPLACEMENT_ROWS = (("pier_top_y", 1e3, "pier-top horizontal\ndisplacement [mm]"),
+                     ("girder_y", 1e3, "girder horizontal\ndisplacement at x = 0 [mm]"),
+                     ("contact_force", 1e-6, "vertical contact\nforce N [MN]"))
+KEY_ROWS = (("bearing_y", 1e3, "girder - pier top\n(bearing) [mm]"),
+            ("shear_key_force", 1e-6, "collision force\nF_col [MN]"),
+            ("pier_base_moment", 1e-6, "pier-base moment\nM(0, t) [MN m]"))
+
+
+def key_overlay(responses, path: Path, title: str) -> Path:
+    """Bearing deformation, collision force and pier-base moment (`overlay` with KEY_ROWS)."""
+    return overlay(responses, path, title, rows=KEY_ROWS)
+
+
+def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS) -> Path:
+    """Time histories of several responses, one panel per (column, scale, label) of `rows`.
 
     Separated intervals of the first response are shaded grey; its separations are marked.
+    A contact-force panel always shows N = 0, where the bearing opens.
     """
-    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True, constrained_layout=True)
-    rows = (("pier_top_y", 1e3, "pier-top horizontal\ndisplacement [mm]"),
-            ("girder_y", 1e3, "girder horizontal\ndisplacement at x = 0 [mm]"),
-            ("contact_force", 1e-6, "vertical contact\nforce N [MN]"))
+    fig, axes = plt.subplots(len(rows), 1, figsize=(9, 8), sharex=True, constrained_layout=True)
     for ax, (col, scale, label) in zip(axes, rows):
         _shade_separation(ax, responses[0])
         for resp in responses:
@@ -44,16 +63,14 @@ def overlay(responses, path: Path, title: str) -> Path:
         ax.set_ylabel(label)
         ax.ticklabel_format(axis="y", useOffset=False)
         ax.grid(True, lw=0.3)
-    low, high = axes[2].get_ylim()
-    axes[2].set_ylim(min(low, 0.0), max(high, 0.0))   # N = 0 is where the bearing opens
+    for ax, (col, _, _) in zip(axes, rows):
+        if col == "contact_force":
+            low, high = ax.get_ylim()
+            ax.set_ylim(min(low, 0.0), max(high, 0.0))
     axes[0].legend(loc="upper right", fontsize=9)
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(title)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def separation_survey(df, path: Path) -> Path:
@@ -71,7 +88,58 @@ def separation_survey(df, path: Path) -> Path:
     ax2.set_xlabel("excitation period T [s]")
     ax2.grid(True, lw=0.3)
     fig.suptitle("Where the bearing separates: V/H = 0.65, a_H = 5.10 m/s2")
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
+
+
+def versus(table, x: str, by: str | None, panels: dict, path: Path, title: str, xlabel: str,
+           hlines: dict | None = None) -> Path:
+    """Sweep results: one panel per column of `panels` ({column: (label, scale)}), one line
+    per value of `by`; OpenSees rows (spot checks) as markers on the analytic lines."""
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 3.2 * len(panels) + 0.6),
+                             sharex=True, constrained_layout=True, squeeze=False)
+    groups = [(None, table)] if by is None else list(table.groupby(by, sort=False))
+    for ax, (column, (label, scale)) in zip(axes[:, 0], panels.items()):
+        for k, (value, group) in enumerate(groups):
+            name = "" if by is None else f"{by} = {value}"
+            an = group[group.solver == "analytic"].sort_values(x)
+            fe = group[group.solver == "opensees"].sort_values(x)
+            ax.plot(an[x], an[column] * scale, "o-", ms=3, color=f"C{k}",
+                    label=f"analytic {name}".strip())
+            if not fe.empty:
+                ax.plot(fe[x], fe[column] * scale, "s", mfc="none", ms=8, color=f"C{k}",
+                        label=f"OpenSees {name}".strip())
+        for text, value in (hlines or {}).items():
+            ax.axhline(value, color="k", lw=0.9, ls="--")
+            ax.annotate(text, (0.01, value), xycoords=("axes fraction", "data"),
+                        va="bottom", fontsize=8)
+        ax.set_ylabel(label)
+        ax.grid(True, lw=0.3)
+        ax.legend(fontsize=8)
+    axes[-1, 0].set_xlabel(xlabel)
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
+def fig5(periods, with_vertical, without_vertical, path: Path) -> Path:
+    """Paper Fig 5: (a) vertical girder and pier-top displacement, (b) horizontal girder
+    displacement with and without the vertical excitation, one row per period."""
+    fig, axes = plt.subplots(len(periods), 2, figsize=(12, 2.8 * len(periods) + 0.6),
+                             sharex=True, constrained_layout=True, squeeze=False)
+    for row, (T, full, hor) in enumerate(zip(periods, with_vertical, without_vertical)):
+        ax_v, ax_h = axes[row]
+        for ax in (ax_v, ax_h):
+            _shade_separation(ax, full)
+            ax.grid(True, lw=0.3)
+        ax_v.plot(full.time, 1e3 * full.frame.girder_z, color="C0", label="girder at x = 0")
+        ax_v.plot(full.time, 1e3 * full.frame.pier_top_z, color="C1", lw=1.0, label="pier top")
+        ax_v.set_ylabel(f"T = {T:g} s\nvertical [mm]")
+        ax_h.plot(full.time, 1e3 * full.frame.girder_y, color="C0", label="with vertical")
+        ax_h.plot(hor.time, 1e3 * hor.frame.girder_y, color="0.4", lw=1.0, ls="--",
+                  label="horizontal only")
+        ax_h.set_ylabel("girder horizontal [mm]")
+    axes[0, 0].legend(fontsize=8)
+    axes[0, 1].legend(fontsize=8)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle("Fig 5: V/H = 0.65, a_H = 0.5 g (separated intervals shaded)")
+    return _save(fig, path)

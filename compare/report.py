@@ -14,7 +14,7 @@ import pandas as pd
 import bridge as problem
 from bridge import Bridge
 
-from . import paper, plots, separation
+from . import demands, paper, plots, separation
 
 REPORTS = Path(__file__).resolve().parent.parent / "reports"
 
@@ -93,6 +93,54 @@ SEPARATION_COLUMNS = {
     "bearing_peak_no_vertical_mm": ("without vertical [mm]", 2),
 }
 
+KEY_COLUMNS = {
+    "period_s": ("T [s]", 2), "vh": ("V/H", 2),
+    "collisions_analytic": ("collisions an", 0), "collisions_opensees": ("collisions FE", 0),
+    "first_impact_analytic_s": ("first impact an [s]", 4),
+    "first_impact_within_step": ("first within a step", 0),
+    "impacts_within_step": ("starts within a step", 0),
+    "worst_impact_time_difference_s": ("worst start FE - an [s]", 6),
+    "peak_force_analytic_MN": ("F_col an [MN]", 3), "peak_force_opensees_MN": ("F_col FE [MN]", 3),
+    "force_difference_pct": ("diff. [%]", 2),
+    "peak_moment_analytic_MN_m": ("M(0) an [MN m]", 2),
+    "peak_moment_opensees_MN_m": ("M(0) FE [MN m]", 2), "moment_difference_pct": ("diff. [%]", 2),
+    "dcr_moment_analytic": ("DCR_M an", 2), "dcr_shear_key_analytic": ("DCR_V an", 2),
+    "dcr_shear_key_opensees": ("DCR_V FE", 2),
+}
+
+
+def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: list) -> list[str]:
+    """The shear-key and demand-capacity comparison (issue 6)."""
+    M_u, V_N = keys.moment_capacity_MN_m.iloc[0], keys.shear_key_capacity_MN.iloc[0]
+    ok = demands.passed(keys)
+    lines = [
+        "## Shear keys and demand-capacity ratios (paper §3.2)", "",
+        "Both solvers with the shear keys on (gap d, cushion K_p, compression only, both "
+        "sides; `shear_keys=True`), matched otherwise. Analytic: each key engaged is one more "
+        "switched state of stiffness K_h + K_p or K_p, impact and release located on the "
+        "exact solution (Eq 34; it replaces the paper's convolution equation, Eq 35-36). "
+        f"Capacities from the assumed section (parameter table): M_u = {M_u:.2f} MN m "
+        f"(Eq 32 at the static axial load), V_N = {V_N:.2f} MN (Eq 37). The paper's pair "
+        "8.38 MN m at DCR_M = 1.73 implies M_u = 4.84 MN m; the code-typical section here "
+        "is stronger, and the baseline pier's moments are larger than the paper's (its "
+        "reported moment and displacements imply a taller or more flexible pier than the "
+        "assumed H = 6 m), so the DCR_M values are not comparable with the paper's.", "",
+        f"Gate: **{'pass' if ok else 'FAIL'}** (the same number of collisions, peak collision "
+        f"forces within {demands.FORCE_TOLERANCE_PCT:g} %, the first collision's start within "
+        "one output step; how many of the later starts stay within a step is shown, not "
+        "gated: after tens of separations the late impacts drift by a few steps).", "",
+        markdown_table(keys, KEY_COLUMNS), "",
+    ]
+    for period, vh in demands.CASES:
+        an = key_responses[("keys", "analytic", period, vh)]
+        fe = key_responses[("keys", "opensees", period, vh)]
+        name = f"keys_T{period:g}_vh{vh:g}.png"
+        plots.key_overlay([an, fe], out / name, f"Shear-key collisions, T = {period:g} s, "
+                          f"V/H = {vh:g}")
+        figures.append(name)
+        lines += [f"![shear keys, T = {period:g} s]({name})", ""]
+    return lines
+
 
 def _study_section(study, df, responses, out: Path, figures: list) -> list[str]:
     lines = [f"### {study.title}", ""]
@@ -161,7 +209,8 @@ def write(bridge: Bridge, results: dict, command: str, wall_time_s: float,
                 f"numpy {_package_version('numpy')}, scipy {_package_version('scipy')}")
     figures: list[str] = []
     fixed = gated[gated.study == "fixed"]
-    ok = bool(gated["within_tolerance"].all() and gated["first_separation_within_step"].all())
+    ok = bool(gated["within_tolerance"].all() and gated["first_separation_within_step"].all()
+              and demands.passed(results["keys"]))
     L = [
         "# Table 1 regenerated: the state-switching analytic model against OpenSees",
         "",
@@ -188,7 +237,8 @@ def write(bridge: Bridge, results: dict, command: str, wall_time_s: float,
         "",
         f"`make verify` result: **{'pass' if ok else 'FAIL'}** (every gated row within its "
         "tolerance — pier top 2 %, girder and bearing 5 %, contact state 1 %, near-fault "
-        "pulse 2 % — and every first separation within one output step).",
+        "pulse 2 % — every first separation within one output step, and the shear-key "
+        "collisions matched: same count, peak force within 5 %, first start within one step).",
         "",
         *conclusion(gated, budget),
         "",
@@ -243,7 +293,11 @@ def write(bridge: Bridge, results: dict, command: str, wall_time_s: float,
     ]
     plots.separation_survey(sep, out / "separation.png")
     figures.append("separation.png")
-    L += ["![separation survey](separation.png)", "",
+    L += ["![separation survey](separation.png)", ""]
+    keys = results["keys"]
+    keys.to_csv(out / "shear_keys.csv", index=False, float_format="%.6g")
+    L += key_section(keys, results["key_responses"], out, figures)
+    L += [
           "## Parameter set", "", parameter_table(bridge), ""]
     (out / "table1.md").write_text("\n".join(L))
     (out / "convergence.md").write_text("\n".join([
@@ -257,6 +311,7 @@ def write(bridge: Bridge, results: dict, command: str, wall_time_s: float,
         "gated": gated.to_dict(orient="records"), "budget": budget.to_dict(orient="records"),
         "convergence": conv.to_dict(orient="records"),
         "separation": sep.to_dict(orient="records"),
+        "shear_keys": results["keys"].to_dict(orient="records"),
     }
     (out / "table1.json").write_text(json.dumps(summary, indent=2, default=_json_default))
     return summary

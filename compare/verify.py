@@ -5,7 +5,7 @@ import time
 
 from bridge import Bridge
 
-from . import convergence, report, separation, table1
+from . import convergence, demands, report, separation, table1
 from .cases import run_unique
 
 
@@ -22,9 +22,11 @@ def run(bridge: Bridge, progress: bool = True, exact_pct: float = 1.0,
             keyed[("fe", study.name, period)] = fe
     conv_cases = convergence.cases(bridge, table1.FIXED)
     sep_cases = separation.cases(bridge)
-    everything = list(keyed.values()) + list(conv_cases.values()) + list(sep_cases.values())
+    key_cases = demands.cases(bridge)
+    groups = (keyed, conv_cases, sep_cases, key_cases)
+    everything = [case for group in groups for case in group.values()]
     results = run_unique(everything, progress=progress, desc="verify")
-    done = dict(zip(list(keyed) + list(conv_cases) + list(sep_cases), results))
+    done = dict(zip([key for group in groups for key in group], results))
 
     responses = {(s.name, p): (done[("an", s.name, p)], done[("fe", s.name, p)])
                  for s in (*table1.GATED, *table1.BUDGET) for p in s.periods}
@@ -34,7 +36,9 @@ def run(bridge: Bridge, progress: bool = True, exact_pct: float = 1.0,
     conv = convergence.table(table1.FIXED, {k: done[k] for k in conv_cases},
                              gated[gated.study == table1.FIXED.name])
     sep = separation.table({k: done[k] for k in sep_cases})
+    keys = demands.table({k: done[k] for k in key_cases})
+    key_responses = {k: done[k] for k in key_cases}
     return report.write(bridge, {"gated": gated, "budget": budget, "convergence": conv,
-                                 "separation": sep, "responses": responses,
-                                 "studies": studies},
+                                 "separation": sep, "keys": keys, "key_responses": key_responses,
+                                 "responses": responses, "studies": studies},
                         command=command, wall_time_s=time.perf_counter() - start)

@@ -15,8 +15,10 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import openseespy.opensees as ops
 
-from analytic.solver import DAMPING, SWITCHING, bearing_dashpot, output_times
+from analytic.solver import (DAMPING, SWITCHING, bearing_dashpot, check_step, default_step,
+                             make_options, output_times)
 from bridge import GroundMotion, Response
+from bridge.capacity import demand_columns
 
 from .model import Mesh, apply_gravity, build
 from .stepping import Stepper, run_transient
@@ -116,7 +118,9 @@ class Plan:
 
     @classmethod
     def of(cls, bridge, motion: GroundMotion, opts: Options) -> "Plan":
-        dt = opts.dt if opts.dt is not None else motion.default_dt()
+        dt = opts.dt if opts.dt is not None else default_step(bridge, motion)
+        check_step(bridge, motion, dt)
+        check_step(bridge, motion, opts.max_step, "max_step")
         substeps = max(1, math.ceil(dt / opts.max_step - 1e-9))
         dashpot = bearing_dashpot(bridge) if opts.damping == "dashpot" else 0.0
         return cls(dt, output_times(motion.t_end, dt), substeps,
@@ -168,7 +172,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         meta["events"] lists the bearing switches (time [s], kind, and whether the step
         prediction missed it and it was switched late, at the end of its step).
     """
-    opts = Options(**options)
+    opts = make_options(Options, options)
     start = _time.perf_counter()
     plan = Plan.of(bridge, motion, opts)
     model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot,
@@ -182,6 +186,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     ops.wipe()
     dt, t_out = plan.dt, plan.t_out
 
+    dcr, capacities = demand_columns(bridge, cols["pier_base_moment"], cols["shear_key_force"])
     meta = {
         "solver": "opensees",
         "options": {**asdict(opts), "dt": dt},
@@ -194,6 +199,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
                      "analysis_step_s": plan.dt / plan.substeps},
         "wall_time_s": _time.perf_counter() - start,
         **damping_info,
+        **capacities,
     }
     return Response.from_arrays(t_out, meta, bearing_y=cols["girder_y"] - cols["pier_top_y"],
-                                **cols)
+                                **cols, **dcr)

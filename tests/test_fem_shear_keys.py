@@ -37,3 +37,19 @@ def test_keys_limit_the_bearing_deformation(keyed):
     assert without.peak("bearing_y") > 0.1
     assert with_keys.peak("bearing_y") < without.peak("bearing_y")
     assert np.all(without.frame.shear_key_force == 0.0)      # off by default
+
+
+def test_analytic_collisions_match_opensees(baseline, keyed):
+    """Issue 6: the two solvers' peak collision forces within 5 %, every collision start
+    within one output step (T = 0.3 s, V/H = 0.65: 10 collisions)."""
+    import analytic
+    fe, _ = keyed
+    an = analytic.solve(baseline, GroundMotion.harmonic(0.3), shear_keys=True)
+    assert an.peak("shear_key_force") == pytest.approx(fe.peak("shear_key_force"), rel=0.05)
+
+    def starts(resp):
+        return [ev["time"] for ev in resp.events if ev["kind"].endswith("impact")]
+
+    assert len(starts(an)) == len(starts(fe))
+    dt = an.time[1] - an.time[0]
+    assert np.max(np.abs(np.subtract(starts(an), starts(fe)))) < dt

@@ -2,9 +2,12 @@
 
 The physics tests (tests/test_fem_switching.py, tests/test_switching.py) say the solvers
 agree; these catch drift of the numbers themselves. Tolerances: the analytic peaks are
-exact for fixed inputs (rtol 1e-8, the switching instants are located to 1e-12 s); the
+exact for fixed inputs, but through ~55 switches they move by about 1e-6 relative between
+numpy/scipy/LAPACK builds (44.051045 -> 44.050999 mm at T = 0.2 s when the registry moved to
+numpy 2.4.6 / scipy 1.17.1), so rtol 2e-5 there, 1e-8 where nothing switches; the
 OpenSees peaks depend on LAPACK round-off through ~55 switches (rtol 1e-6); the decimated
-histories likewise. Regenerate (--force-regen) only on purpose and say why in the commit.
+histories of both, 2e-5 likewise. A 1 % parameter change moves them by 1e-3 and more, which
+the last test checks still fails. Regenerate (--force-regen) only on purpose and say why in the commit.
 """
 import numpy as np
 import pytest
@@ -34,7 +37,8 @@ def test_fixed_vh_rows(fixed, num_regression):
         _columns(rows, ("period_s", "analytic_mm", "opensees_mm",
                         "first_separation_analytic_s", "first_separation_opensees_s")),
         default_tolerance=dict(rtol=1e-8, atol=1e-12),
-        tolerances={"opensees_mm": dict(rtol=1e-6, atol=0.0),
+        tolerances={"analytic_mm": dict(rtol=2e-5, atol=0.0),
+                    "opensees_mm": dict(rtol=1e-6, atol=0.0),
                     "first_separation_opensees_s": dict(rtol=1e-6, atol=1e-9)})
     assert all(r["within_tolerance"] and r["first_separation_within_step"] for r in rows)
 
@@ -46,8 +50,9 @@ def test_decimated_histories_at_0p2_s(fixed, dataframe_regression):
     frame = frame.join(fe.frame[["girder_y", "pier_top_y", "contact_force"]].iloc[every]
                        .add_prefix("fe_")).reset_index()
     dataframe_regression.check(
-        frame, default_tolerance=dict(rtol=1e-6, atol=1e-9),
-        tolerances={c: dict(rtol=1e-6, atol=1.0) for c in ("an_contact_force", "fe_contact_force")})
+        frame, default_tolerance=dict(rtol=2e-5, atol=1e-6),        # 1 um: 2e-5 of the peaks
+        tolerances={c: dict(rtol=2e-5, atol=1e3) for c in ("an_contact_force",
+                                                            "fe_contact_force")})
 
 
 def test_baseline_catches_a_perturbed_parameter(baseline, num_regression):
@@ -62,7 +67,7 @@ def test_baseline_catches_a_perturbed_parameter(baseline, num_regression):
             peaks += [resp.peak(c) for c in ("pier_top_y", "girder_y", "bearing_y")]
         return {"peak_m": np.array(peaks)}
 
-    tol = dict(default_tolerance=dict(rtol=1e-8, atol=0.0))
+    tol = dict(default_tolerance=dict(rtol=2e-5, atol=0.0))     # see the module notes
     num_regression.check(analytic_peaks(baseline), basename="analytic_peaks", **tol)
     with pytest.raises(AssertionError):
         num_regression.check(analytic_peaks(baseline.replace(cap_mass=1.01 * baseline.cap_mass)),

@@ -1,0 +1,123 @@
+"""Capacities of the pier section and the shear key, and the demand-capacity ratios (paper §3.2).
+
+The paper gives the formulas (Eq 32 for the pier, Eq 37 for the shear key) but not the
+reinforcement or the strengths; those are in `baseline.toml`, marked assumed (DESIGN.md §2).
+Both solvers call `demand_columns` on their results, so the two DCR histories use the same
+capacities and differ only by the demands.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+
+
+def static_bearing_force(bridge) -> float:
+    """Dead load N_0 carried by the bearing at rest [N] (DESIGN.md §4, closed form).
+
+    The girder is a 2L beam pinned at both ends with the bearing reaction at mid-length; the
+    reaction follows from compatibility of the girder's mid deflection with the bearing's
+    compression and the axial shortening of the pier under the reaction, the cap weight and
+    its own weight. It equals the analytic vertical static solution (the same Euler-Bernoulli
+    girder and axial bar; tests check both solvers against it).
+    """
+    g = bridge.gravity
+    q = bridge.girder_mass_per_length * g
+    EI = bridge.girder_modulus * bridge.girder_inertia_vertical
+    EA = bridge.pier_modulus * bridge.pier_area
+    span2, H = 2.0 * bridge.span, bridge.pier_height
+    sag = 5.0 * q * span2**4 / (384.0 * EI)                         # girder mid, no reaction
+    shortening = bridge.cap_mass * g * H / EA + bridge.pier_mass_per_length * g * H**2 / (2.0 * EA)
+    flexibility = 1.0 / bridge.bearing_kz + span2**3 / (48.0 * EI) + H / EA
+    return (sag - shortening) / flexibility
+
+
+def pier_axial_load(bridge) -> float:
+    """Static axial compression at the pier base [N]: N_0 plus the cap and pier weights."""
+    g = bridge.gravity
+    return (static_bearing_force(bridge) + bridge.cap_mass * g
+            + bridge.pier_mass_per_length * bridge.pier_height * g)
+
+
+def circular_section_capacity(axial_force: float, concrete_strength: float, area: float,
+                              steel_yield: float, steel_area: float, steel_radius: float
+                              ) -> tuple[float, float]:
+    """Nominal flexural capacity M_u [N m] of a circular RC section under axial compression.
+
+    The paper's Eq 32, which is GB 50010-2010 Eq 6.2.7 (alpha_1 = 1 for concrete up to C50):
+
+        N   = alpha f_c A (1 - sin(2 pi alpha) / (2 pi alpha)) + (alpha - alpha_t) f_y A_s
+        M_u = 2/3 f_c A r sin^3(pi alpha) / pi + f_y A_s r_s (sin pi alpha + sin pi alpha_t) / pi
+
+    with alpha the compression-zone angle over 2 pi and alpha_t = 1.25 - 2 alpha (0 once
+    alpha > 0.625) the share of the bars in tension. alpha is solved from the first line
+    (the axial equilibrium) by Brent's method; the right-hand side rises monotonically from
+    -1.25 f_y A_s at alpha = 0 to f_c A + f_y A_s at alpha = 1.
+
+    Parameters
+    ----------
+    axial_force : compression N >= 0 [N]
+    concrete_strength : f_c [Pa]; area : A [m2] (radius r = sqrt(A / pi))
+    steel_yield : f_y [Pa]; steel_area : total longitudinal A_s [m2]
+    steel_radius : radius r_s of the bars' centroid circle [m]
+
+    Returns
+    -------
+    (M_u [N m], alpha [-])
+    """
+    r = math.sqrt(area / math.pi)
+    fcA, fyAs = concrete_strength * area, steel_yield * steel_area
+    if not 0.0 <= axial_force < fcA + fyAs:
+        raise ValueError(f"axial_force must be in [0, {fcA + fyAs:.4g}) N (the squash load), "
+                         f"got {axial_force!r}")
+
+    def tension_share(alpha):
+        return max(1.25 - 2.0 * alpha, 0.0)
+
+    def axial(alpha):
+        concrete = fcA * (alpha - math.sin(2.0 * math.pi * alpha) / (2.0 * math.pi))
+        return concrete + (alpha - tension_share(alpha)) * fyAs - axial_force
+
+    if fyAs == 0.0 and axial_force == 0.0:
+        alpha = 0.0
+    else:
+        alpha = brentq(axial, 0.0, 1.0, xtol=1e-15, rtol=1e-14, maxiter=200)
+    at = tension_share(alpha)
+    concrete = 2.0 / 3.0 * fcA * r * math.sin(math.pi * alpha) ** 3 / math.pi
+    steel = fyAs * steel_radius * (math.sin(math.pi * alpha) + math.sin(math.pi * at)) / math.pi
+    return concrete + steel, alpha
+
+
+def moment_capacity(bridge, axial_force: float | None = None) -> float:
+    """M_u of the pier base [N m] (Eq 32) at `axial_force` [N], by default `pier_axial_load`."""
+    N = pier_axial_load(bridge) if axial_force is None else axial_force
+    r = math.sqrt(bridge.pier_area / math.pi)
+    M_u, _ = circular_section_capacity(
+        N, bridge.pier_concrete_strength, bridge.pier_area, bridge.pier_steel_yield,
+        bridge.pier_steel_ratio * bridge.pier_area, r - bridge.pier_steel_cover)
+    return M_u
+
+
+def shear_key_capacity(bridge) -> float:
+    """Nominal shear-friction capacity of the shear key V_N [N], Eq 37:
+    mu (A_vf f_vf + A_vs f_vs)."""
+    return bridge.shear_key_friction * (bridge.shear_key_area_vf * bridge.shear_key_strength_vf
+                                        + bridge.shear_key_area_vs * bridge.shear_key_strength_vs)
+
+
+def demand_columns(bridge, pier_base_moment: np.ndarray, shear_key_force: np.ndarray
+                   ) -> tuple[dict[str, np.ndarray], dict[str, float]]:
+    """DCR_M(t) = |M(0, t)| / M_u (Eq 30) and DCR_V(t) = |F_col(t)| / V_N (Eq 33).
+
+    Returns the columns {"dcr_moment", "dcr_shear_key"} and the metadata
+    {"moment_capacity_N_m", "shear_key_capacity_N", "pier_axial_load_N"}. M_u is taken at
+    the static axial load: the paper's §3.2.1 keeps only the horizontal amplification and
+    neglects the effect of N(t) on the capacity.
+    """
+    M_u, V_N = moment_capacity(bridge), shear_key_capacity(bridge)
+    columns = {"dcr_moment": np.abs(pier_base_moment) / M_u,
+               "dcr_shear_key": np.abs(shear_key_force) / V_N}
+    meta = {"moment_capacity_N_m": M_u, "shear_key_capacity_N": V_N,
+            "pier_axial_load_N": pier_axial_load(bridge)}
+    return columns, meta

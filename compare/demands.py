@@ -1,0 +1,85 @@
+"""Shear-key collisions and demand-capacity ratios, analytic against OpenSees (paper §3.2).
+
+Both solvers run with the shear keys on and matched physics otherwise. The rows compare
+what the paper's safety argument rests on: the peak collision force (Eq 33-36), when the
+collisions start, the peak pier-base moment (Eq 31) and the two peak DCRs (Eq 30, 33).
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from bridge import Bridge, GroundMotion, Response
+
+from . import metrics
+from .cases import Case
+
+#: (period T [s], V/H): the issue's named case, and the fixed-V/H period that collides most.
+CASES = ((0.2, 1.5), (0.3, 0.65))
+OPTIONS = dict(switching="full", damping="modal", shear_keys=True)
+FORCE_TOLERANCE_PCT = 5.0
+
+
+def cases(bridge: Bridge) -> dict:
+    """{("keys", solver, T, V/H): Case} for every row."""
+    out = {}
+    for period, vh in CASES:
+        motion = GroundMotion.harmonic(period, vh=vh)
+        for solver in ("analytic", "opensees"):
+            out[("keys", solver, period, vh)] = Case(bridge, motion, solver, dict(OPTIONS))
+    return out
+
+
+def impacts(resp: Response) -> list[float]:
+    """Start times [s] of the collisions (either key)."""
+    return [ev["time"] for ev in resp.events if ev["kind"].endswith("impact")]
+
+
+def row(period: float, vh: float, an: Response, fe: Response) -> dict:
+    """One comparison row; forces in MN, moments in MN m."""
+    dt = float(an.meta["options"]["dt"])
+    t_an, t_fe = impacts(an), impacts(fe)
+    first_an = t_an[0] if t_an else float("nan")
+    first_fe = t_fe[0] if t_fe else float("nan")
+    force = metrics.peak_difference_pct(an.frame.shear_key_force.to_numpy(),
+                                        fe.frame.shear_key_force.to_numpy())
+    moment = metrics.peak_difference_pct(an.frame.pier_base_moment.to_numpy(),
+                                         fe.frame.pier_base_moment.to_numpy())
+    paired = min(len(t_an), len(t_fe))
+    errors = np.abs(np.subtract(t_an[:paired], t_fe[:paired]))
+    start_error = float(np.max(errors)) if paired else float("nan")
+    return {
+        "period_s": period, "vh": vh,
+        "collisions_analytic": len(t_an), "collisions_opensees": len(t_fe),
+        "first_impact_analytic_s": first_an, "first_impact_opensees_s": first_fe,
+        "first_impact_within_step": bool(len(t_an) == len(t_fe)
+                                         and (not paired or errors[0] <= dt)),
+        "impacts_within_step": int(np.sum(errors <= dt)),
+        "worst_impact_time_difference_s": start_error,
+        "peak_force_analytic_MN": 1e-6 * an.peak("shear_key_force"),
+        "peak_force_opensees_MN": 1e-6 * fe.peak("shear_key_force"),
+        "force_difference_pct": force,
+        "force_within_tolerance": bool(abs(force) <= FORCE_TOLERANCE_PCT),
+        "peak_moment_analytic_MN_m": 1e-6 * an.peak("pier_base_moment"),
+        "peak_moment_opensees_MN_m": 1e-6 * fe.peak("pier_base_moment"),
+        "moment_difference_pct": moment,
+        "dcr_moment_analytic": an.peak("dcr_moment"), "dcr_moment_opensees": fe.peak("dcr_moment"),
+        "dcr_shear_key_analytic": an.peak("dcr_shear_key"),
+        "dcr_shear_key_opensees": fe.peak("dcr_shear_key"),
+        "moment_capacity_MN_m": 1e-6 * an.meta["moment_capacity_N_m"],
+        "shear_key_capacity_MN": 1e-6 * an.meta["shear_key_capacity_N"],
+    }
+
+
+def table(done: dict) -> pd.DataFrame:
+    """Rows of every case from responses keyed as in `cases`."""
+    return pd.DataFrame([row(p, vh, done[("keys", "analytic", p, vh)],
+                             done[("keys", "opensees", p, vh)]) for p, vh in CASES])
+
+
+def passed(df: pd.DataFrame) -> bool:
+    """The gate: the same number of collisions, peak collision forces within 5 %, the first
+    collision's start within one output step. Later starts are reported, not gated: after
+    tens of separations the two solvers' small differences have moved the late impacts by
+    a few steps (the report shows how many stay within one)."""
+    return bool(df.force_within_tolerance.all() and df.first_impact_within_step.all())

@@ -1,0 +1,208 @@
+"""Parameter sweeps: a grid of cases -> a tidy table of peak results, cached on disk.
+
+A `Sweep` is the cartesian product of bridge parameters, harmonic-motion keywords and solver
+options. `run` turns it into one row per case (the varied parameters as columns, then the
+peaks of `summarize`), computing each case on any `concurrent.futures.Executor`: a local
+process pool by default, or a Dask cluster through `dask_executor(address)`.
+
+Each row is cached in a JSON file named by a hash of the case (bridge parameters, motion,
+solver, options) and of the solver source code, so a rerun computes only what changed and a
+code change invalidates the cache by itself.
+"""
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import os
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from tqdm import tqdm
+
+from bridge import Bridge, GroundMotion, Response
+
+from .cases import Case
+
+ROOT = Path(__file__).resolve().parent.parent
+DEFAULT_CACHE = ROOT / "reports" / ".cache"
+MOTION_KEYS = ("period", "amplitude", "vh", "duration", "delay", "t_end")
+SOLVERS = ("analytic", "opensees")
+#: Cases per task: an analytic case takes ~0.1 s, so single-case tasks would spend a good
+#: part of a sweep on inter-process traffic.
+CHUNK = 8
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A grid of cases: every combination of the listed values.
+
+    bridge : Bridge parameter -> values (names as in baseline.toml, SI)
+    motion : keyword of `GroundMotion.harmonic` -> values (period [s], amplitude [m/s2],
+        vh [-] or "dynamic", duration [s], delay [s], t_end [s]); period is required
+    options : solver option -> values (e.g. switching, shear_keys, n_modes)
+    solver : "analytic" (default) or "opensees"
+    variant : the baseline variant the bridge parameters modify (None: the baseline)
+    """
+
+    name: str
+    motion: dict[str, list]
+    bridge: dict[str, list] = field(default_factory=dict)
+    options: dict[str, list] = field(default_factory=dict)
+    solver: str = "analytic"
+    variant: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.solver not in SOLVERS:
+            raise ValueError(f"Sweep.solver must be one of {SOLVERS}, got {self.solver!r}")
+        if "period" not in self.motion:
+            raise ValueError("Sweep.motion must list 'period' values [s]")
+        unknown = set(self.motion) - set(MOTION_KEYS)
+        if unknown:
+            raise ValueError(f"Sweep.motion has unknown keys {sorted(unknown)}; "
+                             f"known: {list(MOTION_KEYS)}")
+        for part in ("motion", "bridge", "options"):
+            for name, values in getattr(self, part).items():
+                if not isinstance(values, (list, tuple)) or len(values) == 0:
+                    raise ValueError(f"Sweep.{part}.{name} must be a non-empty list of values, "
+                                     f"got {values!r}")
+
+    @property
+    def size(self) -> int:
+        return math.prod(len(v) for part in (self.motion, self.bridge, self.options)
+                         for v in part.values())
+
+    def cases(self) -> list[tuple[dict[str, Any], Case]]:
+        """(parameter row, Case) for every combination, in a fixed order. Bad values raise
+        the `ValueError` of the class that validates them (Bridge, GroundMotion, Options)."""
+        base = Bridge.baseline(self.variant)
+        axes = [("bridge", k, v) for k, v in self.bridge.items()] + \
+               [("motion", k, v) for k, v in self.motion.items()] + \
+               [("options", k, v) for k, v in self.options.items()]
+        out = []
+        for combo in itertools.product(*(values for _, _, values in axes)):
+            parts: dict[str, dict] = {"bridge": {}, "motion": {}, "options": {}}
+            for (part, name, _), value in zip(axes, combo):
+                parts[part][name] = value
+            bridge = base.replace(**parts["bridge"]) if parts["bridge"] else base
+            motion = GroundMotion.harmonic(**parts["motion"])
+            row = {**parts["bridge"], **parts["motion"], **parts["options"]}
+            out.append((row, Case(bridge, motion, self.solver, dict(parts["options"]))))
+        return out
+
+
+def summarize(resp: Response) -> dict[str, float]:
+    """The peak results of one response, SI units (m, N, N m), plus event counts.
+
+    Deterministic on purpose (no wall times): the same case gives the same row on any
+    executor, which the tests check.
+    """
+    frame = resp.frame
+    separations = [ev["time"] for ev in resp.events if ev["kind"] == "separation"]
+    impacts = [ev["time"] for ev in resp.events if ev["kind"].endswith("impact")]
+    return {
+        "pier_top_y_m": resp.peak("pier_top_y"),
+        "girder_y_m": resp.peak("girder_y"),
+        "bearing_y_m": resp.peak("bearing_y"),
+        "max_contact_force_N": float(frame.contact_force.max()),
+        "min_contact_force_N": float(frame.contact_force.min()),
+        "pier_base_moment_N_m": resp.peak("pier_base_moment"),
+        "shear_key_force_N": resp.peak("shear_key_force"),
+        "dcr_moment": resp.peak("dcr_moment"),
+        "dcr_shear_key": resp.peak("dcr_shear_key"),
+        "separations": len(separations),
+        "first_separation_s": separations[0] if separations else float("nan"),
+        "collisions": len(impacts),
+        "first_impact_s": impacts[0] if impacts else float("nan"),
+    }
+
+
+@lru_cache(maxsize=1)
+def code_version() -> str:
+    """Hash of the solvers' and the problem definition's source: part of every cache key."""
+    digest = hashlib.sha256()
+    for package in ("bridge", "analytic", "fem"):
+        for path in sorted([*(ROOT / package).glob("*.py"), *(ROOT / package).glob("*.toml")]):
+            digest.update(path.name.encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def case_hash(case: Case) -> str:
+    """Key of a case's cached row: equal for equal inputs and equal code."""
+    payload = {"bridge": case.bridge.to_dict() | {"variant": None},
+               "motion": case.motion.describe(), "solver": case.solver,
+               "options": case.options, "code": code_version()}
+    text = json.dumps(payload, sort_keys=True, default=repr)
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def _run_chunk(cases: list[Case]) -> list[dict[str, float]]:
+    return [summarize(case.run()) for case in cases]
+
+
+def dask_executor(address: str) -> Executor:
+    """A `concurrent.futures.Executor` on the Dask scheduler at `address` (extra [dask])."""
+    try:
+        from distributed import Client
+    except ImportError as err:
+        raise RuntimeError("the Dask executor needs the optional extra: "
+                           "pip install -e '.[dask]'") from err
+    return Client(address).get_executor()
+
+
+def run(sweep: Sweep | list[tuple[dict, Case]], executor: Executor | None = None,
+        cache: Path | None = DEFAULT_CACHE, progress: bool = True,
+        chunk: int = CHUNK) -> pd.DataFrame:
+    """The tidy table of a sweep: one row a case, its parameters, then `summarize` columns.
+
+    executor : where the cases run; default a process pool on all cores
+    cache : directory of cached rows (None: no cache); rows found there are not recomputed
+    chunk : cases per submitted task
+    """
+    items = sweep.cases() if isinstance(sweep, Sweep) else list(sweep)
+    hashes = [case_hash(case) for _, case in items]
+    results: dict[int, dict] = {}
+    if cache is not None:
+        cache = Path(cache)
+        cache.mkdir(parents=True, exist_ok=True)
+        for i, h in enumerate(hashes):
+            path = cache / f"{h}.json"
+            if path.exists():
+                results[i] = json.loads(path.read_text())
+    todo = [i for i in range(len(items)) if i not in results]
+    if todo:
+        own = executor is None
+        pool = executor or ProcessPoolExecutor(max_workers=os.cpu_count() or 1)
+        # the slow solver first, so the pool is not left with one long case at the end
+        todo.sort(key=lambda i: items[i][1].solver != "opensees")
+        chunks = [todo[k:k + chunk] for k in range(0, len(todo), chunk)]
+        try:
+            futures = {pool.submit(_run_chunk, [items[i][1] for i in c]): c for c in chunks}
+            with tqdm(total=len(items), initial=len(items) - len(todo), disable=not progress,
+                      desc=getattr(sweep, "name", "sweep"), unit="case") as bar:
+                for future in as_completed(futures):
+                    for i, summary in zip(futures[future], future.result()):
+                        results[i] = summary
+                        if cache is not None:
+                            (cache / f"{hashes[i]}.json").write_text(
+                                json.dumps(summary, default=_json_default))
+                    bar.update(len(futures[future]))
+        finally:
+            if own:
+                pool.shutdown()
+    rows = [{**items[i][0], "solver": items[i][1].solver, **results[i]}
+            for i in range(len(items))]
+    return pd.DataFrame(rows)
+
+
+def _json_default(x):
+    if isinstance(x, (np.floating, np.integer)):
+        return x.item()
+    raise TypeError(type(x))

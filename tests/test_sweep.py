@@ -1,0 +1,82 @@
+"""The sweep runner (issue 7): grid -> tidy table, disk cache, any executor, Dask."""
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+import pandas as pd
+import pytest
+
+from compare.__main__ import load_sweep, main
+from compare.sweep import Sweep, case_hash, run
+
+GRID = Sweep("test", motion={"period": [0.1, 0.4], "vh": [0.65, 0.0]},
+             bridge={"span": [35.0, 40.0]}, options={"switching": ["full"]})
+
+
+@pytest.fixture(scope="module")
+def pooled(tmp_path_factory):
+    cache = tmp_path_factory.mktemp("cache")
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        table = run(GRID, executor=pool, cache=cache, progress=False, chunk=3)
+    return table, cache
+
+
+def test_one_row_per_case_with_the_parameters_as_columns(pooled):
+    table, _ = pooled
+    assert len(table) == GRID.size == 8
+    assert {"period", "vh", "span", "switching", "solver", "girder_y_m", "separations"} \
+        <= set(table.columns)
+    assert not table.duplicated(["period", "vh", "span"]).any()
+    # a physical sanity check on the rows: no vertical excitation, no separation
+    assert (table[table.vh == 0.0].separations == 0).all()
+
+
+def test_warm_cache_recomputes_nothing(pooled):
+    table, cache = pooled
+
+    class Refuses(ThreadPoolExecutor):
+        def submit(self, *args, **kwargs):
+            raise AssertionError("a cached case was recomputed")
+
+    again = run(GRID, executor=Refuses(), cache=cache, progress=False)
+    pd.testing.assert_frame_equal(table, again)
+
+
+def test_changed_parameter_changes_the_hash():
+    (_, a), (_, b) = GRID.cases()[:2]
+    assert case_hash(a) != case_hash(b)
+    assert case_hash(a) == case_hash(GRID.cases()[0][1])
+
+
+def test_dask_local_cluster_gives_the_same_table(pooled):
+    distributed = pytest.importorskip("distributed")
+    table, _ = pooled
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
+                                  dashboard_address=None, processes=True) as cluster, \
+            distributed.Client(cluster) as client:
+        dasked = run(GRID, executor=client.get_executor(), cache=None, progress=False, chunk=3)
+    pd.testing.assert_frame_equal(table, dasked)
+
+
+def test_bad_grids_are_refused_naming_the_field():
+    with pytest.raises(ValueError, match="Sweep.motion must list 'period'"):
+        Sweep("x", motion={"amplitude": [1.0]})
+    with pytest.raises(ValueError, match="Sweep.bridge.span must be a non-empty list"):
+        Sweep("x", motion={"period": [0.2]}, bridge={"span": 30.0})
+    with pytest.raises(ValueError, match="Bridge.span must be > 0"):
+        Sweep("x", motion={"period": [0.2]}, bridge={"span": [-1.0]}).cases()
+
+
+def test_cli_runs_a_toml_sweep(tmp_path, capsys):
+    spec = tmp_path / "mine.toml"
+    spec.write_text('name = "mine"\n[motion]\nperiod = [0.1, 0.5]\n[options]\nn_modes = [5]\n')
+    out = tmp_path / "mine.csv"
+    assert main(["sweep", str(spec), "--out", str(out), "--quiet", "--no-cache"]) == 0
+    table = pd.read_csv(out)
+    assert list(table.period) == [0.1, 0.5]
+    assert load_sweep(spec).name == "mine"
+
+
+def test_cli_refuses_a_bad_toml_with_exit_2(tmp_path, capsys):
+    spec = tmp_path / "bad.toml"
+    spec.write_text("[motion]\namplitude = [1.0]\n")
+    assert main(["sweep", str(spec), "--quiet"]) == 2
+    assert "period" in capsys.readouterr().err
