@@ -76,7 +76,8 @@ def cmd_study(args) -> int:
     for r in results:
         verdicts = ", ".join(c.verdict for c in r.claims)
         print(f"{r.name}: reports/{r.figure}, reports/{r.table} ({verdicts})")
-    print("wrote reports/studies.md")
+    page = "studies.md" if names == list(studies.STUDIES) else f"studies_{'_'.join(names)}.md"
+    print(f"wrote reports/{page}")
     return 0
 
 

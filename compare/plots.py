@@ -40,22 +40,25 @@ KEY_ROWS = (("bearing_y", 1e3, "girder - pier top\n(bearing) [mm]"),
             ("pier_base_moment", 1e-6, "pier-base moment\nM(0, t) [MN m]"))
 
 
-def key_overlay(responses, path: Path, title: str) -> Path:
+def key_overlay(responses, path: Path, title: str, labels=None) -> Path:
     """Bearing deformation, collision force and pier-base moment (`overlay` with KEY_ROWS)."""
-    return overlay(responses, path, title, rows=KEY_ROWS)
+    return overlay(responses, path, title, rows=KEY_ROWS, labels=labels)
 
 
-def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS) -> Path:
+def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=None) -> Path:
     """Time histories of several responses, one panel per (column, scale, label) of `rows`.
 
-    Separated intervals of the first response are shaded grey; its separations are marked.
+    Lines are styled by solver, or by position with `labels` (one per response) when they
+    come from the same solver. Separated intervals of the first response are shaded grey;
+    its separations are marked.
     A contact-force panel always shows N = 0, where the bearing opens.
     """
     fig, axes = plt.subplots(len(rows), 1, figsize=(9, 8), sharex=True, constrained_layout=True)
     for ax, (col, scale, label) in zip(axes, rows):
         _shade_separation(ax, responses[0])
-        for resp in responses:
-            style = SOLVER_STYLE.get(resp.solver, {})
+        for k, resp in enumerate(responses):
+            style = (SOLVER_STYLE.get(resp.solver, {}) if labels is None
+                     else dict(color=f"C{k}", lw=1.2, label=labels[k]))
             ax.plot(resp.time, resp.frame[col].to_numpy() * scale, **style)
         for ev in responses[0].events:
             if ev["kind"] == "separation":

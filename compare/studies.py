@@ -117,6 +117,11 @@ def _spot_summary(table: pd.DataFrame, x: str, y: str, by: list[str] | None = No
             f"{diff[worst]:+.2f} % ({x} = {merged[x][worst]:g}).")
 
 
+def _from(amplitude_g: float) -> str:
+    return (f"from {amplitude_g:g} g" if np.isfinite(amplitude_g)
+            else f"nowhere up to {AMPLITUDES_G[-1]:g} g")
+
+
 def _save(ctx: Context, table: pd.DataFrame, name: str) -> str:
     path = ctx.out / f"{name}.csv"
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -185,14 +190,30 @@ def fig6_7(ctx: Context) -> StudyResult:
     larger = sum(dyn.girder_y_m[T] >= fixed.girder_y_m[T] for T in short)
     long_ = [T for T in fixed.index if T >= 0.3]
     fixed_larger = sum(fixed.girder_y_m[T] >= dyn.girder_y_m[T] for T in long_)
+    # the paper's Fig 6 does not say its period: report T = 0.2 s (its running example) and
+    # the whole range, and say which period comes closest
+    above = int((dyn.max_contact_force_N > fixed.max_contact_force_N).sum())
+    ratios = dyn.girder_y_m / fixed.girder_y_m
+    closest = (dyn.girder_y_m * 1e3 - claim["dynamic_mm"]).abs().idxmin()
+    match = (abs(1e3 * dyn.girder_y_m[closest] / claim["dynamic_mm"] - 1) < 0.1
+             and abs(ratios[closest] / claim["dynamic_over_fixed"] - 1) < 0.1)
     claims = [
         Claim(f"Dynamic V/H raises the peak contact force from {claim['contact_force_fixed_MN']} "
               f"to {claim['contact_force_dynamic_MN']} MN (Fig 6; T not stated).",
-              f"At T = {at} s: {nf:.1f} -> {nd:.1f} MN.", _verdict(nd > nf)),
+              f"At T = {at} s: {nf:.1f} -> {nd:.1f} MN. Largest over 0.05-0.6 s: "
+              f"{1e-6 * fixed.max_contact_force_N.max():.1f} MN fixed (T = "
+              f"{fixed.max_contact_force_N.idxmax():g} s), "
+              f"{1e-6 * dyn.max_contact_force_N.max():.1f} MN dynamic (T = "
+              f"{dyn.max_contact_force_N.idxmax():g} s); dynamic larger at {above} of "
+              f"{len(fixed)} periods.",
+              _verdict(nd > nf and dyn.max_contact_force_N.max() > fixed.max_contact_force_N.max(),
+                       above >= len(fixed) // 2)),
         Claim(f"The peak horizontal relative displacement under dynamic V/H is "
               f"{claim['dynamic_mm']} mm, x {claim['dynamic_over_fixed']} the fixed one.",
-              f"At T = {at} s: {1e3 * dyn.girder_y_m[at]:.1f} mm, x {ratio:.2f}.",
-              _verdict(abs(ratio / claim["dynamic_over_fixed"] - 1) < 0.1, ratio > 1)),
+              f"At T = {at} s: {1e3 * dyn.girder_y_m[at]:.1f} mm, x {ratio:.2f}. Closest over "
+              f"the range: {1e3 * dyn.girder_y_m[closest]:.1f} mm at T = {closest:g} s, "
+              f"x {ratios[closest]:.2f}.",
+              _verdict(abs(ratio / claim["dynamic_over_fixed"] - 1) < 0.1, match)),
         Claim("Both V/H models peak at T = 0.3 s (Fig 7).",
               f"Fixed peaks at T = {peak_f:g} s, dynamic at T = {peak_d:g} s.",
               _verdict(abs(peak_f - 0.3) <= 0.025 and abs(peak_d - 0.3) <= 0.025,
@@ -336,10 +357,12 @@ def fig12(ctx: Context) -> StudyResult:
 
 
 def fig13(ctx: Context) -> StudyResult:
-    """Collision-force history at T = 0.2 s (V/H = 0.65 and the dynamic V/H)."""
+    """Collision-force history at T = 0.2 s: V/H = 1.5 (the verify report's shear-key case,
+    drawn first so that its separations are shaded), 0.65 and the dynamic V/H."""
     options = {"shear_keys": True}
+    ratios = (1.5, 0.65, "dynamic")
     cases = [Case(ctx.bridge, GroundMotion.harmonic(0.2, vh=vh), "analytic", options)
-             for vh in (0.65, "dynamic")]
+             for vh in ratios]
     if ctx.opensees:
         cases += [Case(c.bridge, c.motion, "opensees", options) for c in cases]
     responses = ctx.histories(cases)
@@ -353,27 +376,35 @@ def fig13(ctx: Context) -> StudyResult:
                      "first_release_s": releases[0] if releases else float("nan"),
                      "peak_force_MN": 1e-6 * resp.peak("shear_key_force")})
     table = pd.DataFrame(rows)
-    plots.key_overlay(responses, ctx.out / "fig13.png",
-                      "Fig 13: shear-key collisions at T = 0.2 s (first: V/H = 0.65)")
+    labels = [f"V/H = {r['vh']:.2f}" + (" (Eq 29)" if vh == "dynamic" else "")
+              for r, vh in zip(rows, ratios)]
+    plots.key_overlay(responses[:len(ratios)], ctx.out / "fig13.png",
+                      "Fig 13: shear-key collisions at T = 0.2 s (analytic; grey: V/H = 1.5 "
+                      "separated)", labels=labels)
     claim = paper.FIGURES["fig13"]
-    fixed = table[(table.solver == "analytic")].iloc[0]
-    dyn = table[(table.solver == "analytic")].iloc[1]
+
+    def said(row):
+        if not row.collisions:
+            return f"V/H = {row.vh:.2f}: no collision"
+        return (f"V/H = {row.vh:.2f}: {row.collisions} collisions, the first "
+                f"{row.first_impact_s:.3f}-{row.first_release_s:.3f} s, peak "
+                f"{row.peak_force_MN:.2f} MN")
+
+    an = table[table.solver == "analytic"].reset_index(drop=True)
+    fixed = an.iloc[1]
     claims = [
-        Claim(f"At T = 0.2 s the girder hits the shear key at t = {claim['onset_s']} s, the "
-              f"force peaks at {claim['peak_MN']} MN, contact ends at {claim['end_s']} s.",
-              f"V/H = 0.65: {fixed.collisions} collisions, peak {fixed.peak_force_MN:.2f} MN"
-              + (f", first {fixed.first_impact_s:.3f}-{fixed.first_release_s:.3f} s"
-                 if fixed.collisions else "")
-              + f"; dynamic V/H ({dyn.vh:.2f}): {dyn.collisions} collisions, first "
-              f"{dyn.first_impact_s:.3f}-{dyn.first_release_s:.3f} s, peak "
-              f"{dyn.peak_force_MN:.2f} MN.",
-              _verdict(fixed.collisions > 0 and abs(fixed.peak_force_MN / claim["peak_MN"] - 1)
-                       < 0.2, dyn.collisions > 0)),
+        Claim(f"At T = 0.2 s (V/H = 0.65) the girder hits the shear key at t = "
+              f"{claim['onset_s']} s, the force peaks at {claim['peak_MN']} MN, contact ends "
+              f"at {claim['end_s']} s.", "; ".join(said(r) for _, r in an.iterrows()) + ".",
+              _verdict(fixed.collisions > 0
+                       and abs(fixed.peak_force_MN / claim["peak_MN"] - 1) < 0.2,
+                       fixed.collisions > 0)),
     ]
     return StudyResult("fig13", "Fig 13: collision-force history at T = 0.2 s", "fig13.png",
                        _save(ctx, table, "fig13"), claims,
                        f"Gap d = {1e3 * ctx.bridge.shear_key_gap:g} mm is assumed (the paper "
-                       "gives none); whether the key is hit at all depends on it.")
+                       "gives none): at V/H = 0.65 the baseline's bearing deforms at most "
+                       "36 mm at T = 0.2 s, so it never reaches the key; at V/H = 1.5 it does.")
 
 
 def fig14(ctx: Context) -> StudyResult:
@@ -421,11 +452,11 @@ def fig15(ctx: Context) -> StudyResult:
     claims = [
         Claim(f"With vertical motion the collision force exceeds V_N from about "
               f"{claim['exceeds_capacity_at_g']} g; without it only at stronger shaking.",
-              f"V_N = {1e-6 * V_N:.2f} MN exceeded from {a_with:g} g with vertical motion, "
-              f"from {a_without:g} g without.",
+              f"V_N = {1e-6 * V_N:.2f} MN exceeded {_from(a_with)} with vertical motion, "
+              f"{_from(a_without)} without.",
               _verdict(abs(a_with - claim["exceeds_capacity_at_g"]) <= 0.05
                        and (np.isnan(a_without) or a_without > a_with),
-                       np.isnan(a_without) or a_without > a_with)),
+                       not np.isnan(a_with) and (np.isnan(a_without) or a_without > a_with))),
         Claim("With vertical motion the peak collision force is consistently larger.",
               f"Larger or equal at {int((with_v >= without).sum())} of {len(with_v)} "
               "amplitudes.", _verdict(bool((with_v >= without).all()))),
@@ -442,7 +473,8 @@ STUDIES: dict[str, Callable[[Context], StudyResult]] = {
 
 
 def run(names: list[str] | None = None, **context) -> list[StudyResult]:
-    """Run the named studies (all by default) and write reports/studies.md."""
+    """Run the named studies (all by default) and write reports/studies.md (a subset:
+    reports/studies_<names>.md)."""
     names = list(STUDIES) if names is None else names
     unknown = [n for n in names if n not in STUDIES]
     if unknown:
@@ -480,7 +512,9 @@ def write_report(results: list[StudyResult], ctx: Context) -> Path:
                   f"Table: [`{r.table}`]({r.table}).", ""]
         if r.notes:
             lines += [r.notes, ""]
-    path = ctx.out / "studies.md"
+    names = [r.name for r in results]
+    # a partial run gets its own page, so it never replaces the full one
+    path = ctx.out / ("studies.md" if names == list(STUDIES) else f"studies_{'_'.join(names)}.md")
     path.write_text("\n".join(lines))
     return path
 
