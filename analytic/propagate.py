@@ -19,7 +19,7 @@ dashpot gives. A recorded motion is linear between samples, the Nigam-Jennings c
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -84,6 +84,9 @@ class ModalSystem:
     Vinv: np.ndarray
     g: np.ndarray
     g0: np.ndarray
+    paired: bool = False
+    # per ground-motion segment: the particular-solution coefficients, or None near resonance
+    _particular: dict = field(default_factory=dict, compare=False, repr=False)
 
     @classmethod
     def build(cls, omega, damping, load, constant) -> "ModalSystem":
@@ -98,7 +101,18 @@ class ModalSystem:
         zeros = np.zeros(r)
         g = Vinv @ np.concatenate([zeros, load])
         g0 = Vinv @ np.concatenate([zeros, constant])
-        return cls(omega, lam, V, Vinv, g, g0)
+        # LAPACK returns the eigenpairs of a real matrix as conjugate pairs side by side; the
+        # modal state of a real motion then pairs the same way, and half of it is enough
+        paired = bool(lam.size % 2 == 0 and np.all(lam[0::2].imag > 0.0)
+                      and np.array_equal(lam[1::2], lam[0::2].conj())
+                      and np.array_equal(V[:, 1::2], V[:, 0::2].conj()))
+        return cls(omega, lam, V, Vinv, g, g0, paired)
+
+    def with_constant(self, constant: np.ndarray) -> "ModalSystem":
+        """The same system with another constant modal load f0 (no new eigen-solve)."""
+        r = self.size
+        g0 = self.Vinv @ np.concatenate([np.zeros(r), constant])
+        return replace(self, g0=g0, _particular={})
 
     @property
     def size(self) -> int:
@@ -120,10 +134,9 @@ class ModalSystem:
         """
         tau = np.atleast_1d(np.asarray(tau, dtype=float))
         lam = self.lam
-        rates = [rate for _, rate in segment.terms] if segment is not None else []
-        scale = np.max(np.abs(lam))
-        if all(np.min(np.abs(rate - lam)) > 1e-6 * scale for rate in rates):
-            return self._propagate_particular(z0, segment, t0, tau)
+        coefficients = self._coefficients(segment)
+        if coefficients is not None:
+            return self._propagate_particular(z0, segment, t0, tau, coefficients)
         e_lam = np.exp(np.outer(tau, lam))
         z = e_lam * z0[None, :]
         e0 = exp_convolution(lam, 0.0, tau, e_lam)
@@ -139,31 +152,52 @@ class ModalSystem:
             forcing = forcing + coef * np.exp(rate * shift) * exp_convolution(lam, rate, tau, e_lam)
         return z + self.g[None, :] * forcing
 
-    def _propagate_particular(self, z0, segment, t0: float, tau: np.ndarray) -> np.ndarray:
+    def _coefficients(self, segment):
+        """Particular-solution coefficients for `segment` (cached), None near resonance:
+        (steady, ramp, [(d_j, mu_j)]) with P = steady + ramp tau + sum_j d_j e^(mu_j tau)
+        for the segment's own tau; the shift to another start is applied by the caller."""
+        key = None if segment is None else (segment.const, segment.slope, segment.terms)
+        if key in self._particular:
+            return self._particular[key]
+        lam = self.lam
+        if segment is None:
+            found = (-self.g0 / lam, np.zeros_like(lam), [])
+        elif any(np.min(np.abs(rate - lam)) <= 1e-6 * np.max(np.abs(lam))
+                 for _, rate in segment.terms):
+            found = None
+        else:
+            found = (-(self.g0 + self.g * segment.const) / lam - self.g * segment.slope / lam**2,
+                     -self.g * segment.slope / lam,
+                     [(self.g * coef / (rate - lam), rate) for coef, rate in segment.terms])
+        self._particular[key] = found
+        return found
+
+    def _propagate_particular(self, z0, segment, t0: float, tau: np.ndarray,
+                              coefficients) -> np.ndarray:
         """`propagate` by particular solutions (lam != 0 always: every omega > 0).
 
-        z' = lam z + g0 + g a(t0 + tau), with a = c + s tau + sum_j c_j e^(mu_j tau):
-        P = -(g0 + g c) / lam - g s (tau / lam + 1 / lam^2) + sum_j g c_j e^(mu_j tau) / (mu_j - lam).
+        z' = lam z + g0 + g a, with a(segment.t0 + s) = c + k s + sum_j c_j e^(mu_j s):
+        P(s) = -(g0 + g c) / lam - g k / lam^2 - g k s / lam + sum_j g c_j e^(mu_j s) / (mu_j - lam),
+        evaluated at s = shift + tau with shift = t0 - segment.t0.
         """
-        lam = self.lam
-        steady = -self.g0 / lam
-        slope = 0.0
-        terms = []
-        if segment is not None:
-            shift = t0 - segment.t0
-            steady = steady - self.g * (segment.const + segment.slope * shift) / lam
-            slope = segment.slope
-            if slope != 0.0:
-                steady = steady - self.g * slope / lam**2
-            terms = [(self.g * (coef * np.exp(rate * shift)) / (rate - lam), rate)
-                     for coef, rate in segment.terms]
-        start = steady + sum((d for d, _ in terms), np.zeros_like(lam))
-        z = np.exp(np.outer(tau, lam)) * (z0 - start)[None, :] + steady[None, :]
-        if slope != 0.0:
-            z = z - np.outer(tau, self.g * slope / lam)
+        # with conjugate pairs, evaluate the first of each pair and mirror the second
+        half = slice(0, None, 2) if self.paired else slice(None)
+        steady, ramp, terms = coefficients
+        shift = 0.0 if segment is None else t0 - segment.t0
+        steady = steady[half] + ramp[half] * shift
+        terms = [(d[half] * np.exp(rate * shift), rate) for d, rate in terms]
+        start = steady + sum((d for d, _ in terms), np.zeros_like(steady))
+        z = np.exp(np.outer(tau, self.lam[half])) * (z0[half] - start)[None, :] + steady[None, :]
+        if segment is not None and segment.slope != 0.0:
+            z = z + np.outer(tau, ramp[half])
         for d, rate in terms:
             z = z + np.outer(np.exp(rate * tau), d)
-        return z
+        if not self.paired:
+            return z
+        full = np.empty((tau.size, self.lam.size), dtype=complex)
+        full[:, 0::2] = z
+        full[:, 1::2] = z.conj()
+        return full
 
     def observer(self, vectors: np.ndarray) -> np.ndarray:
         """(2r, 2w) map from modal-state rows to [vectors^T q, vectors^T q'] for (r, w)

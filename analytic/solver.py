@@ -323,6 +323,27 @@ class Watch:
     sign: float
 
 
+def hermite_root(a: float, b: float, fa: float, fb: float, da: float, db: float) -> float:
+    """A root in [a, b] of the cubic Hermite interpolant of f (fa < 0 <= fb, rates da, db),
+    within O((b - a)^4) of the true root: a start for Newton's method. Bisection of the
+    cubic, cheap next to one evaluation of the exact solution."""
+    h = b - a
+
+    def cubic(s):
+        h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+        h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+        return h00 * fa + h10 * h * da + h01 * fb + h11 * h * db
+
+    lo, hi = 0.0, 1.0
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        if cubic(mid) < 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return a + 0.5 * (lo + hi) * h
+
+
 def _find_crossing(system: ModalSystem, watches: list[Watch], z, ta: float, t_end: float,
                    segments, h: float) -> tuple[float, int] | None:
     """First time after ta, and which watch, where a switching function reaches zero rising.
@@ -349,11 +370,12 @@ def _find_crossing(system: ModalSystem, watches: list[Watch], z, ta: float, t_en
         return brentq(value(seg, t0, zs, which, j), left, right, xtol=1e-13, rtol=1e-15,
                       maxiter=200)
 
-    def newton(seg, t0, zs, j, left, right, f_left, f_right):
+    def newton(seg, t0, zs, j, left, right, f_left, f_right, rate_left, rate_right):
         """The root of watch j in [left, right] (f_left < 0 <= f_right): Newton's method
-        with the exact rate, kept inside the shrinking bracket (bisection otherwise). It
-        needs 3-4 evaluations where Brent's method needs 10 or more."""
-        t = left - f_left * (right - left) / (f_right - f_left)
+        with the exact rate, kept inside the shrinking bracket (bisection otherwise), from
+        the root of the cubic Hermite interpolant of the scan's values and rates. It needs
+        2-3 evaluations where Brent's method needs 10 or more."""
+        t = hermite_root(left, right, f_left, f_right, rate_left, rate_right)
         for _ in range(100):
             v, r = values(seg, t0, zs, np.array([t]))
             v, r = float(v[0, j]), float(r[0, j])
@@ -402,7 +424,8 @@ def _find_crossing(system: ModalSystem, watches: list[Watch], z, ta: float, t_en
                 if best is not None and left >= best[0]:
                     continue
                 if crossing[i, j]:
-                    t_hit = newton(seg, t0, z, j, left, right, vals[i, j], vals[i + 1, j])
+                    t_hit = newton(seg, t0, z, j, left, right, vals[i, j], vals[i + 1, j],
+                                   rates[i, j], rates[i + 1, j])
                 else:
                     peak = polish(seg, t0, z, 1, j, left, right)
                     if value(seg, t0, z, 0, j)(peak) < 0.0:
@@ -462,18 +485,22 @@ def _horizontal(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray, 
     def modes_of(on: bool, key: int):
         return coupled_modes(bridge, direction, Kh * on + Kp * (key != 0), n, extra)
 
+    unloaded = {}
+
     def system_for(on: bool, key: int, offset: float) -> ModalSystem:
         m = modes_of(on, key)
-        if opts.damping == "modal":
-            C = np.diag(2.0 * zeta * m.omega)
-        elif opts.damping == "dashpot" and on:
-            C = c_h * np.outer(m.bearing, m.bearing)
-        else:
-            C = np.zeros((m.omega.size, m.omega.size))
+        if (on, key) not in unloaded:
+            if opts.damping == "modal":
+                C = np.diag(2.0 * zeta * m.omega)
+            elif opts.damping == "dashpot" and on:
+                C = c_h * np.outer(m.bearing, m.bearing)
+            else:
+                C = np.zeros((m.omega.size, m.omega.size))
+            unloaded[(on, key)] = ModalSystem.build(m.omega, C, -m.participation,
+                                                    np.zeros(m.omega.size))
         # A spring engaged at deformation s pulls back only from there: K s b_k. The bearing
         # re-engages at its landing deformation s0, a key at its gap +-d.
-        constant = (Kh * offset * on + Kp * key * d) * m.bearing
-        return ModalSystem.build(m.omega, C, -m.participation, constant)
+        return unloaded[(on, key)].with_constant((Kh * offset * on + Kp * key * d) * m.bearing)
 
     names = ("girder_y", "pier_top_y", "pier_base_moment", "bearing_force_y", "energy",
              "shear_key_force")

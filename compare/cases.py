@@ -34,6 +34,19 @@ class Case:
         raise ValueError(f"solver must be 'analytic' or 'opensees', got {self.solver!r}")
 
 
+def _single_threaded() -> None:
+    """Worker initializer: BLAS with one thread. With one worker per core the libraries'
+    own threads only fight over the cores (on 2 cores, two workers ran slower than one)."""
+    from threadpoolctl import threadpool_limits
+    threadpool_limits(1)
+
+
+def process_pool(max_workers: int | None = None) -> ProcessPoolExecutor:
+    """A pool of worker processes, one per core by default, each with single-threaded BLAS."""
+    return ProcessPoolExecutor(max_workers=max_workers or os.cpu_count() or 1,
+                               initializer=_single_threaded)
+
+
 def _run(case: Case) -> Response:
     return case.run()
 
@@ -60,7 +73,7 @@ def run_all(cases: list[Case], progress: bool = True, executor: Executor | None 
     cores). The slowest cases (OpenSees) are submitted first so the pool stays busy."""
     order = sorted(range(len(cases)), key=lambda i: cases[i].solver != "opensees")
     own = executor is None
-    pool = executor or ProcessPoolExecutor(max_workers=os.cpu_count() or 1)
+    pool = executor or process_pool()
     try:
         futures = {pool.submit(_run, cases[i]): i for i in order}
         results: dict[int, Response] = {}

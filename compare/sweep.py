@@ -15,8 +15,7 @@ import hashlib
 import itertools
 import json
 import math
-import os
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -28,7 +27,7 @@ from tqdm import tqdm
 
 from bridge import Bridge, GroundMotion, Response
 
-from .cases import Case
+from .cases import Case, process_pool
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_CACHE = ROOT / "reports" / ".cache"
@@ -179,7 +178,7 @@ def run(sweep: Sweep | list[tuple[dict, Case]], executor: Executor | None = None
     todo = [i for i in range(len(items)) if i not in results]
     if todo:
         own = executor is None
-        pool = executor or ProcessPoolExecutor(max_workers=os.cpu_count() or 1)
+        pool = executor or process_pool()
         # the slow solver first, so the pool is not left with one long case at the end
         todo.sort(key=lambda i: items[i][1].solver != "opensees")
         chunks = [todo[k:k + chunk] for k in range(0, len(todo), chunk)]
