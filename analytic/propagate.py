@@ -15,13 +15,17 @@ closed-form convolution with exp(lambda tau):
 with phi1(x) = (e^x - 1)/x and phi2(x) = (e^x - 1 - x)/x^2 evaluated without cancellation.
 This is the paper's Duhamel integral (Eq 17) in closed form; it stays exact at resonance and
 without damping, and it takes a full (non-proportional) damping matrix, which the bearing
-dashpot gives. A recorded motion is linear between samples, the Nigam-Jennings case.
+dashpot gives. A recorded motion is linear between samples, the Nigam-Jennings case: its
+samples are merged into a `LinearRun` and marched by the exact one-step recursion, all
+samples at once. Away from resonance the convolutions are replaced by particular solutions
+(cheaper, same result), and only one of each conjugate eigenpair is evaluated.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from scipy.signal import lfilter
 
 
 def phi1(x: np.ndarray) -> np.ndarray:
@@ -69,6 +73,29 @@ def exp_convolution(lam: np.ndarray, mu: complex, tau: np.ndarray,
 
 
 @dataclass(frozen=True)
+class LinearRun:
+    """Consecutive linear pieces of a record, all of length h [s] (the Nigam-Jennings case).
+
+    a(t0 + k h + s) = const[k] + slope[k] s for 0 <= s <= h, k = 0 .. K-1 [m/s2, m/s3].
+    `ModalSystem.propagate` takes one in place of a `bridge.Segment` and marches the modal
+    state from sample to sample by the exact one-step recursion, all samples at once.
+    """
+
+    t0: float
+    h: float
+    const: np.ndarray
+    slope: np.ndarray
+
+    @property
+    def t1(self) -> float:
+        return self.t0 + self.h * self.const.size
+
+    @property
+    def terms(self) -> tuple:
+        return ()
+
+
+@dataclass(frozen=True)
 class ModalSystem:
     """One state's modal equations, diagonalised for exact propagation.
 
@@ -87,6 +114,9 @@ class ModalSystem:
     paired: bool = False
     # per ground-motion segment: the particular-solution coefficients, or None near resonance
     _particular: dict = field(default_factory=dict, compare=False, repr=False)
+    # per record run: the ground response at its samples (independent of the constant load,
+    # so `with_constant` copies share it)
+    _ground: dict = field(default_factory=dict, compare=False, repr=False)
 
     @classmethod
     def build(cls, omega, damping, load, constant) -> "ModalSystem":
@@ -134,6 +164,8 @@ class ModalSystem:
         """
         tau = np.atleast_1d(np.asarray(tau, dtype=float))
         lam = self.lam
+        if isinstance(segment, LinearRun):
+            return self._propagate_run(z0, segment, t0, tau)
         coefficients = self._coefficients(segment)
         if coefficients is not None:
             return self._propagate_particular(z0, segment, t0, tau, coefficients)
@@ -198,6 +230,61 @@ class ModalSystem:
         full[:, 0::2] = z
         full[:, 1::2] = z.conj()
         return full
+
+    def _propagate_run(self, z0, run: LinearRun, t0: float, tau: np.ndarray) -> np.ndarray:
+        """`propagate` over a `LinearRun` (Nigam & Jennings 1969, exact for linear pieces).
+
+        R(t), the response from rest at the run's start, is known at every sample from the
+        one-step recursion R_(k+1) = E R_k + F_k (E = e^(lam h)), computed once per system
+        and run by a linear filter per mode; between samples, from the sample before:
+            R(t_k + u) = e^(lam u) R_k + c1(u) (g0 + g a_k) + c2(u) g b_k,
+            c1(u) = u phi1(lam u), c2(u) = u^2 phi2(lam u)
+        (a_k, b_k the piece's value and slope). Any other state differs from R by a free
+        vibration, so z(t) = e^(lam (t - t0)) (z0 - R(t0)) + R(t): each call costs the
+        requested times only, wherever in the record they are.
+        """
+        half = slice(0, None, 2) if self.paired else slice(None)
+        lam, g, g0 = self.lam[half], self.g[half], self.g0[half]
+        h, K = run.h, run.const.size
+        ground = self._ground_at_samples(run, half)
+        # the constant load from rest in closed form: (g0 / lam) (E^k - 1)
+        samples = np.arange(K)
+
+        def reference(t):
+            k = np.clip(np.floor((t - run.t0) / h + 1e-9).astype(int), 0, K - 1)
+            u = t - (run.t0 + k * h)
+            start = ground[k] + (g0 / lam)[None, :] * np.expm1(np.outer(samples[k] * h, lam))
+            lu = np.outer(u, lam)
+            c1, c2 = u[:, None] * phi1(lu), (u**2)[:, None] * phi2(lu)
+            load = g0[None, :] + g[None, :] * run.const[k][:, None]
+            return np.exp(lu) * start + c1 * load + c2 * (g[None, :] * run.slope[k][:, None])
+
+        t_abs = t0 + tau
+        r0 = reference(np.array([t0]))[0]
+        z = np.exp(np.outer(tau, lam)) * (z0[half] - r0)[None, :] + reference(t_abs)
+        if not self.paired:
+            return z
+        full = np.empty((tau.size, self.lam.size), dtype=complex)
+        full[:, 0::2] = z
+        full[:, 1::2] = z.conj()
+        return full
+
+    def _ground_at_samples(self, run: LinearRun, half) -> np.ndarray:
+        """(K, m) states at the run's samples from rest under the ground load alone (cached:
+        shared by the systems that differ only in their constant load)."""
+        key = (run.t0, run.h, run.const.size, id(run))
+        if key not in self._ground:
+            lam, g = self.lam[half], self.g[half]
+            h, K = run.h, run.const.size
+            E = np.exp(lam * h)
+            c1, c2 = h * phi1(lam * h), h**2 * phi2(lam * h)
+            forcing = (np.outer(run.const, c1 * g) + np.outer(run.slope, c2 * g))[:-1]
+            states = np.zeros((K, lam.size), dtype=complex)
+            for m in range(lam.size):
+                # states[k + 1] = E states[k] + forcing[k], states[0] = 0
+                states[1:, m] = lfilter([1.0], [1.0, -E[m]], forcing[:, m])
+            self._ground[key] = (run, states)          # keep run alive: its id is the key
+        return self._ground[key][1]
 
     def observer(self, vectors: np.ndarray) -> np.ndarray:
         """(2r, 2w) map from modal-state rows to [vectors^T q, vectors^T q'] for (r, w)

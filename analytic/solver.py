@@ -25,7 +25,7 @@ from bridge import GroundMotion, Response
 from bridge.capacity import demand_columns
 
 from .basis import coupled_modes, project, state_modes, trial_space
-from .propagate import ModalSystem
+from .propagate import LinearRun, ModalSystem
 
 SWITCHING = ("none", "paper", "full")
 DAMPING = ("modal", "dashpot", "none")
@@ -184,6 +184,37 @@ def _pieces(segments, ta: float, tb: float):
     return out
 
 
+def merge_runs(segments) -> list:
+    """The motion's segments with each stretch of consecutive linear pieces of equal length
+    (a record's samples) merged into one `LinearRun`, which `ModalSystem.propagate` marches
+    through at once instead of piece by piece (done once per solve)."""
+    out, group = [], []
+
+    def flush():
+        if len(group) >= 2:
+            run = LinearRun(group[0].t0, group[0].t1 - group[0].t0,
+                            np.array([seg.const for seg in group]),
+                            np.array([seg.slope for seg in group]))
+            out.append(run)
+        else:
+            out.extend(group)
+        group.clear()
+
+    for seg in segments:
+        if seg.terms:
+            flush()
+            out.append(seg)
+            continue
+        if group:
+            h = group[-1].t1 - group[-1].t0
+            if not (abs(seg.t0 - group[-1].t1) <= 1e-12 * max(1.0, seg.t0)
+                    and abs((seg.t1 - seg.t0) - h) <= 1e-9 * h):
+                flush()
+        group.append(seg)
+    flush()
+    return out
+
+
 def _output_mask(t_out: np.ndarray, ta: float, tb: float, last: bool) -> np.ndarray:
     """Output times in [ta, tb), and tb itself when it ends the record."""
     eps = 1e-12 * max(1.0, tb)
@@ -231,7 +262,7 @@ def _vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray) ->
         C = np.diag(2.0 * opts.vertical_damping * m.omega)
         # Gravity is a constant uniform load -g (DESIGN.md §4), the ground one -B''(t).
         systems[s] = ModalSystem.build(m.omega, C, -m.participation, -g * m.participation)
-    segments = motion.segments(direction)
+    segments = merge_runs(motion.segments(direction))
 
     # start at rest in the static equilibrium of the contact state (exact: V holds it)
     c = modes["contact"]
@@ -480,7 +511,7 @@ def _horizontal(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray, 
     extra = (Kp, Kh + Kp) if opts.shear_keys else ()
     space = trial_space(bridge, direction, n, extra)
     c_h = bearing_dashpot(bridge)
-    segments = motion.segments(direction)
+    segments = merge_runs(motion.segments(direction))
 
     def modes_of(on: bool, key: int):
         return coupled_modes(bridge, direction, Kh * on + Kp * (key != 0), n, extra)

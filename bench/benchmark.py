@@ -2,7 +2,8 @@
 
 Run with `make bench` (or `python bench/benchmark.py`). Prints:
 * analytic time per case (baseline, 3 s, 5 modes per state, full switching) and the
-  OpenSees time of the same case, and their ratio;
+  OpenSees time of the same case, and their ratio; the analytic time of a case without
+  separation and of a sampled record;
 * OpenSees wall time per case at 10, 20 and 40 elements per span and analysis steps of
   T/100, T/200 and T/400 (issue 4);
 * sweep throughput: a 1000-case analytic sweep on all cores (cold cache), then the same
@@ -79,6 +80,14 @@ def main(argv=None) -> int:
     print(f"{'OpenSees (20 el/span, step = T/200)':<46}{t_fe200:>12.3f}")
     print(f"{'ratio OpenSees / analytic (2.5e-4 s)':<46}{t_fe / t_an:>12.1f}")
     print(f"{'ratio OpenSees / analytic (T/200)':<46}{t_fe200 / t_an:>12.1f}")
+    quiet = GroundMotion.harmonic(0.4)
+    analytic.solve(bridge, quiet)
+    t_quiet = timed(lambda: analytic.solve(bridge, quiet), args.repeat)
+    record = GroundMotion.pulse(0.25, peak_velocity=0.25)
+    analytic.solve(bridge, record)
+    t_record = timed(lambda: analytic.solve(bridge, record), args.repeat)
+    print(f"{'analytic, T = 0.4 s (no separation)':<46}{t_quiet:>12.4f}")
+    print(f"{'analytic, 3000-sample pulse record':<46}{t_record:>12.4f}")
     if not args.quick:
         print("\nOpenSees wall time per case [s], T = 0.2 s, V/H = 0.65, full switching")
         steps = {"T/100": 0.2 / 100, "T/200": 0.2 / 200, "T/400": 0.2 / 400}

@@ -10,9 +10,10 @@ from bridge import GroundMotion
 def pair(baseline):
     # undamped and short (first separation at 0.399 s) to keep Newton stepping cheap
     motion = GroundMotion.harmonic(0.2, t_end=0.55)
+    from compare.cases import Case, run_all
     opts = dict(damping="none", dt=0.001)
-    return (fem.solve(baseline, motion, bearing="friction", **opts),
-            fem.solve(baseline, motion, bearing="switched", **opts))
+    return tuple(run_all([Case(baseline, motion, "opensees", {**opts, "bearing": kind})
+                          for kind in ("friction", "switched")], progress=False))
 
 
 def test_friction_bearing_separates_when_the_switched_one_does(pair):

@@ -2,15 +2,16 @@
 import numpy as np
 import pytest
 
-import fem
 from bridge import GroundMotion
 
 
 @pytest.fixture(scope="module")
 def keyed(baseline):
     """T = 0.3 s: the bearing deformation reaches about 136 mm without keys, d = 50 mm."""
+    from compare.cases import Case, run_all
     motion = GroundMotion.harmonic(0.3)
-    return fem.solve(baseline, motion, shear_keys=True), fem.solve(baseline, motion)
+    return tuple(run_all([Case(baseline, motion, "opensees", {"shear_keys": True}),
+                          Case(baseline, motion, "opensees")], progress=False))
 
 
 def test_key_force_follows_the_cushion_law(baseline, keyed):

@@ -8,11 +8,20 @@ from bridge import GroundMotion
 from fem.stepping import first_crossing
 
 
+@pytest.fixture(scope="module")
+def solved(baseline):
+    """Both ratios' OpenSees runs side by side (one worker each), the analytic ones here."""
+    from compare.cases import Case, run_all
+    motions = {vh: GroundMotion.harmonic(0.2, vh=vh) for vh in (0.65, 1.5)}
+    fes = run_all([Case(baseline, m, "opensees", {"switching": "full"})
+                   for m in motions.values()], progress=False)
+    return {vh: (analytic.solve(baseline, m, switching="full"), fe)
+            for (vh, m), fe in zip(motions.items(), fes)}
+
+
 @pytest.fixture(scope="module", params=[0.65, 1.5], ids=["vh0.65", "vh1.5"])
-def pair(request, baseline):
-    motion = GroundMotion.harmonic(0.2, vh=request.param)
-    return (analytic.solve(baseline, motion, switching="full"),
-            fem.solve(baseline, motion, switching="full"))
+def pair(request, solved):
+    return solved[request.param]
 
 
 def test_first_separation_within_one_step_and_same_count(pair):

@@ -55,3 +55,38 @@ def test_ramp_forcing_is_exact():
         system.propagate(np.zeros(2, complex), motion.segments("horizontal")[0], 0.0, tau))
     exact = a1 * (tau - np.sin(omega * tau) / omega) / omega**2
     np.testing.assert_allclose(q[:, 0], exact, atol=1e-14)
+
+
+def test_record_run_equals_piece_by_piece_propagation():
+    """A record's samples marched at once (LinearRun, the Nigam-Jennings recursion) give the
+    state that propagating piece by piece gives, from a start inside a piece, with a
+    constant load, at times inside pieces and at samples."""
+    from analytic.propagate import LinearRun
+    from analytic.solver import merge_runs
+
+    rng = np.random.default_rng(3)
+    omega = np.array([9.0, 40.0, 300.0])
+    system = ModalSystem.build(omega, np.diag(2 * 0.02 * omega), np.array([-1.0, 0.4, -0.2]),
+                               np.array([0.3, 0.0, -0.1]))
+    t = np.linspace(0.0, 0.5, 101)
+    motion = GroundMotion.sampled(t, rng.normal(size=t.size))
+    segments = motion.segments("horizontal")
+    (run,) = merge_runs(segments)
+    assert isinstance(run, LinearRun) and run.const.size == 100
+    z0 = system.to_modal(np.array([0.01, -0.02, 0.001]), np.array([0.1, 0.0, -0.3]))
+    t0 = 0.0123                                          # inside the third piece
+    tau = np.array([0.0, 0.0027, 0.1377, 0.25, 0.5 - t0])
+    fast = system.propagate(z0, run, t0, tau)
+    slow = []
+    for target in t0 + tau:
+        z, t_now = z0, t0
+        for seg in segments:
+            if seg.t1 <= t_now:
+                continue
+            stop = min(seg.t1, target)
+            z = system.propagate(z, seg, t_now, np.array([stop - t_now]))[0]
+            t_now = stop
+            if t_now >= target:
+                break
+        slow.append(z)
+    np.testing.assert_allclose(fast, np.array(slow), atol=1e-12 * np.abs(slow).max())
