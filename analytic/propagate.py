@@ -224,12 +224,7 @@ class ModalSystem:
             z = z + np.outer(tau, ramp[half])
         for d, rate in terms:
             z = z + np.outer(np.exp(rate * tau), d)
-        if not self.paired:
-            return z
-        full = np.empty((tau.size, self.lam.size), dtype=complex)
-        full[:, 0::2] = z
-        full[:, 1::2] = z.conj()
-        return full
+        return self._mirrored(z)
 
     def _propagate_run(self, z0, run: LinearRun, t0: float, tau: np.ndarray) -> np.ndarray:
         """`propagate` over a `LinearRun` (Nigam & Jennings 1969, exact for linear pieces).
@@ -262,12 +257,7 @@ class ModalSystem:
         t_abs = t0 + tau
         r0 = reference(np.array([t0]))[0]
         z = np.exp(np.outer(tau, lam)) * (z0[half] - r0)[None, :] + reference(t_abs)
-        if not self.paired:
-            return z
-        full = np.empty((tau.size, self.lam.size), dtype=complex)
-        full[:, 0::2] = z
-        full[:, 1::2] = z.conj()
-        return full
+        return self._mirrored(z)
 
     def _ground_at_samples(self, run: LinearRun, half) -> np.ndarray:
         """(K, m) states at the run's samples from rest under the ground load alone (cached:
@@ -285,6 +275,15 @@ class ModalSystem:
                 states[1:, m] = lfilter([1.0], [1.0, -E[m]], forcing[:, m])
             self._ground[key] = (run, states)          # keep run alive: its id is the key
         return self._ground[key][1]
+
+    def _mirrored(self, z: np.ndarray) -> np.ndarray:
+        """Full modal states from the first of each conjugate pair (as is, if unpaired)."""
+        if not self.paired:
+            return z
+        full = np.empty((z.shape[0], self.lam.size), dtype=complex)
+        full[:, 0::2] = z
+        full[:, 1::2] = z.conj()
+        return full
 
     def observer(self, vectors: np.ndarray) -> np.ndarray:
         """(2r, 2w) map from modal-state rows to [vectors^T q, vectors^T q'] for (r, w)
