@@ -6,8 +6,10 @@ about a minute; the invariants do not depend on the size.
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from scipy.optimize import brentq
 
 import analytic
 from analytic.members import members
@@ -86,3 +88,39 @@ def test_switching_keeps_complementarity_and_finite_values(bridge, period, vh):
     assert np.all(frame.contact_force[frame.state == "separated"] == 0.0)
     times = [ev["time"] for ev in resp.events]
     assert times == sorted(times)
+
+
+@FAST
+@given(bridges)
+def test_soft_and_stiff_bearing_limits(bridge):
+    """K_h -> 0: the contact modes become the separated ones. K_h -> infinity: girder and
+    pier top move together, the roots of alpha_g + alpha_p = 0 (a pinned mid-support
+    that itself moves with the pier)."""
+    soft = bridge.replace(bearing_kh=1e-3)
+    np.testing.assert_allclose(analytic.periods(soft, "horizontal", "contact", 3),
+                               analytic.periods(soft, "horizontal", "separated", 3), rtol=1e-8)
+    girder, pier, _ = members(bridge, "horizontal")
+    stiff = bridge.replace(bearing_kh=1e16)
+    for omega in 2 * math.pi / analytic.periods(stiff, "horizontal", "contact", 3):
+        tied = brentq(lambda w: girder.receptance(w) + pier.receptance(w),
+                      omega * (1 - 1e-4), omega * (1 + 1e-4), xtol=1e-14)
+        # what is left is the finite stiffness: the roots shift by (1/K) / |d alpha / d omega|
+        assert omega == pytest.approx(tied, rel=1e-6)
+
+
+@FAST
+@given(bridges, st.floats(0.15, 0.4))
+def test_undamped_energy_is_constant_between_switches(bridge, period):
+    """Free vibration without damping, with every switch (bearing and shear keys) on: the
+    horizontal energy is constant on each interval between events (exact integration), so
+    its spread there is round-off."""
+    motion = GroundMotion.harmonic(period, amplitude=8.0, vh=1.2, duration=0.4, t_end=1.0)
+    resp = analytic.solve(bridge, motion, switching="full", damping="none", n_modes=3,
+                          shear_keys=True)
+    events = [0.4] + [ev["time"] for ev in resp.events if ev["time"] > 0.4] + [1.0]
+    energy = resp.frame.horizontal_energy
+    scale = energy.loc[0.4:].abs().max()
+    for a, b in zip(events[:-1], events[1:]):
+        inside = energy.loc[a + 1e-9:b - 1e-9].to_numpy()
+        if inside.size > 1:
+            assert np.ptp(inside) <= 1e-8 * scale
