@@ -649,7 +649,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     horizontal, coupling, switches, key_events = _horizontal(bridge, motion, opts, t_out,
                                                              intervals)
     dcr, capacities = demand_columns(bridge, horizontal["pier_base_moment"],
-                                     horizontal["shear_key_force"])
+                                     horizontal["shear_key_force"], vertical.contact_force)
     meta = {
         "solver": "analytic",
         "options": {**asdict(opts), "dt": dt},

@@ -106,17 +106,36 @@ def shear_key_capacity(bridge) -> float:
                                         + bridge.shear_key_area_vs * bridge.shear_key_strength_vs)
 
 
-def demand_columns(bridge, pier_base_moment: np.ndarray, shear_key_force: np.ndarray
-                   ) -> tuple[dict[str, np.ndarray], dict[str, float]]:
+def moment_capacity_history(bridge, contact_force: np.ndarray) -> np.ndarray:
+    """M_u(t) [N m] (Eq 32) at the pier-base axial load N(t) + (M_a + rho_c A_c H) g.
+
+    The axial load follows the bearing's contact force quasi-statically: the vertical
+    inertia of the pier and cap is left out (it is small next to N(t): the axial pier is
+    stiff). Evaluated on a table of 129 axial loads and interpolated, since alpha needs a
+    root-solve per load.
+    """
+    weights = (bridge.cap_mass + bridge.pier_mass_per_length * bridge.pier_height) * bridge.gravity
+    axial = np.asarray(contact_force, dtype=float) + weights
+    low, high = float(np.min(axial)), float(np.max(axial))
+    table = np.linspace(low, high, 129) if high > low else np.array([low])
+    values = np.array([moment_capacity(bridge, float(N)) for N in table])
+    return np.interp(axial, table, values) if table.size > 1 else np.full(axial.shape, values[0])
+
+
+def demand_columns(bridge, pier_base_moment: np.ndarray, shear_key_force: np.ndarray,
+                   contact_force: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, float]]:
     """DCR_M(t) = |M(0, t)| / M_u (Eq 30) and DCR_V(t) = |F_col(t)| / V_N (Eq 33).
 
-    Returns the columns {"dcr_moment", "dcr_shear_key"} and the metadata
-    {"moment_capacity_N_m", "shear_key_capacity_N", "pier_axial_load_N"}. M_u is taken at
-    the static axial load: the paper's §3.2.1 keeps only the horizontal amplification and
-    neglects the effect of N(t) on the capacity.
+    Returns the columns {"dcr_moment", "dcr_moment_axial", "dcr_shear_key"} and the metadata
+    {"moment_capacity_N_m", "shear_key_capacity_N", "pier_axial_load_N"}. "dcr_moment" takes
+    M_u at the static axial load, as the paper's §3.2.1 does (it neglects the effect of N(t)
+    on the capacity); "dcr_moment_axial" takes it at the axial load of the moment, N(t)
+    plus the pier and cap weights (`moment_capacity_history`): lower while the girder lifts.
     """
     M_u, V_N = moment_capacity(bridge), shear_key_capacity(bridge)
-    columns = {"dcr_moment": np.abs(pier_base_moment) / M_u,
+    moment = np.abs(pier_base_moment)
+    columns = {"dcr_moment": moment / M_u,
+               "dcr_moment_axial": moment / moment_capacity_history(bridge, contact_force),
                "dcr_shear_key": np.abs(shear_key_force) / V_N}
     meta = {"moment_capacity_N_m": M_u, "shear_key_capacity_N": V_N,
             "pier_axial_load_N": pier_axial_load(bridge)}

@@ -20,6 +20,7 @@ COLUMNS: dict[str, str] = {
     "shear_key_force": "shear-key collision force F_col(t) (Eq 33-36) [N]",
     "bearing_force_y": "horizontal bearing force on the girder's side, spring + dashpot [N]",
     "dcr_moment": "pier-base flexural demand-capacity ratio |M(0, t)| / M_u (Eq 30) [-]",
+    "dcr_moment_axial": "as dcr_moment, with M_u at the axial load N(t) + pier and cap weight [-]",
     "dcr_shear_key": "shear-key demand-capacity ratio |F_col(t)| / V_N (Eq 33) [-]",
     "state": "vertical contact state: 'contact' or 'separated'",
     "coupling": "horizontal bearing: 'coupled' or 'decoupled' (follows `state` by the switching policy)",

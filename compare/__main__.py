@@ -153,7 +153,8 @@ def main(argv=None) -> int:
 
     from .studies import STUDIES
     p = sub.add_parser("study", help="run named studies of the paper's figures, writing their "
-                       f"PNG and CSV to reports/ and reports/studies.md ({', '.join(STUDIES)})")
+                       "PNG and CSV to reports/ and their claims to reports/studies_NAMES.md "
+                       f"({', '.join(STUDIES)})")
     p.add_argument("names", nargs="+", choices=list(STUDIES), metavar="NAME",
                    help=f"one or more of: {', '.join(STUDIES)}")
     p.add_argument("--opensees", action="store_true",
@@ -161,7 +162,8 @@ def main(argv=None) -> int:
     runner_flags(p)
     p.set_defaults(func=cmd_study)
 
-    p = sub.add_parser("figures", help="run every study (Figs 5-15; what `make figures` runs)")
+    p = sub.add_parser("figures", help="run every study (Figs 5-15) and write reports/studies.md "
+                       "(what `make figures` runs)")
     p.add_argument("--opensees", action="store_true",
                    help="spot-check a few points of each study with OpenSees")
     runner_flags(p)

@@ -64,6 +64,7 @@ def row(period: float, vh: float, an: Response, fe: Response) -> dict:
         "peak_moment_opensees_MN_m": 1e-6 * fe.peak("pier_base_moment"),
         "moment_difference_pct": moment,
         "dcr_moment_analytic": an.peak("dcr_moment"), "dcr_moment_opensees": fe.peak("dcr_moment"),
+        "dcr_moment_axial_analytic": an.peak("dcr_moment_axial"),
         "dcr_shear_key_analytic": an.peak("dcr_shear_key"),
         "dcr_shear_key_opensees": fe.peak("dcr_shear_key"),
         "moment_capacity_MN_m": 1e-6 * an.meta["moment_capacity_N_m"],

@@ -104,7 +104,9 @@ KEY_COLUMNS = {
     "force_difference_pct": ("diff. [%]", 2),
     "peak_moment_analytic_MN_m": ("M(0) an [MN m]", 2),
     "peak_moment_opensees_MN_m": ("M(0) FE [MN m]", 2), "moment_difference_pct": ("diff. [%]", 2),
-    "dcr_moment_analytic": ("DCR_M an", 2), "dcr_shear_key_analytic": ("DCR_V an", 2),
+    "dcr_moment_analytic": ("DCR_M an", 2),
+    "dcr_moment_axial_analytic": ("DCR_M at N(t) an", 2),
+    "dcr_shear_key_analytic": ("DCR_V an", 2),
     "dcr_shear_key_opensees": ("DCR_V FE", 2),
 }
 

@@ -114,6 +114,7 @@ def summarize(resp: Response) -> dict[str, float]:
         "pier_base_moment_N_m": resp.peak("pier_base_moment"),
         "shear_key_force_N": resp.peak("shear_key_force"),
         "dcr_moment": resp.peak("dcr_moment"),
+        "dcr_moment_axial": resp.peak("dcr_moment_axial"),
         "dcr_shear_key": resp.peak("dcr_shear_key"),
         "separations": len(separations),
         "first_separation_s": separations[0] if separations else float("nan"),

@@ -186,7 +186,8 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     ops.wipe()
     dt, t_out = plan.dt, plan.t_out
 
-    dcr, capacities = demand_columns(bridge, cols["pier_base_moment"], cols["shear_key_force"])
+    dcr, capacities = demand_columns(bridge, cols["pier_base_moment"], cols["shear_key_force"],
+                                     cols["contact_force"])
     meta = {
         "solver": "opensees",
         "options": {**asdict(opts), "dt": dt},

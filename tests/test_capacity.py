@@ -81,3 +81,17 @@ def test_dcr_columns_are_the_demands_over_the_capacities(baseline):
     np.testing.assert_allclose(frame.dcr_shear_key,
                                frame.shear_key_force.abs() / meta["shear_key_capacity_N"])
     assert frame.dcr_shear_key.max() > 1.0          # T = 0.3 s collides hard (12 MN)
+
+
+def test_capacity_follows_the_axial_load(baseline):
+    """Eq 32 with N(t): M_u drops while the girder lifts (N = 0) and rises under a landing;
+    at the static contact force it is the static M_u."""
+    from bridge.capacity import moment_capacity_history
+    n0 = static_bearing_force(baseline)
+    m = moment_capacity_history(baseline, np.array([0.0, n0, 3 * n0]))
+    assert m[0] < m[1] < m[2]
+    assert m[1] == pytest.approx(moment_capacity(baseline), rel=1e-4)   # the table's interpolation
+    resp = analytic.solve(baseline, GroundMotion.harmonic(0.2))
+    lifted = resp.frame.state == "separated"
+    ratio = resp.frame.dcr_moment_axial / resp.frame.dcr_moment
+    assert (ratio[lifted] > 1.0).all()
