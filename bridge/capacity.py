@@ -115,11 +115,21 @@ def moment_capacity_history(bridge, contact_force: np.ndarray) -> np.ndarray:
     root-solve per load.
     """
     weights = (bridge.cap_mass + bridge.pier_mass_per_length * bridge.pier_height) * bridge.gravity
-    axial = np.asarray(contact_force, dtype=float) + weights
-    low, high = float(np.min(axial)), float(np.max(axial))
-    table = np.linspace(low, high, 129) if high > low else np.array([low])
+    # tension (only the bilateral switching="none" model pulls on the bearing) is taken as
+    # no axial load: Eq 32 is a compression formula
+    axial = np.maximum(np.asarray(contact_force, dtype=float) + weights, 0.0)
+    # beyond the squash load the section has no flexural capacity left: M_u = 0
+    squash = (bridge.pier_concrete_strength + bridge.pier_steel_yield * bridge.pier_steel_ratio) \
+        * bridge.pier_area
+    low = float(np.min(axial))
+    high = min(float(np.max(axial)), squash * (1.0 - 1e-9))
+    if low >= high:
+        table = np.array([min(low, high)])
+    else:
+        table = np.linspace(low, high, 129)
     values = np.array([moment_capacity(bridge, float(N)) for N in table])
-    return np.interp(axial, table, values) if table.size > 1 else np.full(axial.shape, values[0])
+    out = np.interp(axial, table, values) if table.size > 1 else np.full(axial.shape, values[0])
+    return np.where(axial < squash, out, 0.0)
 
 
 def demand_columns(bridge, pier_base_moment: np.ndarray, shear_key_force: np.ndarray,
@@ -130,12 +140,16 @@ def demand_columns(bridge, pier_base_moment: np.ndarray, shear_key_force: np.nda
     {"moment_capacity_N_m", "shear_key_capacity_N", "pier_axial_load_N"}. "dcr_moment" takes
     M_u at the static axial load, as the paper's §3.2.1 does (it neglects the effect of N(t)
     on the capacity); "dcr_moment_axial" takes it at the axial load of the moment, N(t)
-    plus the pier and cap weights (`moment_capacity_history`): lower while the girder lifts.
+    plus the pier and cap weights (`moment_capacity_history`): lower while the girder lifts,
+    and infinite while a landing's axial load exceeds the squash load.
     """
     M_u, V_N = moment_capacity(bridge), shear_key_capacity(bridge)
     moment = np.abs(pier_base_moment)
-    columns = {"dcr_moment": moment / M_u,
-               "dcr_moment_axial": moment / moment_capacity_history(bridge, contact_force),
+    varying = moment_capacity_history(bridge, contact_force)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # infinite where a landing's axial load exceeds the squash load (no M_u left)
+        axial_dcr = np.where(varying > 0.0, moment / varying, np.inf)
+    columns = {"dcr_moment": moment / M_u, "dcr_moment_axial": axial_dcr,
                "dcr_shear_key": np.abs(shear_key_force) / V_N}
     meta = {"moment_capacity_N_m": M_u, "shear_key_capacity_N": V_N,
             "pier_axial_load_N": pier_axial_load(bridge)}

@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from bridge import Bridge, GroundMotion
+from analytic import periods
 from bridge.capacity import moment_capacity, shear_key_capacity
 
 from . import paper, plots
@@ -33,6 +34,8 @@ G = 9.81                                   # amplitudes are quoted in g, as in t
 PERIODS_6_7 = [round(x, 3) for x in np.arange(0.05, 0.6001, 0.025)]
 PERIODS_11_14 = [round(x, 3) for x in np.arange(0.10, 0.5001, 0.025)]
 AMPLITUDES_G = [round(x, 2) for x in np.arange(0.1, 0.6001, 0.05)]
+# Fig 15 goes on to 1 g: with the assumed 50 mm gap the key is barely reached at 0.6 g
+AMPLITUDES_15_G = [round(x, 2) for x in np.arange(0.1, 1.0001, 0.05)]
 DELAYS_S = [round(x, 3) for x in np.arange(0.0, 0.2001, 0.01)]
 SPANS_M = [20.0, 22.5, 25.0, 27.5, 30.0, 32.5, 35.0, 37.5, 40.0, 42.5, 45.0, 47.5, 50.0]
 
@@ -119,7 +122,7 @@ def _spot_summary(table: pd.DataFrame, x: str, y: str, by: list[str] | None = No
 
 def _from(amplitude_g: float) -> str:
     return (f"from {amplitude_g:g} g" if np.isfinite(amplitude_g)
-            else f"nowhere up to {AMPLITUDES_G[-1]:g} g")
+            else f"nowhere up to {AMPLITUDES_15_G[-1]:g} g")
 
 
 def _save(ctx: Context, table: pd.DataFrame, name: str) -> str:
@@ -270,6 +273,10 @@ def fig9_10(ctx: Context) -> StudyResult:
     plots.versus(table, "span", "vh", {"girder_y_m": ("peak girder displacement [mm]", 1e3)},
                  ctx.out / "fig9_10.png", "Figs 9-10: span, T = 0.2 s, dynamic V/H vs none",
                  "span L [m]")
+    # the first horizontal contact-state period per span explains where the resonance is
+    first = {L: float(periods(ctx.bridge.replace(span=L), "horizontal", "contact", 1)[0])
+             for L in SPANS_M}
+    table["T1_horizontal_s"] = table.span.map(first)
     an = _analytic(table)
     dyn = an[an.vh == "dynamic"].set_index("span").girder_y_m
     hor = an[an.vh == 0.0].set_index("span").girder_y_m
@@ -290,9 +297,17 @@ def fig9_10(ctx: Context) -> StudyResult:
               f"Largest at L = {hor.idxmax():g} m.",
               _verdict(abs(hor.idxmax() - claim10["no_vertical_peak_span_m"]) <= 2.5)),
     ]
+    resonant = min(SPANS_M, key=lambda L: abs(first[L] - 0.2))
     return StudyResult("fig9_10", "Figs 9-10: girder span", "fig9_10.png",
                        _save(ctx, table, "fig9_10"), claims,
-                       _spot_summary(table, "span", "girder_y_m", ["vh"]))
+                       f"The first horizontal contact-state period is {first[resonant]:.3f} s at "
+                       f"L = {resonant:g} m and {first[40.0]:.3f} s at 40 m (column "
+                       "T1_horizontal_s): the resonance with T = 0.2 s sits where the period "
+                       "is 0.2 s. The paper's resonance at 40 m needs a first period of 0.2 s "
+                       "at 40 m, while its Fig 7 peak at T = 0.3 s (which the assumed 6 m pier "
+                       "reproduces) needs 0.3 s there: the two figures cannot both hold for "
+                       "one bridge at T = 0.2 s, unless the span study used another period. "
+                       + _spot_summary(table, "span", "girder_y_m", ["vh"]))
 
 
 # ---- §3.2 --------------------------------------------------------------------------------
@@ -435,7 +450,7 @@ def fig14(ctx: Context) -> StudyResult:
 def fig15(ctx: Context) -> StudyResult:
     """Peak collision force against V_N over amplitudes (T = 0.2 s, V/H = 0.65 and none)."""
     table = ctx.sweep("fig15", motion={"period": [0.2], "vh": [0.65, 0.0],
-                                       "amplitude": [a * G for a in AMPLITUDES_G]},
+                                       "amplitude": [a * G for a in AMPLITUDES_15_G]},
                       options={"shear_keys": [True]}, spot_axis="amplitude")
     table["amplitude_g"] = (table.amplitude / G).round(4)
     V_N = shear_key_capacity(ctx.bridge)

@@ -88,8 +88,8 @@ def test_capacity_follows_the_axial_load(baseline):
     at the static contact force it is the static M_u."""
     from bridge.capacity import moment_capacity_history
     n0 = static_bearing_force(baseline)
-    m = moment_capacity_history(baseline, np.array([0.0, n0, 3 * n0]))
-    assert m[0] < m[1] < m[2]
+    m = moment_capacity_history(baseline, np.array([0.0, n0, 3 * n0, 1e9]))
+    assert m[0] < m[1] < m[2] and m[3] == 0.0          # beyond the squash load: nothing left
     assert m[1] == pytest.approx(moment_capacity(baseline), rel=1e-4)   # the table's interpolation
     resp = analytic.solve(baseline, GroundMotion.harmonic(0.2))
     lifted = resp.frame.state == "separated"

@@ -82,8 +82,12 @@ def test_switching_keeps_complementarity_and_finite_values(bridge, period, vh):
     resp = analytic.solve(bridge, GroundMotion.harmonic(period, vh=vh, duration=0.8, t_end=1.0),
                           switching="full", n_modes=3)
     frame = resp.frame
-    numeric = frame.drop(columns=["state", "coupling"])
-    assert np.all(np.isfinite(numeric.to_numpy(dtype=float)))
+    numeric = frame.drop(columns=["state", "coupling"]).to_numpy(dtype=float)
+    assert not np.any(np.isnan(numeric))
+    # only the DCR at the time-varying axial load may be infinite (a landing beyond the
+    # squash load leaves no flexural capacity)
+    assert np.all(np.isfinite(frame.drop(columns=["state", "coupling", "dcr_moment_axial"])
+                              .to_numpy(dtype=float)))
     assert frame.contact_force.min() >= 0.0                      # Eq 1: N never negative
     assert np.all(frame.contact_force[frame.state == "separated"] == 0.0)
     times = [ev["time"] for ev in resp.events]
