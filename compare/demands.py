@@ -54,7 +54,7 @@ def row(period: float, vh: float, an: Response, fe: Response) -> dict:
         "first_impact_analytic_s": first_an, "first_impact_opensees_s": first_fe,
         "first_impact_within_step": bool(len(t_an) == len(t_fe)
                                          and (not paired or errors[0] <= dt)),
-        "impacts_within_step": int(np.sum(errors <= dt)),
+        "impacts_within_step": f"{int(np.sum(errors <= dt))} of {paired}",
         "worst_impact_time_difference_s": start_error,
         "peak_force_analytic_MN": 1e-6 * an.peak("shear_key_force"),
         "peak_force_opensees_MN": 1e-6 * fe.peak("shear_key_force"),
