@@ -73,11 +73,12 @@ def cmd_study(args) -> int:
     names = list(studies.STUDIES) if args.command == "figures" else args.names
     results = studies.run(names, variant=args.variant, executor=_executor(args),
                           cache=_cache(args), progress=not args.quiet, opensees=args.opensees)
+    where = f"reports/{args.variant}/" if args.variant else "reports/"
     for r in results:
         verdicts = ", ".join(c.verdict for c in r.claims)
-        print(f"{r.name}: reports/{r.figure}, reports/{r.table} ({verdicts})")
+        print(f"{r.name}: {where}{r.figure}, {where}{r.table} ({verdicts})")
     page = "studies.md" if names == list(studies.STUDIES) else f"studies_{'_'.join(names)}.md"
-    print(f"wrote reports/{page}")
+    print(f"wrote {where}{page}")
     return 0
 
 

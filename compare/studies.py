@@ -495,6 +495,8 @@ def run(names: list[str] | None = None, **context) -> list[StudyResult]:
     if unknown:
         raise ValueError(f"unknown studies {unknown}; known: {list(STUDIES)}")
     ctx = Context(**context)
+    if ctx.variant and "out" not in context:
+        ctx.out = REPORTS / ctx.variant          # a variant's studies beside, not over, the baseline's
     results = [STUDIES[name](ctx) for name in names]
     write_report(results, ctx)
     return results

@@ -47,12 +47,17 @@ def test_changed_parameter_changes_the_hash():
 
 
 def test_dask_local_cluster_gives_the_same_table(pooled):
+    """Through `dask_executor(address)`, as `--scheduler ADDRESS` does, on loopback."""
     distributed = pytest.importorskip("distributed")
+    from compare.sweep import dask_executor
     table, _ = pooled
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
-                                  dashboard_address=None, processes=True) as cluster, \
-            distributed.Client(cluster) as client:
-        dasked = run(GRID, executor=client.get_executor(), cache=None, progress=False, chunk=3)
+                                  dashboard_address=None, processes=True) as cluster:
+        executor = dask_executor(cluster.scheduler_address)
+        try:
+            dasked = run(GRID, executor=executor, cache=None, progress=False, chunk=3)
+        finally:
+            distributed.default_client().close()
     pd.testing.assert_frame_equal(table, dasked)
 
 
