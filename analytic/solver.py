@@ -2,35 +2,34 @@
 
 Data flow: the vertical problem is solved first, because it does not depend on the
 horizontal one. Its contact force N(t) decides the contact state (Eq 1-2); each switching
-instant is located inside the step by Brent's method on the exact solution. The horizontal
-response is then integrated state by state, the fields carried across each switch by the
+instant is located inside the step on the exact solution (`analytic.events`). The
+horizontal response is then integrated state by state, with the shear-key impacts and
+releases (Eq 34) as further switches, the fields carried across each switch by the
 mass-weighted projection of Eq 27-28 (lossless here, see `analytic.basis`).
 
 Between switches each state is linear and its modal equations are integrated exactly
-(`analytic.propagate`), so the only approximations are the number of modes and the
-switching model itself.
+(`analytic.propagate`, driven piece by piece of the ground motion by `analytic.pieces`),
+so the only approximations are the number of modes and the switching model itself.
 """
 from __future__ import annotations
 
-import bisect
 import math
 import time as _time
 from dataclasses import asdict, dataclass
-from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import brentq
 
 from bridge import GroundMotion, Response
 from bridge.capacity import demand_columns
 
 from .basis import coupled_modes, project, state_modes, trial_space
-from .propagate import LinearRun, ModalSystem
+from .events import Watch, find_crossing, scan_step
+from .pieces import advance, merge_runs
+from .propagate import ModalSystem
+from .timegrid import check_step, default_step, output_times
 
 SWITCHING = ("none", "paper", "full")
 DAMPING = ("modal", "dashpot", "none")
-SCAN_WINDOW = 64          # check points evaluated at once when looking for the next switch ...
-MAX_SCAN_WINDOW = 1024    # ... growing up to this many while no switch is found
 
 
 @dataclass(frozen=True)
@@ -106,41 +105,6 @@ def bearing_dashpot(bridge) -> float:
     return 2.0 * bridge.bearing_damping_ratio * bridge.bearing_kh / omega1
 
 
-#: The paper's retained set: five modes per state. The output (and OpenSees') step must
-#: resolve all of them whatever n_modes is, so that a peak read off the grid is a peak.
-RESOLVED_MODES = 5
-SAMPLES_PER_PERIOD = 4
-
-
-@lru_cache(maxsize=64)
-def coarsest_step(bridge) -> float:
-    """The largest output step [s] allowed: a quarter of the shortest period among the five
-    lowest modes of every state and direction (15.5 ms at the baseline, so 3.9 ms).
-
-    The analytic time integration is exact at any step, but a peak read off a grid coarser
-    than this misses the retained modes' extremes, and OpenSees' Newmark step loses them."""
-    from .modes import periods
-    shortest = min(float(np.min(periods(bridge, d, s, RESOLVED_MODES)))
-                   for d in ("horizontal", "vertical") for s in ("contact", "separated"))
-    return shortest / SAMPLES_PER_PERIOD
-
-
-def check_step(bridge, motion, dt: float, name: str = "dt") -> None:
-    """Refuse a step too coarse for the retained modes, or a motion shorter than one step."""
-    limit = coarsest_step(bridge)
-    if dt > limit * (1.0 + 1e-12):
-        raise ValueError(f"{name} = {dt:.4g} s is too coarse: it must be <= {limit:.4g} s, a "
-                         f"quarter of the shortest period of the {RESOLVED_MODES} lowest modes "
-                         "of each state, or the grid misses their peaks")
-    if motion.t_end < dt:
-        raise ValueError(f"the motion ends at t_end = {motion.t_end:.4g} s, before one step of "
-                         f"{name} = {dt:.4g} s")
-
-
-def default_step(bridge, motion) -> float:
-    """The output step [s] when none is given: the motion's (T/200 for a harmonic one, the
-    sample interval of a record), refined to `coarsest_step` for a stiff bridge."""
-    return min(motion.default_dt(), coarsest_step(bridge))
 
 
 def make_options(cls, options: dict):
@@ -151,92 +115,6 @@ def make_options(cls, options: dict):
     if unknown:
         raise ValueError(f"unknown option(s) {unknown}; known: {known}")
     return cls(**options)
-
-
-def output_times(t_end: float, dt: float) -> np.ndarray:
-    """The output grid 0, dt, 2 dt, ... <= t_end [s], shared with the finite-element solver."""
-    n = int(math.floor(t_end / dt + 1e-9))
-    return dt * np.arange(n + 1)
-
-
-# ---- piecewise driver -------------------------------------------------------------------------
-def _pieces(segments, ta: float, tb: float):
-    """Split [ta, tb] where the ground-acceleration expression changes: (t0, t1, segment|None).
-
-    `segments` are sorted and do not overlap (bridge.GroundMotion.segments); a record has
-    one per sample interval, so they are found by bisection.
-    """
-    starts = [seg.t0 for seg in segments]
-    first = max(0, bisect.bisect_right(starts, ta) - 1)
-    last = bisect.bisect_left(starts, tb)
-    cuts = {ta, tb}
-    for seg in segments[first:last + 1]:
-        for t in (seg.t0, seg.t1):
-            if ta < t < tb:
-                cuts.add(t)
-    edges = sorted(cuts)
-    out = []
-    for t0, t1 in zip(edges[:-1], edges[1:]):
-        mid = 0.5 * (t0 + t1)
-        i = bisect.bisect_right(starts, mid) - 1
-        seg = segments[i] if i >= 0 and segments[i].t0 <= mid < segments[i].t1 else None
-        out.append((t0, t1, seg))
-    return out
-
-
-def merge_runs(segments) -> list:
-    """The motion's segments with each stretch of consecutive linear pieces of equal length
-    (a record's samples) merged into one `LinearRun`, which `ModalSystem.propagate` marches
-    through at once instead of piece by piece (done once per solve)."""
-    out, group = [], []
-
-    def flush():
-        if len(group) >= 2:
-            run = LinearRun(group[0].t0, group[0].t1 - group[0].t0,
-                            np.array([seg.const for seg in group]),
-                            np.array([seg.slope for seg in group]))
-            out.append(run)
-        else:
-            out.extend(group)
-        group.clear()
-
-    for seg in segments:
-        if seg.terms:
-            flush()
-            out.append(seg)
-            continue
-        if group:
-            h = group[-1].t1 - group[-1].t0
-            if not (abs(seg.t0 - group[-1].t1) <= 1e-12 * max(1.0, seg.t0)
-                    and abs((seg.t1 - seg.t0) - h) <= 1e-9 * h):
-                flush()
-        group.append(seg)
-    flush()
-    return out
-
-
-def _output_mask(t_out: np.ndarray, ta: float, tb: float, last: bool) -> np.ndarray:
-    """Output times in [ta, tb), and tb itself when it ends the record."""
-    eps = 1e-12 * max(1.0, tb)
-    m = (t_out >= ta - eps) & (t_out < tb - eps)
-    if last:
-        m |= np.abs(t_out - tb) <= eps
-    return m
-
-
-def _advance(system: ModalSystem, z: np.ndarray, ta: float, tb: float, segments,
-             t_out: np.ndarray, record, last: bool) -> np.ndarray:
-    """Propagate z from ta to tb, calling record(mask, q, qdot) at the output times inside."""
-    for t0, t1, seg in _pieces(segments, ta, tb):
-        is_last = last and t1 == tb
-        m = _output_mask(t_out, t0, t1, is_last)
-        # the output times and the end of the piece in one evaluation
-        zs = system.propagate(z, seg, t0, np.append(t_out[m] - t0, t1 - t0))
-        if np.any(m):
-            q, qd = system.displacement_velocity(zs[:-1])
-            record(m, q, qd)
-        z = zs[-1]
-    return z
 
 
 # ---- vertical ---------------------------------------------------------------------------------
@@ -297,7 +175,7 @@ def _vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray) ->
             t_switch = _find_switch(systems[state], modes[state], z, t, t_end, segments, state,
                                     scan_step(modes[state], t_out))
         tb = t_end if t_switch is None else t_switch
-        z_b = _advance(systems[state], z, t, tb, segments, t_out, recorder(state),
+        z_b = advance(systems[state], z, t, tb, segments, t_out, recorder(state),
                        last=t_switch is None)
         intervals.append((t, tb, state))
         if t_switch is None:
@@ -317,18 +195,6 @@ def _vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray) ->
                      state_col, static_force)
 
 
-def scan_step(modes, t_out: np.ndarray) -> float:
-    """Spacing [s] of the scan for sign changes of the gap: a tenth of the shortest period
-    among the modes that carry the gap (|b_k| >= 5 % of the largest), and no coarser than
-    the output step. The static-correction Ritz modes can carry most of the gap (a stiff
-    bearing on a short span: periods of 2 ms with 3 exact modes reaching 19 ms), so the
-    number of exact modes alone does not set it."""
-    carrying = np.abs(modes.bearing) >= 0.05 * np.max(np.abs(modes.bearing))
-    shortest = 2.0 * math.pi / np.max(modes.omega[carrying])
-    dt_out = t_out[1] - t_out[0] if t_out.size > 1 else t_out[-1]
-    return min(dt_out, shortest / 10.0)
-
-
 def _find_switch(system: ModalSystem, modes, z, ta: float, t_end: float, segments, state: str,
                  h: float) -> float | None:
     """First time after ta where the gap b(t) = w_girder(0) - u_pier(H) crosses zero.
@@ -337,137 +203,8 @@ def _find_switch(system: ModalSystem, modes, z, ta: float, t_end: float, segment
     and re-contact is b falling through 0 (Eq 1).
     """
     sign = 1.0 if state == "contact" else -1.0
-    hit = _find_crossing(system, [Watch(modes.bearing, 0.0, sign)], z, ta, t_end, segments, h)
+    hit = find_crossing(system, [Watch(modes.bearing, 0.0, sign)], z, ta, t_end, segments, h)
     return None if hit is None else hit[0]
-
-
-@dataclass(frozen=True)
-class Watch:
-    """A switching function sign * (vector . q - level), watched for rising through zero.
-
-    vector : (r,) modal coefficients of the watched quantity (a bearing deformation [m/m])
-    level : its threshold [m]; sign : +1 or -1
-    """
-
-    vector: np.ndarray
-    level: float
-    sign: float
-
-
-def hermite_root(a: float, b: float, fa: float, fb: float, da: float, db: float) -> float:
-    """A root in [a, b] of the cubic Hermite interpolant of f (fa < 0 <= fb, rates da, db),
-    within O((b - a)^4) of the true root: a start for Newton's method. Bisection of the
-    cubic, cheap next to one evaluation of the exact solution."""
-    h = b - a
-
-    def cubic(s):
-        h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
-        h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
-        return h00 * fa + h10 * h * da + h01 * fb + h11 * h * db
-
-    lo, hi = 0.0, 1.0
-    for _ in range(40):
-        mid = 0.5 * (lo + hi)
-        if cubic(mid) < 0.0:
-            lo = mid
-        else:
-            hi = mid
-    return a + 0.5 * (lo + hi) * h
-
-
-def _find_crossing(system: ModalSystem, watches: list[Watch], z, ta: float, t_end: float,
-                   segments, h: float) -> tuple[float, int] | None:
-    """First time after ta, and which watch, where a switching function reaches zero rising.
-
-    Besides sign changes on the scan grid of spacing h, each extremum of a function between
-    two grid points (a sign change of its rate, which is exact too) is checked, so a crossing
-    that goes and comes back within one scan step, a graze, is found as well. Every instant
-    is polished by Brent's method on the exact solution to about 1e-13 s.
-    """
-    vectors = np.stack([w.vector for w in watches], axis=1)            # (r, w)
-    levels = np.array([w.level for w in watches])
-    signs = np.array([w.sign for w in watches])
-    observe = system.observer(vectors)
-    nw = len(watches)
-
-    def values(seg, t0, zs, taus):
-        x = (system.propagate(zs, seg, t0, taus) @ observe).real
-        return signs * (x[:, :nw] - levels), signs * x[:, nw:]
-
-    def value(seg, t0, zs, which, j):
-        return lambda tt: float(values(seg, t0, zs, np.array([tt]))[which][0, j])
-
-    def polish(seg, t0, zs, which, j, left, right):
-        return brentq(value(seg, t0, zs, which, j), left, right, xtol=1e-13, rtol=1e-15,
-                      maxiter=200)
-
-    def newton(seg, t0, zs, j, left, right, f_left, f_right, rate_left, rate_right):
-        """The root of watch j in [left, right] (f_left < 0 <= f_right): Newton's method
-        with the exact rate, kept inside the shrinking bracket (bisection otherwise), from
-        the root of the cubic Hermite interpolant of the scan's values and rates. It needs
-        2-3 evaluations where Brent's method needs 10 or more."""
-        t = hermite_root(left, right, f_left, f_right, rate_left, rate_right)
-        for _ in range(100):
-            v, r = values(seg, t0, zs, np.array([t]))
-            v, r = float(v[0, j]), float(r[0, j])
-            if v < 0.0:
-                left = t
-            else:
-                right = t
-            step = v / r if r != 0.0 else math.inf
-            t_new = t - step
-            if not left < t_new < right:
-                t_new = 0.5 * (left + right)
-            if abs(t_new - t) <= 1e-13 or right - left <= 1e-13:
-                return t_new
-            t = t_new
-        return t
-
-    for t0, t1, seg in _pieces(segments, ta, t_end):
-        # scan in windows, so the search stops at the next crossing instead of sampling
-        # the whole remaining record after every switch
-        npts = max(2, int(math.ceil((t1 - t0) / h)) + 1)
-        grid = np.linspace(0.0, t1 - t0, npts)
-        lo, window = 0, SCAN_WINDOW
-        while lo < npts - 1:
-            taus = grid[lo:lo + window + 1]
-            first = lo == 0
-            # a window without a crossing doubles the next one: few, large array operations
-            # where events are sparse, small ones where they are dense
-            lo, window = lo + window, min(2 * window, MAX_SCAN_WINDOW)
-            vals, rates = values(seg, t0, z, taus)                       # (nt, w)
-            crossing = (vals[:-1] < 0.0) & (vals[1:] >= 0.0)
-            # near a maximum f is concave, so it stays below both end tangents: only where
-            # both tangents reach 0 inside the step can f reach it
-            step = np.diff(taus)[:, None]
-            graze = ((rates[:-1] > 0.0) & (rates[1:] < 0.0) & (vals[:-1] < 0.0) & (vals[1:] < 0.0)
-                     & (vals[:-1] + rates[:-1] * step >= 0.0)
-                     & (vals[1:] - rates[1:] * step >= 0.0))
-            if first and t0 == ta:
-                # a function that is zero at ta has just switched: look after it
-                scale = np.maximum(np.abs(levels), np.max(np.abs(vals), axis=0))
-                just = np.abs(vals[0]) <= 1e-9 * np.maximum(scale, 1e-300)
-                crossing[0] &= ~just
-                graze[0] &= ~just
-            best = None
-            for i, j in zip(*np.nonzero(crossing | graze)):
-                left, right = taus[i], taus[i + 1]
-                if best is not None and left >= best[0]:
-                    continue
-                if crossing[i, j]:
-                    t_hit = newton(seg, t0, z, j, left, right, vals[i, j], vals[i + 1, j],
-                                   rates[i, j], rates[i + 1, j])
-                else:
-                    peak = polish(seg, t0, z, 1, j, left, right)
-                    if value(seg, t0, z, 0, j)(peak) < 0.0:
-                        continue
-                    t_hit = polish(seg, t0, z, 0, j, left, peak)
-                if best is None or t_hit < best[0]:
-                    best = (t_hit, int(j))
-            if best is not None:
-                return t0 + best[0], best[1]
-        z = system.propagate(z, seg, t0, np.array([t1 - t0]))[0]
-    return None
 
 
 # ---- horizontal -------------------------------------------------------------------------------
@@ -598,10 +335,10 @@ def _horizontal(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray, 
             hit = None
             if opts.shear_keys:
                 m = modes_of(on, key)
-                hit = _find_crossing(system, _key_watches(m, key, d), z, t, t1, segments,
+                hit = find_crossing(system, _key_watches(m, key, d), z, t, t1, segments,
                                      scan_step(m, t_out))
             tb = t1 if hit is None else hit[0]
-            z = _advance(system, z, t, tb, segments, t_out, recorder(on, key, offset),
+            z = advance(system, z, t, tb, segments, t_out, recorder(on, key, offset),
                          last=last_interval and hit is None)
             qq, qqd = system.displacement_velocity(z[None, :])
             q, qd = qq[0], qqd[0]

@@ -15,8 +15,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import openseespy.opensees as ops
 
-from analytic.solver import (DAMPING, SWITCHING, bearing_dashpot, check_step, default_step,
-                             make_options, output_times)
+from analytic.solver import DAMPING, SWITCHING, bearing_dashpot, make_options
+from analytic.timegrid import check_step, default_step, output_times
 from bridge import GroundMotion, Response
 from bridge.capacity import demand_columns
 

@@ -62,7 +62,7 @@ def test_record_run_equals_piece_by_piece_propagation():
     state that propagating piece by piece gives, from a start inside a piece, with a
     constant load, at times inside pieces and at samples."""
     from analytic.propagate import LinearRun
-    from analytic.solver import merge_runs
+    from analytic.pieces import merge_runs
 
     rng = np.random.default_rng(3)
     omega = np.array([9.0, 40.0, 300.0])
