@@ -57,7 +57,7 @@ def hermite_root(a: float, b: float, fa: float, fb: float, da: float, db: float)
         return h00 * fa + h10 * h * da + h01 * fb + h11 * h * db
 
     lo, hi = 0.0, 1.0
-    for _ in range(40):
+    for _ in range(24):                 # 6e-8 of the bracket: finer than the cubic itself
         mid = 0.5 * (lo + hi)
         if cubic(mid) < 0.0:
             lo = mid

@@ -8,6 +8,7 @@ capacities and differ only by the demands.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import brentq
@@ -106,30 +107,33 @@ def shear_key_capacity(bridge) -> float:
                                         + bridge.shear_key_area_vs * bridge.shear_key_strength_vs)
 
 
+def squash_load(bridge) -> float:
+    """Axial capacity of the pier section without bending, (f_c + rho_s f_y) A_c [N]."""
+    return (bridge.pier_concrete_strength + bridge.pier_steel_yield * bridge.pier_steel_ratio) \
+        * bridge.pier_area
+
+
+@lru_cache(maxsize=64)
+def _capacity_table(bridge) -> tuple[np.ndarray, np.ndarray]:
+    """M_u (Eq 32) at 257 axial loads from 0 to just below the squash load (per bridge)."""
+    loads = np.linspace(0.0, squash_load(bridge) * (1.0 - 1e-9), 257)
+    return loads, np.array([moment_capacity(bridge, float(N)) for N in loads])
+
+
 def moment_capacity_history(bridge, contact_force: np.ndarray) -> np.ndarray:
     """M_u(t) [N m] (Eq 32) at the pier-base axial load N(t) + (M_a + rho_c A_c H) g.
 
     The axial load follows the bearing's contact force quasi-statically: the vertical
     inertia of the pier and cap is left out (it is small next to N(t): the axial pier is
-    stiff). Evaluated on a table of 129 axial loads and interpolated, since alpha needs a
-    root-solve per load.
+    stiff). Tension (only the bilateral switching="none" model pulls on the bearing) is
+    taken as no axial load, Eq 32 being a compression formula; beyond the squash load the
+    section has no flexural capacity left, M_u = 0. Interpolated in a table of M_u against
+    the axial load, since alpha needs a root-solve per load.
     """
     weights = (bridge.cap_mass + bridge.pier_mass_per_length * bridge.pier_height) * bridge.gravity
-    # tension (only the bilateral switching="none" model pulls on the bearing) is taken as
-    # no axial load: Eq 32 is a compression formula
     axial = np.maximum(np.asarray(contact_force, dtype=float) + weights, 0.0)
-    # beyond the squash load the section has no flexural capacity left: M_u = 0
-    squash = (bridge.pier_concrete_strength + bridge.pier_steel_yield * bridge.pier_steel_ratio) \
-        * bridge.pier_area
-    low = float(np.min(axial))
-    high = min(float(np.max(axial)), squash * (1.0 - 1e-9))
-    if low >= high:
-        table = np.array([min(low, high)])
-    else:
-        table = np.linspace(low, high, 129)
-    values = np.array([moment_capacity(bridge, float(N)) for N in table])
-    out = np.interp(axial, table, values) if table.size > 1 else np.full(axial.shape, values[0])
-    return np.where(axial < squash, out, 0.0)
+    loads, values = _capacity_table(bridge)
+    return np.where(axial < squash_load(bridge), np.interp(axial, loads, values), 0.0)
 
 
 def demand_columns(bridge, pier_base_moment: np.ndarray, shear_key_force: np.ndarray,
