@@ -180,7 +180,9 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (ValueError, OSError) as err:
+    except (ValueError, OSError, RuntimeError) as err:
+        # a bad input, a missing file, a failed sweep case or a missing optional extra:
+        # one line that says which, no traceback
         print(f"error: {err}", file=sys.stderr)
         return 2
 

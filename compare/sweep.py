@@ -180,15 +180,23 @@ def run(sweep: Sweep | list[tuple[dict, Case]], executor: Executor | None = None
     if todo:
         own = executor is None
         pool = executor or process_pool()
-        # the slow solver first, so the pool is not left with one long case at the end
-        todo.sort(key=lambda i: items[i][1].solver != "opensees")
-        chunks = [todo[k:k + chunk] for k in range(0, len(todo), chunk)]
+        # OpenSees cases one a task and first, so the pool is not left with a long one at the
+        # end; the fast analytic ones in chunks
+        slow = [[i] for i in todo if items[i][1].solver == "opensees"]
+        fast = [i for i in todo if items[i][1].solver != "opensees"]
+        chunks = slow + [fast[k:k + chunk] for k in range(0, len(fast), chunk)]
         try:
             futures = {pool.submit(_run_chunk, [items[i][1] for i in c]): c for c in chunks}
             with tqdm(total=len(items), initial=len(items) - len(todo), disable=not progress,
                       desc=getattr(sweep, "name", "sweep"), unit="case") as bar:
                 for future in as_completed(futures):
-                    for i, summary in zip(futures[future], future.result()):
+                    try:
+                        summaries = future.result()
+                    except Exception as err:
+                        cases = [items[i][0] for i in futures[future]]
+                        raise RuntimeError(f"a sweep case failed ({type(err).__name__}: {err}); "
+                                           f"its chunk held the cases {cases}") from err
+                    for i, summary in zip(futures[future], summaries):
                         results[i] = summary
                         if cache is not None:
                             (cache / f"{hashes[i]}.json").write_text(

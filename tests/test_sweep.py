@@ -85,3 +85,14 @@ def test_cli_refuses_a_bad_toml_with_exit_2(tmp_path, capsys):
     spec.write_text("[motion]\namplitude = [1.0]\n")
     assert main(["sweep", str(spec), "--quiet"]) == 2
     assert "period" in capsys.readouterr().err
+
+
+def test_a_failing_case_is_named(tmp_path):
+    """A case that fails inside a worker (here a motion too short for one step) is reported
+    with its parameters, not as a bare traceback from the pool."""
+    bad = Sweep("bad", motion={"period": [0.2], "t_end": [0.0005]},
+                options={"dt": [0.001]})
+    with ThreadPoolExecutor(max_workers=1) as pool, \
+            pytest.raises(RuntimeError, match=r"a sweep case failed \(ValueError: the motion "
+                                              r"ends at t_end = 0\.0005 s.*'t_end': 0\.0005"):
+        run(bad, executor=pool, cache=None, progress=False)
