@@ -72,8 +72,9 @@ def find_crossing(system: ModalSystem, watches: list[Watch], z, ta: float, t_end
 
     Besides sign changes on the scan grid of spacing h, each extremum of a function between
     two grid points (a sign change of its rate, which is exact too) is checked, so a crossing
-    that goes and comes back within one scan step, a graze, is found as well. Every instant
-    is polished by Brent's method on the exact solution to about 1e-13 s.
+    that goes and comes back within one scan step, a graze, is found as well. A crossing is
+    polished by Newton's method, a graze by Brent's (on the rate, then the value), both on
+    the exact solution to about 1e-13 s.
     """
     vectors = np.stack([w.vector for w in watches], axis=1)            # (r, w)
     levels = np.array([w.level for w in watches])

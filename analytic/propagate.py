@@ -72,13 +72,15 @@ def exp_convolution(lam: np.ndarray, mu: complex, tau: np.ndarray,
     return out
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class LinearRun:
     """Consecutive linear pieces of a record, all of length h [s] (the Nigam-Jennings case).
 
     a(t0 + k h + s) = const[k] + slope[k] s for 0 <= s <= h, k = 0 .. K-1 [m/s2, m/s3].
     `ModalSystem.propagate` takes one in place of a `bridge.Segment` and marches the modal
     state from sample to sample by the exact one-step recursion, all samples at once.
+    Compared and hashed by identity (its arrays are not hashable): one run is made per
+    solve and direction, and the systems cache their work on it.
     """
 
     t0: float
@@ -242,13 +244,12 @@ class ModalSystem:
         lam, g, g0 = self.lam[half], self.g[half], self.g0[half]
         h, K = run.h, run.const.size
         ground = self._ground_at_samples(run, half)
-        # the constant load from rest in closed form: (g0 / lam) (E^k - 1)
-        samples = np.arange(K)
 
         def reference(t):
             k = np.clip(np.floor((t - run.t0) / h + 1e-9).astype(int), 0, K - 1)
             u = t - (run.t0 + k * h)
-            start = ground[k] + (g0 / lam)[None, :] * np.expm1(np.outer(samples[k] * h, lam))
+            # the constant load from rest in closed form: (g0 / lam) (E^k - 1)
+            start = ground[k] + (g0 / lam)[None, :] * np.expm1(np.outer(k * h, lam))
             lu = np.outer(u, lam)
             c1, c2 = u[:, None] * phi1(lu), (u**2)[:, None] * phi2(lu)
             load = g0[None, :] + g[None, :] * run.const[k][:, None]
@@ -262,8 +263,7 @@ class ModalSystem:
     def _ground_at_samples(self, run: LinearRun, half) -> np.ndarray:
         """(K, m) states at the run's samples from rest under the ground load alone (cached:
         shared by the systems that differ only in their constant load)."""
-        key = (run.t0, run.h, run.const.size, id(run))
-        if key not in self._ground:
+        if run not in self._ground:
             lam, g = self.lam[half], self.g[half]
             h, K = run.h, run.const.size
             E = np.exp(lam * h)
@@ -273,8 +273,8 @@ class ModalSystem:
             for m in range(lam.size):
                 # states[k + 1] = E states[k] + forcing[k], states[0] = 0
                 states[1:, m] = lfilter([1.0], [1.0, -E[m]], forcing[:, m])
-            self._ground[key] = (run, states)          # keep run alive: its id is the key
-        return self._ground[key][1]
+            self._ground[run] = states
+        return self._ground[run]
 
     def _mirrored(self, z: np.ndarray) -> np.ndarray:
         """Full modal states from the first of each conjugate pair (as is, if unpaired)."""

@@ -90,13 +90,19 @@ def circular_section_capacity(axial_force: float, concrete_strength: float, area
     return concrete + steel, alpha
 
 
+def _pier_section(bridge) -> dict[str, float]:
+    """The pier section as `circular_section_capacity` takes it (SI)."""
+    r = math.sqrt(bridge.pier_area / math.pi)
+    return dict(concrete_strength=bridge.pier_concrete_strength, area=bridge.pier_area,
+                steel_yield=bridge.pier_steel_yield,
+                steel_area=bridge.pier_steel_ratio * bridge.pier_area,
+                steel_radius=r - bridge.pier_steel_cover)
+
+
 def moment_capacity(bridge, axial_force: float | None = None) -> float:
     """M_u of the pier base [N m] (Eq 32) at `axial_force` [N], by default `pier_axial_load`."""
     N = pier_axial_load(bridge) if axial_force is None else axial_force
-    r = math.sqrt(bridge.pier_area / math.pi)
-    M_u, _ = circular_section_capacity(
-        N, bridge.pier_concrete_strength, bridge.pier_area, bridge.pier_steel_yield,
-        bridge.pier_steel_ratio * bridge.pier_area, r - bridge.pier_steel_cover)
+    M_u, _ = circular_section_capacity(N, **_pier_section(bridge))
     return M_u
 
 
@@ -108,9 +114,10 @@ def shear_key_capacity(bridge) -> float:
 
 
 def squash_load(bridge) -> float:
-    """Axial capacity of the pier section without bending, (f_c + rho_s f_y) A_c [N]."""
-    return (bridge.pier_concrete_strength + bridge.pier_steel_yield * bridge.pier_steel_ratio) \
-        * bridge.pier_area
+    """Axial capacity of the pier section without bending, f_c A + f_y A_s [N]."""
+    section = _pier_section(bridge)
+    return (section["concrete_strength"] * section["area"]
+            + section["steel_yield"] * section["steel_area"])
 
 
 @lru_cache(maxsize=64)

@@ -80,9 +80,13 @@ class Response:
         """max |column| over the history (SI units of the column)."""
         return float(np.max(np.abs(self.frame[column].to_numpy())))
 
+    def event_times(self, kind: str) -> list[float]:
+        """Times [s] of the events of `kind`, in order. "separation" and "recontact" are the
+        bearing's; "impact" and "release" match either shear key ("key+ impact", ...)."""
+        return [float(ev["time"]) for ev in self.events
+                if ev["kind"] == kind or ev["kind"].endswith(" " + kind)]
+
     def first_event(self, kind: str) -> float:
-        """Time [s] of the first event of `kind`, NaN if there is none."""
-        for ev in self.events:
-            if ev["kind"] == kind:
-                return float(ev["time"])
-        return float("nan")
+        """Time [s] of the first event of `kind` (as `event_times`), NaN if there is none."""
+        times = self.event_times(kind)
+        return times[0] if times else float("nan")

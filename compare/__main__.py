@@ -71,14 +71,13 @@ def _cache(args):
 def cmd_study(args) -> int:
     from . import studies
     names = list(studies.STUDIES) if args.command == "figures" else args.names
-    results = studies.run(names, variant=args.variant, executor=_executor(args),
-                          cache=_cache(args), progress=not args.quiet, opensees=args.opensees)
-    where = f"reports/{args.variant}/" if args.variant else "reports/"
+    results, page = studies.run(names, variant=args.variant, executor=_executor(args),
+                                cache=_cache(args), progress=not args.quiet,
+                                opensees=args.opensees)
     for r in results:
         verdicts = ", ".join(c.verdict for c in r.claims)
-        print(f"{r.name}: {where}{r.figure}, {where}{r.table} ({verdicts})")
-    page = "studies.md" if names == list(studies.STUDIES) else f"studies_{'_'.join(names)}.md"
-    print(f"wrote {where}{page}")
+        print(f"{r.name}: {page.parent / r.figure}, {page.parent / r.table} ({verdicts})")
+    print(f"wrote {page}")
     return 0
 
 
@@ -144,7 +143,10 @@ def main(argv=None) -> int:
     p.add_argument("--csv", default=None, help="write the time histories to this CSV file")
     p.set_defaults(func=cmd_case)
 
-    def runner_flags(p):
+    def runner_flags(p, opensees=False):
+        if opensees:
+            p.add_argument("--opensees", action="store_true",
+                           help="spot-check a few points of each study with OpenSees")
         p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="run on the Dask scheduler at ADDRESS (tcp://host:8786; needs the "
                        "[dask] extra) instead of a local process pool on all cores")
@@ -158,16 +160,12 @@ def main(argv=None) -> int:
                        f"({', '.join(STUDIES)})")
     p.add_argument("names", nargs="+", choices=list(STUDIES), metavar="NAME",
                    help=f"one or more of: {', '.join(STUDIES)}")
-    p.add_argument("--opensees", action="store_true",
-                   help="spot-check a few points of each study with OpenSees")
-    runner_flags(p)
+    runner_flags(p, opensees=True)
     p.set_defaults(func=cmd_study)
 
     p = sub.add_parser("figures", help="run every study (Figs 5-15) and write reports/studies.md "
                        "(what `make figures` runs)")
-    p.add_argument("--opensees", action="store_true",
-                   help="spot-check a few points of each study with OpenSees")
-    runner_flags(p)
+    runner_flags(p, opensees=True)
     p.set_defaults(func=cmd_study)
 
     p = sub.add_parser("sweep", help="run your own sweep from a TOML file ([motion], [bridge], "

@@ -30,15 +30,10 @@ def cases(bridge: Bridge) -> dict:
     return out
 
 
-def impacts(resp: Response) -> list[float]:
-    """Start times [s] of the collisions (either key)."""
-    return [ev["time"] for ev in resp.events if ev["kind"].endswith("impact")]
-
-
 def row(period: float, vh: float, an: Response, fe: Response) -> dict:
     """One comparison row; forces in MN, moments in MN m."""
     dt = float(an.meta["options"]["dt"])
-    t_an, t_fe = impacts(an), impacts(fe)
+    t_an, t_fe = an.event_times("impact"), fe.event_times("impact")
     first_an = t_an[0] if t_an else float("nan")
     first_fe = t_fe[0] if t_fe else float("nan")
     force = metrics.peak_difference_pct(an.frame.shear_key_force.to_numpy(),

@@ -60,16 +60,14 @@ def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=No
             style = (SOLVER_STYLE.get(resp.solver, {}) if labels is None
                      else dict(color=f"C{k}", lw=1.2, label=labels[k]))
             ax.plot(resp.time, resp.frame[col].to_numpy() * scale, **style)
-        for ev in responses[0].events:
-            if ev["kind"] == "separation":
-                ax.axvline(ev["time"], color="0.5", lw=0.6, ls=":")
-        ax.set_ylabel(label)
-        ax.ticklabel_format(axis="y", useOffset=False)
-        ax.grid(True, lw=0.3)
-    for ax, (col, _, _) in zip(axes, rows):
+        for t in responses[0].event_times("separation"):
+            ax.axvline(t, color="0.5", lw=0.6, ls=":")
         if col == "contact_force":
             low, high = ax.get_ylim()
             ax.set_ylim(min(low, 0.0), max(high, 0.0))
+        ax.set_ylabel(label)
+        ax.ticklabel_format(axis="y", useOffset=False)
+        ax.grid(True, lw=0.3)
     axes[0].legend(loc="upper right", fontsize=9)
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(title)

@@ -40,8 +40,8 @@ def table(results: dict) -> pd.DataFrame:
         n0 = full.meta["static_contact_force_N"]
         rows.append({
             "period_s": float(T),
-            "separates": any(ev["kind"] == "separation" for ev in full.events),
-            "separations": sum(ev["kind"] == "separation" for ev in full.events),
+            "separates": bool(full.event_times("separation")),
+            "separations": len(full.event_times("separation")),
             "first_separation_s": full.first_event("separation"),
             "min_linear_contact_force_MN": linear.frame.contact_force.min() / 1e6,
             "static_contact_force_MN": n0 / 1e6,

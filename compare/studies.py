@@ -143,7 +143,7 @@ def fig5(ctx: Context) -> StudyResult:
     for i, T in enumerate(periods):
         full, hor = responses[i], responses[i + len(periods)]
         rows.append({"period_s": T,
-                     "separations": sum(ev["kind"] == "separation" for ev in full.events),
+                     "separations": len(full.event_times("separation")),
                      "min_contact_force_MN": 1e-6 * full.frame.contact_force.min(),
                      "girder_peak_mm": 1e3 * full.peak("girder_y"),
                      "girder_peak_no_vertical_mm": 1e3 * hor.peak("girder_y"),
@@ -383,8 +383,7 @@ def fig13(ctx: Context) -> StudyResult:
     responses = ctx.histories(cases)
     rows = []
     for resp in responses:
-        impacts = [ev["time"] for ev in resp.events if ev["kind"].endswith("impact")]
-        releases = [ev["time"] for ev in resp.events if ev["kind"].endswith("release")]
+        impacts, releases = resp.event_times("impact"), resp.event_times("release")
         rows.append({"solver": resp.solver, "vh": resp.meta["motion"]["vh"],
                      "collisions": len(impacts),
                      "first_impact_s": impacts[0] if impacts else float("nan"),
@@ -487,9 +486,9 @@ STUDIES: dict[str, Callable[[Context], StudyResult]] = {
 }
 
 
-def run(names: list[str] | None = None, **context) -> list[StudyResult]:
+def run(names: list[str] | None = None, **context) -> tuple[list[StudyResult], Path]:
     """Run the named studies (all by default) and write reports/studies.md (a subset:
-    reports/studies_<names>.md)."""
+    reports/studies_<names>.md). Returns the results and the page written."""
     names = list(STUDIES) if names is None else names
     unknown = [n for n in names if n not in STUDIES]
     if unknown:
@@ -498,8 +497,7 @@ def run(names: list[str] | None = None, **context) -> list[StudyResult]:
     if ctx.variant and "out" not in context:
         ctx.out = REPORTS / ctx.variant          # a variant's studies beside, not over, the baseline's
     results = [STUDIES[name](ctx) for name in names]
-    write_report(results, ctx)
-    return results
+    return results, write_report(results, ctx)
 
 
 def write_report(results: list[StudyResult], ctx: Context) -> Path:

@@ -103,8 +103,7 @@ def summarize(resp: Response) -> dict[str, float]:
     executor, which the tests check.
     """
     frame = resp.frame
-    separations = [ev["time"] for ev in resp.events if ev["kind"] == "separation"]
-    impacts = [ev["time"] for ev in resp.events if ev["kind"].endswith("impact")]
+    separations, impacts = resp.event_times("separation"), resp.event_times("impact")
     return {
         "pier_top_y_m": resp.peak("pier_top_y"),
         "girder_y_m": resp.peak("girder_y"),

@@ -47,10 +47,7 @@ def test_analytic_collisions_match_opensees(baseline, keyed):
     fe, _ = keyed
     an = analytic.solve(baseline, GroundMotion.harmonic(0.3), shear_keys=True)
     assert an.peak("shear_key_force") == pytest.approx(fe.peak("shear_key_force"), rel=0.05)
-
-    def starts(resp):
-        return [ev["time"] for ev in resp.events if ev["kind"].endswith("impact")]
-
-    assert len(starts(an)) == len(starts(fe))
+    starts_an, starts_fe = an.event_times("impact"), fe.event_times("impact")
+    assert len(starts_an) == len(starts_fe)
     dt = an.time[1] - an.time[0]
-    assert np.max(np.abs(np.subtract(starts(an), starts(fe)))) < dt
+    assert np.max(np.abs(np.subtract(starts_an, starts_fe))) < dt

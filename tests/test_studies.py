@@ -3,12 +3,14 @@ from compare import studies
 
 
 def test_fig5_study_writes_its_figure_table_and_claims(tmp_path):
-    results = studies.run(["fig5"], out=tmp_path, cache=tmp_path / "cache", progress=False)
+    results, page_path = studies.run(["fig5"], out=tmp_path, cache=tmp_path / "cache",
+                                     progress=False)
     (result,) = results
     assert (tmp_path / result.figure).stat().st_size > 10_000
     table = (tmp_path / result.table).read_text().splitlines()
     assert table[0].startswith("period_s,separations") and len(table) == 4
-    page = (tmp_path / "studies_fig5.md").read_text()
+    assert page_path == tmp_path / "studies_fig5.md"
+    page = page_path.read_text()
     assert all(c.verdict in ("agrees", "partly", "differs") for c in result.claims)
     for claim in result.claims:
         assert claim.paper in page and claim.ours in page
