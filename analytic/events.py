@@ -136,9 +136,15 @@ def find_crossing(system: ModalSystem, watches: list[Watch], z, ta: float, t_end
                      & (vals[:-1] + rates[:-1] * step >= 0.0)
                      & (vals[1:] - rates[1:] * step >= 0.0))
             if first and t0 == ta:
-                # a function that is zero at ta has just switched: look after it
+                # a function that is zero at ta has just switched: look after it, unless it
+                # is already positive at the next point. Then the switch that made it was a
+                # tangency (a landing without approach speed, say: the girder touches and
+                # lifts at once) and it switches back at ta itself.
                 scale = np.maximum(np.abs(levels), np.max(np.abs(vals), axis=0))
                 just = np.abs(vals[0]) <= 1e-9 * np.maximum(scale, 1e-300)
+                leaving = just & (vals[1] > 0.0)
+                if np.any(leaving):
+                    return ta, int(np.flatnonzero(leaving)[0])
                 crossing[0] &= ~just
                 graze[0] &= ~just
             best = None

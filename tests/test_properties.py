@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
 
@@ -78,6 +78,10 @@ def test_mirrored_motion_mirrors_the_horizontal_response(bridge, period):
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(bridges, st.floats(0.12, 0.4), st.floats(0.65, 2.0))
+# found by CI: a landing without approach speed that lifts again at once (N went negative)
+@example(BASE.replace(span=39.31084288030213, pier_height=6.796875, cap_mass=0.0,
+                      bearing_kh=1e7, bearing_kz=9999999992.0, girder_inertia_vertical=27.0),
+         0.17438765692685582, 1.90625)
 def test_switching_keeps_complementarity_and_finite_values(bridge, period, vh):
     resp = analytic.solve(bridge, GroundMotion.harmonic(period, vh=vh, duration=0.8, t_end=1.0),
                           switching="full", n_modes=3)
