@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: verify figures test test-all bench clean sysdeps
+.PHONY: verify figures test test-all explore bench clean sysdeps
 
 verify: $(STAMP)
 	$(PY) -m compare verify
@@ -20,6 +20,10 @@ test: $(STAMP)
 # The slow OpenSees convergence studies as well (minutes, not part of CI's budget).
 test-all: $(STAMP)
 	$(PY) -m pytest -q -m "slow or not slow"
+
+# Property tests with fresh random examples, 1000 per property (about 5 minutes).
+explore: $(STAMP)
+	HYPOTHESIS_PROFILE=explore $(PY) -m pytest -q tests/test_properties.py
 
 # Speed of both solvers as ratios measured in one run (prints a table; never a test).
 bench: $(STAMP)

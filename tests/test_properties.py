@@ -25,7 +25,9 @@ bridges = st.builds(
     span=st.floats(20.0, 50.0), height=st.floats(4.0, 10.0), cap=st.floats(0.0, 4e5),
     kh=st.floats(1e7, 1e10), kz=st.floats(1e8, 1e10), ibz=st.floats(5.0, 30.0))
 
-FAST = settings(max_examples=20, deadline=None,
+# the number of examples comes from the profile (tests/conftest.py): 20 by default
+EXAMPLES = settings().max_examples
+FAST = settings(max_examples=EXAMPLES, deadline=None,
                 suppress_health_check=[HealthCheck.too_slow])
 
 
@@ -76,7 +78,8 @@ def test_mirrored_motion_mirrors_the_horizontal_response(bridge, period):
                                    atol=1e-10 * max(plus.peak(col), 1e-30))
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=2 * EXAMPLES, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(bridges, st.floats(0.12, 0.4), st.floats(0.65, 2.0))
 # found by CI: a landing without approach speed that lifts again at once (N went negative)
 @example(BASE.replace(span=39.31084288030213, pier_height=6.796875, cap_mass=0.0,
@@ -100,6 +103,9 @@ def test_switching_keeps_complementarity_and_finite_values(bridge, period, vh):
 
 @FAST
 @given(bridges)
+# found by CI: a girder pole 4e-5 below the third tied root
+@example(BASE.replace(span=29.75, pier_height=4.0, cap_mass=0.0, bearing_kh=1e7,
+                      bearing_kz=1e8, girder_inertia_vertical=5.0))
 def test_soft_and_stiff_bearing_limits(bridge):
     """K_h -> 0: the contact modes become the separated ones. K_h -> infinity: girder and
     pier top move together, the roots of alpha_g + alpha_p = 0 (a pinned mid-support
@@ -108,10 +114,14 @@ def test_soft_and_stiff_bearing_limits(bridge):
     np.testing.assert_allclose(analytic.periods(soft, "horizontal", "contact", 3),
                                analytic.periods(soft, "horizontal", "separated", 3), rtol=1e-8)
     girder, pier, _ = members(bridge, "horizontal")
+    poles = np.concatenate([girder.frequencies(6), pier.frequencies(6)])
     stiff = bridge.replace(bearing_kh=1e16)
     for omega in 2 * math.pi / analytic.periods(stiff, "horizontal", "contact", 3):
+        # a member pole can sit within 1e-4 of the root (CI found one 4e-5 away); the
+        # bracket must stop short of it or both ends take the same sign
+        half = min(1e-4 * omega, 0.5 * np.min(np.abs(poles - omega)))
         tied = brentq(lambda w: girder.receptance(w) + pier.receptance(w),
-                      omega * (1 - 1e-4), omega * (1 + 1e-4), xtol=1e-14)
+                      omega - half, omega + half, xtol=1e-14)
         # what is left is the finite stiffness: the roots shift by (1/K) / |d alpha / d omega|
         assert omega == pytest.approx(tied, rel=1e-6)
 
