@@ -19,12 +19,8 @@ def cmd_verify(args) -> int:
                                                                if args.variant else ""))
     print(f"wrote {report.REPORTS / 'table1.md'}")
     if not summary["pass"]:
-        bad = [r for r in summary["gated"]
-               if not (r["within_tolerance"] and r["first_separation_within_step"])]
-        for r in bad:
-            print(f"out of tolerance: {r['study']} T = {r['period_s']:g} s {r['quantity']}: "
-                  f"{r['difference_pct']:+.2f} % (tolerance {r['tolerance_pct']:g} %), "
-                  f"t1 difference {r['first_separation_difference_s']:.3g} s", file=sys.stderr)
+        for line in summary["failures"]:
+            print(f"failed: {line}", file=sys.stderr)
         return 1
     return 0
 

@@ -159,6 +159,33 @@ def _study_section(study, df, responses, out: Path, figures: list) -> list[str]:
     return lines
 
 
+def failures(gated: pd.DataFrame, keys: pd.DataFrame) -> list[str]:
+    """One sentence per failed check of the verify gate (empty when it passes)."""
+    out = []
+    for _, r in gated.iterrows():
+        where = f"{r['study']}, T = {r['period_s']:g} s, {r['quantity']}"
+        if not r["within_tolerance"]:
+            out.append(f"{where}: peak difference {r['difference_pct']:+.2f} % "
+                       f"(tolerance {r['tolerance_pct']:g} %)")
+        if not r["first_separation_within_step"]:
+            out.append(f"{where}: {r['separations_analytic']:.0f} analytic against "
+                       f"{r['separations_opensees']:.0f} OpenSees separations, first-separation "
+                       f"time difference {r['first_separation_difference_s']:.3g} s "
+                       "(more than one output step, or one solver alone separates)")
+    for _, r in keys.iterrows():
+        where = f"shear keys, T = {r['period_s']:g} s, V/H = {r['vh']:g}"
+        if not r["force_within_tolerance"]:
+            out.append(f"{where}: peak collision force difference "
+                       f"{r['force_difference_pct']:+.2f} % (tolerance "
+                       f"{demands.FORCE_TOLERANCE_PCT:g} %)")
+        if not r["first_impact_within_step"]:
+            out.append(f"{where}: {r['collisions_analytic']} analytic against "
+                       f"{r['collisions_opensees']} OpenSees collisions, first start "
+                       f"{r['first_impact_analytic_s']:.6f} s against "
+                       f"{r['first_impact_opensees_s']:.6f} s")
+    return out
+
+
 def conclusion(gated: pd.DataFrame, budget: pd.DataFrame) -> list[str]:
     """Plain sentences from the numbers."""
     lines = []
@@ -211,8 +238,8 @@ def write(bridge: Bridge, results: dict, command: str, wall_time_s: float,
                 f"numpy {_package_version('numpy')}, scipy {_package_version('scipy')}")
     figures: list[str] = []
     fixed = gated[gated.study == "fixed"]
-    ok = bool(gated["within_tolerance"].all() and gated["first_separation_within_step"].all()
-              and demands.passed(results["keys"]))
+    failed = failures(gated, results["keys"])
+    ok = not failed
     L = [
         "# Table 1 regenerated: the state-switching analytic model against OpenSees",
         "",
@@ -237,11 +264,14 @@ def write(bridge: Bridge, results: dict, command: str, wall_time_s: float,
         "",
         "## Conclusion",
         "",
-        f"`make verify` result: **{'pass' if ok else 'FAIL'}** (every gated row within its "
-        "tolerance — pier top 2 %, girder and bearing 5 %, contact state 1 %, near-fault "
-        "pulse 2 % — every first separation within one output step, and the shear-key "
-        "collisions matched: same count, peak force within 5 %, first start within one step).",
+        f"`make verify` result: **{'pass' if ok else 'FAIL'}**. The gate: every gated row "
+        "within its tolerance (pier top 2 %, girder and bearing 5 %, contact state 1 %, "
+        "near-fault pulse 2 %), every first separation within one output step, and the "
+        "shear-key collisions matched (same count, peak force within 5 %, first start within "
+        "one step)." + ("" if ok else " Failed:"),
         "",
+        *[f"- {line}" for line in failed],
+        *([""] if failed else []),
         *conclusion(gated, budget),
         "",
         "## The paper's Table 1 beside ours",
@@ -309,7 +339,7 @@ def write(bridge: Bridge, results: dict, command: str, wall_time_s: float,
 
     summary = {
         "generated": stamp, "command": command, "wall_time_s": wall_time_s,
-        "pass": ok, "bridge": bridge.to_dict(), "figures": figures,
+        "pass": ok, "failures": failed, "bridge": bridge.to_dict(), "figures": figures,
         "gated": gated.to_dict(orient="records"), "budget": budget.to_dict(orient="records"),
         "convergence": conv.to_dict(orient="records"),
         "separation": sep.to_dict(orient="records"),
