@@ -21,7 +21,7 @@ test: $(STAMP)
 test-all: $(STAMP)
 	$(PY) -m pytest -q -m "slow or not slow"
 
-# Property tests with fresh random examples, 1000 per property (about 5 minutes).
+# Property tests with fresh random examples: 200 per property, 400 for switching (~15 min).
 explore: $(STAMP)
 	HYPOTHESIS_PROFILE=explore $(PY) -m pytest -q tests/test_properties.py
 
