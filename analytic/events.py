@@ -115,6 +115,19 @@ def find_crossing(system: ModalSystem, watches: list[Watch], z, ta: float, t_end
             t = t_new
         return t
 
+    def short_excursion(seg, t0, zs, j, left, right):
+        """Where watch j, zero at `left` and positive at `right`, rises back through zero
+        after dipping below it inside the step; None if it does not dip (a tangency)."""
+        fine = np.linspace(left, right, 65)
+        v, r = values(seg, t0, zs, fine)
+        v, r = v[:, j], r[:, j]
+        # v[0] is zero to round-off, so the dip is looked for from the first point after it
+        rises = np.flatnonzero((v[1:-1] < 0.0) & (v[2:] >= 0.0)) + 1
+        if rises.size == 0:
+            return None
+        i = rises[0]
+        return newton(seg, t0, zs, j, fine[i], fine[i + 1], v[i], v[i + 1], r[i], r[i + 1])
+
     for t0, t1, seg in pieces(segments, ta, t_end):
         # scan in windows, so the search stops at the next crossing instead of sampling
         # the whole remaining record after every switch
@@ -135,19 +148,24 @@ def find_crossing(system: ModalSystem, watches: list[Watch], z, ta: float, t_end
             graze = ((rates[:-1] > 0.0) & (rates[1:] < 0.0) & (vals[:-1] < 0.0) & (vals[1:] < 0.0)
                      & (vals[:-1] + rates[:-1] * step >= 0.0)
                      & (vals[1:] - rates[1:] * step >= 0.0))
+            best = None
             if first and t0 == ta:
                 # a function that is zero at ta has just switched: look after it, unless it
-                # is already positive at the next point. Then the switch that made it was a
-                # tangency (a landing without approach speed, say: the girder touches and
-                # lifts at once) and it switches back at ta itself.
+                # is already positive at the next point. Then either the switch that made it
+                # was a tangency (a landing without approach speed, say: the girder touches
+                # and lifts at once) and it switches back at ta itself, or it dipped below
+                # zero and came back within the step (a lift-off so slow that the flight is
+                # shorter than a scan step), and the switch back is inside the step.
                 scale = np.maximum(np.abs(levels), np.max(np.abs(vals), axis=0))
                 just = np.abs(vals[0]) <= 1e-9 * np.maximum(scale, 1e-300)
-                leaving = just & (vals[1] > 0.0)
-                if np.any(leaving):
-                    return ta, int(np.flatnonzero(leaving)[0])
+                for j in np.flatnonzero(just & (vals[1] > 0.0)):
+                    t_back = short_excursion(seg, t0, z, int(j), taus[0], taus[1])
+                    if t_back is None:
+                        return ta, int(j)
+                    if best is None or t_back < best[0]:
+                        best = (t_back, int(j))
                 crossing[0] &= ~just
                 graze[0] &= ~just
-            best = None
             for i, j in zip(*np.nonzero(crossing | graze)):
                 left, right = taus[i], taus[i + 1]
                 if best is not None and left >= best[0]:

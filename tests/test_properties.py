@@ -85,6 +85,9 @@ def test_mirrored_motion_mirrors_the_horizontal_response(bridge, period):
 @example(BASE.replace(span=39.31084288030213, pier_height=6.796875, cap_mass=0.0,
                       bearing_kh=1e7, bearing_kz=9999999992.0, girder_inertia_vertical=27.0),
          0.17438765692685582, 1.90625)
+# found by `make explore`: a lift-off at 0.4 mm/s, a 55 us flight inside one scan step
+@example(BASE.replace(span=20.0, pier_height=5.802734375, cap_mass=0.0, bearing_kh=1e7,
+                      bearing_kz=9320815570.0, girder_inertia_vertical=6.0), 0.12, 0.65)
 def test_switching_keeps_complementarity_and_finite_values(bridge, period, vh):
     resp = analytic.solve(bridge, GroundMotion.harmonic(period, vh=vh, duration=0.8, t_end=1.0),
                           switching="full", n_modes=3)
