@@ -24,5 +24,5 @@ def baseline() -> Bridge:
 # and a red run can be re-run to the same failure; `make explore` draws fresh random
 # examples, more of them, to look for new counterexamples (pin each one with @example).
 settings.register_profile("default", derandomize=True, max_examples=20)
-settings.register_profile("explore", derandomize=False, max_examples=200)
+settings.register_profile("explore", derandomize=False, max_examples=500)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
