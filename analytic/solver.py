@@ -105,8 +105,6 @@ def bearing_dashpot(bridge) -> float:
     return 2.0 * bridge.bearing_damping_ratio * bridge.bearing_kh / omega1
 
 
-
-
 def make_options(cls, options: dict):
     """`cls(**options)`, with an unknown keyword reported as a ValueError naming it."""
     from dataclasses import fields

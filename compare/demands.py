@@ -73,9 +73,26 @@ def table(done: dict) -> pd.DataFrame:
                              done[("keys", "opensees", p, vh)]) for p, vh in CASES])
 
 
+def failures(df: pd.DataFrame) -> list[str]:
+    """The gate, one sentence per failed check: the same number of collisions, peak
+    collision forces within 5 %, the first collision's start within one output step. Later
+    starts are reported, not gated: after tens of separations the two solvers' small
+    differences have moved the late impacts by a few steps (the report shows how many stay
+    within one)."""
+    out = []
+    for _, r in df.iterrows():
+        where = f"shear keys, T = {r['period_s']:g} s, V/H = {r['vh']:g}"
+        if not r["force_within_tolerance"]:
+            out.append(f"{where}: peak collision force difference "
+                       f"{r['force_difference_pct']:+.2f} % (tolerance {FORCE_TOLERANCE_PCT:g} %)")
+        if not r["first_impact_within_step"]:
+            out.append(f"{where}: {r['collisions_analytic']} analytic against "
+                       f"{r['collisions_opensees']} OpenSees collisions, first start "
+                       f"{r['first_impact_analytic_s']:.6f} s against "
+                       f"{r['first_impact_opensees_s']:.6f} s")
+    return out
+
+
 def passed(df: pd.DataFrame) -> bool:
-    """The gate: the same number of collisions, peak collision forces within 5 %, the first
-    collision's start within one output step. Later starts are reported, not gated: after
-    tens of separations the two solvers' small differences have moved the late impacts by
-    a few steps (the report shows how many stay within one)."""
-    return bool(df.force_within_tolerance.all() and df.first_impact_within_step.all())
+    """Whether every row passes the gate of `failures`."""
+    return not failures(df)

@@ -159,8 +159,8 @@ def _study_section(study, df, responses, out: Path, figures: list) -> list[str]:
     return lines
 
 
-def failures(gated: pd.DataFrame, keys: pd.DataFrame) -> list[str]:
-    """One sentence per failed check of the verify gate (empty when it passes)."""
+def row_failures(gated: pd.DataFrame) -> list[str]:
+    """One sentence per failed check of the Table 1 rows (empty when all pass)."""
     out = []
     for _, r in gated.iterrows():
         where = f"{r['study']}, T = {r['period_s']:g} s, {r['quantity']}"
@@ -172,18 +172,13 @@ def failures(gated: pd.DataFrame, keys: pd.DataFrame) -> list[str]:
                        f"{r['separations_opensees']:.0f} OpenSees separations, first-separation "
                        f"time difference {r['first_separation_difference_s']:.3g} s "
                        "(more than one output step, or one solver alone separates)")
-    for _, r in keys.iterrows():
-        where = f"shear keys, T = {r['period_s']:g} s, V/H = {r['vh']:g}"
-        if not r["force_within_tolerance"]:
-            out.append(f"{where}: peak collision force difference "
-                       f"{r['force_difference_pct']:+.2f} % (tolerance "
-                       f"{demands.FORCE_TOLERANCE_PCT:g} %)")
-        if not r["first_impact_within_step"]:
-            out.append(f"{where}: {r['collisions_analytic']} analytic against "
-                       f"{r['collisions_opensees']} OpenSees collisions, first start "
-                       f"{r['first_impact_analytic_s']:.6f} s against "
-                       f"{r['first_impact_opensees_s']:.6f} s")
     return out
+
+
+def failures(gated: pd.DataFrame, keys: pd.DataFrame) -> list[str]:
+    """One sentence per failed check of the verify gate: the Table 1 rows, then the
+    shear-key rows (`compare.demands.failures`); empty when it passes."""
+    return row_failures(gated) + demands.failures(keys)
 
 
 def conclusion(gated: pd.DataFrame, budget: pd.DataFrame) -> list[str]:
@@ -191,7 +186,7 @@ def conclusion(gated: pd.DataFrame, budget: pd.DataFrame) -> list[str]:
     lines = []
     for name, df in gated.groupby("study", sort=False):
         worst = df.loc[df["difference_pct"].abs().idxmax()]
-        ok = bool(df["within_tolerance"].all() and df["first_separation_within_step"].all())
+        ok = not row_failures(df)
         lines.append(
             f"- **{name}**: {'all rows within tolerance' if ok else 'rows out of tolerance'}; "
             f"largest peak difference {worst['difference_pct']:+.2f} % ({worst['quantity']}, "

@@ -21,8 +21,8 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from bridge import Bridge, GroundMotion
 from analytic import periods
+from bridge import Bridge, GroundMotion
 from bridge.capacity import moment_capacity, shear_key_capacity
 
 from . import paper, plots
