@@ -1,8 +1,7 @@
 """The state-switching semi-analytical solver: exact modes, exact modal integration, switching."""
 from .basis import state_modes, trial_space
 from .modes import exact_modes, periods
-from .solver import DAMPING, SWITCHING, Options, bearing_dashpot, solve
-from .timegrid import output_times
+from .solver import SOLVER, Options, bearing_dashpot, coarsest_step, default_step, solve
 
-__all__ = ["DAMPING", "SWITCHING", "Options", "bearing_dashpot", "exact_modes", "output_times",
-           "periods", "solve", "state_modes", "trial_space"]
+__all__ = ["SOLVER", "Options", "bearing_dashpot", "coarsest_step", "default_step",
+           "exact_modes", "periods", "solve", "state_modes", "trial_space"]

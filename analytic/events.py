@@ -2,13 +2,17 @@
 
 A switching function is a linear combination of the modal coordinates (a bearing or a gap
 deformation) minus a threshold. It is scanned on a grid fine enough for the modes that
-carry it, grazes between grid points are caught from its exact rate, and each crossing is
-polished by Newton's method to about 1e-13 s.
+carry it (`scan_step`), grazes between grid points are caught from its exact rate
+(`candidates`), and each crossing is polished by Newton's method to about 1e-13 s
+(`newton`, started from `hermite_root`); a function that has just switched is looked at
+separately (`after_switch`, `short_excursion`). The pieces follow scipy's event handling
+in `integrate._ivp` (find_active_events, solve_event_equation), on exact values instead of
+an interpolant.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import brentq
@@ -18,6 +22,8 @@ from .propagate import ModalSystem
 
 SCAN_WINDOW = 64          # check points evaluated at once when looking for the next switch ...
 MAX_SCAN_WINDOW = 1024    # ... growing up to this many while no switch is found
+#: a step in which a just-switched function dips and comes back is sampled this finely
+EXCURSION_SAMPLES = 64
 
 
 def scan_step(modes, t_out: np.ndarray) -> float:
@@ -45,6 +51,37 @@ class Watch:
     sign: float
 
 
+@dataclass(frozen=True, eq=False)
+class Watched:
+    """The watched functions and their exact rates on one piece of the ground motion,
+    from the modal state z at the piece's start t0 [s]; times `tau` [s] are from t0."""
+
+    system: ModalSystem
+    observe: np.ndarray       # (2r, 2w) from `ModalSystem.observer`
+    levels: np.ndarray
+    signs: np.ndarray
+    segment: object
+    t0: float
+    z: np.ndarray
+
+    @classmethod
+    def of(cls, system: ModalSystem, watches: list[Watch], segment, t0: float, z) -> "Watched":
+        vectors = np.stack([w.vector for w in watches], axis=1)            # (r, w)
+        return cls(system, system.observer(vectors), np.array([w.level for w in watches]),
+                   np.array([w.sign for w in watches]), segment, t0, z)
+
+    def values(self, taus: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The functions and their rates at `taus`, each (nt, w)."""
+        x = (self.system.propagate(self.z, self.segment, self.t0, taus) @ self.observe).real
+        nw = self.levels.size
+        return self.signs * (x[:, :nw] - self.levels), self.signs * x[:, nw:]
+
+    def at(self, j: int, tau: float) -> tuple[float, float]:
+        """Function j and its rate at one instant."""
+        v, r = self.values(np.array([tau]))
+        return float(v[0, j]), float(r[0, j])
+
+
 def hermite_root(a: float, b: float, fa: float, fb: float, da: float, db: float) -> float:
     """A root in [a, b] of the cubic Hermite interpolant of f (fa < 0 <= fb, rates da, db),
     within O((b - a)^4) of the true root: a start for Newton's method. Bisection of the
@@ -66,121 +103,137 @@ def hermite_root(a: float, b: float, fa: float, fb: float, da: float, db: float)
     return a + 0.5 * (lo + hi) * h
 
 
+def newton(f: Watched, j: int, left: float, right: float, f_left: float, f_right: float,
+           rate_left: float, rate_right: float) -> float:
+    """The root of function j in [left, right] (f_left < 0 <= f_right): Newton's method
+    with the exact rate, kept inside the shrinking bracket (bisection otherwise), from the
+    root of the cubic Hermite interpolant of the scan's values and rates. It needs 2-3
+    evaluations where Brent's method needs 10 or more."""
+    t = hermite_root(left, right, f_left, f_right, rate_left, rate_right)
+    for _ in range(100):
+        v, r = f.at(j, t)
+        if v < 0.0:
+            left = t
+        else:
+            right = t
+        step = v / r if r != 0.0 else math.inf
+        t_new = t - step
+        if not left < t_new < right:
+            t_new = 0.5 * (left + right)
+        if abs(t_new - t) <= 1e-13 or right - left <= 1e-13:
+            return t_new
+        t = t_new
+    return t
+
+
+def graze_root(f: Watched, j: int, left: float, right: float) -> float | None:
+    """Where function j, negative at both ends of [left, right] with its rate changing
+    sign inside, reaches zero at or before its maximum; None if the maximum stays below
+    zero. Brent's method on the rate, then on the value."""
+    peak = brentq(lambda t: f.at(j, t)[1], left, right, xtol=1e-13, rtol=1e-15, maxiter=200)
+    if f.at(j, peak)[0] < 0.0:
+        return None
+    return brentq(lambda t: f.at(j, t)[0], left, peak, xtol=1e-13, rtol=1e-15, maxiter=200)
+
+
+def short_excursion(f: Watched, j: int, left: float, right: float) -> float | None:
+    """Where function j, zero at `left` and positive at `right`, rises back through zero
+    after dipping below it inside the step; None if it does not dip (a tangency)."""
+    fine = np.linspace(left, right, EXCURSION_SAMPLES + 1)
+    v, r = f.values(fine)
+    v, r = v[:, j], r[:, j]
+    # v[0] is zero to round-off, so the dip is looked for from the first point after it
+    rises = np.flatnonzero((v[1:-1] < 0.0) & (v[2:] >= 0.0)) + 1
+    if rises.size == 0:
+        return None
+    i = rises[0]
+    return newton(f, j, fine[i], fine[i + 1], v[i], v[i + 1], r[i], r[i + 1])
+
+
+def candidates(taus: np.ndarray, vals: np.ndarray, rates: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Masks (nt - 1, w) of the scan steps where a function crosses zero rising, and of
+    those where it may graze zero between two negative values. Near a maximum f is
+    concave, so it stays below both end tangents: only where both tangents reach 0 inside
+    the step can f reach it."""
+    crossing = (vals[:-1] < 0.0) & (vals[1:] >= 0.0)
+    step = np.diff(taus)[:, None]
+    graze = ((rates[:-1] > 0.0) & (rates[1:] < 0.0) & (vals[:-1] < 0.0) & (vals[1:] < 0.0)
+             & (vals[:-1] + rates[:-1] * step >= 0.0)
+             & (vals[1:] - rates[1:] * step >= 0.0))
+    return crossing, graze
+
+
+def after_switch(f: Watched, taus, vals) -> tuple[np.ndarray, tuple[float, int] | None]:
+    """The functions zero at the scan's first point have just switched: look after it,
+    unless one is already positive at the next point. Then either the switch that made it
+    was a tangency (a landing without approach speed, say: the girder touches and lifts at
+    once) and it switches back at once, or it dipped below zero and came back within the
+    step (a lift-off so slow that the flight is shorter than a scan step), and the switch
+    back is inside the step. Returns the mask of the just-switched functions and the
+    earliest such switch back (tau, j), if any."""
+    scale = np.maximum(np.abs(f.levels), np.max(np.abs(vals), axis=0))
+    just = np.abs(vals[0]) <= 1e-9 * np.maximum(scale, 1e-300)
+    best = None
+    for j in np.flatnonzero(just & (vals[1] > 0.0)):
+        t_back = short_excursion(f, int(j), taus[0], taus[1])
+        if t_back is None:
+            t_back = taus[0]
+        if best is None or t_back < best[0]:
+            best = (t_back, int(j))
+    return just, best
+
+
+def first_in_window(f: Watched, taus: np.ndarray, first: bool) -> tuple[float, int] | None:
+    """The earliest switch (tau, j) within the scan points `taus` of one piece; `first`:
+    the window starts where the search started, just after a switch."""
+    vals, rates = f.values(taus)                                      # (nt, w)
+    crossing, graze = candidates(taus, vals, rates)
+    best = None
+    if first:
+        just, best = after_switch(f, taus, vals)
+        if best is not None and best[0] == taus[0]:
+            return best
+        crossing[0] &= ~just
+        graze[0] &= ~just
+    for i, j in zip(*np.nonzero(crossing | graze)):
+        left, right = taus[i], taus[i + 1]
+        if best is not None and left >= best[0]:
+            continue
+        if crossing[i, j]:
+            t_hit = newton(f, j, left, right, vals[i, j], vals[i + 1, j], rates[i, j],
+                           rates[i + 1, j])
+        else:
+            t_hit = graze_root(f, j, left, right)
+            if t_hit is None:
+                continue
+        if best is None or t_hit < best[0]:
+            best = (t_hit, int(j))
+    return best
+
+
 def find_crossing(system: ModalSystem, watches: list[Watch], z, ta: float, t_end: float,
-                   segments, h: float) -> tuple[float, int] | None:
-    """First time after ta, and which watch, where a switching function reaches zero rising.
+                  segments, h: float) -> tuple[float, int] | None:
+    """First time after ta [s], and which watch, where a switching function reaches zero
+    rising, before t_end [s]; None if none does. z is the modal state at ta, h [s] the
+    scan spacing.
 
-    Besides sign changes on the scan grid of spacing h, each extremum of a function between
-    two grid points (a sign change of its rate, which is exact too) is checked, so a crossing
-    that goes and comes back within one scan step, a graze, is found as well. A crossing is
-    polished by Newton's method, a graze by Brent's (on the rate, then the value), both on
-    the exact solution to about 1e-13 s.
+    The scan goes in windows, so the search stops at the next crossing instead of sampling
+    the whole remaining record after every switch; a window without a crossing doubles the
+    next one: few, large array operations where events are sparse, small ones where they
+    are dense.
     """
-    vectors = np.stack([w.vector for w in watches], axis=1)            # (r, w)
-    levels = np.array([w.level for w in watches])
-    signs = np.array([w.sign for w in watches])
-    observe = system.observer(vectors)
-    nw = len(watches)
-
-    def values(seg, t0, zs, taus):
-        x = (system.propagate(zs, seg, t0, taus) @ observe).real
-        return signs * (x[:, :nw] - levels), signs * x[:, nw:]
-
-    def value(seg, t0, zs, which, j):
-        return lambda tt: float(values(seg, t0, zs, np.array([tt]))[which][0, j])
-
-    def polish(seg, t0, zs, which, j, left, right):
-        return brentq(value(seg, t0, zs, which, j), left, right, xtol=1e-13, rtol=1e-15,
-                      maxiter=200)
-
-    def newton(seg, t0, zs, j, left, right, f_left, f_right, rate_left, rate_right):
-        """The root of watch j in [left, right] (f_left < 0 <= f_right): Newton's method
-        with the exact rate, kept inside the shrinking bracket (bisection otherwise), from
-        the root of the cubic Hermite interpolant of the scan's values and rates. It needs
-        2-3 evaluations where Brent's method needs 10 or more."""
-        t = hermite_root(left, right, f_left, f_right, rate_left, rate_right)
-        for _ in range(100):
-            v, r = values(seg, t0, zs, np.array([t]))
-            v, r = float(v[0, j]), float(r[0, j])
-            if v < 0.0:
-                left = t
-            else:
-                right = t
-            step = v / r if r != 0.0 else math.inf
-            t_new = t - step
-            if not left < t_new < right:
-                t_new = 0.5 * (left + right)
-            if abs(t_new - t) <= 1e-13 or right - left <= 1e-13:
-                return t_new
-            t = t_new
-        return t
-
-    def short_excursion(seg, t0, zs, j, left, right):
-        """Where watch j, zero at `left` and positive at `right`, rises back through zero
-        after dipping below it inside the step; None if it does not dip (a tangency)."""
-        fine = np.linspace(left, right, 65)
-        v, r = values(seg, t0, zs, fine)
-        v, r = v[:, j], r[:, j]
-        # v[0] is zero to round-off, so the dip is looked for from the first point after it
-        rises = np.flatnonzero((v[1:-1] < 0.0) & (v[2:] >= 0.0)) + 1
-        if rises.size == 0:
-            return None
-        i = rises[0]
-        return newton(seg, t0, zs, j, fine[i], fine[i + 1], v[i], v[i + 1], r[i], r[i + 1])
-
+    watched = Watched.of(system, watches, None, ta, z)
     for t0, t1, seg in pieces(segments, ta, t_end):
-        # scan in windows, so the search stops at the next crossing instead of sampling
-        # the whole remaining record after every switch
+        f = replace(watched, segment=seg, t0=t0, z=z)
         npts = max(2, int(math.ceil((t1 - t0) / h)) + 1)
         grid = np.linspace(0.0, t1 - t0, npts)
         lo, window = 0, SCAN_WINDOW
         while lo < npts - 1:
             taus = grid[lo:lo + window + 1]
-            first = lo == 0
-            # a window without a crossing doubles the next one: few, large array operations
-            # where events are sparse, small ones where they are dense
+            hit = first_in_window(f, taus, first=lo == 0 and t0 == ta)
             lo, window = lo + window, min(2 * window, MAX_SCAN_WINDOW)
-            vals, rates = values(seg, t0, z, taus)                       # (nt, w)
-            crossing = (vals[:-1] < 0.0) & (vals[1:] >= 0.0)
-            # near a maximum f is concave, so it stays below both end tangents: only where
-            # both tangents reach 0 inside the step can f reach it
-            step = np.diff(taus)[:, None]
-            graze = ((rates[:-1] > 0.0) & (rates[1:] < 0.0) & (vals[:-1] < 0.0) & (vals[1:] < 0.0)
-                     & (vals[:-1] + rates[:-1] * step >= 0.0)
-                     & (vals[1:] - rates[1:] * step >= 0.0))
-            best = None
-            if first and t0 == ta:
-                # a function that is zero at ta has just switched: look after it, unless it
-                # is already positive at the next point. Then either the switch that made it
-                # was a tangency (a landing without approach speed, say: the girder touches
-                # and lifts at once) and it switches back at ta itself, or it dipped below
-                # zero and came back within the step (a lift-off so slow that the flight is
-                # shorter than a scan step), and the switch back is inside the step.
-                scale = np.maximum(np.abs(levels), np.max(np.abs(vals), axis=0))
-                just = np.abs(vals[0]) <= 1e-9 * np.maximum(scale, 1e-300)
-                for j in np.flatnonzero(just & (vals[1] > 0.0)):
-                    t_back = short_excursion(seg, t0, z, int(j), taus[0], taus[1])
-                    if t_back is None:
-                        return ta, int(j)
-                    if best is None or t_back < best[0]:
-                        best = (t_back, int(j))
-                crossing[0] &= ~just
-                graze[0] &= ~just
-            for i, j in zip(*np.nonzero(crossing | graze)):
-                left, right = taus[i], taus[i + 1]
-                if best is not None and left >= best[0]:
-                    continue
-                if crossing[i, j]:
-                    t_hit = newton(seg, t0, z, j, left, right, vals[i, j], vals[i + 1, j],
-                                   rates[i, j], rates[i + 1, j])
-                else:
-                    peak = polish(seg, t0, z, 1, j, left, right)
-                    if value(seg, t0, z, 0, j)(peak) < 0.0:
-                        continue
-                    t_hit = polish(seg, t0, z, 0, j, left, peak)
-                if best is None or t_hit < best[0]:
-                    best = (t_hit, int(j))
-            if best is not None:
-                return t0 + best[0], best[1]
+            if hit is not None:
+                return t0 + hit[0], hit[1]
         z = system.propagate(z, seg, t0, np.array([t1 - t0]))[0]
     return None

@@ -15,6 +15,7 @@ from typing import Literal
 
 import numpy as np
 
+from . import checks
 from .parameters import EXCITATION
 
 Direction = Literal["horizontal", "vertical"]
@@ -331,13 +332,9 @@ class GroundMotion:
         return self.ag_h if direction == "horizontal" else self.ag_v
 
 
-def _check_positive(name: str, value: float) -> None:
-    if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value) \
-            or value <= 0.0:
-        raise ValueError(f"GroundMotion.{name} must be a finite number > 0, got {value!r}")
+def _check_positive(name: str, value) -> float:
+    return checks.positive("GroundMotion", name, value)
 
 
-def _check_non_negative(name: str, value: float) -> None:
-    if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value) \
-            or value < 0.0:
-        raise ValueError(f"GroundMotion.{name} must be a finite number >= 0, got {value!r}")
+def _check_non_negative(name: str, value) -> float:
+    return checks.non_negative("GroundMotion", name, value)

@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 from importlib import resources
 from typing import Any
 
+from . import checks
+
 
 def _load_file() -> dict[str, Any]:
     with resources.files("bridge").joinpath("baseline.toml").open("rb") as f:
@@ -136,41 +138,25 @@ class Bridge:
     shear_key_strength_vs: float
     variant: str = field(default="custom", compare=False)
 
-    # Fields that must be strictly positive (lengths, stiffnesses, masses, moduli).
-    _POSITIVE = (
-        "span", "girder_density", "girder_modulus", "girder_area", "girder_inertia_transverse",
-        "girder_inertia_vertical", "pier_height", "pier_modulus", "pier_area", "pier_density",
-        "bearing_kh", "bearing_kz", "shear_key_kp", "shear_key_gap", "pier_concrete_strength",
-        "pier_steel_yield", "shear_key_friction", "shear_key_strength_vf",
-        "shear_key_strength_vs",
-    )
-    _NON_NEGATIVE = ("cap_mass", "gravity", "pier_steel_ratio", "pier_steel_cover",
-                     "shear_key_area_vf", "shear_key_area_vs")
+    # Fields that may be zero; every other number (lengths, stiffnesses, masses, moduli,
+    # strengths) must be > 0, the two ratios lie in [0, 1) and [0, 0.1).
+    _NON_NEGATIVE = ("cap_mass", "gravity", "pier_steel_cover", "shear_key_area_vf",
+                     "shear_key_area_vs")
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             if f.name == "variant":
                 continue
             value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f"Bridge.{f.name} must be a number, got {value!r}")
-            if not math.isfinite(value):
-                raise ValueError(f"Bridge.{f.name} must be finite, got {value!r}")
-            object.__setattr__(self, f.name, float(value))
-        for name in self._POSITIVE:
-            if getattr(self, name) <= 0.0:
-                raise ValueError(f"Bridge.{name} must be > 0, got {getattr(self, name)!r}")
-        for name in self._NON_NEGATIVE:
-            if getattr(self, name) < 0.0:
-                raise ValueError(f"Bridge.{name} must be >= 0, got {getattr(self, name)!r}")
-        if not 0.0 <= self.bearing_damping_ratio < 1.0:
-            raise ValueError(
-                "Bridge.bearing_damping_ratio must be in [0, 1), "
-                f"got {self.bearing_damping_ratio!r}"
-            )
-        if self.pier_steel_ratio >= 0.1:
-            raise ValueError("Bridge.pier_steel_ratio must be in [0, 0.1) (A_s / A_c), "
-                             f"got {self.pier_steel_ratio!r}")
+            if f.name == "bearing_damping_ratio":
+                value = checks.real("Bridge", f.name, value, low=0.0, high=1.0)
+            elif f.name == "pier_steel_ratio":       # A_s / A_c
+                value = checks.real("Bridge", f.name, value, low=0.0, high=0.1)
+            elif f.name in self._NON_NEGATIVE:
+                value = checks.non_negative("Bridge", f.name, value)
+            else:
+                value = checks.positive("Bridge", f.name, value)
+            object.__setattr__(self, f.name, value)
         radius = math.sqrt(self.pier_area / math.pi)
         if self.pier_steel_cover >= radius:
             raise ValueError(f"Bridge.pier_steel_cover must be < the pier radius {radius:.4g} m, "

@@ -37,8 +37,8 @@ class Response:
         Indexed by time [s] (index name "time"), with the columns of `COLUMNS`.
     meta : dict
         At least "solver" ("analytic" or "opensees"), "options" (the solver keywords used),
-        "bridge" (parameter dict), "motion" (motion description) and "events"
-        (list of {"time": s, "kind": str}).
+        "bridge" (parameter dict), "motion" (motion description) and "events" (a list of
+        `bridge.contract.Event`); `bridge.contract.assemble_response` builds it.
     """
 
     frame: pd.DataFrame
@@ -53,6 +53,9 @@ class Response:
 
     @classmethod
     def from_arrays(cls, time: np.ndarray, meta: dict[str, Any], **columns) -> "Response":
+        """A response from output times [s] and one array per column (every column of
+        `COLUMNS`, SI units; a solver's extra columns, such as the analytic
+        `horizontal_energy` [J], follow them)."""
         missing = [name for name in COLUMNS if name not in columns]
         if missing:
             raise ValueError(f"Response.from_arrays lacks columns {missing}")
@@ -72,8 +75,9 @@ class Response:
         return str(self.meta.get("solver", "?"))
 
     @property
-    def events(self) -> list[dict[str, Any]]:
-        """Switching events as {"time": t [s], "kind": str}, in time order."""
+    def events(self) -> list:
+        """The switching events (`bridge.contract.Event`: kind, time [s], side), in time
+        order."""
         return list(self.meta.get("events", []))
 
     def peak(self, column: str) -> float:
@@ -81,10 +85,9 @@ class Response:
         return float(np.max(np.abs(self.frame[column].to_numpy())))
 
     def event_times(self, kind: str) -> list[float]:
-        """Times [s] of the events of `kind`, in order. "separation" and "recontact" are the
-        bearing's; "impact" and "release" match either shear key ("key+ impact", ...)."""
-        return [float(ev["time"]) for ev in self.events
-                if ev["kind"] == kind or ev["kind"].endswith(" " + kind)]
+        """Times [s] of the events of `kind`, in order: "separation" and "recontact" (the
+        bearing's), "impact" and "release" (either shear key's)."""
+        return [ev.time for ev in self.events if ev.kind == kind]
 
     def first_event(self, kind: str) -> float:
         """Time [s] of the first event of `kind` (as `event_times`), NaN if there is none."""

@@ -4,7 +4,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from bridge import VARIANTS, Bridge
+from bridge import SWITCHING, VARIANTS, Bridge
+
+from .solvers import SOLVERS
 
 
 def _bridge(args) -> Bridge:
@@ -26,25 +28,24 @@ def cmd_verify(args) -> int:
 
 
 def cmd_case(args) -> int:
-    import analytic
-    import fem
     from bridge import GroundMotion
+
+    from . import solvers
     bridge = _bridge(args)
     try:
         vh = args.vh if args.vh == "dynamic" else float(args.vh)
     except ValueError:
         raise ValueError(f"--vh must be a number or 'dynamic', got {args.vh!r}") from None
     motion = GroundMotion.harmonic(args.period, amplitude=args.amplitude, vh=vh)
-    solver = analytic if args.solver == "analytic" else fem
     options = dict(switching=args.switching, shear_keys=args.shear_keys)
     if args.solver == "analytic":
         options["n_modes"] = args.n_modes
-    resp = solver.solve(bridge, motion, **options)
+    resp = solvers.get(args.solver).solve(bridge, motion, **options)
     for col in ("pier_top_y", "girder_y", "bearing_y"):
         print(f"peak {col}: {1e3 * resp.peak(col):.3f} mm")
     print(f"peak contact force: {resp.frame['contact_force'].max() / 1e6:.3f} MN, "
           f"min {resp.frame['contact_force'].min() / 1e6:.3f} MN")
-    print(f"events: {len(resp.events)}" + (f", first at {resp.events[0]['time']:.6f} s"
+    print(f"events: {len(resp.events)}" + (f", first at {resp.events[0].time:.6f} s"
                                            if resp.events else ""))
     if args.csv:
         resp.frame.to_csv(args.csv)
@@ -132,8 +133,8 @@ def main(argv=None) -> int:
     p.add_argument("--period", type=float, required=True, help="excitation period T [s]")
     p.add_argument("--amplitude", type=float, default=5.10, help="horizontal amplitude [m/s2]")
     p.add_argument("--vh", default="0.65", help="V/H ratio, or 'dynamic' for the paper's Eq 29")
-    p.add_argument("--solver", choices=("analytic", "opensees"), default="analytic")
-    p.add_argument("--switching", choices=("full", "paper", "none"), default="full")
+    p.add_argument("--solver", choices=list(SOLVERS), default="analytic")
+    p.add_argument("--switching", choices=SWITCHING, default="full")
     p.add_argument("--shear-keys", action="store_true", help="model the shear-key collisions")
     p.add_argument("--n-modes", type=int, default=5, help="analytic modes per state (default 5)")
     p.add_argument("--csv", default=None, help="write the time histories to this CSV file")

@@ -13,10 +13,12 @@ from tqdm import tqdm
 
 from bridge import Bridge, GroundMotion, Response
 
+from . import solvers
+
 
 @dataclass(frozen=True)
 class Case:
-    """solver : "analytic" or "opensees"; options : keywords of that solver's `solve`."""
+    """solver : a name of `compare.solvers.SOLVERS`; options : keywords of its `solve`."""
 
     bridge: Bridge
     motion: GroundMotion
@@ -24,14 +26,11 @@ class Case:
     options: dict = field(default_factory=dict)
     label: str = ""
 
+    def __post_init__(self) -> None:
+        solvers.package(self.solver)        # an unknown name is refused here, not in a worker
+
     def run(self) -> Response:
-        if self.solver == "analytic":
-            import analytic
-            return analytic.solve(self.bridge, self.motion, **self.options)
-        if self.solver == "opensees":
-            import fem
-            return fem.solve(self.bridge, self.motion, **self.options)
-        raise ValueError(f"solver must be 'analytic' or 'opensees', got {self.solver!r}")
+        return solvers.get(self.solver).solve(self.bridge, self.motion, **self.options)
 
 
 def _single_threaded() -> None:
@@ -70,8 +69,8 @@ def run_unique(cases: list[Case], **kwargs) -> list[Response]:
 def run_all(cases: list[Case], progress: bool = True, executor: Executor | None = None,
             desc: str = "cases") -> list[Response]:
     """Responses of `cases`, in order, computed on `executor` (default: a process pool on all
-    cores). The slowest cases (OpenSees) are submitted first so the pool stays busy."""
-    order = sorted(range(len(cases)), key=lambda i: cases[i].solver != "opensees")
+    cores). The slow solvers' cases (`compare.solvers.SLOW`) are submitted first so the pool stays busy."""
+    order = sorted(range(len(cases)), key=lambda i: cases[i].solver not in solvers.SLOW)
     own = executor is None
     pool = executor or process_pool()
     try:

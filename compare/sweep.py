@@ -28,11 +28,11 @@ from tqdm import tqdm
 from bridge import Bridge, GroundMotion, Response
 
 from .cases import Case, process_pool
+from .solvers import SLOW, SOLVERS, package
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_CACHE = ROOT / "reports" / ".cache"
 MOTION_KEYS = ("period", "amplitude", "vh", "duration", "delay", "t_end")
-SOLVERS = ("analytic", "opensees")
 #: Cases per task: an analytic case takes ~0.1 s, so single-case tasks would spend a good
 #: part of a sweep on inter-process traffic.
 CHUNK = 8
@@ -46,7 +46,7 @@ class Sweep:
     motion : keyword of `GroundMotion.harmonic` -> values (period [s], amplitude [m/s2],
         vh [-] or "dynamic", duration [s], delay [s], t_end [s]); period is required
     options : solver option -> values (e.g. switching, shear_keys, n_modes)
-    solver : "analytic" (default) or "opensees"
+    solver : a name of `compare.solvers.SOLVERS`, "analytic" (default) or "opensees"
     variant : the baseline variant the bridge parameters modify (None: the baseline)
     """
 
@@ -59,7 +59,8 @@ class Sweep:
 
     def __post_init__(self) -> None:
         if self.solver not in SOLVERS:
-            raise ValueError(f"Sweep.solver must be one of {SOLVERS}, got {self.solver!r}")
+            raise ValueError(f"Sweep.solver must be one of {tuple(SOLVERS)}, "
+                             f"got {self.solver!r}")
         if "period" not in self.motion:
             raise ValueError("Sweep.motion must list 'period' values [s]")
         unknown = set(self.motion) - set(MOTION_KEYS)
@@ -122,12 +123,13 @@ def summarize(resp: Response) -> dict[str, float]:
     }
 
 
-@lru_cache(maxsize=1)
-def code_version() -> str:
-    """Hash of the solvers' and the problem definition's source: part of every cache key."""
+@lru_cache(maxsize=8)
+def code_version(solver: str) -> str:
+    """Hash of the problem definition's and of `solver`'s source: part of every cache key,
+    so a change to one solver invalidates its own entries only."""
     digest = hashlib.sha256()
-    for package in ("bridge", "analytic", "fem"):
-        for path in sorted([*(ROOT / package).glob("*.py"), *(ROOT / package).glob("*.toml")]):
+    for folder in ("bridge", package(solver)):
+        for path in sorted([*(ROOT / folder).glob("*.py"), *(ROOT / folder).glob("*.toml")]):
             digest.update(path.name.encode())
             digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
@@ -137,7 +139,7 @@ def case_hash(case: Case) -> str:
     """Key of a case's cached row: equal for equal inputs and equal code."""
     payload = {"bridge": case.bridge.to_dict() | {"variant": None},
                "motion": case.motion.describe(), "solver": case.solver,
-               "options": case.options, "code": code_version()}
+               "options": case.options, "code": code_version(case.solver)}
     text = json.dumps(payload, sort_keys=True, default=repr)
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
@@ -181,8 +183,8 @@ def run(sweep: Sweep | list[tuple[dict, Case]], executor: Executor | None = None
         pool = executor or process_pool()
         # OpenSees cases one a task and first, so the pool is not left with a long one at the
         # end; the fast analytic ones in chunks
-        slow = [[i] for i in todo if items[i][1].solver == "opensees"]
-        fast = [i for i in todo if items[i][1].solver != "opensees"]
+        slow = [[i] for i in todo if items[i][1].solver in SLOW]
+        fast = [i for i in todo if items[i][1].solver not in SLOW]
         chunks = slow + [fast[k:k + chunk] for k in range(0, len(fast), chunk)]
         try:
             futures = {pool.submit(_run_chunk, [items[i][1] for i in c]): c for c in chunks}

@@ -2,7 +2,8 @@
 from .eigen import periods
 from .model import Mesh, build
 from .export import export_script
-from .solver import Options, solve
+from .solver import SOLVER, Options, bearing_dashpot, coarsest_step, default_step, solve
 from .stepping import ConvergenceError
 
-__all__ = ["ConvergenceError", "Mesh", "Options", "build", "export_script", "periods", "solve"]
+__all__ = ["SOLVER", "ConvergenceError", "Mesh", "Options", "bearing_dashpot", "build",
+           "coarsest_step", "default_step", "export_script", "periods", "solve"]

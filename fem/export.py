@@ -14,6 +14,8 @@ from pathlib import Path
 
 import openseespy.opensees as ops
 
+from bridge import contract
+
 from . import eigen, model as model_module, solver, stepping
 from .model import PARAMETERS, P_KEY_E, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, apply_gravity, build
 
@@ -89,7 +91,7 @@ def export_script(bridge, motion, path, **options) -> Path:
     The script reproduces `fem.solve`'s histories to round-off and writes them to
     `<path stem>.csv` beside itself. Returns the path of the script.
     """
-    opts = solver.Options(**options)
+    opts = solver.Options.from_keywords(options)
     path = Path(path)
     plan = solver.Plan.of(bridge, motion, opts)
     recorder = _Recorder()
@@ -124,6 +126,8 @@ def export_script(bridge, motion, path, **options) -> Path:
         "DOF = " + repr(eigen.DOF), "",
         inspect.getsource(eigen.mode_table), "",
         inspect.getsource(eigen.horizontal_modes), "",
+        f"EVENT_KINDS = {contract.EVENT_KINDS!r}", "",
+        inspect.getsource(contract.Event), "",
         inspect.getsource(stepping.ConvergenceError), "",
         inspect.getsource(stepping.first_crossing), "",
         inspect.getsource(stepping.Stepper), "",

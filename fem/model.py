@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 
 import openseespy.opensees as ops
 
+from bridge import checks
+
 # OpenSees echoes warnings (e.g. "fullGenLapack is VERY SLOW") without a newline into stdout;
 # this package reports every failure through its own exceptions instead.
 ops.logFile(os.devnull, "-noEcho")
@@ -41,12 +43,9 @@ class Mesh:
     mass: str = "consistent"
 
     def __post_init__(self) -> None:
-        for name, low in (("elements_per_span", 2), ("pier_elements", 1)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < low:
-                raise ValueError(f"Mesh.{name} must be an integer >= {low}, got {value!r}")
-        if self.mass not in MASS_TYPES:
-            raise ValueError(f"Mesh.mass must be one of {MASS_TYPES}, got {self.mass!r}")
+        checks.integer("Mesh", "elements_per_span", self.elements_per_span, 2)
+        checks.integer("Mesh", "pier_elements", self.pier_elements, 1)
+        checks.choice("Mesh", "mass", self.mass, MASS_TYPES)
 
 
 @dataclass

@@ -4,37 +4,37 @@ Gravity is applied statically first; then the ground motion acts as UniformExcit
 and Z (relative displacements), Newmark average acceleration, on the output grid (cut at
 each bearing switch, see `fem.stepping`). Damping mirrors the analytic options: "modal" puts
 zeta on the horizontal (Y) modes of the current state and none on the vertical ones through
-`ops.modalDamping` (DESIGN.md §7); "dashpot" a viscous bearing with the analytic solver's c_h.
+`ops.modalDamping` (DESIGN.md §7); "dashpot" a viscous bearing c_h = 2 zeta K_h / omega_1 as
+the analytic solver defines it, with this model's own omega_1. Nothing here comes from the
+analytic solver: the step limit and omega_1 come from this model's eigen-analysis.
 """
 from __future__ import annotations
 
 import math
 import time as _time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import openseespy.opensees as ops
 
-from analytic.solver import DAMPING, SWITCHING, bearing_dashpot, make_options
-from analytic.timegrid import check_step, default_step, output_times
-from bridge import GroundMotion, Response
-from bridge.capacity import demand_columns
+from bridge import GroundMotion, Response, checks
+from bridge.contract import Solver, SolverOptions, assemble_response
+from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
+from bridge.timegrid import default_step as _default_step
 
-from .model import Mesh, apply_gravity, build
+from .eigen import modes as fe_modes
+from .model import BEARINGS, Mesh, apply_gravity, build
 from .stepping import Stepper, run_transient
 
 
-
 @dataclass(frozen=True)
-class Options:
+class Options(SolverOptions):
     """Options of `fem.solve` (validated on construction).
 
-    switching : {"full", "paper", "none"}
-        The same policies as `analytic.Options.switching`, the same default ("full").
-    damping : {"modal", "dashpot", "none"}
-        As in `analytic.Options`.
-    dt : float or None
-        Output step [s]; default `motion.default_dt()` (T/200).
+    Those of `bridge.contract.SolverOptions` (switching, damping, dt, shear_keys; the step
+    limit and the dashpot's omega_1 from this model's own eigen-analysis), and
+
     max_step : float
         Largest analysis step [s]; each output step is cut into equal sub-steps no longer
         than this. 2.5e-4 s by default: every landing of the girder on the stiff bearing is
@@ -54,48 +54,30 @@ class Options:
         slower) and needs `switching="full"`. It shows what the idealisation costs.
     friction : float
         Coulomb coefficient of the friction bearing [-], 10 by default (it sticks).
-    shear_keys : bool
-        Model the two shear keys (cushion K_p beyond the gap d, Eq 34). Off by default: the
-        analytic solver has no shear keys yet, and the matched comparison needs the same
-        physics on both sides.
     """
 
-    switching: str = "full"
-    damping: str = "modal"
-    dt: float | None = None
     max_step: float = 2.5e-4
     modal_count: int = 40
     elements_per_span: int = 20
     pier_elements: int = 10
     mass: str = "consistent"
     max_halvings: int = 6
-    shear_keys: bool = False
     bearing: str = "switched"
     friction: float = 10.0
 
     def __post_init__(self) -> None:
-        if self.switching not in SWITCHING:
-            raise ValueError(f"switching must be one of {SWITCHING}, got {self.switching!r}")
-        if self.damping not in DAMPING:
-            raise ValueError(f"damping must be one of {DAMPING}, got {self.damping!r}")
-        if self.dt is not None and not (isinstance(self.dt, (int, float)) and self.dt > 0
-                                        and math.isfinite(self.dt)):
-            raise ValueError(f"dt must be a number > 0 [s], got {self.dt!r}")
-        if not (isinstance(self.max_step, (int, float)) and self.max_step > 0
-                and math.isfinite(self.max_step)):
-            raise ValueError(f"max_step must be a number > 0 [s], got {self.max_step!r}")
-        for name, low in (("modal_count", 1), ("max_halvings", 0)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < low:
-                raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+        super().__post_init__()
+        object.__setattr__(self, "max_step", checks.positive("Options", "max_step",
+                                                             self.max_step, "s"))
+        checks.integer("Options", "modal_count", self.modal_count, 1)
+        checks.integer("Options", "max_halvings", self.max_halvings, 0)
         self.mesh  # validates the mesh fields
-        if self.bearing not in ("switched", "friction"):
-            raise ValueError(f"bearing must be 'switched' or 'friction', got {self.bearing!r}")
+        checks.choice("Options", "bearing", self.bearing, BEARINGS)
         if self.bearing == "friction" and self.switching != "full":
             raise ValueError("bearing='friction' opens and closes by itself: it needs "
                              f"switching='full', got {self.switching!r}")
-        if not (isinstance(self.friction, (int, float)) and self.friction > 0):
-            raise ValueError(f"friction must be a number > 0, got {self.friction!r}")
+        object.__setattr__(self, "friction", checks.positive("Options", "friction",
+                                                             self.friction))
 
     @property
     def mesh(self) -> Mesh:
@@ -118,11 +100,12 @@ class Plan:
 
     @classmethod
     def of(cls, bridge, motion: GroundMotion, opts: Options) -> "Plan":
-        dt = opts.dt if opts.dt is not None else default_step(bridge, motion)
-        check_step(bridge, motion, dt)
-        check_step(bridge, motion, opts.max_step, "max_step")
+        limit = coarsest_step(bridge, opts.mesh)
+        dt = opts.dt if opts.dt is not None else _default_step(limit, motion)
+        check_step(limit, motion, dt)
+        check_step(limit, motion, opts.max_step, "max_step")
         substeps = max(1, math.ceil(dt / opts.max_step - 1e-9))
-        dashpot = bearing_dashpot(bridge) if opts.damping == "dashpot" else 0.0
+        dashpot = bearing_dashpot(bridge, opts.mesh) if opts.damping == "dashpot" else 0.0
         return cls(dt, output_times(motion.t_end, dt), substeps,
                    output_times(motion.t_end, dt / substeps), dashpot)
 
@@ -130,6 +113,31 @@ class Plan:
         return Stepper(bridge, model, opts.switching,
                        bridge.bearing_damping_ratio if opts.damping == "modal" else None,
                        self.dashpot, opts.modal_count, opts.max_halvings)
+
+
+@lru_cache(maxsize=64)
+def coarsest_step(bridge, mesh: Mesh = Mesh()) -> float:
+    """The largest output and analysis step [s]: a quarter of the shortest period among the
+    five lowest excited modes of this model, in every state and direction
+    (`bridge.timegrid.step_limit`). OpenSees' Newmark step must resolve its own modes."""
+    shortest = min(float(np.min(fe_modes(bridge, d, s, RESOLVED_MODES, mesh).periods))
+                   for d in ("horizontal", "vertical") for s in ("contact", "separated"))
+    ops.wipe()
+    return step_limit(shortest)
+
+
+@lru_cache(maxsize=64)
+def bearing_dashpot(bridge, mesh: Mesh = Mesh()) -> float:
+    """Bearing dashpot c_h [N s/m]: 2 zeta K_h / omega_1, the analytic solver's definition
+    with omega_1 the first horizontal contact-state frequency of this model."""
+    omega1 = float(fe_modes(bridge, "horizontal", "contact", 1, mesh).omega[0])
+    ops.wipe()
+    return 2.0 * bridge.bearing_damping_ratio * bridge.bearing_kh / omega1
+
+
+def default_step(bridge, motion: GroundMotion, mesh: Mesh = Mesh()) -> float:
+    """The output step [s] when none is given (`bridge.timegrid.default_step`)."""
+    return _default_step(coarsest_step(bridge, mesh), motion)
 
 
 def ground_series(motion: GroundMotion, t_grid: np.ndarray) -> None:
@@ -172,7 +180,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         meta["events"] lists the bearing switches (time [s], kind, and whether the step
         prediction missed it and it was switched late, at the end of its step).
     """
-    opts = make_options(Options, options)
+    opts = Options.from_keywords(options)
     start = _time.perf_counter()
     plan = Plan.of(bridge, motion, opts)
     model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot,
@@ -184,23 +192,13 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     ground_series(motion, plan.series_grid)
     cols = run_transient(stepper, plan.t_out, plan.substeps, static_z)
     ops.wipe()
-    dt, t_out = plan.dt, plan.t_out
+    return assemble_response(
+        "opensees", bridge, motion, opts, plan.dt, plan.t_out, cols, stepper.events,
+        bearing_dashpot_N_s_per_m=plan.dashpot,
+        static_contact_force_N=float(cols["contact_force"][0]),
+        stepping={**stepper.summary(), "substeps": plan.substeps,
+                  "analysis_step_s": plan.dt / plan.substeps},
+        wall_time_s=_time.perf_counter() - start, **damping_info)
 
-    dcr, capacities = demand_columns(bridge, cols["pier_base_moment"], cols["shear_key_force"],
-                                     cols["contact_force"])
-    meta = {
-        "solver": "opensees",
-        "options": {**asdict(opts), "dt": dt},
-        "bridge": bridge.to_dict(),
-        "motion": motion.describe(),
-        "events": stepper.events,
-        "bearing_dashpot_N_s_per_m": plan.dashpot,
-        "static_contact_force_N": float(cols["contact_force"][0]),
-        "stepping": {**stepper.summary(), "substeps": plan.substeps,
-                     "analysis_step_s": plan.dt / plan.substeps},
-        "wall_time_s": _time.perf_counter() - start,
-        **damping_info,
-        **capacities,
-    }
-    return Response.from_arrays(t_out, meta, bearing_y=cols["girder_y"] - cols["pier_top_y"],
-                                **cols, **dcr)
+
+SOLVER = Solver("opensees", Options, solve, default_step)

@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import openseespy.opensees as ops
 
+from bridge.contract import Event
+
 from .eigen import horizontal_modes
 from .model import P_KEY_E, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, Model
 
@@ -151,8 +153,7 @@ class Stepper:
         engage = not self.keys_engaged[side]
         ops.updateParameter(P_KEY_E[side], self.bridge.shear_key_kp if engage else 0.0)
         self.keys_engaged[side] = engage
-        self.events.append({"time": t, "kind": f"key{'+' if side > 0 else '-'} "
-                            f"{'impact' if engage else 'release'}", "late": late})
+        self.events.append(Event("impact" if engage else "release", t, side=side, late=late))
         self._dirty = True
 
     def key_force(self) -> float:
@@ -164,8 +165,8 @@ class Stepper:
     def _set_vertical(self, state: str, t: float, late: bool) -> None:
         ops.updateParameter(P_KZ_E, self.bridge.bearing_kz if state == "contact" else 0.0)
         self.vertical = state
-        self.events.append({"time": t, "kind": "separation" if state == "separated" else "recontact",
-                            "late": late})
+        self.events.append(Event("separation" if state == "separated" else "recontact", t,
+                                 late=late))
         want = self.coupled
         if self.switching == "full":
             want = state == "contact"
@@ -238,8 +239,9 @@ class Stepper:
         state = "contact" if self.contact_force() > 0.0 else "separated"
         if state != self.vertical:
             self.vertical, self.coupled = state, state == "contact"
-            self.events.append({"time": t, "kind": "separation" if state == "separated"
-                                else "recontact", "late": False, "resolution": "step"})
+            # located at the step's end, which the late flag says
+            self.events.append(Event("separation" if state == "separated" else "recontact", t,
+                                     late=True))
 
     def contact_force(self) -> float:
         """Vertical bearing force N, compression positive [N]."""

@@ -26,10 +26,10 @@ def test_key_force_follows_the_cushion_law(baseline, keyed):
 
 def test_impacts_and_releases_alternate_per_key(keyed):
     with_keys, _ = keyed
-    for side in "+-":
-        kinds = [ev["kind"] for ev in with_keys.events if ev["kind"].startswith(f"key{side}")]
+    for side in (+1, -1):
+        kinds = [ev.kind for ev in with_keys.events if ev.side == side]
         assert all(a != b for a, b in zip(kinds, kinds[1:]))
-        assert not kinds or kinds[0].endswith("impact")
+        assert not kinds or kinds[0] == "impact"
     assert with_keys.meta["stepping"]["late_switches"] == 0
 
 

@@ -28,7 +28,7 @@ def test_first_separation_within_one_step_and_same_count(pair):
     an, fe = pair
     dt = fe.meta["options"]["dt"]
     assert abs(fe.first_event("separation") - an.first_event("separation")) < dt
-    count = lambda r: sum(ev["kind"] == "separation" for ev in r.events)
+    count = lambda r: sum(ev.kind == "separation" for ev in r.events)
     assert count(fe) == count(an) > 0
     assert fe.meta["stepping"]["late_switches"] == 0
 
@@ -57,10 +57,10 @@ def test_horizontal_displacement_is_continuous_across_opensees_switches(pair):
         u = fe.frame[col].to_numpy()
         du = np.abs(np.diff(u))
         for ev in fe.events:
-            i = int(np.searchsorted(t, ev["time"]))         # the step that holds the switch
+            i = int(np.searchsorted(t, ev.time))         # the step that holds the switch
             if 11 <= i < t.size - 11:
                 around = np.concatenate([du[i - 11:i - 1], du[i + 1:i + 11]])
-                assert du[i - 1] <= 2.0 * around.max() + 1e-12, (col, ev["time"])
+                assert du[i - 1] <= 2.0 * around.max() + 1e-12, (col, ev.time)
 
 
 def test_paper_policy_decouples_for_good(baseline):

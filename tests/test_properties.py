@@ -100,7 +100,7 @@ def test_switching_keeps_complementarity_and_finite_values(bridge, period, vh):
                               .to_numpy(dtype=float)))
     assert frame.contact_force.min() >= 0.0                      # Eq 1: N never negative
     assert np.all(frame.contact_force[frame.state == "separated"] == 0.0)
-    times = [ev["time"] for ev in resp.events]
+    times = [ev.time for ev in resp.events]
     assert times == sorted(times)
 
 
@@ -138,7 +138,7 @@ def test_undamped_energy_is_constant_between_switches(bridge, period):
     motion = GroundMotion.harmonic(period, amplitude=8.0, vh=1.2, duration=0.4, t_end=1.0)
     resp = analytic.solve(bridge, motion, switching="full", damping="none", n_modes=3,
                           shear_keys=True)
-    events = [0.4] + [ev["time"] for ev in resp.events if ev["time"] > 0.4] + [1.0]
+    events = [0.4] + [ev.time for ev in resp.events if ev.time > 0.4] + [1.0]
     energy = resp.frame.horizontal_energy
     scale = energy.loc[0.4:].abs().max()
     for a, b in zip(events[:-1], events[1:]):

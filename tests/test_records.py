@@ -128,7 +128,7 @@ def test_pulse_case_agrees_with_opensees_within_2_percent(baseline):
     motion = GroundMotion.pulse(0.25, 0.25, vh=0.65)
     an = analytic.solve(baseline, motion)
     fe = fem.solve(baseline, motion)
-    assert sum(ev["kind"] == "separation" for ev in an.events) > 0
+    assert sum(ev.kind == "separation" for ev in an.events) > 0
     for col in ("pier_top_y", "girder_y", "bearing_y"):
         assert fe.peak(col) == pytest.approx(an.peak(col), rel=0.02), col
     assert abs(fe.first_event("separation") - an.first_event("separation")) < 1e-3

@@ -21,14 +21,14 @@ def test_key_force_follows_the_cushion_law(baseline, keyed):
 
 
 def test_impacts_are_located_and_alternate_with_releases(keyed):
-    key_events = [ev for ev in keyed.events if ev["kind"].startswith("key")]
+    key_events = [ev for ev in keyed.events if ev.kind in ("impact", "release")]
     assert key_events
-    for side in "+-":
-        kinds = [ev["kind"] for ev in key_events if ev["kind"].startswith(f"key{side}")]
+    for side in (+1, -1):
+        kinds = [ev.kind for ev in key_events if ev.side == side]
         assert all(a != b for a, b in zip(kinds, kinds[1:]))
-        assert not kinds or kinds[0].endswith("impact")
+        assert not kinds or kinds[0] == "impact"
     for ev in key_events:
-        assert abs(ev["gap_m"] / ev["gap_rate_m_s"]) < 1e-9      # timing error [s]
+        assert abs(ev.residual_m / ev.rate_m_s) < 1e-9      # timing error [s]
 
 
 def test_keys_off_by_default_and_limit_the_deformation(baseline, keyed):
@@ -44,6 +44,6 @@ def test_undamped_collisions_conserve_energy(baseline):
     motion = GroundMotion.harmonic(0.3, amplitude=20.0, duration=1.0, t_end=2.0)
     resp = analytic.solve(baseline, motion, shear_keys=True, damping="none", switching="none")
     free = resp.frame.loc[1.0 + 1e-9:]
-    assert any(1.0 < ev["time"] for ev in resp.events)          # impacts in free vibration
+    assert any(1.0 < ev.time for ev in resp.events)          # impacts in free vibration
     energy = free.horizontal_energy.to_numpy()
     assert np.ptp(energy) / energy.mean() < 1e-10

@@ -15,7 +15,7 @@ def separating(baseline):
 
 def test_baseline_separates_at_0p2_s_not_at_0p1_or_0p5(baseline, separating):
     """Paper §3.1.1: separation at T = 0.2 s, none at T = 0.1 s and 0.5 s."""
-    assert any(ev["kind"] == "separation" for ev in separating.events)
+    assert any(ev.kind == "separation" for ev in separating.events)
     for period in (0.1, 0.5):
         quiet = analytic.solve(baseline, GroundMotion.harmonic(period), switching="full")
         assert quiet.events == []
@@ -23,14 +23,14 @@ def test_baseline_separates_at_0p2_s_not_at_0p1_or_0p5(baseline, separating):
 
 
 def test_events_alternate_and_are_located_to_1e9_s(separating):
-    kinds = [ev["kind"] for ev in separating.events]
+    kinds = [ev.kind for ev in separating.events]
     assert kinds[0] == "separation"
     assert all(a != b for a, b in zip(kinds, kinds[1:]))
-    times = np.array([ev["time"] for ev in separating.events])
+    times = np.array([ev.time for ev in separating.events])
     assert np.all(np.diff(times) > 0)
     for ev in separating.events:
         # the gap b = w_girder(0) - u_pier(H) vanishes at the instant: |b / b'| is the timing error
-        assert abs(ev["gap_m"] / ev["gap_rate_m_s"]) < 1e-9
+        assert abs(ev.residual_m / ev.rate_m_s) < 1e-9
 
 
 def test_contact_force_obeys_complementarity(separating):
@@ -81,7 +81,7 @@ def test_paper_policy_stays_separated_after_first_separation(baseline, separatin
     assert set(paper.frame.coupling[after]) == {"decoupled"}
     assert set(paper.frame.coupling[~after]) == {"coupled"}
     # the vertical contact still obeys Eq 1 under every policy
-    assert any(ev["kind"] == "recontact" for ev in paper.events)
+    assert any(ev.kind == "recontact" for ev in paper.events)
     assert paper.frame.contact_force.min() >= 0.0
 
 

@@ -1,0 +1,105 @@
+"""One driver for a switched linear system (paper §2.4-2.5), used by both directions.
+
+Between switches the system is linear in its current state and is propagated exactly
+(`analytic.pieces.advance`); the state changes where a watched switching function crosses
+zero (located on the exact solution by `analytic.events.find_crossing`) or at instants given
+in advance (the horizontal coupling follows the vertical contact history). What a state is,
+which functions it watches and what a switch does are the direction's business: it hands the
+driver a `SwitchedSystem`. The driver owns the loop and nothing else; recording, energy and
+diagnostics are the system's recorders and the driver's observers.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable, Protocol
+
+import numpy as np
+
+from bridge.contract import Event
+
+from .events import Watch, find_crossing
+from .pieces import advance
+from .propagate import ModalSystem
+
+
+class SwitchedSystem(Protocol):
+    """What a direction tells the driver about its states (any hashable frozen value)."""
+
+    def system(self, state) -> ModalSystem:
+        """The modal equations of `state` (with its constant loads)."""
+
+    def watches(self, state) -> list[Watch]:
+        """The switching functions `state` watches; empty for none."""
+
+    def scan_step(self, state) -> float:
+        """The scan spacing [s] for the watched functions of `state`."""
+
+    def record(self, state) -> Callable[[np.ndarray, np.ndarray, np.ndarray], None]:
+        """record(mask, q, qdot): store the outputs at the output times `mask`."""
+
+    def on_watch(self, state, which: int, t: float, q: np.ndarray, qd: np.ndarray
+                 ) -> tuple[Any, np.ndarray, np.ndarray, Event]:
+        """Watch `which` crossed at t with fields (q, qd): the new state, the fields
+        carried into it, and the event."""
+
+    def on_schedule(self, state, change, q: np.ndarray, qd: np.ndarray
+                    ) -> tuple[Any, np.ndarray, np.ndarray]:
+        """A scheduled `change`: the new state and the fields carried into it."""
+
+
+@dataclass(frozen=True)
+class Switch:
+    """What an observer sees at a switch: the instant [s], the cause ("watch" or
+    "schedule"), the states and the modal fields before and after."""
+
+    time: float
+    cause: str
+    before: Any
+    after: Any
+    q_before: np.ndarray
+    qd_before: np.ndarray
+    q_after: np.ndarray
+    qd_after: np.ndarray
+
+
+def drive(model: SwitchedSystem, state, q: np.ndarray, qd: np.ndarray, t0: float,
+          t_end: float, segments, t_out: np.ndarray, schedule=(), observers=()
+          ) -> tuple[list[tuple[float, float, Any]], list[Event]]:
+    """Integrate `model` from (state, q, qd) at t0 [s] to t_end [s].
+
+    schedule : (time [s], change) pairs in time order, applied by `model.on_schedule`
+    observers : callables observer(Switch), told of every switch
+
+    Returns the state intervals (t_start, t_stop, state) and the located events.
+    """
+    schedule = list(schedule)
+    intervals, events = [], []
+    t = t0
+    while t < t_end - 1e-12:
+        # a change scheduled at or before t (a watched switch landed on it) applies at once
+        t_stop = schedule[0][0] if schedule else t_end
+        system = model.system(state)
+        z = system.to_modal(q, qd)
+        watches = model.watches(state)
+        hit = (find_crossing(system, watches, z, t, t_stop, segments, model.scan_step(state))
+               if watches else None)
+        tb = t_stop if hit is None else hit[0]
+        z = advance(system, z, t, tb, segments, t_out, model.record(state),
+                    last=hit is None and not schedule)
+        qq, qqd = system.displacement_velocity(z[None, :])
+        q, qd = qq[0], qqd[0]
+        if hit is None and not schedule:
+            intervals.append((t, tb, state))
+            break
+        if hit is not None:
+            cause = "watch"
+            new, q_new, qd_new, event = model.on_watch(state, hit[1], tb, q, qd)
+            events.append(event)
+        else:
+            cause = "schedule"
+            new, q_new, qd_new = model.on_schedule(state, schedule.pop(0)[1], q, qd)
+        intervals.append((t, tb, state))
+        for observe in observers:
+            observe(Switch(tb, cause, state, new, q, qd, q_new, qd_new))
+        state, q, qd, t = new, q_new, qd_new, tb
+    return intervals, events

@@ -1,0 +1,196 @@
+"""The horizontal problem as a switched system (paper Eq 8-13, 27-28, 34).
+
+A state is (bearing engaged, key engaged: 0, +1 or -1, the bearing's offset). Bearing and
+key act on the same relative displacement b = y_girder(0) - y_pier(H), so each state is the
+coupled problem of Eq 8-13 with stiffness K = K_h [bearing] + K_p [key] and a constant load
+from the springs' offsets (the bearing's re-engagement deformation s0, the key's gap +-d).
+The bearing follows the vertical contact history (scheduled switches, by the switching
+policy); the keys' impacts and releases are watched. The key-engaged states' exact modes
+join the trial space, so impact and release are switches like the vertical ones: located on
+the exact solution, the fields projected losslessly. This replaces the paper's convolution
+integral equation (Eq 35-36), which it solves exactly in the limit of a fine time step.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bridge.contract import Event
+
+from .basis import coupled_modes, project, trial_space
+from .driver import Switch, drive
+from .events import Watch, scan_step
+from .pieces import merge_runs
+from .propagate import ModalSystem
+
+OUTPUTS = ("girder_y", "pier_top_y", "pier_base_moment", "bearing_force_y", "energy",
+           "shear_key_force")
+
+
+@dataclass(frozen=True)
+class HorizontalState:
+    """engaged : the bearing couples girder and pier; key : the shear key engaged (0 none,
+    +1 or -1 the key on that side); offset : the bearing deformation [m] at which it
+    re-engaged (it pulls back only from there)."""
+
+    engaged: bool
+    key: int = 0
+    offset: float = 0.0
+
+
+class HorizontalSystem:
+    """The horizontal states, their watches and switches, for `analytic.driver.drive`.
+
+    damping : "modal" (zeta 2 omega_k on every mode of the current state, Eq 15),
+    "dashpot" (c_h on the bearing while engaged, projected on the modes) or "none".
+    """
+
+    def __init__(self, bridge, n_modes: int, damping: str, dashpot: float, shear_keys: bool,
+                 t_out: np.ndarray):
+        self.bridge, self.n = bridge, n_modes
+        self.kh, self.zeta = bridge.bearing_kh, bridge.bearing_damping_ratio
+        self.kp, self.gap = bridge.shear_key_kp, bridge.shear_key_gap
+        self.damping, self.dashpot, self.shear_keys = damping, dashpot, shear_keys
+        self.extra = (self.kp, self.kh + self.kp) if shear_keys else ()
+        self.space = trial_space(bridge, "horizontal", n_modes, self.extra)
+        self.t_out = t_out
+        self._unloaded: dict[tuple[bool, int], ModalSystem] = {}
+        self.out = {k: np.full(t_out.size, np.nan) for k in OUTPUTS}
+        self.coupling = np.empty(t_out.size, dtype=object)
+
+    def modes(self, state: HorizontalState):
+        coupling = self.kh * state.engaged + self.kp * (state.key != 0)
+        return coupled_modes(self.bridge, "horizontal", coupling, self.n, self.extra)
+
+    def system(self, state: HorizontalState) -> ModalSystem:
+        m = self.modes(state)
+        kind = (state.engaged, state.key)
+        if kind not in self._unloaded:
+            if self.damping == "modal":
+                C = np.diag(2.0 * self.zeta * m.omega)
+            elif self.damping == "dashpot" and state.engaged:
+                C = self.dashpot * np.outer(m.bearing, m.bearing)
+            else:
+                C = np.zeros((m.omega.size, m.omega.size))
+            self._unloaded[kind] = ModalSystem.build(m.omega, C, -m.participation,
+                                                     np.zeros(m.omega.size))
+        # a spring engaged at deformation s pulls back only from there: K s b_k; the
+        # bearing re-engages at its landing deformation, a key at its gap +-d
+        load = self.kh * state.offset * state.engaged + self.kp * state.key * self.gap
+        return self._unloaded[kind].with_constant(load * m.bearing)
+
+    def watches(self, state: HorizontalState) -> list[Watch]:
+        """The shear keys' switching functions (Eq 34): with no key engaged, b - d and
+        -b - d rising (impact on the + or - key); with key s engaged, its cushion force
+        K_p (s b - d) falling to zero (release; the cushion is compression-only)."""
+        if not self.shear_keys:
+            return []
+        b, d = self.modes(state).bearing, self.gap
+        if state.key == 0:
+            return [Watch(b, d, 1.0), Watch(b, -d, -1.0)]
+        return [Watch(b, state.key * d, -float(state.key))]
+
+    def scan_step(self, state: HorizontalState) -> float:
+        return scan_step(self.modes(state), self.t_out)
+
+    def energy(self, state: HorizontalState, q, qd):
+        """Kinetic, beam strain and spring (bearing + key) strain energy [J] of modal states
+        q, qd (one or many rows)."""
+        m = self.modes(state)
+        kinetic = 0.5 * np.sum(qd**2, axis=-1)
+        strain = 0.5 * np.sum(m.omega**2 * q**2, axis=-1)
+        b = q @ m.bearing
+        # the state's stiffness holds K b^2 / 2 about b = 0; each spring's own energy is
+        # measured from its offset
+        beam = strain - 0.5 * m.coupling * b**2
+        springs = 0.5 * self.kh * state.engaged * (b - state.offset) ** 2 \
+            + 0.5 * self.kp * (state.key != 0) * (b - state.key * self.gap) ** 2
+        return kinetic, beam, springs
+
+    def record(self, state: HorizontalState):
+        m, out = self.modes(state), self.out
+        dashpot = self.dashpot if (state.engaged and self.damping == "dashpot") else 0.0
+
+        def record(mask, q, qd):
+            b = q @ m.bearing
+            out["girder_y"][mask] = q @ m.fields.girder_mid
+            out["pier_top_y"][mask] = q @ m.fields.pier_top
+            out["pier_base_moment"][mask] = q @ m.fields.pier_base
+            spring = self.kh * (b - state.offset) if state.engaged else 0.0
+            out["bearing_force_y"][mask] = spring + (dashpot * (qd @ m.bearing) if dashpot
+                                                     else 0.0)
+            out["shear_key_force"][mask] = self.kp * (state.key * b - self.gap) \
+                if state.key else 0.0
+            out["energy"][mask] = sum(self.energy(state, q, qd))
+            self.coupling[mask] = "coupled" if state.engaged else "decoupled"
+        return record
+
+    def _moved(self, old: HorizontalState, new: HorizontalState, q, qd):
+        source, target = self.modes(old), self.modes(new)
+        return project(self.space, source, target, q), project(self.space, source, target, qd)
+
+    def on_watch(self, state: HorizontalState, which: int, t: float, q, qd):
+        key = (1 if which == 0 else -1) if state.key == 0 else 0
+        b = self.modes(state).bearing
+        # |b| - d and its rate at the located instant: their ratio is the timing error [s]
+        event = Event("impact" if key else "release", t, side=key or state.key,
+                      residual_m=float(abs(q @ b) - self.gap),
+                      rate_m_s=float(np.sign(q @ b) * (qd @ b)))
+        new = HorizontalState(state.engaged, key, state.offset)
+        return (new, *self._moved(state, new, q, qd), event)
+
+    def on_schedule(self, state: HorizontalState, engaged: bool, q, qd):
+        """The bearing engages (at the current deformation: unstrained) or lets go."""
+        moving = HorizontalState(engaged, state.key, 0.0)
+        q_new, qd_new = self._moved(state, moving, q, qd)
+        offset = float(q_new @ self.modes(moving).bearing) if engaged else 0.0
+        return HorizontalState(engaged, state.key, offset), q_new, qd_new
+
+    def snapshot(self, state: HorizontalState, q, qd) -> dict:
+        """The fields and energies at a switch (for `Response.meta["horizontal_switches"]`)."""
+        f = self.modes(state).fields
+        kinetic, beam, springs = self.energy(state, q, qd)
+        return {"state": "contact" if state.engaged else "separated", "key": state.key,
+                "girder_u": float(q @ f.girder_mid), "girder_v": float(qd @ f.girder_mid),
+                "pier_top_u": float(q @ f.pier_top), "pier_top_v": float(qd @ f.pier_top),
+                "kinetic_J": float(kinetic), "beam_strain_J": float(beam),
+                "bearing_strain_J": float(springs)}
+
+
+def coupling_schedule(vertical_intervals, switching: str, t_end: float):
+    """The bearing's horizontal coupling from the vertical contact history: its initial
+    engagement and the (time [s], engaged) changes, by the switching policy."""
+    if switching == "none":
+        return True, []
+    if switching == "paper":
+        first = next((t1 for _, t1, s in vertical_intervals[:-1] if s == "contact"), None)
+        return True, ([] if first is None else [(first, False)])
+    states = [(t0, s == "contact") for t0, _, s in vertical_intervals]
+    changes = [(t, on) for (t, on), (_, before) in zip(states[1:], states[:-1]) if on != before]
+    return states[0][1], changes
+
+
+def solve_horizontal(bridge, motion, n_modes: int, damping: str, dashpot: float,
+                     shear_keys: bool, switching: str, vertical_intervals, t_out: np.ndarray):
+    """The horizontal response from rest: (outputs, coupling column, the coupling switches'
+    snapshots, the shear-key events)."""
+    model = HorizontalSystem(bridge, n_modes, damping, dashpot, shear_keys, t_out)
+    t_end = float(t_out[-1])
+    engaged, schedule = coupling_schedule(vertical_intervals, switching, t_end)
+    start = HorizontalState(engaged)
+    r = model.modes(start).omega.size
+    switches = []
+
+    def snapshots(switch: Switch) -> None:
+        if switch.cause == "schedule":
+            switches.append({"time": float(switch.time),
+                             "before": model.snapshot(switch.before, switch.q_before,
+                                                      switch.qd_before),
+                             "after": model.snapshot(switch.after, switch.q_after,
+                                                     switch.qd_after)})
+
+    _, events = drive(model, start, np.zeros(r), np.zeros(r), 0.0, t_end,
+                      merge_runs(motion.segments("horizontal")), t_out, schedule,
+                      observers=(snapshots,))
+    return model.out, model.coupling, switches, events

@@ -1,0 +1,116 @@
+"""The vertical problem as a switched system (paper Eq 1-2, DESIGN.md §4).
+
+The girder in vertical bending rests on the compression-only bearing spring K_z on the
+axial pier with the cap mass, under gravity and the vertical ground motion. Two states:
+"contact" (the spring joins girder and pier) and "separated" (it carries nothing). In
+contact N = -K_z b > 0 with b = w_girder(0) - u_pier(H) the gap, so separation is b rising
+through 0; separated, b > 0 and re-contact is b falling through 0 (Eq 1). The vertical
+problem does not depend on the horizontal one, so it is solved first.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bridge.contract import Event
+
+from .basis import project, state_modes, trial_space
+from .driver import drive
+from .events import Watch, scan_step
+from .pieces import merge_runs
+from .propagate import ModalSystem
+
+STATES = ("contact", "separated")
+OUTPUTS = ("girder_z", "pier_top_z", "contact_force")
+
+
+@dataclass
+class VerticalResult:
+    """The vertical response on the output grid, SI units.
+
+    intervals : (t0, t1, state) of the contact history
+    events : the separations and re-contacts
+    girder_z, pier_top_z : displacements from the static equilibrium [m]
+    contact_force : N(t), compression positive [N]
+    state : the contact state at each output time
+    static_force : N_0, the contact force at rest under gravity [N]
+    """
+
+    intervals: list
+    events: list[Event]
+    girder_z: np.ndarray
+    pier_top_z: np.ndarray
+    contact_force: np.ndarray
+    state: np.ndarray
+    static_force: float
+
+
+class VerticalSystem:
+    """The two vertical states, their watches and switches, for `analytic.driver.drive`."""
+
+    def __init__(self, bridge, n_modes: int, damping_ratio: float, switching: str,
+                 t_out: np.ndarray):
+        self.space = trial_space(bridge, "vertical", n_modes)
+        self.modes = {s: state_modes(bridge, "vertical", s, n_modes) for s in STATES}
+        self.kz, g = bridge.bearing_kz, bridge.gravity
+        # gravity is a constant uniform load -g (DESIGN.md §4), the ground one -B''(t)
+        self.systems = {s: ModalSystem.build(m.omega, np.diag(2.0 * damping_ratio * m.omega),
+                                             -m.participation, -g * m.participation)
+                        for s, m in self.modes.items()}
+        self.watching = switching != "none"
+        self.t_out = t_out
+        c = self.modes["contact"]
+        # at rest in the static equilibrium of the contact state (exact: V holds it)
+        self.q_static = -g * c.participation / c.omega**2
+        self.reference = (float(c.fields.girder_mid @ self.q_static),
+                          float(c.fields.pier_top @ self.q_static))
+        self.static_force = float(-self.kz * (c.bearing @ self.q_static))
+        self.out = {k: np.full(t_out.size, np.nan) for k in OUTPUTS}
+        self.state_column = np.empty(t_out.size, dtype=object)
+
+    def system(self, state: str) -> ModalSystem:
+        return self.systems[state]
+
+    def watches(self, state: str) -> list[Watch]:
+        if not self.watching:
+            return []
+        return [Watch(self.modes[state].bearing, 0.0, 1.0 if state == "contact" else -1.0)]
+
+    def scan_step(self, state: str) -> float:
+        return scan_step(self.modes[state], self.t_out)
+
+    def record(self, state: str):
+        fields, out = self.modes[state].fields, self.out
+        ref_girder, ref_pier = self.reference
+
+        def record(m, q, qd):
+            out["girder_z"][m] = q @ fields.girder_mid - ref_girder
+            out["pier_top_z"][m] = q @ fields.pier_top - ref_pier
+            out["contact_force"][m] = -self.kz * (q @ fields.bearing) if state == "contact" \
+                else 0.0
+            self.state_column[m] = state
+        return record
+
+    def on_watch(self, state: str, which: int, t: float, q, qd):
+        new = "separated" if state == "contact" else "contact"
+        bearing = self.modes[state].bearing
+        event = Event("separation" if new == "separated" else "recontact", t,
+                      residual_m=float(q @ bearing), rate_m_s=float(qd @ bearing))
+        return (new, project(self.space, self.modes[state], self.modes[new], q),
+                project(self.space, self.modes[state], self.modes[new], qd), event)
+
+    def on_schedule(self, state, change, q, qd):
+        raise AssertionError("the vertical problem has no scheduled switches")
+
+
+def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching: str,
+                   t_out: np.ndarray) -> VerticalResult:
+    """The vertical response from rest in the static equilibrium, to t_out[-1] [s]."""
+    model = VerticalSystem(bridge, n_modes, damping_ratio, switching, t_out)
+    segments = merge_runs(motion.segments("vertical"))
+    q0 = model.q_static
+    intervals, events = drive(model, "contact", q0, np.zeros_like(q0), 0.0, float(t_out[-1]),
+                              segments, t_out)
+    return VerticalResult(intervals, events, model.out["girder_z"], model.out["pier_top_z"],
+                          model.out["contact_force"], model.state_column, model.static_force)

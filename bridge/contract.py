@@ -1,0 +1,150 @@
+"""The solver contract: what every solver of the workbench takes and returns.
+
+Modelled on scipy's `integrate._ivp` (one `OdeSolver` base contract, a `METHODS` registry,
+one `OdeResult`): a solver is a `Solver` descriptor — a name, its options class (a subclass
+of `SolverOptions`, validated on construction), its `solve(bridge, motion, **options)` and
+its resolution limit — and every `solve` returns a `bridge.Response` built by
+`assemble_response`. The registry of the shipped solvers is `compare.solvers`; a new solver
+plugs in by giving its package a `SOLVER` descriptor and naming it there.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from . import checks
+from .capacity import demand_columns
+from .response import Response
+
+#: Switching policies of the horizontal bearing (see `SolverOptions.switching`).
+SWITCHING = ("none", "paper", "full")
+#: Horizontal damping models (see `SolverOptions.damping`).
+DAMPING = ("modal", "dashpot", "none")
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """The options every solver takes, with one meaning (validated on construction).
+
+    switching : {"full", "paper", "none"}
+        How the horizontal coupling follows the vertical contact. "full" (the default):
+        every separation decouples the bearing horizontally and every re-contact re-engages
+        it, unstrained at the landing position (an unbonded bearing). It is the default
+        because it is the only policy consistent with the vertical model, in which the girder
+        always lands back on the bearing (Eq 1). "paper": after the first separation t_1
+        (Eq 2) the system stays separated horizontally (the paper's §2.4 assumption).
+        "none": the linear model, a bilateral vertical spring (N may become negative) and
+        the horizontal bearing engaged throughout.
+    damping : {"modal", "dashpot", "none"}
+        Horizontal damping. "modal": zeta 2 omega_k on every mode of the current state
+        (the paper's Eq 15). "dashpot": a bearing dashpot c_h = 2 zeta K_h / omega_1 (the
+        solver's own first contact-state frequency), active only while the bearing is
+        engaged. "none": undamped.
+    dt : float or None
+        Output time step [s]; None for the solver's `default_step` (the motion's step,
+        refined for a stiff bridge). A step coarser than the solver's limit is refused.
+    shear_keys : bool
+        Model the shear-key collisions (Eq 34): cushions of stiffness K_p at gap d on both
+        sides. Off by default, so that the Table 1 comparison isolates the bearing.
+    """
+
+    switching: str = "full"
+    damping: str = "modal"
+    dt: float | None = None
+    shear_keys: bool = False
+
+    def __post_init__(self) -> None:
+        owner = type(self).__name__
+        checks.choice(owner, "switching", self.switching, SWITCHING)
+        checks.choice(owner, "damping", self.damping, DAMPING)
+        if self.dt is not None:
+            object.__setattr__(self, "dt", checks.positive(owner, "dt", self.dt, "s"))
+        checks.flag(owner, "shear_keys", self.shear_keys)
+
+    @classmethod
+    def from_keywords(cls, options: dict[str, Any]):
+        """`cls(**options)`, an unknown keyword refused with the known ones listed."""
+        known = [f.name for f in dataclasses.fields(cls)]
+        unknown = sorted(set(options) - set(known))
+        if unknown:
+            raise ValueError(f"unknown option(s) {unknown} of {cls.__module__}.{cls.__name__}; "
+                             f"known: {known}")
+        return cls(**options)
+
+
+#: Event kinds: the bearing's vertical switches and the shear keys' (Eq 1-2, Eq 34).
+EVENT_KINDS = ("separation", "recontact", "impact", "release")
+
+
+@dataclass(frozen=True)
+class Event:
+    """One switch of a solver's state, located in time.
+
+    kind : one of `EVENT_KINDS`
+    time : instant [s]
+    side : +1 or -1 for a shear key (the key on the + or - y side), 0 for the bearing
+    residual_m, rate_m_s : the switching function and its rate at the located instant
+        [m, m/s] (their ratio is the timing error [s]); NaN where a solver does not say
+    late : the step prediction missed the crossing and it was switched at the end of
+        its step (a time-stepping solver), so `time` is late by less than one step
+    """
+
+    kind: str
+    time: float
+    side: int = 0
+    residual_m: float = float("nan")
+    rate_m_s: float = float("nan")
+    late: bool = False
+
+    def __post_init__(self) -> None:
+        if self.kind not in EVENT_KINDS:
+            raise ValueError(f"Event.kind must be one of {EVENT_KINDS}, got {self.kind!r}")
+        if self.side not in ((0,) if self.kind in ("separation", "recontact") else (-1, 1)):
+            raise ValueError(f"Event.side must be 0 for the bearing and +-1 for a shear key, "
+                             f"got {self.side!r} for a {self.kind}")
+        object.__setattr__(self, "time", float(self.time))
+
+    @property
+    def label(self) -> str:
+        """"separation", "recontact", or "key+ impact" / "key- release" for a shear key."""
+        return self.kind if not self.side else f"key{'+' if self.side > 0 else '-'} {self.kind}"
+
+
+@dataclass(frozen=True)
+class Solver:
+    """A solver of the workbench behind the one call shape.
+
+    name : its registry name ("analytic", "opensees")
+    options : its options class, a `SolverOptions` subclass
+    solve : solve(bridge, motion, **options) -> bridge.Response
+    default_step : default_step(bridge, motion) -> output step [s] when `dt` is not given
+    """
+
+    name: str
+    options: type
+    solve: Callable[..., Response]
+    default_step: Callable[..., float]
+
+
+def assemble_response(solver: str, bridge, motion, options: SolverOptions, dt: float,
+                      time: np.ndarray, columns: dict[str, np.ndarray], events: list[Event],
+                      **meta) -> Response:
+    """The `Response` of one run: the solver's columns, the bearing deformation and the
+    demand-capacity columns (Eq 30, 33) derived the same way for every solver, and the
+    metadata every response carries (solver, options, bridge, motion, events in time
+    order, capacities) followed by the solver's own `meta`."""
+    dcr, capacities = demand_columns(bridge, columns["pier_base_moment"],
+                                     columns["shear_key_force"], columns["contact_force"])
+    head = {
+        "solver": solver,
+        "options": {**dataclasses.asdict(options), "dt": dt},
+        "bridge": bridge.to_dict(),
+        "motion": motion.describe(),
+        "events": sorted(events, key=lambda ev: ev.time),
+    }
+    return Response.from_arrays(time, {**head, **meta, **capacities},
+                                bearing_y=columns["girder_y"] - columns["pier_top_y"],
+                                **columns, **dcr)
