@@ -86,8 +86,8 @@ def drive(model: SwitchedSystem, state, q: np.ndarray, qd: np.ndarray, t0: float
         tb = t_stop if hit is None else hit[0]
         z = advance(system, z, t, tb, segments, t_out, model.record(state),
                     last=hit is None and not schedule)
-        qq, qqd = system.displacement_velocity(z[None, :])
-        q, qd = qq[0], qqd[0]
+        rows_q, rows_qd = system.displacement_velocity(z[None, :])
+        q, qd = rows_q[0], rows_qd[0]
         if hit is None and not schedule:
             intervals.append((t, tb, state))
             break

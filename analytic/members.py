@@ -145,6 +145,10 @@ class PierBending:
         return self._omega(np.array(roots) / self.H)
 
     def _parts(self, k: float):
+        """The trigonometric and hyperbolic pieces at wavenumber k [1/m] shared by the mode
+        shape, the receptance and the forced shape: (sin kH, cos kH, tanh kH, sech kH, r, q)
+        with r = (sin kH + sinh kH) / (cos kH + cosh kH) written as r = 1 + q sech kH, so
+        that no sinh or cosh of a large argument is formed."""
         x = k * self.H
         s, c, t, sech = math.sin(x), math.cos(x), math.tanh(x), 1.0 / math.cosh(x)
         # (r - 1) cosh(k xi) = q cosh(k xi)/cosh(kH) with q bounded, so no sinh/cosh overflow
@@ -278,17 +282,18 @@ class PierBar:
 
 
 def members(bridge, direction: str):
-    """(girder, pier, bearing stiffness [N/m]) of the model in `direction`."""
-    if direction == "horizontal":
-        girder = Girder(bridge.girder_modulus * bridge.girder_inertia_transverse,
-                        bridge.girder_mass_per_length, bridge.span)
-        pier = PierBending(bridge.pier_modulus * bridge.pier_inertia, bridge.pier_mass_per_length,
-                           bridge.pier_height, bridge.cap_mass)
-        return girder, pier, bridge.bearing_kh
-    if direction == "vertical":
-        girder = Girder(bridge.girder_modulus * bridge.girder_inertia_vertical,
-                        bridge.girder_mass_per_length, bridge.span)
+    """(girder, pier, bearing stiffness [N/m]) of the model in `direction`: the girder in
+    bending about its transverse or vertical axis, the pier in bending (Eq 8-13) or as an
+    axial bar (DESIGN.md §4), with the bearing's K_h or K_z."""
+    if direction not in ("horizontal", "vertical"):
+        raise ValueError(f"direction must be 'horizontal' or 'vertical', got {direction!r}")
+    horizontal = direction == "horizontal"
+    inertia = bridge.girder_inertia_transverse if horizontal else bridge.girder_inertia_vertical
+    girder = Girder(bridge.girder_modulus * inertia, bridge.girder_mass_per_length, bridge.span)
+    if horizontal:
+        pier = PierBending(bridge.pier_modulus * bridge.pier_inertia,
+                           bridge.pier_mass_per_length, bridge.pier_height, bridge.cap_mass)
+    else:
         pier = PierBar(bridge.pier_modulus * bridge.pier_area, bridge.pier_mass_per_length,
                        bridge.pier_height, bridge.cap_mass)
-        return girder, pier, bridge.bearing_kz
-    raise ValueError(f"direction must be 'horizontal' or 'vertical', got {direction!r}")
+    return girder, pier, bridge.bearing_kh if horizontal else bridge.bearing_kz

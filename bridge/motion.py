@@ -11,7 +11,7 @@ from __future__ import annotations
 import hashlib
 import math
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import ClassVar, Literal
 
 import numpy as np
 
@@ -79,40 +79,20 @@ def _sine_terms(amplitude: float, omega: float, phase: float) -> tuple[tuple[com
 class GroundMotion:
     """Uniform bidirectional ground acceleration: horizontal D''(t) in y, vertical B''(t) in z.
 
-    Build one with `GroundMotion.harmonic(...)` or `GroundMotion.sampled(...)`.
+    The interface both solvers use; one subclass per kind holds what that kind needs
+    (`HarmonicMotion`, `SampledMotion`). Build one with `GroundMotion.harmonic(...)`,
+    `.sampled(...)`, `.pulse(...)`, `.from_at2(...)` or `.from_table(...)`.
 
     Attributes
     ----------
-    kind : {"harmonic", "sampled"}
     t_end : float
         End of the analysis [s].
-    period : float
-        Excitation period T [s] (harmonic), NaN for sampled motions.
-    amplitude : float
-        Horizontal amplitude a_H [m/s2] (harmonic).
-    vh : float
-        V/H ratio lambda actually used [-] (harmonic).
-    vh_model : {"fixed", "dynamic"}
-        Whether `vh` was given or taken from Eq 29 (harmonic).
-    duration : float
-        Length of the harmonic input t_d [s]; free vibration after it.
-    delay : float
-        Arrival-time difference t_cr [s]: the vertical component starts `delay` later.
-    time, ag_h, ag_v : numpy arrays
-        Samples [s], [m/s2], [m/s2] of a sampled motion (empty for harmonic).
+    kind : str
+        "harmonic" or "sampled" (a class attribute, for descriptions).
     """
 
-    kind: Literal["harmonic", "sampled"]
+    kind: ClassVar[str] = "abstract"
     t_end: float
-    period: float = math.nan
-    amplitude: float = 0.0
-    vh: float = 0.0
-    vh_model: str = "fixed"
-    duration: float = 0.0
-    delay: float = 0.0
-    time: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
-    ag_h: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
-    ag_v: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
 
     # ---- construction -------------------------------------------------------------------
     @classmethod
@@ -158,9 +138,9 @@ class GroundMotion:
         else:
             _check_non_negative("vh", vh)
             ratio, model = float(vh), "fixed"
-        return cls(kind="harmonic", t_end=float(t_end), period=float(period),
-                   amplitude=float(amplitude), vh=ratio, vh_model=model,
-                   duration=float(duration), delay=float(delay))
+        return HarmonicMotion(t_end=float(t_end), period=float(period),
+                              amplitude=float(amplitude), vh=ratio, vh_model=model,
+                              duration=float(duration), delay=float(delay))
 
     @classmethod
     def sampled(cls, t, ag_h, ag_v=None) -> "GroundMotion":
@@ -189,7 +169,7 @@ class GroundMotion:
             raise ValueError("GroundMotion.time must be finite and start at 0")
         if np.any(np.diff(t) <= 0.0):
             raise ValueError("GroundMotion.time must be strictly increasing")
-        return cls(kind="sampled", t_end=float(t[-1]), time=t, ag_h=ag_h, ag_v=ag_v)
+        return SampledMotion(t_end=float(t[-1]), time=t, ag_h=ag_h, ag_v=ag_v)
 
     @classmethod
     def from_at2(cls, horizontal_path, vertical_path=None, vertical_delay: float = 0.0,
@@ -265,12 +245,32 @@ class GroundMotion:
             ag_h, ag_v = ag_h * factor, ag_v * factor
         return cls.sampled(dt * np.arange(length), ag_h, ag_v)
 
-    # ---- evaluation ---------------------------------------------------------------------
+    # ---- evaluation (the interface) ---------------------------------------------------
+    def segments(self, direction: Direction) -> list[Segment]:
+        """The component as closed-form pieces covering [0, t_end] (zero pieces omitted)."""
+        raise NotImplementedError
+
     def has(self, direction: Direction) -> bool:
         """Whether the component in `direction` is non-zero somewhere."""
-        if self.kind == "harmonic":
-            return self.amplitude * (1.0 if direction == "horizontal" else self.vh) > 0.0
-        return bool(np.any(self._samples(direction) != 0.0))
+        raise NotImplementedError
+
+    def default_dt(self) -> float:
+        """The motion's natural output step [s]."""
+        raise NotImplementedError
+
+    def describe(self) -> dict:
+        """A JSON-friendly description (for result metadata and cache keys)."""
+        raise NotImplementedError
+
+    def samples(self, direction: Direction, grid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(times [s], accelerations [m/s2]) that represent the component exactly when
+        interpolated linearly, or as well as `grid` [s] allows: what a time-stepping solver
+        is given."""
+        raise NotImplementedError
+
+    def _final(self, direction: Direction) -> float:
+        """The acceleration at and after t_end [m/s2]."""
+        return 0.0
 
     def acceleration(self, direction: Direction, t) -> np.ndarray:
         """Ground acceleration of one component at times `t` [m/s2]."""
@@ -279,28 +279,8 @@ class GroundMotion:
         for seg in self.segments(direction):
             inside = (t >= seg.t0) & (t < seg.t1)
             out[inside] = seg.value(t[inside])
-        if self.kind == "sampled":
-            at_end = t >= self.t_end
-            out[at_end] = self._samples(direction)[-1]
+        out[t >= self.t_end] = self._final(direction)
         return out
-
-    def segments(self, direction: Direction) -> list[Segment]:
-        """The component as closed-form pieces covering [0, t_end] (zero pieces omitted)."""
-        if direction not in DIRECTIONS:
-            raise ValueError(f"direction must be one of {DIRECTIONS}, got {direction!r}")
-        if self.kind == "sampled":
-            values = self._samples(direction)
-            dt = np.diff(self.time)
-            slopes = np.diff(values) / dt
-            return [Segment(float(t0), float(t1), float(v0), float(s))
-                    for t0, t1, v0, s in zip(self.time[:-1], self.time[1:], values[:-1], slopes)]
-        start = 0.0 if direction == "horizontal" else self.delay
-        amp = self.amplitude * (1.0 if direction == "horizontal" else self.vh)
-        stop = min(start + self.duration, self.t_end)
-        if amp == 0.0 or start >= stop:
-            return []
-        omega = 2.0 * math.pi / self.period
-        return [Segment(start, stop, terms=_sine_terms(amp, omega, 0.0))]
 
     def breakpoints(self, direction: Direction) -> np.ndarray:
         """Times [s] where the closed form of a component changes, within [0, t_end]."""
@@ -309,27 +289,105 @@ class GroundMotion:
             pts.update((seg.t0, seg.t1))
         return np.array(sorted(p for p in pts if 0.0 <= p <= self.t_end))
 
+
+def _check_direction(direction) -> None:
+    if direction not in DIRECTIONS:
+        raise ValueError(f"direction must be one of {DIRECTIONS}, got {direction!r}")
+
+
+@dataclass(frozen=True)
+class HarmonicMotion(GroundMotion):
+    """The paper's harmonic excitation (DESIGN.md §3); build it with `GroundMotion.harmonic`.
+
+    period : excitation period T [s]; amplitude : horizontal amplitude a_H [m/s2]
+    vh : V/H ratio lambda used [-]; vh_model : "fixed" (given) or "dynamic" (Eq 29)
+    duration : length t_d of the harmonic input [s], free vibration after it
+    delay : arrival-time difference t_cr [s]: the vertical component starts that much later
+    """
+
+    kind: ClassVar[str] = "harmonic"
+    period: float = 1.0
+    amplitude: float = 0.0
+    vh: float = 0.0
+    vh_model: str = "fixed"
+    duration: float = 0.0
+    delay: float = 0.0
+
+    def _amplitude(self, direction: Direction) -> float:
+        return self.amplitude * (1.0 if direction == "horizontal" else self.vh)
+
+    def has(self, direction: Direction) -> bool:
+        return self._amplitude(direction) > 0.0
+
+    def segments(self, direction: Direction) -> list[Segment]:
+        _check_direction(direction)
+        start = 0.0 if direction == "horizontal" else self.delay
+        amp = self._amplitude(direction)
+        stop = min(start + self.duration, self.t_end)
+        if amp == 0.0 or start >= stop:
+            return []
+        omega = 2.0 * math.pi / self.period
+        return [Segment(start, stop, terms=_sine_terms(amp, omega, 0.0))]
+
     def default_dt(self) -> float:
-        """Output time step [s]: T/200 for harmonic motions, the sample step for records."""
-        if self.kind == "harmonic":
-            return self.period / 200.0
-        return float(np.min(np.diff(self.time)))
+        """T/200 [s]."""
+        return self.period / 200.0
+
+    def samples(self, direction: Direction, grid: np.ndarray):
+        # Newmark sees the load only at step ends: sample on the analysis grid
+        return grid, self.acceleration(direction, grid)
 
     def describe(self) -> dict:
-        """A JSON-friendly description (for result metadata)."""
-        if self.kind == "harmonic":
-            return {"kind": "harmonic", "period_s": self.period, "amplitude_m_s2": self.amplitude,
-                    "vh": self.vh, "vh_model": self.vh_model, "duration_s": self.duration,
-                    "delay_s": self.delay, "t_end_s": self.t_end}
+        return {"kind": "harmonic", "period_s": self.period, "amplitude_m_s2": self.amplitude,
+                "vh": self.vh, "vh_model": self.vh_model, "duration_s": self.duration,
+                "delay_s": self.delay, "t_end_s": self.t_end}
+
+
+@dataclass(frozen=True, eq=False)
+class SampledMotion(GroundMotion):
+    """A record, linear between samples; build it with `GroundMotion.sampled` or a reader.
+
+    time : sample times [s] from 0; ag_h, ag_v : horizontal and vertical accelerations at
+    them [m/s2]. Equality is identity (the arrays are not compared); `describe` carries a
+    digest of the samples for cache keys.
+    """
+
+    kind: ClassVar[str] = "sampled"
+    time: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    ag_h: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    ag_v: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+
+    def _samples(self, direction: Direction) -> np.ndarray:
+        return self.ag_h if direction == "horizontal" else self.ag_v
+
+    def has(self, direction: Direction) -> bool:
+        return bool(np.any(self._samples(direction) != 0.0))
+
+    def segments(self, direction: Direction) -> list[Segment]:
+        _check_direction(direction)
+        values = self._samples(direction)
+        slopes = np.diff(values) / np.diff(self.time)
+        return [Segment(float(t0), float(t1), float(v0), float(s))
+                for t0, t1, v0, s in zip(self.time[:-1], self.time[1:], values[:-1], slopes)]
+
+    def _final(self, direction: Direction) -> float:
+        return float(self._samples(direction)[-1])
+
+    def default_dt(self) -> float:
+        """The (smallest) sample interval [s]."""
+        return float(np.min(np.diff(self.time)))
+
+    def samples(self, direction: Direction, grid: np.ndarray):
+        # linear between samples, so the samples themselves are the exact representation
+        return self.time, self._samples(direction)
+
+    def describe(self) -> dict:
         digest = hashlib.sha256(b"".join(np.ascontiguousarray(a, dtype=float).tobytes()
                                          for a in (self.time, self.ag_h, self.ag_v)))
         return {"kind": "sampled", "samples": int(self.time.size), "t_end_s": self.t_end,
                 "pga_h_m_s2": float(np.max(np.abs(self.ag_h))),
                 "pga_v_m_s2": float(np.max(np.abs(self.ag_v))),
                 "sha256": digest.hexdigest()[:16]}
-
-    def _samples(self, direction: Direction) -> np.ndarray:
-        return self.ag_h if direction == "horizontal" else self.ag_v
 
 
 def _check_positive(name: str, value) -> float:

@@ -17,10 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
-#: Standard gravity [m/s2], the "g" of accelerogram files.
-G0 = 9.80665
+#: Standard gravity [m/s2]: the unit "g" of accelerogram files and of amplitudes quoted in
+#: g. The model's own gravity is a bridge parameter (`Bridge.gravity`, 9.81 m/s2 at the
+#: baseline, the paper's rounding); it loads the bridge, it converts no unit.
+STANDARD_GRAVITY = 9.80665
 
-UNITS = {"g": G0, "m/s2": 1.0, "cm/s2": 0.01, "gal": 0.01, "mm/s2": 0.001}
+UNITS = {"g": STANDARD_GRAVITY, "m/s2": 1.0, "cm/s2": 0.01, "gal": 0.01, "mm/s2": 0.001}
 
 _NEW = re.compile(r"NPTS\s*=\s*(\d+)\s*,\s*DT\s*=\s*([0-9.eE+-]+)", re.IGNORECASE)
 _OLD = re.compile(r"^\s*(\d+)\s+([0-9.eE+-]+)\s+NPTS", re.IGNORECASE)
@@ -78,13 +80,13 @@ def read_at2(path) -> Record:
     if len(values) != npts:
         raise RecordError(f"{path}: line 4 announces NPTS = {npts} but the file holds "
                           f"{len(values)} values")
-    return Record(dt, G0 * np.array(values), str(path))
+    return Record(dt, STANDARD_GRAVITY * np.array(values), str(path))
 
 
 def write_at2(path, dt: float, accel, title: str = "synthetic record") -> Path:
     """Write accelerations [m/s2] at step dt [s] as a PEER NGA `.AT2` file (values in g)."""
     path = Path(path)
-    accel_g = np.asarray(accel, dtype=float) / G0
+    accel_g = np.asarray(accel, dtype=float) / STANDARD_GRAVITY
     # 10 significant digits: a written record reads back to 1e-10 relative
     rows = [" ".join(f"{v: .9E}" for v in accel_g[i:i + 5]) for i in range(0, accel_g.size, 5)]
     path.write_text("\n".join([

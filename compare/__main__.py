@@ -6,6 +6,7 @@ import sys
 
 from bridge import SWITCHING, VARIANTS, Bridge
 
+from . import gates
 from .solvers import SOLVERS
 
 
@@ -15,13 +16,13 @@ def _bridge(args) -> Bridge:
 
 def cmd_verify(args) -> int:
     from . import report, verify
-    summary = verify.run(_bridge(args), progress=not args.quiet, exact_pct=args.exact,
-                         acceptable_pct=args.acceptable,
-                         command="python -m compare verify" + (f" --variant {args.variant}"
-                                                               if args.variant else ""))
+    result = verify.run(_bridge(args), progress=not args.quiet, exact_pct=args.exact,
+                        acceptable_pct=args.acceptable,
+                        command="python -m compare verify" + (f" --variant {args.variant}"
+                                                              if args.variant else ""))
     print(f"wrote {report.REPORTS / 'table1.md'}")
-    if not summary["pass"]:
-        for line in summary["failures"]:
+    if not result.passed:
+        for line in result.failures:
             print(f"failed: {line}", file=sys.stderr)
         return 1
     return 0
@@ -78,31 +79,12 @@ def cmd_study(args) -> int:
     return 0
 
 
-def load_sweep(path: str):
-    """A `compare.sweep.Sweep` from a TOML file (see the README for its layout)."""
-    import tomllib
-    from pathlib import Path
-
-    from .sweep import Sweep
-    with Path(path).open("rb") as f:
-        spec = tomllib.load(f)
-    known = {"name", "solver", "variant", "motion", "bridge", "options"}
-    unknown = set(spec) - known
-    if unknown:
-        raise ValueError(f"{path}: unknown keys {sorted(unknown)}; known: {sorted(known)}")
-    if "motion" not in spec:
-        raise ValueError(f"{path}: a [motion] table with at least 'period' is required")
-    return Sweep(name=str(spec.get("name", Path(path).stem)), motion=spec["motion"],
-                 bridge=spec.get("bridge", {}), options=spec.get("options", {}),
-                 solver=spec.get("solver", "analytic"), variant=spec.get("variant"))
-
-
 def cmd_sweep(args) -> int:
     from pathlib import Path
 
     from . import report
-    from .sweep import run
-    grid = load_sweep(args.file)
+    from .sweep import Sweep, run
+    grid = Sweep.from_toml(args.file)
     table = run(grid, executor=_executor(args), cache=_cache(args), progress=not args.quiet)
     out = Path(args.out) if args.out else report.REPORTS / f"sweep_{grid.name}.csv"
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -111,24 +93,21 @@ def cmd_sweep(args) -> int:
     return 0
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m compare",
-        description="Verification workbench: the state-switching analytic bridge model vs OpenSees.")
-    parser.add_argument("--variant", choices=sorted(VARIANTS), default=None,
-                        help="named parameter variant of bridge/baseline.toml (default: baseline)")
-    sub = parser.add_subparsers(dest="command", required=True)
-
+def _add_verify(sub) -> None:
     p = sub.add_parser("verify", aliases=["table1"],
                        help="regenerate Table 1 and its verification report in reports/ (what "
                        "`make verify` runs); exits 1 if a row is out of tolerance")
-    p.add_argument("--exact", type=float, default=1.0,
-                   help="largest |peak difference| [%%] called 'exact' (default 1)")
-    p.add_argument("--acceptable", type=float, default=5.0,
-                   help="largest |peak difference| [%%] called 'acceptable' (default 5)")
+    p.add_argument("--exact", type=float, default=gates.EXACT_PCT,
+                   help="largest |peak difference| [%%] called 'exact' "
+                   f"(default {gates.EXACT_PCT:g})")
+    p.add_argument("--acceptable", type=float, default=gates.ACCEPTABLE_PCT,
+                   help="largest |peak difference| [%%] called 'acceptable' "
+                   f"(default {gates.ACCEPTABLE_PCT:g})")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_verify)
 
+
+def _add_case(sub) -> None:
     p = sub.add_parser("case", help="run one harmonic case with one solver and print its peaks")
     p.add_argument("--period", type=float, required=True, help="excitation period T [s]")
     p.add_argument("--amplitude", type=float, default=5.10, help="horizontal amplitude [m/s2]")
@@ -140,39 +119,58 @@ def main(argv=None) -> int:
     p.add_argument("--csv", default=None, help="write the time histories to this CSV file")
     p.set_defaults(func=cmd_case)
 
-    def runner_flags(p, opensees=False):
-        if opensees:
-            p.add_argument("--opensees", action="store_true",
-                           help="spot-check a few points of each study with OpenSees")
-        p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                       help="run on the Dask scheduler at ADDRESS (tcp://host:8786; needs the "
-                       "[dask] extra) instead of a local process pool on all cores")
-        p.add_argument("--no-cache", action="store_true",
-                       help="recompute every case (default: reuse reports/.cache)")
-        p.add_argument("--quiet", action="store_true", help="no progress bar")
 
+def _runner_flags(p, opensees=False) -> None:
+    if opensees:
+        p.add_argument("--opensees", action="store_true",
+                       help="spot-check a few points of each study with OpenSees")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run on the Dask scheduler at ADDRESS (tcp://host:8786; needs the "
+                   "[dask] extra) instead of a local process pool on all cores")
+    p.add_argument("--no-cache", action="store_true",
+                   help="recompute every case (default: reuse reports/.cache)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _add_runners(sub) -> None:
     from .studies import STUDIES
     p = sub.add_parser("study", help="run named studies of the paper's figures, writing their "
                        "PNG and CSV to reports/ and their claims to reports/studies_NAMES.md "
                        f"({', '.join(STUDIES)})")
     p.add_argument("names", nargs="+", choices=list(STUDIES), metavar="NAME",
                    help=f"one or more of: {', '.join(STUDIES)}")
-    runner_flags(p, opensees=True)
+    _runner_flags(p, opensees=True)
     p.set_defaults(func=cmd_study)
 
     p = sub.add_parser("figures", help="run every study (Figs 5-15) and write reports/studies.md "
                        "(what `make figures` runs)")
-    runner_flags(p, opensees=True)
+    _runner_flags(p, opensees=True)
     p.set_defaults(func=cmd_study)
 
     p = sub.add_parser("sweep", help="run your own sweep from a TOML file ([motion], [bridge], "
                        "[options] tables of value lists) into one CSV row per case")
     p.add_argument("file", help="the sweep's TOML file (see README, 'Your own sweep')")
     p.add_argument("--out", default=None, help="CSV to write (default reports/sweep_NAME.csv)")
-    runner_flags(p)
+    _runner_flags(p)
     p.set_defaults(func=cmd_sweep)
 
-    args = parser.parse_args(argv)
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command line: verify, case, study, figures, sweep."""
+    parser = argparse.ArgumentParser(
+        prog="python -m compare",
+        description="Verification workbench: the state-switching analytic bridge model vs OpenSees.")
+    parser.add_argument("--variant", choices=sorted(VARIANTS), default=None,
+                        help="named parameter variant of bridge/baseline.toml (default: baseline)")
+    sub = parser.add_subparsers(dest="command", required=True)
+    _add_verify(sub)
+    _add_case(sub)
+    _add_runners(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
     try:
         return args.func(args)
     except (ValueError, OSError, RuntimeError) as err:

@@ -50,7 +50,7 @@ def _run(case: Case) -> Response:
     return case.run()
 
 
-def key(case: Case) -> tuple:
+def case_key(case: Case) -> tuple:
     """Identity of a case within one run: equal keys give equal responses."""
     return (case.solver, case.bridge, repr(case.motion.describe()),
             tuple(sorted(case.options.items())))
@@ -60,10 +60,10 @@ def run_unique(cases: list[Case], **kwargs) -> list[Response]:
     """`run_all`, computing each distinct case once."""
     unique: dict[tuple, Case] = {}
     for case in cases:
-        unique.setdefault(key(case), case)
+        unique.setdefault(case_key(case), case)
     keys = list(unique)
     done = dict(zip(keys, run_all([unique[k] for k in keys], **kwargs)))
-    return [done[key(case)] for case in cases]
+    return [done[case_key(case)] for case in cases]
 
 
 def run_all(cases: list[Case], progress: bool = True, executor: Executor | None = None,

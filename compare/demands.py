@@ -11,13 +11,12 @@ import pandas as pd
 
 from bridge import Bridge, GroundMotion, Response
 
-from . import metrics
+from . import gates, metrics
 from .cases import Case
 
 #: (period T [s], V/H): the issue's named case, and the fixed-V/H period that collides most.
 CASES = ((0.2, 1.5), (0.3, 0.65))
 OPTIONS = dict(switching="full", damping="modal", shear_keys=True)
-FORCE_TOLERANCE_PCT = 5.0
 
 
 def cases(bridge: Bridge) -> dict:
@@ -54,7 +53,7 @@ def row(period: float, vh: float, an: Response, fe: Response) -> dict:
         "peak_force_analytic_MN": 1e-6 * an.peak("shear_key_force"),
         "peak_force_opensees_MN": 1e-6 * fe.peak("shear_key_force"),
         "force_difference_pct": force,
-        "force_within_tolerance": bool(abs(force) <= FORCE_TOLERANCE_PCT),
+        "force_within_tolerance": bool(abs(force) <= gates.KEY_FORCE_TOLERANCE_PCT),
         "peak_moment_analytic_MN_m": 1e-6 * an.peak("pier_base_moment"),
         "peak_moment_opensees_MN_m": 1e-6 * fe.peak("pier_base_moment"),
         "moment_difference_pct": moment,
@@ -71,28 +70,3 @@ def table(done: dict) -> pd.DataFrame:
     """Rows of every case from responses keyed as in `cases`."""
     return pd.DataFrame([row(p, vh, done[("keys", "analytic", p, vh)],
                              done[("keys", "opensees", p, vh)]) for p, vh in CASES])
-
-
-def failures(df: pd.DataFrame) -> list[str]:
-    """The gate, one sentence per failed check: the same number of collisions, peak
-    collision forces within 5 %, the first collision's start within one output step. Later
-    starts are reported, not gated: after tens of separations the two solvers' small
-    differences have moved the late impacts by a few steps (the report shows how many stay
-    within one)."""
-    out = []
-    for _, r in df.iterrows():
-        where = f"shear keys, T = {r['period_s']:g} s, V/H = {r['vh']:g}"
-        if not r["force_within_tolerance"]:
-            out.append(f"{where}: peak collision force difference "
-                       f"{r['force_difference_pct']:+.2f} % (tolerance {FORCE_TOLERANCE_PCT:g} %)")
-        if not r["first_impact_within_step"]:
-            out.append(f"{where}: {r['collisions_analytic']} analytic against "
-                       f"{r['collisions_opensees']} OpenSees collisions, first start "
-                       f"{r['first_impact_analytic_s']:.6f} s against "
-                       f"{r['first_impact_opensees_s']:.6f} s")
-    return out
-
-
-def passed(df: pd.DataFrame) -> bool:
-    """Whether every row passes the gate of `failures`."""
-    return not failures(df)

@@ -14,7 +14,7 @@ import pandas as pd
 import bridge as problem
 from bridge import Bridge
 
-from . import demands, paper, plots, separation
+from . import demands, gates, paper, plots, separation
 
 REPORTS = Path(__file__).resolve().parent.parent / "reports"
 
@@ -112,9 +112,12 @@ KEY_COLUMNS = {
 
 
 def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: list) -> list[str]:
-    """The shear-key and demand-capacity comparison (issue 6)."""
+    """The shear-key and demand-capacity comparison (paper §3.2)."""
     M_u, V_N = keys.moment_capacity_MN_m.iloc[0], keys.shear_key_capacity_MN.iloc[0]
-    ok = demands.passed(keys)
+    ok = not gates.key_failures(keys)
+    fig11 = paper.FIGURES["fig11"]
+    implied = fig11["peak_moment_MN_m"] / fig11["dcr"]
+    moment = keys.peak_moment_analytic_MN_m.max()
     lines = [
         "## Shear keys and demand-capacity ratios (paper §3.2)", "",
         "Both solvers with the shear keys on (gap d, cushion K_p, compression only, both "
@@ -123,14 +126,16 @@ def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: lis
         "exact solution (Eq 34; it replaces the paper's convolution equation, Eq 35-36). "
         f"Capacities from the assumed section (parameter table): M_u = {M_u:.2f} MN m "
         f"(Eq 32 at the static axial load), V_N = {V_N:.2f} MN (Eq 37). The paper's pair "
-        "8.38 MN m at DCR_M = 1.73 implies M_u = 4.84 MN m; the code-typical section here "
-        "is stronger, and the baseline pier's moments are larger than the paper's (its "
-        "reported moment and displacements imply a taller or more flexible pier than the "
-        "assumed H = 6 m), so the DCR_M values are not comparable with the paper's.", "",
+        f"{fig11['peak_moment_MN_m']} MN m at DCR_M = {fig11['dcr']} implies M_u = "
+        f"{implied:.2f} MN m; the section here is {_compared(M_u, implied, 'stronger', 'weaker')}"
+        f", and the peak pier-base moment of these rows, {moment:.2f} MN m, is "
+        f"{_compared(moment, fig11['peak_moment_MN_m'], 'larger', 'smaller')} than the "
+        "paper's, so the DCR_M values are comparable with the paper's only as far as both "
+        "agree.", "",
         f"Gate: **{'pass' if ok else 'FAIL'}** (the same number of collisions, peak collision "
-        f"forces within {demands.FORCE_TOLERANCE_PCT:g} %, the first collision's start within "
+        f"forces within {gates.KEY_FORCE_TOLERANCE_PCT:g} %, the first collision's start within "
         "one output step; how many of the later starts stay within a step is shown, not "
-        "gated: after tens of separations the late impacts drift by a few steps).", "",
+        "gated).", "",
         markdown_table(keys, KEY_COLUMNS), "",
     ]
     for period, vh in demands.CASES:
@@ -142,6 +147,13 @@ def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: lis
         figures.append(name)
         lines += [f"![shear keys, T = {period:g} s]({name})", ""]
     return lines
+
+
+def _compared(ours: float, theirs: float, more: str, less: str) -> str:
+    """'stronger' / 'weaker' / 'equal to it' by the numbers (within 1 %)."""
+    if abs(ours / theirs - 1.0) <= 0.01:
+        return "about the same"
+    return more if ours > theirs else less
 
 
 def _study_section(study, df, responses, out: Path, figures: list) -> list[str]:
@@ -159,116 +171,136 @@ def _study_section(study, df, responses, out: Path, figures: list) -> list[str]:
     return lines
 
 
-def row_failures(gated: pd.DataFrame) -> list[str]:
-    """One sentence per failed check of the Table 1 rows (empty when all pass)."""
-    out = []
-    for _, r in gated.iterrows():
-        where = f"{r['study']}, T = {r['period_s']:g} s, {r['quantity']}"
-        if not r["within_tolerance"]:
-            out.append(f"{where}: peak difference {r['difference_pct']:+.2f} % "
-                       f"(tolerance {r['tolerance_pct']:g} %)")
-        if not r["first_separation_within_step"]:
-            out.append(f"{where}: {r['separations_analytic']:.0f} analytic against "
-                       f"{r['separations_opensees']:.0f} OpenSees separations, first-separation "
-                       f"time difference {r['first_separation_difference_s']:.3g} s "
-                       "(more than one output step, or one solver alone separates)")
-    return out
+def peak_before_separation(resp, column: str) -> bool | None:
+    """Whether the peak of `column` comes before the first separation (None: no separation)."""
+    first = resp.first_event("separation")
+    if math.isnan(first):
+        return None
+    values = np.abs(resp.frame[column].to_numpy())
+    return bool(resp.time[int(np.argmax(values))] < first)
 
 
-def failures(gated: pd.DataFrame, keys: pd.DataFrame) -> list[str]:
-    """One sentence per failed check of the verify gate: the Table 1 rows, then the
-    shear-key rows (`compare.demands.failures`); empty when it passes."""
-    return row_failures(gated) + demands.failures(keys)
-
-
-def conclusion(gated: pd.DataFrame, budget: pd.DataFrame) -> list[str]:
-    """Plain sentences from the numbers."""
+def conclusion(gated: pd.DataFrame, budget: pd.DataFrame, responses: dict) -> list[str]:
+    """Plain sentences from the numbers; each claim is conditioned on them."""
     lines = []
     for name, df in gated.groupby("study", sort=False):
         worst = df.loc[df["difference_pct"].abs().idxmax()]
-        ok = not row_failures(df)
+        ok = not gates.row_failures(df)
         lines.append(
             f"- **{name}**: {'all rows within tolerance' if ok else 'rows out of tolerance'}; "
             f"largest peak difference {worst['difference_pct']:+.2f} % ({worst['quantity']}, "
             f"T = {worst['period_s']:g} s); largest first-separation difference "
             f"{np.nanmax(np.abs(df['first_separation_difference_s'].to_numpy()), initial=0.0):.2e} s.")
     if not budget.empty:
-        pier = budget[(budget.study == "paper_fe") & (budget.quantity == "pier top")]
-        gaps = ", ".join(f"{d:+.1f} %" for d in pier.difference_pct)
-        published = ", ".join(f"{v['error_pct']:+.2f} %" for v in paper.TABLE1.values())
-        lines.append(
-            f"- **Error budget**: with OpenSees built the paper's way the pier-top differences "
-            f"become {gaps} at T = {', '.join(f'{t:g}' for t in pier.period_s)} s (the paper: "
-            f"{published}).")
-        parts = {}
-        for name in ("paper_fe_linear", "paper_fe_dashpot"):
-            rows = budget[(budget.study == name) & (budget.quantity == "pier top")]
-            parts[name] = (rows.difference_pct.abs().max(), rows.history_error_pct.max())
-        damping, linear = parts["paper_fe_dashpot"], parts["paper_fe_linear"]
-        lines.append(
-            f"  Changing only the damping (a bearing dashpot in OpenSees against the modal "
-            f"damping of Eq 15 in the analytic model, as the paper's two models did) moves the "
-            f"pier-top peaks by up to {damping[0]:.1f} %; changing only the vertical model "
-            f"(a linear spring, no decoupling) moves them by up to {linear[0]:.2f} % but the "
-            f"histories by up to {linear[1]:.0f} %, because the pier-top peak comes before the "
-            f"first separation. So the gaps of the paper's size come from its two solvers "
-            f"damping different things, not from the analytic method.")
+        lines += budget_conclusion(budget, responses)
     return lines
 
 
-def write(bridge: Bridge, results: dict, command: str, wall_time_s: float,
-          out: Path = REPORTS) -> dict:
-    """Write the verify report. `results` holds the studies, tables and responses."""
-    out.mkdir(parents=True, exist_ok=True)
-    gated, budget = results["gated"], results["budget"]
-    conv, sep = results["convergence"], results["separation"]
-    responses, studies = results["responses"], results["studies"]
-    pd.concat([gated, budget], ignore_index=True).to_csv(out / "table1.csv", index=False,
-                                                         float_format="%.6g")
-    conv.to_csv(out / "convergence.csv", index=False, float_format="%.6g")
-    sep.to_csv(out / "separation.csv", index=False, float_format="%.6g")
+def budget_conclusion(budget: pd.DataFrame, responses: dict) -> list[str]:
+    """What the error-budget variants say about the paper's gaps, from their pier-top rows."""
+    def pier(name):
+        return budget[(budget.study == name) & (budget.quantity == "pier top")]
 
-    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    style = pier("paper_fe")
+    gaps = ", ".join(f"{d:+.1f} %" for d in style.difference_pct)
+    published = ", ".join(f"{v['error_pct']:+.2f} %" for v in paper.TABLE1.values())
+    lines = [f"- **Error budget**: with OpenSees built the paper's way the pier-top differences "
+             f"become {gaps} at T = {', '.join(f'{t:g}' for t in style.period_s)} s (the "
+             f"paper: {published})."]
+    gap = style.difference_pct.abs().max()
+    damping = pier("paper_fe_dashpot").difference_pct.abs().max()
+    linear = pier("paper_fe_linear")
+    linear_peak, linear_history = linear.difference_pct.abs().max(), linear.history_error_pct.max()
+    sentence = (f"  Changing only the damping (a bearing dashpot in OpenSees against the modal "
+                f"damping of Eq 15 in the analytic model, as the paper's two models did) moves "
+                f"the pier-top peaks by up to {damping:.1f} %; changing only the vertical model "
+                f"(a linear spring, no decoupling) moves them by up to {linear_peak:.2f} % and "
+                f"the histories by up to {linear_history:.0f} %.")
+    an, _ = responses.get(("fixed", 0.2), (None, None))
+    if an is not None and peak_before_separation(an, "pier_top_y") and \
+            linear_history > 10 * linear_peak:
+        sentence += (" At T = 0.2 s the pier-top peak comes before the first separation, so "
+                     "the vertical model changes the history after it, not the peak.")
+    explains = gates.EXPLAINS_FRACTION * gap
+    if damping >= explains and damping > linear_peak:
+        sentence += (" So most of the paper-style gap comes from the two solvers damping "
+                     "different things, not from the analytic method.")
+    elif linear_peak >= explains:
+        sentence += (" So most of the paper-style gap comes from the vertical model, not from "
+                     "the damping.")
+    else:
+        sentence += (f" Neither choice alone moves the peaks by half the paper-style gap of "
+                     f"{gap:.1f} %: the two act together.")
+    return lines + [sentence]
+
+
+def _tolerances(studies) -> str:
+    """The gate's tolerances as the studies use them, in words."""
+    parts = []
+    for study in studies:
+        tol = study.tolerance_pct
+        parts.append(f"{study.name}: pier top {tol['pier_top_y']:g} %, girder "
+                     f"{tol['girder_y']:g} %, bearing {tol['bearing_y']:g} %")
+    return "; ".join(parts)
+
+
+def _header(result, command: str, stamp: str) -> list[str]:
     versions = (f"Python {platform.python_version()}, openseespy {_package_version('openseespy')}, "
                 f"numpy {_package_version('numpy')}, scipy {_package_version('scipy')}")
-    figures: list[str] = []
-    fixed = gated[gated.study == "fixed"]
-    failed = failures(gated, results["keys"])
-    ok = not failed
-    L = [
+    an, fe = result.responses[("fixed", 0.2)]
+    ao, fo = an.meta["options"], fe.meta["options"]
+    return [
         "# Table 1 regenerated: the state-switching analytic model against OpenSees",
         "",
-        f"Generated by `{command}` on {stamp} in {wall_time_s:.0f} s ({versions}). Every number "
-        "on this page comes from that run, except the paper's own values, which are labelled.",
+        f"Generated by `{command}` on {stamp} in {result.wall_time_s:.0f} s ({versions}). Every "
+        "number on this page comes from that run, except the paper's own values, which are "
+        "labelled.",
         "",
         "**How to read it.** Peaks are max |u(t)| of horizontal displacements relative to the "
         "ground, in mm. *diff.* is 100 (OpenSees / analytic - 1), the analytic result being the "
         "reference as in the paper. *History err.* is 100 max|u_FE - u_an| / max|u_an| over "
-        "the whole 3 s. *S-G M, P, C* are the Sprague-Geers magnitude, phase and combined "
-        "metrics (0 is a perfect match). The verdict is *exact* (|diff.| <= 1 %, the solvers' "
-        "own numerical error), *acceptable* (<= 5 %) or *not acceptable*. *t1* is the first "
-        "separation time (Eq 2).",
+        "the whole history. *S-G M, P, C* are the Sprague-Geers magnitude, phase and combined "
+        f"metrics (0 is a perfect match). The verdict is *exact* (|diff.| <= "
+        f"{result.exact_pct:g} %, the solvers' own numerical error), *acceptable* (<= "
+        f"{result.acceptable_pct:g} %) or *not acceptable*. *t1* is the first separation time "
+        "(Eq 2).",
         "",
         "**Matched models** mean the same physics on both sides: the same parameters, the "
         "vertical bearing compression-only in both (Eq 1), the horizontal bearing decoupled "
         "while the girder is lifted and re-engaged unstrained where it lands (`switching="
-        "\"full\"`), and the same damping (zeta = 2 % on the horizontal modes of the current "
-        "state, none vertically). The analytic side keeps 5 exact modes per state (the "
-        "paper's choice); OpenSees has 20 elements per span and 10 in the pier, consistent "
-        "mass, and a Newmark step of at most 2.5e-4 s.",
+        f"\"{ao['switching']}\"`), and the same damping (zeta = "
+        f"{100 * result.bridge.bearing_damping_ratio:g} % on the horizontal modes of the current "
+        "state, none vertically). The analytic side keeps "
+        f"{ao['n_modes']} exact modes per state; OpenSees has {fo['elements_per_span']} "
+        f"elements per span and {fo['pier_elements']} in the pier, {fo['mass']} mass, and a "
+        f"Newmark step of at most {fo['max_step']:g} s.",
         "",
+    ]
+
+
+def _conclusion_section(result) -> list[str]:
+    failed = result.failures
+    return [
         "## Conclusion",
         "",
-        f"`make verify` result: **{'pass' if ok else 'FAIL'}**. The gate: every gated row "
-        "within its tolerance (pier top 2 %, girder and bearing 5 %, contact state 1 %, "
-        "near-fault pulse 2 %), every first separation within one output step, and the "
-        "shear-key collisions matched (same count, peak force within 5 %, first start within "
-        "one step)." + ("" if ok else " Failed:"),
+        f"`make verify` result: **{'pass' if not failed else 'FAIL'}**. The gate: every gated "
+        f"row within its tolerance ({_tolerances(result.gated_studies)}), every first "
+        "separation within one output step, and the shear-key collisions matched (same count, "
+        f"peak force within {gates.KEY_FORCE_TOLERANCE_PCT:g} %, first start within one step)."
+        + ("" if not failed else " Failed:"),
         "",
         *[f"- {line}" for line in failed],
         *([""] if failed else []),
-        *conclusion(gated, budget),
+        *conclusion(result.gated, result.budget, result.responses),
         "",
+    ]
+
+
+def _paper_section(result) -> list[str]:
+    fixed = result.gated[result.gated.study == "fixed"]
+    an, _ = result.responses[("fixed", 0.2)]
+    before = peak_before_separation(an, "pier_top_y")
+    lines = [
         "## The paper's Table 1 beside ours",
         "",
         "Pier-top peaks at V/H = 0.65, matched models. The paper's values are from its "
@@ -277,21 +309,28 @@ def write(bridge: Bridge, results: dict, command: str, wall_time_s: float,
         "",
         markdown_table(fixed[fixed.quantity == "pier top"], PAPER_COLUMNS),
         "",
-        "At T = 0.2 s the pier-top peak comes before the first separation; the girder and "
-        "bearing rows of the full tables show what the switching does.",
-        "",
-        "## Matched models",
-        "",
     ]
-    for study in studies["gated"]:
-        L += _study_section(study, gated[gated.study == study.name], responses, out, figures)
-    L += ["## Error budget: why the paper's gaps are 4-9 %", "",
-          "The same analytic rows against OpenSees models built as the paper's §4 describes "
-          "them. Each variant changes one modelling choice of the finite-element side.", ""]
-    for study in studies["budget"]:
-        df = budget[budget.study == study.name]
-        L += [f"### {study.title}", "", study.note, "", markdown_table(df, ROW_COLUMNS), ""]
-    L += [
+    if before is not None:
+        lines += [f"At T = 0.2 s the pier-top peak comes {'before' if before else 'after'} the "
+                  "first separation; the girder and bearing rows of the full tables show what "
+                  "the switching does.", ""]
+    return lines
+
+
+def _budget_section(result) -> list[str]:
+    errors = [abs(v["error_pct"]) for v in paper.TABLE1.values()]
+    lines = [f"## Error budget: why the paper's gaps are {min(errors):.0f}-{max(errors):.0f} %",
+             "", "The same analytic rows against OpenSees models built as the paper's §4 "
+             "describes them. Each variant changes one modelling choice of the finite-element "
+             "side.", ""]
+    for study in result.budget_studies:
+        df = result.budget[result.budget.study == study.name]
+        lines += [f"### {study.title}", "", study.note, "", markdown_table(df, ROW_COLUMNS), ""]
+    return lines
+
+
+def _convergence_section(conv: pd.DataFrame) -> list[str]:
+    return [
         "## Convergence",
         "",
         "OpenSees peaks at three analysis steps (default mesh) and three meshes (default "
@@ -306,39 +345,65 @@ def write(bridge: Bridge, results: dict, command: str, wall_time_s: float,
         "",
         markdown_table(conv, MODES_COLUMNS),
         "",
+    ]
+
+
+def _separation_section(sep: pd.DataFrame, out: Path, figures: list) -> list[str]:
+    fig5 = paper.FIGURES["fig5"]
+    plots.separation_survey(sep, out / "separation.png")
+    figures.append("separation.png")
+    return [
         "## Where the bearing separates (V/H = 0.65, a_H = 0.5 g)",
         "",
         separation.summary(sep),
         "",
-        "At T = 0.2 s the paper reports seven separations and a horizontal relative "
-        "displacement of 44.98 mm without and 77.15 mm with the vertical excitation (a factor "
-        "of 1.72), without saying relative to what. Below are both readings: the girder "
-        "relative to the ground, and the bearing deformation (girder minus pier top).",
+        f"At T = 0.2 s the paper reports {fig5['separations_at_0.2']} separations and a "
+        f"horizontal relative displacement of {fig5['no_vertical_mm']} mm without and "
+        f"{fig5['with_vertical_mm']} mm with the vertical excitation (a factor of "
+        f"{fig5['with_vertical_mm'] / fig5['no_vertical_mm']:.2f}), without saying relative to "
+        "what. Below are both readings: the girder relative to the ground, and the bearing "
+        "deformation (girder minus pier top).",
         "",
         markdown_table(sep, SEPARATION_COLUMNS),
         "",
+        "![separation survey](separation.png)",
+        "",
     ]
-    plots.separation_survey(sep, out / "separation.png")
-    figures.append("separation.png")
-    L += ["![separation survey](separation.png)", ""]
-    keys = results["keys"]
-    keys.to_csv(out / "shear_keys.csv", index=False, float_format="%.6g")
-    L += key_section(keys, results["key_responses"], out, figures)
-    L += [
-          "## Parameter set", "", parameter_table(bridge), ""]
-    (out / "table1.md").write_text("\n".join(L))
+
+
+def write(result, command: str, out: Path = REPORTS) -> dict:
+    """Render a `compare.verify.VerifyResult` into `out`: table1.md, convergence.md, the CSV
+    tables, the figures and table1.json (its summary, returned)."""
+    out.mkdir(parents=True, exist_ok=True)
+    pd.concat([result.gated, result.budget], ignore_index=True).to_csv(
+        out / "table1.csv", index=False, float_format="%.6g")
+    result.convergence.to_csv(out / "convergence.csv", index=False, float_format="%.6g")
+    result.separation.to_csv(out / "separation.csv", index=False, float_format="%.6g")
+    result.keys.to_csv(out / "shear_keys.csv", index=False, float_format="%.6g")
+    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    figures: list[str] = []
+    lines = [*_header(result, command, stamp), *_conclusion_section(result),
+             *_paper_section(result), "## Matched models", ""]
+    for study in result.gated_studies:
+        lines += _study_section(study, result.gated[result.gated.study == study.name],
+                                result.responses, out, figures)
+    lines += [*_budget_section(result), *_convergence_section(result.convergence),
+              *_separation_section(result.separation, out, figures),
+              *key_section(result.keys, result.key_responses, out, figures),
+              "## Parameter set", "", parameter_table(result.bridge), ""]
+    (out / "table1.md").write_text("\n".join(lines))
     (out / "convergence.md").write_text("\n".join([
         "# Convergence of the Table 1 peaks", "", f"Generated by `{command}` on {stamp}.", "",
-        "## OpenSees: time step and mesh", "", markdown_table(conv, CONV_COLUMNS), "",
-        "## Analytic: modes per state", "", markdown_table(conv, MODES_COLUMNS), ""]))
-
+        "## OpenSees: time step and mesh", "", markdown_table(result.convergence, CONV_COLUMNS),
+        "", "## Analytic: modes per state", "", markdown_table(result.convergence, MODES_COLUMNS),
+        ""]))
     summary = {
-        "generated": stamp, "command": command, "wall_time_s": wall_time_s,
-        "pass": ok, "failures": failed, "bridge": bridge.to_dict(), "figures": figures,
-        "gated": gated.to_dict(orient="records"), "budget": budget.to_dict(orient="records"),
-        "convergence": conv.to_dict(orient="records"),
-        "separation": sep.to_dict(orient="records"),
-        "shear_keys": results["keys"].to_dict(orient="records"),
+        "generated": stamp, "command": command, "wall_time_s": result.wall_time_s,
+        "pass": result.passed, "failures": result.failures,
+        "bridge": result.bridge.to_dict(), "figures": figures,
+        **{name: getattr(result, attr).to_dict(orient="records") for name, attr in (
+            ("gated", "gated"), ("budget", "budget"), ("convergence", "convergence"),
+            ("separation", "separation"), ("shear_keys", "keys"))},
     }
     (out / "table1.json").write_text(json.dumps(summary, indent=2, default=_json_default))
     return summary

@@ -22,15 +22,17 @@ import numpy as np
 import pandas as pd
 
 from analytic import periods
-from bridge import Bridge, GroundMotion
+from bridge import STANDARD_GRAVITY, Bridge, GroundMotion
 from bridge.capacity import moment_capacity, shear_key_capacity
 
-from . import paper, plots
+from . import gates, paper, plots
+from .gates import verdict
 from .cases import Case, run_all
 from .report import REPORTS, markdown_table
 from .sweep import DEFAULT_CACHE, Sweep, run as run_sweep
 
-G = 9.81                                   # amplitudes are quoted in g, as in the paper
+# amplitudes are quoted in g, as in the paper: standard gravity, like a record in g
+G = STANDARD_GRAVITY
 PERIODS_6_7 = [round(x, 3) for x in np.arange(0.05, 0.6001, 0.025)]
 PERIODS_11_14 = [round(x, 3) for x in np.arange(0.10, 0.5001, 0.025)]
 AMPLITUDES_G = [round(x, 2) for x in np.arange(0.1, 0.6001, 0.05)]
@@ -99,10 +101,6 @@ class Context:
         return run_all(cases, progress=self.progress, executor=self.executor, desc="histories")
 
 
-def _verdict(ok: bool, partly: bool = False) -> str:
-    return "agrees" if ok else ("partly" if partly else "differs")
-
-
 def _analytic(table: pd.DataFrame) -> pd.DataFrame:
     return table[table.solver == "analytic"]
 
@@ -125,6 +123,13 @@ def _from(amplitude_g: float) -> str:
             else f"nowhere up to {AMPLITUDES_15_G[-1]:g} g")
 
 
+def _shortest_flight(resp) -> float:
+    """The shortest time [s] between a separation and the next re-contact (NaN if none)."""
+    up, down = resp.event_times("separation"), resp.event_times("recontact")
+    flights = [d - u for u, d in zip(up, down)]
+    return min(flights) if flights else float("nan")
+
+
 def _save(ctx: Context, table: pd.DataFrame, name: str) -> str:
     path = ctx.out / f"{name}.csv"
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -144,6 +149,7 @@ def fig5(ctx: Context) -> StudyResult:
         full, hor = responses[i], responses[i + len(periods)]
         rows.append({"period_s": T,
                      "separations": len(full.event_times("separation")),
+                     "shortest_flight_s": _shortest_flight(full),
                      "min_contact_force_MN": 1e-6 * full.frame.contact_force.min(),
                      "girder_peak_mm": 1e3 * full.peak("girder_y"),
                      "girder_peak_no_vertical_mm": 1e3 * hor.peak("girder_y"),
@@ -156,21 +162,27 @@ def fig5(ctx: Context) -> StudyResult:
     ratio_paper = claim["with_vertical_mm"] / claim["no_vertical_mm"]
     ratio = r.girder_peak_mm[0.2] / r.girder_peak_no_vertical_mm[0.2]
     claims = [
-        Claim("Separation at T = 0.2 s (seven times, F_min = 0), none at 0.1 s and 0.5 s.",
+        Claim(f"Separation at T = 0.2 s ({claim['separations_at_0.2']} times, F_min = 0), none "
+              "at 0.1 s and 0.5 s.",
               f"Separations at 0.1/0.2/0.5 s: {r.separations[0.1]}/{r.separations[0.2]}/"
               f"{r.separations[0.5]}; F_min at 0.2 s = {r.min_contact_force_MN[0.2]:.2f} MN.",
-              _verdict(sep_ok and r.separations[0.2] == claim["separations_at_0.2"], sep_ok)),
+              verdict(sep_ok and r.separations[0.2] == claim["separations_at_0.2"], sep_ok)),
         Claim(f"At T = 0.2 s the horizontal relative displacement grows from "
               f"{claim['no_vertical_mm']} to {claim['with_vertical_mm']} mm with the vertical "
               f"excitation (x {ratio_paper:.2f}).",
               f"{r.girder_peak_no_vertical_mm[0.2]:.2f} -> {r.girder_peak_mm[0.2]:.2f} mm "
-              f"(x {ratio:.2f}).", _verdict(abs(ratio / ratio_paper - 1) < 0.1, ratio > 1.2)),
+              f"(x {ratio:.2f}).", verdict(abs(ratio / ratio_paper - 1) < gates.RELATIVE_AGREES,
+                                       ratio > gates.AMPLIFIED)),
     ]
+    count, stated = int(r.separations[0.2]), claim["separations_at_0.2"]
+    note = ""
+    if count > stated:
+        note = (f"{count} separations at T = 0.2 s against the paper's {stated}: its count may "
+                "be of separation episodes on its plotted resolution; ours counts every "
+                "located opening (the shortest here lasts "
+                f"{1e3 * r.shortest_flight_s[0.2]:.1f} ms).")
     return StudyResult("fig5", "Fig 5: histories at T = 0.1, 0.2, 0.5 s", "fig5.png",
-                       _save(ctx, table, "fig5"), claims,
-                       "More separations than the paper's seven: its count may be of "
-                       "separation episodes on its plotted resolution; ours counts every "
-                       "located opening (some last milliseconds).")
+                       _save(ctx, table, "fig5"), claims, note)
 
 
 def fig6_7(ctx: Context) -> StudyResult:
@@ -189,6 +201,7 @@ def fig6_7(ctx: Context) -> StudyResult:
     nf, nd = fixed.max_contact_force_N[at] / 1e6, dyn.max_contact_force_N[at] / 1e6
     ratio = dyn.girder_y_m[at] / fixed.girder_y_m[at]
     peak_f, peak_d = fixed.girder_y_m.idxmax(), dyn.girder_y_m.idxmax()
+    T7 = paper.FIGURES["fig7"]["peak_period_s"]
     short = [T for T in fixed.index if T < 0.3]
     larger = sum(dyn.girder_y_m[T] >= fixed.girder_y_m[T] for T in short)
     long_ = [T for T in fixed.index if T >= 0.3]
@@ -198,8 +211,8 @@ def fig6_7(ctx: Context) -> StudyResult:
     above = int((dyn.max_contact_force_N > fixed.max_contact_force_N).sum())
     ratios = dyn.girder_y_m / fixed.girder_y_m
     closest = (dyn.girder_y_m * 1e3 - claim["dynamic_mm"]).abs().idxmin()
-    match = (abs(1e3 * dyn.girder_y_m[closest] / claim["dynamic_mm"] - 1) < 0.1
-             and abs(ratios[closest] / claim["dynamic_over_fixed"] - 1) < 0.1)
+    match = (abs(1e3 * dyn.girder_y_m[closest] / claim["dynamic_mm"] - 1) < gates.RELATIVE_AGREES
+             and abs(ratios[closest] / claim["dynamic_over_fixed"] - 1) < gates.RELATIVE_AGREES)
     claims = [
         Claim(f"Dynamic V/H raises the peak contact force from {claim['contact_force_fixed_MN']} "
               f"to {claim['contact_force_dynamic_MN']} MN (Fig 6; T not stated).",
@@ -209,24 +222,24 @@ def fig6_7(ctx: Context) -> StudyResult:
               f"{1e-6 * dyn.max_contact_force_N.max():.1f} MN dynamic (T = "
               f"{dyn.max_contact_force_N.idxmax():g} s); dynamic larger at {above} of "
               f"{len(fixed)} periods.",
-              _verdict(nd > nf and dyn.max_contact_force_N.max() > fixed.max_contact_force_N.max(),
-                       above >= len(fixed) // 2)),
+              verdict(nd > nf and dyn.max_contact_force_N.max() > fixed.max_contact_force_N.max(),
+                      above >= len(fixed) // 2)),
         Claim(f"The peak horizontal relative displacement under dynamic V/H is "
               f"{claim['dynamic_mm']} mm, x {claim['dynamic_over_fixed']} the fixed one.",
               f"At T = {at} s: {1e3 * dyn.girder_y_m[at]:.1f} mm, x {ratio:.2f}. Closest over "
               f"the range: {1e3 * dyn.girder_y_m[closest]:.1f} mm at T = {closest:g} s, "
               f"x {ratios[closest]:.2f}.",
-              _verdict(abs(ratio / claim["dynamic_over_fixed"] - 1) < 0.1, match)),
-        Claim("Both V/H models peak at T = 0.3 s (Fig 7).",
+              verdict(abs(ratio / claim["dynamic_over_fixed"] - 1) < gates.RELATIVE_AGREES, match)),
+        Claim(f"Both V/H models peak at T = {T7:g} s (Fig 7).",
               f"Fixed peaks at T = {peak_f:g} s, dynamic at T = {peak_d:g} s.",
-              _verdict(abs(peak_f - 0.3) <= 0.025 and abs(peak_d - 0.3) <= 0.025,
-                       abs(peak_f - 0.3) <= 0.05 or abs(peak_d - 0.3) <= 0.05)),
+              verdict(max(abs(peak_f - T7), abs(peak_d - T7)) <= gates.PERIOD_AGREES_S,
+                      min(abs(peak_f - T7), abs(peak_d - T7)) <= gates.PERIOD_PARTLY_S)),
         Claim("For T < 0.3 s the dynamic V/H gives larger peaks; for T >= 0.3 s the fixed one "
               "is slightly larger.",
               f"Dynamic >= fixed at {larger} of {len(short)} periods below 0.3 s; fixed >= "
               f"dynamic at {fixed_larger} of {len(long_)} from 0.3 s.",
-              _verdict(larger == len(short) and fixed_larger == len(long_),
-                       larger >= 0.7 * len(short))),
+              verdict(larger == len(short) and fixed_larger == len(long_),
+                      larger >= gates.MOSTLY * len(short))),
     ]
     return StudyResult("fig6_7", "Figs 6-7: fixed vs dynamic V/H over excitation periods",
                        "fig6_7.png", _save(ctx, table, "fig6_7"), claims,
@@ -253,13 +266,13 @@ def fig8(ctx: Context) -> StudyResult:
               f"{band.min():.2f}-{band.max():.2f} d_max (d_max = {1e3 * d_max:.1f} mm); "
               f"t_cr = 0.1 / 0.15 s: {1e3 * an.girder_y_m[0.1]:.1f} / "
               f"{1e3 * an.girder_y_m[0.15]:.1f} mm.",
-              _verdict(band.min() >= lo - 0.05 and band.max() <= hi + 0.05,
-                       band.max() / band.min() < 1.5)),
+              verdict(band.min() >= lo - gates.BAND_SLACK and band.max() <= hi + gates.BAND_SLACK,
+                      band.max() / band.min() < gates.SMALL_EFFECT)),
         Claim("The arrival-time difference has an effect, but not a large one.",
               f"Peak range over t_cr: {1e3 * an.girder_y_m.min():.1f}-"
               f"{1e3 * an.girder_y_m.max():.1f} mm "
               f"({100 * (an.girder_y_m.max() / an.girder_y_m.min() - 1):.0f} %).",
-              _verdict(an.girder_y_m.max() / an.girder_y_m.min() < 1.5)),
+              verdict(an.girder_y_m.max() / an.girder_y_m.min() < gates.SMALL_EFFECT)),
     ]
     return StudyResult("fig8", "Fig 8: arrival-time difference", "fig8.png",
                        _save(ctx, table, "fig8"), claims,
@@ -282,32 +295,35 @@ def fig9_10(ctx: Context) -> StudyResult:
     hor = an[an.vh == 0.0].set_index("span").girder_y_m
     claim9, claim10 = paper.FIGURES["fig9"], paper.FIGURES["fig10"]
     gap = dyn / hor
-    diverge = next((L for L in SPANS_M if gap[L] > 1.2), float("nan"))
+    diverge = next((L for L in SPANS_M if gap[L] > gates.AMPLIFIED), float("nan"))
     claims = [
         Claim(f"Peak relative displacement {claim9['L30_mm']} mm at L = 30 m and "
               f"{claim9['L50_mm']} mm at L = 50 m: it grows with the span.",
               f"{1e3 * dyn[30.0]:.1f} mm at 30 m, {1e3 * dyn[50.0]:.1f} mm at 50 m.",
-              _verdict(dyn[50.0] > dyn[30.0])),
+              verdict(dyn[50.0] > dyn[30.0])),
         Claim(f"With and without vertical excitation the peaks part from L = "
               f"{claim10['diverges_from_span_m']:g} m.",
-              f"Ratio with/without first above 1.2 at L = {diverge:g} m.",
-              _verdict(abs(diverge - claim10["diverges_from_span_m"]) <= 2.5)),
+              f"Ratio with/without first above {gates.AMPLIFIED:g} at L = {diverge:g} m.",
+              verdict(abs(diverge - claim10["diverges_from_span_m"]) <= gates.SPAN_AGREES_M)),
         Claim(f"Without vertical excitation the peak is largest at L = "
               f"{claim10['no_vertical_peak_span_m']:g} m (resonance), then decreases.",
               f"Largest at L = {hor.idxmax():g} m.",
-              _verdict(abs(hor.idxmax() - claim10["no_vertical_peak_span_m"]) <= 2.5)),
+              verdict(abs(hor.idxmax() - claim10["no_vertical_peak_span_m"])
+                      <= gates.SPAN_AGREES_M)),
     ]
     resonant = min(SPANS_M, key=lambda L: abs(first[L] - 0.2))
+    L_paper = claim10["no_vertical_peak_span_m"]
+    note = (f"The first horizontal contact-state period is {first[resonant]:.3f} s at "
+            f"L = {resonant:g} m and {first[L_paper]:.3f} s at {L_paper:g} m (column "
+            "T1_horizontal_s); without vertical excitation the peak is largest at "
+            f"L = {hor.idxmax():g} m.")
+    if abs(first[L_paper] - 0.2) > gates.PERIOD_AGREES_S:
+        note += (f" The paper's resonance at {L_paper:g} m needs a first period near 0.2 s "
+                 f"there; this bridge has {first[L_paper]:.3f} s, so its span resonance "
+                 "moves with the assumed pier.")
     return StudyResult("fig9_10", "Figs 9-10: girder span", "fig9_10.png",
                        _save(ctx, table, "fig9_10"), claims,
-                       f"The first horizontal contact-state period is {first[resonant]:.3f} s at "
-                       f"L = {resonant:g} m and {first[40.0]:.3f} s at 40 m (column "
-                       "T1_horizontal_s): the resonance with T = 0.2 s sits where the period "
-                       "is 0.2 s. The paper's resonance at 40 m needs a first period of 0.2 s "
-                       "at 40 m, while its Fig 7 peak at T = 0.3 s (which the assumed 6 m pier "
-                       "reproduces) needs 0.3 s there: the two figures cannot both hold for "
-                       "one bridge at T = 0.2 s, unless the span study used another period. "
-                       + _spot_summary(table, "span", "girder_y_m", ["vh"]))
+                       note + " " + _spot_summary(table, "span", "girder_y_m", ["vh"]))
 
 
 # ---- §3.2 --------------------------------------------------------------------------------
@@ -329,16 +345,23 @@ def fig11(ctx: Context) -> StudyResult:
               f"Peak {1e-6 * an.pier_base_moment_N_m.max():.1f} MN m at T = {T_peak:g} s, "
               f"DCR_M = {an.dcr_moment.max():.2f} (M_u = {1e-6 * M_u:.2f} MN m); rising up to "
               f"0.3 s: {'yes' if rising else 'no'}.",
-              _verdict(abs(T_peak - claim["peak_period_s"]) <= 0.025 and rising,
-                       rising or abs(T_peak - claim["peak_period_s"]) <= 0.05)),
+              verdict(abs(T_peak - claim["peak_period_s"]) <= gates.PERIOD_AGREES_S and rising,
+                      rising or abs(T_peak - claim["peak_period_s"]) <= gates.PERIOD_PARTLY_S)),
     ]
+    times = an.pier_base_moment_N_m.max() / (1e6 * claim["peak_moment_MN_m"])
+    # M = 3 E_c I_c u_top / H^2 (a cantilever): the pier height the paper's own pier-top
+    # displacements (Table 1) and its moment imply
+    EI = ctx.bridge.pier_modulus * ctx.bridge.pier_inertia
+    u_top = [1e-3 * row["analytic_mm"] for row in paper.TABLE1.values()]
+    heights = [np.sqrt(3.0 * EI * u / (1e6 * claim["peak_moment_MN_m"])) for u in u_top]
+    note = (f"The peak moment is {times:.1f} times the paper's. With M = 3 E_c I_c u_top / "
+            f"H^2, the paper's own {1e3 * min(u_top):.0f}-{1e3 * max(u_top):.0f} mm pier-top "
+            f"displacements (Table 1) give {claim['peak_moment_MN_m']} MN m for H = "
+            f"{min(heights):.0f}-{max(heights):.0f} m; this bridge has H = "
+            f"{ctx.bridge.pier_height:g} m. ")
     return StudyResult("fig11", "Fig 11: pier-base moment over periods", "fig11.png",
                        _save(ctx, table, "fig11"), claims,
-                       "The moments are about ten times the paper's: the assumed 6 m pier "
-                       "(DESIGN.md §2) is stiff, and M = 3 E_c I_c u_top / H^2 with the "
-                       "paper's own 47-75 mm pier-top displacements would need H near 20 m "
-                       "to give 8.38 MN m. " + _spot_summary(table, "period",
-                                                            "pier_base_moment_N_m"))
+                       note + _spot_summary(table, "period", "pier_base_moment_N_m"))
 
 
 def fig12(ctx: Context) -> StudyResult:
@@ -359,12 +382,12 @@ def fig12(ctx: Context) -> StudyResult:
               "vertical motion.",
               f"Monotone with vertical: {'yes' if with_v.is_monotonic_increasing else 'no'}; "
               f"without: {'yes' if without.is_monotonic_increasing else 'no'}.",
-              _verdict(with_v.is_monotonic_increasing and without.is_monotonic_increasing,
-                       without.is_monotonic_increasing)),
+              verdict(with_v.is_monotonic_increasing and without.is_monotonic_increasing,
+                      without.is_monotonic_increasing)),
         Claim("With vertical motion DCR_M is consistently larger.",
               f"Larger or equal at {larger} of {len(with_v)} amplitudes; at 0.5 g "
               f"{with_v[0.5]:.2f} vs {without[0.5]:.2f}.",
-              _verdict(larger == len(with_v), larger >= len(with_v) // 2)),
+              verdict(larger == len(with_v), larger >= len(with_v) // 2)),
     ]
     return StudyResult("fig12", "Fig 12: DCR_M over amplitude", "fig12.png",
                        _save(ctx, table, "fig12"), claims,
@@ -388,7 +411,8 @@ def fig13(ctx: Context) -> StudyResult:
                      "collisions": len(impacts),
                      "first_impact_s": impacts[0] if impacts else float("nan"),
                      "first_release_s": releases[0] if releases else float("nan"),
-                     "peak_force_MN": 1e-6 * resp.peak("shear_key_force")})
+                     "peak_force_MN": 1e-6 * resp.peak("shear_key_force"),
+                     "bearing_peak_mm": 1e3 * resp.peak("bearing_y")})
     table = pd.DataFrame(rows)
     labels = [f"V/H = {r['vh']:.2f}" + (" (Eq 29)" if vh == "dynamic" else "")
               for r, vh in zip(rows, ratios)]
@@ -410,15 +434,19 @@ def fig13(ctx: Context) -> StudyResult:
         Claim(f"At T = 0.2 s (V/H = 0.65) the girder hits the shear key at t = "
               f"{claim['onset_s']} s, the force peaks at {claim['peak_MN']} MN, contact ends "
               f"at {claim['end_s']} s.", "; ".join(said(r) for _, r in an.iterrows()) + ".",
-              _verdict(fixed.collisions > 0
-                       and abs(fixed.peak_force_MN / claim["peak_MN"] - 1) < 0.2,
-                       fixed.collisions > 0)),
+              verdict(fixed.collisions > 0
+                      and abs(fixed.peak_force_MN / claim["peak_MN"] - 1)
+                      < gates.FORCE_RELATIVE_AGREES, fixed.collisions > 0)),
     ]
+    strong = an.iloc[0]
+    reach = lambda row: ("never reaches the key" if not row.collisions      # noqa: E731
+                         else f"reaches the key {row.collisions} times")
+    note = (f"Gap d = {1e3 * ctx.bridge.shear_key_gap:g} mm is assumed (the paper gives "
+            f"none): at V/H = {fixed.vh:.2f} the bearing deforms at most "
+            f"{fixed.bearing_peak_mm:.0f} mm at T = 0.2 s and {reach(fixed)}; at V/H = "
+            f"{strong.vh:.2f} it deforms {strong.bearing_peak_mm:.0f} mm and {reach(strong)}.")
     return StudyResult("fig13", "Fig 13: collision-force history at T = 0.2 s", "fig13.png",
-                       _save(ctx, table, "fig13"), claims,
-                       f"Gap d = {1e3 * ctx.bridge.shear_key_gap:g} mm is assumed (the paper "
-                       "gives none): at V/H = 0.65 the baseline's bearing deforms at most "
-                       "36 mm at T = 0.2 s, so it never reaches the key; at V/H = 1.5 it does.")
+                       _save(ctx, table, "fig13"), claims, note)
 
 
 def fig14(ctx: Context) -> StudyResult:
@@ -438,8 +466,8 @@ def fig14(ctx: Context) -> StudyResult:
               "T = 0.1 s and 0.4 s.",
               f"Largest at T = {T_peak:g} s ({1e-6 * with_v.max():.2f} MN); at 0.1 / 0.4 s: "
               f"{1e-6 * with_v[0.1]:.2f} / {1e-6 * with_v[0.4]:.2f} MN.",
-              _verdict(abs(T_peak - claim["peak_period_s"]) <= 0.025,
-                       with_v[0.1] < 0.5 * with_v.max())),
+              verdict(abs(T_peak - claim["peak_period_s"]) <= gates.PERIOD_AGREES_S,
+                      with_v[0.1] < gates.SMALL_FRACTION * with_v.max())),
     ]
     return StudyResult("fig14", "Fig 14: collision force over periods", "fig14.png",
                        _save(ctx, table, "fig14"), claims,
@@ -468,12 +496,12 @@ def fig15(ctx: Context) -> StudyResult:
               f"{claim['exceeds_capacity_at_g']} g; without it only at stronger shaking.",
               f"V_N = {1e-6 * V_N:.2f} MN exceeded {_from(a_with)} with vertical motion, "
               f"{_from(a_without)} without.",
-              _verdict(abs(a_with - claim["exceeds_capacity_at_g"]) <= 0.05
-                       and (np.isnan(a_without) or a_without > a_with),
-                       not np.isnan(a_with) and (np.isnan(a_without) or a_without > a_with))),
+              verdict(abs(a_with - claim["exceeds_capacity_at_g"]) <= gates.AMPLITUDE_AGREES_G
+                      and (np.isnan(a_without) or a_without > a_with),
+                      not np.isnan(a_with) and (np.isnan(a_without) or a_without > a_with))),
         Claim("With vertical motion the peak collision force is consistently larger.",
               f"Larger or equal at {int((with_v >= without).sum())} of {len(with_v)} "
-              "amplitudes.", _verdict(bool((with_v >= without).all()))),
+              "amplitudes.", verdict(bool((with_v >= without).all()))),
     ]
     return StudyResult("fig15", "Fig 15: collision force vs V_N over amplitude", "fig15.png",
                        _save(ctx, table, "fig15"), claims,

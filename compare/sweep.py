@@ -15,6 +15,7 @@ import hashlib
 import itertools
 import json
 import math
+import tomllib
 from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -72,6 +73,21 @@ class Sweep:
                 if not isinstance(values, (list, tuple)) or len(values) == 0:
                     raise ValueError(f"Sweep.{part}.{name} must be a non-empty list of values, "
                                      f"got {values!r}")
+
+    @classmethod
+    def from_toml(cls, path) -> "Sweep":
+        """A sweep from a TOML file (the README's "Your own sweep" layout)."""
+        with Path(path).open("rb") as f:
+            spec = tomllib.load(f)
+        known = {"name", "solver", "variant", "motion", "bridge", "options"}
+        unknown = set(spec) - known
+        if unknown:
+            raise ValueError(f"{path}: unknown keys {sorted(unknown)}; known: {sorted(known)}")
+        if "motion" not in spec:
+            raise ValueError(f"{path}: a [motion] table with at least 'period' is required")
+        return cls(name=str(spec.get("name", Path(path).stem)), motion=spec["motion"],
+                   bridge=spec.get("bridge", {}), options=spec.get("options", {}),
+                   solver=spec.get("solver", "analytic"), variant=spec.get("variant"))
 
     @property
     def size(self) -> int:

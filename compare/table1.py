@@ -17,7 +17,7 @@ import pandas as pd
 
 from bridge import Bridge, GroundMotion, Response
 
-from . import metrics, paper
+from . import gates, metrics, paper
 from .cases import Case
 
 PERIODS_S = (0.1, 0.2, 0.4)
@@ -38,8 +38,7 @@ class Study:
     vh: float | str
     analytic_options: dict = field(default_factory=dict)
     fem_options: dict = field(default_factory=dict)
-    tolerance_pct: dict = field(default_factory=lambda: {"pier_top_y": 2.0, "girder_y": 5.0,
-                                                          "bearing_y": 5.0})
+    tolerance_pct: dict = field(default_factory=lambda: dict(gates.PEAK_TOLERANCE_PCT))
     gate: bool = True
     periods: tuple[float, ...] = PERIODS_S
     note: str = ""
@@ -63,7 +62,7 @@ FIXED = Study("fixed", "V/H = 0.65 (the paper's Table 1 excitation), matched mod
 DYNAMIC = Study("dynamic", "Dynamic V/H of Eq 29, matched models", "dynamic", MATCHED, MATCHED)
 CONTACT = Study("contact", "Vertical excitation off: contact state throughout", 0.0,
                 dict(switching="none"), dict(switching="none"),
-                tolerance_pct={"pier_top_y": 1.0, "girder_y": 1.0, "bearing_y": 1.0})
+                tolerance_pct=dict(gates.CONTACT_TOLERANCE_PCT))
 PAPER_STYLE = Study(
     "paper_fe", "Error budget: OpenSees built the paper's way (V/H = 0.65)", 0.65, MATCHED,
     dict(switching="none", damping="dashpot"), gate=False,
@@ -81,7 +80,7 @@ DASHPOT_ONLY = Study(
 PULSE = Study(
     "pulse", "Near-fault velocity pulse (Mavroeidis-Papageorgiou), matched models", 0.65,
     MATCHED, MATCHED, periods=(0.25,), pulse=dict(peak_velocity=0.25, gamma=2.0),
-    tolerance_pct={"pier_top_y": 2.0, "girder_y": 2.0, "bearing_y": 2.0},
+    tolerance_pct=dict(gates.PULSE_TOLERANCE_PCT),
     note="T is the pulse period T_p; peak velocity 0.25 m/s (PGA 5.7 m/s2), gamma = 2, "
          "nu = 0, centred at 0.6 s, vertical = 0.65 x horizontal; a record sampled at 1 ms, "
          "linear between samples in both solvers.")
@@ -90,8 +89,9 @@ GATED = (FIXED, DYNAMIC, CONTACT, PULSE)
 BUDGET = (PAPER_STYLE, LINEAR_ONLY, DASHPOT_ONLY)
 
 
-def rows(study: Study, period: float, an: Response, fe: Response, exact_pct: float = 1.0,
-         acceptable_pct: float = 5.0) -> list[dict]:
+def rows(study: Study, period: float, an: Response, fe: Response,
+         exact_pct: float = gates.EXACT_PCT, acceptable_pct: float = gates.ACCEPTABLE_PCT
+         ) -> list[dict]:
     """Table rows of one period, displacements in mm."""
     dt = float(an.meta["options"]["dt"])
     t1_an, t1_fe = an.first_event("separation"), fe.first_event("separation")

@@ -1,19 +1,58 @@
-"""`make verify`: every case of the report, run once each, then the report and its verdict."""
+"""`make verify`: every case of the report, run once each, analysed into a `VerifyResult`,
+which `compare.report` renders."""
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
+
+import pandas as pd
 
 from bridge import Bridge
 
-from . import convergence, demands, report, separation, table1
+from . import convergence, demands, gates, report, separation, table1
 from .cases import run_unique
 
 
-def run(bridge: Bridge, progress: bool = True, exact_pct: float = 1.0,
-        acceptable_pct: float = 5.0, command: str = "python -m compare verify") -> dict:
-    """Run all studies, write reports/, return the summary (its "pass" gates the exit code)."""
+@dataclass
+class VerifyResult:
+    """What one verify run found, before any rendering.
+
+    gated, budget : Table 1 rows of the gated studies and of the error budget
+    convergence, separation, keys : the convergence, separation-survey and shear-key rows
+    responses : (study name, period) -> (analytic, OpenSees) `Response`s of the Table 1 rows
+    key_responses : ("keys", solver, T, V/H) -> `Response` of the shear-key rows
+    exact_pct, acceptable_pct : the verdict levels used [%]
+    wall_time_s : how long the run took [s]
+    """
+
+    bridge: Bridge
+    gated: pd.DataFrame
+    budget: pd.DataFrame
+    convergence: pd.DataFrame
+    separation: pd.DataFrame
+    keys: pd.DataFrame
+    responses: dict
+    key_responses: dict
+    exact_pct: float
+    acceptable_pct: float
+    wall_time_s: float
+    gated_studies: tuple = table1.GATED
+    budget_studies: tuple = table1.BUDGET
+
+    @property
+    def failures(self) -> list[str]:
+        """One sentence per failed check of the gate (`compare.gates.failures`)."""
+        return gates.failures(self.gated, self.keys)
+
+    @property
+    def passed(self) -> bool:
+        return not self.failures
+
+
+def analyse(bridge: Bridge, progress: bool = True, exact_pct: float = gates.EXACT_PCT,
+            acceptable_pct: float = gates.ACCEPTABLE_PCT) -> VerifyResult:
+    """Run every case of the report once and tabulate the comparison."""
     start = time.perf_counter()
-    studies = {"gated": table1.GATED, "budget": table1.BUDGET}
     keyed = {}
     for study in (*table1.GATED, *table1.BUDGET):
         for period in study.periods:
@@ -32,13 +71,20 @@ def run(bridge: Bridge, progress: bool = True, exact_pct: float = 1.0,
                  for s in (*table1.GATED, *table1.BUDGET) for p in s.periods}
     levels = dict(exact_pct=exact_pct, acceptable_pct=acceptable_pct)
     gated = table1.table(table1.GATED, responses, **levels)
-    budget = table1.table(table1.BUDGET, responses, **levels)
-    conv = convergence.table(table1.FIXED, {k: done[k] for k in conv_cases},
-                             gated[gated.study == table1.FIXED.name])
-    sep = separation.table({k: done[k] for k in sep_cases})
-    keys = demands.table({k: done[k] for k in key_cases})
-    key_responses = {k: done[k] for k in key_cases}
-    return report.write(bridge, {"gated": gated, "budget": budget, "convergence": conv,
-                                 "separation": sep, "keys": keys, "key_responses": key_responses,
-                                 "responses": responses, "studies": studies},
-                        command=command, wall_time_s=time.perf_counter() - start)
+    return VerifyResult(
+        bridge=bridge, gated=gated, budget=table1.table(table1.BUDGET, responses, **levels),
+        convergence=convergence.table(table1.FIXED, {k: done[k] for k in conv_cases},
+                                      gated[gated.study == table1.FIXED.name]),
+        separation=separation.table({k: done[k] for k in sep_cases}),
+        keys=demands.table({k: done[k] for k in key_cases}), responses=responses,
+        key_responses={k: done[k] for k in key_cases}, exact_pct=exact_pct,
+        acceptable_pct=acceptable_pct, wall_time_s=time.perf_counter() - start)
+
+
+def run(bridge: Bridge, progress: bool = True, exact_pct: float = gates.EXACT_PCT,
+        acceptable_pct: float = gates.ACCEPTABLE_PCT,
+        command: str = "python -m compare verify") -> VerifyResult:
+    """`analyse`, then write reports/ from the result; returns it (`passed` gates the exit)."""
+    result = analyse(bridge, progress, exact_pct, acceptable_pct)
+    report.write(result, command=command)
+    return result

@@ -50,7 +50,20 @@ class Mesh:
 
 @dataclass
 class Model:
-    """Tags of the model built in the OpenSees domain."""
+    """Tags of the model built in the OpenSees domain.
+
+    mesh : the mesh it was built with
+    girder_nodes, pier_nodes : node tags along the girder (x = -L .. +L) and the pier
+        (base to top)
+    girder_mid, pier_top, pier_base : the girder node over the pier (x = 0), the pier's top
+        and base nodes
+    girder_elements, pier_elements : element tags, in the same order
+    base_element : the pier element at the base (its end forces give M(0, t), Eq 31)
+    bearing : the zeroLength bearing element (None for the separated model)
+    shear_keys : side (+1, -1) -> the shear key's zeroLength gap element (empty without keys)
+    bearing_kind : "switched" or "friction" (`fem.model.BEARINGS`)
+    node_mass : tributary mass of each node [kg], to classify the eigenmodes
+    """
 
     mesh: Mesh
     girder_nodes: list[int]
@@ -64,7 +77,7 @@ class Model:
     bearing: int | None
     shear_keys: dict
     bearing_kind: str
-    node_mass: dict[int, float] = field(default_factory=dict)   # tributary mass [kg], for modes
+    node_mass: dict[int, float] = field(default_factory=dict)
 
 
 GIRDER_TRANSF, PIER_TRANSF = 1, 2

@@ -143,17 +143,14 @@ def default_step(bridge, motion: GroundMotion, mesh: Mesh = Mesh()) -> float:
 def ground_series(motion: GroundMotion, t_grid: np.ndarray) -> None:
     """UniformExcitation patterns in Y (dir 2) and Z (dir 3).
 
-    A harmonic component is sampled on `t_grid` (Newmark sees the load only at step ends);
-    a record is passed with its own samples. A component that is zero everywhere is left
+    Each component as `GroundMotion.samples` gives it: a harmonic one sampled on `t_grid`
+    [s], a record with its own samples. A component that is zero everywhere is left
     out: openseespy 3.7.1 returns NaN at the first step for a zero-factor series (DESIGN.md §7).
     """
     for tag, (direction, dof) in enumerate((("horizontal", 2), ("vertical", 3)), start=1):
         if not motion.has(direction):
             continue
-        if motion.kind == "sampled":
-            t, a = motion.time, motion.ag_v if direction == "vertical" else motion.ag_h
-        else:
-            t, a = t_grid, motion.acceleration(direction, t_grid)
+        t, a = motion.samples(direction, t_grid)
         steps = np.diff(t)
         if np.allclose(steps, steps[0], rtol=1e-9, atol=0.0):
             # uniform samples: '-dt' finds its interval directly; a '-time' series searches

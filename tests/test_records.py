@@ -6,7 +6,7 @@ import pytest
 
 import analytic
 from bridge import GroundMotion
-from bridge.records import G0, RecordError, mavroeidis_papageorgiou, read_at2, write_at2
+from bridge.records import STANDARD_GRAVITY, RecordError, mavroeidis_papageorgiou, read_at2, write_at2
 
 DATA = resources.files("bridge") / "data"
 
@@ -23,7 +23,7 @@ def test_old_style_npts_line(tmp_path):
     path = tmp_path / "old.AT2"
     path.write_text("PEER\nrecord\nACCELERATION IN UNITS OF G\n3    0.0100    NPTS, DT\n"
                     "0.1 0.2\n0.3\n")
-    np.testing.assert_allclose(read_at2(path).accel, G0 * np.array([0.1, 0.2, 0.3]))
+    np.testing.assert_allclose(read_at2(path).accel, STANDARD_GRAVITY * np.array([0.1, 0.2, 0.3]))
 
 
 @pytest.mark.parametrize("body, message", [

@@ -1,7 +1,7 @@
-"""The verify gate's verdict names every failed check (compare.report.failures)."""
+"""The verify gate's verdict names every failed check (compare.gates.failures)."""
 import pandas as pd
 
-from compare import report
+from compare import gates
 
 
 def _gated(**change):
@@ -23,11 +23,11 @@ def _keys(**change):
 
 
 def test_a_passing_gate_has_no_failures():
-    assert report.failures(_gated(), _keys()) == []
+    assert gates.failures(_gated(), _keys()) == []
 
 
 def test_each_failed_check_is_named_with_its_numbers():
-    out = report.failures(
+    out = gates.failures(
         _gated(difference_pct=7.5, within_tolerance=False),
         _keys(force_difference_pct=-6.0, force_within_tolerance=False))
     assert out == [
@@ -37,7 +37,7 @@ def test_each_failed_check_is_named_with_its_numbers():
 
 
 def test_separation_and_collision_timing_failures_are_named():
-    out = report.failures(
+    out = gates.failures(
         _gated(first_separation_within_step=False, separations_opensees=27,
                first_separation_difference_s=0.002),
         _keys(first_impact_within_step=False, collisions_opensees=4))
@@ -45,3 +45,24 @@ def test_separation_and_collision_timing_failures_are_named():
     assert "28 analytic against 27 OpenSees separations" in out[0]
     assert "0.002 s" in out[0]
     assert "5 analytic against 4 OpenSees collisions" in out[1]
+
+
+def _budget(paper_fe, dashpot, linear, linear_history=1.0):
+    rows = []
+    for study, diffs, history in (("paper_fe", paper_fe, 1.0), ("paper_fe_dashpot", dashpot, 1.0),
+                                  ("paper_fe_linear", linear, linear_history)):
+        rows += [{"study": study, "quantity": "pier top", "period_s": T, "difference_pct": d,
+                  "history_error_pct": history} for T, d in zip((0.1, 0.2, 0.4), diffs)]
+    return pd.DataFrame(rows)
+
+
+def test_the_budget_conclusion_follows_its_numbers():
+    from compare import report
+    damping = report.budget_conclusion(_budget((8, 4, 8), (7.5, 3.5, 7.9), (0.1, 0.2, 0.1)), {})
+    assert "+8.0 %, +4.0 %, +8.0 %" in damping[0]
+    assert "damping different things" in damping[1]
+    vertical = report.budget_conclusion(_budget((8, 4, 8), (0.5, 0.4, 0.2), (6.0, 2.0, 7.0)), {})
+    assert "damping different things" not in vertical[1]
+    assert "comes from the vertical model" in vertical[1]
+    neither = report.budget_conclusion(_budget((8, 4, 8), (2.0, 1.0, 1.5), (1.0, 2.0, 1.0)), {})
+    assert "Neither choice alone" in neither[1] and "8.0 %" in neither[1]

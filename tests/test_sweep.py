@@ -4,7 +4,7 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 import pandas as pd
 import pytest
 
-from compare.__main__ import load_sweep, main
+from compare.__main__ import main
 from compare.sweep import Sweep, case_hash, run
 
 GRID = Sweep("test", motion={"period": [0.1, 0.4], "vh": [0.65, 0.0]},
@@ -77,7 +77,7 @@ def test_cli_runs_a_toml_sweep(tmp_path, capsys):
     assert main(["sweep", str(spec), "--out", str(out), "--quiet", "--no-cache"]) == 0
     table = pd.read_csv(out)
     assert list(table.period) == [0.1, 0.5]
-    assert load_sweep(spec).name == "mine"
+    assert Sweep.from_toml(spec).name == "mine"
 
 
 def test_cli_refuses_a_bad_toml_with_exit_2(tmp_path, capsys):
