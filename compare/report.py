@@ -118,6 +118,9 @@ def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: lis
     fig11 = paper.FIGURES["fig11"]
     implied = fig11["peak_moment_MN_m"] / fig11["dcr"]
     moment = keys.peak_moment_analytic_MN_m.max()
+    section = _compared(M_u, implied, "stronger", "weaker")
+    demand = _compared(moment, fig11["peak_moment_MN_m"], "larger", "smaller")
+    comparable = section == demand == "about the same"
     lines = [
         "## Shear keys and demand-capacity ratios (paper §3.2)", "",
         "Both solvers with the shear keys on (gap d, cushion K_p, compression only, both "
@@ -127,11 +130,9 @@ def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: lis
         f"Capacities from the assumed section (parameter table): M_u = {M_u:.2f} MN m "
         f"(Eq 32 at the static axial load), V_N = {V_N:.2f} MN (Eq 37). The paper's pair "
         f"{fig11['peak_moment_MN_m']} MN m at DCR_M = {fig11['dcr']} implies M_u = "
-        f"{implied:.2f} MN m; the section here is {_compared(M_u, implied, 'stronger', 'weaker')}"
-        f", and the peak pier-base moment of these rows, {moment:.2f} MN m, is "
-        f"{_compared(moment, fig11['peak_moment_MN_m'], 'larger', 'smaller')} than the "
-        "paper's, so the DCR_M values are comparable with the paper's only as far as both "
-        "agree.", "",
+        f"{implied:.2f} MN m; the section here is {section}, and the peak pier-base moment of "
+        f"these rows, {moment:.2f} MN m, is {demand} than the paper's, so the DCR_M values "
+        f"{'are' if comparable else 'are not'} comparable with the paper's.", "",
         f"Gate: **{'pass' if ok else 'FAIL'}** (the same number of collisions, peak collision "
         f"forces within {gates.KEY_FORCE_TOLERANCE_PCT:g} %, the first collision's start within "
         "one output step; how many of the later starts stay within a step is shown, not "

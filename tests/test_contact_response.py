@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 import analytic
+from analytic import state_modes
 import fem
 from bridge import COLUMNS, GroundMotion
 
@@ -25,9 +26,18 @@ def test_dashpot_option_agrees_with_opensees(baseline):
     an = analytic.solve(baseline, motion, switching="none", damping="dashpot")
     fe = fem.solve(baseline, motion, switching="none", damping="dashpot")
     assert fe.peak("pier_top_y") == pytest.approx(an.peak("pier_top_y"), rel=0.01)
-    assert an.peak("pier_top_y") != pytest.approx(
-        analytic.solve(baseline, motion, switching="none", damping="none").peak("pier_top_y"),
-        rel=1e-3)
+    # c_h = 2 zeta K_h / omega_1 damps the first contact mode by zeta times the share of its
+    # strain energy in the bearing (K_h b_1^2 / omega_1^2): exact for the projected dashpot
+    first = state_modes(baseline, "horizontal", "contact", 5)
+    b1, w1 = first.bearing[0], first.omega[0]
+    c_h = analytic.bearing_dashpot(baseline)
+    share = baseline.bearing_kh * b1**2 / w1**2
+    assert c_h * b1**2 / (2 * w1) == pytest.approx(baseline.bearing_damping_ratio * share,
+                                                   rel=1e-12)
+    # the damping it gives lies between none and the modal zeta on every mode
+    undamped = analytic.solve(baseline, motion, switching="none", damping="none")
+    modal = analytic.solve(baseline, motion, switching="none", damping="modal")
+    assert modal.peak("pier_top_y") < an.peak("pier_top_y") < undamped.peak("pier_top_y")
 
 
 def test_static_contact_force_equals_opensees_static_solve(baseline):

@@ -122,9 +122,15 @@ def test_modes_are_mass_orthonormal(baseline, direction, state, n):
 
 
 def test_design_assumptions_hold(baseline):
-    """DESIGN.md §2: I_bz gives T_1v ~ 0.23 s; H gives a first horizontal period near 0.3 s."""
-    assert analytic.periods(baseline, "vertical", "contact", 1)[0] == pytest.approx(0.23, abs=0.005)
-    assert analytic.periods(baseline, "horizontal", "contact", 1)[0] == pytest.approx(0.33, abs=0.03)
+    """DESIGN.md §2: I_bz gives T_1v ~ 0.23 s (the paper's T_1v, printed to two digits, so
+    +-0.005 s); H gives a first horizontal period near Fig 7's 0.3 s peak (read off a figure
+    sampled every 0.025 s, so +-0.03 s). The values themselves are pinned to 1e-6 below: a
+    change there moves every result of the workbench."""
+    T1v = analytic.periods(baseline, "vertical", "contact", 1)[0]
+    T1h = analytic.periods(baseline, "horizontal", "contact", 1)[0]
+    assert T1v == pytest.approx(0.23, abs=0.005)
+    assert T1h == pytest.approx(0.30, abs=0.03)
+    assert (T1v, T1h) == (pytest.approx(0.2300344, rel=1e-6), pytest.approx(0.3270478, rel=1e-6))
 
 
 def test_bad_arguments_are_named(baseline):

@@ -73,8 +73,29 @@ def test_malformed_input_gives_its_clear_message(name):
         call()
 
 
-def test_there_are_at_least_twenty():
-    assert len(MALFORMED) >= 20
+@pytest.mark.parametrize("solve", [analytic.solve, fem.solve])
+@pytest.mark.parametrize("option, value, message", [
+    ("shear_keys", "false", r"shear_keys must be True or False, got 'false'"),
+    ("switching", "FULL", r"switching must be one of"),
+    ("dt", math.inf, r"dt must be finite"),
+])
+def test_both_solvers_validate_the_shared_options_alike(solve, option, value, message):
+    with pytest.raises(ValueError, match=message):
+        solve(B, M, **{option: value})
+
+
+def test_opensees_options_refuse_what_they_cannot_model():
+    with pytest.raises(ValueError, match=r"Options\.friction must be finite"):
+        fem.Options(friction=math.inf)
+    with pytest.raises(ValueError, match=r"Options\.modal_count must be an integer >= 1"):
+        fem.Options(modal_count=2.5)
+
+
+def test_any_real_number_type_is_accepted():
+    b = B.replace(span=np.int64(40), cap_mass=np.float32(2e5))
+    assert b.span == 40.0 and type(b.span) is float
+    assert GroundMotion.harmonic(np.float64(0.2), vh=np.int32(0)).vh == 0.0
+    assert analytic.Options(n_modes=np.int64(5)).n_modes == 5
 
 
 @pytest.mark.parametrize("argv, fragment", [
