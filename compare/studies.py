@@ -317,10 +317,15 @@ def fig9_10(ctx: Context) -> StudyResult:
             f"L = {resonant:g} m and {first[L_paper]:.3f} s at {L_paper:g} m (column "
             "T1_horizontal_s); without vertical excitation the peak is largest at "
             f"L = {hor.idxmax():g} m.")
+    T7 = paper.FIGURES["fig7"]["peak_period_s"]
     if abs(first[L_paper] - 0.2) > gates.PERIOD_AGREES_S:
         note += (f" The paper's resonance at {L_paper:g} m needs a first period near 0.2 s "
-                 f"there; this bridge has {first[L_paper]:.3f} s, so its span resonance "
-                 "moves with the assumed pier.")
+                 f"there; this bridge has {first[L_paper]:.3f} s.")
+        if abs(first[L_paper] - T7) <= gates.PERIOD_PARTLY_S:
+            note += (f" That is close to the {T7:g} s at which the paper's Fig 7 peaks: the "
+                     "pier that reproduces Fig 7 cannot also give Fig 10's resonance at "
+                     f"{L_paper:g} m under T = 0.2 s, so the two figures cannot both hold for "
+                     "one bridge unless the span study used another period.")
     return StudyResult("fig9_10", "Figs 9-10: girder span", "fig9_10.png",
                        _save(ctx, table, "fig9_10"), claims,
                        note + " " + _spot_summary(table, "span", "girder_y_m", ["vh"]))
@@ -352,7 +357,10 @@ def fig11(ctx: Context) -> StudyResult:
     # M = 3 E_c I_c u_top / H^2 (a cantilever): the pier height the paper's own pier-top
     # displacements (Table 1) and its moment imply
     EI = ctx.bridge.pier_modulus * ctx.bridge.pier_inertia
-    u_top = [1e-3 * row["analytic_mm"] for row in paper.TABLE1.values()]
+    # Table 1's rows at T = 0.2 and 0.4 s, on either side of Fig 11's peak period
+    below = max(T for T in paper.TABLE1 if T <= claim["peak_period_s"])
+    above = min(T for T in paper.TABLE1 if T > claim["peak_period_s"])
+    u_top = [1e-3 * paper.TABLE1[T]["analytic_mm"] for T in (below, above)]
     heights = [np.sqrt(3.0 * EI * u / (1e6 * claim["peak_moment_MN_m"])) for u in u_top]
     note = (f"The peak moment is {times:.1f} times the paper's. With M = 3 E_c I_c u_top / "
             f"H^2, the paper's own {1e3 * min(u_top):.0f}-{1e3 * max(u_top):.0f} mm pier-top "
