@@ -47,6 +47,34 @@ class SwitchedSystem(Protocol):
         """A scheduled `change`: the new state and the fields carried into it."""
 
 
+#: The most switches per second of motion a run may have; more are refused (a bridge or a
+#: motion outside what the model is for, which would otherwise run on without an answer).
+MAX_EVENTS_PER_SECOND = 5_000
+#: The most scan points a watched state may need over the motion (its scan step against
+#: t_end); more are refused, naming the mode that sets the step.
+MAX_SCAN_POINTS = 20_000_000
+
+
+def check_budget(model, state, t0: float, t_end: float, events: int) -> None:
+    """Refuse a run that would not come to an answer: too fine a scan, or too many switches."""
+    span = max(t_end - t0, 1e-12)
+    if model.watches(state):
+        h = model.scan_step(state)
+        if span / h > MAX_SCAN_POINTS:
+            raise ValueError(
+                f"the switching scan would need {span / h:.3g} points ({span:.3g} s at "
+                f"{h:.3g} s, a tenth of the shortest period of the modes carrying the bearing's "
+                f"gap), over the limit of {MAX_SCAN_POINTS:.3g} "
+                "(analytic.driver.MAX_SCAN_POINTS): the bridge's members or bearing are so stiff "
+                "that its modes are far outside a bridge's (check the span and the stiffnesses)")
+    if events > MAX_EVENTS_PER_SECOND * max(t_end, 1.0):
+        raise ValueError(
+            f"{events} switches by t = {t0:.4g} s, over the limit of {MAX_EVENTS_PER_SECOND} per "
+            "second of motion (analytic.driver.MAX_EVENTS_PER_SECOND): the contact chatters "
+            "(a bearing far stiffer than the girder, or an excitation far beyond the model's "
+            "range)")
+
+
 @dataclass(frozen=True)
 class Switch:
     """What an observer sees at a switch: the instant [s], the cause ("watch" or
@@ -73,9 +101,12 @@ def drive(model: SwitchedSystem, state, q: np.ndarray, qd: np.ndarray, t0: float
     Returns the state intervals (t_start, t_stop, state) and the located events.
     """
     schedule = list(schedule)
-    intervals, events = [], []
+    intervals, events, checked = [], [], set()
     t = t0
     while t < t_end - 1e-12:
+        if state not in checked or len(events) % 100 == 99:
+            check_budget(model, state, t, t_end, len(events))
+            checked.add(state)
         # a change scheduled at or before t (a watched switch landed on it) applies at once
         t_stop = schedule[0][0] if schedule else t_end
         system = model.system(state)

@@ -23,7 +23,8 @@ import numpy as np
 
 from bridge import GroundMotion, Response
 from bridge import checks
-from bridge.contract import Solver, SolverOptions, assemble_response
+from bridge.contract import (ResolutionError, Solver, SolverOptions, assemble_response,
+                             check_problem)
 from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 
@@ -31,6 +32,14 @@ from .horizontal import solve_horizontal
 from .members import members
 from .modes import contact_frequencies, periods
 from .vertical import solve_vertical
+
+
+#: The most exact modes per state and member the solver takes.
+MAX_MODES = 60
+#: The vertical contact dynamics are resolved with n modes when 2n modes give the same
+#: number of separations, the first within one output step, and a peak contact force
+#: within this relative difference [-].
+MODAL_TOLERANCE = 0.02
 
 
 @dataclass(frozen=True)
@@ -45,6 +54,10 @@ class Options(SolverOptions):
         (reports/convergence_modes.md).
     vertical_damping : float
         Modal damping ratio of the vertical modes [-]; 0 by default (DESIGN.md §4).
+    modal_check : bool
+        Check that the vertical contact dynamics are resolved (`resolve_vertical`): every
+        landing is an impact, and a stiff bearing puts it beyond the retained modes. On by
+        default; False skips the check, and `meta["converged"]` says it was not made.
 
     The "dashpot" damping projects c_h (`bearing_dashpot`) onto the modes of each state.
     Switching instants are located independently of the output step `dt`.
@@ -52,10 +65,12 @@ class Options(SolverOptions):
 
     n_modes: int = 5
     vertical_damping: float = 0.0
+    modal_check: bool = True
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        checks.integer("Options", "n_modes", self.n_modes, 1, 60)
+        checks.integer("Options", "n_modes", self.n_modes, 1, MAX_MODES)
+        checks.flag("Options", "modal_check", self.modal_check)
         object.__setattr__(self, "vertical_damping", checks.real(
             "Options", "vertical_damping", self.vertical_damping, low=0.0, high=1.0))
 
@@ -84,6 +99,59 @@ def default_step(bridge, motion: GroundMotion) -> float:
     return _default_step(coarsest_step(bridge), motion)
 
 
+def _agreement(a, b, dt: float) -> tuple[bool, float]:
+    """Whether two vertical solutions agree (`MODAL_TOLERANCE`), and the relative change of
+    their peak contact force [-]."""
+    sa = [ev.time for ev in a.events if ev.kind == "separation"]
+    sb = [ev.time for ev in b.events if ev.kind == "separation"]
+    change = abs(np.max(b.contact_force) / np.max(a.contact_force) - 1.0)
+    same = len(sa) == len(sb) and (not sa or abs(sa[0] - sb[0]) <= dt)
+    return same and change <= MODAL_TOLERANCE, float(change)
+
+
+def resolve_vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray):
+    """The vertical response with modes enough to resolve its landings, and the verdict.
+
+    Each landing on the bearing is an impact; its force and the bounce that follows are
+    carried by the modes near the bearing's contact frequency, which a stiff bearing puts
+    beyond the retained ones (at K_z = 2e11 N/m, 5 modes give 60 separations in 1 s and a
+    peak contact force of 152 MN, 40 modes 44 and 115 MN). So the solution with n modes is
+    checked against one with 2n: the same separations, the first within one step, and the
+    peak contact force within `MODAL_TOLERANCE`; if they differ, n is doubled, up to
+    `MAX_MODES`, and beyond that the case is refused (`ResolutionError`). The solution
+    returned is the one with n modes that passed, so a resolved case keeps its n.
+    Returns (vertical solution, `meta["converged"]` verdict).
+    """
+    n, change = opts.n_modes, float("nan")
+    dt = float(t_out[1] - t_out[0]) if t_out.size > 1 else float(t_out[0])
+    solution = solve_vertical(bridge, motion, n, opts.vertical_damping, opts.switching, t_out)
+    if opts.switching == "none" or not opts.modal_check:
+        why = ("linear vertical model (no landings)" if opts.switching == "none"
+               else "not checked (modal_check=False)")
+        return solution, {"verdict": opts.switching == "none", "vertical_modes": n,
+                          "reason": why}
+    while True:
+        richer = min(2 * n, MAX_MODES)
+        if richer == n:
+            raise ResolutionError(
+                f"the landings on the bearing are not resolved with up to {MAX_MODES} modes per "
+                f"state (analytic.solver.MAX_MODES): between the last two refinements the peak "
+                f"contact force changed by {100 * change:.1f} % or the separations differ "
+                f"(K_z = {bridge.bearing_kz:.3g} N/m is too stiff for the modal model); use a "
+                "softer bearing, or modal_check=False to accept the result unchecked")
+        check = solve_vertical(bridge, motion, richer, opts.vertical_damping, opts.switching,
+                               t_out)
+        agree, change = _agreement(solution, check, dt)
+        if agree:
+            return solution, {
+                "verdict": True, "vertical_modes": n, "check_modes": richer,
+                "contact_force_change": change,
+                "reason": f"{n} modes per state resolve the landings: {richer} give the same "
+                          f"{len([e for e in check.events if e.kind == 'separation'])} "
+                          f"separations and a peak contact force within {100 * change:.2f} %"}
+        n, solution = richer, check
+
+
 def solve(bridge, motion: GroundMotion, **options) -> Response:
     """Response of `bridge` to `motion` by the state-switching semi-analytical method.
 
@@ -104,11 +172,11 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     """
     opts = Options.from_keywords(options)
     start = _time.perf_counter()
+    check_problem(bridge, motion, opts)
     dt = opts.dt if opts.dt is not None else default_step(bridge, motion)
     check_step(coarsest_step(bridge), motion, dt)
     t_out = output_times(motion.t_end, dt)
-    vertical = solve_vertical(bridge, motion, opts.n_modes, opts.vertical_damping,
-                              opts.switching, t_out)
+    vertical, converged = resolve_vertical(bridge, motion, opts, t_out)
     dashpot = bearing_dashpot(bridge)
     horizontal, coupling, switches, key_events = solve_horizontal(
         bridge, motion, opts.n_modes, opts.damping, dashpot, opts.shear_keys, opts.switching,
@@ -124,7 +192,8 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         "analytic", bridge, motion, opts, dt, t_out, columns, vertical.events + key_events,
         static_contact_force_N=vertical.static_force, bearing_dashpot_N_s_per_m=dashpot,
         contact_intervals=[(float(a), float(b), s) for a, b, s in vertical.intervals],
-        horizontal_switches=switches, wall_time_s=_time.perf_counter() - start)
+        horizontal_switches=switches, converged=converged,
+        wall_time_s=_time.perf_counter() - start)
 
 
 SOLVER = Solver("analytic", Options, solve, default_step)

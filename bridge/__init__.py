@@ -1,11 +1,12 @@
 """The problem definition shared by both solvers: bridge parameters, ground motion, the
 solver contract (options, events, response assembly) and the response container."""
-from .contract import DAMPING, EVENT_KINDS, SWITCHING, Event, Solver, SolverOptions
+from .contract import (DAMPING, EVENT_KINDS, SWITCHING, Event, ResolutionError, Solver,
+                       SolverOptions)
 from .motion import GroundMotion, HarmonicMotion, SampledMotion, Segment, dynamic_vh
 from .parameters import ANALYSIS, EXCITATION, VARIANTS, Bridge, assumed, sources, units
 from .records import STANDARD_GRAVITY
 from .response import COLUMNS, Response
 
 __all__ = ["ANALYSIS", "COLUMNS", "DAMPING", "EVENT_KINDS", "EXCITATION", "STANDARD_GRAVITY", "SWITCHING",
-           "VARIANTS", "Bridge", "Event", "GroundMotion", "HarmonicMotion", "Response", "SampledMotion", "Segment", "Solver",
+           "VARIANTS", "Bridge", "Event", "GroundMotion", "HarmonicMotion", "ResolutionError", "Response", "SampledMotion", "Segment", "Solver",
            "SolverOptions", "assumed", "dynamic_vh", "sources", "units"]

@@ -129,6 +129,35 @@ class Solver:
     default_step: Callable[..., float]
 
 
+class ResolutionError(ValueError):
+    """The solver's discretisation cannot resolve the physics asked for, even refined to its
+    stated limit; the message names the limit and what would lift it."""
+
+
+def check_problem(bridge, motion, options: SolverOptions) -> None:
+    """What every solver refuses before it starts: arguments of the wrong type (named, not
+    an AttributeError from inside), and a problem the model does not define.
+
+    With no dead load (gravity = 0) a compression-only bearing carries zero force at rest,
+    so the girder lifts at the first upward ground motion from t = 0, and where it first
+    separates depends only on round-off and on each solver's own tolerance: refused, unless
+    the bearing is bilateral (switching="none")."""
+    from .motion import GroundMotion
+    from .parameters import Bridge
+    if not isinstance(bridge, Bridge):
+        raise TypeError(f"solve(bridge, motion, **options): bridge must be a bridge.Bridge, got "
+                        f"{type(bridge).__name__}")
+    if not isinstance(motion, GroundMotion):
+        raise TypeError(f"solve(bridge, motion, **options): motion must be a "
+                        f"bridge.GroundMotion, got {type(motion).__name__}")
+    if bridge.gravity == 0.0 and options.switching != "none":
+        raise ValueError("Bridge.gravity = 0 with a compression-only bearing (switching="
+                         f"{options.switching!r}): with no dead load the girder rests on the "
+                         "bearing at zero force and lifts at the first upward motion, an "
+                         "instant set by round-off; give gravity > 0, or switching='none' for "
+                         "a bilateral bearing")
+
+
 def assemble_response(solver: str, bridge, motion, options: SolverOptions, dt: float,
                       time: np.ndarray, columns: dict[str, np.ndarray], events: list[Event],
                       **meta) -> Response:

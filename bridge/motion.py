@@ -193,12 +193,14 @@ class GroundMotion:
                              pga, t_end)
 
     @classmethod
-    def from_table(cls, path, units: str = "m/s2", columns=(0, 1, 2), vertical_delay: float = 0.0,
+    def from_table(cls, path, units: str = "m/s2", columns=None, vertical_delay: float = 0.0,
                    pga: float | None = None, t_end: float | None = None) -> "GroundMotion":
         """A motion from a text/CSV table: time [s], horizontal, optional vertical, in `units`
-        ("m/s2", "g", "cm/s2"/"gal", "mm/s2"); the other keywords as in `from_at2`."""
+        ("m/s2", "g", "cm/s2"/"gal", "mm/s2"); `columns` picks them (`bridge.records.
+        read_table`); the other keywords as in `from_at2`."""
         from .records import read_table
-        t, h, v = read_table(path, units=units, columns=tuple(columns))
+        t, h, v = read_table(path, units=units,
+                             columns=None if columns is None else tuple(columns))
         return cls._assemble(float(t[1] - t[0]), h, v, vertical_delay, pga, t_end)
 
     @classmethod
@@ -226,28 +228,44 @@ class GroundMotion:
 
     @classmethod
     def _assemble(cls, dt, h, v, vertical_delay, pga, t_end) -> "GroundMotion":
-        _check_non_negative("vertical_delay", vertical_delay)
-        n = h.size
-        shift = int(round(vertical_delay / dt))
-        length = n + shift
-        if t_end is not None:
-            _check_positive("t_end", t_end)
-            length = max(length, int(math.floor(t_end / dt + 1e-9)) + 1)
-        ag_h = np.zeros(length)
-        ag_h[:n] = h
-        ag_v = np.zeros(length)
-        if v is not None:
-            m = min(v.size, length - shift)
-            ag_v[shift:shift + m] = v[:m]
+        """Two components sampled at dt [s] into one motion: the vertical `vertical_delay`
+        [s] later, the shorter component padded with zeros to the longer one (nothing of
+        either is cut), both scaled to the horizontal `pga` [m/s2], cut at `t_end` [s] or
+        padded with zeros (free vibration) up to it. A delay of a whole number of samples
+        shifts the vertical samples; any other delay puts the vertical on its own time axis,
+        which both solvers follow exactly (the motion is linear between samples)."""
+        delay = _check_non_negative("vertical_delay", vertical_delay)
+        v = np.zeros(0) if v is None else v
         if pga is not None:
-            _check_positive("pga", pga)
-            factor = pga / np.max(np.abs(ag_h))
-            ag_h, ag_v = ag_h * factor, ag_v * factor
-        return cls.sampled(dt * np.arange(length), ag_h, ag_v)
+            pga = _check_positive("pga", pga)
+            peak = float(np.max(np.abs(h)))
+            if peak == 0.0:
+                raise ValueError("GroundMotion.pga: the horizontal component is zero everywhere, "
+                                 "so it cannot be scaled to a peak")
+            h, v = h * (pga / peak), v * (pga / peak)
+        shift = delay / dt
+        whole = abs(shift - round(shift)) <= 1e-9 * max(1.0, shift)
+        offset = round(shift) * dt if whole else delay
+        record_end = max((h.size - 1) * dt, offset + (v.size - 1) * dt if v.size else 0.0)
+        end = record_end if t_end is None else _check_positive("t_end", t_end)
+        cover = int(math.ceil(end / dt - 1e-9)) + 1          # samples up to t_end, or past it
+        if whole:
+            k = int(round(shift))
+            n = max(cover, h.size, k + v.size)
+            ag_v = np.zeros(n)
+            ag_v[k:k + v.size] = v
+            return SampledMotion(t_end=float(end), time=dt * np.arange(n), ag_h=_padded(h, n),
+                                 ag_v=ag_v)
+        n = max(cover, h.size)
+        m = max(v.size, int(math.ceil((end - offset) / dt - 1e-9)) + 1)
+        return SampledMotion(t_end=float(end), time=dt * np.arange(n), ag_h=_padded(h, n),
+                             ag_v=np.concatenate([[0.0], _padded(v, m)]),
+                             vertical_time=np.concatenate([[0.0], offset + dt * np.arange(m)]))
 
     # ---- evaluation (the interface) ---------------------------------------------------
     def segments(self, direction: Direction) -> list[Segment]:
-        """The component as closed-form pieces covering [0, t_end] (zero pieces omitted)."""
+        """The component as closed-form pieces covering [0, t_end] (zero pieces omitted; a
+        record's last piece may reach past t_end, where the analysis stops)."""
         raise NotImplementedError
 
     def has(self, direction: Direction) -> bool:
@@ -288,6 +306,13 @@ class GroundMotion:
         for seg in self.segments(direction):
             pts.update((seg.t0, seg.t1))
         return np.array(sorted(p for p in pts if 0.0 <= p <= self.t_end))
+
+
+def _padded(values: np.ndarray, n: int) -> np.ndarray:
+    """`values` followed by zeros to n samples (never shorter)."""
+    out = np.zeros(max(n, values.size))
+    out[:values.size] = values
+    return out
 
 
 def _check_direction(direction) -> None:
@@ -348,30 +373,40 @@ class SampledMotion(GroundMotion):
     """A record, linear between samples; build it with `GroundMotion.sampled` or a reader.
 
     time : sample times [s] from 0; ag_h, ag_v : horizontal and vertical accelerations at
-    them [m/s2]. Equality is identity (the arrays are not compared); `describe` carries a
-    digest of the samples for cache keys.
+    them [m/s2]; vertical_time : the vertical's own sample times [s] when it is delayed by a
+    fraction of a sample (None: `time`). The analysis ends at t_end [s], which may cut a
+    record short of its last sample. Equality is identity (the arrays are not compared);
+    `describe` carries a digest of the samples for cache keys.
     """
 
     kind: ClassVar[str] = "sampled"
     time: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     ag_h: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     ag_v: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    vertical_time: np.ndarray | None = field(default=None, repr=False)
 
     def _samples(self, direction: Direction) -> np.ndarray:
         return self.ag_h if direction == "horizontal" else self.ag_v
+
+    def times(self, direction: Direction) -> np.ndarray:
+        """The sample times [s] of one component (the vertical's own after a sub-sample
+        delay, `time` otherwise)."""
+        if direction == "vertical" and self.vertical_time is not None:
+            return self.vertical_time
+        return self.time
 
     def has(self, direction: Direction) -> bool:
         return bool(np.any(self._samples(direction) != 0.0))
 
     def segments(self, direction: Direction) -> list[Segment]:
         _check_direction(direction)
-        values = self._samples(direction)
-        slopes = np.diff(values) / np.diff(self.time)
+        values, time = self._samples(direction), self.times(direction)
+        slopes = np.diff(values) / np.diff(time)
         return [Segment(float(t0), float(t1), float(v0), float(s))
-                for t0, t1, v0, s in zip(self.time[:-1], self.time[1:], values[:-1], slopes)]
+                for t0, t1, v0, s in zip(time[:-1], time[1:], values[:-1], slopes)]
 
     def _final(self, direction: Direction) -> float:
-        return float(self._samples(direction)[-1])
+        return float(np.interp(self.t_end, self.times(direction), self._samples(direction)))
 
     def default_dt(self) -> float:
         """The (smallest) sample interval [s]."""
@@ -379,11 +414,12 @@ class SampledMotion(GroundMotion):
 
     def samples(self, direction: Direction, grid: np.ndarray):
         # linear between samples, so the samples themselves are the exact representation
-        return self.time, self._samples(direction)
+        return self.times(direction), self._samples(direction)
 
     def describe(self) -> dict:
         digest = hashlib.sha256(b"".join(np.ascontiguousarray(a, dtype=float).tobytes()
-                                         for a in (self.time, self.ag_h, self.ag_v)))
+                                         for a in (self.time, self.ag_h, self.ag_v,
+                                                   self.times("vertical"))))
         return {"kind": "sampled", "samples": int(self.time.size), "t_end_s": self.t_end,
                 "pga_h_m_s2": float(np.max(np.abs(self.ag_h))),
                 "pga_v_m_s2": float(np.max(np.abs(self.ag_v))),

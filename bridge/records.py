@@ -28,8 +28,46 @@ _NEW = re.compile(r"NPTS\s*=\s*(\d+)\s*,\s*DT\s*=\s*([0-9.eE+-]+)", re.IGNORECAS
 _OLD = re.compile(r"^\s*(\d+)\s+([0-9.eE+-]+)\s+NPTS", re.IGNORECASE)
 
 
+#: Sample intervals [s] an accelerogram can plausibly have: a step outside is refused (DT in
+#: ms, or a column of sample numbers read as seconds, are the usual causes).
+PLAUSIBLE_DT_S = (1e-4, 0.1)
+
+
 class RecordError(ValueError):
     """A record file that cannot be read as it claims to be; the message names file and line."""
+
+
+def _lines(path: Path, free_text: int = 0) -> list[str]:
+    """The text lines of a record file. The first `free_text` lines (an AT2 title) may be in
+    any 8-bit encoding; every other line must be text (UTF-8), or the file is refused with
+    the line of the first byte that is not."""
+    data = path.read_bytes()
+    if b"\0" in data:
+        line = data[:data.index(b"\0")].count(b"\n") + 1
+        raise RecordError(f"{path}: line {line}: a NUL byte: this is a binary file, not a record")
+    raw = data.split(b"\n")
+    out = []
+    for number, chunk in enumerate(raw, start=1):
+        try:
+            out.append(chunk.decode("utf-8"))
+        except UnicodeDecodeError as err:
+            if number <= free_text:
+                out.append(chunk.decode("latin-1"))
+                continue
+            raise RecordError(f"{path}: line {number}: byte 0x{chunk[err.start]:02x} is not "
+                              "text (UTF-8): not a record file, or one in another encoding"
+                              ) from None
+    if out and out[-1] == "":
+        out.pop()
+    return [line.rstrip("\r") for line in out]
+
+
+def _check_dt(dt: float, path: Path, line_no: int) -> None:
+    low, high = PLAUSIBLE_DT_S
+    if not low <= dt <= high:
+        raise RecordError(f"{path}: line {line_no}: a time step of {dt:g} s is outside the "
+                          f"plausible range {low:g}-{high:g} s of an accelerogram (times in "
+                          "ms, or sample numbers, read as seconds?)")
 
 
 @dataclass(frozen=True)
@@ -61,7 +99,7 @@ def _numbers(text: str, path: Path, line_no: int) -> list[float]:
 def read_at2(path) -> Record:
     """Read a PEER NGA `.AT2` file (values in g) into SI units."""
     path = Path(path)
-    lines = path.read_text().splitlines()
+    lines = _lines(path, free_text=2)
     if len(lines) < 4:
         raise RecordError(f"{path}: an AT2 file has 4 header lines, this one has {len(lines)} lines")
     if not re.search(r"UNITS\s+OF\s+G\b", lines[2].upper()):
@@ -74,6 +112,7 @@ def read_at2(path) -> Record:
     npts, dt = int(match.group(1)), float(match.group(2))
     if npts < 2 or not dt > 0.0:
         raise RecordError(f"{path}: line 4: NPTS = {npts} and DT = {dt} are not a record")
+    _check_dt(dt, path, 4)
     values: list[float] = []
     for number, line in enumerate(lines[4:], start=5):
         values += _numbers(line, path, number)
@@ -96,17 +135,22 @@ def write_at2(path, dt: float, accel, title: str = "synthetic record") -> Path:
     return path
 
 
-def read_table(path, units: str = "m/s2", columns: tuple[int, ...] = (0, 1, 2)):
+def read_table(path, units: str = "m/s2", columns: tuple[int, ...] | None = None):
     """Read a whitespace- or comma-separated table: time [s], horizontal, optional vertical.
 
+    columns : the 0-based columns of (time, horizontal[, vertical]); by default (0, 1) and
+        column 2 as the vertical where the table has one. A column asked for that a line
+        does not have is refused with the line named.
     Lines starting with '#' and a first non-numeric line (a header) are skipped. Returns
     (time [s], horizontal [m/s2], vertical [m/s2] or None).
     """
     path = Path(path)
+    explicit = columns is not None
+    columns = tuple(columns) if explicit else (0, 1, 2)
     if units not in UNITS:
         raise RecordError(f"{path}: units must be one of {sorted(UNITS)}, got {units!r}")
     rows, first = [], None
-    for number, line in enumerate(path.read_text().splitlines(), start=1):
+    for number, line in enumerate(_lines(path), start=1):
         text = line.strip()
         if not text or text.startswith("#"):
             continue
@@ -118,6 +162,9 @@ def read_table(path, units: str = "m/s2", columns: tuple[int, ...] = (0, 1, 2)):
         if len(values) < max(columns[:2]) + 1:
             raise RecordError(f"{path}: line {number}: {len(values)} columns, need at least "
                               f"{max(columns[:2]) + 1}")
+        if explicit and len(columns) > 2 and len(values) <= columns[2]:
+            raise RecordError(f"{path}: line {number}: {len(values)} columns, but column "
+                              f"{columns[2]} (0-based) is asked for as the vertical component")
         rows.append((number, values))
     if len(rows) < 2:
         raise RecordError(f"{path}: fewer than two data lines")
@@ -134,6 +181,7 @@ def read_table(path, units: str = "m/s2", columns: tuple[int, ...] = (0, 1, 2)):
         i = int(bad[0]) + 1 if bad.size else 1
         raise RecordError(f"{path}: line {rows[i][0]}: time step {steps[i - 1]:.6g} s differs "
                           f"from the first step {steps[0]:.6g} s (non-uniform time steps)")
+    _check_dt(float(steps[0]), path, rows[1][0])
     scale = UNITS[units]
     horizontal = scale * data[:, columns[1]]
     vertical = scale * data[:, columns[2]] if len(columns) > 2 and width > columns[2] else None

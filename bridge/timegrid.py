@@ -10,6 +10,10 @@ import math
 
 import numpy as np
 
+#: The most output rows a run may ask for (a frame of about 2 GB); `output_times` refuses
+#: more, naming this limit. Raise it here for a longer or finer run.
+MAX_ROWS = 10_000_000
+
 #: The paper's retained set: five modes per state. The output (and OpenSees') step must
 #: resolve all of them whatever the number of modes kept, so that a peak read off the grid
 #: is a peak.
@@ -45,6 +49,16 @@ def default_step(limit: float, motion) -> float:
 
 
 def output_times(t_end: float, dt: float) -> np.ndarray:
-    """The output grid 0, dt, 2 dt, ... <= t_end [s], the same for every solver."""
+    """The output grid 0, dt, 2 dt, ... [s], the same for every solver, ending at t_end
+    itself: when t_end is not a whole number of steps, it is appended as a shorter last
+    step. More than `MAX_ROWS` points are refused."""
+    rows = t_end / dt + 1.0
+    if rows > MAX_ROWS:
+        raise ValueError(f"the output grid would have {rows:.3g} rows (t_end = {t_end:.4g} s at "
+                         f"dt = {dt:.3g} s), over the limit of {MAX_ROWS:.3g} "
+                         "(bridge.timegrid.MAX_ROWS): give a coarser dt or a shorter motion")
     n = int(math.floor(t_end / dt + 1e-9))
-    return dt * np.arange(n + 1)
+    times = dt * np.arange(n + 1)
+    if t_end - times[-1] > 1e-9 * dt:
+        times = np.append(times, t_end)
+    return times

@@ -173,7 +173,7 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ValueError, OSError, RuntimeError) as err:
+    except (ValueError, TypeError, OSError, RuntimeError) as err:
         # a bad input, a missing file, a failed sweep case or a missing optional extra:
         # one line that says which, no traceback
         print(f"error: {err}", file=sys.stderr)

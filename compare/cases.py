@@ -6,6 +6,8 @@ processes (not threads) are the unit of parallelism. Results come back as `Respo
 from __future__ import annotations
 
 import os
+import signal
+import sys
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 
@@ -33,9 +35,18 @@ class Case:
         return solvers.get(self.solver).solve(self.bridge, self.motion, **self.options)
 
 
-def _single_threaded() -> None:
-    """Worker initializer: BLAS with one thread. With one worker per core the libraries'
-    own threads only fight over the cores (on 2 cores, two workers ran slower than one)."""
+def _worker_init() -> None:
+    """Worker initializer: end with the parent, and BLAS with one thread.
+
+    A worker gets SIGTERM when its parent dies (Linux's PR_SET_PDEATHSIG), so a sweep that
+    is killed leaves no process behind. With one worker per core the libraries' own threads
+    only fight over the cores (on 2 cores, two workers ran slower than one)."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGTERM)           # PR_SET_PDEATHSIG = 1
+        if os.getppid() == 1:                   # the parent died before the call
+            os._exit(1)
     from threadpoolctl import threadpool_limits
     threadpool_limits(1)
 
@@ -43,7 +54,7 @@ def _single_threaded() -> None:
 def process_pool(max_workers: int | None = None) -> ProcessPoolExecutor:
     """A pool of worker processes, one per core by default, each with single-threaded BLAS."""
     return ProcessPoolExecutor(max_workers=max_workers or os.cpu_count() or 1,
-                               initializer=_single_threaded)
+                               initializer=_worker_init)
 
 
 def _run(case: Case) -> Response:

@@ -15,6 +15,9 @@ import hashlib
 import itertools
 import json
 import math
+import os
+import re
+import sys
 import tomllib
 from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass, field
@@ -59,6 +62,12 @@ class Sweep:
     variant: str | None = None
 
     def __post_init__(self) -> None:
+        # the name becomes a file name in reports/: it must stay there
+        if not isinstance(self.name, str) or not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]*",
+                                                              self.name):
+            raise ValueError(f"Sweep.name must be letters, digits, '_', '-' or '.', starting "
+                             f"with a letter or digit (it names reports/sweep_NAME.csv), "
+                             f"got {self.name!r}")
         if self.solver not in SOLVERS:
             raise ValueError(f"Sweep.solver must be one of {tuple(SOLVERS)}, "
                              f"got {self.solver!r}")
@@ -77,8 +86,11 @@ class Sweep:
     @classmethod
     def from_toml(cls, path) -> "Sweep":
         """A sweep from a TOML file (the README's "Your own sweep" layout)."""
-        with Path(path).open("rb") as f:
-            spec = tomllib.load(f)
+        try:
+            with Path(path).open("rb") as f:
+                spec = tomllib.load(f)
+        except tomllib.TOMLDecodeError as err:
+            raise ValueError(f"{path}: not a valid TOML file ({err})") from None
         known = {"name", "solver", "variant", "motion", "bridge", "options"}
         unknown = set(spec) - known
         if unknown:
@@ -97,11 +109,14 @@ class Sweep:
     def cases(self) -> list[tuple[dict[str, Any], Case]]:
         """(parameter row, Case) for every combination, in a fixed order. Bad values raise
         the `ValueError` of the class that validates them (Bridge, GroundMotion, Options)."""
+        return list(self.iter_cases())
+
+    def iter_cases(self):
+        """`cases`, one at a time."""
         base = Bridge.baseline(self.variant)
         axes = [("bridge", k, v) for k, v in self.bridge.items()] + \
                [("motion", k, v) for k, v in self.motion.items()] + \
                [("options", k, v) for k, v in self.options.items()]
-        out = []
         for combo in itertools.product(*(values for _, _, values in axes)):
             parts: dict[str, dict] = {"bridge": {}, "motion": {}, "options": {}}
             for (part, name, _), value in zip(axes, combo):
@@ -109,8 +124,7 @@ class Sweep:
             bridge = base.replace(**parts["bridge"]) if parts["bridge"] else base
             motion = GroundMotion.harmonic(**parts["motion"])
             row = {**parts["bridge"], **parts["motion"], **parts["options"]}
-            out.append((row, Case(bridge, motion, self.solver, dict(parts["options"]))))
-        return out
+            yield row, Case(bridge, motion, self.solver, dict(parts["options"]))
 
 
 def summarize(resp: Response) -> dict[str, float]:
@@ -160,8 +174,47 @@ def case_hash(case: Case) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
-def _run_chunk(cases: list[Case]) -> list[dict[str, float]]:
-    return [summarize(case.run()) for case in cases]
+def _run_chunk(cases: list[Case]) -> list[dict[str, float] | str]:
+    """The summaries of `cases`; a case that fails gives its error message instead, so the
+    rest of its chunk still runs."""
+    out = []
+    for case in cases:
+        try:
+            out.append(summarize(case.run()))
+        except Exception as err:                # reported with the case's parameters
+            out.append(f"{type(err).__name__}: {err}")
+    return out
+
+
+class SweepError(RuntimeError):
+    """Some cases of a sweep failed; every other case is computed and cached."""
+
+
+#: the keys every cached row has (an entry without them is invalid and recomputed)
+SUMMARY_KEYS = ("pier_top_y_m", "girder_y_m", "bearing_y_m", "max_contact_force_N",
+                "min_contact_force_N", "pier_base_moment_N_m", "shear_key_force_N",
+                "dcr_moment", "dcr_moment_axial", "dcr_shear_key", "separations",
+                "first_separation_s", "collisions", "first_impact_s")
+
+
+def read_cached(path: Path) -> dict | None:
+    """A cached row, or None if the file is missing, empty, truncated or incomplete."""
+    try:
+        row = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(row, dict) or any(key not in row for key in SUMMARY_KEYS):
+        return None
+    if not all(value is None or isinstance(value, (int, float)) for value in row.values()):
+        return None
+    return {k: float("nan") if v is None else v for k, v in row.items()}
+
+
+def write_cached(path: Path, row: dict) -> None:
+    """Write a cached row atomically: a reader sees the old file or the whole new one."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(row, default=_json_default))
+    os.replace(tmp, path)
 
 
 def dask_executor(address: str) -> Executor:
@@ -180,51 +233,103 @@ def run(sweep: Sweep | list[tuple[dict, Case]], executor: Executor | None = None
     """The tidy table of a sweep: one row a case, its parameters, then `summarize` columns.
 
     executor : where the cases run; default a process pool on all cores
-    cache : directory of cached rows (None: no cache); rows found there are not recomputed
+    cache : directory of cached rows (None: no cache); rows found there are not recomputed,
+        and each row is cached as soon as its case finishes
     chunk : cases per submitted task
+
+    Raises `SweepError` naming every failed case with its parameters, after all the other
+    cases have run and been cached (a rerun computes only what is missing).
     """
-    items = sweep.cases() if isinstance(sweep, Sweep) else list(sweep)
-    hashes = [case_hash(case) for _, case in items]
+    items, hashes = _prepare(sweep, progress)
     results: dict[int, dict] = {}
     if cache is not None:
         cache = Path(cache)
         cache.mkdir(parents=True, exist_ok=True)
-        for i, h in enumerate(hashes):
-            path = cache / f"{h}.json"
-            if path.exists():
-                results[i] = json.loads(path.read_text())
+        results = _from_cache(cache, hashes)
     todo = [i for i in range(len(items)) if i not in results]
+    failed: dict[int, str] = {}
     if todo:
         own = executor is None
         pool = executor or process_pool()
-        # OpenSees cases one a task and first, so the pool is not left with a long one at the
-        # end; the fast analytic ones in chunks
-        slow = [[i] for i in todo if items[i][1].solver in SLOW]
-        fast = [i for i in todo if items[i][1].solver not in SLOW]
-        chunks = slow + [fast[k:k + chunk] for k in range(0, len(fast), chunk)]
         try:
-            futures = {pool.submit(_run_chunk, [items[i][1] for i in c]): c for c in chunks}
-            with tqdm(total=len(items), initial=len(items) - len(todo), disable=not progress,
-                      desc=getattr(sweep, "name", "sweep"), unit="case") as bar:
-                for future in as_completed(futures):
-                    try:
-                        summaries = future.result()
-                    except Exception as err:
-                        cases = [items[i][0] for i in futures[future]]
-                        raise RuntimeError(f"a sweep case failed ({type(err).__name__}: {err}); "
-                                           f"its chunk held the cases {cases}") from err
-                    for i, summary in zip(futures[future], summaries):
-                        results[i] = summary
-                        if cache is not None:
-                            (cache / f"{hashes[i]}.json").write_text(
-                                json.dumps(summary, default=_json_default))
-                    bar.update(len(futures[future]))
+            _compute(items, todo, pool, chunk, progress, getattr(sweep, "name", "sweep"),
+                     lambda i, row: _keep(i, row, results, failed, cache, hashes))
         finally:
             if own:
-                pool.shutdown()
+                pool.shutdown(cancel_futures=True)
+    if failed:
+        lines = [f"{items[i][0]}: {message}" for i, message in sorted(failed.items())]
+        shown = "\n  ".join(lines[:10]) + (f"\n  ... and {len(lines) - 10} more"
+                                            if len(lines) > 10 else "")
+        raise SweepError(f"{len(failed)} of {len(items)} sweep cases failed (the other "
+                         f"{len(items) - len(failed)} are computed"
+                         f"{' and cached' if cache is not None else ''}):\n  {shown}")
     rows = [{**items[i][0], "solver": items[i][1].solver, **results[i]}
             for i in range(len(items))]
     return pd.DataFrame(rows)
+
+
+def _prepare(sweep, progress: bool) -> tuple[list, list[str]]:
+    """The (parameters, Case) items and their cache keys, with progress from the start."""
+    total = sweep.size if isinstance(sweep, Sweep) else len(sweep)
+    source = sweep.iter_cases() if isinstance(sweep, Sweep) else sweep
+    name = getattr(sweep, "name", "sweep")
+    with tqdm(total=total, desc=f"{name}: preparing", disable=not progress or total < 1000,
+              unit="case") as bar:
+        items, hashes = [], []
+        for item in source:
+            items.append(item)
+            hashes.append(case_hash(item[1]))
+            bar.update()
+    return items, hashes
+
+
+def _from_cache(cache: Path, hashes: list[str]) -> dict[int, dict]:
+    """The rows already cached; an invalid entry is left out (recomputed) and said once."""
+    found, invalid = {}, []
+    for i, h in enumerate(hashes):
+        path = cache / f"{h}.json"
+        if not path.exists():
+            continue
+        row = read_cached(path)
+        if row is None:
+            invalid.append(path)
+        else:
+            found[i] = row
+    if invalid:
+        print(f"sweep cache: {len(invalid)} invalid entr{'y' if len(invalid) == 1 else 'ies'} "
+              f"(empty, truncated or incomplete) recomputed, e.g. {invalid[0]}", file=sys.stderr)
+    return found
+
+
+def _keep(i: int, row, results: dict, failed: dict, cache: Path | None, hashes) -> None:
+    if isinstance(row, str):
+        failed[i] = row
+        return
+    results[i] = row
+    if cache is not None:
+        write_cached(cache / f"{hashes[i]}.json", row)
+
+
+def _compute(items, todo: list[int], pool: Executor, chunk: int, progress: bool, name: str,
+             keep) -> None:
+    """Run the cases `todo` on `pool`, calling keep(i, row or error message) as each ends.
+    Slow solvers' cases go one a task and first, so the pool is not left with a long one
+    at the end; the fast ones in chunks."""
+    slow = [[i] for i in todo if items[i][1].solver in SLOW]
+    fast = [i for i in todo if items[i][1].solver not in SLOW]
+    chunks = slow + [fast[k:k + chunk] for k in range(0, len(fast), chunk)]
+    futures = {pool.submit(_run_chunk, [items[i][1] for i in c]): c for c in chunks}
+    with tqdm(total=len(items), initial=len(items) - len(todo), disable=not progress,
+              desc=name, unit="case") as bar:
+        for future in as_completed(futures):
+            try:
+                rows = future.result()
+            except Exception as err:          # the worker itself died (not one case)
+                rows = [f"{type(err).__name__}: {err}"] * len(futures[future])
+            for i, row in zip(futures[future], rows):
+                keep(i, row)
+            bar.update(len(futures[future]))
 
 
 def _json_default(x):

@@ -108,3 +108,27 @@ def periods(bridge, direction: str, state: str, n: int = 5, **mesh) -> np.ndarra
     result = modes(bridge, direction, state, n, Mesh(**mesh))
     ops.wipe()
     return result.periods
+
+
+def contact_period(bridge, mesh: Mesh) -> float:
+    """The period [s] of the vertical contact dynamics at the bearing: 2 pi / omega_c, with
+    omega_c^2 the mean of the contact-state modes' omega_k^2 weighted by each mode's share
+    of the static bearing flexibility, b_k^2 / (m_k omega_k^2) (b_k the mode's vertical
+    bearing deformation, m_k its modal mass). All modes of the model take part: a stiff
+    bearing puts its contact mode at the top of the spectrum. It matches the analytic
+    model's (369 / 1150 / 3700 rad/s at K_z = 2e9 / 2e10 / 2e11 N/m)."""
+    model = build(bridge, mesh, bearing=True)
+    nodes = list(model.node_mass)
+    mass = np.array([model.node_mass[n] for n in nodes])
+    lam = np.asarray(ops.eigen("-fullGenLapack", 6 * len(nodes)), dtype=float)
+    omega2 = np.abs(lam)
+    weights = np.zeros(lam.size)
+    for k in range(1, lam.size + 1):
+        vec = np.array([ops.nodeEigenvector(n, k)[:3] for n in nodes])
+        modal_mass = float((mass[:, None] * vec**2).sum())
+        b = ops.nodeEigenvector(model.girder_mid, k)[2] - ops.nodeEigenvector(model.pier_top, k)[2]
+        if modal_mass > 0.0 and omega2[k - 1] > 0.0:
+            weights[k - 1] = b * b / (modal_mass * omega2[k - 1])
+    ops.wipe()
+    omega_c = math.sqrt(float(weights @ omega2) / float(weights.sum()))
+    return 2.0 * math.pi / omega_c

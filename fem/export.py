@@ -15,6 +15,7 @@ from pathlib import Path
 import openseespy.opensees as ops
 
 from bridge import contract
+from bridge.contract import check_problem
 
 from . import eigen, model as model_module, solver, stepping
 from .model import PARAMETERS, P_KEY_E, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, apply_gravity, build
@@ -92,6 +93,7 @@ def export_script(bridge, motion, path, **options) -> Path:
     `<path stem>.csv` beside itself. Returns the path of the script.
     """
     opts = solver.Options.from_keywords(options)
+    check_problem(bridge, motion, opts)
     path = Path(path)
     plan = solver.Plan.of(bridge, motion, opts)
     recorder = _Recorder()
@@ -137,7 +139,7 @@ def export_script(bridge, motion, path, **options) -> Path:
         model_ns, bridge_ns, "",
         *recorder.lines, "",
         "# ---- the transient analysis ----",
-        f"T_OUT = {plan.dt!r} * np.arange({plan.t_out.size})",
+        f"T_OUT = np.array({plan.t_out.tolist()!r})",
         f"cols = run_transient(STEPPER, T_OUT, {plan.substeps}, static_z)",
         "for name in ('girder_y', 'pier_top_y', 'contact_force', 'pier_base_moment'):",
         "    print(f'peak {name}: {np.max(np.abs(cols[name])):.6g}')",

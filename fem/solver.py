@@ -19,11 +19,12 @@ import numpy as np
 import openseespy.opensees as ops
 
 from bridge import GroundMotion, Response, checks
-from bridge.contract import Solver, SolverOptions, assemble_response
+from bridge.contract import (ResolutionError, Solver, SolverOptions, assemble_response,
+                             check_problem)
 from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 
-from .eigen import modes as fe_modes
+from .eigen import contact_period, modes as fe_modes
 from .model import BEARINGS, Mesh, apply_gravity, build
 from .stepping import Stepper, run_transient
 
@@ -89,7 +90,8 @@ class Plan:
     """The time grids and derived constants of one run (shared with `fem.export`).
 
     dt : output step [s]; t_out : output times [s]; substeps : analysis steps per output
-    step; series_grid : times [s] at which a harmonic motion is sampled; dashpot [N s/m].
+    step; series_grid : times [s] at which a harmonic motion is sampled; dashpot [N s/m];
+    converged : the resolution verdict (`analysis_step`).
     """
 
     dt: float
@@ -97,6 +99,7 @@ class Plan:
     substeps: int
     series_grid: np.ndarray
     dashpot: float
+    converged: dict
 
     @classmethod
     def of(cls, bridge, motion: GroundMotion, opts: Options) -> "Plan":
@@ -104,15 +107,59 @@ class Plan:
         dt = opts.dt if opts.dt is not None else _default_step(limit, motion)
         check_step(limit, motion, dt)
         check_step(limit, motion, opts.max_step, "max_step")
-        substeps = max(1, math.ceil(dt / opts.max_step - 1e-9))
+        step, converged = analysis_step(bridge, motion, opts)
+        substeps = max(1, math.ceil(dt / step - 1e-9))
         dashpot = bearing_dashpot(bridge, opts.mesh) if opts.damping == "dashpot" else 0.0
         return cls(dt, output_times(motion.t_end, dt), substeps,
-                   output_times(motion.t_end, dt / substeps), dashpot)
+                   output_times(motion.t_end, dt / substeps), dashpot, converged)
 
     def stepper(self, bridge, model, opts: Options) -> Stepper:
         return Stepper(bridge, model, opts.switching,
                        bridge.bearing_damping_ratio if opts.damping == "modal" else None,
                        self.dashpot, opts.modal_count, opts.max_halvings)
+
+
+#: Newmark steps per period of the contact dynamics: the average-acceleration rule's period
+#: error is (omega h)^2 / 12, under 1 % at 20 steps a period.
+STEPS_PER_CONTACT_PERIOD = 20
+#: The most analysis steps a run may take; more are refused, naming this limit.
+MAX_ANALYSIS_STEPS = 2_000_000
+
+
+@lru_cache(maxsize=64)
+def _contact_period(bridge, mesh: Mesh) -> float:
+    return contact_period(bridge, mesh)
+
+
+def analysis_step(bridge, motion: GroundMotion, opts: Options) -> tuple[float, dict]:
+    """The analysis step [s] and its verdict: `max_step`, refined where the landings need it.
+
+    Each landing is an impact whose force rises and falls over about half the period of the
+    contact dynamics (`fem.eigen.contact_period`); at 20 steps a period Newmark resolves it.
+    A stiff bearing (K_z = 2e11 N/m: 1.7 ms) needs a step below the default 2.5e-4 s: the
+    step is refined automatically, and a run that would need more than
+    `MAX_ANALYSIS_STEPS` steps is refused. A linear vertical model (switching="none") has
+    no landings."""
+    if opts.switching == "none":
+        return opts.max_step, {"verdict": True, "analysis_step_s": opts.max_step,
+                               "reason": "linear vertical model (no landings)"}
+    period = _contact_period(bridge, opts.mesh)
+    needed = period / STEPS_PER_CONTACT_PERIOD
+    step = min(opts.max_step, needed)
+    steps = motion.t_end / step
+    if steps > MAX_ANALYSIS_STEPS:
+        raise ResolutionError(
+            f"the landings need an analysis step of {needed:.3g} s (a twentieth of the "
+            f"{period:.3g} s contact period at K_z = {bridge.bearing_kz:.3g} N/m), "
+            f"{steps:.3g} steps over {motion.t_end:g} s, over the limit of "
+            f"{MAX_ANALYSIS_STEPS:.3g} (fem.solver.MAX_ANALYSIS_STEPS): use a softer bearing "
+            "or a shorter motion")
+    refined = step < opts.max_step
+    return step, {"verdict": True, "analysis_step_s": step, "contact_period_s": period,
+                  "reason": (f"analysis step refined from max_step = {opts.max_step:g} s to "
+                             f"{step:.3g} s, a twentieth of the {period:.3g} s contact period"
+                             if refined else f"max_step = {opts.max_step:g} s resolves the "
+                             f"{period:.3g} s contact period ({period / step:.0f} steps)")}
 
 
 @lru_cache(maxsize=64)
@@ -179,6 +226,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     """
     opts = Options.from_keywords(options)
     start = _time.perf_counter()
+    check_problem(bridge, motion, opts)
     plan = Plan.of(bridge, motion, opts)
     model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot,
                   shear_keys=opts.shear_keys, bearing_kind=opts.bearing, friction=opts.friction)
@@ -194,7 +242,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         bearing_dashpot_N_s_per_m=plan.dashpot,
         static_contact_force_N=float(cols["contact_force"][0]),
         stepping={**stepper.summary(), "substeps": plan.substeps,
-                  "analysis_step_s": plan.dt / plan.substeps},
+                  "analysis_step_s": plan.dt / plan.substeps}, converged=plan.converged,
         wall_time_s=_time.perf_counter() - start, **damping_info)
 
 

@@ -263,8 +263,8 @@ COLUMNS = ("girder_y", "pier_top_y", "girder_z", "pier_top_z", "contact_force",
 
 
 def run_transient(stepper: Stepper, t_out, substeps: int, static_z) -> dict:
-    """Step the domain over the output grid `t_out` [s] with `substeps` steps per output
-    step; returns the recorded columns (SI), "state" and "coupling"."""
+    """Step the domain over the output grid `t_out` [s] (uniform but for a shorter last
+    step) with `substeps` steps per output step; returns the recorded columns (SI), "state" and "coupling"."""
     model = stepper.model
     n = len(t_out)
     cols = {k: np.empty(n) for k in COLUMNS}
@@ -287,8 +287,12 @@ def run_transient(stepper: Stepper, t_out, substeps: int, static_z) -> dict:
     record(0)
     h = (t_out[1] - t_out[0]) / substeps if n > 1 else 0.0
     for i in range(1, n):
+        span = t_out[i] - t_out[i - 1]
+        # the nominal step wherever the grid is uniform (the factorised operator is reused);
+        # a shorter last step where t_end is not a whole number of steps
+        step = h if abs(span - h * substeps) <= 1e-9 * span else span / substeps
         for k in range(substeps):
-            stepper.advance(t_out[i - 1] + k * h, h)
+            stepper.advance(t_out[i - 1] + k * step, step)
         record(i)
     return {**cols, "state": np.array(state, dtype=object),
             "coupling": np.array(coupling, dtype=object)}

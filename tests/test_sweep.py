@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from compare.__main__ import main
-from compare.sweep import Sweep, case_hash, run
+from compare.sweep import Sweep, SweepError, case_hash, run
 
 GRID = Sweep("test", motion={"period": [0.1, 0.4], "vh": [0.65, 0.0]},
              bridge={"span": [35.0, 40.0]}, options={"switching": ["full"]})
@@ -93,6 +93,6 @@ def test_a_failing_case_is_named(tmp_path):
     bad = Sweep("bad", motion={"period": [0.2], "t_end": [0.0005]},
                 options={"dt": [0.001]})
     with ThreadPoolExecutor(max_workers=1) as pool, \
-            pytest.raises(RuntimeError, match=r"a sweep case failed \(ValueError: the motion "
-                                              r"ends at t_end = 0\.0005 s.*'t_end': 0\.0005"):
+            pytest.raises(SweepError, match=r"(?s)1 of 1 sweep cases failed.*'t_end': 0\.0005.*"
+                                            r"ValueError: the motion ends at t_end = 0\.0005 s"):
         run(bad, executor=pool, cache=None, progress=False)
