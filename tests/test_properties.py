@@ -145,3 +145,96 @@ def test_undamped_energy_is_constant_between_switches(bridge, period):
         inside = energy.loc[a + 1e-9:b - 1e-9].to_numpy()
         if inside.size > 1:
             assert np.ptp(inside) <= 1e-8 * scale
+
+
+# ---- records and stiff bearings (issue 13) -------------------------------------------------
+records = st.builds(
+    lambda n_h, n_v, dt, delay, seed: (n_h, n_v, dt, delay, seed),
+    # the step as an AT2 file states it: DT to 7 decimals
+    n_h=st.integers(5, 120), n_v=st.integers(5, 120),
+    dt=st.floats(0.002, 0.02).map(lambda x: round(x, 7)),
+    delay=st.floats(0.0, 0.05), seed=st.integers(0, 2**16))
+
+
+def _record(n_h, n_v, dt, delay, seed, scale=3.0):
+    """A random two-component record written as AT2 files, read back as a motion."""
+    import tempfile
+    from pathlib import Path
+
+    from bridge.records import write_at2
+    rng = np.random.default_rng(seed)
+    h, v = scale * rng.normal(size=n_h), scale * rng.normal(size=n_v)
+    h[0] = v[0] = 0.0
+    folder = Path(tempfile.mkdtemp())
+    motion = GroundMotion.from_at2(write_at2(folder / "h.AT2", dt, h),
+                                   write_at2(folder / "v.AT2", dt, v), vertical_delay=delay)
+    # AT2 keeps 10 digits: compare against what was written
+    return motion, h, v
+
+
+@FAST
+@given(records)
+def test_a_record_is_followed_exactly_whatever_its_lengths_and_delay(rec):
+    n_h, n_v, dt, delay, seed = rec
+    motion, h, v = _record(*rec)
+    end = max((n_h - 1) * dt, delay + (n_v - 1) * dt)
+    assert motion.t_end == pytest.approx(end, rel=1e-9, abs=1e-9 * dt)
+    t = np.linspace(0.0, motion.t_end, 997)
+
+    def padded(start, values):
+        """A component on its own samples, then zero one sample later (linear between)."""
+        own = start + dt * np.arange(values.size + 1)
+        return lambda x: np.interp(x, own, np.append(values, 0.0), right=0.0)
+
+    np.testing.assert_allclose(motion.acceleration("horizontal", t), padded(0.0, h)(t),
+                               atol=1e-8 * np.abs(h).max())
+    after = t >= delay
+    np.testing.assert_allclose(motion.acceleration("vertical", t[after]),
+                               padded(delay, v)(t[after]), atol=1e-8 * np.abs(v).max())
+    resp = analytic.solve(BASE, motion, switching="none", n_modes=3)
+    assert resp.time[-1] == pytest.approx(motion.t_end, abs=1e-12)
+    assert np.all(np.isfinite(resp.frame.girder_y.to_numpy()))
+
+
+@settings(max_examples=max(2, EXAMPLES // 5), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(records)
+def test_both_solvers_agree_on_a_random_record(rec):
+    """Matched models on a random record: the Table 1 tolerances (pier top 2 %, girder and
+    bearing 5 %), or a refusal by either solver that names its limit."""
+    import fem
+    from bridge import ResolutionError
+    motion, _, _ = _record(*rec, scale=2.0)
+    try:
+        an = analytic.solve(BASE, motion)
+        fe = fem.solve(BASE, motion)
+    except ResolutionError as err:
+        assert "limit" in str(err) or "MAX_" in str(err)
+        return
+    for column, tol in (("pier_top_y", 0.02), ("girder_y", 0.05), ("bearing_y", 0.05)):
+        assert fe.peak(column) == pytest.approx(an.peak(column), rel=tol), column
+
+
+@FAST
+@given(st.floats(9.0, 12.0))
+def test_both_solvers_see_the_same_contact_dynamics(log_kz):
+    """Over stiff bearings (K_z = 1e9-1e12 N/m) the two solvers' periods of the contact
+    dynamics (the flexibility-weighted mean of each model's own modes) agree within 5 %, so
+    their resolution checks judge the same physics; OpenSees' step resolves it or the run
+    is refused."""
+    import fem
+    from analytic.basis import state_modes
+    from bridge import ResolutionError
+    bridge = BASE.replace(bearing_kz=10.0**log_kz)
+    exact = 2 * np.pi / analytic.periods(bridge, "vertical", "contact", 60)
+    modes = state_modes(bridge, "vertical", "contact", 60)
+    is_exact = np.array([np.min(np.abs(w / exact - 1)) < 1e-6 for w in modes.omega])
+    flex = (modes.bearing**2 / modes.omega**2)[is_exact]
+    omega_c = np.sqrt(np.sum(flex * modes.omega[is_exact] ** 2) / np.sum(flex))
+    try:
+        plan = fem.solver.Plan.of(bridge, GroundMotion.harmonic(0.2, t_end=0.5), fem.Options())
+    except ResolutionError as err:
+        assert "MAX_ANALYSIS_STEPS" in str(err)
+        return
+    assert plan.converged["contact_period_s"] == pytest.approx(2 * np.pi / omega_c, rel=0.05)
+    assert plan.dt / plan.substeps <= plan.converged["contact_period_s"] / 20 * (1 + 1e-9)
