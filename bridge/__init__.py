@@ -7,6 +7,7 @@ from .parameters import ANALYSIS, EXCITATION, VARIANTS, Bridge, assumed, sources
 from .records import STANDARD_GRAVITY
 from .response import COLUMNS, Response
 
-__all__ = ["ANALYSIS", "COLUMNS", "DAMPING", "EVENT_KINDS", "EXCITATION", "STANDARD_GRAVITY", "SWITCHING",
-           "VARIANTS", "Bridge", "Event", "GroundMotion", "HarmonicMotion", "ResolutionError", "Response", "SampledMotion", "Segment", "Solver",
-           "SolverOptions", "assumed", "dynamic_vh", "sources", "units"]
+__all__ = ["ANALYSIS", "COLUMNS", "DAMPING", "EVENT_KINDS", "EXCITATION", "STANDARD_GRAVITY",
+           "SWITCHING", "VARIANTS", "Bridge", "Event", "GroundMotion", "HarmonicMotion",
+           "ResolutionError", "Response", "SampledMotion", "Segment", "Solver", "SolverOptions",
+           "assumed", "dynamic_vh", "sources", "units"]

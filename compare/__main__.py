@@ -17,7 +17,7 @@ def _bridge(args) -> Bridge:
 def cmd_verify(args) -> int:
     from . import report, verify
     result = verify.run(_bridge(args), progress=not args.quiet, exact_pct=args.exact,
-                        acceptable_pct=args.acceptable,
+                        acceptable_pct=args.acceptable, cache=_response_cache(args),
                         command="python -m compare verify" + (f" --variant {args.variant}"
                                                               if args.variant else ""))
     print(f"wrote {report.REPORTS / 'table1.md'}")
@@ -26,6 +26,11 @@ def cmd_verify(args) -> int:
             print(f"failed: {line}", file=sys.stderr)
         return 1
     return 0
+
+
+def _response_cache(args):
+    from .cache import DEFAULT_CACHE
+    return None if args.no_cache else DEFAULT_CACHE / "responses"
 
 
 def cmd_case(args) -> int:
@@ -62,7 +67,7 @@ def _executor(args):
 
 
 def _cache(args):
-    from .sweep import DEFAULT_CACHE
+    from .cache import DEFAULT_CACHE
     return None if args.no_cache else DEFAULT_CACHE
 
 
@@ -104,6 +109,9 @@ def _add_verify(sub) -> None:
                    help="largest |peak difference| [%%] called 'acceptable' "
                    f"(default {gates.ACCEPTABLE_PCT:g})")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--no-cache", action="store_true",
+                   help="recompute every case (default: reuse reports/.cache/responses, keyed "
+                   "by the case and its solver's source)")
     p.set_defaults(func=cmd_verify)
 
 

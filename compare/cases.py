@@ -10,6 +10,7 @@ import signal
 import sys
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from tqdm import tqdm
 
@@ -78,20 +79,33 @@ def run_unique(cases: list[Case], **kwargs) -> list[Response]:
 
 
 def run_all(cases: list[Case], progress: bool = True, executor: Executor | None = None,
-            desc: str = "cases") -> list[Response]:
+            desc: str = "cases", cache: Path | None = None) -> list[Response]:
     """Responses of `cases`, in order, computed on `executor` (default: a process pool on all
-    cores). The slow solvers' cases (`compare.solvers.SLOW`) are submitted first so the pool stays busy."""
-    order = sorted(range(len(cases)), key=lambda i: cases[i].solver not in solvers.SLOW)
-    own = executor is None
-    pool = executor or process_pool()
-    try:
-        futures = {pool.submit(_run, cases[i]): i for i in order}
-        results: dict[int, Response] = {}
-        with tqdm(total=len(cases), desc=desc, disable=not progress, unit="case") as bar:
-            for future in as_completed(futures):
-                results[futures[future]] = future.result()
-                bar.update()
-        return [results[i] for i in range(len(cases))]
-    finally:
-        if own:
-            pool.shutdown()
+    cores). The slow solvers' cases (`compare.solvers.SLOW`) are submitted first so the pool
+    stays busy. With a `cache` folder, a case run before with the same inputs and solver
+    source is read back instead, and each new one is stored as it finishes."""
+    from .cache import case_hash, load_responses, store_response
+    hashes = [case_hash(case) for case in cases] if cache is not None else []
+    results: dict[int, Response] = {}
+    if cache is not None:
+        found = load_responses(Path(cache), hashes)
+        results = {i: found[h] for i, h in enumerate(hashes) if h in found}
+    todo = sorted((i for i in range(len(cases)) if i not in results),
+                  key=lambda i: cases[i].solver not in solvers.SLOW)
+    if todo:
+        own = executor is None
+        pool = executor or process_pool()
+        try:
+            futures = {pool.submit(_run, cases[i]): i for i in todo}
+            with tqdm(total=len(cases), initial=len(cases) - len(todo), desc=desc,
+                      disable=not progress, unit="case") as bar:
+                for future in as_completed(futures):
+                    i = futures[future]
+                    results[i] = future.result()
+                    if cache is not None:
+                        store_response(Path(cache), hashes[i], results[i])
+                    bar.update()
+        finally:
+            if own:
+                pool.shutdown(cancel_futures=True)
+    return [results[i] for i in range(len(cases))]

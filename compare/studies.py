@@ -29,7 +29,8 @@ from . import gates, paper, plots
 from .gates import verdict
 from .cases import Case, run_all
 from .report import REPORTS, markdown_table
-from .sweep import DEFAULT_CACHE, Sweep, run as run_sweep
+from .cache import DEFAULT_CACHE
+from .sweep import Sweep, run as run_sweep
 
 # amplitudes are quoted in g, as in the paper: standard gravity, like a record in g
 G = STANDARD_GRAVITY

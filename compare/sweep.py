@@ -11,17 +11,14 @@ code change invalidates the cache by itself.
 """
 from __future__ import annotations
 
-import hashlib
 import itertools
 import json
 import math
-import os
 import re
 import sys
 import tomllib
 from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass, field
-from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -31,11 +28,10 @@ from tqdm import tqdm
 
 from bridge import Bridge, GroundMotion, Response
 
+from .cache import DEFAULT_CACHE, atomic_write, case_hash
 from .cases import Case, process_pool
-from .solvers import SLOW, SOLVERS, package
+from .solvers import SLOW, SOLVERS
 
-ROOT = Path(__file__).resolve().parent.parent
-DEFAULT_CACHE = ROOT / "reports" / ".cache"
 MOTION_KEYS = ("period", "amplitude", "vh", "duration", "delay", "t_end")
 #: Cases per task: an analytic case takes ~0.1 s, so single-case tasks would spend a good
 #: part of a sweep on inter-process traffic.
@@ -153,27 +149,6 @@ def summarize(resp: Response) -> dict[str, float]:
     }
 
 
-@lru_cache(maxsize=8)
-def code_version(solver: str) -> str:
-    """Hash of the problem definition's and of `solver`'s source: part of every cache key,
-    so a change to one solver invalidates its own entries only."""
-    digest = hashlib.sha256()
-    for folder in ("bridge", package(solver)):
-        for path in sorted([*(ROOT / folder).glob("*.py"), *(ROOT / folder).glob("*.toml")]):
-            digest.update(path.name.encode())
-            digest.update(path.read_bytes())
-    return digest.hexdigest()[:16]
-
-
-def case_hash(case: Case) -> str:
-    """Key of a case's cached row: equal for equal inputs and equal code."""
-    payload = {"bridge": case.bridge.to_dict() | {"variant": None},
-               "motion": case.motion.describe(), "solver": case.solver,
-               "options": case.options, "code": code_version(case.solver)}
-    text = json.dumps(payload, sort_keys=True, default=repr)
-    return hashlib.sha256(text.encode()).hexdigest()[:32]
-
-
 def _run_chunk(cases: list[Case]) -> list[dict[str, float] | str]:
     """The summaries of `cases`; a case that fails gives its error message instead, so the
     rest of its chunk still runs."""
@@ -211,10 +186,8 @@ def read_cached(path: Path) -> dict | None:
 
 
 def write_cached(path: Path, row: dict) -> None:
-    """Write a cached row atomically: a reader sees the old file or the whole new one."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(row, default=_json_default))
-    os.replace(tmp, path)
+    """Write a cached row atomically (`compare.cache.atomic_write`)."""
+    atomic_write(path, json.dumps(row, default=_json_default).encode())
 
 
 def dask_executor(address: str) -> Executor:

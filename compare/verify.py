@@ -50,8 +50,9 @@ class VerifyResult:
 
 
 def analyse(bridge: Bridge, progress: bool = True, exact_pct: float = gates.EXACT_PCT,
-            acceptable_pct: float = gates.ACCEPTABLE_PCT) -> VerifyResult:
-    """Run every case of the report once and tabulate the comparison."""
+            acceptable_pct: float = gates.ACCEPTABLE_PCT, cache=None) -> VerifyResult:
+    """Run every case of the report once (or read it from the response `cache` folder)
+    and tabulate the comparison."""
     start = time.perf_counter()
     keyed = {}
     for study in (*table1.GATED, *table1.BUDGET):
@@ -64,7 +65,7 @@ def analyse(bridge: Bridge, progress: bool = True, exact_pct: float = gates.EXAC
     key_cases = demands.cases(bridge)
     groups = (keyed, conv_cases, sep_cases, key_cases)
     everything = [case for group in groups for case in group.values()]
-    results = run_unique(everything, progress=progress, desc="verify")
+    results = run_unique(everything, progress=progress, desc="verify", cache=cache)
     done = dict(zip([key for group in groups for key in group], results))
 
     responses = {(s.name, p): (done[("an", s.name, p)], done[("fe", s.name, p)])
@@ -83,8 +84,8 @@ def analyse(bridge: Bridge, progress: bool = True, exact_pct: float = gates.EXAC
 
 def run(bridge: Bridge, progress: bool = True, exact_pct: float = gates.EXACT_PCT,
         acceptable_pct: float = gates.ACCEPTABLE_PCT,
-        command: str = "python -m compare verify") -> VerifyResult:
+        command: str = "python -m compare verify", cache=None) -> VerifyResult:
     """`analyse`, then write reports/ from the result; returns it (`passed` gates the exit)."""
-    result = analyse(bridge, progress, exact_pct, acceptable_pct)
+    result = analyse(bridge, progress, exact_pct, acceptable_pct, cache)
     report.write(result, command=command)
     return result

@@ -120,10 +120,11 @@ class Plan:
 
 
 #: Newmark steps per period of the contact dynamics: the average-acceleration rule's period
-#: error is (omega h)^2 / 12, under 1 % at 20 steps a period.
-STEPS_PER_CONTACT_PERIOD = 20
+#: error is (omega h)^2 / 12, 1.3 % at 16 steps a period. (The baseline's 17 ms contact
+#: period keeps the convergence study's coarsest step, 1e-3 s, as it is.)
+STEPS_PER_CONTACT_PERIOD = 16
 #: The most analysis steps a run may take; more are refused, naming this limit.
-MAX_ANALYSIS_STEPS = 2_000_000
+MAX_ANALYSIS_STEPS = 1_000_000
 
 
 @lru_cache(maxsize=64)
@@ -135,7 +136,8 @@ def analysis_step(bridge, motion: GroundMotion, opts: Options) -> tuple[float, d
     """The analysis step [s] and its verdict: `max_step`, refined where the landings need it.
 
     Each landing is an impact whose force rises and falls over about half the period of the
-    contact dynamics (`fem.eigen.contact_period`); at 20 steps a period Newmark resolves it.
+    contact dynamics (`fem.eigen.contact_period`); at `STEPS_PER_CONTACT_PERIOD` steps a period
+    Newmark resolves it.
     A stiff bearing (K_z = 2e11 N/m: 1.7 ms) needs a step below the default 2.5e-4 s: the
     step is refined automatically, and a run that would need more than
     `MAX_ANALYSIS_STEPS` steps is refused. A linear vertical model (switching="none") has
@@ -149,15 +151,16 @@ def analysis_step(bridge, motion: GroundMotion, opts: Options) -> tuple[float, d
     steps = motion.t_end / step
     if steps > MAX_ANALYSIS_STEPS:
         raise ResolutionError(
-            f"the landings need an analysis step of {needed:.3g} s (a twentieth of the "
-            f"{period:.3g} s contact period at K_z = {bridge.bearing_kz:.3g} N/m), "
+            f"the landings need an analysis step of {needed:.3g} s "
+            f"(1/{STEPS_PER_CONTACT_PERIOD} of the {period:.3g} s contact period at K_z = {bridge.bearing_kz:.3g} N/m), "
             f"{steps:.3g} steps over {motion.t_end:g} s, over the limit of "
             f"{MAX_ANALYSIS_STEPS:.3g} (fem.solver.MAX_ANALYSIS_STEPS): use a softer bearing "
             "or a shorter motion")
     refined = step < opts.max_step
     return step, {"verdict": True, "analysis_step_s": step, "contact_period_s": period,
                   "reason": (f"analysis step refined from max_step = {opts.max_step:g} s to "
-                             f"{step:.3g} s, a twentieth of the {period:.3g} s contact period"
+                             f"{step:.3g} s, 1/{STEPS_PER_CONTACT_PERIOD} of the {period:.3g} s "
+                             "contact period"
                              if refined else f"max_step = {opts.max_step:g} s resolves the "
                              f"{period:.3g} s contact period ({period / step:.0f} steps)")}
 

@@ -59,7 +59,8 @@ def test_opensees_refines_its_step_to_the_contact_period():
                                fem.Options())
     base = fem.solver.Plan.of(B, GroundMotion.harmonic(0.2), fem.Options())
     assert base.substeps == 4 and "resolves" in base.converged["reason"]
-    assert stiff.dt / stiff.substeps <= stiff.converged["contact_period_s"] / 20
+    per_period = fem.solver.STEPS_PER_CONTACT_PERIOD
+    assert stiff.dt / stiff.substeps <= stiff.converged["contact_period_s"] / per_period
     assert "refined" in stiff.converged["reason"]
 
 

@@ -96,3 +96,28 @@ def test_a_failing_case_is_named(tmp_path):
             pytest.raises(SweepError, match=r"(?s)1 of 1 sweep cases failed.*'t_end': 0\.0005.*"
                                             r"ValueError: the motion ends at t_end = 0\.0005 s"):
         run(bad, executor=pool, cache=None, progress=False)
+
+
+def test_run_all_reads_cached_responses_back(tmp_path, monkeypatch):
+    """The verify runner's response cache: a second run computes nothing and gives the same
+    responses; a changed case is computed."""
+    from bridge import Bridge, GroundMotion
+    from compare.cases import Case, run_all
+    base = Bridge.baseline()
+    cases = [Case(base, GroundMotion.harmonic(T, t_end=0.4), "analytic") for T in (0.2, 0.3)]
+    with ThreadPoolExecutor(1) as pool:
+        first = run_all(cases, progress=False, executor=pool, cache=tmp_path)
+    assert len(list(tmp_path.glob("*.pkl"))) == 2
+
+    def refuse(self):
+        raise AssertionError("recomputed a cached case")
+
+    monkeypatch.setattr(Case, "run", refuse)
+    with ThreadPoolExecutor(1) as pool:
+        again = run_all(cases, progress=False, executor=pool, cache=tmp_path)
+    for a, b in zip(first, again):
+        pd.testing.assert_frame_equal(a.frame, b.frame)
+        assert a.events == b.events
+    changed = [Case(base, GroundMotion.harmonic(0.25, t_end=0.4), "analytic")]
+    with ThreadPoolExecutor(1) as pool, pytest.raises(AssertionError, match="recomputed"):
+        run_all(changed, progress=False, executor=pool, cache=tmp_path)

@@ -1,0 +1,70 @@
+"""The on-disk cache of solver runs: keys from the case and the solver's source, atomic
+files. Sweeps cache one summary row a case (`compare.sweep`), the other runners whole
+responses (`compare.cases.run_all(..., cache=...)`), under `reports/.cache/`.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import pickle
+import sys
+from functools import lru_cache
+from pathlib import Path
+
+from .solvers import package
+
+ROOT = Path(__file__).resolve().parent.parent
+DEFAULT_CACHE = ROOT / "reports" / ".cache"
+
+
+@lru_cache(maxsize=8)
+def code_version(solver: str) -> str:
+    """Hash of the problem definition's and of `solver`'s source: part of every cache key,
+    so a change to one solver invalidates its own entries only."""
+    digest = hashlib.sha256()
+    for folder in ("bridge", package(solver)):
+        for path in sorted([*(ROOT / folder).glob("*.py"), *(ROOT / folder).glob("*.toml")]):
+            digest.update(path.name.encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def case_hash(case) -> str:
+    """Key of a case's cached result: equal for equal inputs and equal code."""
+    payload = {"bridge": case.bridge.to_dict() | {"variant": None},
+               "motion": case.motion.describe(), "solver": case.solver,
+               "options": case.options, "code": code_version(case.solver)}
+    text = json.dumps(payload, sort_keys=True, default=repr)
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def atomic_write(path: Path, data: bytes) -> None:
+    """Write `data` so that a reader sees the old file or the whole new one, never a part."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def load_responses(folder: Path, keys: list[str]) -> dict[str, object]:
+    """The cached responses of `keys` found in `folder`; an unreadable entry is left out
+    (recomputed) and said once."""
+    found, invalid = {}, []
+    for key in keys:
+        path = folder / f"{key}.pkl"
+        if not path.exists():
+            continue
+        try:
+            found[key] = pickle.loads(path.read_bytes())
+        except Exception:                      # truncated, or from another version
+            invalid.append(path)
+    if invalid:
+        print(f"response cache: {len(invalid)} unreadable entr"
+              f"{'y' if len(invalid) == 1 else 'ies'} recomputed, e.g. {invalid[0]}",
+              file=sys.stderr)
+    return found
+
+
+def store_response(folder: Path, key: str, response) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    atomic_write(folder / f"{key}.pkl", pickle.dumps(response, protocol=5))
