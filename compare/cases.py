@@ -63,9 +63,12 @@ def _run(case: Case) -> Response:
 
 
 def case_key(case: Case) -> tuple:
-    """Identity of a case within one run: equal keys give equal responses."""
+    """Identity of a case within one run: equal keys give equal responses. The options are
+    taken as the solver resolves them, so {} and the defaults spelt out are one case."""
+    from dataclasses import asdict
+    options = solvers.get(case.solver).options.from_keywords(case.options)
     return (case.solver, case.bridge, repr(case.motion.describe()),
-            tuple(sorted(case.options.items())))
+            tuple(sorted(asdict(options).items())))
 
 
 def run_unique(cases: list[Case], **kwargs) -> list[Response]:

@@ -20,6 +20,25 @@ def baseline() -> Bridge:
     return Bridge.baseline()
 
 
+@pytest.fixture(scope="session")
+def run_cases():
+    """`compare.cases.run_all` through one memo for the whole test session, so no case (an
+    OpenSees one above all) is solved twice by different test modules."""
+    from compare.cases import case_key, run_all
+    memo = {}
+
+    def run(cases):
+        todo = {}
+        for case in cases:
+            key = case_key(case)
+            if key not in memo:
+                todo.setdefault(key, case)
+        for key, resp in zip(todo, run_all(list(todo.values()), progress=False)):
+            memo[key] = resp
+        return [memo[case_key(case)] for case in cases]
+    return run
+
+
 # Property tests draw a fixed sequence of examples by default, so a CI run is reproducible
 # and a red run can be re-run to the same failure; `make explore` draws fresh random
 # examples, more of them, to look for new counterexamples (pin each one with @example).

@@ -9,10 +9,11 @@ from bridge import COLUMNS, GroundMotion
 
 
 @pytest.mark.parametrize("period", [0.1, 0.2, 0.4])
-def test_pier_top_peaks_agree_with_opensees_within_1_percent(baseline, period):
+def test_pier_top_peaks_agree_with_opensees_within_1_percent(baseline, period, run_cases):
+    from compare.cases import Case
     motion = GroundMotion.harmonic(period, vh=0.0)
-    an = analytic.solve(baseline, motion, switching="none")
-    fe = fem.solve(baseline, motion, switching="none")
+    an, fe = run_cases([Case(baseline, motion, solver, {"switching": "none"})
+                        for solver in ("analytic", "opensees")])
     assert fe.peak("pier_top_y") == pytest.approx(an.peak("pier_top_y"), rel=0.01)
     # the histories, not only the peaks
     err = np.max(np.abs(fe.frame.pier_top_y - an.frame.pier_top_y)) / an.peak("pier_top_y")

@@ -9,12 +9,12 @@ from fem.stepping import first_crossing
 
 
 @pytest.fixture(scope="module")
-def solved(baseline):
+def solved(baseline, run_cases):
     """Both ratios' OpenSees runs side by side (one worker each), the analytic ones here."""
-    from compare.cases import Case, run_all
+    from compare.cases import Case
     motions = {vh: GroundMotion.harmonic(0.2, vh=vh) for vh in (0.65, 1.5)}
-    fes = run_all([Case(baseline, m, "opensees", {"switching": "full"})
-                   for m in motions.values()], progress=False)
+    fes = run_cases([Case(baseline, m, "opensees", {"switching": "full"})
+                     for m in motions.values()])
     return {vh: (analytic.solve(baseline, m, switching="full"), fe)
             for (vh, m), fe in zip(motions.items(), fes)}
 

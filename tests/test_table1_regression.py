@@ -10,14 +10,13 @@ import pandas as pd
 import pytest
 
 from compare import table1
-from compare.cases import run_all
 
 
 @pytest.fixture(scope="module")
-def contact_table(baseline):
+def contact_table(baseline, run_cases):
     study = table1.CONTACT
     cases = [c for p in study.periods for c in study.cases(baseline, p)]
-    res = run_all(cases, progress=False)
+    res = run_cases(cases)
     rows = [r for i, p in enumerate(study.periods)
             for r in table1.rows(study, p, res[2 * i], res[2 * i + 1])]
     return pd.DataFrame(rows)

@@ -13,15 +13,14 @@ import numpy as np
 import pytest
 
 from compare import table1
-from compare.cases import run_all
 
 PERIODS = (0.1, 0.2, 0.4)
 
 
 @pytest.fixture(scope="module")
-def fixed(baseline):
+def fixed(baseline, run_cases):
     cases = [c for p in PERIODS for c in table1.FIXED.cases(baseline, p)]
-    responses = run_all(cases, progress=False)
+    responses = run_cases(cases)
     pairs = {p: (responses[2 * i], responses[2 * i + 1]) for i, p in enumerate(PERIODS)}
     rows = [r for p, (an, fe) in pairs.items() for r in table1.rows(table1.FIXED, p, an, fe)]
     return pairs, rows
