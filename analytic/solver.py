@@ -40,6 +40,9 @@ MAX_MODES = 60
 #: number of separations, the first within one output step, and a peak contact force
 #: within this relative difference [-].
 MODAL_TOLERANCE = 0.02
+#: A solution without separations whose contact force never falls below this fraction of
+#: the static one is linear in contact throughout and needs no check [-].
+CONTACT_MARGIN = 0.1
 
 
 @dataclass(frozen=True)
@@ -116,8 +119,9 @@ def resolve_vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndar
     carried by the modes near the bearing's contact frequency, which a stiff bearing puts
     beyond the retained ones (at K_z = 2e11 N/m, 5 modes give 60 separations in 1 s and a
     peak contact force of 152 MN, 40 modes 44 and 115 MN). So the solution with n modes is
-    checked against one with 2n: the same separations, the first within one step, and the
-    peak contact force within `MODAL_TOLERANCE`; if they differ, n is doubled, up to
+    checked against one with 2n (unless it never lands: no separation, and the contact
+    force above `CONTACT_MARGIN` of the static one): the same separations, the first within
+    one step, and the peak contact force within `MODAL_TOLERANCE`; if they differ, n is doubled, up to
     `MAX_MODES`, and beyond that the case is refused (`ResolutionError`). The solution
     returned is the one with n modes that passed, so a resolved case keeps its n.
     Returns (vertical solution, `meta["converged"]` verdict).
@@ -130,6 +134,11 @@ def resolve_vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndar
                else "not checked (modal_check=False)")
         return solution, {"verdict": opts.switching == "none", "vertical_modes": n,
                           "reason": why}
+    margin = float(np.min(solution.contact_force)) / solution.static_force
+    if not solution.events and margin >= CONTACT_MARGIN:
+        return solution, {"verdict": True, "vertical_modes": n, "reason": (
+            f"no landings: the bearing stays in contact with at least {100 * margin:.0f} % of "
+            "its static force, a linear problem the modes and static shapes resolve")}
     while True:
         richer = min(2 * n, MAX_MODES)
         if richer == n:

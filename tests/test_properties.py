@@ -215,7 +215,9 @@ def test_both_solvers_agree_on_a_random_record(rec):
         assert fe.peak(column) == pytest.approx(an.peak(column), rel=tol), column
 
 
-@FAST
+# each example runs a full eigen-analysis of the finite-element model (about 1 s)
+@settings(max_examples=max(3, EXAMPLES // 4), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(st.floats(9.0, 12.0))
 def test_both_solvers_see_the_same_contact_dynamics(log_kz):
     """Over stiff bearings (K_z = 1e9-1e12 N/m) the two solvers' periods of the contact
