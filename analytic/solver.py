@@ -97,8 +97,9 @@ def coarsest_step(bridge) -> float:
                           for d in ("horizontal", "vertical") for s in ("contact", "separated")))
 
 
-def default_step(bridge, motion: GroundMotion) -> float:
-    """The output step [s] when none is given (`bridge.timegrid.default_step`)."""
+def default_step(bridge, motion: GroundMotion, options: Options | None = None) -> float:
+    """The output step [s] when none is given (`bridge.timegrid.default_step`); it does
+    not depend on the `options`."""
     return _default_step(coarsest_step(bridge), motion)
 
 

@@ -120,7 +120,8 @@ class Solver:
     name : its registry name ("analytic", "opensees")
     options : its options class, a `SolverOptions` subclass
     solve : solve(bridge, motion, **options) -> bridge.Response
-    default_step : default_step(bridge, motion) -> output step [s] when `dt` is not given
+    default_step : default_step(bridge, motion, options) -> the output step [s] used when
+        `dt` is not given (`compare.cases.paired` puts solvers on one grid with it)
     """
 
     name: str

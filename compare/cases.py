@@ -9,7 +9,7 @@ import os
 import signal
 import sys
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from tqdm import tqdm
@@ -62,13 +62,33 @@ def _run(case: Case) -> Response:
     return case.run()
 
 
+def _resolved(case: Case) -> dict:
+    """The case's options as its solver resolves them, dt included."""
+    solver = solvers.get(case.solver)
+    options = solver.options.from_keywords(case.options)
+    resolved = asdict(options)
+    if resolved["dt"] is None:
+        resolved["dt"] = solver.default_step(case.bridge, case.motion, options)
+    return resolved
+
+
 def case_key(case: Case) -> tuple:
     """Identity of a case within one run: equal keys give equal responses. The options are
-    taken as the solver resolves them, so {} and the defaults spelt out are one case."""
-    from dataclasses import asdict
-    options = solvers.get(case.solver).options.from_keywords(case.options)
+    taken as the solver resolves them, so {} and the defaults spelt out (dt too) are one
+    case."""
     return (case.solver, case.bridge, repr(case.motion.describe()),
-            tuple(sorted(asdict(options).items())))
+            tuple(sorted(_resolved(case).items())))
+
+
+def paired(bridge: Bridge, motion: GroundMotion, options: dict[str, dict]) -> list[Case]:
+    """One case per solver (name -> options) on one output grid: where no solver is given
+    `dt`, each gets the finest of their default steps, since a comparison subtracts the
+    responses sample by sample (a stiff bridge can make the solvers' own defaults differ)."""
+    cases = [Case(bridge, motion, name, dict(opts)) for name, opts in options.items()]
+    if any("dt" in c.options for c in cases):
+        return cases
+    dt = min(_resolved(c)["dt"] for c in cases)
+    return [Case(bridge, motion, c.solver, {**c.options, "dt": dt}) for c in cases]
 
 
 def run_unique(cases: list[Case], **kwargs) -> list[Response]:

@@ -12,7 +12,7 @@ import pandas as pd
 from bridge import Bridge, GroundMotion, Response
 
 from . import gates, metrics
-from .cases import Case
+from .cases import paired
 
 #: (period T [s], V/H): the issue's named case, and the fixed-V/H period that collides most.
 CASES = ((0.2, 1.5), (0.3, 0.65))
@@ -23,9 +23,10 @@ def cases(bridge: Bridge) -> dict:
     """{("keys", solver, T, V/H): Case} for every row."""
     out = {}
     for period, vh in CASES:
-        motion = GroundMotion.harmonic(period, vh=vh)
-        for solver in ("analytic", "opensees"):
-            out[("keys", solver, period, vh)] = Case(bridge, motion, solver, dict(OPTIONS))
+        pair = paired(bridge, GroundMotion.harmonic(period, vh=vh),
+                      {"analytic": OPTIONS, "opensees": OPTIONS})
+        for case in pair:
+            out[("keys", case.solver, period, vh)] = case
     return out
 
 

@@ -18,7 +18,7 @@ import pandas as pd
 from bridge import Bridge, GroundMotion, Response
 
 from . import gates, metrics, paper
-from .cases import Case
+from .cases import Case, paired
 
 PERIODS_S = (0.1, 0.2, 0.4)
 QUANTITIES = {"pier_top_y": "pier top", "girder_y": "girder at x = 0", "bearing_y": "bearing"}
@@ -51,9 +51,10 @@ class Study:
         return GroundMotion.harmonic(period, vh=self.vh)
 
     def cases(self, bridge: Bridge, period: float) -> tuple[Case, Case]:
-        motion = self.motion(period)
-        return (Case(bridge, motion, "analytic", dict(self.analytic_options)),
-                Case(bridge, motion, "opensees", dict(self.fem_options)))
+        """The (analytic, OpenSees) cases of one row, on one output grid."""
+        an, fe = paired(bridge, self.motion(period), {"analytic": self.analytic_options,
+                                                      "opensees": self.fem_options})
+        return an, fe
 
 
 MATCHED = dict(switching="full", damping="modal")

@@ -76,15 +76,20 @@ def horizontal_modes(model: Model, count: int) -> tuple[int, set[int]]:
 def modes(bridge, direction: str, state: str, n: int, mesh: Mesh) -> FEModes:
     """The n lowest excited modes of the model in `state` and `direction`."""
     model = build(bridge, mesh, bearing=(state == "contact"))
-    count = 4 * n + 12
+    most = 6 * len(model.node_mass)         # every degree of freedom: all there are
+    count = min(4 * n + 12, most)
     while True:
         omega, kept = classify(model, count)
-        if len(kept[direction]) >= n or count >= 2000:
+        if len(kept[direction]) >= n or count >= most:
             break
-        count *= 2
+        count = min(2 * count, most)
+        # a second ops.eigen on the same domain fails (openseespy 3.7.1): build it anew
+        ops.wipe()
+        model = build(bridge, mesh, bearing=(state == "contact"))
     idx = np.array(kept[direction][:n])
     if idx.size < n:
-        raise RuntimeError(f"only {idx.size} {direction} modes found among {count}")
+        raise RuntimeError(f"only {idx.size} {direction} modes excited by a uniform motion found "
+                           f"among all {count} modes of the {state} model")
     return FEModes(omega[idx - 1], idx)
 
 

@@ -185,8 +185,10 @@ def bearing_dashpot(bridge, mesh: Mesh = Mesh()) -> float:
     return 2.0 * bridge.bearing_damping_ratio * bridge.bearing_kh / omega1
 
 
-def default_step(bridge, motion: GroundMotion, mesh: Mesh = Mesh()) -> float:
-    """The output step [s] when none is given (`bridge.timegrid.default_step`)."""
+def default_step(bridge, motion: GroundMotion, options: Options | None = None) -> float:
+    """The output step [s] when none is given (`bridge.timegrid.default_step`), for the
+    mesh of `options` (the default one if None)."""
+    mesh = options.mesh if options is not None else Mesh()
     return _default_step(coarsest_step(bridge, mesh), motion)
 
 
