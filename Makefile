@@ -21,8 +21,8 @@ test: $(STAMP)
 test-all: $(STAMP)
 	$(PY) -m pytest -q -m "slow or not slow"
 
-# Property tests with fresh random examples: 500 per property, 1000 for switching (about
-# 4 minutes when all pass; shrinking a counterexample takes longer).
+# Property tests with fresh random examples: 500 per property, 1000 for switching, fewer
+# for the OpenSees ones (about 6 minutes when all pass; shrinking takes longer).
 explore: $(STAMP)
 	HYPOTHESIS_PROFILE=explore $(PY) -m pytest -q tests/test_properties.py
 

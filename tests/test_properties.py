@@ -196,7 +196,8 @@ def test_a_record_is_followed_exactly_whatever_its_lengths_and_delay(rec):
     assert np.all(np.isfinite(resp.frame.girder_y.to_numpy()))
 
 
-@settings(max_examples=max(2, EXAMPLES // 5), deadline=None,
+# OpenSees takes seconds an example: a few by default, at most 12 in `make explore`
+@settings(max_examples=min(12, max(2, EXAMPLES // 5)), deadline=None,
           suppress_health_check=[HealthCheck.too_slow])
 @given(records)
 def test_both_solvers_agree_on_a_random_record(rec):
@@ -216,7 +217,7 @@ def test_both_solvers_agree_on_a_random_record(rec):
 
 
 # each example runs a full eigen-analysis of the finite-element model (about 1 s)
-@settings(max_examples=max(3, EXAMPLES // 4), deadline=None,
+@settings(max_examples=min(30, max(3, EXAMPLES // 4)), deadline=None,
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.floats(9.0, 12.0))
 def test_both_solvers_see_the_same_contact_dynamics(log_kz):
