@@ -103,11 +103,15 @@ def default_step(bridge, motion: GroundMotion, options: Options | None = None) -
     return _default_step(coarsest_step(bridge), motion)
 
 
+def _separations(solution) -> list[float]:
+    """The separation times [s] of a vertical solution."""
+    return [ev.time for ev in solution.events if ev.kind == "separation"]
+
+
 def _agreement(a, b, dt: float) -> tuple[bool, float]:
     """Whether two vertical solutions agree (`MODAL_TOLERANCE`), and the relative change of
     their peak contact force [-]."""
-    sa = [ev.time for ev in a.events if ev.kind == "separation"]
-    sb = [ev.time for ev in b.events if ev.kind == "separation"]
+    sa, sb = _separations(a), _separations(b)
     change = abs(np.max(b.contact_force) / np.max(a.contact_force) - 1.0)
     same = len(sa) == len(sb) and (not sa or abs(sa[0] - sb[0]) <= dt)
     return same and change <= MODAL_TOLERANCE, float(change)
@@ -122,8 +126,8 @@ def resolve_vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndar
     peak contact force of 152 MN, 40 modes 44 and 115 MN). So the solution with n modes is
     checked against one with 2n (unless it never lands: no separation, and the contact
     force above `CONTACT_MARGIN` of the static one): the same separations, the first within
-    one step, and the peak contact force within `MODAL_TOLERANCE`; if they differ, n is doubled, up to
-    `MAX_MODES`, and beyond that the case is refused (`ResolutionError`). The solution
+    one step, and the peak contact force within `MODAL_TOLERANCE`; if they differ, n is
+    doubled, up to `MAX_MODES`, and beyond that the case is refused (`ResolutionError`). The solution
     returned is the one with n modes that passed, so a resolved case keeps its n.
     Returns (vertical solution, `meta["converged"]` verdict).
     """
@@ -157,7 +161,7 @@ def resolve_vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndar
                 "verdict": True, "vertical_modes": n, "check_modes": richer,
                 "contact_force_change": change,
                 "reason": f"{n} modes per state resolve the landings: {richer} give the same "
-                          f"{len([e for e in check.events if e.kind == 'separation'])} "
+                          f"{len(_separations(check))} "
                           f"separations and a peak contact force within {100 * change:.2f} %"}
         n, solution = richer, check
 

@@ -46,23 +46,37 @@ def atomic_write(path: Path, data: bytes) -> None:
     os.replace(tmp, path)
 
 
-def load_responses(folder: Path, keys: list[str]) -> dict[str, object]:
-    """The cached responses of `keys` found in `folder`; an unreadable entry is left out
-    (recomputed) and said once."""
+def load_entries(folder: Path, keys: list[str], suffix: str, read, label: str) -> dict:
+    """The entries of `keys` found in `folder` (files `<key><suffix>`), each read by
+    read(path) -> object, or None for an invalid file; an invalid entry is left out (so it
+    is recomputed) and said once, under `label`."""
     found, invalid = {}, []
     for key in keys:
-        path = folder / f"{key}.pkl"
+        path = folder / f"{key}{suffix}"
         if not path.exists():
             continue
-        try:
-            found[key] = pickle.loads(path.read_bytes())
-        except Exception:                      # truncated, or from another version
+        entry = read(path)
+        if entry is None:
             invalid.append(path)
+        else:
+            found[key] = entry
     if invalid:
-        print(f"response cache: {len(invalid)} unreadable entr"
-              f"{'y' if len(invalid) == 1 else 'ies'} recomputed, e.g. {invalid[0]}",
+        print(f"{label}: {len(invalid)} invalid entr{'y' if len(invalid) == 1 else 'ies'} "
+              f"(empty, truncated or incomplete) recomputed, e.g. {invalid[0]}",
               file=sys.stderr)
     return found
+
+
+def _read_response(path: Path):
+    try:
+        return pickle.loads(path.read_bytes())
+    except Exception:                          # truncated, or from another version
+        return None
+
+
+def load_responses(folder: Path, keys: list[str]) -> dict[str, object]:
+    """The cached responses of `keys` found in `folder` (`load_entries`)."""
+    return load_entries(folder, keys, ".pkl", _read_response, "response cache")
 
 
 def store_response(folder: Path, key: str, response) -> None:

@@ -151,7 +151,7 @@ def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: lis
 
 
 def _compared(ours: float, theirs: float, more: str, less: str) -> str:
-    """'stronger' / 'weaker' / 'equal to it' by the numbers (within 1 %)."""
+    """`more` or `less` by the numbers, or "about the same" within 1 %."""
     if abs(ours / theirs - 1.0) <= 0.01:
         return "about the same"
     return more if ours > theirs else less

@@ -15,7 +15,6 @@ import itertools
 import json
 import math
 import re
-import sys
 import tomllib
 from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass, field
@@ -28,7 +27,7 @@ from tqdm import tqdm
 
 from bridge import Bridge, GroundMotion, Response
 
-from .cache import DEFAULT_CACHE, atomic_write, case_hash
+from .cache import DEFAULT_CACHE, atomic_write, case_hash, load_entries
 from .cases import Case, process_pool
 from .solvers import SLOW, SOLVERS
 
@@ -258,21 +257,9 @@ def _prepare(sweep, progress: bool) -> tuple[list, list[str]]:
 
 
 def _from_cache(cache: Path, hashes: list[str]) -> dict[int, dict]:
-    """The rows already cached; an invalid entry is left out (recomputed) and said once."""
-    found, invalid = {}, []
-    for i, h in enumerate(hashes):
-        path = cache / f"{h}.json"
-        if not path.exists():
-            continue
-        row = read_cached(path)
-        if row is None:
-            invalid.append(path)
-        else:
-            found[i] = row
-    if invalid:
-        print(f"sweep cache: {len(invalid)} invalid entr{'y' if len(invalid) == 1 else 'ies'} "
-              f"(empty, truncated or incomplete) recomputed, e.g. {invalid[0]}", file=sys.stderr)
-    return found
+    """The rows already cached, by case index (`compare.cache.load_entries`)."""
+    found = load_entries(cache, hashes, ".json", read_cached, "sweep cache")
+    return {i: found[h] for i, h in enumerate(hashes) if h in found}
 
 
 def _keep(i: int, row, results: dict, failed: dict, cache: Path | None, hashes) -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import openseespy.opensees as ops
@@ -35,25 +36,34 @@ class FEModes:
         return 2.0 * math.pi / self.omega
 
 
+def eigen_analysis(model: Model, count: int):
+    """Run `ops.eigen(count)` and read the translational eigenvectors of the nodes with
+    mass: (omega^2 [rad2/s2] (k,), vectors (k, nodes, 3) in the order of `model.node_mass`,
+    tributary masses [kg] (nodes,))."""
+    nodes = list(model.node_mass)
+    mass = np.array([model.node_mass[n] for n in nodes])
+    lam = np.asarray(ops.eigen("-fullGenLapack", count), dtype=float)
+    vectors = np.array([[ops.nodeEigenvector(n, k)[:3] for n in nodes]
+                        for k in range(1, lam.size + 1)])
+    return np.abs(lam), vectors, mass
+
+
 def mode_table(model: Model, count: int):
     """Run `ops.eigen(count)`; per mode, its kinetic-energy share and its participation in a
     uniform motion, in X, Y and Z (tributary masses).
 
     Returns (omega [rad/s] (k,), share (k, 3), participation (k, 3)).
     """
-    nodes = list(model.node_mass)
-    mass = np.array([model.node_mass[n] for n in nodes])
-    lam = np.asarray(ops.eigen("-fullGenLapack", count), dtype=float)
-    share = np.zeros((lam.size, 3))
-    participation = np.zeros((lam.size, 3))
-    for k in range(1, lam.size + 1):
-        vec = np.array([ops.nodeEigenvector(n, k)[:3] for n in nodes])  # (nodes, 3)
+    omega2, vectors, mass = eigen_analysis(model, count)
+    share = np.zeros((omega2.size, 3))
+    participation = np.zeros((omega2.size, 3))
+    for k, vec in enumerate(vectors):                                   # vec: (nodes, 3)
         energy = (mass[:, None] * vec**2).sum(axis=0)
         if energy.sum() == 0.0:
             continue
-        share[k - 1] = energy / energy.sum()
-        participation[k - 1] = np.abs(mass @ vec) / np.sqrt(mass.sum() * energy + 1e-300)
-    return np.sqrt(np.abs(lam)), share, participation
+        share[k] = energy / energy.sum()
+        participation[k] = np.abs(mass @ vec) / np.sqrt(mass.sum() * energy + 1e-300)
+    return np.sqrt(omega2), share, participation
 
 
 def classify(model: Model, count: int) -> tuple[np.ndarray, dict[str, list[int]]]:
@@ -115,25 +125,24 @@ def periods(bridge, direction: str, state: str, n: int = 5, **mesh) -> np.ndarra
     return result.periods
 
 
+@lru_cache(maxsize=64)
 def contact_period(bridge, mesh: Mesh) -> float:
     """The period [s] of the vertical contact dynamics at the bearing: 2 pi / omega_c, with
     omega_c^2 the mean of the contact-state modes' omega_k^2 weighted by each mode's share
     of the static bearing flexibility, b_k^2 / (m_k omega_k^2) (b_k the mode's vertical
     bearing deformation, m_k its modal mass). All modes of the model take part: a stiff
     bearing puts its contact mode at the top of the spectrum. It matches the analytic
-    model's (369 / 1150 / 3700 rad/s at K_z = 2e9 / 2e10 / 2e11 N/m)."""
+    model's (369 / 1150 / 3700 rad/s at K_z = 2e9 / 2e10 / 2e11 N/m). Cached per bridge
+    and mesh."""
     model = build(bridge, mesh, bearing=True)
-    nodes = list(model.node_mass)
-    mass = np.array([model.node_mass[n] for n in nodes])
-    lam = np.asarray(ops.eigen("-fullGenLapack", 6 * len(nodes)), dtype=float)
-    omega2 = np.abs(lam)
-    weights = np.zeros(lam.size)
-    for k in range(1, lam.size + 1):
-        vec = np.array([ops.nodeEigenvector(n, k)[:3] for n in nodes])
-        modal_mass = float((mass[:, None] * vec**2).sum())
-        b = ops.nodeEigenvector(model.girder_mid, k)[2] - ops.nodeEigenvector(model.pier_top, k)[2]
-        if modal_mass > 0.0 and omega2[k - 1] > 0.0:
-            weights[k - 1] = b * b / (modal_mass * omega2[k - 1])
+    omega2, vectors, mass = eigen_analysis(model, 6 * len(model.node_mass))
     ops.wipe()
+    nodes = list(model.node_mass)
+    bearing = vectors[:, nodes.index(model.girder_mid), 2] \
+        - vectors[:, nodes.index(model.pier_top), 2]
+    modal_mass = np.einsum("n,knd->k", mass, vectors**2)
+    resolved = (modal_mass > 0.0) & (omega2 > 0.0)
+    weights = np.zeros(omega2.size)
+    weights[resolved] = bearing[resolved] ** 2 / (modal_mass[resolved] * omega2[resolved])
     omega_c = math.sqrt(float(weights @ omega2) / float(weights.sum()))
     return 2.0 * math.pi / omega_c

@@ -123,9 +123,10 @@ def export_script(bridge, motion, path, **options) -> Path:
     code = [
         HEADER.format(bridge=bridge.to_dict(), motion=motion.describe(), options=options,
                       name=path.name, csv=path.with_suffix(".csv").name, log="/dev/null"),
-        "# ---- the workbench's stepping (fem.stepping, fem.eigen.mode_table/horizontal_modes) ----",
+        "# ---- the workbench's stepping (fem.stepping, fem.eigen's mode table) ----",
         constants, "",
         "DOF = " + repr(eigen.DOF), "",
+        inspect.getsource(eigen.eigen_analysis), "",
         inspect.getsource(eigen.mode_table), "",
         inspect.getsource(eigen.horizontal_modes), "",
         f"EVENT_KINDS = {contract.EVENT_KINDS!r}", "",

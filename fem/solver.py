@@ -127,11 +127,6 @@ STEPS_PER_CONTACT_PERIOD = 16
 MAX_ANALYSIS_STEPS = 1_000_000
 
 
-@lru_cache(maxsize=64)
-def _contact_period(bridge, mesh: Mesh) -> float:
-    return contact_period(bridge, mesh)
-
-
 def analysis_step(bridge, motion: GroundMotion, opts: Options) -> tuple[float, dict]:
     """The analysis step [s] and its verdict: `max_step`, refined where the landings need it.
 
@@ -145,14 +140,15 @@ def analysis_step(bridge, motion: GroundMotion, opts: Options) -> tuple[float, d
     if opts.switching == "none":
         return opts.max_step, {"verdict": True, "analysis_step_s": opts.max_step,
                                "reason": "linear vertical model (no landings)"}
-    period = _contact_period(bridge, opts.mesh)
+    period = contact_period(bridge, opts.mesh)
     needed = period / STEPS_PER_CONTACT_PERIOD
     step = min(opts.max_step, needed)
     steps = motion.t_end / step
     if steps > MAX_ANALYSIS_STEPS:
         raise ResolutionError(
             f"the landings need an analysis step of {needed:.3g} s "
-            f"(1/{STEPS_PER_CONTACT_PERIOD} of the {period:.3g} s contact period at K_z = {bridge.bearing_kz:.3g} N/m), "
+            f"(1/{STEPS_PER_CONTACT_PERIOD} of the {period:.3g} s contact period at "
+            f"K_z = {bridge.bearing_kz:.3g} N/m), "
             f"{steps:.3g} steps over {motion.t_end:g} s, over the limit of "
             f"{MAX_ANALYSIS_STEPS:.3g} (fem.solver.MAX_ANALYSIS_STEPS): use a softer bearing "
             "or a shorter motion")

@@ -22,19 +22,15 @@ def baseline() -> Bridge:
 
 @pytest.fixture(scope="session")
 def run_cases():
-    """`compare.cases.run_all` through one memo for the whole test session, so no case (an
+    """`compare.cases.run_unique` through one memo for the whole test session, so no case (an
     OpenSees one above all) is solved twice by different test modules."""
-    from compare.cases import case_key, run_all
+    from compare.cases import case_key, run_unique
     memo = {}
 
     def run(cases):
-        todo = {}
-        for case in cases:
-            key = case_key(case)
-            if key not in memo:
-                todo.setdefault(key, case)
-        for key, resp in zip(todo, run_all(list(todo.values()), progress=False)):
-            memo[key] = resp
+        new = [case for case in cases if case_key(case) not in memo]
+        for case, resp in zip(new, run_unique(new, progress=False)):
+            memo[case_key(case)] = resp
         return [memo[case_key(case)] for case in cases]
     return run
 

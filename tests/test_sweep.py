@@ -121,3 +121,13 @@ def test_run_all_reads_cached_responses_back(tmp_path, monkeypatch):
     changed = [Case(base, GroundMotion.harmonic(0.25, t_end=0.4), "analytic")]
     with ThreadPoolExecutor(1) as pool, pytest.raises(AssertionError, match="recomputed"):
         run_all(changed, progress=False, executor=pool, cache=tmp_path)
+
+
+def test_a_cached_row_is_checked_for_every_summary_key():
+    """compare.sweep.SUMMARY_KEYS (what an entry must hold to be valid) are the keys of
+    compare.sweep.summarize: a new summary column makes old entries invalid, not NaN."""
+    import analytic
+    from bridge import Bridge, GroundMotion
+    from compare.sweep import SUMMARY_KEYS, summarize
+    resp = analytic.solve(Bridge.baseline(), GroundMotion.harmonic(0.2, t_end=0.2))
+    assert tuple(summarize(resp)) == SUMMARY_KEYS
