@@ -12,16 +12,17 @@ an interpolant.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
 
+from .expsum import ExpSum, candidates, first_candidate, first_candidate_numpy, grid
 from .pieces import pieces
-from .propagate import ModalSystem
+from .propagate import LinearRun, ModalSystem
 
-SCAN_WINDOW = 64          # check points evaluated at once when looking for the next switch ...
-MAX_SCAN_WINDOW = 1024    # ... growing up to this many while no switch is found
+#: scan points of a record formed at once when looking for the next switch (doubling)
+RECORD_STRETCH = 256
 #: a step in which a just-switched function dips and comes back is sampled this finely
 EXCURSION_SAMPLES = 64
 
@@ -51,35 +52,88 @@ class Watch:
     sign: float
 
 
-@dataclass(frozen=True, eq=False)
 class Watched:
     """The watched functions and their exact rates on one piece of the ground motion,
-    from the modal state z at the piece's start t0 [s]; times `tau` [s] are from t0."""
+    from the modal state z at the piece's start t0 [s]; times `tau` [s] are from t0.
 
-    system: ModalSystem
-    observe: np.ndarray       # (2r, 2w) from `ModalSystem.observer`
-    levels: np.ndarray
-    signs: np.ndarray
-    segment: object
-    t0: float
-    z: np.ndarray
+    Evaluated as an `analytic.expsum.ExpSum` (built once per piece; on a record, for the
+    samples asked about), or, near a resonance where it does not exist, by
+    `ModalSystem.propagate` itself."""
+
+    def __init__(self, system: ModalSystem, watches: list[Watch], segment, t0: float, z):
+        vectors = np.stack([w.vector for w in watches], axis=1)            # (r, w)
+        self.system, self.segment, self.t0, self.z = system, segment, t0, z
+        self.observe = system.observer(vectors)
+        self.levels = np.array([w.level for w in watches])
+        self.signs = np.array([w.sign for w in watches])
+        self.width = self.levels.size
+        self._record = isinstance(segment, LinearRun)
+        self._W = system.half_observer(self.observe)
+        self._free = system.run_free(z, segment, t0) if self._record else None
+        self._form, self._covers = None, (np.inf, -np.inf)
+        self._exact = self._record or self.form(0.0, 0.0) is not None
 
     @classmethod
     def of(cls, system: ModalSystem, watches: list[Watch], segment, t0: float, z) -> "Watched":
-        vectors = np.stack([w.vector for w in watches], axis=1)            # (r, w)
-        return cls(system, system.observer(vectors), np.array([w.level for w in watches]),
-                   np.array([w.sign for w in watches]), segment, t0, z)
+        return cls(system, watches, segment, t0, z)
+
+    def form(self, lo: float, hi: float) -> ExpSum | None:
+        """The functions and rates as an `ExpSum` valid for tau in [lo, hi], signs and
+        levels applied; None near a resonance."""
+        if self._form is not None and self._covers[0] <= lo and hi <= self._covers[1]:
+            return self._form
+        if self._record:
+            raw = self.system.run_form(self._free, self.segment, self.t0, self._W, lo, hi)
+        else:
+            raw = self.system.exponential_form(self.z, self.segment, self.t0, self._W)
+        if raw is None:
+            return None
+        scale = np.concatenate([self.signs, self.signs])
+        offset = np.concatenate([self.signs * self.levels, np.zeros(self.width)])
+        self._form = ExpSum(raw.exps, raw.start, raw.coef * scale, raw.const * scale - offset,
+                            raw.slope * scale)
+        self._covers = (raw.start[0], raw.start[-1]) if self._record else (-np.inf, np.inf)
+        return self._form
+
+    def _columns(self, taus: np.ndarray) -> np.ndarray:
+        """(nt, 2w): the functions, then their rates, at `taus`."""
+        if self._exact:
+            return self.form(float(np.min(taus)), float(np.max(taus))).evaluate(taus)
+        x = (self.system.propagate(self.z, self.segment, self.t0, taus) @ self.observe).real
+        w = self.width
+        return np.concatenate([self.signs * (x[:, :w] - self.levels), self.signs * x[:, w:]],
+                              axis=1)
 
     def values(self, taus: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The functions and their rates at `taus`, each (nt, w)."""
-        x = (self.system.propagate(self.z, self.segment, self.t0, taus) @ self.observe).real
-        nw = self.levels.size
-        return self.signs * (x[:, :nw] - self.levels), self.signs * x[:, nw:]
+        f = self._columns(np.asarray(taus, dtype=float))
+        return f[:, :self.width], f[:, self.width:]
 
     def at(self, j: int, tau: float) -> tuple[float, float]:
         """Function j and its rate at one instant."""
+        if self._exact:
+            return self.form(tau, tau).pair(j, tau)
         v, r = self.values(np.array([tau]))
         return float(v[0, j]), float(r[0, j])
+
+    def first_candidate(self, step: float, span: float, lo: int, hi: int) -> int:
+        """The first scan step in [lo, hi) flagged by `analytic.expsum.candidates`, or -1;
+        scan point i is at i * step, the last at span [s]. A record is formed and scanned
+        a stretch at a time, the stretches doubling while nothing is found."""
+        if not self._exact:
+            return first_candidate_numpy(self._columns, self.width, step, span, lo, hi)
+        if not self._record:
+            return first_candidate(self.form(0.0, 0.0), self.width, step, span, lo, hi)
+        stretch = RECORD_STRETCH
+        while lo < hi:
+            top = min(lo + stretch, hi)
+            taus = grid(step, span, np.array([lo, top]))
+            found = first_candidate(self.form(taus[0], taus[1]), self.width, step, span,
+                                    lo, top)
+            if found >= 0:
+                return found
+            lo, stretch = top, 2 * stretch
+        return -1
 
 
 def hermite_root(a: float, b: float, fa: float, fb: float, da: float, db: float) -> float:
@@ -87,16 +141,13 @@ def hermite_root(a: float, b: float, fa: float, fb: float, da: float, db: float)
     within O((b - a)^4) of the true root: a start for Newton's method. Bisection of the
     cubic, cheap next to one evaluation of the exact solution."""
     h = b - a
-
-    def cubic(s):
-        h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
-        h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
-        return h00 * fa + h10 * h * da + h01 * fb + h11 * h * db
-
+    # the cubic in s = (t - a) / h, in Horner form
+    c1, c2 = h * da, 3.0 * (fb - fa) - h * (2.0 * da + db)
+    c3 = 2.0 * (fa - fb) + h * (da + db)
     lo, hi = 0.0, 1.0
     for _ in range(24):                 # 6e-8 of the bracket: finer than the cubic itself
         mid = 0.5 * (lo + hi)
-        if cubic(mid) < 0.0:
+        if fa + mid * (c1 + mid * (c2 + mid * c3)) < 0.0:
             lo = mid
         else:
             hi = mid
@@ -148,20 +199,6 @@ def short_excursion(f: Watched, j: int, left: float, right: float) -> float | No
         return None
     i = rises[0]
     return newton(f, j, fine[i], fine[i + 1], v[i], v[i + 1], r[i], r[i + 1])
-
-
-def candidates(taus: np.ndarray, vals: np.ndarray, rates: np.ndarray
-               ) -> tuple[np.ndarray, np.ndarray]:
-    """Masks (nt - 1, w) of the scan steps where a function crosses zero rising, and of
-    those where it may graze zero between two negative values. Near a maximum f is
-    concave, so it stays below both end tangents: only where both tangents reach 0 inside
-    the step can f reach it."""
-    crossing = (vals[:-1] < 0.0) & (vals[1:] >= 0.0)
-    step = np.diff(taus)[:, None]
-    graze = ((rates[:-1] > 0.0) & (rates[1:] < 0.0) & (vals[:-1] < 0.0) & (vals[1:] < 0.0)
-             & (vals[:-1] + rates[:-1] * step >= 0.0)
-             & (vals[1:] - rates[1:] * step >= 0.0))
-    return crossing, graze
 
 
 def after_switch(f: Watched, taus, vals) -> tuple[np.ndarray, tuple[float, int] | None]:
@@ -218,22 +255,30 @@ def find_crossing(system: ModalSystem, watches: list[Watch], z, ta: float, t_end
     rising, before t_end [s]; None if none does. z is the modal state at ta, h [s] the
     scan spacing.
 
-    The scan goes in windows, so the search stops at the next crossing instead of sampling
-    the whole remaining record after every switch; a window without a crossing doubles the
-    next one: few, large array operations where events are sparse, small ones where they
-    are dense.
+    Each piece of the motion is scanned on a uniform grid of spacing at most h
+    (`Watched.first_candidate`, compiled); only the steps it flags are looked at closely
+    (`first_in_window`: located by Newton's method, or found to be a graze that stays
+    below zero, and the scan goes on after it). The first step of the search, just after
+    a switch, is looked at closely in any case.
     """
-    watched = Watched.of(system, watches, None, ta, z)
     for t0, t1, seg in pieces(segments, ta, t_end):
-        f = replace(watched, segment=seg, t0=t0, z=z)
-        npts = max(2, int(math.ceil((t1 - t0) / h)) + 1)
-        grid = np.linspace(0.0, t1 - t0, npts)
-        lo, window = 0, SCAN_WINDOW
-        while lo < npts - 1:
-            taus = grid[lo:lo + window + 1]
-            hit = first_in_window(f, taus, first=lo == 0 and t0 == ta)
-            lo, window = lo + window, min(2 * window, MAX_SCAN_WINDOW)
+        f = Watched(system, watches, seg, t0, z)
+        span = t1 - t0
+        npts = max(2, int(math.ceil(span / h)) + 1)
+        step = span / (npts - 1)
+        lo = 0
+        if t0 == ta:
+            hit = first_in_window(f, grid(step, span, np.arange(2)), first=True)
             if hit is not None:
                 return t0 + hit[0], hit[1]
-        z = system.propagate(z, seg, t0, np.array([t1 - t0]))[0]
+            lo = 1
+        while lo < npts - 1:
+            i = f.first_candidate(step, span, lo, npts - 1)
+            if i < 0:
+                break
+            hit = first_in_window(f, grid(step, span, np.arange(i, i + 2)), first=False)
+            if hit is not None:
+                return t0 + hit[0], hit[1]
+            lo = i + 1
+        z = system.propagate(z, seg, t0, np.array([span]))[0]
     return None

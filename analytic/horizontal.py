@@ -21,7 +21,7 @@ from bridge.contract import Event
 from .basis import coupled_modes, project, trial_space
 from .driver import Switch, drive
 from .events import Watch, scan_step
-from .pieces import merge_runs
+from .pieces import motion_segments
 from .propagate import ModalSystem
 
 OUTPUTS = ("girder_y", "pier_top_y", "pier_base_moment", "bearing_force_y", "energy",
@@ -191,6 +191,6 @@ def solve_horizontal(bridge, motion, n_modes: int, damping: str, dashpot: float,
                                                      switch.qd_after)})
 
     _, events = drive(model, start, np.zeros(r), np.zeros(r), 0.0, t_end,
-                      merge_runs(motion.segments("horizontal")), t_out, schedule,
+                      motion_segments(motion, "horizontal"), t_out, schedule,
                       observers=(snapshots,))
     return model.out, model.coupling, switches, events

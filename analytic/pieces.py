@@ -33,6 +33,22 @@ def pieces(segments, ta: float, tb: float):
     return out
 
 
+def motion_segments(motion, direction: str) -> list:
+    """The pieces of one component for `advance` and `analytic.events.find_crossing`: a
+    record sampled at a constant interval as one `LinearRun` made from its samples at
+    once (what `merge_runs` makes of its segments, without a segment per sample), any
+    other motion by `merge_runs`."""
+    samples = motion.linear_samples(direction)
+    if samples is not None and samples[0].size >= 3:
+        time, values = samples
+        steps = np.diff(time)
+        h = float(steps[0])
+        if np.all(np.abs(steps - h) <= 1e-9 * h) and np.any(values != 0.0):
+            return [LinearRun(float(time[0]), h, values[:-1].astype(float),
+                              np.diff(values) / steps)]
+    return merge_runs(motion.segments(direction))
+
+
 def merge_runs(segments) -> list:
     """The motion's segments with each stretch of consecutive linear pieces of equal length
     (a record's samples) merged into one `LinearRun`, which `ModalSystem.propagate` marches

@@ -27,6 +27,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.signal import lfilter
 
+from .expsum import ExpSum
+
 
 def phi1(x: np.ndarray) -> np.ndarray:
     """(exp(x) - 1) / x, 1 at x = 0."""
@@ -95,6 +97,11 @@ class LinearRun:
     @property
     def terms(self) -> tuple:
         return ()
+
+    def sample(self, t: np.ndarray) -> np.ndarray:
+        """The index of the piece holding each time t [s] (clipped to the run)."""
+        return np.clip(np.floor((t - self.t0) / self.h + 1e-9).astype(int), 0,
+                       self.const.size - 1)
 
 
 @dataclass(frozen=True)
@@ -215,7 +222,7 @@ class ModalSystem:
         evaluated at s = shift + tau with shift = t0 - segment.t0.
         """
         # with conjugate pairs, evaluate the first of each pair and mirror the second
-        half = slice(0, None, 2) if self.paired else slice(None)
+        half = self._half()
         steady, ramp, terms = coefficients
         shift = 0.0 if segment is None else t0 - segment.t0
         steady = steady[half] + ramp[half] * shift
@@ -240,29 +247,95 @@ class ModalSystem:
         vibration, so z(t) = e^(lam (t - t0)) (z0 - R(t0)) + R(t): each call costs the
         requested times only, wherever in the record they are.
         """
-        half = slice(0, None, 2) if self.paired else slice(None)
-        lam, g, g0 = self.lam[half], self.g[half], self.g0[half]
-        h, K = run.h, run.const.size
-        ground = self._ground_at_samples(run, half)
-
-        def reference(t):
-            k = np.clip(np.floor((t - run.t0) / h + 1e-9).astype(int), 0, K - 1)
-            u = t - (run.t0 + k * h)
-            # the constant load from rest in closed form: (g0 / lam) (E^k - 1)
-            start = ground[k] + (g0 / lam)[None, :] * np.expm1(np.outer(k * h, lam))
-            lu = np.outer(u, lam)
-            c1, c2 = u[:, None] * phi1(lu), (u**2)[:, None] * phi2(lu)
-            load = g0[None, :] + g[None, :] * run.const[k][:, None]
-            return np.exp(lu) * start + c1 * load + c2 * (g[None, :] * run.slope[k][:, None])
-
+        half = self._half()
         t_abs = t0 + tau
-        r0 = reference(np.array([t0]))[0]
-        z = np.exp(np.outer(tau, lam)) * (z0[half] - r0)[None, :] + reference(t_abs)
+        z = (np.exp(np.outer(tau, self.lam[half])) * self.run_free(z0, run, t0)[None, :]
+             + self._run_reference(run, t_abs))
         return self._mirrored(z)
 
+    def _run_reference(self, run: LinearRun, t: np.ndarray) -> np.ndarray:
+        """R(t) of `_propagate_run` at times t [s] -> (nt, m), the first of each pair."""
+        half = self._half()
+        lam, g, g0 = self.lam[half], self.g[half], self.g0[half]
+        k = run.sample(t)
+        u = t - (run.t0 + k * run.h)
+        lu = np.outer(u, lam)
+        c1, c2 = u[:, None] * phi1(lu), (u**2)[:, None] * phi2(lu)
+        load = g0[None, :] + g[None, :] * run.const[k][:, None]
+        # the constant load from rest in closed form: (g0 / lam) (E^k - 1)
+        R_k = (self._ground_at_samples(run, half)[k]
+               + (g0 / lam)[None, :] * np.expm1(np.outer(k * run.h, lam)))
+        return (np.exp(lu) * R_k + c1 * load
+                + c2 * (g[None, :] * run.slope[k][:, None]))
+
+    def _half(self) -> slice:
+        """The first of each conjugate pair, or every mode if unpaired."""
+        return slice(0, None, 2) if self.paired else slice(None)
+
+    def half_observer(self, observe: np.ndarray) -> np.ndarray:
+        """(m, C) W with Re(z @ observe) = Re(z[first of each pair] @ W) for real
+        observations (an `observer`), since the second of a pair is the conjugate."""
+        return 2.0 * observe[0::2] if self.paired else observe
+
+    def exponential_form(self, z0: np.ndarray, segment, t0: float, W: np.ndarray
+                         ) -> ExpSum | None:
+        """The real columns Re(z(t0 + tau) @ observe) on one piece of the ground motion (a
+        `bridge.Segment` or None) as an `ExpSum` in tau [s], one exponential per mode and
+        forcing term, from z0 at t0, with W = `half_observer(observe)`. None near a
+        resonance, where the particular solution does not exist (`propagate` takes the
+        convolution form there)."""
+        coefficients = self._coefficients(segment)
+        if coefficients is None:
+            return None
+        half = self._half()
+        steady, ramp, terms = coefficients
+        shift = 0.0 if segment is None else t0 - segment.t0
+        steady = steady[half] + ramp[half] * shift
+        terms = [(d[half] * np.exp(rate * shift), rate) for d, rate in terms]
+        free = z0[half] - steady - sum((d for d, _ in terms), np.zeros_like(steady))
+        coef = np.concatenate([free[:, None] * W] + [(d @ W)[None, :] for d, _ in terms])
+        exps = np.concatenate([self.lam[half], [rate for _, rate in terms]])
+        slope = (ramp[half] @ W).real if segment is not None and segment.slope != 0.0 \
+            else np.zeros(W.shape[1])
+        return ExpSum(exps, np.array([0.0, np.inf]), coef[None], (steady @ W).real[None],
+                      slope[None])
+
+    def run_free(self, z0: np.ndarray, run: LinearRun, t0: float) -> np.ndarray:
+        """z0 - R(t0) (first of each pair): the free vibration that `run_form` carries."""
+        return z0[self._half()] - self._run_reference(run, np.array([t0]))[0]
+
+    def run_form(self, free: np.ndarray, run: LinearRun, t0: float, W: np.ndarray,
+                 lo: float, hi: float) -> ExpSum:
+        """`exponential_form` on the samples of a record `run` that cover t0 + [lo, hi] [s],
+        for the state with free vibration `free` (`run_free`) at t0.
+
+        `_propagate_run`'s c1 and c2 written out: on sample k (from t_k, u = t - t_k),
+        R = e^(lam u) (R_k - S_k) + S_k + u D_k with the particular solution's steady part
+        S_k = -G_k / lam - H_k / lam^2 and ramp D_k = -H_k / lam (G_k = g0 + g a_k,
+        H_k = g b_k). The constant load's share of R_k - S_k is (g0 / lam) e^(lam (t_k -
+        t_run)); the ground's share is cached (`_record_parts`); the free vibration is
+        e^(lam (t_k - t0)) e^(lam u) free."""
+        half = self._half()
+        lam, g0 = self.lam[half], self.g0[half]
+        first, last = run.sample(np.array([t0 + lo, t0 + hi]))
+        k = np.arange(first, last + 1)
+        t_k = run.t0 + k * run.h
+        _, amplitude, steady, ramp = (part[k] for part in self._record_parts(run, half))
+        carried = free + (g0 / lam) * np.exp(lam * (t0 - run.t0))
+        amplitude = np.exp(np.outer(t_k - t0, lam)) * carried[None, :] + amplitude
+        steady = steady - (g0 / lam)[None, :]
+        return ExpSum(lam, np.append(t_k - t0, t_k[-1] + run.h - t0),
+                      amplitude[:, :, None] * W[None, :, :], (steady @ W).real,
+                      (ramp @ W).real)
+
     def _ground_at_samples(self, run: LinearRun, half) -> np.ndarray:
-        """(K, m) states at the run's samples from rest under the ground load alone (cached:
-        shared by the systems that differ only in their constant load)."""
+        """(K, m) states at the run's samples from rest under the ground load alone."""
+        return self._record_parts(run, half)[0]
+
+    def _record_parts(self, run: LinearRun, half) -> tuple[np.ndarray, ...]:
+        """(K, m) each, the ground load's parts at the run's samples (cached: shared by the
+        systems that differ only in their constant load): the states from rest, and for
+        `run_form` R_k - S_k, S_k and D_k without the constant load."""
         if run not in self._ground:
             lam, g = self.lam[half], self.g[half]
             h, K = run.h, run.const.size
@@ -273,7 +346,10 @@ class ModalSystem:
             for m in range(lam.size):
                 # states[k + 1] = E states[k] + forcing[k], states[0] = 0
                 states[1:, m] = lfilter([1.0], [1.0, -E[m]], forcing[:, m])
-            self._ground[run] = states
+            G = g[None, :] * run.const[:, None]
+            H = g[None, :] * run.slope[:, None]
+            steady = -G / lam - H / lam**2
+            self._ground[run] = (states, states - steady, steady, -H / lam)
         return self._ground[run]
 
     def _mirrored(self, z: np.ndarray) -> np.ndarray:

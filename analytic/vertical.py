@@ -18,7 +18,7 @@ from bridge.contract import Event
 from .basis import project, state_modes, trial_space
 from .driver import drive
 from .events import Watch, scan_step
-from .pieces import merge_runs
+from .pieces import motion_segments
 from .propagate import ModalSystem
 
 STATES = ("contact", "separated")
@@ -108,7 +108,7 @@ def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching
                    t_out: np.ndarray) -> VerticalResult:
     """The vertical response from rest in the static equilibrium, to t_out[-1] [s]."""
     model = VerticalSystem(bridge, n_modes, damping_ratio, switching, t_out)
-    segments = merge_runs(motion.segments("vertical"))
+    segments = motion_segments(motion, "vertical")
     q0 = model.q_static
     intervals, events = drive(model, "contact", q0, np.zeros_like(q0), 0.0, float(t_out[-1]),
                               segments, t_out)

@@ -272,6 +272,11 @@ class GroundMotion:
         """Whether the component in `direction` is non-zero somewhere."""
         raise NotImplementedError
 
+    def linear_samples(self, direction: Direction) -> tuple[np.ndarray, np.ndarray] | None:
+        """(times [s], accelerations [m/s2]) between which the component is exactly linear
+        (its `segments` joined), or None if it is not a record."""
+        return None
+
     def default_dt(self) -> float:
         """The motion's natural output step [s]."""
         raise NotImplementedError
@@ -404,6 +409,10 @@ class SampledMotion(GroundMotion):
         slopes = np.diff(values) / np.diff(time)
         return [Segment(float(t0), float(t1), float(v0), float(s))
                 for t0, t1, v0, s in zip(time[:-1], time[1:], values[:-1], slopes)]
+
+    def linear_samples(self, direction: Direction) -> tuple[np.ndarray, np.ndarray]:
+        _check_direction(direction)
+        return self.times(direction), self._samples(direction)
 
     def _final(self, direction: Direction) -> float:
         return float(np.interp(self.t_end, self.times(direction), self._samples(direction)))
