@@ -17,7 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from .expsum import ExpSum, candidates, first_candidate, first_candidate_numpy, grid
+from . import kernel
+from .expsum import ExpSum, candidates, first_candidate_numpy, grid
 from .pieces import pieces
 from .propagate import LinearRun, ModalSystem
 
@@ -77,6 +78,16 @@ class Watched:
     def of(cls, system: ModalSystem, watches: list[Watch], segment, t0: float, z) -> "Watched":
         return cls(system, watches, segment, t0, z)
 
+    @classmethod
+    def from_form(cls, form: ExpSum, levels: np.ndarray) -> "Watched":
+        """Functions given directly as an `ExpSum` (signs and levels applied; `levels`
+        their thresholds [m]), as the search sees them: for tests of the search alone."""
+        f = cls.__new__(cls)
+        f.levels, f.width = np.asarray(levels, dtype=float), len(levels)
+        f._record, f._exact = False, True
+        f._form, f._covers = form, (-np.inf, np.inf)
+        return f
+
     def form(self, lo: float, hi: float) -> ExpSum | None:
         """The functions and rates as an `ExpSum` valid for tau in [lo, hi], signs and
         levels applied; None near a resonance."""
@@ -116,24 +127,33 @@ class Watched:
         v, r = self.values(np.array([tau]))
         return float(v[0, j]), float(r[0, j])
 
-    def first_candidate(self, step: float, span: float, lo: int, hi: int) -> int:
-        """The first scan step in [lo, hi) flagged by `analytic.expsum.candidates`, or -1;
-        scan point i is at i * step, the last at span [s]. A record is formed and scanned
-        a stretch at a time, the stretches doubling while nothing is found."""
-        if not self._exact:
-            return first_candidate_numpy(self._columns, self.width, step, span, lo, hi)
+    def next_crossing(self, step: float, span: float, first: bool
+                      ) -> tuple[float, int] | None:
+        """The earliest switch (tau [s], j) on the scan grid i * step (the last point at
+        span [s]), or None; `first`: the grid starts just after a switch. Compiled where
+        `analytic.kernel.USE_COMPILED`, a record formed a stretch at a time (doubling while
+        nothing is found); otherwise `search`."""
+        last = int(round(span / step))
+        if not (self._exact and kernel.USE_COMPILED):
+            return search(self, step, span, first)
         if not self._record:
-            return first_candidate(self.form(0.0, 0.0), self.width, step, span, lo, hi)
-        stretch = RECORD_STRETCH
-        while lo < hi:
-            top = min(lo + stretch, hi)
+            return kernel.next_crossing(self.form(0.0, 0.0), self.levels, step, span, 0,
+                                        last, first)
+        lo, stretch = 0, RECORD_STRETCH
+        while lo < last:
+            top = min(lo + stretch, last)
             taus = grid(step, span, np.array([lo, top]))
-            found = first_candidate(self.form(taus[0], taus[1]), self.width, step, span,
-                                    lo, top)
-            if found >= 0:
-                return found
+            hit = kernel.next_crossing(self.form(taus[0], taus[1]), self.levels, step, span,
+                                       lo, top, first and lo == 0)
+            if hit is not None:
+                return hit
             lo, stretch = top, 2 * stretch
-        return -1
+        return None
+
+    def first_candidate(self, step: float, span: float, lo: int, hi: int) -> int:
+        """The first scan step in [lo, hi) flagged by `analytic.expsum.candidates`, or -1
+        (numpy)."""
+        return first_candidate_numpy(self._columns, self.width, step, span, lo, hi)
 
 
 def hermite_root(a: float, b: float, fa: float, fb: float, da: float, db: float) -> float:
@@ -249,36 +269,41 @@ def first_in_window(f: Watched, taus: np.ndarray, first: bool) -> tuple[float, i
     return best
 
 
+def search(f: Watched, step: float, span: float, first: bool) -> tuple[float, int] | None:
+    """`Watched.next_crossing` in numpy (the reference of `analytic.kernel`): the grid's
+    first step looked at closely if it starts just after a switch, then the scan
+    (`Watched.first_candidate`) and a close look (`first_in_window`: Newton's method, or a
+    graze found to stay below zero, and the scan goes on) at each step it flags."""
+    last = int(round(span / step))
+    lo = 0
+    if first:
+        hit = first_in_window(f, grid(step, span, np.arange(2)), first=True)
+        if hit is not None:
+            return hit
+        lo = 1
+    while lo < last:
+        i = f.first_candidate(step, span, lo, last)
+        if i < 0:
+            return None
+        hit = first_in_window(f, grid(step, span, np.arange(i, i + 2)), first=False)
+        if hit is not None:
+            return hit
+        lo = i + 1
+    return None
+
+
 def find_crossing(system: ModalSystem, watches: list[Watch], z, ta: float, t_end: float,
                   segments, h: float) -> tuple[float, int] | None:
     """First time after ta [s], and which watch, where a switching function reaches zero
     rising, before t_end [s]; None if none does. z is the modal state at ta, h [s] the
-    scan spacing.
-
-    Each piece of the motion is scanned on a uniform grid of spacing at most h
-    (`Watched.first_candidate`, compiled); only the steps it flags are looked at closely
-    (`first_in_window`: located by Newton's method, or found to be a graze that stays
-    below zero, and the scan goes on after it). The first step of the search, just after
-    a switch, is looked at closely in any case.
-    """
+    scan spacing: each piece of the motion is searched on a uniform grid of spacing at
+    most h (`Watched.next_crossing`)."""
     for t0, t1, seg in pieces(segments, ta, t_end):
         f = Watched(system, watches, seg, t0, z)
         span = t1 - t0
-        npts = max(2, int(math.ceil(span / h)) + 1)
-        step = span / (npts - 1)
-        lo = 0
-        if t0 == ta:
-            hit = first_in_window(f, grid(step, span, np.arange(2)), first=True)
-            if hit is not None:
-                return t0 + hit[0], hit[1]
-            lo = 1
-        while lo < npts - 1:
-            i = f.first_candidate(step, span, lo, npts - 1)
-            if i < 0:
-                break
-            hit = first_in_window(f, grid(step, span, np.arange(i, i + 2)), first=False)
-            if hit is not None:
-                return t0 + hit[0], hit[1]
-            lo = i + 1
+        step = span / (max(2, int(math.ceil(span / h)) + 1) - 1)
+        hit = f.next_crossing(step, span, first=t0 == ta)
+        if hit is not None:
+            return t0 + hit[0], hit[1]
         z = system.propagate(z, seg, t0, np.array([span]))[0]
     return None

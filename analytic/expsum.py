@@ -10,26 +10,18 @@ linear combinations of the modal state, so they are such sums too:
     u = tau - start[p] on piece p,
 
 for columns c = the w functions, then their w rates. `ExpSum` holds these coefficients
-and evaluates them; `first_candidate` scans them on a uniform grid for the first step in
-which a function crosses zero rising or may graze it (the rule of
-`analytic.events.candidates`). The scan is the solver's inner loop, thousands of points
-per switch: it runs compiled (numba) where numba is installed, marching the exponentials
-by one complex multiplication per point, and otherwise in numpy windows of direct
-exponentials (`first_candidate_numpy`, the reference the compiled kernel is tested
-against). Set BRIDGE_NUMBA=0 in the environment for the numpy path.
+and evaluates them; `first_candidate_numpy` scans them on a uniform grid, in windows of
+direct exponentials, for the first step in which a function crosses zero rising or may
+graze it (`candidates`). `analytic.kernel` is the compiled search on the same arrays.
 """
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 
 import numpy as np
 
 #: the numpy scan evaluates this many grid points at once, growing to MAX_WINDOW
 WINDOW, MAX_WINDOW = 64, 1024
-#: the compiled scan re-anchors its marched exponentials with a direct exp this often,
-#: which keeps their round-off near 1e-15 whatever the length of the scan
-REANCHOR = 32
 
 
 @dataclass(frozen=True, eq=False)
@@ -117,76 +109,3 @@ def first_candidate_numpy(evaluate, width: int, step: float, span: float, lo: in
             return lo + int(hits[0])
         lo, window = top, min(2 * window, MAX_WINDOW)
     return -1
-
-
-def _first_candidate_loop(exps, start, coef, const, slope, width, step, span, lo, hi):
-    """`first_candidate_numpy` for an `ExpSum`'s arrays, as a loop that numba compiles: the
-    exponentials at scan point i + 1 are those at i times exp(exps step)."""
-    K, C = exps.size, const.shape[1]
-    last = int(round(span / step))
-    pieces = coef.shape[0]
-    marched = np.exp(exps * step)
-    e = np.empty(K, dtype=np.complex128)
-    prev = np.empty(C)
-    cur = np.empty(C)
-    p, since, prev_tau = 0, REANCHOR, 0.0
-    for i in range(lo, hi + 1):
-        tau = span if i == last else i * step
-        moved = False
-        while p + 1 < pieces and tau >= start[p + 1]:
-            p += 1
-            moved = True
-        u = tau - start[p]
-        if moved or since >= REANCHOR or i == lo or i == last:
-            for k in range(K):
-                e[k] = np.exp(exps[k] * u)
-            since = 0
-        else:
-            for k in range(K):
-                e[k] *= marched[k]
-            since += 1
-        for c in range(C):
-            acc = const[p, c] + slope[p, c] * u
-            for k in range(K):
-                acc += e[k].real * coef[p, k, c].real - e[k].imag * coef[p, k, c].imag
-            cur[c] = acc
-        if i > lo:
-            h = tau - prev_tau
-            for j in range(width):
-                v0, v1, r0, r1 = prev[j], cur[j], prev[width + j], cur[width + j]
-                if v0 < 0.0 and v1 >= 0.0:
-                    return i - 1
-                if (r0 > 0.0 and r1 < 0.0 and v0 < 0.0 and v1 < 0.0
-                        and v0 + r0 * h >= 0.0 and v1 - r1 * h >= 0.0):
-                    return i - 1
-        for c in range(C):
-            prev[c] = cur[c]
-        prev_tau = tau
-    return -1
-
-
-def _compiled():
-    """The numba-compiled scan loop, or None (numba absent, or BRIDGE_NUMBA=0)."""
-    if os.environ.get("BRIDGE_NUMBA", "1") == "0":
-        return None
-    try:
-        import numba
-    except ImportError:
-        return None
-    return numba.njit(cache=True, nogil=True)(_first_candidate_loop)
-
-
-_KERNEL = _compiled()
-#: whether `first_candidate` runs compiled (numba found and not switched off); tests set
-#: it to False to compare the two paths
-USE_COMPILED = _KERNEL is not None
-
-
-def first_candidate(form: ExpSum, width: int, step: float, span: float, lo: int,
-                    hi: int) -> int:
-    """The first flagged step in [lo, hi) of `form`'s scan (see `first_candidate_numpy`),
-    compiled while `USE_COMPILED`."""
-    if USE_COMPILED and _KERNEL is not None:
-        return int(_KERNEL(form.exps, form.start, form.coef, form.const, form.slope, width,
-                           step, span, lo, hi))
-    return first_candidate_numpy(form.evaluate, width, step, span, lo, hi)

@@ -96,6 +96,7 @@ def export_script(bridge, motion, path, **options) -> Path:
     check_problem(bridge, motion, opts)
     path = Path(path)
     plan = solver.Plan.of(bridge, motion, opts)
+    loads = solver.inertia_loads(bridge, opts.mesh)
     recorder = _Recorder()
     with _recording(recorder):
         model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot,
@@ -108,7 +109,7 @@ def export_script(bridge, motion, path, **options) -> Path:
             opts.switching, bridge.bearing_damping_ratio if opts.damping == "modal" else None,
             plan.dashpot, opts.modal_count, opts.max_halvings))
         recorder.lines.append("STEPPER.apply_modal_damping()")
-        solver.ground_series(motion, plan.series_grid)
+        solver.ground_series(motion, plan.series_grid, loads)
     ops.wipe()
 
     model_ns = (f"MODEL = SimpleNamespace(girder_mid={model.girder_mid}, pier_top={model.pier_top}, "

@@ -97,7 +97,7 @@ PARAMETERS = {P_KH_E: (BEARING_TAG, "1", "E"), P_KH_ETA: (BEARING_TAG, "1", "eta
 
 def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
           shear_keys: bool = False, bearing_kind: str = "switched",
-          friction: float = 10.0) -> Model:
+          friction: float = 10.0, supports: bool = True) -> Model:
     """Wipe the domain and build the model of `bridge`.
 
     Parameters
@@ -118,6 +118,8 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
     friction : float
         Coulomb friction coefficient of the "friction" bearing [-]; high, so that it sticks
         while in contact.
+    supports : bool
+        Whether the supports are fixed (False: a free model, for its full mass matrix).
     """
     ops.wipe()
     ops.model("basic", "-ndm", 3, "-ndf", 6)
@@ -139,9 +141,10 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
     pier_base, pier_top = pier_nodes[0], pier_nodes[-1]
 
     # hinged girder ends (torsion held so the girder has no torsional mechanism); fixed base
-    for tag in (girder_nodes[0], girder_nodes[-1]):
-        ops.fix(tag, 1, 1, 1, 1, 0, 0)
-    ops.fix(pier_base, 1, 1, 1, 1, 1, 1)
+    if supports:
+        for tag in (girder_nodes[0], girder_nodes[-1]):
+            ops.fix(tag, 1, 1, 1, 1, 0, 0)
+        ops.fix(pier_base, 1, 1, 1, 1, 1, 1)
     ops.mass(pier_top, bridge.cap_mass, bridge.cap_mass, bridge.cap_mass, 0.0, 0.0, 0.0)
 
     # girder local y = global Y (bending about local z uses I_bx), local z = global Z

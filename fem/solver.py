@@ -1,7 +1,8 @@
 """Transient OpenSees runs of the generated model, returning the shared `bridge.Response`.
 
-Gravity is applied statically first; then the ground motion acts as UniformExcitation in Y
-and Z (relative displacements), Newmark average acceleration, on the output grid (cut at
+Gravity is applied statically first; then the ground motion acts in Y and Z as the
+effective earthquake loads -M iota a_g(t) (relative displacements, what UniformExcitation
+applies, formed once: `inertia_loads`), Newmark average acceleration, on the output grid (cut at
 each bearing switch, see `fem.stepping`). Damping mirrors the analytic options: "modal" puts
 zeta on the horizontal (Y) modes of the current state and none on the vertical ones through
 `ops.modalDamping` (DESIGN.md §7); "dashpot" a viscous bearing c_h = 2 zeta K_h / omega_1 as
@@ -188,14 +189,50 @@ def default_step(bridge, motion: GroundMotion, options: Options | None = None) -
     return _default_step(coarsest_step(bridge, mesh), motion)
 
 
-def ground_series(motion: GroundMotion, t_grid: np.ndarray) -> None:
-    """UniformExcitation patterns in Y (dir 2) and Z (dir 3).
+@lru_cache(maxsize=16)
+def inertia_loads(bridge, mesh: Mesh = Mesh()) -> dict[str, tuple[tuple[int, tuple], ...]]:
+    """The effective earthquake loads per unit ground acceleration [N per m/s2, N m per
+    m/s2]: -M iota for a uniform unit acceleration iota in Y ("horizontal") and Z
+    ("vertical"), as (node, 6 load components) pairs.
+
+    They are what `UniformExcitation` applies, -sum_e M_e iota_e a_g(t) with each
+    element's consistent mass and the nodal masses, supports included; the mass matrix
+    comes from a free copy of the model (`GimmeMCK`, so the elements' coupling to the
+    support degrees of freedom is kept). Applied as nodal loads scaled by a_g(t), they
+    are formed once instead of at every step: UniformExcitation re-forms every element's
+    consistent mass matrix at each step, which made up two thirds of a step's cost.
+    """
+    build(bridge, mesh, bearing=False, supports=False)
+    ops.constraints("Plain")
+    ops.numberer("Plain")
+    ops.system("FullGeneral")
+    ops.algorithm("Linear")
+    ops.integrator("GimmeMCK", 1.0, 0.0, 0.0)
+    ops.analysis("Transient")
+    ops.analyze(1, 0.0)
+    n = ops.systemSize()
+    mass = np.array(ops.printA("-ret")).reshape(n, n)
+    dofs = {node: ops.nodeDOFs(node) for node in ops.getNodeTags()}
+    ops.wipe()
+    loads = {}
+    for direction, dof in (("horizontal", 1), ("vertical", 2)):
+        iota = np.zeros(n)
+        iota[[d[dof] for d in dofs.values()]] = 1.0
+        force = -(mass @ iota)
+        loads[direction] = tuple((node, tuple(float(force[d]) for d in dofs[node]))
+                                 for node in sorted(dofs))
+    return loads
+
+
+def ground_series(motion: GroundMotion, t_grid: np.ndarray, loads: dict) -> None:
+    """The ground motion as load patterns in Y (dir 2) and Z (dir 3): the `inertia_loads`
+    scaled by the ground acceleration, the relative formulation of UniformExcitation.
 
     Each component as `GroundMotion.samples` gives it: a harmonic one sampled on `t_grid`
     [s], a record with its own samples. A component that is zero everywhere is left
     out: openseespy 3.7.1 returns NaN at the first step for a zero-factor series (DESIGN.md §7).
     """
-    for tag, (direction, dof) in enumerate((("horizontal", 2), ("vertical", 3)), start=1):
+    for tag, direction in enumerate(("horizontal", "vertical"), start=1):
         if not motion.has(direction):
             continue
         t, a = motion.samples(direction, t_grid)
@@ -206,7 +243,9 @@ def ground_series(motion: GroundMotion, t_grid: np.ndarray) -> None:
             ops.timeSeries("Path", 10 + tag, "-dt", float(steps[0]), "-values", *a.tolist())
         else:
             ops.timeSeries("Path", 10 + tag, "-time", *t.tolist(), "-values", *a.tolist())
-        ops.pattern("UniformExcitation", 10 + tag, dof, "-accel", 10 + tag)
+        ops.pattern("Plain", 10 + tag, 10 + tag)
+        for node, force in loads[direction]:
+            ops.load(node, *force)
 
 
 def solve(bridge, motion: GroundMotion, **options) -> Response:
@@ -229,13 +268,14 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     start = _time.perf_counter()
     check_problem(bridge, motion, opts)
     plan = Plan.of(bridge, motion, opts)
+    loads = inertia_loads(bridge, opts.mesh)
     model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot,
                   shear_keys=opts.shear_keys, bearing_kind=opts.bearing, friction=opts.friction)
     apply_gravity(bridge, model)
     static_z = (ops.nodeDisp(model.girder_mid, 3), ops.nodeDisp(model.pier_top, 3))
     stepper = plan.stepper(bridge, model, opts)
     damping_info = stepper.apply_modal_damping()
-    ground_series(motion, plan.series_grid)
+    ground_series(motion, plan.series_grid, loads)
     cols = run_transient(stepper, plan.t_out, plan.substeps, static_z)
     ops.wipe()
     return assemble_response(

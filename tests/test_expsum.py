@@ -1,44 +1,71 @@
-"""The compiled scan against its numpy twin (`analytic.expsum`), and whole solves run both
-ways: the same flagged steps, the same switching instants to 1e-12 s."""
+"""The compiled search (`analytic.kernel`) against its numpy reference (`analytic.events`):
+on random exponential sums and on whole solves, the same switches to 1e-12 s."""
 import numpy as np
 import pytest
 
 import analytic
-from analytic import expsum
-from analytic.expsum import ExpSum, first_candidate, first_candidate_numpy, grid
+from analytic import kernel
+from analytic.events import Watched, search
+from analytic.expsum import ExpSum, grid
 from bridge import Bridge, GroundMotion
 
-pytestmark = pytest.mark.skipif(not expsum.USE_COMPILED, reason="numba not installed")
+pytestmark = pytest.mark.skipif(not kernel.USE_COMPILED, reason="numba not installed")
 
 
-def random_form(rng, pieces: int, width: int) -> ExpSum:
-    """Decaying oscillations about a level near zero, on `pieces` pieces of 0.05 s."""
-    K, C = 6, 2 * width
+def random_form(rng, pieces: int, width: int, zero_at_start: bool = False) -> ExpSum:
+    """Decaying oscillations about a level near zero on `pieces` pieces of 0.05 s; the
+    rates are the values' exact derivatives, as the solver's are."""
+    K = 6
     exps = -rng.uniform(0.0, 2.0, K) + 1j * rng.uniform(5.0, 400.0, K)
     start = np.append(0.05 * np.arange(pieces), np.inf)
-    coef = rng.normal(size=(pieces, K, C)) + 1j * rng.normal(size=(pieces, K, C))
-    const = rng.normal(scale=3.0, size=(pieces, C))
-    slope = rng.normal(size=(pieces, C))
-    return ExpSum(exps, start, coef, const, slope)
+    values = rng.normal(size=(pieces, K, width)) + 1j * rng.normal(size=(pieces, K, width))
+    coef = np.concatenate([values, values * exps[None, :, None]], axis=2)
+    const = np.concatenate([rng.normal(scale=3.0, size=(pieces, width)),
+                            np.zeros((pieces, width))], axis=1)
+    slope = rng.normal(size=(pieces, width))
+    const[:, width:] = slope
+    slope = np.concatenate([slope, np.zeros((pieces, width))], axis=1)
+    form = ExpSum(exps, start, coef, const, slope)
+    if zero_at_start:
+        const = const.copy()
+        const[:, :width] -= form.evaluate(np.array([0.0]))[0, :width]
+        form = ExpSum(exps, start, coef, const, slope)
+    return form
 
 
-@pytest.mark.parametrize("seed", range(40))
-def test_compiled_scan_flags_the_same_steps_as_numpy(seed):
-    rng = np.random.default_rng(seed)
-    form = random_form(rng, pieces=int(rng.integers(1, 5)), width=int(rng.integers(1, 3)))
-    width = form.columns // 2
-    span = 0.2
-    step = span / int(rng.integers(50, 3000))
+def both(form, width, step, span, first):
+    levels = np.full(width, 0.01)
     last = int(round(span / step))
-    lo, found = 0, 0
-    while lo < last:
-        ours = first_candidate(form, width, step, span, lo, last)
-        theirs = first_candidate_numpy(form.evaluate, width, step, span, lo, last)
-        assert ours == theirs
-        if ours < 0:
-            break
-        lo, found = ours + 1, found + 1
-    assert found > 0
+    compiled = kernel.next_crossing(form, levels, step, span, 0, last, first)
+    reference = search(Watched.from_form(form, levels), step, span, first)
+    return compiled, reference
+
+
+@pytest.mark.parametrize("seed", range(60))
+def test_compiled_search_finds_the_numpy_switch(seed):
+    rng = np.random.default_rng(seed)
+    width = int(rng.integers(1, 3))
+    form = random_form(rng, pieces=int(rng.integers(1, 5)), width=width,
+                       zero_at_start=seed % 3 == 0)
+    span = 0.2
+    step = span / int(rng.integers(20, 3000))
+    compiled, reference = both(form, width, step, span, first=seed % 3 == 0)
+    assert reference is not None
+    assert compiled[1] == reference[1]
+    assert abs(compiled[0] - reference[0]) <= 1e-12
+
+
+def test_compiled_search_sees_a_graze_between_scan_points():
+    """f = -1e-3 + 0.1 sin(10 t) on scan points 0 and 0.33 s, both negative, rising then
+    falling, with both tangents above zero: a possible graze, and a crossing inside."""
+    exps = np.array([10j])
+    coef = np.array([[[-0.05j, 0.5]]])                  # Re(-0.05j e^(10jt)) = 0.05 sin
+    form = ExpSum(exps, np.array([0.0, np.inf]), coef * 2.0,
+                  np.array([[-1e-3, 0.0]]), np.zeros((1, 2)))
+    compiled, reference = both(form, 1, 0.33, 0.99, first=False)
+    assert compiled[1] == reference[1] == 0
+    assert abs(compiled[0] - reference[0]) <= 1e-12
+    assert abs(compiled[0] - np.arcsin(0.01) / 10.0) <= 1e-12
 
 
 def test_grid_ends_exactly_at_the_span():
@@ -54,7 +81,7 @@ def test_grid_ends_exactly_at_the_span():
 def test_whole_solves_agree_compiled_and_numpy(monkeypatch, motion, options):
     bridge = Bridge.baseline()
     compiled = analytic.solve(bridge, motion, **options)
-    monkeypatch.setattr(expsum, "USE_COMPILED", False)
+    monkeypatch.setattr(kernel, "USE_COMPILED", False)
     plain = analytic.solve(bridge, motion, **options)
     a, b = compiled.events, plain.events
     assert [e.label for e in a] == [e.label for e in b] and len(a) > 0

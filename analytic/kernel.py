@@ -1,0 +1,275 @@
+"""The search for the next switching instant on an `analytic.expsum.ExpSum`, compiled.
+
+This is `analytic.events`' search (scan, grazes, the step just after a switch, Newton's
+method from the cubic Hermite start) written as loops over the ExpSum's arrays, which numba
+compiles: the solver's inner loop, where numpy's per-call overhead and not arithmetic was
+the cost. The scan marches the exponentials from point to point by one complex
+multiplication each (re-anchored by a direct exp every `REANCHOR` points, which keeps
+their round-off near 1e-15); roots are polished on direct evaluations to about 1e-13 s.
+The numpy functions of `analytic.events` are the reference it is tested against
+(`tests/test_expsum.py`); `USE_COMPILED` (False without numba, or with BRIDGE_NUMBA=0 in
+the environment) says which one the solver runs.
+"""
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+#: marched exponentials are recomputed directly this often
+REANCHOR = 32
+#: a step in which a just-switched function dips and comes back is sampled this finely
+#: (the value of `analytic.events.EXCURSION_SAMPLES`)
+EXCURSION_SAMPLES = 64
+#: roots are polished to this [s]
+TOLERANCE = 1e-13
+
+
+def _piece(start, tau):
+    """The piece holding tau (the first extends back, the last on)."""
+    lo, hi = 0, start.size - 2
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        if start[mid] <= tau:
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
+
+
+def _pair(exps, start, coef, const, slope, width, j, tau):
+    """Function j, its rate and the rate's rate at tau."""
+    p = _piece(start, tau)
+    u = tau - start[p]
+    v = const[p, j] + slope[p, j] * u
+    r = const[p, width + j] + slope[p, width + j] * u
+    dr = slope[p, width + j]
+    for k in range(exps.size):
+        e = np.exp(exps[k] * u)
+        v += (e * coef[p, k, j]).real
+        er = e * coef[p, k, width + j]
+        r += er.real
+        dr += (er * exps[k]).real
+    return v, r, dr
+
+
+def _hermite_root(a, b, fa, fb, da, db):
+    """`analytic.events.hermite_root`."""
+    h = b - a
+    c1, c2 = h * da, 3.0 * (fb - fa) - h * (2.0 * da + db)
+    c3 = 2.0 * (fa - fb) + h * (da + db)
+    lo, hi = 0.0, 1.0
+    for _ in range(24):
+        mid = 0.5 * (lo + hi)
+        if fa + mid * (c1 + mid * (c2 + mid * c3)) < 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return a + 0.5 * (lo + hi) * h
+
+
+def _newton(exps, start, coef, const, slope, width, j, left, right, fl, fr, rl, rr):
+    """`analytic.events.newton`: the root of function j in [left, right], fl < 0 <= fr."""
+    t = _hermite_root(left, right, fl, fr, rl, rr)
+    for _ in range(100):
+        v, r, _dr = _pair(exps, start, coef, const, slope, width, j, t)
+        if v < 0.0:
+            left = t
+        else:
+            right = t
+        t_new = t - v / r if r != 0.0 else math.inf
+        if not left < t_new < right:
+            t_new = 0.5 * (left + right)
+        if abs(t_new - t) <= TOLERANCE or right - left <= TOLERANCE:
+            return t_new
+        t = t_new
+    return t
+
+
+def _graze(exps, start, coef, const, slope, width, j, left, right):
+    """`analytic.events.graze_root`: where function j (negative at both ends, its rate
+    falling through zero inside) reaches zero before its maximum, or -1 if it does not.
+    The maximum by Newton's method on the rate inside its bracket, then the root."""
+    a, b = left, right
+    t = 0.5 * (a + b)
+    for _ in range(200):
+        _v, r, dr = _pair(exps, start, coef, const, slope, width, j, t)
+        if r > 0.0:
+            a = t
+        else:
+            b = t
+        t_new = t - r / dr if dr != 0.0 else math.inf
+        if not a < t_new < b:
+            t_new = 0.5 * (a + b)
+        if abs(t_new - t) <= TOLERANCE or b - a <= TOLERANCE:
+            t = t_new
+            break
+        t = t_new
+    peak = t
+    vp, rp, _dr = _pair(exps, start, coef, const, slope, width, j, peak)
+    if vp < 0.0:
+        return -1.0
+    vl, rl, _dr = _pair(exps, start, coef, const, slope, width, j, left)
+    return _newton(exps, start, coef, const, slope, width, j, left, peak, vl, vp, rl, rp)
+
+
+def _excursion(exps, start, coef, const, slope, width, j, left, right):
+    """`analytic.events.short_excursion`: where function j, zero at left and positive at
+    right, rises back through zero after a dip inside the step; -1 if it does not dip."""
+    n = EXCURSION_SAMPLES
+    h = (right - left) / n
+    v_prev, r_prev, _dr = _pair(exps, start, coef, const, slope, width, j, left + h)
+    for i in range(1, n):
+        t_next = right if i + 1 == n else left + (i + 1) * h
+        v, r, _dr = _pair(exps, start, coef, const, slope, width, j, t_next)
+        if v_prev < 0.0 and v >= 0.0:
+            return _newton(exps, start, coef, const, slope, width, j, left + i * h, t_next,
+                           v_prev, v, r_prev, r)
+        v_prev, r_prev = v, r
+    return -1.0
+
+
+def _polish(exps, start, coef, const, slope, width, left, right, v0, v1, r0, r1, skip,
+            best_t, best_j):
+    """`analytic.events.first_in_window` on one step [left, right] with the functions'
+    values v0, v1 and rates r0, r1 at its ends: the earliest switch in it, improving on
+    (best_t, best_j); functions with skip[j] are left out."""
+    h = right - left
+    for j in range(width):
+        if skip[j] or (best_j >= 0 and left >= best_t):
+            continue
+        t_hit = -1.0
+        if v0[j] < 0.0 and v1[j] >= 0.0:
+            t_hit = _newton(exps, start, coef, const, slope, width, j, left, right, v0[j],
+                            v1[j], r0[j], r1[j])
+        elif (r0[j] > 0.0 and r1[j] < 0.0 and v0[j] < 0.0 and v1[j] < 0.0
+              and v0[j] + r0[j] * h >= 0.0 and v1[j] - r1[j] * h >= 0.0):
+            t_hit = _graze(exps, start, coef, const, slope, width, j, left, right)
+        if t_hit >= 0.0 and (best_j < 0 or t_hit < best_t):
+            best_t, best_j = t_hit, j
+    return best_t, best_j
+
+
+def _columns_at(exps, start, coef, const, slope, tau, out):
+    p = _piece(start, tau)
+    u = tau - start[p]
+    for c in range(const.shape[1]):
+        acc = const[p, c] + slope[p, c] * u
+        for k in range(exps.size):
+            acc += (np.exp(exps[k] * u) * coef[p, k, c]).real
+        out[c] = acc
+
+
+def next_crossing_loop(exps, start, coef, const, slope, levels, width, step, span, lo, hi,
+                       first):
+    """The earliest switch (tau [s], j) in scan steps [lo, hi) of the grid i * step (the
+    last point at span), (-1, -1) if none; `first`: step lo = 0 starts just after a
+    switch (`analytic.events.after_switch`)."""
+    C = 2 * width
+    K = exps.size
+    last = int(round(span / step))
+    skip = np.zeros(width, dtype=np.bool_)
+    prev = np.empty(C)
+    cur = np.empty(C)
+    i = lo
+    if first and lo == 0 and hi > 0:
+        t1 = span if last == 1 else step
+        _columns_at(exps, start, coef, const, slope, 0.0, prev)
+        _columns_at(exps, start, coef, const, slope, t1, cur)
+        best_t, best_j = -1.0, -1
+        for j in range(width):
+            scale = max(abs(levels[j]), abs(prev[j]), abs(cur[j]))
+            skip[j] = abs(prev[j]) <= 1e-9 * max(scale, 1e-300)
+            if skip[j] and cur[j] > 0.0:
+                t_back = _excursion(exps, start, coef, const, slope, width, j, 0.0, t1)
+                if t_back < 0.0:
+                    t_back = 0.0
+                if best_j < 0 or t_back < best_t:
+                    best_t, best_j = t_back, j
+        if best_j >= 0 and best_t == 0.0:
+            return best_t, best_j
+        best_t, best_j = _polish(exps, start, coef, const, slope, width, 0.0, t1,
+                                 prev[:width], cur[:width], prev[width:], cur[width:], skip,
+                                 best_t, best_j)
+        if best_j >= 0:
+            return best_t, best_j
+        skip[:] = False
+        i = 1
+    if i >= hi:
+        return -1.0, -1
+    marched = np.exp(exps * step)
+    e = np.empty(K, dtype=np.complex128)
+    p, since, prev_tau = 0, REANCHOR, 0.0
+    pieces = coef.shape[0]
+    for n in range(i, hi + 1):
+        tau = span if n == last else n * step
+        moved = False
+        while p + 1 < pieces and tau >= start[p + 1]:
+            p += 1
+            moved = True
+        u = tau - start[p]
+        if moved or since >= REANCHOR or n == i or n == last:
+            for k in range(K):
+                e[k] = np.exp(exps[k] * u)
+            since = 0
+        else:
+            for k in range(K):
+                e[k] *= marched[k]
+            since += 1
+        for c in range(C):
+            acc = const[p, c] + slope[p, c] * u
+            for k in range(K):
+                acc += e[k].real * coef[p, k, c].real - e[k].imag * coef[p, k, c].imag
+            cur[c] = acc
+        if n > i:
+            h = tau - prev_tau
+            flagged = False
+            for j in range(width):
+                v0, v1, r0, r1 = prev[j], cur[j], prev[width + j], cur[width + j]
+                if (v0 < 0.0 and v1 >= 0.0) or (
+                        r0 > 0.0 and r1 < 0.0 and v0 < 0.0 and v1 < 0.0
+                        and v0 + r0 * h >= 0.0 and v1 - r1 * h >= 0.0):
+                    flagged = True
+            if flagged:
+                best_t, best_j = _polish(exps, start, coef, const, slope, width, prev_tau,
+                                         tau, prev[:width], cur[:width], prev[width:],
+                                         cur[width:], skip, -1.0, -1)
+                if best_j >= 0:
+                    return best_t, best_j
+        for c in range(C):
+            prev[c] = cur[c]
+        prev_tau = tau
+    return -1.0, -1
+
+
+def _compiled():
+    """The compiled `next_crossing_loop`, or None (numba absent, or BRIDGE_NUMBA=0)."""
+    if os.environ.get("BRIDGE_NUMBA", "1") == "0":
+        return None
+    try:
+        import numba
+    except ImportError:
+        return None
+    jit = numba.njit(cache=True, nogil=True)
+    global _piece, _pair, _hermite_root, _newton, _graze, _excursion, _polish, _columns_at
+    _piece, _pair, _hermite_root = jit(_piece), jit(_pair), jit(_hermite_root)
+    _newton, _graze, _excursion = jit(_newton), jit(_graze), jit(_excursion)
+    _polish, _columns_at = jit(_polish), jit(_columns_at)
+    return jit(next_crossing_loop)
+
+
+_KERNEL = _compiled()
+#: whether the solver searches compiled (numba found and not switched off); tests set it
+#: to False to compare with the numpy functions of `analytic.events`
+USE_COMPILED = _KERNEL is not None
+
+
+def next_crossing(form, levels: np.ndarray, step: float, span: float, lo: int, hi: int,
+                  first: bool) -> tuple[float, int] | None:
+    """The compiled search on `form` (an `ExpSum` whose columns are w functions then their
+    rates; `levels` their thresholds' sizes [m], which scale the just-switched test):
+    (tau [s], j) of the earliest switch in scan steps [lo, hi), or None."""
+    tau, j = _KERNEL(form.exps, form.start, form.coef, form.const, form.slope, levels,
+                     levels.size, step, span, lo, hi, first)
+    return None if j < 0 else (float(tau), int(j))
