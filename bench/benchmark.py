@@ -1,13 +1,16 @@
 """Speed of the two solvers, measured in one run as ratios (machines here are noisy).
 
 Run with `make bench` (or `python bench/benchmark.py`). Prints:
-* analytic time per case (baseline, 3 s, 5 modes per state, full switching) and the
-  OpenSees time of the same case, and their ratio; the analytic time of a case without
-  separation and of a sampled record;
+* three cases, each by both solvers with their ratio: the baseline switching case (T =
+  0.2 s, V/H = 0.65, 3 s, 5 modes per state, full switching), a contact-only case (T =
+  0.4 s, no separation) and a 3000-sample record with separations (the shipped pulse);
+  the analytic median of several runs, with and without its modal check;
 * OpenSees wall time per case at 10, 20 and 40 elements per span and analysis steps of
   T/100, T/200 and T/400 (issue 4);
 * sweep throughput: a 1000-case analytic sweep on all cores (cold cache), then the same
   sweep again with the cache warm (issue 7 targets: under 60 s and under 5 s on 2 cores);
+* a cold and a warm `python -m compare verify` (wall time, own empty cache folder; it
+  rewrites reports/ as `make verify` does);
 * peak memory of this process.
 Never used as a test: timings are printed, not asserted.
 """
@@ -17,6 +20,7 @@ import argparse
 import os
 import resource
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -51,6 +55,22 @@ def sweep_throughput() -> None:
     print(f"{'warm cache [s]':<46}{warm:>12.2f}")
 
 
+def verify_times() -> None:
+    """Wall time of `python -m compare verify` with an empty cache, then again."""
+    root = Path(__file__).resolve().parent.parent
+    with tempfile.TemporaryDirectory() as cache:
+        walls = []
+        for _ in range(2):
+            start = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "compare", "verify", "--quiet",
+                            "--cache", cache], cwd=root, check=True,
+                           stdout=subprocess.DEVNULL)
+            walls.append(time.perf_counter() - start)
+    print(f"\npython -m compare verify on {os.cpu_count()} cores (wall time)")
+    print(f"{'cold cache [s]':<46}{walls[0]:>12.1f}")
+    print(f"{'warm cache [s]':<46}{walls[1]:>12.1f}")
+
+
 def timed(fn, repeat: int) -> float:
     """Median wall time [s] of `repeat` calls."""
     times = []
@@ -66,28 +86,29 @@ def main(argv=None) -> int:
     parser.add_argument("--repeat", type=int, default=5, help="repetitions of each analytic timing")
     parser.add_argument("--quick", action="store_true", help="skip the OpenSees mesh/step grid")
     parser.add_argument("--no-sweep", action="store_true", help="skip the 1000-case sweep")
+    parser.add_argument("--no-verify", action="store_true",
+                        help="skip the cold and warm `python -m compare verify`")
     args = parser.parse_args(argv)
+    # one BLAS thread, as in the workers of every pool (threads only slow small products)
+    from threadpoolctl import threadpool_limits
+    threadpool_limits(1)
     bridge = Bridge.baseline()
     motion = GroundMotion.harmonic(0.2)
-    analytic.solve(bridge, motion)                      # warm the per-bridge mode caches
-    t_an = timed(lambda: analytic.solve(bridge, motion, switching="full", n_modes=5), args.repeat)
-    t_fe = timed(lambda: fem.solve(bridge, motion, switching="full"), 1)
-    t_fe200 = timed(lambda: fem.solve(bridge, motion, switching="full", max_step=0.2 / 200), 1)
-    print("Baseline case: T = 0.2 s, V/H = 0.65, 3 s, full switching")
-    print(f"{'solver':<46}{'time [s]':>12}")
-    print(f"{'analytic (5 modes per state, modes cached)':<46}{t_an:>12.4f}")
-    print(f"{'OpenSees (20 el/span, step <= 2.5e-4 s)':<46}{t_fe:>12.3f}")
-    print(f"{'OpenSees (20 el/span, step = T/200)':<46}{t_fe200:>12.3f}")
-    print(f"{'ratio OpenSees / analytic (2.5e-4 s)':<46}{t_fe / t_an:>12.1f}")
-    print(f"{'ratio OpenSees / analytic (T/200)':<46}{t_fe200 / t_an:>12.1f}")
-    quiet = GroundMotion.harmonic(0.4)
-    analytic.solve(bridge, quiet)
-    t_quiet = timed(lambda: analytic.solve(bridge, quiet), args.repeat)
-    record = GroundMotion.pulse(0.25, peak_velocity=0.25)
-    analytic.solve(bridge, record)
-    t_record = timed(lambda: analytic.solve(bridge, record), args.repeat)
-    print(f"{'analytic, T = 0.4 s (no separation)':<46}{t_quiet:>12.4f}")
-    print(f"{'analytic, 3000-sample pulse record':<46}{t_record:>12.4f}")
+    cases = {"baseline switching, T = 0.2 s": motion,
+             "contact only, T = 0.4 s": GroundMotion.harmonic(0.4),
+             "3000-sample pulse record": GroundMotion.pulse(0.25, peak_velocity=0.25)}
+    print(f"{'case':<34}{'analytic':>10}{'no check':>10}{'OpenSees':>10}{'ratio':>9}")
+    print(f"{'':<34}{'[ms]':>10}{'[ms]':>10}{'[s]':>10}{'[-]':>9}")
+    for name, case in cases.items():
+        analytic.solve(bridge, case)                 # warm the per-bridge mode caches
+        t_an = timed(lambda: analytic.solve(bridge, case), args.repeat)
+        t_unchecked = timed(lambda: analytic.solve(bridge, case, modal_check=False),
+                            args.repeat)
+        t_fe = timed(lambda: fem.solve(bridge, case), 1)
+        print(f"{name:<34}{1e3 * t_an:>10.1f}{1e3 * t_unchecked:>10.1f}{t_fe:>10.2f}"
+              f"{t_fe / t_an:>9.0f}")
+    t_fe200 = timed(lambda: fem.solve(bridge, motion, max_step=0.2 / 200), 1)
+    print(f"{'baseline, OpenSees at T/200':<34}{'':>20}{t_fe200:>10.2f}")
     if not args.quick:
         print("\nOpenSees wall time per case [s], T = 0.2 s, V/H = 0.65, full switching")
         steps = {"T/100": 0.2 / 100, "T/200": 0.2 / 200, "T/400": 0.2 / 400}
@@ -102,6 +123,8 @@ def main(argv=None) -> int:
             print(f"{per_span:<20}" + "".join(f"{t:>10.2f}" for t in row))
     if not args.no_sweep:
         sweep_throughput()
+    if not args.no_verify:
+        verify_times()
     peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(f"\npeak memory of this process: {peak_mib:.0f} MiB")
     return 0

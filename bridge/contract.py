@@ -122,12 +122,20 @@ class Solver:
     solve : solve(bridge, motion, **options) -> bridge.Response
     default_step : default_step(bridge, motion, options) -> the output step [s] used when
         `dt` is not given (`compare.cases.paired` puts solvers on one grid with it)
+    cost : cost(bridge, motion, options) -> a relative estimate of the run's work [-], for
+        scheduling only: runners start the costliest first, so that no long run is left
+        to finish alone on one core (None: the motion's duration)
     """
 
     name: str
     options: type
     solve: Callable[..., Response]
     default_step: Callable[..., float]
+    cost: Callable[..., float] | None = None
+
+    def estimate(self, bridge, motion, options) -> float:
+        """`cost`, or the motion's duration [s] without one."""
+        return self.cost(bridge, motion, options) if self.cost else float(motion.t_end)
 
 
 class ResolutionError(ValueError):

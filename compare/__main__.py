@@ -29,8 +29,12 @@ def cmd_verify(args) -> int:
 
 
 def _response_cache(args):
+    from pathlib import Path
+
     from .cache import DEFAULT_CACHE
-    return None if args.no_cache else DEFAULT_CACHE / "responses"
+    if args.no_cache:
+        return None
+    return Path(args.cache) if args.cache else DEFAULT_CACHE / "responses"
 
 
 def cmd_case(args) -> int:
@@ -112,6 +116,8 @@ def _add_verify(sub) -> None:
     p.add_argument("--no-cache", action="store_true",
                    help="recompute every case (default: reuse reports/.cache/responses, keyed "
                    "by the case and its solver's source)")
+    p.add_argument("--cache", default=None, metavar="DIR",
+                   help="the response cache folder (default reports/.cache/responses)")
     p.set_defaults(func=cmd_verify)
 
 

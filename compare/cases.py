@@ -91,6 +91,12 @@ def paired(bridge: Bridge, motion: GroundMotion, options: dict[str, dict]) -> li
     return [Case(bridge, motion, c.solver, {**c.options, "dt": dt}) for c in cases]
 
 
+def estimated_cost(case: Case) -> float:
+    """The solver's estimate of the case's work (`bridge.contract.Solver.estimate`)."""
+    solver = solvers.get(case.solver)
+    return solver.estimate(case.bridge, case.motion, solver.options.from_keywords(case.options))
+
+
 def run_unique(cases: list[Case], **kwargs) -> list[Response]:
     """`run_all`, computing each distinct case once."""
     unique: dict[tuple, Case] = {}
@@ -104,8 +110,9 @@ def run_unique(cases: list[Case], **kwargs) -> list[Response]:
 def run_all(cases: list[Case], progress: bool = True, executor: Executor | None = None,
             desc: str = "cases", cache: Path | None = None) -> list[Response]:
     """Responses of `cases`, in order, computed on `executor` (default: a process pool on all
-    cores). The slow solvers' cases (`compare.solvers.SLOW`) are submitted first so the pool
-    stays busy. With a `cache` folder, a case run before with the same inputs and solver
+    cores). The slow solvers' cases (`compare.solvers.SLOW`) are submitted first, the
+    costliest first (`estimated_cost`), so that the pool stays busy to the end and no long
+    case is left to run alone. With a `cache` folder, a case run before with the same inputs and solver
     source is read back instead, and each new one is stored as it finishes."""
     from .cache import case_hash, load_responses, store_response
     hashes = [case_hash(case) for case in cases] if cache is not None else []
@@ -114,7 +121,7 @@ def run_all(cases: list[Case], progress: bool = True, executor: Executor | None 
         found = load_responses(Path(cache), hashes)
         results = {i: found[h] for i, h in enumerate(hashes) if h in found}
     todo = sorted((i for i in range(len(cases)) if i not in results),
-                  key=lambda i: cases[i].solver not in solvers.SLOW)
+                  key=lambda i: (cases[i].solver not in solvers.SLOW, -estimated_cost(cases[i])))
     if todo:
         own = executor is None
         pool = executor or process_pool()

@@ -28,7 +28,7 @@ from tqdm import tqdm
 from bridge import Bridge, GroundMotion, Response
 
 from .cache import DEFAULT_CACHE, atomic_write, case_hash, load_entries
-from .cases import Case, process_pool
+from .cases import Case, estimated_cost, process_pool
 from .solvers import SLOW, SOLVERS
 
 MOTION_KEYS = ("period", "amplitude", "vh", "duration", "delay", "t_end")
@@ -274,9 +274,10 @@ def _keep(i: int, row, results: dict, failed: dict, cache: Path | None, hashes) 
 def _compute(items, todo: list[int], pool: Executor, chunk: int, progress: bool, name: str,
              keep) -> None:
     """Run the cases `todo` on `pool`, calling keep(i, row or error message) as each ends.
-    Slow solvers' cases go one a task and first, so the pool is not left with a long one
-    at the end; the fast ones in chunks."""
-    slow = [[i] for i in todo if items[i][1].solver in SLOW]
+    Slow solvers' cases go one a task and first, the costliest first, so the pool is not
+    left with a long one at the end; the fast ones in chunks."""
+    slow = [[i] for i in sorted((i for i in todo if items[i][1].solver in SLOW),
+                                key=lambda i: -estimated_cost(items[i][1]))]
     fast = [i for i in todo if items[i][1].solver not in SLOW]
     chunks = slow + [fast[k:k + chunk] for k in range(0, len(fast), chunk)]
     futures = {pool.submit(_run_chunk, [items[i][1] for i in c]): c for c in chunks}

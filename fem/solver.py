@@ -287,4 +287,12 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         wall_time_s=_time.perf_counter() - start, **damping_info)
 
 
-SOLVER = Solver("opensees", Options, solve, default_step)
+def cost(bridge, motion: GroundMotion, options: Options) -> float:
+    """Relative work of a run (for scheduling): degrees of freedom times steps at
+    `max_step` [-]; the refinement for stiff bearings and the eigen-analyses at switches
+    are left out (they scale alike)."""
+    mesh = options.mesh
+    return (2 * mesh.elements_per_span + mesh.pier_elements) * motion.t_end / options.max_step
+
+
+SOLVER = Solver("opensees", Options, solve, default_step, cost)

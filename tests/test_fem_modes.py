@@ -14,6 +14,7 @@ def test_opensees_periods_at_20_elements_per_span_within_0p1_percent(baseline, d
     np.testing.assert_allclose(fe, exact, rtol=1e-3)
 
 
+@pytest.mark.slow
 def test_converged_fe_contact_periods_match_to_1e5(baseline):
     # consistent mass converges as h^4: 80 elements per span, 40 in the pier are converged
     for direction in ("horizontal", "vertical"):
