@@ -18,6 +18,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import kernel
+from .kernel import hermite_root
 from .expsum import ExpSum, candidates, first_candidate_numpy, grid
 from .pieces import pieces
 from .propagate import LinearRun, ModalSystem
@@ -154,24 +155,6 @@ class Watched:
         """The first scan step in [lo, hi) flagged by `analytic.expsum.candidates`, or -1
         (numpy)."""
         return first_candidate_numpy(self._columns, self.width, step, span, lo, hi)
-
-
-def hermite_root(a: float, b: float, fa: float, fb: float, da: float, db: float) -> float:
-    """A root in [a, b] of the cubic Hermite interpolant of f (fa < 0 <= fb, rates da, db),
-    within O((b - a)^4) of the true root: a start for Newton's method. Bisection of the
-    cubic, cheap next to one evaluation of the exact solution."""
-    h = b - a
-    # the cubic in s = (t - a) / h, in Horner form
-    c1, c2 = h * da, 3.0 * (fb - fa) - h * (2.0 * da + db)
-    c3 = 2.0 * (fa - fb) + h * (da + db)
-    lo, hi = 0.0, 1.0
-    for _ in range(24):                 # 6e-8 of the bracket: finer than the cubic itself
-        mid = 0.5 * (lo + hi)
-        if fa + mid * (c1 + mid * (c2 + mid * c3)) < 0.0:
-            lo = mid
-        else:
-            hi = mid
-    return a + 0.5 * (lo + hi) * h
 
 
 def newton(f: Watched, j: int, left: float, right: float, f_left: float, f_right: float,

@@ -26,6 +26,11 @@ EXCURSION_SAMPLES = 64
 TOLERANCE = 1e-13
 
 
+def hermite_root(a: float, b: float, fa: float, fb: float, da: float, db: float) -> float:
+    """`_hermite_root` for Python callers (`analytic.events.newton`), never compiled."""
+    return _HERMITE(a, b, fa, fb, da, db)
+
+
 def _piece(start, tau):
     """The piece holding tau (the first extends back, the last on)."""
     lo, hi = 0, start.size - 2
@@ -55,7 +60,9 @@ def _pair(exps, start, coef, const, slope, width, j, tau):
 
 
 def _hermite_root(a, b, fa, fb, da, db):
-    """`analytic.events.hermite_root`."""
+    """A root in [a, b] of the cubic Hermite interpolant of f (fa < 0 <= fb, rates da, db),
+    within O((b - a)^4) of the true root: a start for Newton's method. Bisection of the
+    cubic, cheap next to one evaluation of the exact solution."""
     h = b - a
     c1, c2 = h * da, 3.0 * (fb - fa) - h * (2.0 * da + db)
     c3 = 2.0 * (fa - fb) + h * (da + db)
@@ -69,16 +76,20 @@ def _hermite_root(a, b, fa, fb, da, db):
     return a + 0.5 * (lo + hi) * h
 
 
-def _newton(exps, start, coef, const, slope, width, j, left, right, fl, fr, rl, rr):
-    """`analytic.events.newton`: the root of function j in [left, right], fl < 0 <= fr."""
-    t = _hermite_root(left, right, fl, fr, rl, rr)
-    for _ in range(100):
-        v, r, _dr = _pair(exps, start, coef, const, slope, width, j, t)
-        if v < 0.0:
+def _bracketed_newton(exps, start, coef, const, slope, width, j, left, right, t, order,
+                      rising):
+    """The zero in [left, right] of function j (order 0) or of its rate (order 1), which
+    rises (or falls, `rising` False) through it: Newton's method with the exact
+    derivative from t, kept inside the shrinking bracket (bisection otherwise), to
+    `TOLERANCE`."""
+    for _ in range(200):
+        v, r, dr = _pair(exps, start, coef, const, slope, width, j, t)
+        g, dg = (v, r) if order == 0 else (r, dr)
+        if (g < 0.0) == rising:
             left = t
         else:
             right = t
-        t_new = t - v / r if r != 0.0 else math.inf
+        t_new = t - g / dg if dg != 0.0 else math.inf
         if not left < t_new < right:
             t_new = 0.5 * (left + right)
         if abs(t_new - t) <= TOLERANCE or right - left <= TOLERANCE:
@@ -87,26 +98,19 @@ def _newton(exps, start, coef, const, slope, width, j, left, right, fl, fr, rl, 
     return t
 
 
+def _newton(exps, start, coef, const, slope, width, j, left, right, fl, fr, rl, rr):
+    """`analytic.events.newton`: the root of function j in [left, right], fl < 0 <= fr,
+    from the root of the cubic Hermite interpolant."""
+    return _bracketed_newton(exps, start, coef, const, slope, width, j, left, right,
+                             _hermite_root(left, right, fl, fr, rl, rr), 0, True)
+
+
 def _graze(exps, start, coef, const, slope, width, j, left, right):
     """`analytic.events.graze_root`: where function j (negative at both ends, its rate
     falling through zero inside) reaches zero before its maximum, or -1 if it does not.
     The maximum by Newton's method on the rate inside its bracket, then the root."""
-    a, b = left, right
-    t = 0.5 * (a + b)
-    for _ in range(200):
-        _v, r, dr = _pair(exps, start, coef, const, slope, width, j, t)
-        if r > 0.0:
-            a = t
-        else:
-            b = t
-        t_new = t - r / dr if dr != 0.0 else math.inf
-        if not a < t_new < b:
-            t_new = 0.5 * (a + b)
-        if abs(t_new - t) <= TOLERANCE or b - a <= TOLERANCE:
-            t = t_new
-            break
-        t = t_new
-    peak = t
+    peak = _bracketed_newton(exps, start, coef, const, slope, width, j, left, right,
+                             0.5 * (left + right), 1, False)
     vp, rp, _dr = _pair(exps, start, coef, const, slope, width, j, peak)
     if vp < 0.0:
         return -1.0
@@ -243,6 +247,9 @@ def next_crossing_loop(exps, start, coef, const, slope, levels, width, step, spa
     return -1.0, -1
 
 
+_HERMITE = _hermite_root          # the plain function, kept before any compilation
+
+
 def _compiled():
     """The compiled `next_crossing_loop`, or None (numba absent, or BRIDGE_NUMBA=0)."""
     if os.environ.get("BRIDGE_NUMBA", "1") == "0":
@@ -252,9 +259,11 @@ def _compiled():
     except ImportError:
         return None
     jit = numba.njit(cache=True, nogil=True)
-    global _piece, _pair, _hermite_root, _newton, _graze, _excursion, _polish, _columns_at
+    global _piece, _pair, _hermite_root, _bracketed_newton, _newton, _graze, _excursion
+    global _polish, _columns_at
     _piece, _pair, _hermite_root = jit(_piece), jit(_pair), jit(_hermite_root)
-    _newton, _graze, _excursion = jit(_newton), jit(_graze), jit(_excursion)
+    _bracketed_newton, _newton = jit(_bracketed_newton), jit(_newton)
+    _graze, _excursion = jit(_graze), jit(_excursion)
     _polish, _columns_at = jit(_polish), jit(_columns_at)
     return jit(next_crossing_loop)
 

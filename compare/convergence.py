@@ -1,9 +1,13 @@
 """Convergence of the Table 1 peaks: OpenSees over time step and mesh, analytic over modes.
 
-OpenSees: three analysis steps (the default 2.5e-4 s and two coarser by factors of 2) and
-three meshes (10, 20 and 40 elements per span, pier elements half as many) with observed
-order and the grid convergence index (Roache, F_s = 1.25). Analytic: 5, 10, 20 modes per
-state; its time integration is exact, so modes are its only discretisation.
+OpenSees: three analysis steps (the default 2.5e-4 s and two finer, by factors of 2) and
+three meshes (10, 20 and 40 elements per span, pier elements half as many), with
+the observed order and the grid convergence index of the default run (Roache, F_s =
+1.25). Where the three values oscillate (the bouncing girder's peaks do: each halving
+shifts the landings), no order exists and the uncertainty is F_s times half their range
+(Stern et al. 2001). A row is converged when both estimates are within
+`gates.CONVERGED_SHARE` of the "exact" level. Analytic: 5, 10, 20 modes per state; its
+time integration is exact, so modes are its only discretisation.
 
 Each row then says which error source dominates: the estimated numerical errors of the
 default runs (FE step, FE mesh, analytic modes) against the observed difference between
@@ -16,11 +20,15 @@ import pandas as pd
 
 from bridge import Bridge
 
-from . import metrics
+from . import gates, metrics
 from .cases import Case
 from .table1 import QUANTITIES, Study
 
-STEPS_S = (2.5e-4, 5e-4, 1e-3)                       # fine -> coarse, ratio 2
+#: fine -> coarse, ratio 2; the default 2.5e-4 s is the coarsest, its error estimated from
+#: two finer runs: at T = 0.2 s the bouncing girder's bearing peak is out of the asymptotic
+#: range at 5e-4 s (35.53 mm against 35.66 / 35.75 / 35.68 at 2.5e-4 / 1.25e-4 / 6.25e-5 s),
+#: and at 1e-3 s the girder lands 29 times instead of 28
+STEPS_S = (6.25e-5, 1.25e-4, 2.5e-4)
 MESHES = ((40, 20), (20, 10), (10, 5))                 # (per span, pier), fine -> coarse
 MODES = (5, 10, 20)
 
@@ -53,9 +61,10 @@ def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFram
             modes = [results[("modes", n, period)].peak(column) for n in MODES]
             p_step = metrics.observed_order(*step, ratio=2.0)
             p_mesh = metrics.observed_order(*mesh, ratio=2.0)
-            # the default OpenSees run is the finest step and the middle mesh
-            err_step = metrics.gci_fine(step[0], step[1], 2.0, p_step)
-            err_mesh = metrics.gci_coarse(mesh[0], mesh[1], 2.0, p_mesh)
+            # the default OpenSees run is the coarsest step and the middle mesh
+            kind_step, kind_mesh = metrics.convergence_kind(*step), metrics.convergence_kind(*mesh)
+            err_step = discretisation_error(step, p_step, kind_step, default=2)
+            err_mesh = discretisation_error(mesh, p_mesh, kind_mesh, default=1)
             err_modes = abs(modes[0] - modes[2]) / abs(modes[2])
             diff = differences.loc[(differences.period_s == period)
                                    & (differences.quantity == label), "difference_pct"].iloc[0]
@@ -65,14 +74,31 @@ def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFram
             dominant = max(estimates, key=estimates.get)
             if abs(diff) / 100.0 > 2.0 * numerical:
                 dominant = "model difference (beyond both discretisations)"
+            limit = gates.CONVERGED_SHARE * gates.EXACT_PCT
+            unconverged = [f"{name} {100 * err:.2f} %" for name, err in
+                           (("step", err_step), ("mesh", err_mesh)) if 100 * err > limit]
             rows.append({
                 "study": study.name, "period_s": period, "quantity": label,
                 **{f"fe_step_{h:g}_mm": 1e3 * v for h, v in zip(STEPS_S, step)},
-                "fe_step_order": p_step, "fe_step_gci_pct": 100.0 * err_step,
+                "fe_step_order": p_step, "fe_step_convergence": kind_step,
+                "fe_step_gci_pct": 100.0 * err_step,
                 **{f"fe_mesh_{m}_mm": 1e3 * v for (m, _), v in zip(MESHES, mesh)},
-                "fe_mesh_order": p_mesh, "fe_mesh_error_pct": 100.0 * err_mesh,
+                "fe_mesh_order": p_mesh, "fe_mesh_convergence": kind_mesh,
+                "fe_mesh_error_pct": 100.0 * err_mesh,
+                "converged": not unconverged,
+                "not_converged_because": "; ".join(unconverged),
                 **{f"analytic_{n}_modes_mm": 1e3 * v for n, v in zip(MODES, modes)},
                 "analytic_modes_error_pct": 100.0 * err_modes,
                 "difference_pct": diff, "dominant_error": dominant,
             })
     return pd.DataFrame(rows)
+
+
+def discretisation_error(values, order: float, kind: str, default: int) -> float:
+    """Error estimate [-] of the default run, values[default], among three solutions fine
+    to coarse by a ratio of 2: Roache's GCI where they converge monotonically (or are
+    equal: from the two finest for the middle one, from the two coarsest for the coarsest),
+    F_s times half their range where they oscillate."""
+    if kind == "oscillatory":
+        return metrics.oscillatory_uncertainty(values, values[default])
+    return metrics.gci_coarse(values[default - 1], values[default], 2.0, order)

@@ -19,6 +19,10 @@ KEY_FORCE_TOLERANCE_PCT = 5.0
 #: "acceptable" (CSI-style); `python -m compare verify --exact --acceptable` overrides them
 EXACT_PCT = 1.0
 ACCEPTABLE_PCT = 5.0
+#: a Table 1 row is converged when each OpenSees discretisation error estimate (time step,
+#: mesh; `compare.convergence`) is at most this share of the "exact" level, so that an
+#: "exact" verdict is not within the discretisation's own error [-]
+CONVERGED_SHARE = 0.5
 
 # ---- verdicts of the paper's claims (compare.studies) ------------------------------------
 #: a number "agrees" within this relative difference of the paper's

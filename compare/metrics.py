@@ -78,30 +78,54 @@ def observed_order(f_fine: float, f_medium: float, f_coarse: float, ratio: float
     return math.log(e32 / e21) / math.log(ratio)
 
 
-def gci_fine(f_fine: float, f_medium: float, ratio: float, order: float,
-             safety: float = 1.25) -> float:
-    """Grid convergence index of the fine solution [-] (Roache [3], F_s = 1.25).
-
-    GCI = F_s |(f_medium - f_fine) / f_fine| / (r^p - 1): a band that holds the converged
-    value with about 95 % confidence. Where p is not defined (non-monotone), the theoretical
-    order 2 of the Newmark and Hermite discretisations is used instead.
-    """
-    p = _order_or_theoretical(order)
-    if f_fine == 0.0:
-        return float("nan")
-    return safety * abs((f_medium - f_fine) / f_fine) / (ratio**p - 1.0)
-
-
 def gci_coarse(f_fine: float, f_medium: float, ratio: float, order: float,
                safety: float = 1.25) -> float:
-    """Grid convergence index of the coarser solution f_medium [-] (Roache [3]):
-    F_s |(f_medium - f_fine) / f_medium| r^p / (r^p - 1)."""
+    """Grid convergence index of the coarser solution f_medium [-] (Roache [3], F_s =
+    1.25): F_s |(f_medium - f_fine) / f_medium| r^p / (r^p - 1), a band that holds the
+    converged value with about 95 % confidence. Where p is not defined, the theoretical
+    order 2 of the Newmark and Hermite discretisations is used instead."""
     p = _order_or_theoretical(order)
     if f_medium == 0.0:
         return float("nan")
     return safety * abs((f_medium - f_fine) / f_medium) * ratio**p / (ratio**p - 1.0)
 
 
+def convergence_kind(f_fine: float, f_medium: float, f_coarse: float) -> str:
+    """"monotone", "oscillatory" (the differences change sign) or "round-off" (equal)."""
+    e21, e32 = f_medium - f_fine, f_coarse - f_medium
+    if e21 == 0.0 or e32 == 0.0:
+        return "round-off"
+    return "monotone" if e32 / e21 > 0.0 else "oscillatory"
+
+
+def oscillatory_uncertainty(values, reference: float, safety: float = 1.25) -> float:
+    """Uncertainty [-] of a solution whose refinements oscillate: F_s times half the range
+    of the three values (Stern et al. 2001, "oscillatory convergence"), relative to
+    `reference`. No order can be observed, so Roache's GCI does not apply."""
+    if reference == 0.0:
+        return float("nan")
+    return safety * 0.5 * (max(values) - min(values)) / abs(reference)
+
+
 def _order_or_theoretical(order: float) -> float:
     """The observed order, or 2 (Newmark, Hermite elements) where it is not defined."""
     return order if math.isfinite(order) and order > 0 else 2.0
+
+
+def agreement_horizon(a, b, tolerance: float) -> float:
+    """The time [s] up to which two responses' event sequences match one to one: the same
+    kind and side in the same order, each start within `tolerance` [s]. It is the time of
+    the first event that breaks the match (the earlier of the pair, or the unmatched extra
+    one), and the end of the shorter record if nothing does.
+
+    A bouncing girder's landings are a chaotic sequence: a timing error grows from bounce
+    to bounce until the two solvers' sequences part, so counts over a whole record are
+    not a fair test; events are comparable up to this horizon (issue 18).
+    """
+    ea, eb = a.events, b.events
+    for x, y in zip(ea, eb):
+        if x.label != y.label or abs(x.time - y.time) > tolerance:
+            return float(min(x.time, y.time))
+    if len(ea) != len(eb):
+        return float((ea if len(ea) > len(eb) else eb)[min(len(ea), len(eb))].time)
+    return float(min(a.time[-1], b.time[-1]))

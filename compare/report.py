@@ -15,6 +15,7 @@ import bridge as problem
 from bridge import Bridge
 
 from . import demands, gates, paper, plots, separation
+from .table1 import QUANTITIES as QUANTITY_LABELS
 
 REPORTS = Path(__file__).resolve().parent.parent / "reports"
 
@@ -54,7 +55,8 @@ ROW_COLUMNS = {
     "period_s": ("T [s]", 2), "quantity": ("peak of", 0),
     "analytic_mm": ("analytic [mm]", 2), "opensees_mm": ("OpenSees [mm]", 2),
     "difference_pct": ("diff. [%]", 2), "tolerance_pct": ("tol. [%]", 0),
-    "verdict": ("verdict", 0), "history_error_pct": ("history err. [%]", 1),
+    "verdict": ("verdict", 0), "fe_discretisation_pct": ("FE discr. [%]", 2),
+    "convergence": ("FE converged", 0), "history_error_pct": ("history err. [%]", 1),
     "sg_magnitude": ("S-G M", 3), "sg_phase": ("S-G P", 3), "sg_combined": ("S-G C", 3),
     "separations_analytic": ("sep. an", 0), "separations_opensees": ("sep. FE", 0),
     "first_separation_analytic_s": ("t1 an [s]", 5),
@@ -68,9 +70,9 @@ PAPER_COLUMNS = {
 }
 CONV_COLUMNS = {
     "period_s": ("T [s]", 2), "quantity": ("peak of", 0),
-    "fe_step_0.001_mm": ("FE 1e-3 s", 3), "fe_step_0.0005_mm": ("FE 5e-4 s", 3),
+    "fe_step_6.25e-05_mm": ("FE 6.25e-5 s", 3), "fe_step_0.000125_mm": ("FE 1.25e-4 s", 3),
     "fe_step_0.00025_mm": ("FE 2.5e-4 s", 3), "fe_step_order": ("p (step)", 2),
-    "fe_step_gci_pct": ("GCI step [%]", 3),
+    "fe_step_convergence": ("step conv.", 0), "fe_step_gci_pct": ("GCI step [%]", 3),
     "fe_mesh_10_mm": ("FE 10 el", 3), "fe_mesh_20_mm": ("FE 20 el", 3),
     "fe_mesh_40_mm": ("FE 40 el", 3), "fe_mesh_order": ("p (mesh)", 2),
     "fe_mesh_error_pct": ("mesh err. [%]", 3),
@@ -232,7 +234,30 @@ def budget_conclusion(budget: pd.DataFrame, responses: dict) -> list[str]:
     else:
         sentence += (f" Neither choice alone moves the peaks by half the paper-style gap of "
                      f"{gap:.1f} %: the two act together.")
-    return lines + [sentence]
+    return lines + [sentence, *all_modes_sentence(budget, responses)]
+
+
+def all_modes_sentence(budget: pd.DataFrame, responses: dict) -> list[str]:
+    """How much damping every OpenSees mode moves the rows at T = 0.2 s, against the
+    matched (40-mode) OpenSees run."""
+    variant = budget[budget.study == "fe_all_modes"]
+    if variant.empty or ("fixed", 0.2) not in responses:
+        return []
+    matched = responses[("fixed", 0.2)][1]
+    moves = []
+    for row in variant.itertuples():
+        column = next(c for c, label in QUANTITY_LABELS.items() if label == row.quantity)
+        base = 1e3 * matched.peak(column)
+        moves.append((row.quantity, base, row.opensees_mm, 100.0 * (row.opensees_mm / base - 1)))
+    bearing = next(m for m in moves if m[0] == "bearing")
+    largest = max(moves, key=lambda m: abs(m[3]))
+    text = "; ".join(f"{q} {b:.2f} -> {v:.2f} mm ({d:+.2f} %)" for q, b, v, d in moves)
+    verdict = (f"so damping the unretained modes moves the bearing row by {abs(bearing[3]):.2f} "
+               f"%: a reference that damps every mode differs from the matched models by "
+               f"about that much on this row for this reason alone")
+    return [f"  Damping every horizontal mode of the OpenSees model (not only those among its "
+            f"40 lowest) moves its T = 0.2 s peaks: {text}; {verdict} (the largest move is the "
+            f"{largest[0]}'s).", ]
 
 
 def _tolerances(studies) -> str:
@@ -330,14 +355,67 @@ def _budget_section(result) -> list[str]:
     return lines
 
 
+def convergence_summary(conv: pd.DataFrame) -> list[str]:
+    """What the convergence table shows, from its numbers."""
+    limit = gates.CONVERGED_SHARE * gates.EXACT_PCT
+    bad = conv[~conv.converged.astype(bool)]
+    oscillating = conv[(conv.fe_step_convergence == "oscillatory")
+                       | (conv.fe_mesh_convergence == "oscillatory")]
+    lines = []
+    if bad.empty:
+        worst = conv.loc[conv[["fe_step_gci_pct", "fe_mesh_error_pct"]].max(axis=1).idxmax()]
+        lines.append(
+            f"Every row is converged: its OpenSees step and mesh error estimates are within "
+            f"{limit:g} % ({gates.CONVERGED_SHARE:g} of the {gates.EXACT_PCT:g} % 'exact' "
+            f"level); the largest is {max(worst.fe_step_gci_pct, worst.fe_mesh_error_pct):.2f} "
+            f"% ({worst.quantity}, T = {worst.period_s:g} s).")
+    else:
+        rows = "; ".join(_unconverged(r) for _, r in bad.iterrows())
+        lines.append(f"{len(bad)} of {len(conv)} rows are not converged to {limit:g} %, and "
+                     f"their Table 1 rows say so: {rows}.")
+    if not oscillating.empty:
+        rows = ", ".join(
+            f"{r.quantity} at T = {r.period_s:g} s ("
+            + " and ".join(k for k, kind in (("step", r.fe_step_convergence),
+                                             ("mesh", r.fe_mesh_convergence))
+                           if kind == "oscillatory") + ")"
+            for r in oscillating.itertuples())
+        lines.append(
+            f"The refinements of {rows} oscillate instead of converging monotonically (each "
+            "refinement shifts the landings of the bouncing girder a little, and the peak "
+            "follows them): no order is observed there, and the uncertainty is 1.25 times half "
+            "the range of the three values (Stern et al. 2001).")
+    return lines
+
+
+def _unconverged(r) -> str:
+    """Why one convergence row (a Series) is not converged, and what it means for its
+    verdict."""
+    steps = [c for c in CONV_COLUMNS if c.startswith("fe_step_") and c.endswith("_mm")]
+    values = " / ".join(f"{r[c]:.3f}" for c in steps)
+    text = f"{r.quantity} at T = {r.period_s:g} s ({r.not_converged_because}; {values} mm"
+    order = r.fe_step_order
+    if math.isfinite(order) and not 1.5 <= order <= 2.5:
+        text += f", observed order {order:.2f} where Newmark's is 2"
+    text += ")"
+    if abs(r.difference_pct) < max(r.fe_step_gci_pct, r.fe_mesh_error_pct):
+        text += (f", so its {r.difference_pct:+.2f} % difference between the solvers is within "
+                 "OpenSees' own discretisation error")
+    return text
+
+
 def _convergence_section(conv: pd.DataFrame) -> list[str]:
     return [
         "## Convergence",
         "",
-        "OpenSees peaks at three analysis steps (default mesh) and three meshes (default "
-        "step), with the observed order p and the grid convergence index (Roache, F_s = "
-        "1.25) of the default run; V/H = 0.65, matched models. Where p is undefined (the "
-        "three values are not monotone, or equal to round-off) the theoretical order 2 is used.",
+        "OpenSees peaks at three analysis steps (default mesh; the default 2.5e-4 s is the "
+        "coarsest) and three meshes (default step), with the observed order p and the "
+        "error estimate of the default run: Roache's grid convergence index (F_s = 1.25; the "
+        "theoretical order 2 where p is undefined) for monotone refinements. After each "
+        "landing OpenSees halves its step for four contact periods (`landing_substeps`, "
+        "`landing_periods`); V/H = 0.65, matched models.",
+        "",
+        *convergence_summary(conv),
         "",
         markdown_table(conv, CONV_COLUMNS),
         "",

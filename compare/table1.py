@@ -78,6 +78,13 @@ DASHPOT_ONLY = Study(
     MATCHED, dict(switching="full", damping="dashpot"), gate=False,
     note="OpenSees: switching as the analytic side, but the bearing dashpot as its only damping.")
 
+ALL_MODES = Study(
+    "fe_all_modes", "Error budget: OpenSees damps every horizontal mode, not its first 40 only",
+    0.65, MATCHED, {**MATCHED, "modal_count": "all"}, gate=False, periods=(0.2,),
+    note="OpenSees: zeta on every Y-dominant mode of the current state instead of those among "
+         "its 40 lowest; the analytic side damps every mode it has (5 exact modes per member "
+         "and the static shapes). At T = 0.2 s, where the landings excite the high modes.")
+
 PULSE = Study(
     "pulse", "Near-fault velocity pulse (Mavroeidis-Papageorgiou), matched models", 0.65,
     MATCHED, MATCHED, periods=(0.25,), pulse=dict(peak_velocity=0.25, gamma=2.0),
@@ -87,7 +94,7 @@ PULSE = Study(
          "linear between samples in both solvers.")
 
 GATED = (FIXED, DYNAMIC, CONTACT, PULSE)
-BUDGET = (PAPER_STYLE, LINEAR_ONLY, DASHPOT_ONLY)
+BUDGET = (PAPER_STYLE, LINEAR_ONLY, DASHPOT_ONLY, ALL_MODES)
 
 
 def rows(study: Study, period: float, an: Response, fe: Response,
@@ -126,6 +133,26 @@ def rows(study: Study, period: float, an: Response, fe: Response,
             "paper_opensees_mm": published["opensees_mm"] if published else float("nan"),
             "paper_error_pct": published["error_pct"] if published else float("nan"),
         })
+    return out
+
+
+def with_convergence(rows_df: pd.DataFrame, conv: pd.DataFrame) -> pd.DataFrame:
+    """`rows_df` with the OpenSees discretisation verdict of each row the convergence study
+    covers (`compare.convergence.table`): `fe_discretisation_pct`, the larger of its step
+    and mesh error estimates [%], `converged`, and `convergence`, what the Table 1 page
+    prints ("yes", "no: step 0.72 %", or "not studied")."""
+    out = rows_df.copy()
+    out["fe_discretisation_pct"] = float("nan")
+    out["converged"] = None
+    out["convergence"] = "not studied"
+    for _, c in conv.iterrows():
+        at = ((out.study == c.study) & (out.period_s == c.period_s)
+              & (out.quantity == c.quantity))
+        error = max(c.fe_step_gci_pct, c.fe_mesh_error_pct)
+        out.loc[at, "fe_discretisation_pct"] = error
+        out.loc[at, "converged"] = bool(c.converged)
+        out.loc[at, "convergence"] = ("yes" if c.converged
+                                      else f"no: {c.not_converged_because}")
     return out
 
 

@@ -72,10 +72,12 @@ def analyse(bridge: Bridge, progress: bool = True, exact_pct: float = gates.EXAC
                  for s in (*table1.GATED, *table1.BUDGET) for p in s.periods}
     levels = dict(exact_pct=exact_pct, acceptable_pct=acceptable_pct)
     gated = table1.table(table1.GATED, responses, **levels)
+    conv = convergence.table(table1.FIXED, {k: done[k] for k in conv_cases},
+                             gated[gated.study == table1.FIXED.name])
     return VerifyResult(
-        bridge=bridge, gated=gated, budget=table1.table(table1.BUDGET, responses, **levels),
-        convergence=convergence.table(table1.FIXED, {k: done[k] for k in conv_cases},
-                                      gated[gated.study == table1.FIXED.name]),
+        bridge=bridge, gated=table1.with_convergence(gated, conv),
+        budget=table1.with_convergence(table1.table(table1.BUDGET, responses, **levels), conv),
+        convergence=conv,
         separation=separation.table({k: done[k] for k in sep_cases}),
         keys=demands.table({k: done[k] for k in key_cases}), responses=responses,
         key_responses={k: done[k] for k in key_cases}, exact_pct=exact_pct,

@@ -105,9 +105,12 @@ def export_script(bridge, motion, path, **options) -> Path:
         apply_gravity(bridge, model)
         recorder.lines.append("static_z = (ops.nodeDisp(MODEL.girder_mid, 3), "
                               "ops.nodeDisp(MODEL.pier_top, 3))")
-        recorder.lines.append("STEPPER = Stepper(BRIDGE, MODEL, {!r}, {!r}, {!r}, {!r}, {!r})".format(
-            opts.switching, bridge.bearing_damping_ratio if opts.damping == "modal" else None,
-            plan.dashpot, opts.modal_count, opts.max_halvings))
+        recorder.lines.append(
+            "STEPPER = Stepper(BRIDGE, MODEL, {!r}, {!r}, {!r}, {!r}, {!r}, "
+            "landing_substeps={!r}, landing_window={!r})".format(
+                opts.switching, bridge.bearing_damping_ratio if opts.damping == "modal" else None,
+                plan.dashpot, opts.modal_count, opts.max_halvings, plan.landing_substeps,
+                plan.landing_window))
         recorder.lines.append("STEPPER.apply_modal_damping()")
         solver.ground_series(motion, plan.series_grid, loads)
     ops.wipe()

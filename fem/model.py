@@ -145,6 +145,16 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
         for tag in (girder_nodes[0], girder_nodes[-1]):
             ops.fix(tag, 1, 1, 1, 1, 0, 0)
         ops.fix(pier_base, 1, 1, 1, 1, 1, 1)
+        # The degrees of freedom neither ground motion can excite are held: the girder's
+        # axial and torsional ones, the pier's bending along the girder and its torsion.
+        # In this linear model they are exactly decoupled from the Y and Z motions (straight
+        # members, centroidal bearing acting in Y and Z only), so holding them changes no
+        # response, and it makes every eigen-analysis (one at each coupling switch, for the
+        # modal damping) about four times cheaper.
+        for tag in girder_nodes[1:-1]:
+            ops.fix(tag, 1, 0, 0, 1, 0, 0)
+        for tag in pier_nodes[1:]:
+            ops.fix(tag, 1, 0, 0, 0, 1, 1)
     ops.mass(pier_top, bridge.cap_mass, bridge.cap_mass, bridge.cap_mass, 0.0, 0.0, 0.0)
 
     # girder local y = global Y (bending about local z uses I_bx), local z = global Z

@@ -42,8 +42,19 @@ class Options(SolverOptions):
         than this. 2.5e-4 s by default: every landing of the girder on the stiff bearing is
         an impact, and at T = 0.2 s a 1e-3 s step changes the sequence of landings (63
         switches instead of the converged 55) and the peak contact force by -6 %.
-    modal_count : int
+    landing_substeps : int
+        After each landing the step is cut into this many sub-steps, for
+        `landing_periods` periods of the contact dynamics (`fem.eigen.contact_period`): a
+        landing is an impact whose transient the step must follow. 2 by default: at T =
+        0.2 s it takes the bearing peak from 35.86 / 35.41 / 35.67 mm at 5e-4 / 2.5e-4 /
+        1.25e-4 s to 35.62 / 35.67 / 35.62 mm (1 gives the uniform step).
+    landing_periods : float
+        The length of that refinement in contact periods, 4 by default (1 leaves the
+        bearing peak moving by 0.6 % between steps).
+    modal_count : int or "all"
         Eigenmodes `ops.modalDamping` works on; the Y-dominant ones among them get zeta.
+        40 by default; "all" damps every horizontal mode of the model (the error budget's
+        variant: how much the modes beyond the analytic model's reach matter).
     elements_per_span, pier_elements, mass
         Mesh (see `fem.model.Mesh`).
     max_halvings : int
@@ -59,6 +70,8 @@ class Options(SolverOptions):
     """
 
     max_step: float = 2.5e-4
+    landing_substeps: int = 2
+    landing_periods: float = 4.0
     modal_count: int = 40
     elements_per_span: int = 20
     pier_elements: int = 10
@@ -71,7 +84,11 @@ class Options(SolverOptions):
         super().__post_init__()
         object.__setattr__(self, "max_step", checks.positive("Options", "max_step",
                                                              self.max_step, "s"))
-        checks.integer("Options", "modal_count", self.modal_count, 1)
+        checks.integer("Options", "landing_substeps", self.landing_substeps, 1)
+        object.__setattr__(self, "landing_periods", checks.non_negative(
+            "Options", "landing_periods", self.landing_periods))
+        if self.modal_count != "all":
+            checks.integer("Options", "modal_count", self.modal_count, 1)
         checks.integer("Options", "max_halvings", self.max_halvings, 0)
         self.mesh  # validates the mesh fields
         checks.choice("Options", "bearing", self.bearing, BEARINGS)
@@ -91,8 +108,10 @@ class Plan:
     """The time grids and derived constants of one run (shared with `fem.export`).
 
     dt : output step [s]; t_out : output times [s]; substeps : analysis steps per output
-    step; series_grid : times [s] at which a harmonic motion is sampled; dashpot [N s/m];
-    converged : the resolution verdict (`analysis_step`).
+    step; series_grid : times [s] at which a harmonic motion is sampled (the finest step
+    taken, so that every step sees the motion itself); dashpot [N s/m]; converged : the
+    resolution verdict (`analysis_step`); landing_window : how long [s] after each landing
+    the step is cut into `landing_substeps` (0: never).
     """
 
     dt: float
@@ -101,6 +120,8 @@ class Plan:
     series_grid: np.ndarray
     dashpot: float
     converged: dict
+    landing_window: float = 0.0
+    landing_substeps: int = 1
 
     @classmethod
     def of(cls, bridge, motion: GroundMotion, opts: Options) -> "Plan":
@@ -111,13 +132,18 @@ class Plan:
         step, converged = analysis_step(bridge, motion, opts)
         substeps = max(1, math.ceil(dt / step - 1e-9))
         dashpot = bearing_dashpot(bridge, opts.mesh) if opts.damping == "dashpot" else 0.0
+        window = opts.landing_periods * converged.get("contact_period_s", 0.0)
+        finest = substeps * (opts.landing_substeps if window > 0.0 else 1)
         return cls(dt, output_times(motion.t_end, dt), substeps,
-                   output_times(motion.t_end, dt / substeps), dashpot, converged)
+                   output_times(motion.t_end, dt / finest), dashpot, converged, window,
+                   opts.landing_substeps if window > 0.0 else 1)
 
     def stepper(self, bridge, model, opts: Options) -> Stepper:
         return Stepper(bridge, model, opts.switching,
                        bridge.bearing_damping_ratio if opts.damping == "modal" else None,
-                       self.dashpot, opts.modal_count, opts.max_halvings)
+                       self.dashpot, opts.modal_count, opts.max_halvings,
+                       landing_substeps=self.landing_substeps,
+                       landing_window=self.landing_window)
 
 
 #: Newmark steps per period of the contact dynamics: the average-acceleration rule's period
@@ -283,7 +309,9 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         bearing_dashpot_N_s_per_m=plan.dashpot,
         static_contact_force_N=float(cols["contact_force"][0]),
         stepping={**stepper.summary(), "substeps": plan.substeps,
-                  "analysis_step_s": plan.dt / plan.substeps}, converged=plan.converged,
+                  "analysis_step_s": plan.dt / plan.substeps,
+                  "landing_substeps": plan.landing_substeps,
+                  "landing_window_s": plan.landing_window}, converged=plan.converged,
         wall_time_s=_time.perf_counter() - start, **damping_info)
 
 

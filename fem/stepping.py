@@ -59,6 +59,9 @@ class Stepper:
     switching : "none" (linear, never switches), "paper" or "full" (as in the analytic solver)
     modal_zeta : damping ratio of the horizontal modes, None for no modal damping
     dashpot : viscous coefficient of the horizontal bearing [N s/m]
+    landing_substeps, landing_window : for landing_window [s] after each landing, every
+        step is cut into landing_substeps (a landing is an impact whose transient the step
+        must follow; `fem.solver.Options`)
     """
 
     bridge: object
@@ -68,6 +71,8 @@ class Stepper:
     dashpot: float
     modal_count: int
     max_halvings: int = 6
+    landing_substeps: int = 1
+    landing_window: float = 0.0
     vertical: str = "contact"
     coupled: bool = True
     keys_engaged: dict = field(default_factory=lambda: {+1: False, -1: False})
@@ -78,6 +83,7 @@ class Stepper:
     halvings: int = 0
     _h: float | None = None
     _dirty: bool = True
+    _refined_until: float = -math.inf
 
     # ---- analysis objects -----------------------------------------------------------------
     def _rebuild(self) -> None:
@@ -105,7 +111,9 @@ class Stepper:
         """Damp the horizontal modes of the current state with zeta (none on the others)."""
         if self.modal_zeta is None:
             return {}
-        count, horizontal = horizontal_modes(self.model, self.modal_count)
+        wanted = (6 * len(self.model.node_mass) if self.modal_count == "all"
+                  else self.modal_count)
+        count, horizontal = horizontal_modes(self.model, wanted)
         ops.modalDamping(*[self.modal_zeta if k in horizontal else 0.0
                            for k in range(1, count + 1)])
         self._dirty = True
@@ -165,6 +173,8 @@ class Stepper:
     def _set_vertical(self, state: str, t: float, late: bool) -> None:
         ops.updateParameter(P_KZ_E, self.bridge.bearing_kz if state == "contact" else 0.0)
         self.vertical = state
+        if state == "contact":
+            self._refined_until = t + self.landing_window
         self.events.append(Event("separation" if state == "separated" else "recontact", t,
                                  late=late))
         want = self.coupled
@@ -207,6 +217,16 @@ class Stepper:
                                f"{2**self.max_halvings} sub-steps")
 
     def advance(self, t0: float, h_step: float) -> None:
+        """One step of h_step [s] from t0: in `landing_substeps` equal sub-steps while a
+        landing's refinement lasts, otherwise whole (`step`)."""
+        if t0 < self._refined_until and self.landing_substeps > 1:
+            h = h_step / self.landing_substeps
+            for k in range(self.landing_substeps):
+                self.step(t0 + k * h, h)
+        else:
+            self.step(t0, h_step)
+
+    def step(self, t0: float, h_step: float) -> None:
         """One step of h_step [s] from t0, cut at every bearing switch inside it.
 
         The nominal h_step is used as given when no switch cuts the step, so the operator

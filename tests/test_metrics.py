@@ -45,11 +45,20 @@ def test_observed_order_and_gci_by_hand():
     f1, f2, f3 = 2.0, 5.0, 17.0
     p = metrics.observed_order(f1, f2, f3, ratio=2.0)
     assert p == pytest.approx(2.0)
-    # GCI = 1.25 |(5 - 2)/2| / (2^2 - 1) = 0.625
-    assert metrics.gci_fine(f1, f2, 2.0, p) == pytest.approx(0.625)
     # coarse: 1.25 |(5 - 2)/5| 2^2 / (2^2 - 1) = 1.0
     assert metrics.gci_coarse(f1, f2, 2.0, p) == pytest.approx(1.0)
     assert math.isnan(metrics.observed_order(1.0, 1.0, 1.0, 2.0))
+
+
+def test_oscillating_refinements_get_half_their_range():
+    """35.62 / 35.67 / 35.62 mm (the T = 0.2 s bearing peak at 1.25e-4 / 2.5e-4 / 5e-4 s):
+    no order, an uncertainty of 1.25 x 0.025 / 35.67."""
+    values = (35.62, 35.67, 35.62)
+    assert metrics.convergence_kind(*values) == "oscillatory"
+    assert math.isnan(metrics.observed_order(*values, ratio=2.0))
+    assert metrics.oscillatory_uncertainty(values, 35.67) == pytest.approx(1.25 * 0.025 / 35.67)
+    assert metrics.convergence_kind(2.0, 5.0, 17.0) == "monotone"
+    assert metrics.convergence_kind(1.0, 1.0, 2.0) == "round-off"
 
 
 @pytest.mark.parametrize("d, expected", [(0.5, "exact"), (-1.0, "exact"), (3.0, "acceptable"),
@@ -62,3 +71,23 @@ def test_verdict_levels(d, expected):
 def test_verdict_levels_are_configurable():
     assert metrics.verdict(3.0, exact_pct=5.0) == "exact"
     assert metrics.verdict(3.0, acceptable_pct=2.0) == "not acceptable"
+
+
+def test_agreement_horizon_on_constructed_event_lists():
+    from types import SimpleNamespace
+
+    from bridge.contract import Event
+
+    def response(*events, t_end=3.0):
+        return SimpleNamespace(events=[Event(k, t, side=1 if k == "impact" else 0)
+                                       for k, t in events], time=np.array([0.0, t_end]))
+    a = response(("separation", 0.4), ("recontact", 0.5), ("separation", 0.9))
+    same = response(("separation", 0.4001), ("recontact", 0.5), ("separation", 0.9))
+    late = response(("separation", 0.4), ("recontact", 0.52), ("separation", 0.9))
+    fewer = response(("separation", 0.4), ("recontact", 0.5))
+    other = response(("separation", 0.4), ("impact", 0.45), ("recontact", 0.5))
+    assert metrics.agreement_horizon(a, same, 1e-3) == 3.0
+    assert metrics.agreement_horizon(a, late, 1e-3) == 0.5
+    assert metrics.agreement_horizon(a, fewer, 1e-3) == 0.9
+    assert metrics.agreement_horizon(a, other, 1e-3) == 0.45
+    assert metrics.agreement_horizon(a, response(), 1e-3) == 0.4
