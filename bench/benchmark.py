@@ -59,14 +59,15 @@ def verify_times() -> None:
     """Wall time of `python -m compare verify` with an empty cache, then again."""
     root = Path(__file__).resolve().parent.parent
     with tempfile.TemporaryDirectory() as cache:
-        walls = []
+        walls, codes = [], []
         for _ in range(2):
             start = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "compare", "verify", "--quiet",
-                            "--cache", cache], cwd=root, check=True,
-                           stdout=subprocess.DEVNULL)
+            done = subprocess.run([sys.executable, "-m", "compare", "verify", "--quiet",
+                                   "--cache", cache], cwd=root, stdout=subprocess.DEVNULL)
             walls.append(time.perf_counter() - start)
-    print(f"\npython -m compare verify on {os.cpu_count()} cores (wall time)")
+            codes.append(done.returncode)
+    gate = "passed" if codes == [0, 0] else f"exit codes {codes}: a gate failed"
+    print(f"\npython -m compare verify on {os.cpu_count()} cores (wall time; {gate})")
     print(f"{'cold cache [s]':<46}{walls[0]:>12.1f}")
     print(f"{'warm cache [s]':<46}{walls[1]:>12.1f}")
 

@@ -30,10 +30,27 @@ def cases(bridge: Bridge) -> dict:
     return out
 
 
+def collisions(response: Response, merge_s: float) -> tuple[list[float], int]:
+    """The start times [s] of the shear-key collisions, and how many re-impacts were merged:
+    a key that releases and strikes again within `merge_s` [s] is one collision, its force
+    having grazed zero (the time-stepping solver can see such a graze as a release and an
+    impact one step apart where the exact solution stays in contact)."""
+    starts, merged, released = [], 0, {}
+    for ev in response.events:
+        if ev.kind == "release":
+            released[ev.side] = ev.time
+        elif ev.kind == "impact":
+            if ev.time - released.get(ev.side, -np.inf) <= merge_s:
+                merged += 1
+            else:
+                starts.append(ev.time)
+    return starts, merged
+
+
 def row(period: float, vh: float, an: Response, fe: Response) -> dict:
     """One comparison row; forces in MN, moments in MN m."""
     dt = float(an.meta["options"]["dt"])
-    t_an, t_fe = an.event_times("impact"), fe.event_times("impact")
+    (t_an, merged_an), (t_fe, merged_fe) = collisions(an, dt), collisions(fe, dt)
     first_an = t_an[0] if t_an else float("nan")
     first_fe = t_fe[0] if t_fe else float("nan")
     force = metrics.peak_difference_pct(an.frame.shear_key_force.to_numpy(),
@@ -46,6 +63,7 @@ def row(period: float, vh: float, an: Response, fe: Response) -> dict:
     return {
         "period_s": period, "vh": vh,
         "collisions_analytic": len(t_an), "collisions_opensees": len(t_fe),
+        "regrazes_analytic": merged_an, "regrazes_opensees": merged_fe,
         "first_impact_analytic_s": first_an, "first_impact_opensees_s": first_fe,
         "first_impact_within_step": bool(len(t_an) == len(t_fe)
                                          and (not paired or errors[0] <= dt)),

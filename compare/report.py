@@ -98,6 +98,7 @@ SEPARATION_COLUMNS = {
 KEY_COLUMNS = {
     "period_s": ("T [s]", 2), "vh": ("V/H", 2),
     "collisions_analytic": ("collisions an", 0), "collisions_opensees": ("collisions FE", 0),
+    "regrazes_opensees": ("re-grazes FE", 0),
     "first_impact_analytic_s": ("first impact an [s]", 4),
     "first_impact_within_step": ("first within a step", 0),
     "impacts_within_step": ("starts within a step", 0),
@@ -111,6 +112,18 @@ KEY_COLUMNS = {
     "dcr_shear_key_analytic": ("DCR_V an", 2),
     "dcr_shear_key_opensees": ("DCR_V FE", 2),
 }
+
+
+def _regraze_sentence(keys: pd.DataFrame) -> list[str]:
+    """What the merged re-impacts were, from the rows."""
+    rows = [r for r in keys.itertuples() if r.regrazes_opensees or r.regrazes_analytic]
+    if not rows:
+        return []
+    text = "; ".join(f"T = {r.period_s:g} s, V/H = {r.vh:g}: {r.regrazes_opensees} in "
+                     f"OpenSees, {r.regrazes_analytic} in the analytic solver" for r in rows)
+    return [f"Re-grazes merged so: {text}. OpenSees' step predicts the cushion force's zero "
+            "from its value, rate and acceleration, and near a tangency it can see a zero "
+            "that the exact solution only touches.", ""]
 
 
 def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: list) -> list[str]:
@@ -138,7 +151,9 @@ def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: lis
         f"Gate: **{'pass' if ok else 'FAIL'}** (the same number of collisions, peak collision "
         f"forces within {gates.KEY_FORCE_TOLERANCE_PCT:g} %, the first collision's start within "
         "one output step; how many of the later starts stay within a step is shown, not "
-        "gated).", "",
+        "gated). A key that releases and strikes again within one output step is one "
+        "collision whose force grazed zero.", "",
+        *_regraze_sentence(keys),
         markdown_table(keys, KEY_COLUMNS), "",
     ]
     for period, vh in demands.CASES:
