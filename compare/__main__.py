@@ -15,11 +15,14 @@ def _bridge(args) -> Bridge:
 
 
 def cmd_verify(args) -> int:
-    from . import report, verify
+    from . import report, table1, verify
+    command = "python -m compare verify" + (f" --variant {args.variant}" if args.variant else "")
+    converge = (table1.FIXED,)
+    if args.convergence == "all":
+        converge, command = table1.GATED, command + " --convergence all"
     result = verify.run(_bridge(args), progress=not args.quiet, exact_pct=args.exact,
                         acceptable_pct=args.acceptable, cache=_response_cache(args),
-                        command="python -m compare verify" + (f" --variant {args.variant}"
-                                                              if args.variant else ""))
+                        command=command, converge=converge)
     print(f"wrote {report.REPORTS / 'table1.md'}")
     if not result.passed:
         for line in result.failures:
@@ -118,6 +121,9 @@ def _add_verify(sub) -> None:
                    "by the case and its solver's source)")
     p.add_argument("--cache", default=None, metavar="DIR",
                    help="the response cache folder (default reports/.cache/responses)")
+    p.add_argument("--convergence", choices=("fixed", "all"), default="fixed",
+                   help="convergence study for the V/H = 0.65 rows (default) or for every "
+                   "gated row (about four times the OpenSees work of the default verify)")
     p.set_defaults(func=cmd_verify)
 
 

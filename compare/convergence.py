@@ -34,20 +34,20 @@ MODES = (5, 10, 20)
 
 
 def cases(bridge: Bridge, study: Study) -> dict:
-    """All cases of the study, keyed (kind, level, period)."""
+    """All cases of the study, keyed (study name, kind, level, period)."""
     out = {}
     for period in study.periods:
         motion = study.motion(period)
         for h in STEPS_S:
-            out[("step", h, period)] = Case(bridge, motion, "opensees",
-                                            {**study.fem_options, "max_step": h})
+            out[(study.name, "step", h, period)] = Case(
+                bridge, motion, "opensees", {**study.fem_options, "max_step": h})
         for per_span, pier in MESHES:
-            out[("mesh", per_span, period)] = Case(
+            out[(study.name, "mesh", per_span, period)] = Case(
                 bridge, motion, "opensees",
                 {**study.fem_options, "elements_per_span": per_span, "pier_elements": pier})
         for n in MODES:
-            out[("modes", n, period)] = Case(bridge, motion, "analytic",
-                                             {**study.analytic_options, "n_modes": n})
+            out[(study.name, "modes", n, period)] = Case(
+                bridge, motion, "analytic", {**study.analytic_options, "n_modes": n})
     return out
 
 
@@ -56,9 +56,9 @@ def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFram
     rows = []
     for period in study.periods:
         for column, label in QUANTITIES.items():
-            step = [results[("step", h, period)].peak(column) for h in STEPS_S]
-            mesh = [results[("mesh", m, period)].peak(column) for m, _ in MESHES]
-            modes = [results[("modes", n, period)].peak(column) for n in MODES]
+            step = [results[(study.name, "step", h, period)].peak(column) for h in STEPS_S]
+            mesh = [results[(study.name, "mesh", m, period)].peak(column) for m, _ in MESHES]
+            modes = [results[(study.name, "modes", n, period)].peak(column) for n in MODES]
             p_step = metrics.observed_order(*step, ratio=2.0)
             p_mesh = metrics.observed_order(*mesh, ratio=2.0)
             # the default OpenSees run is the coarsest step and the middle mesh
@@ -66,8 +66,9 @@ def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFram
             err_step = discretisation_error(step, p_step, kind_step, default=2)
             err_mesh = discretisation_error(mesh, p_mesh, kind_mesh, default=1)
             err_modes = abs(modes[0] - modes[2]) / abs(modes[2])
-            diff = differences.loc[(differences.period_s == period)
-                                   & (differences.quantity == label), "difference_pct"].iloc[0]
+            row = differences.loc[(differences.period_s == period)
+                                  & (differences.quantity == label)].iloc[0]
+            diff = row.difference_pct
             estimates = {"OpenSees time step": err_step, "OpenSees mesh": err_mesh,
                          "analytic modes": err_modes}
             numerical = sum(estimates.values())
@@ -90,6 +91,7 @@ def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFram
                 **{f"analytic_{n}_modes_mm": 1e3 * v for n, v in zip(MODES, modes)},
                 "analytic_modes_error_pct": 100.0 * err_modes,
                 "difference_pct": diff, "dominant_error": dominant,
+                "separations": int(row.separations_analytic),
             })
     return pd.DataFrame(rows)
 

@@ -90,10 +90,17 @@ def gci_coarse(f_fine: float, f_medium: float, ratio: float, order: float,
     return safety * abs((f_medium - f_fine) / f_medium) * ratio**p / (ratio**p - 1.0)
 
 
+#: refinements that move a value by less than this relative amount are converged to the
+#: noise of the run (event timing, round-off); their sign pattern means nothing [-]
+NOISE_FLOOR = 1e-4
+
+
 def convergence_kind(f_fine: float, f_medium: float, f_coarse: float) -> str:
-    """"monotone", "oscillatory" (the differences change sign) or "round-off" (equal)."""
+    """"monotone", "oscillatory" (the differences change sign) or "round-off" (both
+    within `NOISE_FLOOR` of the value)."""
     e21, e32 = f_medium - f_fine, f_coarse - f_medium
-    if e21 == 0.0 or e32 == 0.0:
+    scale = max(abs(f_fine), abs(f_medium), abs(f_coarse))
+    if max(abs(e21), abs(e32)) <= NOISE_FLOOR * scale or e21 == 0.0 or e32 == 0.0:
         return "round-off"
     return "monotone" if e32 / e21 > 0.0 else "oscillatory"
 

@@ -15,6 +15,7 @@ import bridge as problem
 from bridge import Bridge
 
 from . import demands, gates, paper, plots, separation
+from .table1 import GATED as GATED_STUDIES
 from .table1 import QUANTITIES as QUANTITY_LABELS
 
 REPORTS = Path(__file__).resolve().parent.parent / "reports"
@@ -69,7 +70,7 @@ PAPER_COLUMNS = {
     "paper_opensees_mm": ("paper OpenSees [mm]", 2), "paper_error_pct": ("paper error [%]", 2),
 }
 CONV_COLUMNS = {
-    "period_s": ("T [s]", 2), "quantity": ("peak of", 0),
+    "study": ("study", 0), "period_s": ("T [s]", 2), "quantity": ("peak of", 0),
     "fe_step_6.25e-05_mm": ("FE 6.25e-5 s", 3), "fe_step_0.000125_mm": ("FE 1.25e-4 s", 3),
     "fe_step_0.00025_mm": ("FE 2.5e-4 s", 3), "fe_step_order": ("p (step)", 2),
     "fe_step_convergence": ("step conv.", 0), "fe_step_gci_pct": ("GCI step [%]", 3),
@@ -78,7 +79,7 @@ CONV_COLUMNS = {
     "fe_mesh_error_pct": ("mesh err. [%]", 3),
 }
 MODES_COLUMNS = {
-    "period_s": ("T [s]", 2), "quantity": ("peak of", 0),
+    "study": ("study", 0), "period_s": ("T [s]", 2), "quantity": ("peak of", 0),
     "analytic_5_modes_mm": ("5 modes [mm]", 3), "analytic_10_modes_mm": ("10 modes [mm]", 3),
     "analytic_20_modes_mm": ("20 modes [mm]", 3),
     "analytic_modes_error_pct": ("5 vs 20 [%]", 3), "difference_pct": ("an vs FE [%]", 2),
@@ -383,23 +384,24 @@ def convergence_summary(conv: pd.DataFrame) -> list[str]:
             f"Every row is converged: its OpenSees step and mesh error estimates are within "
             f"{limit:g} % ({gates.CONVERGED_SHARE:g} of the {gates.EXACT_PCT:g} % 'exact' "
             f"level); the largest is {max(worst.fe_step_gci_pct, worst.fe_mesh_error_pct):.2f} "
-            f"% ({worst.quantity}, T = {worst.period_s:g} s).")
+            f"% ({worst.study} {worst.quantity}, T = {worst.period_s:g} s).")
     else:
         rows = "; ".join(_unconverged(r) for _, r in bad.iterrows())
         lines.append(f"{len(bad)} of {len(conv)} rows are not converged to {limit:g} %, and "
                      f"their Table 1 rows say so: {rows}.")
     if not oscillating.empty:
         rows = ", ".join(
-            f"{r.quantity} at T = {r.period_s:g} s ("
+            f"{r.study} {r.quantity} at T = {r.period_s:g} s ("
             + " and ".join(k for k, kind in (("step", r.fe_step_convergence),
                                              ("mesh", r.fe_mesh_convergence))
                            if kind == "oscillatory") + ")"
             for r in oscillating.itertuples())
+        cause = (" (each refinement shifts the landings of the bouncing girder a little, and "
+                 "the peak follows them)" if (oscillating.separations > 0).all() else "")
         lines.append(
-            f"The refinements of {rows} oscillate instead of converging monotonically (each "
-            "refinement shifts the landings of the bouncing girder a little, and the peak "
-            "follows them): no order is observed there, and the uncertainty is 1.25 times half "
-            "the range of the three values (Stern et al. 2001).")
+            f"The refinements of {rows} oscillate instead of converging monotonically{cause}: "
+            "no order is observed there, and the uncertainty is 1.25 times half the range of "
+            "the three values (Stern et al. 2001).")
     return lines
 
 
@@ -408,7 +410,8 @@ def _unconverged(r) -> str:
     verdict."""
     steps = [c for c in CONV_COLUMNS if c.startswith("fe_step_") and c.endswith("_mm")]
     values = " / ".join(f"{r[c]:.3f}" for c in steps)
-    text = f"{r.quantity} at T = {r.period_s:g} s ({r.not_converged_because}; {values} mm"
+    text = (f"{r.study} {r.quantity} at T = {r.period_s:g} s ({r.not_converged_because}; "
+            f"{values} mm")
     order = r.fe_step_order
     if math.isfinite(order) and not 1.5 <= order <= 2.5:
         text += f", observed order {order:.2f} where Newmark's is 2"
@@ -416,6 +419,17 @@ def _unconverged(r) -> str:
     if abs(r.difference_pct) < max(r.fe_step_gci_pct, r.fe_mesh_error_pct):
         text += (f", so its {r.difference_pct:+.2f} % difference between the solvers is within "
                  "OpenSees' own discretisation error")
+    return text
+
+
+def _studied(conv: pd.DataFrame) -> str:
+    """Which studies' rows the convergence study covers, and how to cover the rest."""
+    names = list(dict.fromkeys(conv.study))
+    rest = [s.name for s in GATED_STUDIES if s.name not in names]
+    text = f"Rows of the studies {', '.join(names)}."
+    if rest:
+        text += (f" The rows of {', '.join(rest)} are not studied ('not studied' in Table 1): "
+                 "`python -m compare verify --convergence all` studies every gated row.")
     return text
 
 
@@ -428,7 +442,7 @@ def _convergence_section(conv: pd.DataFrame) -> list[str]:
         "error estimate of the default run: Roache's grid convergence index (F_s = 1.25; the "
         "theoretical order 2 where p is undefined) for monotone refinements. After each "
         "landing OpenSees halves its step for four contact periods (`landing_substeps`, "
-        "`landing_periods`); V/H = 0.65, matched models.",
+        "`landing_periods`). " + _studied(conv),
         "",
         *convergence_summary(conv),
         "",

@@ -50,9 +50,11 @@ class VerifyResult:
 
 
 def analyse(bridge: Bridge, progress: bool = True, exact_pct: float = gates.EXACT_PCT,
-            acceptable_pct: float = gates.ACCEPTABLE_PCT, cache=None) -> VerifyResult:
+            acceptable_pct: float = gates.ACCEPTABLE_PCT, cache=None,
+            converge: tuple = (table1.FIXED,)) -> VerifyResult:
     """Run every case of the report once (or read it from the response `cache` folder)
-    and tabulate the comparison."""
+    and tabulate the comparison; `converge`: the gated studies whose rows get the
+    convergence study (the V/H = 0.65 one by default, `table1.GATED` for all)."""
     start = time.perf_counter()
     keyed = {}
     for study in (*table1.GATED, *table1.BUDGET):
@@ -60,7 +62,7 @@ def analyse(bridge: Bridge, progress: bool = True, exact_pct: float = gates.EXAC
             an, fe = study.cases(bridge, period)
             keyed[("an", study.name, period)] = an
             keyed[("fe", study.name, period)] = fe
-    conv_cases = convergence.cases(bridge, table1.FIXED)
+    conv_cases = {k: c for study in converge for k, c in convergence.cases(bridge, study).items()}
     sep_cases = separation.cases(bridge)
     key_cases = demands.cases(bridge)
     groups = (keyed, conv_cases, sep_cases, key_cases)
@@ -72,8 +74,9 @@ def analyse(bridge: Bridge, progress: bool = True, exact_pct: float = gates.EXAC
                  for s in (*table1.GATED, *table1.BUDGET) for p in s.periods}
     levels = dict(exact_pct=exact_pct, acceptable_pct=acceptable_pct)
     gated = table1.table(table1.GATED, responses, **levels)
-    conv = convergence.table(table1.FIXED, {k: done[k] for k in conv_cases},
-                             gated[gated.study == table1.FIXED.name])
+    conv = pd.concat([convergence.table(study, {k: done[k] for k in conv_cases},
+                                        gated[gated.study == study.name])
+                      for study in converge], ignore_index=True)
     return VerifyResult(
         bridge=bridge, gated=table1.with_convergence(gated, conv),
         budget=table1.with_convergence(table1.table(table1.BUDGET, responses, **levels), conv),
@@ -86,8 +89,9 @@ def analyse(bridge: Bridge, progress: bool = True, exact_pct: float = gates.EXAC
 
 def run(bridge: Bridge, progress: bool = True, exact_pct: float = gates.EXACT_PCT,
         acceptable_pct: float = gates.ACCEPTABLE_PCT,
-        command: str = "python -m compare verify", cache=None) -> VerifyResult:
+        command: str = "python -m compare verify", cache=None,
+        converge: tuple = (table1.FIXED,)) -> VerifyResult:
     """`analyse`, then write reports/ from the result; returns it (`passed` gates the exit)."""
-    result = analyse(bridge, progress, exact_pct, acceptable_pct, cache)
+    result = analyse(bridge, progress, exact_pct, acceptable_pct, cache, converge)
     report.write(result, command=command)
     return result
