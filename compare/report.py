@@ -315,7 +315,11 @@ def _header(result, command: str, stamp: str) -> list[str]:
         "state, none vertically). The analytic side keeps "
         f"{ao['n_modes']} exact modes per state; OpenSees has {fo['elements_per_span']} "
         f"elements per span and {fo['pier_elements']} in the pier, {fo['mass']} mass, and a "
-        f"Newmark step of at most {fo['max_step']:g} s.",
+        f"Newmark step of at most {fo['max_step']:g} s, cut into {fo['landing_substeps']} for "
+        f"{fo['landing_periods']:g} contact periods after each landing. *FE discr.* is "
+        "OpenSees' discretisation error estimate of the row (the larger of its step and "
+        "mesh estimates, see Convergence) and *FE converged* whether it is within "
+        f"{gates.CONVERGED_SHARE * gates.EXACT_PCT:g} %.",
         "",
     ]
 
