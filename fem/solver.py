@@ -87,7 +87,11 @@ class Options(SolverOptions):
         checks.integer("Options", "landing_substeps", self.landing_substeps, 1)
         object.__setattr__(self, "landing_periods", checks.non_negative(
             "Options", "landing_periods", self.landing_periods))
-        if self.modal_count != "all":
+        if isinstance(self.modal_count, str):
+            if self.modal_count != "all":
+                raise ValueError("Options.modal_count must be an integer >= 1 or 'all', got "
+                                 f"{self.modal_count!r}")
+        else:
             checks.integer("Options", "modal_count", self.modal_count, 1)
         checks.integer("Options", "max_halvings", self.max_halvings, 0)
         self.mesh  # validates the mesh fields

@@ -89,6 +89,14 @@ def test_opensees_options_refuse_what_they_cannot_model():
         fem.Options(friction=math.inf)
     with pytest.raises(ValueError, match=r"Options\.modal_count must be an integer >= 1"):
         fem.Options(modal_count=2.5)
+    with pytest.raises(ValueError, match=r"Options\.modal_count must be an integer >= 1 or "
+                                         r"'all', got 'every'"):
+        fem.Options(modal_count="every")
+    assert fem.Options(modal_count="all").modal_count == "all"
+    with pytest.raises(ValueError, match=r"Options\.landing_substeps must be an integer"):
+        fem.Options(landing_substeps=0)
+    with pytest.raises(ValueError, match=r"Options\.landing_periods must be"):
+        fem.Options(landing_periods=-1.0)
 
 
 def test_any_real_number_type_is_accepted():
