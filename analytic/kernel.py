@@ -165,11 +165,36 @@ def _columns_at(exps, start, coef, const, slope, tau, out):
         out[c] = acc
 
 
+def _after_switch(exps, start, coef, const, slope, levels, width, t1, skip):
+    """`analytic.events.after_switch` and `first_in_window` on the grid's first step
+    [0, t1], which starts just after a switch: the earliest switch in it (tau, j), or
+    (-1, -1); the functions that have just switched are marked in `skip`."""
+    C = 2 * width
+    prev = np.empty(C)
+    cur = np.empty(C)
+    _columns_at(exps, start, coef, const, slope, 0.0, prev)
+    _columns_at(exps, start, coef, const, slope, t1, cur)
+    best_t, best_j = -1.0, -1
+    for j in range(width):
+        scale = max(abs(levels[j]), abs(prev[j]), abs(cur[j]))
+        skip[j] = abs(prev[j]) <= 1e-9 * max(scale, 1e-300)
+        if skip[j] and cur[j] > 0.0:
+            t_back = _excursion(exps, start, coef, const, slope, width, j, 0.0, t1)
+            if t_back < 0.0:
+                t_back = 0.0
+            if best_j < 0 or t_back < best_t:
+                best_t, best_j = t_back, j
+    if best_j >= 0 and best_t == 0.0:
+        return best_t, best_j
+    return _polish(exps, start, coef, const, slope, width, 0.0, t1, prev[:width],
+                   cur[:width], prev[width:], cur[width:], skip, best_t, best_j)
+
+
 def next_crossing_loop(exps, start, coef, const, slope, levels, width, step, span, lo, hi,
                        first):
     """The earliest switch (tau [s], j) in scan steps [lo, hi) of the grid i * step (the
     last point at span), (-1, -1) if none; `first`: step lo = 0 starts just after a
-    switch (`analytic.events.after_switch`)."""
+    switch (`_after_switch`)."""
     C = 2 * width
     K = exps.size
     last = int(round(span / step))
@@ -178,24 +203,8 @@ def next_crossing_loop(exps, start, coef, const, slope, levels, width, step, spa
     cur = np.empty(C)
     i = lo
     if first and lo == 0 and hi > 0:
-        t1 = span if last == 1 else step
-        _columns_at(exps, start, coef, const, slope, 0.0, prev)
-        _columns_at(exps, start, coef, const, slope, t1, cur)
-        best_t, best_j = -1.0, -1
-        for j in range(width):
-            scale = max(abs(levels[j]), abs(prev[j]), abs(cur[j]))
-            skip[j] = abs(prev[j]) <= 1e-9 * max(scale, 1e-300)
-            if skip[j] and cur[j] > 0.0:
-                t_back = _excursion(exps, start, coef, const, slope, width, j, 0.0, t1)
-                if t_back < 0.0:
-                    t_back = 0.0
-                if best_j < 0 or t_back < best_t:
-                    best_t, best_j = t_back, j
-        if best_j >= 0 and best_t == 0.0:
-            return best_t, best_j
-        best_t, best_j = _polish(exps, start, coef, const, slope, width, 0.0, t1,
-                                 prev[:width], cur[:width], prev[width:], cur[width:], skip,
-                                 best_t, best_j)
+        best_t, best_j = _after_switch(exps, start, coef, const, slope, levels, width,
+                                       span if last == 1 else step, skip)
         if best_j >= 0:
             return best_t, best_j
         skip[:] = False
@@ -260,11 +269,11 @@ def _compiled():
         return None
     jit = numba.njit(cache=True, nogil=True)
     global _piece, _pair, _hermite_root, _bracketed_newton, _newton, _graze, _excursion
-    global _polish, _columns_at
+    global _polish, _columns_at, _after_switch
     _piece, _pair, _hermite_root = jit(_piece), jit(_pair), jit(_hermite_root)
     _bracketed_newton, _newton = jit(_bracketed_newton), jit(_newton)
     _graze, _excursion = jit(_graze), jit(_excursion)
-    _polish, _columns_at = jit(_polish), jit(_columns_at)
+    _polish, _columns_at, _after_switch = jit(_polish), jit(_columns_at), jit(_after_switch)
     return jit(next_crossing_loop)
 
 

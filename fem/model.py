@@ -95,6 +95,24 @@ PARAMETERS = {P_KH_E: (BEARING_TAG, "1", "E"), P_KH_ETA: (BEARING_TAG, "1", "eta
               P_KEY_E[+1]: (KEY_TAG[+1], "1", "E"), P_KEY_E[-1]: (KEY_TAG[-1], "1", "E")}
 
 
+def _fix_supports(girder_nodes: list[int], pier_nodes: list[int]) -> None:
+    """Hinged girder ends (torsion held so the girder has no torsional mechanism), a fixed
+    pier base, and the degrees of freedom that no ground motion excites held."""
+    for tag in (girder_nodes[0], girder_nodes[-1]):
+        ops.fix(tag, 1, 1, 1, 1, 0, 0)
+    ops.fix(pier_nodes[0], 1, 1, 1, 1, 1, 1)
+    # The degrees of freedom neither ground motion can excite are held: the girder's
+    # axial and torsional ones, the pier's bending along the girder and its torsion.
+    # In this linear model they are exactly decoupled from the Y and Z motions (straight
+    # members, centroidal bearing acting in Y and Z only), so holding them changes no
+    # response, and it makes every eigen-analysis (one at each coupling switch, for the
+    # modal damping) about four times cheaper.
+    for tag in girder_nodes[1:-1]:
+        ops.fix(tag, 1, 0, 0, 1, 0, 0)
+    for tag in pier_nodes[1:]:
+        ops.fix(tag, 1, 0, 0, 0, 1, 1)
+
+
 def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
           shear_keys: bool = False, bearing_kind: str = "switched",
           friction: float = 10.0, supports: bool = True) -> Model:
@@ -140,21 +158,8 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
         pier_nodes.append(tag)
     pier_base, pier_top = pier_nodes[0], pier_nodes[-1]
 
-    # hinged girder ends (torsion held so the girder has no torsional mechanism); fixed base
     if supports:
-        for tag in (girder_nodes[0], girder_nodes[-1]):
-            ops.fix(tag, 1, 1, 1, 1, 0, 0)
-        ops.fix(pier_base, 1, 1, 1, 1, 1, 1)
-        # The degrees of freedom neither ground motion can excite are held: the girder's
-        # axial and torsional ones, the pier's bending along the girder and its torsion.
-        # In this linear model they are exactly decoupled from the Y and Z motions (straight
-        # members, centroidal bearing acting in Y and Z only), so holding them changes no
-        # response, and it makes every eigen-analysis (one at each coupling switch, for the
-        # modal damping) about four times cheaper.
-        for tag in girder_nodes[1:-1]:
-            ops.fix(tag, 1, 0, 0, 1, 0, 0)
-        for tag in pier_nodes[1:]:
-            ops.fix(tag, 1, 0, 0, 0, 1, 1)
+        _fix_supports(girder_nodes, pier_nodes)
     ops.mass(pier_top, bridge.cap_mass, bridge.cap_mass, bridge.cap_mass, 0.0, 0.0, 0.0)
 
     # girder local y = global Y (bending about local z uses I_bx), local z = global Z
