@@ -12,7 +12,8 @@ integral equation (Eq 35-36), which it solves exactly in the limit of a fine tim
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 
@@ -37,6 +38,23 @@ class HorizontalState:
     engaged: bool
     key: int = 0
     offset: float = 0.0
+
+
+@lru_cache(maxsize=256)
+def _unloaded_system(bridge, n_modes: int, extra: tuple, damping: str, dashpot: float,
+                     engaged: bool, keyed: bool) -> ModalSystem:
+    """The modal equations of one kind of state without its constant loads, diagonalised
+    once per bridge: damping "modal" puts 2 zeta omega_k on every mode (Eq 15), "dashpot"
+    c_h on the engaged bearing, projected on the modes."""
+    coupling = bridge.bearing_kh * engaged + bridge.shear_key_kp * keyed
+    m = coupled_modes(bridge, "horizontal", coupling, n_modes, extra)
+    if damping == "modal":
+        C = np.diag(2.0 * bridge.bearing_damping_ratio * m.omega)
+    elif damping == "dashpot" and engaged:
+        C = dashpot * np.outer(m.bearing, m.bearing)
+    else:
+        C = np.zeros((m.omega.size, m.omega.size))
+    return ModalSystem.build(m.omega, C, -m.participation, np.zeros(m.omega.size))
 
 
 class HorizontalSystem:
@@ -67,14 +85,11 @@ class HorizontalSystem:
         m = self.modes(state)
         kind = (state.engaged, state.key)
         if kind not in self._unloaded:
-            if self.damping == "modal":
-                C = np.diag(2.0 * self.zeta * m.omega)
-            elif self.damping == "dashpot" and state.engaged:
-                C = self.dashpot * np.outer(m.bearing, m.bearing)
-            else:
-                C = np.zeros((m.omega.size, m.omega.size))
-            self._unloaded[kind] = ModalSystem.build(m.omega, C, -m.participation,
-                                                     np.zeros(m.omega.size))
+            # each solve gets its own copy: the system caches its work on the motion
+            self._unloaded[kind] = replace(
+                _unloaded_system(self.bridge, self.n, self.extra, self.damping, self.dashpot,
+                                 state.engaged, state.key != 0),
+                _particular={}, _ground={})
         # a spring engaged at deformation s pulls back only from there: K s b_k; the
         # bearing re-engages at its landing deformation, a key at its gap +-d
         load = self.kh * state.offset * state.engaged + self.kp * state.key * self.gap

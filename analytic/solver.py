@@ -78,6 +78,7 @@ class Options(SolverOptions):
             "Options", "vertical_damping", self.vertical_damping, low=0.0, high=1.0))
 
 
+@lru_cache(maxsize=64)
 def bearing_dashpot(bridge) -> float:
     """Bearing dashpot c_h [N s/m]: 2 zeta K_h / omega_1 (assumed; the paper gives only zeta).
 

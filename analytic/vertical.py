@@ -9,7 +9,8 @@ problem does not depend on the horizontal one, so it is solved first.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 
@@ -46,6 +47,18 @@ class VerticalResult:
     static_force: float
 
 
+@lru_cache(maxsize=64)
+def _systems(bridge, n_modes: int, damping_ratio: float) -> dict[str, ModalSystem]:
+    """The modal equations of both states, diagonalised once per bridge: gravity is a
+    constant uniform load -g (DESIGN.md §4), the ground one -B''(t)."""
+    out = {}
+    for state in STATES:
+        m = state_modes(bridge, "vertical", state, n_modes)
+        out[state] = ModalSystem.build(m.omega, np.diag(2.0 * damping_ratio * m.omega),
+                                       -m.participation, -bridge.gravity * m.participation)
+    return out
+
+
 class VerticalSystem:
     """The two vertical states, their watches and switches, for `analytic.driver.drive`."""
 
@@ -54,10 +67,9 @@ class VerticalSystem:
         self.space = trial_space(bridge, "vertical", n_modes)
         self.modes = {s: state_modes(bridge, "vertical", s, n_modes) for s in STATES}
         self.kz, g = bridge.bearing_kz, bridge.gravity
-        # gravity is a constant uniform load -g (DESIGN.md §4), the ground one -B''(t)
-        self.systems = {s: ModalSystem.build(m.omega, np.diag(2.0 * damping_ratio * m.omega),
-                                             -m.participation, -g * m.participation)
-                        for s, m in self.modes.items()}
+        # each solve gets its own copies: the systems cache their work on its motion
+        self.systems = {s: replace(system, _particular={}, _ground={}) for s, system in
+                        _systems(bridge, n_modes, damping_ratio).items()}
         self.watching = switching != "none"
         self.t_out = t_out
         c = self.modes["contact"]
