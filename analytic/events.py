@@ -18,15 +18,13 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import kernel
-from .kernel import hermite_root
+from .kernel import EXCURSION_SAMPLES, hermite_root
 from .expsum import ExpSum, candidates, first_candidate_numpy, grid
 from .pieces import pieces
 from .propagate import LinearRun, ModalSystem
 
 #: scan points of a record formed at once when looking for the next switch (doubling)
 RECORD_STRETCH = 256
-#: a step in which a just-switched function dips and comes back is sampled this finely
-EXCURSION_SAMPLES = 64
 
 
 def scan_step(modes, t_out: np.ndarray) -> float:
@@ -74,10 +72,6 @@ class Watched:
         self._free = system.run_free(z, segment, t0) if self._record else None
         self._form, self._covers = None, (np.inf, -np.inf)
         self._exact = self._record or self.form(0.0, 0.0) is not None
-
-    @classmethod
-    def of(cls, system: ModalSystem, watches: list[Watch], segment, t0: float, z) -> "Watched":
-        return cls(system, watches, segment, t0, z)
 
     @classmethod
     def from_form(cls, form: ExpSum, levels: np.ndarray) -> "Watched":

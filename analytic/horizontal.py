@@ -12,7 +12,7 @@ integral equation (Eq 35-36), which it solves exactly in the limit of a fine tim
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -86,10 +86,9 @@ class HorizontalSystem:
         kind = (state.engaged, state.key)
         if kind not in self._unloaded:
             # each solve gets its own copy: the system caches its work on the motion
-            self._unloaded[kind] = replace(
-                _unloaded_system(self.bridge, self.n, self.extra, self.damping, self.dashpot,
-                                 state.engaged, state.key != 0),
-                _particular={}, _ground={})
+            self._unloaded[kind] = _unloaded_system(
+                self.bridge, self.n, self.extra, self.damping, self.dashpot, state.engaged,
+                state.key != 0).fresh()
         # a spring engaged at deformation s pulls back only from there: K s b_k; the
         # bearing re-engages at its landing deformation, a key at its gap +-d
         load = self.kh * state.offset * state.engaged + self.kp * state.key * self.gap

@@ -20,7 +20,7 @@ import numpy as np
 #: marched exponentials are recomputed directly this often
 REANCHOR = 32
 #: a step in which a just-switched function dips and comes back is sampled this finely
-#: (the value of `analytic.events.EXCURSION_SAMPLES`)
+#: (by both searches, this one and `analytic.events.short_excursion`)
 EXCURSION_SAMPLES = 64
 #: roots are polished to this [s]
 TOLERANCE = 1e-13
@@ -155,6 +155,18 @@ def _polish(exps, start, coef, const, slope, width, left, right, v0, v1, r0, r1,
     return best_t, best_j
 
 
+def _flagged(prev, cur, width, h):
+    """`analytic.expsum.candidates` for one step of length h: whether any function crosses
+    zero rising in it, or may graze zero, between the columns `prev` and `cur`."""
+    for j in range(width):
+        v0, v1, r0, r1 = prev[j], cur[j], prev[width + j], cur[width + j]
+        if (v0 < 0.0 and v1 >= 0.0) or (
+                r0 > 0.0 and r1 < 0.0 and v0 < 0.0 and v1 < 0.0
+                and v0 + r0 * h >= 0.0 and v1 - r1 * h >= 0.0):
+            return True
+    return False
+
+
 def _columns_at(exps, start, coef, const, slope, tau, out):
     p = _piece(start, tau)
     u = tau - start[p]
@@ -235,21 +247,12 @@ def next_crossing_loop(exps, start, coef, const, slope, levels, width, step, spa
             for k in range(K):
                 acc += e[k].real * coef[p, k, c].real - e[k].imag * coef[p, k, c].imag
             cur[c] = acc
-        if n > i:
-            h = tau - prev_tau
-            flagged = False
-            for j in range(width):
-                v0, v1, r0, r1 = prev[j], cur[j], prev[width + j], cur[width + j]
-                if (v0 < 0.0 and v1 >= 0.0) or (
-                        r0 > 0.0 and r1 < 0.0 and v0 < 0.0 and v1 < 0.0
-                        and v0 + r0 * h >= 0.0 and v1 - r1 * h >= 0.0):
-                    flagged = True
-            if flagged:
-                best_t, best_j = _polish(exps, start, coef, const, slope, width, prev_tau,
-                                         tau, prev[:width], cur[:width], prev[width:],
-                                         cur[width:], skip, -1.0, -1)
-                if best_j >= 0:
-                    return best_t, best_j
+        if n > i and _flagged(prev, cur, width, tau - prev_tau):
+            best_t, best_j = _polish(exps, start, coef, const, slope, width, prev_tau, tau,
+                                     prev[:width], cur[:width], prev[width:], cur[width:],
+                                     skip, -1.0, -1)
+            if best_j >= 0:
+                return best_t, best_j
         for c in range(C):
             prev[c] = cur[c]
         prev_tau = tau
@@ -269,11 +272,12 @@ def _compiled():
         return None
     jit = numba.njit(cache=True, nogil=True)
     global _piece, _pair, _hermite_root, _bracketed_newton, _newton, _graze, _excursion
-    global _polish, _columns_at, _after_switch
+    global _polish, _columns_at, _after_switch, _flagged
     _piece, _pair, _hermite_root = jit(_piece), jit(_pair), jit(_hermite_root)
     _bracketed_newton, _newton = jit(_bracketed_newton), jit(_newton)
     _graze, _excursion = jit(_graze), jit(_excursion)
     _polish, _columns_at, _after_switch = jit(_polish), jit(_columns_at), jit(_after_switch)
+    _flagged = jit(_flagged)
     return jit(next_crossing_loop)
 
 

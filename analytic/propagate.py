@@ -153,6 +153,11 @@ class ModalSystem:
         g0 = self.Vinv @ np.concatenate([np.zeros(r), constant])
         return replace(self, g0=g0, _particular={})
 
+    def fresh(self) -> "ModalSystem":
+        """The same system with empty caches: one solve's copy of a system shared between
+        solves (its caches hold work on that solve's motion)."""
+        return replace(self, _particular={}, _ground={})
+
     @property
     def size(self) -> int:
         return self.omega.size
@@ -222,18 +227,26 @@ class ModalSystem:
         evaluated at s = shift + tau with shift = t0 - segment.t0.
         """
         # with conjugate pairs, evaluate the first of each pair and mirror the second
+        free, steady, ramp, terms = self._particular_from(z0, segment, t0, coefficients)
+        z = np.exp(np.outer(tau, self.lam[self._half()])) * free[None, :] + steady[None, :]
+        if ramp is not None:
+            z = z + np.outer(tau, ramp)
+        for d, rate in terms:
+            z = z + np.outer(np.exp(rate * tau), d)
+        return self._mirrored(z)
+
+    def _particular_from(self, z0, segment, t0: float, coefficients):
+        """The particular solution's parts from t0 on, first of each pair: (free vibration
+        z0 - P(0), steady part, ramp or None, [(d_j, mu_j)]) with P(tau) = steady + ramp tau +
+        sum_j d_j e^(mu_j tau) (`_coefficients` shifted from the segment's start to t0)."""
         half = self._half()
         steady, ramp, terms = coefficients
         shift = 0.0 if segment is None else t0 - segment.t0
         steady = steady[half] + ramp[half] * shift
         terms = [(d[half] * np.exp(rate * shift), rate) for d, rate in terms]
-        start = steady + sum((d for d, _ in terms), np.zeros_like(steady))
-        z = np.exp(np.outer(tau, self.lam[half])) * (z0[half] - start)[None, :] + steady[None, :]
-        if segment is not None and segment.slope != 0.0:
-            z = z + np.outer(tau, ramp[half])
-        for d, rate in terms:
-            z = z + np.outer(np.exp(rate * tau), d)
-        return self._mirrored(z)
+        free = z0[half] - steady - sum((d for d, _ in terms), np.zeros_like(steady))
+        sloped = segment is not None and segment.slope != 0.0
+        return free, steady, ramp[half] if sloped else None, terms
 
     def _propagate_run(self, z0, run: LinearRun, t0: float, tau: np.ndarray) -> np.ndarray:
         """`propagate` over a `LinearRun` (Nigam & Jennings 1969, exact for linear pieces).
@@ -287,16 +300,10 @@ class ModalSystem:
         coefficients = self._coefficients(segment)
         if coefficients is None:
             return None
-        half = self._half()
-        steady, ramp, terms = coefficients
-        shift = 0.0 if segment is None else t0 - segment.t0
-        steady = steady[half] + ramp[half] * shift
-        terms = [(d[half] * np.exp(rate * shift), rate) for d, rate in terms]
-        free = z0[half] - steady - sum((d for d, _ in terms), np.zeros_like(steady))
+        free, steady, ramp, terms = self._particular_from(z0, segment, t0, coefficients)
         coef = np.concatenate([free[:, None] * W] + [(d @ W)[None, :] for d, _ in terms])
-        exps = np.concatenate([self.lam[half], [rate for _, rate in terms]])
-        slope = (ramp[half] @ W).real if segment is not None and segment.slope != 0.0 \
-            else np.zeros(W.shape[1])
+        exps = np.concatenate([self.lam[self._half()], [rate for _, rate in terms]])
+        slope = (ramp @ W).real if ramp is not None else np.zeros(W.shape[1])
         return ExpSum(exps, np.array([0.0, np.inf]), coef[None], (steady @ W).real[None],
                       slope[None])
 

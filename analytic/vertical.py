@@ -9,7 +9,7 @@ problem does not depend on the horizontal one, so it is solved first.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -68,7 +68,7 @@ class VerticalSystem:
         self.modes = {s: state_modes(bridge, "vertical", s, n_modes) for s in STATES}
         self.kz, g = bridge.bearing_kz, bridge.gravity
         # each solve gets its own copies: the systems cache their work on its motion
-        self.systems = {s: replace(system, _particular={}, _ground={}) for s, system in
+        self.systems = {s: system.fresh() for s, system in
                         _systems(bridge, n_modes, damping_ratio).items()}
         self.watching = switching != "none"
         self.t_out = t_out

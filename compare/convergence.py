@@ -75,7 +75,7 @@ def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFram
             dominant = max(estimates, key=estimates.get)
             if abs(diff) / 100.0 > 2.0 * numerical:
                 dominant = "model difference (beyond both discretisations)"
-            limit = gates.CONVERGED_SHARE * gates.EXACT_PCT
+            limit = gates.CONVERGED_PCT
             unconverged = [f"{name} {100 * err:.2f} %" for name, err in
                            (("step", err_step), ("mesh", err_mesh)) if 100 * err > limit]
             rows.append({

@@ -23,6 +23,8 @@ ACCEPTABLE_PCT = 5.0
 #: mesh; `compare.convergence`) is at most this share of the "exact" level, so that an
 #: "exact" verdict is not within the discretisation's own error [-]
 CONVERGED_SHARE = 0.5
+#: that limit [%]
+CONVERGED_PCT = CONVERGED_SHARE * EXACT_PCT
 
 # ---- verdicts of the paper's claims (compare.studies) ------------------------------------
 #: a number "agrees" within this relative difference of the paper's

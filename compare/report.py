@@ -319,7 +319,7 @@ def _header(result, command: str, stamp: str) -> list[str]:
         f"{fo['landing_periods']:g} contact periods after each landing. *FE discr.* is "
         "OpenSees' discretisation error estimate of the row (the larger of its step and "
         "mesh estimates, see Convergence) and *FE converged* whether it is within "
-        f"{gates.CONVERGED_SHARE * gates.EXACT_PCT:g} %.",
+        f"{gates.CONVERGED_PCT:g} %.",
         "",
     ]
 
@@ -377,7 +377,7 @@ def _budget_section(result) -> list[str]:
 
 def convergence_summary(conv: pd.DataFrame) -> list[str]:
     """What the convergence table shows, from its numbers."""
-    limit = gates.CONVERGED_SHARE * gates.EXACT_PCT
+    limit = gates.CONVERGED_PCT
     bad = conv[~conv.converged.astype(bool)]
     oscillating = conv[(conv.fe_step_convergence == "oscillatory")
                        | (conv.fe_mesh_convergence == "oscillatory")]

@@ -45,12 +45,13 @@ class Options(SolverOptions):
     landing_substeps : int
         After each landing the step is cut into this many sub-steps, for
         `landing_periods` periods of the contact dynamics (`fem.eigen.contact_period`): a
-        landing is an impact whose transient the step must follow. 2 by default: at T =
-        0.2 s it takes the bearing peak from 35.86 / 35.41 / 35.67 mm at 5e-4 / 2.5e-4 /
-        1.25e-4 s to 35.62 / 35.67 / 35.62 mm (1 gives the uniform step).
+        landing is an impact whose transient the step must follow. 2 by default: with the
+        uniform step (1) the T = 0.2 s bearing peak moved by 1.3 % over 5e-4 / 2.5e-4 /
+        1.25e-4 s, with the halving it is 35.68 / 35.75 / 35.66 mm at 6.25e-5 / 1.25e-4 /
+        2.5e-4 s (`compare.convergence`).
     landing_periods : float
-        The length of that refinement in contact periods, 4 by default (1 leaves the
-        bearing peak moving by 0.6 % between steps).
+        The length of that refinement in contact periods, 4 by default (2 periods, even
+        at 4 sub-steps, left the bearing peak moving by 0.6 % between steps).
     modal_count : int or "all"
         Eigenmodes `ops.modalDamping` works on; the Y-dominant ones among them get zeta.
         40 by default; "all" damps every horizontal mode of the model (the error budget's
@@ -152,7 +153,7 @@ class Plan:
 
 #: Newmark steps per period of the contact dynamics: the average-acceleration rule's period
 #: error is (omega h)^2 / 12, 1.3 % at 16 steps a period. (The baseline's 17 ms contact
-#: period keeps the convergence study's coarsest step, 1e-3 s, as it is.)
+#: period leaves every step of the convergence study, up to 2.5e-4 s, as it is.)
 STEPS_PER_CONTACT_PERIOD = 16
 #: The most analysis steps a run may take; more are refused, naming this limit.
 MAX_ANALYSIS_STEPS = 1_000_000

@@ -28,7 +28,7 @@ def test_hermite_root_is_exact_for_a_cubic():
 
 def test_newton_polishes_a_bracketed_crossing_to_1e13_s():
     system, z = oscillator(0.01, 0.0)                     # q = 0.01 cos(10 t)
-    f = Watched.of(system, [Watch(np.array([1.0]), 0.005, 1.0)], None, 0.0, z)
+    f = Watched(system, [Watch(np.array([1.0]), 0.005, 1.0)], None, 0.0, z)
     exact = (2 * math.pi - math.acos(0.5)) / OMEGA         # q rising through 5 mm
     left, right = exact - 0.01, exact + 0.02
     (vl, vr), (rl, rr) = f.values(np.array([left, right]))
@@ -51,7 +51,7 @@ def test_a_graze_between_scan_points_is_found():
     level = 0.01 * (1.0 - 1e-7)                             # 1 nm below the crest
     watch = Watch(np.array([1.0]), level, 1.0)
     exact = (2 * math.pi - math.acos(level / 0.01)) / OMEGA
-    assert graze_root(Watched.of(system, [watch], None, 0.0, z), 0, 0.6, 0.66) \
+    assert graze_root(Watched(system, [watch], None, 0.0, z), 0, 0.6, 0.66) \
         == pytest.approx(exact, abs=1e-9)
     # the scan (10 ms between points) sees the function negative at every point
     hit = find_crossing(system, [watch], z, 0.0, 1.0, [], 0.01)
@@ -61,7 +61,7 @@ def test_a_graze_between_scan_points_is_found():
 def test_a_dip_shorter_than_a_scan_step_is_found_after_a_switch():
     system, z = oscillator(0.0, 0.1)                        # q = 0.01 sin(10 t)
     watch = Watch(np.array([1.0]), 0.0, -1.0)               # -q: zero, dips, rises at pi/10
-    f = Watched.of(system, [watch], None, 0.0, z)
+    f = Watched(system, [watch], None, 0.0, z)
     assert short_excursion(f, 0, 0.0, 0.5) == pytest.approx(math.pi / OMEGA, abs=1e-12)
     hit = find_crossing(system, [watch], z, 0.0, 1.0, [], 0.5)
     assert hit == (pytest.approx(math.pi / OMEGA, abs=1e-12), 0)
@@ -70,7 +70,7 @@ def test_a_dip_shorter_than_a_scan_step_is_found_after_a_switch():
 def test_a_tangency_switches_back_at_once():
     system, z = oscillator(0.0, 0.0, load=OMEGA**2 * 0.01)  # q = 0.01 (1 - cos 10 t) >= 0
     watch = Watch(np.array([1.0]), 0.0, 1.0)
-    assert short_excursion(Watched.of(system, [watch], None, 0.0, z), 0, 0.0, 0.5) is None
+    assert short_excursion(Watched(system, [watch], None, 0.0, z), 0, 0.0, 0.5) is None
     assert find_crossing(system, [watch], z, 0.0, 1.0, [], 0.5) == (0.0, 0)
 
 

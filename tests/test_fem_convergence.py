@@ -25,5 +25,5 @@ def test_bearing_peak_at_0p2_s_converges_with_the_step(baseline, run_cases):
     error = convergence.discretisation_error(peaks, order, kind, default=2)
     assert convergence.STEPS_S[2] == 2.5e-4             # the default step is the coarsest
     assert (math.isfinite(order) and 1.5 <= order <= 2.5) or \
-        100.0 * error < gates.CONVERGED_SHARE * gates.EXACT_PCT, (peaks, order, error)
+        100.0 * error < gates.CONVERGED_PCT, (peaks, order, error)
     assert all(len(r.event_times("separation")) == 28 for r in responses)
