@@ -11,6 +11,7 @@ import math
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
+from pathlib import Path
 from typing import Any
 
 from . import checks
@@ -107,7 +108,11 @@ class Bridge:
     shear_key_strength_vf, shear_key_strength_vs : float
         Their yield strengths (Eq 37) [Pa].
     variant : str
-        Name of the variant of the baseline file this set came from (informative only).
+        The set's name: "baseline", a variant of the baseline file, or a bridge file's name
+        (informative only: it names reports, it takes no part in equality or cache keys).
+    provenance : tuple of (parameter, source) pairs
+        Where the values came from where that is known (a bridge file's `source` entries);
+        `source(name)` answers for every parameter. Informative only, like `variant`.
     """
 
     span: float
@@ -137,6 +142,7 @@ class Bridge:
     shear_key_area_vs: float
     shear_key_strength_vs: float
     variant: str = field(default="custom", compare=False)
+    provenance: tuple = field(default=(), compare=False, repr=False)
 
     # Fields that may be zero; every other number (lengths, stiffnesses, masses, moduli,
     # strengths) must be > 0, the two ratios lie in [0, 1) and [0, 0.1).
@@ -145,7 +151,7 @@ class Bridge:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            if f.name == "variant":
+            if f.name in ("variant", "provenance"):
                 continue
             value = getattr(self, f.name)
             if f.name == "bearing_damping_ratio":
@@ -187,18 +193,48 @@ class Bridge:
             name = variant
         return cls(**values, variant=name)
 
+    @classmethod
+    def from_toml(cls, path) -> "Bridge":
+        """The bridge of a bridge file (`bridge.files`: the layout of `baseline.toml`, with
+        an optional base it overrides); errors name the file, line and key."""
+        from . import files
+        return files.read(path).bridge
+
+    def to_toml(self, path) -> "Path":
+        """Write this bridge as a bridge file that `from_toml` reads back equal."""
+        from . import files
+        return files.write(self, path)
+
     def replace(self, **changes: Any) -> "Bridge":
         """A validated copy with some parameters changed (names as in `baseline.toml`)."""
-        names = {f.name for f in dataclasses.fields(self)}
+        names = {f.name for f in dataclasses.fields(self)} - {"provenance"}
         unknown = set(changes) - names
         if unknown:
             raise ValueError(f"unknown Bridge parameters {sorted(unknown)}; known: {sorted(names)}")
         changes.setdefault("variant", "custom")
-        return dataclasses.replace(self, **changes)
+        # a changed value no longer has the source it was read with
+        kept = tuple((k, s) for k, s in self.provenance if k not in changes)
+        return dataclasses.replace(self, **changes, provenance=kept)
 
     def to_dict(self) -> dict[str, Any]:
-        """All parameters by name, SI units (for result metadata and reports)."""
-        return dataclasses.asdict(self)
+        """All parameters by name, SI units, and the set's name as "variant" (for result
+        metadata and reports)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if f.name != "provenance"}
+
+    def source(self, name: str) -> str:
+        """Where parameter `name`'s value comes from: the source it was read with, else the
+        baseline file's when the value is the baseline's, else the baseline value it
+        replaces."""
+        own = dict(self.provenance)
+        if name in own:
+            return own[name]
+        base = _values("bridge")
+        if name not in base:
+            raise ValueError(f"unknown Bridge parameter {name!r}")
+        if getattr(self, name) == base[name]:
+            return sources()[name]
+        return f"changed from the baseline's {base[name]:g} {units()[name]}"
 
     # ---- derived properties (SI) --------------------------------------------------------
     @property

@@ -5,25 +5,59 @@ import argparse
 import sys
 
 from bridge import SWITCHING, VARIANTS, Bridge
+from bridge.records import UNITS
 
 from . import gates
 from .solvers import SOLVERS
 
 
 def _bridge(args) -> Bridge:
+    if args.bridge and args.variant:
+        raise ValueError("give --variant or --bridge, not both")
+    if args.bridge:
+        return Bridge.from_toml(args.bridge)
     return Bridge.baseline(args.variant)
 
 
+def _bridge_flags(p, default) -> None:
+    """--variant and --bridge, on the main parser (default None) and on every command
+    (default SUPPRESS, so that a command's absent flag leaves the main parser's value)."""
+    p.add_argument("--variant", choices=sorted(VARIANTS), default=default,
+                   help="named parameter variant of bridge/baseline.toml (default: baseline)")
+    p.add_argument("--bridge", default=default, metavar="FILE",
+                   help="a bridge file (the layout of bridge/baseline.toml, with an optional "
+                   "base it overrides; README 'Your own bridge')")
+
+
+def _flags_text(args) -> str:
+    return "".join(f" --{name} {getattr(args, name)}" for name in ("variant", "bridge")
+                   if getattr(args, name))
+
+
 def cmd_verify(args) -> int:
-    from . import report, table1, verify
-    command = "python -m compare verify" + (f" --variant {args.variant}" if args.variant else "")
-    converge = (table1.FIXED,)
-    if args.convergence == "all":
-        converge, command = table1.GATED, command + " --convergence all"
-    result = verify.run(_bridge(args), progress=not args.quiet, exact_pct=args.exact,
+    from pathlib import Path
+
+    from bridge.files import read
+
+    from .plan import VerifyPlan
+    from . import verify
+    command = "python -m compare verify" + _flags_text(args)
+    bridge = _bridge(args)
+    if args.bridge:
+        if args.convergence == "all":
+            raise ValueError("--convergence all is for the baseline's page; a bridge file's "
+                             "[verify] table says what its page runs (README)")
+        found = read(args.bridge)
+        plan = VerifyPlan.for_bridge(bridge, found.verify, where=f"{args.bridge}: [verify]",
+                                     folder=found.path.parent)
+    else:
+        plan = VerifyPlan.baseline(args.convergence)
+        if args.convergence == "all":
+            command += " --convergence all"
+    result = verify.run(bridge, plan, progress=not args.quiet, exact_pct=args.exact,
                         acceptable_pct=args.acceptable, cache=_response_cache(args),
-                        command=command, converge=converge)
-    print(f"wrote {report.REPORTS / 'table1.md'}")
+                        command=command, out=Path(args.out) if args.out else None)
+    print(f"wrote {Path(args.out or verify.output_folder(plan)) / 'table1.md'}")
     if not result.passed:
         for line in result.failures:
             print(f"failed: {line}", file=sys.stderr)
@@ -41,29 +75,71 @@ def _response_cache(args):
 
 
 def cmd_case(args) -> int:
-    from bridge import GroundMotion
-
     from . import solvers
     bridge = _bridge(args)
-    try:
-        vh = args.vh if args.vh == "dynamic" else float(args.vh)
-    except ValueError:
-        raise ValueError(f"--vh must be a number or 'dynamic', got {args.vh!r}") from None
-    motion = GroundMotion.harmonic(args.period, amplitude=args.amplitude, vh=vh)
+    motion = case_motion(args)
     options = dict(switching=args.switching, shear_keys=args.shear_keys)
     if args.solver == "analytic":
         options["n_modes"] = args.n_modes
     resp = solvers.get(args.solver).solve(bridge, motion, **options)
-    for col in ("pier_top_y", "girder_y", "bearing_y"):
-        print(f"peak {col}: {1e3 * resp.peak(col):.3f} mm")
-    print(f"peak contact force: {resp.frame['contact_force'].max() / 1e6:.3f} MN, "
-          f"min {resp.frame['contact_force'].min() / 1e6:.3f} MN")
-    print(f"events: {len(resp.events)}" + (f", first at {resp.events[0].time:.6f} s"
-                                           if resp.events else ""))
+    print("\n".join(case_lines(resp)))
     if args.csv:
         resp.frame.to_csv(args.csv)
         print(f"wrote {args.csv}")
     return 0
+
+
+def case_motion(args):
+    """The motion of `case`: a harmonic of --period, an AT2 pair or a table."""
+    from bridge import GroundMotion
+    given = [name for name in ("period", "record", "table") if getattr(args, name) is not None]
+    if len(given) != 1:
+        raise ValueError("give one of --period (harmonic), --record H.AT2 [--vertical V.AT2] "
+                         f"or --table FILE.csv, got {', '.join('--' + g for g in given) or 'none'}")
+    record = dict(pga=args.pga, vertical_delay=args.vertical_delay, t_end=args.t_end)
+    if args.record is not None:
+        return GroundMotion.from_at2(args.record, args.vertical, **record)
+    if args.vertical is not None:
+        raise ValueError("--vertical goes with --record (a table holds its own vertical)")
+    if args.table is not None:
+        return GroundMotion.from_table(args.table, units=args.units, **record)
+    if args.pga is not None or args.vertical_delay:
+        raise ValueError("--pga and --vertical-delay go with --record or --table")
+    try:
+        vh = args.vh if args.vh == "dynamic" else float(args.vh)
+    except ValueError:
+        raise ValueError(f"--vh must be a number or 'dynamic', got {args.vh!r}") from None
+    harmonic = dict(amplitude=args.amplitude, vh=vh)
+    if args.t_end is not None:
+        harmonic["t_end"] = args.t_end
+    return GroundMotion.harmonic(args.period, **harmonic)
+
+
+def case_lines(resp) -> list[str]:
+    """What `case` prints: the peaks, the contact force, the separations."""
+    lines = [f"peak {col}: {1e3 * resp.peak(col):.3f} mm"
+             for col in ("pier_top_y", "girder_y", "bearing_y")]
+    lines.append(f"peak contact force: {resp.frame['contact_force'].max() / 1e6:.3f} MN, "
+                 f"min {resp.frame['contact_force'].min() / 1e6:.3f} MN")
+    separations = resp.event_times("separation")
+    lines.append(f"separations: {len(separations)}" + (
+        f", first at {separations[0]:.6f} s" if len(separations) else ""))
+    lines.append(f"events: {len(resp.events)}")
+    return lines
+
+
+def cmd_records(args) -> int:
+    from . import records_page
+    bridge = _bridge(args)
+    result = records_page.run(args.folder, bridge, units=args.units, pga=args.pga,
+                              cache=None if args.no_cache else _response_cache(args),
+                              progress=not args.quiet,
+                              command="python -m compare records " + args.folder
+                              + _flags_text(args), out=args.out)
+    print(f"{len(result.table)} records; wrote {result.page}")
+    for line in result.failures:
+        print(f"failed: {line}", file=sys.stderr)
+    return 1 if result.failures else 0
 
 
 def _executor(args):
@@ -81,7 +157,10 @@ def _cache(args):
 def cmd_study(args) -> int:
     from . import studies
     names = list(studies.STUDIES) if args.command == "figures" else args.names
-    results, page = studies.run(names, variant=args.variant, executor=_executor(args),
+    base = Bridge.from_toml(args.bridge) if args.bridge else None
+    if base is not None and args.variant:
+        raise ValueError("give --variant or --bridge, not both")
+    results, page = studies.run(names, variant=args.variant, base=base, executor=_executor(args),
                                 cache=_cache(args), progress=not args.quiet,
                                 opensees=args.opensees)
     for r in results:
@@ -92,11 +171,14 @@ def cmd_study(args) -> int:
 
 
 def cmd_sweep(args) -> int:
+    import dataclasses
     from pathlib import Path
 
     from . import report
     from .sweep import Sweep, run
     grid = Sweep.from_toml(args.file)
+    if args.bridge or args.variant:
+        grid = dataclasses.replace(grid, base=_bridge(args), variant=None)
     table = run(grid, executor=_executor(args), cache=_cache(args), progress=not args.quiet)
     out = Path(args.out) if args.out else report.REPORTS / f"sweep_{grid.name}.csv"
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -108,7 +190,9 @@ def cmd_sweep(args) -> int:
 def _add_verify(sub) -> None:
     p = sub.add_parser("verify", aliases=["table1"],
                        help="regenerate Table 1 and its verification report in reports/ (what "
-                       "`make verify` runs); exits 1 if a row is out of tolerance")
+                       "`make verify` runs), or with --bridge FILE that bridge's report in "
+                       "reports/<name>/; exits 1 if a row is out of tolerance")
+    _bridge_flags(p, argparse.SUPPRESS)
     p.add_argument("--exact", type=float, default=gates.EXACT_PCT,
                    help="largest |peak difference| [%%] called 'exact' "
                    f"(default {gates.EXACT_PCT:g})")
@@ -121,6 +205,9 @@ def _add_verify(sub) -> None:
                    "by the case and its solver's source)")
     p.add_argument("--cache", default=None, metavar="DIR",
                    help="the response cache folder (default reports/.cache/responses)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="where to write the page (default reports/, or reports/<bridge name>/ "
+                   "with --bridge)")
     p.add_argument("--convergence", choices=("fixed", "all"), default="fixed",
                    help="convergence study for the V/H = 0.65 rows (default) or for every "
                    "gated row (about four times the OpenSees work of the default verify)")
@@ -128,10 +215,27 @@ def _add_verify(sub) -> None:
 
 
 def _add_case(sub) -> None:
-    p = sub.add_parser("case", help="run one harmonic case with one solver and print its peaks")
-    p.add_argument("--period", type=float, required=True, help="excitation period T [s]")
+    p = sub.add_parser("case", help="run one case (a harmonic, an AT2 record or a table) with "
+                       "one solver and print its peaks and separations")
+    _bridge_flags(p, argparse.SUPPRESS)
+    p.add_argument("--period", type=float, default=None, help="harmonic excitation period T [s]")
+    p.add_argument("--record", default=None, metavar="H.AT2",
+                   help="a PEER NGA AT2 file: the horizontal (transverse) component")
+    p.add_argument("--vertical", default=None, metavar="V.AT2",
+                   help="its vertical component (with --record)")
+    p.add_argument("--table", default=None, metavar="FILE.csv",
+                   help="a table of time [s], horizontal and optional vertical acceleration")
+    p.add_argument("--units", default="m/s2", choices=sorted(UNITS),
+                   help="the table's acceleration unit (default m/s2)")
+    p.add_argument("--pga", type=float, default=None,
+                   help="scale the record so its horizontal peak is PGA [m/s2]")
+    p.add_argument("--vertical-delay", type=float, default=0.0,
+                   help="the vertical component starts this much later [s]")
+    p.add_argument("--t-end", type=float, default=None,
+                   help="end of the analysis [s] (a record: zeros after it ends)")
     p.add_argument("--amplitude", type=float, default=5.10, help="horizontal amplitude [m/s2]")
-    p.add_argument("--vh", default="0.65", help="V/H ratio, or 'dynamic' for the paper's Eq 29")
+    p.add_argument("--vh", default="0.65", help="V/H ratio of the harmonic, or 'dynamic' for "
+                   "the paper's Eq 29")
     p.add_argument("--solver", choices=list(SOLVERS), default="analytic")
     p.add_argument("--switching", choices=SWITCHING, default="full")
     p.add_argument("--shear-keys", action="store_true", help="model the shear-key collisions")
@@ -140,7 +244,27 @@ def _add_case(sub) -> None:
     p.set_defaults(func=cmd_case)
 
 
+def _add_records(sub) -> None:
+    p = sub.add_parser("records", help="every record of a folder (AT2 pairs, CSV tables) "
+                       "through both solvers: one row per record, a Markdown page and a CSV")
+    _bridge_flags(p, argparse.SUPPRESS)
+    p.add_argument("folder", help="the folder of records (e.g. bridge/data)")
+    p.add_argument("--units", default="m/s2", choices=sorted(UNITS),
+                   help="the acceleration unit of the folder's tables (AT2 files are in g)")
+    p.add_argument("--pga", type=float, default=None,
+                   help="scale every record so its horizontal peak is PGA [m/s2]")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="where to write (default reports/records_<folder>/ for the baseline, "
+                   "reports/<bridge>/records_<folder>/ otherwise)")
+    p.add_argument("--no-cache", action="store_true", help="recompute every case")
+    p.add_argument("--cache", default=None, metavar="DIR",
+                   help="the response cache folder (default reports/.cache/responses)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_records)
+
+
 def _runner_flags(p, opensees=False) -> None:
+    _bridge_flags(p, argparse.SUPPRESS)
     if opensees:
         p.add_argument("--opensees", action="store_true",
                        help="spot-check a few points of each study with OpenSees")
@@ -176,15 +300,15 @@ def _add_runners(sub) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The command line: verify, case, study, figures, sweep."""
+    """The command line: verify, case, records, study, figures, sweep."""
     parser = argparse.ArgumentParser(
         prog="python -m compare",
         description="Verification workbench: the state-switching analytic bridge model vs OpenSees.")
-    parser.add_argument("--variant", choices=sorted(VARIANTS), default=None,
-                        help="named parameter variant of bridge/baseline.toml (default: baseline)")
+    _bridge_flags(parser, None)
     sub = parser.add_subparsers(dest="command", required=True)
     _add_verify(sub)
     _add_case(sub)
+    _add_records(sub)
     _add_runners(sub)
     return parser
 

@@ -72,7 +72,9 @@ def row(period: float, vh: float, an: Response, fe: Response) -> dict:
         "peak_force_analytic_MN": 1e-6 * an.peak("shear_key_force"),
         "peak_force_opensees_MN": 1e-6 * fe.peak("shear_key_force"),
         "force_difference_pct": force,
-        "force_within_tolerance": bool(abs(force) <= gates.KEY_FORCE_TOLERANCE_PCT),
+        # no collision in either solver: the same answer, and no force to compare
+        "force_within_tolerance": bool(abs(force) <= gates.KEY_FORCE_TOLERANCE_PCT
+                                       or not (t_an or t_fe)),
         "peak_moment_analytic_MN_m": 1e-6 * an.peak("pier_base_moment"),
         "peak_moment_opensees_MN_m": 1e-6 * fe.peak("pier_base_moment"),
         "moment_difference_pct": moment,

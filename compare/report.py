@@ -42,13 +42,14 @@ def markdown_table(df: pd.DataFrame, columns: dict[str, tuple[str, int]]) -> str
 
 def parameter_table(bridge: Bridge) -> str:
     """The parameter set used, SI, with its source; assumed values flagged."""
-    src, unit = problem.sources(), problem.units()
+    unit = problem.units()
     lines = ["| parameter | value | unit | source |", "|---|---|---|---|"]
     for name, value in bridge.to_dict().items():
         if name == "variant":
             continue
-        flag = " **(assumed)**" if src[name].startswith("assumed") else ""
-        lines.append(f"| `{name}` | {value:.6g} | {unit[name]} | {src[name]}{flag} |")
+        src = bridge.source(name)
+        flag = " **(assumed)**" if src.startswith("assumed") else ""
+        lines.append(f"| `{name}` | {value:.6g} | {unit[name]} | {src}{flag} |")
     return "\n".join(lines)
 
 
@@ -127,16 +128,36 @@ def _regraze_sentence(keys: pd.DataFrame) -> list[str]:
             "that the exact solution only touches.", ""]
 
 
-def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: list) -> list[str]:
-    """The shear-key and demand-capacity comparison (paper §3.2)."""
-    M_u, V_N = keys.moment_capacity_MN_m.iloc[0], keys.shear_key_capacity_MN.iloc[0]
-    ok = not gates.key_failures(keys)
+def _paper_capacity(M_u: float, keys: pd.DataFrame) -> str:
+    """The section and demand of the rows against the paper's Fig 11 pair, in words."""
     fig11 = paper.FIGURES["fig11"]
     implied = fig11["peak_moment_MN_m"] / fig11["dcr"]
     moment = keys.peak_moment_analytic_MN_m.max()
     section = _compared(M_u, implied, "stronger", "weaker")
     demand = _compared(moment, fig11["peak_moment_MN_m"], "larger", "smaller")
     comparable = section == demand == "about the same"
+    return (f" The paper's pair {fig11['peak_moment_MN_m']} MN m at DCR_M = {fig11['dcr']} "
+            f"implies M_u = {implied:.2f} MN m; the section here is {section}, and the peak "
+            f"pier-base moment of these rows, {moment:.2f} MN m, is {demand} than the "
+            f"paper's, so the DCR_M values {'are' if comparable else 'are not'} comparable "
+            "with the paper's.")
+
+
+def _no_collision_sentence(keys: pd.DataFrame) -> list[str]:
+    """The rows where neither solver closes the gap, from the rows."""
+    rows = [r for r in keys.itertuples() if r.collisions_analytic == r.collisions_opensees == 0]
+    if not rows:
+        return []
+    where = "; ".join(f"T = {r.period_s:g} s, V/H = {r.vh:g}" for r in rows)
+    return [f"Neither solver closes the shear-key gap at {where}: those rows compare the "
+            "pier-base moment and DCR_M only.", ""]
+
+
+def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: list,
+                with_paper: bool = True) -> list[str]:
+    """The shear-key and demand-capacity comparison (paper §3.2)."""
+    M_u, V_N = keys.moment_capacity_MN_m.iloc[0], keys.shear_key_capacity_MN.iloc[0]
+    ok = not gates.key_failures(keys)
     lines = [
         "## Shear keys and demand-capacity ratios (paper §3.2)", "",
         "Both solvers with the shear keys on (gap d, cushion K_p, compression only, both "
@@ -144,17 +165,14 @@ def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: lis
         "switched state of stiffness K_h + K_p or K_p, impact and release located on the "
         "exact solution (Eq 34; it replaces the paper's convolution equation, Eq 35-36). "
         f"Capacities from the assumed section (parameter table): M_u = {M_u:.2f} MN m "
-        f"(Eq 32 at the static axial load), V_N = {V_N:.2f} MN (Eq 37). The paper's pair "
-        f"{fig11['peak_moment_MN_m']} MN m at DCR_M = {fig11['dcr']} implies M_u = "
-        f"{implied:.2f} MN m; the section here is {section}, and the peak pier-base moment of "
-        f"these rows, {moment:.2f} MN m, is {demand} than the paper's, so the DCR_M values "
-        f"{'are' if comparable else 'are not'} comparable with the paper's.", "",
+        f"(Eq 32 at the static axial load), V_N = {V_N:.2f} MN (Eq 37)."
+        + (_paper_capacity(M_u, keys) if with_paper else ""), "",
         f"Gate: **{'pass' if ok else 'FAIL'}** (the same number of collisions, peak collision "
         f"forces within {gates.KEY_FORCE_TOLERANCE_PCT:g} %, the first collision's start within "
         "one output step; how many of the later starts stay within a step is shown, not "
         "gated). A key that releases and strikes again within one output step is one "
         "collision whose force grazed zero.", "",
-        *_regraze_sentence(keys),
+        *_regraze_sentence(keys), *_no_collision_sentence(keys),
         markdown_table(keys, KEY_COLUMNS), "",
     ]
     for period, vh in demands.CASES:
@@ -289,14 +307,20 @@ def _tolerances(studies) -> str:
 def _header(result, command: str, stamp: str) -> list[str]:
     versions = (f"Python {platform.python_version()}, openseespy {_package_version('openseespy')}, "
                 f"numpy {_package_version('numpy')}, scipy {_package_version('scipy')}")
-    an, fe = result.responses[("fixed", 0.2)]
+    first = result.gated_studies[0]
+    an, fe = result.responses[(first.name, first.periods[0])]
     ao, fo = an.meta["options"], fe.meta["options"]
+    title = ("# Table 1 regenerated: the state-switching analytic model against OpenSees"
+             if result.plan.paper else f"# Bridge `{result.bridge.variant}`: the "
+             "state-switching analytic model against OpenSees")
     return [
-        "# Table 1 regenerated: the state-switching analytic model against OpenSees",
+        title,
         "",
+        *[line for note in result.plan.notes for line in (note, "")],
         f"Generated by `{command}` on {stamp} in {result.wall_time_s:.0f} s ({versions}). Every "
-        "number on this page comes from that run, except the paper's own values, which are "
-        "labelled.",
+        "number on this page comes from that run" + (", except the paper's own values, which "
+                                                     "are labelled." if result.plan.paper
+                                                     else "."),
         "",
         "**How to read it.** Peaks are max |u(t)| of horizontal displacements relative to the "
         "ground, in mm. *diff.* is 100 (OpenSees / analytic - 1), the analytic result being the "
@@ -324,16 +348,27 @@ def _header(result, command: str, stamp: str) -> list[str]:
     ]
 
 
+def _gate_words(result) -> str:
+    """The checks of this run's gate, in words."""
+    parts = [f"every gated row within its tolerance ({_tolerances(result.gated_studies)})",
+             "every first separation within one output step"]
+    if not result.records.empty:
+        parts.append(f"every record's peaks within "
+                     f"{gates.PULSE_TOLERANCE_PCT['pier_top_y']:g} % up to its horizon")
+    if not result.keys.empty:
+        parts.append(f"the shear-key collisions matched (same count, peak force within "
+                     f"{gates.KEY_FORCE_TOLERANCE_PCT:g} %, first start within one step)")
+    return ", ".join(parts[:-1]) + " and " + parts[-1]
+
+
 def _conclusion_section(result) -> list[str]:
     failed = result.failures
+    job = "`make verify`" if result.plan.paper else "Verify"
     return [
         "## Conclusion",
         "",
-        f"`make verify` result: **{'pass' if not failed else 'FAIL'}**. The gate: every gated "
-        f"row within its tolerance ({_tolerances(result.gated_studies)}), every first "
-        "separation within one output step, and the shear-key collisions matched (same count, "
-        f"peak force within {gates.KEY_FORCE_TOLERANCE_PCT:g} %, first start within one step)."
-        + ("" if not failed else " Failed:"),
+        f"{job} result: **{'pass' if not failed else 'FAIL'}**. The gate: "
+        f"{_gate_words(result)}." + ("" if not failed else " Failed:"),
         "",
         *[f"- {line}" for line in failed],
         *([""] if failed else []),
@@ -426,18 +461,18 @@ def _unconverged(r) -> str:
     return text
 
 
-def _studied(conv: pd.DataFrame) -> str:
+def _studied(conv: pd.DataFrame, studies=GATED_STUDIES) -> str:
     """Which studies' rows the convergence study covers, and how to cover the rest."""
     names = list(dict.fromkeys(conv.study))
-    rest = [s.name for s in GATED_STUDIES if s.name not in names]
+    rest = [s.name for s in studies if s.name not in names]
     text = f"Rows of the studies {', '.join(names)}."
-    if rest:
+    if rest and studies is GATED_STUDIES:
         text += (f" The rows of {', '.join(rest)} are not studied ('not studied' in Table 1): "
                  "`python -m compare verify --convergence all` studies every gated row.")
     return text
 
 
-def _convergence_section(conv: pd.DataFrame) -> list[str]:
+def _convergence_section(conv: pd.DataFrame, studies=GATED_STUDIES) -> list[str]:
     return [
         "## Convergence",
         "",
@@ -446,7 +481,7 @@ def _convergence_section(conv: pd.DataFrame) -> list[str]:
         "error estimate of the default run: Roache's grid convergence index (F_s = 1.25; the "
         "theoretical order 2 where p is undefined) for monotone refinements. After each "
         "landing OpenSees halves its step for four contact periods (`landing_substeps`, "
-        "`landing_periods`). " + _studied(conv),
+        "`landing_periods`). " + _studied(conv, studies),
         "",
         *convergence_summary(conv),
         "",
@@ -485,40 +520,112 @@ def _separation_section(sep: pd.DataFrame, out: Path, figures: list) -> list[str
 
 def write(result, command: str, out: Path = REPORTS) -> dict:
     """Render a `compare.verify.VerifyResult` into `out`: table1.md, convergence.md, the CSV
-    tables, the figures and table1.json (its summary, returned)."""
+    tables, the figures and table1.json (its summary, returned). Sections the plan did not
+    run (the paper's columns, the budget, the survey, records, shear keys) are left out."""
     out.mkdir(parents=True, exist_ok=True)
     pd.concat([result.gated, result.budget], ignore_index=True).to_csv(
         out / "table1.csv", index=False, float_format="%.6g")
-    result.convergence.to_csv(out / "convergence.csv", index=False, float_format="%.6g")
-    result.separation.to_csv(out / "separation.csv", index=False, float_format="%.6g")
-    result.keys.to_csv(out / "shear_keys.csv", index=False, float_format="%.6g")
+    tables = {"convergence": result.convergence, "separation": result.separation,
+              "shear_keys": result.keys, "records": result.records}
+    for name, df in tables.items():
+        if not df.empty:
+            df.to_csv(out / f"{name}.csv", index=False, float_format="%.6g")
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     figures: list[str] = []
+    paper_page = result.plan.paper
     lines = [*_header(result, command, stamp), *_conclusion_section(result),
-             *_paper_section(result), "## Matched models", ""]
+             *(_paper_section(result) if paper_page else []), "## Matched models", ""]
     for study in result.gated_studies:
         lines += _study_section(study, result.gated[result.gated.study == study.name],
                                 result.responses, out, figures)
-    lines += [*_budget_section(result), *_convergence_section(result.convergence),
-              *_separation_section(result.separation, out, figures),
-              *key_section(result.keys, result.key_responses, out, figures),
-              "## Parameter set", "", parameter_table(result.bridge), ""]
+    if not result.budget.empty:
+        lines += _budget_section(result)
+    if not result.convergence.empty:
+        lines += _convergence_section(result.convergence, result.gated_studies)
+    if not result.separation.empty:
+        lines += _separation_section(result.separation, out, figures)
+    if not result.records.empty:
+        lines += records_section(result.records, result.record_responses, out, figures)
+    if not result.keys.empty:
+        lines += key_section(result.keys, result.key_responses, out, figures, paper_page)
+    lines += ["## Parameter set", "", parameter_table(result.bridge), ""]
     (out / "table1.md").write_text("\n".join(lines))
-    (out / "convergence.md").write_text("\n".join([
-        "# Convergence of the Table 1 peaks", "", f"Generated by `{command}` on {stamp}.", "",
-        "## OpenSees: time step and mesh", "", markdown_table(result.convergence, CONV_COLUMNS),
-        "", "## Analytic: modes per state", "", markdown_table(result.convergence, MODES_COLUMNS),
-        ""]))
+    if not result.convergence.empty:
+        (out / "convergence.md").write_text("\n".join([
+            "# Convergence of the Table 1 peaks", "", f"Generated by `{command}` on {stamp}.",
+            "", "## OpenSees: time step and mesh", "",
+            markdown_table(result.convergence, CONV_COLUMNS), "",
+            "## Analytic: modes per state", "",
+            markdown_table(result.convergence, MODES_COLUMNS), ""]))
     summary = {
         "generated": stamp, "command": command, "wall_time_s": result.wall_time_s,
         "pass": result.passed, "failures": result.failures,
         "bridge": result.bridge.to_dict(), "figures": figures,
         **{name: getattr(result, attr).to_dict(orient="records") for name, attr in (
             ("gated", "gated"), ("budget", "budget"), ("convergence", "convergence"),
-            ("separation", "separation"), ("shear_keys", "keys"))},
+            ("separation", "separation"), ("shear_keys", "keys"), ("records", "records"))},
     }
     (out / "table1.json").write_text(json.dumps(summary, indent=2, default=_json_default))
     return summary
+
+
+RECORD_COLUMNS = {
+    "record": ("record", 0), "duration_s": ("length [s]", 2), "horizon_s": ("horizon [s]", 3),
+    "pier_top_y_analytic_mm": ("pier top an [mm]", 2), "pier_top_y_difference_pct": ("diff. [%]", 2),
+    "girder_y_analytic_mm": ("girder an [mm]", 2), "girder_y_difference_pct": ("diff. [%]", 2),
+    "bearing_y_analytic_mm": ("bearing an [mm]", 2), "bearing_y_difference_pct": ("diff. [%]", 2),
+    "separations_analytic": ("sep. an", 0), "separations_opensees": ("sep. FE", 0),
+    "first_separation_analytic_s": ("t1 an [s]", 4),
+    "first_separation_difference_s": ("t1 FE - an [s]", 6),
+    "worst_start_difference_s": ("worst start FE - an [s]", 6),
+    "open_fraction_analytic": ("open an", 3), "open_fraction_opensees": ("open FE", 3),
+    "within_tolerance": ("peaks within tol.", 0),
+}
+
+
+def records_summary(df: pd.DataFrame) -> list[str]:
+    """What the record rows show, from their numbers."""
+    whole = df[df.whole_record.astype(bool)]
+    cut = df[~df.whole_record.astype(bool)]
+    failed = df[~df.within_tolerance.astype(bool)]
+    worst = df.loc[df[[f"{c}_difference_pct" for c in ("pier_top_y", "girder_y", "bearing_y")]]
+                   .abs().max(axis=1).idxmax()]
+    largest = max(abs(worst[f"{c}_difference_pct"]) for c in ("pier_top_y", "girder_y",
+                                                                 "bearing_y"))
+    lines = [f"{len(df) - len(failed)} of {len(df)} records have every peak within "
+             f"{gates.PULSE_TOLERANCE_PCT['pier_top_y']:g} % up to their horizon; the largest "
+             f"difference is {largest:.2f} % ({worst.record})."]
+    if not whole.empty:
+        lines.append(f"The two solvers' events match one to one over the whole record for "
+                     f"{', '.join(whole.record)}.")
+    if not cut.empty:
+        parts = ", ".join(f"{r.record} at {r.horizon_s:.3f} s of {r.duration_s:.2f} s"
+                          for r in cut.itertuples())
+        lines.append(f"The event sequences part before the end of {parts}: the peaks are "
+                     "compared up to there, and the counts and open fractions over the whole "
+                     "record are shown, not gated (issue 18: a bouncing girder's landings "
+                     "are a chaotic sequence).")
+    return lines
+
+
+def records_section(df: pd.DataFrame, responses: dict, out: Path, figures: list) -> list[str]:
+    """The record rows (`compare.records`), with an overlay for each record that separates."""
+    lines = ["## Records", "",
+             "Each record through both solvers (matched models). The *horizon* is the time up "
+             "to which their separations and re-contacts match one to one (same kind, start "
+             "within one output step); the peaks (analytic, and the OpenSees difference) are "
+             "taken up to it, the counts and the open fractions (the share of the record "
+             "the bearing is open) over the whole record.", "",
+             " ".join(records_summary(df)), "", markdown_table(df, RECORD_COLUMNS), ""]
+    for r in df.itertuples():
+        if r.separations_analytic == 0 and r.separations_opensees == 0:
+            continue
+        name = f"record_{r.record}.png"
+        plots.overlay([responses[(r.record, "analytic")], responses[(r.record, "opensees")]],
+                      out / name, f"Record {r.record}")
+        figures.append(name)
+        lines += [f"![record {r.record}]({name})", ""]
+    return lines
 
 
 def _json_default(x):

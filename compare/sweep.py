@@ -47,6 +47,7 @@ class Sweep:
     options : solver option -> values (e.g. switching, shear_keys, n_modes)
     solver : a name of `compare.solvers.SOLVERS`, "analytic" (default) or "opensees"
     variant : the baseline variant the bridge parameters modify (None: the baseline)
+    base : the bridge they modify instead (a bridge file's), overriding `variant`
     """
 
     name: str
@@ -55,6 +56,7 @@ class Sweep:
     options: dict[str, list] = field(default_factory=dict)
     solver: str = "analytic"
     variant: str | None = None
+    base: Bridge | None = None
 
     def __post_init__(self) -> None:
         # the name becomes a file name in reports/: it must stay there
@@ -108,7 +110,7 @@ class Sweep:
 
     def iter_cases(self):
         """`cases`, one at a time."""
-        base = Bridge.baseline(self.variant)
+        base = self.base if self.base is not None else Bridge.baseline(self.variant)
         axes = [("bridge", k, v) for k, v in self.bridge.items()] + \
                [("motion", k, v) for k, v in self.motion.items()] + \
                [("options", k, v) for k, v in self.options.items()]

@@ -1,5 +1,5 @@
-"""`make verify`: every case of the report, run once each, analysed into a `VerifyResult`,
-which `compare.report` renders."""
+"""`make verify`: every case of a `VerifyPlan` (the baseline's Table 1 page, or a bridge
+file's), run once each, analysed into a `VerifyResult`, which `compare.report` renders."""
 from __future__ import annotations
 
 import time
@@ -9,89 +9,124 @@ import pandas as pd
 
 from bridge import Bridge
 
-from . import convergence, demands, gates, report, separation, table1
+from . import convergence, demands, gates, records, report, separation, table1
 from .cases import run_unique
+from .plan import VerifyPlan
 
 
 @dataclass
 class VerifyResult:
     """What one verify run found, before any rendering.
 
+    plan : what was run (`compare.plan.VerifyPlan`)
     gated, budget : Table 1 rows of the gated studies and of the error budget
-    convergence, separation, keys : the convergence, separation-survey and shear-key rows
+    convergence, separation, keys, records : the convergence, separation-survey, shear-key
+        and record rows (empty where the plan has none)
     responses : (study name, period) -> (analytic, OpenSees) `Response`s of the Table 1 rows
     key_responses : ("keys", solver, T, V/H) -> `Response` of the shear-key rows
+    record_responses : (record name, solver) -> `Response` of the record rows
     exact_pct, acceptable_pct : the verdict levels used [%]
     wall_time_s : how long the run took [s]
     """
 
     bridge: Bridge
+    plan: VerifyPlan
     gated: pd.DataFrame
     budget: pd.DataFrame
     convergence: pd.DataFrame
     separation: pd.DataFrame
     keys: pd.DataFrame
+    records: pd.DataFrame
     responses: dict
     key_responses: dict
+    record_responses: dict
     exact_pct: float
     acceptable_pct: float
     wall_time_s: float
-    gated_studies: tuple = table1.GATED
-    budget_studies: tuple = table1.BUDGET
+
+    @property
+    def gated_studies(self) -> tuple:
+        return self.plan.gated
+
+    @property
+    def budget_studies(self) -> tuple:
+        return self.plan.budget
 
     @property
     def failures(self) -> list[str]:
         """One sentence per failed check of the gate (`compare.gates.failures`)."""
-        return gates.failures(self.gated, self.keys)
+        found = gates.failures(self.gated, self.keys)
+        return found + (records.failures(self.records) if not self.records.empty else [])
 
     @property
     def passed(self) -> bool:
         return not self.failures
 
 
-def analyse(bridge: Bridge, progress: bool = True, exact_pct: float = gates.EXACT_PCT,
-            acceptable_pct: float = gates.ACCEPTABLE_PCT, cache=None,
-            converge: tuple = (table1.FIXED,)) -> VerifyResult:
-    """Run every case of the report once (or read it from the response `cache` folder)
-    and tabulate the comparison; `converge`: the gated studies whose rows get the
-    convergence study (the V/H = 0.65 one by default, `table1.GATED` for all)."""
+def _convergence(plan: VerifyPlan, done: dict, conv_cases: dict, gated: pd.DataFrame
+                 ) -> pd.DataFrame:
+    if not plan.converge:
+        return pd.DataFrame(columns=["study", "period_s", "quantity", "converged",
+                                     "fe_step_gci_pct", "fe_mesh_error_pct"])
+    return pd.concat([convergence.table(study, {k: done[k] for k in conv_cases},
+                                        gated[gated.study == study.name])
+                      for study in plan.converge], ignore_index=True)
+
+
+def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = True,
+            exact_pct: float = gates.EXACT_PCT, acceptable_pct: float = gates.ACCEPTABLE_PCT,
+            cache=None) -> VerifyResult:
+    """Run every case of `plan` (default: the baseline's page, `VerifyPlan.baseline()`)
+    once, or read it from the response `cache` folder, and tabulate the comparison."""
+    plan = plan or VerifyPlan.baseline()
     start = time.perf_counter()
+    studies = (*plan.gated, *plan.budget)
     keyed = {}
-    for study in (*table1.GATED, *table1.BUDGET):
+    for study in studies:
         for period in study.periods:
             an, fe = study.cases(bridge, period)
             keyed[("an", study.name, period)] = an
             keyed[("fe", study.name, period)] = fe
-    conv_cases = {k: c for study in converge for k, c in convergence.cases(bridge, study).items()}
-    sep_cases = separation.cases(bridge)
-    key_cases = demands.cases(bridge)
-    groups = (keyed, conv_cases, sep_cases, key_cases)
+    conv_cases = {k: c for study in plan.converge
+                  for k, c in convergence.cases(bridge, study).items()}
+    sep_cases = separation.cases(bridge) if plan.paper else {}
+    key_cases = demands.cases(bridge) if plan.shear_keys else {}
+    record_cases = records.cases(bridge, list(plan.records))
+    groups = (keyed, conv_cases, sep_cases, key_cases, record_cases)
     everything = [case for group in groups for case in group.values()]
     results = run_unique(everything, progress=progress, desc="verify", cache=cache)
     done = dict(zip([key for group in groups for key in group], results))
 
     responses = {(s.name, p): (done[("an", s.name, p)], done[("fe", s.name, p)])
-                 for s in (*table1.GATED, *table1.BUDGET) for p in s.periods}
+                 for s in studies for p in s.periods}
     levels = dict(exact_pct=exact_pct, acceptable_pct=acceptable_pct)
-    gated = table1.table(table1.GATED, responses, **levels)
-    conv = pd.concat([convergence.table(study, {k: done[k] for k in conv_cases},
-                                        gated[gated.study == study.name])
-                      for study in converge], ignore_index=True)
+    gated = table1.table(plan.gated, responses, **levels)
+    conv = _convergence(plan, done, conv_cases, gated)
+    budget = table1.table(plan.budget, responses, **levels) if plan.budget else \
+        gated.iloc[0:0]
     return VerifyResult(
-        bridge=bridge, gated=table1.with_convergence(gated, conv),
-        budget=table1.with_convergence(table1.table(table1.BUDGET, responses, **levels), conv),
-        convergence=conv,
-        separation=separation.table({k: done[k] for k in sep_cases}),
-        keys=demands.table({k: done[k] for k in key_cases}), responses=responses,
-        key_responses={k: done[k] for k in key_cases}, exact_pct=exact_pct,
+        bridge=bridge, plan=plan, gated=table1.with_convergence(gated, conv),
+        budget=table1.with_convergence(budget, conv), convergence=conv,
+        separation=separation.table({k: done[k] for k in sep_cases}) if sep_cases
+        else pd.DataFrame(),
+        keys=demands.table({k: done[k] for k in key_cases}) if key_cases else pd.DataFrame(),
+        records=records.table(list(plan.records), {k: done[k] for k in record_cases})
+        if plan.records else pd.DataFrame(),
+        responses=responses, key_responses={k: done[k] for k in key_cases},
+        record_responses={k: done[k] for k in record_cases}, exact_pct=exact_pct,
         acceptable_pct=acceptable_pct, wall_time_s=time.perf_counter() - start)
 
 
-def run(bridge: Bridge, progress: bool = True, exact_pct: float = gates.EXACT_PCT,
-        acceptable_pct: float = gates.ACCEPTABLE_PCT,
-        command: str = "python -m compare verify", cache=None,
-        converge: tuple = (table1.FIXED,)) -> VerifyResult:
-    """`analyse`, then write reports/ from the result; returns it (`passed` gates the exit)."""
-    result = analyse(bridge, progress, exact_pct, acceptable_pct, cache, converge)
-    report.write(result, command=command)
+def run(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = True,
+        exact_pct: float = gates.EXACT_PCT, acceptable_pct: float = gates.ACCEPTABLE_PCT,
+        command: str = "python -m compare verify", cache=None, out=None) -> VerifyResult:
+    """`analyse`, then write the page into `out` (default `output_folder(plan)`) from the
+    result; returns it (`passed` gates the exit)."""
+    result = analyse(bridge, plan, progress, exact_pct, acceptable_pct, cache)
+    report.write(result, command=command, out=out or output_folder(result.plan))
     return result
+
+
+def output_folder(plan: VerifyPlan):
+    """Where a plan's page goes: reports/ for the paper's, reports/<bridge name>/ otherwise."""
+    return report.REPORTS if plan.paper else report.REPORTS / plan.name

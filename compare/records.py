@@ -1,0 +1,184 @@
+"""A folder of ground-motion records through both solvers, one row per record (issue 15).
+
+`discover` pairs the files of a folder: PEER `.AT2` files by the station and component at the
+end of their names (`RSN1063_NORTHR_RRS228.AT2` with `RSN1063_NORTHR_RRS-UP.AT2`; `H1`, `H2`,
+numeric azimuths or `H`/`E`/`N` are horizontal, `UP`, `DWN`, `V`, `VER`, `Z` vertical), each
+horizontal component with its station's vertical; CSV and text tables (time, horizontal,
+optional vertical) one record each. The bridge model has one horizontal direction (the
+transverse y), so each horizontal component is its own record.
+
+A bouncing girder's landings are a chaotic sequence (issue 18): the rows gate the peaks on
+[0, horizon], where the horizon is the `compare.metrics.agreement_horizon` of the two
+solvers' events, and report the counts over the whole record beside it, ungated.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from bridge import Bridge, GroundMotion, Response
+from bridge.records import UNITS
+
+from . import gates, metrics
+from .cases import Case, paired
+
+VERTICAL = ("UP", "DWN", "DN", "V", "VER", "VERT", "Z")
+_COMPONENT = re.compile(r"^(?P<station>.*?)[-_.]?(?P<component>H1|H2|HN|HE|UP|DWN|DN|VERT|VER|"
+                        r"V|Z|H|E|N|\d{1,3})$", re.IGNORECASE)
+TABLE_SUFFIXES = (".csv", ".txt", ".dat")
+#: Matched models, as the gated Table 1 studies.
+OPTIONS = dict(switching="full", damping="modal")
+QUANTITIES = {"pier_top_y": "pier top", "girder_y": "girder", "bearing_y": "bearing"}
+
+
+@dataclass(frozen=True)
+class RecordInput:
+    """One record to run: a horizontal component and, optionally, its vertical.
+
+    name : the row's name (station and component)
+    horizontal, vertical : AT2 files, or `horizontal` a table holding both components
+    units : a table's acceleration unit (a key of `bridge.records.UNITS`)
+    pga : scale both components so that the horizontal peak is `pga` [m/s2] (None: as read)
+    vertical_delay : the vertical component starts this much later [s]
+    """
+
+    name: str
+    horizontal: Path
+    vertical: Path | None = None
+    units: str = "g"
+    pga: float | None = None
+    vertical_delay: float = 0.0
+
+    @property
+    def is_table(self) -> bool:
+        return self.horizontal.suffix.lower() in TABLE_SUFFIXES
+
+    def motion(self) -> GroundMotion:
+        """The record as a `GroundMotion` (read, validated, scaled)."""
+        if self.is_table:
+            return GroundMotion.from_table(self.horizontal, units=self.units, pga=self.pga,
+                                           vertical_delay=self.vertical_delay)
+        return GroundMotion.from_at2(self.horizontal, self.vertical, pga=self.pga,
+                                     vertical_delay=self.vertical_delay)
+
+
+def split_name(stem: str) -> tuple[str, str, bool]:
+    """(station, component, is vertical) of a record file's stem."""
+    match = _COMPONENT.match(stem)
+    if not match or not match.group("station"):
+        return stem, "", False
+    component = match.group("component")
+    return match.group("station"), component, component.upper() in VERTICAL
+
+
+def discover(folder, units: str = "g", pga: float | None = None) -> list[RecordInput]:
+    """Every record of `folder`, sorted by name (see the module docstring for the pairing).
+
+    A station with two vertical files, or a folder with no record, is refused."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise ValueError(f"{folder}: not a folder of records")
+    if units not in UNITS:
+        raise ValueError(f"units must be one of {sorted(UNITS)}, got {units!r}")
+    stations: dict[str, dict] = {}
+    out = []
+    for path in sorted(folder.iterdir()):
+        suffix = path.suffix.lower()
+        if suffix in TABLE_SUFFIXES:
+            out.append(RecordInput(path.stem, path, units=units, pga=pga))
+        elif suffix == ".at2":
+            station, component, vertical = split_name(path.stem)
+            entry = stations.setdefault(station, {"horizontal": [], "vertical": []})
+            entry["vertical" if vertical else "horizontal"].append((component, path))
+    for station, entry in stations.items():
+        if len(entry["vertical"]) > 1:
+            names = ", ".join(p.name for _, p in entry["vertical"])
+            raise ValueError(f"{folder}: station {station!r} has {len(entry['vertical'])} "
+                             f"vertical components ({names}); keep one")
+        vertical = entry["vertical"][0][1] if entry["vertical"] else None
+        for component, path in entry["horizontal"]:
+            name = f"{station}_{component}" if component else station
+            out.append(RecordInput(name, path, vertical, pga=pga))
+    if not out:
+        raise ValueError(f"{folder}: no record files (*.AT2, or tables {TABLE_SUFFIXES})")
+    return sorted(out, key=lambda r: r.name)
+
+
+def cases(bridge: Bridge, records: list[RecordInput]) -> dict[tuple, Case]:
+    """(record name, solver) -> the matched-model case, both solvers on one output grid."""
+    out = {}
+    for record in records:
+        an, fe = paired(bridge, record.motion(), {"analytic": OPTIONS, "opensees": OPTIONS})
+        out[(record.name, "analytic")], out[(record.name, "opensees")] = an, fe
+    return out
+
+
+def _matched_starts(an: Response, fe: Response, horizon: float) -> float:
+    """The largest |start difference| [s] of the events both solvers have before `horizon`."""
+    pairs = [(a.time, b.time) for a, b in zip(an.events, fe.events)
+             if max(a.time, b.time) < horizon]
+    return max((abs(a - b) for a, b in pairs), default=float("nan"))
+
+
+def row(name: str, an: Response, fe: Response,
+        tolerance_pct: dict = gates.PULSE_TOLERANCE_PCT) -> dict:
+    """One record's comparison: peaks over [0, horizon] (gated) and counts over the whole
+    record (not gated). Lengths in mm, times in s."""
+    dt = float(an.meta["options"]["dt"])
+    horizon = metrics.agreement_horizon(an, fe, tolerance=dt)
+    end = float(min(an.time[-1], fe.time[-1]))
+    window = an.time <= horizon + 0.5 * dt
+    out = {"record": name, "duration_s": end, "dt_s": dt, "horizon_s": horizon,
+           "whole_record": bool(horizon >= end - 0.5 * dt)}
+    within = True
+    for column, label in QUANTITIES.items():
+        a = an.frame[column].to_numpy()[window]
+        f = fe.frame[column].to_numpy()[window]
+        diff = metrics.peak_difference_pct(a, f)
+        out[f"{column}_analytic_mm"] = 1e3 * metrics.peak(a)
+        out[f"{column}_opensees_mm"] = 1e3 * metrics.peak(f)
+        out[f"{column}_difference_pct"] = diff
+        within &= bool(abs(diff) <= tolerance_pct[column])
+    t1a, t1f = an.first_event("separation"), fe.first_event("separation")
+    out.update({
+        "separations_analytic": len(an.event_times("separation")),
+        "separations_opensees": len(fe.event_times("separation")),
+        "first_separation_analytic_s": t1a, "first_separation_opensees_s": t1f,
+        "first_separation_difference_s": t1f - t1a,
+        "worst_start_difference_s": _matched_starts(an, fe, horizon),
+        "open_fraction_analytic": _open_fraction(an),
+        "open_fraction_opensees": _open_fraction(fe),
+        "within_tolerance": within,
+        "first_separation_within_step": bool(np.isnan(t1a) and np.isnan(t1f)
+                                             or abs(t1f - t1a) <= dt),
+    })
+    return out
+
+
+def _open_fraction(resp: Response) -> float:
+    """The fraction of the record's time the bearing is open (separated) [-]."""
+    return float(np.mean(resp.frame["state"].to_numpy() == "separated"))
+
+
+def table(records: list[RecordInput], done: dict[tuple, Response]) -> pd.DataFrame:
+    """One row per record from responses keyed (record name, solver)."""
+    return pd.DataFrame([row(r.name, done[(r.name, "analytic")], done[(r.name, "opensees")])
+                         for r in records])
+
+
+def failures(df: pd.DataFrame) -> list[str]:
+    """One sentence per record out of tolerance up to its horizon."""
+    out = []
+    for _, r in df.iterrows():
+        if not r.within_tolerance:
+            worst = max(QUANTITIES, key=lambda c: abs(r[f"{c}_difference_pct"]))
+            out.append(f"record {r.record}: {QUANTITIES[worst]} peak differs by "
+                       f"{r[f'{worst}_difference_pct']:+.2f} % up to {r.horizon_s:.3f} s")
+        if not r.first_separation_within_step:
+            out.append(f"record {r.record}: first separation {r.first_separation_analytic_s:.4f} "
+                       f"s (analytic) vs {r.first_separation_opensees_s:.4f} s (OpenSees)")
+    return out

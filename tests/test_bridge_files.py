@@ -1,0 +1,119 @@
+"""Bridge files (issue 15): round trips, bases and overrides, and every kind of malformed
+file refused with the file, line and key named."""
+import re
+
+import pytest
+
+from bridge import Bridge, VARIANTS
+from bridge.files import BridgeFileError, key_lines, read
+
+
+def _file(tmp_path, text, name="b.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("bridge", [Bridge.baseline(), Bridge.baseline("paper-literal"),
+                                    Bridge.baseline().replace(span=31.7, cap_mass=0.0,
+                                                              bearing_kh=1.234567890123e9)])
+def test_to_toml_reads_back_equal(tmp_path, bridge):
+    path = bridge.to_toml(tmp_path / "b.toml")
+    back = Bridge.from_toml(path)
+    assert back == bridge
+    assert back.to_dict() | {"variant": None} == bridge.to_dict() | {"variant": None}
+    assert back.variant == bridge.variant
+    # the sources travel with the values
+    assert all(back.source(k) == bridge.source(k) for k in bridge.to_dict() if k != "variant")
+
+
+def test_base_plus_override_equals_replace(tmp_path):
+    path = _file(tmp_path, 'base = "baseline"\n[bridge.span]\nvalue = 30.0\nunit = "m"\n'
+                           'source = "drawing"\n[bridge]\npier_height = 9\n'
+                           'bearing_kh = { value = 1.0e9, unit = "N/m" }\n')
+    bridge = Bridge.from_toml(path)
+    assert bridge == Bridge.baseline().replace(span=30.0, pier_height=9.0, bearing_kh=1e9)
+    assert bridge.variant == "b"                             # the file's stem by default
+    assert bridge.source("span") == "drawing"
+    assert bridge.source("pier_height") == "set in b.toml"
+    assert bridge.source("girder_area") == Bridge.baseline().source("girder_area")
+
+
+def test_a_base_may_be_a_variant_or_another_file(tmp_path):
+    _file(tmp_path, 'base = "paper-literal"\nname = "first"\n[bridge]\nspan = 25.0\n', "a.toml")
+    second = _file(tmp_path, 'base = "a.toml"\n[bridge]\npier_height = 7.0\n')
+    bridge = Bridge.from_toml(second)
+    expected = Bridge.baseline().replace(**{k: v for k, v in VARIANTS["paper-literal"].items()
+                                            if k != "description"}, span=25.0, pier_height=7.0)
+    assert bridge == expected
+
+
+def test_the_shipped_example_is_a_different_bridge():
+    bridge = Bridge.from_toml("examples/river-crossing.toml")
+    assert bridge.variant == "river-crossing"
+    changed = {k for k, v in bridge.to_dict().items()
+               if k != "variant" and v != getattr(Bridge.baseline(), k)}
+    assert {"span", "pier_height", "bearing_kh"} <= changed
+
+
+MALFORMED = [
+    # (file text, line, key, words of the message)
+    ('base = "baseline"\n[bridge]\nspan = -1.0\n', 3, "bridge.span", "must be > 0"),
+    ('base = "baseline"\n\n[bridge.span]\nunit = "m"\nvalue = 0\n', 5, "bridge.span.value",
+     "must be > 0"),
+    ('base = "baseline"\n[bridge]\nspam = 3.0\n', 3, "bridge.spam", "known: span"),
+    ('base = "baseline"\n[bridge]\nspan = "long"\n', 3, "bridge.span", "must be a number in m"),
+    ('base = "baseline"\n[bridge.span]\nvalue = 30.0\nunit = "mm"\n', 4, "bridge.span.unit",
+     "not the parameter's unit 'm'"),
+    ('base = "baseline"\n[bridge.span]\nvalue = 30.0\nsorce = "x"\n', 2, "bridge.span",
+     "unknown keys ['sorce']"),
+    ('base = "baseline"\n[bridge.span]\nunit = "m"\n', 2, "bridge.span", "no 'value'"),
+    ('base = "baseline"\n[bridge]\npier_steel_cover = 2.0\n', 3, "bridge.pier_steel_cover",
+     "pier radius"),
+    ('base = "baseline"\nbearing = 3\n', 2, "bearing", "a bridge file has name, base"),
+    ('base = "no-such-variant"\n', 1, "base", "known: baseline"),
+    ('name = "a b"\nbase = "baseline"\n', 1, "name", "letters, digits"),
+    ('base = "baseline"\n[bridge]\nbearing_damping_ratio = 1.5\n', 3,
+     "bridge.bearing_damping_ratio", "bearing_damping_ratio"),
+    ('base = "baseline"\n[bridge]\nspan = true\n', 3, "bridge.span", "must be a number"),
+]
+
+
+@pytest.mark.parametrize("text, line, key, words", MALFORMED)
+def test_malformed_files_are_refused_with_file_line_and_key(tmp_path, text, line, key, words):
+    path = _file(tmp_path, text)
+    with pytest.raises(BridgeFileError) as err:
+        Bridge.from_toml(path)
+    message = str(err.value)
+    assert message.startswith(f"{path}: line {line}: {key}"), message
+    assert words in message
+
+
+def test_a_file_without_base_must_give_every_value(tmp_path):
+    with pytest.raises(BridgeFileError, match=r"no value for girder_density, .*base"):
+        Bridge.from_toml(_file(tmp_path, "[bridge]\nspan = 30.0\n"))
+
+
+def test_bad_toml_and_a_loop_of_bases_are_refused(tmp_path):
+    with pytest.raises(BridgeFileError, match=r"b\.toml: not a valid TOML file .*line 1"):
+        Bridge.from_toml(_file(tmp_path, "span = = 3\n"))
+    loop = _file(tmp_path, 'base = "b.toml"\n')
+    with pytest.raises(BridgeFileError, match="the bases form a loop"):
+        Bridge.from_toml(loop)
+    with pytest.raises(BridgeFileError, match="no such bridge file"):
+        Bridge.from_toml(tmp_path / "missing.toml")
+
+
+def test_key_lines_finds_headers_keys_and_inline_tables():
+    lines = key_lines('a = 1\n[bridge]\nspan = {value = 3, unit = "m"}\n# x\n[bridge.cap_mass]\n'
+                      'value = 2\n[[target]]\nname = "t"\n')
+    assert lines[("a",)] == 1
+    assert lines[("bridge", "span")] == 3 and lines[("bridge", "span", "unit")] == 3
+    assert lines[("bridge", "cap_mass")] == 5 and lines[("bridge", "cap_mass", "value")] == 6
+    assert lines[("target", "name")] == 8
+
+
+def test_read_keeps_the_verify_table(tmp_path):
+    found = read(_file(tmp_path, 'base = "baseline"\n[verify]\nperiods = [0.2]\n'))
+    assert found.verify == {"periods": [0.2]}
+    assert re.fullmatch(r"\d+", str(found.line_of("verify", "periods")))
