@@ -24,7 +24,7 @@ import numpy as np
 from bridge import GroundMotion, Response
 from bridge import checks
 from bridge.contract import (ResolutionError, Solver, SolverOptions, assemble_response,
-                             check_problem)
+                             check_problem, vertical_zeta)
 from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 
@@ -55,8 +55,6 @@ class Options(SolverOptions):
         shapes in the trial space that is converged: at the baseline, T = 0.2 s, every peak
         is within 0.2 % of the 20-mode result and the switching instants within 1e-4 s
         (reports/convergence_modes.md).
-    vertical_damping : float
-        Modal damping ratio of the vertical modes [-]; 0 by default (DESIGN.md §4).
     modal_check : bool
         Check that the vertical contact dynamics are resolved (`resolve_vertical`): every
         landing is an impact, and a stiff bearing puts it beyond the retained modes. On by
@@ -67,15 +65,12 @@ class Options(SolverOptions):
     """
 
     n_modes: int = 5
-    vertical_damping: float = 0.0
     modal_check: bool = True
 
     def __post_init__(self) -> None:
         super().__post_init__()
         checks.integer("Options", "n_modes", self.n_modes, 1, MAX_MODES)
         checks.flag("Options", "modal_check", self.modal_check)
-        object.__setattr__(self, "vertical_damping", checks.real(
-            "Options", "vertical_damping", self.vertical_damping, low=0.0, high=1.0))
 
 
 @lru_cache(maxsize=64)
@@ -134,7 +129,8 @@ def resolve_vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndar
     """
     n, change = opts.n_modes, float("nan")
     dt = float(t_out[1] - t_out[0]) if t_out.size > 1 else float(t_out[0])
-    solution = solve_vertical(bridge, motion, n, opts.vertical_damping, opts.switching, t_out)
+    solution = solve_vertical(bridge, motion, n, vertical_zeta(bridge, opts), opts.switching,
+                              t_out)
     if opts.switching == "none" or not opts.modal_check:
         why = ("linear vertical model (no landings)" if opts.switching == "none"
                else "not checked (modal_check=False)")
@@ -154,7 +150,7 @@ def resolve_vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndar
                 f"contact force changed by {100 * change:.1f} % or the separations differ "
                 f"(K_z = {bridge.bearing_kz:.3g} N/m is too stiff for the modal model); use a "
                 "softer bearing, or modal_check=False to accept the result unchecked")
-        check = solve_vertical(bridge, motion, richer, opts.vertical_damping, opts.switching,
+        check = solve_vertical(bridge, motion, richer, vertical_zeta(bridge, opts), opts.switching,
                                t_out)
         agree, change = _agreement(solution, check, dt)
         if agree:
@@ -176,7 +172,9 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     motion : bridge.GroundMotion
     **options
         Keywords of `Options`: switching ("full"), damping ("modal"), dt, shear_keys
-        (False), n_modes (5), vertical_damping (0).
+        (False), n_modes (5), modal_check (True). The vertical modes are damped by
+        `bridge.vertical_damping_ratio` (closed form, as the horizontal ones) with
+        damping="modal".
 
     Returns
     -------

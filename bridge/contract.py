@@ -165,6 +165,16 @@ def check_problem(bridge, motion, options: SolverOptions) -> None:
                          "bearing at zero force and lifts at the first upward motion, an "
                          "instant set by round-off; give gravity > 0, or switching='none' for "
                          "a bilateral bearing")
+    if bridge.vertical_damping_ratio > 0.0 and options.damping != "modal":
+        raise ValueError(f"Bridge.vertical_damping_ratio = {bridge.vertical_damping_ratio:g} "
+                         "is modal damping of the vertical modes: it needs damping='modal', "
+                         f"got damping={options.damping!r} (set the ratio to 0 to run it)")
+
+
+def vertical_zeta(bridge, options: SolverOptions) -> float:
+    """The damping ratio of the vertical modes a solver applies [-]: the bridge's with
+    damping="modal", none otherwise (`check_problem` refuses a non-zero ratio there)."""
+    return bridge.vertical_damping_ratio if options.damping == "modal" else 0.0
 
 
 def assemble_response(solver: str, bridge, motion, options: SolverOptions, dt: float,

@@ -295,6 +295,18 @@ class GroundMotion:
         """The acceleration at and after t_end [m/s2]."""
         return 0.0
 
+    def window(self, t0: float, t1: float | None = None) -> "GroundMotion":
+        """The motion on [t0, t1] [s] (t1: its end by default), as a record starting at 0.
+
+        Exact for a record (linear between samples: the window's ends are the interpolated
+        values, every sample inside is kept); the source times are in `describe()["window_s"]`,
+        so a response says which part of the record it is. Analysed from rest at the
+        window's start: it equals the record's response over the window only where the
+        bridge is at rest at t0 (the tests' premise). A harmonic motion has no window.
+        """
+        raise TypeError(f"{type(self).__name__} has no window; a record (GroundMotion.sampled, "
+                        ".from_at2, .from_table, .pulse) has")
+
     def acceleration(self, direction: Direction, t) -> np.ndarray:
         """Ground acceleration of one component at times `t` [m/s2]."""
         t = np.asarray(t, dtype=float)
@@ -311,6 +323,16 @@ class GroundMotion:
         for seg in self.segments(direction):
             pts.update((seg.t0, seg.t1))
         return np.array(sorted(p for p in pts if 0.0 <= p <= self.t_end))
+
+
+def _cut(time: np.ndarray, values: np.ndarray, t0: float, t1: float):
+    """The samples of a piecewise-linear signal on [t0, t1], its ends interpolated (a sample
+    within 1e-9 s of an end is that end)."""
+    tol = 1e-9
+    inside = (time > t0 + tol) & (time < t1 - tol)
+    ends = np.interp([t0, t1], time, values, right=0.0)
+    return (np.concatenate([[t0], time[inside], [t1]]),
+            np.concatenate([[ends[0]], values[inside], [ends[1]]]))
 
 
 def _padded(values: np.ndarray, n: int) -> np.ndarray:
@@ -380,8 +402,9 @@ class SampledMotion(GroundMotion):
     time : sample times [s] from 0; ag_h, ag_v : horizontal and vertical accelerations at
     them [m/s2]; vertical_time : the vertical's own sample times [s] when it is delayed by a
     fraction of a sample (None: `time`). The analysis ends at t_end [s], which may cut a
-    record short of its last sample. Equality is identity (the arrays are not compared);
-    `describe` carries a digest of the samples for cache keys.
+    record short of its last sample. source_window : the (t0, t1) [s] of the record this
+    motion is a `window` of (None: the whole record). Equality is identity (the arrays are
+    not compared); `describe` carries a digest of the samples for cache keys.
     """
 
     kind: ClassVar[str] = "sampled"
@@ -389,6 +412,7 @@ class SampledMotion(GroundMotion):
     ag_h: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     ag_v: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     vertical_time: np.ndarray | None = field(default=None, repr=False)
+    source_window: tuple[float, float] | None = None
 
     def _samples(self, direction: Direction) -> np.ndarray:
         return self.ag_h if direction == "horizontal" else self.ag_v
@@ -418,8 +442,11 @@ class SampledMotion(GroundMotion):
         return float(np.interp(self.t_end, self.times(direction), self._samples(direction)))
 
     def default_dt(self) -> float:
-        """The (smallest) sample interval [s]."""
-        return float(np.min(np.diff(self.time)))
+        """The (smallest) sample interval [s]; a window's cut ends, shorter, do not count."""
+        steps = np.diff(self.time)
+        if self.source_window is not None and steps.size > 2:
+            steps = steps[1:-1]
+        return float(np.min(steps))
 
     def samples(self, direction: Direction, grid: np.ndarray):
         # linear between samples, so the samples themselves are the exact representation
@@ -429,10 +456,29 @@ class SampledMotion(GroundMotion):
         digest = hashlib.sha256(b"".join(np.ascontiguousarray(a, dtype=float).tobytes()
                                          for a in (self.time, self.ag_h, self.ag_v,
                                                    self.times("vertical"))))
-        return {"kind": "sampled", "samples": int(self.time.size), "t_end_s": self.t_end,
-                "pga_h_m_s2": float(np.max(np.abs(self.ag_h))),
-                "pga_v_m_s2": float(np.max(np.abs(self.ag_v))),
-                "sha256": digest.hexdigest()[:16]}
+        out = {"kind": "sampled", "samples": int(self.time.size), "t_end_s": self.t_end,
+               "pga_h_m_s2": float(np.max(np.abs(self.ag_h))),
+               "pga_v_m_s2": float(np.max(np.abs(self.ag_v))),
+               "sha256": digest.hexdigest()[:16]}
+        if self.source_window is not None:
+            out["window_s"] = list(self.source_window)
+        return out
+
+    def window(self, t0: float, t1: float | None = None) -> "SampledMotion":
+        t0 = _check_non_negative("window start t0", t0)
+        t1 = self.t_end if t1 is None else float(t1)
+        if not t0 < t1 <= self.t_end + 1e-12:
+            raise ValueError(f"GroundMotion.window: need 0 <= t0 < t1 <= t_end = "
+                             f"{self.t_end:g} s, got t0 = {t0:g} s, t1 = {t1:g} s")
+        h_time, h = _cut(self.time, self.ag_h, t0, t1)
+        v_time, v = _cut(self.times("vertical"), self.ag_v, t0, t1)
+        shift = self.source_window[0] if self.source_window is not None else 0.0
+        window = (shift + t0, shift + t1)
+        if v_time.shape == h_time.shape and np.array_equal(v_time, h_time):
+            return SampledMotion(t_end=t1 - t0, time=h_time - t0, ag_h=h, ag_v=v,
+                                 source_window=window)
+        return SampledMotion(t_end=t1 - t0, time=h_time - t0, ag_h=h, ag_v=v,
+                             vertical_time=v_time - t0, source_window=window)
 
 
 def _check_positive(name: str, value) -> float:

@@ -87,6 +87,9 @@ class Bridge:
         Vertical (z) compression-only bearing stiffness K_z [N/m].
     bearing_damping_ratio : float
         Damping ratio zeta of the horizontal response (paper Eq 15) [-].
+    vertical_damping_ratio : float
+        Modal damping ratio of the vertical modes of the current contact state [-]; 0 is
+        the paper's reading (undamped). Both solvers apply it with damping="modal".
     shear_key_kp : float
         Shear-key cushion stiffness K_p [N/m].
     shear_key_gap : float
@@ -129,6 +132,7 @@ class Bridge:
     bearing_kh: float
     bearing_kz: float
     bearing_damping_ratio: float
+    vertical_damping_ratio: float
     shear_key_kp: float
     shear_key_gap: float
     gravity: float
@@ -145,7 +149,7 @@ class Bridge:
     provenance: tuple = field(default=(), compare=False, repr=False)
 
     # Fields that may be zero; every other number (lengths, stiffnesses, masses, moduli,
-    # strengths) must be > 0, the two ratios lie in [0, 1) and [0, 0.1).
+    # strengths) must be > 0, the damping ratios lie in [0, 1), the steel ratio in [0, 0.1).
     _NON_NEGATIVE = ("cap_mass", "gravity", "pier_steel_cover", "shear_key_area_vf",
                      "shear_key_area_vs")
 
@@ -154,7 +158,7 @@ class Bridge:
             if f.name in ("variant", "provenance"):
                 continue
             value = getattr(self, f.name)
-            if f.name == "bearing_damping_ratio":
+            if f.name in ("bearing_damping_ratio", "vertical_damping_ratio"):
                 value = checks.real("Bridge", f.name, value, low=0.0, high=1.0)
             elif f.name == "pier_steel_ratio":       # A_s / A_c
                 value = checks.real("Bridge", f.name, value, low=0.0, high=0.1)

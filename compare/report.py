@@ -336,7 +336,9 @@ def _header(result, command: str, stamp: str) -> list[str]:
         "while the girder is lifted and re-engaged unstrained where it lands (`switching="
         f"\"{ao['switching']}\"`), and the same damping (zeta = "
         f"{100 * result.bridge.bearing_damping_ratio:g} % on the horizontal modes of the current "
-        "state, none vertically). The analytic side keeps "
+        "state, " + (f"{100 * result.bridge.vertical_damping_ratio:g} % on its vertical ones"
+                     if result.bridge.vertical_damping_ratio else "none vertically")
+        + "). The analytic side keeps "
         f"{ao['n_modes']} exact modes per state; OpenSees has {fo['elements_per_span']} "
         f"elements per span and {fo['pier_elements']} in the pier, {fo['mass']} mass, and a "
         f"Newmark step of at most {fo['max_step']:g} s, cut into {fo['landing_substeps']} for "

@@ -29,6 +29,7 @@ class Study:
     """One Table 1 study: the excitation and the solver options of both sides.
 
     vh : V/H ratio of the vertical excitation, or "dynamic" (Eq 29); 0 switches it off
+    bridge_changes : parameters the study changes on the bridge it is given (`Bridge.replace`)
     tolerance_pct : largest |peak difference| counted as agreement, per quantity [%]
     gate : whether a row out of tolerance makes `make verify` fail
     """
@@ -43,6 +44,7 @@ class Study:
     periods: tuple[float, ...] = PERIODS_S
     note: str = ""
     pulse: dict | None = None
+    bridge_changes: dict = field(default_factory=dict)
 
     def motion(self, period: float) -> GroundMotion:
         """The excitation of one row: harmonic of period T, or a pulse of period T_p [s]."""
@@ -52,6 +54,8 @@ class Study:
 
     def cases(self, bridge: Bridge, period: float) -> tuple[Case, Case]:
         """The (analytic, OpenSees) cases of one row, on one output grid."""
+        if self.bridge_changes:
+            bridge = bridge.replace(**self.bridge_changes)
         an, fe = paired(bridge, self.motion(period), {"analytic": self.analytic_options,
                                                       "opensees": self.fem_options})
         return an, fe
@@ -93,7 +97,14 @@ PULSE = Study(
          "nu = 0, centred at 0.6 s, vertical = 0.65 x horizontal; a record sampled at 1 ms, "
          "linear between samples in both solvers.")
 
-GATED = (FIXED, DYNAMIC, CONTACT, PULSE)
+VERTICAL_DAMPED = Study(
+    "vertical_damped", "Vertical modes damped (V/H = 0.65), matched models", 0.65, MATCHED,
+    MATCHED, periods=(0.2,), bridge_changes=dict(vertical_damping_ratio=0.02),
+    note="Both solvers damp the vertical modes of the current contact state by 2 % "
+         "(`vertical_damping_ratio = 0.02`; the paper's reading, and every other row, has "
+         "none). At T = 0.2 s, where the undamped girder bounces most.")
+
+GATED = (FIXED, DYNAMIC, CONTACT, PULSE, VERTICAL_DAMPED)
 BUDGET = (PAPER_STYLE, LINEAR_ONLY, DASHPOT_ONLY, ALL_MODES)
 
 

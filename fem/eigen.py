@@ -76,11 +76,13 @@ def classify(model: Model, count: int) -> tuple[np.ndarray, dict[str, list[int]]
     return omega, kept
 
 
-def horizontal_modes(model: Model, count: int) -> tuple[int, set[int]]:
-    """The number of modes and the 1-based numbers of the Y-dominant ones (symmetric or
-    not), which modal damping gives zeta (DESIGN.md §7)."""
+def damped_modes(model: Model, count: int) -> tuple[int, set[int], set[int]]:
+    """The number of modes and the 1-based numbers of the Y-dominant and of the Z-dominant
+    ones (symmetric or not): modal damping gives the first zeta (DESIGN.md §7), the second
+    `Bridge.vertical_damping_ratio`."""
     omega, share, _ = mode_table(model, count)
-    return omega.size, {k + 1 for k in range(omega.size) if share[k, 1] > 0.5}
+    return (omega.size, {k + 1 for k in range(omega.size) if share[k, 1] > 0.5},
+            {k + 1 for k in range(omega.size) if share[k, 2] > 0.5})
 
 
 def modes(bridge, direction: str, state: str, n: int, mesh: Mesh) -> FEModes:

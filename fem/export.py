@@ -107,10 +107,10 @@ def export_script(bridge, motion, path, **options) -> Path:
                               "ops.nodeDisp(MODEL.pier_top, 3))")
         recorder.lines.append(
             "STEPPER = Stepper(BRIDGE, MODEL, {!r}, {!r}, {!r}, {!r}, {!r}, "
-            "landing_substeps={!r}, landing_window={!r})".format(
+            "landing_substeps={!r}, landing_window={!r}, vertical_zeta={!r})".format(
                 opts.switching, bridge.bearing_damping_ratio if opts.damping == "modal" else None,
                 plan.dashpot, opts.modal_count, opts.max_halvings, plan.landing_substeps,
-                plan.landing_window))
+                plan.landing_window, contract.vertical_zeta(bridge, opts)))
         recorder.lines.append("STEPPER.apply_modal_damping()")
         solver.ground_series(motion, plan.series_grid, loads)
     ops.wipe()
@@ -132,7 +132,7 @@ def export_script(bridge, motion, path, **options) -> Path:
         "DOF = " + repr(eigen.DOF), "",
         inspect.getsource(eigen.eigen_analysis), "",
         inspect.getsource(eigen.mode_table), "",
-        inspect.getsource(eigen.horizontal_modes), "",
+        inspect.getsource(eigen.damped_modes), "",
         f"EVENT_KINDS = {contract.EVENT_KINDS!r}", "",
         inspect.getsource(contract.Event), "",
         inspect.getsource(stepping.ConvergenceError), "",

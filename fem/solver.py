@@ -21,7 +21,7 @@ import openseespy.opensees as ops
 
 from bridge import GroundMotion, Response, checks
 from bridge.contract import (ResolutionError, Solver, SolverOptions, assemble_response,
-                             check_problem)
+                             check_problem, vertical_zeta)
 from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 
@@ -148,7 +148,8 @@ class Plan:
                        bridge.bearing_damping_ratio if opts.damping == "modal" else None,
                        self.dashpot, opts.modal_count, opts.max_halvings,
                        landing_substeps=self.landing_substeps,
-                       landing_window=self.landing_window)
+                       landing_window=self.landing_window,
+                       vertical_zeta=vertical_zeta(bridge, opts))
 
 
 #: Newmark steps per period of the contact dynamics: the average-acceleration rule's period

@@ -27,7 +27,7 @@ import openseespy.opensees as ops
 
 from bridge.contract import Event
 
-from .eigen import horizontal_modes
+from .eigen import damped_modes
 from .model import P_KEY_E, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, Model
 
 
@@ -58,6 +58,8 @@ class Stepper:
 
     switching : "none" (linear, never switches), "paper" or "full" (as in the analytic solver)
     modal_zeta : damping ratio of the horizontal modes, None for no modal damping
+    vertical_zeta : damping ratio of the vertical modes (with modal damping only) [-]; when
+        > 0 the damping follows every vertical switch, as the modes do
     dashpot : viscous coefficient of the horizontal bearing [N s/m]
     landing_substeps, landing_window : for landing_window [s] after each landing, every
         step is cut into landing_substeps (a landing is an impact whose transient the step
@@ -73,6 +75,7 @@ class Stepper:
     max_halvings: int = 6
     landing_substeps: int = 1
     landing_window: float = 0.0
+    vertical_zeta: float = 0.0
     vertical: str = "contact"
     coupled: bool = True
     keys_engaged: dict = field(default_factory=lambda: {+1: False, -1: False})
@@ -108,16 +111,19 @@ class Stepper:
         self._dirty = False
 
     def apply_modal_damping(self) -> dict:
-        """Damp the horizontal modes of the current state with zeta (none on the others)."""
+        """Damp the horizontal modes of the current state with zeta and its vertical ones
+        with `vertical_zeta` (none on the others)."""
         if self.modal_zeta is None:
             return {}
         wanted = (6 * len(self.model.node_mass) if self.modal_count == "all"
                   else self.modal_count)
-        count, horizontal = horizontal_modes(self.model, wanted)
-        ops.modalDamping(*[self.modal_zeta if k in horizontal else 0.0
+        count, horizontal, vertical = damped_modes(self.model, wanted)
+        ops.modalDamping(*[self.modal_zeta if k in horizontal
+                           else self.vertical_zeta if k in vertical else 0.0
                            for k in range(1, count + 1)])
         self._dirty = True
-        return {"modal_damping_modes": count, "damped_horizontal_modes": len(horizontal)}
+        return {"modal_damping_modes": count, "damped_horizontal_modes": len(horizontal),
+                "damped_vertical_modes": len(vertical) if self.vertical_zeta else 0}
 
     # ---- bearing kinematics -----------------------------------------------------------------
     def relative(self, dof: int) -> tuple[float, float, float]:
@@ -183,7 +189,9 @@ class Stepper:
         elif self.switching == "paper" and state == "separated":
             want = False
         if want != self.coupled:
-            self._set_coupling(want)
+            self._set_coupling(want)            # re-applies the modal damping
+        elif self.vertical_zeta and self.modal_zeta is not None:
+            self.apply_modal_damping()          # the vertical modes changed with the state
         self._dirty = True
 
     def _set_coupling(self, coupled: bool) -> None:
