@@ -8,6 +8,8 @@ solver samples them on its own time grid.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import hashlib
 import math
 from dataclasses import dataclass, field
@@ -307,6 +309,11 @@ class GroundMotion:
         raise TypeError(f"{type(self).__name__} has no window; a record (GroundMotion.sampled, "
                         ".from_at2, .from_table, .pulse) has")
 
+    def scaled(self, factor: float) -> "GroundMotion":
+        """Both components times `factor` [-] (a predictability horizon perturbs the input
+        by a relative 1e-6 this way)."""
+        raise NotImplementedError
+
     def acceleration(self, direction: Direction, t) -> np.ndarray:
         """Ground acceleration of one component at times `t` [m/s2]."""
         t = np.asarray(t, dtype=float)
@@ -367,6 +374,10 @@ class HarmonicMotion(GroundMotion):
 
     def _amplitude(self, direction: Direction) -> float:
         return self.amplitude * (1.0 if direction == "horizontal" else self.vh)
+
+    def scaled(self, factor: float) -> "HarmonicMotion":
+        return dataclasses.replace(self, amplitude=self.amplitude
+                                   * _check_positive("scale factor", factor))
 
     def has(self, direction: Direction) -> bool:
         return self._amplitude(direction) > 0.0
@@ -463,6 +474,10 @@ class SampledMotion(GroundMotion):
         if self.source_window is not None:
             out["window_s"] = list(self.source_window)
         return out
+
+    def scaled(self, factor: float) -> "SampledMotion":
+        factor = _check_positive("scale factor", factor)
+        return dataclasses.replace(self, ag_h=factor * self.ag_h, ag_v=factor * self.ag_v)
 
     def window(self, t0: float, t1: float | None = None) -> "SampledMotion":
         t0 = _check_non_negative("window start t0", t0)

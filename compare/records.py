@@ -9,7 +9,11 @@ transverse y), so each horizontal component is its own record.
 
 A bouncing girder's landings are a chaotic sequence (issue 18): the rows gate the peaks on
 [0, horizon], where the horizon is the `compare.metrics.agreement_horizon` of the two
-solvers' events, and report the counts over the whole record beside it, ungated.
+solvers' events, and report statistics beyond it (separations per second, the fraction of
+time open, the peak lift, the peak contact force) ungated. Beside it each row has the
+analytic solver's **predictability horizon**: its agreement horizon with itself when the
+input is scaled by 1 + `PERTURBATION`. Where the solvers' horizon reaches it, they agree as
+long as the problem itself is predictable.
 """
 from __future__ import annotations
 
@@ -33,6 +37,8 @@ TABLE_SUFFIXES = (".csv", ".txt", ".dat")
 #: Matched models, as the gated Table 1 studies.
 OPTIONS = dict(switching="full", damping="modal")
 QUANTITIES = {"pier_top_y": "pier top", "girder_y": "girder", "bearing_y": "bearing"}
+#: Relative change of the input for the predictability horizon [-].
+PERTURBATION = 1e-6
 
 
 @dataclass(frozen=True)
@@ -109,11 +115,15 @@ def discover(folder, units: str = "g", pga: float | None = None) -> list[RecordI
 
 
 def cases(bridge: Bridge, records: list[RecordInput]) -> dict[tuple, Case]:
-    """(record name, solver) -> the matched-model case, both solvers on one output grid."""
+    """(record name, "analytic" | "opensees" | "perturbed") -> the matched-model case, both
+    solvers on one output grid; "perturbed" is the analytic one with the input scaled by
+    1 + `PERTURBATION` (for the predictability horizon)."""
     out = {}
     for record in records:
         an, fe = paired(bridge, record.motion(), {"analytic": OPTIONS, "opensees": OPTIONS})
         out[(record.name, "analytic")], out[(record.name, "opensees")] = an, fe
+        out[(record.name, "perturbed")] = Case(bridge, an.motion.scaled(1.0 + PERTURBATION),
+                                               "analytic", an.options)
     return out
 
 
@@ -124,16 +134,21 @@ def _matched_starts(an: Response, fe: Response, horizon: float) -> float:
     return max((abs(a - b) for a, b in pairs), default=float("nan"))
 
 
-def row(name: str, an: Response, fe: Response,
+def row(name: str, an: Response, fe: Response, twin: Response | None = None,
         tolerance_pct: dict = gates.PULSE_TOLERANCE_PCT) -> dict:
-    """One record's comparison: peaks over [0, horizon] (gated) and counts over the whole
-    record (not gated). Lengths in mm, times in s."""
+    """One record's comparison: peaks over [0, horizon] (gated), statistics after it (not
+    gated), and, with `twin` (the analytic run of the perturbed input), the predictability
+    horizon. Lengths in mm, forces in MN, times in s."""
     dt = float(an.meta["options"]["dt"])
     horizon = metrics.agreement_horizon(an, fe, tolerance=dt)
     end = float(min(an.time[-1], fe.time[-1]))
     window = an.time <= horizon + 0.5 * dt
+    predictable = (metrics.agreement_horizon(an, twin, tolerance=dt) if twin is not None
+                   else float("nan"))
     out = {"record": name, "duration_s": end, "dt_s": dt, "horizon_s": horizon,
-           "whole_record": bool(horizon >= end - 0.5 * dt)}
+           "whole_record": bool(horizon >= end - 0.5 * dt),
+           "predictability_s": predictable,
+           "at_predictability": bool(horizon >= predictable - dt)}
     within = True
     for column, label in QUANTITIES.items():
         a = an.frame[column].to_numpy()[window]
@@ -150,8 +165,13 @@ def row(name: str, an: Response, fe: Response,
         "first_separation_analytic_s": t1a, "first_separation_opensees_s": t1f,
         "first_separation_difference_s": t1f - t1a,
         "worst_start_difference_s": _matched_starts(an, fe, horizon),
-        "open_fraction_analytic": _open_fraction(an),
-        "open_fraction_opensees": _open_fraction(fe),
+        # the analytic modal check doubles the vertical modes until the landings converge
+        "analytic_vertical_modes": an.meta["converged"].get("vertical_modes",
+                                                            an.meta["options"]["n_modes"]),
+        "analytic_modal_check": an.meta["converged"]["reason"],
+        "analytic_n_modes": an.meta["options"]["n_modes"],
+        **{f"{key}_{solver}": value for solver, resp in (("analytic", an), ("opensees", fe))
+           for key, value in beyond(resp, horizon).items()},
         "within_tolerance": within,
         "first_separation_within_step": bool(np.isnan(t1a) and np.isnan(t1f)
                                              or abs(t1f - t1a) <= dt),
@@ -159,15 +179,30 @@ def row(name: str, an: Response, fe: Response,
     return out
 
 
-def _open_fraction(resp: Response) -> float:
-    """The fraction of the record's time the bearing is open (separated) [-]."""
-    return float(np.mean(resp.frame["state"].to_numpy() == "separated"))
+def beyond(resp: Response, horizon: float) -> dict[str, float]:
+    """Statistics of the response after `horizon` [s] (the whole record if it is 0), where
+    the event sequences no longer match one to one: separations per second, the fraction of
+    the time the bearing is open [-], the peak lift of the girder off the bearing [mm] and
+    the peak contact force [MN]."""
+    frame = resp.frame[resp.frame.index >= horizon]
+    span = float(resp.time[-1] - horizon)
+    if frame.empty or span <= 0.0:
+        return {"rate_per_s": float("nan"), "open_fraction": float("nan"),
+                "peak_lift_mm": float("nan"), "peak_contact_MN": float("nan")}
+    # z is from static equilibrium, where the bearing is compressed by N_static / K_z
+    gap = (frame.girder_z - frame.pier_top_z).to_numpy()
+    rest = resp.meta["static_contact_force_N"] / resp.meta["bridge"]["bearing_kz"]
+    separations = [t for t in resp.event_times("separation") if t >= horizon]
+    return {"rate_per_s": len(separations) / span,
+            "open_fraction": float(np.mean(frame.state.to_numpy() == "separated")),
+            "peak_lift_mm": 1e3 * float(max(np.max(gap) - rest, 0.0)),
+            "peak_contact_MN": 1e-6 * float(frame.contact_force.max())}
 
 
 def table(records: list[RecordInput], done: dict[tuple, Response]) -> pd.DataFrame:
     """One row per record from responses keyed (record name, solver)."""
-    return pd.DataFrame([row(r.name, done[(r.name, "analytic")], done[(r.name, "opensees")])
-                         for r in records])
+    return pd.DataFrame([row(r.name, done[(r.name, "analytic")], done[(r.name, "opensees")],
+                             done.get((r.name, "perturbed"))) for r in records])
 
 
 def failures(df: pd.DataFrame) -> list[str]:

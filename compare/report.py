@@ -16,6 +16,7 @@ from bridge import Bridge
 
 from . import demands, gates, paper, plots, separation
 from .table1 import GATED as GATED_STUDIES
+from .records import PERTURBATION
 from .table1 import QUANTITIES as QUANTITY_LABELS
 
 REPORTS = Path(__file__).resolve().parent.parent / "reports"
@@ -63,6 +64,7 @@ ROW_COLUMNS = {
     "separations_analytic": ("sep. an", 0), "separations_opensees": ("sep. FE", 0),
     "first_separation_analytic_s": ("t1 an [s]", 5),
     "first_separation_difference_s": ("t1 FE - an [s]", 6),
+    "horizon_s": ("horizon [s]", 3),
 }
 PAPER_COLUMNS = {
     "period_s": ("T [s]", 2), "analytic_mm": ("analytic [mm]", 2),
@@ -228,6 +230,12 @@ def conclusion(gated: pd.DataFrame, budget: pd.DataFrame, responses: dict) -> li
             f"largest peak difference {worst['difference_pct']:+.2f} % ({worst['quantity']}, "
             f"T = {worst['period_s']:g} s); largest first-separation difference "
             f"{np.nanmax(np.abs(df['first_separation_difference_s'].to_numpy()), initial=0.0):.2e} s.")
+    parted = gated[~gated.whole_history.astype(bool)].drop_duplicates(["study", "period_s"])
+    if not parted.empty:
+        where = "; ".join(f"{r.study} at T = {r.period_s:g} s from {r.horizon_s:.3f} s"
+                          for r in parted.itertuples())
+        lines.append(f"- The two solvers' event sequences part before the end of the history "
+                     f"({where}): those rows compare their peaks up to that horizon (issue 18).")
     if not budget.empty:
         lines += budget_conclusion(budget, responses)
     return lines
@@ -329,7 +337,9 @@ def _header(result, command: str, stamp: str) -> list[str]:
         f"metrics (0 is a perfect match). The verdict is *exact* (|diff.| <= "
         f"{result.exact_pct:g} %, the solvers' own numerical error), *acceptable* (<= "
         f"{result.acceptable_pct:g} %) or *not acceptable*. *t1* is the first separation time "
-        "(Eq 2).",
+        "(Eq 2); the *horizon* is the time up to which the two solvers' separations and "
+        "re-contacts match one to one (start within one output step), the end of the history "
+        "unless the bounce sequences part, and the peaks are taken up to it.",
         "",
         "**Matched models** mean the same physics on both sides: the same parameters, the "
         "vertical bearing compression-only in both (Eq 1), the horizontal bearing decoupled "
@@ -573,30 +583,43 @@ def write(result, command: str, out: Path = REPORTS) -> dict:
 
 RECORD_COLUMNS = {
     "record": ("record", 0), "duration_s": ("length [s]", 2), "horizon_s": ("horizon [s]", 3),
+    "predictability_s": ("predictable [s]", 3),
     "pier_top_y_analytic_mm": ("pier top an [mm]", 2), "pier_top_y_difference_pct": ("diff. [%]", 2),
     "girder_y_analytic_mm": ("girder an [mm]", 2), "girder_y_difference_pct": ("diff. [%]", 2),
     "bearing_y_analytic_mm": ("bearing an [mm]", 2), "bearing_y_difference_pct": ("diff. [%]", 2),
-    "separations_analytic": ("sep. an", 0), "separations_opensees": ("sep. FE", 0),
     "first_separation_analytic_s": ("t1 an [s]", 4),
     "first_separation_difference_s": ("t1 FE - an [s]", 6),
     "worst_start_difference_s": ("worst start FE - an [s]", 6),
-    "open_fraction_analytic": ("open an", 3), "open_fraction_opensees": ("open FE", 3),
+    "analytic_vertical_modes": ("modes an", 0),
     "within_tolerance": ("peaks within tol.", 0),
+}
+BEYOND_COLUMNS = {
+    "record": ("record", 0), "horizon_s": ("from [s]", 3),
+    "separations_analytic": ("sep. an (all)", 0), "separations_opensees": ("sep. FE (all)", 0),
+    "rate_per_s_analytic": ("sep./s an", 2), "rate_per_s_opensees": ("sep./s FE", 2),
+    "open_fraction_analytic": ("open an", 3), "open_fraction_opensees": ("open FE", 3),
+    "peak_lift_mm_analytic": ("lift an [mm]", 2), "peak_lift_mm_opensees": ("lift FE [mm]", 2),
+    "peak_contact_MN_analytic": ("N max an [MN]", 2),
+    "peak_contact_MN_opensees": ("N max FE [MN]", 2),
 }
 
 
 def records_summary(df: pd.DataFrame) -> list[str]:
     """What the record rows show, from their numbers."""
+    quantities = ("pier_top_y", "girder_y", "bearing_y")
     whole = df[df.whole_record.astype(bool)]
     cut = df[~df.whole_record.astype(bool)]
     failed = df[~df.within_tolerance.astype(bool)]
-    worst = df.loc[df[[f"{c}_difference_pct" for c in ("pier_top_y", "girder_y", "bearing_y")]]
-                   .abs().max(axis=1).idxmax()]
-    largest = max(abs(worst[f"{c}_difference_pct"]) for c in ("pier_top_y", "girder_y",
-                                                                 "bearing_y"))
+    differences = df[[f"{c}_difference_pct" for c in quantities]].abs().max(axis=1)
+    worst = df.loc[differences.idxmax()]
     lines = [f"{len(df) - len(failed)} of {len(df)} records have every peak within "
              f"{gates.PULSE_TOLERANCE_PCT['pier_top_y']:g} % up to their horizon; the largest "
-             f"difference is {largest:.2f} % ({worst.record})."]
+             f"difference is {differences.max():.2f} % ({worst.record})."]
+    refined = df[df.analytic_vertical_modes > df.analytic_n_modes]
+    if not refined.empty:
+        lines.append("The analytic solver's modal check refined the vertical modes for "
+                     + "; ".join(f"{r.record} ({r.analytic_modal_check})"
+                                 for r in refined.itertuples()) + ".")
     if not whole.empty:
         lines.append(f"The two solvers' events match one to one over the whole record for "
                      f"{', '.join(whole.record)}.")
@@ -604,9 +627,23 @@ def records_summary(df: pd.DataFrame) -> list[str]:
         parts = ", ".join(f"{r.record} at {r.horizon_s:.3f} s of {r.duration_s:.2f} s"
                           for r in cut.itertuples())
         lines.append(f"The event sequences part before the end of {parts}: the peaks are "
-                     "compared up to there, and the counts and open fractions over the whole "
-                     "record are shown, not gated (issue 18: a bouncing girder's landings "
-                     "are a chaotic sequence).")
+                     "compared up to there, and the statistics after it are shown, not gated.")
+        physics = cut[cut.at_predictability.astype(bool)]
+        solvers = cut[~cut.at_predictability.astype(bool)]
+        if not physics.empty:
+            lines.append(
+                "For " + ", ".join(f"{r.record} ({r.horizon_s:.3f} s against "
+                                   f"{r.predictability_s:.3f} s)" for r in physics.itertuples())
+                + " the solvers' horizon reaches the analytic solver's own predictability "
+                "horizon (its events against its own with the input scaled by 1 + "
+                f"{PERTURBATION:g}): the solvers agree as well as the physics allows.")
+        if not solvers.empty:
+            lines.append(
+                "For " + ", ".join(f"{r.record} ({r.horizon_s:.3f} s against "
+                                   f"{r.predictability_s:.3f} s)" for r in solvers.itertuples())
+                + " the solvers part before the analytic solver's predictability horizon "
+                f"(input scaled by 1 + {PERTURBATION:g}): there the difference between the "
+                "two solvers sets the horizon, not the physics.")
     return lines
 
 
@@ -615,10 +652,15 @@ def records_section(df: pd.DataFrame, responses: dict, out: Path, figures: list)
     lines = ["## Records", "",
              "Each record through both solvers (matched models). The *horizon* is the time up "
              "to which their separations and re-contacts match one to one (same kind, start "
-             "within one output step); the peaks (analytic, and the OpenSees difference) are "
-             "taken up to it, the counts and the open fractions (the share of the record "
-             "the bearing is open) over the whole record.", "",
-             " ".join(records_summary(df)), "", markdown_table(df, RECORD_COLUMNS), ""]
+             "within one output step); *predictable* is the analytic solver's horizon with "
+             "itself when the input is scaled by 1 + "
+             f"{PERTURBATION:g}, how far ahead the bouncing is predictable at all. The peaks "
+             "(analytic, and the OpenSees difference) are taken up to the horizon and gated.",
+             "", " ".join(records_summary(df)), "", markdown_table(df, RECORD_COLUMNS), "",
+             "After the horizon, not gated: the separations per second, the fraction of the "
+             "time the bearing is open, the peak lift of the girder off the bearing and the "
+             "peak contact force (the separation counts are over the whole record).", "",
+             markdown_table(df, BEYOND_COLUMNS), ""]
     for r in df.itertuples():
         if r.separations_analytic == 0 and r.separations_opensees == 0:
             continue

@@ -111,13 +111,17 @@ BUDGET = (PAPER_STYLE, LINEAR_ONLY, DASHPOT_ONLY, ALL_MODES)
 def rows(study: Study, period: float, an: Response, fe: Response,
          exact_pct: float = gates.EXACT_PCT, acceptable_pct: float = gates.ACCEPTABLE_PCT
          ) -> list[dict]:
-    """Table rows of one period, displacements in mm."""
+    """Table rows of one period, displacements in mm. The peaks are taken up to the
+    solvers' agreement horizon (`metrics.agreement_horizon`: the whole history unless their
+    event sequences part, issue 18); the history metrics over the whole history."""
     dt = float(an.meta["options"]["dt"])
     t1_an, t1_fe = an.first_event("separation"), fe.first_event("separation")
+    horizon = metrics.agreement_horizon(an, fe, tolerance=dt)
+    upto = an.time <= horizon + 0.5 * dt
     out = []
     for column, label in QUANTITIES.items():
         a, f = an.frame[column].to_numpy(), fe.frame[column].to_numpy()
-        diff = metrics.peak_difference_pct(a, f)
+        diff = metrics.peak_difference_pct(a[upto], f[upto])
         m, p, c = metrics.sprague_geers(a, f)
         tol = study.tolerance_pct[column]
         published = paper.TABLE1.get(period) if column == "pier_top_y" else None
@@ -125,8 +129,10 @@ def rows(study: Study, period: float, an: Response, fe: Response,
             "study": study.name,
             "period_s": period,
             "quantity": label,
-            "analytic_mm": 1e3 * metrics.peak(a),
-            "opensees_mm": 1e3 * metrics.peak(f),
+            "analytic_mm": 1e3 * metrics.peak(a[upto]),
+            "opensees_mm": 1e3 * metrics.peak(f[upto]),
+            "horizon_s": horizon,
+            "whole_history": bool(horizon >= min(an.time[-1], fe.time[-1]) - 0.5 * dt),
             "difference_pct": diff,
             "tolerance_pct": tol,
             "within_tolerance": bool(abs(diff) <= tol),

@@ -59,12 +59,18 @@ def test_case_refuses_ambiguous_inputs(capsys, argv, words):
 
 def test_records_gives_one_row_per_record(tmp_path, capsys):
     assert main(["records", str(DATA), "--out", str(tmp_path), "--no-cache", "--quiet"]) == 0
-    df = pd.read_csv(tmp_path / "records.csv")
-    assert sorted(df.record) == ["noise_H", "pulse_H"]
+    df = pd.read_csv(tmp_path / "records.csv").set_index("record")
+    assert sorted(df.index) == ["long_H", "noise_H", "pulse_H"]
     assert (df.separations_analytic > 0).all() and df.within_tolerance.all()
     page = (tmp_path / "records.md").read_text()
     assert "pulse_H.AT2 with pulse_V.AT2" in page and "| noise_H |" in page
     assert (tmp_path / "record_pulse_H.png").exists()
+    # the long record is chaotic: the solvers part, and the page says what sets the horizon
+    long = df.loc["long_H"]
+    assert 5.0 < long.horizon_s < long.duration_s and long.predictability_s < long.duration_s
+    assert long.separations_analytic > 40 and long.rate_per_s_analytic > 0
+    assert ("as well as the physics allows" in page) == bool(long.at_predictability)
+    assert "long_H (" in page
 
 
 def test_verify_bridge_writes_its_page_and_passes(tmp_path, capsys):
