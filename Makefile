@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: verify figures test test-all explore bench clean sysdeps
+.PHONY: verify figures audit test test-all explore bench clean sysdeps
 
 verify: $(STAMP)
 	$(PY) -m compare verify
@@ -13,6 +13,11 @@ verify: $(STAMP)
 # The paper's Figs 5-15 regenerated (analytic; add ARGS=--opensees for spot checks).
 figures: $(STAMP)
 	$(PY) -m compare figures $(ARGS)
+
+# The paper's reported numbers fitted group by group, with the conflict matrix (issue 16).
+# Run it before `make figures`, whose page links each differing claim to its finding.
+audit: $(STAMP)
+	$(PY) -m compare audit $(ARGS)
 
 test: $(STAMP)
 	$(PY) -m pytest -q

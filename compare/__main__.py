@@ -142,6 +142,36 @@ def cmd_records(args) -> int:
     return 1 if result.failures else 0
 
 
+def cmd_audit(args) -> int:
+    from pathlib import Path
+
+    from . import audit, audit_page, paper, report
+    budget = audit.Budget(starts=args.starts, popsize=args.popsize, maxiter=args.maxiter)
+    cache = None if args.no_cache else Path(_cache(args)) / "audit"
+    common = dict(budget=budget, executor=_executor(args), cache=cache,
+                  progress=not args.quiet)
+    if args.targets:
+        from . import targets_file
+        spec = targets_file.read(args.targets)
+        several = len(spec.groups) > 1
+        out = report.REPORTS / f"audit_{Path(args.targets).stem}"
+        result = audit_page.run(spec.groups, spec.base, bounds=spec.free, out=out,
+                                pairs=several and not args.no_pairs, joint=several,
+                                with_prechecks=False,
+                                command=f"python -m compare audit --targets {args.targets}",
+                                **common)
+    else:
+        out = report.REPORTS
+        result = audit_page.run(paper.GROUPS, _bridge(args), out=out,
+                                pairs=not args.no_pairs,
+                                command="python -m compare audit" + _flags_text(args),
+                                **common)
+    for line in audit_page.findings(result):
+        print(line)
+    print(f"wrote {out / 'audit.md'} in {result.wall_time_s:.0f} s")
+    return 0
+
+
 def _executor(args):
     if getattr(args, "scheduler", None):
         from .sweep import dask_executor
@@ -263,6 +293,27 @@ def _add_records(sub) -> None:
     p.set_defaults(func=cmd_records)
 
 
+def _add_audit(sub) -> None:
+    from .audit import Budget
+    p = sub.add_parser("audit", help="fit the paper's unknown parameters to groups of its "
+                       "reported numbers and show which groups contradict each other "
+                       "(reports/audit.md), or your own targets with --targets FILE.toml")
+    p.add_argument("--targets", default=None, metavar="FILE.toml",
+                   help="your own targets (README 'Auditing reported numbers'); writes "
+                   "reports/audit_<stem>/")
+    defaults = Budget()
+    p.add_argument("--starts", type=int, default=defaults.starts,
+                   help=f"differential-evolution starts per fit (default {defaults.starts})")
+    p.add_argument("--popsize", type=int, default=defaults.popsize,
+                   help=f"members per free parameter (default {defaults.popsize})")
+    p.add_argument("--maxiter", type=int, default=defaults.maxiter,
+                   help=f"generations per start (default {defaults.maxiter})")
+    p.add_argument("--no-pairs", action="store_true",
+                   help="skip the joint fits of the conflict matrix")
+    _runner_flags(p)
+    p.set_defaults(func=cmd_audit)
+
+
 def _runner_flags(p, opensees=False) -> None:
     _bridge_flags(p, argparse.SUPPRESS)
     if opensees:
@@ -300,7 +351,7 @@ def _add_runners(sub) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The command line: verify, case, records, study, figures, sweep."""
+    """The command line: verify, case, records, study, figures, sweep, audit."""
     parser = argparse.ArgumentParser(
         prog="python -m compare",
         description="Verification workbench: the state-switching analytic bridge model vs OpenSees.")
@@ -310,6 +361,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_case(sub)
     _add_records(sub)
     _add_runners(sub)
+    _add_audit(sub)
     return parser
 
 

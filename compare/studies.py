@@ -542,6 +542,30 @@ def run(names: list[str] | None = None, **context) -> tuple[list[StudyResult], P
     return results, write_report(results, ctx)
 
 
+def _audit_findings(ctx: Context) -> dict[str, str]:
+    """Per study, what the audit (reports/audit.json, `python -m compare audit`) found for
+    the groups of reported numbers its claims belong to: whether any bridge within the
+    bounds meets them, from the audit's numbers."""
+    import json
+    path = REPORTS / "audit.json"
+    if ctx.out != REPORTS:
+        return {}
+    if not path.exists():
+        return {name: "not audited yet (`python -m compare audit`)" for name in STUDIES}
+    groups = json.loads(path.read_text())["groups"]
+    out: dict[str, list[str]] = {}
+    for group, g in groups.items():
+        if g["met"]:
+            text = (f"[{group}](audit.md#{group}) met (typical miss {g['rms_pct']:.1f} %) "
+                    "with " + ", ".join(f"{k} = {v:.3g}" for k, v in g["best"].items()))
+        else:
+            text = (f"[{group}](audit.md#{group}): no bridge within the bounds meets these "
+                    f"numbers (typical miss {g['rms_pct']:.0f} %)")
+        for study in g["claims"]:
+            out.setdefault(study, []).append(text)
+    return {k: "; ".join(v) for k, v in out.items()}
+
+
 def write_report(results: list[StudyResult], ctx: Context) -> Path:
     """reports/studies.md: each study's figure, table file and claims with verdicts."""
     claims = [(r, c) for r in results for c in r.claims]
@@ -557,14 +581,18 @@ def write_report(results: list[StudyResult], ctx: Context) -> Path:
         + (" OpenSees spot checks are drawn as markers." if ctx.opensees else ""), "",
         "Peaks of the horizontal relative displacement are the girder's over the pier, "
         "relative to the ground. Where a verdict says *differs*, the paper's number is not "
-        "reproduced by this bridge; most differences trace back to parameters the paper "
-        "does not give (pier height, cap mass, gap, reinforcement), which are assumed here.", "",
+        "reproduced by this bridge, and the last column says what the audit "
+        "(`python -m compare audit`, reports/audit.md) found for those numbers: whether any "
+        "bridge within the bounds of the unknown parameters meets them, and with which.", "",
         f"Verdicts: {counts['agrees']} agree, {counts['partly']} partly, "
         f"{counts['differs']} differ.", "",
-        "| figure | the paper says | this project finds | verdict |", "|---|---|---|---|",
+        "| figure | the paper says | this project finds | verdict | the audit |",
+        "|---|---|---|---|---|",
     ]
+    audit = _audit_findings(ctx)
     for r, c in claims:
-        lines.append(f"| {r.name} | {c.paper} | {c.ours} | **{c.verdict}** |")
+        found = audit.get(r.name, "") if c.verdict == "differs" else ""
+        lines.append(f"| {r.name} | {c.paper} | {c.ours} | **{c.verdict}** | {found} |")
     lines.append("")
     for r in results:
         lines += [f"## {r.title}", "", f"![{r.name}]({r.figure})", "",

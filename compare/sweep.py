@@ -203,17 +203,20 @@ def dask_executor(address: str) -> Executor:
 
 def run(sweep: Sweep | list[tuple[dict, Case]], executor: Executor | None = None,
         cache: Path | None = DEFAULT_CACHE, progress: bool = True,
-        chunk: int = CHUNK) -> pd.DataFrame:
+        chunk: int = CHUNK, failures: str = "raise") -> pd.DataFrame:
     """The tidy table of a sweep: one row a case, its parameters, then `summarize` columns.
 
     executor : where the cases run; default a process pool on all cores
     cache : directory of cached rows (None: no cache); rows found there are not recomputed,
         and each row is cached as soon as its case finishes
     chunk : cases per submitted task
-
-    Raises `SweepError` naming every failed case with its parameters, after all the other
-    cases have run and been cached (a rerun computes only what is missing).
+    failures : "raise" (default) raises `SweepError` naming every failed case with its
+        parameters, after all the other cases have run and been cached (a rerun computes
+        only what is missing); "keep" returns a failed case's row with its message in an
+        `error` column instead (a fit scores it, `compare.audit`)
     """
+    if failures not in ("raise", "keep"):
+        raise ValueError(f"failures must be 'raise' or 'keep', got {failures!r}")
     items, hashes = _prepare(sweep, progress)
     results: dict[int, dict] = {}
     if cache is not None:
@@ -231,7 +234,9 @@ def run(sweep: Sweep | list[tuple[dict, Case]], executor: Executor | None = None
         finally:
             if own:
                 pool.shutdown(cancel_futures=True)
-    if failed:
+    if failed and failures == "keep":
+        results.update({i: {"error": message} for i, message in failed.items()})
+    elif failed:
         lines = [f"{items[i][0]}: {message}" for i, message in sorted(failed.items())]
         shown = "\n  ".join(lines[:10]) + (f"\n  ... and {len(lines) - 10} more"
                                             if len(lines) > 10 else "")

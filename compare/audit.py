@@ -1,0 +1,342 @@
+"""Fitting the unknown parameters to groups of reported numbers (issue 16).
+
+A `TargetGroup` (`compare.paper`) is fitted by choosing its free parameters (bridge
+parameters, or the excitation's `duration`) within bounds, on a log scale, to minimise the
+mean squared log-ratio of model to target over its targets (a count n against N as
+log((n + 1) / (N + 1)), so that zero counts are targets too; a target the model cannot give,
+a failed case or no event at all, costs as much as a factor of `MISS`). The cost surface is
+rough (separation counts and switching instants jump), so each fit is a multi-start
+`scipy.optimize.differential_evolution` whose population is evaluated in one batch through
+the sweep runner and its cache (`compare.sweep.run`): a rerun is read back, and any
+executor (a Dask cluster) can take the load. The model's discrete choices (the switching
+policy) are tried as alternatives; the readings of a phrase (`paper.RELATIVE`) per target.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.optimize import differential_evolution
+from scipy.stats import qmc
+
+from bridge import Bridge, GroundMotion
+
+from .cases import Case, case_key
+from .paper import PEAK_PERIODS_S, SUMMARY_KEYS, Target, TargetGroup
+
+#: Bounds [SI] of the parameters the paper does not give (DESIGN.md §2), fitted on a log scale.
+#: K_z stops at 1e10 N/m: stiffer landings need tens of modes (analytic.solver.MAX_MODES).
+BOUNDS = {"pier_height": (3.0, 30.0), "cap_mass": (2.0e4, 2.0e6), "span": (20.0, 50.0),
+          "girder_inertia_vertical": (2.0, 60.0), "bearing_kz": (2.0e8, 1.0e10),
+          "shear_key_gap": (0.005, 0.2), "duration": (1.0, 3.0)}
+#: Free parameters that belong to the excitation, not the bridge.
+MOTION_FREE = ("duration",)
+#: A target the model cannot give (a failed case, no event) costs a factor of this [-].
+MISS = 10.0
+#: Two fits reached one optimum when their costs agree within this (relative, or absolute
+#: on the mean squared log-ratio) and every log-parameter within `SAME_PARAMETER`.
+SAME_COST = 0.1
+SAME_PARAMETER = 0.05
+
+
+#: The search runs the analytic solver without its modal check (half the work of a
+#: switching case); each optimum is then evaluated again with it (`FitResult.cost`).
+SEARCH_OPTIONS = {"modal_check": False}
+
+
+@dataclass(frozen=True)
+class Budget:
+    """How hard each fit searches: `starts` differential-evolution runs of `popsize` x
+    (free parameters) members over `maxiter` generations; `polish` ends each with a local
+    search (worth it on smooth targets only); a pair of groups is fitted jointly with one
+    start of `pair_maxiter` generations from both groups' optima."""
+
+    starts: int = 3
+    popsize: int = 4
+    maxiter: int = 8
+    seed: int = 0
+    polish: bool = False
+    pair_maxiter: int = 4
+
+
+class Evaluator:
+    """The targets' model values for many parameter sets at once.
+
+    base : the bridge the free parameters modify; run : run(items) -> summary rows, for
+    (parameters, Case) items (`compare.sweep.run` with its executor and cache bound)."""
+
+    def __init__(self, base: Bridge, run, options: dict | None = None):
+        self.base = base
+        self.run = run
+        self.options = dict(SEARCH_OPTIONS if options is None else options)
+        self.evaluations = 0
+
+    def _bridge(self, params: dict, target: Target) -> Bridge:
+        # a target's own parameters (a span study's span) win over the fitted ones
+        changes = {k: v for k, v in params.items() if k not in MOTION_FREE}
+        return self.base.replace(**{**changes, **target.bridge})
+
+    def _motions(self, params: dict, target: Target) -> list[GroundMotion]:
+        extra = {k: params[k] for k in MOTION_FREE if k in params}
+        keywords = {**target.motion, **extra}
+        if target.quantity == "peak_period":
+            return [GroundMotion.harmonic(**{**keywords, "period": T}) for T in PEAK_PERIODS_S]
+        return [GroundMotion.harmonic(**keywords)]
+
+    def values(self, targets, params_list: list[dict]) -> list[list]:
+        """values[s][i]: target i's model value(s) under params_list[s]: one per reading
+        (None where the model cannot give it)."""
+        from analytic import periods
+        self.evaluations += len(params_list)
+        wanted: dict[tuple, Case] = {}
+        plan = []
+        for params in params_list:
+            row = []
+            for target in targets:
+                bridge = self._bridge(params, target)
+                if target.quantity == "period":
+                    direction, state = target.columns
+                    row.append(("period", float(periods(bridge, direction, state, 1)[0])))
+                    continue
+                keys = []
+                for motion in self._motions(params, target):
+                    case = Case(bridge, motion, "analytic", {**self.options, **target.options})
+                    key = case_key(case)
+                    wanted.setdefault(key, case)
+                    keys.append(key)
+                row.append(("cases", keys))
+            plan.append(row)
+        order = list(wanted)
+        rows = dict(zip(order, self.run([({}, wanted[k]) for k in order]))) if order else {}
+        return [[_read(target, entry, rows) for target, entry in zip(targets, row)]
+                for row in plan]
+
+
+def _read(target: Target, entry, rows: dict) -> list:
+    """A target's value(s) from its cases' summary rows."""
+    kind, payload = entry
+    if kind == "period":
+        return [payload]
+    found = [rows[k] for k in payload]
+    if any("error" in r and isinstance(r.get("error"), str) for r in found):
+        return [None] * max(1, len(target.columns))
+    row = found[0]
+    if target.quantity == "peak":
+        return [row[SUMMARY_KEYS[c]] for c in target.columns]
+    if target.quantity == "separations":
+        return [row["separations"]]
+    if target.quantity in ("first_separation", "first_impact"):
+        value = row["first_separation_s" if target.quantity == "first_separation"
+                    else "first_impact_s"]
+        return [None if value is None or math.isnan(value) else value]
+    return [_peak_period([r[SUMMARY_KEYS[c]] for r in found]) for c in target.columns]
+
+
+def _peak_period(values: list[float]) -> float:
+    """The excitation period [s] of the largest of `values` over `PEAK_PERIODS_S`, refined by
+    the parabola through it and its neighbours (so that a fit sees it move continuously)."""
+    y = np.asarray(values, dtype=float)
+    k = int(np.argmax(y))
+    T = np.asarray(PEAK_PERIODS_S)
+    if 0 < k < len(T) - 1:
+        y0, y1, y2 = y[k - 1:k + 2]
+        curvature = y0 - 2 * y1 + y2
+        if curvature < 0:
+            return float(T[k] + 0.5 * (T[1] - T[0]) * (y0 - y2) / curvature)
+    return float(T[k])
+
+
+def log_residual(target: Target, value) -> float:
+    """log(model / target) [-]; counts as log((n + 1) / (N + 1)); a missing value costs
+    log(MISS)."""
+    if value is None or not np.isfinite(value) or (target.quantity != "separations"
+                                                    and value <= 0):
+        return math.log(MISS)
+    if target.quantity == "separations":
+        return math.log((value + 1.0) / (target.value + 1.0))
+    return math.log(value / target.value)
+
+
+def relative_residual(target: Target, value) -> float:
+    """model / target - 1 [-] (a count: (n - N) / max(N, 1)); NaN where there is no value."""
+    if value is None or not np.isfinite(value):
+        return float("nan")
+    if target.quantity == "separations":
+        return (value - target.value) / max(target.value, 1.0)
+    return value / target.value - 1.0
+
+
+def best_reading(target: Target, values: list) -> tuple[int, float]:
+    """The reading (index into `target.columns`, 0 when there is one) closest to the target,
+    and its log residual."""
+    residuals = [abs(log_residual(target, v)) for v in values]
+    k = int(np.argmin(residuals))
+    return k, log_residual(target, values[k])
+
+
+@dataclass
+class FitResult:
+    """best : free parameter -> fitted value (SI); cost : the mean squared log-ratio there;
+    rms_pct : 100 (exp(sqrt(cost)) - 1), the typical miss [%]; values, residuals, readings :
+    per target name, the model value, model / target - 1 and the column read; starts : each
+    start's (cost, parameters); basin : how many starts reached the best optimum;
+    alternative : the discrete choice fitted; evaluations : parameter sets tried; cost is
+    that of the optimum evaluated with the modal check on, search_cost as the search saw it
+    (without, `SEARCH_OPTIONS`)."""
+
+    targets: tuple
+    free: dict
+    best: dict
+    cost: float
+    values: dict
+    residuals: dict
+    readings: dict
+    starts: list
+    basin: int
+    alternative: str = "as given"
+    evaluations: int = 0
+    search_cost: float = float("nan")
+
+    @property
+    def rms_pct(self) -> float:
+        return 100.0 * (math.exp(math.sqrt(self.cost)) - 1.0)
+
+
+def _cost_function(evaluator: Evaluator, targets, names: list[str]):
+    def cost(x):
+        X = np.asarray(x, dtype=float)
+        single = X.ndim == 1
+        X = X.reshape(len(names), -1)
+        params = [dict(zip(names, np.exp(X[:, s]))) for s in range(X.shape[1])]
+        values = evaluator.values(targets, params)
+        costs = np.array([np.mean([best_reading(t, v)[1] ** 2 for t, v in zip(targets, row)])
+                          for row in values])
+        return float(costs[0]) if single else costs
+    return cost
+
+
+def fit(evaluator: Evaluator, targets, free: dict[str, tuple[float, float]],
+        budget: Budget = Budget(), init: list[dict] | None = None,
+        alternative: str = "as given") -> FitResult:
+    """Fit `free` (name -> (lower, upper) bounds, SI) to `targets`; `init`: parameter sets
+    put into the first start's population (e.g. the optima of two groups fitted apart)."""
+    names = list(free)
+    for name, (lo, hi) in free.items():
+        if not 0 < lo < hi:
+            raise ValueError(f"free parameter {name}: bounds must be 0 < lower < upper, got "
+                             f"[{lo!r}, {hi!r}]")
+    bounds = [(math.log(lo), math.log(hi)) for lo, hi in free.values()]
+    cost = _cost_function(evaluator, targets, names)
+    before = evaluator.evaluations
+    starts = []
+    for k in range(budget.starts):
+        population = "latinhypercube"
+        if k == 0 and init:
+            population = _population(init, names, bounds, budget, seed=budget.seed)
+        result = differential_evolution(
+            cost, bounds, popsize=budget.popsize, maxiter=budget.maxiter,
+            seed=budget.seed + k, polish=budget.polish, init=population, tol=1e-4,
+            vectorized=True, updating="deferred")
+        starts.append((float(result.fun), dict(zip(names, np.exp(result.x)))))
+    best_cost, best = min(starts, key=lambda s: s[0])
+    # the optimum again with the modal check on: the numbers reported are vouched for
+    values = Evaluator(evaluator.base, evaluator.run, options={}).values(targets, [best])[0]
+    checked_cost = float(np.mean([best_reading(t, v)[1] ** 2 for t, v in zip(targets, values)]))
+    out_values, residuals, readings = {}, {}, {}
+    for target, vals in zip(targets, values):
+        k, _ = best_reading(target, vals)
+        out_values[target.name] = vals[k]
+        residuals[target.name] = relative_residual(target, vals[k])
+        readings[target.name] = target.columns[k] if target.columns else target.quantity
+    return FitResult(tuple(targets), dict(free), best, checked_cost, out_values, residuals,
+                     readings, starts, basin(starts, best_cost, best), alternative,
+                     evaluator.evaluations - before, best_cost)
+
+
+def _population(init: list[dict], names: list[str], bounds, budget: Budget, seed: int):
+    """A first population: the given parameter sets (each missing name at its bounds' log
+    midpoint), then Latin-hypercube members."""
+    size = max(budget.popsize * len(names), len(init) + 2)
+    rows = [[math.log(p[n]) if n in p else 0.5 * (lo + hi) for n, (lo, hi) in zip(names, bounds)]
+            for p in init]
+    lo = np.array([b[0] for b in bounds])
+    hi = np.array([b[1] for b in bounds])
+    cells = qmc.LatinHypercube(d=len(names), seed=seed).random(size - len(rows))
+    rows += list(lo + cells * (hi - lo))
+    return np.clip(np.array(rows), lo, hi)
+
+
+def basin(starts: list, best_cost: float, best: dict) -> int:
+    """How many starts reached the best optimum (`SAME_COST`, `SAME_PARAMETER`)."""
+    count = 0
+    for cost, params in starts:
+        same_cost = cost <= best_cost + max(SAME_COST * best_cost, 1e-4)
+        same_place = all(abs(math.log(params[k] / best[k])) <= SAME_PARAMETER for k in best)
+        count += bool(same_cost and same_place)
+    return count
+
+
+def alternatives(targets) -> list[tuple[str, tuple]]:
+    """The model's discrete choices to try: the targets as given, and, where some use full
+    switching, the paper's policy (separated for good after the first separation, §2.4)."""
+    out = [("as given", tuple(targets))]
+    if any(t.options.get("switching") == "full" for t in targets):
+        paper = tuple(replace(t, options={**t.options, "switching": "paper"})
+                      if t.options.get("switching") == "full" else t for t in targets)
+        out.append(("switching 'paper' (§2.4)", paper))
+    return out
+
+
+@dataclass
+class GroupFit:
+    """A group's fits under each alternative, and the best."""
+
+    group: TargetGroup
+    fits: list = field(default_factory=list)
+
+    @property
+    def best(self) -> FitResult:
+        return min(self.fits, key=lambda f: f.cost)
+
+
+def fit_group(evaluator: Evaluator, group: TargetGroup, budget: Budget,
+              bounds: dict | None = None) -> GroupFit:
+    """Fit one group under each of its alternatives."""
+    bounds = bounds or BOUNDS
+    free = {name: bounds[name] for name in group.free}
+    out = GroupFit(group)
+    for label, targets in alternatives(group.targets):
+        out.fits.append(fit(evaluator, targets, free, budget, alternative=label))
+    return out
+
+
+def fit_pair(evaluator: Evaluator, a: GroupFit, b: GroupFit, budget: Budget,
+             bounds: dict | None = None) -> FitResult:
+    """The two groups fitted jointly, under the alternative that suits both best apart,
+    starting from both groups' optima."""
+    bounds = bounds or BOUNDS
+    labels = [f.alternative for f in a.fits if f.alternative in
+              {g.alternative for g in b.fits}]
+
+    def apart(label):
+        fa = next(f for f in a.fits if f.alternative == label)
+        fb = next(f for f in b.fits if f.alternative == label)
+        return len(fa.targets) * fa.cost + len(fb.targets) * fb.cost, fa, fb
+    _, fa, fb = min((apart(label) for label in labels), key=lambda x: x[0])
+    free = {name: bounds[name] for name in dict.fromkeys((*a.group.free, *b.group.free))}
+    init = [{**fb.best, **fa.best}, {**fa.best, **fb.best}]
+    return fit(evaluator, fa.targets + fb.targets, free,
+               replace(budget, starts=1, maxiter=budget.pair_maxiter), init=init,
+               alternative=fa.alternative)
+
+
+def apart_cost(a: FitResult, b: FitResult) -> float:
+    """The cost of two groups fitted apart, as one cost over both groups' targets."""
+    return (len(a.targets) * a.cost + len(b.targets) * b.cost) / (len(a.targets)
+                                                                   + len(b.targets))
+
+
+def rms_pct(cost: float) -> float:
+    """A mean squared log-ratio as the typical relative miss [%]."""
+    return 100.0 * (math.exp(math.sqrt(max(cost, 0.0))) - 1.0)
