@@ -23,7 +23,7 @@ from scipy.stats import qmc
 from bridge import Bridge, GroundMotion
 
 from .cases import Case, case_key
-from .paper import PEAK_PERIODS_S, SUMMARY_KEYS, Target, TargetGroup
+from .paper import PEAK_PERIODS_S, PEAK_SPANS_M, SUMMARY_KEYS, Target, TargetGroup
 
 #: Bounds [SI] of the parameters the paper does not give (DESIGN.md §2), fitted on a log scale.
 #: K_z stops at 1e10 N/m: stiffer landings need tens of modes (analytic.solver.MAX_MODES).
@@ -77,12 +77,20 @@ class Evaluator:
         changes = {k: v for k, v in params.items() if k not in MOTION_FREE}
         return self.base.replace(**{**changes, **target.bridge})
 
-    def _motions(self, params: dict, target: Target) -> list[GroundMotion]:
+    def _cases(self, params: dict, target: Target) -> list[Case]:
+        """The cases a target reads: one, or one per scanned period or span."""
+        bridge = self._bridge(params, target)
         extra = {k: params[k] for k in MOTION_FREE if k in params}
         keywords = {**target.motion, **extra}
+        options = {**self.options, **target.options}
         if target.quantity == "peak_period":
-            return [GroundMotion.harmonic(**{**keywords, "period": T}) for T in PEAK_PERIODS_S]
-        return [GroundMotion.harmonic(**keywords)]
+            return [Case(bridge, GroundMotion.harmonic(**{**keywords, "period": T}), "analytic",
+                         options) for T in PEAK_PERIODS_S]
+        motion = GroundMotion.harmonic(**keywords)
+        if target.quantity == "peak_span":
+            return [Case(bridge.replace(span=L), motion, "analytic", options)
+                    for L in PEAK_SPANS_M]
+        return [Case(bridge, motion, "analytic", options)]
 
     def values(self, targets, params_list: list[dict]) -> list[list]:
         """values[s][i]: target i's model value(s) under params_list[s]: one per reading
@@ -94,14 +102,13 @@ class Evaluator:
         for params in params_list:
             row = []
             for target in targets:
-                bridge = self._bridge(params, target)
                 if target.quantity == "period":
                     direction, state = target.columns
+                    bridge = self._bridge(params, target)
                     row.append(("period", float(periods(bridge, direction, state, 1)[0])))
                     continue
                 keys = []
-                for motion in self._motions(params, target):
-                    case = Case(bridge, motion, "analytic", {**self.options, **target.options})
+                for case in self._cases(params, target):
                     key = case_key(case)
                     wanted.setdefault(key, case)
                     keys.append(key)
@@ -126,19 +133,19 @@ def _read(target: Target, entry, rows: dict) -> list:
         return [row[SUMMARY_KEYS[c]] for c in target.columns]
     if target.quantity == "separations":
         return [row["separations"]]
-    if target.quantity in ("first_separation", "first_impact"):
-        value = row["first_separation_s" if target.quantity == "first_separation"
-                    else "first_impact_s"]
+    if target.quantity in ("first_separation", "first_impact", "first_release"):
+        value = row[f"{target.quantity}_s"]
         return [None if value is None or math.isnan(value) else value]
-    return [_peak_period([r[SUMMARY_KEYS[c]] for r in found]) for c in target.columns]
+    scan = PEAK_PERIODS_S if target.quantity == "peak_period" else PEAK_SPANS_M
+    return [_peak_at([r[SUMMARY_KEYS[c]] for r in found], scan) for c in target.columns]
 
 
-def _peak_period(values: list[float]) -> float:
-    """The excitation period [s] of the largest of `values` over `PEAK_PERIODS_S`, refined by
+def _peak_at(values: list[float], scan=PEAK_PERIODS_S) -> float:
+    """The value of the scanned period [s] or span [m] at the largest of `values`, refined by
     the parabola through it and its neighbours (so that a fit sees it move continuously)."""
     y = np.asarray(values, dtype=float)
     k = int(np.argmax(y))
-    T = np.asarray(PEAK_PERIODS_S)
+    T = np.asarray(scan)
     if 0 < k < len(T) - 1:
         y0, y1, y2 = y[k - 1:k + 2]
         curvature = y0 - 2 * y1 + y2

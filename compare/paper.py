@@ -36,8 +36,8 @@ FIGURES = {
 
 #: What a target measures: the peak of a `Response` column, a count or first time of its
 #: events, a natural period of the model, or the excitation period of a column's largest peak.
-QUANTITIES = ("peak", "separations", "first_separation", "first_impact", "period",
-              "peak_period")
+QUANTITIES = ("peak", "separations", "first_separation", "first_impact", "first_release",
+              "period", "peak_period", "peak_span")
 #: `compare.sweep.summarize` key of each column a "peak" target may read.
 SUMMARY_KEYS = {"pier_top_y": "pier_top_y_m", "girder_y": "girder_y_m",
                 "bearing_y": "bearing_y_m", "contact_force": "max_contact_force_N",
@@ -46,15 +46,19 @@ SUMMARY_KEYS = {"pier_top_y": "pier_top_y_m", "girder_y": "girder_y_m",
                 "dcr_shear_key": "dcr_shear_key"}
 #: "relative displacement" in the paper's words: read both ways, the fit keeps the closer.
 RELATIVE = ("girder_y", "bearing_y")
-#: Excitation periods [s] a "peak_period" target scans (the paper's figures' range).
+#: Excitation periods [s] a "peak_period" target scans, spans [m] a "peak_span" one (the
+#: paper's figures' ranges).
 PEAK_PERIODS_S = (0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45)
+PEAK_SPANS_M = (20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0)
 
 
 @dataclass(frozen=True)
 class Target:
     """One reported number, in the workbench's terms.
 
-    value : the number, SI units (m, N, N m, s; counts and ratios as they are)
+    value : the number, SI units (m, N, N m, s; counts and ratios as they are); a
+        "peak_period" or "peak_span" target is the excitation period [s] or span [m] at which
+        its column peaks, over `PEAK_PERIODS_S` or `PEAK_SPANS_M`
     quantity : one of `QUANTITIES`
     columns : the `Response` column(s) read; several are alternative readings of one
         phrase (`RELATIVE`), and the fit takes the closest. For "period": ("vertical",
@@ -77,7 +81,7 @@ class Target:
         if self.quantity not in QUANTITIES:
             raise ValueError(f"Target.quantity must be one of {QUANTITIES}, got "
                              f"{self.quantity!r}")
-        if self.quantity in ("peak", "peak_period"):
+        if self.quantity in ("peak", "peak_period", "peak_span"):
             unknown = [c for c in self.columns if c not in SUMMARY_KEYS]
             if not self.columns or unknown:
                 raise ValueError(f"Target {self.name!r}: columns must be some of "
@@ -161,6 +165,8 @@ GROUPS = (
                dict(period=0.2, vh="dynamic"), _SWITCHING, dict(span=30.0), place="Fig 9"),
         Target("Fig 9 relative displacement, L = 50 m", 134.2e-3, "peak", RELATIVE,
                dict(period=0.2, vh="dynamic"), _SWITCHING, dict(span=50.0), place="Fig 9"),
+        Target("Fig 10 span of the largest peak without vertical", 40.0, "peak_span",
+               ("girder_y",), dict(period=0.2, vh=0.0), _SWITCHING, place="Fig 10"),
     ), ("pier_height", "cap_mass"), ("fig9_10",)),
     TargetGroup("fig11", "Fig 11: the pier-base moment at T = 0.25 s", (
         Target("Fig 11 pier-base moment", 8.38e6, "peak", ("pier_base_moment",),
@@ -170,6 +176,8 @@ GROUPS = (
         Target("Fig 13 first impact", 0.472, "first_impact", (),
                dict(period=0.2, **_FIXED), _KEYS, place="Fig 13"),
         Target("Fig 13 peak collision force", 3.94e6, "peak", ("shear_key_force",),
+               dict(period=0.2, **_FIXED), _KEYS, place="Fig 13"),
+        Target("Fig 13 end of the first collision", 0.518, "first_release", (),
                dict(period=0.2, **_FIXED), _KEYS, place="Fig 13"),
         Target("Fig 15 DCR_V = 1 at 0.4 g", 1.0, "peak", ("dcr_shear_key",),
                dict(period=0.2, amplitude=0.4 * 9.80665, **_FIXED), _KEYS, place="Fig 15"),

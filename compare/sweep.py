@@ -132,6 +132,7 @@ def summarize(resp: Response) -> dict[str, float]:
     """
     frame = resp.frame
     separations, impacts = resp.event_times("separation"), resp.event_times("impact")
+    releases = resp.event_times("release")
     return {
         "pier_top_y_m": resp.peak("pier_top_y"),
         "girder_y_m": resp.peak("girder_y"),
@@ -147,6 +148,7 @@ def summarize(resp: Response) -> dict[str, float]:
         "first_separation_s": separations[0] if separations else float("nan"),
         "collisions": len(impacts),
         "first_impact_s": impacts[0] if impacts else float("nan"),
+        "first_release_s": releases[0] if releases else float("nan"),
     }
 
 
@@ -170,7 +172,7 @@ class SweepError(RuntimeError):
 SUMMARY_KEYS = ("pier_top_y_m", "girder_y_m", "bearing_y_m", "max_contact_force_N",
                 "min_contact_force_N", "pier_base_moment_N_m", "shear_key_force_N",
                 "dcr_moment", "dcr_moment_axial", "dcr_shear_key", "separations",
-                "first_separation_s", "collisions", "first_impact_s")
+                "first_separation_s", "collisions", "first_impact_s", "first_release_s")
 
 
 def read_cached(path: Path) -> dict | None:

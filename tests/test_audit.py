@@ -55,7 +55,9 @@ def test_residuals_and_readings():
     assert audit.relative_residual(paper.Target("n", 7, "separations"), 9) == pytest.approx(2 / 7)
     # the parabola through the largest and its neighbours finds a peak between the samples
     values = [-(T - 0.27) ** 2 for T in paper.PEAK_PERIODS_S]
-    assert audit._peak_period(values) == pytest.approx(0.27, abs=1e-9)
+    assert audit._peak_at(values) == pytest.approx(0.27, abs=1e-9)
+    spans = [-(L - 37.0) ** 2 for L in paper.PEAK_SPANS_M]
+    assert audit._peak_at(spans, paper.PEAK_SPANS_M) == pytest.approx(37.0, abs=1e-9)
 
 
 def test_basin_counts_the_starts_at_the_optimum():
