@@ -9,7 +9,8 @@ rough (separation counts and switching instants jump), so each fit is a multi-st
 `scipy.optimize.differential_evolution` whose population is evaluated in one batch through
 the sweep runner and its cache (`compare.sweep.run`): a rerun is read back, and any
 executor (a Dask cluster) can take the load. The model's discrete choices (the switching
-policy) are tried as alternatives; the readings of a phrase (`paper.RELATIVE`) per target.
+policy, the damping model) are tried as alternatives; the readings of a phrase
+(`paper.RELATIVE`) per target.
 """
 from __future__ import annotations
 
@@ -285,13 +286,22 @@ def basin(starts: list, best_cost: float, best: dict) -> int:
 
 
 def alternatives(targets) -> list[tuple[str, tuple]]:
-    """The model's discrete choices to try: the targets as given, and, where some use full
-    switching, the paper's policy (separated for good after the first separation, §2.4)."""
+    """The model's discrete choices to try, one changed at a time: the targets as given;
+    where some use full switching, the paper's policy (separated for good after the first
+    separation, §2.4); where some use modal damping, the bearing dashpot instead (what the
+    paper's OpenSees model had, §4)."""
     out = [("as given", tuple(targets))]
-    if any(t.options.get("switching") == "full" for t in targets):
-        paper = tuple(replace(t, options={**t.options, "switching": "paper"})
-                      if t.options.get("switching") == "full" else t for t in targets)
-        out.append(("switching 'paper' (§2.4)", paper))
+
+    def changed(label, key, old, new):
+        if any(t.options.get(key, "modal" if key == "damping" else None) == old
+               for t in targets if t.quantity != "period"):
+            out.append((label, tuple(
+                replace(t, options={**t.options, key: new})
+                if t.quantity != "period" and t.options.get(
+                    key, "modal" if key == "damping" else None) == old else t
+                for t in targets)))
+    changed("switching 'paper' (§2.4)", "switching", "full", "paper")
+    changed("bearing dashpot damping (§4)", "damping", "modal", "dashpot")
     return out
 
 

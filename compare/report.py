@@ -15,8 +15,8 @@ import bridge as problem
 from bridge import Bridge
 
 from . import demands, gates, paper, plots, separation
-from .table1 import GATED as GATED_STUDIES
 from .records import PERTURBATION
+from .table1 import GATED as GATED_STUDIES
 from .table1 import QUANTITIES as QUANTITY_LABELS
 
 REPORTS = Path(__file__).resolve().parent.parent / "reports"
@@ -235,7 +235,7 @@ def conclusion(gated: pd.DataFrame, budget: pd.DataFrame, responses: dict) -> li
         where = "; ".join(f"{r.study} at T = {r.period_s:g} s from {r.horizon_s:.3f} s"
                           for r in parted.itertuples())
         lines.append(f"- The two solvers' event sequences part before the end of the history "
-                     f"({where}): those rows compare their peaks up to that horizon (issue 18).")
+                     f"({where}): those rows compare their peaks up to that horizon.")
     if not budget.empty:
         lines += budget_conclusion(budget, responses)
     return lines
