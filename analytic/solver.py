@@ -179,7 +179,8 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     Returns
     -------
     bridge.Response
-        Columns of `bridge.COLUMNS` (and `horizontal_energy` [J]) on the grid 0, dt, ...
+        Columns of `bridge.COLUMNS` (and `horizontal_energy` [J], `vertical_energy` [J]
+        and `vertical_damping_power` [W], `analytic.vertical.VerticalResult`) on the grid 0, dt, ...
         t_end; meta["events"] lists the separations, re-contacts and shear-key impacts and
         releases (`bridge.contract.Event`), each located to about 1e-12 s.
     """
@@ -200,7 +201,8 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         contact_force=vertical.contact_force, pier_base_moment=horizontal["pier_base_moment"],
         shear_key_force=horizontal["shear_key_force"], state=vertical.state,
         coupling=coupling, bearing_force_y=horizontal["bearing_force_y"],
-        horizontal_energy=horizontal["energy"])
+        horizontal_energy=horizontal["energy"], vertical_energy=vertical.energy,
+        vertical_damping_power=vertical.damping_power)
     return assemble_response(
         "analytic", bridge, motion, opts, dt, t_out, columns, vertical.events + key_events,
         static_contact_force_N=vertical.static_force, bearing_dashpot_N_s_per_m=dashpot,

@@ -23,7 +23,7 @@ from .pieces import motion_segments
 from .propagate import ModalSystem
 
 STATES = ("contact", "separated")
-OUTPUTS = ("girder_z", "pier_top_z", "contact_force")
+OUTPUTS = ("girder_z", "pier_top_z", "contact_force", "energy", "damping_power")
 
 
 @dataclass
@@ -36,6 +36,9 @@ class VerticalResult:
     contact_force : N(t), compression positive [N]
     state : the contact state at each output time
     static_force : N_0, the contact force at rest under gravity [N]
+    energy : the vibration energy about the current state's static equilibrium [J],
+        1/2 sum(qd_k^2 + omega_k^2 (q_k - q_rest,k)^2) in its mass-normalised modes
+    damping_power : what the vertical modal damping dissipates, sum 2 zeta omega_k qd_k^2 [W]
     """
 
     intervals: list
@@ -45,6 +48,8 @@ class VerticalResult:
     contact_force: np.ndarray
     state: np.ndarray
     static_force: float
+    energy: np.ndarray
+    damping_power: np.ndarray
 
 
 @lru_cache(maxsize=64)
@@ -78,6 +83,9 @@ class VerticalSystem:
         self.reference = (float(c.fields.girder_mid @ self.q_static),
                           float(c.fields.pier_top @ self.q_static))
         self.static_force = float(-self.kz * (c.bearing @ self.q_static))
+        # each state's own static equilibrium, about which its vibration energy is counted
+        self.q_rest = {s: -g * m.participation / m.omega**2 for s, m in self.modes.items()}
+        self.zeta = damping_ratio
         self.out = {k: np.full(t_out.size, np.nan) for k in OUTPUTS}
         self.state_column = np.empty(t_out.size, dtype=object)
 
@@ -101,6 +109,10 @@ class VerticalSystem:
             out["pier_top_z"][m] = q @ fields.pier_top - ref_pier
             out["contact_force"][m] = -self.kz * (q @ fields.bearing) if state == "contact" \
                 else 0.0
+            omega = self.modes[state].omega
+            out["energy"][m] = 0.5 * np.sum(qd**2 + (omega * (q - self.q_rest[state]))**2,
+                                            axis=-1)
+            out["damping_power"][m] = np.sum(2.0 * self.zeta * omega * qd**2, axis=-1)
             self.state_column[m] = state
         return record
 
@@ -125,4 +137,5 @@ def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching
     intervals, events = drive(model, "contact", q0, np.zeros_like(q0), 0.0, float(t_out[-1]),
                               segments, t_out)
     return VerticalResult(intervals, events, model.out["girder_z"], model.out["pier_top_z"],
-                          model.out["contact_force"], model.state_column, model.static_force)
+                          model.out["contact_force"], model.state_column, model.static_force,
+                          model.out["energy"], model.out["damping_power"])

@@ -121,3 +121,21 @@ def test_a_window_from_rest_equals_the_record_over_it(baseline, solver, run_case
         assert np.max(np.abs(a - b)) <= 1e-6 * np.max(np.abs(a)), column
     starts = [e.time - 0.3 for e in full.events]
     assert np.allclose(starts, [e.time for e in part.events], atol=1e-6)
+
+
+def test_vertical_energy_balance_with_and_without_damping(baseline):
+    """Free vertical vibration in contact (linear, switching="none") after a vertical input:
+    undamped, the vibration energy is constant; damped, it falls by what the modal damping
+    dissipates, E(t1) - E(t2) = int P dt (P = sum 2 zeta omega qd^2, exact modal fields;
+    the integral by the trapezoid rule on a fine grid)."""
+    motion = GroundMotion.harmonic(0.2, amplitude=2.0, vh=1.0, duration=0.4, t_end=1.4)
+    undamped = analytic.solve(baseline, motion, switching="none", dt=2e-4)
+    energy = undamped.frame.vertical_energy[undamped.frame.index > 0.4 + 1e-9]
+    assert np.ptp(energy) <= 1e-9 * energy.max()
+    damped = analytic.solve(baseline.replace(vertical_damping_ratio=ZETA), motion,
+                            switching="none", dt=2e-4)
+    free = damped.frame[damped.frame.index > 0.4 + 1e-9]
+    lost = free.vertical_energy.iloc[0] - free.vertical_energy.iloc[-1]
+    dissipated = np.trapezoid(free.vertical_damping_power, free.index)
+    assert lost > 0.1 * free.vertical_energy.iloc[0]            # the damping does something
+    assert lost == pytest.approx(dissipated, rel=2e-3)
