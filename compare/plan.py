@@ -101,7 +101,10 @@ def _periods(values, where: str) -> tuple[float, ...]:
     if not isinstance(values, list) or not values:
         raise ValueError(f"{where}: periods must be a non-empty list of periods [s], "
                          f"got {values!r}")
-    return tuple(sorted({checks.positive("[verify]", "periods", v) for v in values}))
+    try:
+        return tuple(sorted({checks.positive("[verify]", "periods", v) for v in values}))
+    except ValueError as err:
+        raise ValueError(f"{where}: {str(err).replace('[verify].', '')}") from None
 
 
 def _flag(table: dict, key: str, where: str) -> bool:
@@ -143,7 +146,8 @@ def _record(spec, index: int, where: str, folder: Path) -> RecordInput:
         if path is not None and not path.is_file():
             raise ValueError(f"{where}: records[{index}]: no such file {path}")
     pga = spec.get("pga")
-    if pga is not None:
-        pga = checks.positive("[verify]", f"records[{index}].pga", pga)
+    if pga is not None and (isinstance(pga, bool) or not isinstance(pga, (int, float))
+                            or pga <= 0):
+        raise ValueError(f"{where}: records[{index}].pga must be > 0 [m/s2], got {pga!r}")
     return RecordInput(str(spec.get("name", first.stem)), first, vertical,
                        units=str(spec.get("units", "g")), pga=pga)

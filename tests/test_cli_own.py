@@ -105,3 +105,60 @@ def test_sweep_and_study_take_a_bridge_file(tmp_path):
     row = pd.read_csv(out).iloc[0]
     expected = analytic.solve(bridge, GroundMotion.harmonic(0.3))
     assert row.girder_y_m == pytest.approx(expected.peak("girder_y"), rel=1e-5)
+
+
+# ---- the pieces behind the commands ------------------------------------------------------------
+def test_records_are_paired_by_station_and_component(tmp_path):
+    from compare import records
+    names = ["RSN1063_NORTHR_RRS228.AT2", "RSN1063_NORTHR_RRS318.AT2",
+             "RSN1063_NORTHR_RRS-UP.AT2", "ABC_HNE.AT2", "ABC_HNZ.AT2", "lonely_H1.AT2",
+             "table.csv", "notes.txt.bak"]
+    for name in names:
+        (tmp_path / name).write_text("x")
+    found = {r.name: r for r in records.discover(tmp_path, units="g")}
+    assert sorted(found) == ["ABC_HN_E", "RSN1063_NORTHR_RRS_228", "RSN1063_NORTHR_RRS_318",
+                             "lonely_H1", "table"]
+    assert found["RSN1063_NORTHR_RRS_228"].vertical.name == "RSN1063_NORTHR_RRS-UP.AT2"
+    assert found["ABC_HN_E"].vertical.name == "ABC_HNZ.AT2"
+    assert found["lonely_H1"].vertical is None and found["table"].is_table
+    (tmp_path / "RSN1063_NORTHR_RRS-DWN.AT2").write_text("x")
+    with pytest.raises(ValueError, match="2 vertical components"):
+        records.discover(tmp_path)
+    with pytest.raises(ValueError, match="no record files"):
+        records.discover(_empty(tmp_path))
+
+
+def _empty(tmp_path):
+    folder = tmp_path / "empty"
+    folder.mkdir()
+    return folder
+
+
+def test_default_verify_periods_follow_the_bridge():
+    import analytic
+    from compare.plan import VerifyPlan, default_periods
+    bridge = Bridge.from_toml("examples/river-crossing.toml")
+    periods, note = default_periods(bridge)
+    own_h = float(analytic.periods(bridge, "horizontal", "contact", 1)[0])
+    own_v = float(analytic.periods(bridge, "vertical", "contact", 1)[0])
+    assert periods == tuple(sorted({round(own_v, 2), round(own_h, 2), round(1.5 * own_h, 2)}))
+    assert f"{own_v:.3f} s" in note and f"{own_h:.3f} s" in note
+    plan = VerifyPlan.for_bridge(bridge, {})
+    assert [s.name for s in plan.gated] == ["fixed", "dynamic", "contact", "pulse"]
+    assert all(s.periods == periods for s in plan.gated[:3]) and not plan.paper
+
+
+@pytest.mark.parametrize("table, words", [
+    ({"period": [0.2]}, "unknown keys ['period']"),
+    ({"periods": []}, "non-empty list"),
+    ({"periods": [0.2], "vh": [-1]}, "numbers > 0 or 'dynamic'"),
+    ({"periods": [0.2], "pulse": "yes"}, "pulse must be true or false"),
+    ({"periods": [0.2, -0.1]}, "periods must be > 0"),
+    ({"periods": [0.2], "records": ["missing.AT2"]}, "no such file"),
+    ({"periods": [0.2], "records": [{"horizontal": "a", "table": "b"}]}, "needs 'horizontal'"),
+])
+def test_a_bad_verify_table_is_refused_with_the_file_named(table, words):
+    from compare.plan import VerifyPlan
+    with pytest.raises(ValueError, match=r"^b\.toml: \[verify\]: .*") as err:
+        VerifyPlan.for_bridge(Bridge.baseline(), table, where="b.toml: [verify]")
+    assert words in str(err.value)
