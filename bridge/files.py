@@ -279,6 +279,10 @@ def write(bridge: Bridge, path, description: str = "") -> Path:
     (values as Python's shortest round-trip decimal; no base, so nothing depends on the
     shipped baseline staying as it is)."""
     path = Path(path)
+    if not re.fullmatch(NAME_PATTERN, bridge.variant):
+        raise ValueError(f"Bridge.variant {bridge.variant!r} cannot name a bridge file's "
+                         "reports: use letters, digits, '_', '-' or '.' (bridge.replace("
+                         "variant=...))")
     unit = units()
     lines = ["# A bridge file of the workbench (bridge/files.py): SI units, one table per",
              "# parameter with its value, unit and source.",
