@@ -559,8 +559,8 @@ def _audit_findings(ctx: Context) -> dict[str, str]:
             text = (f"[{group}](audit.md#{group}) met (typical miss {g['rms_pct']:.1f} %) "
                     "with " + ", ".join(f"{k} = {v:.3g}" for k, v in g["best"].items()))
         else:
-            text = (f"[{group}](audit.md#{group}): no bridge within the bounds meets these "
-                    f"numbers (typical miss {g['rms_pct']:.0f} %)")
+            text = (f"[{group}](audit.md#{group}): the search found no bridge within the bounds "
+                    f"that meets these numbers (typical miss {g['rms_pct']:.0f} %)")
         for study in g["claims"]:
             out.setdefault(study, []).append(text)
     return {k: "; ".join(v) for k, v in out.items()}
