@@ -12,21 +12,29 @@ import pandas as pd
 from bridge import Bridge, GroundMotion, Response
 
 from . import gates, metrics
-from .cases import paired
+from .cases import Case, paired
 
 #: (period T [s], V/H): the issue's named case, and the fixed-V/H period that collides most.
 CASES = ((0.2, 1.5), (0.3, 0.65))
 OPTIONS = dict(switching="full", damping="modal", shear_keys=True)
+#: Relative changes of the input with which the analytic solver is run against itself, to
+#: say how sensitive a late collision start is (issue 17).
+PERTURBATIONS = (1e-6, 1e-4)
 
 
 def cases(bridge: Bridge) -> dict:
-    """{("keys", solver, T, V/H): Case} for every row."""
+    """{("keys", solver, T, V/H): Case} for every row, and the analytic case with its input
+    scaled by 1 + eps for each of `PERTURBATIONS` (solver "perturbed:<eps>")."""
     out = {}
     for period, vh in CASES:
         pair = paired(bridge, GroundMotion.harmonic(period, vh=vh),
                       {"analytic": OPTIONS, "opensees": OPTIONS})
         for case in pair:
             out[("keys", case.solver, period, vh)] = case
+        an = pair[0]
+        for eps in PERTURBATIONS:
+            out[("keys", f"perturbed:{eps:g}", period, vh)] = Case(
+                an.bridge, an.motion.scaled(1.0 + eps), "analytic", an.options)
     return out
 
 
@@ -47,8 +55,21 @@ def collisions(response: Response, merge_s: float) -> tuple[list[float], int]:
     return starts, merged
 
 
-def row(period: float, vh: float, an: Response, fe: Response) -> dict:
-    """One comparison row; forces in MN, moments in MN m."""
+def sensitivity(start: float, an: Response, twins: dict, dt: float) -> float:
+    """The smallest relative input change (of `twins`: eps -> the analytic response to the
+    input scaled by 1 + eps) that moves the analytic solver's own events by more than `dt`
+    [s] at or before `start` [s]; NaN if none does."""
+    for eps in sorted(twins):
+        if metrics.agreement_horizon(an, twins[eps], dt) <= start + dt:
+            return eps
+    return float("nan")
+
+
+def row(period: float, vh: float, an: Response, fe: Response, twins: dict | None = None
+        ) -> dict:
+    """One comparison row; forces in MN, moments in MN m. With `twins` (eps -> perturbed
+    analytic response), the first start that differs by more than a step says how sensitive
+    it is (`sensitivity`)."""
     dt = float(an.meta["options"]["dt"])
     (t_an, merged_an), (t_fe, merged_fe) = collisions(an, dt), collisions(fe, dt)
     first_an = t_an[0] if t_an else float("nan")
@@ -60,6 +81,8 @@ def row(period: float, vh: float, an: Response, fe: Response) -> dict:
     paired = min(len(t_an), len(t_fe))
     errors = np.abs(np.subtract(t_an[:paired], t_fe[:paired]))
     start_error = float(np.max(errors)) if paired else float("nan")
+    late = [t for t, e in zip(t_an[:paired], errors) if e > dt]
+    late_start = late[0] if late else float("nan")
     return {
         "period_s": period, "vh": vh,
         "collisions_analytic": len(t_an), "collisions_opensees": len(t_fe),
@@ -69,6 +92,9 @@ def row(period: float, vh: float, an: Response, fe: Response) -> dict:
                                          and (not paired or errors[0] <= dt)),
         "impacts_within_step": f"{int(np.sum(errors <= dt))} of {paired}",
         "worst_impact_time_difference_s": start_error,
+        "late_start_s": late_start,
+        "late_start_sensitive_to": (sensitivity(late_start, an, twins, dt)
+                                    if late and twins else float("nan")),
         "peak_force_analytic_MN": 1e-6 * an.peak("shear_key_force"),
         "peak_force_opensees_MN": 1e-6 * fe.peak("shear_key_force"),
         "force_difference_pct": force,
@@ -89,5 +115,9 @@ def row(period: float, vh: float, an: Response, fe: Response) -> dict:
 
 def table(done: dict) -> pd.DataFrame:
     """Rows of every case from responses keyed as in `cases`."""
+    def twins(p, vh):
+        return {eps: done[key] for eps in PERTURBATIONS
+                if (key := ("keys", f"perturbed:{eps:g}", p, vh)) in done}
     return pd.DataFrame([row(p, vh, done[("keys", "analytic", p, vh)],
-                             done[("keys", "opensees", p, vh)]) for p, vh in CASES])
+                             done[("keys", "opensees", p, vh)], twins(p, vh))
+                         for p, vh in CASES])

@@ -155,8 +155,51 @@ def _no_collision_sentence(keys: pd.DataFrame) -> list[str]:
             "pier-base moment and DCR_M only.", ""]
 
 
+def _late_start_sentence(keys: pd.DataFrame, conv: pd.DataFrame) -> list[str]:
+    """What limits the collision starts that differ by more than a step, from the rows: the
+    smallest relative input change that moves the analytic solver's own events there."""
+    rows = [r for r in keys.itertuples() if math.isfinite(r.late_start_s)]
+    if not rows:
+        return []
+    parts = []
+    for r in rows:
+        where = f"T = {r.period_s:g} s, V/H = {r.vh:g}: the start at {r.late_start_s:.4f} s"
+        if math.isfinite(r.late_start_sensitive_to):
+            parts.append(f"{where} moves by more than a step in the analytic solver itself "
+                         f"when its input changes by a relative {r.late_start_sensitive_to:g}")
+        else:
+            parts.append(f"{where} stays within a step in the analytic solver under input "
+                         f"changes up to a relative {max(demands.PERTURBATIONS):g}")
+    text = "; ".join(parts) + "."
+    sensitive = [r for r in rows if math.isfinite(r.late_start_sensitive_to)]
+    if sensitive and not conv.empty:
+        for r in sensitive:
+            # OpenSees' discretisation error at the same period: how far its solution is
+            # from the exact one, against the input change that moves this start
+            same = conv[conv.period_s == r.period_s]
+            errors = (same if not same.empty else conv)[["fe_step_gci_pct",
+                                                          "fe_mesh_error_pct"]].max(axis=1)
+            at = f"at T = {r.period_s:g} s" if not same.empty else "over the studied rows"
+            largest = float(errors.max())
+            if largest / 100.0 >= r.late_start_sensitive_to:
+                text += (f" OpenSees' discretisation error of the peaks {at} is up to "
+                         f"{largest:.2f} % (Convergence), more than that change: the start at "
+                         f"{r.late_start_s:.4f} s is limited by how sensitive the bounce "
+                         "sequence is there, not by a solver fault.")
+            else:
+                text += (f" OpenSees' discretisation error of the peaks {at}, up to "
+                         f"{largest:.2f} % (Convergence), is smaller than that change, so the "
+                         f"sensitivity alone does not explain the start at "
+                         f"{r.late_start_s:.4f} s.")
+    if len(sensitive) < len(rows):
+        which = "The other starts are" if sensitive else "Such a start is"
+        text += (f" {which} not that sensitive: the difference is the solvers' (OpenSees' "
+                 "step at the impacts), not the problem's.")
+    return [f"Collision starts more than a step apart: {text}", ""]
+
+
 def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: list,
-                with_paper: bool = True) -> list[str]:
+                with_paper: bool = True, conv: pd.DataFrame | None = None) -> list[str]:
     """The shear-key and demand-capacity comparison (paper §3.2)."""
     M_u, V_N = keys.moment_capacity_MN_m.iloc[0], keys.shear_key_capacity_MN.iloc[0]
     ok = not gates.key_failures(keys)
@@ -175,6 +218,7 @@ def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: lis
         "gated). A key that releases and strikes again within one output step is one "
         "collision whose force grazed zero.", "",
         *_regraze_sentence(keys), *_no_collision_sentence(keys),
+        *_late_start_sentence(keys, conv if conv is not None else pd.DataFrame()),
         markdown_table(keys, KEY_COLUMNS), "",
     ]
     for period, vh in demands.CASES:
@@ -559,7 +603,8 @@ def write(result, command: str, out: Path = REPORTS) -> dict:
     if not result.records.empty:
         lines += records_section(result.records, result.record_responses, out, figures)
     if not result.keys.empty:
-        lines += key_section(result.keys, result.key_responses, out, figures, paper_page)
+        lines += key_section(result.keys, result.key_responses, out, figures, paper_page,
+                             result.convergence)
     lines += ["## Parameter set", "", parameter_table(result.bridge), ""]
     (out / "table1.md").write_text("\n".join(lines))
     if not result.convergence.empty:

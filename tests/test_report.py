@@ -66,3 +66,44 @@ def test_the_budget_conclusion_follows_its_numbers():
     assert "comes from the vertical model" in vertical[1]
     neither = report.budget_conclusion(_budget((8, 4, 8), (2.0, 1.0, 1.5), (1.0, 2.0, 1.0)), {})
     assert "Neither choice alone" in neither[1] and "8.0 %" in neither[1]
+
+
+def test_a_late_collision_start_is_explained_by_its_numbers():
+    """The page says what limits a start more than a step apart, from the rows: the input
+    change that moves the analytic solver's own events there against OpenSees'
+    discretisation error at the same period."""
+    from compare import report
+    conv = pd.DataFrame([{"period_s": 0.2, "fe_step_gci_pct": 0.31, "fe_mesh_error_pct": 0.1}])
+    keys = _keys(late_start_s=2.099, late_start_sensitive_to=1e-4)
+    text = " ".join(report._late_start_sentence(keys, conv))
+    assert "2.0990 s moves by more than a step" in text and "relative 0.0001" in text
+    assert "up to 0.31 %" in text and "not by a solver fault" in text
+    # a start that a 1e-2 change is needed to move, against a 0.31 % error: not explained
+    text = " ".join(report._late_start_sentence(
+        _keys(late_start_s=2.099, late_start_sensitive_to=1e-2), conv))
+    assert "does not explain" in text
+    # insensitive starts are the solvers'
+    text = " ".join(report._late_start_sentence(
+        _keys(late_start_s=2.099, late_start_sensitive_to=float("nan")), conv))
+    assert "stays within a step" in text and "the solvers'" in text
+    assert report._late_start_sentence(_keys(late_start_s=float("nan"),
+                                             late_start_sensitive_to=float("nan")), conv) == []
+
+
+def test_sensitivity_is_the_smallest_change_that_moves_the_events():
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from bridge.contract import Event
+    from compare import demands
+
+    def response(*times):
+        return SimpleNamespace(events=[Event("impact", t, side=1) for t in times],
+                               time=np.array([0.0, 3.0]))
+    an = response(0.5, 1.0, 2.0)
+    twins = {1e-6: response(0.5, 1.0, 2.0), 1e-4: response(0.5, 1.0, 2.05),
+             1e-2: response(0.5, 1.2, 2.0)}
+    assert demands.sensitivity(2.0, an, twins, 1e-3) == 1e-4
+    assert demands.sensitivity(1.0, an, twins, 1e-3) == 1e-2
+    assert np.isnan(demands.sensitivity(0.5, an, twins, 1e-3))
