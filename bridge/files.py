@@ -201,10 +201,11 @@ def _entry(name: str, entry: Any, path: Path, lines: dict) -> tuple[float, str |
     return float(entry), source
 
 
-def _values(path: Path, seen: tuple[Path, ...] = ()) -> tuple[dict[str, Any], dict[str, _Origin]]:
+def _values(path: Path, seen: tuple[Path, ...] = (), loaded: tuple[dict, dict] | None = None
+            ) -> tuple[dict[str, Any], dict[str, _Origin]]:
     """The parameter values of the file at `path` (its base's, overridden by its own), with
-    the origin of each."""
-    spec, lines = _load(path)
+    the origin of each; `loaded`: the file's (spec, key lines) if already read."""
+    spec, lines = loaded or _load(path)
     unknown = set(spec) - set(TOP_KEYS)
     if unknown:
         first = min(unknown, key=lambda k: lines.get((k,), 0))
@@ -246,8 +247,8 @@ def read(path) -> BridgeFile:
     path = Path(path)
     if not path.is_file():
         raise BridgeFileError(f"{path}: no such bridge file")
-    values, origin = _values(path)
     spec, lines = _load(path)
+    values, origin = _values(path, loaded=(spec, lines))
     name = spec.get("name", path.stem)
     if not isinstance(name, str) or not re.fullmatch(NAME_PATTERN, name):
         raise BridgeFileError(f"{_where(path, lines, 'name')}: must be letters, digits, '_', "

@@ -489,11 +489,10 @@ class SampledMotion(GroundMotion):
         v_time, v = _cut(self.times("vertical"), self.ag_v, t0, t1)
         shift = self.source_window[0] if self.source_window is not None else 0.0
         window = (shift + t0, shift + t1)
-        if v_time.shape == h_time.shape and np.array_equal(v_time, h_time):
-            return SampledMotion(t_end=t1 - t0, time=h_time - t0, ag_h=h, ag_v=v,
-                                 source_window=window)
+        own_axis = not (v_time.shape == h_time.shape and np.array_equal(v_time, h_time))
         return SampledMotion(t_end=t1 - t0, time=h_time - t0, ag_h=h, ag_v=v,
-                             vertical_time=v_time - t0, source_window=window)
+                             vertical_time=v_time - t0 if own_axis else None,
+                             source_window=window)
 
 
 def _check_positive(name: str, value) -> float:

@@ -11,12 +11,17 @@ from . import gates
 from .solvers import SOLVERS
 
 
-def _bridge(args) -> Bridge:
+def _bridge_file(args):
+    """The --bridge file read (`bridge.files.BridgeFile`), or None without one."""
+    from bridge.files import read
     if args.bridge and args.variant:
         raise ValueError("give --variant or --bridge, not both")
-    if args.bridge:
-        return Bridge.from_toml(args.bridge)
-    return Bridge.baseline(args.variant)
+    return read(args.bridge) if args.bridge else None
+
+
+def _bridge(args) -> Bridge:
+    found = _bridge_file(args)
+    return found.bridge if found else Bridge.baseline(args.variant)
 
 
 def _bridge_flags(p, default) -> None:
@@ -37,17 +42,15 @@ def _flags_text(args) -> str:
 def cmd_verify(args) -> int:
     from pathlib import Path
 
-    from bridge.files import read
-
-    from .plan import VerifyPlan
     from . import verify
+    from .plan import VerifyPlan
     command = "python -m compare verify" + _flags_text(args)
-    bridge = _bridge(args)
-    if args.bridge:
+    found = _bridge_file(args)
+    bridge = found.bridge if found else Bridge.baseline(args.variant)
+    if found:
         if args.convergence == "all":
             raise ValueError("--convergence all is for the baseline's page; a bridge file's "
                              "[verify] table says what its page runs (README)")
-        found = read(args.bridge)
         plan = VerifyPlan.for_bridge(bridge, found.verify, where=f"{args.bridge}: [verify]",
                                      folder=found.path.parent)
     else:
@@ -187,9 +190,8 @@ def _cache(args):
 def cmd_study(args) -> int:
     from . import studies
     names = list(studies.STUDIES) if args.command == "figures" else args.names
-    base = Bridge.from_toml(args.bridge) if args.bridge else None
-    if base is not None and args.variant:
-        raise ValueError("give --variant or --bridge, not both")
+    found = _bridge_file(args)
+    base = found.bridge if found else None
     results, page = studies.run(names, variant=args.variant, base=base, executor=_executor(args),
                                 cache=_cache(args), progress=not args.quiet,
                                 opensees=args.opensees)

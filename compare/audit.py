@@ -211,15 +211,19 @@ class FitResult:
         return 100.0 * (math.exp(math.sqrt(self.cost)) - 1.0)
 
 
+def _cost(targets, values: list) -> float:
+    """The mean squared log-ratio over `targets` of one parameter set's values, each
+    target's closest reading."""
+    return float(np.mean([best_reading(t, v)[1] ** 2 for t, v in zip(targets, values)]))
+
+
 def _cost_function(evaluator: Evaluator, targets, names: list[str]):
     def cost(x):
         X = np.asarray(x, dtype=float)
         single = X.ndim == 1
         X = X.reshape(len(names), -1)
         params = [dict(zip(names, np.exp(X[:, s]))) for s in range(X.shape[1])]
-        values = evaluator.values(targets, params)
-        costs = np.array([np.mean([best_reading(t, v)[1] ** 2 for t, v in zip(targets, row)])
-                          for row in values])
+        costs = np.array([_cost(targets, row) for row in evaluator.values(targets, params)])
         return float(costs[0]) if single else costs
     return cost
 
@@ -250,7 +254,7 @@ def fit(evaluator: Evaluator, targets, free: dict[str, tuple[float, float]],
     best_cost, best = min(starts, key=lambda s: s[0])
     # the optimum again with the modal check on: the numbers reported are vouched for
     values = Evaluator(evaluator.base, evaluator.run, options={}).values(targets, [best])[0]
-    checked_cost = float(np.mean([best_reading(t, v)[1] ** 2 for t, v in zip(targets, values)]))
+    checked_cost = _cost(targets, values)
     out_values, residuals, readings = {}, {}, {}
     for target, vals in zip(targets, values):
         k, _ = best_reading(target, vals)

@@ -10,6 +10,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 from tqdm import tqdm
 
 from bridge import Bridge
@@ -236,7 +237,6 @@ def _group_section(name: str, gf: audit.GroupFit, result: AuditResult) -> list[s
     rows = [{"target": t.name, "place": t.place, "value": sig(t.value),
              "model": sig(best.values[t.name]), "residual_pct": 100 * best.residuals[t.name],
              "reading": best.readings[t.name]} for t in best.targets]
-    import pandas as pd
     table = markdown_table(pd.DataFrame(rows), {
         "target": ("target", 0), "place": ("where", 0), "value": ("reported (SI)", 0),
         "model": ("best fit (SI)", 0), "residual_pct": ("residual [%]", 1),
@@ -304,7 +304,6 @@ def write(result: AuditResult, out: Path, command: str) -> None:
              "large entries are numbers that contradict each other.", "",
              "## Findings", "", *findings(result), ""]
     if result.prechecks:
-        import pandas as pd
         lines += ["## Closed-form pre-checks", "",
                   markdown_table(pd.DataFrame(result.prechecks), {
                       "check": ("check", 0), "implied": ("implies", 0),

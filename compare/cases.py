@@ -91,6 +91,12 @@ def paired(bridge: Bridge, motion: GroundMotion, options: dict[str, dict]) -> li
     return [Case(bridge, motion, c.solver, {**c.options, "dt": dt}) for c in cases]
 
 
+def perturbed(case: Case, eps: float) -> Case:
+    """The same case with its input scaled by 1 + eps [-]: its events against the case's
+    own say how predictable the response is (a chaotic bounce sequence parts)."""
+    return Case(case.bridge, case.motion.scaled(1.0 + eps), case.solver, case.options)
+
+
 def estimated_cost(case: Case) -> float:
     """The solver's estimate of the case's work (`bridge.contract.Solver.estimate`)."""
     solver = solvers.get(case.solver)

@@ -12,7 +12,7 @@ import pandas as pd
 from bridge import Bridge, GroundMotion, Response
 
 from . import gates, metrics
-from .cases import Case, paired
+from .cases import paired, perturbed
 
 #: (period T [s], V/H): the issue's named case, and the fixed-V/H period that collides most.
 CASES = ((0.2, 1.5), (0.3, 0.65))
@@ -31,10 +31,8 @@ def cases(bridge: Bridge) -> dict:
                       {"analytic": OPTIONS, "opensees": OPTIONS})
         for case in pair:
             out[("keys", case.solver, period, vh)] = case
-        an = pair[0]
         for eps in PERTURBATIONS:
-            out[("keys", f"perturbed:{eps:g}", period, vh)] = Case(
-                an.bridge, an.motion.scaled(1.0 + eps), "analytic", an.options)
+            out[("keys", f"perturbed:{eps:g}", period, vh)] = perturbed(pair[0], eps)
     return out
 
 

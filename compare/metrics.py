@@ -136,3 +136,18 @@ def agreement_horizon(a, b, tolerance: float) -> float:
     if len(ea) != len(eb):
         return float((ea if len(ea) > len(eb) else eb)[min(len(ea), len(eb))].time)
     return float(min(a.time[-1], b.time[-1]))
+
+
+def agreed_window(a, b, dt: float) -> tuple[float, np.ndarray, bool]:
+    """The agreement horizon of two responses on one output grid of step dt [s] (events
+    within a step), the mask of the output times up to it, and whether it is the whole
+    history: what a comparison gates its peaks on."""
+    horizon = agreement_horizon(a, b, tolerance=dt)
+    end = float(min(a.time[-1], b.time[-1]))
+    return horizon, a.time <= horizon + 0.5 * dt, bool(horizon >= end - 0.5 * dt)
+
+
+def same_time(ta: float, tb: float, dt: float) -> bool:
+    """Whether two event times [s] agree within dt: both NaN (neither has the event) or
+    within dt of each other."""
+    return bool(np.isnan(ta) and np.isnan(tb) or abs(tb - ta) <= dt)

@@ -28,7 +28,7 @@ from bridge import Bridge, GroundMotion, Response
 from bridge.records import UNITS
 
 from . import gates, metrics
-from .cases import Case, paired
+from .cases import Case, paired, perturbed
 
 VERTICAL = ("UP", "DWN", "DN", "V", "VER", "VERT", "Z")
 _COMPONENT = re.compile(r"^(?P<station>.*?)[-_.]?(?P<component>H1|H2|HN|HE|UP|DWN|DN|VERT|VER|"
@@ -122,8 +122,7 @@ def cases(bridge: Bridge, records: list[RecordInput]) -> dict[tuple, Case]:
     for record in records:
         an, fe = paired(bridge, record.motion(), {"analytic": OPTIONS, "opensees": OPTIONS})
         out[(record.name, "analytic")], out[(record.name, "opensees")] = an, fe
-        out[(record.name, "perturbed")] = Case(bridge, an.motion.scaled(1.0 + PERTURBATION),
-                                               "analytic", an.options)
+        out[(record.name, "perturbed")] = perturbed(an, PERTURBATION)
     return out
 
 
@@ -140,13 +139,11 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
     gated), and, with `twin` (the analytic run of the perturbed input), the predictability
     horizon. Lengths in mm, forces in MN, times in s."""
     dt = float(an.meta["options"]["dt"])
-    horizon = metrics.agreement_horizon(an, fe, tolerance=dt)
-    end = float(min(an.time[-1], fe.time[-1]))
-    window = an.time <= horizon + 0.5 * dt
+    horizon, window, whole = metrics.agreed_window(an, fe, dt)
     predictable = (metrics.agreement_horizon(an, twin, tolerance=dt) if twin is not None
                    else float("nan"))
-    out = {"record": name, "duration_s": end, "dt_s": dt, "horizon_s": horizon,
-           "whole_record": bool(horizon >= end - 0.5 * dt),
+    out = {"record": name, "duration_s": float(min(an.time[-1], fe.time[-1])), "dt_s": dt,
+           "horizon_s": horizon, "whole_record": whole,
            "predictability_s": predictable,
            "at_predictability": bool(horizon >= predictable - dt)}
     within = True
@@ -173,8 +170,7 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
         **{f"{key}_{solver}": value for solver, resp in (("analytic", an), ("opensees", fe))
            for key, value in beyond(resp, horizon).items()},
         "within_tolerance": within,
-        "first_separation_within_step": bool(np.isnan(t1a) and np.isnan(t1f)
-                                             or abs(t1f - t1a) <= dt),
+        "first_separation_within_step": metrics.same_time(t1a, t1f, dt),
     })
     return out
 

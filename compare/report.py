@@ -16,6 +16,7 @@ from bridge import Bridge
 
 from . import demands, gates, paper, plots, separation
 from .records import PERTURBATION
+from .records import QUANTITIES as RECORD_QUANTITIES
 from .table1 import GATED as GATED_STUDIES
 from .table1 import QUANTITIES as QUANTITY_LABELS
 
@@ -651,11 +652,10 @@ BEYOND_COLUMNS = {
 
 def records_summary(df: pd.DataFrame) -> list[str]:
     """What the record rows show, from their numbers."""
-    quantities = ("pier_top_y", "girder_y", "bearing_y")
     whole = df[df.whole_record.astype(bool)]
     cut = df[~df.whole_record.astype(bool)]
     failed = df[~df.within_tolerance.astype(bool)]
-    differences = df[[f"{c}_difference_pct" for c in quantities]].abs().max(axis=1)
+    differences = df[[f"{c}_difference_pct" for c in RECORD_QUANTITIES]].abs().max(axis=1)
     worst = df.loc[differences.idxmax()]
     lines = [f"{len(df) - len(failed)} of {len(df)} records have every peak within "
              f"{gates.PULSE_TOLERANCE_PCT['pier_top_y']:g} % up to their horizon; the largest "

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
 import pandas as pd
 
 from bridge import Bridge, GroundMotion, Response
@@ -116,8 +115,7 @@ def rows(study: Study, period: float, an: Response, fe: Response,
     event sequences part, issue 18); the history metrics over the whole history."""
     dt = float(an.meta["options"]["dt"])
     t1_an, t1_fe = an.first_event("separation"), fe.first_event("separation")
-    horizon = metrics.agreement_horizon(an, fe, tolerance=dt)
-    upto = an.time <= horizon + 0.5 * dt
+    horizon, upto, whole = metrics.agreed_window(an, fe, dt)
     out = []
     for column, label in QUANTITIES.items():
         a, f = an.frame[column].to_numpy(), fe.frame[column].to_numpy()
@@ -132,7 +130,7 @@ def rows(study: Study, period: float, an: Response, fe: Response,
             "analytic_mm": 1e3 * metrics.peak(a[upto]),
             "opensees_mm": 1e3 * metrics.peak(f[upto]),
             "horizon_s": horizon,
-            "whole_history": bool(horizon >= min(an.time[-1], fe.time[-1]) - 0.5 * dt),
+            "whole_history": whole,
             "difference_pct": diff,
             "tolerance_pct": tol,
             "within_tolerance": bool(abs(diff) <= tol),
@@ -144,8 +142,7 @@ def rows(study: Study, period: float, an: Response, fe: Response,
             "first_separation_analytic_s": t1_an,
             "first_separation_opensees_s": t1_fe,
             "first_separation_difference_s": t1_fe - t1_an,
-            "first_separation_within_step": bool(np.isnan(t1_an) and np.isnan(t1_fe)
-                                                 or abs(t1_fe - t1_an) <= dt),
+            "first_separation_within_step": metrics.same_time(t1_an, t1_fe, dt),
             "paper_analytic_mm": published["analytic_mm"] if published else float("nan"),
             "paper_opensees_mm": published["opensees_mm"] if published else float("nan"),
             "paper_error_pct": published["error_pct"] if published else float("nan"),
