@@ -34,8 +34,9 @@ class Mesh:
     pier_elements : int
         Pier elements (>= 1).
     mass : {"consistent", "lumped"}
-        Element mass matrix. Consistent (OpenSees `-cMass`, translational Hermitian, no rotary
-        inertia) is exact for Euler-Bernoulli beams at O(h^4); lumped converges as O(h^2).
+        Element mass matrix. Consistent (translational Hermitian, no rotary inertia, carried
+        by `MASS_CARRIER` elements) is exact for Euler-Bernoulli beams at O(h^4); lumped
+        (`-mass` of the beam elements) converges as O(h^2).
     """
 
     elements_per_span: int = 20
@@ -113,6 +114,37 @@ def _fix_supports(girder_nodes: list[int], pier_nodes: list[int]) -> None:
         ops.fix(tag, 1, 0, 0, 0, 1, 1)
 
 
+#: Tag offset of the elements that carry the consistent mass of the beam elements.
+MASS_CARRIER = 50_000
+
+
+def _beam(mesh: Mesh, tag: int, i: int, j: int, area: float, modulus: float, shear_modulus: float,
+          torsion: float, inertia_y: float, inertia_z: float, transf: int, mass: float) -> None:
+    """An Euler-Bernoulli beam element: elasticBeamColumn stiffness, `mass` [kg/m] lumped
+    on it or, for consistent mass, carried by a massless-stiffness twin.
+
+    The twin (tag + MASS_CARRIER) is an ElasticTimoshenkoBeam with E = 0 (no bending or
+    axial stiffness, shear factor phi = 0) and I_y = I_z = 0 (no rotary inertia): its mass
+    matrix is the elasticBeamColumn's `-cMass` one (translational Hermitian, torsional rho
+    J / A), assembled to round-off (tests/test_fem_modes.py), but formed once, in global
+    axes, where elasticBeamColumn re-forms and transforms it at every call: that was three
+    quarters of a transient step's cost. Its G = 1 Pa gives a torsional stiffness of order
+    1e-10 of the beam's, on torsional degrees of freedom the supports hold anyway.
+    The carriers must not be driven by UniformExcitation, which in openseespy 3.7 moves
+    an ElasticTimoshenkoBeam3d's mass with twice the ground acceleration (it subtracts
+    the inertia load twice; tests/test_fem_loads.py): `fem.solver` applies -M iota as nodal
+    loads instead (`inertia_loads`).
+    """
+    if mesh.mass == "lumped":
+        ops.element("elasticBeamColumn", tag, i, j, area, modulus, shear_modulus, torsion,
+                    inertia_y, inertia_z, transf, "-mass", mass)
+        return
+    ops.element("elasticBeamColumn", tag, i, j, area, modulus, shear_modulus, torsion,
+                inertia_y, inertia_z, transf)
+    ops.element("ElasticTimoshenkoBeam", tag + MASS_CARRIER, i, j, 0.0, 1.0, area, torsion,
+                0.0, 0.0, 1.0, 1.0, transf, "-mass", mass, "-cMass")
+
+
 def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
           shear_keys: bool = False, bearing_kind: str = "switched",
           friction: float = 10.0, supports: bool = True) -> Model:
@@ -165,24 +197,22 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
     # girder local y = global Y (bending about local z uses I_bx), local z = global Z
     ops.geomTransf("Linear", GIRDER_TRANSF, 0.0, 0.0, 1.0)
     ops.geomTransf("Linear", PIER_TRANSF, 1.0, 0.0, 0.0)
-    mass_flag = ["-cMass"] if mesh.mass == "consistent" else []
     nu = 0.2
     girder_elements = []
     for i in range(2 * ne):
         tag = 1 + i
         J = bridge.girder_inertia_transverse + bridge.girder_inertia_vertical
-        ops.element("elasticBeamColumn", tag, girder_nodes[i], girder_nodes[i + 1],
-                    bridge.girder_area, bridge.girder_modulus, bridge.girder_modulus / (2 + 2 * nu),
-                    J, bridge.girder_inertia_vertical, bridge.girder_inertia_transverse,
-                    GIRDER_TRANSF, "-mass", m_b, *mass_flag)
+        _beam(mesh, tag, girder_nodes[i], girder_nodes[i + 1], bridge.girder_area,
+              bridge.girder_modulus, bridge.girder_modulus / (2 + 2 * nu), J,
+              bridge.girder_inertia_vertical, bridge.girder_inertia_transverse,
+              GIRDER_TRANSF, m_b)
         girder_elements.append(tag)
     pier_elements = []
     for i in range(npier):
         tag = 1001 + i
         I = bridge.pier_inertia
-        ops.element("elasticBeamColumn", tag, pier_nodes[i], pier_nodes[i + 1], bridge.pier_area,
-                    bridge.pier_modulus, bridge.pier_modulus / (2 + 2 * nu), 2 * I, I, I,
-                    PIER_TRANSF, "-mass", m_c, *mass_flag)
+        _beam(mesh, tag, pier_nodes[i], pier_nodes[i + 1], bridge.pier_area, bridge.pier_modulus,
+              bridge.pier_modulus / (2 + 2 * nu), 2 * I, I, I, PIER_TRANSF, m_c)
         pier_elements.append(tag)
 
     if bearing_kind not in BEARINGS:

@@ -31,13 +31,25 @@ def uniform_excitation(motion, t_grid, loads):
         ops.pattern("UniformExcitation", 10 + tag, dof, "-accel", 10 + tag)
 
 
+def cmass_beam(mesh, tag, i, j, area, modulus, shear_modulus, torsion, inertia_y, inertia_z,
+               transf, mass):
+    """The beam as OpenSees' own elasticBeamColumn -cMass (the former `fem.model._beam`)."""
+    ops.element("elasticBeamColumn", tag, i, j, area, modulus, shear_modulus, torsion,
+                inertia_y, inertia_z, transf, "-mass", mass, "-cMass")
+
+
 def test_nodal_loads_reproduce_uniform_excitation(monkeypatch):
     """Linear model (no switching, no damping): the same displacements and contact force
-    to round-off. The element end moment differs by 3e-5: UniformExcitation adds the
-    element's share of the ground inertia to its end forces, nodal loads do not."""
+    to round-off, the model's mass carriers and nodal loads against OpenSees' own
+    consistent-mass beams under UniformExcitation (which drives ElasticTimoshenkoBeam3d's
+    mass at twice the ground acceleration in openseespy 3.7: it subtracts the inertia load
+    twice, so the carriers are never used with it). The element end moment differs by
+    3e-5: UniformExcitation adds the element's share of the ground inertia to its end
+    forces, nodal loads do not."""
     bridge, motion = Bridge.baseline(), GroundMotion.harmonic(0.2, vh=0.65, t_end=0.3)
     ours = fem.solve(bridge, motion, switching="none", damping="none").frame
     monkeypatch.setattr(fem_solver, "ground_series", uniform_excitation)
+    monkeypatch.setattr(fem.model, "_beam", cmass_beam)
     theirs = fem.solve(bridge, motion, switching="none", damping="none").frame
     for column in ("girder_y", "pier_top_y", "girder_z", "contact_force"):
         scale = np.max(np.abs(theirs[column]))

@@ -37,3 +37,41 @@ def test_bad_mesh_is_named(baseline):
         fem.periods(baseline, "horizontal", "contact", 1, elements_per_span=1)
     with pytest.raises(ValueError, match="Mesh.mass"):
         fem.periods(baseline, "horizontal", "contact", 1, mass="heavy")
+
+
+def _element_matrices(add_element) -> tuple[np.ndarray, np.ndarray]:
+    """Mass and stiffness [SI] of one free, inclined 3D beam element built by add_element()."""
+    import openseespy.opensees as ops
+    matrices = []
+    for factors in ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0)):       # GimmeMCK: M, then K
+        ops.wipe()
+        ops.model("basic", "-ndm", 3, "-ndf", 6)
+        ops.node(1, 0.0, 0.0, 0.0)
+        ops.node(2, 1.5, 0.7, -2.0)
+        ops.geomTransf("Linear", 1, 0.3, 1.0, 0.2)
+        add_element()
+        ops.constraints("Plain")
+        ops.numberer("Plain")
+        ops.system("FullGeneral")
+        ops.algorithm("Linear")
+        ops.integrator("GimmeMCK", *factors)
+        ops.analysis("Transient")
+        ops.analyze(1, 0.0)
+        matrices.append(np.array(ops.printA("-ret")).reshape(12, 12))
+    ops.wipe()
+    return matrices[0], matrices[1]
+
+
+def test_mass_carrier_gives_the_cmass_element_matrices_to_round_off():
+    # fem.model._beam puts the consistent mass on a twin element (formed once, not at
+    # every step): mass and stiffness must be elasticBeamColumn -cMass's, in every direction
+    # (an inclined element with all 12 degrees of freedom free, torsion included)
+    import openseespy.opensees as ops
+    from fem.model import Mesh, _beam
+    section = (2.3, 3.1e10, 1.3e10, 0.9, 0.4, 0.7, 1)
+    rho = 7.9e3
+    mass_ref, stiff_ref = _element_matrices(lambda: ops.element(
+        "elasticBeamColumn", 1, 1, 2, *section, "-mass", rho, "-cMass"))
+    mass, stiff = _element_matrices(lambda: _beam(Mesh(), 1, 1, 2, *section, rho))
+    np.testing.assert_allclose(mass, mass_ref, rtol=0, atol=1e-12 * np.abs(mass_ref).max())
+    np.testing.assert_allclose(stiff, stiff_ref, rtol=0, atol=1e-9 * np.abs(stiff_ref).max())
