@@ -130,6 +130,7 @@ def export_script(bridge, motion, path, **options) -> Path:
         "# ---- the workbench's stepping (fem.stepping, fem.eigen's mode table) ----",
         constants, "",
         "DOF = " + repr(eigen.DOF), "",
+        inspect.getsource(eigen.free_dofs), "",
         inspect.getsource(eigen.eigen_analysis), "",
         inspect.getsource(eigen.mode_table), "",
         inspect.getsource(eigen.damped_modes), "",

@@ -75,3 +75,36 @@ def test_mass_carrier_gives_the_cmass_element_matrices_to_round_off():
     mass, stiff = _element_matrices(lambda: _beam(Mesh(), 1, 1, 2, *section, rho))
     np.testing.assert_allclose(mass, mass_ref, rtol=0, atol=1e-12 * np.abs(mass_ref).max())
     np.testing.assert_allclose(stiff, stiff_ref, rtol=0, atol=1e-9 * np.abs(stiff_ref).max())
+
+
+def test_damped_modes_are_mass_normalised(baseline):
+    # ops.modalDamping applies 2 zeta omega (phi^T M v) M phi, exact only for phi^T M phi = 1:
+    # LAPACK's dense solver returned vectors normalised to 2e-4 .. 1.5 % only (a damping
+    # off by as much), the ARPACK ones that fem.eigen.eigen_analysis uses are exact
+    import openseespy.opensees as ops
+    from fem.eigen import eigen_analysis
+    from fem.model import Mesh, build
+    build(baseline, Mesh(), bearing=True)
+    ops.constraints("Plain")
+    ops.numberer("Plain")
+    ops.system("FullGeneral")
+    ops.algorithm("Linear")
+    ops.integrator("GimmeMCK", 1.0, 0.0, 0.0)
+    ops.analysis("Transient")
+    ops.analyze(1, 0.0)
+    n = ops.systemSize()
+    mass = np.array(ops.printA("-ret")).reshape(n, n)
+    dofs = {node: ops.nodeDOFs(node) for node in ops.getNodeTags()}
+    ops.wipeAnalysis()
+    count = 40
+    eigen_analysis(build(baseline, Mesh(), bearing=True), count)
+    norms = []
+    for k in range(1, count + 1):
+        phi = np.zeros(n)
+        for node, eqs in dofs.items():
+            for value, eq in zip(ops.nodeEigenvector(node, k), eqs):
+                if eq >= 0:
+                    phi[eq] = value
+        norms.append(phi @ mass @ phi)
+    ops.wipe()
+    np.testing.assert_allclose(norms, 1.0, rtol=1e-9)
