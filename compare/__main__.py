@@ -48,15 +48,15 @@ def cmd_verify(args) -> int:
     found = _bridge_file(args)
     bridge = found.bridge if found else Bridge.baseline(args.variant)
     if found:
-        if args.convergence == "all":
-            raise ValueError("--convergence all is for the baseline's page; a bridge file's "
+        if args.convergence is not None:
+            raise ValueError("--convergence is for the baseline's page; a bridge file's "
                              "[verify] table says what its page runs (README)")
         plan = VerifyPlan.for_bridge(bridge, found.verify, where=f"{args.bridge}: [verify]",
                                      folder=found.path.parent)
     else:
-        plan = VerifyPlan.baseline(args.convergence)
-        if args.convergence == "all":
-            command += " --convergence all"
+        plan = VerifyPlan.baseline(args.convergence or "all")
+        if args.convergence == "fixed":
+            command += " --convergence fixed"
     result = verify.run(bridge, plan, progress=not args.quiet, exact_pct=args.exact,
                         acceptable_pct=args.acceptable, cache=_response_cache(args),
                         command=command, out=Path(args.out) if args.out else None)
@@ -240,9 +240,9 @@ def _add_verify(sub) -> None:
     p.add_argument("--out", default=None, metavar="DIR",
                    help="where to write the page (default reports/, or reports/<bridge name>/ "
                    "with --bridge)")
-    p.add_argument("--convergence", choices=("fixed", "all"), default="fixed",
-                   help="convergence study for the V/H = 0.65 rows (default) or for every "
-                   "gated row (about four times the OpenSees work of the default verify)")
+    p.add_argument("--convergence", choices=("fixed", "all"), default=None,
+                   help="convergence study for every gated row (all, the default) or for the "
+                   "V/H = 0.65 rows only (fixed: about half the OpenSees work)")
     p.set_defaults(func=cmd_verify)
 
 

@@ -9,6 +9,11 @@ shifts the landings), no order exists and the uncertainty is F_s times half thei
 `gates.CONVERGED_SHARE` of the "exact" level. Analytic: 5, 10, 20 modes per state; its
 time integration is exact, so modes are its only discretisation.
 
+For the step study each row also says how the switching instants before its peak (in the
+finest run) converge: their median observed order and their largest shift at the default
+step (`metrics.event_convergence`), which tells a peak limited by the sequence's
+sensitivity (instants at order 2, the peak not) from unresolved landings.
+
 Each row then says which error source dominates: the estimated numerical errors of the
 default runs (FE step, FE mesh, analytic modes) against the observed difference between
 the solvers. When the difference is larger than all of them together, the remainder is a
@@ -16,6 +21,7 @@ difference of the models, not of their discretisations.
 """
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 
 from bridge import Bridge
@@ -56,7 +62,11 @@ def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFram
     rows = []
     for period in study.periods:
         for column, label in QUANTITIES.items():
-            step = [results[(study.name, "step", h, period)].peak(column) for h in STEPS_S]
+            runs = [results[(study.name, "step", h, period)] for h in STEPS_S]
+            step = [r.peak(column) for r in runs]
+            peak_time = float(runs[0].time[np.argmax(np.abs(runs[0].frame[column].to_numpy()))])
+            event_order, event_shift, events = metrics.event_convergence(
+                *([e.time for e in r.events] for r in runs), until=peak_time)
             mesh = [results[(study.name, "mesh", m, period)].peak(column) for m, _ in MESHES]
             modes = [results[(study.name, "modes", n, period)].peak(column) for n in MODES]
             p_step = metrics.observed_order(*step, ratio=2.0)
@@ -86,6 +96,8 @@ def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFram
                 **{f"fe_mesh_{m}_mm": 1e3 * v for (m, _), v in zip(MESHES, mesh)},
                 "fe_mesh_order": p_mesh, "fe_mesh_convergence": kind_mesh,
                 "fe_mesh_error_pct": 100.0 * err_mesh,
+                "fe_peak_time_s": peak_time, "fe_events_before_peak": events,
+                "fe_event_order": event_order, "fe_event_shift_s": event_shift,
                 "converged": not unconverged,
                 "not_converged_because": "; ".join(unconverged),
                 **{f"analytic_{n}_modes_mm": 1e3 * v for n, v in zip(MODES, modes)},

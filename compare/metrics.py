@@ -114,6 +114,24 @@ def oscillatory_uncertainty(values, reference: float, safety: float = 1.25) -> f
     return safety * 0.5 * (max(values) - min(values)) / abs(reference)
 
 
+def event_convergence(fine: list[float], medium: list[float], coarse: list[float],
+                      until: float) -> tuple[float, float, int]:
+    """How the switching instants [s] of three runs refined by a ratio of 2 converge, over
+    the events of the finest run up to `until` [s]: (the median observed order of the
+    event times, the largest shift between the two coarsest runs [s], the number of
+    events). The order is NaN where the runs do not have the same number of events up
+    there, or no event moves."""
+    n = sum(1 for t in fine if t <= until)
+    if n == 0 or min(len(medium), len(coarse)) < n:
+        return float("nan"), float("nan"), n
+    e21 = np.abs(np.subtract(medium[:n], fine[:n]))
+    e32 = np.abs(np.subtract(coarse[:n], medium[:n]))
+    moved = (e21 > 0.0) & (e32 > 0.0)
+    order = float(np.median(np.log2(e32[moved] / e21[moved]))) if moved.any() \
+        else float("nan")
+    return order, float(np.max(e32)), n
+
+
 def _order_or_theoretical(order: float) -> float:
     """The observed order, or 2 (Newmark, Hermite elements) where it is not defined."""
     return order if math.isfinite(order) and order > 0 else 2.0

@@ -46,8 +46,9 @@ class VerifyPlan:
     notes: tuple = field(default=())
 
     @classmethod
-    def baseline(cls, convergence: str = "fixed") -> "VerifyPlan":
-        """The paper's page; `convergence` "all" studies every gated row."""
+    def baseline(cls, convergence: str = "all") -> "VerifyPlan":
+        """The paper's page; `convergence` "all" studies every gated row, "fixed" the
+        V/H = 0.65 rows only."""
         checks.choice("VerifyPlan", "convergence", convergence, ("fixed", "all"))
         return cls("baseline", converge=table1.GATED if convergence == "all"
                    else (table1.FIXED,))

@@ -502,8 +502,8 @@ def convergence_summary(conv: pd.DataFrame) -> list[str]:
 
 
 def _unconverged(r) -> str:
-    """Why one convergence row (a Series) is not converged, and what it means for its
-    verdict."""
+    """Why one convergence row (a Series) is not converged, what it means for its verdict,
+    and what its switching instants say about the cause."""
     steps = [c for c in CONV_COLUMNS if c.startswith("fe_step_") and c.endswith("_mm")]
     values = " / ".join(f"{r[c]:.3f}" for c in steps)
     text = (f"{r.study} {r.quantity} at T = {r.period_s:g} s ({r.not_converged_because}; "
@@ -515,6 +515,14 @@ def _unconverged(r) -> str:
     if abs(r.difference_pct) < max(r.fe_step_gci_pct, r.fe_mesh_error_pct):
         text += (f", so its {r.difference_pct:+.2f} % difference between the solvers is within "
                  "OpenSees' own discretisation error")
+    if r.fe_events_before_peak and math.isfinite(r.fe_event_order):
+        text += (f"; its peak, at {r.fe_peak_time_s:.2f} s, comes after "
+                 f"{r.fe_events_before_peak} switches whose instants converge at order "
+                 f"{r.fe_event_order:.1f} (median) and move by up to "
+                 f"{r.fe_event_shift_s:.1e} s at the default step")
+        if 1.5 <= r.fe_event_order <= 2.5:
+            text += (": the landings are resolved, and the peak follows the accumulated "
+                     "shift of the sequence, which no fixed order governs")
     return text
 
 

@@ -91,3 +91,15 @@ def test_agreement_horizon_on_constructed_event_lists():
     assert metrics.agreement_horizon(a, fewer, 1e-3) == 0.9
     assert metrics.agreement_horizon(a, other, 1e-3) == 0.45
     assert metrics.agreement_horizon(a, response(), 1e-3) == 0.4
+
+
+def test_event_convergence_reads_the_order_of_the_switching_instants():
+    exact = np.array([0.2, 0.5, 0.9, 1.4])
+    # errors proportional to h^2 (h = 1, 2, 4 units): the instants converge at order 2
+    runs = [list(exact + 1e-6 * h**2 * np.array([1.0, -2.0, 0.5, 3.0])) for h in (1, 2, 4)]
+    order, shift, n = metrics.event_convergence(*runs, until=1.0)
+    assert n == 3 and order == pytest.approx(2.0, abs=1e-6)
+    assert shift == pytest.approx(1e-6 * (16 - 4) * 2.0)
+    # a run with fewer events up there has no order
+    order, _, n = metrics.event_convergence(runs[0], runs[1][:2], runs[2], until=1.0)
+    assert n == 3 and np.isnan(order)

@@ -107,3 +107,19 @@ def test_sensitivity_is_the_smallest_change_that_moves_the_events():
     assert demands.sensitivity(2.0, an, twins, 1e-3) == 1e-4
     assert demands.sensitivity(1.0, an, twins, 1e-3) == 1e-2
     assert np.isnan(demands.sensitivity(0.5, an, twins, 1e-3))
+
+
+def test_an_unconverged_row_says_what_its_switching_instants_show():
+    from compare.report import _unconverged
+    row = pd.Series({"study": "dynamic", "quantity": "bearing", "period_s": 0.2,
+                     "not_converged_because": "step 0.69 %", "fe_step_6.25e-05_mm": 51.923,
+                     "fe_step_0.000125_mm": 51.851, "fe_step_0.00025_mm": 51.706,
+                     "fe_step_order": 1.02, "fe_step_gci_pct": 0.69, "fe_mesh_error_pct": 0.1,
+                     "difference_pct": -0.2, "fe_peak_time_s": 2.12,
+                     "fe_events_before_peak": 39, "fe_event_order": 1.9,
+                     "fe_event_shift_s": 2.7e-4})
+    text = _unconverged(row)
+    assert "observed order 1.02" in text and "within OpenSees' own" in text
+    assert "after 39 switches" in text and "the landings are resolved" in text
+    unresolved = _unconverged(row.copy().replace({1.9: 1.0}))
+    assert "order 1.0 (median)" in unresolved and "resolved" not in unresolved
