@@ -19,12 +19,15 @@ import numpy as np
 
 from bridge.contract import Event
 
+from . import horizontal_kernel
 from .basis import coupled_modes, project, trial_space
 from .driver import Switch, drive
 from .events import Watch, scan_step
 from .pieces import motion_segments
 from .propagate import ModalSystem
 
+SNAPSHOT_VALUES = ("girder_u", "girder_v", "pier_top_u", "pier_top_v", "kinetic_J",
+                   "beam_strain_J", "bearing_strain_J")
 OUTPUTS = ("girder_y", "pier_top_y", "pier_base_moment", "bearing_force_y", "energy",
            "shear_key_force")
 
@@ -108,35 +111,40 @@ class HorizontalSystem:
     def scan_step(self, state: HorizontalState) -> float:
         return scan_step(self.modes(state), self.t_out)
 
-    def energy(self, state: HorizontalState, q, qd):
+    def energy(self, state: HorizontalState, q, qd, offset=None):
         """Kinetic, beam strain and spring (bearing + key) strain energy [J] of modal states
-        q, qd (one or many rows)."""
+        q, qd (one or many rows); `offset` [m], one per row, in place of state.offset."""
         m = self.modes(state)
+        offset = state.offset if offset is None else offset
         kinetic = 0.5 * np.sum(qd**2, axis=-1)
         strain = 0.5 * np.sum(m.omega**2 * q**2, axis=-1)
         b = q @ m.bearing
         # the state's stiffness holds K b^2 / 2 about b = 0; each spring's own energy is
         # measured from its offset
         beam = strain - 0.5 * m.coupling * b**2
-        springs = 0.5 * self.kh * state.engaged * (b - state.offset) ** 2 \
+        springs = 0.5 * self.kh * state.engaged * (b - offset) ** 2 \
             + 0.5 * self.kp * (state.key != 0) * (b - state.key * self.gap) ** 2
         return kinetic, beam, springs
 
     def record(self, state: HorizontalState):
+        """record(mask, q, qd, offset=None): the outputs at the output times `mask` of rows in
+        `state`; `offset` [m], one per row, in place of state.offset (the compiled loop
+        records the intervals of one kind of state at once, `analytic.horizontal_kernel`)."""
         m, out = self.modes(state), self.out
         dashpot = self.dashpot if (state.engaged and self.damping == "dashpot") else 0.0
 
-        def record(mask, q, qd):
+        def record(mask, q, qd, offset=None):
+            offset = state.offset if offset is None else offset
             b = q @ m.bearing
             out["girder_y"][mask] = q @ m.fields.girder_mid
             out["pier_top_y"][mask] = q @ m.fields.pier_top
             out["pier_base_moment"][mask] = q @ m.fields.pier_base
-            spring = self.kh * (b - state.offset) if state.engaged else 0.0
+            spring = self.kh * (b - offset) if state.engaged else 0.0
             out["bearing_force_y"][mask] = spring + (dashpot * (qd @ m.bearing) if dashpot
                                                      else 0.0)
             out["shear_key_force"][mask] = self.kp * (state.key * b - self.gap) \
                 if state.key else 0.0
-            out["energy"][mask] = sum(self.energy(state, q, qd))
+            out["energy"][mask] = sum(self.energy(state, q, qd, offset))
             self.coupling[mask] = "coupled" if state.engaged else "decoupled"
         return record
 
@@ -163,13 +171,25 @@ class HorizontalSystem:
 
     def snapshot(self, state: HorizontalState, q, qd) -> dict:
         """The fields and energies at a switch (for `Response.meta["horizontal_switches"]`)."""
-        f = self.modes(state).fields
-        kinetic, beam, springs = self.energy(state, q, qd)
-        return {"state": "contact" if state.engaged else "separated", "key": state.key,
-                "girder_u": float(q @ f.girder_mid), "girder_v": float(qd @ f.girder_mid),
-                "pier_top_u": float(q @ f.pier_top), "pier_top_v": float(qd @ f.pier_top),
-                "kinetic_J": float(kinetic), "beam_strain_J": float(beam),
-                "bearing_strain_J": float(springs)}
+        return self.snapshots([state], q[None, :], qd[None, :])[0]
+
+    def snapshots(self, states: list[HorizontalState], q, qd) -> list[dict]:
+        """`snapshot` of many switches at once: states (n,) and their rows q, qd (n, r),
+        evaluated per kind of state in one product each."""
+        out = [None] * len(states)
+        for kind in {(s.engaged, s.key) for s in states}:
+            rows = [i for i, s in enumerate(states) if (s.engaged, s.key) == kind]
+            state = HorizontalState(*kind)
+            f = self.modes(state).fields
+            qk, qdk = q[rows], qd[rows]
+            kinetic, beam, springs = self.energy(
+                state, qk, qdk, np.array([states[i].offset for i in rows]))
+            values = np.stack([qk @ f.girder_mid, qdk @ f.girder_mid, qk @ f.pier_top,
+                               qdk @ f.pier_top, kinetic, beam, springs], axis=1)
+            for i, row in zip(rows, values.tolist()):
+                out[i] = {"state": "contact" if kind[0] else "separated", "key": kind[1],
+                          **dict(zip(SNAPSHOT_VALUES, row))}
+        return out
 
 
 def coupling_schedule(vertical_intervals, switching: str, t_end: float):
@@ -204,7 +224,25 @@ def solve_horizontal(bridge, motion, n_modes: int, damping: str, dashpot: float,
                              "after": model.snapshot(switch.after, switch.q_after,
                                                      switch.qd_after)})
 
-    _, events = drive(model, start, np.zeros(r), np.zeros(r), 0.0, t_end,
-                      motion_segments(motion, "horizontal"), t_out, schedule,
-                      observers=(snapshots,))
-    return model.out, model.coupling, switches, events
+    segments = motion_segments(motion, "horizontal")
+    compiled = horizontal_kernel.drive(model, segments, engaged, schedule, t_end, t_out)
+    if compiled is None:
+        _, events = drive(model, start, np.zeros(r), np.zeros(r), 0.0, t_end, segments, t_out,
+                          schedule, observers=(snapshots,))
+        return model.out, model.coupling, switches, events
+    Q, QD, engaged_out, offset_out, moves = compiled
+    for on in (False, True):
+        mask = engaged_out == on
+        if np.any(mask):
+            model.record(HorizontalState(on))(mask, Q[mask], QD[mask], offset_out[mask])
+    states = [start]
+    for (_, on), (_, _, _, q_new, _) in zip(schedule, moves):
+        offset = float(q_new @ model.modes(HorizontalState(on)).bearing) if on else 0.0
+        states.append(HorizontalState(on, 0, offset))
+    if moves:
+        _, q, qd, q_new, qd_new = (np.array(part) for part in zip(*moves))
+        before = model.snapshots(states[:-1], q, qd)
+        after = model.snapshots(states[1:], q_new, qd_new)
+        switches = [{"time": float(t), "before": b, "after": a}
+                    for (t, *_), b, a in zip(moves, before, after)]
+    return model.out, model.coupling, switches, []

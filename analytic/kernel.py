@@ -8,7 +8,8 @@ multiplication each (re-anchored by a direct exp every `REANCHOR` points, which 
 their round-off near 1e-15); roots are polished on direct evaluations to about 1e-13 s.
 The numpy functions of `analytic.events` are the reference it is tested against
 (`tests/test_expsum.py`); `USE_COMPILED` (False without numba, or with BRIDGE_NUMBA=0 in
-the environment) says which one the solver runs.
+the environment) says which one the solver runs, for this search and for the compiled
+drivers built on it (`analytic.vertical_kernel`, `analytic.horizontal_kernel`).
 """
 from __future__ import annotations
 

@@ -17,7 +17,8 @@ import numpy as np
 from bridge.contract import Event
 
 from .basis import project, state_modes, trial_space
-from .driver import drive
+from . import vertical_kernel
+from .driver import MAX_EVENTS_PER_SECOND, check_budget, drive
 from .events import Watch, scan_step
 from .pieces import motion_segments
 from .propagate import ModalSystem
@@ -134,8 +135,22 @@ def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching
     model = VerticalSystem(bridge, n_modes, damping_ratio, switching, t_out)
     segments = motion_segments(motion, "vertical")
     q0 = model.q_static
-    intervals, events = drive(model, "contact", q0, np.zeros_like(q0), 0.0, float(t_out[-1]),
-                              segments, t_out)
+    t_end = float(t_out[-1])
+    for state in STATES:
+        check_budget(model, state, 0.0, t_end, 0)
+    compiled = vertical_kernel.drive(model, segments, q0, t_end, t_out,
+                                     int(MAX_EVENTS_PER_SECOND * max(t_end, 1.0)))
+    if compiled is None:
+        intervals, events = drive(model, "contact", q0, np.zeros_like(q0), 0.0, t_end,
+                                  segments, t_out)
+    else:
+        intervals, switches, Q, QD, state_index = compiled
+        for index, state in enumerate(STATES):
+            mask = state_index == index
+            if np.any(mask):
+                model.record(state)(mask, Q[mask], QD[mask])
+        events = [Event("separation" if before == "contact" else "recontact", t,
+                        residual_m=gap, rate_m_s=rate) for t, before, gap, rate in switches]
     return VerticalResult(intervals, events, model.out["girder_z"], model.out["pier_top_z"],
                           model.out["contact_force"], model.state_column, model.static_force,
                           model.out["energy"], model.out["damping_power"])

@@ -77,15 +77,32 @@ def test_grid_ends_exactly_at_the_span():
     (GroundMotion.harmonic(0.2, vh=0.65), {}),
     (GroundMotion.harmonic(0.2, vh=1.5, t_end=1.5), {"shear_keys": True}),
     (GroundMotion.pulse(0.25, 0.25), {}),
-], ids=["harmonic", "keys", "record"])
+    (GroundMotion.harmonic(0.3, vh=1.0), {"damping": "dashpot"}),
+    (GroundMotion.harmonic(0.2, vh="dynamic"), {"switching": "paper"}),
+    (GroundMotion.harmonic(0.2, vh=1.0, t_end=2.0), {"vertical_damping": 0.02}),
+], ids=["harmonic", "keys", "record", "dashpot", "paper", "vertical-damping"])
 def test_whole_solves_agree_compiled_and_numpy(monkeypatch, motion, options):
+    """The compiled search and drivers (analytic.kernel, .vertical_kernel,
+    .horizontal_kernel) against the numpy driver and search, whole solves."""
     bridge = Bridge.baseline()
+    if "vertical_damping" in options:
+        bridge = bridge.replace(vertical_damping_ratio=options.pop("vertical_damping"))
     compiled = analytic.solve(bridge, motion, **options)
     monkeypatch.setattr(kernel, "USE_COMPILED", False)
     plain = analytic.solve(bridge, motion, **options)
     a, b = compiled.events, plain.events
     assert [e.label for e in a] == [e.label for e in b] and len(a) > 0
     assert max(abs(x.time - y.time) for x, y in zip(a, b)) <= 1e-12
-    for column in ("girder_y", "contact_force", "pier_base_moment"):
+    for column in ("girder_y", "contact_force", "pier_base_moment", "bearing_force_y",
+                   "pier_top_z"):
         x, y = compiled.frame[column].to_numpy(), plain.frame[column].to_numpy()
         assert np.max(np.abs(x - y)) <= 1e-9 * np.max(np.abs(x))
+    # the fields and energies on both sides of every coupling switch
+    sa, sb = compiled.meta["horizontal_switches"], plain.meta["horizontal_switches"]
+    assert len(sa) == len(sb)
+    for side in ("before", "after"):
+        assert [s[side]["state"] for s in sa] == [s[side]["state"] for s in sb]
+        for name in ("girder_u", "pier_top_v", "kinetic_J", "bearing_strain_J"):
+            x = np.array([s[side][name] for s in sa])
+            y = np.array([s[side][name] for s in sb])
+            assert np.max(np.abs(x - y), initial=0.0) <= 1e-9 * np.max(np.abs(y), initial=1.0)

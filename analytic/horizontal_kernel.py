@@ -1,0 +1,129 @@
+"""The horizontal problem without shear keys (paper Eq 8-13, 27-28) in one compiled loop.
+
+Without keys nothing is watched: the bearing's coupling follows the vertical contact
+history (`analytic.horizontal.coupling_schedule`), so the state intervals are known in
+advance and each is a propagation to its output times and a projection at its end.
+`analytic.driver.drive` with `analytic.horizontal.HorizontalSystem` is the reference; this
+loop runs the same steps over arrays prepared once per solve (`analytic.modal_kernel`):
+the two kinds of state (bearing engaged or not), their particular solutions without the
+bearing's constant load, and that load per unit offset, which enters them linearly (an
+engaged bearing pulls back from the deformation at which it re-engaged,
+`HorizontalSystem.system`). It returns the modal coordinates at the output times, the
+kind and offset there, and the fields on both sides of every switch.
+
+Runs with shear keys (watched impacts), on records or near a resonance go through the
+numpy driver, as does every run without numba (`prepare` returns None).
+tests/test_expsum.py holds the two to 1e-9 of the peaks (whole solves).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import kernel, modal_kernel
+
+
+def scheduled_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, unit, proj,
+                   bearing, engaged, kind0, sched_t, sched_kind, q0, t_end, t_out, Q, QD,
+                   kind_out, offset_out, snap):
+    """`analytic.driver.drive` over the scheduled switches (times sched_t [s], to kinds
+    sched_kind) from kind0 with (q0, 0) at t = 0 to t_end [s]. Per kind s: lam[s] (m,),
+    Vh[s] (2r, m), Vinv[s] (2r, 2r), the unloaded particular parts steady[s, p], ramp[s, p]
+    (m,), d[s, p] (J, m) per piece p (breaks, seg_t0, mu, nterms as in
+    `modal_kernel.coefficients`), unit[s] (m,) the modal constant load per metre of offset
+    (first of each pair of V^-1 [0, K_h b]), proj[s, s'] (r, r), bearing[s] (r,),
+    engaged[s]. Fills Q, QD (nt, r), kind_out and offset_out [m] at the output times and
+    snap (n, 4, r): q, q' before and after each switch."""
+    r = q0.size
+    m = lam.shape[1]
+    J = mu.shape[1]
+    x = np.zeros(2 * r)
+    x[:r] = q0
+    z = np.empty(m, dtype=np.complex128)
+    free = np.empty(m, dtype=np.complex128)
+    loaded = np.empty(m, dtype=np.complex128)
+    steady_s = np.empty(m, dtype=np.complex128)
+    d_s = np.empty((J, m), dtype=np.complex128)
+    s, t, offset, oi = kind0, 0.0, 0.0, 0
+    ns = sched_t.size
+    for i in range(ns + 1):
+        tb = sched_t[i] if i < ns else t_end
+        modal_kernel.from_fields(Vinv[s], x, z)
+        k0 = modal_kernel.piece_of(breaks, t)
+        k = k0
+        while True:
+            t0 = t if k == k0 else breaks[k]
+            t1 = min(breaks[k + 1], tb) if k + 2 < breaks.size else tb
+            # the constant load K_h offset b_k: -g0 / lam more in the steady part
+            for c in range(m):
+                loaded[c] = steady[s, k, c] - offset * unit[s, c] / lam[s, c]
+            modal_kernel.start(lam[s], z, loaded, ramp[s, k], d[s, k], mu[k], nterms[k],
+                               t0 - seg_t0[k], free, steady_s, d_s)
+            lo, oi = modal_kernel.output_range(t_out, oi, t0, t1, i == ns and t1 == tb)
+            if oi > lo:
+                modal_kernel.outputs(lam[s], free, steady_s, ramp[s, k], d_s, mu[k], nterms[k],
+                                     t0, t_out, lo, oi, Vh[s], Q, QD)
+                kind_out[lo:oi] = s
+                offset_out[lo:oi] = offset
+            modal_kernel.evaluate(lam[s], free, steady_s, ramp[s, k], d_s, mu[k], nterms[k],
+                                  t1 - t0, z)
+            if t1 >= tb:
+                break
+            k += 1
+        modal_kernel.fields(Vh[s], z, x)
+        if i == ns:
+            break
+        new = sched_kind[i]
+        y = np.zeros(2 * r)
+        for a in range(r):
+            for b in range(r):
+                y[a] += proj[s, new, a, b] * x[b]
+                y[r + a] += proj[s, new, a, b] * x[r + b]
+        offset = 0.0
+        if engaged[new]:
+            for a in range(r):
+                offset += y[a] * bearing[new, a]
+        for c in range(r):
+            snap[i, 0, c], snap[i, 1, c] = x[c], x[r + c]
+            snap[i, 2, c], snap[i, 3, c] = y[c], y[r + c]
+        x = y
+        s = new
+        t = tb
+
+
+_LOOP = modal_kernel.jit(scheduled_loop) if kernel.USE_COMPILED else None
+
+
+def drive(model, segments, engaged0: bool, schedule, t_end: float, t_out: np.ndarray):
+    """Run the loop for `model` (a `HorizontalSystem` without keys): (Q, QD, engaged and
+    offset [m] at each output time, [(time, q, q', q_new, q'_new)] at each switch), or
+    None where it does not apply (see the module docstring)."""
+    from .horizontal import HorizontalState
+    if _LOOP is None or not kernel.USE_COMPILED or model.shear_keys:
+        return None
+    kinds = (HorizontalState(False), HorizontalState(True))
+    systems = [model.system(kind) for kind in kinds]       # unloaded: offset 0
+    parts = modal_kernel.coefficients(systems, segments, t_end)
+    if parts is None:
+        return None
+    modes = [model.modes(kind) for kind in kinds]
+    r = modes[0].omega.size
+    unit = np.stack([(system.Vinv @ np.concatenate([np.zeros(r), model.kh * md.bearing]))[0::2]
+                     * kind.engaged for system, md, kind in zip(systems, modes, kinds)])
+    proj = np.array([[target.rotation.T @ source.rotation for target in modes]
+                     for source in modes])
+    nt = t_out.size
+    Q, QD = np.full((nt, r), np.nan), np.full((nt, r), np.nan)
+    kind_out = np.full(nt, -1, dtype=np.int64)
+    offset_out = np.zeros(nt)
+    snap = np.empty((len(schedule), 4, r))
+    _LOOP(np.stack([system.lam[0::2] for system in systems]),
+          np.stack([system.V[:, 0::2] for system in systems]),
+          np.stack([system.Vinv for system in systems]), **parts, unit=unit, proj=proj,
+          bearing=np.stack([md.bearing for md in modes]),
+          engaged=np.array([False, True]), kind0=int(engaged0),
+          sched_t=np.array([t for t, _ in schedule], dtype=float),
+          sched_kind=np.array([int(on) for _, on in schedule], dtype=np.int64),
+          q0=np.zeros(r), t_end=float(t_end), t_out=t_out, Q=Q, QD=QD, kind_out=kind_out,
+          offset_out=offset_out, snap=snap)
+    switches = [(float(t), *snap[i]) for i, (t, _) in enumerate(schedule)]
+    return Q, QD, kind_out.astype(bool), offset_out, switches

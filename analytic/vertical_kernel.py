@@ -1,0 +1,199 @@
+"""The vertical switched system (paper Eq 1-2) driven in one compiled loop.
+
+`analytic.driver.drive` with `analytic.vertical.VerticalSystem` is the reference: per
+state interval it builds the watched gap as an `ExpSum`, scans it (`analytic.kernel`),
+propagates the modal state to the output times by particular solutions
+(`ModalSystem._propagate_particular`) and projects it at the switch (`basis.project`).
+Each step is a handful of small numpy calls, and their overhead, not the arithmetic, was
+the vertical solve's cost (about 300 us an interval). Here the same steps, in the same
+order and with the same grids, run as one numba loop over arrays prepared once per solve:
+the two states' eigenvalues and eigenvectors (the first of each conjugate pair), the
+particular-solution coefficients of every piece of the motion, the gap's observer and the
+projections between the states. It returns the modal coordinates at the output times;
+`analytic.vertical` forms the outputs from them, one matrix product per state.
+
+It covers the harmonic and pulse motions (closed-form pieces); a record (`LinearRun`), a
+resonance (no particular solution) or a system without conjugate pairs goes through the
+numpy driver, as does every run with numba absent or BRIDGE_NUMBA=0 (`prepare` returns
+None). tests/test_expsum.py holds the two to 1e-9 of the peaks and 1e-12 s (whole solves).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import kernel, modal_kernel
+
+#: status codes of `drive_loop`
+DONE, TOO_MANY_EVENTS = 0, 1
+
+
+def drive_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, W, sign, h_scan,
+               proj, bearing, watching, q0, t_end, t_out, Q, QD, state_out, ev_t, ev_res,
+               ev_rate, iv_t0, iv_t1, iv_state):
+    """`analytic.driver.drive` of the vertical system from contact at rest (q0, 0) at t = 0
+    to t_end [s]. Arrays per state s (0 contact, 1 separated): lam[s] (m,), Vh[s] (2r, m),
+    Vinv[s] (2r, 2r), steady[s, p], ramp[s, p] (m,) and d[s, p] (J, m) per piece p of the
+    motion (breaks (P + 1,), seg_t0 (P,) the start of each piece's segment, mu[p] (J,),
+    nterms[p]), W[s] (m, 2) the gap and its rate's half observer, sign[s] the watch's sign,
+    h_scan[s] its scan step [s], proj[s] (r, r) the projection into the other state,
+    bearing[s] (r,) the gap's modal coefficients. Fills Q, QD (nt, r) and state_out at the
+    output times, the events and the intervals; returns (events, intervals, status)."""
+    r = q0.size
+    m = lam.shape[1]
+    J = mu.shape[1]
+    K = m + J
+    x = np.zeros(2 * r)
+    x[:r] = q0
+    z = np.empty(m, dtype=np.complex128)
+    zp = np.empty(m, dtype=np.complex128)
+    free = np.empty(m, dtype=np.complex128)
+    steady_s = np.empty(m, dtype=np.complex128)
+    d_s = np.empty((J, m), dtype=np.complex128)
+    exps = np.empty(K, dtype=np.complex128)
+    coef = np.empty((1, K, 2), dtype=np.complex128)
+    const = np.empty((1, 2))
+    slope = np.empty((1, 2))
+    start = np.array([0.0, np.inf])
+    levels = np.zeros(1)
+    s, t, ne, ni, oi = 0, 0.0, 0, 0, 0
+    while t < t_end - 1e-12:
+        if ne >= ev_t.size:
+            return ne, ni, TOO_MANY_EVENTS
+        modal_kernel.from_fields(Vinv[s], x, z)
+        k0 = modal_kernel.piece_of(breaks, t)
+        # the first switch after t (analytic.events.find_crossing), piece by piece
+        hit, k = -1.0, k0
+        for i in range(m):
+            zp[i] = z[i]
+        while watching:
+            t0 = t if k == k0 else breaks[k]
+            t1 = min(breaks[k + 1], t_end)
+            span = t1 - t0
+            modal_kernel.start(lam[s], zp, steady[s, k], ramp[s, k], d[s, k], mu[k],
+                               nterms[k], t0 - seg_t0[k], free, steady_s, d_s)
+            for c in range(2):
+                acc_c, acc_s = 0.0, 0.0
+                for i in range(m):
+                    coef[0, i, c] = sign[s] * free[i] * W[s, i, c]
+                    acc_c += (steady_s[i] * W[s, i, c]).real
+                    acc_s += (ramp[s, k, i] * W[s, i, c]).real
+                for j in range(nterms[k]):
+                    acc = 0.0j
+                    for i in range(m):
+                        acc += d_s[j, i] * W[s, i, c]
+                    coef[0, m + j, c] = sign[s] * acc
+                for j in range(nterms[k], J):
+                    coef[0, m + j, c] = 0.0
+                const[0, c] = sign[s] * acc_c
+                slope[0, c] = sign[s] * acc_s
+            for i in range(m):
+                exps[i] = lam[s, i]
+            for j in range(J):
+                exps[m + j] = mu[k, j]
+            step = span / (max(2, int(math.ceil(span / h_scan[s])) + 1) - 1)
+            last = int(round(span / step))
+            tau, j = kernel._KERNEL(exps, start, coef, const, slope, levels, 1, step, span, 0,
+                                    last, k == k0)
+            if j >= 0:
+                hit = t0 + tau
+                break
+            if t1 >= t_end or k + 2 >= breaks.size:
+                break
+            modal_kernel.evaluate(lam[s], free, steady_s, ramp[s, k], d_s, mu[k], nterms[k],
+                                  span, zp)
+            k += 1
+        tb = hit if hit >= 0.0 else t_end
+        # propagate to the outputs in [t, tb) and to tb (analytic.pieces.advance)
+        k = k0
+        while True:
+            t0 = t if k == k0 else breaks[k]
+            t1 = min(breaks[k + 1], tb) if k + 2 < breaks.size else tb
+            modal_kernel.start(lam[s], z, steady[s, k], ramp[s, k], d[s, k], mu[k],
+                               nterms[k], t0 - seg_t0[k], free, steady_s, d_s)
+            lo, oi = modal_kernel.output_range(t_out, oi, t0, t1, hit < 0.0 and t1 == tb)
+            if oi > lo:
+                modal_kernel.outputs(lam[s], free, steady_s, ramp[s, k], d_s, mu[k], nterms[k],
+                                     t0, t_out, lo, oi, Vh[s], Q, QD)
+                state_out[lo:oi] = s
+            modal_kernel.evaluate(lam[s], free, steady_s, ramp[s, k], d_s, mu[k], nterms[k],
+                                  t1 - t0, z)
+            if t1 >= tb:
+                break
+            k += 1
+        modal_kernel.fields(Vh[s], z, x)
+        iv_t0[ni], iv_t1[ni], iv_state[ni] = t, tb, s
+        ni += 1
+        if hit < 0.0:
+            break
+        res, rate = 0.0, 0.0
+        for c in range(r):
+            res += x[c] * bearing[s, c]
+            rate += x[r + c] * bearing[s, c]
+        ev_t[ne], ev_res[ne], ev_rate[ne] = tb, res, rate
+        ne += 1
+        # project q and q' into the other state (basis.project, paper Eq 28)
+        y = np.zeros(2 * r)
+        for a in range(r):
+            for b in range(r):
+                y[a] += proj[s, a, b] * x[b]
+                y[r + a] += proj[s, a, b] * x[r + b]
+        x = y
+        s = 1 - s
+        t = tb
+    return ne, ni, DONE
+
+
+_LOOP = modal_kernel.jit(drive_loop) if kernel.USE_COMPILED else None
+
+
+def prepare(model, segments, t_end: float):
+    """The arrays of `drive_loop` for `model` (a `VerticalSystem`) on `segments`, or None
+    where the loop does not apply (see the module docstring)."""
+    states = ("contact", "separated")
+    if _LOOP is None or not kernel.USE_COMPILED or (model.watching and any(
+            w.level != 0.0 for s in states for w in model.watches(s))):
+        return None
+    systems = [model.system(s) for s in states]
+    parts = modal_kernel.coefficients(systems, segments, t_end)
+    if parts is None:
+        return None
+    modes = [model.modes[s] for s in states]
+    W = np.stack([system.half_observer(system.observer(md.bearing[:, None]))
+                  for system, md in zip(systems, modes)])
+    sign = np.array([model.watches(s)[0].sign if model.watching else 1.0 for s in states])
+    proj = np.stack([modes[1].rotation.T @ modes[0].rotation,
+                     modes[0].rotation.T @ modes[1].rotation])
+    return dict(lam=np.stack([system.lam[0::2] for system in systems]),
+                Vh=np.stack([system.V[:, 0::2] for system in systems]),
+                Vinv=np.stack([system.Vinv for system in systems]), **parts, W=W, sign=sign,
+                h_scan=np.array([model.scan_step(s) for s in states]), proj=proj,
+                bearing=np.stack([md.bearing for md in modes]),
+                watching=bool(model.watching))
+
+
+def drive(model, segments, q0: np.ndarray, t_end: float, t_out: np.ndarray, max_events: int):
+    """Run the compiled loop: (intervals [(t0, t1, state)], [(time, state before, gap,
+    rate)], Q, QD, state name per output time), or None where it does not apply or the
+    run has more than `max_events` switches (the numpy driver then runs and says why)."""
+    arrays = prepare(model, segments, t_end)
+    if arrays is None:
+        return None
+    r, nt = q0.size, t_out.size
+    Q, QD = np.full((nt, r), np.nan), np.full((nt, r), np.nan)
+    state_out = np.full(nt, -1, dtype=np.int64)
+    ev = [np.empty(max_events) for _ in range(3)]
+    iv_t0, iv_t1 = np.empty(max_events + 1), np.empty(max_events + 1)
+    iv_state = np.empty(max_events + 1, dtype=np.int64)
+    ne, ni, status = _LOOP(**arrays, q0=np.asarray(q0, dtype=float), t_end=float(t_end),
+                           t_out=t_out, Q=Q, QD=QD, state_out=state_out, ev_t=ev[0],
+                           ev_res=ev[1], ev_rate=ev[2], iv_t0=iv_t0, iv_t1=iv_t1,
+                           iv_state=iv_state)
+    if status != DONE:
+        return None
+    names = np.array(["contact", "separated"], dtype=object)
+    intervals = [(float(iv_t0[i]), float(iv_t1[i]), names[iv_state[i]]) for i in range(ni)]
+    events = [(float(ev[0][i]), intervals[i][2], float(ev[1][i]), float(ev[2][i]))
+              for i in range(ne)]
+    return intervals, events, Q, QD, state_out
