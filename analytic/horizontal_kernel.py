@@ -11,8 +11,9 @@ engaged bearing pulls back from the deformation at which it re-engaged,
 `HorizontalSystem.system`). It returns the modal coordinates at the output times, the
 kind and offset there, and the fields on both sides of every switch.
 
-Runs with shear keys (watched impacts), on records or near a resonance go through the
-numpy driver, as does every run without numba (`prepare` returns None).
+Runs with shear keys (watched impacts) or near a resonance go through the numpy driver,
+as does every run without numba (`drive` returns None); records run here, as in
+`analytic.vertical_kernel`.
 tests/test_expsum.py holds the two to 1e-9 of the peaks (whole solves).
 """
 from __future__ import annotations
@@ -22,14 +23,14 @@ import numpy as np
 from . import kernel, modal_kernel
 
 
-def scheduled_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, unit, proj,
-                   bearing, engaged, kind0, sched_t, sched_kind, q0, t_end, t_out, Q, QD,
-                   kind_out, offset_out, snap):
+def scheduled_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run,
+                   run_t0, run_h, A, S, D, unit, proj, bearing, engaged, kind0, sched_t,
+                   sched_kind, q0, t_end, t_out, Q, QD, kind_out, offset_out, snap):
     """`analytic.driver.drive` over the scheduled switches (times sched_t [s], to kinds
     sched_kind) from kind0 with (q0, 0) at t = 0 to t_end [s]. Per kind s: lam[s] (m,),
     Vh[s] (2r, m), Vinv[s] (2r, 2r), the unloaded particular parts steady[s, p], ramp[s, p]
-    (m,), d[s, p] (J, m) per piece p (breaks, seg_t0, mu, nterms as in
-    `modal_kernel.coefficients`), unit[s] (m,) the modal constant load per metre of offset
+    (m,), d[s, p] (J, m) per piece p (breaks .. D as in `modal_kernel.coefficients`, a
+    record's pieces among them), unit[s] (m,) the modal constant load per metre of offset
     (first of each pair of V^-1 [0, K_h b]), proj[s, s'] (r, r), bearing[s] (r,),
     engaged[s]. Fills Q, QD (nt, r), kind_out and offset_out [m] at the output times and
     snap (n, 4, r): q, q' before and after each switch."""
@@ -41,6 +42,7 @@ def scheduled_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, u
     z = np.empty(m, dtype=np.complex128)
     free = np.empty(m, dtype=np.complex128)
     loaded = np.empty(m, dtype=np.complex128)
+    const = np.empty(m, dtype=np.complex128)
     steady_s = np.empty(m, dtype=np.complex128)
     d_s = np.empty((J, m), dtype=np.complex128)
     s, t, offset, oi = kind0, 0.0, 0.0, 0
@@ -55,17 +57,27 @@ def scheduled_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, u
             t1 = min(breaks[k + 1], tb) if k + 2 < breaks.size else tb
             # the constant load K_h offset b_k: -g0 / lam more in the steady part
             for c in range(m):
-                loaded[c] = steady[s, k, c] - offset * unit[s, c] / lam[s, c]
-            modal_kernel.start(lam[s], z, loaded, ramp[s, k], d[s, k], mu[k], nterms[k],
-                               t0 - seg_t0[k], free, steady_s, d_s)
+                const[c] = -offset * unit[s, c] / lam[s, c]
+                loaded[c] = steady[s, k, c] + const[c]
             lo, oi = modal_kernel.output_range(t_out, oi, t0, t1, i == ns and t1 == tb)
-            if oi > lo:
-                modal_kernel.outputs(lam[s], free, steady_s, ramp[s, k], d_s, mu[k], nterms[k],
-                                     t0, t_out, lo, oi, Vh[s], Q, QD)
-                kind_out[lo:oi] = s
-                offset_out[lo:oi] = offset
-            modal_kernel.evaluate(lam[s], free, steady_s, ramp[s, k], d_s, mu[k], nterms[k],
-                                  t1 - t0, z)
+            kind_out[lo:oi] = s
+            offset_out[lo:oi] = offset
+            if is_run[k]:
+                modal_kernel.run_free(lam[s], A[s], S[s], D[s], run_t0, run_h, t0, z, const,
+                                      free)
+                if oi > lo:
+                    modal_kernel.run_outputs(lam[s], A[s], S[s], D[s], run_t0, run_h, t0,
+                                             free, const, t_out, lo, oi, Vh[s], Q, QD)
+                modal_kernel.run_state(lam[s], A[s], S[s], D[s], run_t0, run_h, t0, free,
+                                       const, t1, z)
+            else:
+                modal_kernel.start(lam[s], z, loaded, ramp[s, k], d[s, k], mu[k], nterms[k],
+                                   t0 - seg_t0[k], free, steady_s, d_s)
+                if oi > lo:
+                    modal_kernel.outputs(lam[s], free, steady_s, ramp[s, k], d_s, mu[k],
+                                         nterms[k], t0, t_out, lo, oi, Vh[s], Q, QD)
+                modal_kernel.evaluate(lam[s], free, steady_s, ramp[s, k], d_s, mu[k],
+                                      nterms[k], t1 - t0, z)
             if t1 >= tb:
                 break
             k += 1

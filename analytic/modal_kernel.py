@@ -10,10 +10,13 @@ particular solutions of every piece of the motion for the drivers' arrays.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import kernel
 from .pieces import pieces
+from .events import RECORD_STRETCH
 from .propagate import LinearRun
 
 
@@ -124,14 +127,132 @@ def piece_of(breaks, t):
     return k
 
 
+def segment_scan(lam, free, steady, ramp, d, mu, nterms, W, sign, step, span, first):
+    """`analytic.events.Watched.next_crossing` on a closed-form piece: the watched
+    function (W (m, 2) its and its rate's half observer, `sign`) as the ExpSum of
+    `ModalSystem.exponential_form` from the parts at its start (`start`), scanned by
+    `analytic.kernel`; (tau [s], 0) of the first switch, or (-1, -1)."""
+    m = lam.size
+    K = m + nterms
+    exps = np.empty(K, dtype=np.complex128)
+    coef = np.empty((1, K, 2), dtype=np.complex128)
+    const = np.empty((1, 2))
+    slope = np.empty((1, 2))
+    for c in range(2):
+        acc_c, acc_s = 0.0, 0.0
+        for i in range(m):
+            coef[0, i, c] = sign * free[i] * W[i, c]
+            acc_c += (steady[i] * W[i, c]).real
+            acc_s += (ramp[i] * W[i, c]).real
+        for j in range(nterms):
+            acc = 0.0j
+            for i in range(m):
+                acc += d[j, i] * W[i, c]
+            coef[0, m + j, c] = sign * acc
+        const[0, c] = sign * acc_c
+        slope[0, c] = sign * acc_s
+    for i in range(m):
+        exps[i] = lam[i]
+    for j in range(nterms):
+        exps[m + j] = mu[j]
+    last = int(round(span / step))
+    return kernel._KERNEL(exps, np.array([0.0, np.inf]), coef, const, slope, np.zeros(1), 1,
+                          step, span, 0, last, first)
+
+
+def run_sample(t, run_t0, run_h, K):
+    """`LinearRun.sample`: the record sample holding t [s]."""
+    k = int(math.floor((t - run_t0) / run_h + 1e-9))
+    return min(max(k, 0), K - 1)
+
+
+def run_state(lam, A, S, D, run_t0, run_h, t0, free, const, t, z):
+    """z(t) on a record (first of each pair) from the free vibration `free` at t0 [s]:
+    e^(lam (t - t0)) free + R(t) + const, R the ground's response from rest, on its sample
+    k written as e^(lam u) A_k + S_k + u D_k (u = t - t_k, `ModalSystem._record_parts`:
+    A = R - S, S and D the particular solution of the sample's linear piece), const =
+    -g0 / lam the constant load's steady state."""
+    k = run_sample(t, run_t0, run_h, A.shape[0])
+    u = t - (run_t0 + k * run_h)
+    for i in range(lam.size):
+        z[i] = (np.exp(lam[i] * (t - t0)) * free[i] + np.exp(lam[i] * u) * A[k, i] + S[k, i]
+                + u * D[k, i] + const[i])
+
+
+def run_free(lam, A, S, D, run_t0, run_h, t0, z0, const, free):
+    """The free vibration at t0 [s] of the state z0 there: z0 - R(t0) - const."""
+    run_state(lam, A, S, D, run_t0, run_h, t0, np.zeros(lam.size, dtype=np.complex128), const,
+              t0, free)
+    for i in range(lam.size):
+        free[i] = z0[i] - free[i]
+
+
+def run_outputs(lam, A, S, D, run_t0, run_h, t0, free, const, t_out, lo, hi, Vh, Q, QD):
+    """`outputs` on a record (`run_state` at each output time)."""
+    r = Q.shape[1]
+    z = np.empty(lam.size, dtype=np.complex128)
+    x = np.empty(2 * r)
+    for oi in range(lo, hi):
+        run_state(lam, A, S, D, run_t0, run_h, t0, free, const, t_out[oi], z)
+        fields(Vh, z, x)
+        for c in range(r):
+            Q[oi, c] = x[c]
+            QD[oi, c] = x[r + c]
+
+
+def run_scan(lam, A, S, D, run_t0, run_h, t0, free, const, W, sign, step, span, first):
+    """`analytic.events.Watched.next_crossing` on a record: the watched function (W (m, 2)
+    its and its rate's half observer, `sign`) as an ExpSum over the samples, formed a
+    stretch of `RECORD_STRETCH` scan points at a time, doubling while nothing is found
+    (`ModalSystem.run_form`); (tau [s], 0) of the first switch, or (-1, -1)."""
+    m = lam.size
+    last = int(round(span / step))
+    K = A.shape[0]
+    levels = np.zeros(1)
+    lo, stretch = 0, RECORD_STRETCH
+    while lo < last:
+        top = min(lo + stretch, last)
+        tau_lo = span if lo == last else lo * step
+        tau_hi = span if top == last else top * step
+        k_first = run_sample(t0 + tau_lo, run_t0, run_h, K)
+        k_last = run_sample(t0 + tau_hi, run_t0, run_h, K)
+        P = k_last - k_first + 1
+        start = np.empty(P + 1)
+        coef = np.empty((P, m, 2), dtype=np.complex128)
+        const_p = np.empty((P, 2))
+        slope = np.empty((P, 2))
+        for p in range(P):
+            k = k_first + p
+            t_k = run_t0 + k * run_h
+            start[p] = t_k - t0
+            for c in range(2):
+                acc_c, acc_s = 0.0, 0.0
+                for i in range(m):
+                    amplitude = np.exp(lam[i] * (t_k - t0)) * free[i] + A[k, i]
+                    coef[p, i, c] = sign * amplitude * W[i, c]
+                    acc_c += ((S[k, i] + const[i]) * W[i, c]).real
+                    acc_s += (D[k, i] * W[i, c]).real
+                const_p[p, c] = sign * acc_c
+                slope[p, c] = sign * acc_s
+        start[P] = run_t0 + k_last * run_h + run_h - t0
+        tau, j = kernel._KERNEL(lam, start, coef, const_p, slope, levels, 1, step, span, lo,
+                                top, first and lo == 0)
+        if j >= 0:
+            return tau, j
+        lo, stretch = top, 2 * stretch
+    return -1.0, -1
+
+
 def coefficients(systems, segments, t_end: float):
     """The pieces of the motion over [0, t_end] [s] and, per system and piece, the
     particular solution's parts (first of each pair), as arrays: breaks (P + 1,), seg_t0
     (P,) the start of each piece's segment [s], steady and ramp (S, P, m), d (S, P, J, m),
-    mu (P, J), nterms (P,); None if a piece is a record run or near a resonance (no
-    particular solution), or a system is not paired."""
-    if any(isinstance(seg, LinearRun) for seg in segments) \
-            or not all(system.paired for system in systems):
+    mu (P, J), nterms (P,); is_run (P,) marks the piece of a record (`LinearRun`), whose
+    samples' parts A, S, D (S, K, m) (`run_state`) start at run_t0 [s] every run_h [s].
+    None near a resonance (no particular solution), with more than one record run, or
+    if a system is not paired."""
+    runs = [seg for seg in segments if isinstance(seg, LinearRun)]
+    if len(runs) > 1 or not all(system.paired for system in systems):
         return None
     cuts = pieces(segments, 0.0, t_end)
     breaks = np.array([c[0] for c in cuts] + [cuts[-1][1]])
@@ -143,8 +264,11 @@ def coefficients(systems, segments, t_end: float):
     d = np.zeros((S, P, J, m), dtype=complex)
     mu = np.zeros((P, J), dtype=complex)
     nterms = np.zeros(P, dtype=np.int64)
+    is_run = np.array([isinstance(seg, LinearRun) for seg in segs])
     for s, system in enumerate(systems):
         for p, seg in enumerate(segs):
+            if is_run[p]:
+                continue
             found = system._coefficients(seg)
             if found is None:
                 return None
@@ -155,8 +279,16 @@ def coefficients(systems, segments, t_end: float):
                 mu[p, j] = rate
             nterms[p] = len(terms)
     seg_t0 = np.array([seg.t0 if seg is not None else 0.0 for seg in segs])
+    if runs:
+        parts = [system._record_parts(runs[0], slice(0, None, 2)) for system in systems]
+        A, S_, D = (np.stack([p[i] for p in parts]) for i in (1, 2, 3))
+        run_t0, run_h = runs[0].t0, runs[0].h
+    else:                                           # placeholders of the same types
+        A = S_ = D = np.zeros((S, 1, m), dtype=complex)
+        run_t0, run_h = 0.0, 1.0
     return dict(breaks=breaks, seg_t0=seg_t0, steady=steady, ramp=ramp, d=d, mu=mu,
-                nterms=nterms)
+                nterms=nterms, is_run=is_run, run_t0=float(run_t0), run_h=float(run_h),
+                A=A, S=S_, D=D)
 
 
 def jit(function):
@@ -167,10 +299,14 @@ def jit(function):
 
 def _compile() -> None:
     global evaluate, fields, from_fields, start, piece_of, outputs, output_range
+    global run_sample, run_state, run_free, run_outputs, run_scan, segment_scan
     if kernel.USE_COMPILED:
         evaluate, fields, from_fields = jit(evaluate), jit(fields), jit(from_fields)
         start, piece_of = jit(start), jit(piece_of)
         outputs, output_range = jit(outputs), jit(output_range)
+        run_sample, run_state, run_free = jit(run_sample), jit(run_state), jit(run_free)
+        run_outputs, run_scan = jit(run_outputs), jit(run_scan)
+        segment_scan = jit(segment_scan)
 
 
 _compile()

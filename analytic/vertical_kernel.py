@@ -12,10 +12,11 @@ particular-solution coefficients of every piece of the motion, the gap's observe
 projections between the states. It returns the modal coordinates at the output times;
 `analytic.vertical` forms the outputs from them, one matrix product per state.
 
-It covers the harmonic and pulse motions (closed-form pieces); a record (`LinearRun`), a
-resonance (no particular solution) or a system without conjugate pairs goes through the
-numpy driver, as does every run with numba absent or BRIDGE_NUMBA=0 (`prepare` returns
-None). tests/test_expsum.py holds the two to 1e-9 of the peaks and 1e-12 s (whole solves).
+It covers closed-form pieces (harmonic motions) and a record's samples (`LinearRun`, on
+its ground response at the samples, `modal_kernel.run_state`); a resonance (no particular
+solution) or a system without conjugate pairs goes through the numpy driver, as does
+every run with numba absent or BRIDGE_NUMBA=0 (`prepare` returns None).
+tests/test_expsum.py holds the two to 1e-9 of the peaks and 1e-12 s (whole solves).
 """
 from __future__ import annotations
 
@@ -29,21 +30,21 @@ from . import kernel, modal_kernel
 DONE, TOO_MANY_EVENTS = 0, 1
 
 
-def drive_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, W, sign, h_scan,
-               proj, bearing, watching, q0, t_end, t_out, Q, QD, state_out, ev_t, ev_res,
-               ev_rate, iv_t0, iv_t1, iv_state):
+def drive_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run, run_t0,
+               run_h, A, S, D, const, W, sign, h_scan, proj, bearing, watching, q0, t_end,
+               t_out, Q, QD, state_out, ev_t, ev_res, ev_rate, iv_t0, iv_t1, iv_state):
     """`analytic.driver.drive` of the vertical system from contact at rest (q0, 0) at t = 0
     to t_end [s]. Arrays per state s (0 contact, 1 separated): lam[s] (m,), Vh[s] (2r, m),
-    Vinv[s] (2r, 2r), steady[s, p], ramp[s, p] (m,) and d[s, p] (J, m) per piece p of the
-    motion (breaks (P + 1,), seg_t0 (P,) the start of each piece's segment, mu[p] (J,),
-    nterms[p]), W[s] (m, 2) the gap and its rate's half observer, sign[s] the watch's sign,
-    h_scan[s] its scan step [s], proj[s] (r, r) the projection into the other state,
-    bearing[s] (r,) the gap's modal coefficients. Fills Q, QD (nt, r) and state_out at the
-    output times, the events and the intervals; returns (events, intervals, status)."""
+    Vinv[s] (2r, 2r); the pieces of the motion and their particular parts, a record's
+    among them (`modal_kernel.coefficients`: breaks .. nterms, is_run .. D), const[s] (m,)
+    -g0 / lam of the constant load; W[s] (m, 2) the gap and its rate's half observer,
+    sign[s] the watch's sign, h_scan[s] its scan step [s], proj[s] (r, r) the projection
+    into the other state, bearing[s] (r,) the gap's modal coefficients. Fills Q, QD (nt,
+    r) and state_out at the output times, the events and the intervals; returns (events,
+    intervals, status)."""
     r = q0.size
     m = lam.shape[1]
     J = mu.shape[1]
-    K = m + J
     x = np.zeros(2 * r)
     x[:r] = q0
     z = np.empty(m, dtype=np.complex128)
@@ -51,12 +52,6 @@ def drive_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, W, si
     free = np.empty(m, dtype=np.complex128)
     steady_s = np.empty(m, dtype=np.complex128)
     d_s = np.empty((J, m), dtype=np.complex128)
-    exps = np.empty(K, dtype=np.complex128)
-    coef = np.empty((1, K, 2), dtype=np.complex128)
-    const = np.empty((1, 2))
-    slope = np.empty((1, 2))
-    start = np.array([0.0, np.inf])
-    levels = np.zeros(1)
     s, t, ne, ni, oi = 0, 0.0, 0, 0, 0
     while t < t_end - 1e-12:
         if ne >= ev_t.size:
@@ -71,38 +66,30 @@ def drive_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, W, si
             t0 = t if k == k0 else breaks[k]
             t1 = min(breaks[k + 1], t_end)
             span = t1 - t0
-            modal_kernel.start(lam[s], zp, steady[s, k], ramp[s, k], d[s, k], mu[k],
-                               nterms[k], t0 - seg_t0[k], free, steady_s, d_s)
-            for c in range(2):
-                acc_c, acc_s = 0.0, 0.0
-                for i in range(m):
-                    coef[0, i, c] = sign[s] * free[i] * W[s, i, c]
-                    acc_c += (steady_s[i] * W[s, i, c]).real
-                    acc_s += (ramp[s, k, i] * W[s, i, c]).real
-                for j in range(nterms[k]):
-                    acc = 0.0j
-                    for i in range(m):
-                        acc += d_s[j, i] * W[s, i, c]
-                    coef[0, m + j, c] = sign[s] * acc
-                for j in range(nterms[k], J):
-                    coef[0, m + j, c] = 0.0
-                const[0, c] = sign[s] * acc_c
-                slope[0, c] = sign[s] * acc_s
-            for i in range(m):
-                exps[i] = lam[s, i]
-            for j in range(J):
-                exps[m + j] = mu[k, j]
             step = span / (max(2, int(math.ceil(span / h_scan[s])) + 1) - 1)
-            last = int(round(span / step))
-            tau, j = kernel._KERNEL(exps, start, coef, const, slope, levels, 1, step, span, 0,
-                                    last, k == k0)
+            if is_run[k]:
+                modal_kernel.run_free(lam[s], A[s], S[s], D[s], run_t0, run_h, t0, zp,
+                                      const[s], free)
+                tau, j = modal_kernel.run_scan(lam[s], A[s], S[s], D[s], run_t0, run_h, t0,
+                                               free, const[s], W[s], sign[s], step, span,
+                                               k == k0)
+            else:
+                modal_kernel.start(lam[s], zp, steady[s, k], ramp[s, k], d[s, k], mu[k],
+                                   nterms[k], t0 - seg_t0[k], free, steady_s, d_s)
+                tau, j = modal_kernel.segment_scan(lam[s], free, steady_s, ramp[s, k], d_s,
+                                                   mu[k], nterms[k], W[s], sign[s], step,
+                                                   span, k == k0)
             if j >= 0:
                 hit = t0 + tau
                 break
             if t1 >= t_end or k + 2 >= breaks.size:
                 break
-            modal_kernel.evaluate(lam[s], free, steady_s, ramp[s, k], d_s, mu[k], nterms[k],
-                                  span, zp)
+            if is_run[k]:
+                modal_kernel.run_state(lam[s], A[s], S[s], D[s], run_t0, run_h, t0, free,
+                                       const[s], t1, zp)
+            else:
+                modal_kernel.evaluate(lam[s], free, steady_s, ramp[s, k], d_s, mu[k],
+                                      nterms[k], span, zp)
             k += 1
         tb = hit if hit >= 0.0 else t_end
         # propagate to the outputs in [t, tb) and to tb (analytic.pieces.advance)
@@ -110,15 +97,24 @@ def drive_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, W, si
         while True:
             t0 = t if k == k0 else breaks[k]
             t1 = min(breaks[k + 1], tb) if k + 2 < breaks.size else tb
-            modal_kernel.start(lam[s], z, steady[s, k], ramp[s, k], d[s, k], mu[k],
-                               nterms[k], t0 - seg_t0[k], free, steady_s, d_s)
             lo, oi = modal_kernel.output_range(t_out, oi, t0, t1, hit < 0.0 and t1 == tb)
-            if oi > lo:
-                modal_kernel.outputs(lam[s], free, steady_s, ramp[s, k], d_s, mu[k], nterms[k],
-                                     t0, t_out, lo, oi, Vh[s], Q, QD)
-                state_out[lo:oi] = s
-            modal_kernel.evaluate(lam[s], free, steady_s, ramp[s, k], d_s, mu[k], nterms[k],
-                                  t1 - t0, z)
+            state_out[lo:oi] = s
+            if is_run[k]:
+                modal_kernel.run_free(lam[s], A[s], S[s], D[s], run_t0, run_h, t0, z,
+                                      const[s], free)
+                if oi > lo:
+                    modal_kernel.run_outputs(lam[s], A[s], S[s], D[s], run_t0, run_h, t0,
+                                             free, const[s], t_out, lo, oi, Vh[s], Q, QD)
+                modal_kernel.run_state(lam[s], A[s], S[s], D[s], run_t0, run_h, t0, free,
+                                       const[s], t1, z)
+            else:
+                modal_kernel.start(lam[s], z, steady[s, k], ramp[s, k], d[s, k], mu[k],
+                                   nterms[k], t0 - seg_t0[k], free, steady_s, d_s)
+                if oi > lo:
+                    modal_kernel.outputs(lam[s], free, steady_s, ramp[s, k], d_s, mu[k],
+                                         nterms[k], t0, t_out, lo, oi, Vh[s], Q, QD)
+                modal_kernel.evaluate(lam[s], free, steady_s, ramp[s, k], d_s, mu[k],
+                                      nterms[k], t1 - t0, z)
             if t1 >= tb:
                 break
             k += 1
@@ -167,7 +163,9 @@ def prepare(model, segments, t_end: float):
                      modes[0].rotation.T @ modes[1].rotation])
     return dict(lam=np.stack([system.lam[0::2] for system in systems]),
                 Vh=np.stack([system.V[:, 0::2] for system in systems]),
-                Vinv=np.stack([system.Vinv for system in systems]), **parts, W=W, sign=sign,
+                Vinv=np.stack([system.Vinv for system in systems]), **parts,
+                const=np.stack([-system.g0[0::2] / system.lam[0::2] for system in systems]),
+                W=W, sign=sign,
                 h_scan=np.array([model.scan_step(s) for s in states]), proj=proj,
                 bearing=np.stack([md.bearing for md in modes]),
                 watching=bool(model.watching))
