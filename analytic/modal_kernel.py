@@ -291,6 +291,16 @@ def coefficients(systems, segments, t_end: float):
                 A=A, S=S_, D=D)
 
 
+def recursion(E, forcing):
+    """`analytic.propagate._recursion` as a loop (numba's)."""
+    K, m = forcing.shape[0] + 1, E.size
+    states = np.zeros((K, m), dtype=np.complex128)
+    for k in range(K - 1):
+        for i in range(m):
+            states[k + 1, i] = E[i] * states[k, i] + forcing[k, i]
+    return states
+
+
 def jit(function):
     """numba's compilation of `function` as the drivers use it (cached on disk)."""
     import numba
@@ -310,3 +320,5 @@ def _compile() -> None:
 
 
 _compile()
+#: the compiled recursion the record runs use, None where numba does not run
+COMPILED_RECURSION = jit(recursion) if kernel.USE_COMPILED else None

@@ -74,6 +74,19 @@ def exp_convolution(lam: np.ndarray, mu: complex, tau: np.ndarray,
     return out
 
 
+def _recursion(E: np.ndarray, forcing: np.ndarray) -> np.ndarray:
+    """states[k + 1] = E states[k] + forcing[k] from states[0] = 0, per mode: (K, m) from
+    E (m,) and forcing (K - 1, m); a linear filter per mode, or the same recursion compiled
+    (`analytic.modal_kernel.recursion`) where numba runs."""
+    from . import modal_kernel
+    if modal_kernel.COMPILED_RECURSION is not None:
+        return modal_kernel.COMPILED_RECURSION(E, np.ascontiguousarray(forcing))
+    states = np.zeros((forcing.shape[0] + 1, E.size), dtype=complex)
+    for m in range(E.size):
+        states[1:, m] = lfilter([1.0], [1.0, -E[m]], forcing[:, m])
+    return states
+
+
 @dataclass(frozen=True, eq=False)
 class LinearRun:
     """Consecutive linear pieces of a record, all of length h [s] (the Nigam-Jennings case).
@@ -345,18 +358,15 @@ class ModalSystem:
         `run_form` R_k - S_k, S_k and D_k without the constant load."""
         if run not in self._ground:
             lam, g = self.lam[half], self.g[half]
-            h, K = run.h, run.const.size
+            h = run.h
             E = np.exp(lam * h)
             c1, c2 = h * phi1(lam * h), h**2 * phi2(lam * h)
             forcing = (np.outer(run.const, c1 * g) + np.outer(run.slope, c2 * g))[:-1]
-            states = np.zeros((K, lam.size), dtype=complex)
-            for m in range(lam.size):
-                # states[k + 1] = E states[k] + forcing[k], states[0] = 0
-                states[1:, m] = lfilter([1.0], [1.0, -E[m]], forcing[:, m])
-            G = g[None, :] * run.const[:, None]
-            H = g[None, :] * run.slope[:, None]
-            steady = -G / lam - H / lam**2
-            self._ground[run] = (states, states - steady, steady, -H / lam)
+            states = _recursion(E, forcing)
+            inv = 1.0 / lam                    # complex division is the costly operation
+            ramp = -np.outer(run.slope, g * inv)
+            steady = (ramp - np.outer(run.const, g)) * inv
+            self._ground[run] = (states, states - steady, steady, ramp)
         return self._ground[run]
 
     def _mirrored(self, z: np.ndarray) -> np.ndarray:
