@@ -23,12 +23,14 @@ import numpy as np
 from . import kernel, modal_kernel
 
 
-def scheduled_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run,
+def scheduled_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, mu,
+                   nterms, is_run,
                    run_t0, run_h, A, S, D, unit, proj, bearing, engaged, kind0, sched_t,
                    sched_kind, q0, t_end, t_out, Q, QD, kind_out, offset_out, snap):
     """`analytic.driver.drive` over the scheduled switches (times sched_t [s], to kinds
     sched_kind) from kind0 with (q0, 0) at t = 0 to t_end [s]. Per kind s: lam[s] (m,),
-    Vh[s] (2r, m), Vinv[s] (2r, 2r), the unloaded particular parts steady[s, p], ramp[s, p]
+    the eigenvectors' non-zero entries (cols, vals, counts: `modal_kernel.sparse_columns`),
+    Vinv[s] (2r, 2r), the unloaded particular parts steady[s, p], ramp[s, p]
     (m,), d[s, p] (J, m) per piece p (breaks .. D as in `modal_kernel.coefficients`, a
     record's pieces among them), unit[s] (m,) the modal constant load per metre of offset
     (first of each pair of V^-1 [0, K_h b]), proj[s, s'] (r, r), bearing[s] (r,),
@@ -67,7 +69,8 @@ def scheduled_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, i
                                       free)
                 if oi > lo:
                     modal_kernel.run_outputs(lam[s], A[s], S[s], D[s], run_t0, run_h, t0,
-                                             free, const, t_out, lo, oi, Vh[s], Q, QD)
+                                             free, const, t_out, lo, oi, cols[s], vals[s],
+                                             counts[s], Q, QD)
                 modal_kernel.run_state(lam[s], A[s], S[s], D[s], run_t0, run_h, t0, free,
                                        const, t1, z)
             else:
@@ -75,13 +78,14 @@ def scheduled_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, i
                                    t0 - seg_t0[k], free, steady_s, d_s)
                 if oi > lo:
                     modal_kernel.outputs(lam[s], free, steady_s, ramp[s, k], d_s, mu[k],
-                                         nterms[k], t0, t_out, lo, oi, Vh[s], Q, QD)
+                                         nterms[k], t0, t_out, lo, oi, cols[s], vals[s],
+                                             counts[s], Q, QD)
                 modal_kernel.evaluate(lam[s], free, steady_s, ramp[s, k], d_s, mu[k],
                                       nterms[k], t1 - t0, z)
             if t1 >= tb:
                 break
             k += 1
-        modal_kernel.fields(Vh[s], z, x)
+        modal_kernel.fields(cols[s], vals[s], counts[s], z, x)
         if i == ns:
             break
         new = sched_kind[i]
@@ -129,7 +133,7 @@ def drive(model, segments, engaged0: bool, schedule, t_end: float, t_out: np.nda
     offset_out = np.zeros(nt)
     snap = np.empty((len(schedule), 4, r))
     _LOOP(np.stack([system.lam[0::2] for system in systems]),
-          np.stack([system.V[:, 0::2] for system in systems]),
+          *modal_kernel.sparse_columns(np.stack([system.V[:, 0::2] for system in systems])),
           np.stack([system.Vinv for system in systems]), **parts, unit=unit, proj=proj,
           bearing=np.stack([md.bearing for md in modes]),
           engaged=np.array([False, True]), kind0=int(engaged0),

@@ -5,7 +5,10 @@ method from the cubic Hermite start) written as loops over the ExpSum's arrays, 
 compiles: the solver's inner loop, where numpy's per-call overhead and not arithmetic was
 the cost. The scan marches the exponentials from point to point by one complex
 multiplication each (re-anchored by a direct exp every `REANCHOR` points, which keeps
-their round-off near 1e-15); roots are polished on direct evaluations to about 1e-13 s.
+their round-off near 1e-15), and at each anchor skips the steps that a bound of the
+rates proves cannot cross zero or graze it (`_steps_below`: a bearing well in contact,
+most of the time, is not evaluated point by point); roots are polished on direct
+evaluations to about 1e-13 s.
 The numpy functions of `analytic.events` are the reference it is tested against
 (`tests/test_expsum.py`); `USE_COMPILED` (False without numba, or with BRIDGE_NUMBA=0 in
 the environment) says which one the solver runs, for this search and for the compiled
@@ -203,6 +206,55 @@ def _after_switch(exps, start, coef, const, slope, levels, width, t1, skip):
                    cur[:width], prev[width:], cur[width:], skip, best_t, best_j)
 
 
+def _steps_below(e, exps, coef, const, slope, start, p, u, tau, cur, width, step, room):
+    """How many scan steps from the point tau just evaluated (values `cur`, exponentials
+    `e` at u on piece p) every function provably stays below zero, up to `room`.
+
+    On each piece a bound R of the rate holds (|const| + |slope| (u + L) + sum_k |coef_k
+    e_k|, with |e_k| <= 1 on a later piece of a decaying or oscillating exponential, and
+    its growth over L otherwise), so the function stays below its value at the piece's
+    start (or at tau) plus R s. While that stays below zero a step past, no step can cross
+    zero nor be flagged as a graze (`_flagged` needs f + f' h >= 0 at a step's start), and
+    those steps need not be evaluated. Each piece starts from its own value, so a
+    discontinuous ExpSum is bounded too. 0 when a function is not below zero."""
+    L = room * step
+    end = tau + L
+    pieces = coef.shape[0]
+    best = room
+    for j in range(width):
+        upper, t_c, q = cur[j], tau, p
+        while t_c < end and upper < 0.0:
+            piece_end = min(start[q + 1], end) if q + 1 < pieces else end
+            length = piece_end - start[q]
+            rate = abs(const[q, width + j]) + abs(slope[q, width + j]) * (abs(u) + length)
+            for k in range(exps.size):
+                grow = math.exp(exps[k].real * length) if exps[k].real > 0.0 else 1.0
+                size = abs(e[k]) if q == p else 1.0
+                rate += abs(coef[q, k, width + j]) * size * grow
+            rate *= 1.01
+            stretch = piece_end - t_c
+            if upper + rate * (stretch + step) >= 0.0:
+                t_c += max(0.0, -upper / rate - step) if rate > 0.0 else stretch
+                break
+            t_c = piece_end
+            q += 1
+            if q >= pieces or t_c >= end:
+                break
+            # the next piece from its own value at its start (u = 0 there)
+            u = 0.0
+            upper = const[q, j]
+            for k in range(exps.size):
+                upper += coef[q, k, j].real
+        steps = int((t_c - tau) / step) - 1
+        if steps < best:
+            best = steps
+    return max(best, 0)
+
+
+#: the most scan steps one bound may clear (`_steps_below`)
+SKIP_MAX = 256
+
+
 def next_crossing_loop(exps, start, coef, const, slope, levels, width, step, span, lo, hi,
                        first):
     """The earliest switch (tau [s], j) in scan steps [lo, hi) of the grid i * step (the
@@ -225,20 +277,33 @@ def next_crossing_loop(exps, start, coef, const, slope, levels, width, step, spa
     if i >= hi:
         return -1.0, -1
     marched = np.exp(exps * step)
+    across = np.empty(K, dtype=np.complex128)
+    across_length = -1.0
     e = np.empty(K, dtype=np.complex128)
     p, since, prev_tau = 0, REANCHOR, 0.0
     pieces = coef.shape[0]
-    for n in range(i, hi + 1):
+    n, jumped = i, False
+    while n <= hi:
         tau = span if n == last else n * step
-        moved = False
+        before = p
         while p + 1 < pieces and tau >= start[p + 1]:
             p += 1
-            moved = True
         u = tau - start[p]
-        if moved or since >= REANCHOR or n == i or n == last:
+        if jumped or since >= REANCHOR or n == i or n == last or p > before + 1:
             for k in range(K):
                 e[k] = np.exp(exps[k] * u)
             since = 0
+        elif p == before + 1:
+            # into the next piece: u restarts from its start, e^(lam u) e^(-lam length)
+            # (one factor for equal pieces, a record's samples)
+            length = start[p] - start[before]
+            if length != across_length:
+                for k in range(K):
+                    across[k] = marched[k] * np.exp(-exps[k] * length)
+                across_length = length
+            for k in range(K):
+                e[k] *= across[k]
+            since += 1
         else:
             for k in range(K):
                 e[k] *= marched[k]
@@ -248,7 +313,8 @@ def next_crossing_loop(exps, start, coef, const, slope, levels, width, step, spa
             for k in range(K):
                 acc += e[k].real * coef[p, k, c].real - e[k].imag * coef[p, k, c].imag
             cur[c] = acc
-        if n > i and _flagged(prev, cur, width, tau - prev_tau):
+        # after a jump the steps in between were cleared by the bound (`_steps_below`)
+        if n > i and not jumped and _flagged(prev, cur, width, tau - prev_tau):
             best_t, best_j = _polish(exps, start, coef, const, slope, width, prev_tau, tau,
                                      prev[:width], cur[:width], prev[width:], cur[width:],
                                      skip, -1.0, -1)
@@ -257,6 +323,17 @@ def next_crossing_loop(exps, start, coef, const, slope, levels, width, step, spa
         for c in range(C):
             prev[c] = cur[c]
         prev_tau = tau
+        jumped = False
+        if since == 0 and n + 2 < hi:
+            room = min(SKIP_MAX, hi - n)
+            if room >= 2:
+                ahead = _steps_below(e, exps, coef, const, slope, start, p, u, tau, cur,
+                                     width, step, room)
+                if ahead >= 2:
+                    n += ahead
+                    jumped = True
+                    continue
+        n += 1
     return -1.0, -1
 
 
@@ -273,12 +350,12 @@ def _compiled():
         return None
     jit = numba.njit(cache=True, nogil=True)
     global _piece, _pair, _hermite_root, _bracketed_newton, _newton, _graze, _excursion
-    global _polish, _columns_at, _after_switch, _flagged
+    global _polish, _columns_at, _after_switch, _flagged, _steps_below
     _piece, _pair, _hermite_root = jit(_piece), jit(_pair), jit(_hermite_root)
     _bracketed_newton, _newton = jit(_bracketed_newton), jit(_newton)
     _graze, _excursion = jit(_graze), jit(_excursion)
     _polish, _columns_at, _after_switch = jit(_polish), jit(_columns_at), jit(_after_switch)
-    _flagged = jit(_flagged)
+    _flagged, _steps_below = jit(_flagged), jit(_steps_below)
     return jit(next_crossing_loop)
 
 

@@ -31,16 +31,37 @@ def evaluate(lam, free, steady, ramp, d, mu, nterms, tau, z):
             z[i] += d[j, i] * e
 
 
-def fields(Vh, z, x):
-    """x = [q, q'] = Re(V z) of the full state, from the first of each pair: 2 Re(V_half z)."""
-    for row in range(Vh.shape[0]):
-        acc = 0.0
-        for i in range(z.size):
-            acc += Vh[row, i].real * z[i].real - Vh[row, i].imag * z[i].imag
-        x[row] = 2.0 * acc
+def fields(cols, vals, counts, z, x):
+    """x = [q, q'] = Re(V z) of the full state, from the first of each pair: 2 Re(V_half z),
+    over the non-zero entries of V_half's columns (`sparse_columns`: with modal damping
+    each mode's eigenvectors touch its own q and q' only)."""
+    for row in range(x.size):
+        x[row] = 0.0
+    for i in range(z.size):
+        for t in range(counts[i]):
+            v = vals[i, t]
+            x[cols[i, t]] += 2.0 * (v.real * z[i].real - v.imag * z[i].imag)
 
 
-def outputs(lam, free, steady, ramp, d, mu, nterms, t0, t_out, lo, hi, Vh, Q, QD):
+def sparse_columns(Vh: np.ndarray):
+    """The non-zero entries of each column of the half eigenvector matrices Vh (S, 2r, m):
+    rows (S, m, n) and values (S, m, n), and their counts (S, m)."""
+    nonzero = Vh != 0.0
+    n = max(int(nonzero.sum(axis=1).max()), 1)
+    S, _, m = Vh.shape
+    rows = np.zeros((S, m, n), dtype=np.int64)
+    values = np.zeros((S, m, n), dtype=complex)
+    counts = nonzero.sum(axis=1).astype(np.int64)
+    for s in range(S):
+        for i in range(m):
+            where = np.flatnonzero(nonzero[s, :, i])
+            rows[s, i, :where.size] = where
+            values[s, i, :where.size] = Vh[s, where, i]
+    return rows, values, counts
+
+
+def outputs(lam, free, steady, ramp, d, mu, nterms, t0, t_out, lo, hi, cols, vals, counts,
+            Q, QD):
     """The fields q, q' (rows of Q, QD) at the output times t_out[lo:hi] [s] of a state
     whose particular parts (`start`) hold from t0 [s]: `evaluate` then `fields`, with the
     exponentials marched from one output to the next by one complex multiplication where
@@ -79,7 +100,7 @@ def outputs(lam, free, steady, ramp, d, mu, nterms, t0, t_out, lo, hi, Vh, Q, QD
         for j in range(nterms):
             for i in range(m):
                 z[i] += d[j, i] * e_mu[j]
-        fields(Vh, z, x)
+        fields(cols, vals, counts, z, x)
         for c in range(r):
             Q[oi, c] = x[c]
             QD[oi, c] = x[r + c]
@@ -187,14 +208,15 @@ def run_free(lam, A, S, D, run_t0, run_h, t0, z0, const, free):
         free[i] = z0[i] - free[i]
 
 
-def run_outputs(lam, A, S, D, run_t0, run_h, t0, free, const, t_out, lo, hi, Vh, Q, QD):
+def run_outputs(lam, A, S, D, run_t0, run_h, t0, free, const, t_out, lo, hi, cols, vals,
+                counts, Q, QD):
     """`outputs` on a record (`run_state` at each output time)."""
     r = Q.shape[1]
     z = np.empty(lam.size, dtype=np.complex128)
     x = np.empty(2 * r)
     for oi in range(lo, hi):
         run_state(lam, A, S, D, run_t0, run_h, t0, free, const, t_out[oi], z)
-        fields(Vh, z, x)
+        fields(cols, vals, counts, z, x)
         for c in range(r):
             Q[oi, c] = x[c]
             QD[oi, c] = x[r + c]
@@ -209,6 +231,8 @@ def run_scan(lam, A, S, D, run_t0, run_h, t0, free, const, W, sign, step, span, 
     last = int(round(span / step))
     K = A.shape[0]
     levels = np.zeros(1)
+    e = np.empty(m, dtype=np.complex128)
+    marched = np.exp(lam * run_h)
     lo, stretch = 0, RECORD_STRETCH
     while lo < last:
         top = min(lo + stretch, last)
@@ -225,11 +249,16 @@ def run_scan(lam, A, S, D, run_t0, run_h, t0, free, const, W, sign, step, span, 
             k = k_first + p
             t_k = run_t0 + k * run_h
             start[p] = t_k - t0
+            # e^(lam (t_k - t0)) from sample to sample, re-anchored as the scan's are
+            for i in range(m):
+                if p % kernel.REANCHOR == 0:
+                    e[i] = np.exp(lam[i] * (t_k - t0))
+                else:
+                    e[i] *= marched[i]
             for c in range(2):
                 acc_c, acc_s = 0.0, 0.0
                 for i in range(m):
-                    amplitude = np.exp(lam[i] * (t_k - t0)) * free[i] + A[k, i]
-                    coef[p, i, c] = sign * amplitude * W[i, c]
+                    coef[p, i, c] = sign * (e[i] * free[i] + A[k, i]) * W[i, c]
                     acc_c += ((S[k, i] + const[i]) * W[i, c]).real
                     acc_s += (D[k, i] * W[i, c]).real
                 const_p[p, c] = sign * acc_c

@@ -30,11 +30,13 @@ from . import kernel, modal_kernel
 DONE, TOO_MANY_EVENTS = 0, 1
 
 
-def drive_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run, run_t0,
+def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms,
+               is_run, run_t0,
                run_h, A, S, D, const, W, sign, h_scan, proj, bearing, watching, q0, t_end,
                t_out, Q, QD, state_out, ev_t, ev_res, ev_rate, iv_t0, iv_t1, iv_state):
     """`analytic.driver.drive` of the vertical system from contact at rest (q0, 0) at t = 0
-    to t_end [s]. Arrays per state s (0 contact, 1 separated): lam[s] (m,), Vh[s] (2r, m),
+    to t_end [s]. Arrays per state s (0 contact, 1 separated): lam[s] (m,), the eigenvectors'
+    non-zero entries (cols, vals, counts: `modal_kernel.sparse_columns`),
     Vinv[s] (2r, 2r); the pieces of the motion and their particular parts, a record's
     among them (`modal_kernel.coefficients`: breaks .. nterms, is_run .. D), const[s] (m,)
     -g0 / lam of the constant load; W[s] (m, 2) the gap and its rate's half observer,
@@ -104,7 +106,8 @@ def drive_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, is_ru
                                       const[s], free)
                 if oi > lo:
                     modal_kernel.run_outputs(lam[s], A[s], S[s], D[s], run_t0, run_h, t0,
-                                             free, const[s], t_out, lo, oi, Vh[s], Q, QD)
+                                             free, const[s], t_out, lo, oi, cols[s], vals[s],
+                                             counts[s], Q, QD)
                 modal_kernel.run_state(lam[s], A[s], S[s], D[s], run_t0, run_h, t0, free,
                                        const[s], t1, z)
             else:
@@ -112,13 +115,14 @@ def drive_loop(lam, Vh, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms, is_ru
                                    nterms[k], t0 - seg_t0[k], free, steady_s, d_s)
                 if oi > lo:
                     modal_kernel.outputs(lam[s], free, steady_s, ramp[s, k], d_s, mu[k],
-                                         nterms[k], t0, t_out, lo, oi, Vh[s], Q, QD)
+                                         nterms[k], t0, t_out, lo, oi, cols[s], vals[s],
+                                             counts[s], Q, QD)
                 modal_kernel.evaluate(lam[s], free, steady_s, ramp[s, k], d_s, mu[k],
                                       nterms[k], t1 - t0, z)
             if t1 >= tb:
                 break
             k += 1
-        modal_kernel.fields(Vh[s], z, x)
+        modal_kernel.fields(cols[s], vals[s], counts[s], z, x)
         iv_t0[ni], iv_t1[ni], iv_state[ni] = t, tb, s
         ni += 1
         if hit < 0.0:
@@ -161,8 +165,10 @@ def prepare(model, segments, t_end: float):
     sign = np.array([model.watches(s)[0].sign if model.watching else 1.0 for s in states])
     proj = np.stack([modes[1].rotation.T @ modes[0].rotation,
                      modes[0].rotation.T @ modes[1].rotation])
-    return dict(lam=np.stack([system.lam[0::2] for system in systems]),
-                Vh=np.stack([system.V[:, 0::2] for system in systems]),
+    cols, vals, counts = modal_kernel.sparse_columns(
+        np.stack([system.V[:, 0::2] for system in systems]))
+    return dict(lam=np.stack([system.lam[0::2] for system in systems]), cols=cols,
+                vals=vals, counts=counts,
                 Vinv=np.stack([system.Vinv for system in systems]), **parts,
                 const=np.stack([-system.g0[0::2] / system.lam[0::2] for system in systems]),
                 W=W, sign=sign,

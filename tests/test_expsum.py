@@ -6,7 +6,7 @@ import pytest
 import analytic
 from analytic import kernel
 from analytic.events import Watched, search
-from analytic.expsum import ExpSum, grid
+from analytic.expsum import ExpSum, candidates, grid
 from bridge import Bridge, GroundMotion
 
 pytestmark = pytest.mark.skipif(not kernel.USE_COMPILED, reason="numba not installed")
@@ -106,3 +106,34 @@ def test_whole_solves_agree_compiled_and_numpy(monkeypatch, motion, options):
             x = np.array([s[side][name] for s in sa])
             y = np.array([s[side][name] for s in sb])
             assert np.max(np.abs(x - y), initial=0.0) <= 1e-9 * np.max(np.abs(y), initial=1.0)
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_steps_the_bound_clears_are_below_zero_and_unflagged(seed):
+    """analytic.kernel._steps_below: every scan step it lets the search skip has the
+    functions below zero at both ends and no graze flag (on random, discontinuous forms)."""
+    rng = np.random.default_rng(seed)
+    width = int(rng.integers(1, 3))
+    form = random_form(rng, pieces=int(rng.integers(1, 5)), width=width)
+    # shift the levels well below zero, so that long stretches can be cleared
+    const = form.const.copy()
+    const[:, :width] -= rng.uniform(3.0, 30.0)
+    form = ExpSum(form.exps, form.start, form.coef, const, form.slope)
+    step = 0.2 / int(rng.integers(200, 3000))
+    cleared = 0
+    for tau in rng.uniform(0.0, 0.15, 20):
+        p = int(form.piece(np.array([tau]))[0])
+        u = tau - form.start[p]
+        e = np.exp(form.exps * u)
+        cur = form.evaluate(np.array([tau]))[0]
+        ahead = kernel._steps_below(e, form.exps, form.coef, form.const, form.slope,
+                                    form.start, p, u, tau, cur, width, step, 256)
+        cleared += ahead
+        if ahead == 0:
+            continue
+        taus = tau + step * np.arange(ahead + 1)
+        vals, rates = (lambda f: (f[:, :width], f[:, width:]))(form.evaluate(taus))
+        crossing, graze = candidates(taus, vals, rates)
+        assert not crossing.any() and not graze.any()
+        assert (vals < 0.0).all()
+    assert cleared > 0
