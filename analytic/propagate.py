@@ -30,6 +30,15 @@ from scipy.signal import lfilter
 from .expsum import ExpSum
 
 
+#: A forcing term within this relative distance of an eigenvalue, |mu - lam_k| <= RESONANCE
+#: |lam_k|, is convolved instead of split into free vibration and particular solution: the
+#: split cancels, with a relative error of about eps / (|mu - lam_k| tau), 1e-12 / (|lam_k|
+#: tau) at the edge. Measured per mode: against the largest eigenvalue (the stiff contact
+#: mode, 3700 rad/s) a forcing at 0.23 s fell within 4e-3 rad/s of the 27.3 rad/s
+#: horizontal mode and took the slow path with no accuracy to gain.
+RESONANCE = 1e-4
+
+
 def phi1(x: np.ndarray) -> np.ndarray:
     """(exp(x) - 1) / x, 1 at x = 0."""
     x = np.asarray(x, dtype=complex)
@@ -186,8 +195,9 @@ class ModalSystem:
 
         Away from resonance the solution is written as free vibration plus the particular
         solution of each forcing term, z = e^(lam tau) (z0 - P(0)) + P(tau): one exponential
-        per mode and one per term, no division over the time grid. Within 1e-6 relative of a
-        resonance, where that splitting cancels, the convolution form below is used instead.
+        per mode and one per term, no division over the time grid. Within `RESONANCE` of a
+        mode's own eigenvalue, where that splitting cancels, the convolution form below is
+        used instead.
         """
         tau = np.atleast_1d(np.asarray(tau, dtype=float))
         lam = self.lam
@@ -221,7 +231,7 @@ class ModalSystem:
         lam = self.lam
         if segment is None:
             found = (-self.g0 / lam, np.zeros_like(lam), [])
-        elif any(np.min(np.abs(rate - lam)) <= 1e-6 * np.max(np.abs(lam))
+        elif any(np.min(np.abs(rate - lam) / np.abs(lam)) <= RESONANCE
                  for _, rate in segment.terms):
             found = None
         else:

@@ -90,3 +90,26 @@ def test_record_run_equals_piece_by_piece_propagation():
                 break
         slow.append(z)
     np.testing.assert_allclose(fast, np.array(slow), atol=1e-12 * np.abs(slow).max())
+
+
+@pytest.mark.parametrize("detuning", [2e-4, 1e-3, 1.5e-4])
+def test_near_resonance_split_agrees_with_the_convolution(monkeypatch, detuning):
+    """A forcing just outside `analytic.propagate.RESONANCE` of a mode (relative detuning
+    above 1e-4) is split into free vibration and particular solution; beside a mode 130
+    times stiffer it agrees with the convolution form to 1e-9 over 3 s."""
+    import analytic.propagate as propagate
+    omega = np.array([27.314, 3700.0])
+    system = ModalSystem.build(omega, np.zeros((2, 2)), np.array([-1.0, -0.2]), np.zeros(2))
+    period = 2 * np.pi / (omega[0] * (1 + detuning))
+    segment = GroundMotion.harmonic(period, amplitude=3.0, duration=3.0, t_end=3.0
+                                    ).segments("horizontal")[0]
+    tau = np.linspace(0.0, 3.0, 301)
+    z0 = system.to_modal(np.array([0.01, 0.0]), np.zeros(2))
+    assert system._coefficients(segment) is not None
+    split = system.displacement_velocity(system.propagate(z0, segment, 0.0, tau))[0]
+    monkeypatch.setattr(propagate, "RESONANCE", 1e-2)
+    convolved_system = system.fresh()
+    assert convolved_system._coefficients(segment) is None
+    convolved = convolved_system.displacement_velocity(
+        convolved_system.propagate(z0, segment, 0.0, tau))[0]
+    np.testing.assert_allclose(split, convolved, rtol=0, atol=1e-9 * np.abs(convolved).max())
