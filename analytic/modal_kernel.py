@@ -46,17 +46,14 @@ def fields(cols, vals, counts, z, x):
 def sparse_columns(Vh: np.ndarray):
     """The non-zero entries of each column of the half eigenvector matrices Vh (S, 2r, m):
     rows (S, m, n) and values (S, m, n), and their counts (S, m)."""
-    nonzero = Vh != 0.0
-    n = max(int(nonzero.sum(axis=1).max()), 1)
-    S, _, m = Vh.shape
-    rows = np.zeros((S, m, n), dtype=np.int64)
-    values = np.zeros((S, m, n), dtype=complex)
-    counts = nonzero.sum(axis=1).astype(np.int64)
-    for s in range(S):
-        for i in range(m):
-            where = np.flatnonzero(nonzero[s, :, i])
-            rows[s, i, :where.size] = where
-            values[s, i, :where.size] = Vh[s, where, i]
+    columns = np.swapaxes(Vh, 1, 2)                                  # (S, m, 2r)
+    nonzero = columns != 0.0
+    counts = nonzero.sum(axis=2).astype(np.int64)
+    n = max(int(counts.max()), 1)
+    # the non-zero rows first, in ascending order (a stable sort of the zero flags)
+    rows = np.argsort(~nonzero, axis=2, kind="stable")[:, :, :n].astype(np.int64)
+    values = np.take_along_axis(columns, rows, axis=2)
+    values[np.arange(n)[None, None, :] >= counts[:, :, None]] = 0.0
     return rows, values, counts
 
 
