@@ -43,6 +43,28 @@ def fields(cols, vals, counts, z, x):
             x[cols[i, t]] += 2.0 * (v.real * z[i].real - v.imag * z[i].imag)
 
 
+def advance_piece(lam, is_run, A, S, D, run_t0, run_h, const, steady, ramp, d, mu, nterms,
+                  shift, t0, t1, z, t_out, lo, hi, cols, vals, counts, Q, QD, free, steady_s,
+                  d_s):
+    """`analytic.pieces.advance` on one piece [t0, t1] [s] of the motion: the fields at
+    the output times t_out[lo:hi] (rows of Q, QD) and z carried from t0 to t1 (first of
+    each pair). A record's piece (`is_run`) by `run_state` with the constant load's steady
+    state `const`; a closed-form one by its particular parts (steady with that load
+    included, ramp, d, mu, nterms; `shift` from its segment's start to t0)."""
+    if is_run:
+        run_free(lam, A, S, D, run_t0, run_h, t0, z, const, free)
+        if hi > lo:
+            run_outputs(lam, A, S, D, run_t0, run_h, t0, free, const, t_out, lo, hi, cols,
+                        vals, counts, Q, QD)
+        run_state(lam, A, S, D, run_t0, run_h, t0, free, const, t1, z)
+    else:
+        start(lam, z, steady, ramp, d, mu, nterms, shift, free, steady_s, d_s)
+        if hi > lo:
+            outputs(lam, free, steady_s, ramp, d_s, mu, nterms, t0, t_out, lo, hi, cols, vals,
+                    counts, Q, QD)
+        evaluate(lam, free, steady_s, ramp, d_s, mu, nterms, t1 - t0, z)
+
+
 def sparse_columns(Vh: np.ndarray):
     """The non-zero entries of each column of the half eigenvector matrices Vh (S, 2r, m):
     rows (S, m, n) and values (S, m, n), and their counts (S, m)."""
@@ -335,14 +357,14 @@ def jit(function):
 
 def _compile() -> None:
     global evaluate, fields, from_fields, start, piece_of, outputs, output_range
-    global run_sample, run_state, run_free, run_outputs, run_scan, segment_scan
+    global run_sample, run_state, run_free, run_outputs, run_scan, segment_scan, advance_piece
     if kernel.USE_COMPILED:
         evaluate, fields, from_fields = jit(evaluate), jit(fields), jit(from_fields)
         start, piece_of = jit(start), jit(piece_of)
         outputs, output_range = jit(outputs), jit(output_range)
         run_sample, run_state, run_free = jit(run_sample), jit(run_state), jit(run_free)
         run_outputs, run_scan = jit(run_outputs), jit(run_scan)
-        segment_scan = jit(segment_scan)
+        segment_scan, advance_piece = jit(segment_scan), jit(advance_piece)
 
 
 _compile()

@@ -101,24 +101,11 @@ def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, m
             t1 = min(breaks[k + 1], tb) if k + 2 < breaks.size else tb
             lo, oi = modal_kernel.output_range(t_out, oi, t0, t1, hit < 0.0 and t1 == tb)
             state_out[lo:oi] = s
-            if is_run[k]:
-                modal_kernel.run_free(lam[s], A[s], S[s], D[s], run_t0, run_h, t0, z,
-                                      const[s], free)
-                if oi > lo:
-                    modal_kernel.run_outputs(lam[s], A[s], S[s], D[s], run_t0, run_h, t0,
-                                             free, const[s], t_out, lo, oi, cols[s], vals[s],
-                                             counts[s], Q, QD)
-                modal_kernel.run_state(lam[s], A[s], S[s], D[s], run_t0, run_h, t0, free,
-                                       const[s], t1, z)
-            else:
-                modal_kernel.start(lam[s], z, steady[s, k], ramp[s, k], d[s, k], mu[k],
-                                   nterms[k], t0 - seg_t0[k], free, steady_s, d_s)
-                if oi > lo:
-                    modal_kernel.outputs(lam[s], free, steady_s, ramp[s, k], d_s, mu[k],
-                                         nterms[k], t0, t_out, lo, oi, cols[s], vals[s],
-                                             counts[s], Q, QD)
-                modal_kernel.evaluate(lam[s], free, steady_s, ramp[s, k], d_s, mu[k],
-                                      nterms[k], t1 - t0, z)
+            modal_kernel.advance_piece(lam[s], is_run[k], A[s], S[s], D[s], run_t0, run_h,
+                                       const[s], steady[s, k], ramp[s, k], d[s, k], mu[k],
+                                       nterms[k], t0 - seg_t0[k], t0, t1, z, t_out, lo, oi,
+                                       cols[s], vals[s], counts[s], Q, QD, free, steady_s,
+                                       d_s)
             if t1 >= tb:
                 break
             k += 1

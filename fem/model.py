@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 
+import numpy as np
 import openseespy.opensees as ops
 
 from bridge import checks
@@ -264,6 +265,24 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
     return Model(mesh, girder_nodes, pier_nodes, girder_mid, pier_top, pier_base,
                  girder_elements, pier_elements, pier_elements[0], bearing_tag, key_tags,
                  bearing_kind, node_mass)
+
+
+def assembled_matrix(mass: float = 1.0, damping: float = 0.0, stiffness: float = 0.0):
+    """mass M + damping C + stiffness K of the model in the domain, assembled by OpenSees
+    (`GimmeMCK`, Plain numbering, as a dense (n, n) array [SI]), and each node's
+    equation numbers (-1 for a held degree of freedom). Leaves no analysis behind."""
+    ops.constraints("Plain")
+    ops.numberer("Plain")
+    ops.system("FullGeneral")
+    ops.algorithm("Linear")
+    ops.integrator("GimmeMCK", mass, damping, stiffness)
+    ops.analysis("Transient")
+    ops.analyze(1, 0.0)
+    n = ops.systemSize()
+    matrix = np.array(ops.printA("-ret")).reshape(n, n)
+    dofs = {node: ops.nodeDOFs(node) for node in ops.getNodeTags()}
+    ops.wipeAnalysis()
+    return matrix, dofs
 
 
 def apply_gravity(bridge, model: Model) -> None:

@@ -26,7 +26,7 @@ from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 
 from .eigen import contact_period, modes as fe_modes
-from .model import BEARINGS, Mesh, apply_gravity, build
+from .model import BEARINGS, Mesh, apply_gravity, assembled_matrix, build
 from .stepping import Stepper, run_transient
 
 
@@ -235,16 +235,8 @@ def inertia_loads(bridge, mesh: Mesh = Mesh()) -> dict[str, tuple[tuple[int, tup
     consistent mass matrix at each step, which made up two thirds of a step's cost.
     """
     build(bridge, mesh, bearing=False, supports=False)
-    ops.constraints("Plain")
-    ops.numberer("Plain")
-    ops.system("FullGeneral")
-    ops.algorithm("Linear")
-    ops.integrator("GimmeMCK", 1.0, 0.0, 0.0)
-    ops.analysis("Transient")
-    ops.analyze(1, 0.0)
-    n = ops.systemSize()
-    mass = np.array(ops.printA("-ret")).reshape(n, n)
-    dofs = {node: ops.nodeDOFs(node) for node in ops.getNodeTags()}
+    mass, dofs = assembled_matrix()
+    n = mass.shape[0]
     ops.wipe()
     loads = {}
     for direction, dof in (("horizontal", 1), ("vertical", 2)):

@@ -42,22 +42,16 @@ def test_bad_mesh_is_named(baseline):
 def _element_matrices(add_element) -> tuple[np.ndarray, np.ndarray]:
     """Mass and stiffness [SI] of one free, inclined 3D beam element built by add_element()."""
     import openseespy.opensees as ops
+    from fem.model import assembled_matrix
     matrices = []
-    for factors in ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0)):       # GimmeMCK: M, then K
+    for factors in ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0)):       # M, then K
         ops.wipe()
         ops.model("basic", "-ndm", 3, "-ndf", 6)
         ops.node(1, 0.0, 0.0, 0.0)
         ops.node(2, 1.5, 0.7, -2.0)
         ops.geomTransf("Linear", 1, 0.3, 1.0, 0.2)
         add_element()
-        ops.constraints("Plain")
-        ops.numberer("Plain")
-        ops.system("FullGeneral")
-        ops.algorithm("Linear")
-        ops.integrator("GimmeMCK", *factors)
-        ops.analysis("Transient")
-        ops.analyze(1, 0.0)
-        matrices.append(np.array(ops.printA("-ret")).reshape(12, 12))
+        matrices.append(assembled_matrix(*factors)[0])
     ops.wipe()
     return matrices[0], matrices[1]
 
@@ -83,19 +77,10 @@ def test_damped_modes_are_mass_normalised(baseline):
     # off by as much), the ARPACK ones that fem.eigen.eigen_analysis uses are exact
     import openseespy.opensees as ops
     from fem.eigen import eigen_analysis
-    from fem.model import Mesh, build
+    from fem.model import Mesh, assembled_matrix, build
     build(baseline, Mesh(), bearing=True)
-    ops.constraints("Plain")
-    ops.numberer("Plain")
-    ops.system("FullGeneral")
-    ops.algorithm("Linear")
-    ops.integrator("GimmeMCK", 1.0, 0.0, 0.0)
-    ops.analysis("Transient")
-    ops.analyze(1, 0.0)
-    n = ops.systemSize()
-    mass = np.array(ops.printA("-ret")).reshape(n, n)
-    dofs = {node: ops.nodeDOFs(node) for node in ops.getNodeTags()}
-    ops.wipeAnalysis()
+    mass, dofs = assembled_matrix()
+    n = mass.shape[0]
     count = 40
     eigen_analysis(build(baseline, Mesh(), bearing=True), count)
     norms = []
