@@ -339,14 +339,21 @@ def coefficients(systems, segments, t_end: float):
                 A=A, S=S_, D=D)
 
 
-def recursion(E, forcing):
-    """`analytic.propagate._recursion` as a loop (numba's)."""
-    K, m = forcing.shape[0] + 1, E.size
+def ground_parts(E, c1g, c2g, g, inv, const, slope):
+    """`analytic.propagate._ground_parts` as one loop (numba's)."""
+    K, m = const.size, E.size
     states = np.zeros((K, m), dtype=np.complex128)
-    for k in range(K - 1):
+    relative = np.empty((K, m), dtype=np.complex128)
+    steady = np.empty((K, m), dtype=np.complex128)
+    ramp = np.empty((K, m), dtype=np.complex128)
+    for k in range(K):
         for i in range(m):
-            states[k + 1, i] = E[i] * states[k, i] + forcing[k, i]
-    return states
+            if k + 1 < K:
+                states[k + 1, i] = E[i] * states[k, i] + (const[k] * c1g[i] + slope[k] * c2g[i])
+            ramp[k, i] = -(slope[k] * (g[i] * inv[i]))
+            steady[k, i] = (ramp[k, i] - const[k] * g[i]) * inv[i]
+            relative[k, i] = states[k, i] - steady[k, i]
+    return states, relative, steady, ramp
 
 
 def jit(function):
@@ -368,5 +375,5 @@ def _compile() -> None:
 
 
 _compile()
-#: the compiled recursion the record runs use, None where numba does not run
-COMPILED_RECURSION = jit(recursion) if kernel.USE_COMPILED else None
+#: the compiled ground response of a record's samples, None where numba does not run
+COMPILED_GROUND_PARTS = jit(ground_parts) if kernel.USE_COMPILED else None

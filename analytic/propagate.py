@@ -83,17 +83,22 @@ def exp_convolution(lam: np.ndarray, mu: complex, tau: np.ndarray,
     return out
 
 
-def _recursion(E: np.ndarray, forcing: np.ndarray) -> np.ndarray:
-    """states[k + 1] = E states[k] + forcing[k] from states[0] = 0, per mode: (K, m) from
-    E (m,) and forcing (K - 1, m); a linear filter per mode, or the same recursion compiled
-    (`analytic.modal_kernel.recursion`) where numba runs."""
-    from . import modal_kernel
-    if modal_kernel.COMPILED_RECURSION is not None:
-        return modal_kernel.COMPILED_RECURSION(E, np.ascontiguousarray(forcing))
-    states = np.zeros((forcing.shape[0] + 1, E.size), dtype=complex)
+def _ground_parts(E, c1g, c2g, g, inv, const, slope) -> tuple[np.ndarray, ...]:
+    """`ModalSystem._record_parts` from its factors: the states from rest, R_{k+1} = E R_k +
+    c1 g a_k + c2 g b_k (a linear filter per mode), the particular solution's ramp
+    D_k = -g b_k / lam and steady part S_k = (D_k - g a_k) / lam, and R_k - S_k; in one
+    compiled pass where numba runs (`analytic.modal_kernel.ground_parts`, the same
+    operations in the same order)."""
+    from . import kernel, modal_kernel
+    if modal_kernel.COMPILED_GROUND_PARTS is not None and kernel.USE_COMPILED:
+        return modal_kernel.COMPILED_GROUND_PARTS(E, c1g, c2g, g, inv, const, slope)
+    forcing = (np.outer(const, c1g) + np.outer(slope, c2g))[:-1]
+    states = np.zeros((const.size, E.size), dtype=complex)
     for m in range(E.size):
         states[1:, m] = lfilter([1.0], [1.0, -E[m]], forcing[:, m])
-    return states
+    ramp = -np.outer(slope, g * inv)
+    steady = (ramp - np.outer(const, g)) * inv
+    return states, states - steady, steady, ramp
 
 
 @dataclass(frozen=True, eq=False)
@@ -371,12 +376,8 @@ class ModalSystem:
             h = run.h
             E = np.exp(lam * h)
             c1, c2 = h * phi1(lam * h), h**2 * phi2(lam * h)
-            forcing = (np.outer(run.const, c1 * g) + np.outer(run.slope, c2 * g))[:-1]
-            states = _recursion(E, forcing)
             inv = 1.0 / lam                    # complex division is the costly operation
-            ramp = -np.outer(run.slope, g * inv)
-            steady = (ramp - np.outer(run.const, g)) * inv
-            self._ground[run] = (states, states - steady, steady, ramp)
+            self._ground[run] = _ground_parts(E, c1 * g, c2 * g, g, inv, run.const, run.slope)
         return self._ground[run]
 
     def _mirrored(self, z: np.ndarray) -> np.ndarray:
