@@ -30,6 +30,39 @@ from . import kernel, modal_kernel
 DONE, TOO_MANY_EVENTS = 0, 1
 
 
+def _first_switch(lam, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run, run_t0, run_h, A,
+                  S, D, const, W, sign, h_scan, z, t, t_end, k0, zp, free, steady_s, d_s):
+    """`analytic.events.find_crossing` of one state (its arrays as `drive_loop`'s for one s)
+    from its modal state z at t [s], in piece k0: the first switch [s] before t_end, piece
+    by piece, or -1. zp, free, steady_s, d_s are scratch."""
+    for i in range(lam.size):
+        zp[i] = z[i]
+    k = k0
+    while True:
+        t0 = t if k == k0 else breaks[k]
+        t1 = min(breaks[k + 1], t_end)
+        span = t1 - t0
+        step = span / (max(2, int(math.ceil(span / h_scan)) + 1) - 1)
+        if is_run[k]:
+            modal_kernel.run_free(lam, A, S, D, run_t0, run_h, t0, zp, const, free)
+            tau, j = modal_kernel.run_scan(lam, A, S, D, run_t0, run_h, t0, free, const, W,
+                                           sign, step, span, k == k0)
+        else:
+            modal_kernel.start(lam, zp, steady[k], ramp[k], d[k], mu[k], nterms[k],
+                               t0 - seg_t0[k], free, steady_s, d_s)
+            tau, j = modal_kernel.segment_scan(lam, free, steady_s, ramp[k], d_s, mu[k],
+                                               nterms[k], W, sign, step, span, k == k0)
+        if j >= 0:
+            return t0 + tau
+        if t1 >= t_end or k + 2 >= breaks.size:
+            return -1.0
+        if is_run[k]:
+            modal_kernel.run_state(lam, A, S, D, run_t0, run_h, t0, free, const, t1, zp)
+        else:
+            modal_kernel.evaluate(lam, free, steady_s, ramp[k], d_s, mu[k], nterms[k], span, zp)
+        k += 1
+
+
 def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms,
                is_run, run_t0,
                run_h, A, S, D, const, W, sign, h_scan, proj, bearing, watching, q0, t_end,
@@ -60,39 +93,11 @@ def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, m
             return ne, ni, TOO_MANY_EVENTS
         modal_kernel.from_fields(Vinv[s], x, z)
         k0 = modal_kernel.piece_of(breaks, t)
-        # the first switch after t (analytic.events.find_crossing), piece by piece
-        hit, k = -1.0, k0
-        for i in range(m):
-            zp[i] = z[i]
-        while watching:
-            t0 = t if k == k0 else breaks[k]
-            t1 = min(breaks[k + 1], t_end)
-            span = t1 - t0
-            step = span / (max(2, int(math.ceil(span / h_scan[s])) + 1) - 1)
-            if is_run[k]:
-                modal_kernel.run_free(lam[s], A[s], S[s], D[s], run_t0, run_h, t0, zp,
-                                      const[s], free)
-                tau, j = modal_kernel.run_scan(lam[s], A[s], S[s], D[s], run_t0, run_h, t0,
-                                               free, const[s], W[s], sign[s], step, span,
-                                               k == k0)
-            else:
-                modal_kernel.start(lam[s], zp, steady[s, k], ramp[s, k], d[s, k], mu[k],
-                                   nterms[k], t0 - seg_t0[k], free, steady_s, d_s)
-                tau, j = modal_kernel.segment_scan(lam[s], free, steady_s, ramp[s, k], d_s,
-                                                   mu[k], nterms[k], W[s], sign[s], step,
-                                                   span, k == k0)
-            if j >= 0:
-                hit = t0 + tau
-                break
-            if t1 >= t_end or k + 2 >= breaks.size:
-                break
-            if is_run[k]:
-                modal_kernel.run_state(lam[s], A[s], S[s], D[s], run_t0, run_h, t0, free,
-                                       const[s], t1, zp)
-            else:
-                modal_kernel.evaluate(lam[s], free, steady_s, ramp[s, k], d_s, mu[k],
-                                      nterms[k], span, zp)
-            k += 1
+        hit = -1.0
+        if watching:
+            hit = _first_switch(lam[s], breaks, seg_t0, steady[s], ramp[s], d[s], mu, nterms,
+                                is_run, run_t0, run_h, A[s], S[s], D[s], const[s], W[s],
+                                sign[s], h_scan[s], z, t, t_end, k0, zp, free, steady_s, d_s)
         tb = hit if hit >= 0.0 else t_end
         # propagate to the outputs in [t, tb) and to tb (analytic.pieces.advance)
         k = k0
@@ -132,6 +137,8 @@ def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, m
     return ne, ni, DONE
 
 
+if kernel.USE_COMPILED:
+    _first_switch = modal_kernel.jit(_first_switch)
 _LOOP = modal_kernel.jit(drive_loop) if kernel.USE_COMPILED else None
 
 
