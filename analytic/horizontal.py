@@ -235,12 +235,9 @@ def solve_horizontal(bridge, motion, n_modes: int, damping: str, dashpot: float,
         mask = engaged_out == on
         if np.any(mask):
             model.record(HorizontalState(on))(mask, Q[mask], QD[mask], offset_out[mask])
-    states = [start]
-    for (_, on), (_, _, _, q_new, _) in zip(schedule, moves):
-        offset = float(q_new @ model.modes(HorizontalState(on)).bearing) if on else 0.0
-        states.append(HorizontalState(on, 0, offset))
+    states = [start] + [HorizontalState(on, 0, move[-1]) for (_, on), move in zip(schedule, moves)]
     if moves:
-        _, q, qd, q_new, qd_new = (np.array(part) for part in zip(*moves))
+        _, q, qd, q_new, qd_new, _ = (np.array(part) for part in zip(*moves))
         before = model.snapshots(states[:-1], q, qd)
         after = model.snapshots(states[1:], q_new, qd_new)
         switches = [{"time": float(t), "before": b, "after": a}

@@ -24,9 +24,9 @@ from . import kernel, modal_kernel
 
 
 def scheduled_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, mu,
-                   nterms, is_run,
-                   run_t0, run_h, A, S, D, unit, proj, bearing, engaged, kind0, sched_t,
-                   sched_kind, q0, t_end, t_out, Q, QD, kind_out, offset_out, snap):
+                   nterms, is_run, run_t0, run_h, A, S, D, unit, proj, bearing, engaged,
+                   kind0, sched_t, sched_kind, q0, t_end, t_out, Q, QD, kind_out,
+                   offset_out, snap, snap_offset):
     """`analytic.driver.drive` over the scheduled switches (times sched_t [s], to kinds
     sched_kind) from kind0 with (q0, 0) at t = 0 to t_end [s]. Per kind s: lam[s] (m,),
     the eigenvectors' non-zero entries (cols, vals, counts: `modal_kernel.sparse_columns`),
@@ -35,51 +35,30 @@ def scheduled_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, 
     record's pieces among them), unit[s] (m,) the modal constant load per metre of offset
     (first of each pair of V^-1 [0, K_h b]), proj[s, s'] (r, r), bearing[s] (r,),
     engaged[s]. Fills Q, QD (nt, r), kind_out and offset_out [m] at the output times and
-    snap (n, 4, r): q, q' before and after each switch."""
+    snap (n, 4, r): q, q' before and after each switch, snap_offset (n,) the bearing's
+    offset [m] after it."""
     r = q0.size
-    m = lam.shape[1]
-    J = mu.shape[1]
     x = np.zeros(2 * r)
     x[:r] = q0
-    z = np.empty(m, dtype=np.complex128)
-    free = np.empty(m, dtype=np.complex128)
-    loaded = np.empty(m, dtype=np.complex128)
-    const = np.empty(m, dtype=np.complex128)
-    steady_s = np.empty(m, dtype=np.complex128)
-    d_s = np.empty((J, m), dtype=np.complex128)
+    z = np.empty(lam.shape[1], dtype=np.complex128)
     s, t, offset, oi = kind0, 0.0, 0.0, 0
     ns = sched_t.size
     for i in range(ns + 1):
         tb = sched_t[i] if i < ns else t_end
         modal_kernel.from_fields(Vinv[s], x, z)
-        k0 = modal_kernel.piece_of(breaks, t)
-        k = k0
-        while True:
-            t0 = t if k == k0 else breaks[k]
-            t1 = min(breaks[k + 1], tb) if k + 2 < breaks.size else tb
-            # the constant load K_h offset b_k: -g0 / lam more in the steady part
-            for c in range(m):
-                const[c] = -offset * unit[s, c] / lam[s, c]
-                loaded[c] = steady[s, k, c] + const[c]
-            lo, oi = modal_kernel.output_range(t_out, oi, t0, t1, i == ns and t1 == tb)
-            kind_out[lo:oi] = s
-            offset_out[lo:oi] = offset
-            modal_kernel.advance_piece(lam[s], is_run[k], A[s], S[s], D[s], run_t0, run_h,
-                                       const, loaded, ramp[s, k], d[s, k], mu[k], nterms[k],
-                                       t0 - seg_t0[k], t0, t1, z, t_out, lo, oi, cols[s],
-                                       vals[s], counts[s], Q, QD, free, steady_s, d_s)
-            if t1 >= tb:
-                break
-            k += 1
+        # the constant load K_h offset b_k: -g0 / lam more in the steady parts
+        const = -offset * unit[s] / lam[s]
+        lo, oi = modal_kernel.advance_interval(
+            lam[s], is_run, A[s], S[s], D[s], run_t0, run_h, const, const, breaks, seg_t0,
+            steady[s], ramp[s], d[s], mu, nterms, t, tb, i == ns, z, t_out, oi, cols[s],
+            vals[s], counts[s], Q, QD)
+        kind_out[lo:oi] = s
+        offset_out[lo:oi] = offset
         modal_kernel.fields(cols[s], vals[s], counts[s], z, x)
         if i == ns:
             break
         new = sched_kind[i]
-        y = np.zeros(2 * r)
-        for a in range(r):
-            for b in range(r):
-                y[a] += proj[s, new, a, b] * x[b]
-                y[r + a] += proj[s, new, a, b] * x[r + b]
+        y = modal_kernel.project(proj[s, new], x)
         offset = 0.0
         if engaged[new]:
             for a in range(r):
@@ -87,18 +66,18 @@ def scheduled_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, 
         for c in range(r):
             snap[i, 0, c], snap[i, 1, c] = x[c], x[r + c]
             snap[i, 2, c], snap[i, 3, c] = y[c], y[r + c]
+        snap_offset[i] = offset
         x = y
         s = new
         t = tb
-
 
 _LOOP = modal_kernel.jit(scheduled_loop) if kernel.USE_COMPILED else None
 
 
 def drive(model, segments, engaged0: bool, schedule, t_end: float, t_out: np.ndarray):
     """Run the loop for `model` (a `HorizontalSystem` without keys): (Q, QD, engaged and
-    offset [m] at each output time, [(time, q, q', q_new, q'_new)] at each switch), or
-    None where it does not apply (see the module docstring)."""
+    offset [m] at each output time, [(time, q, q', q_new, q'_new, offset after)] at each
+    switch), or None where it does not apply (see the module docstring)."""
     from .horizontal import HorizontalState
     if _LOOP is None or not kernel.USE_COMPILED or model.shear_keys:
         return None
@@ -118,6 +97,7 @@ def drive(model, segments, engaged0: bool, schedule, t_end: float, t_out: np.nda
     kind_out = np.full(nt, -1, dtype=np.int64)
     offset_out = np.zeros(nt)
     snap = np.empty((len(schedule), 4, r))
+    snap_offset = np.empty(len(schedule))
     _LOOP(np.stack([system.lam[0::2] for system in systems]),
           *modal_kernel.sparse_columns(np.stack([system.V[:, 0::2] for system in systems])),
           np.stack([system.Vinv for system in systems]), **parts, unit=unit, proj=proj,
@@ -126,6 +106,6 @@ def drive(model, segments, engaged0: bool, schedule, t_end: float, t_out: np.nda
           sched_t=np.array([t for t, _ in schedule], dtype=float),
           sched_kind=np.array([int(on) for _, on in schedule], dtype=np.int64),
           q0=np.zeros(r), t_end=float(t_end), t_out=t_out, Q=Q, QD=QD, kind_out=kind_out,
-          offset_out=offset_out, snap=snap)
-    switches = [(float(t), *snap[i]) for i, (t, _) in enumerate(schedule)]
+          offset_out=offset_out, snap=snap, snap_offset=snap_offset)
+    switches = [(float(t), *snap[i], float(snap_offset[i])) for i, (t, _) in enumerate(schedule)]
     return Q, QD, kind_out.astype(bool), offset_out, switches

@@ -171,14 +171,41 @@ def _flagged(prev, cur, width, h):
     return False
 
 
+def _columns(e, coef, const, slope, p, u, out):
+    """The columns of piece p at u from its exponentials e = e^(exps u)."""
+    for c in range(const.shape[1]):
+        acc = const[p, c] + slope[p, c] * u
+        for k in range(e.size):
+            acc += e[k].real * coef[p, k, c].real - e[k].imag * coef[p, k, c].imag
+        out[c] = acc
+
+
 def _columns_at(exps, start, coef, const, slope, tau, out):
     p = _piece(start, tau)
     u = tau - start[p]
-    for c in range(const.shape[1]):
-        acc = const[p, c] + slope[p, c] * u
-        for k in range(exps.size):
-            acc += (np.exp(exps[k] * u) * coef[p, k, c]).real
-        out[c] = acc
+    _columns(np.exp(exps * u), coef, const, slope, p, u, out)
+
+
+def _exponentials(e, exps, marched, across, across_length, start, p, before, u, direct):
+    """e^(exps u) at the next scan point, on piece p (the last point's piece `before`):
+    directly, or marched from the last point by one factor, e^(exps step) within a piece
+    and e^(exps step) e^(-exps length) into the next (u restarts there; one factor for
+    equal pieces, a record's samples). Returns the piece length `across` is for."""
+    if direct:
+        for k in range(e.size):
+            e[k] = np.exp(exps[k] * u)
+    elif p == before + 1:
+        length = start[p] - start[before]
+        if length != across_length:
+            for k in range(e.size):
+                across[k] = marched[k] * np.exp(-exps[k] * length)
+            across_length = length
+        for k in range(e.size):
+            e[k] *= across[k]
+    else:
+        for k in range(e.size):
+            e[k] *= marched[k]
+    return across_length
 
 
 def _after_switch(exps, start, coef, const, slope, levels, width, t1, skip):
@@ -289,30 +316,11 @@ def next_crossing_loop(exps, start, coef, const, slope, levels, width, step, spa
         while p + 1 < pieces and tau >= start[p + 1]:
             p += 1
         u = tau - start[p]
-        if jumped or since >= REANCHOR or n == i or n == last or p > before + 1:
-            for k in range(K):
-                e[k] = np.exp(exps[k] * u)
-            since = 0
-        elif p == before + 1:
-            # into the next piece: u restarts from its start, e^(lam u) e^(-lam length)
-            # (one factor for equal pieces, a record's samples)
-            length = start[p] - start[before]
-            if length != across_length:
-                for k in range(K):
-                    across[k] = marched[k] * np.exp(-exps[k] * length)
-                across_length = length
-            for k in range(K):
-                e[k] *= across[k]
-            since += 1
-        else:
-            for k in range(K):
-                e[k] *= marched[k]
-            since += 1
-        for c in range(C):
-            acc = const[p, c] + slope[p, c] * u
-            for k in range(K):
-                acc += e[k].real * coef[p, k, c].real - e[k].imag * coef[p, k, c].imag
-            cur[c] = acc
+        direct = jumped or since >= REANCHOR or n == i or n == last or p > before + 1
+        across_length = _exponentials(e, exps, marched, across, across_length, start, p,
+                                      before, u, direct)
+        since = 0 if direct else since + 1
+        _columns(e, coef, const, slope, p, u, cur)
         # after a jump the steps in between were cleared by the bound (`_steps_below`)
         if n > i and not jumped and _flagged(prev, cur, width, tau - prev_tau):
             best_t, best_j = _polish(exps, start, coef, const, slope, width, prev_tau, tau,
@@ -349,13 +357,11 @@ def _compiled():
     except ImportError:
         return None
     jit = numba.njit(cache=True, nogil=True)
-    global _piece, _pair, _hermite_root, _bracketed_newton, _newton, _graze, _excursion
-    global _polish, _columns_at, _after_switch, _flagged, _steps_below
-    _piece, _pair, _hermite_root = jit(_piece), jit(_pair), jit(_hermite_root)
-    _bracketed_newton, _newton = jit(_bracketed_newton), jit(_newton)
-    _graze, _excursion = jit(_graze), jit(_excursion)
-    _polish, _columns_at, _after_switch = jit(_polish), jit(_columns_at), jit(_after_switch)
-    _flagged, _steps_below = jit(_flagged), jit(_steps_below)
+    # the helpers are module globals: compiled in place, the loop calls their compiled forms
+    for name in ("_piece", "_pair", "_hermite_root", "_bracketed_newton", "_newton",
+                 "_graze", "_excursion", "_polish", "_columns", "_columns_at",
+                 "_after_switch", "_flagged", "_steps_below", "_exponentials"):
+        globals()[name] = jit(globals()[name])
     return jit(next_crossing_loop)
 
 

@@ -65,6 +65,49 @@ def advance_piece(lam, is_run, A, S, D, run_t0, run_h, const, steady, ramp, d, m
         evaluate(lam, free, steady_s, ramp, d_s, mu, nterms, t1 - t0, z)
 
 
+def advance_interval(lam, is_run, A, S, D, run_t0, run_h, const, extra, breaks, seg_t0,
+                     steady, ramp, d, mu, nterms, t, tb, final, z, t_out, oi, cols, vals,
+                     counts, Q, QD):
+    """`analytic.pieces.advance` over a state interval [t, tb] [s], piece by piece
+    (`advance_piece`): the fields at its output times from index oi on, and z carried to
+    tb. The closed-form pieces' steady parts are steady[p] + `extra` (a constant load they
+    were formed without), a record's constant load's steady state `const`; `final`: tb
+    ends the run. Returns the output rows [first, last) it wrote."""
+    m = lam.size
+    free = np.empty(m, dtype=np.complex128)
+    steady_s = np.empty(m, dtype=np.complex128)
+    d_s = np.empty((mu.shape[1], m), dtype=np.complex128)
+    loaded = np.empty(m, dtype=np.complex128)
+    k0 = piece_of(breaks, t)
+    k, first = k0, -1
+    while True:
+        t0 = t if k == k0 else breaks[k]
+        t1 = min(breaks[k + 1], tb) if k + 2 < breaks.size else tb
+        lo, oi = output_range(t_out, oi, t0, t1, final and t1 == tb)
+        if first < 0:
+            first = lo
+        for c in range(m):
+            loaded[c] = steady[k, c] + extra[c]
+        advance_piece(lam, is_run[k], A, S, D, run_t0, run_h, const, loaded, ramp[k], d[k],
+                      mu[k], nterms[k], t0 - seg_t0[k], t0, t1, z, t_out, lo, oi, cols, vals,
+                      counts, Q, QD, free, steady_s, d_s)
+        if t1 >= tb:
+            return first, oi
+        k += 1
+
+
+def project(P, x):
+    """[P q, P q'] of the fields x = [q, q'] (`analytic.basis.project`, paper Eq 28: P the
+    rotation between the states' modes)."""
+    r = P.shape[0]
+    y = np.zeros(2 * r)
+    for a in range(r):
+        for b in range(r):
+            y[a] += P[a, b] * x[b]
+            y[r + a] += P[a, b] * x[r + b]
+    return y
+
+
 def sparse_columns(Vh: np.ndarray):
     """The non-zero entries of each column of the half eigenvector matrices Vh (S, 2r, m):
     rows (S, m, n) and values (S, m, n), and their counts (S, m)."""
@@ -363,15 +406,13 @@ def jit(function):
 
 
 def _compile() -> None:
-    global evaluate, fields, from_fields, start, piece_of, outputs, output_range
-    global run_sample, run_state, run_free, run_outputs, run_scan, segment_scan, advance_piece
-    if kernel.USE_COMPILED:
-        evaluate, fields, from_fields = jit(evaluate), jit(fields), jit(from_fields)
-        start, piece_of = jit(start), jit(piece_of)
-        outputs, output_range = jit(outputs), jit(output_range)
-        run_sample, run_state, run_free = jit(run_sample), jit(run_state), jit(run_free)
-        run_outputs, run_scan = jit(run_outputs), jit(run_scan)
-        segment_scan, advance_piece = jit(segment_scan), jit(advance_piece)
+    """Compile the loops in place (module globals, so that they call each other compiled)."""
+    if not kernel.USE_COMPILED:
+        return
+    for name in ("evaluate", "fields", "from_fields", "start", "piece_of", "outputs",
+                 "output_range", "run_sample", "run_state", "run_free", "run_outputs",
+                 "run_scan", "segment_scan", "advance_piece", "advance_interval", "project"):
+        globals()[name] = jit(globals()[name])
 
 
 _compile()

@@ -31,12 +31,16 @@ DONE, TOO_MANY_EVENTS = 0, 1
 
 
 def _first_switch(lam, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run, run_t0, run_h, A,
-                  S, D, const, W, sign, h_scan, z, t, t_end, k0, zp, free, steady_s, d_s):
+                  S, D, const, W, sign, h_scan, z, t, t_end):
     """`analytic.events.find_crossing` of one state (its arrays as `drive_loop`'s for one s)
-    from its modal state z at t [s], in piece k0: the first switch [s] before t_end, piece
-    by piece, or -1. zp, free, steady_s, d_s are scratch."""
-    for i in range(lam.size):
-        zp[i] = z[i]
+    from its modal state z at t [s]: the first switch [s] before t_end, piece by piece, or
+    -1."""
+    m = lam.size
+    zp = z.copy()
+    free = np.empty(m, dtype=np.complex128)
+    steady_s = np.empty(m, dtype=np.complex128)
+    d_s = np.empty((mu.shape[1], m), dtype=np.complex128)
+    k0 = modal_kernel.piece_of(breaks, t)
     k = k0
     while True:
         t0 = t if k == k0 else breaks[k]
@@ -64,9 +68,9 @@ def _first_switch(lam, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run, run_
 
 
 def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms,
-               is_run, run_t0,
-               run_h, A, S, D, const, W, sign, h_scan, proj, bearing, watching, q0, t_end,
-               t_out, Q, QD, state_out, ev_t, ev_res, ev_rate, iv_t0, iv_t1, iv_state):
+               is_run, run_t0, run_h, A, S, D, const, W, sign, h_scan, proj, bearing,
+               watching, q0, t_end, t_out, Q, QD, state_out, ev_t, ev_res, ev_rate, iv_t0,
+               iv_t1, iv_state):
     """`analytic.driver.drive` of the vertical system from contact at rest (q0, 0) at t = 0
     to t_end [s]. Arrays per state s (0 contact, 1 separated): lam[s] (m,), the eigenvectors'
     non-zero entries (cols, vals, counts: `modal_kernel.sparse_columns`),
@@ -78,42 +82,26 @@ def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, m
     r) and state_out at the output times, the events and the intervals; returns (events,
     intervals, status)."""
     r = q0.size
-    m = lam.shape[1]
-    J = mu.shape[1]
     x = np.zeros(2 * r)
     x[:r] = q0
-    z = np.empty(m, dtype=np.complex128)
-    zp = np.empty(m, dtype=np.complex128)
-    free = np.empty(m, dtype=np.complex128)
-    steady_s = np.empty(m, dtype=np.complex128)
-    d_s = np.empty((J, m), dtype=np.complex128)
+    z = np.empty(lam.shape[1], dtype=np.complex128)
+    no_load = np.zeros(lam.shape[1], dtype=np.complex128)      # steady[s] holds gravity
     s, t, ne, ni, oi = 0, 0.0, 0, 0, 0
     while t < t_end - 1e-12:
         if ne >= ev_t.size:
             return ne, ni, TOO_MANY_EVENTS
         modal_kernel.from_fields(Vinv[s], x, z)
-        k0 = modal_kernel.piece_of(breaks, t)
         hit = -1.0
         if watching:
             hit = _first_switch(lam[s], breaks, seg_t0, steady[s], ramp[s], d[s], mu, nterms,
                                 is_run, run_t0, run_h, A[s], S[s], D[s], const[s], W[s],
-                                sign[s], h_scan[s], z, t, t_end, k0, zp, free, steady_s, d_s)
+                                sign[s], h_scan[s], z, t, t_end)
         tb = hit if hit >= 0.0 else t_end
-        # propagate to the outputs in [t, tb) and to tb (analytic.pieces.advance)
-        k = k0
-        while True:
-            t0 = t if k == k0 else breaks[k]
-            t1 = min(breaks[k + 1], tb) if k + 2 < breaks.size else tb
-            lo, oi = modal_kernel.output_range(t_out, oi, t0, t1, hit < 0.0 and t1 == tb)
-            state_out[lo:oi] = s
-            modal_kernel.advance_piece(lam[s], is_run[k], A[s], S[s], D[s], run_t0, run_h,
-                                       const[s], steady[s, k], ramp[s, k], d[s, k], mu[k],
-                                       nterms[k], t0 - seg_t0[k], t0, t1, z, t_out, lo, oi,
-                                       cols[s], vals[s], counts[s], Q, QD, free, steady_s,
-                                       d_s)
-            if t1 >= tb:
-                break
-            k += 1
+        lo, oi = modal_kernel.advance_interval(
+            lam[s], is_run, A[s], S[s], D[s], run_t0, run_h, const[s], no_load, breaks, seg_t0,
+            steady[s], ramp[s], d[s], mu, nterms, t, tb, hit < 0.0, z, t_out, oi, cols[s],
+            vals[s], counts[s], Q, QD)
+        state_out[lo:oi] = s
         modal_kernel.fields(cols[s], vals[s], counts[s], z, x)
         iv_t0[ni], iv_t1[ni], iv_state[ni] = t, tb, s
         ni += 1
@@ -125,13 +113,7 @@ def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, m
             rate += x[r + c] * bearing[s, c]
         ev_t[ne], ev_res[ne], ev_rate[ne] = tb, res, rate
         ne += 1
-        # project q and q' into the other state (basis.project, paper Eq 28)
-        y = np.zeros(2 * r)
-        for a in range(r):
-            for b in range(r):
-                y[a] += proj[s, a, b] * x[b]
-                y[r + a] += proj[s, a, b] * x[r + b]
-        x = y
+        x = modal_kernel.project(proj[s], x)
         s = 1 - s
         t = tb
     return ne, ni, DONE
