@@ -19,7 +19,7 @@ import numpy as np
 
 from bridge.contract import Event
 
-from . import horizontal_kernel
+from . import horizontal_kernel, modal_kernel
 from .basis import coupled_modes, project, trial_space
 from .driver import Switch, drive
 from .events import Watch, scan_step
@@ -127,14 +127,13 @@ class HorizontalSystem:
         return kinetic, beam, springs
 
     def record(self, state: HorizontalState):
-        """record(mask, q, qd, offset=None): the outputs at the output times `mask` of rows in
-        `state`; `offset` [m], one per row, in place of state.offset (the compiled loop
-        records the intervals of one kind of state at once, `analytic.horizontal_kernel`)."""
+        """record(mask, q, qd): the outputs at the output times `mask` of rows in `state`
+        (the numpy driver's; the compiled loop's fields go to `record_keyless`)."""
         m, out = self.modes(state), self.out
         dashpot = self.dashpot if (state.engaged and self.damping == "dashpot") else 0.0
 
-        def record(mask, q, qd, offset=None):
-            offset = state.offset if offset is None else offset
+        def record(mask, q, qd):
+            offset = state.offset
             b = q @ m.bearing
             out["girder_y"][mask] = q @ m.fields.girder_mid
             out["pier_top_y"][mask] = q @ m.fields.pier_top
@@ -147,6 +146,33 @@ class HorizontalSystem:
             out["energy"][mask] = sum(self.energy(state, q, qd, offset))
             self.coupling[mask] = "coupled" if state.engaged else "decoupled"
         return record
+
+    def record_keyless(self, engaged: np.ndarray, offset: np.ndarray, Q, QD) -> None:
+        """`record` of every output time at once in the keyless states (the compiled
+        loop's fields; `engaged` and the bearing's `offset` [m] per output time), by
+        `modal_kernel.observed`: girder_mid, pier_top, pier_base and the bearing's b and
+        rate linear, the kinetic plus modal strain energy quadratic; the bearing's terms
+        of `energy` from b."""
+        kinds = (HorizontalState(False), HorizontalState(True))
+        modes = [self.modes(kind) for kind in kinds]
+        zero = np.zeros(modes[0].omega.size)
+        Oq = np.array([[m.fields.girder_mid, m.fields.pier_top, m.fields.pier_base,
+                        m.bearing, zero] for m in modes])
+        Oqd = np.array([[zero, zero, zero, zero, m.bearing] for m in modes])
+        Wq = np.array([[0.5 * m.omega**2] for m in modes])
+        Wqd = np.full_like(Wq, 0.5)
+        index = engaged.astype(np.int64)
+        lin, quad = modal_kernel.observed(Q, QD, index, Oq, Oqd, Wq, np.zeros_like(Wq), Wqd)
+        b, rate = lin[3], lin[4]
+        coupling = np.array([m.coupling for m in modes])[index]
+        dashpot = self.dashpot * engaged if self.damping == "dashpot" else 0.0
+        out = self.out
+        out["girder_y"][:], out["pier_top_y"][:], out["pier_base_moment"][:] = lin[:3]
+        out["bearing_force_y"][:] = self.kh * engaged * (b - offset) + dashpot * rate
+        out["shear_key_force"][:] = 0.0
+        out["energy"][:] = (quad[0] - 0.5 * coupling * b**2
+                            + 0.5 * self.kh * engaged * (b - offset) ** 2)
+        self.coupling[:] = np.where(engaged, "coupled", "decoupled").astype(object)
 
     def _moved(self, old: HorizontalState, new: HorizontalState, q, qd):
         source, target = self.modes(old), self.modes(new)
@@ -231,10 +257,7 @@ def solve_horizontal(bridge, motion, n_modes: int, damping: str, dashpot: float,
                           schedule, observers=(snapshots,))
         return model.out, model.coupling, switches, events
     Q, QD, engaged_out, offset_out, moves = compiled
-    for on in (False, True):
-        mask = engaged_out == on
-        if np.any(mask):
-            model.record(HorizontalState(on))(mask, Q[mask], QD[mask], offset_out[mask])
+    model.record_keyless(engaged_out, offset_out, Q, QD)
     states = [start] + [HorizontalState(on, 0, move[-1]) for (_, on), move in zip(schedule, moves)]
     if moves:
         _, q, qd, q_new, qd_new, _ = (np.array(part) for part in zip(*moves))

@@ -24,14 +24,14 @@ from . import kernel, modal_kernel
 
 
 def scheduled_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, mu,
-                   nterms, is_run, run_t0, run_h, A, S, D, unit, proj, bearing, engaged,
+                   nterms, is_run, run_t0, run_h, R, GI, AB, unit, proj, bearing, engaged,
                    kind0, sched_t, sched_kind, q0, t_end, t_out, Q, QD, kind_out,
                    offset_out, snap, snap_offset):
     """`analytic.driver.drive` over the scheduled switches (times sched_t [s], to kinds
     sched_kind) from kind0 with (q0, 0) at t = 0 to t_end [s]. Per kind s: lam[s] (m,),
     the eigenvectors' non-zero entries (cols, vals, counts: `modal_kernel.sparse_columns`),
     Vinv[s] (2r, 2r), the unloaded particular parts steady[s, p], ramp[s, p]
-    (m,), d[s, p] (J, m) per piece p (breaks .. D as in `modal_kernel.coefficients`, a
+    (m,), d[s, p] (J, m) per piece p (breaks .. AB as in `modal_kernel.coefficients`, a
     record's pieces among them), unit[s] (m,) the modal constant load per metre of offset
     (first of each pair of V^-1 [0, K_h b]), proj[s, s'] (r, r), bearing[s] (r,),
     engaged[s]. Fills Q, QD (nt, r), kind_out and offset_out [m] at the output times and
@@ -49,7 +49,7 @@ def scheduled_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, 
         # the constant load K_h offset b_k: -g0 / lam more in the steady parts
         const = -offset * unit[s] / lam[s]
         lo, oi = modal_kernel.advance_interval(
-            lam[s], is_run, A[s], S[s], D[s], run_t0, run_h, const, const, breaks, seg_t0,
+            lam[s], is_run, R[s], GI[s], AB, run_t0, run_h, const, const, breaks, seg_t0,
             steady[s], ramp[s], d[s], mu, nterms, t, tb, i == ns, z, t_out, oi, cols[s],
             vals[s], counts[s], Q, QD)
         kind_out[lo:oi] = s

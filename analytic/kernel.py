@@ -16,8 +16,11 @@ drivers built on it (`analytic.vertical_kernel`, `analytic.horizontal_kernel`).
 """
 from __future__ import annotations
 
+import hashlib
 import math
 import os
+import shutil
+from pathlib import Path
 
 import numpy as np
 
@@ -233,44 +236,81 @@ def _after_switch(exps, start, coef, const, slope, levels, width, t1, skip):
                    cur[:width], prev[width:], cur[width:], skip, best_t, best_j)
 
 
-def _steps_below(e, exps, coef, const, slope, start, p, u, tau, cur, width, step, room):
-    """How many scan steps from the point tau just evaluated (values `cur`, exponentials
-    `e` at u on piece p) every function provably stays below zero, up to `room`.
+def _rise(amp, rate, speed, slope, s):
+    """The most a function can rise within s [s] on one piece, from a point where its
+    exponential terms k have the amplitude bounds amp[k], rates rate[k] and |lambda_k|
+    speed[k], and its polynomial part the slope `slope`.
 
-    On each piece a bound R of the rate holds (|const| + |slope| (u + L) + sum_k |coef_k
-    e_k|, with |e_k| <= 1 on a later piece of a decaying or oscillating exponential, and
-    its growth over L otherwise), so the function stays below its value at the piece's
-    start (or at tau) plus R s. While that stays below zero a step past, no step can cross
-    zero nor be flagged as a graze (`_flagged` needs f + f' h >= 0 at a step's start), and
-    those steps need not be evaluated. Each piece starts from its own value, so a
-    discontinuous ExpSum is bounded too. 0 when a function is not below zero."""
+    A slow term (|lambda_k| s <= 1) is bounded by its Taylor expansion, rate[k] s plus
+    half its curvature bound |lambda_k|^2 amp[k] s^2; the slow terms' rates are summed
+    before they are bounded, because the large slow terms of a switched state cancel
+    (after a separation the girder's free mode and the ground's response are each a
+    hundred times the gap they sum to). A fast term is bounded by the lesser of its swing,
+    2 amp[k], and its rate bound |lambda_k| amp[k] s: a fast mode of small amplitude
+    counts by its swing, not by its rate. Every part grows with s, so the bound holds on
+    all of [0, s]."""
+    taylor, curvature, fast = slope, 0.0, 0.0
+    for k in range(amp.size):
+        if speed[k] * s <= 1.0:
+            taylor += rate[k]
+            curvature += speed[k] * speed[k] * amp[k]
+        else:
+            fast += min(2.0, speed[k] * s) * amp[k]
+        # the round-off of the values the terms cancel to
+        fast += 1e-9 * amp[k]
+    return max(0.0, taylor * s + 0.5 * curvature * s * s) + fast
+
+
+def _steps_below(e, exps, coef, const, slope, start, p, tau, cur, width, step, room):
+    """How many scan steps from the point tau just evaluated (values `cur`, exponentials
+    `e` there, on piece p) every function provably stays below zero, up to `room`.
+
+    On each piece, from its value at tau (or at the piece's start) the function rises by
+    no more than `_rise`, from its terms' amplitude bounds A_k = |coef_k e_k| (with
+    |e_k| <= 1 on a later piece of a decaying or oscillating exponential, and its growth
+    over the stretch otherwise), their rates there and the polynomial part's slope; the
+    values' columns alone are used, the rates' columns not. While that stays below zero
+    a step past, no step can cross zero, nor can a graze flagged in it (`_flagged`) reach
+    zero, and those steps need not be evaluated. Each piece starts from its own value, so
+    a discontinuous ExpSum is bounded too. 0 when a function is not below zero."""
     L = room * step
     end = tau + L
     pieces = coef.shape[0]
+    K = exps.size
+    amp = np.empty(K)
+    rate = np.empty(K)
+    speed = np.empty(K)
+    for k in range(K):
+        speed[k] = abs(exps[k])
     best = room
     for j in range(width):
         upper, t_c, q = cur[j], tau, p
         while t_c < end and upper < 0.0:
             piece_end = min(start[q + 1], end) if q + 1 < pieces else end
-            length = piece_end - start[q]
-            rate = abs(const[q, width + j]) + abs(slope[q, width + j]) * (abs(u) + length)
-            for k in range(exps.size):
-                grow = math.exp(exps[k].real * length) if exps[k].real > 0.0 else 1.0
-                size = abs(e[k]) if q == p else 1.0
-                rate += abs(coef[q, k, width + j]) * size * grow
-            rate *= 1.01
             stretch = piece_end - t_c
-            if upper + rate * (stretch + step) >= 0.0:
-                t_c += max(0.0, -upper / rate - step) if rate > 0.0 else stretch
+            for k in range(K):
+                ce = coef[q, k, j] * e[k] if q == p else coef[q, k, j]
+                grow = math.exp(exps[k].real * stretch) if exps[k].real > 0.0 else 1.0
+                amp[k] = 1.01 * abs(ce) * grow
+                rate[k] = (ce * exps[k]).real
+            if upper + _rise(amp, rate, speed, slope[q, j], stretch + step) >= 0.0:
+                # the last whole step from t_c that the bound leaves below zero
+                lo_n, hi_n = 0, int(stretch / step) + 1
+                while hi_n - lo_n > 1:
+                    mid = (lo_n + hi_n) // 2
+                    if upper + _rise(amp, rate, speed, slope[q, j], (mid + 1) * step) < 0.0:
+                        lo_n = mid
+                    else:
+                        hi_n = mid
+                t_c += lo_n * step
                 break
             t_c = piece_end
             q += 1
             if q >= pieces or t_c >= end:
                 break
             # the next piece from its own value at its start (u = 0 there)
-            u = 0.0
             upper = const[q, j]
-            for k in range(exps.size):
+            for k in range(K):
                 upper += coef[q, k, j].real
         steps = int((t_c - tau) / step) - 1
         if steps < best:
@@ -335,8 +375,8 @@ def next_crossing_loop(exps, start, coef, const, slope, levels, width, step, spa
         if since == 0 and n + 2 < hi:
             room = min(SKIP_MAX, hi - n)
             if room >= 2:
-                ahead = _steps_below(e, exps, coef, const, slope, start, p, u, tau, cur,
-                                     width, step, room)
+                ahead = _steps_below(e, exps, coef, const, slope, start, p, tau, cur, width,
+                                     step, room)
                 if ahead >= 2:
                     n += ahead
                     jumped = True
@@ -348,6 +388,28 @@ def next_crossing_loop(exps, start, coef, const, slope, levels, width, step, spa
 _HERMITE = _hermite_root          # the plain function, kept before any compilation
 
 
+def _cache_dir() -> Path:
+    """Where numba keeps the compiled loops of this package: one directory per hash of
+    the package's sources.
+
+    numba re-compiles a cached function when its own file changes, not when one it
+    calls in another module does, nor a module constant it read: with its default
+    cache, a change to this search would leave `analytic.vertical_kernel`'s loop running
+    the old one. Under a directory per source hash every change starts a fresh cache;
+    the directories of older sources are removed."""
+    package = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for path in sorted(package.glob("*.py")):
+        digest.update(path.name.encode() + path.read_bytes())
+    root = package / "__pycache__" / "numba"
+    here = root / digest.hexdigest()[:16]
+    if root.is_dir():
+        for old in root.iterdir():
+            if old != here:
+                shutil.rmtree(old, ignore_errors=True)
+    return here
+
+
 def _compiled():
     """The compiled `next_crossing_loop`, or None (numba absent, or BRIDGE_NUMBA=0)."""
     if os.environ.get("BRIDGE_NUMBA", "1") == "0":
@@ -356,11 +418,13 @@ def _compiled():
         import numba
     except ImportError:
         return None
+    # read by every numba.njit(cache=True) that follows, here and in the drivers
+    numba.config.CACHE_DIR = str(_cache_dir())
     jit = numba.njit(cache=True, nogil=True)
     # the helpers are module globals: compiled in place, the loop calls their compiled forms
     for name in ("_piece", "_pair", "_hermite_root", "_bracketed_newton", "_newton",
                  "_graze", "_excursion", "_polish", "_columns", "_columns_at",
-                 "_after_switch", "_flagged", "_steps_below", "_exponentials"):
+                 "_after_switch", "_flagged", "_rise", "_steps_below", "_exponentials"):
         globals()[name] = jit(globals()[name])
     return jit(next_crossing_loop)
 

@@ -43,7 +43,7 @@ def fields(cols, vals, counts, z, x):
             x[cols[i, t]] += 2.0 * (v.real * z[i].real - v.imag * z[i].imag)
 
 
-def advance_piece(lam, is_run, A, S, D, run_t0, run_h, const, steady, ramp, d, mu, nterms,
+def advance_piece(lam, is_run, R, GI, AB, run_t0, run_h, const, steady, ramp, d, mu, nterms,
                   shift, t0, t1, z, t_out, lo, hi, cols, vals, counts, Q, QD, free, steady_s,
                   d_s):
     """`analytic.pieces.advance` on one piece [t0, t1] [s] of the motion: the fields at
@@ -52,11 +52,11 @@ def advance_piece(lam, is_run, A, S, D, run_t0, run_h, const, steady, ramp, d, m
     state `const`; a closed-form one by its particular parts (steady with that load
     included, ramp, d, mu, nterms; `shift` from its segment's start to t0)."""
     if is_run:
-        run_free(lam, A, S, D, run_t0, run_h, t0, z, const, free)
+        run_free(lam, R, GI, AB, run_t0, run_h, t0, z, const, free)
         if hi > lo:
-            run_outputs(lam, A, S, D, run_t0, run_h, t0, free, const, t_out, lo, hi, cols,
+            run_outputs(lam, R, GI, AB, run_t0, run_h, t0, free, const, t_out, lo, hi, cols,
                         vals, counts, Q, QD)
-        run_state(lam, A, S, D, run_t0, run_h, t0, free, const, t1, z)
+        run_state(lam, R, GI, AB, run_t0, run_h, t0, free, const, t1, z)
     else:
         start(lam, z, steady, ramp, d, mu, nterms, shift, free, steady_s, d_s)
         if hi > lo:
@@ -65,7 +65,7 @@ def advance_piece(lam, is_run, A, S, D, run_t0, run_h, const, steady, ramp, d, m
         evaluate(lam, free, steady_s, ramp, d_s, mu, nterms, t1 - t0, z)
 
 
-def advance_interval(lam, is_run, A, S, D, run_t0, run_h, const, extra, breaks, seg_t0,
+def advance_interval(lam, is_run, R, GI, AB, run_t0, run_h, const, extra, breaks, seg_t0,
                      steady, ramp, d, mu, nterms, t, tb, final, z, t_out, oi, cols, vals,
                      counts, Q, QD):
     """`analytic.pieces.advance` over a state interval [t, tb] [s], piece by piece
@@ -88,7 +88,7 @@ def advance_interval(lam, is_run, A, S, D, run_t0, run_h, const, extra, breaks, 
             first = lo
         for c in range(m):
             loaded[c] = steady[k, c] + extra[c]
-        advance_piece(lam, is_run[k], A, S, D, run_t0, run_h, const, loaded, ramp[k], d[k],
+        advance_piece(lam, is_run[k], R, GI, AB, run_t0, run_h, const, loaded, ramp[k], d[k],
                       mu[k], nterms[k], t0 - seg_t0[k], t0, t1, z, t_out, lo, oi, cols, vals,
                       counts, Q, QD, free, steady_s, d_s)
         if t1 >= tb:
@@ -249,49 +249,90 @@ def run_sample(t, run_t0, run_h, K):
     return min(max(k, 0), K - 1)
 
 
-def run_state(lam, A, S, D, run_t0, run_h, t0, free, const, t, z):
+def run_parts(R, GI, AB, k, i):
+    """Mode i's ground parts on record sample k: R_k - S_k, S_k and D_k, from the state
+    from rest R_k (`ground_states`), the mode's g and 1 / lam (GI) and the sample's
+    acceleration a_k and its slope b_k (AB): the ramp D_k = -b_k g / lam and steady part
+    S_k = (D_k - a_k g) / lam of the particular solution (`propagate._ground_parts`'
+    operations in its order, so equal to its arrays to the last bit). Formed where used
+    rather than stored: three (K, m) arrays less a state, whose fresh pages cost more than
+    the arithmetic."""
+    g, inv = GI[0, i], GI[1, i]
+    ramp = -(AB[1, k] * (g * inv))
+    steady = (ramp - AB[0, k] * g) * inv
+    return R[k, i] - steady, steady, ramp
+
+
+def run_state(lam, R, GI, AB, run_t0, run_h, t0, free, const, t, z):
     """z(t) on a record (first of each pair) from the free vibration `free` at t0 [s]:
     e^(lam (t - t0)) free + R(t) + const, R the ground's response from rest, on its sample
-    k written as e^(lam u) A_k + S_k + u D_k (u = t - t_k, `ModalSystem._record_parts`:
-    A = R - S, S and D the particular solution of the sample's linear piece), const =
-    -g0 / lam the constant load's steady state."""
-    k = run_sample(t, run_t0, run_h, A.shape[0])
+    k written as e^(lam u) A_k + S_k + u D_k (u = t - t_k; A = R_k - S_k, S and D the
+    particular solution of the sample's linear piece, `run_parts`), const = -g0 / lam the
+    constant load's steady state."""
+    k = run_sample(t, run_t0, run_h, R.shape[0])
     u = t - (run_t0 + k * run_h)
     for i in range(lam.size):
-        z[i] = (np.exp(lam[i] * (t - t0)) * free[i] + np.exp(lam[i] * u) * A[k, i] + S[k, i]
-                + u * D[k, i] + const[i])
+        a, st, rp = run_parts(R, GI, AB, k, i)
+        z[i] = (np.exp(lam[i] * (t - t0)) * free[i] + np.exp(lam[i] * u) * a + st
+                + u * rp + const[i])
 
 
-def run_free(lam, A, S, D, run_t0, run_h, t0, z0, const, free):
+def run_free(lam, R, GI, AB, run_t0, run_h, t0, z0, const, free):
     """The free vibration at t0 [s] of the state z0 there: z0 - R(t0) - const."""
-    run_state(lam, A, S, D, run_t0, run_h, t0, np.zeros(lam.size, dtype=np.complex128), const,
+    run_state(lam, R, GI, AB, run_t0, run_h, t0, np.zeros(lam.size, dtype=np.complex128), const,
               t0, free)
     for i in range(lam.size):
         free[i] = z0[i] - free[i]
 
 
-def run_outputs(lam, A, S, D, run_t0, run_h, t0, free, const, t_out, lo, hi, cols, vals,
+def run_outputs(lam, R, GI, AB, run_t0, run_h, t0, free, const, t_out, lo, hi, cols, vals,
                 counts, Q, QD):
-    """`outputs` on a record (`run_state` at each output time)."""
-    r = Q.shape[1]
-    z = np.empty(lam.size, dtype=np.complex128)
+    """`outputs` on a record: `run_state` at each output time t_out[lo:hi] [s], with
+    e^(lam (t - t0)) marched from one output to the next where they are evenly spaced
+    (re-anchored as `outputs` does) and e^(lam u) kept while u, the time into the sample,
+    repeats to 1e-15 s (outputs on the samples: about 1e-11 of the term's size)."""
+    m, r, K = lam.size, Q.shape[1], R.shape[0]
+    z = np.empty(m, dtype=np.complex128)
     x = np.empty(2 * r)
+    e_t = np.empty(m, dtype=np.complex128)
+    e_u = np.empty(m, dtype=np.complex128)
+    h = t_out[lo + 1] - t_out[lo] if hi - lo > 1 else 0.0
+    f_t = np.exp(lam * h)
+    since, u_kept = kernel.REANCHOR, math.nan
     for oi in range(lo, hi):
-        run_state(lam, A, S, D, run_t0, run_h, t0, free, const, t_out[oi], z)
+        t = t_out[oi]
+        even = oi > lo and abs((t - t_out[oi - 1]) - h) <= 1e-9 * h
+        if since >= kernel.REANCHOR or not even:
+            for i in range(m):
+                e_t[i] = np.exp(lam[i] * (t - t0))
+            since = 0
+        else:
+            for i in range(m):
+                e_t[i] *= f_t[i]
+            since += 1
+        k = run_sample(t, run_t0, run_h, K)
+        u = t - (run_t0 + k * run_h)
+        if not abs(u - u_kept) <= 1e-15:
+            for i in range(m):
+                e_u[i] = np.exp(lam[i] * u)
+            u_kept = u
+        for i in range(m):
+            a, st, rp = run_parts(R, GI, AB, k, i)
+            z[i] = e_t[i] * free[i] + e_u[i] * a + st + u * rp + const[i]
         fields(cols, vals, counts, z, x)
         for c in range(r):
             Q[oi, c] = x[c]
             QD[oi, c] = x[r + c]
 
 
-def run_scan(lam, A, S, D, run_t0, run_h, t0, free, const, W, sign, step, span, first):
+def run_scan(lam, R, GI, AB, run_t0, run_h, t0, free, const, W, sign, step, span, first):
     """`analytic.events.Watched.next_crossing` on a record: the watched function (W (m, 2)
     its and its rate's half observer, `sign`) as an ExpSum over the samples, formed a
     stretch of `RECORD_STRETCH` scan points at a time, doubling while nothing is found
     (`ModalSystem.run_form`); (tau [s], 0) of the first switch, or (-1, -1)."""
     m = lam.size
     last = int(round(span / step))
-    K = A.shape[0]
+    K = R.shape[0]
     levels = np.zeros(1)
     e = np.empty(m, dtype=np.complex128)
     marched = np.exp(lam * run_h)
@@ -318,13 +359,17 @@ def run_scan(lam, A, S, D, run_t0, run_h, t0, free, const, W, sign, step, span, 
                 else:
                     e[i] *= marched[i]
             for c in range(2):
-                acc_c, acc_s = 0.0, 0.0
-                for i in range(m):
-                    coef[p, i, c] = sign * (e[i] * free[i] + A[k, i]) * W[i, c]
-                    acc_c += ((S[k, i] + const[i]) * W[i, c]).real
-                    acc_s += (D[k, i] * W[i, c]).real
-                const_p[p, c] = sign * acc_c
-                slope[p, c] = sign * acc_s
+                const_p[p, c] = 0.0
+                slope[p, c] = 0.0
+            for i in range(m):
+                a, st, rp = run_parts(R, GI, AB, k, i)
+                for c in range(2):
+                    coef[p, i, c] = sign * (e[i] * free[i] + a) * W[i, c]
+                    const_p[p, c] += ((st + const[i]) * W[i, c]).real
+                    slope[p, c] += (rp * W[i, c]).real
+            for c in range(2):
+                const_p[p, c] *= sign
+                slope[p, c] *= sign
         start[P] = run_t0 + k_last * run_h + run_h - t0
         tau, j = kernel._KERNEL(lam, start, coef, const_p, slope, levels, 1, step, span, lo,
                                 top, first and lo == 0)
@@ -339,7 +384,9 @@ def coefficients(systems, segments, t_end: float):
     particular solution's parts (first of each pair), as arrays: breaks (P + 1,), seg_t0
     (P,) the start of each piece's segment [s], steady and ramp (S, P, m), d (S, P, J, m),
     mu (P, J), nterms (P,); is_run (P,) marks the piece of a record (`LinearRun`), whose
-    samples' parts A, S, D (S, K, m) (`run_state`) start at run_t0 [s] every run_h [s].
+    samples start at run_t0 [s] every run_h [s]: per system its ground states from rest R
+    (S, K, m) and factors GI (S, 2, m), and the samples' acceleration and slope AB (2, K),
+    from which `run_parts` forms the particular parts.
     None near a resonance (no particular solution), with more than one record run, or
     if a system is not paired."""
     runs = [seg for seg in segments if isinstance(seg, LinearRun)]
@@ -371,32 +418,65 @@ def coefficients(systems, segments, t_end: float):
             nterms[p] = len(terms)
     seg_t0 = np.array([seg.t0 if seg is not None else 0.0 for seg in segs])
     if runs:
-        parts = [system._record_parts(runs[0], slice(0, None, 2)) for system in systems]
-        A, S_, D = (np.stack([p[i] for p in parts]) for i in (1, 2, 3))
-        run_t0, run_h = runs[0].t0, runs[0].h
+        run = runs[0]
+        AB = np.stack([run.const, run.slope])
+        R = np.empty((S, AB.shape[1], m), dtype=complex)
+        GI = np.empty((S, 2, m), dtype=complex)
+        for s, system in enumerate(systems):
+            E, c1g, c2g, GI[s, 0], GI[s, 1] = system._record_factors(run, slice(0, None, 2))
+            ground_states(E, c1g, c2g, AB[0], AB[1], R[s])
+        run_t0, run_h = run.t0, run.h
     else:                                           # placeholders of the same types
-        A = S_ = D = np.zeros((S, 1, m), dtype=complex)
+        R, GI, AB = np.zeros((S, 1, m), dtype=complex), np.ones((S, 2, m), dtype=complex), \
+            np.zeros((2, 1))
         run_t0, run_h = 0.0, 1.0
     return dict(breaks=breaks, seg_t0=seg_t0, steady=steady, ramp=ramp, d=d, mu=mu,
                 nterms=nterms, is_run=is_run, run_t0=float(run_t0), run_h=float(run_h),
-                A=A, S=S_, D=D)
+                R=R, GI=GI, AB=AB)
 
 
-def ground_parts(E, c1g, c2g, g, inv, const, slope):
-    """`analytic.propagate._ground_parts` as one loop (numba's)."""
+def observe(Q, QD, index, Oq, Oqd, Wq, Cq, Wqd, lin, quad):
+    """The outputs of the fields q, q' (rows of Q, QD) at each output time t in its
+    state s = index[t], in one pass: lin[c, t] = Oq[s, c] . q + Oqd[s, c] . q' (the
+    displacements, forces and rates) and quad[c, t] = sum_k Wq[s, c, k] (q_k - Cq[s, c,
+    k])^2 + Wqd[s, c, k] q'_k^2 (the energies, diagonal in a state's modes; Cq the
+    modal coordinates they are counted from). What the numpy driver's `record` callbacks
+    form per state with masks (`VerticalSystem.observers`, `HorizontalSystem.observers`)."""
+    r = Q.shape[1]
+    for t in range(Q.shape[0]):
+        s = index[t]
+        for c in range(Oq.shape[1]):
+            acc = 0.0
+            for k in range(r):
+                acc += Oq[s, c, k] * Q[t, k] + Oqd[s, c, k] * QD[t, k]
+            lin[c, t] = acc
+        for c in range(Wq.shape[1]):
+            acc = 0.0
+            for k in range(r):
+                dq = Q[t, k] - Cq[s, c, k]
+                acc += Wq[s, c, k] * dq * dq + Wqd[s, c, k] * QD[t, k] * QD[t, k]
+            quad[c, t] = acc
+
+
+def observed(Q, QD, index, Oq, Oqd, Wq, Cq, Wqd):
+    """(lin, quad) of `observe` (compiled), rows per observer and a column per output
+    time."""
+    lin = np.empty((Oq.shape[1], Q.shape[0]))
+    quad = np.empty((Wq.shape[1], Q.shape[0]))
+    observe(Q, QD, np.asarray(index, dtype=np.int64), Oq, Oqd, Wq, Cq, Wqd, lin, quad)
+    return lin, quad
+
+
+def ground_states(E, c1g, c2g, const, slope, states):
+    """The states from rest at a record's samples, R_{k+1} = E R_k + (c1 g a_k + c2 g b_k)
+    (`analytic.propagate._ground_parts`' filter per mode, in its order), into `states`
+    (K, m)."""
     K, m = const.size, E.size
-    states = np.zeros((K, m), dtype=np.complex128)
-    relative = np.empty((K, m), dtype=np.complex128)
-    steady = np.empty((K, m), dtype=np.complex128)
-    ramp = np.empty((K, m), dtype=np.complex128)
-    for k in range(K):
+    for i in range(m):
+        states[0, i] = 0.0
+    for k in range(K - 1):
         for i in range(m):
-            if k + 1 < K:
-                states[k + 1, i] = E[i] * states[k, i] + (const[k] * c1g[i] + slope[k] * c2g[i])
-            ramp[k, i] = -(slope[k] * (g[i] * inv[i]))
-            steady[k, i] = (ramp[k, i] - const[k] * g[i]) * inv[i]
-            relative[k, i] = states[k, i] - steady[k, i]
-    return states, relative, steady, ramp
+            states[k + 1, i] = E[i] * states[k, i] + (const[k] * c1g[i] + slope[k] * c2g[i])
 
 
 def jit(function):
@@ -411,10 +491,9 @@ def _compile() -> None:
         return
     for name in ("evaluate", "fields", "from_fields", "start", "piece_of", "outputs",
                  "output_range", "run_sample", "run_state", "run_free", "run_outputs",
-                 "run_scan", "segment_scan", "advance_piece", "advance_interval", "project"):
+                 "run_scan", "segment_scan", "advance_piece", "advance_interval", "project",
+                 "observe", "run_parts", "ground_states"):
         globals()[name] = jit(globals()[name])
 
 
 _compile()
-#: the compiled ground response of a record's samples, None where numba does not run
-COMPILED_GROUND_PARTS = jit(ground_parts) if kernel.USE_COMPILED else None

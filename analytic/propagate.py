@@ -85,17 +85,18 @@ def exp_convolution(lam: np.ndarray, mu: complex, tau: np.ndarray,
 
 def _ground_parts(E, c1g, c2g, g, inv, const, slope) -> tuple[np.ndarray, ...]:
     """`ModalSystem._record_parts` from its factors: the states from rest, R_{k+1} = E R_k +
-    c1 g a_k + c2 g b_k (a linear filter per mode), the particular solution's ramp
-    D_k = -g b_k / lam and steady part S_k = (D_k - g a_k) / lam, and R_k - S_k; in one
-    compiled pass where numba runs (`analytic.modal_kernel.ground_parts`, the same
-    operations in the same order)."""
+    c1 g a_k + c2 g b_k (a linear filter per mode; compiled where numba runs,
+    `analytic.modal_kernel.ground_states`), the particular solution's ramp
+    D_k = -g b_k / lam and steady part S_k = (D_k - g a_k) / lam, and R_k - S_k."""
     from . import kernel, modal_kernel
-    if modal_kernel.COMPILED_GROUND_PARTS is not None and kernel.USE_COMPILED:
-        return modal_kernel.COMPILED_GROUND_PARTS(E, c1g, c2g, g, inv, const, slope)
-    forcing = (np.outer(const, c1g) + np.outer(slope, c2g))[:-1]
-    states = np.zeros((const.size, E.size), dtype=complex)
-    for m in range(E.size):
-        states[1:, m] = lfilter([1.0], [1.0, -E[m]], forcing[:, m])
+    if kernel.USE_COMPILED:
+        states = np.empty((const.size, E.size), dtype=complex)
+        modal_kernel.ground_states(E, c1g, c2g, const, slope, states)
+    else:
+        forcing = (np.outer(const, c1g) + np.outer(slope, c2g))[:-1]
+        states = np.zeros((const.size, E.size), dtype=complex)
+        for m in range(E.size):
+            states[1:, m] = lfilter([1.0], [1.0, -E[m]], forcing[:, m])
     ramp = -np.outer(slope, g * inv)
     steady = (ramp - np.outer(const, g)) * inv
     return states, states - steady, steady, ramp
@@ -372,13 +373,17 @@ class ModalSystem:
         systems that differ only in their constant load): the states from rest, and for
         `run_form` R_k - S_k, S_k and D_k without the constant load."""
         if run not in self._ground:
-            lam, g = self.lam[half], self.g[half]
-            h = run.h
-            E = np.exp(lam * h)
-            c1, c2 = h * phi1(lam * h), h**2 * phi2(lam * h)
-            inv = 1.0 / lam                    # complex division is the costly operation
-            self._ground[run] = _ground_parts(E, c1 * g, c2 * g, g, inv, run.const, run.slope)
+            self._ground[run] = _ground_parts(*self._record_factors(run, half), run.const,
+                                              run.slope)
         return self._ground[run]
+
+    def _record_factors(self, run: LinearRun, half) -> tuple[np.ndarray, ...]:
+        """(E, c1 g, c2 g, g, 1 / lam) of `_ground_parts` for the run's sample length."""
+        lam, g = self.lam[half], self.g[half]
+        h = run.h
+        c1, c2 = h * phi1(lam * h), h**2 * phi2(lam * h)
+        inv = 1.0 / lam                    # complex division is the costly operation
+        return np.exp(lam * h), c1 * g, c2 * g, g, inv
 
     def _mirrored(self, z: np.ndarray) -> np.ndarray:
         """Full modal states from the first of each conjugate pair (as is, if unpaired)."""

@@ -17,7 +17,7 @@ import numpy as np
 from bridge.contract import Event
 
 from .basis import project, state_modes, trial_space
-from . import vertical_kernel
+from . import modal_kernel, vertical_kernel
 from .driver import MAX_EVENTS_PER_SECOND, check_budget, drive
 from .events import Watch, scan_step
 from .pieces import motion_segments
@@ -117,6 +117,32 @@ class VerticalSystem:
             self.state_column[m] = state
         return record
 
+    def observers(self):
+        """`record`'s outputs as `modal_kernel.observe`'s weights, per state: the linear
+        ones girder_mid, pier_top, bearing (on q), the quadratic ones the energy (about
+        the state's rest) and the damping power."""
+        linear, zero = [], np.zeros(self.q_static.size)
+        weights, centres, rates = [], [], []
+        for state in STATES:
+            m = self.modes[state]
+            linear.append([m.fields.girder_mid, m.fields.pier_top, m.fields.bearing])
+            weights.append([0.5 * m.omega**2, zero])
+            centres.append([self.q_rest[state], zero])
+            rates.append([np.full(zero.size, 0.5), 2.0 * self.zeta * m.omega])
+        Oq = np.array(linear)
+        return Oq, np.zeros_like(Oq), np.array(weights), np.array(centres), np.array(rates)
+
+    def record_all(self, index: np.ndarray, Q: np.ndarray, QD: np.ndarray) -> None:
+        """`record` of every output time at once, each in its state STATES[index] (the
+        compiled loop's fields), by `modal_kernel.observed`."""
+        lin, quad = modal_kernel.observed(Q, QD, index, *self.observers())
+        out = self.out
+        out["girder_z"][:] = lin[0] - self.reference[0]
+        out["pier_top_z"][:] = lin[1] - self.reference[1]
+        out["contact_force"][:] = np.where(index == 0, -self.kz * lin[2], 0.0)
+        out["energy"][:], out["damping_power"][:] = quad
+        self.state_column[:] = np.array(STATES, dtype=object)[index]
+
     def on_watch(self, state: str, which: int, t: float, q, qd):
         new = "separated" if state == "contact" else "contact"
         bearing = self.modes[state].bearing
@@ -145,10 +171,7 @@ def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching
                                   segments, t_out)
     else:
         intervals, switches, Q, QD, state_index = compiled
-        for index, state in enumerate(STATES):
-            mask = state_index == index
-            if np.any(mask):
-                model.record(state)(mask, Q[mask], QD[mask])
+        model.record_all(state_index, Q, QD)
         events = [Event("separation" if before == "contact" else "recontact", t,
                         residual_m=gap, rate_m_s=rate) for t, before, gap, rate in switches]
     return VerticalResult(intervals, events, model.out["girder_z"], model.out["pier_top_z"],

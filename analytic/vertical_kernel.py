@@ -30,8 +30,8 @@ from . import kernel, modal_kernel
 DONE, TOO_MANY_EVENTS = 0, 1
 
 
-def _first_switch(lam, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run, run_t0, run_h, A,
-                  S, D, const, W, sign, h_scan, z, t, t_end):
+def _first_switch(lam, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run, run_t0, run_h, R,
+                  GI, AB, const, W, sign, h_scan, z, t, t_end):
     """`analytic.events.find_crossing` of one state (its arrays as `drive_loop`'s for one s)
     from its modal state z at t [s]: the first switch [s] before t_end, piece by piece, or
     -1."""
@@ -48,8 +48,8 @@ def _first_switch(lam, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run, run_
         span = t1 - t0
         step = span / (max(2, int(math.ceil(span / h_scan)) + 1) - 1)
         if is_run[k]:
-            modal_kernel.run_free(lam, A, S, D, run_t0, run_h, t0, zp, const, free)
-            tau, j = modal_kernel.run_scan(lam, A, S, D, run_t0, run_h, t0, free, const, W,
+            modal_kernel.run_free(lam, R, GI, AB, run_t0, run_h, t0, zp, const, free)
+            tau, j = modal_kernel.run_scan(lam, R, GI, AB, run_t0, run_h, t0, free, const, W,
                                            sign, step, span, k == k0)
         else:
             modal_kernel.start(lam, zp, steady[k], ramp[k], d[k], mu[k], nterms[k],
@@ -61,21 +61,21 @@ def _first_switch(lam, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run, run_
         if t1 >= t_end or k + 2 >= breaks.size:
             return -1.0
         if is_run[k]:
-            modal_kernel.run_state(lam, A, S, D, run_t0, run_h, t0, free, const, t1, zp)
+            modal_kernel.run_state(lam, R, GI, AB, run_t0, run_h, t0, free, const, t1, zp)
         else:
             modal_kernel.evaluate(lam, free, steady_s, ramp[k], d_s, mu[k], nterms[k], span, zp)
         k += 1
 
 
 def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms,
-               is_run, run_t0, run_h, A, S, D, const, W, sign, h_scan, proj, bearing,
+               is_run, run_t0, run_h, R, GI, AB, const, W, sign, h_scan, proj, bearing,
                watching, q0, t_end, t_out, Q, QD, state_out, ev_t, ev_res, ev_rate, iv_t0,
                iv_t1, iv_state):
     """`analytic.driver.drive` of the vertical system from contact at rest (q0, 0) at t = 0
     to t_end [s]. Arrays per state s (0 contact, 1 separated): lam[s] (m,), the eigenvectors'
     non-zero entries (cols, vals, counts: `modal_kernel.sparse_columns`),
     Vinv[s] (2r, 2r); the pieces of the motion and their particular parts, a record's
-    among them (`modal_kernel.coefficients`: breaks .. nterms, is_run .. D), const[s] (m,)
+    among them (`modal_kernel.coefficients`: breaks .. nterms, is_run .. AB), const[s] (m,)
     -g0 / lam of the constant load; W[s] (m, 2) the gap and its rate's half observer,
     sign[s] the watch's sign, h_scan[s] its scan step [s], proj[s] (r, r) the projection
     into the other state, bearing[s] (r,) the gap's modal coefficients. Fills Q, QD (nt,
@@ -94,11 +94,11 @@ def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, m
         hit = -1.0
         if watching:
             hit = _first_switch(lam[s], breaks, seg_t0, steady[s], ramp[s], d[s], mu, nterms,
-                                is_run, run_t0, run_h, A[s], S[s], D[s], const[s], W[s],
+                                is_run, run_t0, run_h, R[s], GI[s], AB, const[s], W[s],
                                 sign[s], h_scan[s], z, t, t_end)
         tb = hit if hit >= 0.0 else t_end
         lo, oi = modal_kernel.advance_interval(
-            lam[s], is_run, A[s], S[s], D[s], run_t0, run_h, const[s], no_load, breaks, seg_t0,
+            lam[s], is_run, R[s], GI[s], AB, run_t0, run_h, const[s], no_load, breaks, seg_t0,
             steady[s], ramp[s], d[s], mu, nterms, t, tb, hit < 0.0, z, t_out, oi, cols[s],
             vals[s], counts[s], Q, QD)
         state_out[lo:oi] = s

@@ -93,10 +93,13 @@ def test_whole_solves_agree_compiled_and_numpy(monkeypatch, motion, options):
     a, b = compiled.events, plain.events
     assert [e.label for e in a] == [e.label for e in b] and len(a) > 0
     assert max(abs(x.time - y.time) for x, y in zip(a, b)) <= 1e-12
-    for column in ("girder_y", "contact_force", "pier_base_moment", "bearing_force_y",
-                   "pier_top_z"):
+    for column in ("girder_y", "pier_top_y", "contact_force", "pier_base_moment",
+                   "bearing_force_y", "girder_z", "pier_top_z", "horizontal_energy",
+                   "vertical_energy", "vertical_damping_power"):
         x, y = compiled.frame[column].to_numpy(), plain.frame[column].to_numpy()
-        assert np.max(np.abs(x - y)) <= 1e-9 * np.max(np.abs(x))
+        assert np.max(np.abs(x - y)) <= 1e-9 * np.max(np.abs(x)), column
+    for column in ("state", "coupling"):
+        assert (compiled.frame[column] == plain.frame[column]).all()
     # the fields and energies on both sides of every coupling switch
     sa, sb = compiled.meta["horizontal_switches"], plain.meta["horizontal_switches"]
     assert len(sa) == len(sb)
@@ -108,32 +111,45 @@ def test_whole_solves_agree_compiled_and_numpy(monkeypatch, motion, options):
             assert np.max(np.abs(x - y), initial=0.0) <= 1e-9 * np.max(np.abs(y), initial=1.0)
 
 
-@pytest.mark.parametrize("seed", range(30))
-def test_steps_the_bound_clears_are_below_zero_and_unflagged(seed):
-    """analytic.kernel._steps_below: every scan step it lets the search skip has the
-    functions below zero at both ends and no graze flag (on random, discontinuous forms)."""
+def clearances(seed):
+    """(form, width, tau, step, steps cleared) of `analytic.kernel._steps_below` at 20
+    random points of a random, discontinuous form whose levels lie well below zero, so
+    that long stretches can be cleared."""
     rng = np.random.default_rng(seed)
     width = int(rng.integers(1, 3))
     form = random_form(rng, pieces=int(rng.integers(1, 5)), width=width)
-    # shift the levels well below zero, so that long stretches can be cleared
     const = form.const.copy()
     const[:, :width] -= rng.uniform(3.0, 30.0)
     form = ExpSum(form.exps, form.start, form.coef, const, form.slope)
     step = 0.2 / int(rng.integers(200, 3000))
-    cleared = 0
     for tau in rng.uniform(0.0, 0.15, 20):
         p = int(form.piece(np.array([tau]))[0])
-        u = tau - form.start[p]
-        e = np.exp(form.exps * u)
+        e = np.exp(form.exps * (tau - form.start[p]))
         cur = form.evaluate(np.array([tau]))[0]
-        ahead = kernel._steps_below(e, form.exps, form.coef, form.const, form.slope,
-                                    form.start, p, u, tau, cur, width, step, 256)
-        cleared += ahead
-        if ahead == 0:
-            continue
-        taus = tau + step * np.arange(ahead + 1)
-        vals, rates = (lambda f: (f[:, :width], f[:, width:]))(form.evaluate(taus))
-        crossing, graze = candidates(taus, vals, rates)
-        assert not crossing.any() and not graze.any()
-        assert (vals < 0.0).all()
+        yield form, width, tau, step, kernel._steps_below(
+            e, form.exps, form.coef, form.const, form.slope, form.start, p, tau, cur, width,
+            step, 256)
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_steps_the_bound_clears_stay_below_zero(seed):
+    """Every function stays below zero throughout the scan steps the bound lets the
+    search skip (sampled 16 times a step), so no crossing nor graze is skipped; and it
+    does clear steps."""
+    cleared = 0
+    for form, width, tau, step, ahead in clearances(seed):
+        if ahead > 0:
+            cleared += ahead
+            taus = tau + step * np.linspace(0.0, ahead, 16 * ahead + 1)
+            assert (form.evaluate(taus)[:, :width] < 0.0).all()
     assert cleared > 0
+
+
+def test_the_bound_is_near_enough_to_tight_that_the_test_above_can_fail():
+    """Stretched four times, the clearances reach zero on some of the same forms: the
+    property test checks a bound that is close to the functions, not one clearing little."""
+    reached = sum(bool((form.evaluate(tau + step * np.linspace(0.0, 4 * ahead, 64 * ahead))
+                        [:, :width] >= 0.0).any())
+                  for seed in range(30) for form, width, tau, step, ahead in clearances(seed)
+                  if 0 < ahead < 256)
+    assert reached > 0
