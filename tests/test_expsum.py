@@ -6,7 +6,7 @@ import pytest
 import analytic
 from analytic import kernel
 from analytic.events import Watched, search
-from analytic.expsum import ExpSum, candidates, grid
+from analytic.expsum import ExpSum, grid
 from bridge import Bridge, GroundMotion
 
 pytestmark = pytest.mark.skipif(not kernel.USE_COMPILED, reason="numba not installed")
