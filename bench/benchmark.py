@@ -84,7 +84,8 @@ def timed(fn, repeat: int) -> float:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=5, help="repetitions of each analytic timing")
+    parser.add_argument("--repeat", type=int, default=21,
+                        help="repetitions of each analytic timing (their median is shown)")
     parser.add_argument("--quick", action="store_true", help="skip the OpenSees mesh/step grid")
     parser.add_argument("--no-sweep", action="store_true", help="skip the 1000-case sweep")
     parser.add_argument("--no-verify", action="store_true",
@@ -100,11 +101,16 @@ def main(argv=None) -> int:
              "3000-sample pulse record": GroundMotion.pulse(0.25, peak_velocity=0.25)}
     print(f"{'case':<34}{'analytic':>10}{'no check':>10}{'OpenSees':>10}{'ratio':>9}")
     print(f"{'':<34}{'[ms]':>10}{'[ms]':>10}{'[s]':>10}{'[-]':>9}")
+    # every analytic timing before the first OpenSees run, whose few hundred MiB would
+    # otherwise change what the analytic runs' fresh arrays cost
+    analytic_times = {}
     for name, case in cases.items():
         analytic.solve(bridge, case)                 # warm the per-bridge mode caches
-        t_an = timed(lambda: analytic.solve(bridge, case), args.repeat)
-        t_unchecked = timed(lambda: analytic.solve(bridge, case, modal_check=False),
-                            args.repeat)
+        analytic_times[name] = (
+            timed(lambda: analytic.solve(bridge, case), args.repeat),
+            timed(lambda: analytic.solve(bridge, case, modal_check=False), args.repeat))
+    for name, case in cases.items():
+        t_an, t_unchecked = analytic_times[name]
         t_fe = timed(lambda: fem.solve(bridge, case), 1)
         print(f"{name:<34}{1e3 * t_an:>10.1f}{1e3 * t_unchecked:>10.1f}{t_fe:>10.2f}"
               f"{t_fe / t_an:>9.0f}")
