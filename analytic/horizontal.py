@@ -12,7 +12,7 @@ integral equation (Eq 35-36), which it solves exactly in the limit of a fine tim
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
@@ -128,7 +128,7 @@ class HorizontalSystem:
 
     def record(self, state: HorizontalState):
         """record(mask, q, qd): the outputs at the output times `mask` of rows in `state`
-        (the numpy driver's; the compiled loop's fields go to `record_keyless`)."""
+        (the numpy driver's; the compiled loop's fields go to `record_all`)."""
         m, out = self.modes(state), self.out
         dashpot = self.dashpot if (state.engaged and self.damping == "dashpot") else 0.0
 
@@ -147,31 +147,33 @@ class HorizontalSystem:
             self.coupling[mask] = "coupled" if state.engaged else "decoupled"
         return record
 
-    def record_keyless(self, engaged: np.ndarray, offset: np.ndarray, Q, QD) -> None:
-        """`record` of every output time at once in the keyless states (the compiled
-        loop's fields; `engaged` and the bearing's `offset` [m] per output time), by
+    def record_all(self, kinds: list, index: np.ndarray, offset: np.ndarray, Q, QD) -> None:
+        """`record` of every output time at once (the compiled loop's fields), each in its
+        kind kinds[index] with the bearing's `offset` [m] there, by
         `modal_kernel.observed`: girder_mid, pier_top, pier_base and the bearing's b and
-        rate linear, the kinetic plus modal strain energy quadratic; the bearing's terms
-        of `energy` from b."""
-        kinds = (HorizontalState(False), HorizontalState(True))
+        rate linear, the kinetic plus modal strain energy quadratic; the springs' terms
+        of `energy` and their forces from b."""
         modes = [self.modes(kind) for kind in kinds]
         zero = np.zeros(modes[0].omega.size)
         Oq = np.array([[m.fields.girder_mid, m.fields.pier_top, m.fields.pier_base,
                         m.bearing, zero] for m in modes])
         Oqd = np.array([[zero, zero, zero, zero, m.bearing] for m in modes])
         Wq = np.array([[0.5 * m.omega**2] for m in modes])
-        Wqd = np.full_like(Wq, 0.5)
-        index = engaged.astype(np.int64)
-        lin, quad = modal_kernel.observed(Q, QD, index, Oq, Oqd, Wq, np.zeros_like(Wq), Wqd)
+        lin, quad = modal_kernel.observed(Q, QD, index, Oq, Oqd, Wq, np.zeros_like(Wq),
+                                          np.full_like(Wq, 0.5))
         b, rate = lin[3], lin[4]
         coupling = np.array([m.coupling for m in modes])[index]
+        engaged = np.array([k.engaged for k in kinds])[index]
+        key = np.array([k.key for k in kinds])[index]
         dashpot = self.dashpot * engaged if self.damping == "dashpot" else 0.0
+        cushion = key * b - self.gap                   # the key's compression, where engaged
         out = self.out
         out["girder_y"][:], out["pier_top_y"][:], out["pier_base_moment"][:] = lin[:3]
         out["bearing_force_y"][:] = self.kh * engaged * (b - offset) + dashpot * rate
-        out["shear_key_force"][:] = 0.0
+        out["shear_key_force"][:] = np.where(key != 0, self.kp * cushion, 0.0)
         out["energy"][:] = (quad[0] - 0.5 * coupling * b**2
-                            + 0.5 * self.kh * engaged * (b - offset) ** 2)
+                            + 0.5 * self.kh * engaged * (b - offset) ** 2
+                            + 0.5 * self.kp * (key != 0) * (b - key * self.gap) ** 2)
         self.coupling[:] = np.where(engaged, "coupled", "decoupled").astype(object)
 
     def _moved(self, old: HorizontalState, new: HorizontalState, q, qd):
@@ -256,13 +258,22 @@ def solve_horizontal(bridge, motion, n_modes: int, damping: str, dashpot: float,
         _, events = drive(model, start, np.zeros(r), np.zeros(r), 0.0, t_end, segments, t_out,
                           schedule, observers=(snapshots,))
         return model.out, model.coupling, switches, events
-    Q, QD, engaged_out, offset_out, moves = compiled
-    model.record_keyless(engaged_out, offset_out, Q, QD)
-    states = [start] + [HorizontalState(on, 0, move[-1]) for (_, on), move in zip(schedule, moves)]
+    Q, QD, index, offset_out, kinds, moves, watched = compiled
+    model.record_all(kinds, index, offset_out, Q, QD)
     if moves:
-        _, q, qd, q_new, qd_new, _ = (np.array(part) for part in zip(*moves))
-        before = model.snapshots(states[:-1], q, qd)
-        after = model.snapshots(states[1:], q_new, qd_new)
+        _, q, qd, q_new, qd_new, offset, before, after = (np.array(part) for part in zip(*moves))
+        # the offset before a switch is the one after the last (0 from rest)
+        offset_before = np.concatenate([[0.0], offset[:-1]])
+        rows = model.snapshots([replace(kinds[k], offset=o) for k, o in zip(before, offset_before)],
+                               q, qd)
+        rows_after = model.snapshots([replace(kinds[k], offset=o) for k, o in zip(after, offset)],
+                                     q_new, qd_new)
         switches = [{"time": float(t), "before": b, "after": a}
-                    for (t, *_), b, a in zip(moves, before, after)]
-    return model.out, model.coupling, switches, []
+                    for (t, *_), b, a in zip(moves, rows, rows_after)]
+    events = []
+    for t, kind, which, b, rate in watched:
+        key = kinds[kind].key
+        new = (1 if which == 0 else -1) if key == 0 else 0
+        events.append(Event("impact" if new else "release", t, side=new or key,
+                            residual_m=abs(b) - model.gap, rate_m_s=float(np.sign(b) * rate)))
+    return model.out, model.coupling, switches, events

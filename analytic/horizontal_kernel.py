@@ -1,111 +1,199 @@
-"""The horizontal problem without shear keys (paper Eq 8-13, 27-28) in one compiled loop.
+"""The horizontal switched system (paper Eq 8-13, 27-28, 34) in one compiled loop.
 
-Without keys nothing is watched: the bearing's coupling follows the vertical contact
-history (`analytic.horizontal.coupling_schedule`), so the state intervals are known in
-advance and each is a propagation to its output times and a projection at its end.
 `analytic.driver.drive` with `analytic.horizontal.HorizontalSystem` is the reference; this
-loop runs the same steps over arrays prepared once per solve (`analytic.modal_kernel`):
-the two kinds of state (bearing engaged or not), their particular solutions without the
-bearing's constant load, and that load per unit offset, which enters them linearly (an
-engaged bearing pulls back from the deformation at which it re-engaged,
-`HorizontalSystem.system`). It returns the modal coordinates at the output times, the
-kind and offset there, and the fields on both sides of every switch.
+loop runs the same steps over arrays prepared once per solve (`analytic.modal_kernel`),
+for every kind of state: the bearing engaged or not and, with shear keys, no key, the +
+key or the - key engaged (six kinds). The bearing's coupling follows the vertical contact
+history (scheduled switches, `analytic.horizontal.coupling_schedule`); the keys' impacts
+and releases are watched (`modal_kernel.first_switch`, the vertical loop's search). Per
+kind: its particular solutions with the key's constant load and without the bearing's,
+and that load per unit offset, which enters them linearly (an engaged bearing pulls back
+from the deformation at which it re-engaged, `HorizontalSystem.system`). It returns the
+modal coordinates at the output times, the kind and offset there, the fields on both
+sides of every scheduled switch and the watched switches.
 
-Runs with shear keys (watched impacts) or near a resonance go through the numpy driver,
-as does every run without numba (`drive` returns None); records run here, as in
-`analytic.vertical_kernel`.
-tests/test_expsum.py holds the two to 1e-9 of the peaks (whole solves).
+Runs near a resonance (no particular solution) go through the numpy driver, as does every
+run without numba (`drive` returns None), one that would enter a kind whose scan is over
+budget or one with more switches than the budget allows (the numpy driver then refuses it
+with the reason, `analytic.driver.check_budget`). Records run here, as in
+`analytic.vertical_kernel`. tests/test_expsum.py holds the two to 1e-9 of the peaks and
+1e-11 s (whole solves).
 """
 from __future__ import annotations
 
 import numpy as np
 
 from . import kernel, modal_kernel
+from .driver import MAX_EVENTS_PER_SECOND, MAX_SCAN_POINTS
+
+#: status codes of `switched_loop`
+DONE, TOO_MANY_EVENTS, OVER_BUDGET = 0, 1, 2
 
 
-def scheduled_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, mu,
-                   nterms, is_run, run_t0, run_h, R, GI, AB, unit, proj, bearing, engaged,
-                   kind0, sched_t, sched_kind, q0, t_end, t_out, Q, QD, kind_out,
-                   offset_out, snap, snap_offset):
-    """`analytic.driver.drive` over the scheduled switches (times sched_t [s], to kinds
-    sched_kind) from kind0 with (q0, 0) at t = 0 to t_end [s]. Per kind s: lam[s] (m,),
-    the eigenvectors' non-zero entries (cols, vals, counts: `modal_kernel.sparse_columns`),
-    Vinv[s] (2r, 2r), the unloaded particular parts steady[s, p], ramp[s, p]
-    (m,), d[s, p] (J, m) per piece p (breaks .. AB as in `modal_kernel.coefficients`, a
-    record's pieces among them), unit[s] (m,) the modal constant load per metre of offset
-    (first of each pair of V^-1 [0, K_h b]), proj[s, s'] (r, r), bearing[s] (r,),
-    engaged[s]. Fills Q, QD (nt, r), kind_out and offset_out [m] at the output times and
-    snap (n, 4, r): q, q' before and after each switch, snap_offset (n,) the bearing's
-    offset [m] after it."""
+def switched_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, mu,
+                  nterms, is_run, run_t0, run_h, R, GI, AB, unit, keyconst, proj, bearing,
+                  engaged, W, signs, levels, width, h_scan, over_budget, after_schedule,
+                  after_watch, kind0, sched_t, sched_on, q0, t_end, t_out, Q, QD, kind_out,
+                  offset_out, snap, snap_offset, snap_kind, ev_t, ev_kind, ev_which, ev_b,
+                  ev_rate):
+    """`analytic.driver.drive` from kind0 with (q0, 0) at t = 0 to t_end [s], over the
+    scheduled switches (times sched_t [s], the bearing engaged after each: sched_on) and
+    the watched ones. Per kind s: lam[s] (m,), the eigenvectors' non-zero entries (cols,
+    vals, counts: `modal_kernel.sparse_columns`), Vinv[s] (2r, 2r), the particular parts
+    with the key's constant load, steady[s, p], ramp[s, p] (m,), d[s, p] (J, m) per piece p
+    (breaks .. AB as in `modal_kernel.coefficients`, a record's pieces among them),
+    keyconst[s] (m,) that load's steady state on a record, unit[s] (m,) the bearing's
+    constant load per metre of offset (first of each pair of V^-1 [0, K_h b]), proj[s, s']
+    (r, r), bearing[s] (r,), engaged[s]; the watched functions W[s] (m, 4), signs[s],
+    levels[s] (2,), width[s] (0 without keys), h_scan[s] [s] (`modal_kernel.first_switch`);
+    over_budget[s]; the kind after a scheduled switch, after_schedule[s, engaged], and
+    after watch j, after_watch[s, j]. Fills Q, QD (nt, r), kind_out and offset_out [m] at
+    the output times; per scheduled switch i snap (n, 4, r): q, q' before and after,
+    snap_offset (n,) the bearing's offset [m] after it, snap_kind (n, 2) the kinds; per
+    watched switch the time ev_t [s], the kind before, which watch, b [m] and b' [m/s]
+    before. Returns (watched switches, status)."""
     r = q0.size
     x = np.zeros(2 * r)
     x[:r] = q0
     z = np.empty(lam.shape[1], dtype=np.complex128)
-    s, t, offset, oi = kind0, 0.0, 0.0, 0
+    s, t, offset, oi, i, ne = kind0, 0.0, 0.0, 0, 0, 0
     ns = sched_t.size
-    for i in range(ns + 1):
-        tb = sched_t[i] if i < ns else t_end
+    while True:
+        if over_budget[s]:
+            return ne, OVER_BUDGET
+        # a change scheduled at or before t (a watched switch landed on it) applies at once
+        t_stop = sched_t[i] if i < ns else t_end
         modal_kernel.from_fields(Vinv[s], x, z)
         # the constant load K_h offset b_k: -g0 / lam more in the steady parts
-        const = -offset * unit[s] / lam[s]
+        extra = -offset * unit[s] / lam[s]
+        hit, j = -1.0, -1
+        if width[s] > 0 and t_stop > t:
+            hit, j = modal_kernel.first_switch(
+                lam[s], breaks, seg_t0, steady[s], ramp[s], d[s], mu, nterms, is_run, run_t0,
+                run_h, R[s], GI[s], AB, keyconst[s] + extra, extra, W[s], signs[s],
+                levels[s], width[s], h_scan[s], z, t, t_stop)
+        tb = hit if j >= 0 else t_stop
+        final = j < 0 and i >= ns
         lo, oi = modal_kernel.advance_interval(
-            lam[s], is_run, R[s], GI[s], AB, run_t0, run_h, const, const, breaks, seg_t0,
-            steady[s], ramp[s], d[s], mu, nterms, t, tb, i == ns, z, t_out, oi, cols[s],
-            vals[s], counts[s], Q, QD)
+            lam[s], is_run, R[s], GI[s], AB, run_t0, run_h, keyconst[s] + extra, extra,
+            breaks, seg_t0, steady[s], ramp[s], d[s], mu, nterms, t, tb, final, z, t_out,
+            oi, cols[s], vals[s], counts[s], Q, QD)
         kind_out[lo:oi] = s
         offset_out[lo:oi] = offset
         modal_kernel.fields(cols[s], vals[s], counts[s], z, x)
-        if i == ns:
-            break
-        new = sched_kind[i]
-        y = modal_kernel.project(proj[s, new], x)
-        offset = 0.0
-        if engaged[new]:
-            for a in range(r):
-                offset += y[a] * bearing[new, a]
-        for c in range(r):
-            snap[i, 0, c], snap[i, 1, c] = x[c], x[r + c]
-            snap[i, 2, c], snap[i, 3, c] = y[c], y[r + c]
-        snap_offset[i] = offset
-        x = y
+        if final:
+            return ne, DONE
+        if j >= 0:
+            if ne >= ev_t.size:
+                return ne, TOO_MANY_EVENTS
+            b, rate = 0.0, 0.0
+            for c in range(r):
+                b += x[c] * bearing[s, c]
+                rate += x[r + c] * bearing[s, c]
+            ev_t[ne], ev_kind[ne], ev_which[ne], ev_b[ne], ev_rate[ne] = tb, s, j, b, rate
+            ne += 1
+            new = after_watch[s, j]
+            x = modal_kernel.project(proj[s, new], x)
+        else:
+            new = after_schedule[s, sched_on[i]]
+            y = modal_kernel.project(proj[s, new], x)
+            offset = 0.0
+            if engaged[new]:
+                for a in range(r):
+                    offset += y[a] * bearing[new, a]
+            for c in range(r):
+                snap[i, 0, c], snap[i, 1, c] = x[c], x[r + c]
+                snap[i, 2, c], snap[i, 3, c] = y[c], y[r + c]
+            snap_offset[i] = offset
+            snap_kind[i, 0], snap_kind[i, 1] = s, new
+            x = y
+            i += 1
         s = new
         t = tb
 
-_LOOP = modal_kernel.jit(scheduled_loop) if kernel.USE_COMPILED else None
+
+_LOOP = modal_kernel.jit(switched_loop) if kernel.USE_COMPILED else None
+
+
+def kinds(model) -> list:
+    """The kinds of state of `model` (`HorizontalState`s at offset 0): the bearing
+    disengaged, then engaged; each with no key, then (with keys) the + and the - key."""
+    from .horizontal import HorizontalState
+    keys = (0, 1, -1) if model.shear_keys else (0,)
+    return [HorizontalState(on, key) for on in (False, True) for key in keys]
+
+
+def _watched(model, kind, system):
+    """W (m, 4), signs (2,), levels (2,) and the width of a kind's watched functions."""
+    watches = model.watches(kind)
+    W = np.zeros((system.lam[0::2].size, 4), dtype=complex)
+    signs, levels = np.ones(2), np.zeros(2)
+    if watches:
+        w = len(watches)
+        W[:, :2 * w] = system.half_observer(
+            system.observer(np.stack([x.vector for x in watches], axis=1)))
+        signs[:w] = [x.sign for x in watches]
+        levels[:w] = [x.level for x in watches]
+    return W, signs, levels, len(watches)
 
 
 def drive(model, segments, engaged0: bool, schedule, t_end: float, t_out: np.ndarray):
-    """Run the loop for `model` (a `HorizontalSystem` without keys): (Q, QD, engaged and
-    offset [m] at each output time, [(time, q, q', q_new, q'_new, offset after)] at each
-    switch), or None where it does not apply (see the module docstring)."""
-    from .horizontal import HorizontalState
-    if _LOOP is None or not kernel.USE_COMPILED or model.shear_keys:
+    """Run the loop for `model` (a `HorizontalSystem`): (Q, QD, the kind index and the
+    offset [m] at each output time, the kinds, per scheduled switch (time, q, q', q_new,
+    q'_new, offset after, kind before, kind after), per watched switch (time, kind before,
+    which watch, b, b')), or None where it does not apply (see the module docstring)."""
+    if _LOOP is None or not kernel.USE_COMPILED:
         return None
-    kinds = (HorizontalState(False), HorizontalState(True))
-    systems = [model.system(kind) for kind in kinds]       # unloaded: offset 0
+    states = kinds(model)
+    index = {(k.engaged, k.key): n for n, k in enumerate(states)}
+    systems = [model.system(kind) for kind in states]       # the key's load, offset 0
     parts = modal_kernel.coefficients(systems, segments, t_end)
     if parts is None:
         return None
-    modes = [model.modes(kind) for kind in kinds]
+    modes = [model.modes(kind) for kind in states]
     r = modes[0].omega.size
+    half = [system.lam[0::2] for system in systems]
     unit = np.stack([(system.Vinv @ np.concatenate([np.zeros(r), model.kh * md.bearing]))[0::2]
-                     * kind.engaged for system, md, kind in zip(systems, modes, kinds)])
+                     * kind.engaged for system, md, kind in zip(systems, modes, states)])
+    keyconst = np.stack([-system.g0[0::2] / lam for system, lam in zip(systems, half)])
     proj = np.array([[target.rotation.T @ source.rotation for target in modes]
                      for source in modes])
-    nt = t_out.size
+    watched = [_watched(model, kind, system) for kind, system in zip(states, systems)]
+    h_scan = np.array([model.scan_step(kind) if w[3] else np.inf
+                       for kind, w in zip(states, watched)])
+    after_schedule = np.array([[index[(on, k.key)] for on in (False, True)] for k in states])
+    after_watch = np.array([[index[(k.engaged, 1)], index[(k.engaged, -1)]] if k.key == 0
+                            else [index[(k.engaged, 0)]] * 2 for k in states]) \
+        if model.shear_keys else np.zeros((len(states), 2), dtype=np.int64)
+    nt, ns = t_out.size, len(schedule)
     Q, QD = np.full((nt, r), np.nan), np.full((nt, r), np.nan)
     kind_out = np.full(nt, -1, dtype=np.int64)
     offset_out = np.zeros(nt)
-    snap = np.empty((len(schedule), 4, r))
-    snap_offset = np.empty(len(schedule))
-    _LOOP(np.stack([system.lam[0::2] for system in systems]),
-          *modal_kernel.sparse_columns(np.stack([system.V[:, 0::2] for system in systems])),
-          np.stack([system.Vinv for system in systems]), **parts, unit=unit, proj=proj,
-          bearing=np.stack([md.bearing for md in modes]),
-          engaged=np.array([False, True]), kind0=int(engaged0),
-          sched_t=np.array([t for t, _ in schedule], dtype=float),
-          sched_kind=np.array([int(on) for _, on in schedule], dtype=np.int64),
-          q0=np.zeros(r), t_end=float(t_end), t_out=t_out, Q=Q, QD=QD, kind_out=kind_out,
-          offset_out=offset_out, snap=snap, snap_offset=snap_offset)
-    switches = [(float(t), *snap[i], float(snap_offset[i])) for i, (t, _) in enumerate(schedule)]
-    return Q, QD, kind_out.astype(bool), offset_out, switches
+    snap, snap_offset = np.empty((ns, 4, r)), np.empty(ns)
+    snap_kind = np.empty((ns, 2), dtype=np.int64)
+    events = int(MAX_EVENTS_PER_SECOND * max(t_end, 1.0))
+    ev = [np.empty(events), np.empty(events, dtype=np.int64), np.empty(events, dtype=np.int64),
+          np.empty(events), np.empty(events)]
+    ne, status = _LOOP(
+        np.stack(half),
+        *modal_kernel.sparse_columns(np.stack([system.V[:, 0::2] for system in systems])),
+        np.stack([system.Vinv for system in systems]), **parts, unit=unit, keyconst=keyconst,
+        proj=proj, bearing=np.stack([md.bearing for md in modes]),
+        engaged=np.array([k.engaged for k in states]),
+        W=np.stack([w[0] for w in watched]), signs=np.stack([w[1] for w in watched]),
+        levels=np.stack([w[2] for w in watched]),
+        width=np.array([w[3] for w in watched], dtype=np.int64), h_scan=h_scan,
+        over_budget=t_end / h_scan > MAX_SCAN_POINTS, after_schedule=after_schedule,
+        after_watch=after_watch, kind0=index[(engaged0, 0)],
+        sched_t=np.array([t for t, _ in schedule], dtype=float),
+        sched_on=np.array([int(on) for _, on in schedule], dtype=np.int64),
+        q0=np.zeros(r), t_end=float(t_end), t_out=t_out, Q=Q, QD=QD, kind_out=kind_out,
+        offset_out=offset_out, snap=snap, snap_offset=snap_offset, snap_kind=snap_kind,
+        ev_t=ev[0], ev_kind=ev[1], ev_which=ev[2], ev_b=ev[3], ev_rate=ev[4])
+    if status != DONE:
+        return None
+    switches = [(float(t), *snap[n], float(snap_offset[n]), int(snap_kind[n, 0]),
+                 int(snap_kind[n, 1])) for n, (t, _) in enumerate(schedule)]
+    watched_switches = [(float(ev[0][n]), int(ev[1][n]), int(ev[2][n]), float(ev[3][n]),
+                         float(ev[4][n])) for n in range(ne)]
+    return Q, QD, kind_out, offset_out, states, switches, watched_switches

@@ -210,18 +210,29 @@ def piece_of(breaks, t):
     return k
 
 
-def segment_scan(lam, free, steady, ramp, d, mu, nterms, W, sign, step, span, first):
-    """`analytic.events.Watched.next_crossing` on a closed-form piece: the watched
-    function (W (m, 2) its and its rate's half observer, `sign`) as the ExpSum of
-    `ModalSystem.exponential_form` from the parts at its start (`start`), scanned by
-    `analytic.kernel`; (tau [s], 0) of the first switch, or (-1, -1)."""
+def _watched_terms(c, width, signs, levels):
+    """Column c's sign and the threshold it subtracts: the functions sign_j (x_j - level_j)
+    come first, their rates sign_j x_j' after (`analytic.events.Watched.form`)."""
+    j = c % width
+    return signs[j], (signs[j] * levels[j] if c < width else 0.0)
+
+
+def segment_scan(lam, free, steady, ramp, d, mu, nterms, W, signs, levels, width, step, span,
+                 first):
+    """`analytic.events.Watched.next_crossing` on a closed-form piece: the `width` watched
+    functions (W (m, 2 width) their and their rates' half observers, `signs`, thresholds
+    `levels` [m]) as the ExpSum of `ModalSystem.exponential_form` from the parts at its
+    start (`start`), scanned by `analytic.kernel`; (tau [s], j) of the first switch, or
+    (-1, -1)."""
     m = lam.size
     K = m + nterms
+    C = 2 * width
     exps = np.empty(K, dtype=np.complex128)
-    coef = np.empty((1, K, 2), dtype=np.complex128)
-    const = np.empty((1, 2))
-    slope = np.empty((1, 2))
-    for c in range(2):
+    coef = np.empty((1, K, C), dtype=np.complex128)
+    const = np.empty((1, C))
+    slope = np.empty((1, C))
+    for c in range(C):
+        sign, shift = _watched_terms(c, width, signs, levels)
         acc_c, acc_s = 0.0, 0.0
         for i in range(m):
             coef[0, i, c] = sign * free[i] * W[i, c]
@@ -232,15 +243,15 @@ def segment_scan(lam, free, steady, ramp, d, mu, nterms, W, sign, step, span, fi
             for i in range(m):
                 acc += d[j, i] * W[i, c]
             coef[0, m + j, c] = sign * acc
-        const[0, c] = sign * acc_c
+        const[0, c] = sign * acc_c - shift
         slope[0, c] = sign * acc_s
     for i in range(m):
         exps[i] = lam[i]
     for j in range(nterms):
         exps[m + j] = mu[j]
     last = int(round(span / step))
-    return kernel._KERNEL(exps, np.array([0.0, np.inf]), coef, const, slope, np.zeros(1), 1,
-                          step, span, 0, last, first)
+    return kernel._KERNEL(exps, np.array([0.0, np.inf]), coef, const, slope, levels[:width],
+                          width, step, span, 0, last, first)
 
 
 def run_sample(t, run_t0, run_h, K):
@@ -325,15 +336,16 @@ def run_outputs(lam, R, GI, AB, run_t0, run_h, t0, free, const, t_out, lo, hi, c
             QD[oi, c] = x[r + c]
 
 
-def run_scan(lam, R, GI, AB, run_t0, run_h, t0, free, const, W, sign, step, span, first):
-    """`analytic.events.Watched.next_crossing` on a record: the watched function (W (m, 2)
-    its and its rate's half observer, `sign`) as an ExpSum over the samples, formed a
-    stretch of `RECORD_STRETCH` scan points at a time, doubling while nothing is found
-    (`ModalSystem.run_form`); (tau [s], 0) of the first switch, or (-1, -1)."""
+def run_scan(lam, R, GI, AB, run_t0, run_h, t0, free, const, W, signs, levels, width, step,
+             span, first):
+    """`analytic.events.Watched.next_crossing` on a record: the watched functions (as in
+    `segment_scan`) as an ExpSum over the samples, formed a stretch of `RECORD_STRETCH`
+    scan points at a time, doubling while nothing is found (`ModalSystem.run_form`);
+    (tau [s], j) of the first switch, or (-1, -1)."""
     m = lam.size
+    C = 2 * width
     last = int(round(span / step))
     K = R.shape[0]
-    levels = np.zeros(1)
     e = np.empty(m, dtype=np.complex128)
     marched = np.exp(lam * run_h)
     lo, stretch = 0, RECORD_STRETCH
@@ -345,9 +357,9 @@ def run_scan(lam, R, GI, AB, run_t0, run_h, t0, free, const, W, sign, step, span
         k_last = run_sample(t0 + tau_hi, run_t0, run_h, K)
         P = k_last - k_first + 1
         start = np.empty(P + 1)
-        coef = np.empty((P, m, 2), dtype=np.complex128)
-        const_p = np.empty((P, 2))
-        slope = np.empty((P, 2))
+        coef = np.empty((P, m, C), dtype=np.complex128)
+        const_p = np.empty((P, C))
+        slope = np.empty((P, C))
         for p in range(P):
             k = k_first + p
             t_k = run_t0 + k * run_h
@@ -358,25 +370,70 @@ def run_scan(lam, R, GI, AB, run_t0, run_h, t0, free, const, W, sign, step, span
                     e[i] = np.exp(lam[i] * (t_k - t0))
                 else:
                     e[i] *= marched[i]
-            for c in range(2):
+            for c in range(C):
                 const_p[p, c] = 0.0
                 slope[p, c] = 0.0
             for i in range(m):
                 a, st, rp = run_parts(R, GI, AB, k, i)
-                for c in range(2):
+                for c in range(C):
+                    sign = signs[c % width]
                     coef[p, i, c] = sign * (e[i] * free[i] + a) * W[i, c]
                     const_p[p, c] += ((st + const[i]) * W[i, c]).real
                     slope[p, c] += (rp * W[i, c]).real
-            for c in range(2):
-                const_p[p, c] *= sign
+            for c in range(C):
+                sign, shift = _watched_terms(c, width, signs, levels)
+                const_p[p, c] = sign * const_p[p, c] - shift
                 slope[p, c] *= sign
         start[P] = run_t0 + k_last * run_h + run_h - t0
-        tau, j = kernel._KERNEL(lam, start, coef, const_p, slope, levels, 1, step, span, lo,
-                                top, first and lo == 0)
+        tau, j = kernel._KERNEL(lam, start, coef, const_p, slope, levels[:width], width, step,
+                                span, lo, top, first and lo == 0)
         if j >= 0:
             return tau, j
         lo, stretch = top, 2 * stretch
     return -1.0, -1
+
+
+def first_switch(lam, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run, run_t0, run_h, R,
+                 GI, AB, const, extra, W, signs, levels, width, h_scan, z, t, t_end):
+    """`analytic.events.find_crossing` of one state from its modal state z (first of each
+    pair) at t [s]: the first switch before t_end [s] of its `width` watched functions
+    (`segment_scan`), piece by piece of the motion (arrays as `coefficients`' for one
+    system; `const` the record's constant-load steady state, `extra` one the closed-form
+    pieces' steady parts were formed without), on a grid of spacing at most h_scan [s]:
+    (time [s], j), or (-1, -1)."""
+    m = lam.size
+    zp = z.copy()
+    free = np.empty(m, dtype=np.complex128)
+    loaded = np.empty(m, dtype=np.complex128)
+    steady_s = np.empty(m, dtype=np.complex128)
+    d_s = np.empty((mu.shape[1], m), dtype=np.complex128)
+    k0 = piece_of(breaks, t)
+    k = k0
+    while True:
+        t0 = t if k == k0 else breaks[k]
+        t1 = min(breaks[k + 1], t_end)
+        span = t1 - t0
+        step = span / (max(2, int(math.ceil(span / h_scan)) + 1) - 1)
+        if is_run[k]:
+            run_free(lam, R, GI, AB, run_t0, run_h, t0, zp, const, free)
+            tau, j = run_scan(lam, R, GI, AB, run_t0, run_h, t0, free, const, W, signs,
+                              levels, width, step, span, k == k0)
+        else:
+            for c in range(m):
+                loaded[c] = steady[k, c] + extra[c]
+            start(lam, zp, loaded, ramp[k], d[k], mu[k], nterms[k], t0 - seg_t0[k], free,
+                  steady_s, d_s)
+            tau, j = segment_scan(lam, free, steady_s, ramp[k], d_s, mu[k], nterms[k], W,
+                                  signs, levels, width, step, span, k == k0)
+        if j >= 0:
+            return t0 + tau, j
+        if t1 >= t_end or k + 2 >= breaks.size:
+            return -1.0, -1
+        if is_run[k]:
+            run_state(lam, R, GI, AB, run_t0, run_h, t0, free, const, t1, zp)
+        else:
+            evaluate(lam, free, steady_s, ramp[k], d_s, mu[k], nterms[k], span, zp)
+        k += 1
 
 
 def coefficients(systems, segments, t_end: float):
@@ -492,7 +549,7 @@ def _compile() -> None:
     for name in ("evaluate", "fields", "from_fields", "start", "piece_of", "outputs",
                  "output_range", "run_sample", "run_state", "run_free", "run_outputs",
                  "run_scan", "segment_scan", "advance_piece", "advance_interval", "project",
-                 "observe", "run_parts", "ground_states"):
+                 "observe", "run_parts", "ground_states", "_watched_terms", "first_switch"):
         globals()[name] = jit(globals()[name])
 
 

@@ -10,17 +10,15 @@ order and with the same grids, run as one numba loop over arrays prepared once p
 the two states' eigenvalues and eigenvectors (the first of each conjugate pair), the
 particular-solution coefficients of every piece of the motion, the gap's observer and the
 projections between the states. It returns the modal coordinates at the output times;
-`analytic.vertical` forms the outputs from them, one matrix product per state.
+`analytic.vertical` forms the outputs from them in one pass (`modal_kernel.observe`).
 
 It covers closed-form pieces (harmonic motions) and a record's samples (`LinearRun`, on
 its ground response at the samples, `modal_kernel.run_state`); a resonance (no particular
 solution) or a system without conjugate pairs goes through the numpy driver, as does
 every run with numba absent or BRIDGE_NUMBA=0 (`prepare` returns None).
-tests/test_expsum.py holds the two to 1e-9 of the peaks and 1e-12 s (whole solves).
+tests/test_expsum.py holds the two to 1e-9 of the peaks and 1e-11 s (whole solves).
 """
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
@@ -30,46 +28,9 @@ from . import kernel, modal_kernel
 DONE, TOO_MANY_EVENTS = 0, 1
 
 
-def _first_switch(lam, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run, run_t0, run_h, R,
-                  GI, AB, const, W, sign, h_scan, z, t, t_end):
-    """`analytic.events.find_crossing` of one state (its arrays as `drive_loop`'s for one s)
-    from its modal state z at t [s]: the first switch [s] before t_end, piece by piece, or
-    -1."""
-    m = lam.size
-    zp = z.copy()
-    free = np.empty(m, dtype=np.complex128)
-    steady_s = np.empty(m, dtype=np.complex128)
-    d_s = np.empty((mu.shape[1], m), dtype=np.complex128)
-    k0 = modal_kernel.piece_of(breaks, t)
-    k = k0
-    while True:
-        t0 = t if k == k0 else breaks[k]
-        t1 = min(breaks[k + 1], t_end)
-        span = t1 - t0
-        step = span / (max(2, int(math.ceil(span / h_scan)) + 1) - 1)
-        if is_run[k]:
-            modal_kernel.run_free(lam, R, GI, AB, run_t0, run_h, t0, zp, const, free)
-            tau, j = modal_kernel.run_scan(lam, R, GI, AB, run_t0, run_h, t0, free, const, W,
-                                           sign, step, span, k == k0)
-        else:
-            modal_kernel.start(lam, zp, steady[k], ramp[k], d[k], mu[k], nterms[k],
-                               t0 - seg_t0[k], free, steady_s, d_s)
-            tau, j = modal_kernel.segment_scan(lam, free, steady_s, ramp[k], d_s, mu[k],
-                                               nterms[k], W, sign, step, span, k == k0)
-        if j >= 0:
-            return t0 + tau
-        if t1 >= t_end or k + 2 >= breaks.size:
-            return -1.0
-        if is_run[k]:
-            modal_kernel.run_state(lam, R, GI, AB, run_t0, run_h, t0, free, const, t1, zp)
-        else:
-            modal_kernel.evaluate(lam, free, steady_s, ramp[k], d_s, mu[k], nterms[k], span, zp)
-        k += 1
-
-
 def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms,
-               is_run, run_t0, run_h, R, GI, AB, const, W, sign, h_scan, proj, bearing,
-               watching, q0, t_end, t_out, Q, QD, state_out, ev_t, ev_res, ev_rate, iv_t0,
+               is_run, run_t0, run_h, R, GI, AB, const, W, signs, levels, width, h_scan, proj,
+               bearing, q0, t_end, t_out, Q, QD, state_out, ev_t, ev_res, ev_rate, iv_t0,
                iv_t1, iv_state):
     """`analytic.driver.drive` of the vertical system from contact at rest (q0, 0) at t = 0
     to t_end [s]. Arrays per state s (0 contact, 1 separated): lam[s] (m,), the eigenvectors'
@@ -77,7 +38,8 @@ def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, m
     Vinv[s] (2r, 2r); the pieces of the motion and their particular parts, a record's
     among them (`modal_kernel.coefficients`: breaks .. nterms, is_run .. AB), const[s] (m,)
     -g0 / lam of the constant load; W[s] (m, 2) the gap and its rate's half observer,
-    sign[s] the watch's sign, h_scan[s] its scan step [s], proj[s] (r, r) the projection
+    signs[s] (1,) the watch's sign, levels (1,) its threshold (zero), width 1 (0: nothing
+    watched, switching "none"), h_scan[s] its scan step [s], proj[s] (r, r) the projection
     into the other state, bearing[s] (r,) the gap's modal coefficients. Fills Q, QD (nt,
     r) and state_out at the output times, the events and the intervals; returns (events,
     intervals, status)."""
@@ -92,10 +54,11 @@ def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, m
             return ne, ni, TOO_MANY_EVENTS
         modal_kernel.from_fields(Vinv[s], x, z)
         hit = -1.0
-        if watching:
-            hit = _first_switch(lam[s], breaks, seg_t0, steady[s], ramp[s], d[s], mu, nterms,
-                                is_run, run_t0, run_h, R[s], GI[s], AB, const[s], W[s],
-                                sign[s], h_scan[s], z, t, t_end)
+        if width > 0:
+            hit, _j = modal_kernel.first_switch(
+                lam[s], breaks, seg_t0, steady[s], ramp[s], d[s], mu, nterms, is_run, run_t0,
+                run_h, R[s], GI[s], AB, const[s], no_load, W[s], signs[s], levels, width,
+                h_scan[s], z, t, t_end)
         tb = hit if hit >= 0.0 else t_end
         lo, oi = modal_kernel.advance_interval(
             lam[s], is_run, R[s], GI[s], AB, run_t0, run_h, const[s], no_load, breaks, seg_t0,
@@ -119,8 +82,6 @@ def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, m
     return ne, ni, DONE
 
 
-if kernel.USE_COMPILED:
-    _first_switch = modal_kernel.jit(_first_switch)
 _LOOP = modal_kernel.jit(drive_loop) if kernel.USE_COMPILED else None
 
 
@@ -128,8 +89,7 @@ def prepare(model, segments, t_end: float):
     """The arrays of `drive_loop` for `model` (a `VerticalSystem`) on `segments`, or None
     where the loop does not apply (see the module docstring)."""
     states = ("contact", "separated")
-    if _LOOP is None or not kernel.USE_COMPILED or (model.watching and any(
-            w.level != 0.0 for s in states for w in model.watches(s))):
+    if _LOOP is None or not kernel.USE_COMPILED:
         return None
     systems = [model.system(s) for s in states]
     parts = modal_kernel.coefficients(systems, segments, t_end)
@@ -138,7 +98,8 @@ def prepare(model, segments, t_end: float):
     modes = [model.modes[s] for s in states]
     W = np.stack([system.half_observer(system.observer(md.bearing[:, None]))
                   for system, md in zip(systems, modes)])
-    sign = np.array([model.watches(s)[0].sign if model.watching else 1.0 for s in states])
+    signs = np.array([[model.watches(s)[0].sign if model.watching else 1.0] for s in states])
+    levels = np.array([model.watches("contact")[0].level if model.watching else 0.0])
     proj = np.stack([modes[1].rotation.T @ modes[0].rotation,
                      modes[0].rotation.T @ modes[1].rotation])
     cols, vals, counts = modal_kernel.sparse_columns(
@@ -147,10 +108,9 @@ def prepare(model, segments, t_end: float):
                 vals=vals, counts=counts,
                 Vinv=np.stack([system.Vinv for system in systems]), **parts,
                 const=np.stack([-system.g0[0::2] / system.lam[0::2] for system in systems]),
-                W=W, sign=sign,
+                W=W, signs=signs, levels=levels, width=int(model.watching),
                 h_scan=np.array([model.scan_step(s) for s in states]), proj=proj,
-                bearing=np.stack([md.bearing for md in modes]),
-                watching=bool(model.watching))
+                bearing=np.stack([md.bearing for md in modes]))
 
 
 def drive(model, segments, q0: np.ndarray, t_end: float, t_out: np.ndarray, max_events: int):

@@ -80,7 +80,11 @@ def test_grid_ends_exactly_at_the_span():
     (GroundMotion.harmonic(0.3, vh=1.0), {"damping": "dashpot"}),
     (GroundMotion.harmonic(0.2, vh="dynamic"), {"switching": "paper"}),
     (GroundMotion.harmonic(0.2, vh=1.0, t_end=2.0), {"vertical_damping": 0.02}),
-], ids=["harmonic", "keys", "record", "dashpot", "paper", "vertical-damping"])
+    (GroundMotion.pulse(0.25, 0.8), {"shear_keys": True}),
+    (GroundMotion.harmonic(0.3, vh=0.65, t_end=2.0), {"shear_keys": True, "damping": "dashpot",
+                                                      "switching": "paper"}),
+], ids=["harmonic", "keys", "record", "dashpot", "paper", "vertical-damping", "record-keys",
+        "keys-dashpot-paper"])
 def test_whole_solves_agree_compiled_and_numpy(monkeypatch, motion, options):
     """The compiled search and drivers (analytic.kernel, .vertical_kernel,
     .horizontal_kernel) against the numpy driver and search, whole solves."""
@@ -92,12 +96,14 @@ def test_whole_solves_agree_compiled_and_numpy(monkeypatch, motion, options):
     plain = analytic.solve(bridge, motion, **options)
     a, b = compiled.events, plain.events
     assert [e.label for e in a] == [e.label for e in b] and len(a) > 0
-    assert max(abs(x.time - y.time) for x, y in zip(a, b)) <= 1e-12
+    # each instant is polished to 1e-13 s on either path, and along a chain of switches
+    # the difference carries into the later ones (1.2e-12 s after 27 on the keyed pulse)
+    assert max(abs(x.time - y.time) for x, y in zip(a, b)) <= 1e-11
     for column in ("girder_y", "pier_top_y", "contact_force", "pier_base_moment",
-                   "bearing_force_y", "girder_z", "pier_top_z", "horizontal_energy",
-                   "vertical_energy", "vertical_damping_power"):
+                   "bearing_force_y", "shear_key_force", "girder_z", "pier_top_z",
+                   "horizontal_energy", "vertical_energy", "vertical_damping_power"):
         x, y = compiled.frame[column].to_numpy(), plain.frame[column].to_numpy()
-        assert np.max(np.abs(x - y)) <= 1e-9 * np.max(np.abs(x)), column
+        assert np.max(np.abs(x - y)) <= 1e-9 * np.max(np.abs(x), initial=1e-300), column
     for column in ("state", "coupling"):
         assert (compiled.frame[column] == plain.frame[column]).all()
     # the fields and energies on both sides of every coupling switch
