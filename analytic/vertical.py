@@ -18,7 +18,7 @@ from bridge.contract import Event
 
 from .basis import project, state_modes, trial_space
 from . import modal_kernel, vertical_kernel
-from .driver import MAX_EVENTS_PER_SECOND, check_budget, drive
+from .driver import MAX_EVENTS_PER_SECOND, drive
 from .events import Watch, scan_step
 from .pieces import motion_segments
 from .propagate import ModalSystem
@@ -162,8 +162,6 @@ def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching
     segments = motion_segments(motion, "vertical")
     q0 = model.q_static
     t_end = float(t_out[-1])
-    for state in STATES:
-        check_budget(model, state, 0.0, t_end, 0)
     compiled = vertical_kernel.drive(model, segments, q0, t_end, t_out,
                                      int(MAX_EVENTS_PER_SECOND * max(t_end, 1.0)))
     if compiled is None:

@@ -23,15 +23,16 @@ from __future__ import annotations
 import numpy as np
 
 from . import kernel, modal_kernel
+from .driver import MAX_SCAN_POINTS
 
 #: status codes of `drive_loop`
-DONE, TOO_MANY_EVENTS = 0, 1
+DONE, TOO_MANY_EVENTS, OVER_BUDGET = 0, 1, 2
 
 
 def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, mu, nterms,
-               is_run, run_t0, run_h, R, GI, AB, const, W, signs, levels, width, h_scan, proj,
-               bearing, q0, t_end, t_out, Q, QD, state_out, ev_t, ev_res, ev_rate, iv_t0,
-               iv_t1, iv_state):
+               is_run, run_t0, run_h, R, GI, AB, const, W, signs, levels, width, h_scan,
+               over_budget, proj, bearing, q0, t_end, t_out, Q, QD, state_out, ev_t, ev_res,
+               ev_rate, iv_t0, iv_t1, iv_state):
     """`analytic.driver.drive` of the vertical system from contact at rest (q0, 0) at t = 0
     to t_end [s]. Arrays per state s (0 contact, 1 separated): lam[s] (m,), the eigenvectors'
     non-zero entries (cols, vals, counts: `modal_kernel.sparse_columns`),
@@ -39,7 +40,8 @@ def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, m
     among them (`modal_kernel.coefficients`: breaks .. nterms, is_run .. AB), const[s] (m,)
     -g0 / lam of the constant load; W[s] (m, 2) the gap and its rate's half observer,
     signs[s] (1,) the watch's sign, levels (1,) its threshold (zero), width 1 (0: nothing
-    watched, switching "none"), h_scan[s] its scan step [s], proj[s] (r, r) the projection
+    watched, switching "none"), h_scan[s] its scan step [s], over_budget[s] that scan too
+    fine to run (`analytic.driver.check_budget`), proj[s] (r, r) the projection
     into the other state, bearing[s] (r,) the gap's modal coefficients. Fills Q, QD (nt,
     r) and state_out at the output times, the events and the intervals; returns (events,
     intervals, status)."""
@@ -52,6 +54,8 @@ def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, m
     while t < t_end - 1e-12:
         if ne >= ev_t.size:
             return ne, ni, TOO_MANY_EVENTS
+        if over_budget[s]:
+            return ne, ni, OVER_BUDGET
         modal_kernel.from_fields(Vinv[s], x, z)
         hit = -1.0
         if width > 0:
@@ -99,6 +103,7 @@ def prepare(model, segments, t_end: float):
     W = np.stack([system.half_observer(system.observer(md.bearing[:, None]))
                   for system, md in zip(systems, modes)])
     signs = np.array([[model.watches(s)[0].sign if model.watching else 1.0] for s in states])
+    h_scan = np.array([model.scan_step(s) for s in states])
     levels = np.array([model.watches("contact")[0].level if model.watching else 0.0])
     proj = np.stack([modes[1].rotation.T @ modes[0].rotation,
                      modes[0].rotation.T @ modes[1].rotation])
@@ -109,14 +114,16 @@ def prepare(model, segments, t_end: float):
                 Vinv=np.stack([system.Vinv for system in systems]), **parts,
                 const=np.stack([-system.g0[0::2] / system.lam[0::2] for system in systems]),
                 W=W, signs=signs, levels=levels, width=int(model.watching),
-                h_scan=np.array([model.scan_step(s) for s in states]), proj=proj,
+                h_scan=h_scan, over_budget=(t_end / h_scan > MAX_SCAN_POINTS) & model.watching,
+                proj=proj,
                 bearing=np.stack([md.bearing for md in modes]))
 
 
 def drive(model, segments, q0: np.ndarray, t_end: float, t_out: np.ndarray, max_events: int):
     """Run the compiled loop: (intervals [(t0, t1, state)], [(time, state before, gap,
-    rate)], Q, QD, state name per output time), or None where it does not apply or the
-    run has more than `max_events` switches (the numpy driver then runs and says why)."""
+    rate)], Q, QD, state name per output time), or None where it does not apply, the run
+    has more than `max_events` switches or enters a state whose scan is over budget (the
+    numpy driver then runs and refuses it with the reason)."""
     arrays = prepare(model, segments, t_end)
     if arrays is None:
         return None
