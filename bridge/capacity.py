@@ -115,16 +115,26 @@ def shear_key_capacity(bridge) -> float:
 
 def squash_load(bridge) -> float:
     """Axial capacity of the pier section without bending, f_c A + f_y A_s [N]."""
-    section = _pier_section(bridge)
-    return (section["concrete_strength"] * section["area"]
-            + section["steel_yield"] * section["steel_area"])
+    return _squash(_pier_section(bridge))
+
+
+def _squash(section: dict) -> float:
+    return section["concrete_strength"] * section["area"] \
+        + section["steel_yield"] * section["steel_area"]
+
+
+def _capacity_table(bridge) -> tuple[np.ndarray, np.ndarray]:
+    """M_u (Eq 32) at 257 axial loads from 0 to just below the squash load, per pier
+    section (a sweep over spans or bearings reuses one table)."""
+    return _section_table(tuple(_pier_section(bridge).items()))
 
 
 @lru_cache(maxsize=64)
-def _capacity_table(bridge) -> tuple[np.ndarray, np.ndarray]:
-    """M_u (Eq 32) at 257 axial loads from 0 to just below the squash load (per bridge)."""
-    loads = np.linspace(0.0, squash_load(bridge) * (1.0 - 1e-9), 257)
-    return loads, np.array([moment_capacity(bridge, float(N)) for N in loads])
+def _section_table(section: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """`_capacity_table` of the section (`_pier_section`'s items): 257 root-solves."""
+    section = dict(section)
+    loads = np.linspace(0.0, _squash(section) * (1.0 - 1e-9), 257)
+    return loads, np.array([circular_section_capacity(float(N), **section)[0] for N in loads])
 
 
 def moment_capacity_history(bridge, contact_force: np.ndarray) -> np.ndarray:
