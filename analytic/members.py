@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import brentq
@@ -130,18 +131,7 @@ class PierBending:
         (DESIGN.md §5; the paper's Eq 25 rearranged). One root lies between consecutive roots
         of tan x = tanh x (the top pinned, M_a -> infinity), the first one below the first of them.
         """
-        mu = self.Ma / (self.m * self.H)
-
-        def f(x):
-            t = math.tanh(x)
-            return 1.0 / math.cosh(x) + math.cos(x) + mu * x * (t * math.cos(x) - math.sin(x))
-
-        def propped(j):
-            return brentq(lambda x: math.sin(x) - math.tanh(x) * math.cos(x),
-                          j * math.pi, j * math.pi + math.pi / 2, xtol=1e-15, rtol=1e-15)
-
-        edges = [0.0] + [propped(j) for j in range(1, n + 1)]
-        roots = [brentq(f, a, b, xtol=1e-15, rtol=1e-15) for a, b in zip(edges[:-1], edges[1:])]
+        roots = _cantilever_roots(self.Ma / (self.m * self.H), max(n, ROOTS_AT_ONCE))[:n]
         return self._omega(np.array(roots) / self.H)
 
     def _parts(self, k: float):
@@ -238,9 +228,7 @@ class PierBar:
 
     def frequencies(self, n: int) -> np.ndarray:
         """Roots x = kappa H of cos x - (M_a / rho_c A_c H) x sin x = 0, one in each ((j-1) pi, j pi)."""
-        beta = self.Ma / (self.m * self.H)
-        roots = [brentq(lambda x: math.cos(x) - beta * x * math.sin(x), (j - 1) * math.pi,
-                        j * math.pi, xtol=1e-15, rtol=1e-15) for j in range(1, n + 1)]
+        roots = _bar_roots(self.Ma / (self.m * self.H), max(n, ROOTS_AT_ONCE))[:n]
         return np.array(roots) / self.H * math.sqrt(self.EA / self.m)
 
     def _denominator(self, omega: float) -> float:
@@ -297,3 +285,33 @@ def members(bridge, direction: str):
         pier = PierBar(bridge.pier_modulus * bridge.pier_area, bridge.pier_mass_per_length,
                        bridge.pier_height, bridge.cap_mass)
     return girder, pier, bridge.bearing_kh if horizontal else bridge.bearing_kz
+
+
+#: the members' frequency roots are found this many at a time and kept (each root has its
+#: own bracket, so the first n of them do not depend on how many are found)
+ROOTS_AT_ONCE = 8
+
+
+@lru_cache(maxsize=256)
+def _cantilever_roots(mu: float, n: int) -> tuple[float, ...]:
+    """The n lowest roots x = kH of `PierBending.frequencies`' equation for the mass
+    ratio mu = M_a / (rho_c A_c H): a function of mu alone, so a sweep that leaves the pier
+    and its cap alone finds them once."""
+    def f(x):
+        t = math.tanh(x)
+        return 1.0 / math.cosh(x) + math.cos(x) + mu * x * (t * math.cos(x) - math.sin(x))
+
+    def propped(j):
+        return brentq(lambda x: math.sin(x) - math.tanh(x) * math.cos(x),
+                      j * math.pi, j * math.pi + math.pi / 2, xtol=1e-15, rtol=1e-15)
+
+    edges = [0.0] + [propped(j) for j in range(1, n + 1)]
+    return tuple(brentq(f, a, b, xtol=1e-15, rtol=1e-15) for a, b in zip(edges[:-1], edges[1:]))
+
+
+@lru_cache(maxsize=256)
+def _bar_roots(beta: float, n: int) -> tuple[float, ...]:
+    """The n lowest roots x = kappa H of `PierBar.frequencies`' equation for the mass ratio
+    beta = M_a / (rho_c A_c H), one in each ((j-1) pi, j pi)."""
+    return tuple(brentq(lambda x: math.cos(x) - beta * x * math.sin(x), (j - 1) * math.pi,
+                        j * math.pi, xtol=1e-15, rtol=1e-15) for j in range(1, n + 1))

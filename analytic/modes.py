@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import brentq
@@ -29,6 +30,12 @@ from .members import members
 
 STATES = ("contact", "separated")
 DIRECTIONS = ("horizontal", "vertical")
+
+
+@lru_cache(maxsize=8)
+def _gauss_legendre(order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on [-1, 1] (numpy's, found once per order)."""
+    return np.polynomial.legendre.leggauss(order)
 
 
 @dataclass(frozen=True)
@@ -45,7 +52,7 @@ class Grid:
         """Enough panels that each holds less than a quarter wavelength at `k_max` [1/m]."""
         def composite(length: float):
             panels = max(8, int(math.ceil(2.0 * k_max * length / math.pi)) + 4)
-            t, w = np.polynomial.legendre.leggauss(order)
+            t, w = _gauss_legendre(order)
             edges = np.linspace(0.0, length, panels + 1)
             half = np.diff(edges) / 2.0
             mid = (edges[:-1] + edges[1:]) / 2.0
@@ -140,7 +147,14 @@ class ModeSet:
 
 
 def contact_frequencies(girder, pier, K: float, n: int) -> np.ndarray:
-    """The n lowest roots of 1 + K (alpha_g + alpha_p) = 0 [rad/s] (Eq 13, DESIGN.md §5)."""
+    """The n lowest roots of 1 + K (alpha_g + alpha_p) = 0 [rad/s] (Eq 13, DESIGN.md §5);
+    kept per members, stiffness and n (a solve asks for the same ones from its modes, its
+    periods and its step limit)."""
+    return np.array(_contact_frequencies(girder, pier, float(K), int(n)))
+
+
+@lru_cache(maxsize=256)
+def _contact_frequencies(girder, pier, K: float, n: int) -> tuple[float, ...]:
     poles = np.sort(np.concatenate([girder.frequencies(n + 1), pier.frequencies(n + 1)]))[: n + 1]
 
     def f(omega):
@@ -160,7 +174,7 @@ def contact_frequencies(girder, pier, K: float, n: int) -> np.ndarray:
             roots.append(b)
         else:
             roots.append(brentq(f, a, b, xtol=1e-13, rtol=1e-15, maxiter=200))
-    return np.array(roots)
+    return tuple(roots)
 
 
 def _normalize(metric: MassMetric, fields: Fields) -> Fields:
