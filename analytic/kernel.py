@@ -6,9 +6,10 @@ compiles: the solver's inner loop, where numpy's per-call overhead and not arith
 the cost. The scan marches the exponentials from point to point by one complex
 multiplication each (re-anchored by a direct exp every `REANCHOR` points, which keeps
 their round-off near 1e-15), and at each anchor skips the steps that a bound of the
-rates proves cannot cross zero or graze it (`_steps_below`: a bearing well in contact,
-most of the time, is not evaluated point by point); roots are polished on direct
-evaluations to about 1e-13 s.
+function's rise proves stay below zero (`_steps_below`: the bearing, most of the time well
+in contact or well lifted, is not evaluated point by point: at the baseline 1100 of 17000
+scan points are); roots are polished on direct evaluations to about 1e-13 s. The compiled
+loops are cached on disk per hash of this package's sources (`_cache_dir`).
 The numpy functions of `analytic.events` are the reference it is tested against
 (`tests/test_expsum.py`); `USE_COMPILED` (False without numba, or with BRIDGE_NUMBA=0 in
 the environment) says which one the solver runs, for this search and for the compiled
