@@ -498,7 +498,7 @@ def observe(Q, QD, index, Oq, Oqd, Wq, Cq, Wqd, lin, quad):
     displacements, forces and rates) and quad[c, t] = sum_k Wq[s, c, k] (q_k - Cq[s, c,
     k])^2 + Wqd[s, c, k] q'_k^2 (the energies, diagonal in a state's modes; Cq the
     modal coordinates they are counted from). What the numpy driver's `record` callbacks
-    form per state with masks (`VerticalSystem.observers`, `HorizontalSystem.observers`)."""
+    form per state with masks (`VerticalSystem.record_all`, `HorizontalSystem.record_all`)."""
     r = Q.shape[1]
     for t in range(Q.shape[0]):
         s = index[t]
