@@ -1,10 +1,11 @@
 """Speed of the two solvers, measured in one run as ratios (machines here are noisy).
 
 Run with `make bench` (or `python bench/benchmark.py`). Prints:
-* three cases, each by both solvers with their ratio: the baseline switching case (T =
+* four cases, each by both solvers with their ratio: the baseline switching case (T =
   0.2 s, V/H = 0.65, 3 s, 5 modes per state, full switching), a contact-only case (T =
-  0.4 s, no separation) and a 3000-sample record with separations (the shipped pulse);
-  the analytic median of several runs, with and without its modal check;
+  0.4 s, no separation), a 3000-sample record with separations (the shipped pulse) and
+  a shear-key case (T = 0.2 s, V/H = 1.5, collisions); the analytic median of several
+  runs, with and without its modal check;
 * OpenSees wall time per case at 10, 20 and 40 elements per span and analysis steps of
   T/100, T/200 and T/400 (issue 4);
 * sweep throughput: a 1000-case analytic sweep on all cores (cold cache), then the same
@@ -90,28 +91,41 @@ def main(argv=None) -> int:
     parser.add_argument("--no-sweep", action="store_true", help="skip the 1000-case sweep")
     parser.add_argument("--no-verify", action="store_true",
                         help="skip the cold and warm `python -m compare verify`")
+    parser.add_argument("--compile-only", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     # one BLAS thread, as in the workers of every pool (threads only slow small products)
     from threadpoolctl import threadpool_limits
     threadpool_limits(1)
     bridge = Bridge.baseline()
     motion = GroundMotion.harmonic(0.2)
-    cases = {"baseline switching, T = 0.2 s": motion,
-             "contact only, T = 0.4 s": GroundMotion.harmonic(0.4),
-             "3000-sample pulse record": GroundMotion.pulse(0.25, peak_velocity=0.25)}
+    cases = {"baseline switching, T = 0.2 s": (motion, {}),
+             "contact only, T = 0.4 s": (GroundMotion.harmonic(0.4), {}),
+             "3000-sample pulse record": (GroundMotion.pulse(0.25, peak_velocity=0.25), {}),
+             "shear keys, T = 0.2 s, V/H = 1.5": (GroundMotion.harmonic(0.2, vh=1.5),
+                                                  {"shear_keys": True})}
+    if args.compile_only:
+        for case, options in cases.values():
+            analytic.solve(bridge, case, **options)
+        return 0
+    # numba compiles the analytic loops on their first call after a source change and
+    # keeps them on disk; compiled here, its few hundred MiB would slow the timed runs'
+    # fresh arrays (the pulse record read 11 ms without its check, 6.6 ms loaded), so a
+    # separate process compiles them first and this one loads them
+    subprocess.run([sys.executable, __file__, "--compile-only"], check=True)
     print(f"{'case':<34}{'analytic':>10}{'no check':>10}{'OpenSees':>10}{'ratio':>9}")
     print(f"{'':<34}{'[ms]':>10}{'[ms]':>10}{'[s]':>10}{'[-]':>9}")
     # every analytic timing before the first OpenSees run, whose few hundred MiB would
     # otherwise change what the analytic runs' fresh arrays cost
     analytic_times = {}
-    for name, case in cases.items():
-        analytic.solve(bridge, case)                 # warm the per-bridge mode caches
+    for name, (case, options) in cases.items():
+        analytic.solve(bridge, case, **options)      # warm the per-bridge mode caches
         analytic_times[name] = (
-            timed(lambda: analytic.solve(bridge, case), args.repeat),
-            timed(lambda: analytic.solve(bridge, case, modal_check=False), args.repeat))
-    for name, case in cases.items():
+            timed(lambda: analytic.solve(bridge, case, **options), args.repeat),
+            timed(lambda: analytic.solve(bridge, case, modal_check=False, **options),
+                  args.repeat))
+    for name, (case, options) in cases.items():
         t_an, t_unchecked = analytic_times[name]
-        t_fe = timed(lambda: fem.solve(bridge, case), 1)
+        t_fe = timed(lambda: fem.solve(bridge, case, **options), 1)
         print(f"{name:<34}{1e3 * t_an:>10.1f}{1e3 * t_unchecked:>10.1f}{t_fe:>10.2f}"
               f"{t_fe / t_an:>9.0f}")
     t_fe200 = timed(lambda: fem.solve(bridge, motion, max_step=0.2 / 200), 1)
