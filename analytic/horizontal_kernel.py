@@ -137,11 +137,10 @@ def _watched(model, kind, system):
     return W, signs, levels, len(watches)
 
 
-def drive(model, segments, engaged0: bool, schedule, t_end: float, t_out: np.ndarray):
-    """Run the loop for `model` (a `HorizontalSystem`): (Q, QD, the kind index and the
-    offset [m] at each output time, the kinds, per scheduled switch (time, q, q', q_new,
-    q'_new, offset after, kind before, kind after), per watched switch (time, kind before,
-    which watch, b, b')), or None where it does not apply (see the module docstring)."""
+def prepare(model, segments, t_end: float):
+    """The per-kind arrays of `switched_loop` for `model` (a `HorizontalSystem`) on
+    `segments`, and its kinds; None where the loop does not apply (see the module
+    docstring)."""
     if _LOOP is None or not kernel.USE_COMPILED:
         return None
     states = kinds(model)
@@ -155,17 +154,42 @@ def drive(model, segments, engaged0: bool, schedule, t_end: float, t_out: np.nda
     half = [system.lam[0::2] for system in systems]
     unit = np.stack([(system.Vinv @ np.concatenate([np.zeros(r), model.kh * md.bearing]))[0::2]
                      * kind.engaged for system, md, kind in zip(systems, modes, states)])
-    keyconst = np.stack([-system.g0[0::2] / lam for system, lam in zip(systems, half)])
-    proj = np.array([[target.rotation.T @ source.rotation for target in modes]
-                     for source in modes])
     watched = [_watched(model, kind, system) for kind, system in zip(states, systems)]
     h_scan = np.array([model.scan_step(kind) if w[3] else np.inf
                        for kind, w in zip(states, watched)])
-    after_schedule = np.array([[index[(on, k.key)] for on in (False, True)] for k in states])
     after_watch = np.array([[index[(k.engaged, 1)], index[(k.engaged, -1)]] if k.key == 0
                             else [index[(k.engaged, 0)]] * 2 for k in states]) \
         if model.shear_keys else np.zeros((len(states), 2), dtype=np.int64)
-    nt, ns = t_out.size, len(schedule)
+    cols, vals, counts = modal_kernel.sparse_columns(
+        np.stack([system.V[:, 0::2] for system in systems]))
+    arrays = dict(
+        lam=np.stack(half), cols=cols, vals=vals, counts=counts,
+        Vinv=np.stack([system.Vinv for system in systems]), **parts, unit=unit,
+        keyconst=np.stack([-system.g0[0::2] / lam for system, lam in zip(systems, half)]),
+        proj=np.array([[target.rotation.T @ source.rotation for target in modes]
+                       for source in modes]),
+        bearing=np.stack([md.bearing for md in modes]),
+        engaged=np.array([k.engaged for k in states]),
+        W=np.stack([w[0] for w in watched]), signs=np.stack([w[1] for w in watched]),
+        levels=np.stack([w[2] for w in watched]),
+        width=np.array([w[3] for w in watched], dtype=np.int64), h_scan=h_scan,
+        over_budget=t_end / h_scan > MAX_SCAN_POINTS,
+        after_schedule=np.array([[index[(on, k.key)] for on in (False, True)]
+                                 for k in states]),
+        after_watch=after_watch)
+    return arrays, states, index
+
+
+def drive(model, segments, engaged0: bool, schedule, t_end: float, t_out: np.ndarray):
+    """Run the loop for `model` (a `HorizontalSystem`): (Q, QD, the kind index and the
+    offset [m] at each output time, the kinds, per scheduled switch (time, q, q', q_new,
+    q'_new, offset after, kind before, kind after), per watched switch (time, kind before,
+    which watch, b, b')), or None where it does not apply (see the module docstring)."""
+    prepared = prepare(model, segments, t_end)
+    if prepared is None:
+        return None
+    arrays, states, index = prepared
+    nt, ns, r = t_out.size, len(schedule), arrays["bearing"].shape[1]
     Q, QD = np.full((nt, r), np.nan), np.full((nt, r), np.nan)
     kind_out = np.full(nt, -1, dtype=np.int64)
     offset_out = np.zeros(nt)
@@ -175,16 +199,7 @@ def drive(model, segments, engaged0: bool, schedule, t_end: float, t_out: np.nda
     ev = [np.empty(events), np.empty(events, dtype=np.int64), np.empty(events, dtype=np.int64),
           np.empty(events), np.empty(events)]
     ne, status = _LOOP(
-        np.stack(half),
-        *modal_kernel.sparse_columns(np.stack([system.V[:, 0::2] for system in systems])),
-        np.stack([system.Vinv for system in systems]), **parts, unit=unit, keyconst=keyconst,
-        proj=proj, bearing=np.stack([md.bearing for md in modes]),
-        engaged=np.array([k.engaged for k in states]),
-        W=np.stack([w[0] for w in watched]), signs=np.stack([w[1] for w in watched]),
-        levels=np.stack([w[2] for w in watched]),
-        width=np.array([w[3] for w in watched], dtype=np.int64), h_scan=h_scan,
-        over_budget=t_end / h_scan > MAX_SCAN_POINTS, after_schedule=after_schedule,
-        after_watch=after_watch, kind0=index[(engaged0, 0)],
+        **arrays, kind0=index[(engaged0, 0)],
         sched_t=np.array([t for t, _ in schedule], dtype=float),
         sched_on=np.array([int(on) for _, on in schedule], dtype=np.int64),
         q0=np.zeros(r), t_end=float(t_end), t_out=t_out, Q=Q, QD=QD, kind_out=kind_out,
