@@ -64,20 +64,22 @@ def switched_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d
         # a change scheduled at or before t (a watched switch landed on it) applies at once
         t_stop = sched_t[i] if i < ns else t_end
         modal_kernel.from_fields(Vinv[s], x, z)
-        # the constant load K_h offset b_k: -g0 / lam more in the steady parts
+        # the constant load K_h offset b_k: -g0 / lam more in the steady parts (on a
+        # record, with the key's load: `run_loads`)
         extra = -offset * unit[s] / lam[s]
+        run_loads = keyconst[s] + extra
         hit, j = -1.0, -1
         if width[s] > 0 and t_stop > t:
             hit, j = modal_kernel.first_switch(
                 lam[s], breaks, seg_t0, steady[s], ramp[s], d[s], mu, nterms, is_run, run_t0,
-                run_h, R[s], GI[s], AB, keyconst[s] + extra, extra, W[s], signs[s],
-                levels[s], width[s], h_scan[s], z, t, t_stop)
+                run_h, R[s], GI[s], AB, run_loads, extra, W[s], signs[s], levels[s],
+                width[s], h_scan[s], z, t, t_stop)
         tb = hit if j >= 0 else t_stop
         final = j < 0 and i >= ns
         lo, oi = modal_kernel.advance_interval(
-            lam[s], is_run, R[s], GI[s], AB, run_t0, run_h, keyconst[s] + extra, extra,
-            breaks, seg_t0, steady[s], ramp[s], d[s], mu, nterms, t, tb, final, z, t_out,
-            oi, cols[s], vals[s], counts[s], Q, QD)
+            lam[s], is_run, R[s], GI[s], AB, run_t0, run_h, run_loads, extra, breaks, seg_t0,
+            steady[s], ramp[s], d[s], mu, nterms, t, tb, final, z, t_out, oi, cols[s],
+            vals[s], counts[s], Q, QD)
         kind_out[lo:oi] = s
         offset_out[lo:oi] = offset
         modal_kernel.fields(cols[s], vals[s], counts[s], z, x)
@@ -86,32 +88,38 @@ def switched_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d
         if j >= 0:
             if ne >= ev_t.size:
                 return ne, TOO_MANY_EVENTS
-            b, rate = 0.0, 0.0
-            for c in range(r):
-                b += x[c] * bearing[s, c]
-                rate += x[r + c] * bearing[s, c]
+            b, rate = modal_kernel.pair(bearing[s], x)
             ev_t[ne], ev_kind[ne], ev_which[ne], ev_b[ne], ev_rate[ne] = tb, s, j, b, rate
             ne += 1
             new = after_watch[s, j]
             x = modal_kernel.project(proj[s, new], x)
         else:
             new = after_schedule[s, sched_on[i]]
-            y = modal_kernel.project(proj[s, new], x)
-            offset = 0.0
-            if engaged[new]:
-                for a in range(r):
-                    offset += y[a] * bearing[new, a]
-            for c in range(r):
-                snap[i, 0, c], snap[i, 1, c] = x[c], x[r + c]
-                snap[i, 2, c], snap[i, 3, c] = y[c], y[r + c]
+            x, offset = _scheduled_switch(proj[s, new], bearing[new], engaged[new], x,
+                                          snap[i])
             snap_offset[i] = offset
             snap_kind[i, 0], snap_kind[i, 1] = s, new
-            x = y
             i += 1
         s = new
         t = tb
 
 
+def _scheduled_switch(P, bearing, engaged, x, snap):
+    """The bearing engages or lets go (`HorizontalSystem.on_schedule`): the fields x
+    projected by P into the new kind, whose bearing (modal coefficients `bearing`), if
+    `engaged`, is unstrained at its deformation there, the offset [m]; snap (4, r) gets
+    q, q' before and after. Returns (fields after, offset)."""
+    r = bearing.size
+    y = modal_kernel.project(P, x)
+    offset = modal_kernel.pair(bearing, y)[0] if engaged else 0.0
+    for c in range(r):
+        snap[0, c], snap[1, c] = x[c], x[r + c]
+        snap[2, c], snap[3, c] = y[c], y[r + c]
+    return y, offset
+
+
+if kernel.USE_COMPILED:
+    _scheduled_switch = modal_kernel.jit(_scheduled_switch)
 _LOOP = modal_kernel.jit(switched_loop) if kernel.USE_COMPILED else None
 
 

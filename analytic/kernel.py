@@ -372,17 +372,13 @@ def next_crossing_loop(exps, start, coef, const, slope, levels, width, step, spa
         for c in range(C):
             prev[c] = cur[c]
         prev_tau = tau
-        jumped = False
+        ahead = 0
         if since == 0 and n + 2 < hi:
-            room = min(SKIP_MAX, hi - n)
-            if room >= 2:
-                ahead = _steps_below(e, exps, coef, const, slope, start, p, tau, cur, width,
-                                     step, room)
-                if ahead >= 2:
-                    n += ahead
-                    jumped = True
-                    continue
-        n += 1
+            ahead = _steps_below(e, exps, coef, const, slope, start, p, tau, cur, width, step,
+                                 min(SKIP_MAX, hi - n))
+        # a clearance of one step saves nothing: the next point is evaluated either way
+        jumped = ahead >= 2
+        n += ahead if jumped else 1
     return -1.0, -1
 
 

@@ -96,6 +96,17 @@ def advance_interval(lam, is_run, R, GI, AB, run_t0, run_h, const, extra, breaks
         k += 1
 
 
+def pair(vector, x):
+    """(vector . q, vector . q') of the fields x = [q, q']: the bearing's deformation and
+    its rate at a switch."""
+    r = vector.size
+    value, rate = 0.0, 0.0
+    for c in range(r):
+        value += x[c] * vector[c]
+        rate += x[r + c] * vector[c]
+    return value, rate
+
+
 def project(P, x):
     """[P q, P q'] of the fields x = [q, q'] (`analytic.basis.project`, paper Eq 28: P the
     rotation between the states' modes)."""
@@ -548,7 +559,7 @@ def _compile() -> None:
         return
     for name in ("evaluate", "fields", "from_fields", "start", "piece_of", "outputs",
                  "output_range", "run_sample", "run_state", "run_free", "run_outputs",
-                 "run_scan", "segment_scan", "advance_piece", "advance_interval", "project",
+                 "run_scan", "segment_scan", "advance_piece", "advance_interval", "pair", "project",
                  "observe", "run_parts", "ground_states", "_watched_terms", "first_switch"):
         globals()[name] = jit(globals()[name])
 

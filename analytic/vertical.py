@@ -139,7 +139,8 @@ class VerticalSystem:
         out = self.out
         out["girder_z"][:] = lin[0] - self.reference[0]
         out["pier_top_z"][:] = lin[1] - self.reference[1]
-        out["contact_force"][:] = np.where(index == 0, -self.kz * lin[2], 0.0)
+        out["contact_force"][:] = np.where(index == STATES.index("contact"), -self.kz * lin[2],
+                                           0.0)
         out["energy"][:], out["damping_power"][:] = quad
         self.state_column[:] = np.array(STATES, dtype=object)[index]
 

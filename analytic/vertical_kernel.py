@@ -74,10 +74,7 @@ def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, m
         ni += 1
         if hit < 0.0:
             break
-        res, rate = 0.0, 0.0
-        for c in range(r):
-            res += x[c] * bearing[s, c]
-            rate += x[r + c] * bearing[s, c]
+        res, rate = modal_kernel.pair(bearing[s], x)
         ev_t[ne], ev_res[ne], ev_rate[ne] = tb, res, rate
         ne += 1
         x = modal_kernel.project(proj[s], x)
