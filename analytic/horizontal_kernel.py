@@ -131,20 +131,6 @@ def kinds(model) -> list:
     return [HorizontalState(on, key) for on in (False, True) for key in keys]
 
 
-def _watched(model, kind, system):
-    """W (m, 4), signs (2,), levels (2,) and the width of a kind's watched functions."""
-    watches = model.watches(kind)
-    W = np.zeros((system.lam[0::2].size, 4), dtype=complex)
-    signs, levels = np.ones(2), np.zeros(2)
-    if watches:
-        w = len(watches)
-        W[:, :2 * w] = system.half_observer(
-            system.observer(np.stack([x.vector for x in watches], axis=1)))
-        signs[:w] = [x.sign for x in watches]
-        levels[:w] = [x.level for x in watches]
-    return W, signs, levels, len(watches)
-
-
 def prepare(model, segments, t_end: float):
     """The per-kind arrays of `switched_loop` for `model` (a `HorizontalSystem`) on
     `segments`, and its kinds; None where the loop does not apply (see the module
@@ -162,7 +148,8 @@ def prepare(model, segments, t_end: float):
     half = [system.lam[0::2] for system in systems]
     unit = np.stack([(system.Vinv @ np.concatenate([np.zeros(r), model.kh * md.bearing]))[0::2]
                      * kind.engaged for system, md, kind in zip(systems, modes, states)])
-    watched = [_watched(model, kind, system) for kind, system in zip(states, systems)]
+    watched = [modal_kernel.watched_arrays(system, model.watches(kind), 2)
+               for kind, system in zip(states, systems)]
     h_scan = np.array([model.scan_step(kind) if w[3] else np.inf
                        for kind, w in zip(states, watched)])
     after_watch = np.array([[index[(k.engaged, 1)], index[(k.engaged, -1)]] if k.key == 0

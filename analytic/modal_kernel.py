@@ -447,6 +447,21 @@ def first_switch(lam, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run, run_t
         k += 1
 
 
+def watched_arrays(system, watches, size: int):
+    """`first_switch`'s watched functions of a state, `analytic.events.Watched`'s for the
+    compiled loops: W (m, 2 size) their and their rates' half observers, signs and levels
+    (size,), padded past their number, which is returned with them (the width)."""
+    W = np.zeros((system.lam[0::2].size, 2 * size), dtype=complex)
+    signs, levels = np.ones(size), np.zeros(size)
+    w = len(watches)
+    if w:
+        W[:, :2 * w] = system.half_observer(
+            system.observer(np.stack([x.vector for x in watches], axis=1)))
+        signs[:w] = [x.sign for x in watches]
+        levels[:w] = [x.level for x in watches]
+    return W, signs, levels, w
+
+
 def coefficients(systems, segments, t_end: float):
     """The pieces of the motion over [0, t_end] [s] and, per system and piece, the
     particular solution's parts (first of each pair), as arrays: breaks (P + 1,), seg_t0

@@ -39,8 +39,8 @@ def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, m
     Vinv[s] (2r, 2r); the pieces of the motion and their particular parts, a record's
     among them (`modal_kernel.coefficients`: breaks .. nterms, is_run .. AB), const[s] (m,)
     -g0 / lam of the constant load; W[s] (m, 2) the gap and its rate's half observer,
-    signs[s] (1,) the watch's sign, levels (1,) its threshold (zero), width 1 (0: nothing
-    watched, switching "none"), h_scan[s] its scan step [s], over_budget[s] that scan too
+    signs[s] (1,) the watch's sign, levels[s] (1,) its threshold (zero), width 1 (0:
+    nothing watched, switching "none"; `modal_kernel.watched_arrays`), h_scan[s] its scan step [s], over_budget[s] that scan too
     fine to run (`analytic.driver.check_budget`), proj[s] (r, r) the projection
     into the other state, bearing[s] (r,) the gap's modal coefficients. Fills Q, QD (nt,
     r) and state_out at the output times, the events and the intervals; returns (events,
@@ -61,7 +61,7 @@ def drive_loop(lam, cols, vals, counts, Vinv, breaks, seg_t0, steady, ramp, d, m
         if width > 0:
             hit, _j = modal_kernel.first_switch(
                 lam[s], breaks, seg_t0, steady[s], ramp[s], d[s], mu, nterms, is_run, run_t0,
-                run_h, R[s], GI[s], AB, const[s], no_load, W[s], signs[s], levels, width,
+                run_h, R[s], GI[s], AB, const[s], no_load, W[s], signs[s], levels[s], width,
                 h_scan[s], z, t, t_end)
         tb = hit if hit >= 0.0 else t_end
         lo, oi = modal_kernel.advance_interval(
@@ -97,11 +97,9 @@ def prepare(model, segments, t_end: float):
     if parts is None:
         return None
     modes = [model.modes[s] for s in states]
-    W = np.stack([system.half_observer(system.observer(md.bearing[:, None]))
-                  for system, md in zip(systems, modes)])
-    signs = np.array([[model.watches(s)[0].sign if model.watching else 1.0] for s in states])
+    watched = [modal_kernel.watched_arrays(system, model.watches(s), 1)
+               for system, s in zip(systems, states)]
     h_scan = np.array([model.scan_step(s) for s in states])
-    levels = np.array([model.watches("contact")[0].level if model.watching else 0.0])
     proj = np.stack([modes[1].rotation.T @ modes[0].rotation,
                      modes[0].rotation.T @ modes[1].rotation])
     cols, vals, counts = modal_kernel.sparse_columns(
@@ -110,7 +108,8 @@ def prepare(model, segments, t_end: float):
                 vals=vals, counts=counts,
                 Vinv=np.stack([system.Vinv for system in systems]), **parts,
                 const=np.stack([-system.g0[0::2] / system.lam[0::2] for system in systems]),
-                W=W, signs=signs, levels=levels, width=int(model.watching),
+                W=np.stack([w[0] for w in watched]), signs=np.stack([w[1] for w in watched]),
+                levels=np.stack([w[2] for w in watched]), width=int(model.watching),
                 h_scan=h_scan, over_budget=(t_end / h_scan > MAX_SCAN_POINTS) & model.watching,
                 proj=proj,
                 bearing=np.stack([md.bearing for md in modes]))
