@@ -34,8 +34,12 @@ DIRECTIONS = ("horizontal", "vertical")
 
 @lru_cache(maxsize=8)
 def _gauss_legendre(order: int) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss-Legendre nodes and weights on [-1, 1] (numpy's, found once per order)."""
-    return np.polynomial.legendre.leggauss(order)
+    """Gauss-Legendre nodes and weights on [-1, 1] (numpy's, found once per order; read-only,
+    since every grid shares them)."""
+    rule = np.polynomial.legendre.leggauss(order)
+    for part in rule:
+        part.setflags(write=False)
+    return rule
 
 
 @dataclass(frozen=True)
