@@ -24,7 +24,7 @@ import numpy as np
 from bridge import GroundMotion, Response
 from bridge import checks
 from bridge.contract import (ResolutionError, Solver, SolverOptions, assemble_response,
-                             check_problem, vertical_zeta)
+                             check_problem, events_horizon, vertical_zeta)
 from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 
@@ -134,22 +134,19 @@ def resolve_vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndar
     if opts.switching == "none" or not opts.modal_check:
         why = ("linear vertical model (no landings)" if opts.switching == "none"
                else "not checked (modal_check=False)")
-        return solution, {"verdict": opts.switching == "none", "vertical_modes": n,
-                          "reason": why}
+        # no comparison was made, so no verdict: None, and the reason says why
+        return solution, {"verdict": None, "vertical_modes": n, "reason": why}
     margin = float(np.min(solution.contact_force)) / solution.static_force
     if not solution.events and margin >= CONTACT_MARGIN:
-        return solution, {"verdict": True, "vertical_modes": n, "reason": (
-            f"no landings: the bearing stays in contact with at least {100 * margin:.0f} % of "
-            "its static force, a linear problem the modes and static shapes resolve")}
+        return solution, {"verdict": None, "vertical_modes": n, "reason": (
+            f"not needed: no landings (the bearing stays in contact with at least "
+            f"{100 * margin:.0f} % of its static force), a linear problem the modes and static "
+            "shapes resolve")}
+    parted = None
     while True:
         richer = min(2 * n, MAX_MODES)
         if richer == n:
-            raise ResolutionError(
-                f"the landings on the bearing are not resolved with up to {MAX_MODES} modes per "
-                f"state (analytic.solver.MAX_MODES): between the last two refinements the peak "
-                f"contact force changed by {100 * change:.1f} % or the separations differ "
-                f"(K_z = {bridge.bearing_kz:.3g} N/m is too stiff for the modal model); use a "
-                "softer bearing, or modal_check=False to accept the result unchecked")
+            raise ResolutionError(_unresolved(bridge, change, parted))
         check = solve_vertical(bridge, motion, richer, vertical_zeta(bridge, opts), opts.switching,
                                t_out)
         agree, change = _agreement(solution, check, dt)
@@ -160,7 +157,75 @@ def resolve_vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndar
                 "reason": f"{n} modes per state resolve the landings: {richer} give the same "
                           f"{len(_separations(check))} "
                           f"separations and a peak contact force within {100 * change:.2f} %"}
+        found, parted = _agreement_to_horizon(bridge, motion, opts, (n, solution),
+                                              (richer, check), t_out)
+        if found["agree"]:
+            return solution, {"verdict": True, "vertical_modes": n, "check_modes": richer,
+                              **{k: v for k, v in found.items() if k != "agree"}}
         n, solution = richer, check
+
+
+#: the relative input change with which the modal check measures how far ahead a vertical
+#: solution is predictable at all (its bounce sequence against itself) [-]
+PERTURBATION = 1e-6
+
+
+def _agreement_to_horizon(bridge, motion: GroundMotion, opts: Options, first: tuple,
+                          second: tuple, t_out: np.ndarray) -> tuple[dict, dict]:
+    """Whether n modes and 2n (`first`, `second`: (modes, vertical solution)) agree up to their own agreement horizon, where
+    their whole-history counts differ.
+
+    An undamped girder's bounces are a chaotic sequence: after a few seconds of a real
+    record a relative change of 1e-6 in the input parts the solution from itself, so n and
+    2n modes can never give the same whole-record count, whatever n. What more modes must
+    not change is the part of the history that is predictable at all: so the two agree when
+    their events match one to one (`bridge.contract.events_horizon`) at least as far as the
+    n-mode solution matches itself under the input scaled by 1 + `PERTURBATION` (its
+    predictability horizon), past at least one landing, with the peak contact force up to
+    there within `MODAL_TOLERANCE`. Returns (the verdict's fields with "agree", and what
+    parted them, for a refusal's message)."""
+    (n, a), (richer, b) = first, second
+    dt = float(t_out[1] - t_out[0])
+    end = float(t_out[-1])
+    horizon = events_horizon(a.events, b.events, dt, end)
+    twin = solve_vertical(bridge, motion.scaled(1.0 + PERTURBATION), n,
+                          vertical_zeta(bridge, opts), opts.switching, t_out)
+    predictable = events_horizon(a.events, twin.events, dt, end)
+    upto = t_out <= horizon + 0.5 * dt
+    change = abs(np.max(b.contact_force[upto]) / np.max(a.contact_force[upto]) - 1.0)
+    landed = any(ev.kind == "recontact" and ev.time < horizon for ev in a.events)
+    agree = bool(horizon >= predictable - dt and landed and change <= MODAL_TOLERANCE)
+    fields = {"agree": agree, "contact_force_change": float(change), "horizon_s": horizon,
+              "predictability_s": predictable,
+              "reason": (f"{n} modes per state resolve the landings up to {horizon:.3f} "
+                         f"s of {end:g} s: {richer} give the same events to there and a "
+                         f"peak contact force within {100 * change:.2f} %; the solution parts "
+                         f"from itself under a {PERTURBATION:g} input change at "
+                         f"{predictable:.3f} s, so beyond it the bounce sequence is chaotic, "
+                         "not under-resolved, and no number of modes gives the same "
+                         "whole-record count")}
+    return fields, {"horizon_s": horizon, "predictability_s": predictable,
+                    "change": float(change), "landed": landed}
+
+
+def _unresolved(bridge, change: float, parted: dict | None) -> str:
+    """A refusal's message: what the last refinement changed, and its true cause."""
+    head = (f"the landings on the bearing are not resolved with up to {MAX_MODES} modes per "
+            f"state (analytic.solver.MAX_MODES): ")
+    if parted is not None and parted["landed"] and \
+            parted["horizon_s"] >= parted["predictability_s"]:
+        return (head + f"up to their agreement horizon ({parted['horizon_s']:.3f} s) the last "
+                f"two refinements' peak contact forces differ by {100 * parted['change']:.1f} % "
+                f"(tolerance {100 * MODAL_TOLERANCE:g} %): the impacts of the landings are "
+                f"beyond the modal model at K_z = {bridge.bearing_kz:.3g} N/m; use a softer "
+                "bearing, or modal_check=False to accept the result unchecked")
+    where = (f"their events part at {parted['horizon_s']:.3f} s, before the solution parts "
+             f"from itself under a {PERTURBATION:g} input change "
+             f"({parted['predictability_s']:.3f} s)" if parted is not None else
+             f"the peak contact force changed by {100 * change:.1f} %")
+    return (head + f"between the last two refinements {where}: the landings need modes beyond "
+            f"them (K_z = {bridge.bearing_kz:.3g} N/m is too stiff for the modal model); use a "
+            "softer bearing, or modal_check=False to accept the result unchecked")
 
 
 def solve(bridge, motion: GroundMotion, **options) -> Response:

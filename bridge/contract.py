@@ -113,6 +113,24 @@ class Event:
         return self.kind if not self.side else f"key{'+' if self.side > 0 else '-'} {self.kind}"
 
 
+def events_horizon(ea: list[Event], eb: list[Event], tolerance: float, end: float) -> float:
+    """The time [s] up to which two event sequences match one to one: the same kind and
+    side in the same order, each start within `tolerance` [s]. It is the time of the first
+    event that breaks the match (the earlier of the pair, or the unmatched extra one), and
+    `end` [s] if nothing does.
+
+    A bouncing girder's landings are a chaotic sequence: a timing error grows from bounce to
+    bounce until two sequences part, so counts over a whole record are not a fair test of
+    two solutions; their events are comparable up to this horizon.
+    """
+    for x, y in zip(ea, eb):
+        if x.label != y.label or abs(x.time - y.time) > tolerance:
+            return float(min(x.time, y.time))
+    if len(ea) != len(eb):
+        return float((ea if len(ea) > len(eb) else eb)[min(len(ea), len(eb))].time)
+    return float(end)
+
+
 @dataclass(frozen=True)
 class Solver:
     """A solver of the workbench behind the one call shape.
@@ -165,10 +183,33 @@ def check_problem(bridge, motion, options: SolverOptions) -> None:
                          "bearing at zero force and lifts at the first upward motion, an "
                          "instant set by round-off; give gravity > 0, or switching='none' for "
                          "a bilateral bearing")
+    if options.switching != "none":
+        _check_dead_load(bridge)
     if bridge.vertical_damping_ratio > 0.0 and options.damping != "modal":
         raise ValueError(f"Bridge.vertical_damping_ratio = {bridge.vertical_damping_ratio:g} "
                          "is modal damping of the vertical modes: it needs damping='modal', "
                          f"got damping={options.damping!r} (set the ratio to 0 to run it)")
+
+
+def _check_dead_load(bridge) -> None:
+    """A compression-only bearing must be in compression at rest (DESIGN.md §4: N_0 > 0).
+
+    N_0 is the girder's sag over 2L less the pier's shortening under the cap and its own
+    weight, over the bearing-girder-pier flexibility (`bridge.capacity.static_bearing_force`).
+    Where the pier shortens more than the girder sags (a short span on a tall, heavy pier)
+    N_0 < 0: the bearing would hold the girder down in tension at rest, which it cannot,
+    and each solver would start from a state the model does not define."""
+    from .capacity import static_bearing_force
+    force = static_bearing_force(bridge)
+    if force > 0.0:
+        return
+    raise ValueError(
+        f"the static bearing force N_0 = {force / 1e3:.4g} kN is not compression (a "
+        "compression-only bearing must carry the dead load at rest): the pier's shortening "
+        f"under the cap ({bridge.cap_mass:.3g} kg) and its own weight over "
+        f"H = {bridge.pier_height:g} m exceeds the girder's sag over 2 x {bridge.span:g} m "
+        "spans; use longer spans, a lighter cap or a shorter pier, or switching='none' for a "
+        "bilateral bearing")
 
 
 def vertical_zeta(bridge, options: SolverOptions) -> float:

@@ -34,11 +34,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .parameters import VARIANTS, Bridge, units
+from .parameters import NAME_PATTERN, VARIANTS, Bridge, units
 
 TOP_KEYS = ("name", "base", "description", "bridge", "verify")
 ENTRY_KEYS = ("value", "unit", "source")
-NAME_PATTERN = r"[A-Za-z0-9][A-Za-z0-9_.-]*"
 #: Spellings of a dimensionless unit accepted beside the file's "1".
 _DIMENSIONLESS = {"1", "", "-"}
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
@@ -46,6 +47,8 @@ def assumed(section: str = "bridge") -> list[str]:
 
 EXCITATION: dict[str, float] = _values("excitation")
 ANALYSIS: dict[str, Any] = _values("analysis")
+#: what a parameter set's name (`Bridge.variant`) may be: it names a folder under reports/
+NAME_PATTERN = r"[A-Za-z0-9][A-Za-z0-9_.-]*"
 VARIANTS: dict[str, dict[str, Any]] = BASELINE_FILE.get("variants", {})
 
 
@@ -167,6 +170,10 @@ class Bridge:
             else:
                 value = checks.positive("Bridge", f.name, value)
             object.__setattr__(self, f.name, value)
+        if not isinstance(self.variant, str) or not re.fullmatch(NAME_PATTERN, self.variant):
+            raise ValueError(f"Bridge.variant must be letters, digits, '_', '-' or '.', starting "
+                             f"with a letter or digit (it names the bridge's reports/<name>/ "
+                             f"folder), got {self.variant!r}")
         radius = math.sqrt(self.pier_area / math.pi)
         if self.pier_steel_cover >= radius:
             raise ValueError(f"Bridge.pier_steel_cover must be < the pier radius {radius:.4g} m, "

@@ -27,6 +27,21 @@ COLUMNS: dict[str, str] = {
 }
 
 
+#: what a demand-capacity ratio past 1 means in this elastic model, by column
+BEYOND_CAPACITY = {
+    "dcr_moment": "the pier-base moment exceeds M_u; the pier is elastic in both solvers, so "
+                  "past this point it would have yielded and the later response is not the "
+                  "bridge's",
+    "dcr_shear_key": "the shear-key force exceeds V_N; the key is elastic in both solvers, so "
+                     "it would have failed",
+}
+
+
+def capacity_note(column: str, value: float) -> str:
+    """One sentence for a peak demand-capacity ratio `value` >= 1 of `column`."""
+    return f"{column} = {value:.2f}: {BEYOND_CAPACITY[column]}"
+
+
 @dataclass
 class Response:
     """Time histories of one solver run on one case.
@@ -82,7 +97,18 @@ class Response:
 
     def peak(self, column: str) -> float:
         """max |column| over the history (SI units of the column)."""
+        if column not in self.frame.columns or column in ("state", "coupling"):
+            numeric = [c for c in self.frame.columns if c not in ("state", "coupling")]
+            raise KeyError(f"Response.peak: no numeric column {column!r}; the columns are "
+                           f"{', '.join(numeric)}")
         return float(np.max(np.abs(self.frame[column].to_numpy())))
+
+    def beyond_capacity(self) -> dict[str, float]:
+        """The peak demand-capacity ratios that reach 1 (Eq 30, 33), by column: the pier is
+        elastic in both solvers, so a demand past its capacity is a number the model gives
+        but the pier would not survive, and a page must say so beside it."""
+        return {c: self.peak(c) for c in ("dcr_moment", "dcr_shear_key")
+                if c in self.frame.columns and self.peak(c) >= 1.0}
 
     def event_times(self, kind: str) -> list[float]:
         """Times [s] of the events of `kind`, in order: "separation" and "recontact" (the

@@ -5,10 +5,15 @@ import argparse
 import sys
 
 from bridge import SWITCHING, VARIANTS, Bridge
+from bridge.parameters import EXCITATION
+from bridge.response import capacity_note
 from bridge.records import UNITS
 
 from . import gates
 from .solvers import SOLVERS
+
+#: the harmonic amplitude a_H of `case --period` when none is given [m/s2] (paper §3)
+HARMONIC_AMPLITUDE = EXCITATION["amplitude"]
 
 
 def _bridge_file(args):
@@ -80,16 +85,40 @@ def _response_cache(args):
 def cmd_case(args) -> int:
     from . import solvers
     bridge = _bridge(args)
+    csv = _writable_file(args.csv, "--csv") if args.csv else None
     motion = case_motion(args)
     options = dict(switching=args.switching, shear_keys=args.shear_keys)
+    analytic_only = {"--n-modes": args.n_modes is not None,
+                     "--no-modal-check": args.no_modal_check}
     if args.solver == "analytic":
-        options["n_modes"] = args.n_modes
+        if args.n_modes is not None:
+            options["n_modes"] = args.n_modes
+        options["modal_check"] = not args.no_modal_check
+    elif any(analytic_only.values()):
+        given = ", ".join(flag for flag, on in analytic_only.items() if on)
+        raise ValueError(f"{given} applies to --solver analytic only, not {args.solver}")
     resp = solvers.get(args.solver).solve(bridge, motion, **options)
     print("\n".join(case_lines(resp)))
-    if args.csv:
-        resp.frame.to_csv(args.csv)
-        print(f"wrote {args.csv}")
+    if csv:
+        resp.frame.to_csv(csv)
+        print(f"wrote {csv}")
     return 0
+
+
+def _writable_file(path: str, flag: str):
+    """`path` as a Path once it is sure a file can be written there (checked before any
+    computing, so that an output that cannot be written costs no run)."""
+    import os
+    from pathlib import Path
+    target = Path(path)
+    if target.is_dir():
+        raise ValueError(f"{flag} {path}: is a folder, not a file")
+    folder = target.parent if str(target.parent) else Path(".")
+    if not folder.is_dir():
+        raise ValueError(f"{flag} {path}: the folder {folder} does not exist")
+    if not os.access(folder, os.W_OK) or (target.exists() and not os.access(target, os.W_OK)):
+        raise ValueError(f"{flag} {path}: cannot be written (permission denied)")
+    return target
 
 
 def case_motion(args):
@@ -100,6 +129,12 @@ def case_motion(args):
         raise ValueError("give one of --period (harmonic), --record H.AT2 [--vertical V.AT2] "
                          f"or --table FILE.csv, got {', '.join('--' + g for g in given) or 'none'}")
     record = dict(pga=args.pga, vertical_delay=args.vertical_delay, t_end=args.t_end)
+    if given[0] != "period":
+        harmonic_only = [flag for flag, value in (("--amplitude", args.amplitude),
+                                                  ("--vh", args.vh)) if value is not None]
+        if harmonic_only:
+            raise ValueError(f"{', '.join(harmonic_only)} shape the harmonic of --period; a "
+                             f"--{given[0]} brings its own motion (scale it with --pga)")
     if args.record is not None:
         return GroundMotion.from_at2(args.record, args.vertical, **record)
     if args.vertical is not None:
@@ -108,11 +143,13 @@ def case_motion(args):
         return GroundMotion.from_table(args.table, units=args.units, **record)
     if args.pga is not None or args.vertical_delay:
         raise ValueError("--pga and --vertical-delay go with --record or --table")
+    vh_text = "0.65" if args.vh is None else args.vh
     try:
-        vh = args.vh if args.vh == "dynamic" else float(args.vh)
+        vh = vh_text if vh_text == "dynamic" else float(vh_text)
     except ValueError:
-        raise ValueError(f"--vh must be a number or 'dynamic', got {args.vh!r}") from None
-    harmonic = dict(amplitude=args.amplitude, vh=vh)
+        raise ValueError(f"--vh must be a number or 'dynamic', got {vh_text!r}") from None
+    harmonic = dict(amplitude=HARMONIC_AMPLITUDE if args.amplitude is None else args.amplitude,
+                    vh=vh)
     if args.t_end is not None:
         harmonic["t_end"] = args.t_end
     return GroundMotion.harmonic(args.period, **harmonic)
@@ -128,6 +165,14 @@ def case_lines(resp) -> list[str]:
     lines.append(f"separations: {len(separations)}" + (
         f", first at {separations[0]:.6f} s" if len(separations) else ""))
     lines.append(f"events: {len(resp.events)}")
+    lines.append(f"peak pier-base moment: {resp.peak('pier_base_moment') / 1e6:.3f} MN m, "
+                 f"DCR_M {resp.peak('dcr_moment'):.2f} (M_u = "
+                 f"{resp.meta['moment_capacity_N_m'] / 1e6:.2f} MN m)")
+    if resp.peak("shear_key_force") > 0.0:
+        lines.append(f"peak shear-key force: {resp.peak('shear_key_force') / 1e6:.3f} MN, "
+                     f"DCR_V {resp.peak('dcr_shear_key'):.2f}")
+    lines += [f"beyond capacity: {capacity_note(name, value)}"
+              for name, value in resp.beyond_capacity().items()]
     return lines
 
 
@@ -138,7 +183,8 @@ def cmd_records(args) -> int:
                               cache=None if args.no_cache else _response_cache(args),
                               progress=not args.quiet,
                               command="python -m compare records " + args.folder
-                              + _flags_text(args), out=args.out)
+                              + _flags_text(args), out=args.out,
+                              modal_check=not args.no_modal_check)
     print(f"{len(result.table)} records; wrote {result.page}")
     for line in result.failures:
         print(f"failed: {line}", file=sys.stderr)
@@ -265,13 +311,19 @@ def _add_case(sub) -> None:
                    help="the vertical component starts this much later [s]")
     p.add_argument("--t-end", type=float, default=None,
                    help="end of the analysis [s] (a record: zeros after it ends)")
-    p.add_argument("--amplitude", type=float, default=5.10, help="horizontal amplitude [m/s2]")
-    p.add_argument("--vh", default="0.65", help="V/H ratio of the harmonic, or 'dynamic' for "
-                   "the paper's Eq 29")
+    p.add_argument("--amplitude", type=float, default=None,
+                   help=f"horizontal amplitude of the harmonic [m/s2] (default "
+                   f"{HARMONIC_AMPLITUDE:g}; with --period only)")
+    p.add_argument("--vh", default=None, help="V/H ratio of the harmonic, or 'dynamic' for "
+                   "the paper's Eq 29 (default 0.65; with --period only)")
     p.add_argument("--solver", choices=list(SOLVERS), default="analytic")
     p.add_argument("--switching", choices=SWITCHING, default="full")
     p.add_argument("--shear-keys", action="store_true", help="model the shear-key collisions")
-    p.add_argument("--n-modes", type=int, default=5, help="analytic modes per state (default 5)")
+    p.add_argument("--n-modes", type=int, default=None,
+                   help="analytic modes per state (default 5; --solver analytic only)")
+    p.add_argument("--no-modal-check", action="store_true",
+                   help="skip the analytic solver's check of its vertical modes against twice "
+                   "as many (the response's meta then says it was not made)")
     p.add_argument("--csv", default=None, help="write the time histories to this CSV file")
     p.set_defaults(func=cmd_case)
 
@@ -291,6 +343,9 @@ def _add_records(sub) -> None:
     p.add_argument("--no-cache", action="store_true", help="recompute every case")
     p.add_argument("--cache", default=None, metavar="DIR",
                    help="the response cache folder (default reports/.cache/responses)")
+    p.add_argument("--no-modal-check", action="store_true",
+                   help="skip the analytic solver's check of its vertical modes against twice "
+                   "as many (modal_check=False)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_records)
 
@@ -371,6 +426,12 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
+    except BrokenPipeError:
+        # the reader went away (`... | head`): what it wanted it has; say nothing more, and
+        # point stdout at nothing so that the interpreter's last flush cannot fail again
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except (ValueError, TypeError, OSError, RuntimeError) as err:
         # a bad input, a missing file, a failed sweep case or a missing optional extra:
         # one line that says which, no traceback

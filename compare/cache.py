@@ -68,10 +68,12 @@ def load_entries(folder: Path, keys: list[str], suffix: str, read, label: str) -
 
 
 def _read_response(path: Path):
+    from bridge import Response
     try:
-        return pickle.loads(path.read_bytes())
+        entry = pickle.loads(path.read_bytes())
     except Exception:                          # truncated, or from another version
         return None
+    return entry if isinstance(entry, Response) else None
 
 
 def load_responses(folder: Path, keys: list[str]) -> dict[str, object]:
@@ -79,6 +81,30 @@ def load_responses(folder: Path, keys: list[str]) -> dict[str, object]:
     return load_entries(folder, keys, ".pkl", _read_response, "response cache")
 
 
-def store_response(folder: Path, key: str, response) -> None:
-    folder.mkdir(parents=True, exist_ok=True)
-    atomic_write(folder / f"{key}.pkl", pickle.dumps(response, protocol=5))
+def store_response(folder: Path, key: str, response) -> bool:
+    """Store one response; False (said once) if the folder cannot take it, so that the
+    caller goes on without the cache instead of losing what it computed."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        atomic_write(folder / f"{key}.pkl", pickle.dumps(response, protocol=5))
+    except OSError as err:
+        print(f"response cache: cannot write {folder} ({err.strerror or err}); going on "
+              "without the cache", file=sys.stderr)
+        return False
+    return True
+
+
+def usable(folder) -> Path | None:
+    """`folder` if a cache can be written there, else None, said once: a cache path that
+    is a file, or a folder without write permission, must not cost the run."""
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / f".probe.{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as err:
+        print(f"response cache: cannot write {folder} ({err.strerror or err}); running "
+              "without the cache", file=sys.stderr)
+        return None
+    return folder

@@ -113,14 +113,29 @@ def run_unique(cases: list[Case], **kwargs) -> list[Response]:
     return [done[case_key(case)] for case in cases]
 
 
+class Refused:
+    """A case a solver refused or failed on: `error` is the exception's type and message,
+    kept in the case's place so that the cases that ran are not lost with it."""
+
+    def __init__(self, error: BaseException) -> None:
+        self.error = f"{type(error).__name__}: {error}"
+
+    def __repr__(self) -> str:
+        return f"Refused({self.error!r})"
+
+
 def run_all(cases: list[Case], progress: bool = True, executor: Executor | None = None,
-            desc: str = "cases", cache: Path | None = None) -> list[Response]:
+            desc: str = "cases", cache: Path | None = None, keep_failures: bool = False
+            ) -> list[Response]:
     """Responses of `cases`, in order, computed on `executor` (default: a process pool on all
     cores). The slow solvers' cases (`compare.solvers.SLOW`) are submitted first, the
     costliest first (`estimated_cost`), so that the pool stays busy to the end and no long
     case is left to run alone. With a `cache` folder, a case run before with the same inputs and solver
-    source is read back instead, and each new one is stored as it finishes."""
-    from .cache import case_hash, load_responses, store_response
+    source is read back instead, and each new one is stored as it finishes (a cache that
+    cannot be written is said once and the run goes on without it). With `keep_failures`
+    a case that raises gives a `Refused` in its place; otherwise its error ends the run."""
+    from .cache import case_hash, load_responses, store_response, usable
+    cache = usable(cache) if cache is not None else None
     hashes = [case_hash(case) for case in cases] if cache is not None else []
     results: dict[int, Response] = {}
     if cache is not None:
@@ -137,9 +152,16 @@ def run_all(cases: list[Case], progress: bool = True, executor: Executor | None 
                       disable=not progress, unit="case") as bar:
                 for future in as_completed(futures):
                     i = futures[future]
-                    results[i] = future.result()
-                    if cache is not None:
-                        store_response(Path(cache), hashes[i], results[i])
+                    try:
+                        results[i] = future.result()
+                    except Exception as err:        # the solver's refusal, kept with its case
+                        if not keep_failures:
+                            raise
+                        results[i] = Refused(err)
+                    else:
+                        if cache is not None and not store_response(Path(cache), hashes[i],
+                                                                    results[i]):
+                            cache = None
                     bar.update()
         finally:
             if own:

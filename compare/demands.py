@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from bridge import Bridge, GroundMotion, Response
+from bridge.response import capacity_note
 
 from . import gates, metrics
 from .cases import paired, perturbed
@@ -106,9 +107,21 @@ def row(period: float, vh: float, an: Response, fe: Response, twins: dict | None
         "dcr_moment_axial_analytic": an.peak("dcr_moment_axial"),
         "dcr_shear_key_analytic": an.peak("dcr_shear_key"),
         "dcr_shear_key_opensees": fe.peak("dcr_shear_key"),
+        "beyond_capacity": beyond_capacity(an, fe),
         "moment_capacity_MN_m": 1e-6 * an.meta["moment_capacity_N_m"],
         "shear_key_capacity_MN": 1e-6 * an.meta["shear_key_capacity_N"],
     }
+
+
+def beyond_capacity(*responses: Response) -> str:
+    """Which peak demand-capacity ratios reach 1 in any of `responses`, in words ("" where
+    none does): both solvers model an elastic pier and key, so such a row is a demand the
+    section would not carry, which a page must say beside the number."""
+    found: dict[str, float] = {}
+    for resp in responses:
+        for column, value in resp.beyond_capacity().items():
+            found[column] = max(value, found.get(column, 0.0))
+    return "; ".join(capacity_note(c, v) for c, v in found.items())
 
 
 def table(done: dict) -> pd.DataFrame:

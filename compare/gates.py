@@ -56,6 +56,16 @@ SMALL_FRACTION = 0.5
 EXPLAINS_FRACTION = 0.5
 
 
+def check_levels(exact_pct: float, acceptable_pct: float) -> None:
+    """The verdict levels must be numbers with 0 < exact <= acceptable [%]."""
+    for name, value in (("exact", exact_pct), ("acceptable", acceptable_pct)):
+        if not isinstance(value, (int, float)) or not value > 0 or value == float("inf"):
+            raise ValueError(f"--{name} must be a positive number of per cent, got {value!r}")
+    if exact_pct > acceptable_pct:
+        raise ValueError(f"--exact {exact_pct:g} % must not exceed --acceptable "
+                         f"{acceptable_pct:g} %")
+
+
 def verdict(ok: bool, partly: bool = False) -> str:
     """A claim's verdict: "agrees", "partly" or "differs"."""
     return "agrees" if ok else ("partly" if partly else "differs")
@@ -70,10 +80,23 @@ def _failed(df: pd.DataFrame, where, checks) -> list[str]:
 
 
 def row_failures(gated: pd.DataFrame) -> list[str]:
-    """One sentence per failed check of the Table 1 rows (empty when all pass)."""
+    """One sentence per failed check of the Table 1 rows (empty when all pass). A row fails
+    where its verdict (`compare.metrics.verdict`) is "not acceptable" (`within_tolerance`
+    is its test) or "unresolved" (the solvers' own numerical error exceeds the row's
+    tolerance, so no agreement was shown), or where its first separations part."""
+    unresolved = [v == "unresolved" for v in gated["verdict"]] if "verdict" in gated \
+        else [False] * len(gated)
+    # an unresolved row gets that sentence alone: its difference shows nothing either way
+    gated = gated.assign(resolved=[not u for u in unresolved],
+                         within=[bool(w) or u for w, u in zip(gated["within_tolerance"],
+                                                              unresolved)])
     return _failed(gated, lambda r: f"{r['study']}, T = {r['period_s']:g} s, {r['quantity']}", (
-        ("within_tolerance", lambda r: f"peak difference {r['difference_pct']:+.2f} % "
-                                       f"(tolerance {r['tolerance_pct']:g} %)"),
+        ("within", lambda r: f"not acceptable: peak difference {r['difference_pct']:+.2f} % "
+                             f"(tolerance {r['tolerance_pct']:g} %)"),
+        ("resolved", lambda r: f"unresolved: the solvers' numerical error estimate "
+                               f"{r['numerical_error_pct']:.2f} % exceeds the tolerance "
+                               f"{r['tolerance_pct']:g} % (OpenSees converged: "
+                               f"{r['convergence']})"),
         ("first_separation_within_step",
          lambda r: f"{r['separations_analytic']:.0f} analytic against "
                    f"{r['separations_opensees']:.0f} OpenSees separations, first-separation "

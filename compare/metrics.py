@@ -18,6 +18,8 @@ import math
 
 import numpy as np
 
+from bridge.contract import events_horizon
+
 
 def peak(u) -> float:
     """max |u| over the history (unit of u)."""
@@ -54,20 +56,38 @@ def sprague_geers(reference, test) -> tuple[float, float, float]:
     return magnitude, phase, math.hypot(magnitude, phase)
 
 
-def verdict(difference_pct: float, exact_pct: float = 1.0, acceptable_pct: float = 5.0) -> str:
-    """CSI-style level of a difference: "exact", "acceptable" or "not acceptable".
+def verdict(difference_pct: float, exact_pct: float = 1.0, acceptable_pct: float = 5.0,
+            numerical_pct: float = 0.0) -> str:
+    """CSI-style level of a difference, with the solvers' own numerical error taken into
+    account: "exact", "acceptable", "not acceptable" or "unresolved".
 
-    "exact": within the numerical error of the two solvers (|d| <= exact_pct, 1 % by
-    default); "acceptable": |d| <= acceptable_pct (5 %); otherwise "not acceptable".
+    "unresolved": the numerical error estimate `numerical_pct` [%] (the discretisation
+    errors of both solvers, `numerical_error_pct`) exceeds `acceptable_pct`, so the
+    comparison cannot tell agreement from disagreement at that level, whatever the
+    difference; "exact": |d| + numerical_pct <= exact_pct (a difference inside the
+    solvers' own error is not exact agreement unless that error is too); "acceptable":
+    |d| <= acceptable_pct; otherwise "not acceptable". NaN: not estimated, taken as 0.
     """
     d = abs(difference_pct)
     if not math.isfinite(d):
         return "n/a"
-    if d <= exact_pct:
+    error = numerical_pct if math.isfinite(numerical_pct) else 0.0
+    if error > acceptable_pct:
+        return "unresolved"
+    if d + error <= exact_pct:
         return "exact"
     if d <= acceptable_pct:
         return "acceptable"
     return "not acceptable"
+
+
+def numerical_error_pct(*estimates_pct: float) -> float:
+    """The combined numerical uncertainty [%] of a comparison from independent error
+    estimates [%] (OpenSees' time step and mesh, the analytic modes): their root sum of
+    squares, as ASME V&V 20-2009 combines the numerical uncertainties of a validation
+    comparison. NaN where none is finite."""
+    finite = [e for e in estimates_pct if math.isfinite(e)]
+    return math.sqrt(sum(e * e for e in finite)) if finite else float("nan")
 
 
 def observed_order(f_fine: float, f_medium: float, f_coarse: float, ratio: float) -> float:
@@ -138,22 +158,10 @@ def _order_or_theoretical(order: float) -> float:
 
 
 def agreement_horizon(a, b, tolerance: float) -> float:
-    """The time [s] up to which two responses' event sequences match one to one: the same
-    kind and side in the same order, each start within `tolerance` [s]. It is the time of
-    the first event that breaks the match (the earlier of the pair, or the unmatched extra
-    one), and the end of the shorter record if nothing does.
-
-    A bouncing girder's landings are a chaotic sequence: a timing error grows from bounce
-    to bounce until the two solvers' sequences part, so counts over a whole record are
-    not a fair test; events are comparable up to this horizon (issue 18).
-    """
-    ea, eb = a.events, b.events
-    for x, y in zip(ea, eb):
-        if x.label != y.label or abs(x.time - y.time) > tolerance:
-            return float(min(x.time, y.time))
-    if len(ea) != len(eb):
-        return float((ea if len(ea) > len(eb) else eb)[min(len(ea), len(eb))].time)
-    return float(min(a.time[-1], b.time[-1]))
+    """The time [s] up to which two responses' event sequences match one to one
+    (`bridge.contract.events_horizon`: same kind and side in order, each start within
+    `tolerance` [s]), the end of the shorter record if nothing breaks the match."""
+    return events_horizon(a.events, b.events, tolerance, min(a.time[-1], b.time[-1]))
 
 
 def agreed_window(a, b, dt: float) -> tuple[float, np.ndarray, bool]:

@@ -29,10 +29,12 @@ from bridge.records import UNITS
 
 from . import gates, metrics
 from .cases import Case, paired, perturbed
+from .demands import beyond_capacity
 
 VERTICAL = ("UP", "DWN", "DN", "V", "VER", "VERT", "Z")
-_COMPONENT = re.compile(r"^(?P<station>.*?)[-_.]?(?P<component>H1|H2|HN|HE|UP|DWN|DN|VERT|VER|"
-                        r"V|Z|H|E|N|\d{1,3})$", re.IGNORECASE)
+#: the component codes a record file's name may end with
+_CODES = r"H1|H2|HN|HE|UP|DWN|DN|VERT|VER|V|Z|H|E|N|\d{1,3}"
+_COMPONENT = re.compile(rf"^(?P<station>.*?)[-_.]?(?P<component>{_CODES})$", re.IGNORECASE)
 TABLE_SUFFIXES = (".csv", ".txt", ".dat")
 #: Matched models, as the gated Table 1 studies.
 OPTIONS = dict(switching="full", damping="modal")
@@ -73,7 +75,8 @@ class RecordInput:
 
 
 def split_name(stem: str) -> tuple[str, str, bool]:
-    """(station, component, is vertical) of a record file's stem."""
+    """(station, component, is vertical) of a record file's stem, read alone: the longest
+    component code at the end (`_COMPONENT`), the whole stem where none is."""
     match = _COMPONENT.match(stem)
     if not match or not match.group("station"):
         return stem, "", False
@@ -81,46 +84,115 @@ def split_name(stem: str) -> tuple[str, str, bool]:
     return match.group("station"), component, component.upper() in VERTICAL
 
 
-def discover(folder, units: str = "g", pga: float | None = None) -> list[RecordInput]:
-    """Every record of `folder`, sorted by name (see the module docstring for the pairing).
+def _readings(stem: str) -> list[tuple[str, str, bool]]:
+    """Every way to read `stem` as station + [separator] + component code, the whole stem as
+    a station with no component last. A name such as OAKLAND_STATION ends in a letter that
+    is also a code (N), so which reading is meant shows only beside the other files."""
+    out = []
+    for cut in range(1, len(stem)):
+        component = stem[cut:]
+        if not re.fullmatch(_CODES, component, re.IGNORECASE):
+            continue
+        station = stem[:cut]
+        station = station[:-1] if station[-1] in "-_." else station
+        if station:
+            out.append((station, component, component.upper() in VERTICAL))
+    return out + [(stem, "", False)]
 
-    A station with two vertical files, or a folder with no record, is refused."""
+
+@dataclass(frozen=True)
+class Survey:
+    """What a folder of records holds: the records to run, and each file not used, with
+    why (`unused`: (file name, reason))."""
+
+    records: list
+    unused: list
+
+
+def survey(folder, units: str = "g", pga: float | None = None) -> Survey:
+    """Every record of `folder`, sorted by name, and the files not used (see the module
+    docstring for the pairing).
+
+    Each vertical AT2 file is paired with the horizontals whose station it names, however
+    those read alone; a vertical that pairs with no horizontal, a station with two
+    verticals, or a folder with no record, is refused, naming the files: what the user
+    meant by them is not clear, and running without them would drop a component silently."""
     folder = Path(folder)
     if not folder.is_dir():
         raise ValueError(f"{folder}: not a folder of records")
     if units not in UNITS:
         raise ValueError(f"units must be one of {sorted(UNITS)}, got {units!r}")
-    stations: dict[str, dict] = {}
-    out = []
+    out, unused, at2 = [], [], []
     for path in sorted(folder.iterdir()):
         suffix = path.suffix.lower()
-        if suffix in TABLE_SUFFIXES:
+        if path.is_dir():
+            unused.append((path.name, "a folder (records are read from this folder only)"))
+        elif suffix in TABLE_SUFFIXES:
             out.append(RecordInput(path.stem, path, units=units, pga=pga))
         elif suffix == ".at2":
-            station, component, vertical = split_name(path.stem)
-            entry = stations.setdefault(station, {"horizontal": [], "vertical": []})
-            entry["vertical" if vertical else "horizontal"].append((component, path))
-    for station, entry in stations.items():
-        if len(entry["vertical"]) > 1:
-            names = ", ".join(p.name for _, p in entry["vertical"])
-            raise ValueError(f"{folder}: station {station!r} has {len(entry['vertical'])} "
-                             f"vertical components ({names}); keep one")
-        vertical = entry["vertical"][0][1] if entry["vertical"] else None
-        for component, path in entry["horizontal"]:
+            at2.append(path)
+        else:
+            unused.append((path.name, f"not a record file (*.AT2, or tables "
+                                      f"{', '.join(TABLE_SUFFIXES)})"))
+    for station, horizontals, vertical in _pair(folder, at2):
+        for component, path in horizontals:
             name = f"{station}_{component}" if component else station
             out.append(RecordInput(name, path, vertical, pga=pga))
     if not out:
-        raise ValueError(f"{folder}: no record files (*.AT2, or tables {TABLE_SUFFIXES})")
-    return sorted(out, key=lambda r: r.name)
+        raise ValueError(f"{folder}: no record files (*.AT2, or tables {TABLE_SUFFIXES})"
+                         + (f"; not used: {', '.join(n for n, _ in unused)}" if unused else ""))
+    return Survey(sorted(out, key=lambda r: r.name), unused)
 
 
-def cases(bridge: Bridge, records: list[RecordInput]) -> dict[tuple, Case]:
+def _pair(folder: Path, files: list[Path]) -> list[tuple[str, list, Path | None]]:
+    """(station, [(component, horizontal file)], vertical file or None) of the AT2 files."""
+    readings = {p: _readings(p.stem) for p in files}
+    horizontal_stations = {p: {r[0] for r in readings[p] if not r[2]} for p in files}
+    verticals: dict[str, list[Path]] = {}
+    for path in files:
+        own = split_name(path.stem)
+        # a vertical names the station of another file; the longest such station wins
+        named = sorted((r for r in readings[path] if r[2] and any(
+            r[0] in horizontal_stations[q] for q in files if q != path)),
+            key=lambda r: -len(r[0]))
+        if named:
+            verticals.setdefault(named[0][0], []).append(path)
+        elif own[2]:
+            raise ValueError(f"{folder / path.name}: a vertical component ({own[1]}) of "
+                             f"station {own[0]!r}, but no horizontal file of that station is "
+                             "in the folder; add its horizontal component or move it out")
+    for station, paths in verticals.items():
+        if len(paths) > 1:
+            raise ValueError(f"{folder}: station {station!r} has {len(paths)} vertical "
+                             f"components ({', '.join(p.name for p in paths)}); keep one")
+    taken = {p for paths in verticals.values() for p in paths}
+    groups: dict[str, list] = {}
+    for path in files:
+        if path in taken:
+            continue
+        paired = sorted((r for r in readings[path] if not r[2] and r[0] in verticals),
+                        key=lambda r: -len(r[0]))
+        station, component, _ = paired[0] if paired else split_name(path.stem)
+        groups.setdefault(station, []).append((component, path))
+    return [(station, members, verticals[station][0] if station in verticals else None)
+            for station, members in groups.items()]
+
+
+def discover(folder, units: str = "g", pga: float | None = None) -> list[RecordInput]:
+    """The records of `folder` (`survey`, without the list of files not used)."""
+    return survey(folder, units, pga).records
+
+
+def cases(bridge: Bridge, records: list[RecordInput], modal_check: bool = True
+          ) -> dict[tuple, Case]:
     """(record name, "analytic" | "opensees" | "perturbed") -> the matched-model case, both
     solvers on one output grid; "perturbed" is the analytic one with the input scaled by
-    1 + `PERTURBATION` (for the predictability horizon)."""
+    1 + `PERTURBATION` (for the predictability horizon). `modal_check` is the analytic
+    solver's option of that name."""
     out = {}
+    analytic = OPTIONS if modal_check else {**OPTIONS, "modal_check": False}
     for record in records:
-        an, fe = paired(bridge, record.motion(), {"analytic": OPTIONS, "opensees": OPTIONS})
+        an, fe = paired(bridge, record.motion(), {"analytic": analytic, "opensees": OPTIONS})
         out[(record.name, "analytic")], out[(record.name, "opensees")] = an, fe
         out[(record.name, "perturbed")] = perturbed(an, PERTURBATION)
     return out
@@ -169,6 +241,9 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
         "analytic_n_modes": an.meta["options"]["n_modes"],
         **{f"{key}_{solver}": value for solver, resp in (("analytic", an), ("opensees", fe))
            for key, value in beyond(resp, horizon).items()},
+        "dcr_moment_analytic": an.peak("dcr_moment"),
+        "dcr_moment_opensees": fe.peak("dcr_moment"),
+        "beyond_capacity": beyond_capacity(an, fe),
         "within_tolerance": within,
         "first_separation_within_step": metrics.same_time(t1a, t1f, dt),
     })

@@ -3,7 +3,7 @@ Markdown page, a CSV table and overlays (issue 15; the rows are `compare.records
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -12,53 +12,94 @@ import pandas as pd
 from bridge import Bridge
 
 from . import records
-from .cases import run_unique
+from .cases import Refused, run_unique
 from .report import REPORTS, parameter_table, records_section
 
 
 @dataclass
 class RecordsResult:
-    """table : one row per record (`compare.records.row`); page : the Markdown page written;
-    failures : one sentence per record out of tolerance up to its horizon."""
+    """table : one row per record that both solvers ran (`compare.records.row`); page : the
+    Markdown page written; failures : one sentence per record out of tolerance up to its
+    horizon or refused by a solver; refused : (record, reason) of the records a solver
+    refused; unused : (file, reason) of the folder's files that are not records."""
 
     table: pd.DataFrame
     page: Path
     failures: list[str]
+    refused: list = field(default_factory=list)
+    unused: list = field(default_factory=list)
 
 
 def default_folder(folder: Path, bridge: Bridge) -> Path:
-    """reports/records_<folder>/ for the baseline, reports/<bridge>/records_<folder>/ else."""
+    """reports/records_<folder>/ for the baseline, reports/<bridge>/records_<folder>/ else.
+    A bridge named "baseline" whose values are not the baseline's is refused: it would
+    write over the baseline's page."""
     name = f"records_{Path(folder).resolve().name}"
-    return REPORTS / name if bridge.variant == "baseline" else REPORTS / bridge.variant / name
+    if bridge.variant != "baseline":
+        return REPORTS / bridge.variant / name
+    if bridge != Bridge.baseline():
+        changed = [k for k, v in bridge.to_dict().items()
+                   if k != "variant" and v != getattr(Bridge.baseline(), k)]
+        raise ValueError(f"bridge {bridge.variant!r} differs from the shipped baseline "
+                         f"({', '.join(changed)}) but carries its name, whose pages are in "
+                         f"{REPORTS}: give it a name of its own (a bridge file's name = "
+                         "\"...\", or Bridge.replace(variant=...)), or --out")
+    return REPORTS / name
 
 
 def run(folder, bridge: Bridge, units: str = "m/s2", pga: float | None = None, cache=None,
         progress: bool = True, command: str = "python -m compare records",
-        out=None) -> RecordsResult:
-    """Run every record of `folder` (`compare.records.discover`) through both solvers on
-    `bridge` and write records.md, records.csv and the overlays into `out`."""
+        out=None, modal_check: bool = True) -> RecordsResult:
+    """Run every record of `folder` (`compare.records.survey`) through both solvers on
+    `bridge` and write records.md, records.csv and the overlays into `out`. A record a
+    solver refuses is listed on the page with the reason and counts as a failure; every
+    other record is still run and written."""
     start = time.perf_counter()
-    found = records.discover(folder, units=units, pga=pga)
-    cases = records.cases(bridge, found)
-    done = dict(zip(cases, run_unique(list(cases.values()), progress=progress,
-                                      desc="records", cache=cache)))
-    df = records.table(found, done)
+    found = records.survey(folder, units=units, pga=pga)
     out = Path(out) if out else default_folder(Path(folder), bridge)
+    cases, refused = {}, []
+    for record in found.records:
+        try:
+            cases.update(records.cases(bridge, [record], modal_check=modal_check))
+        except ValueError as err:           # a file that cannot be read, named by its reader
+            refused.append((record.name, f"cannot be read: {err}"))
+    done = dict(zip(cases, run_unique(list(cases.values()), progress=progress,
+                                      desc="records", cache=cache, keep_failures=True)))
+    read = [r for r in found.records if r.name not in dict(refused)]
+    refused += [(r.name, next(done[(r.name, s)].error for s in SOLVER_KEYS
+                              if isinstance(done[(r.name, s)], Refused)))
+                for r in read if any(isinstance(done[(r.name, s)], Refused) for s in SOLVER_KEYS)]
+    ran = [r for r in read if r.name not in dict(refused)]
+    df = records.table(ran, done) if ran else pd.DataFrame(columns=["record"])
     out.mkdir(parents=True, exist_ok=True)
     df.to_csv(out / "records.csv", index=False, float_format="%.6g")
     figures: list[str] = []
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    failures = records.failures(df)
+    failures = (records.failures(df) if ran else []) + [
+        f"record {name}: refused ({why})" for name, why in refused]
     sources = ", ".join(f"`{r.name}` ({r.horizontal.name}"
                         + (f" with {r.vertical.name}" if r.vertical else "") + ")"
-                        for r in found)
+                        for r in found.records)
     lines = [f"# Records of `{Path(folder).name}` on bridge `{bridge.variant}`", "",
              f"Generated by `{command}` on {stamp} in {time.perf_counter() - start:.0f} s. "
              f"Records: {sources}.", "",
              f"Result: **{'pass' if not failures else 'FAIL'}**" + (
                  "." if not failures else ": " + "; ".join(failures) + "."), "",
-             *records_section(df, done, out, figures), "## Parameter set", "",
-             parameter_table(bridge), ""]
+             *_listed("Records not run (left out of the table)", refused),
+             *_listed("Files of the folder not used", found.unused),
+             *(records_section(df, done, out, figures) if ran else []),
+             "## Parameter set", "", parameter_table(bridge), ""]
     page = out / "records.md"
     page.write_text("\n".join(lines))
-    return RecordsResult(df, page, failures)
+    return RecordsResult(df, page, failures, refused, found.unused)
+
+
+#: the cases of a record that must all run for its row
+SOLVER_KEYS = ("analytic", "opensees", "perturbed")
+
+
+def _listed(title: str, items: list) -> list[str]:
+    """A section listing (name, reason) pairs; nothing when there are none."""
+    if not items:
+        return []
+    return [f"## {title}", "", *[f"- `{name}`: {why}" for name, why in items], ""]

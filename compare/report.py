@@ -59,13 +59,14 @@ ROW_COLUMNS = {
     "period_s": ("T [s]", 2), "quantity": ("peak of", 0),
     "analytic_mm": ("analytic [mm]", 2), "opensees_mm": ("OpenSees [mm]", 2),
     "difference_pct": ("diff. [%]", 2), "tolerance_pct": ("tol. [%]", 0),
-    "verdict": ("verdict", 0), "fe_discretisation_pct": ("FE discr. [%]", 2),
+    "verdict_shown": ("verdict", 0), "numerical_error_pct": ("num. err. [%]", 2),
+    "fe_discretisation_pct": ("FE discr. [%]", 2),
     "convergence": ("FE converged", 0), "history_error_pct": ("history err. [%]", 1),
     "sg_magnitude": ("S-G M", 3), "sg_phase": ("S-G P", 3), "sg_combined": ("S-G C", 3),
     "separations_analytic": ("sep. an", 0), "separations_opensees": ("sep. FE", 0),
     "first_separation_analytic_s": ("t1 an [s]", 5),
     "first_separation_difference_s": ("t1 FE - an [s]", 6),
-    "horizon_s": ("horizon [s]", 3),
+    "horizon_s": ("horizon [s]", 3), "compared_over": ("peaks over", 0),
 }
 PAPER_COLUMNS = {
     "period_s": ("T [s]", 2), "analytic_mm": ("analytic [mm]", 2),
@@ -221,6 +222,7 @@ def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: lis
         *_regraze_sentence(keys), *_no_collision_sentence(keys),
         *_late_start_sentence(keys, conv if conv is not None else pd.DataFrame()),
         markdown_table(keys, KEY_COLUMNS), "",
+        *capacity_lines(keys, lambda r: f"T = {r.period_s:g} s, V/H = {r.vh:g}"),
     ]
     for period, vh in demands.CASES:
         an = key_responses[("keys", "analytic", period, vh)]
@@ -233,6 +235,14 @@ def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: lis
     return lines
 
 
+def capacity_lines(df: pd.DataFrame, where) -> list[str]:
+    """One line per row whose demand exceeds a capacity (`beyond_capacity`), named by
+    where(row); nothing when none does."""
+    flagged = [f"- **Beyond capacity**, {where(r)}: {r.beyond_capacity}."
+               for r in df.itertuples() if getattr(r, "beyond_capacity", "")]
+    return [*flagged, ""] if flagged else []
+
+
 def _compared(ours: float, theirs: float, more: str, less: str) -> str:
     """`more` or `less` by the numbers, or "about the same" within 1 %."""
     if abs(ours / theirs - 1.0) <= 0.01:
@@ -240,12 +250,31 @@ def _compared(ours: float, theirs: float, more: str, less: str) -> str:
     return more if ours > theirs else less
 
 
+def shown(df: pd.DataFrame) -> pd.DataFrame:
+    """The rows as a page shows them: the verdict with the share of the history its peaks
+    were compared over where that is not all of it, and that window in words."""
+    def over(r):
+        if r.whole_history:
+            return "whole history" + (" (budget rule)" if r.window == "whole" else "")
+        return f"0-{r.compared_to_s:.3f} s ({100 * r.compared_fraction:.0f} %)"
+
+    def verdict(r):
+        return r.verdict if r.whole_history else \
+            f"{r.verdict}, over {100 * r.compared_fraction:.0f} % of the history"
+    out = df.copy()
+    if "numerical_error_pct" not in out:
+        out["numerical_error_pct"] = float("nan")
+    out["compared_over"] = [over(r) for r in out.itertuples()]
+    out["verdict_shown"] = [verdict(r) for r in out.itertuples()]
+    return out
+
+
 def _study_section(study, df, responses, out: Path, figures: list) -> list[str]:
     lines = [f"### {study.title}", ""]
     if study.note:
         lines += [study.note, ""]
     lines += [f"Analytic options: `{study.analytic_options}`; OpenSees options: "
-              f"`{study.fem_options}`.", "", markdown_table(df, ROW_COLUMNS), ""]
+              f"`{study.fem_options}`.", "", markdown_table(shown(df), ROW_COLUMNS), ""]
     for period in study.periods:
         an, fe = responses[(study.name, period)]
         name = f"table1_{study.name}_T{period:g}.png"
@@ -269,21 +298,31 @@ def conclusion(gated: pd.DataFrame, budget: pd.DataFrame, responses: dict) -> li
     lines = []
     for name, df in gated.groupby("study", sort=False):
         worst = df.loc[df["difference_pct"].abs().idxmax()]
-        ok = not gates.row_failures(df)
+        failed = gates.row_failures(df)
         lines.append(
-            f"- **{name}**: {'all rows within tolerance' if ok else 'rows out of tolerance'}; "
+            f"- **{name}**: {_verdict_counts(df)}; "
+            f"{'every row passes the gate' if not failed else f'{len(failed)} failed checks'}; "
             f"largest peak difference {worst['difference_pct']:+.2f} % ({worst['quantity']}, "
             f"T = {worst['period_s']:g} s); largest first-separation difference "
             f"{np.nanmax(np.abs(df['first_separation_difference_s'].to_numpy()), initial=0.0):.2e} s.")
     parted = gated[~gated.whole_history.astype(bool)].drop_duplicates(["study", "period_s"])
     if not parted.empty:
-        where = "; ".join(f"{r.study} at T = {r.period_s:g} s from {r.horizon_s:.3f} s"
+        where = "; ".join(f"{r.study} at T = {r.period_s:g} s from {r.horizon_s:.3f} s "
+                          f"({100 * r.compared_fraction:.0f} % of the history)"
                           for r in parted.itertuples())
         lines.append(f"- The two solvers' event sequences part before the end of the history "
-                     f"({where}): those rows compare their peaks up to that horizon.")
+                     f"({where}): those rows compare their peaks up to that horizon only, and "
+                     "their verdicts say so.")
     if not budget.empty:
         lines += budget_conclusion(budget, responses)
     return lines
+
+
+def _verdict_counts(df: pd.DataFrame) -> str:
+    """How many rows got each verdict, in words ("6 exact, 3 acceptable")."""
+    counts = df["verdict"].value_counts()
+    order = ("exact", "acceptable", "not acceptable", "unresolved", "n/a")
+    return ", ".join(f"{counts[v]} {v}" for v in order if v in counts) or "no rows"
 
 
 def budget_conclusion(budget: pd.DataFrame, responses: dict) -> list[str]:
@@ -301,11 +340,13 @@ def budget_conclusion(budget: pd.DataFrame, responses: dict) -> list[str]:
     damping = pier("paper_fe_dashpot").difference_pct.abs().max()
     linear = pier("paper_fe_linear")
     linear_peak, linear_history = linear.difference_pct.abs().max(), linear.history_error_pct.max()
+    moved = _largest_moves(budget[budget.study == "paper_fe_linear"])
     sentence = (f"  Changing only the damping (a bearing dashpot in OpenSees against the modal "
                 f"damping of Eq 15 in the analytic model, as the paper's two models did) moves "
                 f"the pier-top peaks by up to {damping:.1f} %; changing only the vertical model "
                 f"(a linear spring, no decoupling) moves them by up to {linear_peak:.2f} % and "
-                f"the histories by up to {linear_history:.0f} %.")
+                f"the histories by up to {linear_history:.0f} %"
+                + (f", and over the whole history it moves {moved}." if moved else "."))
     an, _ = responses.get(("fixed", 0.2), (None, None))
     if an is not None and peak_before_separation(an, "pier_top_y") and \
             linear_history > 10 * linear_peak:
@@ -313,15 +354,47 @@ def budget_conclusion(budget: pd.DataFrame, responses: dict) -> list[str]:
                      "the vertical model changes the history after it, not the peak.")
     explains = gates.EXPLAINS_FRACTION * gap
     if damping >= explains and damping > linear_peak:
-        sentence += (" So most of the paper-style gap comes from the two solvers damping "
-                     "different things, not from the analytic method.")
+        sentence += (" So most of the paper-style pier-top gap (the paper's Table 1 quantity) "
+                     "comes from the two solvers damping different things, not from the "
+                     "analytic method.")
     elif linear_peak >= explains:
-        sentence += (" So most of the paper-style gap comes from the vertical model, not from "
-                     "the damping.")
+        sentence += (" So most of the paper-style pier-top gap comes from the vertical model, "
+                     "not from the damping.")
     else:
-        sentence += (f" Neither choice alone moves the peaks by half the paper-style gap of "
-                     f"{gap:.1f} %: the two act together.")
-    return lines + [sentence, *all_modes_sentence(budget, responses)]
+        sentence += (f" Neither choice alone moves the pier-top peaks by half the paper-style "
+                     f"gap of {gap:.1f} %: the two act together.")
+    return lines + [sentence, *_girder_sentence(budget), *all_modes_sentence(budget, responses)]
+
+
+def _girder_sentence(budget: pd.DataFrame) -> list[str]:
+    """Which single choice moves the girder and bearing peaks more, from their rows."""
+    def largest(name):
+        rows = budget[(budget.study == name) & (budget.quantity != "pier top")]
+        return rows.difference_pct.abs().max() if not rows.empty else float("nan")
+    linear, damping = largest("paper_fe_linear"), largest("paper_fe_dashpot")
+    if not (math.isfinite(linear) and math.isfinite(damping)):
+        return []
+    if max(linear, damping) <= gates.EXACT_PCT:
+        return [f"  Neither choice alone moves the girder or bearing peaks by more than "
+                f"{gates.EXACT_PCT:g} % (vertical model {linear:.2f} %, damping {damping:.2f} %)."]
+    which, other = (("the vertical model", "the damping") if linear > damping
+                    else ("the damping", "the vertical model"))
+    return [f"  For the girder and the bearing the larger single effect is {which}: up to "
+            f"{max(linear, damping):.1f} % against {min(linear, damping):.1f} % for {other}."]
+
+
+def _largest_moves(rows: pd.DataFrame) -> str:
+    """The largest |difference| per quantity of some budget rows, with where, in words."""
+    parts = []
+    for label in ("girder at x = 0", "bearing"):
+        of = rows[rows.quantity == label]
+        if of.empty:
+            continue
+        worst = of.loc[of.difference_pct.abs().idxmax()]
+        parts.append(f"the {label} peak by {worst.difference_pct:+.1f} % (T = "
+                     f"{worst.period_s:g} s: {worst.analytic_mm:.2f} mm analytic, "
+                     f"{worst.opensees_mm:.2f} mm OpenSees)")
+    return " and ".join(parts)
 
 
 def all_modes_sentence(budget: pd.DataFrame, responses: dict) -> list[str]:
@@ -379,12 +452,21 @@ def _header(result, command: str, stamp: str) -> list[str]:
         "ground, in mm. *diff.* is 100 (OpenSees / analytic - 1), the analytic result being the "
         "reference as in the paper. *History err.* is 100 max|u_FE - u_an| / max|u_an| over "
         "the whole history. *S-G M, P, C* are the Sprague-Geers magnitude, phase and combined "
-        f"metrics (0 is a perfect match). The verdict is *exact* (|diff.| <= "
-        f"{result.exact_pct:g} %, the solvers' own numerical error), *acceptable* (<= "
-        f"{result.acceptable_pct:g} %) or *not acceptable*. *t1* is the first separation time "
-        "(Eq 2); the *horizon* is the time up to which the two solvers' separations and "
-        "re-contacts match one to one (start within one output step), the end of the history "
-        "unless the bounce sequences part, and the peaks are taken up to it.",
+        f"metrics (0 is a perfect match). One rule decides a row (its verdict; the gate, the "
+        f"conclusion, table1.json and the exit code read it): *num. err.* is the solvers' own "
+        f"numerical error estimate (OpenSees' step and mesh errors and the analytic modes' "
+        f"error, root sum of squares; see Convergence), and the verdict is *exact* where "
+        f"|diff.| plus that error is at most {result.exact_pct:g} %, *acceptable* where "
+        f"|diff.| is within the row's tolerance *tol.* (the study's, capped at "
+        f"{result.acceptable_pct:g} %), *unresolved* where the numerical error alone exceeds "
+        "the tolerance (no agreement shown, whatever the difference), and *not acceptable* "
+        "otherwise; a gated row that is not acceptable or unresolved fails the gate. *t1* is "
+        "the first separation time (Eq 2); the *horizon* is the time up to which the two "
+        "solvers' separations and re-contacts match one to one (start within one output "
+        "step), the end of the history unless the bounce sequences part. *Peaks over* says "
+        "what the peaks are taken over: the matched studies up to the horizon (the verdict "
+        "says when that is less than the whole history), the error budget's rows over the "
+        "whole history.",
         "",
         "**Matched models** mean the same physics on both sides: the same parameters, the "
         "vertical bearing compression-only in both (Eq 1), the horizontal bearing decoupled "
@@ -461,9 +543,14 @@ def _budget_section(result) -> list[str]:
              "", "The same analytic rows against OpenSees models built as the paper's §4 "
              "describes them. Each variant changes one modelling choice of the finite-element "
              "side.", ""]
+    lines += ["These rows compare different physics on purpose, so their event sequences "
+              "part by design: their peaks are taken over the whole history (*peaks over*), "
+              "not up to an agreement horizon, which would cut away the very difference "
+              "each variant measures.", ""]
     for study in result.budget_studies:
         df = result.budget[result.budget.study == study.name]
-        lines += [f"### {study.title}", "", study.note, "", markdown_table(df, ROW_COLUMNS), ""]
+        lines += [f"### {study.title}", "", study.note, "",
+                  markdown_table(shown(df), ROW_COLUMNS), ""]
     return lines
 
 
@@ -645,6 +732,7 @@ RECORD_COLUMNS = {
     "first_separation_difference_s": ("t1 FE - an [s]", 6),
     "worst_start_difference_s": ("worst start FE - an [s]", 6),
     "analytic_vertical_modes": ("modes an", 0),
+    "dcr_moment_analytic": ("DCR_M an", 2), "dcr_moment_opensees": ("DCR_M FE", 2),
     "within_tolerance": ("peaks within tol.", 0),
 }
 BEYOND_COLUMNS = {
@@ -710,6 +798,7 @@ def records_section(df: pd.DataFrame, responses: dict, out: Path, figures: list)
              f"{PERTURBATION:g}, how far ahead the bouncing is predictable at all. The peaks "
              "(analytic, and the OpenSees difference) are taken up to the horizon and gated.",
              "", " ".join(records_summary(df)), "", markdown_table(df, RECORD_COLUMNS), "",
+             *capacity_lines(df, lambda r: f"record {r.record}"),
              "After the horizon, not gated: the separations per second, the fraction of the "
              "time the bearing is open, the peak lift of the girder off the bearing and the "
              "peak contact force (the separation counts are over the whole record).", "",

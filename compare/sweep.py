@@ -149,6 +149,8 @@ def summarize(resp: Response) -> dict[str, float]:
         "collisions": len(impacts),
         "first_impact_s": impacts[0] if impacts else float("nan"),
         "first_release_s": releases[0] if releases else float("nan"),
+        # the pier and key are elastic in every solver: a DCR past 1 is flagged, not cut
+        "beyond_capacity": bool(resp.beyond_capacity()),
     }
 
 
@@ -172,7 +174,8 @@ class SweepError(RuntimeError):
 SUMMARY_KEYS = ("pier_top_y_m", "girder_y_m", "bearing_y_m", "max_contact_force_N",
                 "min_contact_force_N", "pier_base_moment_N_m", "shear_key_force_N",
                 "dcr_moment", "dcr_moment_axial", "dcr_shear_key", "separations",
-                "first_separation_s", "collisions", "first_impact_s", "first_release_s")
+                "first_separation_s", "collisions", "first_impact_s", "first_release_s",
+                "beyond_capacity")
 
 
 def read_cached(path: Path) -> dict | None:

@@ -14,12 +14,14 @@ from dataclasses import dataclass, field
 
 import pandas as pd
 
-from bridge import Bridge, GroundMotion, Response
+from bridge import Bridge, GroundMotion, Response, checks
 
 from . import gates, metrics, paper
 from .cases import Case, paired
 
 PERIODS_S = (0.1, 0.2, 0.4)
+#: what a study's peaks are taken over (`Study.window`)
+WINDOWS = ("horizon", "whole")
 QUANTITIES = {"pier_top_y": "pier top", "girder_y": "girder at x = 0", "bearing_y": "bearing"}
 
 
@@ -31,6 +33,12 @@ class Study:
     bridge_changes : parameters the study changes on the bridge it is given (`Bridge.replace`)
     tolerance_pct : largest |peak difference| counted as agreement, per quantity [%]
     gate : whether a row out of tolerance makes `make verify` fail
+    window : what the peaks are taken over. "horizon": up to the two solvers' agreement
+        horizon (`metrics.agreed_window`), for studies whose two sides model the same
+        switching, so that a chaotic bounce sequence is compared only while it is the same
+        sequence; "whole": the whole history, for studies that compare different physics on
+        purpose (the error budget), whose event sequences part by design and whose horizon
+        would cut the very difference they measure.
     """
 
     name: str
@@ -44,6 +52,10 @@ class Study:
     note: str = ""
     pulse: dict | None = None
     bridge_changes: dict = field(default_factory=dict)
+    window: str = "horizon"
+
+    def __post_init__(self) -> None:
+        checks.choice("Study", "window", self.window, WINDOWS)
 
     def motion(self, period: float) -> GroundMotion:
         """The excitation of one row: harmonic of period T, or a pulse of period T_p [s]."""
@@ -69,21 +81,21 @@ CONTACT = Study("contact", "Vertical excitation off: contact state throughout", 
                 tolerance_pct=dict(gates.CONTACT_TOLERANCE_PCT))
 PAPER_STYLE = Study(
     "paper_fe", "Error budget: OpenSees built the paper's way (V/H = 0.65)", 0.65, MATCHED,
-    dict(switching="none", damping="dashpot"), gate=False,
+    dict(switching="none", damping="dashpot"), gate=False, window="whole",
     note="OpenSees: linear vertical spring (no uplift), bearing dashpot as the only damping, "
          "no horizontal decoupling; analytic: matched (full switching, modal damping).")
 LINEAR_ONLY = Study(
     "paper_fe_linear", "Error budget: linear vertical spring and no decoupling only", 0.65,
-    MATCHED, dict(switching="none", damping="modal"), gate=False,
+    MATCHED, dict(switching="none", damping="modal"), gate=False, window="whole",
     note="OpenSees: linear vertical spring, no decoupling, modal damping as the analytic side.")
 DASHPOT_ONLY = Study(
     "paper_fe_dashpot", "Error budget: bearing dashpot instead of modal damping only", 0.65,
-    MATCHED, dict(switching="full", damping="dashpot"), gate=False,
+    MATCHED, dict(switching="full", damping="dashpot"), gate=False, window="whole",
     note="OpenSees: switching as the analytic side, but the bearing dashpot as its only damping.")
 
 ALL_MODES = Study(
     "fe_all_modes", "Error budget: OpenSees damps every horizontal mode, not its first 40 only",
-    0.65, MATCHED, {**MATCHED, "modal_count": "all"}, gate=False, periods=(0.2,),
+    0.65, MATCHED, {**MATCHED, "modal_count": "all"}, gate=False, window="whole", periods=(0.2,),
     note="OpenSees: zeta on every Y-dominant mode of the current state instead of those among "
          "its 40 lowest; the analytic side damps every mode it has (5 exact modes per member "
          "and the static shapes). At T = 0.2 s, where the landings excite the high modes.")
@@ -110,18 +122,24 @@ BUDGET = (PAPER_STYLE, LINEAR_ONLY, DASHPOT_ONLY, ALL_MODES)
 def rows(study: Study, period: float, an: Response, fe: Response,
          exact_pct: float = gates.EXACT_PCT, acceptable_pct: float = gates.ACCEPTABLE_PCT
          ) -> list[dict]:
-    """Table rows of one period, displacements in mm. The peaks are taken up to the
-    solvers' agreement horizon (`metrics.agreement_horizon`: the whole history unless their
-    event sequences part, issue 18); the history metrics over the whole history."""
+    """Table rows of one period, displacements in mm. The peaks are taken over the study's
+    `window` (up to the solvers' agreement horizon, or the whole history); the history
+    metrics over the whole history. One rule decides a row (`metrics.verdict`): its
+    acceptable level is the study's tolerance capped by `acceptable_pct`, and
+    `within_tolerance` is the verdict's own test; `with_convergence` then folds the
+    solvers' numerical error into the verdict."""
     dt = float(an.meta["options"]["dt"])
     t1_an, t1_fe = an.first_event("separation"), fe.first_event("separation")
     horizon, upto, whole = metrics.agreed_window(an, fe, dt)
+    end = float(min(an.time[-1], fe.time[-1]))
+    if study.window == "whole":
+        upto, whole = slice(None), True
     out = []
     for column, label in QUANTITIES.items():
         a, f = an.frame[column].to_numpy(), fe.frame[column].to_numpy()
         diff = metrics.peak_difference_pct(a[upto], f[upto])
         m, p, c = metrics.sprague_geers(a, f)
-        tol = study.tolerance_pct[column]
+        level = min(study.tolerance_pct[column], acceptable_pct)
         published = paper.TABLE1.get(period) if column == "pier_top_y" else None
         out.append({
             "study": study.name,
@@ -130,11 +148,14 @@ def rows(study: Study, period: float, an: Response, fe: Response,
             "analytic_mm": 1e3 * metrics.peak(a[upto]),
             "opensees_mm": 1e3 * metrics.peak(f[upto]),
             "horizon_s": horizon,
+            "window": study.window,
+            "compared_to_s": end if whole else horizon,
+            "compared_fraction": 1.0 if whole else horizon / end,
             "whole_history": whole,
             "difference_pct": diff,
-            "tolerance_pct": tol,
-            "within_tolerance": bool(abs(diff) <= tol),
-            "verdict": metrics.verdict(diff, exact_pct, acceptable_pct),
+            "tolerance_pct": level,
+            "within_tolerance": bool(abs(diff) <= level),
+            "verdict": metrics.verdict(diff, exact_pct, level),
             "history_error_pct": 100.0 * metrics.max_norm_error(a, f),
             "sg_magnitude": m, "sg_phase": p, "sg_combined": c,
             "separations_analytic": len(an.event_times("separation")),
@@ -150,13 +171,17 @@ def rows(study: Study, period: float, an: Response, fe: Response,
     return out
 
 
-def with_convergence(rows_df: pd.DataFrame, conv: pd.DataFrame) -> pd.DataFrame:
-    """`rows_df` with the OpenSees discretisation verdict of each row the convergence study
-    covers (`compare.convergence.table`): `fe_discretisation_pct`, the larger of its step
-    and mesh error estimates [%], `converged`, and `convergence`, what the Table 1 page
-    prints ("yes", "no: step 0.72 %", or "not studied")."""
+def with_convergence(rows_df: pd.DataFrame, conv: pd.DataFrame,
+                     exact_pct: float = gates.EXACT_PCT) -> pd.DataFrame:
+    """`rows_df` with the discretisation verdict of each row the convergence study covers
+    (`compare.convergence.table`): `fe_discretisation_pct`, the larger of OpenSees' step
+    and mesh error estimates [%], `converged`, `convergence`, what the Table 1 page prints
+    ("yes", "no: step 0.72 %", or "not studied"), and `numerical_error_pct`, both solvers'
+    error estimates combined (`metrics.numerical_error_pct`), which the row's verdict now
+    takes into account (`metrics.verdict`)."""
     out = rows_df.copy()
     out["fe_discretisation_pct"] = float("nan")
+    out["numerical_error_pct"] = float("nan")
     out["converged"] = None
     out["convergence"] = "not studied"
     for _, c in conv.iterrows():
@@ -164,9 +189,14 @@ def with_convergence(rows_df: pd.DataFrame, conv: pd.DataFrame) -> pd.DataFrame:
               & (out.quantity == c.quantity))
         error = max(c.fe_step_gci_pct, c.fe_mesh_error_pct)
         out.loc[at, "fe_discretisation_pct"] = error
+        out.loc[at, "numerical_error_pct"] = metrics.numerical_error_pct(
+            c.fe_step_gci_pct, c.fe_mesh_error_pct, c.analytic_modes_error_pct)
         out.loc[at, "converged"] = bool(c.converged)
         out.loc[at, "convergence"] = ("yes" if c.converged
                                       else f"no: {c.not_converged_because}")
+    if not out.empty:
+        out["verdict"] = [metrics.verdict(r.difference_pct, exact_pct, r.tolerance_pct,
+                                          r.numerical_error_pct) for r in out.itertuples()]
     return out
 
 

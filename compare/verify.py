@@ -79,6 +79,7 @@ def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = Tru
     """Run every case of `plan` (default: the baseline's page, `VerifyPlan.baseline()`)
     once, or read it from the response `cache` folder, and tabulate the comparison."""
     plan = plan or VerifyPlan.baseline()
+    gates.check_levels(exact_pct, acceptable_pct)
     start = time.perf_counter()
     studies = (*plan.gated, *plan.budget)
     keyed = {}
@@ -105,8 +106,8 @@ def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = Tru
     budget = table1.table(plan.budget, responses, **levels) if plan.budget else \
         gated.iloc[0:0]
     return VerifyResult(
-        bridge=bridge, plan=plan, gated=table1.with_convergence(gated, conv),
-        budget=table1.with_convergence(budget, conv), convergence=conv,
+        bridge=bridge, plan=plan, gated=table1.with_convergence(gated, conv, exact_pct),
+        budget=table1.with_convergence(budget, conv, exact_pct), convergence=conv,
         separation=separation.table({k: done[k] for k in sep_cases}) if sep_cases
         else pd.DataFrame(),
         keys=demands.table({k: done[k] for k in key_cases}) if key_cases else pd.DataFrame(),

@@ -11,6 +11,7 @@ analytic solver: the step limit and omega_1 come from this model's eigen-analysi
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time as _time
 from dataclasses import dataclass
@@ -68,6 +69,13 @@ class Options(SolverOptions):
         slower) and needs `switching="full"`. It shows what the idealisation costs.
     friction : float
         Coulomb coefficient of the friction bearing [-], 10 by default (it sticks).
+    discretisation_check : bool
+        Test the run's discretisation instead of trusting the step rule: solve again at
+        half the analysis step and again on twice the mesh, and compare each with this run
+        on its separations (the same number, the first within one output step) and on its
+        peaks (`check_agreement`, within `CHECK_TOLERANCE`); `meta["converged"]` then holds
+        the verdict and what moved. Off by default (it costs about five runs), and then the
+        verdict is None ("not checked"): the step rule alone proves nothing.
     """
 
     max_step: float = 2.5e-4
@@ -80,6 +88,7 @@ class Options(SolverOptions):
     max_halvings: int = 6
     bearing: str = "switched"
     friction: float = 10.0
+    discretisation_check: bool = False
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -102,6 +111,7 @@ class Options(SolverOptions):
                              f"switching='full', got {self.switching!r}")
         object.__setattr__(self, "friction", checks.positive("Options", "friction",
                                                              self.friction))
+        checks.flag("Options", "discretisation_check", self.discretisation_check)
 
     @property
     def mesh(self) -> Mesh:
@@ -171,8 +181,10 @@ def analysis_step(bridge, motion: GroundMotion, opts: Options) -> tuple[float, d
     `MAX_ANALYSIS_STEPS` steps is refused. A linear vertical model (switching="none") has
     no landings."""
     if opts.switching == "none":
-        return opts.max_step, {"verdict": True, "analysis_step_s": opts.max_step,
-                               "reason": "linear vertical model (no landings)"}
+        return opts.max_step, {"verdict": None, "analysis_step_s": opts.max_step,
+                               "rule": f"max_step = {opts.max_step:g} s, a linear vertical "
+                                       "model (no landings)",
+                               "reason": NOT_CHECKED}
     period = contact_period(bridge, opts.mesh)
     needed = period / STEPS_PER_CONTACT_PERIOD
     step = min(opts.max_step, needed)
@@ -186,12 +198,66 @@ def analysis_step(bridge, motion: GroundMotion, opts: Options) -> tuple[float, d
             f"{MAX_ANALYSIS_STEPS:.3g} (fem.solver.MAX_ANALYSIS_STEPS): use a softer bearing "
             "or a shorter motion")
     refined = step < opts.max_step
-    return step, {"verdict": True, "analysis_step_s": step, "contact_period_s": period,
-                  "reason": (f"analysis step refined from max_step = {opts.max_step:g} s to "
-                             f"{step:.3g} s, 1/{STEPS_PER_CONTACT_PERIOD} of the {period:.3g} s "
-                             "contact period"
-                             if refined else f"max_step = {opts.max_step:g} s resolves the "
-                             f"{period:.3g} s contact period ({period / step:.0f} steps)")}
+    return step, {"verdict": None, "analysis_step_s": step, "contact_period_s": period,
+                  "rule": (f"analysis step refined from max_step = {opts.max_step:g} s to "
+                           f"{step:.3g} s, 1/{STEPS_PER_CONTACT_PERIOD} of the {period:.3g} s "
+                           "contact period"
+                           if refined else f"max_step = {opts.max_step:g} s, "
+                           f"{period / step:.0f} steps of the {period:.3g} s contact period"),
+                  "reason": NOT_CHECKED}
+
+
+#: what an OpenSees run's verdict says when no second solve tested it
+NOT_CHECKED = ("not checked: the step follows a rule, which proves nothing about this run; "
+               "discretisation_check=True compares it with half the step and twice the mesh")
+#: peaks of a discretisation check within this relative change agree (the "exact" level of
+#: the Table 1 verdicts, so that a checked run can carry an exact comparison) [-]
+CHECK_TOLERANCE = 0.01
+#: the peaks a discretisation check compares
+CHECKED_PEAKS = ("pier_top_y", "girder_y", "bearing_y", "contact_force")
+
+
+def check_agreement(run: Response, finer: Response, dt: float) -> dict:
+    """How `finer` (a refined solve of the same case) differs from `run`: the largest
+    relative change of the `CHECKED_PEAKS` [-] and which, and whether their separations
+    match (the same number, the first within `dt` [s])."""
+    changes = {c: abs(finer.peak(c) / run.peak(c) - 1.0) if run.peak(c) > 0.0 else 0.0
+               for c in CHECKED_PEAKS}
+    worst = max(changes, key=changes.get)
+    sa, sb = run.event_times("separation"), finer.event_times("separation")
+    same = len(sa) == len(sb) and (not sa or abs(sa[0] - sb[0]) <= dt)
+    return {"agree": bool(same and changes[worst] <= CHECK_TOLERANCE),
+            "largest_change": float(changes[worst]), "of": worst,
+            "separations": (len(sa), len(sb))}
+
+
+def _checked(bridge, motion: GroundMotion, opts: Options, run: Response) -> dict:
+    """The verdict of `run` from two refined solves: half the analysis step, twice the
+    mesh (`Options.discretisation_check`)."""
+    base = dataclasses.asdict(opts) | {"discretisation_check": False, "dt": run.meta["options"]["dt"]}
+    step = run.meta["stepping"]["analysis_step_s"]
+    finer = {"step": {**base, "max_step": 0.5 * step},
+             "mesh": {**base, "elements_per_span": 2 * opts.elements_per_span,
+                      "pier_elements": 2 * opts.pier_elements}}
+    dt = float(run.meta["options"]["dt"])
+    found = {name: check_agreement(run, solve(bridge, motion, **o), dt)
+             for name, o in finer.items()}
+    failed = [f"{name}: {c['of']} peak moves {100 * c['largest_change']:.2f} %"
+              + (f", separations {c['separations'][0]} -> {c['separations'][1]}"
+                 if c["separations"][0] != c["separations"][1] else "")
+              for name, c in found.items() if not c["agree"]]
+    converged = dict(run.meta["converged"])
+    converged.update({
+        "verdict": not failed,
+        "step_check": found["step"], "mesh_check": found["mesh"],
+        "reason": (f"not converged ({'; '.join(failed)}; half the step and twice the mesh "
+                   f"must agree within {100 * CHECK_TOLERANCE:g} % and on the separations)"
+                   if failed else
+                   f"half the step and twice the mesh agree: peaks within "
+                   f"{100 * max(c['largest_change'] for c in found.values()):.2f} % "
+                   f"(tolerance {100 * CHECK_TOLERANCE:g} %), the same "
+                   f"{found['step']['separations'][0]} separations")})
+    return converged
 
 
 @lru_cache(maxsize=64)
@@ -302,7 +368,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     ground_series(motion, plan.series_grid, loads)
     cols = run_transient(stepper, plan.t_out, plan.substeps, static_z)
     ops.wipe()
-    return assemble_response(
+    response = assemble_response(
         "opensees", bridge, motion, opts, plan.dt, plan.t_out, cols, stepper.events,
         bearing_dashpot_N_s_per_m=plan.dashpot,
         static_contact_force_N=float(cols["contact_force"][0]),
@@ -311,6 +377,10 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
                   "landing_substeps": plan.landing_substeps,
                   "landing_window_s": plan.landing_window}, converged=plan.converged,
         wall_time_s=_time.perf_counter() - start, **damping_info)
+    if opts.discretisation_check:
+        response.meta["converged"] = _checked(bridge, motion, opts, response)
+        response.meta["wall_time_s"] = _time.perf_counter() - start
+    return response
 
 
 def cost(bridge, motion: GroundMotion, options: Options) -> float:

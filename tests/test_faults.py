@@ -34,7 +34,7 @@ def test_a_stiff_bearing_is_refined_until_its_landings_are_resolved():
     assert verdict["verdict"] and verdict["vertical_modes"] >= 20
     assert "resolve the landings" in verdict["reason"]
     five = analytic.solve(stiff, GroundMotion.harmonic(0.2, t_end=0.6), modal_check=False)
-    assert five.meta["converged"] == {"verdict": False, "vertical_modes": 5,
+    assert five.meta["converged"] == {"verdict": None, "vertical_modes": 5,
                                       "reason": "not checked (modal_check=False)"}
     # the unchecked 5-mode answer is the silently wrong one the check refuses to give
     assert five.frame.contact_force.max() > 1.05 * resp.frame.contact_force.max()
@@ -58,10 +58,13 @@ def test_opensees_refines_its_step_to_the_contact_period():
     stiff = fem.solver.Plan.of(B.replace(bearing_kz=2e11), GroundMotion.harmonic(0.2),
                                fem.Options())
     base = fem.solver.Plan.of(B, GroundMotion.harmonic(0.2), fem.Options())
-    assert base.substeps == 4 and "resolves" in base.converged["reason"]
+    assert base.substeps == 4 and "67 steps of the" in base.converged["rule"]
     per_period = fem.solver.STEPS_PER_CONTACT_PERIOD
     assert stiff.dt / stiff.substeps <= stiff.converged["contact_period_s"] / per_period
-    assert "refined" in stiff.converged["reason"]
+    assert "refined" in stiff.converged["rule"]
+    # a rule is not a test: nothing reads True that no comparison produced
+    assert base.converged["verdict"] is None and stiff.converged["verdict"] is None
+    assert base.converged["reason"].startswith("not checked")
 
 
 @pytest.mark.parametrize("solve", [analytic.solve, fem.solve])
@@ -172,7 +175,9 @@ def test_a_run_asking_for_too_many_rows_is_refused():
 
 def test_a_bridge_whose_modes_cannot_be_scanned_is_refused():
     with pytest.raises(ValueError, match=r"MAX_SCAN_POINTS"):
-        analytic.solve(B.replace(span=0.1), GroundMotion.harmonic(0.2, t_end=1.0))
+        # bilateral, so that the bearing's tension at rest (refused first) does not apply
+        analytic.solve(B.replace(span=0.1), GroundMotion.harmonic(0.2, t_end=1.0),
+                       switching="none", shear_keys=True)
 
 
 # ---- sweeps: nothing computed is lost ----------------------------------------------------

@@ -73,6 +73,22 @@ def test_verdict_levels_are_configurable():
     assert metrics.verdict(3.0, acceptable_pct=2.0) == "not acceptable"
 
 
+def test_a_difference_inside_the_numerical_error_is_not_exact():
+    # 0.2 % apart with 0.9 % of numerical error: within the 1 % only together
+    assert metrics.verdict(0.2, numerical_pct=0.7) == "exact"
+    assert metrics.verdict(0.2, numerical_pct=0.9) == "acceptable"
+    # an error past the tolerance shows nothing, however small the difference
+    assert metrics.verdict(-0.34, numerical_pct=22.66) == "unresolved"
+    assert metrics.verdict(0.0, acceptable_pct=2.0, numerical_pct=2.5) == "unresolved"
+    # not estimated: the difference alone decides
+    assert metrics.verdict(0.5, numerical_pct=float("nan")) == "exact"
+
+
+def test_numerical_errors_combine_by_root_sum_of_squares():
+    assert metrics.numerical_error_pct(0.3, 0.4, float("nan")) == pytest.approx(0.5)
+    assert math.isnan(metrics.numerical_error_pct(float("nan")))
+
+
 def test_agreement_horizon_on_constructed_event_lists():
     from types import SimpleNamespace
 

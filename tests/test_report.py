@@ -31,9 +31,30 @@ def test_each_failed_check_is_named_with_its_numbers():
         _gated(difference_pct=7.5, within_tolerance=False),
         _keys(force_difference_pct=-6.0, force_within_tolerance=False))
     assert out == [
-        "fixed, T = 0.2 s, bearing: peak difference +7.50 % (tolerance 5 %)",
+        "fixed, T = 0.2 s, bearing: not acceptable: peak difference +7.50 % (tolerance 5 %)",
         "shear keys, T = 0.2 s, V/H = 1.5: peak collision force difference -6.00 % "
         "(tolerance 5 %)"]
+
+
+def test_an_unresolved_row_fails_the_gate_with_its_cause():
+    """A difference inside the solvers' own numerical error shows no agreement: the row's
+    verdict is "unresolved" and the gate names the error estimate, once (not also as a
+    tolerance failure)."""
+    out = gates.failures(_gated(difference_pct=-0.34, verdict="unresolved",
+                                numerical_error_pct=26.7, convergence="no: step 14.16 %"),
+                         _keys())
+    assert out == ["fixed, T = 0.2 s, bearing: unresolved: the solvers' numerical error "
+                   "estimate 26.70 % exceeds the tolerance 5 % (OpenSees converged: no: step "
+                   "14.16 %)"]
+    assert gates.failures(_gated(verdict="exact", numerical_error_pct=0.2), _keys()) == []
+
+
+def test_the_verdict_levels_are_checked():
+    import pytest
+    with pytest.raises(ValueError, match=r"--exact 2 % must not exceed --acceptable 1 %"):
+        gates.check_levels(2.0, 1.0)
+    with pytest.raises(ValueError, match=r"--acceptable must be a positive number"):
+        gates.check_levels(1.0, float("nan"))
 
 
 def test_separation_and_collision_timing_failures_are_named():
@@ -123,3 +144,27 @@ def test_an_unconverged_row_says_what_its_switching_instants_show():
     assert "after 39 switches" in text and "the landings are resolved" in text
     unresolved = _unconverged(row.copy().replace({1.9: 1.0}))
     assert "order 1.0 (median)" in unresolved and "resolved" not in unresolved
+
+
+def test_budget_rows_compare_whole_histories_and_matched_rows_their_horizon():
+    """A budget row compares different physics on purpose: its peaks are the whole
+    history's, not those before the first analytic separation where its horizon lies."""
+    import dataclasses
+
+    import analytic
+    from bridge import Bridge, GroundMotion
+    from compare import table1
+    assert all(s.window == "whole" for s in table1.BUDGET)
+    assert all(s.window == "horizon" for s in table1.GATED)
+    bridge, motion = Bridge.baseline(), GroundMotion.harmonic(0.2, t_end=1.5)
+    switched = analytic.solve(bridge, motion)
+    linear = analytic.solve(bridge, motion, switching="none")
+    whole = table1.rows(table1.LINEAR_ONLY, 0.2, switched, linear)
+    cut = table1.rows(dataclasses.replace(table1.LINEAR_ONLY, window="horizon"), 0.2,
+                      switched, linear)
+    bearing = {r["window"]: r for r in (whole[2], cut[2])}
+    assert bearing["whole"]["analytic_mm"] == 1e3 * switched.peak("bearing_y")
+    assert bearing["whole"]["whole_history"] and bearing["whole"]["compared_fraction"] == 1.0
+    # up to the horizon (the first separation) the switched girder has not lifted yet
+    assert bearing["horizon"]["compared_to_s"] == switched.first_event("separation")
+    assert bearing["horizon"]["analytic_mm"] < 0.5 * bearing["whole"]["analytic_mm"]

@@ -1,0 +1,249 @@
+"""Odd inputs beside tests/test_faults.py: each gives a correct result or a clear error that
+names the field, file, option or limit, and nothing computed is lost. A bearing in tension
+at rest, demands past capacity, record folders whose files pair in more than one way or not
+at all, a record a solver refuses, options that do not apply, outputs that cannot be
+written, cache entries that are not responses, names that would leave reports/."""
+import os
+import pickle
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import analytic
+import fem
+from bridge import Bridge, GroundMotion, Response
+from bridge.capacity import static_bearing_force
+from compare import records, records_page
+from compare.__main__ import main
+
+B = Bridge.baseline()
+DATA = Path(__file__).resolve().parent.parent / "bridge" / "data"
+
+
+# ---- the problem itself ---------------------------------------------------------------
+@pytest.mark.parametrize("solve", [analytic.solve, fem.solve])
+def test_a_bearing_in_tension_at_rest_is_refused_naming_the_static_force(solve):
+    short = B.replace(span=5.0)
+    assert static_bearing_force(short) < 0.0
+    with pytest.raises(ValueError, match=r"static bearing force N_0 = -13\.3\d* kN is not "
+                                         r"compression.*pier's shortening.*girder's sag"):
+        solve(short, GroundMotion.harmonic(0.2, t_end=0.1))
+
+
+def test_a_bearing_in_tension_at_rest_is_fine_when_bilateral():
+    resp = analytic.solve(B.replace(span=5.0), GroundMotion.harmonic(0.2, t_end=0.1),
+                          switching="none")
+    assert resp.meta["static_contact_force_N"] == pytest.approx(
+        static_bearing_force(B.replace(span=5.0)), rel=1e-6)
+
+
+def test_a_demand_past_capacity_is_flagged_beside_the_number(capsys):
+    resp = analytic.solve(B, GroundMotion.harmonic(0.2, t_end=1.0))
+    flagged = resp.beyond_capacity()
+    assert set(flagged) == {"dcr_moment"} and flagged["dcr_moment"] > 1.0
+    assert main(["case", "--period", "0.2", "--t-end", "1.0"]) == 0
+    printed = capsys.readouterr().out
+    assert f"beyond capacity: dcr_moment = {flagged['dcr_moment']:.2f}" in printed
+    # a quiet motion stays elastic, and says nothing
+    calm = analytic.solve(B, GroundMotion.harmonic(0.2, amplitude=0.5, vh=0.0, t_end=1.0))
+    assert calm.beyond_capacity() == {}
+    from compare.demands import beyond_capacity
+    assert "pier-base moment exceeds M_u" in beyond_capacity(resp, calm)
+    assert beyond_capacity(calm) == ""
+
+
+def test_a_peak_of_an_unknown_column_lists_the_columns():
+    resp = analytic.solve(B, GroundMotion.harmonic(0.4, vh=0.0, t_end=0.2))
+    with pytest.raises(KeyError, match=r"no numeric column 'girder_q'.*girder_y, pier_top_y"):
+        resp.peak("girder_q")
+    with pytest.raises(KeyError, match=r"no numeric column 'state'"):
+        resp.peak("state")
+
+
+def test_a_bridge_name_that_would_leave_reports_is_refused():
+    with pytest.raises(ValueError, match=r"Bridge\.variant must be letters.*'\.\./\.\./x'"):
+        B.replace(variant="../../x")
+    with pytest.raises(ValueError, match=r"Bridge\.variant"):
+        B.replace(variant="a/b")
+    assert B.replace(variant="river-crossing.v2").variant == "river-crossing.v2"
+
+
+def test_a_bridge_named_baseline_with_other_values_does_not_take_the_baselines_pages():
+    impostor = B.replace(span=30.0, variant="baseline")
+    with pytest.raises(ValueError, match=r"differs from the shipped baseline \(span\).*name "
+                                         r"of its own"):
+        records_page.default_folder(DATA, impostor)
+    assert records_page.default_folder(DATA, B).name == "records_data"
+
+
+# ---- record folders -------------------------------------------------------------------
+def _folder(tmp_path, names, source=DATA / "pulse_H.AT2"):
+    folder = tmp_path / "records"
+    folder.mkdir()
+    for name in names:
+        (folder / name).write_bytes(source.read_bytes())
+    return folder
+
+
+def test_a_vertical_pairs_with_the_station_it_names_whatever_the_horizontal_reads_as(tmp_path):
+    found = records.survey(_folder(tmp_path, [
+        "OAKLAND_STATION.AT2", "OAKLAND_STATION_UP.AT2", "EQ1.AT2", "EQ1V.AT2",
+        "notes.md"]))
+    pairs = {r.name: (r.horizontal.name, r.vertical and r.vertical.name) for r in found.records}
+    assert pairs == {"OAKLAND_STATION": ("OAKLAND_STATION.AT2", "OAKLAND_STATION_UP.AT2"),
+                     "EQ1": ("EQ1.AT2", "EQ1V.AT2")}
+    assert found.unused == [("notes.md", "not a record file (*.AT2, or tables .csv, .txt, "
+                                         ".dat)")]
+
+
+def test_a_vertical_that_pairs_with_nothing_is_an_error_naming_it(tmp_path):
+    with pytest.raises(ValueError, match=r"BBB_UP\.AT2: a vertical component \(UP\) of station "
+                                         r"'BBB', but no horizontal file"):
+        records.survey(_folder(tmp_path, ["AAA_H1.AT2", "BBB_UP.AT2"]))
+
+
+def test_a_folder_of_verticals_only_names_the_vertical(tmp_path):
+    with pytest.raises(ValueError, match=r"STA_UP\.AT2: a vertical component"):
+        records.survey(_folder(tmp_path, ["STA_UP.AT2"]))
+
+
+def test_a_record_that_cannot_be_read_is_listed_and_the_others_written(tmp_path):
+    folder = _folder(tmp_path, ["pulse_H.AT2"])
+    (folder / "pulse_V.AT2").write_bytes((DATA / "pulse_V.AT2").read_bytes())
+    (folder / "broken.csv").write_text("time,h\n0,0\n0.01,x\n")
+    out = tmp_path / "out"
+    code = main(["records", str(folder), "--out", str(out), "--no-cache", "--quiet"])
+    assert code == 1
+    page = (out / "records.md").read_text()
+    assert "`broken`: cannot be read:" in page and "line 3" in page
+    assert "pulse_H" in (out / "records.csv").read_text()
+
+
+def test_a_record_a_solver_refuses_is_listed_with_its_reason(tmp_path):
+    """A 300 s record needs more OpenSees steps than its limit: refused at once, listed,
+    and the pulse beside it still runs and is written."""
+    folder = _folder(tmp_path, ["pulse_H.AT2", "pulse_V.AT2"])
+    t = np.arange(0.0, 300.0, 0.05)
+    quiet = 0.001 * np.sin(2 * np.pi * t)
+    (folder / "long.csv").write_text("t,h\n" + "\n".join(f"{a:.4f},{b:.6g}" for a, b in
+                                                          zip(t, quiet)) + "\n")
+    result = records_page.run(folder, B, cache=None, progress=False, out=tmp_path / "out")
+    assert [name for name, _ in result.refused] == ["long"]
+    assert "ResolutionError" in result.refused[0][1]
+    assert list(result.table.record) == ["pulse_H"]
+    assert any("record long: refused" in f for f in result.failures)
+    assert "`long`: ResolutionError" in result.page.read_text()
+
+
+# ---- options and outputs --------------------------------------------------------------
+@pytest.mark.parametrize("argv, words", [
+    (["--table", "t.csv", "--amplitude", "50", "--vh", "3"],
+     "--amplitude, --vh shape the harmonic of --period"),
+    (["--record", "h.AT2", "--vh", "3"], "--vh shape the harmonic"),
+    (["--period", "0.2", "--solver", "opensees", "--n-modes", "7"],
+     "--n-modes applies to --solver analytic only"),
+    (["--period", "0.2", "--solver", "opensees", "--no-modal-check"],
+     "--no-modal-check applies to --solver analytic only"),
+])
+def test_options_that_do_not_apply_are_refused(argv, words, capsys):
+    assert main(["case", *argv]) == 2
+    assert words in capsys.readouterr().err
+
+
+def test_no_modal_check_reaches_the_solver(capsys):
+    assert main(["case", "--period", "0.2", "--t-end", "0.5", "--no-modal-check"]) == 0
+    assert "separations: 1" in capsys.readouterr().out
+
+
+def test_an_output_that_cannot_be_written_is_refused_before_computing(monkeypatch, capsys,
+                                                                      tmp_path):
+    from compare import solvers
+
+    def never(name):
+        raise AssertionError("computed before the output was checked")
+    monkeypatch.setattr(solvers, "get", never)
+    assert main(["case", "--period", "0.2", "--csv", "/missing/dir/out.csv"]) == 2
+    assert "the folder /missing/dir does not exist" in capsys.readouterr().err
+    assert main(["case", "--period", "0.2", "--csv", str(tmp_path)]) == 2
+    assert "is a folder, not a file" in capsys.readouterr().err
+
+
+def test_a_closed_pipe_ends_quietly():
+    run = subprocess.Popen([sys.executable, "-m", "compare", "case", "--period", "0.2",
+                            "--t-end", "0.3"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                           cwd=DATA.parent.parent)
+    run.stdout.close()                      # the reader is gone before the first line
+    err = run.stderr.read()
+    assert run.wait() == 0 and err == b""
+
+
+# ---- the response cache ---------------------------------------------------------------
+def _case():
+    from compare.cases import Case
+    return Case(B, GroundMotion.harmonic(0.4, vh=0.0, t_end=0.2), "analytic")
+
+
+def test_a_cache_entry_holding_another_object_is_recomputed(tmp_path, capsys):
+    from compare.cache import case_hash
+    from compare.cases import run_all
+    case = _case()
+    (tmp_path / f"{case_hash(case)}.pkl").write_bytes(pickle.dumps({"not": "a response"}))
+    [resp] = run_all([case], progress=False, cache=tmp_path)
+    assert isinstance(resp, Response)
+    assert "1 invalid entry" in capsys.readouterr().err
+
+
+def test_a_cache_that_cannot_be_written_costs_nothing_computed(tmp_path, capsys):
+    from compare.cases import run_all
+    blocked = tmp_path / "a-file"
+    blocked.write_text("")
+    [resp] = run_all([_case()], progress=False, cache=blocked)
+    assert isinstance(resp, Response)
+    err = capsys.readouterr().err
+    assert err.count("response cache: cannot write") == 1 and "without the cache" in err
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes anywhere")
+def test_a_cache_folder_without_permission_costs_nothing_computed(tmp_path, capsys):
+    from compare.cases import run_all
+    locked = tmp_path / "locked"
+    locked.mkdir(mode=0o500)
+    [resp] = run_all([_case()], progress=False, cache=locked)
+    assert isinstance(resp, Response)
+
+
+# ---- verdicts that a comparison produced ----------------------------------------------
+def test_a_chaotic_record_is_checked_up_to_its_own_horizon():
+    """At 6 m/s2 the long record's bounces part n modes from 2n after 12 s, and the solution
+    from itself under a 1e-6 input change at about the same time: chaos, not a bearing too
+    stiff for the modal model (the cause the check used to name)."""
+    motion = GroundMotion.from_at2(DATA / "long_H.AT2", DATA / "long_V.AT2", pga=6.0)
+    resp = analytic.solve(B, motion)
+    checked = resp.meta["converged"]
+    dt = resp.meta["options"]["dt"]
+    assert checked["verdict"] is True
+    assert checked["predictability_s"] < motion.t_end - 1.0          # chaotic
+    assert checked["horizon_s"] >= checked["predictability_s"] - dt
+    assert "chaotic, not under-resolved" in checked["reason"]
+
+
+def test_an_opensees_verdict_comes_from_refined_solves():
+    motion = GroundMotion.harmonic(0.2, t_end=0.6)
+    plain = fem.solve(B, motion)
+    assert plain.meta["converged"]["verdict"] is None
+    checked = fem.solve(B, motion, discretisation_check=True)
+    verdict = checked.meta["converged"]
+    assert verdict["verdict"] is True and "half the step and twice the mesh agree" in \
+        verdict["reason"]
+    for name in ("step_check", "mesh_check"):
+        assert verdict[name]["largest_change"] <= fem.solver.CHECK_TOLERANCE
+        assert verdict[name]["separations"][0] == verdict[name]["separations"][1] > 0
+    # the check can fail: a history 2 % off is not the same solution
+    moved = Response(checked.frame.assign(girder_y=1.02 * checked.frame.girder_y),
+                     checked.meta)
+    found = fem.solver.check_agreement(checked, moved, 1e-3)
+    assert not found["agree"] and found["of"] == "girder_y"
+    assert found["largest_change"] == pytest.approx(0.02)
