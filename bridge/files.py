@@ -163,6 +163,9 @@ def _base_values(base: Any, path: Path, lines: dict, seen: tuple[Path, ...]
             f"{_where(path, lines, 'base')}: {base!r} is neither a variant of "
             f"{baseline.name} (known: baseline, {', '.join(sorted(VARIANTS))}) nor a file "
             f"({other} does not exist)")
+    if not other.is_file():
+        raise BridgeFileError(f"{_where(path, lines, 'base')}: {base!r} is a folder ({other}), "
+                              "not a bridge file")
     if other in seen:
         chain = " -> ".join(str(p) for p in (*seen, other))
         raise BridgeFileError(f"{_where(path, lines, 'base')}: the bases form a loop ({chain})")

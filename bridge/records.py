@@ -176,8 +176,14 @@ def read_table(path, units: str = "m/s2", columns: tuple[int, ...] | None = None
     data = np.array([v for _, v in rows])
     t = data[:, columns[0]]
     steps = np.diff(t)
+    backwards = np.flatnonzero(steps <= 0.0)
+    if backwards.size:
+        i = int(backwards[0]) + 1
+        raise RecordError(f"{path}: line {rows[i][0]}: time {t[i]:.6g} s does not increase "
+                          f"(the line before has {t[i - 1]:.6g} s): times must rise line by "
+                          "line")
     bad = np.flatnonzero(np.abs(steps - steps[0]) > 1e-6 * abs(steps[0]))
-    if steps[0] <= 0.0 or bad.size:
+    if bad.size:
         i = int(bad[0]) + 1 if bad.size else 1
         raise RecordError(f"{path}: line {rows[i][0]}: time step {steps[i - 1]:.6g} s differs "
                           f"from the first step {steps[0]:.6g} s (non-uniform time steps)")

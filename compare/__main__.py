@@ -195,20 +195,23 @@ def cmd_audit(args) -> int:
     from pathlib import Path
 
     from . import audit, audit_page, paper, report
-    budget = audit.Budget(starts=args.starts, popsize=args.popsize, maxiter=args.maxiter)
+    budget = audit.Budget(starts=args.starts, popsize=args.popsize, maxiter=args.maxiter,
+                          rounds=args.rounds)
     cache = None if args.no_cache else Path(_cache(args)) / "audit"
     common = dict(budget=budget, executor=_executor(args), cache=cache,
-                  progress=not args.quiet)
+                  progress=not args.quiet, with_alternatives=not args.no_alternatives)
     if args.targets:
         from . import targets_file
         spec = targets_file.read(args.targets)
         several = len(spec.groups) > 1
+        # a base given on the command line replaces the file's, and the page names it
+        base = _bridge(args) if (args.bridge or args.variant) else spec.base
         out = report.REPORTS / f"audit_{Path(args.targets).stem}"
-        result = audit_page.run(spec.groups, spec.base, bounds=spec.free, out=out,
+        result = audit_page.run(spec.groups, base, bounds=spec.free, out=out,
                                 pairs=several and not args.no_pairs, joint=several,
                                 with_prechecks=False,
-                                command=f"python -m compare audit --targets {args.targets}",
-                                **common)
+                                command=f"python -m compare audit --targets {args.targets}"
+                                + _flags_text(args), **common)
     else:
         out = report.REPORTS
         result = audit_page.run(paper.GROUPS, _bridge(args), out=out,
@@ -365,8 +368,14 @@ def _add_audit(sub) -> None:
                    help=f"members per free parameter (default {defaults.popsize})")
     p.add_argument("--maxiter", type=int, default=defaults.maxiter,
                    help=f"generations per start (default {defaults.maxiter})")
+    p.add_argument("--rounds", type=int, default=defaults.rounds,
+                   help="rounds of starts, the generations doubled each round, while fewer "
+                   f"than two starts reach the best optimum (default {defaults.rounds})")
     p.add_argument("--no-pairs", action="store_true",
                    help="skip the joint fits of the conflict matrix")
+    p.add_argument("--no-alternatives", action="store_true",
+                   help="fit the targets' options as given only, not also the paper's "
+                   "switching policy and the bearing dashpot")
     _runner_flags(p)
     p.set_defaults(func=cmd_audit)
 

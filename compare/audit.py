@@ -51,7 +51,13 @@ class Budget:
     """How hard each fit searches: `starts` differential-evolution runs of `popsize` x
     (free parameters) members over `maxiter` generations; `polish` ends each with a local
     search (worth it on smooth targets only); a pair of groups is fitted jointly with one
-    start of `pair_maxiter` generations from both groups' optima."""
+    start of `pair_maxiter` generations from both groups' optima.
+
+    A fit is not done when its starts end apart: an answer that depends on a budget nobody
+    chose is not an answer. Until at least two starts reach the best optimum (`basin`), it
+    runs `starts` more, each round with twice the generations of the last, up to `rounds`
+    rounds in all (at most seven times the first round's work); a fit whose starts still disagree says so (`FitResult.agreed`).
+    """
 
     starts: int = 3
     popsize: int = 4
@@ -59,6 +65,13 @@ class Budget:
     seed: int = 0
     polish: bool = False
     pair_maxiter: int = 4
+    rounds: int = 3
+
+    def __post_init__(self) -> None:
+        for name in ("starts", "popsize", "maxiter", "pair_maxiter", "rounds"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"Budget.{name} must be an integer >= 1, got {value!r}")
 
 
 class Evaluator:
@@ -189,7 +202,8 @@ class FitResult:
     rms_pct : 100 (exp(sqrt(cost)) - 1), the typical miss [%]; values, residuals, readings :
     per target name, the model value, model / target - 1 and the column read; starts : each
     start's (cost, parameters); basin : how many starts reached the best optimum;
-    alternative : the discrete choice fitted; evaluations : parameter sets tried; cost is
+    alternative : the discrete choice fitted; evaluations : parameter sets tried; rounds :
+    how many rounds of starts it took (`Budget`), `agreed` whether they agree; cost is
     that of the optimum evaluated with the modal check on, search_cost as the search saw it
     (without, `SEARCH_OPTIONS`)."""
 
@@ -205,6 +219,13 @@ class FitResult:
     alternative: str = "as given"
     evaluations: int = 0
     search_cost: float = float("nan")
+    rounds: int = 1
+
+    @property
+    def agreed(self) -> bool:
+        """Whether two starts or more reached the best optimum (one start agrees with
+        itself only where it was the only one asked for)."""
+        return self.basin >= min(2, len(self.starts))
 
     @property
     def rms_pct(self) -> float:
@@ -242,16 +263,20 @@ def fit(evaluator: Evaluator, targets, free: dict[str, tuple[float, float]],
     cost = _cost_function(evaluator, targets, names)
     before = evaluator.evaluations
     starts = []
-    for k in range(budget.starts):
-        population = "latinhypercube"
-        if k == 0 and init:
-            population = _population(init, names, bounds, budget, seed=budget.seed)
-        result = differential_evolution(
-            cost, bounds, popsize=budget.popsize, maxiter=budget.maxiter,
-            seed=budget.seed + k, polish=budget.polish, init=population, tol=1e-4,
-            vectorized=True, updating="deferred")
-        starts.append((float(result.fun), dict(zip(names, np.exp(result.x)))))
-    best_cost, best = min(starts, key=lambda s: s[0])
+    for rounds in range(1, budget.rounds + 1):
+        grow = 2 ** (rounds - 1)
+        for k in range(budget.starts):
+            population = "latinhypercube"
+            if k == 0 and rounds == 1 and init:
+                population = _population(init, names, bounds, budget, seed=budget.seed)
+            result = differential_evolution(
+                cost, bounds, popsize=budget.popsize, maxiter=budget.maxiter * grow,
+                seed=budget.seed + len(starts), polish=budget.polish, init=population,
+                tol=1e-4, vectorized=True, updating="deferred")
+            starts.append((float(result.fun), dict(zip(names, np.exp(result.x)))))
+        best_cost, best = min(starts, key=lambda s: s[0])
+        if basin(starts, best_cost, best) >= min(2, len(starts)):
+            break
     # the optimum again with the modal check on: the numbers reported are vouched for
     values = Evaluator(evaluator.base, evaluator.run, options={}).values(targets, [best])[0]
     checked_cost = _cost(targets, values)
@@ -263,7 +288,7 @@ def fit(evaluator: Evaluator, targets, free: dict[str, tuple[float, float]],
         readings[target.name] = target.columns[k] if target.columns else target.quantity
     return FitResult(tuple(targets), dict(free), best, checked_cost, out_values, residuals,
                      readings, starts, basin(starts, best_cost, best), alternative,
-                     evaluator.evaluations - before, best_cost)
+                     evaluator.evaluations - before, best_cost, rounds)
 
 
 def _population(init: list[dict], names: list[str], bounds, budget: Budget, seed: int):
@@ -322,12 +347,15 @@ class GroupFit:
 
 
 def fit_group(evaluator: Evaluator, group: TargetGroup, budget: Budget,
-              bounds: dict | None = None) -> GroupFit:
-    """Fit one group under each of its alternatives."""
+              bounds: dict | None = None, with_alternatives: bool = True) -> GroupFit:
+    """Fit one group under each of its alternatives (only as given, without
+    `with_alternatives`: the targets were made with the model's choices as they stand)."""
     bounds = bounds or BOUNDS
     free = {name: bounds[name] for name in group.free}
     out = GroupFit(group)
-    for label, targets in alternatives(group.targets):
+    tried = alternatives(group.targets) if with_alternatives else \
+        [("as given", tuple(group.targets))]
+    for label, targets in tried:
         out.fits.append(fit(evaluator, targets, free, budget, alternative=label))
     return out
 

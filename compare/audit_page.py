@@ -65,7 +65,8 @@ def _runner(executor, cache):
 def run(groups, base: Bridge, budget: audit.Budget = audit.Budget(), bounds: dict | None = None,
         executor=None, cache=DEFAULT_CACHE / "audit", progress: bool = True, out=REPORTS,
         name: str = "audit", pairs: bool = True, with_prechecks: bool = True,
-        command: str = "python -m compare audit", joint: bool = False) -> AuditResult:
+        command: str = "python -m compare audit", joint: bool = False,
+        with_alternatives: bool = True) -> AuditResult:
     """Fit each group, predict every other target from each optimum, fit every pair jointly
     (`pairs`) and everything together (`joint`), and write `out`/audit.md, audit.json and one
     bridge file per group's optimum."""
@@ -80,7 +81,8 @@ def run(groups, base: Bridge, budget: audit.Budget = audit.Budget(), bounds: dic
         fits, joined, predictions = {}, {}, {}
         with tqdm(total=todo, desc=name, unit="fit", disable=not progress) as bar:
             for group in groups:
-                fits[group.name] = audit.fit_group(evaluator, group, budget, bounds)
+                fits[group.name] = audit.fit_group(evaluator, group, budget, bounds,
+                                                   with_alternatives)
                 bar.update()
             if pairs:
                 # a group the model cannot meet alone says nothing new jointly: only the
@@ -214,12 +216,14 @@ def findings(result: AuditResult) -> list[str]:
                          f"found within the bounds: the best fit misses by "
                          f"{best.rms_pct:.1f} % typically, '{worst}' by "
                          f"{100 * best.residuals[worst]:+.1f} % ({best.alternative}).")
-    loose = [n for n, gf in result.groups.items() if gf.best.basin < len(gf.best.starts)]
+    loose = [n for n, gf in result.groups.items() if not gf.best.agreed]
     if loose:
-        lines.append(f"- The starts ended at different optima for {', '.join(loose)} (the "
-                     "basin column of each group says how many reached its best): those "
-                     "parameters are not pinned down by their targets, or the search is "
-                     "short (`--starts`, `--maxiter`).")
+        lines.append(f"- The search budget was spent before the starts agreed for "
+                     f"{', '.join(loose)} ({result.budget.rounds} rounds of "
+                     f"{result.budget.starts} starts, the generations doubled each round; "
+                     "each group's section says how many reached its best): those parameters "
+                     "are not pinned down by their targets, or the search needs more "
+                     "(`--starts`, `--maxiter`, `--rounds`).")
     for (a, b), joint in result.pairs.items():
         excess = result.conflict(a, b)
         if result.met(a) and result.met(b) and excess > CONFLICT_PCT:
@@ -247,7 +251,9 @@ def _group_section(name: str, gf: audit.GroupFit, result: AuditResult) -> list[s
     return [f'<a id="{name}"></a>', "", f"### {name}: {gf.group.title}", "",
             f"Free: {', '.join(gf.group.free)}. Best: {_fmt_params(best.best)} "
             f"(typical miss {best.rms_pct:.1f} %, {best.basin} of {len(best.starts)} starts "
-            f"there; alternatives: {alternatives}). Bridge file: "
+            f"there after {best.rounds} round{'s' if best.rounds > 1 else ''}, "
+            f"{'agreed' if best.agreed else 'budget spent before the starts agreed'}; "
+            f"alternatives: {alternatives}). Bridge file: "
             f"[`{result.files.get(name, '')}`]({result.files.get(name, '')}).", "",
             table, "",
             "Out of fit, at this optimum, the other groups' targets furthest off: "
@@ -291,7 +297,10 @@ def write(result: AuditResult, out: Path, command: str) -> None:
              "parameters (bounds below, on a log scale) to the mean squared log-ratio of model "
              "to target, with the analytic solver (5 modes, modal damping) through the cached "
              f"sweep runner: differential evolution, {b.starts} starts of {b.popsize} x "
-             f"(free parameters) members over {b.maxiter} generations each. The *typical "
+             f"(free parameters) members over {b.maxiter} generations each, and while fewer "
+             f"than two starts reach the best optimum {b.starts} more with twice the "
+             f"generations, up to {b.rounds} rounds. Base bridge: `{result.base.variant}`. "
+             "The *typical "
              "miss* is 100 (exp(rms log-ratio) - 1). The model's discrete choices are tried "
              "one at a time as alternatives (the paper's switching policy, the bearing "
              "dashpot for the modal damping), and the paper's 'relative displacement' both "
@@ -334,6 +343,7 @@ def summary(result: AuditResult) -> dict:
                         "rms_pct": best.rms_pct, "met": result.met(name),
                         "residuals": best.residuals, "values": best.values,
                         "readings": best.readings, "basin": best.basin,
+                        "agreed": best.agreed, "rounds": best.rounds,
                         "starts": [{"cost": c, "parameters": p} for c, p in best.starts],
                         "alternative": best.alternative,
                         "alternatives": {f.alternative: f.rms_pct for f in gf.fits},
@@ -346,7 +356,11 @@ def summary(result: AuditResult) -> dict:
                                        "added_pct": result.conflict(a, b), "best": j.best}
                           for (a, b), j in result.pairs.items()},
             "prechecks": result.prechecks, "findings": findings(result),
-            "best": top.best if top else None, "residuals": top.residuals if top else None}
+            "base": result.base.variant,
+            "best": top.best if top else None,
+            "best_alternative": top.alternative if top else None,
+            "agreed": top.agreed if top else None,
+            "residuals": top.residuals if top else None}
 
 
 def _json_default(x):

@@ -17,6 +17,7 @@ Every error names the file, the line and the key.
 from __future__ import annotations
 
 import json
+import math
 import re
 import tomllib
 from dataclasses import dataclass
@@ -84,7 +85,7 @@ def _base(spec, path: Path, where: str) -> Bridge:
     return Bridge.from_toml(other)
 
 
-def _free(table, path: Path, lines: dict) -> dict:
+def _free(table, path: Path, lines: dict, base: Bridge) -> dict:
     if not isinstance(table, dict) or not table:
         raise TargetsFileError(f"{path}: line {lines.get(('free',), '?')}: free: a [free] "
                                "table of parameter = [lower, upper] is required")
@@ -96,11 +97,20 @@ def _free(table, path: Path, lines: dict) -> dict:
             raise TargetsFileError(f"{where}: unknown parameter; known: "
                                    f"{', '.join(known + list(MOTION_FREE))}")
         ok = (isinstance(bounds, list) and len(bounds) == 2
-              and all(isinstance(b, (int, float)) and not isinstance(b, bool) for b in bounds)
+              and all(isinstance(b, (int, float)) and not isinstance(b, bool)
+                      and math.isfinite(b) for b in bounds)
               and 0 < bounds[0] < bounds[1])
         if not ok:
-            raise TargetsFileError(f"{where}: must be [lower, upper] with 0 < lower < upper "
-                                   f"(a log scale), got {bounds!r}")
+            raise TargetsFileError(f"{where}: must be [lower, upper], finite numbers with "
+                                   f"0 < lower < upper (a log scale), got {bounds!r}")
+        if name not in MOTION_FREE:
+            for bound in bounds:
+                # a bound the bridge refuses would end the fit in its middle: say it here
+                try:
+                    base.replace(**{name: float(bound)})
+                except ValueError as err:
+                    raise TargetsFileError(f"{where}: the bound {bound!r} is outside the "
+                                           f"parameter's range ({err})") from None
         out[name] = (float(bounds[0]), float(bounds[1]))
     return out
 
@@ -119,8 +129,10 @@ def _target(entry, index: int, path: Path, lines: dict) -> tuple[str, Target]:
         if key not in entry:
             raise TargetsFileError(f"{where('[[target]]')}: no '{key}'")
     value = entry["value"]
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise TargetsFileError(f"{where('value')}: must be a number (SI units), got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+            not math.isfinite(value):
+        raise TargetsFileError(f"{where('value')}: must be a finite number (SI units), got "
+                               f"{value!r}")
     if entry["quantity"] not in QUANTITIES:
         raise TargetsFileError(f"{where('quantity')}: must be one of {', '.join(QUANTITIES)}, "
                                f"got {entry['quantity']!r}")
@@ -190,7 +202,7 @@ def read(path) -> TargetsFile:
                                f"letters, digits, '_', '-' or '.', got {name!r}")
     base_spec = spec.get("base", "baseline")
     base = _base(base_spec, path, f"{path}: line {lines.get(('base',), '?')}: base")
-    free = _free(spec.get("free"), path, lines)
+    free = _free(spec.get("free"), path, lines, base)
     entries = spec.get("target", [])
     if not isinstance(entries, list) or not entries:
         raise TargetsFileError(f"{path}: at least one [[target]] table is required")

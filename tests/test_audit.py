@@ -44,6 +44,7 @@ def test_a_fit_recovers_the_parameters_that_made_its_targets():
         assert result.best[name] == pytest.approx(value, rel=0.01), name
     assert all(abs(r) < 0.005 for r in result.residuals.values())
     assert result.basin == 2                         # both starts found it
+    assert result.agreed and result.rounds == 1      # so no second round was run
 
 
 def test_residuals_and_readings():
@@ -147,7 +148,13 @@ BAD = [
     (EXAMPLE.replace('[3.0, 30.0]', '[30.0, 3.0]'), 3, "free.pier_height", "0 < lower < upper"),
     (EXAMPLE.replace('quantity = "peak"', 'quantity = "peek"'), 7, "target[0].quantity",
      "must be one of"),
-    (EXAMPLE.replace('value = 0.0474', 'value = "big"'), 6, "target[0].value", "a number"),
+    (EXAMPLE.replace('value = 0.0474', 'value = "big"'), 6, "target[0].value",
+     "a finite number"),
+    (EXAMPLE.replace('value = 0.0474', 'value = inf'), 6, "target[0].value",
+     "a finite number"),
+    (EXAMPLE.replace('[3.0, 30.0]', '[3.0, inf]'), 3, "free.pier_height", "finite numbers"),
+    (EXAMPLE.replace('pier_height = [3.0, 30.0]', 'bearing_damping_ratio = [0.01, 2.0]'), 3,
+     "free.bearing_damping_ratio", "the bound 2.0 is outside the parameter's range"),
     (EXAMPLE.replace('column = "pier_top_y"', 'column = "pier_top"'), 8, "target[0].column",
      "columns must be"),
     (EXAMPLE.replace('vh = 0.65 }', 'vh = 0.65, speed = 3 }'), 9, "target[0].motion",
@@ -204,3 +211,37 @@ def test_the_audit_command_on_a_users_targets(tmp_path, capsys, monkeypatch):
     assert "## Conflict matrix" in page and "Closed-form pre-checks" not in page
     bridge = Bridge.from_toml(tmp_path / "audit_mine" / "audit_bridges" / "h.toml")
     assert bridge.pier_height == pytest.approx(summary["groups"]["h"]["best"]["pier_height"])
+
+
+def test_a_base_on_the_command_line_is_used_and_named_and_alternatives_can_be_off(
+        tmp_path, monkeypatch):
+    """--bridge with --targets replaces the file's base (and the page and JSON say which);
+    --no-alternatives fits the targets' options as given only; `best_alternative` names
+    the alternative that won."""
+    import json
+
+    from compare import report
+    from compare.__main__ import main
+    monkeypatch.setattr(report, "REPORTS", tmp_path)
+    Bridge.baseline().replace(span=30.0, variant="short30").to_toml(tmp_path / "b.toml")
+    path = tmp_path / "own.toml"
+    path.write_text('base = "baseline"\n[free]\npier_height = [3.0, 30.0]\n'
+                    '[[target]]\nname = "pier top"\nvalue = 0.02\nquantity = "peak"\n'
+                    'column = "pier_top_y"\nmotion = { period = 0.3, vh = 0.0 }\n'
+                    'options = { switching = "none" }\n')
+    assert main(["audit", "--targets", str(path), "--bridge", str(tmp_path / "b.toml"),
+                 "--no-cache", "--quiet", "--starts", "2", "--no-alternatives"]) == 0
+    summary = json.loads((tmp_path / "audit_own" / "audit.json").read_text())
+    assert summary["base"] == "short30"
+    assert summary["best_alternative"] == "as given"
+    assert list(summary["groups"]["targets"]["alternatives"]) == ["as given"]
+    assert isinstance(summary["agreed"], bool)
+    page = (tmp_path / "audit_own" / "audit.md").read_text()
+    assert "Base bridge: `short30`" in page
+    fitted = Bridge.from_toml(tmp_path / "audit_own" / "audit_bridges" / "targets.toml")
+    assert fitted.span == 30.0                       # the base given, not the file's
+
+
+def test_a_search_budget_is_checked():
+    with pytest.raises(ValueError, match=r"Budget\.rounds must be an integer >= 1"):
+        audit.Budget(rounds=0)

@@ -247,3 +247,20 @@ def test_an_opensees_verdict_comes_from_refined_solves():
     found = fem.solver.check_agreement(checked, moved, 1e-3)
     assert not found["agree"] and found["of"] == "girder_y"
     assert found["largest_change"] == pytest.approx(0.02)
+
+
+# ---- errors that name what is wrong ---------------------------------------------------
+def test_a_bridge_file_whose_base_is_a_folder_names_it(tmp_path):
+    from bridge.files import BridgeFileError, read
+    path = tmp_path / "b.toml"
+    path.write_text('base = "."\n')
+    with pytest.raises(BridgeFileError, match=r"b\.toml: line 1: base: '\.' is a folder"):
+        read(path)
+
+
+def test_a_table_whose_times_fall_names_the_line(tmp_path):
+    from bridge.records import RecordError
+    path = tmp_path / "t.csv"
+    path.write_text("t,h\n0.02,0\n0.01,1\n0.0,0\n")
+    with pytest.raises(RecordError, match=r"t\.csv: line 3: time 0\.01 s does not increase"):
+        GroundMotion.from_table(path)
