@@ -166,8 +166,12 @@ class Plan:
 #: error is (omega h)^2 / 12, 1.3 % at 16 steps a period. (The baseline's 17 ms contact
 #: period leaves every step of the convergence study, up to 2.5e-4 s, as it is.)
 STEPS_PER_CONTACT_PERIOD = 16
-#: The most analysis steps a run may take; more are refused, naming this limit.
-MAX_ANALYSIS_STEPS = 1_000_000
+#: The most work a run may take, in element-steps (elements times analysis steps: a step's
+#: cost grows with the elements); more is refused before the first step, naming this limit.
+#: 2e7 is about 400 000 steps of the default mesh, a 100 s record at the default step, or
+#: minutes on a small machine: a bearing so stiff that its contact period needs microsecond
+#: steps (K_z = 1e15 N/m: 1.6e-6 s) is refused at once instead of running for many minutes.
+MAX_ELEMENT_STEPS = 20_000_000
 
 
 def analysis_step(bridge, motion: GroundMotion, opts: Options) -> tuple[float, dict]:
@@ -177,10 +181,11 @@ def analysis_step(bridge, motion: GroundMotion, opts: Options) -> tuple[float, d
     contact dynamics (`fem.eigen.contact_period`); at `STEPS_PER_CONTACT_PERIOD` steps a period
     Newmark resolves it.
     A stiff bearing (K_z = 2e11 N/m: 1.7 ms) needs a step below the default 2.5e-4 s: the
-    step is refined automatically, and a run that would need more than
-    `MAX_ANALYSIS_STEPS` steps is refused. A linear vertical model (switching="none") has
-    no landings."""
+    step is refined automatically, and a run that would take more than
+    `MAX_ELEMENT_STEPS` is refused (`check_work`). A linear vertical model
+    (switching="none") has no landings."""
     if opts.switching == "none":
+        check_work(opts.max_step, motion, opts, "max_step")
         return opts.max_step, {"verdict": None, "analysis_step_s": opts.max_step,
                                "rule": f"max_step = {opts.max_step:g} s, a linear vertical "
                                        "model (no landings)",
@@ -188,15 +193,9 @@ def analysis_step(bridge, motion: GroundMotion, opts: Options) -> tuple[float, d
     period = contact_period(bridge, opts.mesh)
     needed = period / STEPS_PER_CONTACT_PERIOD
     step = min(opts.max_step, needed)
-    steps = motion.t_end / step
-    if steps > MAX_ANALYSIS_STEPS:
-        raise ResolutionError(
-            f"the landings need an analysis step of {needed:.3g} s "
-            f"(1/{STEPS_PER_CONTACT_PERIOD} of the {period:.3g} s contact period at "
-            f"K_z = {bridge.bearing_kz:.3g} N/m), "
-            f"{steps:.3g} steps over {motion.t_end:g} s, over the limit of "
-            f"{MAX_ANALYSIS_STEPS:.3g} (fem.solver.MAX_ANALYSIS_STEPS): use a softer bearing "
-            "or a shorter motion")
+    check_work(step, motion, opts, "max_step" if step == opts.max_step else (
+        f"the landings: 1/{STEPS_PER_CONTACT_PERIOD} of the {period:.3g} s contact period "
+        f"at K_z = {bridge.bearing_kz:.3g} N/m"))
     refined = step < opts.max_step
     return step, {"verdict": None, "analysis_step_s": step, "contact_period_s": period,
                   "rule": (f"analysis step refined from max_step = {opts.max_step:g} s to "
@@ -205,6 +204,20 @@ def analysis_step(bridge, motion: GroundMotion, opts: Options) -> tuple[float, d
                            if refined else f"max_step = {opts.max_step:g} s, "
                            f"{period / step:.0f} steps of the {period:.3g} s contact period"),
                   "reason": NOT_CHECKED}
+
+
+def check_work(step: float, motion: GroundMotion, opts: Options, why: str) -> None:
+    """Refuse a run of analysis step `step` [s] over `motion` whose work (elements times
+    steps) exceeds `MAX_ELEMENT_STEPS`, naming the limit and what set the step (`why`)."""
+    mesh = opts.mesh
+    elements = 2 * mesh.elements_per_span + mesh.pier_elements
+    steps = motion.t_end / step
+    if elements * steps > MAX_ELEMENT_STEPS:
+        raise ResolutionError(
+            f"an analysis step of {step:.3g} s (set by {why}) over {motion.t_end:g} s is "
+            f"{steps:.3g} steps of {elements} elements, {elements * steps:.3g} element-steps, "
+            f"over the limit of {MAX_ELEMENT_STEPS:.3g} (fem.solver.MAX_ELEMENT_STEPS): use a "
+            "softer bearing, a shorter motion or a coarser mesh")
 
 
 #: what an OpenSees run's verdict says when no second solve tested it

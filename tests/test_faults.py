@@ -49,7 +49,7 @@ def test_the_baseline_passes_the_check_with_its_five_modes():
 def test_a_bearing_too_stiff_for_any_refinement_is_refused():
     with pytest.raises(ResolutionError, match=r"not resolved with up to 60 modes.*MAX_MODES"):
         analytic.solve(B.replace(bearing_kz=1e15), GroundMotion.harmonic(0.2, t_end=0.6))
-    with pytest.raises(ResolutionError, match=r"MAX_ANALYSIS_STEPS"):
+    with pytest.raises(ResolutionError, match=r"MAX_ELEMENT_STEPS"):
         fem.solver.Plan.of(B.replace(bearing_kz=1e15), GroundMotion.harmonic(0.2),
                            fem.Options())
 

@@ -243,7 +243,7 @@ def test_both_solvers_see_the_same_contact_dynamics(log_kz):
     try:
         plan = fem.solver.Plan.of(bridge, GroundMotion.harmonic(0.2, t_end=0.5), fem.Options())
     except ResolutionError as err:
-        assert "MAX_ANALYSIS_STEPS" in str(err)
+        assert "MAX_ELEMENT_STEPS" in str(err)
         return
     assert plan.converged["contact_period_s"] == pytest.approx(2 * np.pi / omega_c, rel=0.10)
     per_period = fem.solver.STEPS_PER_CONTACT_PERIOD
