@@ -28,6 +28,7 @@ from bridge.contract import (ResolutionError, Solver, SolverOptions, assemble_re
 from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 
+from . import peaks
 from .horizontal import solve_horizontal
 from .members import members
 from .modes import contact_frequencies, periods
@@ -104,11 +105,51 @@ def _separations(solution) -> list[float]:
     return [ev.time for ev in solution.events if ev.kind == "separation"]
 
 
-def _agreement(a, b, dt: float) -> tuple[bool, float]:
-    """Whether two vertical solutions agree (`MODAL_TOLERANCE`), and the relative change of
-    their peak contact force [-]."""
+#: a landing whose contact lasts at least this many output steps has its peak contact force
+#: on the grid to within 0.5 % (a half-sine of 16 samples), so it is compared landing by
+#: landing; a shorter one only through the overall peak, which its sampling blurs
+RESOLVED_LANDING_STEPS = 16
+
+
+def landing_peaks(solution, t_out: np.ndarray, until: float) -> np.ndarray:
+    """The peak contact force [N] of each contact interval of a vertical solution that
+    starts before `until` [s], in order (the first interval, from rest, included); NaN for
+    an interval shorter than `RESOLVED_LANDING_STEPS` output steps."""
+    force = solution.contact_force
+    dt = float(t_out[1] - t_out[0]) if t_out.size > 1 else 0.0
+    out = []
+    for t0, t1, state in solution.intervals:
+        if state != "contact" or t0 > until:
+            continue
+        inside = (t_out >= t0) & (t_out <= t1)
+        resolved = inside.any() and t1 - t0 >= RESOLVED_LANDING_STEPS * dt
+        out.append(float(np.max(force[inside])) if resolved else float("nan"))
+    return np.array(out)
+
+
+def landing_change(a, b, t_out: np.ndarray, until: float) -> float:
+    """The largest change of a landing's peak contact force between two vertical solutions,
+    landing by landing up to `until` [s] (those the grid resolves in both), relative to the
+    larger peak of the two [-]. One landing too weak in one solution and another too
+    strong would leave the overall peak the same: each landing is compared with its own."""
+    pa, pb = landing_peaks(a, t_out, until), landing_peaks(b, t_out, until)
+    k = min(pa.size, pb.size)
+    both = np.isfinite(pa[:k]) & np.isfinite(pb[:k])
+    if not both.any():
+        return 0.0
+    pa, pb = pa[:k][both], pb[:k][both]
+    return float(np.max(np.abs(pa - pb)) / max(np.max(pb), np.max(pa)))
+
+
+def _agreement(a, b, t_out: np.ndarray) -> tuple[bool, float]:
+    """Whether two vertical solutions agree (`MODAL_TOLERANCE`): the same separations, the
+    first within one output step, and every landing's peak contact force up to their
+    agreement horizon within the tolerance (`landing_change`, also returned) [-]."""
+    dt = float(t_out[1] - t_out[0]) if t_out.size > 1 else float(t_out[0])
     sa, sb = _separations(a), _separations(b)
-    change = abs(np.max(b.contact_force) / np.max(a.contact_force) - 1.0)
+    horizon = events_horizon(a.events, b.events, dt, float(t_out[-1]))
+    change = max(abs(np.max(b.contact_force) / np.max(a.contact_force) - 1.0),
+                 landing_change(a, b, t_out, horizon))
     same = len(sa) == len(sb) and (not sa or abs(sa[0] - sb[0]) <= dt)
     return same and change <= MODAL_TOLERANCE, float(change)
 
@@ -149,14 +190,15 @@ def resolve_vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndar
             raise ResolutionError(_unresolved(bridge, change, parted))
         check = solve_vertical(bridge, motion, richer, vertical_zeta(bridge, opts), opts.switching,
                                t_out)
-        agree, change = _agreement(solution, check, dt)
+        agree, change = _agreement(solution, check, t_out)
         if agree:
             return solution, {
                 "verdict": True, "vertical_modes": n, "check_modes": richer,
                 "contact_force_change": change,
                 "reason": f"{n} modes per state resolve the landings: {richer} give the same "
                           f"{len(_separations(check))} "
-                          f"separations and a peak contact force within {100 * change:.2f} %"}
+                          f"separations and every landing's peak contact force within "
+                          f"{100 * change:.2f} %"}
         found, parted = _agreement_to_horizon(bridge, motion, opts, (n, solution),
                                               (richer, check), t_out)
         if found["agree"]:
@@ -192,7 +234,8 @@ def _agreement_to_horizon(bridge, motion: GroundMotion, opts: Options, first: tu
                           vertical_zeta(bridge, opts), opts.switching, t_out)
     predictable = events_horizon(a.events, twin.events, dt, end)
     upto = t_out <= horizon + 0.5 * dt
-    change = abs(np.max(b.contact_force[upto]) / np.max(a.contact_force[upto]) - 1.0)
+    change = max(abs(np.max(b.contact_force[upto]) / np.max(a.contact_force[upto]) - 1.0),
+                 landing_change(a, b, t_out, horizon))
     landed = any(ev.kind == "recontact" and ev.time < horizon for ev in a.events)
     agree = bool(horizon >= predictable - dt and landed and change <= MODAL_TOLERANCE)
     fields = {"agree": agree, "contact_force_change": float(change), "horizon_s": horizon,
@@ -260,6 +303,19 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     horizontal, coupling, switches, key_events = solve_horizontal(
         bridge, motion, opts.n_modes, opts.damping, dashpot, opts.shear_keys, opts.switching,
         vertical.intervals, t_out)
+    n = converged["vertical_modes"]
+
+    def evaluate(grid: np.ndarray) -> dict:
+        """The located columns on `grid`: the same solution (its modes and its switches,
+        which do not depend on the output grid) observed at other times."""
+        v = solve_vertical(bridge, motion, n, vertical_zeta(bridge, opts), opts.switching,
+                           grid)
+        h = solve_horizontal(bridge, motion, opts.n_modes, opts.damping, dashpot,
+                             opts.shear_keys, opts.switching, vertical.intervals, grid)[0]
+        return {**{k: h[k] for k in ("girder_y", "pier_top_y", "pier_base_moment",
+                                     "shear_key_force")},
+                "bearing_y": h["girder_y"] - h["pier_top_y"], "girder_z": v.girder_z,
+                "pier_top_z": v.pier_top_z, "contact_force": v.contact_force}
     columns = dict(
         girder_y=horizontal["girder_y"], pier_top_y=horizontal["pier_top_y"],
         girder_z=vertical.girder_z, pier_top_z=vertical.pier_top_z,
@@ -268,8 +324,11 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         coupling=coupling, bearing_force_y=horizontal["bearing_force_y"],
         horizontal_energy=horizontal["energy"], vertical_energy=vertical.energy,
         vertical_damping_power=vertical.damping_power)
+    located = peaks.locate(t_out, {**columns, "bearing_y": columns["girder_y"]
+                                   - columns["pier_top_y"]}, vertical.intervals, evaluate)
     return assemble_response(
         "analytic", bridge, motion, opts, dt, t_out, columns, vertical.events + key_events,
+        peaks=located,
         static_contact_force_N=vertical.static_force, bearing_dashpot_N_s_per_m=dashpot,
         contact_intervals=[(float(a), float(b), s) for a, b, s in vertical.intervals],
         horizontal_switches=switches, converged=converged,

@@ -227,6 +227,16 @@ def assemble_response(solver: str, bridge, motion, options: SolverOptions, dt: f
     order, capacities) followed by the solver's own `meta`."""
     dcr, capacities = demand_columns(bridge, columns["pier_base_moment"],
                                      columns["shear_key_force"], columns["contact_force"])
+    located = meta.get("peaks")
+    if located:
+        # the demand-capacity ratios' peaks are their demands' located ones over the capacity
+        for ratio, demand, capacity in (("dcr_moment", "pier_base_moment", "moment_capacity_N_m"),
+                                        ("dcr_shear_key", "shear_key_force",
+                                         "shear_key_capacity_N")):
+            if demand in located and capacities.get(capacity):
+                located[ratio] = {"times": list(located[demand]["times"]),
+                                  "values": [abs(v) / capacities[capacity]
+                                             for v in located[demand]["values"]]}
     head = {
         "solver": solver,
         "options": {**dataclasses.asdict(options), "dt": dt},

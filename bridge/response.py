@@ -95,13 +95,46 @@ class Response:
         order."""
         return list(self.meta.get("events", []))
 
-    def peak(self, column: str) -> float:
-        """max |column| over the history (SI units of the column)."""
+    def peak(self, column: str, until: float | None = None) -> float:
+        """max |column| over the history, or over t <= `until` [s] (SI units of the column).
+
+        Where the solver located its peaks between the output samples (`meta["peaks"]`:
+        per column the times [s] and signed values of its candidate peaks, found on the
+        exact solution by the analytic solver, over every analysis step by OpenSees), the
+        peak is the largest of those and of the samples, so that it does not depend on the
+        output step; otherwise it is the largest output sample."""
         if column not in self.frame.columns or column in ("state", "coupling"):
             numeric = [c for c in self.frame.columns if c not in ("state", "coupling")]
             raise KeyError(f"Response.peak: no numeric column {column!r}; the columns are "
                            f"{', '.join(numeric)}")
-        return float(np.max(np.abs(self.frame[column].to_numpy())))
+        values = self.frame[column].to_numpy()
+        if until is not None:
+            dt = float(self.time[1] - self.time[0]) if self.time.size > 1 else 0.0
+            values = values[self.time <= until + 0.5 * dt]
+        best = float(np.max(np.abs(values))) if values.size else 0.0
+        found = self.meta.get("peaks", {}).get(column)
+        if found:
+            times, signed = np.asarray(found["times"]), np.abs(np.asarray(found["values"]))
+            if until is not None:
+                signed = signed[times <= until]
+            best = max(best, float(np.max(signed))) if signed.size else best
+        return best
+
+    def maximum(self, column: str, since: float | None = None) -> float:
+        """The largest signed value of `column` (a compression-positive contact force's
+        peak) over t >= `since` [s] (all of it if None), located peaks included as in
+        `peak`."""
+        values = self.frame[column].to_numpy()
+        times = self.time
+        if since is not None:
+            values = values[times >= since]
+        best = float(np.max(values)) if values.size else float("nan")
+        found = self.meta.get("peaks", {}).get(column)
+        if found:
+            t, v = np.asarray(found["times"]), np.asarray(found["values"])
+            v = v[t >= since] if since is not None else v
+            best = max(best, float(np.max(v))) if v.size else best
+        return best
 
     def beyond_capacity(self) -> dict[str, float]:
         """The peak demand-capacity ratios that reach 1 (Eq 30, 33), by column: the pier is

@@ -97,6 +97,10 @@ def cmd_case(args) -> int:
     elif any(analytic_only.values()):
         given = ", ".join(flag for flag, on in analytic_only.items() if on)
         raise ValueError(f"{given} applies to --solver analytic only, not {args.solver}")
+    if args.fe_check:
+        if args.solver != "opensees":
+            raise ValueError(f"--fe-check applies to --solver opensees only, not {args.solver}")
+        options["discretisation_check"] = True
     resp = solvers.get(args.solver).solve(bridge, motion, **options)
     print("\n".join(case_lines(resp)))
     if csv:
@@ -173,6 +177,7 @@ def case_lines(resp) -> list[str]:
                      f"DCR_V {resp.peak('dcr_shear_key'):.2f}")
     lines += [f"beyond capacity: {capacity_note(name, value)}"
               for name, value in resp.beyond_capacity().items()]
+    lines.append(f"check: {resp.meta['converged']['reason']}")
     return lines
 
 
@@ -184,7 +189,8 @@ def cmd_records(args) -> int:
                               progress=not args.quiet,
                               command="python -m compare records " + args.folder
                               + _flags_text(args), out=args.out,
-                              modal_check=not args.no_modal_check)
+                              modal_check=not args.no_modal_check,
+                              fe_check=args.fe_check)
     print(f"{len(result.table)} records; wrote {result.page}")
     for line in result.failures:
         print(f"failed: {line}", file=sys.stderr)
@@ -327,6 +333,9 @@ def _add_case(sub) -> None:
     p.add_argument("--no-modal-check", action="store_true",
                    help="skip the analytic solver's check of its vertical modes against twice "
                    "as many (the response's meta then says it was not made)")
+    p.add_argument("--fe-check", action="store_true",
+                   help="test the OpenSees run against half its step and twice its mesh "
+                   "(discretisation_check=True; --solver opensees only)")
     p.add_argument("--csv", default=None, help="write the time histories to this CSV file")
     p.set_defaults(func=cmd_case)
 
@@ -349,6 +358,9 @@ def _add_records(sub) -> None:
     p.add_argument("--no-modal-check", action="store_true",
                    help="skip the analytic solver's check of its vertical modes against twice "
                    "as many (modal_check=False)")
+    p.add_argument("--fe-check", action="store_true",
+                   help="test each OpenSees run against half its step and twice its mesh "
+                   "(discretisation_check=True, about five runs each; default: not checked)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_records)
 

@@ -28,8 +28,12 @@ def peak(u) -> float:
 
 def peak_difference_pct(reference, test) -> float:
     """100 (peak(test) / peak(reference) - 1) [%], the paper's Table 1 error with sign."""
-    ref = peak(reference)
-    return float("nan") if ref == 0.0 else 100.0 * (peak(test) / ref - 1.0)
+    return relative_pct(peak(reference), peak(test))
+
+
+def relative_pct(reference: float, test: float) -> float:
+    """100 (test / reference - 1) [%] of two peaks; NaN where the reference is 0."""
+    return float("nan") if reference == 0.0 else 100.0 * (test / reference - 1.0)
 
 
 def max_norm_error(reference, test) -> float:

@@ -183,16 +183,17 @@ def discover(folder, units: str = "g", pga: float | None = None) -> list[RecordI
     return survey(folder, units, pga).records
 
 
-def cases(bridge: Bridge, records: list[RecordInput], modal_check: bool = True
-          ) -> dict[tuple, Case]:
+def cases(bridge: Bridge, records: list[RecordInput], modal_check: bool = True,
+          fe_check: bool = False) -> dict[tuple, Case]:
     """(record name, "analytic" | "opensees" | "perturbed") -> the matched-model case, both
     solvers on one output grid; "perturbed" is the analytic one with the input scaled by
     1 + `PERTURBATION` (for the predictability horizon). `modal_check` is the analytic
-    solver's option of that name."""
+    solver's option of that name, `fe_check` OpenSees' `discretisation_check`."""
     out = {}
     analytic = OPTIONS if modal_check else {**OPTIONS, "modal_check": False}
+    opensees = {**OPTIONS, "discretisation_check": True} if fe_check else OPTIONS
     for record in records:
-        an, fe = paired(bridge, record.motion(), {"analytic": analytic, "opensees": OPTIONS})
+        an, fe = paired(bridge, record.motion(), {"analytic": analytic, "opensees": opensees})
         out[(record.name, "analytic")], out[(record.name, "opensees")] = an, fe
         out[(record.name, "perturbed")] = perturbed(an, PERTURBATION)
     return out
@@ -211,7 +212,7 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
     gated), and, with `twin` (the analytic run of the perturbed input), the predictability
     horizon. Lengths in mm, forces in MN, times in s."""
     dt = float(an.meta["options"]["dt"])
-    horizon, window, whole = metrics.agreed_window(an, fe, dt)
+    horizon, _, whole = metrics.agreed_window(an, fe, dt)
     predictable = (metrics.agreement_horizon(an, twin, tolerance=dt) if twin is not None
                    else float("nan"))
     out = {"record": name, "duration_s": float(min(an.time[-1], fe.time[-1])), "dt_s": dt,
@@ -219,12 +220,13 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
            "predictability_s": predictable,
            "at_predictability": bool(horizon >= predictable - dt)}
     within = True
+    until = None if whole else horizon
     for column, label in QUANTITIES.items():
-        a = an.frame[column].to_numpy()[window]
-        f = fe.frame[column].to_numpy()[window]
-        diff = metrics.peak_difference_pct(a, f)
-        out[f"{column}_analytic_mm"] = 1e3 * metrics.peak(a)
-        out[f"{column}_opensees_mm"] = 1e3 * metrics.peak(f)
+        # each solver's located peaks (between samples), up to the horizon
+        a, f = an.peak(column, until), fe.peak(column, until)
+        diff = metrics.relative_pct(a, f)
+        out[f"{column}_analytic_mm"] = 1e3 * a
+        out[f"{column}_opensees_mm"] = 1e3 * f
         out[f"{column}_difference_pct"] = diff
         within &= bool(abs(diff) <= tolerance_pct[column])
     t1a, t1f = an.first_event("separation"), fe.first_event("separation")
@@ -238,6 +240,9 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
         "analytic_vertical_modes": an.meta["converged"].get("vertical_modes",
                                                             an.meta["options"]["n_modes"]),
         "analytic_modal_check": an.meta["converged"]["reason"],
+        "analytic_verdict": checked(an),
+        "opensees_check": fe.meta["converged"]["reason"],
+        "opensees_verdict": checked(fe),
         "analytic_n_modes": an.meta["options"]["n_modes"],
         **{f"{key}_{solver}": value for solver, resp in (("analytic", an), ("opensees", fe))
            for key, value in beyond(resp, horizon).items()},
@@ -248,6 +253,13 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
         "first_separation_within_step": metrics.same_time(t1a, t1f, dt),
     })
     return out
+
+
+def checked(resp: Response) -> str:
+    """A solver's own verdict in a word: "passed", "failed", or "not checked" where it
+    made no comparison (`meta["converged"]["verdict"]` None)."""
+    verdict = resp.meta["converged"]["verdict"]
+    return "not checked" if verdict is None else ("passed" if verdict else "failed")
 
 
 def beyond(resp: Response, horizon: float) -> dict[str, float]:
@@ -267,7 +279,7 @@ def beyond(resp: Response, horizon: float) -> dict[str, float]:
     return {"rate_per_s": len(separations) / span,
             "open_fraction": float(np.mean(frame.state.to_numpy() == "separated")),
             "peak_lift_mm": 1e3 * float(max(np.max(gap) - rest, 0.0)),
-            "peak_contact_MN": 1e-6 * float(frame.contact_force.max())}
+            "peak_contact_MN": 1e-6 * resp.maximum("contact_force", since=horizon)}
 
 
 def table(records: list[RecordInput], done: dict[tuple, Response]) -> pd.DataFrame:

@@ -49,7 +49,7 @@ def default_folder(folder: Path, bridge: Bridge) -> Path:
 
 def run(folder, bridge: Bridge, units: str = "m/s2", pga: float | None = None, cache=None,
         progress: bool = True, command: str = "python -m compare records",
-        out=None, modal_check: bool = True) -> RecordsResult:
+        out=None, modal_check: bool = True, fe_check: bool = False) -> RecordsResult:
     """Run every record of `folder` (`compare.records.survey`) through both solvers on
     `bridge` and write records.md, records.csv and the overlays into `out`. A record a
     solver refuses is listed on the page with the reason and counts as a failure; every
@@ -60,7 +60,8 @@ def run(folder, bridge: Bridge, units: str = "m/s2", pga: float | None = None, c
     cases, refused = {}, []
     for record in found.records:
         try:
-            cases.update(records.cases(bridge, [record], modal_check=modal_check))
+            cases.update(records.cases(bridge, [record], modal_check=modal_check,
+                                       fe_check=fe_check))
         except ValueError as err:           # a file that cannot be read, named by its reader
             refused.append((record.name, f"cannot be read: {err}"))
     done = dict(zip(cases, run_unique(list(cases.values()), progress=progress,

@@ -732,6 +732,7 @@ RECORD_COLUMNS = {
     "first_separation_difference_s": ("t1 FE - an [s]", 6),
     "worst_start_difference_s": ("worst start FE - an [s]", 6),
     "analytic_vertical_modes": ("modes an", 0),
+    "analytic_verdict": ("modal check an", 0), "opensees_verdict": ("discr. check FE", 0),
     "dcr_moment_analytic": ("DCR_M an", 2), "dcr_moment_opensees": ("DCR_M FE", 2),
     "within_tolerance": ("peaks within tol.", 0),
 }

@@ -45,7 +45,7 @@ def table(results: dict) -> pd.DataFrame:
             "first_separation_s": full.first_event("separation"),
             "min_linear_contact_force_MN": linear.frame.contact_force.min() / 1e6,
             "static_contact_force_MN": n0 / 1e6,
-            "max_contact_force_MN": full.frame.contact_force.max() / 1e6,
+            "max_contact_force_MN": full.maximum("contact_force") / 1e6,
             "girder_peak_mm": 1e3 * full.peak("girder_y"),
             "girder_peak_no_vertical_mm": 1e3 * results[("horizontal", T)].peak("girder_y"),
             "bearing_peak_mm": 1e3 * full.peak("bearing_y"),

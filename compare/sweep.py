@@ -137,7 +137,7 @@ def summarize(resp: Response) -> dict[str, float]:
         "pier_top_y_m": resp.peak("pier_top_y"),
         "girder_y_m": resp.peak("girder_y"),
         "bearing_y_m": resp.peak("bearing_y"),
-        "max_contact_force_N": float(frame.contact_force.max()),
+        "max_contact_force_N": resp.maximum("contact_force"),
         "min_contact_force_N": float(frame.contact_force.min()),
         "pier_base_moment_N_m": resp.peak("pier_base_moment"),
         "shear_key_force_N": resp.peak("shear_key_force"),
@@ -151,7 +151,14 @@ def summarize(resp: Response) -> dict[str, float]:
         "first_release_s": releases[0] if releases else float("nan"),
         # the pier and key are elastic in every solver: a DCR past 1 is flagged, not cut
         "beyond_capacity": bool(resp.beyond_capacity()),
+        # the solver's own check: 1 passed, 0 failed, NaN where it made no comparison
+        "converged": _verdict_number(resp.meta.get("converged", {}).get("verdict")),
     }
+
+
+def _verdict_number(verdict) -> float:
+    """A solver's verdict as a number a cached row keeps: 1.0, 0.0, or NaN for None."""
+    return float("nan") if verdict is None else float(bool(verdict))
 
 
 def _run_chunk(cases: list[Case]) -> list[dict[str, float] | str]:
@@ -175,7 +182,7 @@ SUMMARY_KEYS = ("pier_top_y_m", "girder_y_m", "bearing_y_m", "max_contact_force_
                 "min_contact_force_N", "pier_base_moment_N_m", "shear_key_force_N",
                 "dcr_moment", "dcr_moment_axial", "dcr_shear_key", "separations",
                 "first_separation_s", "collisions", "first_impact_s", "first_release_s",
-                "beyond_capacity")
+                "beyond_capacity", "converged")
 
 
 def read_cached(path: Path) -> dict | None:

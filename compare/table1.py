@@ -130,14 +130,17 @@ def rows(study: Study, period: float, an: Response, fe: Response,
     solvers' numerical error into the verdict."""
     dt = float(an.meta["options"]["dt"])
     t1_an, t1_fe = an.first_event("separation"), fe.first_event("separation")
-    horizon, upto, whole = metrics.agreed_window(an, fe, dt)
+    horizon, _, whole = metrics.agreed_window(an, fe, dt)
     end = float(min(an.time[-1], fe.time[-1]))
     if study.window == "whole":
-        upto, whole = slice(None), True
+        whole = True
+    until = None if whole else horizon
     out = []
     for column, label in QUANTITIES.items():
         a, f = an.frame[column].to_numpy(), fe.frame[column].to_numpy()
-        diff = metrics.peak_difference_pct(a[upto], f[upto])
+        # the peaks each solver located (between samples), up to the window's end
+        peak_an, peak_fe = an.peak(column, until), fe.peak(column, until)
+        diff = metrics.relative_pct(peak_an, peak_fe)
         m, p, c = metrics.sprague_geers(a, f)
         level = min(study.tolerance_pct[column], acceptable_pct)
         published = paper.TABLE1.get(period) if column == "pier_top_y" else None
@@ -145,8 +148,8 @@ def rows(study: Study, period: float, an: Response, fe: Response,
             "study": study.name,
             "period_s": period,
             "quantity": label,
-            "analytic_mm": 1e3 * metrics.peak(a[upto]),
-            "opensees_mm": 1e3 * metrics.peak(f[upto]),
+            "analytic_mm": 1e3 * peak_an,
+            "opensees_mm": 1e3 * peak_fe,
             "horizon_s": horizon,
             "window": study.window,
             "compared_to_s": end if whole else horizon,

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import openseespy.opensees as ops
 
-from bridge import contract
+from bridge import contract, peaks
 from bridge.contract import check_problem
 
 from . import eigen, model as model_module, solver, stepping
@@ -140,6 +140,10 @@ def export_script(bridge, motion, path, **options) -> Path:
         inspect.getsource(stepping.first_crossing), "",
         inspect.getsource(stepping.Stepper), "",
         f"COLUMNS = {stepping.COLUMNS!r}", "",
+        f"STEPPED = {stepping.STEPPED!r}", "",
+        f"CANDIDATE_MARGIN, FLAT = {peaks.CANDIDATE_MARGIN!r}, {peaks.FLAT!r}", "",
+        inspect.getsource(peaks.record_setting), "",
+        inspect.getsource(peaks.candidate_peaks), "",
         inspect.getsource(stepping.run_transient), "",
         "# ---- the model, gravity and ground motion, as issued by fem.solve ----",
         model_ns, bridge_ns, "",

@@ -380,10 +380,11 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     damping_info = stepper.apply_modal_damping()
     ground_series(motion, plan.series_grid, loads)
     cols = run_transient(stepper, plan.t_out, plan.substeps, static_z)
+    located = cols.pop("peaks")
     ops.wipe()
     response = assemble_response(
         "opensees", bridge, motion, opts, plan.dt, plan.t_out, cols, stepper.events,
-        bearing_dashpot_N_s_per_m=plan.dashpot,
+        bearing_dashpot_N_s_per_m=plan.dashpot, peaks=located,
         static_contact_force_N=float(cols["contact_force"][0]),
         stepping={**stepper.summary(), "substeps": plan.substeps,
                   "analysis_step_s": plan.dt / plan.substeps,

@@ -26,6 +26,7 @@ import numpy as np
 import openseespy.opensees as ops
 
 from bridge.contract import Event
+from bridge.peaks import candidate_peaks
 
 from .eigen import damped_modes
 from .model import P_KEY_E, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, Model
@@ -290,6 +291,11 @@ COLUMNS = ("girder_y", "pier_top_y", "girder_z", "pier_top_z", "contact_force",
            "pier_base_moment", "bearing_force_y", "shear_key_force")
 
 
+#: the columns sampled at every analysis step for the located peaks (bearing_y derived)
+STEPPED = ("girder_y", "pier_top_y", "girder_z", "pier_top_z", "contact_force",
+           "pier_base_moment", "shear_key_force")
+
+
 def run_transient(stepper: Stepper, t_out, substeps: int, static_z) -> dict:
     """Step the domain over the output grid `t_out` [s] (uniform but for a shorter last
     step) with `substeps` steps per output step; returns the recorded columns (SI), "state" and "coupling"."""
@@ -312,7 +318,32 @@ def run_transient(stepper: Stepper, t_out, substeps: int, static_z) -> dict:
         state[i] = stepper.vertical
         coupling[i] = "coupled" if stepper.coupled else "decoupled"
 
+    # every analysis step's values of the peak columns, so that a peak between two output
+    # samples (a landing's short impact) is reported as the step saw it
+    steps = {k: [] for k in STEPPED}
+    step_times: list[float] = []
+
+    switched = model.bearing_kind != "friction"
+    keys = bool(model.shear_keys)
+
+    def sample(t: float) -> None:
+        step_times.append(t)
+        girder, pier = ops.nodeDisp(model.girder_mid), ops.nodeDisp(model.pier_top)
+        steps["girder_y"].append(girder[1])
+        steps["pier_top_y"].append(pier[1])
+        steps["girder_z"].append(girder[2] - static_z[0])
+        steps["pier_top_z"].append(pier[2] - static_z[1])
+        # the switched bearing's spring force from the nodes (its element's own response
+        # costs as much as the rest of the sample): K_z times its compression, in contact
+        steps["contact_force"].append(
+            (stepper.bridge.bearing_kz * (pier[2] - girder[2]) if stepper.vertical == "contact"
+             else 0.0)
+            if switched else stepper.contact_force())
+        steps["pier_base_moment"].append(ops.eleResponse(model.base_element, "force")[3])
+        steps["shear_key_force"].append(stepper.key_force() if keys else 0.0)
+
     record(0)
+    sample(float(t_out[0]))
     h = (t_out[1] - t_out[0]) / substeps if n > 1 else 0.0
     for i in range(1, n):
         span = t_out[i] - t_out[i - 1]
@@ -321,6 +352,11 @@ def run_transient(stepper: Stepper, t_out, substeps: int, static_z) -> dict:
         step = h if abs(span - h * substeps) <= 1e-9 * span else span / substeps
         for k in range(substeps):
             stepper.advance(t_out[i - 1] + k * step, step)
+            sample(float(t_out[i - 1] + (k + 1) * step))
         record(i)
+    times = np.array(step_times)
+    values = {k: np.array(v) for k, v in steps.items()}
+    values["bearing_y"] = values["girder_y"] - values["pier_top_y"]
+    peaks = {k: candidate_peaks(times, v) for k, v in values.items()}
     return {**cols, "state": np.array(state, dtype=object),
-            "coupling": np.array(coupling, dtype=object)}
+            "coupling": np.array(coupling, dtype=object), "peaks": peaks}

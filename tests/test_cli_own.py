@@ -23,7 +23,7 @@ def test_case_with_a_record_prints_the_python_apis_numbers(capsys, tmp_path):
     assert printed[:-1] == case_lines(resp)
     assert "separations: " in printed[4] and int(printed[4].split()[1].rstrip(",")) > 0
     frame = pd.read_csv(out, index_col=0)
-    assert frame.girder_y.abs().max() == pytest.approx(resp.peak("girder_y"), rel=1e-12)
+    assert frame.girder_y.abs().max() == pytest.approx(resp.frame.girder_y.abs().max(), rel=1e-12)
 
 
 def test_case_with_a_table_and_a_bridge_file(capsys, tmp_path):

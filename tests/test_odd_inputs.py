@@ -264,3 +264,33 @@ def test_a_table_whose_times_fall_names_the_line(tmp_path):
     path.write_text("t,h\n0.02,0\n0.01,1\n0.0,0\n")
     with pytest.raises(RecordError, match=r"t\.csv: line 3: time 0\.01 s does not increase"):
         GroundMotion.from_table(path)
+
+
+# ---- peaks found, not sampled ---------------------------------------------------------
+def test_an_analytic_peak_does_not_depend_on_the_output_step():
+    """A stiff bearing's landing lasts less than a 1 ms output step: the largest sample
+    misses most of its force, the located peak does not."""
+    stiff, motion = B.replace(bearing_kz=2e11), GroundMotion.harmonic(0.2, t_end=1.0)
+    coarse = analytic.solve(stiff, motion, dt=1e-3)
+    fine = analytic.solve(stiff, motion, dt=2.5e-4)
+    for column in ("contact_force", "girder_y", "bearing_y", "pier_base_moment"):
+        assert coarse.peak(column) == pytest.approx(fine.peak(column), rel=1e-4), column
+        assert coarse.peak(column) >= coarse.frame[column].abs().max()
+    assert coarse.frame.contact_force.max() < 0.95 * coarse.peak("contact_force")
+
+
+def test_an_opensees_peak_is_the_largest_over_its_analysis_steps():
+    motion = GroundMotion.harmonic(0.2, t_end=0.8)
+    coarse, fine = fem.solve(B, motion, dt=1e-3), fem.solve(B, motion, dt=5e-4)
+    for column in ("contact_force", "girder_y", "bearing_y"):
+        assert coarse.peak(column) == pytest.approx(fine.peak(column), rel=1e-6), column
+        assert coarse.peak(column) >= coarse.frame[column].abs().max()
+
+
+def test_a_peak_up_to_a_time_takes_the_located_peaks_before_it():
+    resp = analytic.solve(B, GroundMotion.harmonic(0.4, vh=0.0, t_end=0.5), switching="none")
+    found = resp.meta["peaks"]["girder_y"]
+    assert found["times"] and all(abs(v) <= resp.peak("girder_y") for v in found["values"])
+    half = resp.peak("girder_y", until=0.25)
+    assert half <= resp.peak("girder_y")
+    assert half >= resp.frame.girder_y[resp.time <= 0.25].abs().max()

@@ -248,3 +248,45 @@ def test_both_solvers_see_the_same_contact_dynamics(log_kz):
     assert plan.converged["contact_period_s"] == pytest.approx(2 * np.pi / omega_c, rel=0.10)
     per_period = fem.solver.STEPS_PER_CONTACT_PERIOD
     assert plan.dt / plan.substeps <= plan.converged["contact_period_s"] / per_period * (1 + 1e-9)
+
+
+# ---- verdicts: every disagreement is flagged or explained -----------------------------
+#: the bridges users bring: spans 25-55 m, piers 5-16 m, cap mass x0.5-2, K_z 3e8-3e10 N/m
+#: (log-uniform), K_h x0.5-2, each shaken at its own first vertical period
+USERS = st.builds(
+    lambda span, height, cap, log_kz, kh: BASE.replace(
+        span=span, pier_height=height, cap_mass=cap * BASE.cap_mass, bearing_kz=10.0**log_kz,
+        bearing_kh=kh * BASE.bearing_kh),
+    span=st.floats(25.0, 55.0), height=st.floats(5.0, 16.0), cap=st.floats(0.5, 2.0),
+    log_kz=st.floats(math.log10(3e8), math.log10(3e10)), kh=st.floats(0.5, 2.0))
+#: the largest peak difference [%] that needs no explanation, per quantity: Table 1's matched
+#: tolerances, and the girder's for the contact force
+AGREED_PCT = {"pier_top_y": 2.0, "girder_y": 5.0, "bearing_y": 5.0, "contact_force": 5.0}
+
+
+@settings(max_examples=min(12, max(1, EXAMPLES // 20)), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(USERS)
+@example(BASE.replace(span=35.0, pier_height=12.0, bearing_kz=2e10))
+def test_every_disagreement_is_flagged_by_a_verdict_or_explained_by_a_horizon(bridge):
+    """Both solvers on a bridge users bring (OpenSees with its discretisation check): a peak
+    that differs by more than the gate up to the agreement horizon must come with a verdict
+    that is not True (a solver not settled), and one that differs over the whole history
+    with such a verdict or a horizon short of the end (the bounce sequences part: chaos).
+    The pinned example is one where both once said "converged" and the contact forces
+    differed by 5 %: the analytic check now refines it, OpenSees' check flags itself."""
+    import fem
+    from compare import metrics
+    period = float(analytic.periods(bridge, "vertical", "contact", 1)[0])
+    motion = GroundMotion.harmonic(period, vh=0.65, t_end=1.5)
+    an = analytic.solve(bridge, motion)
+    dt = an.meta["options"]["dt"]
+    fe = fem.solve(bridge, motion, dt=dt, discretisation_check=True)
+    horizon, upto, whole = metrics.agreed_window(an, fe, dt)
+    flagged = an.meta["converged"]["verdict"] is False or fe.meta["converged"]["verdict"] is False
+    for column, tolerance in AGREED_PCT.items():
+        a, f = an.frame[column].to_numpy(), fe.frame[column].to_numpy()
+        before = metrics.peak_difference_pct(a[upto], f[upto])
+        overall = metrics.peak_difference_pct(a, f)
+        assert abs(before) <= tolerance or flagged, (column, before, fe.meta["converged"])
+        assert abs(overall) <= tolerance or flagged or not whole, (column, overall, horizon)

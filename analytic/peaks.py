@@ -1,0 +1,109 @@
+"""Peaks located between the output samples, so that no peak depends on the output step.
+
+The solver has the exact solution between switches, so a peak need not be the largest
+output sample: a landing's contact-force peak on a stiff bearing lasts a fraction of a
+millisecond, and a displacement peak falls between two samples. Each candidate peak is
+located on the exact solution evaluated on a grid refined around it (`refined_grid`): the
+samples around every record-setting local maximum of |u| (the only ones that can be the
+largest up to some time), and every contact interval too short for the output grid to see
+its impact. The located value is the largest on the refined grid, polished by the vertex
+of the parabola through it and its neighbours (the root of the rate, to O(h^3) on a grid
+of step h = dt / `REFINE`).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from bridge.peaks import record_setting
+
+#: the columns whose peaks are located [SI units of each]
+LOCATED = ("girder_y", "pier_top_y", "bearing_y", "girder_z", "pier_top_z", "contact_force",
+           "pier_base_moment", "shear_key_force")
+#: refined points per output step around a candidate peak
+REFINE = 8
+#: a contact interval shorter than this many output steps gets a refined grid of its own:
+#: its impact can fall between two samples
+SHORT_CONTACT_STEPS = 8
+#: the displacement columns, whose scale is shared: one that stays a round-off fraction of
+#: the largest displacement is at rest, and its wiggles are no peaks
+DISPLACEMENTS = ("girder_y", "pier_top_y", "bearing_y", "girder_z", "pier_top_z")
+#: that fraction [-]
+AT_REST = 1e-9
+
+
+def windows(t_out: np.ndarray, columns: dict, intervals) -> dict[str, list]:
+    """Per located column, the time windows [s] (t0, t1) that may hold a peak."""
+    n = t_out.size
+    scale = max(float(np.max(np.abs(columns[c]))) for c in DISPLACEMENTS)
+    out = {}
+    for name in LOCATED:
+        u = columns[name]
+        if name in DISPLACEMENTS and np.max(np.abs(u)) <= AT_REST * scale:
+            out[name] = []
+            continue
+        out[name] = [(t_out[max(k - 1, 0)], t_out[min(k + 1, n - 1)])
+                     for k in record_setting(u)]
+    dt = float(t_out[1] - t_out[0]) if n > 1 else 0.0
+    short = [(float(a), float(b)) for a, b, state in intervals
+             if state == "contact" and 0.0 < b - a < SHORT_CONTACT_STEPS * dt]
+    out["contact_force"] = out["contact_force"] + short
+    return out
+
+
+def refined_grid(t_out: np.ndarray, spans: dict) -> np.ndarray:
+    """The output grid with `REFINE` points per output step inside every window."""
+    dt = float(t_out[1] - t_out[0]) if t_out.size > 1 else 1.0
+    extra = [np.linspace(a, b, max(int(np.ceil((b - a) / dt * REFINE)), 2) + 1)
+             for found in spans.values() for a, b in found]
+    grid = np.concatenate([t_out, *extra]) if extra else t_out
+    return np.unique(grid[(grid >= t_out[0]) & (grid <= t_out[-1])])
+
+
+def located(grid: np.ndarray, values: np.ndarray, spans: list) -> dict[str, list]:
+    """The located peak of each window: its time [s] and signed value (the extreme of |u|
+    on the refined `grid`, at the vertex of the parabola through it and its neighbours
+    where that lies between them)."""
+    times, peaks = [], []
+    for a, b in spans:
+        lo, hi = np.searchsorted(grid, a, "left"), np.searchsorted(grid, b, "right")
+        if hi <= lo:
+            continue
+        k = int(lo + np.argmax(np.abs(values[lo:hi])))
+        t, v = float(grid[k]), float(values[k])
+        if 0 < k < grid.size - 1:
+            t, v = _vertex(grid[k - 1:k + 2], values[k - 1:k + 2], t, v)
+        times.append(t)
+        peaks.append(v)
+    return {"times": times, "values": peaks}
+
+
+def _vertex(t: np.ndarray, u: np.ndarray, t_best: float, u_best: float) -> tuple[float, float]:
+    """The extreme of the parabola through three points (Newton's divided differences),
+    where it lies between the outer two and exceeds the middle one in magnitude; the
+    middle point otherwise (a kink: a switch, or the contact force leaving zero)."""
+    (t0, t1, t2), (u0, u1, u2) = (float(x) for x in t), (float(x) for x in u)
+    if not t0 < t1 < t2:
+        return t_best, u_best
+    d01, d12 = (u1 - u0) / (t1 - t0), (u2 - u1) / (t2 - t1)
+    c2 = (d12 - d01) / (t2 - t0)
+    if c2 == 0.0:
+        return t_best, u_best
+    # u(t) = u1 + c1 (t - t1) + c2 (t - t1)^2 with c1 the slope at t1
+    c1 = d01 + c2 * (t1 - t0)
+    s = -c1 / (2.0 * c2)
+    if not t0 - t1 < s < t2 - t1:
+        return t_best, u_best
+    value = u1 - c1 * c1 / (4.0 * c2)
+    if abs(value) < abs(u_best) or value * u_best < 0.0:
+        return t_best, u_best
+    return t1 + s, value
+
+
+def locate(t_out: np.ndarray, columns: dict, intervals, evaluate) -> dict[str, dict]:
+    """The located peaks of every `LOCATED` column: windows from the samples `columns` on
+    `t_out`, the exact solution on the refined grid from evaluate(grid) -> the same columns
+    on `grid`, and each window's peak (`located`)."""
+    spans = windows(t_out, columns, intervals)
+    grid = refined_grid(t_out, spans)
+    fine = evaluate(grid)
+    return {name: located(grid, fine[name], spans[name]) for name in LOCATED}
