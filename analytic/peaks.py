@@ -51,11 +51,12 @@ def windows(t_out: np.ndarray, columns: dict, intervals) -> dict[str, list]:
 
 
 def refined_grid(t_out: np.ndarray, spans: dict) -> np.ndarray:
-    """The output grid with `REFINE` points per output step inside every window."""
+    """`REFINE` points per output step inside every window, and the grid's two ends (the
+    solution runs from the first time to the last; only these times are observed)."""
     dt = float(t_out[1] - t_out[0]) if t_out.size > 1 else 1.0
     extra = [np.linspace(a, b, max(int(np.ceil((b - a) / dt * REFINE)), 2) + 1)
              for found in spans.values() for a, b in found]
-    grid = np.concatenate([t_out, *extra]) if extra else t_out
+    grid = np.concatenate([t_out[[0, -1]], *extra])
     return np.unique(grid[(grid >= t_out[0]) & (grid <= t_out[-1])])
 
 

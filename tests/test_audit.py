@@ -245,3 +245,17 @@ def test_a_base_on_the_command_line_is_used_and_named_and_alternatives_can_be_of
 def test_a_search_budget_is_checked():
     with pytest.raises(ValueError, match=r"Budget\.rounds must be an integer >= 1"):
         audit.Budget(rounds=0)
+
+
+def test_a_fit_whose_starts_disagree_searches_again_and_says_its_budget_was_spent():
+    """One period cannot pin down a pier height and a cap mass (a line of optima): the
+    starts end apart, the search runs its second round of starts, and the result says it
+    did not agree instead of naming one of them as the answer."""
+    target = paper.Target("h period", 0.35, "period", ("horizontal", "contact"))
+    evaluator = audit.Evaluator(Bridge.baseline(), lambda items: sweep.run(
+        items, cache=None, progress=False, failures="keep").to_dict(orient="records"))
+    result = audit.fit(evaluator, (target,), {k: audit.BOUNDS[k]
+                                              for k in ("pier_height", "cap_mass")},
+                       audit.Budget(starts=2, popsize=4, maxiter=3, rounds=2))
+    assert result.rounds == 2 and len(result.starts) == 4
+    assert not result.agreed and result.basin == 1

@@ -52,6 +52,10 @@ def test_a_bearing_too_stiff_for_any_refinement_is_refused():
     with pytest.raises(ResolutionError, match=r"MAX_ELEMENT_STEPS"):
         fem.solver.Plan.of(B.replace(bearing_kz=1e15), GroundMotion.harmonic(0.2),
                            fem.Options())
+    # a second of motion is refused before the first step, naming what set the step
+    with pytest.raises(ResolutionError, match=r"1\.65e-06 s \(set by the landings.*"
+                                              r"K_z = 1e\+15 N/m\).*MAX_ELEMENT_STEPS"):
+        fem.solve(B.replace(bearing_kz=1e15), GroundMotion.harmonic(0.2, t_end=1.0))
 
 
 def test_opensees_refines_its_step_to_the_contact_period():

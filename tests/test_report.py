@@ -168,3 +168,14 @@ def test_budget_rows_compare_whole_histories_and_matched_rows_their_horizon():
     # up to the horizon (the first separation) the switched girder has not lifted yet
     assert bearing["horizon"]["compared_to_s"] == switched.first_event("separation")
     assert bearing["horizon"]["analytic_mm"] < 0.5 * bearing["whole"]["analytic_mm"]
+
+
+def test_a_row_compared_over_part_of_its_history_says_how_much():
+    from compare.report import shown
+    rows = pd.DataFrame([{"verdict": "exact", "whole_history": False, "window": "horizon",
+                          "compared_to_s": 0.55, "compared_fraction": 0.55 / 3.0},
+                         {"verdict": "acceptable", "whole_history": True, "window": "whole",
+                          "compared_to_s": 3.0, "compared_fraction": 1.0}])
+    out = shown(rows)
+    assert list(out.verdict_shown) == ["exact, over 18 % of the history", "acceptable"]
+    assert list(out.compared_over) == ["0-0.550 s (18 %)", "whole history (budget rule)"]
