@@ -443,10 +443,23 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _what_is_kept(args) -> str:
+    """What an interrupted command keeps: each case is cached as it finishes, where the
+    command caches at all."""
+    if not hasattr(args, "no_cache"):
+        return ""
+    if args.no_cache:
+        return " (--no-cache: a rerun computes every case again)"
+    return ": the cases that finished are in the cache, and a rerun computes only the rest"
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
+    except KeyboardInterrupt:
+        print(f"interrupted{_what_is_kept(args)}", file=sys.stderr)
+        return 130
     except BrokenPipeError:
         # the reader went away (`... | head`): what it wanted it has; say nothing more, and
         # point stdout at nothing so that the interpreter's last flush cannot fail again

@@ -301,7 +301,7 @@ def conclusion(gated: pd.DataFrame, budget: pd.DataFrame, responses: dict) -> li
         failed = gates.row_failures(df)
         lines.append(
             f"- **{name}**: {_verdict_counts(df)}; "
-            f"{'every row passes the gate' if not failed else f'{len(failed)} failed checks'}; "
+            f"{'every row passes the gate' if not failed else _failed_checks(len(failed))}; "
             f"largest peak difference {worst['difference_pct']:+.2f} % ({worst['quantity']}, "
             f"T = {worst['period_s']:g} s); largest first-separation difference "
             f"{np.nanmax(np.abs(df['first_separation_difference_s'].to_numpy()), initial=0.0):.2e} s.")
@@ -316,6 +316,10 @@ def conclusion(gated: pd.DataFrame, budget: pd.DataFrame, responses: dict) -> li
     if not budget.empty:
         lines += budget_conclusion(budget, responses)
     return lines
+
+
+def _failed_checks(n: int) -> str:
+    return f"{n} failed check{'s' if n != 1 else ''}"
 
 
 def _verdict_counts(df: pd.DataFrame) -> str:

@@ -294,3 +294,18 @@ def test_a_peak_up_to_a_time_takes_the_located_peaks_before_it():
     half = resp.peak("girder_y", until=0.25)
     assert half <= resp.peak("girder_y")
     assert half >= resp.frame.girder_y[resp.time <= 0.25].abs().max()
+
+
+def test_an_interrupted_command_says_what_it_kept():
+    import signal
+    import time
+    run = subprocess.Popen([sys.executable, "-m", "compare", "records", str(DATA),
+                            "--no-cache", "--quiet", "--out", "/tmp/interrupted-records"],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                           cwd=DATA.parent.parent, start_new_session=True)
+    time.sleep(6)
+    os.killpg(run.pid, signal.SIGINT)           # as a terminal's Ctrl-C: the whole group
+    _, err = run.communicate(timeout=60)
+    assert run.returncode == 130
+    assert "interrupted (--no-cache: a rerun computes every case again)" in err.decode()
+    assert "Traceback" not in err.decode()
