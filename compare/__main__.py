@@ -65,12 +65,23 @@ def cmd_verify(args) -> int:
     result = verify.run(bridge, plan, progress=not args.quiet, exact_pct=args.exact,
                         acceptable_pct=args.acceptable, cache=_response_cache(args),
                         command=command, out=Path(args.out) if args.out else None)
-    print(f"wrote {Path(args.out or verify.output_folder(plan)) / 'table1.md'}")
-    if not result.passed:
-        for line in result.failures:
-            print(f"failed: {line}", file=sys.stderr)
-        return 1
-    return 0
+    page = Path(args.out or verify.output_folder(plan)) / "table1.md"
+    for line in result.failures:
+        print(f"failed: {line}", file=sys.stderr)
+    print(summary_line(result, page))
+    return 0 if result.passed else 1
+
+
+def summary_line(result, page) -> str:
+    """The one line a verify run ends with: the verdict, how many gated rows passed, and
+    where the page is."""
+    from . import gates
+    rows = result.gated
+    failed_rows = {line.split(":")[0] for line in gates.row_failures(rows)}
+    keys = "" if result.keys.empty else (
+        f", shear keys {'matched' if not gates.key_failures(result.keys) else 'FAILED'}")
+    return (f"{'PASS' if result.passed else 'FAIL'}: {len(rows) - len(failed_rows)} of "
+            f"{len(rows)} gated rows pass{keys}; page {page}")
 
 
 def _response_cache(args):
@@ -428,11 +439,22 @@ def _add_runners(sub) -> None:
     p.set_defaults(func=cmd_sweep)
 
 
+def _version() -> str:
+    """The installed project's version (pyproject.toml)."""
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return version("bridge-switching-workbench")
+    except PackageNotFoundError:
+        return "(not installed)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The command line: verify, case, records, study, figures, sweep, audit."""
     parser = argparse.ArgumentParser(
         prog="python -m compare",
         description="Verification workbench: the state-switching analytic bridge model vs OpenSees.")
+    parser.add_argument("--version", action="version",
+                        version=f"%(prog)s {_version()}")
     _bridge_flags(parser, None)
     sub = parser.add_subparsers(dest="command", required=True)
     _add_verify(sub)

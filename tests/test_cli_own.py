@@ -92,6 +92,8 @@ def test_verify_bridge_writes_its_page_and_passes(tmp_path, capsys):
     assert page.startswith("# Bridge `second`")
     assert "The paper's Table 1 beside ours" not in page and "Error budget" not in page
     assert "example: a taller pier" in page                 # the sources of the file's values
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    assert last == f"PASS: 3 of 3 gated rows pass; page {out / 'table1.md'}"
 
 
 def test_sweep_and_study_take_a_bridge_file(tmp_path):
@@ -162,3 +164,12 @@ def test_a_bad_verify_table_is_refused_with_the_file_named(table, words):
     with pytest.raises(ValueError, match=r"^b\.toml: \[verify\]: .*") as err:
         VerifyPlan.for_bridge(Bridge.baseline(), table, where="b.toml: [verify]")
     assert words in str(err.value)
+
+
+def test_the_command_line_says_its_version(capsys):
+    from importlib.metadata import version
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0
+    assert capsys.readouterr().out.strip() == \
+        f"python -m compare {version('bridge-switching-workbench')}"
