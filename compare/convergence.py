@@ -14,7 +14,9 @@ finest run) converge: their median observed order and their largest shift at the
 step (`metrics.event_convergence`), which tells a peak limited by the sequence's
 sensitivity (instants at order 2, the peak not) from unresolved landings.
 
-Each row then says which error source dominates: the estimated numerical errors of the
+The peaks are the row's own: up to its agreement horizon where the two solvers' sequences
+part (`compare.table1.rows`), over the whole history otherwise. Each row then says which
+error source dominates: the estimated numerical errors of the
 default runs (FE step, FE mesh, analytic modes) against the observed difference between
 the solvers. When the difference is larger than all of them together, the remainder is a
 difference of the models, not of their discretisations.
@@ -62,13 +64,22 @@ def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFram
     rows = []
     for period in study.periods:
         for column, label in QUANTITIES.items():
+            row = differences.loc[(differences.period_s == period)
+                                  & (differences.quantity == label)].iloc[0]
+            # the peaks the row compares: up to its agreement horizon where the solvers'
+            # sequences part, so that the estimate is the error of the compared number
+            until = None if row.whole_history else float(row.horizon_s)
             runs = [results[(study.name, "step", h, period)] for h in STEPS_S]
-            step = [r.peak(column) for r in runs]
-            peak_time = float(runs[0].time[np.argmax(np.abs(runs[0].frame[column].to_numpy()))])
+            step = [r.peak(column, until) for r in runs]
+            window = runs[0].time <= (runs[0].time[-1] if until is None else until)
+            peak_time = float(runs[0].time[window][np.argmax(np.abs(
+                runs[0].frame[column].to_numpy()[window]))])
             event_order, event_shift, events = metrics.event_convergence(
                 *([e.time for e in r.events] for r in runs), until=peak_time)
-            mesh = [results[(study.name, "mesh", m, period)].peak(column) for m, _ in MESHES]
-            modes = [results[(study.name, "modes", n, period)].peak(column) for n in MODES]
+            mesh = [results[(study.name, "mesh", m, period)].peak(column, until)
+                    for m, _ in MESHES]
+            modes = [results[(study.name, "modes", n, period)].peak(column, until)
+                     for n in MODES]
             p_step = metrics.observed_order(*step, ratio=2.0)
             p_mesh = metrics.observed_order(*mesh, ratio=2.0)
             # the default OpenSees run is the coarsest step and the middle mesh
@@ -76,8 +87,6 @@ def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFram
             err_step = discretisation_error(step, p_step, kind_step, default=2)
             err_mesh = discretisation_error(mesh, p_mesh, kind_mesh, default=1)
             err_modes = abs(modes[0] - modes[2]) / abs(modes[2])
-            row = differences.loc[(differences.period_s == period)
-                                  & (differences.quantity == label)].iloc[0]
             diff = row.difference_pct
             estimates = {"OpenSees time step": err_step, "OpenSees mesh": err_mesh,
                          "analytic modes": err_modes}
