@@ -27,7 +27,7 @@ test-all: $(STAMP)
 	$(PY) -m pytest -q -m "slow or not slow"
 
 # Property tests with fresh random examples: 500 per property, 1000 for switching, fewer
-# for the OpenSees ones (about 2 minutes when all pass; shrinking takes longer).
+# for the OpenSees ones (about 8 minutes when all pass; shrinking takes longer).
 explore: $(STAMP)
 	HYPOTHESIS_PROFILE=explore $(PY) -m pytest -q tests/test_properties.py
 
