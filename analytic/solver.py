@@ -159,17 +159,18 @@ def resolve_vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndar
 
     Each landing on the bearing is an impact; its force and the bounce that follows are
     carried by the modes near the bearing's contact frequency, which a stiff bearing puts
-    beyond the retained ones (at K_z = 2e11 N/m, 5 modes give 60 separations in 1 s and a
-    peak contact force of 152 MN, 40 modes 44 and 115 MN). So the solution with n modes is
-    checked against one with 2n (unless it never lands: no separation, and the contact
-    force above `CONTACT_MARGIN` of the static one): the same separations, the first within
-    one step, and the peak contact force within `MODAL_TOLERANCE`; if they differ, n is
-    doubled, up to `MAX_MODES`, and beyond that the case is refused (`ResolutionError`). The solution
-    returned is the one with n modes that passed, so a resolved case keeps its n.
+    beyond the retained ones. So the solution with n modes is checked against one with 2n
+    (unless it never lands: no separation, and the contact force above `CONTACT_MARGIN` of
+    the static one): the same separations, the first within one step, and the overall peak
+    contact force and every landing's the grid resolves (`landing_change`) within
+    `MODAL_TOLERANCE`; where the whole-history counts differ, up to the two solutions'
+    agreement horizon instead (`_agreement_to_horizon`, for chaotic bounce sequences). If
+    they differ, n is doubled, up to `MAX_MODES`, and beyond that the case is refused
+    (`ResolutionError`, naming which criterion failed). The solution returned is the one
+    with n modes that passed, so a resolved case keeps its n.
     Returns (vertical solution, `meta["converged"]` verdict).
     """
     n, change = opts.n_modes, float("nan")
-    dt = float(t_out[1] - t_out[0]) if t_out.size > 1 else float(t_out[0])
     solution = solve_vertical(bridge, motion, n, vertical_zeta(bridge, opts), opts.switching,
                               t_out)
     if opts.switching == "none" or not opts.modal_check:
@@ -214,8 +215,8 @@ PERTURBATION = 1e-6
 
 def _agreement_to_horizon(bridge, motion: GroundMotion, opts: Options, first: tuple,
                           second: tuple, t_out: np.ndarray) -> tuple[dict, dict]:
-    """Whether n modes and 2n (`first`, `second`: (modes, vertical solution)) agree up to their own agreement horizon, where
-    their whole-history counts differ.
+    """Whether n modes and 2n (`first`, `second`: (modes, vertical solution)) agree up to
+    their own agreement horizon, where their whole-history counts differ.
 
     An undamped girder's bounces are a chaotic sequence: after a few seconds of a real
     record a relative change of 1e-6 in the input parts the solution from itself, so n and
