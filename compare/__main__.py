@@ -341,12 +341,7 @@ def _add_case(sub) -> None:
     p.add_argument("--shear-keys", action="store_true", help="model the shear-key collisions")
     p.add_argument("--n-modes", type=int, default=None,
                    help="analytic modes per state (default 5; --solver analytic only)")
-    p.add_argument("--no-modal-check", action="store_true",
-                   help="skip the analytic solver's check of its vertical modes against twice "
-                   "as many (the response's meta then says it was not made)")
-    p.add_argument("--fe-check", action="store_true",
-                   help="test the OpenSees run against half its step and twice its mesh "
-                   "(discretisation_check=True; --solver opensees only)")
+    _check_flags(p, "--solver analytic only", "--solver opensees only")
     p.add_argument("--csv", default=None, help="write the time histories to this CSV file")
     p.set_defaults(func=cmd_case)
 
@@ -366,14 +361,19 @@ def _add_records(sub) -> None:
     p.add_argument("--no-cache", action="store_true", help="recompute every case")
     p.add_argument("--cache", default=None, metavar="DIR",
                    help="the response cache folder (default reports/.cache/responses)")
-    p.add_argument("--no-modal-check", action="store_true",
-                   help="skip the analytic solver's check of its vertical modes against twice "
-                   "as many (modal_check=False)")
-    p.add_argument("--fe-check", action="store_true",
-                   help="test each OpenSees run against half its step and twice its mesh "
-                   "(discretisation_check=True, about five runs each; default: not checked)")
+    _check_flags(p, "every record", "every record; default: not checked")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_records)
+
+
+def _check_flags(p, analytic: str, opensees: str) -> None:
+    """--no-modal-check and --fe-check, the solvers' own checks, with where each applies."""
+    p.add_argument("--no-modal-check", action="store_true",
+                   help="skip the analytic solver's check of its vertical modes against twice "
+                   f"as many (modal_check=False; {analytic})")
+    p.add_argument("--fe-check", action="store_true",
+                   help="test OpenSees against half its step and twice its mesh "
+                   f"(discretisation_check=True, about five runs each; {opensees})")
 
 
 def _add_audit(sub) -> None:
