@@ -184,7 +184,7 @@ def read_table(path, units: str = "m/s2", columns: tuple[int, ...] | None = None
                           "line")
     bad = np.flatnonzero(np.abs(steps - steps[0]) > 1e-6 * abs(steps[0]))
     if bad.size:
-        i = int(bad[0]) + 1 if bad.size else 1
+        i = int(bad[0]) + 1
         raise RecordError(f"{path}: line {rows[i][0]}: time step {steps[i - 1]:.6g} s differs "
                           f"from the first step {steps[0]:.6g} s (non-uniform time steps)")
     _check_dt(float(steps[0]), path, rows[1][0])

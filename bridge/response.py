@@ -107,34 +107,39 @@ class Response:
             numeric = [c for c in self.frame.columns if c not in ("state", "coupling")]
             raise KeyError(f"Response.peak: no numeric column {column!r}; the columns are "
                            f"{', '.join(numeric)}")
-        values = self.frame[column].to_numpy()
-        if until is not None:
-            dt = float(self.time[1] - self.time[0]) if self.time.size > 1 else 0.0
-            values = values[self.time <= until + 0.5 * dt]
-        best = float(np.max(np.abs(values))) if values.size else 0.0
-        found = self.meta.get("peaks", {}).get(column)
-        if found:
-            times, signed = np.asarray(found["times"]), np.abs(np.asarray(found["values"]))
-            if until is not None:
-                signed = signed[times <= until]
-            best = max(best, float(np.max(signed))) if signed.size else best
-        return best
+        samples, located = self._values(column, until=until)
+        return float(max(np.max(np.abs(samples), initial=0.0),
+                         np.max(np.abs(located), initial=0.0)))
 
     def maximum(self, column: str, since: float | None = None) -> float:
         """The largest signed value of `column` (a compression-positive contact force's
         peak) over t >= `since` [s] (all of it if None), located peaks included as in
         `peak`."""
-        values = self.frame[column].to_numpy()
-        times = self.time
+        samples, located = self._values(column, since=since)
+        if not (samples.size or located.size):
+            return float("nan")
+        return float(max(np.max(samples, initial=-np.inf), np.max(located, initial=-np.inf)))
+
+    def _values(self, column: str, since: float | None = None, until: float | None = None
+                ) -> tuple[np.ndarray, np.ndarray]:
+        """The output samples of `column` and the solver's located peak values
+        (`meta["peaks"]`, none if it gave none) on since <= t <= until [s] (the samples
+        up to half an output step past `until`, so that the one at `until` counts)."""
+        t, values = self.time, self.frame[column].to_numpy()
+        dt = float(t[1] - t[0]) if t.size > 1 else 0.0
+        keep = np.ones(t.size, dtype=bool)
         if since is not None:
-            values = values[times >= since]
-        best = float(np.max(values)) if values.size else float("nan")
-        found = self.meta.get("peaks", {}).get(column)
-        if found:
-            t, v = np.asarray(found["times"]), np.asarray(found["values"])
-            v = v[t >= since] if since is not None else v
-            best = max(best, float(np.max(v))) if v.size else best
-        return best
+            keep &= t >= since
+        if until is not None:
+            keep &= t <= until + 0.5 * dt
+        found = self.meta.get("peaks", {}).get(column) or {"times": [], "values": []}
+        times, peaks = np.asarray(found["times"], float), np.asarray(found["values"], float)
+        inside = np.ones(times.size, dtype=bool)
+        if since is not None:
+            inside &= times >= since
+        if until is not None:
+            inside &= times <= until
+        return values[keep], peaks[inside]
 
     def beyond_capacity(self) -> dict[str, float]:
         """The peak demand-capacity ratios that reach 1 (Eq 30, 33), by column: the pier is
