@@ -24,7 +24,8 @@ import numpy as np
 from bridge import GroundMotion, Response
 from bridge import checks
 from bridge.contract import (ResolutionError, Solver, SolverOptions, assemble_response,
-                             check_problem, events_horizon, vertical_zeta)
+                             check_problem, events_horizon, same_separations,
+                             vertical_zeta)
 from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 
@@ -150,8 +151,7 @@ def _agreement(a, b, t_out: np.ndarray) -> tuple[bool, float]:
     horizon = events_horizon(a.events, b.events, dt, float(t_out[-1]))
     change = max(abs(np.max(b.contact_force) / np.max(a.contact_force) - 1.0),
                  landing_change(a, b, t_out, horizon))
-    same = len(sa) == len(sb) and (not sa or abs(sa[0] - sb[0]) <= dt)
-    return same and change <= MODAL_TOLERANCE, float(change)
+    return same_separations(sa, sb, dt) and change <= MODAL_TOLERANCE, float(change)
 
 
 def resolve_vertical(bridge, motion: GroundMotion, opts: Options, t_out: np.ndarray):

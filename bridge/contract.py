@@ -131,6 +131,12 @@ def events_horizon(ea: list[Event], eb: list[Event], tolerance: float, end: floa
     return float(end)
 
 
+def same_separations(ta: list[float], tb: list[float], dt: float) -> bool:
+    """Whether two runs' separation times [s] agree as a refinement check asks: the same
+    number, the first within `dt` [s] (both solvers' own checks use it)."""
+    return len(ta) == len(tb) and (not ta or abs(ta[0] - tb[0]) <= dt)
+
+
 @dataclass(frozen=True)
 class Solver:
     """A solver of the workbench behind the one call shape.

@@ -88,8 +88,7 @@ def store_response(folder: Path, key: str, response) -> bool:
         folder.mkdir(parents=True, exist_ok=True)
         atomic_write(folder / f"{key}.pkl", pickle.dumps(response, protocol=5))
     except OSError as err:
-        print(f"response cache: cannot write {folder} ({err.strerror or err}); going on "
-              "without the cache", file=sys.stderr)
+        _unwritable(folder, err)
         return False
     return True
 
@@ -104,7 +103,11 @@ def usable(folder) -> Path | None:
         probe.write_bytes(b"")
         probe.unlink()
     except OSError as err:
-        print(f"response cache: cannot write {folder} ({err.strerror or err}); running "
-              "without the cache", file=sys.stderr)
+        _unwritable(folder, err)
         return None
     return folder
+
+
+def _unwritable(folder: Path, err: OSError) -> None:
+    print(f"response cache: cannot write {folder} ({err.strerror or err}); going on without "
+          "the cache", file=sys.stderr)

@@ -37,9 +37,10 @@ def default_folder(folder: Path, bridge: Bridge) -> Path:
     name = f"records_{Path(folder).resolve().name}"
     if bridge.variant != "baseline":
         return REPORTS / bridge.variant / name
-    if bridge != Bridge.baseline():
+    shipped = Bridge.baseline()
+    if bridge != shipped:
         changed = [k for k, v in bridge.to_dict().items()
-                   if k != "variant" and v != getattr(Bridge.baseline(), k)]
+                   if k != "variant" and v != getattr(shipped, k)]
         raise ValueError(f"bridge {bridge.variant!r} differs from the shipped baseline "
                          f"({', '.join(changed)}) but carries its name, whose pages are in "
                          f"{REPORTS}: give it a name of its own (a bridge file's name = "
@@ -66,11 +67,9 @@ def run(folder, bridge: Bridge, units: str = "m/s2", pga: float | None = None, c
             refused.append((record.name, f"cannot be read: {err}"))
     done = dict(zip(cases, run_unique(list(cases.values()), progress=progress,
                                       desc="records", cache=cache, keep_failures=True)))
-    read = [r for r in found.records if r.name not in dict(refused)]
-    refused += [(r.name, next(done[(r.name, s)].error for s in SOLVER_KEYS
-                              if isinstance(done[(r.name, s)], Refused)))
-                for r in read if any(isinstance(done[(r.name, s)], Refused) for s in SOLVER_KEYS)]
-    ran = [r for r in read if r.name not in dict(refused)]
+    refused += [(r.name, why) for r in found.records if (r.name, "analytic") in cases
+                and (why := _refusal(done, r.name))]
+    ran = [r for r in found.records if r.name not in dict(refused)]
     df = records.table(ran, done) if ran else pd.DataFrame(columns=["record"])
     out.mkdir(parents=True, exist_ok=True)
     df.to_csv(out / "records.csv", index=False, float_format="%.6g")
@@ -97,6 +96,12 @@ def run(folder, bridge: Bridge, units: str = "m/s2", pga: float | None = None, c
 
 #: the cases of a record that must all run for its row
 SOLVER_KEYS = ("analytic", "opensees", "perturbed")
+
+
+def _refusal(done: dict, name: str) -> str | None:
+    """The first solver's refusal among a record's cases (`SOLVER_KEYS`), None if all ran."""
+    return next((done[(name, s)].error for s in SOLVER_KEYS
+                 if isinstance(done[(name, s)], Refused)), None)
 
 
 def _listed(title: str, items: list) -> list[str]:

@@ -22,7 +22,7 @@ import openseespy.opensees as ops
 
 from bridge import GroundMotion, Response, checks
 from bridge.contract import (ResolutionError, Solver, SolverOptions, assemble_response,
-                             check_problem, vertical_zeta)
+                             check_problem, same_separations, vertical_zeta)
 from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 
@@ -238,7 +238,7 @@ def check_agreement(run: Response, finer: Response, dt: float) -> dict:
                for c in CHECKED_PEAKS}
     worst = max(changes, key=changes.get)
     sa, sb = run.event_times("separation"), finer.event_times("separation")
-    same = len(sa) == len(sb) and (not sa or abs(sa[0] - sb[0]) <= dt)
+    same = same_separations(sa, sb, dt)
     return {"agree": bool(same and changes[worst] <= CHECK_TOLERANCE),
             "largest_change": float(changes[worst]), "of": worst,
             "separations": (len(sa), len(sb))}
