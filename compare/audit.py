@@ -56,7 +56,8 @@ class Budget:
     A fit is not done when its starts end apart: an answer that depends on a budget nobody
     chose is not an answer. Until at least two starts reach the best optimum (`basin`), it
     runs `starts` more, each round with twice the generations of the last, up to `rounds`
-    rounds in all (at most seven times the first round's work); a fit whose starts still disagree says so (`FitResult.agreed`).
+    rounds in all (at most seven times the first round's work); a fit whose starts still
+    disagree says so (`FitResult.agreed`).
     """
 
     starts: int = 3
@@ -223,9 +224,8 @@ class FitResult:
 
     @property
     def agreed(self) -> bool:
-        """Whether two starts or more reached the best optimum (one start agrees with
-        itself only where it was the only one asked for)."""
-        return self.basin >= min(2, len(self.starts))
+        """Whether the starts agree (`agreed`)."""
+        return agreed(self.basin, len(self.starts))
 
     @property
     def rms_pct(self) -> float:
@@ -275,7 +275,7 @@ def fit(evaluator: Evaluator, targets, free: dict[str, tuple[float, float]],
                 tol=1e-4, vectorized=True, updating="deferred")
             starts.append((float(result.fun), dict(zip(names, np.exp(result.x)))))
         best_cost, best = min(starts, key=lambda s: s[0])
-        if basin(starts, best_cost, best) >= min(2, len(starts)):
+        if agreed(basin(starts, best_cost, best), len(starts)):
             break
     # the optimum again with the modal check on: the numbers reported are vouched for
     values = Evaluator(evaluator.base, evaluator.run, options={}).values(targets, [best])[0]
@@ -312,6 +312,12 @@ def basin(starts: list, best_cost: float, best: dict) -> int:
         same_place = all(abs(math.log(params[k] / best[k])) <= SAME_PARAMETER for k in best)
         count += bool(same_cost and same_place)
     return count
+
+
+def agreed(basin_size: int, starts: int) -> bool:
+    """Whether a search's starts agree: two or more reached the best optimum (one start
+    agrees with itself only where it was the only one)."""
+    return basin_size >= min(2, starts)
 
 
 def alternatives(targets) -> list[tuple[str, tuple]]:
