@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import time as _time
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import lru_cache, partial
 
 import numpy as np
 
@@ -304,19 +304,6 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     horizontal, coupling, switches, key_events = solve_horizontal(
         bridge, motion, opts.n_modes, opts.damping, dashpot, opts.shear_keys, opts.switching,
         vertical.intervals, t_out)
-    n = converged["vertical_modes"]
-
-    def evaluate(grid: np.ndarray) -> dict:
-        """The located columns on `grid`: the same solution (its modes and its switches,
-        which do not depend on the output grid) observed at other times."""
-        v = solve_vertical(bridge, motion, n, vertical_zeta(bridge, opts), opts.switching,
-                           grid)
-        h = solve_horizontal(bridge, motion, opts.n_modes, opts.damping, dashpot,
-                             opts.shear_keys, opts.switching, vertical.intervals, grid)[0]
-        return {**{k: h[k] for k in ("girder_y", "pier_top_y", "pier_base_moment",
-                                     "shear_key_force")},
-                "bearing_y": h["girder_y"] - h["pier_top_y"], "girder_z": v.girder_z,
-                "pier_top_z": v.pier_top_z, "contact_force": v.contact_force}
     columns = dict(
         girder_y=horizontal["girder_y"], pier_top_y=horizontal["pier_top_y"],
         girder_z=vertical.girder_z, pier_top_z=vertical.pier_top_z,
@@ -325,8 +312,9 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         coupling=coupling, bearing_force_y=horizontal["bearing_force_y"],
         horizontal_energy=horizontal["energy"], vertical_energy=vertical.energy,
         vertical_damping_power=vertical.damping_power)
-    located = peaks.locate(t_out, {**columns, "bearing_y": columns["girder_y"]
-                                   - columns["pier_top_y"]}, vertical.intervals, evaluate)
+    located = peaks.locate(t_out, _located_columns(vertical, horizontal), vertical.intervals,
+                           partial(_observe, bridge, motion, opts, converged["vertical_modes"],
+                                   dashpot, vertical.intervals))
     return assemble_response(
         "analytic", bridge, motion, opts, dt, t_out, columns, vertical.events + key_events,
         peaks=located,
@@ -334,6 +322,28 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         contact_intervals=[(float(a), float(b), s) for a, b, s in vertical.intervals],
         horizontal_switches=switches, converged=converged,
         wall_time_s=_time.perf_counter() - start)
+
+
+def _located_columns(vertical, horizontal: dict) -> dict[str, np.ndarray]:
+    """The columns whose peaks are located (`analytic.peaks.LOCATED`), from the two
+    directions' outputs on one grid."""
+    return {**{k: horizontal[k] for k in ("girder_y", "pier_top_y", "pier_base_moment",
+                                          "shear_key_force")},
+            "bearing_y": horizontal["girder_y"] - horizontal["pier_top_y"],
+            "girder_z": vertical.girder_z, "pier_top_z": vertical.pier_top_z,
+            "contact_force": vertical.contact_force}
+
+
+def _observe(bridge, motion: GroundMotion, opts: Options, n: int, dashpot: float,
+             intervals, grid: np.ndarray) -> dict[str, np.ndarray]:
+    """The located columns on `grid`: the same solution (the n vertical modes that passed
+    the check, and its switches, which do not depend on the output grid) observed at other
+    times."""
+    vertical = solve_vertical(bridge, motion, n, vertical_zeta(bridge, opts), opts.switching,
+                              grid)
+    horizontal = solve_horizontal(bridge, motion, opts.n_modes, opts.damping, dashpot,
+                                  opts.shear_keys, opts.switching, intervals, grid)[0]
+    return _located_columns(vertical, horizontal)
 
 
 SOLVER = Solver("analytic", Options, solve, default_step)
