@@ -144,6 +144,7 @@ def export_script(bridge, motion, path, **options) -> Path:
         f"CANDIDATE_MARGIN, FLAT = {peaks.CANDIDATE_MARGIN!r}, {peaks.FLAT!r}", "",
         inspect.getsource(peaks.record_setting), "",
         inspect.getsource(peaks.candidate_peaks), "",
+        inspect.getsource(stepping.StepPeaks), "",
         inspect.getsource(stepping.run_transient), "",
         "# ---- the model, gravity and ground motion, as issued by fem.solve ----",
         model_ns, bridge_ns, "",

@@ -296,6 +296,44 @@ STEPPED = ("girder_y", "pier_top_y", "girder_z", "pier_top_z", "contact_force",
            "pier_base_moment", "shear_key_force")
 
 
+class StepPeaks:
+    """Every analysis step's values of the `STEPPED` columns, so that a peak between two
+    output samples (a landing's short impact) is reported as the step saw it; call it after
+    each step with the time [s] reached."""
+
+    def __init__(self, stepper: Stepper, static_z) -> None:
+        self.stepper, self.static_z = stepper, static_z
+        self.times: list[float] = []
+        self.values: dict[str, list] = {k: [] for k in STEPPED}
+
+    def __call__(self, t: float) -> None:
+        model, stepper, values = self.stepper.model, self.stepper, self.values
+        self.times.append(t)
+        girder, pier = ops.nodeDisp(model.girder_mid), ops.nodeDisp(model.pier_top)
+        values["girder_y"].append(girder[1])
+        values["pier_top_y"].append(pier[1])
+        values["girder_z"].append(girder[2] - self.static_z[0])
+        values["pier_top_z"].append(pier[2] - self.static_z[1])
+        # the switched bearing's spring force from the nodes (its element's own response
+        # costs as much as the rest of the sample): K_z times its compression, in contact
+        if model.bearing_kind == "friction":
+            values["contact_force"].append(stepper.contact_force())
+        else:
+            values["contact_force"].append(
+                stepper.bridge.bearing_kz * (pier[2] - girder[2])
+                if stepper.vertical == "contact" else 0.0)
+        values["pier_base_moment"].append(ops.eleResponse(model.base_element, "force")[3])
+        values["shear_key_force"].append(stepper.key_force() if model.shear_keys else 0.0)
+
+    def peaks(self) -> dict[str, dict]:
+        """Per column (and the bearing's deformation) the record-setting extremes over
+        the steps (`bridge.peaks.candidate_peaks`)."""
+        times = np.array(self.times)
+        values = {k: np.array(v) for k, v in self.values.items()}
+        values["bearing_y"] = values["girder_y"] - values["pier_top_y"]
+        return {k: candidate_peaks(times, v) for k, v in values.items()}
+
+
 def run_transient(stepper: Stepper, t_out, substeps: int, static_z) -> dict:
     """Step the domain over the output grid `t_out` [s] (uniform but for a shorter last
     step) with `substeps` steps per output step; returns the recorded columns (SI), "state" and "coupling"."""
@@ -318,30 +356,7 @@ def run_transient(stepper: Stepper, t_out, substeps: int, static_z) -> dict:
         state[i] = stepper.vertical
         coupling[i] = "coupled" if stepper.coupled else "decoupled"
 
-    # every analysis step's values of the peak columns, so that a peak between two output
-    # samples (a landing's short impact) is reported as the step saw it
-    steps = {k: [] for k in STEPPED}
-    step_times: list[float] = []
-
-    switched = model.bearing_kind != "friction"
-    keys = bool(model.shear_keys)
-
-    def sample(t: float) -> None:
-        step_times.append(t)
-        girder, pier = ops.nodeDisp(model.girder_mid), ops.nodeDisp(model.pier_top)
-        steps["girder_y"].append(girder[1])
-        steps["pier_top_y"].append(pier[1])
-        steps["girder_z"].append(girder[2] - static_z[0])
-        steps["pier_top_z"].append(pier[2] - static_z[1])
-        # the switched bearing's spring force from the nodes (its element's own response
-        # costs as much as the rest of the sample): K_z times its compression, in contact
-        steps["contact_force"].append(
-            (stepper.bridge.bearing_kz * (pier[2] - girder[2]) if stepper.vertical == "contact"
-             else 0.0)
-            if switched else stepper.contact_force())
-        steps["pier_base_moment"].append(ops.eleResponse(model.base_element, "force")[3])
-        steps["shear_key_force"].append(stepper.key_force() if keys else 0.0)
-
+    sample = StepPeaks(stepper, static_z)
     record(0)
     sample(float(t_out[0]))
     h = (t_out[1] - t_out[0]) / substeps if n > 1 else 0.0
@@ -354,9 +369,5 @@ def run_transient(stepper: Stepper, t_out, substeps: int, static_z) -> dict:
             stepper.advance(t_out[i - 1] + k * step, step)
             sample(float(t_out[i - 1] + (k + 1) * step))
         record(i)
-    times = np.array(step_times)
-    values = {k: np.array(v) for k, v in steps.items()}
-    values["bearing_y"] = values["girder_y"] - values["pier_top_y"]
-    peaks = {k: candidate_peaks(times, v) for k, v in values.items()}
     return {**cols, "state": np.array(state, dtype=object),
-            "coupling": np.array(coupling, dtype=object), "peaks": peaks}
+            "coupling": np.array(coupling, dtype=object), "peaks": sample.peaks()}
