@@ -14,7 +14,7 @@ verify: $(STAMP)
 figures: $(STAMP)
 	$(PY) -m compare figures $(ARGS)
 
-# The paper's reported numbers fitted group by group, with the conflict matrix (issue 16).
+# The paper's reported numbers fitted group by group, with the conflict matrix.
 # Run it before `make figures`, whose page links each differing claim to its finding.
 audit: $(STAMP)
 	$(PY) -m compare audit $(ARGS)

@@ -7,9 +7,9 @@ Run with `make bench` (or `python bench/benchmark.py`). Prints:
   a shear-key case (T = 0.2 s, V/H = 1.5, collisions); the analytic median of several
   runs, with and without its modal check;
 * OpenSees wall time per case at 10, 20 and 40 elements per span and analysis steps of
-  T/100, T/200 and T/400 (issue 4);
+  T/100, T/200 and T/400;
 * sweep throughput: a 1000-case analytic sweep on all cores (cold cache), then the same
-  sweep again with the cache warm (issue 7 targets: under 60 s and under 5 s on 2 cores);
+  sweep again with the cache warm (targets: under 60 s and under 5 s on 2 cores);
 * a cold and a warm `python -m compare verify` (wall time, own empty cache folder; it
   rewrites reports/ as `make verify` does);
 * peak memory of this process.

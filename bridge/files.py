@@ -1,5 +1,5 @@
 """Bridge files: a `Bridge` (and the excitations to verify it with) read from and written to
-TOML in the layout of `baseline.toml` (issue 15).
+TOML in the layout of `baseline.toml`.
 
 A bridge file gives each parameter as a table with its value, unit and source, or as a bare
 number; it may name a base (a variant of `baseline.toml`, "baseline", or another bridge file,

@@ -1,4 +1,4 @@
-"""Fitting the unknown parameters to groups of reported numbers (issue 16).
+"""Fitting the unknown parameters to groups of reported numbers.
 
 A `TargetGroup` (`compare.paper`) is fitted by choosing its free parameters (bridge
 parameters, or the excitation's `duration`) within bounds, on a log scale, to minimise the

@@ -1,5 +1,5 @@
 """`python -m compare audit`: the paper's numbers fitted group by group, the conflict matrix,
-and the closed-form pre-checks, written to reports/audit.md and audit.json (issue 16)."""
+and the closed-form pre-checks, written to reports/audit.md and audit.json."""
 from __future__ import annotations
 
 import json

@@ -19,7 +19,7 @@ from .cases import paired, perturbed
 CASES = ((0.2, 1.5), (0.3, 0.65))
 OPTIONS = dict(switching="full", damping="modal", shear_keys=True)
 #: Relative changes of the input with which the analytic solver is run against itself, to
-#: say how sensitive a late collision start is (issue 17).
+#: say how sensitive a late collision start is.
 PERTURBATIONS = (1e-6, 1e-4)
 
 

@@ -1,5 +1,5 @@
 """Published numbers of the paper, as named data (seeds/000_d899da16b6807f3e.txt), and the
-same numbers as fit targets in the workbench's terms (`Target`, `GROUPS`; issue 16)."""
+same numbers as fit targets in the workbench's terms (`Target`, `GROUPS`)."""
 from dataclasses import dataclass, field
 
 #: Table 1: pier-top peak horizontal displacement [mm], analytic and OpenSees, and the
@@ -32,7 +32,7 @@ FIGURES = {
 }
 
 
-# ---- the paper's numbers as fit targets (issue 16) ------------------------------------------
+# ---- the paper's numbers as fit targets ------------------------------------------
 
 #: What a target measures: the peak of a `Response` column, a count or first time of its
 #: events, a natural period of the model, or the excitation period of a column's largest peak.

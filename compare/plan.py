@@ -1,4 +1,4 @@
-"""What a verify run runs: the baseline's Table 1 set, or a bridge file's own (issue 15).
+"""What a verify run runs: the baseline's Table 1 set, or a bridge file's own.
 
 `VerifyPlan.baseline()` is the paper's page (`reports/table1.md`): Table 1's periods, the
 error budget, the separation survey against the paper's statement. `VerifyPlan.for_bridge`

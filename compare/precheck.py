@@ -1,4 +1,4 @@
-"""Closed-form pre-checks of the paper's numbers, before any fit (issue 16).
+"""Closed-form pre-checks of the paper's numbers, before any fit.
 
 Each check asks what a pair of the paper's numbers implies by hand-calculation, with its
 verdict computed from the numbers:

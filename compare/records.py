@@ -1,4 +1,4 @@
-"""A folder of ground-motion records through both solvers, one row per record (issue 15).
+"""A folder of ground-motion records through both solvers, one row per record.
 
 `discover` pairs the files of a folder: PEER `.AT2` files by the station and component at the
 end of their names (`RSN1063_NORTHR_RRS228.AT2` with `RSN1063_NORTHR_RRS-UP.AT2`; `H1`, `H2`,
@@ -7,7 +7,7 @@ horizontal component with its station's vertical; CSV and text tables (time, hor
 optional vertical) one record each. The bridge model has one horizontal direction (the
 transverse y), so each horizontal component is its own record.
 
-A bouncing girder's landings are a chaotic sequence (issue 18): the rows gate the peaks on
+A bouncing girder's landings are a chaotic sequence: the rows gate the peaks on
 [0, horizon], where the horizon is the `compare.metrics.agreement_horizon` of the two
 solvers' events, and report statistics beyond it (separations per second, the fraction of
 time open, the peak lift, the peak contact force) ungated. Beside it each row has the

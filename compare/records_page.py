@@ -1,5 +1,5 @@
 """`python -m compare records DIR`: a folder of records through both solvers, written as a
-Markdown page, a CSV table and overlays (issue 15; the rows are `compare.records`')."""
+Markdown page, a CSV table and overlays (the rows are `compare.records`')."""
 from __future__ import annotations
 
 import time

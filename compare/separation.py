@@ -1,4 +1,4 @@
-"""At which excitation periods does the bearing separate? (paper §3.1.1, issue 3)
+"""At which excitation periods does the bearing separate? (paper §3.1.1)
 
 The paper: at V/H = 0.65 and a_H = 0.5 g the girder separates at T = 0.2 s (seven times,
 F_min = 0) and not at T = 0.1 s or 0.5 s. This survey runs the analytic solver over

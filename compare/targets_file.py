@@ -1,4 +1,4 @@
-"""A user's own targets for `python -m compare audit --targets FILE.toml` (issue 16)::
+"""A user's own targets for `python -m compare audit --targets FILE.toml`::
 
     base = "baseline"                    # a variant name or a bridge file
     [free]                               # parameter = [lower, upper], fitted on a log scale

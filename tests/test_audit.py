@@ -1,4 +1,4 @@
-"""The audit (issue 16): a fit recovers parameters from targets the model made itself, the
+"""The audit: a fit recovers parameters from targets the model made itself, the
 closed-form pre-checks against hand-worked values, targets files read, written and refused.
 No test here asserts agreement with the paper."""
 import math

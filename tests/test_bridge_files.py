@@ -1,4 +1,4 @@
-"""Bridge files (issue 15): round trips, bases and overrides, and every kind of malformed
+"""Bridge files: round trips, bases and overrides, and every kind of malformed
 file refused with the file, line and key named."""
 import re
 

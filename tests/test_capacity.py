@@ -1,4 +1,4 @@
-"""Capacities and demand-capacity ratios (issue 6): Eq 32 by hand, its pure-concrete limit,
+"""Capacities and demand-capacity ratios: Eq 32 by hand, its pure-concrete limit,
 Eq 37 by hand, and the dead load both capacities and solvers start from."""
 import math
 

@@ -1,4 +1,4 @@
-"""Your own bridge and records from the shell (issue 15): `case` with a record gives the
+"""Your own bridge and records from the shell: `case` with a record gives the
 Python API's numbers, `records` one row per record, `verify --bridge` a page that passes."""
 import json
 from pathlib import Path

@@ -1,4 +1,4 @@
-"""Contact state throughout: physics checks and agreement with OpenSees (issue 2)."""
+"""Contact state throughout: physics checks and agreement with OpenSees."""
 import numpy as np
 import pytest
 

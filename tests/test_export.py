@@ -1,4 +1,4 @@
-"""fem.export_script: a standalone OpenSeesPy script that reproduces fem.solve (issue 4)."""
+"""fem.export_script: a standalone OpenSeesPy script that reproduces fem.solve."""
 import os
 import subprocess
 import sys

@@ -1,4 +1,4 @@
-"""Odd inputs and faults (issue 13): each gives a correct result or a clear error naming the
+"""Odd inputs and faults: each gives a correct result or a clear error naming the
 field, file or limit, and nothing computed is lost. The resolution checks, the records, the
 output grid, the sweep cache and its failures, orphaned workers, and the limits."""
 import json

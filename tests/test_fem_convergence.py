@@ -1,4 +1,4 @@
-"""The OpenSees T = 0.2 s bearing row converges with the step (issue 17), under `slow`.
+"""The OpenSees T = 0.2 s bearing row converges with the step, under `slow`.
 
 The girder bounces 28 times on the bearing; each landing is an impact, which OpenSees
 follows with halved steps for four contact periods. Three steps by factors of 2 from the

@@ -1,4 +1,4 @@
-"""The friction bearing variant (issue 4): a flatSliderBearing that decouples by itself."""
+"""The friction bearing variant: a flatSliderBearing that decouples by itself."""
 import numpy as np
 import pytest
 

@@ -1,4 +1,4 @@
-"""OpenSees periods against the exact analytic ones (DESIGN.md §7, issue 2 acceptance)."""
+"""OpenSees periods against the exact analytic ones (DESIGN.md §7)."""
 import numpy as np
 import pytest
 

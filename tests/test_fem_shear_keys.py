@@ -1,4 +1,4 @@
-"""OpenSees shear keys (issue 4): gap elements on both sides, events located in the step."""
+"""OpenSees shear keys: gap elements on both sides, events located in the step."""
 import numpy as np
 import pytest
 

@@ -1,4 +1,4 @@
-"""OpenSees state switching (issue 4): the same events and policies as the analytic solver."""
+"""OpenSees state switching: the same events and policies as the analytic solver."""
 import numpy as np
 import pytest
 

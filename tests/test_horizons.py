@@ -1,4 +1,4 @@
-"""Agreement and predictability horizons on a chaotic bounce sequence (issue 18): the
+"""Agreement and predictability horizons on a chaotic bounce sequence: the
 shipped 16 s record keeps the undamped girder bouncing long after its strong motion."""
 import numpy as np
 import pytest
@@ -57,8 +57,7 @@ def test_scaled_motions_scale_both_components():
 
 def test_switching_instants_do_not_depend_on_the_output_step(baseline):
     """The instants are located on the exact solution, not on the output grid: a third of
-    the step (and an unrelated one) gives the same instants to 1e-12 s (issue 18 saw 0.8 us
-    on a real record before the scan was compiled)."""
+    the step (and an unrelated one) gives the same instants to 1e-12 s."""
     import analytic
     record = GroundMotion.from_at2("bridge/data/pulse_H.AT2", "bridge/data/pulse_V.AT2")
     reference = analytic.solve(baseline, record)

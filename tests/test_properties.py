@@ -147,7 +147,7 @@ def test_undamped_energy_is_constant_between_switches(bridge, period):
             assert np.ptp(inside) <= 1e-8 * scale
 
 
-# ---- records and stiff bearings (issue 13) -------------------------------------------------
+# ---- records and stiff bearings -------------------------------------------------
 records = st.builds(
     lambda n_h, n_v, dt, delay, seed: (n_h, n_v, dt, delay, seed),
     # the step as an AT2 file states it: DT to 7 decimals
@@ -205,7 +205,7 @@ def test_both_solvers_agree_on_a_random_record(rec):
     bearing 5 %), or a refusal by either solver that names its limit. The record lasts at
     least the fundamental period (0.33 s): a shorter analysis is an impulse response whose
     bearing peak lies in modes beyond the analytic five (an 8 ms record: 1.41e-7 m with 5
-    modes, 1.50e-7 m with 20 and 40; the modal convergence of records is issue 18's)."""
+    modes, 1.50e-7 m with 20 and 40; the modal check of the landings covers records)."""
     import fem
     from bridge import ResolutionError
     n_h, n_v, dt, delay, _ = rec

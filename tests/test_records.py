@@ -1,4 +1,4 @@
-"""Real ground motions (issue 8): record files, the near-fault pulse, sampled = closed form."""
+"""Real ground motions: record files, the near-fault pulse, sampled = closed form."""
 from importlib import resources
 
 import numpy as np

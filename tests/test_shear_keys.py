@@ -1,4 +1,4 @@
-"""Analytic shear-key collisions (issue 6, Eq 34-36 as switched states)."""
+"""Analytic shear-key collisions (Eq 34-36 as switched states)."""
 import numpy as np
 import pytest
 

@@ -1,4 +1,4 @@
-"""The named studies (issue 7): one cheap study end to end, and the registry's claims."""
+"""The named studies: one cheap study end to end, and the registry's claims."""
 import pandas as pd
 
 from compare import studies
@@ -16,7 +16,7 @@ def test_fig5_study_writes_its_figure_table_and_claims(tmp_path):
     assert all(c.verdict in ("agrees", "partly", "differs") for c in result.claims)
     for claim in result.claims:
         assert claim.paper in page and claim.ours in page
-    # the paper's separation statement holds for the baseline (issue 3 checks it too)
+    # the paper's separation statement holds for the baseline (the separation survey checks it too)
     assert result.claims[0].verdict in ("agrees", "partly")
 
 

@@ -1,4 +1,4 @@
-"""The sweep runner (issue 7): grid -> tidy table, disk cache, any executor, Dask."""
+"""The sweep runner: grid -> tidy table, disk cache, any executor, Dask."""
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import pandas as pd

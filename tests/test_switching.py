@@ -1,4 +1,4 @@
-"""The state-switching solver (issue 3): located events, lossless projection, energy, policies."""
+"""The state-switching solver: located events, lossless projection, energy, policies."""
 import numpy as np
 import pytest
 

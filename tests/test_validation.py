@@ -1,4 +1,4 @@
-"""Twenty-odd malformed inputs at the public entry points (issue 9): each is refused with
+"""Twenty-odd malformed inputs at the public entry points: each is refused with
 one clear message that names the field and what is allowed, never a traceback from inside
 numpy or OpenSees. The CLI turns the same messages into exit status 2."""
 import math

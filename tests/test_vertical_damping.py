@@ -1,4 +1,4 @@
-"""Vertical damping (issue 18): `Bridge.vertical_damping_ratio` in both solvers, modal
+"""Vertical damping: `Bridge.vertical_damping_ratio` in both solvers, modal
 damping of the vertical modes of the current contact state."""
 import math
 
@@ -79,7 +79,7 @@ def test_matched_models_agree_with_vertical_damping_on_a_record(baseline, run_ca
                                                fe.frame[column].to_numpy())) <= tol, column
 
 
-# ---- record windows (issue 18) --------------------------------------------------------------
+# ---- record windows --------------------------------------------------------------
 def test_a_window_is_exact_and_says_where_it_comes_from():
     record = GroundMotion.from_at2("bridge/data/noise_H.AT2", "bridge/data/noise_V.AT2")
     w = record.window(1.0023, 5.0)

@@ -4,7 +4,7 @@
   gamma = 2, vertical 0.65 x horizontal, 1 ms steps, 3 s;
 * noise_H.AT2, noise_V.AT2: band-limited (Butterworth 0.5-15 Hz) Gaussian noise, seed 2026,
   in a Saragoni-Hart-like envelope, PGA 3 m/s2 horizontal and 2 m/s2 vertical, 5 ms steps, 8 s.
-* long_H.AT2, long_V.AT2: a 16 s record (10 ms steps) for the chaotic regime (issue 18):
+* long_H.AT2, long_V.AT2: a 16 s record (10 ms steps) for the chaotic regime:
   band-limited noise (0.5-12 Hz), seed 2027, rising over 2 s, strong to 5 s, then a coda
   decaying over 3 s, PGA 3.5 m/s2 horizontal and 3 m/s2 vertical. The undamped girder
   keeps bouncing long after the strong motion: most separations come after 10 s.
