@@ -122,30 +122,10 @@ def export_script(bridge, motion, path, **options) -> Path:
     bridge_ns = (f"BRIDGE = SimpleNamespace(bearing_kz={bridge.bearing_kz!r}, "
                  f"bearing_kh={bridge.bearing_kh!r}, shear_key_kp={bridge.shear_key_kp!r}, "
                  f"shear_key_gap={bridge.shear_key_gap!r})")
-    constants = (f"P_KH_E, P_KH_ETA, P_KH_EPS, P_KZ_E = {P_KH_E}, {P_KH_ETA}, {P_KH_EPS}, {P_KZ_E}\n"
-                 f"P_KEY_E = {P_KEY_E!r}  # parameters: {PARAMETERS!r}")
     code = [
         HEADER.format(bridge=bridge.to_dict(), motion=motion.describe(), options=options,
                       name=path.name, csv=path.with_suffix(".csv").name, log="/dev/null"),
-        "# ---- the workbench's stepping (fem.stepping, fem.eigen's mode table) ----",
-        constants, "",
-        "DOF = " + repr(eigen.DOF), "",
-        inspect.getsource(eigen.free_dofs), "",
-        inspect.getsource(eigen.eigen_analysis), "",
-        inspect.getsource(eigen.mode_table), "",
-        inspect.getsource(eigen.damped_modes), "",
-        f"EVENT_KINDS = {contract.EVENT_KINDS!r}", "",
-        inspect.getsource(contract.Event), "",
-        inspect.getsource(stepping.ConvergenceError), "",
-        inspect.getsource(stepping.first_crossing), "",
-        inspect.getsource(stepping.Stepper), "",
-        f"COLUMNS = {stepping.COLUMNS!r}", "",
-        f"STEPPED = {stepping.STEPPED!r}", "",
-        f"CANDIDATE_MARGIN, FLAT = {peaks.CANDIDATE_MARGIN!r}, {peaks.FLAT!r}", "",
-        inspect.getsource(peaks.record_setting), "",
-        inspect.getsource(peaks.candidate_peaks), "",
-        inspect.getsource(stepping.StepPeaks), "",
-        inspect.getsource(stepping.run_transient), "",
+        *_workbench_sources(), "",
         "# ---- the model, gravity and ground motion, as issued by fem.solve ----",
         model_ns, bridge_ns, "",
         *recorder.lines, "",
@@ -164,3 +144,31 @@ def export_script(bridge, motion, path, **options) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(code))
     return path
+
+
+def _workbench_sources() -> list[str]:
+    """The workbench's own stepping (fem.stepping, fem.eigen's mode table, the located
+    peaks) as source, so that the script steps exactly as `fem.solve` does."""
+    constants = (f"P_KH_E, P_KH_ETA, P_KH_EPS, P_KZ_E = {P_KH_E}, {P_KH_ETA}, {P_KH_EPS}, {P_KZ_E}\n"
+                 f"P_KEY_E = {P_KEY_E!r}  # parameters: {PARAMETERS!r}")
+    return [
+        "# ---- the workbench's stepping (fem.stepping, fem.eigen's mode table) ----",
+        constants, "",
+        "DOF = " + repr(eigen.DOF), "",
+        inspect.getsource(eigen.free_dofs), "",
+        inspect.getsource(eigen.eigen_analysis), "",
+        inspect.getsource(eigen.mode_table), "",
+        inspect.getsource(eigen.damped_modes), "",
+        f"EVENT_KINDS = {contract.EVENT_KINDS!r}", "",
+        inspect.getsource(contract.Event), "",
+        inspect.getsource(stepping.ConvergenceError), "",
+        inspect.getsource(stepping.first_crossing), "",
+        inspect.getsource(stepping.Stepper), "",
+        f"COLUMNS = {stepping.COLUMNS!r}", "",
+        f"STEPPED = {stepping.STEPPED!r}", "",
+        f"CANDIDATE_MARGIN, FLAT = {peaks.CANDIDATE_MARGIN!r}, {peaks.FLAT!r}", "",
+        inspect.getsource(peaks.record_setting), "",
+        inspect.getsource(peaks.candidate_peaks), "",
+        inspect.getsource(stepping.StepPeaks), "",
+        inspect.getsource(stepping.run_transient)
+    ]
