@@ -46,6 +46,51 @@ class SwitchedSystem(Protocol):
                     ) -> tuple[Any, np.ndarray, np.ndarray]:
         """A scheduled `change`: the new state and the fields carried into it."""
 
+    def describe(self) -> "Description":
+        """Its kinds of state and their switches as data (for the compiled loop)."""
+
+    def event(self, kind, which: int, t: float, value: float, rate: float) -> Event:
+        """The event of watch `which` of `kind` crossing at t [s], its watched quantity
+        (`Watch.vector` . q) at `value` [m] and `rate` [m/s]: the one place both paths
+        turn a switch into an `Event`."""
+
+    def state_of(self, kind, offsets: np.ndarray):
+        """The state of `kind` with its springs at `offsets` [m]."""
+
+    def record_all(self, index: np.ndarray, offsets: np.ndarray, Q: np.ndarray,
+                   QD: np.ndarray) -> None:
+        """`record` of every output time at once, each in its kind kinds[index] with the
+        springs' `offsets` [m] there (the compiled loop's fields)."""
+
+
+@dataclass(frozen=True)
+class Description:
+    """A switched system as data: what `analytic.switched_kernel` runs.
+
+    kinds : its kinds of state (a state up to its springs' offsets), S of them
+    systems : each kind's `ModalSystem` with its constant load at zero offsets
+    rotations : each kind's modes in the shared trial space (r, r), for the projections
+    watches : each kind's watched functions (`Watch`)
+    scan_steps : each kind's scan step [s]
+    after_watch : (S, w) the index of the kind after watch j of kind s
+    after_schedule : (S, C) the index of the kind after scheduled change c
+    springs : (S, nc, r) the deformation vectors of the springs that re-engage at an
+        offset, stiffness (nc,) theirs [N/m], engaged (S, nc) whether each acts in a kind
+    resets : (C,) the spring whose offset change c sets (-1 none)
+    """
+
+    kinds: list
+    systems: list
+    rotations: list
+    watches: list
+    scan_steps: list
+    after_watch: np.ndarray
+    after_schedule: np.ndarray
+    springs: np.ndarray
+    stiffness: np.ndarray
+    engaged: np.ndarray
+    resets: np.ndarray
+
 
 #: The most switches per second of motion a run may have; more are refused (a bridge or a
 #: motion outside what the model is for, which would otherwise run on without an answer).

@@ -19,12 +19,13 @@ import numpy as np
 
 from bridge.contract import Event
 
-from . import horizontal_kernel, modal_kernel
+from . import modal_kernel
 from .basis import coupled_modes, project, trial_space
-from .driver import Switch, drive
+from .driver import Description
 from .events import Watch, scan_step
 from .pieces import motion_segments
 from .propagate import ModalSystem
+from .switched import run
 
 SNAPSHOT_VALUES = ("girder_u", "girder_v", "pier_top_u", "pier_top_v", "kinetic_J",
                    "beam_strain_J", "bearing_strain_J")
@@ -153,12 +154,14 @@ class HorizontalSystem:
             self.coupling[mask] = "coupled" if state.engaged else "decoupled"
         return record
 
-    def record_all(self, kinds: list, index: np.ndarray, offset: np.ndarray, Q, QD) -> None:
+    def record_all(self, index: np.ndarray, offsets: np.ndarray, Q, QD) -> None:
         """`record` of every output time at once (the compiled loop's fields), each in its
-        kind kinds[index] with the bearing's `offset` [m] there, by
+        kind kinds()[index] with the bearing's offset offsets[:, 0] [m] there, by
         `modal_kernel.observed`: girder_mid, pier_top, pier_base and the bearing's b and
         rate linear, the kinetic plus modal strain energy quadratic; the springs' terms
         of `energy` and their forces from b."""
+        kinds = self.kinds()
+        offset = offsets[:, 0]
         modes = [self.modes(kind) for kind in kinds]
         zero = np.zeros(modes[0].omega.size)
         Oq = np.array([[m.fields.girder_mid, m.fields.pier_top, m.fields.pier_base,
@@ -186,22 +189,60 @@ class HorizontalSystem:
         source, target = self.modes(old), self.modes(new)
         return project(self.space, source, target, q), project(self.space, source, target, qd)
 
-    def on_watch(self, state: HorizontalState, which: int, t: float, q, qd):
+    @staticmethod
+    def after_watch(state: HorizontalState, which: int) -> HorizontalState:
+        """The state after watch `which` (Eq 34): with no key engaged, the + key (watch 0)
+        or the - key (watch 1) impacts; an engaged key releases."""
         key = (1 if which == 0 else -1) if state.key == 0 else 0
+        return HorizontalState(state.engaged, key, state.offset)
+
+    def event(self, state: HorizontalState, which: int, t: float, value: float,
+              rate: float) -> Event:
+        """An impact or release at t [s], the bearing's deformation b [m] and its rate
+        [m/s] there: |b| - d and its rate, whose ratio is the timing error [s]."""
+        key = self.after_watch(state, which).key
+        return Event("impact" if key else "release", t, side=key or state.key,
+                     residual_m=abs(value) - self.gap, rate_m_s=float(np.sign(value) * rate))
+
+    def on_watch(self, state: HorizontalState, which: int, t: float, q, qd):
         b = self.modes(state).bearing
-        # |b| - d and its rate at the located instant: their ratio is the timing error [s]
-        event = Event("impact" if key else "release", t, side=key or state.key,
-                      residual_m=float(abs(q @ b) - self.gap),
-                      rate_m_s=float(np.sign(q @ b) * (qd @ b)))
-        new = HorizontalState(state.engaged, key, state.offset)
+        event = self.event(state, which, t, float(q @ b), float(qd @ b))
+        new = self.after_watch(state, which)
         return (new, *self._moved(state, new, q, qd), event)
 
-    def on_schedule(self, state: HorizontalState, engaged: bool, q, qd):
-        """The bearing engages (at the current deformation: unstrained) or lets go."""
+    def on_schedule(self, state: HorizontalState, change: int, q, qd):
+        """The bearing engages (change 1, at the current deformation: unstrained) or lets
+        go (change 0)."""
+        engaged = bool(change)
         moving = HorizontalState(engaged, state.key, 0.0)
         q_new, qd_new = self._moved(state, moving, q, qd)
         offset = float(q_new @ self.modes(moving).bearing) if engaged else 0.0
         return HorizontalState(engaged, state.key, offset), q_new, qd_new
+
+    @staticmethod
+    def state_of(kind: HorizontalState, offsets: np.ndarray) -> HorizontalState:
+        """The kind with the bearing at offsets[0] [m]."""
+        return replace(kind, offset=offsets[0])
+
+    def describe(self) -> Description:
+        """The kinds (`kinds`), the keys' watches and where they lead, the scheduled
+        changes (0 the bearing lets go, 1 it engages: each sets its offset), the bearing
+        the one spring with an offset."""
+        kinds = self.kinds()
+        index = {k: n for n, k in enumerate(kinds)}
+        modes = [self.modes(kind) for kind in kinds]
+        watched = [self.watches(kind) for kind in kinds]
+        return Description(
+            kinds=kinds, systems=[self.system(kind) for kind in kinds],
+            rotations=[m.rotation for m in modes], watches=watched,
+            scan_steps=[self.scan_step(kind) for kind in kinds],
+            after_watch=np.array([[index[self.after_watch(k, j)] for j in range(len(w))]
+                                  + [n] * (2 - len(w))
+                                  for n, (k, w) in enumerate(zip(kinds, watched))]),
+            after_schedule=np.array([[index[HorizontalState(on, k.key)] for on in (False, True)]
+                                     for k in kinds]),
+            springs=np.stack([[m.bearing] for m in modes]), stiffness=np.array([self.kh]),
+            engaged=np.array([[k.engaged] for k in kinds]), resets=np.array([0, 0]))
 
     def snapshot(self, state: HorizontalState, q, qd) -> dict:
         """The fields and energies at a switch (for `Response.meta["horizontal_switches"]`)."""
@@ -244,42 +285,19 @@ def solve_horizontal(bridge, motion, n_modes: int, damping: str, dashpot: float,
     """The horizontal response from rest: (outputs, coupling column, the coupling switches'
     snapshots, the shear-key events, the backend: "compiled" or "numpy: <why>")."""
     model = HorizontalSystem(bridge, n_modes, damping, dashpot, shear_keys, t_out)
-    t_end = float(t_out[-1])
-    engaged, schedule = coupling_schedule(vertical_intervals, switching, t_end)
+    engaged, schedule = coupling_schedule(vertical_intervals, switching, float(t_out[-1]))
     start = HorizontalState(engaged)
     r = model.modes(start).omega.size
+    done = run(model, motion_segments(motion, "horizontal"), start, np.zeros(r), np.zeros(r),
+               [(t, int(on)) for t, on in schedule], t_out)
     switches = []
-
-    def snapshots(switch: Switch) -> None:
-        if switch.cause == "schedule":
-            switches.append({"time": float(switch.time),
-                             "before": model.snapshot(switch.before, switch.q_before,
-                                                      switch.qd_before),
-                             "after": model.snapshot(switch.after, switch.q_after,
-                                                     switch.qd_after)})
-
-    segments = motion_segments(motion, "horizontal")
-    compiled = horizontal_kernel.drive(model, segments, engaged, schedule, t_end, t_out)
-    if isinstance(compiled, modal_kernel.Fallback):
-        _, events = drive(model, start, np.zeros(r), np.zeros(r), 0.0, t_end, segments, t_out,
-                          schedule, observers=(snapshots,))
-        return model.out, model.coupling, switches, events, f"numpy: {compiled.reason}"
-    Q, QD, index, offset_out, kinds, moves, watched = compiled
-    model.record_all(kinds, index, offset_out, Q, QD)
-    if moves:
-        _, q, qd, q_new, qd_new, offset, before, after = (np.array(part) for part in zip(*moves))
-        # the offset before a switch is the one after the last (0 from rest)
-        offset_before = np.concatenate([[0.0], offset[:-1]])
-        rows = model.snapshots([replace(kinds[k], offset=o) for k, o in zip(before, offset_before)],
-                               q, qd)
-        rows_after = model.snapshots([replace(kinds[k], offset=o) for k, o in zip(after, offset)],
-                                     q_new, qd_new)
-        switches = [{"time": float(t), "before": b, "after": a}
-                    for (t, *_), b, a in zip(moves, rows, rows_after)]
-    events = []
-    for t, kind, which, b, rate in watched:
-        key = kinds[kind].key
-        new = (1 if which == 0 else -1) if key == 0 else 0
-        events.append(Event("impact" if new else "release", t, side=new or key,
-                            residual_m=abs(b) - model.gap, rate_m_s=float(np.sign(b) * rate)))
-    return model.out, model.coupling, switches, events, "compiled"
+    if done.scheduled:
+        moves = done.scheduled
+        rows = model.snapshots([s.before for s in moves], np.array([s.q_before for s in moves]),
+                               np.array([s.qd_before for s in moves]))
+        rows_after = model.snapshots([s.after for s in moves],
+                                     np.array([s.q_after for s in moves]),
+                                     np.array([s.qd_after for s in moves]))
+        switches = [{"time": float(s.time), "before": b, "after": a}
+                    for s, b, a in zip(moves, rows, rows_after)]
+    return model.out, model.coupling, switches, done.events, done.backend

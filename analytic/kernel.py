@@ -13,7 +13,7 @@ loops are cached on disk per hash of this package's sources (`_cache_dir`).
 The numpy functions of `analytic.events` are the reference it is tested against
 (`tests/test_expsum.py`); `USE_COMPILED` (False without numba, or with BRIDGE_NUMBA=0 in
 the environment) says which one the solver runs, for this search and for the compiled
-drivers built on it (`analytic.vertical_kernel`, `analytic.horizontal_kernel`).
+loop built on it (`analytic.switched_kernel`).
 """
 from __future__ import annotations
 
@@ -391,7 +391,7 @@ def _cache_dir() -> Path:
 
     numba re-compiles a cached function when its own file changes, not when one it
     calls in another module does, nor a module constant it read: with its default
-    cache, a change to this search would leave `analytic.vertical_kernel`'s loop running
+    cache, a change to this search would leave `analytic.switched_kernel`'s loop running
     the old one. Under a directory per source hash every change starts a fresh cache;
     the directories of older sources are removed."""
     package = Path(__file__).resolve().parent

@@ -1,5 +1,5 @@
-"""Compiled pieces of the exact modal propagation shared by the compiled drivers
-(`analytic.vertical_kernel`, `analytic.horizontal_kernel`).
+"""Compiled pieces of the exact modal propagation that the compiled loop
+(`analytic.switched_kernel`) runs.
 
 Each is the loop form of a numpy step of `analytic.propagate.ModalSystem`, on the first of
 each conjugate eigenpair (every system here is paired, `ModalSystem.paired`): the

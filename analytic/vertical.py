@@ -16,12 +16,13 @@ import numpy as np
 
 from bridge.contract import Event
 
+from . import modal_kernel
 from .basis import project, state_modes, trial_space
-from . import modal_kernel, vertical_kernel
-from .driver import MAX_EVENTS_PER_SECOND, drive
+from .driver import Description
 from .events import Watch, scan_step
 from .pieces import motion_segments
 from .propagate import ModalSystem
+from .switched import run
 
 STATES = ("contact", "separated")
 OUTPUTS = ("girder_z", "pier_top_z", "contact_force", "energy", "damping_power")
@@ -134,9 +135,9 @@ class VerticalSystem:
         Oq = np.array(linear)
         return Oq, np.zeros_like(Oq), np.array(weights), np.array(centres), np.array(rates)
 
-    def record_all(self, index: np.ndarray, Q: np.ndarray, QD: np.ndarray) -> None:
+    def record_all(self, index: np.ndarray, offsets, Q: np.ndarray, QD: np.ndarray) -> None:
         """`record` of every output time at once, each in its state STATES[index] (the
-        compiled loop's fields), by `modal_kernel.observed`."""
+        compiled loop's fields; no springs, so no `offsets`), by `modal_kernel.observed`."""
         lin, quad = modal_kernel.observed(Q, QD, index, *self.observers())
         out = self.out
         out["girder_z"][:] = lin[0] - self.reference[0]
@@ -146,37 +147,53 @@ class VerticalSystem:
         out["energy"][:], out["damping_power"][:] = quad
         self.state_column[:] = np.array(STATES, dtype=object)[index]
 
+    @staticmethod
+    def after_watch(state: str) -> str:
+        """The state a switch leads to: the bearing lets go or lands (Eq 1)."""
+        return "separated" if state == "contact" else "contact"
+
+    def event(self, state: str, which: int, t: float, value: float, rate: float) -> Event:
+        """A separation or re-contact at t [s], the gap b [m] and its rate [m/s] there
+        (zero and its timing error's numerator on an exact location)."""
+        return Event("separation" if state == "contact" else "recontact", t,
+                     residual_m=value, rate_m_s=rate)
+
     def on_watch(self, state: str, which: int, t: float, q, qd):
-        new = "separated" if state == "contact" else "contact"
+        new = self.after_watch(state)
         bearing = self.modes[state].bearing
-        event = Event("separation" if new == "separated" else "recontact", t,
-                      residual_m=float(q @ bearing), rate_m_s=float(qd @ bearing))
+        event = self.event(state, which, t, float(q @ bearing), float(qd @ bearing))
         return (new, project(self.space, self.modes[state], self.modes[new], q),
                 project(self.space, self.modes[state], self.modes[new], qd), event)
 
     def on_schedule(self, state, change, q, qd):
         raise AssertionError("the vertical problem has no scheduled switches")
 
+    def state_of(self, state: str, offsets) -> str:
+        return state
+
+    def describe(self) -> Description:
+        """The two contact states, each watching its gap (none with switching "none"), no
+        schedule and no springs with an offset."""
+        r = self.q_static.size
+        watched = [self.watches(s) for s in STATES]
+        return Description(
+            kinds=list(STATES), systems=[self.system(s) for s in STATES],
+            rotations=[self.modes[s].rotation for s in STATES], watches=watched,
+            scan_steps=[self.scan_step(s) for s in STATES],
+            after_watch=np.array([[STATES.index(self.after_watch(s))] * len(w)
+                                  for s, w in zip(STATES, watched)]),
+            after_schedule=np.zeros((2, 0)), springs=np.zeros((2, 0, r)),
+            stiffness=np.zeros(0), engaged=np.zeros((2, 0), dtype=bool), resets=np.zeros(0))
+
 
 def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching: str,
                    t_out: np.ndarray) -> VerticalResult:
     """The vertical response from rest in the static equilibrium, to t_out[-1] [s]."""
     model = VerticalSystem(bridge, n_modes, damping_ratio, switching, t_out)
-    segments = motion_segments(motion, "vertical")
     q0 = model.q_static
-    t_end = float(t_out[-1])
-    compiled = vertical_kernel.drive(model, segments, q0, t_end, t_out,
-                                     int(MAX_EVENTS_PER_SECOND * max(t_end, 1.0)))
-    backend = "compiled"
-    if isinstance(compiled, modal_kernel.Fallback):
-        backend = f"numpy: {compiled.reason}"
-        intervals, events = drive(model, "contact", q0, np.zeros_like(q0), 0.0, t_end,
-                                  segments, t_out)
-    else:
-        intervals, switches, Q, QD, state_index = compiled
-        model.record_all(state_index, Q, QD)
-        events = [Event("separation" if before == "contact" else "recontact", t,
-                        residual_m=gap, rate_m_s=rate) for t, before, gap, rate in switches]
-    return VerticalResult(intervals, events, model.out["girder_z"], model.out["pier_top_z"],
-                          model.out["contact_force"], model.state_column, model.static_force,
-                          model.out["energy"], model.out["damping_power"], backend)
+    done = run(model, motion_segments(motion, "vertical"), "contact", q0, np.zeros_like(q0),
+               (), t_out)
+    return VerticalResult(done.intervals, done.events, model.out["girder_z"],
+                          model.out["pier_top_z"], model.out["contact_force"],
+                          model.state_column, model.static_force, model.out["energy"],
+                          model.out["damping_power"], done.backend)

@@ -75,15 +75,18 @@ def test_grid_ends_exactly_at_the_span():
 
 
 def _count_compiled_loops(monkeypatch) -> dict:
-    """Counts the compiled loops' runs that gave a result, and those that fell back."""
-    from analytic import horizontal_kernel, vertical_kernel
+    """Counts the compiled loop's runs that gave a result, per direction, and those that
+    fell back."""
+    from analytic import switched_kernel
+    from analytic.vertical import VerticalSystem
     ran = {"vertical": 0, "horizontal": 0, "fell back": 0}
-    for name, module in (("vertical", vertical_kernel), ("horizontal", horizontal_kernel)):
-        def counted(*args, _drive=module.drive, _name=name, **kwargs):
-            out = _drive(*args, **kwargs)
-            ran["fell back" if isinstance(out, Fallback) else _name] += 1
-            return out
-        monkeypatch.setattr(module, "drive", counted)
+
+    def counted(model, *args, _drive=switched_kernel.drive, **kwargs):
+        out = _drive(model, *args, **kwargs)
+        direction = "vertical" if isinstance(model, VerticalSystem) else "horizontal"
+        ran["fell back" if isinstance(out, Fallback) else direction] += 1
+        return out
+    monkeypatch.setattr(switched_kernel, "drive", counted)
     return ran
 
 
@@ -100,8 +103,8 @@ def _count_compiled_loops(monkeypatch) -> dict:
 ], ids=["harmonic", "keys", "record", "dashpot", "paper", "vertical-damping", "record-keys",
         "keys-dashpot-paper"])
 def test_whole_solves_agree_compiled_and_numpy(monkeypatch, motion, options):
-    """The compiled search and drivers (analytic.kernel, .vertical_kernel,
-    .horizontal_kernel) against the numpy driver and search, whole solves."""
+    """The compiled search and loop (analytic.kernel, .switched_kernel) against the numpy
+    driver and search, whole solves."""
     bridge = Bridge.baseline()
     if "vertical_damping" in options:
         bridge = bridge.replace(vertical_damping_ratio=options.pop("vertical_damping"))

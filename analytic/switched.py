@@ -1,0 +1,57 @@
+"""Run a switched system on one backend, chosen here: the compiled loop
+(`analytic.switched_kernel`) where it applies, the numpy driver (`analytic.driver.drive`,
+the reference) otherwise, with the reason. Either way the result is the same record: the
+system's outputs filled, the state intervals, the events (made by the system's one
+`event` method) and the scheduled switches with the fields on both sides.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import modal_kernel, switched_kernel
+from .driver import Switch, drive
+
+
+@dataclass
+class SwitchedRun:
+    """intervals : (t_start [s], t_stop [s], state) of the run (on the compiled path the
+    kinds of state, up to the springs' offsets); events : the watched switches
+    (`bridge.contract.Event`); scheduled : the scheduled switches (`analytic.driver.Switch`);
+    backend : "compiled", or "numpy: <why the compiled loop did not run it>"."""
+
+    intervals: list
+    events: list
+    scheduled: list
+    backend: str
+
+
+def run(model, segments, start, q0: np.ndarray, qd0: np.ndarray, schedule,
+        t_out: np.ndarray) -> SwitchedRun:
+    """Integrate `model` (an `analytic.driver.SwitchedSystem`) from `start` with fields
+    (q0, qd0) at t = 0 to t_out[-1] [s] over `schedule` ((time [s], change) pairs), its
+    outputs recorded at t_out."""
+    raw = switched_kernel.drive(model, segments, start, np.concatenate([q0, qd0]),
+                                schedule, t_out)
+    if isinstance(raw, modal_kernel.Fallback):
+        scheduled = []
+
+        def keep(switch: Switch) -> None:
+            if switch.cause == "schedule":
+                scheduled.append(switch)
+
+        intervals, events = drive(model, start, q0, qd0, 0.0, float(t_out[-1]), segments,
+                                  t_out, schedule, observers=(keep,))
+        return SwitchedRun(intervals, events, scheduled, f"numpy: {raw.reason}")
+    kinds = raw.kinds
+    model.record_all(raw.kind, raw.offset, raw.Q, raw.QD)
+    events = [model.event(kinds[k], which, t, value, rate)
+              for t, k, which, value, rate in raw.watched]
+    scheduled, before = [], np.zeros(raw.offset.shape[1])
+    for t, q, qd, q_new, qd_new, after, k0, k1 in raw.scheduled:
+        scheduled.append(Switch(t, "schedule", model.state_of(kinds[k0], before),
+                                model.state_of(kinds[k1], after), q, qd, q_new, qd_new))
+        before = after
+    intervals = [(t0, t1, kinds[k]) for t0, t1, k in raw.intervals]
+    return SwitchedRun(intervals, events, scheduled, "compiled")
