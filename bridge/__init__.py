@@ -1,5 +1,6 @@
 """The problem definition shared by both solvers: bridge parameters, ground motion, the
 solver contract (options, events, response assembly) and the response container."""
+from .files import read_bridge, write_bridge
 from .contract import (DAMPING, EVENT_KINDS, SWITCHING, Event, ResolutionError, Solver,
                        SolverOptions)
 from .motion import GroundMotion, HarmonicMotion, SampledMotion, Segment, dynamic_vh
@@ -10,4 +11,4 @@ from .response import COLUMNS, Response
 __all__ = ["ANALYSIS", "COLUMNS", "DAMPING", "EVENT_KINDS", "EXCITATION", "STANDARD_GRAVITY",
            "SWITCHING", "VARIANTS", "Bridge", "Event", "GroundMotion", "HarmonicMotion",
            "ResolutionError", "Response", "SampledMotion", "Segment", "Solver", "SolverOptions",
-           "assumed", "dynamic_vh", "sources", "units"]
+           "assumed", "dynamic_vh", "read_bridge", "sources", "units", "write_bridge"]

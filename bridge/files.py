@@ -34,7 +34,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .parameters import NAME_PATTERN, VARIANTS, Bridge, units
+from .baseline import NAME_PATTERN, VARIANTS, units
+from .parameters import Bridge
 
 TOP_KEYS = ("name", "base", "description", "bridge", "verify")
 ENTRY_KEYS = ("value", "unit", "source")
@@ -272,13 +273,18 @@ def read(path) -> BridgeFile:
     return BridgeFile(bridge=bridge, path=path, verify=verify, description=description)
 
 
+def read_bridge(path) -> Bridge:
+    """The `Bridge` of a bridge file (`read`; errors name the file, line and key)."""
+    return read(path).bridge
+
+
 def _toml_string(text: str) -> str:
     # a JSON string is a TOML basic string (the same escapes) when non-ASCII stays literal
     return json.dumps(text, ensure_ascii=False)
 
 
-def write(bridge: Bridge, path, description: str = "") -> Path:
-    """Write every parameter of `bridge` to a bridge file that `read` gives back equal
+def write_bridge(bridge: Bridge, path, description: str = "") -> Path:
+    """Write every parameter of `bridge` to a bridge file that `read_bridge` gives back equal
     (values as Python's shortest round-trip decimal; no base, so nothing depends on the
     shipped baseline staying as it is)."""
     path = Path(path)

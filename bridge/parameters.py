@@ -1,55 +1,25 @@
 """The bridge parameter set shared by both solvers (DESIGN.md §1-2).
 
 `Bridge` is frozen and validated on construction: a bad value raises a `ValueError` that names
-the field. The values come from one shipped file, `baseline.toml`, that gives each value with
-its unit and its source (a section of the paper, or "assumed" and why).
+the field. The values come from one shipped file, `baseline.toml` (`bridge.baseline`), that gives each
+value with its unit and its source (a section of the paper, or "assumed" and why); a
+user's bridge file is read by `bridge.files`.
 """
 from __future__ import annotations
 
 import dataclasses
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field
-from importlib import resources
-from pathlib import Path
 from typing import Any
 
 from . import checks
+from .baseline import (ANALYSIS, BASELINE_FILE, EXCITATION, NAME_PATTERN, VARIANTS, assumed,
+                       sources, units)
+from .baseline import values as baseline_values
 
-
-def _load_file() -> dict[str, Any]:
-    with resources.files("bridge").joinpath("baseline.toml").open("rb") as f:
-        return tomllib.load(f)
-
-
-BASELINE_FILE: dict[str, Any] = _load_file()
-
-
-def _values(section: str) -> dict[str, Any]:
-    return {name: entry["value"] for name, entry in BASELINE_FILE[section].items()}
-
-
-def sources(section: str = "bridge") -> dict[str, str]:
-    """Where each baseline value comes from, by parameter name (paper section or 'assumed: ...')."""
-    return {name: entry["source"] for name, entry in BASELINE_FILE[section].items()}
-
-
-def units(section: str = "bridge") -> dict[str, str]:
-    """The unit of each baseline value, by parameter name."""
-    return {name: entry["unit"] for name, entry in BASELINE_FILE[section].items()}
-
-
-def assumed(section: str = "bridge") -> list[str]:
-    """Names of the baseline values the paper does not give (marked 'assumed' in the file)."""
-    return [name for name, src in sources(section).items() if src.startswith("assumed")]
-
-
-EXCITATION: dict[str, float] = _values("excitation")
-ANALYSIS: dict[str, Any] = _values("analysis")
-#: what a parameter set's name (`Bridge.variant`) may be: it names a folder under reports/
-NAME_PATTERN = r"[A-Za-z0-9][A-Za-z0-9_.-]*"
-VARIANTS: dict[str, dict[str, Any]] = BASELINE_FILE.get("variants", {})
+__all__ = ["ANALYSIS", "BASELINE_FILE", "EXCITATION", "NAME_PATTERN", "VARIANTS", "Bridge",
+           "assumed", "sources", "units"]
 
 
 @dataclass(frozen=True)
@@ -189,7 +159,7 @@ class Bridge:
         ValueError
             If `variant` is not a variant of the file (the message lists the known ones).
         """
-        values = _values("bridge")
+        values = baseline_values("bridge")
         name = "baseline"
         if variant is not None:
             if variant not in VARIANTS:
@@ -203,18 +173,6 @@ class Bridge:
             values.update(changes)
             name = variant
         return cls(**values, variant=name)
-
-    @classmethod
-    def from_toml(cls, path) -> "Bridge":
-        """The bridge of a bridge file (`bridge.files`: the layout of `baseline.toml`, with
-        an optional base it overrides); errors name the file, line and key."""
-        from . import files
-        return files.read(path).bridge
-
-    def to_toml(self, path) -> "Path":
-        """Write this bridge as a bridge file that `from_toml` reads back equal."""
-        from . import files
-        return files.write(self, path)
 
     def replace(self, **changes: Any) -> "Bridge":
         """A validated copy with some parameters changed (names as in `baseline.toml`)."""
@@ -240,7 +198,7 @@ class Bridge:
         own = dict(self.provenance)
         if name in own:
             return own[name]
-        base = _values("bridge")
+        base = baseline_values("bridge")
         if name not in base:
             raise ValueError(f"unknown Bridge parameter {name!r}")
         if getattr(self, name) == base[name]:

@@ -5,7 +5,7 @@ import argparse
 import sys
 
 from bridge import SWITCHING, VARIANTS, Bridge
-from bridge.parameters import EXCITATION
+from bridge.baseline import EXCITATION
 from bridge.response import capacity_note
 from bridge.records import UNITS
 

@@ -6,7 +6,7 @@ import math
 import pytest
 
 import analytic
-from bridge import Bridge, GroundMotion
+from bridge import Bridge, GroundMotion, read_bridge, write_bridge
 from compare.audit import fit as audit, paper, precheck, targets as targets_file
 from compare.run import sweep
 from compare.run.cases import process_pool
@@ -210,7 +210,7 @@ def test_the_audit_command_on_a_users_targets(tmp_path, capsys, monkeypatch):
     assert summary["groups"]["h"]["met"] and "h|v" in summary["conflicts"]
     page = (tmp_path / "audit_mine" / "audit.md").read_text()
     assert "## Conflict matrix" in page and "Closed-form pre-checks" not in page
-    bridge = Bridge.from_toml(tmp_path / "audit_mine" / "audit_bridges" / "h.toml")
+    bridge = read_bridge(tmp_path / "audit_mine" / "audit_bridges" / "h.toml")
     assert bridge.pier_height == pytest.approx(summary["groups"]["h"]["best"]["pier_height"])
 
 
@@ -224,7 +224,7 @@ def test_a_base_on_the_command_line_is_used_and_named_and_alternatives_can_be_of
     from compare.cli import main
     from compare.render import report
     monkeypatch.setattr(report, "REPORTS", tmp_path)
-    Bridge.baseline().replace(span=30.0, variant="short30").to_toml(tmp_path / "b.toml")
+    write_bridge(Bridge.baseline().replace(span=30.0, variant="short30"), tmp_path / "b.toml")
     path = tmp_path / "own.toml"
     path.write_text('base = "baseline"\n[free]\npier_height = [3.0, 30.0]\n'
                     '[[target]]\nname = "pier top"\nvalue = 0.02\nquantity = "peak"\n'
@@ -239,7 +239,7 @@ def test_a_base_on_the_command_line_is_used_and_named_and_alternatives_can_be_of
     assert isinstance(summary["agreed"], bool)
     page = (tmp_path / "audit_own" / "audit.md").read_text()
     assert "Base bridge: `short30`" in page
-    fitted = Bridge.from_toml(tmp_path / "audit_own" / "audit_bridges" / "targets.toml")
+    fitted = read_bridge(tmp_path / "audit_own" / "audit_bridges" / "targets.toml")
     assert fitted.span == 30.0                       # the base given, not the file's
 
 

@@ -4,7 +4,7 @@ import re
 
 import pytest
 
-from bridge import Bridge, VARIANTS
+from bridge import VARIANTS, Bridge, read_bridge, write_bridge
 from bridge.files import BridgeFileError, key_lines, read
 
 
@@ -17,9 +17,9 @@ def _file(tmp_path, text, name="b.toml"):
 @pytest.mark.parametrize("bridge", [Bridge.baseline(), Bridge.baseline("paper-literal"),
                                     Bridge.baseline().replace(span=31.7, cap_mass=0.0,
                                                               bearing_kh=1.234567890123e9)])
-def test_to_toml_reads_back_equal(tmp_path, bridge):
-    path = bridge.to_toml(tmp_path / "b.toml")
-    back = Bridge.from_toml(path)
+def test_a_written_bridge_file_reads_back_equal(tmp_path, bridge):
+    path = write_bridge(bridge, tmp_path / "b.toml")
+    back = read_bridge(path)
     assert back == bridge
     assert back.to_dict() | {"variant": None} == bridge.to_dict() | {"variant": None}
     assert back.variant == bridge.variant
@@ -31,7 +31,7 @@ def test_base_plus_override_equals_replace(tmp_path):
     path = _file(tmp_path, 'base = "baseline"\n[bridge.span]\nvalue = 30.0\nunit = "m"\n'
                            'source = "drawing"\n[bridge]\npier_height = 9\n'
                            'bearing_kh = { value = 1.0e9, unit = "N/m" }\n')
-    bridge = Bridge.from_toml(path)
+    bridge = read_bridge(path)
     assert bridge == Bridge.baseline().replace(span=30.0, pier_height=9.0, bearing_kh=1e9)
     assert bridge.variant == "b"                             # the file's stem by default
     assert bridge.source("span") == "drawing"
@@ -42,14 +42,14 @@ def test_base_plus_override_equals_replace(tmp_path):
 def test_a_base_may_be_a_variant_or_another_file(tmp_path):
     _file(tmp_path, 'base = "paper-literal"\nname = "first"\n[bridge]\nspan = 25.0\n', "a.toml")
     second = _file(tmp_path, 'base = "a.toml"\n[bridge]\npier_height = 7.0\n')
-    bridge = Bridge.from_toml(second)
+    bridge = read_bridge(second)
     expected = Bridge.baseline().replace(**{k: v for k, v in VARIANTS["paper-literal"].items()
                                             if k != "description"}, span=25.0, pier_height=7.0)
     assert bridge == expected
 
 
 def test_the_shipped_example_is_a_different_bridge():
-    bridge = Bridge.from_toml("examples/river-crossing.toml")
+    bridge = read_bridge("examples/river-crossing.toml")
     assert bridge.variant == "river-crossing"
     changed = {k for k, v in bridge.to_dict().items()
                if k != "variant" and v != getattr(Bridge.baseline(), k)}
@@ -83,7 +83,7 @@ MALFORMED = [
 def test_malformed_files_are_refused_with_file_line_and_key(tmp_path, text, line, key, words):
     path = _file(tmp_path, text)
     with pytest.raises(BridgeFileError) as err:
-        Bridge.from_toml(path)
+        read_bridge(path)
     message = str(err.value)
     assert message.startswith(f"{path}: line {line}: {key}"), message
     assert words in message
@@ -91,17 +91,17 @@ def test_malformed_files_are_refused_with_file_line_and_key(tmp_path, text, line
 
 def test_a_file_without_base_must_give_every_value(tmp_path):
     with pytest.raises(BridgeFileError, match=r"no value for girder_density, .*base"):
-        Bridge.from_toml(_file(tmp_path, "[bridge]\nspan = 30.0\n"))
+        read_bridge(_file(tmp_path, "[bridge]\nspan = 30.0\n"))
 
 
 def test_bad_toml_and_a_loop_of_bases_are_refused(tmp_path):
     with pytest.raises(BridgeFileError, match=r"b\.toml: not a valid TOML file .*line 1"):
-        Bridge.from_toml(_file(tmp_path, "span = = 3\n"))
+        read_bridge(_file(tmp_path, "span = = 3\n"))
     loop = _file(tmp_path, 'base = "b.toml"\n')
     with pytest.raises(BridgeFileError, match="the bases form a loop"):
-        Bridge.from_toml(loop)
+        read_bridge(loop)
     with pytest.raises(BridgeFileError, match="no such bridge file"):
-        Bridge.from_toml(tmp_path / "missing.toml")
+        read_bridge(tmp_path / "missing.toml")
 
 
 def test_key_lines_finds_headers_keys_and_inline_tables():

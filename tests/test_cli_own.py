@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 import analytic
-from bridge import Bridge, GroundMotion
+from bridge import Bridge, GroundMotion, read_bridge, write_bridge
 from compare.cli import case_lines, main
 
 DATA = Path("bridge/data")
@@ -34,7 +34,7 @@ def test_case_with_a_table_and_a_bridge_file(capsys, tmp_path):
                          for t, a, b in zip(motion.time, h, v)]
     table.write_text("\n".join(lines) + "\n")
     bridge_file = tmp_path / "b.toml"
-    Bridge.baseline().replace(span=30.0).to_toml(bridge_file)
+    write_bridge(Bridge.baseline().replace(span=30.0), bridge_file)
     assert main(["case", "--bridge", str(bridge_file), "--table", str(table),
                  "--units", "g"]) == 0
     printed = capsys.readouterr().out.splitlines()
@@ -98,7 +98,7 @@ def test_verify_bridge_writes_its_page_and_passes(tmp_path, capsys):
 
 def test_sweep_and_study_take_a_bridge_file(tmp_path):
     bridge = Bridge.baseline().replace(span=30.0, pier_height=9.0)
-    bridge_file = bridge.to_toml(tmp_path / "b.toml")
+    bridge_file = write_bridge(bridge, tmp_path / "b.toml")
     grid = tmp_path / "g.toml"
     grid.write_text('name = "g"\n[motion]\nperiod = [0.3]\n')
     out = tmp_path / "g.csv"
@@ -139,7 +139,7 @@ def _empty(tmp_path):
 def test_default_verify_periods_follow_the_bridge():
     import analytic
     from compare.verify.plan import VerifyPlan, default_periods
-    bridge = Bridge.from_toml("examples/river-crossing.toml")
+    bridge = read_bridge("examples/river-crossing.toml")
     periods, note = default_periods(bridge)
     own_h = float(analytic.periods(bridge, "horizontal", "contact", 1)[0])
     own_v = float(analytic.periods(bridge, "vertical", "contact", 1)[0])

@@ -70,12 +70,6 @@ def test_the_rooms_depend_one_way():
     assert not wrong, "\n".join(wrong)
 
 
-#: the one cycle left: `Bridge.from_toml`/`to_toml` import the bridge-file reader, which
-#: builds `Bridge`s (both imports inside functions); making the reader the one TOML reader
-#: and `Bridge` a pure dataclass removes it
-KNOWN_CYCLES = {"bridge": ["bridge.parameters -> bridge.files -> bridge.parameters"]}
-
-
 def cycles(package: str) -> list[str]:
     """The import cycles between the modules of `package`, each as a path."""
     graph = {name: imports(name, path) for name, path in ALL.items()
@@ -103,4 +97,4 @@ def cycles(package: str) -> list[str]:
 
 @pytest.mark.parametrize("package", PACKAGES)
 def test_no_import_cycle(package):
-    assert cycles(package) == KNOWN_CYCLES.get(package, [])
+    assert cycles(package) == []

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from bridge import VARIANTS, Bridge, assumed, sources, units
-from bridge.parameters import BASELINE_FILE
+from bridge.baseline import BASELINE_FILE
 
 
 def test_every_baseline_value_has_unit_and_source():

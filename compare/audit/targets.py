@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from bridge import VARIANTS, Bridge
-from bridge.files import NAME_PATTERN, key_lines
+from bridge.files import NAME_PATTERN, key_lines, read_bridge
 
 from compare.audit.fit import MOTION_FREE
 from compare.audit.paper import QUANTITIES, Target, TargetGroup
@@ -82,7 +82,7 @@ def _base(spec, path: Path, where: str) -> Bridge:
     if not other.is_file():
         raise TargetsFileError(f"{where}: {spec!r} is neither a variant (baseline, "
                                f"{', '.join(sorted(VARIANTS))}) nor a file ({other})")
-    return Bridge.from_toml(other)
+    return read_bridge(other)
 
 
 def _free(table, path: Path, lines: dict, base: Bridge) -> dict:

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from bridge import Bridge
+from bridge import Bridge, write_bridge
 
 from compare.audit import fit as audit, paper, precheck
 from compare.render.report import markdown_table
@@ -286,7 +286,7 @@ def write(result: AuditResult, out: Path, command: str) -> None:
         changes = {k: v for k, v in gf.best.best.items() if k not in audit.MOTION_FREE}
         bridge = result.base.replace(**changes, variant=f"{result.name}-{name}")
         path = folder / f"{name}.toml"
-        bridge.to_toml(path)
+        write_bridge(bridge, path)
         result.files[name] = f"{folder.name}/{path.name}"
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     b = result.budget
