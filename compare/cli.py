@@ -384,6 +384,19 @@ def _add_case(sub) -> None:
     p = sub.add_parser("case", help="run one case (a harmonic, an AT2 record or a table) with "
                        "one solver and print its peaks and separations")
     _bridge_flags(p, argparse.SUPPRESS)
+    _motion_flags(p)
+    p.add_argument("--solver", choices=list(SOLVERS), default="analytic")
+    p.add_argument("--switching", choices=SWITCHING, default="full")
+    p.add_argument("--shear-keys", action="store_true", help="model the shear-key collisions")
+    p.add_argument("--n-modes", type=int, default=None,
+                   help="analytic modes per state (default 5; --solver analytic only)")
+    _check_flags(p, "--solver analytic only", "--solver opensees only")
+    p.add_argument("--csv", default=None, help="write the time histories to this CSV file")
+    p.set_defaults(func=cmd_case)
+
+
+def _motion_flags(p) -> None:
+    """The motion of one case: a harmonic (--period), an AT2 pair or a table (`case_motion`)."""
     p.add_argument("--period", type=float, default=None, help="harmonic excitation period T [s]")
     p.add_argument("--record", default=None, metavar="H.AT2",
                    help="a PEER NGA AT2 file: the horizontal (transverse) component")
@@ -405,14 +418,30 @@ def _add_case(sub) -> None:
                    f"number is m/s2; default {HARMONIC_AMPLITUDE:g} m/s2; with --period only)")
     p.add_argument("--vh", default=None, help="V/H ratio of the harmonic, or 'dynamic' for "
                    "the paper's Eq 29 (default 0.65; with --period only)")
-    p.add_argument("--solver", choices=list(SOLVERS), default="analytic")
+
+
+def _add_export(sub) -> None:
+    p = sub.add_parser("export", help="write the standalone OpenSeesPy script of one case "
+                       "(fem.export_script), which needs only openseespy and numpy")
+    _bridge_flags(p, argparse.SUPPRESS)
+    _motion_flags(p)
+    p.add_argument("-o", "--out", required=True, metavar="SCRIPT.py",
+                   help="the script to write")
     p.add_argument("--switching", choices=SWITCHING, default="full")
     p.add_argument("--shear-keys", action="store_true", help="model the shear-key collisions")
-    p.add_argument("--n-modes", type=int, default=None,
-                   help="analytic modes per state (default 5; --solver analytic only)")
-    _check_flags(p, "--solver analytic only", "--solver opensees only")
-    p.add_argument("--csv", default=None, help="write the time histories to this CSV file")
-    p.set_defaults(func=cmd_case)
+    p.set_defaults(func=cmd_export)
+
+
+def cmd_export(args) -> int:
+    import fem
+    target = _writable_file(args.out, "--out")
+    if target.suffix != ".py":
+        raise ValueError(f"--out {args.out}: the script's name must end in .py")
+    script = fem.export_script(_bridge(args), case_motion(args), target,
+                               switching=args.switching, shear_keys=args.shear_keys)
+    print(f"wrote {script}: 'python {script.name} [OUT.csv]' writes its histories to OUT.csv "
+          f"(default {script.with_suffix('.csv').name} in the folder it runs in)")
+    return 0
 
 
 def _add_records(sub) -> None:
@@ -552,8 +581,8 @@ def _version() -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The command line: verify, case, records, study, figures, sweep, audit, fragility,
-    cache."""
+    """The command line: verify, case, export, records, study, figures, sweep, audit,
+    fragility, cache."""
     parser = argparse.ArgumentParser(
         prog="python -m compare",
         description="Verification workbench: the state-switching analytic bridge model vs OpenSees.")
@@ -563,6 +592,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     _add_verify(sub)
     _add_case(sub)
+    _add_export(sub)
     _add_records(sub)
     _add_runners(sub)
     _add_audit(sub)

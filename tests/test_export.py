@@ -29,3 +29,17 @@ def test_exported_script_reproduces_fem_solve(baseline, tmp_path):
     for col in ("girder_y", "pier_top_y", "girder_z", "contact_force", "pier_base_moment"):
         ref = reference.frame[col].to_numpy()
         np.testing.assert_allclose(replay[col], ref, rtol=0, atol=1e-9 * np.max(np.abs(ref)))
+
+
+def test_the_export_command_writes_the_script_of_its_case(baseline, tmp_path):
+    """`python -m compare export` writes what fem.export_script writes for the same bridge
+    and motion, and refuses a name the script cannot run under."""
+    from compare.cli import main
+    shell = tmp_path / "shell.py"
+    assert main(["export", "--period", "0.2", "--t-end", "1.0", "--shear-keys",
+                 "-o", str(shell)]) == 0
+    direct = fem.export_script(baseline, GroundMotion.harmonic(0.2, t_end=1.0),
+                               tmp_path / "shell_direct.py", switching="full", shear_keys=True)
+    name = "shell"
+    assert shell.read_text() == direct.read_text().replace("shell_direct", name)
+    assert main(["export", "--period", "0.2", "-o", str(tmp_path / "model.txt")]) == 2
