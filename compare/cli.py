@@ -420,6 +420,67 @@ def _motion_flags(p) -> None:
                    "the paper's Eq 29 (default 0.65; with --period only)")
 
 
+def _add_external(sub) -> None:
+    p = sub.add_parser("external", help="your own finite-element results (a CSV of time and "
+                       "named columns) against a workbench solver on the same bridge and "
+                       "motion, with the Table 1 metrics and an overlay")
+    p.add_argument("results", metavar="RESULTS.csv",
+                   help="a CSV with a time column [s] and columns named as the workbench's "
+                   "(girder_y, contact_force, ...; docs/inputs.md) or mapped with --column")
+    _bridge_flags(p, argparse.SUPPRESS)
+    _motion_flags(p)
+    p.add_argument("--column", action="append", default=[], metavar="OURS=THEIRS",
+                   help="read our column OURS from the file's column THEIRS (repeatable)")
+    p.add_argument("--unit", action="append", default=[], metavar="OURS=UNIT",
+                   help="the unit the file gives OURS in: mm, cm, m, in, ft; N, kN, MN, kip; "
+                   "N*m, kN*m, MN*m, kip*ft (repeatable; SI where not said)")
+    p.add_argument("--time", default="time", help="the file's time column [s] (default time)")
+    p.add_argument("--solver", choices=list(SOLVERS), default="analytic",
+                   help="the workbench solver to compare with (default analytic)")
+    p.add_argument("--switching", choices=SWITCHING, default="full")
+    p.add_argument("--shear-keys", action="store_true", help="model the shear-key collisions")
+    p.add_argument("-o", "--out", default=None,
+                   help="where to write external.md, .csv and .png (default reports/"
+                   "external_<file stem>/)")
+    p.set_defaults(func=cmd_external)
+
+
+def _pairs(items: list[str], flag: str) -> dict[str, str]:
+    """--flag A=B options as a dict, each refused with the flag named if it is not A=B."""
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip() or not value.strip():
+            raise ValueError(f"{flag} {item!r}: give it as NAME=VALUE")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def cmd_external(args) -> int:
+    from pathlib import Path
+
+    from bridge.results import read_results
+    from compare.render.external_page import write
+    from compare.run import solvers
+    from compare.run.paths import REPORTS
+    from compare.verify.external import compare
+    given = read_results(args.results, columns=_pairs(args.column, "--column") or None,
+                         units=_pairs(args.unit, "--unit"), time=args.time)
+    bridge, motion = _bridge(args), case_motion(args)
+    reference = solvers.get(args.solver).solve(bridge, motion, switching=args.switching,
+                                               shear_keys=args.shear_keys)
+    result = compare(given, reference)
+    out = Path(args.out) if args.out else REPORTS / f"external_{Path(args.results).stem}"
+    described = motion.describe()
+    what = f"bridge {bridge.variant}, " + ", ".join(
+        f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in described.items()
+        if isinstance(v, (str, int, float)) and k != "sha256")
+    page = write(result, given, reference, out, what)
+    print(result.rows.to_string(index=False, float_format=lambda x: f"{x:.4g}"))
+    print(f"wrote {page}")
+    return 0
+
+
 def _add_export(sub) -> None:
     p = sub.add_parser("export", help="write the standalone OpenSeesPy script of one case "
                        "(fem.export_script), which needs only openseespy and numpy")
@@ -581,7 +642,7 @@ def _version() -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The command line: verify, case, export, records, study, figures, sweep, audit,
+    """The command line: verify, case, export, external, records, study, figures, sweep, audit,
     fragility, cache."""
     parser = argparse.ArgumentParser(
         prog="python -m compare",
@@ -593,6 +654,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_verify(sub)
     _add_case(sub)
     _add_export(sub)
+    _add_external(sub)
     _add_records(sub)
     _add_runners(sub)
     _add_audit(sub)

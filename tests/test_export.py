@@ -43,3 +43,70 @@ def test_the_export_command_writes_the_script_of_its_case(baseline, tmp_path):
     name = "shell"
     assert shell.read_text() == direct.read_text().replace("shell_direct", name)
     assert main(["export", "--period", "0.2", "-o", str(tmp_path / "model.txt")]) == 2
+
+
+def _exported_run(baseline, tmp_path, motion):
+    """The exported script of `motion` run as a user runs it: its CSV's path."""
+    script = fem.export_script(baseline, motion, tmp_path / "model.py")
+    env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin")}
+    run = subprocess.run([sys.executable, str(script)], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    return tmp_path / "model.csv"
+
+
+def test_external_results_of_the_exported_script_agree_with_fem_solve(baseline, tmp_path):
+    """A user's OpenSees results (the exported script's CSV), read in the units the user
+    names and compared with fem.solve on the same case, agree to round-off; the
+    separations found from the contact force match one to one to the end."""
+    from bridge.results import read_results
+    from compare.verify.external import compare
+    motion = GroundMotion.harmonic(0.2, t_end=1.0)
+    csv = _exported_run(baseline, tmp_path, motion)
+    reference = fem.solve(baseline, motion)
+    result = compare(read_results(csv), reference)
+    assert set(result.rows.quantity) >= {"girder_y", "contact_force", "pier_base_moment"}
+    assert result.rows.peak_difference_pct.abs().max() <= 1e-9
+    assert result.rows.history_error_pct.max() <= 1e-7
+    assert result.separations[0] == result.separations[1] == len(reference.event_times(
+        "separation")) > 0 and result.horizon == result.end
+    # the same results as an engineer's table: other names, mm and kN m
+    table = pd.read_csv(csv)
+    mine = pd.DataFrame({"t": table.time, "Uy_deck": 1e3 * table.girder_y,
+                         "M_base": 1e-3 * table.pier_base_moment})
+    mine.to_csv(tmp_path / "mine.csv", index=False, float_format="%.17g")
+    converted = read_results(tmp_path / "mine.csv", time="t",
+                             columns={"girder_y": "Uy_deck", "pier_base_moment": "M_base"},
+                             units={"girder_y": "mm", "pier_base_moment": "kN m"})
+    rows = compare(converted, reference).rows.set_index("quantity")
+    assert list(rows.index) == ["girder_y", "pier_base_moment"]
+    assert rows.peak_difference_pct.abs().max() <= 1e-9
+    assert compare(converted, reference).separations is None
+
+
+def test_external_results_refuse_what_they_cannot_read(tmp_path):
+    import pytest
+    from bridge.results import read_results
+    path = tmp_path / "r.csv"
+    pd.DataFrame({"time": [0.0, 0.01, 0.02], "girder_y": [0.0, 1.0, 2.0]}).to_csv(path)
+    with pytest.raises(ValueError, match="not a length unit"):
+        read_results(path, units={"girder_y": "kN"})
+    with pytest.raises(ValueError, match="no column 'uy'"):
+        read_results(path, columns={"girder_y": "uy"})
+    with pytest.raises(ValueError, match="no time column 'T'"):
+        read_results(path, time="T")
+    with pytest.raises(ValueError, match="not a column a result may give"):
+        read_results(path, columns={"girder_x": "girder_y"})
+
+
+def test_the_external_command_writes_its_page(baseline, tmp_path):
+    from compare.cli import main
+    csv = _exported_run(baseline, tmp_path, GroundMotion.harmonic(0.2, t_end=1.0))
+    out = tmp_path / "page"
+    assert main(["external", str(csv), "--period", "0.2", "--t-end", "1.0", "-o", str(out)]) == 0
+    text = (out / "external.md").read_text()
+    assert "# Your results against analytic" in text and (out / "external.png").is_file()
+    rows = pd.read_csv(out / "external.csv")
+    # OpenSees' results against the analytic solver: close, not identical
+    assert 0.0 < rows.peak_difference_pct.abs().max() < 5.0
+    assert main(["external", str(csv), "--period", "0.2", "--unit", "girder_y"]) == 2

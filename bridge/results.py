@@ -1,0 +1,110 @@
+"""A finite-element model's own results read as a `Response`: a CSV of time and named
+columns (an OpenSees recorder's output joined into one table, or the CSV the exported
+script writes), in the units its author names, so that the workbench compares it with its
+solvers on the same bridge and motion.
+
+What the file does not give stays NaN; the bearing deformation follows from the girder and
+pier-top displacements, the contact state and the separations from the contact force
+(compression positive: the bearing is open where it is not above zero), each separation
+and re-contact placed where the force crosses zero, linearly between the samples.
+"""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .contract import Event
+from .response import COLUMNS, Response
+
+#: what each unit is in SI, by the dimension of the columns it may be given for
+UNITS = {"length": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "in": 0.0254, "ft": 0.3048},
+         "force": {"N": 1.0, "kN": 1e3, "MN": 1e6, "kip": 4448.2216152605},
+         "moment": {"N*m": 1.0, "kN*m": 1e3, "MN*m": 1e6, "kip*ft": 1355.8179483314}}
+#: the dimension of each column a result file may give
+DIMENSIONS = {"girder_y": "length", "pier_top_y": "length", "bearing_y": "length",
+              "girder_z": "length", "pier_top_z": "length", "contact_force": "force",
+              "pier_base_moment": "moment", "shear_key_force": "force",
+              "bearing_force_y": "force"}
+#: the unit of a dimension where the file's is not said
+SI = {"length": "m", "force": "N", "moment": "N*m"}
+
+
+def _unit(column: str, unit: str) -> float:
+    """The SI factor of `unit` for `column` ("kN m", "kN.m" and "kNm" read as "kN*m")."""
+    dimension = DIMENSIONS[column]
+    name = re.sub(r"(?<=[A-Za-z])[ .·]?(?=m$|ft$)", "*", unit.strip()) \
+        if dimension == "moment" else unit.strip()
+    known = UNITS[dimension]
+    if name not in known:
+        raise ValueError(f"{column}: unit {unit!r} is not a {dimension} unit; known: "
+                         f"{', '.join(known)}")
+    return known[name]
+
+
+def contact_events(time: np.ndarray, force: np.ndarray) -> list[Event]:
+    """The separations (the force falling to zero or below) and re-contacts (rising above
+    it) of a sampled contact force [N], at the zero crossing interpolated linearly [s]."""
+    closed = force > 0.0
+    events = []
+    for k in np.flatnonzero(closed[1:] != closed[:-1]) + 1:
+        f0, f1 = force[k - 1], force[k]
+        t = time[k - 1] + (time[k] - time[k - 1]) * f0 / (f0 - f1) if f0 != f1 else time[k]
+        events.append(Event("separation" if closed[k - 1] else "recontact", float(t)))
+    return events
+
+
+def read_results(path, columns: dict[str, str] | None = None,
+                 units: dict[str, str] | None = None, time: str = "time",
+                 solver: str = "external") -> Response:
+    """The results in the CSV file `path` as a `Response` (solver `solver`).
+
+    columns : the file's column for each of ours (`bridge.COLUMNS`: girder_y,
+        contact_force, ...); by default every column of the file named as ours
+    units : the unit of each of our columns as the file gives it ("mm", "kN", "kN*m", ...;
+        `UNITS`); SI where not said
+    time : the file's time column [s]
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: no such results file")
+    table = pd.read_csv(path)
+    if time not in table.columns:
+        raise ValueError(f"{path}: no time column {time!r}; its columns: "
+                         f"{', '.join(map(str, table.columns))}")
+    columns = dict(columns or {c: c for c in DIMENSIONS if c in table.columns})
+    for ours, theirs in columns.items():
+        if ours not in DIMENSIONS:
+            raise ValueError(f"{ours!r} is not a column a result may give; known: "
+                             f"{', '.join(DIMENSIONS)}")
+        if theirs not in table.columns:
+            raise ValueError(f"{path}: no column {theirs!r} (for {ours}); its columns: "
+                             f"{', '.join(map(str, table.columns))}")
+    if not columns:
+        raise ValueError(f"{path}: none of its columns is one of {', '.join(DIMENSIONS)} "
+                         "(name them with columns=)")
+    t = table[time].to_numpy(dtype=float)
+    if t.size < 2 or np.any(np.diff(t) <= 0.0):
+        raise ValueError(f"{path}: the times of column {time!r} must increase")
+    units = dict(units or {})
+    unknown = set(units) - set(columns)
+    if unknown:
+        raise ValueError(f"units given for {', '.join(sorted(unknown))}, which the file is not "
+                         "read for")
+    nan = np.full(t.size, np.nan)
+    data = {name: nan.copy() for name in COLUMNS}
+    for ours, theirs in columns.items():
+        unit = units.get(ours, SI[DIMENSIONS[ours]])
+        data[ours] = table[theirs].to_numpy(dtype=float) * _unit(ours, unit)
+    if "bearing_y" not in columns:
+        data["bearing_y"] = data["girder_y"] - data["pier_top_y"]
+    given = "contact_force" in columns
+    data["state"] = (np.where(data["contact_force"] > 0.0, "contact", "separated")
+                     if given else np.full(t.size, "", dtype=object))
+    data["coupling"] = np.full(t.size, "", dtype=object)
+    events = contact_events(t, data["contact_force"]) if given else []
+    meta = {"solver": solver, "source": str(path), "columns": columns, "units": units,
+            "events": events}
+    return Response.from_arrays(t, meta, **data)

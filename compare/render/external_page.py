@@ -1,0 +1,75 @@
+"""The page of a user's own results against a workbench solver
+(`compare.verify.external`): a Markdown table, its CSV and an overlay of the histories."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from bridge import Response
+from compare.verify.external import ExternalResult
+
+from . import plots
+
+LABELS = {"girder_y": "girder horizontal\nat x = 0 [mm]", "pier_top_y": "pier-top\nhorizontal [mm]",
+          "bearing_y": "bearing\ndeformation [mm]", "girder_z": "girder vertical [mm]",
+          "pier_top_z": "pier-top vertical [mm]", "contact_force": "contact force\nN [MN]",
+          "pier_base_moment": "pier-base\nmoment [MN m]", "shear_key_force": "shear-key\nforce [MN]",
+          "bearing_force_y": "bearing horizontal\nforce [MN]"}
+SCALES = {"mm": 1e3, "MN": 1e-6, "MN m": 1e-6}
+
+
+def _separations(result: ExternalResult, end: float) -> str:
+    if result.separations is None:
+        return "The file gives no contact force, so its separations are not compared."
+    mine, theirs = result.separations
+    if result.horizon >= end - 1e-9:
+        return (f"Separations: {mine} in the file, {theirs} from {result.reference_solver}; "
+                f"every separation and re-contact matches one to one within an output step "
+                f"to the end ({end:g} s).")
+    return (f"Separations: {mine} in the file, {theirs} from {result.reference_solver}; "
+            f"they match one to one within an output step up to t = {result.horizon:.4g} s, "
+            "where the two part (a bouncing girder's landings are chaotic: peaks after "
+            "that time compare two different bounce sequences).")
+
+
+def write(result: ExternalResult, given: Response, reference: Response, out: Path,
+          what: str) -> Path:
+    """Write external.md, external.csv and external.png into `out`; `what` says which
+    bridge and motion (one line). Returns the page's path."""
+    out.mkdir(parents=True, exist_ok=True)
+    rows = result.rows
+    rows.to_csv(out / "external.csv", index=False, float_format="%.6g")
+    shown = list(rows.quantity[:4])
+    plots.overlay([reference, given], out / "external.png",
+                  f"{given.meta['source']} vs {result.reference_solver}",
+                  rows=[(q, SCALES[u], LABELS[q]) for q, u in zip(rows.quantity, rows.unit)
+                        if q in shown],
+                  labels=[result.reference_solver, "your results"])
+    ref = f"peak_{result.reference_solver}"
+    lines = [f"# Your results against {result.reference_solver}", "",
+             f"{given.meta['source']}: {what}; compared on the file's {len(given.time)} output "
+             f"times up to {result.end:g} s.", "",
+             f"| quantity | unit | peak, yours | peak, {result.reference_solver} | difference "
+             "[%] | history error [%] | Sprague-Geers M / P / C | verdict |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows.itertuples(index=False):
+        row = r._asdict()
+        lines.append(f"| {row['quantity']} | {row['unit']} | {row['peak_given']:.4g} | "
+                     f"{row[ref]:.4g} | {row['peak_difference_pct']:+.3g} | "
+                     f"{row['history_error_pct']:.3g} | {row['sg_magnitude']:+.3g} / "
+                     f"{row['sg_phase']:.3g} / {row['sg_combined']:.3g} | {row['verdict']} |")
+    worst = rows.loc[rows.peak_difference_pct.abs().idxmax()] if len(rows) else None
+    lines += [""]
+    if worst is not None and math.isfinite(worst.peak_difference_pct):
+        lines.append(f"The largest peak difference is {worst.peak_difference_pct:+.3g} % "
+                     f"({worst.quantity}); the largest history error "
+                     f"{rows.history_error_pct.max():.3g} % of the peak.")
+    if result.zero:
+        lines.append(f"Zero throughout in both, not compared: {', '.join(result.zero)}.")
+    lines += ["", _separations(result, result.end), "",
+              "Peaks are those of the samples on both sides (the solver's located peaks "
+              "would count your output step as a model difference).", "",
+              "![overlay](external.png)", ""]
+    page = out / "external.md"
+    page.write_text("\n".join(lines))
+    return page

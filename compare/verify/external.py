@@ -1,0 +1,87 @@
+"""A user's own finite-element results against a workbench solver on the same bridge and
+motion, with the Table 1 metrics: per quantity the peak difference, the history error and
+the Sprague-Geers magnitude, phase and combined metrics; the separations matched one to
+one within an output step, up to the agreement horizon.
+
+Both are compared on the user's output times (the solver's histories interpolated there
+where its grid differs, exact where it is the same), and the peaks are those of these
+samples on both sides: a peak the solver located between its samples would otherwise
+count the user's sampling as a model difference.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from bridge import Response
+from bridge.contract import events_horizon
+from bridge.results import DIMENSIONS
+
+from . import gates, metrics
+
+#: report units per dimension: (name, factor from SI)
+REPORT_UNITS = {"length": ("mm", 1e3), "force": ("MN", 1e-6), "moment": ("MN m", 1e-6)}
+
+
+@dataclass(frozen=True)
+class ExternalResult:
+    """rows : one per quantity compared (`compare`'s columns); horizon : the time [s] up
+    to which the separations match one to one; separations : (the file's, the solver's)
+    counts, or None without a contact force; end : the last time compared [s]; zero :
+    the quantities the file gives that are zero throughout on both sides (not compared)."""
+
+    rows: pd.DataFrame
+    horizon: float
+    separations: tuple[int, int] | None
+    end: float
+    reference_solver: str
+    zero: tuple[str, ...] = ()
+
+
+def on_times(response: Response, column: str, times: np.ndarray) -> np.ndarray:
+    """`column` of `response` at `times` [s]: its own samples where they are the same
+    times, linear between them otherwise."""
+    t = response.time
+    values = response.frame[column].to_numpy(dtype=float)
+    if t.size == times.size and np.array_equal(t, times):
+        return values
+    return np.interp(times, t, values)
+
+
+def compare(given: Response, reference: Response) -> ExternalResult:
+    """The user's results `given` against the solver's `reference` (module docstring)."""
+    end = float(min(given.time[-1], reference.time[-1]))
+    keep = given.time <= end + 1e-12
+    times = given.time[keep]
+    dt = float(np.median(np.diff(times)))
+    rows, zero = [], []
+    for column in DIMENSIONS:
+        mine = given.frame[column].to_numpy(dtype=float)[keep]
+        if np.all(np.isnan(mine)):
+            continue
+        theirs = on_times(reference, column, times)
+        if metrics.peak(mine) == 0.0 and metrics.peak(theirs) == 0.0:
+            zero.append(column)
+            continue
+        unit, factor = REPORT_UNITS[DIMENSIONS[column]]
+        difference = metrics.relative_pct(metrics.peak(theirs), metrics.peak(mine))
+        magnitude, phase, combined = metrics.sprague_geers(theirs, mine)
+        rows.append({"quantity": column, "unit": unit,
+                     "peak_given": factor * metrics.peak(mine),
+                     f"peak_{reference.solver}": factor * metrics.peak(theirs),
+                     "peak_difference_pct": difference,
+                     "history_error_pct": 100.0 * metrics.max_norm_error(theirs, mine),
+                     "sg_magnitude": magnitude, "sg_phase": phase, "sg_combined": combined,
+                     "verdict": metrics.verdict(difference, gates.EXACT_PCT,
+                                                gates.ACCEPTABLE_PCT)})
+    separations = None
+    horizon = end
+    if not np.all(np.isnan(given.frame["contact_force"].to_numpy(dtype=float))):
+        bearing = [[e for e in r.events if e.kind in ("separation", "recontact")
+                    and e.time <= end] for r in (given, reference)]
+        separations = tuple(sum(e.kind == "separation" for e in side) for side in bearing)
+        horizon = events_horizon(bearing[0], bearing[1], dt, end)
+    return ExternalResult(pd.DataFrame(rows), float(horizon), separations, end,
+                          reference.solver, tuple(zero))
