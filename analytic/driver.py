@@ -72,7 +72,7 @@ class Description:
     rotations : each kind's modes in the shared trial space (r, r), for the projections
     watches : each kind's watched functions (`Watch`)
     scan_steps : each kind's scan step [s]
-    after_watch : (S, w) the index of the kind after watch j of kind s
+    after_watch : per kind s, the index of the kind after each of its watches j
     after_schedule : (S, C) the index of the kind after scheduled change c
     springs : (S, nc, r) the deformation vectors of the springs that re-engage at an
         offset, stiffness (nc,) theirs [N/m], engaged (S, nc) whether each acts in a kind
@@ -84,7 +84,7 @@ class Description:
     rotations: list
     watches: list
     scan_steps: list
-    after_watch: np.ndarray
+    after_watch: list
     after_schedule: np.ndarray
     springs: np.ndarray
     stiffness: np.ndarray

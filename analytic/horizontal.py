@@ -210,14 +210,19 @@ class HorizontalSystem:
         new = self.after_watch(state, which)
         return (new, *self._moved(state, new, q, qd), event)
 
+    @staticmethod
+    def after_schedule(state: HorizontalState, change: int) -> HorizontalState:
+        """The kind after a scheduled change: the bearing engages (change 1) or lets go
+        (change 0), its offset not yet set."""
+        return HorizontalState(bool(change), state.key, 0.0)
+
     def on_schedule(self, state: HorizontalState, change: int, q, qd):
         """The bearing engages (change 1, at the current deformation: unstrained) or lets
         go (change 0)."""
-        engaged = bool(change)
-        moving = HorizontalState(engaged, state.key, 0.0)
+        moving = self.after_schedule(state, change)
         q_new, qd_new = self._moved(state, moving, q, qd)
-        offset = float(q_new @ self.modes(moving).bearing) if engaged else 0.0
-        return HorizontalState(engaged, state.key, offset), q_new, qd_new
+        offset = float(q_new @ self.modes(moving).bearing) if moving.engaged else 0.0
+        return replace(moving, offset=offset), q_new, qd_new
 
     @staticmethod
     def state_of(kind: HorizontalState, offsets: np.ndarray) -> HorizontalState:
@@ -236,10 +241,9 @@ class HorizontalSystem:
             kinds=kinds, systems=[self.system(kind) for kind in kinds],
             rotations=[m.rotation for m in modes], watches=watched,
             scan_steps=[self.scan_step(kind) for kind in kinds],
-            after_watch=np.array([[index[self.after_watch(k, j)] for j in range(len(w))]
-                                  + [n] * (2 - len(w))
-                                  for n, (k, w) in enumerate(zip(kinds, watched))]),
-            after_schedule=np.array([[index[HorizontalState(on, k.key)] for on in (False, True)]
+            after_watch=[[index[self.after_watch(k, j)] for j in range(len(w))]
+                         for k, w in zip(kinds, watched)],
+            after_schedule=np.array([[index[self.after_schedule(k, c)] for c in (0, 1)]
                                      for k in kinds]),
             springs=np.stack([[m.bearing] for m in modes]), stiffness=np.array([self.kh]),
             engaged=np.array([[k.engaged] for k in kinds]), resets=np.array([0, 0]))

@@ -204,15 +204,16 @@ def prepare(description, segments, t_end: float):
                         t_end / h_scan > MAX_SCAN_POINTS, vectors)
     moves = Moves(np.array([[target.T @ source for target in d.rotations]
                             for source in d.rotations]),
-                  np.asarray(d.after_watch, dtype=np.int64).reshape(len(d.kinds), -1),
+                  np.array([list(row) + [s] * (size - len(row))
+                            for s, row in enumerate(d.after_watch)], dtype=np.int64),
                   np.asarray(d.after_schedule, dtype=np.int64).reshape(len(d.kinds), -1),
                   np.asarray(d.springs, dtype=float), np.asarray(d.engaged, dtype=np.bool_),
                   np.asarray(d.resets, dtype=np.int64))
     return modal, Forcing(**parts), watching, moves
 
 
-#: what `drive` returns: the kinds of state, Q, QD (nt, r), the kind index and spring offsets (nt, nc) [m] at
-#: each output time, the state intervals (t0, t1, kind index), the watched switches (time,
+#: what `drive` returns: the kinds of state, Q, QD (nt, r), the kind index and spring
+#: offsets (nt, nc) [m] at each output time, the state intervals (t0, t1, kind index), the watched switches (time,
 #: kind index before, which watch, its quantity's value and rate before) and the scheduled
 #: ones (time, q, q', q_new, q'_new, offsets after, kind index before, after)
 Raw = namedtuple("Raw", "kinds Q QD kind offset intervals watched scheduled")
@@ -253,4 +254,5 @@ def drive(model, segments, start, x0: np.ndarray, schedule, t_out: np.ndarray):
                 float(out.ev_value[n]), float(out.ev_rate[n])) for n in range(ne)]
     scheduled = [(float(t), *out.snap[n], out.snap_offset[n].copy(), int(out.snap_kind[n, 0]),
                   int(out.snap_kind[n, 1])) for n, (t, _) in enumerate(schedule)]
-    return Raw(description.kinds, out.Q, out.QD, out.kind, out.offset, intervals, watched, scheduled)
+    return Raw(description.kinds, out.Q, out.QD, out.kind, out.offset, intervals, watched,
+               scheduled)

@@ -180,8 +180,8 @@ class VerticalSystem:
             kinds=list(STATES), systems=[self.system(s) for s in STATES],
             rotations=[self.modes[s].rotation for s in STATES], watches=watched,
             scan_steps=[self.scan_step(s) for s in STATES],
-            after_watch=np.array([[STATES.index(self.after_watch(s))] * len(w)
-                                  for s, w in zip(STATES, watched)]),
+            after_watch=[[STATES.index(self.after_watch(s))] * len(w)
+                         for s, w in zip(STATES, watched)],
             after_schedule=np.zeros((2, 0)), springs=np.zeros((2, 0, r)),
             stiffness=np.zeros(0), engaged=np.zeros((2, 0), dtype=bool), resets=np.zeros(0))
 

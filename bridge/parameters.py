@@ -1,8 +1,8 @@
 """The bridge parameter set shared by both solvers (DESIGN.md §1-2).
 
 `Bridge` is frozen and validated on construction: a bad value raises a `ValueError` that names
-the field. The values come from one shipped file, `baseline.toml` (`bridge.baseline`), that gives each
-value with its unit and its source (a section of the paper, or "assumed" and why); a
+the field. The values come from one shipped file, `baseline.toml` (`bridge.baseline`), that
+gives each value with its unit and its source (a section of the paper, or "assumed" and why); a
 user's bridge file is read by `bridge.files`.
 """
 from __future__ import annotations

@@ -386,13 +386,18 @@ def _add_case(sub) -> None:
     _bridge_flags(p, argparse.SUPPRESS)
     _motion_flags(p)
     p.add_argument("--solver", choices=list(SOLVERS), default="analytic")
-    p.add_argument("--switching", choices=SWITCHING, default="full")
-    p.add_argument("--shear-keys", action="store_true", help="model the shear-key collisions")
+    _model_flags(p)
     p.add_argument("--n-modes", type=int, default=None,
                    help="analytic modes per state (default 5; --solver analytic only)")
     _check_flags(p, "--solver analytic only", "--solver opensees only")
     p.add_argument("--csv", default=None, help="write the time histories to this CSV file")
     p.set_defaults(func=cmd_case)
+
+
+def _model_flags(p) -> None:
+    """--switching and --shear-keys: what the model of one case holds, for either solver."""
+    p.add_argument("--switching", choices=SWITCHING, default="full")
+    p.add_argument("--shear-keys", action="store_true", help="model the shear-key collisions")
 
 
 def _motion_flags(p) -> None:
@@ -437,8 +442,7 @@ def _add_external(sub) -> None:
     p.add_argument("--time", default="time", help="the file's time column [s] (default time)")
     p.add_argument("--solver", choices=list(SOLVERS), default="analytic",
                    help="the workbench solver to compare with (default analytic)")
-    p.add_argument("--switching", choices=SWITCHING, default="full")
-    p.add_argument("--shear-keys", action="store_true", help="model the shear-key collisions")
+    _model_flags(p)
     p.add_argument("-o", "--out", default=None,
                    help="where to write external.md, .csv and .png (default reports/"
                    "external_<file stem>/)")
@@ -488,8 +492,7 @@ def _add_export(sub) -> None:
     _motion_flags(p)
     p.add_argument("-o", "--out", required=True, metavar="SCRIPT.py",
                    help="the script to write")
-    p.add_argument("--switching", choices=SWITCHING, default="full")
-    p.add_argument("--shear-keys", action="store_true", help="model the shear-key collisions")
+    _model_flags(p)
     p.set_defaults(func=cmd_export)
 
 
@@ -642,8 +645,8 @@ def _version() -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The command line: verify, case, export, external, records, study, figures, sweep, audit,
-    fragility, cache."""
+    """The command line: verify, case, export, external, records, study, figures, sweep,
+    audit, fragility, cache."""
     parser = argparse.ArgumentParser(
         prog="python -m compare",
         description="Verification workbench: the state-switching analytic bridge model vs OpenSees.")

@@ -107,13 +107,12 @@ class Contacts:
     def describe(self):
         kinds = self.kinds()
         watched = [self.watches(k) for k in kinds]
-        width = max(len(w) for w in watched)
         return Description(
             kinds=kinds, systems=[self.system(k) for k in kinds],
             rotations=[self.shapes(k)[1] for k in kinds], watches=watched,
             scan_steps=[self.scan_step(k) for k in kinds],
-            after_watch=np.array([[kinds.index(self.after_watch(k, j)) for j in range(width)]
-                                  for k in kinds]),
+            after_watch=[[kinds.index(self.after_watch(k, j)) for j in range(len(w))]
+                         for k, w in zip(kinds, watched)],
             after_schedule=np.zeros((len(kinds), 0)), springs=np.zeros((len(kinds), 0, self.n)),
             stiffness=np.zeros(0), engaged=np.zeros((len(kinds), 0), dtype=bool),
             resets=np.zeros(0))

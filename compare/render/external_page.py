@@ -6,22 +6,25 @@ import math
 from pathlib import Path
 
 from bridge import Response
-from compare.verify.external import ExternalResult
+from compare.verify.external import REPORT_UNITS, ExternalResult
 
 from . import plots
 
-LABELS = {"girder_y": "girder horizontal\nat x = 0 [mm]", "pier_top_y": "pier-top\nhorizontal [mm]",
-          "bearing_y": "bearing\ndeformation [mm]", "girder_z": "girder vertical [mm]",
-          "pier_top_z": "pier-top vertical [mm]", "contact_force": "contact force\nN [MN]",
-          "pier_base_moment": "pier-base\nmoment [MN m]", "shear_key_force": "shear-key\nforce [MN]",
+LABELS = {"girder_y": "girder horizontal\nat x = 0 [mm]",
+          "pier_top_y": "pier-top\nhorizontal [mm]", "bearing_y": "bearing\ndeformation [mm]",
+          "girder_z": "girder vertical [mm]", "pier_top_z": "pier-top vertical [mm]",
+          "contact_force": "contact force\nN [MN]", "pier_base_moment": "pier-base\nmoment [MN m]",
+          "shear_key_force": "shear-key\nforce [MN]",
           "bearing_force_y": "bearing horizontal\nforce [MN]"}
-SCALES = {"mm": 1e3, "MN": 1e-6, "MN m": 1e-6}
+#: the overlay's scale from SI by report unit (the comparison's own)
+SCALES = dict(REPORT_UNITS.values())
 
 
-def _separations(result: ExternalResult, end: float) -> str:
+def _separations(result: ExternalResult) -> str:
     if result.separations is None:
         return "The file gives no contact force, so its separations are not compared."
     mine, theirs = result.separations
+    end = result.end
     if result.horizon >= end - 1e-9:
         return (f"Separations: {mine} in the file, {theirs} from {result.reference_solver}; "
                 f"every separation and re-contact matches one to one within an output step "
@@ -39,11 +42,10 @@ def write(result: ExternalResult, given: Response, reference: Response, out: Pat
     out.mkdir(parents=True, exist_ok=True)
     rows = result.rows
     rows.to_csv(out / "external.csv", index=False, float_format="%.6g")
-    shown = list(rows.quantity[:4])
     plots.overlay([reference, given], out / "external.png",
                   f"{given.meta['source']} vs {result.reference_solver}",
-                  rows=[(q, SCALES[u], LABELS[q]) for q, u in zip(rows.quantity, rows.unit)
-                        if q in shown],
+                  rows=[(q, SCALES[u], LABELS[q])
+                        for q, u in zip(rows.quantity[:4], rows.unit[:4])],
                   labels=[result.reference_solver, "your results"])
     ref = f"peak_{result.reference_solver}"
     lines = [f"# Your results against {result.reference_solver}", "",
@@ -66,7 +68,7 @@ def write(result: ExternalResult, given: Response, reference: Response, out: Pat
                      f"{rows.history_error_pct.max():.3g} % of the peak.")
     if result.zero:
         lines.append(f"Zero throughout in both, not compared: {', '.join(result.zero)}.")
-    lines += ["", _separations(result, result.end), "",
+    lines += ["", _separations(result), "",
               "Peaks are those of the samples on both sides (the solver's located peaks "
               "would count your output step as a model difference).", "",
               "![overlay](external.png)", ""]
