@@ -9,7 +9,11 @@ linear combinations of the modal state, so they are such sums too:
     F_c(tau) = Re sum_k coef[p, k, c] e^(exps_k u) + const[p, c] + slope[p, c] u,
     u = tau - start[p] on piece p,
 
-for columns c = the w functions, then their w rates. `ExpSum` holds these coefficients
+for columns c = the w functions, then their w rates. Exactly at (or within
+`analytic.propagate.RESONANCE` of) a mode's eigenvalue lambda a forcing term e^(mu t) has
+no particular solution of that form; its term k is then secular, e^(exps_k u) replaced by
+G(u) = int_0^u e^(lambda (u - s)) e^(mu s) ds (lambda = exps_k, mu = mus_k; `convolution`),
+which is u e^(lambda u) at resonance. `ExpSum` holds these coefficients
 and evaluates them; `first_candidate_numpy` scans them on a uniform grid, in windows of
 direct exponentials, for the first step in which a function crosses zero rising or may
 graze it (`candidates`). `analytic.kernel` is the compiled search on the same arrays.
@@ -31,6 +35,8 @@ class ExpSum:
     exps : (K,) complex exponents [1/s]
     start : (P + 1,) piece breakpoints [s]; the first piece extends back and the last on
     coef : (P, K, C) complex; const, slope : (P, C) real, [m] and [m/s] (rates: [m/s], [m/s2])
+    mus, secular : (K,) complex [1/s] and bool, or None: the secular terms (the module
+        docstring) and their forcing exponents
     """
 
     exps: np.ndarray
@@ -38,6 +44,8 @@ class ExpSum:
     coef: np.ndarray
     const: np.ndarray
     slope: np.ndarray
+    mus: np.ndarray | None = None
+    secular: np.ndarray | None = None
 
     @property
     def columns(self) -> int:
@@ -52,7 +60,7 @@ class ExpSum:
         taus = np.asarray(taus, dtype=float)
         p = self.piece(taus)
         u = taus - self.start[p]
-        e = np.exp(np.outer(u, self.exps))
+        e = self.bases(u)
         if self.coef.shape[0] == 1:
             summed = (e @ self.coef[0]).real
         else:
@@ -67,9 +75,37 @@ class ExpSum:
                     self.coef.shape[0] - 1)
         u = tau - self.start[p]
         w = self.columns // 2
-        value, rate = (np.exp(self.exps * u) @ self.coef[p][:, (j, w + j)]).real
+        value, rate = (self.bases(np.array([u]))[0] @ self.coef[p][:, (j, w + j)]).real
         return (float(value + self.const[p, j] + u * self.slope[p, j]),
                 float(rate + self.const[p, w + j] + u * self.slope[p, w + j]))
+
+
+    def bases(self, u: np.ndarray) -> np.ndarray:
+        """The terms' bases at u [s] from their pieces' starts -> (nt, K): e^(exps u), or
+        G(u) for a secular term."""
+        e = np.exp(np.outer(u, self.exps))
+        if self.secular is not None and self.secular.any():
+            for k in np.flatnonzero(self.secular):
+                e[:, k] = convolution(self.exps[k], self.mus[k], u, e[:, k])
+        return e
+
+
+def convolution(lam: complex, mu: complex, u: np.ndarray, e_lam: np.ndarray) -> np.ndarray:
+    """G(u) = int_0^u e^(lam (u - s)) e^(mu s) ds [s] for u (nt,), e_lam = e^(lam u):
+    (e^(mu u) - e_lam) / (mu - lam), or e_lam u phi1((mu - lam) u) where |(mu - lam) u| < 1
+    and that form would cancel (`analytic.propagate.exp_convolution` for one mode)."""
+    u = np.asarray(u, dtype=float)
+    x = (mu - lam) * u
+    near = np.abs(x) < 1.0
+    out = np.empty(u.shape, dtype=complex)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out[~near] = (np.exp(mu * u[~near]) - e_lam[~near]) / (mu - lam)
+    xs = x[near]
+    phi = np.ones_like(xs)
+    nz = xs != 0
+    phi[nz] = np.expm1(xs[nz]) / xs[nz]
+    out[near] = e_lam[near] * u[near] * phi
+    return out
 
 
 def grid(step: float, span: float, i: np.ndarray) -> np.ndarray:

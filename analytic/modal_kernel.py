@@ -37,15 +37,19 @@ STOPPED = {1: "more switches than the compiled loop's event arrays hold",
            2: "a state's switching scan over its point budget"}
 
 
-def evaluate(lam, free, steady, ramp, d, mu, nterms, tau, z):
+def evaluate(lam, free, steady, ramp, d, mu, nterms, res, tau, z):
     """z(tau), first of each pair: e^(lam tau) free + steady + ramp tau + sum_j d_j e^(mu_j tau)
-    (`ModalSystem._propagate_particular`)."""
+    (`ModalSystem._propagate_particular`), with d_ji G_ji(tau) (`kernel.secular`) in place of
+    d_ji e^(mu_j tau) for the resonant pairs res[j, i] (`ModalSystem.split_coefficients`)."""
     for i in range(lam.size):
         z[i] = np.exp(lam[i] * tau) * free[i] + steady[i] + ramp[i] * tau
     for j in range(nterms):
         e = np.exp(mu[j] * tau)
         for i in range(lam.size):
-            z[i] += d[j, i] * e
+            if res[j, i]:
+                z[i] += d[j, i] * kernel.secular(lam[i], mu[j], tau, np.exp(lam[i] * tau), e)
+            else:
+                z[i] += d[j, i] * e
 
 
 def fields(cols, vals, counts, z, x):
@@ -61,13 +65,13 @@ def fields(cols, vals, counts, z, x):
 
 
 def advance_piece(lam, is_run, R, GI, AB, run_t0, run_h, const, steady, ramp, d, mu, nterms,
-                  shift, t0, t1, z, t_out, lo, hi, cols, vals, counts, Q, QD, free, steady_s,
-                  d_s):
+                  res, shift, t0, t1, z, t_out, lo, hi, cols, vals, counts, Q, QD, free,
+                  steady_s, d_s):
     """`analytic.pieces.advance` on one piece [t0, t1] [s] of the motion: the fields at
     the output times t_out[lo:hi] (rows of Q, QD) and z carried from t0 to t1 (first of
     each pair). A record's piece (`is_run`) by `run_state` with the constant load's steady
     state `const`; a closed-form one by its particular parts (steady with that load
-    included, ramp, d, mu, nterms; `shift` from its segment's start to t0)."""
+    included, ramp, d, mu, nterms, res; `shift` from its segment's start to t0)."""
     if is_run:
         run_free(lam, R, GI, AB, run_t0, run_h, t0, z, const, free)
         if hi > lo:
@@ -75,15 +79,15 @@ def advance_piece(lam, is_run, R, GI, AB, run_t0, run_h, const, steady, ramp, d,
                         vals, counts, Q, QD)
         run_state(lam, R, GI, AB, run_t0, run_h, t0, free, const, t1, z)
     else:
-        start(lam, z, steady, ramp, d, mu, nterms, shift, free, steady_s, d_s)
+        start(lam, z, steady, ramp, d, mu, nterms, res, shift, free, steady_s, d_s)
         if hi > lo:
-            outputs(lam, free, steady_s, ramp, d_s, mu, nterms, t0, t_out, lo, hi, cols, vals,
-                    counts, Q, QD)
-        evaluate(lam, free, steady_s, ramp, d_s, mu, nterms, t1 - t0, z)
+            outputs(lam, free, steady_s, ramp, d_s, mu, nterms, res, t0, t_out, lo, hi, cols,
+                    vals, counts, Q, QD)
+        evaluate(lam, free, steady_s, ramp, d_s, mu, nterms, res, t1 - t0, z)
 
 
 def advance_interval(lam, is_run, R, GI, AB, run_t0, run_h, const, extra, breaks, seg_t0,
-                     steady, ramp, d, mu, nterms, t, tb, final, z, t_out, oi, cols, vals,
+                     steady, ramp, d, mu, nterms, res, t, tb, final, z, t_out, oi, cols, vals,
                      counts, Q, QD):
     """`analytic.pieces.advance` over a state interval [t, tb] [s], piece by piece
     (`advance_piece`): the fields at its output times from index oi on, and z carried to
@@ -106,8 +110,8 @@ def advance_interval(lam, is_run, R, GI, AB, run_t0, run_h, const, extra, breaks
         for c in range(m):
             loaded[c] = steady[k, c] + extra[c]
         advance_piece(lam, is_run[k], R, GI, AB, run_t0, run_h, const, loaded, ramp[k], d[k],
-                      mu[k], nterms[k], t0 - seg_t0[k], t0, t1, z, t_out, lo, oi, cols, vals,
-                      counts, Q, QD, free, steady_s, d_s)
+                      mu[k], nterms[k], res[k], t0 - seg_t0[k], t0, t1, z, t_out, lo, oi, cols,
+                      vals, counts, Q, QD, free, steady_s, d_s)
         if t1 >= tb:
             return first, oi
         k += 1
@@ -150,13 +154,14 @@ def sparse_columns(Vh: np.ndarray):
     return rows, values, counts
 
 
-def outputs(lam, free, steady, ramp, d, mu, nterms, t0, t_out, lo, hi, cols, vals, counts,
-            Q, QD):
+def outputs(lam, free, steady, ramp, d, mu, nterms, res, t0, t_out, lo, hi, cols, vals,
+            counts, Q, QD):
     """The fields q, q' (rows of Q, QD) at the output times t_out[lo:hi] [s] of a state
     whose particular parts (`start`) hold from t0 [s]: `evaluate` then `fields`, with the
     exponentials marched from one output to the next by one complex multiplication where
     the outputs are evenly spaced, re-anchored directly every `kernel.REANCHOR` outputs
-    (as the switching scan does), which keeps their round-off near 1e-15."""
+    (as the switching scan does), which keeps their round-off near 1e-15; a resonant
+    pair's term from them (`evaluate`)."""
     m, r = lam.size, Q.shape[1]
     e_lam = np.empty(m, dtype=np.complex128)
     e_mu = np.empty(max(nterms, 1), dtype=np.complex128)
@@ -189,7 +194,10 @@ def outputs(lam, free, steady, ramp, d, mu, nterms, t0, t_out, lo, hi, cols, val
             z[i] = e_lam[i] * free[i] + steady[i] + ramp[i] * tau
         for j in range(nterms):
             for i in range(m):
-                z[i] += d[j, i] * e_mu[j]
+                if res[j, i]:
+                    z[i] += d[j, i] * kernel.secular(lam[i], mu[j], tau, e_lam[i], e_mu[j])
+                else:
+                    z[i] += d[j, i] * e_mu[j]
         fields(cols, vals, counts, z, x)
         for c in range(r):
             Q[oi, c] = x[c]
@@ -218,8 +226,11 @@ def from_fields(Vinv, x, z):
         z[i] = acc
 
 
-def start(lam, z0, steady, ramp, d, mu, nterms, shift, free, steady_s, d_s):
-    """`ModalSystem._particular_from`: the parts shifted from the segment's start to t0."""
+def start(lam, z0, steady, ramp, d, mu, nterms, res, shift, free, steady_s, d_s):
+    """`ModalSystem._particular_from`: the parts shifted from the segment's start to t0.
+    A resonant pair's term d G(t0 - seg.t0 + tau) is e^(lam tau) d G(shift) + d e^(mu shift)
+    G(tau) (G(0) = 0): a free vibration, already in z0, and d_s = d e^(mu shift), which
+    is zero at t0 and so leaves the free vibration as it is."""
     for i in range(lam.size):
         steady_s[i] = steady[i] + ramp[i] * shift
         free[i] = z0[i] - steady_s[i]
@@ -227,7 +238,8 @@ def start(lam, z0, steady, ramp, d, mu, nterms, shift, free, steady_s, d_s):
         e = np.exp(mu[j] * shift)
         for i in range(lam.size):
             d_s[j, i] = d[j, i] * e
-            free[i] -= d_s[j, i]
+            if not res[j, i]:
+                free[i] -= d_s[j, i]
 
 
 def piece_of(breaks, t):
@@ -245,20 +257,38 @@ def _watched_terms(c, width, signs, levels):
     return signs[j], (signs[j] * levels[j] if c < width else 0.0)
 
 
-def segment_scan(lam, free, steady, ramp, d, mu, nterms, W, signs, levels, width, step, span,
-                 first):
+def segment_scan(lam, free, steady, ramp, d, mu, nterms, res, W, signs, levels, width, step,
+                 span, first):
     """`analytic.events.Watched.next_crossing` on a closed-form piece: the `width` watched
     functions (W (m, 2 width) their and their rates' half observers, `signs`, thresholds
     `levels` [m]) as the ExpSum of `ModalSystem.exponential_form` from the parts at its
-    start (`start`), scanned by `analytic.kernel`; (tau [s], j) of the first switch, or
+    start (`start`), one term per mode and forcing term and one secular term per resonant
+    pair res[j, i], scanned by `analytic.kernel`; (tau [s], j) of the first switch, or
     (-1, -1)."""
     m = lam.size
-    K = m + nterms
+    nsec = 0
+    for j in range(nterms):
+        for i in range(m):
+            if res[j, i]:
+                nsec += 1
+    K = m + nterms + nsec
     C = 2 * width
     exps = np.empty(K, dtype=np.complex128)
+    mus = np.zeros(K, dtype=np.complex128)
+    secular = np.zeros(K, dtype=np.bool_)
     coef = np.empty((1, K, C), dtype=np.complex128)
     const = np.empty((1, C))
     slope = np.empty((1, C))
+    for i in range(m):
+        exps[i] = lam[i]
+    for j in range(nterms):
+        exps[m + j] = mu[j]
+    k = m + nterms
+    for j in range(nterms):
+        for i in range(m):
+            if res[j, i]:
+                exps[k], mus[k], secular[k] = lam[i], mu[j], True
+                k += 1
     for c in range(C):
         sign, shift = _watched_terms(c, width, signs, levels)
         acc_c, acc_s = 0.0, 0.0
@@ -266,20 +296,21 @@ def segment_scan(lam, free, steady, ramp, d, mu, nterms, W, signs, levels, width
             coef[0, i, c] = sign * free[i] * W[i, c]
             acc_c += (steady[i] * W[i, c]).real
             acc_s += (ramp[i] * W[i, c]).real
+        k = m + nterms
         for j in range(nterms):
             acc = 0.0j
             for i in range(m):
-                acc += d[j, i] * W[i, c]
+                if res[j, i]:
+                    coef[0, k, c] = sign * (d[j, i] * W[i, c])
+                    k += 1
+                else:
+                    acc += d[j, i] * W[i, c]
             coef[0, m + j, c] = sign * acc
         const[0, c] = sign * acc_c - shift
         slope[0, c] = sign * acc_s
-    for i in range(m):
-        exps[i] = lam[i]
-    for j in range(nterms):
-        exps[m + j] = mu[j]
     last = int(round(span / step))
-    return kernel._KERNEL(exps, np.array([0.0, np.inf]), coef, const, slope, levels[:width],
-                          width, step, span, 0, last, first)
+    form = kernel.Terms(exps, mus, secular, np.array([0.0, np.inf]), coef, const, slope)
+    return kernel._KERNEL(form, levels[:width], width, step, span, 0, last, first)
 
 
 def run_sample(t, run_t0, run_h, K):
@@ -376,6 +407,8 @@ def run_scan(lam, R, GI, AB, run_t0, run_h, t0, free, const, W, signs, levels, w
     K = R.shape[0]
     e = np.empty(m, dtype=np.complex128)
     marched = np.exp(lam * run_h)
+    no_mus = np.zeros(m, dtype=np.complex128)
+    no_secular = np.zeros(m, dtype=np.bool_)
     lo, stretch = 0, RECORD_STRETCH
     while lo < last:
         top = min(lo + stretch, last)
@@ -413,16 +446,17 @@ def run_scan(lam, R, GI, AB, run_t0, run_h, t0, free, const, W, signs, levels, w
                 const_p[p, c] = sign * const_p[p, c] - shift
                 slope[p, c] *= sign
         start[P] = run_t0 + k_last * run_h + run_h - t0
-        tau, j = kernel._KERNEL(lam, start, coef, const_p, slope, levels[:width], width, step,
-                                span, lo, top, first and lo == 0)
+        form = kernel.Terms(lam, no_mus, no_secular, start, coef, const_p, slope)
+        tau, j = kernel._KERNEL(form, levels[:width], width, step, span, lo, top,
+                                first and lo == 0)
         if j >= 0:
             return tau, j
         lo, stretch = top, 2 * stretch
     return -1.0, -1
 
 
-def first_switch(lam, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run, run_t0, run_h, R,
-                 GI, AB, const, extra, W, signs, levels, width, h_scan, z, t, t_end):
+def first_switch(lam, breaks, seg_t0, steady, ramp, d, mu, nterms, res, is_run, run_t0, run_h,
+                 R, GI, AB, const, extra, W, signs, levels, width, h_scan, z, t, t_end):
     """`analytic.events.find_crossing` of one state from its modal state z (first of each
     pair) at t [s]: the first switch before t_end [s] of its `width` watched functions
     (`segment_scan`), piece by piece of the motion (arrays as `coefficients`' for one
@@ -449,10 +483,10 @@ def first_switch(lam, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run, run_t
         else:
             for c in range(m):
                 loaded[c] = steady[k, c] + extra[c]
-            start(lam, zp, loaded, ramp[k], d[k], mu[k], nterms[k], t0 - seg_t0[k], free,
-                  steady_s, d_s)
-            tau, j = segment_scan(lam, free, steady_s, ramp[k], d_s, mu[k], nterms[k], W,
-                                  signs, levels, width, step, span, k == k0)
+            start(lam, zp, loaded, ramp[k], d[k], mu[k], nterms[k], res[k], t0 - seg_t0[k],
+                  free, steady_s, d_s)
+            tau, j = segment_scan(lam, free, steady_s, ramp[k], d_s, mu[k], nterms[k], res[k],
+                                  W, signs, levels, width, step, span, k == k0)
         if j >= 0:
             return t0 + tau, j
         if t1 >= t_end or k + 2 >= breaks.size:
@@ -460,7 +494,7 @@ def first_switch(lam, breaks, seg_t0, steady, ramp, d, mu, nterms, is_run, run_t
         if is_run[k]:
             run_state(lam, R, GI, AB, run_t0, run_h, t0, free, const, t1, zp)
         else:
-            evaluate(lam, free, steady_s, ramp[k], d_s, mu[k], nterms[k], span, zp)
+            evaluate(lam, free, steady_s, ramp[k], d_s, mu[k], nterms[k], res[k], span, zp)
         k += 1
 
 
@@ -483,12 +517,12 @@ def coefficients(systems, segments, t_end: float):
     """The pieces of the motion over [0, t_end] [s] and, per system and piece, the
     particular solution's parts (first of each pair), as arrays: breaks (P + 1,), seg_t0
     (P,) the start of each piece's segment [s], steady and ramp (S, P, m), d (S, P, J, m),
-    mu (P, J), nterms (P,); is_run (P,) marks the piece of a record (`LinearRun`), whose
-    samples start at run_t0 [s] every run_h [s]: per system its ground states from rest R
-    (S, K, m) and factors GI (S, 2, m), and the samples' acceleration and slope AB (2, K),
-    from which `run_parts` forms the particular parts.
-    A `Fallback` near a resonance (no particular solution), with more than one record
-    run, or if a system is not paired."""
+    mu (P, J), nterms (P,), res (S, P, J, m) the resonant pairs whose d is a secular term's
+    (`ModalSystem.split_coefficients`); is_run (P,) marks the piece of a record
+    (`LinearRun`), whose samples start at run_t0 [s] every run_h [s]: per system its ground
+    states from rest R (S, K, m) and factors GI (S, 2, m), and the samples' acceleration
+    and slope AB (2, K), from which `run_parts` forms the particular parts.
+    A `Fallback` with more than one record run, or if a system is not paired."""
     runs = [seg for seg in segments if isinstance(seg, LinearRun)]
     if len(runs) > 1:
         return Fallback("a motion of more than one record run")
@@ -502,6 +536,7 @@ def coefficients(systems, segments, t_end: float):
     steady = np.zeros((S, P, m), dtype=complex)
     ramp = np.zeros((S, P, m), dtype=complex)
     d = np.zeros((S, P, J, m), dtype=complex)
+    res = np.zeros((S, P, J, m), dtype=np.bool_)
     mu = np.zeros((P, J), dtype=complex)
     nterms = np.zeros(P, dtype=np.int64)
     is_run = np.array([isinstance(seg, LinearRun) for seg in segs])
@@ -509,14 +544,11 @@ def coefficients(systems, segments, t_end: float):
         for p, seg in enumerate(segs):
             if is_run[p]:
                 continue
-            found = system._coefficients(seg)
-            if found is None:
-                return Fallback("a forcing at a natural frequency (resonance), whose "
-                                "particular solution is not of the loop's closed form")
-            st, rp, terms = found
+            st, rp, terms = system.split_coefficients(seg)
             steady[s, p], ramp[s, p] = st[0::2], rp[0::2]
-            for j, (dj, rate) in enumerate(terms):
+            for j, (dj, rate, resonant) in enumerate(terms):
                 d[s, p, j] = dj[0::2]
+                res[s, p, j] = resonant[0::2]
                 mu[p, j] = rate
             nterms[p] = len(terms)
     seg_t0 = np.array([seg.t0 if seg is not None else 0.0 for seg in segs])
@@ -534,7 +566,7 @@ def coefficients(systems, segments, t_end: float):
             np.zeros((2, 1))
         run_t0, run_h = 0.0, 1.0
     return dict(breaks=breaks, seg_t0=seg_t0, steady=steady, ramp=ramp, d=d, mu=mu,
-                nterms=nterms, is_run=is_run, run_t0=float(run_t0), run_h=float(run_h),
+                nterms=nterms, res=res, is_run=is_run, run_t0=float(run_t0), run_h=float(run_h),
                 R=R, GI=GI, AB=AB)
 
 

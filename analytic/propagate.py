@@ -239,6 +239,29 @@ class ModalSystem:
         self._particular[key] = found
         return found
 
+    def split_coefficients(self, segment):
+        """`_coefficients` with every forcing term split by mode: (steady, ramp,
+        [(d_j, mu_j, resonant_j)]), where for the modes within `RESONANCE` of mu_j
+        (resonant_j) d_j holds g c_j, the factor of the term's convolution
+        G(tau) = int_0^tau e^(lam (tau - s)) e^(mu_j s) ds (`analytic.kernel.secular`, a
+        particular solution with G(0) = 0), and elsewhere the particular solution's
+        g c_j / (mu_j - lam) as `_coefficients` has it. The compiled loop's form of every
+        segment, resonant or not (`analytic.modal_kernel.coefficients`)."""
+        found = self._coefficients(segment)
+        if found is not None:
+            steady, ramp, terms = found
+            return steady, ramp, [(d, rate, np.zeros(self.lam.size, dtype=bool))
+                                  for d, rate in terms]
+        lam, g = self.lam, self.g
+        steady = -(self.g0 + g * segment.const) / lam - g * segment.slope / lam**2
+        terms = []
+        for coef, rate in segment.terms:
+            resonant = np.abs(rate - lam) / np.abs(lam) <= RESONANCE
+            with np.errstate(divide="ignore", invalid="ignore"):
+                d = np.where(resonant, g * coef, g * coef / (rate - lam))
+            terms.append((d, rate, resonant))
+        return steady, -g * segment.slope / lam, terms
+
     def _propagate_particular(self, z0, segment, t0: float, tau: np.ndarray,
                               coefficients) -> np.ndarray:
         """`propagate` by particular solutions (lam != 0 always: every omega > 0).

@@ -293,7 +293,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         t_end; meta["events"] lists the separations, re-contacts and shear-key impacts and
         releases (`bridge.contract.Event`), each located to about 1e-12 s;
         meta["backend"] says per direction which path ran: "compiled", or "numpy: <why
-        the compiled loop did not>" (numba absent, a resonant forcing, ...).
+        the compiled loop did not>" (numba absent, a motion of two record runs, ...).
     """
     opts = Options.from_keywords(options)
     start = _time.perf_counter()

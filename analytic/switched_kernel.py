@@ -19,8 +19,11 @@ schedule, no springs), the horizontal one's six (bearing engaged or not, no key,
 the - key). Several contacts are several watched functions of one kind, each switch
 changing the kind by the table `after_watch`; with k bearings that is 2^k kinds.
 
-Where the loop does not apply (`Fallback`: numba absent or switched off, a resonant
-forcing, a motion of two record runs, a system without conjugate pairs), it more switches
+A forcing term at (or within `analytic.propagate.RESONANCE` of) a mode's eigenvalue has no
+particular solution; the loop carries that mode's response to it as the convolution G(t)
+(`kernel.secular`), a secular term of the scan's sums, and the other modes as before.
+Where the loop does not apply (`Fallback`: numba absent or switched off, a motion of two
+record runs, a system without conjugate pairs), it more switches
 than its arrays hold or a kind's scan over budget, `analytic.switched.run` runs the numpy
 driver instead, which refuses the last two with their reason. tests/test_expsum.py holds
 the two paths to 1e-9 of the peaks and 1e-11 s on whole solves.
@@ -43,8 +46,8 @@ DONE, TOO_MANY_EVENTS, OVER_BUDGET = 0, 1, 2
 #: metre of offset (zero where it is not engaged)
 Modal = namedtuple("Modal", "lam cols vals counts Vinv const unit")
 #: the pieces of the motion and their particular parts (`modal_kernel.coefficients`)
-Forcing = namedtuple("Forcing", "breaks seg_t0 steady ramp d mu nterms is_run run_t0 run_h "
-                                "R GI AB")
+Forcing = namedtuple("Forcing", "breaks seg_t0 steady ramp d mu nterms res is_run run_t0 "
+                                "run_h R GI AB")
 #: per kind s: W[s] (m, 2w) the watched functions' and their rates' half observers,
 #: signs[s], levels[s] (w,), width[s] how many it watches, h_scan[s] its scan step [s],
 #: over_budget[s] that scan too fine to run (`analytic.driver.check_budget`), vectors[s, j]
@@ -90,15 +93,16 @@ def switched_loop(modal, forcing, watching, moves, schedule, kind0, x0, t_end, t
         if watching.width[s] > 0 and t_stop > t:
             hit, j = modal_kernel.first_switch(
                 modal.lam[s], f.breaks, f.seg_t0, f.steady[s], f.ramp[s], f.d[s], f.mu,
-                f.nterms, f.is_run, f.run_t0, f.run_h, f.R[s], f.GI[s], f.AB, run_loads, extra,
+                f.nterms, f.res[s], f.is_run, f.run_t0, f.run_h, f.R[s], f.GI[s], f.AB, run_loads, extra,
                 watching.W[s], watching.signs[s], watching.levels[s], watching.width[s],
                 watching.h_scan[s], z, t, t_stop)
         tb = hit if j >= 0 else t_stop
         final = j < 0 and i >= ns
         lo, oi = modal_kernel.advance_interval(
             modal.lam[s], f.is_run, f.R[s], f.GI[s], f.AB, f.run_t0, f.run_h, run_loads, extra,
-            f.breaks, f.seg_t0, f.steady[s], f.ramp[s], f.d[s], f.mu, f.nterms, t, tb, final,
-            z, t_out, oi, modal.cols[s], modal.vals[s], modal.counts[s], out.Q, out.QD)
+            f.breaks, f.seg_t0, f.steady[s], f.ramp[s], f.d[s], f.mu, f.nterms, f.res[s], t,
+            tb, final, z, t_out, oi, modal.cols[s], modal.vals[s], modal.counts[s], out.Q,
+            out.QD)
         out.kind[lo:oi] = s
         for c in range(offset.size):
             out.offset[lo:oi, c] = offset[c]

@@ -6,6 +6,8 @@ Run with `make bench` (or `python bench/benchmark.py`). Prints:
   0.4 s, no separation), a 3000-sample record with separations (the shipped pulse) and
   a shear-key case (T = 0.2 s, V/H = 1.5, collisions); the analytic median of several
   runs, with and without its modal check;
+* the analytic solve exactly at the first vertical and horizontal periods beside 1.01
+  times them, with 5 and 40 modes per state (the compiled loop's resonant terms);
 * OpenSees wall time per case at 10, 20 and 40 elements per span and analysis steps of
   T/100, T/200 and T/400;
 * sweep throughput: a 1000-case analytic sweep on all cores (cold cache), then the same
@@ -91,6 +93,31 @@ def fragility_throughput() -> None:
     print(f"{'warm cache [s]':<46}{walls[1]:>12.2f}")
     print(f"{'OpenSees runs per second (one core)':<46}{1.0 / fe:>12.3f}")
     print(f"{'analytic (all cores) / OpenSees (one core)':<46}{runs / walls[0] * fe:>12.0f}")
+
+
+def resonance_times(bridge, repeat: int) -> list[str]:
+    """The analytic solve (median of `repeat`, no modal check) of a harmonic exactly at the
+    bridge's first vertical and first horizontal period beside one at 1.01 times it, with
+    5 and 40 modes per state: the compiled loop's secular terms against its particular
+    solutions. Returns the table's lines."""
+    lines = ["\nanalytic solve at a natural period T1 and at 1.01 T1 (V/H = 0.65, no check)",
+             f"{'modes, direction of T1':<34}{'at T1':>10}{'1.01 T1':>10}{'ratio':>9}"
+             f"{'backend at T1':>16}",
+             f"{'':<34}{'[ms]':>10}{'[ms]':>10}{'[-]':>9}"]
+    for n_modes in (5, 40):
+        for direction in ("vertical", "horizontal"):
+            period = float(analytic.periods(bridge, direction, "contact", 1)[0])
+            times, backend = [], ""
+            for factor in (1.0, 1.01):
+                case = GroundMotion.harmonic(period * factor, vh=0.65)
+                response = analytic.solve(bridge, case, n_modes=n_modes, modal_check=False)
+                backend = backend or "/".join(sorted(set(response.meta["backend"].values())))
+                times.append(timed(lambda: analytic.solve(
+                    bridge, case, n_modes=n_modes, modal_check=False), repeat))
+            lines.append(f"{f'{n_modes}, {direction} (T1 = {period:.4f} s)':<34}"
+                         f"{1e3 * times[0]:>10.1f}{1e3 * times[1]:>10.1f}"
+                         f"{times[0] / times[1]:>9.2f}{backend:>16}")
+    return lines
 
 
 def verify_times() -> None:
@@ -221,6 +248,7 @@ def measure(argv=None) -> int:
             timed(lambda: analytic.solve(bridge, case, **options), args.repeat),
             timed(lambda: analytic.solve(bridge, case, modal_check=False, **options),
                   args.repeat))
+    resonance = resonance_times(bridge, max(3, args.repeat // 4))
     for name, (case, options) in cases.items():
         t_an, t_unchecked = analytic_times[name]
         t_fe = timed(lambda: fem.solve(bridge, case, **options), 1)
@@ -228,6 +256,7 @@ def measure(argv=None) -> int:
               f"{t_fe / t_an:>9.0f}")
     t_fe200 = timed(lambda: fem.solve(bridge, motion, max_step=0.2 / 200), 1)
     print(f"{'baseline, OpenSees at T/200':<34}{'':>20}{t_fe200:>10.2f}")
+    print("\n".join(resonance))
     if not args.quick:
         print("\nOpenSees wall time per case [s], T = 0.2 s, V/H = 0.65, full switching")
         steps = {"T/100": 0.2 / 100, "T/200": 0.2 / 200, "T/400": 0.2 / 400}

@@ -13,24 +13,38 @@ from bridge import Bridge, GroundMotion
 pytestmark = pytest.mark.skipif(not kernel.USE_COMPILED, reason="numba not installed")
 
 
-def random_form(rng, pieces: int, width: int, zero_at_start: bool = False) -> ExpSum:
+def random_form(rng, pieces: int, width: int, zero_at_start: bool = False,
+                secular: int = 0) -> ExpSum:
     """Decaying oscillations about a level near zero on `pieces` pieces of 0.05 s; the
-    rates are the values' exact derivatives, as the solver's are."""
+    rates are the values' exact derivatives, as the solver's are. The last `secular` of
+    six terms are secular (`analytic.expsum`): an undamped mode driven at its own
+    frequency, or within 1e-6 of it; the rate of c G(u) being c (lam G + e^(mu u)), each
+    brings a plain term e^(mu u) into the rates' columns."""
     K = 6
     exps = -rng.uniform(0.0, 2.0, K) + 1j * rng.uniform(5.0, 400.0, K)
-    start = np.append(0.05 * np.arange(pieces), np.inf)
     values = rng.normal(size=(pieces, K, width)) + 1j * rng.normal(size=(pieces, K, width))
-    coef = np.concatenate([values, values * exps[None, :, None]], axis=2)
+    rates = values * exps[None, :, None]
+    mus, flags = np.zeros(K + secular, dtype=complex), np.zeros(K + secular, dtype=bool)
+    for n, k in enumerate(range(K - secular, K)):
+        exps[k] = 1j * exps[k].imag
+        mus[k] = exps[k] * (1.0 + (1e-6 if n % 2 else 0.0))
+        flags[k] = True
+        rates[:, k] = values[:, k] * exps[k]
+    exps = np.concatenate([exps, mus[K - secular:K]])
+    values = np.concatenate([values, np.zeros((pieces, secular, width))], axis=1)
+    rates = np.concatenate([rates, values[:, K - secular:K]], axis=1)
+    start = np.append(0.05 * np.arange(pieces), np.inf)
+    coef = np.concatenate([values, rates], axis=2)
     const = np.concatenate([rng.normal(scale=3.0, size=(pieces, width)),
                             np.zeros((pieces, width))], axis=1)
     slope = rng.normal(size=(pieces, width))
     const[:, width:] = slope
     slope = np.concatenate([slope, np.zeros((pieces, width))], axis=1)
-    form = ExpSum(exps, start, coef, const, slope)
+    form = ExpSum(exps, start, coef, const, slope, mus, flags)
     if zero_at_start:
         const = const.copy()
         const[:, :width] -= form.evaluate(np.array([0.0]))[0, :width]
-        form = ExpSum(exps, start, coef, const, slope)
+        form = ExpSum(exps, start, coef, const, slope, mus, flags)
     return form
 
 
@@ -42,12 +56,25 @@ def both(form, width, step, span, first):
     return compiled, reference
 
 
+def test_random_forms_rates_are_their_values_derivatives():
+    """The property the search relies on, secular terms included (central differences)."""
+    rng = np.random.default_rng(7)
+    form = random_form(rng, pieces=1, width=2, secular=2)
+    taus, h = np.linspace(0.01, 0.2, 50), 1e-6
+    numeric = (form.evaluate(taus + h) - form.evaluate(taus - h))[:, :2] / (2 * h)
+    assert np.allclose(numeric, form.evaluate(taus)[:, 2:], rtol=1e-6, atol=1e-5)
+
+
 @pytest.mark.parametrize("seed", range(60))
 def test_compiled_search_finds_the_numpy_switch(seed):
+    """Forms of one to four pieces, a third starting on a zero, and with one or two
+    secular terms in every second form of one piece (the compiled loop's resonant
+    pieces)."""
     rng = np.random.default_rng(seed)
     width = int(rng.integers(1, 3))
-    form = random_form(rng, pieces=int(rng.integers(1, 5)), width=width,
-                       zero_at_start=seed % 3 == 0)
+    pieces = int(rng.integers(1, 5))
+    form = random_form(rng, pieces=pieces, width=width, zero_at_start=seed % 3 == 0,
+                       secular=(1 + seed % 4 // 2) if pieces == 1 and seed % 2 else 0)
     span = 0.2
     step = span / int(rng.integers(20, 3000))
     compiled, reference = both(form, width, step, span, first=seed % 3 == 0)
@@ -140,21 +167,26 @@ def test_whole_solves_agree_compiled_and_numpy(monkeypatch, motion, options):
 def clearances(seed):
     """(form, width, tau, step, steps cleared) of `analytic.kernel._steps_below` at 20
     random points of a random, discontinuous form whose levels lie well below zero, so
-    that long stretches can be cleared."""
+    that long stretches can be cleared; every third one, of one piece, with two secular
+    terms."""
     rng = np.random.default_rng(seed)
     width = int(rng.integers(1, 3))
-    form = random_form(rng, pieces=int(rng.integers(1, 5)), width=width)
+    secular = 2 if seed % 3 == 0 else 0
+    form = random_form(rng, pieces=1 if secular else int(rng.integers(1, 5)), width=width,
+                       secular=secular)
     const = form.const.copy()
-    const[:, :width] -= rng.uniform(3.0, 30.0)
-    form = ExpSum(form.exps, form.start, form.coef, const, form.slope)
+    # the secular forms' two undamped terms reach further: their levels start lower
+    const[:, :width] -= rng.uniform(10.0 if secular else 3.0, 30.0)
+    form = ExpSum(form.exps, form.start, form.coef, const, form.slope, form.mus,
+                  form.secular)
     step = 0.2 / int(rng.integers(200, 3000))
     for tau in rng.uniform(0.0, 0.15, 20):
         p = int(form.piece(np.array([tau]))[0])
-        e = np.exp(form.exps * (tau - form.start[p]))
+        u = tau - form.start[p]
+        e = form.bases(np.array([u]))[0]
         cur = form.evaluate(np.array([tau]))[0]
         yield form, width, tau, step, kernel._steps_below(
-            e, form.exps, form.coef, form.const, form.slope, form.start, p, tau, cur, width,
-            step, 256)
+            kernel.terms(form), e, np.exp(form.mus * u), p, tau, cur, width, step, 256)
 
 
 @pytest.mark.parametrize("seed", range(30))
@@ -190,11 +222,27 @@ def test_the_response_says_which_backend_ran(monkeypatch):
     assert all(v.startswith("numpy: numba is not installed") for v in backend.values())
 
 
-def test_a_resonant_forcing_falls_back_with_its_reason():
-    # exactly at the first vertical period the undamped vertical modes have no particular
-    # solution of the compiled loop's form
+@pytest.mark.parametrize("direction, options", [("vertical", {}), ("horizontal", {}),
+                                               ("horizontal", {"shear_keys": True})])
+def test_a_resonant_forcing_runs_compiled_and_agrees_with_numpy(monkeypatch, direction,
+                                                                 options):
+    """Exactly at the bridge's first period of a direction: the undamped vertical modes
+    (or the horizontal mode) have no particular solution there, and the compiled loop
+    carries the secular term t e^(lam t) instead (`analytic.kernel.secular`); the numpy
+    path convolves. Both directions compiled, the same switches and histories."""
     bridge = Bridge.baseline()
-    period = float(analytic.periods(bridge, "vertical", "contact", 1)[0])
-    backend = analytic.solve(bridge, GroundMotion.harmonic(period, vh=0.65),
-                             modal_check=False).meta["backend"]
-    assert backend["vertical"].startswith("numpy: a forcing at a natural frequency")
+    period = float(analytic.periods(bridge, direction, "contact", 1)[0])
+    motion = GroundMotion.harmonic(period, vh=0.65)
+    ran = _count_compiled_loops(monkeypatch)
+    compiled = analytic.solve(bridge, motion, modal_check=False, **options)
+    assert ran["vertical"] > 0 and ran["horizontal"] > 0 and not ran["fell back"]
+    assert compiled.meta["backend"] == {"vertical": "compiled", "horizontal": "compiled"}
+    monkeypatch.setattr(kernel, "USE_COMPILED", False)
+    plain = analytic.solve(bridge, motion, modal_check=False, **options)
+    a, b = compiled.events, plain.events
+    assert [e.label for e in a] == [e.label for e in b] and len(a) > 0
+    assert max(abs(x.time - y.time) for x, y in zip(a, b)) <= 1e-11
+    for column in ("girder_y", "pier_base_moment", "girder_z", "contact_force",
+                   "horizontal_energy", "vertical_energy"):
+        x, y = compiled.frame[column].to_numpy(), plain.frame[column].to_numpy()
+        assert np.max(np.abs(x - y)) <= 1e-9 * np.max(np.abs(x), initial=1e-300), column

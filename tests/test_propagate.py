@@ -113,3 +113,31 @@ def test_near_resonance_split_agrees_with_the_convolution(monkeypatch, detuning)
     convolved = convolved_system.displacement_velocity(
         convolved_system.propagate(z0, segment, 0.0, tau))[0]
     np.testing.assert_allclose(split, convolved, rtol=0, atol=1e-9 * np.abs(convolved).max())
+
+
+def test_secular_term_is_the_convolution_on_both_sides_of_its_switch_over():
+    """`analytic.kernel.secular` (the compiled loop's resonant term, a series of phi1 where
+    |(mu - lam) u| < 1) against `exp_convolution` and against quadrature, at resonance and
+    detuned across the switch-over; and G' = lam G + e^(mu u), the rate the scan uses."""
+    from scipy.integrate import quad
+    from analytic import kernel
+    from analytic.expsum import convolution
+    from analytic.propagate import exp_convolution
+    lam = -0.3 + 27.0j
+    u = np.array([0.0, 0.01, 0.5, 2.0, 3.7])
+    for delta in (0.0, 1e-9, 0.25j, 0.27j, 0.5 - 0.4j, 3.0j):
+        mu = lam + delta
+        want = exp_convolution(np.array([lam]), mu, u)[:, 0]
+        got = np.array([kernel.secular(lam, mu, x, np.exp(lam * x), np.exp(mu * x)) for x in u])
+        np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-15)
+        np.testing.assert_allclose(convolution(lam, mu, u, np.exp(lam * u)), want, rtol=1e-13,
+                                   atol=1e-15)
+        x = 2.0
+        parts = [quad(lambda s, f=f: f(np.exp(lam * (x - s)) * np.exp(mu * s)), 0.0, x,
+                      limit=200, epsabs=1e-13, epsrel=1e-13)[0] for f in (np.real, np.imag)]
+        assert abs(kernel.secular(lam, mu, x, np.exp(lam * x), np.exp(mu * x))
+                   - complex(*parts)) <= 1e-11
+        h = 1e-6
+        rate = (kernel.secular(lam, mu, x + h, np.exp(lam * (x + h)), np.exp(mu * (x + h)))
+                - kernel.secular(lam, mu, x - h, np.exp(lam * (x - h)), np.exp(mu * (x - h))))
+        assert abs(rate / (2 * h) - (lam * want[3] + np.exp(mu * x))) <= 1e-6
