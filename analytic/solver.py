@@ -292,8 +292,9 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         and `vertical_damping_power` [W], `analytic.vertical.VerticalResult`) on the grid 0, dt, ...
         t_end; meta["events"] lists the separations, re-contacts and shear-key impacts and
         releases (`bridge.contract.Event`), each located to about 1e-12 s;
-        meta["backend"] says per direction which path ran: "compiled", or "numpy: <why
-        the compiled loop did not>" (numba absent, a motion of two record runs, ...).
+        meta["backend"] says per direction which path ran: "compiled", "numpy: <why>"
+        (numba absent or switched off) or "numpy, compiled search: <why the compiled loop
+        did not run it>" (a motion of two record runs, ...), `analytic.switched.SwitchedRun`.
     """
     opts = Options.from_keywords(options)
     start = _time.perf_counter()

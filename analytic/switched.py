@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import modal_kernel, switched_kernel
+from . import kernel, modal_kernel, switched_kernel
 from .driver import Switch, drive
 
 
@@ -19,7 +19,10 @@ class SwitchedRun:
     """intervals : (t_start [s], t_stop [s], state) of the run (on the compiled path the
     kinds of state, up to the springs' offsets); events : the watched switches
     (`bridge.contract.Event`); scheduled : the scheduled switches (`analytic.driver.Switch`);
-    backend : "compiled", or "numpy: <why the compiled loop did not run it>"."""
+    backend : "compiled"; else "numpy: <why the compiled loop did not run it>" (numba
+    absent or switched off), or "numpy, compiled search: <why>" (the numpy driver with the
+    compiled switching search: a motion of two record runs, more switches than the loop's
+    arrays hold, ...)."""
 
     intervals: list
     events: list
@@ -43,7 +46,10 @@ def run(model, segments, start, q0: np.ndarray, qd0: np.ndarray, schedule,
 
         intervals, events = drive(model, start, q0, qd0, 0.0, float(t_out[-1]), segments,
                                   t_out, schedule, observers=(keep,))
-        return SwitchedRun(intervals, events, scheduled, f"numpy: {raw.reason}")
+        # the numpy driver still locates each switch with the compiled search where numba
+        # runs (`analytic.events.Watched.next_crossing`): the name says which ran
+        driver = "numpy, compiled search" if kernel.USE_COMPILED else "numpy"
+        return SwitchedRun(intervals, events, scheduled, f"{driver}: {raw.reason}")
     kinds = raw.kinds
     model.record_all(raw.kind, raw.offset, raw.Q, raw.QD)
     events = [model.event(kinds[k], which, t, value, rate)

@@ -222,6 +222,17 @@ def test_the_response_says_which_backend_ran(monkeypatch):
     assert all(v.startswith("numpy: numba is not installed") for v in backend.values())
 
 
+def test_a_fallback_names_the_numpy_driver_and_its_compiled_search(monkeypatch):
+    """Where the loop does not apply but numba runs, the numpy driver locates the switches
+    with the compiled search: the backend says both, and the reason."""
+    from analytic import switched_kernel
+    monkeypatch.setattr(switched_kernel, "drive", lambda *a, **k: Fallback("a test's reason"))
+    backend = analytic.solve(Bridge.baseline(), GroundMotion.harmonic(0.2, vh=0.65),
+                             modal_check=False).meta["backend"]
+    assert backend == {"vertical": "numpy, compiled search: a test's reason",
+                       "horizontal": "numpy, compiled search: a test's reason"}
+
+
 @pytest.mark.parametrize("direction, options", [("vertical", {}), ("horizontal", {}),
                                                ("horizontal", {"shear_keys": True})])
 def test_a_resonant_forcing_runs_compiled_and_agrees_with_numpy(monkeypatch, direction,
