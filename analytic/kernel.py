@@ -424,12 +424,10 @@ def next_crossing_loop(f, levels, width, step, span, lo, hi, first):
     """The earliest switch (tau [s], j) of the `Terms` f in scan steps [lo, hi) of the grid
     i * step (the last point at span), (-1, -1) if none; `first`: step lo = 0 starts just
     after a switch (`_after_switch`)."""
-    C = 2 * width
-    K = f.exps.size
+    C, K = 2 * width, f.exps.size
     last = int(round(span / step))
     skip = np.zeros(width, dtype=np.bool_)
-    prev = np.empty(C)
-    cur = np.empty(C)
+    prev, cur = np.empty(C), np.empty(C)
     i = lo
     if first and lo == 0 and hi > 0:
         best_t, best_j = _after_switch(f, levels, width, span if last == 1 else step, skip)

@@ -202,16 +202,20 @@ def case_lines(resp) -> list[str]:
 
 
 def cmd_records(args) -> int:
+    from pathlib import Path
+
+    from compare.records import folder
     from compare.render import records_page
+    from compare.run.paths import default_folder
     bridge = _bridge(args)
-    result = records_page.run(args.folder, bridge, units=args.units, pga=args.pga,
-                              cache=None if args.no_cache else _response_cache(args),
-                              progress=not args.quiet,
-                              command="python -m compare records " + args.folder
-                              + _flags_text(args), out=args.out,
-                              modal_check=not args.no_modal_check,
-                              fe_check=args.fe_check)
-    print(f"{len(result.table)} records; wrote {result.page}")
+    out = Path(args.out) if args.out else default_folder(Path(args.folder), bridge)
+    result = folder.run(args.folder, bridge, units=args.units, pga=args.pga,
+                        cache=None if args.no_cache else _response_cache(args),
+                        progress=not args.quiet, modal_check=not args.no_modal_check,
+                        fe_check=args.fe_check)
+    page = records_page.write(result, bridge, out, "python -m compare records " + args.folder
+                              + _flags_text(args))
+    print(f"{len(result.table)} records; wrote {page}")
     for line in result.failures:
         print(f"failed: {line}", file=sys.stderr)
     return 1 if result.failures else 0
@@ -278,7 +282,7 @@ def cmd_cache(args) -> int:
 def cmd_audit(args) -> int:
     from pathlib import Path
 
-    from compare.audit import fit as audit, paper
+    from compare.audit import analysis, fit as audit, paper
     from compare.render import audit_page, report
     budget = audit.Budget(starts=args.starts, popsize=args.popsize, maxiter=args.maxiter,
                           rounds=args.rounds)
@@ -292,20 +296,19 @@ def cmd_audit(args) -> int:
         # a base given on the command line replaces the file's, and the page names it
         base = _bridge(args) if (args.bridge or args.variant) else spec.base
         out = report.REPORTS / f"audit_{Path(args.targets).stem}"
-        result = audit_page.run(spec.groups, base, bounds=spec.free, out=out,
-                                pairs=several and not args.no_pairs, joint=several,
-                                with_prechecks=False,
-                                command=f"python -m compare audit --targets {args.targets}"
-                                + _flags_text(args), **common)
+        result = analysis.analyse(spec.groups, base, bounds=spec.free,
+                                  pairs=several and not args.no_pairs, joint=several,
+                                  with_prechecks=False, **common)
+        command = f"python -m compare audit --targets {args.targets}"
     else:
         out = report.REPORTS
-        result = audit_page.run(paper.GROUPS, _bridge(args), out=out,
-                                pairs=not args.no_pairs,
-                                command="python -m compare audit" + _flags_text(args),
-                                **common)
+        result = analysis.analyse(paper.GROUPS, _bridge(args), pairs=not args.no_pairs,
+                                  **common)
+        command = "python -m compare audit"
+    page = audit_page.write(result, out, command + _flags_text(args))
     for line in audit_page.findings(result):
         print(line)
-    print(f"wrote {out / 'audit.md'} in {result.wall_time_s:.0f} s")
+    print(f"wrote {page} in {result.wall_time_s:.0f} s")
     return 0
 
 
@@ -322,7 +325,7 @@ def _cache(args):
 
 
 def cmd_study(args) -> int:
-    from compare.studies import figures as studies
+    from compare.render import studies_page as studies
     names = list(studies.STUDIES) if args.command == "figures" else args.names
     found = _bridge_file(args)
     base = found.bridge if found else None
@@ -613,7 +616,7 @@ def _runner_flags(p, opensees=False) -> None:
 
 
 def _add_runners(sub) -> None:
-    from compare.studies.figures import STUDIES
+    from compare.studies.compute import STUDIES
     p = sub.add_parser("study", help="run named studies of the paper's figures, writing their "
                        "PNG and CSV to reports/ and their claims to reports/studies_NAMES.md "
                        f"({', '.join(STUDIES)})")

@@ -18,7 +18,9 @@ from bridge import Bridge, GroundMotion, Response
 from bridge.capacity import static_bearing_force
 from compare.cli import main
 from compare.records import analysis as records
+from compare.records import folder as records_folder
 from compare.render import records_page
+from compare.run.paths import default_folder
 
 B = Bridge.baseline()
 DATA = Path(__file__).resolve().parent.parent / "bridge" / "data"
@@ -76,8 +78,8 @@ def test_a_bridge_named_baseline_with_other_values_does_not_take_the_baselines_p
     impostor = B.replace(span=30.0, variant="baseline")
     with pytest.raises(ValueError, match=r"differs from the shipped baseline \(span\).*name "
                                          r"of its own"):
-        records_page.default_folder(DATA, impostor)
-    assert records_page.default_folder(DATA, B).name == "records_data"
+        default_folder(DATA, impostor)
+    assert default_folder(DATA, B).name == "records_data"
 
 
 # ---- record folders -------------------------------------------------------------------
@@ -131,12 +133,13 @@ def test_a_record_a_solver_refuses_is_listed_with_its_reason(tmp_path):
     quiet = 0.001 * np.sin(2 * np.pi * t)
     (folder / "long.csv").write_text("t,h\n" + "\n".join(f"{a:.4f},{b:.6g}" for a, b in
                                                           zip(t, quiet)) + "\n")
-    result = records_page.run(folder, B, cache=None, progress=False, out=tmp_path / "out")
+    result = records_folder.run(folder, B, cache=None, progress=False)
     assert [name for name, _ in result.refused] == ["long"]
     assert "ResolutionError" in result.refused[0][1]
     assert list(result.table.record) == ["pulse_H"]
     assert any("record long: refused" in f for f in result.failures)
-    assert "`long`: ResolutionError" in result.page.read_text()
+    page = records_page.write(result, B, tmp_path / "out")
+    assert "`long`: ResolutionError" in page.read_text()
 
 
 # ---- options and outputs --------------------------------------------------------------

@@ -106,7 +106,7 @@ class TargetGroup:
     title: str
     targets: tuple
     free: tuple
-    claims: tuple = ()          # the studies (compare.studies.figures names) whose claims these are
+    claims: tuple = ()          # the studies (compare.studies.compute names) whose claims these are
 
 
 _FIXED = dict(vh=0.65)

@@ -20,8 +20,8 @@ __all__ = ["run", "fit_lognormal", "Lognormal", "FitError", "LimitState", "DEFAU
 
 def default_out(study: Study, bridge, suite=None) -> Path:
     """reports/fragility_<suite>/ for the baseline bridge, reports/<bridge>/fragility_<suite>/
-    for another (`compare.render.records_page.default_folder`)."""
-    from compare.render.records_page import default_folder
+    for another (`compare.run.paths.default_folder`)."""
+    from compare.run.paths import default_folder
     name = study.suite if study.suite and not study.records else "records"
     if suite is not None:
         name = suite.name

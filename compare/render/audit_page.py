@@ -1,199 +1,100 @@
-"""`python -m compare audit`: the paper's numbers fitted group by group, the conflict matrix,
-and the closed-form pre-checks, written to reports/audit.md and audit.json."""
+"""`python -m compare audit`'s page: the audit (`compare.audit.analysis.AuditResult`: the
+paper's numbers fitted group by group, the conflict matrix, the closed-form pre-checks)
+worded and written to reports/audit.md and audit.json, with a bridge file per group's
+optimum."""
 from __future__ import annotations
 
 import json
 import math
-import time
-from dataclasses import dataclass, field
+from dataclasses import asdict
 from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from tqdm import tqdm
 
-from bridge import Bridge, write_bridge
+from bridge import write_bridge
 
-from compare.audit import fit as audit, paper, precheck
+from compare.audit import fit as audit
+from compare.audit.analysis import MET_PCT, AuditResult, Precheck
 from compare.render.report import markdown_table
-from compare.run.cases import process_pool
-from compare.run.paths import DEFAULT_CACHE, REPORTS
 
-#: A group is met when its typical miss (rms of the log-ratios, as a percentage) is within
-#: this [%]; two groups conflict when fitting them jointly adds more than this to it.
-MET_PCT = 5.0
-CONFLICT_PCT = 5.0
-
-
-@dataclass
-class AuditResult:
-    """groups : name -> `audit.GroupFit`; predictions : group -> target name -> model / target
-    - 1 at that group's optimum, for the targets of the other groups (out of fit); pairs :
-    (a, b) -> the joint `audit.FitResult`; prechecks : rows of the closed-form checks."""
-
-    name: str
-    base: Bridge
-    groups: dict
-    predictions: dict
-    pairs: dict
-    prechecks: list
-    wall_time_s: float
-    budget: audit.Budget
-    joint: audit.FitResult | None = None
-    files: dict = field(default_factory=dict)
-
-    def met(self, name: str) -> bool:
-        return self.groups[name].best.rms_pct <= MET_PCT
-
-    def conflict(self, a: str, b: str) -> float:
-        """What fitting a and b jointly adds to their typical miss [% points]."""
-        joint = self.pairs[(a, b)]
-        apart = audit.apart_cost(self.groups[a].best, self.groups[b].best)
-        return audit.rms_pct(joint.cost) - audit.rms_pct(apart)
-
-
-def _runner(executor, cache):
-    from compare.run.sweep import run
-
-    def run_items(items):
-        return run(items, executor=executor, cache=cache, progress=False,
-                   failures="keep").to_dict(orient="records")
-    return run_items
-
-
-def run(groups, base: Bridge, budget: audit.Budget = audit.Budget(), bounds: dict | None = None,
-        executor=None, cache=DEFAULT_CACHE / "audit", progress: bool = True, out=REPORTS,
-        name: str = "audit", pairs: bool = True, with_prechecks: bool = True,
-        command: str = "python -m compare audit", joint: bool = False,
-        with_alternatives: bool = True) -> AuditResult:
-    """Fit each group, predict every other target from each optimum, fit every pair jointly
-    (`pairs`) and everything together (`joint`), and write `out`/audit.md, audit.json and one
-    bridge file per group's optimum."""
-    start = time.perf_counter()
-    bounds = {**audit.BOUNDS, **(bounds or {})}
-    own = executor is None
-    pool = executor or process_pool()
-    try:
-        evaluator = audit.Evaluator(base, _runner(pool, cache))
-        names = [g.name for g in groups]
-        todo = len(groups) + (len(groups) * (len(groups) - 1) // 2 if pairs else 0) + joint
-        fits, joined, predictions = {}, {}, {}
-        with tqdm(total=todo, desc=name, unit="fit", disable=not progress) as bar:
-            for group in groups:
-                fits[group.name] = audit.fit_group(evaluator, group, budget, bounds,
-                                                   with_alternatives)
-                bar.update()
-            if pairs:
-                # a group the model cannot meet alone says nothing new jointly: only the
-                # pairs of groups met apart are fitted together
-                met = [n for n in names if fits[n].best.rms_pct <= MET_PCT]
-                bar.total = len(groups) + len(met) * (len(met) - 1) // 2 + joint
-                bar.refresh()
-                for i, a in enumerate(met):
-                    for b in met[i + 1:]:
-                        joined[(a, b)] = audit.fit_pair(evaluator, fits[a], fits[b], budget,
-                                                        bounds)
-                        bar.update()
-            everything = None
-            if joint:
-                free = {n: bounds[n] for g in groups for n in g.free}
-                targets = tuple(t for g in groups for t in g.targets)
-                everything = audit.fit(evaluator, targets, free, budget,
-                                       init=[f.best.best for f in fits.values()])
-                bar.update()
-        for group in groups:
-            others = tuple(t for g in groups if g is not group for t in g.targets)
-            predictions[group.name] = _predict(evaluator, fits[group.name].best, others)
-    finally:
-        if own:
-            pool.shutdown(cancel_futures=True)
-    checks = prechecks(base) if with_prechecks else []
-    result = AuditResult(name, base, fits, predictions, joined, checks,
-                         time.perf_counter() - start, budget, everything)
-    write(result, Path(out), command)
-    return result
-
-
-def _predict(evaluator: audit.Evaluator, best: audit.FitResult, targets) -> dict:
-    """model / target - 1 of `targets` at a group's optimum (the closest reading of each)."""
-    if not targets:
-        return {}
-    values = evaluator.values(targets, [best.best])[0]
-    return {t.name: audit.relative_residual(t, v[audit.best_reading(t, v)[0]])
-            for t, v in zip(targets, values)}
-
-
-# ---- the closed-form pre-checks --------------------------------------------------------------
-def prechecks(bridge: Bridge) -> list[dict]:
-    """The closed-form checks of `compare.audit.precheck` on the paper's numbers, each with its
-    verdict computed from them."""
-    from bridge.capacity import moment_capacity
-    rows = {T: 1e-3 * v["analytic_mm"] for T, v in paper.TABLE1.items()}
-    zeta = bridge.bearing_damping_ratio
-    periods = precheck.table1_periods(rows, zeta)
-    amplitude = 5.10
-    out = []
-    for (a, b), roots in periods.pairs.items():
-        shared = periods.common is not None and any(
-            abs(r / periods.common - 1) <= precheck.AGREE for r in roots)
-        out.append({"check": f"Table 1 rows T = {a:g} and {b:g} s, one damped mode",
-                    "implied": ", ".join(f"T_n = {r:.3f} s" for r in roots) or "none",
-                    "verdict": ("shares the common period" if shared else
-                                "no period in common with the other pairs" if roots else
-                                "no single mode gives this ratio")})
-    level = ""
-    if periods.common is not None:
-        steady = {T: precheck.steady_amplitude(periods.common, T, amplitude, zeta)
-                  for T in rows}
-        level = "; at that period a_H = 5.10 m/s2 gives " + ", ".join(
-            f"{1e3 * steady[T]:.1f} mm at {T:g} s (paper {1e3 * rows[T]:.2f})" for T in rows)
-        scale = np.array([rows[T] / steady[T] for T in rows])
-        level += (f": the rows are {scale.min():.1f}-{scale.max():.1f} times a single mode's "
-                  "steady response" if scale.max() > 1 + precheck.AGREE or
-                  scale.min() < 1 - precheck.AGREE else ": the level agrees too")
-    out.append({"check": "Table 1, all three pairs", "implied": (
-        f"T_n = {periods.common:.3f} s" if periods.common is not None else "no common T_n"),
-        "verdict": periods.verdict + level})
-    fig11 = paper.FIGURES["fig11"]
-    EI = (bridge.pier_modulus, bridge.pier_inertia)
-    for T in (0.2, 0.4):
-        H = precheck.pier_height_from_moment(1e6 * fig11["peak_moment_MN_m"], rows[T], *EI)
-        out.append({"check": f"Fig 11's {fig11['peak_moment_MN_m']} MN m with Table 1's "
-                             f"pier top at T = {T:g} s (M = 3 E I u / H^2)",
-                    "implied": f"H = {H:.1f} m",
-                    "verdict": _compared(H, bridge.pier_height, "a taller pier than",
-                                         "a shorter pier than", "m")})
-    for K, label in ((2.0e6, "the printed K_z = 2e6 N/m"),
-                     (bridge.bearing_kz, f"this bridge's K_z = {bridge.bearing_kz:.3g} N/m")):
-        c = precheck.bearing_static(bridge, K)
-        out.append({"check": f"The girder on {label}",
-                    "implied": f"N = {1e-6 * c.force:.2f} MN ({100 * c.force / c.rigid_force:.0f} "
-                               f"% of a rigid support's {1e-6 * c.rigid_force:.2f} MN), "
-                               f"compression {1e3 * c.compression:.1f} mm, T_1v = "
-                               f"{c.period:.3f} s",
-                    "verdict": _compared(c.period, 0.23, "longer than", "shorter than", "s",
-                                         "the paper's T_1v = 0.23 s")})
-    needed = precheck.stiffness_for_period(bridge, 0.23)
-    out.append({"check": "The K_z that gives T_1v = 0.23 s", "implied": f"K_z = {needed:.3g} N/m",
-                "verdict": f"{needed / 2.0e6:.0f} times the printed 2e6 N/m"})
-    M_u = precheck.implied_capacity(1e6 * fig11["peak_moment_MN_m"], fig11["dcr"])
-    section = moment_capacity(bridge)
-    out.append({"check": f"Fig 11's DCR_M = {fig11['dcr']} at {fig11['peak_moment_MN_m']} MN m",
-                "implied": f"M_u = {1e-6 * M_u:.2f} MN m",
-                "verdict": _compared(M_u, section, "stronger than", "weaker than", "N m",
-                                     f"this bridge's section (M_u = {1e-6 * section:.2f} MN m)")})
-    return out
-
-
-def _compared(value: float, reference: float, more: str, less: str, unit: str,
-              what: str | None = None) -> str:
-    """"agrees with" within `precheck.AGREE`, else "<ratio> times, <more|less> <what>"."""
-    what = what or f"this bridge's {reference:g} {unit}"
-    ratio = value / reference
-    if abs(ratio - 1) <= precheck.AGREE:
+def _compared(numbers: dict, more: str, less: str, what: str) -> str:
+    """"agrees with <what>" (the check's `agrees` flag), else "<ratio> times, <more|less>
+    <what>"."""
+    if numbers["agrees"]:
         return f"agrees with {what}"
+    ratio = numbers["ratio"]
     return f"{ratio:.2f} times: {more if ratio > 1 else less} {what}"
+
+
+def _table1_pair(n: dict) -> dict:
+    roots = n["roots_s"]
+    return {"check": f"Table 1 rows T = {n['a_s']:g} and {n['b_s']:g} s, one damped mode",
+            "implied": ", ".join(f"T_n = {r:.3f} s" for r in roots) or "none",
+            "verdict": ("shares the common period" if n["shared"] else
+                        "no period in common with the other pairs" if roots else
+                        "no single mode gives this ratio")}
+
+
+def _table1_all(n: dict) -> dict:
+    common = n["common_s"]
+    if common is None:
+        return {"check": "Table 1, all three pairs", "implied": "no common T_n",
+                "verdict": "no single dominant mode gives every pair of rows"}
+    steady, rows = n["steady_m"], n["paper_m"]
+    level = (f"; at that period a_H = {n['amplitude_m_s2']:.2f} m/s2 gives " + ", ".join(
+        f"{1e3 * steady[T]:.1f} mm at {T:g} s (paper {1e3 * rows[T]:.2f})" for T in rows))
+    level += (": the level agrees too" if n["level_agrees"] else
+              f": the rows are {n['scale_low']:.1f}-{n['scale_high']:.1f} times a single "
+              "mode's steady response")
+    return {"check": "Table 1, all three pairs", "implied": f"T_n = {common:.3f} s",
+            "verdict": f"consistent with one dominant mode of period {common:.3f} s" + level}
+
+
+def _pier_height(n: dict) -> dict:
+    return {"check": f"Fig 11's {1e-6 * n['moment_N_m']:g} MN m with Table 1's pier top at "
+                     f"T = {n['period_s']:g} s (M = 3 E I u / H^2)",
+            "implied": f"H = {n['height_m']:.1f} m",
+            "verdict": _compared(n, "a taller pier than", "a shorter pier than",
+                                 f"this bridge's {n['pier_height_m']:g} m")}
+
+
+def _bearing(n: dict) -> dict:
+    label = ("the printed K_z = 2e6 N/m" if n["printed"]
+             else f"this bridge's K_z = {n['kz_N_m']:.3g} N/m")
+    return {"check": f"The girder on {label}",
+            "implied": f"N = {1e-6 * n['force_N']:.2f} MN "
+                       f"({100 * n['force_N'] / n['rigid_force_N']:.0f} % of a rigid support's "
+                       f"{1e-6 * n['rigid_force_N']:.2f} MN), compression "
+                       f"{1e3 * n['compression_m']:.1f} mm, T_1v = {n['period_s']:.3f} s",
+            "verdict": _compared(n, "longer than", "shorter than",
+                                 f"the paper's T_1v = {n['paper_period_s']:g} s")}
+
+
+def _kz_for_period(n: dict) -> dict:
+    return {"check": f"The K_z that gives T_1v = {n['period_s']:g} s",
+            "implied": f"K_z = {n['kz_N_m']:.3g} N/m",
+            "verdict": f"{n['kz_N_m'] / n['printed_kz_N_m']:.0f} times the printed 2e6 N/m"}
+
+
+def _capacity(n: dict) -> dict:
+    moment = 1e-6 * n["moment_N_m"]
+    return {"check": f"Fig 11's DCR_M = {n['dcr']} at {moment:g} MN m",
+            "implied": f"M_u = {1e-6 * n['implied_N_m']:.2f} MN m",
+            "verdict": _compared(n, "stronger than", "weaker than",
+                                 f"this bridge's section (M_u = {1e-6 * n['section_N_m']:.2f} "
+                                 "MN m)")}
+
+
+PRECHECK_WORDS = {"table1_pair": _table1_pair, "table1_all": _table1_all,
+                  "pier_height": _pier_height, "bearing": _bearing,
+                  "kz_for_period": _kz_for_period, "capacity": _capacity}
+
+
+def precheck_rows(checks: list[Precheck]) -> list[dict]:
+    """Each pre-check as its table row: the check, what it implies, its verdict, in words."""
+    return [PRECHECK_WORDS[c.kind](c.numbers) for c in checks]
 
 
 # ---- rendering ---------------------------------------------------------------------------------
@@ -206,7 +107,7 @@ def findings(result: AuditResult) -> list[str]:
     lines = []
     for name, gf in result.groups.items():
         best = gf.best
-        worst = max(best.residuals, key=lambda k: abs(np.nan_to_num(best.residuals[k], nan=9)))
+        worst = result.worst_target(name)
         if result.met(name):
             lines.append(f"- **{name}** can be met: typical miss {best.rms_pct:.1f} %, the "
                          f"worst target within {100 * abs(best.residuals[worst]):.1f} % "
@@ -216,7 +117,7 @@ def findings(result: AuditResult) -> list[str]:
                          f"found within the bounds: the best fit misses by "
                          f"{best.rms_pct:.1f} % typically, '{worst}' by "
                          f"{100 * best.residuals[worst]:+.1f} % ({best.alternative}).")
-    loose = [n for n, gf in result.groups.items() if not gf.best.agreed]
+    loose = result.loose()
     if loose:
         lines.append(f"- The search budget was spent before the starts agreed for "
                      f"{', '.join(loose)} ({result.budget.rounds} rounds of "
@@ -224,13 +125,11 @@ def findings(result: AuditResult) -> list[str]:
                      "each group's section says how many reached its best): those parameters "
                      "are not pinned down by their targets, or the search needs more "
                      "(`--starts`, `--maxiter`, `--rounds`).")
-    for (a, b), joint in result.pairs.items():
-        excess = result.conflict(a, b)
-        if result.met(a) and result.met(b) and excess > CONFLICT_PCT:
-            lines.append(f"- **{a}** cannot be met together with **{b}**: jointly the typical "
-                         f"miss is {joint.rms_pct:.1f} %, apart "
-                         f"{result.groups[a].best.rms_pct:.1f} % and "
-                         f"{result.groups[b].best.rms_pct:.1f} %.")
+    for a, b in result.conflicts():
+        lines.append(f"- **{a}** cannot be met together with **{b}**: jointly the typical "
+                     f"miss is {result.pairs[(a, b)].rms_pct:.1f} %, apart "
+                     f"{result.groups[a].best.rms_pct:.1f} % and "
+                     f"{result.groups[b].best.rms_pct:.1f} %.")
     return lines
 
 
@@ -278,7 +177,9 @@ def _conflict_table(result: AuditResult) -> list[str]:
     return [head, rule, *body]
 
 
-def write(result: AuditResult, out: Path, command: str) -> None:
+def write(result: AuditResult, out: Path, command: str) -> Path:
+    """`out`/<name>.md and .json, and a bridge file per group's optimum in
+    `out`/<name>_bridges/ (their paths kept in result.files). Returns the page."""
     out.mkdir(parents=True, exist_ok=True)
     folder = out / f"{result.name}_bridges"
     folder.mkdir(exist_ok=True)
@@ -314,7 +215,7 @@ def write(result: AuditResult, out: Path, command: str) -> None:
              "## Findings", "", *findings(result), ""]
     if result.prechecks:
         lines += ["## Closed-form pre-checks", "",
-                  markdown_table(pd.DataFrame(result.prechecks), {
+                  markdown_table(pd.DataFrame(precheck_rows(result.prechecks)), {
                       "check": ("check", 0), "implied": ("implies", 0),
                       "verdict": ("verdict", 0)}), ""]
     if len(result.groups) > 1:
@@ -330,6 +231,7 @@ def write(result: AuditResult, out: Path, command: str) -> None:
     (out / f"{result.name}.md").write_text("\n".join(lines))
     (out / f"{result.name}.json").write_text(json.dumps(summary(result), indent=2,
                                                          default=_json_default))
+    return out / f"{result.name}.md"
 
 
 def summary(result: AuditResult) -> dict:
@@ -355,7 +257,9 @@ def summary(result: AuditResult) -> dict:
             "conflicts": {f"{a}|{b}": {"joint_rms_pct": j.rms_pct,
                                        "added_pct": result.conflict(a, b), "best": j.best}
                           for (a, b), j in result.pairs.items()},
-            "prechecks": result.prechecks, "findings": findings(result),
+            "prechecks": [asdict(c) | row for c, row in zip(result.prechecks,
+                                                             precheck_rows(result.prechecks))],
+            "findings": findings(result),
             "base": result.base.variant,
             "best": top.best if top else None,
             "best_alternative": top.alternative if top else None,

@@ -1,108 +1,48 @@
-"""`python -m compare records DIR`: a folder of records through both solvers, written as a
-Markdown page, a CSV table and overlays (the rows are `compare.records.analysis`')."""
+"""`python -m compare records DIR`'s page: a folder's run through both solvers
+(`compare.records.folder.RecordsRun`) written as a Markdown page, a CSV table and
+overlays."""
 from __future__ import annotations
 
-import time
-from dataclasses import dataclass, field
+import json
 from datetime import datetime, timezone
 from pathlib import Path
 
-import pandas as pd
-
 from bridge import Bridge
 
-from compare.records import analysis as records
+from compare.records.folder import RecordsRun
 from compare.render.report import parameter_table, records_section
-from compare.run.cases import Refused, run_unique
-from compare.run.paths import REPORTS
 
 
-@dataclass
-class RecordsResult:
-    """table : one row per record that both solvers ran (`compare.records.analysis.row`); page : the
-    Markdown page written; failures : one sentence per record out of tolerance up to its
-    horizon or refused by a solver; refused : (record, reason) of the records a solver
-    refused; unused : (file, reason) of the folder's files that are not records."""
-
-    table: pd.DataFrame
-    page: Path
-    failures: list[str]
-    refused: list = field(default_factory=list)
-    unused: list = field(default_factory=list)
-
-
-def default_folder(folder: Path, bridge: Bridge, kind: str = "records") -> Path:
-    """reports/<kind>_<folder>/ for the baseline, reports/<bridge>/<kind>_<folder>/ else.
-    A bridge named "baseline" whose values are not the baseline's is refused: it would
-    write over the baseline's page."""
-    name = f"{kind}_{Path(folder).resolve().name}"
-    if bridge.variant != "baseline":
-        return REPORTS / bridge.variant / name
-    shipped = Bridge.baseline()
-    if bridge != shipped:
-        changed = [k for k, v in bridge.to_dict().items()
-                   if k != "variant" and v != getattr(shipped, k)]
-        raise ValueError(f"bridge {bridge.variant!r} differs from the shipped baseline "
-                         f"({', '.join(changed)}) but carries its name, whose pages are in "
-                         f"{REPORTS}: give it a name of its own (a bridge file's name = "
-                         "\"...\", or Bridge.replace(variant=...)), or --out")
-    return REPORTS / name
-
-
-def run(folder, bridge: Bridge, units: str = "m/s2", pga: float | None = None, cache=None,
-        progress: bool = True, command: str = "python -m compare records",
-        out=None, modal_check: bool = True, fe_check: bool = False) -> RecordsResult:
-    """Run every record of `folder` (`compare.records.analysis.survey`) through both solvers on
-    `bridge` and write records.md, records.csv and the overlays into `out`. A record a
-    solver refuses is listed on the page with the reason and counts as a failure; every
-    other record is still run and written."""
-    start = time.perf_counter()
-    found = records.survey(folder, units=units, pga=pga)
-    out = Path(out) if out else default_folder(Path(folder), bridge)
-    cases, refused = {}, []
-    for record in found.records:
-        try:
-            cases.update(records.cases(bridge, [record], modal_check=modal_check,
-                                       fe_check=fe_check))
-        except ValueError as err:           # a file that cannot be read, named by its reader
-            refused.append((record.name, f"cannot be read: {err}"))
-    done = dict(zip(cases, run_unique(list(cases.values()), progress=progress,
-                                      desc="records", cache=cache, keep_failures=True)))
-    refused += [(r.name, why) for r in found.records if (r.name, "analytic") in cases
-                and (why := _refusal(done, r.name))]
-    ran = [r for r in found.records if r.name not in dict(refused)]
-    df = records.table(ran, done) if ran else pd.DataFrame(columns=["record"])
+def write(result: RecordsRun, bridge: Bridge, out: Path,
+          command: str = "python -m compare records") -> Path:
+    """records.md, records.csv and the overlays of a folder's run into `out`, and
+    records.json: its failures, refusals, unused files and rows as data. Returns the
+    page."""
+    df, found = result.table, result.survey
     out.mkdir(parents=True, exist_ok=True)
     df.to_csv(out / "records.csv", index=False, float_format="%.6g")
     figures: list[str] = []
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    failures = (records.failures(df) if ran else []) + [
-        f"record {name}: refused ({why})" for name, why in refused]
+    failures = result.failures
     sources = ", ".join(f"`{r.name}` ({r.horizontal.name}"
                         + (f" with {r.vertical.name}" if r.vertical else "") + ")"
                         for r in found.records)
-    lines = [f"# Records of `{Path(folder).name}` on bridge `{bridge.variant}`", "",
-             f"Generated by `{command}` on {stamp} in {time.perf_counter() - start:.0f} s. "
+    lines = [f"# Records of `{result.folder.name}` on bridge `{bridge.variant}`", "",
+             f"Generated by `{command}` on {stamp} in {result.wall_time_s:.0f} s. "
              f"Records: {sources}.", "",
              f"Result: **{'pass' if not failures else 'FAIL'}**" + (
                  "." if not failures else ": " + "; ".join(failures) + "."), "",
-             *_listed("Records not run (left out of the table)", refused),
-             *_listed("Files of the folder not used", found.unused),
-             *(records_section(df, done, out, figures) if ran else []),
+             *_listed("Records not run (left out of the table)", result.refused),
+             *_listed("Files of the folder not used", result.unused),
+             *(records_section(df, result.responses, out, figures) if result.ran else []),
              "## Parameter set", "", parameter_table(bridge), ""]
     page = out / "records.md"
     page.write_text("\n".join(lines))
-    return RecordsResult(df, page, failures, refused, found.unused)
-
-
-#: the cases of a record that must all run for its row
-SOLVER_KEYS = ("analytic", "opensees", "perturbed")
-
-
-def _refusal(done: dict, name: str) -> str | None:
-    """The first solver's refusal among a record's cases (`SOLVER_KEYS`), None if all ran."""
-    return next((done[(name, s)].error for s in SOLVER_KEYS
-                 if isinstance(done[(name, s)], Refused)), None)
+    (out / "records.json").write_text(json.dumps({
+        "failures": failures, "refused": [list(r) for r in result.refused],
+        "unused": [[str(f), why] for f, why in result.unused],
+        "records": json.loads(df.to_json(orient="records"))}, indent=1))
+    return page
 
 
 def _listed(title: str, items: list) -> list[str]:

@@ -1,2 +1,3 @@
-"""The paper's parametric studies (Figs 5-15) regenerated, each a sweep, its figure, its
-table and its claims beside the paper's."""
+"""The paper's parametric studies (Figs 5-15) regenerated: what each runs (`compute`) and
+its claims judged against the paper's numbers (`judge`); `compare.render.studies_page`
+draws and words them."""

@@ -26,7 +26,7 @@ CONVERGED_SHARE = 0.5
 #: that limit [%]
 CONVERGED_PCT = CONVERGED_SHARE * EXACT_PCT
 
-# ---- verdicts of the paper's claims (compare.studies.figures) ------------------------------------
+# ---- verdicts of the paper's claims (compare.studies.judge) ------------------------------------
 #: a number "agrees" within this relative difference of the paper's
 RELATIVE_AGREES = 0.10
 #: a collision force "agrees" within this relative difference (Fig 13: one force peak of a
