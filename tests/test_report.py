@@ -1,5 +1,6 @@
 """The verify gate's verdict names every failed check (compare.verify.gates.failures)."""
 import pandas as pd
+import pytest
 
 from compare.verify import gates
 
@@ -78,14 +79,23 @@ def _budget(paper_fe, dashpot, linear, linear_history=1.0):
 
 
 def test_the_budget_conclusion_follows_its_numbers():
+    """The budget's judge names the choice that explains the gap from its rows, and the
+    page's sentence says it."""
     from compare.render import report
-    damping = report.budget_conclusion(_budget((8, 4, 8), (7.5, 3.5, 7.9), (0.1, 0.2, 0.1)), {})
+    from compare.verify import budget
+    cases = {"damping": _budget((8, 4, 8), (7.5, 3.5, 7.9), (0.1, 0.2, 0.1)),
+             "vertical model": _budget((8, 4, 8), (0.5, 0.4, 0.2), (6.0, 2.0, 7.0)),
+             "together": _budget((8, 4, 8), (2.0, 1.0, 1.5), (1.0, 2.0, 1.0))}
+    found = {name: budget.judge(rows, {}) for name, rows in cases.items()}
+    assert {name: f.dominant for name, f in found.items()} == {n: n for n in cases}
+    assert found["damping"].gaps_pct == [8, 4, 8] and found["together"].gap_pct == 8
+    damping = report.budget_conclusion(found["damping"])
     assert "+8.0 %, +4.0 %, +8.0 %" in damping[0]
     assert "damping different things" in damping[1]
-    vertical = report.budget_conclusion(_budget((8, 4, 8), (0.5, 0.4, 0.2), (6.0, 2.0, 7.0)), {})
+    vertical = report.budget_conclusion(found["vertical model"])
     assert "damping different things" not in vertical[1]
     assert "comes from the vertical model" in vertical[1]
-    neither = report.budget_conclusion(_budget((8, 4, 8), (2.0, 1.0, 1.5), (1.0, 2.0, 1.0)), {})
+    neither = report.budget_conclusion(found["together"])
     assert "Neither choice alone" in neither[1] and "8.0 %" in neither[1]
 
 
@@ -94,21 +104,27 @@ def test_a_late_collision_start_is_explained_by_its_numbers():
     change that moves the analytic solver's own events there against OpenSees'
     discretisation error at the same period."""
     from compare.render import report
+    from compare.verify import late_starts
+
+    def said(keys, conv):
+        return " ".join(report._late_start_sentence(late_starts.explain(keys, conv)))
+
     conv = pd.DataFrame([{"period_s": 0.2, "fe_step_gci_pct": 0.31, "fe_mesh_error_pct": 0.1}])
     keys = _keys(late_start_s=2.099, late_start_sensitive_to=1e-4)
-    text = " ".join(report._late_start_sentence(keys, conv))
+    (found,) = late_starts.explain(keys, conv)
+    assert found.limited_by_sensitivity and found.fe_error_pct == pytest.approx(0.31)
+    text = said(keys, conv)
     assert "2.0990 s moves by more than a step" in text and "relative 0.0001" in text
     assert "up to 0.31 %" in text and "not by a solver fault" in text
     # a start that a 1e-2 change is needed to move, against a 0.31 % error: not explained
-    text = " ".join(report._late_start_sentence(
-        _keys(late_start_s=2.099, late_start_sensitive_to=1e-2), conv))
-    assert "does not explain" in text
+    keys = _keys(late_start_s=2.099, late_start_sensitive_to=1e-2)
+    assert late_starts.explain(keys, conv)[0].limited_by_sensitivity is False
+    assert "does not explain" in said(keys, conv)
     # insensitive starts are the solvers'
-    text = " ".join(report._late_start_sentence(
-        _keys(late_start_s=2.099, late_start_sensitive_to=float("nan")), conv))
+    text = said(_keys(late_start_s=2.099, late_start_sensitive_to=float("nan")), conv)
     assert "stays within a step" in text and "the solvers'" in text
-    assert report._late_start_sentence(_keys(late_start_s=float("nan"),
-                                             late_start_sensitive_to=float("nan")), conv) == []
+    assert late_starts.explain(_keys(late_start_s=float("nan"),
+                                     late_start_sensitive_to=float("nan")), conv) == []
 
 
 def test_sensitivity_is_the_smallest_change_that_moves_the_events():

@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import math
 import platform
+from dataclasses import asdict
 from datetime import datetime, timezone
 from importlib.metadata import version as _package_version
 from pathlib import Path
@@ -18,9 +19,10 @@ from compare.audit import paper
 from compare.records.analysis import PERTURBATION, QUANTITIES as RECORD_QUANTITIES
 from compare.render import plots
 from compare.run.paths import REPORTS
-from compare.verify import demands, gates, separation
+from compare.verify import budget as error_budget, demands, gates, late_starts, separation
+from compare.verify.budget import peak_before_separation
 from compare.verify.analysis import analyse
-from compare.verify.table1 import GATED as GATED_STUDIES, QUANTITIES as QUANTITY_LABELS
+from compare.verify.table1 import GATED as GATED_STUDIES
 
 
 def _fmt(x, digits=2) -> str:
@@ -157,43 +159,36 @@ def _no_collision_sentence(keys: pd.DataFrame) -> list[str]:
             "pier-base moment and DCR_M only.", ""]
 
 
-def _late_start_sentence(keys: pd.DataFrame, conv: pd.DataFrame) -> list[str]:
-    """What limits the collision starts that differ by more than a step, from the rows: the
-    smallest relative input change that moves the analytic solver's own events there."""
-    rows = [r for r in keys.itertuples() if math.isfinite(r.late_start_s)]
-    if not rows:
+def _late_start_sentence(starts: list) -> list[str]:
+    """What limits the collision starts that differ by more than a step
+    (`compare.verify.late_starts.explain`), in words."""
+    if not starts:
         return []
     parts = []
-    for r in rows:
-        where = f"T = {r.period_s:g} s, V/H = {r.vh:g}: the start at {r.late_start_s:.4f} s"
-        if math.isfinite(r.late_start_sensitive_to):
+    for r in starts:
+        where = f"T = {r.period_s:g} s, V/H = {r.vh:g}: the start at {r.start_s:.4f} s"
+        if r.sensitive:
             parts.append(f"{where} moves by more than a step in the analytic solver itself "
-                         f"when its input changes by a relative {r.late_start_sensitive_to:g}")
+                         f"when its input changes by a relative {r.sensitive_to:g}")
         else:
             parts.append(f"{where} stays within a step in the analytic solver under input "
-                         f"changes up to a relative {max(demands.PERTURBATIONS):g}")
+                         f"changes up to a relative {r.max_change:g}")
     text = "; ".join(parts) + "."
-    sensitive = [r for r in rows if math.isfinite(r.late_start_sensitive_to)]
-    if sensitive and not conv.empty:
-        for r in sensitive:
-            # OpenSees' discretisation error at the same period: how far its solution is
-            # from the exact one, against the input change that moves this start
-            same = conv[conv.period_s == r.period_s]
-            errors = (same if not same.empty else conv)[["fe_step_gci_pct",
-                                                          "fe_mesh_error_pct"]].max(axis=1)
-            at = f"at T = {r.period_s:g} s" if not same.empty else "over the studied rows"
-            largest = float(errors.max())
-            if largest / 100.0 >= r.late_start_sensitive_to:
-                text += (f" OpenSees' discretisation error of the peaks {at} is up to "
-                         f"{largest:.2f} % (Convergence), more than that change: the start at "
-                         f"{r.late_start_s:.4f} s is limited by how sensitive the bounce "
-                         "sequence is there, not by a solver fault.")
-            else:
-                text += (f" OpenSees' discretisation error of the peaks {at}, up to "
-                         f"{largest:.2f} % (Convergence), is smaller than that change, so the "
-                         f"sensitivity alone does not explain the start at "
-                         f"{r.late_start_s:.4f} s.")
-    if len(sensitive) < len(rows):
+    sensitive = [r for r in starts if r.sensitive]
+    for r in sensitive:
+        if r.fe_error_pct is None:
+            continue
+        at = f"at T = {r.period_s:g} s" if r.at_period else "over the studied rows"
+        if r.limited_by_sensitivity:
+            text += (f" OpenSees' discretisation error of the peaks {at} is up to "
+                     f"{r.fe_error_pct:.2f} % (Convergence), more than that change: the start "
+                     f"at {r.start_s:.4f} s is limited by how sensitive the bounce sequence "
+                     "is there, not by a solver fault.")
+        else:
+            text += (f" OpenSees' discretisation error of the peaks {at}, up to "
+                     f"{r.fe_error_pct:.2f} % (Convergence), is smaller than that change, so "
+                     f"the sensitivity alone does not explain the start at {r.start_s:.4f} s.")
+    if len(sensitive) < len(starts):
         which = "The other starts are" if sensitive else "Such a start is"
         text += (f" {which} not that sensitive: the difference is the solvers' (OpenSees' "
                  "step at the impacts), not the problem's.")
@@ -220,7 +215,8 @@ def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: lis
         "gated). A key that releases and strikes again within one output step is one "
         "collision whose force grazed zero.", "",
         *_regraze_sentence(keys), *_no_collision_sentence(keys),
-        *_late_start_sentence(keys, conv if conv is not None else pd.DataFrame()),
+        *_late_start_sentence(late_starts.explain(
+            keys, conv if conv is not None else pd.DataFrame())),
         markdown_table(keys, KEY_COLUMNS), "",
         *capacity_lines(keys, lambda r: f"T = {r.period_s:g} s, V/H = {r.vh:g}"),
     ]
@@ -284,15 +280,6 @@ def _study_section(study, df, responses, out: Path, figures: list) -> list[str]:
     return lines
 
 
-def peak_before_separation(resp, column: str) -> bool | None:
-    """Whether the peak of `column` comes before the first separation (None: no separation)."""
-    first = resp.first_event("separation")
-    if math.isnan(first):
-        return None
-    values = np.abs(resp.frame[column].to_numpy())
-    return bool(resp.time[int(np.argmax(values))] < first)
-
-
 def conclusion(gated: pd.DataFrame, budget: pd.DataFrame, responses: dict) -> list[str]:
     """Plain sentences from the numbers; each claim is conditioned on them."""
     lines = []
@@ -314,7 +301,7 @@ def conclusion(gated: pd.DataFrame, budget: pd.DataFrame, responses: dict) -> li
                      f"({where}): those rows compare their peaks up to that horizon only, and "
                      "their verdicts say so.")
     if not budget.empty:
-        lines += budget_conclusion(budget, responses)
+        lines += budget_conclusion(error_budget.judge(budget, responses))
     return lines
 
 
@@ -329,99 +316,65 @@ def _verdict_counts(df: pd.DataFrame) -> str:
     return ", ".join(f"{counts[v]} {v}" for v in order if v in counts) or "no rows"
 
 
-def budget_conclusion(budget: pd.DataFrame, responses: dict) -> list[str]:
-    """What the error-budget variants say about the paper's gaps, from their pier-top rows."""
-    def pier(name):
-        return budget[(budget.study == name) & (budget.quantity == "pier top")]
-
-    style = pier("paper_fe")
-    gaps = ", ".join(f"{d:+.1f} %" for d in style.difference_pct)
-    published = ", ".join(f"{v['error_pct']:+.2f} %" for v in paper.TABLE1.values())
+def budget_conclusion(found) -> list[str]:
+    """The error budget's findings (`compare.verify.budget.BudgetFindings`) in words."""
+    gaps = ", ".join(f"{d:+.1f} %" for d in found.gaps_pct)
+    published = ", ".join(f"{v:+.2f} %" for v in found.published_pct)
     lines = [f"- **Error budget**: with OpenSees built the paper's way the pier-top differences "
-             f"become {gaps} at T = {', '.join(f'{t:g}' for t in style.period_s)} s (the "
+             f"become {gaps} at T = {', '.join(f'{t:g}' for t in found.periods_s)} s (the "
              f"paper: {published})."]
-    gap = style.difference_pct.abs().max()
-    damping = pier("paper_fe_dashpot").difference_pct.abs().max()
-    linear = pier("paper_fe_linear")
-    linear_peak, linear_history = linear.difference_pct.abs().max(), linear.history_error_pct.max()
-    moved = _largest_moves(budget[budget.study == "paper_fe_linear"])
+    moved = " and ".join(
+        f"the {m['quantity']} peak by {m['difference_pct']:+.1f} % (T = {m['period_s']:g} s: "
+        f"{m['analytic_mm']:.2f} mm analytic, {m['opensees_mm']:.2f} mm OpenSees)"
+        for m in found.moves)
     sentence = (f"  Changing only the damping (a bearing dashpot in OpenSees against the modal "
                 f"damping of Eq 15 in the analytic model, as the paper's two models did) moves "
-                f"the pier-top peaks by up to {damping:.1f} %; changing only the vertical model "
-                f"(a linear spring, no decoupling) moves them by up to {linear_peak:.2f} % and "
-                f"the histories by up to {linear_history:.0f} %"
+                f"the pier-top peaks by up to {found.damping_pct:.1f} %; changing only the "
+                f"vertical model (a linear spring, no decoupling) moves them by up to "
+                f"{found.linear_peak_pct:.2f} % and the histories by up to "
+                f"{found.linear_history_pct:.0f} %"
                 + (f", and over the whole history it moves {moved}." if moved else "."))
-    an, _ = responses.get(("fixed", 0.2), (None, None))
-    if an is not None and peak_before_separation(an, "pier_top_y") and \
-            linear_history > 10 * linear_peak:
+    if found.peak_before_separation:
         sentence += (" At T = 0.2 s the pier-top peak comes before the first separation, so "
                      "the vertical model changes the history after it, not the peak.")
-    explains = gates.EXPLAINS_FRACTION * gap
-    if damping >= explains and damping > linear_peak:
-        sentence += (" So most of the paper-style pier-top gap (the paper's Table 1 quantity) "
-                     "comes from the two solvers damping different things, not from the "
-                     "analytic method.")
-    elif linear_peak >= explains:
-        sentence += (" So most of the paper-style pier-top gap comes from the vertical model, "
-                     "not from the damping.")
-    else:
-        sentence += (f" Neither choice alone moves the pier-top peaks by half the paper-style "
-                     f"gap of {gap:.1f} %: the two act together.")
-    return lines + [sentence, *_girder_sentence(budget), *all_modes_sentence(budget, responses)]
+    sentence += {
+        "damping": " So most of the paper-style pier-top gap (the paper's Table 1 quantity) "
+                   "comes from the two solvers damping different things, not from the "
+                   "analytic method.",
+        "vertical model": " So most of the paper-style pier-top gap comes from the vertical "
+                          "model, not from the damping.",
+        "together": f" Neither choice alone moves the pier-top peaks by half the paper-style "
+                    f"gap of {found.gap_pct:.1f} %: the two act together."}[found.dominant]
+    return lines + [sentence, *_girder_sentence(found.girder),
+                    *_all_modes_sentence(found.all_modes)]
 
 
-def _girder_sentence(budget: pd.DataFrame) -> list[str]:
-    """Which single choice moves the girder and bearing peaks more, from their rows."""
-    def largest(name):
-        rows = budget[(budget.study == name) & (budget.quantity != "pier top")]
-        return rows.difference_pct.abs().max() if not rows.empty else float("nan")
-    linear, damping = largest("paper_fe_linear"), largest("paper_fe_dashpot")
-    if not (math.isfinite(linear) and math.isfinite(damping)):
+def _girder_sentence(girder: dict | None) -> list[str]:
+    """Which single choice moves the girder and bearing peaks more, in words."""
+    if girder is None:
         return []
-    if max(linear, damping) <= gates.EXACT_PCT:
+    linear, damping = girder["vertical_model_pct"], girder["damping_pct"]
+    if girder["both_small"]:
         return [f"  Neither choice alone moves the girder or bearing peaks by more than "
                 f"{gates.EXACT_PCT:g} % (vertical model {linear:.2f} %, damping {damping:.2f} %)."]
-    which, other = (("the vertical model", "the damping") if linear > damping
+    which, other = (("the vertical model", "the damping") if girder["larger"] == "vertical model"
                     else ("the damping", "the vertical model"))
     return [f"  For the girder and the bearing the larger single effect is {which}: up to "
             f"{max(linear, damping):.1f} % against {min(linear, damping):.1f} % for {other}."]
 
 
-def _largest_moves(rows: pd.DataFrame) -> str:
-    """The largest |difference| per quantity of some budget rows, with where, in words."""
-    parts = []
-    for label in ("girder at x = 0", "bearing"):
-        of = rows[rows.quantity == label]
-        if of.empty:
-            continue
-        worst = of.loc[of.difference_pct.abs().idxmax()]
-        parts.append(f"the {label} peak by {worst.difference_pct:+.1f} % (T = "
-                     f"{worst.period_s:g} s: {worst.analytic_mm:.2f} mm analytic, "
-                     f"{worst.opensees_mm:.2f} mm OpenSees)")
-    return " and ".join(parts)
-
-
-def all_modes_sentence(budget: pd.DataFrame, responses: dict) -> list[str]:
-    """How much damping every OpenSees mode moves the rows at T = 0.2 s, against the
-    matched (40-mode) OpenSees run."""
-    variant = budget[budget.study == "fe_all_modes"]
-    if variant.empty or ("fixed", 0.2) not in responses:
+def _all_modes_sentence(found: dict | None) -> list[str]:
+    """How much damping every OpenSees mode moves the rows at T = 0.2 s, in words."""
+    if found is None:
         return []
-    matched = responses[("fixed", 0.2)][1]
-    moves = []
-    for row in variant.itertuples():
-        column = next(c for c, label in QUANTITY_LABELS.items() if label == row.quantity)
-        base = 1e3 * matched.peak(column)
-        moves.append((row.quantity, base, row.opensees_mm, 100.0 * (row.opensees_mm / base - 1)))
-    bearing = next(m for m in moves if m[0] == "bearing")
-    largest = max(moves, key=lambda m: abs(m[3]))
-    text = "; ".join(f"{q} {b:.2f} -> {v:.2f} mm ({d:+.2f} %)" for q, b, v, d in moves)
-    verdict = (f"so damping the unretained modes moves the bearing row by {abs(bearing[3]):.2f} "
-               f"%: a reference that damps every mode differs from the matched models by "
-               f"about that much on this row for this reason alone")
+    text = "; ".join(f"{m['quantity']} {m['matched_mm']:.2f} -> {m['all_modes_mm']:.2f} mm "
+                     f"({m['difference_pct']:+.2f} %)" for m in found["moves"])
+    verdict = (f"so damping the unretained modes moves the bearing row by "
+               f"{found['bearing_pct']:.2f} %: a reference that damps every mode differs from "
+               f"the matched models by about that much on this row for this reason alone")
     return [f"  Damping every horizontal mode of the OpenSees model (not only those among its "
             f"40 lowest) moves its T = 0.2 s peaks: {text}; {verdict} (the largest move is the "
-            f"{largest[0]}'s).", ]
+            f"{found['largest']}'s).", ]
 
 
 def _tolerances(studies) -> str:
@@ -721,6 +674,11 @@ def write(result, command: str, out: Path = REPORTS) -> dict:
         **{name: getattr(result, attr).to_dict(orient="records") for name, attr in (
             ("gated", "gated"), ("budget", "budget"), ("convergence", "convergence"),
             ("separation", "separation"), ("shear_keys", "keys"), ("records", "records"))},
+        # what the page's sentences about them rest on
+        "budget_findings": (asdict(error_budget.judge(result.budget, result.responses))
+                            if not result.budget.empty else None),
+        "late_starts": [asdict(x) for x in late_starts.explain(result.keys, result.convergence)]
+        if not result.keys.empty else [],
     }
     (out / "table1.json").write_text(json.dumps(summary, indent=2, default=_json_default))
     return summary

@@ -1,0 +1,63 @@
+"""What limits a collision start that differs between the solvers by more than a step.
+
+From the shear-key rows (`compare.verify.demands`: the late start and the smallest
+relative input change that moves the analytic solver's own events there) and the
+convergence rows (OpenSees' discretisation error at the same period): a start whose
+sensitivity is below OpenSees' own error is limited by the problem (how sensitive the
+bounce sequence is there), one above it is not explained by the sensitivity, and an
+insensitive one is the solvers' difference. `compare.render.report` words it.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import pandas as pd
+
+from compare.verify import demands
+
+
+@dataclass(frozen=True)
+class LateStart:
+    """period_s, vh : the row; start_s [s] : the collision start more than a step apart;
+    sensitive_to : the smallest relative input change that moves it in the analytic
+    solver (NaN: none up to max_change); fe_error_pct : OpenSees' largest discretisation
+    error of the peaks at that period (over the studied rows if that period has none;
+    None without convergence rows or for an insensitive start) and at_period whether it
+    is that period's; limited_by_sensitivity : that error reaches the change (None where
+    there is no error to compare)."""
+
+    period_s: float
+    vh: float
+    start_s: float
+    sensitive_to: float
+    max_change: float
+    fe_error_pct: float | None = None
+    at_period: bool = True
+    limited_by_sensitivity: bool | None = None
+
+    @property
+    def sensitive(self) -> bool:
+        return math.isfinite(self.sensitive_to)
+
+
+def explain(keys: pd.DataFrame, conv: pd.DataFrame) -> list[LateStart]:
+    """One `LateStart` per shear-key row whose collision start is more than a step apart."""
+    out = []
+    for r in keys.itertuples():
+        if not math.isfinite(r.late_start_s):
+            continue
+        found = LateStart(r.period_s, r.vh, r.late_start_s, r.late_start_sensitive_to,
+                          max(demands.PERTURBATIONS))
+        if found.sensitive and not conv.empty:
+            # OpenSees' discretisation error at the same period: how far its solution is
+            # from the exact one, against the input change that moves this start
+            same = conv[conv.period_s == r.period_s]
+            errors = (same if not same.empty else conv)[["fe_step_gci_pct",
+                                                          "fe_mesh_error_pct"]].max(axis=1)
+            largest = float(errors.max())
+            found = LateStart(found.period_s, found.vh, found.start_s, found.sensitive_to,
+                              found.max_change, largest, not same.empty,
+                              largest / 100.0 >= found.sensitive_to)
+        out.append(found)
+    return out
