@@ -11,18 +11,25 @@ relative to this one) whose values it overrides::
 
     [bridge.span]
     value = 30.0
-    unit = "m"                         # optional; if given it must be the parameter's unit
+    unit = "m"                         # optional; any unit of the parameter's dimension
     source = "drawing S-101"
 
+    [bridge.bearing_kh]
+    value = 37500.0
+    unit = "kN/m"                      # converted to the SI unit N/m (`bridge.units`)
+
     [bridge]
-    pier_height = 9.0                  # a bare number: the parameter's unit is implied
+    pier_height = 9.0                  # a bare number: the parameter's SI unit is implied
 
     [verify]                           # optional: what `python -m compare verify --bridge` runs
     periods = [0.2, 0.3]               # harmonic periods [s]
     vh = [0.65, "dynamic"]             # V/H values of the harmonic studies
     records = [["../bridge/data/pulse_H.AT2", "../bridge/data/pulse_V.AT2"]]
 
-Every error names the file, the line and the key; no value is converted between units.
+A unit other than the parameter's SI unit is converted (`bridge.units.to_si`: mm, kN/m,
+MPa, t, ft ...) and kept with the source ("drawing S-101; given as 37500 kN/m"); one of
+another dimension (a stiffness in "m") is refused. Every error names the file, the line and
+the key.
 """
 from __future__ import annotations
 
@@ -36,11 +43,10 @@ from typing import Any
 
 from .baseline import NAME_PATTERN, VARIANTS, units
 from .parameters import Bridge
+from .units import UnitError, same, to_si
 
 TOP_KEYS = ("name", "base", "description", "bridge", "verify")
 ENTRY_KEYS = ("value", "unit", "source")
-#: Spellings of a dimensionless unit accepted beside the file's "1".
-_DIMENSIONLESS = {"1", "", "-"}
 
 
 class BridgeFileError(ValueError):
@@ -114,13 +120,6 @@ def _where(path: Path, lines: dict, *keys: str) -> str:
     return f"{path}: {'.'.join(keys)}"
 
 
-def _same_unit(given: str, expected: str) -> bool:
-    norm = [u.replace(" ", "").replace("^", "") for u in (given, expected)]
-    if norm[1] == "1":
-        return norm[0] in _DIMENSIONLESS
-    return norm[0] == norm[1]
-
-
 @dataclass
 class _Origin:
     """Where one parameter's value was set: file and line (for errors) and its source."""
@@ -174,10 +173,11 @@ def _base_values(base: Any, path: Path, lines: dict, seen: tuple[Path, ...]
 
 
 def _entry(name: str, entry: Any, path: Path, lines: dict) -> tuple[float, str | None]:
-    """(value, source) of one [bridge] entry: a number, or a table of value/unit/source."""
+    """(value [SI], source) of one [bridge] entry: a number in the parameter's SI unit, or
+    a table of value/unit/source whose unit is converted (and named in the source)."""
     where = _where(path, lines, "bridge", name)
     unit = units()[name]
-    source = None
+    source, given = None, None
     if isinstance(entry, dict):
         unknown = set(entry) - set(ENTRY_KEYS)
         if unknown:
@@ -187,11 +187,9 @@ def _entry(name: str, entry: Any, path: Path, lines: dict) -> tuple[float, str |
             raise BridgeFileError(f"{where}: no 'value' (the parameter's value in {unit})")
         if "unit" in entry:
             given = entry["unit"]
-            if not isinstance(given, str) or not _same_unit(given, unit):
-                raise BridgeFileError(
-                    f"{_where(path, lines, 'bridge', name, 'unit')}: unit {given!r} is not "
-                    f"the parameter's unit {unit!r} (bridge files are in SI units and "
-                    "nothing is converted)")
+            if not isinstance(given, str):
+                raise BridgeFileError(f"{_where(path, lines, 'bridge', name, 'unit')}: must "
+                                      f"be a string (a unit of {unit!r}), got {given!r}")
         if "source" in entry:
             if not isinstance(entry["source"], str):
                 raise BridgeFileError(f"{_where(path, lines, 'bridge', name, 'source')}: "
@@ -200,8 +198,15 @@ def _entry(name: str, entry: Any, path: Path, lines: dict) -> tuple[float, str |
         where = _where(path, lines, "bridge", name, "value")
         entry = entry["value"]
     if isinstance(entry, bool) or not isinstance(entry, (int, float)):
-        raise BridgeFileError(f"{where}: must be a number in {unit}, got {entry!r}")
-    return float(entry), source
+        raise BridgeFileError(f"{where}: must be a number in {given or unit}, got {entry!r}")
+    if given is None or same(given, unit):
+        return float(entry), source
+    try:
+        value = to_si(entry, given, unit)
+    except UnitError as err:
+        raise BridgeFileError(f"{_where(path, lines, 'bridge', name, 'unit')}: {err}") from None
+    written = f"given as {entry:g} {given}"
+    return value, f"{source or f'set in {path.name}'}; {written}"
 
 
 def _values(path: Path, seen: tuple[Path, ...] = (), loaded: tuple[dict, dict] | None = None

@@ -343,17 +343,38 @@ def cmd_sweep(args) -> int:
     import dataclasses
     from pathlib import Path
 
-    from compare.render import report
-    from compare.run.sweep import Sweep, run
-    grid = Sweep.from_toml(args.file)
+    from compare.render import plots, report
+    from compare.run import sweep_file
+    from compare.run.sweep import first_periods, run
+    found = sweep_file.read(args.file)
+    grid = found.sweep
     if args.bridge or args.variant:
         grid = dataclasses.replace(grid, base=_bridge(args), variant=None)
-    table = run(grid, executor=_executor(args), cache=_cache(args), progress=not args.quiet)
+    plot = {**found.plot, **_plot_flags(args.plot)}
+    if plot:
+        sweep_file.check_plot(plot, grid)
     out = Path(args.out) if args.out else report.REPORTS / f"sweep_{grid.name}.csv"
+    table = run(grid, executor=_executor(args), cache=_cache(args), progress=not args.quiet)
+    table = first_periods(grid, table)
     out.parent.mkdir(parents=True, exist_ok=True)
     table.to_csv(out, index=False, float_format="%.6g")
     print(f"{len(table)} cases; wrote {out}")
+    if plot:
+        figure = plots.sweep_plot(table, plot, sweep_file.varied_units(grid),
+                                  out.with_suffix(".png"), f"sweep {grid.name} ({grid.solver})")
+        print(f"wrote {figure}")
     return 0
+
+
+def _plot_flags(items: list[str] | None) -> dict:
+    """--plot x=period y=girder_y_m [hue=span] as a dict."""
+    out = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep or key not in ("x", "y", "hue") or not value:
+            raise ValueError(f"--plot takes x=COLUMN y=COLUMN [hue=COLUMN], got {item!r}")
+        out[key] = value
+    return out
 
 
 def _add_verify(sub) -> None:
@@ -634,6 +655,10 @@ def _add_runners(sub) -> None:
                        "[options] tables of value lists) into one CSV row per case")
     p.add_argument("file", help="the sweep's TOML file (docs/inputs.md, 'Sweeps')")
     p.add_argument("--out", default=None, help="CSV to write (default reports/sweep_NAME.csv)")
+    p.add_argument("--plot", nargs="+", metavar="KEY=COLUMN", default=None,
+                   help="draw the sweep beside its CSV (a PNG of the same name): x=COLUMN "
+                   "y=COLUMN [hue=COLUMN], e.g. x=period y=girder_y_m hue=span; overrides "
+                   "the file's [plot] table")
     _runner_flags(p)
     p.set_defaults(func=cmd_sweep)
 

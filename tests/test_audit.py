@@ -165,7 +165,19 @@ BAD = [
     (EXAMPLE.replace('group = "periods"\n', 'grup = "periods"\n'), 16, "target[1].grup",
      "unknown key"),
     (EXAMPLE.replace('base = "baseline"', 'base = "nowhere.toml"'), 1, "base", "neither"),
+    (EXAMPLE.replace('value = 0.0474', 'value = 47.4\nunit = "kN"'), 7, "target[0].unit",
+     "not a unit of 'm'"),
 ]
+
+
+def test_a_targets_value_is_read_in_its_unit(tmp_path):
+    """A target's `unit` is converted to the SI unit of its quantity: mm for a peak
+    displacement, ms for a period."""
+    path = tmp_path / "t.toml"
+    path.write_text(EXAMPLE.replace('value = 0.0474', 'value = 47.4\nunit = "mm"')
+                    .replace('value = 0.23', 'value = 230\nunit = "ms"'))
+    values = [t.value for t in targets_file.read(path).targets]
+    assert values == [pytest.approx(0.0474, rel=1e-12), pytest.approx(0.23, rel=1e-12)]
 
 
 @pytest.mark.parametrize("text, line, key, words", BAD)

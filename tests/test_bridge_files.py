@@ -63,8 +63,14 @@ MALFORMED = [
      "must be > 0"),
     ('base = "baseline"\n[bridge]\nspam = 3.0\n', 3, "bridge.spam", "known: span"),
     ('base = "baseline"\n[bridge]\nspan = "long"\n', 3, "bridge.span", "must be a number in m"),
-    ('base = "baseline"\n[bridge.span]\nvalue = 30.0\nunit = "mm"\n', 4, "bridge.span.unit",
-     "not the parameter's unit 'm'"),
+    ('base = "baseline"\n[bridge.span]\nvalue = 30.0\nunit = "kN"\n', 4, "bridge.span.unit",
+     "unit 'kN' is not a unit of 'm'"),
+    ('base = "baseline"\n[bridge.bearing_kh]\nvalue = 3.0\nunit = "m"\n', 4,
+     "bridge.bearing_kh.unit", "its dimension is [length]"),
+    ('base = "baseline"\n[bridge.span]\nvalue = 30.0\nunit = "furlongz"\n', 4,
+     "bridge.span.unit", "unknown unit 'furlongz'"),
+    ('base = "baseline"\n[bridge.span]\nvalue = 30.0\nunit = 3\n', 4, "bridge.span.unit",
+     "must be a string"),
     ('base = "baseline"\n[bridge.span]\nvalue = 30.0\nsorce = "x"\n', 2, "bridge.span",
      "unknown keys ['sorce']"),
     ('base = "baseline"\n[bridge.span]\nunit = "m"\n', 2, "bridge.span", "no 'value'"),
@@ -117,3 +123,31 @@ def test_read_keeps_the_verify_table(tmp_path):
     found = read(_file(tmp_path, 'base = "baseline"\n[verify]\nperiods = [0.2]\n'))
     assert found.verify == {"periods": [0.2]}
     assert re.fullmatch(r"\d+", str(found.line_of("verify", "periods")))
+
+
+def test_units_as_a_drawing_gives_them_are_converted_and_kept_as_the_source(tmp_path):
+    """mm, kN/m, GPa, t, ft, mm4 and percent read into SI; the unit written stays in the
+    parameter's source; SI units and bare numbers read as before."""
+    text = ('base = "baseline"\n'
+            '[bridge.pier_height]\nvalue = 9000.0\nunit = "mm"\nsource = "drawing S-101"\n'
+            '[bridge.bearing_kh]\nvalue = 37500.0\nunit = "kN/m"\n'
+            '[bridge.pier_modulus]\nvalue = 32.5\nunit = "GPa"\n'
+            '[bridge.cap_mass]\nvalue = 120.0\nunit = "t"\n'
+            '[bridge.span]\nvalue = 100.0\nunit = "ft"\n'
+            '[bridge.girder_inertia_vertical]\nvalue = 4.2e12\nunit = "mm4"\n'
+            '[bridge.bearing_damping_ratio]\nvalue = 3.0\nunit = "%"\n'
+            '[bridge]\ngirder_density = 2500.0\n')
+    b = read_bridge(_file(tmp_path, text))
+    assert b.pier_height == pytest.approx(9.0, rel=1e-15)
+    assert b.bearing_kh == pytest.approx(3.75e7, rel=1e-15)
+    assert b.pier_modulus == pytest.approx(3.25e10, rel=1e-15)
+    assert b.cap_mass == pytest.approx(1.2e5, rel=1e-15)
+    assert b.span == pytest.approx(30.48, rel=1e-15)
+    assert b.girder_inertia_vertical == pytest.approx(4.2, rel=1e-14)
+    assert b.bearing_damping_ratio == pytest.approx(0.03, rel=1e-15)
+    assert b.source("pier_height") == "drawing S-101; given as 9000 mm"
+    assert b.source("bearing_kh") == "set in b.toml; given as 37500 kN/m"
+    assert b.source("girder_density") == "set in b.toml"
+    # written back in SI and read again: the same bridge
+    again = read_bridge(write_bridge(b, tmp_path / "again.toml"))
+    assert again == b

@@ -227,8 +227,9 @@ def test_a_sweep_name_stays_inside_reports():
 def test_a_malformed_sweep_file_is_named(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("[motion\nperiod = [0.2]\n")
+    from compare.run import sweep_file
     with pytest.raises(ValueError, match=r"bad\.toml: not a valid TOML file"):
-        Sweep.from_toml(bad)
+        sweep_file.read(bad)
 
 
 def test_a_large_sweep_shows_progress_while_it_prepares(tmp_path, capsys):

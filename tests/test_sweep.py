@@ -5,6 +5,7 @@ import pandas as pd
 import pytest
 
 from compare.cli import main
+from compare.run import sweep_file
 from compare.run.sweep import Sweep, SweepError, case_hash, run
 
 GRID = Sweep("test", motion={"period": [0.1, 0.4], "vh": [0.65, 0.0]},
@@ -77,7 +78,7 @@ def test_cli_runs_a_toml_sweep(tmp_path, capsys):
     assert main(["sweep", str(spec), "--out", str(out), "--quiet", "--no-cache"]) == 0
     table = pd.read_csv(out)
     assert list(table.period) == [0.1, 0.5]
-    assert Sweep.from_toml(spec).name == "mine"
+    assert sweep_file.read(spec).sweep.name == "mine"
 
 
 def test_cli_refuses_a_bad_toml_with_exit_2(tmp_path, capsys):
@@ -131,3 +132,72 @@ def test_a_cached_row_is_checked_for_every_summary_key():
     from compare.run.sweep import SUMMARY_KEYS, summarize
     resp = analytic.solve(Bridge.baseline(), GroundMotion.harmonic(0.2, t_end=0.2))
     assert tuple(summarize(resp)) == SUMMARY_KEYS
+
+
+def _sweep_file(tmp_path, text, name="s.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_a_sweep_file_takes_units_and_single_values(tmp_path):
+    """Values in the units a drawing gives them are converted to SI; a single value is a
+    list of one."""
+    found = sweep_file.read(_sweep_file(tmp_path, (
+        '[motion]\nperiod = 0.2\namplitude = { values = [0.5], unit = "g" }\n'
+        '[bridge]\nspan = { values = [30000, 40000], unit = "mm" }\n'
+        'bearing_kh = { values = [37500], unit = "kN/m" }\npier_height = 9.0\n')))
+    s = found.sweep
+    assert s.motion == {"period": [0.2], "amplitude": [pytest.approx(0.5 * 9.80665)]}
+    assert s.bridge["span"] == [pytest.approx(30.0), pytest.approx(40.0)]
+    assert s.bridge["bearing_kh"] == [pytest.approx(3.75e7)]
+    assert s.bridge["pier_height"] == [9.0] and s.size == 2
+
+
+@pytest.mark.parametrize("text, where, words", [
+    ('[motion]\nperiods = [0.2]\n', "line 2: motion.periods", "did you mean 'period'?"),
+    ('solver = "ansys"\n[motion]\nperiod = 0.2\n', "line 1: solver", "must be one of"),
+    ('[motion]\nperiod = 0.2\n[bridge]\nbearing_kh = { values = [3], unit = "m" }\n',
+     "line 4: bridge.bearing_kh.unit", "not a unit of 'N/m'"),
+    ('[motion]\nperiod = 0.2\n[bridge]\nspan = [30.0, -3.0]\n', "line 4: bridge.span",
+     "-3.0: Bridge.span must be > 0"),
+    ('[motion]\nperiod = 0.2\n[bridge]\nspam = [30.0]\n', "line 4: bridge.spam",
+     "did you mean 'span'?"),
+    ('[motion]\nperiod = 0.2\n[options]\nshear_key = [true]\n', "line 4: options.shear_key",
+     "did you mean 'shear_keys'?"),
+    ('[motion]\nperiod = [0.2, -1.0]\n', "line 2: motion.period", "-1.0"),
+    ('[motoin]\nperiod = 0.2\n', "line 1: motoin", "did you mean 'motion'?"),
+    ('[motion]\nperiod = 0.2\n[plot]\nx = "period"\ny = "girder_ym"\n', "line 3: plot",
+     "did you mean 'girder_y_m'?"),
+])
+def test_a_bad_sweep_file_is_refused_with_file_line_and_key(tmp_path, text, where, words):
+    path = _sweep_file(tmp_path, text)
+    with pytest.raises(sweep_file.SweepFileError) as err:
+        sweep_file.read(path)
+    assert str(err.value).startswith(f"{path}: {where}"), str(err.value)
+    assert words in str(err.value)
+
+
+def test_the_sweep_command_plots_and_gives_each_row_its_periods(tmp_path):
+    """`sweep FILE --plot` writes the PNG beside the CSV; every row carries its own bridge's
+    first horizontal and vertical periods; a plot of a column that is not there is refused
+    before anything runs."""
+    import analytic
+    from bridge import Bridge
+    spec = _sweep_file(tmp_path, '[motion]\nperiod = [0.15, 0.2]\n[bridge]\nspan = [30.0, 40.0]\n')
+    out = tmp_path / "s.csv"
+    assert main(["sweep", str(spec), "--out", str(out), "--quiet", "--no-cache",
+                 "--plot", "x=period", "y=girder_y_m", "hue=span"]) == 0
+    assert out.with_suffix(".png").stat().st_size > 10_000
+    table = pd.read_csv(out)
+    for span, group in table.groupby("span"):
+        bridge = Bridge.baseline().replace(span=span)
+        assert group.T1_horizontal_s.tolist() == pytest.approx(
+            [float(analytic.periods(bridge, "horizontal", "contact", 1)[0])] * 2, rel=1e-5)
+        assert group.T1_vertical_s.tolist() == pytest.approx(
+            [float(analytic.periods(bridge, "vertical", "contact", 1)[0])] * 2, rel=1e-5)
+    assert table.T1_horizontal_s.nunique() == 2
+    other = tmp_path / "never.csv"
+    assert main(["sweep", str(spec), "--out", str(other), "--quiet", "--no-cache",
+                 "--plot", "x=periodd", "y=girder_y_m"]) == 2
+    assert not other.exists()

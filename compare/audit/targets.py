@@ -5,7 +5,8 @@
     pier_height = [3.0, 30.0]
     [[target]]
     name = "pier top at T = 0.2 s"
-    value = 0.0474                       # SI units
+    value = 47.4
+    unit = "mm"                          # optional: converted to SI (bridge.units); default SI
     quantity = "peak"                    # peak | first_separation | separations | period | ...
     column = "pier_top_y"                # a Response column (peak), or "vertical/contact"
     motion = { period = 0.2, vh = 0.65 } # GroundMotion.harmonic keywords
@@ -23,15 +24,29 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from bridge import VARIANTS, Bridge
+from bridge import COLUMNS, VARIANTS, Bridge
 from bridge.files import NAME_PATTERN, key_lines, read_bridge
+from bridge.units import UnitError, to_si
 
 from compare.audit.fit import MOTION_FREE
 from compare.audit.paper import QUANTITIES, Target, TargetGroup
 
 TOP_KEYS = ("base", "free", "target", "name")
-TARGET_KEYS = ("name", "value", "quantity", "column", "motion", "options", "bridge", "group",
-               "place")
+TARGET_KEYS = ("name", "value", "unit", "quantity", "column", "motion", "options", "bridge",
+               "group", "place")
+#: the SI unit of a target by its quantity ("peak": its column's, from bridge.COLUMNS)
+QUANTITY_UNITS = {"separations": "1", "first_separation": "s", "first_impact": "s",
+                  "first_release": "s", "period": "s", "peak_period": "s", "peak_span": "m"}
+
+
+def si_unit(quantity: str, columns: tuple) -> str:
+    """The SI unit a target's value is in: its quantity's, or for a peak its column's
+    ("m", "N", "N m", "1")."""
+    if quantity != "peak":
+        return QUANTITY_UNITS[quantity]
+    units = {re.search(r"\[([^\]]*)\]$", COLUMNS[c]).group(1) for c in columns if c in COLUMNS}
+    unit = units.pop() if len(units) == 1 else "1"
+    return "1" if unit == "-" else unit
 
 
 class TargetsFileError(ValueError):
@@ -131,14 +146,21 @@ def _target(entry, index: int, path: Path, lines: dict) -> tuple[str, Target]:
     value = entry["value"]
     if isinstance(value, bool) or not isinstance(value, (int, float)) or \
             not math.isfinite(value):
-        raise TargetsFileError(f"{where('value')}: must be a finite number (SI units), got "
-                               f"{value!r}")
+        raise TargetsFileError(f"{where('value')}: must be a finite number (in its 'unit', "
+                               f"else SI), got {value!r}")
     if entry["quantity"] not in QUANTITIES:
         raise TargetsFileError(f"{where('quantity')}: must be one of {', '.join(QUANTITIES)}, "
                                f"got {entry['quantity']!r}")
     column = entry.get("column", "")
     columns = tuple(column.split("/")) if entry["quantity"] == "period" else (
         tuple(column) if isinstance(column, list) else ((column,) if column else ()))
+    if "unit" in entry:
+        if not isinstance(entry["unit"], str):
+            raise TargetsFileError(f"{where('unit')}: must be a string, got {entry['unit']!r}")
+        try:
+            value = to_si(value, entry["unit"], si_unit(entry["quantity"], columns))
+        except UnitError as err:
+            raise TargetsFileError(f"{where('unit')}: {err}") from None
     for key in ("motion", "options", "bridge"):
         if not isinstance(entry.get(key, {}), dict):
             raise TargetsFileError(f"{where(key)}: must be an inline table, got "

@@ -93,15 +93,16 @@ def separation_survey(df, path: Path) -> Path:
 
 
 def versus(table, x: str, by: str | None, panels: dict, path: Path, title: str, xlabel: str,
-           hlines: dict | None = None) -> Path:
+           hlines: dict | None = None, named: bool = True) -> Path:
     """Sweep results: one panel per column of `panels` ({column: (label, scale)}), one line
-    per value of `by`; OpenSees rows (spot checks) as markers on the analytic lines."""
+    per value of `by` (labelled "by = value", or the value alone if not `named`); OpenSees
+    rows (spot checks) as markers on the analytic lines."""
     fig, axes = plt.subplots(len(panels), 1, figsize=(8, 3.2 * len(panels) + 0.6),
                              sharex=True, constrained_layout=True, squeeze=False)
     groups = [(None, table)] if by is None else list(table.groupby(by, sort=False))
     for ax, (column, (label, scale)) in zip(axes[:, 0], panels.items()):
         for k, (value, group) in enumerate(groups):
-            name = "" if by is None else f"{by} = {value}"
+            name = "" if by is None else (f"{by} = {value}" if named else str(value))
             an = group[group.solver == "analytic"].sort_values(x)
             fe = group[group.solver == "opensees"].sort_values(x)
             ax.plot(an[x], an[column] * scale, "o-", ms=3, color=f"C{k}",
@@ -144,3 +145,32 @@ def fig5(periods, with_vertical, without_vertical, path: Path) -> Path:
         ax.set_xlabel("time [s]")
     fig.suptitle("Fig 5: V/H = 0.65, a_H = 0.5 g (separated intervals shaded)")
     return _save(fig, path)
+
+
+#: report units of a sweep result by its SI suffix: (suffix, unit, scale)
+SWEEP_UNITS = (("_N_m", "MN m", 1e-6), ("_N", "MN", 1e-6), ("_m", "mm", 1e3), ("_s", "s", 1.0))
+
+
+def _result_label(column: str) -> tuple[str, float]:
+    """The axis label of a sweep result in report units, and its scale from SI."""
+    for suffix, unit, scale in SWEEP_UNITS:
+        if column.endswith(suffix):
+            return f"{column[:-len(suffix)]} [{unit}]", scale
+    return column, 1.0
+
+
+def sweep_plot(table, plot: dict, varied: dict, path: Path, title: str) -> Path:
+    """A sweep's result plot["y"] against the parameter plot["x"], one line per value of
+    plot["hue"] and of every other parameter the sweep varies (so that no line joins two
+    bridges), in report units; `varied` maps each varied parameter to its SI unit."""
+    label, scale = _result_label(plot["y"])
+    x = plot["x"]
+    unit = varied.get(x, "")
+    others = [k for k in varied if k != x and k != plot.get("hue") and table[k].nunique() > 1]
+    keys = ([plot["hue"]] if "hue" in plot else []) + others
+    data = table.copy()
+    if keys:
+        data["line"] = data.apply(lambda r: ", ".join(f"{k} = {r[k]:g}" if isinstance(
+            r[k], float) else f"{k} = {r[k]}" for k in keys), axis=1)
+    return versus(data, x, "line" if keys else None, {plot["y"]: (label, scale)}, path, title,
+                  f"{x} [{unit}]" if unit and unit != "1" else x, named=False)

@@ -15,7 +15,6 @@ import itertools
 import json
 import math
 import re
-import tomllib
 from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -81,24 +80,6 @@ class Sweep:
                     raise ValueError(f"Sweep.{part}.{name} must be a non-empty list of values, "
                                      f"got {values!r}")
 
-    @classmethod
-    def from_toml(cls, path) -> "Sweep":
-        """A sweep from a TOML file (the layout of docs/inputs.md, "Sweeps")."""
-        try:
-            with Path(path).open("rb") as f:
-                spec = tomllib.load(f)
-        except tomllib.TOMLDecodeError as err:
-            raise ValueError(f"{path}: not a valid TOML file ({err})") from None
-        known = {"name", "solver", "variant", "motion", "bridge", "options"}
-        unknown = set(spec) - known
-        if unknown:
-            raise ValueError(f"{path}: unknown keys {sorted(unknown)}; known: {sorted(known)}")
-        if "motion" not in spec:
-            raise ValueError(f"{path}: a [motion] table with at least 'period' is required")
-        return cls(name=str(spec.get("name", Path(path).stem)), motion=spec["motion"],
-                   bridge=spec.get("bridge", {}), options=spec.get("options", {}),
-                   solver=spec.get("solver", "analytic"), variant=spec.get("variant"))
-
     @property
     def size(self) -> int:
         return math.prod(len(v) for part in (self.motion, self.bridge, self.options)
@@ -123,6 +104,24 @@ class Sweep:
             motion = GroundMotion.harmonic(**parts["motion"])
             row = {**parts["bridge"], **parts["motion"], **parts["options"]}
             yield row, Case(bridge, motion, self.solver, dict(parts["options"]))
+
+
+def first_periods(sweep: Sweep, table: pd.DataFrame) -> pd.DataFrame:
+    """`table` (one row per case of `sweep`, in its order) with each case's own first
+    horizontal and vertical contact-state periods [s] (T1_horizontal_s, T1_vertical_s):
+    where the varied bridge puts its resonances."""
+    from analytic import periods
+    found: dict[Bridge, tuple[float, float]] = {}
+    rows = []
+    for _, case in sweep.iter_cases():
+        if case.bridge not in found:
+            found[case.bridge] = tuple(float(periods(case.bridge, d, "contact", 1)[0])
+                                       for d in ("horizontal", "vertical"))
+        rows.append(found[case.bridge])
+    out = table.copy()
+    out["T1_horizontal_s"] = [r[0] for r in rows]
+    out["T1_vertical_s"] = [r[1] for r in rows]
+    return out
 
 
 def summarize(resp: Response) -> dict[str, float]:
