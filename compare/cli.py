@@ -73,7 +73,8 @@ def cmd_verify(args) -> int:
             command += " --convergence fixed"
     result = write_verify(bridge, plan, progress=not args.quiet, exact_pct=args.exact,
                           acceptable_pct=args.acceptable, cache=_response_cache(args),
-                          command=command, out=Path(args.out) if args.out else None)
+                          command=command,
+                          out=_writable_folder(args.out, "--out") if args.out else None)
     page = Path(args.out or output_folder(plan)) / "table1.md"
     for line in result.failures:
         print(f"failed: {line}", file=sys.stderr)
@@ -127,6 +128,25 @@ def cmd_case(args) -> int:
         resp.frame.to_csv(csv)
         print(f"wrote {csv}")
     return 0
+
+
+def _writable_folder(path: str, flag: str):
+    """`path` as a Path once it is sure a folder can be written there: it is one, or the
+    nearest folder above it that exists can be written into (checked before any
+    computing)."""
+    import os
+    from pathlib import Path
+    target = Path(path)
+    if target.exists() and not target.is_dir():
+        raise ValueError(f"{flag} {path}: is a file, not a folder")
+    existing = target
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise ValueError(f"{flag} {path}: {existing} is a file, not a folder")
+    if not os.access(existing, os.W_OK):
+        raise ValueError(f"{flag} {path}: cannot be written ({existing} is not writable)")
+    return target
 
 
 def _writable_file(path: str, flag: str):
@@ -208,7 +228,8 @@ def cmd_records(args) -> int:
     from compare.render import records_page
     from compare.run.paths import default_folder
     bridge = _bridge(args)
-    out = Path(args.out) if args.out else default_folder(Path(args.folder), bridge)
+    out = (_writable_folder(args.out, "--out") if args.out
+           else default_folder(Path(args.folder), bridge))
     result = folder.run(args.folder, bridge, units=args.units, pga=args.pga,
                         cache=None if args.no_cache else _response_cache(args),
                         progress=not args.quiet, modal_check=not args.no_modal_check,
@@ -237,7 +258,8 @@ def cmd_fragility(args) -> int:
     if args.no_modal_check:
         changes["modal_check"] = False
     study = dataclasses.replace(study, **changes) if changes else study
-    result, paths = fragility.run(study, _bridge(args), out=args.out,
+    out = _writable_folder(args.out, "--out") if args.out else None
+    result, paths = fragility.run(study, _bridge(args), out=out,
                                   executor=_executor(args),
                                   cache=None if args.no_cache else (args.cache or "default"),
                                   progress=not args.quiet)
@@ -295,13 +317,14 @@ def cmd_audit(args) -> int:
         several = len(spec.groups) > 1
         # a base given on the command line replaces the file's, and the page names it
         base = _bridge(args) if (args.bridge or args.variant) else spec.base
-        out = report.REPORTS / f"audit_{Path(args.targets).stem}"
+        out = (_writable_folder(args.out, "--out") if args.out
+               else report.REPORTS / f"audit_{Path(args.targets).stem}")
         result = analysis.analyse(spec.groups, base, bounds=spec.free,
                                   pairs=several and not args.no_pairs, joint=several,
                                   with_prechecks=False, **common)
         command = f"python -m compare audit --targets {args.targets}"
     else:
-        out = report.REPORTS
+        out = _writable_folder(args.out, "--out") if args.out else report.REPORTS
         result = analysis.analyse(paper.GROUPS, _bridge(args), pairs=not args.no_pairs,
                                   **common)
         command = "python -m compare audit"
@@ -320,8 +343,12 @@ def _executor(args):
 
 
 def _cache(args):
+    from pathlib import Path
+
     from compare.run.paths import DEFAULT_CACHE
-    return None if args.no_cache else DEFAULT_CACHE
+    if args.no_cache:
+        return None
+    return Path(args.cache) if args.cache else DEFAULT_CACHE
 
 
 def cmd_study(args) -> int:
@@ -329,9 +356,10 @@ def cmd_study(args) -> int:
     names = list(studies.STUDIES) if args.command == "figures" else args.names
     found = _bridge_file(args)
     base = found.bridge if found else None
+    where = {"out": _writable_folder(args.out, "--out")} if args.out else {}
     results, page = studies.run(names, variant=args.variant, base=base, executor=_executor(args),
                                 cache=_cache(args), progress=not args.quiet,
-                                opensees=args.opensees)
+                                opensees=args.opensees, **where)
     for r in results:
         verdicts = ", ".join(c.verdict for c in r.claims)
         print(f"{r.name}: {page.parent / r.figure}, {page.parent / r.table} ({verdicts})")
@@ -353,7 +381,8 @@ def cmd_sweep(args) -> int:
     plot = {**found.plot, **_plot_flags(args.plot)}
     if plot:
         sweep_file.check_plot(plot, grid)
-    out = Path(args.out) if args.out else report.REPORTS / f"sweep_{grid.name}.csv"
+    out = (_writable_file(args.out, "--out") if args.out
+           else report.REPORTS / f"sweep_{grid.name}.csv")
     table = run(grid, executor=_executor(args), cache=_cache(args), progress=not args.quiet)
     table = first_periods(grid, table)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -389,13 +418,13 @@ def _add_verify(sub) -> None:
     p.add_argument("--acceptable", type=float, default=gates.ACCEPTABLE_PCT,
                    help="largest |peak difference| [%%] called 'acceptable' "
                    f"(default {gates.ACCEPTABLE_PCT:g})")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.add_argument("--no-cache", action="store_true",
                    help="recompute every case (default: reuse reports/.cache/responses, keyed "
                    "by the case and its solver's source)")
     p.add_argument("--cache", default=None, metavar="DIR",
                    help="the response cache folder (default reports/.cache/responses)")
-    p.add_argument("--out", default=None, metavar="DIR",
+    p.add_argument("-o", "--out", default=None, metavar="DIR",
                    help="where to write the page (default reports/, or reports/<bridge name>/ "
                    "with --bridge)")
     p.add_argument("--convergence", choices=("fixed", "all"), default=None,
@@ -409,18 +438,23 @@ def _add_case(sub) -> None:
                        "one solver and print its peaks and separations")
     _bridge_flags(p, argparse.SUPPRESS)
     _motion_flags(p)
-    p.add_argument("--solver", choices=list(SOLVERS), default="analytic")
+    p.add_argument("--solver", choices=list(SOLVERS), default="analytic",
+                   help="which solver runs the case (default analytic)")
     _model_flags(p)
     p.add_argument("--n-modes", type=int, default=None,
                    help="analytic modes per state (default 5; --solver analytic only)")
     _check_flags(p, "--solver analytic only", "--solver opensees only")
-    p.add_argument("--csv", default=None, help="write the time histories to this CSV file")
+    p.add_argument("-o", "--csv", default=None, metavar="FILE.csv",
+                   help="write the time histories to this CSV file")
     p.set_defaults(func=cmd_case)
 
 
 def _model_flags(p) -> None:
     """--switching and --shear-keys: what the model of one case holds, for either solver."""
-    p.add_argument("--switching", choices=SWITCHING, default="full")
+    p.add_argument("--switching", choices=SWITCHING, default="full",
+                   help="how the horizontal bearing follows the vertical contact: full "
+                   "(default; decoupled while separated), paper (decoupled from the first "
+                   "separation on) or none (the linear model)")
     p.add_argument("--shear-keys", action="store_true", help="model the shear-key collisions")
 
 
@@ -498,7 +532,8 @@ def cmd_external(args) -> int:
     reference = solvers.get(args.solver).solve(bridge, motion, switching=args.switching,
                                                shear_keys=args.shear_keys)
     result = compare(given, reference)
-    out = Path(args.out) if args.out else REPORTS / f"external_{Path(args.results).stem}"
+    out = (_writable_folder(args.out, "--out") if args.out
+           else REPORTS / f"external_{Path(args.results).stem}")
     described = motion.describe()
     what = f"bridge {bridge.variant}, " + ", ".join(
         f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in described.items()
@@ -542,14 +577,14 @@ def _add_records(sub) -> None:
     p.add_argument("--pga", type=_acceleration, default=None,
                    help="scale every record so its horizontal peak is PGA: 0.5g, 320 gal, "
                    "3.2 m/s2 (a bare number is m/s2)")
-    p.add_argument("--out", default=None, metavar="DIR",
+    p.add_argument("-o", "--out", default=None, metavar="DIR",
                    help="where to write (default reports/records_<folder>/ for the baseline, "
                    "reports/<bridge>/records_<folder>/ otherwise)")
     p.add_argument("--no-cache", action="store_true", help="recompute every case")
     p.add_argument("--cache", default=None, metavar="DIR",
                    help="the response cache folder (default reports/.cache/responses)")
     _check_flags(p, "every record", "every record; default: not checked")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_records)
 
 
@@ -566,11 +601,9 @@ def _add_fragility(sub) -> None:
                    "(docs/fragility.md)")
     p.add_argument("--fe-checks", type=int, default=None, metavar="N",
                    help="runs rerun in OpenSees (default: the study's, 8)")
-    p.add_argument("--out", default=None, metavar="DIR",
+    p.add_argument("-o", "--out", default=None, metavar="DIR",
                    help="where to write (default reports/fragility_<suite>/ for the baseline, "
                    "reports/<bridge>/fragility_<suite>/ otherwise)")
-    p.add_argument("--cache", default=None, metavar="DIR",
-                   help="the cache folder (default reports/.cache)")
     _check_flags(p, "every run", "the checked runs; default: not checked")
     _runner_flags(p)
     p.set_defaults(func=cmd_fragility)
@@ -620,6 +653,7 @@ def _add_audit(sub) -> None:
                    help="fit the targets' options as given only, not also the paper's "
                    "switching policy and the bearing dashpot")
     _runner_flags(p)
+    _out_flag(p, "reports/, or reports/audit_<stem>/ with --targets")
     p.set_defaults(func=cmd_audit)
 
 
@@ -633,7 +667,14 @@ def _runner_flags(p, opensees=False) -> None:
                    "[dask] extra) instead of a local process pool on all cores")
     p.add_argument("--no-cache", action="store_true",
                    help="recompute every case (default: reuse reports/.cache)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--cache", default=None, metavar="DIR",
+                   help="the cache folder (default reports/.cache)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+
+def _out_flag(p, default: str) -> None:
+    p.add_argument("-o", "--out", default=None, metavar="DIR",
+                   help=f"where to write (default {default})")
 
 
 def _add_runners(sub) -> None:
@@ -644,17 +685,19 @@ def _add_runners(sub) -> None:
     p.add_argument("names", nargs="+", choices=list(STUDIES), metavar="NAME",
                    help=f"one or more of: {', '.join(STUDIES)}")
     _runner_flags(p, opensees=True)
+    _out_flag(p, "reports/, or reports/<bridge>/ with --bridge")
     p.set_defaults(func=cmd_study)
 
     p = sub.add_parser("figures", help="run every study (Figs 5-15) and write reports/studies.md "
                        "(what `make figures` runs)")
     _runner_flags(p, opensees=True)
+    _out_flag(p, "reports/, or reports/<bridge>/ with --bridge")
     p.set_defaults(func=cmd_study)
 
     p = sub.add_parser("sweep", help="run your own sweep from a TOML file ([motion], [bridge], "
                        "[options] tables of value lists) into one CSV row per case")
     p.add_argument("file", help="the sweep's TOML file (docs/inputs.md, 'Sweeps')")
-    p.add_argument("--out", default=None, help="CSV to write (default reports/sweep_NAME.csv)")
+    p.add_argument("-o", "--out", default=None, help="CSV to write (default reports/sweep_NAME.csv)")
     p.add_argument("--plot", nargs="+", metavar="KEY=COLUMN", default=None,
                    help="draw the sweep beside its CSV (a PNG of the same name): x=COLUMN "
                    "y=COLUMN [hue=COLUMN], e.g. x=period y=girder_y_m hue=span; overrides "

@@ -197,3 +197,42 @@ def test_an_acceleration_with_an_unknown_unit_is_refused(capsys, value, words):
     with pytest.raises(SystemExit):
         main(["case", "--period", "0.2", "--amplitude", value])
     assert words in capsys.readouterr().err
+
+
+def _subcommands():
+    import argparse
+
+    from compare.cli import build_parser
+    parser = build_parser()
+    action = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return {name: sub for name, sub in action.choices.items()}
+
+
+def test_every_command_follows_the_same_conventions():
+    """-q beside every --quiet, -o beside every --out, a --cache beside every --no-cache, a
+    help line for every option, and --out on every command that writes pages."""
+    writes = {"verify", "table1", "external", "export", "records", "fragility", "audit",
+              "study", "figures", "sweep"}
+    for name, sub in _subcommands().items():
+        flags = {s: a for a in sub._actions for s in a.option_strings}
+        if "--quiet" in flags:
+            assert flags["--quiet"] is flags.get("-q"), f"{name}: --quiet without -q"
+        if "--out" in flags:
+            assert flags["--out"] is flags.get("-o"), f"{name}: --out without -o"
+        if "--no-cache" in flags:
+            assert "--cache" in flags, f"{name}: --no-cache without --cache"
+        if name in writes:
+            assert "--out" in flags, f"{name} writes but has no --out"
+        for action in sub._actions:
+            if action.option_strings and action.dest != "help":
+                assert action.help, f"{name} {action.option_strings}: no help"
+
+
+def test_an_out_folder_that_cannot_be_written_is_refused_before_anything_runs(
+        tmp_path, capsys):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    assert main(["records", "bridge/data", "--out", str(blocker), "--quiet"]) == 2
+    assert "is a file, not a folder" in capsys.readouterr().err
+    assert main(["figures", "-o", str(blocker / "sub"), "-q"]) == 2
+    assert f"{blocker} is a file, not a folder" in capsys.readouterr().err
