@@ -369,7 +369,6 @@ def cmd_study(args) -> int:
 
 def cmd_sweep(args) -> int:
     import dataclasses
-    from pathlib import Path
 
     from compare.render import plots, report
     from compare.run import sweep_file
