@@ -7,7 +7,6 @@ here, so that neither imports the other.
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import lfilter
 
 from . import kernel
 
@@ -35,6 +34,9 @@ def states_from_rest(E, c1g, c2g, const, slope) -> np.ndarray:
         states = np.empty((const.size, E.size), dtype=complex)
         ground_states(E, c1g, c2g, const, slope, states)
         return states
+    # imported here: scipy.signal costs about a second of start-up, and only this
+    # reference path (numba absent or switched off) uses it
+    from scipy.signal import lfilter
     forcing = (np.outer(const, c1g) + np.outer(slope, c2g))[:-1]
     states = np.zeros((const.size, E.size), dtype=complex)
     for m in range(E.size):

@@ -11,7 +11,6 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import brentq
 
 
 def static_bearing_force(bridge) -> float:
@@ -83,6 +82,9 @@ def circular_section_capacity(axial_force: float, concrete_strength: float, area
     if fyAs == 0.0 and axial_force == 0.0:
         alpha = 0.0
     else:
+        # imported here: scipy.optimize is half a second of the start-up of every command
+        # that imports `bridge`, most of which never compute a capacity
+        from scipy.optimize import brentq
         alpha = brentq(axial, 0.0, 1.0, xtol=1e-15, rtol=1e-14, maxiter=200)
     at = tension_share(alpha)
     concrete = 2.0 / 3.0 * fcA * r * math.sin(math.pi * alpha) ** 3 / math.pi

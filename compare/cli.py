@@ -41,7 +41,7 @@ def _bridge(args) -> Bridge:
 def _bridge_flags(p, default) -> None:
     """--variant and --bridge, on the main parser (default None) and on every command
     (default SUPPRESS, so that a command's absent flag leaves the main parser's value)."""
-    p.add_argument("--variant", choices=sorted(VARIANTS), default=default,
+    p.add_argument("--variant", choices=["baseline", *sorted(VARIANTS)], default=default,
                    help="named parameter variant of bridge/baseline.toml (default: baseline)")
     p.add_argument("--bridge", default=default, metavar="FILE",
                    help="a bridge file (the layout of bridge/baseline.toml, with an optional "
@@ -677,7 +677,7 @@ def _out_flag(p, default: str) -> None:
 
 
 def _add_runners(sub) -> None:
-    from compare.studies.compute import STUDIES
+    from compare.studies import NAMES as STUDIES
     p = sub.add_parser("study", help="run named studies of the paper's figures, writing their "
                        "PNG and CSV to reports/ and their claims to reports/studies_NAMES.md "
                        f"({', '.join(STUDIES)})")
@@ -748,6 +748,8 @@ def _what_is_kept(args) -> str:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    if getattr(args, "variant", None) == "baseline":
+        args.variant = None                 # the shipped bridge itself, by its own name
     try:
         return args.func(args)
     except KeyboardInterrupt:

@@ -236,3 +236,11 @@ def test_an_out_folder_that_cannot_be_written_is_refused_before_anything_runs(
     assert "is a file, not a folder" in capsys.readouterr().err
     assert main(["figures", "-o", str(blocker / "sub"), "-q"]) == 2
     assert f"{blocker} is a file, not a folder" in capsys.readouterr().err
+
+
+def test_the_baseline_is_a_variant_by_its_own_name(capsys):
+    """--variant baseline is the shipped bridge, the same case as no --variant."""
+    assert main(["case", "--period", "0.4", "--variant", "baseline"]) == 0
+    named = capsys.readouterr().out
+    assert main(["case", "--period", "0.4"]) == 0
+    assert capsys.readouterr().out == named

@@ -53,8 +53,13 @@ def test_a_claims_verdict_and_note_follow_the_numbers(tmp_path, monkeypatch):
 
 
 def test_every_figure_of_the_paper_has_a_study():
+    from compare.studies import NAMES
+    from compare.studies.judge import JUDGES
     assert set(studies.STUDIES) == {"fig5", "fig6_7", "fig8", "fig9_10", "fig11", "fig12",
                                     "fig13", "fig14", "fig15"}
+    # the names the command line offers, and every study judged, drawn and worded
+    assert tuple(studies.STUDIES) == NAMES == tuple(JUDGES) == tuple(studies.DRAW)
+    assert tuple(studies.WORDS) == NAMES == tuple(studies.TITLES)
 
 
 def _fig14_data(peak_period: float, small_at_01: bool):

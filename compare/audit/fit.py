@@ -19,7 +19,6 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import differential_evolution
-from scipy.stats import qmc
 
 from bridge import Bridge, GroundMotion
 
@@ -299,6 +298,9 @@ def _population(init: list[dict], names: list[str], bounds, budget: Budget, seed
             for p in init]
     lo = np.array([b[0] for b in bounds])
     hi = np.array([b[1] for b in bounds])
+    # imported here: scipy.stats costs half a second of every command's start-up (the
+    # command line reads this module's Budget defaults), and only a fit draws a population
+    from scipy.stats import qmc
     cells = qmc.LatinHypercube(d=len(names), seed=seed).random(size - len(rows))
     rows += list(lo + cells * (hi - lo))
     return np.clip(np.array(rows), lo, hi)
