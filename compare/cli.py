@@ -16,6 +16,48 @@ from compare.verify import gates
 HARMONIC_AMPLITUDE = EXCITATION["amplitude"]
 
 
+def _spectral(text: str) -> tuple[float, str | float]:
+    """--sa's "ACCELERATION@PERIOD": (Sa [m/s2], "t1h", "t1v" or a period [s]); 0.8g@T1h,
+    0.8g@T1v, 2.5 m/s2@0.4 or 0.8g@0.4s."""
+    value, sep, at = text.partition("@")
+    if not sep:
+        raise argparse.ArgumentTypeError(f"--sa takes ACCELERATION@PERIOD (0.8g@T1h, 0.8g@T1v "
+                                          f"or 0.8g@0.4s), got {text!r}")
+    accel = _acceleration(value)
+    spec = at.strip().lower()
+    if spec in ("t1h", "t1v"):
+        return accel, spec
+    try:
+        period = float(spec[:-1] if spec.endswith("s") else spec)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--sa: the period after @ is T1h, T1v or seconds, "
+                                         f"got {at!r}") from None
+    if not period > 0.0:
+        raise argparse.ArgumentTypeError(f"--sa: the period must be > 0 s, got {at!r}")
+    return accel, period
+
+
+def scaled_to_sa(motion, bridge, sa: float, at) -> tuple[object, float, float]:
+    """`motion` scaled by one factor (both components, as --pga) so that its 5 %-damped
+    spectral acceleration is `sa` [m/s2] at `at`: the bridge's first horizontal period
+    ("t1h"), the vertical component's at the first vertical period ("t1v"), or a period
+    [s] of the horizontal component (`compare.fragility.intensity`). Returns the motion,
+    the period [s] and the factor."""
+    from compare.fragility import intensity
+    if isinstance(at, str):
+        period = intensity.bridge_periods(bridge)[at]
+        direction = "vertical" if at == "t1v" else "horizontal"
+    else:
+        period, direction = float(at), "horizontal"
+    t, a = intensity._component(motion, direction)
+    found = intensity.spectral_acceleration(t, a, period)
+    if not found > 0.0:
+        raise ValueError(f"--sa: the record's {direction} component has no spectral "
+                         f"acceleration at {period:.4g} s to scale")
+    factor = sa / found
+    return motion.scaled(factor), period, factor
+
+
 def _acceleration(text: str) -> float:
     """An option's acceleration with its unit (`bridge.records.acceleration`) [m/s2]."""
     from bridge.records import acceleration
@@ -107,7 +149,7 @@ def cmd_case(args) -> int:
     from compare.run import solvers
     bridge = _bridge(args)
     csv = _writable_file(args.csv, "--csv") if args.csv else None
-    motion = case_motion(args)
+    motion = case_motion(args, bridge)
     options = dict(switching=args.switching, shear_keys=args.shear_keys)
     analytic_only = {"--n-modes": args.n_modes is not None,
                      "--no-modal-check": args.no_modal_check}
@@ -165,8 +207,24 @@ def _writable_file(path: str, flag: str):
     return target
 
 
-def case_motion(args):
-    """The motion of `case`: a harmonic of --period, an AT2 pair or a table."""
+def case_motion(args, bridge=None):
+    """The motion of `case`: a harmonic of --period, an AT2 pair or a table, scaled by
+    --pga or --sa (on `bridge`'s periods)."""
+    motion = _unscaled_motion(args)
+    if getattr(args, "sa", None) is None:
+        return motion
+    if args.pga is not None:
+        raise ValueError("give --pga or --sa, not both: each scales the record")
+    if args.period is not None:
+        raise ValueError("--sa scales a --record or a --table")
+    scaled, period, factor = scaled_to_sa(motion, bridge if bridge is not None
+                                          else _bridge(args), *args.sa)
+    print(f"scaled by {factor:.4g} to Sa = {args.sa[0] / 9.80665:.4g} g at {period:.4g} s")
+    return scaled
+
+
+def _unscaled_motion(args):
+    """`case_motion` before --sa."""
     from bridge import GroundMotion
     given = [name for name in ("period", "record", "table") if getattr(args, name) is not None]
     if len(given) != 1:
@@ -471,6 +529,11 @@ def _motion_flags(p) -> None:
     p.add_argument("--pga", type=_acceleration, default=None,
                    help="scale the record so its horizontal peak is PGA: 0.5g, 320 gal, "
                    "3.2 m/s2 (a bare number is m/s2)")
+    p.add_argument("--sa", type=_spectral, default=None, metavar="SA@PERIOD",
+                   help="scale the record (both components by one factor) so its 5 %%-damped "
+                   "spectral acceleration is SA at PERIOD: 0.8g@T1h (the bridge's first "
+                   "horizontal period), 0.8g@T1v (the vertical component at the first "
+                   "vertical period) or 0.8g@0.4s")
     p.add_argument("--vertical-delay", type=float, default=0.0,
                    help="the vertical component starts this much later [s]")
     p.add_argument("--t-end", type=float, default=None,

@@ -3,6 +3,7 @@ Python API's numbers, `records` one row per record, `verify --bridge` a page tha
 import json
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -244,3 +245,43 @@ def test_the_baseline_is_a_variant_by_its_own_name(capsys):
     named = capsys.readouterr().out
     assert main(["case", "--period", "0.4"]) == 0
     assert capsys.readouterr().out == named
+
+
+@pytest.mark.parametrize("at", ["T1h", "t1v", "0.4s", "0.4"])
+def test_a_record_scaled_to_a_spectral_acceleration_has_it(at):
+    """--sa SA@PERIOD: after scaling, the record's 5 %-damped Sa at that period (the bridge's
+    first horizontal, the vertical component's at the first vertical, or seconds) is SA."""
+    from compare.cli import _spectral, scaled_to_sa
+    from compare.fragility import intensity
+    bridge = Bridge.baseline()
+    motion = GroundMotion.from_at2("bridge/data/pulse_H.AT2", "bridge/data/pulse_V.AT2")
+    sa, spec = _spectral(f"0.8g@{at}")
+    assert sa == pytest.approx(0.8 * 9.80665)
+    scaled, period, factor = scaled_to_sa(motion, bridge, sa, spec)
+    direction = "vertical" if spec == "t1v" else "horizontal"
+    t, a = intensity._component(scaled, direction)
+    assert intensity.spectral_acceleration(t, a, period) == pytest.approx(sa, rel=1e-12)
+    expected = {"t1h": intensity.bridge_periods(bridge)["t1h"],
+                "t1v": intensity.bridge_periods(bridge)["t1v"]}.get(spec, 0.4)
+    assert period == pytest.approx(expected)
+    # both components by the one factor
+    t0, h0 = intensity._component(motion, "horizontal")
+    t1, h1 = intensity._component(scaled, "horizontal")
+    assert np.max(np.abs(h1)) == pytest.approx(factor * np.max(np.abs(h0)), rel=1e-12)
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--sa", "0.8g@T1h", "--period", "0.2"], "--sa scales a --record or a --table"),
+    (["--sa", "0.8g@T1h", "--pga", "0.5g", "--record", "bridge/data/pulse_H.AT2"],
+     "give --pga or --sa, not both"),
+])
+def test_sa_refuses_what_it_cannot_scale(capsys, argv, words):
+    assert main(["case", *argv]) == 2
+    assert words in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("text", ["0.8g", "0.8g@T2x", "0.8g@-1s"])
+def test_a_malformed_sa_is_a_usage_error(capsys, text):
+    with pytest.raises(SystemExit):
+        main(["case", "--record", "bridge/data/pulse_H.AT2", "--sa", text])
+    assert "--sa" in capsys.readouterr().err
