@@ -49,3 +49,11 @@ def test_the_readmes_commands_parse():
         if argv == ["--help"]:
             continue
         parser.parse_args(argv)       # exits (SystemExit) on an unknown command or option
+
+
+def test_the_worked_example_shows_the_shipped_file():
+    """docs/inputs.md shows examples/river-crossing.toml as it is, not a version of it."""
+    page = (ROOT / "docs" / "inputs.md").read_text()
+    shipped = (ROOT / "examples" / "river-crossing.toml").read_text()
+    body = shipped[shipped.index('name = "river-crossing"'):].rstrip()
+    assert f"```toml\n{body}\n```" in page
