@@ -21,15 +21,35 @@ def _save(fig, path) -> Path:
     return path
 
 
-def _shade_separation(ax, response) -> None:
+def _separated(response) -> list[tuple[float, float]]:
+    """The (start, end) [s] of each interval the response's bearing is separated."""
     state = response.frame["state"].to_numpy()
     t = response.time
     sep = state == "separated"
     if not np.any(sep):
-        return
+        return []
     edges = np.flatnonzero(np.diff(np.concatenate([[0], sep.astype(int), [0]])))
-    for a, b in zip(edges[::2], edges[1::2]):
-        ax.axvspan(t[a], t[min(b, t.size - 1)], color="0.85", lw=0, zorder=0)
+    return [(t[a], t[min(b, t.size - 1)]) for a, b in zip(edges[::2], edges[1::2])]
+
+
+#: a figure shades the first response's separated intervals on every panel up to this
+#: many; beyond, the shading would be a solid comb, and the contact-state strip alone shows
+#: them
+SHADED_INTERVALS = 12
+
+
+def _contact_strip(ax, responses, names) -> None:
+    """One lane per response: its separated intervals as bars, so that many separations
+    stay readable and the solvers' can be compared at a glance."""
+    for k, (resp, name) in enumerate(zip(responses, names)):
+        spans = [(a, b - a) for a, b in _separated(resp)]
+        color = SOLVER_STYLE.get(resp.solver, {}).get("color", f"C{k}")
+        ax.broken_barh(spans, (k - 0.35, 0.7), color=color)
+    ax.set_yticks(range(len(responses)), names, fontsize=8)
+    ax.set_ylim(-0.6, len(responses) - 0.4)
+    ax.invert_yaxis()
+    ax.set_ylabel("separated", fontsize=9)
+    ax.grid(True, axis="x", lw=0.3)
 
 
 DISPLACEMENT_ROWS = (("pier_top_y", 1e3, "pier-top horizontal\ndisplacement [mm]"),
@@ -45,30 +65,53 @@ def key_overlay(responses, path: Path, title: str, labels=None) -> Path:
     return overlay(responses, path, title, rows=KEY_ROWS, labels=labels)
 
 
-def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=None) -> Path:
-    """Time histories of several responses, one panel per (column, scale, label) of `rows`.
+def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=None,
+            horizon: float | None = None) -> Path:
+    """Time histories of several responses, one panel per (column, scale, label) of `rows`,
+    and a strip of each one's separated intervals below.
 
     Lines are styled by solver, or by position with `labels` (one per response) when they
-    come from the same solver. Separated intervals of the first response are shaded grey;
-    its separations are marked.
-    A contact-force panel always shows N = 0, where the bearing opens.
+    come from the same solver. The first response's separated intervals are shaded grey
+    (the legend says whose) while there are at most `SHADED_INTERVALS` of them. `horizon`
+    [s]: where the solvers' event sequences part, marked on every panel. A contact-force
+    panel always shows N = 0, where the bearing opens.
     """
-    fig, axes = plt.subplots(len(rows), 1, figsize=(9, 8), sharex=True, constrained_layout=True)
+    names = [labels[k] if labels is not None else SOLVER_STYLE.get(r.solver, {}).get(
+        "label", r.solver) for k, r in enumerate(responses)]
+    fig, axes = plt.subplots(len(rows) + 1, 1, figsize=(9, 8.6), sharex=True,
+                             constrained_layout=True,
+                             gridspec_kw={"height_ratios": [1.0] * len(rows) + [0.12 + 0.1
+                                                                                * len(responses)]})
+    shaded = _separated(responses[0])
+    shade = 0 < len(shaded) <= SHADED_INTERVALS
     for ax, (col, scale, label) in zip(axes, rows):
-        _shade_separation(ax, responses[0])
+        for a, b in shaded if shade else []:
+            ax.axvspan(a, b, color="0.85", lw=0, zorder=0)
         for k, resp in enumerate(responses):
             style = (SOLVER_STYLE.get(resp.solver, {}) if labels is None
                      else dict(color=f"C{k}", lw=1.2, label=labels[k]))
             ax.plot(resp.time, resp.frame[col].to_numpy() * scale, **style)
-        for t in responses[0].event_times("separation"):
-            ax.axvline(t, color="0.5", lw=0.6, ls=":")
+        if horizon is not None:
+            ax.axvline(horizon, color="k", lw=1.0, ls="--")
         if col == "contact_force":
             low, high = ax.get_ylim()
             ax.set_ylim(min(low, 0.0), max(high, 0.0))
         ax.set_ylabel(label)
         ax.ticklabel_format(axis="y", useOffset=False)
         ax.grid(True, lw=0.3)
-    axes[0].legend(loc="upper right", fontsize=9)
+    handles, texts = axes[0].get_legend_handles_labels()
+    if shade:
+        from matplotlib.patches import Patch
+        handles.append(Patch(color="0.85"))
+        texts.append(f"separated ({names[0]})")
+    if horizon is not None:
+        from matplotlib.lines import Line2D
+        handles.append(Line2D([], [], color="k", lw=1.0, ls="--"))
+        texts.append(f"horizon {horizon:.3f} s: the solvers' events part")
+    axes[0].legend(handles, texts, loc="upper right", fontsize=8)
+    _contact_strip(axes[-1], responses, names)
+    if horizon is not None:
+        axes[-1].axvline(horizon, color="k", lw=1.0, ls="--")
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(title)
     return _save(fig, path)
@@ -130,7 +173,8 @@ def fig5(periods, with_vertical, without_vertical, path: Path) -> Path:
     for row, (T, full, hor) in enumerate(zip(periods, with_vertical, without_vertical)):
         ax_v, ax_h = axes[row]
         for ax in (ax_v, ax_h):
-            _shade_separation(ax, full)
+            for a, b in _separated(full):
+                ax.axvspan(a, b, color="0.85", lw=0, zorder=0)
             ax.grid(True, lw=0.3)
         ax_v.plot(full.time, 1e3 * full.frame.girder_z, color="C0", label="girder at x = 0")
         ax_v.plot(full.time, 1e3 * full.frame.pier_top_z, color="C1", lw=1.0, label="pier top")

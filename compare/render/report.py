@@ -274,7 +274,10 @@ def _study_section(study, df, responses, out: Path, figures: list) -> list[str]:
     for period in study.periods:
         an, fe = responses[(study.name, period)]
         name = f"table1_{study.name}_T{period:g}.png"
-        plots.overlay([an, fe], out / name, f"{study.title}\nT = {period:g} s")
+        row = df[df.period_s == period]
+        parted = not row.empty and not bool(row.whole_history.iloc[0])
+        plots.overlay([an, fe], out / name, f"{study.title}\nT = {period:g} s",
+                      horizon=float(row.horizon_s.iloc[0]) if parted else None)
         figures.append(name)
         lines += [f"![{study.name}, T = {period:g} s]({name})", ""]
     return lines
@@ -770,8 +773,9 @@ def records_section(df: pd.DataFrame, responses: dict, out: Path, figures: list)
         if r.separations_analytic == 0 and r.separations_opensees == 0:
             continue
         name = f"record_{r.record}.png"
+        parted = not r.whole_record
         plots.overlay([responses[(r.record, "analytic")], responses[(r.record, "opensees")]],
-                      out / name, f"Record {r.record}")
+                      out / name, f"Record {r.record}", horizon=r.horizon_s if parted else None)
         figures.append(name)
         lines += [f"![record {r.record}]({name})", ""]
     return lines
