@@ -80,17 +80,6 @@ class Response:
                              index=pd.Index(np.asarray(time, dtype=float), name="time"))
         return cls(frame=frame, meta=meta)
 
-    @classmethod
-    def from_csv(cls, path, columns: dict[str, str] | None = None,
-                 units: dict[str, str] | None = None, time: str = "time",
-                 solver: str = "external") -> "Response":
-        """A finite-element model's own results (a CSV of time and named columns, in the
-        units its author names) as a Response: `bridge.results.read_results`, whose
-        arguments these are."""
-        # bridge.results builds on this module (Event, COLUMNS), so it is imported here
-        from .results import read_results
-        return read_results(path, columns=columns, units=units, time=time, solver=solver)
-
     @property
     def time(self) -> np.ndarray:
         """Output times [s]."""

@@ -75,10 +75,9 @@ def test_external_results_of_the_exported_script_agree_with_fem_solve(baseline, 
     mine = pd.DataFrame({"t": table.time, "Uy_deck": 1e3 * table.girder_y,
                          "M_base": 1e-3 * table.pier_base_moment})
     mine.to_csv(tmp_path / "mine.csv", index=False, float_format="%.17g")
-    from bridge import Response
-    converted = Response.from_csv(tmp_path / "mine.csv", time="t",
-                                  columns={"girder_y": "Uy_deck", "pier_base_moment": "M_base"},
-                                  units={"girder_y": "mm", "pier_base_moment": "kN m"})
+    converted = read_results(tmp_path / "mine.csv", time="t",
+                             columns={"girder_y": "Uy_deck", "pier_base_moment": "M_base"},
+                             units={"girder_y": "mm", "pier_base_moment": "kN m"})
     rows = compare(converted, reference).rows.set_index("quantity")
     assert list(rows.index) == ["girder_y", "pier_base_moment"]
     assert rows.peak_difference_pct.abs().max() <= 1e-9
