@@ -12,7 +12,8 @@ linear combinations of the modal state, so they are such sums too:
 for columns c = the w functions, then their w rates. Exactly at (or within
 `analytic.propagate.RESONANCE` of) a mode's eigenvalue lambda a forcing term e^(mu t) has
 no particular solution of that form; its term k is then secular, e^(exps_k u) replaced by
-G(u) = int_0^u e^(lambda (u - s)) e^(mu s) ds (lambda = exps_k, mu = mus_k; `convolution`),
+G(u) = int_0^u e^(lambda (u - s)) e^(mu s) ds (lambda = exps_k, mu = mus_k;
+`exp_convolution`),
 which is u e^(lambda u) at resonance. `ExpSum` holds these coefficients
 and evaluates them; `first_candidate_numpy` scans them on a uniform grid, in windows of
 direct exponentials, for the first step in which a function crosses zero rising or may
@@ -86,25 +87,40 @@ class ExpSum:
         e = np.exp(np.outer(u, self.exps))
         if self.secular is not None and self.secular.any():
             for k in np.flatnonzero(self.secular):
-                e[:, k] = convolution(self.exps[k], self.mus[k], u, e[:, k])
+                e[:, k] = exp_convolution(self.exps[k:k + 1], self.mus[k], u,
+                                          e[:, k:k + 1])[:, 0]
         return e
 
 
-def convolution(lam: complex, mu: complex, u: np.ndarray, e_lam: np.ndarray) -> np.ndarray:
-    """G(u) = int_0^u e^(lam (u - s)) e^(mu s) ds [s] for u (nt,), e_lam = e^(lam u):
-    (e^(mu u) - e_lam) / (mu - lam), or e_lam u phi1((mu - lam) u) where |(mu - lam) u| < 1
-    and that form would cancel (`analytic.propagate.exp_convolution` for one mode)."""
-    u = np.asarray(u, dtype=float)
-    x = (mu - lam) * u
-    near = np.abs(x) < 1.0
-    out = np.empty(u.shape, dtype=complex)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        out[~near] = (np.exp(mu * u[~near]) - e_lam[~near]) / (mu - lam)
-    xs = x[near]
-    phi = np.ones_like(xs)
-    nz = xs != 0
-    phi[nz] = np.expm1(xs[nz]) / xs[nz]
-    out[near] = e_lam[near] * u[near] * phi
+def phi1(x: np.ndarray) -> np.ndarray:
+    """(exp(x) - 1) / x, 1 at x = 0."""
+    x = np.asarray(x, dtype=complex)
+    out = np.ones_like(x)
+    nz = x != 0
+    out[nz] = np.expm1(x[nz]) / x[nz]
+    return out
+
+
+def exp_convolution(lam: np.ndarray, mu: complex, tau: np.ndarray,
+                    e_lam: np.ndarray | None = None) -> np.ndarray:
+    """int_0^tau exp(lam (tau - s)) exp(mu s) ds for tau (nt,) and lam (m,) -> (nt, m).
+
+    (exp(mu tau) - exp(lam tau)) / (mu - lam), or exp(lam tau) tau phi1((mu - lam) tau)
+    where |(mu - lam) tau| < 1 and the first form would cancel (at resonance it is 0/0).
+    `e_lam` = exp(lam tau) if the caller has it.
+    """
+    tau = np.asarray(tau, dtype=float)
+    lam = np.asarray(lam)
+    if e_lam is None:
+        e_lam = np.exp(np.outer(tau, lam))
+    diff = mu - lam
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        out = (np.exp(mu * tau)[:, None] - e_lam) / diff[None, :]
+    d = np.outer(tau, diff)
+    near = np.abs(d) < 1.0
+    if np.any(near):
+        rows, cols = np.nonzero(near)
+        out[rows, cols] = e_lam[rows, cols] * tau[rows] * phi1(d[rows, cols])
     return out
 
 

@@ -65,7 +65,7 @@ def secular(lam, mu, u, e_lam, e_mu):
     """G(u) = int_0^u e^(lam (u - s)) e^(mu s) ds [s], from e_lam = e^(lam u) and e_mu =
     e^(mu u): the response of a mode of eigenvalue lam to a forcing term e^(mu t) at or
     near it, where the particular solution e^(mu t) / (mu - lam) does not exist (mu = lam,
-    G = u e^(lam u)) or cancels. `analytic.propagate.exp_convolution`'s two forms with its
+    G = u e^(lam u)) or cancels. `analytic.expsum.exp_convolution`'s two forms with its
     switch-over: (e_mu - e_lam) / (mu - lam), or e_lam u phi1((mu - lam) u) where
     |(mu - lam) u| < 1, phi1(x) = (e^x - 1) / x by its series (to x^18 / 19!, whose
     remainder is below 1e-17 there). G' = lam G + e^(mu u)."""
@@ -336,7 +336,7 @@ def _rise(amp, rate, speed, slope, s, lin_amp, lin_rate):
     return max(0.0, taylor * s + 0.5 * curvature * s * s) + fast
 
 
-def _term_bounds(f, e, e_mu, q, p, j, stretch, amp, rate, speed, lin_amp, lin_rate):
+def _term_bounds(f, e, e_mu, q, p, j, stretch, amp, rate, lin_amp, lin_rate):
     """`_rise`'s bounds of function j's terms on piece q over `stretch` [s] from the point
     whose bases are e (and e^(mus u), e_mu) on piece p, or from piece q's start (u = 0:
     e = 1, G = 0) if q is a later one; |e^(lambda v)| <= 1 for a decaying or oscillating
@@ -350,12 +350,10 @@ def _term_bounds(f, e, e_mu, q, p, j, stretch, amp, rate, speed, lin_amp, lin_ra
         grow = math.exp(lam.real * stretch) if lam.real > 0.0 else 1.0
         amp[k] = 1.01 * abs(ce) * grow
         rate[k] = (ce * lam).real
-        speed[k] = abs(lam)
         lin_amp[k], lin_rate[k] = 0.0, 0.0
         if f.secular[k]:
             b = f.coef[q, k, j] * (e_mu[k] if q == p else 1.0)
             mu = f.mus[k]
-            speed[k] = max(abs(lam), abs(mu))
             lin_amp[k] = 1.01 * abs(b) * math.exp(max(lam.real, mu.real, 0.0) * stretch)
             lin_rate[k] = b.real
 
@@ -381,13 +379,16 @@ def _steps_below(f, e, e_mu, p, tau, cur, width, step, room):
     speed = np.empty(K)
     lin_amp = np.empty(K)
     lin_rate = np.empty(K)
+    # |lambda_k|, and for a secular term the larger of its two exponents' (`_rise`)
+    for k in range(K):
+        speed[k] = max(abs(f.exps[k]), abs(f.mus[k])) if f.secular[k] else abs(f.exps[k])
     best = room
     for j in range(width):
         upper, t_c, q = cur[j], tau, p
         while t_c < end and upper < 0.0:
             piece_end = min(f.start[q + 1], end) if q + 1 < pieces else end
             stretch = piece_end - t_c
-            _term_bounds(f, e, e_mu, q, p, j, stretch, amp, rate, speed, lin_amp, lin_rate)
+            _term_bounds(f, e, e_mu, q, p, j, stretch, amp, rate, lin_amp, lin_rate)
             if upper + _rise(amp, rate, speed, f.slope[q, j], stretch + step, lin_amp,
                              lin_rate) >= 0.0:
                 # the last whole step from t_c that the bound leaves below zero

@@ -26,7 +26,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .expsum import ExpSum
+# exp_convolution and phi1 live beside ExpSum, whose secular terms are such convolutions
+from .expsum import ExpSum, exp_convolution, phi1
 from .filters import states_from_rest
 
 
@@ -39,15 +40,6 @@ from .filters import states_from_rest
 RESONANCE = 1e-4
 
 
-def phi1(x: np.ndarray) -> np.ndarray:
-    """(exp(x) - 1) / x, 1 at x = 0."""
-    x = np.asarray(x, dtype=complex)
-    out = np.ones_like(x)
-    nz = x != 0
-    out[nz] = np.expm1(x[nz]) / x[nz]
-    return out
-
-
 def phi2(x: np.ndarray) -> np.ndarray:
     """(exp(x) - 1 - x) / x^2, 1/2 at x = 0; a Taylor series where the direct form cancels."""
     x = np.asarray(x, dtype=complex)
@@ -57,29 +49,6 @@ def phi2(x: np.ndarray) -> np.ndarray:
     out[small] = 0.5 + xs * (1 / 6 + xs * (1 / 24 + xs * (1 / 120 + xs / 720)))
     xl = x[~small]
     out[~small] = (np.expm1(xl) - xl) / xl**2
-    return out
-
-
-def exp_convolution(lam: np.ndarray, mu: complex, tau: np.ndarray,
-                    e_lam: np.ndarray | None = None) -> np.ndarray:
-    """int_0^tau exp(lam (tau - s)) exp(mu s) ds for tau (nt,) and lam (m,) -> (nt, m).
-
-    (exp(mu tau) - exp(lam tau)) / (mu - lam), or exp(lam tau) tau phi1((mu - lam) tau)
-    where |(mu - lam) tau| < 1 and the first form would cancel (at resonance it is 0/0).
-    `e_lam` = exp(lam tau) if the caller has it.
-    """
-    tau = np.asarray(tau, dtype=float)
-    lam = np.asarray(lam)
-    if e_lam is None:
-        e_lam = np.exp(np.outer(tau, lam))
-    diff = mu - lam
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        out = (np.exp(mu * tau)[:, None] - e_lam) / diff[None, :]
-    d = np.outer(tau, diff)
-    near = np.abs(d) < 1.0
-    if np.any(near):
-        rows, cols = np.nonzero(near)
-        out[rows, cols] = e_lam[rows, cols] * tau[rows] * phi1(d[rows, cols])
     return out
 
 

@@ -112,7 +112,7 @@ def _inline_keys(rest: str):
     return [(k, None) for k in re.findall(r"([A-Za-z0-9_\-]+)\s*=", rest)]
 
 
-def _where(path: Path, lines: dict, *keys: str) -> str:
+def key_place(path: Path, lines: dict, *keys: str) -> str:
     """"file: line n: a.b" for the deepest of `keys` the file defines."""
     for depth in range(len(keys), 0, -1):
         if keys[:depth] in lines:
@@ -150,32 +150,32 @@ def _base_values(base: Any, path: Path, lines: dict, seen: tuple[Path, ...]
         values = {k: v for k, v in bridge.to_dict().items() if k != "variant"}
         own = key_lines(baseline.read_text(encoding="utf-8"))
         changed = VARIANTS.get(base, {})
-        origin = {k: _Origin(_where(baseline, own, "variants", base, k) if k in changed
-                             else _where(baseline, own, "bridge", k, "value"), bridge.source(k))
+        origin = {k: _Origin(key_place(baseline, own, "variants", base, k) if k in changed
+                             else key_place(baseline, own, "bridge", k, "value"), bridge.source(k))
                   for k in values}
         return values, origin
     if not isinstance(base, str):
-        raise BridgeFileError(f"{_where(path, lines, 'base')}: must be a variant name, "
+        raise BridgeFileError(f"{key_place(path, lines, 'base')}: must be a variant name, "
                               f"'baseline' or a bridge file, got {base!r}")
     other = (path.parent / base).resolve()
     if not other.exists():
         raise BridgeFileError(
-            f"{_where(path, lines, 'base')}: {base!r} is neither a variant of "
+            f"{key_place(path, lines, 'base')}: {base!r} is neither a variant of "
             f"{baseline.name} (known: baseline, {', '.join(sorted(VARIANTS))}) nor a file "
             f"({other} does not exist)")
     if not other.is_file():
-        raise BridgeFileError(f"{_where(path, lines, 'base')}: {base!r} is a folder ({other}), "
+        raise BridgeFileError(f"{key_place(path, lines, 'base')}: {base!r} is a folder ({other}), "
                               "not a bridge file")
     if other in seen:
         chain = " -> ".join(str(p) for p in (*seen, other))
-        raise BridgeFileError(f"{_where(path, lines, 'base')}: the bases form a loop ({chain})")
+        raise BridgeFileError(f"{key_place(path, lines, 'base')}: the bases form a loop ({chain})")
     return _values(other, seen)
 
 
 def _entry(name: str, entry: Any, path: Path, lines: dict) -> tuple[float, str | None]:
     """(value [SI], source) of one [bridge] entry: a number in the parameter's SI unit, or
     a table of value/unit/source whose unit is converted (and named in the source)."""
-    where = _where(path, lines, "bridge", name)
+    where = key_place(path, lines, "bridge", name)
     unit = units()[name]
     source, given = None, None
     if isinstance(entry, dict):
@@ -188,14 +188,14 @@ def _entry(name: str, entry: Any, path: Path, lines: dict) -> tuple[float, str |
         if "unit" in entry:
             given = entry["unit"]
             if not isinstance(given, str):
-                raise BridgeFileError(f"{_where(path, lines, 'bridge', name, 'unit')}: must "
+                raise BridgeFileError(f"{key_place(path, lines, 'bridge', name, 'unit')}: must "
                                       f"be a string (a unit of {unit!r}), got {given!r}")
         if "source" in entry:
             if not isinstance(entry["source"], str):
-                raise BridgeFileError(f"{_where(path, lines, 'bridge', name, 'source')}: "
+                raise BridgeFileError(f"{key_place(path, lines, 'bridge', name, 'source')}: "
                                       f"must be a string, got {entry['source']!r}")
             source = entry["source"]
-        where = _where(path, lines, "bridge", name, "value")
+        where = key_place(path, lines, "bridge", name, "value")
         entry = entry["value"]
     if isinstance(entry, bool) or not isinstance(entry, (int, float)):
         raise BridgeFileError(f"{where}: must be a number in {given or unit}, got {entry!r}")
@@ -204,7 +204,7 @@ def _entry(name: str, entry: Any, path: Path, lines: dict) -> tuple[float, str |
     try:
         value = to_si(entry, given, unit)
     except UnitError as err:
-        raise BridgeFileError(f"{_where(path, lines, 'bridge', name, 'unit')}: {err}") from None
+        raise BridgeFileError(f"{key_place(path, lines, 'bridge', name, 'unit')}: {err}") from None
     written = f"given as {entry:g} {given}"
     return value, f"{source or f'set in {path.name}'}; {written}"
 
@@ -217,7 +217,7 @@ def _values(path: Path, seen: tuple[Path, ...] = (), loaded: tuple[dict, dict] |
     unknown = set(spec) - set(TOP_KEYS)
     if unknown:
         first = min(unknown, key=lambda k: lines.get((k,), 0))
-        raise BridgeFileError(f"{_where(path, lines, first)}: unknown key; a bridge file has "
+        raise BridgeFileError(f"{key_place(path, lines, first)}: unknown key; a bridge file has "
                               f"{', '.join(TOP_KEYS)}")
     values: dict[str, Any] = {}
     origin: dict[str, _Origin] = {}
@@ -225,16 +225,16 @@ def _values(path: Path, seen: tuple[Path, ...] = (), loaded: tuple[dict, dict] |
         values, origin = _base_values(spec["base"], path, lines, (*seen, path.resolve()))
     table = spec.get("bridge", {})
     if not isinstance(table, dict):
-        raise BridgeFileError(f"{_where(path, lines, 'bridge')}: must be a table of parameters")
+        raise BridgeFileError(f"{key_place(path, lines, 'bridge')}: must be a table of parameters")
     known = [f.name for f in dataclasses.fields(Bridge) if f.init and f.name not in
              ("variant", "provenance")]
     for name, entry in table.items():
         if name not in known:
-            raise BridgeFileError(f"{_where(path, lines, 'bridge', name)}: unknown parameter; "
+            raise BridgeFileError(f"{key_place(path, lines, 'bridge', name)}: unknown parameter; "
                                   f"known: {', '.join(known)}")
         value, source = _entry(name, entry, path, lines)
         values[name] = value
-        origin[name] = _Origin(_where(path, lines, "bridge", name, "value"),
+        origin[name] = _Origin(key_place(path, lines, "bridge", name, "value"),
                                source or f"set in {path.name}")
     missing = [k for k in known if k not in values]
     if missing:
@@ -259,7 +259,7 @@ def read(path) -> BridgeFile:
     values, origin = _values(path, loaded=(spec, lines))
     name = spec.get("name", path.stem)
     if not isinstance(name, str) or not re.fullmatch(NAME_PATTERN, name):
-        raise BridgeFileError(f"{_where(path, lines, 'name')}: must be letters, digits, '_', "
+        raise BridgeFileError(f"{key_place(path, lines, 'name')}: must be letters, digits, '_', "
                               f"'-' or '.', starting with a letter or digit (it names "
                               f"reports/<name>/), got {name!r}")
     provenance = tuple((k, o.source) for k, o in origin.items())
@@ -271,10 +271,10 @@ def read(path) -> BridgeFile:
         raise BridgeFileError(f"{where}: {err}") from None
     verify = spec.get("verify", {})
     if not isinstance(verify, dict):
-        raise BridgeFileError(f"{_where(path, lines, 'verify')}: must be a table")
+        raise BridgeFileError(f"{key_place(path, lines, 'verify')}: must be a table")
     description = spec.get("description", "")
     if not isinstance(description, str):
-        raise BridgeFileError(f"{_where(path, lines, 'description')}: must be a string")
+        raise BridgeFileError(f"{key_place(path, lines, 'description')}: must be a string")
     return BridgeFile(bridge=bridge, path=path, verify=verify, description=description)
 
 

@@ -49,7 +49,7 @@ def scaled_to_sa(motion, bridge, sa: float, at) -> tuple[object, float, float]:
         direction = "vertical" if at == "t1v" else "horizontal"
     else:
         period, direction = float(at), "horizontal"
-    t, a = intensity._component(motion, direction)
+    t, a = intensity.component(motion, direction)
     found = intensity.spectral_acceleration(t, a, period)
     if not found > 0.0:
         raise ValueError(f"--sa: the record's {direction} component has no spectral "
@@ -207,7 +207,7 @@ def _writable_file(path: str, flag: str):
     return target
 
 
-def case_motion(args, bridge=None):
+def case_motion(args, bridge):
     """The motion of `case`: a harmonic of --period, an AT2 pair or a table, scaled by
     --pga or --sa (on `bridge`'s periods)."""
     motion = _unscaled_motion(args)
@@ -217,8 +217,7 @@ def case_motion(args, bridge=None):
         raise ValueError("give --pga or --sa, not both: each scales the record")
     if args.period is not None:
         raise ValueError("--sa scales a --record or a --table")
-    scaled, period, factor = scaled_to_sa(motion, bridge if bridge is not None
-                                          else _bridge(args), *args.sa)
+    scaled, period, factor = scaled_to_sa(motion, bridge, *args.sa)
     print(f"scaled by {factor:.4g} to Sa = {args.sa[0] / 9.80665:.4g} g at {period:.4g} s")
     return scaled
 
@@ -590,7 +589,8 @@ def cmd_external(args) -> int:
     from compare.verify.external import compare
     given = read_results(args.results, columns=_pairs(args.column, "--column") or None,
                          units=_pairs(args.unit, "--unit"), time=args.time)
-    bridge, motion = _bridge(args), case_motion(args)
+    bridge = _bridge(args)
+    motion = case_motion(args, bridge)
     reference = solvers.get(args.solver).solve(bridge, motion, switching=args.switching,
                                                shear_keys=args.shear_keys)
     result = compare(given, reference)
@@ -622,7 +622,8 @@ def cmd_export(args) -> int:
     target = _writable_file(args.out, "--out")
     if target.suffix != ".py":
         raise ValueError(f"--out {args.out}: the script's name must end in .py")
-    script = fem.export_script(_bridge(args), case_motion(args), target,
+    bridge = _bridge(args)
+    script = fem.export_script(bridge, case_motion(args, bridge), target,
                                switching=args.switching, shear_keys=args.shear_keys)
     print(f"wrote {script}: 'python {script.name} [OUT.csv]' writes its histories to OUT.csv "
           f"(default {script.with_suffix('.csv').name} in the folder it runs in)")
@@ -759,7 +760,8 @@ def _add_runners(sub) -> None:
     p = sub.add_parser("sweep", help="run your own sweep from a TOML file ([motion], [bridge], "
                        "[options] tables of value lists) into one CSV row per case")
     p.add_argument("file", help="the sweep's TOML file (docs/inputs.md, 'Sweeps')")
-    p.add_argument("-o", "--out", default=None, help="CSV to write (default reports/sweep_NAME.csv)")
+    p.add_argument("-o", "--out", default=None,
+                   help="CSV to write (default reports/sweep_NAME.csv)")
     p.add_argument("--plot", nargs="+", metavar="KEY=COLUMN", default=None,
                    help="draw the sweep beside its CSV (a PNG of the same name): x=COLUMN "
                    "y=COLUMN [hue=COLUMN], e.g. x=period y=girder_y_m hue=span; overrides "

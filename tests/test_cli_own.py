@@ -259,14 +259,14 @@ def test_a_record_scaled_to_a_spectral_acceleration_has_it(at):
     assert sa == pytest.approx(0.8 * 9.80665)
     scaled, period, factor = scaled_to_sa(motion, bridge, sa, spec)
     direction = "vertical" if spec == "t1v" else "horizontal"
-    t, a = intensity._component(scaled, direction)
+    t, a = intensity.component(scaled, direction)
     assert intensity.spectral_acceleration(t, a, period) == pytest.approx(sa, rel=1e-12)
     expected = {"t1h": intensity.bridge_periods(bridge)["t1h"],
                 "t1v": intensity.bridge_periods(bridge)["t1v"]}.get(spec, 0.4)
     assert period == pytest.approx(expected)
     # both components by the one factor
-    t0, h0 = intensity._component(motion, "horizontal")
-    t1, h1 = intensity._component(scaled, "horizontal")
+    t0, h0 = intensity.component(motion, "horizontal")
+    t1, h1 = intensity.component(scaled, "horizontal")
     assert np.max(np.abs(h1)) == pytest.approx(factor * np.max(np.abs(h0)), rel=1e-12)
 
 

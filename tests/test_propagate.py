@@ -121,7 +121,7 @@ def test_secular_term_is_the_convolution_on_both_sides_of_its_switch_over():
     detuned across the switch-over; and G' = lam G + e^(mu u), the rate the scan uses."""
     from scipy.integrate import quad
     from analytic import kernel
-    from analytic.expsum import convolution
+    from analytic.expsum import ExpSum
     from analytic.propagate import exp_convolution
     lam = -0.3 + 27.0j
     u = np.array([0.0, 0.01, 0.5, 2.0, 3.7])
@@ -130,8 +130,10 @@ def test_secular_term_is_the_convolution_on_both_sides_of_its_switch_over():
         want = exp_convolution(np.array([lam]), mu, u)[:, 0]
         got = np.array([kernel.secular(lam, mu, x, np.exp(lam * x), np.exp(mu * x)) for x in u])
         np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-15)
-        np.testing.assert_allclose(convolution(lam, mu, u, np.exp(lam * u)), want, rtol=1e-13,
-                                   atol=1e-15)
+        # the numpy ExpSum's secular basis (the reference of the compiled scan)
+        form = ExpSum(np.array([lam]), np.array([0.0, np.inf]), np.ones((1, 1, 1)),
+                      np.zeros((1, 1)), np.zeros((1, 1)), np.array([mu]), np.array([True]))
+        np.testing.assert_allclose(form.bases(u)[:, 0], want, rtol=1e-13, atol=1e-15)
         x = 2.0
         parts = [quad(lambda s, f=f: f(np.exp(lam * (x - s)) * np.exp(mu * s)), 0.0, x,
                       limit=200, epsabs=1e-13, epsrel=1e-13)[0] for f in (np.real, np.imag)]

@@ -38,7 +38,7 @@ def check_measure(name: str) -> str:
     return name
 
 
-def _component(motion: GroundMotion, direction: str) -> tuple[np.ndarray, np.ndarray]:
+def component(motion: GroundMotion, direction: str) -> tuple[np.ndarray, np.ndarray]:
     """(t [s], a [m/s2]) of one component, linear between the points."""
     samples = motion.linear_samples(direction)
     if samples is not None:
@@ -111,8 +111,8 @@ def bridge_periods(bridge: Bridge) -> dict[str, float]:
 def measures(motion: GroundMotion, periods: dict[str, float]) -> dict[str, float]:
     """Every intensity measure of `MEASURES` for `motion` (SI), with the bridge `periods`
     of `bridge_periods`."""
-    th, ah = _component(motion, "horizontal")
-    tv, av = _component(motion, "vertical")
+    th, ah = component(motion, "horizontal")
+    tv, av = component(motion, "vertical")
     return {"pga": float(np.max(np.abs(ah))), "pgv": peak_velocity(th, ah),
             "sa_t1h": spectral_acceleration(th, ah, periods["t1h"]),
             "sa_t1v": spectral_acceleration(tv, av, periods["t1v"]),

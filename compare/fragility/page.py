@@ -309,7 +309,7 @@ def plot_spectra(result, path: Path) -> None:
     for ax, direction, key in ((axes[0], "horizontal", "t1h"), (axes[1], "vertical", "t1v")):
         curves = []
         for record in result.suite.records:
-            t, a = intensity._component(record.motion, direction)
+            t, a = intensity.component(record.motion, direction)
             sa = intensity.spectrum(t, a, SPECTRUM_PERIODS_S) / g
             curves.append(sa)
             ax.loglog(SPECTRUM_PERIODS_S, sa, color="0.6", lw=0.6)

@@ -5,7 +5,6 @@ optimum."""
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import asdict
 from datetime import datetime, timezone
 from pathlib import Path
@@ -17,7 +16,7 @@ from bridge import write_bridge
 
 from compare.audit import fit as audit
 from compare.audit.analysis import MET_PCT, AuditResult, Precheck
-from compare.render.report import markdown_table
+from compare.render.report import json_default, markdown_table
 
 def _compared(numbers: dict, more: str, less: str, what: str) -> str:
     """"agrees with <what>" (the check's `agrees` flag), else "<ratio> times, <more|less>
@@ -230,7 +229,7 @@ def write(result: AuditResult, out: Path, command: str) -> Path:
         lines += _group_section(name, gf, result)
     (out / f"{result.name}.md").write_text("\n".join(lines))
     (out / f"{result.name}.json").write_text(json.dumps(summary(result), indent=2,
-                                                         default=_json_default))
+                                                         default=json_default))
     return out / f"{result.name}.md"
 
 
@@ -265,12 +264,3 @@ def summary(result: AuditResult) -> dict:
             "best_alternative": top.alternative if top else None,
             "agreed": top.agreed if top else None,
             "residuals": top.residuals if top else None}
-
-
-def _json_default(x):
-    if isinstance(x, (np.floating, np.integer)):
-        value = x.item()
-        return None if isinstance(value, float) and not math.isfinite(value) else value
-    if isinstance(x, np.bool_):
-        return bool(x)
-    raise TypeError(type(x))

@@ -683,7 +683,7 @@ def write(result, command: str, out: Path = REPORTS) -> dict:
         "late_starts": [asdict(x) for x in late_starts.explain(result.keys, result.convergence)]
         if not result.keys.empty else [],
     }
-    (out / "table1.json").write_text(json.dumps(summary, indent=2, default=_json_default))
+    (out / "table1.json").write_text(json.dumps(summary, indent=2, default=json_default))
     return summary
 
 
@@ -781,7 +781,8 @@ def records_section(df: pd.DataFrame, responses: dict, out: Path, figures: list)
     return lines
 
 
-def _json_default(x):
+def json_default(x):
+    """numpy scalars for `json.dumps` (`default=`): as Python numbers, NaN and inf as null."""
     if isinstance(x, (np.floating, np.integer)):
         return None if isinstance(x, np.floating) and not np.isfinite(x) else x.item()
     if isinstance(x, np.bool_):

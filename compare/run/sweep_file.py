@@ -34,7 +34,7 @@ from typing import Any
 
 from bridge import Bridge, GroundMotion
 from bridge.baseline import units as bridge_units
-from bridge.files import key_lines
+from bridge.files import key_lines, key_place
 from bridge.units import UnitError, to_si
 
 from compare.run import solvers
@@ -58,14 +58,6 @@ class SweepFile:
     sweep: Sweep
     path: Path
     plot: dict = field(default_factory=dict)
-
-
-def _where(path: Path, lines: dict, *keys: str) -> str:
-    """"file: line n: a.b" for the deepest of `keys` the file defines."""
-    for depth in range(len(keys), 0, -1):
-        if keys[:depth] in lines:
-            return f"{path}: line {lines[keys[:depth]]}: {'.'.join(keys)}"
-    return f"{path}: {'.'.join(keys)}"
 
 
 def nearest(name: str, known) -> str:
@@ -102,10 +94,10 @@ def _values(entry: Any, si: str | None, where: str) -> list:
 def _part(spec: dict, part: str, known, units, path: Path, lines: dict) -> dict[str, list]:
     table = spec.get(part, {})
     if not isinstance(table, dict):
-        raise SweepFileError(f"{_where(path, lines, part)}: must be a table")
+        raise SweepFileError(f"{key_place(path, lines, part)}: must be a table")
     out = {}
     for name, entry in table.items():
-        where = _where(path, lines, part, name)
+        where = key_place(path, lines, part, name)
         if known is not None and name not in known:
             raise SweepFileError(f"{where}: unknown key{nearest(name, known)}; known: "
                                  f"{', '.join(known)}")
@@ -119,26 +111,26 @@ def _check_values(sweep: Sweep, path: Path, lines: dict) -> None:
     try:
         base = Bridge.baseline(sweep.variant)
     except ValueError as err:
-        raise SweepFileError(f"{_where(path, lines, 'variant')}: {err}") from None
+        raise SweepFileError(f"{key_place(path, lines, 'variant')}: {err}") from None
     options = solvers.get(sweep.solver).options
+    known = [f.name for f in dataclasses.fields(options)]
     for name, values in sweep.options.items():
-        known = [f.name for f in dataclasses.fields(options)]
         if name not in known:
-            raise SweepFileError(f"{_where(path, lines, 'options', name)}: unknown option"
+            raise SweepFileError(f"{key_place(path, lines, 'options', name)}: unknown option"
                                  f"{nearest(name, known)} of the {sweep.solver} solver; known: "
                                  f"{', '.join(known)}")
         for value in values:
             try:
                 options.from_keywords({name: value})
             except (ValueError, TypeError) as err:
-                raise SweepFileError(f"{_where(path, lines, 'options', name)}: {value!r}: "
+                raise SweepFileError(f"{key_place(path, lines, 'options', name)}: {value!r}: "
                                      f"{err}") from None
     for name, values in sweep.bridge.items():
         for value in values:
             try:
                 base.replace(**{name: value})
             except (ValueError, TypeError) as err:
-                raise SweepFileError(f"{_where(path, lines, 'bridge', name)}: {value!r}: "
+                raise SweepFileError(f"{key_place(path, lines, 'bridge', name)}: {value!r}: "
                                      f"{err}") from None
     period = sweep.motion["period"][0]
     for name, values in sweep.motion.items():
@@ -146,7 +138,7 @@ def _check_values(sweep: Sweep, path: Path, lines: dict) -> None:
             try:
                 GroundMotion.harmonic(**{"period": period, name: value})
             except (ValueError, TypeError) as err:
-                raise SweepFileError(f"{_where(path, lines, 'motion', name)}: {value!r}: "
+                raise SweepFileError(f"{key_place(path, lines, 'motion', name)}: {value!r}: "
                                      f"{err}") from None
 
 
@@ -164,8 +156,9 @@ def read(path) -> SweepFile:
     lines = key_lines(text)
     for key in spec:
         if key not in TOP_KEYS:
-            raise SweepFileError(f"{_where(path, lines, key)}: unknown key{nearest(key, TOP_KEYS)}"
-                                 f"; a sweep file has {', '.join(TOP_KEYS)}")
+            raise SweepFileError(f"{key_place(path, lines, key)}: unknown key"
+                                 f"{nearest(key, TOP_KEYS)}; a sweep file has "
+                                 f"{', '.join(TOP_KEYS)}")
     if "motion" not in spec:
         raise SweepFileError(f"{path}: a [motion] table with at least 'period' is required")
     bridge_known = [k for k in bridge_units() if k != "variant"]
@@ -180,17 +173,17 @@ def read(path) -> SweepFile:
     except ValueError as err:
         named = re.match(r"Sweep\.(\w+)(?:\.(\w+))?", str(err))
         keys = [k for k in named.groups() if k] if named else []
-        raise SweepFileError(f"{_where(path, lines, *keys) if keys else path}: {err}") from None
+        raise SweepFileError(f"{key_place(path, lines, *keys) if keys else path}: {err}") from None
     _check_values(sweep, path, lines)
     plot = spec.get("plot", {})
     if not isinstance(plot, dict) or set(plot) - set(PLOT_KEYS):
-        raise SweepFileError(f"{_where(path, lines, 'plot')}: a table of {', '.join(PLOT_KEYS)}"
+        raise SweepFileError(f"{key_place(path, lines, 'plot')}: a table of {', '.join(PLOT_KEYS)}"
                              f", got {plot!r}")
     if plot:
         try:
             check_plot(plot, sweep)
         except ValueError as err:
-            raise SweepFileError(f"{_where(path, lines, 'plot')}: {err}") from None
+            raise SweepFileError(f"{key_place(path, lines, 'plot')}: {err}") from None
     return SweepFile(sweep, path, dict(plot))
 
 

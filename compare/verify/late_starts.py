@@ -47,17 +47,15 @@ def explain(keys: pd.DataFrame, conv: pd.DataFrame) -> list[LateStart]:
     for r in keys.itertuples():
         if not math.isfinite(r.late_start_s):
             continue
-        found = LateStart(r.period_s, r.vh, r.late_start_s, r.late_start_sensitive_to,
-                          max(demands.PERTURBATIONS))
-        if found.sensitive and not conv.empty:
+        error, at_period, limited = None, True, None
+        if math.isfinite(r.late_start_sensitive_to) and not conv.empty:
             # OpenSees' discretisation error at the same period: how far its solution is
             # from the exact one, against the input change that moves this start
             same = conv[conv.period_s == r.period_s]
             errors = (same if not same.empty else conv)[["fe_step_gci_pct",
                                                           "fe_mesh_error_pct"]].max(axis=1)
-            largest = float(errors.max())
-            found = LateStart(found.period_s, found.vh, found.start_s, found.sensitive_to,
-                              found.max_change, largest, not same.empty,
-                              largest / 100.0 >= found.sensitive_to)
-        out.append(found)
+            error, at_period = float(errors.max()), not same.empty
+            limited = error / 100.0 >= r.late_start_sensitive_to
+        out.append(LateStart(r.period_s, r.vh, r.late_start_s, r.late_start_sensitive_to,
+                             max(demands.PERTURBATIONS), error, at_period, limited))
     return out
