@@ -1,8 +1,8 @@
 """The problem definition shared by both solvers: bridge parameters, ground motion, the
 solver contract (options, events, response assembly) and the response container."""
 from .files import read_bridge, write_bridge
-from .contract import (DAMPING, EVENT_KINDS, SWITCHING, Event, ResolutionError, Solver,
-                       SolverOptions)
+from .contract import DAMPING, SWITCHING, ResolutionError, Solver, SolverOptions
+from .events import EVENT_KINDS, Event
 from .motion import GroundMotion, HarmonicMotion, SampledMotion, Segment, dynamic_vh
 from .parameters import ANALYSIS, EXCITATION, VARIANTS, Bridge, assumed, sources, units
 from .records import STANDARD_GRAVITY

@@ -17,6 +17,7 @@ import numpy as np
 
 from . import checks
 from .capacity import demand_columns
+from .events import Event
 from .response import Response
 
 #: Switching policies of the horizontal bearing (see `SolverOptions.switching`).
@@ -73,44 +74,6 @@ class SolverOptions:
             raise ValueError(f"unknown option(s) {unknown} of {cls.__module__}.{cls.__name__}; "
                              f"known: {known}")
         return cls(**options)
-
-
-#: Event kinds: the bearing's vertical switches and the shear keys' (Eq 1-2, Eq 34).
-EVENT_KINDS = ("separation", "recontact", "impact", "release")
-
-
-@dataclass(frozen=True)
-class Event:
-    """One switch of a solver's state, located in time.
-
-    kind : one of `EVENT_KINDS`
-    time : instant [s]
-    side : +1 or -1 for a shear key (the key on the + or - y side), 0 for the bearing
-    residual_m, rate_m_s : the switching function and its rate at the located instant
-        [m, m/s] (their ratio is the timing error [s]); NaN where a solver does not say
-    late : the step prediction missed the crossing and it was switched at the end of
-        its step (a time-stepping solver), so `time` is late by less than one step
-    """
-
-    kind: str
-    time: float
-    side: int = 0
-    residual_m: float = float("nan")
-    rate_m_s: float = float("nan")
-    late: bool = False
-
-    def __post_init__(self) -> None:
-        if self.kind not in EVENT_KINDS:
-            raise ValueError(f"Event.kind must be one of {EVENT_KINDS}, got {self.kind!r}")
-        if self.side not in ((0,) if self.kind in ("separation", "recontact") else (-1, 1)):
-            raise ValueError(f"Event.side must be 0 for the bearing and +-1 for a shear key, "
-                             f"got {self.side!r} for a {self.kind}")
-        object.__setattr__(self, "time", float(self.time))
-
-    @property
-    def label(self) -> str:
-        """"separation", "recontact", or "key+ impact" / "key- release" for a shear key."""
-        return self.kind if not self.side else f"key{'+' if self.side > 0 else '-'} {self.kind}"
 
 
 def events_horizon(ea: list[Event], eb: list[Event], tolerance: float, end: float) -> float:

@@ -80,6 +80,28 @@ class Response:
                              index=pd.Index(np.asarray(time, dtype=float), name="time"))
         return cls(frame=frame, meta=meta)
 
+    @classmethod
+    def from_csv(cls, path, columns: dict[str, str] | None = None,
+                 units: dict[str, str] | None = None, time: str = "time",
+                 solver: str = "external") -> "Response":
+        """A finite-element model's own results in the CSV file `path` (an OpenSees
+        recorder's output joined into one table, or the exported script's CSV) as a
+        response of solver `solver`, so that the workbench compares it with its own.
+
+        columns : the file's column for each of ours (`COLUMNS`: girder_y, contact_force,
+            ...); by default every column of the file named as ours
+        units : the unit of each of our columns as the file gives it ("mm", "kN", "kN*m",
+            ...; `bridge.results.UNITS`); SI where not said
+        time : the file's time column [s]
+
+        What the file does not give is NaN; the separations and re-contacts follow from
+        the contact force (compression positive) where it is given (`bridge.results`)."""
+        from .results import read_table
+        t, given, read = read_table(path, columns=columns, units=units, time=time)
+        nan = np.full(t.size, np.nan)
+        data = {name: given.get(name, nan.copy()) for name in COLUMNS}
+        return cls.from_arrays(t, {"solver": solver, **read}, **data)
+
     @property
     def time(self) -> np.ndarray:
         """Output times [s]."""
@@ -91,7 +113,7 @@ class Response:
 
     @property
     def events(self) -> list:
-        """The switching events (`bridge.contract.Event`: kind, time [s], side), in time
+        """The switching events (`bridge.events.Event`: kind, time [s], side), in time
         order."""
         return list(self.meta.get("events", []))
 

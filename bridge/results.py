@@ -1,4 +1,4 @@
-"""A finite-element model's own results read as a `Response`: a CSV of time and named
+"""A finite-element model's own results read as arrays for `Response.from_csv`: a CSV of time and named
 columns (an OpenSees recorder's output joined into one table, or the CSV the exported
 script writes), in the units its author names, so that the workbench compares it with its
 solvers on the same bridge and motion.
@@ -16,8 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .contract import Event
-from .response import COLUMNS, Response
+from .events import Event
 
 #: what each unit is in SI, by the dimension of the columns it may be given for
 UNITS = {"length": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "in": 0.0254, "ft": 0.3048},
@@ -56,17 +55,13 @@ def contact_events(time: np.ndarray, force: np.ndarray) -> list[Event]:
     return events
 
 
-def read_results(path, columns: dict[str, str] | None = None,
-                 units: dict[str, str] | None = None, time: str = "time",
-                 solver: str = "external") -> Response:
-    """The results in the CSV file `path` as a `Response` (solver `solver`).
-
-    columns : the file's column for each of ours (`bridge.COLUMNS`: girder_y,
-        contact_force, ...); by default every column of the file named as ours
-    units : the unit of each of our columns as the file gives it ("mm", "kN", "kN*m", ...;
-        `UNITS`); SI where not said
-    time : the file's time column [s]
-    """
+def read_table(path, columns: dict[str, str] | None = None,
+               units: dict[str, str] | None = None, time: str = "time"
+               ) -> tuple[np.ndarray, dict[str, np.ndarray], dict]:
+    """The results in the CSV file `path`: its times [s], our columns it gives (SI units;
+    `bearing_y` from the girder and pier top where not given, `state` from the contact
+    force) and what was read (source, columns, units, events). `Response.from_csv` makes
+    them a response; its docstring says the arguments."""
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"{path}: no such results file")
@@ -93,18 +88,16 @@ def read_results(path, columns: dict[str, str] | None = None,
     if unknown:
         raise ValueError(f"units given for {', '.join(sorted(unknown))}, which the file is not "
                          "read for")
+    data = {ours: table[theirs].to_numpy(dtype=float)
+            * _unit(ours, units.get(ours, SI[DIMENSIONS[ours]]))
+            for ours, theirs in columns.items()}
     nan = np.full(t.size, np.nan)
-    data = {name: nan.copy() for name in COLUMNS}
-    for ours, theirs in columns.items():
-        unit = units.get(ours, SI[DIMENSIONS[ours]])
-        data[ours] = table[theirs].to_numpy(dtype=float) * _unit(ours, unit)
     if "bearing_y" not in columns:
-        data["bearing_y"] = data["girder_y"] - data["pier_top_y"]
+        data["bearing_y"] = data.get("girder_y", nan) - data.get("pier_top_y", nan)
     given = "contact_force" in columns
     data["state"] = (np.where(data["contact_force"] > 0.0, "contact", "separated")
                      if given else np.full(t.size, "", dtype=object))
     data["coupling"] = np.full(t.size, "", dtype=object)
     events = contact_events(t, data["contact_force"]) if given else []
-    meta = {"solver": solver, "source": str(path), "columns": columns, "units": units,
-            "events": events}
-    return Response.from_arrays(t, meta, **data)
+    read = {"source": str(path), "columns": columns, "units": units, "events": events}
+    return t, data, read

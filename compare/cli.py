@@ -582,13 +582,13 @@ def _pairs(items: list[str], flag: str) -> dict[str, str]:
 def cmd_external(args) -> int:
     from pathlib import Path
 
-    from bridge.results import read_results
+    from bridge import Response
     from compare.render.external_page import write
     from compare.run import solvers
     from compare.run.paths import REPORTS
     from compare.verify.external import compare
-    given = read_results(args.results, columns=_pairs(args.column, "--column") or None,
-                         units=_pairs(args.unit, "--unit"), time=args.time)
+    given = Response.from_csv(args.results, columns=_pairs(args.column, "--column") or None,
+                              units=_pairs(args.unit, "--unit"), time=args.time)
     bridge = _bridge(args)
     motion = case_motion(args, bridge)
     reference = solvers.get(args.solver).solve(bridge, motion, switching=args.switching,
@@ -600,7 +600,7 @@ def cmd_external(args) -> int:
     what = f"bridge {bridge.variant}, " + ", ".join(
         f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in described.items()
         if isinstance(v, (str, int, float)) and k != "sha256")
-    page = write(result, given, reference, out, what)
+    page = write(result, given, reference, out, what, motion)
     print(result.rows.to_string(index=False, float_format=lambda x: f"{x:.4g}"))
     print(f"wrote {page}")
     return 0

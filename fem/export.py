@@ -14,7 +14,7 @@ from pathlib import Path
 
 import openseespy.opensees as ops
 
-from bridge import contract, peaks
+from bridge import contract, events, peaks
 from bridge.contract import check_problem
 
 from . import eigen, model as model_module, solver, stepping
@@ -159,8 +159,8 @@ def _workbench_sources() -> list[str]:
         inspect.getsource(eigen.eigen_analysis), "",
         inspect.getsource(eigen.mode_table), "",
         inspect.getsource(eigen.damped_modes), "",
-        f"EVENT_KINDS = {contract.EVENT_KINDS!r}", "",
-        inspect.getsource(contract.Event), "",
+        f"EVENT_KINDS = {events.EVENT_KINDS!r}", "",
+        inspect.getsource(events.Event), "",
         inspect.getsource(stepping.ConvergenceError), "",
         inspect.getsource(stepping.first_crossing), "",
         inspect.getsource(stepping.Stepper), "",

@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 import fem
-from bridge import GroundMotion
+from bridge import GroundMotion, Response
 
 
 def test_exported_script_reproduces_fem_solve(baseline, tmp_path):
@@ -59,12 +59,11 @@ def test_external_results_of_the_exported_script_agree_with_fem_solve(baseline, 
     """A user's OpenSees results (the exported script's CSV), read in the units the user
     names and compared with fem.solve on the same case, agree to round-off; the
     separations found from the contact force match one to one to the end."""
-    from bridge.results import read_results
     from compare.verify.external import compare
     motion = GroundMotion.harmonic(0.2, t_end=1.0)
     csv = _exported_run(baseline, tmp_path, motion)
     reference = fem.solve(baseline, motion)
-    result = compare(read_results(csv), reference)
+    result = compare(Response.from_csv(csv), reference)
     assert set(result.rows.quantity) >= {"girder_y", "contact_force", "pier_base_moment"}
     assert result.rows.peak_difference_pct.abs().max() <= 1e-9
     assert result.rows.history_error_pct.max() <= 1e-7
@@ -75,7 +74,7 @@ def test_external_results_of_the_exported_script_agree_with_fem_solve(baseline, 
     mine = pd.DataFrame({"t": table.time, "Uy_deck": 1e3 * table.girder_y,
                          "M_base": 1e-3 * table.pier_base_moment})
     mine.to_csv(tmp_path / "mine.csv", index=False, float_format="%.17g")
-    converted = read_results(tmp_path / "mine.csv", time="t",
+    converted = Response.from_csv(tmp_path / "mine.csv", time="t",
                              columns={"girder_y": "Uy_deck", "pier_base_moment": "M_base"},
                              units={"girder_y": "mm", "pier_base_moment": "kN m"})
     rows = compare(converted, reference).rows.set_index("quantity")
@@ -86,17 +85,16 @@ def test_external_results_of_the_exported_script_agree_with_fem_solve(baseline, 
 
 def test_external_results_refuse_what_they_cannot_read(tmp_path):
     import pytest
-    from bridge.results import read_results
     path = tmp_path / "r.csv"
     pd.DataFrame({"time": [0.0, 0.01, 0.02], "girder_y": [0.0, 1.0, 2.0]}).to_csv(path)
     with pytest.raises(ValueError, match="not a length unit"):
-        read_results(path, units={"girder_y": "kN"})
+        Response.from_csv(path, units={"girder_y": "kN"})
     with pytest.raises(ValueError, match="no column 'uy'"):
-        read_results(path, columns={"girder_y": "uy"})
+        Response.from_csv(path, columns={"girder_y": "uy"})
     with pytest.raises(ValueError, match="no time column 'T'"):
-        read_results(path, time="T")
+        Response.from_csv(path, time="T")
     with pytest.raises(ValueError, match="not a column a result may give"):
-        read_results(path, columns={"girder_x": "girder_y"})
+        Response.from_csv(path, columns={"girder_x": "girder_y"})
 
 
 def test_the_external_command_writes_its_page(baseline, tmp_path):

@@ -199,6 +199,12 @@ def cases(bridge: Bridge, records: list[RecordInput], modal_check: bool = True,
     return out
 
 
+def motions(cases: dict) -> dict:
+    """record name -> the `GroundMotion` of its analytic case (`cases`' keys are
+    (record, solver), as `cases` makes them)."""
+    return {name: case.motion for (name, solver), case in cases.items() if solver == "analytic"}
+
+
 def _matched_starts(an: Response, fe: Response, horizon: float) -> float:
     """The largest |start difference| [s] of the events both solvers have before `horizon`."""
     pairs = [(a.time, b.time) for a, b in zip(an.events, fe.events)

@@ -22,7 +22,8 @@ class RecordsRun:
     """folder : the folder read; survey : what it holds (`analysis.survey`); table : one row
     per record that both solvers ran; responses : (record, solver) -> the run's `Response`
     (or `Refused`); failures : one sentence per record out of tolerance up to its horizon
-    or refused by a solver; refused : (record, reason) of the records a solver refused;
+    or refused by a solver; motions : record -> the `GroundMotion` it ran;
+    refused : (record, reason) of the records a solver refused;
     unused : (file, reason) of the folder's files that are not records; wall_time_s [s]."""
 
     folder: Path
@@ -30,6 +31,7 @@ class RecordsRun:
     table: pd.DataFrame
     responses: dict
     failures: list[str]
+    motions: dict = field(default_factory=dict)
     refused: list = field(default_factory=list)
     unused: list = field(default_factory=list)
     wall_time_s: float = 0.0
@@ -73,5 +75,5 @@ def run(folder, bridge: Bridge, units: str = "m/s2", pga: float | None = None, c
     df = records.table(ran, done) if ran else pd.DataFrame(columns=["record"])
     failures = (records.failures(df) if ran else []) + [
         f"record {name}: refused ({why})" for name, why in refused]
-    return RecordsRun(Path(folder), found, df, done, failures, refused, found.unused,
-                      time.perf_counter() - start)
+    return RecordsRun(Path(folder), found, df, done, failures, records.motions(cases),
+                      refused, found.unused, time.perf_counter() - start)

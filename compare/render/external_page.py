@@ -36,9 +36,10 @@ def _separations(result: ExternalResult) -> str:
 
 
 def write(result: ExternalResult, given: Response, reference: Response, out: Path,
-          what: str) -> Path:
+          what: str, motion=None) -> Path:
     """Write external.md, external.csv and external.png into `out`; `what` says which
-    bridge and motion (one line). Returns the page's path."""
+    bridge and motion (one line), `motion` (the `GroundMotion`) is drawn above the
+    overlay. Returns the page's path."""
     out.mkdir(parents=True, exist_ok=True)
     rows = result.rows
     rows.to_csv(out / "external.csv", index=False, float_format="%.6g")
@@ -46,7 +47,7 @@ def write(result: ExternalResult, given: Response, reference: Response, out: Pat
                   f"{given.meta['source']} vs {result.reference_solver}",
                   rows=[(q, SCALES[u], LABELS[q])
                         for q, u in zip(rows.quantity[:4], rows.unit[:4])],
-                  labels=[result.reference_solver, "your results"])
+                  labels=[result.reference_solver, "your results"], motion=motion)
     ref = f"peak_{result.reference_solver}"
     lines = [f"# Your results against {result.reference_solver}", "",
              f"{given.meta['source']}: {what}; compared on the file's {len(given.time)} output "

@@ -9,6 +9,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from bridge.records import STANDARD_GRAVITY  # noqa: E402
+
 SOLVER_STYLE = {"analytic": dict(color="C0", lw=1.6, label="analytic (modal, exact)"),
                 "opensees": dict(color="C3", lw=1.0, ls="--", label="OpenSees")}
 
@@ -65,10 +67,24 @@ def key_overlay(responses, path: Path, title: str, labels=None) -> Path:
     return overlay(responses, path, title, rows=KEY_ROWS, labels=labels)
 
 
+def _motion_panel(ax, motion, time: np.ndarray) -> None:
+    """The ground accelerations [g] the responses answer, horizontal and vertical, on the
+    responses' own output times."""
+    for direction, style in (("horizontal", dict(color="k", lw=0.8)),
+                             ("vertical", dict(color="C2", lw=0.8))):
+        if motion.has(direction):
+            ax.plot(time, motion.acceleration(direction, time) / STANDARD_GRAVITY,
+                    label=f"{direction} ground acceleration", **style)
+    ax.set_ylabel("ground\nacceleration [g]")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.grid(True, lw=0.3)
+
+
 def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=None,
-            horizon: float | None = None) -> Path:
+            horizon: float | None = None, motion=None) -> Path:
     """Time histories of several responses, one panel per (column, scale, label) of `rows`,
-    and a strip of each one's separated intervals below.
+    and a strip of each one's separated intervals below; `motion` (a `GroundMotion`), when
+    given, in a panel above them.
 
     Lines are styled by solver, or by position with `labels` (one per response) when they
     come from the same solver. The first response's separated intervals are shaded grey
@@ -78,10 +94,16 @@ def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=No
     """
     names = [labels[k] if labels is not None else SOLVER_STYLE.get(r.solver, {}).get(
         "label", r.solver) for k, r in enumerate(responses)]
-    fig, axes = plt.subplots(len(rows) + 1, 1, figsize=(9, 8.6), sharex=True,
-                             constrained_layout=True,
-                             gridspec_kw={"height_ratios": [1.0] * len(rows) + [0.12 + 0.1
-                                                                                * len(responses)]})
+    top = [0.7] if motion is not None else []
+    fig, axes = plt.subplots(len(top) + len(rows) + 1, 1, figsize=(9, 8.6 + 1.8 * len(top)),
+                             sharex=True, constrained_layout=True,
+                             gridspec_kw={"height_ratios": top + [1.0] * len(rows)
+                                          + [0.12 + 0.1 * len(responses)]})
+    if motion is not None:
+        _motion_panel(axes[0], motion, responses[0].time)
+        if horizon is not None:
+            axes[0].axvline(horizon, color="k", lw=1.0, ls="--")
+        axes = axes[1:]
     shaded = _separated(responses[0])
     shade = 0 < len(shaded) <= SHADED_INTERVALS
     for ax, (col, scale, label) in zip(axes, rows):

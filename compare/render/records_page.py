@@ -34,7 +34,7 @@ def write(result: RecordsRun, bridge: Bridge, out: Path,
                  "." if not failures else ": " + "; ".join(failures) + "."), "",
              *_listed("Records not run (left out of the table)", result.refused),
              *_listed("Files of the folder not used", result.unused),
-             *(records_section(df, result.responses, out, figures) if result.ran else []),
+             *(records_section(df, result.responses, result.motions, out, figures) if result.ran else []),
              "## Parameter set", "", parameter_table(bridge), ""]
     page = out / "records.md"
     page.write_text("\n".join(lines))

@@ -657,7 +657,8 @@ def write(result, command: str, out: Path = REPORTS) -> dict:
     if not result.separation.empty:
         lines += _separation_section(result.separation, out, figures)
     if not result.records.empty:
-        lines += records_section(result.records, result.record_responses, out, figures)
+        lines += records_section(result.records, result.record_responses,
+                                 result.record_motions, out, figures)
     if not result.keys.empty:
         lines += key_section(result.keys, result.key_responses, out, figures, paper_page,
                              result.convergence)
@@ -754,8 +755,10 @@ def records_summary(df: pd.DataFrame) -> list[str]:
     return lines
 
 
-def records_section(df: pd.DataFrame, responses: dict, out: Path, figures: list) -> list[str]:
-    """The record rows (`compare.records.analysis`), with an overlay for each record that separates."""
+def records_section(df: pd.DataFrame, responses: dict, motions: dict, out: Path,
+                    figures: list) -> list[str]:
+    """The record rows (`compare.records.analysis`), with an overlay for each record that
+    separates, its ground motion (`motions`: record name -> `GroundMotion`) above."""
     lines = ["## Records", "",
              "Each record through both solvers (matched models). The *horizon* is the time up "
              "to which their separations and re-contacts match one to one (same kind, start "
@@ -775,7 +778,8 @@ def records_section(df: pd.DataFrame, responses: dict, out: Path, figures: list)
         name = f"record_{r.record}.png"
         parted = not r.whole_record
         plots.overlay([responses[(r.record, "analytic")], responses[(r.record, "opensees")]],
-                      out / name, f"Record {r.record}", horizon=r.horizon_s if parted else None)
+                      out / name, f"Record {r.record}", horizon=r.horizon_s if parted else None,
+                      motion=motions.get(r.record))
         figures.append(name)
         lines += [f"![record {r.record}]({name})", ""]
     return lines

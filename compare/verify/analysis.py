@@ -27,6 +27,7 @@ class VerifyResult:
     responses : (study name, period) -> (analytic, OpenSees) `Response`s of the Table 1 rows
     key_responses : ("keys", solver, T, V/H) -> `Response` of the shear-key rows
     record_responses : (record name, solver) -> `Response` of the record rows
+    record_motions : record name -> the `GroundMotion` its rows ran
     exact_pct, acceptable_pct : the verdict levels used [%]
     wall_time_s : how long the run took [s]
     """
@@ -42,6 +43,7 @@ class VerifyResult:
     responses: dict
     key_responses: dict
     record_responses: dict
+    record_motions: dict
     exact_pct: float
     acceptable_pct: float
     wall_time_s: float
@@ -116,6 +118,7 @@ def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = Tru
         records=records.table(list(plan.records), {k: done[k] for k in record_cases})
         if plan.records else pd.DataFrame(),
         responses=responses, key_responses={k: done[k] for k in key_cases},
-        record_responses={k: done[k] for k in record_cases}, exact_pct=exact_pct,
+        record_responses={k: done[k] for k in record_cases},
+        record_motions=records.motions(record_cases), exact_pct=exact_pct,
         acceptable_pct=acceptable_pct, wall_time_s=time.perf_counter() - start)
 
