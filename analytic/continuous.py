@@ -1,0 +1,296 @@
+"""Exact natural frequencies of a continuous girder over N spans on N - 1 piers, in any
+contact state, by the exact dynamic stiffness and the Wittrick-Williams count.
+
+The two-span model (`analytic.modes`) uses the bridge's symmetry: its frequency equation
+is the bearing's receptance sum (DESIGN.md §5, the paper's Eq 13). With N spans of any
+lengths and piers of any heights there is no symmetry to use, so the structure is assembled
+from its members' exact dynamic stiffness matrices instead (Euler-Bernoulli spans in the
+nodal displacement and rotation, each pier's driving-point stiffness at its top, its cap
+mass as -omega^2 M_a there, each bearing a spring between the girder and the pier top), and
+the number of natural frequencies below omega is counted exactly (Wittrick and Williams,
+1971):
+
+    J(omega) = J0(omega) + s(K(omega)),
+
+with s the number of negative eigenvalues of the assembled matrix and J0 the number of
+natural frequencies below omega of the members with their nodes held (a span clamped at both
+ends, a pier with its top held, the rotation free). Bisection on J finds every frequency,
+repeated ones as often as they repeat, with no scan that could step over one: equal spans
+give repeated and antisymmetric modes, unequal ones none of the two-span symmetry.
+
+Each state says which bearings carry force: a support's bearing that is open (separated
+vertically, decoupled horizontally) joins nothing, and its pier vibrates alone. Abutments are
+pinned (the paper's) or on bearings of their own, a spring to the ground that opens the same
+way. A support may also be rigid (the girder held there), the classical continuous beam that
+closed forms give.
+
+Hyperbolic functions are written through tanh and sech, so that high modes are as accurate
+as the first; each matrix is scaled by its diagonal before its eigenvalues are counted (a
+congruence, which keeps the count: Sylvester's law of inertia) so that displacement and
+rotation rows of very different size count alike. Where a structure's frequency lies within
+a few 1e-9 of a member's held one (a girder over two equal spans with its middle bearing
+open: the odd modes of the whole nearly clamp each span) the member's terms are large there,
+and the count resolves that root to about 1e-9 relative; elsewhere to round-off.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .members import PierBar, PierBending
+
+
+@lru_cache(maxsize=64)
+def _clamped_roots(n: int) -> tuple[float, ...]:
+    """The n lowest positive roots of cos x cosh x = 1 (a beam clamped at both ends), one
+    in each (j pi, (j + 1) pi), j >= 1, found as roots of sech x - cos x."""
+    return tuple(brentq(lambda x: 1.0 / math.cosh(x) - math.cos(x), j * math.pi,
+                        (j + 1) * math.pi, xtol=1e-15, rtol=1e-15) for j in range(1, n + 1))
+
+
+@lru_cache(maxsize=64)
+def _propped_roots(n: int) -> tuple[float, ...]:
+    """The n lowest positive roots of tan x = tanh x (a beam clamped at one end and pinned
+    at the other), one in each (j pi, j pi + pi / 2), j >= 1."""
+    return tuple(brentq(lambda x: math.sin(x) - math.tanh(x) * math.cos(x), j * math.pi,
+                        j * math.pi + math.pi / 2, xtol=1e-15, rtol=1e-15)
+                 for j in range(1, n + 1))
+
+
+def _below(roots_of, x: float) -> int:
+    """How many roots of the table `roots_of(n)` (one in each interval of length pi from
+    pi on) lie below x."""
+    candidates = int(x / math.pi) + 1
+    return int(np.searchsorted(roots_of(max(candidates, 1)), x))
+
+
+#: below this argument the three differences of `_combinations` are summed as series
+SERIES_BELOW = 1.0
+
+
+def _combinations(x: float) -> tuple[float, float, float]:
+    """(sin x cosh x - cos x sinh x, sinh x - sin x, 1 - cos x cosh x), each divided by
+    cosh x, without the cancellation of their direct forms at small x (they start at
+    2 x^3 / 3, x^3 / 3 and x^4 / 6). The series follow from sin((1 + i) x) and
+    cos((1 + i) x), whose real and imaginary parts are these products."""
+    sech = 1.0 / math.cosh(x)
+    if x >= SERIES_BELOW:
+        s, c, t = math.sin(x), math.cos(x), math.tanh(x)
+        return s - c * t, t - s * sech, sech - c
+    x4 = x**4
+    a = b = d = 0.0
+    term_a, term_b, term_d = 4.0 * x**3 / 6.0, 2.0 * x**3 / 6.0, 4.0 * x4 / 24.0
+    for p in range(12):
+        a, b, d = a + term_a, b + term_b, d + term_d
+        # the next terms: x^4 more, the factorials four further, the sign of each
+        n = 4 * p
+        term_a *= -4.0 * x4 / ((n + 4) * (n + 5) * (n + 6) * (n + 7))
+        term_b *= x4 / ((n + 4) * (n + 5) * (n + 6) * (n + 7))
+        term_d *= -4.0 * x4 / ((n + 5) * (n + 6) * (n + 7) * (n + 8))
+    return a * sech, b * sech, d * sech
+
+
+def span_stiffness(EI: float, m: float, L: float, omega: float) -> tuple[np.ndarray, int]:
+    """The exact dynamic stiffness of an Euler-Bernoulli span [N/m, N, N m] in its end
+    displacements and rotations (w1, theta1, w2, theta2) at omega > 0 [rad/s], and the
+    number of its clamped-clamped frequencies below omega (its J0).
+
+    With lambda = k L, k^4 = omega^2 m / EI: the classical matrix (e.g. Banerjee, 1997),
+    each term divided through by cosh lambda; at omega -> 0 it tends to the static beam
+    stiffness (12, 6L, 4L^2, 2L^2) EI / L^3."""
+    lam = L * math.sqrt(math.sqrt(omega**2 * m / EI))
+    s, c, t, sech = math.sin(lam), math.cos(lam), math.tanh(lam), 1.0 / math.cosh(lam)
+    sc_cs, S_s, delta = _combinations(lam)
+    f3, f2, f1 = (EI * lam**3 / (L**3 * delta), EI * lam**2 / (L**2 * delta),
+                  EI * lam / (L * delta))
+    k11, k12 = f3 * (c * t + s), f2 * s * t
+    k13, k14 = -f3 * (t + s * sech), f2 * (1.0 - c * sech)
+    k22, k24 = f1 * sc_cs, f1 * S_s
+    K = np.array([[k11, k12, k13, k14],
+                  [k12, k22, -k14, k24],
+                  [k13, -k14, k11, -k12],
+                  [k14, k24, -k12, k22]])
+    return K, _below(_clamped_roots, lam)
+
+
+def pier_stiffness(pier, omega: float) -> tuple[float, int]:
+    """The driving-point dynamic stiffness of a pier at its top [N/m] at omega > 0 [rad/s],
+    its cap mass left out (the assembly puts it on the node), and the number of its
+    frequencies below omega with the top held (its J0).
+
+    Bending (`PierBending`, base fixed, top moment-free): EI k^3 (1 + cos x cosh x) /
+    (sin x cosh x - cos x sinh x), x = k H, the inverse of its receptance with M_a = 0; the
+    top held is a propped cantilever (tan x = tanh x). As a bar (`PierBar`, base fixed):
+    EA kappa cot(kappa H); the top held is a fixed-fixed bar (kappa H = j pi)."""
+    if isinstance(pier, PierBending):
+        k = float(pier.wavenumber(omega))
+        x = k * pier.H
+        sc_cs, _, _ = _combinations(x)
+        return (pier.EI * k**3 * (1.0 / math.cosh(x) + math.cos(x)) / sc_cs,
+                _below(_propped_roots, x))
+    if isinstance(pier, PierBar):
+        kappa = float(pier.wavenumber(omega))
+        x = kappa * pier.H
+        return pier.EA * kappa * math.cos(x) / math.sin(x), max(math.ceil(x / math.pi) - 1, 0)
+    raise TypeError(f"a pier is a PierBending or a PierBar, got {type(pier).__name__}")
+
+
+@dataclass(frozen=True)
+class Support:
+    """An interior support of the girder: a pier (`PierBending` horizontally, `PierBar`
+    vertically, its cap mass M_a at the top) under a bearing of stiffness K [N/m] that
+    carries force while `engaged`; or, with `pier` None, a rigid support that holds the
+    girder (K and engaged unused)."""
+
+    pier: PierBending | PierBar | None
+    K: float = 0.0
+    engaged: bool = True
+
+    def __post_init__(self) -> None:
+        if self.pier is not None and not (math.isfinite(self.K) and self.K > 0.0):
+            raise ValueError(f"Support.K must be a finite stiffness > 0 [N/m], got {self.K!r}")
+
+
+@dataclass(frozen=True)
+class Abutment:
+    """A girder end: pinned (K None, the paper's) or on a bearing of stiffness K [N/m] to
+    the ground that carries force while `engaged`."""
+
+    K: float | None = None
+    engaged: bool = True
+
+    def __post_init__(self) -> None:
+        if self.K is not None and not (math.isfinite(self.K) and self.K > 0.0):
+            raise ValueError(f"Abutment.K must be None (pinned) or a finite stiffness > 0 "
+                             f"[N/m], got {self.K!r}")
+
+
+PINNED = Abutment()
+
+
+@dataclass(frozen=True)
+class ContinuousGirder:
+    """A girder of bending stiffness EI [N m2] and mass m [kg/m], continuous over `spans`
+    [m] (N >= 1 lengths, left to right), on the N - 1 interior `supports` in order and
+    the two `abutments` (left, right)."""
+
+    EI: float
+    m: float
+    spans: tuple[float, ...]
+    supports: tuple[Support, ...]
+    abutments: tuple[Abutment, Abutment] = (PINNED, PINNED)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "spans", tuple(float(s) for s in self.spans))
+        object.__setattr__(self, "supports", tuple(self.supports))
+        if not self.spans or any(not (math.isfinite(s) and s > 0.0) for s in self.spans):
+            raise ValueError(f"ContinuousGirder.spans must be lengths > 0 [m], got {self.spans}")
+        if len(self.supports) != len(self.spans) - 1:
+            raise ValueError(f"ContinuousGirder.supports: {len(self.spans)} spans need "
+                             f"{len(self.spans) - 1} interior supports, got "
+                             f"{len(self.supports)}")
+        for name, value in (("EI", self.EI), ("m", self.m)):
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"ContinuousGirder.{name} must be > 0, got {value!r}")
+
+    @property
+    def length(self) -> float:
+        """The girder's total length [m]."""
+        return sum(self.spans)
+
+    @property
+    def rigid_modes(self) -> int:
+        """How many rigid-body modes the girder has: two (translation and rotation) less one
+        per point that holds it (a pinned abutment, a rigid support, an engaged bearing),
+        none below zero; the piers are fixed at their bases."""
+        holds = sum(a.K is None or a.engaged for a in self.abutments) + sum(
+            s.pier is None or s.engaged for s in self.supports)
+        return max(0, 2 - holds)
+
+    def _dofs(self) -> tuple[list[int | None], list[int | None], list[int | None], int]:
+        """The global index of each girder node's displacement and rotation (None where
+        held) and of each pier top, and how many there are."""
+        count = 0
+        w, theta, top = [], [], []
+        held = [self.abutments[0].K is None] + [s.pier is None for s in self.supports] + [
+            self.abutments[1].K is None]
+        for is_held in held:
+            w.append(None if is_held else count)
+            count += not is_held
+            theta.append(count)
+            count += 1
+        for support in self.supports:
+            top.append(None if support.pier is None else count)
+            count += support.pier is not None
+        return w, theta, top, count
+
+    def dynamic_stiffness(self, omega: float) -> tuple[np.ndarray, int]:
+        """The assembled dynamic stiffness at omega [rad/s] in the free degrees of freedom,
+        and the members' J0 summed (the count of `count` before the matrix's)."""
+        w, theta, top, n = self._dofs()
+        K = np.zeros((n, n))
+        j0 = 0
+        for i, L in enumerate(self.spans):
+            ke, j = span_stiffness(self.EI, self.m, L, omega)
+            j0 += j
+            index = [w[i], theta[i], w[i + 1], theta[i + 1]]
+            for a, ia in enumerate(index):
+                for b, ib in enumerate(index):
+                    if ia is not None and ib is not None:
+                        K[ia, ib] += ke[a, b]
+        for i, support in enumerate(self.supports):
+            if support.pier is None:
+                continue
+            d, j = pier_stiffness(support.pier, omega)
+            j0 += j
+            p, g = top[i], w[i + 1]
+            K[p, p] += d - omega**2 * support.pier.Ma
+            if support.engaged:
+                K[p, p] += support.K
+                K[g, g] += support.K
+                K[p, g] -= support.K
+                K[g, p] -= support.K
+        for node, abutment in zip((0, len(self.spans)), self.abutments):
+            if abutment.K is not None and abutment.engaged:
+                K[w[node], w[node]] += abutment.K
+        return K, j0
+
+    def count(self, omega: float) -> int:
+        """J(omega): how many natural frequencies lie below omega [rad/s] (Wittrick-Williams:
+        the members' J0 plus the negative eigenvalues of the assembled matrix)."""
+        K, j0 = self.dynamic_stiffness(omega)
+        scale = 1.0 / np.sqrt(np.abs(np.diag(K)) + np.finfo(float).tiny)
+        return j0 + int(np.count_nonzero(np.linalg.eigvalsh(scale[:, None] * K * scale) < 0.0))
+
+    def frequencies(self, n: int, rtol: float = 4e-16) -> np.ndarray:
+        """The n lowest natural frequencies [rad/s], ascending, each repeated as often as it
+        repeats, by bisection on `count` to a relative width of `rtol`.
+
+        A state in which the girder is held at fewer than two points (every bearing open,
+        no pinned abutment) has `rigid_modes` at zero frequency, returned as 0: they are
+        counted from the structure, since at omega -> 0 their eigenvalues -omega^2 m drown
+        in the round-off of the stiffness."""
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"n (number of frequencies) must be an integer >= 1, got {n!r}")
+        # the first span frequency sets the scale of the search
+        hi = (math.pi / max(self.spans))**2 * math.sqrt(self.EI / self.m)
+        rigid = self.rigid_modes
+        known = {0.0: rigid}
+        while self.count(hi) < n:
+            hi *= 2.0
+        known[hi] = self.count(hi)
+        out = [0.0] * min(rigid, n)
+        for i in range(len(out) + 1, n + 1):
+            lo = max(x for x, j in known.items() if j < i)
+            up = min(x for x, j in known.items() if j >= i)
+            while up - lo > rtol * up:
+                mid = 0.5 * (lo + up)
+                j = self.count(mid)
+                known[mid] = j
+                lo, up = (mid, up) if j < i else (lo, mid)
+            out.append(up)
+        return np.array(out)
