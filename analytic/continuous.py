@@ -27,7 +27,7 @@ closed forms give.
 Hyperbolic functions are written through tanh and sech, so that high modes are as accurate
 as the first; each matrix is scaled by its diagonal before its eigenvalues are counted (a
 congruence, which keeps the count: Sylvester's law of inertia) so that displacement and
-rotation rows of very different size count alike. Where a structure's frequency lies within
+rotation rows of very different size count alike (each row by its static stiffness). Where a structure's frequency lies within
 a few 1e-9 of a member's held one (a girder over two equal spans with its middle bearing
 open: the odd modes of the whole nearly clamp each span) the member's terms are large there,
 and the count resolves that root to about 1e-9 relative; elsewhere to round-off.
@@ -37,6 +37,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 from scipy.optimize import brentq
@@ -259,12 +260,34 @@ class ContinuousGirder:
                 K[w[node], w[node]] += abutment.K
         return K, j0
 
+    def _scale(self) -> np.ndarray:
+        """1 / sqrt of each degree of freedom's static stiffness (12 EI / L^3 and 4 EI / L
+        from each span at a node, 3 EI / H^3 or EA / H of a pier at its top): the
+        congruence that gives displacement and rotation rows one size at every omega."""
+        w, theta, top, n = self._dofs()
+        diagonal = np.zeros(n)
+        for i, L in enumerate(self.spans):
+            for node in (i, i + 1):
+                if w[node] is not None:
+                    diagonal[w[node]] += 12.0 * self.EI / L**3
+                diagonal[theta[node]] += 4.0 * self.EI / L
+        for i, support in enumerate(self.supports):
+            pier = support.pier
+            if pier is not None:
+                diagonal[top[i]] += (3.0 * pier.EI / pier.H**3 if isinstance(pier, PierBending)
+                                     else pier.EA / pier.H)
+        return 1.0 / np.sqrt(diagonal)
+
+    def _scaled(self, omega: float) -> tuple[np.ndarray, np.ndarray, int]:
+        K, j0 = self.dynamic_stiffness(omega)
+        scale = self._scale()
+        return scale[:, None] * K * scale, scale, j0
+
     def count(self, omega: float) -> int:
         """J(omega): how many natural frequencies lie below omega [rad/s] (Wittrick-Williams:
         the members' J0 plus the negative eigenvalues of the assembled matrix)."""
-        K, j0 = self.dynamic_stiffness(omega)
-        scale = 1.0 / np.sqrt(np.abs(np.diag(K)) + np.finfo(float).tiny)
-        return j0 + int(np.count_nonzero(np.linalg.eigvalsh(scale[:, None] * K * scale) < 0.0))
+        K, _, j0 = self._scaled(omega)
+        return j0 + int(np.count_nonzero(np.linalg.eigvalsh(K) < 0.0))
 
     def frequencies(self, n: int, rtol: float = 4e-16) -> np.ndarray:
         """The n lowest natural frequencies [rad/s], ascending, each repeated as often as it
@@ -294,3 +317,226 @@ class ContinuousGirder:
                 lo, up = (mid, up) if j < i else (lo, mid)
             out.append(up)
         return np.array(out)
+
+    # ---- mode shapes -------------------------------------------------------------------
+    def mode_vectors(self, omega: float, multiplicity: int = 1) -> np.ndarray:
+        """The nodal values (the free degrees of freedom of `dynamic_stiffness`) of the
+        modes at the natural frequency omega [rad/s]: (dofs, multiplicity), the null space
+        of the assembled matrix there (its eigenvectors of the smallest eigenvalues in
+        magnitude, of the matrix scaled as in `count`)."""
+        K, scale, _ = self._scaled(omega)
+        values, vectors = np.linalg.eigh(K)
+        nearest = np.argsort(np.abs(values))[:multiplicity]
+        return scale[:, None] * vectors[:, nearest]
+
+    def member_fields(self, omega: float, vector: np.ndarray, order: int = 12
+                      ) -> list["MemberField"]:
+        """A mode's displacement on every member at Gauss points (each span, then each
+        pier; rigid supports have none), following the members' exact solutions at omega
+        [rad/s] from the nodal `vector`.
+
+        A span's field is a combination of cos kx, sin kx, e^(-k x), e^(-k (L - x)) (no
+        growing exponential) through its end displacements and rotations; a pier's is its
+        top displacement times its exact shape with the base fixed and the top moment-free
+        (bending) or free (a bar), one at the top."""
+        w, theta, top, _ = self._dofs()
+        value = np.append(vector, 0.0)              # a held value is index -1: zero
+
+        def at(index):
+            return value[-1 if index is None else index]
+
+        out = []
+        k = math.sqrt(math.sqrt(omega**2 * self.m / self.EI))
+        for i, L in enumerate(self.spans):
+            x, weights = _gauss(L, k, order)
+            ends = np.array([at(w[i]), at(theta[i]), at(w[i + 1]), at(theta[i + 1])])
+            f, df = _span_basis(k, L, np.array([0.0, L]))
+            c = np.linalg.solve(np.array([f[:, 0], df[:, 0], f[:, 1], df[:, 1]]), ends)
+            out.append(MemberField("span", i, x, weights, self.m,
+                                   _span_basis(k, L, x)[0].T @ c, 0.0, 0.0))
+        for i, support in enumerate(self.supports):
+            pier = support.pier
+            if pier is None:
+                continue
+            x, weights = _gauss(pier.H, float(pier.wavenumber(omega)), order)
+            shape = _pier_shape(pier, omega, np.append(x, pier.H))
+            u_top = at(top[i])
+            out.append(MemberField("pier", i, x, weights, pier.m, u_top * shape[:-1] / shape[-1],
+                                   u_top, pier.Ma))
+        return out
+
+    def participation(self, omega: float, vector: np.ndarray) -> tuple[float, float]:
+        """(m(1, phi) [kg m], m(phi, phi) [kg m2]) of the mode with nodal `vector` at omega
+        [rad/s]: its load under a unit uniform ground acceleration and its modal mass (the
+        members' mass per length and the cap masses at the pier tops)."""
+        load = mass = 0.0
+        for member in self.member_fields(omega, vector):
+            load += member.m * float(member.weights @ member.values) + member.tip_mass * member.tip
+            mass += member.m * float(member.weights @ member.values**2) \
+                + member.tip_mass * member.tip**2
+        return load, mass
+
+
+class MemberField(NamedTuple):
+    """One member's share of a mode: kind ("span" or "pier") and its index (left to
+    right), Gauss points x [m] along it (from the span's left end, from the pier's base)
+    and their weights [m], its mass per length m [kg/m], the field's values there, and the
+    value at the pier's top with the cap mass there [kg] (0 and 0 on a span)."""
+
+    kind: str
+    index: int
+    x: np.ndarray
+    weights: np.ndarray
+    m: float
+    values: np.ndarray
+    tip: float
+    tip_mass: float
+
+
+def _gauss(length: float, k: float, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Composite Gauss-Legendre points and weights on [0, length] [m], enough panels that
+    each holds less than a quarter wavelength at wavenumber k [1/m]."""
+    panels = max(4, int(math.ceil(2.0 * k * length / math.pi)) + 2)
+    t, w = np.polynomial.legendre.leggauss(order)
+    edges = np.linspace(0.0, length, panels + 1)
+    half, mid = np.diff(edges) / 2.0, (edges[:-1] + edges[1:]) / 2.0
+    return (mid[:, None] + half[:, None] * t).ravel(), (half[:, None] * w).ravel()
+
+
+def _span_basis(k: float, L: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The four solutions cos kx, sin kx, e^(-k x), e^(-k (L - x)) of a span at x [m] and
+    their slopes, (4, x.size) each."""
+    ex, eL = np.exp(-k * x), np.exp(-k * (L - x))
+    f = np.array([np.cos(k * x), np.sin(k * x), ex, eL])
+    df = k * np.array([-np.sin(k * x), np.cos(k * x), -ex, eL])
+    return f, df
+
+
+def _pier_shape(pier, omega: float, xi: np.ndarray) -> np.ndarray:
+    """A pier's exact shape at omega [rad/s] on xi [m] with its base fixed and its top
+    free to move (moment-free in bending): `PierBending.mode_shape`'s function, which
+    holds for any omega, or sin(kappa xi) for a bar."""
+    if isinstance(pier, PierBending):
+        return pier.mode_shape(omega, xi)
+    return np.sin(pier.wavenumber(omega) * xi)
+
+
+#: a mode is excited by a uniform ground motion when its participation m(1, phi), relative
+#: to sqrt(total mass * modal mass), is above this (below: zero by symmetry, to round-off)
+EXCITED = 1e-6
+
+
+def structure(bridge, direction: str, state: str = "contact") -> ContinuousGirder:
+    """The girder of `bridge` over its spans, in bending in `direction`, on its piers
+    (`PierBending` horizontally, `PierBar` vertically, each with its own height, section
+    and cap mass) through each bearing's K_h or K_z, the bearings of `state` open."""
+    if direction not in ("horizontal", "vertical"):
+        raise ValueError(f"direction must be 'horizontal' or 'vertical', got {direction!r}")
+    horizontal = direction == "horizontal"
+    inertia = bridge.girder_inertia_transverse if horizontal else bridge.girder_inertia_vertical
+    opened = bridge.open_supports(state)
+    supports = []
+    for j in range(bridge.n_spans - 1):
+        p = bridge.pier(j)
+        if horizontal:
+            pier = PierBending(p.pier_modulus * p.pier_inertia, p.pier_mass_per_length,
+                               p.pier_height, p.cap_mass)
+        else:
+            pier = PierBar(p.pier_modulus * p.pier_area, p.pier_mass_per_length, p.pier_height,
+                           p.cap_mass)
+        supports.append(Support(pier, p.bearing_kh if horizontal else p.bearing_kz,
+                                engaged=j + 1 not in opened))
+    return ContinuousGirder(bridge.girder_modulus * inertia, bridge.girder_mass_per_length,
+                            bridge.spans, tuple(supports))
+
+
+def excited_modes(girder: ContinuousGirder, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The n lowest modes a uniform ground motion excites: (omega [rad/s], participation
+    m(1, phi) / sqrt(m(phi, phi)) [kg]); a repeated frequency's modes are rotated so that
+    one carries all its participation and the others none."""
+    total = girder.m * girder.length + sum(
+        s.pier.m * s.pier.H + s.pier.Ma for s in girder.supports if s.pier is not None)
+    count = n + 4
+    while True:
+        omega = girder.frequencies(count)
+        kept = []
+        i = 0
+        while i < omega.size:
+            repeated = int(np.sum(np.abs(omega - omega[i]) <= 1e-10 * omega[i]))
+            vectors = girder.mode_vectors(omega[i], repeated)
+            loads = np.array([girder.participation(omega[i], v) for v in vectors.T])
+            # the modal masses of one frequency's modes need not be orthogonal: the load
+            # of the whole eigenspace is the norm of the loads in its orthonormal basis
+            gram = np.array([[_overlap(girder, omega[i], a, b) for b in vectors.T]
+                             for a in vectors.T])
+            coefficients = np.linalg.solve(gram, loads[:, 0])
+            gamma = math.sqrt(max(float(loads[:, 0] @ coefficients), 0.0))
+            if gamma > EXCITED * math.sqrt(total):
+                kept.append((omega[i], gamma))
+            i += repeated
+        if len(kept) >= n or count > 40 * n:
+            break
+        count *= 2
+    if len(kept) < n:
+        raise ValueError(f"only {len(kept)} modes excited by a uniform ground motion among the "
+                         f"{count} lowest")
+    kept = kept[:n]
+    return np.array([w for w, _ in kept]), np.array([g for _, g in kept])
+
+
+def _overlap(girder: ContinuousGirder, omega: float, a: np.ndarray, b: np.ndarray) -> float:
+    """m(phi_a, phi_b) [kg m2] of two modes at one frequency, from their nodal vectors."""
+    fa, fb = girder.member_fields(omega, a), girder.member_fields(omega, b)
+    return sum(p.m * float(p.weights @ (p.values * q.values)) + p.tip_mass * p.tip * q.tip
+               for p, q in zip(fa, fb))
+
+
+def periods(bridge, direction: str, state: str = "contact", n: int = 5) -> np.ndarray:
+    """Periods [s], longest first, of the n lowest modes of a multi-span bridge that a
+    uniform ground motion in `direction` excites, in `state` ("contact", "separated", or
+    "open 1,3": the bearings of those interior supports open, counted from the left)."""
+    omega, _ = excited_modes(structure(bridge, direction, state), n)
+    return 2.0 * math.pi / omega
+
+
+def static_reactions(bridge) -> tuple[np.ndarray, tuple[float, float]]:
+    """Under gravity, every bearing in contact: the compression force of each interior
+    support's bearing [N] (left to right) and the two abutments' reactions [N]: the girder
+    continuous over its spans (static beam stiffness, the uniform load's fixed-end forces)
+    on each bearing K_z in series with its pier as a bar, the pier loaded by its cap and its
+    own weight (at the top, half of it: that gives the top's exact settlement, m g H^2 / 2EA).
+    The bearings and the abutments carry the girder's weight between them."""
+    vertical = structure(bridge, "vertical")
+    w, theta, top, n = vertical._dofs()
+    K, f = np.zeros((n, n)), np.zeros(n)
+    q = bridge.girder_mass_per_length * bridge.gravity
+    elements = []
+    for i, L in enumerate(vertical.spans):
+        a = vertical.EI / L**3
+        ke = a * np.array([[12.0, 6 * L, -12.0, 6 * L], [6 * L, 4 * L**2, -6 * L, 2 * L**2],
+                           [-12.0, -6 * L, 12.0, -6 * L], [6 * L, 2 * L**2, -6 * L, 4 * L**2]])
+        fe = -q * np.array([L / 2.0, L**2 / 12.0, L / 2.0, -L**2 / 12.0])
+        index = [w[i], theta[i], w[i + 1], theta[i + 1]]
+        elements.append((ke, fe, index))
+        for r, ir in enumerate(index):
+            if ir is None:
+                continue
+            f[ir] += fe[r]
+            for c, ic in enumerate(index):
+                if ic is not None:
+                    K[ir, ic] += ke[r, c]
+    for i, support in enumerate(vertical.supports):
+        pier, p, g = support.pier, top[i], w[i + 1]
+        K[p, p] += pier.EA / pier.H + support.K
+        K[g, g] += support.K
+        K[p, g] -= support.K
+        K[g, p] -= support.K
+        f[p] -= (pier.Ma + pier.m * pier.H / 2.0) * bridge.gravity
+    u = np.append(np.linalg.solve(K, f), 0.0)          # a held value is index -1: zero
+    forces = np.array([s.K * (u[top[i]] - u[w[i + 1]]) for i, s in enumerate(vertical.supports)])
+    # an abutment's reaction is the end span's nodal force there, k u - f at its w
+    ends = []
+    for (ke, fe, index), row in ((elements[0], 0), (elements[-1], 2)):
+        local = u[[-1 if i is None else i for i in index]]
+        ends.append(float(ke[row] @ local - fe[row]))
+    return forces, (ends[0], ends[1])

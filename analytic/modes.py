@@ -290,13 +290,19 @@ def periods(bridge, direction: str, state: str, n: int = 5) -> np.ndarray:
     Parameters
     ----------
     bridge : bridge.Bridge
+        A multi-span one (`Bridge.multi_span`) by `analytic.continuous.periods`.
     direction : {"horizontal", "vertical"}
     state : {"contact", "separated"}
         In the separated state the girder's and the pier's modes are merged and the n longest
-        periods of the two are returned.
+        periods of the two are returned. A multi-span bridge's may also be "open 1,3", the
+        bearings of those interior supports open (counted from the left, from 1).
     n : int
         Number of periods.
     """
+    if bridge.multi_span:
+        from . import continuous
+        _check(direction, "contact", n)
+        return continuous.periods(bridge, direction, state, n)
     _check(direction, state, n)
     girder, pier, K = members(bridge, direction)
     if state == "contact":

@@ -146,6 +146,12 @@ def check_problem(bridge, motion, options: SolverOptions) -> None:
     if not isinstance(motion, GroundMotion):
         raise TypeError(f"solve(bridge, motion, **options): motion must be a "
                         f"bridge.GroundMotion, got {type(motion).__name__}")
+    if bridge.multi_span:
+        raise ValueError(f"a multi-span bridge ({bridge.n_spans} spans of "
+                         f"{', '.join(f'{s:g}' for s in bridge.spans)} m, or per-support "
+                         "values) is not integrated in time yet: both solvers run the paper's "
+                         "two equal spans on one pier (numbers, not sequences); the modes of "
+                         "any number of spans are analytic.periods and fem.periods")
     if bridge.gravity == 0.0 and options.switching != "none":
         raise ValueError("Bridge.gravity = 0 with a compression-only bearing (switching="
                          f"{options.switching!r}): with no dead load the girder rests on the "

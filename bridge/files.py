@@ -42,7 +42,7 @@ from pathlib import Path
 from typing import Any
 
 from .baseline import NAME_PATTERN, VARIANTS, units
-from .parameters import Bridge
+from .parameters import SEQUENCES, Bridge
 from .units import UnitError, same, to_si
 
 TOP_KEYS = ("name", "base", "description", "bridge", "verify")
@@ -197,16 +197,29 @@ def _entry(name: str, entry: Any, path: Path, lines: dict) -> tuple[float, str |
             source = entry["source"]
         where = key_place(path, lines, "bridge", name, "value")
         entry = entry["value"]
-    if isinstance(entry, bool) or not isinstance(entry, (int, float)):
-        raise BridgeFileError(f"{where}: must be a number in {given or unit}, got {entry!r}")
+    if isinstance(entry, list) and name in SEQUENCES:
+        numbers = entry
+        if not numbers or any(isinstance(v, bool) or not isinstance(v, (int, float))
+                              for v in numbers):
+            raise BridgeFileError(f"{where}: must be a number or a list of numbers in "
+                                  f"{given or unit}, got {entry!r}")
+    elif isinstance(entry, bool) or not isinstance(entry, (int, float)):
+        kind = "a number or a list of numbers" if name in SEQUENCES else "a number"
+        raise BridgeFileError(f"{where}: must be {kind} in {given or unit}, got {entry!r}")
+    else:
+        numbers = [entry]
     if given is None or same(given, unit):
-        return float(entry), source
-    try:
-        value = to_si(entry, given, unit)
-    except UnitError as err:
-        raise BridgeFileError(f"{key_place(path, lines, 'bridge', name, 'unit')}: {err}") from None
-    written = f"given as {entry:g} {given}"
-    return value, f"{source or f'set in {path.name}'}; {written}"
+        values = [float(v) for v in numbers]
+    else:
+        try:
+            values = [to_si(v, given, unit) for v in numbers]
+        except UnitError as err:
+            raise BridgeFileError(f"{key_place(path, lines, 'bridge', name, 'unit')}: {err}"
+                                  ) from None
+        shown = f"{entry:g}" if not isinstance(entry, list) else \
+            f"[{', '.join(f'{v:g}' for v in numbers)}]"
+        source = f"{source or f'set in {path.name}'}; given as {shown} {given}"
+    return (tuple(values) if isinstance(entry, list) else values[0]), source
 
 
 def _values(path: Path, seen: tuple[Path, ...] = (), loaded: tuple[dict, dict] | None = None
@@ -267,7 +280,8 @@ def read(path) -> BridgeFile:
         bridge = Bridge(**values, variant=name, provenance=provenance)
     except ValueError as err:
         field_name = re.match(r"Bridge\.(\w+)", str(err))
-        where = origin[field_name.group(1)].where if field_name else str(path)
+        known = field_name and field_name.group(1) in origin
+        where = origin[field_name.group(1)].where if known else str(path)
         raise BridgeFileError(f"{where}: {err}") from None
     verify = spec.get("verify", {})
     if not isinstance(verify, dict):
@@ -306,7 +320,8 @@ def write_bridge(bridge: Bridge, path, description: str = "") -> Path:
     for name, value in bridge.to_dict().items():
         if name == "variant":
             continue
-        lines += ["", f"[bridge.{name}]", f"value = {float(value)!r}",
+        written = ([float(v) for v in value] if isinstance(value, tuple) else float(value))
+        lines += ["", f"[bridge.{name}]", f"value = {written!r}",
                   f"unit = {_toml_string(unit[name])}",
                   f"source = {_toml_string(bridge.source(name))}"]
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")

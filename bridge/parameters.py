@@ -18,22 +18,40 @@ from .baseline import (ANALYSIS, BASELINE_FILE, EXCITATION, NAME_PATTERN, VARIAN
                        sources, units)
 from .baseline import values as baseline_values
 
-__all__ = ["ANALYSIS", "BASELINE_FILE", "EXCITATION", "NAME_PATTERN", "VARIANTS", "Bridge",
-           "assumed", "sources", "units"]
+__all__ = ["ANALYSIS", "BASELINE_FILE", "EXCITATION", "NAME_PATTERN", "PER_SUPPORT", "VARIANTS",
+           "Bridge", "Pier", "assumed", "sources", "units"]
+
+
+#: the parameters that may differ from pier to pier: a number (the same at every interior
+#: support) or a sequence of N - 1, one per interior support in order along the girder
+PER_SUPPORT = ("pier_height", "pier_modulus", "pier_area", "pier_density", "cap_mass",
+               "bearing_kh", "bearing_kz", "shear_key_kp", "shear_key_gap",
+               "pier_concrete_strength", "pier_steel_yield", "pier_steel_ratio",
+               "pier_steel_cover", "shear_key_friction", "shear_key_area_vf",
+               "shear_key_strength_vf", "shear_key_area_vs", "shear_key_strength_vs")
+#: the parameters that may be sequences: the spans and the per-support ones
+SEQUENCES = ("span", *PER_SUPPORT)
 
 
 @dataclass(frozen=True)
 class Bridge:
-    """Two-span girder on a single pier with one bearing and two shear keys.
+    """Two-span girder on a single pier with one bearing and two shear keys, or a girder
+    continuous over N spans on N - 1 piers.
 
     Geometry of DESIGN.md §1: girder over x in [-span, +span], hinged at both abutments;
     pier of height `pier_height` fixed at its base, cap mass at its top; bearing at x = 0.
     y is the horizontal transverse direction, z the vertical one.
 
+    `span` may be a sequence of N >= 2 lengths (left to right), and each parameter of
+    `PER_SUPPORT` a sequence of N - 1 values (one per interior support, in order along the
+    girder) or a number, the same at every support: a multi-span bridge (`multi_span`),
+    whose piers `pier(j)` gives one by one. With numbers only it is the paper's two equal
+    spans, and every result is the two-span model's.
+
     Parameters
     ----------
-    span : float
-        Length L of each of the two spans [m].
+    span : float or sequence of float
+        Length L of each of the two spans, or the N span lengths [m].
     girder_density : float
         Girder density rho_b [kg/m3].
     girder_modulus : float
@@ -131,23 +149,90 @@ class Bridge:
             if f.name in ("variant", "provenance"):
                 continue
             value = getattr(self, f.name)
-            if f.name in ("bearing_damping_ratio", "vertical_damping_ratio"):
-                value = checks.real("Bridge", f.name, value, low=0.0, high=1.0)
-            elif f.name == "pier_steel_ratio":       # A_s / A_c
-                value = checks.real("Bridge", f.name, value, low=0.0, high=0.1)
-            elif f.name in self._NON_NEGATIVE:
-                value = checks.non_negative("Bridge", f.name, value)
+            if f.name in SEQUENCES and isinstance(value, (list, tuple)):
+                if not value:
+                    raise ValueError(f"Bridge.{f.name} must be a number or a non-empty "
+                                     f"sequence, got {value!r}")
+                value = tuple(self._checked(f"{f.name}[{i}]", f.name, v)
+                              for i, v in enumerate(value))
             else:
-                value = checks.positive("Bridge", f.name, value)
+                value = self._checked(f.name, f.name, value)
             object.__setattr__(self, f.name, value)
         if not isinstance(self.variant, str) or not re.fullmatch(NAME_PATTERN, self.variant):
             raise ValueError(f"Bridge.variant must be letters, digits, '_', '-' or '.', starting "
                              f"with a letter or digit (it names the bridge's reports/<name>/ "
                              f"folder), got {self.variant!r}")
-        radius = math.sqrt(self.pier_area / math.pi)
-        if self.pier_steel_cover >= radius:
-            raise ValueError(f"Bridge.pier_steel_cover must be < the pier radius {radius:.4g} m, "
-                             f"got {self.pier_steel_cover!r}")
+        if isinstance(self.span, tuple) and len(self.span) < 2:
+            raise ValueError(f"Bridge.span must be a number (two equal spans) or N >= 2 span "
+                             f"lengths, got {list(self.span)}")
+        supports = self.n_spans - 1
+        for name in PER_SUPPORT:
+            value = getattr(self, name)
+            if isinstance(value, tuple) and len(value) != supports:
+                raise ValueError(f"Bridge.{name} has {len(value)} values, one per interior "
+                                 f"support; a bridge of {self.n_spans} spans has {supports}")
+        for j in range(supports):
+            pier = self.pier(j)
+            radius = math.sqrt(pier.pier_area / math.pi)
+            if pier.pier_steel_cover >= radius:
+                where = f"[{j}]" if self.multi_span else ""
+                raise ValueError(f"Bridge.pier_steel_cover{where} must be < the pier radius "
+                                 f"{radius:.4g} m, got {pier.pier_steel_cover!r}")
+
+    def _checked(self, label: str, name: str, value) -> float:
+        """One value of parameter `name` checked as its kind of number (`label` names it in
+        the message: "span" or "span[2]")."""
+        if name in ("bearing_damping_ratio", "vertical_damping_ratio"):
+            return checks.real("Bridge", label, value, low=0.0, high=1.0)
+        if name == "pier_steel_ratio":       # A_s / A_c
+            return checks.real("Bridge", label, value, low=0.0, high=0.1)
+        if name in self._NON_NEGATIVE:
+            return checks.non_negative("Bridge", label, value)
+        return checks.positive("Bridge", label, value)
+
+    # ---- spans and supports ------------------------------------------------------------
+    @property
+    def multi_span(self) -> bool:
+        """Whether any parameter is a sequence (spans or per-support values): the general
+        N-span model, not the paper's two equal spans on one pier."""
+        return any(isinstance(getattr(self, name), tuple) for name in SEQUENCES)
+
+    @property
+    def n_spans(self) -> int:
+        """The number of spans N (2 for a number `span`)."""
+        return len(self.span) if isinstance(self.span, tuple) else 2
+
+    @property
+    def spans(self) -> tuple[float, ...]:
+        """The span lengths, left to right [m]."""
+        return self.span if isinstance(self.span, tuple) else (self.span, self.span)
+
+    def open_supports(self, state: str) -> frozenset[int]:
+        """The interior supports (1-based, left to right) whose bearings are open in
+        `state`: "contact" (none), "separated" (all) or "open 1,3" (those named)."""
+        supports = self.n_spans - 1
+        if state == "contact":
+            return frozenset()
+        if state == "separated":
+            return frozenset(range(1, supports + 1))
+        words = state.split(maxsplit=1) if isinstance(state, str) else []
+        try:
+            named = frozenset(int(j) for j in words[1].split(",")) \
+                if len(words) == 2 and words[0] == "open" else frozenset()
+        except ValueError:
+            named = frozenset()
+        if not named or not named <= set(range(1, supports + 1)):
+            raise ValueError(f"state must be 'contact', 'separated' or 'open J[,J...]' with the "
+                             f"open supports J among 1 .. {supports}, got {state!r}")
+        return named
+
+    def pier(self, j: int) -> "Pier":
+        """The per-support parameters of interior support j (0-based, left to right)."""
+        if not 0 <= j < self.n_spans - 1:
+            raise IndexError(f"a bridge of {self.n_spans} spans has interior supports 0 .. "
+                             f"{self.n_spans - 2}, not {j}")
+        return Pier(**{name: (getattr(self, name)[j] if isinstance(getattr(self, name), tuple)
+                              else getattr(self, name)) for name in PER_SUPPORT})
 
     # ---- construction -------------------------------------------------------------------
     @classmethod
@@ -205,11 +290,65 @@ class Bridge:
             return sources()[name]
         return f"changed from the baseline's {base[name]:g} {units()[name]}"
 
-    # ---- derived properties (SI) --------------------------------------------------------
+    # ---- derived properties (SI; of the two-span bridge, or `pier(j)`'s) ------------------
     @property
     def girder_mass_per_length(self) -> float:
         """rho_b A_b [kg/m]."""
         return self.girder_density * self.girder_area
+
+    def _only_pier(self, what: str) -> "Pier":
+        """The one pier of a two-span bridge; a multi-span bridge has one per support."""
+        if self.multi_span:
+            raise ValueError(f"Bridge.{what} is a two-span bridge's; a multi-span bridge's "
+                             f"piers are Bridge.pier(j), j = 0 .. {self.n_spans - 2}")
+        return self.pier(0)
+
+    @property
+    def pier_mass_per_length(self) -> float:
+        """rho_c A_c [kg/m] (two-span)."""
+        return self._only_pier("pier_mass_per_length").pier_mass_per_length
+
+    @property
+    def pier_diameter(self) -> float:
+        """Diameter of the circular pier section [m] (two-span)."""
+        return self._only_pier("pier_diameter").pier_diameter
+
+    @property
+    def pier_inertia(self) -> float:
+        """Second moment of area of the circular pier section, A_c^2 / (4 pi) [m4]
+        (two-span)."""
+        return self._only_pier("pier_inertia").pier_inertia
+
+    @property
+    def total_mass(self) -> float:
+        """Girder, piers and cap masses together [kg]."""
+        piers = [self.pier(j) for j in range(self.n_spans - 1)]
+        return (sum(self.spans) * self.girder_mass_per_length
+                + sum(p.pier_height * p.pier_mass_per_length + p.cap_mass for p in piers))
+
+@dataclass(frozen=True)
+class Pier:
+    """The parameters of one interior support (`PER_SUPPORT`, SI units as in `Bridge`), for
+    a multi-span bridge's piers one at a time; checked where the `Bridge` was built."""
+
+    pier_height: float
+    pier_modulus: float
+    pier_area: float
+    pier_density: float
+    cap_mass: float
+    bearing_kh: float
+    bearing_kz: float
+    shear_key_kp: float
+    shear_key_gap: float
+    pier_concrete_strength: float
+    pier_steel_yield: float
+    pier_steel_ratio: float
+    pier_steel_cover: float
+    shear_key_friction: float
+    shear_key_area_vf: float
+    shear_key_strength_vf: float
+    shear_key_area_vs: float
+    shear_key_strength_vs: float
 
     @property
     def pier_mass_per_length(self) -> float:
@@ -225,12 +364,3 @@ class Bridge:
     def pier_inertia(self) -> float:
         """Second moment of area of the circular pier section, A_c^2 / (4 pi) [m4]."""
         return self.pier_area**2 / (4.0 * math.pi)
-
-    @property
-    def total_mass(self) -> float:
-        """Girder, pier and cap mass together [kg]."""
-        return (
-            2.0 * self.span * self.girder_mass_per_length
-            + self.pier_height * self.pier_mass_per_length
-            + self.cap_mass
-        )

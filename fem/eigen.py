@@ -99,8 +99,10 @@ def damped_modes(model: Model, count: int) -> tuple[int, set[int], set[int]]:
 
 
 def modes(bridge, direction: str, state: str, n: int, mesh: Mesh) -> FEModes:
-    """The n lowest excited modes of the model in `state` and `direction`."""
-    model = build(bridge, mesh, bearing=(state == "contact"))
+    """The n lowest excited modes of the model in `state` and `direction` (the bearings
+    that `Bridge.open_supports(state)` names left out)."""
+    opened = bridge.open_supports(state)
+    model = build(bridge, mesh, open_supports=opened)
     most = 6 * len(model.node_mass)         # every degree of freedom: all there are
     count = min(4 * n + 12, most)
     while True:
@@ -110,7 +112,7 @@ def modes(bridge, direction: str, state: str, n: int, mesh: Mesh) -> FEModes:
         count = min(2 * count, most)
         # a second ops.eigen on the same domain fails (openseespy 3.7.1): build it anew
         ops.wipe()
-        model = build(bridge, mesh, bearing=(state == "contact"))
+        model = build(bridge, mesh, open_supports=opened)
     idx = np.array(kept[direction][:n])
     if idx.size < n:
         raise RuntimeError(f"only {idx.size} {direction} modes excited by a uniform motion found "
@@ -126,14 +128,17 @@ def periods(bridge, direction: str, state: str, n: int = 5, **mesh) -> np.ndarra
     bridge : bridge.Bridge
     direction : {"horizontal", "vertical"}
     state : {"contact", "separated"}
-        Contact: the bearing joins girder and pier; separated: no bearing element.
+        Contact: the bearing joins girder and pier; separated: no bearing element. A
+        multi-span bridge's may also be "open 1,3": no bearing at those interior supports
+        (counted from the left, from 1).
     n : int
     **mesh
-        Keywords of `fem.model.Mesh` (elements_per_span, pier_elements, mass).
+        Keywords of `fem.model.Mesh` (elements_per_span, pier_elements, mass); a span of
+        a multi-span bridge has elements in proportion to its length.
     """
     if direction not in DOF:
         raise ValueError(f"direction must be one of {tuple(DOF)}, got {direction!r}")
-    if state not in ("contact", "separated"):
+    if not bridge.multi_span and state not in ("contact", "separated"):
         raise ValueError(f"state must be 'contact' or 'separated', got {state!r}")
     result = modes(bridge, direction, state, n, Mesh(**mesh))
     ops.wipe()

@@ -3,7 +3,9 @@
 3D model (ndm 3, ndf 6). Global axes: X along the girder, Y horizontal transverse (the
 paper's y, bending with I_bx), Z vertical. Girder from x = -L to +L at z = 0, hinged at both
 ends; pier from z = -H (fixed base) to z = 0 under x = 0, with the cap mass lumped at its top
-node. The girder's mid node and the pier's top node coincide and are joined by the bearing,
+node. A multi-span bridge (`Bridge.multi_span`) has its girder from x = -span[0] over all
+its spans and a pier, a bearing and shear keys at every interior support, each with its own
+parameters (`Bridge.pier(j)`). The girder's mid node and the pier's top node coincide and are joined by the bearing,
 a zeroLength element: direction 2 (Y) the Kelvin-Voigt spring K_h, direction 3 (Z) the
 vertical spring K_z. It transmits forces only, so the girder is continuous over it and the
 pier top is moment-free, as in the analytic model.
@@ -65,6 +67,8 @@ class Model:
     shear_keys : side (+1, -1) -> the shear key's zeroLength gap element (empty without keys)
     bearing_kind : "switched" or "friction" (`fem.model.BEARINGS`)
     node_mass : tributary mass of each node [kg], to classify the eigenmodes
+    supports : each interior support's tags, left to right (`SupportTags`); the fields
+        above are the first's (the two-span model's one)
     """
 
     mesh: Mesh
@@ -80,9 +84,25 @@ class Model:
     shear_keys: dict
     bearing_kind: str
     node_mass: dict[int, float] = field(default_factory=dict)
+    supports: list = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class SupportTags:
+    """One interior support of the model: the girder node over it, its pier's nodes (base
+    to top) and elements, its bearing (None where open) and its shear keys by side."""
+
+    girder_node: int
+    pier_nodes: list
+    pier_elements: list
+    bearing: int | None
+    shear_keys: dict
 
 
 GIRDER_TRANSF, PIER_TRANSF = 1, 2
+#: each further interior support's nodes and elements (from 1001), materials and
+#: bearing and key elements (from 9000) are these many tags on from the one before
+PIER_TAGS, SUPPORT_TAGS = 1000, 10
 MAT_KH_BASE, MAT_KZ, MAT_KH = 1, 2, 3
 MAT_KEY_BASE = {+1: 4, -1: 5}
 MAT_FREE = 8
@@ -97,12 +117,13 @@ PARAMETERS = {P_KH_E: (BEARING_TAG, "1", "E"), P_KH_ETA: (BEARING_TAG, "1", "eta
               P_KEY_E[+1]: (KEY_TAG[+1], "1", "E"), P_KEY_E[-1]: (KEY_TAG[-1], "1", "E")}
 
 
-def _fix_supports(girder_nodes: list[int], pier_nodes: list[int]) -> None:
-    """Hinged girder ends (torsion held so the girder has no torsional mechanism), a fixed
-    pier base, and the degrees of freedom that no ground motion excites held."""
+def _fix_supports(girder_nodes: list[int], piers: list[list[int]]) -> None:
+    """Hinged girder ends (torsion held so the girder has no torsional mechanism), fixed
+    pier bases, and the degrees of freedom that no ground motion excites held."""
     for tag in (girder_nodes[0], girder_nodes[-1]):
         ops.fix(tag, 1, 1, 1, 1, 0, 0)
-    ops.fix(pier_nodes[0], 1, 1, 1, 1, 1, 1)
+    for pier_nodes in piers:
+        ops.fix(pier_nodes[0], 1, 1, 1, 1, 1, 1)
     # The degrees of freedom neither ground motion can excite are held: the girder's
     # axial and torsional ones, the pier's bending along the girder and its torsion.
     # In this linear model they are exactly decoupled from the Y and Z motions (straight
@@ -111,8 +132,9 @@ def _fix_supports(girder_nodes: list[int], pier_nodes: list[int]) -> None:
     # modal damping) about four times cheaper.
     for tag in girder_nodes[1:-1]:
         ops.fix(tag, 1, 0, 0, 1, 0, 0)
-    for tag in pier_nodes[1:]:
-        ops.fix(tag, 1, 0, 0, 0, 1, 1)
+    for pier_nodes in piers:
+        for tag in pier_nodes[1:]:
+            ops.fix(tag, 1, 0, 0, 0, 1, 1)
 
 
 #: Tag offset of the elements that carry the consistent mass of the beam elements.
@@ -148,7 +170,7 @@ def _beam(mesh: Mesh, tag: int, i: int, j: int, area: float, modulus: float, she
 
 def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
           shear_keys: bool = False, bearing_kind: str = "switched",
-          friction: float = 10.0, supports: bool = True) -> Model:
+          friction: float = 10.0, supports: bool = True, open_supports=frozenset()) -> Model:
     """Wipe the domain and build the model of `bridge`.
 
     Parameters
@@ -156,7 +178,7 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
     bridge : bridge.Bridge
     mesh : Mesh
     bearing : bool
-        Whether the bearing joins girder and pier (contact state) or not (separated state).
+        Whether the bearings join girder and piers (contact state) or not (separated state).
     dashpot : float
         Viscous coefficient of the horizontal bearing [N s/m] (0: no dashpot).
     shear_keys : bool
@@ -171,58 +193,97 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
         while in contact.
     supports : bool
         Whether the supports are fixed (False: a free model, for its full mass matrix).
+    open_supports : set of int
+        The interior supports (1-based, left to right) whose bearings are open (`bearing`
+        False: all of them).
     """
     if bearing_kind not in BEARINGS:
         raise ValueError(f"bearing must be one of {BEARINGS}, got {bearing_kind!r}")
+    opened = frozenset(range(1, bridge.n_spans)) if not bearing else frozenset(open_supports)
     ops.wipe()
     ops.model("basic", "-ndm", 3, "-ndf", 6)
-    girder_nodes, pier_nodes = _nodes(bridge, mesh)
-    girder_mid = girder_nodes[mesh.elements_per_span]
-    pier_base, pier_top = pier_nodes[0], pier_nodes[-1]
+    girder_nodes, piers, over = _nodes(bridge, mesh)
     if supports:
-        _fix_supports(girder_nodes, pier_nodes)
-    ops.mass(pier_top, bridge.cap_mass, bridge.cap_mass, bridge.cap_mass, 0.0, 0.0, 0.0)
-    girder_elements, pier_elements = _members(bridge, mesh, girder_nodes, pier_nodes)
-    bearing_tag = None
-    if bearing:
-        bearing_tag = _bearing(bridge, bearing_kind, dashpot, friction, pier_top, girder_mid)
-    key_tags = _shear_keys(bridge, pier_top, girder_mid) if shear_keys else {}
+        _fix_supports(girder_nodes, piers)
+    for j, pier_nodes in enumerate(piers):
+        cap = bridge.pier(j).cap_mass
+        ops.mass(pier_nodes[-1], cap, cap, cap, 0.0, 0.0, 0.0)
+    girder_elements, pier_elements = _members(bridge, mesh, girder_nodes, piers)
+    tags = []
+    for j, (pier_nodes, girder_node) in enumerate(zip(piers, over)):
+        bearing_tag = None
+        if j + 1 not in opened:
+            bearing_tag = _bearing(bridge.pier(j), j, bearing_kind, dashpot, friction,
+                                   pier_nodes[-1], girder_node)
+        keys = _shear_keys(bridge.pier(j), j, pier_nodes[-1], girder_node) if shear_keys else {}
+        tags.append(SupportTags(girder_node, pier_nodes, pier_elements[j], bearing_tag, keys))
+    first = tags[0]
+    # the switched springs of fem.stepping: the first support's (the two-span model's)
     for tag, (element, mat, name) in PARAMETERS.items():
-        if element == BEARING_TAG and bearing and bearing_kind == "switched" \
-                or element in key_tags.values():
+        if element == BEARING_TAG and first.bearing is not None and bearing_kind == "switched" \
+                or element in first.shear_keys.values():
             ops.parameter(tag, "element", element, "material", mat, name)
-    return Model(mesh, girder_nodes, pier_nodes, girder_mid, pier_top, pier_base,
-                 girder_elements, pier_elements, pier_elements[0], bearing_tag, key_tags,
-                 bearing_kind, _node_mass(bridge, mesh, girder_nodes, pier_nodes))
+    return Model(mesh, girder_nodes, first.pier_nodes, first.girder_node, first.pier_nodes[-1],
+                 first.pier_nodes[0], girder_elements, first.pier_elements,
+                 first.pier_elements[0], first.bearing, first.shear_keys, bearing_kind,
+                 _node_mass(bridge, mesh, girder_nodes, piers), tags)
 
 
-def _nodes(bridge, mesh: Mesh) -> tuple[list[int], list[int]]:
-    """The girder's nodes along x in [-L, L] and the pier's from its base up (tags)."""
-    L, H = bridge.span, bridge.pier_height
-    ne, npier = mesh.elements_per_span, mesh.pier_elements
+def girder_positions(bridge, mesh: Mesh) -> tuple[list[float], list[int], list[float]]:
+    """The girder nodes' x [m] (the first interior support at x = 0 for two spans, the
+    left abutment at -span[0] in general), the index of the node over each interior
+    support and each span's element count. Each span has elements in proportion to its
+    length, `elements_per_span` for a span of the mean length (and at least 2)."""
+    ne = mesh.elements_per_span
+    if not bridge.multi_span:       # the paper's two spans: the positions as they always were
+        L = bridge.span
+        return [-L + i * L / ne for i in range(2 * ne + 1)], [ne], [ne, ne]
+    spans = bridge.spans
+    mean = sum(spans) / len(spans)
+    x, over, counts, start = [-spans[0]], [], [], -spans[0]
+    for L in spans:
+        n = max(2, round(ne * L / mean))
+        x += [start + i * L / n for i in range(1, n + 1)]
+        over.append(len(x) - 1)
+        counts.append(n)
+        start += L
+    return x, over[:-1], counts
+
+
+def _nodes(bridge, mesh: Mesh) -> tuple[list[int], list[list[int]], list[int]]:
+    """The girder's nodes (tags from 1, left to right), each pier's from its base up (tags
+    from 1001, `PIER_TAGS` more for each further pier) and the girder node over each."""
+    x, over, _ = girder_positions(bridge, mesh)
+    if len(x) >= 1001:
+        raise ValueError(f"Mesh: {len(x) - 1} girder elements; the model's tags hold 1000")
     girder_nodes = []
-    for i in range(2 * ne + 1):
-        tag = 1 + i
-        ops.node(tag, -L + i * L / ne, 0.0, 0.0)
-        girder_nodes.append(tag)
-    pier_nodes = []
-    for i in range(npier + 1):
-        tag = 1001 + i
-        ops.node(tag, 0.0, 0.0, -H + i * H / npier)
-        pier_nodes.append(tag)
-    return girder_nodes, pier_nodes
+    for i, xi in enumerate(x):
+        ops.node(1 + i, xi, 0.0, 0.0)
+        girder_nodes.append(1 + i)
+    npier, piers = mesh.pier_elements, []
+    for j, node in enumerate(over):
+        H = bridge.pier(j).pier_height
+        # the two-span pier stands at x = 0 exactly, as it always has
+        at = x[node] if bridge.multi_span else 0.0
+        pier_nodes = []
+        for i in range(npier + 1):
+            tag = 1001 + PIER_TAGS * j + i
+            ops.node(tag, at, 0.0, -H + i * H / npier)
+            pier_nodes.append(tag)
+        piers.append(pier_nodes)
+    return girder_nodes, piers, [girder_nodes[i] for i in over]
 
 
-def _members(bridge, mesh: Mesh, girder_nodes: list[int], pier_nodes: list[int]
-             ) -> tuple[list[int], list[int]]:
-    """The girder's and the pier's elastic elements (tags)."""
-    m_b, m_c = bridge.girder_mass_per_length, bridge.pier_mass_per_length
+def _members(bridge, mesh: Mesh, girder_nodes: list[int], piers: list[list[int]]
+             ) -> tuple[list[int], list[list[int]]]:
+    """The girder's and each pier's elastic elements (tags)."""
+    m_b = bridge.girder_mass_per_length
     # girder local y = global Y (bending about local z uses I_bx), local z = global Z
     ops.geomTransf("Linear", GIRDER_TRANSF, 0.0, 0.0, 1.0)
     ops.geomTransf("Linear", PIER_TRANSF, 1.0, 0.0, 0.0)
     nu = 0.2
     girder_elements = []
-    for i in range(2 * mesh.elements_per_span):
+    for i in range(len(girder_nodes) - 1):
         tag = 1 + i
         J = bridge.girder_inertia_transverse + bridge.girder_inertia_vertical
         _beam(mesh, tag, girder_nodes[i], girder_nodes[i + 1], bridge.girder_area,
@@ -231,68 +292,81 @@ def _members(bridge, mesh: Mesh, girder_nodes: list[int], pier_nodes: list[int]
               GIRDER_TRANSF, m_b)
         girder_elements.append(tag)
     pier_elements = []
-    for i in range(mesh.pier_elements):
-        tag = 1001 + i
-        I = bridge.pier_inertia
-        _beam(mesh, tag, pier_nodes[i], pier_nodes[i + 1], bridge.pier_area, bridge.pier_modulus,
-              bridge.pier_modulus / (2 + 2 * nu), 2 * I, I, I, PIER_TRANSF, m_c)
-        pier_elements.append(tag)
+    for j, pier_nodes in enumerate(piers):
+        pier, tags = bridge.pier(j), []
+        for i in range(mesh.pier_elements):
+            tag = 1001 + PIER_TAGS * j + i
+            I = pier.pier_inertia
+            _beam(mesh, tag, pier_nodes[i], pier_nodes[i + 1], pier.pier_area,
+                  pier.pier_modulus, pier.pier_modulus / (2 + 2 * nu), 2 * I, I, I,
+                  PIER_TRANSF, pier.pier_mass_per_length)
+            tags.append(tag)
+        pier_elements.append(tags)
     return girder_elements, pier_elements
 
 
-def _bearing(bridge, bearing_kind: str, dashpot: float, friction: float, pier_top: int,
-             girder_mid: int) -> int:
-    """The bearing between the pier top and the girder over it (its tag)."""
+def _bearing(pier, j: int, bearing_kind: str, dashpot: float, friction: float, pier_top: int,
+             girder_node: int) -> int:
+    """The bearing of interior support j (`bridge.Pier` `pier`) between its pier top and
+    the girder over it (its tag)."""
+    offset = SUPPORT_TAGS * j
+    tag = BEARING_TAG + offset
     if bearing_kind == "friction":
-        ops.frictionModel("Coulomb", 1, friction)
-        ops.uniaxialMaterial("Elastic", MAT_KZ, bridge.bearing_kz)    # made no-tension
-        ops.uniaxialMaterial("Elastic", MAT_FREE, 1.0)                # no moment, no torsion
+        ops.frictionModel("Coulomb", 1 + offset, friction)
+        ops.uniaxialMaterial("Elastic", MAT_KZ + offset, pier.bearing_kz)    # made no-tension
+        ops.uniaxialMaterial("Elastic", MAT_FREE + offset, 1.0)          # no moment, no torsion
         # iNode: sliding surface on the pier; local x = global Z (axial), y = global Y
-        ops.element("flatSliderBearing", BEARING_TAG, pier_top, girder_mid, 1,
-                    bridge.bearing_kh, "-P", MAT_KZ, "-T", MAT_FREE, "-My", MAT_FREE,
-                    "-Mz", MAT_FREE, "-orient", 0.0, 0.0, 1.0, 0.0, 1.0, 0.0,
-                    "-iter", 100, 1e-3)
-        return BEARING_TAG
+        ops.element("flatSliderBearing", tag, pier_top, girder_node, 1 + offset,
+                    pier.bearing_kh, "-P", MAT_KZ + offset, "-T", MAT_FREE + offset,
+                    "-My", MAT_FREE + offset, "-Mz", MAT_FREE + offset,
+                    "-orient", 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, "-iter", 100, 1e-3)
+        return tag
     # Horizontal: Kelvin-Voigt spring wrapped in an initial strain, so that it can be
     # switched off (E, eta -> 0) and re-engaged unstrained at any deformation (epsInit).
     # Vertical: elastic K_z, switched off while the girder is lifted off the bearing.
-    ops.uniaxialMaterial("Elastic", MAT_KH_BASE, bridge.bearing_kh, dashpot)
-    ops.uniaxialMaterial("InitStrainMaterial", MAT_KH, MAT_KH_BASE, 0.0)
-    ops.uniaxialMaterial("Elastic", MAT_KZ, bridge.bearing_kz)
+    ops.uniaxialMaterial("Elastic", MAT_KH_BASE + offset, pier.bearing_kh, dashpot)
+    ops.uniaxialMaterial("InitStrainMaterial", MAT_KH + offset, MAT_KH_BASE + offset, 0.0)
+    ops.uniaxialMaterial("Elastic", MAT_KZ + offset, pier.bearing_kz)
     # deformation = girder (node j) - pier top (node i); material 1 is y, material 2 is z
-    ops.element("zeroLength", BEARING_TAG, pier_top, girder_mid, "-mat", MAT_KH, MAT_KZ,
-                "-dir", 2, 3)
-    return BEARING_TAG
+    ops.element("zeroLength", tag, pier_top, girder_node, "-mat", MAT_KH + offset,
+                MAT_KZ + offset, "-dir", 2, 3)
+    return tag
 
 
-def _shear_keys(bridge, pier_top: int, girder_mid: int) -> dict[int, int]:
-    """One key on each side of the girder on the cap beam: an elastic cushion K_p acting
-    beyond the clear gap d, F = K_p (b - d) on the + side, K_p (b + d) on the - side,
-    b = girder - pier top. Its E is 0 until the gap closes (switched by fem.stepping).
-    Returns the element tag by side."""
-    key_tags = {}
+def _shear_keys(pier, j: int, pier_top: int, girder_node: int) -> dict[int, int]:
+    """The shear keys of interior support j (`bridge.Pier` `pier`), one on each side of
+    the girder on the cap beam: an elastic cushion K_p acting beyond the clear gap d,
+    F = K_p (b - d) on the + side, K_p (b + d) on the - side, b = girder - pier top. Its E
+    is 0 until the gap closes (switched by fem.stepping). Returns the element tag by side."""
+    offset, key_tags = SUPPORT_TAGS * j, {}
     for side in (+1, -1):
-        ops.uniaxialMaterial("Elastic", MAT_KEY_BASE[side], 0.0)
-        ops.uniaxialMaterial("InitStrainMaterial", MAT_KEY[side], MAT_KEY_BASE[side],
-                             -side * bridge.shear_key_gap)
-        ops.element("zeroLength", KEY_TAG[side], pier_top, girder_mid, "-mat", MAT_KEY[side],
-                    "-dir", 2)
-        key_tags[side] = KEY_TAG[side]
+        ops.uniaxialMaterial("Elastic", MAT_KEY_BASE[side] + offset, 0.0)
+        ops.uniaxialMaterial("InitStrainMaterial", MAT_KEY[side] + offset,
+                             MAT_KEY_BASE[side] + offset, -side * pier.shear_key_gap)
+        ops.element("zeroLength", KEY_TAG[side] + offset, pier_top, girder_node, "-mat",
+                    MAT_KEY[side] + offset, "-dir", 2)
+        key_tags[side] = KEY_TAG[side] + offset
     return key_tags
 
 
-def _node_mass(bridge, mesh: Mesh, girder_nodes: list[int], pier_nodes: list[int]
+def _node_mass(bridge, mesh: Mesh, girder_nodes: list[int], piers: list[list[int]]
                ) -> dict[int, float]:
-    """Each node's lumped share of the members' mass, the cap's on the pier top [kg]."""
-    L, H = bridge.span, bridge.pier_height
-    ne, npier = mesh.elements_per_span, mesh.pier_elements
-    m_b, m_c = bridge.girder_mass_per_length, bridge.pier_mass_per_length
-    node_mass = {tag: m_b * L / ne * (0.5 if tag in (girder_nodes[0], girder_nodes[-1]) else 1.0)
-                 for tag in girder_nodes}
-    for tag in pier_nodes:
-        share = 0.5 if tag in (pier_nodes[0], pier_nodes[-1]) else 1.0
-        cap = bridge.cap_mass if tag == pier_nodes[-1] else 0.0
-        node_mass[tag] = m_c * H / npier * share + cap
+    """Each node's lumped share of the members' mass, the caps' on the pier tops [kg]."""
+    m_b = bridge.girder_mass_per_length
+    _, _, counts = girder_positions(bridge, mesh)
+    node_mass = dict.fromkeys(girder_nodes, 0.0)
+    first = 0
+    for L, n in zip(bridge.spans, counts):
+        for i in range(n + 1):
+            share = 0.5 if i in (0, n) else 1.0
+            node_mass[girder_nodes[first + i]] += m_b * L / n * share
+        first += n
+    for j, pier_nodes in enumerate(piers):
+        pier, npier = bridge.pier(j), len(pier_nodes) - 1
+        for tag in pier_nodes:
+            share = 0.5 if tag in (pier_nodes[0], pier_nodes[-1]) else 1.0
+            cap = pier.cap_mass if tag == pier_nodes[-1] else 0.0
+            node_mass[tag] = pier.pier_mass_per_length * pier.pier_height / npier * share + cap
     return node_mass
 
 
@@ -322,9 +396,11 @@ def apply_gravity(bridge, model: Model) -> None:
     # girder: local z = global Z; pier: local x = global Z (axial, positive from base to top)
     ops.eleLoad("-ele", *model.girder_elements, "-type", "-beamUniform", 0.0,
                 -bridge.girder_mass_per_length * g, 0.0)
-    ops.eleLoad("-ele", *model.pier_elements, "-type", "-beamUniform", 0.0, 0.0,
-                -bridge.pier_mass_per_length * g)
-    ops.load(model.pier_top, 0.0, 0.0, -bridge.cap_mass * g, 0.0, 0.0, 0.0)
+    for j, support in enumerate(model.supports):
+        pier = bridge.pier(j)
+        ops.eleLoad("-ele", *support.pier_elements, "-type", "-beamUniform", 0.0, 0.0,
+                    -pier.pier_mass_per_length * g)
+        ops.load(support.pier_nodes[-1], 0.0, 0.0, -pier.cap_mass * g, 0.0, 0.0, 0.0)
     ops.constraints("Plain")
     ops.numberer("RCM")
     ops.system("BandGeneral")

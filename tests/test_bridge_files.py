@@ -62,7 +62,7 @@ MALFORMED = [
     ('base = "baseline"\n\n[bridge.span]\nunit = "m"\nvalue = 0\n', 5, "bridge.span.value",
      "must be > 0"),
     ('base = "baseline"\n[bridge]\nspam = 3.0\n', 3, "bridge.spam", "known: span"),
-    ('base = "baseline"\n[bridge]\nspan = "long"\n', 3, "bridge.span", "must be a number in m"),
+    ('base = "baseline"\n[bridge]\nspan = "long"\n', 3, "bridge.span", "must be a number or a list of numbers in m"),
     ('base = "baseline"\n[bridge.span]\nvalue = 30.0\nunit = "kN"\n', 4, "bridge.span.unit",
      "unit 'kN' is not a unit of 'm'"),
     ('base = "baseline"\n[bridge.bearing_kh]\nvalue = 3.0\nunit = "m"\n', 4,

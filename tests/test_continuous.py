@@ -165,3 +165,40 @@ def test_a_structure_is_checked_on_construction():
         Abutment(-1.0)
     with pytest.raises(ValueError, match="integer >= 1"):
         ContinuousGirder(EI, M, (30.0, 30.0), [Support(None)]).frequencies(0)
+
+
+@pytest.mark.parametrize("direction", ["horizontal", "vertical"])
+@pytest.mark.parametrize("state", ["contact", "separated"])
+def test_two_equal_spans_as_a_sequence_excite_the_two_span_models_modes(
+        baseline, direction, state):
+    """span = (L, L) is the general model: a uniform ground motion excites exactly the
+    modes of the two-span model (the antisymmetric ones have no participation)."""
+    import analytic
+    general = baseline.replace(span=(baseline.span, baseline.span))
+    assert general.multi_span and not baseline.multi_span
+    assert np.allclose(analytic.periods(general, direction, state, 6),
+                       analytic.periods(baseline, direction, state, 6), rtol=5e-9, atol=0.0)
+
+
+def test_the_modes_effective_masses_sum_to_the_total_mass(baseline):
+    """sum Gamma_k^2 / m_k over the modes tends to the total mass from below: the girder,
+    both piers and their caps (three unequal spans)."""
+    from analytic.continuous import excited_modes, structure
+    bridge = baseline.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
+                              cap_mass=(3.0e5, 5.0e5))
+    for direction in ("horizontal", "vertical"):
+        _, gamma = excited_modes(structure(bridge, direction), 40)
+        assert 0.98 * bridge.total_mass < np.sum(gamma**2) < bridge.total_mass * (1 + 1e-9)
+
+
+def test_a_state_names_its_open_bearings(baseline):
+    from analytic.continuous import structure
+    four = baseline.replace(span=(30.0, 40.0, 40.0, 30.0))
+    assert four.open_supports("contact") == frozenset()
+    assert four.open_supports("separated") == {1, 2, 3}
+    assert four.open_supports("open 1,3") == {1, 3}
+    bridge = baseline.replace(span=(30.0, 40.0, 30.0))
+    assert [s.engaged for s in structure(bridge, "vertical", "open 2").supports] == [True, False]
+    for bad in ("open", "open 4", "open x", "lifted"):
+        with pytest.raises(ValueError, match="'open J"):
+            four.open_supports(bad)

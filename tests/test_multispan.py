@@ -1,0 +1,120 @@
+"""A bridge of N spans in both solvers' modal models: the OpenSees model generated for any N
+(fem.model) against the exact continuous girder (analytic.continuous), and the bridge as
+sequences of spans and per-support parameters (Bridge, bridge files)."""
+import numpy as np
+import openseespy.opensees as ops
+import pytest
+
+import analytic
+import fem
+from analytic.continuous import static_reactions
+from bridge import GroundMotion, read_bridge
+from bridge.capacity import static_bearing_force
+from fem.model import Mesh, apply_gravity, build, girder_positions
+
+
+@pytest.fixture
+def three(baseline):
+    return baseline.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
+                            cap_mass=(3.0e5, 5.0e5), variant="three")
+
+
+@pytest.fixture
+def four(baseline):
+    return baseline.replace(span=(25.0, 35.0, 45.0, 30.0), pier_height=(7.0, 12.0, 9.0),
+                            bearing_kz=(2.0e9, 3.0e9, 1.5e9), bearing_kh=(6.0e7, 4.0e7, 8.0e7),
+                            pier_area=(2.5, 3.1, 2.8), variant="four")
+
+
+@pytest.mark.parametrize("direction", ["horizontal", "vertical"])
+@pytest.mark.parametrize("state", ["contact", "separated", "open 2"])
+@pytest.mark.parametrize("name", ["three", "four"])
+def test_opensees_periods_of_n_spans_agree_with_the_exact_ones(request, name, direction, state):
+    """Unequal spans and piers: the OpenSees model's periods of the modes a uniform motion
+    excites are the exact continuous girder's to its mesh error (20 elements a mean span,
+    10 a pier: under 1e-4)."""
+    bridge = request.getfixturevalue(name)
+    exact = analytic.periods(bridge, direction, state, 6)
+    opensees = fem.periods(bridge, direction, state, 6)
+    assert np.allclose(opensees, exact, rtol=1e-4, atol=0.0)
+    assert np.all(np.diff(exact) < 0.0)
+
+
+def test_the_n_span_mesh_follows_the_spans(three):
+    mesh = Mesh()
+    x, over, counts = girder_positions(three, mesh)
+    assert counts == [18, 24, 18]                      # 20 for the mean span of 33.3 m
+    assert x[0] == -30.0 and x[-1] == pytest.approx(70.0, abs=1e-12)
+    assert [x[i] for i in over] == pytest.approx([0.0, 40.0], abs=1e-12)
+    model = build(three, mesh)
+    try:
+        assert sum(model.node_mass.values()) == pytest.approx(three.total_mass, rel=1e-12)
+        assert [ops.nodeCoord(s.pier_nodes[0], 3) for s in model.supports] == [-8.0, -11.0]
+        assert all(s.bearing is not None for s in model.supports)
+    finally:
+        ops.wipe()
+
+
+@pytest.mark.parametrize("name", ["three", "four"])
+def test_static_bearing_forces_carry_the_girders_weight_in_both_models(request, name):
+    """Under gravity the bearings and abutments carry the girder's weight (each model's
+    reactions summed), and the two models' bearing forces agree: OpenSees' beam elements
+    are exact for a uniform load at their nodes."""
+    bridge = request.getfixturevalue(name)
+    forces, ends = static_reactions(bridge)
+    weight = bridge.girder_mass_per_length * bridge.gravity * sum(bridge.spans)
+    assert forces.sum() + sum(ends) == pytest.approx(weight, rel=1e-12)
+    assert np.all(forces > 0.0) and min(ends) > 0.0
+    model = build(bridge, Mesh())
+    try:
+        apply_gravity(bridge, model)
+        ops.reactions()
+        opensees = np.array([-ops.eleResponse(s.bearing, "basicForce")[1]
+                             for s in model.supports])
+        abutments = [ops.nodeReaction(tag, 3) for tag in (model.girder_nodes[0],
+                                                          model.girder_nodes[-1])]
+    finally:
+        ops.wipe()
+    assert np.allclose(opensees, forces, rtol=1e-9, atol=0.0)
+    assert np.allclose(abutments, ends, rtol=1e-8, atol=0.0)
+
+
+def test_two_equal_spans_as_a_sequence_have_the_two_span_static_force(baseline):
+    forces, _ = static_reactions(baseline.replace(span=(baseline.span, baseline.span)))
+    assert forces[0] == pytest.approx(static_bearing_force(baseline), rel=1e-12)
+
+
+def test_a_multi_span_bridge_is_refused_in_time_with_what_it_can_do(three):
+    for solve in (analytic.solve, fem.solve):
+        with pytest.raises(ValueError, match="not integrated in time yet.*analytic.periods"):
+            solve(three, GroundMotion.harmonic(0.2))
+
+
+def test_a_bridge_file_gives_spans_and_per_support_values(tmp_path):
+    path = tmp_path / "three.toml"
+    path.write_text('name = "three"\nbase = "baseline"\n'
+                    '[bridge.span]\nvalue = [30.0, 40.0, 30.0]\nsource = "example"\n'
+                    '[bridge.pier_height]\nvalue = [8000.0, 11000.0]\nunit = "mm"\n'
+                    '[bridge]\ncap_mass = [3.0e5, 5.0e5]\n')
+    bridge = read_bridge(path)
+    assert bridge.spans == (30.0, 40.0, 30.0) and bridge.pier(1).pier_height == 11.0
+    assert bridge.pier(0).cap_mass == 3.0e5 and bridge.pier(1).bearing_kz == bridge.bearing_kz
+    assert "given as [8000, 11000] mm" in bridge.source("pier_height")
+    path.write_text('base = "baseline"\n[bridge]\nspan = [30.0, 40.0, 30.0]\n'
+                    'pier_height = [8.0, 9.0, 10.0]\n')
+    with pytest.raises(ValueError, match=r"line 4: bridge.pier_height.*has 3 values.*"
+                                         r"3 spans has 2"):
+        read_bridge(path)
+
+
+def test_a_bridge_checks_its_sequences(baseline):
+    with pytest.raises(ValueError, match=r"Bridge.span\[1\] must be > 0"):
+        baseline.replace(span=(30.0, -1.0))
+    with pytest.raises(ValueError, match="N >= 2 span lengths"):
+        baseline.replace(span=(30.0,))
+    with pytest.raises(ValueError, match="Bridge.pier_height has 2 values.*2 spans has 1"):
+        baseline.replace(pier_height=(8.0, 9.0))
+    with pytest.raises(ValueError, match=r"Bridge.pier_steel_cover\[1\] must be <"):
+        baseline.replace(span=(30.0, 40.0, 30.0), pier_steel_cover=(0.05, 5.0))
+    with pytest.raises(ValueError, match=r"pier\(j\)"):
+        baseline.replace(span=(30.0, 40.0, 30.0)).pier_inertia
