@@ -544,6 +544,37 @@ def _motion_flags(p) -> None:
                    "the paper's Eq 29 (default 0.65; with --period only)")
 
 
+def _add_modes(sub) -> None:
+    p = sub.add_parser("modes", help="both solvers' natural periods in every contact state "
+                       "and their static reactions, for a bridge of any number of spans "
+                       "(reports/<bridge>/modes.md; docs/multispan.md)")
+    _bridge_flags(p, argparse.SUPPRESS)
+    p.add_argument("-n", "--modes", type=int, default=5,
+                   help="modes per direction and state that a uniform motion excites "
+                   "(default 5)")
+    p.add_argument("-o", "--out", default=None,
+                   help="where to write modes.md, its CSVs and modes.json (default "
+                   "reports/<bridge name>/)")
+    p.set_defaults(func=cmd_modes)
+
+
+def cmd_modes(args) -> int:
+    from pathlib import Path
+
+    from compare.render.modes_page import verdict, write
+    from compare.run.paths import REPORTS
+    from compare.verify.modal import analyse
+    if args.modes < 1:
+        raise ValueError(f"--modes must be an integer >= 1, got {args.modes}")
+    bridge = _bridge(args)
+    out = _writable_folder(args.out, "--out") if args.out else REPORTS / bridge.variant
+    result = analyse(bridge, args.modes)
+    page = write(result, Path(out), "python -m compare modes" + _flags_text(args))
+    print(verdict(result).replace("**", ""))
+    print(f"wrote {page}")
+    return 0 if result.passed else 1
+
+
 def _add_external(sub) -> None:
     p = sub.add_parser("external", help="your own finite-element results (a CSV of time and "
                        "named columns) against a workbench solver on the same bridge and "
@@ -780,7 +811,7 @@ def _version() -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The command line: verify, case, export, external, records, study, figures, sweep,
+    """The command line: verify, case, export, external, modes, records, study, figures, sweep,
     audit, fragility, cache."""
     parser = argparse.ArgumentParser(
         prog="python -m compare",
@@ -793,6 +824,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_case(sub)
     _add_export(sub)
     _add_external(sub)
+    _add_modes(sub)
     _add_records(sub)
     _add_runners(sub)
     _add_audit(sub)

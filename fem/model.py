@@ -414,3 +414,22 @@ def apply_gravity(bridge, model: Model) -> None:
     ops.loadConst("-time", 0.0)
     ops.wipeAnalysis()
 
+
+
+def static_reactions(bridge, mesh: Mesh | None = None
+                     ) -> tuple[np.ndarray, tuple[float, float]]:
+    """Under gravity, every bearing in contact: the compression force of each interior
+    support's bearing [N] (left to right) and the two abutments' vertical reactions [N],
+    from the model's static gravity step (`apply_gravity`) on `mesh` (default `Mesh()`).
+    Leaves the domain empty."""
+    model = build(bridge, mesh or Mesh())
+    try:
+        apply_gravity(bridge, model)
+        ops.reactions()
+        forces = np.array([-ops.eleResponse(s.bearing, "basicForce")[1]
+                           for s in model.supports])
+        ends = (ops.nodeReaction(model.girder_nodes[0], 3),
+                ops.nodeReaction(model.girder_nodes[-1], 3))
+    finally:
+        ops.wipe()
+    return forces, ends

@@ -10,7 +10,8 @@ import fem
 from analytic.continuous import static_reactions
 from bridge import GroundMotion, read_bridge
 from bridge.capacity import static_bearing_force
-from fem.model import Mesh, apply_gravity, build, girder_positions
+from fem.model import Mesh, build, girder_positions
+from fem.model import static_reactions as fem_static_reactions
 
 
 @pytest.fixture
@@ -65,16 +66,7 @@ def test_static_bearing_forces_carry_the_girders_weight_in_both_models(request, 
     weight = bridge.girder_mass_per_length * bridge.gravity * sum(bridge.spans)
     assert forces.sum() + sum(ends) == pytest.approx(weight, rel=1e-12)
     assert np.all(forces > 0.0) and min(ends) > 0.0
-    model = build(bridge, Mesh())
-    try:
-        apply_gravity(bridge, model)
-        ops.reactions()
-        opensees = np.array([-ops.eleResponse(s.bearing, "basicForce")[1]
-                             for s in model.supports])
-        abutments = [ops.nodeReaction(tag, 3) for tag in (model.girder_nodes[0],
-                                                          model.girder_nodes[-1])]
-    finally:
-        ops.wipe()
+    opensees, abutments = fem_static_reactions(bridge, Mesh())
     assert np.allclose(opensees, forces, rtol=1e-9, atol=0.0)
     assert np.allclose(abutments, ends, rtol=1e-8, atol=0.0)
 
@@ -118,3 +110,40 @@ def test_a_bridge_checks_its_sequences(baseline):
         baseline.replace(span=(30.0, 40.0, 30.0), pier_steel_cover=(0.05, 5.0))
     with pytest.raises(ValueError, match=r"pier\(j\)"):
         baseline.replace(span=(30.0, 40.0, 30.0)).pier_inertia
+
+
+def test_modes_writes_both_solvers_periods_and_reactions(tmp_path, capsys):
+    """`python -m compare modes` on the shipped three-span file: every period's difference
+    is OpenSees' mesh error, and the page and its JSON say so from the numbers."""
+    import json
+
+    from compare.cli import main
+    assert main(["modes", "--bridge", "examples/three-span.toml", "-n", "3", "-o",
+                 str(tmp_path)]) == 0
+    summary = json.loads((tmp_path / "modes.json").read_text())
+    assert summary["pass"] and len(summary["periods"]) == 2 * 4 * 3      # 2 directions, 4 states
+    assert {r["state"] for r in summary["periods"]} == {"contact", "separated", "open 1",
+                                                        "open 2"}
+    page = (tmp_path / "modes.md").read_text()
+    assert page.startswith("# Modes of `three-span`: 3 spans (30 + 40 + 30 m)")
+    assert "every difference of the 24 periods is OpenSees' own mesh error" in page
+    assert "| pier 2 |" in page and "| 30, 40, 30 | m |" in page
+    assert capsys.readouterr().out.startswith("PASS")
+
+
+def test_a_period_off_the_mesh_error_fails_and_is_named(three):
+    """The verdict comes from the comparison: an exact period moved by 0.1 % (far beyond the
+    mesh's change) is named with its numbers and fails the page."""
+    from compare.render.modes_page import verdict
+    from compare.verify import modal
+    result = modal.analyse(three, 2)
+    assert result.passed
+    periods = result.periods.copy()
+    periods.loc[3, "period_analytic_s"] *= 1.001
+    periods["difference_pct"] = 100.0 * (periods.period_opensees_s
+                                         / periods.period_analytic_s - 1.0)
+    periods["within_mesh_error"] = modal.within_mesh_error(periods)
+    wrong = modal.ModalResult(three, periods, result.statics, result.weight_N)
+    assert not wrong.passed and list(wrong.outside.index) == [3]
+    assert verdict(wrong).startswith("**FAIL**: 1 of the 16 periods differ by more than "
+                                     "OpenSees' own mesh error (horizontal mode 2")

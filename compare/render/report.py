@@ -53,7 +53,9 @@ def parameter_table(bridge: Bridge) -> str:
             continue
         src = bridge.source(name)
         flag = " **(assumed)**" if src.startswith("assumed") else ""
-        lines.append(f"| `{name}` | {value:.6g} | {unit[name]} | {src}{flag} |")
+        shown = (", ".join(f"{v:.6g}" for v in value) if isinstance(value, tuple)
+                 else f"{value:.6g}")
+        lines.append(f"| `{name}` | {shown} | {unit[name]} | {src}{flag} |")
     return "\n".join(lines)
 
 
