@@ -499,25 +499,25 @@ def periods(bridge, direction: str, state: str = "contact", n: int = 5) -> np.nd
     return 2.0 * math.pi / omega
 
 
-def static_reactions(bridge) -> tuple[np.ndarray, tuple[float, float]]:
-    """Under gravity, every bearing in contact: the compression force of each interior
-    support's bearing [N] (left to right) and the two abutments' reactions [N]: the girder
-    continuous over its spans (static beam stiffness, the uniform load's fixed-end forces)
-    on each bearing K_z in series with its pier as a bar, the pier loaded by its cap and its
-    own weight (at the top, half of it: that gives the top's exact settlement, m g H^2 / 2EA).
-    The bearings and the abutments carry the girder's weight between them."""
-    vertical = structure(bridge, "vertical")
-    w, theta, top, n = vertical._dofs()
+def static_nodal(girder: ContinuousGirder, uniform: float = 1.0, pair: int | None = None
+                 ) -> np.ndarray:
+    """The static nodal solution (the free degrees of freedom of `dynamic_stiffness`, a
+    held value appended as the last, zero) under a uniform acceleration load `uniform`
+    [m/s2] (density m on the members, M_a at the caps) and, with `pair`, a unit force pair
+    at that interior support's bearing (0-based: +1 N on the girder, -1 N on the pier top).
+
+    The girder by its static beam stiffness with the uniform load's fixed-end forces, each
+    pier by its static top stiffness 1 / c with c its top flexibility, loaded at the top by
+    the force that holds its top still under its own weight (a_uniform(H) / c: m H / 2 for a
+    bar, 3 m H / 8 in bending) and its cap; the engaged bearings as springs."""
+    w, theta, top, n = girder._dofs()
     K, f = np.zeros((n, n)), np.zeros(n)
-    q = bridge.girder_mass_per_length * bridge.gravity
-    elements = []
-    for i, L in enumerate(vertical.spans):
-        a = vertical.EI / L**3
-        ke = a * np.array([[12.0, 6 * L, -12.0, 6 * L], [6 * L, 4 * L**2, -6 * L, 2 * L**2],
-                           [-12.0, -6 * L, 12.0, -6 * L], [6 * L, 2 * L**2, -6 * L, 4 * L**2]])
-        fe = -q * np.array([L / 2.0, L**2 / 12.0, L / 2.0, -L**2 / 12.0])
+    for i, L in enumerate(girder.spans):
+        ke = girder.EI / L**3 * np.array(
+            [[12.0, 6 * L, -12.0, 6 * L], [6 * L, 4 * L**2, -6 * L, 2 * L**2],
+             [-12.0, -6 * L, 12.0, -6 * L], [6 * L, 2 * L**2, -6 * L, 4 * L**2]])
+        fe = uniform * girder.m * np.array([L / 2.0, L**2 / 12.0, L / 2.0, -L**2 / 12.0])
         index = [w[i], theta[i], w[i + 1], theta[i + 1]]
-        elements.append((ke, fe, index))
         for r, ir in enumerate(index):
             if ir is None:
                 continue
@@ -525,18 +525,44 @@ def static_reactions(bridge) -> tuple[np.ndarray, tuple[float, float]]:
             for c, ic in enumerate(index):
                 if ic is not None:
                     K[ir, ic] += ke[r, c]
-    for i, support in enumerate(vertical.supports):
+    for i, support in enumerate(girder.supports):
         pier, p, g = support.pier, top[i], w[i + 1]
-        K[p, p] += pier.EA / pier.H + support.K
-        K[g, g] += support.K
-        K[p, g] -= support.K
-        K[g, p] -= support.K
-        f[p] -= (pier.Ma + pier.m * pier.H / 2.0) * bridge.gravity
-    u = np.append(np.linalg.solve(K, f), 0.0)          # a held value is index -1: zero
+        if pier is None:
+            continue
+        flexibility = float(pier.static_point(np.array([pier.H]))[0])
+        held = float(pier.static_uniform(np.array([pier.H]))[0]) / flexibility
+        K[p, p] += 1.0 / flexibility
+        f[p] += uniform * (held + pier.Ma)
+        if support.engaged:
+            K[p, p] += support.K
+            K[g, g] += support.K
+            K[p, g] -= support.K
+            K[g, p] -= support.K
+    for node, abutment in zip((0, len(girder.spans)), girder.abutments):
+        if abutment.K is not None and abutment.engaged:
+            K[w[node], w[node]] += abutment.K
+    if pair is not None:
+        f[w[pair + 1]] += 1.0
+        f[top[pair]] -= 1.0
+    return np.append(np.linalg.solve(K, f), 0.0)
+
+
+def static_reactions(bridge) -> tuple[np.ndarray, tuple[float, float]]:
+    """Under gravity, every bearing in contact: the compression force of each interior
+    support's bearing [N] (left to right) and the two abutments' reactions [N]
+    (`static_nodal` with the uniform load -g). The bearings and the abutments carry the
+    girder's weight between them."""
+    vertical = structure(bridge, "vertical")
+    w, theta, top, _ = vertical._dofs()
+    u = static_nodal(vertical, -bridge.gravity)
     forces = np.array([s.K * (u[top[i]] - u[w[i + 1]]) for i, s in enumerate(vertical.supports)])
     # an abutment's reaction is the end span's nodal force there, k u - f at its w
     ends = []
-    for (ke, fe, index), row in ((elements[0], 0), (elements[-1], 2)):
-        local = u[[-1 if i is None else i for i in index]]
-        ends.append(float(ke[row] @ local - fe[row]))
+    q = bridge.girder_mass_per_length * bridge.gravity
+    for i, row in ((0, 0), (len(vertical.spans) - 1, 2)):
+        L = vertical.spans[i]
+        ke = vertical.EI / L**3 * np.array(
+            [[12.0, 6 * L, -12.0, 6 * L], [-12.0, -6 * L, 12.0, -6 * L]])[row // 2]
+        local = u[[-1 if d is None else d for d in (w[i], theta[i], w[i + 1], theta[i + 1])]]
+        ends.append(float(ke @ local + q * L / 2.0))
     return forces, (ends[0], ends[1])

@@ -1,0 +1,362 @@
+"""The trial space of a multi-span bridge and the Ritz modes of each of its contact states:
+`analytic.basis` for k bearings.
+
+With k bearings a direction has up to 2^k states (each bearing engaged or open). As in the
+two-span model, every state works in one space V, so that the projection of the fields at
+a switch is lossless (Eq 27-28 to round-off). V is spanned by
+
+    the exact modes of the state with every bearing engaged (the n lowest a uniform motion
+        excites, and any it does not excite below them),
+    the exact modes of the members with every bearing open: the girder simply supported
+        over its whole length (2n of them, symmetric and antisymmetric) and each pier with
+        its cap (n each),
+    the static shapes of both of those states under a uniform acceleration load,
+    and, for each bearing, the static shape of a unit force pair across it (every bearing
+        engaged): the shape by which opening that bearing changes the others' states.
+
+The two extreme states' lowest modes are exact in V; a state with some bearings open is
+the Ritz approximation in V, whose static response is exact (the static shapes and the
+pair shapes span it) and whose lowest frequencies are within the tolerance
+`tests/test_multispan_basis.py` measures. The stiffness entries need no second derivatives:
+a_S(u, v) = a_H(u, v) + sum_j (K_j [j engaged in S] - K_j [j engaged in H]) b_j(u) b_j(v),
+with H the state whose relation u satisfies: a_H(e, v) = omega_e^2 m(e, v) for its mode e,
+a_H(r, v) = m(1, v) for its static shape r, a_H(g_j, v) = b_j(v) for the pair shape g_j;
+b_j is bearing j's deformation (girder minus pier top).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from .basis import TrialSpace
+from .members import PierBar
+from .continuous import (ContinuousGirder, Support, _gauss, _pier_shape, _span_basis,
+                         excited_modes, static_nodal, structure)
+
+
+@dataclass(frozen=True)
+class Functions:
+    """A set of fields over the whole structure, one per row.
+
+    values : (f, P) on the grid's points, every span's then every pier's
+    girder : (f, k) the girder's displacement over each interior support
+    top : (f, k) each pier top's
+    base : (f, k) each pier's base action (its axial force [N] as a bar, its bending
+        moment [N m] horizontally), per unit amplitude
+    """
+
+    values: np.ndarray
+    girder: np.ndarray
+    top: np.ndarray
+    base: np.ndarray
+
+    @property
+    def count(self) -> int:
+        return self.values.shape[0]
+
+    @property
+    def bearing(self) -> np.ndarray:
+        """(f, k) each bearing's deformation, girder minus pier top."""
+        return self.girder - self.top
+
+    def combine(self, coef: np.ndarray) -> "Functions":
+        """The fields sum_i coef[i, j] row_i, one per column of `coef`."""
+        c = np.asarray(coef)
+        return Functions(c.T @ self.values, c.T @ self.girder, c.T @ self.top, c.T @ self.base)
+
+    @staticmethod
+    def stack(parts: list["Functions"]) -> "Functions":
+        return Functions(*(np.concatenate([getattr(p, name) for p in parts], axis=0)
+                           for name in ("values", "girder", "top", "base")))
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Gauss points of every member (`members`: (x [m], weights [m]) per span, then per
+    pier, x from the span's left end or the pier's base) and the mass inner product on
+    them: `mass` [kg/m * m] per point, the cap masses `caps` [kg] at the pier tops."""
+
+    members: tuple
+    mass: np.ndarray
+    caps: np.ndarray
+
+    @classmethod
+    def of(cls, girder: ContinuousGirder, omega_max: float) -> "Grid":
+        """Panels of a quarter wavelength at most at `omega_max` [rad/s] on every member."""
+        members, mass = [], []
+        k = math.sqrt(math.sqrt(omega_max**2 * girder.m / girder.EI))
+        for L in girder.spans:
+            x, w = _gauss(L, k, 12)
+            members.append((x, w))
+            mass.append(girder.m * w)
+        for support in girder.supports:
+            pier = support.pier
+            x, w = _gauss(pier.H, float(pier.wavenumber(omega_max)), 12)
+            members.append((x, w))
+            mass.append(pier.m * w)
+        caps = np.array([s.pier.Ma for s in girder.supports])
+        return cls(tuple(members), np.concatenate(mass), caps)
+
+    def gram(self, a: Functions, b: Functions) -> np.ndarray:
+        """m(a_i, b_j): the members' mass and the caps' [kg m2 per unit amplitudes]."""
+        return (a.values * self.mass) @ b.values.T + (a.top * self.caps) @ b.top.T
+
+    def rigid_overlap(self, a: Functions) -> np.ndarray:
+        """m(1, a_i): each field's load under a unit uniform ground acceleration (Eq 16)."""
+        return a.values @ self.mass + a.top @ self.caps
+
+
+def _pier_base(pier, omega: float) -> float:
+    """A pier's base action per unit top displacement in its free shape at omega [rad/s]."""
+    shape = _pier_shape(pier, omega, np.array([pier.H]))[0]
+    if isinstance(pier, PierBar):
+        return pier.EA * float(pier.wavenumber(omega)) / shape
+    return float(pier.base_action(pier.mode_shape(omega, np.array([0.0]), second=True))[0]
+                 / shape)
+
+
+def mode_functions(girder: ContinuousGirder, grid: Grid, omega: float,
+                   vector: np.ndarray) -> Functions:
+    """A mode of `girder` at omega [rad/s] with nodal `vector`, on `grid`: each span by its
+    exact solution through its end values, each pier by its exact shape (as
+    `ContinuousGirder.member_fields`)."""
+    w, theta, top, _ = girder._dofs()
+    value = np.append(vector, 0.0)
+    at = [(-1 if d is None else d) for d in w], [(-1 if d is None else d) for d in theta]
+    k = math.sqrt(math.sqrt(omega**2 * girder.m / girder.EI))
+    parts = []
+    for i, L in enumerate(girder.spans):
+        f, df = _span_basis(k, L, np.array([0.0, L]))
+        ends = value[[at[0][i], at[1][i], at[0][i + 1], at[1][i + 1]]]
+        c = np.linalg.solve(np.array([f[:, 0], df[:, 0], f[:, 1], df[:, 1]]), ends)
+        parts.append(_span_basis(k, L, grid.members[i][0])[0].T @ c)
+    tops, bases = [], []
+    for i, support in enumerate(girder.supports):
+        pier = support.pier
+        x = grid.members[len(girder.spans) + i][0]
+        shape = _pier_shape(pier, omega, np.append(x, pier.H))
+        u = value[top[i]]
+        parts.append(u * shape[:-1] / shape[-1])
+        tops.append(u)
+        bases.append(u * _pier_base(pier, omega))
+    girder_at = [value[at[0][i + 1]] for i in range(len(girder.supports))]
+    return Functions(np.concatenate(parts)[None], np.array([girder_at]), np.array([tops]),
+                     np.array([bases]))
+
+
+def static_functions(girder: ContinuousGirder, grid: Grid, uniform: float = 1.0,
+                     pair: int | None = None) -> Functions:
+    """The static shape of `girder` under a uniform acceleration load `uniform` [m/s2] and,
+    with `pair`, a unit force pair across that bearing (`continuous.static_nodal`): each
+    span the cubic through its end values plus the clamped span's m x^2 (L - x)^2 / 24 EI,
+    each pier its static shape under its own weight and the top force that gives its top's
+    displacement."""
+    w, theta, top, _ = girder._dofs()
+    u = static_nodal(girder, uniform, pair)
+    at = [(-1 if d is None else d) for d in w], [(-1 if d is None else d) for d in theta]
+    parts = []
+    for i, L in enumerate(girder.spans):
+        x = grid.members[i][0]
+        s = x / L
+        w1, t1, w2, t2 = u[[at[0][i], at[1][i], at[0][i + 1], at[1][i + 1]]]
+        hermite = (w1 * (1 - 3 * s**2 + 2 * s**3) + t1 * L * (s - 2 * s**2 + s**3)
+                   + w2 * (3 * s**2 - 2 * s**3) + t2 * L * (s**3 - s**2))
+        parts.append(hermite + uniform * girder.m * x**2 * (L - x)**2 / (24.0 * girder.EI))
+    tops, bases = [], []
+    for i, support in enumerate(girder.supports):
+        pier = support.pier
+        x = grid.members[len(girder.spans) + i][0]
+        end = np.array([pier.H])
+        force = (u[top[i]] - uniform * pier.static_uniform(end)[0]) / pier.static_point(end)[0]
+        parts.append(uniform * pier.static_uniform(x) + force * pier.static_point(x))
+        tops.append(u[top[i]])
+        zero = np.array([0.0])
+        bases.append(float(pier.base_action(uniform * pier.static_uniform(zero, True)
+                                            + force * pier.static_point(zero, True))[0]))
+    girder_at = [u[at[0][i + 1]] for i in range(len(girder.supports))]
+    return Functions(np.concatenate(parts)[None], np.array([girder_at]), np.array([tops]),
+                     np.array([bases]))
+
+
+def _alone(girder: ContinuousGirder) -> ContinuousGirder:
+    """The structure with every bearing open."""
+    return ContinuousGirder(girder.EI, girder.m, girder.spans,
+                            tuple(Support(s.pier, s.K, engaged=False) for s in girder.supports),
+                            girder.abutments)
+
+
+@dataclass(frozen=True)
+class Space:
+    """V for one direction of a multi-span bridge (module docstring).
+
+    functions : the trial functions, each mass-normalised; grid : their grid and mass
+    stiffness : (k,) each bearing's stiffness [N/m]
+    home : (f, k) which bearings are engaged in the state whose relation each function
+        satisfies; eigenvalue : omega^2 [rad2/s2] of an exact mode, NaN otherwise;
+    load_scale : for a static shape r / |r|, 1 / |r|; pair : the bearing (0-based) of a
+        pair shape, -1 otherwise
+    gram, orthonormal : m(u_i, u_j) and T with T^T G T = I (`TrialSpace.orthonormalize`)
+    """
+
+    direction: str
+    n: int
+    grid: Grid
+    functions: Functions
+    stiffness: np.ndarray
+    home: np.ndarray
+    eigenvalue: np.ndarray
+    load_scale: np.ndarray
+    pair: np.ndarray
+    gram: np.ndarray
+    orthonormal: np.ndarray
+
+    def stiffness_matrix(self, engaged: np.ndarray) -> np.ndarray:
+        """a_S(u_i, u_j) over the trial functions for the state whose engaged bearings are
+        `engaged` ((k,) bools), by the functions' relations (module docstring)."""
+        f, b = self.functions, self.functions.bearing
+        rigid = self.grid.rigid_overlap(f)
+        rows = np.empty_like(self.gram)
+        for i in range(f.count):
+            if not np.isnan(self.eigenvalue[i]):
+                base = self.eigenvalue[i] * self.gram[i]
+            elif self.pair[i] >= 0:
+                base = self.load_scale[i] * b[:, self.pair[i]]
+            else:
+                base = self.load_scale[i] * rigid
+            change = self.stiffness * (np.asarray(engaged, float) - self.home[i])
+            rows[i] = base + (b * change) @ b[i]
+        asym = np.max(np.abs(rows - rows.T)) / np.max(np.abs(rows))
+        if asym > 1e-6:
+            raise ArithmeticError(f"{self.direction} stiffness not symmetric ({asym:.2e}): the "
+                                  "trial functions do not satisfy their defining relations")
+        return 0.5 * (rows + rows.T)
+
+
+def trial_space(bridge, direction: str, n: int) -> Space:
+    """V for `direction` of the multi-span `bridge` with n exact modes per member and state
+    (cached per bridge)."""
+    return _trial_space(bridge, direction, int(n))
+
+
+@lru_cache(maxsize=16)
+def _trial_space(bridge, direction: str, n: int) -> Space:
+    engaged = structure(bridge, direction)
+    alone = _alone(engaged)
+    k = len(engaged.supports)
+    # the contact modes: the n lowest excited, and every mode below the n-th
+    excited, _ = excited_modes(engaged, n)
+    contact = engaged.frequencies(engaged.count(excited[-1] * (1 + 1e-9)))
+    girder_modes = [(j * math.pi / engaged.length)**2 * math.sqrt(engaged.EI / engaged.m)
+                    for j in range(1, 2 * n + 1)]
+    pier_modes = [s.pier.frequencies(n) for s in engaged.supports]
+    omega_max = max(contact[-1], girder_modes[-1], *[p[-1] for p in pier_modes])
+    grid = Grid.of(engaged, 1.5 * omega_max)
+    parts, home, lam, scale, pair = [], [], [], [], []
+
+    def add(functions, engaged_in, eigenvalue=np.nan, load=np.nan, which=-1):
+        parts.append(functions)
+        home.append(engaged_in)
+        lam.append(eigenvalue)
+        scale.append(load)
+        pair.append(which)
+
+    everything, nothing = np.ones(k), np.zeros(k)
+    i = 0
+    while i < contact.size:
+        repeated = int(np.sum(np.abs(contact - contact[i]) <= 1e-10 * contact[i]))
+        for v in engaged.mode_vectors(contact[i], repeated).T:
+            add(mode_functions(engaged, grid, contact[i], v), everything, contact[i]**2)
+        i += repeated
+    # every bearing open: the girder alone is simply supported over its length, and each
+    # pier carries its cap alone (closed forms, as the two-span model's separated state)
+    for omega in girder_modes:
+        add(_girder_alone(engaged, grid, omega), nothing, omega**2)
+    for index, omegas in enumerate(pier_modes):
+        for omega in omegas:
+            add(_pier_alone(engaged, grid, index, omega), nothing, omega**2)
+    for state, engaged_in in ((engaged, everything), (alone, nothing)):
+        add(static_functions(state, grid), engaged_in, load=1.0)
+    for j in range(k):
+        add(static_functions(engaged, grid, 0.0, pair=j), everything, load=1.0, which=j)
+    functions = Functions.stack(parts)
+    norms = np.sqrt(np.diag(grid.gram(functions, functions)))
+    functions = functions.combine(np.diag(1.0 / norms))
+    lam, scale = np.array(lam), np.array(scale) / norms
+    gram = grid.gram(functions, functions)
+    stiffness = np.array([s.K for s in engaged.supports])
+    return Space(direction, n, grid, functions, stiffness, np.array(home), lam, scale,
+                 np.array(pair), gram, TrialSpace.orthonormalize(gram))
+
+
+def _girder_alone(girder: ContinuousGirder, grid: Grid, omega: float) -> Functions:
+    """The girder's mode sin(j pi s / L_total) at omega [rad/s] (s along the whole girder),
+    the piers still."""
+    k = math.sqrt(math.sqrt(omega**2 * girder.m / girder.EI))
+    parts, start = [], 0.0
+    for i, L in enumerate(girder.spans):
+        parts.append(np.sin(k * (start + grid.members[i][0])))
+        start += L
+    supports = len(girder.supports)
+    for i in range(supports):
+        parts.append(np.zeros(grid.members[len(girder.spans) + i][0].size))
+    over = np.sin(k * np.cumsum(girder.spans)[:-1])
+    zero = np.zeros((1, supports))
+    return Functions(np.concatenate(parts)[None], over[None], zero, zero)
+
+
+def _pier_alone(girder: ContinuousGirder, grid: Grid, index: int, omega: float) -> Functions:
+    """Pier `index`'s own mode with its cap at omega [rad/s], the girder and the other
+    piers still."""
+    pier = girder.supports[index].pier
+    parts = [np.zeros(x.size) for x, _ in grid.members]
+    x = grid.members[len(girder.spans) + index][0]
+    shape = _pier_shape(pier, omega, np.append(x, pier.H))
+    parts[len(girder.spans) + index] = shape[:-1]
+    supports = len(girder.supports)
+    top, base = np.zeros((1, supports)), np.zeros((1, supports))
+    top[0, index] = shape[-1]
+    base[0, index] = _pier_base(pier, omega) * shape[-1]
+    return Functions(np.concatenate(parts)[None], np.zeros((1, supports)), top, base)
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Ritz modes of one state in the trial space, mass-orthonormal: engaged : (k,) its
+    engaged bearings; omega [rad/s] ascending; coef (f, r) over the trial functions;
+    functions; participation (r,) m(1, phi) [kg]; bearing (r, k) each bearing's
+    deformation per mode; rotation (t, r) in the space's orthonormal coordinates."""
+
+    engaged: tuple
+    omega: np.ndarray
+    coef: np.ndarray
+    functions: Functions
+    participation: np.ndarray
+    bearing: np.ndarray
+    rotation: np.ndarray
+
+
+def state_modes(space: Space, engaged: tuple[bool, ...]) -> Modes:
+    """The Ritz modes in `space` of the state whose engaged bearings are `engaged` (one
+    bool per bearing, left to right)."""
+    T = space.orthonormal
+    Kt = T.T @ space.stiffness_matrix(np.array(engaged)) @ T
+    w2, V = np.linalg.eigh(0.5 * (Kt + Kt.T))
+    if np.any(w2 <= 0.0):
+        raise ArithmeticError(f"{space.direction} state {engaged}: non-positive Ritz "
+                              f"eigenvalue {w2.min():.3e}")
+    coef = T @ V
+    functions = space.functions.combine(coef)
+    return Modes(tuple(bool(e) for e in engaged), np.sqrt(w2), coef, functions,
+                 space.grid.rigid_overlap(functions), functions.bearing, V)
+
+
+def project(source: Modes, target: Modes, q: np.ndarray) -> np.ndarray:
+    """Modal coordinates in `target` of the field sum_k q_k phi_k(source) (Eq 28), lossless
+    since both span the space (`analytic.basis.project`)."""
+    return target.rotation.T @ (source.rotation @ q)
+
+
+__all__ = ["Functions", "Grid", "Modes", "Space", "project", "state_modes", "trial_space"]

@@ -1,0 +1,83 @@
+"""The trial space of a multi-span bridge (analytic.multispan): the two-span model's modes
+where the bridge is two equal spans, exact modes of the extreme states, near-exact ones of
+the states between, exact statics in every state and a lossless projection."""
+import itertools
+
+import numpy as np
+import pytest
+
+from analytic import basis, continuous
+from analytic import multispan as ms
+
+
+@pytest.fixture
+def four(baseline):
+    return baseline.replace(span=(25.0, 35.0, 45.0, 30.0), pier_height=(7.0, 12.0, 9.0),
+                            bearing_kz=(2.0e9, 3.0e9, 1.5e9), bearing_kh=(6.0e7, 4.0e7, 8.0e7),
+                            pier_area=(2.5, 3.1, 2.8))
+
+
+def _name(engaged):
+    opened = [str(j + 1) for j, e in enumerate(engaged) if not e]
+    return "contact" if not opened else "open " + ",".join(opened)
+
+
+@pytest.mark.parametrize("direction", ["horizontal", "vertical"])
+def test_two_equal_spans_give_the_two_span_models_ritz_modes(baseline, direction):
+    """span = (L, L): the modes a uniform motion excites are the two-span model's, in
+    frequency and participation (the space adds only antisymmetric functions)."""
+    space = ms.trial_space(baseline.replace(span=(baseline.span, baseline.span)), direction, 5)
+    for state, engaged in (("contact", (True,)), ("separated", (False,))):
+        general = ms.state_modes(space, engaged)
+        two = basis.state_modes(baseline, direction, state, 5)
+        excited = np.abs(general.participation) > 1e-6 * np.abs(general.participation).max()
+        # the n exact ones (above them both are static corrections in different spaces)
+        assert np.allclose(general.omega[excited][:5], two.omega[:5], rtol=1e-10, atol=0.0)
+        assert np.allclose(np.abs(general.participation[excited][:5]),
+                           np.abs(two.participation[:5]), rtol=1e-8, atol=0.0)
+
+
+@pytest.mark.parametrize("direction", ["horizontal", "vertical"])
+def test_every_states_lowest_modes_are_the_exact_ones(four, direction):
+    """All eight states of a four-span bridge: the n = 5 lowest Ritz frequencies within 1e-8
+    of the exact ones (analytic.continuous); exact for the extreme states by construction,
+    and for the states between because V holds each bearing's pair shape."""
+    space = ms.trial_space(four, direction, 5)
+    for engaged in itertools.product((True, False), repeat=3):
+        exact = continuous.structure(four, direction, _name(engaged) if any(
+            not e for e in engaged) else "contact").frequencies(5)
+        found = ms.state_modes(space, engaged).omega[:5]
+        assert np.allclose(found, exact, rtol=1e-8, atol=0.0), engaged
+
+
+def test_every_states_static_response_is_exact(four):
+    """Under gravity in any state, the modal static solution q = -g Gamma / omega^2 gives
+    the exact static bearing forces (continuous.static_nodal in that state)."""
+    space = ms.trial_space(four, "vertical", 5)
+    for engaged in itertools.product((True, False), repeat=3):
+        modes = ms.state_modes(space, engaged)
+        q = -four.gravity * modes.participation / modes.omega**2
+        girder = continuous.structure(four, "vertical")
+        state = continuous.ContinuousGirder(
+            girder.EI, girder.m, girder.spans,
+            tuple(continuous.Support(s.pier, s.K, e) for s, e in zip(girder.supports, engaged)))
+        u = continuous.static_nodal(state, -four.gravity)
+        w, _, top, _ = state._dofs()
+        deformation = np.array([u[w[j + 1]] - u[top[j]] for j in range(3)])
+        assert np.allclose(modes.bearing.T @ q, deformation, rtol=1e-9, atol=1e-15)
+
+
+def test_the_projection_between_states_is_lossless(four):
+    space = ms.trial_space(four, "vertical", 5)
+    rng = np.random.default_rng(7)
+    a = ms.state_modes(space, (True, True, True))
+    b = ms.state_modes(space, (True, False, True))
+    q = rng.standard_normal(a.omega.size)
+    there = ms.project(a, b, q)
+    field, same = a.functions.combine(q[:, None]), b.functions.combine(there[:, None])
+    # the trial functions are nearly dependent (T's entries are large): the field agrees to
+    # what combining them loses, the coordinates to round-off
+    assert np.allclose(field.values, same.values, rtol=0.0, atol=1e-9 * np.abs(field.values).max())
+    assert np.allclose(field.bearing, same.bearing, rtol=0.0,
+                       atol=1e-9 * np.abs(field.bearing).max())
+    assert np.allclose(ms.project(b, a, there), q, rtol=0.0, atol=1e-12)
