@@ -20,6 +20,8 @@ class Event:
         [m, m/s] (their ratio is the timing error [s]); NaN where a solver does not say
     late : the step prediction missed the crossing and it was switched at the end of
         its step (a time-stepping solver), so `time` is late by less than one step
+    support : the interior support (1-based, left to right) whose bearing or key switched
+        on a multi-span bridge; 0 for the two-span model's one
     """
 
     kind: str
@@ -28,6 +30,7 @@ class Event:
     residual_m: float = float("nan")
     rate_m_s: float = float("nan")
     late: bool = False
+    support: int = 0
 
     def __post_init__(self) -> None:
         if self.kind not in EVENT_KINDS:
@@ -35,9 +38,14 @@ class Event:
         if self.side not in ((0,) if self.kind in ("separation", "recontact") else (-1, 1)):
             raise ValueError(f"Event.side must be 0 for the bearing and +-1 for a shear key, "
                              f"got {self.side!r} for a {self.kind}")
+        if isinstance(self.support, bool) or not isinstance(self.support, int) \
+                or self.support < 0:
+            raise ValueError(f"Event.support must be an integer >= 0, got {self.support!r}")
         object.__setattr__(self, "time", float(self.time))
 
     @property
     def label(self) -> str:
-        """"separation", "recontact", or "key+ impact" / "key- release" for a shear key."""
-        return self.kind if not self.side else f"key{'+' if self.side > 0 else '-'} {self.kind}"
+        """"separation", "recontact", or "key+ impact" / "key- release" for a shear key;
+        on a multi-span bridge with the support: "separation at 2"."""
+        what = self.kind if not self.side else f"key{'+' if self.side > 0 else '-'} {self.kind}"
+        return what if not self.support else f"{what} at {self.support}"

@@ -1,0 +1,164 @@
+"""The vertical problem of a multi-span bridge as a switched system: `analytic.vertical`
+for k compression-only bearings (paper Eq 1-2 at each of them, DESIGN.md §4).
+
+A state says which bearings are in contact (a tuple of bools, left to right): up to 2^k of
+them, each one's Ritz modes in the shared trial space (`analytic.multispan`) built when the
+run first enters it and kept per bridge. Each bearing has its own switching function, its
+gap b_j = w_girder - u_pier_top over support j: in contact its force N_j = -K_z,j b_j > 0,
+and it separates when b_j rises through 0; open, it lands when b_j falls through 0. A switch
+changes that bearing's state alone, the fields carried across by the lossless projection.
+
+The numpy driver (`analytic.driver.drive`) runs it, each switch located with the compiled
+search where numba runs: the compiled loop takes its kinds of state up front.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from bridge.events import Event
+
+from . import kernel
+from .driver import drive
+from .events import Watch
+from .multispan import Modes, project, state_modes, trial_space
+from .pieces import motion_segments
+from .propagate import ModalSystem
+
+OUTPUTS = ("girder_z", "pier_top_z", "contact_force")
+
+
+@dataclass
+class MultiVerticalResult:
+    """The vertical response of a multi-span bridge on the output grid, SI units; each
+    per-support array is (times, k), column j the interior support j + 1.
+
+    intervals : (t0, t1, state) of the contact history, a state a tuple of bools
+    events : the separations and re-contacts (`Event.support` says which bearing)
+    girder_z, pier_top_z : displacements from the static equilibrium [m]
+    contact_force : N_j(t), compression positive [N]
+    in_contact : (times, k) bools, each bearing's state at each output time
+    static_force : (k,) N_0,j, the contact forces at rest under gravity [N]
+    energy : the vibration energy about the current state's static equilibrium [J]
+    backend : which loop ran
+    """
+
+    intervals: list
+    events: list
+    girder_z: np.ndarray
+    pier_top_z: np.ndarray
+    contact_force: np.ndarray
+    in_contact: np.ndarray
+    static_force: np.ndarray
+    energy: np.ndarray
+    backend: str
+
+
+@lru_cache(maxsize=256)
+def _state(bridge, n_modes: int, damping_ratio: float, engaged: tuple[bool, ...]
+           ) -> tuple[Modes, ModalSystem]:
+    """A state's Ritz modes and modal equations (gravity a constant load -g, the ground
+    one -B''(t)), built once per bridge and state."""
+    modes = state_modes(trial_space(bridge, "vertical", n_modes), engaged)
+    system = ModalSystem.build(modes.omega, np.diag(2.0 * damping_ratio * modes.omega),
+                               -modes.participation, -bridge.gravity * modes.participation)
+    return modes, system
+
+
+class MultiVerticalSystem:
+    """The vertical states of a multi-span bridge, their watches and switches, for
+    `analytic.driver.drive`."""
+
+    def __init__(self, bridge, n_modes: int, damping_ratio: float, switching: str,
+                 t_out: np.ndarray):
+        self.bridge, self.n, self.zeta = bridge, n_modes, damping_ratio
+        self.k = bridge.n_spans - 1
+        self.kz = np.array([bridge.pier(j).bearing_kz for j in range(self.k)])
+        self.watching = switching != "none"
+        self.t_out = t_out
+        self.systems: dict = {}
+        contact = self.modes(self.all_contact)
+        g = bridge.gravity
+        self.q_static = -g * contact.participation / contact.omega**2
+        self.reference = (contact.functions.girder.T @ self.q_static,
+                          contact.functions.top.T @ self.q_static)
+        self.static_force = -self.kz * (contact.bearing.T @ self.q_static)
+        self.out = {name: np.full((t_out.size, self.k), np.nan) for name in OUTPUTS}
+        self.energy = np.full(t_out.size, np.nan)
+        self.in_contact = np.zeros((t_out.size, self.k), dtype=bool)
+
+    @property
+    def all_contact(self) -> tuple[bool, ...]:
+        return (True,) * self.k
+
+    def modes(self, state) -> Modes:
+        return _state(self.bridge, self.n, self.zeta, state)[0]
+
+    def system(self, state) -> ModalSystem:
+        # each solve gets its own copy: a system caches its work on the motion
+        if state not in self.systems:
+            self.systems[state] = _state(self.bridge, self.n, self.zeta, state)[1].fresh()
+        return self.systems[state]
+
+    def watches(self, state) -> list[Watch]:
+        if not self.watching:
+            return []
+        bearing = self.modes(state).bearing
+        return [Watch(bearing[:, j], 0.0, 1.0 if engaged else -1.0)
+                for j, engaged in enumerate(state)]
+
+    def scan_step(self, state) -> float:
+        """A tenth of the shortest period among the modes that carry any bearing's gap
+        (`analytic.events.scan_step`, bearing by bearing), no coarser than the output step."""
+        modes = self.modes(state)
+        size = np.abs(modes.bearing)
+        carrying = np.any(size >= 0.05 * size.max(axis=0), axis=1)
+        shortest = 2.0 * np.pi / np.max(modes.omega[carrying])
+        dt_out = self.t_out[1] - self.t_out[0] if self.t_out.size > 1 else self.t_out[-1]
+        return min(dt_out, shortest / 10.0)
+
+    def record(self, state):
+        modes, out = self.modes(state), self.out
+        functions, engaged = modes.functions, np.array(state)
+        rest = -self.bridge.gravity * modes.participation / modes.omega**2
+
+        def record(m, q, qd):
+            out["girder_z"][m] = q @ functions.girder - self.reference[0]
+            out["pier_top_z"][m] = q @ functions.top - self.reference[1]
+            out["contact_force"][m] = np.where(engaged, -self.kz * (q @ functions.bearing), 0.0)
+            self.energy[m] = 0.5 * np.sum(qd**2 + (modes.omega * (q - rest))**2, axis=-1)
+            self.in_contact[m] = engaged
+        return record
+
+    def event(self, state, which: int, t: float, value: float, rate: float) -> Event:
+        """Bearing `which` (0-based) separating or landing at t [s], its gap [m] and rate
+        [m/s] there."""
+        return Event("separation" if state[which] else "recontact", t, residual_m=value,
+                     rate_m_s=rate, support=which + 1)
+
+    def on_watch(self, state, which: int, t: float, q, qd):
+        new = tuple(not e if j == which else e for j, e in enumerate(state))
+        source, target = self.modes(state), self.modes(new)
+        gap = source.bearing[:, which]
+        return (new, project(source, target, q), project(source, target, qd),
+                self.event(state, which, t, float(q @ gap), float(qd @ gap)))
+
+    def on_schedule(self, state, change, q, qd):
+        raise AssertionError("the vertical problem has no scheduled switches")
+
+
+def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching: str,
+                   t_out: np.ndarray) -> MultiVerticalResult:
+    """The vertical response of the multi-span `bridge` from rest in the static equilibrium
+    (every bearing in contact), to t_out[-1] [s]."""
+    model = MultiVerticalSystem(bridge, n_modes, damping_ratio, switching, t_out)
+    q0 = model.q_static
+    intervals, events = drive(model, model.all_contact, q0, np.zeros_like(q0), 0.0,
+                              float(t_out[-1]), motion_segments(motion, "vertical"), t_out)
+    backend = ("numpy, compiled search" if kernel.USE_COMPILED else "numpy") + \
+        ": a multi-span bridge's states are built as the run enters them"
+    return MultiVerticalResult(intervals, events, model.out["girder_z"],
+                               model.out["pier_top_z"], model.out["contact_force"],
+                               model.in_contact, model.static_force, model.energy, backend)
