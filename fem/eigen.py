@@ -146,20 +146,21 @@ def periods(bridge, direction: str, state: str, n: int = 5, **mesh) -> np.ndarra
 
 
 @lru_cache(maxsize=64)
-def contact_period(bridge, mesh: Mesh) -> float:
+def contact_period(bridge, mesh: Mesh, support: int = 0) -> float:
     """The period [s] of the vertical contact dynamics at the bearing: 2 pi / omega_c, with
     omega_c^2 the mean of the contact-state modes' omega_k^2 weighted by each mode's share
     of the static bearing flexibility, b_k^2 / (m_k omega_k^2) (b_k the mode's vertical
     bearing deformation, m_k its modal mass). All modes of the model take part: a stiff
     bearing puts its contact mode at the top of the spectrum. It matches the analytic
-    model's (369 / 1150 / 3700 rad/s at K_z = 2e9 / 2e10 / 2e11 N/m). Cached per bridge
-    and mesh."""
+    model's (369 / 1150 / 3700 rad/s at K_z = 2e9 / 2e10 / 2e11 N/m). `support`: which
+    interior support's bearing (0-based; a multi-span bridge has one per pier). Cached per
+    bridge, mesh and support."""
     model = build(bridge, mesh, bearing=True)
     omega2, vectors, mass = eigen_analysis(model, 6 * len(model.node_mass))
     ops.wipe()
-    nodes = list(model.node_mass)
-    bearing = vectors[:, nodes.index(model.girder_mid), 2] \
-        - vectors[:, nodes.index(model.pier_top), 2]
+    nodes, at = list(model.node_mass), model.supports[support]
+    bearing = vectors[:, nodes.index(at.girder_node), 2] \
+        - vectors[:, nodes.index(at.pier_nodes[-1]), 2]
     modal_mass = np.einsum("n,knd->k", mass, vectors**2)
     resolved = (modal_mass > 0.0) & (omega2 > 0.0)
     weights = np.zeros(omega2.size)

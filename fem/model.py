@@ -217,16 +217,24 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
                                    pier_nodes[-1], girder_node)
         keys = _shear_keys(bridge.pier(j), j, pier_nodes[-1], girder_node) if shear_keys else {}
         tags.append(SupportTags(girder_node, pier_nodes, pier_elements[j], bearing_tag, keys))
+    _parameters(tags, bearing_kind)
     first = tags[0]
-    # the switched springs of fem.stepping: the first support's (the two-span model's)
-    for tag, (element, mat, name) in PARAMETERS.items():
-        if element == BEARING_TAG and first.bearing is not None and bearing_kind == "switched" \
-                or element in first.shear_keys.values():
-            ops.parameter(tag, "element", element, "material", mat, name)
     return Model(mesh, girder_nodes, first.pier_nodes, first.girder_node, first.pier_nodes[-1],
                  first.pier_nodes[0], girder_elements, first.pier_elements,
                  first.pier_elements[0], first.bearing, first.shear_keys, bearing_kind,
                  _node_mass(bridge, mesh, girder_nodes, piers), tags)
+
+
+def _parameters(tags: list[SupportTags], bearing_kind: str) -> None:
+    """The switched springs' OpenSees parameters (`PARAMETERS`), support by support,
+    `SUPPORT_TAGS` apart: what fem.stepping switches through ops.updateParameter."""
+    for j, support in enumerate(tags):
+        offset = SUPPORT_TAGS * j
+        for tag, (element, mat, name) in PARAMETERS.items():
+            element += offset
+            if element == support.bearing and bearing_kind == "switched" \
+                    or element in support.shear_keys.values():
+                ops.parameter(tag + offset, "element", element, "material", mat, name)
 
 
 def girder_positions(bridge, mesh: Mesh) -> tuple[list[float], list[int], list[float]]:
