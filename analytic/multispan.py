@@ -213,9 +213,11 @@ class Space:
     gram: np.ndarray
     orthonormal: np.ndarray
 
-    def stiffness_matrix(self, engaged: np.ndarray) -> np.ndarray:
-        """a_S(u_i, u_j) over the trial functions for the state whose engaged bearings are
-        `engaged` ((k,) bools), by the functions' relations (module docstring)."""
+    def stiffness_matrix(self, coupling: np.ndarray) -> np.ndarray:
+        """a_S(u_i, u_j) over the trial functions for the state whose bearings couple girder
+        and pier tops with the stiffnesses `coupling` ((k,) [N/m]: a bearing's own, 0 where
+        open, more with a shear key engaged), by the functions' relations (module
+        docstring)."""
         f, b = self.functions, self.functions.bearing
         rigid = self.grid.rigid_overlap(f)
         rows = np.empty_like(self.gram)
@@ -226,7 +228,7 @@ class Space:
                 base = self.load_scale[i] * b[:, self.pair[i]]
             else:
                 base = self.load_scale[i] * rigid
-            change = self.stiffness * (np.asarray(engaged, float) - self.home[i])
+            change = np.asarray(coupling, float) - self.stiffness * self.home[i]
             rows[i] = base + (b * change) @ b[i]
         asym = np.max(np.abs(rows - rows.T)) / np.max(np.abs(rows))
         if asym > 1e-6:
@@ -324,12 +326,12 @@ def _pier_alone(girder: ContinuousGirder, grid: Grid, index: int, omega: float) 
 
 @dataclass(frozen=True)
 class Modes:
-    """Ritz modes of one state in the trial space, mass-orthonormal: engaged : (k,) its
-    engaged bearings; omega [rad/s] ascending; coef (f, r) over the trial functions;
+    """Ritz modes of one state in the trial space, mass-orthonormal: coupling : (k,) each
+    bearing's coupling stiffness in it [N/m] (0 open); omega [rad/s] ascending; coef (f, r) over the trial functions;
     functions; participation (r,) m(1, phi) [kg]; bearing (r, k) each bearing's
     deformation per mode; rotation (t, r) in the space's orthonormal coordinates."""
 
-    engaged: tuple
+    coupling: tuple
     omega: np.ndarray
     coef: np.ndarray
     functions: Functions
@@ -340,16 +342,24 @@ class Modes:
 
 def state_modes(space: Space, engaged: tuple[bool, ...]) -> Modes:
     """The Ritz modes in `space` of the state whose engaged bearings are `engaged` (one
-    bool per bearing, left to right)."""
+    bool per bearing, left to right), each engaged one at its own stiffness."""
+    return coupled_modes(space, tuple(float(k) * bool(e)
+                                      for k, e in zip(space.stiffness, engaged)))
+
+
+def coupled_modes(space: Space, coupling: tuple[float, ...]) -> Modes:
+    """The Ritz modes in `space` of the state whose bearings couple girder and pier tops
+    with `coupling` ((k,) [N/m], left to right): 0 where a bearing is open, its own
+    stiffness, or more with a shear key engaged."""
     T = space.orthonormal
-    Kt = T.T @ space.stiffness_matrix(np.array(engaged)) @ T
+    Kt = T.T @ space.stiffness_matrix(np.array(coupling)) @ T
     w2, V = np.linalg.eigh(0.5 * (Kt + Kt.T))
     if np.any(w2 <= 0.0):
-        raise ArithmeticError(f"{space.direction} state {engaged}: non-positive Ritz "
+        raise ArithmeticError(f"{space.direction} coupling {coupling}: non-positive Ritz "
                               f"eigenvalue {w2.min():.3e}")
     coef = T @ V
     functions = space.functions.combine(coef)
-    return Modes(tuple(bool(e) for e in engaged), np.sqrt(w2), coef, functions,
+    return Modes(tuple(float(c) for c in coupling), np.sqrt(w2), coef, functions,
                  space.grid.rigid_overlap(functions), functions.bearing, V)
 
 
@@ -359,4 +369,5 @@ def project(source: Modes, target: Modes, q: np.ndarray) -> np.ndarray:
     return target.rotation.T @ (source.rotation @ q)
 
 
-__all__ = ["Functions", "Grid", "Modes", "Space", "project", "state_modes", "trial_space"]
+__all__ = ["Functions", "Grid", "Modes", "Space", "coupled_modes", "project", "state_modes",
+           "trial_space"]

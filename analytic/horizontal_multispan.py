@@ -1,0 +1,200 @@
+"""The horizontal problem of a multi-span bridge as a switched system: `analytic.horizontal`
+for k bearings and k pairs of shear keys (paper Eq 8-13, 27-28, 34).
+
+A state gives, bearing by bearing, whether it couples girder and pier top, which of its
+shear keys is engaged (0, +1 or -1) and the deformation at which it re-engaged (its
+offset). Each bearing's coupling follows its own vertical contact history by the switching
+policy (scheduled switches); each pier's keys impact and release where the bearing's
+deformation b_j = y_girder - y_pier_top over that support reaches its gap +-d_j (watched).
+The states' modes are Ritz modes in the shared trial space (`analytic.multispan`), built
+when the run first enters them: each bearing's coupling stiffness K_h,j [engaged] +
+K_p,j [key engaged]; the springs' offsets and the keys' gaps are constant loads. Damping is
+modal (2 zeta omega_k on every mode of the current state, Eq 15) or none.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from functools import lru_cache
+
+import numpy as np
+
+from bridge.events import Event
+
+from .driver import drive
+from .events import Watch
+from .multispan import Modes, coupled_modes, project, trial_space
+from .pieces import motion_segments
+from .propagate import ModalSystem
+
+OUTPUTS = ("girder_y", "pier_top_y", "pier_base_moment", "bearing_force_y", "shear_key_force")
+
+
+@dataclass(frozen=True)
+class MultiHorizontalState:
+    """Per bearing, left to right: engaged (it couples girder and pier top), key (0 none,
+    +1 or -1 the key on that side engaged), offset [m] (the deformation it re-engaged at)."""
+
+    engaged: tuple
+    key: tuple
+    offset: tuple
+
+    @property
+    def kind(self) -> tuple:
+        return self.engaged, self.key
+
+
+@lru_cache(maxsize=512)
+def _unloaded(bridge, n_modes: int, damping: str, kind: tuple) -> tuple[Modes, ModalSystem]:
+    """A kind of state's Ritz modes and modal equations without its constant loads, built
+    once per bridge and kind."""
+    engaged, key = kind
+    piers = [bridge.pier(j) for j in range(bridge.n_spans - 1)]
+    coupling = tuple(p.bearing_kh * e + p.shear_key_kp * (s != 0)
+                     for p, e, s in zip(piers, engaged, key))
+    modes = coupled_modes(trial_space(bridge, "horizontal", n_modes), coupling)
+    r = modes.omega.size
+    C = (np.diag(2.0 * bridge.bearing_damping_ratio * modes.omega) if damping == "modal"
+         else np.zeros((r, r)))
+    return modes, ModalSystem.build(modes.omega, C, -modes.participation, np.zeros(r))
+
+
+def coupling_schedules(vertical_intervals, k: int, switching: str):
+    """Each bearing's horizontal coupling from the vertical contact history (intervals of
+    tuples of contact bools): its initial engagement and the (time [s], (bearing, engaged))
+    changes in time order, by the switching policy of `analytic.horizontal.coupling_schedule`
+    applied bearing by bearing ("full": coupled while in contact; "paper": decoupled at its
+    first separation for good; "none": always coupled)."""
+    if switching == "none":
+        return (True,) * k, []
+    changes = []
+    for j in range(k):
+        history = [(t0, state[j]) for t0, _, state in vertical_intervals]
+        lifts = [t for (t, on), (_, before) in zip(history[1:], history[:-1]) if on != before]
+        if switching == "paper":
+            changes += [(lifts[0], (j, False))] if lifts else []
+        else:
+            changes += [(t, (j, on)) for (t, on), (_, before) in zip(history[1:], history[:-1])
+                        if on != before]
+    initial = tuple(bool(s) for s in vertical_intervals[0][2])
+    return initial, sorted(changes, key=lambda change: change[0])
+
+
+class MultiHorizontalSystem:
+    """The horizontal states of a multi-span bridge, their watches and switches, for
+    `analytic.driver.drive`."""
+
+    def __init__(self, bridge, n_modes: int, damping: str, shear_keys: bool,
+                 t_out: np.ndarray):
+        self.bridge, self.n, self.damping, self.shear_keys = bridge, n_modes, damping, shear_keys
+        self.k = bridge.n_spans - 1
+        piers = [bridge.pier(j) for j in range(self.k)]
+        self.kh = np.array([p.bearing_kh for p in piers])
+        self.kp = np.array([p.shear_key_kp for p in piers])
+        self.gap = np.array([p.shear_key_gap for p in piers])
+        self.t_out = t_out
+        self.systems: dict = {}
+        self.out = {name: np.full((t_out.size, self.k), np.nan) for name in OUTPUTS}
+        self.coupled = np.zeros((t_out.size, self.k), dtype=bool)
+
+    def modes(self, state: MultiHorizontalState) -> Modes:
+        return _unloaded(self.bridge, self.n, self.damping, state.kind)[0]
+
+    def system(self, state: MultiHorizontalState) -> ModalSystem:
+        if state.kind not in self.systems:
+            # each solve gets its own copy: a system caches its work on the motion
+            self.systems[state.kind] = _unloaded(self.bridge, self.n, self.damping,
+                                                 state.kind)[1].fresh()
+        # a spring engaged at deformation s pulls back only from there: K s b; a key at
+        # its gap +-d
+        load = (self.kh * np.array(state.offset) * np.array(state.engaged)
+                + self.kp * np.array(state.key) * self.gap)
+        return self.systems[state.kind].with_constant(self.modes(state).bearing @ load)
+
+    def _watched(self, state: MultiHorizontalState) -> list[tuple[int, int]]:
+        """(bearing, the key it would engage: +1, -1, or 0 for a release) per watch."""
+        if not self.shear_keys:
+            return []
+        return [(j, side) for j, key in enumerate(state.key)
+                for side in ((1, -1) if key == 0 else (0,))]
+
+    def watches(self, state: MultiHorizontalState) -> list[Watch]:
+        """Each pier's keys (Eq 34): with none engaged, b_j - d_j and -b_j - d_j rising
+        (impact); with key s engaged, its cushion's compression s b_j - d_j falling to zero
+        (release)."""
+        b = self.modes(state).bearing
+        out = []
+        for j, side in self._watched(state):
+            d = self.gap[j]
+            if side:
+                out.append(Watch(b[:, j], side * d, float(side)))
+            else:
+                key = state.key[j]
+                out.append(Watch(b[:, j], key * d, -float(key)))
+        return out
+
+    def scan_step(self, state: MultiHorizontalState) -> float:
+        """A tenth of the shortest period among the modes that carry any bearing's
+        deformation, no coarser than the output step."""
+        modes = self.modes(state)
+        size = np.abs(modes.bearing)
+        carrying = np.any(size >= 0.05 * size.max(axis=0), axis=1)
+        shortest = 2.0 * np.pi / np.max(modes.omega[carrying])
+        dt_out = self.t_out[1] - self.t_out[0] if self.t_out.size > 1 else self.t_out[-1]
+        return min(dt_out, shortest / 10.0)
+
+    def record(self, state: MultiHorizontalState):
+        modes, out = self.modes(state), self.out
+        f = modes.functions
+        engaged, key = np.array(state.engaged), np.array(state.key)
+        offset = np.array(state.offset)
+
+        def record(mask, q, qd):
+            b = q @ modes.bearing
+            out["girder_y"][mask] = q @ f.girder
+            out["pier_top_y"][mask] = q @ f.top
+            out["pier_base_moment"][mask] = q @ f.base
+            out["bearing_force_y"][mask] = self.kh * engaged * (b - offset)
+            out["shear_key_force"][mask] = np.where(key != 0, self.kp * (key * b - self.gap),
+                                                    0.0)
+            self.coupled[mask] = engaged
+        return record
+
+    def event(self, state, which: int, t: float, value: float, rate: float) -> Event:
+        """An impact or release of pier j's key at t [s]: |b_j| - d_j [m] and its rate."""
+        j, side = self._watched(state)[which]
+        return Event("impact" if side else "release", t, side=side or state.key[j],
+                     residual_m=abs(value) - self.gap[j],
+                     rate_m_s=float(np.sign(value) * rate), support=j + 1)
+
+    def on_watch(self, state, which: int, t: float, q, qd):
+        j, side = self._watched(state)[which]
+        b = self.modes(state).bearing[:, j]
+        event = self.event(state, which, t, float(q @ b), float(qd @ b))
+        new = replace(state, key=tuple(side if i == j else s for i, s in enumerate(state.key)))
+        source, target = self.modes(state), self.modes(new)
+        return new, project(source, target, q), project(source, target, qd), event
+
+    def on_schedule(self, state, change, q, qd):
+        """Bearing j engages (at its current deformation: unstrained) or lets go."""
+        j, on = change
+        moving = replace(state, engaged=tuple(on if i == j else e
+                                              for i, e in enumerate(state.engaged)))
+        source, target = self.modes(state), self.modes(moving)
+        q_new, qd_new = project(source, target, q), project(source, target, qd)
+        offset = float(q_new @ target.bearing[:, j]) if on else 0.0
+        return (replace(moving, offset=tuple(offset if i == j else s
+                                             for i, s in enumerate(state.offset))),
+                q_new, qd_new)
+
+
+def solve_horizontal(bridge, motion, n_modes: int, damping: str, shear_keys: bool,
+                     switching: str, vertical_intervals, t_out: np.ndarray):
+    """The horizontal response of the multi-span `bridge` from rest: (outputs by name, each
+    (times, k); which bearings couple at each output time; the shear keys' events)."""
+    model = MultiHorizontalSystem(bridge, n_modes, damping, shear_keys, t_out)
+    engaged, schedule = coupling_schedules(vertical_intervals, model.k, switching)
+    start = MultiHorizontalState(engaged, (0,) * model.k, (0.0,) * model.k)
+    r = model.modes(start).omega.size
+    _, events = drive(model, start, np.zeros(r), np.zeros(r), 0.0, float(t_out[-1]),
+                      motion_segments(motion, "horizontal"), t_out, schedule)
+    return model.out, model.coupled, events

@@ -1,0 +1,79 @@
+"""The horizontal switched problem of a multi-span bridge (analytic.horizontal_multispan):
+each bearing's coupling follows its own vertical contact history, each pier's shear keys
+impact and release on their own."""
+import numpy as np
+import pytest
+
+from analytic.horizontal import solve_horizontal as two_span_horizontal
+from analytic.horizontal_multispan import coupling_schedules, solve_horizontal
+from analytic.vertical import solve_vertical as two_span_vertical
+from analytic.vertical_multispan import solve_vertical
+from bridge import GroundMotion
+from bridge.timegrid import output_times
+
+T_OUT = output_times(1.5, 0.001)
+
+
+@pytest.fixture
+def three(baseline):
+    return baseline.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
+                            cap_mass=(3.0e5, 5.0e5))
+
+
+@pytest.mark.parametrize("keys, vh", [(False, 0.65), (True, 1.5)])
+def test_two_equal_spans_as_a_sequence_sway_as_the_two_span_model(baseline, keys, vh):
+    """span = (L, L): the two-span model's horizontal response, its coupling switches
+    following the vertical separations and its key impacts, to the differences its
+    vertical history carries (separations within 2e-5 s): peaks within 1e-4."""
+    motion = GroundMotion.harmonic(0.2, vh=vh, t_end=1.5)
+    vertical = two_span_vertical(baseline, motion, 5, 0.0, "full", T_OUT)
+    two, _, _, two_events, _ = two_span_horizontal(baseline, motion, 5, "modal", 0.0, keys,
+                                                   "full", vertical.intervals, T_OUT)
+    general = baseline.replace(span=(baseline.span, baseline.span))
+    history = solve_vertical(general, motion, 5, 0.0, "full", T_OUT)
+    out, coupled, events = solve_horizontal(general, motion, 5, "modal", keys, "full",
+                                            history.intervals, T_OUT)
+    assert [e.kind for e in events] == [e.kind for e in two_events]
+    assert all(abs(a.time - b.time) < 1e-4 for a, b in zip(events, two_events))
+    for name in ("girder_y", "pier_top_y", "pier_base_moment", "shear_key_force"):
+        peak = np.abs(two[name]).max()
+        assert np.abs(out[name][:, 0]).max() == pytest.approx(peak, rel=1e-4, abs=1e-12)
+    assert (coupled[:, 0] == history.in_contact[:, 0]).all()
+
+
+def test_each_bearing_couples_while_its_own_bearing_is_in_contact(three):
+    motion = GroundMotion.harmonic(0.2, vh=1.0, t_end=1.5)
+    vertical = solve_vertical(three, motion, 5, 0.0, "full", T_OUT)
+    out, coupled, _ = solve_horizontal(three, motion, 5, "modal", False, "full",
+                                       vertical.intervals, T_OUT)
+    assert (coupled == vertical.in_contact).all()
+    assert not (coupled[:, 0] == coupled[:, 1]).all()
+    # an open bearing carries no horizontal force
+    assert np.all(out["bearing_force_y"][~coupled] == 0.0)
+    initial, changes = coupling_schedules(vertical.intervals, 2, "paper")
+    assert initial == (True, True) and [j for _, (j, on) in changes] == [0, 1]
+    assert not any(on for _, (_, on) in changes)
+
+
+def test_each_piers_keys_impact_and_release_on_their_own(three):
+    """A strong motion: both piers' keys are struck; a key pushes only (compression) and
+    only while engaged, and each impact's deformation is at its gap (the girder lifted off
+    both bearings slides out to the keys)."""
+    motion = GroundMotion.harmonic(0.3, vh=1.5, t_end=1.5)
+    vertical = solve_vertical(three, motion, 5, 0.0, "full", T_OUT)
+    out, _, events = solve_horizontal(three, motion, 5, "modal", True, "full",
+                                      vertical.intervals, T_OUT)
+    assert {e.support for e in events if e.kind == "impact"} == {1, 2}
+    assert max(abs(e.residual_m) for e in events) < 1e-10
+    assert np.all(out["shear_key_force"] >= -1e-6 * np.abs(out["shear_key_force"]).max())
+
+
+def test_with_bilateral_bearings_the_sway_is_linear_in_the_motion(three):
+    base = GroundMotion.harmonic(0.3, vh=0.5, t_end=1.0)
+    t = output_times(1.0, 0.001)
+    history = [(0.0, 1.0, (True, True))]
+    one, _, _ = solve_horizontal(three, base, 5, "modal", False, "none", history, t)
+    two, _, _ = solve_horizontal(three, base.scaled(2.0), 5, "modal", False, "none", history, t)
+    for name in ("girder_y", "pier_base_moment"):
+        assert np.allclose(two[name], 2.0 * one[name], rtol=0.0,
+                           atol=1e-10 * np.abs(one[name]).max())
