@@ -1,47 +1,75 @@
-"""Both solvers on multi-span bridges, vertically: the analytic k-bearing switched system
-(analytic.vertical_multispan) against the OpenSees model stepped bearing by bearing
-(fem.vertical_multispan), with separations at more than one bearing."""
+"""Both solvers on multi-span bridges: the analytic k-bearing switched systems
+(analytic.vertical_multispan, analytic.horizontal_multispan) against the OpenSees model
+stepped bearing by bearing (fem.multispan), with separations at more than one bearing."""
 import numpy as np
 import pytest
 
-from analytic.vertical_multispan import solve_vertical as analytic_vertical
-from bridge import GroundMotion
+from analytic.horizontal_multispan import solve_horizontal
+from analytic.vertical_multispan import solve_vertical
+from bridge import Bridge, GroundMotion
 from bridge.contract import events_horizon
 from bridge.timegrid import output_times
-from fem.vertical_multispan import solve_vertical as opensees_vertical
+from fem.multispan import solve as opensees
 
 DT = 0.001
+BASE = Bridge.baseline()
+CASES = {
+    "three spans": (BASE.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
+                                 cap_mass=(3.0e5, 5.0e5)),
+                    GroundMotion.harmonic(0.2, vh=1.0, t_end=1.5), False),
+    "four spans": (BASE.replace(span=(25.0, 35.0, 45.0, 30.0), pier_height=(7.0, 12.0, 9.0),
+                                bearing_kz=(2.0e9, 3.0e9, 1.5e9), pier_area=(2.5, 3.1, 2.8)),
+                   GroundMotion.harmonic(0.25, vh=1.2, t_end=1.0), False),
+    "three spans, shear keys": (BASE.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
+                                             cap_mass=(3.0e5, 5.0e5)),
+                                GroundMotion.harmonic(0.3, vh=1.5, t_end=1.5), True),
+}
 
 
-def _bridges(baseline):
-    return {
-        "three spans": (baseline.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
-                                         cap_mass=(3.0e5, 5.0e5)),
-                        GroundMotion.harmonic(0.2, vh=1.0, t_end=1.5)),
-        "four spans": (baseline.replace(span=(25.0, 35.0, 45.0, 30.0),
-                                        pier_height=(7.0, 12.0, 9.0),
-                                        bearing_kz=(2.0e9, 3.0e9, 1.5e9),
-                                        pier_area=(2.5, 3.1, 2.8)),
-                       GroundMotion.harmonic(0.25, vh=1.2, t_end=1.0)),
-    }
-
-
-@pytest.mark.parametrize("name", ["three spans", "four spans"])
-def test_both_solvers_lift_each_bearing_off_at_the_same_instants(baseline, name):
-    """Unequal spans and piers, separations at every bearing: the same separations and
-    re-contacts bearing by bearing, one to one to the end, each within 5e-4 s (half an
-    output step); the peak contact force and girder displacement over each support within
-    0.5 % (Table 1's exact level is 1 %), and the same static forces."""
-    bridge, motion = _bridges(baseline)[name]
+@pytest.fixture(scope="module", params=list(CASES))
+def runs(request):
+    """Both solvers on one case: the analytic one with 10 modes, OpenSees at an analysis
+    step of 1.25e-4 s."""
+    bridge, motion, keys = CASES[request.param]
     t_out = output_times(motion.t_end, DT)
-    exact = analytic_vertical(bridge, motion, 10, 0.0, "full", t_out)
-    fe = opensees_vertical(bridge, motion, DT, max_step=1.25e-4)
-    supports = {e.support for e in exact.events}
-    assert supports == set(range(1, bridge.n_spans))               # every bearing lifts off
-    assert events_horizon(exact.events, fe.events, 5e-4, motion.t_end) == motion.t_end
-    assert len(exact.events) == len(fe.events) and not any(e.late for e in fe.events)
-    for column in ("contact_force", "girder_z"):
-        a = np.abs(getattr(exact, column)).max(axis=0)
-        f = np.abs(getattr(fe, column)).max(axis=0)
-        assert np.allclose(a, f, rtol=5e-3, atol=0.0), column
-    assert np.allclose(exact.static_force, fe.static_force, rtol=1e-9, atol=0.0)
+    vertical = solve_vertical(bridge, motion, 10, 0.0, "full", t_out)
+    horizontal, coupled, key_events = solve_horizontal(bridge, motion, 10, "modal", keys,
+                                                       "full", vertical.intervals, t_out)
+    fe = opensees(bridge, motion, DT, max_step=1.25e-4, shear_keys=keys)
+    events = sorted(vertical.events + key_events, key=lambda e: e.time)
+    return request.param, bridge, motion, t_out, vertical, horizontal, coupled, events, fe
+
+
+def test_both_solvers_switch_each_bearing_at_the_same_instants(runs):
+    """Unequal spans and piers, separations at every bearing: the same separations,
+    re-contacts (and key impacts and releases) bearing by bearing, one to one, each within
+    5e-4 s (half an output step): to the end without keys; with keys up to a horizon past
+    two thirds of the motion (the bouncing girder's keys, as Table 1's rows, part later)."""
+    name, bridge, motion, _, vertical, _, coupled, events, fe = runs
+    assert {e.support for e in vertical.events} == set(range(1, bridge.n_spans))
+    horizon = events_horizon(events, fe.events, 5e-4, motion.t_end)
+    if "keys" in name:
+        assert horizon > 0.66 * motion.t_end
+        assert {e.support for e in events if e.kind == "impact" and e.time < horizon} == {1, 2}
+    else:
+        assert horizon == motion.t_end and len(events) == len(fe.events)
+    assert not any(e.late for e in fe.events if e.time < horizon)
+    assert (coupled == fe.coupled).mean() > 0.995
+
+
+def test_both_solvers_peaks_agree_at_every_support(runs):
+    """Up to the horizon, per support: the peak contact force, girder and pier-top
+    displacements, pier-base moment and bearing force within 0.5 % (Table 1's exact level is
+    1 %), the shear-key force within 3 % (its impacts last a few output steps); the same
+    static forces."""
+    name, bridge, motion, t_out, vertical, horizontal, _, events, fe = runs
+    until = t_out <= events_horizon(events, fe.events, 5e-4, motion.t_end)
+    analytic = {"contact_force": vertical.contact_force, "girder_z": vertical.girder_z,
+                **horizontal}
+    for column, tolerance in (("contact_force", 5e-3), ("girder_z", 5e-3), ("girder_y", 5e-3),
+                              ("pier_top_y", 5e-3), ("pier_base_moment", 5e-3),
+                              ("bearing_force_y", 5e-3), ("shear_key_force", 3e-2)):
+        a = np.abs(analytic[column][until]).max(axis=0)
+        f = np.abs(fe.columns[column][until]).max(axis=0)
+        assert np.allclose(a, f, rtol=tolerance, atol=0.0), column
+    assert np.allclose(vertical.static_force, fe.static_force, rtol=1e-9, atol=0.0)

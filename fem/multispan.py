@@ -1,0 +1,226 @@
+"""The OpenSees model of a multi-span bridge stepped through a ground motion, each bearing
+switched on its own (`fem.stepping` for k bearings), so that the analytic solver's
+`analytic.vertical_multispan` and `analytic.horizontal_multispan` have their
+finite-element counterpart.
+
+The model is the one `fem.model.build` generates for any number of spans. Each bearing's
+vertical gap g_j = w_girder - u_pier_top over its support is watched as the two-span
+stepper watches its one: the crossing predicted inside the step from g, g' and g'', the
+step cut there and that bearing's K_z switched through its own parameter. Its horizontal
+spring follows its own vertical state by the switching policy ("full": coupled while in
+contact, re-engaged unstrained at the landing; "paper": decoupled at its first separation
+for good); each pier's shear keys impact and release where |b_j| reaches d_j. The analysis
+step resolves the stiffest bearing's contact period (`fem.eigen.contact_period`) and each
+landing is followed on sub-steps, as in `fem.solve`; the horizontal modes of each state are
+damped with zeta (modal damping, re-applied at every coupling switch), the vertical ones
+not (`Bridge.vertical_damping_ratio` must be 0 here).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import openseespy.opensees as ops
+
+from bridge.events import Event
+from bridge.timegrid import output_times
+
+from .eigen import contact_period
+from .model import P_KEY_E, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, SUPPORT_TAGS, Mesh, \
+    apply_gravity, build
+from .solver import STEPS_PER_CONTACT_PERIOD, ground_series, inertia_loads
+from .stepping import Stepper
+
+#: the columns of a multi-span run, each (times, k): one per interior support
+COLUMNS = ("girder_y", "pier_top_y", "girder_z", "pier_top_z", "contact_force",
+           "pier_base_moment", "bearing_force_y", "shear_key_force")
+
+
+@dataclass
+class MultiStepper(Stepper):
+    """`Stepper` with a vertical state, a horizontal coupling and shear keys per bearing
+    (`states`, `couplings`, `keys`: left to right)."""
+
+    states: list = field(default_factory=list)
+    couplings: list = field(default_factory=list)
+    keys: list = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        k = len(self.model.supports)
+        self.states, self.couplings = ["contact"] * k, [True] * k
+        self.keys = [{+1: False, -1: False} for _ in range(k)]
+
+    def relative_at(self, j: int, dof: int) -> tuple[float, float, float]:
+        """Bearing j's girder minus pier top in `dof` (2 = y, 3 = z) [m] and its rates."""
+        at = self.model.supports[j]
+        top, over = at.pier_nodes[-1], at.girder_node
+        return (ops.nodeDisp(over, dof) - ops.nodeDisp(top, dof),
+                ops.nodeVel(over, dof) - ops.nodeVel(top, dof),
+                ops.nodeAccel(over, dof) - ops.nodeAccel(top, dof))
+
+    def _switch_functions(self):
+        out = []
+        for j, state in enumerate(self.states):
+            if self.switching != "none":
+                out.append((f"vertical {j}", *self.relative_at(j, 3), state == "contact"))
+            if self.model.supports[j].shear_keys:
+                b, v, a = self.relative_at(j, 2)
+                d = self.bridge.pier(j).shear_key_gap
+                for side in (+1, -1):
+                    out.append((f"key {j} {side:+d}", side * b - d, side * v, side * a,
+                                not self.keys[j][side]))
+        return out
+
+    def _crossed(self, name: str, value: float) -> bool:
+        what, j, *side = name.split()
+        if what == "vertical":
+            return value >= 0.0 if self.states[int(j)] == "contact" else value <= 0.0
+        engaged = self.keys[int(j)][int(side[0])]
+        return value <= 0.0 if engaged else value >= 0.0
+
+    def _switch(self, name: str, t: float, late: bool) -> None:
+        what, j, *side = name.split()
+        j = int(j)
+        offset = SUPPORT_TAGS * j
+        if what == "key":
+            side = int(side[0])
+            engage = not self.keys[j][side]
+            ops.updateParameter(P_KEY_E[side] + offset,
+                                self.bridge.pier(j).shear_key_kp if engage else 0.0)
+            self.keys[j][side] = engage
+            self.events.append(Event("impact" if engage else "release", t, side=side,
+                                     late=late, support=j + 1))
+            self._dirty = True
+            return
+        state = "separated" if self.states[j] == "contact" else "contact"
+        kz = self.bridge.pier(j).bearing_kz
+        ops.updateParameter(P_KZ_E + offset, kz if state == "contact" else 0.0)
+        self.states[j] = state
+        if state == "contact":
+            self._refined_until = t + self.landing_window
+        self.events.append(Event("separation" if state == "separated" else "recontact", t,
+                                 late=late, support=j + 1))
+        want = self.couplings[j]
+        if self.switching == "full":
+            want = state == "contact"
+        elif self.switching == "paper" and state == "separated":
+            want = False
+        if want != self.couplings[j]:
+            self._couple(j, want)
+        self._dirty = True
+
+    def _couple(self, j: int, coupled: bool) -> None:
+        """Bearing j's horizontal spring engaged (unstrained at its current deformation)
+        or let go; the modes of the new state damped."""
+        offset = SUPPORT_TAGS * j
+        if coupled:
+            ops.updateParameter(P_KH_EPS + offset, -self.relative_at(j, 2)[0])
+            ops.updateParameter(P_KH_E + offset, self.bridge.pier(j).bearing_kh)
+            ops.updateParameter(P_KH_ETA + offset, 0.0)
+        else:
+            ops.updateParameter(P_KH_E + offset, 0.0)
+            ops.updateParameter(P_KH_ETA + offset, 0.0)
+        self.couplings[j] = coupled
+        self.apply_modal_damping()
+
+    def sample(self) -> dict[str, np.ndarray]:
+        """Every column's value now, one per support."""
+        out = {name: np.empty(len(self.model.supports)) for name in COLUMNS}
+        for j, s in enumerate(self.model.supports):
+            over, top = ops.nodeDisp(s.girder_node), ops.nodeDisp(s.pier_nodes[-1])
+            force = ops.eleResponse(s.bearing, "basicForce")
+            out["girder_y"][j], out["pier_top_y"][j] = over[1], top[1]
+            out["girder_z"][j], out["pier_top_z"][j] = over[2], top[2]
+            out["contact_force"][j] = -force[1]
+            out["bearing_force_y"][j] = force[0]
+            # global end forces of the base element at its base node: Mx bends the pier in
+            # the Y-Z plane, positive as E_c I_c y''(0) (as fem.stepping.run_transient)
+            out["pier_base_moment"][j] = ops.eleResponse(s.pier_elements[0], "force")[3]
+            out["shear_key_force"][j] = sum(abs(ops.eleResponse(tag, "basicForce")[0])
+                                            for tag in s.shear_keys.values())
+        return out
+
+
+@dataclass
+class FEMultiResult:
+    """The OpenSees response on the output grid: `columns` by name (`COLUMNS`), each
+    (times, k), column j the interior support j + 1 (vertical displacements from the static
+    equilibrium) [m, N, N m]; in_contact, coupled (times, k); events (`Event.support`
+    names the bearing); static_force (k,) [N]; analysis_step_s; the stepper's counts."""
+
+    columns: dict
+    in_contact: np.ndarray
+    coupled: np.ndarray
+    events: list
+    static_force: np.ndarray
+    analysis_step_s: float
+    stepping: dict
+
+
+def analysis_step(bridge, mesh: Mesh, max_step: float) -> tuple[float, float]:
+    """The analysis step [s]: `max_step`, or less so that the stiffest bearing's contact
+    period (the shortest of the supports') has `STEPS_PER_CONTACT_PERIOD` steps; and that
+    period [s]."""
+    period = min(contact_period(bridge, mesh, j) for j in range(bridge.n_spans - 1))
+    return min(max_step, period / STEPS_PER_CONTACT_PERIOD), period
+
+
+def solve(bridge, motion, dt: float, mesh: Mesh = Mesh(), switching: str = "full",
+          shear_keys: bool = False, max_step: float = 2.5e-4, landing_substeps: int = 2,
+          landing_periods: float = 4.0, modal_count: int = 40) -> FEMultiResult:
+    """The response of the OpenSees model of the multi-span `bridge` to `motion` from the
+    static equilibrium under gravity, on the output grid of step `dt` [s]. Each landing
+    is followed for `landing_periods` contact periods on `landing_substeps` sub-steps;
+    `modal_count` modes are damped (`fem.solver.Options`)."""
+    if bridge.vertical_damping_ratio:
+        raise ValueError("fem.multispan.solve damps no vertical mode: "
+                         "Bridge.vertical_damping_ratio must be 0")
+    step, period = analysis_step(bridge, mesh, max_step)
+    substeps = max(1, math.ceil(dt / step - 1e-9))
+    t_out = output_times(motion.t_end, dt)
+    loads = inertia_loads(bridge, mesh)
+    model = build(bridge, mesh, shear_keys=shear_keys)
+    try:
+        apply_gravity(bridge, model)
+        stepper = MultiStepper(bridge, model, switching, bridge.bearing_damping_ratio, 0.0,
+                               modal_count, landing_substeps=landing_substeps,
+                               landing_window=landing_periods * period)
+        stepper.apply_modal_damping()
+        static = stepper.sample()
+        ground_series(motion, output_times(motion.t_end, dt / (substeps * landing_substeps)),
+                      loads)
+        columns, contact, coupled = _run(stepper, t_out, substeps, static)
+    finally:
+        ops.wipe()
+    return FEMultiResult(columns, contact, coupled, stepper.events,
+                         columns["contact_force"][0].copy(), step, stepper.summary())
+
+
+def _run(stepper: MultiStepper, t_out: np.ndarray, substeps: int, static: dict):
+    """Step over `t_out` with `substeps` steps an output step: the columns, in_contact and
+    coupled."""
+    k = len(stepper.model.supports)
+    columns = {name: np.empty((t_out.size, k)) for name in COLUMNS}
+    contact = np.empty((t_out.size, k), dtype=bool)
+    coupled = np.empty((t_out.size, k), dtype=bool)
+
+    def record(i: int) -> None:
+        for name, values in stepper.sample().items():
+            columns[name][i] = values
+        for name in ("girder_z", "pier_top_z"):
+            columns[name][i] -= static[name]
+        contact[i] = [state == "contact" for state in stepper.states]
+        coupled[i] = stepper.couplings
+
+    record(0)
+    h = (t_out[1] - t_out[0]) / substeps if t_out.size > 1 else 0.0
+    for i in range(1, t_out.size):
+        span = t_out[i] - t_out[i - 1]
+        # the nominal step wherever the grid is uniform, so that the factorised operator is
+        # reused (`fem.stepping.run_transient`)
+        step = h if abs(span - h * substeps) <= 1e-9 * span else span / substeps
+        for n in range(substeps):
+            stepper.advance(t_out[i - 1] + n * step, step)
+        record(i)
+    return columns, contact, coupled
