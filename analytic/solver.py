@@ -29,7 +29,7 @@ from bridge.contract import (ResolutionError, Solver, SolverOptions, assemble_re
 from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 
-from . import peaks
+from . import peaks, solve_multispan
 from .horizontal import solve_horizontal
 from .members import members
 from .modes import contact_frequencies, periods
@@ -285,6 +285,9 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         `bridge.vertical_damping_ratio` (closed form, as the horizontal ones) with
         damping="modal".
 
+    A multi-span bridge (`Bridge.multi_span`) is solved by `analytic.solve_multispan`:
+    its response has each of those columns per interior support (`<quantity>_<j>`).
+
     Returns
     -------
     bridge.Response
@@ -301,6 +304,9 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     check_problem(bridge, motion, opts)
     dt = opts.dt if opts.dt is not None else default_step(bridge, motion)
     check_step(coarsest_step(bridge), motion, dt)
+    if bridge.multi_span:
+        return solve_multispan.solve(bridge, motion, opts, dt, dict(
+            MODAL_TOLERANCE=MODAL_TOLERANCE, MAX_MODES=MAX_MODES, CONTACT_MARGIN=CONTACT_MARGIN))
     t_out = output_times(motion.t_end, dt)
     vertical, converged = resolve_vertical(bridge, motion, opts, t_out)
     dashpot = bearing_dashpot(bridge)

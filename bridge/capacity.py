@@ -35,9 +35,14 @@ def static_bearing_force(bridge) -> float:
 
 def pier_axial_load(bridge) -> float:
     """Static axial compression at the pier base [N]: N_0 plus the cap and pier weights."""
-    g = bridge.gravity
-    return (static_bearing_force(bridge) + bridge.cap_mass * g
-            + bridge.pier_mass_per_length * bridge.pier_height * g)
+    return _axial_load(bridge, bridge.gravity, static_bearing_force(bridge))
+
+
+def _axial_load(pier, gravity: float, static_force: float) -> float:
+    """The static axial compression at the base of `pier` (a two-span `Bridge` or a
+    multi-span one's `Bridge.pier(j)`) under its bearing's static force [N]."""
+    return (static_force + pier.cap_mass * gravity
+            + pier.pier_mass_per_length * pier.pier_height * gravity)
 
 
 def circular_section_capacity(axial_force: float, concrete_strength: float, area: float,
@@ -149,10 +154,15 @@ def moment_capacity_history(bridge, contact_force: np.ndarray) -> np.ndarray:
     section has no flexural capacity left, M_u = 0. Interpolated in a table of M_u against
     the axial load, since alpha needs a root-solve per load.
     """
-    weights = (bridge.cap_mass + bridge.pier_mass_per_length * bridge.pier_height) * bridge.gravity
+    return _capacity_history(bridge, bridge.gravity, contact_force)
+
+
+def _capacity_history(pier, gravity: float, contact_force: np.ndarray) -> np.ndarray:
+    """`moment_capacity_history` of `pier` (a two-span `Bridge` or a `Bridge.pier(j)`)."""
+    weights = (pier.cap_mass + pier.pier_mass_per_length * pier.pier_height) * gravity
     axial = np.maximum(np.asarray(contact_force, dtype=float) + weights, 0.0)
-    loads, values = _capacity_table(bridge)
-    return np.where(axial < squash_load(bridge), np.interp(axial, loads, values), 0.0)
+    loads, values = _capacity_table(pier)
+    return np.where(axial < squash_load(pier), np.interp(axial, loads, values), 0.0)
 
 
 def demand_columns(bridge, pier_base_moment: np.ndarray, shear_key_force: np.ndarray,
@@ -166,14 +176,26 @@ def demand_columns(bridge, pier_base_moment: np.ndarray, shear_key_force: np.nda
     plus the pier and cap weights (`moment_capacity_history`): lower while the girder lifts,
     and infinite while a landing's axial load exceeds the squash load.
     """
-    M_u, V_N = moment_capacity(bridge), shear_key_capacity(bridge)
+    return pier_demands(bridge, bridge.gravity, static_bearing_force(bridge), pier_base_moment,
+                        shear_key_force, contact_force)
+
+
+def pier_demands(pier, gravity: float, static_force: float, pier_base_moment: np.ndarray,
+                 shear_key_force: np.ndarray, contact_force: np.ndarray
+                 ) -> tuple[dict[str, np.ndarray], dict[str, float]]:
+    """`demand_columns` of one pier: `pier` a two-span `Bridge` or a multi-span one's
+    `Bridge.pier(j)` (its section, cap, key), `static_force` its bearing's static force
+    [N], `gravity` [m/s2]."""
+    axial = _axial_load(pier, gravity, static_force)
+    M_u, _ = circular_section_capacity(axial, **_pier_section(pier))
+    V_N = shear_key_capacity(pier)
     moment = np.abs(pier_base_moment)
-    varying = moment_capacity_history(bridge, contact_force)
+    varying = _capacity_history(pier, gravity, contact_force)
     with np.errstate(divide="ignore", invalid="ignore"):
         # infinite where a landing's axial load exceeds the squash load (no M_u left)
         axial_dcr = np.where(varying > 0.0, moment / varying, np.inf)
     columns = {"dcr_moment": moment / M_u, "dcr_moment_axial": axial_dcr,
                "dcr_shear_key": np.abs(shear_key_force) / V_N}
     meta = {"moment_capacity_N_m": M_u, "shear_key_capacity_N": V_N,
-            "pier_axial_load_N": pier_axial_load(bridge)}
+            "pier_axial_load_N": axial}
     return columns, meta

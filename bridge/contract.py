@@ -16,9 +16,9 @@ from typing import Any, Callable
 import numpy as np
 
 from . import checks
-from .capacity import demand_columns
+from .capacity import demand_columns, pier_demands
 from .events import Event
-from .response import Response
+from .response import COLUMNS, Response
 
 #: Switching policies of the horizontal bearing (see `SolverOptions.switching`).
 SWITCHING = ("none", "paper", "full")
@@ -146,12 +146,6 @@ def check_problem(bridge, motion, options: SolverOptions) -> None:
     if not isinstance(motion, GroundMotion):
         raise TypeError(f"solve(bridge, motion, **options): motion must be a "
                         f"bridge.GroundMotion, got {type(motion).__name__}")
-    if bridge.multi_span:
-        raise ValueError(f"a multi-span bridge ({bridge.n_spans} spans of "
-                         f"{', '.join(f'{s:g}' for s in bridge.spans)} m, or per-support "
-                         "values) is not integrated in time yet: both solvers run the paper's "
-                         "two equal spans on one pier (numbers, not sequences); the modes of "
-                         "any number of spans are analytic.periods and fem.periods")
     if bridge.gravity == 0.0 and options.switching != "none":
         raise ValueError("Bridge.gravity = 0 with a compression-only bearing (switching="
                          f"{options.switching!r}): with no dead load the girder rests on the "
@@ -159,7 +153,10 @@ def check_problem(bridge, motion, options: SolverOptions) -> None:
                          "instant set by round-off; give gravity > 0, or switching='none' for "
                          "a bilateral bearing")
     if options.switching != "none":
-        _check_dead_load(bridge)
+        # a multi-span bridge's bearings' static forces are each solver's statics
+        # (`check_static_forces`); the two-span one has its closed form
+        if not bridge.multi_span:
+            _check_dead_load(bridge)
     if bridge.vertical_damping_ratio > 0.0 and options.damping != "modal":
         raise ValueError(f"Bridge.vertical_damping_ratio = {bridge.vertical_damping_ratio:g} "
                          "is modal damping of the vertical modes: it needs damping='modal', "
@@ -185,6 +182,20 @@ def _check_dead_load(bridge) -> None:
         f"H = {bridge.pier_height:g} m exceeds the girder's sag over 2 x {bridge.span:g} m "
         "spans; use longer spans, a lighter cap or a shorter pier, or switching='none' for a "
         "bilateral bearing")
+
+
+def check_static_forces(forces, switching: str) -> None:
+    """A multi-span bridge's compression-only bearings must each carry a compression at
+    rest (`_check_dead_load` bearing by bearing): `forces` [N], left to right."""
+    tension = [j + 1 for j, f in enumerate(forces) if f <= 0.0]
+    if tension and switching != "none":
+        raise ValueError(
+            "the static bearing force is not compression at interior support(s) "
+            f"{', '.join(map(str, tension))} "
+            f"({', '.join(f'{forces[j - 1] / 1e3:.4g} kN' for j in tension)}): "
+            "a compression-only bearing must carry the dead load at rest; there the pier "
+            "shortens under its cap and its own weight more than the girder sags onto it; "
+            "change the spans or piers, or switching='none' for bilateral bearings")
 
 
 def vertical_zeta(bridge, options: SolverOptions) -> float:
@@ -222,3 +233,48 @@ def assemble_response(solver: str, bridge, motion, options: SolverOptions, dt: f
     return Response.from_arrays(time, {**head, **meta, **capacities},
                                 bearing_y=columns["girder_y"] - columns["pier_top_y"],
                                 **columns, **dcr)
+
+
+#: the per-support columns of a multi-span response that are demands on a pier, and the
+#: capacity each is divided by
+DEMANDS = (("dcr_moment", "pier_base_moment", "moment_capacity_N_m"),
+           ("dcr_shear_key", "shear_key_force", "shear_key_capacity_N"))
+
+
+def assemble_multispan_response(solver: str, bridge, motion, options: SolverOptions,
+                                dt: float, time: np.ndarray, columns: dict[str, np.ndarray],
+                                events: list[Event], static_force: np.ndarray,
+                                peaks: dict | None = None, **meta) -> Response:
+    """`assemble_response` for a multi-span bridge: `columns` by quantity, each (times, k)
+    (one column per interior support, left to right; "state" and "coupling" too), become
+    `<quantity>_<j>` (`bridge.response.support_columns`), with each pier's bearing
+    deformation and demand-capacity ratios (`bridge.capacity.pier_demands`, its bearing's
+    `static_force` [N] setting its static axial load); `peaks`, per quantity a list of the
+    supports' located peaks, likewise; the capacities in meta per support."""
+    k = bridge.n_spans - 1
+    columns = dict(columns, bearing_y=columns["girder_y"] - columns["pier_top_y"])
+    flat, located, capacities = {}, {}, {}
+    for j in range(k):
+        dcr, capacity = pier_demands(bridge.pier(j), bridge.gravity, float(static_force[j]),
+                                     columns["pier_base_moment"][:, j],
+                                     columns["shear_key_force"][:, j],
+                                     columns["contact_force"][:, j])
+        for name in COLUMNS:
+            flat[f"{name}_{j + 1}"] = dcr[name][:] if name in dcr else columns[name][:, j]
+        for name, value in capacity.items():
+            capacities.setdefault(name, []).append(value)
+        for name, found in (peaks or {}).items():
+            located[f"{name}_{j + 1}"] = found[j]
+        for ratio, demand, limit in DEMANDS:
+            if f"{demand}_{j + 1}" in located:
+                found = located[f"{demand}_{j + 1}"]
+                located[f"{ratio}_{j + 1}"] = {
+                    "times": list(found["times"]),
+                    "values": [abs(v) / capacity[limit] for v in found["values"]]}
+    head = {"solver": solver, "options": {**dataclasses.asdict(options), "dt": dt},
+            "bridge": bridge.to_dict(), "motion": motion.describe(),
+            "events": sorted(events, key=lambda ev: ev.time), "supports": k,
+            "static_contact_force_N": [float(f) for f in static_force]}
+    if peaks:
+        head["peaks"] = located
+    return Response.from_arrays(time, {**head, **meta, **capacities}, **flat)

@@ -27,6 +27,25 @@ COLUMNS: dict[str, str] = {
 }
 
 
+def support_columns(k: int) -> dict[str, str]:
+    """The columns of a multi-span bridge's response: each quantity of `COLUMNS` once per
+    interior support j = 1 .. k (left to right), named `<quantity>_<j>` ("girder_y_2" is the
+    girder's horizontal displacement over the second pier)."""
+    return {f"{name}_{j}": f"{text} (interior support {j})"
+            for j in range(1, k + 1) for name, text in COLUMNS.items()}
+
+
+def _missing(names) -> list[str]:
+    """The shared columns a frame with columns `names` lacks: the two-span ones, or every
+    support's of a multi-span response (as many supports as it has "girder_y_<j>")."""
+    names = set(names)
+    if "girder_y" in names or "girder_y_1" not in names:
+        return [c for c in COLUMNS if c not in names]
+    k = max(int(n.rsplit("_", 1)[1]) for n in names
+            if n.startswith("girder_y_") and n.rsplit("_", 1)[1].isdigit())
+    return [c for c in support_columns(k) if c not in names]
+
+
 #: what a demand-capacity ratio past 1 means in this elastic model, by column
 BEYOND_CAPACITY = {
     "dcr_moment": "the pier-base moment exceeds M_u; the pier is elastic in both solvers, so "
@@ -38,8 +57,18 @@ BEYOND_CAPACITY = {
 
 
 def capacity_note(column: str, value: float) -> str:
-    """One sentence for a peak demand-capacity ratio `value` >= 1 of `column`."""
-    return f"{column} = {value:.2f}: {BEYOND_CAPACITY[column]}"
+    """One sentence for a peak demand-capacity ratio `value` >= 1 of `column` (a
+    multi-span response's `<ratio>_<j>` too)."""
+    return f"{column} = {value:.2f}: {BEYOND_CAPACITY[_ratio(column)]}"
+
+
+def _ratio(column: str) -> str | None:
+    """The demand-capacity ratio of `BEYOND_CAPACITY` a column is ("dcr_moment_2" is
+    "dcr_moment" at support 2), or None."""
+    if column in BEYOND_CAPACITY:
+        return column
+    head, _, tail = column.rpartition("_")
+    return head if tail.isdigit() and head in BEYOND_CAPACITY else None
 
 
 @dataclass
@@ -60,7 +89,7 @@ class Response:
     meta: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        missing = [c for c in COLUMNS if c not in self.frame.columns]
+        missing = _missing(self.frame.columns)
         if missing:
             raise ValueError(f"Response.frame lacks columns {missing}")
         if self.frame.index.name != "time":
@@ -71,11 +100,13 @@ class Response:
         """A response from output times [s] and one array per column (every column of
         `COLUMNS`, SI units; a solver's extra columns, such as the analytic
         `horizontal_energy` [J], follow them)."""
-        missing = [name for name in COLUMNS if name not in columns]
+        missing = _missing(columns)
         if missing:
             raise ValueError(f"Response.from_arrays lacks columns {missing}")
+        shared = COLUMNS if "girder_y" in columns else support_columns(
+            len([n for n in columns if n.startswith("girder_y_")]))
         # solver-specific extras (e.g. the analytic energy) follow the shared columns
-        order = list(COLUMNS) + [name for name in columns if name not in COLUMNS]
+        order = list(shared) + [name for name in columns if name not in shared]
         frame = pd.DataFrame({name: columns[name] for name in order},
                              index=pd.Index(np.asarray(time, dtype=float), name="time"))
         return cls(frame=frame, meta=meta)
@@ -103,6 +134,14 @@ class Response:
         return cls.from_arrays(t, {"solver": solver, **read}, **data)
 
     @property
+    def supports(self) -> int:
+        """How many interior supports the response has columns for: 1 for the two-span
+        model (its columns unsuffixed), k for a multi-span bridge (`support_columns`)."""
+        if "girder_y" in self.frame.columns:
+            return 1
+        return len([c for c in self.frame.columns if c.startswith("girder_y_")])
+
+    @property
     def time(self) -> np.ndarray:
         """Output times [s]."""
         return self.frame.index.to_numpy()
@@ -125,8 +164,9 @@ class Response:
         exact solution by the analytic solver, over every analysis step by OpenSees), the
         peak is the largest of those and of the samples, so that it does not depend on the
         output step; otherwise it is the largest output sample."""
-        if column not in self.frame.columns or column in ("state", "coupling"):
-            numeric = [c for c in self.frame.columns if c not in ("state", "coupling")]
+        if column not in self.frame.columns or column.split("_")[0] in ("state", "coupling"):
+            numeric = [c for c in self.frame.columns
+                       if c.split("_")[0] not in ("state", "coupling")]
             raise KeyError(f"Response.peak: no numeric column {column!r}; the columns are "
                            f"{', '.join(numeric)}")
         samples, located = self._values(column, until=until)
@@ -167,8 +207,8 @@ class Response:
         """The peak demand-capacity ratios that reach 1 (Eq 30, 33), by column: the pier is
         elastic in both solvers, so a demand past its capacity is a number the model gives
         but the pier would not survive, and a page must say so beside it."""
-        return {c: self.peak(c) for c in ("dcr_moment", "dcr_shear_key")
-                if c in self.frame.columns and self.peak(c) >= 1.0}
+        ratios = [c for c in self.frame.columns if _ratio(c)]
+        return {c: self.peak(c) for c in ratios if self.peak(c) >= 1.0}
 
     def event_times(self, kind: str) -> list[float]:
         """Times [s] of the events of `kind`, in order: "separation" and "recontact" (the

@@ -67,12 +67,26 @@ def _acceleration(text: str) -> float:
         raise argparse.ArgumentTypeError(str(err)) from err
 
 
+#: the commands that take a multi-span bridge (docs/multispan.md); the others run the
+#: two-span pages, whose rows and studies are the paper's bridge's
+MULTI_SPAN_COMMANDS = ("case", "modes")
+
+
 def _bridge_file(args):
-    """The --bridge file read (`bridge.files.BridgeFile`), or None without one."""
+    """The --bridge file read (`bridge.files.BridgeFile`), or None without one; a
+    multi-span bridge is refused by the commands that do not take one yet."""
     from bridge.files import read
     if args.bridge and args.variant:
         raise ValueError("give --variant or --bridge, not both")
-    return read(args.bridge) if args.bridge else None
+    found = read(args.bridge) if args.bridge else None
+    command = getattr(args, "command", None)
+    if found and found.bridge.multi_span and command not in MULTI_SPAN_COMMANDS:
+        raise ValueError(
+            f"{args.bridge}: a bridge of {found.bridge.n_spans} spans (or per-support values): "
+            f"`{command}` runs the two-span model's pages and does not take one yet; "
+            f"{' and '.join(MULTI_SPAN_COMMANDS)} do, and analytic.solve and fem.solve from "
+            "Python (docs/multispan.md)")
+    return found
 
 
 def _bridge(args) -> Bridge:
@@ -257,24 +271,42 @@ def _unscaled_motion(args):
 
 
 def case_lines(resp) -> list[str]:
-    """What `case` prints: the peaks, the contact force, the separations."""
-    lines = [f"peak {col}: {1e3 * resp.peak(col):.3f} mm"
+    """What `case` prints: the peaks, the contact force, the separations; for a multi-span
+    bridge's response each interior support's, one block each."""
+    if "girder_y" in resp.frame.columns:
+        return _support_lines(resp, "", resp.event_times("separation"), len(resp.events),
+                              resp.meta["moment_capacity_N_m"]) + \
+            [f"check: {resp.meta['converged']['reason']}"]
+    lines = []
+    for j in range(1, resp.supports + 1):
+        events = [e for e in resp.events if e.support == j]
+        lines.append(f"interior support {j}:")
+        lines += ["  " + line for line in _support_lines(
+            resp, f"_{j}", [e.time for e in events if e.kind == "separation"], len(events),
+            resp.meta["moment_capacity_N_m"][j - 1])]
+    return lines + [f"check: {resp.meta['converged']['reason']}"]
+
+
+def _support_lines(resp, suffix: str, separations: list, events: int, capacity: float
+                   ) -> list[str]:
+    """`case_lines` of one support, its columns named with `suffix`."""
+    lines = [f"peak {col}: {1e3 * resp.peak(col + suffix):.3f} mm"
              for col in ("pier_top_y", "girder_y", "bearing_y")]
-    lines.append(f"peak contact force: {resp.frame['contact_force'].max() / 1e6:.3f} MN, "
-                 f"min {resp.frame['contact_force'].min() / 1e6:.3f} MN")
-    separations = resp.event_times("separation")
+    force = resp.frame["contact_force" + suffix]
+    lines.append(f"peak contact force: {force.max() / 1e6:.3f} MN, "
+                 f"min {force.min() / 1e6:.3f} MN")
     lines.append(f"separations: {len(separations)}" + (
         f", first at {separations[0]:.6f} s" if len(separations) else ""))
-    lines.append(f"events: {len(resp.events)}")
-    lines.append(f"peak pier-base moment: {resp.peak('pier_base_moment') / 1e6:.3f} MN m, "
-                 f"DCR_M {resp.peak('dcr_moment'):.2f} (M_u = "
-                 f"{resp.meta['moment_capacity_N_m'] / 1e6:.2f} MN m)")
-    if resp.peak("shear_key_force") > 0.0:
-        lines.append(f"peak shear-key force: {resp.peak('shear_key_force') / 1e6:.3f} MN, "
-                     f"DCR_V {resp.peak('dcr_shear_key'):.2f}")
+    lines.append(f"events: {events}")
+    lines.append(f"peak pier-base moment: {resp.peak('pier_base_moment' + suffix) / 1e6:.3f} "
+                 f"MN m, DCR_M {resp.peak('dcr_moment' + suffix):.2f} (M_u = "
+                 f"{capacity / 1e6:.2f} MN m)")
+    if resp.peak("shear_key_force" + suffix) > 0.0:
+        lines.append(f"peak shear-key force: {resp.peak('shear_key_force' + suffix) / 1e6:.3f}"
+                     f" MN, DCR_V {resp.peak('dcr_shear_key' + suffix):.2f}")
     lines += [f"beyond capacity: {capacity_note(name, value)}"
-              for name, value in resp.beyond_capacity().items()]
-    lines.append(f"check: {resp.meta['converged']['reason']}")
+              for name, value in resp.beyond_capacity().items() if name.endswith(suffix)
+              and (suffix or name in ("dcr_moment", "dcr_shear_key"))]
     return lines
 
 

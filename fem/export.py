@@ -17,7 +17,7 @@ import openseespy.opensees as ops
 from bridge import contract, events, peaks
 from bridge.contract import check_problem
 
-from . import eigen, model as model_module, solver, stepping
+from . import eigen, excitation, model as model_module, solver, stepping
 from .model import PARAMETERS, P_KEY_E, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, apply_gravity, build
 
 LONG_ARGUMENT_LISTS = 50
@@ -48,7 +48,7 @@ class _Recorder:
 
 @contextmanager
 def _recording(recorder: _Recorder):
-    modules = (model_module, solver)
+    modules = (model_module, solver, excitation)
     saved = [m.ops for m in modules]
     try:
         for m in modules:
@@ -94,6 +94,8 @@ def export_script(bridge, motion, path, **options) -> Path:
     """
     opts = solver.Options.from_keywords(options)
     check_problem(bridge, motion, opts)
+    if bridge.multi_span:
+        raise ValueError("fem.export_script writes a two-span model, not a multi-span one yet")
     path = Path(path)
     plan = solver.Plan.of(bridge, motion, opts)
     loads = solver.inertia_loads(bridge, opts.mesh)

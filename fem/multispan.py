@@ -18,19 +18,21 @@ not (`Bridge.vertical_damping_ratio` must be 0 here).
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
 import openseespy.opensees as ops
 
 from bridge.events import Event
+from bridge.peaks import candidate_peaks
 from bridge.timegrid import output_times
 
 from .eigen import contact_period
 from .model import P_KEY_E, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, SUPPORT_TAGS, Mesh, \
     apply_gravity, build
-from .solver import STEPS_PER_CONTACT_PERIOD, ground_series, inertia_loads
-from .stepping import Stepper
+from .excitation import ground_series, inertia_loads
+from .stepping import STEPS_PER_CONTACT_PERIOD, Stepper
 
 #: the columns of a multi-span run, each (times, k): one per interior support
 COLUMNS = ("girder_y", "pier_top_y", "girder_z", "pier_top_z", "contact_force",
@@ -147,7 +149,9 @@ class FEMultiResult:
     """The OpenSees response on the output grid: `columns` by name (`COLUMNS`), each
     (times, k), column j the interior support j + 1 (vertical displacements from the static
     equilibrium) [m, N, N m]; in_contact, coupled (times, k); events (`Event.support`
-    names the bearing); static_force (k,) [N]; analysis_step_s; the stepper's counts."""
+    names the bearing); static_force (k,) [N]; analysis_step_s; the stepper's counts;
+    peaks: per column and bearing deformation, each support's record-setting extremes over
+    every analysis step (`bridge.peaks.candidate_peaks`)."""
 
     columns: dict
     in_contact: np.ndarray
@@ -156,6 +160,7 @@ class FEMultiResult:
     static_force: np.ndarray
     analysis_step_s: float
     stepping: dict
+    peaks: dict = field(default_factory=dict)
 
 
 def analysis_step(bridge, mesh: Mesh, max_step: float) -> tuple[float, float]:
@@ -168,11 +173,13 @@ def analysis_step(bridge, mesh: Mesh, max_step: float) -> tuple[float, float]:
 
 def solve(bridge, motion, dt: float, mesh: Mesh = Mesh(), switching: str = "full",
           shear_keys: bool = False, max_step: float = 2.5e-4, landing_substeps: int = 2,
-          landing_periods: float = 4.0, modal_count: int = 40) -> FEMultiResult:
+          landing_periods: float = 4.0, modal_count: int = 40, damping: str = "modal"
+          ) -> FEMultiResult:
     """The response of the OpenSees model of the multi-span `bridge` to `motion` from the
     static equilibrium under gravity, on the output grid of step `dt` [s]. Each landing
     is followed for `landing_periods` contact periods on `landing_substeps` sub-steps;
-    `modal_count` modes are damped (`fem.solver.Options`)."""
+    with damping "modal" `modal_count` modes are damped, with "none" none
+    (`fem.solver.Options`)."""
     if bridge.vertical_damping_ratio:
         raise ValueError("fem.multispan.solve damps no vertical mode: "
                          "Bridge.vertical_damping_ratio must be 0")
@@ -183,37 +190,45 @@ def solve(bridge, motion, dt: float, mesh: Mesh = Mesh(), switching: str = "full
     model = build(bridge, mesh, shear_keys=shear_keys)
     try:
         apply_gravity(bridge, model)
-        stepper = MultiStepper(bridge, model, switching, bridge.bearing_damping_ratio, 0.0,
+        zeta = bridge.bearing_damping_ratio if damping == "modal" else None
+        stepper = MultiStepper(bridge, model, switching, zeta, 0.0,
                                modal_count, landing_substeps=landing_substeps,
                                landing_window=landing_periods * period)
         stepper.apply_modal_damping()
         static = stepper.sample()
         ground_series(motion, output_times(motion.t_end, dt / (substeps * landing_substeps)),
                       loads)
-        columns, contact, coupled = _run(stepper, t_out, substeps, static)
+        columns, contact, coupled, located = _run(stepper, t_out, substeps, static)
     finally:
         ops.wipe()
     return FEMultiResult(columns, contact, coupled, stepper.events,
-                         columns["contact_force"][0].copy(), step, stepper.summary())
+                         columns["contact_force"][0].copy(), step, stepper.summary(), located)
 
 
 def _run(stepper: MultiStepper, t_out: np.ndarray, substeps: int, static: dict):
-    """Step over `t_out` with `substeps` steps an output step: the columns, in_contact and
-    coupled."""
+    """Step over `t_out` with `substeps` steps an output step: the columns, in_contact,
+    coupled and the located peaks (every analysis step sampled)."""
     k = len(stepper.model.supports)
     columns = {name: np.empty((t_out.size, k)) for name in COLUMNS}
     contact = np.empty((t_out.size, k), dtype=bool)
     coupled = np.empty((t_out.size, k), dtype=bool)
+    steps, samples = [], []
 
-    def record(i: int) -> None:
-        for name, values in stepper.sample().items():
-            columns[name][i] = values
+    def sampled(t: float) -> dict:
+        now = stepper.sample()
         for name in ("girder_z", "pier_top_z"):
-            columns[name][i] -= static[name]
+            now[name] = now[name] - static[name]
+        steps.append(t)
+        samples.append(now)
+        return now
+
+    def record(i: int, now: dict) -> None:
+        for name, values in now.items():
+            columns[name][i] = values
         contact[i] = [state == "contact" for state in stepper.states]
         coupled[i] = stepper.couplings
 
-    record(0)
+    record(0, sampled(float(t_out[0])))
     h = (t_out[1] - t_out[0]) / substeps if t_out.size > 1 else 0.0
     for i in range(1, t_out.size):
         span = t_out[i] - t_out[i - 1]
@@ -222,5 +237,43 @@ def _run(stepper: MultiStepper, t_out: np.ndarray, substeps: int, static: dict):
         step = h if abs(span - h * substeps) <= 1e-9 * span else span / substeps
         for n in range(substeps):
             stepper.advance(t_out[i - 1] + n * step, step)
-        record(i)
-    return columns, contact, coupled
+            now = sampled(float(t_out[i - 1] + (n + 1) * step))
+        record(i, now)
+    times = np.array(steps)
+    history = {name: np.array([row[name] for row in samples]) for name in COLUMNS}
+    history["bearing_y"] = history["girder_y"] - history["pier_top_y"]
+    located = {name: [candidate_peaks(times, values[:, j]) for j in range(k)]
+               for name, values in history.items() if name != "bearing_force_y"}
+    return columns, contact, coupled, located
+
+
+def response(bridge, motion, opts, dt: float):
+    """`fem.solve` for a multi-span bridge: `solve` with the options `opts`
+    (`fem.solver.Options`) on the output step `dt` [s], as a `bridge.Response` with a
+    column per interior support. What the two-span solver has and this does not yet is
+    refused: the dashpot, the friction bearing, the discretisation check."""
+    from bridge.contract import assemble_multispan_response, check_static_forces
+    for wanted, why in ((opts.damping == "dashpot", "damping='dashpot'"),
+                        (opts.bearing != "switched", f"bearing={opts.bearing!r}"),
+                        (opts.discretisation_check, "discretisation_check=True")):
+        if wanted:
+            raise ValueError(f"{why} is the two-span model's; a multi-span bridge's OpenSees "
+                             "model takes the switched bearing, modal or no damping, no "
+                             "discretisation check yet")
+    start = time.perf_counter()
+    found = solve(bridge, motion, dt, opts.mesh, opts.switching, opts.shear_keys,
+                  opts.max_step, opts.landing_substeps, opts.landing_periods,
+                  opts.modal_count, opts.damping)
+    check_static_forces(found.static_force, opts.switching)
+    columns = dict(found.columns,
+                   state=np.where(found.in_contact, "contact", "separated").astype(object),
+                   coupling=np.where(found.coupled, "coupled", "decoupled").astype(object))
+    return assemble_multispan_response(
+        "opensees", bridge, motion, opts, dt, output_times(motion.t_end, dt), columns,
+        found.events, found.static_force, peaks=found.peaks,
+        stepping={**found.stepping, "analysis_step_s": found.analysis_step_s},
+        converged={"verdict": None, "reason": (
+            "not checked: the step follows a rule, which proves nothing about this run (the "
+            "discretisation check against half the step and twice the mesh is the two-span "
+            "model's; a multi-span bridge's is not there yet)")},
+        wall_time_s=time.perf_counter() - start)

@@ -27,8 +27,9 @@ from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 
 from .eigen import contact_period, modes as fe_modes
-from .model import BEARINGS, Mesh, apply_gravity, assembled_matrix, build
-from .stepping import Stepper, run_transient
+from .excitation import ground_series, inertia_loads
+from .model import BEARINGS, Mesh, apply_gravity, build
+from .stepping import NOT_CHECKED, STEPS_PER_CONTACT_PERIOD, Stepper, run_transient
 
 
 @dataclass(frozen=True)
@@ -162,10 +163,6 @@ class Plan:
                        vertical_zeta=vertical_zeta(bridge, opts))
 
 
-#: Newmark steps per period of the contact dynamics: the average-acceleration rule's period
-#: error is (omega h)^2 / 12, 1.3 % at 16 steps a period. (The baseline's 17 ms contact
-#: period leaves every step of the convergence study, up to 2.5e-4 s, as it is.)
-STEPS_PER_CONTACT_PERIOD = 16
 #: The most work a run may take, in element-steps (elements times analysis steps: a step's
 #: cost grows with the elements); more is refused before the first step, naming this limit.
 #: 2e7 is about 400 000 steps of the default mesh, a 100 s record at the default step, or
@@ -220,9 +217,6 @@ def check_work(step: float, motion: GroundMotion, opts: Options, why: str) -> No
             "softer bearing, a shorter motion or a coarser mesh")
 
 
-#: what an OpenSees run's verdict says when no second solve tested it
-NOT_CHECKED = ("not checked: the step follows a rule, which proves nothing about this run; "
-               "discretisation_check=True compares it with half the step and twice the mesh")
 #: peaks of a discretisation check within this relative change agree (the "exact" level of
 #: the Table 1 verdicts, so that a checked run can carry an exact comparison) [-]
 CHECK_TOLERANCE = 0.01
@@ -300,57 +294,6 @@ def default_step(bridge, motion: GroundMotion, options: Options | None = None) -
     return _default_step(coarsest_step(bridge, mesh), motion)
 
 
-@lru_cache(maxsize=16)
-def inertia_loads(bridge, mesh: Mesh = Mesh()) -> dict[str, tuple[tuple[int, tuple], ...]]:
-    """The effective earthquake loads per unit ground acceleration [N per m/s2, N m per
-    m/s2]: -M iota for a uniform unit acceleration iota in Y ("horizontal") and Z
-    ("vertical"), as (node, 6 load components) pairs.
-
-    They are what `UniformExcitation` applies, -sum_e M_e iota_e a_g(t) with each
-    element's consistent mass and the nodal masses, supports included; the mass matrix
-    comes from a free copy of the model (`GimmeMCK`, so the elements' coupling to the
-    support degrees of freedom is kept). Applied as nodal loads scaled by a_g(t), they
-    are formed once instead of at every step: UniformExcitation re-forms every element's
-    consistent mass matrix at each step, which made up two thirds of a step's cost.
-    """
-    build(bridge, mesh, bearing=False, supports=False)
-    mass, dofs = assembled_matrix()
-    n = mass.shape[0]
-    ops.wipe()
-    loads = {}
-    for direction, dof in (("horizontal", 1), ("vertical", 2)):
-        iota = np.zeros(n)
-        iota[[d[dof] for d in dofs.values()]] = 1.0
-        force = -(mass @ iota)
-        loads[direction] = tuple((node, tuple(float(force[d]) for d in dofs[node]))
-                                 for node in sorted(dofs))
-    return loads
-
-
-def ground_series(motion: GroundMotion, t_grid: np.ndarray, loads: dict) -> None:
-    """The ground motion as load patterns in Y (dir 2) and Z (dir 3): the `inertia_loads`
-    scaled by the ground acceleration, the relative formulation of UniformExcitation.
-
-    Each component as `GroundMotion.samples` gives it: a harmonic one sampled on `t_grid`
-    [s], a record with its own samples. A component that is zero everywhere is left
-    out: openseespy 3.7.1 returns NaN at the first step for a zero-factor series (DESIGN.md §7).
-    """
-    for tag, direction in enumerate(("horizontal", "vertical"), start=1):
-        if not motion.has(direction):
-            continue
-        t, a = motion.samples(direction, t_grid)
-        steps = np.diff(t)
-        if np.allclose(steps, steps[0], rtol=1e-9, atol=0.0):
-            # uniform samples: '-dt' finds its interval directly; a '-time' series searches
-            # from its start at every call, quadratic in the record length
-            ops.timeSeries("Path", 10 + tag, "-dt", float(steps[0]), "-values", *a.tolist())
-        else:
-            ops.timeSeries("Path", 10 + tag, "-time", *t.tolist(), "-values", *a.tolist())
-        ops.pattern("Plain", 10 + tag, 10 + tag)
-        for node, force in loads[direction]:
-            ops.load(node, *force)
-
-
 def solve(bridge, motion: GroundMotion, **options) -> Response:
     """Response of the OpenSees model of `bridge` to `motion`, in the shared `Response` form.
 
@@ -361,6 +304,9 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     **options
         Keywords of `fem.solver.Options`.
 
+    A multi-span bridge (`Bridge.multi_span`) is stepped by `fem.multispan`: its response
+    has a column per interior support (`<quantity>_<j>`).
+
     Returns
     -------
     bridge.Response
@@ -370,6 +316,11 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     opts = Options.from_keywords(options)
     start = _time.perf_counter()
     check_problem(bridge, motion, opts)
+    if bridge.multi_span:
+        from . import multispan
+        dt = opts.dt if opts.dt is not None else default_step(bridge, motion, opts)
+        check_step(coarsest_step(bridge, opts.mesh), motion, dt)
+        return multispan.response(bridge, motion, opts, dt)
     plan = Plan.of(bridge, motion, opts)
     loads = inertia_loads(bridge, opts.mesh)
     model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot,

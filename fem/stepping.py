@@ -32,6 +32,13 @@ from .eigen import damped_modes
 from .model import P_KEY_E, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, Model
 
 
+#: Newmark steps per period of the contact dynamics: the average-acceleration rule's period
+#: error is (omega h)^2 / 12, 1.3 % at 16 steps a period. (The baseline's 17 ms contact
+#: period leaves every step of the convergence study, up to 2.5e-4 s, as it is.)
+STEPS_PER_CONTACT_PERIOD = 16
+#: what an OpenSees run's verdict says when no second solve tested it
+NOT_CHECKED = ("not checked: the step follows a rule, which proves nothing about this run; "
+               "discretisation_check=True compares it with half the step and twice the mesh")
 class ConvergenceError(RuntimeError):
     """A transient step failed even after sub-stepping."""
 

@@ -76,10 +76,21 @@ def test_two_equal_spans_as_a_sequence_have_the_two_span_static_force(baseline):
     assert forces[0] == pytest.approx(static_bearing_force(baseline), rel=1e-12)
 
 
-def test_a_multi_span_bridge_is_refused_in_time_with_what_it_can_do(three):
-    for solve in (analytic.solve, fem.solve):
-        with pytest.raises(ValueError, match="not integrated in time yet.*analytic.periods"):
-            solve(three, GroundMotion.harmonic(0.2))
+def test_what_a_multi_span_bridge_cannot_take_is_refused_with_its_cause(three, baseline):
+    """The two-span model's dashpot, friction bearing and discretisation check are refused
+    by name; a bearing that would be in tension at rest (a soft pier under a heavy cap
+    shortening more than the girder sags) names its support."""
+    motion = GroundMotion.harmonic(0.2, t_end=0.1)
+    with pytest.raises(ValueError, match="damping='dashpot' is the two-span model's"):
+        analytic.solve(three, motion, damping="dashpot")
+    for option in (dict(damping="dashpot"), dict(bearing="friction"),
+                   dict(discretisation_check=True)):
+        with pytest.raises(ValueError, match="is the two-span model's"):
+            fem.solve(three, motion, **option)
+    lifting = baseline.replace(span=(10.0, 10.0, 10.0), pier_height=(30.0, 5.0),
+                               cap_mass=(2.0e6, 1.0e4), pier_modulus=(1.0e9, 3.0e10))
+    with pytest.raises(ValueError, match=r"not compression at interior support\(s\) 1 \("):
+        analytic.solve(lifting, motion)
 
 
 def test_a_bridge_file_gives_spans_and_per_support_values(tmp_path):
@@ -147,3 +158,18 @@ def test_a_period_off_the_mesh_error_fails_and_is_named(three):
     assert not wrong.passed and list(wrong.outside.index) == [3]
     assert verdict(wrong).startswith("**FAIL**: 1 of the 16 periods differ by more than "
                                      "OpenSees' own mesh error (horizontal mode 2")
+
+
+def test_the_shell_takes_a_multi_span_bridge_where_it_can_and_says_where_not(capsys):
+    """`case` prints each interior support's block; the two-span pages refuse the file by
+    name, saying which commands take it."""
+    from compare.cli import main
+    assert main(["case", "--bridge", "examples/three-span.toml", "--period", "0.2",
+                 "--t-end", "0.6"]) == 0
+    out = capsys.readouterr().out
+    assert "interior support 1:" in out and "interior support 2:" in out
+    assert "peak pier-base moment" in out and "check: " in out
+    for argv in (["verify"], ["records", "bridge/data"], ["export", "--period", "0.2", "-o",
+                                                           "x.py"]):
+        assert main([*argv, "--bridge", "examples/three-span.toml"]) == 2
+        assert "does not take one yet; case and modes do" in capsys.readouterr().err

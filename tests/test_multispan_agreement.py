@@ -73,3 +73,27 @@ def test_both_solvers_peaks_agree_at_every_support(runs):
         f = np.abs(fe.columns[column][until]).max(axis=0)
         assert np.allclose(a, f, rtol=tolerance, atol=0.0), column
     assert np.allclose(vertical.static_force, fe.static_force, rtol=1e-9, atol=0.0)
+
+
+def test_both_solvers_behind_one_call_shape_give_one_column_per_support():
+    """analytic.solve and fem.solve take a multi-span bridge: `<quantity>_<j>` columns, each
+    bearing's events named, the peaks located between samples within 0.5 % of each other,
+    the demand-capacity ratios from each pier's own section, and what was checked said."""
+    import analytic
+    import fem
+    bridge, motion, _ = CASES["three spans"]
+    an = analytic.solve(bridge, motion, dt=DT, n_modes=10)
+    fe = fem.solve(bridge, motion, dt=DT, max_step=1.25e-4)
+    for response in (an, fe):
+        assert response.supports == 2 and "girder_y_2" in response.frame.columns
+        assert "girder_y" not in response.frame.columns
+        assert {e.support for e in response.events} == {1, 2}
+        assert len(response.meta["moment_capacity_N_m"]) == 2
+    for name in ("girder_y", "pier_top_y", "bearing_y", "contact_force", "pier_base_moment",
+                 "dcr_moment"):
+        for j in (1, 2):
+            column = f"{name}_{j}"
+            assert fe.peak(column) == pytest.approx(an.peak(column), rel=5e-3), column
+    assert an.meta["converged"]["verdict"] is True
+    assert "20 give the same" in an.meta["converged"]["reason"]
+    assert fe.meta["converged"]["verdict"] is None

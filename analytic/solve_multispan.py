@@ -1,0 +1,145 @@
+"""`analytic.solve` for a multi-span bridge: the vertical problem with k bearings
+(`analytic.vertical_multispan`) resolved as the two-span one is, then the horizontal one
+(`analytic.horizontal_multispan`), their peaks located between the samples, assembled into
+one response with a column per interior support (`bridge.response.support_columns`).
+
+The modal check is the two-span solver's (`analytic.solver.resolve_vertical`) bearing by
+bearing: the solution with n modes per state against one with 2n, the same separations at
+every bearing (the first of each within one output step) and each bearing's peak contact
+force within `MODAL_TOLERANCE`, n doubled up to `MAX_MODES` while they differ and the case
+refused beyond. It has no horizon fallback yet: a chaotic bounce sequence whose
+whole-record counts differ is refused with that cause named.
+"""
+from __future__ import annotations
+
+import time as _time
+
+import numpy as np
+
+from bridge.contract import (ResolutionError, assemble_multispan_response,
+                             check_static_forces, same_separations)
+from bridge.timegrid import output_times
+
+from . import peaks
+from .horizontal_multispan import solve_horizontal
+from .vertical_multispan import solve_vertical
+
+#: the horizontal outputs of `solve_horizontal` a response carries, by column
+HORIZONTAL = ("girder_y", "pier_top_y", "pier_base_moment", "shear_key_force",
+              "bearing_force_y")
+
+
+def _agreement(a, b, dt: float, tolerance: float) -> tuple[bool, float]:
+    """Whether two vertical solutions agree bearing by bearing: the same separations at
+    each (the first within `dt` [s]) and each one's peak contact force within `tolerance`;
+    and the largest relative change of those peaks [-]."""
+    k = a.contact_force.shape[1]
+    same = all(same_separations(*[[e.time for e in s.events if e.kind == "separation"
+                                   and e.support == j] for s in (a, b)], dt)
+               for j in range(1, k + 1))
+    change = float(np.max(np.abs(b.contact_force.max(axis=0) / a.contact_force.max(axis=0)
+                                 - 1.0)))
+    return same and change <= tolerance, change
+
+
+def resolve_vertical(bridge, motion, opts, t_out: np.ndarray, limits: dict):
+    """The vertical response with modes enough to resolve its landings at every bearing,
+    and the verdict (module docstring); `limits` the two-span solver's MODAL_TOLERANCE,
+    MAX_MODES and CONTACT_MARGIN by name. Returns (solution, `meta["converged"]`)."""
+    MODAL_TOLERANCE, MAX_MODES = limits["MODAL_TOLERANCE"], limits["MAX_MODES"]
+    CONTACT_MARGIN = limits["CONTACT_MARGIN"]
+    zeta = bridge.vertical_damping_ratio if opts.damping == "modal" else 0.0
+    n = opts.n_modes
+    solution = solve_vertical(bridge, motion, n, zeta, opts.switching, t_out)
+    check_static_forces(solution.static_force, opts.switching)
+    if opts.switching == "none" or not opts.modal_check:
+        why = ("linear vertical model (no landings)" if opts.switching == "none"
+               else "not checked (modal_check=False)")
+        return solution, {"verdict": None, "vertical_modes": n, "reason": why}
+    margin = float(np.min(solution.contact_force.min(axis=0) / solution.static_force))
+    if not solution.events and margin >= CONTACT_MARGIN:
+        return solution, {"verdict": None, "vertical_modes": n, "reason": (
+            f"not needed: no landings (every bearing stays in contact with at least "
+            f"{100 * margin:.0f} % of its static force)")}
+    dt = float(t_out[1] - t_out[0])
+    change = float("nan")
+    while True:
+        richer = min(2 * n, MAX_MODES)
+        if richer == n:
+            raise ResolutionError(
+                f"the landings on the bearings are not resolved with up to {MAX_MODES} modes "
+                f"per state (analytic.solver.MAX_MODES): the last two refinements' separations "
+                f"differ at some bearing, or a bearing's peak contact force by "
+                f"{100 * change:.1f} % (tolerance {100 * MODAL_TOLERANCE:g} %); a chaotic "
+                "bounce sequence is not yet compared up to its horizon on a multi-span "
+                "bridge: shorten the motion, or modal_check=False to accept it unchecked")
+        check = solve_vertical(bridge, motion, richer, zeta, opts.switching, t_out)
+        agree, change = _agreement(solution, check, dt, MODAL_TOLERANCE)
+        if agree:
+            separations = sum(e.kind == "separation" for e in check.events)
+            return solution, {
+                "verdict": True, "vertical_modes": n, "check_modes": richer,
+                "contact_force_change": change,
+                "reason": f"{n} modes per state resolve the landings: {richer} give the same "
+                          f"{separations} separations bearing by bearing and every bearing's "
+                          f"peak contact force within {100 * change:.2f} %"}
+        n, solution = richer, check
+
+
+def _columns(vertical, horizontal: dict, coupled: np.ndarray) -> dict[str, np.ndarray]:
+    """The response's quantities, each (times, k)."""
+    return {**{name: horizontal[name] for name in HORIZONTAL},
+            "girder_z": vertical.girder_z, "pier_top_z": vertical.pier_top_z,
+            "contact_force": vertical.contact_force,
+            "state": np.where(vertical.in_contact, "contact", "separated").astype(object),
+            "coupling": np.where(coupled, "coupled", "decoupled").astype(object)}
+
+
+def _locate(bridge, motion, opts, n: int, t_out: np.ndarray, columns: dict, vertical):
+    """Each support's located peaks of the `analytic.peaks.LOCATED` quantities: the
+    candidate windows per support, one refined grid for them all and the same solution
+    observed on it (its switches do not depend on the grid)."""
+    k = columns["girder_y"].shape[1]
+    windows = []
+    for j in range(k):
+        at = {name: (columns[name][:, j] if name != "bearing_y" else
+                     columns["girder_y"][:, j] - columns["pier_top_y"][:, j])
+              for name in peaks.LOCATED}
+        intervals = [(t0, t1, "contact" if state[j] else "separated")
+                     for t0, t1, state in vertical.intervals]
+        windows.append(peaks.windows(t_out, at, intervals))
+    grid = peaks.refined_grid(t_out, {f"{j} {name}": spans for j, w in enumerate(windows)
+                                      for name, spans in w.items()})
+    zeta = bridge.vertical_damping_ratio if opts.damping == "modal" else 0.0
+    fine_vertical = solve_vertical(bridge, motion, n, zeta, opts.switching, grid)
+    fine, coupled, _ = solve_horizontal(bridge, motion, opts.n_modes, opts.damping,
+                                        opts.shear_keys, opts.switching, vertical.intervals,
+                                        grid)
+    fine = _columns(fine_vertical, fine, coupled)
+    fine["bearing_y"] = fine["girder_y"] - fine["pier_top_y"]
+    return {name: [peaks.located(grid, fine[name][:, j], windows[j][name]) for j in range(k)]
+            for name in peaks.LOCATED}
+
+
+def solve(bridge, motion, opts, dt: float, limits: dict):
+    """The response (`bridge.Response`) of the multi-span `bridge` to `motion` with `opts`
+    (`analytic.solver.Options`) on the output step `dt` [s], the modal check's `limits` as
+    `resolve_vertical` takes them."""
+    if opts.damping == "dashpot":
+        raise ValueError("damping='dashpot' is the two-span model's; a multi-span bridge takes "
+                         "damping='modal' or 'none'")
+    start = _time.perf_counter()
+    t_out = output_times(motion.t_end, dt)
+    vertical, converged = resolve_vertical(bridge, motion, opts, t_out, limits)
+    horizontal, coupled, key_events = solve_horizontal(
+        bridge, motion, opts.n_modes, opts.damping, opts.shear_keys, opts.switching,
+        vertical.intervals, t_out)
+    columns = _columns(vertical, horizontal, coupled)
+    located = _locate(bridge, motion, opts, converged["vertical_modes"], t_out, columns,
+                      vertical)
+    return assemble_multispan_response(
+        "analytic", bridge, motion, opts, dt, t_out, columns, vertical.events + key_events,
+        vertical.static_force, peaks=located, converged=converged,
+        contact_intervals=[(float(a), float(b), list(s)) for a, b, s in vertical.intervals],
+        backend={"vertical": vertical.backend, "horizontal": vertical.backend},
+        wall_time_s=_time.perf_counter() - start)
