@@ -69,7 +69,7 @@ def _acceleration(text: str) -> float:
 
 #: the commands that take a multi-span bridge (docs/multispan.md); the others run the
 #: two-span pages, whose rows and studies are the paper's bridge's
-MULTI_SPAN_COMMANDS = ("case", "modes")
+MULTI_SPAN_COMMANDS = ("case", "modes", "verify")
 
 
 def _bridge_file(args):
@@ -84,8 +84,8 @@ def _bridge_file(args):
         raise ValueError(
             f"{args.bridge}: a bridge of {found.bridge.n_spans} spans (or per-support values): "
             f"`{command}` runs the two-span model's pages and does not take one yet; "
-            f"{' and '.join(MULTI_SPAN_COMMANDS)} do, and analytic.solve and fem.solve from "
-            "Python (docs/multispan.md)")
+            f"{', '.join(MULTI_SPAN_COMMANDS[:-1])} and {MULTI_SPAN_COMMANDS[-1]} do, and "
+            "analytic.solve and fem.solve from Python (docs/multispan.md)")
     return found
 
 
@@ -117,6 +117,8 @@ def cmd_verify(args) -> int:
     command = "python -m compare verify" + _flags_text(args)
     found = _bridge_file(args)
     bridge = found.bridge if found else Bridge.baseline(args.variant)
+    if found and bridge.multi_span:
+        return _verify_multispan(args, found, command)
     if found:
         if args.convergence is not None:
             raise ValueError("--convergence is for the baseline's page; a bridge file's "
@@ -135,6 +137,34 @@ def cmd_verify(args) -> int:
     for line in result.failures:
         print(f"failed: {line}", file=sys.stderr)
     print(summary_line(result, page))
+    return 0 if result.passed else 1
+
+
+def _verify_multispan(args, found, command: str) -> int:
+    """`verify` of a multi-span bridge file (`compare.verify.multispan`)."""
+    from pathlib import Path
+
+    from compare.render.multispan_page import write
+    from compare.render.report import output_folder
+    from compare.verify import multispan
+    from compare.verify.plan import VerifyPlan
+    where = f"{args.bridge}: [verify]"
+    if args.convergence is not None:
+        raise ValueError("--convergence is for the baseline's page; a bridge file's "
+                         "[verify] table says what its page runs (docs/inputs.md)")
+    table, notes = multispan.checked_table(found.verify, where)
+    plan = VerifyPlan.for_bridge(found.bridge, table, where=where, folder=found.path.parent)
+    out = _writable_folder(args.out, "--out") if args.out else output_folder(plan)
+    result = multispan.analyse(found.bridge, plan, notes, progress=not args.quiet,
+                               exact_pct=args.exact, acceptable_pct=args.acceptable,
+                               cache=_response_cache(args))
+    page = write(result, Path(out), command)
+    for line in result.failures:
+        print(f"failed: {line}", file=sys.stderr)
+    rows = result.gated
+    failed = {line.split(":")[0] for line in result.failures}
+    print(f"{'PASS' if result.passed else 'FAIL'}: {len(rows) - len(failed)} of {len(rows)} "
+          f"gated rows pass; page {page}")
     return 0 if result.passed else 1
 
 

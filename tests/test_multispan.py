@@ -1,6 +1,8 @@
 """A bridge of N spans in both solvers' modal models: the OpenSees model generated for any N
 (fem.model) against the exact continuous girder (analytic.continuous), and the bridge as
 sequences of spans and per-support parameters (Bridge, bridge files)."""
+from pathlib import Path
+
 import numpy as np
 import openseespy.opensees as ops
 import pytest
@@ -169,7 +171,38 @@ def test_the_shell_takes_a_multi_span_bridge_where_it_can_and_says_where_not(cap
     out = capsys.readouterr().out
     assert "interior support 1:" in out and "interior support 2:" in out
     assert "peak pier-base moment" in out and "check: " in out
-    for argv in (["verify"], ["records", "bridge/data"], ["export", "--period", "0.2", "-o",
-                                                           "x.py"]):
+    for argv in (["records", "bridge/data"], ["export", "--period", "0.2", "-o", "x.py"]):
         assert main([*argv, "--bridge", "examples/three-span.toml"]) == 2
-        assert "does not take one yet; case and modes do" in capsys.readouterr().err
+        assert "does not take one yet; case, modes and verify do" in capsys.readouterr().err
+
+
+def test_verify_gates_a_multi_span_bridge_support_by_support(tmp_path, capsys):
+    """`verify --bridge` on a three-span file: one row per period, quantity and interior
+    support under the two-span page's gates, its verdict from the rows, what it did not run
+    said; a [verify] table asking for what it cannot run yet is refused by name."""
+    import json
+
+    from compare.cli import main
+    bridge_file = tmp_path / "three.toml"
+    bridge_file.write_text(f'name = "three"\nbase = "{Path("examples/three-span.toml").resolve()}"'
+                           '\n[verify]\nperiods = [0.2]\nvh = [1.0]\ncontact = false\n'
+                           'pulse = false\n')
+    out = tmp_path / "page"
+    assert main(["verify", "--bridge", str(bridge_file), "--out", str(out), "--no-cache",
+                 "-q"]) == 0
+    summary = json.loads((out / "table1.json").read_text())
+    assert summary["pass"] and summary["supports"] == 2
+    assert [(r["support"], r["quantity"]) for r in summary["gated"]] == [
+        (1, "pier top 1"), (1, "girder 1"), (1, "bearing 1"),
+        (2, "pier top 2"), (2, "girder 2"), (2, "bearing 2")]
+    assert all(r["first_separation_within_step"] and r["separations_analytic"] > 0
+               for r in summary["gated"])
+    page = (out / "table1.md").read_text()
+    assert page.startswith("# Bridge `three`: 3 spans (30 + 40 + 30 m)\n\n**PASS**: 6 of 6")
+    assert "Not run for a multi-span bridge yet" in page
+    assert (out / "overlay_vh_1_T0.2_support2.png").exists()
+    assert capsys.readouterr().out.strip().endswith(f"PASS: 6 of 6 gated rows pass; page "
+                                                    f"{out / 'table1.md'}")
+    bridge_file.write_text(bridge_file.read_text() + "convergence = true\n")
+    assert main(["verify", "--bridge", str(bridge_file), "--out", str(out), "-q"]) == 2
+    assert "convergence: not run for a multi-span bridge yet" in capsys.readouterr().err

@@ -23,9 +23,10 @@ def _save(fig, path) -> Path:
     return path
 
 
-def _separated(response) -> list[tuple[float, float]]:
-    """The (start, end) [s] of each interval the response's bearing is separated."""
-    state = response.frame["state"].to_numpy()
+def _separated(response, state: str = "state") -> list[tuple[float, float]]:
+    """The (start, end) [s] of each interval the response's bearing (its column `state`) is
+    separated."""
+    state = response.frame[state].to_numpy()
     t = response.time
     sep = state == "separated"
     if not np.any(sep):
@@ -40,11 +41,11 @@ def _separated(response) -> list[tuple[float, float]]:
 SHADED_INTERVALS = 12
 
 
-def _contact_strip(ax, responses, names) -> None:
+def _contact_strip(ax, responses, names, state: str = "state") -> None:
     """One lane per response: its separated intervals as bars, so that many separations
     stay readable and the solvers' can be compared at a glance."""
     for k, (resp, name) in enumerate(zip(responses, names)):
-        spans = [(a, b - a) for a, b in _separated(resp)]
+        spans = [(a, b - a) for a, b in _separated(resp, state)]
         color = SOLVER_STYLE.get(resp.solver, {}).get("color", f"C{k}")
         ax.broken_barh(spans, (k - 0.35, 0.7), color=color)
     ax.set_yticks(range(len(responses)), names, fontsize=8)
@@ -81,10 +82,11 @@ def _motion_panel(ax, motion, time: np.ndarray) -> None:
 
 
 def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=None,
-            horizon: float | None = None, motion=None) -> Path:
+            horizon: float | None = None, motion=None, state: str = "state") -> Path:
     """Time histories of several responses, one panel per (column, scale, label) of `rows`,
-    and a strip of each one's separated intervals below; `motion` (a `GroundMotion`), when
-    given, in a panel above them.
+    and a strip of each one's separated intervals below (the bearing of contact-state
+    column `state`: "state_2" for a multi-span bridge's second); `motion` (a
+    `GroundMotion`), when given, in a panel above them.
 
     Lines are styled by solver, or by position with `labels` (one per response) when they
     come from the same solver. The first response's separated intervals are shaded grey
@@ -104,7 +106,7 @@ def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=No
         if horizon is not None:
             axes[0].axvline(horizon, color="k", lw=1.0, ls="--")
         axes = axes[1:]
-    shaded = _separated(responses[0])
+    shaded = _separated(responses[0], state)
     shade = 0 < len(shaded) <= SHADED_INTERVALS
     for ax, (col, scale, label) in zip(axes, rows):
         for a, b in shaded if shade else []:
@@ -115,7 +117,7 @@ def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=No
             ax.plot(resp.time, resp.frame[col].to_numpy() * scale, **style)
         if horizon is not None:
             ax.axvline(horizon, color="k", lw=1.0, ls="--")
-        if col == "contact_force":
+        if col.startswith("contact_force"):
             low, high = ax.get_ylim()
             ax.set_ylim(min(low, 0.0), max(high, 0.0))
         ax.set_ylabel(label)
@@ -131,7 +133,7 @@ def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=No
         handles.append(Line2D([], [], color="k", lw=1.0, ls="--"))
         texts.append(f"horizon {horizon:.3f} s: the solvers' events part")
     axes[0].legend(handles, texts, loc="upper right", fontsize=8)
-    _contact_strip(axes[-1], responses, names)
+    _contact_strip(axes[-1], responses, names, state)
     if horizon is not None:
         axes[-1].axvline(horizon, color="k", lw=1.0, ls="--")
     axes[-1].set_xlabel("time [s]")

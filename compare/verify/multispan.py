@@ -1,0 +1,120 @@
+"""The verify page of a multi-span bridge: both solvers on the harmonic (and pulse) studies
+of its bridge file, each row one period, one quantity and one interior support, under the
+same gates as the two-span page (`compare.verify.gates`: the peak tolerances per quantity,
+the verdict levels, the first separation of each bearing within one output step).
+
+What the two-span page has and this one does not yet: the convergence study (OpenSees'
+discretisation check is the two-span model's), the shear-key demand rows and the records;
+a [verify] table that asks for them is refused, and without one the page says they were
+not run.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import pandas as pd
+
+from bridge import Bridge, Response
+
+from compare.run.cases import run_unique
+from compare.verify import gates, metrics, table1
+
+#: the [verify] keys a multi-span page does not run yet (the two-span page's defaults are on)
+NOT_YET = ("convergence", "shear_keys", "records")
+QUANTITIES = {"pier_top_y": "pier top", "girder_y": "girder", "bearing_y": "bearing"}
+
+
+def checked_table(table: dict, where: str) -> tuple[dict, list[str]]:
+    """The [verify] table with what a multi-span page cannot run yet off, and the notes
+    saying so; a table that asks for one of those is refused, naming it."""
+    asked = [key for key in NOT_YET if table.get(key) not in (None, False, [])]
+    if asked:
+        raise ValueError(f"{where}: {', '.join(asked)}: not run for a multi-span bridge yet "
+                         "(the convergence study, the shear-key rows and the records are the "
+                         "two-span page's); set them false or leave them out")
+    notes = ["Not run for a multi-span bridge yet: the convergence study of OpenSees' "
+             "discretisation, the shear-key demand rows and the records (the two-span page "
+             "has them)."]
+    return {**table, **{key: False for key in ("convergence", "shear_keys")}}, notes
+
+
+def rows(study: table1.Study, period: float, an: Response, fe: Response, supports: int,
+         exact_pct: float, acceptable_pct: float) -> list[dict]:
+    """The rows of one period: per interior support and quantity the peaks (each solver's
+    located ones, up to the agreement horizon of every bearing's switches), the difference
+    and its verdict (`metrics.verdict`), that bearing's separations and first-separation
+    times, the history metrics."""
+    dt = float(an.meta["options"]["dt"])
+    horizon, _, whole = metrics.agreed_window(an, fe, dt)
+    end = float(min(an.time[-1], fe.time[-1]))
+    until = None if whole else horizon
+    out = []
+    for j in range(1, supports + 1):
+        first = {name: next((e.time for e in r.events if e.kind == "separation"
+                             and e.support == j), float("nan"))
+                 for name, r in (("an", an), ("fe", fe))}
+        count = {name: sum(e.kind == "separation" and e.support == j for e in r.events)
+                 for name, r in (("an", an), ("fe", fe))}
+        for quantity, label in QUANTITIES.items():
+            column = f"{quantity}_{j}"
+            a, f = an.frame[column].to_numpy(), fe.frame[column].to_numpy()
+            peak_an, peak_fe = an.peak(column, until), fe.peak(column, until)
+            diff = metrics.relative_pct(peak_an, peak_fe)
+            level = min(study.tolerance_pct[quantity], acceptable_pct)
+            m, p, c = metrics.sprague_geers(a, f)
+            out.append({
+                "study": study.name, "period_s": period, "support": j,
+                "quantity": f"{label} {j}", "analytic_mm": 1e3 * peak_an,
+                "opensees_mm": 1e3 * peak_fe, "horizon_s": horizon,
+                "compared_to_s": end if whole else horizon, "whole_history": whole,
+                "difference_pct": diff, "tolerance_pct": level,
+                "within_tolerance": bool(abs(diff) <= level),
+                "verdict": metrics.verdict(diff, exact_pct, level),
+                "history_error_pct": 100.0 * metrics.max_norm_error(a, f),
+                "sg_magnitude": m, "sg_phase": p, "sg_combined": c,
+                "separations_analytic": count["an"], "separations_opensees": count["fe"],
+                "first_separation_analytic_s": first["an"],
+                "first_separation_opensees_s": first["fe"],
+                "first_separation_difference_s": first["fe"] - first["an"],
+                "first_separation_within_step": metrics.same_time(first["an"], first["fe"],
+                                                                  dt),
+                "convergence": "not studied", "numerical_error_pct": float("nan")})
+    return out
+
+
+@dataclass
+class MultiSpanResult:
+    """bridge, plan; gated : the rows; responses : (study, period) -> (analytic, OpenSees);
+    notes : what the page says it did not run; wall_time_s [s]."""
+
+    bridge: Bridge
+    plan: object
+    gated: pd.DataFrame
+    responses: dict
+    notes: list
+    wall_time_s: float
+
+    @property
+    def failures(self) -> list[str]:
+        return gates.row_failures(self.gated)
+
+    @property
+    def passed(self) -> bool:
+        return not self.failures
+
+
+def analyse(bridge: Bridge, plan, notes: list[str], progress: bool = True,
+            exact_pct: float = gates.EXACT_PCT, acceptable_pct: float = gates.ACCEPTABLE_PCT,
+            cache=None) -> MultiSpanResult:
+    """Both solvers on every gated study and period of `plan` (a `VerifyPlan`)."""
+    start = time.perf_counter()
+    keys = [(s, p) for s in plan.gated for p in s.periods]
+    cases = [case for s, p in keys for case in s.cases(bridge, p)]
+    done = run_unique(cases, progress=progress, desc="verify", cache=cache)
+    responses = {(s.name, p): (done[2 * i], done[2 * i + 1]) for i, (s, p) in enumerate(keys)}
+    supports = bridge.n_spans - 1
+    found = [row for s, p in keys for row in rows(s, p, *responses[(s.name, p)], supports,
+                                                  exact_pct, acceptable_pct)]
+    return MultiSpanResult(bridge, plan, pd.DataFrame(found), responses,
+                           list(plan.notes) + notes, time.perf_counter() - start)
