@@ -38,7 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import analytic  # noqa: E402
 import fem  # noqa: E402
-from bridge import Bridge, GroundMotion  # noqa: E402
+from bridge import Bridge, GroundMotion, read_bridge  # noqa: E402
 from compare.run.sweep import Sweep, run as run_sweep  # noqa: E402
 
 #: 25 periods x 10 amplitudes x 4 V/H = 1000 cases; sparse and dense switching alike.
@@ -117,6 +117,28 @@ def resonance_times(bridge, repeat: int) -> list[str]:
             lines.append(f"{f'{n_modes}, {direction} (T1 = {period:.4f} s)':<34}"
                          f"{1e3 * times[0]:>10.1f}{1e3 * times[1]:>10.1f}"
                          f"{times[0] / times[1]:>9.2f}{backend:>16}")
+    return lines
+
+
+def multispan_times(bridge, repeat: int) -> list[str]:
+    """The analytic solve (median of `repeat`, modal check on) of the two-span baseline, of
+    the same bridge given as a sequence of two spans (the multi-span path), and of the
+    shipped three-span example, at T = 0.2 s, V/H = 0.65: the multi-span path's cost, and a
+    three-span case against the two-span one (the goal is at most three times). Returns
+    the table's lines."""
+    three = read_bridge(Path(__file__).resolve().parent.parent / "examples" / "three-span.toml")
+    case = GroundMotion.harmonic(0.2, vh=0.65)
+    rows = {"two spans (the paper's)": bridge,
+            "two spans as a sequence": bridge.replace(span=(bridge.span, bridge.span)),
+            "three spans (examples/)": three}
+    times = {}
+    for name, which in rows.items():
+        analytic.solve(which, case)                  # warm the per-bridge mode caches
+        times[name] = timed(lambda: analytic.solve(which, case), repeat)
+    base = times["two spans (the paper's)"]
+    lines = ["\nanalytic solve of N spans, T = 0.2 s, V/H = 0.65 (modal check on)",
+             f"{'bridge':<34}{'[ms]':>10}{'/ two-span':>12}"]
+    lines += [f"{name:<34}{1e3 * t:>10.1f}{t / base:>12.1f}" for name, t in times.items()]
     return lines
 
 
@@ -249,6 +271,7 @@ def measure(argv=None) -> int:
             timed(lambda: analytic.solve(bridge, case, modal_check=False, **options),
                   args.repeat))
     resonance = resonance_times(bridge, max(3, args.repeat // 4))
+    spans = multispan_times(bridge, 3)
     for name, (case, options) in cases.items():
         t_an, t_unchecked = analytic_times[name]
         t_fe = timed(lambda: fem.solve(bridge, case, **options), 1)
@@ -257,6 +280,7 @@ def measure(argv=None) -> int:
     t_fe200 = timed(lambda: fem.solve(bridge, motion, max_step=0.2 / 200), 1)
     print(f"{'baseline, OpenSees at T/200':<34}{'':>20}{t_fe200:>10.2f}")
     print("\n".join(resonance))
+    print("\n".join(spans))
     if not args.quick:
         print("\nOpenSees wall time per case [s], T = 0.2 s, V/H = 0.65, full switching")
         steps = {"T/100": 0.2 / 100, "T/200": 0.2 / 200, "T/400": 0.2 / 400}
