@@ -23,7 +23,7 @@ from bridge.events import Event
 from .driver import drive
 from .events import Watch
 from .multispan import Modes, coupled_modes, project, trial_space
-from .pieces import motion_segments
+from .pieces import Observed, motion_segments
 from .propagate import ModalSystem
 
 OUTPUTS = ("girder_y", "pier_top_y", "pier_base_moment", "bearing_force_y", "shear_key_force")
@@ -142,22 +142,26 @@ class MultiHorizontalSystem:
         dt_out = self.t_out[1] - self.t_out[0] if self.t_out.size > 1 else self.t_out[-1]
         return min(dt_out, shortest / 10.0)
 
-    def record(self, state: MultiHorizontalState):
-        modes, out = self.modes(state), self.out
+    def record(self, state: MultiHorizontalState) -> Observed:
+        """The outputs at the output times, from the girder, pier-top and pier-base values
+        over each support (linear in q: `analytic.pieces.Observed`)."""
+        modes, out, k = self.modes(state), self.out, self.k
         f = modes.functions
         engaged, key = np.array(state.engaged), np.array(state.key)
         offset = np.array(state.offset)
+        weights = np.concatenate([np.concatenate([f.girder, f.top, f.base], axis=1),
+                                  np.zeros((f.girder.shape[0], 3 * k))])
 
-        def record(mask, q, qd):
-            b = q @ modes.bearing
-            out["girder_y"][mask] = q @ f.girder
-            out["pier_top_y"][mask] = q @ f.top
-            out["pier_base_moment"][mask] = q @ f.base
+        def store(mask, values):
+            girder, top, base = values[:, :k], values[:, k:2 * k], values[:, 2 * k:]
+            b = girder - top
+            out["girder_y"][mask], out["pier_top_y"][mask] = girder, top
+            out["pier_base_moment"][mask] = base
             out["bearing_force_y"][mask] = self.kh * engaged * (b - offset)
             out["shear_key_force"][mask] = np.where(key != 0, self.kp * (key * b - self.gap),
                                                     0.0)
             self.coupled[mask] = engaged
-        return record
+        return Observed(weights, store)
 
     def event(self, state, which: int, t: float, value: float, rate: float) -> Event:
         """An impact or release of pier j's key at t [s]: |b_j| - d_j [m] and its rate."""

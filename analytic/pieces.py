@@ -89,16 +89,37 @@ def output_mask(t_out: np.ndarray, ta: float, tb: float, last: bool) -> np.ndarr
     return m
 
 
+class Observed:
+    """A recorder that needs only linear combinations of the fields: `weights` (2r, m)
+    over [q; q'], and store(mask, values) with values (nt, m) at the output times `mask`.
+    `advance` forms them from the modal state directly, (z V^T) weights, without q and q'
+    for every mode and output time (the multi-span systems' many modes and fine grids)."""
+
+    def __init__(self, weights: np.ndarray, store) -> None:
+        self.weights, self.store = weights, store
+        self._mapped = None
+
+    def mapped(self, system: ModalSystem) -> np.ndarray:
+        """V^T weights: from modal-state rows to the values (one system per recorder)."""
+        if self._mapped is None:
+            self._mapped = system.V.T @ self.weights
+        return self._mapped
+
+
 def advance(system: ModalSystem, z: np.ndarray, ta: float, tb: float, segments,
              t_out: np.ndarray, record, last: bool) -> np.ndarray:
-    """Propagate z from ta to tb, calling record(mask, q, qdot) at the output times inside."""
+    """Propagate z from ta to tb, calling record(mask, q, qdot) at the output times inside
+    (or, for an `Observed` recorder, its store(mask, values))."""
     for t0, t1, seg in pieces(segments, ta, tb):
         is_last = last and t1 == tb
         m = output_mask(t_out, t0, t1, is_last)
         # the output times and the end of the piece in one evaluation
         zs = system.propagate(z, seg, t0, np.append(t_out[m] - t0, t1 - t0))
         if np.any(m):
-            q, qd = system.displacement_velocity(zs[:-1])
-            record(m, q, qd)
+            if isinstance(record, Observed):
+                record.store(m, (zs[:-1] @ record.mapped(system)).real)
+            else:
+                q, qd = system.displacement_velocity(zs[:-1])
+                record(m, q, qd)
         z = zs[-1]
     return z

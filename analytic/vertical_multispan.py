@@ -24,7 +24,7 @@ from . import kernel
 from .driver import drive
 from .events import Watch
 from .multispan import Modes, project, state_modes, trial_space
-from .pieces import motion_segments
+from .pieces import Observed, motion_segments
 from .propagate import ModalSystem
 
 OUTPUTS = ("girder_z", "pier_top_z", "contact_force")
@@ -41,7 +41,6 @@ class MultiVerticalResult:
     contact_force : N_j(t), compression positive [N]
     in_contact : (times, k) bools, each bearing's state at each output time
     static_force : (k,) N_0,j, the contact forces at rest under gravity [N]
-    energy : the vibration energy about the current state's static equilibrium [J]
     backend : which loop ran
     """
 
@@ -52,7 +51,6 @@ class MultiVerticalResult:
     contact_force: np.ndarray
     in_contact: np.ndarray
     static_force: np.ndarray
-    energy: np.ndarray
     backend: str
 
 
@@ -86,7 +84,6 @@ class MultiVerticalSystem:
                           contact.functions.top.T @ self.q_static)
         self.static_force = -self.kz * (contact.bearing.T @ self.q_static)
         self.out = {name: np.full((t_out.size, self.k), np.nan) for name in OUTPUTS}
-        self.energy = np.full(t_out.size, np.nan)
         self.in_contact = np.zeros((t_out.size, self.k), dtype=bool)
 
     @property
@@ -119,18 +116,21 @@ class MultiVerticalSystem:
         dt_out = self.t_out[1] - self.t_out[0] if self.t_out.size > 1 else self.t_out[-1]
         return min(dt_out, shortest / 10.0)
 
-    def record(self, state):
-        modes, out = self.modes(state), self.out
-        functions, engaged = modes.functions, np.array(state)
-        rest = -self.bridge.gravity * modes.participation / modes.omega**2
+    def record(self, state) -> Observed:
+        """The outputs at the output times, from the girder and pier-top values over each
+        support (linear in q: `analytic.pieces.Observed`)."""
+        modes, out, k = self.modes(state), self.out, self.k
+        f, engaged = modes.functions, np.array(state)
+        weights = np.concatenate([np.concatenate([f.girder, f.top], axis=1),
+                                  np.zeros((f.girder.shape[0], 2 * k))])
 
-        def record(m, q, qd):
-            out["girder_z"][m] = q @ functions.girder - self.reference[0]
-            out["pier_top_z"][m] = q @ functions.top - self.reference[1]
-            out["contact_force"][m] = np.where(engaged, -self.kz * (q @ functions.bearing), 0.0)
-            self.energy[m] = 0.5 * np.sum(qd**2 + (modes.omega * (q - rest))**2, axis=-1)
+        def store(m, values):
+            girder, top = values[:, :k], values[:, k:]
+            out["girder_z"][m] = girder - self.reference[0]
+            out["pier_top_z"][m] = top - self.reference[1]
+            out["contact_force"][m] = np.where(engaged, -self.kz * (girder - top), 0.0)
             self.in_contact[m] = engaged
-        return record
+        return Observed(weights, store)
 
     def event(self, state, which: int, t: float, value: float, rate: float) -> Event:
         """Bearing `which` (0-based) separating or landing at t [s], its gap [m] and rate
@@ -161,4 +161,4 @@ def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching
         ": a multi-span bridge's states are built as the run enters them"
     return MultiVerticalResult(intervals, events, model.out["girder_z"],
                                model.out["pier_top_z"], model.out["contact_force"],
-                               model.in_contact, model.static_force, model.energy, backend)
+                               model.in_contact, model.static_force, backend)
