@@ -329,16 +329,18 @@ class ContinuousGirder:
         nearest = np.argsort(np.abs(values))[:multiplicity]
         return scale[:, None] * vectors[:, nearest]
 
-    def member_fields(self, omega: float, vector: np.ndarray, order: int = 12
-                      ) -> list["MemberField"]:
+    def member_fields(self, omega: float, vector: np.ndarray, order: int = 12,
+                      points: tuple | None = None) -> list["MemberField"]:
         """A mode's displacement on every member at Gauss points (each span, then each
         pier; rigid supports have none), following the members' exact solutions at omega
-        [rad/s] from the nodal `vector`.
+        [rad/s] from the nodal `vector`; `points`, per member (x [m], weights [m]), in
+        place of the Gauss points of `order` resolving omega.
 
         A span's field is a combination of cos kx, sin kx, e^(-k x), e^(-k (L - x)) (no
         growing exponential) through its end displacements and rotations; a pier's is its
         top displacement times its exact shape with the base fixed and the top moment-free
-        (bending) or free (a bar), one at the top."""
+        (bending) or free (a bar), one at the top, with its base action (axial force or
+        moment) per that."""
         w, theta, top, _ = self._dofs()
         value = np.append(vector, 0.0)              # a held value is index -1: zero
 
@@ -347,22 +349,24 @@ class ContinuousGirder:
 
         out = []
         k = math.sqrt(math.sqrt(omega**2 * self.m / self.EI))
+        given = iter(points) if points is not None else None
         for i, L in enumerate(self.spans):
-            x, weights = _gauss(L, k, order)
+            x, weights = next(given) if given else _gauss(L, k, order)
             ends = np.array([at(w[i]), at(theta[i]), at(w[i + 1]), at(theta[i + 1])])
             f, df = _span_basis(k, L, np.array([0.0, L]))
             c = np.linalg.solve(np.array([f[:, 0], df[:, 0], f[:, 1], df[:, 1]]), ends)
             out.append(MemberField("span", i, x, weights, self.m,
-                                   _span_basis(k, L, x)[0].T @ c, 0.0, 0.0))
+                                   _span_basis(k, L, x)[0].T @ c, 0.0, 0.0, 0.0))
         for i, support in enumerate(self.supports):
             pier = support.pier
             if pier is None:
                 continue
-            x, weights = _gauss(pier.H, float(pier.wavenumber(omega)), order)
+            x, weights = next(given) if given else _gauss(pier.H,
+                                                            float(pier.wavenumber(omega)), order)
             shape = _pier_shape(pier, omega, np.append(x, pier.H))
             u_top = at(top[i])
             out.append(MemberField("pier", i, x, weights, pier.m, u_top * shape[:-1] / shape[-1],
-                                   u_top, pier.Ma))
+                                   u_top, pier.Ma, u_top * pier_base(pier, omega)))
         return out
 
     def participation(self, omega: float, vector: np.ndarray) -> tuple[float, float]:
@@ -380,8 +384,9 @@ class ContinuousGirder:
 class MemberField(NamedTuple):
     """One member's share of a mode: kind ("span" or "pier") and its index (left to
     right), Gauss points x [m] along it (from the span's left end, from the pier's base)
-    and their weights [m], its mass per length m [kg/m], the field's values there, and the
-    value at the pier's top with the cap mass there [kg] (0 and 0 on a span)."""
+    and their weights [m], its mass per length m [kg/m], the field's values there, the
+    value at the pier's top with the cap mass there [kg] and its base action [N or N m]
+    (0, 0 and 0 on a span)."""
 
     kind: str
     index: int
@@ -391,6 +396,17 @@ class MemberField(NamedTuple):
     values: np.ndarray
     tip: float
     tip_mass: float
+    base: float
+
+
+def pier_base(pier, omega: float) -> float:
+    """A pier's base action per unit top displacement in its free shape at omega [rad/s]:
+    the axial force EA u'(0) of a bar, the moment EI u''(0) in bending."""
+    shape = _pier_shape(pier, omega, np.array([pier.H]))[0]
+    if isinstance(pier, PierBar):
+        return pier.EA * float(pier.wavenumber(omega)) / shape
+    return float(pier.base_action(pier.mode_shape(omega, np.array([0.0]), second=True))[0]
+                 / shape)
 
 
 def _gauss(length: float, k: float, order: int) -> tuple[np.ndarray, np.ndarray]:

@@ -32,9 +32,8 @@ from functools import lru_cache
 import numpy as np
 
 from .basis import TrialSpace
-from .members import PierBar
-from .continuous import (ContinuousGirder, Support, _gauss, _pier_shape, _span_basis,
-                         excited_modes, static_nodal, structure)
+from .continuous import (ContinuousGirder, Support, _gauss, _pier_shape, excited_modes,
+                         pier_base, static_nodal, structure)
 
 
 @dataclass(frozen=True)
@@ -109,42 +108,17 @@ class Grid:
         return a.values @ self.mass + a.top @ self.caps
 
 
-def _pier_base(pier, omega: float) -> float:
-    """A pier's base action per unit top displacement in its free shape at omega [rad/s]."""
-    shape = _pier_shape(pier, omega, np.array([pier.H]))[0]
-    if isinstance(pier, PierBar):
-        return pier.EA * float(pier.wavenumber(omega)) / shape
-    return float(pier.base_action(pier.mode_shape(omega, np.array([0.0]), second=True))[0]
-                 / shape)
-
-
 def mode_functions(girder: ContinuousGirder, grid: Grid, omega: float,
                    vector: np.ndarray) -> Functions:
-    """A mode of `girder` at omega [rad/s] with nodal `vector`, on `grid`: each span by its
-    exact solution through its end values, each pier by its exact shape (as
-    `ContinuousGirder.member_fields`)."""
-    w, theta, top, _ = girder._dofs()
+    """A mode of `girder` at omega [rad/s] with nodal `vector`, on `grid`
+    (`ContinuousGirder.member_fields` there)."""
+    w, _, _, _ = girder._dofs()
+    members = girder.member_fields(omega, vector, points=grid.members)
+    piers = [m for m in members if m.kind == "pier"]
     value = np.append(vector, 0.0)
-    at = [(-1 if d is None else d) for d in w], [(-1 if d is None else d) for d in theta]
-    k = math.sqrt(math.sqrt(omega**2 * girder.m / girder.EI))
-    parts = []
-    for i, L in enumerate(girder.spans):
-        f, df = _span_basis(k, L, np.array([0.0, L]))
-        ends = value[[at[0][i], at[1][i], at[0][i + 1], at[1][i + 1]]]
-        c = np.linalg.solve(np.array([f[:, 0], df[:, 0], f[:, 1], df[:, 1]]), ends)
-        parts.append(_span_basis(k, L, grid.members[i][0])[0].T @ c)
-    tops, bases = [], []
-    for i, support in enumerate(girder.supports):
-        pier = support.pier
-        x = grid.members[len(girder.spans) + i][0]
-        shape = _pier_shape(pier, omega, np.append(x, pier.H))
-        u = value[top[i]]
-        parts.append(u * shape[:-1] / shape[-1])
-        tops.append(u)
-        bases.append(u * _pier_base(pier, omega))
-    girder_at = [value[at[0][i + 1]] for i in range(len(girder.supports))]
-    return Functions(np.concatenate(parts)[None], np.array([girder_at]), np.array([tops]),
-                     np.array([bases]))
+    over = [value[-1 if w[i + 1] is None else w[i + 1]] for i in range(len(girder.supports))]
+    return Functions(np.concatenate([m.values for m in members])[None], np.array([over]),
+                     np.array([[m.tip for m in piers]]), np.array([[m.base for m in piers]]))
 
 
 def static_functions(girder: ContinuousGirder, grid: Grid, uniform: float = 1.0,
@@ -320,7 +294,7 @@ def _pier_alone(girder: ContinuousGirder, grid: Grid, index: int, omega: float) 
     supports = len(girder.supports)
     top, base = np.zeros((1, supports)), np.zeros((1, supports))
     top[0, index] = shape[-1]
-    base[0, index] = _pier_base(pier, omega) * shape[-1]
+    base[0, index] = pier_base(pier, omega) * shape[-1]
     return Functions(np.concatenate(parts)[None], np.zeros((1, supports)), top, base)
 
 
