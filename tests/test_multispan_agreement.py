@@ -13,6 +13,7 @@ from fem.multispan import solve as opensees
 
 DT = 0.001
 BASE = Bridge.baseline()
+PULSE = GroundMotion.from_at2("bridge/data/pulse_H.AT2", "bridge/data/pulse_V.AT2")
 CASES = {
     "three spans": (BASE.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
                                  cap_mass=(3.0e5, 5.0e5)),
@@ -23,6 +24,14 @@ CASES = {
     "three spans, shear keys": (BASE.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
                                              cap_mass=(3.0e5, 5.0e5)),
                                 GroundMotion.harmonic(0.3, vh=1.5, t_end=1.5), True),
+    # the shipped near-fault pulse record (both components, as read): separations at every
+    # bearing of both bridges
+    "three spans, record": (BASE.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
+                                         cap_mass=(3.0e5, 5.0e5)), PULSE, False),
+    "four spans, record": (BASE.replace(span=(25.0, 35.0, 45.0, 30.0),
+                                        pier_height=(7.0, 12.0, 9.0),
+                                        bearing_kz=(2.0e9, 3.0e9, 1.5e9),
+                                        pier_area=(2.5, 3.1, 2.8)), PULSE, False),
 }
 
 
@@ -41,10 +50,11 @@ def runs(request):
 
 
 def test_both_solvers_switch_each_bearing_at_the_same_instants(runs):
-    """Unequal spans and piers, separations at every bearing: the same separations,
-    re-contacts (and key impacts and releases) bearing by bearing, one to one, each within
-    5e-4 s (half an output step): to the end without keys; with keys up to a horizon past
-    two thirds of the motion (the bouncing girder's keys, as Table 1's rows, part later)."""
+    """Unequal spans and piers, harmonics and a record, separations at every bearing: the
+    same separations, re-contacts (and key impacts and releases) bearing by bearing, one to
+    one, each within 5e-4 s (half an output step): to the end without keys; with keys up to
+    a horizon past two thirds of the motion (the bouncing girder's keys, as Table 1's rows,
+    part later)."""
     name, bridge, motion, _, vertical, _, coupled, events, fe = runs
     assert {e.support for e in vertical.events} == set(range(1, bridge.n_spans))
     horizon = events_horizon(events, fe.events, 5e-4, motion.t_end)
