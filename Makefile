@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: verify figures audit fragility test test-all explore bench clean sysdeps
+.PHONY: verify figures audit fragility test test-all explore bench readme clean sysdeps
 
 verify: $(STAMP)
 	$(PY) -m compare verify
@@ -35,6 +35,11 @@ test-all: $(STAMP)
 # for the OpenSees ones (about 8 minutes when all pass; shrinking takes longer).
 explore: $(STAMP)
 	HYPOTHESIS_PROFILE=explore $(PY) -m pytest -q tests/test_properties.py
+
+# Every shell command of the README run as written, in a copy of the tracked files
+# (tools/readme_commands.py; minutes: it verifies two bridges and fits an audit).
+readme: $(STAMP)
+	$(PY) tools/readme_commands.py
 
 # Speed of both solvers as ratios measured in one run (prints it and writes
 # reports/bench.md; never a test).
