@@ -57,3 +57,18 @@ def test_the_worked_example_shows_the_shipped_file():
     shipped = (ROOT / "examples" / "river-crossing.toml").read_text()
     body = shipped[shipped.index('name = "river-crossing"'):].rstrip()
     assert f"```toml\n{body}\n```" in page
+
+
+def test_the_readme_runner_runs_every_shell_command_but_the_set_up():
+    """tools/readme_commands.py (make readme, run by CI) takes every command of the README's
+    shell blocks, continuation lines joined, and leaves out only the make and activate
+    lines; each python -m compare one parses."""
+    import sys
+    sys.path.insert(0, str(ROOT / "tools"))
+    import readme_commands
+    found = readme_commands.commands(ROOT / "README.md")
+    assert not any(c.startswith(("make ", ". ")) for c in found)
+    assert "python model.py my-results.csv" in found
+    assert any("--csv pulse.csv" in c and "--pga 0.5g" in c for c in found)
+    text = (ROOT / "README.md").read_text()
+    assert len(found) == len(re.findall(r"^python ", text, flags=re.M))
