@@ -7,8 +7,8 @@ The modal check is the two-span solver's (`analytic.solver.resolve_vertical`) be
 bearing: the solution with n modes per state against one with 2n, the same separations at
 every bearing (the first of each within one output step) and each bearing's peak contact
 force within `MODAL_TOLERANCE`, n doubled up to `MAX_MODES` while they differ and the case
-refused beyond. It has no horizon fallback yet: a chaotic bounce sequence whose
-whole-record counts differ is refused with that cause named.
+refused beyond; a chaotic bounce sequence whose whole-record counts differ is compared up
+to its horizon as the two-span one is (`_to_horizon`).
 """
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ import time as _time
 import numpy as np
 
 from bridge.contract import (ResolutionError, assemble_multispan_response,
-                             check_static_forces, same_separations)
+                             check_static_forces, events_horizon, same_separations)
 from bridge.timegrid import output_times
 
 from . import peaks
@@ -42,10 +42,42 @@ def _agreement(a, b, dt: float, tolerance: float) -> tuple[bool, float]:
     return same and change <= tolerance, change
 
 
+def _to_horizon(bridge, motion, opts, zeta: float, first: tuple, second: tuple,
+                t_out: np.ndarray, limits: dict) -> dict:
+    """Whether n and 2n modes (`first`, `second`: (modes, solution)) agree up to their own
+    agreement horizon, where their whole-history counts differ: the two-span solver's
+    `_agreement_to_horizon` bearing by bearing. A bouncing girder's landings are chaotic,
+    so what more modes must not change is the part of the history that is predictable at
+    all: their events match one to one (every bearing's, `events_horizon`) at least as far
+    as the n-mode solution matches itself under the input scaled by 1 + PERTURBATION, past
+    at least one landing, each bearing's peak contact force up to there within the
+    tolerance. Returns the verdict's fields with "agree"."""
+    (n, a), (richer, b) = first, second
+    dt, end = float(t_out[1] - t_out[0]), float(t_out[-1])
+    horizon = events_horizon(a.events, b.events, dt, end)
+    twin = solve_vertical(bridge, motion.scaled(1.0 + limits["PERTURBATION"]), n, zeta,
+                          opts.switching, t_out)
+    predictable = events_horizon(a.events, twin.events, dt, end)
+    upto = t_out <= horizon + 0.5 * dt
+    change = float(np.max(np.abs(b.contact_force[upto].max(axis=0)
+                                 / a.contact_force[upto].max(axis=0) - 1.0)))
+    landed = any(e.kind == "recontact" and e.time < horizon for e in a.events)
+    agree = bool(horizon >= predictable - dt and landed
+                 and change <= limits["MODAL_TOLERANCE"])
+    return {"agree": agree, "contact_force_change": change, "horizon_s": horizon,
+            "predictability_s": predictable,
+            "reason": (f"{n} modes per state resolve the landings up to {horizon:.3f} s of "
+                       f"{end:g} s: {richer} give the same events at every bearing to there "
+                       f"and each bearing's peak contact force within {100 * change:.2f} %; "
+                       f"the solution parts from itself under a {limits['PERTURBATION']:g} "
+                       f"input change at {predictable:.3f} s, so beyond it the bounce "
+                       "sequence is chaotic, not under-resolved")}
+
+
 def resolve_vertical(bridge, motion, opts, t_out: np.ndarray, limits: dict):
     """The vertical response with modes enough to resolve its landings at every bearing,
     and the verdict (module docstring); `limits` the two-span solver's MODAL_TOLERANCE,
-    MAX_MODES and CONTACT_MARGIN by name. Returns (solution, `meta["converged"]`)."""
+    MAX_MODES, CONTACT_MARGIN and PERTURBATION by name. Returns (solution, `meta["converged"]`)."""
     MODAL_TOLERANCE, MAX_MODES = limits["MODAL_TOLERANCE"], limits["MAX_MODES"]
     CONTACT_MARGIN = limits["CONTACT_MARGIN"]
     zeta = bridge.vertical_damping_ratio if opts.damping == "modal" else 0.0
@@ -62,7 +94,7 @@ def resolve_vertical(bridge, motion, opts, t_out: np.ndarray, limits: dict):
             f"not needed: no landings (every bearing stays in contact with at least "
             f"{100 * margin:.0f} % of its static force)")}
     dt = float(t_out[1] - t_out[0])
-    change = float("nan")
+    change, parted = float("nan"), ""
     while True:
         richer = min(2 * n, MAX_MODES)
         if richer == n:
@@ -70,10 +102,19 @@ def resolve_vertical(bridge, motion, opts, t_out: np.ndarray, limits: dict):
                 f"the landings on the bearings are not resolved with up to {MAX_MODES} modes "
                 f"per state (analytic.solver.MAX_MODES): the last two refinements' separations "
                 f"differ at some bearing, or a bearing's peak contact force by "
-                f"{100 * change:.1f} % (tolerance {100 * MODAL_TOLERANCE:g} %); a chaotic "
-                "bounce sequence is not yet compared up to its horizon on a multi-span "
-                "bridge: shorten the motion, or modal_check=False to accept it unchecked")
-        check = solve_vertical(bridge, motion, richer, zeta, opts.switching, t_out)
+                f"{100 * change:.1f} % (tolerance {100 * MODAL_TOLERANCE:g} %), also up to "
+                "their agreement horizon: shorten the motion, or modal_check=False to accept "
+                "it unchecked")
+        try:
+            check = solve_vertical(bridge, motion, richer, zeta, opts.switching, t_out)
+        except ArithmeticError as err:
+            moved = parted or f"a peak contact force changes by {100 * change:.1f} %"
+            raise ResolutionError(
+                f"the landings on the bearings are not resolved with {n} modes per state "
+                f"(with twice as many {moved}), and the multi-span trial space with "
+                f"{richer} modes per state does not hold its defining relations ({err}): its "
+                "highest exact modes' fields lose accuracy there; shorten the motion, or "
+                "modal_check=False to accept it unchecked") from None
         agree, change = _agreement(solution, check, dt, MODAL_TOLERANCE)
         if agree:
             separations = sum(e.kind == "separation" for e in check.events)
@@ -83,6 +124,14 @@ def resolve_vertical(bridge, motion, opts, t_out: np.ndarray, limits: dict):
                 "reason": f"{n} modes per state resolve the landings: {richer} give the same "
                           f"{separations} separations bearing by bearing and every bearing's "
                           f"peak contact force within {100 * change:.2f} %"}
+        found = _to_horizon(bridge, motion, opts, zeta, (n, solution), (richer, check), t_out,
+                            limits)
+        if found.pop("agree"):
+            return solution, {"verdict": True, "vertical_modes": n, "check_modes": richer,
+                              **found}
+        parted = (f"their events part at {found['horizon_s']:.3f} s, before the solution "
+                  f"parts from itself under a {limits['PERTURBATION']:g} input change "
+                  f"({found['predictability_s']:.3f} s)")
         n, solution = richer, check
 
 

@@ -272,6 +272,11 @@ def _unresolved(bridge, change: float, parted: dict | None) -> str:
             "softer bearing, or modal_check=False to accept the result unchecked")
 
 
+#: the modal check's limits by name, as `analytic.solve_multispan` takes them
+MODAL_CHECK = dict(MODAL_TOLERANCE=MODAL_TOLERANCE, MAX_MODES=MAX_MODES,
+                   CONTACT_MARGIN=CONTACT_MARGIN, PERTURBATION=PERTURBATION)
+
+
 def solve(bridge, motion: GroundMotion, **options) -> Response:
     """Response of `bridge` to `motion` by the state-switching semi-analytical method.
 
@@ -305,8 +310,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     dt = opts.dt if opts.dt is not None else default_step(bridge, motion)
     check_step(coarsest_step(bridge), motion, dt)
     if bridge.multi_span:
-        return solve_multispan.solve(bridge, motion, opts, dt, dict(
-            MODAL_TOLERANCE=MODAL_TOLERANCE, MAX_MODES=MAX_MODES, CONTACT_MARGIN=CONTACT_MARGIN))
+        return solve_multispan.solve(bridge, motion, opts, dt, MODAL_CHECK)
     t_out = output_times(motion.t_end, dt)
     vertical, converged = resolve_vertical(bridge, motion, opts, t_out)
     dashpot = bearing_dashpot(bridge)

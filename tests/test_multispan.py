@@ -206,3 +206,15 @@ def test_verify_gates_a_multi_span_bridge_support_by_support(tmp_path, capsys):
     bridge_file.write_text(bridge_file.read_text() + "convergence = true\n")
     assert main(["verify", "--bridge", str(bridge_file), "--out", str(out), "-q"]) == 2
     assert "convergence: not run for a multi-span bridge yet" in capsys.readouterr().err
+
+
+def test_landings_the_modes_cannot_resolve_are_refused_with_their_cause(three):
+    """The long record on a three-span bridge: 10 and 20 modes per state part at a horizon
+    short of where the solution parts from itself (so not chaos alone), and 40 modes per
+    state exceed what the trial space holds to its relations: refused, saying both."""
+    from bridge.contract import ResolutionError
+    motion = GroundMotion.from_at2("bridge/data/long_H.AT2", "bridge/data/long_V.AT2")
+    with pytest.raises(ResolutionError, match=r"not resolved with 20 modes per state \(with "
+                       r"twice as many their events part at .* s, before the solution parts "
+                       r"from itself .*does not hold its defining relations"):
+        analytic.solve(three, motion)
