@@ -173,15 +173,22 @@ def _coupled_modes(bridge, direction: str, coupling: float, n: int,
                    extra: tuple[float, ...]) -> StateModes:
     space = _trial_space(bridge, direction, n, extra)
     T = space.orthonormal
-    Kt = T.T @ stiffness(space, coupling) @ T
-    w2, V = np.linalg.eigh(0.5 * (Kt + Kt.T))
-    if np.any(w2 <= 0.0):
-        raise ArithmeticError(f"{direction} K = {coupling:.3g} N/m: non-positive Ritz eigenvalue "
-                              f"{w2.min():.3e}")
+    w2, V = ritz(T, stiffness(space, coupling), f"{direction} K = {coupling:.3g} N/m")
     coef = T @ V
     fields = space.fields.combine(coef)
     return StateModes(direction, coupling, np.sqrt(w2), coef, fields,
                       space.metric.rigid_overlap(fields), fields.bearing, V)
+
+
+def ritz(T: np.ndarray, K: np.ndarray, what: str) -> tuple[np.ndarray, np.ndarray]:
+    """The Ritz eigenvalues omega^2 [rad2/s2] and eigenvectors of the stiffness `K` over the
+    trial functions in the orthonormal coordinates T (T^T M T = I), ascending; a
+    non-positive eigenvalue is refused, `what` naming the state."""
+    Kt = T.T @ K @ T
+    w2, V = np.linalg.eigh(0.5 * (Kt + Kt.T))
+    if np.any(w2 <= 0.0):
+        raise ArithmeticError(f"{what}: non-positive Ritz eigenvalue {w2.min():.3e}")
+    return w2, V
 
 
 def project(space: TrialSpace, source: StateModes, target: StateModes, q: np.ndarray) -> np.ndarray:

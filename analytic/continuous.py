@@ -25,12 +25,13 @@ way. A support may also be rigid (the girder held there), the classical continuo
 closed forms give.
 
 Hyperbolic functions are written through tanh and sech, so that high modes are as accurate
-as the first; each matrix is scaled by its diagonal before its eigenvalues are counted (a
-congruence, which keeps the count: Sylvester's law of inertia) so that displacement and
-rotation rows of very different size count alike (each row by its static stiffness). Where a structure's frequency lies within
-a few 1e-9 of a member's held one (a girder over two equal spans with its middle bearing
-open: the odd modes of the whole nearly clamp each span) the member's terms are large there,
-and the count resolves that root to about 1e-9 relative; elsewhere to round-off.
+as the first; each matrix is scaled by its degrees of freedom's static stiffness before
+its eigenvalues are counted (a congruence, which keeps the count: Sylvester's law of
+inertia) so that displacement and rotation rows of very different size count alike. Where
+a structure's frequency lies within a few 1e-9 of a member's held one (a girder over two
+equal spans with its middle bearing open: the odd modes of the whole nearly clamp each
+span) the member's terms are large there, and the count resolves that root to about 1e-9
+relative; elsewhere to round-off.
 """
 from __future__ import annotations
 
@@ -229,27 +230,25 @@ class ContinuousGirder:
             count += support.pier is not None
         return w, theta, top, count
 
-    def dynamic_stiffness(self, omega: float) -> tuple[np.ndarray, int]:
-        """The assembled dynamic stiffness at omega [rad/s] in the free degrees of freedom,
-        and the members' J0 summed (the count of `count` before the matrix's)."""
+    def _assemble(self, spans: list, tops: list) -> np.ndarray:
+        """The matrix in the free degrees of freedom of each span's 4 x 4 (`spans`, in the
+        order of `span_stiffness`), each non-rigid pier top's own diagonal term (`tops`, in
+        order), the engaged bearings as springs between girder and pier top and the
+        engaged abutment bearings as springs to the ground."""
         w, theta, top, n = self._dofs()
         K = np.zeros((n, n))
-        j0 = 0
-        for i, L in enumerate(self.spans):
-            ke, j = span_stiffness(self.EI, self.m, L, omega)
-            j0 += j
+        for i, ke in enumerate(spans):
             index = [w[i], theta[i], w[i + 1], theta[i + 1]]
             for a, ia in enumerate(index):
                 for b, ib in enumerate(index):
                     if ia is not None and ib is not None:
                         K[ia, ib] += ke[a, b]
+        own = iter(tops)
         for i, support in enumerate(self.supports):
             if support.pier is None:
                 continue
-            d, j = pier_stiffness(support.pier, omega)
-            j0 += j
             p, g = top[i], w[i + 1]
-            K[p, p] += d - omega**2 * support.pier.Ma
+            K[p, p] += next(own)
             if support.engaged:
                 K[p, p] += support.K
                 K[g, g] += support.K
@@ -258,7 +257,16 @@ class ContinuousGirder:
         for node, abutment in zip((0, len(self.spans)), self.abutments):
             if abutment.K is not None and abutment.engaged:
                 K[w[node], w[node]] += abutment.K
-        return K, j0
+        return K
+
+    def dynamic_stiffness(self, omega: float) -> tuple[np.ndarray, int]:
+        """The assembled dynamic stiffness at omega [rad/s] in the free degrees of freedom,
+        and the members' J0 summed (the count of `count` before the matrix's)."""
+        spans = [span_stiffness(self.EI, self.m, L, omega) for L in self.spans]
+        piers = [pier_stiffness(s.pier, omega) + (s.pier.Ma,) for s in self.supports
+                 if s.pier is not None]
+        K = self._assemble([ke for ke, _ in spans], [d - omega**2 * Ma for d, _, Ma in piers])
+        return K, sum(j for _, j in spans) + sum(j for _, j, _ in piers)
 
     def _scale(self) -> np.ndarray:
         """1 / sqrt of each degree of freedom's static stiffness (12 EI / L^3 and 4 EI / L
@@ -527,40 +535,35 @@ def static_nodal(girder: ContinuousGirder, uniform: float = 1.0, pair: int | Non
     the force that holds its top still under its own weight (a_uniform(H) / c: m H / 2 for a
     bar, 3 m H / 8 in bending) and its cap; the engaged bearings as springs."""
     w, theta, top, n = girder._dofs()
-    K, f = np.zeros((n, n)), np.zeros(n)
+    f = np.zeros(n)
     for i, L in enumerate(girder.spans):
-        ke = girder.EI / L**3 * np.array(
-            [[12.0, 6 * L, -12.0, 6 * L], [6 * L, 4 * L**2, -6 * L, 2 * L**2],
-             [-12.0, -6 * L, 12.0, -6 * L], [6 * L, 2 * L**2, -6 * L, 4 * L**2]])
         fe = uniform * girder.m * np.array([L / 2.0, L**2 / 12.0, L / 2.0, -L**2 / 12.0])
-        index = [w[i], theta[i], w[i + 1], theta[i + 1]]
-        for r, ir in enumerate(index):
-            if ir is None:
-                continue
-            f[ir] += fe[r]
-            for c, ic in enumerate(index):
-                if ic is not None:
-                    K[ir, ic] += ke[r, c]
+        for r, ir in enumerate([w[i], theta[i], w[i + 1], theta[i + 1]]):
+            if ir is not None:
+                f[ir] += fe[r]
+    tops = []
     for i, support in enumerate(girder.supports):
-        pier, p, g = support.pier, top[i], w[i + 1]
+        pier = support.pier
         if pier is None:
             continue
         flexibility = float(pier.static_point(np.array([pier.H]))[0])
         held = float(pier.static_uniform(np.array([pier.H]))[0]) / flexibility
-        K[p, p] += 1.0 / flexibility
-        f[p] += uniform * (held + pier.Ma)
-        if support.engaged:
-            K[p, p] += support.K
-            K[g, g] += support.K
-            K[p, g] -= support.K
-            K[g, p] -= support.K
-    for node, abutment in zip((0, len(girder.spans)), girder.abutments):
-        if abutment.K is not None and abutment.engaged:
-            K[w[node], w[node]] += abutment.K
+        tops.append(1.0 / flexibility)
+        f[top[i]] += uniform * (held + pier.Ma)
     if pair is not None:
         f[w[pair + 1]] += 1.0
         f[top[pair]] -= 1.0
+    K = girder._assemble([static_span(girder.EI, L) for L in girder.spans], tops)
     return np.append(np.linalg.solve(K, f), 0.0)
+
+
+def static_span(EI: float, L: float) -> np.ndarray:
+    """A span's static beam stiffness (12, 6L, 4L^2, 2L^2) EI / L^3 in (w1, theta1, w2,
+    theta2) [N/m, N, N m], `span_stiffness` at omega = 0."""
+    return EI / L**3 * np.array([[12.0, 6 * L, -12.0, 6 * L],
+                                 [6 * L, 4 * L**2, -6 * L, 2 * L**2],
+                                 [-12.0, -6 * L, 12.0, -6 * L],
+                                 [6 * L, 2 * L**2, -6 * L, 4 * L**2]])
 
 
 def static_reactions(bridge) -> tuple[np.ndarray, tuple[float, float]]:
@@ -577,8 +580,6 @@ def static_reactions(bridge) -> tuple[np.ndarray, tuple[float, float]]:
     q = bridge.girder_mass_per_length * bridge.gravity
     for i, row in ((0, 0), (len(vertical.spans) - 1, 2)):
         L = vertical.spans[i]
-        ke = vertical.EI / L**3 * np.array(
-            [[12.0, 6 * L, -12.0, 6 * L], [-12.0, -6 * L, 12.0, -6 * L]])[row // 2]
         local = u[[-1 if d is None else d for d in (w[i], theta[i], w[i + 1], theta[i + 1])]]
-        ends.append(float(ke @ local + q * L / 2.0))
+        ends.append(float(static_span(vertical.EI, L)[row] @ local + q * L / 2.0))
     return forces, (ends[0], ends[1])

@@ -32,8 +32,11 @@ def scan_step(modes, t_out: np.ndarray) -> float:
     among the modes that carry the gap (|b_k| >= 5 % of the largest), and no coarser than
     the output step. The static-correction Ritz modes can carry most of the gap (a stiff
     bearing on a short span: periods of 2 ms with 3 exact modes reaching 19 ms), so the
-    number of exact modes alone does not set it."""
-    carrying = np.abs(modes.bearing) >= 0.05 * np.max(np.abs(modes.bearing))
+    number of exact modes alone does not set it. With several bearings (`modes.bearing`
+    (r, k)) a mode carries a gap when it carries any bearing's, each against its own
+    largest."""
+    size = np.abs(modes.bearing).reshape(modes.omega.size, -1)
+    carrying = np.any(size >= 0.05 * size.max(axis=0), axis=1)
     shortest = 2.0 * math.pi / np.max(modes.omega[carrying])
     dt_out = t_out[1] - t_out[0] if t_out.size > 1 else t_out[-1]
     return min(dt_out, shortest / 10.0)

@@ -21,7 +21,7 @@ import numpy as np
 from bridge.events import Event
 
 from .driver import drive
-from .events import Watch
+from .events import Watch, scan_step
 from .multispan import Modes, coupled_modes, project, trial_space
 from .pieces import Observed, motion_segments
 from .propagate import ModalSystem
@@ -132,15 +132,10 @@ class MultiHorizontalSystem:
                 out.append(Watch(b[:, j], key * d, -float(key)))
         return out
 
-    def scan_step(self, state: MultiHorizontalState) -> float:
-        """A tenth of the shortest period among the modes that carry any bearing's
-        deformation, no coarser than the output step."""
-        modes = self.modes(state)
-        size = np.abs(modes.bearing)
-        carrying = np.any(size >= 0.05 * size.max(axis=0), axis=1)
-        shortest = 2.0 * np.pi / np.max(modes.omega[carrying])
-        dt_out = self.t_out[1] - self.t_out[0] if self.t_out.size > 1 else self.t_out[-1]
-        return min(dt_out, shortest / 10.0)
+    def scan_step(self, state) -> float:
+        """The scan spacing of `analytic.events.scan_step`, every bearing's deformation
+        watched [s]."""
+        return scan_step(self.modes(state), self.t_out)
 
     def record(self, state: MultiHorizontalState) -> Observed:
         """The outputs at the output times, from the girder, pier-top and pier-base values

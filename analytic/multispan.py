@@ -31,7 +31,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .basis import TrialSpace
+from .basis import TrialSpace, ritz
 from .continuous import (ContinuousGirder, Support, _gauss, _pier_shape, excited_modes,
                          pier_base, static_nodal, structure)
 
@@ -301,9 +301,10 @@ def _pier_alone(girder: ContinuousGirder, grid: Grid, index: int, omega: float) 
 @dataclass(frozen=True)
 class Modes:
     """Ritz modes of one state in the trial space, mass-orthonormal: coupling : (k,) each
-    bearing's coupling stiffness in it [N/m] (0 open); omega [rad/s] ascending; coef (f, r) over the trial functions;
-    functions; participation (r,) m(1, phi) [kg]; bearing (r, k) each bearing's
-    deformation per mode; rotation (t, r) in the space's orthonormal coordinates."""
+    bearing's coupling stiffness in it [N/m] (0 open); omega [rad/s] ascending; coef (f, r)
+    over the trial functions; functions; participation (r,) m(1, phi) [kg]; bearing (r, k)
+    each bearing's deformation per mode; rotation (t, r) in the space's orthonormal
+    coordinates."""
 
     coupling: tuple
     omega: np.ndarray
@@ -326,11 +327,8 @@ def coupled_modes(space: Space, coupling: tuple[float, ...]) -> Modes:
     with `coupling` ((k,) [N/m], left to right): 0 where a bearing is open, its own
     stiffness, or more with a shear key engaged."""
     T = space.orthonormal
-    Kt = T.T @ space.stiffness_matrix(np.array(coupling)) @ T
-    w2, V = np.linalg.eigh(0.5 * (Kt + Kt.T))
-    if np.any(w2 <= 0.0):
-        raise ArithmeticError(f"{space.direction} coupling {coupling}: non-positive Ritz "
-                              f"eigenvalue {w2.min():.3e}")
+    w2, V = ritz(T, space.stiffness_matrix(np.array(coupling)),
+                 f"{space.direction} coupling {coupling}")
     coef = T @ V
     functions = space.functions.combine(coef)
     return Modes(tuple(float(c) for c in coupling), np.sqrt(w2), coef, functions,

@@ -22,13 +22,51 @@ __all__ = ["ANALYSIS", "BASELINE_FILE", "EXCITATION", "NAME_PATTERN", "PER_SUPPO
            "Bridge", "Pier", "assumed", "sources", "units"]
 
 
-#: the parameters that may differ from pier to pier: a number (the same at every interior
-#: support) or a sequence of N - 1, one per interior support in order along the girder
-PER_SUPPORT = ("pier_height", "pier_modulus", "pier_area", "pier_density", "cap_mass",
-               "bearing_kh", "bearing_kz", "shear_key_kp", "shear_key_gap",
-               "pier_concrete_strength", "pier_steel_yield", "pier_steel_ratio",
-               "pier_steel_cover", "shear_key_friction", "shear_key_area_vf",
-               "shear_key_strength_vf", "shear_key_area_vs", "shear_key_strength_vs")
+@dataclass(frozen=True)
+class Pier:
+    """The parameters of one interior support (SI units as in `Bridge`), for a multi-span
+    bridge's piers one at a time; checked where the `Bridge` was built. Its fields are
+    `PER_SUPPORT`."""
+
+    pier_height: float
+    pier_modulus: float
+    pier_area: float
+    pier_density: float
+    cap_mass: float
+    bearing_kh: float
+    bearing_kz: float
+    shear_key_kp: float
+    shear_key_gap: float
+    pier_concrete_strength: float
+    pier_steel_yield: float
+    pier_steel_ratio: float
+    pier_steel_cover: float
+    shear_key_friction: float
+    shear_key_area_vf: float
+    shear_key_strength_vf: float
+    shear_key_area_vs: float
+    shear_key_strength_vs: float
+
+    @property
+    def pier_mass_per_length(self) -> float:
+        """rho_c A_c [kg/m]."""
+        return self.pier_density * self.pier_area
+
+    @property
+    def pier_diameter(self) -> float:
+        """Diameter of the circular pier section [m]."""
+        return math.sqrt(4.0 * self.pier_area / math.pi)
+
+    @property
+    def pier_inertia(self) -> float:
+        """Second moment of area of the circular pier section, A_c^2 / (4 pi) [m4]."""
+        return self.pier_area**2 / (4.0 * math.pi)
+
+
+#: the parameters that may differ from pier to pier (`Pier`'s): a number (the same at every
+#: interior support) or a sequence of N - 1, one per interior support in order along the
+#: girder
+PER_SUPPORT = tuple(f.name for f in dataclasses.fields(Pier))
 #: the parameters that may be sequences: the spans and the per-support ones
 SEQUENCES = ("span", *PER_SUPPORT)
 
@@ -325,42 +363,3 @@ class Bridge:
         piers = [self.pier(j) for j in range(self.n_spans - 1)]
         return (sum(self.spans) * self.girder_mass_per_length
                 + sum(p.pier_height * p.pier_mass_per_length + p.cap_mass for p in piers))
-
-@dataclass(frozen=True)
-class Pier:
-    """The parameters of one interior support (`PER_SUPPORT`, SI units as in `Bridge`), for
-    a multi-span bridge's piers one at a time; checked where the `Bridge` was built."""
-
-    pier_height: float
-    pier_modulus: float
-    pier_area: float
-    pier_density: float
-    cap_mass: float
-    bearing_kh: float
-    bearing_kz: float
-    shear_key_kp: float
-    shear_key_gap: float
-    pier_concrete_strength: float
-    pier_steel_yield: float
-    pier_steel_ratio: float
-    pier_steel_cover: float
-    shear_key_friction: float
-    shear_key_area_vf: float
-    shear_key_strength_vf: float
-    shear_key_area_vs: float
-    shear_key_strength_vs: float
-
-    @property
-    def pier_mass_per_length(self) -> float:
-        """rho_c A_c [kg/m]."""
-        return self.pier_density * self.pier_area
-
-    @property
-    def pier_diameter(self) -> float:
-        """Diameter of the circular pier section [m]."""
-        return math.sqrt(4.0 * self.pier_area / math.pi)
-
-    @property
-    def pier_inertia(self) -> float:
-        """Second moment of area of the circular pier section, A_c^2 / (4 pi) [m4]."""
-        return self.pier_area**2 / (4.0 * math.pi)

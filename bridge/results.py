@@ -1,7 +1,7 @@
-"""A finite-element model's own results read as arrays for `Response.from_csv`: a CSV of time and named
-columns (an OpenSees recorder's output joined into one table, or the CSV the exported
-script writes), in the units its author names, so that the workbench compares it with its
-solvers on the same bridge and motion.
+"""A finite-element model's own results read as arrays for `Response.from_csv`: a CSV of
+time and named columns (an OpenSees recorder's output joined into one table, or the CSV
+the exported script writes), in the units its author names, so that the workbench
+compares it with its solvers on the same bridge and motion.
 
 What the file does not give stays NaN; the bearing deformation follows from the girder and
 pier-top displacements, the contact state and the separations from the contact force

@@ -161,10 +161,7 @@ def _verify_multispan(args, found, command: str) -> int:
     page = write(result, Path(out), command)
     for line in result.failures:
         print(f"failed: {line}", file=sys.stderr)
-    rows = result.gated
-    failed = {line.split(":")[0] for line in result.failures}
-    print(f"{'PASS' if result.passed else 'FAIL'}: {len(rows) - len(failed)} of {len(rows)} "
-          f"gated rows pass; page {page}")
+    print(summary_line(result, page))
     return 0 if result.passed else 1
 
 

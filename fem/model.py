@@ -5,9 +5,9 @@ paper's y, bending with I_bx), Z vertical. Girder from x = -L to +L at z = 0, hi
 ends; pier from z = -H (fixed base) to z = 0 under x = 0, with the cap mass lumped at its top
 node. A multi-span bridge (`Bridge.multi_span`) has its girder from x = -span[0] over all
 its spans and a pier, a bearing and shear keys at every interior support, each with its own
-parameters (`Bridge.pier(j)`). The girder's mid node and the pier's top node coincide and are joined by the bearing,
-a zeroLength element: direction 2 (Y) the Kelvin-Voigt spring K_h, direction 3 (Z) the
-vertical spring K_z. It transmits forces only, so the girder is continuous over it and the
+parameters (`Bridge.pier(j)`). The girder's node over a pier and the pier's top node
+coincide and are joined by the bearing, a zeroLength element: direction 2 (Y) the
+Kelvin-Voigt spring K_h, direction 3 (Z) the vertical spring K_z. It transmits forces only, so the girder is continuous over it and the
 pier top is moment-free, as in the analytic model.
 """
 from __future__ import annotations

@@ -100,6 +100,11 @@ class MultiSpanResult:
         return gates.row_failures(self.gated)
 
     @property
+    def keys(self) -> pd.DataFrame:
+        """The shear-key rows: none on a multi-span page yet (`NOT_YET`)."""
+        return pd.DataFrame()
+
+    @property
     def passed(self) -> bool:
         return not self.failures
 
