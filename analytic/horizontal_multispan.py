@@ -10,6 +10,10 @@ The states' modes are Ritz modes in the shared trial space (`analytic.multispan`
 when the run first enters them: each bearing's coupling stiffness K_h,j [engaged] +
 K_p,j [key engaged]; the springs' offsets and the keys' gaps are constant loads. Damping is
 modal (2 zeta omega_k on every mode of the current state, Eq 15) or none.
+
+`analytic.switched.run` runs it on the compiled loop (the numpy driver without numba), the
+kinds (a state up to its offsets) described as they are built (`extend`), the scheduled
+changes coded 2 j + engaged.
 """
 from __future__ import annotations
 
@@ -20,11 +24,12 @@ import numpy as np
 
 from bridge.events import Event
 
-from .driver import drive
+from .driver import Description
 from .events import Watch, scan_step
 from .multispan import Modes, coupled_modes, project, trial_space
 from .pieces import Observed, motion_segments
 from .propagate import ModalSystem
+from .switched import run
 
 OUTPUTS = ("girder_y", "pier_top_y", "pier_base_moment", "bearing_force_y", "shear_key_force")
 
@@ -41,6 +46,11 @@ class MultiHorizontalState:
     @property
     def kind(self) -> tuple:
         return self.engaged, self.key
+
+    @property
+    def unstrained(self) -> "MultiHorizontalState":
+        """The state's kind: its springs at zero offsets."""
+        return replace(self, offset=(0.0,) * len(self.offset))
 
 
 @lru_cache(maxsize=512)
@@ -93,6 +103,9 @@ class MultiHorizontalSystem:
         self.gap = np.array([p.shear_key_gap for p in piers])
         self.t_out = t_out
         self.systems: dict = {}
+        self.steps: dict = {}                         # each kind's scan step [s]
+        self.kinds: list = []                         # the kinds built, in the order reached
+        self.targets: dict = {}                       # per kind, the kinds its switches reach
         self.out = {name: np.full((t_out.size, self.k), np.nan) for name in OUTPUTS}
         self.coupled = np.zeros((t_out.size, self.k), dtype=bool)
 
@@ -135,7 +148,9 @@ class MultiHorizontalSystem:
     def scan_step(self, state) -> float:
         """The scan spacing of `analytic.events.scan_step`, every bearing's deformation
         watched [s]."""
-        return scan_step(self.modes(state), self.t_out)
+        if state.kind not in self.steps:
+            self.steps[state.kind] = scan_step(self.modes(state), self.t_out)
+        return self.steps[state.kind]
 
     def record(self, state: MultiHorizontalState) -> Observed:
         """The outputs at the output times, from the girder, pier-top and pier-base values
@@ -143,11 +158,10 @@ class MultiHorizontalSystem:
         modes, out, k = self.modes(state), self.out, self.k
         f = modes.functions
         engaged, key = np.array(state.engaged), np.array(state.key)
-        offset = np.array(state.offset)
         weights = np.concatenate([np.concatenate([f.girder, f.top, f.base], axis=1),
                                   np.zeros((f.girder.shape[0], 3 * k))])
 
-        def store(mask, values):
+        def store(mask, values, offset=np.array(state.offset)):
             girder, top, base = values[:, :k], values[:, k:2 * k], values[:, 2 * k:]
             b = girder - top
             out["girder_y"][mask], out["pier_top_y"][mask] = girder, top
@@ -158,6 +172,66 @@ class MultiHorizontalSystem:
             self.coupled[mask] = engaged
         return Observed(weights, store)
 
+    def record_all(self, index: np.ndarray, offsets: np.ndarray, Q, QD) -> None:
+        """`record` of every output time at once (the compiled loop's fields), each in its
+        kind kinds[index] with the bearings' offsets [m] there."""
+        fields = np.concatenate([Q, QD], axis=1)
+        for n, kind in enumerate(self.kinds):
+            rows = index == n
+            if np.any(rows):
+                observed = self.record(kind)
+                observed.store(rows, fields[rows] @ observed.weights, offsets[rows])
+
+    def after_watch(self, state: MultiHorizontalState, which: int) -> MultiHorizontalState:
+        """The state after watch `which`: pier j's key on its side engages, or releases."""
+        j, side = self._watched(state)[which]
+        return replace(state, key=tuple(side if i == j else s for i, s in enumerate(state.key)))
+
+    @staticmethod
+    def after_schedule(state: MultiHorizontalState, change: int) -> MultiHorizontalState:
+        """The state after scheduled change 2 j + on: bearing j engages (on = 1) or lets go,
+        its offset not yet set."""
+        j, on = divmod(change, 2)
+        return replace(state, engaged=tuple(bool(on) if i == j else e
+                                            for i, e in enumerate(state.engaged)))
+
+    @staticmethod
+    def state_of(kind: MultiHorizontalState, offsets: np.ndarray) -> MultiHorizontalState:
+        """The kind with the bearings at `offsets` [m]."""
+        return replace(kind, offset=tuple(float(v) for v in offsets))
+
+    def extend(self, state: MultiHorizontalState, which: int) -> None:
+        """Build the kind that watch `which` (>= 0) or scheduled change -1 - which of
+        `state` leads to (for `describe`)."""
+        new = self.after_watch(state, which) if which >= 0 else \
+            self.after_schedule(state, -1 - which)
+        self.kinds.append(new.unstrained)
+
+    def describe(self) -> Description:
+        """The kinds built so far, the keys' watches and where they lead, the scheduled
+        changes (2 j + 1 bearing j engages, 2 j it lets go: each sets bearing j's offset),
+        the bearings the springs with an offset; a switch into a kind not built yet is -1
+        (`analytic.switched_kernel.drive` has it built)."""
+        kinds, k = self.kinds, self.k
+        index = {kind: n for n, kind in enumerate(kinds)}
+        modes = [self.modes(kind) for kind in kinds]
+        watched = [self.watches(kind) for kind in kinds]
+        for kind, w in zip(kinds, watched):
+            if kind not in self.targets:              # where each of its switches leads
+                self.targets[kind] = ([self.after_watch(kind, j) for j in range(len(w))],
+                                      [self.after_schedule(kind, c) for c in range(2 * k)])
+        return Description(
+            kinds=list(kinds), systems=[self.system(kind) for kind in kinds],
+            rotations=[m.rotation for m in modes], watches=watched,
+            scan_steps=[self.scan_step(kind) for kind in kinds],
+            after_watch=[[index.get(new, -1) for new in self.targets[kind][0]]
+                         for kind in kinds],
+            after_schedule=np.array([[index.get(new, -1) for new in self.targets[kind][1]]
+                                     for kind in kinds]),
+            springs=np.stack([m.bearing.T for m in modes]), stiffness=self.kh,
+            engaged=np.array([kind.engaged for kind in kinds]),
+            resets=np.repeat(np.arange(k), 2))
+
     def event(self, state, which: int, t: float, value: float, rate: float) -> Event:
         """An impact or release of pier j's key at t [s]: |b_j| - d_j [m] and its rate."""
         j, side = self._watched(state)[which]
@@ -166,18 +240,18 @@ class MultiHorizontalSystem:
                      rate_m_s=float(np.sign(value) * rate), support=j + 1)
 
     def on_watch(self, state, which: int, t: float, q, qd):
-        j, side = self._watched(state)[which]
+        j, _ = self._watched(state)[which]
         b = self.modes(state).bearing[:, j]
         event = self.event(state, which, t, float(q @ b), float(qd @ b))
-        new = replace(state, key=tuple(side if i == j else s for i, s in enumerate(state.key)))
+        new = self.after_watch(state, which)
         source, target = self.modes(state), self.modes(new)
         return new, project(source, target, q), project(source, target, qd), event
 
     def on_schedule(self, state, change, q, qd):
-        """Bearing j engages (at its current deformation: unstrained) or lets go."""
-        j, on = change
-        moving = replace(state, engaged=tuple(on if i == j else e
-                                              for i, e in enumerate(state.engaged)))
+        """Change 2 j + on: bearing j engages (at its current deformation: unstrained) or
+        lets go."""
+        j, on = divmod(change, 2)
+        moving = self.after_schedule(state, change)
         source, target = self.modes(state), self.modes(moving)
         q_new, qd_new = project(source, target, q), project(source, target, qd)
         offset = float(q_new @ target.bearing[:, j]) if on else 0.0
@@ -189,11 +263,13 @@ class MultiHorizontalSystem:
 def solve_horizontal(bridge, motion, n_modes: int, damping: str, shear_keys: bool,
                      switching: str, vertical_intervals, t_out: np.ndarray):
     """The horizontal response of the multi-span `bridge` from rest: (outputs by name, each
-    (times, k); which bearings couple at each output time; the shear keys' events)."""
+    (times, k); which bearings couple at each output time; the shear keys' events; the
+    backend that ran)."""
     model = MultiHorizontalSystem(bridge, n_modes, damping, shear_keys, t_out)
     engaged, schedule = coupling_schedules(vertical_intervals, model.k, switching)
     start = MultiHorizontalState(engaged, (0,) * model.k, (0.0,) * model.k)
+    model.kinds.append(start)
     r = model.modes(start).omega.size
-    _, events = drive(model, start, np.zeros(r), np.zeros(r), 0.0, float(t_out[-1]),
-                      motion_segments(motion, "horizontal"), t_out, schedule)
-    return model.out, model.coupled, events
+    done = run(model, motion_segments(motion, "horizontal"), start, np.zeros(r), np.zeros(r),
+               [(t, 2 * j + int(on)) for t, (j, on) in schedule], t_out)
+    return model.out, model.coupled, done.events, done.backend

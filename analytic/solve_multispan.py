@@ -161,7 +161,7 @@ def _locate(bridge, motion, opts, n: int, t_out: np.ndarray, columns: dict, vert
                                       for name, spans in w.items()})
     zeta = bridge.vertical_damping_ratio if opts.damping == "modal" else 0.0
     fine_vertical = solve_vertical(bridge, motion, n, zeta, opts.switching, grid)
-    fine, coupled, _ = solve_horizontal(bridge, motion, opts.n_modes, opts.damping,
+    fine, coupled, _, _ = solve_horizontal(bridge, motion, opts.n_modes, opts.damping,
                                         opts.shear_keys, opts.switching, vertical.intervals,
                                         grid)
     fine = _columns(fine_vertical, fine, coupled)
@@ -180,7 +180,7 @@ def solve(bridge, motion, opts, dt: float, limits: dict):
     start = _time.perf_counter()
     t_out = output_times(motion.t_end, dt)
     vertical, converged = resolve_vertical(bridge, motion, opts, t_out, limits)
-    horizontal, coupled, key_events = solve_horizontal(
+    horizontal, coupled, key_events, horizontal_backend = solve_horizontal(
         bridge, motion, opts.n_modes, opts.damping, opts.shear_keys, opts.switching,
         vertical.intervals, t_out)
     columns = _columns(vertical, horizontal, coupled)
@@ -190,5 +190,5 @@ def solve(bridge, motion, opts, dt: float, limits: dict):
         "analytic", bridge, motion, opts, dt, t_out, columns, vertical.events + key_events,
         vertical.static_force, peaks=located, converged=converged,
         contact_intervals=[(float(a), float(b), list(s)) for a, b, s in vertical.intervals],
-        backend={"vertical": vertical.backend, "horizontal": vertical.backend},
+        backend={"vertical": vertical.backend, "horizontal": horizontal_backend},
         wall_time_s=_time.perf_counter() - start)

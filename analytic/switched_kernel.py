@@ -17,14 +17,19 @@ deformation, `HorizontalSystem.system`).
 A kind is one state up to those offsets: the vertical system's two contact states (no
 schedule, no springs), the horizontal one's six (bearing engaged or not, no key, the + or
 the - key). Several contacts are several watched functions of one kind, each switch
-changing the kind by the table `after_watch`; with k bearings that is 2^k kinds.
+changing the kind by the table `after_watch`; with k bearings that is 2^k kinds. A system
+need not build them all up front (a multi-span bridge's): it describes those it has, a
+switch into another is -1 in the tables, and there the loop stops (`NEW_KIND`, its
+`Position` saved at the start of that interval), `drive` has the system build the kind
+(`extend`) and calls the loop again on the grown arrays, which runs that interval from its
+switch found, so the run is the one it would be with every kind described up front.
 
 A forcing term at (or within `analytic.propagate.RESONANCE` of) a mode's eigenvalue has no
 particular solution; the loop carries that mode's response to it as the convolution G(t)
 (`kernel.secular`), a secular term of the scan's sums, and the other modes as before.
 Where the loop does not apply (`Fallback`: numba absent or switched off, a motion of two
-record runs, a system without conjugate pairs), it more switches
-than its arrays hold or a kind's scan over budget, `analytic.switched.run` runs the numpy
+record runs, a system without conjugate pairs; or it stops at more switches than its
+arrays hold or a kind's scan over budget), `analytic.switched.run` runs the numpy
 driver instead, which refuses the last two with their reason. tests/test_expsum.py holds
 the two paths to 1e-9 of the peaks and 1e-11 s on whole solves.
 """
@@ -37,8 +42,8 @@ import numpy as np
 from . import kernel, modal_kernel
 from .driver import MAX_EVENTS_PER_SECOND, MAX_SCAN_POINTS
 
-#: status codes of `switched_loop`
-DONE, TOO_MANY_EVENTS, OVER_BUDGET = 0, 1, 2
+#: status codes of `switched_loop`: NEW_KIND asks for a kind not built yet
+DONE, TOO_MANY_EVENTS, OVER_BUDGET, NEW_KIND = 0, 1, 2, 3
 
 #: per kind s: lam[s] (m,) the eigenvalues, the eigenvectors' non-zero entries (cols, vals,
 #: counts: `modal_kernel.sparse_columns`), Vinv[s] (2r, 2r), const[s] (m,) the constant
@@ -54,7 +59,8 @@ Forcing = namedtuple("Forcing", "breaks seg_t0 steady ramp d mu nterms res is_ru
 #: (r,) watch j's quantity, whose value and rate an event records
 Watching = namedtuple("Watching", "W signs levels width h_scan over_budget vectors")
 #: proj[s, s'] (r, r) the projection from kind s into s'; after_watch[s, j] the kind after
-#: watch j, after_schedule[s, c] the kind after scheduled change c; per kind the springs'
+#: watch j, after_schedule[s, c] the kind after scheduled change c (-1 either where that kind
+#: is not built yet: the loop stops with NEW_KIND and is called again); per kind the springs'
 #: deformation vectors springs[s, c] (r,) and whether they are engaged[s, c]; resets[c]
 #: the spring whose offset change c sets (-1 none): to its deformation if engaged, else 0
 Moves = namedtuple("Moves", "proj after_watch after_schedule springs engaged resets")
@@ -67,20 +73,31 @@ Schedule = namedtuple("Schedule", "times changes")
 #: snap_kind (2,) before and after
 Filled = namedtuple("Filled", "Q QD kind offset iv_t0 iv_t1 iv_kind ev_t ev_kind ev_which "
                               "ev_value ev_rate snap snap_offset snap_kind")
+#: where the loop stands, read at its start and written where it stops: counters (kind,
+#: next output index, next scheduled change, watched switches, intervals, and 1 where the
+#: interval's first switch is found already: watch counters[6] at t[1]), t [s] and the
+#: fields x = [q, q'] and the springs' offsets [m] there; on NEW_KIND `wanted` holds the
+#: kind and the switch that leads to the unbuilt one (a watch j >= 0, scheduled change c as
+#: -1 - c), the position the start of that interval, which the next call runs on from its
+#: switch found
+Position = namedtuple("Position", "counters t x offset wanted")
 
 
-def switched_loop(modal, forcing, watching, moves, schedule, kind0, x0, t_end, t_out, out):
-    """`analytic.driver.drive` from kind0 with fields x0 = [q, q'] at t = 0 to t_end [s],
-    over the scheduled and the watched switches (the records' fields above). Returns
-    (watched switches, state intervals, status)."""
+def switched_loop(modal, forcing, watching, moves, schedule, t_end, t_out, out, at):
+    """`analytic.driver.drive` from the `Position` at to t_end [s], over the scheduled and
+    the watched switches (the records' fields above). Returns (watched switches, state
+    intervals, status)."""
     f = forcing
-    x = x0.copy()
+    x = at.x.copy()
     m = modal.lam.shape[1]
     z = np.empty(m, dtype=np.complex128)
-    offset = np.zeros(moves.engaged.shape[1])
+    offset = at.offset.copy()
     extra = np.empty(m, dtype=np.complex128)
     run_loads = np.empty(m, dtype=np.complex128)
-    s, t, oi, i, ne, ni = kind0, 0.0, 0, 0, 0, 0
+    s, oi, i, ne, ni = at.counters[0], at.counters[1], at.counters[2], at.counters[3], \
+        at.counters[4]
+    found = at.counters[5] == 1
+    t = at.t[0]
     ns = schedule.times.size
     while t < t_end - 1e-12:
         if watching.over_budget[s]:
@@ -90,7 +107,9 @@ def switched_loop(modal, forcing, watching, moves, schedule, kind0, x0, t_end, t
         modal_kernel.from_fields(modal.Vinv[s], x, z)
         _constant_loads(modal.lam[s], modal.unit[s], modal.const[s], offset, extra, run_loads)
         hit, j = -1.0, -1
-        if watching.width[s] > 0 and t_stop > t:
+        if found:                       # where the last call stopped: its scan's result
+            hit, j, found = at.t[1], at.counters[6], False
+        elif watching.width[s] > 0 and t_stop > t:
             hit, j = modal_kernel.first_switch(
                 modal.lam[s], f.breaks, f.seg_t0, f.steady[s], f.ramp[s], f.d[s], f.mu,
                 f.nterms, f.res[s], f.is_run, f.run_t0, f.run_h, f.R[s], f.GI[s], f.AB, run_loads, extra,
@@ -98,6 +117,10 @@ def switched_loop(modal, forcing, watching, moves, schedule, kind0, x0, t_end, t
                 watching.h_scan[s], z, t, t_stop)
         tb = hit if j >= 0 else t_stop
         final = j < 0 and i >= ns
+        new, switch = _next_kind(moves, schedule, s, j, i, final)
+        if new < 0:
+            _stop(at, s, oi, i, ne, ni, t, hit, j, x, offset, switch)
+            return ne, ni, NEW_KIND
         lo, oi = modal_kernel.advance_interval(
             modal.lam[s], f.is_run, f.R[s], f.GI[s], f.AB, f.run_t0, f.run_h, run_loads, extra,
             f.breaks, f.seg_t0, f.steady[s], f.ramp[s], f.d[s], f.mu, f.nterms, f.res[s], t,
@@ -116,11 +139,9 @@ def switched_loop(modal, forcing, watching, moves, schedule, kind0, x0, t_end, t
                 return ne, ni, TOO_MANY_EVENTS
             _record_event(out, ne, tb, s, j, watching.vectors[s, j], x)
             ne += 1
-            new = moves.after_watch[s, j]
             x = modal_kernel.project(moves.proj[s, new], x)
         else:
             change = schedule.changes[i]
-            new = moves.after_schedule[s, change]
             x = _scheduled_switch(moves.proj[s, new], moves.springs[new], moves.engaged[new],
                                   moves.resets[change], x, offset, out.snap[i])
             out.snap_offset[i, :] = offset
@@ -129,6 +150,30 @@ def switched_loop(modal, forcing, watching, moves, schedule, kind0, x0, t_end, t
         s = new
         t = tb
     return ne, ni, DONE
+
+
+def _next_kind(moves, schedule, s, j, i, final):
+    """The kind after this interval's switch (s itself if it ends the run; -1 if not built
+    yet) and the switch: watch j >= 0, or scheduled change c as -1 - c."""
+    if final:
+        return s, 0
+    if j >= 0:
+        return moves.after_watch[s, j], j
+    change = schedule.changes[i]
+    return moves.after_schedule[s, change], -1 - change
+
+
+def _stop(at, s, oi, i, ne, ni, t, hit, j, x, offset, switch):
+    """Save the loop's `Position` at the start of an interval whose `switch` (a watch j >= 0,
+    scheduled change c as -1 - c) leads from kind s to a kind not built yet, with the
+    interval's first watched switch (hit [s], j; j = -1 none) found by its scan."""
+    at.counters[0], at.counters[1], at.counters[2], at.counters[3], at.counters[4] = \
+        s, oi, i, ne, ni
+    at.counters[5], at.counters[6] = 1, j
+    at.t[0], at.t[1] = t, hit
+    at.x[:] = x
+    at.offset[:] = offset
+    at.wanted[0], at.wanted[1] = s, switch
 
 
 def _record_event(out, n, t, s, j, vector, x):
@@ -167,47 +212,98 @@ def _scheduled_switch(P, springs, engaged, reset, x, offset, snap):
 
 
 if kernel.USE_COMPILED:
+    _next_kind = modal_kernel.jit(_next_kind)
+    _stop = modal_kernel.jit(_stop)
     _record_event = modal_kernel.jit(_record_event)
     _constant_loads = modal_kernel.jit(_constant_loads)
     _scheduled_switch = modal_kernel.jit(_scheduled_switch)
 _LOOP = modal_kernel.jit(switched_loop) if kernel.USE_COMPILED else None
 
 
-def prepare(description, segments, t_end: float):
+#: the parts of `modal_kernel.coefficients` that are per system (their first axis)
+PER_SYSTEM = ("steady", "ramp", "d", "res", "R", "GI")
+
+
+class Prepared:
+    """Each kind's arrays for the loop, made once per run and kind (a system whose kinds
+    grow as the loop reaches them has each new kind's made, the others' kept), and the
+    projections between kinds: `prepare` stacks them."""
+
+    def __init__(self) -> None:
+        self.kinds: list = []
+        self.proj: dict = {}
+
+    def add(self, d, s: int, segments, t_end: float):
+        """Kind s of the description d: its forcing parts (`modal_kernel.coefficients`),
+        modal arrays, watched functions; a `Fallback` where the loop does not apply."""
+        system, r = d.systems[s], d.rotations[0].shape[1]
+        parts = modal_kernel.coefficients([system], segments, t_end)
+        if isinstance(parts, modal_kernel.Fallback):
+            return parts
+        lam = system.lam[0::2]
+        unit = np.zeros((d.stiffness.size, lam.size), dtype=complex)
+        for c, k in enumerate(d.stiffness):
+            unit[c] = (system.Vinv @ np.concatenate([np.zeros(r), k * d.springs[s, c]])
+                       )[0::2] * d.engaged[s, c]
+        watches = d.watches[s]
+        W, signs, levels, width = modal_kernel.watched_arrays(system, watches,
+                                                              max(len(watches), 1))
+        vectors = np.array([watch.vector for watch in watches]).reshape(-1, r)
+        self.kinds.append(dict(
+            parts=parts, lam=lam, Vinv=system.Vinv, const=-system.g0[0::2] / lam, unit=unit,
+            sparse=modal_kernel.sparse_columns(system.V[None, :, 0::2]), W=W, signs=signs,
+            levels=levels, width=width, h_scan=d.scan_steps[s] if width else np.inf,
+            vectors=vectors))
+        return None
+
+    def projection(self, d, source: int, target: int) -> np.ndarray:
+        key = (source, target)
+        if key not in self.proj:
+            self.proj[key] = d.rotations[target].T @ d.rotations[source]
+        return self.proj[key]
+
+
+def _padded(arrays, axis: int, value=0):
+    """Stack `arrays` (one per kind), each padded with `value` along `axis` (of the stacked
+    array, past the kind axis) to the longest."""
+    shape = list(arrays[0].shape)
+    shape[axis - 1] = max(a.shape[axis - 1] for a in arrays)
+    out = np.full((len(arrays), *shape), value, dtype=arrays[0].dtype)
+    for s, a in enumerate(arrays):
+        index = [s] + [slice(None)] * a.ndim
+        index[axis] = slice(0, a.shape[axis - 1])
+        out[tuple(index)] = a
+    return out
+
+
+def prepare(description, segments, t_end: float, cache: Prepared | None = None):
     """The loop's records (Modal, Forcing, Watching, Moves) of a system's
     `analytic.driver.Description` on `segments`, or a `Fallback` where the loop does not
-    apply."""
+    apply; `cache` holds the kinds made on an earlier call of the same run."""
     d = description
-    parts = modal_kernel.coefficients(d.systems, segments, t_end)
-    if isinstance(parts, modal_kernel.Fallback):
-        return parts
-    r = d.rotations[0].shape[1]
-    half = [system.lam[0::2] for system in d.systems]
-    unit = np.zeros((len(d.kinds), d.stiffness.size, half[0].size), dtype=complex)
-    for s, system in enumerate(d.systems):
-        for c, k in enumerate(d.stiffness):
-            unit[s, c] = (system.Vinv @ np.concatenate([np.zeros(r), k * d.springs[s, c]])
-                          )[0::2] * d.engaged[s, c]
-    cols, vals, counts = modal_kernel.sparse_columns(
-        np.stack([system.V[:, 0::2] for system in d.systems]))
-    modal = Modal(np.stack(half), cols, vals, counts,
-                  np.stack([system.Vinv for system in d.systems]),
-                  np.stack([-system.g0[0::2] / lam for system, lam in zip(d.systems, half)]),
-                  unit)
-    size = max([len(w) for w in d.watches] + [1])
-    watched = [modal_kernel.watched_arrays(system, w, size)
-               for system, w in zip(d.systems, d.watches)]
-    h_scan = np.array([h if w[3] else np.inf for h, w in zip(d.scan_steps, watched)])
-    vectors = np.zeros((len(d.kinds), size, r))
-    for s, watches in enumerate(d.watches):
-        for j, watch in enumerate(watches):
-            vectors[s, j] = watch.vector
-    watching = Watching(np.stack([w[0] for w in watched]), np.stack([w[1] for w in watched]),
-                        np.stack([w[2] for w in watched]),
-                        np.array([w[3] for w in watched], dtype=np.int64), h_scan,
-                        t_end / h_scan > MAX_SCAN_POINTS, vectors)
-    moves = Moves(np.array([[target.T @ source for target in d.rotations]
-                            for source in d.rotations]),
+    cache = Prepared() if cache is None else cache
+    for s in range(len(cache.kinds), len(d.kinds)):
+        fallback = cache.add(d, s, segments, t_end)
+        if fallback is not None:
+            return fallback
+    kinds = cache.kinds
+    parts = {**kinds[0]["parts"], **{key: np.concatenate([k["parts"][key] for k in kinds])
+                                     for key in PER_SYSTEM}}
+    rows = _padded([k["sparse"][0][0] for k in kinds], 2)
+    modal = Modal(np.stack([k["lam"] for k in kinds]), rows,
+                  _padded([k["sparse"][1][0] for k in kinds], 2),
+                  np.stack([k["sparse"][2][0] for k in kinds]),
+                  np.stack([k["Vinv"] for k in kinds]), np.stack([k["const"] for k in kinds]),
+                  np.stack([k["unit"] for k in kinds]))
+    size = max(len(k["signs"]) for k in kinds)
+    h_scan = np.array([k["h_scan"] for k in kinds])
+    watching = Watching(_padded([k["W"] for k in kinds], 2), _padded([k["signs"] for k in kinds], 1, 1.0),
+                        _padded([k["levels"] for k in kinds], 1),
+                        np.array([k["width"] for k in kinds], dtype=np.int64), h_scan,
+                        t_end / h_scan > MAX_SCAN_POINTS,
+                        _padded([k["vectors"] for k in kinds], 1))
+    moves = Moves(np.array([[cache.projection(d, source, target) for target in range(len(kinds))]
+                            for source in range(len(kinds))]),
                   np.array([list(row) + [s] * (size - len(row))
                             for s, row in enumerate(d.after_watch)], dtype=np.int64),
                   np.asarray(d.after_schedule, dtype=np.int64).reshape(len(d.kinds), -1),
@@ -226,17 +322,18 @@ Raw = namedtuple("Raw", "kinds Q QD kind offset intervals watched scheduled")
 def drive(model, segments, start, x0: np.ndarray, schedule, t_out: np.ndarray):
     """Run the loop for `model` (a system with `describe()`) from the kind `start` with
     fields x0 = [q, q'], over `schedule` ((time [s], change code) pairs): a `Raw`, or a
-    `Fallback` where the loop does not apply (the module docstring)."""
+    `Fallback` where the loop does not apply (the module docstring).
+
+    A system may describe only the kinds it has built: where the loop reaches another, it
+    stops, `model.extend` builds that kind, and the loop runs on from where it stopped with
+    the description grown (kinds keep their indices)."""
     if _LOOP is None or not kernel.USE_COMPILED:
         return modal_kernel.NOT_COMPILED
     t_end = float(t_out[-1])
     description = model.describe()
-    prepared = prepare(description, segments, t_end)
-    if isinstance(prepared, modal_kernel.Fallback):
-        return prepared
-    modal, forcing, watching, moves = prepared
+    cache = Prepared()
     nt, ns, r = t_out.size, len(schedule), x0.size // 2
-    nc = moves.engaged.shape[1]
+    nc = len(description.stiffness)
     events = int(MAX_EVENTS_PER_SECOND * max(t_end, 1.0))
     out = Filled(np.full((nt, r), np.nan), np.full((nt, r), np.nan),
                  np.full(nt, -1, dtype=np.int64), np.zeros((nt, nc)),
@@ -247,9 +344,19 @@ def drive(model, segments, start, x0: np.ndarray, schedule, t_out: np.ndarray):
                  np.empty((ns, 4, r)), np.empty((ns, nc)), np.empty((ns, 2), dtype=np.int64))
     plan = Schedule(np.array([t for t, _ in schedule], dtype=float),
                     np.array([c for _, c in schedule], dtype=np.int64))
-    ne, ni, status = _LOOP(modal, forcing, watching, moves, plan,
-                           description.kinds.index(start), np.asarray(x0, dtype=float), t_end,
-                           t_out, out)
+    at = Position(np.array([description.kinds.index(start), 0, 0, 0, 0, 0, -1],
+                           dtype=np.int64), np.zeros(2), np.asarray(x0, dtype=float).copy(), np.zeros(nc),
+                  np.zeros(2, dtype=np.int64))
+    while True:
+        prepared = prepare(description, segments, t_end, cache)
+        if isinstance(prepared, modal_kernel.Fallback):
+            return prepared
+        modal, forcing, watching, moves = prepared
+        ne, ni, status = _LOOP(modal, forcing, watching, moves, plan, t_end, t_out, out, at)
+        if status != NEW_KIND:
+            break
+        model.extend(description.kinds[at.wanted[0]], int(at.wanted[1]))
+        description = model.describe()
     if status != DONE:
         return modal_kernel.Fallback(modal_kernel.STOPPED[status])
     intervals = [(float(out.iv_t0[n]), float(out.iv_t1[n]), int(out.iv_kind[n]))

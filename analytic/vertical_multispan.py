@@ -8,8 +8,9 @@ gap b_j = w_girder - u_pier_top over support j: in contact its force N_j = -K_z,
 and it separates when b_j rises through 0; open, it lands when b_j falls through 0. A switch
 changes that bearing's state alone, the fields carried across by the lossless projection.
 
-The numpy driver (`analytic.driver.drive`) runs it, each switch located with the compiled
-search where numba runs: the compiled loop takes its kinds of state up front.
+`analytic.switched.run` runs it on the compiled loop (the numpy driver without numba): the
+system describes the states it has built, and the loop has the next one built
+(`extend`) when it first reaches it.
 """
 from __future__ import annotations
 
@@ -20,12 +21,12 @@ import numpy as np
 
 from bridge.events import Event
 
-from . import kernel
-from .driver import drive
+from .driver import Description
 from .events import Watch, scan_step
 from .multispan import Modes, project, state_modes, trial_space
 from .pieces import Observed, motion_segments
 from .propagate import ModalSystem
+from .switched import run
 
 OUTPUTS = ("girder_z", "pier_top_z", "contact_force")
 
@@ -77,6 +78,8 @@ class MultiVerticalSystem:
         self.watching = switching != "none"
         self.t_out = t_out
         self.systems: dict = {}
+        self.steps: dict = {}                         # each kind's scan step [s]
+        self.kinds = [self.all_contact]              # the states built, in the order reached
         contact = self.modes(self.all_contact)
         g = bridge.gravity
         self.q_static = -g * contact.participation / contact.omega**2
@@ -109,7 +112,9 @@ class MultiVerticalSystem:
     def scan_step(self, state) -> float:
         """The scan spacing of `analytic.events.scan_step`, every bearing's deformation
         watched [s]."""
-        return scan_step(self.modes(state), self.t_out)
+        if state not in self.steps:
+            self.steps[state] = scan_step(self.modes(state), self.t_out)
+        return self.steps[state]
 
     def record(self, state) -> Observed:
         """The outputs at the output times, from the girder and pier-top values over each
@@ -133,8 +138,49 @@ class MultiVerticalSystem:
         return Event("separation" if state[which] else "recontact", t, residual_m=value,
                      rate_m_s=rate, support=which + 1)
 
+    def record_all(self, index: np.ndarray, offsets: np.ndarray, Q, QD) -> None:
+        """`record` of every output time at once (the compiled loop's fields), each in its
+        state kinds[index]."""
+        fields = np.concatenate([Q, QD], axis=1)
+        for n, state in enumerate(self.kinds):
+            rows = index == n
+            if np.any(rows):
+                observed = self.record(state)
+                observed.store(rows, fields[rows] @ observed.weights)
+
+    @staticmethod
+    def after_watch(state, which: int) -> tuple[bool, ...]:
+        """The state after bearing `which` separates or lands."""
+        return tuple(not e if j == which else e for j, e in enumerate(state))
+
+    @staticmethod
+    def state_of(kind, offsets: np.ndarray):
+        return kind
+
+    def extend(self, state, which: int) -> None:
+        """Build the state that watch `which` of `state` leads to (for `describe`)."""
+        self.kinds.append(self.after_watch(state, which))
+
+    def describe(self) -> Description:
+        """The states built so far, each watching every bearing's gap; a switch into one
+        not built yet is -1 (`analytic.switched_kernel.drive` has it built); no schedule
+        and no springs with an offset."""
+        kinds, r = self.kinds, self.q_static.size
+        index = {state: n for n, state in enumerate(kinds)}
+        watched = [self.watches(state) for state in kinds]
+        S = len(kinds)
+        return Description(
+            kinds=list(kinds), systems=[self.system(state) for state in kinds],
+            rotations=[self.modes(state).rotation for state in kinds], watches=watched,
+            scan_steps=[self.scan_step(state) for state in kinds],
+            after_watch=[[index.get(self.after_watch(state, j), -1) for j in range(len(w))]
+                         for state, w in zip(kinds, watched)],
+            after_schedule=np.zeros((S, 0), dtype=int), springs=np.zeros((S, 0, r)),
+            stiffness=np.zeros(0), engaged=np.zeros((S, 0), dtype=bool),
+            resets=np.zeros(0, dtype=int))
+
     def on_watch(self, state, which: int, t: float, q, qd):
-        new = tuple(not e if j == which else e for j, e in enumerate(state))
+        new = self.after_watch(state, which)
         source, target = self.modes(state), self.modes(new)
         gap = source.bearing[:, which]
         return (new, project(source, target, q), project(source, target, qd),
@@ -150,10 +196,8 @@ def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching
     (every bearing in contact), to t_out[-1] [s]."""
     model = MultiVerticalSystem(bridge, n_modes, damping_ratio, switching, t_out)
     q0 = model.q_static
-    intervals, events = drive(model, model.all_contact, q0, np.zeros_like(q0), 0.0,
-                              float(t_out[-1]), motion_segments(motion, "vertical"), t_out)
-    backend = ("numpy, compiled search" if kernel.USE_COMPILED else "numpy") + \
-        ": a multi-span bridge's states are built as the run enters them"
-    return MultiVerticalResult(intervals, events, model.out["girder_z"],
+    done = run(model, motion_segments(motion, "vertical"), model.all_contact, q0,
+               np.zeros_like(q0), (), t_out)
+    return MultiVerticalResult(done.intervals, done.events, model.out["girder_z"],
                                model.out["pier_top_z"], model.out["contact_force"],
-                               model.in_contact, model.static_force, backend)
+                               model.in_contact, model.static_force, done.backend)

@@ -121,24 +121,35 @@ def resonance_times(bridge, repeat: int) -> list[str]:
 
 
 def multispan_times(bridge, repeat: int) -> list[str]:
-    """The analytic solve (median of `repeat`, modal check on) of the two-span baseline, of
-    the same bridge given as a sequence of two spans (the multi-span path), and of the
-    shipped three-span example, at T = 0.2 s, V/H = 0.65: the multi-span path's cost, and a
-    three-span case against the two-span one (the goal is at most three times). Returns
-    the table's lines."""
+    """The analytic solve (median of `repeat`) of the two-span baseline, of the same bridge
+    given as a sequence of two spans (the multi-span path), and of the shipped three-span
+    example, at T = 0.2 s, V/H = 0.65: at 5 and at 10 modes per state without the modal
+    check (the same work per mode on each bridge), and with the check, each bridge at the
+    modes it chooses; a three-span case against the two-span one (the goal is at most three
+    times). Returns the table's lines."""
     three = read_bridge(Path(__file__).resolve().parent.parent / "examples" / "three-span.toml")
     case = GroundMotion.harmonic(0.2, vh=0.65)
     rows = {"two spans (the paper's)": bridge,
             "two spans as a sequence": bridge.replace(span=(bridge.span, bridge.span)),
             "three spans (examples/)": three}
-    times = {}
-    for name, which in rows.items():
-        analytic.solve(which, case)                  # warm the per-bridge mode caches
-        times[name] = timed(lambda: analytic.solve(which, case), repeat)
-    base = times["two spans (the paper's)"]
-    lines = ["\nanalytic solve of N spans, T = 0.2 s, V/H = 0.65 (modal check on)",
-             f"{'bridge':<34}{'[ms]':>10}{'/ two-span':>12}"]
-    lines += [f"{name:<34}{1e3 * t:>10.1f}{t / base:>12.1f}" for name, t in times.items()]
+    runs = {"5 modes": dict(n_modes=5, modal_check=False),
+            "10 modes": dict(n_modes=10, modal_check=False), "modal check": {}}
+    times, chosen = {}, {}
+    for run, options in runs.items():
+        for name, which in rows.items():
+            response = analytic.solve(which, case, **options)   # warm the mode caches
+            chosen[name, run] = response.meta["converged"].get("vertical_modes")
+            times[name, run] = timed(lambda: analytic.solve(which, case, **options), repeat)
+    lines = ["\nanalytic solve of N spans, T = 0.2 s, V/H = 0.65 (median of "
+             f"{repeat}; the modal check's modes per state in brackets)",
+             f"{'bridge':<26}" + "".join(f"{run + ' [ms]':>20}{'/ two':>7}" for run in runs)]
+    for name in rows:
+        row = f"{name:<26}"
+        for run in runs:
+            t, base = times[name, run], times["two spans (the paper's)", run]
+            modes = f" ({chosen[name, run]})" if run == "modal check" else ""
+            row += f"{f'{1e3 * t:.1f}{modes}':>20}{t / base:>7.1f}"
+        lines.append(row)
     return lines
 
 
