@@ -250,16 +250,15 @@ def _run(stepper: MultiStepper, t_out: np.ndarray, substeps: int, static: dict):
 def response(bridge, motion, opts, dt: float):
     """`fem.solve` for a multi-span bridge: `solve` with the options `opts`
     (`fem.solver.Options`) on the output step `dt` [s], as a `bridge.Response` with a
-    column per interior support. What the two-span solver has and this does not yet is
-    refused: the dashpot, the friction bearing, the discretisation check."""
+    column per interior support; its discretisation check (`Options.discretisation_check`)
+    is `fem.solve`'s, on this response. What the two-span solver has and this does not yet
+    is refused: the dashpot, the friction bearing."""
     from bridge.contract import assemble_multispan_response, check_static_forces
     for wanted, why in ((opts.damping == "dashpot", "damping='dashpot'"),
-                        (opts.bearing != "switched", f"bearing={opts.bearing!r}"),
-                        (opts.discretisation_check, "discretisation_check=True")):
+                        (opts.bearing != "switched", f"bearing={opts.bearing!r}")):
         if wanted:
             raise ValueError(f"{why} is the two-span model's; a multi-span bridge's OpenSees "
-                             "model takes the switched bearing, modal or no damping, no "
-                             "discretisation check yet")
+                             "model takes the switched bearing, modal or no damping")
     start = time.perf_counter()
     found = solve(bridge, motion, dt, opts.mesh, opts.switching, opts.shear_keys,
                   opts.max_step, opts.landing_substeps, opts.landing_periods,
@@ -273,7 +272,7 @@ def response(bridge, motion, opts, dt: float):
         found.events, found.static_force, peaks=found.peaks,
         stepping={**found.stepping, "analysis_step_s": found.analysis_step_s},
         converged={"verdict": None, "reason": (
-            "not checked: the step follows a rule, which proves nothing about this run (the "
-            "discretisation check against half the step and twice the mesh is the two-span "
-            "model's; a multi-span bridge's is not there yet)")},
+            "not checked: the step follows a rule, which proves nothing about this run "
+            "(discretisation_check=True solves it again at half the step and on twice the "
+            "mesh)")},
         wall_time_s=time.perf_counter() - start)

@@ -226,13 +226,20 @@ CHECKED_PEAKS = ("pier_top_y", "girder_y", "bearing_y", "contact_force")
 
 def check_agreement(run: Response, finer: Response, dt: float) -> dict:
     """How `finer` (a refined solve of the same case) differs from `run`: the largest
-    relative change of the `CHECKED_PEAKS` [-] and which, and whether their separations
-    match (the same number, the first within `dt` [s])."""
+    relative change of the `CHECKED_PEAKS` [-] (at every interior support of a multi-span
+    bridge, `<quantity>_<j>`) and which, and whether their separations match bearing by
+    bearing (the same number, the first within `dt` [s]); the separations counted over all
+    bearings."""
+    columns = CHECKED_PEAKS if "girder_y" in run.frame.columns else \
+        [f"{c}_{j}" for j in range(1, run.supports + 1) for c in CHECKED_PEAKS]
     changes = {c: abs(finer.peak(c) / run.peak(c) - 1.0) if run.peak(c) > 0.0 else 0.0
-               for c in CHECKED_PEAKS}
+               for c in columns}
     worst = max(changes, key=changes.get)
+    bearings = {e.support for r in (run, finer) for e in r.events if e.kind == "separation"}
+    same = all(same_separations(*([e.time for e in r.events
+                                   if e.kind == "separation" and e.support == j]
+                                  for r in (run, finer)), dt) for j in bearings)
     sa, sb = run.event_times("separation"), finer.event_times("separation")
-    same = same_separations(sa, sb, dt)
     return {"agree": bool(same and changes[worst] <= CHECK_TOLERANCE),
             "largest_change": float(changes[worst]), "of": worst,
             "separations": (len(sa), len(sb))}
@@ -320,7 +327,11 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         from . import multispan
         dt = opts.dt if opts.dt is not None else default_step(bridge, motion, opts)
         check_step(coarsest_step(bridge, opts.mesh), motion, dt)
-        return multispan.response(bridge, motion, opts, dt)
+        response = multispan.response(bridge, motion, opts, dt)
+        if opts.discretisation_check:
+            response.meta["converged"] = _checked(bridge, motion, opts, response)
+            response.meta["wall_time_s"] = _time.perf_counter() - start
+        return response
     plan = Plan.of(bridge, motion, opts)
     loads = inertia_loads(bridge, opts.mesh)
     model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot,

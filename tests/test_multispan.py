@@ -79,20 +79,40 @@ def test_two_equal_spans_as_a_sequence_have_the_two_span_static_force(baseline):
 
 
 def test_what_a_multi_span_bridge_cannot_take_is_refused_with_its_cause(three, baseline):
-    """The two-span model's dashpot, friction bearing and discretisation check are refused
-    by name; a bearing that would be in tension at rest (a soft pier under a heavy cap
+    """The two-span model's dashpot and friction bearing are refused by name; a bearing that would be in tension at rest (a soft pier under a heavy cap
     shortening more than the girder sags) names its support."""
     motion = GroundMotion.harmonic(0.2, t_end=0.1)
     with pytest.raises(ValueError, match="damping='dashpot' is the two-span model's"):
         analytic.solve(three, motion, damping="dashpot")
-    for option in (dict(damping="dashpot"), dict(bearing="friction"),
-                   dict(discretisation_check=True)):
+    for option in (dict(damping="dashpot"), dict(bearing="friction")):
         with pytest.raises(ValueError, match="is the two-span model's"):
             fem.solve(three, motion, **option)
     lifting = baseline.replace(span=(10.0, 10.0, 10.0), pier_height=(30.0, 5.0),
                                cap_mass=(2.0e6, 1.0e4), pier_modulus=(1.0e9, 3.0e10))
     with pytest.raises(ValueError, match=r"not compression at interior support\(s\) 1 \("):
         analytic.solve(lifting, motion)
+
+
+def test_opensees_checks_a_multi_span_run_against_half_the_step_and_twice_the_mesh(three):
+    """`discretisation_check=True` on N spans: two refined solves, every support's peaks and
+    every bearing's separations compared; a check too strict for the refinements' changes
+    says which peak moved (so the verdict comes from the comparison)."""
+    from fem import solver
+    motion = GroundMotion.harmonic(0.2, vh=1.0, t_end=0.6)
+    checked = fem.solve(three, motion, discretisation_check=True)
+    verdict = checked.meta["converged"]
+    assert verdict["verdict"] is True, verdict["reason"]
+    assert verdict["step_check"]["separations"] == verdict["mesh_check"]["separations"]
+    assert verdict["step_check"]["separations"][0] >= 2
+    moved = max(verdict[c]["largest_change"] for c in ("step_check", "mesh_check"))
+    assert 0.0 < moved < solver.CHECK_TOLERANCE
+    assert verdict["step_check"]["of"].rsplit("_", 1)[1] in ("1", "2")
+    plain = fem.solve(three, motion)
+    assert plain.meta["converged"]["verdict"] is None
+    # the checked run's histories are the plain run's (OpenSees repeats a run to round-off)
+    for column in ("girder_y_2", "contact_force_1", "pier_base_moment_2"):
+        x, y = checked.frame[column].to_numpy(), plain.frame[column].to_numpy()
+        assert np.max(np.abs(x - y)) <= 1e-9 * np.max(np.abs(y))
 
 
 def test_a_bridge_file_gives_spans_and_per_support_values(tmp_path):
@@ -176,21 +196,28 @@ def test_the_shell_takes_a_multi_span_bridge_where_it_can_and_says_where_not(cap
         assert "does not take one yet; case, modes and verify do" in capsys.readouterr().err
 
 
-def test_verify_gates_a_multi_span_bridge_support_by_support(tmp_path, capsys):
-    """`verify --bridge` on a three-span file: one row per period, quantity and interior
-    support under the two-span page's gates, its verdict from the rows, what it did not run
-    said; a [verify] table asking for what it cannot run yet is refused by name."""
+def _verify_three(tmp_path, verify: str = ""):
+    """`verify` of the three-span example at one period and V/H = 1 with the [verify] lines
+    `verify` added: (the bridge file, the page's folder, its table1.json read)."""
     import json
 
     from compare.cli import main
     bridge_file = tmp_path / "three.toml"
     bridge_file.write_text(f'name = "three"\nbase = "{Path("examples/three-span.toml").resolve()}"'
                            '\n[verify]\nperiods = [0.2]\nvh = [1.0]\ncontact = false\n'
-                           'pulse = false\n')
+                           'pulse = false\n' + verify)
     out = tmp_path / "page"
     assert main(["verify", "--bridge", str(bridge_file), "--out", str(out), "--no-cache",
                  "-q"]) == 0
-    summary = json.loads((out / "table1.json").read_text())
+    return bridge_file, out, json.loads((out / "table1.json").read_text())
+
+
+def test_verify_gates_a_multi_span_bridge_support_by_support(tmp_path, capsys):
+    """`verify --bridge` on a three-span file: one row per period, quantity and interior
+    support under the two-span page's gates, its verdict from the rows, what it did not run
+    said; a [verify] table asking for what it cannot run yet is refused by name."""
+    from compare.cli import main
+    bridge_file, out, summary = _verify_three(tmp_path)
     assert summary["pass"] and summary["supports"] == 2
     assert [(r["support"], r["quantity"]) for r in summary["gated"]] == [
         (1, "pier top 1"), (1, "girder 1"), (1, "bearing 1"),
@@ -203,9 +230,31 @@ def test_verify_gates_a_multi_span_bridge_support_by_support(tmp_path, capsys):
     assert (out / "overlay_vh_1_T0.2_support2.png").exists()
     assert capsys.readouterr().out.strip().endswith(f"PASS: 6 of 6 gated rows pass; page "
                                                     f"{out / 'table1.md'}")
-    bridge_file.write_text(bridge_file.read_text() + "convergence = true\n")
+    assert "No convergence study: this bridge file's [verify] table does not ask" in page
+    assert all(r["convergence"] == "not studied" for r in summary["gated"])
+    bridge_file.write_text(bridge_file.read_text() + "shear_keys = true\n")
     assert main(["verify", "--bridge", str(bridge_file), "--out", str(out), "-q"]) == 2
-    assert "convergence: not run for a multi-span bridge yet" in capsys.readouterr().err
+    assert "shear_keys: not run for a multi-span bridge yet" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_verify_studies_a_multi_span_pages_convergence_support_by_support(tmp_path):
+    """`convergence = true` on a three-span file: the two-span page's convergence study of
+    every row (OpenSees over three steps and three meshes, the analytic solver over 5, 10
+    and 20 modes), each row's verdict taking both solvers' error estimates (about a
+    minute)."""
+    _, out, summary = _verify_three(tmp_path, "convergence = true\n")
+    studied = {(r["quantity"], r["period_s"]) for r in summary["convergence"]}
+    assert studied == {(r["quantity"], r["period_s"]) for r in summary["gated"]}
+    assert len(studied) == 6
+    for row in summary["gated"]:
+        assert row["convergence"] in ("yes",) or row["convergence"].startswith("no: ")
+        assert 0.0 <= row["numerical_error_pct"] < row["tolerance_pct"]
+    for row in summary["convergence"]:
+        # the analytic 20-mode run is exactly 20 modes: its own column, not a refined one
+        assert row["analytic_20_modes_mm"] > 0 and row["fe_step_0.00025_mm"] > 0
+    page = (out / "table1.md").read_text()
+    assert "## Convergence" in page and "No convergence study" not in page
 
 
 def test_landings_the_modes_cannot_resolve_are_refused_with_their_cause(three):

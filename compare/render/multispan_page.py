@@ -1,13 +1,15 @@
 """The verify page of a multi-span bridge (`compare.verify.multispan`): the verdict first,
-the rows per support, an overlay per support of the first row of each study, the
-parameters; table1.md, table1.csv and table1.json beside the figures."""
+the rows per support, the convergence study where it ran (the two-span page's section), an
+overlay per support of the first row of each study, the parameters; table1.md, table1.csv
+and table1.json beside the figures."""
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
 from compare.render import plots
-from compare.render.report import json_default, markdown_table, parameter_table
+from compare.render.report import convergence_section, json_default, markdown_table, \
+    parameter_table
 from compare.verify import gates
 from compare.verify.multispan import MultiSpanResult
 
@@ -17,7 +19,8 @@ ROW_COLUMNS = {"period_s": ("T [s]", 2), "quantity": ("peak of", 0),
                "verdict": ("verdict", 0), "separations_analytic": ("sep. an.", 0),
                "separations_opensees": ("sep. FE", 0),
                "first_separation_difference_s": ("first sep. FE - an. [s]", 5),
-               "compared_to_s": ("peaks up to [s]", 3)}
+               "compared_to_s": ("peaks up to [s]", 3),
+               "numerical_error_pct": ("num. err. [%]", 2), "convergence": ("FE converged", 0)}
 
 
 def _overlays(result: MultiSpanResult, out: Path) -> list[str]:
@@ -59,11 +62,14 @@ def write(result: MultiSpanResult, out: Path, command: str) -> Path:
              f"verdict levels {gates.EXACT_PCT:g} % (exact) and the tolerance of the "
              "quantity (acceptable), a bearing's first separations within one output step.",
              "", *result.notes, "", "## Rows", "", markdown_table(rows, ROW_COLUMNS), "",
+             *(convergence_section(result.convergence, result.plan.gated)
+               if not result.convergence.empty else []),
              "## Overlays", "", *_overlays(result, out), "## Parameters", "",
              parameter_table(bridge), ""]
     page = out / "table1.md"
     page.write_text("\n".join(lines))
     summary = {"pass": result.passed, "failures": failures, "bridge": bridge.to_dict(),
-               "supports": bridge.n_spans - 1, "gated": rows.to_dict("records")}
+               "supports": bridge.n_spans - 1, "gated": rows.to_dict("records"),
+               "convergence": result.convergence.to_dict("records")}
     (out / "table1.json").write_text(json.dumps(summary, indent=1, default=json_default))
     return page

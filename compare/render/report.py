@@ -586,7 +586,7 @@ def _studied(conv: pd.DataFrame, studies=GATED_STUDIES) -> str:
     return text
 
 
-def _convergence_section(conv: pd.DataFrame, studies=GATED_STUDIES) -> list[str]:
+def convergence_section(conv: pd.DataFrame, studies=GATED_STUDIES) -> list[str]:
     return [
         "## Convergence",
         "",
@@ -655,7 +655,7 @@ def write(result, command: str, out: Path = REPORTS) -> dict:
     if not result.budget.empty:
         lines += _budget_section(result)
     if not result.convergence.empty:
-        lines += _convergence_section(result.convergence, result.gated_studies)
+        lines += convergence_section(result.convergence, result.gated_studies)
     if not result.separation.empty:
         lines += _separation_section(result.separation, out, figures)
     if not result.records.empty:

@@ -41,8 +41,11 @@ MESHES = ((40, 20), (20, 10), (10, 5))                 # (per span, pier), fine 
 MODES = (5, 10, 20)
 
 
-def cases(bridge: Bridge, study: Study) -> dict:
-    """All cases of the study, keyed (study name, kind, level, period)."""
+def cases(bridge: Bridge, study: Study, fixed_modes: bool = False) -> dict:
+    """All cases of the study, keyed (study name, kind, level, period); `fixed_modes` runs
+    the analytic ones at exactly `MODES` modes per state, without the modal check (which
+    would refine 20 to 40: a multi-span trial space holds its relations to 20)."""
+    fixed = {"modal_check": False} if fixed_modes else {}
     out = {}
     for period in study.periods:
         motion = study.motion(period)
@@ -55,15 +58,18 @@ def cases(bridge: Bridge, study: Study) -> dict:
                 {**study.fem_options, "elements_per_span": per_span, "pier_elements": pier})
         for n in MODES:
             out[(study.name, "modes", n, period)] = Case(
-                bridge, motion, "analytic", {**study.analytic_options, "n_modes": n})
+                bridge, motion, "analytic", {**study.analytic_options, "n_modes": n, **fixed})
     return out
 
 
-def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFrame:
-    """One row per period and quantity, from responses keyed like `cases`."""
+def table(study: Study, results: dict, differences: pd.DataFrame,
+          quantities: dict | None = None) -> pd.DataFrame:
+    """One row per period and quantity, from responses keyed like `cases`; `quantities`
+    maps each column to the label of its rows in `differences` (default `QUANTITIES`, the
+    two-span page's; a multi-span page's have one per interior support)."""
     rows = []
     for period in study.periods:
-        for column, label in QUANTITIES.items():
+        for column, label in (quantities or QUANTITIES).items():
             row = differences.loc[(differences.period_s == period)
                                   & (differences.quantity == label)].iloc[0]
             # the peaks the row compares: up to its agreement horizon where the solvers'

@@ -1,12 +1,16 @@
 """The verify page of a multi-span bridge: both solvers on the harmonic (and pulse) studies
 of its bridge file, each row one period, one quantity and one interior support, under the
 same gates as the two-span page (`compare.verify.gates`: the peak tolerances per quantity,
-the verdict levels, the first separation of each bearing within one output step).
+the verdict levels, the first separation of each bearing within one output step), and the
+two-span page's convergence study of the first study's rows (`compare.verify.convergence`:
+OpenSees over three steps and three meshes, the analytic solver over exactly 5, 10 and 20
+modes, without its modal check, whose 40 modes the trial space does not hold),
+support by support, where the [verify] table asks for it (`convergence = true`; off by
+default here, as it costs about eight solves per period).
 
-What the two-span page has and this one does not yet: the convergence study (OpenSees'
-discretisation check is the two-span model's), the shear-key demand rows and the records;
-a [verify] table that asks for them is refused, and without one the page says they were
-not run.
+What the two-span page has and this one does not yet: the shear-key demand rows and the
+records; a [verify] table that asks for them is refused, and without one the page says
+they were not run.
 """
 from __future__ import annotations
 
@@ -18,25 +22,37 @@ import pandas as pd
 from bridge import Bridge, Response
 
 from compare.run.cases import run_unique
-from compare.verify import gates, metrics, table1
+from compare.verify import convergence, gates, metrics, table1
 
 #: the [verify] keys a multi-span page does not run yet (the two-span page's defaults are on)
-NOT_YET = ("convergence", "shear_keys", "records")
+NOT_YET = ("shear_keys", "records")
 QUANTITIES = {"pier_top_y": "pier top", "girder_y": "girder", "bearing_y": "bearing"}
 
 
 def checked_table(table: dict, where: str) -> tuple[dict, list[str]]:
-    """The [verify] table with what a multi-span page cannot run yet off, and the notes
-    saying so; a table that asks for one of those is refused, naming it."""
+    """The [verify] table with what a multi-span page cannot run yet off (and the
+    convergence study unless asked for), and the notes saying so; a table that asks for
+    one of those is refused, naming it."""
     asked = [key for key in NOT_YET if table.get(key) not in (None, False, [])]
     if asked:
         raise ValueError(f"{where}: {', '.join(asked)}: not run for a multi-span bridge yet "
-                         "(the convergence study, the shear-key rows and the records are the "
-                         "two-span page's); set them false or leave them out")
-    notes = ["Not run for a multi-span bridge yet: the convergence study of OpenSees' "
-             "discretisation, the shear-key demand rows and the records (the two-span page "
-             "has them)."]
-    return {**table, **{key: False for key in ("convergence", "shear_keys")}}, notes
+                         "(the shear-key rows and the records are the two-span page's); set "
+                         "them false or leave them out")
+    converge = table.get("convergence") is True
+    notes = ["Not run for a multi-span bridge yet: the shear-key demand rows and the records "
+             "(the two-span page has them)."]
+    if not converge:
+        notes.append("No convergence study: this bridge file's [verify] table does not ask "
+                     "for one (`convergence = true`), so no row's discretisation error is "
+                     "estimated.")
+    return {**table, "convergence": converge, "shear_keys": False}, notes
+
+
+def support_quantities(supports: int) -> dict:
+    """Every gated column of a page with `supports` interior supports and its rows' label
+    (`rows`' quantity), for the convergence study."""
+    return {f"{column}_{j}": f"{label} {j}" for j in range(1, supports + 1)
+            for column, label in QUANTITIES.items()}
 
 
 def rows(study: table1.Study, period: float, an: Response, fe: Response, supports: int,
@@ -78,19 +94,21 @@ def rows(study: table1.Study, period: float, an: Response, fe: Response, support
                 "first_separation_opensees_s": first["fe"],
                 "first_separation_difference_s": first["fe"] - first["an"],
                 "first_separation_within_step": metrics.same_time(first["an"], first["fe"],
-                                                                  dt),
-                "convergence": "not studied", "numerical_error_pct": float("nan")})
+                                                                  dt)})
     return out
 
 
 @dataclass
 class MultiSpanResult:
-    """bridge, plan; gated : the rows; responses : (study, period) -> (analytic, OpenSees);
-    notes : what the page says it did not run; wall_time_s [s]."""
+    """bridge, plan; gated : the rows (with their convergence verdicts,
+    `table1.with_convergence`); convergence : the convergence study's rows (empty where not
+    run); responses : (study, period) -> (analytic, OpenSees); notes : what the page says
+    it did not run; wall_time_s [s]."""
 
     bridge: Bridge
     plan: object
     gated: pd.DataFrame
+    convergence: pd.DataFrame
     responses: dict
     notes: list
     wall_time_s: float
@@ -112,14 +130,24 @@ class MultiSpanResult:
 def analyse(bridge: Bridge, plan, notes: list[str], progress: bool = True,
             exact_pct: float = gates.EXACT_PCT, acceptable_pct: float = gates.ACCEPTABLE_PCT,
             cache=None) -> MultiSpanResult:
-    """Both solvers on every gated study and period of `plan` (a `VerifyPlan`)."""
+    """Both solvers on every gated study and period of `plan` (a `VerifyPlan`), and the
+    convergence study of `plan.converge`."""
     start = time.perf_counter()
     keys = [(s, p) for s in plan.gated for p in s.periods]
     cases = [case for s, p in keys for case in s.cases(bridge, p)]
-    done = run_unique(cases, progress=progress, desc="verify", cache=cache)
+    studied = {k: c for study in plan.converge
+               for k, c in convergence.cases(bridge, study, fixed_modes=True).items()}
+    done = run_unique(cases + list(studied.values()), progress=progress, desc="verify",
+                      cache=cache)
     responses = {(s.name, p): (done[2 * i], done[2 * i + 1]) for i, (s, p) in enumerate(keys)}
     supports = bridge.n_spans - 1
-    found = [row for s, p in keys for row in rows(s, p, *responses[(s.name, p)], supports,
-                                                  exact_pct, acceptable_pct)]
-    return MultiSpanResult(bridge, plan, pd.DataFrame(found), responses,
-                           list(plan.notes) + notes, time.perf_counter() - start)
+    found = pd.DataFrame([row for s, p in keys
+                          for row in rows(s, p, *responses[(s.name, p)], supports, exact_pct,
+                                          acceptable_pct)])
+    results = dict(zip(studied, done[len(cases):]))
+    conv = pd.concat([convergence.table(study, results, found[found.study == study.name],
+                                        support_quantities(supports))
+                      for study in plan.converge], ignore_index=True) if plan.converge else \
+        pd.DataFrame(columns=["study", "period_s", "quantity"])
+    return MultiSpanResult(bridge, plan, table1.with_convergence(found, conv, exact_pct), conv,
+                           responses, list(plan.notes) + notes, time.perf_counter() - start)
