@@ -69,7 +69,7 @@ def _acceleration(text: str) -> float:
 
 #: the commands that take a multi-span bridge (docs/multispan.md); the others run the
 #: two-span pages, whose rows and studies are the paper's bridge's
-MULTI_SPAN_COMMANDS = ("case", "modes", "verify")
+MULTI_SPAN_COMMANDS = ("case", "modes", "records", "verify")
 
 
 def _bridge_file(args):
@@ -352,7 +352,7 @@ def cmd_records(args) -> int:
                         fe_check=args.fe_check)
     page = records_page.write(result, bridge, out, "python -m compare records " + args.folder
                               + _flags_text(args))
-    print(f"{len(result.table)} records; wrote {page}")
+    print(f"{len(set(result.table.record))} records; wrote {page}")
     for line in result.failures:
         print(f"failed: {line}", file=sys.stderr)
     return 1 if result.failures else 0

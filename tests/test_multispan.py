@@ -191,9 +191,48 @@ def test_the_shell_takes_a_multi_span_bridge_where_it_can_and_says_where_not(cap
     out = capsys.readouterr().out
     assert "interior support 1:" in out and "interior support 2:" in out
     assert "peak pier-base moment" in out and "check: " in out
-    for argv in (["records", "bridge/data"], ["export", "--period", "0.2", "-o", "x.py"]):
+    for argv in (["sweep", "examples/spans.toml"], ["export", "--period", "0.2", "-o", "x.py"]):
         assert main([*argv, "--bridge", "examples/three-span.toml"]) == 2
-        assert "does not take one yet; case, modes and verify do" in capsys.readouterr().err
+        assert "does not take one yet; case, modes, records and verify do" in \
+            capsys.readouterr().err
+
+
+def test_records_compare_a_multi_span_bridge_support_by_support(tmp_path, capsys):
+    """`records DIR --bridge` on the three-span example with the shipped pulse: a row per
+    interior support, each its own bearing's separations and its pier's peaks (those of
+    the responses' own columns), an overlay per support; the verdict from the rows."""
+    import json
+    import shutil
+
+    import pandas as pd
+
+    from compare.cli import main
+    folder = tmp_path / "suite"
+    folder.mkdir()
+    for name in ("pulse_H.AT2", "pulse_V.AT2"):
+        shutil.copy(Path("bridge/data") / name, folder / name)
+    out = tmp_path / "page"
+    assert main(["records", str(folder), "--bridge", "examples/three-span.toml", "--out",
+                 str(out), "--no-cache", "-q"]) == 0
+    assert capsys.readouterr().out.startswith("1 records; wrote")
+    df = pd.read_csv(out / "records.csv")
+    assert list(df.record) == ["pulse_H", "pulse_H"] and list(df.support) == [1, 2]
+    an = analytic.solve(read_bridge("examples/three-span.toml"),
+                        GroundMotion.from_at2(folder / "pulse_H.AT2", folder / "pulse_V.AT2"),
+                        dt=float(df.dt_s[0]))
+    for r in df.itertuples():
+        own = [e for e in an.events if e.kind == "separation" and e.support == r.support]
+        assert r.separations_analytic == len(own) > 0
+        # the CSV's six digits
+        assert r.first_separation_analytic_s == pytest.approx(own[0].time, rel=1e-5)
+        assert r.pier_top_y_analytic_mm == pytest.approx(
+            1e3 * an.peak(f"pier_top_y_{r.support}"), rel=1e-5)
+        assert (out / f"record_pulse_H_support{r.support}.png").exists()
+    assert df.separations_analytic.nunique() == 2       # each bearing its own count
+    summary = json.loads((out / "records.json").read_text())
+    assert summary["failures"] == [] and len(summary["records"]) == 2
+    page = (out / "records.md").read_text()
+    assert "| record | support |" in page and "1 of 1 records have every peak" in page
 
 
 def _verify_three(tmp_path, verify: str = ""):

@@ -212,16 +212,27 @@ def _matched_starts(an: Response, fe: Response, horizon: float) -> float:
     return max((abs(a - b) for a, b in pairs), default=float("nan"))
 
 
+def _separations(resp: Response, support: int | None) -> list[float]:
+    """Times [s] of the separations of the bearing over interior support `support` (None:
+    the two-span model's one bearing)."""
+    return [e.time for e in resp.events
+            if e.kind == "separation" and (support is None or e.support == support)]
+
+
 def row(name: str, an: Response, fe: Response, twin: Response | None = None,
-        tolerance_pct: dict = gates.PULSE_TOLERANCE_PCT) -> dict:
+        tolerance_pct: dict = gates.PULSE_TOLERANCE_PCT, support: int | None = None) -> dict:
     """One record's comparison: peaks over [0, horizon] (gated), statistics after it (not
     gated), and, with `twin` (the analytic run of the perturbed input), the predictability
-    horizon. Lengths in mm, forces in MN, times in s."""
+    horizon. Lengths in mm, forces in MN, times in s. On a multi-span bridge, one row per
+    interior `support` (its columns `<quantity>_<j>`, its bearing's separations, its pier's
+    demands); the horizon is every bearing's, as on the multi-span verify page."""
+    at = "" if support is None else f"_{support}"
     dt = float(an.meta["options"]["dt"])
     horizon, _, whole = metrics.agreed_window(an, fe, dt)
     predictable = (metrics.agreement_horizon(an, twin, tolerance=dt) if twin is not None
                    else float("nan"))
-    out = {"record": name, "duration_s": float(min(an.time[-1], fe.time[-1])), "dt_s": dt,
+    out = {"record": name, **({} if support is None else {"support": support}),
+           "duration_s": float(min(an.time[-1], fe.time[-1])), "dt_s": dt,
            "horizon_s": horizon, "whole_record": whole,
            "predictability_s": predictable,
            "at_predictability": bool(horizon >= predictable - dt)}
@@ -229,16 +240,16 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
     until = None if whole else horizon
     for column, label in QUANTITIES.items():
         # each solver's located peaks (between samples), up to the horizon
-        a, f = an.peak(column, until), fe.peak(column, until)
+        a, f = an.peak(column + at, until), fe.peak(column + at, until)
         diff = metrics.relative_pct(a, f)
         out[f"{column}_analytic_mm"] = 1e3 * a
         out[f"{column}_opensees_mm"] = 1e3 * f
         out[f"{column}_difference_pct"] = diff
         within &= bool(abs(diff) <= tolerance_pct[column])
-    t1a, t1f = an.first_event("separation"), fe.first_event("separation")
+    sa, sf = _separations(an, support), _separations(fe, support)
+    t1a, t1f = (times[0] if times else float("nan") for times in (sa, sf))
     out.update({
-        "separations_analytic": len(an.event_times("separation")),
-        "separations_opensees": len(fe.event_times("separation")),
+        "separations_analytic": len(sa), "separations_opensees": len(sf),
         "first_separation_analytic_s": t1a, "first_separation_opensees_s": t1f,
         "first_separation_difference_s": t1f - t1a,
         "worst_start_difference_s": _matched_starts(an, fe, horizon),
@@ -251,10 +262,10 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
         "opensees_verdict": checked(fe),
         "analytic_n_modes": an.meta["options"]["n_modes"],
         **{f"{key}_{solver}": value for solver, resp in (("analytic", an), ("opensees", fe))
-           for key, value in beyond(resp, horizon).items()},
-        "dcr_moment_analytic": an.peak("dcr_moment"),
-        "dcr_moment_opensees": fe.peak("dcr_moment"),
-        "beyond_capacity": beyond_capacity(an, fe),
+           for key, value in beyond(resp, horizon, support).items()},
+        "dcr_moment_analytic": an.peak("dcr_moment" + at),
+        "dcr_moment_opensees": fe.peak("dcr_moment" + at),
+        "beyond_capacity": beyond_capacity(an, fe, support=support),
         "within_tolerance": within,
         "first_separation_within_step": metrics.same_time(t1a, t1f, dt),
     })
@@ -268,30 +279,48 @@ def checked(resp: Response) -> str:
     return "not checked" if verdict is None else ("passed" if verdict else "failed")
 
 
-def beyond(resp: Response, horizon: float) -> dict[str, float]:
+def beyond(resp: Response, horizon: float, support: int | None = None) -> dict[str, float]:
     """Statistics of the response after `horizon` [s] (the whole record if it is 0), where
     the event sequences no longer match one to one: separations per second, the fraction of
     the time the bearing is open [-], the peak lift of the girder off the bearing [mm] and
-    the peak contact force [MN]."""
+    the peak contact force [MN]; of the bearing over interior `support` on a multi-span
+    bridge."""
+    at = "" if support is None else f"_{support}"
     frame = resp.frame[resp.frame.index >= horizon]
     span = float(resp.time[-1] - horizon)
     if frame.empty or span <= 0.0:
         return {"rate_per_s": float("nan"), "open_fraction": float("nan"),
                 "peak_lift_mm": float("nan"), "peak_contact_MN": float("nan")}
     # z is from static equilibrium, where the bearing is compressed by N_static / K_z
-    gap = (frame.girder_z - frame.pier_top_z).to_numpy()
-    rest = resp.meta["static_contact_force_N"] / resp.meta["bridge"]["bearing_kz"]
-    separations = [t for t in resp.event_times("separation") if t >= horizon]
+    gap = (frame[f"girder_z{at}"] - frame[f"pier_top_z{at}"]).to_numpy()
+    static, kz = resp.meta["static_contact_force_N"], resp.meta["bridge"]["bearing_kz"]
+    if support is not None:
+        static = static[support - 1]
+        kz = kz[support - 1] if isinstance(kz, list) else kz
+    separations = [t for t in _separations(resp, support) if t >= horizon]
     return {"rate_per_s": len(separations) / span,
-            "open_fraction": float(np.mean(frame.state.to_numpy() == "separated")),
-            "peak_lift_mm": 1e3 * float(max(np.max(gap) - rest, 0.0)),
-            "peak_contact_MN": 1e-6 * resp.maximum("contact_force", since=horizon)}
+            "open_fraction": float(np.mean(frame[f"state{at}"].to_numpy() == "separated")),
+            "peak_lift_mm": 1e3 * float(max(np.max(gap) - static / kz, 0.0)),
+            "peak_contact_MN": 1e-6 * resp.maximum(f"contact_force{at}", since=horizon)}
 
 
 def table(records: list[RecordInput], done: dict[tuple, Response]) -> pd.DataFrame:
-    """One row per record from responses keyed (record name, solver)."""
-    return pd.DataFrame([row(r.name, done[(r.name, "analytic")], done[(r.name, "opensees")],
-                             done.get((r.name, "perturbed"))) for r in records])
+    """One row per record (per record and interior support on a multi-span bridge) from
+    responses keyed (record name, solver)."""
+    rows = []
+    for r in records:
+        an = done[(r.name, "analytic")]
+        supports = [None] if "girder_y" in an.frame.columns else range(1, an.supports + 1)
+        rows += [row(r.name, an, done[(r.name, "opensees")], done.get((r.name, "perturbed")),
+                     support=j) for j in supports]
+    return pd.DataFrame(rows)
+
+
+def where(r) -> str:
+    """A row's name in a sentence: "record X", and its support on a multi-span bridge."""
+    support = getattr(r, "support", None)
+    return f"record {r.record}" + ("" if support is None or support != support
+                                   else f", support {int(support)}")
 
 
 def failures(df: pd.DataFrame) -> list[str]:
@@ -300,9 +329,9 @@ def failures(df: pd.DataFrame) -> list[str]:
     for _, r in df.iterrows():
         if not r.within_tolerance:
             worst = max(QUANTITIES, key=lambda c: abs(r[f"{c}_difference_pct"]))
-            out.append(f"record {r.record}: {QUANTITIES[worst]} peak differs by "
+            out.append(f"{where(r)}: {QUANTITIES[worst]} peak differs by "
                        f"{r[f'{worst}_difference_pct']:+.2f} % up to {r.horizon_s:.3f} s")
         if not r.first_separation_within_step:
-            out.append(f"record {r.record}: first separation {r.first_separation_analytic_s:.4f} "
+            out.append(f"{where(r)}: first separation {r.first_separation_analytic_s:.4f} "
                        f"s (analytic) vs {r.first_separation_opensees_s:.4f} s (OpenSees)")
     return out

@@ -33,12 +33,9 @@ def _overlays(result: MultiSpanResult, out: Path) -> list[str]:
                            & (result.gated.period_s == period)].iloc[0]
         for j in range(1, result.bridge.n_spans):
             name = f"overlay_{study.name}_T{period:g}_support{j}.png"
-            rows = ((f"pier_top_y_{j}", 1e3, f"pier {j} top\nhorizontal [mm]"),
-                    (f"girder_y_{j}", 1e3, f"girder over\npier {j}, horizontal [mm]"),
-                    (f"contact_force_{j}", 1e-6, f"bearing {j} contact\nforce N [MN]"))
             plots.overlay([an, fe], out / name, f"{study.title}\nT = {period:g} s, interior "
-                          f"support {j}", rows=rows, state=f"state_{j}",
-                          horizon=None if row.whole_history else row.horizon_s)
+                          f"support {j}", horizon=None if row.whole_history else row.horizon_s,
+                          **plots.support_rows(j))
             lines += [f"![{study.name}, T = {period:g} s, support {j}]({name})", ""]
     return lines
 

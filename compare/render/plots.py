@@ -58,6 +58,17 @@ def _contact_strip(ax, responses, names, state: str = "state") -> None:
 DISPLACEMENT_ROWS = (("pier_top_y", 1e3, "pier-top horizontal\ndisplacement [mm]"),
                      ("girder_y", 1e3, "girder horizontal\ndisplacement at x = 0 [mm]"),
                      ("contact_force", 1e-6, "vertical contact\nforce N [MN]"))
+
+
+def support_rows(j: int) -> dict:
+    """`overlay`'s rows and state of a multi-span response's interior support j (its
+    `<quantity>_<j>` columns): the displacement rows of that pier and bearing."""
+    return {"rows": ((f"pier_top_y_{j}", 1e3, f"pier {j} top\nhorizontal [mm]"),
+                     (f"girder_y_{j}", 1e3, f"girder over\npier {j}, horizontal [mm]"),
+                     (f"contact_force_{j}", 1e-6, f"bearing {j} contact\nforce N [MN]")),
+            "state": f"state_{j}"}
+
+
 KEY_ROWS = (("bearing_y", 1e3, "girder - pier top\n(bearing) [mm]"),
             ("shear_key_force", 1e-6, "collision force\nF_col [MN]"),
             ("pier_base_moment", 1e-6, "pier-base moment\nM(0, t) [MN m]"))

@@ -16,7 +16,8 @@ import bridge as problem
 from bridge import Bridge
 
 from compare.audit import paper
-from compare.records.analysis import PERTURBATION, QUANTITIES as RECORD_QUANTITIES
+from compare.records.analysis import PERTURBATION, QUANTITIES as RECORD_QUANTITIES, \
+    where as record_name
 from compare.render import plots
 from compare.run.paths import REPORTS
 from compare.verify import budget as error_budget, demands, gates, late_starts, separation
@@ -716,16 +717,19 @@ BEYOND_COLUMNS = {
 
 
 def records_summary(df: pd.DataFrame) -> list[str]:
-    """What the record rows show, from their numbers."""
-    whole = df[df.whole_record.astype(bool)]
-    cut = df[~df.whole_record.astype(bool)]
-    failed = df[~df.within_tolerance.astype(bool)]
+    """What the record rows show, from their numbers (a multi-span bridge's rows are per
+    record and support: a record's horizon and modes are every support's)."""
+    records = df.drop_duplicates("record")
+    whole = records[records.whole_record.astype(bool)]
+    cut = records[~records.whole_record.astype(bool)]
+    failed = set(df[~df.within_tolerance.astype(bool)].record)
     differences = df[[f"{c}_difference_pct" for c in RECORD_QUANTITIES]].abs().max(axis=1)
     worst = df.loc[differences.idxmax()]
-    lines = [f"{len(df) - len(failed)} of {len(df)} records have every peak within "
+    at = f", support {int(worst.support)}" if "support" in df.columns else ""
+    lines = [f"{len(records) - len(failed)} of {len(records)} records have every peak within "
              f"{gates.PULSE_TOLERANCE_PCT['pier_top_y']:g} % up to their horizon; the largest "
-             f"difference is {differences.max():.2f} % ({worst.record})."]
-    refined = df[df.analytic_vertical_modes > df.analytic_n_modes]
+             f"difference is {differences.max():.2f} % ({worst.record}{at})."]
+    refined = records[records.analytic_vertical_modes > records.analytic_n_modes]
     if not refined.empty:
         lines.append("The analytic solver's modal check refined the vertical modes for "
                      + "; ".join(f"{r.record} ({r.analytic_modal_check})"
@@ -768,23 +772,37 @@ def records_section(df: pd.DataFrame, responses: dict, motions: dict, out: Path,
              "itself when the input is scaled by 1 + "
              f"{PERTURBATION:g}, how far ahead the bouncing is predictable at all. The peaks "
              "(analytic, and the OpenSees difference) are taken up to the horizon and gated.",
-             "", " ".join(records_summary(df)), "", markdown_table(df, RECORD_COLUMNS), "",
-             *capacity_lines(df, lambda r: f"record {r.record}"),
+             "", " ".join(records_summary(df)), "",
+             markdown_table(df, _per_support(df, RECORD_COLUMNS)), "",
+             *capacity_lines(df, record_name),
              "After the horizon, not gated: the separations per second, the fraction of the "
              "time the bearing is open, the peak lift of the girder off the bearing and the "
              "peak contact force (the separation counts are over the whole record).", "",
-             markdown_table(df, BEYOND_COLUMNS), ""]
+             markdown_table(df, _per_support(df, BEYOND_COLUMNS)), ""]
     for r in df.itertuples():
         if r.separations_analytic == 0 and r.separations_opensees == 0:
             continue
-        name = f"record_{r.record}.png"
+        support = int(r.support) if "support" in df.columns else None
+        at = "" if support is None else f"_support{support}"
+        name = f"record_{r.record}{at}.png"
         parted = not r.whole_record
         plots.overlay([responses[(r.record, "analytic")], responses[(r.record, "opensees")]],
-                      out / name, f"Record {r.record}", horizon=r.horizon_s if parted else None,
-                      motion=motions.get(r.record))
+                      out / name, f"Record {r.record}" + (
+                          "" if support is None else f", interior support {support}"),
+                      horizon=r.horizon_s if parted else None, motion=motions.get(r.record),
+                      **({} if support is None else plots.support_rows(support)))
         figures.append(name)
-        lines += [f"![record {r.record}]({name})", ""]
+        lines += [f"![{record_name(r)}]({name})", ""]
     return lines
+
+
+def _per_support(df: pd.DataFrame, columns: dict) -> dict:
+    """`columns` with the interior support after the record where the rows have one (a
+    multi-span bridge's)."""
+    if "support" not in df.columns:
+        return columns
+    first, *rest = columns.items()
+    return dict([first, ("support", ("support", 0)), *rest])
 
 
 def json_default(x):
