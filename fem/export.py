@@ -16,8 +16,9 @@ import openseespy.opensees as ops
 
 from bridge import contract, events, peaks
 from bridge.contract import check_problem
+from bridge.timegrid import output_times
 
-from . import eigen, excitation, model as model_module, solver, stepping
+from . import eigen, excitation, model as model_module, multispan, solver, stepping
 from .model import PARAMETERS, P_KEY_E, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, apply_gravity, build
 
 LONG_ARGUMENT_LISTS = 50
@@ -59,7 +60,7 @@ def _recording(recorder: _Recorder):
             m.ops = original
 
 
-HEADER = '''"""Standalone OpenSeesPy model of the two-span girder bridge, written by fem.export_script.
+HEADER = '''"""Standalone OpenSeesPy model of the {spans} girder bridge, written by fem.export_script.
 
 Bridge: {bridge}
 Motion: {motion}
@@ -94,9 +95,9 @@ def export_script(bridge, motion, path, **options) -> Path:
     """
     opts = solver.Options.from_keywords(options)
     check_problem(bridge, motion, opts)
-    if bridge.multi_span:
-        raise ValueError("fem.export_script writes a two-span model, not a multi-span one yet")
     path = Path(path)
+    if bridge.multi_span:
+        return _export_multispan(bridge, motion, path, opts, options)
     plan = solver.Plan.of(bridge, motion, opts)
     loads = solver.inertia_loads(bridge, opts.mesh)
     recorder = _Recorder()
@@ -124,21 +125,31 @@ def export_script(bridge, motion, path, **options) -> Path:
     bridge_ns = (f"BRIDGE = SimpleNamespace(bearing_kz={bridge.bearing_kz!r}, "
                  f"bearing_kh={bridge.bearing_kh!r}, shear_key_kp={bridge.shear_key_kp!r}, "
                  f"shear_key_gap={bridge.shear_key_gap!r})")
+    return _write(path, "two-span", bridge, motion, options, _two_span_sources(),
+                  [model_ns, bridge_ns], recorder.lines, [
+                      f"T_OUT = np.array({plan.t_out.tolist()!r})",
+                      f"cols = run_transient(STEPPER, T_OUT, {plan.substeps}, static_z)",
+                      "for name in ('girder_y', 'pier_top_y', 'contact_force', "
+                      "'pier_base_moment'):",
+                      "    print(f'peak {name}: {np.max(np.abs(cols[name])):.6g}')",
+                      "print(f'bearing switches: {len(STEPPER.events)}')",
+                      "names = ['time', *COLUMNS]",
+                      "table = np.column_stack([T_OUT] + [cols[c] for c in COLUMNS])"])
+
+
+def _write(path: Path, spans: str, bridge, motion, options: dict, sources: list,
+           namespaces: list, recorded: list, transient: list) -> Path:
+    """The script at `path`: its header (of a `spans` bridge), the workbench's stepping and
+    the model's own `sources`, the model's `namespaces`, the `recorded` commands, the
+    `transient` lines (which leave `names` and `table`) and the CSV they write."""
     code = [
-        HEADER.format(bridge=bridge.to_dict(), motion=motion.describe(), options=options,
-                      name=path.name, csv=path.with_suffix(".csv").name, log="/dev/null"),
-        *_workbench_sources(), "",
+        HEADER.format(spans=spans, bridge=bridge.to_dict(), motion=motion.describe(),
+                      options=options, name=path.name, csv=path.with_suffix(".csv").name,
+                      log="/dev/null"),
+        *_workbench_sources(), *sources, "",
         "# ---- the model, gravity and ground motion, as issued by fem.solve ----",
-        model_ns, bridge_ns, "",
-        *recorder.lines, "",
-        "# ---- the transient analysis ----",
-        f"T_OUT = np.array({plan.t_out.tolist()!r})",
-        f"cols = run_transient(STEPPER, T_OUT, {plan.substeps}, static_z)",
-        "for name in ('girder_y', 'pier_top_y', 'contact_force', 'pier_base_moment'):",
-        "    print(f'peak {name}: {np.max(np.abs(cols[name])):.6g}')",
-        "print(f'bearing switches: {len(STEPPER.events)}')",
-        "names = ['time', *COLUMNS]",
-        "table = np.column_stack([T_OUT] + [cols[c] for c in COLUMNS])",
+        *namespaces, "", *recorded, "",
+        "# ---- the transient analysis ----", *transient,
         f"np.savetxt(sys.argv[1] if len(sys.argv) > 1 else {path.with_suffix('.csv').name!r}, "
         "table, delimiter=',', header=','.join(names), comments='', fmt='%.17g')",
         "",
@@ -146,6 +157,78 @@ def export_script(bridge, motion, path, **options) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(code))
     return path
+
+
+def _export_multispan(bridge, motion, path: Path, opts, options: dict) -> Path:
+    """`export_script` of a multi-span bridge: the model, gravity and ground-motion commands
+    as `fem.multispan.solve` issues them, its stepper (`MultiStepper`, each bearing switched
+    on its own) and its loop, the histories written as `<quantity>_<j>` columns (a
+    multi-span `bridge.Response`'s names)."""
+    multispan.refused(bridge, opts)
+    dt = opts.dt if opts.dt is not None else solver.default_step(bridge, motion, opts)
+    solver.check_step(solver.coarsest_step(bridge, opts.mesh), motion, dt)
+    step, period = multispan.analysis_step(bridge, opts.mesh, opts.max_step)
+    substeps = multispan.substeps_of(dt, step)
+    t_out = output_times(motion.t_end, dt)
+    loads = solver.inertia_loads(bridge, opts.mesh)
+    recorder = _Recorder()
+    with _recording(recorder):
+        model = build(bridge, opts.mesh, shear_keys=opts.shear_keys)
+        apply_gravity(bridge, model)
+        recorder.lines.append(
+            "STEPPER = MultiStepper(BRIDGE, MODEL, {!r}, {!r}, 0.0, {!r}, landing_substeps={!r}, "
+            "landing_window={!r})".format(
+                opts.switching, bridge.bearing_damping_ratio if opts.damping == "modal" else None,
+                opts.modal_count, opts.landing_substeps, opts.landing_periods * period))
+        recorder.lines.append("STEPPER.apply_modal_damping()")
+        recorder.lines.append("static = STEPPER.sample()")
+        solver.ground_series(
+            motion, output_times(motion.t_end, dt / (substeps * opts.landing_substeps)), loads)
+    ops.wipe()
+    supports = ", ".join(
+        f"SimpleNamespace(girder_node={s.girder_node}, pier_nodes={s.pier_nodes!r}, "
+        f"pier_elements={s.pier_elements!r}, bearing={s.bearing}, shear_keys={s.shear_keys!r})"
+        for s in model.supports)
+    piers = ", ".join(
+        f"SimpleNamespace(bearing_kz={p.bearing_kz!r}, bearing_kh={p.bearing_kh!r}, "
+        f"shear_key_kp={p.shear_key_kp!r}, shear_key_gap={p.shear_key_gap!r})"
+        for p in (bridge.pier(j) for j in range(bridge.n_spans - 1)))
+    spans = " + ".join(f"{s:g}" for s in bridge.spans)
+    return _write(path, f"{bridge.n_spans}-span ({spans} m)", bridge, motion, options,
+                  _multispan_sources(), [
+                      f"MODEL = SimpleNamespace(node_mass={model.node_mass!r}, "
+                      f"bearing_kind={model.bearing_kind!r}, supports=[{supports}])",
+                      f"PIERS = [{piers}]",
+                      "BRIDGE = SimpleNamespace(pier=lambda j: PIERS[j])"], recorder.lines, [
+                      f"T_OUT = np.array({t_out.tolist()!r})",
+                      f"columns, contact, coupled, located = _run(STEPPER, T_OUT, {substeps}, "
+                      "static)",
+                      "K = len(MODEL.supports)",
+                      "for name in ('girder_y', 'pier_top_y', 'contact_force', "
+                      "'pier_base_moment'):",
+                      "    for j in range(K):",
+                      "        print(f'peak {name}_{j + 1}: "
+                      "{np.max(np.abs(columns[name][:, j])):.6g}')",
+                      "print(f'bearing switches: {len(STEPPER.events)}')",
+                      "names = ['time'] + [f'{c}_{j + 1}' for j in range(K) for c in COLUMNS]",
+                      "table = np.column_stack([T_OUT] + [columns[c][:, j] for j in range(K) "
+                      "for c in COLUMNS])"])
+
+
+def _two_span_sources() -> list[str]:
+    """The two-span model's loop (`fem.stepping.run_transient`) and its columns."""
+    return [f"COLUMNS = {stepping.COLUMNS!r}", "",
+            f"STEPPED = {stepping.STEPPED!r}", "",
+            inspect.getsource(stepping.StepPeaks), "",
+            inspect.getsource(stepping.run_transient)]
+
+
+def _multispan_sources() -> list[str]:
+    """The multi-span stepper and loop (`fem.multispan`) and their columns."""
+    return [f"SUPPORT_TAGS = {model_module.SUPPORT_TAGS!r}", "",
+            f"COLUMNS = {multispan.COLUMNS!r}", "",
+            inspect.getsource(multispan.MultiStepper), "",
+            inspect.getsource(multispan._run)]
 
 
 def _workbench_sources() -> list[str]:
@@ -166,11 +249,7 @@ def _workbench_sources() -> list[str]:
         inspect.getsource(stepping.ConvergenceError), "",
         inspect.getsource(stepping.first_crossing), "",
         inspect.getsource(stepping.Stepper), "",
-        f"COLUMNS = {stepping.COLUMNS!r}", "",
-        f"STEPPED = {stepping.STEPPED!r}", "",
         f"CANDIDATE_MARGIN, FLAT = {peaks.CANDIDATE_MARGIN!r}, {peaks.FLAT!r}", "",
         inspect.getsource(peaks.record_setting), "",
         inspect.getsource(peaks.candidate_peaks), "",
-        inspect.getsource(stepping.StepPeaks), "",
-        inspect.getsource(stepping.run_transient)
     ]

@@ -171,6 +171,11 @@ def analysis_step(bridge, mesh: Mesh, max_step: float) -> tuple[float, float]:
     return min(max_step, period / STEPS_PER_CONTACT_PERIOD), period
 
 
+def substeps_of(dt: float, step: float) -> int:
+    """Analysis steps per output step `dt` [s], each at most `step` [s]."""
+    return max(1, math.ceil(dt / step - 1e-9))
+
+
 def solve(bridge, motion, dt: float, mesh: Mesh = Mesh(), switching: str = "full",
           shear_keys: bool = False, max_step: float = 2.5e-4, landing_substeps: int = 2,
           landing_periods: float = 4.0, modal_count: int = 40, damping: str = "modal"
@@ -180,11 +185,9 @@ def solve(bridge, motion, dt: float, mesh: Mesh = Mesh(), switching: str = "full
     is followed for `landing_periods` contact periods on `landing_substeps` sub-steps;
     with damping "modal" `modal_count` modes are damped, with "none" none
     (`fem.solver.Options`)."""
-    if bridge.vertical_damping_ratio:
-        raise ValueError("fem.multispan.solve damps no vertical mode: "
-                         "Bridge.vertical_damping_ratio must be 0")
+    _undamped_vertically(bridge)
     step, period = analysis_step(bridge, mesh, max_step)
-    substeps = max(1, math.ceil(dt / step - 1e-9))
+    substeps = substeps_of(dt, step)
     t_out = output_times(motion.t_end, dt)
     loads = inertia_loads(bridge, mesh)
     model = build(bridge, mesh, shear_keys=shear_keys)
@@ -247,6 +250,23 @@ def _run(stepper: MultiStepper, t_out: np.ndarray, substeps: int, static: dict):
     return columns, contact, coupled, located
 
 
+def _undamped_vertically(bridge) -> None:
+    if bridge.vertical_damping_ratio:
+        raise ValueError("fem.multispan.solve damps no vertical mode: "
+                         "Bridge.vertical_damping_ratio must be 0")
+
+
+def refused(bridge, opts) -> None:
+    """Refuse what the two-span model has and a multi-span one not yet (`fem.solver.Options`):
+    the dashpot, the friction bearing, vertical damping."""
+    _undamped_vertically(bridge)
+    for wanted, why in ((opts.damping == "dashpot", "damping='dashpot'"),
+                        (opts.bearing != "switched", f"bearing={opts.bearing!r}")):
+        if wanted:
+            raise ValueError(f"{why} is the two-span model's; a multi-span bridge's OpenSees "
+                             "model takes the switched bearing, modal or no damping")
+
+
 def response(bridge, motion, opts, dt: float):
     """`fem.solve` for a multi-span bridge: `solve` with the options `opts`
     (`fem.solver.Options`) on the output step `dt` [s], as a `bridge.Response` with a
@@ -254,11 +274,7 @@ def response(bridge, motion, opts, dt: float):
     is `fem.solve`'s, on this response. What the two-span solver has and this does not yet
     is refused: the dashpot, the friction bearing."""
     from bridge.contract import assemble_multispan_response, check_static_forces
-    for wanted, why in ((opts.damping == "dashpot", "damping='dashpot'"),
-                        (opts.bearing != "switched", f"bearing={opts.bearing!r}")):
-        if wanted:
-            raise ValueError(f"{why} is the two-span model's; a multi-span bridge's OpenSees "
-                             "model takes the switched bearing, modal or no damping")
+    refused(bridge, opts)
     start = time.perf_counter()
     found = solve(bridge, motion, dt, opts.mesh, opts.switching, opts.shear_keys,
                   opts.max_step, opts.landing_substeps, opts.landing_periods,

@@ -31,6 +31,31 @@ def test_exported_script_reproduces_fem_solve(baseline, tmp_path):
         np.testing.assert_allclose(replay[col], ref, rtol=0, atol=1e-9 * np.max(np.abs(ref)))
 
 
+def test_the_script_of_a_multi_span_bridge_reproduces_fem_solve(baseline, tmp_path):
+    """Three spans on two different piers, shear keys: every support's columns as
+    fem.solve gives them, each bearing switched on its own."""
+    three = baseline.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
+                             cap_mass=(3.0e5, 5.0e5), shear_key_gap=(0.03, 0.012))
+    motion = GroundMotion.harmonic(0.3, vh=1.5, t_end=0.8)
+    script = fem.export_script(three, motion, tmp_path / "three.py", shear_keys=True)
+    env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin")}   # nothing of this project
+    out = tmp_path / "histories.csv"
+    run = subprocess.run([sys.executable, str(script), str(out)], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    replay = pd.read_csv(out)
+    reference = fem.solve(three, motion, shear_keys=True)
+    assert {e.support for e in reference.events if e.kind == "separation"} == {1, 2}
+    assert {e.support for e in reference.events if e.kind == "impact"} == {1, 2}
+    assert f"bearing switches: {len(reference.events)}" in run.stdout
+    columns = [c for c in replay.columns if c != "time"]
+    assert len(columns) == 16 and set(columns) <= set(reference.frame.columns)
+    for col in columns:
+        ref = reference.frame[col].to_numpy()
+        np.testing.assert_allclose(replay[col], ref, rtol=0,
+                                   atol=1e-9 * max(np.max(np.abs(ref)), 1e-12), err_msg=col)
+
+
 def test_the_export_command_writes_the_script_of_its_case(baseline, tmp_path):
     """`python -m compare export` writes what fem.export_script writes for the same bridge
     and motion, and refuses a name the script cannot run under."""

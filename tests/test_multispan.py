@@ -191,9 +191,9 @@ def test_the_shell_takes_a_multi_span_bridge_where_it_can_and_says_where_not(cap
     out = capsys.readouterr().out
     assert "interior support 1:" in out and "interior support 2:" in out
     assert "peak pier-base moment" in out and "check: " in out
-    for argv in (["sweep", "examples/spans.toml"], ["export", "--period", "0.2", "-o", "x.py"]):
+    for argv in (["sweep", "examples/spans.toml"], ["fragility"]):
         assert main([*argv, "--bridge", "examples/three-span.toml"]) == 2
-        assert "does not take one yet; case, modes, records and verify do" in \
+        assert "does not take one yet; case, export, modes, records and verify do" in \
             capsys.readouterr().err
 
 
