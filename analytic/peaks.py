@@ -71,7 +71,11 @@ def located(grid: np.ndarray, values: np.ndarray, spans: list) -> dict[str, list
             continue
         k = int(lo + np.argmax(np.abs(values[lo:hi])))
         t, v = float(grid[k]), float(values[k])
-        if 0 < k < grid.size - 1:
+        # the parabola only through the window's own fine points: at a window's edge the
+        # next grid point may be another window's, a gap of many output steps away, through
+        # which a parabola extrapolates a peak the solution never reaches
+        reach = b - a
+        if 0 < k < grid.size - 1 and grid[k - 1] >= a - reach and grid[k + 1] <= b + reach:
             t, v = _vertex(grid[k - 1:k + 2], values[k - 1:k + 2], t, v)
         times.append(t)
         peaks.append(v)

@@ -69,7 +69,7 @@ def _acceleration(text: str) -> float:
 
 #: the commands that take a multi-span bridge (docs/multispan.md); the others run the
 #: two-span pages, whose rows and studies are the paper's bridge's
-MULTI_SPAN_COMMANDS = ("case", "export", "modes", "records", "verify")
+MULTI_SPAN_COMMANDS = ("case", "export", "modes", "records", "sweep", "verify")
 
 
 def _bridge_file(args):
@@ -484,15 +484,12 @@ def cmd_study(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    import dataclasses
-
     from compare.render import plots, report
     from compare.run import sweep_file
     from compare.run.sweep import first_periods, run
-    found = sweep_file.read(args.file)
+    found = sweep_file.read(args.file, base=_bridge(args) if args.bridge or args.variant
+                            else None)
     grid = found.sweep
-    if args.bridge or args.variant:
-        grid = dataclasses.replace(grid, base=_bridge(args), variant=None)
     plot = {**found.plot, **_plot_flags(args.plot)}
     if plot:
         sweep_file.check_plot(plot, grid)

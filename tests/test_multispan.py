@@ -16,6 +16,11 @@ from fem.model import Mesh, build, girder_positions
 from fem.model import static_reactions as fem_static_reactions
 
 
+@pytest.fixture(scope="module")
+def three_span_file():
+    return read_bridge("examples/three-span.toml")
+
+
 @pytest.fixture
 def three(baseline):
     return baseline.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
@@ -191,9 +196,9 @@ def test_the_shell_takes_a_multi_span_bridge_where_it_can_and_says_where_not(cap
     out = capsys.readouterr().out
     assert "interior support 1:" in out and "interior support 2:" in out
     assert "peak pier-base moment" in out and "check: " in out
-    for argv in (["sweep", "examples/spans.toml"], ["fragility"]):
+    for argv in (["fragility"], ["audit", "--targets", "examples/targets.toml"]):
         assert main([*argv, "--bridge", "examples/three-span.toml"]) == 2
-        assert "does not take one yet; case, export, modes, records and verify do" in \
+        assert "does not take one yet; case, export, modes, records, sweep and verify do" in \
             capsys.readouterr().err
 
 
@@ -233,6 +238,78 @@ def test_records_compare_a_multi_span_bridge_support_by_support(tmp_path, capsys
     assert summary["failures"] == [] and len(summary["records"]) == 2
     page = (out / "records.md").read_text()
     assert "| record | support |" in page and "1 of 1 records have every peak" in page
+
+
+def test_a_located_peak_is_never_extrapolated_across_a_gap_of_the_refined_grid():
+    """analytic.peaks.located: a window whose largest value is at its edge, next to a grid
+    point many output steps away (another window's), gives that value, not the vertex of a
+    parabola through the far point."""
+    from analytic.peaks import located
+    grid = np.array([2.45575, 2.455875, 2.456, 2.88305553, 2.88317825, 2.88330097])
+    values = np.array([0.0, 0.0, 0.0, 26.505e6, 25.961e6, 25.408e6])
+    found = located(grid, values, [(2.88305553, 2.88330097)])
+    assert found["values"] == [26.505e6] and found["times"] == [2.88305553]
+    # inside a window the vertex refines the peak between the samples, as before
+    t = np.linspace(0.0, 1.0, 11)
+    inside = located(t, 1.0 - (t - 0.43) ** 2, [(0.3, 0.6)])
+    assert inside["times"][0] == pytest.approx(0.43) and inside["values"][0] == pytest.approx(1.0)
+
+
+def test_the_three_span_examples_located_contact_force_is_its_solutions(three_span_file):
+    """The case that showed the extrapolation: the located peak contact force of bearing 2
+    lies between its largest sample and the largest value on a grid ten times finer."""
+    motion = GroundMotion.harmonic(0.2, vh=1.0)
+    coarse = analytic.solve(three_span_file, motion)
+    fine = analytic.solve(three_span_file, motion, dt=coarse.meta["options"]["dt"] / 10)
+    sampled = coarse.frame["contact_force_2"].max()
+    assert sampled <= coarse.peak("contact_force_2") <= 1.001 * fine.frame["contact_force_2"].max()
+
+
+def test_a_sweep_row_of_a_multi_span_bridge_has_every_supports_results(three):
+    """`compare.run.sweep.summarize`: each support's results from its own columns and its
+    own bearing's and keys' events, and their envelope under the two-span names."""
+    from compare.run.sweep import SUMMARY_KEYS, summarize, support_key
+    response = analytic.solve(three, GroundMotion.harmonic(0.3, vh=1.5, t_end=1.0),
+                              shear_keys=True)
+    row = summarize(response)
+    for j in (1, 2):
+        assert row[support_key("girder_y_m", j)] == response.peak(f"girder_y_{j}")
+        assert row[support_key("separations", j)] == sum(
+            e.kind == "separation" and e.support == j for e in response.events)
+        assert row[f"first_separation_{j}_s"] == min(
+            e.time for e in response.events if e.kind == "separation" and e.support == j)
+    assert row["separations"] == row["separations_1"] + row["separations_2"] > 2
+    assert row["collisions"] == sum(e.kind == "impact" for e in response.events) > 0
+    assert row["pier_base_moment_N_m"] == max(row["pier_base_moment_1_N_m"],
+                                              row["pier_base_moment_2_N_m"])
+    assert row["min_contact_force_N"] == min(row["min_contact_force_1_N"],
+                                             row["min_contact_force_2_N"])
+    assert set(SUMMARY_KEYS) <= set(row)
+
+
+def test_sweep_runs_a_multi_span_bridge_and_plots_a_supports_result(tmp_path, capsys):
+    """`sweep FILE --bridge three-span.toml`: the file's values modify the three-span
+    bridge (a number is every pier's), a plot may name a support's result, and a name
+    neither the envelope nor a support has is refused before anything runs."""
+    import pandas as pd
+
+    from compare.cli import main
+    sweep = tmp_path / "kz.toml"
+    sweep.write_text('name = "kz"\n[motion]\nperiod = [0.2]\nvh = [1.0]\nt_end = [0.8]\n'
+                     '[bridge]\nbearing_kz = { values = [1.0, 4.0], unit = "GN/m" }\n'
+                     '[plot]\nx = "bearing_kz"\ny = "separations_2"\n')
+    out = tmp_path / "kz.csv"
+    assert main(["sweep", str(sweep), "--bridge", "examples/three-span.toml", "--out", str(out),
+                 "-q", "--no-cache"]) == 0
+    table = pd.read_csv(out)
+    assert list(table.bearing_kz) == [1.0e9, 4.0e9]
+    assert (table.separations == table.separations_1 + table.separations_2).all()
+    assert out.with_suffix(".png").exists()
+    capsys.readouterr()
+    sweep.write_text(sweep.read_text().replace("separations_2", "separations_3"))
+    assert main(["sweep", str(sweep), "--bridge", "examples/three-span.toml", "--out", str(out),
+                 "-q", "--no-cache"]) == 2
+    assert "sweep plot y='separations_3': not a result column" in capsys.readouterr().err
 
 
 def _verify_three(tmp_path, verify: str = ""):

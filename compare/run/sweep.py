@@ -127,33 +127,84 @@ def first_periods(sweep: Sweep, table: pd.DataFrame) -> pd.DataFrame:
 def summarize(resp: Response) -> dict[str, float]:
     """The peak results of one response, SI units (m, N, N m), plus event counts.
 
+    A multi-span response's row has each interior support's results (`support_key`:
+    "pier_top_y_2_m", "separations_1") and, under the two-span names, their envelope: the
+    largest peak, the smallest contact force, the switches of every bearing and key.
+
     Deterministic on purpose (no wall times): the same case gives the same row on any
     executor, which the tests check.
     """
-    frame = resp.frame
-    separations, impacts = resp.event_times("separation"), resp.event_times("impact")
-    releases = resp.event_times("release")
+    if "girder_y" in resp.frame.columns:
+        row = _support_summary(resp, "", lambda e: True)
+    else:
+        row = {}
+        for j in range(1, resp.supports + 1):
+            row.update({support_key(key, j): value for key, value in _support_summary(
+                resp, f"_{j}", lambda e, j=j: e.support == j).items()})
+        row.update(_envelope(row, resp.supports))
     return {
-        "pier_top_y_m": resp.peak("pier_top_y"),
-        "girder_y_m": resp.peak("girder_y"),
-        "bearing_y_m": resp.peak("bearing_y"),
-        "max_contact_force_N": resp.maximum("contact_force"),
-        "min_contact_force_N": float(frame.contact_force.min()),
-        "pier_base_moment_N_m": resp.peak("pier_base_moment"),
-        "shear_key_force_N": resp.peak("shear_key_force"),
-        "dcr_moment": resp.peak("dcr_moment"),
-        "dcr_moment_axial": resp.peak("dcr_moment_axial"),
-        "dcr_shear_key": resp.peak("dcr_shear_key"),
-        "separations": len(separations),
-        "first_separation_s": separations[0] if separations else float("nan"),
-        "collisions": len(impacts),
-        "first_impact_s": impacts[0] if impacts else float("nan"),
-        "first_release_s": releases[0] if releases else float("nan"),
+        **row,
         # the pier and key are elastic in every solver: a DCR past 1 is flagged, not cut
         "beyond_capacity": bool(resp.beyond_capacity()),
         # the solver's own check: 1 passed, 0 failed, NaN where it made no comparison
         "converged": _verdict_number(resp.meta.get("converged", {}).get("verdict")),
     }
+
+
+#: the SI suffixes of the summary keys, after which a support's number goes
+UNIT_SUFFIXES = ("_N_m", "_N", "_m", "_s")
+
+
+def support_key(key: str, j: int) -> str:
+    """The summary key `key` of interior support j: its number before the unit suffix
+    ("pier_top_y_m", 2 -> "pier_top_y_2_m"; "separations", 1 -> "separations_1")."""
+    for suffix in UNIT_SUFFIXES:
+        if key.endswith(suffix):
+            return f"{key[:-len(suffix)]}_{j}{suffix}"
+    return f"{key}_{j}"
+
+
+def _support_summary(resp: Response, at: str, mine) -> dict[str, float]:
+    """The per-support results of `summarize`: columns `<name>{at}`, the events `mine`
+    keeps."""
+    events = [e for e in resp.events if mine(e)]
+
+    def times(kind):
+        return [e.time for e in events if e.kind == kind]
+    separations, impacts, releases = times("separation"), times("impact"), times("release")
+    return {
+        "pier_top_y_m": resp.peak("pier_top_y" + at),
+        "girder_y_m": resp.peak("girder_y" + at),
+        "bearing_y_m": resp.peak("bearing_y" + at),
+        "max_contact_force_N": resp.maximum("contact_force" + at),
+        "min_contact_force_N": float(resp.frame["contact_force" + at].min()),
+        "pier_base_moment_N_m": resp.peak("pier_base_moment" + at),
+        "shear_key_force_N": resp.peak("shear_key_force" + at),
+        "dcr_moment": resp.peak("dcr_moment" + at),
+        "dcr_moment_axial": resp.peak("dcr_moment_axial" + at),
+        "dcr_shear_key": resp.peak("dcr_shear_key" + at),
+        "separations": len(separations),
+        "first_separation_s": separations[0] if separations else float("nan"),
+        "collisions": len(impacts),
+        "first_impact_s": impacts[0] if impacts else float("nan"),
+        "first_release_s": releases[0] if releases else float("nan"),
+    }
+
+
+def _envelope(row: dict, supports: int) -> dict[str, float]:
+    """The two-span keys of a multi-span row from its supports' (`support_key`): counts
+    summed, first times the earliest, the smallest contact force, every other the
+    largest."""
+    out = {}
+    for key in SUMMARY_KEYS[:-2]:
+        values = [row[support_key(key, j)] for j in range(1, supports + 1)]
+        if key in ("separations", "collisions"):
+            out[key] = sum(values)
+        elif key.startswith("first_") or key == "min_contact_force_N":
+            out[key] = float(np.nanmin(values)) if not np.all(np.isnan(values)) else float("nan")
+        else:
+            out[key] = max(values)
+    return out
 
 
 def _verdict_number(verdict) -> float:

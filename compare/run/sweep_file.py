@@ -38,7 +38,7 @@ from bridge.files import key_lines, key_place
 from bridge.units import UnitError, to_si
 
 from compare.run import solvers
-from compare.run.sweep import MOTION_KEYS, SUMMARY_KEYS, Sweep
+from compare.run.sweep import MOTION_KEYS, SUMMARY_KEYS, Sweep, support_key
 
 TOP_KEYS = ("name", "solver", "variant", "motion", "bridge", "options", "plot")
 #: the SI unit of each motion keyword
@@ -142,9 +142,11 @@ def _check_values(sweep: Sweep, path: Path, lines: dict) -> None:
                                      f"{err}") from None
 
 
-def read(path) -> SweepFile:
+def read(path, base=None) -> SweepFile:
     """Read and check a sweep file (the module docstring); SweepFileError names the file,
-    line and key of what is wrong."""
+    line and key of what is wrong. `base` (a `Bridge`, e.g. a bridge file's) is the bridge
+    its [bridge] values modify instead of its variant's; its plot is checked against it (a
+    multi-span bridge has its supports' result columns)."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -167,7 +169,8 @@ def read(path) -> SweepFile:
                       motion=_part(spec, "motion", MOTION_KEYS, MOTION_UNITS, path, lines),
                       bridge=_part(spec, "bridge", bridge_known, bridge_units(), path, lines),
                       options=_part(spec, "options", None, None, path, lines),
-                      solver=spec.get("solver", "analytic"), variant=spec.get("variant"))
+                      solver=spec.get("solver", "analytic"),
+                      variant=None if base is not None else spec.get("variant"), base=base)
     except SweepFileError:
         raise
     except ValueError as err:
@@ -194,12 +197,17 @@ RESULT_COLUMNS = (*SUMMARY_KEYS, "T1_horizontal_s", "T1_vertical_s")
 
 def check_plot(plot: dict, sweep: Sweep) -> None:
     """Refuse a sweep plot before anything runs: x and hue must be varied parameters, y a
-    result column; a name that is neither is refused with the nearest one."""
+    result column (on a multi-span bridge also a support's, `sweep.support_key`); a name
+    that is neither is refused with the nearest one."""
     if "x" not in plot or "y" not in plot:
         raise ValueError(f"a sweep plot needs x and y, got {plot}")
     varied = [*sweep.motion, *sweep.bridge, *sweep.options]
+    results = list(RESULT_COLUMNS)
+    if sweep.base is not None and sweep.base.multi_span:
+        results += [support_key(key, j) for j in range(1, sweep.base.n_spans)
+                    for key in SUMMARY_KEYS[:-2]]
     for key, name in plot.items():
-        choices, what = ((list(RESULT_COLUMNS), "result column") if key == "y"
+        choices, what = ((results, "result column") if key == "y"
                          else (varied, "varied parameter"))
         if name not in choices:
             raise ValueError(f"sweep plot {key}={name!r}: not a {what} of the sweep"
