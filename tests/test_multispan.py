@@ -330,10 +330,19 @@ def _verify_three(tmp_path, verify: str = ""):
 
 def test_verify_gates_a_multi_span_bridge_support_by_support(tmp_path, capsys):
     """`verify --bridge` on a three-span file: one row per period, quantity and interior
-    support under the two-span page's gates, its verdict from the rows, what it did not run
-    said; a [verify] table asking for what it cannot run yet is refused by name."""
+    support under the two-span page's gates, its record's rows per support, its verdict from
+    the rows, what it did not run said; a [verify] table asking for what it cannot run yet
+    is refused by name."""
     from compare.cli import main
-    bridge_file, out, summary = _verify_three(tmp_path)
+    pulse = [str(Path(f"bridge/data/pulse_{c}.AT2").resolve()) for c in "HV"]
+    bridge_file, out, summary = _verify_three(
+        tmp_path, f'records = [["{pulse[0]}", "{pulse[1]}"]]\n')
+    # the record's rows, one per support, each its own bearing's separations
+    assert [(r["record"], r["support"]) for r in summary["records"]] == [("pulse_H", 1),
+                                                                         ("pulse_H", 2)]
+    assert all(r["within_tolerance"] and r["separations_analytic"] > 0
+               for r in summary["records"])
+    assert (out / "record_pulse_H_support2.png").exists()
     assert summary["pass"] and summary["supports"] == 2
     assert [(r["support"], r["quantity"]) for r in summary["gated"]] == [
         (1, "pier top 1"), (1, "girder 1"), (1, "bearing 1"),
@@ -341,7 +350,9 @@ def test_verify_gates_a_multi_span_bridge_support_by_support(tmp_path, capsys):
     assert all(r["first_separation_within_step"] and r["separations_analytic"] > 0
                for r in summary["gated"])
     page = (out / "table1.md").read_text()
-    assert page.startswith("# Bridge `three`: 3 spans (30 + 40 + 30 m)\n\n**PASS**: 6 of 6")
+    assert page.startswith("# Bridge `three`: 3 spans (30 + 40 + 30 m)\n\n**PASS**: 6 of 6 "
+                           "gated rows pass, 1 record within tolerance.")
+    assert "## Records" in page
     assert "Not run for a multi-span bridge yet" in page
     assert (out / "overlay_vh_1_T0.2_support2.png").exists()
     assert capsys.readouterr().out.strip().endswith(f"PASS: 6 of 6 gated rows pass; page "

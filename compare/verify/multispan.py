@@ -6,26 +6,29 @@ two-span page's convergence study of the first study's rows (`compare.verify.con
 OpenSees over three steps and three meshes, the analytic solver over exactly 5, 10 and 20
 modes, without its modal check, whose 40 modes the trial space does not hold),
 support by support, where the [verify] table asks for it (`convergence = true`; off by
-default here, as it costs about eight solves per period).
+default here, as it costs about eight solves per period), and the table's records through
+both solvers (`compare.records.analysis`: a row per record and interior support, gated up
+to the solvers' agreement horizon).
 
-What the two-span page has and this one does not yet: the shear-key demand rows and the
-records; a [verify] table that asks for them is refused, and without one the page says
-they were not run.
+What the two-span page has and this one does not yet: the shear-key demand rows; a
+[verify] table that asks for them is refused, and without one the page says they were not
+run.
 """
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import pandas as pd
 
 from bridge import Bridge, Response
 
+from compare.records import analysis as records
 from compare.run.cases import run_unique
 from compare.verify import convergence, gates, metrics, table1
 
 #: the [verify] keys a multi-span page does not run yet (the two-span page's defaults are on)
-NOT_YET = ("shear_keys", "records")
+NOT_YET = ("shear_keys",)
 QUANTITIES = {"pier_top_y": "pier top", "girder_y": "girder", "bearing_y": "bearing"}
 
 
@@ -36,11 +39,11 @@ def checked_table(table: dict, where: str) -> tuple[dict, list[str]]:
     asked = [key for key in NOT_YET if table.get(key) not in (None, False, [])]
     if asked:
         raise ValueError(f"{where}: {', '.join(asked)}: not run for a multi-span bridge yet "
-                         "(the shear-key rows and the records are the two-span page's); set "
-                         "them false or leave them out")
+                         "(the shear-key demand rows are the two-span page's); set it false "
+                         "or leave it out")
     converge = table.get("convergence") is True
-    notes = ["Not run for a multi-span bridge yet: the shear-key demand rows and the records "
-             "(the two-span page has them)."]
+    notes = ["Not run for a multi-span bridge yet: the shear-key demand rows (the two-span "
+             "page has them)."]
     if not converge:
         notes.append("No convergence study: this bridge file's [verify] table does not ask "
                      "for one (`convergence = true`), so no row's discretisation error is "
@@ -103,7 +106,9 @@ class MultiSpanResult:
     """bridge, plan; gated : the rows (with their convergence verdicts,
     `table1.with_convergence`); convergence : the convergence study's rows (empty where not
     run); responses : (study, period) -> (analytic, OpenSees); notes : what the page says
-    it did not run; wall_time_s [s]."""
+    it did not run; wall_time_s [s]; records : a row per record and support
+    (`compare.records.analysis.table`, empty without records), record_responses (record,
+    solver) -> Response, record_motions record -> its GroundMotion."""
 
     bridge: Bridge
     plan: object
@@ -112,10 +117,14 @@ class MultiSpanResult:
     responses: dict
     notes: list
     wall_time_s: float
+    records: pd.DataFrame = field(default_factory=pd.DataFrame)
+    record_responses: dict = field(default_factory=dict)
+    record_motions: dict = field(default_factory=dict)
 
     @property
     def failures(self) -> list[str]:
-        return gates.row_failures(self.gated)
+        return gates.row_failures(self.gated) + (
+            records.failures(self.records) if not self.records.empty else [])
 
     @property
     def keys(self) -> pd.DataFrame:
@@ -137,17 +146,22 @@ def analyse(bridge: Bridge, plan, notes: list[str], progress: bool = True,
     cases = [case for s, p in keys for case in s.cases(bridge, p)]
     studied = {k: c for study in plan.converge
                for k, c in convergence.cases(bridge, study, fixed_modes=True).items()}
-    done = run_unique(cases + list(studied.values()), progress=progress, desc="verify",
-                      cache=cache)
+    record_cases = records.cases(bridge, list(plan.records))
+    done = run_unique(cases + list(studied.values()) + list(record_cases.values()),
+                      progress=progress, desc="verify", cache=cache)
     responses = {(s.name, p): (done[2 * i], done[2 * i + 1]) for i, (s, p) in enumerate(keys)}
     supports = bridge.n_spans - 1
     found = pd.DataFrame([row for s, p in keys
                           for row in rows(s, p, *responses[(s.name, p)], supports, exact_pct,
                                           acceptable_pct)])
-    results = dict(zip(studied, done[len(cases):]))
+    results = dict(zip(studied, done[len(cases):len(cases) + len(studied)]))
+    record_done = dict(zip(record_cases, done[len(cases) + len(studied):]))
     conv = pd.concat([convergence.table(study, results, found[found.study == study.name],
                                         support_quantities(supports))
                       for study in plan.converge], ignore_index=True) if plan.converge else \
         pd.DataFrame(columns=["study", "period_s", "quantity"])
-    return MultiSpanResult(bridge, plan, table1.with_convergence(found, conv, exact_pct), conv,
-                           responses, list(plan.notes) + notes, time.perf_counter() - start)
+    return MultiSpanResult(
+        bridge, plan, table1.with_convergence(found, conv, exact_pct), conv, responses,
+        list(plan.notes) + notes, time.perf_counter() - start,
+        records.table(list(plan.records), record_done) if plan.records else pd.DataFrame(),
+        record_done, records.motions(record_cases))
