@@ -152,7 +152,7 @@ def _verify_multispan(args, found, command: str) -> int:
     if args.convergence is not None:
         raise ValueError("--convergence is for the baseline's page; a bridge file's "
                          "[verify] table says what its page runs (docs/inputs.md)")
-    table, notes = multispan.checked_table(found.verify, where)
+    table, notes = multispan.checked_table(found.verify)
     plan = VerifyPlan.for_bridge(found.bridge, table, where=where, folder=found.path.parent)
     out = _writable_folder(args.out, "--out") if args.out else output_folder(plan)
     result = multispan.analyse(found.bridge, plan, notes, progress=not args.quiet,

@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import openseespy.opensees as ops
+import pandas as pd
 import pytest
 
 import analytic
@@ -330,12 +331,10 @@ def _verify_three(tmp_path, verify: str = ""):
 
 def test_verify_gates_a_multi_span_bridge_support_by_support(tmp_path, capsys):
     """`verify --bridge` on a three-span file: one row per period, quantity and interior
-    support under the two-span page's gates, its record's rows per support, its verdict from
-    the rows, what it did not run said; a [verify] table asking for what it cannot run yet
-    is refused by name."""
-    from compare.cli import main
+    support under the two-span page's gates, its record's and its shear-key rows per
+    support, its verdict from the rows, what it did not run said."""
     pulse = [str(Path(f"bridge/data/pulse_{c}.AT2").resolve()) for c in "HV"]
-    bridge_file, out, summary = _verify_three(
+    _, out, summary = _verify_three(
         tmp_path, f'records = [["{pulse[0]}", "{pulse[1]}"]]\n')
     # the record's rows, one per support, each its own bearing's separations
     assert [(r["record"], r["support"]) for r in summary["records"]] == [("pulse_H", 1),
@@ -351,17 +350,49 @@ def test_verify_gates_a_multi_span_bridge_support_by_support(tmp_path, capsys):
                for r in summary["gated"])
     page = (out / "table1.md").read_text()
     assert page.startswith("# Bridge `three`: 3 spans (30 + 40 + 30 m)\n\n**PASS**: 6 of 6 "
-                           "gated rows pass, 1 record within tolerance.")
+                           "gated rows pass, 1 record within tolerance, shear keys matched.")
     assert "## Records" in page
-    assert "Not run for a multi-span bridge yet" in page
     assert (out / "overlay_vh_1_T0.2_support2.png").exists()
-    assert capsys.readouterr().out.strip().endswith(f"PASS: 6 of 6 gated rows pass; page "
-                                                    f"{out / 'table1.md'}")
+    assert capsys.readouterr().out.strip().endswith(
+        f"PASS: 6 of 6 gated rows pass, shear keys matched; page {out / 'table1.md'}")
     assert "No convergence study: this bridge file's [verify] table does not ask" in page
     assert all(r["convergence"] == "not studied" for r in summary["gated"])
-    bridge_file.write_text(bridge_file.read_text() + "shear_keys = true\n")
-    assert main(["verify", "--bridge", str(bridge_file), "--out", str(out), "-q"]) == 2
-    assert "shear_keys: not run for a multi-span bridge yet" in capsys.readouterr().err
+    # the shear-key rows, on by default as on a two-span page: per case and support
+    assert [(r["period_s"], r["support"]) for r in summary["shear_keys"]] == [
+        (0.2, 1), (0.2, 2), (0.3, 1), (0.3, 2)]
+    assert "## Shear keys and demand-capacity ratios" in page
+
+
+def test_the_shear_key_rows_of_a_multi_span_page_are_each_supports(tmp_path):
+    """Keys with narrow gaps on the three-span example: each support's row counts that
+    pier's collisions in each solver and compares its own key force; the page's key verdict
+    is the gate's on those rows (here the solvers' collision counts part late in the motion
+    at both piers, and the page says FAILED)."""
+    import json
+
+    from compare.cli import main
+    from compare.verify import demands, gates
+    bridge_file = tmp_path / "keys.toml"
+    bridge_file.write_text(
+        f'name = "keys"\nbase = "{Path("examples/three-span.toml").resolve()}"\n'
+        '[bridge.shear_key_gap]\nvalue = [20.0, 12.0]\nunit = "mm"\n'
+        '[verify]\nperiods = [0.2]\nvh = [1.0]\ncontact = false\npulse = false\n')
+    out = tmp_path / "page"
+    code = main(["verify", "--bridge", str(bridge_file), "--out", str(out), "--no-cache", "-q"])
+    summary = json.loads((out / "table1.json").read_text())
+    rows = pd.DataFrame(summary["shear_keys"])
+    bridge = read_bridge(bridge_file)
+    for r in rows[rows.period_s == 0.2].itertuples():
+        an = analytic.solve(bridge, GroundMotion.harmonic(0.2, vh=1.5), **demands.OPTIONS)
+        dt = float(an.meta["options"]["dt"])
+        assert r.collisions_analytic == len(demands.collisions(an, dt, r.support)[0]) > 0
+        assert r.peak_force_analytic_MN == pytest.approx(
+            1e-6 * an.peak(f"shear_key_force_{r.support}"), rel=1e-9)
+    failed = gates.key_failures(rows)
+    assert summary["pass"] == (code == 0) == (not failed)
+    page = (out / "table1.md").read_text()
+    assert ("shear keys FAILED" in page) == bool(failed)
+    assert (out / "keys_T0.2_vh1.5_support2.png").exists()
 
 
 @pytest.mark.slow

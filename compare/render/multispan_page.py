@@ -8,8 +8,8 @@ import json
 from pathlib import Path
 
 from compare.render import plots
-from compare.render.report import convergence_section, json_default, markdown_table, \
-    parameter_table, records_section
+from compare.render.report import convergence_section, json_default, key_section, \
+    markdown_table, parameter_table, records_section
 from compare.records import analysis as records
 from compare.verify import gates
 from compare.verify.multispan import MultiSpanResult
@@ -58,6 +58,8 @@ def write(result: MultiSpanResult, out: Path, command: str) -> Path:
             + ("" if result.records.empty else
                f", {_records(result.records.record.nunique())} "
                f"{'within tolerance' if not records.failures(result.records) else 'FAILED'}")
+            + ("" if result.keys.empty else
+               f", shear keys {'matched' if not gates.key_failures(result.keys) else 'FAILED'}")
             + ("." if not failures else "; failed:"))
     lines = [f"# Bridge `{bridge.variant}`: {bridge.n_spans} spans ({spans} m)", "", head, "",
              *[f"- {f}" for f in failures], *([""] if failures else []),
@@ -73,6 +75,8 @@ def write(result: MultiSpanResult, out: Path, command: str) -> Path:
              *(records_section(result.records, result.record_responses,
                                result.record_motions, out, [])
                if not result.records.empty else []),
+             *(key_section(result.keys, result.key_responses, out, [], with_paper=False,
+                           conv=result.convergence) if not result.keys.empty else []),
              "## Overlays", "", *_overlays(result, out), "## Parameters", "",
              parameter_table(bridge), ""]
     page = out / "table1.md"
@@ -81,6 +85,7 @@ def write(result: MultiSpanResult, out: Path, command: str) -> Path:
                "supports": bridge.n_spans - 1, "gated": rows.to_dict("records"),
                "convergence": result.convergence.to_dict("records"),
                "records": json.loads(result.records.to_json(orient="records"))
-               if not result.records.empty else []}
+               if not result.records.empty else [],
+               "shear_keys": result.keys.to_dict("records")}
     (out / "table1.json").write_text(json.dumps(summary, indent=1, default=json_default))
     return page

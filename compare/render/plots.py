@@ -74,9 +74,15 @@ KEY_ROWS = (("bearing_y", 1e3, "girder - pier top\n(bearing) [mm]"),
             ("pier_base_moment", 1e-6, "pier-base moment\nM(0, t) [MN m]"))
 
 
-def key_overlay(responses, path: Path, title: str, labels=None) -> Path:
-    """Bearing deformation, collision force and pier-base moment (`overlay` with KEY_ROWS)."""
-    return overlay(responses, path, title, rows=KEY_ROWS, labels=labels)
+def key_overlay(responses, path: Path, title: str, labels=None, support: int | None = None
+                ) -> Path:
+    """Bearing deformation, collision force and pier-base moment (`overlay` with KEY_ROWS;
+    of interior `support` on a multi-span bridge, its columns `<quantity>_<j>`)."""
+    if support is None:
+        return overlay(responses, path, title, rows=KEY_ROWS, labels=labels)
+    rows = tuple((f"{column}_{support}", scale, label.replace("\n", f" {support}\n", 1))
+                 for column, scale, label in KEY_ROWS)
+    return overlay(responses, path, title, rows=rows, labels=labels, state=f"state_{support}")
 
 
 def _motion_panel(ax, motion, time: np.ndarray) -> None:

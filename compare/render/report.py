@@ -130,7 +130,7 @@ def _regraze_sentence(keys: pd.DataFrame) -> list[str]:
     rows = [r for r in keys.itertuples() if r.regrazes_opensees or r.regrazes_analytic]
     if not rows:
         return []
-    text = "; ".join(f"T = {r.period_s:g} s, V/H = {r.vh:g}: {r.regrazes_opensees} in "
+    text = "; ".join(f"{demands.where(r)}: {r.regrazes_opensees} in "
                      f"OpenSees, {r.regrazes_analytic} in the analytic solver" for r in rows)
     return [f"Re-grazes merged so: {text}. OpenSees' step predicts the cushion force's zero "
             "from its value, rate and acceleration, and near a tangency it can see a zero "
@@ -157,7 +157,7 @@ def _no_collision_sentence(keys: pd.DataFrame) -> list[str]:
     rows = [r for r in keys.itertuples() if r.collisions_analytic == r.collisions_opensees == 0]
     if not rows:
         return []
-    where = "; ".join(f"T = {r.period_s:g} s, V/H = {r.vh:g}" for r in rows)
+    where = "; ".join(demands.where(r) for r in rows)
     return [f"Neither solver closes the shear-key gap at {where}: those rows compare the "
             "pier-base moment and DCR_M only.", ""]
 
@@ -169,7 +169,7 @@ def _late_start_sentence(starts: list) -> list[str]:
         return []
     parts = []
     for r in starts:
-        where = f"T = {r.period_s:g} s, V/H = {r.vh:g}: the start at {r.start_s:.4f} s"
+        where = f"{demands.where(r)}: the start at {r.start_s:.4f} s"
         if r.sensitive:
             parts.append(f"{where} moves by more than a step in the analytic solver itself "
                          f"when its input changes by a relative {r.sensitive_to:g}")
@@ -200,8 +200,16 @@ def _late_start_sentence(starts: list) -> list[str]:
 
 def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: list,
                 with_paper: bool = True, conv: pd.DataFrame | None = None) -> list[str]:
-    """The shear-key and demand-capacity comparison (paper §3.2)."""
+    """The shear-key and demand-capacity comparison (paper §3.2); a multi-span bridge's rows
+    are per case and interior support, and so are its capacities and overlays."""
     M_u, V_N = keys.moment_capacity_MN_m.iloc[0], keys.shear_key_capacity_MN.iloc[0]
+    supports = sorted(set(keys.support)) if "support" in keys.columns else []
+    capacities = (f"M_u = {M_u:.2f} MN m (Eq 32 at the static axial load), V_N = {V_N:.2f} MN "
+                  "(Eq 37)" if not supports else "; ".join(
+                      f"support {int(j)}: M_u = {r.moment_capacity_MN_m:.2f} MN m, V_N = "
+                      f"{r.shear_key_capacity_MN:.2f} MN" for j, r in
+                      keys.drop_duplicates("support").set_index("support").iterrows())
+                  + " (Eq 32 at each pier's static axial load, Eq 37)")
     ok = not gates.key_failures(keys)
     lines = [
         "## Shear keys and demand-capacity ratios (paper §3.2)", "",
@@ -209,8 +217,7 @@ def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: lis
         "sides; `shear_keys=True`), matched otherwise. Analytic: each key engaged is one more "
         "switched state of stiffness K_h + K_p or K_p, impact and release located on the "
         "exact solution (Eq 34; it replaces the paper's convolution equation, Eq 35-36). "
-        f"Capacities from the assumed section (parameter table): M_u = {M_u:.2f} MN m "
-        f"(Eq 32 at the static axial load), V_N = {V_N:.2f} MN (Eq 37)."
+        f"Capacities from the assumed section (parameter table): {capacities}."
         + (_paper_capacity(M_u, keys) if with_paper else ""), "",
         f"Gate: **{'pass' if ok else 'FAIL'}** (the same number of collisions, peak collision "
         f"forces within {gates.KEY_FORCE_TOLERANCE_PCT:g} %, the first collision's start within "
@@ -220,17 +227,21 @@ def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: lis
         *_regraze_sentence(keys), *_no_collision_sentence(keys),
         *_late_start_sentence(late_starts.explain(
             keys, conv if conv is not None else pd.DataFrame())),
-        markdown_table(keys, KEY_COLUMNS), "",
-        *capacity_lines(keys, lambda r: f"T = {r.period_s:g} s, V/H = {r.vh:g}"),
+        markdown_table(keys, _per_support(keys, KEY_COLUMNS, after="vh")), "",
+        *capacity_lines(keys, demands.where),
     ]
     for period, vh in demands.CASES:
         an = key_responses[("keys", "analytic", period, vh)]
         fe = key_responses[("keys", "opensees", period, vh)]
-        name = f"keys_T{period:g}_vh{vh:g}.png"
-        plots.key_overlay([an, fe], out / name, f"Shear-key collisions, T = {period:g} s, "
-                          f"V/H = {vh:g}")
-        figures.append(name)
-        lines += [f"![shear keys, T = {period:g} s]({name})", ""]
+        for j in supports or [None]:
+            at = "" if j is None else f"_support{int(j)}"
+            name = f"keys_T{period:g}_vh{vh:g}{at}.png"
+            plots.key_overlay([an, fe], out / name, f"Shear-key collisions, T = {period:g} s, "
+                              f"V/H = {vh:g}" + ("" if j is None else f", interior support {j}"),
+                              support=None if j is None else int(j))
+            figures.append(name)
+            alt = f"shear keys, T = {period:g} s" + ("" if j is None else f", support {j}")
+            lines += [f"![{alt}]({name})", ""]
     return lines
 
 
@@ -796,13 +807,14 @@ def records_section(df: pd.DataFrame, responses: dict, motions: dict, out: Path,
     return lines
 
 
-def _per_support(df: pd.DataFrame, columns: dict) -> dict:
-    """`columns` with the interior support after the record where the rows have one (a
-    multi-span bridge's)."""
+def _per_support(df: pd.DataFrame, columns: dict, after: str | None = None) -> dict:
+    """`columns` with the interior support after the column `after` (default the first)
+    where the rows have one (a multi-span bridge's)."""
     if "support" not in df.columns:
         return columns
-    first, *rest = columns.items()
-    return dict([first, ("support", ("support", 0)), *rest])
+    items = list(columns.items())
+    at = 1 if after is None else [name for name, _ in items].index(after) + 1
+    return dict(items[:at] + [("support", ("support", 0))] + items[at:])
 
 
 def json_default(x):

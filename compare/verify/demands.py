@@ -37,13 +37,17 @@ def cases(bridge: Bridge) -> dict:
     return out
 
 
-def collisions(response: Response, merge_s: float) -> tuple[list[float], int]:
-    """The start times [s] of the shear-key collisions, and how many re-impacts were merged:
-    a key that releases and strikes again within `merge_s` [s] is one collision, its force
-    having grazed zero (the time-stepping solver can see such a graze as a release and an
-    impact one step apart where the exact solution stays in contact)."""
+def collisions(response: Response, merge_s: float, support: int | None = None
+               ) -> tuple[list[float], int]:
+    """The start times [s] of the shear-key collisions (of the keys at interior `support` of
+    a multi-span bridge), and how many re-impacts were merged: a key that releases and
+    strikes again within `merge_s` [s] is one collision, its force having grazed zero (the
+    time-stepping solver can see such a graze as a release and an impact one step apart
+    where the exact solution stays in contact)."""
     starts, merged, released = [], 0, {}
     for ev in response.events:
+        if support is not None and ev.support != support:
+            continue
         if ev.kind == "release":
             released[ev.side] = ev.time
         elif ev.kind == "impact":
@@ -64,26 +68,30 @@ def sensitivity(start: float, an: Response, twins: dict, dt: float) -> float:
     return float("nan")
 
 
-def row(period: float, vh: float, an: Response, fe: Response, twins: dict | None = None
-        ) -> dict:
+def row(period: float, vh: float, an: Response, fe: Response, twins: dict | None = None,
+        support: int | None = None) -> dict:
     """One comparison row; forces in MN, moments in MN m. With `twins` (eps -> perturbed
     analytic response), the first start that differs by more than a step says how sensitive
-    it is (`sensitivity`)."""
+    it is (`sensitivity`). On a multi-span bridge one row per interior `support`: its keys'
+    collisions, its pier's moment and ratios (its columns `<quantity>_<j>`) and capacities."""
+    at = "" if support is None else f"_{support}"
     dt = float(an.meta["options"]["dt"])
-    (t_an, merged_an), (t_fe, merged_fe) = collisions(an, dt), collisions(fe, dt)
+    (t_an, merged_an), (t_fe, merged_fe) = (collisions(r, dt, support) for r in (an, fe))
     first_an = t_an[0] if t_an else float("nan")
     first_fe = t_fe[0] if t_fe else float("nan")
-    force = metrics.peak_difference_pct(an.frame.shear_key_force.to_numpy(),
-                                        fe.frame.shear_key_force.to_numpy())
-    moment = metrics.peak_difference_pct(an.frame.pier_base_moment.to_numpy(),
-                                         fe.frame.pier_base_moment.to_numpy())
+    force = metrics.peak_difference_pct(an.frame["shear_key_force" + at].to_numpy(),
+                                        fe.frame["shear_key_force" + at].to_numpy())
+    moment = metrics.peak_difference_pct(an.frame["pier_base_moment" + at].to_numpy(),
+                                         fe.frame["pier_base_moment" + at].to_numpy())
     paired = min(len(t_an), len(t_fe))
     errors = np.abs(np.subtract(t_an[:paired], t_fe[:paired]))
     start_error = float(np.max(errors)) if paired else float("nan")
     late = [t for t, e in zip(t_an[:paired], errors) if e > dt]
     late_start = late[0] if late else float("nan")
+    capacity = {key: an.meta[key] if support is None else an.meta[key][support - 1]
+                for key in ("moment_capacity_N_m", "shear_key_capacity_N")}
     return {
-        "period_s": period, "vh": vh,
+        "period_s": period, "vh": vh, **({} if support is None else {"support": support}),
         "collisions_analytic": len(t_an), "collisions_opensees": len(t_fe),
         "regrazes_analytic": merged_an, "regrazes_opensees": merged_fe,
         "first_impact_analytic_s": first_an, "first_impact_opensees_s": first_fe,
@@ -94,23 +102,32 @@ def row(period: float, vh: float, an: Response, fe: Response, twins: dict | None
         "late_start_s": late_start,
         "late_start_sensitive_to": (sensitivity(late_start, an, twins, dt)
                                     if late and twins else float("nan")),
-        "peak_force_analytic_MN": 1e-6 * an.peak("shear_key_force"),
-        "peak_force_opensees_MN": 1e-6 * fe.peak("shear_key_force"),
+        "peak_force_analytic_MN": 1e-6 * an.peak("shear_key_force" + at),
+        "peak_force_opensees_MN": 1e-6 * fe.peak("shear_key_force" + at),
         "force_difference_pct": force,
         # no collision in either solver: the same answer, and no force to compare
         "force_within_tolerance": bool(abs(force) <= gates.KEY_FORCE_TOLERANCE_PCT
                                        or not (t_an or t_fe)),
-        "peak_moment_analytic_MN_m": 1e-6 * an.peak("pier_base_moment"),
-        "peak_moment_opensees_MN_m": 1e-6 * fe.peak("pier_base_moment"),
+        "peak_moment_analytic_MN_m": 1e-6 * an.peak("pier_base_moment" + at),
+        "peak_moment_opensees_MN_m": 1e-6 * fe.peak("pier_base_moment" + at),
         "moment_difference_pct": moment,
-        "dcr_moment_analytic": an.peak("dcr_moment"), "dcr_moment_opensees": fe.peak("dcr_moment"),
-        "dcr_moment_axial_analytic": an.peak("dcr_moment_axial"),
-        "dcr_shear_key_analytic": an.peak("dcr_shear_key"),
-        "dcr_shear_key_opensees": fe.peak("dcr_shear_key"),
-        "beyond_capacity": beyond_capacity(an, fe),
-        "moment_capacity_MN_m": 1e-6 * an.meta["moment_capacity_N_m"],
-        "shear_key_capacity_MN": 1e-6 * an.meta["shear_key_capacity_N"],
+        "dcr_moment_analytic": an.peak("dcr_moment" + at),
+        "dcr_moment_opensees": fe.peak("dcr_moment" + at),
+        "dcr_moment_axial_analytic": an.peak("dcr_moment_axial" + at),
+        "dcr_shear_key_analytic": an.peak("dcr_shear_key" + at),
+        "dcr_shear_key_opensees": fe.peak("dcr_shear_key" + at),
+        "beyond_capacity": beyond_capacity(an, fe, support=support),
+        "moment_capacity_MN_m": 1e-6 * capacity["moment_capacity_N_m"],
+        "shear_key_capacity_MN": 1e-6 * capacity["shear_key_capacity_N"],
     }
+
+
+def where(r) -> str:
+    """A row's name in a sentence: its period and V/H, and its support on a multi-span
+    bridge."""
+    support = getattr(r, "support", None)
+    return f"T = {r.period_s:g} s, V/H = {r.vh:g}" + (
+        "" if support is None or support != support else f", support {int(support)}")
 
 
 def beyond_capacity(*responses: Response, support: int | None = None) -> str:
@@ -127,10 +144,14 @@ def beyond_capacity(*responses: Response, support: int | None = None) -> str:
 
 
 def table(done: dict) -> pd.DataFrame:
-    """Rows of every case from responses keyed as in `cases`."""
+    """Rows of every case from responses keyed as in `cases` (of a multi-span bridge, one
+    per case and interior support)."""
     def twins(p, vh):
         return {eps: done[key] for eps in PERTURBATIONS
                 if (key := ("keys", f"perturbed:{eps:g}", p, vh)) in done}
-    return pd.DataFrame([row(p, vh, done[("keys", "analytic", p, vh)],
-                             done[("keys", "opensees", p, vh)], twins(p, vh))
-                         for p, vh in CASES])
+    rows = []
+    for p, vh in CASES:
+        an, fe = done[("keys", "analytic", p, vh)], done[("keys", "opensees", p, vh)]
+        supports = [None] if "girder_y" in an.frame.columns else range(1, an.supports + 1)
+        rows += [row(p, vh, an, fe, twins(p, vh), support=j) for j in supports]
+    return pd.DataFrame(rows)

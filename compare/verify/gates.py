@@ -116,7 +116,8 @@ def key_failures(df: pd.DataFrame) -> list[str]:
     within one output step. Later starts are reported, not gated: after tens of separations
     the two solvers' small differences move the late impacts by a few steps (the report
     shows how many stay within one)."""
-    return _failed(df, lambda r: f"shear keys, T = {r['period_s']:g} s, V/H = {r['vh']:g}", (
+    return _failed(df, lambda r: f"shear keys, T = {r['period_s']:g} s, V/H = {r['vh']:g}"
+                   + (f", support {int(r['support'])}" if "support" in r else ""), (
         ("force_within_tolerance",
          lambda r: f"peak collision force difference {r['force_difference_pct']:+.2f} % "
                    f"(tolerance {KEY_FORCE_TOLERANCE_PCT:g} %)"),

@@ -25,7 +25,8 @@ class LateStart:
     error of the peaks at that period (over the studied rows if that period has none;
     None without convergence rows or for an insensitive start) and at_period whether it
     is that period's; limited_by_sensitivity : that error reaches the change (None where
-    there is no error to compare)."""
+    there is no error to compare); support : the row's interior support on a multi-span
+    bridge (None: the two-span model's one pier)."""
 
     period_s: float
     vh: float
@@ -35,6 +36,7 @@ class LateStart:
     fe_error_pct: float | None = None
     at_period: bool = True
     limited_by_sensitivity: bool | None = None
+    support: int | None = None
 
     @property
     def sensitive(self) -> bool:
@@ -56,6 +58,8 @@ def explain(keys: pd.DataFrame, conv: pd.DataFrame) -> list[LateStart]:
                                                           "fe_mesh_error_pct"]].max(axis=1)
             error, at_period = float(errors.max()), not same.empty
             limited = error / 100.0 >= r.late_start_sensitive_to
+        support = getattr(r, "support", None)
         out.append(LateStart(r.period_s, r.vh, r.late_start_s, r.late_start_sensitive_to,
-                             max(demands.PERTURBATIONS), error, at_period, limited))
+                             max(demands.PERTURBATIONS), error, at_period, limited,
+                             None if support is None else int(support)))
     return out

@@ -6,13 +6,11 @@ two-span page's convergence study of the first study's rows (`compare.verify.con
 OpenSees over three steps and three meshes, the analytic solver over exactly 5, 10 and 20
 modes, without its modal check, whose 40 modes the trial space does not hold),
 support by support, where the [verify] table asks for it (`convergence = true`; off by
-default here, as it costs about eight solves per period), and the table's records through
+default here, as it costs about eight solves per period), the table's records through
 both solvers (`compare.records.analysis`: a row per record and interior support, gated up
-to the solvers' agreement horizon).
-
-What the two-span page has and this one does not yet: the shear-key demand rows; a
-[verify] table that asks for them is refused, and without one the page says they were not
-run.
+to the solvers' agreement horizon), and the shear-key and demand-capacity rows
+(`compare.verify.demands`, per case and interior support, under the two-span page's key
+gate) unless the table sets `shear_keys = false`.
 """
 from __future__ import annotations
 
@@ -25,30 +23,19 @@ from bridge import Bridge, Response
 
 from compare.records import analysis as records
 from compare.run.cases import run_unique
-from compare.verify import convergence, gates, metrics, table1
+from compare.verify import convergence, demands, gates, metrics, table1
 
-#: the [verify] keys a multi-span page does not run yet (the two-span page's defaults are on)
-NOT_YET = ("shear_keys",)
 QUANTITIES = {"pier_top_y": "pier top", "girder_y": "girder", "bearing_y": "bearing"}
 
 
-def checked_table(table: dict, where: str) -> tuple[dict, list[str]]:
-    """The [verify] table with what a multi-span page cannot run yet off (and the
-    convergence study unless asked for), and the notes saying so; a table that asks for
-    one of those is refused, naming it."""
-    asked = [key for key in NOT_YET if table.get(key) not in (None, False, [])]
-    if asked:
-        raise ValueError(f"{where}: {', '.join(asked)}: not run for a multi-span bridge yet "
-                         "(the shear-key demand rows are the two-span page's); set it false "
-                         "or leave it out")
+def checked_table(table: dict) -> tuple[dict, list[str]]:
+    """The [verify] table with the convergence study off unless asked for (it is on by
+    default on a two-span page), and the note saying so where it is off."""
     converge = table.get("convergence") is True
-    notes = ["Not run for a multi-span bridge yet: the shear-key demand rows (the two-span "
-             "page has them)."]
-    if not converge:
-        notes.append("No convergence study: this bridge file's [verify] table does not ask "
-                     "for one (`convergence = true`), so no row's discretisation error is "
-                     "estimated.")
-    return {**table, "convergence": converge, "shear_keys": False}, notes
+    notes = [] if converge else [
+        "No convergence study: this bridge file's [verify] table does not ask for one "
+        "(`convergence = true`), so no row's discretisation error is estimated."]
+    return {**table, "convergence": converge}, notes
 
 
 def support_quantities(supports: int) -> dict:
@@ -108,7 +95,9 @@ class MultiSpanResult:
     run); responses : (study, period) -> (analytic, OpenSees); notes : what the page says
     it did not run; wall_time_s [s]; records : a row per record and support
     (`compare.records.analysis.table`, empty without records), record_responses (record,
-    solver) -> Response, record_motions record -> its GroundMotion."""
+    solver) -> Response, record_motions record -> its GroundMotion; keys : the shear-key
+    rows per case and support (`compare.verify.demands.table`, empty where not run),
+    key_responses their responses keyed as `demands.cases`."""
 
     bridge: Bridge
     plan: object
@@ -120,16 +109,13 @@ class MultiSpanResult:
     records: pd.DataFrame = field(default_factory=pd.DataFrame)
     record_responses: dict = field(default_factory=dict)
     record_motions: dict = field(default_factory=dict)
+    keys: pd.DataFrame = field(default_factory=pd.DataFrame)
+    key_responses: dict = field(default_factory=dict)
 
     @property
     def failures(self) -> list[str]:
-        return gates.row_failures(self.gated) + (
+        return gates.failures(self.gated, self.keys) + (
             records.failures(self.records) if not self.records.empty else [])
-
-    @property
-    def keys(self) -> pd.DataFrame:
-        """The shear-key rows: none on a multi-span page yet (`NOT_YET`)."""
-        return pd.DataFrame()
 
     @property
     def passed(self) -> bool:
@@ -147,15 +133,17 @@ def analyse(bridge: Bridge, plan, notes: list[str], progress: bool = True,
     studied = {k: c for study in plan.converge
                for k, c in convergence.cases(bridge, study, fixed_modes=True).items()}
     record_cases = records.cases(bridge, list(plan.records))
-    done = run_unique(cases + list(studied.values()) + list(record_cases.values()),
+    key_cases = demands.cases(bridge) if plan.shear_keys else {}
+    groups = (studied, record_cases, key_cases)
+    done = run_unique(cases + [case for group in groups for case in group.values()],
                       progress=progress, desc="verify", cache=cache)
     responses = {(s.name, p): (done[2 * i], done[2 * i + 1]) for i, (s, p) in enumerate(keys)}
     supports = bridge.n_spans - 1
     found = pd.DataFrame([row for s, p in keys
                           for row in rows(s, p, *responses[(s.name, p)], supports, exact_pct,
                                           acceptable_pct)])
-    results = dict(zip(studied, done[len(cases):len(cases) + len(studied)]))
-    record_done = dict(zip(record_cases, done[len(cases) + len(studied):]))
+    rest = iter(done[len(cases):])
+    results, record_done, key_done = ({key: next(rest) for key in group} for group in groups)
     conv = pd.concat([convergence.table(study, results, found[found.study == study.name],
                                         support_quantities(supports))
                       for study in plan.converge], ignore_index=True) if plan.converge else \
@@ -164,4 +152,5 @@ def analyse(bridge: Bridge, plan, notes: list[str], progress: bool = True,
         bridge, plan, table1.with_convergence(found, conv, exact_pct), conv, responses,
         list(plan.notes) + notes, time.perf_counter() - start,
         records.table(list(plan.records), record_done) if plan.records else pd.DataFrame(),
-        record_done, records.motions(record_cases))
+        record_done, records.motions(record_cases),
+        demands.table(key_done) if key_done else pd.DataFrame(), key_done)
