@@ -126,11 +126,16 @@ class Response:
         time : the file's time column [s]
 
         What the file does not give is NaN; the separations and re-contacts follow from
-        the contact force (compression positive) where it is given (`bridge.results`)."""
+        the contact force (compression positive) where it is given (`bridge.results`). A
+        multi-span model's file gives its columns per interior support (`girder_y_2`, ...:
+        `support_columns`), as many supports as its highest number."""
         from .results import read_table
         t, given, read = read_table(path, columns=columns, units=units, time=time)
         nan = np.full(t.size, np.nan)
-        data = {name: given.get(name, nan.copy()) for name in COLUMNS}
+        numbers = [int(n.rpartition("_")[2]) for n in given
+                   if n.rpartition("_")[2].isdigit()]
+        names = support_columns(max(numbers)) if numbers else COLUMNS
+        data = {name: given.get(name, nan.copy()) for name in names}
         return cls.from_arrays(t, {"solver": solver, **read}, **data)
 
     @property

@@ -6,7 +6,9 @@ compares it with its solvers on the same bridge and motion.
 What the file does not give stays NaN; the bearing deformation follows from the girder and
 pier-top displacements, the contact state and the separations from the contact force
 (compression positive: the bearing is open where it is not above zero), each separation
-and re-contact placed where the force crosses zero, linearly between the samples.
+and re-contact placed where the force crosses zero, linearly between the samples. A
+multi-span model's file names its columns per interior support, `<quantity>_<j>` (the
+exported script's), and each bearing's events name it (`Event.support`).
 """
 from __future__ import annotations
 
@@ -31,9 +33,23 @@ DIMENSIONS = {"girder_y": "length", "pier_top_y": "length", "bearing_y": "length
 SI = {"length": "m", "force": "N", "moment": "N*m"}
 
 
+def quantity(column: str) -> str | None:
+    """The quantity of `DIMENSIONS` a result column is ("girder_y_2" is "girder_y" at
+    interior support 2), or None."""
+    if column in DIMENSIONS:
+        return column
+    head, _, tail = column.rpartition("_")
+    return head if tail.isdigit() and int(tail) > 0 and head in DIMENSIONS else None
+
+
+def _support(column: str) -> str:
+    """A support's suffix of a column ("_2"), "" for a two-span one."""
+    return "" if column in DIMENSIONS else "_" + column.rpartition("_")[2]
+
+
 def _unit(column: str, unit: str) -> float:
     """The SI factor of `unit` for `column` ("kN m", "kN.m" and "kNm" read as "kN*m")."""
-    dimension = DIMENSIONS[column]
+    dimension = DIMENSIONS[quantity(column)]
     name = re.sub(r"(?<=[A-Za-z])[ .·]?(?=m$|ft$)", "*", unit.strip()) \
         if dimension == "moment" else unit.strip()
     known = UNITS[dimension]
@@ -43,15 +59,17 @@ def _unit(column: str, unit: str) -> float:
     return known[name]
 
 
-def contact_events(time: np.ndarray, force: np.ndarray) -> list[Event]:
+def contact_events(time: np.ndarray, force: np.ndarray, support: int = 0) -> list[Event]:
     """The separations (the force falling to zero or below) and re-contacts (rising above
-    it) of a sampled contact force [N], at the zero crossing interpolated linearly [s]."""
+    it) of a sampled contact force [N], at the zero crossing interpolated linearly [s]; of
+    the bearing over interior `support` (0: the two-span model's one)."""
     closed = force > 0.0
     events = []
     for k in np.flatnonzero(closed[1:] != closed[:-1]) + 1:
         f0, f1 = force[k - 1], force[k]
         t = time[k - 1] + (time[k] - time[k - 1]) * f0 / (f0 - f1) if f0 != f1 else time[k]
-        events.append(Event("separation" if closed[k - 1] else "recontact", float(t)))
+        events.append(Event("separation" if closed[k - 1] else "recontact", float(t),
+                            support=support))
     return events
 
 
@@ -69,11 +87,12 @@ def read_table(path, columns: dict[str, str] | None = None,
     if time not in table.columns:
         raise ValueError(f"{path}: no time column {time!r}; its columns: "
                          f"{', '.join(map(str, table.columns))}")
-    columns = dict(columns or {c: c for c in DIMENSIONS if c in table.columns})
+    columns = dict(columns or {c: c for c in table.columns if quantity(str(c))})
     for ours, theirs in columns.items():
-        if ours not in DIMENSIONS:
+        if not quantity(ours):
             raise ValueError(f"{ours!r} is not a column a result may give; known: "
-                             f"{', '.join(DIMENSIONS)}")
+                             f"{', '.join(DIMENSIONS)}, or one of them per interior support "
+                             "of a multi-span model (girder_y_2)")
         if theirs not in table.columns:
             raise ValueError(f"{path}: no column {theirs!r} (for {ours}); its columns: "
                              f"{', '.join(map(str, table.columns))}")
@@ -89,15 +108,20 @@ def read_table(path, columns: dict[str, str] | None = None,
         raise ValueError(f"units given for {', '.join(sorted(unknown))}, which the file is not "
                          "read for")
     data = {ours: table[theirs].to_numpy(dtype=float)
-            * _unit(ours, units.get(ours, SI[DIMENSIONS[ours]]))
+            * _unit(ours, units.get(ours, SI[DIMENSIONS[quantity(ours)]]))
             for ours, theirs in columns.items()}
     nan = np.full(t.size, np.nan)
-    if "bearing_y" not in columns:
-        data["bearing_y"] = data.get("girder_y", nan) - data.get("pier_top_y", nan)
-    given = "contact_force" in columns
-    data["state"] = (np.where(data["contact_force"] > 0.0, "contact", "separated")
-                     if given else np.full(t.size, "", dtype=object))
-    data["coupling"] = np.full(t.size, "", dtype=object)
-    events = contact_events(t, data["contact_force"]) if given else []
-    read = {"source": str(path), "columns": columns, "units": units, "events": events}
+    events = []
+    for at in sorted({_support(c) for c in columns}):
+        if f"bearing_y{at}" not in columns:
+            data[f"bearing_y{at}"] = (data.get(f"girder_y{at}", nan)
+                                      - data.get(f"pier_top_y{at}", nan))
+        given = f"contact_force{at}" in columns
+        data[f"state{at}"] = (np.where(data[f"contact_force{at}"] > 0.0, "contact", "separated")
+                              if given else np.full(t.size, "", dtype=object))
+        data[f"coupling{at}"] = np.full(t.size, "", dtype=object)
+        if given:
+            events += contact_events(t, data[f"contact_force{at}"], int(at[1:] or 0))
+    read = {"source": str(path), "columns": columns, "units": units,
+            "events": sorted(events, key=lambda e: e.time)}
     return t, data, read

@@ -54,6 +54,20 @@ def test_the_script_of_a_multi_span_bridge_reproduces_fem_solve(baseline, tmp_pa
         ref = reference.frame[col].to_numpy()
         np.testing.assert_allclose(replay[col], ref, rtol=0,
                                    atol=1e-9 * max(np.max(np.abs(ref)), 1e-12), err_msg=col)
+    # read back as your own results: every support's columns, each bearing's separations
+    from compare.verify.external import compare
+    given = Response.from_csv(out)
+    assert given.supports == 2
+    for j in (1, 2):      # each bearing's, from its own sampled force (within a step)
+        mine = [e for e in given.events if e.support == j]
+        theirs = [e for e in reference.events if e.support == j
+                  and e.kind in ("separation", "recontact")]
+        assert [e.kind for e in mine] == [e.kind for e in theirs]
+        assert max(abs(a.time - b.time) for a, b in zip(mine, theirs)) <= float(
+            reference.meta["options"]["dt"])
+    result = compare(given, reference)
+    assert len(result.rows) == 18 and result.separations[0] == result.separations[1] > 2
+    assert result.rows.peak_difference_pct.abs().max() < 1e-6
 
 
 def test_the_export_command_writes_the_script_of_its_case(baseline, tmp_path):

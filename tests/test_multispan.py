@@ -199,7 +199,7 @@ def test_the_shell_takes_a_multi_span_bridge_where_it_can_and_says_where_not(cap
     assert "peak pier-base moment" in out and "check: " in out
     for argv in (["fragility"], ["audit", "--targets", "examples/targets.toml"]):
         assert main([*argv, "--bridge", "examples/three-span.toml"]) == 2
-        assert "does not take one yet; case, export, modes, records, sweep and verify do" in \
+        assert "does not take one yet; case, export, external, modes, records, sweep and verify do" in \
             capsys.readouterr().err
 
 

@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 
 from bridge import Response
+from bridge.results import quantity
 from compare.verify.external import REPORT_UNITS, ExternalResult
 
 from . import plots
@@ -18,6 +19,21 @@ LABELS = {"girder_y": "girder horizontal\nat x = 0 [mm]",
           "bearing_force_y": "bearing horizontal\nforce [MN]"}
 #: the overlay's scale from SI by report unit (the comparison's own)
 SCALES = dict(REPORT_UNITS.values())
+
+
+def _label(column: str) -> str:
+    """The overlay label of a column, a multi-span model's with its support."""
+    name = quantity(column)
+    if name == column:
+        return LABELS[name]
+    j = column.rpartition("_")[2]
+    label = LABELS[name]
+    return label.replace("\n", f" {j}\n", 1) if "\n" in label else f"{label}, support {j}"
+
+
+def _state(column: str) -> str:
+    """The contact-state column of the support `column` is at ("state_2"; "state")."""
+    return "state" if quantity(column) == column else f"state_{column.rpartition('_')[2]}"
 
 
 def _separations(result: ExternalResult) -> str:
@@ -45,9 +61,10 @@ def write(result: ExternalResult, given: Response, reference: Response, out: Pat
     rows.to_csv(out / "external.csv", index=False, float_format="%.6g")
     plots.overlay([reference, given], out / "external.png",
                   f"{given.meta['source']} vs {result.reference_solver}",
-                  rows=[(q, SCALES[u], LABELS[q])
+                  rows=[(q, SCALES[u], _label(q))
                         for q, u in zip(rows.quantity[:4], rows.unit[:4])],
-                  labels=[result.reference_solver, "your results"], motion=motion)
+                  labels=[result.reference_solver, "your results"], motion=motion,
+                  state=_state(rows.quantity.iloc[0]) if len(rows) else "state")
     ref = f"peak_{result.reference_solver}"
     lines = [f"# Your results against {result.reference_solver}", "",
              f"{given.meta['source']}: {what}; compared on the file's {len(given.time)} output "

@@ -6,7 +6,9 @@ one within an output step, up to the agreement horizon.
 Both are compared on the user's output times (the solver's histories interpolated there
 where its grid differs, exact where it is the same), and the peaks are those of these
 samples on both sides: a peak the solver located between its samples would otherwise
-count the user's sampling as a model difference.
+count the user's sampling as a model difference. A multi-span model's results compare
+column by column per interior support (`girder_y_2`, ...), its separations bearing by
+bearing.
 """
 from __future__ import annotations
 
@@ -17,7 +19,7 @@ import pandas as pd
 
 from bridge import Response
 from bridge.contract import events_horizon
-from bridge.results import DIMENSIONS
+from bridge.results import DIMENSIONS, quantity
 
 from . import gates, metrics
 
@@ -57,7 +59,7 @@ def compare(given: Response, reference: Response) -> ExternalResult:
     times = given.time[keep]
     dt = float(np.median(np.diff(times)))
     rows, zero = [], []
-    for column in DIMENSIONS:
+    for column in [c for c in given.frame.columns if quantity(c)]:
         mine = given.frame[column].to_numpy(dtype=float)[keep]
         if np.all(np.isnan(mine)):
             continue
@@ -65,7 +67,7 @@ def compare(given: Response, reference: Response) -> ExternalResult:
         if metrics.peak(mine) == 0.0 and metrics.peak(theirs) == 0.0:
             zero.append(column)
             continue
-        unit, factor = REPORT_UNITS[DIMENSIONS[column]]
+        unit, factor = REPORT_UNITS[DIMENSIONS[quantity(column)]]
         difference = metrics.relative_pct(metrics.peak(theirs), metrics.peak(mine))
         magnitude, phase, combined = metrics.sprague_geers(theirs, mine)
         rows.append({"quantity": column, "unit": unit,
@@ -78,7 +80,8 @@ def compare(given: Response, reference: Response) -> ExternalResult:
                                                 gates.ACCEPTABLE_PCT)})
     separations = None
     horizon = end
-    if not np.all(np.isnan(given.frame["contact_force"].to_numpy(dtype=float))):
+    forces = [c for c in given.frame.columns if quantity(c) == "contact_force"]
+    if not all(np.all(np.isnan(given.frame[c].to_numpy(dtype=float))) for c in forces):
         bearing = [[e for e in r.events if e.kind in ("separation", "recontact")
                     and e.time <= end] for r in (given, reference)]
         separations = tuple(sum(e.kind == "separation" for e in side) for side in bearing)
