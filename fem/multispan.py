@@ -12,8 +12,9 @@ contact, re-engaged unstrained at the landing; "paper": decoupled at its first s
 for good); each pier's shear keys impact and release where |b_j| reaches d_j. The analysis
 step resolves the stiffest bearing's contact period (`fem.eigen.contact_period`) and each
 landing is followed on sub-steps, as in `fem.solve`; the horizontal modes of each state are
-damped with zeta (modal damping, re-applied at every coupling switch), the vertical ones
-not (`Bridge.vertical_damping_ratio` must be 0 here).
+damped with zeta and the vertical ones with `Bridge.vertical_damping_ratio` (modal damping,
+re-applied at every switch of a bearing, whose state changes the modes), as the two-span
+stepper does.
 """
 from __future__ import annotations
 
@@ -109,7 +110,9 @@ class MultiStepper(Stepper):
         elif self.switching == "paper" and state == "separated":
             want = False
         if want != self.couplings[j]:
-            self._couple(j, want)
+            self._couple(j, want)               # re-applies the modal damping
+        elif self.vertical_zeta and self.modal_zeta is not None:
+            self.apply_modal_damping()          # the vertical modes changed with the state
         self._dirty = True
 
     def _couple(self, j: int, coupled: bool) -> None:
@@ -183,9 +186,8 @@ def solve(bridge, motion, dt: float, mesh: Mesh = Mesh(), switching: str = "full
     """The response of the OpenSees model of the multi-span `bridge` to `motion` from the
     static equilibrium under gravity, on the output grid of step `dt` [s]. Each landing
     is followed for `landing_periods` contact periods on `landing_substeps` sub-steps;
-    with damping "modal" `modal_count` modes are damped, with "none" none
-    (`fem.solver.Options`)."""
-    _undamped_vertically(bridge)
+    with damping "modal" `modal_count` modes are damped (the vertical ones with the
+    bridge's `vertical_damping_ratio`), with "none" none (`fem.solver.Options`)."""
     step, period = analysis_step(bridge, mesh, max_step)
     substeps = substeps_of(dt, step)
     t_out = output_times(motion.t_end, dt)
@@ -196,7 +198,9 @@ def solve(bridge, motion, dt: float, mesh: Mesh = Mesh(), switching: str = "full
         zeta = bridge.bearing_damping_ratio if damping == "modal" else None
         stepper = MultiStepper(bridge, model, switching, zeta, 0.0,
                                modal_count, landing_substeps=landing_substeps,
-                               landing_window=landing_periods * period)
+                               landing_window=landing_periods * period,
+                               vertical_zeta=bridge.vertical_damping_ratio if zeta is not None
+                               else 0.0)
         stepper.apply_modal_damping()
         static = stepper.sample()
         ground_series(motion, output_times(motion.t_end, dt / (substeps * landing_substeps)),
@@ -250,16 +254,9 @@ def _run(stepper: MultiStepper, t_out: np.ndarray, substeps: int, static: dict):
     return columns, contact, coupled, located
 
 
-def _undamped_vertically(bridge) -> None:
-    if bridge.vertical_damping_ratio:
-        raise ValueError("fem.multispan.solve damps no vertical mode: "
-                         "Bridge.vertical_damping_ratio must be 0")
-
-
-def refused(bridge, opts) -> None:
+def refused(opts) -> None:
     """Refuse what the two-span model has and a multi-span one not yet (`fem.solver.Options`):
-    the dashpot, the friction bearing, vertical damping."""
-    _undamped_vertically(bridge)
+    the dashpot, the friction bearing."""
     for wanted, why in ((opts.damping == "dashpot", "damping='dashpot'"),
                         (opts.bearing != "switched", f"bearing={opts.bearing!r}")):
         if wanted:
@@ -274,7 +271,7 @@ def response(bridge, motion, opts, dt: float):
     is `fem.solve`'s, on this response. What the two-span solver has and this does not yet
     is refused: the dashpot, the friction bearing."""
     from bridge.contract import assemble_multispan_response, check_static_forces
-    refused(bridge, opts)
+    refused(opts)
     start = time.perf_counter()
     found = solve(bridge, motion, dt, opts.mesh, opts.switching, opts.shear_keys,
                   opts.max_step, opts.landing_substeps, opts.landing_periods,

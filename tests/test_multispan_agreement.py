@@ -107,3 +107,25 @@ def test_both_solvers_behind_one_call_shape_give_one_column_per_support():
     assert an.meta["converged"]["verdict"] is True
     assert "20 give the same" in an.meta["converged"]["reason"]
     assert fe.meta["converged"]["verdict"] is None
+
+
+def test_vertically_damped_both_solvers_switch_and_peak_alike():
+    """5 % on the vertical modes of every state (each solver re-damps its modes at every
+    switch of a bearing): the switches matched one to one, each within 5e-4 s, up to a
+    horizon past half the motion (there OpenSees alone sees a 1 ms graze of a contact force
+    near zero), the peaks per support within 0.1 %, and the damping lowering them."""
+    import analytic
+    import fem
+    three = CASES["three spans"][0]
+    damped = three.replace(vertical_damping_ratio=0.05)
+    motion = GroundMotion.harmonic(0.2, vh=1.0, t_end=1.5)
+    an = analytic.solve(damped, motion, dt=DT)
+    fe = fem.solve(damped, motion, dt=DT, max_step=1.25e-4)
+    horizon = events_horizon(an.events, fe.events, 5e-4, motion.t_end)
+    assert horizon > 0.5 * motion.t_end
+    assert {e.support for e in an.events if e.time < horizon} == {1, 2}
+    for column in ("girder_y_1", "pier_top_y_2", "contact_force_1", "contact_force_2",
+                   "pier_base_moment_2"):
+        assert fe.peak(column) == pytest.approx(an.peak(column), rel=1e-3), column
+    undamped = analytic.solve(three, motion, dt=DT)
+    assert an.peak("contact_force_1") < 0.8 * undamped.peak("contact_force_1")

@@ -125,8 +125,9 @@ class MultiSpanResult:
 def analyse(bridge: Bridge, plan, notes: list[str], progress: bool = True,
             exact_pct: float = gates.EXACT_PCT, acceptable_pct: float = gates.ACCEPTABLE_PCT,
             cache=None) -> MultiSpanResult:
-    """Both solvers on every gated study and period of `plan` (a `VerifyPlan`), and the
-    convergence study of `plan.converge`."""
+    """Both solvers on every gated study and period of `plan` (a `VerifyPlan`), the
+    convergence study of `plan.converge`, the plan's records and, with `plan.shear_keys`,
+    the keyed cases, all in one run of `run_unique`."""
     start = time.perf_counter()
     keys = [(s, p) for s in plan.gated for p in s.periods]
     cases = [case for s, p in keys for case in s.cases(bridge, p)]
