@@ -197,10 +197,10 @@ def test_the_shell_takes_a_multi_span_bridge_where_it_can_and_says_where_not(cap
     out = capsys.readouterr().out
     assert "interior support 1:" in out and "interior support 2:" in out
     assert "peak pier-base moment" in out and "check: " in out
-    for argv in (["fragility"], ["audit", "--targets", "examples/targets.toml"]):
+    for argv in (["audit", "--targets", "examples/targets.toml"], ["figures"]):
         assert main([*argv, "--bridge", "examples/three-span.toml"]) == 2
-        assert "does not take one yet; case, export, external, modes, records, sweep and verify do" in \
-            capsys.readouterr().err
+        assert ("does not take one yet; case, export, external, fragility, modes, records, "
+                "sweep and verify do") in capsys.readouterr().err
 
 
 def test_records_compare_a_multi_span_bridge_support_by_support(tmp_path, capsys):
@@ -425,3 +425,37 @@ def test_landings_the_modes_cannot_resolve_are_refused_with_their_cause(three):
                        r"twice as many their events part at .* s, before the solution parts "
                        r"from itself .*does not hold its defining relations"):
         analytic.solve(three, motion)
+
+
+def test_a_multi_span_bridges_fragility_takes_its_worst_support(three_span_file, tmp_path):
+    """compare.fragility on the three-span example: each run's demand the worst support's
+    (limits.demands against the response's own columns), the first exceedance the
+    earliest support's, and the page saying so."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from compare.fragility import Study, analysis, limits, page
+    from compare.fragility.suite import Suite, synthetic_record
+    bridge = three_span_file.replace(vertical_damping_ratio=0.05)
+    record = synthetic_record(1, duration=6.0)
+    response = analytic.solve(bridge, record.motion.scaled(1.5))
+    found = limits.demands(response)
+    assert found["dcr_moment"] == max(response.peak("dcr_moment_1"),
+                                      response.peak("dcr_moment_2"))
+    assert found["bearing_y_m"] == max(response.peak("bearing_y_1"),
+                                       response.peak("bearing_y_2"))
+    assert found["separations"] == len(response.event_times("separation")) > 0
+    pier = next(ls for ls in limits.DEFAULTS if ls.name == "pier")
+    first = limits.first_exceedance(response, pier)
+    at = [response.time[np.flatnonzero(response.frame[f"dcr_moment_{j}"] >= 1.0)]
+          for j in (1, 2)]
+    assert first == min(float(t[0]) for t in at if t.size)
+    suite = Suite("two", tuple(synthetic_record(i, duration=6.0) for i in range(2)),
+                  synthetic=True)
+    study = Study(levels=(0.3, 1.2), methods=("stripes",), fe_checks=0,
+                  vertical_damping_ratio=0.05, bootstrap=10)
+    with ThreadPoolExecutor(1) as pool:
+        result = analysis.run(study, three_span_file, executor=pool, cache=None,
+                              progress=False, suite=suite)
+    text = page.markdown(result, page.write(result, tmp_path))
+    assert "each run's demand is the worst of its interior supports'" in text
+    assert len(result.runs) == 4

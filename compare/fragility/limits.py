@@ -4,6 +4,9 @@ Each demand is read off a `bridge.Response` (SI units) by `demands`; a limit sta
 exceeded when its demand reaches its threshold (>=). `first_exceedance` gives the time a
 run first reached it, so that a page can say whether that came before the run's agreement
 horizon (a bouncing girder's late landings are a chaotic sequence, `compare.records.analysis`).
+On a multi-span bridge a demand is the worst of its interior supports' (the bridge reaches a
+limit state where any bearing, key or pier does): every bearing's separations counted, the
+largest lift, ratio and deformation, the earliest exceedance.
 """
 from __future__ import annotations
 
@@ -71,44 +74,66 @@ DEFAULTS = (
 )
 
 
-def _lift(resp: Response) -> np.ndarray:
+def _supports(resp: Response) -> list[str]:
+    """The column suffix of each interior support: [""] for the two-span model, ["_1", ...]
+    for a multi-span bridge's."""
+    if "girder_y" in resp.frame.columns:
+        return [""]
+    return [f"_{j}" for j in range(1, resp.supports + 1)]
+
+
+def _lift(resp: Response, at: str = "") -> np.ndarray:
     """The girder's lift off the bearing [m] at the output times (0 in contact): the gap
-    opened beyond the static compression N_static / K_z, since z is from equilibrium."""
-    rest = resp.meta["static_contact_force_N"] / resp.meta["bridge"]["bearing_kz"]
-    gap = (resp.frame.girder_z - resp.frame.pier_top_z).to_numpy()
-    return np.maximum(gap - rest, 0.0)
+    opened beyond the static compression N_static / K_z, since z is from equilibrium; of
+    the bearing of support suffix `at` ("_2") on a multi-span bridge."""
+    static, kz = resp.meta["static_contact_force_N"], resp.meta["bridge"]["bearing_kz"]
+    if at:
+        j = int(at[1:]) - 1
+        static, kz = static[j], kz[j] if isinstance(kz, list) else kz
+    gap = (resp.frame[f"girder_z{at}"] - resp.frame[f"pier_top_z{at}"]).to_numpy()
+    return np.maximum(gap - static / kz, 0.0)
 
 
-#: how each demand other than the count of separations is read off a response: its history
-#: at the output times, and its peak (located between the samples where the solver did)
+#: how each demand other than the count of separations is read off a response at one
+#: support (suffix `at`): its history at the output times, and its peak (located between
+#: the samples where the solver did)
 _HISTORY = {"lift_m": _lift,
-            "dcr_shear_key": lambda r: r.frame.dcr_shear_key.to_numpy(),
-            "dcr_moment": lambda r: r.frame.dcr_moment.to_numpy(),
-            "bearing_y_m": lambda r: r.frame.bearing_y.to_numpy()}
-_PEAK = {"lift_m": lambda r: float(np.max(_lift(r))),
-         "dcr_shear_key": lambda r: r.peak("dcr_shear_key"),
-         "dcr_moment": lambda r: r.peak("dcr_moment"),
-         "bearing_y_m": lambda r: r.peak("bearing_y")}
+            "dcr_shear_key": lambda r, at: r.frame[f"dcr_shear_key{at}"].to_numpy(),
+            "dcr_moment": lambda r, at: r.frame[f"dcr_moment{at}"].to_numpy(),
+            "bearing_y_m": lambda r, at: r.frame[f"bearing_y{at}"].to_numpy()}
+_PEAK = {"lift_m": lambda r, at: float(np.max(_lift(r, at))),
+         "dcr_shear_key": lambda r, at: r.peak(f"dcr_shear_key{at}"),
+         "dcr_moment": lambda r, at: r.peak(f"dcr_moment{at}"),
+         "bearing_y_m": lambda r, at: r.peak(f"bearing_y{at}")}
 
 
 def demands(resp: Response) -> dict[str, float]:
-    """Every demand of `DEMANDS` for one run (SI)."""
+    """Every demand of `DEMANDS` for one run (SI), the worst support's on a multi-span
+    bridge."""
     return {"separations": float(len(resp.event_times("separation"))),
-            **{name: peak(resp) for name, peak in _PEAK.items()}}
+            **{name: max(peak(resp, at) for at in _supports(resp))
+               for name, peak in _PEAK.items()}}
 
 
 def first_exceedance(resp: Response, limit: LimitState) -> float:
     """The time [s] the run first reached `limit` (NaN if it never did): the n-th
     separation's start for a count, else the first output time the demand's history reached
-    the threshold (the located peak's time where only the peak between samples did)."""
+    the threshold (the located peak's time where only the peak between samples did); the
+    earliest support's on a multi-span bridge."""
     if limit.demand == "separations":
         times = resp.event_times("separation")
         n = int(np.ceil(limit.threshold))
         return float(times[n - 1]) if len(times) >= n else float("nan")
-    history = _HISTORY[limit.demand](resp)
+    found = [_first(resp, limit, at) for at in _supports(resp)]
+    return float(np.nanmin(found)) if not np.all(np.isnan(found)) else float("nan")
+
+
+def _first(resp: Response, limit: LimitState, at: str) -> float:
+    """`first_exceedance` at the support of suffix `at`."""
+    history = _HISTORY[limit.demand](resp, at)
     reached = np.flatnonzero(np.abs(history) >= limit.threshold)
     if reached.size:
         return float(resp.time[reached[0]])
-    if _PEAK[limit.demand](resp) >= limit.threshold:
+    if _PEAK[limit.demand](resp, at) >= limit.threshold:
         return float(resp.time[int(np.argmax(np.abs(history)))])
     return float("nan")

@@ -132,6 +132,17 @@ def _check_sentence(result, ls) -> str:
     return text + "."
 
 
+def _spans(bridge) -> str:
+    """What a demand is on a bridge of more than two spans, in a sentence ("" for two)."""
+    if not bridge.multi_span:
+        return ""
+    spans = " + ".join(f"{s:g}" for s in bridge.spans)
+    return (f" The bridge has {bridge.n_spans} spans ({spans} m) on {bridge.n_spans - 1} "
+            "piers: each run's demand is the worst of its interior supports' (every bearing's "
+            "separations counted, the largest lift, ratio and bearing deformation), so a limit "
+            "state is reached where any bearing, key or pier reaches it.")
+
+
 def markdown(result, paths: dict[str, Path]) -> str:
     study, suite = result.study, result.suite
     unit, label = _unit(result), _im_label(result)
@@ -148,7 +159,7 @@ def markdown(result, paths: dict[str, Path]) -> str:
              f"{len(analytic)} analytic runs, {len(opensees)} OpenSees runs. The bridge's "
              f"first periods: T1h = {result.periods['t1h']:.3f} s horizontal, "
              f"T1v = {result.periods['t1v']:.3f} s vertical; vertical damping ratio "
-             f"{result.bridge.vertical_damping_ratio:g}.", ""]
+             f"{result.bridge.vertical_damping_ratio:g}." + _spans(result.bridge), ""]
     if result.warnings:
         lines += ["## Warnings", "", *[f"- {w}" for w in result.warnings], ""]
     lines += ["## Fragilities", "", *[_sentence(result, ls) for ls in result.limit_states], ""]
