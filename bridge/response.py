@@ -35,6 +35,12 @@ def support_columns(k: int) -> dict[str, str]:
             for j in range(1, k + 1) for name, text in COLUMNS.items()}
 
 
+def support_suffix(j: int | None) -> str:
+    """The column suffix of interior support j ("_2"), "" for None: the two-span model's
+    one pier, whose columns have none."""
+    return "" if j is None else f"_{j}"
+
+
 def _missing(names) -> list[str]:
     """The shared columns a frame with columns `names` lacks: the two-span ones, or every
     support's of a multi-span response (as many supports as it has "girder_y_<j>")."""
@@ -137,6 +143,17 @@ class Response:
         names = support_columns(max(numbers)) if numbers else COLUMNS
         data = {name: given.get(name, nan.copy()) for name in names}
         return cls.from_arrays(t, {"solver": solver, **read}, **data)
+
+    @property
+    def multi_span(self) -> bool:
+        """Whether the response is a multi-span bridge's (its columns per interior support)."""
+        return "girder_y" not in self.frame.columns
+
+    @property
+    def support_numbers(self) -> list:
+        """The interior supports a comparison takes one by one: [None] for the two-span
+        model's one pier (`support_suffix` ""), [1, ..., k] for a multi-span bridge's."""
+        return list(range(1, self.supports + 1)) if self.multi_span else [None]
 
     @property
     def supports(self) -> int:

@@ -301,7 +301,7 @@ def _unscaled_motion(args):
 def case_lines(resp) -> list[str]:
     """What `case` prints: the peaks, the contact force, the separations; for a multi-span
     bridge's response each interior support's, one block each."""
-    if "girder_y" in resp.frame.columns:
+    if not resp.multi_span:
         return _support_lines(resp, "", resp.event_times("separation"), len(resp.events),
                               resp.meta["moment_capacity_N_m"]) + \
             [f"check: {resp.meta['converged']['reason']}"]

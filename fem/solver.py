@@ -23,6 +23,7 @@ import openseespy.opensees as ops
 from bridge import GroundMotion, Response, checks
 from bridge.contract import (ResolutionError, Solver, SolverOptions, assemble_response,
                              check_problem, same_separations, vertical_zeta)
+from bridge.response import support_suffix
 from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 
@@ -230,8 +231,7 @@ def check_agreement(run: Response, finer: Response, dt: float) -> dict:
     bridge, `<quantity>_<j>`) and which, and whether their separations match bearing by
     bearing (the same number, the first within `dt` [s]); the separations counted over all
     bearings."""
-    columns = CHECKED_PEAKS if "girder_y" in run.frame.columns else \
-        [f"{c}_{j}" for j in range(1, run.supports + 1) for c in CHECKED_PEAKS]
+    columns = [c + support_suffix(j) for j in run.support_numbers for c in CHECKED_PEAKS]
     changes = {c: abs(finer.peak(c) / run.peak(c) - 1.0) if run.peak(c) > 0.0 else 0.0
                for c in columns}
     worst = max(changes, key=changes.get)

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bridge import Response
+from bridge.response import support_suffix
 
 #: demand -> (description, SI unit)
 DEMANDS = {
@@ -77,9 +78,7 @@ DEFAULTS = (
 def _supports(resp: Response) -> list[str]:
     """The column suffix of each interior support: [""] for the two-span model, ["_1", ...]
     for a multi-span bridge's."""
-    if "girder_y" in resp.frame.columns:
-        return [""]
-    return [f"_{j}" for j in range(1, resp.supports + 1)]
+    return [support_suffix(j) for j in resp.support_numbers]
 
 
 def _lift(resp: Response, at: str = "") -> np.ndarray:

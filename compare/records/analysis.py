@@ -26,6 +26,7 @@ import pandas as pd
 
 from bridge import Bridge, GroundMotion, Response
 from bridge.records import UNITS
+from bridge.response import support_suffix
 
 from compare.run.cases import Case, paired, perturbed
 from compare.verify import gates, metrics
@@ -226,7 +227,7 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
     horizon. Lengths in mm, forces in MN, times in s. On a multi-span bridge, one row per
     interior `support` (its columns `<quantity>_<j>`, its bearing's separations, its pier's
     demands); the horizon is every bearing's, as on the multi-span verify page."""
-    at = "" if support is None else f"_{support}"
+    at = support_suffix(support)
     dt = float(an.meta["options"]["dt"])
     horizon, _, whole = metrics.agreed_window(an, fe, dt)
     predictable = (metrics.agreement_horizon(an, twin, tolerance=dt) if twin is not None
@@ -285,7 +286,7 @@ def beyond(resp: Response, horizon: float, support: int | None = None) -> dict[s
     the time the bearing is open [-], the peak lift of the girder off the bearing [mm] and
     the peak contact force [MN]; of the bearing over interior `support` on a multi-span
     bridge."""
-    at = "" if support is None else f"_{support}"
+    at = support_suffix(support)
     frame = resp.frame[resp.frame.index >= horizon]
     span = float(resp.time[-1] - horizon)
     if frame.empty or span <= 0.0:
@@ -310,9 +311,8 @@ def table(records: list[RecordInput], done: dict[tuple, Response]) -> pd.DataFra
     rows = []
     for r in records:
         an = done[(r.name, "analytic")]
-        supports = [None] if "girder_y" in an.frame.columns else range(1, an.supports + 1)
         rows += [row(r.name, an, done[(r.name, "opensees")], done.get((r.name, "perturbed")),
-                     support=j) for j in supports]
+                     support=j) for j in an.support_numbers]
     return pd.DataFrame(rows)
 
 

@@ -134,7 +134,7 @@ def summarize(resp: Response) -> dict[str, float]:
     Deterministic on purpose (no wall times): the same case gives the same row on any
     executor, which the tests check.
     """
-    if "girder_y" in resp.frame.columns:
+    if not resp.multi_span:
         row = _support_summary(resp, "", lambda e: True)
     else:
         row = {}

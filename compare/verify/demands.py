@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from bridge import Bridge, GroundMotion, Response
-from bridge.response import capacity_note
+from bridge.response import capacity_note, support_suffix
 
 from compare.run.cases import paired, perturbed
 from compare.verify import gates, metrics
@@ -74,7 +74,7 @@ def row(period: float, vh: float, an: Response, fe: Response, twins: dict | None
     analytic response), the first start that differs by more than a step says how sensitive
     it is (`sensitivity`). On a multi-span bridge one row per interior `support`: its keys'
     collisions, its pier's moment and ratios (its columns `<quantity>_<j>`) and capacities."""
-    at = "" if support is None else f"_{support}"
+    at = support_suffix(support)
     dt = float(an.meta["options"]["dt"])
     (t_an, merged_an), (t_fe, merged_fe) = (collisions(r, dt, support) for r in (an, fe))
     first_an = t_an[0] if t_an else float("nan")
@@ -152,6 +152,5 @@ def table(done: dict) -> pd.DataFrame:
     rows = []
     for p, vh in CASES:
         an, fe = done[("keys", "analytic", p, vh)], done[("keys", "opensees", p, vh)]
-        supports = [None] if "girder_y" in an.frame.columns else range(1, an.supports + 1)
-        rows += [row(p, vh, an, fe, twins(p, vh), support=j) for j in supports]
+        rows += [row(p, vh, an, fe, twins(p, vh), support=j) for j in an.support_numbers]
     return pd.DataFrame(rows)
