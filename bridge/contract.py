@@ -80,12 +80,25 @@ def events_horizon(ea: list[Event], eb: list[Event], tolerance: float, end: floa
     """The time [s] up to which two event sequences match one to one: the same kind and
     side in the same order, each start within `tolerance` [s]. It is the time of the first
     event that breaks the match (the earlier of the pair, or the unmatched extra one), and
-    `end` [s] if nothing does.
+    `end` [s] if nothing does. On a multi-span bridge each support's events (its bearing's
+    and its keys') are matched on their own and the horizon is the earliest support's: two
+    bearings switching within `tolerance` of each other in either order still match.
 
     A bouncing girder's landings are a chaotic sequence: a timing error grows from bounce to
     bounce until two sequences part, so counts over a whole record are not a fair test of
     two solutions; their events are comparable up to this horizon.
     """
+    supports = {e.support for e in (*ea, *eb)}
+    if len(supports) > 1:
+        return min(_sequence_horizon([e for e in ea if e.support == j],
+                                     [e for e in eb if e.support == j], tolerance, end)
+                   for j in supports)
+    return _sequence_horizon(ea, eb, tolerance, end)
+
+
+def _sequence_horizon(ea: list[Event], eb: list[Event], tolerance: float, end: float
+                      ) -> float:
+    """`events_horizon` of one support's two sequences."""
     for x, y in zip(ea, eb):
         if x.label != y.label or abs(x.time - y.time) > tolerance:
             return float(min(x.time, y.time))

@@ -67,6 +67,9 @@ def test_the_script_of_a_multi_span_bridge_reproduces_fem_solve(baseline, tmp_pa
             reference.meta["options"]["dt"])
     result = compare(given, reference)
     assert len(result.rows) == 18 and result.separations[0] == result.separations[1] > 2
+    # each support's switches matched on their own: to the end, though the two bearings'
+    # separate within a step of each other in either order
+    assert result.horizon == result.end
     assert result.rows.peak_difference_pct.abs().max() < 1e-6
 
 

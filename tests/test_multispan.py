@@ -459,3 +459,21 @@ def test_a_multi_span_bridges_fragility_takes_its_worst_support(three_span_file,
     text = page.markdown(result, page.write(result, tmp_path))
     assert "each run's demand is the worst of its interior supports'" in text
     assert len(result.runs) == 4
+
+
+def test_each_supports_events_are_matched_on_their_own():
+    """bridge.contract.events_horizon on a multi-span bridge: two bearings separating within
+    the tolerance of each other in swapped order still match; a support whose own sequence
+    parts ends the horizon there; one support's events alone (the two-span model's) as
+    before."""
+    from bridge.contract import events_horizon
+    from bridge.events import Event
+    a = [Event("separation", 1.0, support=1), Event("separation", 1.0002, support=2),
+         Event("recontact", 1.5, support=2)]
+    b = [Event("separation", 1.0001, support=2), Event("separation", 1.0003, support=1),
+         Event("recontact", 1.6, support=2)]
+    assert events_horizon(a, b, 5e-4, 2.0) == 1.5
+    assert events_horizon(a[:2], b[:2], 5e-4, 2.0) == 2.0
+    one = [Event("separation", 1.0), Event("recontact", 1.2)]
+    assert events_horizon(one, [Event("separation", 1.0), Event("recontact", 1.3)],
+                          5e-4, 2.0) == 1.2
