@@ -363,11 +363,12 @@ def test_verify_gates_a_multi_span_bridge_support_by_support(tmp_path, capsys):
     assert "## Shear keys and demand-capacity ratios" in page
 
 
+@pytest.mark.slow
 def test_the_shear_key_rows_of_a_multi_span_page_are_each_supports(tmp_path):
     """Keys with narrow gaps on the three-span example: each support's row counts that
     pier's collisions in each solver and compares its own key force; the page's key verdict
     is the gate's on those rows (here the solvers' collision counts part late in the motion
-    at both piers, and the page says FAILED)."""
+    at both piers, and the page says FAILED). Half a minute: make test-all."""
     import json
 
     from compare.cli import main
