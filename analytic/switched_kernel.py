@@ -110,11 +110,7 @@ def switched_loop(modal, forcing, watching, moves, schedule, t_end, t_out, out, 
         if found:                       # where the last call stopped: its scan's result
             hit, j, found = at.t[1], at.counters[6], False
         elif watching.width[s] > 0 and t_stop > t:
-            hit, j = modal_kernel.first_switch(
-                modal.lam[s], f.breaks, f.seg_t0, f.steady[s], f.ramp[s], f.d[s], f.mu,
-                f.nterms, f.res[s], f.is_run, f.run_t0, f.run_h, f.R[s], f.GI[s], f.AB, run_loads, extra,
-                watching.W[s], watching.signs[s], watching.levels[s], watching.width[s],
-                watching.h_scan[s], z, t, t_stop)
+            hit, j = _first_watched(modal, f, watching, s, run_loads, extra, z, t, t_stop)
         tb = hit if j >= 0 else t_stop
         final = j < 0 and i >= ns
         new, switch = _next_kind(moves, schedule, s, j, i, final)
@@ -126,11 +122,8 @@ def switched_loop(modal, forcing, watching, moves, schedule, t_end, t_out, out, 
             f.breaks, f.seg_t0, f.steady[s], f.ramp[s], f.d[s], f.mu, f.nterms, f.res[s], t,
             tb, final, z, t_out, oi, modal.cols[s], modal.vals[s], modal.counts[s], out.Q,
             out.QD)
-        out.kind[lo:oi] = s
-        for c in range(offset.size):
-            out.offset[lo:oi, c] = offset[c]
+        _record_interval(out, lo, oi, ni, s, offset, t, tb)
         modal_kernel.fields(modal.cols[s], modal.vals[s], modal.counts[s], z, x)
-        out.iv_t0[ni], out.iv_t1[ni], out.iv_kind[ni] = t, tb, s
         ni += 1
         if final:
             return ne, ni, DONE
@@ -150,6 +143,25 @@ def switched_loop(modal, forcing, watching, moves, schedule, t_end, t_out, out, 
         s = new
         t = tb
     return ne, ni, DONE
+
+
+def _first_watched(modal, f, watching, s, run_loads, extra, z, t, t_stop):
+    """The first watched switch of kind s from modal state z at t [s] before t_stop [s]
+    (`modal_kernel.first_switch` on that kind's arrays): (time [s], watch), or (-1, -1)."""
+    return modal_kernel.first_switch(
+        modal.lam[s], f.breaks, f.seg_t0, f.steady[s], f.ramp[s], f.d[s], f.mu, f.nterms,
+        f.res[s], f.is_run, f.run_t0, f.run_h, f.R[s], f.GI[s], f.AB, run_loads, extra,
+        watching.W[s], watching.signs[s], watching.levels[s], watching.width[s],
+        watching.h_scan[s], z, t, t_stop)
+
+
+def _record_interval(out, lo, oi, n, s, offset, t0, t1):
+    """Interval n, [t0, t1] [s] in kind s: its output rows lo..oi get the kind and the
+    springs' offsets [m]."""
+    out.kind[lo:oi] = s
+    for c in range(offset.size):
+        out.offset[lo:oi, c] = offset[c]
+    out.iv_t0[n], out.iv_t1[n], out.iv_kind[n] = t0, t1, s
 
 
 def _next_kind(moves, schedule, s, j, i, final):
@@ -212,6 +224,8 @@ def _scheduled_switch(P, springs, engaged, reset, x, offset, snap):
 
 
 if kernel.USE_COMPILED:
+    _first_watched = modal_kernel.jit(_first_watched)
+    _record_interval = modal_kernel.jit(_record_interval)
     _next_kind = modal_kernel.jit(_next_kind)
     _stop = modal_kernel.jit(_stop)
     _record_event = modal_kernel.jit(_record_event)
