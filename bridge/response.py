@@ -68,13 +68,22 @@ def capacity_note(column: str, value: float) -> str:
     return f"{column} = {value:.2f}: {BEYOND_CAPACITY[_ratio(column)]}"
 
 
+def split_support(column: str, names) -> tuple[str | None, int | None]:
+    """(quantity, interior support) of a column among the quantities `names`:
+    ("girder_y", 2) for a multi-span response's "girder_y_2", ("girder_y", None) for the
+    two-span model's "girder_y", (None, None) for a column that is neither."""
+    if column in names:
+        return column, None
+    head, _, tail = column.rpartition("_")
+    if tail.isdigit() and int(tail) > 0 and head in names:
+        return head, int(tail)
+    return None, None
+
+
 def _ratio(column: str) -> str | None:
     """The demand-capacity ratio of `BEYOND_CAPACITY` a column is ("dcr_moment_2" is
     "dcr_moment" at support 2), or None."""
-    if column in BEYOND_CAPACITY:
-        return column
-    head, _, tail = column.rpartition("_")
-    return head if tail.isdigit() and head in BEYOND_CAPACITY else None
+    return split_support(column, BEYOND_CAPACITY)[0]
 
 
 @dataclass

@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from .events import Event
+from .response import split_support, support_suffix
 
 #: what each unit is in SI, by the dimension of the columns it may be given for
 UNITS = {"length": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "in": 0.0254, "ft": 0.3048},
@@ -36,15 +37,12 @@ SI = {"length": "m", "force": "N", "moment": "N*m"}
 def quantity(column: str) -> str | None:
     """The quantity of `DIMENSIONS` a result column is ("girder_y_2" is "girder_y" at
     interior support 2), or None."""
-    if column in DIMENSIONS:
-        return column
-    head, _, tail = column.rpartition("_")
-    return head if tail.isdigit() and int(tail) > 0 and head in DIMENSIONS else None
+    return split_support(column, DIMENSIONS)[0]
 
 
 def _support(column: str) -> str:
     """A support's suffix of a column ("_2"), "" for a two-span one."""
-    return "" if column in DIMENSIONS else "_" + column.rpartition("_")[2]
+    return support_suffix(split_support(column, DIMENSIONS)[1])
 
 
 def _unit(column: str, unit: str) -> float:

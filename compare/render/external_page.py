@@ -6,7 +6,8 @@ import math
 from pathlib import Path
 
 from bridge import Response
-from bridge.results import quantity
+from bridge.response import split_support, support_suffix
+from bridge.results import DIMENSIONS
 from compare.verify.external import REPORT_UNITS, ExternalResult
 
 from . import plots
@@ -23,17 +24,16 @@ SCALES = dict(REPORT_UNITS.values())
 
 def _label(column: str) -> str:
     """The overlay label of a column, a multi-span model's with its support."""
-    name = quantity(column)
-    if name == column:
-        return LABELS[name]
-    j = column.rpartition("_")[2]
+    name, j = split_support(column, DIMENSIONS)
     label = LABELS[name]
+    if j is None:
+        return label
     return label.replace("\n", f" {j}\n", 1) if "\n" in label else f"{label}, support {j}"
 
 
 def _state(column: str) -> str:
     """The contact-state column of the support `column` is at ("state_2"; "state")."""
-    return "state" if quantity(column) == column else f"state_{column.rpartition('_')[2]}"
+    return "state" + support_suffix(split_support(column, DIMENSIONS)[1])
 
 
 def _separations(result: ExternalResult) -> str:
