@@ -7,6 +7,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from .columns import split_support
+
 #: Columns of every `Response.frame`, SI units. Displacements are relative to the ground;
 #: vertical ones are measured from the static equilibrium under gravity (zero at rest).
 COLUMNS: dict[str, str] = {
@@ -35,12 +37,6 @@ def support_columns(k: int) -> dict[str, str]:
             for j in range(1, k + 1) for name, text in COLUMNS.items()}
 
 
-def support_suffix(j: int | None) -> str:
-    """The column suffix of interior support j ("_2"), "" for None: the two-span model's
-    one pier, whose columns have none."""
-    return "" if j is None else f"_{j}"
-
-
 def _missing(names) -> list[str]:
     """The shared columns a frame with columns `names` lacks: the two-span ones, or every
     support's of a multi-span response (as many supports as it has "girder_y_<j>")."""
@@ -66,18 +62,6 @@ def capacity_note(column: str, value: float) -> str:
     """One sentence for a peak demand-capacity ratio `value` >= 1 of `column` (a
     multi-span response's `<ratio>_<j>` too)."""
     return f"{column} = {value:.2f}: {BEYOND_CAPACITY[_ratio(column)]}"
-
-
-def split_support(column: str, names) -> tuple[str | None, int | None]:
-    """(quantity, interior support) of a column among the quantities `names`:
-    ("girder_y", 2) for a multi-span response's "girder_y_2", ("girder_y", None) for the
-    two-span model's "girder_y", (None, None) for a column that is neither."""
-    if column in names:
-        return column, None
-    head, _, tail = column.rpartition("_")
-    if tail.isdigit() and int(tail) > 0 and head in names:
-        return head, int(tail)
-    return None, None
 
 
 def _ratio(column: str) -> str | None:

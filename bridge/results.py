@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from .events import Event
-from .response import split_support, support_suffix
+from .columns import split_support, support_suffix
 
 #: what each unit is in SI, by the dimension of the columns it may be given for
 UNITS = {"length": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "in": 0.0254, "ft": 0.3048},

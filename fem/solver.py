@@ -23,7 +23,7 @@ import openseespy.opensees as ops
 from bridge import GroundMotion, Response, checks
 from bridge.contract import (ResolutionError, Solver, SolverOptions, assemble_response,
                              check_problem, same_separations, vertical_zeta)
-from bridge.response import support_suffix
+from bridge.columns import support_suffix
 from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bridge import Response
-from bridge.response import support_suffix
+from bridge.columns import support_suffix
 
 #: demand -> (description, SI unit)
 DEMANDS = {

@@ -26,7 +26,7 @@ import pandas as pd
 
 from bridge import Bridge, GroundMotion, Response
 from bridge.records import UNITS
-from bridge.response import support_suffix
+from bridge.columns import support_suffix
 
 from compare.run.cases import Case, paired, perturbed
 from compare.verify import gates, metrics

@@ -6,7 +6,7 @@ import math
 from pathlib import Path
 
 from bridge import Response
-from bridge.response import split_support, support_suffix
+from bridge.columns import split_support, support_suffix
 from bridge.results import DIMENSIONS
 from compare.verify.external import REPORT_UNITS, ExternalResult
 

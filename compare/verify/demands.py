@@ -10,7 +10,8 @@ import numpy as np
 import pandas as pd
 
 from bridge import Bridge, GroundMotion, Response
-from bridge.response import capacity_note, support_suffix
+from bridge.columns import support_suffix
+from bridge.response import capacity_note
 
 from compare.run.cases import paired, perturbed
 from compare.verify import gates, metrics
