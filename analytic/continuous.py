@@ -230,6 +230,23 @@ class ContinuousGirder:
             count += support.pier is not None
         return w, theta, top, count
 
+    def contacts(self) -> list[tuple[int, int | None]]:
+        """The bearings of the girder, in the order the trial space and the switched systems
+        number them: each pier's (interior supports left to right), then each abutment's
+        (left, right; a pinned abutment has none); per bearing the index of the girder's
+        displacement over it and of the pier top under it (None: the ground)."""
+        w, _, top, _ = self._dofs()
+        out = [(w[i + 1], top[i]) for i, s in enumerate(self.supports) if s.pier is not None]
+        out += [(w[node], None) for node, a in zip((0, len(self.spans)), self.abutments)
+                if a.K is not None]
+        return out
+
+    @property
+    def contact_stiffness(self) -> tuple[float, ...]:
+        """Each bearing's stiffness [N/m], in the order of `contacts`."""
+        return tuple([s.K for s in self.supports if s.pier is not None]
+                     + [a.K for a in self.abutments if a.K is not None])
+
     def _assemble(self, spans: list, tops: list) -> np.ndarray:
         """The matrix in the free degrees of freedom of each span's 4 x 4 (`spans`, in the
         order of `span_stiffness`), each non-rigid pier top's own diagonal term (`tops`, in
@@ -453,7 +470,8 @@ EXCITED = 1e-6
 def structure(bridge, direction: str, state: str = "contact") -> ContinuousGirder:
     """The girder of `bridge` over its spans, in bending in `direction`, on its piers
     (`PierBending` horizontally, `PierBar` vertically, each with its own height, section
-    and cap mass) through each bearing's K_h or K_z, the bearings of `state` open."""
+    and cap mass) through each bearing's K_h or K_z, on its abutments (pinned, or on their
+    bearings' K_h or K_z), the bearings of `state` open."""
     if direction not in ("horizontal", "vertical"):
         raise ValueError(f"direction must be 'horizontal' or 'vertical', got {direction!r}")
     horizontal = direction == "horizontal"
@@ -470,8 +488,13 @@ def structure(bridge, direction: str, state: str = "contact") -> ContinuousGirde
                            p.cap_mass)
         supports.append(Support(pier, p.bearing_kh if horizontal else p.bearing_kz,
                                 engaged=j + 1 not in opened))
+    abutments = (PINNED, PINNED)
+    if bridge.abutment_bearings:
+        abutments = tuple(Abutment(bridge.abutment(side)[0 if horizontal else 1],
+                                   engaged=node not in opened)
+                          for side, node in ((0, 0), (1, bridge.n_spans)))
     return ContinuousGirder(bridge.girder_modulus * inertia, bridge.girder_mass_per_length,
-                            bridge.spans, tuple(supports))
+                            bridge.spans, tuple(supports), abutments)
 
 
 def excited_modes(girder: ContinuousGirder, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -528,7 +551,8 @@ def static_nodal(girder: ContinuousGirder, uniform: float = 1.0, pair: int | Non
     """The static nodal solution (the free degrees of freedom of `dynamic_stiffness`, a
     held value appended as the last, zero) under a uniform acceleration load `uniform`
     [m/s2] (density m on the members, M_a at the caps) and, with `pair`, a unit force pair
-    at that interior support's bearing (0-based: +1 N on the girder, -1 N on the pier top).
+    at that bearing (0-based, in the order of `ContinuousGirder.contacts`: +1 N on the
+    girder, -1 N on the pier top, the ground taking it at an abutment).
 
     The girder by its static beam stiffness with the uniform load's fixed-end forces, each
     pier by its static top stiffness 1 / c with c its top flexibility, loaded at the top by
@@ -551,8 +575,10 @@ def static_nodal(girder: ContinuousGirder, uniform: float = 1.0, pair: int | Non
         tops.append(1.0 / flexibility)
         f[top[i]] += uniform * (held + pier.Ma)
     if pair is not None:
-        f[w[pair + 1]] += 1.0
-        f[top[pair]] -= 1.0
+        over, under = girder.contacts()[pair]
+        f[over] += 1.0
+        if under is not None:
+            f[under] -= 1.0
     K = girder._assemble([static_span(girder.EI, L) for L in girder.spans], tops)
     return np.append(np.linalg.solve(K, f), 0.0)
 
@@ -568,14 +594,21 @@ def static_span(EI: float, L: float) -> np.ndarray:
 
 def static_reactions(bridge) -> tuple[np.ndarray, tuple[float, float]]:
     """Under gravity, every bearing in contact: the compression force of each interior
-    support's bearing [N] (left to right) and the two abutments' reactions [N]
-    (`static_nodal` with the uniform load -g). The bearings and the abutments carry the
-    girder's weight between them."""
+    support's bearing [N] (left to right) and the two abutments' reactions [N] (their
+    bearings' compression where the girder rests on bearings there), from `static_nodal`
+    with the uniform load -g. The bearings and the abutments carry the girder's weight
+    between them."""
     vertical = structure(bridge, "vertical")
     w, theta, top, _ = vertical._dofs()
     u = static_nodal(vertical, -bridge.gravity)
-    forces = np.array([s.K * (u[top[i]] - u[w[i + 1]]) for i, s in enumerate(vertical.supports)])
-    # an abutment's reaction is the end span's nodal force there, k u - f at its w
+    # a bearing's compression is K (pier top - girder); the ground is the top at an abutment
+    compression = [K * ((0.0 if under is None else u[under]) - u[over])
+                   for (over, under), K in zip(vertical.contacts(), vertical.contact_stiffness)]
+    k = len(vertical.supports)
+    forces = np.array(compression[:k])
+    if bridge.abutment_bearings:
+        return forces, (float(compression[k]), float(compression[k + 1]))
+    # a pinned abutment's reaction is the end span's nodal force there, k u - f at its w
     ends = []
     q = bridge.girder_mass_per_length * bridge.gravity
     for i, row in ((0, 0), (len(vertical.spans) - 1, 2)):

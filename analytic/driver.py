@@ -50,10 +50,11 @@ class SwitchedSystem(Protocol):
         """Its kinds of state and their switches as data (for the compiled loop): all of
         them, or those built so far, a switch into another one marked -1."""
 
-    def extend(self, kind, which: int) -> None:
+    def extend(self, kind, which: int, t: float) -> None:
         """Build the kind that watch `which` (>= 0) or scheduled change -1 - which of
-        `kind` leads to, so that `describe` holds it next (the compiled loop calls it where
-        it reaches a kind marked -1; a system that describes all its kinds never gets it)."""
+        `kind` leads to at t [s], so that `describe` holds it next (the compiled loop calls
+        it where it reaches a kind marked -1; a system that describes all its kinds never
+        gets it)."""
 
     def event(self, kind, which: int, t: float, value: float, rate: float) -> Event:
         """The event of watch `which` of `kind` crossing at t [s], its watched quantity

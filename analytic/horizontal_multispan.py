@@ -58,14 +58,22 @@ def _unloaded(bridge, n_modes: int, damping: str, kind: tuple) -> tuple[Modes, M
     """A kind of state's Ritz modes and modal equations without its constant loads, built
     once per bridge and kind."""
     engaged, key = kind
-    piers = [bridge.pier(j) for j in range(bridge.n_spans - 1)]
-    coupling = tuple(p.bearing_kh * e + p.shear_key_kp * (s != 0)
-                     for p, e, s in zip(piers, engaged, key))
-    modes = coupled_modes(trial_space(bridge, "horizontal", n_modes), coupling)
+    space = trial_space(bridge, "horizontal", n_modes)
+    kp = _key_stiffness(bridge)
+    coupling = tuple(float(kh * e + p * (s != 0))
+                     for kh, p, e, s in zip(space.stiffness, kp, engaged, key))
+    modes = coupled_modes(space, coupling)
     r = modes.omega.size
     C = (np.diag(2.0 * bridge.bearing_damping_ratio * modes.omega) if damping == "modal"
          else np.zeros((r, r)))
     return modes, ModalSystem.build(modes.omega, C, -modes.participation, np.zeros(r))
+
+
+def _key_stiffness(bridge) -> list[float]:
+    """Each bearing's shear-key cushion K_p [N/m] (`Bridge.bearing_supports`' order): the
+    piers' own; an abutment's bearing has no keys (0)."""
+    piers = [bridge.pier(j).shear_key_kp for j in range(bridge.n_spans - 1)]
+    return piers + [0.0] * (len(bridge.bearing_supports) - len(piers))
 
 
 def coupling_schedules(vertical_intervals, k: int, switching: str):
@@ -96,11 +104,14 @@ class MultiHorizontalSystem:
     def __init__(self, bridge, n_modes: int, damping: str, shear_keys: bool,
                  t_out: np.ndarray):
         self.bridge, self.n, self.damping, self.shear_keys = bridge, n_modes, damping, shear_keys
-        self.k = bridge.n_spans - 1
-        piers = [bridge.pier(j) for j in range(self.k)]
-        self.kh = np.array([p.bearing_kh for p in piers])
-        self.kp = np.array([p.shear_key_kp for p in piers])
-        self.gap = np.array([p.shear_key_gap for p in piers])
+        self.supports = bridge.bearing_supports
+        self.k = len(self.supports)
+        self.piers = bridge.n_spans - 1               # the bearings with shear keys
+        self.kh = np.array(trial_space(bridge, "horizontal", n_modes).stiffness)
+        self.kp = np.array(_key_stiffness(bridge))
+        # an abutment's bearing has no keys (none watched, none engaged)
+        self.gap = np.array([bridge.pier(j).shear_key_gap for j in range(self.piers)]
+                            + [0.0] * (self.k - self.piers))
         self.t_out = t_out
         self.systems: dict = {}
         self.steps: dict = {}                         # each kind's scan step [s]
@@ -127,7 +138,7 @@ class MultiHorizontalSystem:
         """(bearing, the key it would engage: +1, -1, or 0 for a release) per watch."""
         if not self.shear_keys:
             return []
-        return [(j, side) for j, key in enumerate(state.key)
+        return [(j, side) for j, key in enumerate(state.key[:self.piers])
                 for side in ((1, -1) if key == 0 else (0,))]
 
     def watches(self, state: MultiHorizontalState) -> list[Watch]:
@@ -200,9 +211,9 @@ class MultiHorizontalSystem:
         """The kind with the bearings at `offsets` [m]."""
         return replace(kind, offset=tuple(float(v) for v in offsets))
 
-    def extend(self, state: MultiHorizontalState, which: int) -> None:
+    def extend(self, state: MultiHorizontalState, which: int, t: float) -> None:
         """Build the kind that watch `which` (>= 0) or scheduled change -1 - which of
-        `state` leads to (for `describe`)."""
+        `state` leads to at t [s] (for `describe`)."""
         new = self.after_watch(state, which) if which >= 0 else \
             self.after_schedule(state, -1 - which)
         self.kinds.append(new.unstrained)
@@ -237,7 +248,7 @@ class MultiHorizontalSystem:
         j, side = self._watched(state)[which]
         return Event("impact" if side else "release", t, side=side or state.key[j],
                      residual_m=abs(value) - self.gap[j],
-                     rate_m_s=float(np.sign(value) * rate), support=j + 1)
+                     rate_m_s=float(np.sign(value) * rate), support=self.supports[j])
 
     def on_watch(self, state, which: int, t: float, q, qd):
         j, _ = self._watched(state)[which]

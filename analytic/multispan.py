@@ -31,6 +31,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from bridge.contract import OutsideModelError
+
 from .basis import TrialSpace, ritz
 from .continuous import (ContinuousGirder, Support, _gauss, _pier_shape, excited_modes,
                          pier_base, static_nodal, structure)
@@ -41,10 +43,11 @@ class Functions:
     """A set of fields over the whole structure, one per row.
 
     values : (f, P) on the grid's points, every span's then every pier's
-    girder : (f, k) the girder's displacement over each interior support
-    top : (f, k) each pier top's
+    girder : (f, k) the girder's displacement over each bearing (`ContinuousGirder.contacts`:
+        each interior support's, then each abutment's where the girder rests on bearings)
+    top : (f, k) the pier top's under each (0 at an abutment: the ground)
     base : (f, k) each pier's base action (its axial force [N] as a bar, its bending
-        moment [N m] horizontally), per unit amplitude
+        moment [N m] horizontally), per unit amplitude (0 at an abutment)
     """
 
     values: np.ndarray
@@ -76,7 +79,8 @@ class Functions:
 class Grid:
     """Gauss points of every member (`members`: (x [m], weights [m]) per span, then per
     pier, x from the span's left end or the pier's base) and the mass inner product on
-    them: `mass` [kg/m * m] per point, the cap masses `caps` [kg] at the pier tops."""
+    them: `mass` [kg/m * m] per point, the cap masses `caps` [kg] at the pier tops (0
+    under an abutment's bearing)."""
 
     members: tuple
     mass: np.ndarray
@@ -96,7 +100,8 @@ class Grid:
             x, w = _gauss(pier.H, float(pier.wavenumber(omega_max)), 12)
             members.append((x, w))
             mass.append(pier.m * w)
-        caps = np.array([s.pier.Ma for s in girder.supports])
+        caps = np.array([s.pier.Ma for s in girder.supports]
+                        + [0.0] * (len(girder.contacts()) - len(girder.supports)))
         return cls(tuple(members), np.concatenate(mass), caps)
 
     def gram(self, a: Functions, b: Functions) -> np.ndarray:
@@ -112,13 +117,21 @@ def mode_functions(girder: ContinuousGirder, grid: Grid, omega: float,
                    vector: np.ndarray) -> Functions:
     """A mode of `girder` at omega [rad/s] with nodal `vector`, on `grid`
     (`ContinuousGirder.member_fields` there)."""
-    w, _, _, _ = girder._dofs()
     members = girder.member_fields(omega, vector, points=grid.members)
     piers = [m for m in members if m.kind == "pier"]
-    value = np.append(vector, 0.0)
-    over = [value[-1 if w[i + 1] is None else w[i + 1]] for i in range(len(girder.supports))]
-    return Functions(np.concatenate([m.values for m in members])[None], np.array([over]),
-                     np.array([[m.tip for m in piers]]), np.array([[m.base for m in piers]]))
+    return Functions(np.concatenate([m.values for m in members])[None],
+                     *_per_contact(girder, np.append(vector, 0.0), [m.tip for m in piers],
+                                   [m.base for m in piers]))
+
+
+def _per_contact(girder: ContinuousGirder, nodal: np.ndarray, tops: list, bases: list
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(girder, top, base), each (1, k), over the bearings of `girder.contacts`: the girder's
+    nodal value over each (`nodal`, its held values the last entry, zero), the piers'
+    `tops` and `bases` (one per pier), zero under an abutment's bearing."""
+    ground = [0.0] * (len(girder.contacts()) - len(tops))
+    over = [nodal[-1 if o is None else o] for o, _ in girder.contacts()]
+    return np.array([over]), np.array([list(tops) + ground]), np.array([list(bases) + ground])
 
 
 def static_functions(girder: ContinuousGirder, grid: Grid, uniform: float = 1.0,
@@ -150,13 +163,12 @@ def static_functions(girder: ContinuousGirder, grid: Grid, uniform: float = 1.0,
         zero = np.array([0.0])
         bases.append(float(pier.base_action(uniform * pier.static_uniform(zero, True)
                                             + force * pier.static_point(zero, True))[0]))
-    girder_at = [u[at[0][i + 1]] for i in range(len(girder.supports))]
-    return Functions(np.concatenate(parts)[None], np.array([girder_at]), np.array([tops]),
-                     np.array([bases]))
+    return Functions(np.concatenate(parts)[None], *_per_contact(girder, u, tops, bases))
 
 
 def _alone(girder: ContinuousGirder) -> ContinuousGirder:
-    """The structure with every bearing open."""
+    """The structure with every interior support's bearing open (its abutments as they
+    are)."""
     return ContinuousGirder(girder.EI, girder.m, girder.spans,
                             tuple(Support(s.pier, s.K, engaged=False) for s in girder.supports),
                             girder.abutments)
@@ -167,12 +179,13 @@ class Space:
     """V for one direction of a multi-span bridge (module docstring).
 
     functions : the trial functions, each mass-normalised; grid : their grid and mass
-    stiffness : (k,) each bearing's stiffness [N/m]
+    stiffness : (k,) each bearing's stiffness [N/m] (`ContinuousGirder.contacts`' order)
     home : (f, k) which bearings are engaged in the state whose relation each function
         satisfies; eigenvalue : omega^2 [rad2/s2] of an exact mode, NaN otherwise;
     load_scale : for a static shape r / |r|, 1 / |r|; pair : the bearing (0-based) of a
         pair shape, -1 otherwise
     gram, orthonormal : m(u_i, u_j) and T with T^T G T = I (`TrialSpace.orthonormalize`)
+    pinned : how many abutments hold the girder (2 pinned, 0 on bearings)
     """
 
     direction: str
@@ -186,6 +199,7 @@ class Space:
     pair: np.ndarray
     gram: np.ndarray
     orthonormal: np.ndarray
+    pinned: int = 2
 
     def stiffness_matrix(self, coupling: np.ndarray) -> np.ndarray:
         """a_S(u_i, u_j) over the trial functions for the state whose bearings couple girder
@@ -221,14 +235,20 @@ def trial_space(bridge, direction: str, n: int) -> Space:
 def _trial_space(bridge, direction: str, n: int) -> Space:
     engaged = structure(bridge, direction)
     alone = _alone(engaged)
-    k = len(engaged.supports)
+    k = len(engaged.contacts())
     # the contact modes: the n lowest excited, and every mode below the n-th
     excited, _ = excited_modes(engaged, n)
     contact = engaged.frequencies(engaged.count(excited[-1] * (1 + 1e-9)))
-    girder_modes = [(j * math.pi / engaged.length)**2 * math.sqrt(engaged.EI / engaged.m)
-                    for j in range(1, 2 * n + 1)]
-    pier_modes = [s.pier.frequencies(n) for s in engaged.supports]
-    omega_max = max(contact[-1], girder_modes[-1], *[p[-1] for p in pier_modes])
+    if bridge.abutment_bearings:
+        # the piers' bearings open, the girder on its abutments' alone: no closed form, so
+        # that state's exact modes, as many as the closed forms below give
+        separate = alone.frequencies(2 * n + n * len(engaged.supports))
+        omega_max = max(contact[-1], separate[-1])
+    else:
+        girder_modes = [(j * math.pi / engaged.length)**2 * math.sqrt(engaged.EI / engaged.m)
+                        for j in range(1, 2 * n + 1)]
+        pier_modes = [s.pier.frequencies(n) for s in engaged.supports]
+        omega_max = max(contact[-1], girder_modes[-1], *[p[-1] for p in pier_modes])
     grid = Grid.of(engaged, 1.5 * omega_max)
     parts, home, lam, scale, pair = [], [], [], [], []
 
@@ -239,20 +259,29 @@ def _trial_space(bridge, direction: str, n: int) -> Space:
         scale.append(load)
         pair.append(which)
 
-    everything, nothing = np.ones(k), np.zeros(k)
-    i = 0
-    while i < contact.size:
-        repeated = int(np.sum(np.abs(contact - contact[i]) <= 1e-10 * contact[i]))
-        for v in engaged.mode_vectors(contact[i], repeated).T:
-            add(mode_functions(engaged, grid, contact[i], v), everything, contact[i]**2)
-        i += repeated
-    # every bearing open: the girder alone is simply supported over its length, and each
-    # pier carries its cap alone (closed forms, as the two-span model's separated state)
-    for omega in girder_modes:
-        add(_girder_alone(engaged, grid, omega), nothing, omega**2)
-    for index, omegas in enumerate(pier_modes):
-        for omega in omegas:
-            add(_pier_alone(engaged, grid, index, omega), nothing, omega**2)
+    def add_modes(state, omegas, engaged_in):
+        i = 0
+        while i < omegas.size:
+            repeated = int(np.sum(np.abs(omegas - omegas[i]) <= 1e-10 * omegas[i]))
+            for v in state.mode_vectors(omegas[i], repeated).T:
+                add(mode_functions(state, grid, omegas[i], v), engaged_in, omegas[i]**2)
+            i += repeated
+
+    everything = np.ones(k)
+    # open: the piers' bearings; the abutments' (where there are bearings) still carry
+    nothing = np.array([0.0] * len(engaged.supports) + [1.0] * (k - len(engaged.supports)))
+    add_modes(engaged, contact, everything)
+    if bridge.abutment_bearings:
+        add_modes(alone, separate, nothing)
+    else:
+        # every bearing open: the girder alone is simply supported over its length, and
+        # each pier carries its cap alone (closed forms, as the two-span model's separated
+        # state)
+        for omega in girder_modes:
+            add(_girder_alone(engaged, grid, omega), nothing, omega**2)
+        for index, omegas in enumerate(pier_modes):
+            for omega in omegas:
+                add(_pier_alone(engaged, grid, index, omega), nothing, omega**2)
     for state, engaged_in in ((engaged, everything), (alone, nothing)):
         add(static_functions(state, grid), engaged_in, load=1.0)
     for j in range(k):
@@ -262,9 +291,10 @@ def _trial_space(bridge, direction: str, n: int) -> Space:
     functions = functions.combine(np.diag(1.0 / norms))
     lam, scale = np.array(lam), np.array(scale) / norms
     gram = grid.gram(functions, functions)
-    stiffness = np.array([s.K for s in engaged.supports])
+    stiffness = np.array(engaged.contact_stiffness)
     return Space(direction, n, grid, functions, stiffness, np.array(home), lam, scale,
-                 np.array(pair), gram, TrialSpace.orthonormalize(gram))
+                 np.array(pair), gram, TrialSpace.orthonormalize(gram),
+                 0 if bridge.abutment_bearings else 2)
 
 
 def _girder_alone(girder: ContinuousGirder, grid: Grid, omega: float) -> Functions:
@@ -326,6 +356,13 @@ def coupled_modes(space: Space, coupling: tuple[float, ...]) -> Modes:
     """The Ritz modes in `space` of the state whose bearings couple girder and pier tops
     with `coupling` ((k,) [N/m], left to right): 0 where a bearing is open, its own
     stiffness, or more with a shear key engaged."""
+    holds = space.pinned + sum(c > 0.0 for c in coupling)
+    if holds < 2:
+        raise OutsideModelError(
+            f"{space.direction}: the girder would rest on {holds} bearing"
+            f"{'' if holds == 1 else 's'} (couplings {coupling} N/m, the piers' then the "
+            "abutments'): it is free to tip or fly as a rigid body, which this model of "
+            "small vibrations about its supports does not describe")
     T = space.orthonormal
     w2, V = ritz(T, space.stiffness_matrix(np.array(coupling)),
                  f"{space.direction} coupling {coupling}")

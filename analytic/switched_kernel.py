@@ -369,7 +369,7 @@ def drive(model, segments, start, x0: np.ndarray, schedule, t_out: np.ndarray):
         ne, ni, status = _LOOP(modal, forcing, watching, moves, plan, t_end, t_out, out, at)
         if status != NEW_KIND:
             break
-        model.extend(description.kinds[at.wanted[0]], int(at.wanted[1]))
+        model.extend(description.kinds[at.wanted[0]], int(at.wanted[1]), float(at.t[1]))
         description = model.describe()
     if status != DONE:
         return modal_kernel.Fallback(modal_kernel.STOPPED[status])

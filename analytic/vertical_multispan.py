@@ -19,6 +19,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from bridge.contract import OutsideModelError
 from bridge.events import Event
 
 from .driver import Description
@@ -34,7 +35,9 @@ OUTPUTS = ("girder_z", "pier_top_z", "contact_force")
 @dataclass
 class MultiVerticalResult:
     """The vertical response of a multi-span bridge on the output grid, SI units; each
-    per-support array is (times, k), column j the interior support j + 1.
+    per-support array is (times, k), column j the bearing of support
+    `Bridge.bearing_supports[j]` (the interior supports, then the abutments' on bearings,
+    where the pier top is the ground: 0).
 
     intervals : (t0, t1, state) of the contact history, a state a tuple of bools
     events : the separations and re-contacts (`Event.support` says which bearing)
@@ -42,6 +45,7 @@ class MultiVerticalResult:
     contact_force : N_j(t), compression positive [N]
     in_contact : (times, k) bools, each bearing's state at each output time
     static_force : (k,) N_0,j, the contact forces at rest under gravity [N]
+    supports : (k,) each column's support (`Bridge.bearing_supports`)
     backend : which loop ran
     """
 
@@ -53,6 +57,7 @@ class MultiVerticalResult:
     in_contact: np.ndarray
     static_force: np.ndarray
     backend: str
+    supports: tuple = ()
 
 
 @lru_cache(maxsize=256)
@@ -73,8 +78,9 @@ class MultiVerticalSystem:
     def __init__(self, bridge, n_modes: int, damping_ratio: float, switching: str,
                  t_out: np.ndarray):
         self.bridge, self.n, self.zeta = bridge, n_modes, damping_ratio
-        self.k = bridge.n_spans - 1
-        self.kz = np.array([bridge.pier(j).bearing_kz for j in range(self.k)])
+        self.supports = bridge.bearing_supports
+        self.k = len(self.supports)
+        self.kz = np.array(trial_space(bridge, "vertical", n_modes).stiffness)
         self.watching = switching != "none"
         self.t_out = t_out
         self.systems: dict = {}
@@ -136,7 +142,7 @@ class MultiVerticalSystem:
         """Bearing `which` (0-based) separating or landing at t [s], its gap [m] and rate
         [m/s] there."""
         return Event("separation" if state[which] else "recontact", t, residual_m=value,
-                     rate_m_s=rate, support=which + 1)
+                     rate_m_s=rate, support=self.supports[which])
 
     def record_all(self, index: np.ndarray, offsets: np.ndarray, Q, QD) -> None:
         """`record` of every output time at once (the compiled loop's fields), each in its
@@ -157,9 +163,17 @@ class MultiVerticalSystem:
     def state_of(kind, offsets: np.ndarray):
         return kind
 
-    def extend(self, state, which: int) -> None:
-        """Build the state that watch `which` of `state` leads to (for `describe`)."""
-        self.kinds.append(self.after_watch(state, which))
+    def extend(self, state, which: int, t: float) -> None:
+        """Build the state that watch `which` of `state` leads to at t [s] (for
+        `describe`), or refuse it where it leaves the girder on fewer than two bearings."""
+        new = self.after_watch(state, which)
+        try:
+            self.modes(new)
+        except OutsideModelError as err:
+            raise OutsideModelError(f"at t = {t:.4f} s, bearing {self.supports[which]} "
+                                    f"{'separating' if state[which] else 'landing'}: "
+                                    f"{err}") from None
+        self.kinds.append(new)
 
     def describe(self) -> Description:
         """The states built so far, each watching every bearing's gap; a switch into one
@@ -200,4 +214,5 @@ def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching
                np.zeros_like(q0), (), t_out)
     return MultiVerticalResult(done.intervals, done.events, model.out["girder_z"],
                                model.out["pier_top_z"], model.out["contact_force"],
-                               model.in_contact, model.static_force, done.backend)
+                               model.in_contact, model.static_force, done.backend,
+                               model.supports)

@@ -18,7 +18,7 @@ import numpy as np
 from . import checks
 from .capacity import demand_columns, pier_demands
 from .events import Event
-from .response import COLUMNS, Response
+from .response import ABUTMENT_COLUMNS, COLUMNS, Response
 
 #: Switching policies of the horizontal bearing (see `SolverOptions.switching`).
 SWITCHING = ("none", "paper", "full")
@@ -143,6 +143,12 @@ class ResolutionError(ValueError):
     stated limit; the message names the limit and what would lift it."""
 
 
+class OutsideModelError(ResolutionError):
+    """The motion takes the bridge outside what the model describes (a girder on abutment
+    bearings lifted off all but one bearing: a rigid-body motion, not a small vibration
+    about its supports); the message names the state and where it was reached."""
+
+
 def check_problem(bridge, motion, options: SolverOptions) -> None:
     """What every solver refuses before it starts: arguments of the wrong type (named, not
     an AttributeError from inside), and a problem the model does not define.
@@ -259,8 +265,10 @@ def assemble_multispan_response(solver: str, bridge, motion, options: SolverOpti
                                 events: list[Event], static_force: np.ndarray,
                                 peaks: dict | None = None, **meta) -> Response:
     """`assemble_response` for a multi-span bridge: `columns` by quantity, each (times, k)
-    (one column per interior support, left to right; "state" and "coupling" too), become
-    `<quantity>_<j>` (`bridge.response.support_columns`), with each pier's bearing
+    (one column per bearing, `Bridge.bearing_supports`: the interior supports left to right,
+    then the abutments' on bearings; "state" and "coupling" too), become `<quantity>_<j>`
+    at the interior supports (`bridge.response.support_columns`) and
+    `abutment_<quantity>_<j>` at the abutments (`abutment_columns`), with each pier's bearing
     deformation and demand-capacity ratios (`bridge.capacity.pier_demands`, its bearing's
     `static_force` [N] setting its static axial load); `peaks`, per quantity a list of the
     supports' located peaks, likewise; the capacities in meta per support."""
@@ -284,10 +292,19 @@ def assemble_multispan_response(solver: str, bridge, motion, options: SolverOpti
                 located[f"{ratio}_{j + 1}"] = {
                     "times": list(found["times"]),
                     "values": [abs(v) / capacity[limit] for v in found["values"]]}
+    # the bearings under the girder ends follow the piers' (`Bridge.bearing_supports`)
+    for j, support in enumerate(bridge.bearing_supports[k:], start=k):
+        for name in ABUTMENT_COLUMNS:
+            flat[f"abutment_{name}_{support}"] = columns[name][:, j]
+        for name, found in (peaks or {}).items():
+            if name in ABUTMENT_COLUMNS:
+                located[f"abutment_{name}_{support}"] = found[j]
     head = {"solver": solver, "options": {**dataclasses.asdict(options), "dt": dt},
             "bridge": bridge.to_dict(), "motion": motion.describe(),
             "events": sorted(events, key=lambda ev: ev.time), "supports": k,
-            "static_contact_force_N": [float(f) for f in static_force]}
+            "static_contact_force_N": [float(f) for f in static_force[:k]]}
+    if bridge.abutment_bearings:
+        head["static_abutment_force_N"] = [float(f) for f in static_force[k:]]
     if peaks:
         head["peaks"] = located
     return Response.from_arrays(time, {**head, **meta, **capacities}, **flat)

@@ -41,8 +41,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .baseline import NAME_PATTERN, VARIANTS, units
-from .parameters import SEQUENCES, Bridge
+from .baseline import NAME_PATTERN, VARIANTS
+from .parameters import ABUTMENT, SEQUENCES, Bridge, units
 from .units import UnitError, same, to_si
 
 TOP_KEYS = ("name", "base", "description", "bridge", "verify")
@@ -249,7 +249,8 @@ def _values(path: Path, seen: tuple[Path, ...] = (), loaded: tuple[dict, dict] |
         values[name] = value
         origin[name] = _Origin(key_place(path, lines, "bridge", name, "value"),
                                source or f"set in {path.name}")
-    missing = [k for k in known if k not in values]
+    # the abutments are pinned unless a file puts them on bearings
+    missing = [k for k in known if k not in values and k not in ABUTMENT]
     if missing:
         raise BridgeFileError(f"{path}: no value for {', '.join(missing)} (give them, or a "
                               "base = \"baseline\" whose values the file overrides)")

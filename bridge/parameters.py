@@ -15,10 +15,11 @@ from typing import Any
 
 from . import checks
 from .baseline import (ANALYSIS, BASELINE_FILE, EXCITATION, NAME_PATTERN, VARIANTS, assumed,
-                       sources, units)
+                       sources)
+from .baseline import units as baseline_units
 from .baseline import values as baseline_values
 
-__all__ = ["ANALYSIS", "BASELINE_FILE", "EXCITATION", "NAME_PATTERN", "PER_SUPPORT", "VARIANTS",
+__all__ = ["ABUTMENT", "ANALYSIS", "BASELINE_FILE", "EXCITATION", "NAME_PATTERN", "PER_SUPPORT", "VARIANTS",
            "Bridge", "Pier", "assumed", "sources", "units"]
 
 
@@ -67,8 +68,17 @@ class Pier:
 #: interior support) or a sequence of N - 1, one per interior support in order along the
 #: girder
 PER_SUPPORT = tuple(f.name for f in dataclasses.fields(Pier))
-#: the parameters that may be sequences: the spans and the per-support ones
-SEQUENCES = ("span", *PER_SUPPORT)
+#: the abutments' bearings (None: the paper's pinned abutments): a number, the same at
+#: both, or two values (left, right), each with its unit
+ABUTMENT = {"abutment_bearing_kh": "N/m", "abutment_bearing_kz": "N/m"}
+#: the parameters that may be sequences: the spans, the per-support ones, the abutments'
+SEQUENCES = ("span", *PER_SUPPORT, *ABUTMENT)
+
+
+def units(section: str = "bridge") -> dict[str, str]:
+    """The SI unit of each parameter by name: the baseline file's, and for the bridge the
+    abutment bearings' too (which the baseline leaves pinned)."""
+    return {**baseline_units(section), **(ABUTMENT if section == "bridge" else {})}
 
 
 @dataclass(frozen=True)
@@ -139,6 +149,12 @@ class Bridge:
         Areas of the bars crossing the shear plane and the key-base interface (Eq 37) [m2].
     shear_key_strength_vf, shear_key_strength_vs : float
         Their yield strengths (Eq 37) [Pa].
+    abutment_bearing_kh, abutment_bearing_kz : float, pair of float or None
+        Horizontal and vertical stiffness of a bearing under each girder end [N/m]: a
+        number (both abutments) or (left, right). None (the default, both None) is the
+        paper's pinned abutments; given, the girder rests on each abutment through a
+        bearing like the piers', compression-only vertically, so that it can lift off an
+        abutment too (a multi-span model, `multi_span`).
     variant : str
         The set's name: "baseline", a variant of the baseline file, or a bridge file's name
         (informative only: it names reports, it takes no part in equality or cache keys).
@@ -174,6 +190,8 @@ class Bridge:
     shear_key_strength_vf: float
     shear_key_area_vs: float
     shear_key_strength_vs: float
+    abutment_bearing_kh: float | tuple | None = None
+    abutment_bearing_kz: float | tuple | None = None
     variant: str = field(default="custom", compare=False)
     provenance: tuple = field(default=(), compare=False, repr=False)
 
@@ -187,6 +205,8 @@ class Bridge:
             if f.name in ("variant", "provenance"):
                 continue
             value = getattr(self, f.name)
+            if f.name in ABUTMENT and value is None:
+                continue
             if f.name in SEQUENCES and isinstance(value, (list, tuple)):
                 if not value:
                     raise ValueError(f"Bridge.{f.name} must be a number or a non-empty "
@@ -203,6 +223,17 @@ class Bridge:
         if isinstance(self.span, tuple) and len(self.span) < 2:
             raise ValueError(f"Bridge.span must be a number (two equal spans) or N >= 2 span "
                              f"lengths, got {list(self.span)}")
+        given = [name for name in ABUTMENT if getattr(self, name) is not None]
+        if len(given) == 1:
+            missing = next(name for name in ABUTMENT if name not in given)
+            raise ValueError(f"Bridge.{missing} is None but Bridge.{given[0]} is given: an "
+                             "abutment bearing has both stiffnesses (give both, or neither "
+                             "for the pinned abutments)")
+        for name in given:
+            value = getattr(self, name)
+            if isinstance(value, tuple) and len(value) != 2:
+                raise ValueError(f"Bridge.{name} has {len(value)} values; it takes one (both "
+                                 "abutments) or two (left, right)")
         supports = self.n_spans - 1
         for name in PER_SUPPORT:
             value = getattr(self, name)
@@ -231,9 +262,34 @@ class Bridge:
     # ---- spans and supports ------------------------------------------------------------
     @property
     def multi_span(self) -> bool:
-        """Whether any parameter is a sequence (spans or per-support values): the general
-        N-span model, not the paper's two equal spans on one pier."""
-        return any(isinstance(getattr(self, name), tuple) for name in SEQUENCES)
+        """Whether any parameter is a sequence (spans or per-support values) or the
+        abutments are on bearings: the general N-span model, not the paper's two equal spans
+        on one pier (whose symmetric model has pinned abutments)."""
+        return self.abutment_bearings or any(isinstance(getattr(self, name), tuple)
+                                             for name in SEQUENCES)
+
+    @property
+    def abutment_bearings(self) -> bool:
+        """Whether the girder rests on bearings at its abutments (not pinned there)."""
+        return self.abutment_bearing_kz is not None
+
+    @property
+    def bearing_supports(self) -> tuple[int, ...]:
+        """The support of each bearing, in the order both solvers number the bearings: the
+        interior supports 1 .. N - 1 left to right, then, on abutment bearings, the left
+        abutment (0) and the right one (N)."""
+        ends = (0, self.n_spans) if self.abutment_bearings else ()
+        return (*range(1, self.n_spans), *ends)
+
+    def abutment(self, side: int) -> tuple[float, float]:
+        """(K_h, K_z) [N/m] of the bearing at abutment `side` (0 the left, 1 the right)."""
+        if not self.abutment_bearings:
+            raise ValueError("the abutments are pinned (Bridge.abutment_bearing_kh and _kz "
+                             "are None)")
+        if side not in (0, 1):
+            raise IndexError(f"an abutment is 0 (left) or 1 (right), not {side!r}")
+        return tuple(v[side] if isinstance(v, tuple) else v
+                     for v in (self.abutment_bearing_kh, self.abutment_bearing_kz))
 
     @property
     def n_spans(self) -> int:
@@ -246,8 +302,10 @@ class Bridge:
         return self.span if isinstance(self.span, tuple) else (self.span, self.span)
 
     def open_supports(self, state: str) -> frozenset[int]:
-        """The interior supports (1-based, left to right) whose bearings are open in
-        `state`: "contact" (none), "separated" (all) or "open 1,3" (those named)."""
+        """The supports whose bearings are open in `state`, numbered along the girder (the
+        interior ones 1 .. N - 1; on abutment bearings the left abutment 0 and the right
+        N): "contact" (none), "separated" (every interior support's; the abutments stay
+        as they are) or "open 1,3" (those named)."""
         supports = self.n_spans - 1
         if state == "contact":
             return frozenset()
@@ -259,9 +317,13 @@ class Bridge:
                 if len(words) == 2 and words[0] == "open" else frozenset()
         except ValueError:
             named = frozenset()
-        if not named or not named <= set(range(1, supports + 1)):
+        allowed = set(range(1, supports + 1))
+        if self.abutment_bearings:
+            allowed |= {0, self.n_spans}
+        if not named or not named <= allowed:
+            ends = f" (or the abutments 0 and {self.n_spans})" if self.abutment_bearings else ""
             raise ValueError(f"state must be 'contact', 'separated' or 'open J[,J...]' with the "
-                             f"open supports J among 1 .. {supports}, got {state!r}")
+                             f"open supports J among 1 .. {supports}{ends}, got {state!r}")
         return named
 
     def pier(self, j: int) -> "Pier":
@@ -312,7 +374,8 @@ class Bridge:
         """All parameters by name, SI units, and the set's name as "variant" (for result
         metadata and reports)."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
-                if f.name != "provenance"}
+                if f.name != "provenance"
+                and not (f.name in ABUTMENT and getattr(self, f.name) is None)}
 
     def source(self, name: str) -> str:
         """Where parameter `name`'s value comes from: the source it was read with, else the
@@ -321,6 +384,9 @@ class Bridge:
         own = dict(self.provenance)
         if name in own:
             return own[name]
+        if name in ABUTMENT:
+            return ("pinned abutments, as the paper's" if getattr(self, name) is None
+                    else "set where the bridge was built")
         base = baseline_values("bridge")
         if name not in base:
             raise ValueError(f"unknown Bridge parameter {name!r}")

@@ -37,6 +37,27 @@ def support_columns(k: int) -> dict[str, str]:
             for j in range(1, k + 1) for name, text in COLUMNS.items()}
 
 
+#: the quantities of a bearing under a girder end (`Bridge.abutment_bearings`), whose
+#: "pier top" is the ground: its deformation is the girder's displacement there
+ABUTMENT_COLUMNS: dict[str, str] = {
+    "girder_y": "horizontal displacement of the girder end [m]",
+    "bearing_force_y": "horizontal force of the abutment's bearing on the girder [N]",
+    "girder_z": "vertical displacement of the girder end from static equilibrium [m]",
+    "contact_force": "vertical contact force of the abutment's bearing, compression "
+                     "positive [N]",
+    "state": "the abutment bearing's vertical contact state: 'contact' or 'separated'",
+    "coupling": "the abutment bearing's horizontal coupling: 'coupled' or 'decoupled'",
+}
+
+
+def abutment_columns(n_spans: int) -> dict[str, str]:
+    """The columns of the bearings under the girder ends of an N-span bridge on abutment
+    bearings: `abutment_<quantity>_<j>`, j the support's number along the girder (0 the
+    left abutment, N the right)."""
+    return {f"abutment_{name}_{j}": f"{text} (abutment {j})"
+            for j in (0, n_spans) for name, text in ABUTMENT_COLUMNS.items()}
+
+
 def _missing(names) -> list[str]:
     """The shared columns a frame with columns `names` lacks: the two-span ones, or every
     support's of a multi-span response (as many supports as it has "girder_y_<j>")."""

@@ -153,14 +153,16 @@ def contact_period(bridge, mesh: Mesh, support: int = 0) -> float:
     bearing deformation, m_k its modal mass). All modes of the model take part: a stiff
     bearing puts its contact mode at the top of the spectrum. It matches the analytic
     model's (369 / 1150 / 3700 rad/s at K_z = 2e9 / 2e10 / 2e11 N/m). `support`: which
-    interior support's bearing (0-based; a multi-span bridge has one per pier). Cached per
-    bridge, mesh and support."""
+    bearing (0-based in `Bridge.bearing_supports`' order: a multi-span bridge has one per
+    pier, then the abutments' on bearings). Cached per bridge, mesh and support."""
     model = build(bridge, mesh, bearing=True)
     omega2, vectors, mass = eigen_analysis(model, 6 * len(model.node_mass))
     ops.wipe()
-    nodes, at = list(model.node_mass), model.supports[support]
-    bearing = vectors[:, nodes.index(at.girder_node), 2] \
-        - vectors[:, nodes.index(at.pier_nodes[-1]), 2]
+    nodes, at = list(model.node_mass), model.bearings[support]
+    below = at.pier_nodes[-1]
+    # the ground under an abutment's bearing does not move
+    bearing = vectors[:, nodes.index(at.girder_node), 2] - (
+        vectors[:, nodes.index(below), 2] if below in nodes else 0.0)
     modal_mass = np.einsum("n,knd->k", mass, vectors**2)
     resolved = (modal_mass > 0.0) & (omega2 > 0.0)
     weights = np.zeros(omega2.size)

@@ -69,6 +69,8 @@ class Model:
     node_mass : tributary mass of each node [kg], to classify the eigenmodes
     supports : each interior support's tags, left to right (`SupportTags`); the fields
         above are the first's (the two-span model's one)
+    abutments : on abutment bearings, each girder end's (left, right): its "pier" is one
+        fixed ground node, with no elements and no shear keys
     """
 
     mesh: Mesh
@@ -85,6 +87,13 @@ class Model:
     bearing_kind: str
     node_mass: dict[int, float] = field(default_factory=dict)
     supports: list = field(default_factory=list)
+    abutments: list = field(default_factory=list)
+
+    @property
+    def bearings(self) -> list:
+        """Every bearing's tags in `Bridge.bearing_supports`' order: the interior supports',
+        then the abutments'."""
+        return [*self.supports, *self.abutments]
 
 
 @dataclass(frozen=True)
@@ -117,11 +126,14 @@ PARAMETERS = {P_KH_E: (BEARING_TAG, "1", "E"), P_KH_ETA: (BEARING_TAG, "1", "eta
               P_KEY_E[+1]: (KEY_TAG[+1], "1", "E"), P_KEY_E[-1]: (KEY_TAG[-1], "1", "E")}
 
 
-def _fix_supports(girder_nodes: list[int], piers: list[list[int]]) -> None:
+def _fix_supports(girder_nodes: list[int], piers: list[list[int]], ends_free: bool = False
+                  ) -> None:
     """Hinged girder ends (torsion held so the girder has no torsional mechanism), fixed
-    pier bases, and the degrees of freedom that no ground motion excites held."""
+    pier bases, and the degrees of freedom that no ground motion excites held; with
+    `ends_free` (abutment bearings) the ends move in Y and Z, held by their bearings."""
     for tag in (girder_nodes[0], girder_nodes[-1]):
-        ops.fix(tag, 1, 1, 1, 1, 0, 0)
+        held = 0 if ends_free else 1
+        ops.fix(tag, 1, held, held, 1, 0, 0)
     for pier_nodes in piers:
         ops.fix(pier_nodes[0], 1, 1, 1, 1, 1, 1)
     # The degrees of freedom neither ground motion can excite are held: the girder's
@@ -204,7 +216,7 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
     ops.model("basic", "-ndm", 3, "-ndf", 6)
     girder_nodes, piers, over = _nodes(bridge, mesh)
     if supports:
-        _fix_supports(girder_nodes, piers)
+        _fix_supports(girder_nodes, piers, bridge.abutment_bearings)
     for j, pier_nodes in enumerate(piers):
         cap = bridge.pier(j).cap_mass
         ops.mass(pier_nodes[-1], cap, cap, cap, 0.0, 0.0, 0.0)
@@ -217,12 +229,30 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
                                    pier_nodes[-1], girder_node)
         keys = _shear_keys(bridge.pier(j), j, pier_nodes[-1], girder_node) if shear_keys else {}
         tags.append(SupportTags(girder_node, pier_nodes, pier_elements[j], bearing_tag, keys))
-    _parameters(tags, bearing_kind)
+    ends = _abutment_bearings(bridge, girder_nodes, opened) if bridge.abutment_bearings else []
+    _parameters(tags + ends, bearing_kind)
     first = tags[0]
     return Model(mesh, girder_nodes, first.pier_nodes, first.girder_node, first.pier_nodes[-1],
                  first.pier_nodes[0], girder_elements, first.pier_elements,
                  first.pier_elements[0], first.bearing, first.shear_keys, bearing_kind,
-                 _node_mass(bridge, mesh, girder_nodes, piers), tags)
+                 _node_mass(bridge, mesh, girder_nodes, piers), tags, ends)
+
+
+def _abutment_bearings(bridge, girder_nodes: list[int], opened) -> list[SupportTags]:
+    """A bearing under each girder end, between it and a fixed ground node beside it (its
+    K_h and K_z switched as a pier's bearing), numbered on from the piers'
+    (`PIER_TAGS`, `SUPPORT_TAGS`); none where `opened` names the abutment (0, N)."""
+    k, out = bridge.n_spans - 1, []
+    for side, (end, support) in enumerate(((girder_nodes[0], 0),
+                                           (girder_nodes[-1], bridge.n_spans))):
+        j = k + side
+        ground = 1001 + PIER_TAGS * j
+        ops.node(ground, *ops.nodeCoord(end))
+        ops.fix(ground, 1, 1, 1, 1, 1, 1)
+        kh, kz = bridge.abutment(side)
+        tag = None if support in opened else _switched_bearing(j, kh, kz, 0.0, ground, end)
+        out.append(SupportTags(end, [ground], [], tag, {}))
+    return out
 
 
 def _parameters(tags: list[SupportTags], bearing_kind: str) -> None:
@@ -329,14 +359,25 @@ def _bearing(pier, j: int, bearing_kind: str, dashpot: float, friction: float, p
                     "-My", MAT_FREE + offset, "-Mz", MAT_FREE + offset,
                     "-orient", 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, "-iter", 100, 1e-3)
         return tag
+    return _switched_bearing(j, pier.bearing_kh, pier.bearing_kz, dashpot, pier_top,
+                             girder_node)
+
+
+def _switched_bearing(j: int, kh: float, kz: float, dashpot: float, below: int, girder_node: int
+                      ) -> int:
+    """The switched zeroLength bearing number j (`SUPPORT_TAGS` apart) of stiffness kh and
+    kz [N/m] between node `below` (a pier top, or an abutment's ground) and the girder node
+    over it (its tag)."""
+    offset = SUPPORT_TAGS * j
+    tag = BEARING_TAG + offset
     # Horizontal: Kelvin-Voigt spring wrapped in an initial strain, so that it can be
     # switched off (E, eta -> 0) and re-engaged unstrained at any deformation (epsInit).
     # Vertical: elastic K_z, switched off while the girder is lifted off the bearing.
-    ops.uniaxialMaterial("Elastic", MAT_KH_BASE + offset, pier.bearing_kh, dashpot)
+    ops.uniaxialMaterial("Elastic", MAT_KH_BASE + offset, kh, dashpot)
     ops.uniaxialMaterial("InitStrainMaterial", MAT_KH + offset, MAT_KH_BASE + offset, 0.0)
-    ops.uniaxialMaterial("Elastic", MAT_KZ + offset, pier.bearing_kz)
+    ops.uniaxialMaterial("Elastic", MAT_KZ + offset, kz)
     # deformation = girder (node j) - pier top (node i); material 1 is y, material 2 is z
-    ops.element("zeroLength", tag, pier_top, girder_node, "-mat", MAT_KH + offset,
+    ops.element("zeroLength", tag, below, girder_node, "-mat", MAT_KH + offset,
                 MAT_KZ + offset, "-dir", 2, 3)
     return tag
 
@@ -427,8 +468,8 @@ def apply_gravity(bridge, model: Model) -> None:
 def static_reactions(bridge, mesh: Mesh | None = None
                      ) -> tuple[np.ndarray, tuple[float, float]]:
     """Under gravity, every bearing in contact: the compression force of each interior
-    support's bearing [N] (left to right) and the two abutments' vertical reactions [N],
-    from the model's static gravity step (`apply_gravity`) on `mesh` (default `Mesh()`).
+    support's bearing [N] (left to right) and the two abutments' vertical reactions [N]
+    (their bearings' compression on abutment bearings), from the model's static gravity step (`apply_gravity`) on `mesh` (default `Mesh()`).
     Leaves the domain empty."""
     model = build(bridge, mesh or Mesh())
     try:
@@ -436,8 +477,11 @@ def static_reactions(bridge, mesh: Mesh | None = None
         ops.reactions()
         forces = np.array([-ops.eleResponse(s.bearing, "basicForce")[1]
                            for s in model.supports])
-        ends = (ops.nodeReaction(model.girder_nodes[0], 3),
-                ops.nodeReaction(model.girder_nodes[-1], 3))
+        if model.abutments:
+            ends = tuple(-ops.eleResponse(s.bearing, "basicForce")[1] for s in model.abutments)
+        else:
+            ends = (ops.nodeReaction(model.girder_nodes[0], 3),
+                    ops.nodeReaction(model.girder_nodes[-1], 3))
     finally:
         ops.wipe()
     return forces, ends

@@ -50,13 +50,20 @@ class MultiStepper(Stepper):
     keys: list = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        k = len(self.model.supports)
+        k = len(self.model.bearings)
         self.states, self.couplings = ["contact"] * k, [True] * k
         self.keys = [{+1: False, -1: False} for _ in range(k)]
+        self.supports = self.bridge.bearing_supports
+        piers = [self.bridge.pier(j) for j in range(self.bridge.n_spans - 1)]
+        ends = ([self.bridge.abutment(side) for side in (0, 1)]
+                if self.bridge.abutment_bearings else [])
+        self.kh = [p.bearing_kh for p in piers] + [kh for kh, _ in ends]
+        self.kz = [p.bearing_kz for p in piers] + [kz for _, kz in ends]
 
     def relative_at(self, j: int, dof: int) -> tuple[float, float, float]:
-        """Bearing j's girder minus pier top in `dof` (2 = y, 3 = z) [m] and its rates."""
-        at = self.model.supports[j]
+        """Bearing j's girder minus pier top (the ground under an abutment's) in `dof`
+        (2 = y, 3 = z) [m] and its rates."""
+        at = self.model.bearings[j]
         top, over = at.pier_nodes[-1], at.girder_node
         return (ops.nodeDisp(over, dof) - ops.nodeDisp(top, dof),
                 ops.nodeVel(over, dof) - ops.nodeVel(top, dof),
@@ -67,7 +74,7 @@ class MultiStepper(Stepper):
         for j, state in enumerate(self.states):
             if self.switching != "none":
                 out.append((f"vertical {j}", *self.relative_at(j, 3), state == "contact"))
-            if self.model.supports[j].shear_keys:
+            if self.model.bearings[j].shear_keys:
                 b, v, a = self.relative_at(j, 2)
                 d = self.bridge.pier(j).shear_key_gap
                 for side in (+1, -1):
@@ -93,17 +100,16 @@ class MultiStepper(Stepper):
                                 self.bridge.pier(j).shear_key_kp if engage else 0.0)
             self.keys[j][side] = engage
             self.events.append(Event("impact" if engage else "release", t, side=side,
-                                     late=late, support=j + 1))
+                                     late=late, support=self.supports[j]))
             self._dirty = True
             return
         state = "separated" if self.states[j] == "contact" else "contact"
-        kz = self.bridge.pier(j).bearing_kz
-        ops.updateParameter(P_KZ_E + offset, kz if state == "contact" else 0.0)
+        ops.updateParameter(P_KZ_E + offset, self.kz[j] if state == "contact" else 0.0)
         self.states[j] = state
         if state == "contact":
             self._refined_until = t + self.landing_window
         self.events.append(Event("separation" if state == "separated" else "recontact", t,
-                                 late=late, support=j + 1))
+                                 late=late, support=self.supports[j]))
         want = self.couplings[j]
         if self.switching == "full":
             want = state == "contact"
@@ -121,7 +127,7 @@ class MultiStepper(Stepper):
         offset = SUPPORT_TAGS * j
         if coupled:
             ops.updateParameter(P_KH_EPS + offset, -self.relative_at(j, 2)[0])
-            ops.updateParameter(P_KH_E + offset, self.bridge.pier(j).bearing_kh)
+            ops.updateParameter(P_KH_E + offset, self.kh[j])
             ops.updateParameter(P_KH_ETA + offset, 0.0)
         else:
             ops.updateParameter(P_KH_E + offset, 0.0)
@@ -130,9 +136,10 @@ class MultiStepper(Stepper):
         self.apply_modal_damping()
 
     def sample(self) -> dict[str, np.ndarray]:
-        """Every column's value now, one per support."""
-        out = {name: np.empty(len(self.model.supports)) for name in COLUMNS}
-        for j, s in enumerate(self.model.supports):
+        """Every column's value now, one per bearing (an abutment's pier top is the
+        ground, its base moment and key force 0)."""
+        out = {name: np.zeros(len(self.model.bearings)) for name in COLUMNS}
+        for j, s in enumerate(self.model.bearings):
             over, top = ops.nodeDisp(s.girder_node), ops.nodeDisp(s.pier_nodes[-1])
             force = ops.eleResponse(s.bearing, "basicForce")
             out["girder_y"][j], out["pier_top_y"][j] = over[1], top[1]
@@ -141,7 +148,8 @@ class MultiStepper(Stepper):
             out["bearing_force_y"][j] = force[0]
             # global end forces of the base element at its base node: Mx bends the pier in
             # the Y-Z plane, positive as E_c I_c y''(0) (as fem.stepping.run_transient)
-            out["pier_base_moment"][j] = ops.eleResponse(s.pier_elements[0], "force")[3]
+            if s.pier_elements:
+                out["pier_base_moment"][j] = ops.eleResponse(s.pier_elements[0], "force")[3]
             out["shear_key_force"][j] = sum(abs(ops.eleResponse(tag, "basicForce")[0])
                                             for tag in s.shear_keys.values())
         return out
@@ -168,9 +176,9 @@ class FEMultiResult:
 
 def analysis_step(bridge, mesh: Mesh, max_step: float) -> tuple[float, float]:
     """The analysis step [s]: `max_step`, or less so that the stiffest bearing's contact
-    period (the shortest of the supports') has `STEPS_PER_CONTACT_PERIOD` steps; and that
+    period (the shortest of the bearings', the abutments' too) has `STEPS_PER_CONTACT_PERIOD` steps; and that
     period [s]."""
-    period = min(contact_period(bridge, mesh, j) for j in range(bridge.n_spans - 1))
+    period = min(contact_period(bridge, mesh, j) for j in range(len(bridge.bearing_supports)))
     return min(max_step, period / STEPS_PER_CONTACT_PERIOD), period
 
 
@@ -215,7 +223,7 @@ def solve(bridge, motion, dt: float, mesh: Mesh = Mesh(), switching: str = "full
 def _run(stepper: MultiStepper, t_out: np.ndarray, substeps: int, static: dict):
     """Step over `t_out` with `substeps` steps an output step: the columns, in_contact,
     coupled and the located peaks (every analysis step sampled)."""
-    k = len(stepper.model.supports)
+    k = len(stepper.model.bearings)
     columns = {name: np.empty((t_out.size, k)) for name in COLUMNS}
     contact = np.empty((t_out.size, k), dtype=bool)
     coupled = np.empty((t_out.size, k), dtype=bool)

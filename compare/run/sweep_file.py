@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from bridge import Bridge, GroundMotion
-from bridge.baseline import units as bridge_units
+from bridge.parameters import units as bridge_units
 from bridge.files import key_lines, key_place
 from bridge.units import UnitError, to_si
 

@@ -1,5 +1,6 @@
 """The verify page of a multi-span bridge: both solvers on the harmonic (and pulse) studies
-of its bridge file, each row one period, one quantity and one interior support, under the
+of its bridge file, each row one period, one quantity and one support (the abutments' too
+where the girder rests on bearings there: `gated_columns`), under the
 same gates as the two-span page (`compare.verify.gates`: the peak tolerances per quantity,
 the verdict levels, the first separation of each bearing within one output step), and the
 two-span page's convergence study of the first study's rows (`compare.verify.convergence`:
@@ -38,53 +39,61 @@ def checked_table(table: dict) -> tuple[dict, list[str]]:
     return {**table, "convergence": converge}, notes
 
 
-def support_quantities(supports: int) -> dict:
-    """Every gated column of a page with `supports` interior supports and its rows' label
-    (`rows`' quantity), for the convergence study."""
-    return {f"{column}_{j}": f"{label} {j}" for j in range(1, supports + 1)
-            for column, label in QUANTITIES.items()}
+def gated_columns(supports: int, abutments: tuple = ()) -> list[tuple[int, str, str, str]]:
+    """(support, column, quantity, label) of every gated row of a page with `supports`
+    interior supports (`QUANTITIES` at each) and bearings under the `abutments` (0, N): the
+    girder end's displacement there, which is its bearing's deformation (the ground under
+    it), under the girder's tolerance."""
+    out = [(j, f"{column}_{j}", column, f"{label} {j}") for j in range(1, supports + 1)
+           for column, label in QUANTITIES.items()]
+    return out + [(j, f"abutment_girder_y_{j}", "girder_y", f"girder end {j}")
+                  for j in abutments]
+
+
+def support_quantities(supports: int, abutments: tuple = ()) -> dict:
+    """Every gated column of a page and its rows' label (`rows`' quantity), for the
+    convergence study."""
+    return {column: label for _, column, _, label in gated_columns(supports, abutments)}
 
 
 def rows(study: table1.Study, period: float, an: Response, fe: Response, supports: int,
-         exact_pct: float, acceptable_pct: float) -> list[dict]:
-    """The rows of one period: per interior support and quantity the peaks (each solver's
-    located ones, up to the agreement horizon of every bearing's switches), the difference
-    and its verdict (`metrics.verdict`), that bearing's separations and first-separation
-    times, the history metrics."""
+         exact_pct: float, acceptable_pct: float, abutments: tuple = ()) -> list[dict]:
+    """The rows of one period: per support and quantity (`gated_columns`) the peaks (each
+    solver's located ones, up to the agreement horizon of every bearing's switches), the
+    difference and its verdict (`metrics.verdict`), that bearing's separations and
+    first-separation times, the history metrics."""
     dt = float(an.meta["options"]["dt"])
     horizon, _, whole = metrics.agreed_window(an, fe, dt)
     end = float(min(an.time[-1], fe.time[-1]))
     until = None if whole else horizon
     out = []
-    for j in range(1, supports + 1):
+    for j, column, quantity, label in gated_columns(supports, abutments):
         first = {name: next((e.time for e in r.events if e.kind == "separation"
                              and e.support == j), float("nan"))
                  for name, r in (("an", an), ("fe", fe))}
         count = {name: sum(e.kind == "separation" and e.support == j for e in r.events)
                  for name, r in (("an", an), ("fe", fe))}
-        for quantity, label in QUANTITIES.items():
-            column = f"{quantity}_{j}"
-            a, f = an.frame[column].to_numpy(), fe.frame[column].to_numpy()
-            peak_an, peak_fe = an.peak(column, until), fe.peak(column, until)
-            diff = metrics.relative_pct(peak_an, peak_fe)
-            level = min(study.tolerance_pct[quantity], acceptable_pct)
-            m, p, c = metrics.sprague_geers(a, f)
-            out.append({
-                "study": study.name, "period_s": period, "support": j,
-                "quantity": f"{label} {j}", "analytic_mm": 1e3 * peak_an,
-                "opensees_mm": 1e3 * peak_fe, "horizon_s": horizon,
-                "compared_to_s": end if whole else horizon, "whole_history": whole,
-                "difference_pct": diff, "tolerance_pct": level,
-                "within_tolerance": bool(abs(diff) <= level),
-                "verdict": metrics.verdict(diff, exact_pct, level),
-                "history_error_pct": 100.0 * metrics.max_norm_error(a, f),
-                "sg_magnitude": m, "sg_phase": p, "sg_combined": c,
-                "separations_analytic": count["an"], "separations_opensees": count["fe"],
-                "first_separation_analytic_s": first["an"],
-                "first_separation_opensees_s": first["fe"],
-                "first_separation_difference_s": first["fe"] - first["an"],
-                "first_separation_within_step": metrics.same_time(first["an"], first["fe"],
-                                                                  dt)})
+        a, f = an.frame[column].to_numpy(), fe.frame[column].to_numpy()
+        peak_an, peak_fe = an.peak(column, until), fe.peak(column, until)
+        diff = metrics.relative_pct(peak_an, peak_fe)
+        level = min(study.tolerance_pct[quantity], acceptable_pct)
+        m, p, c = metrics.sprague_geers(a, f)
+        out.append({
+            "study": study.name, "period_s": period, "support": j,
+            "quantity": label, "analytic_mm": 1e3 * peak_an,
+            "opensees_mm": 1e3 * peak_fe, "horizon_s": horizon,
+            "compared_to_s": end if whole else horizon, "whole_history": whole,
+            "difference_pct": diff, "tolerance_pct": level,
+            "within_tolerance": bool(abs(diff) <= level),
+            "verdict": metrics.verdict(diff, exact_pct, level),
+            "history_error_pct": 100.0 * metrics.max_norm_error(a, f),
+            "sg_magnitude": m, "sg_phase": p, "sg_combined": c,
+            "separations_analytic": count["an"], "separations_opensees": count["fe"],
+            "first_separation_analytic_s": first["an"],
+            "first_separation_opensees_s": first["fe"],
+            "first_separation_difference_s": first["fe"] - first["an"],
+            "first_separation_within_step": metrics.same_time(first["an"], first["fe"],
+                                                              dt)})
     return out
 
 
@@ -140,13 +149,14 @@ def analyse(bridge: Bridge, plan, notes: list[str], progress: bool = True,
                       progress=progress, desc="verify", cache=cache)
     responses = {(s.name, p): (done[2 * i], done[2 * i + 1]) for i, (s, p) in enumerate(keys)}
     supports = bridge.n_spans - 1
+    abutments = tuple(bridge.bearing_supports[supports:])
     found = pd.DataFrame([row for s, p in keys
                           for row in rows(s, p, *responses[(s.name, p)], supports, exact_pct,
-                                          acceptable_pct)])
+                                          acceptable_pct, abutments)])
     rest = iter(done[len(cases):])
     results, record_done, key_done = ({key: next(rest) for key in group} for group in groups)
     conv = pd.concat([convergence.table(study, results, found[found.study == study.name],
-                                        support_quantities(supports))
+                                        support_quantities(supports, abutments))
                       for study in plan.converge], ignore_index=True) if plan.converge else \
         pd.DataFrame(columns=["study", "period_s", "quantity"])
     return MultiSpanResult(

@@ -1,0 +1,134 @@
+"""A girder on bearings at its abutments too (`Bridge.abutment_bearing_kh`, `_kz`): the
+exact modes of every state, the static reactions, the switched solver while the girder rests
+on two bearings or more (and its refusal beyond), and agreement with OpenSees."""
+import itertools
+
+import numpy as np
+import pytest
+
+import analytic
+import fem
+from analytic import continuous
+from analytic.multispan import state_modes, trial_space
+from bridge import GroundMotion
+from bridge.contract import OutsideModelError
+from bridge.files import BridgeFileError, read_bridge
+
+
+@pytest.fixture
+def on_bearings(baseline):
+    return baseline.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
+                            abutment_bearing_kh=1.0e9, abutment_bearing_kz=2.0e9)
+
+
+def _state(bridge, engaged) -> str:
+    """The state name of the bearings `engaged` (in `Bridge.bearing_supports`' order)."""
+    opened = sorted(s for s, e in zip(bridge.bearing_supports, engaged) if not e)
+    return "open " + ",".join(map(str, opened)) if opened else "contact"
+
+
+def test_the_parameters_are_both_or_neither_and_one_or_two_values(baseline):
+    assert not baseline.abutment_bearings and not baseline.multi_span
+    assert "abutment_bearing_kz" not in baseline.to_dict()       # the paper's dict as it was
+    with pytest.raises(ValueError, match="abutment_bearing_kh is None"):
+        baseline.replace(abutment_bearing_kz=2e9)
+    with pytest.raises(ValueError, match="has 3 values; it takes one"):
+        baseline.replace(abutment_bearing_kh=1e9, abutment_bearing_kz=(1e9, 2e9, 3e9))
+    with pytest.raises(ValueError, match="abutment_bearing_kz must be > 0"):
+        baseline.replace(abutment_bearing_kh=1e9, abutment_bearing_kz=-1.0)
+    both = baseline.replace(abutment_bearing_kh=1e9, abutment_bearing_kz=(2e9, 3e9))
+    assert both.multi_span and both.abutment(1) == (1e9, 3e9)
+    assert both.bearing_supports == (1, 0, 2)
+    with pytest.raises(ValueError, match="abutments 0 and 2"):
+        both.open_supports("open 3")
+
+
+def test_a_bridge_file_puts_the_abutments_on_bearings(tmp_path):
+    path = tmp_path / "ends.toml"
+    path.write_text('base = "baseline"\n[bridge.abutment_bearing_kh]\nvalue = 1.0e6\n'
+                    'unit = "kN/m"\n[bridge.abutment_bearing_kz]\nvalue = [2.0e9, 3.0e9]\n')
+    bridge = read_bridge(path)
+    assert bridge.abutment(0) == (1.0e9, 2.0e9) and bridge.abutment(1) == (1.0e9, 3.0e9)
+    path.write_text('base = "baseline"\n[bridge.abutment_bearing_kz]\nvalue = 2.0e9\n')
+    with pytest.raises((BridgeFileError, ValueError), match="abutment_bearing_kh is None"):
+        read_bridge(path)
+
+
+@pytest.mark.parametrize("direction", ["vertical", "horizontal"])
+def test_stiff_abutment_bearings_tend_to_the_pinned_abutments(on_bearings, direction):
+    """K -> infinity at the abutments is the paper's pinned girder ends (the error falls
+    as 1 / K); K -> 0 leaves the girder on its piers' bearings alone (the ends free)."""
+    pinned = on_bearings.replace(abutment_bearing_kh=None, abutment_bearing_kz=None)
+    exact = continuous.periods(pinned, direction, "contact", 4)
+    errors = [np.max(np.abs(continuous.periods(on_bearings.replace(
+        abutment_bearing_kh=K, abutment_bearing_kz=K), direction, "contact", 4) / exact - 1))
+        for K in (1e11, 1e12)]
+    assert errors[1] < 2e-3 and errors[1] < 0.2 * errors[0]
+    free = continuous.structure(on_bearings.replace(abutment_bearing_kh=1e-3,
+                                                    abutment_bearing_kz=1e-3), direction)
+    ends = continuous.ContinuousGirder(free.EI, free.m, free.spans, free.supports,
+                                       (continuous.Abutment(1e-3, engaged=False),) * 2)
+    assert free.frequencies(4) == pytest.approx(ends.frequencies(4), rel=1e-6)
+
+
+@pytest.mark.parametrize("direction", ["vertical", "horizontal"])
+def test_every_state_on_two_bearings_or_more_has_its_exact_modes_in_the_trial_space(
+        on_bearings, direction):
+    """All 16 states of four bearings: the Ritz modes of each held one against the exact
+    dynamic-stiffness count; one on fewer than two bearings (a rigid-body motion) refused."""
+    space = trial_space(on_bearings, direction, 10)
+    held = refused = 0
+    for engaged in itertools.product([True, False], repeat=4):
+        girder = continuous.structure(on_bearings, direction, _state(on_bearings, engaged))
+        if girder.rigid_modes:
+            with pytest.raises(OutsideModelError, match="rigid body"):
+                state_modes(space, engaged)
+            refused += 1
+            continue
+        exact = girder.frequencies(6)
+        assert state_modes(space, engaged).omega[:6] == pytest.approx(exact, rel=1e-8)
+        held += 1
+    assert (held, refused) == (11, 5)
+
+
+def test_static_bearing_forces_carry_the_weight_in_both_solvers(on_bearings):
+    forces, ends = continuous.static_reactions(on_bearings)
+    weight = on_bearings.girder_mass_per_length * sum(on_bearings.spans) * on_bearings.gravity
+    assert (forces.sum() + sum(ends)) / weight == pytest.approx(1.0, rel=1e-12)
+    fe_forces, fe_ends = fem.model.static_reactions(on_bearings)
+    assert fe_forces == pytest.approx(forces, rel=1e-9)
+    assert fe_ends == pytest.approx(ends, rel=1e-9)
+
+
+@pytest.mark.parametrize("state", ["contact", "open 0", "open 0,3", "separated"])
+def test_opensees_periods_match_the_exact_ones(on_bearings, state):
+    for direction in ("vertical", "horizontal"):
+        assert fem.periods(on_bearings, direction, state, 3) == pytest.approx(
+            continuous.periods(on_bearings, direction, state, 3), rel=1e-5)
+
+
+def test_a_girder_tipping_on_one_bearing_is_refused_with_where_and_why(on_bearings):
+    with pytest.raises(OutsideModelError, match=r"at t = [\d.]+ s, bearing \d "
+                                                r"(separating|landing).*rigid body"):
+        analytic.solve(on_bearings, GroundMotion.harmonic(0.2, vh=0.45), modal_check=False)
+
+
+def test_both_solvers_lift_the_girder_off_its_abutments_alike(on_bearings):
+    """Near the first vertical period at V/H = 0.35 the girder lifts off both abutments
+    (and once off the first pier) and lands again: each bearing's separations one to one
+    up to the agreement horizon, the peaks within Table 1's tolerances."""
+    motion = GroundMotion.harmonic(0.26, vh=0.35)
+    an, fe = analytic.solve(on_bearings, motion), fem.solve(on_bearings, motion)
+    assert an.meta["converged"]["verdict"] and an.meta["static_abutment_force_N"] == \
+        pytest.approx(fe.meta["static_abutment_force_N"], rel=1e-9)
+    for support in (0, 3):
+        times = [[e.time for e in r.events if e.kind == "separation" and e.support == support]
+                 for r in (an, fe)]
+        assert len(times[0]) >= 5
+        assert np.max(np.abs(np.subtract(times[0][:5], times[1][:5]))) < 2e-3
+    for column, tolerance in (("girder_y_1", 0.01), ("pier_base_moment_2", 0.01),
+                              ("contact_force_1", 0.02), ("abutment_contact_force_0", 0.02),
+                              ("abutment_girder_y_0", 0.02)):
+        assert fe.peak(column) == pytest.approx(an.peak(column), rel=tolerance), column
+    assert np.all(an.frame["abutment_contact_force_3"] >= -1e-6)
+    assert set(an.frame["abutment_state_0"]) == {"contact", "separated"}
