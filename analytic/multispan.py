@@ -260,12 +260,8 @@ def _trial_space(bridge, direction: str, n: int) -> Space:
         pair.append(which)
 
     def add_modes(state, omegas, engaged_in):
-        i = 0
-        while i < omegas.size:
-            repeated = int(np.sum(np.abs(omegas - omegas[i]) <= 1e-10 * omegas[i]))
-            for v in state.mode_vectors(omegas[i], repeated).T:
-                add(mode_functions(state, grid, omegas[i], v), engaged_in, omegas[i]**2)
-            i += repeated
+        for omega, functions in _exact_modes(state, grid, omegas):
+            add(functions, engaged_in, omega**2)
 
     everything = np.ones(k)
     # open: the piers' bearings; the abutments' (where there are bearings) still carry
@@ -295,6 +291,18 @@ def _trial_space(bridge, direction: str, n: int) -> Space:
     return Space(direction, n, grid, functions, stiffness, np.array(home), lam, scale,
                  np.array(pair), gram, TrialSpace.orthonormalize(gram),
                  0 if bridge.abutment_bearings else 2)
+
+
+def _exact_modes(girder: ContinuousGirder, grid: Grid, omegas: np.ndarray) -> list:
+    """(omega [rad/s], its mode on `grid`) of each natural frequency `omegas` of `girder`
+    (ascending), a repeated one's modes once each."""
+    out, i = [], 0
+    while i < omegas.size:
+        repeated = int(np.sum(np.abs(omegas - omegas[i]) <= 1e-10 * omegas[i]))
+        out += [(omegas[i], mode_functions(girder, grid, omegas[i], v))
+                for v in girder.mode_vectors(omegas[i], repeated).T]
+        i += repeated
+    return out
 
 
 def _girder_alone(girder: ContinuousGirder, grid: Grid, omega: float) -> Functions:

@@ -170,6 +170,13 @@ class Response:
         return list(range(1, self.supports + 1)) if self.multi_span else [None]
 
     @property
+    def abutment_numbers(self) -> list:
+        """The abutments (0 the left, N the right) whose bearings the response has columns
+        for (`abutment_columns`): none where the abutments are pinned."""
+        return sorted(int(c.rpartition("_")[2]) for c in self.frame.columns
+                      if c.startswith("abutment_contact_force_"))
+
+    @property
     def supports(self) -> int:
         """How many interior supports the response has columns for: 1 for the two-span
         model (its columns unsuffixed), k for a multi-span bridge (`support_columns`)."""

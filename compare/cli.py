@@ -300,7 +300,8 @@ def _unscaled_motion(args):
 
 def case_lines(resp) -> list[str]:
     """What `case` prints: the peaks, the contact force, the separations; for a multi-span
-    bridge's response each interior support's, one block each."""
+    bridge's response each interior support's, one block each, then each abutment
+    bearing's."""
     if not resp.multi_span:
         return _support_lines(resp, "", resp.event_times("separation"), len(resp.events),
                               resp.meta["moment_capacity_N_m"]) + \
@@ -312,6 +313,15 @@ def case_lines(resp) -> list[str]:
         lines += ["  " + line for line in _support_lines(
             resp, f"_{j}", [e.time for e in events if e.kind == "separation"], len(events),
             resp.meta["moment_capacity_N_m"][j - 1])]
+    for j in resp.abutment_numbers:
+        separations = [e.time for e in resp.events if e.support == j and e.kind == "separation"]
+        force = resp.frame[f"abutment_contact_force_{j}"]
+        lines += [f"abutment {j} (its bearing):",
+                  f"  peak girder_y: {1e3 * resp.peak(f'abutment_girder_y_{j}'):.3f} mm",
+                  f"  peak contact force: {force.max() / 1e6:.3f} MN, "
+                  f"min {force.min() / 1e6:.3f} MN",
+                  f"  separations: {len(separations)}" + (
+                      f", first at {separations[0]:.6f} s" if separations else "")]
     return lines + [f"check: {resp.meta['converged']['reason']}"]
 
 

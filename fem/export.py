@@ -165,6 +165,10 @@ def _export_multispan(bridge, motion, path: Path, opts, options: dict) -> Path:
     on its own) and its loop, the histories written as `<quantity>_<j>` columns (a
     multi-span `bridge.Response`'s names)."""
     multispan.refused(opts)
+    if bridge.abutment_bearings:
+        raise ValueError("the export script of a bridge on abutment bearings is not written "
+                         "yet (its model is: fem.solve runs it); export takes pinned "
+                         "abutments")
     dt = opts.dt if opts.dt is not None else solver.default_step(bridge, motion, opts)
     solver.check_step(solver.coarsest_step(bridge, opts.mesh), motion, dt)
     step, period = multispan.analysis_step(bridge, opts.mesh, opts.max_step)
@@ -186,21 +190,9 @@ def _export_multispan(bridge, motion, path: Path, opts, options: dict) -> Path:
         solver.ground_series(
             motion, output_times(motion.t_end, dt / (substeps * opts.landing_substeps)), loads)
     ops.wipe()
-    supports = ", ".join(
-        f"SimpleNamespace(girder_node={s.girder_node}, pier_nodes={s.pier_nodes!r}, "
-        f"pier_elements={s.pier_elements!r}, bearing={s.bearing}, shear_keys={s.shear_keys!r})"
-        for s in model.supports)
-    piers = ", ".join(
-        f"SimpleNamespace(bearing_kz={p.bearing_kz!r}, bearing_kh={p.bearing_kh!r}, "
-        f"shear_key_kp={p.shear_key_kp!r}, shear_key_gap={p.shear_key_gap!r})"
-        for p in (bridge.pier(j) for j in range(bridge.n_spans - 1)))
     spans = " + ".join(f"{s:g}" for s in bridge.spans)
     return _write(path, f"{bridge.n_spans}-span ({spans} m)", bridge, motion, options,
-                  _multispan_sources(), [
-                      f"MODEL = SimpleNamespace(node_mass={model.node_mass!r}, "
-                      f"bearing_kind={model.bearing_kind!r}, supports=[{supports}])",
-                      f"PIERS = [{piers}]",
-                      "BRIDGE = SimpleNamespace(pier=lambda j: PIERS[j])"], recorder.lines, [
+                  _multispan_sources(), _multispan_namespaces(bridge, model), recorder.lines, [
                       f"T_OUT = np.array({t_out.tolist()!r})",
                       f"columns, contact, coupled, located = _run(STEPPER, T_OUT, {substeps}, "
                       "static)",
@@ -214,6 +206,26 @@ def _export_multispan(bridge, motion, path: Path, opts, options: dict) -> Path:
                       "names = ['time'] + [f'{c}_{j + 1}' for j in range(K) for c in COLUMNS]",
                       "table = np.column_stack([T_OUT] + [columns[c][:, j] for j in range(K) "
                       "for c in COLUMNS])"])
+
+
+def _multispan_namespaces(bridge, model) -> list[str]:
+    """The lines that give the exported `MultiStepper` the model's tags and the bridge's
+    per-bearing values it reads (`MODEL`, `BRIDGE`), without this project."""
+    supports = ", ".join(
+        f"SimpleNamespace(girder_node={s.girder_node}, pier_nodes={s.pier_nodes!r}, "
+        f"pier_elements={s.pier_elements!r}, bearing={s.bearing}, shear_keys={s.shear_keys!r})"
+        for s in model.supports)
+    piers = ", ".join(
+        f"SimpleNamespace(bearing_kz={p.bearing_kz!r}, bearing_kh={p.bearing_kh!r}, "
+        f"shear_key_kp={p.shear_key_kp!r}, shear_key_gap={p.shear_key_gap!r})"
+        for p in (bridge.pier(j) for j in range(bridge.n_spans - 1)))
+    return [f"MODEL = SimpleNamespace(node_mass={model.node_mass!r}, "
+            f"bearing_kind={model.bearing_kind!r}, supports=[{supports}])",
+            "MODEL.bearings = MODEL.supports",
+            f"PIERS = [{piers}]",
+            "BRIDGE = SimpleNamespace(pier=lambda j: PIERS[j], "
+            f"n_spans={bridge.n_spans}, bearing_supports={bridge.bearing_supports!r}, "
+            "abutment_bearings=False)"]
 
 
 def _two_span_sources() -> list[str]:

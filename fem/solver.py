@@ -228,10 +228,11 @@ CHECKED_PEAKS = ("pier_top_y", "girder_y", "bearing_y", "contact_force")
 def check_agreement(run: Response, finer: Response, dt: float) -> dict:
     """How `finer` (a refined solve of the same case) differs from `run`: the largest
     relative change of the `CHECKED_PEAKS` [-] (at every interior support of a multi-span
-    bridge, `<quantity>_<j>`) and which, and whether their separations match bearing by
-    bearing (the same number, the first within `dt` [s]); the separations counted over all
-    bearings."""
-    columns = [c + support_suffix(j) for j in run.support_numbers for c in CHECKED_PEAKS]
+    bridge, `<quantity>_<j>`, and at each abutment's bearing its girder_y and
+    contact_force) and which, and whether their separations match bearing by bearing (the
+    same number, the first within `dt` [s]); the separations counted over all bearings."""
+    columns = [c + support_suffix(j) for j in run.support_numbers for c in CHECKED_PEAKS] + [
+        f"abutment_{c}_{j}" for j in run.abutment_numbers for c in ("girder_y", "contact_force")]
     changes = {c: abs(finer.peak(c) / run.peak(c) - 1.0) if run.peak(c) > 0.0 else 0.0
                for c in columns}
     worst = max(changes, key=changes.get)

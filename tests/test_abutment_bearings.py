@@ -10,9 +10,11 @@ import analytic
 import fem
 from analytic import continuous
 from analytic.multispan import state_modes, trial_space
-from bridge import GroundMotion
+from bridge import GroundMotion, Response
 from bridge.contract import OutsideModelError
 from bridge.files import BridgeFileError, read_bridge
+from compare.cli import case_lines
+from fem.solver import check_agreement
 
 
 @pytest.fixture
@@ -132,3 +134,22 @@ def test_both_solvers_lift_the_girder_off_its_abutments_alike(on_bearings):
         assert fe.peak(column) == pytest.approx(an.peak(column), rel=tolerance), column
     assert np.all(an.frame["abutment_contact_force_3"] >= -1e-6)
     assert set(an.frame["abutment_state_0"]) == {"contact", "separated"}
+    assert an.abutment_numbers == [0, 3] and an.support_numbers == [1, 2]
+    # OpenSees' discretisation check weighs the abutments' bearings too
+    moved = Response(frame=fe.frame.assign(abutment_contact_force_3=lambda f: 1.05 * f[
+        "abutment_contact_force_3"]), meta={k: v for k, v in fe.meta.items() if k != "peaks"})
+    assert check_agreement(moved, moved, 0.001)["agree"]
+    check = check_agreement(moved, fe, 0.001)
+    assert check["of"] == "abutment_contact_force_3" and not check["agree"]
+    lines = case_lines(an)
+    count = sum(e.kind == "separation" and e.support == 0 for e in an.events)
+    assert lines[lines.index("abutment 0 (its bearing):") + 3].startswith(
+        f"  separations: {count}, first at")
+
+
+def test_the_modes_page_compares_each_abutments_bearing_open_alone(on_bearings, baseline):
+    from compare.verify.modal import states
+    assert states(on_bearings) == ["contact", "separated", "open 0", "open 1", "open 2",
+                                   "open 3"]
+    three = baseline.replace(span=(30.0, 40.0, 30.0))
+    assert states(three) == ["contact", "separated", "open 1", "open 2"]

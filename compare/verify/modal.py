@@ -25,9 +25,10 @@ MESH_ERROR_FACTOR = 1.5 * 4.0 / 3.0
 
 
 def states(bridge: Bridge) -> list[str]:
-    """The contact states compared: every bearing in contact, every bearing open, and for a
-    multi-span bridge each bearing open alone."""
-    alone = [f"open {j}" for j in range(1, bridge.n_spans)] if bridge.multi_span else []
+    """The contact states compared: every bearing in contact, every interior support's
+    bearing open, and for a multi-span bridge each bearing open alone (an abutment's too,
+    on abutment bearings)."""
+    alone = [f"open {j}" for j in sorted(bridge.bearing_supports)] if bridge.multi_span else []
     return ["contact", "separated", *alone]
 
 
