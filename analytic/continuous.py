@@ -63,6 +63,17 @@ def _propped_roots(n: int) -> tuple[float, ...]:
                  for j in range(1, n + 1))
 
 
+@lru_cache(maxsize=64)
+def _bar_roots(n: int) -> tuple[float, ...]:
+    """The n lowest positive roots of sin x = 0 (a bar fixed at both ends): j pi."""
+    return tuple(j * math.pi for j in range(1, n + 1))
+
+
+#: how near a member's held frequency (relative) `ContinuousGirder.count` reads J a little
+#: above instead
+AT_POLE = 1e-13
+
+
 def _below(roots_of, x: float) -> int:
     """How many roots of the table `roots_of(n)` (one in each interval of length pi from
     pi on) lie below x."""
@@ -310,9 +321,33 @@ class ContinuousGirder:
 
     def count(self, omega: float) -> int:
         """J(omega): how many natural frequencies lie below omega [rad/s] (Wittrick-Williams:
-        the members' J0 plus the negative eigenvalues of the assembled matrix)."""
+        the members' J0 plus the negative eigenvalues of the assembled matrix).
+
+        Within `AT_POLE` of a member's held frequency the matrix's entries are that close to
+        infinite and its inertia is round-off, so J is counted a little above, where it is
+        not: a bisection may land on such a point exactly (the end spans' clamped frequency
+        of a 30 + 40 + 30 m girder is 196 times the search's starting scale, a dyadic
+        midpoint), and J read there would be a phantom frequency."""
+        if self._at_pole(omega):
+            omega *= 1.0 + 4.0 * AT_POLE
         K, _, j0 = self._scaled(omega)
         return j0 + int(np.count_nonzero(np.linalg.eigvalsh(K) < 0.0))
+
+    def _at_pole(self, omega: float) -> bool:
+        """Whether omega [rad/s] lies within `AT_POLE` of a member's held frequency (a span
+        clamped at both ends, a pier with its top held)."""
+        k = math.sqrt(math.sqrt(omega**2 * self.m / self.EI))
+        arguments = [(_clamped_roots, k * L) for L in self.spans]
+        for s in self.supports:
+            if isinstance(s.pier, PierBending):
+                arguments.append((_propped_roots, float(s.pier.wavenumber(omega)) * s.pier.H))
+            elif isinstance(s.pier, PierBar):
+                arguments.append((_bar_roots, float(s.pier.wavenumber(omega)) * s.pier.H))
+        for roots_of, x in arguments:
+            roots = roots_of(int(x / math.pi) + 1)
+            if any(abs(x - r) <= AT_POLE * r for r in roots):
+                return True
+        return False
 
     def frequencies(self, n: int, rtol: float = 4e-16) -> np.ndarray:
         """The n lowest natural frequencies [rad/s], ascending, each repeated as often as it

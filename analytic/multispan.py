@@ -201,11 +201,11 @@ class Space:
     orthonormal: np.ndarray
     pinned: int = 2
 
-    def stiffness_matrix(self, coupling: np.ndarray) -> np.ndarray:
-        """a_S(u_i, u_j) over the trial functions for the state whose bearings couple girder
-        and pier tops with the stiffnesses `coupling` ((k,) [N/m]: a bearing's own, 0 where
-        open, more with a shear key engaged), by the functions' relations (module
-        docstring)."""
+    def relation_rows(self, coupling: np.ndarray) -> np.ndarray:
+        """a_S(u_i, u_j), row i from function i's own relation (module docstring), for the
+        state whose bearings couple girder and pier tops with the stiffnesses `coupling`
+        ((k,) [N/m]: a bearing's own, 0 where open, more with a shear key engaged). Exact
+        functions give a symmetric matrix; how far it is from symmetric measures them."""
         f, b = self.functions, self.functions.bearing
         rigid = self.grid.rigid_overlap(f)
         rows = np.empty_like(self.gram)
@@ -218,6 +218,13 @@ class Space:
                 base = self.load_scale[i] * rigid
             change = np.asarray(coupling, float) - self.stiffness * self.home[i]
             rows[i] = base + (b * change) @ b[i]
+        return rows
+
+    def stiffness_matrix(self, coupling: np.ndarray) -> np.ndarray:
+        """a_S(u_i, u_j) over the trial functions (`relation_rows`, symmetrised), refused
+        where the rows are not symmetric to 1e-6: the functions would not satisfy their
+        relations."""
+        rows = self.relation_rows(coupling)
         asym = np.max(np.abs(rows - rows.T)) / np.max(np.abs(rows))
         if asym > 1e-6:
             raise ArithmeticError(f"{self.direction} stiffness not symmetric ({asym:.2e}): the "

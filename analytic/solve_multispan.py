@@ -112,9 +112,8 @@ def resolve_vertical(bridge, motion, opts, t_out: np.ndarray, limits: dict):
             raise ResolutionError(
                 f"the landings on the bearings are not resolved with {n} modes per state "
                 f"(with twice as many {moved}), and the multi-span trial space with "
-                f"{richer} modes per state does not hold its defining relations ({err}): its "
-                "highest exact modes' fields lose accuracy there; shorten the motion, or "
-                "modal_check=False to accept it unchecked") from None
+                f"{richer} modes per state does not hold its defining relations ({err}); "
+                "shorten the motion, or modal_check=False to accept it unchecked") from None
         agree, change = _agreement(solution, check, dt, MODAL_TOLERANCE)
         if agree:
             separations = sum(e.kind == "separation" for e in check.events)

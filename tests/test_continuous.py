@@ -1,6 +1,7 @@
 """Exact frequencies of a continuous girder over N spans (analytic.continuous): the
 Wittrick-Williams count against closed forms, the two-span model of analytic.modes and a
 brute-force finite-element mesh (tests/beam_fe.py)."""
+import itertools
 import math
 
 import numpy as np
@@ -202,3 +203,36 @@ def test_a_state_names_its_open_bearings(baseline):
     for bad in ("open", "open 4", "open x", "lifted"):
         with pytest.raises(ValueError, match="'open J"):
             four.open_supports(bad)
+
+
+def test_a_count_landing_on_a_members_held_frequency_finds_no_phantom():
+    """30 + 40 + 30 m: the end spans' clamped frequency is 196 times the bisection's
+    starting scale, a dyadic midpoint it lands on exactly, where the matrix's entries are
+    infinite and its inertia round-off. Read there, J counted a phantom frequency at the pole
+    in place of the structure's own one just above it; the frequencies now move smoothly
+    with the spans (a 1e-9 change of every span moves each by about 2e-9) and every mode is
+    mass-orthogonal to the others."""
+    supports = (Support(bar(8.0), 2e9), Support(bar(11.0), 2e9))
+    girder = ContinuousGirder(EI, M, (30.0, 40.0, 30.0), supports)
+    pole = (_clamped_roots(10)[-1] / 30.0)**2 * A            # both end spans clamped
+    assert girder.count(pole) == girder.count(pole * (1 - 1e-12))
+    exact = girder.frequencies(60)
+    nudged = ContinuousGirder(EI, M, tuple(L * (1 + 1e-9) for L in girder.spans),
+                              supports).frequencies(60)
+    assert np.max(np.abs(nudged / exact - 1)) < 1e-8
+    from analytic.continuous import _overlap
+    near = [w for w in exact if abs(w / pole - 1) < 0.05]
+    assert len(near) >= 2
+    vectors = [girder.mode_vectors(w)[:, 0] for w in near]
+    for (a, va), (b, vb) in itertools.combinations(zip(near, vectors), 2):
+        mass = math.sqrt(_overlap(girder, a, va, va) * _overlap(girder, b, vb, vb))
+        assert abs(_overlap_pair(girder, a, va, b, vb)) < 1e-9 * mass
+
+
+def _overlap_pair(girder, a, va, b, vb) -> float:
+    """m(phi_a, phi_b) [kg m2] of two modes at their own frequencies a, b [rad/s], on one
+    grid fine enough for both."""
+    from analytic.multispan import Grid, mode_functions
+    grid = Grid.of(girder, 1.5 * max(a, b))
+    fa, fb = mode_functions(girder, grid, a, va), mode_functions(girder, grid, b, vb)
+    return float(grid.gram(fa, fb)[0, 0])

@@ -416,16 +416,14 @@ def test_verify_studies_a_multi_span_pages_convergence_support_by_support(tmp_pa
     assert "## Convergence" in page and "No convergence study" not in page
 
 
-def test_landings_the_modes_cannot_resolve_are_refused_with_their_cause(three):
-    """The long record on a three-span bridge: 10 and 20 modes per state part at a horizon
-    short of where the solution parts from itself (so not chaos alone), and 40 modes per
-    state exceed what the trial space holds to its relations: refused, saying both."""
-    from bridge.contract import ResolutionError
+def test_the_long_record_resolves_its_landings_with_twice_the_modes(three):
+    """The long record on a three-span bridge: 10 and 20 modes per state part, 20 and 40
+    give the same separations at every bearing (the trial space holds its relations at 40
+    modes per state: `tests/test_multispan_basis.py`)."""
     motion = GroundMotion.from_at2("bridge/data/long_H.AT2", "bridge/data/long_V.AT2")
-    with pytest.raises(ResolutionError, match=r"not resolved with 20 modes per state \(with "
-                       r"twice as many their events part at .* s, before the solution parts "
-                       r"from itself .*does not hold its defining relations"):
-        analytic.solve(three, motion)
+    checked = analytic.solve(three, motion).meta["converged"]
+    assert checked["verdict"] is True
+    assert (checked["vertical_modes"], checked["check_modes"]) == (20, 40)
 
 
 def test_a_multi_span_bridges_fragility_takes_its_worst_support(three_span_file, tmp_path):

@@ -81,3 +81,18 @@ def test_the_projection_between_states_is_lossless(four):
     assert np.allclose(field.bearing, same.bearing, rtol=0.0,
                        atol=1e-9 * np.abs(field.bearing).max())
     assert np.allclose(ms.project(b, a, there), q, rtol=0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("direction", ["horizontal", "vertical"])
+def test_forty_modes_per_state_hold_their_relations(direction):
+    """The three-span example at 40 modes per state: the stiffness built from each
+    function's relation is symmetric to round-off (it was 1.4e-3 while a phantom frequency
+    at the end spans' clamped one stood in for a mode of the whole), and the Ritz modes of
+    the contact state are its exact ones."""
+    from bridge import read_bridge
+    bridge = read_bridge("examples/three-span.toml")
+    space = ms.trial_space(bridge, direction, 40)
+    rows = space.relation_rows(space.stiffness)
+    assert np.max(np.abs(rows - rows.T)) < 1e-10 * np.max(np.abs(rows))
+    exact = continuous.structure(bridge, direction).frequencies(40)
+    assert ms.state_modes(space, (True, True)).omega[:40] == pytest.approx(exact, rel=1e-8)

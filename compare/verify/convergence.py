@@ -44,7 +44,7 @@ MODES = (5, 10, 20)
 def cases(bridge: Bridge, study: Study, fixed_modes: bool = False) -> dict:
     """All cases of the study, keyed (study name, kind, level, period); `fixed_modes` runs
     the analytic ones at exactly `MODES` modes per state, without the modal check (which
-    would refine 20 to 40: a multi-span trial space holds its relations to 20)."""
+    would refine a column's modes, so that it would no longer be its own number)."""
     fixed = {"modal_check": False} if fixed_modes else {}
     out = {}
     for period in study.periods:

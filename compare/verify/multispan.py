@@ -5,7 +5,7 @@ same gates as the two-span page (`compare.verify.gates`: the peak tolerances per
 the verdict levels, the first separation of each bearing within one output step), and the
 two-span page's convergence study of the first study's rows (`compare.verify.convergence`:
 OpenSees over three steps and three meshes, the analytic solver over exactly 5, 10 and 20
-modes, without its modal check, whose 40 modes the trial space does not hold),
+modes, without its modal check, so that each column is its own number of modes),
 support by support, where the [verify] table asks for it (`convergence = true`; off by
 default here, as it costs about eight solves per period), the table's records through
 both solvers (`compare.records.analysis`: a row per record and interior support, gated up
