@@ -97,6 +97,14 @@ def coupling_schedules(vertical_intervals, k: int, switching: str):
     return initial, sorted(changes, key=lambda change: change[0])
 
 
+@lru_cache(maxsize=64)
+def _reached(bridge, n_modes: int, damping: str) -> list:
+    """The kinds earlier runs on this bridge have built (`_unloaded`), in the order first
+    reached (the vertical system's `_reached`: this cache's own list, grown as kinds are
+    built)."""
+    return []
+
+
 class MultiHorizontalSystem:
     """The horizontal states of a multi-span bridge, their watches and switches, for
     `analytic.driver.drive`."""
@@ -115,7 +123,8 @@ class MultiHorizontalSystem:
         self.t_out = t_out
         self.systems: dict = {}
         self.steps: dict = {}                         # each kind's scan step [s]
-        self.kinds: list = []                         # the kinds built, in the order reached
+        # the kinds built (by this run or an earlier one), in the order reached
+        self.kinds: list = list(_reached(bridge, n_modes, damping))
         self.targets: dict = {}                       # per kind, the kinds its switches reach
         self.out = {name: np.full((t_out.size, self.k), np.nan) for name in OUTPUTS}
         self.coupled = np.zeros((t_out.size, self.k), dtype=bool)
@@ -216,7 +225,15 @@ class MultiHorizontalSystem:
         `state` leads to at t [s] (for `describe`)."""
         new = self.after_watch(state, which) if which >= 0 else \
             self.after_schedule(state, -1 - which)
-        self.kinds.append(new.unstrained)
+        self.add_kind(new.unstrained)
+
+    def add_kind(self, kind: MultiHorizontalState) -> None:
+        """Describe `kind` from now on, in this run and the next ones on this bridge."""
+        if kind not in self.kinds:
+            self.kinds.append(kind)
+        known = _reached(self.bridge, self.n, self.damping)
+        if kind not in known:
+            known.append(kind)
 
     def describe(self) -> Description:
         """The kinds built so far, the keys' watches and where they lead, the scheduled
@@ -279,7 +296,7 @@ def solve_horizontal(bridge, motion, n_modes: int, damping: str, shear_keys: boo
     model = MultiHorizontalSystem(bridge, n_modes, damping, shear_keys, t_out)
     engaged, schedule = coupling_schedules(vertical_intervals, model.k, switching)
     start = MultiHorizontalState(engaged, (0,) * model.k, (0.0,) * model.k)
-    model.kinds.append(start)
+    model.add_kind(start)
     r = model.modes(start).omega.size
     done = run(model, motion_segments(motion, "horizontal"), start, np.zeros(r), np.zeros(r),
                [(t, 2 * j + int(on)) for t, (j, on) in schedule], t_out)

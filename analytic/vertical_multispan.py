@@ -71,6 +71,14 @@ def _state(bridge, n_modes: int, damping_ratio: float, engaged: tuple[bool, ...]
     return modes, system
 
 
+@lru_cache(maxsize=64)
+def _reached(bridge, n_modes: int, damping_ratio: float) -> list:
+    """The states earlier runs on this bridge have built (`_state`), in the order first
+    reached: a run describes them from its start, so that the compiled loop stops only for
+    a state no run has entered yet (the list is this cache's own, grown by `extend`)."""
+    return [(True,) * len(bridge.bearing_supports)]
+
+
 class MultiVerticalSystem:
     """The vertical states of a multi-span bridge, their watches and switches, for
     `analytic.driver.drive`."""
@@ -85,7 +93,8 @@ class MultiVerticalSystem:
         self.t_out = t_out
         self.systems: dict = {}
         self.steps: dict = {}                         # each kind's scan step [s]
-        self.kinds = [self.all_contact]              # the states built, in the order reached
+        # the states built (by this run or an earlier one), in the order reached
+        self.kinds = list(_reached(bridge, n_modes, damping_ratio))
         contact = self.modes(self.all_contact)
         g = bridge.gravity
         self.q_static = -g * contact.participation / contact.omega**2
@@ -174,6 +183,9 @@ class MultiVerticalSystem:
                                     f"{'separating' if state[which] else 'landing'}: "
                                     f"{err}") from None
         self.kinds.append(new)
+        known = _reached(self.bridge, self.n, self.zeta)
+        if new not in known:
+            known.append(new)
 
     def describe(self) -> Description:
         """The states built so far, each watching every bearing's gap; a switch into one

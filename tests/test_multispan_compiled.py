@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import analytic
-from analytic import kernel, switched_kernel
+from analytic import horizontal_multispan, kernel, switched_kernel, vertical_multispan
 from analytic.horizontal_multispan import MultiHorizontalSystem
 from analytic.vertical_multispan import MultiVerticalSystem
 from bridge import Bridge, GroundMotion
@@ -44,6 +44,10 @@ def _watch_builds(monkeypatch) -> dict:
     (THREE, PULSE, {"switching": "paper"}),
 ], ids=["three spans, keys", "four spans", "three spans, record, paper"])
 def test_whole_solves_agree_compiled_and_numpy(monkeypatch, bridge, motion, options):
+    # the kinds earlier tests' runs entered on this bridge are kept: forget them, so that
+    # the earlier runs are this test's
+    vertical_multispan._reached.cache_clear()
+    horizontal_multispan._reached.cache_clear()
     seen = _watch_builds(monkeypatch)
     compiled = analytic.solve(bridge, motion, **options)
     assert compiled.meta["backend"] == {"vertical": "compiled", "horizontal": "compiled"}
@@ -60,11 +64,14 @@ def test_whole_solves_agree_compiled_and_numpy(monkeypatch, bridge, motion, opti
             assert np.max(np.abs(x - y)) <= 1e-9 * np.max(np.abs(y), initial=1e-300), column
         else:
             assert (x == y).all(), column
-    # never all 2^k kinds up front: each run built exactly the kinds its intervals entered
+    # never all 2^k kinds up front: each run describes the kinds its intervals entered and
+    # those earlier runs on this bridge entered (kept, as the modes are), none other
     for direction, runs in seen.items():
         assert runs, direction
+        ever = set()
         for kinds, entered in runs:
-            assert len(kinds) == len(set(kinds)) == len(entered), direction
+            ever |= entered
+            assert len(kinds) == len(set(kinds)) and entered <= set(kinds) <= ever, direction
     assert any(len(kinds) > 1 for kinds, _ in seen["vertical"])
 
 
@@ -91,3 +98,22 @@ def test_a_kind_the_loop_reaches_is_built_where_it_stops(monkeypatch):
         assert reached.kinds[x[1]] == front.kinds[y[1]] and x[2] == y[2]
         assert x[0] == pytest.approx(y[0], abs=1e-12)
     assert np.allclose(reached.Q, front.Q, rtol=0, atol=1e-12 * np.abs(front.Q).max())
+
+
+def test_a_second_run_on_a_bridge_describes_the_kinds_the_first_built(monkeypatch):
+    """The kinds a run built are kept per bridge, as their modes are: the same solve again
+    stops for none (no `extend`) and gives the same response to the bit."""
+    vertical_multispan._reached.cache_clear()
+    horizontal_multispan._reached.cache_clear()
+    stops = []
+    for system in (MultiVerticalSystem, MultiHorizontalSystem):
+        monkeypatch.setattr(system, "extend", lambda self, *a, _extend=system.extend:
+                            stops.append(a) or _extend(self, *a))
+    motion = GroundMotion.harmonic(0.2, vh=1.0, t_end=1.0)
+    first = analytic.solve(THREE, motion, shear_keys=True)
+    assert stops
+    stops.clear()
+    again = analytic.solve(THREE, motion, shear_keys=True)
+    assert not stops
+    assert first.frame.equals(again.frame)
+    assert [(e.label, e.time) for e in first.events] == [(e.label, e.time) for e in again.events]
