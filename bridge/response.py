@@ -148,13 +148,17 @@ class Response:
         What the file does not give is NaN; the separations and re-contacts follow from
         the contact force (compression positive) where it is given (`bridge.results`). A
         multi-span model's file gives its columns per interior support (`girder_y_2`, ...:
-        `support_columns`), as many supports as its highest number."""
+        `support_columns`), as many supports as its highest number, and those of its
+        abutments' bearings where it has them (`abutment_contact_force_0`, ...:
+        `abutment_columns`)."""
         from .results import read_table
         t, given, read = read_table(path, columns=columns, units=units, time=time)
         nan = np.full(t.size, np.nan)
         numbers = [int(n.rpartition("_")[2]) for n in given
-                   if n.rpartition("_")[2].isdigit()]
-        names = support_columns(max(numbers)) if numbers else COLUMNS
+                   if n.rpartition("_")[2].isdigit() and not n.startswith("abutment_")]
+        names = list(support_columns(max(numbers)) if numbers else COLUMNS)
+        # an abutment's bearing: the quantities the file gives there, and its state
+        names += [n for n in given if n.startswith("abutment_")]
         data = {name: given.get(name, nan.copy()) for name in names}
         return cls.from_arrays(t, {"solver": solver, **read}, **data)
 

@@ -8,7 +8,8 @@ pier-top displacements, the contact state and the separations from the contact f
 (compression positive: the bearing is open where it is not above zero), each separation
 and re-contact placed where the force crosses zero, linearly between the samples. A
 multi-span model's file names its columns per interior support, `<quantity>_<j>` (the
-exported script's), and each bearing's events name it (`Event.support`).
+exported script's), and those at its abutments' bearings `abutment_<quantity>_<j>`
+(`AT_ABUTMENT`), and each bearing's events name it (`Event.support`).
 """
 from __future__ import annotations
 
@@ -34,15 +35,29 @@ DIMENSIONS = {"girder_y": "length", "pier_top_y": "length", "bearing_y": "length
 SI = {"length": "m", "force": "N", "moment": "N*m"}
 
 
+#: the quantities a result may give at an abutment's bearing (`abutment_<quantity>_<j>`,
+#: `bridge.response.abutment_columns`)
+AT_ABUTMENT = ("girder_y", "bearing_force_y", "girder_z", "contact_force")
+_ABUTMENT = re.compile(rf"abutment_({'|'.join(AT_ABUTMENT)})_(\d+)")
+
+
 def quantity(column: str) -> str | None:
     """The quantity of `DIMENSIONS` a result column is ("girder_y_2" is "girder_y" at
-    interior support 2), or None."""
-    return split_support(column, DIMENSIONS)[0]
+    interior support 2, "abutment_contact_force_0" "contact_force" at the left abutment's
+    bearing), or None."""
+    found = _ABUTMENT.fullmatch(column)
+    return found.group(1) if found else split_support(column, DIMENSIONS)[0]
 
 
-def _support(column: str) -> str:
-    """A support's suffix of a column ("_2"), "" for a two-span one."""
-    return support_suffix(split_support(column, DIMENSIONS)[1])
+def _place(column: str) -> tuple[str, str, int]:
+    """Where a column is: (prefix, suffix, support) of its names, ("", "_2", 2) at interior
+    support 2, ("", "", 0) for the two-span model, ("abutment_", "_0", 0) at the left
+    abutment's bearing."""
+    found = _ABUTMENT.fullmatch(column)
+    if found:
+        return "abutment_", f"_{found.group(2)}", int(found.group(2))
+    j = split_support(column, DIMENSIONS)[1]
+    return "", support_suffix(j), j or 0
 
 
 def _unit(column: str, unit: str) -> float:
@@ -90,7 +105,8 @@ def read_table(path, columns: dict[str, str] | None = None,
         if not quantity(ours):
             raise ValueError(f"{ours!r} is not a column a result may give; known: "
                              f"{', '.join(DIMENSIONS)}, or one of them per interior support "
-                             "of a multi-span model (girder_y_2)")
+                             "of a multi-span model (girder_y_2), or abutment_<quantity>_<j> "
+                             f"at an abutment's bearing ({', '.join(AT_ABUTMENT)})")
         if theirs not in table.columns:
             raise ValueError(f"{path}: no column {theirs!r} (for {ours}); its columns: "
                              f"{', '.join(map(str, table.columns))}")
@@ -110,16 +126,16 @@ def read_table(path, columns: dict[str, str] | None = None,
             for ours, theirs in columns.items()}
     nan = np.full(t.size, np.nan)
     events = []
-    for at in sorted({_support(c) for c in columns}):
-        if f"bearing_y{at}" not in columns:
+    for head, at, support in sorted({_place(c) for c in columns}):
+        if not head and f"bearing_y{at}" not in columns:
             data[f"bearing_y{at}"] = (data.get(f"girder_y{at}", nan)
                                       - data.get(f"pier_top_y{at}", nan))
-        given = f"contact_force{at}" in columns
-        data[f"state{at}"] = (np.where(data[f"contact_force{at}"] > 0.0, "contact", "separated")
-                              if given else np.full(t.size, "", dtype=object))
-        data[f"coupling{at}"] = np.full(t.size, "", dtype=object)
-        if given:
-            events += contact_events(t, data[f"contact_force{at}"], int(at[1:] or 0))
+        force = data.get(f"{head}contact_force{at}")
+        data[f"{head}state{at}"] = (np.where(force > 0.0, "contact", "separated")
+                                    if force is not None else np.full(t.size, "", dtype=object))
+        data[f"{head}coupling{at}"] = np.full(t.size, "", dtype=object)
+        if force is not None:
+            events += contact_events(t, force, support)
     read = {"source": str(path), "columns": columns, "units": units,
             "events": sorted(events, key=lambda e: e.time)}
     return t, data, read

@@ -165,10 +165,6 @@ def _export_multispan(bridge, motion, path: Path, opts, options: dict) -> Path:
     on its own) and its loop, the histories written as `<quantity>_<j>` columns (a
     multi-span `bridge.Response`'s names)."""
     multispan.refused(opts)
-    if bridge.abutment_bearings:
-        raise ValueError("the export script of a bridge on abutment bearings is not written "
-                         "yet (its model is: fem.solve runs it); export takes pinned "
-                         "abutments")
     dt = opts.dt if opts.dt is not None else solver.default_step(bridge, motion, opts)
     solver.check_step(solver.coarsest_step(bridge, opts.mesh), motion, dt)
     step, period = multispan.analysis_step(bridge, opts.mesh, opts.max_step)
@@ -203,29 +199,41 @@ def _export_multispan(bridge, motion, path: Path, opts, options: dict) -> Path:
                       "        print(f'peak {name}_{j + 1}: "
                       "{np.max(np.abs(columns[name][:, j])):.6g}')",
                       "print(f'bearing switches: {len(STEPPER.events)}')",
-                      "names = ['time'] + [f'{c}_{j + 1}' for j in range(K) for c in COLUMNS]",
+                      "# the bearings under the girder ends follow the piers' "
+                      "(abutment_<quantity>_<j>, j = 0 and N)",
+                      "ENDS = [(j, BRIDGE.bearing_supports[j], c) for j in range(K, "
+                      "len(MODEL.bearings)) for c in ('girder_y', 'bearing_force_y', "
+                      "'girder_z', 'contact_force')]",
+                      "names = ['time'] + [f'{c}_{j + 1}' for j in range(K) for c in COLUMNS] "
+                      "+ [f'abutment_{c}_{s}' for _, s, c in ENDS]",
                       "table = np.column_stack([T_OUT] + [columns[c][:, j] for j in range(K) "
-                      "for c in COLUMNS])"])
+                      "for c in COLUMNS] + [columns[c][:, j] for j, _, c in ENDS])"])
 
 
 def _multispan_namespaces(bridge, model) -> list[str]:
     """The lines that give the exported `MultiStepper` the model's tags and the bridge's
-    per-bearing values it reads (`MODEL`, `BRIDGE`), without this project."""
-    supports = ", ".join(
-        f"SimpleNamespace(girder_node={s.girder_node}, pier_nodes={s.pier_nodes!r}, "
-        f"pier_elements={s.pier_elements!r}, bearing={s.bearing}, shear_keys={s.shear_keys!r})"
-        for s in model.supports)
+    per-bearing values it reads (`MODEL`, `BRIDGE`: the piers' and, on abutment bearings,
+    the abutments'), without this project."""
+    def tags(s):
+        return (f"SimpleNamespace(girder_node={s.girder_node}, pier_nodes={s.pier_nodes!r}, "
+                f"pier_elements={s.pier_elements!r}, bearing={s.bearing}, "
+                f"shear_keys={s.shear_keys!r})")
     piers = ", ".join(
         f"SimpleNamespace(bearing_kz={p.bearing_kz!r}, bearing_kh={p.bearing_kh!r}, "
         f"shear_key_kp={p.shear_key_kp!r}, shear_key_gap={p.shear_key_gap!r})"
         for p in (bridge.pier(j) for j in range(bridge.n_spans - 1)))
+    ends = [bridge.abutment(side) for side in (0, 1)] if bridge.abutment_bearings else []
     return [f"MODEL = SimpleNamespace(node_mass={model.node_mass!r}, "
-            f"bearing_kind={model.bearing_kind!r}, supports=[{supports}])",
-            "MODEL.bearings = MODEL.supports",
+            f"bearing_kind={model.bearing_kind!r}, "
+            f"supports=[{', '.join(tags(s) for s in model.supports)}], "
+            f"abutments=[{', '.join(tags(s) for s in model.abutments)}])",
+            "MODEL.bearings = MODEL.supports + MODEL.abutments",
             f"PIERS = [{piers}]",
-            "BRIDGE = SimpleNamespace(pier=lambda j: PIERS[j], "
-            f"n_spans={bridge.n_spans}, bearing_supports={bridge.bearing_supports!r}, "
-            "abutment_bearings=False)"]
+            f"ABUTMENTS = {ends!r}          # (K_h, K_z) [N/m] under the left and right girder end",
+            "BRIDGE = SimpleNamespace(pier=lambda j: PIERS[j], abutment=lambda side: "
+            f"ABUTMENTS[side], n_spans={bridge.n_spans}, "
+            f"bearing_supports={bridge.bearing_supports!r}, "
+            f"abutment_bearings={bridge.abutment_bearings!r})"]
 
 
 def _two_span_sources() -> list[str]:

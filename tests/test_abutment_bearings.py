@@ -153,3 +153,36 @@ def test_the_modes_page_compares_each_abutments_bearing_open_alone(on_bearings, 
                                    "open 3"]
     three = baseline.replace(span=(30.0, 40.0, 30.0))
     assert states(three) == ["contact", "separated", "open 1", "open 2"]
+
+
+def test_the_exported_script_and_your_own_results_take_the_abutments_bearings(tmp_path):
+    """`fem.export_script` of the example on abutment bearings replays `fem.solve`,
+    abutments' columns included (`abutment_<quantity>_<j>`), and the CSV read back as your
+    own results has each abutment's separations from its own contact force."""
+    import os
+    import subprocess
+    import sys
+
+    import pandas as pd
+    bridge = read_bridge("examples/three-span-abutments.toml")
+    motion = GroundMotion.harmonic(0.26, vh=0.3, t_end=2.2)
+    script = fem.export_script(bridge, motion, tmp_path / "ends.py")
+    out = tmp_path / "ends.csv"
+    run = subprocess.run([sys.executable, str(script), str(out)], cwd=tmp_path,
+                         env={"PATH": os.environ.get("PATH", "/usr/bin:/bin")},
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    replay, reference = pd.read_csv(out), fem.solve(bridge, motion)
+    ends = [c for c in replay.columns if c.startswith("abutment_")]
+    assert len(ends) == 8
+    for column in [c for c in replay.columns if c != "time"]:
+        ref = reference.frame[column].to_numpy()
+        np.testing.assert_allclose(replay[column], ref, rtol=0,
+                                   atol=1e-9 * max(np.max(np.abs(ref)), 1e-12), err_msg=column)
+    given = Response.from_csv(out)
+    assert given.abutment_numbers == [0, 3]
+    for j in (0, 3):
+        mine = [e.time for e in given.events if e.support == j and e.kind == "separation"]
+        theirs = [e.time for e in reference.events if e.support == j and e.kind == "separation"]
+        assert len(mine) == len(theirs) > 0
+        assert max(abs(a - b) for a, b in zip(mine, theirs)) <= reference.meta["options"]["dt"]
