@@ -4,23 +4,36 @@ on two bearings or more (and its refusal beyond), and agreement with OpenSees.""
 import itertools
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import analytic
 import fem
 from analytic import continuous
 from analytic.multispan import state_modes, trial_space
-from bridge import GroundMotion, Response
+from bridge import Bridge, GroundMotion, Response
 from bridge.contract import OutsideModelError
 from bridge.files import BridgeFileError, read_bridge
 from compare.cli import case_lines
 from fem.solver import check_agreement
 
 
+ON_BEARINGS = dict(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
+                   abutment_bearing_kh=1.0e9, abutment_bearing_kz=2.0e9)
+#: near the first vertical period, a V/H that lifts the girder off both abutments
+LIFTING = GroundMotion.harmonic(0.26, vh=0.35)
+
+
 @pytest.fixture
 def on_bearings(baseline):
-    return baseline.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
-                            abutment_bearing_kh=1.0e9, abutment_bearing_kz=2.0e9)
+    return baseline.replace(**ON_BEARINGS)
+
+
+@pytest.fixture(scope="module")
+def lifted():
+    """Both solvers' responses of the bridge on abutment bearings to `LIFTING`."""
+    bridge = Bridge.baseline().replace(**ON_BEARINGS)
+    return analytic.solve(bridge, LIFTING), fem.solve(bridge, LIFTING)
 
 
 def _state(bridge, engaged) -> str:
@@ -115,12 +128,11 @@ def test_a_girder_tipping_on_one_bearing_is_refused_with_where_and_why(on_bearin
         analytic.solve(on_bearings, GroundMotion.harmonic(0.2, vh=0.45), modal_check=False)
 
 
-def test_both_solvers_lift_the_girder_off_its_abutments_alike(on_bearings):
+def test_both_solvers_lift_the_girder_off_its_abutments_alike(lifted):
     """Near the first vertical period at V/H = 0.35 the girder lifts off both abutments
     (and once off the first pier) and lands again: each bearing's separations one to one
     up to the agreement horizon, the peaks within Table 1's tolerances."""
-    motion = GroundMotion.harmonic(0.26, vh=0.35)
-    an, fe = analytic.solve(on_bearings, motion), fem.solve(on_bearings, motion)
+    an, fe = lifted
     assert an.meta["converged"]["verdict"] and an.meta["static_abutment_force_N"] == \
         pytest.approx(fe.meta["static_abutment_force_N"], rel=1e-9)
     for support in (0, 3):
@@ -186,3 +198,33 @@ def test_the_exported_script_and_your_own_results_take_the_abutments_bearings(tm
         theirs = [e.time for e in reference.events if e.support == j and e.kind == "separation"]
         assert len(mine) == len(theirs) > 0
         assert max(abs(a - b) for a, b in zip(mine, theirs)) <= reference.meta["options"]["dt"]
+
+
+def test_a_records_page_has_a_row_and_an_overlay_per_abutment_bearing(lifted, tmp_path):
+    """The records rows of a bridge on abutment bearings: one per interior support and one
+    per abutment, the abutment's gating the girder end's peak (no pier there), its
+    separations its own bearing's; the page's table and overlays name the abutments."""
+    from compare.records import analysis
+    from compare.render.report import records_section
+    an, fe = lifted
+    df = pd.DataFrame([analysis.row("harmonic", an, fe, support=j) for j in an.support_numbers]
+                      + [analysis.row("harmonic", an, fe, support=j, abutment=True)
+                         for j in an.abutment_numbers])
+    ends = df[df.abutment]
+    assert list(ends.support) == [0, 3] and list(df[~df.abutment].support) == [1, 2]
+    for r in ends.itertuples():
+        assert np.isnan(r.pier_top_y_difference_pct) and np.isnan(r.dcr_moment_analytic)
+        assert r.girder_y_analytic_mm == pytest.approx(
+            1e3 * an.peak(f"abutment_girder_y_{r.support}", None if r.whole_record
+                          else r.horizon_s))
+        assert r.separations_analytic == sum(e.kind == "separation" and e.support == r.support
+                                             for e in an.events) > 0
+        assert r.within_tolerance and r.peak_contact_MN_analytic > 0
+    lines = records_section(df, {("harmonic", "analytic"): an, ("harmonic", "opensees"): fe},
+                            {}, tmp_path, [])
+    assert (tmp_path / "record_harmonic_abutment0.png").exists()
+    assert any("| abutment |" in line or "abutment |" in line for line in lines)
+    moved = df.assign(girder_y_difference_pct=np.where(df.abutment, 9.0, 0.0),
+                      within_tolerance=~df.abutment)
+    assert any(f.startswith("record harmonic, abutment 0: girder peak differs by +9.00 %")
+               for f in analysis.failures(moved))

@@ -221,32 +221,29 @@ def _separations(resp: Response, support: int | None) -> list[float]:
 
 
 def row(name: str, an: Response, fe: Response, twin: Response | None = None,
-        tolerance_pct: dict = gates.PULSE_TOLERANCE_PCT, support: int | None = None) -> dict:
+        tolerance_pct: dict = gates.PULSE_TOLERANCE_PCT, support: int | None = None,
+        abutment: bool = False) -> dict:
     """One record's comparison: peaks over [0, horizon] (gated), statistics after it (not
     gated), and, with `twin` (the analytic run of the perturbed input), the predictability
     horizon. Lengths in mm, forces in MN, times in s. On a multi-span bridge, one row per
     interior `support` (its columns `<quantity>_<j>`, its bearing's separations, its pier's
-    demands); the horizon is every bearing's, as on the multi-span verify page."""
+    demands), and with `abutment` one for the bearing under the girder end `support` (0 or
+    N: its `abutment_<quantity>_<j>` columns, the girder end's displacement gated, no pier);
+    the horizon is every bearing's, as on the multi-span verify page."""
     at = support_suffix(support)
+    head = "abutment_" if abutment else ""
     dt = float(an.meta["options"]["dt"])
     horizon, _, whole = metrics.agreed_window(an, fe, dt)
     predictable = (metrics.agreement_horizon(an, twin, tolerance=dt) if twin is not None
                    else float("nan"))
     out = {"record": name, **({} if support is None else {"support": support}),
+           **({"abutment": abutment} if an.abutment_numbers else {}),
            "duration_s": float(min(an.time[-1], fe.time[-1])), "dt_s": dt,
            "horizon_s": horizon, "whole_record": whole,
            "predictability_s": predictable,
            "at_predictability": bool(horizon >= predictable - dt)}
-    within = True
-    until = None if whole else horizon
-    for column, label in QUANTITIES.items():
-        # each solver's located peaks (between samples), up to the horizon
-        a, f = an.peak(column + at, until), fe.peak(column + at, until)
-        diff = metrics.relative_pct(a, f)
-        out[f"{column}_analytic_mm"] = 1e3 * a
-        out[f"{column}_opensees_mm"] = 1e3 * f
-        out[f"{column}_difference_pct"] = diff
-        within &= bool(abs(diff) <= tolerance_pct[column])
+    peaks, within = _peaks(an, fe, None if whole else horizon, tolerance_pct, head, at)
+    out.update(peaks)
     sa, sf = _separations(an, support), _separations(fe, support)
     t1a, t1f = (times[0] if times else float("nan") for times in (sa, sf))
     out.update({
@@ -263,14 +260,34 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
         "opensees_verdict": checked(fe),
         "analytic_n_modes": an.meta["options"]["n_modes"],
         **{f"{key}_{solver}": value for solver, resp in (("analytic", an), ("opensees", fe))
-           for key, value in beyond(resp, horizon, support).items()},
-        "dcr_moment_analytic": an.peak("dcr_moment" + at),
-        "dcr_moment_opensees": fe.peak("dcr_moment" + at),
-        "beyond_capacity": beyond_capacity(an, fe, support=support),
+           for key, value in beyond(resp, horizon, support, abutment).items()},
+        "dcr_moment_analytic": float("nan") if abutment else an.peak("dcr_moment" + at),
+        "dcr_moment_opensees": float("nan") if abutment else fe.peak("dcr_moment" + at),
+        "beyond_capacity": "" if abutment else beyond_capacity(an, fe, support=support),
         "within_tolerance": within,
         "first_separation_within_step": metrics.same_time(t1a, t1f, dt),
     })
     return out
+
+
+def _peaks(an: Response, fe: Response, until: float | None, tolerance_pct: dict, head: str,
+           at: str) -> tuple[dict, bool]:
+    """Each solver's located peak [mm] of every `QUANTITIES` column up to `until` [s] (all
+    of it for None), their difference [%], and whether all are within `tolerance_pct`; at
+    an abutment's bearing (`head` "abutment_") the girder end's alone, the others NaN (no
+    pier there)."""
+    out, within = {}, True
+    for column in QUANTITIES:
+        if head and column != "girder_y":
+            out.update(dict.fromkeys((f"{column}_analytic_mm", f"{column}_opensees_mm",
+                                      f"{column}_difference_pct"), float("nan")))
+            continue
+        a, f = an.peak(head + column + at, until), fe.peak(head + column + at, until)
+        diff = metrics.relative_pct(a, f)
+        out.update({f"{column}_analytic_mm": 1e3 * a, f"{column}_opensees_mm": 1e3 * f,
+                    f"{column}_difference_pct": diff})
+        within &= bool(abs(diff) <= tolerance_pct[column])
+    return out, within
 
 
 def checked(resp: Response) -> str:
@@ -280,47 +297,66 @@ def checked(resp: Response) -> str:
     return "not checked" if verdict is None else ("passed" if verdict else "failed")
 
 
-def beyond(resp: Response, horizon: float, support: int | None = None) -> dict[str, float]:
+def beyond(resp: Response, horizon: float, support: int | None = None,
+           abutment: bool = False) -> dict[str, float]:
     """Statistics of the response after `horizon` [s] (the whole record if it is 0), where
     the event sequences no longer match one to one: separations per second, the fraction of
     the time the bearing is open [-], the peak lift of the girder off the bearing [mm] and
     the peak contact force [MN]; of the bearing over interior `support` on a multi-span
-    bridge."""
-    at = support_suffix(support)
+    bridge, or with `abutment` of the one under that girder end (on the ground)."""
+    at, head = support_suffix(support), "abutment_" if abutment else ""
     frame = resp.frame[resp.frame.index >= horizon]
     span = float(resp.time[-1] - horizon)
     if frame.empty or span <= 0.0:
         return {"rate_per_s": float("nan"), "open_fraction": float("nan"),
                 "peak_lift_mm": float("nan"), "peak_contact_MN": float("nan")}
     # z is from static equilibrium, where the bearing is compressed by N_static / K_z
-    gap = (frame[f"girder_z{at}"] - frame[f"pier_top_z{at}"]).to_numpy()
-    static, kz = resp.meta["static_contact_force_N"], resp.meta["bridge"]["bearing_kz"]
-    if support is not None:
-        static = static[support - 1]
-        kz = kz[support - 1] if isinstance(kz, list) else kz
+    static, kz = _static(resp, support, abutment)
+    gap = frame[f"{head}girder_z{at}"].to_numpy() - (
+        0.0 if abutment else frame[f"pier_top_z{at}"].to_numpy())
     separations = [t for t in _separations(resp, support) if t >= horizon]
     return {"rate_per_s": len(separations) / span,
-            "open_fraction": float(np.mean(frame[f"state{at}"].to_numpy() == "separated")),
+            "open_fraction": float(np.mean(frame[f"{head}state{at}"].to_numpy() == "separated")),
             "peak_lift_mm": 1e3 * float(max(np.max(gap) - static / kz, 0.0)),
-            "peak_contact_MN": 1e-6 * resp.maximum(f"contact_force{at}", since=horizon)}
+            "peak_contact_MN": 1e-6 * resp.maximum(f"{head}contact_force{at}", since=horizon)}
+
+
+def _static(resp: Response, support: int | None, abutment: bool) -> tuple[float, float]:
+    """(static contact force [N], K_z [N/m]) of the bearing `beyond` describes, from the
+    response's meta."""
+    bridge = resp.meta["bridge"]
+    if abutment:
+        side = 0 if support == 0 else 1
+        kz = bridge["abutment_bearing_kz"]
+        return (resp.meta["static_abutment_force_N"][side],
+                kz[side] if isinstance(kz, (list, tuple)) else kz)
+    static, kz = resp.meta["static_contact_force_N"], bridge["bearing_kz"]
+    if support is not None:
+        static = static[support - 1]
+        kz = kz[support - 1] if isinstance(kz, (list, tuple)) else kz
+    return static, kz
 
 
 def table(records: list[RecordInput], done: dict[tuple, Response]) -> pd.DataFrame:
-    """One row per record (per record and interior support on a multi-span bridge) from
-    responses keyed (record name, solver)."""
+    """One row per record (per record and interior support on a multi-span bridge, and
+    abutment bearing where it has them) from responses keyed (record name, solver)."""
     rows = []
     for r in records:
         an = done[(r.name, "analytic")]
-        rows += [row(r.name, an, done[(r.name, "opensees")], done.get((r.name, "perturbed")),
-                     support=j) for j in an.support_numbers]
+        fe, twin = done[(r.name, "opensees")], done.get((r.name, "perturbed"))
+        rows += [row(r.name, an, fe, twin, support=j) for j in an.support_numbers]
+        rows += [row(r.name, an, fe, twin, support=j, abutment=True)
+                 for j in an.abutment_numbers]
     return pd.DataFrame(rows)
 
 
 def where(r) -> str:
     """A row's name in a sentence: "record X", and its support on a multi-span bridge."""
     support = getattr(r, "support", None)
-    return f"record {r.record}" + ("" if support is None or support != support
-                                   else f", support {int(support)}")
+    if support is None or support != support:
+        return f"record {r.record}"
+    place = "abutment" if getattr(r, "abutment", False) is True else "support"
+    return f"record {r.record}, {place} {int(support)}"
 
 
 def failures(df: pd.DataFrame) -> list[str]:
@@ -328,7 +364,9 @@ def failures(df: pd.DataFrame) -> list[str]:
     out = []
     for _, r in df.iterrows():
         if not r.within_tolerance:
-            worst = max(QUANTITIES, key=lambda c: abs(r[f"{c}_difference_pct"]))
+            # an abutment's row has the girder end's alone (the others NaN)
+            worst = max(QUANTITIES, key=lambda c: np.nan_to_num(
+                abs(r[f"{c}_difference_pct"]), nan=-1.0))
             out.append(f"{where(r)}: {QUANTITIES[worst]} peak differs by "
                        f"{r[f'{worst}_difference_pct']:+.2f} % up to {r.horizon_s:.3f} s")
         if not r.first_separation_within_step:

@@ -25,7 +25,8 @@ ROW_COLUMNS = {"period_s": ("T [s]", 2), "quantity": ("peak of", 0),
 
 
 def _overlays(result: MultiSpanResult, out: Path) -> list[str]:
-    """One overlay per study and support of the study's first period."""
+    """One overlay per study and support of the study's first period (each abutment's
+    bearing too, where the girder rests on them)."""
     lines = []
     for study in result.plan.gated:
         period = study.periods[0]
@@ -38,6 +39,12 @@ def _overlays(result: MultiSpanResult, out: Path) -> list[str]:
                           f"support {j}", horizon=None if row.whole_history else row.horizon_s,
                           **plots.support_rows(j))
             lines += [f"![{study.name}, T = {period:g} s, support {j}]({name})", ""]
+        for j in result.bridge.bearing_supports[result.bridge.n_spans - 1:]:
+            name = f"overlay_{study.name}_T{period:g}_abutment{j}.png"
+            plots.overlay([an, fe], out / name, f"{study.title}\nT = {period:g} s, abutment "
+                          f"{j}", horizon=None if row.whole_history else row.horizon_s,
+                          **plots.abutment_rows(j))
+            lines += [f"![{study.name}, T = {period:g} s, abutment {j}]({name})", ""]
     return lines
 
 

@@ -69,6 +69,16 @@ def support_rows(j: int) -> dict:
             "state": f"state_{j}"}
 
 
+def abutment_rows(j: int) -> dict:
+    """`overlay`'s rows and state of the bearing under girder end j (0 or N: its
+    `abutment_<quantity>_<j>` columns): the girder end's displacements and its force."""
+    return {"rows": ((f"abutment_girder_y_{j}", 1e3, f"girder end {j}\nhorizontal [mm]"),
+                     (f"abutment_girder_z_{j}", 1e3, f"girder end {j}\nvertical [mm]"),
+                     (f"abutment_contact_force_{j}", 1e-6,
+                      f"abutment {j} contact\nforce N [MN]")),
+            "state": f"abutment_state_{j}"}
+
+
 KEY_ROWS = (("bearing_y", 1e3, "girder - pier top\n(bearing) [mm]"),
             ("shear_key_force", 1e-6, "collision force\nF_col [MN]"),
             ("pier_base_moment", 1e-6, "pier-base moment\nM(0, t) [MN m]"))

@@ -794,14 +794,18 @@ def records_section(df: pd.DataFrame, responses: dict, motions: dict, out: Path,
         if r.separations_analytic == 0 and r.separations_opensees == 0:
             continue
         support = int(r.support) if "support" in df.columns else None
-        at = "" if support is None else f"_support{support}"
+        end = getattr(r, "abutment", False) is True
+        at = "" if support is None else f"_{'abutment' if end else 'support'}{support}"
         name = f"record_{r.record}{at}.png"
         parted = not r.whole_record
+        where = "" if support is None else (f", abutment {support}" if end
+                                            else f", interior support {support}")
+        rows = {} if support is None else (plots.abutment_rows(support) if end
+                                           else plots.support_rows(support))
         plots.overlay([responses[(r.record, "analytic")], responses[(r.record, "opensees")]],
-                      out / name, f"Record {r.record}" + (
-                          "" if support is None else f", interior support {support}"),
+                      out / name, f"Record {r.record}{where}",
                       horizon=r.horizon_s if parted else None, motion=motions.get(r.record),
-                      **({} if support is None else plots.support_rows(support)))
+                      **rows)
         figures.append(name)
         lines += [f"![{record_name(r)}]({name})", ""]
     return lines
@@ -809,12 +813,15 @@ def records_section(df: pd.DataFrame, responses: dict, motions: dict, out: Path,
 
 def _per_support(df: pd.DataFrame, columns: dict, after: str | None = None) -> dict:
     """`columns` with the interior support after the column `after` (default the first)
-    where the rows have one (a multi-span bridge's)."""
+    where the rows have one (a multi-span bridge's), and whether it is an abutment where
+    they say."""
     if "support" not in df.columns:
         return columns
     items = list(columns.items())
     at = 1 if after is None else [name for name, _ in items].index(after) + 1
-    return dict(items[:at] + [("support", ("support", 0))] + items[at:])
+    # on abutment bearings, whether the row's support is an abutment (0 or N)
+    place = [("abutment", ("abutment", 0))] if "abutment" in df.columns else []
+    return dict(items[:at] + [("support", ("support", 0))] + place + items[at:])
 
 
 def json_default(x):
