@@ -228,3 +228,34 @@ def test_a_records_page_has_a_row_and_an_overlay_per_abutment_bearing(lifted, tm
                       within_tolerance=~df.abutment)
     assert any(f.startswith("record harmonic, abutment 0: girder peak differs by +9.00 %")
                for f in analysis.failures(moved))
+
+
+def test_a_sweep_row_has_each_abutment_bearings_results_in_its_envelope(lifted):
+    from compare.run.sweep import summarize
+    an, _ = lifted
+    row = summarize(an)
+    counts = {j: sum(e.kind == "separation" and e.support == j for e in an.events)
+              for j in (0, 1, 2, 3)}
+    assert row["abutment_separations_0"] == counts[0] > 0
+    assert row["separations"] == sum(counts.values())
+    assert row["abutment_girder_y_3_m"] == an.peak("abutment_girder_y_3")
+    assert row["min_contact_force_N"] == min(row["abutment_min_contact_force_0_N"],
+                                             row["min_contact_force_1_N"], 0.0) == 0.0
+    firsts = [e.time for e in an.events if e.kind == "separation"]
+    assert row["first_separation_s"] == min(firsts)
+
+
+def test_fragility_demands_take_the_abutments_lift_and_deformation(lifted):
+    """A run's lift and bearing deformation are the worst bearing's, abutments' included
+    (their girder end's), and the first time a limit is reached the earliest bearing's."""
+    from compare.fragility import limits
+    an, _ = lifted
+    found = limits.demands(an)
+    static = an.meta["static_abutment_force_N"][0] / 2.0e9
+    lift_0 = max(float(np.max(an.frame["abutment_girder_z_0"].to_numpy() - static)), 0.0)
+    assert found["lift_m"] >= lift_0 > 0.0
+    assert found["bearing_y_m"] >= an.peak("abutment_girder_y_0")
+    assert found["separations"] == len(an.event_times("separation"))
+    first = limits.first_exceedance(an, limits.LimitState("lift", "lift_m", 0.5 * lift_0))
+    assert first <= float(an.time[np.argmax(an.frame["abutment_girder_z_0"].to_numpy()
+                                            - static >= 0.5 * lift_0)])

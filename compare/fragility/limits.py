@@ -6,7 +6,8 @@ run first reached it, so that a page can say whether that came before the run's 
 horizon (a bouncing girder's late landings are a chaotic sequence, `compare.records.analysis`).
 On a multi-span bridge a demand is the worst of its interior supports' (the bridge reaches a
 limit state where any bearing, key or pier does): every bearing's separations counted, the
-largest lift, ratio and deformation, the earliest exceedance.
+largest lift, ratio and deformation, the earliest exceedance; on abutment bearings their
+lift and deformation (the girder end's) count too.
 """
 from __future__ import annotations
 
@@ -75,17 +76,30 @@ DEFAULTS = (
 )
 
 
-def _supports(resp: Response) -> list[str]:
-    """The column suffix of each interior support: [""] for the two-span model, ["_1", ...]
-    for a multi-span bridge's."""
-    return [support_suffix(j) for j in resp.support_numbers]
+def _places(resp: Response, demand: str) -> list[tuple[str, str]]:
+    """(column prefix, suffix) of each bearing whose `demand` a run has: [("", "")] for the
+    two-span model, ("", "_1") ... for a multi-span bridge's interior supports and, for the
+    lift and the bearing deformation, ("abutment_", "_0") ... for its abutments' bearings
+    (which have no pier or key)."""
+    piers = [("", support_suffix(j)) for j in resp.support_numbers]
+    if demand not in ("lift_m", "bearing_y_m"):
+        return piers
+    return piers + [("abutment_", f"_{j}") for j in resp.abutment_numbers]
 
 
-def _lift(resp: Response, at: str = "") -> np.ndarray:
+def _lift(resp: Response, head: str = "", at: str = "") -> np.ndarray:
     """The girder's lift off the bearing [m] at the output times (0 in contact): the gap
     opened beyond the static compression N_static / K_z, since z is from equilibrium; of
-    the bearing of support suffix `at` ("_2") on a multi-span bridge."""
-    static, kz = resp.meta["static_contact_force_N"], resp.meta["bridge"]["bearing_kz"]
+    the bearing of support suffix `at` ("_2") on a multi-span bridge, of an abutment's with
+    `head` "abutment_" (on the ground)."""
+    bridge = resp.meta["bridge"]
+    if head:
+        side = 0 if at == "_0" else 1
+        static, kz = resp.meta["static_abutment_force_N"][side], bridge["abutment_bearing_kz"]
+        kz = kz[side] if isinstance(kz, (list, tuple)) else kz
+        gap = resp.frame[f"abutment_girder_z{at}"].to_numpy()
+        return np.maximum(gap - static / kz, 0.0)
+    static, kz = resp.meta["static_contact_force_N"], bridge["bearing_kz"]
     if at:
         j = int(at[1:]) - 1
         static, kz = static[j], kz[j] if isinstance(kz, list) else kz
@@ -93,24 +107,29 @@ def _lift(resp: Response, at: str = "") -> np.ndarray:
     return np.maximum(gap - static / kz, 0.0)
 
 
+def _deformation(head: str) -> str:
+    """The horizontal bearing deformation's column: an abutment's is its girder end's."""
+    return "abutment_girder_y" if head else "bearing_y"
+
+
 #: how each demand other than the count of separations is read off a response at one
-#: support (suffix `at`): its history at the output times, and its peak (located between
-#: the samples where the solver did)
+#: bearing (prefix `head`, suffix `at`): its history at the output times, and its peak
+#: (located between the samples where the solver did)
 _HISTORY = {"lift_m": _lift,
-            "dcr_shear_key": lambda r, at: r.frame[f"dcr_shear_key{at}"].to_numpy(),
-            "dcr_moment": lambda r, at: r.frame[f"dcr_moment{at}"].to_numpy(),
-            "bearing_y_m": lambda r, at: r.frame[f"bearing_y{at}"].to_numpy()}
-_PEAK = {"lift_m": lambda r, at: float(np.max(_lift(r, at))),
-         "dcr_shear_key": lambda r, at: r.peak(f"dcr_shear_key{at}"),
-         "dcr_moment": lambda r, at: r.peak(f"dcr_moment{at}"),
-         "bearing_y_m": lambda r, at: r.peak(f"bearing_y{at}")}
+            "dcr_shear_key": lambda r, h, at: r.frame[f"dcr_shear_key{at}"].to_numpy(),
+            "dcr_moment": lambda r, h, at: r.frame[f"dcr_moment{at}"].to_numpy(),
+            "bearing_y_m": lambda r, h, at: r.frame[f"{_deformation(h)}{at}"].to_numpy()}
+_PEAK = {"lift_m": lambda r, h, at: float(np.max(_lift(r, h, at))),
+         "dcr_shear_key": lambda r, h, at: r.peak(f"dcr_shear_key{at}"),
+         "dcr_moment": lambda r, h, at: r.peak(f"dcr_moment{at}"),
+         "bearing_y_m": lambda r, h, at: r.peak(f"{_deformation(h)}{at}")}
 
 
 def demands(resp: Response) -> dict[str, float]:
     """Every demand of `DEMANDS` for one run (SI), the worst support's on a multi-span
     bridge."""
     return {"separations": float(len(resp.event_times("separation"))),
-            **{name: max(peak(resp, at) for at in _supports(resp))
+            **{name: max(peak(resp, head, at) for head, at in _places(resp, name))
                for name, peak in _PEAK.items()}}
 
 
@@ -123,16 +142,16 @@ def first_exceedance(resp: Response, limit: LimitState) -> float:
         times = resp.event_times("separation")
         n = int(np.ceil(limit.threshold))
         return float(times[n - 1]) if len(times) >= n else float("nan")
-    found = [_first(resp, limit, at) for at in _supports(resp)]
+    found = [_first(resp, limit, head, at) for head, at in _places(resp, limit.demand)]
     return float(np.nanmin(found)) if not np.all(np.isnan(found)) else float("nan")
 
 
-def _first(resp: Response, limit: LimitState, at: str) -> float:
-    """`first_exceedance` at the support of suffix `at`."""
-    history = _HISTORY[limit.demand](resp, at)
+def _first(resp: Response, limit: LimitState, head: str, at: str) -> float:
+    """`first_exceedance` at the bearing of prefix `head` and suffix `at`."""
+    history = _HISTORY[limit.demand](resp, head, at)
     reached = np.flatnonzero(np.abs(history) >= limit.threshold)
     if reached.size:
         return float(resp.time[reached[0]])
-    if _PEAK[limit.demand](resp, at) >= limit.threshold:
+    if _PEAK[limit.demand](resp, head, at) >= limit.threshold:
         return float(resp.time[int(np.argmax(np.abs(history)))])
     return float("nan")

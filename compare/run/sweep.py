@@ -129,7 +129,9 @@ def summarize(resp: Response) -> dict[str, float]:
 
     A multi-span response's row has each interior support's results (`support_key`:
     "pier_top_y_2_m", "separations_1") and, under the two-span names, their envelope: the
-    largest peak, the smallest contact force, the switches of every bearing and key.
+    largest peak, the smallest contact force, the switches of every bearing and key; on
+    abutment bearings each abutment's too ("abutment_separations_0", `_abutment_summary`),
+    whose separations and contact forces the envelope takes in.
 
     Deterministic on purpose (no wall times): the same case gives the same row on any
     executor, which the tests check.
@@ -141,7 +143,11 @@ def summarize(resp: Response) -> dict[str, float]:
         for j in range(1, resp.supports + 1):
             row.update({support_key(key, j): value for key, value in _support_summary(
                 resp, f"_{j}", lambda e, j=j: e.support == j).items()})
+        ends = {support_key(key, j): value for j in resp.abutment_numbers
+                for key, value in _abutment_summary(resp, j).items()}
         row.update(_envelope(row, resp.supports))
+        row.update(_abutment_envelope(row, ends))
+        row.update(ends)
     return {
         **row,
         # the pier and key are elastic in every solver: a DCR past 1 is flagged, not cut
@@ -205,6 +211,35 @@ def _envelope(row: dict, supports: int) -> dict[str, float]:
         else:
             out[key] = max(values)
     return out
+
+
+def _abutment_summary(resp: Response, j: int) -> dict[str, float]:
+    """The results of the bearing under girder end j (0 or N): its girder end's peak
+    displacement, its contact force's extremes, its separations."""
+    separations = [e.time for e in resp.events if e.support == j and e.kind == "separation"]
+    force = f"abutment_contact_force_{j}"
+    return {"abutment_girder_y_m": resp.peak(f"abutment_girder_y_{j}"),
+            "abutment_max_contact_force_N": resp.maximum(force),
+            "abutment_min_contact_force_N": float(resp.frame[force].min()),
+            "abutment_separations": len(separations),
+            "abutment_first_separation_s": separations[0] if separations else float("nan")}
+
+
+def _abutment_envelope(row: dict, ends: dict) -> dict[str, float]:
+    """The envelope's bearing keys of `row` (the interior supports') with the abutments'
+    `ends` taken in: every bearing's separations, the earliest, the contact forces'
+    extremes."""
+    if not ends:
+        return {}
+
+    def of(key):
+        return [v for k, v in ends.items() if k.startswith(f"abutment_{key}")]
+    first = [row["first_separation_s"], *of("first_separation")]
+    return {"separations": row["separations"] + sum(of("separations")),
+            "first_separation_s": (float(np.nanmin(first)) if not np.all(np.isnan(first))
+                                   else float("nan")),
+            "max_contact_force_N": max(row["max_contact_force_N"], *of("max_contact_force")),
+            "min_contact_force_N": min(row["min_contact_force_N"], *of("min_contact_force"))}
 
 
 def _verdict_number(verdict) -> float:
