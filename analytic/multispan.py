@@ -7,12 +7,19 @@ a switch is lossless (Eq 27-28 to round-off). V is spanned by
 
     the exact modes of the state with every bearing engaged (the n lowest a uniform motion
         excites, and any it does not excite below them),
-    the exact modes of the members with every bearing open: the girder simply supported
-        over its whole length (2n of them, symmetric and antisymmetric) and each pier with
-        its cap (n each),
+    the exact modes of the members with every pier's bearing open: the girder simply
+        supported over its whole length (2n of them, symmetric and antisymmetric) and each
+        pier with its cap (n each); where the girder rests on abutment bearings, the exact
+        modes of the girder on them alone with the piers apart (as many),
     the static shapes of both of those states under a uniform acceleration load,
     and, for each bearing, the static shape of a unit force pair across it (every bearing
         engaged): the shape by which opening that bearing changes the others' states.
+
+The bearings are the piers' (interior supports left to right), then the abutments' where
+there are any (`ContinuousGirder.contacts`), an abutment's between the girder end and the
+ground. A state that leaves the girder on fewer than two of them (none pinned) is a
+rigid-body motion, not a vibration about the supports, and is refused by name
+(`bridge.contract.OutsideModelError`).
 
 The two extreme states' lowest modes are exact in V; a state with some bearings open is
 the Ritz approximation in V, whose static response is exact (the static shapes and the
@@ -21,7 +28,8 @@ pair shapes span it) and whose lowest frequencies are within the tolerance
 a_S(u, v) = a_H(u, v) + sum_j (K_j [j engaged in S] - K_j [j engaged in H]) b_j(u) b_j(v),
 with H the state whose relation u satisfies: a_H(e, v) = omega_e^2 m(e, v) for its mode e,
 a_H(r, v) = m(1, v) for its static shape r, a_H(g_j, v) = b_j(v) for the pair shape g_j;
-b_j is bearing j's deformation (girder minus pier top).
+b_j is bearing j's deformation (girder minus pier top, or the girder end at an
+abutment).
 """
 from __future__ import annotations
 

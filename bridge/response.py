@@ -173,6 +173,24 @@ class Response:
         model's one pier (`support_suffix` ""), [1, ..., k] for a multi-span bridge's."""
         return list(range(1, self.supports + 1)) if self.multi_span else [None]
 
+    def static_bearing(self, support: int | None = None, abutment: bool = False
+                       ) -> tuple[float, float]:
+        """(static contact force [N], K_z [N/m]) of a bearing, from the meta: the two-span
+        model's one (support None), interior support j's, or with `abutment` the one under
+        girder end j (0 or N). A vertical displacement from the static equilibrium opens
+        the gap beyond the bearing's static compression N / K_z."""
+        bridge = self.meta["bridge"]
+        if abutment:
+            side = 0 if support == 0 else 1
+            kz = bridge["abutment_bearing_kz"]
+            return (self.meta["static_abutment_force_N"][side],
+                    kz[side] if isinstance(kz, (list, tuple)) else kz)
+        static, kz = self.meta["static_contact_force_N"], bridge["bearing_kz"]
+        if support is not None:
+            static = static[support - 1]
+            kz = kz[support - 1] if isinstance(kz, (list, tuple)) else kz
+        return static, kz
+
     @property
     def abutment_numbers(self) -> list:
         """The abutments (0 the left, N the right) whose bearings the response has columns

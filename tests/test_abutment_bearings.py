@@ -167,6 +167,7 @@ def test_the_modes_page_compares_each_abutments_bearing_open_alone(on_bearings, 
     assert states(three) == ["contact", "separated", "open 1", "open 2"]
 
 
+@pytest.mark.slow
 def test_the_exported_script_and_your_own_results_take_the_abutments_bearings(tmp_path):
     """`fem.export_script` of the example on abutment bearings replays `fem.solve`,
     abutments' columns included (`abutment_<quantity>_<j>`), and the CSV read back as your

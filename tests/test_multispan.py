@@ -99,6 +99,7 @@ def test_what_a_multi_span_bridge_cannot_take_is_refused_with_its_cause(three, b
         analytic.solve(lifting, motion)
 
 
+@pytest.mark.slow
 def test_opensees_checks_a_multi_span_run_against_half_the_step_and_twice_the_mesh(three):
     """`discretisation_check=True` on N spans: two refined solves, every support's peaks and
     every bearing's separations compared; a check too strict for the refinements' changes

@@ -92,18 +92,11 @@ def _lift(resp: Response, head: str = "", at: str = "") -> np.ndarray:
     opened beyond the static compression N_static / K_z, since z is from equilibrium; of
     the bearing of support suffix `at` ("_2") on a multi-span bridge, of an abutment's with
     `head` "abutment_" (on the ground)."""
-    bridge = resp.meta["bridge"]
-    if head:
-        side = 0 if at == "_0" else 1
-        static, kz = resp.meta["static_abutment_force_N"][side], bridge["abutment_bearing_kz"]
-        kz = kz[side] if isinstance(kz, (list, tuple)) else kz
-        gap = resp.frame[f"abutment_girder_z{at}"].to_numpy()
-        return np.maximum(gap - static / kz, 0.0)
-    static, kz = resp.meta["static_contact_force_N"], bridge["bearing_kz"]
-    if at:
-        j = int(at[1:]) - 1
-        static, kz = static[j], kz[j] if isinstance(kz, list) else kz
-    gap = (resp.frame[f"girder_z{at}"] - resp.frame[f"pier_top_z{at}"]).to_numpy()
+    support = int(at[1:]) if at else None
+    static, kz = resp.static_bearing(support, abutment=bool(head))
+    # an abutment's bearing stands on the ground
+    gap = resp.frame[f"{head}girder_z{at}"].to_numpy() - (
+        0.0 if head else resp.frame[f"pier_top_z{at}"].to_numpy())
     return np.maximum(gap - static / kz, 0.0)
 
 

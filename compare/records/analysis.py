@@ -311,7 +311,7 @@ def beyond(resp: Response, horizon: float, support: int | None = None,
         return {"rate_per_s": float("nan"), "open_fraction": float("nan"),
                 "peak_lift_mm": float("nan"), "peak_contact_MN": float("nan")}
     # z is from static equilibrium, where the bearing is compressed by N_static / K_z
-    static, kz = _static(resp, support, abutment)
+    static, kz = resp.static_bearing(support, abutment)
     gap = frame[f"{head}girder_z{at}"].to_numpy() - (
         0.0 if abutment else frame[f"pier_top_z{at}"].to_numpy())
     separations = [t for t in _separations(resp, support) if t >= horizon]
@@ -319,22 +319,6 @@ def beyond(resp: Response, horizon: float, support: int | None = None,
             "open_fraction": float(np.mean(frame[f"{head}state{at}"].to_numpy() == "separated")),
             "peak_lift_mm": 1e3 * float(max(np.max(gap) - static / kz, 0.0)),
             "peak_contact_MN": 1e-6 * resp.maximum(f"{head}contact_force{at}", since=horizon)}
-
-
-def _static(resp: Response, support: int | None, abutment: bool) -> tuple[float, float]:
-    """(static contact force [N], K_z [N/m]) of the bearing `beyond` describes, from the
-    response's meta."""
-    bridge = resp.meta["bridge"]
-    if abutment:
-        side = 0 if support == 0 else 1
-        kz = bridge["abutment_bearing_kz"]
-        return (resp.meta["static_abutment_force_N"][side],
-                kz[side] if isinstance(kz, (list, tuple)) else kz)
-    static, kz = resp.meta["static_contact_force_N"], bridge["bearing_kz"]
-    if support is not None:
-        static = static[support - 1]
-        kz = kz[support - 1] if isinstance(kz, (list, tuple)) else kz
-    return static, kz
 
 
 def table(records: list[RecordInput], done: dict[tuple, Response]) -> pd.DataFrame:
