@@ -17,9 +17,11 @@ a switch is lossless (Eq 27-28 to round-off). V is spanned by
 
 The bearings are the piers' (interior supports left to right), then the abutments' where
 there are any (`ContinuousGirder.contacts`), an abutment's between the girder end and the
-ground. A state that leaves the girder on fewer than two of them (none pinned) is a
-rigid-body motion, not a vibration about the supports, and is refused by name
-(`bridge.contract.OutsideModelError`).
+ground. A state that leaves the girder on fewer than two of them (none pinned) has one or
+two rigid-body modes (tipping about its one bearing, flight), of zero frequency: V holds
+them to round-off, and they are integrated as modes of `RIGID_OMEGA` (`_rigid_ritz`), a
+departure from exact modal integration by (omega t)^2 / 12 relative over a time t in that
+state; one that V does not hold is refused by name (`bridge.contract.OutsideModelError`).
 
 The two extreme states' lowest modes are exact in V; a state with some bearings open is
 the Ritz approximation in V, whose static response is exact (the static shapes and the
@@ -380,19 +382,37 @@ def coupled_modes(space: Space, coupling: tuple[float, ...]) -> Modes:
     with `coupling` ((k,) [N/m], left to right): 0 where a bearing is open, its own
     stiffness, or more with a shear key engaged."""
     holds = space.pinned + sum(c > 0.0 for c in coupling)
-    if holds < 2:
-        raise OutsideModelError(
-            f"{space.direction}: the girder would rest on {holds} bearing"
-            f"{'' if holds == 1 else 's'} (couplings {coupling} N/m, the piers' then the "
-            "abutments'): it is free to tip or fly as a rigid body, which this model of "
-            "small vibrations about its supports does not describe")
     T = space.orthonormal
-    w2, V = ritz(T, space.stiffness_matrix(np.array(coupling)),
-                 f"{space.direction} coupling {coupling}")
+    if holds < 2:
+        w2, V = _rigid_ritz(T, space.stiffness_matrix(np.array(coupling)), 2 - holds)
+    else:
+        w2, V = ritz(T, space.stiffness_matrix(np.array(coupling)),
+                     f"{space.direction} coupling {coupling}")
     coef = T @ V
     functions = space.functions.combine(coef)
     return Modes(tuple(float(c) for c in coupling), np.sqrt(w2), coef, functions,
                  space.grid.rigid_overlap(functions), functions.bearing, V)
+
+
+#: the frequency a rigid-body mode is integrated at [rad/s] (`_rigid_ritz`)
+RIGID_OMEGA = 0.01
+
+
+def _rigid_ritz(T: np.ndarray, K: np.ndarray, rigid: int) -> tuple[np.ndarray, np.ndarray]:
+    """`ritz` of a state whose girder rests on fewer than two bearings: its `rigid` lowest
+    Ritz eigenvalues are zero to round-off (the girder tips or flies as a rigid body; the
+    trial space holds those motions), and they are integrated as modes of `RIGID_OMEGA`:
+    the modal solution f (1 - cos wt) / w^2 of a rigid coordinate under a constant load f
+    departs from f t^2 / 2 by (wt)^2 / 12 relative, and 0.01 rad/s keeps that below 1e-6
+    for a third of a second in such a state, while its particular solution g / w^2 = 1e5 m
+    leaves round-off of about 1e-11 m."""
+    Kt = T.T @ K @ T
+    w2, V = np.linalg.eigh(0.5 * (Kt + Kt.T))
+    if np.any(np.abs(w2[:rigid]) > 1e-12 * w2[-1]) or w2[rigid] <= RIGID_OMEGA**2:
+        raise OutsideModelError(f"a state with {rigid} rigid-body motion(s) whose Ritz "
+                                f"eigenvalues are not zero to round-off: {w2[:rigid + 1]}")
+    w2[:rigid] = RIGID_OMEGA**2
+    return w2, V
 
 
 def project(source: Modes, target: Modes, q: np.ndarray) -> np.ndarray:

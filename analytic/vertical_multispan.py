@@ -174,7 +174,8 @@ class MultiVerticalSystem:
 
     def extend(self, state, which: int, t: float) -> None:
         """Build the state that watch `which` of `state` leads to at t [s] (for
-        `describe`), or refuse it where it leaves the girder on fewer than two bearings."""
+        `describe`), or refuse it, saying when and at which bearing, where its modes cannot
+        be built (`analytic.multispan.coupled_modes`)."""
         new = self.after_watch(state, which)
         try:
             self.modes(new)

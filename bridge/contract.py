@@ -144,9 +144,9 @@ class ResolutionError(ValueError):
 
 
 class OutsideModelError(ResolutionError):
-    """The motion takes the bridge outside what the model describes (a girder on abutment
-    bearings lifted off all but one bearing: a rigid-body motion, not a small vibration
-    about its supports); the message names the state and where it was reached."""
+    """The motion takes the bridge into a state the model cannot represent (a girder on
+    abutment bearings tipping or in flight whose rigid-body motions the trial space does
+    not hold to round-off); the message names the state and where it was reached."""
 
 
 def check_problem(bridge, motion, options: SolverOptions) -> None:

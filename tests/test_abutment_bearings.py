@@ -1,6 +1,6 @@
 """A girder on bearings at its abutments too (`Bridge.abutment_bearing_kh`, `_kz`): the
-exact modes of every state, the static reactions, the switched solver while the girder rests
-on two bearings or more (and its refusal beyond), and agreement with OpenSees."""
+exact modes of every state, the static reactions, the switched solver (the girder tipping
+on one bearing or in flight included), and agreement with OpenSees."""
 import itertools
 
 import numpy as np
@@ -10,9 +10,8 @@ import pytest
 import analytic
 import fem
 from analytic import continuous
-from analytic.multispan import state_modes, trial_space
+from analytic.multispan import RIGID_OMEGA, state_modes, trial_space
 from bridge import Bridge, GroundMotion, Response
-from bridge.contract import OutsideModelError
 from bridge.files import BridgeFileError, read_bridge
 from compare.cli import case_lines
 from fem.solver import check_agreement
@@ -20,8 +19,9 @@ from fem.solver import check_agreement
 
 ON_BEARINGS = dict(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
                    abutment_bearing_kh=1.0e9, abutment_bearing_kz=2.0e9)
-#: near the first vertical period, a V/H that lifts the girder off both abutments
-LIFTING = GroundMotion.harmonic(0.26, vh=0.35)
+#: near the first vertical period, a V/H that lifts the girder off both abutments and, a
+#: few times, tips it on one bearing
+LIFTING = GroundMotion.harmonic(0.26, vh=0.4)
 
 
 @pytest.fixture
@@ -87,23 +87,21 @@ def test_stiff_abutment_bearings_tend_to_the_pinned_abutments(on_bearings, direc
 
 
 @pytest.mark.parametrize("direction", ["vertical", "horizontal"])
-def test_every_state_on_two_bearings_or_more_has_its_exact_modes_in_the_trial_space(
-        on_bearings, direction):
-    """All 16 states of four bearings: the Ritz modes of each held one against the exact
-    dynamic-stiffness count; one on fewer than two bearings (a rigid-body motion) refused."""
+def test_every_state_has_its_exact_modes_in_the_trial_space(on_bearings, direction):
+    """All 16 states of four bearings: the Ritz modes of each against the exact
+    dynamic-stiffness count; a state on fewer than two bearings has its rigid-body motions
+    (tipping, flight) in the space to round-off, integrated at `RIGID_OMEGA`."""
     space = trial_space(on_bearings, direction, 10)
-    held = refused = 0
+    rigid = []
     for engaged in itertools.product([True, False], repeat=4):
         girder = continuous.structure(on_bearings, direction, _state(on_bearings, engaged))
-        if girder.rigid_modes:
-            with pytest.raises(OutsideModelError, match="rigid body"):
-                state_modes(space, engaged)
-            refused += 1
-            continue
         exact = girder.frequencies(6)
-        assert state_modes(space, engaged).omega[:6] == pytest.approx(exact, rel=1e-8)
-        held += 1
-    assert (held, refused) == (11, 5)
+        omega = state_modes(space, engaged).omega[:6]
+        r = girder.rigid_modes
+        assert np.all(omega[:r] == RIGID_OMEGA) and np.all(exact[:r] == 0.0)
+        assert omega[r:] == pytest.approx(exact[r:], rel=1e-8)
+        rigid.append(r)
+    assert sorted(rigid) == [0] * 11 + [1] * 4 + [2]
 
 
 def test_static_bearing_forces_carry_the_weight_in_both_solvers(on_bearings):
@@ -122,17 +120,36 @@ def test_opensees_periods_match_the_exact_ones(on_bearings, state):
             continuous.periods(on_bearings, direction, state, 3), rel=1e-5)
 
 
-def test_a_girder_tipping_on_one_bearing_is_refused_with_where_and_why(on_bearings):
-    with pytest.raises(OutsideModelError, match=r"at t = [\d.]+ s, bearing \d "
-                                                r"(separating|landing).*rigid body"):
-        analytic.solve(on_bearings, GroundMotion.harmonic(0.2, vh=0.45), modal_check=False)
+def test_a_rigid_body_motion_does_not_depend_on_the_frequency_it_is_integrated_at(
+        on_bearings, monkeypatch):
+    """The girder tipping on one bearing: its rigid modes at RIGID_OMEGA or a fifth of it
+    give the same response to 1e-6 (the modal solution departs from the rigid one by
+    (omega t)^2 / 12 over a time t in that state)."""
+    from analytic import horizontal_multispan, multispan, vertical_multispan
+    runs = []
+    for omega in (multispan.RIGID_OMEGA, multispan.RIGID_OMEGA / 5):
+        monkeypatch.setattr(multispan, "RIGID_OMEGA", omega)
+        for cache in (vertical_multispan._state, vertical_multispan._reached,
+                      horizontal_multispan._unloaded, horizontal_multispan._reached):
+            cache.cache_clear()
+        runs.append(analytic.solve(on_bearings, LIFTING, modal_check=False))
+    for cache in (vertical_multispan._state, vertical_multispan._reached,
+                  horizontal_multispan._unloaded, horizontal_multispan._reached):
+        cache.cache_clear()
+    a, b = runs
+    assert any(sum(state) < 2 for _, _, state in a.meta["contact_intervals"])
+    assert [(e.label, e.support) for e in a.events] == [(e.label, e.support) for e in b.events]
+    assert max(abs(x.time - y.time) for x, y in zip(a.events, b.events)) < 1e-6
+    for column in ("abutment_contact_force_0", "contact_force_1", "girder_y_2"):
+        assert b.peak(column) == pytest.approx(a.peak(column), rel=1e-6)
 
 
 def test_both_solvers_lift_the_girder_off_its_abutments_alike(lifted):
-    """Near the first vertical period at V/H = 0.35 the girder lifts off both abutments
-    (and once off the first pier) and lands again: each bearing's separations one to one
-    up to the agreement horizon, the peaks within Table 1's tolerances."""
+    """Near the first vertical period at V/H = 0.4 the girder lifts off both abutments and
+    its piers, tips on one bearing now and then, and lands again: each abutment's first
+    separations one to one, the peaks within Table 1's tolerances."""
     an, fe = lifted
+    assert any(sum(state) < 2 for _, _, state in an.meta["contact_intervals"])
     assert an.meta["converged"]["verdict"] and an.meta["static_abutment_force_N"] == \
         pytest.approx(fe.meta["static_abutment_force_N"], rel=1e-9)
     for support in (0, 3):
