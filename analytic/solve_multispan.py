@@ -51,19 +51,25 @@ def _to_horizon(bridge, motion, opts, zeta: float, first: tuple, second: tuple,
     all: their events match one to one (every bearing's, `events_horizon`) at least as far
     as the n-mode solution matches itself under the input scaled by 1 + PERTURBATION, past
     at least one landing, each bearing's peak contact force up to there within the
-    tolerance. Returns the verdict's fields with "agree"."""
+    tolerance. Returns the verdict's fields with "agree" (the predictability "at least" past
+    the horizon where they do not agree, NaN where the peaks or landings decide it)."""
     (n, a), (richer, b) = first, second
     dt, end = float(t_out[1] - t_out[0]), float(t_out[-1])
     horizon = events_horizon(a.events, b.events, dt, end)
-    twin = solve_vertical(bridge, motion.scaled(1.0 + limits["PERTURBATION"]), n, zeta,
-                          opts.switching, t_out)
-    predictable = events_horizon(a.events, twin.events, dt, end)
     upto = t_out <= horizon + 0.5 * dt
     change = float(np.max(np.abs(b.contact_force[upto].max(axis=0)
                                  / a.contact_force[upto].max(axis=0) - 1.0)))
     landed = any(e.kind == "recontact" and e.time < horizon for e in a.events)
-    agree = bool(horizon >= predictable - dt and landed
-                 and change <= limits["MODAL_TOLERANCE"])
+    predictable = float("nan")
+    if landed and change <= limits["MODAL_TOLERANCE"]:
+        # the verdict asks only whether the solution parts from itself by the horizon, so
+        # the perturbed twin runs to just past it (a mismatch its end makes comes later)
+        grid = t_out[t_out <= min(end, horizon + 3.0 * dt) + 0.5 * dt]
+        twin = solve_vertical(bridge, motion.scaled(1.0 + limits["PERTURBATION"]), n, zeta,
+                              opts.switching, grid)
+        predictable = events_horizon([e for e in a.events if e.time <= grid[-1]],
+                                     twin.events, dt, float(grid[-1]))
+    agree = bool(horizon >= predictable - dt)
     return {"agree": agree, "contact_force_change": change, "horizon_s": horizon,
             "predictability_s": predictable,
             "reason": (f"{n} modes per state resolve the landings up to {horizon:.3f} s of "
@@ -128,9 +134,12 @@ def resolve_vertical(bridge, motion, opts, t_out: np.ndarray, limits: dict):
         if found.pop("agree"):
             return solution, {"verdict": True, "vertical_modes": n, "check_modes": richer,
                               **found}
-        parted = (f"their events part at {found['horizon_s']:.3f} s, before the solution "
-                  f"parts from itself under a {limits['PERTURBATION']:g} input change "
-                  f"({found['predictability_s']:.3f} s)")
+        parted = (f"their events part at {found['horizon_s']:.3f} s, each bearing's peak "
+                  f"contact force up to there {100 * found['contact_force_change']:.2f} % apart"
+                  + ("" if np.isnan(found["predictability_s"]) else
+                     f", before the solution parts from itself under a "
+                     f"{limits['PERTURBATION']:g} input change (not before "
+                     f"{found['predictability_s']:.3f} s)"))
         n, solution = richer, check
 
 

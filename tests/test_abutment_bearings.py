@@ -122,22 +122,24 @@ def test_opensees_periods_match_the_exact_ones(on_bearings, state):
 
 def test_a_rigid_body_motion_does_not_depend_on_the_frequency_it_is_integrated_at(
         on_bearings, monkeypatch):
-    """The girder tipping on one bearing: its rigid modes at RIGID_OMEGA or a fifth of it
-    give the same response to 1e-6 (the modal solution departs from the rigid one by
-    (omega t)^2 / 12 over a time t in that state)."""
+    """The girder tipping on one bearing and in flight (from 0.3 s on, at T = 0.15 s and
+    V/H = 0.45): its rigid modes at RIGID_OMEGA or a fifth of it give the same response to
+    1e-6 (the modal solution departs from the rigid one by (omega t)^2 / 12 over a time t
+    in that state)."""
     from analytic import horizontal_multispan, multispan, vertical_multispan
+    motion = GroundMotion.harmonic(0.15, vh=0.45, t_end=0.8)
     runs = []
     for omega in (multispan.RIGID_OMEGA, multispan.RIGID_OMEGA / 5):
         monkeypatch.setattr(multispan, "RIGID_OMEGA", omega)
         for cache in (vertical_multispan._state, vertical_multispan._reached,
                       horizontal_multispan._unloaded, horizontal_multispan._reached):
             cache.cache_clear()
-        runs.append(analytic.solve(on_bearings, LIFTING, modal_check=False))
+        runs.append(analytic.solve(on_bearings, motion, modal_check=False))
     for cache in (vertical_multispan._state, vertical_multispan._reached,
                   horizontal_multispan._unloaded, horizontal_multispan._reached):
         cache.cache_clear()
     a, b = runs
-    assert any(sum(state) < 2 for _, _, state in a.meta["contact_intervals"])
+    assert any(sum(state) == 0 for _, _, state in a.meta["contact_intervals"])    # flight
     assert [(e.label, e.support) for e in a.events] == [(e.label, e.support) for e in b.events]
     assert max(abs(x.time - y.time) for x, y in zip(a.events, b.events)) < 1e-6
     for column in ("abutment_contact_force_0", "contact_force_1", "girder_y_2"):

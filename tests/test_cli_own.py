@@ -58,6 +58,7 @@ def test_case_refuses_ambiguous_inputs(capsys, argv, words):
     assert words in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_records_gives_one_row_per_record(tmp_path, capsys):
     assert main(["records", str(DATA), "--out", str(tmp_path), "--no-cache", "--quiet"]) == 0
     df = pd.read_csv(tmp_path / "records.csv").set_index("record")

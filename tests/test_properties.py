@@ -264,6 +264,7 @@ USERS = st.builds(
 AGREED_PCT = {"pier_top_y": 2.0, "girder_y": 5.0, "bearing_y": 5.0, "contact_force": 5.0}
 
 
+@pytest.mark.slow
 @settings(max_examples=min(12, max(1, EXAMPLES // 20)), deadline=None,
           suppress_health_check=[HealthCheck.too_slow])
 @given(USERS)
