@@ -80,6 +80,16 @@ def _to_horizon(bridge, motion, opts, zeta: float, first: tuple, second: tuple,
                        "sequence is chaotic, not under-resolved")}
 
 
+def _parted(found: dict, perturbation: float) -> str:
+    """How n and 2n modes differ where `_to_horizon` found them not to agree, for a
+    refusal's message."""
+    return (f"their events part at {found['horizon_s']:.3f} s, each bearing's peak contact "
+            f"force up to there {100 * found['contact_force_change']:.2f} % apart"
+            + ("" if np.isnan(found["predictability_s"]) else
+               f", before the solution parts from itself under a {perturbation:g} input "
+               f"change (not before {found['predictability_s']:.3f} s)"))
+
+
 def resolve_vertical(bridge, motion, opts, t_out: np.ndarray, limits: dict):
     """The vertical response with modes enough to resolve its landings at every bearing,
     and the verdict (module docstring); `limits` the two-span solver's MODAL_TOLERANCE,
@@ -134,12 +144,7 @@ def resolve_vertical(bridge, motion, opts, t_out: np.ndarray, limits: dict):
         if found.pop("agree"):
             return solution, {"verdict": True, "vertical_modes": n, "check_modes": richer,
                               **found}
-        parted = (f"their events part at {found['horizon_s']:.3f} s, each bearing's peak "
-                  f"contact force up to there {100 * found['contact_force_change']:.2f} % apart"
-                  + ("" if np.isnan(found["predictability_s"]) else
-                     f", before the solution parts from itself under a "
-                     f"{limits['PERTURBATION']:g} input change (not before "
-                     f"{found['predictability_s']:.3f} s)"))
+        parted = _parted(found, limits["PERTURBATION"])
         n, solution = richer, check
 
 
