@@ -330,6 +330,7 @@ def _verify_three(tmp_path, verify: str = ""):
     return bridge_file, out, json.loads((out / "table1.json").read_text())
 
 
+@pytest.mark.slow
 def test_verify_gates_a_multi_span_bridge_support_by_support(tmp_path, capsys):
     """`verify --bridge` on a three-span file: one row per period, quantity and interior
     support under the two-span page's gates, its record's and its shear-key rows per

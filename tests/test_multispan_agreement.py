@@ -35,7 +35,13 @@ CASES = {
 }
 
 
-@pytest.fixture(scope="module", params=list(CASES))
+#: the cases `make test-all` adds (OpenSees-heavy; the three-span harmonic and both
+#: records stay in `make test`)
+SLOW = ("four spans", "three spans, shear keys")
+
+
+@pytest.fixture(scope="module", params=[pytest.param(name, marks=pytest.mark.slow)
+                                        if name in SLOW else name for name in CASES])
 def runs(request):
     """Both solvers on one case: the analytic one with 10 modes, OpenSees at an analysis
     step of 1.25e-4 s."""
