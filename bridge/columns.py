@@ -1,7 +1,20 @@
-"""How a column is named at an interior support of a multi-span bridge (`<quantity>_<j>`),
-for the response and the results reader alike (a leaf: it imports nothing of the package).
+"""How a column is named at an interior support of a multi-span bridge (`<quantity>_<j>`) and
+at an abutment's bearing (`ABUTMENT_COLUMNS`), for the response and the results reader alike (a
+leaf: it imports nothing of the package).
 """
 from __future__ import annotations
+
+#: the quantities of a bearing under a girder end (`Bridge.abutment_bearings`), whose
+#: "pier top" is the ground: its deformation is the girder's displacement there
+ABUTMENT_COLUMNS: dict[str, str] = {
+    "girder_y": "horizontal displacement of the girder end [m]",
+    "bearing_force_y": "horizontal force of the abutment's bearing on the girder [N]",
+    "girder_z": "vertical displacement of the girder end from static equilibrium [m]",
+    "contact_force": "vertical contact force of the abutment's bearing, compression "
+                     "positive [N]",
+    "state": "the abutment bearing's vertical contact state: 'contact' or 'separated'",
+    "coupling": "the abutment bearing's horizontal coupling: 'coupled' or 'decoupled'",
+}
 
 
 def support_suffix(j: int | None) -> str:

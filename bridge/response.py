@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .columns import split_support
+from .columns import ABUTMENT_COLUMNS, split_support
 
 #: Columns of every `Response.frame`, SI units. Displacements are relative to the ground;
 #: vertical ones are measured from the static equilibrium under gravity (zero at rest).
@@ -35,19 +35,6 @@ def support_columns(k: int) -> dict[str, str]:
     girder's horizontal displacement over the second pier)."""
     return {f"{name}_{j}": f"{text} (interior support {j})"
             for j in range(1, k + 1) for name, text in COLUMNS.items()}
-
-
-#: the quantities of a bearing under a girder end (`Bridge.abutment_bearings`), whose
-#: "pier top" is the ground: its deformation is the girder's displacement there
-ABUTMENT_COLUMNS: dict[str, str] = {
-    "girder_y": "horizontal displacement of the girder end [m]",
-    "bearing_force_y": "horizontal force of the abutment's bearing on the girder [N]",
-    "girder_z": "vertical displacement of the girder end from static equilibrium [m]",
-    "contact_force": "vertical contact force of the abutment's bearing, compression "
-                     "positive [N]",
-    "state": "the abutment bearing's vertical contact state: 'contact' or 'separated'",
-    "coupling": "the abutment bearing's horizontal coupling: 'coupled' or 'decoupled'",
-}
 
 
 def abutment_columns(n_spans: int) -> dict[str, str]:
@@ -275,10 +262,12 @@ class Response:
         ratios = [c for c in self.frame.columns if _ratio(c)]
         return {c: self.peak(c) for c in ratios if self.peak(c) >= 1.0}
 
-    def event_times(self, kind: str) -> list[float]:
+    def event_times(self, kind: str, support: int | None = None) -> list[float]:
         """Times [s] of the events of `kind`, in order: "separation" and "recontact" (the
-        bearing's), "impact" and "release" (either shear key's)."""
-        return [ev.time for ev in self.events if ev.kind == kind]
+        bearing's), "impact" and "release" (either shear key's); with `support`, those of
+        that support's bearing or keys alone (`Event.support`)."""
+        return [ev.time for ev in self.events
+                if ev.kind == kind and (support is None or ev.support == support)]
 
     def first_event(self, kind: str) -> float:
         """Time [s] of the first event of `kind` (as `event_times`), NaN if there is none."""

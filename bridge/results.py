@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from .events import Event
-from .columns import split_support, support_suffix
+from .columns import ABUTMENT_COLUMNS, split_support, support_suffix
 
 #: what each unit is in SI, by the dimension of the columns it may be given for
 UNITS = {"length": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "in": 0.0254, "ft": 0.3048},
@@ -36,8 +36,8 @@ SI = {"length": "m", "force": "N", "moment": "N*m"}
 
 
 #: the quantities a result may give at an abutment's bearing (`abutment_<quantity>_<j>`,
-#: `bridge.response.abutment_columns`)
-AT_ABUTMENT = ("girder_y", "bearing_force_y", "girder_z", "contact_force")
+#: `bridge.response.abutment_columns`): the numeric ones of `ABUTMENT_COLUMNS`
+AT_ABUTMENT = tuple(name for name in ABUTMENT_COLUMNS if name in DIMENSIONS)
 _ABUTMENT = re.compile(rf"abutment_({'|'.join(AT_ABUTMENT)})_(\d+)")
 
 

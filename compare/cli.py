@@ -314,7 +314,7 @@ def case_lines(resp) -> list[str]:
             resp, f"_{j}", [e.time for e in events if e.kind == "separation"], len(events),
             resp.meta["moment_capacity_N_m"][j - 1])]
     for j in resp.abutment_numbers:
-        separations = [e.time for e in resp.events if e.support == j and e.kind == "separation"]
+        separations = resp.event_times("separation", j)
         force = resp.frame[f"abutment_contact_force_{j}"]
         lines += [f"abutment {j} (its bearing):",
                   f"  peak girder_y: {1e3 * resp.peak(f'abutment_girder_y_{j}'):.3f} mm",

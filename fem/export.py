@@ -16,6 +16,7 @@ import openseespy.opensees as ops
 
 from bridge import contract, events, peaks
 from bridge.contract import check_problem
+from bridge.results import AT_ABUTMENT
 from bridge.timegrid import output_times
 
 from . import eigen, excitation, model as model_module, multispan, solver, stepping
@@ -202,8 +203,7 @@ def _export_multispan(bridge, motion, path: Path, opts, options: dict) -> Path:
                       "# the bearings under the girder ends follow the piers' "
                       "(abutment_<quantity>_<j>, j = 0 and N)",
                       "ENDS = [(j, BRIDGE.bearing_supports[j], c) for j in range(K, "
-                      "len(MODEL.bearings)) for c in ('girder_y', 'bearing_force_y', "
-                      "'girder_z', 'contact_force')]",
+                      f"len(MODEL.bearings)) for c in {AT_ABUTMENT!r}]",
                       "names = ['time'] + [f'{c}_{j + 1}' for j in range(K) for c in COLUMNS] "
                       "+ [f'abutment_{c}_{s}' for _, s, c in ENDS]",
                       "table = np.column_stack([T_OUT] + [columns[c][:, j] for j in range(K) "

@@ -216,8 +216,7 @@ def _matched_starts(an: Response, fe: Response, horizon: float) -> float:
 def _separations(resp: Response, support: int | None) -> list[float]:
     """Times [s] of the separations of the bearing over interior support `support` (None:
     the two-span model's one bearing)."""
-    return [e.time for e in resp.events
-            if e.kind == "separation" and (support is None or e.support == support)]
+    return resp.event_times("separation", support)
 
 
 def row(name: str, an: Response, fe: Response, twin: Response | None = None,

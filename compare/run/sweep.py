@@ -216,7 +216,7 @@ def _envelope(row: dict, supports: int) -> dict[str, float]:
 def _abutment_summary(resp: Response, j: int) -> dict[str, float]:
     """The results of the bearing under girder end j (0 or N): its girder end's peak
     displacement, its contact force's extremes, its separations."""
-    separations = [e.time for e in resp.events if e.support == j and e.kind == "separation"]
+    separations = resp.event_times("separation", j)
     force = f"abutment_contact_force_{j}"
     return {"abutment_girder_y_m": resp.peak(f"abutment_girder_y_{j}"),
             "abutment_max_contact_force_N": resp.maximum(force),
