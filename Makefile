@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: verify figures audit fragility test test-all explore bench readme clean sysdeps
+.PHONY: verify figures audit fragility test test-all test-kernels explore bench readme clean sysdeps
 
 verify: $(STAMP)
 	$(PY) -m compare verify
@@ -58,3 +58,20 @@ $(STAMP): pyproject.toml tools/check_sysdeps.py
 
 clean:
 	rm -rf $(VENV) reports/*.csv reports/*.md.tmp reports/*.png reports/*.json reports/.cache reports/fragility_*
+
+# The tests whose tolerances round-off decides (regression baselines, the compiled loop
+# against the numpy driver), once per OpenBLAS kernel, with numba off and on one BLAS
+# thread: what another processor would give (docs/tests.md, "How tolerances are set").
+# A kernel this processor cannot run (SkylakeX needs AVX-512) is said and skipped.
+ROUNDOFF_TESTS := tests/test_switched.py tests/test_expsum.py tests/test_multispan_compiled.py \
+                  tests/test_verify_regression.py tests/test_table1_regression.py
+test-kernels: $(STAMP)
+	@for kernel in Haswell SkylakeX Zen Sandybridge Prescott; do \
+	  if ! OPENBLAS_CORETYPE=$$kernel $(PY) -c "import numpy; numpy.ones((64, 64)) @ numpy.ones((64, 64))" 2>/dev/null; then \
+	    echo "OPENBLAS_CORETYPE=$$kernel: this processor cannot run it, skipped"; continue; fi; \
+	  echo "OPENBLAS_CORETYPE=$$kernel"; \
+	  OPENBLAS_CORETYPE=$$kernel $(PY) -m pytest -q -p no:cacheprovider $(ROUNDOFF_TESTS) || exit 1; \
+	done
+	NUMBA_DISABLE_JIT=1 $(PY) -m pytest -q -p no:cacheprovider $(ROUNDOFF_TESTS)
+	OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -q -p no:cacheprovider $(ROUNDOFF_TESTS)
+	OPENBLAS_NUM_THREADS=2 $(PY) -m pytest -q -p no:cacheprovider $(ROUNDOFF_TESTS)

@@ -301,15 +301,24 @@ def test_a_peak_up_to_a_time_takes_the_located_peaks_before_it():
 
 
 def test_an_interrupted_command_says_what_it_kept():
+    """Ctrl-C in the middle of a run, at a point the run reaches (its progress bar has
+    counted the first finished case of several, so OpenSees cases are still running), not
+    after a guessed time: a clock-based wait races the machine's speed."""
+    import re
     import signal
-    import time
     run = subprocess.Popen([sys.executable, "-m", "compare", "records", str(DATA),
-                            "--no-cache", "--quiet", "--out", "/tmp/interrupted-records"],
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            "--no-cache", "--out", "/tmp/interrupted-records"],
+                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                            cwd=DATA.parent.parent, start_new_session=True)
-    time.sleep(6)
+    seen = b""
+    while not (counted := re.search(rb"\b1/(\d+) ", seen)):
+        chunk = os.read(run.stderr.fileno(), 4096)
+        assert chunk, f"the command ended before its first case finished: {seen[-400:]!r}"
+        seen += chunk
+    assert int(counted.group(1)) >= 3, "too few cases to be interrupted in the middle"
     os.killpg(run.pid, signal.SIGINT)           # as a terminal's Ctrl-C: the whole group
     _, err = run.communicate(timeout=60)
-    assert run.returncode == 130
+    err = seen + err
+    assert run.returncode == 130, err.decode()[-400:]
     assert "interrupted (--no-cache: a rerun computes every case again)" in err.decode()
     assert "Traceback" not in err.decode()

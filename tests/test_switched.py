@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
+import rounding
 
 from analytic import kernel, switched
 from analytic.driver import Description
@@ -118,11 +119,12 @@ class Contacts:
             resets=np.zeros(0))
 
 
-def solve(model, motion):
-    """Run from the static equilibrium with every support in contact."""
+def solve(model, motion, kick=0.0):
+    """Run from the static equilibrium with every support in contact (its displacements
+    scaled by 1 + `kick`, for a twin that measures the run's amplification)."""
     start = (True,) * model.n
     omega, phi = model.shapes(start)
-    u0 = np.linalg.solve(model.K0 + np.diag(model.kc), -G * np.ones(model.n))
+    u0 = np.linalg.solve(model.K0 + np.diag(model.kc), -G * np.ones(model.n)) * (1.0 + kick)
     done = switched.run(model, motion_segments(motion, "vertical"), start, phi.T @ u0,
                         np.zeros(model.n), (), model.t_out)
     return done, model.out
@@ -163,18 +165,28 @@ def test_two_contacts_switch_where_each_alone_does(backend):
 
 def test_two_coupled_contacts_agree_compiled_and_numpy(monkeypatch):
     """Coupled masses (each kind its own mode shapes, the fields projected at every
-    switch): the compiled loop and the numpy driver give the same switches and histories."""
+    switch): the compiled loop and the numpy driver give the same switches, and their
+    instants and histories agree within what round-off through 126 landings can give
+    (tests/rounding.py: each landing's polish tolerance amplified as a perturbed twin's
+    shifts; up to 5e-11 s at the last landing, 1e-16 s at the first)."""
     if not kernel.USE_COMPILED:
         pytest.skip("numba not installed")
     compiled, u = solve(Contacts(COUPLED, SUPPORTS, 0.02, T_OUT), MOTION)
+    twin, u_twin = solve(Contacts(COUPLED, SUPPORTS, 0.02, T_OUT), MOTION, kick=rounding.KICK)
     monkeypatch.setattr(kernel, "USE_COMPILED", False)
     plain, u_plain = solve(Contacts(COUPLED, SUPPORTS, 0.02, T_OUT), MOTION)
     assert compiled.backend == "compiled" and plain.backend.startswith("numpy")
-    assert [(e.label, e.side) for e in compiled.events] == \
-        [(e.label, e.side) for e in plain.events]
+    switches = [(e.label, e.side) for e in compiled.events]
+    assert switches == [(e.label, e.side) for e in plain.events] == \
+        [(e.label, e.side) for e in twin.events]
     assert {e.side for e in compiled.events} == {0, 1}
-    assert max(abs(a.time - b.time) for a, b in zip(compiled.events, plain.events)) <= 1e-11
-    assert np.max(np.abs(u - u_plain)) <= 1e-9 * np.max(np.abs(u))
+    times = np.array([e.time for e in compiled.events])
+    per_switch = rounding.injected([e.rate_m_s for e in compiled.events], np.max(np.abs(u)))
+    bounds = rounding.event_bounds(times, [e.time for e in twin.events], per_switch)
+    assert (np.abs(np.array([e.time for e in plain.events]) - times) <= bounds).all()
+    assert bounds[0] < 1e-12 and bounds[-1] < 1e-8       # the bound itself says something
+    assert np.max(np.abs(u - u_plain)) <= rounding.history_bound(u, u_twin, len(times),
+                                                                 per_switch)
 
 
 def test_a_contact_force_never_pulls():

@@ -9,9 +9,16 @@ OpenSees peaks depend on LAPACK round-off through ~55 switches (rtol 1e-6); the 
 histories of both, 2e-5 likewise. A 1 % parameter change moves them by 1e-3 and more, which
 the last test checks still fails. Regenerate (--force-regen) only on purpose and say why in the commit.
 """
-import numpy as np
-import pytest
+import dataclasses
+from pathlib import Path
 
+import numpy as np
+import pandas as pd
+import pytest
+import rounding
+
+import analytic
+from bridge import Bridge
 from compare.verify import table1
 
 PERIODS = (0.1, 0.2, 0.4)
@@ -42,16 +49,60 @@ def test_fixed_vh_rows(fixed, num_regression):
     assert all(r["within_tolerance"] and r["first_separation_within_step"] for r in rows)
 
 
-def test_decimated_histories_at_0p2_s(fixed, dataframe_regression):
+HISTORIES = ("girder_y", "pier_top_y", "contact_force")
+EVERY = slice(None, None, 25)
+#: per-sample tolerance of the decimated histories where round-off cannot reach: 2e-5 of
+#: the value, and 1 um (2e-5 of the peaks) or 1 kN (1.3e-4 of the static contact force)
+HISTORY_ATOL = {"girder_y": 1e-6, "pier_top_y": 1e-6, "contact_force": 1e3}
+HISTORY_RTOL = 2e-5
+#: the round-off bound's constant is not sharp: Haswell, Zen, Prescott and Sandybridge
+#: against the stored baseline reach at most 7 times k delta A(t) (tests/rounding.py;
+#: Sandybridge's girder at 1.5 s), below the stored tolerance there; the bound takes 10
+SAFETY = 10.0
+
+
+def _decimated(an, fe):
+    frame = an.frame[list(HISTORIES)].iloc[EVERY].add_prefix("an_")
+    return frame.join(fe.frame[list(HISTORIES)].iloc[EVERY].add_prefix("fe_")).reset_index()
+
+
+def _round_off(an, case):
+    """Per analytic column, the bound on each decimated sample's round-off (tests/rounding.py):
+    the trial space's round-off injected at every landing, amplified as a twin with the
+    amplitude changed by 1e-9 shows."""
+    kicked = dataclasses.replace(case.motion, amplitude=case.motion.amplitude * (1 + rounding.KICK))
+    twin = analytic.solve(case.bridge, kicked, modal_check=False, **case.options)
+    per_switch = rounding.trial_space_rounding(case.bridge, an.meta["converged"]["vertical_modes"])
+    bounds = rounding.history_bounds(an.time, {n: an.frame[n] for n in HISTORIES},
+                                     {n: twin.frame[n] for n in HISTORIES},
+                                     [e.time for e in an.events], per_switch)
+    return {f"an_{name}": SAFETY * bound[EVERY] for name, bound in bounds.items()}
+
+
+def test_decimated_histories_at_0p2_s(fixed, request, dataframe_regression):
+    """Both solvers' histories at T = 0.2 s against the stored baseline, sample by sample.
+    The bounce at this period is chaotic: round-off of the two-span trial space (another
+    BLAS kernel, another processor) moves its later landings by microseconds and the
+    contact force at a sample beside a landing by kilonewtons. Each analytic sample's
+    tolerance is the stored one or, where larger, ten times what round-off can give
+    there (`_round_off`); the OpenSees samples keep the stored tolerance (its BLAS is the
+    system's reference one, the same on every machine)."""
     an, fe = fixed[0][0.2]
-    every = slice(None, None, 25)
-    frame = an.frame[["girder_y", "pier_top_y", "contact_force"]].iloc[every].add_prefix("an_")
-    frame = frame.join(fe.frame[["girder_y", "pier_top_y", "contact_force"]].iloc[every]
-                       .add_prefix("fe_")).reset_index()
-    dataframe_regression.check(
-        frame, default_tolerance=dict(rtol=2e-5, atol=1e-6),        # 1 um: 2e-5 of the peaks
-        tolerances={c: dict(rtol=2e-5, atol=1e3) for c in ("an_contact_force",
-                                                            "fe_contact_force")})
+    frame = _decimated(an, fe)
+    if request.config.getoption("force_regen"):
+        dataframe_regression.check(frame)
+    stored = pd.read_csv(Path(__file__).parent / "test_verify_regression"
+                         / "test_decimated_histories_at_0p2_s.csv", index_col=0)
+    assert np.array_equal(stored.time, frame.time)
+    round_off = _round_off(an, table1.FIXED.cases(Bridge.baseline(), 0.2)[0])
+    for column in frame.columns.drop("time"):
+        allowed = HISTORY_RTOL * np.abs(stored[column]) + HISTORY_ATOL[column[3:]]
+        if column in round_off:
+            assert round_off[column][:16].max() < 1e-2 * allowed.min()    # before the landings
+            allowed = np.maximum(allowed, round_off[column])
+        off = np.abs(frame[column] - stored[column])
+        assert (off <= allowed).all(), (column, frame.time[np.argmax(off / allowed)],
+                                        float(np.max(off / allowed)))
 
 
 def test_baseline_catches_a_perturbed_parameter(baseline, num_regression):
