@@ -2,7 +2,7 @@
 contact state, by the exact dynamic stiffness and the Wittrick-Williams count.
 
 The two-span model (`analytic.modes`) uses the bridge's symmetry: its frequency equation
-is the bearing's receptance sum (DESIGN.md §5, the paper's Eq 13). With N spans of any
+is the bearing's receptance sum (docs/model.md §5, the paper's Eq 13). With N spans of any
 lengths and piers of any heights there is no symmetry to use, so the structure is assembled
 from its members' exact dynamic stiffness matrices instead (Euler-Bernoulli spans in the
 nodal displacement and rotation, each pier's driving-point stiffness at its top, its cap

@@ -9,7 +9,7 @@ Everything here is exact for Euler-Bernoulli beams and an axial bar. Coordinates
 
 Each member gives its own natural frequencies (the separation-state modes, paper Eq 21-25),
 its driving-point receptance at the bearing (displacement per unit force at frequency omega,
-from which the contact-state frequency equation follows, DESIGN.md §5), the shape it takes
+from which the contact-state frequency equation follows, docs/model.md §5), the shape it takes
 under a unit harmonic force at the bearing, and its static shapes under a unit uniform
 acceleration load and a unit point force. Hyperbolic functions are written through
 exp(-k x) and tanh so that the 20th mode is as accurate as the first.
@@ -128,7 +128,7 @@ class PierBending:
         """Natural frequencies of the cantilever with tip mass [rad/s].
 
         Roots x = kH of 1 + cos x cosh x + (M_a k / rho_c A_c)(cos x sinh x - sin x cosh x) = 0
-        (DESIGN.md §5; the paper's Eq 25 rearranged). One root lies between consecutive roots
+        (docs/model.md §5; the paper's Eq 25 rearranged). One root lies between consecutive roots
         of tan x = tanh x (the top pinned, M_a -> infinity), the first one below the first of them.
         """
         roots = _cantilever_roots(self.Ma / (self.m * self.H), max(n, ROOTS_AT_ONCE))[:n]
@@ -272,7 +272,7 @@ class PierBar:
 def members(bridge, direction: str):
     """(girder, pier, bearing stiffness [N/m]) of the model in `direction`: the girder in
     bending about its transverse or vertical axis, the pier in bending (Eq 8-13) or as an
-    axial bar (DESIGN.md §4), with the bearing's K_h or K_z."""
+    axial bar (docs/model.md §4), with the bearing's K_h or K_z."""
     if direction not in ("horizontal", "vertical"):
         raise ValueError(f"direction must be 'horizontal' or 'vertical', got {direction!r}")
     horizontal = direction == "horizontal"

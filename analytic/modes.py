@@ -1,6 +1,6 @@
 """Exact modes of the contact and separation states, in both directions.
 
-Contact state (paper Eq 8-13, made consistent in DESIGN.md §5): girder and pier coupled by the
+Contact state (paper Eq 8-13, made consistent in docs/model.md §5): girder and pier coupled by the
 bearing spring K at x = 0 / xi = H. The frequency equation is written with the receptances of
 the two members,
 
@@ -11,7 +11,7 @@ poles (Foster's reactance theorem), so f increases from -inf to +inf between con
 of either member and has exactly one root there, and none below the first pole (f(0) > 0).
 The roots are bracketed that way and polished with Brent's method; no grid scan.
 
-Separation state (Eq 20-25, with DESIGN.md's fix of Eq 22): the girder simply supported over
+Separation state (Eq 20-25, with docs/model.md §5's fix of Eq 22): the girder simply supported over
 2L and the pier alone (cantilever with the cap mass, or bar with the cap mass vertically).
 
 Fields are carried as `Fields`: samples on a composite Gauss-Legendre grid (for the mass inner
@@ -110,7 +110,7 @@ class MassMetric:
     """The mass inner product m(u, v) = 2 int_0^L m_b u v dx + int_0^H m_c u v dxi + M_a u(H) v(H).
 
     The factor 2 counts both girder halves (fields are symmetric about x = 0); M_a is the cap
-    mass lumped at the pier top (Eq 28 "done properly", DESIGN.md §4).
+    mass lumped at the pier top (Eq 28 with the lumped masses, docs/model.md §4).
     """
 
     grid: Grid
@@ -151,7 +151,7 @@ class ModeSet:
 
 
 def contact_frequencies(girder, pier, K: float, n: int) -> np.ndarray:
-    """The n lowest roots of 1 + K (alpha_g + alpha_p) = 0 [rad/s] (Eq 13, DESIGN.md §5);
+    """The n lowest roots of 1 + K (alpha_g + alpha_p) = 0 [rad/s] (Eq 13, docs/model.md §5);
     kept per members, stiffness and n (a solve asks for the same ones from its modes, its
     periods and its step limit)."""
     return np.array(_contact_frequencies(girder, pier, float(K), int(n)))

@@ -1,4 +1,4 @@
-"""The state-switching semi-analytical solver (paper §2.2-2.5, DESIGN.md §4-6).
+"""The state-switching semi-analytical solver (paper §2.2-2.5, docs/model.md §4-6).
 
 Data flow: the vertical problem is solved first (`analytic.vertical`), because it does not
 depend on the horizontal one. Its contact force N(t) decides the contact state (Eq 1-2);

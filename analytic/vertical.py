@@ -1,4 +1,4 @@
-"""The vertical problem as a switched system (paper Eq 1-2, DESIGN.md §4).
+"""The vertical problem as a switched system (paper Eq 1-2, docs/model.md §4).
 
 The girder in vertical bending rests on the compression-only bearing spring K_z on the
 axial pier with the cap mass, under gravity and the vertical ground motion. Two states:
@@ -59,7 +59,7 @@ class VerticalResult:
 @lru_cache(maxsize=64)
 def _systems(bridge, n_modes: int, damping_ratio: float) -> dict[str, ModalSystem]:
     """The modal equations of both states, diagonalised once per bridge: gravity is a
-    constant uniform load -g (DESIGN.md §4), the ground one -B''(t)."""
+    constant uniform load -g (docs/model.md §4), the ground one -B''(t)."""
     out = {}
     for state in STATES:
         m = state_modes(bridge, "vertical", state, n_modes)

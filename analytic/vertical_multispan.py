@@ -1,5 +1,5 @@
 """The vertical problem of a multi-span bridge as a switched system: `analytic.vertical`
-for k compression-only bearings (paper Eq 1-2 at each of them, DESIGN.md §4).
+for k compression-only bearings (paper Eq 1-2 at each of them, docs/model.md §4).
 
 A state says which bearings are in contact (a tuple of bools, left to right): up to 2^k of
 them, each one's Ritz modes in the shared trial space (`analytic.multispan`) built when the

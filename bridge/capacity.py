@@ -1,7 +1,7 @@
 """Capacities of the pier section and the shear key, and the demand-capacity ratios (paper §3.2).
 
 The paper gives the formulas (Eq 32 for the pier, Eq 37 for the shear key) but not the
-reinforcement or the strengths; those are in `baseline.toml`, marked assumed (DESIGN.md §2).
+reinforcement or the strengths; those are in `baseline.toml`, marked assumed (docs/model.md §2).
 Both solvers call `demand_columns` on their results, so the two DCR histories use the same
 capacities and differ only by the demands.
 """
@@ -14,7 +14,7 @@ import numpy as np
 
 
 def static_bearing_force(bridge) -> float:
-    """Dead load N_0 carried by the bearing at rest [N] (DESIGN.md §4, closed form).
+    """Dead load N_0 carried by the bearing at rest [N] (docs/model.md §4, closed form).
 
     The girder is a 2L beam pinned at both ends with the bearing reaction at mid-length; the
     reaction follows from compatibility of the girder's mid deflection with the bearing's

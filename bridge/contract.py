@@ -183,7 +183,7 @@ def check_problem(bridge, motion, options: SolverOptions) -> None:
 
 
 def _check_dead_load(bridge) -> None:
-    """A compression-only bearing must be in compression at rest (DESIGN.md §4: N_0 > 0).
+    """A compression-only bearing must be in compression at rest (docs/model.md §4: N_0 > 0).
 
     N_0 is the girder's sag over 2L less the pier's shortening under the cap and its own
     weight, over the bearing-girder-pier flexibility (`bridge.capacity.static_bearing_force`).

@@ -1,4 +1,4 @@
-"""Ground motions shared by both solvers (DESIGN.md §3).
+"""Ground motions shared by both solvers (docs/model.md §3).
 
 A `GroundMotion` gives the horizontal (y) and vertical (z) ground accelerations [m/s2] as
 functions of time [s]. Besides point values, it describes itself as a list of `Segment`s on
@@ -107,7 +107,7 @@ class GroundMotion:
         delay: float = 0.0,
         t_end: float = EXCITATION["t_end"],
     ) -> "GroundMotion":
-        """Harmonic bidirectional motion of DESIGN.md §3.
+        """Harmonic bidirectional motion of docs/model.md §3.
 
         D''(t) = amplitude sin(2 pi t / T) for 0 <= t < duration;
         B''(t) = vh amplitude sin(2 pi (t - delay) / T) for delay <= t < delay + duration.
@@ -356,7 +356,7 @@ def _check_direction(direction) -> None:
 
 @dataclass(frozen=True)
 class HarmonicMotion(GroundMotion):
-    """The paper's harmonic excitation (DESIGN.md §3); build it with `GroundMotion.harmonic`.
+    """The paper's harmonic excitation (docs/model.md §3); build it with `GroundMotion.harmonic`.
 
     period : excitation period T [s]; amplitude : horizontal amplitude a_H [m/s2]
     vh : V/H ratio lambda used [-]; vh_model : "fixed" (given) or "dynamic" (Eq 29)

@@ -1,4 +1,4 @@
-"""The bridge parameter set shared by both solvers (DESIGN.md §1-2).
+"""The bridge parameter set shared by both solvers (docs/model.md §1-2).
 
 `Bridge` is frozen and validated on construction: a bad value raises a `ValueError` that names
 the field. The values come from one shipped file, `baseline.toml` (`bridge.baseline`), that
@@ -86,7 +86,7 @@ class Bridge:
     """Two-span girder on a single pier with one bearing and two shear keys, or a girder
     continuous over N spans on N - 1 piers.
 
-    Geometry of DESIGN.md §1: girder over x in [-span, +span], hinged at both abutments;
+    Geometry of docs/model.md §1: girder over x in [-span, +span], hinged at both abutments;
     pier of height `pier_height` fixed at its base, cap mass at its top; bearing at x = 0.
     y is the horizontal transverse direction, z the vertical one.
 

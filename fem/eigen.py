@@ -91,7 +91,7 @@ def classify(model: Model, count: int) -> tuple[np.ndarray, dict[str, list[int]]
 
 def damped_modes(model: Model, count: int) -> tuple[int, set[int], set[int]]:
     """The number of modes and the 1-based numbers of the Y-dominant and of the Z-dominant
-    ones (symmetric or not): modal damping gives the first zeta (DESIGN.md §7), the second
+    ones (symmetric or not): modal damping gives the first zeta (docs/model.md §7), the second
     `Bridge.vertical_damping_ratio`."""
     omega, share, _ = mode_table(model, count)
     return (omega.size, {k + 1 for k in range(omega.size) if share[k, 1] > 0.5},

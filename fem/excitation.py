@@ -45,7 +45,7 @@ def ground_series(motion: GroundMotion, t_grid: np.ndarray, loads: dict) -> None
 
     Each component as `GroundMotion.samples` gives it: a harmonic one sampled on `t_grid`
     [s], a record with its own samples. A component that is zero everywhere is left
-    out: openseespy 3.7.1 returns NaN at the first step for a zero-factor series (DESIGN.md §7).
+    out: openseespy 3.7.1 returns NaN at the first step for a zero-factor series (docs/model.md §7).
     """
     for tag, direction in enumerate(("horizontal", "vertical"), start=1):
         if not motion.has(direction):

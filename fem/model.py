@@ -1,4 +1,4 @@
-"""The OpenSeesPy model generated from a `bridge.Bridge` (DESIGN.md §7, paper §4).
+"""The OpenSeesPy model generated from a `bridge.Bridge` (docs/model.md §7, paper §4).
 
 3D model (ndm 3, ndf 6). Global axes: X along the girder, Y horizontal transverse (the
 paper's y, bending with I_bx), Z vertical. Girder from x = -L to +L at z = 0, hinged at both

@@ -5,7 +5,7 @@ effective earthquake loads -M iota a_g(t) (relative displacements, what UniformE
 applies, formed once: `inertia_loads`), Newmark average acceleration, on the output grid (cut at
 each bearing switch, see `fem.stepping`). Damping mirrors the analytic options: "modal" puts
 zeta on the horizontal (Y) modes of the current state and none on the vertical ones through
-`ops.modalDamping` (DESIGN.md §7); "dashpot" a viscous bearing c_h = 2 zeta K_h / omega_1 as
+`ops.modalDamping` (docs/model.md §7); "dashpot" a viscous bearing c_h = 2 zeta K_h / omega_1 as
 the analytic solver defines it, with this model's own omega_1. Nothing here comes from the
 analytic solver: the step limit and omega_1 come from this model's eigen-analysis.
 """

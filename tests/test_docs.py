@@ -72,3 +72,31 @@ def test_the_readme_runner_runs_every_shell_command_but_the_set_up():
     assert any("--csv pulse.csv" in c and "--pga 0.5g" in c for c in found)
     text = (ROOT / "README.md").read_text()
     assert len(found) == len(re.findall(r"^python ", text, flags=re.M))
+
+
+def test_the_project_points_at_nothing_outside_it():
+    """A clone holds the code, the docs and the pages it writes, and nothing they cite may
+    lie outside it: the paper is cited by its title, the reading of it is docs/model.md."""
+    import subprocess
+    tracked = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True)
+    if tracked.returncode != 0:
+        pytest.skip("not a git checkout")
+    outside = re.compile(r"\.\./shared|DESIGN\.md|seeds/")
+    found = []
+    for name in tracked.stdout.split():
+        path = ROOT / name
+        if name == "CHANGELOG.md" or path.suffix not in {".py", ".md", ".toml", ".txt", ""} \
+                or not path.is_file():
+            continue
+        for number, line in enumerate(path.read_text(errors="replace").splitlines(), 1):
+            if outside.search(line) and path != Path(__file__).resolve():
+                found.append(f"{name}:{number}")
+    assert not found, f"references outside the repository: {found[:5]}"
+
+
+def test_the_model_page_has_every_section_the_code_cites():
+    cited = set()
+    for path in [*ROOT.glob("*/*.py"), *ROOT.glob("*/*/*.py"), *ROOT.glob("bridge/*.toml")]:
+        cited |= set(re.findall(r"docs/model\.md (§\d+)", path.read_text()))
+    text = (ROOT / "docs" / "model.md").read_text()
+    assert cited and all(f"### {section} " in text for section in cited), sorted(cited)

@@ -1,4 +1,4 @@
-"""OpenSees periods against the exact analytic ones (DESIGN.md §7)."""
+"""OpenSees periods against the exact analytic ones (docs/model.md §7)."""
 import numpy as np
 import pytest
 

@@ -122,7 +122,7 @@ def test_modes_are_mass_orthonormal(baseline, direction, state, n):
 
 
 def test_design_assumptions_hold(baseline):
-    """DESIGN.md §2: I_bz gives T_1v ~ 0.23 s (the paper's T_1v, printed to two digits, so
+    """docs/model.md §2: I_bz gives T_1v ~ 0.23 s (the paper's T_1v, printed to two digits, so
     +-0.005 s); H gives a first horizontal period near Fig 7's 0.3 s peak (read off a figure
     sampled every 0.025 s, so +-0.03 s). The values themselves are pinned to 1e-6 below: a
     change there moves every result of the workbench."""

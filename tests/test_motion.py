@@ -1,4 +1,4 @@
-"""Ground motions: the harmonic form of DESIGN.md §3, Eq 29, sampled records."""
+"""Ground motions: the harmonic form of docs/model.md §3, Eq 29, sampled records."""
 import math
 
 import numpy as np

@@ -16,7 +16,7 @@ def test_every_baseline_value_has_unit_and_source():
 
 
 def test_baseline_matches_design_table(baseline):
-    # DESIGN.md §2, SI units
+    # docs/model.md §2, SI units
     assert baseline.span == 40.0
     assert baseline.girder_modulus == 12.1e9
     assert baseline.girder_inertia_transverse == 38.0

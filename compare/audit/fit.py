@@ -25,7 +25,7 @@ from bridge import Bridge, GroundMotion
 from compare.audit.paper import PEAK_PERIODS_S, PEAK_SPANS_M, SUMMARY_KEYS, Target, TargetGroup
 from compare.run.cases import Case, case_key
 
-#: Bounds [SI] of the parameters the paper does not give (DESIGN.md §2), fitted on a log scale.
+#: Bounds [SI] of the parameters the paper does not give (docs/model.md §2), fitted on a log scale.
 #: K_z stops at 1e10 N/m: stiffer landings need tens of modes (analytic.solver.MAX_MODES).
 BOUNDS = {"pier_height": (3.0, 30.0), "cap_mass": (2.0e4, 2.0e6), "span": (20.0, 50.0),
           "girder_inertia_vertical": (2.0, 60.0), "bearing_kz": (2.0e8, 1.0e10),

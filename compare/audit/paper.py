@@ -1,5 +1,6 @@
-"""Published numbers of the paper, as named data (seeds/000_d899da16b6807f3e.txt), and the
-same numbers as fit targets in the workbench's terms (`Target`, `GROUPS`)."""
+"""Published numbers of the paper ("A state-switching PDE model for contact separation
+induced response amplification in girder bridges under bidirectional seismic excitation")
+as named data, and the same numbers as fit targets in the workbench's terms (`Target`, `GROUPS`)."""
 from dataclasses import dataclass, field
 
 #: Table 1: pier-top peak horizontal displacement [mm], analytic and OpenSees, and the
