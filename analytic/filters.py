@@ -22,15 +22,11 @@ def ground_states(E, c1g, c2g, const, slope, states):
             states[k + 1, i] = E[i] * states[k, i] + (const[k] * c1g[i] + slope[k] * c2g[i])
 
 
-if kernel.USE_COMPILED:
-    import numba
-    ground_states = numba.njit(cache=True, nogil=True)(ground_states)
-
-
 def states_from_rest(E, c1g, c2g, const, slope) -> np.ndarray:
     """`ground_states` as an array (K, m): compiled where numba runs, else a numpy filter
     per mode (`scipy.signal.lfilter`), the reference the compiled loop is tested against."""
     if kernel.USE_COMPILED:
+        kernel.prepare()
         states = np.empty((const.size, E.size), dtype=complex)
         ground_states(E, c1g, c2g, const, slope, states)
         return states

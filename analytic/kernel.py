@@ -21,6 +21,7 @@ loop built on it (`analytic.switched_kernel`).
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import math
 import os
 import shutil
@@ -493,44 +494,72 @@ def _cache_dir() -> Path:
     calls in another module does, nor a module constant it read: with its default
     cache, a change to this search would leave `analytic.switched_kernel`'s loop running
     the old one. Under a directory per source hash every change starts a fresh cache;
-    the directories of older sources are removed."""
+    the directories of older sources are removed (by `prepare`, on first use)."""
     package = Path(__file__).resolve().parent
     digest = hashlib.sha256()
     for path in sorted(package.glob("*.py")):
         digest.update(path.name.encode() + path.read_bytes())
-    root = package / "__pycache__" / "numba"
-    here = root / digest.hexdigest()[:16]
-    if root.is_dir():
-        for old in root.iterdir():
+    return package / "__pycache__" / "numba" / digest.hexdigest()[:16]
+
+
+#: whether the solver searches compiled (numba installed and not switched off by
+#: BRIDGE_NUMBA=0); found without importing numba. Tests set it to False to compare with
+#: the numpy functions of `analytic.events`.
+USE_COMPILED = (os.environ.get("BRIDGE_NUMBA", "1") != "0"
+                and importlib.util.find_spec("numba") is not None)
+#: the compiled `next_crossing_loop`, once `prepare` has run
+_KERNEL = None
+_PREPARED = False
+#: the compiled loops' names per module: compiled in place as module globals, so that the
+#: loops call each other's compiled forms
+COMPILED = {
+    "analytic.kernel": ("_piece", "secular", "_pair", "_hermite_root", "_bracketed_newton",
+                        "_newton", "_graze", "_excursion", "_polish", "_columns", "_bases",
+                        "_columns_at", "_after_switch", "_flagged", "_rise", "_term_bounds",
+                        "_steps_below", "_exponentials", "_secular_bases"),
+    "analytic.modal_kernel": ("evaluate", "fields", "from_fields", "start", "piece_of",
+                              "outputs", "output_range", "run_sample", "run_state", "run_free",
+                              "run_outputs", "run_scan", "segment_scan", "advance_piece",
+                              "advance_interval", "pair", "project", "observe", "run_parts",
+                              "_watched_terms", "first_switch"),
+    "analytic.filters": ("ground_states",),
+    "analytic.switched_kernel": ("_first_watched", "_record_interval", "_next_kind", "_stop",
+                                 "_record_event", "_constant_loads", "_scheduled_switch",
+                                 "switched_loop"),
+}
+
+
+def prepare() -> None:
+    """Set up the compiled loops, once per process, on the first solve that runs them:
+    numba's cache directory for these sources (older sources' directories removed), every
+    loop of `COMPILED` wrapped for compilation in place. Nothing of it happens at import.
+    Where the cache is empty (a fresh copy, or changed sources) the main process says once
+    on stderr that the loops are being compiled, which takes about half a minute."""
+    global _KERNEL, _PREPARED
+    if _PREPARED or not USE_COMPILED:
+        return
+    import importlib
+    import sys
+
+    import numba
+    here = _cache_dir()
+    if here.parent.is_dir():
+        for old in here.parent.iterdir():
             if old != here:
                 shutil.rmtree(old, ignore_errors=True)
-    return here
-
-
-def _compiled():
-    """The compiled `next_crossing_loop`, or None (numba absent, or BRIDGE_NUMBA=0)."""
-    if os.environ.get("BRIDGE_NUMBA", "1") == "0":
-        return None
-    try:
-        import numba
-    except ImportError:
-        return None
-    # read by every numba.njit(cache=True) that follows, here and in the drivers
-    numba.config.CACHE_DIR = str(_cache_dir())
+    import multiprocessing
+    if not any(here.rglob("*.nbi")) and multiprocessing.parent_process() is None:
+        print("analytic: compiling the solver's loops (once for these sources, about half a "
+              "minute)", file=sys.stderr)
+    # read by every numba.njit(cache=True) that follows
+    numba.config.CACHE_DIR = str(here)
     jit = numba.njit(cache=True, nogil=True)
-    # the helpers are module globals: compiled in place, the loop calls their compiled forms
-    for name in ("_piece", "secular", "_pair", "_hermite_root", "_bracketed_newton",
-                 "_newton", "_graze", "_excursion", "_polish", "_columns", "_bases",
-                 "_columns_at", "_after_switch", "_flagged", "_rise", "_term_bounds",
-                 "_steps_below", "_exponentials", "_secular_bases"):
-        globals()[name] = jit(globals()[name])
-    return jit(next_crossing_loop)
-
-
-_KERNEL = _compiled()
-#: whether the solver searches compiled (numba found and not switched off); tests set it
-#: to False to compare with the numpy functions of `analytic.events`
-USE_COMPILED = _KERNEL is not None
+    for module_name, names in COMPILED.items():
+        module = importlib.import_module(module_name)
+        for name in names:
+            setattr(module, name, jit(getattr(module, name)))
+    _KERNEL = jit(next_crossing_loop)
+    _PREPARED = True
 
 
 def next_crossing(form, levels: np.ndarray, step: float, span: float, lo: int, hi: int,
@@ -538,6 +567,7 @@ def next_crossing(form, levels: np.ndarray, step: float, span: float, lo: int, h
     """The compiled search on `form` (an `ExpSum` whose columns are w functions then their
     rates; `levels` their thresholds' sizes [m], which scale the just-switched test):
     (tau [s], j) of the earliest switch in scan steps [lo, hi), or None."""
+    prepare()
     tau, j = _KERNEL(terms(form), levels, levels.size, step, span, lo, hi, first)
     return None if j < 0 else (float(tau), int(j))
 

@@ -18,7 +18,7 @@ import numpy as np
 from . import kernel
 from .pieces import pieces
 from .events import RECORD_STRETCH
-from .filters import ground_states
+from . import filters
 from .propagate import LinearRun
 
 
@@ -321,7 +321,7 @@ def run_sample(t, run_t0, run_h, K):
 
 def run_parts(R, GI, AB, k, i):
     """Mode i's ground parts on record sample k: R_k - S_k, S_k and D_k, from the state
-    from rest R_k (`ground_states`), the mode's g and 1 / lam (GI) and the sample's
+    from rest R_k (`filters.ground_states`), the mode's g and 1 / lam (GI) and the sample's
     acceleration a_k and its slope b_k (AB): the ramp D_k = -b_k g / lam and steady part
     S_k = (D_k - a_k g) / lam of the particular solution (`propagate._ground_parts`'
     operations in its order, so equal to its arrays to the last bit). Formed where used
@@ -559,7 +559,7 @@ def coefficients(systems, segments, t_end: float):
         GI = np.empty((S, 2, m), dtype=complex)
         for s, system in enumerate(systems):
             E, c1g, c2g, GI[s, 0], GI[s, 1] = system._record_factors(run, slice(0, None, 2))
-            ground_states(E, c1g, c2g, AB[0], AB[1], R[s])
+            filters.ground_states(E, c1g, c2g, AB[0], AB[1], R[s])
         run_t0, run_h = run.t0, run.h
     else:                                           # placeholders of the same types
         R, GI, AB = np.zeros((S, 1, m), dtype=complex), np.ones((S, 2, m), dtype=complex), \
@@ -596,6 +596,7 @@ def observe(Q, QD, index, Oq, Oqd, Wq, Cq, Wqd, lin, quad):
 def observed(Q, QD, index, Oq, Oqd, Wq, Cq, Wqd):
     """(lin, quad) of `observe` (compiled), rows per observer and a column per output
     time."""
+    kernel.prepare()
     lin = np.empty((Oq.shape[1], Q.shape[0]))
     quad = np.empty((Wq.shape[1], Q.shape[0]))
     observe(Q, QD, np.asarray(index, dtype=np.int64), Oq, Oqd, Wq, Cq, Wqd, lin, quad)
@@ -603,20 +604,7 @@ def observed(Q, QD, index, Oq, Oqd, Wq, Cq, Wqd):
 
 
 def jit(function):
-    """numba's compilation of `function` as the drivers use it (cached on disk)."""
+    """numba's compilation of `function` as the drivers use it (cached on disk; only once
+    `analytic.kernel.prepare` has set the cache directory)."""
     import numba
     return numba.njit(cache=True, nogil=True)(function)
-
-
-def _compile() -> None:
-    """Compile the loops in place (module globals, so that they call each other compiled)."""
-    if not kernel.USE_COMPILED:
-        return
-    for name in ("evaluate", "fields", "from_fields", "start", "piece_of", "outputs",
-                 "output_range", "run_sample", "run_state", "run_free", "run_outputs",
-                 "run_scan", "segment_scan", "advance_piece", "advance_interval", "pair", "project",
-                 "observe", "run_parts", "_watched_terms", "first_switch"):
-        globals()[name] = jit(globals()[name])
-
-
-_compile()

@@ -223,15 +223,6 @@ def _scheduled_switch(P, springs, engaged, reset, x, offset, snap):
     return y
 
 
-if kernel.USE_COMPILED:
-    _first_watched = modal_kernel.jit(_first_watched)
-    _record_interval = modal_kernel.jit(_record_interval)
-    _next_kind = modal_kernel.jit(_next_kind)
-    _stop = modal_kernel.jit(_stop)
-    _record_event = modal_kernel.jit(_record_event)
-    _constant_loads = modal_kernel.jit(_constant_loads)
-    _scheduled_switch = modal_kernel.jit(_scheduled_switch)
-_LOOP = modal_kernel.jit(switched_loop) if kernel.USE_COMPILED else None
 
 
 #: the parts of `modal_kernel.coefficients` that are per system (their first axis)
@@ -341,8 +332,9 @@ def drive(model, segments, start, x0: np.ndarray, schedule, t_out: np.ndarray):
     A system may describe only the kinds it has built: where the loop reaches another, it
     stops, `model.extend` builds that kind, and the loop runs on from where it stopped with
     the description grown (kinds keep their indices)."""
-    if _LOOP is None or not kernel.USE_COMPILED:
+    if not kernel.USE_COMPILED:
         return modal_kernel.NOT_COMPILED
+    kernel.prepare()
     t_end = float(t_out[-1])
     description = model.describe()
     cache = Prepared()
@@ -366,7 +358,8 @@ def drive(model, segments, start, x0: np.ndarray, schedule, t_out: np.ndarray):
         if isinstance(prepared, modal_kernel.Fallback):
             return prepared
         modal, forcing, watching, moves = prepared
-        ne, ni, status = _LOOP(modal, forcing, watching, moves, plan, t_end, t_out, out, at)
+        ne, ni, status = switched_loop(modal, forcing, watching, moves, plan, t_end, t_out,
+                                       out, at)
         if status != NEW_KIND:
             break
         model.extend(description.kinds[at.wanted[0]], int(at.wanted[1]), float(at.t[1]))

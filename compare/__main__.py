@@ -1,7 +1,9 @@
 """`python -m compare`: the command line of `compare.cli`."""
 import sys
 
-from compare.cli import main
+from compare.cli import main, quiet_exit
 
 if __name__ == "__main__":
-    sys.exit(main())
+    status = main()
+    quiet_exit()
+    sys.exit(status)

@@ -910,6 +910,19 @@ def _what_is_kept(args) -> str:
     return ": the cases that finished are in the cache, and a rerun computes only the rest"
 
 
+def quiet_exit() -> None:
+    """Let nothing print after the command's last line: OpenSees' library says "Process 0
+    Terminating" on stderr from its own clean-up at process exit, after the verdict a user
+    reads last. Python's output is flushed, then stderr points at nothing for that
+    clean-up alone."""
+    import os
+    sys.stdout.flush()
+    sys.stderr.flush()
+    if "openseespy.opensees" in sys.modules:
+        import atexit
+        atexit.register(lambda: os.dup2(os.open(os.devnull, os.O_WRONLY), 2))
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     if getattr(args, "variant", None) == "baseline":

@@ -98,3 +98,30 @@ def cycles(package: str) -> list[str]:
 @pytest.mark.parametrize("package", PACKAGES)
 def test_no_import_cycle(package):
     assert cycles(package) == []
+
+
+def test_importing_the_packages_does_no_work():
+    """Importing the project compiles nothing, touches no cache and reads no source for a
+    hash: numba is not even imported until a solve runs its loops (`analytic.kernel.prepare`)."""
+    import subprocess
+    import sys
+    probe = ("import sys, analytic, analytic.switched_kernel, analytic.modal_kernel, fem, "
+             "bridge, compare.cli; from analytic import kernel; "
+             "assert 'numba' not in sys.modules, 'numba imported'; "
+             "assert not kernel._PREPARED and kernel._KERNEL is None")
+    run = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, capture_output=True,
+                         text=True)
+    assert run.returncode == 0, run.stderr[-600:]
+
+
+def test_the_first_solve_prepares_the_compiled_loops_once():
+    from analytic import kernel
+    if not kernel.USE_COMPILED:
+        pytest.skip("numba not installed")
+    import analytic
+    from bridge import Bridge, GroundMotion
+    resp = analytic.solve(Bridge.baseline(), GroundMotion.harmonic(0.2, t_end=0.5))
+    assert kernel._PREPARED and resp.meta["backend"]["vertical"] == "compiled"
+    compiled = kernel._KERNEL
+    kernel.prepare()
+    assert kernel._KERNEL is compiled

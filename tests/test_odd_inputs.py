@@ -322,3 +322,15 @@ def test_an_interrupted_command_says_what_it_kept():
     assert run.returncode == 130, err.decode()[-400:]
     assert "interrupted (--no-cache: a rerun computes every case again)" in err.decode()
     assert "Traceback" not in err.decode()
+
+
+def test_nothing_prints_after_the_last_line_of_an_opensees_command():
+    """OpenSees' library says "Process 0 Terminating" as the process exits; a command's
+    last line is its own (the verdict a user reads), and its stderr holds nothing of
+    OpenSees'."""
+    run = subprocess.run([sys.executable, "-m", "compare", "case", "--period", "0.2",
+                          "--t-end", "0.2", "--solver", "opensees"],
+                         capture_output=True, text=True, cwd=DATA.parent.parent)
+    assert run.returncode == 0, run.stderr[-400:]
+    assert "Terminating" not in run.stdout + run.stderr
+    assert run.stdout.rstrip().splitlines()[-1].startswith("check:")
