@@ -20,7 +20,7 @@ from bridge.results import AT_ABUTMENT
 from bridge.timegrid import output_times
 
 from . import eigen, excitation, model as model_module, multispan, solver, stepping
-from .model import PARAMETERS, P_KEY_E, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, apply_gravity, build
+from .model import apply_gravity, build
 
 LONG_ARGUMENT_LISTS = 50
 
@@ -122,7 +122,8 @@ def export_script(bridge, motion, path, **options) -> Path:
     model_ns = (f"MODEL = SimpleNamespace(girder_mid={model.girder_mid}, pier_top={model.pier_top}, "
                 f"bearing={model.bearing}, base_element={model.base_element}, "
                 f"shear_keys={model.shear_keys!r}, bearing_kind={model.bearing_kind!r}, "
-                f"node_mass={model.node_mass!r})")
+                f"node_mass={model.node_mass!r}, supports=[SimpleNamespace("
+                f"parameters={model.supports[0].parameters!r})])")
     bridge_ns = (f"BRIDGE = SimpleNamespace(bearing_kz={bridge.bearing_kz!r}, "
                  f"bearing_kh={bridge.bearing_kh!r}, shear_key_kp={bridge.shear_key_kp!r}, "
                  f"shear_key_gap={bridge.shear_key_gap!r})")
@@ -217,7 +218,7 @@ def _multispan_namespaces(bridge, model) -> list[str]:
     def tags(s):
         return (f"SimpleNamespace(girder_node={s.girder_node}, pier_nodes={s.pier_nodes!r}, "
                 f"pier_elements={s.pier_elements!r}, bearing={s.bearing}, "
-                f"shear_keys={s.shear_keys!r})")
+                f"shear_keys={s.shear_keys!r}, parameters={s.parameters!r})")
     piers = ", ".join(
         f"SimpleNamespace(bearing_kz={p.bearing_kz!r}, bearing_kh={p.bearing_kh!r}, "
         f"shear_key_kp={p.shear_key_kp!r}, shear_key_gap={p.shear_key_gap!r})"
@@ -246,8 +247,7 @@ def _two_span_sources() -> list[str]:
 
 def _multispan_sources() -> list[str]:
     """The multi-span stepper and loop (`fem.multispan`) and their columns."""
-    return [f"SUPPORT_TAGS = {model_module.SUPPORT_TAGS!r}", "",
-            f"COLUMNS = {multispan.COLUMNS!r}", "",
+    return [f"COLUMNS = {multispan.COLUMNS!r}", "",
             inspect.getsource(multispan.MultiStepper), "",
             inspect.getsource(multispan._run)]
 
@@ -255,11 +255,8 @@ def _multispan_sources() -> list[str]:
 def _workbench_sources() -> list[str]:
     """The workbench's own stepping (fem.stepping, fem.eigen's mode table, the located
     peaks) as source, so that the script steps exactly as `fem.solve` does."""
-    constants = (f"P_KH_E, P_KH_ETA, P_KH_EPS, P_KZ_E = {P_KH_E}, {P_KH_ETA}, {P_KH_EPS}, {P_KZ_E}\n"
-                 f"P_KEY_E = {P_KEY_E!r}  # parameters: {PARAMETERS!r}")
     return [
         "# ---- the workbench's stepping (fem.stepping, fem.eigen's mode table) ----",
-        constants, "",
         "DOF = " + repr(eigen.DOF), "",
         inspect.getsource(eigen.free_dofs), "",
         inspect.getsource(eigen.eigen_analysis), "",

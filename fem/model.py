@@ -12,6 +12,7 @@ pier top is moment-free, as in the analytic model.
 """
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 
@@ -38,7 +39,7 @@ class Mesh:
         Pier elements (>= 1).
     mass : {"consistent", "lumped"}
         Element mass matrix. Consistent (translational Hermitian, no rotary inertia, carried
-        by `MASS_CARRIER` elements) is exact for Euler-Bernoulli beams at O(h^4); lumped
+        by mass-carrier elements, `Tags.carrier_offset`) is exact for Euler-Bernoulli beams at O(h^4); lumped
         (`-mass` of the beam elements) converges as O(h^2).
     """
 
@@ -99,31 +100,55 @@ class Model:
 @dataclass(frozen=True)
 class SupportTags:
     """One interior support of the model: the girder node over it, its pier's nodes (base
-    to top) and elements, its bearing (None where open) and its shear keys by side."""
+    to top) and elements, its bearing (None where open), its shear keys by side and the
+    OpenSees parameters the steppers switch, by name (`PARAMETERS`: "kh_E", "kh_eta",
+    "kh_eps", "kz_E" of a switched bearing, "key_E+1", "key_E-1" of its keys)."""
 
     girder_node: int
     pier_nodes: list
     pier_elements: list
     bearing: int | None
     shear_keys: dict
+    parameters: dict = field(default_factory=dict)
 
 
 GIRDER_TRANSF, PIER_TRANSF = 1, 2
-#: each further interior support's nodes and elements (from 1001), materials and
-#: bearing and key elements (from 9000) are these many tags on from the one before
-PIER_TAGS, SUPPORT_TAGS = 1000, 10
-MAT_KH_BASE, MAT_KZ, MAT_KH = 1, 2, 3
-MAT_KEY_BASE = {+1: 4, -1: 5}
-MAT_FREE = 8
-MAT_KEY = {+1: 6, -1: 7}
-BEARING_TAG = 9000
-KEY_TAG = {+1: 9001, -1: 9002}
-#: OpenSees parameter tags: element, (material number in the zeroLength, name)
-P_KH_E, P_KH_ETA, P_KH_EPS, P_KZ_E = 1, 2, 3, 4
-P_KEY_E = {+1: 5, -1: 6}
-PARAMETERS = {P_KH_E: (BEARING_TAG, "1", "E"), P_KH_ETA: (BEARING_TAG, "1", "eta"),
-              P_KH_EPS: (BEARING_TAG, "1", "epsInit"), P_KZ_E: (BEARING_TAG, "2", "E"),
-              P_KEY_E[+1]: (KEY_TAG[+1], "1", "E"), P_KEY_E[-1]: (KEY_TAG[-1], "1", "E")}
+#: the girder's nodes and elements are tagged from 1, pier j's (0-based, base up) from
+#: 1001 + PIER_TAGS j, an abutment bearing's ground node as a further pier's base
+PIER_TAGS = 1000
+#: the switched springs' OpenSees parameters by name: (the zeroLength's material number,
+#: the material's parameter), of the bearing ("kh_", "kz_") or of a key ("key_")
+PARAMETERS = {"kh_E": ("1", "E"), "kh_eta": ("1", "eta"), "kh_eps": ("1", "epsInit"),
+              "kz_E": ("2", "E"), "key_E+1": ("1", "E"), "key_E-1": ("1", "E")}
+
+
+class Tags:
+    """The OpenSees tags of the springs, their materials and parameters, handed out in the
+    order they are made: one counter per kind, so that any number of supports fits. The
+    spring elements are numbered after every beam element (`first_spring`), which keeps
+    OpenSees' element order (beams, then bearings and keys support by support, then the
+    beams' mass carriers) and so its round-off the same for every bridge."""
+
+    def __init__(self, n_piers: int):
+        self._next = {"element": self.first_spring(n_piers), "material": 1, "parameter": 1,
+                      "friction": 1}
+
+    @staticmethod
+    def first_spring(n_piers: int) -> int:
+        """The first spring element's tag: past every pier's elements (9000 up to 8 piers)."""
+        return max(9000, 1001 + PIER_TAGS * n_piers)
+
+    @staticmethod
+    def carrier_offset(n_piers: int) -> int:
+        """How far a beam's mass carrier's tag is from the beam's: past every spring's
+        (50 000 up to 45 piers)."""
+        springs_end = Tags.first_spring(n_piers) + 3 * (n_piers + 2)
+        return max(50_000, 10 ** math.ceil(math.log10(springs_end + 1)))
+
+    def __call__(self, kind: str) -> int:
+        tag = self._next[kind]
+        self._next[kind] += 1
+        return tag
 
 
 def _fix_supports(girder_nodes: list[int], piers: list[list[int]], ends_free: bool = False
@@ -149,16 +174,15 @@ def _fix_supports(girder_nodes: list[int], piers: list[list[int]], ends_free: bo
             ops.fix(tag, 1, 0, 0, 0, 1, 1)
 
 
-#: Tag offset of the elements that carry the consistent mass of the beam elements.
-MASS_CARRIER = 50_000
 
 
 def _beam(mesh: Mesh, tag: int, i: int, j: int, area: float, modulus: float, shear_modulus: float,
-          torsion: float, inertia_y: float, inertia_z: float, transf: int, mass: float) -> None:
+          torsion: float, inertia_y: float, inertia_z: float, transf: int, mass: float,
+          carrier_offset: int) -> None:
     """An Euler-Bernoulli beam element: elasticBeamColumn stiffness, `mass` [kg/m] lumped
     on it or, for consistent mass, carried by a massless-stiffness twin.
 
-    The twin (tag + MASS_CARRIER) is an ElasticTimoshenkoBeam with E = 0 (no bending or
+    The twin (tag + `carrier_offset`) is an ElasticTimoshenkoBeam with E = 0 (no bending or
     axial stiffness, shear factor phi = 0) and I_y = I_z = 0 (no rotary inertia): its mass
     matrix is the elasticBeamColumn's `-cMass` one (translational Hermitian, torsional rho
     J / A), assembled to round-off (tests/test_fem_modes.py), but formed once, in global
@@ -176,7 +200,7 @@ def _beam(mesh: Mesh, tag: int, i: int, j: int, area: float, modulus: float, she
         return
     ops.element("elasticBeamColumn", tag, i, j, area, modulus, shear_modulus, torsion,
                 inertia_y, inertia_z, transf)
-    ops.element("ElasticTimoshenkoBeam", tag + MASS_CARRIER, i, j, 0.0, 1.0, area, torsion,
+    ops.element("ElasticTimoshenkoBeam", tag + carrier_offset, i, j, 0.0, 1.0, area, torsion,
                 0.0, 0.0, 1.0, 1.0, transf, "-mass", mass, "-cMass")
 
 
@@ -221,16 +245,18 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
         cap = bridge.pier(j).cap_mass
         ops.mass(pier_nodes[-1], cap, cap, cap, 0.0, 0.0, 0.0)
     girder_elements, pier_elements = _members(bridge, mesh, girder_nodes, piers)
-    tags = []
+    allot, tags = Tags(len(piers)), []
     for j, (pier_nodes, girder_node) in enumerate(zip(piers, over)):
         bearing_tag = None
         if j + 1 not in opened:
-            bearing_tag = _bearing(bridge.pier(j), j, bearing_kind, dashpot, friction,
+            bearing_tag = _bearing(bridge.pier(j), allot, bearing_kind, dashpot, friction,
                                    pier_nodes[-1], girder_node)
-        keys = _shear_keys(bridge.pier(j), j, pier_nodes[-1], girder_node) if shear_keys else {}
+        keys = _shear_keys(bridge.pier(j), allot, pier_nodes[-1], girder_node) \
+            if shear_keys else {}
         tags.append(SupportTags(girder_node, pier_nodes, pier_elements[j], bearing_tag, keys))
-    ends = _abutment_bearings(bridge, girder_nodes, opened) if bridge.abutment_bearings else []
-    _parameters(tags + ends, bearing_kind)
+    ends = _abutment_bearings(bridge, allot, girder_nodes, opened) \
+        if bridge.abutment_bearings else []
+    _parameters(allot, tags + ends, bearing_kind)
     first = tags[0]
     return Model(mesh, girder_nodes, first.pier_nodes, first.girder_node, first.pier_nodes[-1],
                  first.pier_nodes[0], girder_elements, first.pier_elements,
@@ -238,33 +264,35 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
                  _node_mass(bridge, mesh, girder_nodes, piers), tags, ends)
 
 
-def _abutment_bearings(bridge, girder_nodes: list[int], opened) -> list[SupportTags]:
+def _abutment_bearings(bridge, allot: Tags, girder_nodes: list[int], opened
+                       ) -> list[SupportTags]:
     """A bearing under each girder end, between it and a fixed ground node beside it (its
-    K_h and K_z switched as a pier's bearing), numbered on from the piers'
-    (`PIER_TAGS`, `SUPPORT_TAGS`); none where `opened` names the abutment (0, N)."""
+    K_h and K_z switched as a pier's bearing, tagged on from the piers'); none where
+    `opened` names the abutment (0, N)."""
     k, out = bridge.n_spans - 1, []
     for side, (end, support) in enumerate(((girder_nodes[0], 0),
                                            (girder_nodes[-1], bridge.n_spans))):
-        j = k + side
-        ground = 1001 + PIER_TAGS * j
+        ground = 1001 + PIER_TAGS * (k + side)
         ops.node(ground, *ops.nodeCoord(end))
         ops.fix(ground, 1, 1, 1, 1, 1, 1)
         kh, kz = bridge.abutment(side)
-        tag = None if support in opened else _switched_bearing(j, kh, kz, 0.0, ground, end)
+        tag = None if support in opened else _switched_bearing(allot, kh, kz, 0.0, ground, end)
         out.append(SupportTags(end, [ground], [], tag, {}))
     return out
 
 
-def _parameters(tags: list[SupportTags], bearing_kind: str) -> None:
-    """The switched springs' OpenSees parameters (`PARAMETERS`), support by support,
-    `SUPPORT_TAGS` apart: what fem.stepping switches through ops.updateParameter."""
-    for j, support in enumerate(tags):
-        offset = SUPPORT_TAGS * j
-        for tag, (element, mat, name) in PARAMETERS.items():
-            element += offset
-            if element == support.bearing and bearing_kind == "switched" \
-                    or element in support.shear_keys.values():
-                ops.parameter(tag + offset, "element", element, "material", mat, name)
+def _parameters(allot: Tags, tags: list[SupportTags], bearing_kind: str) -> None:
+    """The switched springs' OpenSees parameters (`PARAMETERS`), support by support, kept
+    by name in each support's tags: what the steppers switch through ops.updateParameter."""
+    for support in tags:
+        springs = {"key_E+1": support.shear_keys.get(+1), "key_E-1": support.shear_keys.get(-1)}
+        if bearing_kind == "switched" and support.bearing is not None:
+            springs |= {name: support.bearing for name in ("kh_E", "kh_eta", "kh_eps", "kz_E")}
+        for name, (mat, what) in PARAMETERS.items():
+            if springs.get(name) is not None:
+                tag = allot("parameter")
+                ops.parameter(tag, "element", springs[name], "material", mat, what)
+                support.parameters[name] = tag
 
 
 def girder_positions(bridge, mesh: Mesh) -> tuple[list[float], list[int], list[float]]:
@@ -316,6 +344,7 @@ def _members(bridge, mesh: Mesh, girder_nodes: list[int], piers: list[list[int]]
              ) -> tuple[list[int], list[list[int]]]:
     """The girder's and each pier's elastic elements (tags)."""
     m_b = bridge.girder_mass_per_length
+    carrier = Tags.carrier_offset(len(piers))
     # girder local y = global Y (bending about local z uses I_bx), local z = global Z
     ops.geomTransf("Linear", GIRDER_TRANSF, 0.0, 0.0, 1.0)
     ops.geomTransf("Linear", PIER_TRANSF, 1.0, 0.0, 0.0)
@@ -327,7 +356,7 @@ def _members(bridge, mesh: Mesh, girder_nodes: list[int], piers: list[list[int]]
         _beam(mesh, tag, girder_nodes[i], girder_nodes[i + 1], bridge.girder_area,
               bridge.girder_modulus, bridge.girder_modulus / (2 + 2 * nu), J,
               bridge.girder_inertia_vertical, bridge.girder_inertia_transverse,
-              GIRDER_TRANSF, m_b)
+              GIRDER_TRANSF, m_b, carrier)
         girder_elements.append(tag)
     pier_elements = []
     for j, pier_nodes in enumerate(piers):
@@ -337,64 +366,61 @@ def _members(bridge, mesh: Mesh, girder_nodes: list[int], piers: list[list[int]]
             I = pier.pier_inertia
             _beam(mesh, tag, pier_nodes[i], pier_nodes[i + 1], pier.pier_area,
                   pier.pier_modulus, pier.pier_modulus / (2 + 2 * nu), 2 * I, I, I,
-                  PIER_TRANSF, pier.pier_mass_per_length)
+                  PIER_TRANSF, pier.pier_mass_per_length, carrier)
             tags.append(tag)
         pier_elements.append(tags)
     return girder_elements, pier_elements
 
 
-def _bearing(pier, j: int, bearing_kind: str, dashpot: float, friction: float, pier_top: int,
-             girder_node: int) -> int:
-    """The bearing of interior support j (`bridge.Pier` `pier`) between its pier top and
+def _bearing(pier, allot: Tags, bearing_kind: str, dashpot: float, friction: float,
+             pier_top: int, girder_node: int) -> int:
+    """The bearing of an interior support (`bridge.Pier` `pier`) between its pier top and
     the girder over it (its tag)."""
-    offset = SUPPORT_TAGS * j
-    tag = BEARING_TAG + offset
     if bearing_kind == "friction":
-        ops.frictionModel("Coulomb", 1 + offset, friction)
-        ops.uniaxialMaterial("Elastic", MAT_KZ + offset, pier.bearing_kz)    # made no-tension
-        ops.uniaxialMaterial("Elastic", MAT_FREE + offset, 1.0)          # no moment, no torsion
+        tag, model = allot("element"), allot("friction")
+        kz, free = allot("material"), allot("material")
+        ops.frictionModel("Coulomb", model, friction)
+        ops.uniaxialMaterial("Elastic", kz, pier.bearing_kz)        # made no-tension
+        ops.uniaxialMaterial("Elastic", free, 1.0)                  # no moment, no torsion
         # iNode: sliding surface on the pier; local x = global Z (axial), y = global Y
-        ops.element("flatSliderBearing", tag, pier_top, girder_node, 1 + offset,
-                    pier.bearing_kh, "-P", MAT_KZ + offset, "-T", MAT_FREE + offset,
-                    "-My", MAT_FREE + offset, "-Mz", MAT_FREE + offset,
+        ops.element("flatSliderBearing", tag, pier_top, girder_node, model,
+                    pier.bearing_kh, "-P", kz, "-T", free, "-My", free, "-Mz", free,
                     "-orient", 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, "-iter", 100, 1e-3)
         return tag
-    return _switched_bearing(j, pier.bearing_kh, pier.bearing_kz, dashpot, pier_top,
+    return _switched_bearing(allot, pier.bearing_kh, pier.bearing_kz, dashpot, pier_top,
                              girder_node)
 
 
-def _switched_bearing(j: int, kh: float, kz: float, dashpot: float, below: int, girder_node: int
-                      ) -> int:
-    """The switched zeroLength bearing number j (`SUPPORT_TAGS` apart) of stiffness kh and
-    kz [N/m] between node `below` (a pier top, or an abutment's ground) and the girder node
-    over it (its tag)."""
-    offset = SUPPORT_TAGS * j
-    tag = BEARING_TAG + offset
+def _switched_bearing(allot: Tags, kh: float, kz: float, dashpot: float, below: int,
+                      girder_node: int) -> int:
+    """The switched zeroLength bearing of stiffness kh and kz [N/m] between node `below`
+    (a pier top, or an abutment's ground) and the girder node over it (its tag)."""
+    tag = allot("element")
+    base, horizontal, vertical = allot("material"), allot("material"), allot("material")
     # Horizontal: Kelvin-Voigt spring wrapped in an initial strain, so that it can be
     # switched off (E, eta -> 0) and re-engaged unstrained at any deformation (epsInit).
     # Vertical: elastic K_z, switched off while the girder is lifted off the bearing.
-    ops.uniaxialMaterial("Elastic", MAT_KH_BASE + offset, kh, dashpot)
-    ops.uniaxialMaterial("InitStrainMaterial", MAT_KH + offset, MAT_KH_BASE + offset, 0.0)
-    ops.uniaxialMaterial("Elastic", MAT_KZ + offset, kz)
+    ops.uniaxialMaterial("Elastic", base, kh, dashpot)
+    ops.uniaxialMaterial("InitStrainMaterial", horizontal, base, 0.0)
+    ops.uniaxialMaterial("Elastic", vertical, kz)
     # deformation = girder (node j) - pier top (node i); material 1 is y, material 2 is z
-    ops.element("zeroLength", tag, below, girder_node, "-mat", MAT_KH + offset,
-                MAT_KZ + offset, "-dir", 2, 3)
+    ops.element("zeroLength", tag, below, girder_node, "-mat", horizontal, vertical,
+                "-dir", 2, 3)
     return tag
 
 
-def _shear_keys(pier, j: int, pier_top: int, girder_node: int) -> dict[int, int]:
-    """The shear keys of interior support j (`bridge.Pier` `pier`), one on each side of
+def _shear_keys(pier, allot: Tags, pier_top: int, girder_node: int) -> dict[int, int]:
+    """The shear keys of an interior support (`bridge.Pier` `pier`), one on each side of
     the girder on the cap beam: an elastic cushion K_p acting beyond the clear gap d,
     F = K_p (b - d) on the + side, K_p (b + d) on the - side, b = girder - pier top. Its E
-    is 0 until the gap closes (switched by fem.stepping). Returns the element tag by side."""
-    offset, key_tags = SUPPORT_TAGS * j, {}
+    is 0 until the gap closes (switched by the steppers). Returns the element tag by side."""
+    key_tags = {}
     for side in (+1, -1):
-        ops.uniaxialMaterial("Elastic", MAT_KEY_BASE[side] + offset, 0.0)
-        ops.uniaxialMaterial("InitStrainMaterial", MAT_KEY[side] + offset,
-                             MAT_KEY_BASE[side] + offset, -side * pier.shear_key_gap)
-        ops.element("zeroLength", KEY_TAG[side] + offset, pier_top, girder_node, "-mat",
-                    MAT_KEY[side] + offset, "-dir", 2)
-        key_tags[side] = KEY_TAG[side] + offset
+        tag, base, cushion = allot("element"), allot("material"), allot("material")
+        ops.uniaxialMaterial("Elastic", base, 0.0)
+        ops.uniaxialMaterial("InitStrainMaterial", cushion, base, -side * pier.shear_key_gap)
+        ops.element("zeroLength", tag, pier_top, girder_node, "-mat", cushion, "-dir", 2)
+        key_tags[side] = tag
     return key_tags
 
 

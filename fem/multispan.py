@@ -30,7 +30,7 @@ from bridge.peaks import candidate_peaks
 from bridge.timegrid import output_times
 
 from .eigen import contact_period
-from .model import P_KEY_E, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, SUPPORT_TAGS, Mesh, \
+from .model import Mesh, \
     apply_gravity, build
 from .excitation import ground_series, inertia_loads
 from .stepping import STEPS_PER_CONTACT_PERIOD, Stepper
@@ -92,11 +92,11 @@ class MultiStepper(Stepper):
     def _switch(self, name: str, t: float, late: bool) -> None:
         what, j, *side = name.split()
         j = int(j)
-        offset = SUPPORT_TAGS * j
+        parameter = self.model.bearings[j].parameters
         if what == "key":
             side = int(side[0])
             engage = not self.keys[j][side]
-            ops.updateParameter(P_KEY_E[side] + offset,
+            ops.updateParameter(parameter[f"key_E{side:+d}"],
                                 self.bridge.pier(j).shear_key_kp if engage else 0.0)
             self.keys[j][side] = engage
             self.events.append(Event("impact" if engage else "release", t, side=side,
@@ -104,7 +104,7 @@ class MultiStepper(Stepper):
             self._dirty = True
             return
         state = "separated" if self.states[j] == "contact" else "contact"
-        ops.updateParameter(P_KZ_E + offset, self.kz[j] if state == "contact" else 0.0)
+        ops.updateParameter(parameter["kz_E"], self.kz[j] if state == "contact" else 0.0)
         self.states[j] = state
         if state == "contact":
             self._refined_until = t + self.landing_window
@@ -124,14 +124,14 @@ class MultiStepper(Stepper):
     def _couple(self, j: int, coupled: bool) -> None:
         """Bearing j's horizontal spring engaged (unstrained at its current deformation)
         or let go; the modes of the new state damped."""
-        offset = SUPPORT_TAGS * j
+        parameter = self.model.bearings[j].parameters
         if coupled:
-            ops.updateParameter(P_KH_EPS + offset, -self.relative_at(j, 2)[0])
-            ops.updateParameter(P_KH_E + offset, self.kh[j])
-            ops.updateParameter(P_KH_ETA + offset, 0.0)
+            ops.updateParameter(parameter["kh_eps"], -self.relative_at(j, 2)[0])
+            ops.updateParameter(parameter["kh_E"], self.kh[j])
+            ops.updateParameter(parameter["kh_eta"], 0.0)
         else:
-            ops.updateParameter(P_KH_E + offset, 0.0)
-            ops.updateParameter(P_KH_ETA + offset, 0.0)
+            ops.updateParameter(parameter["kh_E"], 0.0)
+            ops.updateParameter(parameter["kh_eta"], 0.0)
         self.couplings[j] = coupled
         self.apply_modal_damping()
 

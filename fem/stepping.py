@@ -29,7 +29,7 @@ from bridge.contract import Event
 from bridge.peaks import candidate_peaks
 
 from .eigen import damped_modes
-from .model import P_KEY_E, P_KH_E, P_KH_EPS, P_KH_ETA, P_KZ_E, Model
+from .model import Model
 
 
 #: Newmark steps per period of the contact dynamics: the average-acceleration rule's period
@@ -173,7 +173,8 @@ class Stepper:
             return
         side = +1 if name == "key+1" else -1
         engage = not self.keys_engaged[side]
-        ops.updateParameter(P_KEY_E[side], self.bridge.shear_key_kp if engage else 0.0)
+        ops.updateParameter(self.model.supports[0].parameters[f"key_E{side:+d}"],
+                            self.bridge.shear_key_kp if engage else 0.0)
         self.keys_engaged[side] = engage
         self.events.append(Event("impact" if engage else "release", t, side=side, late=late))
         self._dirty = True
@@ -185,7 +186,8 @@ class Stepper:
 
     # ---- switching --------------------------------------------------------------------------
     def _set_vertical(self, state: str, t: float, late: bool) -> None:
-        ops.updateParameter(P_KZ_E, self.bridge.bearing_kz if state == "contact" else 0.0)
+        ops.updateParameter(self.model.supports[0].parameters["kz_E"],
+                            self.bridge.bearing_kz if state == "contact" else 0.0)
         self.vertical = state
         if state == "contact":
             self._refined_until = t + self.landing_window
@@ -203,13 +205,14 @@ class Stepper:
         self._dirty = True
 
     def _set_coupling(self, coupled: bool) -> None:
+        parameter = self.model.supports[0].parameters
         if coupled:
-            ops.updateParameter(P_KH_EPS, -self.relative(2)[0])
-            ops.updateParameter(P_KH_E, self.bridge.bearing_kh)
-            ops.updateParameter(P_KH_ETA, self.dashpot)
+            ops.updateParameter(parameter["kh_eps"], -self.relative(2)[0])
+            ops.updateParameter(parameter["kh_E"], self.bridge.bearing_kh)
+            ops.updateParameter(parameter["kh_eta"], self.dashpot)
         else:
-            ops.updateParameter(P_KH_E, 0.0)
-            ops.updateParameter(P_KH_ETA, 0.0)
+            ops.updateParameter(parameter["kh_E"], 0.0)
+            ops.updateParameter(parameter["kh_eta"], 0.0)
         self.coupled = coupled
         self.apply_modal_damping()
 

@@ -32,7 +32,7 @@ def uniform_excitation(motion, t_grid, loads):
 
 
 def cmass_beam(mesh, tag, i, j, area, modulus, shear_modulus, torsion, inertia_y, inertia_z,
-               transf, mass):
+               transf, mass, carrier_offset):
     """The beam as OpenSees' own elasticBeamColumn -cMass (the former `fem.model._beam`)."""
     ops.element("elasticBeamColumn", tag, i, j, area, modulus, shear_modulus, torsion,
                 inertia_y, inertia_z, transf, "-mass", mass, "-cMass")

@@ -66,7 +66,7 @@ def test_mass_carrier_gives_the_cmass_element_matrices_to_round_off():
     rho = 7.9e3
     mass_ref, stiff_ref = _element_matrices(lambda: ops.element(
         "elasticBeamColumn", 1, 1, 2, *section, "-mass", rho, "-cMass"))
-    mass, stiff = _element_matrices(lambda: _beam(Mesh(), 1, 1, 2, *section, rho))
+    mass, stiff = _element_matrices(lambda: _beam(Mesh(), 1, 1, 2, *section, rho, 50_000))
     np.testing.assert_allclose(mass, mass_ref, rtol=0, atol=1e-12 * np.abs(mass_ref).max())
     np.testing.assert_allclose(stiff, stiff_ref, rtol=0, atol=1e-9 * np.abs(stiff_ref).max())
 

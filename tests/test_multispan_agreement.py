@@ -135,3 +135,18 @@ def test_vertically_damped_both_solvers_switch_and_peak_alike():
         assert fe.peak(column) == pytest.approx(an.peak(column), rel=1e-3), column
     undamped = analytic.solve(three, motion, dt=DT)
     assert an.peak("contact_force_1") < 0.8 * undamped.peak("contact_force_1")
+
+
+def test_ten_spans_run_in_both_solvers_and_agree():
+    """Ten spans (nine piers, as many bearings and key pairs as OpenSees tags could not
+    hold when each support's were offsets from fixed bases): both solvers run, and the
+    pier tops agree within 0.1 % over the first 0.3 s on a coarse mesh."""
+    import analytic
+    import fem
+    ten = BASE.replace(span=(30.0,) * 10, pier_height=8.0)
+    motion = GroundMotion.harmonic(0.2, vh=0.65, t_end=0.3)
+    an = analytic.solve(ten, motion)
+    fe = fem.solve(ten, motion, elements_per_span=4, pier_elements=4)
+    for j in range(1, 10):
+        assert fe.peak(f"pier_top_y_{j}") == pytest.approx(an.peak(f"pier_top_y_{j}"),
+                                                           rel=1e-3)
