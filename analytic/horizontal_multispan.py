@@ -9,7 +9,9 @@ deformation b_j = y_girder - y_pier_top over that support reaches its gap +-d_j 
 The states' modes are Ritz modes in the shared trial space (`analytic.multispan`), built
 when the run first enters them: each bearing's coupling stiffness K_h,j [engaged] +
 K_p,j [key engaged]; the springs' offsets and the keys' gaps are constant loads. Damping is
-modal (2 zeta omega_k on every mode of the current state, Eq 15) or none.
+modal (2 zeta omega_k on every mode of the current state, Eq 15), a dashpot on each bearing
+while it is engaged (`bearing_dashpots`, projected on the state's modes: a full modal
+damping matrix, as the two-span model's) or none.
 
 `analytic.switched.run` runs it on the compiled loop (the numpy driver without numba), the
 kinds (a state up to its offsets) described as they are built (`extend`), the scheduled
@@ -32,6 +34,8 @@ from .propagate import ModalSystem
 from .switched import run
 
 OUTPUTS = ("girder_y", "pier_top_y", "pier_base_moment", "bearing_force_y", "shear_key_force")
+#: the outputs of one value per output time (not per bearing): the energy [J]
+TOTALS = ("energy",)
 
 
 @dataclass(frozen=True)
@@ -64,9 +68,29 @@ def _unloaded(bridge, n_modes: int, damping: str, kind: tuple) -> tuple[Modes, M
                      for kh, p, e, s in zip(space.stiffness, kp, engaged, key))
     modes = coupled_modes(space, coupling)
     r = modes.omega.size
-    C = (np.diag(2.0 * bridge.bearing_damping_ratio * modes.omega) if damping == "modal"
-         else np.zeros((r, r)))
+    if damping == "modal":
+        C = np.diag(2.0 * bridge.bearing_damping_ratio * modes.omega)
+    elif damping == "dashpot":
+        c = bearing_dashpots(bridge) * np.array(engaged, dtype=float)
+        C = modes.bearing @ np.diag(c) @ modes.bearing.T
+    else:
+        C = np.zeros((r, r))
     return modes, ModalSystem.build(modes.omega, C, -modes.participation, np.zeros(r))
+
+
+@lru_cache(maxsize=64)
+def bearing_dashpots(bridge) -> np.ndarray:
+    """Each bearing's dashpot c_h,j = 2 zeta K_h,j / omega_1 [N s/m] (`Bridge.bearing_supports`'
+    order), omega_1 the bridge's first horizontal frequency a uniform motion excites with
+    every bearing engaged: the two-span model's definition (`analytic.solver.bearing_dashpot`,
+    the loss factor 2 zeta at that frequency) bearing by bearing, and OpenSees' (its first
+    excited mode). omega_1 is exact in the trial space, which holds the engaged state's
+    exact modes."""
+    space = trial_space(bridge, "horizontal", 1)
+    modes = coupled_modes(space, tuple(float(k) for k in space.stiffness))
+    excited = np.abs(modes.participation) > 1e-8 * np.abs(modes.participation).max()
+    omega1 = float(modes.omega[np.argmax(excited)])
+    return 2.0 * bridge.bearing_damping_ratio * np.array(space.stiffness) / omega1
 
 
 def _key_stiffness(bridge) -> list[float]:
@@ -117,6 +141,7 @@ class MultiHorizontalSystem:
         self.piers = bridge.n_spans - 1               # the bearings with shear keys
         self.kh = np.array(trial_space(bridge, "horizontal", n_modes).stiffness)
         self.kp = np.array(_key_stiffness(bridge))
+        self.dashpot = bearing_dashpots(bridge) if damping == "dashpot" else np.zeros(self.k)
         # an abutment's bearing has no keys (none watched, none engaged)
         self.gap = np.array([bridge.pier(j).shear_key_gap for j in range(self.piers)]
                             + [0.0] * (self.k - self.piers))
@@ -127,6 +152,7 @@ class MultiHorizontalSystem:
         self.kinds: list = list(_reached(bridge, n_modes, damping))
         self.targets: dict = {}                       # per kind, the kinds its switches reach
         self.out = {name: np.full((t_out.size, self.k), np.nan) for name in OUTPUTS}
+        self.out |= {name: np.full(t_out.size, np.nan) for name in TOTALS}
         self.coupled = np.zeros((t_out.size, self.k), dtype=bool)
 
     def modes(self, state: MultiHorizontalState) -> Modes:
@@ -174,33 +200,57 @@ class MultiHorizontalSystem:
 
     def record(self, state: MultiHorizontalState) -> Observed:
         """The outputs at the output times, from the girder, pier-top and pier-base values
-        over each support (linear in q: `analytic.pieces.Observed`)."""
-        modes, out, k = self.modes(state), self.out, self.k
+        over each support, each bearing's deformation rate and the modal state itself, for
+        the energy (linear in q and q': `analytic.pieces.Observed`)."""
+        modes, k = self.modes(state), self.k
         f = modes.functions
-        engaged, key = np.array(state.engaged), np.array(state.key)
-        weights = np.concatenate([np.concatenate([f.girder, f.top, f.base], axis=1),
-                                  np.zeros((f.girder.shape[0], 3 * k))])
+        r = f.girder.shape[0]
+        weights = np.block([[f.girder, f.top, f.base, np.zeros((r, k)), np.eye(r),
+                             np.zeros((r, r))],
+                            [np.zeros((r, 3 * k)), modes.bearing, np.zeros((r, r)),
+                             np.eye(r)]])
 
         def store(mask, values, offset=np.array(state.offset)):
-            girder, top, base = values[:, :k], values[:, k:2 * k], values[:, 2 * k:]
-            b = girder - top
-            out["girder_y"][mask], out["pier_top_y"][mask] = girder, top
-            out["pier_base_moment"][mask] = base
-            out["bearing_force_y"][mask] = self.kh * engaged * (b - offset)
-            out["shear_key_force"][mask] = np.where(key != 0, self.kp * (key * b - self.gap),
-                                                    0.0)
-            self.coupled[mask] = engaged
+            self._store(state, mask, values[:, :k], values[:, k:2 * k], values[:, 2 * k:3 * k],
+                        values[:, 3 * k:4 * k], values[:, 4 * k:4 * k + r],
+                        values[:, 4 * k + r:], offset)
         return Observed(weights, store)
+
+    def _store(self, state: MultiHorizontalState, mask, girder, top, base, rate, q, qd,
+               offset) -> None:
+        """The outputs at the output times `mask` in `state` (its kind), from the girder,
+        pier top and pier base over each support, each bearing's deformation rate, the
+        modal coordinates q, q' and the bearings' offsets [m]. The energy is kinetic, the
+        members' strain and each spring's own: the state's stiffness holds K b^2 / 2 about
+        b = 0 for every engaged spring, whose energy is measured from its offset (a bearing
+        re-engaged where it landed, a key from its gap)."""
+        out = self.out
+        engaged, key = np.array(state.engaged), np.array(state.key)
+        b = girder - top
+        out["girder_y"][mask], out["pier_top_y"][mask] = girder, top
+        out["pier_base_moment"][mask] = base
+        out["bearing_force_y"][mask] = (self.kh * engaged * (b - offset)
+                                        + self.dashpot * engaged * rate)
+        keyed = key != 0
+        out["shear_key_force"][mask] = np.where(keyed, self.kp * (key * b - self.gap), 0.0)
+        omega = self.modes(state).omega
+        coupling = self.kh * engaged + self.kp * keyed
+        out["energy"][mask] = (0.5 * np.sum(qd**2 + (omega * q)**2, axis=-1)
+                               + 0.5 * np.sum(self.kh * engaged * (b - offset)**2
+                                              + self.kp * keyed * (b - key * self.gap)**2
+                                              - coupling * b**2, axis=-1))
+        self.coupled[mask] = engaged
 
     def record_all(self, index: np.ndarray, offsets: np.ndarray, Q, QD) -> None:
         """`record` of every output time at once (the compiled loop's fields), each in its
         kind kinds[index] with the bearings' offsets [m] there."""
-        fields = np.concatenate([Q, QD], axis=1)
         for n, kind in enumerate(self.kinds):
             rows = index == n
             if np.any(rows):
-                observed = self.record(kind)
-                observed.store(rows, fields[rows] @ observed.weights, offsets[rows])
+                modes = self.modes(kind)
+                f, q, qd = modes.functions, Q[rows], QD[rows]
+                self._store(kind, rows, q @ f.girder, q @ f.top, q @ f.base,
+                            qd @ modes.bearing, q, qd, offsets[rows])
 
     def after_watch(self, state: MultiHorizontalState, which: int) -> MultiHorizontalState:
         """The state after watch `which`: pier j's key on its side engages, or releases."""

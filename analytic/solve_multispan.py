@@ -21,7 +21,7 @@ from bridge.contract import (ResolutionError, assemble_multispan_response,
 from bridge.timegrid import output_times
 
 from . import peaks
-from .horizontal_multispan import solve_horizontal
+from .horizontal_multispan import bearing_dashpots, solve_horizontal
 from .vertical_multispan import solve_vertical
 
 #: the horizontal outputs of `solve_horizontal` a response carries, by column
@@ -187,9 +187,6 @@ def solve(bridge, motion, opts, dt: float, limits: dict):
     """The response (`bridge.Response`) of the multi-span `bridge` to `motion` with `opts`
     (`analytic.solver.Options`) on the output step `dt` [s], the modal check's `limits` as
     `resolve_vertical` takes them."""
-    if opts.damping == "dashpot":
-        raise ValueError("damping='dashpot' is the two-span model's; a multi-span bridge takes "
-                         "damping='modal' or 'none'")
     start = _time.perf_counter()
     t_out = output_times(motion.t_end, dt)
     vertical, converged = resolve_vertical(bridge, motion, opts, t_out, limits)
@@ -202,6 +199,10 @@ def solve(bridge, motion, opts, dt: float, limits: dict):
     return assemble_multispan_response(
         "analytic", bridge, motion, opts, dt, t_out, columns, vertical.events + key_events,
         vertical.static_force, peaks=located, converged=converged,
+        totals={"horizontal_energy": horizontal["energy"], "vertical_energy": vertical.energy,
+                "vertical_damping_power": vertical.damping_power},
+        bearing_dashpot_N_s_per_m=(bearing_dashpots(bridge).tolist()
+                                   if opts.damping == "dashpot" else None),
         contact_intervals=[(float(a), float(b), list(s)) for a, b, s in vertical.intervals],
         backend={"vertical": vertical.backend, "horizontal": horizontal_backend},
         wall_time_s=_time.perf_counter() - start)

@@ -30,6 +30,8 @@ from .propagate import ModalSystem
 from .switched import run
 
 OUTPUTS = ("girder_z", "pier_top_z", "contact_force")
+#: the outputs of one value per output time (not per bearing)
+TOTALS = ("energy", "damping_power")
 
 
 @dataclass
@@ -45,8 +47,15 @@ class MultiVerticalResult:
     contact_force : N_j(t), compression positive [N]
     in_contact : (times, k) bools, each bearing's state at each output time
     static_force : (k,) N_0,j, the contact forces at rest under gravity [N]
-    supports : (k,) each column's support (`Bridge.bearing_supports`)
     backend : which loop ran
+    energy : (times,) the vibration energy [J]: kinetic, strain (the bearings' springs in
+        contact included) and gravity's potential, 1/2 |q'|^2 + 1/2 q^T Omega^2 q + g Gamma^T q
+        in the current state's mass-normalised modes, less its value at rest in contact
+        (so 0 there); continuous across a switch (a bearing switches at zero gap, where its
+        spring holds no energy) and constant without damping and ground motion
+    damping_power : (times,) what the vertical modal damping dissipates, sum 2 zeta omega_k
+        q'_k^2 [W]
+    supports : (k,) each column's support (`Bridge.bearing_supports`)
     """
 
     intervals: list
@@ -57,6 +66,8 @@ class MultiVerticalResult:
     in_contact: np.ndarray
     static_force: np.ndarray
     backend: str
+    energy: np.ndarray = None
+    damping_power: np.ndarray = None
     supports: tuple = ()
 
 
@@ -101,7 +112,9 @@ class MultiVerticalSystem:
         self.reference = (contact.functions.girder.T @ self.q_static,
                           contact.functions.top.T @ self.q_static)
         self.static_force = -self.kz * (contact.bearing.T @ self.q_static)
+        self.rest_energy = 0.5 * g * float(contact.participation @ self.q_static)
         self.out = {name: np.full((t_out.size, self.k), np.nan) for name in OUTPUTS}
+        self.out |= {name: np.full(t_out.size, np.nan) for name in TOTALS}
         self.in_contact = np.zeros((t_out.size, self.k), dtype=bool)
 
     @property
@@ -133,19 +146,32 @@ class MultiVerticalSystem:
 
     def record(self, state) -> Observed:
         """The outputs at the output times, from the girder and pier-top values over each
-        support (linear in q: `analytic.pieces.Observed`)."""
-        modes, out, k = self.modes(state), self.out, self.k
-        f, engaged = modes.functions, np.array(state)
-        weights = np.concatenate([np.concatenate([f.girder, f.top], axis=1),
-                                  np.zeros((f.girder.shape[0], 2 * k))])
+        support and the modal state itself, for the energies (linear in q and q':
+        `analytic.pieces.Observed`)."""
+        modes, k = self.modes(state), self.k
+        f = modes.functions
+        r = f.girder.shape[0]
+        weights = np.block([[f.girder, f.top, np.eye(r), np.zeros((r, r))],
+                            [np.zeros((r, 2 * k + r)), np.eye(r)]])
 
         def store(m, values):
-            girder, top = values[:, :k], values[:, k:]
-            out["girder_z"][m] = girder - self.reference[0]
-            out["pier_top_z"][m] = top - self.reference[1]
-            out["contact_force"][m] = np.where(engaged, -self.kz * (girder - top), 0.0)
-            self.in_contact[m] = engaged
+            self._store(state, m, values[:, :k], values[:, k:2 * k],
+                        values[:, 2 * k:2 * k + r], values[:, 2 * k + r:])
         return Observed(weights, store)
+
+    def _store(self, state, mask, girder, top, q, qd) -> None:
+        """The outputs at the output times `mask` in `state`, from the girder and pier top
+        over each bearing [m] and the modal coordinates q, q'."""
+        out, modes = self.out, self.modes(state)
+        engaged = np.array(state)
+        out["girder_z"][mask] = girder - self.reference[0]
+        out["pier_top_z"][mask] = top - self.reference[1]
+        out["contact_force"][mask] = np.where(engaged, -self.kz * (girder - top), 0.0)
+        omega, g = modes.omega, self.bridge.gravity
+        out["energy"][mask] = (0.5 * np.sum(qd**2 + (omega * q)**2, axis=-1)
+                               + g * q @ modes.participation - self.rest_energy)
+        out["damping_power"][mask] = np.sum(2.0 * self.zeta * omega * qd**2, axis=-1)
+        self.in_contact[mask] = engaged
 
     def event(self, state, which: int, t: float, value: float, rate: float) -> Event:
         """Bearing `which` (0-based) separating or landing at t [s], its gap [m] and rate
@@ -156,12 +182,12 @@ class MultiVerticalSystem:
     def record_all(self, index: np.ndarray, offsets: np.ndarray, Q, QD) -> None:
         """`record` of every output time at once (the compiled loop's fields), each in its
         state kinds[index]."""
-        fields = np.concatenate([Q, QD], axis=1)
         for n, state in enumerate(self.kinds):
             rows = index == n
             if np.any(rows):
-                observed = self.record(state)
-                observed.store(rows, fields[rows] @ observed.weights)
+                f = self.modes(state).functions
+                q = Q[rows]
+                self._store(state, rows, q @ f.girder, q @ f.top, q, QD[rows])
 
     @staticmethod
     def after_watch(state, which: int) -> tuple[bool, ...]:
@@ -228,4 +254,5 @@ def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching
     return MultiVerticalResult(done.intervals, done.events, model.out["girder_z"],
                                model.out["pier_top_z"], model.out["contact_force"],
                                model.in_contact, model.static_force, done.backend,
+                               model.out["energy"], model.out["damping_power"],
                                model.supports)

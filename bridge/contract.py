@@ -263,7 +263,8 @@ DEMANDS = (("dcr_moment", "pier_base_moment", "moment_capacity_N_m"),
 def assemble_multispan_response(solver: str, bridge, motion, options: SolverOptions,
                                 dt: float, time: np.ndarray, columns: dict[str, np.ndarray],
                                 events: list[Event], static_force: np.ndarray,
-                                peaks: dict | None = None, **meta) -> Response:
+                                peaks: dict | None = None, totals: dict | None = None,
+                                **meta) -> Response:
     """`assemble_response` for a multi-span bridge: `columns` by quantity, each (times, k)
     (one column per bearing, `Bridge.bearing_supports`: the interior supports left to right,
     then the abutments' on bearings; "state" and "coupling" too), become `<quantity>_<j>`
@@ -271,7 +272,8 @@ def assemble_multispan_response(solver: str, bridge, motion, options: SolverOpti
     `abutment_<quantity>_<j>` at the abutments (`abutment_columns`), with each pier's bearing
     deformation and demand-capacity ratios (`bridge.capacity.pier_demands`, its bearing's
     `static_force` [N] setting its static axial load); `peaks`, per quantity a list of the
-    supports' located peaks, likewise; the capacities in meta per support."""
+    supports' located peaks, likewise; the capacities in meta per support. `totals` are
+    the whole bridge's columns, each (times,), kept under their names (the energies)."""
     k = bridge.n_spans - 1
     columns = dict(columns, bearing_y=columns["girder_y"] - columns["pier_top_y"])
     flat, located, capacities = {}, {}, {}
@@ -307,4 +309,5 @@ def assemble_multispan_response(solver: str, bridge, motion, options: SolverOpti
         head["static_abutment_force_N"] = [float(f) for f in static_force[k:]]
     if peaks:
         head["peaks"] = located
-    return Response.from_arrays(time, {**head, **meta, **capacities}, **flat)
+    return Response.from_arrays(time, {**head, **meta, **capacities}, **flat,
+                                **(totals or {}))

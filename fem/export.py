@@ -166,22 +166,23 @@ def _export_multispan(bridge, motion, path: Path, opts, options: dict) -> Path:
     as `fem.multispan.solve` issues them, its stepper (`MultiStepper`, each bearing switched
     on its own) and its loop, the histories written as `<quantity>_<j>` columns (a
     multi-span `bridge.Response`'s names)."""
-    multispan.refused(opts)
     dt = opts.dt if opts.dt is not None else solver.default_step(bridge, motion, opts)
     solver.check_step(solver.coarsest_step(bridge, opts.mesh), motion, dt)
     step, period = multispan.analysis_step(bridge, opts.mesh, opts.max_step)
     substeps = multispan.substeps_of(dt, step)
     t_out = output_times(motion.t_end, dt)
     loads = solver.inertia_loads(bridge, opts.mesh)
+    dashpots = multispan.bearing_dashpots(bridge, opts.mesh) if opts.damping == "dashpot" else []
     recorder = _Recorder()
     with _recording(recorder):
-        model = build(bridge, opts.mesh, shear_keys=opts.shear_keys)
+        model = build(bridge, opts.mesh, shear_keys=opts.shear_keys, dashpot=dashpots or 0.0,
+                      bearing_kind=opts.bearing, friction=opts.friction)
         apply_gravity(bridge, model)
         recorder.lines.append(
-            "STEPPER = MultiStepper(BRIDGE, MODEL, {!r}, {!r}, 0.0, {!r}, landing_substeps={!r}, "
-            "landing_window={!r}, vertical_zeta={!r})".format(
+            "STEPPER = MultiStepper(BRIDGE, MODEL, {!r}, {!r}, 0.0, {!r}, dashpots={!r}, "
+            "landing_substeps={!r}, landing_window={!r}, vertical_zeta={!r})".format(
                 opts.switching, bridge.bearing_damping_ratio if opts.damping == "modal" else None,
-                opts.modal_count, opts.landing_substeps, opts.landing_periods * period,
+                opts.modal_count, dashpots, opts.landing_substeps, opts.landing_periods * period,
                 contract.vertical_zeta(bridge, opts)))
         recorder.lines.append("STEPPER.apply_modal_damping()")
         recorder.lines.append("static = STEPPER.sample()")

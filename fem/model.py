@@ -204,7 +204,7 @@ def _beam(mesh: Mesh, tag: int, i: int, j: int, area: float, modulus: float, she
                 0.0, 0.0, 1.0, 1.0, transf, "-mass", mass, "-cMass")
 
 
-def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
+def build(bridge, mesh: Mesh, bearing: bool = True, dashpot=0.0,
           shear_keys: bool = False, bearing_kind: str = "switched",
           friction: float = 10.0, supports: bool = True, open_supports=frozenset()) -> Model:
     """Wipe the domain and build the model of `bridge`.
@@ -215,8 +215,9 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
     mesh : Mesh
     bearing : bool
         Whether the bearings join girder and piers (contact state) or not (separated state).
-    dashpot : float
-        Viscous coefficient of the horizontal bearing [N s/m] (0: no dashpot).
+    dashpot : float or sequence of float
+        Viscous coefficient of the horizontal bearing [N s/m] (0: no dashpot): one for
+        every bearing, or one per bearing in `Bridge.bearing_supports`' order.
     shear_keys : bool
         Whether the two shear keys (cushion K_p beyond the gap d) are modelled.
     bearing_kind : {"switched", "friction"}
@@ -246,15 +247,17 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
         ops.mass(pier_nodes[-1], cap, cap, cap, 0.0, 0.0, 0.0)
     girder_elements, pier_elements = _members(bridge, mesh, girder_nodes, piers)
     allot, tags = Tags(len(piers)), []
+    dashpots = (list(dashpot) if np.ndim(dashpot) else
+                [float(dashpot)] * len(bridge.bearing_supports))
     for j, (pier_nodes, girder_node) in enumerate(zip(piers, over)):
         bearing_tag = None
         if j + 1 not in opened:
-            bearing_tag = _bearing(bridge.pier(j), allot, bearing_kind, dashpot, friction,
+            bearing_tag = _bearing(bridge.pier(j), allot, bearing_kind, dashpots[j], friction,
                                    pier_nodes[-1], girder_node)
         keys = _shear_keys(bridge.pier(j), allot, pier_nodes[-1], girder_node) \
             if shear_keys else {}
         tags.append(SupportTags(girder_node, pier_nodes, pier_elements[j], bearing_tag, keys))
-    ends = _abutment_bearings(bridge, allot, girder_nodes, opened) \
+    ends = _abutment_bearings(bridge, allot, girder_nodes, opened, dashpots[len(piers):]) \
         if bridge.abutment_bearings else []
     _parameters(allot, tags + ends, bearing_kind)
     first = tags[0]
@@ -264,11 +267,11 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot: float = 0.0,
                  _node_mass(bridge, mesh, girder_nodes, piers), tags, ends)
 
 
-def _abutment_bearings(bridge, allot: Tags, girder_nodes: list[int], opened
+def _abutment_bearings(bridge, allot: Tags, girder_nodes: list[int], opened, dashpots
                        ) -> list[SupportTags]:
     """A bearing under each girder end, between it and a fixed ground node beside it (its
-    K_h and K_z switched as a pier's bearing, tagged on from the piers'); none where
-    `opened` names the abutment (0, N)."""
+    K_h and K_z switched as a pier's bearing, with its dashpot [N s/m] of `dashpots`, left
+    and right, tagged on from the piers'); none where `opened` names the abutment (0, N)."""
     k, out = bridge.n_spans - 1, []
     for side, (end, support) in enumerate(((girder_nodes[0], 0),
                                            (girder_nodes[-1], bridge.n_spans))):
@@ -276,7 +279,8 @@ def _abutment_bearings(bridge, allot: Tags, girder_nodes: list[int], opened
         ops.node(ground, *ops.nodeCoord(end))
         ops.fix(ground, 1, 1, 1, 1, 1, 1)
         kh, kz = bridge.abutment(side)
-        tag = None if support in opened else _switched_bearing(allot, kh, kz, 0.0, ground, end)
+        tag = None if support in opened else _switched_bearing(allot, kh, kz, dashpots[side],
+                                                               ground, end)
         out.append(SupportTags(end, [ground], [], tag, {}))
     return out
 

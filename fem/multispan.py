@@ -29,7 +29,7 @@ from bridge.events import Event
 from bridge.peaks import candidate_peaks
 from bridge.timegrid import output_times
 
-from .eigen import contact_period
+from .eigen import contact_period, modes as fe_modes
 from .model import Mesh, \
     apply_gravity, build
 from .excitation import ground_series, inertia_loads
@@ -43,8 +43,10 @@ COLUMNS = ("girder_y", "pier_top_y", "girder_z", "pier_top_z", "contact_force",
 @dataclass
 class MultiStepper(Stepper):
     """`Stepper` with a vertical state, a horizontal coupling and shear keys per bearing
-    (`states`, `couplings`, `keys`: left to right)."""
+    (`states`, `couplings`, `keys`: left to right) and each bearing's dashpot [N s/m]
+    (`dashpots`, `Bridge.bearing_supports`' order; none by default)."""
 
+    dashpots: list = field(default_factory=list)
     states: list = field(default_factory=list)
     couplings: list = field(default_factory=list)
     keys: list = field(default_factory=list)
@@ -59,6 +61,7 @@ class MultiStepper(Stepper):
                 if self.bridge.abutment_bearings else [])
         self.kh = [p.bearing_kh for p in piers] + [kh for kh, _ in ends]
         self.kz = [p.bearing_kz for p in piers] + [kz for _, kz in ends]
+        self.dashpots = list(self.dashpots) or [0.0] * k
 
     def relative_at(self, j: int, dof: int) -> tuple[float, float, float]:
         """Bearing j's girder minus pier top (the ground under an abutment's) in `dof`
@@ -71,8 +74,10 @@ class MultiStepper(Stepper):
 
     def _switch_functions(self):
         out = []
+        # a friction bearing opens and closes by itself (`_follow_friction_bearing`)
+        watched = self.switching != "none" and self.model.bearing_kind != "friction"
         for j, state in enumerate(self.states):
-            if self.switching != "none":
+            if watched:
                 out.append((f"vertical {j}", *self.relative_at(j, 3), state == "contact"))
             if self.model.bearings[j].shear_keys:
                 b, v, a = self.relative_at(j, 2)
@@ -128,24 +133,39 @@ class MultiStepper(Stepper):
         if coupled:
             ops.updateParameter(parameter["kh_eps"], -self.relative_at(j, 2)[0])
             ops.updateParameter(parameter["kh_E"], self.kh[j])
-            ops.updateParameter(parameter["kh_eta"], 0.0)
+            ops.updateParameter(parameter["kh_eta"], self.dashpots[j])
         else:
             ops.updateParameter(parameter["kh_E"], 0.0)
             ops.updateParameter(parameter["kh_eta"], 0.0)
         self.couplings[j] = coupled
         self.apply_modal_damping()
 
+    def _follow_friction_bearing(self, t: float) -> None:
+        """Each friction bearing opens and closes by itself: its state (and its horizontal
+        coupling, which its friction gives) recorded at step ends, as the two-span
+        stepper's."""
+        for j, s in enumerate(self.model.bearings):
+            state = "contact" if -ops.eleResponse(s.bearing, "basicForce")[0] > 0.0 \
+                else "separated"
+            if state != self.states[j]:
+                self.states[j], self.couplings[j] = state, state == "contact"
+                # located at the step's end, which the late flag says
+                self.events.append(Event("separation" if state == "separated" else
+                                         "recontact", t, late=True, support=self.supports[j]))
+
     def sample(self) -> dict[str, np.ndarray]:
         """Every column's value now, one per bearing (an abutment's pier top is the
         ground, its base moment and key force 0)."""
         out = {name: np.zeros(len(self.model.bearings)) for name in COLUMNS}
+        # a zeroLength's basic forces are (y, z); a flatSliderBearing's (axial, shear)
+        axial, shear = (0, 1) if self.model.bearing_kind == "friction" else (1, 0)
         for j, s in enumerate(self.model.bearings):
             over, top = ops.nodeDisp(s.girder_node), ops.nodeDisp(s.pier_nodes[-1])
             force = ops.eleResponse(s.bearing, "basicForce")
             out["girder_y"][j], out["pier_top_y"][j] = over[1], top[1]
             out["girder_z"][j], out["pier_top_z"][j] = over[2], top[2]
-            out["contact_force"][j] = -force[1]
-            out["bearing_force_y"][j] = force[0]
+            out["contact_force"][j] = -force[axial]
+            out["bearing_force_y"][j] = force[shear]
             # global end forces of the base element at its base node: Mx bends the pier in
             # the Y-Z plane, positive as E_c I_c y''(0) (as fem.stepping.run_transient)
             if s.pier_elements:
@@ -162,7 +182,8 @@ class FEMultiResult:
     equilibrium) [m, N, N m]; in_contact, coupled (times, k); events (`Event.support`
     names the bearing); static_force (k,) [N]; analysis_step_s; the stepper's counts;
     peaks: per column and bearing deformation, each support's record-setting extremes over
-    every analysis step (`bridge.peaks.candidate_peaks`)."""
+    every analysis step (`bridge.peaks.candidate_peaks`); dashpots: each bearing's [N s/m]
+    (empty without the dashpot)."""
 
     columns: dict
     in_contact: np.ndarray
@@ -172,6 +193,19 @@ class FEMultiResult:
     analysis_step_s: float
     stepping: dict
     peaks: dict = field(default_factory=dict)
+    dashpots: list = field(default_factory=list)
+
+
+def bearing_dashpots(bridge, mesh: Mesh) -> list[float]:
+    """Each bearing's dashpot c_h,j = 2 zeta K_h,j / omega_1 [N s/m] (`Bridge.bearing_supports`'
+    order), omega_1 this model's first excited horizontal frequency with every bearing
+    engaged: the analytic solver's definition (`analytic.horizontal_multispan.bearing_dashpots`)
+    and the two-span `fem.solver.bearing_dashpot`, bearing by bearing."""
+    omega1 = float(fe_modes(bridge, "horizontal", "contact", 1, mesh).omega[0])
+    ops.wipe()
+    piers = [bridge.pier(j).bearing_kh for j in range(bridge.n_spans - 1)]
+    ends = [bridge.abutment(side)[0] for side in (0, 1)] if bridge.abutment_bearings else []
+    return [2.0 * bridge.bearing_damping_ratio * kh / omega1 for kh in piers + ends]
 
 
 def analysis_step(bridge, mesh: Mesh, max_step: float) -> tuple[float, float]:
@@ -189,23 +223,32 @@ def substeps_of(dt: float, step: float) -> int:
 
 def solve(bridge, motion, dt: float, mesh: Mesh = Mesh(), switching: str = "full",
           shear_keys: bool = False, max_step: float = 2.5e-4, landing_substeps: int = 2,
-          landing_periods: float = 4.0, modal_count: int = 40, damping: str = "modal"
-          ) -> FEMultiResult:
+          landing_periods: float = 4.0, modal_count: int = 40, damping: str = "modal",
+          bearing: str = "switched", friction: float = 10.0) -> FEMultiResult:
     """The response of the OpenSees model of the multi-span `bridge` to `motion` from the
     static equilibrium under gravity, on the output grid of step `dt` [s]. Each landing
     is followed for `landing_periods` contact periods on `landing_substeps` sub-steps;
     with damping "modal" `modal_count` modes are damped (the vertical ones with the
-    bridge's `vertical_damping_ratio`), with "none" none (`fem.solver.Options`)."""
+    bridge's `vertical_damping_ratio`), with "dashpot" each bearing has its dashpot
+    (`bearing_dashpots`), with "none" none; `bearing` "friction" puts a flatSliderBearing
+    of Coulomb coefficient `friction` on every pier (`fem.solver.Options`)."""
+    if bearing == "friction" and bridge.abutment_bearings:
+        raise ValueError("bearing='friction' is modelled on the piers' bearings; the abutment "
+                         "bearings (abutment_bearing_kh, _kz) are switched springs: take "
+                         "bearing='switched', or pinned abutments")
     step, period = analysis_step(bridge, mesh, max_step)
     substeps = substeps_of(dt, step)
     t_out = output_times(motion.t_end, dt)
     loads = inertia_loads(bridge, mesh)
-    model = build(bridge, mesh, shear_keys=shear_keys)
+    dashpots = bearing_dashpots(bridge, mesh) if damping == "dashpot" else []
+    model = build(bridge, mesh, shear_keys=shear_keys, dashpot=dashpots or 0.0,
+                  bearing_kind=bearing, friction=friction)
     try:
         apply_gravity(bridge, model)
         zeta = bridge.bearing_damping_ratio if damping == "modal" else None
         stepper = MultiStepper(bridge, model, switching, zeta, 0.0,
-                               modal_count, landing_substeps=landing_substeps,
+                               modal_count, dashpots=dashpots,
+                               landing_substeps=landing_substeps,
                                landing_window=landing_periods * period,
                                vertical_zeta=bridge.vertical_damping_ratio if zeta is not None
                                else 0.0)
@@ -217,7 +260,8 @@ def solve(bridge, motion, dt: float, mesh: Mesh = Mesh(), switching: str = "full
     finally:
         ops.wipe()
     return FEMultiResult(columns, contact, coupled, stepper.events,
-                         columns["contact_force"][0].copy(), step, stepper.summary(), located)
+                         columns["contact_force"][0].copy(), step, stepper.summary(), located,
+                         dashpots)
 
 
 def _run(stepper: MultiStepper, t_out: np.ndarray, substeps: int, static: dict):
@@ -262,28 +306,16 @@ def _run(stepper: MultiStepper, t_out: np.ndarray, substeps: int, static: dict):
     return columns, contact, coupled, located
 
 
-def refused(opts) -> None:
-    """Refuse what the two-span model has and a multi-span one not yet (`fem.solver.Options`):
-    the dashpot, the friction bearing."""
-    for wanted, why in ((opts.damping == "dashpot", "damping='dashpot'"),
-                        (opts.bearing != "switched", f"bearing={opts.bearing!r}")):
-        if wanted:
-            raise ValueError(f"{why} is the two-span model's; a multi-span bridge's OpenSees "
-                             "model takes the switched bearing, modal or no damping")
-
-
 def response(bridge, motion, opts, dt: float):
     """`fem.solve` for a multi-span bridge: `solve` with the options `opts`
     (`fem.solver.Options`) on the output step `dt` [s], as a `bridge.Response` with a
     column per interior support; its discretisation check (`Options.discretisation_check`)
-    is `fem.solve`'s, on this response. What the two-span solver has and this does not yet
-    is refused: the dashpot, the friction bearing."""
+    is `fem.solve`'s, on this response."""
     from bridge.contract import assemble_multispan_response, check_static_forces
-    refused(opts)
     start = time.perf_counter()
     found = solve(bridge, motion, dt, opts.mesh, opts.switching, opts.shear_keys,
                   opts.max_step, opts.landing_substeps, opts.landing_periods,
-                  opts.modal_count, opts.damping)
+                  opts.modal_count, opts.damping, opts.bearing, opts.friction)
     check_static_forces(found.static_force, opts.switching)
     columns = dict(found.columns,
                    state=np.where(found.in_contact, "contact", "separated").astype(object),
@@ -292,6 +324,7 @@ def response(bridge, motion, opts, dt: float):
         "opensees", bridge, motion, opts, dt, output_times(motion.t_end, dt), columns,
         found.events, found.static_force, peaks=found.peaks,
         stepping={**found.stepping, "analysis_step_s": found.analysis_step_s},
+        bearing_dashpot_N_s_per_m=found.dashpots or None,
         converged={"verdict": None, "reason": (
             "not checked: the step follows a rule, which proves nothing about this run "
             "(discretisation_check=True solves it again at half the step and on twice the "

@@ -5,6 +5,7 @@ import sys
 
 import numpy as np
 import pandas as pd
+import pytest
 
 import fem
 from bridge import GroundMotion, Response
@@ -150,3 +151,25 @@ def test_the_external_command_writes_its_page(baseline, tmp_path):
     # OpenSees' results against the analytic solver: close, not identical
     assert 0.0 < rows.peak_difference_pct.abs().max() < 5.0
     assert main(["external", str(csv), "--period", "0.2", "--unit", "girder_y"]) == 2
+
+
+@pytest.mark.parametrize("options", [dict(damping="dashpot"),
+                                     dict(bearing="friction", damping="none")],
+                         ids=["dashpot", "friction"])
+def test_the_script_of_a_multi_span_bridge_takes_the_bearing_options(baseline, tmp_path,
+                                                                      options):
+    """The dashpot and the friction bearing on three spans: the script replays fem.solve."""
+    three = baseline.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0))
+    motion = GroundMotion.harmonic(0.2, vh=1.0, t_end=0.3)
+    script = fem.export_script(three, motion, tmp_path / "three.py", **options)
+    out = tmp_path / "histories.csv"
+    run = subprocess.run([sys.executable, str(script), str(out)], cwd=tmp_path,
+                         env={"PATH": os.environ.get("PATH", "/usr/bin:/bin")},
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    replay, reference = pd.read_csv(out), fem.solve(three, motion, **options)
+    assert {e.support for e in reference.events if e.kind == "separation"} == {1, 2}
+    for col in (c for c in replay.columns if c != "time"):
+        ref = reference.frame[col].to_numpy()
+        np.testing.assert_allclose(replay[col], ref, rtol=0,
+                                   atol=1e-9 * max(np.max(np.abs(ref)), 1e-12), err_msg=col)

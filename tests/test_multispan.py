@@ -85,14 +85,10 @@ def test_two_equal_spans_as_a_sequence_have_the_two_span_static_force(baseline):
 
 
 def test_what_a_multi_span_bridge_cannot_take_is_refused_with_its_cause(three, baseline):
-    """The two-span model's dashpot and friction bearing are refused by name; a bearing that would be in tension at rest (a soft pier under a heavy cap
-    shortening more than the girder sags) names its support."""
+    """A bearing that would be in tension at rest (a soft pier under a heavy cap shortening
+    more than the girder sags) names its support (the dashpot and the friction bearing run:
+    tests/test_multispan_bearings.py)."""
     motion = GroundMotion.harmonic(0.2, t_end=0.1)
-    with pytest.raises(ValueError, match="damping='dashpot' is the two-span model's"):
-        analytic.solve(three, motion, damping="dashpot")
-    for option in (dict(damping="dashpot"), dict(bearing="friction")):
-        with pytest.raises(ValueError, match="is the two-span model's"):
-            fem.solve(three, motion, **option)
     lifting = baseline.replace(span=(10.0, 10.0, 10.0), pier_height=(30.0, 5.0),
                                cap_mass=(2.0e6, 1.0e4), pier_modulus=(1.0e9, 3.0e10))
     with pytest.raises(ValueError, match=r"not compression at interior support\(s\) 1 \("):

@@ -180,8 +180,11 @@ def test_a_closed_pipe_ends_quietly():
                             "--t-end", "0.3"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                            cwd=DATA.parent.parent)
     run.stdout.close()                      # the reader is gone before the first line
-    err = run.stderr.read()
-    assert run.wait() == 0 and err == b""
+    err = run.stderr.read().decode()
+    # the one line a first solve in a fresh copy owes (analytic.kernel.prepare), nothing else
+    said = [line for line in err.splitlines()
+            if not line.startswith("analytic: compiling the solver's loops")]
+    assert run.wait() == 0 and said == []
 
 
 # ---- the response cache ---------------------------------------------------------------
