@@ -99,7 +99,7 @@ def resolve_vertical(bridge, motion, opts, t_out: np.ndarray, limits: dict):
     zeta = bridge.vertical_damping_ratio if opts.damping == "modal" else 0.0
     n = opts.n_modes
     solution = solve_vertical(bridge, motion, n, zeta, opts.switching, t_out)
-    check_static_forces(solution.static_force, opts.switching)
+    check_static_forces(solution.static_force, opts.switching, bridge)
     if opts.switching == "none" or not opts.modal_check:
         why = ("linear vertical model (no landings)" if opts.switching == "none"
                else "not checked (modal_check=False)")

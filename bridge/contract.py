@@ -203,18 +203,35 @@ def _check_dead_load(bridge) -> None:
         "bilateral bearing")
 
 
-def check_static_forces(forces, switching: str) -> None:
+def check_static_forces(forces, switching: str, bridge) -> None:
     """A multi-span bridge's compression-only bearings must each carry a compression at
-    rest (`_check_dead_load` bearing by bearing): `forces` [N], left to right."""
-    tension = [j + 1 for j, f in enumerate(forces) if f <= 0.0]
-    if tension and switching != "none":
+    rest (`_check_dead_load` bearing by bearing): `forces` [N] of `bridge`'s bearings
+    (`Bridge.bearing_supports`' order: the interior supports', then the abutments' 0 and
+    N), each named by its own support and its own cause."""
+    if switching == "none":
+        return
+    ends = {0: "the left abutment (support 0)",
+            bridge.n_spans: f"the right abutment (support {bridge.n_spans})"}
+    tension = [(s, f) for s, f in zip(bridge.bearing_supports, forces) if f <= 0.0]
+    piers = [(s, f) for s, f in tension if s not in ends]
+    lifted = [(s, f) for s, f in tension if s in ends]
+    parts = []
+    if piers:
+        parts.append(
+            f"at interior support(s) {', '.join(str(s) for s, _ in piers)} "
+            f"({', '.join(f'{f / 1e3:.4g} kN' for _, f in piers)}): there the pier shortens "
+            "under its cap and its own weight more than the girder sags onto it")
+    if lifted:
+        parts.append(
+            f"at {' and '.join(ends[s] for s, _ in lifted)} "
+            f"({', '.join(f'{f / 1e3:.4g} kN' for _, f in lifted)}): there the girder end "
+            "would lift off its bearing, the next span's weight tipping the end span up "
+            "about the pier")
+    if parts:
         raise ValueError(
-            "the static bearing force is not compression at interior support(s) "
-            f"{', '.join(map(str, tension))} "
-            f"({', '.join(f'{forces[j - 1] / 1e3:.4g} kN' for j in tension)}): "
-            "a compression-only bearing must carry the dead load at rest; there the pier "
-            "shortens under its cap and its own weight more than the girder sags onto it; "
-            "change the spans or piers, or switching='none' for bilateral bearings")
+            "the static bearing force is not compression " + "; and ".join(parts) + "; a "
+            "compression-only bearing must carry the dead load at rest: change the spans or "
+            "piers, or switching='none' for bilateral bearings")
 
 
 def vertical_zeta(bridge, options: SolverOptions) -> float:

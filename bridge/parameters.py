@@ -64,6 +64,12 @@ class Pier:
         return self.pier_area**2 / (4.0 * math.pi)
 
 
+#: the longest a span and a pier can be [m]: beyond them no girder bridge this model
+#: describes exists, and the solvers' grids and exponentials would overflow
+PLAUSIBLE_LENGTH_M = {"span": 2000.0, "pier_height": 500.0}
+PLAUSIBLE_WHY = {"span": "the longest girder spans are about 300 m, cable-supported ones 2 km",
+                 "pier_height": "the tallest piers stand about 250 m"}
+
 #: the parameters that may differ from pier to pier (`Pier`'s): a number (the same at every
 #: interior support) or a sequence of N - 1, one per interior support in order along the
 #: girder
@@ -250,7 +256,15 @@ class Bridge:
 
     def _checked(self, label: str, name: str, value) -> float:
         """One value of parameter `name` checked as its kind of number (`label` names it in
-        the message: "span" or "span[2]")."""
+        the message: "span" or "span[2]"); a length is also held to what a bridge can be
+        (`PLAUSIBLE_LENGTH_M`), so that a unit slip is caught here, not as an overflow or an
+        allocation of petabytes inside a solver."""
+        if name in PLAUSIBLE_LENGTH_M:
+            length = checks.positive("Bridge", label, value, "m")
+            if length > PLAUSIBLE_LENGTH_M[name]:
+                raise ValueError(f"Bridge.{label} must be at most {PLAUSIBLE_LENGTH_M[name]:g} m "
+                                 f"({PLAUSIBLE_WHY[name]}), got {value!r}: is its unit metres?")
+            return length
         if name in ("bearing_damping_ratio", "vertical_damping_ratio"):
             return checks.real("Bridge", label, value, low=0.0, high=1.0)
         if name == "pier_steel_ratio":       # A_s / A_c

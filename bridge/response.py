@@ -58,11 +58,11 @@ def _missing(names) -> list[str]:
 
 #: what a demand-capacity ratio past 1 means in this elastic model, by column
 BEYOND_CAPACITY = {
-    "dcr_moment": "the pier-base moment exceeds M_u; the pier is elastic in both solvers, so "
-                  "past this point it would have yielded and the later response is not the "
+    "dcr_moment": "the pier-base moment exceeds M_u; the model's pier is elastic, so past "
+                  "this point it would have yielded and the later response is not the "
                   "bridge's",
-    "dcr_shear_key": "the shear-key force exceeds V_N; the key is elastic in both solvers, so "
-                     "it would have failed",
+    "dcr_shear_key": "the shear-key force exceeds V_N; the model's key is elastic, so it "
+                     "would have failed",
 }
 
 

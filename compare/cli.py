@@ -301,12 +301,12 @@ def _unscaled_motion(args):
 def case_lines(resp) -> list[str]:
     """What `case` prints: the peaks, the contact force, the separations; for a multi-span
     bridge's response each interior support's, one block each, then each abutment
-    bearing's."""
+    bearing's; first a line that says what ran (`case_header`)."""
     if not resp.multi_span:
-        return _support_lines(resp, "", resp.event_times("separation"), len(resp.events),
-                              resp.meta["moment_capacity_N_m"]) + \
-            [f"check: {resp.meta['converged']['reason']}"]
-    lines = []
+        return [case_header(resp)] + _support_lines(
+            resp, "", resp.event_times("separation"), len(resp.events),
+            resp.meta["moment_capacity_N_m"]) + [f"check: {resp.meta['converged']['reason']}"]
+    lines = [case_header(resp)]
     for j in range(1, resp.supports + 1):
         events = [e for e in resp.events if e.support == j]
         lines.append(f"interior support {j}:")
@@ -323,6 +323,24 @@ def case_lines(resp) -> list[str]:
                   f"  separations: {len(separations)}" + (
                       f", first at {separations[0]:.6f} s" if separations else "")]
     return lines + [f"check: {resp.meta['converged']['reason']}"]
+
+
+def case_header(resp) -> str:
+    """Which solver ran which bridge under which motion, from the response's own meta:
+    "analytic solver: bridge baseline (2 spans: 40 + 40 m); harmonic T = 0.2 s, a_H = 5.1
+    m/s2, V/H = 0.65 (fixed), to 3 s"."""
+    bridge, motion = resp.meta["bridge"], resp.meta["motion"]
+    spans = bridge["span"] if isinstance(bridge["span"], (list, tuple)) else [bridge["span"]] * 2
+    name = bridge.get("variant") or "baseline"
+    head = (f"{resp.meta['solver']} solver: bridge {name} ({len(spans)} spans: "
+            f"{' + '.join(f'{s:g}' for s in spans)} m); ")
+    if motion["kind"] == "harmonic":
+        return head + (f"harmonic T = {motion['period_s']:g} s, a_H = "
+                       f"{motion['amplitude_m_s2']:.3g} m/s2, V/H = {motion['vh']:g} "
+                       f"({motion['vh_model']}), to {motion['t_end_s']:g} s")
+    return head + (f"a record of {motion['samples']} samples, PGA {motion['pga_h_m_s2']:.3g} "
+                   f"m/s2 horizontal and {motion['pga_v_m_s2']:.3g} m/s2 vertical, to "
+                   f"{motion['t_end_s']:g} s")
 
 
 def _support_lines(resp, suffix: str, separations: list, events: int, capacity: float

@@ -316,7 +316,7 @@ def response(bridge, motion, opts, dt: float):
     found = solve(bridge, motion, dt, opts.mesh, opts.switching, opts.shear_keys,
                   opts.max_step, opts.landing_substeps, opts.landing_periods,
                   opts.modal_count, opts.damping, opts.bearing, opts.friction)
-    check_static_forces(found.static_force, opts.switching)
+    check_static_forces(found.static_force, opts.switching, bridge)
     columns = dict(found.columns,
                    state=np.where(found.in_contact, "contact", "separated").astype(object),
                    coupling=np.where(found.coupled, "coupled", "decoupled").astype(object))

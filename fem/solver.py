@@ -204,11 +204,17 @@ def analysis_step(bridge, motion: GroundMotion, opts: Options) -> tuple[float, d
                   "reason": NOT_CHECKED}
 
 
-def check_work(step: float, motion: GroundMotion, opts: Options, why: str) -> None:
+def check_work(step: float, motion: GroundMotion, opts: Options, why: str,
+               bridge=None) -> None:
     """Refuse a run of analysis step `step` [s] over `motion` whose work (elements times
-    steps) exceeds `MAX_ELEMENT_STEPS`, naming the limit and what set the step (`why`)."""
+    steps) exceeds `MAX_ELEMENT_STEPS`, naming the limit and what set the step (`why`); the
+    elements are `bridge`'s (every span's and pier's), the two-span mesh's without one."""
     mesh = opts.mesh
     elements = 2 * mesh.elements_per_span + mesh.pier_elements
+    if bridge is not None:
+        from .model import girder_positions
+        elements = sum(girder_positions(bridge, mesh)[2]) + \
+            (bridge.n_spans - 1) * mesh.pier_elements
     steps = motion.t_end / step
     if elements * steps > MAX_ELEMENT_STEPS:
         raise ResolutionError(
@@ -328,6 +334,10 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         from . import multispan
         dt = opts.dt if opts.dt is not None else default_step(bridge, motion, opts)
         check_step(coarsest_step(bridge, opts.mesh), motion, dt)
+        step, period = multispan.analysis_step(bridge, opts.mesh, opts.max_step)
+        check_work(step, motion, opts, "max_step" if step == opts.max_step else (
+            f"the landings: 1/{STEPS_PER_CONTACT_PERIOD} of the stiffest bearing's "
+            f"{period:.3g} s contact period"), bridge)
         response = multispan.response(bridge, motion, opts, dt)
         if opts.discretisation_check:
             response.meta["converged"] = _checked(bridge, motion, opts, response)

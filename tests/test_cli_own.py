@@ -22,7 +22,8 @@ def test_case_with_a_record_prints_the_python_apis_numbers(capsys, tmp_path):
     motion = GroundMotion.from_at2(DATA / "pulse_H.AT2", DATA / "pulse_V.AT2", pga=5.0)
     resp = analytic.solve(Bridge.baseline(), motion)
     assert printed[:-1] == case_lines(resp)
-    assert "separations: " in printed[4] and int(printed[4].split()[1].rstrip(",")) > 0
+    assert printed[0].startswith("analytic solver: bridge baseline (2 spans: 40 + 40 m); a record")
+    assert "separations: " in printed[5] and int(printed[5].split()[1].rstrip(",")) > 0
     frame = pd.read_csv(out, index_col=0)
     assert frame.girder_y.abs().max() == pytest.approx(resp.frame.girder_y.abs().max(), rel=1e-12)
 

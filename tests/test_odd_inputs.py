@@ -337,3 +337,41 @@ def test_nothing_prints_after_the_last_line_of_an_opensees_command():
     assert run.returncode == 0, run.stderr[-400:]
     assert "Terminating" not in run.stdout + run.stderr
     assert run.stdout.rstrip().splitlines()[-1].startswith("check:")
+
+
+def test_a_multi_span_run_too_large_for_opensees_is_refused_at_once():
+    """One bearing of the three-span example at K_z = 1e15 N/m needs microsecond steps:
+    refused before the first step with the work and its limit, as on two spans (it ran
+    for minutes)."""
+    from bridge import read_bridge
+    from bridge.contract import ResolutionError
+    three = read_bridge(DATA.parent.parent / "examples" / "three-span.toml")
+    stiff = three.replace(bearing_kz=(1e15, three.pier(1).bearing_kz))
+    with pytest.raises(ResolutionError, match=r"stiffest bearing's .* contact period.*"
+                                              r"MAX_ELEMENT_STEPS"):
+        fem.solve(stiff, GroundMotion.harmonic(0.2))
+
+
+@pytest.mark.parametrize("given, message", [
+    (dict(pier_height=1e6), r"Bridge.pier_height must be at most 500 m .* is its unit metres"),
+    (dict(span=(40.0, 9.46e15)), r"Bridge.span\[1\] must be at most 2000 m"),
+], ids=["a pier 1000 km tall", "a span of a light-year"])
+def test_an_implausible_length_is_refused_naming_the_field(given, message):
+    """A unit slip in a length is refused where the bridge is made, not met as an
+    OverflowError or a petabyte allocation inside a solver."""
+    with pytest.raises(ValueError, match=message):
+        B.replace(**given)
+
+
+@pytest.mark.parametrize("solve", [analytic.solve, fem.solve], ids=["analytic", "opensees"])
+def test_abutment_bearings_in_tension_are_named_as_the_abutments(solve):
+    """Short end spans beside a long one tip the girder ends up off their bearings: the
+    refusal names the abutments (supports 0 and N) and that cause, not interior supports
+    or a pier."""
+    tipping = B.replace(span=(5.0, 60.0, 5.0), pier_height=8.0, abutment_bearing_kh=2e9,
+                        abutment_bearing_kz=2e9)
+    with pytest.raises(ValueError) as refused:
+        solve(tipping, GroundMotion.harmonic(0.2, t_end=0.1))
+    said = str(refused.value)
+    assert "the left abutment (support 0) and the right abutment (support 3)" in said
+    assert "girder end would lift off" in said and "interior support" not in said
