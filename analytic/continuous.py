@@ -328,10 +328,18 @@ class ContinuousGirder:
         not: a bisection may land on such a point exactly (the end spans' clamped frequency
         of a 30 + 40 + 30 m girder is 196 times the search's starting scale, a dyadic
         midpoint), and J read there would be a phantom frequency."""
-        if self._at_pole(omega):
+        return self._inertia(omega)[0]
+
+    def _inertia(self, omega: float) -> tuple[int, int, np.ndarray | None]:
+        """`count` at omega [rad/s], the members' J0 there and the assembled matrix's
+        eigenvalues (None where omega lies at a member's held frequency and J is read just
+        above it)."""
+        at_pole = self._at_pole(omega)
+        if at_pole:
             omega *= 1.0 + 4.0 * AT_POLE
         K, _, j0 = self._scaled(omega)
-        return j0 + int(np.count_nonzero(np.linalg.eigvalsh(K) < 0.0))
+        values = np.linalg.eigvalsh(K)
+        return j0 + int(np.count_nonzero(values < 0.0)), j0, None if at_pole else values
 
     def _at_pole(self, omega: float) -> bool:
         """Whether omega [rad/s] lies within `AT_POLE` of a member's held frequency (a span
@@ -362,21 +370,52 @@ class ContinuousGirder:
         # the first span frequency sets the scale of the search
         hi = (math.pi / max(self.spans))**2 * math.sqrt(self.EI / self.m)
         rigid = self.rigid_modes
-        known = {0.0: rigid}
+        # omega -> (J, the members' J0, the matrix's eigenvalues or None) of each point seen
+        known = {0.0: (rigid, None, None)}
         while self.count(hi) < n:
             hi *= 2.0
-        known[hi] = self.count(hi)
+        known[hi] = self._inertia(hi)
         out = [0.0] * min(rigid, n)
         for i in range(len(out) + 1, n + 1):
-            lo = max(x for x, j in known.items() if j < i)
-            up = min(x for x, j in known.items() if j >= i)
+            lo = max(x for x, seen in known.items() if seen[0] < i)
+            up = min(x for x, seen in known.items() if seen[0] >= i)
             while up - lo > rtol * up:
+                polished = self._polish(lo, up, known[lo], known[up], i, rtol)
+                if polished is not None:
+                    lo, up = polished
+                    break
                 mid = 0.5 * (lo + up)
-                j = self.count(mid)
-                known[mid] = j
-                lo, up = (mid, up) if j < i else (lo, mid)
+                known[mid] = self._inertia(mid)
+                lo, up = (mid, up) if known[mid][0] < i else (lo, mid)
             out.append(up)
         return np.array(out)
+
+    def _polish(self, lo: float, up: float, at_lo: tuple, at_up: tuple, i: int,
+                rtol: float) -> tuple[float, float] | None:
+        """The i-th frequency's bracket narrowed to `rtol` by Brent's method, where the
+        bisection has isolated it: [lo, up] holds it alone (J(lo) = i - 1, J(up) = i; `at_lo`,
+        `at_up` are `_inertia` there) and no member's held frequency (the members' J0 the
+        same at both ends, neither end at a pole), so the matrix's eigenvalue that turns
+        negative there is continuous and changes sign once; None where it has not (the
+        bisection goes on). The bracket returned is checked by the count at both ends, as
+        the bisection's would be, in about ten evaluations in place of fifty."""
+        (j_lo, j0_lo, values_lo), (j_up, j0_up, values_up) = at_lo, at_up
+        if j_lo != i - 1 or j_up != i or j0_lo != j0_up or values_lo is None \
+                or values_up is None:
+            return None
+        index = i - 1 - j0_lo
+        if not 0 <= index < values_lo.size or not values_lo[index] > 0.0 > values_up[index]:
+            return None
+
+        def eigenvalue(omega: float) -> float:
+            return float(np.linalg.eigvalsh(self._scaled(omega)[0])[index])
+        root = brentq(eigenvalue, lo, up, xtol=0.25 * rtol * up, rtol=4 * np.finfo(float).eps,
+                      maxiter=100)
+        width = 0.5 * rtol * up
+        below, above = max(lo, root - width), min(up, root + width)
+        if self.count(below) == i - 1 and self.count(above) == i:
+            return below, above
+        return None
 
     # ---- mode shapes -------------------------------------------------------------------
     def mode_vectors(self, omega: float, multiplicity: int = 1) -> np.ndarray:
@@ -469,11 +508,21 @@ def pier_base(pier, omega: float) -> float:
                  / shape)
 
 
+@lru_cache(maxsize=16)
+def _legendre(order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on [-1, 1] (numpy's, found once per order; read-only,
+    since every member's grid shares them)."""
+    rule = np.polynomial.legendre.leggauss(order)
+    for part in rule:
+        part.setflags(write=False)
+    return rule
+
+
 def _gauss(length: float, k: float, order: int) -> tuple[np.ndarray, np.ndarray]:
     """Composite Gauss-Legendre points and weights on [0, length] [m], enough panels that
     each holds less than a quarter wavelength at wavenumber k [1/m]."""
     panels = max(4, int(math.ceil(2.0 * k * length / math.pi)) + 2)
-    t, w = np.polynomial.legendre.leggauss(order)
+    t, w = _legendre(order)
     edges = np.linspace(0.0, length, panels + 1)
     half, mid = np.diff(edges) / 2.0, (edges[:-1] + edges[1:]) / 2.0
     return (mid[:, None] + half[:, None] * t).ravel(), (half[:, None] * w).ravel()
