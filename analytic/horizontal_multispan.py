@@ -1,5 +1,5 @@
-"""The horizontal problem of a multi-span bridge as a switched system: `analytic.horizontal`
-for k bearings and k pairs of shear keys (paper Eq 8-13, 27-28, 34).
+"""The horizontal problem of every bridge as a switched system: k bearings and k pairs of
+shear keys (paper Eq 8-13, 27-28, 34), the paper's two spans the case k = 1.
 
 A state gives, bearing by bearing, whether it couples girder and pier top, which of its
 shear keys is engaged (0, +1 or -1) and the deformation at which it re-engaged (its
@@ -103,9 +103,9 @@ def _key_stiffness(bridge) -> list[float]:
 def coupling_schedules(vertical_intervals, k: int, switching: str):
     """Each bearing's horizontal coupling from the vertical contact history (intervals of
     tuples of contact bools): its initial engagement and the (time [s], (bearing, engaged))
-    changes in time order, by the switching policy of `analytic.horizontal.coupling_schedule`
-    applied bearing by bearing ("full": coupled while in contact; "paper": decoupled at its
-    first separation for good; "none": always coupled)."""
+    changes in time order, by the switching policy applied bearing by bearing ("full":
+    coupled while in contact, re-engaged unstrained where it lands; "paper": decoupled at
+    its first separation for good, the paper's §2.4; "none": always coupled)."""
     if switching == "none":
         return (True,) * k, []
     changes = []
@@ -233,13 +233,38 @@ class MultiHorizontalSystem:
                                         + self.dashpot * engaged * rate)
         keyed = key != 0
         out["shear_key_force"][mask] = np.where(keyed, self.kp * (key * b - self.gap), 0.0)
+        out["energy"][mask] = sum(self.energies(state, q, qd, b, offset))
+        self.coupled[mask] = engaged
+
+    def energies(self, state: MultiHorizontalState, q, qd, b, offset):
+        """Kinetic, the members' strain and the springs' (bearings' and keys') energy [J]
+        of modal coordinates q, q' (rows) in `state`'s kind, its bearings' deformations b
+        and offsets [m] (rows): the state's stiffness holds K b^2 / 2 about b = 0 for every
+        engaged spring, whose own energy is measured from its offset (a bearing re-engaged
+        where it landed, a key from its gap)."""
+        engaged, key = np.array(state.engaged), np.array(state.key)
+        keyed = key != 0
         omega = self.modes(state).omega
         coupling = self.kh * engaged + self.kp * keyed
-        out["energy"][mask] = (0.5 * np.sum(qd**2 + (omega * q)**2, axis=-1)
-                               + 0.5 * np.sum(self.kh * engaged * (b - offset)**2
-                                              + self.kp * keyed * (b - key * self.gap)**2
-                                              - coupling * b**2, axis=-1))
-        self.coupled[mask] = engaged
+        kinetic = 0.5 * np.sum(qd**2, axis=-1)
+        beam = 0.5 * np.sum((omega * q)**2, axis=-1) - 0.5 * np.sum(coupling * b**2, axis=-1)
+        springs = 0.5 * np.sum(self.kh * engaged * (b - offset)**2
+                               + self.kp * keyed * (b - key * self.gap)**2, axis=-1)
+        return kinetic, beam, springs
+
+    def snapshot(self, state: MultiHorizontalState, q, qd) -> dict:
+        """The fields over each bearing and the energies at a switch, in `state` (for
+        `Response.meta["horizontal_switches"]`): girder_u, girder_v, pier_top_u, pier_top_v
+        [m, m/s] per bearing, kinetic_J, beam_strain_J, bearing_strain_J."""
+        f = self.modes(state).functions
+        girder, top = q @ f.girder, q @ f.top
+        kinetic, beam, springs = self.energies(state, q, qd, girder - top,
+                                               np.array(state.offset))
+        return {"state": ["contact" if e else "separated" for e in state.engaged],
+                "key": list(state.key), "girder_u": girder.tolist(),
+                "girder_v": (qd @ f.girder).tolist(), "pier_top_u": top.tolist(),
+                "pier_top_v": (qd @ f.top).tolist(), "kinetic_J": float(kinetic),
+                "beam_strain_J": float(beam), "bearing_strain_J": float(springs)}
 
     def record_all(self, index: np.ndarray, offsets: np.ndarray, Q, QD) -> None:
         """`record` of every output time at once (the compiled loop's fields), each in its
@@ -341,8 +366,9 @@ class MultiHorizontalSystem:
 def solve_horizontal(bridge, motion, n_modes: int, damping: str, shear_keys: bool,
                      switching: str, vertical_intervals, t_out: np.ndarray):
     """The horizontal response of the multi-span `bridge` from rest: (outputs by name, each
-    (times, k); which bearings couple at each output time; the shear keys' events; the
-    backend that ran)."""
+    (times, k), the energy (times,); which bearings couple at each output time; the shear
+    keys' events; the backend that ran; each coupling switch's fields and energies on both
+    sides, `MultiHorizontalSystem.snapshot`)."""
     model = MultiHorizontalSystem(bridge, n_modes, damping, shear_keys, t_out)
     engaged, schedule = coupling_schedules(vertical_intervals, model.k, switching)
     start = MultiHorizontalState(engaged, (0,) * model.k, (0.0,) * model.k)
@@ -350,4 +376,8 @@ def solve_horizontal(bridge, motion, n_modes: int, damping: str, shear_keys: boo
     r = model.modes(start).omega.size
     done = run(model, motion_segments(motion, "horizontal"), start, np.zeros(r), np.zeros(r),
                [(t, 2 * j + int(on)) for t, (j, on) in schedule], t_out)
-    return model.out, model.coupled, done.events, done.backend
+    switches = [{"time": float(s.time), "before": model.snapshot(s.before, s.q_before,
+                                                                 s.qd_before),
+                 "after": model.snapshot(s.after, s.q_after, s.qd_after)}
+                for s in done.scheduled]
+    return model.out, model.coupled, done.events, done.backend, switches

@@ -29,16 +29,70 @@ HORIZONTAL = ("girder_y", "pier_top_y", "pier_base_moment", "shear_key_force",
               "bearing_force_y")
 
 
-def _agreement(a, b, dt: float, tolerance: float) -> tuple[bool, float]:
+#: a landing whose contact lasts at least this many output steps has its peak contact force
+#: on the grid to within 0.5 % (a half-sine of 16 samples), so it is compared landing by
+#: landing; a shorter one only through the overall peak, which its sampling blurs
+RESOLVED_LANDING_STEPS = 16
+
+
+def landing_peaks(solution, t_out: np.ndarray, until: float, j: int) -> np.ndarray:
+    """The peak contact force [N] of each contact interval of bearing column j of a vertical
+    solution that starts before `until` [s], in order (the first, from rest, included);
+    NaN for an interval shorter than `RESOLVED_LANDING_STEPS` output steps."""
+    force = solution.contact_force[:, j]
+    support = solution.supports[j]
+    dt = float(t_out[1] - t_out[0]) if t_out.size > 1 else 0.0
+    spans, start = [], 0.0
+    for e in solution.events:
+        if e.support != support:
+            continue
+        if e.kind == "separation" and start is not None:
+            spans.append((start, e.time))
+            start = None
+        elif e.kind == "recontact":
+            start = e.time
+    if start is not None:
+        spans.append((start, float(t_out[-1])))
+    out = []
+    for t0, t1 in spans:
+        if t0 > until:
+            break
+        inside = (t_out >= t0) & (t_out <= t1)
+        resolved = inside.any() and t1 - t0 >= RESOLVED_LANDING_STEPS * dt
+        out.append(float(np.max(force[inside])) if resolved else float("nan"))
+    return np.array(out)
+
+
+def landing_change(a, b, t_out: np.ndarray, until: float) -> float:
+    """The largest change of a landing's peak contact force between two vertical solutions,
+    bearing by bearing and landing by landing up to `until` [s] (those the grid resolves in
+    both), relative to that bearing's larger peak [-]: one landing too weak and another too
+    strong would leave the overall peak the same, so each is compared with its own."""
+    change = 0.0
+    for j in range(a.contact_force.shape[1]):
+        pa, pb = landing_peaks(a, t_out, until, j), landing_peaks(b, t_out, until, j)
+        k = min(pa.size, pb.size)
+        both = np.isfinite(pa[:k]) & np.isfinite(pb[:k])
+        if both.any():
+            pa, pb = pa[:k][both], pb[:k][both]
+            change = max(change, float(np.max(np.abs(pa - pb)) / max(pb.max(), pa.max())))
+    return change
+
+
+def _agreement(a, b, t_out: np.ndarray, tolerance: float) -> tuple[bool, float]:
     """Whether two vertical solutions agree bearing by bearing: the same separations at
-    each (the first within `dt` [s]) and each one's peak contact force within `tolerance`;
-    and the largest relative change of those peaks [-]."""
+    each (the first within an output step), each one's peak contact force and every landing's
+    up to their agreement horizon (`landing_change`) within `tolerance`; and the largest
+    relative change of those peaks [-]."""
     k = a.contact_force.shape[1]
+    dt = float(t_out[1] - t_out[0])
     same = all(same_separations(*[[e.time for e in s.events if e.kind == "separation"
-                                   and e.support == j] for s in (a, b)], dt)
-               for j in range(1, k + 1))
-    change = float(np.max(np.abs(b.contact_force.max(axis=0) / a.contact_force.max(axis=0)
-                                 - 1.0)))
+                                   and e.support == a.supports[j]] for s in (a, b)], dt)
+               for j in range(k))
+    horizon = events_horizon(a.events, b.events, dt, float(t_out[-1]))
+    change = max(float(np.max(np.abs(b.contact_force.max(axis=0)
+                                     / a.contact_force.max(axis=0) - 1.0))),
+                 landing_change(a, b, t_out, horizon))
     return same and change <= tolerance, change
 
 
@@ -57,8 +111,9 @@ def _to_horizon(bridge, motion, opts, zeta: float, first: tuple, second: tuple,
     dt, end = float(t_out[1] - t_out[0]), float(t_out[-1])
     horizon = events_horizon(a.events, b.events, dt, end)
     upto = t_out <= horizon + 0.5 * dt
-    change = float(np.max(np.abs(b.contact_force[upto].max(axis=0)
-                                 / a.contact_force[upto].max(axis=0) - 1.0)))
+    change = max(float(np.max(np.abs(b.contact_force[upto].max(axis=0)
+                                     / a.contact_force[upto].max(axis=0) - 1.0))),
+                 landing_change(a, b, t_out, horizon))
     landed = any(e.kind == "recontact" and e.time < horizon for e in a.events)
     predictable = float("nan")
     if landed and change <= limits["MODAL_TOLERANCE"]:
@@ -74,7 +129,7 @@ def _to_horizon(bridge, motion, opts, zeta: float, first: tuple, second: tuple,
             "predictability_s": predictable,
             "reason": (f"{n} modes per state resolve the landings up to {horizon:.3f} s of "
                        f"{end:g} s: {richer} give the same events at every bearing to there "
-                       f"and each bearing's peak contact force within {100 * change:.2f} %; "
+                       f"and every landing's peak contact force within {100 * change:.2f} %; "
                        f"the solution parts from itself under a {limits['PERTURBATION']:g} "
                        f"input change at {predictable:.3f} s, so beyond it the bounce "
                        "sequence is chaotic, not under-resolved")}
@@ -130,14 +185,14 @@ def resolve_vertical(bridge, motion, opts, t_out: np.ndarray, limits: dict):
                 f"(with twice as many {moved}), and the multi-span trial space with "
                 f"{richer} modes per state does not hold its defining relations ({err}); "
                 "shorten the motion, or modal_check=False to accept it unchecked") from None
-        agree, change = _agreement(solution, check, dt, MODAL_TOLERANCE)
+        agree, change = _agreement(solution, check, t_out, MODAL_TOLERANCE)
         if agree:
             separations = sum(e.kind == "separation" for e in check.events)
             return solution, {
                 "verdict": True, "vertical_modes": n, "check_modes": richer,
                 "contact_force_change": change,
                 "reason": f"{n} modes per state resolve the landings: {richer} give the same "
-                          f"{separations} separations bearing by bearing and every bearing's "
+                          f"{separations} separations bearing by bearing and every landing's "
                           f"peak contact force within {100 * change:.2f} %"}
         found = _to_horizon(bridge, motion, opts, zeta, (n, solution), (richer, check), t_out,
                             limits)
@@ -174,7 +229,7 @@ def _locate(bridge, motion, opts, n: int, t_out: np.ndarray, columns: dict, vert
                                       for name, spans in w.items()})
     zeta = bridge.vertical_damping_ratio if opts.damping == "modal" else 0.0
     fine_vertical = solve_vertical(bridge, motion, n, zeta, opts.switching, grid)
-    fine, coupled, _, _ = solve_horizontal(bridge, motion, opts.n_modes, opts.damping,
+    fine, coupled, _, _, _ = solve_horizontal(bridge, motion, opts.n_modes, opts.damping,
                                         opts.shear_keys, opts.switching, vertical.intervals,
                                         grid)
     fine = _columns(fine_vertical, fine, coupled)
@@ -190,7 +245,7 @@ def solve(bridge, motion, opts, dt: float, limits: dict):
     start = _time.perf_counter()
     t_out = output_times(motion.t_end, dt)
     vertical, converged = resolve_vertical(bridge, motion, opts, t_out, limits)
-    horizontal, coupled, key_events, horizontal_backend = solve_horizontal(
+    horizontal, coupled, key_events, horizontal_backend, switches = solve_horizontal(
         bridge, motion, opts.n_modes, opts.damping, opts.shear_keys, opts.switching,
         vertical.intervals, t_out)
     columns = _columns(vertical, horizontal, coupled)
@@ -204,5 +259,7 @@ def solve(bridge, motion, opts, dt: float, limits: dict):
         bearing_dashpot_N_s_per_m=(bearing_dashpots(bridge).tolist()
                                    if opts.damping == "dashpot" else None),
         contact_intervals=[(float(a), float(b), list(s)) for a, b, s in vertical.intervals],
+        horizontal_switches=switches,
         backend={"vertical": vertical.backend, "horizontal": horizontal_backend},
         wall_time_s=_time.perf_counter() - start)
+

@@ -474,3 +474,26 @@ def test_each_supports_events_are_matched_on_their_own():
     one = [Event("separation", 1.0), Event("recontact", 1.2)]
     assert events_horizon(one, [Event("separation", 1.0), Event("recontact", 1.3)],
                           5e-4, 2.0) == 1.2
+
+
+def test_the_modal_check_compares_every_landing_of_every_bearing():
+    """Two solutions with the same overall peak contact force at a bearing but one landing
+    10 % weaker: `landing_change` sees it (the overall peak alone would not), bearing by
+    bearing, up to the horizon it is given."""
+    from types import SimpleNamespace
+
+    from analytic.solve_multispan import landing_change
+    from bridge.events import Event
+    t = np.linspace(0.0, 1.0, 1001)
+    events = [Event("separation", 0.3, support=1), Event("recontact", 0.5, support=1)]
+
+    def solution(second: float):
+        force = np.where(t < 0.3, 10.0 - 8.0 * t / 0.3, 0.0)          # from rest, lifting
+        force = np.where(t > 0.5, second * np.sin(np.pi * (t - 0.5) / 0.5), force)
+        other = np.full_like(t, 5.0)                                    # bearing 2 in contact
+        return SimpleNamespace(contact_force=np.stack([force, other], axis=1), events=events,
+                               supports=(1, 2))
+    a, b = solution(8.0), solution(7.2)
+    assert np.max(a.contact_force[:, 0]) == np.max(b.contact_force[:, 0]) == 10.0
+    assert landing_change(a, b, t, 1.0) == pytest.approx(0.08, rel=1e-3)
+    assert landing_change(a, b, t, 0.4) == 0.0           # the landing lies past the horizon

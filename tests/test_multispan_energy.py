@@ -32,7 +32,7 @@ def test_the_vertical_energy_is_constant_through_free_landings(vertical):
     assert {e.support for e in vertical.events if e.time > 0.6} == {1, 2}
     energy = vertical.energy[FREE]
     assert np.ptp(energy) <= 1e-9 * energy.max()
-    assert vertical.energy[0] == 0.0                      # at rest in contact
+    assert abs(vertical.energy[0]) <= 1e-12 * energy.max()    # at rest in contact
 
 
 def test_the_vertical_damping_dissipates_what_the_energy_loses():
@@ -49,7 +49,7 @@ def test_the_horizontal_energy_is_constant_between_switches_and_never_gained(ver
                                                                               shear_keys):
     # a 20 mm gap: the keys strike in the free vibration too
     bridge = THREE.replace(shear_key_gap=0.02) if shear_keys else THREE
-    out, coupled, events, _ = solve_horizontal(bridge, MOTION, 5, "none", shear_keys, "full",
+    out, coupled, events, _, _ = solve_horizontal(bridge, MOTION, 5, "none", shear_keys, "full",
                                                vertical.intervals, T)
     energy = out["energy"]
     changed = np.any(coupled[1:] != coupled[:-1], axis=1)

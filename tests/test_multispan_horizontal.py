@@ -31,7 +31,7 @@ def test_two_equal_spans_as_a_sequence_sway_as_the_two_span_model(baseline, keys
                                                    "full", vertical.intervals, T_OUT)
     general = baseline.replace(span=(baseline.span, baseline.span))
     history = solve_vertical(general, motion, 5, 0.0, "full", T_OUT)
-    out, coupled, events, _ = solve_horizontal(general, motion, 5, "modal", keys, "full",
+    out, coupled, events, _, _ = solve_horizontal(general, motion, 5, "modal", keys, "full",
                                             history.intervals, T_OUT)
     assert [e.kind for e in events] == [e.kind for e in two_events]
     assert all(abs(a.time - b.time) < 1e-4 for a, b in zip(events, two_events))
@@ -44,7 +44,7 @@ def test_two_equal_spans_as_a_sequence_sway_as_the_two_span_model(baseline, keys
 def test_each_bearing_couples_while_its_own_bearing_is_in_contact(three):
     motion = GroundMotion.harmonic(0.2, vh=1.0, t_end=1.5)
     vertical = solve_vertical(three, motion, 5, 0.0, "full", T_OUT)
-    out, coupled, _, _ = solve_horizontal(three, motion, 5, "modal", False, "full",
+    out, coupled, _, _, _ = solve_horizontal(three, motion, 5, "modal", False, "full",
                                        vertical.intervals, T_OUT)
     assert (coupled == vertical.in_contact).all()
     assert not (coupled[:, 0] == coupled[:, 1]).all()
@@ -61,7 +61,7 @@ def test_each_piers_keys_impact_and_release_on_their_own(three):
     both bearings slides out to the keys)."""
     motion = GroundMotion.harmonic(0.3, vh=1.5, t_end=1.5)
     vertical = solve_vertical(three, motion, 5, 0.0, "full", T_OUT)
-    out, _, events, _ = solve_horizontal(three, motion, 5, "modal", True, "full",
+    out, _, events, _, _ = solve_horizontal(three, motion, 5, "modal", True, "full",
                                       vertical.intervals, T_OUT)
     assert {e.support for e in events if e.kind == "impact"} == {1, 2}
     assert max(abs(e.residual_m) for e in events) < 1e-10
@@ -72,8 +72,9 @@ def test_with_bilateral_bearings_the_sway_is_linear_in_the_motion(three):
     base = GroundMotion.harmonic(0.3, vh=0.5, t_end=1.0)
     t = output_times(1.0, 0.001)
     history = [(0.0, 1.0, (True, True))]
-    one, _, _, _ = solve_horizontal(three, base, 5, "modal", False, "none", history, t)
-    two, _, _, _ = solve_horizontal(three, base.scaled(2.0), 5, "modal", False, "none", history, t)
+    one, _, _, _, _ = solve_horizontal(three, base, 5, "modal", False, "none", history, t)
+    two, _, _, _, _ = solve_horizontal(three, base.scaled(2.0), 5, "modal", False, "none",
+                                       history, t)
     for name in ("girder_y", "pier_base_moment"):
         assert np.allclose(two[name], 2.0 * one[name], rtol=0.0,
                            atol=1e-10 * np.abs(one[name]).max())
