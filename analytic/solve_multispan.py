@@ -35,13 +35,37 @@ HORIZONTAL = ("girder_y", "pier_top_y", "pier_base_moment", "shear_key_force",
 RESOLVED_LANDING_STEPS = 16
 
 
+def span_peaks(force: np.ndarray, spans, t_out: np.ndarray, until: float) -> np.ndarray:
+    """The peak of `force` [N] on the output times `t_out` over each (t0, t1) of `spans` that
+    starts before `until` [s], in order; NaN for a span shorter than
+    `RESOLVED_LANDING_STEPS` output steps."""
+    dt = float(t_out[1] - t_out[0]) if t_out.size > 1 else 0.0
+    out = []
+    for t0, t1 in spans:
+        if t0 > until:
+            break
+        inside = (t_out >= t0) & (t_out <= t1)
+        resolved = inside.any() and t1 - t0 >= RESOLVED_LANDING_STEPS * dt
+        out.append(float(np.max(force[inside])) if resolved else float("nan"))
+    return np.array(out)
+
+
+def peaks_change(pa: np.ndarray, pb: np.ndarray) -> float:
+    """The largest change between two sequences of landing peaks, landing by landing (those
+    resolved in both), relative to the larger peak of the two [-]; 0 where none is."""
+    k = min(pa.size, pb.size)
+    both = np.isfinite(pa[:k]) & np.isfinite(pb[:k])
+    if not both.any():
+        return 0.0
+    pa, pb = pa[:k][both], pb[:k][both]
+    return float(np.max(np.abs(pa - pb)) / max(pb.max(), pa.max()))
+
+
 def landing_peaks(solution, t_out: np.ndarray, until: float, j: int) -> np.ndarray:
     """The peak contact force [N] of each contact interval of bearing column j of a vertical
-    solution that starts before `until` [s], in order (the first, from rest, included);
-    NaN for an interval shorter than `RESOLVED_LANDING_STEPS` output steps."""
-    force = solution.contact_force[:, j]
+    solution that starts before `until` [s], in order (the first, from rest, included),
+    its intervals from that bearing's own events (`span_peaks`)."""
     support = solution.supports[j]
-    dt = float(t_out[1] - t_out[0]) if t_out.size > 1 else 0.0
     spans, start = [], 0.0
     for e in solution.events:
         if e.support != support:
@@ -53,30 +77,16 @@ def landing_peaks(solution, t_out: np.ndarray, until: float, j: int) -> np.ndarr
             start = e.time
     if start is not None:
         spans.append((start, float(t_out[-1])))
-    out = []
-    for t0, t1 in spans:
-        if t0 > until:
-            break
-        inside = (t_out >= t0) & (t_out <= t1)
-        resolved = inside.any() and t1 - t0 >= RESOLVED_LANDING_STEPS * dt
-        out.append(float(np.max(force[inside])) if resolved else float("nan"))
-    return np.array(out)
+    return span_peaks(solution.contact_force[:, j], spans, t_out, until)
 
 
 def landing_change(a, b, t_out: np.ndarray, until: float) -> float:
     """The largest change of a landing's peak contact force between two vertical solutions,
-    bearing by bearing and landing by landing up to `until` [s] (those the grid resolves in
-    both), relative to that bearing's larger peak [-]: one landing too weak and another too
-    strong would leave the overall peak the same, so each is compared with its own."""
-    change = 0.0
-    for j in range(a.contact_force.shape[1]):
-        pa, pb = landing_peaks(a, t_out, until, j), landing_peaks(b, t_out, until, j)
-        k = min(pa.size, pb.size)
-        both = np.isfinite(pa[:k]) & np.isfinite(pb[:k])
-        if both.any():
-            pa, pb = pa[:k][both], pb[:k][both]
-            change = max(change, float(np.max(np.abs(pa - pb)) / max(pb.max(), pa.max())))
-    return change
+    bearing by bearing and landing by landing up to `until` [s] (`peaks_change`): one
+    landing too weak and another too strong would leave the overall peak the same, so each
+    is compared with its own."""
+    return max(peaks_change(landing_peaks(a, t_out, until, j), landing_peaks(b, t_out, until, j))
+               for j in range(a.contact_force.shape[1]))
 
 
 def _agreement(a, b, t_out: np.ndarray, tolerance: float) -> tuple[bool, float]:

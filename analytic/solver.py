@@ -30,6 +30,7 @@ from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 
 from . import peaks, solve_multispan
+from .solve_multispan import peaks_change, span_peaks
 from .horizontal import solve_horizontal
 from .members import members
 from .modes import contact_frequencies, periods
@@ -106,40 +107,22 @@ def _separations(solution) -> list[float]:
     return [ev.time for ev in solution.events if ev.kind == "separation"]
 
 
-#: a landing whose contact lasts at least this many output steps has its peak contact force
-#: on the grid to within 0.5 % (a half-sine of 16 samples), so it is compared landing by
-#: landing; a shorter one only through the overall peak, which its sampling blurs
-RESOLVED_LANDING_STEPS = 16
-
-
 def landing_peaks(solution, t_out: np.ndarray, until: float) -> np.ndarray:
     """The peak contact force [N] of each contact interval of a vertical solution that
     starts before `until` [s], in order (the first interval, from rest, included); NaN for
-    an interval shorter than `RESOLVED_LANDING_STEPS` output steps."""
-    force = solution.contact_force
-    dt = float(t_out[1] - t_out[0]) if t_out.size > 1 else 0.0
-    out = []
-    for t0, t1, state in solution.intervals:
-        if state != "contact" or t0 > until:
-            continue
-        inside = (t_out >= t0) & (t_out <= t1)
-        resolved = inside.any() and t1 - t0 >= RESOLVED_LANDING_STEPS * dt
-        out.append(float(np.max(force[inside])) if resolved else float("nan"))
-    return np.array(out)
+    an interval shorter than `analytic.solve_multispan.RESOLVED_LANDING_STEPS` output
+    steps (`span_peaks`)."""
+    spans = [(t0, t1) for t0, t1, state in solution.intervals if state == "contact"]
+    return span_peaks(solution.contact_force, spans, t_out, until)
 
 
 def landing_change(a, b, t_out: np.ndarray, until: float) -> float:
     """The largest change of a landing's peak contact force between two vertical solutions,
     landing by landing up to `until` [s] (those the grid resolves in both), relative to the
-    larger peak of the two [-]. One landing too weak in one solution and another too
-    strong would leave the overall peak the same: each landing is compared with its own."""
-    pa, pb = landing_peaks(a, t_out, until), landing_peaks(b, t_out, until)
-    k = min(pa.size, pb.size)
-    both = np.isfinite(pa[:k]) & np.isfinite(pb[:k])
-    if not both.any():
-        return 0.0
-    pa, pb = pa[:k][both], pb[:k][both]
-    return float(np.max(np.abs(pa - pb)) / max(np.max(pb), np.max(pa)))
+    larger peak of the two [-] (`peaks_change`). One landing too weak in one solution and
+    another too strong would leave the overall peak the same: each landing is compared with
+    its own."""
+    return peaks_change(landing_peaks(a, t_out, until), landing_peaks(b, t_out, until))
 
 
 def _agreement(a, b, t_out: np.ndarray) -> tuple[bool, float]:
