@@ -16,6 +16,9 @@ import re
 
 #: spellings of the dimensionless unit "1"
 DIMENSIONLESS = {"1", "", "-"}
+#: the units a dimensionless quantity (a ratio) may be given in besides "1": pint also
+#: takes angles (a radian is dimensionless to it) and counts, which no ratio is
+RATIOS = {"%": 0.01, "percent": 0.01}
 #: what an acceleration's "g" and "gal" mean (not pint's gram and gallon)
 _ACCELERATION_ALIASES = {"g": "standard_gravity", "gal": "galileo"}
 
@@ -49,6 +52,12 @@ def to_si(value: float, unit: str, si: str) -> float:
     Raises UnitError naming both units if `unit` is unknown or not of si's dimension."""
     if same(unit, si):
         return float(value)
+    if si == "1":
+        ratio = RATIOS.get(unit.strip().lower())
+        if ratio is None:
+            raise UnitError(f"unit {unit!r} is not a unit of a ratio: give it as a number "
+                            "(\"1\", \"-\") or in percent (\"%\")")
+        return float(value) * ratio
     import pint
     registry = _registry()
     name = _normal(unit)

@@ -151,3 +151,12 @@ def test_units_as_a_drawing_gives_them_are_converted_and_kept_as_the_source(tmp_
     # written back in SI and read again: the same bridge
     again = read_bridge(write_bridge(b, tmp_path / "again.toml"))
     assert again == b
+
+
+@pytest.mark.parametrize("unit", ["degree", "rad", "dozen"])
+def test_a_ratio_takes_a_number_or_percent_only(tmp_path, unit):
+    """A damping ratio of 5 "degree" is no ratio, though pint counts an angle as
+    dimensionless (it read as 0.0873): refused naming the key and what a ratio takes."""
+    text = f'[bridge.bearing_damping_ratio]\nvalue = 5.0\nunit = "{unit}"\n'
+    with pytest.raises(ValueError, match=r"bearing_damping_ratio.*not a unit of a ratio.*%"):
+        read_bridge(_file(tmp_path, text))
