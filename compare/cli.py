@@ -50,12 +50,26 @@ def scaled_to_sa(motion, bridge, sa: float, at) -> tuple[object, float, float]:
     else:
         period, direction = float(at), "horizontal"
     t, a = intensity.component(motion, direction)
+    duration = float(t[-1] - t[0])
+    if period > duration:
+        raise ValueError(f"--sa: a period of {period:.4g} s is longer than the record's "
+                         f"{duration:.4g} s: its spectral acceleration there says nothing of "
+                         "the record; take a period within it (T1h, T1v or seconds)")
     found = intensity.spectral_acceleration(t, a, period)
     if not found > 0.0:
         raise ValueError(f"--sa: the record's {direction} component has no spectral "
                          f"acceleration at {period:.4g} s to scale")
     factor = sa / found
+    if not 1.0 / MAX_SCALE <= factor <= MAX_SCALE:
+        raise ValueError(f"--sa: scaling the record by {factor:.3g} (its Sa({period:.4g} s) is "
+                         f"{found:.3g} m/s2) is beyond a factor of {MAX_SCALE:g} either way "
+                         "(compare.cli.MAX_SCALE): that makes another motion, not this one "
+                         "at another intensity; choose a record nearer the target")
     return motion.scaled(factor), period, factor
+
+
+#: the largest factor (and its inverse the smallest) --sa scales a record by
+MAX_SCALE = 100.0
 
 
 def _acceleration(text: str) -> float:

@@ -276,7 +276,12 @@ def test_a_record_scaled_to_a_spectral_acceleration_has_it(at):
     (["--sa", "0.8g@T1h", "--period", "0.2"], "--sa scales a --record or a --table"),
     (["--sa", "0.8g@T1h", "--pga", "0.5g", "--record", "bridge/data/pulse_H.AT2"],
      "give --pga or --sa, not both"),
-])
+    # a period far beyond the 3 s record scaled it by 2e9 (a 66 000 km girder displacement)
+    (["--sa", "0.8g@1e4s", "--record", "bridge/data/pulse_H.AT2"],
+     "is longer than the record's 3 s"),
+    (["--sa", "800g@0.4s", "--record", "bridge/data/pulse_H.AT2"],
+     "beyond a factor of 100 either way"),
+], ids=["no record", "both", "period beyond the record", "absurd factor"])
 def test_sa_refuses_what_it_cannot_scale(capsys, argv, words):
     assert main(["case", *argv]) == 2
     assert words in capsys.readouterr().err
