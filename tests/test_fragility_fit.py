@@ -46,11 +46,6 @@ def test_two_stripes_are_fitted_exactly_through_their_fractions():
     assert fitted.median == pytest.approx(0.3 * math.exp(-beta * z1), rel=1e-5)
 
 
-def test_a_single_stripe_is_fitted_through_its_fraction():
-    fitted = fit_lognormal([0.5], [10], [40])
-    assert fitted.probability(0.5) == pytest.approx(0.25, abs=1e-6)
-
-
 def test_a_perfectly_sorted_suite_gives_a_step_between_its_levels():
     fitted = fit_lognormal([0.1, 0.2, 0.4, 0.8], [0, 0, 20, 20], 20)
     assert fitted.median == pytest.approx(math.sqrt(0.2 * 0.4))
@@ -133,3 +128,15 @@ def test_bootstrap_band_holds_the_fit_and_is_reproducible():
 
 def test_the_median_has_half_probability():
     assert Lognormal(0.4, 0.5).probability(0.4) == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("im, exceeded, words", [
+    ([1.0], [3], "one IM level"),
+    ([0.5, 0.5, 0.5], [2, 3, 4], "one IM level"),
+    ([0.2, 0.4, 0.6], [8, 5, 2], "does not rise with IM"),
+], ids=["one level", "three runs at one level", "falling counts"])
+def test_counts_that_cannot_determine_a_fragility_are_refused(im, exceeded, words):
+    """One level gave beta 1.84 (a curve through its one fraction, its dispersion
+    arbitrary), falling counts the clamp 5.0, each as if fitted."""
+    with pytest.raises(FitError, match=words):
+        fit_lognormal(im, exceeded, 10)

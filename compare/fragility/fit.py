@@ -85,9 +85,16 @@ def fit_lognormal(im, exceeded, total) -> Lognormal:
     exceeded : number of runs at each level that reached the limit state
     total : number of runs at each level (one number for all)
 
-    Refused (`FitError`) where no run or every run reached it: the likelihood then has no
-    maximum at a finite median."""
+    Refused (`FitError`) where no run or every run reached it (the likelihood then has no
+    maximum at a finite median), where the runs stand at fewer than two IM levels (one level
+    fixes a probability, not a median and a dispersion), and where the fraction reaching it
+    does not rise with IM (the likelihood's maximum then lies at beta beyond `BETA_MAX` or at
+    a falling curve: no fragility describes such counts)."""
     im, k, n = _counts(im, exceeded, total)
+    levels = np.unique(im)
+    if levels.size < 2:
+        raise FitError(f"every run stands at one IM level ({levels[0]:.4g}): a fragility's "
+                       "median and dispersion need runs at two or more levels")
     if k.sum() == 0:
         raise FitError(f"not reached by any of the {int(n.sum())} runs up to IM = "
                        f"{im.max():.4g}")
@@ -101,6 +108,12 @@ def fit_lognormal(im, exceeded, total) -> Lognormal:
         cut = int(np.argmax(p))
         return Lognormal(float(math.sqrt(im[order][cut - 1] * im[order][cut])), BETA_MIN)
     a, b = _probit(np.log(im), k, n)
+    if b <= (1.0 + 1e-9) / BETA_MAX:
+        counts = ", ".join(f"{x:.3g}: {int(e)}/{int(m)}"
+                           for x, e, m in zip(im[order], k[order], n[order]))
+        raise FitError(f"the fraction of runs reaching it does not rise with IM ({counts}): "
+                       f"the best lognormal would have beta at or beyond its bound {BETA_MAX:g}; "
+                       "no fragility describes these counts")
     return Lognormal(float(math.exp(-a / b)), float(1.0 / b))
 
 
