@@ -64,6 +64,10 @@ class Pier:
         return self.pier_area**2 / (4.0 * math.pi)
 
 
+#: the beginnings of the names of the baseline's records and fragility pages' folders in
+#: reports/ (`compare.run.paths.default_folder`), which no bridge's own folder may take
+RESERVED_PREFIXES = ("records_", "fragility_")
+
 #: the longest a span and a pier can be [m]: beyond them no girder bridge this model
 #: describes exists, and the solvers' grids and exponentials would overflow
 PLAUSIBLE_LENGTH_M = {"span": 2000.0, "pier_height": 500.0}
@@ -226,6 +230,11 @@ class Bridge:
             raise ValueError(f"Bridge.variant must be letters, digits, '_', '-' or '.', starting "
                              f"with a letter or digit (it names the bridge's reports/<name>/ "
                              f"folder), got {self.variant!r}")
+        if self.variant.startswith(RESERVED_PREFIXES):
+            raise ValueError(f"Bridge.variant {self.variant!r} begins as the baseline's "
+                             f"{', '.join(p + '<folder>' for p in RESERVED_PREFIXES)} pages in "
+                             "reports/ are named: its verify page would share their folder; "
+                             "name it otherwise")
         if isinstance(self.span, tuple) and len(self.span) < 2:
             raise ValueError(f"Bridge.span must be a number (two equal spans) or N >= 2 span "
                              f"lengths, got {list(self.span)}")

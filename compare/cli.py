@@ -228,13 +228,48 @@ def cmd_case(args) -> int:
     return 0
 
 
+#: the arguments that name a command's input files and folders
+INPUT_FILES = ("record", "vertical", "table", "bridge", "results", "file", "study", "targets")
+INPUT_FOLDERS = ("folder", "suite")
+#: the command line's arguments once parsed, for the outputs' check against the inputs
+_ARGS = None
+
+
+def _inputs(args) -> tuple[set, set]:
+    """The resolved paths of `args`' input files and input folders."""
+    from pathlib import Path
+    files = {Path(v).resolve() for name in INPUT_FILES
+             if isinstance(v := getattr(args, name, None), str) and Path(v).is_file()}
+    folders = {Path(v).resolve() for name in INPUT_FOLDERS
+               if isinstance(v := getattr(args, name, None), str) and Path(v).is_dir()}
+    return files, folders
+
+
+def _not_an_input(target, flag: str, folder: bool) -> None:
+    """Refuse an output that could replace one of the command's inputs: a file that is an
+    input file; a folder that is an input folder (a rerun would read the pages as input) or
+    holds an input file (a page or table written there may carry its name)."""
+    if _ARGS is None:
+        return
+    files, folders = _inputs(_ARGS)
+    where = target.resolve()
+    if folder:
+        clash = where in folders or any(f.parent == where for f in files)
+    else:
+        clash = where in files
+    if clash:
+        raise ValueError(f"{flag} {target}: is, or holds, an input of this command; an output "
+                         "never replaces an input: name another")
+
+
 def _writable_folder(path: str, flag: str):
     """`path` as a Path once it is sure a folder can be written there: it is one, or the
-    nearest folder above it that exists can be written into (checked before any
-    computing)."""
+    nearest folder above it that exists can be written into, and it is none of the
+    command's inputs (checked before any computing)."""
     import os
     from pathlib import Path
     target = Path(path)
+    _not_an_input(target, flag, folder=True)
     if target.exists() and not target.is_dir():
         raise ValueError(f"{flag} {path}: is a file, not a folder")
     existing = target
@@ -249,10 +284,12 @@ def _writable_folder(path: str, flag: str):
 
 def _writable_file(path: str, flag: str):
     """`path` as a Path once it is sure a file can be written there (checked before any
-    computing, so that an output that cannot be written costs no run)."""
+    computing, so that an output that cannot be written costs no run), and not one of the
+    command's input files."""
     import os
     from pathlib import Path
     target = Path(path)
+    _not_an_input(target, flag, folder=False)
     if target.is_dir():
         raise ValueError(f"{flag} {path}: is a folder, not a file")
     folder = target.parent if str(target.parent) else Path(".")
@@ -956,7 +993,8 @@ def quiet_exit() -> None:
 
 
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
+    global _ARGS
+    args = _ARGS = build_parser().parse_args(argv)
     if getattr(args, "variant", None) == "baseline":
         args.variant = None                 # the shipped bridge itself, by its own name
     try:

@@ -375,3 +375,29 @@ def test_abutment_bearings_in_tension_are_named_as_the_abutments(solve):
     said = str(refused.value)
     assert "the left abutment (support 0) and the right abutment (support 3)" in said
     assert "girder end would lift off" in said and "interior support" not in said
+
+
+def test_an_output_never_replaces_an_input(tmp_path, capsys):
+    """case --csv naming its own record, sweep -o naming its sweep file, external -o into
+    the results' folder, records -o into the records' folder: each refused before any
+    computing, the input untouched; a bridge named as the baseline's records pages are
+    refused too (its verify page would share their folder)."""
+    import shutil
+    record = tmp_path / "pulse_H.AT2"
+    shutil.copy(DATA / "pulse_H.AT2", record)
+    sweep = tmp_path / "spans.toml"
+    shutil.copy(DATA.parent.parent / "examples" / "spans.toml", sweep)
+    results = tmp_path / "external.csv"
+    results.write_text("time,girder_y\n0.0,0.0\n0.001,0.0\n0.002,0.0\n")
+    folder = tmp_path / "records"
+    shutil.copytree(DATA, folder)
+    before = {p: p.read_bytes() for p in (record, sweep, results)}
+    for argv in (["case", "--record", str(record), "--csv", str(record)],
+                 ["sweep", str(sweep), "-o", str(sweep)],
+                 ["external", str(results), "--period", "0.2", "-o", str(tmp_path)],
+                 ["records", str(folder), "-o", str(folder)]):
+        assert main(argv) == 2, argv
+        assert "an output never replaces an input" in capsys.readouterr().err
+    assert all(p.read_bytes() == data for p, data in before.items())
+    with pytest.raises(ValueError, match="records_<folder>"):
+        B.replace(variant="records_mydata")
