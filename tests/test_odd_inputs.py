@@ -401,3 +401,21 @@ def test_an_output_never_replaces_an_input(tmp_path, capsys):
     assert all(p.read_bytes() == data for p, data in before.items())
     with pytest.raises(ValueError, match="records_<folder>"):
         B.replace(variant="records_mydata")
+
+
+def test_the_modes_page_warns_of_bearings_in_tension_at_rest():
+    """Short end spans on abutment bearings: the static table listed -6.6 MN in
+    compression-only bearings under "every bearing in contact" without a word; the page now
+    names them (a pinned abutment's pull is no warning)."""
+    import pandas as pd
+
+    from compare.render.modes_page import tension_warning
+    from compare.verify.modal import ModalResult
+    statics = pd.DataFrame({"support": ["left abutment", "pier 1", "pier 2", "right abutment"],
+                            "force_analytic_N": [-6.6e6, 3.0e7, 3.0e7, -6.6e6]})
+    on_bearings = B.replace(span=(5.0, 60.0, 5.0), pier_height=8.0, abutment_bearing_kh=2e9,
+                            abutment_bearing_kz=2e9)
+    said = tension_warning(ModalResult(on_bearings, pd.DataFrame(), statics, 1.0))
+    assert "left abutment (-6.6 MN), right abutment (-6.6 MN)" in said and "refuse" in said
+    pinned = B.replace(span=(5.0, 60.0, 5.0), pier_height=8.0)
+    assert tension_warning(ModalResult(pinned, pd.DataFrame(), statics, 1.0)) == ""

@@ -43,7 +43,20 @@ def verdict(result: ModalResult) -> str:
                    for r in outside.itertuples()) + ")")
     return (f"**{head}**: {periods}; the largest, {result.worst_period_pct:.2g} %, is the "
             f"{where}; the static bearing forces and abutment reactions agree to "
-            f"{statics:.2g} %.")
+            f"{statics:.2g} %." + tension_warning(result))
+
+
+def tension_warning(result: ModalResult) -> str:
+    """A sentence where a compression-only bearing is in tension at rest, else nothing."""
+    tensile = result.tensile_bearings
+    if tensile.empty:
+        return ""
+    which = ", ".join(f"{r.support} ({r.force_analytic_N / 1e6:.4g} MN)"
+                      for r in tensile.itertuples())
+    return (f" **Warning**: the compression-only bearing(s) at {which} would carry tension "
+            "at rest, which they cannot: the states \"every bearing in contact\" here describe "
+            "no state this bridge can rest in, and both solvers refuse its runs (change the "
+            "spans or piers, or take bilateral bearings with switching='none').")
 
 
 def write(result: ModalResult, out: Path, command: str) -> Path:

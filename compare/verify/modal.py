@@ -100,6 +100,16 @@ class ModalResult:
         return float(np.max(np.abs(self.periods.difference_pct)))
 
     @property
+    def tensile_bearings(self) -> pd.DataFrame:
+        """The static rows of compression-only bearings in tension at rest (the piers', and
+        the abutments' where the girder rests on bearings there; a pinned abutment's
+        reaction may pull): a state the bridge cannot be in, whose runs the solvers
+        refuse."""
+        bearings = self.statics.support.str.startswith("pier") | (
+            self.bridge.abutment_bearings & self.statics.support.str.endswith("abutment"))
+        return self.statics[bearings & (self.statics.force_analytic_N <= 0.0)]
+
+    @property
     def outside(self) -> pd.DataFrame:
         """The period rows whose difference is not OpenSees' mesh error."""
         return self.periods[~self.periods.within_mesh_error]
