@@ -209,3 +209,20 @@ def test_a_new_scale_factor_builds_no_modes():
         analytic.solve(bridge, motion.scaled(factor), shear_keys=True, modal_check=False)
     assert (basis._coupled_modes.cache_info().misses,
             horizontal._unloaded_system.cache_info().misses) == before
+
+
+@pytest.mark.parametrize("measure", ["pga_v", "sa_t1v"])
+def test_a_vertical_measure_of_records_without_a_vertical_is_refused(measure):
+    """It failed inside numpy ("Geometric sequence cannot include zero"): refused naming
+    the measure and the records, before any run."""
+    import dataclasses
+
+    from compare.fragility.suite import SuiteRecord
+    from bridge import GroundMotion
+    flat = tuple(SuiteRecord(r.name, GroundMotion.sampled(
+        r.motion.time, r.motion.ag_h, np.zeros_like(r.motion.ag_h)), r.source)
+        for r in TINY.records)
+    suite = dataclasses.replace(TINY, records=flat)
+    with pytest.raises(ValueError, match=rf"measure = '{measure}'.* is zero for 4 of the 4 "
+                                         r"records \(SYN01"):
+        analysis.run(Study(measure=measure, levels=None), Bridge.baseline(), suite=suite)

@@ -136,6 +136,14 @@ def run(study: Study, bridge: Bridge, executor=None, cache=DEFAULT_CACHE,
     motions = [r.motion for r in suite.records]
     ims = pd.DataFrame([intensity.measures(m, periods) for m in motions])
     im = ims[study.measure].to_numpy()
+    nothing = [suite.records[r].name for r in np.flatnonzero(~(im > 0.0))]
+    if nothing:
+        raise ValueError(
+            f"measure = {study.measure!r} ({intensity.MEASURES[study.measure][0]}) is zero for "
+            f"{len(nothing)} of the {len(im)} records ({', '.join(nothing[:5])}"
+            f"{', ...' if len(nothing) > 5 else ''}): a record without that component cannot "
+            "be scaled to a level of it; take a horizontal measure, or records with a "
+            "vertical component")
     levels = study.levels or default_levels(im, study.im_factor)
     si = [level / study.im_factor for level in levels]
     analytic = {**runs.OPTIONS, "modal_check": study.modal_check}
