@@ -419,3 +419,21 @@ def test_the_modes_page_warns_of_bearings_in_tension_at_rest():
     assert "left abutment (-6.6 MN), right abutment (-6.6 MN)" in said and "refuse" in said
     pinned = B.replace(span=(5.0, 60.0, 5.0), pier_height=8.0)
     assert tension_warning(ModalResult(pinned, pd.DataFrame(), statics, 1.0)) == ""
+
+
+def test_external_results_of_another_bridge_are_refused_naming_both(tmp_path, capsys):
+    """A three-span CSV against the two-span bridge, and the two-span CSV against a
+    three-span one, died with a KeyError; each names its columns and both bridges."""
+    three = tmp_path / "three.csv"
+    three.write_text("time,girder_y_1,girder_y_2\n0,0,0\n0.001,0.001,0.001\n0.002,0,0\n")
+    two = tmp_path / "two.csv"
+    two.write_text("time,girder_y\n0,0\n0.001,0.001\n0.002,0\n")
+    bridge = str(DATA.parent.parent / "examples" / "three-span.toml")
+    for argv, words in ((["external", str(three), "--period", "0.2", "--t-end", "0.1"],
+                         "girder_y_1, girder_y_2 are of a bridge of 3 spans, the bridge "
+                         "compared with has two spans"),
+                        (["external", str(two), "--period", "0.2", "--t-end", "0.1", "--bridge",
+                          bridge], "girder_y are of the two-span bridge, the bridge compared "
+                                   "with has 3 spans")):
+        assert main([*argv, "-o", str(tmp_path / "out")]) == 2
+        assert words in capsys.readouterr().err

@@ -53,7 +53,19 @@ def on_times(response: Response, column: str, times: np.ndarray) -> np.ndarray:
 
 
 def compare(given: Response, reference: Response) -> ExternalResult:
-    """The user's results `given` against the solver's `reference` (module docstring)."""
+    """The user's results `given` against the solver's `reference` (module docstring).
+    Results whose columns are of another bridge than the reference's (a three-span file
+    against the two-span bridge, or the other way) are refused naming both."""
+    given_columns = [c for c in given.frame.columns if quantity(c)
+                     and not np.all(np.isnan(given.frame[c].to_numpy(dtype=float)))]
+    foreign = [c for c in given_columns if c not in reference.frame.columns]
+    if foreign:
+        shape = (f"a bridge of {given.supports + 1} spans" if given.multi_span
+                 else "the two-span bridge")
+        there = (f"{reference.supports + 1} spans" if reference.multi_span else "two spans")
+        raise ValueError(f"the results' columns {', '.join(foreign[:4])} are of {shape}, the "
+                         f"bridge compared with has {there}: give the bridge they are of "
+                         "(--bridge FILE)")
     end = float(min(given.time[-1], reference.time[-1]))
     keep = given.time <= end + 1e-12
     times = given.time[keep]
