@@ -246,9 +246,7 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot=0.0,
         cap = bridge.pier(j).cap_mass
         ops.mass(pier_nodes[-1], cap, cap, cap, 0.0, 0.0, 0.0)
     girder_elements, pier_elements = _members(bridge, mesh, girder_nodes, piers)
-    allot, tags = Tags(len(piers)), []
-    dashpots = (list(dashpot) if np.ndim(dashpot) else
-                [float(dashpot)] * len(bridge.bearing_supports))
+    allot, tags, dashpots = Tags(len(piers)), [], _per_bearing(bridge, dashpot)
     for j, (pier_nodes, girder_node) in enumerate(zip(piers, over)):
         bearing_tag = None
         if j + 1 not in opened:
@@ -265,6 +263,12 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot=0.0,
                  first.pier_nodes[0], girder_elements, first.pier_elements,
                  first.pier_elements[0], first.bearing, first.shear_keys, bearing_kind,
                  _node_mass(bridge, mesh, girder_nodes, piers), tags, ends)
+
+
+def _per_bearing(bridge, dashpot) -> list[float]:
+    """`build`'s dashpot [N s/m] as one value per bearing (`Bridge.bearing_supports`' order):
+    a sequence as given, a number for every bearing."""
+    return list(dashpot) if np.ndim(dashpot) else [float(dashpot)] * len(bridge.bearing_supports)
 
 
 def _abutment_bearings(bridge, allot: Tags, girder_nodes: list[int], opened, dashpots
