@@ -220,10 +220,8 @@ class MultiHorizontalSystem:
                offset) -> None:
         """The outputs at the output times `mask` in `state` (its kind), from the girder,
         pier top and pier base over each support, each bearing's deformation rate, the
-        modal coordinates q, q' and the bearings' offsets [m]. The energy is kinetic, the
-        members' strain and each spring's own: the state's stiffness holds K b^2 / 2 about
-        b = 0 for every engaged spring, whose energy is measured from its offset (a bearing
-        re-engaged where it landed, a key from its gap)."""
+        modal coordinates q, q' and the bearings' offsets [m]; the energy is `energies`'
+        sum."""
         out = self.out
         engaged, key = np.array(state.engaged), np.array(state.key)
         b = girder - top
