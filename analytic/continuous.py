@@ -14,9 +14,10 @@ the number of natural frequencies below omega is counted exactly (Wittrick and W
 
 with s the number of negative eigenvalues of the assembled matrix and J0 the number of
 natural frequencies below omega of the members with their nodes held (a span clamped at both
-ends, a pier with its top held, the rotation free). Bisection on J finds every frequency,
-repeated ones as often as they repeat, with no scan that could step over one: equal spans
-give repeated and antisymmetric modes, unequal ones none of the two-span symmetry.
+ends, a pier with its top held, the rotation free). Brackets on J find every frequency
+(`analytic.search`), repeated ones as often as they repeat, with no scan that could step
+over one: equal spans give repeated and antisymmetric modes, unequal ones none of the
+two-span symmetry.
 
 Each state says which bearings carry force: a support's bearing that is open (separated
 vertically, decoupled horizontally) joins nothing, and its pier vibrates alone. Abutments are
@@ -37,7 +38,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import NamedTuple
 
 import numpy as np
@@ -74,82 +75,141 @@ def _bar_roots(n: int) -> tuple[float, ...]:
 AT_POLE = 1e-13
 
 
-def _below(roots_of, x: float) -> int:
+def _below(roots_of, x: np.ndarray) -> np.ndarray:
     """How many roots of the table `roots_of(n)` (one in each interval of length pi from
-    pi on) lie below x."""
-    candidates = int(x / math.pi) + 1
-    return int(np.searchsorted(roots_of(max(candidates, 1)), x))
+    pi on) lie below each x."""
+    candidates = int(np.max(x, initial=0.0) / math.pi) + 1
+    return np.searchsorted(_as_array(roots_of, max(candidates, 1)), x)
 
 
-#: below this argument the three differences of `_combinations` are summed as series
+@lru_cache(maxsize=256)
+def _as_array(roots_of, n: int) -> np.ndarray:
+    """The table `roots_of(n)` as a read-only array."""
+    out = np.array(roots_of(n))
+    out.setflags(write=False)
+    return out
+
+
+def _near_root(roots_of, x: np.ndarray) -> np.ndarray:
+    """Whether each x lies within `AT_POLE` (relative) of a root of the table `roots_of`."""
+    roots = _as_array(roots_of, int(np.max(x, initial=0.0) / math.pi) + 2)
+    at = np.clip(np.searchsorted(roots, x), 1, roots.size - 1)
+    return np.minimum(np.abs(x - roots[at - 1]) / roots[at - 1],
+                      np.abs(x - roots[at]) / roots[at]) <= AT_POLE
+
+
+#: below this argument the three differences of `_combinations` are summed as series, of
+#: this many terms (below 1 the seventh is 1e-20 of the first)
 SERIES_BELOW = 1.0
+SERIES_TERMS = 7
 
 
-def _combinations(x: float) -> tuple[float, float, float]:
+def _sech(x: np.ndarray) -> np.ndarray:
+    """1 / cosh x for x >= 0, without overflow at large x."""
+    e = np.exp(-x)
+    return 2.0 * e / (1.0 + e * e)
+
+
+def _combinations(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(sin x cosh x - cos x sinh x, sinh x - sin x, 1 - cos x cosh x), each divided by
-    cosh x, without the cancellation of their direct forms at small x (they start at
-    2 x^3 / 3, x^3 / 3 and x^4 / 6). The series follow from sin((1 + i) x) and
-    cos((1 + i) x), whose real and imaginary parts are these products."""
-    sech = 1.0 / math.cosh(x)
-    if x >= SERIES_BELOW:
-        s, c, t = math.sin(x), math.cos(x), math.tanh(x)
-        return s - c * t, t - s * sech, sech - c
-    x4 = x**4
-    a = b = d = 0.0
-    term_a, term_b, term_d = 4.0 * x**3 / 6.0, 2.0 * x**3 / 6.0, 4.0 * x4 / 24.0
-    for p in range(12):
+    cosh x, for each x >= 0, without the cancellation of their direct forms at small x
+    (they start at 2 x^3 / 3, x^3 / 3 and x^4 / 6). The series follow from sin((1 + i) x)
+    and cos((1 + i) x), whose real and imaginary parts are these products."""
+    x = np.asarray(x, dtype=float)
+    sech = _sech(x)
+    s, c, t = np.sin(x), np.cos(x), np.tanh(x)
+    direct = (s - c * t, t - s * sech, sech - c)
+    small = x < SERIES_BELOW
+    if not np.any(small):
+        return direct
+    y = x[small]
+    y4 = y**4
+    a, b, d = np.zeros_like(y), np.zeros_like(y), np.zeros_like(y)
+    term_a, term_b, term_d = 4.0 * y**3 / 6.0, 2.0 * y**3 / 6.0, 4.0 * y4 / 24.0
+    for p in range(SERIES_TERMS):
         a, b, d = a + term_a, b + term_b, d + term_d
         # the next terms: x^4 more, the factorials four further, the sign of each
         n = 4 * p
-        term_a *= -4.0 * x4 / ((n + 4) * (n + 5) * (n + 6) * (n + 7))
-        term_b *= x4 / ((n + 4) * (n + 5) * (n + 6) * (n + 7))
-        term_d *= -4.0 * x4 / ((n + 5) * (n + 6) * (n + 7) * (n + 8))
-    return a * sech, b * sech, d * sech
+        term_a = term_a * (-4.0 * y4 / ((n + 4) * (n + 5) * (n + 6) * (n + 7)))
+        term_b = term_b * (y4 / ((n + 4) * (n + 5) * (n + 6) * (n + 7)))
+        term_d = term_d * (-4.0 * y4 / ((n + 5) * (n + 6) * (n + 7) * (n + 8)))
+    for value, series in zip(direct, (a, b, d)):
+        value[small] = series * sech[small]
+    return direct
 
 
-def span_stiffness(EI: float, m: float, L: float, omega: float) -> tuple[np.ndarray, int]:
+def _scalar_or_array(omega, *parts):
+    """`parts` as computed on np.atleast_1d(omega), squeezed back for a scalar omega."""
+    if np.ndim(omega) == 0:
+        return tuple(p[0] if p.ndim > 1 else p[0].item() for p in parts)
+    return parts
+
+
+def span_stiffness(EI: float, m: float, L: float, omega):
     """The exact dynamic stiffness of an Euler-Bernoulli span [N/m, N, N m] in its end
     displacements and rotations (w1, theta1, w2, theta2) at omega > 0 [rad/s], and the
-    number of its clamped-clamped frequencies below omega (its J0).
+    number of its clamped-clamped frequencies below omega (its J0): (4, 4) and an int, or
+    (n, 4, 4) and (n,) for n frequencies.
 
     With lambda = k L, k^4 = omega^2 m / EI: the classical matrix (e.g. Banerjee, 1997),
     each term divided through by cosh lambda; at omega -> 0 it tends to the static beam
     stiffness (12, 6L, 4L^2, 2L^2) EI / L^3."""
-    lam = L * math.sqrt(math.sqrt(omega**2 * m / EI))
-    s, c, t, sech = math.sin(lam), math.cos(lam), math.tanh(lam), 1.0 / math.cosh(lam)
+    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    lam = L * np.sqrt(np.sqrt(w**2 * m / EI))
+    s, c, t, sech = np.sin(lam), np.cos(lam), np.tanh(lam), _sech(lam)
     sc_cs, S_s, delta = _combinations(lam)
     f3, f2, f1 = (EI * lam**3 / (L**3 * delta), EI * lam**2 / (L**2 * delta),
                   EI * lam / (L * delta))
     k11, k12 = f3 * (c * t + s), f2 * s * t
     k13, k14 = -f3 * (t + s * sech), f2 * (1.0 - c * sech)
     k22, k24 = f1 * sc_cs, f1 * S_s
-    K = np.array([[k11, k12, k13, k14],
-                  [k12, k22, -k14, k24],
-                  [k13, -k14, k11, -k12],
-                  [k14, k24, -k12, k22]])
-    return K, _below(_clamped_roots, lam)
+    K = np.empty(w.shape + (4, 4))
+    K[:, 0, 0] = K[:, 2, 2] = k11
+    K[:, 1, 1] = K[:, 3, 3] = k22
+    K[:, 0, 1] = K[:, 1, 0] = k12
+    K[:, 2, 3] = K[:, 3, 2] = -k12
+    K[:, 0, 2] = K[:, 2, 0] = k13
+    K[:, 0, 3] = K[:, 3, 0] = k14
+    K[:, 1, 2] = K[:, 2, 1] = -k14
+    K[:, 1, 3] = K[:, 3, 1] = k24
+    return _scalar_or_array(omega, K, _below(_clamped_roots, lam))
 
 
-def pier_stiffness(pier, omega: float) -> tuple[float, int]:
+def pier_stiffness(pier, omega):
     """The driving-point dynamic stiffness of a pier at its top [N/m] at omega > 0 [rad/s],
     its cap mass left out (the assembly puts it on the node), and the number of its
-    frequencies below omega with the top held (its J0).
+    frequencies below omega with the top held (its J0): floats, or arrays for an array of
+    omega.
 
     Bending (`PierBending`, base fixed, top moment-free): EI k^3 (1 + cos x cosh x) /
     (sin x cosh x - cos x sinh x), x = k H, the inverse of its receptance with M_a = 0; the
     top held is a propped cantilever (tan x = tanh x). As a bar (`PierBar`, base fixed):
     EA kappa cot(kappa H); the top held is a fixed-fixed bar (kappa H = j pi)."""
+    w = np.atleast_1d(np.asarray(omega, dtype=float))
     if isinstance(pier, PierBending):
-        k = float(pier.wavenumber(omega))
+        k = pier.wavenumber(w)
         x = k * pier.H
         sc_cs, _, _ = _combinations(x)
-        return (pier.EI * k**3 * (1.0 / math.cosh(x) + math.cos(x)) / sc_cs,
-                _below(_propped_roots, x))
+        return _scalar_or_array(omega, pier.EI * k**3 * (_sech(x) + np.cos(x)) / sc_cs,
+                                _below(_propped_roots, x))
     if isinstance(pier, PierBar):
-        kappa = float(pier.wavenumber(omega))
+        kappa = pier.wavenumber(w)
         x = kappa * pier.H
-        return pier.EA * kappa * math.cos(x) / math.sin(x), max(math.ceil(x / math.pi) - 1, 0)
+        return _scalar_or_array(omega, pier.EA * kappa * np.cos(x) / np.sin(x),
+                                np.maximum(np.ceil(x / math.pi).astype(int) - 1, 0))
     raise TypeError(f"a pier is a PierBending or a PierBar, got {type(pier).__name__}")
+
+
+class _Plan(NamedTuple):
+    """A girder's assembly: the number of free degrees of freedom, per span its terms'
+    (row, column) in the 4 x 4 and in the whole, the bearings' springs (n, n), each pier
+    top's index and `ContinuousGirder._scale`."""
+
+    n: int
+    span_terms: tuple
+    springs: np.ndarray
+    tops: np.ndarray
+    scale: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -258,43 +318,58 @@ class ContinuousGirder:
         return tuple([s.K for s in self.supports if s.pier is not None]
                      + [a.K for a in self.abutments if a.K is not None])
 
-    def _assemble(self, spans: list, tops: list) -> np.ndarray:
-        """The matrix in the free degrees of freedom of each span's 4 x 4 (`spans`, in the
-        order of `span_stiffness`), each non-rigid pier top's own diagonal term (`tops`, in
-        order), the engaged bearings as springs between girder and pier top and the
-        engaged abutment bearings as springs to the ground."""
+    @cached_property
+    def _plan(self) -> "_Plan":
+        """Where each member's terms go in the assembled matrix (built once per girder)."""
         w, theta, top, n = self._dofs()
-        K = np.zeros((n, n))
-        for i, ke in enumerate(spans):
+        span_terms = []
+        for i in range(len(self.spans)):
             index = [w[i], theta[i], w[i + 1], theta[i + 1]]
-            for a, ia in enumerate(index):
-                for b, ib in enumerate(index):
-                    if ia is not None and ib is not None:
-                        K[ia, ib] += ke[a, b]
-        own = iter(tops)
+            pairs = [(a, b, ia, ib) for a, ia in enumerate(index) for b, ib in enumerate(index)
+                     if ia is not None and ib is not None]
+            span_terms.append(tuple(np.array(column) for column in zip(*pairs)))
+        springs = np.zeros((n, n))
+        tops = []
         for i, support in enumerate(self.supports):
             if support.pier is None:
                 continue
             p, g = top[i], w[i + 1]
-            K[p, p] += next(own)
+            tops.append(p)
             if support.engaged:
-                K[p, p] += support.K
-                K[g, g] += support.K
-                K[p, g] -= support.K
-                K[g, p] -= support.K
+                springs[[p, g], [p, g]] += support.K
+                springs[[p, g], [g, p]] -= support.K
         for node, abutment in zip((0, len(self.spans)), self.abutments):
             if abutment.K is not None and abutment.engaged:
-                K[w[node], w[node]] += abutment.K
+                springs[w[node], w[node]] += abutment.K
+        return _Plan(n, tuple(span_terms), springs, np.array(tops, dtype=int), self._scale())
+
+    def _assemble(self, spans: list, tops: list) -> np.ndarray:
+        """The matrices in the free degrees of freedom, (m, n, n), of each span's m 4 x 4
+        (`spans`, each (m, 4, 4) in the order of `span_stiffness`), each non-rigid pier
+        top's own diagonal term (`tops`, each (m,), in order), the engaged bearings as
+        springs between girder and pier top and the engaged abutment bearings as springs to
+        the ground."""
+        plan = self._plan
+        size = np.shape(spans[0])[0] if spans else np.shape(tops[0])[0]
+        K = np.broadcast_to(plan.springs, (size, plan.n, plan.n)).copy()
+        for ke, (a, b, ia, ib) in zip(spans, plan.span_terms):
+            K[:, ia, ib] += ke[:, a, b]
+        for p, diagonal in zip(plan.tops, tops):
+            K[:, p, p] += diagonal
         return K
 
-    def dynamic_stiffness(self, omega: float) -> tuple[np.ndarray, int]:
+    def dynamic_stiffness(self, omega):
         """The assembled dynamic stiffness at omega [rad/s] in the free degrees of freedom,
-        and the members' J0 summed (the count of `count` before the matrix's)."""
-        spans = [span_stiffness(self.EI, self.m, L, omega) for L in self.spans]
-        piers = [pier_stiffness(s.pier, omega) + (s.pier.Ma,) for s in self.supports
+        and the members' J0 summed (the count of `count` before the matrix's): (n, n) and an
+        int, or (m, n, n) and (m,) for m frequencies."""
+        w = np.atleast_1d(np.asarray(omega, dtype=float))
+        spans = [span_stiffness(self.EI, self.m, L, w) for L in self.spans]
+        piers = [(*pier_stiffness(s.pier, w), s.pier.Ma) for s in self.supports
                  if s.pier is not None]
-        K = self._assemble([ke for ke, _ in spans], [d - omega**2 * Ma for d, _, Ma in piers])
-        return K, sum(j for _, j in spans) + sum(j for _, j, _ in piers)
+        K = self._assemble([ke for ke, _ in spans], [d - w**2 * Ma for d, _, Ma in piers])
+        j0 = sum((j for _, j in spans), np.zeros(w.shape, dtype=int)) + sum(
+            (j for _, j, _ in piers), np.zeros(w.shape, dtype=int))
+        return _scalar_or_array(omega, K, j0)
 
     def _scale(self) -> np.ndarray:
         """1 / sqrt of each degree of freedom's static stiffness (12 EI / L^3 and 4 EI / L
@@ -314,9 +389,11 @@ class ContinuousGirder:
                                      else pier.EA / pier.H)
         return 1.0 / np.sqrt(diagonal)
 
-    def _scaled(self, omega: float) -> tuple[np.ndarray, np.ndarray, int]:
-        K, j0 = self.dynamic_stiffness(omega)
-        scale = self._scale()
+    def _scaled(self, omegas: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The assembled matrices at each of `omegas` [rad/s] scaled by `_scale` (m, n, n),
+        the scale (n,) and the members' J0 (m,)."""
+        K, j0 = self.dynamic_stiffness(np.atleast_1d(omegas))
+        scale = self._plan.scale
         return scale[:, None] * K * scale, scale, j0
 
     def count(self, omega: float) -> int:
@@ -328,38 +405,37 @@ class ContinuousGirder:
         not: a bisection may land on such a point exactly (the end spans' clamped frequency
         of a 30 + 40 + 30 m girder is 196 times the search's starting scale, a dyadic
         midpoint), and J read there would be a phantom frequency."""
-        return self._inertia(omega)[0]
+        return int(self.inertia(np.array([omega]))[0][0])
 
-    def _inertia(self, omega: float) -> tuple[int, int, np.ndarray | None]:
-        """`count` at omega [rad/s], the members' J0 there and the assembled matrix's
-        eigenvalues (None where omega lies at a member's held frequency and J is read just
-        above it)."""
-        at_pole = self._at_pole(omega)
-        if at_pole:
-            omega *= 1.0 + 4.0 * AT_POLE
-        K, _, j0 = self._scaled(omega)
+    def inertia(self, omegas: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                  np.ndarray]:
+        """`count` at each of `omegas` [rad/s] in one pass (m,), the members' J0 there (m,),
+        the assembled scaled matrix's eigenvalues (m, n) and whether each omega lay at a
+        member's held frequency (m,), where J and the rest are read just above it."""
+        omegas = np.asarray(omegas, dtype=float)
+        at_pole = self._at_pole(omegas)
+        K, _, j0 = self._scaled(np.where(at_pole, omegas * (1.0 + 4.0 * AT_POLE), omegas))
         values = np.linalg.eigvalsh(K)
-        return j0 + int(np.count_nonzero(values < 0.0)), j0, None if at_pole else values
+        return j0 + np.count_nonzero(values < 0.0, axis=1), j0, values, at_pole
 
-    def _at_pole(self, omega: float) -> bool:
-        """Whether omega [rad/s] lies within `AT_POLE` of a member's held frequency (a span
-        clamped at both ends, a pier with its top held)."""
-        k = math.sqrt(math.sqrt(omega**2 * self.m / self.EI))
-        arguments = [(_clamped_roots, k * L) for L in self.spans]
+    def _at_pole(self, omegas: np.ndarray) -> np.ndarray:
+        """Whether each of `omegas` [rad/s] lies within `AT_POLE` of a member's held
+        frequency (a span clamped at both ends, a pier with its top held)."""
+        k = np.sqrt(np.sqrt(omegas**2 * self.m / self.EI))
+        out = np.zeros(omegas.shape, dtype=bool)
+        for L in set(self.spans):
+            out |= _near_root(_clamped_roots, k * L)
         for s in self.supports:
             if isinstance(s.pier, PierBending):
-                arguments.append((_propped_roots, float(s.pier.wavenumber(omega)) * s.pier.H))
+                out |= _near_root(_propped_roots, s.pier.wavenumber(omegas) * s.pier.H)
             elif isinstance(s.pier, PierBar):
-                arguments.append((_bar_roots, float(s.pier.wavenumber(omega)) * s.pier.H))
-        for roots_of, x in arguments:
-            roots = roots_of(int(x / math.pi) + 1)
-            if any(abs(x - r) <= AT_POLE * r for r in roots):
-                return True
-        return False
+                out |= _near_root(_bar_roots, s.pier.wavenumber(omegas) * s.pier.H)
+        return out
 
     def frequencies(self, n: int, rtol: float = 4e-16) -> np.ndarray:
         """The n lowest natural frequencies [rad/s], ascending, each repeated as often as it
-        repeats, by bisection on `count` to a relative width of `rtol`.
+        repeats, each bracketed by the count to a relative width of `rtol`
+        (`analytic.search`; what one call finds, the next on an equal girder reuses).
 
         A state in which the girder is held at fewer than two points (every bearing open,
         no pinned abutment) has `rigid_modes` at zero frequency, returned as 0: they are
@@ -367,66 +443,18 @@ class ContinuousGirder:
         in the round-off of the stiffness."""
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
             raise ValueError(f"n (number of frequencies) must be an integer >= 1, got {n!r}")
-        # the first span frequency sets the scale of the search
-        hi = (math.pi / max(self.spans))**2 * math.sqrt(self.EI / self.m)
-        rigid = self.rigid_modes
-        # omega -> (J, the members' J0, the matrix's eigenvalues or None) of each point seen
-        known = {0.0: (rigid, None, None)}
-        while self.count(hi) < n:
-            hi *= 2.0
-        known[hi] = self._inertia(hi)
-        out = [0.0] * min(rigid, n)
-        for i in range(len(out) + 1, n + 1):
-            lo = max(x for x, seen in known.items() if seen[0] < i)
-            up = min(x for x, seen in known.items() if seen[0] >= i)
-            while up - lo > rtol * up:
-                polished = self._polish(lo, up, known[lo], known[up], i, rtol)
-                if polished is not None:
-                    lo, up = polished
-                    break
-                mid = 0.5 * (lo + up)
-                known[mid] = self._inertia(mid)
-                lo, up = (mid, up) if known[mid][0] < i else (lo, mid)
-            out.append(up)
-        return np.array(out)
-
-    def _polish(self, lo: float, up: float, at_lo: tuple, at_up: tuple, i: int,
-                rtol: float) -> tuple[float, float] | None:
-        """The i-th frequency's bracket narrowed to `rtol` by Brent's method, where the
-        bisection has isolated it: [lo, up] holds it alone (J(lo) = i - 1, J(up) = i; `at_lo`,
-        `at_up` are `_inertia` there) and no member's held frequency (the members' J0 the
-        same at both ends, neither end at a pole), so the matrix's eigenvalue that turns
-        negative there is continuous and changes sign once; None where it has not (the
-        bisection goes on). The bracket returned is checked by the count at both ends, as
-        the bisection's would be, in about ten evaluations in place of fifty."""
-        (j_lo, j0_lo, values_lo), (j_up, j0_up, values_up) = at_lo, at_up
-        if j_lo != i - 1 or j_up != i or j0_lo != j0_up or values_lo is None \
-                or values_up is None:
-            return None
-        index = i - 1 - j0_lo
-        if not 0 <= index < values_lo.size or not values_lo[index] > 0.0 > values_up[index]:
-            return None
-
-        def eigenvalue(omega: float) -> float:
-            return float(np.linalg.eigvalsh(self._scaled(omega)[0])[index])
-        root = brentq(eigenvalue, lo, up, xtol=0.25 * rtol * up, rtol=4 * np.finfo(float).eps,
-                      maxiter=100)
-        width = 0.5 * rtol * up
-        below, above = max(lo, root - width), min(up, root + width)
-        if self.count(below) == i - 1 and self.count(above) == i:
-            return below, above
-        return None
+        from .search import search
+        return search(self, rtol).lowest(int(n))
 
     # ---- mode shapes -------------------------------------------------------------------
     def mode_vectors(self, omega: float, multiplicity: int = 1) -> np.ndarray:
         """The nodal values (the free degrees of freedom of `dynamic_stiffness`) of the
         modes at the natural frequency omega [rad/s]: (dofs, multiplicity), the null space
         of the assembled matrix there (its eigenvectors of the smallest eigenvalues in
-        magnitude, of the matrix scaled as in `count`)."""
-        K, scale, _ = self._scaled(omega)
-        values, vectors = np.linalg.eigh(K)
-        nearest = np.argsort(np.abs(values))[:multiplicity]
-        return scale[:, None] * vectors[:, nearest]
+        magnitude, of the matrix scaled as in `count`; found once per girder, frequency and
+        multiplicity, since the trial space and the excited modes ask for the same, and
+        returned read-only)."""
+        return _mode_vectors(self, float(omega), int(multiplicity))
 
     def member_fields(self, omega: float, vector: np.ndarray, order: int = 12,
                       points: tuple | None = None) -> list["MemberField"]:
@@ -478,6 +506,17 @@ class ContinuousGirder:
             mass += member.m * float(member.weights @ member.values**2) \
                 + member.tip_mass * member.tip**2
         return load, mass
+
+
+@lru_cache(maxsize=1024)
+def _mode_vectors(girder: ContinuousGirder, omega: float, multiplicity: int) -> np.ndarray:
+    """`ContinuousGirder.mode_vectors`, cached."""
+    K, scale, _ = girder._scaled(np.array([omega]))
+    values, vectors = np.linalg.eigh(K[0])
+    nearest = np.argsort(np.abs(values))[:multiplicity]
+    out = scale[:, None] * vectors[:, nearest]
+    out.setflags(write=False)
+    return out
 
 
 class MemberField(NamedTuple):
@@ -588,20 +627,14 @@ def excited_modes(girder: ContinuousGirder, n: int) -> tuple[np.ndarray, np.ndar
     total = girder.m * girder.length + sum(
         s.pier.m * s.pier.H + s.pier.Ma for s in girder.supports if s.pier is not None)
     count = n + 4
+    kept, i = [], 0
     while True:
         omega = girder.frequencies(count)
-        kept = []
-        i = 0
-        while i < omega.size:
+        while i < omega.size and len(kept) < n:
             repeated = int(np.sum(np.abs(omega - omega[i]) <= 1e-10 * omega[i]))
-            vectors = girder.mode_vectors(omega[i], repeated)
-            loads = np.array([girder.participation(omega[i], v) for v in vectors.T])
-            # the modal masses of one frequency's modes need not be orthogonal: the load
-            # of the whole eigenspace is the norm of the loads in its orthonormal basis
-            gram = np.array([[_overlap(girder, omega[i], a, b) for b in vectors.T]
-                             for a in vectors.T])
-            coefficients = np.linalg.solve(gram, loads[:, 0])
-            gamma = math.sqrt(max(float(loads[:, 0] @ coefficients), 0.0))
+            if i + repeated == omega.size and count <= 40 * n:
+                break                   # the last frequency may repeat beyond the list
+            gamma = _eigenspace_load(girder, omega[i], girder.mode_vectors(omega[i], repeated))
             if gamma > EXCITED * math.sqrt(total):
                 kept.append((omega[i], gamma))
             i += repeated
@@ -611,15 +644,30 @@ def excited_modes(girder: ContinuousGirder, n: int) -> tuple[np.ndarray, np.ndar
     if len(kept) < n:
         raise ValueError(f"only {len(kept)} modes excited by a uniform ground motion among the "
                          f"{count} lowest")
-    kept = kept[:n]
     return np.array([w for w, _ in kept]), np.array([g for _, g in kept])
+
+
+def _eigenspace_load(girder: ContinuousGirder, omega: float, vectors: np.ndarray) -> float:
+    """m(1, phi) [kg] of the unit-mass mode of one frequency omega [rad/s] that carries the
+    whole load of its eigenspace (the nodal `vectors`, (dofs, multiplicity)): the modal
+    masses of one frequency's modes need not be orthogonal, so it is the norm of the loads
+    in the eigenspace's orthonormal basis."""
+    fields = [girder.member_fields(omega, v) for v in vectors.T]
+    loads = np.array([sum(p.m * float(p.weights @ p.values) + p.tip_mass * p.tip for p in f)
+                      for f in fields])
+    gram = np.array([[_field_overlap(a, b) for b in fields] for a in fields])
+    return math.sqrt(max(float(loads @ np.linalg.solve(gram, loads)), 0.0))
+
+
+def _field_overlap(fa: list, fb: list) -> float:
+    """m(phi_a, phi_b) [kg m2] of two modes' `member_fields` on one grid."""
+    return sum(p.m * float(p.weights @ (p.values * q.values)) + p.tip_mass * p.tip * q.tip
+               for p, q in zip(fa, fb))
 
 
 def _overlap(girder: ContinuousGirder, omega: float, a: np.ndarray, b: np.ndarray) -> float:
     """m(phi_a, phi_b) [kg m2] of two modes at one frequency, from their nodal vectors."""
-    fa, fb = girder.member_fields(omega, a), girder.member_fields(omega, b)
-    return sum(p.m * float(p.weights @ (p.values * q.values)) + p.tip_mass * p.tip * q.tip
-               for p, q in zip(fa, fb))
+    return _field_overlap(girder.member_fields(omega, a), girder.member_fields(omega, b))
 
 
 def periods(bridge, direction: str, state: str = "contact", n: int = 5) -> np.ndarray:
@@ -663,7 +711,8 @@ def static_nodal(girder: ContinuousGirder, uniform: float = 1.0, pair: int | Non
         f[over] += 1.0
         if under is not None:
             f[under] -= 1.0
-    K = girder._assemble([static_span(girder.EI, L) for L in girder.spans], tops)
+    K = girder._assemble([static_span(girder.EI, L)[None] for L in girder.spans],
+                         [np.array([t]) for t in tops])[0]
     return np.append(np.linalg.solve(K, f), 0.0)
 
 

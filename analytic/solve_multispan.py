@@ -1,6 +1,6 @@
 """`analytic.solve` for a multi-span bridge: the vertical problem with k bearings
-(`analytic.vertical_multispan`) resolved as the two-span one is, then the horizontal one
-(`analytic.horizontal_multispan`), their peaks located between the samples, assembled into
+(`analytic.vertical`) resolved as the two-span one is, then the horizontal one
+(`analytic.horizontal`), their peaks located between the samples, assembled into
 one response with a column per interior support (`bridge.response.support_columns`).
 
 The modal check is the two-span solver's (`analytic.solver.resolve_vertical`) bearing by
@@ -21,8 +21,8 @@ from bridge.contract import (ResolutionError, assemble_multispan_response,
 from bridge.timegrid import output_times
 
 from . import peaks
-from .horizontal_multispan import bearing_dashpots, solve_horizontal
-from .vertical_multispan import solve_vertical
+from .horizontal import bearing_dashpots, solve_horizontal
+from .vertical import solve_vertical
 
 #: the horizontal outputs of `solve_horizontal` a response carries, by column
 HORIZONTAL = ("girder_y", "pier_top_y", "pier_base_moment", "shear_key_force",
@@ -261,6 +261,11 @@ def solve(bridge, motion, opts, dt: float, limits: dict):
     columns = _columns(vertical, horizontal, coupled)
     located = _locate(bridge, motion, opts, converged["vertical_modes"], t_out, columns,
                       vertical)
+    if not bridge.multi_span:
+        return _paper_response(bridge, motion, opts, dt, t_out, columns, vertical, horizontal,
+                               key_events, switches, located, converged,
+                               {"vertical": vertical.backend, "horizontal": horizontal_backend},
+                               start)
     return assemble_multispan_response(
         "analytic", bridge, motion, opts, dt, t_out, columns, vertical.events + key_events,
         vertical.static_force, peaks=located, converged=converged,
@@ -273,3 +278,33 @@ def solve(bridge, motion, opts, dt: float, limits: dict):
         backend={"vertical": vertical.backend, "horizontal": horizontal_backend},
         wall_time_s=_time.perf_counter() - start)
 
+
+def _paper_response(bridge, motion, opts, dt: float, t_out, columns: dict, vertical,
+                    horizontal: dict, key_events: list, switches: list, located: dict,
+                    converged: dict, backend: dict, start: float):
+    """The paper's two-span bridge's response in its own layout (`bridge.COLUMNS`, one
+    bearing, its events and meta as the pages read them): the one model's solution at its
+    one interior support."""
+    from dataclasses import replace
+
+    from bridge.contract import assemble_response
+
+    flat = {name: values[:, 0] for name, values in columns.items()}
+    flat |= {"horizontal_energy": horizontal["energy"], "vertical_energy": vertical.energy,
+             "vertical_damping_power": vertical.damping_power}
+    flat.pop("bearing_y", None)
+
+    def one(side: dict) -> dict:
+        return {key: (value[0] if isinstance(value, list) else value)
+                for key, value in side.items()}
+    return assemble_response(
+        "analytic", bridge, motion, opts, dt, t_out, flat,
+        [replace(e, support=0) for e in vertical.events + key_events],
+        peaks={name: found[0] for name, found in located.items()},
+        static_contact_force_N=float(vertical.static_force[0]),
+        bearing_dashpot_N_s_per_m=float(bearing_dashpots(bridge)[0]),
+        contact_intervals=[(float(a), float(b), "contact" if s[0] else "separated")
+                           for a, b, s in vertical.intervals],
+        horizontal_switches=[{"time": w["time"], "before": one(w["before"]),
+                              "after": one(w["after"])} for w in switches],
+        converged=converged, backend=backend, wall_time_s=_time.perf_counter() - start)

@@ -1,11 +1,16 @@
-"""The vertical problem as a switched system (paper Eq 1-2, docs/model.md §4).
+"""The vertical problem of every bridge as a switched system: k compression-only bearings
+(paper Eq 1-2 at each of them, docs/model.md §4), the paper's two spans the case k = 1.
 
-The girder in vertical bending rests on the compression-only bearing spring K_z on the
-axial pier with the cap mass, under gravity and the vertical ground motion. Two states:
-"contact" (the spring joins girder and pier) and "separated" (it carries nothing). In
-contact N = -K_z b > 0 with b = w_girder(0) - u_pier(H) the gap, so separation is b rising
-through 0; separated, b > 0 and re-contact is b falling through 0 (Eq 1). The vertical
-problem does not depend on the horizontal one, so it is solved first.
+A state says which bearings are in contact (a tuple of bools, left to right): up to 2^k of
+them, each one's Ritz modes in the shared trial space (`analytic.multispan`) built when the
+run first enters it and kept per bridge. Each bearing has its own switching function, its
+gap b_j = w_girder - u_pier_top over support j: in contact its force N_j = -K_z,j b_j > 0,
+and it separates when b_j rises through 0; open, it lands when b_j falls through 0. A switch
+changes that bearing's state alone, the fields carried across by the lossless projection.
+
+`analytic.switched.run` runs it on the compiled loop (the numpy driver without numba): the
+system describes the states it has built, and the loop has the next one built
+(`extend`) when it first reaches it.
 """
 from __future__ import annotations
 
@@ -14,186 +19,240 @@ from functools import lru_cache
 
 import numpy as np
 
-from bridge.contract import Event
+from bridge.contract import OutsideModelError
+from bridge.events import Event
 
-from . import modal_kernel
-from .basis import project, state_modes, trial_space
 from .driver import Description
 from .events import Watch, scan_step
-from .pieces import motion_segments
+from .multispan import Modes, project, state_modes, trial_space
+from .pieces import Observed, motion_segments
 from .propagate import ModalSystem
 from .switched import run
 
-STATES = ("contact", "separated")
-OUTPUTS = ("girder_z", "pier_top_z", "contact_force", "energy", "damping_power")
+OUTPUTS = ("girder_z", "pier_top_z", "contact_force")
+#: the outputs of one value per output time (not per bearing)
+TOTALS = ("energy", "damping_power")
 
 
 @dataclass
-class VerticalResult:
-    """The vertical response on the output grid, SI units.
+class MultiVerticalResult:
+    """The vertical response of a multi-span bridge on the output grid, SI units; each
+    per-support array is (times, k), column j the bearing of support
+    `Bridge.bearing_supports[j]` (the interior supports, then the abutments' on bearings,
+    where the pier top is the ground: 0).
 
-    intervals : (t0, t1, state) of the contact history
-    events : the separations and re-contacts
+    intervals : (t0, t1, state) of the contact history, a state a tuple of bools
+    events : the separations and re-contacts (`Event.support` says which bearing)
     girder_z, pier_top_z : displacements from the static equilibrium [m]
-    contact_force : N(t), compression positive [N]
-    state : the contact state at each output time
-    static_force : N_0, the contact force at rest under gravity [N]
-    energy : the vibration energy about the current state's static equilibrium [J],
-        1/2 sum(qd_k^2 + omega_k^2 (q_k - q_rest,k)^2) in its mass-normalised modes
-    damping_power : what the vertical modal damping dissipates, sum 2 zeta omega_k qd_k^2 [W]
-    backend : "compiled", or "numpy: <why the compiled loop did not run it>"
+    contact_force : N_j(t), compression positive [N]
+    in_contact : (times, k) bools, each bearing's state at each output time
+    static_force : (k,) N_0,j, the contact forces at rest under gravity [N]
+    backend : which loop ran
+    energy : (times,) the vibration energy [J]: kinetic, strain (the bearings' springs in
+        contact included) and gravity's potential, 1/2 |q'|^2 + 1/2 q^T Omega^2 q + g Gamma^T q
+        in the current state's mass-normalised modes, less its value at rest in contact
+        (so 0 there); continuous across a switch (a bearing switches at zero gap, where its
+        spring holds no energy) and constant without damping and ground motion
+    damping_power : (times,) what the vertical modal damping dissipates, sum 2 zeta omega_k
+        q'_k^2 [W]
+    supports : (k,) each column's support (`Bridge.bearing_supports`)
     """
 
     intervals: list
-    events: list[Event]
+    events: list
     girder_z: np.ndarray
     pier_top_z: np.ndarray
     contact_force: np.ndarray
-    state: np.ndarray
-    static_force: float
-    energy: np.ndarray
-    damping_power: np.ndarray
-    backend: str = "compiled"
+    in_contact: np.ndarray
+    static_force: np.ndarray
+    backend: str
+    energy: np.ndarray = None
+    damping_power: np.ndarray = None
+    supports: tuple = ()
+
+
+@lru_cache(maxsize=256)
+def _state(bridge, n_modes: int, damping_ratio: float, engaged: tuple[bool, ...]
+           ) -> tuple[Modes, ModalSystem]:
+    """A state's Ritz modes and modal equations (gravity a constant load -g, the ground
+    one -B''(t)), built once per bridge and state."""
+    modes = state_modes(trial_space(bridge, "vertical", n_modes), engaged)
+    system = ModalSystem.build(modes.omega, np.diag(2.0 * damping_ratio * modes.omega),
+                               -modes.participation, -bridge.gravity * modes.participation)
+    return modes, system
 
 
 @lru_cache(maxsize=64)
-def _systems(bridge, n_modes: int, damping_ratio: float) -> dict[str, ModalSystem]:
-    """The modal equations of both states, diagonalised once per bridge: gravity is a
-    constant uniform load -g (docs/model.md §4), the ground one -B''(t)."""
-    out = {}
-    for state in STATES:
-        m = state_modes(bridge, "vertical", state, n_modes)
-        out[state] = ModalSystem.build(m.omega, np.diag(2.0 * damping_ratio * m.omega),
-                                       -m.participation, -bridge.gravity * m.participation)
-    return out
+def _reached(bridge, n_modes: int, damping_ratio: float) -> list:
+    """The states earlier runs on this bridge have built (`_state`), in the order first
+    reached: a run describes them from its start, so that the compiled loop stops only for
+    a state no run has entered yet (the list is this cache's own, grown by `extend`)."""
+    return [(True,) * len(bridge.bearing_supports)]
 
 
-class VerticalSystem:
-    """The two vertical states, their watches and switches, for `analytic.driver.drive`."""
+class MultiVerticalSystem:
+    """The vertical states of a multi-span bridge, their watches and switches, for
+    `analytic.driver.drive`."""
 
     def __init__(self, bridge, n_modes: int, damping_ratio: float, switching: str,
                  t_out: np.ndarray):
-        self.space = trial_space(bridge, "vertical", n_modes)
-        self.modes = {s: state_modes(bridge, "vertical", s, n_modes) for s in STATES}
-        self.kz, g = bridge.bearing_kz, bridge.gravity
-        # each solve gets its own copies: the systems cache their work on its motion
-        self.systems = {s: system.fresh() for s, system in
-                        _systems(bridge, n_modes, damping_ratio).items()}
+        self.bridge, self.n, self.zeta = bridge, n_modes, damping_ratio
+        self.supports = bridge.bearing_supports
+        self.k = len(self.supports)
+        self.kz = np.array(trial_space(bridge, "vertical", n_modes).stiffness)
         self.watching = switching != "none"
         self.t_out = t_out
-        c = self.modes["contact"]
-        # at rest in the static equilibrium of the contact state (exact: V holds it)
-        self.q_static = -g * c.participation / c.omega**2
-        self.reference = (float(c.fields.girder_mid @ self.q_static),
-                          float(c.fields.pier_top @ self.q_static))
-        self.static_force = float(-self.kz * (c.bearing @ self.q_static))
-        # each state's own static equilibrium, about which its vibration energy is counted
-        self.q_rest = {s: -g * m.participation / m.omega**2 for s, m in self.modes.items()}
-        self.zeta = damping_ratio
-        self.out = {k: np.full(t_out.size, np.nan) for k in OUTPUTS}
-        self.state_column = np.empty(t_out.size, dtype=object)
+        self.systems: dict = {}
+        self.steps: dict = {}                         # each kind's scan step [s]
+        # the states built (by this run or an earlier one), in the order reached
+        self.kinds = list(_reached(bridge, n_modes, damping_ratio))
+        contact = self.modes(self.all_contact)
+        g = bridge.gravity
+        self.q_static = -g * contact.participation / contact.omega**2
+        self.reference = (contact.functions.girder.T @ self.q_static,
+                          contact.functions.top.T @ self.q_static)
+        self.static_force = -self.kz * (contact.bearing.T @ self.q_static)
+        self.rest_energy = 0.5 * g * float(contact.participation @ self.q_static)
+        self.out = {name: np.full((t_out.size, self.k), np.nan) for name in OUTPUTS}
+        self.out |= {name: np.full(t_out.size, np.nan) for name in TOTALS}
+        self.in_contact = np.zeros((t_out.size, self.k), dtype=bool)
 
-    def system(self, state: str) -> ModalSystem:
+    @property
+    def all_contact(self) -> tuple[bool, ...]:
+        return (True,) * self.k
+
+    def modes(self, state) -> Modes:
+        return _state(self.bridge, self.n, self.zeta, state)[0]
+
+    def system(self, state) -> ModalSystem:
+        # each solve gets its own copy: a system caches its work on the motion
+        if state not in self.systems:
+            self.systems[state] = _state(self.bridge, self.n, self.zeta, state)[1].fresh()
         return self.systems[state]
 
-    def watches(self, state: str) -> list[Watch]:
+    def watches(self, state) -> list[Watch]:
         if not self.watching:
             return []
-        return [Watch(self.modes[state].bearing, 0.0, 1.0 if state == "contact" else -1.0)]
+        bearing = self.modes(state).bearing
+        return [Watch(bearing[:, j], 0.0, 1.0 if engaged else -1.0)
+                for j, engaged in enumerate(state)]
 
-    def scan_step(self, state: str) -> float:
-        return scan_step(self.modes[state], self.t_out)
+    def scan_step(self, state) -> float:
+        """The scan spacing of `analytic.events.scan_step`, every bearing's deformation
+        watched [s]."""
+        if state not in self.steps:
+            self.steps[state] = scan_step(self.modes(state), self.t_out)
+        return self.steps[state]
 
-    def record(self, state: str):
-        fields, out = self.modes[state].fields, self.out
-        ref_girder, ref_pier = self.reference
+    def record(self, state) -> Observed:
+        """The outputs at the output times, from the girder and pier-top values over each
+        support and the modal state itself, for the energies (linear in q and q':
+        `analytic.pieces.Observed`)."""
+        modes, k = self.modes(state), self.k
+        f = modes.functions
+        r = f.girder.shape[0]
+        weights = np.block([[f.girder, f.top, np.eye(r), np.zeros((r, r))],
+                            [np.zeros((r, 2 * k + r)), np.eye(r)]])
 
-        def record(m, q, qd):
-            out["girder_z"][m] = q @ fields.girder_mid - ref_girder
-            out["pier_top_z"][m] = q @ fields.pier_top - ref_pier
-            out["contact_force"][m] = -self.kz * (q @ fields.bearing) if state == "contact" \
-                else 0.0
-            omega = self.modes[state].omega
-            out["energy"][m] = 0.5 * np.sum(qd**2 + (omega * (q - self.q_rest[state]))**2,
-                                            axis=-1)
-            out["damping_power"][m] = np.sum(2.0 * self.zeta * omega * qd**2, axis=-1)
-            self.state_column[m] = state
-        return record
+        def store(m, values):
+            self._store(state, m, values[:, :k], values[:, k:2 * k],
+                        values[:, 2 * k:2 * k + r], values[:, 2 * k + r:])
+        return Observed(weights, store)
 
-    def observers(self):
-        """`record`'s outputs as `modal_kernel.observe`'s weights, per state: the linear
-        ones girder_mid, pier_top, bearing (on q), the quadratic ones the energy (about
-        the state's rest) and the damping power."""
-        linear, zero = [], np.zeros(self.q_static.size)
-        weights, centres, rates = [], [], []
-        for state in STATES:
-            m = self.modes[state]
-            linear.append([m.fields.girder_mid, m.fields.pier_top, m.fields.bearing])
-            weights.append([0.5 * m.omega**2, zero])
-            centres.append([self.q_rest[state], zero])
-            rates.append([np.full(zero.size, 0.5), 2.0 * self.zeta * m.omega])
-        Oq = np.array(linear)
-        return Oq, np.zeros_like(Oq), np.array(weights), np.array(centres), np.array(rates)
+    def _store(self, state, mask, girder, top, q, qd) -> None:
+        """The outputs at the output times `mask` in `state`, from the girder and pier top
+        over each bearing [m] and the modal coordinates q, q'."""
+        out, modes = self.out, self.modes(state)
+        engaged = np.array(state)
+        out["girder_z"][mask] = girder - self.reference[0]
+        out["pier_top_z"][mask] = top - self.reference[1]
+        out["contact_force"][mask] = np.where(engaged, -self.kz * (girder - top), 0.0)
+        omega, g = modes.omega, self.bridge.gravity
+        out["energy"][mask] = (0.5 * np.sum(qd**2 + (omega * q)**2, axis=-1)
+                               + g * q @ modes.participation - self.rest_energy)
+        out["damping_power"][mask] = np.sum(2.0 * self.zeta * omega * qd**2, axis=-1)
+        self.in_contact[mask] = engaged
 
-    def record_all(self, index: np.ndarray, offsets, Q: np.ndarray, QD: np.ndarray) -> None:
-        """`record` of every output time at once, each in its state STATES[index] (the
-        compiled loop's fields; no springs, so no `offsets`), by `modal_kernel.observed`."""
-        lin, quad = modal_kernel.observed(Q, QD, index, *self.observers())
-        out = self.out
-        out["girder_z"][:] = lin[0] - self.reference[0]
-        out["pier_top_z"][:] = lin[1] - self.reference[1]
-        out["contact_force"][:] = np.where(index == STATES.index("contact"), -self.kz * lin[2],
-                                           0.0)
-        out["energy"][:], out["damping_power"][:] = quad
-        self.state_column[:] = np.array(STATES, dtype=object)[index]
+    def event(self, state, which: int, t: float, value: float, rate: float) -> Event:
+        """Bearing `which` (0-based) separating or landing at t [s], its gap [m] and rate
+        [m/s] there."""
+        return Event("separation" if state[which] else "recontact", t, residual_m=value,
+                     rate_m_s=rate, support=self.supports[which])
+
+    def record_all(self, index: np.ndarray, offsets: np.ndarray, Q, QD) -> None:
+        """`record` of every output time at once (the compiled loop's fields), each in its
+        state kinds[index]."""
+        for n, state in enumerate(self.kinds):
+            rows = index == n
+            if np.any(rows):
+                f = self.modes(state).functions
+                q = Q[rows]
+                self._store(state, rows, q @ f.girder, q @ f.top, q, QD[rows])
 
     @staticmethod
-    def after_watch(state: str) -> str:
-        """The state a switch leads to: the bearing lets go or lands (Eq 1)."""
-        return "separated" if state == "contact" else "contact"
+    def after_watch(state, which: int) -> tuple[bool, ...]:
+        """The state after bearing `which` separates or lands."""
+        return tuple(not e if j == which else e for j, e in enumerate(state))
 
-    def event(self, state: str, which: int, t: float, value: float, rate: float) -> Event:
-        """A separation or re-contact at t [s], the gap b [m] and its rate [m/s] there
-        (zero and its timing error's numerator on an exact location)."""
-        return Event("separation" if state == "contact" else "recontact", t,
-                     residual_m=value, rate_m_s=rate)
+    @staticmethod
+    def state_of(kind, offsets: np.ndarray):
+        return kind
 
-    def on_watch(self, state: str, which: int, t: float, q, qd):
-        new = self.after_watch(state)
-        bearing = self.modes[state].bearing
-        event = self.event(state, which, t, float(q @ bearing), float(qd @ bearing))
-        return (new, project(self.space, self.modes[state], self.modes[new], q),
-                project(self.space, self.modes[state], self.modes[new], qd), event)
+    def extend(self, state, which: int, t: float) -> None:
+        """Build the state that watch `which` of `state` leads to at t [s] (for
+        `describe`), or refuse it, saying when and at which bearing, where its modes cannot
+        be built (`analytic.multispan.coupled_modes`)."""
+        new = self.after_watch(state, which)
+        try:
+            self.modes(new)
+        except OutsideModelError as err:
+            raise OutsideModelError(f"at t = {t:.4f} s, bearing {self.supports[which]} "
+                                    f"{'separating' if state[which] else 'landing'}: "
+                                    f"{err}") from None
+        self.kinds.append(new)
+        known = _reached(self.bridge, self.n, self.zeta)
+        if new not in known:
+            known.append(new)
+
+    def describe(self) -> Description:
+        """The states built so far, each watching every bearing's gap; a switch into one
+        not built yet is -1 (`analytic.switched_kernel.drive` has it built); no schedule
+        and no springs with an offset."""
+        kinds, r = self.kinds, self.q_static.size
+        index = {state: n for n, state in enumerate(kinds)}
+        watched = [self.watches(state) for state in kinds]
+        S = len(kinds)
+        return Description(
+            kinds=list(kinds), systems=[self.system(state) for state in kinds],
+            rotations=[self.modes(state).rotation for state in kinds], watches=watched,
+            scan_steps=[self.scan_step(state) for state in kinds],
+            after_watch=[[index.get(self.after_watch(state, j), -1) for j in range(len(w))]
+                         for state, w in zip(kinds, watched)],
+            after_schedule=np.zeros((S, 0), dtype=int), springs=np.zeros((S, 0, r)),
+            stiffness=np.zeros(0), engaged=np.zeros((S, 0), dtype=bool),
+            resets=np.zeros(0, dtype=int))
+
+    def on_watch(self, state, which: int, t: float, q, qd):
+        new = self.after_watch(state, which)
+        source, target = self.modes(state), self.modes(new)
+        gap = source.bearing[:, which]
+        return (new, project(source, target, q), project(source, target, qd),
+                self.event(state, which, t, float(q @ gap), float(qd @ gap)))
 
     def on_schedule(self, state, change, q, qd):
         raise AssertionError("the vertical problem has no scheduled switches")
 
-    def state_of(self, state: str, offsets) -> str:
-        return state
-
-    def describe(self) -> Description:
-        """The two contact states, each watching its gap (none with switching "none"), no
-        schedule and no springs with an offset."""
-        r = self.q_static.size
-        watched = [self.watches(s) for s in STATES]
-        return Description(
-            kinds=list(STATES), systems=[self.system(s) for s in STATES],
-            rotations=[self.modes[s].rotation for s in STATES], watches=watched,
-            scan_steps=[self.scan_step(s) for s in STATES],
-            after_watch=[[STATES.index(self.after_watch(s))] * len(w)
-                         for s, w in zip(STATES, watched)],
-            after_schedule=np.zeros((2, 0)), springs=np.zeros((2, 0, r)),
-            stiffness=np.zeros(0), engaged=np.zeros((2, 0), dtype=bool), resets=np.zeros(0))
-
 
 def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching: str,
-                   t_out: np.ndarray) -> VerticalResult:
-    """The vertical response from rest in the static equilibrium, to t_out[-1] [s]."""
-    model = VerticalSystem(bridge, n_modes, damping_ratio, switching, t_out)
+                   t_out: np.ndarray) -> MultiVerticalResult:
+    """The vertical response of the multi-span `bridge` from rest in the static equilibrium
+    (every bearing in contact), to t_out[-1] [s]."""
+    model = MultiVerticalSystem(bridge, n_modes, damping_ratio, switching, t_out)
     q0 = model.q_static
-    done = run(model, motion_segments(motion, "vertical"), "contact", q0, np.zeros_like(q0),
-               (), t_out)
-    return VerticalResult(done.intervals, done.events, model.out["girder_z"],
-                          model.out["pier_top_z"], model.out["contact_force"],
-                          model.state_column, model.static_force, model.out["energy"],
-                          model.out["damping_power"], done.backend)
+    done = run(model, motion_segments(motion, "vertical"), model.all_contact, q0,
+               np.zeros_like(q0), (), t_out)
+    return MultiVerticalResult(done.intervals, done.events, model.out["girder_z"],
+                               model.out["pier_top_z"], model.out["contact_force"],
+                               model.in_contact, model.static_force, done.backend,
+                               model.out["energy"], model.out["damping_power"],
+                               model.supports)

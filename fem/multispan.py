@@ -1,6 +1,6 @@
 """The OpenSees model of a multi-span bridge stepped through a ground motion, each bearing
 switched on its own (`fem.stepping` for k bearings), so that the analytic solver's
-`analytic.vertical_multispan` and `analytic.horizontal_multispan` have their
+`analytic.vertical` and `analytic.horizontal` have their
 finite-element counterpart.
 
 The model is the one `fem.model.build` generates for any number of spans. Each bearing's
@@ -199,7 +199,7 @@ class FEMultiResult:
 def bearing_dashpots(bridge, mesh: Mesh) -> list[float]:
     """Each bearing's dashpot c_h,j = 2 zeta K_h,j / omega_1 [N s/m] (`Bridge.bearing_supports`'
     order), omega_1 this model's first excited horizontal frequency with every bearing
-    engaged: the analytic solver's definition (`analytic.horizontal_multispan.bearing_dashpots`)
+    engaged: the analytic solver's definition (`analytic.horizontal.bearing_dashpots`)
     and the two-span `fem.solver.bearing_dashpot`, bearing by bearing."""
     omega1 = float(fe_modes(bridge, "horizontal", "contact", 1, mesh).omega[0])
     ops.wipe()

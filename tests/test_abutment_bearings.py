@@ -126,17 +126,17 @@ def test_a_rigid_body_motion_does_not_depend_on_the_frequency_it_is_integrated_a
     V/H = 0.45): its rigid modes at RIGID_OMEGA or a fifth of it give the same response to
     1e-6 (the modal solution departs from the rigid one by (omega t)^2 / 12 over a time t
     in that state)."""
-    from analytic import horizontal_multispan, multispan, vertical_multispan
+    from analytic import horizontal, multispan, vertical
     motion = GroundMotion.harmonic(0.15, vh=0.45, t_end=0.8)
     runs = []
     for omega in (multispan.RIGID_OMEGA, multispan.RIGID_OMEGA / 5):
         monkeypatch.setattr(multispan, "RIGID_OMEGA", omega)
-        for cache in (vertical_multispan._state, vertical_multispan._reached,
-                      horizontal_multispan._unloaded, horizontal_multispan._reached):
+        for cache in (vertical._state, vertical._reached,
+                      horizontal._unloaded, horizontal._reached):
             cache.cache_clear()
         runs.append(analytic.solve(on_bearings, motion, modal_check=False))
-    for cache in (vertical_multispan._state, vertical_multispan._reached,
-                  horizontal_multispan._unloaded, horizontal_multispan._reached):
+    for cache in (vertical._state, vertical._reached,
+                  horizontal._unloaded, horizontal._reached):
         cache.cache_clear()
     a, b = runs
     assert any(sum(state) == 0 for _, _, state in a.meta["contact_intervals"])    # flight

@@ -30,6 +30,7 @@ def _made_by_the_model():
     )
 
 
+@pytest.mark.slow          # 34 s: every trial a new bridge whose modes the one model prepares
 def test_a_fit_recovers_the_parameters_that_made_its_targets():
     pool = process_pool(2)
     try:
@@ -226,6 +227,7 @@ def test_the_audit_command_on_a_users_targets(tmp_path, capsys, monkeypatch):
     assert bridge.pier_height == pytest.approx(summary["groups"]["h"]["best"]["pier_height"])
 
 
+@pytest.mark.slow          # 15 s, as the fit above (the README's audit command runs in CI)
 def test_a_base_on_the_command_line_is_used_and_named_and_alternatives_can_be_off(
         tmp_path, monkeypatch):
     """--bridge with --targets replaces the file's base (and the page and JSON say which);

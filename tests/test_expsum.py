@@ -105,12 +105,12 @@ def _count_compiled_loops(monkeypatch) -> dict:
     """Counts the compiled loop's runs that gave a result, per direction, and those that
     fell back."""
     from analytic import switched_kernel
-    from analytic.vertical import VerticalSystem
+    from analytic.vertical import MultiVerticalSystem
     ran = {"vertical": 0, "horizontal": 0, "fell back": 0}
 
     def counted(model, *args, _drive=switched_kernel.drive, **kwargs):
         out = _drive(model, *args, **kwargs)
-        direction = "vertical" if isinstance(model, VerticalSystem) else "horizontal"
+        direction = "vertical" if isinstance(model, MultiVerticalSystem) else "horizontal"
         ran["fell back" if isinstance(out, Fallback) else direction] += 1
         return out
     monkeypatch.setattr(switched_kernel, "drive", counted)

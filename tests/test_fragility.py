@@ -196,19 +196,25 @@ def test_the_shell_refuses_a_missing_suite(capsys, tmp_path):
 
 
 def test_a_new_scale_factor_builds_no_modes():
-    # the modes and modal systems are built once per bridge (and number of modes, which
-    # the modal check may double on a run that lifts off): a stripe is a new amplitude
+    # the trial space is built once per bridge (and number of modes, which the modal check
+    # may double on a run that lifts off), each state's modes and modal system when a run
+    # first enters it: a stripe is a new amplitude, and running the stripes again builds
+    # nothing
     import analytic
-    from analytic import basis, horizontal
+    from analytic import horizontal, multispan, vertical
     bridge = Bridge.baseline().replace(vertical_damping_ratio=0.05)
     motion = TINY.records[0].motion
-    analytic.solve(bridge, motion, shear_keys=True, modal_check=False)
-    before = (basis._coupled_modes.cache_info().misses,
-              horizontal._unloaded_system.cache_info().misses)
-    for factor in (0.5, 2.0, 3.0):
+    caches = (multispan._trial_space, vertical._state, horizontal._unloaded)
+    factors = (1.0, 0.5, 2.0, 3.0)
+    for factor in factors:
         analytic.solve(bridge, motion.scaled(factor), shear_keys=True, modal_check=False)
-    assert (basis._coupled_modes.cache_info().misses,
-            horizontal._unloaded_system.cache_info().misses) == before
+    before = [cache.cache_info().misses for cache in caches]
+    assert all(before)                        # the solves built their modes through them
+    space = caches[0].cache_info().misses
+    for factor in factors:
+        analytic.solve(bridge, motion.scaled(factor), shear_keys=True, modal_check=False)
+    assert [cache.cache_info().misses for cache in caches] == before
+    assert caches[0].cache_info().misses == space
 
 
 @pytest.mark.parametrize("measure", ["pga_v", "sa_t1v"])

@@ -1,11 +1,11 @@
 """Both solvers on multi-span bridges: the analytic k-bearing switched systems
-(analytic.vertical_multispan, analytic.horizontal_multispan) against the OpenSees model
+(analytic.vertical, analytic.horizontal) against the OpenSees model
 stepped bearing by bearing (fem.multispan), with separations at more than one bearing."""
 import numpy as np
 import pytest
 
-from analytic.horizontal_multispan import solve_horizontal
-from analytic.vertical_multispan import solve_vertical
+from analytic.horizontal import solve_horizontal
+from analytic.vertical import solve_vertical
 from bridge import Bridge, GroundMotion
 from bridge.contract import events_horizon
 from bridge.timegrid import output_times

@@ -7,7 +7,7 @@ import pytest
 
 import analytic
 import fem
-from analytic.horizontal_multispan import bearing_dashpots
+from analytic.horizontal import bearing_dashpots
 from bridge import Bridge, GroundMotion
 from compare.run.cases import Case, run_all
 

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 import analytic
-from analytic import horizontal_multispan, kernel, switched_kernel, vertical_multispan
-from analytic.horizontal_multispan import MultiHorizontalSystem
-from analytic.vertical_multispan import MultiVerticalSystem
+from analytic import horizontal, kernel, switched_kernel, vertical
+from analytic.horizontal import MultiHorizontalSystem
+from analytic.vertical import MultiVerticalSystem
 from bridge import Bridge, GroundMotion
 
 pytestmark = pytest.mark.skipif(not kernel.USE_COMPILED, reason="numba not installed")
@@ -46,8 +46,8 @@ def _watch_builds(monkeypatch) -> dict:
 def test_whole_solves_agree_compiled_and_numpy(monkeypatch, bridge, motion, options):
     # the kinds earlier tests' runs entered on this bridge are kept: forget them, so that
     # the earlier runs are this test's
-    vertical_multispan._reached.cache_clear()
-    horizontal_multispan._reached.cache_clear()
+    vertical._reached.cache_clear()
+    horizontal._reached.cache_clear()
     seen = _watch_builds(monkeypatch)
     compiled = analytic.solve(bridge, motion, **options)
     assert compiled.meta["backend"] == {"vertical": "compiled", "horizontal": "compiled"}
@@ -103,8 +103,8 @@ def test_a_kind_the_loop_reaches_is_built_where_it_stops(monkeypatch):
 def test_a_second_run_on_a_bridge_describes_the_kinds_the_first_built(monkeypatch):
     """The kinds a run built are kept per bridge, as their modes are: the same solve again
     stops for none (no `extend`) and gives the same response to the bit."""
-    vertical_multispan._reached.cache_clear()
-    horizontal_multispan._reached.cache_clear()
+    vertical._reached.cache_clear()
+    horizontal._reached.cache_clear()
     stops = []
     for system in (MultiVerticalSystem, MultiHorizontalSystem):
         monkeypatch.setattr(system, "extend", lambda self, *a, _extend=system.extend:

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import analytic
-from analytic.horizontal_multispan import solve_horizontal
-from analytic.vertical_multispan import solve_vertical
+from analytic.horizontal import solve_horizontal
+from analytic.vertical import solve_vertical
 from bridge import Bridge, GroundMotion
 from bridge.timegrid import output_times
 

@@ -1,13 +1,11 @@
-"""The horizontal switched problem of a multi-span bridge (analytic.horizontal_multispan):
+"""The horizontal switched problem of a multi-span bridge (analytic.horizontal):
 each bearing's coupling follows its own vertical contact history, each pier's shear keys
 impact and release on their own."""
 import numpy as np
 import pytest
 
-from analytic.horizontal import solve_horizontal as two_span_horizontal
-from analytic.horizontal_multispan import coupling_schedules, solve_horizontal
-from analytic.vertical import solve_vertical as two_span_vertical
-from analytic.vertical_multispan import solve_vertical
+from analytic.horizontal import coupling_schedules, solve_horizontal
+from analytic.vertical import solve_vertical
 from bridge import GroundMotion
 from bridge.timegrid import output_times
 
@@ -21,24 +19,22 @@ def three(baseline):
 
 
 @pytest.mark.parametrize("keys, vh", [(False, 0.65), (True, 1.5)])
-def test_two_equal_spans_as_a_sequence_sway_as_the_two_span_model(baseline, keys, vh):
-    """span = (L, L): the two-span model's horizontal response, its coupling switches
-    following the vertical separations and its key impacts, to the differences its
-    vertical history carries (separations within 2e-5 s): peaks within 1e-4."""
+def test_the_paper_bridge_and_two_equal_spans_as_a_sequence_are_one_model(baseline, keys, vh):
+    """The paper's two-span bridge and span = (L, L) run the one model: the same coupling
+    switches, key impacts and histories to the last bit."""
     motion = GroundMotion.harmonic(0.2, vh=vh, t_end=1.5)
-    vertical = two_span_vertical(baseline, motion, 5, 0.0, "full", T_OUT)
-    two, _, _, two_events, _ = two_span_horizontal(baseline, motion, 5, "modal", 0.0, keys,
-                                                   "full", vertical.intervals, T_OUT)
-    general = baseline.replace(span=(baseline.span, baseline.span))
-    history = solve_vertical(general, motion, 5, 0.0, "full", T_OUT)
-    out, coupled, events, _, _ = solve_horizontal(general, motion, 5, "modal", keys, "full",
-                                            history.intervals, T_OUT)
-    assert [e.kind for e in events] == [e.kind for e in two_events]
-    assert all(abs(a.time - b.time) < 1e-4 for a, b in zip(events, two_events))
-    for name in ("girder_y", "pier_top_y", "pier_base_moment", "shear_key_force"):
-        peak = np.abs(two[name]).max()
-        assert np.abs(out[name][:, 0]).max() == pytest.approx(peak, rel=1e-4, abs=1e-12)
-    assert (coupled[:, 0] == history.in_contact[:, 0]).all()
+    runs = []
+    for bridge in (baseline, baseline.replace(span=(baseline.span, baseline.span))):
+        history = solve_vertical(bridge, motion, 5, 0.0, "full", T_OUT)
+        runs.append(solve_horizontal(bridge, motion, 5, "modal", keys, "full",
+                                     history.intervals, T_OUT))
+    (out, coupled, events, _, switches), (same, coupled_too, events_too, _, switches_too) = runs
+    assert events == events_too and switches == switches_too and len(switches) > 10
+    assert np.array_equal(coupled, coupled_too)
+    for name in out:
+        assert np.array_equal(out[name], same[name], equal_nan=True), name
+    if keys:
+        assert any(e.kind == "impact" for e in events)
 
 
 def test_each_bearing_couples_while_its_own_bearing_is_in_contact(three):

@@ -1,11 +1,10 @@
-"""The vertical switched problem of a multi-span bridge (analytic.vertical_multispan): each
+"""The vertical switched problem of a multi-span bridge (analytic.vertical): each
 bearing separates and lands on its own, compression-only, from the exact static state."""
 import numpy as np
 import pytest
 
 from analytic.continuous import static_reactions
-from analytic.vertical import solve_vertical as two_span_vertical
-from analytic.vertical_multispan import solve_vertical
+from analytic.vertical import solve_vertical
 from bridge import GroundMotion
 from bridge.timegrid import output_times
 
@@ -18,20 +17,19 @@ def three(baseline):
                             cap_mass=(3.0e5, 5.0e5))
 
 
-def test_two_equal_spans_as_a_sequence_bounce_as_the_two_span_model(baseline):
-    """span = (L, L) through the k-bearing system: the two-span model's separations and
-    contact force, to the noise of the nearly dependent directions both trial spaces keep
-    (their Ritz content is resolved to about 1e-4; the exact modes are the same)."""
+def test_the_paper_bridge_and_two_equal_spans_as_a_sequence_are_one_model(baseline):
+    """The paper's two-span bridge and span = (L, L) run the one model: the same bounces,
+    contact force and energy to the last bit (the two models this replaced parted by
+    1.2e-5 s over 28 separations: two Ritz approximations of the same exact modes whose
+    5-mode truncation errors, 1e-7 s at the first separation, the chaotic bounce grew)."""
     motion = GroundMotion.harmonic(0.2, vh=0.65, t_end=2.0)
-    two = two_span_vertical(baseline, motion, 5, 0.0, "full", T_OUT)
+    two = solve_vertical(baseline, motion, 5, 0.0, "full", T_OUT)
     general = solve_vertical(baseline.replace(span=(baseline.span, baseline.span)), motion, 5,
                              0.0, "full", T_OUT)
-    assert [e.kind for e in general.events] == [e.kind for e in two.events]
-    assert len(two.events) > 20 and all(e.support == 1 for e in general.events)
-    assert max(abs(a.time - b.time) for a, b in zip(general.events, two.events)) < 2e-5
-    peak = np.max(np.abs(two.contact_force))
-    assert np.max(np.abs(general.contact_force[:, 0] - two.contact_force)) < 5e-4 * peak
-    assert general.static_force[0] == pytest.approx(two.static_force, rel=1e-12)
+    assert general.events == two.events and len(two.events) > 20
+    assert all(e.support == 1 for e in two.events)
+    for name in ("girder_z", "pier_top_z", "contact_force", "energy", "static_force"):
+        assert np.array_equal(getattr(general, name), getattr(two, name)), name
 
 
 def test_each_bearing_separates_and_lands_on_its_own(three):

@@ -224,17 +224,27 @@ def test_a_cache_folder_without_permission_costs_nothing_computed(tmp_path, caps
 
 # ---- verdicts that a comparison produced ----------------------------------------------
 def test_a_chaotic_record_is_checked_up_to_its_own_horizon():
-    """At 6 m/s2 the long record's bounces part n modes from 2n after 12 s, and the solution
-    from itself under a 1e-6 input change at about the same time: chaos, not a bearing too
-    stiff for the modal model (the cause the check used to name)."""
+    """At 6 m/s2 the long record's bounces are chaotic: the solution parts from itself under
+    a 1e-6 input change seconds before the record ends. The check still gives a verdict
+    (not a bearing too stiff for the modal model, the cause it used to name): either more
+    modes agree over the whole history, or up to a horizon at least as far as the solution
+    is predictable, and then it says the rest is chaotic. Which of the two a machine's
+    round-off reaches is itself chaotic, so both are allowed; the chaos is checked apart."""
+    from bridge.contract import events_horizon
     motion = GroundMotion.from_at2(DATA / "long_H.AT2", DATA / "long_V.AT2", pga=6.0)
     resp = analytic.solve(B, motion)
     checked = resp.meta["converged"]
     dt = resp.meta["options"]["dt"]
     assert checked["verdict"] is True
-    assert checked["predictability_s"] < motion.t_end - 1.0          # chaotic
-    assert checked["horizon_s"] >= checked["predictability_s"] - dt
-    assert "chaotic, not under-resolved" in checked["reason"]
+    twin = analytic.solve(B, motion.scaled(1.0 + 1e-6), modal_check=False,
+                          n_modes=checked["vertical_modes"])
+    assert events_horizon(resp.events, twin.events, dt, motion.t_end) < motion.t_end - 1.0
+    if "horizon_s" in checked:
+        assert checked["predictability_s"] < motion.t_end - 1.0
+        assert checked["horizon_s"] >= checked["predictability_s"] - dt
+        assert "chaotic, not under-resolved" in checked["reason"]
+    else:
+        assert "separations bearing by bearing" in checked["reason"]
 
 
 def test_an_opensees_verdict_comes_from_refined_solves():

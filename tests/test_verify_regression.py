@@ -81,7 +81,7 @@ def _round_off(an, case):
 
 def test_decimated_histories_at_0p2_s(fixed, request, dataframe_regression):
     """Both solvers' histories at T = 0.2 s against the stored baseline, sample by sample.
-    The bounce at this period is chaotic: round-off of the two-span trial space (another
+    The bounce at this period is chaotic: round-off of the trial space (another
     BLAS kernel, another processor) moves its later landings by microseconds and the
     contact force at a sample beside a landing by kilonewtons. Each analytic sample's
     tolerance is the stored one or, where larger, ten times what round-off can give
