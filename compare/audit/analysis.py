@@ -14,7 +14,7 @@ from tqdm import tqdm
 from bridge import Bridge
 
 from compare.audit import fit as audit, paper, precheck
-from compare.run.cases import process_pool
+from compare.run.cases import own_pool
 from compare.run.paths import DEFAULT_CACHE
 
 #: A group is met when its typical miss (rms of the log-ratios, as a percentage) is within
@@ -84,9 +84,7 @@ def analyse(groups, base: Bridge, budget: audit.Budget = audit.Budget(),
     groups met alone jointly (`pairs`) and everything together (`joint`)."""
     start = time.perf_counter()
     bounds = {**audit.BOUNDS, **(bounds or {})}
-    own = executor is None
-    pool = executor or process_pool()
-    try:
+    with own_pool(executor) as pool:
         evaluator = audit.Evaluator(base, _runner(pool, cache))
         todo = len(groups) + (len(groups) * (len(groups) - 1) // 2 if pairs else 0) + joint
         with tqdm(total=todo, desc=name, unit="fit", disable=not progress) as bar:
@@ -107,9 +105,6 @@ def analyse(groups, base: Bridge, budget: audit.Budget = audit.Budget(),
         for group in groups:
             others = tuple(t for g in groups if g is not group for t in g.targets)
             predictions[group.name] = _predict(evaluator, fits[group.name].best, others)
-    finally:
-        if own:
-            pool.shutdown(cancel_futures=True)
     checks = prechecks(base) if with_prechecks else []
     return AuditResult(name, base, fits, predictions, joined, checks,
                        time.perf_counter() - start, budget, everything)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
+from contextlib import contextmanager
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -37,11 +38,15 @@ class Case:
 
 
 def _worker_init() -> None:
-    """Worker initializer: end with the parent, and BLAS with one thread.
+    """Worker initializer: end with the parent, leave Ctrl-C to it, and BLAS with one
+    thread.
 
     A worker gets SIGTERM when its parent dies (Linux's PR_SET_PDEATHSIG), so a sweep that
     is killed leaves no process behind. With one worker per core the libraries' own threads
     only fight over the cores (on 2 cores, two workers ran slower than one)."""
+    # Ctrl-C reaches every process of the terminal's group: the parent answers it (it ends
+    # the workers, `own_pool`), and an idle worker would only print its traceback
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     if sys.platform.startswith("linux"):
         import ctypes
         libc = ctypes.CDLL(None, use_errno=True)
@@ -56,6 +61,25 @@ def process_pool(max_workers: int | None = None) -> ProcessPoolExecutor:
     """A pool of worker processes, one per core by default, each with single-threaded BLAS."""
     return ProcessPoolExecutor(max_workers=max_workers or os.cpu_count() or 1,
                                initializer=_worker_init)
+
+
+@contextmanager
+def own_pool(executor=None):
+    """`executor`, or else a `process_pool` of the caller's own, shut down on leaving (the
+    cases not yet started cancelled). Left by an exception (Ctrl-C above all) its workers
+    are ended at once: they ignore the interrupt themselves (`_worker_init`)."""
+    if executor is not None:
+        yield executor
+        return
+    pool = process_pool()
+    try:
+        yield pool
+    except BaseException:
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            process.terminate()
+        pool.shutdown(cancel_futures=True)
+        raise
+    pool.shutdown(cancel_futures=True)
 
 
 def _run(case: Case) -> Response:
@@ -144,9 +168,7 @@ def run_all(cases: list[Case], progress: bool = True, executor: Executor | None 
     todo = sorted((i for i in range(len(cases)) if i not in results),
                   key=lambda i: (cases[i].solver not in solvers.SLOW, -estimated_cost(cases[i])))
     if todo:
-        own = executor is None
-        pool = executor or process_pool()
-        try:
+        with own_pool(executor) as pool:
             futures = {pool.submit(_run, cases[i]): i for i in todo}
             with tqdm(total=len(cases), initial=len(cases) - len(todo), desc=desc,
                       disable=not progress, unit="case") as bar:
@@ -163,7 +185,4 @@ def run_all(cases: list[Case], progress: bool = True, executor: Executor | None 
                                                                     results[i]):
                             cache = None
                     bar.update()
-        finally:
-            if own:
-                pool.shutdown(cancel_futures=True)
     return [results[i] for i in range(len(cases))]

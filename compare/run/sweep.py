@@ -27,7 +27,7 @@ from tqdm import tqdm
 from bridge import Bridge, GroundMotion, Response
 
 from compare.run.cache import atomic_write, case_hash, load_entries
-from compare.run.cases import Case, estimated_cost, process_pool
+from compare.run.cases import Case, estimated_cost, own_pool
 from compare.run.paths import DEFAULT_CACHE
 from compare.run.solvers import SLOW, SOLVERS
 
@@ -336,14 +336,9 @@ def run(sweep: Sweep | list[tuple[dict, Case]], executor: Executor | None = None
     todo = [i for i in range(len(items)) if i not in results]
     failed: dict[int, str] = {}
     if todo:
-        own = executor is None
-        pool = executor or process_pool()
-        try:
+        with own_pool(executor) as pool:
             _compute(items, todo, pool, chunk, progress, name,
                      lambda i, row: _keep(i, row, results, failed, cache, hashes), measure)
-        finally:
-            if own:
-                pool.shutdown(cancel_futures=True)
     if failed and failures == "keep":
         results.update({i: {"error": message} for i, message in failed.items()})
     elif failed:
