@@ -1,7 +1,6 @@
 """The state-switching semi-analytical solver: exact modes, exact modal integration, switching."""
-from .basis import state_modes, trial_space
 from .modes import exact_modes, periods
 from .solver import SOLVER, Options, bearing_dashpot, coarsest_step, default_step, solve
 
 __all__ = ["SOLVER", "Options", "bearing_dashpot", "coarsest_step", "default_step",
-           "exact_modes", "periods", "solve", "state_modes", "trial_space"]
+           "exact_modes", "periods", "solve"]

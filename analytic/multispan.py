@@ -1,9 +1,10 @@
-"""The trial space of a multi-span bridge and the Ritz modes of each of its contact states:
-`analytic.basis` for k bearings.
+"""The trial space of a bridge and the Ritz modes of each of its contact states (the
+paper's two spans the case of one bearing).
 
-With k bearings a direction has up to 2^k states (each bearing engaged or open). As in the
-two-span model, every state works in one space V, so that the projection of the fields at
-a switch is lossless (Eq 27-28 to round-off). V is spanned by
+With k bearings a direction has up to 2^k states (each bearing engaged or open). Every
+state works in one space V, so that the projection of the fields at a switch is lossless
+(Eq 27-28 to round-off; the paper projects onto the new state's 5 modes, which loses part
+of the field, docs/model.md "Where this departs"). V is spanned by
 
     the exact modes of the state with every bearing engaged (the n lowest a uniform motion
         excites, and any it does not excite below them),
@@ -43,7 +44,6 @@ import numpy as np
 
 from bridge.contract import OutsideModelError
 
-from .basis import TrialSpace, ritz
 from .continuous import (ContinuousGirder, Support, _gauss, _pier_shape, excited_modes,
                          pier_base, static_nodal, structure)
 
@@ -194,7 +194,7 @@ class Space:
         satisfies; eigenvalue : omega^2 [rad2/s2] of an exact mode, NaN otherwise;
     load_scale : for a static shape r / |r|, 1 / |r|; pair : the bearing (0-based) of a
         pair shape, -1 otherwise
-    gram, orthonormal : m(u_i, u_j) and T with T^T G T = I (`TrialSpace.orthonormalize`)
+    gram, orthonormal : m(u_i, u_j) and T with T^T G T = I (`orthonormalize`)
     pinned : how many abutments hold the girder (2 pinned, 0 on bearings)
     """
 
@@ -306,7 +306,7 @@ def _trial_space(bridge, direction: str, n: int) -> Space:
     gram = grid.gram(functions, functions)
     stiffness = np.array(engaged.contact_stiffness)
     return Space(direction, n, grid, functions, stiffness, np.array(home), lam, scale,
-                 np.array(pair), gram, TrialSpace.orthonormalize(gram),
+                 np.array(pair), gram, orthonormalize(gram),
                  0 if bridge.abutment_bearings else 2)
 
 
@@ -415,9 +415,38 @@ def _rigid_ritz(T: np.ndarray, K: np.ndarray, rigid: int) -> tuple[np.ndarray, n
     return w2, V
 
 
+#: Directions of V whose Gram eigenvalue is below this fraction of the largest are dropped.
+#: Dropping more loses parts of the exact functions: at 1e-11 the static contact force of the
+#: paper's 10-mode space was off by 3e-8 and the 5-mode switching sequence no longer
+#: converged.
+GRAM_CUTOFF = 1e-14
+
+
+def orthonormalize(gram: np.ndarray) -> np.ndarray:
+    """T with T^T G T = I over the well-conditioned part of V (shared by every state).
+
+    Directions whose Gram eigenvalue is below GRAM_CUTOFF of the largest are dropped: the
+    trial functions span them twice over (K -> 0 makes the contact modes the separated
+    ones, high contact modes are nearly member modes)."""
+    evals, evecs = np.linalg.eigh(gram)
+    keep = evals > GRAM_CUTOFF * evals.max()
+    return evecs[:, keep] / np.sqrt(evals[keep])
+
+
+def ritz(T: np.ndarray, K: np.ndarray, what: str) -> tuple[np.ndarray, np.ndarray]:
+    """The Ritz eigenvalues omega^2 [rad2/s2] and eigenvectors of the stiffness `K` over the
+    trial functions in the orthonormal coordinates T (T^T M T = I), ascending; a
+    non-positive eigenvalue is refused, `what` naming the state."""
+    Kt = T.T @ K @ T
+    w2, V = np.linalg.eigh(0.5 * (Kt + Kt.T))
+    if np.any(w2 <= 0.0):
+        raise ArithmeticError(f"{what}: non-positive Ritz eigenvalue {w2.min():.3e}")
+    return w2, V
+
+
 def project(source: Modes, target: Modes, q: np.ndarray) -> np.ndarray:
     """Modal coordinates in `target` of the field sum_k q_k phi_k(source) (Eq 28), lossless
-    since both span the space (`analytic.basis.project`)."""
+    since both span the space."""
     return target.rotation.T @ (source.rotation @ q)
 
 

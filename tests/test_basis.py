@@ -1,19 +1,21 @@
-"""The shared trial space of `analytic.basis` (the project's main departure from the paper's
-Eq 27-28): each state's exact modes come out unchanged, and the projection is lossless."""
+"""The shared trial space (the project's main departure from the paper's Eq 27-28) on the
+paper's bridge, its one bearing: each state's exact modes come out unchanged, and the
+projection between states, the shear keys' among them, is lossless."""
 import numpy as np
 import pytest
 
 import analytic
-from analytic.basis import coupled_modes, project, state_modes, trial_space
+from analytic import multispan as ms
 
 DIRECTIONS = ("horizontal", "vertical")
+STATES = {"contact": (True,), "separated": (False,)}
 
 
 @pytest.mark.parametrize("direction", DIRECTIONS)
-@pytest.mark.parametrize("state", ("contact", "separated"))
+@pytest.mark.parametrize("state", STATES)
 def test_the_lowest_ritz_modes_are_the_exact_ones(baseline, direction, state):
-    ritz = state_modes(baseline, direction, state, 5)
-    exact = analytic.periods(baseline, direction, state, 5)
+    ritz = ms.state_modes(ms.trial_space(baseline, direction, 5), STATES[state])
+    exact = analytic.periods(baseline, direction, state, 5)     # the closed forms
     # the uniform-motion (symmetric) modes among the Ritz modes
     periods = 2 * np.pi / ritz.omega
     for T in exact:
@@ -22,11 +24,10 @@ def test_the_lowest_ritz_modes_are_the_exact_ones(baseline, direction, state):
 
 @pytest.mark.parametrize("direction", DIRECTIONS)
 def test_projection_round_trip_is_the_identity(baseline, direction):
-    space = trial_space(baseline, direction, 5)
-    contact = state_modes(baseline, direction, "contact", 5)
-    separated = state_modes(baseline, direction, "separated", 5)
+    space = ms.trial_space(baseline, direction, 5)
+    contact, separated = (ms.state_modes(space, e) for e in STATES.values())
     q = np.random.default_rng(1).normal(size=contact.omega.size)
-    back = project(space, separated, contact, project(space, contact, separated, q))
+    back = ms.project(separated, contact, ms.project(contact, separated, q))
     np.testing.assert_allclose(back, q, rtol=0, atol=1e-12 * np.abs(q).max())
 
 
@@ -34,27 +35,31 @@ def test_projection_round_trip_is_the_identity(baseline, direction):
 def test_projection_keeps_the_field_everywhere_it_is_sampled(baseline, direction):
     """Eq 27: the displacement field is the same before and after a switch (the paper's
     5-mode projection loses part of it; the shared space loses nothing)."""
-    space = trial_space(baseline, direction, 5)
-    contact = state_modes(baseline, direction, "contact", 5)
-    separated = state_modes(baseline, direction, "separated", 5)
+    space = ms.trial_space(baseline, direction, 5)
+    contact, separated = (ms.state_modes(space, e) for e in STATES.values())
     q = np.random.default_rng(2).normal(size=contact.omega.size)
-    moved = project(space, contact, separated, q)
-    for name in ("girder_mid", "pier_top"):
-        before = q @ getattr(contact.fields, name)
-        after = moved @ getattr(separated.fields, name)
-        assert after == pytest.approx(before, rel=1e-10)
+    moved = ms.project(contact, separated, q)
+    before = contact.functions.combine(q[:, None])
+    after = separated.functions.combine(moved[:, None])
+    scale = np.abs(before.values).max()
+    np.testing.assert_allclose(after.values, before.values, rtol=0, atol=1e-9 * scale)
+    for name in ("girder", "top"):
+        assert getattr(after, name)[0, 0] == pytest.approx(getattr(before, name)[0, 0],
+                                                           rel=1e-9)
     # the bearing deformation too, which the two states weigh differently
-    assert moved @ separated.bearing == pytest.approx(q @ contact.bearing, rel=1e-10)
+    assert moved @ separated.bearing[:, 0] == pytest.approx(q @ contact.bearing[:, 0],
+                                                            rel=1e-9)
 
 
 def test_key_states_share_the_space_when_shear_keys_are_on(baseline):
-    extra = (baseline.shear_key_kp, baseline.bearing_kh + baseline.shear_key_kp)
-    space = trial_space(baseline, "horizontal", 5, extra)
-    states = [coupled_modes(baseline, "horizontal", k, 5, extra)
-              for k in (0.0, baseline.bearing_kh, *extra)]
+    """A key engaged couples girder and pier top through K_p alone (the bearing open) or
+    K_h + K_p (Eq 34): the same space, so the same number of modes, and lossless."""
+    space = ms.trial_space(baseline, "horizontal", 5)
+    kh, kp = baseline.bearing_kh, baseline.shear_key_kp
+    states = [ms.coupled_modes(space, (k,)) for k in (0.0, kh, kp, kh + kp)]
     assert len({m.omega.size for m in states}) == 1
     q = np.random.default_rng(3).normal(size=states[0].omega.size)
     for target in states[1:]:
-        np.testing.assert_allclose(project(space, target, states[0],
-                                           project(space, states[0], target, q)), q,
+        np.testing.assert_allclose(ms.project(target, states[0],
+                                              ms.project(states[0], target, q)), q,
                                    atol=1e-12 * np.abs(q).max())

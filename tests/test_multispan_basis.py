@@ -1,12 +1,12 @@
-"""The trial space of a multi-span bridge (analytic.multispan): the two-span model's modes
-where the bridge is two equal spans, exact modes of the extreme states, near-exact ones of
+"""The trial space of a multi-span bridge (analytic.multispan): the paper's closed-form
+modes where the bridge is two equal spans, exact modes of the extreme states, near-exact ones of
 the states between, exact statics in every state and a lossless projection."""
 import itertools
 
 import numpy as np
 import pytest
 
-from analytic import basis, continuous
+from analytic import continuous
 from analytic import multispan as ms
 
 
@@ -24,17 +24,22 @@ def _name(engaged):
 
 @pytest.mark.parametrize("direction", ["horizontal", "vertical"])
 def test_two_equal_spans_give_the_two_span_models_ritz_modes(baseline, direction):
-    """span = (L, L): the modes a uniform motion excites are the two-span model's, in
-    frequency and participation (the space adds only antisymmetric functions)."""
+    """span = (L, L): the modes a uniform motion excites are the paper's closed-form ones
+    (Eq 13, 20-25, on the half girder by symmetry), in frequency and participation."""
+    from analytic.modes import exact_modes, metric_for
     space = ms.trial_space(baseline.replace(span=(baseline.span, baseline.span)), direction, 5)
+    metric = metric_for(baseline, direction, 5)
     for state, engaged in (("contact", (True,)), ("separated", (False,))):
         general = ms.state_modes(space, engaged)
-        two = basis.state_modes(baseline, direction, state, 5)
+        closed = exact_modes(baseline, direction, state, 5, metric)
         excited = np.abs(general.participation) > 1e-6 * np.abs(general.participation).max()
-        # the n exact ones (above them both are static corrections in different spaces)
-        assert np.allclose(general.omega[excited][:5], two.omega[:5], rtol=1e-10, atol=0.0)
-        assert np.allclose(np.abs(general.participation[excited][:5]),
-                           np.abs(two.participation[:5]), rtol=1e-8, atol=0.0)
+        # the n exact ones (above them the Ritz modes are static corrections)
+        assert np.allclose(general.omega[excited][:5], closed.omega[:5], rtol=1e-10, atol=0.0)
+        # a participation 1e-3 of the largest is a cancellation: the closed form's
+        # quadrature holds it to 1e-10 of the largest
+        load = np.abs(metric.rigid_overlap(closed.fields)[:5])
+        assert np.allclose(np.abs(general.participation[excited][:5]), load, rtol=1e-8,
+                           atol=1e-10 * load.max())
 
 
 @pytest.mark.parametrize("direction", ["horizontal", "vertical"])
