@@ -1,6 +1,7 @@
 """The state-switching semi-analytical solver: exact modes, exact modal integration, switching."""
-from .modes import exact_modes, periods
-from .solver import SOLVER, Options, bearing_dashpot, coarsest_step, default_step, solve
+from .continuous import periods
+from .horizontal import bearing_dashpots
+from .solver import SOLVER, Options, coarsest_step, default_step, solve
 
-__all__ = ["SOLVER", "Options", "bearing_dashpot", "coarsest_step", "default_step",
-           "exact_modes", "periods", "solve"]
+__all__ = ["SOLVER", "Options", "bearing_dashpots", "coarsest_step", "default_step",
+           "periods", "solve"]

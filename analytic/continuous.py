@@ -1,9 +1,10 @@
 """Exact natural frequencies of a continuous girder over N spans on N - 1 piers, in any
 contact state, by the exact dynamic stiffness and the Wittrick-Williams count.
 
-The two-span model (`analytic.modes`) uses the bridge's symmetry: its frequency equation
-is the bearing's receptance sum (docs/model.md §5, the paper's Eq 13). With N spans of any
-lengths and piers of any heights there is no symmetry to use, so the structure is assembled
+The paper solves its two spans by their symmetry: its frequency equation is the bearing's
+receptance sum (docs/model.md §5, the paper's Eq 13; tests/closed_form.py keeps it as the
+tests' oracle). With N spans of any lengths and piers of any heights there is no symmetry
+to use, so the structure is assembled
 from its members' exact dynamic stiffness matrices instead (Euler-Bernoulli spans in the
 nodal displacement and rotation, each pier's driving-point stiffness at its top, its cap
 mass as -omega^2 M_a there, each bearing a spring between the girder and the pier top), and
@@ -671,9 +672,11 @@ def _overlap(girder: ContinuousGirder, omega: float, a: np.ndarray, b: np.ndarra
 
 
 def periods(bridge, direction: str, state: str = "contact", n: int = 5) -> np.ndarray:
-    """Periods [s], longest first, of the n lowest modes of a multi-span bridge that a
-    uniform ground motion in `direction` excites, in `state` ("contact", "separated", or
-    "open 1,3": the bearings of those interior supports open, counted from the left)."""
+    """Periods [s], longest first, of the n lowest modes of `bridge` that a uniform ground
+    motion in `direction` excites, in `state` ("contact", "separated", or "open 1,3": the
+    bearings of those interior supports open, counted from the left)."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n (number of modes) must be an integer >= 1, got {n!r}")
     omega, _ = excited_modes(structure(bridge, direction, state), n)
     return 2.0 * math.pi / omega
 

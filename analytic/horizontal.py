@@ -82,9 +82,9 @@ def _unloaded(bridge, n_modes: int, damping: str, kind: tuple) -> tuple[Modes, M
 def bearing_dashpots(bridge) -> np.ndarray:
     """Each bearing's dashpot c_h,j = 2 zeta K_h,j / omega_1 [N s/m] (`Bridge.bearing_supports`'
     order), omega_1 the bridge's first horizontal frequency a uniform motion excites with
-    every bearing engaged: the two-span model's definition (`analytic.solver.bearing_dashpot`,
-    the loss factor 2 zeta at that frequency) bearing by bearing, and OpenSees' (its first
-    excited mode). omega_1 is exact in the trial space, which holds the engaged state's
+    every bearing engaged (assumed; the paper gives only zeta): the loss factor of each
+    Kelvin-Voigt bearing is 2 zeta at that frequency, as in OpenSees (its first excited
+    mode). omega_1 is exact in the trial space, which holds the engaged state's
     exact modes."""
     space = trial_space(bridge, "horizontal", 1)
     modes = coupled_modes(space, tuple(float(k) for k in space.stiffness))

@@ -1,11 +1,9 @@
-"""Closed-form solutions for the three members of the model: girder, pier in bending, pier as a bar.
+"""Closed-form solutions for the piers of the model: a pier in bending, a pier as a bar
+(the girder's spans are `analytic.continuous`'s; the paper's two-span girder, halved by
+symmetry, is the tests' oracle in tests/closed_form.py).
 
-Everything here is exact for Euler-Bernoulli beams and an axial bar. Coordinates:
-
-* girder: x in [0, L] from the mid-support (x = 0, over the pier) to an abutment (x = L).
-  Only fields symmetric about x = 0 are needed (a uniform ground motion excites no others),
-  so a girder field is given on one half and the girder's mass counts twice;
-* pier: xi in [0, H] from the fixed base to the top, where the cap mass M_a sits.
+Everything here is exact for Euler-Bernoulli beams and an axial bar. Coordinates: xi in
+[0, H] from the fixed base to the top, where the cap mass M_a sits.
 
 Each member gives its own natural frequencies (the separation-state modes, paper Eq 21-25),
 its driving-point receptance at the bearing (displacement per unit force at frequency omega,
@@ -24,74 +22,9 @@ import numpy as np
 from scipy.optimize import brentq
 
 
-def _sinh_ratio(k: float, a: np.ndarray, b: float) -> np.ndarray:
-    """sinh(k a) / cosh(k b) for 0 <= a <= b without overflow."""
-    return (np.exp(k * (a - b)) - np.exp(-k * (a + b))) / (1.0 + np.exp(-2.0 * k * b))
-
-
 def _cosh_ratio(k: float, a: np.ndarray, b: float) -> np.ndarray:
     """cosh(k a) / cosh(k b) for 0 <= a <= b without overflow."""
     return (np.exp(k * (a - b)) + np.exp(-k * (a + b))) / (1.0 + np.exp(-2.0 * k * b))
-
-
-@dataclass(frozen=True)
-class Girder:
-    """Girder simply supported over 2L (pinned at x = +-L), fields symmetric about x = 0.
-
-    Parameters
-    ----------
-    EI : float
-        Bending stiffness in the direction considered [N m2].
-    m : float
-        Mass per unit length [kg/m].
-    L : float
-        Length of one span [m].
-    """
-
-    EI: float
-    m: float
-    L: float
-
-    def wavenumber(self, omega):
-        """k = sqrt(omega / a), a = sqrt(EI/m) (paper Eq 9) [1/m]."""
-        return np.sqrt(omega / math.sqrt(self.EI / self.m))
-
-    def frequencies(self, n: int) -> np.ndarray:
-        """Symmetric simply-supported frequencies omega_j = ((2j-1) pi / 2L)^2 a (Eq 25) [rad/s]."""
-        k = (2 * np.arange(1, n + 1) - 1) * math.pi / (2.0 * self.L)
-        return k**2 * math.sqrt(self.EI / self.m)
-
-    def receptance(self, omega: float) -> float:
-        """Mid-span displacement per unit mid-span force at omega [m/N].
-
-        alpha = (tan kL - tanh kL) / (4 EI k^3); the same bracket as the paper's Eq 13.
-        """
-        k = self.wavenumber(omega)
-        return (math.tan(k * self.L) - math.tanh(k * self.L)) / (4.0 * self.EI * k**3)
-
-    def forced_shape(self, omega: float, x: np.ndarray) -> np.ndarray:
-        """Deflection under a unit harmonic force at x = 0 (paper Eq 12, girder part) [m/N]."""
-        k = self.wavenumber(omega)
-        s = self.L - np.asarray(x, dtype=float)
-        return (np.sin(k * s) / math.cos(k * self.L) - _sinh_ratio(k, s, self.L)) / (
-            4.0 * self.EI * k**3)
-
-    def mode_shape(self, j: int, x: np.ndarray) -> np.ndarray:
-        """j-th symmetric simply-supported mode cos(k_j x), k_j = (2j-1) pi / 2L (Eq 24), unscaled."""
-        k = (2 * j - 1) * math.pi / (2.0 * self.L)
-        return np.cos(k * np.asarray(x, dtype=float))
-
-    def static_uniform(self, x: np.ndarray) -> np.ndarray:
-        """Deflection under the load density m (unit acceleration) over the whole girder [m per m/s2]."""
-        s = self.L - np.asarray(x, dtype=float)
-        l = 2.0 * self.L
-        return self.m * s * (l**3 - 2.0 * l * s**2 + s**3) / (24.0 * self.EI)
-
-    def static_point(self, x: np.ndarray) -> np.ndarray:
-        """Deflection under a unit force at x = 0 [m/N]."""
-        s = self.L - np.asarray(x, dtype=float)
-        l = 2.0 * self.L
-        return s * (3.0 * l**2 - 4.0 * s**2) / (48.0 * self.EI)
 
 
 @dataclass(frozen=True)
@@ -267,24 +200,6 @@ class PierBar:
     def base_action(self, second_at_base: np.ndarray) -> np.ndarray:
         """Base normal force E_c A_c u'(0) from the strain at the base [N]."""
         return self.EA * second_at_base
-
-
-def members(bridge, direction: str):
-    """(girder, pier, bearing stiffness [N/m]) of the model in `direction`: the girder in
-    bending about its transverse or vertical axis, the pier in bending (Eq 8-13) or as an
-    axial bar (docs/model.md §4), with the bearing's K_h or K_z."""
-    if direction not in ("horizontal", "vertical"):
-        raise ValueError(f"direction must be 'horizontal' or 'vertical', got {direction!r}")
-    horizontal = direction == "horizontal"
-    inertia = bridge.girder_inertia_transverse if horizontal else bridge.girder_inertia_vertical
-    girder = Girder(bridge.girder_modulus * inertia, bridge.girder_mass_per_length, bridge.span)
-    if horizontal:
-        pier = PierBending(bridge.pier_modulus * bridge.pier_inertia,
-                           bridge.pier_mass_per_length, bridge.pier_height, bridge.cap_mass)
-    else:
-        pier = PierBar(bridge.pier_modulus * bridge.pier_area, bridge.pier_mass_per_length,
-                       bridge.pier_height, bridge.cap_mass)
-    return girder, pier, bridge.bearing_kh if horizontal else bridge.bearing_kz
 
 
 #: the members' frequency roots are found this many at a time and kept (each root has its

@@ -30,8 +30,7 @@ from bridge.timegrid import RESOLVED_MODES, check_step, step_limit
 from bridge.timegrid import default_step as _default_step
 
 from . import solve_multispan
-from .members import members
-from .modes import contact_frequencies, periods
+from .continuous import periods
 
 
 #: The most exact modes per state and member the solver takes.
@@ -60,7 +59,8 @@ class Options(SolverOptions):
         landing is an impact, and a stiff bearing puts it beyond the retained modes. On by
         default; False skips the check, and `meta["converged"]` says it was not made.
 
-    The "dashpot" damping projects c_h (`bearing_dashpot`) onto the modes of each state.
+    The "dashpot" damping projects each bearing's c_h (`analytic.horizontal.bearing_dashpots`)
+    onto the modes of each state.
     Switching instants are located independently of the output step `dt`.
     """
 
@@ -71,18 +71,6 @@ class Options(SolverOptions):
         super().__post_init__()
         checks.integer("Options", "n_modes", self.n_modes, 1, MAX_MODES)
         checks.flag("Options", "modal_check", self.modal_check)
-
-
-@lru_cache(maxsize=64)
-def bearing_dashpot(bridge) -> float:
-    """Bearing dashpot c_h [N s/m]: 2 zeta K_h / omega_1 (assumed; the paper gives only zeta).
-
-    The loss factor of the Kelvin-Voigt bearing equals 2 zeta at the first horizontal
-    contact-state frequency omega_1 (the exact one, Eq 13).
-    """
-    girder, pier, K = members(bridge, "horizontal")
-    omega1 = contact_frequencies(girder, pier, K, 1)[0]
-    return 2.0 * bridge.bearing_damping_ratio * bridge.bearing_kh / omega1
 
 
 @lru_cache(maxsize=64)

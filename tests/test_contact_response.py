@@ -31,7 +31,7 @@ def test_dashpot_option_agrees_with_opensees(baseline):
     # strain energy in the bearing (K_h b_1^2 / omega_1^2): exact for the projected dashpot
     first = multispan.state_modes(multispan.trial_space(baseline, "horizontal", 5), (True,))
     b1, w1 = first.bearing[0, 0], first.omega[0]
-    c_h = analytic.bearing_dashpot(baseline)
+    c_h = analytic.bearing_dashpots(baseline)[0]
     share = baseline.bearing_kh * b1**2 / w1**2
     assert c_h * b1**2 / (2 * w1) == pytest.approx(baseline.bearing_damping_ratio * share,
                                                    rel=1e-12)

@@ -1,5 +1,5 @@
 """Exact frequencies of a continuous girder over N spans (analytic.continuous): the
-Wittrick-Williams count against closed forms, the two-span model of analytic.modes and a
+Wittrick-Williams count against closed forms, the paper's two-span closed forms (tests/closed_form.py) and a
 brute-force finite-element mesh (tests/beam_fe.py)."""
 import itertools
 import math
@@ -9,8 +9,8 @@ import pytest
 
 from analytic.continuous import (Abutment, ContinuousGirder, Support, _clamped_roots,
                                  _propped_roots, pier_stiffness, span_stiffness)
-from analytic.members import PierBar, PierBending, members
-from analytic.modes import contact_frequencies
+from analytic.members import PierBar, PierBending
+from closed_form import contact_frequencies, members
 
 from beam_fe import frequencies as mesh_frequencies
 
@@ -58,7 +58,7 @@ def test_the_members_counts_are_their_held_frequencies():
 @pytest.mark.parametrize("direction", ["horizontal", "vertical"])
 def test_two_equal_spans_give_the_two_span_models_modes_and_the_antisymmetric_ones(
         baseline, direction):
-    """In contact: the symmetric roots of Eq 13 (analytic.modes) and the antisymmetric
+    """In contact: the symmetric roots of Eq 13 (tests/closed_form.py) and the antisymmetric
     modes, in which the pier stands still: each span simply supported. Separated: the
     girder simply supported over 2L and the pier with its cap alone."""
     girder, pier, K = members(baseline, direction)

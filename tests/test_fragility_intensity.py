@@ -82,7 +82,7 @@ def test_every_measure_is_linear_in_the_scale_factor():
 
 
 def test_bridge_periods_are_the_first_contact_periods():
-    from analytic.modes import periods
+    from closed_form import periods
     bridge = Bridge.baseline()
     found = intensity.bridge_periods(bridge)
     assert found["t1h"] == pytest.approx(periods(bridge, "horizontal", "contact", 1)[0])

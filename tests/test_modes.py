@@ -13,8 +13,7 @@ import pytest
 from scipy.optimize import brentq
 
 import analytic
-from analytic.members import members
-from analytic.modes import STATES, exact_modes, metric_for
+from closed_form import STATES, exact_modes, members, metric_for
 
 
 def scan_roots(f, lo, hi, count, steps=200000):

@@ -26,7 +26,7 @@ def _name(engaged):
 def test_two_equal_spans_give_the_two_span_models_ritz_modes(baseline, direction):
     """span = (L, L): the modes a uniform motion excites are the paper's closed-form ones
     (Eq 13, 20-25, on the half girder by symmetry), in frequency and participation."""
-    from analytic.modes import exact_modes, metric_for
+    from closed_form import exact_modes, metric_for
     space = ms.trial_space(baseline.replace(span=(baseline.span, baseline.span)), direction, 5)
     metric = metric_for(baseline, direction, 5)
     for state, engaged in (("contact", (True,)), ("separated", (False,))):

@@ -24,10 +24,14 @@ def dashpot():
 
 def test_the_dashpots_are_the_two_span_definition_bearing_by_bearing():
     """c_h,j = 2 zeta K_h,j / omega_1 with omega_1 the first excited horizontal frequency:
-    on two equal spans the two-span model's value to round-off."""
+    on the paper's two spans its closed form (omega_1 the first root of Eq 13) to
+    round-off."""
+    from closed_form import contact_frequencies, members
     two = Bridge.baseline()
-    assert bearing_dashpots(two.replace(span=(40.0, 40.0)))[0] == \
-        pytest.approx(analytic.solver.bearing_dashpot(two), rel=1e-12)
+    girder, pier, K = members(two, "horizontal")
+    closed = 2.0 * two.bearing_damping_ratio * two.bearing_kh / contact_frequencies(
+        girder, pier, K, 1)[0]
+    assert bearing_dashpots(two)[0] == pytest.approx(closed, rel=1e-12)
     three = bearing_dashpots(THREE)
     assert three.shape == (2,) and np.all(three > 0.0)
     assert three[0] == pytest.approx(three[1], rel=1e-12)        # the same K_h at both

@@ -12,8 +12,7 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 import analytic
-from analytic.members import members
-from analytic.modes import exact_modes, metric_for
+from closed_form import exact_modes, members, metric_for
 from bridge import Bridge, GroundMotion
 
 BASE = Bridge.baseline()

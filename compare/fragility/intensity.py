@@ -102,8 +102,8 @@ def peak_velocity(t, accel) -> float:
 
 def bridge_periods(bridge: Bridge) -> dict[str, float]:
     """The bridge's first horizontal and first vertical periods [s] in the contact state
-    (`analytic.modes.periods`), at which Sa(T1h) and Sa(T1v) are taken."""
-    from analytic.modes import periods
+    (`analytic.periods`), at which Sa(T1h) and Sa(T1v) are taken."""
+    from analytic import periods
     return {"t1h": float(periods(bridge, "horizontal", "contact", 1)[0]),
             "t1v": float(periods(bridge, "vertical", "contact", 1)[0])}
 

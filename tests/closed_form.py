@@ -1,4 +1,7 @@
-"""Exact modes of the contact and separation states, in both directions.
+"""The paper's closed forms for its two-span bridge, kept as the tests' oracle: the girder
+halved by symmetry, and the exact modes of the contact and separation states in both
+directions. The solver's one model (`analytic.continuous`, `analytic.multispan`) is
+checked against them; nothing in the project runs on them.
 
 Contact state (paper Eq 8-13, made consistent in docs/model.md §5): girder and pier coupled by the
 bearing spring K at x = 0 / xi = H. The frequency equation is written with the receptances of
@@ -26,10 +29,95 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import brentq
 
-from .members import members
+from analytic.members import PierBar, PierBending
 
 STATES = ("contact", "separated")
 DIRECTIONS = ("horizontal", "vertical")
+
+
+def _sinh_ratio(k: float, a: np.ndarray, b: float) -> np.ndarray:
+    """sinh(k a) / cosh(k b) for 0 <= a <= b without overflow."""
+    return (np.exp(k * (a - b)) - np.exp(-k * (a + b))) / (1.0 + np.exp(-2.0 * k * b))
+
+
+@dataclass(frozen=True)
+class Girder:
+    """Girder simply supported over 2L (pinned at x = +-L), fields symmetric about x = 0.
+
+    Parameters
+    ----------
+    EI : float
+        Bending stiffness in the direction considered [N m2].
+    m : float
+        Mass per unit length [kg/m].
+    L : float
+        Length of one span [m].
+    """
+
+    EI: float
+    m: float
+    L: float
+
+    def wavenumber(self, omega):
+        """k = sqrt(omega / a), a = sqrt(EI/m) (paper Eq 9) [1/m]."""
+        return np.sqrt(omega / math.sqrt(self.EI / self.m))
+
+    def frequencies(self, n: int) -> np.ndarray:
+        """Symmetric simply-supported frequencies omega_j = ((2j-1) pi / 2L)^2 a (Eq 25) [rad/s]."""
+        k = (2 * np.arange(1, n + 1) - 1) * math.pi / (2.0 * self.L)
+        return k**2 * math.sqrt(self.EI / self.m)
+
+    def receptance(self, omega: float) -> float:
+        """Mid-span displacement per unit mid-span force at omega [m/N].
+
+        alpha = (tan kL - tanh kL) / (4 EI k^3); the same bracket as the paper's Eq 13.
+        """
+        k = self.wavenumber(omega)
+        return (math.tan(k * self.L) - math.tanh(k * self.L)) / (4.0 * self.EI * k**3)
+
+    def forced_shape(self, omega: float, x: np.ndarray) -> np.ndarray:
+        """Deflection under a unit harmonic force at x = 0 (paper Eq 12, girder part) [m/N]."""
+        k = self.wavenumber(omega)
+        s = self.L - np.asarray(x, dtype=float)
+        return (np.sin(k * s) / math.cos(k * self.L) - _sinh_ratio(k, s, self.L)) / (
+            4.0 * self.EI * k**3)
+
+    def mode_shape(self, j: int, x: np.ndarray) -> np.ndarray:
+        """j-th symmetric simply-supported mode cos(k_j x), k_j = (2j-1) pi / 2L (Eq 24), unscaled."""
+        k = (2 * j - 1) * math.pi / (2.0 * self.L)
+        return np.cos(k * np.asarray(x, dtype=float))
+
+    def static_uniform(self, x: np.ndarray) -> np.ndarray:
+        """Deflection under the load density m (unit acceleration) over the whole girder [m per m/s2]."""
+        s = self.L - np.asarray(x, dtype=float)
+        l = 2.0 * self.L
+        return self.m * s * (l**3 - 2.0 * l * s**2 + s**3) / (24.0 * self.EI)
+
+    def static_point(self, x: np.ndarray) -> np.ndarray:
+        """Deflection under a unit force at x = 0 [m/N]."""
+        s = self.L - np.asarray(x, dtype=float)
+        l = 2.0 * self.L
+        return s * (3.0 * l**2 - 4.0 * s**2) / (48.0 * self.EI)
+
+
+def members(bridge, direction: str):
+    """(girder, pier, bearing stiffness [N/m]) of the model in `direction`: the girder in
+    bending about its transverse or vertical axis, the pier in bending (Eq 8-13) or as an
+    axial bar (docs/model.md §4), with the bearing's K_h or K_z."""
+    if direction not in ("horizontal", "vertical"):
+        raise ValueError(f"direction must be 'horizontal' or 'vertical', got {direction!r}")
+    horizontal = direction == "horizontal"
+    inertia = bridge.girder_inertia_transverse if horizontal else bridge.girder_inertia_vertical
+    girder = Girder(bridge.girder_modulus * inertia, bridge.girder_mass_per_length, bridge.span)
+    if horizontal:
+        pier = PierBending(bridge.pier_modulus * bridge.pier_inertia,
+                           bridge.pier_mass_per_length, bridge.pier_height, bridge.cap_mass)
+    else:
+        pier = PierBar(bridge.pier_modulus * bridge.pier_area, bridge.pier_mass_per_length,
+                       bridge.pier_height, bridge.cap_mass)
+    return girder, pier, bridge.bearing_kh if horizontal else bridge.bearing_kz
+
+
 
 
 @lru_cache(maxsize=8)
@@ -290,19 +378,14 @@ def periods(bridge, direction: str, state: str, n: int = 5) -> np.ndarray:
     Parameters
     ----------
     bridge : bridge.Bridge
-        A multi-span one (`Bridge.multi_span`) by `analytic.continuous.periods`.
+        The paper's two spans.
     direction : {"horizontal", "vertical"}
     state : {"contact", "separated"}
         In the separated state the girder's and the pier's modes are merged and the n longest
-        periods of the two are returned. A multi-span bridge's may also be "open 1,3", the
-        bearings of those interior supports open (counted from the left, from 1).
+        periods of the two are returned.
     n : int
         Number of periods.
     """
-    if bridge.multi_span:
-        from . import continuous
-        _check(direction, "contact", n)
-        return continuous.periods(bridge, direction, state, n)
     _check(direction, state, n)
     girder, pier, K = members(bridge, direction)
     if state == "contact":
