@@ -6,7 +6,7 @@ shear keys is engaged (0, +1 or -1) and the deformation at which it re-engaged (
 offset). Each bearing's coupling follows its own vertical contact history by the switching
 policy (scheduled switches); each pier's keys impact and release where the bearing's
 deformation b_j = y_girder - y_pier_top over that support reaches its gap +-d_j (watched).
-The states' modes are Ritz modes in the shared trial space (`analytic.multispan`), built
+The states' modes are Ritz modes in the shared trial space (`analytic.trial`), built
 when the run first enters them: each bearing's coupling stiffness K_h,j [engaged] +
 K_p,j [key engaged]; the springs' offsets and the keys' gaps are constant loads. Damping is
 modal (2 zeta omega_k on every mode of the current state, Eq 15), a dashpot on each bearing
@@ -28,7 +28,7 @@ from bridge.events import Event
 
 from .driver import Description
 from .events import Watch, scan_step
-from .multispan import Modes, coupled_modes, project, trial_space
+from .trial import Modes, coupled_modes, project, trial_space
 from .pieces import Observed, motion_segments
 from .propagate import ModalSystem
 from .switched import run

@@ -129,7 +129,7 @@ def pair(vector, x):
 
 
 def project(P, x):
-    """[P q, P q'] of the fields x = [q, q'] (`analytic.multispan.project`, paper Eq 28: P the
+    """[P q, P q'] of the fields x = [q, q'] (`analytic.trial.project`, paper Eq 28: P the
     rotation between the states' modes)."""
     r = P.shape[0]
     y = np.zeros(2 * r)

@@ -1,6 +1,6 @@
 """The state-switching semi-analytical solver (paper §2.2-2.5, docs/model.md §4-6): its
 options, its limits and its entry point. One model solves every bridge, the paper's two
-spans included (`analytic.solve_multispan`).
+spans included (`analytic.solve_bridge`).
 
 Data flow: the vertical problem is solved first (`analytic.vertical`), because it
 does not depend on the horizontal one. Each bearing's contact force N_j(t) decides its
@@ -9,7 +9,7 @@ solution (`analytic.events`). The horizontal response (`analytic.horizontal`) is
 then integrated state by state, each bearing's coupling following its contact history by
 the switching policy and the shear-key impacts and releases (Eq 34) as further switches,
 the fields carried across each switch by the mass-weighted projection of Eq 27-28
-(lossless here, see `analytic.multispan`). Both directions run on one driver,
+(lossless here, see `analytic.trial`). Both directions run on one driver,
 `analytic.driver.drive`.
 
 Between switches each state is linear and its modal equations are integrated exactly
@@ -29,7 +29,7 @@ from bridge.contract import Solver, SolverOptions, check_problem
 from bridge.timegrid import RESOLVED_MODES, check_step, step_limit
 from bridge.timegrid import default_step as _default_step
 
-from . import solve_multispan
+from . import solve_bridge
 from .continuous import periods
 
 
@@ -92,7 +92,7 @@ def default_step(bridge, motion: GroundMotion, options: Options | None = None) -
 PERTURBATION = 1e-6
 
 
-#: the modal check's limits by name, as `analytic.solve_multispan` takes them
+#: the modal check's limits by name, as `analytic.solve_bridge` takes them
 MODAL_CHECK = dict(MODAL_TOLERANCE=MODAL_TOLERANCE, MAX_MODES=MAX_MODES,
                    CONTACT_MARGIN=CONTACT_MARGIN, PERTURBATION=PERTURBATION)
 
@@ -110,7 +110,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         `bridge.vertical_damping_ratio` (closed form, as the horizontal ones) with
         damping="modal".
 
-    Every bridge is solved by the one model of `analytic.solve_multispan`; a multi-span
+    Every bridge is solved by the one model of `analytic.solve_bridge`; a multi-span
     bridge's response has each of the columns per interior support (`<quantity>_<j>`), the
     paper's two-span bridge's its one support's under the plain names.
 
@@ -130,7 +130,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     check_problem(bridge, motion, opts)
     dt = opts.dt if opts.dt is not None else default_step(bridge, motion)
     check_step(coarsest_step(bridge), motion, dt)
-    return solve_multispan.solve(bridge, motion, opts, dt, MODAL_CHECK)
+    return solve_bridge.solve(bridge, motion, opts, dt, MODAL_CHECK)
 
 
 SOLVER = Solver("analytic", Options, solve, default_step)

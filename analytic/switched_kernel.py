@@ -4,7 +4,7 @@
 `analytic.driver.drive` is the reference: per state interval it scans the watched
 functions (`analytic.events.find_crossing`), propagates the modal state to the output times
 (`analytic.pieces.advance`) and carries it into the next state at the switch
-(`multispan.project`, paper Eq 28). Each of those steps is a handful of small numpy calls whose
+(`trial.project`, paper Eq 28). Each of those steps is a handful of small numpy calls whose
 overhead, not their arithmetic, was the solve's cost. Here the same steps, in the same
 order and on the same grids, run as one numba loop over arrays prepared once per solve from
 the system's `analytic.driver.Description`: per kind of state its eigenvalues and

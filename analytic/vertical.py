@@ -2,7 +2,7 @@
 (paper Eq 1-2 at each of them, docs/model.md §4), the paper's two spans the case k = 1.
 
 A state says which bearings are in contact (a tuple of bools, left to right): up to 2^k of
-them, each one's Ritz modes in the shared trial space (`analytic.multispan`) built when the
+them, each one's Ritz modes in the shared trial space (`analytic.trial`) built when the
 run first enters it and kept per bridge. Each bearing has its own switching function, its
 gap b_j = w_girder - u_pier_top over support j: in contact its force N_j = -K_z,j b_j > 0,
 and it separates when b_j rises through 0; open, it lands when b_j falls through 0. A switch
@@ -24,7 +24,7 @@ from bridge.events import Event
 
 from .driver import Description
 from .events import Watch, scan_step
-from .multispan import Modes, project, state_modes, trial_space
+from .trial import Modes, project, state_modes, trial_space
 from .pieces import Observed, motion_segments
 from .propagate import ModalSystem
 from .switched import run
@@ -201,7 +201,7 @@ class MultiVerticalSystem:
     def extend(self, state, which: int, t: float) -> None:
         """Build the state that watch `which` of `state` leads to at t [s] (for
         `describe`), or refuse it, saying when and at which bearing, where its modes cannot
-        be built (`analytic.multispan.coupled_modes`)."""
+        be built (`analytic.trial.coupled_modes`)."""
         new = self.after_watch(state, which)
         try:
             self.modes(new)

@@ -1,6 +1,6 @@
 """The paper's closed forms for its two-span bridge, kept as the tests' oracle: the girder
 halved by symmetry, and the exact modes of the contact and separation states in both
-directions. The solver's one model (`analytic.continuous`, `analytic.multispan`) is
+directions. The solver's one model (`analytic.continuous`, `analytic.trial`) is
 checked against them; nothing in the project runs on them.
 
 Contact state (paper Eq 8-13, made consistent in docs/model.md §5): girder and pier coupled by the

@@ -62,7 +62,7 @@ def history_bound(history, twin_history, n_switches: int, per_switch: float) -> 
 def trial_space_rounding(bridge, n_modes: int) -> float:
     """The relative round-off of the vertical modes [-]: m eps sqrt(kappa).
 
-    The trial space (analytic.multispan) is ill-conditioned on purpose: it holds the exact
+    The trial space (analytic.trial) is ill-conditioned on purpose: it holds the exact
     modes of both states, nearly parallel at high order, and keeps Gram directions down to
     1e-14 of the largest. Its orthonormal coordinates T = V Lambda^-1/2 amplify round-off
     by up to sqrt(kappa), kappa the ratio of the largest to the smallest kept Gram
@@ -72,7 +72,7 @@ def trial_space_rounding(bridge, n_modes: int) -> float:
     order), and every switch's projection injects it afresh: 4e-9 at the baseline's 5
     modes, where Haswell, Zen, Prescott and Sandybridge part by about 1e-9 of the contact
     force's dynamic part before the first landing."""
-    from analytic.multispan import trial_space
+    from analytic.trial import trial_space
     gram = trial_space(bridge, "vertical", n_modes).gram
     evals = np.linalg.eigvalsh(gram)
     kept = evals[evals > 1e-14 * evals.max()]

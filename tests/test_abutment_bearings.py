@@ -10,7 +10,7 @@ import pytest
 import analytic
 import fem
 from analytic import continuous
-from analytic.multispan import RIGID_OMEGA, state_modes, trial_space
+from analytic.trial import RIGID_OMEGA, state_modes, trial_space
 from bridge import Bridge, GroundMotion, Response
 from bridge.files import BridgeFileError, read_bridge
 from compare.cli import case_lines
@@ -126,11 +126,11 @@ def test_a_rigid_body_motion_does_not_depend_on_the_frequency_it_is_integrated_a
     V/H = 0.45): its rigid modes at RIGID_OMEGA or a fifth of it give the same response to
     1e-6 (the modal solution departs from the rigid one by (omega t)^2 / 12 over a time t
     in that state)."""
-    from analytic import horizontal, multispan, vertical
+    from analytic import horizontal, trial, vertical
     motion = GroundMotion.harmonic(0.15, vh=0.45, t_end=0.8)
     runs = []
-    for omega in (multispan.RIGID_OMEGA, multispan.RIGID_OMEGA / 5):
-        monkeypatch.setattr(multispan, "RIGID_OMEGA", omega)
+    for omega in (trial.RIGID_OMEGA, trial.RIGID_OMEGA / 5):
+        monkeypatch.setattr(trial, "RIGID_OMEGA", omega)
         for cache in (vertical._state, vertical._reached,
                       horizontal._unloaded, horizontal._reached):
             cache.cache_clear()

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import analytic
-from analytic import multispan as ms
+from analytic import trial as ms
 
 DIRECTIONS = ("horizontal", "vertical")
 STATES = {"contact": (True,), "separated": (False,)}

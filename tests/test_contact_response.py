@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import analytic
-from analytic import multispan
+from analytic import trial
 import fem
 from bridge import COLUMNS, GroundMotion
 
@@ -29,7 +29,7 @@ def test_dashpot_option_agrees_with_opensees(baseline):
     assert fe.peak("pier_top_y") == pytest.approx(an.peak("pier_top_y"), rel=0.01)
     # c_h = 2 zeta K_h / omega_1 damps the first contact mode by zeta times the share of its
     # strain energy in the bearing (K_h b_1^2 / omega_1^2): exact for the projected dashpot
-    first = multispan.state_modes(multispan.trial_space(baseline, "horizontal", 5), (True,))
+    first = trial.state_modes(trial.trial_space(baseline, "horizontal", 5), (True,))
     b1, w1 = first.bearing[0, 0], first.omega[0]
     c_h = analytic.bearing_dashpots(baseline)[0]
     share = baseline.bearing_kh * b1**2 / w1**2

@@ -232,7 +232,7 @@ def test_a_count_landing_on_a_members_held_frequency_finds_no_phantom():
 def _overlap_pair(girder, a, va, b, vb) -> float:
     """m(phi_a, phi_b) [kg m2] of two modes at their own frequencies a, b [rad/s], on one
     grid fine enough for both."""
-    from analytic.multispan import Grid, mode_functions
+    from analytic.trial import Grid, mode_functions
     grid = Grid.of(girder, 1.5 * max(a, b))
     fa, fb = mode_functions(girder, grid, a, va), mode_functions(girder, grid, b, vb)
     return float(grid.gram(fa, fb)[0, 0])

@@ -201,10 +201,10 @@ def test_a_new_scale_factor_builds_no_modes():
     # first enters it: a stripe is a new amplitude, and running the stripes again builds
     # nothing
     import analytic
-    from analytic import horizontal, multispan, vertical
+    from analytic import horizontal, trial, vertical
     bridge = Bridge.baseline().replace(vertical_damping_ratio=0.05)
     motion = TINY.records[0].motion
-    caches = (multispan._trial_space, vertical._state, horizontal._unloaded)
+    caches = (trial._trial_space, vertical._state, horizontal._unloaded)
     factors = (1.0, 0.5, 2.0, 3.0)
     for factor in factors:
         analytic.solve(bridge, motion.scaled(factor), shear_keys=True, modal_check=False)

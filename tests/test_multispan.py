@@ -482,7 +482,7 @@ def test_the_modal_check_compares_every_landing_of_every_bearing():
     bearing, up to the horizon it is given."""
     from types import SimpleNamespace
 
-    from analytic.solve_multispan import landing_change
+    from analytic.solve_bridge import landing_change
     from bridge.events import Event
     t = np.linspace(0.0, 1.0, 1001)
     events = [Event("separation", 0.3, support=1), Event("recontact", 0.5, support=1)]

@@ -1,4 +1,4 @@
-"""The trial space of a multi-span bridge (analytic.multispan): the paper's closed-form
+"""The trial space of a multi-span bridge (analytic.trial): the paper's closed-form
 modes where the bridge is two equal spans, exact modes of the extreme states, near-exact ones of
 the states between, exact statics in every state and a lossless projection."""
 import itertools
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from analytic import continuous
-from analytic import multispan as ms
+from analytic import trial as ms
 
 
 @pytest.fixture

@@ -231,11 +231,11 @@ def test_both_solvers_see_the_same_contact_dynamics(log_kz):
     mode deforms the girder locally, which 20 elements a span resolve to 6 % at 7e11 N/m);
     OpenSees' step resolves it or the run is refused."""
     import fem
-    from analytic import multispan
+    from analytic import trial
     from bridge import ResolutionError
     bridge = BASE.replace(bearing_kz=10.0**log_kz)
     exact = 2 * np.pi / analytic.periods(bridge, "vertical", "contact", 60)
-    modes = multispan.state_modes(multispan.trial_space(bridge, "vertical", 60), (True,))
+    modes = trial.state_modes(trial.trial_space(bridge, "vertical", 60), (True,))
     is_exact = np.array([np.min(np.abs(w / exact - 1)) < 1e-6 for w in modes.omega])
     flex = (modes.bearing[:, 0]**2 / modes.omega**2)[is_exact]
     omega_c = np.sqrt(np.sum(flex * modes.omega[is_exact] ** 2) / np.sum(flex))

@@ -1,14 +1,14 @@
-"""`analytic.solve` for a multi-span bridge: the vertical problem with k bearings
-(`analytic.vertical`) resolved as the two-span one is, then the horizontal one
-(`analytic.horizontal`), their peaks located between the samples, assembled into
-one response with a column per interior support (`bridge.response.support_columns`).
+"""`analytic.solve` for every bridge, the paper's two spans the case of one bearing: the
+vertical problem with k bearings (`analytic.vertical`) resolved by the modal check, then the
+horizontal one (`analytic.horizontal`), their peaks located between the samples, assembled
+into one response (the paper's two-span columns, or a column per support,
+`bridge.response.support_columns`).
 
-The modal check is the two-span solver's (`analytic.solver.resolve_vertical`) bearing by
-bearing: the solution with n modes per state against one with 2n, the same separations at
-every bearing (the first of each within one output step) and each bearing's peak contact
-force within `MODAL_TOLERANCE`, n doubled up to `MAX_MODES` while they differ and the case
-refused beyond; a chaotic bounce sequence whose whole-record counts differ is compared up
-to its horizon as the two-span one is (`_to_horizon`).
+The modal check (`resolve_vertical`) is made bearing by bearing: the solution with n modes
+per state against one with 2n, the same separations at every bearing (the first of each
+within one output step) and every landing's peak contact force within `MODAL_TOLERANCE`,
+n doubled up to `MAX_MODES` while they differ and the case refused beyond; a chaotic bounce
+sequence whose whole-record counts differ is compared up to its horizon (`_to_horizon`).
 """
 from __future__ import annotations
 
@@ -109,8 +109,8 @@ def _agreement(a, b, t_out: np.ndarray, tolerance: float) -> tuple[bool, float]:
 def _to_horizon(bridge, motion, opts, zeta: float, first: tuple, second: tuple,
                 t_out: np.ndarray, limits: dict) -> dict:
     """Whether n and 2n modes (`first`, `second`: (modes, solution)) agree up to their own
-    agreement horizon, where their whole-history counts differ: the two-span solver's
-    `_agreement_to_horizon` bearing by bearing. A bouncing girder's landings are chaotic,
+    agreement horizon, where their whole-history counts differ, bearing by bearing. A
+    bouncing girder's landings are chaotic,
     so what more modes must not change is the part of the history that is predictable at
     all: their events match one to one (every bearing's, `events_horizon`) at least as far
     as the n-mode solution matches itself under the input scaled by 1 + PERTURBATION, past
@@ -157,7 +157,7 @@ def _parted(found: dict, perturbation: float) -> str:
 
 def resolve_vertical(bridge, motion, opts, t_out: np.ndarray, limits: dict):
     """The vertical response with modes enough to resolve its landings at every bearing,
-    and the verdict (module docstring); `limits` the two-span solver's MODAL_TOLERANCE,
+    and the verdict (module docstring); `limits` `analytic.solver`'s MODAL_TOLERANCE,
     MAX_MODES, CONTACT_MARGIN and PERTURBATION by name. Returns (solution, `meta["converged"]`)."""
     MODAL_TOLERANCE, MAX_MODES = limits["MODAL_TOLERANCE"], limits["MAX_MODES"]
     CONTACT_MARGIN = limits["CONTACT_MARGIN"]
