@@ -110,9 +110,8 @@ def _to_horizon(bridge, motion, opts, zeta: float, first: tuple, second: tuple,
                 t_out: np.ndarray, limits: dict) -> dict:
     """Whether n and 2n modes (`first`, `second`: (modes, solution)) agree up to their own
     agreement horizon, where their whole-history counts differ, bearing by bearing. A
-    bouncing girder's landings are chaotic,
-    so what more modes must not change is the part of the history that is predictable at
-    all: their events match one to one (every bearing's, `events_horizon`) at least as far
+    bouncing girder's landings are chaotic, so what more modes must not change is the part
+    of the history that is predictable at all: their events match one to one (every bearing's, `events_horizon`) at least as far
     as the n-mode solution matches itself under the input scaled by 1 + PERTURBATION, past
     at least one landing, each bearing's peak contact force up to there within the
     tolerance. Returns the verdict's fields with "agree" (the predictability "at least" past
