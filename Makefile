@@ -63,7 +63,7 @@ clean:
 # against the numpy driver), once per OpenBLAS kernel, with numba off and on one BLAS
 # thread: what another processor would give (docs/tests.md, "How tolerances are set").
 # A kernel this processor cannot run (SkylakeX needs AVX-512) is said and skipped.
-ROUNDOFF_TESTS := tests/test_switched.py tests/test_expsum.py tests/test_multispan_compiled.py \
+ROUNDOFF_TESTS := tests/test_switched.py tests/test_basis.py tests/test_expsum.py tests/test_multispan_compiled.py \
                   tests/test_verify_regression.py tests/test_table1_regression.py
 test-kernels: $(STAMP)
 	@for kernel in Haswell SkylakeX Zen Sandybridge Prescott; do \

@@ -17,9 +17,8 @@ import openseespy.opensees as ops
 from bridge import contract, events, peaks
 from bridge.contract import check_problem
 from bridge.results import AT_ABUTMENT
-from bridge.timegrid import output_times
 
-from . import eigen, excitation, model as model_module, multispan, solver, stepping
+from . import eigen, excitation, model as model_module, solver, stepping
 from .model import apply_gravity, build
 
 LONG_ARGUMENT_LISTS = 50
@@ -92,63 +91,75 @@ def export_script(bridge, motion, path, **options) -> Path:
     """Write a standalone OpenSeesPy script of `fem.solve(bridge, motion, **options)`.
 
     The script reproduces `fem.solve`'s histories to round-off and writes them to
-    `<path stem>.csv` beside itself. Returns the path of the script.
+    `<path stem>.csv` beside itself, in the columns of a `bridge.Response` of that bridge
+    (the paper's two spans unsuffixed, a multi-span bridge's `<quantity>_<j>` per interior
+    support and `abutment_<quantity>_<j>` per abutment bearing). Returns the path of the
+    script.
     """
     opts = solver.Options.from_keywords(options)
     check_problem(bridge, motion, opts)
     path = Path(path)
-    if bridge.multi_span:
-        return _export_multispan(bridge, motion, path, opts, options)
     plan = solver.Plan.of(bridge, motion, opts)
     loads = solver.inertia_loads(bridge, opts.mesh)
     recorder = _Recorder()
     with _recording(recorder):
-        model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot,
+        model = build(bridge, opts.mesh, dashpot=list(plan.dashpots) or 0.0,
                       shear_keys=opts.shear_keys, bearing_kind=opts.bearing,
                       friction=opts.friction)
         apply_gravity(bridge, model)
-        recorder.lines.append("static_z = (ops.nodeDisp(MODEL.girder_mid, 3), "
-                              "ops.nodeDisp(MODEL.pier_top, 3))")
         recorder.lines.append(
             "STEPPER = Stepper(BRIDGE, MODEL, {!r}, {!r}, {!r}, {!r}, {!r}, "
             "landing_substeps={!r}, landing_window={!r}, vertical_zeta={!r})".format(
                 opts.switching, bridge.bearing_damping_ratio if opts.damping == "modal" else None,
-                plan.dashpot, opts.modal_count, opts.max_halvings, plan.landing_substeps,
+                list(plan.dashpots), opts.modal_count, opts.max_halvings, plan.landing_substeps,
                 plan.landing_window, contract.vertical_zeta(bridge, opts)))
         recorder.lines.append("STEPPER.apply_modal_damping()")
+        recorder.lines.append("static = STEPPER.sample()")
         solver.ground_series(motion, plan.series_grid, loads)
     ops.wipe()
-
-    model_ns = (f"MODEL = SimpleNamespace(girder_mid={model.girder_mid}, pier_top={model.pier_top}, "
-                f"bearing={model.bearing}, base_element={model.base_element}, "
-                f"shear_keys={model.shear_keys!r}, bearing_kind={model.bearing_kind!r}, "
-                f"node_mass={model.node_mass!r}, supports=[SimpleNamespace("
-                f"parameters={model.supports[0].parameters!r})])")
-    bridge_ns = (f"BRIDGE = SimpleNamespace(bearing_kz={bridge.bearing_kz!r}, "
-                 f"bearing_kh={bridge.bearing_kh!r}, shear_key_kp={bridge.shear_key_kp!r}, "
-                 f"shear_key_gap={bridge.shear_key_gap!r})")
-    return _write(path, "two-span", bridge, motion, options, _two_span_sources(),
-                  [model_ns, bridge_ns], recorder.lines, [
-                      f"T_OUT = np.array({plan.t_out.tolist()!r})",
-                      f"cols = run_transient(STEPPER, T_OUT, {plan.substeps}, static_z)",
+    run = [f"T_OUT = np.array({plan.t_out.tolist()!r})",
+           f"run = run_transient(STEPPER, T_OUT, {plan.substeps}, static)"]
+    if not bridge.multi_span:
+        return _write(path, "two-span", bridge, motion, options, _namespaces(bridge, model),
+                      recorder.lines, run + [
+                          "for name in ('girder_y', 'pier_top_y', 'contact_force', "
+                          "'pier_base_moment'):",
+                          "    print(f'peak {name}: {np.max(np.abs(run.columns[name])):.6g}')",
+                          "print(f'bearing switches: {len(STEPPER.events)}')",
+                          "names = ['time', *COLUMNS]",
+                          "table = np.column_stack([T_OUT] + [run.columns[c][:, 0] "
+                          "for c in COLUMNS])"])
+    spans = " + ".join(f"{s:g}" for s in bridge.spans)
+    return _write(path, f"{bridge.n_spans}-span ({spans} m)", bridge, motion, options,
+                  _namespaces(bridge, model), recorder.lines, run + [
+                      "K = len(MODEL.supports)",
                       "for name in ('girder_y', 'pier_top_y', 'contact_force', "
                       "'pier_base_moment'):",
-                      "    print(f'peak {name}: {np.max(np.abs(cols[name])):.6g}')",
+                      "    for j in range(K):",
+                      "        print(f'peak {name}_{j + 1}: "
+                      "{np.max(np.abs(run.columns[name][:, j])):.6g}')",
                       "print(f'bearing switches: {len(STEPPER.events)}')",
-                      "names = ['time', *COLUMNS]",
-                      "table = np.column_stack([T_OUT] + [cols[c] for c in COLUMNS])"])
+                      "# the bearings under the girder ends follow the piers' "
+                      "(abutment_<quantity>_<j>, j = 0 and N)",
+                      "ENDS = [(j, BRIDGE.bearing_supports[j], c) for j in range(K, "
+                      f"len(MODEL.bearings)) for c in {AT_ABUTMENT!r}]",
+                      "names = ['time'] + [f'{c}_{j + 1}' for j in range(K) for c in COLUMNS] "
+                      "+ [f'abutment_{c}_{s}' for _, s, c in ENDS]",
+                      "table = np.column_stack([T_OUT] + [run.columns[c][:, j] "
+                      "for j in range(K) for c in COLUMNS] + [run.columns[c][:, j] "
+                      "for j, _, c in ENDS])"])
 
 
-def _write(path: Path, spans: str, bridge, motion, options: dict, sources: list,
-           namespaces: list, recorded: list, transient: list) -> Path:
-    """The script at `path`: its header (of a `spans` bridge), the workbench's stepping and
-    the model's own `sources`, the model's `namespaces`, the `recorded` commands, the
-    `transient` lines (which leave `names` and `table`) and the CSV they write."""
+def _write(path: Path, spans: str, bridge, motion, options: dict, namespaces: list,
+           recorded: list, transient: list) -> Path:
+    """The script at `path`: its header (of a `spans` bridge), the workbench's stepping,
+    the model's `namespaces`, the `recorded` commands, the `transient` lines (which leave
+    `names` and `table`) and the CSV they write."""
     code = [
         HEADER.format(spans=spans, bridge=bridge.to_dict(), motion=motion.describe(),
                       options=options, name=path.name, csv=path.with_suffix(".csv").name,
                       log="/dev/null"),
-        *_workbench_sources(), *sources, "",
+        *_workbench_sources(), "",
         "# ---- the model, gravity and ground motion, as issued by fem.solve ----",
         *namespaces, "", *recorded, "",
         "# ---- the transient analysis ----", *transient,
@@ -161,59 +172,8 @@ def _write(path: Path, spans: str, bridge, motion, options: dict, sources: list,
     return path
 
 
-def _export_multispan(bridge, motion, path: Path, opts, options: dict) -> Path:
-    """`export_script` of a multi-span bridge: the model, gravity and ground-motion commands
-    as `fem.multispan.solve` issues them, its stepper (`MultiStepper`, each bearing switched
-    on its own) and its loop, the histories written as `<quantity>_<j>` columns (a
-    multi-span `bridge.Response`'s names)."""
-    dt = opts.dt if opts.dt is not None else solver.default_step(bridge, motion, opts)
-    solver.check_step(solver.coarsest_step(bridge, opts.mesh), motion, dt)
-    step, period = multispan.analysis_step(bridge, opts.mesh, opts.max_step)
-    substeps = multispan.substeps_of(dt, step)
-    t_out = output_times(motion.t_end, dt)
-    loads = solver.inertia_loads(bridge, opts.mesh)
-    dashpots = multispan.bearing_dashpots(bridge, opts.mesh) if opts.damping == "dashpot" else []
-    recorder = _Recorder()
-    with _recording(recorder):
-        model = build(bridge, opts.mesh, shear_keys=opts.shear_keys, dashpot=dashpots or 0.0,
-                      bearing_kind=opts.bearing, friction=opts.friction)
-        apply_gravity(bridge, model)
-        recorder.lines.append(
-            "STEPPER = MultiStepper(BRIDGE, MODEL, {!r}, {!r}, 0.0, {!r}, dashpots={!r}, "
-            "landing_substeps={!r}, landing_window={!r}, vertical_zeta={!r})".format(
-                opts.switching, bridge.bearing_damping_ratio if opts.damping == "modal" else None,
-                opts.modal_count, dashpots, opts.landing_substeps, opts.landing_periods * period,
-                contract.vertical_zeta(bridge, opts)))
-        recorder.lines.append("STEPPER.apply_modal_damping()")
-        recorder.lines.append("static = STEPPER.sample()")
-        solver.ground_series(
-            motion, output_times(motion.t_end, dt / (substeps * opts.landing_substeps)), loads)
-    ops.wipe()
-    spans = " + ".join(f"{s:g}" for s in bridge.spans)
-    return _write(path, f"{bridge.n_spans}-span ({spans} m)", bridge, motion, options,
-                  _multispan_sources(), _multispan_namespaces(bridge, model), recorder.lines, [
-                      f"T_OUT = np.array({t_out.tolist()!r})",
-                      f"columns, contact, coupled, located = _run(STEPPER, T_OUT, {substeps}, "
-                      "static)",
-                      "K = len(MODEL.supports)",
-                      "for name in ('girder_y', 'pier_top_y', 'contact_force', "
-                      "'pier_base_moment'):",
-                      "    for j in range(K):",
-                      "        print(f'peak {name}_{j + 1}: "
-                      "{np.max(np.abs(columns[name][:, j])):.6g}')",
-                      "print(f'bearing switches: {len(STEPPER.events)}')",
-                      "# the bearings under the girder ends follow the piers' "
-                      "(abutment_<quantity>_<j>, j = 0 and N)",
-                      "ENDS = [(j, BRIDGE.bearing_supports[j], c) for j in range(K, "
-                      f"len(MODEL.bearings)) for c in {AT_ABUTMENT!r}]",
-                      "names = ['time'] + [f'{c}_{j + 1}' for j in range(K) for c in COLUMNS] "
-                      "+ [f'abutment_{c}_{s}' for _, s, c in ENDS]",
-                      "table = np.column_stack([T_OUT] + [columns[c][:, j] for j in range(K) "
-                      "for c in COLUMNS] + [columns[c][:, j] for j, _, c in ENDS])"])
-
-
-def _multispan_namespaces(bridge, model) -> list[str]:
-    """The lines that give the exported `MultiStepper` the model's tags and the bridge's
+def _namespaces(bridge, model) -> list[str]:
+    """The lines that give the exported `Stepper` the model's tags and the bridge's
     per-bearing values it reads (`MODEL`, `BRIDGE`: the piers' and, on abutment bearings,
     the abutments'), without this project."""
     def tags(s):
@@ -238,21 +198,6 @@ def _multispan_namespaces(bridge, model) -> list[str]:
             f"abutment_bearings={bridge.abutment_bearings!r})"]
 
 
-def _two_span_sources() -> list[str]:
-    """The two-span model's loop (`fem.stepping.run_transient`) and its columns."""
-    return [f"COLUMNS = {stepping.COLUMNS!r}", "",
-            f"STEPPED = {stepping.STEPPED!r}", "",
-            inspect.getsource(stepping.StepPeaks), "",
-            inspect.getsource(stepping.run_transient)]
-
-
-def _multispan_sources() -> list[str]:
-    """The multi-span stepper and loop (`fem.multispan`) and their columns."""
-    return [f"COLUMNS = {multispan.COLUMNS!r}", "",
-            inspect.getsource(multispan.MultiStepper), "",
-            inspect.getsource(multispan._run)]
-
-
 def _workbench_sources() -> list[str]:
     """The workbench's own stepping (fem.stepping, fem.eigen's mode table, the located
     peaks) as source, so that the script steps exactly as `fem.solve` does."""
@@ -268,6 +213,10 @@ def _workbench_sources() -> list[str]:
         inspect.getsource(stepping.ConvergenceError), "",
         inspect.getsource(stepping.first_crossing), "",
         inspect.getsource(stepping.Stepper), "",
+        f"COLUMNS = {stepping.COLUMNS!r}", "",
+        f"STEPPED = {stepping.STEPPED!r}", "",
+        inspect.getsource(stepping.Run), "",
+        inspect.getsource(stepping.run_transient), "",
         f"CANDIDATE_MARGIN, FLAT = {peaks.CANDIDATE_MARGIN!r}, {peaks.FLAT!r}", "",
         inspect.getsource(peaks.record_setting), "",
         inspect.getsource(peaks.candidate_peaks), "",

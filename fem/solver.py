@@ -21,15 +21,16 @@ import numpy as np
 import openseespy.opensees as ops
 
 from bridge import GroundMotion, Response, checks
-from bridge.contract import (ResolutionError, Solver, SolverOptions, assemble_response,
-                             check_problem, same_separations, vertical_zeta)
+from bridge.contract import (ResolutionError, Solver, SolverOptions,
+                             assemble_multispan_response, assemble_response, check_problem,
+                             check_static_forces, same_separations, vertical_zeta)
 from bridge.columns import support_suffix
 from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 
 from .eigen import contact_period, modes as fe_modes
 from .excitation import ground_series, inertia_loads
-from .model import BEARINGS, Mesh, apply_gravity, build
+from .model import BEARINGS, Mesh, apply_gravity, build, girder_positions
 from .stepping import NOT_CHECKED, STEPS_PER_CONTACT_PERIOD, Stepper, run_transient
 
 
@@ -126,49 +127,48 @@ class Plan:
 
     dt : output step [s]; t_out : output times [s]; substeps : analysis steps per output
     step; series_grid : times [s] at which a harmonic motion is sampled (the finest step
-    taken, so that every step sees the motion itself); dashpot [N s/m]; converged : the
-    resolution verdict (`analysis_step`); landing_window : how long [s] after each landing
-    the step is cut into `landing_substeps` (0: never).
+    taken, so that every step sees the motion itself); dashpots : each bearing's dashpot
+    [N s/m] (`Bridge.bearing_supports`' order; empty without damping="dashpot");
+    converged : the resolution verdict (`analysis_step`); landing_window : how long [s]
+    after each landing the step is cut into `landing_substeps` (0: never).
     """
 
     dt: float
     t_out: np.ndarray
     substeps: int
     series_grid: np.ndarray
-    dashpot: float
+    dashpots: tuple
     converged: dict
     landing_window: float = 0.0
     landing_substeps: int = 1
 
     @classmethod
     def of(cls, bridge, motion: GroundMotion, opts: Options) -> "Plan":
+        if opts.bearing == "friction" and bridge.abutment_bearings:
+            raise ValueError("bearing='friction' is modelled on the piers' bearings; the "
+                             "abutment bearings (abutment_bearing_kh, _kz) are switched "
+                             "springs: take bearing='switched', or pinned abutments")
         limit = coarsest_step(bridge, opts.mesh)
         dt = opts.dt if opts.dt is not None else _default_step(limit, motion)
         check_step(limit, motion, dt)
         check_step(limit, motion, opts.max_step, "max_step")
         step, converged = analysis_step(bridge, motion, opts)
         substeps = max(1, math.ceil(dt / step - 1e-9))
-        dashpot = bearing_dashpot(bridge, opts.mesh) if opts.damping == "dashpot" else 0.0
+        dashpots = bearing_dashpots(bridge, opts.mesh) if opts.damping == "dashpot" else ()
         window = opts.landing_periods * converged.get("contact_period_s", 0.0)
         finest = substeps * (opts.landing_substeps if window > 0.0 else 1)
         return cls(dt, output_times(motion.t_end, dt), substeps,
-                   output_times(motion.t_end, dt / finest), dashpot, converged, window,
+                   output_times(motion.t_end, dt / finest), dashpots, converged, window,
                    opts.landing_substeps if window > 0.0 else 1)
 
     def stepper(self, bridge, model, opts: Options) -> Stepper:
         return Stepper(bridge, model, opts.switching,
                        bridge.bearing_damping_ratio if opts.damping == "modal" else None,
-                       self.dashpot, opts.modal_count, opts.max_halvings,
+                       list(self.dashpots), opts.modal_count, opts.max_halvings,
                        landing_substeps=self.landing_substeps,
                        landing_window=self.landing_window,
                        vertical_zeta=vertical_zeta(bridge, opts))
 
-
-#: The most work a run may take, in element-steps (elements times analysis steps: a step's
-#: cost grows with the elements); more is refused before the first step, naming this limit.
-#: 2e7 is about 400 000 steps of the default mesh, a 100 s record at the default step, or
-#: minutes on a small machine: a bearing so stiff that its contact period needs microsecond
-#: steps (K_z = 1e15 N/m: 1.6e-6 s) is refused at once instead of running for many minutes.
 MAX_ELEMENT_STEPS = 20_000_000
 
 
@@ -177,44 +177,51 @@ def analysis_step(bridge, motion: GroundMotion, opts: Options) -> tuple[float, d
 
     Each landing is an impact whose force rises and falls over about half the period of the
     contact dynamics (`fem.eigen.contact_period`); at `STEPS_PER_CONTACT_PERIOD` steps a period
-    Newmark resolves it.
-    A stiff bearing (K_z = 2e11 N/m: 1.7 ms) needs a step below the default 2.5e-4 s: the
-    step is refined automatically, and a run that would take more than
-    `MAX_ELEMENT_STEPS` is refused (`check_work`). A linear vertical model
+    Newmark resolves it. The stiffest bearing's (the shortest period of the bearings', the
+    abutments' too) sets the step. A stiff bearing (K_z = 2e11 N/m: 1.7 ms) needs a step
+    below the default 2.5e-4 s: the step is refined automatically, and a run that would take
+    more than `MAX_ELEMENT_STEPS` is refused (`check_work`). A linear vertical model
     (switching="none") has no landings."""
     if opts.switching == "none":
-        check_work(opts.max_step, motion, opts, "max_step")
+        check_work(opts.max_step, motion, opts, "max_step", bridge)
         return opts.max_step, {"verdict": None, "analysis_step_s": opts.max_step,
                                "rule": f"max_step = {opts.max_step:g} s, a linear vertical "
                                        "model (no landings)",
                                "reason": NOT_CHECKED}
-    period = contact_period(bridge, opts.mesh)
+    periods = [contact_period(bridge, opts.mesh, j)
+               for j in range(len(bridge.bearing_supports))]
+    stiffest = int(np.argmin(periods))
+    period = periods[stiffest]
     needed = period / STEPS_PER_CONTACT_PERIOD
     step = min(opts.max_step, needed)
+    whose = ("" if len(periods) == 1 else
+             f" of the bearing at support {bridge.bearing_supports[stiffest]}")
     check_work(step, motion, opts, "max_step" if step == opts.max_step else (
-        f"the landings: 1/{STEPS_PER_CONTACT_PERIOD} of the {period:.3g} s contact period "
-        f"at K_z = {bridge.bearing_kz:.3g} N/m"))
+        f"the landings: 1/{STEPS_PER_CONTACT_PERIOD} of the {period:.3g} s contact period"
+        f"{whose} at K_z = {bearing_kz(bridge)[stiffest]:.3g} N/m"), bridge)
     refined = step < opts.max_step
     return step, {"verdict": None, "analysis_step_s": step, "contact_period_s": period,
                   "rule": (f"analysis step refined from max_step = {opts.max_step:g} s to "
                            f"{step:.3g} s, 1/{STEPS_PER_CONTACT_PERIOD} of the {period:.3g} s "
-                           "contact period"
+                           f"contact period{whose}"
                            if refined else f"max_step = {opts.max_step:g} s, "
-                           f"{period / step:.0f} steps of the {period:.3g} s contact period"),
+                           f"{period / step:.0f} steps of the {period:.3g} s contact "
+                           f"period{whose}"),
                   "reason": NOT_CHECKED}
 
 
-def check_work(step: float, motion: GroundMotion, opts: Options, why: str,
-               bridge=None) -> None:
+def bearing_kz(bridge) -> list[float]:
+    """Each bearing's K_z [N/m] (`Bridge.bearing_supports`' order)."""
+    piers = [bridge.pier(j).bearing_kz for j in range(bridge.n_spans - 1)]
+    ends = [bridge.abutment(side)[1] for side in (0, 1)] if bridge.abutment_bearings else []
+    return piers + ends
+
+def check_work(step: float, motion: GroundMotion, opts: Options, why: str, bridge) -> None:
     """Refuse a run of analysis step `step` [s] over `motion` whose work (elements times
     steps) exceeds `MAX_ELEMENT_STEPS`, naming the limit and what set the step (`why`); the
-    elements are `bridge`'s (every span's and pier's), the two-span mesh's without one."""
+    elements are `bridge`'s (every span's and pier's)."""
     mesh = opts.mesh
-    elements = 2 * mesh.elements_per_span + mesh.pier_elements
-    if bridge is not None:
-        from .model import girder_positions
-        elements = sum(girder_positions(bridge, mesh)[2]) + \
-            (bridge.n_spans - 1) * mesh.pier_elements
+    elements = sum(girder_positions(bridge, mesh)[2]) + (bridge.n_spans - 1) * mesh.pier_elements
     steps = motion.t_end / step
     if elements * steps > MAX_ELEMENT_STEPS:
         raise ResolutionError(
@@ -224,8 +231,6 @@ def check_work(step: float, motion: GroundMotion, opts: Options, why: str,
             "softer bearing, a shorter motion or a coarser mesh")
 
 
-#: peaks of a discretisation check within this relative change agree (the "exact" level of
-#: the Table 1 verdicts, so that a checked run can carry an exact comparison) [-]
 CHECK_TOLERANCE = 0.01
 #: the peaks a discretisation check compares
 CHECKED_PEAKS = ("pier_top_y", "girder_y", "bearing_y", "contact_force")
@@ -293,12 +298,16 @@ def coarsest_step(bridge, mesh: Mesh = Mesh()) -> float:
 
 
 @lru_cache(maxsize=64)
-def bearing_dashpot(bridge, mesh: Mesh = Mesh()) -> float:
-    """Bearing dashpot c_h [N s/m]: 2 zeta K_h / omega_1, the analytic solver's definition
-    with omega_1 the first horizontal contact-state frequency of this model."""
+def bearing_dashpots(bridge, mesh: Mesh = Mesh()) -> tuple[float, ...]:
+    """Each bearing's dashpot c_h,j = 2 zeta K_h,j / omega_1 [N s/m] (`Bridge.bearing_supports`'
+    order), omega_1 this model's first excited horizontal frequency with every bearing
+    engaged: the analytic solver's definition (`analytic.bearing_dashpots`), bearing by
+    bearing."""
     omega1 = float(fe_modes(bridge, "horizontal", "contact", 1, mesh).omega[0])
     ops.wipe()
-    return 2.0 * bridge.bearing_damping_ratio * bridge.bearing_kh / omega1
+    piers = [bridge.pier(j).bearing_kh for j in range(bridge.n_spans - 1)]
+    ends = [bridge.abutment(side)[0] for side in (0, 1)] if bridge.abutment_bearings else []
+    return tuple(2.0 * bridge.bearing_damping_ratio * kh / omega1 for kh in piers + ends)
 
 
 def default_step(bridge, motion: GroundMotion, options: Options | None = None) -> float:
@@ -318,8 +327,10 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     **options
         Keywords of `fem.solver.Options`.
 
-    A multi-span bridge (`Bridge.multi_span`) is stepped by `fem.multispan`: its response
-    has a column per interior support (`<quantity>_<j>`).
+    Every bridge is built by `fem.model.build` and stepped by one `fem.stepping.Stepper`,
+    each bearing switched on its own. The paper's two-span bridge's response has its own
+    layout (`bridge.COLUMNS`, its one bearing's); a multi-span one a column per interior
+    support (`<quantity>_<j>`) and per abutment bearing.
 
     Returns
     -------
@@ -330,44 +341,61 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     opts = Options.from_keywords(options)
     start = _time.perf_counter()
     check_problem(bridge, motion, opts)
-    if bridge.multi_span:
-        from . import multispan
-        dt = opts.dt if opts.dt is not None else default_step(bridge, motion, opts)
-        check_step(coarsest_step(bridge, opts.mesh), motion, dt)
-        step, period = multispan.analysis_step(bridge, opts.mesh, opts.max_step)
-        check_work(step, motion, opts, "max_step" if step == opts.max_step else (
-            f"the landings: 1/{STEPS_PER_CONTACT_PERIOD} of the stiffest bearing's "
-            f"{period:.3g} s contact period"), bridge)
-        response = multispan.response(bridge, motion, opts, dt)
-        if opts.discretisation_check:
-            response.meta["converged"] = _checked(bridge, motion, opts, response)
-            response.meta["wall_time_s"] = _time.perf_counter() - start
-        return response
     plan = Plan.of(bridge, motion, opts)
     loads = inertia_loads(bridge, opts.mesh)
-    model = build(bridge, opts.mesh, bearing=True, dashpot=plan.dashpot,
+    model = build(bridge, opts.mesh, dashpot=list(plan.dashpots) or 0.0,
                   shear_keys=opts.shear_keys, bearing_kind=opts.bearing, friction=opts.friction)
-    apply_gravity(bridge, model)
-    static_z = (ops.nodeDisp(model.girder_mid, 3), ops.nodeDisp(model.pier_top, 3))
-    stepper = plan.stepper(bridge, model, opts)
-    damping_info = stepper.apply_modal_damping()
-    ground_series(motion, plan.series_grid, loads)
-    cols = run_transient(stepper, plan.t_out, plan.substeps, static_z)
-    located = cols.pop("peaks")
-    ops.wipe()
-    response = assemble_response(
-        "opensees", bridge, motion, opts, plan.dt, plan.t_out, cols, stepper.events,
-        bearing_dashpot_N_s_per_m=plan.dashpot, peaks=located,
-        static_contact_force_N=float(cols["contact_force"][0]),
-        stepping={**stepper.summary(), "substeps": plan.substeps,
-                  "analysis_step_s": plan.dt / plan.substeps,
-                  "landing_substeps": plan.landing_substeps,
-                  "landing_window_s": plan.landing_window}, converged=plan.converged,
-        wall_time_s=_time.perf_counter() - start, **damping_info)
+    try:
+        apply_gravity(bridge, model)
+        stepper = plan.stepper(bridge, model, opts)
+        damping_info = stepper.apply_modal_damping()
+        static = stepper.sample()
+        if bridge.multi_span:     # the paper's bridge has its closed form (`check_problem`)
+            check_static_forces(static["contact_force"], opts.switching, bridge)
+        ground_series(motion, plan.series_grid, loads)
+        run = run_transient(stepper, plan.t_out, plan.substeps, static)
+    finally:
+        ops.wipe()
+    meta = dict(stepping={**stepper.summary(), "substeps": plan.substeps,
+                          "analysis_step_s": plan.dt / plan.substeps,
+                          "landing_substeps": plan.landing_substeps,
+                          "landing_window_s": plan.landing_window},
+                converged=plan.converged, **damping_info)
+    response = (_multispan_response if bridge.multi_span else _paper_response)(
+        bridge, motion, opts, plan, run, stepper.events, static["contact_force"], meta, start)
     if opts.discretisation_check:
         response.meta["converged"] = _checked(bridge, motion, opts, response)
         response.meta["wall_time_s"] = _time.perf_counter() - start
     return response
+
+
+def _paper_response(bridge, motion, opts, plan: Plan, run, events, static_force, meta,
+                    start: float) -> Response:
+    """The paper's two-span bridge's response in its own layout (`bridge.COLUMNS`, one
+    bearing, its events at support 0 as the pages read them)."""
+    columns = {name: values[:, 0] for name, values in run.columns.items()}
+    columns["state"] = np.where(run.in_contact[:, 0], "contact", "separated").astype(object)
+    columns["coupling"] = np.where(run.coupled[:, 0], "coupled", "decoupled").astype(object)
+    return assemble_response(
+        "opensees", bridge, motion, opts, plan.dt, plan.t_out, columns,
+        [dataclasses.replace(e, support=0) for e in events],
+        bearing_dashpot_N_s_per_m=plan.dashpots[0] if plan.dashpots else 0.0,
+        peaks={name: found[0] for name, found in run.peaks.items()},
+        static_contact_force_N=float(static_force[0]), **meta,
+        wall_time_s=_time.perf_counter() - start)
+
+
+def _multispan_response(bridge, motion, opts, plan: Plan, run, events, static_force, meta,
+                        start: float) -> Response:
+    """A multi-span bridge's response: a column per interior support and abutment bearing
+    (`bridge.contract.assemble_multispan_response`)."""
+    columns = dict(run.columns,
+                   state=np.where(run.in_contact, "contact", "separated").astype(object),
+                   coupling=np.where(run.coupled, "coupled", "decoupled").astype(object))
+    return assemble_multispan_response(
+        "opensees", bridge, motion, opts, plan.dt, plan.t_out, columns, events, static_force,
+        peaks=run.peaks, bearing_dashpot_N_s_per_m=list(plan.dashpots) or None, **meta,
+        wall_time_s=_time.perf_counter() - start)
 
 
 def cost(bridge, motion: GroundMotion, options: Options) -> float:
@@ -375,7 +403,8 @@ def cost(bridge, motion: GroundMotion, options: Options) -> float:
     `max_step` [-]; the refinement for stiff bearings and the eigen-analyses at switches
     are left out (they scale alike)."""
     mesh = options.mesh
-    return (2 * mesh.elements_per_span + mesh.pier_elements) * motion.t_end / options.max_step
+    elements = sum(girder_positions(bridge, mesh)[2]) + (bridge.n_spans - 1) * mesh.pier_elements
+    return elements * motion.t_end / options.max_step
 
 
 SOLVER = Solver("opensees", Options, solve, default_step, cost)

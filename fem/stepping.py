@@ -1,16 +1,19 @@
-"""Event-driven transient stepping of the OpenSees model with a unilateral bearing.
+"""Event-driven transient stepping of the OpenSees model with its unilateral bearings.
+
+One stepper serves every bridge: the paper's two spans have one bearing, an N-span bridge
+one per support, and each bearing switches on its own.
 
 Between switches the model is linear, so each step is solved exactly by the `Linear`
 algorithm on an operator factorised once (`-factorOnce`); that keeps the dense matrix of
 `ops.modalDamping` in the operator and costs about 0.5 ms a step, where Newton iterations
-cost ten times more. The vertical bearing obeys Eq 1: its spring K_z is switched off when
+cost ten times more. Each vertical bearing obeys Eq 1: its spring K_z is switched off when
 the girder lifts (the z-deformation g = w_girder - u_pier reaches 0 from below) and back on
 when the gap closes. Each crossing is predicted inside the step from g, g' and g'' (a
 quadratic, so the event lands within O(h^3) of the crossing), the step is cut there, the
 bearing is switched through `ops.updateParameter`, and the operator is re-factorised. A
 crossing the prediction misses is switched at the end of its step and counted as late.
 
-The horizontal bearing follows the switching policy. Decoupling sets its E and eta to 0;
+Each horizontal bearing follows the switching policy. Decoupling sets its E and eta to 0;
 re-coupling first sets its initial strain to minus the current deformation, so it
 re-engages unstrained at the landing position, then restores E and eta (updating the
 material keeps displacement continuous and the dashpot right; removing and re-adding the
@@ -62,31 +65,39 @@ def first_crossing(g: float, v: float, a: float, h: float, rising: bool) -> floa
 
 @dataclass
 class Stepper:
-    """Advances the OpenSees domain, switching the bearing as the policy says.
+    """Advances the OpenSees domain, switching each bearing as the policy says.
+
+    Every bridge has the same stepper: k bearings (`Model.bearings`, `Bridge.bearing_supports`'
+    order: the interior supports left to right, then the abutments' on abutment bearings;
+    the paper's bridge has one), each with its own vertical state, horizontal coupling and
+    shear keys, switched on its own.
 
     switching : "none" (linear, never switches), "paper" or "full" (as in the analytic solver)
     modal_zeta : damping ratio of the horizontal modes, None for no modal damping
+    dashpots : each bearing's horizontal viscous coefficient [N s/m] (none if empty)
+    modal_count : eigenmodes the modal damping works on, or "all"
     vertical_zeta : damping ratio of the vertical modes (with modal damping only) [-]; when
         > 0 the damping follows every vertical switch, as the modes do
-    dashpot : viscous coefficient of the horizontal bearing [N s/m]
     landing_substeps, landing_window : for landing_window [s] after each landing, every
         step is cut into landing_substeps (a landing is an impact whose transient the step
         must follow; `fem.solver.Options`)
+    states, couplings, keys : each bearing's vertical state ("contact", "separated"),
+        horizontal coupling and engaged keys by side (set on construction)
     """
 
     bridge: object
     model: Model
     switching: str
     modal_zeta: float | None
-    dashpot: float
+    dashpots: list
     modal_count: int
     max_halvings: int = 6
     landing_substeps: int = 1
     landing_window: float = 0.0
     vertical_zeta: float = 0.0
-    vertical: str = "contact"
-    coupled: bool = True
-    keys_engaged: dict = field(default_factory=lambda: {+1: False, -1: False})
+    states: list = field(default_factory=list)
+    couplings: list = field(default_factory=list)
+    keys: list = field(default_factory=list)
     events: list = field(default_factory=list)
     refactorizations: int = 0
     late_switches: int = 0
@@ -95,6 +106,18 @@ class Stepper:
     _h: float | None = None
     _dirty: bool = True
     _refined_until: float = -math.inf
+
+    def __post_init__(self) -> None:
+        k = len(self.model.bearings)
+        self.states, self.couplings = ["contact"] * k, [True] * k
+        self.keys = [{+1: False, -1: False} for _ in range(k)]
+        self.supports = self.bridge.bearing_supports
+        piers = [self.bridge.pier(j) for j in range(self.bridge.n_spans - 1)]
+        ends = ([self.bridge.abutment(side) for side in (0, 1)]
+                if self.bridge.abutment_bearings else [])
+        self.kh = [p.bearing_kh for p in piers] + [kh for kh, _ in ends]
+        self.kz = [p.bearing_kz for p in piers] + [kz for _, kz in ends]
+        self.dashpots = list(self.dashpots) or [0.0] * k
 
     # ---- analysis objects -----------------------------------------------------------------
     def _rebuild(self) -> None:
@@ -134,87 +157,100 @@ class Stepper:
                 "damped_vertical_modes": len(vertical) if self.vertical_zeta else 0}
 
     # ---- bearing kinematics -----------------------------------------------------------------
-    def relative(self, dof: int) -> tuple[float, float, float]:
-        """Girder minus pier top in `dof` (2 = y, 3 = z) [m], and its two rates."""
-        top, mid = self.model.pier_top, self.model.girder_mid
-        return (ops.nodeDisp(mid, dof) - ops.nodeDisp(top, dof),
-                ops.nodeVel(mid, dof) - ops.nodeVel(top, dof),
-                ops.nodeAccel(mid, dof) - ops.nodeAccel(top, dof))
+    def relative(self, j: int, dof: int) -> tuple[float, float, float]:
+        """Bearing j's girder minus pier top (the ground under an abutment's) in `dof`
+        (2 = y, 3 = z) [m] and its two rates."""
+        at = self.model.bearings[j]
+        top, over = at.pier_nodes[-1], at.girder_node
+        return (ops.nodeDisp(over, dof) - ops.nodeDisp(top, dof),
+                ops.nodeVel(over, dof) - ops.nodeVel(top, dof),
+                ops.nodeAccel(over, dof) - ops.nodeAccel(top, dof))
 
     def _switch_functions(self) -> list[tuple[str, float, float, float, bool]]:
         """(name, value, rate, acceleration, rising) of each function whose zero is a switch.
 
-        The vertical gap (Eq 1) and, with shear keys, b - d and b + d (Eq 34): a key engages
-        when |b| reaches d and releases when it falls back.
-        """
+        Per bearing j, the vertical gap w_girder - u_pier (Eq 1) and, with shear keys,
+        b - d and -(b + d) (Eq 34): a key engages when |b| reaches d and releases when it
+        falls back. A friction bearing opens and closes by itself
+        (`_follow_friction_bearing`)."""
         out = []
-        if self.switching != "none" and self.model.bearing_kind == "switched":
-            g, v, a = self.relative(3)      # the vertical gap w_girder - u_pier
-            out.append(("vertical", g, v, a, self.vertical == "contact"))
-        if self.model.shear_keys:
-            b, v, a = self.relative(2)
-            d = self.bridge.shear_key_gap
-            for side in (+1, -1):
-                engaged = self.keys_engaged[side]
-                # +key: f = b - d, engage rising; -key: f = -(b + d), engage rising
-                f, fv, fa = side * b - d, side * v, side * a
-                out.append((f"key{side:+d}", f, fv, fa, not engaged))
+        watched = self.switching != "none" and self.model.bearing_kind != "friction"
+        for j, state in enumerate(self.states):
+            if watched:
+                out.append((f"vertical {j}", *self.relative(j, 3), state == "contact"))
+            if self.model.bearings[j].shear_keys:
+                b, v, a = self.relative(j, 2)
+                d = self.bridge.pier(j).shear_key_gap
+                for side in (+1, -1):
+                    out.append((f"key {j} {side:+d}", side * b - d, side * v, side * a,
+                                not self.keys[j][side]))
         return out
 
     def _crossed(self, name: str, value: float) -> bool:
-        if name == "vertical":
-            return value >= 0.0 if self.vertical == "contact" else value <= 0.0
-        engaged = self.keys_engaged[+1 if name == "key+1" else -1]
+        what, j, *side = name.split()
+        if what == "vertical":
+            return value >= 0.0 if self.states[int(j)] == "contact" else value <= 0.0
+        engaged = self.keys[int(j)][int(side[0])]
         return value <= 0.0 if engaged else value >= 0.0
 
-    def _switch(self, name: str, t: float, late: bool) -> None:
-        if name == "vertical":
-            self._set_vertical("separated" if self.vertical == "contact" else "contact", t, late)
-            return
-        side = +1 if name == "key+1" else -1
-        engage = not self.keys_engaged[side]
-        ops.updateParameter(self.model.supports[0].parameters[f"key_E{side:+d}"],
-                            self.bridge.shear_key_kp if engage else 0.0)
-        self.keys_engaged[side] = engage
-        self.events.append(Event("impact" if engage else "release", t, side=side, late=late))
-        self._dirty = True
-
-    def key_force(self) -> float:
-        """Magnitude of the collision force on the shear keys, |F_col| [N] (Eq 33)."""
-        return sum(abs(ops.eleResponse(tag, "basicForce")[0])
-                   for tag in self.model.shear_keys.values())
-
     # ---- switching --------------------------------------------------------------------------
-    def _set_vertical(self, state: str, t: float, late: bool) -> None:
-        ops.updateParameter(self.model.supports[0].parameters["kz_E"],
-                            self.bridge.bearing_kz if state == "contact" else 0.0)
-        self.vertical = state
+    def _switch(self, name: str, t: float, late: bool) -> None:
+        what, j, *side = name.split()
+        j = int(j)
+        parameter = self.model.bearings[j].parameters
+        if what == "key":
+            side = int(side[0])
+            engage = not self.keys[j][side]
+            ops.updateParameter(parameter[f"key_E{side:+d}"],
+                                self.bridge.pier(j).shear_key_kp if engage else 0.0)
+            self.keys[j][side] = engage
+            self.events.append(Event("impact" if engage else "release", t, side=side,
+                                     late=late, support=self.supports[j]))
+            self._dirty = True
+            return
+        state = "separated" if self.states[j] == "contact" else "contact"
+        ops.updateParameter(parameter["kz_E"], self.kz[j] if state == "contact" else 0.0)
+        self.states[j] = state
         if state == "contact":
             self._refined_until = t + self.landing_window
         self.events.append(Event("separation" if state == "separated" else "recontact", t,
-                                 late=late))
-        want = self.coupled
+                                 late=late, support=self.supports[j]))
+        want = self.couplings[j]
         if self.switching == "full":
             want = state == "contact"
         elif self.switching == "paper" and state == "separated":
             want = False
-        if want != self.coupled:
-            self._set_coupling(want)            # re-applies the modal damping
+        if want != self.couplings[j]:
+            self._couple(j, want)               # re-applies the modal damping
         elif self.vertical_zeta and self.modal_zeta is not None:
             self.apply_modal_damping()          # the vertical modes changed with the state
         self._dirty = True
 
-    def _set_coupling(self, coupled: bool) -> None:
-        parameter = self.model.supports[0].parameters
+    def _couple(self, j: int, coupled: bool) -> None:
+        """Bearing j's horizontal spring engaged (unstrained at its current deformation)
+        or let go; the modes of the new state damped."""
+        parameter = self.model.bearings[j].parameters
         if coupled:
-            ops.updateParameter(parameter["kh_eps"], -self.relative(2)[0])
-            ops.updateParameter(parameter["kh_E"], self.bridge.bearing_kh)
-            ops.updateParameter(parameter["kh_eta"], self.dashpot)
+            ops.updateParameter(parameter["kh_eps"], -self.relative(j, 2)[0])
+            ops.updateParameter(parameter["kh_E"], self.kh[j])
+            ops.updateParameter(parameter["kh_eta"], self.dashpots[j])
         else:
             ops.updateParameter(parameter["kh_E"], 0.0)
             ops.updateParameter(parameter["kh_eta"], 0.0)
-        self.coupled = coupled
+        self.couplings[j] = coupled
         self.apply_modal_damping()
+
+    def _follow_friction_bearing(self, t: float) -> None:
+        """Each friction bearing opens and closes by itself: its state (and its horizontal
+        coupling, which its friction gives) recorded at step ends."""
+        for j, s in enumerate(self.model.bearings):
+            state = "contact" if -ops.eleResponse(s.bearing, "basicForce")[0] > 0.0 \
+                else "separated"
+            if state != self.states[j]:
+                self.states[j], self.couplings[j] = state, state == "contact"
+                # located at the step's end, which the late flag says
+                self.events.append(Event("separation" if state == "separated" else
+                                         "recontact", t, late=True, support=self.supports[j]))
 
     # ---- stepping ---------------------------------------------------------------------------
     def _analyze(self, h: float, t: float) -> None:
@@ -273,111 +309,107 @@ class Stepper:
             if self.model.bearing_kind == "friction":
                 self._follow_friction_bearing(t)
 
-    def _follow_friction_bearing(self, t: float) -> None:
-        """The friction bearing opens and closes by itself: record its state at step ends."""
-        state = "contact" if self.contact_force() > 0.0 else "separated"
-        if state != self.vertical:
-            self.vertical, self.coupled = state, state == "contact"
-            # located at the step's end, which the late flag says
-            self.events.append(Event("separation" if state == "separated" else "recontact", t,
-                                     late=True))
-
-    def contact_force(self) -> float:
-        """Vertical bearing force N, compression positive [N]."""
-        force = ops.eleResponse(self.model.bearing, "basicForce")
-        return -force[0] if self.model.bearing_kind == "friction" else -force[1]
-
-    def bearing_force_y(self) -> float:
-        """Horizontal bearing force [N] (spring + dashpot, or friction)."""
-        force = ops.eleResponse(self.model.bearing, "basicForce")
-        return force[1] if self.model.bearing_kind == "friction" else force[0]
+    # ---- what is recorded -------------------------------------------------------------------
+    def sample(self, stepped: bool = False) -> dict[str, np.ndarray]:
+        """Every column's value now (`COLUMNS`), one per bearing (an abutment's pier top is
+        the ground, its base moment and key force 0) [m, N, N m]. With `stepped`, only the
+        `STEPPED` columns, and a switched bearing's contact force from its nodes, K_z times
+        its compression while in contact (its element's own response costs as much as the
+        rest of the sample, and this runs at every analysis step)."""
+        names = STEPPED if stepped else COLUMNS
+        out = {name: np.zeros(len(self.model.bearings)) for name in names}
+        # a zeroLength's basic forces are (y, z); a flatSliderBearing's (axial, shear)
+        friction = self.model.bearing_kind == "friction"
+        axial, shear = (0, 1) if friction else (1, 0)
+        for j, s in enumerate(self.model.bearings):
+            over, top = ops.nodeDisp(s.girder_node), ops.nodeDisp(s.pier_nodes[-1])
+            out["girder_y"][j], out["pier_top_y"][j] = over[1], top[1]
+            out["girder_z"][j], out["pier_top_z"][j] = over[2], top[2]
+            if stepped and not friction:
+                out["contact_force"][j] = (self.kz[j] * (top[2] - over[2])
+                                           if self.states[j] == "contact" else 0.0)
+            else:
+                force = ops.eleResponse(s.bearing, "basicForce")
+                out["contact_force"][j] = -force[axial]
+                if not stepped:
+                    out["bearing_force_y"][j] = force[shear]
+            # global end forces of the base element at its base node: Mx is the moment of
+            # the pier bending in the Y-Z plane, positive as E_c I_c y''(0) (checked in the
+            # tests)
+            if s.pier_elements:
+                out["pier_base_moment"][j] = ops.eleResponse(s.pier_elements[0], "force")[3]
+            out["shear_key_force"][j] = sum(abs(ops.eleResponse(tag, "basicForce")[0])
+                                            for tag in s.shear_keys.values())
+        return out
 
     def summary(self) -> dict:
         return {"refactorizations": self.refactorizations, "late_switches": self.late_switches,
                 "event_substeps": self.event_substeps, "halved_steps": self.halvings}
 
 
+#: the columns of a run, each (times, k): one per bearing
 COLUMNS = ("girder_y", "pier_top_y", "girder_z", "pier_top_z", "contact_force",
            "pier_base_moment", "bearing_force_y", "shear_key_force")
-
-
 #: the columns sampled at every analysis step for the located peaks (bearing_y derived)
 STEPPED = ("girder_y", "pier_top_y", "girder_z", "pier_top_z", "contact_force",
            "pier_base_moment", "shear_key_force")
 
 
-class StepPeaks:
-    """Every analysis step's values of the `STEPPED` columns, so that a peak between two
-    output samples (a landing's short impact) is reported as the step saw it; call it after
-    each step with the time [s] reached."""
+@dataclass
+class Run:
+    """A transient run on the output grid: `columns` by name (`COLUMNS`), each (times, k),
+    column j bearing j (`Bridge.bearing_supports`' order), vertical displacements from the
+    static equilibrium [m, N, N m]; in_contact, coupled (times, k); peaks: per stepped
+    column and the bearing deformation, each bearing's record-setting extremes over every
+    analysis step (`bridge.peaks.candidate_peaks`)."""
 
-    def __init__(self, stepper: Stepper, static_z) -> None:
-        self.stepper, self.static_z = stepper, static_z
-        self.times: list[float] = []
-        self.values: dict[str, list] = {k: [] for k in STEPPED}
-
-    def __call__(self, t: float) -> None:
-        model, stepper, values = self.stepper.model, self.stepper, self.values
-        self.times.append(t)
-        girder, pier = ops.nodeDisp(model.girder_mid), ops.nodeDisp(model.pier_top)
-        values["girder_y"].append(girder[1])
-        values["pier_top_y"].append(pier[1])
-        values["girder_z"].append(girder[2] - self.static_z[0])
-        values["pier_top_z"].append(pier[2] - self.static_z[1])
-        # the switched bearing's spring force from the nodes (its element's own response
-        # costs as much as the rest of the sample): K_z times its compression, in contact
-        if model.bearing_kind == "friction":
-            values["contact_force"].append(stepper.contact_force())
-        else:
-            values["contact_force"].append(
-                stepper.bridge.bearing_kz * (pier[2] - girder[2])
-                if stepper.vertical == "contact" else 0.0)
-        values["pier_base_moment"].append(ops.eleResponse(model.base_element, "force")[3])
-        values["shear_key_force"].append(stepper.key_force() if model.shear_keys else 0.0)
-
-    def peaks(self) -> dict[str, dict]:
-        """Per column (and the bearing's deformation) the record-setting extremes over
-        the steps (`bridge.peaks.candidate_peaks`)."""
-        times = np.array(self.times)
-        values = {k: np.array(v) for k, v in self.values.items()}
-        values["bearing_y"] = values["girder_y"] - values["pier_top_y"]
-        return {k: candidate_peaks(times, v) for k, v in values.items()}
+    columns: dict
+    in_contact: np.ndarray
+    coupled: np.ndarray
+    peaks: dict
 
 
-def run_transient(stepper: Stepper, t_out, substeps: int, static_z) -> dict:
+def run_transient(stepper: Stepper, t_out: np.ndarray, substeps: int, static: dict) -> Run:
     """Step the domain over the output grid `t_out` [s] (uniform but for a shorter last
-    step) with `substeps` steps per output step; returns the recorded columns (SI), "state" and "coupling"."""
-    model = stepper.model
-    n = len(t_out)
-    cols = {k: np.empty(n) for k in COLUMNS}
-    state, coupling = [None] * n, [None] * n
+    step) with `substeps` steps per output step, from the static equilibrium `static`
+    (`Stepper.sample` under gravity): the columns on the grid and the peaks every analysis
+    step saw (a landing's short impact between two output samples)."""
+    k = len(stepper.model.bearings)
+    columns = {name: np.empty((t_out.size, k)) for name in COLUMNS}
+    contact = np.empty((t_out.size, k), dtype=bool)
+    coupled = np.empty((t_out.size, k), dtype=bool)
+    steps, samples = [], []
+
+    def from_rest(now: dict) -> dict:
+        for name in ("girder_z", "pier_top_z"):
+            now[name] = now[name] - static[name]
+        return now
+
+    def stepped(t: float) -> None:
+        steps.append(t)
+        samples.append(from_rest(stepper.sample(stepped=True)))
 
     def record(i: int) -> None:
-        cols["girder_y"][i] = ops.nodeDisp(model.girder_mid, 2)
-        cols["pier_top_y"][i] = ops.nodeDisp(model.pier_top, 2)
-        cols["girder_z"][i] = ops.nodeDisp(model.girder_mid, 3) - static_z[0]
-        cols["pier_top_z"][i] = ops.nodeDisp(model.pier_top, 3) - static_z[1]
-        cols["bearing_force_y"][i] = stepper.bearing_force_y()
-        cols["contact_force"][i] = stepper.contact_force()
-        # global end forces of the base element at its base node: Mx is the moment of the
-        # pier bending in the Y-Z plane, positive as E_c I_c y''(0) (checked in the tests)
-        cols["pier_base_moment"][i] = ops.eleResponse(model.base_element, "force")[3]
-        cols["shear_key_force"][i] = stepper.key_force()
-        state[i] = stepper.vertical
-        coupling[i] = "coupled" if stepper.coupled else "decoupled"
+        for name, values in from_rest(stepper.sample()).items():
+            columns[name][i] = values
+        contact[i] = [state == "contact" for state in stepper.states]
+        coupled[i] = stepper.couplings
 
-    sample = StepPeaks(stepper, static_z)
     record(0)
-    sample(float(t_out[0]))
-    h = (t_out[1] - t_out[0]) / substeps if n > 1 else 0.0
-    for i in range(1, n):
+    stepped(float(t_out[0]))
+    h = (t_out[1] - t_out[0]) / substeps if t_out.size > 1 else 0.0
+    for i in range(1, t_out.size):
         span = t_out[i] - t_out[i - 1]
         # the nominal step wherever the grid is uniform (the factorised operator is reused);
         # a shorter last step where t_end is not a whole number of steps
         step = h if abs(span - h * substeps) <= 1e-9 * span else span / substeps
-        for k in range(substeps):
-            stepper.advance(t_out[i - 1] + k * step, step)
-            sample(float(t_out[i - 1] + (k + 1) * step))
+        for n in range(substeps):
+            stepper.advance(t_out[i - 1] + n * step, step)
+            stepped(float(t_out[i - 1] + (n + 1) * step))
         record(i)
-    return {**cols, "state": np.array(state, dtype=object),
-            "coupling": np.array(coupling, dtype=object), "peaks": sample.peaks()}
+    times = np.array(steps)
+    history = {name: np.array([row[name] for row in samples]) for name in STEPPED}
+    history["bearing_y"] = history["girder_y"] - history["pier_top_y"]
+    located = {name: [candidate_peaks(times, values[:, j]) for j in range(k)]
+               for name, values in history.items()}
+    return Run(columns, contact, coupled, located)

@@ -59,8 +59,8 @@ def history_bound(history, twin_history, n_switches: int, per_switch: float) -> 
 
 # ---- the trial space's round-off, for a history through a chaotic bounce -------------
 
-def trial_space_rounding(bridge, n_modes: int) -> float:
-    """The relative round-off of the vertical modes [-]: m eps sqrt(kappa).
+def trial_space_rounding(bridge, n_modes: int, direction: str = "vertical") -> float:
+    """The relative round-off of one direction's modes [-]: m eps sqrt(kappa).
 
     The trial space (analytic.trial) is ill-conditioned on purpose: it holds the exact
     modes of both states, nearly parallel at high order, and keeps Gram directions down to
@@ -71,9 +71,10 @@ def trial_space_rounding(bridge, n_modes: int) -> float:
     Algorithms, section 3.1). This is what another BLAS kernel changes (its summation
     order), and every switch's projection injects it afresh: 4e-9 at the baseline's 5
     modes, where Haswell, Zen, Prescott and Sandybridge part by about 1e-9 of the contact
-    force's dynamic part before the first landing."""
+    force's dynamic part before the first landing; 2.8e-8 for the horizontal modes, where
+    the kernels part by about 1e-10 of the field's largest value in one projection."""
     from analytic.trial import trial_space
-    gram = trial_space(bridge, "vertical", n_modes).gram
+    gram = trial_space(bridge, direction, n_modes).gram
     evals = np.linalg.eigvalsh(gram)
     kept = evals[evals > 1e-14 * evals.max()]
     return float(np.finfo(float).eps * gram.shape[0] * np.sqrt(evals.max() / kept.min()))

@@ -7,6 +7,8 @@ import pytest
 import analytic
 from analytic import trial as ms
 
+import rounding
+
 DIRECTIONS = ("horizontal", "vertical")
 STATES = {"contact": (True,), "separated": (False,)}
 
@@ -34,7 +36,11 @@ def test_projection_round_trip_is_the_identity(baseline, direction):
 @pytest.mark.parametrize("direction", DIRECTIONS)
 def test_projection_keeps_the_field_everywhere_it_is_sampled(baseline, direction):
     """Eq 27: the displacement field is the same before and after a switch (the paper's
-    5-mode projection loses part of it; the shared space loses nothing)."""
+    5-mode projection loses part of it; the shared space loses nothing). Lossless up to
+    the trial space's round-off (`rounding.trial_space_rounding`, 2.8e-8 of the field's
+    largest value horizontally, 4.4e-9 vertically), which the BLAS kernels reach: a fixed
+    1e-9 of a point's own value failed under Haswell and Zen. A lost mode would move the
+    field by percent."""
     space = ms.trial_space(baseline, direction, 5)
     contact, separated = (ms.state_modes(space, e) for e in STATES.values())
     q = np.random.default_rng(2).normal(size=contact.omega.size)
@@ -42,13 +48,14 @@ def test_projection_keeps_the_field_everywhere_it_is_sampled(baseline, direction
     before = contact.functions.combine(q[:, None])
     after = separated.functions.combine(moved[:, None])
     scale = np.abs(before.values).max()
-    np.testing.assert_allclose(after.values, before.values, rtol=0, atol=1e-9 * scale)
+    tolerance = rounding.trial_space_rounding(baseline, 5, direction) * scale
+    np.testing.assert_allclose(after.values, before.values, rtol=0, atol=tolerance)
     for name in ("girder", "top"):
         assert getattr(after, name)[0, 0] == pytest.approx(getattr(before, name)[0, 0],
-                                                           rel=1e-9)
+                                                           rel=0, abs=tolerance)
     # the bearing deformation too, which the two states weigh differently
     assert moved @ separated.bearing[:, 0] == pytest.approx(q @ contact.bearing[:, 0],
-                                                            rel=1e-9)
+                                                            rel=0, abs=tolerance)
 
 
 def test_key_states_share_the_space_when_shear_keys_are_on(baseline):

@@ -1,6 +1,8 @@
 """Both solvers on multi-span bridges: the analytic k-bearing switched systems
 (analytic.vertical, analytic.horizontal) against the OpenSees model
-stepped bearing by bearing (fem.multispan), with separations at more than one bearing."""
+stepped bearing by bearing (fem.solve), with separations at more than one bearing."""
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -9,7 +11,7 @@ from analytic.vertical import solve_vertical
 from bridge import Bridge, GroundMotion
 from bridge.contract import events_horizon
 from bridge.timegrid import output_times
-from fem.multispan import solve as opensees
+import fem
 
 DT = 0.001
 BASE = Bridge.baseline()
@@ -50,9 +52,24 @@ def runs(request):
     vertical = solve_vertical(bridge, motion, 10, 0.0, "full", t_out)
     horizontal, coupled, key_events, _, _ = solve_horizontal(bridge, motion, 10, "modal", keys,
                                                           "full", vertical.intervals, t_out)
-    fe = opensees(bridge, motion, DT, max_step=1.25e-4, shear_keys=keys)
+    fe = _per_support(fem.solve(bridge, motion, dt=DT, max_step=1.25e-4, shear_keys=keys))
     events = sorted(vertical.events + key_events, key=lambda e: e.time)
     return request.param, bridge, motion, t_out, vertical, horizontal, coupled, events, fe
+
+
+def _per_support(response):
+    """`response`'s interior supports' columns as (times, k) arrays, as the analytic
+    systems give theirs: columns by quantity, coupled, static_force [N] and events."""
+    k = response.supports
+    def stacked(name):
+        return np.column_stack([response.frame[f"{name}_{j}"].to_numpy()
+                                for j in range(1, k + 1)])
+    return SimpleNamespace(
+        events=response.events, coupled=stacked("coupling") == "coupled",
+        columns={name: stacked(name) for name in (
+            "contact_force", "girder_z", "girder_y", "pier_top_y", "pier_base_moment",
+            "bearing_force_y", "shear_key_force")},
+        static_force=np.array(response.meta["static_contact_force_N"]))
 
 
 def test_both_solvers_switch_each_bearing_at_the_same_instants(runs):
@@ -96,7 +113,6 @@ def test_both_solvers_behind_one_call_shape_give_one_column_per_support():
     bearing's events named, the peaks located between samples within 0.5 % of each other,
     the demand-capacity ratios from each pier's own section, and what was checked said."""
     import analytic
-    import fem
     bridge, motion, _ = CASES["three spans"]
     an = analytic.solve(bridge, motion, dt=DT, n_modes=10)
     fe = fem.solve(bridge, motion, dt=DT, max_step=1.25e-4)
@@ -121,7 +137,6 @@ def test_vertically_damped_both_solvers_switch_and_peak_alike():
     horizon past half the motion (there OpenSees alone sees a 1 ms graze of a contact force
     near zero), the peaks per support within 0.1 %, and the damping lowering them."""
     import analytic
-    import fem
     three = CASES["three spans"][0]
     damped = three.replace(vertical_damping_ratio=0.05)
     motion = GroundMotion.harmonic(0.2, vh=1.0, t_end=1.5)
@@ -142,7 +157,6 @@ def test_ten_spans_run_in_both_solvers_and_agree():
     hold when each support's were offsets from fixed bases): both solvers run, and the
     pier tops agree within 0.1 % over the first 0.3 s on a coarse mesh."""
     import analytic
-    import fem
     ten = BASE.replace(span=(30.0,) * 10, pier_height=8.0)
     motion = GroundMotion.harmonic(0.2, vh=0.65, t_end=0.3)
     an = analytic.solve(ten, motion)
