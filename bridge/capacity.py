@@ -187,6 +187,15 @@ def pier_demands(pier, gravity: float, static_force: float, pier_base_moment: np
     `Bridge.pier(j)` (its section, cap, key), `static_force` its bearing's static force
     [N], `gravity` [m/s2]."""
     axial = _axial_load(pier, gravity, static_force)
+    squash = squash_load(pier)
+    if axial >= squash:
+        # a unit slip (a density in t/m3, an area in cm2) more often than a design: say
+        # what makes up the load rather than refuse an `axial_force` the user never gave
+        raise ValueError(
+            f"the pier's dead load, {axial / 1e6:.4g} MN (its bearing's {static_force / 1e6:.4g}"
+            f" MN, the cap's and its own weight), is beyond its squash load f_c A + f_y A_s ="
+            f" {squash / 1e6:.4g} MN: no bending capacity is left; check the girder's "
+            f"girder_density [kg/m3] and girder_area [m2], cap_mass [kg] and the pier section")
     M_u, _ = circular_section_capacity(axial, **_pier_section(pier))
     V_N = shear_key_capacity(pier)
     moment = np.abs(pier_base_moment)

@@ -34,6 +34,7 @@ the key.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import json
 import re
 import tomllib
@@ -243,8 +244,11 @@ def _values(path: Path, seen: tuple[Path, ...] = (), loaded: tuple[dict, dict] |
              ("variant", "provenance")]
     for name, entry in table.items():
         if name not in known:
-            raise BridgeFileError(f"{key_place(path, lines, 'bridge', name)}: unknown parameter; "
-                                  f"known: {', '.join(known)}")
+            close = difflib.get_close_matches(name, known, n=3, cutoff=0.6)
+            hint = (f"did you mean {_either(close)}?" if close else
+                    f"the parameters are {', '.join(known)}")
+            raise BridgeFileError(f"{key_place(path, lines, 'bridge', name)}: unknown "
+                                  f"parameter; {hint} (docs/inputs.md)")
         value, source = _entry(name, entry, path, lines)
         values[name] = value
         origin[name] = _Origin(key_place(path, lines, "bridge", name, "value"),
@@ -328,3 +332,7 @@ def write_bridge(bridge: Bridge, path, description: str = "") -> Path:
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path
 
+
+def _either(names: list[str]) -> str:
+    """"a", "a or b", "a, b or c"."""
+    return names[0] if len(names) == 1 else f"{', '.join(names[:-1])} or {names[-1]}"

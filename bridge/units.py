@@ -23,6 +23,37 @@ RATIOS = {"%": 0.01, "percent": 0.01}
 _ACCELERATION_ALIASES = {"g": "standard_gravity", "gal": "galileo"}
 
 
+#: what a quantity in each SI unit of the workbench is, in words, and units it may be given
+#: in: so that a unit of the wrong kind is explained as "a force, not a stiffness", not in
+#: pint's dimensions
+KINDS = {
+    "m": ("a length", "m, mm, cm or ft"),
+    "m**2": ("an area", "m2, mm2, cm2 or ft2"),
+    "m**4": ("a second moment of area", "m4, mm4, cm4 or in4"),
+    "kg": ("a mass", "kg, t or lb"),
+    "kg/m**3": ("a density", "kg/m3, t/m3 or lb/ft3"),
+    "kg/m": ("a mass per length", "kg/m or t/m"),
+    "N": ("a force", "N, kN, MN or kip"),
+    "N/m": ("a stiffness", "N/m, kN/m, kN/mm, MN/m or kip/in"),
+    "Pa": ("a stress or modulus", "Pa, kPa, MPa, GPa or ksi"),
+    "m/s**2": ("an acceleration", "m/s2, g or gal"),
+    "s": ("a time", "s or ms"),
+    "N*m": ("a moment", "N*m, kN*m or MN*m"),
+}
+
+
+def _kind(dimensionality) -> str:
+    """What a unit of pint's `dimensionality` measures, in words ("a force"), or its
+    dimension where no quantity of `KINDS` has it."""
+    registry = _registry()
+    for si, (words, _) in KINDS.items():
+        if registry.Quantity(1.0, si).dimensionality == dimensionality:
+            return words
+    if not dimensionality:
+        return "a number (dimensionless)"
+    return f"of dimension {dimensionality}"
+
+
 class UnitError(ValueError):
     """A unit that is unknown or of another dimension than the quantity's."""
 
@@ -67,10 +98,11 @@ def to_si(value: float, unit: str, si: str) -> float:
         quantity = registry.Quantity(float(value), name)
         return float(quantity.to(_normal(si) if si != "1" else "dimensionless").magnitude)
     except pint.DimensionalityError:
-        raise UnitError(f"unit {unit!r} is not a unit of {si!r} (its dimension is "
-                        f"{registry.Quantity(1.0, name).dimensionality}, the quantity's "
-                        f"{registry.Quantity(1.0, _normal(si) or 'dimensionless').dimensionality})"
-                        ) from None
+        given = _kind(registry.Quantity(1.0, name).dimensionality)
+        kind = KINDS.get(_normal(si).replace(" ", ""))
+        wanted = (f"{kind[0]}: give it in {kind[1]}" if kind else
+                  f"a unit of {si!r}: give it in {si!r} or a multiple of it")
+        raise UnitError(f"unit {unit!r} is {given}, not {wanted}") from None
     except (pint.UndefinedUnitError, pint.errors.DefinitionSyntaxError, AttributeError,
             TypeError, ValueError, AssertionError) as err:
         raise UnitError(f"unknown unit {unit!r} ({err}); give e.g. {si!r} or a multiple of "

@@ -353,11 +353,13 @@ def case_lines(resp) -> list[str]:
     """What `case` prints: the peaks, the contact force, the separations; for a multi-span
     bridge's response each interior support's, one block each, then each abutment
     bearing's; first a line that says what ran (`case_header`)."""
+    from bridge.plausibility import notes
+    head = [case_header(resp)] + [f"warning: {note}" for note in notes(resp)]
     if not resp.multi_span:
-        return [case_header(resp)] + _support_lines(
+        return head + _support_lines(
             resp, "", resp.event_times("separation"), len(resp.events),
             resp.meta["moment_capacity_N_m"]) + [f"check: {resp.meta['converged']['reason']}"]
-    lines = [case_header(resp)]
+    lines = head
     for j in range(1, resp.supports + 1):
         events = [e for e in resp.events if e.support == j]
         lines.append(f"interior support {j}:")

@@ -447,3 +447,28 @@ def test_external_results_of_another_bridge_are_refused_naming_both(tmp_path, ca
                                    "with has 3 spans")):
         assert main([*argv, "-o", str(tmp_path / "out")]) == 2
         assert words in capsys.readouterr().err
+
+
+def test_a_bearing_a_thousand_times_too_soft_is_warned_about(capsys):
+    """K_z typed in kN/m where N/m was meant (2.5e6 for 2.5e9) passes every validity check
+    and runs; `case` says the bearing compresses 466 mm under the girder's weight, and the
+    paper's bridge (4 mm) and the three-span example get no warning."""
+    from bridge.plausibility import notes
+    quick = GroundMotion.harmonic(0.3, t_end=0.05)
+    soft = analytic.solve(B.replace(bearing_kz=2.5e6), quick)
+    [note] = notes(soft)
+    assert "support 1 compresses 466 mm" in note and "is K_z in N/m?" in note
+    assert notes(analytic.solve(B, quick)) == []
+    assert main(["case", "--period", "0.3", "--t-end", "0.05", "--solver", "analytic",
+                 "--bridge", str(DATA.parent.parent / "examples" / "three-span.toml")]) == 0
+    assert "warning" not in capsys.readouterr().out
+
+
+def test_a_dead_load_past_the_squash_load_names_what_to_check():
+    """A density in t/m3 read as kg/m3 makes the pier carry 7970 MN against a 55 MN squash
+    load: the refusal says what makes up the load and which fields to check, not
+    `axial_force must be in [0, ...)` of a function the user never called."""
+    heavy = B.replace(girder_density=2.6e6)
+    with pytest.raises(ValueError, match=r"dead load, 7970 MN .* squash load .* 55.31 MN"
+                                         r".*girder_density \[kg/m3\]"):
+        analytic.solve(heavy, GroundMotion.harmonic(0.3, t_end=0.05))
