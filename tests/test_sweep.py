@@ -158,7 +158,7 @@ def test_a_sweep_file_takes_units_and_single_values(tmp_path):
     ('[motion]\nperiods = [0.2]\n', "line 2: motion.periods", "did you mean 'period'?"),
     ('solver = "ansys"\n[motion]\nperiod = 0.2\n', "line 1: solver", "must be one of"),
     ('[motion]\nperiod = 0.2\n[bridge]\nbearing_kh = { values = [3], unit = "m" }\n',
-     "line 4: bridge.bearing_kh.unit", "not a unit of 'N/m'"),
+     "line 4: bridge.bearing_kh.unit", "unit 'm' is a length, not a stiffness"),
     ('[motion]\nperiod = 0.2\n[bridge]\nspan = [30.0, -3.0]\n', "line 4: bridge.span",
      "-3.0: Bridge.span must be > 0"),
     ('[motion]\nperiod = 0.2\n[bridge]\nspam = [30.0]\n', "line 4: bridge.spam",
