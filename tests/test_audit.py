@@ -167,7 +167,7 @@ BAD = [
      "unknown key"),
     (EXAMPLE.replace('base = "baseline"', 'base = "nowhere.toml"'), 1, "base", "neither"),
     (EXAMPLE.replace('value = 0.0474', 'value = 47.4\nunit = "kN"'), 7, "target[0].unit",
-     "not a unit of 'm'"),
+     "unit 'kN' is a force, not a length"),
 ]
 
 
