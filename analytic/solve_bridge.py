@@ -111,21 +111,22 @@ def _to_horizon(bridge, motion, opts, zeta: float, first: tuple, second: tuple,
     """Whether n and 2n modes (`first`, `second`: (modes, solution)) agree up to their own
     agreement horizon, where their whole-history counts differ, bearing by bearing. A
     bouncing girder's landings are chaotic, so what more modes must not change is the part
-    of the history that is predictable at all: their events match one to one (every bearing's, `events_horizon`) at least as far
-    as the n-mode solution matches itself under the input scaled by 1 + PERTURBATION, past
-    at least one landing, each bearing's peak contact force up to there within the
-    tolerance. Returns the verdict's fields with "agree" (the predictability "at least" past
-    the horizon where they do not agree, NaN where the peaks or landings decide it)."""
+    of the history that is predictable at all: their events match one to one (every
+    bearing's, `events_horizon`) at least as far as the n-mode solution matches itself
+    under the input scaled by 1 + PERTURBATION, past at least one landing, and each
+    bearing's peak contact force up to there is within the tolerance. The forces are
+    compared up to the agreement horizon or, where they part there, up to where the
+    solution parts from itself, if that comes first: a landing the solution cannot predict
+    under a change of the input's last digits is not one more modes must reproduce (under
+    one BLAS kernel the landing at the horizon matched in time and differed by 4 % in
+    force). Returns the verdict's fields with "agree" (NaN predictability where no landing
+    comes before the horizon)."""
     (n, a), (richer, b) = first, second
     dt, end = float(t_out[1] - t_out[0]), float(t_out[-1])
     horizon = events_horizon(a.events, b.events, dt, end)
-    upto = t_out <= horizon + 0.5 * dt
-    change = max(float(np.max(np.abs(b.contact_force[upto].max(axis=0)
-                                     / a.contact_force[upto].max(axis=0) - 1.0))),
-                 landing_change(a, b, t_out, horizon))
-    landed = any(e.kind == "recontact" and e.time < horizon for e in a.events)
+    compared, change = horizon, _change_to(a, b, t_out, horizon)
     predictable = float("nan")
-    if landed and change <= limits["MODAL_TOLERANCE"]:
+    if any(e.kind == "recontact" and e.time < horizon for e in a.events):
         # the verdict asks only whether the solution parts from itself by the horizon, so
         # the perturbed twin runs to just past it (a mismatch its end makes comes later)
         grid = t_out[t_out <= min(end, horizon + 3.0 * dt) + 0.5 * dt]
@@ -133,15 +134,29 @@ def _to_horizon(bridge, motion, opts, zeta: float, first: tuple, second: tuple,
                               opts.switching, grid)
         predictable = events_horizon([e for e in a.events if e.time <= grid[-1]],
                                      twin.events, dt, float(grid[-1]))
-    agree = bool(horizon >= predictable - dt)
+        if change > limits["MODAL_TOLERANCE"] and predictable < horizon:
+            compared, change = predictable, _change_to(a, b, t_out, predictable)
+    landed = any(e.kind == "recontact" and e.time < compared for e in a.events)
+    agree = bool(landed and change <= limits["MODAL_TOLERANCE"]
+                 and horizon >= predictable - dt)
+    to = "" if compared == horizon else f" to {compared:.3f} s"
     return {"agree": agree, "contact_force_change": change, "horizon_s": horizon,
             "predictability_s": predictable,
             "reason": (f"{n} modes per state resolve the landings up to {horizon:.3f} s of "
                        f"{end:g} s: {richer} give the same events at every bearing to there "
-                       f"and every landing's peak contact force within {100 * change:.2f} %; "
-                       f"the solution parts from itself under a {limits['PERTURBATION']:g} "
-                       f"input change at {predictable:.3f} s, so beyond it the bounce "
-                       "sequence is chaotic, not under-resolved")}
+                       f"and every landing's peak contact force{to} within "
+                       f"{100 * change:.2f} %; the solution parts from itself under a "
+                       f"{limits['PERTURBATION']:g} input change at {predictable:.3f} s, so "
+                       "beyond it the bounce sequence is chaotic, not under-resolved")}
+
+
+def _change_to(a, b, t_out: np.ndarray, until: float) -> float:
+    """The largest relative change [-] between two vertical solutions of each bearing's
+    peak contact force over t <= `until` [s] and of every landing's (`landing_change`)."""
+    upto = t_out <= until + 0.5 * float(t_out[1] - t_out[0])
+    return max(float(np.max(np.abs(b.contact_force[upto].max(axis=0)
+                                   / a.contact_force[upto].max(axis=0) - 1.0))),
+               landing_change(a, b, t_out, until))
 
 
 def _parted(found: dict, perturbation: float) -> str:
