@@ -20,10 +20,9 @@ def test_bearing_peak_at_0p2_s_converges_with_the_step(baseline, run_cases):
                                 {"switching": "full", "damping": "modal", "max_step": h,
                                  "dt": 1e-3}) for h in convergence.STEPS_S])
     peaks = [r.peak("bearing_y") for r in responses]
-    order = metrics.observed_order(*peaks, ratio=2.0)
-    kind = metrics.convergence_kind(*peaks)
-    error = convergence.discretisation_error(peaks, order, kind, default=2)
+    found = metrics.discretisation_uncertainty(peaks, metrics.FORMAL_ORDER["step"], default=2)
+    order, error = found["observed_order"], found["uncertainty"]
     assert convergence.STEPS_S[2] == 2.5e-4             # the default step is the coarsest
     assert (math.isfinite(order) and 1.5 <= order <= 2.5) or \
-        100.0 * error < gates.CONVERGED_PCT, (peaks, order, error)
+        100.0 * error < gates.CONVERGED_PCT, (peaks, found)
     assert all(len(r.event_times("separation")) == 28 for r in responses)

@@ -50,15 +50,46 @@ def test_observed_order_and_gci_by_hand():
     assert math.isnan(metrics.observed_order(1.0, 1.0, 1.0, 2.0))
 
 
-def test_oscillating_refinements_get_half_their_range():
-    """35.62 / 35.67 / 35.62 mm (the T = 0.2 s bearing peak at 1.25e-4 / 2.5e-4 / 5e-4 s):
-    no order, an uncertainty of 1.25 x 0.025 / 35.67."""
-    values = (35.62, 35.67, 35.62)
+def test_oscillating_refinements_get_three_times_half_their_range():
+    """The class comes from R = e21 / e32 (a bouncing girder's bearing peak at three steps,
+    in mm): |R| >= 1 diverges, -1 < R < 0 oscillates, 0 < R < 1 converges monotonically; an
+    oscillating study has no order and gets 3 x half the range of its values."""
+    values = (35.62, 35.67, 35.65)          # e21 = +0.05, e32 = -0.02: R = -2.5, divergent
+    assert metrics.convergence_kind(*values) == "divergent"
+    values = (35.62, 35.65, 35.70)          # e21 = 0.03, e32 = 0.05: R = 0.6, monotone
+    assert metrics.convergence_kind(*values) == "monotone"
+    values = (35.62, 35.67, 35.60)          # e21 = 0.05, e32 = -0.07: R = -0.71, oscillatory
     assert metrics.convergence_kind(*values) == "oscillatory"
     assert math.isnan(metrics.observed_order(*values, ratio=2.0))
-    assert metrics.oscillatory_uncertainty(values, 35.67) == pytest.approx(1.25 * 0.025 / 35.67)
+    found = metrics.discretisation_uncertainty(values, formal=2.0, default=1)
+    assert found["safety_factor"] == 3.0
+    assert found["uncertainty"] == pytest.approx(3.0 * 0.5 * 0.07 / 35.67)
     assert metrics.convergence_kind(2.0, 5.0, 17.0) == "monotone"
     assert metrics.convergence_kind(1.0, 1.0, 2.0) == "round-off"
+    assert metrics.convergence_kind(1.0, 2.0, 3.0) == "divergent"     # R = 1: no gain
+
+
+def test_the_gci_earns_its_lower_safety_factor_only_near_the_formal_order():
+    """f = 1 + h^2 at h = 1, 2, 4 converges at Newmark's order 2 exactly: F_s = 1.25 and the
+    observed order. An observed order of 9.2 where the formal one is 4 (the mesh row whose
+    20 -> 10 element change was 5 % and its 40 -> 20 one 0.009 %) is outside the band: F_s =
+    3 at the formal order 4, which raises the estimate from 0.011 % to 0.029 %."""
+    found = metrics.discretisation_uncertainty((2.0, 5.0, 17.0), formal=2.0, default=1)
+    assert (found["convergence_class"], found["safety_factor"]) == ("monotone", 1.25)
+    assert found["observed_order"] == pytest.approx(2.0)
+    assert found["uncertainty"] == pytest.approx(1.0)       # 1.25 x 3/5 x 4/3
+    e32, p = 0.05, 9.2
+    e21 = e32 / 2.0**p
+    fine = (1.0, 1.0 + e21, 1.0 + e21 + e32)
+    found = metrics.discretisation_uncertainty(fine, formal=4.0, default=1)
+    assert found["observed_order"] == pytest.approx(9.2)
+    assert found["safety_factor"] == 3.0
+    uncapped = metrics.gci_coarse(fine[0], fine[1], 2.0, p)
+    assert found["uncertainty"] == pytest.approx(3.0 * e21 / fine[1] * 16.0 / 15.0)
+    assert found["uncertainty"] > 2.5 * uncapped
+    near = (1.0, 1.0 + e32 / 2.0**4.3, 1.0 + e32 / 2.0**4.3 + e32)      # order 4.3: in band
+    assert metrics.discretisation_uncertainty(near, formal=4.0, default=1)["safety_factor"] \
+        == 1.25
 
 
 @pytest.mark.parametrize("d, expected", [(0.5, "exact"), (-1.0, "exact"), (3.0, "acceptable"),

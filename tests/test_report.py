@@ -151,7 +151,7 @@ def test_an_unconverged_row_says_what_its_switching_instants_show():
     row = pd.Series({"study": "dynamic", "quantity": "bearing", "period_s": 0.2,
                      "not_converged_because": "step 0.69 %", "fe_step_6.25e-05_mm": 51.923,
                      "fe_step_0.000125_mm": 51.851, "fe_step_0.00025_mm": 51.706,
-                     "fe_step_order": 1.02, "fe_step_gci_pct": 0.69, "fe_mesh_error_pct": 0.1,
+                     "fe_step_observed_order": 1.02, "fe_step_gci_pct": 0.69, "fe_mesh_error_pct": 0.1,
                      "difference_pct": -0.2, "fe_peak_time_s": 2.12,
                      "fe_events_before_peak": 39, "fe_event_order": 1.9,
                      "fe_event_shift_s": 2.7e-4})

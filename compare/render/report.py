@@ -20,7 +20,7 @@ from compare.records.analysis import PERTURBATION, QUANTITIES as RECORD_QUANTITI
     where as record_name
 from compare.render import plots
 from compare.run.paths import REPORTS
-from compare.verify import budget as error_budget, demands, gates, late_starts, separation
+from compare.verify import budget as error_budget, demands, gates, late_starts, metrics, separation
 from compare.verify.budget import peak_before_separation
 from compare.verify.analysis import analyse
 from compare.verify.table1 import GATED as GATED_STUDIES
@@ -82,11 +82,13 @@ PAPER_COLUMNS = {
 CONV_COLUMNS = {
     "study": ("study", 0), "period_s": ("T [s]", 2), "quantity": ("peak of", 0),
     "fe_step_6.25e-05_mm": ("FE 6.25e-5 s", 3), "fe_step_0.000125_mm": ("FE 1.25e-4 s", 3),
-    "fe_step_0.00025_mm": ("FE 2.5e-4 s", 3), "fe_step_order": ("p (step)", 2),
-    "fe_step_convergence": ("step conv.", 0), "fe_step_gci_pct": ("GCI step [%]", 3),
+    "fe_step_0.00025_mm": ("FE 2.5e-4 s", 3), "fe_step_observed_order": ("p (step)", 2),
+    "fe_step_convergence_class": ("step class", 0), "fe_step_safety_factor": ("F_s step", 2),
+    "fe_step_gci_pct": ("GCI step [%]", 3),
     "fe_mesh_10_mm": ("FE 10 el", 3), "fe_mesh_20_mm": ("FE 20 el", 3),
-    "fe_mesh_40_mm": ("FE 40 el", 3), "fe_mesh_order": ("p (mesh)", 2),
-    "fe_mesh_error_pct": ("mesh err. [%]", 3),
+    "fe_mesh_40_mm": ("FE 40 el", 3), "fe_mesh_observed_order": ("p (mesh)", 2),
+    "fe_mesh_convergence_class": ("mesh class", 0), "fe_mesh_safety_factor": ("F_s mesh", 2),
+    "fe_mesh_error_pct": ("GCI mesh [%]", 3),
 }
 MODES_COLUMNS = {
     "study": ("study", 0), "period_s": ("T [s]", 2), "quantity": ("peak of", 0),
@@ -532,34 +534,55 @@ def convergence_summary(conv: pd.DataFrame) -> list[str]:
     """What the convergence table shows, from its numbers."""
     limit = gates.CONVERGED_PCT
     bad = conv[~conv.converged.astype(bool)]
-    oscillating = conv[(conv.fe_step_convergence == "oscillatory")
-                       | (conv.fe_mesh_convergence == "oscillatory")]
+    unsteady = ("oscillatory", "divergent")
+    oscillating = conv[conv.fe_step_convergence_class.isin(unsteady)
+                       | conv.fe_mesh_convergence_class.isin(unsteady)]
     lines = []
     if bad.empty:
         worst = conv.loc[conv[["fe_step_gci_pct", "fe_mesh_error_pct"]].max(axis=1).idxmax()]
         lines.append(
-            f"Every row is converged: its OpenSees step and mesh error estimates are within "
-            f"{limit:g} % ({gates.CONVERGED_SHARE:g} of the {gates.EXACT_PCT:g} % 'exact' "
-            f"level); the largest is {max(worst.fe_step_gci_pct, worst.fe_mesh_error_pct):.2f} "
-            f"% ({worst.study} {worst.quantity}, T = {worst.period_s:g} s).")
+            f"Every row is converged: its OpenSees step and mesh studies converge and their "
+            f"error estimates are within {limit:g} % ({gates.CONVERGED_SHARE:g} of the "
+            f"{gates.EXACT_PCT:g} % 'exact' level); the largest is "
+            f"{max(worst.fe_step_gci_pct, worst.fe_mesh_error_pct):.2f} % ({worst.study} "
+            f"{worst.quantity}, T = {worst.period_s:g} s).")
     else:
         rows = "; ".join(_unconverged(r) for _, r in bad.iterrows())
-        lines.append(f"{len(bad)} of {len(conv)} rows are not converged to {limit:g} %, and "
-                     f"their Table 1 rows say so: {rows}.")
+        lines.append(f"{len(bad)} of {len(conv)} rows are not converged (an estimate above "
+                     f"{limit:g} %, or refinements that oscillate or diverge), and their "
+                     f"Table 1 rows say so: {rows}.")
+    lines.append(_safety_sentence(conv))
     if not oscillating.empty:
         rows = ", ".join(
             f"{r.study} {r.quantity} at T = {r.period_s:g} s ("
-            + " and ".join(k for k, kind in (("step", r.fe_step_convergence),
-                                             ("mesh", r.fe_mesh_convergence))
-                           if kind == "oscillatory") + ")"
+            + " and ".join(f"{k} {kind}" for k, kind in (
+                ("step", r.fe_step_convergence_class), ("mesh", r.fe_mesh_convergence_class))
+                if kind in unsteady) + ")"
             for r in oscillating.itertuples())
         cause = (" (each refinement shifts the landings of the bouncing girder a little, and "
                  "the peak follows them)" if (oscillating.separations > 0).all() else "")
         lines.append(
-            f"The refinements of {rows} oscillate instead of converging monotonically{cause}: "
-            "no order is observed there, and the uncertainty is 1.25 times half the range of "
-            "the three values (Stern et al. 2001).")
+            f"The refinements of {rows} do not converge monotonically{cause}: no order is "
+            f"observed there, such a row is not converged, and its uncertainty is "
+            f"{metrics.SAFETY_UNCONFIRMED:g} times half the range of the three values "
+            "(Stern et al. 2001).")
     return lines
+
+
+def _safety_sentence(conv: pd.DataFrame) -> str:
+    """How the factors of safety of the convergence table were chosen, with the counts of
+    its studies that earned the lower one."""
+    studies = [(conv[f"fe_{k}_safety_factor"] == metrics.SAFETY_CONFIRMED).sum()
+               for k in ("step", "mesh")]
+    return (f"The uncertainties follow the GCI's standard (Roache; Oberkampf and Roy, section "
+            f"8.6): a factor of safety of {metrics.SAFETY_CONFIRMED:g} where the three runs "
+            f"converge monotonically at an observed order within "
+            f"{100 * metrics.ORDER_BAND:.0f} % of the formal one (Newmark's "
+            f"{metrics.FORMAL_ORDER['step']:g} for the step, "
+            f"{metrics.FORMAL_ORDER['mesh']:g} for the Hermite elements' frequencies) or to "
+            f"round-off, {metrics.SAFETY_UNCONFIRMED:g} with the formal order otherwise: "
+            f"{studies[0]} of {len(conv)} step studies and {studies[1]} of {len(conv)} mesh "
+            f"studies earned {metrics.SAFETY_CONFIRMED:g}.")
 
 
 def _unconverged(r) -> str:
@@ -569,7 +592,7 @@ def _unconverged(r) -> str:
     values = " / ".join(f"{r[c]:.3f}" for c in steps)
     text = (f"{r.study} {r.quantity} at T = {r.period_s:g} s ({r.not_converged_because}; "
             f"{values} mm")
-    order = r.fe_step_order
+    order = r.fe_step_observed_order
     if math.isfinite(order) and not 1.5 <= order <= 2.5:
         text += f", observed order {order:.2f} where Newmark's is 2"
     text += ")"
@@ -603,9 +626,11 @@ def convergence_section(conv: pd.DataFrame, studies=GATED_STUDIES) -> list[str]:
         "## Convergence",
         "",
         "OpenSees peaks at three analysis steps (default mesh; the default 2.5e-4 s is the "
-        "coarsest) and three meshes (default step), with the observed order p and the "
-        "error estimate of the default run: Roache's grid convergence index (F_s = 1.25; the "
-        "theoretical order 2 where p is undefined) for monotone refinements. After each "
+        "coarsest) and three meshes (default step), with each study's convergence class "
+        "(from R = e21 / e32: monotone, oscillatory, divergent, or round-off), observed "
+        "order p, factor of safety F_s and the uncertainty of the default run: Roache's grid "
+        "convergence index for monotone refinements, three times half the range of the "
+        "three values for the others (the rule for F_s follows the table). After each "
         "landing OpenSees halves its step for four contact periods (`landing_substeps`, "
         "`landing_periods`). " + _studied(conv, studies),
         "",

@@ -1,12 +1,15 @@
 """Convergence of the Table 1 peaks: OpenSees over time step and mesh, analytic over modes.
 
 OpenSees: three analysis steps (the default 2.5e-4 s and two finer, by factors of 2) and
-three meshes (10, 20 and 40 elements per span, pier elements half as many), with
-the observed order and the grid convergence index of the default run (Roache, F_s =
-1.25). Where the three values oscillate (the bouncing girder's peaks do: each halving
-shifts the landings), no order exists and the uncertainty is F_s times half their range
-(Stern et al. 2001). A row is converged when both estimates are within
-`gates.CONVERGED_SHARE` of the "exact" level. Analytic: 5, 10, 20 modes per state; its
+three meshes (10, 20 and 40 elements per span, pier elements half as many), each with its
+convergence class, observed order, factor of safety and the uncertainty of the default run
+as the GCI's standard gives it (`metrics.discretisation_uncertainty`: Roache's GCI with
+F_s = 1.25 only where the observed order lies within 10 % of the formal one, Newmark's 2
+for the step and the Hermite elements' 4 for the mesh; F_s = 3 with the formal order
+otherwise). Where the three values oscillate (the bouncing girder's peaks do: each halving
+shifts the landings) or diverge, no order exists and the uncertainty is 3 times half their
+range (Stern et al. 2001). A row is converged when both studies converge (monotone or to
+round-off) and both estimates are within `gates.CONVERGED_SHARE` of the "exact" level. Analytic: 5, 10, 20 modes per state; its
 time integration is exact, so modes are its only discretisation.
 
 For the step study each row also says how the switching instants before its peak (in the
@@ -86,12 +89,12 @@ def table(study: Study, results: dict, differences: pd.DataFrame,
                     for m, _ in MESHES]
             modes = [results[(study.name, "modes", n, period)].peak(column, until)
                      for n in MODES]
-            p_step = metrics.observed_order(*step, ratio=2.0)
-            p_mesh = metrics.observed_order(*mesh, ratio=2.0)
             # the default OpenSees run is the coarsest step and the middle mesh
-            kind_step, kind_mesh = metrics.convergence_kind(*step), metrics.convergence_kind(*mesh)
-            err_step = discretisation_error(step, p_step, kind_step, default=2)
-            err_mesh = discretisation_error(mesh, p_mesh, kind_mesh, default=1)
+            by_step = metrics.discretisation_uncertainty(
+                step, metrics.FORMAL_ORDER["step"], default=2)
+            by_mesh = metrics.discretisation_uncertainty(
+                mesh, metrics.FORMAL_ORDER["mesh"], default=1)
+            err_step, err_mesh = by_step["uncertainty"], by_mesh["uncertainty"]
             err_modes = abs(modes[0] - modes[2]) / abs(modes[2])
             diff = row.difference_pct
             estimates = {"OpenSees time step": err_step, "OpenSees mesh": err_mesh,
@@ -101,15 +104,25 @@ def table(study: Study, results: dict, differences: pd.DataFrame,
             if abs(diff) / 100.0 > 2.0 * numerical:
                 dominant = "model difference (beyond both discretisations)"
             limit = gates.CONVERGED_PCT
-            unconverged = [f"{name} {100 * err:.2f} %" for name, err in
-                           (("step", err_step), ("mesh", err_mesh)) if 100 * err > limit]
+            # an oscillating or diverging study has no asymptotic range to be converged in,
+            # whatever its uncertainty
+            unconverged = [f"{name} {100 * found['uncertainty']:.2f} %"
+                           + ("" if found["convergence_class"] in ("monotone", "round-off")
+                              else f" ({found['convergence_class']})")
+                           for name, found in (("step", by_step), ("mesh", by_mesh))
+                           if 100 * found["uncertainty"] > limit
+                           or found["convergence_class"] not in ("monotone", "round-off")]
             rows.append({
                 "study": study.name, "period_s": period, "quantity": label,
                 **{f"fe_step_{h:g}_mm": 1e3 * v for h, v in zip(STEPS_S, step)},
-                "fe_step_order": p_step, "fe_step_convergence": kind_step,
+                "fe_step_observed_order": by_step["observed_order"],
+                "fe_step_convergence_class": by_step["convergence_class"],
+                "fe_step_safety_factor": by_step["safety_factor"],
                 "fe_step_gci_pct": 100.0 * err_step,
                 **{f"fe_mesh_{m}_mm": 1e3 * v for (m, _), v in zip(MESHES, mesh)},
-                "fe_mesh_order": p_mesh, "fe_mesh_convergence": kind_mesh,
+                "fe_mesh_observed_order": by_mesh["observed_order"],
+                "fe_mesh_convergence_class": by_mesh["convergence_class"],
+                "fe_mesh_safety_factor": by_mesh["safety_factor"],
                 "fe_mesh_error_pct": 100.0 * err_mesh,
                 "fe_peak_time_s": peak_time, "fe_events_before_peak": events,
                 "fe_event_order": event_order, "fe_event_shift_s": event_shift,
@@ -121,13 +134,3 @@ def table(study: Study, results: dict, differences: pd.DataFrame,
                 "separations": int(row.separations_analytic),
             })
     return pd.DataFrame(rows)
-
-
-def discretisation_error(values, order: float, kind: str, default: int) -> float:
-    """Error estimate [-] of the default run, values[default], among three solutions fine
-    to coarse by a ratio of 2: Roache's GCI where they converge monotonically (or are
-    equal: from the two finest for the middle one, from the two coarsest for the coarsest),
-    F_s times half their range where they oscillate."""
-    if kind == "oscillatory":
-        return metrics.oscillatory_uncertainty(values, values[default])
-    return metrics.gci_coarse(values[default - 1], values[default], 2.0, order)

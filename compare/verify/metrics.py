@@ -11,6 +11,9 @@ References
    studies. Engineering with Computers 23:295-309.
 .. [3] Roache P.J. (1994) Perspective: a method for uniform reporting of grid refinement
    studies. J Fluids Eng 116:405-413 (grid convergence index, F_s = 1.25 for three grids).
+.. [4] Oberkampf W.L., Roy C.J. (2010) Verification and Validation in Scientific Computing,
+   Cambridge University Press, section 8.6 (the factor of safety 1.25 only where the observed
+   order confirms the asymptotic range, 3 otherwise; the convergence ratio R = e21 / e32).
 """
 from __future__ import annotations
 
@@ -102,12 +105,27 @@ def observed_order(f_fine: float, f_medium: float, f_coarse: float, ratio: float
     return math.log(e32 / e21) / math.log(ratio)
 
 
+#: the formal orders of OpenSees' discretisations: the average-acceleration Newmark rule
+#: (2) and the cubic Hermite beam elements with their consistent mass, whose frequencies,
+#: and so the peaks of a response, converge as h^4
+FORMAL_ORDER = {"step": 2.0, "mesh": 4.0}
+#: Roache's factor of safety where three solutions confirm the asymptotic range (their
+#: observed order near the formal one), and where they do not [4]
+SAFETY_CONFIRMED, SAFETY_UNCONFIRMED = 1.25, 3.0
+#: "near the formal order": |p - p_formal| <= this share of p_formal. Within 10 % the
+#: leading error term dominates the next one by about the refinement ratio to the gap
+#: between the orders, so Richardson's estimate holds; beyond it (an order of 9 where the
+#: formal one is 4) the changes are not in that range, and a high observed order would
+#: shrink the estimate below what the coarser change allows [4]
+ORDER_BAND = 0.1
+
+
 def gci_coarse(f_fine: float, f_medium: float, ratio: float, order: float,
-               safety: float = 1.25) -> float:
-    """Grid convergence index of the coarser solution f_medium [-] (Roache [3], F_s =
-    1.25): F_s |(f_medium - f_fine) / f_medium| r^p / (r^p - 1), a band that holds the
-    converged value with about 95 % confidence. Where p is not defined, the theoretical
-    order 2 of the Newmark and Hermite discretisations is used instead."""
+               safety: float = SAFETY_CONFIRMED) -> float:
+    """Grid convergence index of the coarser solution f_medium [-] (Roache [3]): F_s
+    |(f_medium - f_fine) / f_medium| r^p / (r^p - 1), a band that holds the converged value
+    with about 95 % confidence. Where p is not defined, the theoretical order 2 of the
+    Newmark and Hermite discretisations is used instead."""
     p = _order_or_theoretical(order)
     if f_medium == 0.0:
         return float("nan")
@@ -120,16 +138,56 @@ NOISE_FLOOR = 1e-4
 
 
 def convergence_kind(f_fine: float, f_medium: float, f_coarse: float) -> str:
-    """"monotone", "oscillatory" (the differences change sign) or "round-off" (both
-    within `NOISE_FLOOR` of the value)."""
+    """The convergence class of three solutions refined by a constant ratio, from R =
+    e21 / e32 (e21 = f_medium - f_fine, e32 = f_coarse - f_medium) [4]: "monotone" (0 < R <
+    1: each refinement moves the value less, the same way), "oscillatory" (-1 < R < 0:
+    less, the other way), "divergent" (|R| >= 1: the finer refinement moves it as much or
+    more) or "round-off" (both changes within `NOISE_FLOOR` of the value, where their signs
+    mean nothing)."""
     e21, e32 = f_medium - f_fine, f_coarse - f_medium
     scale = max(abs(f_fine), abs(f_medium), abs(f_coarse))
     if max(abs(e21), abs(e32)) <= NOISE_FLOOR * scale or e21 == 0.0 or e32 == 0.0:
         return "round-off"
-    return "monotone" if e32 / e21 > 0.0 else "oscillatory"
+    R = e21 / e32
+    if abs(R) >= 1.0:
+        return "divergent"
+    return "monotone" if R > 0.0 else "oscillatory"
 
 
-def oscillatory_uncertainty(values, reference: float, safety: float = 1.25) -> float:
+def safety_factor(kind: str, order: float, formal: float) -> float:
+    """Roache's factor of safety for a study of class `kind` with observed order `order`:
+    1.25 where the refinements converge monotonically at an order within `ORDER_BAND` of
+    the formal one `formal` (or are converged to round-off), 3 otherwise [4]."""
+    if kind == "round-off":
+        return SAFETY_CONFIRMED
+    near = kind == "monotone" and math.isfinite(order) and \
+        abs(order - formal) <= ORDER_BAND * formal
+    return SAFETY_CONFIRMED if near else SAFETY_UNCONFIRMED
+
+
+def discretisation_uncertainty(values, formal: float, default: int, ratio: float = 2.0
+                               ) -> dict:
+    """The numerical uncertainty [-] of the run values[default] among three solutions fine
+    to coarse by `ratio`, as the GCI's standard gives it [3, 4]: the class, the observed
+    order, the factor of safety and the uncertainty. Monotone near the formal order:
+    Roache's GCI with the observed order and 1.25; monotone elsewhere: the GCI with the
+    formal order and 3 (an observed order far above it would shrink the estimate); round-
+    off: the GCI at the formal order and 1.25; oscillatory or divergent: 3 times half the
+    range of the three values (Stern et al. 2001), since no order exists."""
+    kind = convergence_kind(*values)
+    order = observed_order(*values, ratio=ratio)
+    safety = safety_factor(kind, order, formal)
+    if kind in ("oscillatory", "divergent"):
+        error = oscillatory_uncertainty(values, values[default], safety)
+    else:
+        p = order if safety == SAFETY_CONFIRMED and kind == "monotone" else formal
+        error = gci_coarse(values[default - 1], values[default], ratio, p, safety)
+    return {"convergence_class": kind, "observed_order": order, "safety_factor": safety,
+            "uncertainty": error}
+
+
+def oscillatory_uncertainty(values, reference: float, safety: float = SAFETY_CONFIRMED
+                            ) -> float:
     """Uncertainty [-] of a solution whose refinements oscillate: F_s times half the range
     of the three values (Stern et al. 2001, "oscillatory convergence"), relative to
     `reference`. No order can be observed, so Roache's GCI does not apply."""
