@@ -60,6 +60,30 @@ def _place(column: str) -> tuple[str, str, int]:
     return "", support_suffix(j), j or 0
 
 
+#: a header that names its unit: "girder_y [mm]" or "girder_y (mm)"
+_HEADER_UNIT = re.compile(r"(.+?)\s*[\[(]\s*([^\])]+?)\s*[\])]")
+#: the units a time column may name, to seconds
+TIME_UNITS = {"s": 1.0, "sec": 1.0, "ms": 1e-3}
+
+
+def _refuse_near_misses(path: Path, names, time: str) -> None:
+    """Refuse a column whose name is close to one the results may give but is none of them
+    ("girder_Y", "contact_forces"): it would be left out without a word. Columns nothing
+    like ours (a step counter, a recorder's tag) are not read and need no name."""
+    import difflib
+    known = list(DIMENSIONS) + [f"abutment_{q}" for q in AT_ABUTMENT]
+    for number, name in enumerate(map(str, names), start=1):
+        if name == time or quantity(name):
+            continue
+        bare = re.sub(r"_\d+$", "", name)
+        close = difflib.get_close_matches(bare.lower(), known, n=1, cutoff=0.8)
+        if close:
+            raise ValueError(f"{path}: line 1: column {number} {name!r} is not a column a "
+                             f"result may give: did you mean {close[0]!r}"
+                             f"{name[len(bare):] and ' with its support suffix'}? (or name "
+                             "the columns with --column OURS=THEIRS)")
+
+
 def _unit(column: str, unit: str) -> float:
     """The SI factor of `unit` for `column` ("kN m", "kN.m" and "kNm" read as "kN*m")."""
     dimension = DIMENSIONS[quantity(column)]
@@ -97,9 +121,25 @@ def read_table(path, columns: dict[str, str] | None = None,
     if not path.is_file():
         raise ValueError(f"{path}: no such results file")
     table = pd.read_csv(path)
+    # a header may carry its column's unit ("girder_y [mm]", "time (s)"): read it as the
+    # column's unit, so that the column is neither dropped nor read in the wrong unit
+    header_units = {}
+    for head in map(str, table.columns):
+        found = _HEADER_UNIT.fullmatch(head.strip())
+        if found:
+            table = table.rename(columns={head: found.group(1)})
+            header_units[found.group(1)] = found.group(2).strip()
     if time not in table.columns:
         raise ValueError(f"{path}: no time column {time!r}; its columns: "
                          f"{', '.join(map(str, table.columns))}")
+    if time in header_units:
+        scale = TIME_UNITS.get(header_units.pop(time))
+        if scale is None:
+            raise ValueError(f"{path}: line 1: column {time!r}: unit not a time unit; known: "
+                             f"{', '.join(TIME_UNITS)}")
+        table[time] = table[time].astype(float) * scale
+    if not columns:
+        _refuse_near_misses(path, table.columns, time)
     columns = dict(columns or {c: c for c in table.columns if quantity(str(c))})
     for ours, theirs in columns.items():
         if not quantity(ours):
@@ -116,14 +156,33 @@ def read_table(path, columns: dict[str, str] | None = None,
     t = table[time].to_numpy(dtype=float)
     if t.size < 2 or np.any(np.diff(t) <= 0.0):
         raise ValueError(f"{path}: the times of column {time!r} must increase")
+    for ours, theirs in columns.items():
+        if theirs in header_units:
+            if ours in (units or {}) and units[ours] != header_units[theirs]:
+                raise ValueError(f"{path}: line 1: column {theirs!r} says its unit is "
+                                 f"{header_units[theirs]!r}, the units given {units[ours]!r}")
+            units = {**(units or {}), ours: header_units[theirs]}
     units = dict(units or {})
     unknown = set(units) - set(columns)
     if unknown:
         raise ValueError(f"units given for {', '.join(sorted(unknown))}, which the file is not "
                          "read for")
-    data = {ours: table[theirs].to_numpy(dtype=float)
-            * _unit(ours, units.get(ours, SI[DIMENSIONS[quantity(ours)]]))
-            for ours, theirs in columns.items()}
+    for name in [time, *columns.values()]:
+        values = pd.to_numeric(table[name], errors="coerce").to_numpy(dtype=float)
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            # line 1 is the header, so data row i is line i + 2
+            raise ValueError(f"{path}: line {bad[0] + 2}: column {name!r}: "
+                             f"{str(table[name].iloc[bad[0]])!r} is not a finite number"
+                             + (f" ({bad.size} such lines)" if bad.size > 1 else ""))
+    data = {}
+    for ours, theirs in columns.items():
+        try:
+            factor = _unit(ours, units.get(ours, SI[DIMENSIONS[quantity(ours)]]))
+        except ValueError as err:
+            where = f"line 1: column {theirs!r}: " if theirs in header_units else ""
+            raise ValueError(f"{path}: {where}{err}") from None
+        data[ours] = table[theirs].to_numpy(dtype=float) * factor
     nan = np.full(t.size, np.nan)
     events = []
     for head, at, support in sorted({_place(c) for c in columns}):

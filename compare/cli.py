@@ -755,7 +755,7 @@ def cmd_external(args) -> int:
     from compare.render.external_page import write
     from compare.run import solvers
     from compare.run.paths import REPORTS
-    from compare.verify.external import compare
+    from compare.verify.external import compare, failures
     given = Response.from_csv(args.results, columns=_pairs(args.column, "--column") or None,
                               units=_pairs(args.unit, "--unit"), time=args.time)
     bridge = _bridge(args)
@@ -772,7 +772,12 @@ def cmd_external(args) -> int:
     page = write(result, given, reference, out, what, motion)
     print(result.rows.to_string(index=False, float_format=lambda x: f"{x:.4g}"))
     print(f"wrote {page}")
-    return 0
+    failed = failures(result)
+    for line in failed:
+        print(f"FAIL: {line}")
+    if not failed:
+        print(f"PASS: {len(result.rows)} quantities exact or acceptable")
+    return 1 if failed else 0
 
 
 def _add_export(sub) -> None:

@@ -8,7 +8,8 @@ from pathlib import Path
 from bridge import Response
 from bridge.columns import split_support, support_suffix
 from bridge.results import DIMENSIONS
-from compare.verify.external import REPORT_UNITS, ExternalResult
+from compare.verify import gates
+from compare.verify.external import REPORT_UNITS, ExternalResult, failures
 
 from . import plots
 
@@ -51,6 +52,16 @@ def _separations(result: ExternalResult) -> str:
             "that time compare two different bounce sequences).")
 
 
+def _verdict_line(result: ExternalResult) -> str:
+    """PASS or FAIL and why, from the rows' verdicts (`external.failures`)."""
+    failed = failures(result)
+    if failed:
+        return "**FAIL**: " + "; ".join(failed) + "."
+    return (f"**PASS**: every quantity is exact or acceptable ({gates.EXACT_PCT:g} %, "
+            f"{gates.ACCEPTABLE_PCT:g} %) on its signed peak difference (the largest and the "
+            "smallest values apart) and on its history error up to the agreement horizon.")
+
+
 def write(result: ExternalResult, given: Response, reference: Response, out: Path,
           what: str, motion=None) -> Path:
     """Write external.md, external.csv and external.png into `out`; `what` says which
@@ -69,8 +80,9 @@ def write(result: ExternalResult, given: Response, reference: Response, out: Pat
     lines = [f"# Your results against {result.reference_solver}", "",
              f"{given.meta['source']}: {what}; compared on the file's {len(given.time)} output "
              f"times up to {result.end:g} s.", "",
+             _verdict_line(result), "",
              f"| quantity | unit | peak, yours | peak, {result.reference_solver} | difference "
-             "[%] | history error [%] | Sprague-Geers M / P / C | verdict |",
+             "[%] | history error to the horizon [%] | Sprague-Geers M / P / C | verdict |",
              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in rows.itertuples(index=False):
         row = r._asdict()

@@ -1,7 +1,10 @@
 """A user's own finite-element results against a workbench solver on the same bridge and
 motion, with the Table 1 metrics: per quantity the peak difference, the history error and
 the Sprague-Geers magnitude, phase and combined metrics; the separations matched one to
-one within an output step, up to the agreement horizon.
+one within an output step, up to the agreement horizon. A row's verdict is the worse of its
+signed peak difference's (the largest and the smallest values apart, so that a history
+with its sign flipped cannot read exact) and its history error's up to the agreement
+horizon, at the verify levels (exact 1 %, acceptable 5 %).
 
 Both are compared on the user's output times (the solver's histories interpolated there
 where its grid differs, exact where it is the same), and the peaks are those of these
@@ -66,10 +69,30 @@ def compare(given: Response, reference: Response) -> ExternalResult:
         raise ValueError(f"the results' columns {', '.join(foreign[:4])} are of {shape}, the "
                          f"bridge compared with has {there}: give the bridge they are of "
                          "(--bridge FILE)")
-    end = float(min(given.time[-1], reference.time[-1]))
+    motion_end = float(reference.time[-1])
+    if given.time[-1] > 1.5 * motion_end:
+        raise ValueError(
+            f"{given.meta.get('source', 'the results')}: its times run to {given.time[-1]:g}, "
+            f"the motion to {motion_end:g} s: times in seconds are expected (a header "
+            "'time [ms]' says milliseconds)")
+    end = float(min(given.time[-1], motion_end))
     keep = given.time <= end + 1e-12
     times = given.time[keep]
+    if times.size < 2:
+        raise ValueError(f"{given.meta.get('source', 'the results')}: fewer than two of its "
+                         f"times lie within the motion's {motion_end:g} s")
     dt = float(np.median(np.diff(times)))
+    separations = None
+    horizon = end
+    forces = [c for c in given.frame.columns if quantity(c) == "contact_force"]
+    if not all(np.all(np.isnan(given.frame[c].to_numpy(dtype=float))) for c in forces):
+        bearing = [[e for e in r.events if e.kind in ("separation", "recontact")
+                    and e.time <= end] for r in (given, reference)]
+        separations = tuple(sum(e.kind == "separation" for e in side) for side in bearing)
+        horizon = events_horizon(bearing[0], bearing[1], dt, end)
+    # the histories are compared where the bounce sequences are the same one: up to the
+    # horizon (a chaotic bounce's later landings differ in any two models)
+    matched = times <= horizon + 0.5 * dt
     rows, zero = [], []
     for column in [c for c in given.frame.columns if quantity(c)]:
         mine = given.frame[column].to_numpy(dtype=float)[keep]
@@ -80,23 +103,51 @@ def compare(given: Response, reference: Response) -> ExternalResult:
             zero.append(column)
             continue
         unit, factor = REPORT_UNITS[DIMENSIONS[quantity(column)]]
-        difference = metrics.relative_pct(metrics.peak(theirs), metrics.peak(mine))
+        difference = signed_peak_difference_pct(theirs, mine)
+        history = 100.0 * metrics.max_norm_error(theirs[matched], mine[matched])
         magnitude, phase, combined = metrics.sprague_geers(theirs, mine)
+        peak_verdict = metrics.verdict(difference, gates.EXACT_PCT, gates.ACCEPTABLE_PCT)
+        history_verdict = metrics.verdict(history, gates.EXACT_PCT, gates.ACCEPTABLE_PCT)
         rows.append({"quantity": column, "unit": unit,
                      "peak_given": factor * metrics.peak(mine),
                      f"peak_{reference.solver}": factor * metrics.peak(theirs),
+                     "max_given": factor * float(np.max(mine)),
+                     f"max_{reference.solver}": factor * float(np.max(theirs)),
+                     "min_given": factor * float(np.min(mine)),
+                     f"min_{reference.solver}": factor * float(np.min(theirs)),
                      "peak_difference_pct": difference,
-                     "history_error_pct": 100.0 * metrics.max_norm_error(theirs, mine),
+                     "history_error_pct": history, "history_to_s": float(times[matched][-1]),
                      "sg_magnitude": magnitude, "sg_phase": phase, "sg_combined": combined,
-                     "verdict": metrics.verdict(difference, gates.EXACT_PCT,
-                                                gates.ACCEPTABLE_PCT)})
-    separations = None
-    horizon = end
-    forces = [c for c in given.frame.columns if quantity(c) == "contact_force"]
-    if not all(np.all(np.isnan(given.frame[c].to_numpy(dtype=float))) for c in forces):
-        bearing = [[e for e in r.events if e.kind in ("separation", "recontact")
-                    and e.time <= end] for r in (given, reference)]
-        separations = tuple(sum(e.kind == "separation" for e in side) for side in bearing)
-        horizon = events_horizon(bearing[0], bearing[1], dt, end)
+                     "verdict": _worse(peak_verdict, history_verdict)})
     return ExternalResult(pd.DataFrame(rows), float(horizon), separations, end,
                           reference.solver, tuple(zero))
+
+
+#: the verdicts from best to worst
+_ORDER = ("exact", "acceptable", "n/a", "unresolved", "not acceptable")
+
+
+def _worse(a: str, b: str) -> str:
+    """The worse of two verdicts (`metrics.verdict`)."""
+    return max(a, b, key=_ORDER.index)
+
+
+def signed_peak_difference_pct(reference, test) -> float:
+    """The larger of the differences of the largest and of the smallest values [%], signed,
+    each relative to the reference's peak |value|: a history with its sign flipped has the
+    same peak |value| and reads -100 % here, not 0."""
+    scale = metrics.peak(reference)
+    if scale == 0.0:
+        return float("nan")
+    ups = (np.max(test) - np.max(reference)) / scale
+    downs = (np.min(test) - np.min(reference)) / scale
+    return 100.0 * float(ups if abs(ups) >= abs(downs) else -downs)
+
+
+def failures(result: ExternalResult) -> list[str]:
+    """One sentence per row whose verdict is not "exact" or "acceptable" (empty when the
+    results pass)."""
+    return [f"{r.quantity}: {r.verdict} (peak difference {r.peak_difference_pct:+.3g} %, "
+            f"history error {r.history_error_pct:.3g} % to t = {r.history_to_s:g} s; levels "
+            f"{gates.EXACT_PCT:g} % and {gates.ACCEPTABLE_PCT:g} %)"
+            for r in result.rows.itertuples() if r.verdict not in ("exact", "acceptable")]
