@@ -93,3 +93,24 @@ def history_bounds(times_s, histories, twins, switch_times_s, per_switch: float)
     switches = np.searchsorted(np.sort(switch_times_s), np.asarray(times_s), side="right")
     grown = np.maximum(switches, 1) * per_switch * relative
     return {name: grown * np.max(np.abs(history)) for name, history in histories.items()}
+
+
+def systematic_bounds(times_s, histories, twins: list, rounding: float) -> dict:
+    """Per history, the bound on each sample's difference between two runs whose trial
+    spaces differ by round-off of relative size `rounding` [-] (`trial_space_rounding`).
+
+    That round-off is not a kick at each switch: it changes every mode a little, for the
+    whole run, as a change of the members' stiffness would, so the history drifts in phase
+    from the start and a bounce amplifies the drift. Its amplification is read off twins
+    whose girder and pier moduli are changed by `KICK` (each moves its own members'
+    modes): the largest relative difference so far of any twin in any history, times
+    `rounding` / `KICK`, scaled by each history's peak. (Run in a worker whose trial space
+    was built under another BLAS thread count, the T = 0.2 s history differed from the
+    stored one by 219 times the switch-injection bound and by at most 0.9 times this one.)"""
+    relative = np.max([np.maximum.accumulate(np.abs(np.asarray(twin[name])
+                                                    - np.asarray(history)))
+                       / np.max(np.abs(history))
+                       for twin in twins for name, history in histories.items()],
+                      axis=0) / KICK
+    return {name: rounding * relative * np.max(np.abs(history))
+            for name, history in histories.items()}

@@ -56,8 +56,9 @@ EVERY = slice(None, None, 25)
 HISTORY_ATOL = {"girder_y": 1e-6, "pier_top_y": 1e-6, "contact_force": 1e3}
 HISTORY_RTOL = 2e-5
 #: the round-off bound's constant is not sharp: Haswell, Zen, Prescott and Sandybridge
-#: against the stored baseline reach at most 7 times k delta A(t) (tests/rounding.py;
-#: Sandybridge's girder at 1.5 s), below the stored tolerance there; the bound takes 10
+#: against the stored baseline, with the trial space built in the worker or inherited from
+#: a parent on two BLAS threads, reach at most 0.72 times it (tests/rounding.py); the
+#: bound takes 10
 SAFETY = 10.0
 
 
@@ -68,15 +69,23 @@ def _decimated(an, fe):
 
 def _round_off(an, case):
     """Per analytic column, the bound on each decimated sample's round-off (tests/rounding.py):
-    the trial space's round-off injected at every landing, amplified as a twin with the
-    amplitude changed by 1e-9 shows."""
+    the larger of the trial space's round-off injected at every landing, amplified as a twin
+    with the amplitude changed by 1e-9 shows, and the same round-off as a systematic change
+    of the modes, amplified as twins with the girder's and the pier's modulus changed by
+    1e-9 show."""
     kicked = dataclasses.replace(case.motion, amplitude=case.motion.amplitude * (1 + rounding.KICK))
     twin = analytic.solve(case.bridge, kicked, modal_check=False, **case.options)
     per_switch = rounding.trial_space_rounding(case.bridge, an.meta["converged"]["vertical_modes"])
-    bounds = rounding.history_bounds(an.time, {n: an.frame[n] for n in HISTORIES},
-                                     {n: twin.frame[n] for n in HISTORIES},
-                                     [e.time for e in an.events], per_switch)
-    return {f"an_{name}": SAFETY * bound[EVERY] for name, bound in bounds.items()}
+    histories = {n: an.frame[n] for n in HISTORIES}
+    injected = rounding.history_bounds(an.time, histories, {n: twin.frame[n] for n in HISTORIES},
+                                       [e.time for e in an.events], per_switch)
+    stiffer = [analytic.solve(case.bridge.replace(**{name: getattr(case.bridge, name)
+                                                     * (1 + rounding.KICK)}),
+                              case.motion, modal_check=False, **case.options).frame
+               for name in ("girder_modulus", "pier_modulus")]
+    systematic = rounding.systematic_bounds(an.time, histories, stiffer, per_switch)
+    return {f"an_{name}": SAFETY * np.maximum(injected[name], systematic[name])[EVERY]
+            for name in HISTORIES}
 
 
 def test_decimated_histories_at_0p2_s(fixed, request, dataframe_regression):
