@@ -66,10 +66,15 @@ BEYOND_CAPACITY = {
 }
 
 
-def capacity_note(column: str, value: float) -> str:
+def capacity_note(column: str, value: float | dict[str, float]) -> str:
     """One sentence for a peak demand-capacity ratio `value` >= 1 of `column` (a
-    multi-span response's `<ratio>_<j>` too)."""
-    return f"{column} = {value:.2f}: {BEYOND_CAPACITY[_ratio(column)]}"
+    multi-span response's `<ratio>_<j>` too); `value` may be each solver's, by name, so
+    that a page beside a table of both says whose number it quotes."""
+    if isinstance(value, dict):
+        said = " and ".join(f"{v:.2f} ({solver})" for solver, v in value.items())
+    else:
+        said = f"{value:.2f}"
+    return f"{column} = {said}: {BEYOND_CAPACITY[_ratio(column)]}"
 
 
 def _ratio(column: str) -> str | None:

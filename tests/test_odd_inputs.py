@@ -56,6 +56,11 @@ def test_a_demand_past_capacity_is_flagged_beside_the_number(capsys):
     from compare.verify.demands import beyond_capacity
     assert "pier-base moment exceeds M_u" in beyond_capacity(resp, calm)
     assert beyond_capacity(calm) == ""
+    # beside a table of both solvers, each one's ratio is named, not the larger one alone
+    fe = fem.solve(B, GroundMotion.harmonic(0.2, t_end=1.0))
+    both = beyond_capacity(resp, fe)
+    assert both.startswith(f"dcr_moment = {flagged['dcr_moment']:.2f} (analytic) and "
+                           f"{fe.peak('dcr_moment'):.2f} (opensees): ")
 
 
 def test_a_peak_of_an_unknown_column_lists_the_columns():

@@ -133,14 +133,15 @@ def where(r) -> str:
 
 def beyond_capacity(*responses: Response, support: int | None = None) -> str:
     """Which peak demand-capacity ratios reach 1 in any of `responses`, in words ("" where
-    none does): both solvers model an elastic pier and key, so such a row is a demand the
-    section would not carry, which a page must say beside the number. On a multi-span
+    none does), each solver's value named: both solvers model an elastic pier and key, so
+    such a row is a demand the section would not carry, which a page must say beside the
+    number. On a multi-span
     bridge, those of interior `support` alone (its columns `<ratio>_<j>`)."""
-    found: dict[str, float] = {}
+    found: dict[str, dict[str, float]] = {}
     for resp in responses:
         for column, value in resp.beyond_capacity().items():
             if support is None or column.endswith(f"_{support}"):
-                found[column] = max(value, found.get(column, 0.0))
+                found.setdefault(column, {})[resp.solver] = value
     return "; ".join(capacity_note(c, v) for c, v in found.items())
 
 
