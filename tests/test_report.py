@@ -195,3 +195,25 @@ def test_a_row_compared_over_part_of_its_history_says_how_much():
     out = shown(rows)
     assert list(out.verdict_shown) == ["exact, over 18 % of the history", "acceptable"]
     assert list(out.compared_over) == ["0-0.550 s (18 %)", "whole history (budget rule)"]
+
+
+def test_the_key_overlays_draw_the_gap_and_both_capacities(tmp_path):
+    """A shear-key figure shows what its numbers are measured against: the bearing's travel
+    against the keys' gap, the collision force against V_N (Eq 37), the pier-base moment
+    against M_u (Eq 32), each the response's own (per support on three spans)."""
+    import analytic
+    from bridge import Bridge, GroundMotion
+    from bridge.capacity import moment_capacity, shear_key_capacity
+    from compare.render import plots
+    b = Bridge.baseline()
+    an = analytic.solve(b, GroundMotion.harmonic(0.3, t_end=0.2), shear_keys=True)
+    levels = plots.key_levels(an)
+    assert levels["bearing_y"][0] == b.shear_key_gap
+    assert levels["shear_key_force"][0] == pytest.approx(shear_key_capacity(b))
+    assert levels["pier_base_moment"][0] == pytest.approx(moment_capacity(b))
+    three = b.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0))
+    multi = analytic.solve(three, GroundMotion.harmonic(0.3, t_end=0.2), shear_keys=True)
+    moments = [plots.key_levels(multi, j)["pier_base_moment"][0] for j in (1, 2)]
+    assert moments == multi.meta["moment_capacity_N_m"] and moments[0] != moments[1]
+    assert plots.key_overlay([multi, multi], tmp_path / "k.png", "t", labels=["a", "b"],
+                             support=2).is_file()

@@ -87,12 +87,29 @@ KEY_ROWS = (("bearing_y", 1e3, "girder - pier top\n(bearing) [mm]"),
 def key_overlay(responses, path: Path, title: str, labels=None, support: int | None = None
                 ) -> Path:
     """Bearing deformation, collision force and pier-base moment (`overlay` with KEY_ROWS;
-    of interior `support` on a multi-span bridge, its columns `<quantity>_<j>`)."""
+    of interior `support` on a multi-span bridge, its columns `<quantity>_<j>`), each with
+    the level that gives it meaning: the keys' gap, their capacity V_N and the pier's M_u
+    (`key_levels`)."""
+    levels = key_levels(responses[0], support)
     if support is None:
-        return overlay(responses, path, title, rows=KEY_ROWS, labels=labels)
+        return overlay(responses, path, title, rows=KEY_ROWS, labels=labels, levels=levels)
     rows = tuple((f"{column}_{support}", scale, label.replace("\n", f" {support}\n", 1))
                  for column, scale, label in KEY_ROWS)
-    return overlay(responses, path, title, rows=rows, labels=labels, state=f"state_{support}")
+    levels = {f"{column}_{support}": level for column, level in levels.items()}
+    return overlay(responses, path, title, rows=rows, labels=labels, state=f"state_{support}",
+                   levels=levels)
+
+
+def key_levels(response, support: int | None = None) -> dict[str, tuple[float, str]]:
+    """The levels of the key rows, SI, by KEY_ROWS' column: the gap [m] the bearing closes
+    before a key is struck, the keys' capacity V_N [N] (Eq 37) and the pier-base capacity
+    M_u [N m] (Eq 32), from the response's meta (per interior support on N spans)."""
+    def at(value):
+        return value[support - 1] if isinstance(value, (list, tuple)) else value
+    meta = response.meta
+    return {"bearing_y": (at(meta["bridge"]["shear_key_gap"]), "shear-key gap"),
+            "shear_key_force": (at(meta["shear_key_capacity_N"]), "key capacity V_N"),
+            "pier_base_moment": (at(meta["moment_capacity_N_m"]), "moment capacity M_u")}
 
 
 def _motion_panel(ax, motion, time: np.ndarray) -> None:
@@ -109,7 +126,8 @@ def _motion_panel(ax, motion, time: np.ndarray) -> None:
 
 
 def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=None,
-            horizon: float | None = None, motion=None, state: str = "state") -> Path:
+            horizon: float | None = None, motion=None, state: str = "state",
+            levels: dict | None = None) -> Path:
     """Time histories of several responses, one panel per (column, scale, label) of `rows`,
     and a strip of each one's separated intervals below (the bearing of contact-state
     column `state`: "state_2" for a multi-span bridge's second); `motion` (a
@@ -119,7 +137,8 @@ def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=No
     come from the same solver. The first response's separated intervals are shaded grey
     (the legend says whose) while there are at most `SHADED_INTERVALS` of them. `horizon`
     [s]: where the solvers' event sequences part, marked on every panel. A contact-force
-    panel always shows N = 0, where the bearing opens.
+    panel always shows N = 0, where the bearing opens. `levels`: per column, (value in its
+    SI unit, label) drawn at +/- value, labelled in the panel's legend.
     """
     names = [labels[k] if labels is not None else SOLVER_STYLE.get(r.solver, {}).get(
         "label", r.solver) for k, r in enumerate(responses)]
@@ -147,6 +166,19 @@ def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=No
         if col.startswith("contact_force"):
             low, high = ax.get_ylim()
             ax.set_ylim(min(low, 0.0), max(high, 0.0))
+        if levels and col in levels:
+            value, name = levels[col]
+            # a level on the negative side only where a history goes there (a collision
+            # force is a magnitude)
+            both = any(np.nanmin(r.frame[col].to_numpy()) < 0.0 for r in responses)
+            line = None
+            for sign in (1.0, -1.0) if both else (1.0,):
+                line = ax.axhline(sign * value * scale, color="C3", lw=0.9, ls=":")
+            said = f"{'+/- ' if both else ''}{name}"
+            if ax is axes[0]:
+                line.set_label(said)
+            else:
+                ax.legend([line], [said], loc="upper right", fontsize=7)
         ax.set_ylabel(label)
         ax.ticklabel_format(axis="y", useOffset=False)
         ax.grid(True, lw=0.3)
