@@ -201,3 +201,21 @@ def test_the_sweep_command_plots_and_gives_each_row_its_periods(tmp_path):
     assert main(["sweep", str(spec), "--out", str(other), "--quiet", "--no-cache",
                  "--plot", "x=periodd", "y=girder_y_m"]) == 2
     assert not other.exists()
+
+
+def test_a_sweep_plot_says_its_units_and_its_envelope(monkeypatch, tmp_path):
+    """The legend gives each line's value with its unit ("bearing_kh = 5e+08 N/m", where it
+    read "bearing_kh = 5e+08"), and a multi-span sweep's unnumbered result says it is the
+    envelope over the supports."""
+    import pandas as pd
+    from compare.render import plots
+    seen = {}
+    monkeypatch.setattr(plots, "versus", lambda data, x, hue, ys, *rest, **kw:
+                        seen.update(lines=sorted(set(data[hue])), label=ys))
+    table = pd.DataFrame({"period": [0.2, 0.3, 0.2, 0.3], "bearing_kh": [5e8, 5e8, 1e9, 1e9],
+                          "max_girder_y_m": [0.1, 0.2, 0.3, 0.4],
+                          "max_girder_y_1_m": [0.1, 0.2, 0.3, 0.4]})
+    plots.sweep_plot(table, {"x": "period", "y": "max_girder_y_m", "hue": "bearing_kh"},
+                     {"period": "s", "bearing_kh": "N/m"}, tmp_path / "p.png", "t")
+    assert seen["lines"] == ["bearing_kh = 1e+09 N/m", "bearing_kh = 5e+08 N/m"]
+    assert "envelope over the supports" in seen["label"]["max_girder_y_m"][0]

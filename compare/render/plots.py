@@ -290,14 +290,25 @@ def sweep_plot(table, plot: dict, varied: dict, path: Path, title: str) -> Path:
     """A sweep's result plot["y"] against the parameter plot["x"], one line per value of
     plot["hue"] and of every other parameter the sweep varies (so that no line joins two
     bridges), in report units; `varied` maps each varied parameter to its SI unit."""
+    from compare.run.sweep import support_key
     label, scale = _result_label(plot["y"])
+    if support_key(plot["y"], 1) in table.columns:
+        # a multi-span sweep's unnumbered result is the envelope of its supports' (its row
+        # has each support's beside it, `compare.run.sweep.summarize`)
+        label += "\nenvelope over the supports"
     x = plot["x"]
     unit = varied.get(x, "")
     others = [k for k in varied if k != x and k != plot.get("hue") and table[k].nunique() > 1]
     keys = ([plot["hue"]] if "hue" in plot else []) + others
+
+    def said(k, value):
+        """"bearing_kh = 5e+08 N/m": the value in the SI unit the sweep gives it."""
+        if not isinstance(value, float):
+            return f"{k} = {value}"
+        si = varied.get(k, "")
+        return f"{k} = {value:g}" + (f" {si}" if si and si != "1" else "")
     data = table.copy()
     if keys:
-        data["line"] = data.apply(lambda r: ", ".join(f"{k} = {r[k]:g}" if isinstance(
-            r[k], float) else f"{k} = {r[k]}" for k in keys), axis=1)
+        data["line"] = data.apply(lambda r: ", ".join(said(k, r[k]) for k in keys), axis=1)
     return versus(data, x, "line" if keys else None, {plot["y"]: (label, scale)}, path, title,
                   f"{x} [{unit}]" if unit and unit != "1" else x, named=False)
