@@ -603,7 +603,7 @@ def structure(bridge, direction: str, state: str = "contact") -> ContinuousGirde
     opened = bridge.open_supports(state)
     supports = []
     for j in range(bridge.n_spans - 1):
-        p = bridge.pier(j)
+        p = bridge.pier(j + 1)
         if horizontal:
             pier = PierBending(p.pier_modulus * p.pier_inertia, p.pier_mass_per_length,
                                p.pier_height, p.cap_mass)
@@ -614,9 +614,9 @@ def structure(bridge, direction: str, state: str = "contact") -> ContinuousGirde
                                 engaged=j + 1 not in opened))
     abutments = (PINNED, PINNED)
     if bridge.abutment_bearings:
-        abutments = tuple(Abutment(bridge.abutment(side)[0 if horizontal else 1],
+        abutments = tuple(Abutment(bridge.abutment(node)[0 if horizontal else 1],
                                    engaged=node not in opened)
-                          for side, node in ((0, 0), (1, bridge.n_spans)))
+                          for node in (0, bridge.n_spans))
     return ContinuousGirder(bridge.girder_modulus * inertia, bridge.girder_mass_per_length,
                             bridge.spans, tuple(supports), abutments)
 

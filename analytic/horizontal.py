@@ -96,7 +96,7 @@ def bearing_dashpots(bridge) -> np.ndarray:
 def _key_stiffness(bridge) -> list[float]:
     """Each bearing's shear-key cushion K_p [N/m] (`Bridge.bearing_supports`' order): the
     piers' own; an abutment's bearing has no keys (0)."""
-    piers = [bridge.pier(j).shear_key_kp for j in range(bridge.n_spans - 1)]
+    piers = [bridge.pier(j + 1).shear_key_kp for j in range(bridge.n_spans - 1)]
     return piers + [0.0] * (len(bridge.bearing_supports) - len(piers))
 
 
@@ -143,7 +143,7 @@ class MultiHorizontalSystem:
         self.kp = np.array(_key_stiffness(bridge))
         self.dashpot = bearing_dashpots(bridge) if damping == "dashpot" else np.zeros(self.k)
         # an abutment's bearing has no keys (none watched, none engaged)
-        self.gap = np.array([bridge.pier(j).shear_key_gap for j in range(self.piers)]
+        self.gap = np.array([bridge.pier(j + 1).shear_key_gap for j in range(self.piers)]
                             + [0.0] * (self.k - self.piers))
         self.t_out = t_out
         self.systems: dict = {}

@@ -298,9 +298,7 @@ def _paper_response(bridge, motion, opts, dt: float, t_out, columns: dict, verti
                     converged: dict, backend: dict, start: float):
     """The paper's two-span bridge's response in its own layout (`bridge.COLUMNS`, one
     bearing, its events and meta as the pages read them): the one model's solution at its
-    one interior support."""
-    from dataclasses import replace
-
+    one interior support, support 1."""
     from bridge.contract import assemble_response
 
     flat = {name: values[:, 0] for name, values in columns.items()}
@@ -313,7 +311,7 @@ def _paper_response(bridge, motion, opts, dt: float, t_out, columns: dict, verti
                 for key, value in side.items()}
     return assemble_response(
         "analytic", bridge, motion, opts, dt, t_out, flat,
-        [replace(e, support=0) for e in vertical.events + key_events],
+        vertical.events + key_events,
         peaks={name: found[0] for name, found in located.items()},
         static_contact_force_N=float(vertical.static_force[0]),
         bearing_dashpot_N_s_per_m=float(bearing_dashpots(bridge)[0]),

@@ -18,6 +18,7 @@ import numpy as np
 from . import checks
 from .capacity import demand_columns, pier_demands
 from .events import Event
+from .columns import Layout
 from .response import ABUTMENT_COLUMNS, COLUMNS, Response
 
 #: Switching policies of the horizontal bearing (see `SolverOptions.switching`).
@@ -265,6 +266,7 @@ def assemble_response(solver: str, bridge, motion, options: SolverOptions, dt: f
         "bridge": bridge.to_dict(),
         "motion": motion.describe(),
         "events": sorted(events, key=lambda ev: ev.time),
+        "layout": Layout((1,), (), False).as_meta(),
     }
     return Response.from_arrays(time, {**head, **meta, **capacities},
                                 bearing_y=columns["girder_y"] - columns["pier_top_y"],
@@ -295,7 +297,7 @@ def assemble_multispan_response(solver: str, bridge, motion, options: SolverOpti
     columns = dict(columns, bearing_y=columns["girder_y"] - columns["pier_top_y"])
     flat, located, capacities = {}, {}, {}
     for j in range(k):
-        dcr, capacity = pier_demands(bridge.pier(j), bridge.gravity, float(static_force[j]),
+        dcr, capacity = pier_demands(bridge.pier(j + 1), bridge.gravity, float(static_force[j]),
                                      columns["pier_base_moment"][:, j],
                                      columns["shear_key_force"][:, j],
                                      columns["contact_force"][:, j])
@@ -321,6 +323,7 @@ def assemble_multispan_response(solver: str, bridge, motion, options: SolverOpti
     head = {"solver": solver, "options": {**dataclasses.asdict(options), "dt": dt},
             "bridge": bridge.to_dict(), "motion": motion.describe(),
             "events": sorted(events, key=lambda ev: ev.time), "supports": k,
+            "layout": Layout.of(bridge).as_meta(),
             "static_contact_force_N": [float(f) for f in static_force[:k]]}
     if bridge.abutment_bearings:
         head["static_abutment_force_N"] = [float(f) for f in static_force[k:]]

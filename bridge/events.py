@@ -20,8 +20,9 @@ class Event:
         [m, m/s] (their ratio is the timing error [s]); NaN where a solver does not say
     late : the step prediction missed the crossing and it was switched at the end of
         its step (a time-stepping solver), so `time` is late by less than one step
-    support : the interior support (1-based, left to right) whose bearing or key switched
-        on a multi-span bridge; 0 for the two-span model's one
+    support : the support whose bearing or key switched, numbered along the bridge: 0 the
+        left abutment, 1 .. N-1 the piers left to right, N the right abutment (the
+        paper's two spans: its pier, 1)
     """
 
     kind: str
@@ -30,7 +31,7 @@ class Event:
     residual_m: float = float("nan")
     rate_m_s: float = float("nan")
     late: bool = False
-    support: int = 0
+    support: int = 1
 
     def __post_init__(self) -> None:
         if self.kind not in EVENT_KINDS:
@@ -45,7 +46,7 @@ class Event:
 
     @property
     def label(self) -> str:
-        """"separation", "recontact", or "key+ impact" / "key- release" for a shear key;
-        on a multi-span bridge with the support: "separation at 2"."""
+        """"separation at 1", "recontact at 0", or "key+ impact at 2" / "key- release at
+        2" for a shear key: the kind and the support."""
         what = self.kind if not self.side else f"key{'+' if self.side > 0 else '-'} {self.kind}"
-        return what if not self.support else f"{what} at {self.support}"
+        return f"{what} at {self.support}"

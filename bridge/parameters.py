@@ -256,7 +256,7 @@ class Bridge:
                 raise ValueError(f"Bridge.{name} has {len(value)} values, one per interior "
                                  f"support; a bridge of {self.n_spans} spans has {supports}")
         for j in range(supports):
-            pier = self.pier(j)
+            pier = self.pier(j + 1)
             radius = math.sqrt(pier.pier_area / math.pi)
             if pier.pier_steel_cover >= radius:
                 where = f"[{j}]" if self.multi_span else ""
@@ -304,13 +304,16 @@ class Bridge:
         ends = (0, self.n_spans) if self.abutment_bearings else ()
         return (*range(1, self.n_spans), *ends)
 
-    def abutment(self, side: int) -> tuple[float, float]:
-        """(K_h, K_z) [N/m] of the bearing at abutment `side` (0 the left, 1 the right)."""
+    def abutment(self, support: int) -> tuple[float, float]:
+        """(K_h, K_z) [N/m] of the bearing at the abutment at `support`, numbered along the
+        bridge as events and columns are: 0 the left, N the right."""
         if not self.abutment_bearings:
             raise ValueError("the abutments are pinned (Bridge.abutment_bearing_kh and _kz "
                              "are None)")
-        if side not in (0, 1):
-            raise IndexError(f"an abutment is 0 (left) or 1 (right), not {side!r}")
+        if isinstance(support, bool) or support not in (0, self.n_spans):
+            raise IndexError(f"the abutments of a bridge of {self.n_spans} spans are supports "
+                             f"0 (left) and {self.n_spans} (right), not {support!r}")
+        side = 0 if support == 0 else 1
         return tuple(v[side] if isinstance(v, tuple) else v
                      for v in (self.abutment_bearing_kh, self.abutment_bearing_kz))
 
@@ -350,11 +353,14 @@ class Bridge:
         return named
 
     def pier(self, j: int) -> "Pier":
-        """The per-support parameters of interior support j (0-based, left to right)."""
-        if not 0 <= j < self.n_spans - 1:
-            raise IndexError(f"a bridge of {self.n_spans} spans has interior supports 0 .. "
-                             f"{self.n_spans - 2}, not {j}")
-        return Pier(**{name: (getattr(self, name)[j] if isinstance(getattr(self, name), tuple)
+        """The per-support parameters of the pier at support j, numbered along the bridge
+        as events and columns are: 1 .. N - 1 left to right (the paper's pier is 1)."""
+        if isinstance(j, bool) or not isinstance(j, int) or not 1 <= j <= self.n_spans - 1:
+            raise IndexError(f"a bridge of {self.n_spans} spans has its piers at supports 1 "
+                             f".. {self.n_spans - 1} (0 and {self.n_spans} are the "
+                             f"abutments), not {j!r}")
+        return Pier(**{name: (getattr(self, name)[j - 1] if isinstance(getattr(self, name),
+                                                                       tuple)
                               else getattr(self, name)) for name in PER_SUPPORT})
 
     # ---- construction -------------------------------------------------------------------
@@ -427,8 +433,8 @@ class Bridge:
         """The one pier of a two-span bridge; a multi-span bridge has one per support."""
         if self.multi_span:
             raise ValueError(f"Bridge.{what} is a two-span bridge's; a multi-span bridge's "
-                             f"piers are Bridge.pier(j), j = 0 .. {self.n_spans - 2}")
-        return self.pier(0)
+                             f"piers are Bridge.pier(j), j = 1 .. {self.n_spans - 1}")
+        return self.pier(1)
 
     @property
     def pier_mass_per_length(self) -> float:
@@ -449,6 +455,6 @@ class Bridge:
     @property
     def total_mass(self) -> float:
         """Girder, piers and cap masses together [kg]."""
-        piers = [self.pier(j) for j in range(self.n_spans - 1)]
+        piers = [self.pier(j + 1) for j in range(self.n_spans - 1)]
         return (sum(self.spans) * self.girder_mass_per_length
                 + sum(p.pier_height * p.pier_mass_per_length + p.cap_mass for p in piers))

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .columns import ABUTMENT_COLUMNS, split_support
+from .columns import ABUTMENT_COLUMNS, Layout, split_support
 
 #: Columns of every `Response.frame`, SI units. Displacements are relative to the ground;
 #: vertical ones are measured from the static equilibrium under gravity (zero at rest).
@@ -45,15 +45,26 @@ def abutment_columns(n_spans: int) -> dict[str, str]:
             for j in (0, n_spans) for name, text in ABUTMENT_COLUMNS.items()}
 
 
-def _missing(names) -> list[str]:
-    """The shared columns a frame with columns `names` lacks: the two-span ones, or every
-    support's of a multi-span response (as many supports as it has "girder_y_<j>")."""
+def _missing(names, layout: Layout) -> list[str]:
+    """The shared columns a frame with columns `names` lacks for its `layout`: each pier's
+    of `COLUMNS`."""
     names = set(names)
-    if "girder_y" in names or "girder_y_1" not in names:
-        return [c for c in COLUMNS if c not in names]
-    k = max(int(n.rsplit("_", 1)[1]) for n in names
-            if n.startswith("girder_y_") and n.rsplit("_", 1)[1].isdigit())
-    return [c for c in support_columns(k) if c not in names]
+    return [layout.column(c, j) for j in layout.piers for c in COLUMNS
+            if layout.column(c, j) not in names]
+
+
+def _inferred_layout(names) -> Layout:
+    """The layout of a frame built by hand without one (the solvers and the results reader
+    declare theirs): the paper's where its columns are unsuffixed, else one pier per
+    `girder_y_<j>` and an abutment per `abutment_contact_force_<j>`."""
+    names = set(names)
+    if "girder_y" in names:
+        return Layout((1,), (), False)
+    piers = sorted(int(n.rsplit("_", 1)[1]) for n in names
+                   if n.startswith("girder_y_") and n.rsplit("_", 1)[1].isdigit())
+    ends = sorted(int(n.rsplit("_", 1)[1]) for n in names
+                  if n.startswith("abutment_contact_force_"))
+    return Layout(tuple(piers), tuple(ends), True)
 
 
 #: what a demand-capacity ratio past 1 means in this elastic model, by column
@@ -101,7 +112,9 @@ class Response:
     meta: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        missing = _missing(self.frame.columns)
+        if "layout" not in self.meta:
+            self.meta["layout"] = _inferred_layout(self.frame.columns).as_meta()
+        missing = _missing(self.frame.columns, self.layout)
         if missing:
             raise ValueError(f"Response.frame lacks columns {missing}")
         if self.frame.index.name != "time":
@@ -112,16 +125,17 @@ class Response:
         """A response from output times [s] and one array per column (every column of
         `COLUMNS`, SI units; a solver's extra columns, such as the analytic
         `horizontal_energy` [J], follow them)."""
-        missing = _missing(columns)
+        layout = (Layout.from_meta(meta["layout"]) if "layout" in meta
+                  else _inferred_layout(columns))
+        missing = _missing(columns, layout)
         if missing:
             raise ValueError(f"Response.from_arrays lacks columns {missing}")
-        shared = COLUMNS if "girder_y" in columns else support_columns(
-            len([n for n in columns if n.startswith("girder_y_")]))
+        shared = [layout.column(c, j) for j in layout.piers for c in COLUMNS]
         # solver-specific extras (e.g. the analytic energy) follow the shared columns
         order = list(shared) + [name for name in columns if name not in shared]
         frame = pd.DataFrame({name: columns[name] for name in order},
                              index=pd.Index(np.asarray(time, dtype=float), name="time"))
-        return cls(frame=frame, meta=meta)
+        return cls(frame=frame, meta={**meta, "layout": layout.as_meta()})
 
     @classmethod
     def from_csv(cls, path, columns: dict[str, str] | None = None,
@@ -146,24 +160,51 @@ class Response:
         from .results import read_table
         t, given, read = read_table(path, columns=columns, units=units, time=time)
         nan = np.full(t.size, np.nan)
-        numbers = [int(n.rpartition("_")[2]) for n in given
-                   if n.rpartition("_")[2].isdigit() and not n.startswith("abutment_")]
-        names = list(support_columns(max(numbers)) if numbers else COLUMNS)
+        layout = read.pop("layout")
+        names = [layout.column(c, j) for j in layout.piers for c in COLUMNS]
         # an abutment's bearing: the quantities the file gives there, and its state
         names += [n for n in given if n.startswith("abutment_")]
         data = {name: given.get(name, nan.copy()) for name in names}
-        return cls.from_arrays(t, {"solver": solver, **read}, **data)
+        return cls.from_arrays(t, {"solver": solver, **read, "layout": layout.as_meta()},
+                               **data)
+
+    @property
+    def layout(self) -> Layout:
+        """The response's support axis (`bridge.columns.Layout`), as its solver declared it."""
+        return Layout.from_meta(self.meta["layout"])
+
+    @property
+    def supports(self) -> tuple[int, ...]:
+        """The supports this response has columns for, numbered along the bridge (0 the
+        left abutment, 1 .. N - 1 the piers, N the right abutment): (1,) for the paper's
+        bridge, (1, 2) for three spans on pinned abutments."""
+        return self.layout.supports
+
+    @property
+    def piers(self) -> tuple[int, ...]:
+        """The pier supports, 1 .. N - 1."""
+        return self.layout.piers
 
     @property
     def multi_span(self) -> bool:
-        """Whether the response is a multi-span bridge's (its columns per interior support)."""
-        return "girder_y" not in self.frame.columns
+        """Whether the response's columns are per support (`girder_y_2`): every bridge but
+        the paper's two-span one."""
+        return self.layout.suffixed
 
     @property
     def support_numbers(self) -> list:
         """The interior supports a comparison takes one by one: [None] for the two-span
         model's one pier (`support_suffix` ""), [1, ..., k] for a multi-span bridge's."""
-        return list(range(1, self.supports + 1)) if self.multi_span else [None]
+        return list(self.piers) if self.multi_span else [None]
+
+    def column(self, quantity: str, support: int | None = None) -> str:
+        """The frame's column of `quantity` (a name of `COLUMNS`) at `support` (along the
+        bridge; may be left out where the response has one support)."""
+        return self.layout.column(quantity, support)
+
+    def series(self, quantity: str, support: int | None = None) -> np.ndarray:
+        """The history of `quantity` at `support` (`column`), in its SI unit."""
+        return self.frame[self.column(quantity, support)].to_numpy()
 
     def static_bearing(self, support: int | None = None, abutment: bool = False
                        ) -> tuple[float, float]:
@@ -187,16 +228,7 @@ class Response:
     def abutment_numbers(self) -> list:
         """The abutments (0 the left, N the right) whose bearings the response has columns
         for (`abutment_columns`): none where the abutments are pinned."""
-        return sorted(int(c.rpartition("_")[2]) for c in self.frame.columns
-                      if c.startswith("abutment_contact_force_"))
-
-    @property
-    def supports(self) -> int:
-        """How many interior supports the response has columns for: 1 for the two-span
-        model (its columns unsuffixed), k for a multi-span bridge (`support_columns`)."""
-        if "girder_y" in self.frame.columns:
-            return 1
-        return len([c for c in self.frame.columns if c.startswith("girder_y_")])
+        return list(self.layout.abutments)
 
     @property
     def time(self) -> np.ndarray:
@@ -213,14 +245,18 @@ class Response:
         order."""
         return list(self.meta.get("events", []))
 
-    def peak(self, column: str, until: float | None = None) -> float:
-        """max |column| over the history, or over t <= `until` [s] (SI units of the column).
+    def peak(self, column: str, until: float | None = None, support: int | None = None
+             ) -> float:
+        """max |column| over the history, or over t <= `until` [s] (SI units of the column);
+        with `support`, `column` is a quantity and the peak that support's (`column`).
 
         Where the solver located its peaks between the output samples (`meta["peaks"]`:
         per column the times [s] and signed values of its candidate peaks, found on the
         exact solution by the analytic solver, over every analysis step by OpenSees), the
         peak is the largest of those and of the samples, so that it does not depend on the
         output step; otherwise it is the largest output sample."""
+        if support is not None:
+            column = self.column(column, support)
         if column not in self.frame.columns or column.split("_")[0] in ("state", "coupling"):
             numeric = [c for c in self.frame.columns
                        if c.split("_")[0] not in ("state", "coupling")]

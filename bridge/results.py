@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from .events import Event
-from .columns import ABUTMENT_COLUMNS, split_support, support_suffix
+from .columns import ABUTMENT_COLUMNS, Layout, split_support, support_suffix
 
 #: what each unit is in SI, by the dimension of the columns it may be given for
 UNITS = {"length": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "in": 0.0254, "ft": 0.3048},
@@ -51,13 +51,13 @@ def quantity(column: str) -> str | None:
 
 def _place(column: str) -> tuple[str, str, int]:
     """Where a column is: (prefix, suffix, support) of its names, ("", "_2", 2) at interior
-    support 2, ("", "", 0) for the two-span model, ("abutment_", "_0", 0) at the left
-    abutment's bearing."""
+    support 2, ("", "", 1) for the two-span model (its pier is support 1),
+    ("abutment_", "_0", 0) at the left abutment's bearing."""
     found = _ABUTMENT.fullmatch(column)
     if found:
         return "abutment_", f"_{found.group(2)}", int(found.group(2))
     j = split_support(column, DIMENSIONS)[1]
-    return "", support_suffix(j), j or 0
+    return "", support_suffix(j), 1 if j is None else j
 
 
 #: a header that names its unit: "girder_y [mm]" or "girder_y (mm)"
@@ -84,6 +84,18 @@ def _refuse_near_misses(path: Path, names, time: str) -> None:
                              "the columns with --column OURS=THEIRS)")
 
 
+def _layout(columns) -> Layout:
+    """The support axis a file's columns give (this is where a support is read from a
+    column's name: the file's own naming): the paper's one pier where they are
+    unsuffixed, else the piers 1 .. the highest numbered, and the abutments named."""
+    places = [_place(c) for c in columns]
+    numbered = [j for head, at, j in places if not head and at]
+    ends = tuple(sorted({j for head, _, j in places if head}))
+    if not numbered and not ends:
+        return Layout((1,), (), False)
+    return Layout(tuple(range(1, max(numbered, default=1) + 1)), ends, True)
+
+
 def _unit(column: str, unit: str) -> float:
     """The SI factor of `unit` for `column` ("kN m", "kN.m" and "kNm" read as "kN*m")."""
     dimension = DIMENSIONS[quantity(column)]
@@ -96,10 +108,10 @@ def _unit(column: str, unit: str) -> float:
     return known[name]
 
 
-def contact_events(time: np.ndarray, force: np.ndarray, support: int = 0) -> list[Event]:
+def contact_events(time: np.ndarray, force: np.ndarray, support: int = 1) -> list[Event]:
     """The separations (the force falling to zero or below) and re-contacts (rising above
     it) of a sampled contact force [N], at the zero crossing interpolated linearly [s]; of
-    the bearing over interior `support` (0: the two-span model's one)."""
+    the bearing at `support` (1 the two-span model's pier, 0 and N the abutments)."""
     closed = force > 0.0
     events = []
     for k in np.flatnonzero(closed[1:] != closed[:-1]) + 1:
@@ -196,5 +208,5 @@ def read_table(path, columns: dict[str, str] | None = None,
         if force is not None:
             events += contact_events(t, force, support)
     read = {"source": str(path), "columns": columns, "units": units,
-            "events": sorted(events, key=lambda e: e.time)}
+            "events": sorted(events, key=lambda e: e.time), "layout": _layout(columns)}
     return t, data, read

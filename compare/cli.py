@@ -350,27 +350,22 @@ def _unscaled_motion(args):
 
 
 def case_lines(resp) -> list[str]:
-    """What `case` prints: the peaks, the contact force, the separations; for a multi-span
-    bridge's response each interior support's, one block each, then each abutment
-    bearing's; first a line that says what ran (`case_header`)."""
+    """What `case` prints: the peaks, the contact force, the separations, support by
+    support (`Response.supports`: the paper's one pier without a heading, every pier of a
+    multi-span bridge, then each abutment bearing); first a line that says what ran
+    (`case_header`)."""
     from bridge.plausibility import notes
-    head = [case_header(resp)] + [f"warning: {note}" for note in notes(resp)]
-    if not resp.multi_span:
-        return head + _support_lines(
-            resp, "", resp.event_times("separation"), len(resp.events),
-            resp.meta["moment_capacity_N_m"]) + [f"check: {resp.meta['converged']['reason']}"]
-    lines = head
-    for j in range(1, resp.supports + 1):
-        events = [e for e in resp.events if e.support == j]
-        lines.append(f"interior support {j}:")
-        lines += ["  " + line for line in _support_lines(
-            resp, f"_{j}", [e.time for e in events if e.kind == "separation"], len(events),
-            resp.meta["moment_capacity_N_m"][j - 1])]
+    lines = [case_header(resp)] + [f"warning: {note}" for note in notes(resp)]
+    capacities = resp.meta["moment_capacity_N_m"]
+    for j in resp.piers:
+        block = _support_lines(resp, j, capacities[j - 1] if resp.multi_span else capacities)
+        lines += [f"interior support {j}:", *("  " + line for line in block)] \
+            if resp.multi_span else block
     for j in resp.abutment_numbers:
         separations = resp.event_times("separation", j)
-        force = resp.frame[f"abutment_contact_force_{j}"]
+        force = resp.series("contact_force", j)
         lines += [f"abutment {j} (its bearing):",
-                  f"  peak girder_y: {1e3 * resp.peak(f'abutment_girder_y_{j}'):.3f} mm",
+                  f"  peak girder_y: {1e3 * resp.peak('girder_y', support=j):.3f} mm",
                   f"  peak contact force: {force.max() / 1e6:.3f} MN, "
                   f"min {force.min() / 1e6:.3f} MN",
                   f"  separations: {len(separations)}" + (
@@ -396,26 +391,26 @@ def case_header(resp) -> str:
                    f"{motion['t_end_s']:g} s")
 
 
-def _support_lines(resp, suffix: str, separations: list, events: int, capacity: float
-                   ) -> list[str]:
-    """`case_lines` of one support, its columns named with `suffix`."""
-    lines = [f"peak {col}: {1e3 * resp.peak(col + suffix):.3f} mm"
-             for col in ("pier_top_y", "girder_y", "bearing_y")]
-    force = resp.frame["contact_force" + suffix]
+def _support_lines(resp, j: int, capacity: float) -> list[str]:
+    """`case_lines` of the pier at support j, its moment capacity M_u [N m] `capacity`."""
+    def peak(quantity):
+        return resp.peak(quantity, support=j)
+    separations = resp.event_times("separation", j)
+    lines = [f"peak {q}: {1e3 * peak(q):.3f} mm" for q in ("pier_top_y", "girder_y", "bearing_y")]
+    force = resp.series("contact_force", j)
     lines.append(f"peak contact force: {force.max() / 1e6:.3f} MN, "
                  f"min {force.min() / 1e6:.3f} MN")
     lines.append(f"separations: {len(separations)}" + (
         f", first at {separations[0]:.6f} s" if len(separations) else ""))
-    lines.append(f"events: {events}")
-    lines.append(f"peak pier-base moment: {resp.peak('pier_base_moment' + suffix) / 1e6:.3f} "
-                 f"MN m, DCR_M {resp.peak('dcr_moment' + suffix):.2f} (M_u = "
-                 f"{capacity / 1e6:.2f} MN m)")
-    if resp.peak("shear_key_force" + suffix) > 0.0:
-        lines.append(f"peak shear-key force: {resp.peak('shear_key_force' + suffix) / 1e6:.3f}"
-                     f" MN, DCR_V {resp.peak('dcr_shear_key' + suffix):.2f}")
+    lines.append(f"events: {sum(e.support == j for e in resp.events)}")
+    lines.append(f"peak pier-base moment: {peak('pier_base_moment') / 1e6:.3f} MN m, DCR_M "
+                 f"{peak('dcr_moment'):.2f} (M_u = {capacity / 1e6:.2f} MN m)")
+    if peak("shear_key_force") > 0.0:
+        lines.append(f"peak shear-key force: {peak('shear_key_force') / 1e6:.3f} MN, DCR_V "
+                     f"{peak('dcr_shear_key'):.2f}")
+    mine = {resp.column(ratio, j) for ratio in ("dcr_moment", "dcr_shear_key")}
     lines += [f"beyond capacity: {capacity_note(name, value)}"
-              for name, value in resp.beyond_capacity().items() if name.endswith(suffix)
-              and (suffix or name in ("dcr_moment", "dcr_shear_key"))]
+              for name, value in resp.beyond_capacity().items() if name in mine]
     return lines
 
 

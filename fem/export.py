@@ -183,8 +183,9 @@ def _namespaces(bridge, model) -> list[str]:
     piers = ", ".join(
         f"SimpleNamespace(bearing_kz={p.bearing_kz!r}, bearing_kh={p.bearing_kh!r}, "
         f"shear_key_kp={p.shear_key_kp!r}, shear_key_gap={p.shear_key_gap!r})"
-        for p in (bridge.pier(j) for j in range(bridge.n_spans - 1)))
-    ends = [bridge.abutment(side) for side in (0, 1)] if bridge.abutment_bearings else []
+        for p in (bridge.pier(j) for j in range(1, bridge.n_spans)))
+    ends = [bridge.abutment(end) for end in (0, bridge.n_spans)] if bridge.abutment_bearings else []
+    # the supports numbered along the bridge, as `Bridge.pier` and `Bridge.abutment` take them
     return [f"MODEL = SimpleNamespace(node_mass={model.node_mass!r}, "
             f"bearing_kind={model.bearing_kind!r}, "
             f"supports=[{', '.join(tags(s) for s in model.supports)}], "
@@ -192,8 +193,8 @@ def _namespaces(bridge, model) -> list[str]:
             "MODEL.bearings = MODEL.supports + MODEL.abutments",
             f"PIERS = [{piers}]",
             f"ABUTMENTS = {ends!r}          # (K_h, K_z) [N/m] under the left and right girder end",
-            "BRIDGE = SimpleNamespace(pier=lambda j: PIERS[j], abutment=lambda side: "
-            f"ABUTMENTS[side], n_spans={bridge.n_spans}, "
+            "BRIDGE = SimpleNamespace(pier=lambda j: PIERS[j - 1], abutment=lambda support: "
+            f"ABUTMENTS[0 if support == 0 else 1], n_spans={bridge.n_spans}, "
             f"bearing_supports={bridge.bearing_supports!r}, "
             f"abutment_bearings={bridge.abutment_bearings!r})"]
 

@@ -243,16 +243,16 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot=0.0,
     if supports:
         _fix_supports(girder_nodes, piers, bridge.abutment_bearings)
     for j, pier_nodes in enumerate(piers):
-        cap = bridge.pier(j).cap_mass
+        cap = bridge.pier(j + 1).cap_mass
         ops.mass(pier_nodes[-1], cap, cap, cap, 0.0, 0.0, 0.0)
     girder_elements, pier_elements = _members(bridge, mesh, girder_nodes, piers)
     allot, tags, dashpots = Tags(len(piers)), [], _per_bearing(bridge, dashpot)
     for j, (pier_nodes, girder_node) in enumerate(zip(piers, over)):
         bearing_tag = None
         if j + 1 not in opened:
-            bearing_tag = _bearing(bridge.pier(j), allot, bearing_kind, dashpots[j], friction,
+            bearing_tag = _bearing(bridge.pier(j + 1), allot, bearing_kind, dashpots[j], friction,
                                    pier_nodes[-1], girder_node)
-        keys = _shear_keys(bridge.pier(j), allot, pier_nodes[-1], girder_node) \
+        keys = _shear_keys(bridge.pier(j + 1), allot, pier_nodes[-1], girder_node) \
             if shear_keys else {}
         tags.append(SupportTags(girder_node, pier_nodes, pier_elements[j], bearing_tag, keys))
     ends = _abutment_bearings(bridge, allot, girder_nodes, opened, dashpots[len(piers):]) \
@@ -282,7 +282,7 @@ def _abutment_bearings(bridge, allot: Tags, girder_nodes: list[int], opened, das
         ground = 1001 + PIER_TAGS * (k + side)
         ops.node(ground, *ops.nodeCoord(end))
         ops.fix(ground, 1, 1, 1, 1, 1, 1)
-        kh, kz = bridge.abutment(side)
+        kh, kz = bridge.abutment(support)
         tag = None if support in opened else _switched_bearing(allot, kh, kz, dashpots[side],
                                                                ground, end)
         out.append(SupportTags(end, [ground], [], tag, {}))
@@ -336,7 +336,7 @@ def _nodes(bridge, mesh: Mesh) -> tuple[list[int], list[list[int]], list[int]]:
         girder_nodes.append(1 + i)
     npier, piers = mesh.pier_elements, []
     for j, node in enumerate(over):
-        H = bridge.pier(j).pier_height
+        H = bridge.pier(j + 1).pier_height
         # the two-span pier stands at x = 0 exactly, as it always has
         at = x[node] if bridge.multi_span else 0.0
         pier_nodes = []
@@ -368,7 +368,7 @@ def _members(bridge, mesh: Mesh, girder_nodes: list[int], piers: list[list[int]]
         girder_elements.append(tag)
     pier_elements = []
     for j, pier_nodes in enumerate(piers):
-        pier, tags = bridge.pier(j), []
+        pier, tags = bridge.pier(j + 1), []
         for i in range(mesh.pier_elements):
             tag = 1001 + PIER_TAGS * j + i
             I = pier.pier_inertia
@@ -445,7 +445,7 @@ def _node_mass(bridge, mesh: Mesh, girder_nodes: list[int], piers: list[list[int
             node_mass[girder_nodes[first + i]] += m_b * L / n * share
         first += n
     for j, pier_nodes in enumerate(piers):
-        pier, npier = bridge.pier(j), len(pier_nodes) - 1
+        pier, npier = bridge.pier(j + 1), len(pier_nodes) - 1
         for tag in pier_nodes:
             share = 0.5 if tag in (pier_nodes[0], pier_nodes[-1]) else 1.0
             cap = pier.cap_mass if tag == pier_nodes[-1] else 0.0
@@ -480,7 +480,7 @@ def apply_gravity(bridge, model: Model) -> None:
     ops.eleLoad("-ele", *model.girder_elements, "-type", "-beamUniform", 0.0,
                 -bridge.girder_mass_per_length * g, 0.0)
     for j, support in enumerate(model.supports):
-        pier = bridge.pier(j)
+        pier = bridge.pier(j + 1)
         ops.eleLoad("-ele", *support.pier_elements, "-type", "-beamUniform", 0.0, 0.0,
                     -pier.pier_mass_per_length * g)
         ops.load(support.pier_nodes[-1], 0.0, 0.0, -pier.cap_mass * g, 0.0, 0.0, 0.0)

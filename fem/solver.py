@@ -212,8 +212,8 @@ def analysis_step(bridge, motion: GroundMotion, opts: Options) -> tuple[float, d
 
 def bearing_kz(bridge) -> list[float]:
     """Each bearing's K_z [N/m] (`Bridge.bearing_supports`' order)."""
-    piers = [bridge.pier(j).bearing_kz for j in range(bridge.n_spans - 1)]
-    ends = [bridge.abutment(side)[1] for side in (0, 1)] if bridge.abutment_bearings else []
+    piers = [bridge.pier(j + 1).bearing_kz for j in range(bridge.n_spans - 1)]
+    ends = [bridge.abutment(end)[1] for end in (0, bridge.n_spans)] if bridge.abutment_bearings else []
     return piers + ends
 
 def check_work(step: float, motion: GroundMotion, opts: Options, why: str, bridge) -> None:
@@ -305,8 +305,8 @@ def bearing_dashpots(bridge, mesh: Mesh = Mesh()) -> tuple[float, ...]:
     bearing."""
     omega1 = float(fe_modes(bridge, "horizontal", "contact", 1, mesh).omega[0])
     ops.wipe()
-    piers = [bridge.pier(j).bearing_kh for j in range(bridge.n_spans - 1)]
-    ends = [bridge.abutment(side)[0] for side in (0, 1)] if bridge.abutment_bearings else []
+    piers = [bridge.pier(j + 1).bearing_kh for j in range(bridge.n_spans - 1)]
+    ends = [bridge.abutment(end)[0] for end in (0, bridge.n_spans)] if bridge.abutment_bearings else []
     return tuple(2.0 * bridge.bearing_damping_ratio * kh / omega1 for kh in piers + ends)
 
 
@@ -372,13 +372,13 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
 def _paper_response(bridge, motion, opts, plan: Plan, run, events, static_force, meta,
                     start: float) -> Response:
     """The paper's two-span bridge's response in its own layout (`bridge.COLUMNS`, one
-    bearing, its events at support 0 as the pages read them)."""
+    bearing, its events at support 1, its pier)."""
     columns = {name: values[:, 0] for name, values in run.columns.items()}
     columns["state"] = np.where(run.in_contact[:, 0], "contact", "separated").astype(object)
     columns["coupling"] = np.where(run.coupled[:, 0], "coupled", "decoupled").astype(object)
     return assemble_response(
         "opensees", bridge, motion, opts, plan.dt, plan.t_out, columns,
-        [dataclasses.replace(e, support=0) for e in events],
+        events,
         bearing_dashpot_N_s_per_m=plan.dashpots[0] if plan.dashpots else 0.0,
         peaks={name: found[0] for name, found in run.peaks.items()},
         static_contact_force_N=float(static_force[0]), **meta,

@@ -112,8 +112,8 @@ class Stepper:
         self.states, self.couplings = ["contact"] * k, [True] * k
         self.keys = [{+1: False, -1: False} for _ in range(k)]
         self.supports = self.bridge.bearing_supports
-        piers = [self.bridge.pier(j) for j in range(self.bridge.n_spans - 1)]
-        ends = ([self.bridge.abutment(side) for side in (0, 1)]
+        piers = [self.bridge.pier(j + 1) for j in range(self.bridge.n_spans - 1)]
+        ends = ([self.bridge.abutment(end) for end in (0, self.bridge.n_spans)]
                 if self.bridge.abutment_bearings else [])
         self.kh = [p.bearing_kh for p in piers] + [kh for kh, _ in ends]
         self.kz = [p.bearing_kz for p in piers] + [kz for _, kz in ends]
@@ -180,7 +180,7 @@ class Stepper:
                 out.append((f"vertical {j}", *self.relative(j, 3), state == "contact"))
             if self.model.bearings[j].shear_keys:
                 b, v, a = self.relative(j, 2)
-                d = self.bridge.pier(j).shear_key_gap
+                d = self.bridge.pier(j + 1).shear_key_gap
                 for side in (+1, -1):
                     out.append((f"key {j} {side:+d}", side * b - d, side * v, side * a,
                                 not self.keys[j][side]))
@@ -202,7 +202,7 @@ class Stepper:
             side = int(side[0])
             engage = not self.keys[j][side]
             ops.updateParameter(parameter[f"key_E{side:+d}"],
-                                self.bridge.pier(j).shear_key_kp if engage else 0.0)
+                                self.bridge.pier(j + 1).shear_key_kp if engage else 0.0)
             self.keys[j][side] = engage
             self.events.append(Event("impact" if engage else "release", t, side=side,
                                      late=late, support=self.supports[j]))

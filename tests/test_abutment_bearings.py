@@ -52,7 +52,7 @@ def test_the_parameters_are_both_or_neither_and_one_or_two_values(baseline):
     with pytest.raises(ValueError, match="abutment_bearing_kz must be > 0"):
         baseline.replace(abutment_bearing_kh=1e9, abutment_bearing_kz=-1.0)
     both = baseline.replace(abutment_bearing_kh=1e9, abutment_bearing_kz=(2e9, 3e9))
-    assert both.multi_span and both.abutment(1) == (1e9, 3e9)
+    assert both.multi_span and both.abutment(both.n_spans) == (1e9, 3e9)
     assert both.bearing_supports == (1, 0, 2)
     with pytest.raises(ValueError, match="abutments 0 and 2"):
         both.open_supports("open 3")
@@ -63,7 +63,7 @@ def test_a_bridge_file_puts_the_abutments_on_bearings(tmp_path):
     path.write_text('base = "baseline"\n[bridge.abutment_bearing_kh]\nvalue = 1.0e6\n'
                     'unit = "kN/m"\n[bridge.abutment_bearing_kz]\nvalue = [2.0e9, 3.0e9]\n')
     bridge = read_bridge(path)
-    assert bridge.abutment(0) == (1.0e9, 2.0e9) and bridge.abutment(1) == (1.0e9, 3.0e9)
+    assert bridge.abutment(0) == (1.0e9, 2.0e9) and bridge.abutment(2) == (1.0e9, 3.0e9)
     path.write_text('base = "baseline"\n[bridge.abutment_bearing_kz]\nvalue = 2.0e9\n')
     with pytest.raises((BridgeFileError, ValueError), match="abutment_bearing_kh is None"):
         read_bridge(path)

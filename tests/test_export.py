@@ -58,7 +58,7 @@ def test_the_script_of_a_multi_span_bridge_reproduces_fem_solve(baseline, tmp_pa
     # read back as your own results: every support's columns, each bearing's separations
     from compare.verify.external import compare
     given = Response.from_csv(out)
-    assert given.supports == 2
+    assert given.piers == (1, 2)
     for j in (1, 2):      # each bearing's, from its own sampled force (within a step)
         mine = [e for e in given.events if e.support == j]
         theirs = [e for e in reference.events if e.support == j

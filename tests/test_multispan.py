@@ -125,8 +125,8 @@ def test_a_bridge_file_gives_spans_and_per_support_values(tmp_path):
                     '[bridge.pier_height]\nvalue = [8000.0, 11000.0]\nunit = "mm"\n'
                     '[bridge]\ncap_mass = [3.0e5, 5.0e5]\n')
     bridge = read_bridge(path)
-    assert bridge.spans == (30.0, 40.0, 30.0) and bridge.pier(1).pier_height == 11.0
-    assert bridge.pier(0).cap_mass == 3.0e5 and bridge.pier(1).bearing_kz == bridge.bearing_kz
+    assert bridge.spans == (30.0, 40.0, 30.0) and bridge.pier(2).pier_height == 11.0
+    assert bridge.pier(1).cap_mass == 3.0e5 and bridge.pier(2).bearing_kz == bridge.bearing_kz
     assert "given as [8000, 11000] mm" in bridge.source("pier_height")
     path.write_text('base = "baseline"\n[bridge]\nspan = [30.0, 40.0, 30.0]\n'
                     'pier_height = [8.0, 9.0, 10.0]\n')

@@ -60,7 +60,7 @@ def runs(request):
 def _per_support(response):
     """`response`'s interior supports' columns as (times, k) arrays, as the analytic
     systems give theirs: columns by quantity, coupled, static_force [N] and events."""
-    k = response.supports
+    k = len(response.piers)
     def stacked(name):
         return np.column_stack([response.frame[f"{name}_{j}"].to_numpy()
                                 for j in range(1, k + 1)])
@@ -117,7 +117,7 @@ def test_both_solvers_behind_one_call_shape_give_one_column_per_support():
     an = analytic.solve(bridge, motion, dt=DT, n_modes=10)
     fe = fem.solve(bridge, motion, dt=DT, max_step=1.25e-4)
     for response in (an, fe):
-        assert response.supports == 2 and "girder_y_2" in response.frame.columns
+        assert response.piers == (1, 2) and "girder_y_2" in response.frame.columns
         assert "girder_y" not in response.frame.columns
         assert {e.support for e in response.events} == {1, 2}
         assert len(response.meta["moment_capacity_N_m"]) == 2

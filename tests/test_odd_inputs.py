@@ -361,7 +361,7 @@ def test_a_multi_span_run_too_large_for_opensees_is_refused_at_once():
     from bridge import read_bridge
     from bridge.contract import ResolutionError
     three = read_bridge(DATA.parent.parent / "examples" / "three-span.toml")
-    stiff = three.replace(bearing_kz=(1e15, three.pier(1).bearing_kz))
+    stiff = three.replace(bearing_kz=(1e15, three.pier(2).bearing_kz))
     with pytest.raises(ResolutionError, match=r"contact period of the bearing at support 1 .*"
                                               r"MAX_ELEMENT_STEPS"):
         fem.solve(stiff, GroundMotion.harmonic(0.2))

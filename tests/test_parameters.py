@@ -73,3 +73,32 @@ def test_replace_returns_validated_frozen_copy(baseline):
     with pytest.raises(dataclasses.FrozenInstanceError):
         other.span = 1.0
     assert hash(other) != hash(baseline)
+
+
+def test_supports_are_numbered_one_way_along_the_bridge(tmp_path):
+    """0 the left abutment, 1 .. N - 1 the piers, N the right abutment: the paper's pier is
+    support 1 in `Bridge.pier`, in both solvers' events and in a user's results; a support
+    that is not a pier, or an abutment without bearings, is refused naming the range."""
+    import pandas as pd
+
+    import analytic
+    import fem
+    from bridge import GroundMotion, Response
+    paper = Bridge.baseline()
+    assert paper.pier(1).pier_height == paper.pier_height
+    with pytest.raises(IndexError, match=r"piers at supports 1 \.\. 1 \(0 and 2 are the "
+                                         r"abutments\), not 0"):
+        paper.pier(0)
+    three = paper.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
+                          abutment_bearing_kh=1e9, abutment_bearing_kz=(2e9, 3e9))
+    assert three.pier(2).pier_height == 11.0 and three.abutment(3) == (1e9, 3e9)
+    with pytest.raises(IndexError, match=r"supports 0 \(left\) and 3 \(right\), not 1"):
+        three.abutment(1)
+    motion = GroundMotion.harmonic(0.2, t_end=0.8)
+    for resp in (analytic.solve(paper, motion), fem.solve(paper, motion)):
+        assert resp.events and {e.support for e in resp.events} == {1}
+        assert resp.events[0].label == "separation at 1"
+    path = tmp_path / "mine.csv"
+    pd.DataFrame({"time": [0.0, 0.1, 0.2], "contact_force": [1.0, -1.0, 1.0]}).to_csv(path)
+    assert [(e.kind, e.support) for e in Response.from_csv(path).events] == \
+        [("separation", 1), ("recontact", 1)]

@@ -140,12 +140,12 @@ def summarize(resp: Response) -> dict[str, float]:
         row = _support_summary(resp, "", lambda e: True)
     else:
         row = {}
-        for j in range(1, resp.supports + 1):
+        for j in resp.piers:
             row.update({support_key(key, j): value for key, value in _support_summary(
                 resp, f"_{j}", lambda e, j=j: e.support == j).items()})
         ends = {support_key(key, j): value for j in resp.abutment_numbers
                 for key, value in _abutment_summary(resp, j).items()}
-        row.update(_envelope(row, resp.supports))
+        row.update(_envelope(row, len(resp.piers)))
         row.update(_abutment_envelope(row, ends))
         row.update(ends)
     return {

@@ -63,9 +63,9 @@ def compare(given: Response, reference: Response) -> ExternalResult:
                      and not np.all(np.isnan(given.frame[c].to_numpy(dtype=float)))]
     foreign = [c for c in given_columns if c not in reference.frame.columns]
     if foreign:
-        shape = (f"a bridge of {given.supports + 1} spans" if given.multi_span
+        shape = (f"a bridge of {len(given.piers) + 1} spans" if given.multi_span
                  else "the two-span bridge")
-        there = (f"{reference.supports + 1} spans" if reference.multi_span else "two spans")
+        there = (f"{len(reference.piers) + 1} spans" if reference.multi_span else "two spans")
         raise ValueError(f"the results' columns {', '.join(foreign[:4])} are of {shape}, the "
                          f"bridge compared with has {there}: give the bridge they are of "
                          "(--bridge FILE)")
