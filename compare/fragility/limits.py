@@ -17,7 +17,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from bridge import Response
-from bridge.columns import support_suffix
 
 #: demand -> (description, SI unit)
 DEMANDS = {
@@ -76,53 +75,49 @@ DEFAULTS = (
 )
 
 
-def _places(resp: Response, demand: str) -> list[tuple[str, str]]:
-    """(column prefix, suffix) of each bearing whose `demand` a run has: [("", "")] for the
-    two-span model, ("", "_1") ... for a multi-span bridge's interior supports and, for the
-    lift and the bearing deformation, ("abutment_", "_0") ... for its abutments' bearings
-    (which have no pier or key)."""
-    piers = [("", support_suffix(j)) for j in resp.support_numbers]
+def _places(resp: Response, demand: str) -> list[int]:
+    """The supports whose bearing has `demand` in a run: every pier's, and for the lift and
+    the bearing deformation the abutments' bearings too (which have no pier or key)."""
     if demand not in ("lift_m", "bearing_y_m"):
-        return piers
-    return piers + [("abutment_", f"_{j}") for j in resp.abutment_numbers]
+        return list(resp.piers)
+    return list(resp.supports)
 
 
-def _lift(resp: Response, head: str = "", at: str = "") -> np.ndarray:
-    """The girder's lift off the bearing [m] at the output times (0 in contact): the gap
-    opened beyond the static compression N_static / K_z, since z is from equilibrium; of
-    the bearing of support suffix `at` ("_2") on a multi-span bridge, of an abutment's with
-    `head` "abutment_" (on the ground)."""
-    support = int(at[1:]) if at else None
-    static, kz = resp.static_bearing(support, abutment=bool(head))
-    # an abutment's bearing stands on the ground
-    gap = resp.frame[f"{head}girder_z{at}"].to_numpy() - (
-        0.0 if head else resp.frame[f"pier_top_z{at}"].to_numpy())
+def _lift(resp: Response, support: int) -> np.ndarray:
+    """The girder's lift off the bearing at `support` [m] at the output times (0 in
+    contact): the gap opened beyond the static compression N_static / K_z, since z is from
+    equilibrium (an abutment's bearing stands on the ground)."""
+    end = support in resp.abutment_numbers
+    static, kz = resp.static_bearing(support if resp.multi_span else None, abutment=end)
+    gap = resp.series("girder_z", support) - (0.0 if end else resp.series("pier_top_z", support))
     return np.maximum(gap - static / kz, 0.0)
 
 
-def _deformation(head: str) -> str:
-    """The horizontal bearing deformation's column: an abutment's is its girder end's."""
-    return "abutment_girder_y" if head else "bearing_y"
+def _deformation(resp: Response, support: int) -> str:
+    """The horizontal bearing deformation's column at `support`: an abutment's is its
+    girder end's."""
+    end = support in resp.abutment_numbers
+    return resp.column("girder_y" if end else "bearing_y", support)
 
 
 #: how each demand other than the count of separations is read off a response at one
-#: bearing (prefix `head`, suffix `at`): its history at the output times, and its peak
-#: (located between the samples where the solver did)
+#: support: its history at the output times, and its peak (located between the samples
+#: where the solver did)
 _HISTORY = {"lift_m": _lift,
-            "dcr_shear_key": lambda r, h, at: r.frame[f"dcr_shear_key{at}"].to_numpy(),
-            "dcr_moment": lambda r, h, at: r.frame[f"dcr_moment{at}"].to_numpy(),
-            "bearing_y_m": lambda r, h, at: r.frame[f"{_deformation(h)}{at}"].to_numpy()}
-_PEAK = {"lift_m": lambda r, h, at: float(np.max(_lift(r, h, at))),
-         "dcr_shear_key": lambda r, h, at: r.peak(f"dcr_shear_key{at}"),
-         "dcr_moment": lambda r, h, at: r.peak(f"dcr_moment{at}"),
-         "bearing_y_m": lambda r, h, at: r.peak(f"{_deformation(h)}{at}")}
+            "dcr_shear_key": lambda r, j: r.series("dcr_shear_key", j),
+            "dcr_moment": lambda r, j: r.series("dcr_moment", j),
+            "bearing_y_m": lambda r, j: r.frame[_deformation(r, j)].to_numpy()}
+_PEAK = {"lift_m": lambda r, j: float(np.max(_lift(r, j))),
+         "dcr_shear_key": lambda r, j: r.peak("dcr_shear_key", support=j),
+         "dcr_moment": lambda r, j: r.peak("dcr_moment", support=j),
+         "bearing_y_m": lambda r, j: r.peak(_deformation(r, j))}
 
 
 def demands(resp: Response) -> dict[str, float]:
     """Every demand of `DEMANDS` for one run (SI), the worst support's on a multi-span
     bridge."""
     return {"separations": float(len(resp.event_times("separation"))),
-            **{name: max(peak(resp, head, at) for head, at in _places(resp, name))
+            **{name: max(peak(resp, j) for j in _places(resp, name))
                for name, peak in _PEAK.items()}}
 
 
@@ -135,16 +130,16 @@ def first_exceedance(resp: Response, limit: LimitState) -> float:
         times = resp.event_times("separation")
         n = int(np.ceil(limit.threshold))
         return float(times[n - 1]) if len(times) >= n else float("nan")
-    found = [_first(resp, limit, head, at) for head, at in _places(resp, limit.demand)]
+    found = [_first(resp, limit, j) for j in _places(resp, limit.demand)]
     return float(np.nanmin(found)) if not np.all(np.isnan(found)) else float("nan")
 
 
-def _first(resp: Response, limit: LimitState, head: str, at: str) -> float:
-    """`first_exceedance` at the bearing of prefix `head` and suffix `at`."""
-    history = _HISTORY[limit.demand](resp, head, at)
+def _first(resp: Response, limit: LimitState, support: int) -> float:
+    """`first_exceedance` at the bearing of `support`."""
+    history = _HISTORY[limit.demand](resp, support)
     reached = np.flatnonzero(np.abs(history) >= limit.threshold)
     if reached.size:
         return float(resp.time[reached[0]])
-    if _PEAK[limit.demand](resp, head, at) >= limit.threshold:
+    if _PEAK[limit.demand](resp, support) >= limit.threshold:
         return float(resp.time[int(np.argmax(np.abs(history)))])
     return float("nan")

@@ -26,7 +26,6 @@ import pandas as pd
 
 from bridge import Bridge, GroundMotion, Response
 from bridge.records import UNITS
-from bridge.columns import support_suffix
 
 from compare.run.cases import Case, paired, perturbed
 from compare.verify import gates, metrics
@@ -229,8 +228,6 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
     demands), and with `abutment` one for the bearing under the girder end `support` (0 or
     N: its `abutment_<quantity>_<j>` columns, the girder end's displacement gated, no pier);
     the horizon is every bearing's, as on the multi-span verify page."""
-    at = support_suffix(support)
-    head = "abutment_" if abutment else ""
     dt = float(an.meta["options"]["dt"])
     horizon, _, whole = metrics.agreed_window(an, fe, dt)
     predictable = (metrics.agreement_horizon(an, twin, tolerance=dt) if twin is not None
@@ -241,7 +238,8 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
            "horizon_s": horizon, "whole_record": whole,
            "predictability_s": predictable,
            "at_predictability": bool(horizon >= predictable - dt)}
-    peaks, within = _peaks(an, fe, None if whole else horizon, tolerance_pct, head, at)
+    peaks, within = _peaks(an, fe, None if whole else horizon, tolerance_pct, support,
+                           abutment)
     out.update(peaks)
     sa, sf = _separations(an, support), _separations(fe, support)
     t1a, t1f = (times[0] if times else float("nan") for times in (sa, sf))
@@ -260,8 +258,10 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
         "analytic_n_modes": an.meta["options"]["n_modes"],
         **{f"{key}_{solver}": value for solver, resp in (("analytic", an), ("opensees", fe))
            for key, value in beyond(resp, horizon, support, abutment).items()},
-        "dcr_moment_analytic": float("nan") if abutment else an.peak("dcr_moment" + at),
-        "dcr_moment_opensees": float("nan") if abutment else fe.peak("dcr_moment" + at),
+        "dcr_moment_analytic": float("nan") if abutment else an.peak("dcr_moment",
+                                                                     support=support),
+        "dcr_moment_opensees": float("nan") if abutment else fe.peak("dcr_moment",
+                                                                     support=support),
         "beyond_capacity": "" if abutment else beyond_capacity(an, fe, support=support),
         "within_tolerance": within,
         "first_separation_within_step": metrics.same_time(t1a, t1f, dt),
@@ -269,19 +269,19 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
     return out
 
 
-def _peaks(an: Response, fe: Response, until: float | None, tolerance_pct: dict, head: str,
-           at: str) -> tuple[dict, bool]:
-    """Each solver's located peak [mm] of every `QUANTITIES` column up to `until` [s] (all
-    of it for None), their difference [%], and whether all are within `tolerance_pct`; at
-    an abutment's bearing (`head` "abutment_") the girder end's alone, the others NaN (no
-    pier there)."""
+def _peaks(an: Response, fe: Response, until: float | None, tolerance_pct: dict,
+           support: int | None, abutment: bool) -> tuple[dict, bool]:
+    """Each solver's located peak [mm] of every `QUANTITIES` column at `support` (None: the
+    paper's one pier) up to `until` [s] (all of it for None), their difference [%], and
+    whether all are within `tolerance_pct`; at an abutment's bearing the girder end's
+    alone, the others NaN (no pier there)."""
     out, within = {}, True
     for column in QUANTITIES:
-        if head and column != "girder_y":
+        if abutment and column != "girder_y":
             out.update(dict.fromkeys((f"{column}_analytic_mm", f"{column}_opensees_mm",
                                       f"{column}_difference_pct"), float("nan")))
             continue
-        a, f = an.peak(head + column + at, until), fe.peak(head + column + at, until)
+        a, f = (r.peak(column, until, support=support) for r in (an, fe))
         diff = metrics.relative_pct(a, f)
         out.update({f"{column}_analytic_mm": 1e3 * a, f"{column}_opensees_mm": 1e3 * f,
                     f"{column}_difference_pct": diff})
@@ -303,7 +303,6 @@ def beyond(resp: Response, horizon: float, support: int | None = None,
     the time the bearing is open [-], the peak lift of the girder off the bearing [mm] and
     the peak contact force [MN]; of the bearing over interior `support` on a multi-span
     bridge, or with `abutment` of the one under that girder end (on the ground)."""
-    at, head = support_suffix(support), "abutment_" if abutment else ""
     frame = resp.frame[resp.frame.index >= horizon]
     span = float(resp.time[-1] - horizon)
     if frame.empty or span <= 0.0:
@@ -311,13 +310,15 @@ def beyond(resp: Response, horizon: float, support: int | None = None,
                 "peak_lift_mm": float("nan"), "peak_contact_MN": float("nan")}
     # z is from static equilibrium, where the bearing is compressed by N_static / K_z
     static, kz = resp.static_bearing(support, abutment)
-    gap = frame[f"{head}girder_z{at}"].to_numpy() - (
-        0.0 if abutment else frame[f"pier_top_z{at}"].to_numpy())
+    gap = frame[resp.column("girder_z", support)].to_numpy() - (
+        0.0 if abutment else frame[resp.column("pier_top_z", support)].to_numpy())
     separations = [t for t in _separations(resp, support) if t >= horizon]
     return {"rate_per_s": len(separations) / span,
-            "open_fraction": float(np.mean(frame[f"{head}state{at}"].to_numpy() == "separated")),
+            "open_fraction": float(np.mean(frame[resp.column("state", support)].to_numpy()
+                                           == "separated")),
             "peak_lift_mm": 1e3 * float(max(np.max(gap) - static / kz, 0.0)),
-            "peak_contact_MN": 1e-6 * resp.maximum(f"{head}contact_force{at}", since=horizon)}
+            "peak_contact_MN": 1e-6 * resp.maximum(resp.column("contact_force", support),
+                                                   since=horizon)}
 
 
 def table(records: list[RecordInput], done: dict[tuple, Response]) -> pd.DataFrame:

@@ -90,14 +90,15 @@ def key_overlay(responses, path: Path, title: str, labels=None, support: int | N
     of interior `support` on a multi-span bridge, its columns `<quantity>_<j>`), each with
     the level that gives it meaning: the keys' gap, their capacity V_N and the pier's M_u
     (`key_levels`)."""
-    levels = key_levels(responses[0], support)
+    first = responses[0]
+    levels = key_levels(first, support)
     if support is None:
         return overlay(responses, path, title, rows=KEY_ROWS, labels=labels, levels=levels)
-    rows = tuple((f"{column}_{support}", scale, label.replace("\n", f" {support}\n", 1))
-                 for column, scale, label in KEY_ROWS)
-    levels = {f"{column}_{support}": level for column, level in levels.items()}
-    return overlay(responses, path, title, rows=rows, labels=labels, state=f"state_{support}",
-                   levels=levels)
+    rows = tuple((first.column(column, support), scale,
+                  label.replace("\n", f" {support}\n", 1)) for column, scale, label in KEY_ROWS)
+    levels = {first.column(column, support): level for column, level in levels.items()}
+    return overlay(responses, path, title, rows=rows, labels=labels,
+                   state=first.column("state", support), levels=levels)
 
 
 def key_levels(response, support: int | None = None) -> dict[str, tuple[float, str]]:

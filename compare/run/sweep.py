@@ -137,12 +137,12 @@ def summarize(resp: Response) -> dict[str, float]:
     executor, which the tests check.
     """
     if not resp.multi_span:
-        row = _support_summary(resp, "", lambda e: True)
+        row = _support_summary(resp, 1)
     else:
         row = {}
         for j in resp.piers:
-            row.update({support_key(key, j): value for key, value in _support_summary(
-                resp, f"_{j}", lambda e, j=j: e.support == j).items()})
+            row.update({support_key(key, j): value
+                        for key, value in _support_summary(resp, j).items()})
         ends = {support_key(key, j): value for j in resp.abutment_numbers
                 for key, value in _abutment_summary(resp, j).items()}
         row.update(_envelope(row, len(resp.piers)))
@@ -170,25 +170,28 @@ def support_key(key: str, j: int) -> str:
     return f"{key}_{j}"
 
 
-def _support_summary(resp: Response, at: str, mine) -> dict[str, float]:
-    """The per-support results of `summarize`: columns `<name>{at}`, the events `mine`
-    keeps."""
-    events = [e for e in resp.events if mine(e)]
+def _support_summary(resp: Response, j: int) -> dict[str, float]:
+    """The results of `summarize` at the pier at support j: its columns' peaks, its
+    bearing's and keys' events."""
+    events = [e for e in resp.events if e.support == j]
 
     def times(kind):
         return [e.time for e in events if e.kind == kind]
+
+    def peak(quantity):
+        return resp.peak(quantity, support=j)
     separations, impacts, releases = times("separation"), times("impact"), times("release")
     return {
-        "pier_top_y_m": resp.peak("pier_top_y" + at),
-        "girder_y_m": resp.peak("girder_y" + at),
-        "bearing_y_m": resp.peak("bearing_y" + at),
-        "max_contact_force_N": resp.maximum("contact_force" + at),
-        "min_contact_force_N": float(resp.frame["contact_force" + at].min()),
-        "pier_base_moment_N_m": resp.peak("pier_base_moment" + at),
-        "shear_key_force_N": resp.peak("shear_key_force" + at),
-        "dcr_moment": resp.peak("dcr_moment" + at),
-        "dcr_moment_axial": resp.peak("dcr_moment_axial" + at),
-        "dcr_shear_key": resp.peak("dcr_shear_key" + at),
+        "pier_top_y_m": peak("pier_top_y"),
+        "girder_y_m": peak("girder_y"),
+        "bearing_y_m": peak("bearing_y"),
+        "max_contact_force_N": resp.maximum(resp.column("contact_force", j)),
+        "min_contact_force_N": float(resp.series("contact_force", j).min()),
+        "pier_base_moment_N_m": peak("pier_base_moment"),
+        "shear_key_force_N": peak("shear_key_force"),
+        "dcr_moment": peak("dcr_moment"),
+        "dcr_moment_axial": peak("dcr_moment_axial"),
+        "dcr_shear_key": peak("dcr_shear_key"),
         "separations": len(separations),
         "first_separation_s": separations[0] if separations else float("nan"),
         "collisions": len(impacts),
@@ -217,8 +220,8 @@ def _abutment_summary(resp: Response, j: int) -> dict[str, float]:
     """The results of the bearing under girder end j (0 or N): its girder end's peak
     displacement, its contact force's extremes, its separations."""
     separations = resp.event_times("separation", j)
-    force = f"abutment_contact_force_{j}"
-    return {"abutment_girder_y_m": resp.peak(f"abutment_girder_y_{j}"),
+    force = resp.column("contact_force", j)
+    return {"abutment_girder_y_m": resp.peak("girder_y", support=j),
             "abutment_max_contact_force_N": resp.maximum(force),
             "abutment_min_contact_force_N": float(resp.frame[force].min()),
             "abutment_separations": len(separations),

@@ -10,8 +10,7 @@ import numpy as np
 import pandas as pd
 
 from bridge import Bridge, GroundMotion, Response
-from bridge.columns import support_suffix
-from bridge.response import capacity_note
+from bridge.response import BEYOND_CAPACITY, capacity_note
 
 from compare.run.cases import paired, perturbed
 from compare.verify import gates, metrics
@@ -75,15 +74,17 @@ def row(period: float, vh: float, an: Response, fe: Response, twins: dict | None
     analytic response), the first start that differs by more than a step says how sensitive
     it is (`sensitivity`). On a multi-span bridge one row per interior `support`: its keys'
     collisions, its pier's moment and ratios (its columns `<quantity>_<j>`) and capacities."""
-    at = support_suffix(support)
+    # support None on the paper's bridge: its one pier (`Response.column`)
+    def peak(response, quantity):
+        return response.peak(quantity, support=support)
     dt = float(an.meta["options"]["dt"])
     (t_an, merged_an), (t_fe, merged_fe) = (collisions(r, dt, support) for r in (an, fe))
     first_an = t_an[0] if t_an else float("nan")
     first_fe = t_fe[0] if t_fe else float("nan")
-    force = metrics.peak_difference_pct(an.frame["shear_key_force" + at].to_numpy(),
-                                        fe.frame["shear_key_force" + at].to_numpy())
-    moment = metrics.peak_difference_pct(an.frame["pier_base_moment" + at].to_numpy(),
-                                         fe.frame["pier_base_moment" + at].to_numpy())
+    force = metrics.peak_difference_pct(an.series("shear_key_force", support),
+                                        fe.series("shear_key_force", support))
+    moment = metrics.peak_difference_pct(an.series("pier_base_moment", support),
+                                         fe.series("pier_base_moment", support))
     paired = min(len(t_an), len(t_fe))
     errors = np.abs(np.subtract(t_an[:paired], t_fe[:paired]))
     start_error = float(np.max(errors)) if paired else float("nan")
@@ -103,20 +104,20 @@ def row(period: float, vh: float, an: Response, fe: Response, twins: dict | None
         "late_start_s": late_start,
         "late_start_sensitive_to": (sensitivity(late_start, an, twins, dt)
                                     if late and twins else float("nan")),
-        "peak_force_analytic_MN": 1e-6 * an.peak("shear_key_force" + at),
-        "peak_force_opensees_MN": 1e-6 * fe.peak("shear_key_force" + at),
+        "peak_force_analytic_MN": 1e-6 * peak(an, "shear_key_force"),
+        "peak_force_opensees_MN": 1e-6 * peak(fe, "shear_key_force"),
         "force_difference_pct": force,
         # no collision in either solver: the same answer, and no force to compare
         "force_within_tolerance": bool(abs(force) <= gates.KEY_FORCE_TOLERANCE_PCT
                                        or not (t_an or t_fe)),
-        "peak_moment_analytic_MN_m": 1e-6 * an.peak("pier_base_moment" + at),
-        "peak_moment_opensees_MN_m": 1e-6 * fe.peak("pier_base_moment" + at),
+        "peak_moment_analytic_MN_m": 1e-6 * peak(an, "pier_base_moment"),
+        "peak_moment_opensees_MN_m": 1e-6 * peak(fe, "pier_base_moment"),
         "moment_difference_pct": moment,
-        "dcr_moment_analytic": an.peak("dcr_moment" + at),
-        "dcr_moment_opensees": fe.peak("dcr_moment" + at),
-        "dcr_moment_axial_analytic": an.peak("dcr_moment_axial" + at),
-        "dcr_shear_key_analytic": an.peak("dcr_shear_key" + at),
-        "dcr_shear_key_opensees": fe.peak("dcr_shear_key" + at),
+        "dcr_moment_analytic": peak(an, "dcr_moment"),
+        "dcr_moment_opensees": peak(fe, "dcr_moment"),
+        "dcr_moment_axial_analytic": peak(an, "dcr_moment_axial"),
+        "dcr_shear_key_analytic": peak(an, "dcr_shear_key"),
+        "dcr_shear_key_opensees": peak(fe, "dcr_shear_key"),
         "beyond_capacity": beyond_capacity(an, fe, support=support),
         "moment_capacity_MN_m": 1e-6 * capacity["moment_capacity_N_m"],
         "shear_key_capacity_MN": 1e-6 * capacity["shear_key_capacity_N"],
@@ -139,8 +140,10 @@ def beyond_capacity(*responses: Response, support: int | None = None) -> str:
     bridge, those of interior `support` alone (its columns `<ratio>_<j>`)."""
     found: dict[str, dict[str, float]] = {}
     for resp in responses:
+        mine = None if support is None else {resp.column(ratio, support)
+                                             for ratio in BEYOND_CAPACITY}
         for column, value in resp.beyond_capacity().items():
-            if support is None or column.endswith(f"_{support}"):
+            if mine is None or column in mine:
                 found.setdefault(column, {})[resp.solver] = value
     return "; ".join(capacity_note(c, v) for c, v in found.items())
 
