@@ -473,8 +473,11 @@ def fragility_line(result, ls) -> str:
         return f"{ls.name}: {stripes.error} {_unit(result)}"
     check = (f"; OpenSees agrees on {ls.check.agree} of {ls.check.runs} runs"
              if ls.check.runs else "")
-    return (f"{ls.name}: median {_im_label(result)} {stripes.median:.3g} {_unit(result)}, "
-            f"beta {stripes.beta:.2f}{check}")
+    beyond = max(result.levels)
+    said = (f" (extrapolated beyond the largest level run, {beyond:.3g} {_unit(result)})"
+            if stripes.median > beyond else "")
+    return (f"{ls.name}: median {_im_label(result)} {stripes.median:.3g} {_unit(result)}"
+            f"{said}, beta {stripes.beta:.2f}{check}")
 
 
 def cmd_cache(args) -> int:

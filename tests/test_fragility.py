@@ -232,3 +232,43 @@ def test_a_vertical_measure_of_records_without_a_vertical_is_refused(measure):
     with pytest.raises(ValueError, match=rf"measure = '{measure}'.* is zero for 4 of the 4 "
                                          r"records \(SYN01"):
         analysis.run(Study(measure=measure, levels=None), Bridge.baseline(), suite=suite)
+
+
+def test_a_curve_beyond_what_the_runs_show_is_marked_an_extrapolation():
+    """A median past the largest IM run, or a cloud regression of a limit state no run
+    reached (a curve drawn from no exceedance), is an extrapolation of the demand model:
+    the fit says so, and the figure draws it faint and labelled."""
+    groups = [(0.2, 0.1), (0.4, 0.2), (0.8, 0.4)]
+
+    def fitter(g):
+        x, d = np.array(g).T
+        return analysis.fit.fit_cloud(x, d).fragility(1.0)
+    never = analysis._summary("cloud", fitter, groups, 0, largest=0.8, reached=False)
+    assert never.fitted and never.extrapolated and "no run reached" in never.note
+    assert never.median > 0.8 and "extrapolated beyond the largest IM run" in never.note
+    within = analysis._summary("cloud", lambda g: analysis.fit.Lognormal(0.5, 0.4), groups,
+                               0, largest=0.8)
+    assert not within.extrapolated
+
+
+def test_the_summary_line_says_an_extrapolated_median_and_an_empty_panel_says_why(
+        result, monkeypatch, tmp_path):
+    import dataclasses
+
+    from compare.cli import fragility_line
+    ls = result.limit_states[0]
+    far = dataclasses.replace(ls, fits={**ls.fits, "stripes": analysis.FitSummary(
+        "stripes", median=10 * max(result.levels), beta=0.5)})
+    assert "(extrapolated beyond the largest level run, 1.5 g)" in fragility_line(result, far)
+    unreached = dataclasses.replace(ls, fits={"stripes": analysis.FitSummary(
+        "stripes", error="not reached by any of the 12 runs up to IM = 1.5")},
+        check=analysis.Check())
+    said = []
+    from matplotlib.axes import Axes
+    real = Axes.text
+    monkeypatch.setattr(Axes, "text", lambda self, *a, **k: said.append(a[2]) or
+                        real(self, *a, **k))
+    page.plot_curves(dataclasses.replace(result, limit_states=[unreached]),
+                     tmp_path / "curves.png")
+    assert said and "not reached by any of the 12 runs up to IM = 1.5 g" in " ".join(
+        said[0].split())

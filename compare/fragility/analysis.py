@@ -37,6 +37,9 @@ class FitSummary:
     counts: list = field(default_factory=list)
     note: str = ""
     error: str = ""
+    #: the curve goes beyond what the runs show: its median past the largest IM run, or
+    #: (a cloud regression) no run reached the limit state at all
+    extrapolated: bool = False
 
     @property
     def fitted(self) -> bool:
@@ -235,9 +238,11 @@ def _stripe_fit(groups: list, si: list) -> fit.Lognormal:
 
 
 def _summary(method: str, fitter, groups: list, draws: int, counts=None,
-             note: str = "", largest: float = math.inf) -> FitSummary:
+             note: str = "", largest: float = math.inf, reached: bool = True) -> FitSummary:
     """A fit of `groups` (IMs in the page unit) and its bootstrap band; `largest` : the
-    largest IM of the data, beyond which a median is an extrapolation."""
+    largest IM of the data, beyond which a median is an extrapolation; `reached` : whether
+    any run reached the limit state (a regression's curve without one extrapolates the
+    demand model)."""
     out = FitSummary(method, counts=counts or [], note=note)
     try:
         best = fitter(groups)
@@ -258,6 +263,11 @@ def _summary(method: str, fitter, groups: list, draws: int, counts=None,
                        "reaching it and the first reaching it")
     if best.median > largest:
         remarks.append(f"the median is extrapolated beyond the largest IM run ({largest:.3g})")
+        out.extrapolated = True
+    if not reached:
+        remarks.append("no run reached the limit state: the curve extrapolates the demand "
+                       "model beyond every run")
+        out.extrapolated = True
     out.note = "; ".join(remarks)
     return out
 
@@ -308,7 +318,8 @@ def _cloud(study: Study, ls: LimitState, cloud: pd.DataFrame) -> FitSummary:
                 "which a log regression cannot take)" if ls.demand != "separations" else
                 "probit maximum likelihood of the records' outcomes (a count)")
     return _summary("cloud", fitter, groups, study.bootstrap, note=note,
-                    largest=float(im.max()) if im.size else math.inf)
+                    largest=float(im.max()) if im.size else math.inf,
+                    reached=bool(np.any(demand >= ls.threshold)))
 
 
 def _brackets(rows: pd.DataFrame, ls: LimitState) -> dict[int, tuple]:

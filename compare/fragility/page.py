@@ -223,22 +223,28 @@ def _check_section(result) -> list[str]:
     return lines + [md_table(header, rows), ""]
 
 
-def _curve(ax, summary, grid, color, label, style="-", band: float = 0.15) -> None:
+def _curve(ax, summary, grid, color, label, style="-", band: float = 0.15, **line) -> bool:
+    """Draw one fit and its band; an extrapolated one (`FitSummary.extrapolated`) faint and
+    said so in its label. Whether anything was drawn."""
     if summary is None or not summary.fitted:
-        return
+        return False
     from compare.fragility.fit import Lognormal, curve_band
+    if summary.extrapolated:
+        label, line = f"{label} (extrapolated)", {**line, "alpha": 0.45}
     ax.plot(grid, Lognormal(summary.median, summary.beta).probability(grid),
-            linestyle=style, color=color, label=label)
+            linestyle=style, color=color, label=label, **line)
     lo, hi = curve_band(summary.draws, grid)
-    if band and np.all(np.isfinite(lo)):
+    if band and np.all(np.isfinite(lo)) and not summary.extrapolated:
         ax.fill_between(grid, lo, hi, color=color, alpha=band, linewidth=0)
+    return True
 
 
-def _fractions(ax, summary, color, marker, label) -> None:
+def _fractions(ax, summary, color, marker, label) -> bool:
     if summary is None or not summary.counts:
-        return
+        return False
     x, k, n = np.array(summary.counts, dtype=float).T
     ax.plot(x, k / n, marker, color=color, linestyle="none", label=label)
+    return bool(np.any(k > 0))
 
 
 def plot_curves(result, path: Path) -> None:
@@ -252,16 +258,24 @@ def plot_curves(result, path: Path) -> None:
     grid = np.linspace(top / 400, top, 400)
     for ax, ls in zip(axes.flat, states):
         stripes = ls.fits["stripes"]
-        _fractions(ax, stripes, "C0", "o", "analytic, observed")
-        _curve(ax, stripes, grid, "C0", "analytic, stripes fit")
+        drawn = [_fractions(ax, stripes, "C0", "o", "analytic, observed"),
+                 _curve(ax, stripes, grid, "C0", "analytic, stripes fit")]
         for method, style in (("cloud", "--"), ("ida", ":")):
-            _curve(ax, ls.fits.get(method), grid, "C2" if method == "cloud" else "C4",
-                   f"analytic, {METHOD_NAMES[method]} fit", style)
+            drawn.append(_curve(ax, ls.fits.get(method), grid,
+                                "C2" if method == "cloud" else "C4",
+                                f"analytic, {METHOD_NAMES[method]} fit", style))
         _fractions(ax, ls.check.opensees, "C3", "x", "OpenSees, observed")
+        # the analytic fit on OpenSees' subset, wide and pale beneath OpenSees' own, so that
+        # where the two agree both stay visible
+        _curve(ax, ls.check.analytic, grid, "C1", "analytic on the same subset", "-",
+               band=0.0, lw=3.5, zorder=1)
         # a few runs give a wide band: drawn faintly, so that the suite's stays readable
-        _curve(ax, ls.check.opensees, grid, "C3", "OpenSees subset fit", "-.", band=0.06)
-        _curve(ax, ls.check.analytic, grid, "C1", "analytic on the same subset", (0, (1, 1)),
-               band=0.0)
+        _curve(ax, ls.check.opensees, grid, "C3", "OpenSees subset fit", "-.", band=0.06,
+               zorder=3)
+        if not any(drawn):
+            why = f"{stripes.error} {_unit(result)}" if stripes.error else "no run reached it"
+            ax.text(0.5, 0.5, textwrap.fill(why, 40),
+                    transform=ax.transAxes, ha="center", va="center", fontsize=8)
         ax.set_title(textwrap.fill(f"{ls.name}: {ls.description}", 48), fontsize=8)
         ax.set_ylim(-0.02, 1.02)
         ax.set_xlim(0, top)

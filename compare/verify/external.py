@@ -4,7 +4,9 @@ the Sprague-Geers magnitude, phase and combined metrics; the separations matched
 one within an output step, up to the agreement horizon. A row's verdict is the worse of its
 signed peak difference's (the largest and the smallest values apart, so that a history
 with its sign flipped cannot read exact) and its history error's up to the agreement
-horizon, at the verify levels (exact 1 %, acceptable 5 %).
+horizon (away from the switching instants, one and a half output steps either side, where a
+quantity that jumps at a switch would count the instant's timing as an amplitude error), at
+the verify levels (exact 1 %, acceptable 5 %).
 
 Both are compared on the user's output times (the solver's histories interpolated there
 where its grid differs, exact where it is the same), and the peaks are those of these
@@ -91,8 +93,13 @@ def compare(given: Response, reference: Response) -> ExternalResult:
         separations = tuple(sum(e.kind == "separation" for e in side) for side in bearing)
         horizon = events_horizon(bearing[0], bearing[1], dt, end)
     # the histories are compared where the bounce sequences are the same one: up to the
-    # horizon (a chaotic bounce's later landings differ in any two models)
+    # horizon (a chaotic bounce's later landings differ in any two models), and away from
+    # the switching instants, where a quantity that jumps at a switch (the bearing force
+    # as the bearing decouples) would count a timing difference far below the output step
+    # as an amplitude error; the instants are compared as the separations
     matched = times <= horizon + 0.5 * dt
+    for ev in (*given.events, *reference.events):
+        matched &= np.abs(times - ev.time) > 1.5 * dt
     rows, zero = [], []
     for column in [c for c in given.frame.columns if quantity(c)]:
         mine = given.frame[column].to_numpy(dtype=float)[keep]
