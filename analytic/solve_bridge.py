@@ -188,7 +188,6 @@ def resolve_vertical(bridge, motion, opts, t_out: np.ndarray, limits: dict):
         return solution, {"verdict": None, "vertical_modes": n, "reason": (
             f"not needed: no landings (every bearing stays in contact with at least "
             f"{100 * margin:.0f} % of its static force)")}
-    dt = float(t_out[1] - t_out[0])
     change, parted = float("nan"), ""
     while True:
         richer = min(2 * n, MAX_MODES)
