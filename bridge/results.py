@@ -66,6 +66,41 @@ _HEADER_UNIT = re.compile(r"(.+?)\s*[\[(]\s*([^\])]+?)\s*[\])]")
 TIME_UNITS = {"s": 1.0, "sec": 1.0, "ms": 1e-3}
 
 
+def _header_units(path: Path, table: pd.DataFrame, time: str
+                  ) -> tuple[pd.DataFrame, dict[str, str]]:
+    """The table with a unit in a header ("girder_y [mm]", "time (s)") taken off its name,
+    and those units by column: the column is then neither dropped nor read in the wrong
+    unit. The time column is converted to seconds here; it must exist."""
+    units = {}
+    for head in map(str, table.columns):
+        found = _HEADER_UNIT.fullmatch(head.strip())
+        if found:
+            table = table.rename(columns={head: found.group(1)})
+            units[found.group(1)] = found.group(2).strip()
+    if time not in table.columns:
+        raise ValueError(f"{path}: no time column {time!r}; its columns: "
+                         f"{', '.join(map(str, table.columns))}")
+    if time in units:
+        scale = TIME_UNITS.get(units.pop(time))
+        if scale is None:
+            raise ValueError(f"{path}: line 1: column {time!r}: unit not a time unit; known: "
+                             f"{', '.join(TIME_UNITS)}")
+        table[time] = table[time].astype(float) * scale
+    return table, units
+
+
+def _refuse_non_finite(path: Path, table: pd.DataFrame, names) -> None:
+    """Refuse a cell of the columns `names` that is not a finite number (empty, NaN, text),
+    naming its line (the header is line 1) and column."""
+    for name in names:
+        values = pd.to_numeric(table[name], errors="coerce").to_numpy(dtype=float)
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            raise ValueError(f"{path}: line {bad[0] + 2}: column {name!r}: "
+                             f"{str(table[name].iloc[bad[0]])!r} is not a finite number"
+                             + (f" ({bad.size} such lines)" if bad.size > 1 else ""))
+
+
 def _refuse_near_misses(path: Path, names, time: str) -> None:
     """Refuse a column whose name is close to one the results may give but is none of them
     ("girder_Y", "contact_forces"): it would be left out without a word. Columns nothing
@@ -132,24 +167,7 @@ def read_table(path, columns: dict[str, str] | None = None,
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"{path}: no such results file")
-    table = pd.read_csv(path)
-    # a header may carry its column's unit ("girder_y [mm]", "time (s)"): read it as the
-    # column's unit, so that the column is neither dropped nor read in the wrong unit
-    header_units = {}
-    for head in map(str, table.columns):
-        found = _HEADER_UNIT.fullmatch(head.strip())
-        if found:
-            table = table.rename(columns={head: found.group(1)})
-            header_units[found.group(1)] = found.group(2).strip()
-    if time not in table.columns:
-        raise ValueError(f"{path}: no time column {time!r}; its columns: "
-                         f"{', '.join(map(str, table.columns))}")
-    if time in header_units:
-        scale = TIME_UNITS.get(header_units.pop(time))
-        if scale is None:
-            raise ValueError(f"{path}: line 1: column {time!r}: unit not a time unit; known: "
-                             f"{', '.join(TIME_UNITS)}")
-        table[time] = table[time].astype(float) * scale
+    table, header_units = _header_units(path, pd.read_csv(path), time)
     if not columns:
         _refuse_near_misses(path, table.columns, time)
     columns = dict(columns or {c: c for c in table.columns if quantity(str(c))})
@@ -168,25 +186,18 @@ def read_table(path, columns: dict[str, str] | None = None,
     t = table[time].to_numpy(dtype=float)
     if t.size < 2 or np.any(np.diff(t) <= 0.0):
         raise ValueError(f"{path}: the times of column {time!r} must increase")
+    units = dict(units or {})
     for ours, theirs in columns.items():
         if theirs in header_units:
-            if ours in (units or {}) and units[ours] != header_units[theirs]:
+            if ours in units and units[ours] != header_units[theirs]:
                 raise ValueError(f"{path}: line 1: column {theirs!r} says its unit is "
                                  f"{header_units[theirs]!r}, the units given {units[ours]!r}")
-            units = {**(units or {}), ours: header_units[theirs]}
-    units = dict(units or {})
+            units[ours] = header_units[theirs]
     unknown = set(units) - set(columns)
     if unknown:
         raise ValueError(f"units given for {', '.join(sorted(unknown))}, which the file is not "
                          "read for")
-    for name in [time, *columns.values()]:
-        values = pd.to_numeric(table[name], errors="coerce").to_numpy(dtype=float)
-        bad = np.flatnonzero(~np.isfinite(values))
-        if bad.size:
-            # line 1 is the header, so data row i is line i + 2
-            raise ValueError(f"{path}: line {bad[0] + 2}: column {name!r}: "
-                             f"{str(table[name].iloc[bad[0]])!r} is not a finite number"
-                             + (f" ({bad.size} such lines)" if bad.size > 1 else ""))
+    _refuse_non_finite(path, table, [time, *columns.values()])
     data = {}
     for ours, theirs in columns.items():
         try:

@@ -168,18 +168,7 @@ def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=No
             low, high = ax.get_ylim()
             ax.set_ylim(min(low, 0.0), max(high, 0.0))
         if levels and col in levels:
-            value, name = levels[col]
-            # a level on the negative side only where a history goes there (a collision
-            # force is a magnitude)
-            both = any(np.nanmin(r.frame[col].to_numpy()) < 0.0 for r in responses)
-            line = None
-            for sign in (1.0, -1.0) if both else (1.0,):
-                line = ax.axhline(sign * value * scale, color="C3", lw=0.9, ls=":")
-            said = f"{'+/- ' if both else ''}{name}"
-            if ax is axes[0]:
-                line.set_label(said)
-            else:
-                ax.legend([line], [said], loc="upper right", fontsize=7)
+            _level(ax, responses, col, scale, *levels[col], legend=ax is not axes[0])
         ax.set_ylabel(label)
         ax.ticklabel_format(axis="y", useOffset=False)
         ax.grid(True, lw=0.3)
@@ -199,6 +188,21 @@ def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=No
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(title)
     return _save(fig, path)
+
+
+def _level(ax, responses, column: str, scale: float, value: float, name: str,
+           legend: bool) -> None:
+    """A level `value` [SI] of `column` drawn at +value, and at -value where a history
+    goes below zero (a collision force is a magnitude); labelled in the panel's own legend,
+    or (`legend` False) in the one the first panel gathers."""
+    both = any(np.nanmin(r.frame[column].to_numpy()) < 0.0 for r in responses)
+    for sign in (1.0, -1.0) if both else (1.0,):
+        line = ax.axhline(sign * value * scale, color="C3", lw=0.9, ls=":")
+    said = f"{'+/- ' if both else ''}{name}"
+    if legend:
+        ax.legend([line], [said], loc="upper right", fontsize=7)
+    else:
+        line.set_label(said)
 
 
 def separation_survey(df, path: Path) -> Path:

@@ -109,25 +109,34 @@ def compare(given: Response, reference: Response) -> ExternalResult:
         if metrics.peak(mine) == 0.0 and metrics.peak(theirs) == 0.0:
             zero.append(column)
             continue
-        unit, factor = REPORT_UNITS[DIMENSIONS[quantity(column)]]
-        difference = signed_peak_difference_pct(theirs, mine)
-        history = 100.0 * metrics.max_norm_error(theirs[matched], mine[matched])
-        magnitude, phase, combined = metrics.sprague_geers(theirs, mine)
-        peak_verdict = metrics.verdict(difference, gates.EXACT_PCT, gates.ACCEPTABLE_PCT)
-        history_verdict = metrics.verdict(history, gates.EXACT_PCT, gates.ACCEPTABLE_PCT)
-        rows.append({"quantity": column, "unit": unit,
-                     "peak_given": factor * metrics.peak(mine),
-                     f"peak_{reference.solver}": factor * metrics.peak(theirs),
-                     "max_given": factor * float(np.max(mine)),
-                     f"max_{reference.solver}": factor * float(np.max(theirs)),
-                     "min_given": factor * float(np.min(mine)),
-                     f"min_{reference.solver}": factor * float(np.min(theirs)),
-                     "peak_difference_pct": difference,
-                     "history_error_pct": history, "history_to_s": float(times[matched][-1]),
-                     "sg_magnitude": magnitude, "sg_phase": phase, "sg_combined": combined,
-                     "verdict": _worse(peak_verdict, history_verdict)})
+        rows.append(_row(column, mine, theirs, reference.solver, matched,
+                         float(times[matched][-1])))
     return ExternalResult(pd.DataFrame(rows), float(horizon), separations, end,
                           reference.solver, tuple(zero))
+
+
+def _row(column: str, mine: np.ndarray, theirs: np.ndarray, solver: str,
+         matched: np.ndarray, to_s: float) -> dict:
+    """One quantity's row: peaks in report units, the signed peak difference, the history
+    error over the `matched` samples (up to `to_s` [s]), the Sprague-Geers metrics, and the
+    worse of the two verdicts."""
+    unit, factor = REPORT_UNITS[DIMENSIONS[quantity(column)]]
+    difference = signed_peak_difference_pct(theirs, mine)
+    history = 100.0 * metrics.max_norm_error(theirs[matched], mine[matched])
+    magnitude, phase, combined = metrics.sprague_geers(theirs, mine)
+    verdicts = [metrics.verdict(d, gates.EXACT_PCT, gates.ACCEPTABLE_PCT)
+                for d in (difference, history)]
+    return {"quantity": column, "unit": unit,
+            "peak_given": factor * metrics.peak(mine),
+            f"peak_{solver}": factor * metrics.peak(theirs),
+            "max_given": factor * float(np.max(mine)),
+            f"max_{solver}": factor * float(np.max(theirs)),
+            "min_given": factor * float(np.min(mine)),
+            f"min_{solver}": factor * float(np.min(theirs)),
+            "peak_difference_pct": difference,
+            "history_error_pct": history, "history_to_s": to_s,
+            "sg_magnitude": magnitude, "sg_phase": phase, "sg_combined": combined,
+            "verdict": _worse(*verdicts)}
 
 
 #: the verdicts from best to worst
