@@ -2,7 +2,7 @@
 vertical problem with k bearings (`analytic.vertical`) resolved by the modal check, then the
 horizontal one (`analytic.horizontal`), their peaks located between the samples, assembled
 into one response (the paper's two-span columns, or a column per support,
-`bridge.response.support_columns`).
+`bridge.columns.Layout.column`).
 
 The modal check (`resolve_vertical`) is made bearing by bearing: the solution with n modes
 per state against one with 2n, the same separations at every bearing (the first of each

@@ -77,6 +77,10 @@ class Layout:
         """Every support with columns, along the bridge."""
         return tuple(sorted(self.piers + self.abutments))
 
+    def pier_columns(self, quantities) -> list[str]:
+        """Every pier's column of each of `quantities`, pier by pier, left to right."""
+        return [self.column(q, j) for j in self.piers for q in quantities]
+
     def column(self, quantity: str, support: int | None = None) -> str:
         """The column of `quantity` at `support` ("girder_y", 2 -> "girder_y_2"; at an
         abutment "abutment_girder_y_0"; on the paper's layout its pier's "girder_y").

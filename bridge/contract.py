@@ -287,7 +287,7 @@ def assemble_multispan_response(solver: str, bridge, motion, options: SolverOpti
     """`assemble_response` for a multi-span bridge: `columns` by quantity, each (times, k)
     (one column per bearing, `Bridge.bearing_supports`: the interior supports left to right,
     then the abutments' on bearings; "state" and "coupling" too), become `<quantity>_<j>`
-    at the interior supports (`bridge.response.support_columns`) and
+    at the interior supports (`bridge.columns.Layout.column`) and
     `abutment_<quantity>_<j>` at the abutments (`abutment_columns`), with each pier's bearing
     deformation and demand-capacity ratios (`bridge.capacity.pier_demands`, its bearing's
     `static_force` [N] setting its static axial load); `peaks`, per quantity a list of the

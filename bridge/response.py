@@ -29,14 +29,6 @@ COLUMNS: dict[str, str] = {
 }
 
 
-def support_columns(k: int) -> dict[str, str]:
-    """The columns of a multi-span bridge's response: each quantity of `COLUMNS` once per
-    interior support j = 1 .. k (left to right), named `<quantity>_<j>` ("girder_y_2" is the
-    girder's horizontal displacement over the second pier)."""
-    return {f"{name}_{j}": f"{text} (interior support {j})"
-            for j in range(1, k + 1) for name, text in COLUMNS.items()}
-
-
 def abutment_columns(n_spans: int) -> dict[str, str]:
     """The columns of the bearings under the girder ends of an N-span bridge on abutment
     bearings: `abutment_<quantity>_<j>`, j the support's number along the girder (0 the
@@ -49,8 +41,7 @@ def _missing(names, layout: Layout) -> list[str]:
     """The shared columns a frame with columns `names` lacks for its `layout`: each pier's
     of `COLUMNS`."""
     names = set(names)
-    return [layout.column(c, j) for j in layout.piers for c in COLUMNS
-            if layout.column(c, j) not in names]
+    return [c for c in layout.pier_columns(COLUMNS) if c not in names]
 
 
 def _inferred_layout(names) -> Layout:
@@ -130,7 +121,7 @@ class Response:
         missing = _missing(columns, layout)
         if missing:
             raise ValueError(f"Response.from_arrays lacks columns {missing}")
-        shared = [layout.column(c, j) for j in layout.piers for c in COLUMNS]
+        shared = layout.pier_columns(COLUMNS)
         # solver-specific extras (e.g. the analytic energy) follow the shared columns
         order = list(shared) + [name for name in columns if name not in shared]
         frame = pd.DataFrame({name: columns[name] for name in order},
@@ -154,14 +145,14 @@ class Response:
         What the file does not give is NaN; the separations and re-contacts follow from
         the contact force (compression positive) where it is given (`bridge.results`). A
         multi-span model's file gives its columns per interior support (`girder_y_2`, ...:
-        `support_columns`), as many supports as its highest number, and those of its
+        `bridge.columns.Layout`), as many supports as its highest number, and those of its
         abutments' bearings where it has them (`abutment_contact_force_0`, ...:
         `abutment_columns`)."""
         from .results import read_table
         t, given, read = read_table(path, columns=columns, units=units, time=time)
         nan = np.full(t.size, np.nan)
         layout = read.pop("layout")
-        names = [layout.column(c, j) for j in layout.piers for c in COLUMNS]
+        names = layout.pier_columns(COLUMNS)
         # an abutment's bearing: the quantities the file gives there, and its state
         names += [n for n in given if n.startswith("abutment_")]
         data = {name: given.get(name, nan.copy()) for name in names}
@@ -196,6 +187,12 @@ class Response:
         """The interior supports a comparison takes one by one: [None] for the two-span
         model's one pier (`support_suffix` ""), [1, ..., k] for a multi-span bridge's."""
         return list(self.piers) if self.multi_span else [None]
+
+    def meta_at(self, key: str, support: int | None = None):
+        """A per-pier value of the meta (a capacity) at the pier at `support`: the paper's
+        response holds one number, a multi-span one a list, pier by pier."""
+        value = self.meta[key]
+        return value[support - 1] if isinstance(value, (list, tuple)) else value
 
     def column(self, quantity: str, support: int | None = None) -> str:
         """The frame's column of `quantity` (a name of `COLUMNS`) at `support` (along the

@@ -356,9 +356,8 @@ def case_lines(resp) -> list[str]:
     (`case_header`)."""
     from bridge.plausibility import notes
     lines = [case_header(resp)] + [f"warning: {note}" for note in notes(resp)]
-    capacities = resp.meta["moment_capacity_N_m"]
     for j in resp.piers:
-        block = _support_lines(resp, j, capacities[j - 1] if resp.multi_span else capacities)
+        block = _support_lines(resp, j, resp.meta_at("moment_capacity_N_m", j))
         lines += [f"interior support {j}:", *("  " + line for line in block)] \
             if resp.multi_span else block
     for j in resp.abutment_numbers:

@@ -90,7 +90,7 @@ def row(period: float, vh: float, an: Response, fe: Response, twins: dict | None
     start_error = float(np.max(errors)) if paired else float("nan")
     late = [t for t, e in zip(t_an[:paired], errors) if e > dt]
     late_start = late[0] if late else float("nan")
-    capacity = {key: an.meta[key] if support is None else an.meta[key][support - 1]
+    capacity = {key: an.meta_at(key, support)
                 for key in ("moment_capacity_N_m", "shear_key_capacity_N")}
     return {
         "period_s": period, "vh": vh, **({} if support is None else {"support": support}),
