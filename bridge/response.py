@@ -307,7 +307,8 @@ class Response:
         return [ev.time for ev in self.events
                 if ev.kind == kind and (support is None or ev.support == support)]
 
-    def first_event(self, kind: str) -> float:
-        """Time [s] of the first event of `kind` (as `event_times`), NaN if there is none."""
-        times = self.event_times(kind)
+    def first_event(self, kind: str, support: int | None = None) -> float:
+        """Time [s] of the first event of `kind` (at `support`, as `event_times`), NaN if
+        there is none."""
+        times = self.event_times(kind, support)
         return times[0] if times else float("nan")

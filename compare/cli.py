@@ -127,13 +127,12 @@ def _flags_text(args) -> str:
 def cmd_verify(args) -> int:
     from pathlib import Path
 
-    from compare.render.report import output_folder, write_verify
+    from compare.render.report import output_folder, verdict_words, write
+    from compare.verify.analysis import analyse
     from compare.verify.plan import VerifyPlan
     command = "python -m compare verify" + _flags_text(args)
     found = _bridge_file(args)
     bridge = found.bridge if found else Bridge.baseline(args.variant)
-    if found and bridge.multi_span:
-        return _verify_multispan(args, found, command)
     if found:
         if args.convergence is not None:
             raise ValueError("--convergence is for the baseline's page; a bridge file's "
@@ -144,52 +143,14 @@ def cmd_verify(args) -> int:
         plan = VerifyPlan.baseline(args.convergence or "all")
         if args.convergence == "fixed":
             command += " --convergence fixed"
-    result = write_verify(bridge, plan, progress=not args.quiet, exact_pct=args.exact,
-                          acceptable_pct=args.acceptable, cache=_response_cache(args),
-                          command=command,
-                          out=_writable_folder(args.out, "--out") if args.out else None)
-    page = Path(args.out or output_folder(plan)) / "table1.md"
+    out = Path(_writable_folder(args.out, "--out") if args.out else output_folder(plan))
+    result = analyse(bridge, plan, progress=not args.quiet, exact_pct=args.exact,
+                     acceptable_pct=args.acceptable, cache=_response_cache(args))
+    write(result, command=command, out=out)
     for line in result.failures:
         print(f"failed: {line}", file=sys.stderr)
-    print(summary_line(result, page))
+    print(f"{verdict_words(result)}; page {out / 'table1.md'}")
     return 0 if result.passed else 1
-
-
-def _verify_multispan(args, found, command: str) -> int:
-    """`verify` of a multi-span bridge file (`compare.verify.multispan`)."""
-    from pathlib import Path
-
-    from compare.render.multispan_page import write
-    from compare.render.report import output_folder
-    from compare.verify import multispan
-    from compare.verify.plan import VerifyPlan
-    where = f"{args.bridge}: [verify]"
-    if args.convergence is not None:
-        raise ValueError("--convergence is for the baseline's page; a bridge file's "
-                         "[verify] table says what its page runs (docs/inputs.md)")
-    table, notes = multispan.checked_table(found.verify)
-    plan = VerifyPlan.for_bridge(found.bridge, table, where=where, folder=found.path.parent)
-    out = _writable_folder(args.out, "--out") if args.out else output_folder(plan)
-    result = multispan.analyse(found.bridge, plan, notes, progress=not args.quiet,
-                               exact_pct=args.exact, acceptable_pct=args.acceptable,
-                               cache=_response_cache(args))
-    page = write(result, Path(out), command)
-    for line in result.failures:
-        print(f"failed: {line}", file=sys.stderr)
-    print(summary_line(result, page))
-    return 0 if result.passed else 1
-
-
-def summary_line(result, page) -> str:
-    """The one line a verify run ends with: the verdict, how many gated rows passed, and
-    where the page is."""
-    from compare.verify import gates
-    rows = result.gated
-    failed_rows = {line.split(":")[0] for line in gates.row_failures(rows)}
-    keys = "" if result.keys.empty else (
-        f", shear keys {'matched' if not gates.key_failures(result.keys) else 'FAILED'}")
-    return (f"{'PASS' if result.passed else 'FAIL'}: {len(rows) - len(failed_rows)} of "
-            f"{len(rows)} gated rows pass{keys}; page {page}")
 
 
 def _response_cache(args):

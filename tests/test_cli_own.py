@@ -96,7 +96,10 @@ def test_verify_bridge_writes_its_page_and_passes(tmp_path, capsys):
     assert "The paper's Table 1 beside ours" not in page and "Error budget" not in page
     assert "example: a taller pier" in page                 # the sources of the file's values
     last = capsys.readouterr().out.strip().splitlines()[-1]
-    assert last == f"PASS: 3 of 3 gated rows pass; page {out / 'table1.md'}"
+    # the page's first line and the command's last say the same, the record's check too
+    assert last == (f"PASS: 3 of 3 gated rows pass, 1 record within tolerance; page "
+                    f"{out / 'table1.md'}")
+    assert "**PASS: 3 of 3 gated rows pass, 1 record within tolerance**." in page
 
 
 def test_sweep_and_study_take_a_bridge_file(tmp_path):

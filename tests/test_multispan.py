@@ -317,6 +317,8 @@ def _verify_three(tmp_path, verify: str = ""):
 
     from compare.cli import main
     bridge_file = tmp_path / "three.toml"
+    if "convergence" not in verify:
+        verify += "convergence = false\n"
     bridge_file.write_text(f'name = "three"\nbase = "{Path("examples/three-span.toml").resolve()}"'
                            '\n[verify]\nperiods = [0.2]\nvh = [1.0]\ncontact = false\n'
                            'pulse = false\n' + verify)
@@ -340,20 +342,22 @@ def test_verify_gates_a_multi_span_bridge_support_by_support(tmp_path, capsys):
     assert all(r["within_tolerance"] and r["separations_analytic"] > 0
                for r in summary["records"])
     assert (out / "record_pulse_H_support2.png").exists()
-    assert summary["pass"] and summary["supports"] == 2
+    assert summary["pass"] and summary["supports"] == [1, 2]
     assert [(r["support"], r["quantity"]) for r in summary["gated"]] == [
         (1, "pier top 1"), (1, "girder 1"), (1, "bearing 1"),
         (2, "pier top 2"), (2, "girder 2"), (2, "bearing 2")]
     assert all(r["first_separation_within_step"] and r["separations_analytic"] > 0
                for r in summary["gated"])
     page = (out / "table1.md").read_text()
-    assert page.startswith("# Bridge `three`: 3 spans (30 + 40 + 30 m)\n\n**PASS**: 6 of 6 "
-                           "gated rows pass, 1 record within tolerance, shear keys matched.")
+    assert page.startswith("# Bridge `three`: 3 spans (30 + 40 + 30 m), the state-switching "
+                           "analytic model against OpenSees\n\n**PASS: 6 of 6 gated rows pass, "
+                           "1 record within tolerance, shear keys matched**.")
     assert "## Records" in page
-    assert (out / "overlay_vh_1_T0.2_support2.png").exists()
+    assert (out / "table1_vh_1_T0.2.png").exists()
     assert capsys.readouterr().out.strip().endswith(
-        f"PASS: 6 of 6 gated rows pass, shear keys matched; page {out / 'table1.md'}")
-    assert "No convergence study: this bridge file's [verify] table does not ask" in page
+        "PASS: 6 of 6 gated rows pass, 1 record within tolerance, shear keys matched; page "
+        f"{out / 'table1.md'}")
+    assert "No convergence study ran" in page
     assert all(r["convergence"] == "not studied" for r in summary["gated"])
     # the shear-key rows, on by default as on a two-span page: per case and support
     assert [(r["period_s"], r["support"]) for r in summary["shear_keys"]] == [

@@ -60,23 +60,25 @@ DISPLACEMENT_ROWS = (("pier_top_y", 1e3, "pier-top horizontal\ndisplacement [mm]
                      ("contact_force", 1e-6, "vertical contact\nforce N [MN]"))
 
 
-def support_rows(j: int) -> dict:
-    """`overlay`'s rows and state of a multi-span response's interior support j (its
-    `<quantity>_<j>` columns): the displacement rows of that pier and bearing."""
-    return {"rows": ((f"pier_top_y_{j}", 1e3, f"pier {j} top\nhorizontal [mm]"),
-                     (f"girder_y_{j}", 1e3, f"girder over\npier {j}, horizontal [mm]"),
-                     (f"contact_force_{j}", 1e-6, f"bearing {j} contact\nforce N [MN]")),
-            "state": f"state_{j}"}
-
-
-def abutment_rows(j: int) -> dict:
-    """`overlay`'s rows and state of the bearing under girder end j (0 or N: its
-    `abutment_<quantity>_<j>` columns): the girder end's displacements and its force."""
-    return {"rows": ((f"abutment_girder_y_{j}", 1e3, f"girder end {j}\nhorizontal [mm]"),
-                     (f"abutment_girder_z_{j}", 1e3, f"girder end {j}\nvertical [mm]"),
-                     (f"abutment_contact_force_{j}", 1e-6,
-                      f"abutment {j} contact\nforce N [MN]")),
-            "state": f"abutment_state_{j}"}
+def rows_at(response, support: int) -> dict:
+    """`overlay`'s rows and contact state at one support of `response` (its columns by
+    `Response.column`): at a pier its top, the girder over it and its bearing's contact
+    force (in the paper's words where the bridge has one pier), at an abutment on bearings
+    the girder end's horizontal and vertical displacements and its bearing's force."""
+    def col(quantity):
+        return response.column(quantity, support)
+    j = support
+    if support in response.layout.abutments:
+        rows = ((col("girder_y"), 1e3, f"girder end {j}\nhorizontal [mm]"),
+                (col("girder_z"), 1e3, f"girder end {j}\nvertical [mm]"),
+                (col("contact_force"), 1e-6, f"abutment {j} contact\nforce N [MN]"))
+    elif len(response.piers) == 1:
+        rows = tuple((col(q), scale, label) for q, scale, label in DISPLACEMENT_ROWS)
+    else:
+        rows = ((col("pier_top_y"), 1e3, f"pier {j} top\nhorizontal [mm]"),
+                (col("girder_y"), 1e3, f"girder over\npier {j}, horizontal [mm]"),
+                (col("contact_force"), 1e-6, f"bearing {j} contact\nforce N [MN]"))
+    return {"rows": rows, "state": col("state")}
 
 
 KEY_ROWS = (("bearing_y", 1e3, "girder - pier top\n(bearing) [mm]"),

@@ -70,7 +70,7 @@ class VerifyResult:
 def _convergence(plan: VerifyPlan, done: dict, conv_cases: dict, gated: pd.DataFrame
                  ) -> pd.DataFrame:
     if not plan.converge:
-        return pd.DataFrame(columns=["study", "period_s", "quantity", "converged",
+        return pd.DataFrame(columns=["study", "period_s", "support", "quantity", "converged",
                                      "fe_step_gci_pct", "fe_mesh_error_pct"])
     return pd.concat([convergence.table(study, {k: done[k] for k in conv_cases},
                                         gated[gated.study == study.name])
@@ -104,7 +104,8 @@ def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = Tru
 
     responses = {(s.name, p): (done[("an", s.name, p)], done[("fe", s.name, p)])
                  for s in studies for p in s.periods}
-    levels = dict(exact_pct=exact_pct, acceptable_pct=acceptable_pct)
+    levels = dict(exact_pct=exact_pct, acceptable_pct=acceptable_pct,
+                  paper_values=plan.paper)
     gated = table1.table(plan.gated, responses, **levels)
     conv = _convergence(plan, done, conv_cases, gated)
     budget = table1.table(plan.budget, responses, **levels) if plan.budget else \

@@ -17,7 +17,6 @@ import pandas as pd
 
 from compare.audit import paper
 from compare.verify import gates
-from compare.verify.table1 import QUANTITIES
 
 
 @dataclass(frozen=True)
@@ -98,8 +97,7 @@ def _all_modes(budget: pd.DataFrame, responses: dict) -> dict | None:
     matched = responses[("fixed", 0.2)][1]
     moves = []
     for row in variant.itertuples():
-        column = next(c for c, label in QUANTITIES.items() if label == row.quantity)
-        base = 1e3 * matched.peak(column)
+        base = 1e3 * matched.peak(row.column)
         moves.append({"quantity": row.quantity, "matched_mm": base,
                       "all_modes_mm": row.opensees_mm,
                       "difference_pct": 100.0 * (row.opensees_mm / base - 1)})

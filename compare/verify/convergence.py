@@ -33,7 +33,7 @@ from bridge import Bridge
 
 from compare.run.cases import Case
 from compare.verify import gates, metrics
-from compare.verify.table1 import QUANTITIES, Study
+from compare.verify.table1 import Study
 
 #: fine -> coarse, ratio 2; the default 2.5e-4 s is the coarsest, its error estimated from
 #: two finer runs: at T = 0.2 s the bouncing girder's bearing peak is out of the asymptotic
@@ -44,11 +44,10 @@ MESHES = ((40, 20), (20, 10), (10, 5))                 # (per span, pier), fine 
 MODES = (5, 10, 20)
 
 
-def cases(bridge: Bridge, study: Study, fixed_modes: bool = False) -> dict:
-    """All cases of the study, keyed (study name, kind, level, period); `fixed_modes` runs
-    the analytic ones at exactly `MODES` modes per state, without the modal check (which
-    would refine a column's modes, so that it would no longer be its own number)."""
-    fixed = {"modal_check": False} if fixed_modes else {}
+def cases(bridge: Bridge, study: Study) -> dict:
+    """All cases of the study, keyed (study name, kind, level, period); the analytic ones
+    at exactly `MODES` modes per state, without the modal check (which would refine a
+    column's modes, so that it would no longer be its own number)."""
     out = {}
     for period in study.periods:
         motion = study.motion(period)
@@ -61,76 +60,75 @@ def cases(bridge: Bridge, study: Study, fixed_modes: bool = False) -> dict:
                 {**study.fem_options, "elements_per_span": per_span, "pier_elements": pier})
         for n in MODES:
             out[(study.name, "modes", n, period)] = Case(
-                bridge, motion, "analytic", {**study.analytic_options, "n_modes": n, **fixed})
+                bridge, motion, "analytic",
+                {**study.analytic_options, "n_modes": n, "modal_check": False})
     return out
 
 
-def table(study: Study, results: dict, differences: pd.DataFrame,
-          quantities: dict | None = None) -> pd.DataFrame:
-    """One row per period and quantity, from responses keyed like `cases`; `quantities`
-    maps each column to the label of its rows in `differences` (default `QUANTITIES`, the
-    two-span page's; a multi-span page's have one per interior support)."""
+def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFrame:
+    """One row per row of `differences` (the study's Table 1 rows, `table1.rows`: a period,
+    a support and a quantity, whose frame column each names), from responses keyed like
+    `cases`."""
     rows = []
-    for period in study.periods:
-        for column, label in (quantities or QUANTITIES).items():
-            row = differences.loc[(differences.period_s == period)
-                                  & (differences.quantity == label)].iloc[0]
-            # the peaks the row compares: up to its agreement horizon where the solvers'
-            # sequences part, so that the estimate is the error of the compared number
-            until = None if row.whole_history else float(row.horizon_s)
-            runs = [results[(study.name, "step", h, period)] for h in STEPS_S]
-            step = [r.peak(column, until) for r in runs]
-            window = runs[0].time <= (runs[0].time[-1] if until is None else until)
-            peak_time = float(runs[0].time[window][np.argmax(np.abs(
-                runs[0].frame[column].to_numpy()[window]))])
-            event_order, event_shift, events = metrics.event_convergence(
-                *([e.time for e in r.events] for r in runs), until=peak_time)
-            mesh = [results[(study.name, "mesh", m, period)].peak(column, until)
-                    for m, _ in MESHES]
-            modes = [results[(study.name, "modes", n, period)].peak(column, until)
-                     for n in MODES]
-            # the default OpenSees run is the coarsest step and the middle mesh
-            by_step = metrics.discretisation_uncertainty(
-                step, metrics.FORMAL_ORDER["step"], default=2)
-            by_mesh = metrics.discretisation_uncertainty(
-                mesh, metrics.FORMAL_ORDER["mesh"], default=1)
-            err_step, err_mesh = by_step["uncertainty"], by_mesh["uncertainty"]
-            err_modes = abs(modes[0] - modes[2]) / abs(modes[2])
-            diff = row.difference_pct
-            estimates = {"OpenSees time step": err_step, "OpenSees mesh": err_mesh,
-                         "analytic modes": err_modes}
-            numerical = sum(estimates.values())
-            dominant = max(estimates, key=estimates.get)
-            if abs(diff) / 100.0 > 2.0 * numerical:
-                dominant = "model difference (beyond both discretisations)"
-            limit = gates.CONVERGED_PCT
-            # an oscillating or diverging study has no asymptotic range to be converged in,
-            # whatever its uncertainty
-            unconverged = [f"{name} {100 * found['uncertainty']:.2f} %"
-                           + ("" if found["convergence_class"] in ("monotone", "round-off")
-                              else f" ({found['convergence_class']})")
-                           for name, found in (("step", by_step), ("mesh", by_mesh))
-                           if 100 * found["uncertainty"] > limit
-                           or found["convergence_class"] not in ("monotone", "round-off")]
-            rows.append({
-                "study": study.name, "period_s": period, "quantity": label,
-                **{f"fe_step_{h:g}_mm": 1e3 * v for h, v in zip(STEPS_S, step)},
-                "fe_step_observed_order": by_step["observed_order"],
-                "fe_step_convergence_class": by_step["convergence_class"],
-                "fe_step_safety_factor": by_step["safety_factor"],
-                "fe_step_gci_pct": 100.0 * err_step,
-                **{f"fe_mesh_{m}_mm": 1e3 * v for (m, _), v in zip(MESHES, mesh)},
-                "fe_mesh_observed_order": by_mesh["observed_order"],
-                "fe_mesh_convergence_class": by_mesh["convergence_class"],
-                "fe_mesh_safety_factor": by_mesh["safety_factor"],
-                "fe_mesh_error_pct": 100.0 * err_mesh,
-                "fe_peak_time_s": peak_time, "fe_events_before_peak": events,
-                "fe_event_order": event_order, "fe_event_shift_s": event_shift,
-                "converged": not unconverged,
-                "not_converged_because": "; ".join(unconverged),
-                **{f"analytic_{n}_modes_mm": 1e3 * v for n, v in zip(MODES, modes)},
-                "analytic_modes_error_pct": 100.0 * err_modes,
-                "difference_pct": diff, "dominant_error": dominant,
-                "separations": int(row.separations_analytic),
-            })
+    for row in differences.itertuples():
+        period, column, label = row.period_s, row.column, row.quantity
+        # the peaks the row compares: up to its agreement horizon where the solvers'
+        # sequences part, so that the estimate is the error of the compared number
+        until = None if row.whole_history else float(row.horizon_s)
+        runs = [results[(study.name, "step", h, period)] for h in STEPS_S]
+        step = [r.peak(column, until) for r in runs]
+        window = runs[0].time <= (runs[0].time[-1] if until is None else until)
+        peak_time = float(runs[0].time[window][np.argmax(np.abs(
+            runs[0].frame[column].to_numpy()[window]))])
+        event_order, event_shift, events = metrics.event_convergence(
+            *([e.time for e in r.events] for r in runs), until=peak_time)
+        mesh = [results[(study.name, "mesh", m, period)].peak(column, until)
+                for m, _ in MESHES]
+        modes = [results[(study.name, "modes", n, period)].peak(column, until)
+                 for n in MODES]
+        # the default OpenSees run is the coarsest step and the middle mesh
+        by_step = metrics.discretisation_uncertainty(
+            step, metrics.FORMAL_ORDER["step"], default=2)
+        by_mesh = metrics.discretisation_uncertainty(
+            mesh, metrics.FORMAL_ORDER["mesh"], default=1)
+        err_step, err_mesh = by_step["uncertainty"], by_mesh["uncertainty"]
+        err_modes = abs(modes[0] - modes[2]) / abs(modes[2])
+        diff = row.difference_pct
+        estimates = {"OpenSees time step": err_step, "OpenSees mesh": err_mesh,
+                     "analytic modes": err_modes}
+        numerical = sum(estimates.values())
+        dominant = max(estimates, key=estimates.get)
+        if abs(diff) / 100.0 > 2.0 * numerical:
+            dominant = "model difference (beyond both discretisations)"
+        limit = gates.CONVERGED_PCT
+        # an oscillating or diverging study has no asymptotic range to be converged in,
+        # whatever its uncertainty
+        unconverged = [f"{name} {100 * found['uncertainty']:.2f} %"
+                       + ("" if found["convergence_class"] in ("monotone", "round-off")
+                          else f" ({found['convergence_class']})")
+                       for name, found in (("step", by_step), ("mesh", by_mesh))
+                       if 100 * found["uncertainty"] > limit
+                       or found["convergence_class"] not in ("monotone", "round-off")]
+        rows.append({
+            "study": study.name, "period_s": period, "support": row.support,
+            "quantity": label,
+            **{f"fe_step_{h:g}_mm": 1e3 * v for h, v in zip(STEPS_S, step)},
+            "fe_step_observed_order": by_step["observed_order"],
+            "fe_step_convergence_class": by_step["convergence_class"],
+            "fe_step_safety_factor": by_step["safety_factor"],
+            "fe_step_gci_pct": 100.0 * err_step,
+            **{f"fe_mesh_{m}_mm": 1e3 * v for (m, _), v in zip(MESHES, mesh)},
+            "fe_mesh_observed_order": by_mesh["observed_order"],
+            "fe_mesh_convergence_class": by_mesh["convergence_class"],
+            "fe_mesh_safety_factor": by_mesh["safety_factor"],
+            "fe_mesh_error_pct": 100.0 * err_mesh,
+            "fe_peak_time_s": peak_time, "fe_events_before_peak": events,
+            "fe_event_order": event_order, "fe_event_shift_s": event_shift,
+            "converged": not unconverged,
+            "not_converged_because": "; ".join(unconverged),
+            **{f"analytic_{n}_modes_mm": 1e3 * v for n, v in zip(MODES, modes)},
+            "analytic_modes_error_pct": 100.0 * err_modes,
+            "difference_pct": diff, "dominant_error": dominant,
+            "separations": int(row.separations_analytic),
+        })
     return pd.DataFrame(rows)

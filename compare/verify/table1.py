@@ -120,34 +120,61 @@ GATED = (FIXED, DYNAMIC, CONTACT, PULSE, VERTICAL_DAMPED)
 BUDGET = (PAPER_STYLE, LINEAR_ONLY, DASHPOT_ONLY, ALL_MODES)
 
 
+#: the label of a quantity's rows at a support, where a page has several piers (on one
+#: pier, `QUANTITIES`: the paper's wording)
+SUPPORT_LABELS = {"pier_top_y": "pier top", "girder_y": "girder", "bearing_y": "bearing"}
+
+
+def gated_columns(layout) -> list[tuple[int, str, str, str]]:
+    """(support, column, quantity, label) of every gated row of a response's `layout`
+    (`bridge.columns.Layout`), along the bridge: at each pier the pier top, the girder and
+    the bearing; at an abutment on bearings the girder end's displacement, which is its
+    bearing's deformation (the ground under it), under the girder's tolerance. Labels
+    carry the support where there is more than one pier ("pier top 2"); on one pier they
+    are the paper's ("pier top", "girder at x = 0")."""
+    numbered = len(layout.piers) > 1
+    out = [(j, layout.column(q, j), q, f"{SUPPORT_LABELS[q]} {j}" if numbered else label)
+           for j in layout.piers for q, label in QUANTITIES.items()]
+    ends = [(j, layout.column("girder_y", j), "girder_y", f"girder end {j}")
+            for j in layout.abutments]
+    return sorted(out + ends, key=lambda row: row[0])
+
+
 def rows(study: Study, period: float, an: Response, fe: Response,
-         exact_pct: float = gates.EXACT_PCT, acceptable_pct: float = gates.ACCEPTABLE_PCT
-         ) -> list[dict]:
-    """Table rows of one period, displacements in mm. The peaks are taken over the study's
-    `window` (up to the solvers' agreement horizon, or the whole history); the history
-    metrics over the whole history. One rule decides a row (`metrics.verdict`): its
-    acceptable level is the study's tolerance capped by `acceptable_pct`, and
-    `within_tolerance` is the verdict's own test; `with_convergence` then folds the
-    solvers' numerical error into the verdict."""
+         exact_pct: float = gates.EXACT_PCT, acceptable_pct: float = gates.ACCEPTABLE_PCT,
+         paper_values: bool = False) -> list[dict]:
+    """Table rows of one period, per support and quantity (`gated_columns`), displacements
+    in mm. The peaks are taken over the study's `window` (up to the solvers' agreement
+    horizon of every bearing's switches, or the whole history); the history metrics over
+    the whole history; the separations and first separations are the row's support's
+    bearing's. One rule decides a row (`metrics.verdict`): its acceptable level is the
+    study's tolerance capped by `acceptable_pct`, and `within_tolerance` is the verdict's
+    own test; `with_convergence` then folds the solvers' numerical error into the verdict.
+    `paper_values` puts the paper's published Table 1 beside the pier-top rows (the
+    paper's own bridge only)."""
     dt = float(an.meta["options"]["dt"])
-    t1_an, t1_fe = an.first_event("separation"), fe.first_event("separation")
     horizon, _, whole = metrics.agreed_window(an, fe, dt)
     end = float(min(an.time[-1], fe.time[-1]))
     if study.window == "whole":
         whole = True
     until = None if whole else horizon
     out = []
-    for column, label in QUANTITIES.items():
+    for support, column, quantity, label in gated_columns(an.layout):
         a, f = an.frame[column].to_numpy(), fe.frame[column].to_numpy()
+        t1_an = an.first_event("separation", support)
+        t1_fe = fe.first_event("separation", support)
         # the peaks each solver located (between samples), up to the window's end
         peak_an, peak_fe = an.peak(column, until), fe.peak(column, until)
         diff = metrics.relative_pct(peak_an, peak_fe)
         m, p, c = metrics.sprague_geers(a, f)
-        level = min(study.tolerance_pct[column], acceptable_pct)
-        published = paper.TABLE1.get(period) if column == "pier_top_y" else None
+        level = min(study.tolerance_pct[quantity], acceptable_pct)
+        published = (paper.TABLE1.get(period) if paper_values and quantity == "pier_top_y"
+                     else None)
         out.append({
             "study": study.name,
             "period_s": period,
+            "support": support,
+            "column": column,
             "quantity": label,
             "analytic_mm": 1e3 * peak_an,
             "opensees_mm": 1e3 * peak_fe,
@@ -162,8 +189,8 @@ def rows(study: Study, period: float, an: Response, fe: Response,
             "verdict": metrics.verdict(diff, exact_pct, level),
             "history_error_pct": 100.0 * metrics.max_norm_error(a, f),
             "sg_magnitude": m, "sg_phase": p, "sg_combined": c,
-            "separations_analytic": len(an.event_times("separation")),
-            "separations_opensees": len(fe.event_times("separation")),
+            "separations_analytic": len(an.event_times("separation", support)),
+            "separations_opensees": len(fe.event_times("separation", support)),
             "first_separation_analytic_s": t1_an,
             "first_separation_opensees_s": t1_fe,
             "first_separation_difference_s": t1_fe - t1_an,
@@ -204,11 +231,12 @@ def with_convergence(rows_df: pd.DataFrame, conv: pd.DataFrame,
     return out
 
 
-def table(studies, responses: dict, **verdict_levels) -> pd.DataFrame:
-    """All rows of `studies` from responses keyed (study name, period) -> (analytic, fe)."""
+def table(studies, responses: dict, **options) -> pd.DataFrame:
+    """All rows of `studies` from responses keyed (study name, period) -> (analytic, fe);
+    `options` as `rows` takes them."""
     out = []
     for study in studies:
         for period in study.periods:
             an, fe = responses[(study.name, period)]
-            out.extend(rows(study, period, an, fe, **verdict_levels))
+            out.extend(rows(study, period, an, fe, **options))
     return pd.DataFrame(out)
