@@ -267,10 +267,20 @@ class Response:
         """The largest signed value of `column` (a compression-positive contact force's
         peak) over t >= `since` [s] (all of it if None), located peaks included as in
         `peak`."""
-        samples, located = self._values(column, since=since)
+        return self.extremes(column, since=since)[1]
+
+    def extremes(self, column: str, since: float | None = None, until: float | None = None
+                 ) -> tuple[float, float]:
+        """(smallest, largest) signed value of `column` on since <= t <= until [s] (all of
+        it where None), located peaks included as in `peak`: what a signed comparison
+        takes, so that a history with its sign flipped does not compare equal; NaN where
+        the window holds nothing."""
+        samples, located = self._values(column, since=since, until=until)
         if not (samples.size or located.size):
-            return float("nan")
-        return float(max(np.max(samples, initial=-np.inf), np.max(located, initial=-np.inf)))
+            return float("nan"), float("nan")
+        return (float(min(np.min(samples, initial=np.inf), np.min(located, initial=np.inf))),
+                float(max(np.max(samples, initial=-np.inf),
+                          np.max(located, initial=-np.inf))))
 
     def _values(self, column: str, since: float | None = None, until: float | None = None
                 ) -> tuple[np.ndarray, np.ndarray]:

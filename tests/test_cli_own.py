@@ -97,9 +97,10 @@ def test_verify_bridge_writes_its_page_and_passes(tmp_path, capsys):
     assert "example: a taller pier" in page                 # the sources of the file's values
     last = capsys.readouterr().out.strip().splitlines()[-1]
     # the page's first line and the command's last say the same, the record's check too
-    assert last == (f"PASS: 3 of 3 gated rows pass, 1 record within tolerance; page "
-                    f"{out / 'table1.md'}")
-    assert "**PASS: 3 of 3 gated rows pass, 1 record within tolerance**." in page
+    words = ("PASS: 3 of 3 gated rows pass, 1 of 1 contact-force rows pass, 1 record within "
+             "tolerance")
+    assert last == f"{words}; page {out / 'table1.md'}"
+    assert f"**{words}**." in page
 
 
 def test_sweep_and_study_take_a_bridge_file(tmp_path):

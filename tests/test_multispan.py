@@ -348,14 +348,20 @@ def test_verify_gates_a_multi_span_bridge_support_by_support(tmp_path, capsys):
         (2, "pier top 2"), (2, "girder 2"), (2, "bearing 2")]
     assert all(r["first_separation_within_step"] and r["separations_analytic"] > 0
                for r in summary["gated"])
+    # each pier's bearing's contact force gated on its own, its landings compared
+    assert [(r["support"], r["quantity"]) for r in summary["contact_force"]] == [
+        (1, "contact force 1"), (2, "contact force 2")]
+    assert all(r["within_tolerance"] and r["landings"] > 0 for r in summary["contact_force"])
     page = (out / "table1.md").read_text()
     assert page.startswith("# Bridge `three`: 3 spans (30 + 40 + 30 m), the state-switching "
                            "analytic model against OpenSees\n\n**PASS: 6 of 6 gated rows pass, "
-                           "1 record within tolerance, shear keys matched**.")
+                           "2 of 2 contact-force rows pass, 1 record within tolerance, shear "
+                           "keys matched**.")
     assert "## Records" in page
     assert (out / "table1_vh_1_T0.2.png").exists()
     assert capsys.readouterr().out.strip().endswith(
-        "PASS: 6 of 6 gated rows pass, 1 record within tolerance, shear keys matched; page "
+        "PASS: 6 of 6 gated rows pass, 2 of 2 contact-force rows pass, 1 record within "
+        "tolerance, shear keys matched; page "
         f"{out / 'table1.md'}")
     assert "No convergence study ran" in page
     assert all(r["convergence"] == "not studied" for r in summary["gated"])

@@ -7,7 +7,7 @@ from compare.verify import gates
 
 def _gated(**change):
     row = {"study": "fixed", "period_s": 0.2, "quantity": "bearing", "difference_pct": 0.65,
-           "tolerance_pct": 5.0, "within_tolerance": True, "separations_analytic": 28,
+           "signed_difference_pct": -0.4, "tolerance_pct": 5.0, "within_tolerance": True, "separations_analytic": 28,
            "separations_opensees": 28, "first_separation_difference_s": 1e-8,
            "first_separation_within_step": True}
     row.update(change)
@@ -32,7 +32,8 @@ def test_each_failed_check_is_named_with_its_numbers():
         _gated(difference_pct=7.5, within_tolerance=False),
         _keys(force_difference_pct=-6.0, force_within_tolerance=False))
     assert out == [
-        "fixed, T = 0.2 s, bearing: not acceptable: peak difference +7.50 % (tolerance 5 %)",
+        "fixed, T = 0.2 s, bearing: not acceptable: peak difference +7.50 %, signed -0.40 % "
+        "(tolerance 5 %)",
         "shear keys, T = 0.2 s, V/H = 1.5: peak collision force difference -6.00 % "
         "(tolerance 5 %)"]
 
@@ -184,6 +185,30 @@ def test_budget_rows_compare_whole_histories_and_matched_rows_their_horizon():
     # up to the horizon (the first separation) the switched girder has not lifted yet
     assert bearing["horizon"]["compared_to_s"] == switched.first_event("separation")
     assert bearing["horizon"]["analytic_mm"] < 0.5 * bearing["whole"]["analytic_mm"]
+
+
+def test_a_history_of_the_wrong_sign_is_not_acceptable_though_its_peak_matches():
+    """The row's verdict takes the signed difference (largest and smallest values apart):
+    the pulse's response with its sign flipped has Table 1's peak difference 0 % and, its
+    peaks one-sided (largest and smallest 5-27 % apart in size), reads not acceptable; the
+    response against itself stays exact."""
+    import analytic
+    from bridge import Bridge, Response
+    from compare.verify import table1
+    an = analytic.solve(Bridge.baseline(), table1.PULSE.motion(0.25))
+    flipped_columns = ("pier_top_y", "girder_y", "bearing_y")
+    frame = an.frame.copy()
+    frame[list(flipped_columns)] *= -1.0
+    peaks = {name: ({"times": found["times"], "values": [-v for v in found["values"]]}
+                    if name in flipped_columns else found)
+             for name, found in an.meta.get("peaks", {}).items()}
+    flipped = Response(frame=frame, meta={**an.meta, "peaks": peaks, "solver": "opensees"})
+    rows = table1.rows(table1.PULSE, 0.25, an, flipped)
+    assert [r["difference_pct"] for r in rows] == [0.0, 0.0, 0.0]
+    assert all(abs(r["signed_difference_pct"]) > r["tolerance_pct"] for r in rows)
+    assert all(r["verdict"] == "not acceptable" and not r["within_tolerance"] for r in rows)
+    assert all(r["verdict"] == "exact" and r["signed_difference_pct"] == 0.0
+               for r in table1.rows(table1.PULSE, 0.25, an, an))
 
 
 def test_a_row_compared_over_part_of_its_history_says_how_much():

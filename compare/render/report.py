@@ -62,8 +62,8 @@ def parameter_table(bridge: Bridge) -> str:
 ROW_COLUMNS = {
     "period_s": ("T [s]", 2), "quantity": ("peak of", 0),
     "analytic_mm": ("analytic [mm]", 2), "opensees_mm": ("OpenSees [mm]", 2),
-    "difference_pct": ("diff. [%]", 2), "tolerance_pct": ("tol. [%]", 0),
-    "verdict_shown": ("verdict", 0), "numerical_error_pct": ("num. err. [%]", 2),
+    "difference_pct": ("diff. [%]", 2), "signed_difference_pct": ("signed diff. [%]", 2),
+    "tolerance_pct": ("tol. [%]", 0), "verdict_shown": ("verdict", 0), "numerical_error_pct": ("num. err. [%]", 2),
     "fe_discretisation_pct": ("FE discr. [%]", 2),
     "convergence": ("FE converged", 0), "history_error_pct": ("history err. [%]", 1),
     "sg_magnitude": ("S-G M", 3), "sg_phase": ("S-G P", 3), "sg_combined": ("S-G C", 3),
@@ -421,6 +421,10 @@ def verdict_words(result) -> str:
     failed = {line.split(":")[0] for line in gates.row_failures(rows)}
     words = (f"{'PASS' if result.passed else 'FAIL'}: {len(rows) - len(failed)} of "
              f"{len(rows)} gated rows pass")
+    contact = result.contact
+    if not contact.empty:
+        ok = len(contact) - len(gates.contact_failures(contact))
+        words += f", {ok} of {len(contact)} contact-force rows pass"
     if not result.records.empty:
         n = result.records.record.nunique()
         words += (f", {n} record{'' if n == 1 else 's'} "
@@ -458,14 +462,17 @@ def _header(result, command: str, stamp: str) -> list[str]:
         "",
         "**How to read it.** Peaks are max |u(t)| of horizontal displacements relative to the "
         "ground, in mm. *diff.* is 100 (OpenSees / analytic - 1), the analytic result being the "
-        "reference as in the paper. *History err.* is 100 max|u_FE - u_an| / max|u_an| over "
-        "the whole history. *S-G M, P, C* are the Sprague-Geers magnitude, phase and combined "
-        f"metrics (0 is a perfect match). One rule decides a row (its verdict; the gate, the "
-        f"conclusion, table1.json and the exit code read it): *num. err.* is the solvers' own "
-        f"numerical error estimate (OpenSees' step and mesh errors and the analytic modes' "
-        f"error, root sum of squares; see Convergence), and the verdict is *exact* where "
-        f"|diff.| plus that error is at most {result.exact_pct:g} %, *acceptable* where "
-        f"|diff.| is within the row's tolerance *tol.* (the study's, capped at "
+        "reference as in the paper; *signed diff.* the larger of the differences of the "
+        "largest and of the smallest values, each relative to the analytic peak |u|, so that "
+        "a history of the wrong sign cannot match. *History err.* is 100 max|u_FE - u_an| / "
+        "max|u_an| over the whole history. *S-G M, P, C* are the Sprague-Geers magnitude, "
+        "phase and combined metrics (0 is a perfect match). One rule decides a row (its "
+        "verdict; the gate, the conclusion, table1.json and the exit code read it): *num. "
+        "err.* is the solvers' own numerical error estimate (OpenSees' step and mesh errors "
+        "and the analytic modes' error, root sum of squares; see Convergence), and the "
+        "verdict, on the larger of |diff.| and |signed diff.|, is *exact* where that "
+        f"difference plus the error is at most {result.exact_pct:g} %, *acceptable* where it "
+        "is within the row's tolerance *tol.* (the study's, capped at "
         f"{result.acceptable_pct:g} %), *unresolved* where the numerical error alone exceeds "
         "the tolerance (no agreement shown, whatever the difference), and *not acceptable* "
         "otherwise; a gated row that is not acceptable or unresolved fails the gate. *t1* is "
@@ -499,6 +506,9 @@ def _gate_words(result) -> str:
     """The checks of this run's gate, in words."""
     parts = [f"every gated row within its tolerance ({_tolerances(result.gated_studies)})",
              "every first separation within one output step"]
+    if not result.contact.empty:
+        parts.append(f"every bearing's peak contact force and landing impulses within "
+                     f"{gates.CONTACT_FORCE_TOLERANCE_PCT:g} %")
     if not result.records.empty:
         parts.append(f"every record's peaks within "
                      f"{gates.PULSE_TOLERANCE_PCT['pier_top_y']:g} % up to its horizon")
@@ -678,6 +688,44 @@ def convergence_section(conv: pd.DataFrame, studies=GATED_STUDIES) -> list[str]:
     ]
 
 
+CONTACT_COLUMNS = {
+    "study": ("study", 0), "period_s": ("T [s]", 2), "quantity": ("bearing", 0),
+    "analytic_MN": ("N max an [MN]", 3), "opensees_MN": ("N max FE [MN]", 3),
+    "difference_pct": ("diff. [%]", 3), "landings": ("landings", 0),
+    "largest_impulse_analytic_kNs": ("largest impulse an [kN s]", 1),
+    "impulse_difference_pct": ("worst impulse diff. [%]", 3),
+    "worst_landing": ("at landing", 0), "compared_to_s": ("up to [s]", 3),
+    "verdict": ("verdict", 0),
+}
+
+
+def _contact_section(df: pd.DataFrame) -> list[str]:
+    """The contact-force rows (`compare.verify.contact`) with what they show."""
+    failed = gates.contact_failures(df)
+    peak = df.loc[df.difference_pct.abs().idxmax()]
+    landed = df[df.landings > 0]
+    impulse = ("" if landed.empty else
+               (lambda r: f"; the largest landing-impulse difference "
+                          f"{r.impulse_difference_pct:+.3f} % ({r.study}, T = "
+                          f"{r.period_s:g} s, {r.quantity}, landing {r.worst_landing} of "
+                          f"{r.landings})")(
+                   landed.loc[landed.impulse_difference_pct.abs().idxmax()]))
+    return [
+        "## Contact force", "",
+        "Each bearing's vertical contact force (Eq 1, compression positive) over the row's "
+        "window (up to the horizon, as the displacement rows): each solver's peak "
+        "compression, and the impulse of each landing, the force's integral over each "
+        "contact phase that a landing starts and a separation ends (the analytic solver's "
+        "phases, both forces integrated over them on the shared output grid), its "
+        "difference taken relative to the largest analytic landing impulse. The verdict "
+        "takes the larger of the two differences; a row passes within "
+        f"{gates.CONTACT_FORCE_TOLERANCE_PCT:g} %.", "",
+        f"{len(df) - len(failed)} of {len(df)} rows pass; the largest peak difference "
+        f"{peak.difference_pct:+.3f} % ({peak.study}, T = {peak.period_s:g} s, "
+        f"{peak.quantity}){impulse}.", "",
+        markdown_table(df, CONTACT_COLUMNS), ""]
+
+
 def _separation_section(sep: pd.DataFrame, out: Path, figures: list) -> list[str]:
     fig5 = paper.FIGURES["fig5"]
     plots.separation_survey(sep, out / "separation.png")
@@ -708,7 +756,8 @@ def write(result, command: str, out: Path = REPORTS) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     pd.concat([result.gated, result.budget], ignore_index=True).to_csv(
         out / "table1.csv", index=False, float_format="%.6g")
-    tables = {"convergence": result.convergence, "separation": result.separation,
+    tables = {"contact_force": result.contact, "convergence": result.convergence,
+              "separation": result.separation,
               "shear_keys": result.keys, "records": result.records}
     for name, df in tables.items():
         if not df.empty:
@@ -721,6 +770,8 @@ def write(result, command: str, out: Path = REPORTS) -> dict:
     for study in result.gated_studies:
         lines += _study_section(study, result.gated[result.gated.study == study.name],
                                 result.responses, out, figures)
+    if not result.contact.empty:
+        lines += _contact_section(result.contact)
     if not result.budget.empty:
         lines += _budget_section(result)
     if not result.convergence.empty:
@@ -755,7 +806,8 @@ def write(result, command: str, out: Path = REPORTS) -> dict:
         "supports": list(result.responses[(first.name, first.periods[0])][0].supports),
         "figures": figures,
         **{name: getattr(result, attr).to_dict(orient="records") for name, attr in (
-            ("gated", "gated"), ("budget", "budget"), ("convergence", "convergence"),
+            ("gated", "gated"), ("contact_force", "contact"), ("budget", "budget"),
+            ("convergence", "convergence"),
             ("separation", "separation"), ("shear_keys", "keys"), ("records", "records"))},
         # what the page's sentences about them rest on
         "budget_findings": (asdict(error_budget.judge(result.budget, result.responses))

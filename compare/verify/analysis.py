@@ -12,7 +12,7 @@ from bridge import Bridge
 
 from compare.records import analysis as records
 from compare.run.cases import run_unique
-from compare.verify import convergence, demands, gates, separation, table1
+from compare.verify import contact, convergence, demands, gates, separation, table1
 from compare.verify.plan import VerifyPlan
 
 
@@ -22,6 +22,7 @@ class VerifyResult:
 
     plan : what was run (`compare.verify.plan.VerifyPlan`)
     gated, budget : Table 1 rows of the gated studies and of the error budget
+    contact : the contact-force rows of the gated studies (`compare.verify.contact`)
     convergence, separation, keys, records : the convergence, separation-survey, shear-key
         and record rows (empty where the plan has none)
     responses : (study name, period) -> (analytic, OpenSees) `Response`s of the Table 1 rows
@@ -35,6 +36,7 @@ class VerifyResult:
     bridge: Bridge
     plan: VerifyPlan
     gated: pd.DataFrame
+    contact: pd.DataFrame
     budget: pd.DataFrame
     convergence: pd.DataFrame
     separation: pd.DataFrame
@@ -59,7 +61,7 @@ class VerifyResult:
     @property
     def failures(self) -> list[str]:
         """One sentence per failed check of the gate (`compare.verify.gates.failures`)."""
-        found = gates.failures(self.gated, self.keys)
+        found = gates.failures(self.gated, self.keys, self.contact)
         return found + (records.failures(self.records) if not self.records.empty else [])
 
     @property
@@ -112,6 +114,8 @@ def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = Tru
         gated.iloc[0:0]
     return VerifyResult(
         bridge=bridge, plan=plan, gated=table1.with_convergence(gated, conv, exact_pct),
+        contact=contact.table(plan.gated, responses, exact_pct=exact_pct,
+                              acceptable_pct=acceptable_pct),
         budget=table1.with_convergence(budget, conv, exact_pct), convergence=conv,
         separation=separation.table({k: done[k] for k in sep_cases}) if sep_cases
         else pd.DataFrame(),

@@ -121,7 +121,8 @@ def _row(column: str, mine: np.ndarray, theirs: np.ndarray, solver: str,
     error over the `matched` samples (up to `to_s` [s]), the Sprague-Geers metrics, and the
     worse of the two verdicts."""
     unit, factor = REPORT_UNITS[DIMENSIONS[quantity(column)]]
-    difference = signed_peak_difference_pct(theirs, mine)
+    difference = metrics.signed_difference_pct((np.min(theirs), np.max(theirs)),
+                                               (np.min(mine), np.max(mine)))
     history = 100.0 * metrics.max_norm_error(theirs[matched], mine[matched])
     magnitude, phase, combined = metrics.sprague_geers(theirs, mine)
     verdicts = [metrics.verdict(d, gates.EXACT_PCT, gates.ACCEPTABLE_PCT)
@@ -146,18 +147,6 @@ _ORDER = ("exact", "acceptable", "n/a", "unresolved", "not acceptable")
 def _worse(a: str, b: str) -> str:
     """The worse of two verdicts (`metrics.verdict`)."""
     return max(a, b, key=_ORDER.index)
-
-
-def signed_peak_difference_pct(reference, test) -> float:
-    """The larger of the differences of the largest and of the smallest values [%], signed,
-    each relative to the reference's peak |value|: a history with its sign flipped has the
-    same peak |value| and reads -100 % here, not 0."""
-    scale = metrics.peak(reference)
-    if scale == 0.0:
-        return float("nan")
-    ups = (np.max(test) - np.max(reference)) / scale
-    downs = (np.min(test) - np.min(reference)) / scale
-    return 100.0 * float(ups if abs(ups) >= abs(downs) else -downs)
 
 
 def failures(result: ExternalResult) -> list[str]:

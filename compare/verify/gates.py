@@ -15,6 +15,9 @@ CONTACT_TOLERANCE_PCT = {"pier_top_y": 1.0, "girder_y": 1.0, "bearing_y": 1.0}
 PULSE_TOLERANCE_PCT = {"pier_top_y": 2.0, "girder_y": 2.0, "bearing_y": 2.0}
 #: largest |peak collision force difference| [%] of a shear-key row
 KEY_FORCE_TOLERANCE_PCT = 5.0
+#: largest |difference| [%] of a bearing's peak contact force and of its landings' impulses
+#: (`compare.verify.contact`): a force of short landings, as the key force
+CONTACT_FORCE_TOLERANCE_PCT = 5.0
 #: verdict levels of a difference [%]: "exact" (the solvers' own numerical error) and
 #: "acceptable" (CSI-style); `python -m compare verify --exact --acceptable` overrides them
 EXACT_PCT = 1.0
@@ -91,8 +94,9 @@ def row_failures(gated: pd.DataFrame) -> list[str]:
                          within=[bool(w) or u for w, u in zip(gated["within_tolerance"],
                                                               unresolved)])
     return _failed(gated, lambda r: f"{r['study']}, T = {r['period_s']:g} s, {r['quantity']}", (
-        ("within", lambda r: f"not acceptable: peak difference {r['difference_pct']:+.2f} % "
-                             f"(tolerance {r['tolerance_pct']:g} %)"),
+        ("within", lambda r: f"not acceptable: peak difference {r['difference_pct']:+.2f} %, "
+                             f"signed {r['signed_difference_pct']:+.2f} % (tolerance "
+                             f"{r['tolerance_pct']:g} %)"),
         ("resolved", lambda r: f"unresolved: the solvers' numerical error estimate "
                                f"{r['numerical_error_pct']:.2f} % exceeds the tolerance "
                                f"{r['tolerance_pct']:g} % (OpenSees converged: "
@@ -104,10 +108,24 @@ def row_failures(gated: pd.DataFrame) -> list[str]:
                    "one output step, or one solver alone separates)")))
 
 
-def failures(gated: pd.DataFrame, keys: pd.DataFrame) -> list[str]:
-    """One sentence per failed check of the verify gate: the Table 1 rows, then the
-    shear-key rows; empty when it passes."""
-    return row_failures(gated) + key_failures(keys)
+def failures(gated: pd.DataFrame, keys: pd.DataFrame,
+             contact: pd.DataFrame | None = None) -> list[str]:
+    """One sentence per failed check of the verify gate: the Table 1 rows, the
+    contact-force rows, then the shear-key rows; empty when it passes."""
+    return row_failures(gated) + contact_failures(contact) + key_failures(keys)
+
+
+def contact_failures(df: pd.DataFrame | None) -> list[str]:
+    """One sentence per contact-force row (`compare.verify.contact`) that is not within
+    its tolerance: its peak compression's and its worst landing impulse's differences."""
+    if df is None or df.empty:
+        return []
+    return _failed(df, lambda r: f"{r['study']}, T = {r['period_s']:g} s, {r['quantity']}", (
+        ("within_tolerance",
+         lambda r: f"not acceptable: peak contact force difference "
+                   f"{r['difference_pct']:+.2f} %, worst landing impulse difference "
+                   f"{r['impulse_difference_pct']:+.2f} % (landing {r['worst_landing']:.0f} "
+                   f"of {r['landings']:.0f}; tolerance {r['tolerance_pct']:g} %)"),))
 
 
 def key_failures(df: pd.DataFrame) -> list[str]:

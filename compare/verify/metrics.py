@@ -63,6 +63,28 @@ def sprague_geers(reference, test) -> tuple[float, float, float]:
     return magnitude, phase, math.hypot(magnitude, phase)
 
 
+def signed_difference_pct(reference: tuple[float, float], test: tuple[float, float]
+                          ) -> float:
+    """The larger of the differences of the largest and of the smallest values [%], signed,
+    each relative to the reference's peak |value|, from (smallest, largest) of each side
+    (`Response.extremes`): a history with its sign flipped has the same peak |value| and
+    reads -100 % here, not 0. NaN where the reference is zero throughout."""
+    scale = max(abs(reference[0]), abs(reference[1]))
+    if not scale > 0.0:
+        return float("nan")
+    ups = (test[1] - reference[1]) / scale
+    downs = (test[0] - reference[0]) / scale
+    return 100.0 * float(ups if abs(ups) >= abs(downs) else -downs)
+
+
+def gated_difference_pct(difference_pct: float, signed_pct: float) -> float:
+    """The difference a row's verdict takes [%]: the peak |value|'s or the signed one
+    (`signed_difference_pct`), whichever is larger in magnitude."""
+    if not math.isfinite(signed_pct):
+        return difference_pct
+    return signed_pct if abs(signed_pct) > abs(difference_pct) else difference_pct
+
+
 def verdict(difference_pct: float, exact_pct: float = 1.0, acceptable_pct: float = 5.0,
             numerical_pct: float = 0.0) -> str:
     """CSI-style level of a difference, with the solvers' own numerical error taken into

@@ -147,9 +147,11 @@ def rows(study: Study, period: float, an: Response, fe: Response,
     in mm. The peaks are taken over the study's `window` (up to the solvers' agreement
     horizon of every bearing's switches, or the whole history); the history metrics over
     the whole history; the separations and first separations are the row's support's
-    bearing's. One rule decides a row (`metrics.verdict`): its acceptable level is the
-    study's tolerance capped by `acceptable_pct`, and `within_tolerance` is the verdict's
-    own test; `with_convergence` then folds the solvers' numerical error into the verdict.
+    bearing's. One rule decides a row (`metrics.verdict`) on the larger of the peak
+    |value|'s difference (Table 1's number, `difference_pct`) and the signed one (the
+    largest and the smallest values apart, `signed_difference_pct`), so that a history of
+    the wrong sign cannot read exact: its acceptable level is the study's tolerance capped
+    by `acceptable_pct`, and `within_tolerance` is the verdict's own test; `with_convergence` then folds the solvers' numerical error into the verdict.
     `paper_values` puts the paper's published Table 1 beside the pier-top rows (the
     paper's own bridge only)."""
     dt = float(an.meta["options"]["dt"])
@@ -166,6 +168,9 @@ def rows(study: Study, period: float, an: Response, fe: Response,
         # the peaks each solver located (between samples), up to the window's end
         peak_an, peak_fe = an.peak(column, until), fe.peak(column, until)
         diff = metrics.relative_pct(peak_an, peak_fe)
+        signed = metrics.signed_difference_pct(an.extremes(column, until=until),
+                                               fe.extremes(column, until=until))
+        gated = metrics.gated_difference_pct(diff, signed)
         m, p, c = metrics.sprague_geers(a, f)
         level = min(study.tolerance_pct[quantity], acceptable_pct)
         published = (paper.TABLE1.get(period) if paper_values and quantity == "pier_top_y"
@@ -184,9 +189,11 @@ def rows(study: Study, period: float, an: Response, fe: Response,
             "compared_fraction": 1.0 if whole else horizon / end,
             "whole_history": whole,
             "difference_pct": diff,
+            "signed_difference_pct": signed,
+            "gated_difference_pct": gated,
             "tolerance_pct": level,
-            "within_tolerance": bool(abs(diff) <= level),
-            "verdict": metrics.verdict(diff, exact_pct, level),
+            "within_tolerance": bool(abs(gated) <= level),
+            "verdict": metrics.verdict(gated, exact_pct, level),
             "history_error_pct": 100.0 * metrics.max_norm_error(a, f),
             "sg_magnitude": m, "sg_phase": p, "sg_combined": c,
             "separations_analytic": len(an.event_times("separation", support)),
@@ -226,7 +233,7 @@ def with_convergence(rows_df: pd.DataFrame, conv: pd.DataFrame,
         out.loc[at, "convergence"] = ("yes" if c.converged
                                       else f"no: {c.not_converged_because}")
     if not out.empty:
-        out["verdict"] = [metrics.verdict(r.difference_pct, exact_pct, r.tolerance_pct,
+        out["verdict"] = [metrics.verdict(r.gated_difference_pct, exact_pct, r.tolerance_pct,
                                           r.numerical_error_pct) for r in out.itertuples()]
     return out
 
