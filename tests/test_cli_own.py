@@ -97,8 +97,10 @@ def test_verify_bridge_writes_its_page_and_passes(tmp_path, capsys):
     assert "example: a taller pier" in page                 # the sources of the file's values
     last = capsys.readouterr().out.strip().splitlines()[-1]
     # the page's first line and the command's last say the same, the record's check too
+    # V/H = 0.65 at T = 0.38 s lifts nothing on this bridge, and the page says so
     words = ("PASS: 3 of 3 gated rows pass, 1 of 1 contact-force rows pass, 1 record within "
-             "tolerance")
+             "tolerance, 0 of 1 cases switched")
+    assert "**Switching: not exercised.**" in page
     assert last == f"{words}; page {out / 'table1.md'}"
     assert f"**{words}**." in page
 
@@ -153,8 +155,34 @@ def test_default_verify_periods_follow_the_bridge():
     assert periods == tuple(sorted({round(own_v, 2), round(own_h, 2), round(1.5 * own_h, 2)}))
     assert f"{own_v:.3f} s" in note and f"{own_h:.3f} s" in note
     plan = VerifyPlan.for_bridge(bridge, {})
-    assert [s.name for s in plan.gated] == ["fixed", "dynamic", "contact", "pulse"]
-    assert all(s.periods == periods for s in plan.gated[:3]) and not plan.paper
+    assert [s.name for s in plan.gated] == ["fixed", "dynamic", "lift_vh_1.5", "contact",
+                                            "pulse"]
+    assert all(s.periods == periods for s in plan.gated[:4]) and not plan.paper
+
+
+def test_a_bridge_files_page_designs_cases_that_lift_its_bearings_and_close_its_keys():
+    """V/H = 0.65 lifts the river-crossing bridge's bearing at fewer than three of its own
+    periods: the plan adds the smallest V/H of the ladder that lifts it at all three (1.5;
+    at the V/H below it one stays down), and shear-key cases at which its keys close
+    (the paper's two do not close them), each checked here by the analytic solver."""
+    import analytic
+    from bridge import GroundMotion
+    from compare.verify import design
+    from compare.verify.plan import VerifyPlan
+    bridge = read_bridge("examples/river-crossing.toml")
+    plan = VerifyPlan.for_bridge(bridge, {})
+    lift = next(s for s in plan.gated if s.name.startswith("lift_"))
+
+    def count(period, vh, kind, **options):
+        return len(analytic.solve(bridge, GroundMotion.harmonic(period, vh=vh),
+                                  **options).event_times(kind))
+    assert all(count(p, lift.vh, "separation") > 0 for p in lift.periods)
+    below = design.LIFT_VH[design.LIFT_VH.index(lift.vh) - 1]
+    assert sum(count(p, below, "separation") > 0 for p in lift.periods) < len(lift.periods)
+    assert any("the page adds V/H = 1.5" in note for note in plan.notes)
+    assert plan.key_cases and len({t for t, _ in plan.key_cases}) == len(plan.key_cases)
+    assert all(count(t, vh, "impact", shear_keys=True) > 0 for t, vh in plan.key_cases)
+    assert all(count(t, vh, "impact", shear_keys=True) == 0 for t, vh in design.CASES)
 
 
 @pytest.mark.parametrize("table, words", [

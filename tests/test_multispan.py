@@ -353,22 +353,21 @@ def test_verify_gates_a_multi_span_bridge_support_by_support(tmp_path, capsys):
         (1, "contact force 1"), (2, "contact force 2")]
     assert all(r["within_tolerance"] and r["landings"] > 0 for r in summary["contact_force"])
     page = (out / "table1.md").read_text()
+    words = ("PASS: 6 of 6 gated rows pass, 2 of 2 contact-force rows pass, 1 record within "
+             "tolerance, 1 of 1 cases switched")
     assert page.startswith("# Bridge `three`: 3 spans (30 + 40 + 30 m), the state-switching "
-                           "analytic model against OpenSees\n\n**PASS: 6 of 6 gated rows pass, "
-                           "2 of 2 contact-force rows pass, 1 record within tolerance, shear "
-                           "keys matched**.")
+                           f"analytic model against OpenSees\n\n**{words}**.")
     assert "## Records" in page
     assert (out / "table1_vh_1_T0.2.png").exists()
-    assert capsys.readouterr().out.strip().endswith(
-        "PASS: 6 of 6 gated rows pass, 2 of 2 contact-force rows pass, 1 record within "
-        "tolerance, shear keys matched; page "
-        f"{out / 'table1.md'}")
+    assert capsys.readouterr().out.strip().endswith(f"{words}; page {out / 'table1.md'}")
     assert "No convergence study ran" in page
     assert all(r["convergence"] == "not studied" for r in summary["gated"])
-    # the shear-key rows, on by default as on a two-span page: per case and support
-    assert [(r["period_s"], r["support"]) for r in summary["shear_keys"]] == [
-        (0.2, 1), (0.2, 2), (0.3, 1), (0.3, 2)]
-    assert "## Shear keys and demand-capacity ratios" in page
+    # what the case lifted, support by support
+    assert "- **Bearings lifted**: supports 1, 2." in page
+    # no key of this bridge closes at T = 0.2 s up to V/H = 3, nor at the paper's two
+    # cases: no shear-key rows, and no claim about the keys
+    assert summary["shear_keys"] == [] and "shear keys matched" not in page
+    assert "No shear key of this bridge closes in the analytic solver" in page
 
 
 @pytest.mark.slow

@@ -13,6 +13,7 @@ from bridge import Bridge
 from compare.records import analysis as records
 from compare.run.cases import run_unique
 from compare.verify import contact, convergence, demands, gates, separation, table1
+from compare.verify.exercised import Exercised, exercised
 from compare.verify.plan import VerifyPlan
 
 
@@ -68,6 +69,11 @@ class VerifyResult:
     def passed(self) -> bool:
         return not self.failures
 
+    @property
+    def exercised(self) -> Exercised:
+        """What the gated and shear-key rows exercised (`compare.verify.exercised`)."""
+        return exercised(self.gated, self.keys)
+
 
 def _convergence(plan: VerifyPlan, done: dict, conv_cases: dict, gated: pd.DataFrame
                  ) -> pd.DataFrame:
@@ -97,7 +103,7 @@ def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = Tru
     conv_cases = {k: c for study in plan.converge
                   for k, c in convergence.cases(bridge, study).items()}
     sep_cases = separation.cases(bridge) if plan.paper else {}
-    key_cases = demands.cases(bridge) if plan.shear_keys else {}
+    key_cases = demands.cases(bridge, plan.key_cases) if plan.key_cases else {}
     record_cases = records.cases(bridge, list(plan.records))
     groups = (keyed, conv_cases, sep_cases, key_cases, record_cases)
     everything = [case for group in groups for case in group.values()]

@@ -23,11 +23,12 @@ OPTIONS = dict(switching="full", damping="modal", shear_keys=True)
 PERTURBATIONS = (1e-6, 1e-4)
 
 
-def cases(bridge: Bridge) -> dict:
-    """{("keys", solver, T, V/H): Case} for every row, and the analytic case with its input
-    scaled by 1 + eps for each of `PERTURBATIONS` (solver "perturbed:<eps>")."""
+def cases(bridge: Bridge, which: tuple = CASES) -> dict:
+    """{("keys", solver, T, V/H): Case} for every row of `which` ((T [s], V/H) pairs, the
+    paper's by default), and the analytic case with its input scaled by 1 + eps for each
+    of `PERTURBATIONS` (solver "perturbed:<eps>")."""
     out = {}
-    for period, vh in CASES:
+    for period, vh in which:
         pair = paired(bridge, GroundMotion.harmonic(period, vh=vh),
                       {"analytic": OPTIONS, "opensees": OPTIONS})
         for case in pair:
@@ -148,6 +149,11 @@ def beyond_capacity(*responses: Response, support: int | None = None) -> str:
     return "; ".join(capacity_note(c, v) for c, v in found.items())
 
 
+def run_cases(done: dict) -> list[tuple[float, float]]:
+    """The (T [s], V/H) cases of responses keyed as in `cases`, in their order."""
+    return [(p, vh) for kind, solver, p, vh in done if solver == "analytic"]
+
+
 def table(done: dict) -> pd.DataFrame:
     """Rows of every case from responses keyed as in `cases` (of a multi-span bridge, one
     per case and interior support)."""
@@ -155,7 +161,7 @@ def table(done: dict) -> pd.DataFrame:
         return {eps: done[key] for eps in PERTURBATIONS
                 if (key := ("keys", f"perturbed:{eps:g}", p, vh)) in done}
     rows = []
-    for p, vh in CASES:
+    for p, vh in run_cases(done):
         an, fe = done[("keys", "analytic", p, vh)], done[("keys", "opensees", p, vh)]
         rows += [row(p, vh, an, fe, twins(p, vh), support=j) for j in an.support_numbers]
     return pd.DataFrame(rows)

@@ -16,7 +16,7 @@ from pathlib import Path
 from bridge import Bridge, checks
 
 from compare.records.analysis import RecordInput
-from compare.verify import table1
+from compare.verify import demands, design, table1
 
 #: [verify] keys of a bridge file
 VERIFY_KEYS = ("periods", "vh", "contact", "pulse", "records", "convergence", "shear_keys")
@@ -33,7 +33,10 @@ class VerifyPlan:
     records : records run through both solvers, gated up to their agreement horizon
     paper : whether the page sets the paper's Table 1 beside ours and surveys separation
         against the paper's statement (the baseline only)
-    shear_keys : whether the shear-key collision rows run
+    key_cases : the (T [s], V/H) harmonic cases of the shear-key collision rows (the
+        paper's two on its page; on a bridge file's, those at which its keys close,
+        `compare.verify.design.key_cases`); none: no shear-key rows
+    notes : sentences the page states about how its cases were chosen
     """
 
     name: str
@@ -42,7 +45,7 @@ class VerifyPlan:
     converge: tuple = (table1.FIXED,)
     records: tuple = ()
     paper: bool = True
-    shear_keys: bool = True
+    key_cases: tuple = demands.CASES
     notes: tuple = field(default=())
 
     @classmethod
@@ -73,6 +76,10 @@ class VerifyPlan:
             raise ValueError(f"{where}: vh must be a non-empty list of V/H values or "
                              f"'dynamic', got {vhs!r}")
         gated = [_harmonic_study(vh, periods, where) for vh in vhs]
+        if "vh" not in table:
+            lifting, note = _lifting_study(bridge, periods, where)
+            gated += lifting
+            notes.append(note)
         if _flag(table, "contact", where):
             gated.append(dataclasses.replace(table1.CONTACT, periods=periods))
         if _flag(table, "pulse", where):
@@ -80,9 +87,12 @@ class VerifyPlan:
         records = tuple(_record(spec, i, where, folder or Path("."))
                         for i, spec in enumerate(table.get("records", [])))
         converge = (gated[0],) if _flag(table, "convergence", where) else ()
+        key_cases = ()
+        if _flag(table, "shear_keys", where):
+            key_cases, note = design.key_cases(bridge, periods)
+            notes.append(note)
         return cls(bridge.variant, gated=tuple(gated), budget=(), converge=converge,
-                   records=records, paper=False, shear_keys=_flag(table, "shear_keys", where),
-                   notes=tuple(notes))
+                   records=records, paper=False, key_cases=key_cases, notes=tuple(notes))
 
 
 def default_periods(bridge: Bridge) -> tuple[tuple[float, ...], str]:
@@ -124,6 +134,28 @@ def _harmonic_study(vh, periods: tuple, where: str) -> table1.Study:
         return dataclasses.replace(table1.FIXED, periods=periods)
     return dataclasses.replace(table1.FIXED, name=f"vh_{vh:g}", vh=float(vh), periods=periods,
                                title=f"V/H = {vh:g}, matched models")
+
+
+def _lifting_study(bridge: Bridge, periods: tuple, where: str) -> tuple[list, str]:
+    """The study at the smallest V/H at which the analytic solver lifts a bearing at
+    enough of the page's periods (`design.lifting_vh`), where the default V/H = 0.65 does
+    not already (then none), and the sentence saying so."""
+    vh, found = design.lifting_vh(bridge, periods)
+    if vh is None:
+        return [], (f"No V/H up to {design.LIFT_VH[-1]:g} lifts a bearing of this bridge at "
+                    "the page's periods in the analytic solver: every harmonic row compares "
+                    "the contact state, and the page claims nothing about switching.")
+    lifted = ", ".join(f"{n} at T = {p:g} s" for p, n in found.items() if n)
+    said = (f"separations in the analytic solver: {lifted}")
+    if vh == table1.FIXED.vh:
+        return [], f"V/H = {vh:g} lifts the bearings at the page's periods ({said})."
+    study = dataclasses.replace(
+        _harmonic_study(vh, periods, where), name=f"lift_vh_{vh:g}",
+        title=f"V/H = {vh:g}, where this bridge's bearings lift, matched models")
+    return [study], (f"V/H = {table1.FIXED.vh:g} lifts no bearing at enough of the page's "
+                     f"periods, so the page adds V/H = {vh:g}, the smallest of "
+                     f"{', '.join(f'{v:g}' for v in design.LIFT_VH)} at which one lifts at "
+                     f"{min(design.LIFTED_PERIODS, len(periods))} of them ({said}).")
 
 
 def _record(spec, index: int, where: str, folder: Path) -> RecordInput:
