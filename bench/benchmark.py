@@ -17,8 +17,13 @@ Run with `make bench` (or `python bench/benchmark.py`). Prints:
 * fragility throughput: a 40-record x 8-stripe multiple-stripe analysis of the synthetic
   suite's 20 s records (320 analytic runs, on all cores, cold cache, then warm), runs per
   second beside OpenSees' on the same records (targets: under 30 s cold, 2 s warm);
+* where the analytic case's time goes (`bench/phases.py`): the baseline case's and the
+  three-span example's solve phase by phase (vertical solve, modal check, horizontal
+  solve, the located peaks' second pass, assembly), and inside the switched solves the
+  states' preparation, the compiled loop and the output evaluation;
 * peak memory of this process.
-Never used as a test: timings are printed, not asserted. What it prints is also written
+The headline figures are also kept in reports/bench.json, and the page shows each beside
+the previous run's (its commit and date). Never used as a test: timings are printed, not asserted. What it prints is also written
 to reports/bench.md with the date, the commit and the machine, so that numbers live in a
 generated page and not in the README.
 """
@@ -38,14 +43,25 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import analytic  # noqa: E402
 import fem  # noqa: E402
+import phases  # noqa: E402
 from bridge import Bridge, GroundMotion, read_bridge  # noqa: E402
 from compare.run.sweep import Sweep, run as run_sweep  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
 
 #: 25 periods x 10 amplitudes x 4 V/H = 1000 cases; sparse and dense switching alike.
 SWEEP = Sweep("bench", motion={
     "period": [round(0.05 + 0.0225 * i, 4) for i in range(25)],
     "amplitude": [round(0.981 * k, 3) for k in range(1, 11)],
     "vh": [0.0, 0.65, 1.0, "dynamic"]})
+
+
+#: the headline figures of this run, by name: (value, unit), kept in reports/bench.json
+FIGURES: dict[str, tuple[float, str]] = {}
+
+
+def record(name: str, value: float, unit: str) -> None:
+    FIGURES[name] = (float(value), unit)
 
 
 def sweep_throughput() -> None:
@@ -61,6 +77,7 @@ def sweep_throughput() -> None:
     print(f"{'cold cache [s]':<46}{cold:>12.1f}")
     print(f"{'cases per second':<46}{SWEEP.size / cold:>12.1f}")
     print(f"{'warm cache [s]':<46}{warm:>12.2f}")
+    record("1000-case sweep, cold", cold, "s")
 
 
 def fragility_throughput() -> None:
@@ -93,6 +110,7 @@ def fragility_throughput() -> None:
     print(f"{'warm cache [s]':<46}{walls[1]:>12.2f}")
     print(f"{'OpenSees runs per second (one core)':<46}{1.0 / fe:>12.3f}")
     print(f"{'analytic (all cores) / OpenSees (one core)':<46}{runs / walls[0] * fe:>12.0f}")
+    record("fragility study, cold", walls[0], "s")
 
 
 def resonance_times(bridge, repeat: int) -> list[str]:
@@ -150,6 +168,9 @@ def multispan_times(bridge, repeat: int) -> list[str]:
             modes = f" ({chosen[name, run]})" if run == "modal check" else ""
             row += f"{f'{1e3 * t:.1f}{modes}':>20}{t / base:>7.1f}"
         lines.append(row)
+    record("three spans / two, with the modal check",
+           times["three spans (examples/)", "modal check"]
+           / times["two spans (the paper's)", "modal check"], "-")
     return lines
 
 
@@ -168,6 +189,7 @@ def verify_times() -> None:
     print(f"\npython -m compare verify on {os.cpu_count()} cores (wall time; {gate})")
     print(f"{'cold cache [s]':<46}{walls[0]:>12.1f}")
     print(f"{'warm cache [s]':<46}{walls[1]:>12.1f}")
+    record("python -m compare verify, cold", walls[0], "s")
 
 
 def timed(fn, repeat: int) -> float:
@@ -208,8 +230,37 @@ def machine() -> str:
     return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
+def _previous(path: Path) -> dict:
+    """The previous run's figures (reports/bench.json), or none."""
+    import json
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def comparison(previous: dict) -> str:
+    """The headline figures of this run beside the previous run's, as a Markdown table."""
+    if not FIGURES:
+        return ""
+    before = previous.get("figures", {})
+    head = (f"previous run ({previous.get('commit', '?')}, {previous.get('date', '?')})"
+            if previous else "previous run (none kept)")
+    lines = ["## Headline figures beside the previous run's", "",
+             f"| figure | unit | this run | {head} | ratio |", "|---|---|---|---|---|"]
+    for name, (value, unit) in FIGURES.items():
+        old = before.get(name, [None])[0]
+        ratio = f"{value / old:.2f}" if old else "—"
+        lines.append(f"| {name} | {unit} | {value:.4g} | "
+                     f"{'—' if old is None else f'{old:.4g}'} | {ratio} |")
+    return "\n".join(lines) + "\n\n"
+
+
 def write_page(text: str, argv: list[str]) -> Path:
-    """reports/bench.md: when, on what and from which commit the numbers were measured."""
+    """reports/bench.md: when, on what and from which commit the numbers were measured,
+    the headline figures beside the previous run's; reports/bench.json keeps this run's
+    for the next."""
+    import json
     root = Path(__file__).resolve().parent.parent
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root,
                             capture_output=True, text=True).stdout.strip() or "unknown"
@@ -217,13 +268,18 @@ def write_page(text: str, argv: list[str]) -> Path:
                            text=True).stdout.strip()
     page = root / "reports" / "bench.md"
     page.parent.mkdir(exist_ok=True)
+    kept = page.with_suffix(".json")
+    stamp = time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())
     page.write_text(
         "# Speed of the two solvers (`make bench`)\n\n"
-        f"Measured {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} on {machine()}, "
+        f"Measured {stamp} on {machine()}, "
         f"commit {commit}{' with uncommitted changes' if dirty else ''}"
         f"{', options ' + ' '.join(argv) if argv else ''}. One run: the machines here are "
         "noisy, so compare ratios within it, not numbers across runs.\n\n"
+        + comparison(_previous(kept)) + "## This run\n\n"
         "```\n" + text.rstrip() + "\n```\n")
+    kept.write_text(json.dumps({"commit": commit, "date": stamp, "machine": machine(),
+                                "figures": FIGURES}, indent=1))
     return page
 
 
@@ -281,17 +337,27 @@ def measure(argv=None) -> int:
             timed(lambda: analytic.solve(bridge, case, **options), args.repeat),
             timed(lambda: analytic.solve(bridge, case, modal_check=False, **options),
                   args.repeat))
+    first = next(iter(cases))
     resonance = resonance_times(bridge, max(3, args.repeat // 4))
     spans = multispan_times(bridge, 3)
+    profiled = [f"\nwhere the baseline case's {1e3 * analytic_times[first][0]:.1f} ms go "
+                f"(T = 0.2 s, mean of {args.repeat} solves; bench/phases.py)",
+                *phases.phases(bridge, motion, args.repeat), "",
+                *phases.inside(bridge, motion, args.repeat),
+                "\nthe three-span example, T = 0.2 s (mean of 5 solves)",
+                *phases.phases(read_bridge(ROOT / "examples" / "three-span.toml"), motion, 5)]
     for name, (case, options) in cases.items():
         t_an, t_unchecked = analytic_times[name]
         t_fe = timed(lambda: fem.solve(bridge, case, **options), 1)
         print(f"{name:<34}{1e3 * t_an:>10.1f}{1e3 * t_unchecked:>10.1f}{t_fe:>10.2f}"
               f"{t_fe / t_an:>9.0f}")
+        record(f"{name}: analytic", 1e3 * t_an, "ms")
+        record(f"{name}: OpenSees / analytic", t_fe / t_an, "-")
     t_fe200 = timed(lambda: fem.solve(bridge, motion, max_step=0.2 / 200), 1)
     print(f"{'baseline, OpenSees at T/200':<34}{'':>20}{t_fe200:>10.2f}")
     print("\n".join(resonance))
     print("\n".join(spans))
+    print("\n".join(profiled))
     if not args.quick:
         print("\nOpenSees wall time per case [s], T = 0.2 s, V/H = 0.65, full switching")
         steps = {"T/100": 0.2 / 100, "T/200": 0.2 / 200, "T/400": 0.2 / 400}
