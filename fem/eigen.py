@@ -79,13 +79,43 @@ def mode_table(model: Model, count: int):
     return np.sqrt(omega2), share, participation
 
 
+#: modes whose frequencies agree to this relative difference span one eigenspace: two
+#: identical members (two piers of one height standing free) give equal eigenvalues to
+#: round-off, and the eigen-solver an arbitrary basis of their eigenspace [-]
+DEGENERATE = 1e-8
+
+
+def eigenspaces(omega: np.ndarray) -> list[list[int]]:
+    """The 0-based mode numbers grouped by eigenspace: consecutive modes (ascending omega
+    [rad/s]) within `DEGENERATE` of the group's first."""
+    groups: list[list[int]] = []
+    for k, w in enumerate(omega):
+        if groups and abs(w / omega[groups[-1][0]] - 1.0) <= DEGENERATE:
+            groups[-1].append(k)
+        else:
+            groups.append([k])
+    return groups
+
+
 def classify(model: Model, count: int) -> tuple[np.ndarray, dict[str, list[int]]]:
     """All omegas [rad/s] and, per direction, the 1-based numbers of the modes a uniform
-    motion in it excites (energy mostly in it, participation not zero by symmetry)."""
+    motion in it excites (energy mostly in it, participation not zero by symmetry), one
+    per eigenspace (`eigenspaces`), as the exact solver counts them
+    (`analytic.continuous.excited_modes`). Of a degenerate eigenspace the eigen-solver
+    returns any basis, and each of its vectors may participate where only one combination
+    does (the two free piers moving together; apart they excite nothing): the eigenspace
+    is one mode, kept by its vectors' participations combined (the root sum of their
+    squares, the best combination's), its energy share the participation-weighted one, its
+    number the first's."""
     omega, share, participation = mode_table(model, count)
-    kept = {direction: [k + 1 for k in range(omega.size)
-                        if share[k, dof - 1] > 0.5 and participation[k, dof - 1] > 1e-6]
-            for direction, dof in DOF.items()}
+    kept: dict[str, list[int]] = {direction: [] for direction in DOF}
+    for group in eigenspaces(omega):
+        for direction, dof in DOF.items():
+            p = participation[group, dof - 1]
+            weights = p**2 / np.sum(p**2) if np.sum(p**2) > 0.0 else np.full(p.size, 1 / p.size)
+            if (float(weights @ share[group, dof - 1]) > 0.5
+                    and float(np.sqrt(np.sum(p**2))) > 1e-6):
+                kept[direction].append(group[0] + 1)
     return omega, kept
 
 

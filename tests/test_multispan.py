@@ -185,6 +185,33 @@ def test_a_period_off_the_mesh_error_fails_and_is_named(three):
                                      "OpenSees' own mesh error (horizontal mode 2")
 
 
+def test_two_free_piers_of_one_height_are_one_excited_mode_in_both_solvers():
+    """A symmetric four-span bridge with every bearing open: its piers 1 and 3 (9 m) stand
+    free with equal periods, one eigenspace of which only the piers moving together is
+    excited. OpenSees' eigen-solver returns any basis of it, two vectors that each
+    participate; counted as one mode (`fem.eigen.eigenspaces`) its list is the exact one,
+    mode by mode, where counting both shifted modes 4 and 5 by 16 % and 178 %."""
+    from bridge import Bridge
+    from fem.eigen import eigenspaces
+    bridge = Bridge.baseline().replace(span=(30.0, 40.0, 40.0, 30.0),
+                                       pier_height=(9.0, 12.0, 9.0))
+    exact = analytic.periods(bridge, "horizontal", "separated", 5)
+    opensees = fem.periods(bridge, "horizontal", "separated", 5)
+    assert opensees == pytest.approx(exact, rel=1e-5)
+    assert eigenspaces(np.array([1.0, 2.0, 2.0 * (1 + 1e-12), 3.0])) == [[0], [1, 2], [3]]
+
+
+def test_a_kth_period_that_is_another_mode_on_the_finer_mesh_is_not_mesh_error():
+    """Where the two meshes' k-th modes are different modes (the change on twice the
+    elements beyond `SAME_MODE_PCT`), a difference equal to that change is not OpenSees'
+    mesh error: the artefact of a list shifted on one mesh only."""
+    from compare.verify import modal
+    table = pd.DataFrame({"period_analytic_s": [0.30, 0.30],
+                          "period_opensees_s": [0.40, 0.300001],
+                          "period_opensees_fine_s": [0.30, 0.3000002]})
+    assert list(modal.within_mesh_error(table)) == [False, True]
+
+
 def test_the_shell_takes_a_multi_span_bridge_where_it_can_and_says_where_not(capsys):
     """`case` prints each interior support's block; the two-span pages refuse the file by
     name, saying which commands take it."""

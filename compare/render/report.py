@@ -63,7 +63,9 @@ ROW_COLUMNS = {
     "period_s": ("T [s]", 2), "quantity": ("peak of", 0),
     "analytic_mm": ("analytic [mm]", 2), "opensees_mm": ("OpenSees [mm]", 2),
     "difference_pct": ("diff. [%]", 2), "signed_difference_pct": ("signed diff. [%]", 2),
-    "tolerance_pct": ("tol. [%]", 0), "verdict_shown": ("verdict", 0), "numerical_error_pct": ("num. err. [%]", 2),
+    "tolerance_pct": ("tol. [%]", 0), "verdict_shown": ("verdict", 0),
+    "u_num_opensees_pct": ("u_num FE [%]", 2), "u_num_analytic_pct": ("u_num an [%]", 2),
+    "numerical_error_pct": ("u_num [%]", 2),
     "fe_discretisation_pct": ("FE discr. [%]", 2),
     "convergence": ("FE converged", 0), "history_error_pct": ("history err. [%]", 1),
     "sg_magnitude": ("S-G M", 3), "sg_phase": ("S-G P", 3), "sg_combined": ("S-G C", 3),
@@ -510,13 +512,15 @@ def _header(result, command: str, stamp: str) -> list[str]:
         "a history of the wrong sign cannot match. *History err.* is 100 max|u_FE - u_an| / "
         "max|u_an| over the whole history. *S-G M, P, C* are the Sprague-Geers magnitude, "
         "phase and combined metrics (0 is a perfect match). One rule decides a row (its "
-        "verdict; the gate, the conclusion, table1.json and the exit code read it): *num. "
-        "err.* is the solvers' own numerical error estimate (OpenSees' step and mesh errors "
-        "and the analytic modes' error, root sum of squares; see Convergence), and the "
-        "verdict, on the larger of |diff.| and |signed diff.|, is *exact* where that "
-        f"difference plus the error is at most {result.exact_pct:g} %, *acceptable* where it "
+        "verdict; the gate, the conclusion, table1.json and the exit code read it), in the "
+        "terms of ASME V&V 20: the comparison error E is the larger of |diff.| and |signed "
+        "diff.| (the analytic solution the reference), *u_num FE* OpenSees' numerical "
+        "uncertainty (its step and mesh uncertainties, root sum of squares; see "
+        "Convergence), *u_num an* the analytic solver's (its modes'), *u_num* both combined "
+        "(root sum of squares), and the verdict is *exact* where |E| "
+        f"+ u_num is at most {result.exact_pct:g} %, *acceptable* where |E| "
         "is within the row's tolerance *tol.* (the study's, capped at "
-        f"{result.acceptable_pct:g} %), *unresolved* where the numerical error alone exceeds "
+        f"{result.acceptable_pct:g} %), *unresolved* where u_num alone exceeds "
         "the tolerance (no agreement shown, whatever the difference), and *not acceptable* "
         "otherwise; a gated row that is not acceptable or unresolved fails the gate. *t1* is "
         "the first separation time (Eq 2); the *horizon* is the time up to which the two "

@@ -22,6 +22,10 @@ ROUND_OFF_PCT = 1e-5
 #: OpenSees' mesh error is at most this times the change on halving its elements: 4/3 for
 #: the axial bar's h^2 convergence (16/15 for the beams' h^4), with a margin of 1.5
 MESH_ERROR_FACTOR = 1.5 * 4.0 / 3.0
+#: a k-th period that moves by more than this on twice the elements is not the same mode
+#: on the two meshes (one list has a mode the other lacks), whose change says nothing
+#: about the mesh error: the lowest modes move by well under 0.01 % [%]
+SAME_MODE_PCT = 5.0
 
 
 def states(bridge: Bridge) -> list[str]:
@@ -60,15 +64,17 @@ def period_table(bridge: Bridge, n: int = 5) -> pd.DataFrame:
 def within_mesh_error(table: pd.DataFrame) -> pd.Series:
     """Per row, whether the difference from the exact period is OpenSees' own mesh error:
     at most `MESH_ERROR_FACTOR` times its change on twice the elements with the finer mesh
-    the closer, or below `ROUND_OFF_PCT`. The exact periods are then what the mesh
+    the closer and the two meshes' k-th modes the same mode (a change within
+    `SAME_MODE_PCT`), or below `ROUND_OFF_PCT`. The exact periods are then what the mesh
     converges to."""
     exact, coarse, fine = (table.period_analytic_s, table.period_opensees_s,
                            table.period_opensees_fine_s)
     difference = (100.0 * (coarse / exact - 1.0)).abs()
     change = (100.0 * (coarse / fine - 1.0)).abs()
     converging = (fine - exact).abs() <= (coarse - exact).abs()
-    return (difference <= ROUND_OFF_PCT) | (converging & (difference <= MESH_ERROR_FACTOR
-                                                          * change))
+    same_mode = change <= SAME_MODE_PCT
+    return (difference <= ROUND_OFF_PCT) | (converging & same_mode
+                                            & (difference <= MESH_ERROR_FACTOR * change))
 
 
 def static_table(bridge: Bridge) -> pd.DataFrame:

@@ -178,6 +178,7 @@ def rows(study: Study, period: float, an: Response, fe: Response,
         out.append({
             "study": study.name,
             "period_s": period,
+            "reference": "analytic",
             "support": support,
             "column": column,
             "quantity": label,
@@ -214,11 +215,15 @@ def with_convergence(rows_df: pd.DataFrame, conv: pd.DataFrame,
     """`rows_df` with the discretisation verdict of each row the convergence study covers
     (`compare.verify.convergence.table`): `fe_discretisation_pct`, the larger of OpenSees' step
     and mesh error estimates [%], `converged`, `convergence`, what the Table 1 page prints
-    ("yes", "no: step 0.72 %", or "not studied"), and `numerical_error_pct`, both solvers'
-    error estimates combined (`metrics.numerical_error_pct`), which the row's verdict now
-    takes into account (`metrics.verdict`)."""
+    ("yes", "no: step 0.72 %", or "not studied"), and the numerical uncertainties in ASME
+    V&V 20's terms: `u_num_opensees_pct` (OpenSees' step and mesh uncertainties, root sum of
+    squares), `u_num_analytic_pct` (the analytic modes') and `numerical_error_pct`, u_num,
+    all three combined (`metrics.numerical_error_pct`), which the row's verdict takes into
+    account beside the comparison error E, `gated_difference_pct` (`metrics.verdict`)."""
     out = rows_df.copy()
     out["fe_discretisation_pct"] = float("nan")
+    out["u_num_opensees_pct"] = float("nan")
+    out["u_num_analytic_pct"] = float("nan")
     out["numerical_error_pct"] = float("nan")
     out["converged"] = None
     out["convergence"] = "not studied"
@@ -227,6 +232,9 @@ def with_convergence(rows_df: pd.DataFrame, conv: pd.DataFrame,
               & (out.quantity == c.quantity))
         error = max(c.fe_step_gci_pct, c.fe_mesh_error_pct)
         out.loc[at, "fe_discretisation_pct"] = error
+        out.loc[at, "u_num_opensees_pct"] = metrics.numerical_error_pct(
+            c.fe_step_gci_pct, c.fe_mesh_error_pct)
+        out.loc[at, "u_num_analytic_pct"] = c.analytic_modes_error_pct
         out.loc[at, "numerical_error_pct"] = metrics.numerical_error_pct(
             c.fe_step_gci_pct, c.fe_mesh_error_pct, c.analytic_modes_error_pct)
         out.loc[at, "converged"] = bool(c.converged)
