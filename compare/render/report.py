@@ -62,6 +62,7 @@ def parameter_table(bridge: Bridge) -> str:
 ROW_COLUMNS = {
     "period_s": ("T [s]", 2), "quantity": ("peak of", 0),
     "analytic_mm": ("analytic [mm]", 2), "opensees_mm": ("OpenSees [mm]", 2),
+    "opensees_step_s": ("FE step [s]", 6),
     "difference_pct": ("diff. [%]", 2), "signed_difference_pct": ("signed diff. [%]", 2),
     "tolerance_pct": ("tol. [%]", 0), "verdict_shown": ("verdict", 0),
     "u_num_opensees_pct": ("u_num FE [%]", 2), "u_num_analytic_pct": ("u_num an [%]", 2),
@@ -735,6 +736,31 @@ def convergence_section(conv: pd.DataFrame, studies=GATED_STUDIES) -> list[str]:
     ]
 
 
+REFINE_COLUMNS = {
+    "study": ("study", 0), "period_s": ("T [s]", 2),
+    "default_horizon_s": ("parted at [s]", 3), "steps_tried_s": ("steps tried [s]", 0),
+    "refined_step_s": ("step used [s]", 6), "horizon_s": ("horizon reached [s]", 3),
+    "whole_history": ("to the end", 0),
+}
+
+
+def refine_section(df: pd.DataFrame, fem_step_s: float) -> list[str]:
+    """The cases whose OpenSees run was refined (`compare.verify.refine`), in words."""
+    reached = df[df.whole_history.astype(bool)]
+    left = df[~df.whole_history.astype(bool)]
+    lines = ["## OpenSees refined where the solvers parted", "",
+             f"{len(df)} gated case{'s' if len(df) != 1 else ''} parted from the analytic "
+             f"event sequence before the end at OpenSees' default step ({fem_step_s:g} s). "
+             "Each was re-run with the step halved, then quartered (the budget: two refined "
+             "runs per case, the first that matches to the end kept): "
+             f"{len(reached)} matched to the end and their rows compare that run over the "
+             "whole history" + (f"; {len(left)} did not, and their rows compare the default "
+                                "run up to the horizon, as their verdicts say"
+                                if not left.empty else "") + ".", "",
+             markdown_table(df, REFINE_COLUMNS), ""]
+    return lines
+
+
 CONTACT_COLUMNS = {
     "study": ("study", 0), "period_s": ("T [s]", 2), "quantity": ("bearing", 0),
     "analytic_MN": ("N max an [MN]", 3), "opensees_MN": ("N max FE [MN]", 3),
@@ -803,7 +829,8 @@ def write(result, command: str, out: Path = REPORTS) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     pd.concat([result.gated, result.budget], ignore_index=True).to_csv(
         out / "table1.csv", index=False, float_format="%.6g")
-    tables = {"contact_force": result.contact, "convergence": result.convergence,
+    tables = {"contact_force": result.contact, "refinements": result.refinements,
+              "convergence": result.convergence,
               "separation": result.separation,
               "shear_keys": result.keys, "records": result.records}
     for name, df in tables.items():
@@ -817,6 +844,9 @@ def write(result, command: str, out: Path = REPORTS) -> dict:
     for study in result.gated_studies:
         lines += _study_section(study, result.gated[result.gated.study == study.name],
                                 result.responses, out, figures)
+    if not result.refinements.empty:
+        # the unrefined rows' step, the largest
+        lines += refine_section(result.refinements, float(max(result.gated.opensees_step_s)))
     if not result.contact.empty:
         lines += _contact_section(result.contact)
     if not result.budget.empty:
@@ -853,7 +883,8 @@ def write(result, command: str, out: Path = REPORTS) -> dict:
         "supports": list(result.responses[(first.name, first.periods[0])][0].supports),
         "figures": figures,
         **{name: getattr(result, attr).to_dict(orient="records") for name, attr in (
-            ("gated", "gated"), ("contact_force", "contact"), ("budget", "budget"),
+            ("gated", "gated"), ("contact_force", "contact"),
+            ("refinements", "refinements"), ("budget", "budget"),
             ("convergence", "convergence"),
             ("separation", "separation"), ("shear_keys", "keys"), ("records", "records"))},
         # what the page's sentences about them rest on

@@ -12,7 +12,7 @@ from bridge import Bridge
 
 from compare.records import analysis as records
 from compare.run.cases import run_unique
-from compare.verify import contact, convergence, demands, gates, separation, table1
+from compare.verify import contact, convergence, demands, gates, refine, separation, table1
 from compare.verify.exercised import Exercised, exercised
 from compare.verify.plan import VerifyPlan
 
@@ -24,6 +24,8 @@ class VerifyResult:
     plan : what was run (`compare.verify.plan.VerifyPlan`)
     gated, budget : Table 1 rows of the gated studies and of the error budget
     contact : the contact-force rows of the gated studies (`compare.verify.contact`)
+    refinements : a row per gated case whose OpenSees run parted from the analytic one
+        before the end, and what refining its step did (`compare.verify.refine`)
     convergence, separation, keys, records : the convergence, separation-survey, shear-key
         and record rows (empty where the plan has none)
     responses : (study name, period) -> (analytic, OpenSees) `Response`s of the Table 1 rows
@@ -38,6 +40,7 @@ class VerifyResult:
     plan: VerifyPlan
     gated: pd.DataFrame
     contact: pd.DataFrame
+    refinements: pd.DataFrame
     budget: pd.DataFrame
     convergence: pd.DataFrame
     separation: pd.DataFrame
@@ -112,6 +115,12 @@ def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = Tru
 
     responses = {(s.name, p): (done[("an", s.name, p)], done[("fe", s.name, p)])
                  for s in studies for p in s.periods}
+    parted = {(s.name, p): keyed[("fe", s.name, p)] for s in plan.gated
+              if s.window == "horizon" for p in s.periods
+              if not refine.whole(*responses[(s.name, p)])[1]}
+    responses, refinements = refine.refine(
+        parted, responses, lambda cases: run_unique(cases, progress=progress, desc="refine",
+                                                    cache=cache))
     levels = dict(exact_pct=exact_pct, acceptable_pct=acceptable_pct,
                   paper_values=plan.paper)
     gated = table1.table(plan.gated, responses, **levels)
@@ -121,7 +130,7 @@ def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = Tru
     return VerifyResult(
         bridge=bridge, plan=plan, gated=table1.with_convergence(gated, conv, exact_pct),
         contact=contact.table(plan.gated, responses, exact_pct=exact_pct,
-                              acceptable_pct=acceptable_pct),
+                              acceptable_pct=acceptable_pct), refinements=refinements,
         budget=table1.with_convergence(budget, conv, exact_pct), convergence=conv,
         separation=separation.table({k: done[k] for k in sep_cases}) if sep_cases
         else pd.DataFrame(),

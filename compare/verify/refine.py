@@ -1,0 +1,68 @@
+"""OpenSees refined where its event sequence parts from the analytic one before the end.
+
+The two solvers model the same switching; where their separations and re-contacts stop
+matching one to one before the end of the history, a row compared only up to there proves
+less than it seems. The analytic solution is exact between its located switches, so the
+first suspect is OpenSees' time step: each landing is resolved to its step, and an error
+in one landing moves every later one. Verify re-runs such a case with the analysis step
+halved, then quartered (`STEPS_S`, the convergence study's two finer steps, so that the
+paper's page reuses its runs), within that budget of two refined runs per case, and
+compares the first refined run whose sequence matches the analytic one to the end. Where
+none does, the row keeps the default run, compared up to the horizon, and says so.
+"""
+from __future__ import annotations
+
+import pandas as pd
+
+from compare.run.cases import Case
+from compare.verify import metrics
+from compare.verify.convergence import STEPS_S as _STUDY_STEPS
+
+#: the refined OpenSees analysis steps tried in order [s]: the default 2.5e-4 s halved,
+#: then quartered
+STEPS_S = tuple(sorted(_STUDY_STEPS[:-1], reverse=True))
+
+
+def whole(an, fe) -> tuple[float, bool]:
+    """The agreement horizon [s] of two responses on one output grid, and whether it is the
+    whole history (`metrics.agreed_window`)."""
+    horizon, _, is_whole = metrics.agreed_window(an, fe, float(an.meta["options"]["dt"]))
+    return horizon, is_whole
+
+
+def refined(case: Case, step: float) -> Case:
+    """The OpenSees `case` at the analysis step `step` [s]."""
+    return Case(case.bridge, case.motion, "opensees", {**case.options, "max_step": step})
+
+
+def refine(parted: dict, responses: dict, run) -> tuple[dict, pd.DataFrame]:
+    """Refine each parted case: `parted` maps a row key to its OpenSees `Case`, `responses`
+    the key to (analytic, OpenSees), `run` runs a list of cases. Returns the responses with
+    each refined run that matches to the end in place of the default one, and a row per
+    parted case: its default horizon [s], the steps tried, the step used (NaN where none
+    reached the end) and the horizon reached [s]."""
+    out = dict(responses)
+    log = {key: {"study": key[0], "period_s": key[1],
+                 "default_horizon_s": whole(*responses[key])[0], "steps_tried_s": [],
+                 "refined_step_s": float("nan"), "horizon_s": whole(*responses[key])[0],
+                 "whole_history": False} for key in parted}
+    left = list(parted)
+    for step in STEPS_S:
+        if not left:
+            break
+        found = run([refined(parted[key], step) for key in left])
+        for key, fe in zip(left, found):
+            an = responses[key][0]
+            horizon, reached = whole(an, fe)
+            entry = log[key]
+            entry["steps_tried_s"].append(step)
+            entry["horizon_s"] = max(entry["horizon_s"], horizon)
+            if reached:
+                out[key] = (an, fe)
+                entry.update(refined_step_s=step, whole_history=True)
+        left = [key for key in left if not log[key]["whole_history"]]
+    table = pd.DataFrame(list(log.values()))
+    if not table.empty:
+        table["steps_tried_s"] = [", ".join(f"{s:g}" for s in steps)
+                                  for steps in table.steps_tried_s]
+    return out, table
