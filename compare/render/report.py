@@ -273,8 +273,12 @@ def shown(df: pd.DataFrame) -> pd.DataFrame:
         return f"0-{r.compared_to_s:.3f} s ({100 * r.compared_fraction:.0f} %)"
 
     def verdict(r):
-        return r.verdict if r.whole_history else \
-            f"{r.verdict}, over {100 * r.compared_fraction:.0f} % of the history"
+        if r.whole_history:
+            return r.verdict
+        if getattr(r, "after_horizon", "") == "statistics":
+            return (f"{r.verdict} to t = {r.compared_to_s:.3f} s, statistics after"
+                    + ("" if r.statistics_within else " (outside the ensemble)"))
+        return f"{r.verdict}, over {100 * r.compared_fraction:.0f} % of the history"
     out = df.copy()
     if "numerical_error_pct" not in out:
         out["numerical_error_pct"] = float("nan")
@@ -432,6 +436,17 @@ def verdict_words(result) -> str:
         n = result.records.record.nunique()
         words += (f", {n} record{'' if n == 1 else 's'} "
                   + ("within tolerance" if not record_failures(result.records) else "FAILED"))
+    parted = result.gated[~result.gated.whole_history.astype(bool)].drop_duplicates(
+        ["study", "period_s"])
+    if "after_horizon" in parted:
+        chaotic = int((parted.after_horizon == "statistics").sum())
+        short = len(parted) - chaotic
+        if chaotic:
+            words += (f", {chaotic} chaotic case{'s' if chaotic != 1 else ''} compared to "
+                      "the horizon, statistics after")
+        if short:
+            words += (f", {short} case{'s' if short != 1 else ''} compared over part of "
+                      "the history")
     done = result.exercised
     words += f", {len(done.switched)} of {len(done.cases)} cases switched"
     if not result.keys.empty:
@@ -736,6 +751,31 @@ def convergence_section(conv: pd.DataFrame, studies=GATED_STUDIES) -> list[str]:
     ]
 
 
+STATISTICS_COLUMNS = {
+    "study": ("study", 0), "period_s": ("T [s]", 2), "support": ("bearing", 0),
+    "statistic": ("statistic", 0), "from_s": ("after [s]", 3), "analytic": ("analytic", 4),
+    "opensees": ("OpenSees", 4), "ensemble_low": ("ensemble from", 4),
+    "ensemble_high": ("to", 4), "within": ("within", 0),
+}
+
+
+def statistics_section(df: pd.DataFrame) -> list[str]:
+    """The chaotic cases' statistics after the horizon (`compare.verify.chaos`)."""
+    from compare.verify import chaos
+    cases = df.drop_duplicates(["study", "period_s"])
+    outside = df[~df.within.astype(bool)]
+    return ["## After the horizon: a chaotic bounce's statistics", "",
+            f"{len(cases)} case{'s' if len(cases) != 1 else ''} stayed parted after "
+            "refinement, and the analytic solution parts there from its own twins (its "
+            f"input scaled by 1 + eps, {len(chaos.EPSILONS)} values from 1e-6 to 1e-4): the "
+            "bounce is chaotic, and after the solvers' horizon its statistics are compared "
+            "instead of its history. Per bearing, OpenSees' separations per second, fraction "
+            "of the time open and peak contact force [MN] must lie within the ensemble's "
+            "5-95 % range, widened by one separation and one output step: "
+            + ("all do." if outside.empty else f"{len(outside)} do not (listed above)."), "",
+            markdown_table(df, STATISTICS_COLUMNS), ""]
+
+
 REFINE_COLUMNS = {
     "study": ("study", 0), "period_s": ("T [s]", 2),
     "default_horizon_s": ("parted at [s]", 3), "steps_tried_s": ("steps tried [s]", 0),
@@ -830,6 +870,7 @@ def write(result, command: str, out: Path = REPORTS) -> dict:
     pd.concat([result.gated, result.budget], ignore_index=True).to_csv(
         out / "table1.csv", index=False, float_format="%.6g")
     tables = {"contact_force": result.contact, "refinements": result.refinements,
+              "statistics": result.statistics,
               "convergence": result.convergence,
               "separation": result.separation,
               "shear_keys": result.keys, "records": result.records}
@@ -847,6 +888,8 @@ def write(result, command: str, out: Path = REPORTS) -> dict:
     if not result.refinements.empty:
         # the unrefined rows' step, the largest
         lines += refine_section(result.refinements, float(max(result.gated.opensees_step_s)))
+    if not result.statistics.empty:
+        lines += statistics_section(result.statistics)
     if not result.contact.empty:
         lines += _contact_section(result.contact)
     if not result.budget.empty:
@@ -878,13 +921,14 @@ def write(result, command: str, out: Path = REPORTS) -> dict:
     first = result.gated_studies[0]
     summary = {
         "generated": stamp, "command": command, "wall_time_s": result.wall_time_s,
-        "pass": result.passed, "failures": result.failures,
+        "pass": result.passed, "verdict": verdict_words(result), "failures": result.failures,
         "bridge": result.bridge.to_dict(),
         "supports": list(result.responses[(first.name, first.periods[0])][0].supports),
         "figures": figures,
         **{name: getattr(result, attr).to_dict(orient="records") for name, attr in (
             ("gated", "gated"), ("contact_force", "contact"),
-            ("refinements", "refinements"), ("budget", "budget"),
+            ("refinements", "refinements"), ("statistics", "statistics"),
+            ("budget", "budget"),
             ("convergence", "convergence"),
             ("separation", "separation"), ("shear_keys", "keys"), ("records", "records"))},
         # what the page's sentences about them rest on

@@ -12,7 +12,8 @@ from bridge import Bridge
 
 from compare.records import analysis as records
 from compare.run.cases import run_unique
-from compare.verify import contact, convergence, demands, gates, refine, separation, table1
+from compare.verify import chaos, contact, convergence, demands, gates, refine, separation, \
+    table1
 from compare.verify.exercised import Exercised, exercised
 from compare.verify.plan import VerifyPlan
 
@@ -26,6 +27,9 @@ class VerifyResult:
     contact : the contact-force rows of the gated studies (`compare.verify.contact`)
     refinements : a row per gated case whose OpenSees run parted from the analytic one
         before the end, and what refining its step did (`compare.verify.refine`)
+    statistics : per chaotic case left parted (its analytic solution parts from its own
+        perturbed twins), bearing and statistic, OpenSees against the analytic ensemble
+        after the horizon (`compare.verify.chaos`)
     convergence, separation, keys, records : the convergence, separation-survey, shear-key
         and record rows (empty where the plan has none)
     responses : (study name, period) -> (analytic, OpenSees) `Response`s of the Table 1 rows
@@ -41,6 +45,7 @@ class VerifyResult:
     gated: pd.DataFrame
     contact: pd.DataFrame
     refinements: pd.DataFrame
+    statistics: pd.DataFrame
     budget: pd.DataFrame
     convergence: pd.DataFrame
     separation: pd.DataFrame
@@ -65,7 +70,8 @@ class VerifyResult:
     @property
     def failures(self) -> list[str]:
         """One sentence per failed check of the gate (`compare.verify.gates.failures`)."""
-        found = gates.failures(self.gated, self.keys, self.contact)
+        found = gates.failures(self.gated, self.keys, self.contact) + \
+            gates.statistics_failures(self.statistics)
         return found + (records.failures(self.records) if not self.records.empty else [])
 
     @property
@@ -86,6 +92,38 @@ def _convergence(plan: VerifyPlan, done: dict, conv_cases: dict, gated: pd.DataF
     return pd.concat([convergence.table(study, {k: done[k] for k in conv_cases},
                                         gated[gated.study == study.name])
                       for study in plan.converge], ignore_index=True)
+
+
+def _statistics(parted: list, keyed: dict, responses: dict, progress: bool, cache
+                ) -> pd.DataFrame:
+    """The statistics rows (`chaos.rows`) of the `parted` cases (study, period) whose
+    analytic solution parts from its own ensemble before the end (`chaos.predictability`),
+    after the solvers' horizon."""
+    ensembles = {key: chaos.cases(keyed[("an", *key)]) for key in parted}
+    runs = iter(run_unique([c for group in ensembles.values() for c in group],
+                           progress=progress, desc="ensemble", cache=cache))
+    found = []
+    for key, group in ensembles.items():
+        twins = [next(runs) for _ in group]
+        an, fe = responses[key]
+        if chaos.predictability(an, twins) < float(an.time[-1]):
+            found += chaos.rows(*key, an, fe, twins, refine.whole(an, fe)[0])
+    return pd.DataFrame(found)
+
+
+def _after_horizon(gated: pd.DataFrame, statistics: pd.DataFrame) -> pd.DataFrame:
+    """`gated` with what each row compares after its horizon (`after_horizon`): "" where
+    it compares the whole history, "statistics" where its case is chaotic and its
+    statistics were compared (`statistics_within` whether they all lie in the ensemble),
+    "not compared" otherwise."""
+    out = gated.copy()
+    chaotic = ({} if statistics.empty else
+               statistics.groupby(["study", "period_s"]).within.all().to_dict())
+    out["after_horizon"] = ["" if r.whole_history else
+                            ("statistics" if (r.study, r.period_s) in chaotic else "not compared")
+                            for r in out.itertuples()]
+    out["statistics_within"] = [chaotic.get((r.study, r.period_s)) for r in out.itertuples()]
+    return out
 
 
 def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = True,
@@ -121,9 +159,11 @@ def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = Tru
     responses, refinements = refine.refine(
         parted, responses, lambda cases: run_unique(cases, progress=progress, desc="refine",
                                                     cache=cache))
+    statistics = _statistics([key for key in parted if not refine.whole(*responses[key])[1]],
+                             keyed, responses, progress, cache)
     levels = dict(exact_pct=exact_pct, acceptable_pct=acceptable_pct,
                   paper_values=plan.paper)
-    gated = table1.table(plan.gated, responses, **levels)
+    gated = _after_horizon(table1.table(plan.gated, responses, **levels), statistics)
     conv = _convergence(plan, done, conv_cases, gated)
     budget = table1.table(plan.budget, responses, **levels) if plan.budget else \
         gated.iloc[0:0]
@@ -131,6 +171,7 @@ def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = Tru
         bridge=bridge, plan=plan, gated=table1.with_convergence(gated, conv, exact_pct),
         contact=contact.table(plan.gated, responses, exact_pct=exact_pct,
                               acceptable_pct=acceptable_pct), refinements=refinements,
+        statistics=statistics,
         budget=table1.with_convergence(budget, conv, exact_pct), convergence=conv,
         separation=separation.table({k: done[k] for k in sep_cases}) if sep_cases
         else pd.DataFrame(),

@@ -115,6 +115,18 @@ def failures(gated: pd.DataFrame, keys: pd.DataFrame,
     return row_failures(gated) + contact_failures(contact) + key_failures(keys)
 
 
+def statistics_failures(df: pd.DataFrame) -> list[str]:
+    """One sentence per statistic of a chaotic case (`compare.verify.chaos`) whose OpenSees
+    value lies outside the analytic ensemble's range after the horizon."""
+    if df.empty:
+        return []
+    return _failed(df, lambda r: f"{r['study']}, T = {r['period_s']:g} s, bearing "
+                                 f"{r['support']:.0f}", (
+        ("within", lambda r: f"after {r['from_s']:.3f} s OpenSees' {r['statistic']} "
+                             f"{r['opensees']:.4g} lies outside the analytic ensemble's range "
+                             f"[{r['ensemble_low']:.4g}, {r['ensemble_high']:.4g}]"),))
+
+
 def contact_failures(df: pd.DataFrame | None) -> list[str]:
     """One sentence per contact-force row (`compare.verify.contact`) that is not within
     its tolerance: its peak compression's and its worst landing impulse's differences."""
