@@ -83,8 +83,8 @@ def _acceleration(text: str) -> float:
 
 #: the commands that take a multi-span bridge (docs/multispan.md); the others run the
 #: two-span pages, whose rows and studies are the paper's bridge's
-MULTI_SPAN_COMMANDS = ("case", "export", "external", "fragility", "modes", "records", "sweep",
-                       "verify")
+MULTI_SPAN_COMMANDS = ("case", "export", "external", "fragility", "modes", "records", "study",
+                       "sweep", "verify")
 
 
 def _bridge_file(args):

@@ -224,7 +224,29 @@ def test_the_shell_takes_a_multi_span_bridge_where_it_can_and_says_where_not(cap
     for argv in (["audit", "--targets", "examples/targets.toml"], ["figures"]):
         assert main([*argv, "--bridge", "examples/three-span.toml"]) == 2
         assert ("does not take one yet; case, export, external, fragility, modes, records, "
-                "sweep and verify do") in capsys.readouterr().err
+                "study, sweep and verify do") in capsys.readouterr().err
+
+
+def test_a_study_runs_on_a_multi_span_bridge_or_says_why_not(tmp_path, capsys):
+    """`study --bridge` of the three-span example: Fig 5's histories at the pier that
+    separates most, its rows the envelope over the piers; Figs 9-10, whose claims are about
+    the paper's one span length, refused with that cause."""
+    from compare.cli import main
+    assert main(["study", "fig5", "--bridge", "examples/three-span.toml", "-q", "--out",
+                 str(tmp_path), "--no-cache"]) == 0
+    assert (tmp_path / "fig5.png").exists()
+    table = pd.read_csv(tmp_path / "fig5.csv")
+    three = read_bridge("examples/three-span.toml")
+    full = analytic.solve(three, GroundMotion.harmonic(0.2))
+    row = table[table.period_s == 0.2].iloc[0]
+    assert row.girder_peak_mm == pytest.approx(
+        1e3 * max(full.peak("girder_y", support=j) for j in (1, 2)), rel=1e-5)
+    assert row.separations == len(full.event_times("separation"))
+    capsys.readouterr()
+    assert main(["study", "fig9_10", "--bridge", "examples/three-span.toml", "-q", "--out",
+                 str(tmp_path)]) == 2
+    assert "fig9_10 varies the paper's one span length: a bridge of 3 spans has more" in \
+        capsys.readouterr().err
 
 
 def test_records_compare_a_multi_span_bridge_support_by_support(tmp_path, capsys):

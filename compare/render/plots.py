@@ -256,29 +256,34 @@ def versus(table, x: str, by: str | None, panels: dict, path: Path, title: str, 
     return _save(fig, path)
 
 
-def fig5(periods, with_vertical, without_vertical, path: Path) -> Path:
+def fig5(periods, with_vertical, without_vertical, path: Path, support: int = 1) -> Path:
     """Paper Fig 5: (a) vertical girder and pier-top displacement, (b) horizontal girder
-    displacement with and without the vertical excitation, one row per period."""
+    displacement with and without the vertical excitation, one row per period; at the pier
+    at `support` (the paper's one pier, 1, on its bridge)."""
     fig, axes = plt.subplots(len(periods), 2, figsize=(12, 2.8 * len(periods) + 0.6),
                              sharex=True, constrained_layout=True, squeeze=False)
     for row, (T, full, hor) in enumerate(zip(periods, with_vertical, without_vertical)):
         ax_v, ax_h = axes[row]
         for ax in (ax_v, ax_h):
-            for a, b in _separated(full):
+            for a, b in _separated(full, full.column("state", support)):
                 ax.axvspan(a, b, color="0.85", lw=0, zorder=0)
             ax.grid(True, lw=0.3)
-        ax_v.plot(full.time, 1e3 * full.frame.girder_z, color="C0", label="girder at x = 0")
-        ax_v.plot(full.time, 1e3 * full.frame.pier_top_z, color="C1", lw=1.0, label="pier top")
+        ax_v.plot(full.time, 1e3 * full.series("girder_z", support), color="C0",
+                  label="girder over the pier")
+        ax_v.plot(full.time, 1e3 * full.series("pier_top_z", support), color="C1", lw=1.0,
+                  label="pier top")
         ax_v.set_ylabel(f"T = {T:g} s\nvertical [mm]")
-        ax_h.plot(full.time, 1e3 * full.frame.girder_y, color="C0", label="with vertical")
-        ax_h.plot(hor.time, 1e3 * hor.frame.girder_y, color="0.4", lw=1.0, ls="--",
-                  label="horizontal only")
+        ax_h.plot(full.time, 1e3 * full.series("girder_y", support), color="C0",
+                  label="with vertical")
+        ax_h.plot(hor.time, 1e3 * hor.series("girder_y", support), color="0.4", lw=1.0,
+                  ls="--", label="horizontal only")
         ax_h.set_ylabel("girder horizontal [mm]")
     axes[0, 0].legend(fontsize=8)
     axes[0, 1].legend(fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
-    fig.suptitle("Fig 5: V/H = 0.65, a_H = 0.5 g (separated intervals shaded)")
+    at = "" if len(with_vertical[0].piers) == 1 else f", pier {support}"
+    fig.suptitle(f"Fig 5: V/H = 0.65, a_H = 0.5 g{at} (separated intervals shaded)")
     return _save(fig, path)
 
 

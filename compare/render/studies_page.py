@@ -285,7 +285,11 @@ WORDS = {"fig5": _fig5, "fig6_7": _fig6_7, "fig8": _fig8, "fig9_10": _fig9_10,
 # ---- the figures, one function per study -------------------------------------------------
 def _draw_fig5(data: StudyData, j: Judged, path: Path) -> None:
     n = len(compute.FIG5_PERIODS)
-    plots.fig5(compute.FIG5_PERIODS, data.histories[:n], data.histories[n:], path)
+    first = data.histories[0]
+    # on N spans, the pier whose bearing separates most at the first period
+    busiest = max(first.piers, key=lambda k: len(first.event_times("separation", k)))
+    plots.fig5(compute.FIG5_PERIODS, data.histories[:n], data.histories[n:], path,
+               support=busiest)
 
 
 def _draw_fig6_7(data: StudyData, j: Judged, path: Path) -> None:
@@ -326,9 +330,14 @@ def _draw_fig13(data: StudyData, j: Judged, path: Path) -> None:
     rows = j.findings[0].ours["ratios"]
     labels = [f"V/H = {r['vh']:.2f}" + (" (Eq 29)" if dynamic else "")
               for r, dynamic in zip(rows, j.facts["dynamic_labels"])]
+    first = data.histories[0]
+    # on N spans, the pier whose keys strike hardest at V/H = 1.5
+    hardest = max(first.piers, key=lambda k: first.peak("shear_key_force", support=k))
+    at = "" if len(first.piers) == 1 else f", pier {hardest}"
     plots.key_overlay(data.histories, path,
-                      "Fig 13: shear-key collisions at T = 0.2 s (analytic; grey: V/H = 1.5 "
-                      "separated)", labels=labels)
+                      f"Fig 13: shear-key collisions at T = 0.2 s{at} (analytic; grey: V/H = "
+                      "1.5 separated)", labels=labels,
+                      support=None if len(first.piers) == 1 else hardest)
 
 
 def _draw_fig14(data: StudyData, j: Judged, path: Path) -> None:

@@ -101,10 +101,26 @@ class StudyData:
 
 
 def _shortest_flight(resp) -> float:
-    """The shortest time [s] between a separation and the next re-contact (NaN if none)."""
-    up, down = resp.event_times("separation"), resp.event_times("recontact")
-    flights = [d - u for u, d in zip(up, down)]
+    """The shortest time [s] between a bearing's separation and its next re-contact, over
+    the bearings of the response's piers (NaN if none)."""
+    flights = [d - u for j in resp.piers
+               for u, d in zip(resp.event_times("separation", j),
+                               resp.event_times("recontact", j))]
     return min(flights) if flights else float("nan")
+
+
+def _largest(resp, quantity: str) -> float:
+    """The largest peak of `quantity` over the response's piers (the paper's one pier's on
+    its bridge): the envelope a sweep's row gives on N spans (`compare.run.sweep`)."""
+    return max(resp.peak(quantity, support=j) for j in resp.piers)
+
+
+def _two_spans(ctx: "Context", name: str, why: str) -> None:
+    """Refuse a study whose claims are about the paper's one span or one pier (`why`) on a
+    bridge of more spans."""
+    if ctx.bridge.n_spans != 2:
+        raise ValueError(f"{name} {why}: a bridge of {ctx.bridge.n_spans} spans has more; the "
+                         "other studies take it (their rows the envelope over its piers)")
 
 
 # ---- §3.1 --------------------------------------------------------------------------------
@@ -121,10 +137,11 @@ def fig5(ctx: Context) -> StudyData:
         rows.append({"period_s": T,
                      "separations": len(full.event_times("separation")),
                      "shortest_flight_s": _shortest_flight(full),
-                     "min_contact_force_MN": 1e-6 * full.frame.contact_force.min(),
-                     "girder_peak_mm": 1e3 * full.peak("girder_y"),
-                     "girder_peak_no_vertical_mm": 1e3 * hor.peak("girder_y"),
-                     "bearing_peak_mm": 1e3 * full.peak("bearing_y")})
+                     "min_contact_force_MN": 1e-6 * min(
+                         float(full.series("contact_force", j).min()) for j in full.piers),
+                     "girder_peak_mm": 1e3 * _largest(full, "girder_y"),
+                     "girder_peak_no_vertical_mm": 1e3 * _largest(hor, "girder_y"),
+                     "bearing_peak_mm": 1e3 * _largest(full, "bearing_y")})
     return StudyData("fig5", pd.DataFrame(rows), responses)
 
 
@@ -148,6 +165,7 @@ def fig9_10(ctx: Context) -> StudyData:
     """Span L = 20-50 m with and without vertical excitation (T = 0.2 s, dynamic V/H), with
     each span's first horizontal contact-state period (column T1_horizontal_s), which says
     where the resonance is."""
+    _two_spans(ctx, "fig9_10", "varies the paper's one span length")
     table = ctx.sweep("fig9-10", motion={"period": [0.2], "vh": ["dynamic", 0.0]},
                       bridge={"span": SPANS_M}, spot_axis="span")
     first = {L: float(periods(ctx.bridge.replace(span=L), "horizontal", "contact", 1)[0])
@@ -159,6 +177,7 @@ def fig9_10(ctx: Context) -> StudyData:
 # ---- §3.2 --------------------------------------------------------------------------------
 def fig11(ctx: Context) -> StudyData:
     """Pier-base moment over excitation periods (V/H = 0.65), beside M_u (Eq 32)."""
+    _two_spans(ctx, "fig11", "reads the one pier's moment against its height and capacity")
     b = ctx.bridge
     table = ctx.sweep("fig11", motion={"period": PERIODS_11_14}, spot_axis="period")
     return StudyData("fig11", table, bridge={
@@ -191,10 +210,12 @@ def fig13(ctx: Context) -> StudyData:
                      "collisions": len(impacts),
                      "first_impact_s": impacts[0] if impacts else float("nan"),
                      "first_release_s": releases[0] if releases else float("nan"),
-                     "peak_force_MN": 1e-6 * resp.peak("shear_key_force"),
-                     "bearing_peak_mm": 1e3 * resp.peak("bearing_y")})
+                     "peak_force_MN": 1e-6 * _largest(resp, "shear_key_force"),
+                     "bearing_peak_mm": 1e3 * _largest(resp, "bearing_y")})
+    # the narrowest gap of the piers' keys: the first to close
+    gap = min(ctx.bridge.pier(j).shear_key_gap for j in range(1, ctx.bridge.n_spans))
     return StudyData("fig13", pd.DataFrame(rows), responses[:len(FIG13_RATIOS)],
-                     bridge={"shear_key_gap_m": ctx.bridge.shear_key_gap})
+                     bridge={"shear_key_gap_m": gap})
 
 
 def fig14(ctx: Context) -> StudyData:
