@@ -95,7 +95,10 @@ def _bridge_file(args):
         raise ValueError("give --variant or --bridge, not both")
     found = read(args.bridge) if args.bridge else None
     command = getattr(args, "command", None)
-    if found and found.bridge.multi_span and command not in MULTI_SPAN_COMMANDS:
+    # your own targets fit any bridge; the paper's audit is the paper's bridge's
+    takes = command in MULTI_SPAN_COMMANDS or (command == "audit" and getattr(args, "targets",
+                                                                             None))
+    if found and found.bridge.multi_span and not takes:
         raise ValueError(
             f"{args.bridge}: a bridge of {found.bridge.n_spans} spans (or per-support values): "
             f"`{command}` runs the two-span model's pages and does not take one yet; "
@@ -473,6 +476,7 @@ def cmd_audit(args) -> int:
         several = len(spec.groups) > 1
         # a base given on the command line replaces the file's, and the page names it
         base = _bridge(args) if (args.bridge or args.variant) else spec.base
+        targets_file.check_base(spec, base, args.targets)
         out = (_writable_folder(args.out, "--out") if args.out
                else report.REPORTS / f"audit_{Path(args.targets).stem}")
         result = analysis.analyse(spec.groups, base, bounds=spec.free,

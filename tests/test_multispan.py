@@ -221,10 +221,42 @@ def test_the_shell_takes_a_multi_span_bridge_where_it_can_and_says_where_not(cap
     out = capsys.readouterr().out
     assert "interior support 1:" in out and "interior support 2:" in out
     assert "peak pier-base moment" in out and "check: " in out
-    for argv in (["audit", "--targets", "examples/targets.toml"], ["figures"]):
+    # the paper's own pages stay on its bridge
+    for argv in (["audit"], ["figures"]):
         assert main([*argv, "--bridge", "examples/three-span.toml"]) == 2
         assert ("does not take one yet; case, export, external, fragility, modes, records, "
                 "study, sweep and verify do") in capsys.readouterr().err
+
+
+def test_your_own_targets_fit_a_multi_span_bridge(tmp_path, capsys):
+    """`audit --targets --bridge` of the three-span example: the free pier height takes one
+    value at both piers, a peak target reads the envelope over them; a free span length
+    (the paper's one span) is refused with its cause."""
+    import json
+
+    from compare.cli import main
+    assert main(["audit", "--targets", "examples/targets.toml", "--bridge",
+                 "examples/three-span.toml", "--starts", "2", "--popsize", "2", "--maxiter",
+                 "2", "--rounds", "1", "--no-alternatives", "-q", "--out", str(tmp_path),
+                 "--no-cache"]) == 0
+    found = json.loads((tmp_path / "audit.json").read_text())
+    fit = found["groups"]["targets"]
+    assert found["base"] == "three-span" and list(fit["best"]) == ["pier_height"]
+    fitted = read_bridge("examples/three-span.toml").replace(
+        pier_height=fit["best"]["pier_height"])
+    assert fitted.pier(1).pier_height == fitted.pier(2).pier_height
+    response = analytic.solve(fitted, GroundMotion.harmonic(0.2, vh=0.65))
+    # the same solve, up to the round-off its landings amplify (3e-8 seen)
+    assert fit["values"]["pier top at T = 0.2 s"] == pytest.approx(
+        max(response.peak("pier_top_y", support=j) for j in (1, 2)), rel=1e-6)
+    spans = tmp_path / "spans.toml"
+    spans.write_text(Path("examples/targets.toml").read_text().replace(
+        "pier_height = [5.0, 20.0]", "span = [20.0, 50.0]"))
+    capsys.readouterr()
+    assert main(["audit", "--targets", str(spans), "--bridge", "examples/three-span.toml",
+                 "-q", "--out", str(tmp_path)]) == 2
+    assert "free span: the span length is the paper's one span; a bridge of 3 spans has " \
+           "several" in capsys.readouterr().err
 
 
 def test_a_study_runs_on_a_multi_span_bridge_or_says_why_not(tmp_path, capsys):

@@ -203,6 +203,26 @@ def _check_bridge(target: Target) -> None:
     Bridge.baseline().replace(**target.bridge)
 
 
+#: what varies the paper's one span length: a bridge of more spans has several
+SPAN_LENGTH = ("span",)
+
+
+def check_base(spec: TargetsFile, base: Bridge, where) -> None:
+    """Refuse targets that a multi-span `base` cannot give: a free span length or a target
+    that scans it (`peak_span`), both the paper's one span. On such a bridge a peak
+    target reads the envelope over its piers (the sweep row's two-span names), and a free
+    per-support parameter takes one value at every support."""
+    if not base.multi_span:
+        return
+    spans = [name for name in spec.free if name in SPAN_LENGTH]
+    scans = [t.name for t in spec.targets if t.quantity == "peak_span"]
+    if spans or scans:
+        what = ", ".join([f"free {n}" for n in spans] + [f"target {n!r} (peak_span)"
+                                                          for n in scans])
+        raise TargetsFileError(f"{where}: {what}: the span length is the paper's one span; "
+                               f"a bridge of {base.n_spans} spans has several")
+
+
 def read(path) -> TargetsFile:
     """Read and validate a targets file (module docstring)."""
     path = Path(path)
@@ -237,7 +257,9 @@ def read(path) -> TargetsFile:
     if len(set(names)) != len(names):
         raise TargetsFileError(f"{path}: target names must be unique, got {names}")
     groups = tuple(TargetGroup(g, g, tuple(ts), tuple(free)) for g, ts in grouped.items())
-    return TargetsFile(name, base, str(base_spec), free, groups)
+    found = TargetsFile(name, base, str(base_spec), free, groups)
+    check_base(found, base, path)
+    return found
 
 
 def _toml_value(value) -> str:

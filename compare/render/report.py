@@ -20,7 +20,8 @@ from compare.records.analysis import PERTURBATION, QUANTITIES as RECORD_QUANTITI
     failures as record_failures, where as record_name
 from compare.render import plots
 from compare.run.paths import REPORTS
-from compare.verify import budget as error_budget, demands, gates, late_starts, metrics, separation
+from compare.verify import budget as error_budget, chaos, demands, gates, late_starts, metrics, \
+    separation
 from compare.verify.budget import peak_before_separation
 from compare.verify.table1 import GATED as GATED_STUDIES
 
@@ -761,7 +762,6 @@ STATISTICS_COLUMNS = {
 
 def statistics_section(df: pd.DataFrame) -> list[str]:
     """The chaotic cases' statistics after the horizon (`compare.verify.chaos`)."""
-    from compare.verify import chaos
     cases = df.drop_duplicates(["study", "period_s"])
     outside = df[~df.within.astype(bool)]
     return ["## After the horizon: a chaotic bounce's statistics", "",

@@ -99,6 +99,8 @@ def _statistics(parted: list, keyed: dict, responses: dict, progress: bool, cach
     """The statistics rows (`chaos.rows`) of the `parted` cases (study, period) whose
     analytic solution parts from its own ensemble before the end (`chaos.predictability`),
     after the solvers' horizon."""
+    if not parted:
+        return pd.DataFrame()
     ensembles = {key: chaos.cases(keyed[("an", *key)]) for key in parted}
     runs = iter(run_unique([c for group in ensembles.values() for c in group],
                            progress=progress, desc="ensemble", cache=cache))
