@@ -151,7 +151,8 @@ def rows(study: Study, period: float, an: Response, fe: Response,
     |value|'s difference (Table 1's number, `difference_pct`) and the signed one (the
     largest and the smallest values apart, `signed_difference_pct`), so that a history of
     the wrong sign cannot read exact: its acceptable level is the study's tolerance capped
-    by `acceptable_pct`, and `within_tolerance` is the verdict's own test; `with_convergence` then folds the solvers' numerical error into the verdict.
+    by `acceptable_pct`, and `within_tolerance` is the verdict's own test;
+    `with_convergence` then folds the solvers' numerical error into the verdict.
     `paper_values` puts the paper's published Table 1 beside the pier-top rows (the
     paper's own bridge only)."""
     dt = float(an.meta["options"]["dt"])
@@ -163,8 +164,6 @@ def rows(study: Study, period: float, an: Response, fe: Response,
     out = []
     for support, column, quantity, label in gated_columns(an.layout):
         a, f = an.frame[column].to_numpy(), fe.frame[column].to_numpy()
-        t1_an = an.first_event("separation", support)
-        t1_fe = fe.first_event("separation", support)
         # the peaks each solver located (between samples), up to the window's end
         peak_an, peak_fe = an.peak(column, until), fe.peak(column, until)
         diff = metrics.relative_pct(peak_an, peak_fe)
@@ -173,8 +172,6 @@ def rows(study: Study, period: float, an: Response, fe: Response,
         gated = metrics.gated_difference_pct(diff, signed)
         m, p, c = metrics.sprague_geers(a, f)
         level = min(study.tolerance_pct[quantity], acceptable_pct)
-        published = (paper.TABLE1.get(period) if paper_values and quantity == "pier_top_y"
-                     else None)
         out.append({
             "study": study.name,
             "period_s": period,
@@ -198,17 +195,30 @@ def rows(study: Study, period: float, an: Response, fe: Response,
             "verdict": metrics.verdict(gated, exact_pct, level),
             "history_error_pct": 100.0 * metrics.max_norm_error(a, f),
             "sg_magnitude": m, "sg_phase": p, "sg_combined": c,
-            "separations_analytic": len(an.event_times("separation", support)),
+            **_separations(an, fe, support, dt),
+            **_published(period if paper_values and quantity == "pier_top_y" else None),
+        })
+    return out
+
+
+def _separations(an: Response, fe: Response, support: int, dt: float) -> dict:
+    """Each solver's separations of `support`'s bearing and its first separation [s],
+    their difference and whether it is within one output step `dt` [s]."""
+    t1_an = an.first_event("separation", support)
+    t1_fe = fe.first_event("separation", support)
+    return {"separations_analytic": len(an.event_times("separation", support)),
             "separations_opensees": len(fe.event_times("separation", support)),
             "first_separation_analytic_s": t1_an,
             "first_separation_opensees_s": t1_fe,
             "first_separation_difference_s": t1_fe - t1_an,
-            "first_separation_within_step": metrics.same_time(t1_an, t1_fe, dt),
-            "paper_analytic_mm": published["analytic_mm"] if published else float("nan"),
-            "paper_opensees_mm": published["opensees_mm"] if published else float("nan"),
-            "paper_error_pct": published["error_pct"] if published else float("nan"),
-        })
-    return out
+            "first_separation_within_step": metrics.same_time(t1_an, t1_fe, dt)}
+
+
+def _published(period: float | None) -> dict:
+    """The paper's Table 1 at `period` [s] (NaN where it has none, or for None)."""
+    found = paper.TABLE1.get(period) if period is not None else None
+    return {f"paper_{key}": found[key] if found else float("nan")
+            for key in ("analytic_mm", "opensees_mm", "error_pct")}
 
 
 def with_convergence(rows_df: pd.DataFrame, conv: pd.DataFrame,
