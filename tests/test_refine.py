@@ -41,3 +41,31 @@ def test_a_case_no_refinement_resolves_keeps_its_default_run_and_says_so():
     (row,) = log.to_dict("records")
     assert not row["whole_history"] and row["refined_step_s"] != row["refined_step_s"]
     assert row["steps_tried_s"] == "0.000125, 6.25e-05"
+
+
+def test_a_bridge_files_page_shows_the_refined_run_its_rows_compare(tmp_path):
+    """The river-crossing bridge at T = 0.16 s, V/H = 1.5: at OpenSees' default step its
+    bounce sequence parts from the analytic one at 0.89 s of 3 s; with the step halved it
+    matches to the end, and the page's rows compare that run over the whole history and
+    say so (about 15 s)."""
+    import json
+    from pathlib import Path
+
+    from compare.cli import main
+    bridge_file = tmp_path / "river.toml"
+    bridge_file.write_text(
+        f'name = "river"\nbase = "{Path("examples/river-crossing.toml").resolve()}"\n'
+        "[verify]\nperiods = [0.16]\nvh = [1.5]\ncontact = false\npulse = false\n"
+        "convergence = false\nshear_keys = false\nrecords = []\n")
+    out = tmp_path / "page"
+    assert main(["verify", "--bridge", str(bridge_file), "--out", str(out), "--no-cache",
+                 "-q"]) == 0
+    summary = json.loads((out / "table1.json").read_text())
+    (refined,) = summary["refinements"]
+    assert refined["default_horizon_s"] < 1.5 and refined["refined_step_s"] == 1.25e-4
+    assert all(r["whole_history"] and r["opensees_step_s"] == 1.25e-4
+               and r["separations_opensees"] == r["separations_analytic"] > 0
+               for r in summary["gated"])
+    page = (out / "table1.md").read_text()
+    assert "## OpenSees refined where the solvers parted" in page
+    assert "over part of the history" not in summary["verdict"]
