@@ -24,8 +24,9 @@ audit: $(STAMP)
 fragility: $(STAMP)
 	$(PY) -m compare fragility --study examples/fragility-synthetic.toml $(ARGS)
 
+# Two workers, each taking whole test files (their module fixtures run once).
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n 2 --dist loadfile
 
 # The slow OpenSees convergence studies as well (minutes, not part of CI's budget).
 test-all: $(STAMP)

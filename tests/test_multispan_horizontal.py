@@ -3,6 +3,7 @@ each bearing's coupling follows its own vertical contact history, each pier's sh
 impact and release on their own."""
 import numpy as np
 import pytest
+import rounding
 
 from analytic.horizontal import coupling_schedules, solve_horizontal
 from analytic.vertical import solve_vertical
@@ -23,6 +24,7 @@ def test_the_paper_bridge_and_two_equal_spans_as_a_sequence_are_one_model(baseli
     """The paper's two-span bridge and span = (L, L) run the one model: the same coupling
     switches, key impacts and histories to the last bit."""
     motion = GroundMotion.harmonic(0.2, vh=vh, t_end=1.5)
+    rounding.fresh_caches()      # both bridges' modes in this BLAS state
     runs = []
     for bridge in (baseline, baseline.replace(span=(baseline.span, baseline.span))):
         history = solve_vertical(bridge, motion, 5, 0.0, "full", T_OUT)

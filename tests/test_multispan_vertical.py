@@ -2,6 +2,7 @@
 bearing separates and lands on its own, compression-only, from the exact static state."""
 import numpy as np
 import pytest
+import rounding
 
 from analytic.continuous import static_reactions
 from analytic.vertical import solve_vertical
@@ -23,6 +24,7 @@ def test_the_paper_bridge_and_two_equal_spans_as_a_sequence_are_one_model(baseli
     1.2e-5 s over 28 separations: two Ritz approximations of the same exact modes whose
     5-mode truncation errors, 1e-7 s at the first separation, the chaotic bounce grew)."""
     motion = GroundMotion.harmonic(0.2, vh=0.65, t_end=2.0)
+    rounding.fresh_caches()      # both bridges' modes in this BLAS state
     two = solve_vertical(baseline, motion, 5, 0.0, "full", T_OUT)
     general = solve_vertical(baseline.replace(span=(baseline.span, baseline.span)), motion, 5,
                              0.0, "full", T_OUT)
