@@ -220,6 +220,10 @@ def test_a_row_compared_over_part_of_its_history_says_how_much():
     out = shown(rows)
     assert list(out.verdict_shown) == ["exact, over 18 % of the history", "acceptable"]
     assert list(out.compared_over) == ["0-0.550 s (18 %)", "whole history (budget rule)"]
+    # a part of a history never reads as the whole: 2.986 s of 3 s is 99 %, not 100 %
+    nearly = shown(rows.assign(compared_to_s=[2.986, 3.0],
+                               compared_fraction=[2.986 / 3.0, 1.0]))
+    assert nearly.verdict_shown[0] == "exact, over 99 % of the history"
 
 
 def test_the_key_overlays_draw_the_gap_and_both_capacities(tmp_path):

@@ -265,13 +265,19 @@ def _compared(ours: float, theirs: float, more: str, less: str) -> str:
     return more if ours > theirs else less
 
 
+def share(fraction: float) -> str:
+    """A compared share of a history in per cent, rounded down: a part never reads as
+    the whole (99.5 % is "99", not "100")."""
+    return f"{math.floor(100.0 * fraction):.0f}"
+
+
 def shown(df: pd.DataFrame) -> pd.DataFrame:
     """The rows as a page shows them: the verdict with the share of the history its peaks
     were compared over where that is not all of it, and that window in words."""
     def over(r):
         if r.whole_history:
             return "whole history" + (" (budget rule)" if r.window == "whole" else "")
-        return f"0-{r.compared_to_s:.3f} s ({100 * r.compared_fraction:.0f} %)"
+        return f"0-{r.compared_to_s:.3f} s ({share(r.compared_fraction)} %)"
 
     def verdict(r):
         if r.whole_history:
@@ -279,7 +285,7 @@ def shown(df: pd.DataFrame) -> pd.DataFrame:
         if getattr(r, "after_horizon", "") == "statistics":
             return (f"{r.verdict} to t = {r.compared_to_s:.3f} s, statistics after"
                     + ("" if r.statistics_within else " (outside the ensemble)"))
-        return f"{r.verdict}, over {100 * r.compared_fraction:.0f} % of the history"
+        return f"{r.verdict}, over {share(r.compared_fraction)} % of the history"
     out = df.copy()
     if "numerical_error_pct" not in out:
         out["numerical_error_pct"] = float("nan")
@@ -329,7 +335,7 @@ def conclusion(gated: pd.DataFrame, budget: pd.DataFrame, responses: dict) -> li
     parted = gated[~gated.whole_history.astype(bool)].drop_duplicates(["study", "period_s"])
     if not parted.empty:
         where = "; ".join(f"{r.study} at T = {r.period_s:g} s from {r.horizon_s:.3f} s "
-                          f"({100 * r.compared_fraction:.0f} % of the history)"
+                          f"({share(r.compared_fraction)} % of the history)"
                           for r in parted.itertuples())
         lines.append(f"- The two solvers' event sequences part before the end of the history "
                      f"({where}): those rows compare their peaks up to that horizon only, and "
