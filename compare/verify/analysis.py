@@ -1,6 +1,6 @@
 """`make verify`: every case of a `VerifyPlan` (the baseline's Table 1 page, or a bridge
-file's), run once each, analysed into a `VerifyResult`, which `compare.render.report`
-renders (`write_verify`)."""
+file's), run once each, analysed into a `VerifyResult`, which `compare.render.report.write`
+renders (the command calls one, then the other)."""
 from __future__ import annotations
 
 import time

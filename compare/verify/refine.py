@@ -42,10 +42,12 @@ def refine(parted: dict, responses: dict, run) -> tuple[dict, pd.DataFrame]:
     parted case: its default horizon [s], the steps tried, the step used (NaN where none
     reached the end) and the horizon reached [s]."""
     out = dict(responses)
-    log = {key: {"study": key[0], "period_s": key[1],
-                 "default_horizon_s": whole(*responses[key])[0], "steps_tried_s": [],
-                 "refined_step_s": float("nan"), "horizon_s": whole(*responses[key])[0],
-                 "whole_history": False} for key in parted}
+    log = {}
+    for key in parted:
+        horizon = whole(*responses[key])[0]
+        log[key] = {"study": key[0], "period_s": key[1], "default_horizon_s": horizon,
+                    "steps_tried_s": [], "refined_step_s": float("nan"), "horizon_s": horizon,
+                    "whole_history": False}
     left = list(parted)
     for step in STEPS_S:
         if not left:
