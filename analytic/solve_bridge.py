@@ -16,7 +16,7 @@ import time as _time
 
 import numpy as np
 
-from bridge.contract import (ResolutionError, assemble_multispan_response,
+from bridge.contract import (ResolutionError, assemble_response,
                              check_static_forces, events_horizon, same_separations)
 from bridge.timegrid import output_times
 
@@ -262,7 +262,7 @@ def _locate(bridge, motion, opts, n: int, t_out: np.ndarray, columns: dict, vert
 
 
 def solve(bridge, motion, opts, dt: float, limits: dict):
-    """The response (`bridge.Response`) of the multi-span `bridge` to `motion` with `opts`
+    """The response (`bridge.Response`) of `bridge` to `motion` with `opts`
     (`analytic.solver.Options`) on the output step `dt` [s], the modal check's `limits` as
     `resolve_vertical` takes them."""
     start = _time.perf_counter()
@@ -274,12 +274,7 @@ def solve(bridge, motion, opts, dt: float, limits: dict):
     columns = _columns(vertical, horizontal, coupled)
     located = _locate(bridge, motion, opts, converged["vertical_modes"], t_out, columns,
                       vertical)
-    if not bridge.multi_span:
-        return _paper_response(bridge, motion, opts, dt, t_out, columns, vertical, horizontal,
-                               key_events, switches, located, converged,
-                               {"vertical": vertical.backend, "horizontal": horizontal_backend},
-                               start)
-    return assemble_multispan_response(
+    return assemble_response(
         "analytic", bridge, motion, opts, dt, t_out, columns, vertical.events + key_events,
         vertical.static_force, peaks=located, converged=converged,
         totals={"horizontal_energy": horizontal["energy"], "vertical_energy": vertical.energy,
@@ -292,30 +287,3 @@ def solve(bridge, motion, opts, dt: float, limits: dict):
         wall_time_s=_time.perf_counter() - start)
 
 
-def _paper_response(bridge, motion, opts, dt: float, t_out, columns: dict, vertical,
-                    horizontal: dict, key_events: list, switches: list, located: dict,
-                    converged: dict, backend: dict, start: float):
-    """The paper's two-span bridge's response in its own layout (`bridge.COLUMNS`, one
-    bearing, its events and meta as the pages read them): the one model's solution at its
-    one interior support, support 1."""
-    from bridge.contract import assemble_response
-
-    flat = {name: values[:, 0] for name, values in columns.items()}
-    flat |= {"horizontal_energy": horizontal["energy"], "vertical_energy": vertical.energy,
-             "vertical_damping_power": vertical.damping_power}
-    flat.pop("bearing_y", None)
-
-    def one(side: dict) -> dict:
-        return {key: (value[0] if isinstance(value, list) else value)
-                for key, value in side.items()}
-    return assemble_response(
-        "analytic", bridge, motion, opts, dt, t_out, flat,
-        vertical.events + key_events,
-        peaks={name: found[0] for name, found in located.items()},
-        static_contact_force_N=float(vertical.static_force[0]),
-        bearing_dashpot_N_s_per_m=float(bearing_dashpots(bridge)[0]),
-        contact_intervals=[(float(a), float(b), "contact" if s[0] else "separated")
-                           for a, b, s in vertical.intervals],
-        horizontal_switches=[{"time": w["time"], "before": one(w["before"]),
-                              "after": one(w["after"])} for w in switches],
-        converged=converged, backend=backend, wall_time_s=_time.perf_counter() - start)

@@ -36,7 +36,7 @@ def _timed_phases(totals: dict):
     (phase -> s) while the block runs."""
     originals = {name: getattr(solve_bridge, name) for name in (
         "resolve_vertical", "solve_vertical", "solve_horizontal", "_locate",
-        "_paper_response", "assemble_multispan_response")}
+        "assemble_response")}
     where = []                      # the enclosing step: "resolve" or "locate"
     calls = {"vertical": 0}
 
@@ -74,8 +74,7 @@ def _timed_phases(totals: dict):
     solve_bridge.solve_vertical = timed(vertical_phase, originals["solve_vertical"])
     solve_bridge.solve_horizontal = timed(horizontal_phase, originals["solve_horizontal"])
     solve_bridge._locate = timed(lambda: PHASES[3], enclosing("locate", originals["_locate"]))
-    for name in ("_paper_response", "assemble_multispan_response"):
-        setattr(solve_bridge, name, timed(lambda: PHASES[4], originals[name]))
+    solve_bridge.assemble_response = timed(lambda: PHASES[4], originals["assemble_response"])
     try:
         yield
     finally:

@@ -2,8 +2,10 @@
 
 The paper gives the formulas (Eq 32 for the pier, Eq 37 for the shear key) but not the
 reinforcement or the strengths; those are in `baseline.toml`, marked assumed (docs/model.md §2).
-Both solvers call `demand_columns` on their results, so the two DCR histories use the same
-capacities and differ only by the demands.
+Both solvers' responses take their ratios from `pier_demands`, pier by pier, so the two DCR
+histories use the same capacities and differ only by the demands. A pier's capacities take a
+`Pier` (`Bridge.pier(j)`); the closed forms of the paper's bridge (its static bearing force,
+its pier's axial load and M_u at rest) take the `Bridge`.
 """
 from __future__ import annotations
 
@@ -14,7 +16,8 @@ import numpy as np
 
 
 def static_bearing_force(bridge) -> float:
-    """Dead load N_0 carried by the bearing at rest [N] (docs/model.md §4, closed form).
+    """Dead load N_0 carried by the bearing of the paper's bridge at rest [N] (docs/model.md
+    §4, closed form): two equal spans on one pier, pinned at the abutments.
 
     The girder is a 2L beam pinned at both ends with the bearing reaction at mid-length; the
     reaction follows from compatibility of the girder's mid deflection with the bearing's
@@ -22,25 +25,32 @@ def static_bearing_force(bridge) -> float:
     its own weight. It equals the analytic vertical static solution (the same Euler-Bernoulli
     girder and axial bar; tests check both solvers against it).
     """
+    if bridge.n_spans != 2 or bridge.span[0] != bridge.span[1] or bridge.abutment_bearings:
+        raise ValueError("the closed-form static bearing force is two equal spans' on pinned "
+                         f"abutments; this bridge has spans {list(bridge.span)} m"
+                         f"{' on abutment bearings' if bridge.abutment_bearings else ''}: "
+                         "each solver's statics give its bearings' forces")
+    pier = bridge.pier(1)
     g = bridge.gravity
     q = bridge.girder_mass_per_length * g
     EI = bridge.girder_modulus * bridge.girder_inertia_vertical
-    EA = bridge.pier_modulus * bridge.pier_area
-    span2, H = 2.0 * bridge.span, bridge.pier_height
+    EA = pier.pier_modulus * pier.pier_area
+    span2, H = 2.0 * bridge.span[0], pier.pier_height
     sag = 5.0 * q * span2**4 / (384.0 * EI)                         # girder mid, no reaction
-    shortening = bridge.cap_mass * g * H / EA + bridge.pier_mass_per_length * g * H**2 / (2.0 * EA)
-    flexibility = 1.0 / bridge.bearing_kz + span2**3 / (48.0 * EI) + H / EA
+    shortening = pier.cap_mass * g * H / EA + pier.pier_mass_per_length * g * H**2 / (2.0 * EA)
+    flexibility = 1.0 / pier.bearing_kz + span2**3 / (48.0 * EI) + H / EA
     return (sag - shortening) / flexibility
 
 
 def pier_axial_load(bridge) -> float:
-    """Static axial compression at the pier base [N]: N_0 plus the cap and pier weights."""
-    return _axial_load(bridge, bridge.gravity, static_bearing_force(bridge))
+    """Static axial compression at the base of the paper's pier [N]: N_0 plus the cap and
+    pier weights."""
+    return _axial_load(bridge.pier(1), bridge.gravity, static_bearing_force(bridge))
 
 
 def _axial_load(pier, gravity: float, static_force: float) -> float:
-    """The static axial compression at the base of `pier` (a two-span `Bridge` or a
-    multi-span one's `Bridge.pier(j)`) under its bearing's static force [N]."""
+    """The static axial compression at the base of `pier` (a `Bridge.pier(j)`) under its
+    bearing's static force [N]."""
     return (static_force + pier.cap_mass * gravity
             + pier.pier_mass_per_length * pier.pier_height * gravity)
 
@@ -97,32 +107,35 @@ def circular_section_capacity(axial_force: float, concrete_strength: float, area
     return concrete + steel, alpha
 
 
-def _pier_section(bridge) -> dict[str, float]:
-    """The pier section as `circular_section_capacity` takes it (SI)."""
-    r = math.sqrt(bridge.pier_area / math.pi)
-    return dict(concrete_strength=bridge.pier_concrete_strength, area=bridge.pier_area,
-                steel_yield=bridge.pier_steel_yield,
-                steel_area=bridge.pier_steel_ratio * bridge.pier_area,
-                steel_radius=r - bridge.pier_steel_cover)
+def _pier_section(pier) -> dict[str, float]:
+    """The section of `pier` (a `Bridge.pier(j)`) as `circular_section_capacity` takes it
+    (SI)."""
+    r = math.sqrt(pier.pier_area / math.pi)
+    return dict(concrete_strength=pier.pier_concrete_strength, area=pier.pier_area,
+                steel_yield=pier.pier_steel_yield,
+                steel_area=pier.pier_steel_ratio * pier.pier_area,
+                steel_radius=r - pier.pier_steel_cover)
 
 
 def moment_capacity(bridge, axial_force: float | None = None) -> float:
-    """M_u of the pier base [N m] (Eq 32) at `axial_force` [N], by default `pier_axial_load`."""
+    """M_u of the paper's pier base [N m] (Eq 32) at `axial_force` [N], by default its
+    static axial load (`pier_axial_load`)."""
     N = pier_axial_load(bridge) if axial_force is None else axial_force
-    M_u, _ = circular_section_capacity(N, **_pier_section(bridge))
+    M_u, _ = circular_section_capacity(N, **_pier_section(bridge.pier(1)))
     return M_u
 
 
-def shear_key_capacity(bridge) -> float:
-    """Nominal shear-friction capacity of the shear key V_N [N], Eq 37:
-    mu (A_vf f_vf + A_vs f_vs)."""
-    return bridge.shear_key_friction * (bridge.shear_key_area_vf * bridge.shear_key_strength_vf
-                                        + bridge.shear_key_area_vs * bridge.shear_key_strength_vs)
+def shear_key_capacity(pier) -> float:
+    """Nominal shear-friction capacity V_N [N] of the shear key at `pier` (a
+    `Bridge.pier(j)`), Eq 37: mu (A_vf f_vf + A_vs f_vs)."""
+    return pier.shear_key_friction * (pier.shear_key_area_vf * pier.shear_key_strength_vf
+                                      + pier.shear_key_area_vs * pier.shear_key_strength_vs)
 
 
-def squash_load(bridge) -> float:
-    """Axial capacity of the pier section without bending, f_c A + f_y A_s [N]."""
-    return _squash(_pier_section(bridge))
+def squash_load(pier) -> float:
+    """Axial capacity of the section of `pier` (a `Bridge.pier(j)`) without bending,
+    f_c A + f_y A_s [N]."""
+    return _squash(_pier_section(pier))
 
 
 def _squash(section: dict) -> float:
@@ -130,10 +143,10 @@ def _squash(section: dict) -> float:
         + section["steel_yield"] * section["steel_area"]
 
 
-def _capacity_table(bridge) -> tuple[np.ndarray, np.ndarray]:
+def _capacity_table(pier) -> tuple[np.ndarray, np.ndarray]:
     """M_u (Eq 32) at 257 axial loads from 0 to just below the squash load, per pier
     section (a sweep over spans or bearings reuses one table)."""
-    return _section_table(tuple(_pier_section(bridge).items()))
+    return _section_table(tuple(_pier_section(pier).items()))
 
 
 @lru_cache(maxsize=64)
@@ -144,8 +157,9 @@ def _section_table(section: tuple) -> tuple[np.ndarray, np.ndarray]:
     return loads, np.array([circular_section_capacity(float(N), **section)[0] for N in loads])
 
 
-def moment_capacity_history(bridge, contact_force: np.ndarray) -> np.ndarray:
-    """M_u(t) [N m] (Eq 32) at the pier-base axial load N(t) + (M_a + rho_c A_c H) g.
+def moment_capacity_history(pier, gravity: float, contact_force: np.ndarray) -> np.ndarray:
+    """M_u(t) [N m] (Eq 32) of `pier` (a `Bridge.pier(j)`) at its base's axial load N(t) +
+    (M_a + rho_c A_c H) g, `contact_force` N(t) [N] its bearing's, `gravity` [m/s2].
 
     The axial load follows the bearing's contact force quasi-statically: the vertical
     inertia of the pier and cap is left out (it is small next to N(t): the axial pier is
@@ -154,20 +168,18 @@ def moment_capacity_history(bridge, contact_force: np.ndarray) -> np.ndarray:
     section has no flexural capacity left, M_u = 0. Interpolated in a table of M_u against
     the axial load, since alpha needs a root-solve per load.
     """
-    return _capacity_history(bridge, bridge.gravity, contact_force)
-
-
-def _capacity_history(pier, gravity: float, contact_force: np.ndarray) -> np.ndarray:
-    """`moment_capacity_history` of `pier` (a two-span `Bridge` or a `Bridge.pier(j)`)."""
     weights = (pier.cap_mass + pier.pier_mass_per_length * pier.pier_height) * gravity
     axial = np.maximum(np.asarray(contact_force, dtype=float) + weights, 0.0)
     loads, values = _capacity_table(pier)
     return np.where(axial < squash_load(pier), np.interp(axial, loads, values), 0.0)
 
 
-def demand_columns(bridge, pier_base_moment: np.ndarray, shear_key_force: np.ndarray,
-                   contact_force: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, float]]:
-    """DCR_M(t) = |M(0, t)| / M_u (Eq 30) and DCR_V(t) = |F_col(t)| / V_N (Eq 33).
+def pier_demands(pier, gravity: float, static_force: float, pier_base_moment: np.ndarray,
+                 shear_key_force: np.ndarray, contact_force: np.ndarray
+                 ) -> tuple[dict[str, np.ndarray], dict[str, float]]:
+    """DCR_M(t) = |M(0, t)| / M_u (Eq 30) and DCR_V(t) = |F_col(t)| / V_N (Eq 33) of one
+    pier: `pier` a `Bridge.pier(j)` (its section, cap, key), `static_force` its bearing's
+    static force [N], `gravity` [m/s2].
 
     Returns the columns {"dcr_moment", "dcr_moment_axial", "dcr_shear_key"} and the metadata
     {"moment_capacity_N_m", "shear_key_capacity_N", "pier_axial_load_N"}. "dcr_moment" takes
@@ -176,16 +188,6 @@ def demand_columns(bridge, pier_base_moment: np.ndarray, shear_key_force: np.nda
     plus the pier and cap weights (`moment_capacity_history`): lower while the girder lifts,
     and infinite while a landing's axial load exceeds the squash load.
     """
-    return pier_demands(bridge, bridge.gravity, static_bearing_force(bridge), pier_base_moment,
-                        shear_key_force, contact_force)
-
-
-def pier_demands(pier, gravity: float, static_force: float, pier_base_moment: np.ndarray,
-                 shear_key_force: np.ndarray, contact_force: np.ndarray
-                 ) -> tuple[dict[str, np.ndarray], dict[str, float]]:
-    """`demand_columns` of one pier: `pier` a two-span `Bridge` or a multi-span one's
-    `Bridge.pier(j)` (its section, cap, key), `static_force` its bearing's static force
-    [N], `gravity` [m/s2]."""
     axial = _axial_load(pier, gravity, static_force)
     squash = squash_load(pier)
     if axial >= squash:
@@ -199,7 +201,7 @@ def pier_demands(pier, gravity: float, static_force: float, pier_base_moment: np
     M_u, _ = circular_section_capacity(axial, **_pier_section(pier))
     V_N = shear_key_capacity(pier)
     moment = np.abs(pier_base_moment)
-    varying = _capacity_history(pier, gravity, contact_force)
+    varying = moment_capacity_history(pier, gravity, contact_force)
     with np.errstate(divide="ignore", invalid="ignore"):
         # infinite where a landing's axial load exceeds the squash load (no M_u left)
         axial_dcr = np.where(varying > 0.0, moment / varying, np.inf)

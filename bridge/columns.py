@@ -60,9 +60,10 @@ class Layout:
     @classmethod
     def of(cls, bridge) -> "Layout":
         """The layout of a solver's response of `bridge`: every pier, the abutments on
-        bearings, suffixed unless the bridge is the paper's two-span one."""
+        bearings, suffixed wherever the bridge has more than one bearing (a bridge on one
+        bearing, the paper's, names its columns by their quantity alone)."""
         ends = (0, bridge.n_spans) if bridge.abutment_bearings else ()
-        return cls(tuple(range(1, bridge.n_spans)), ends, bridge.multi_span)
+        return cls(tuple(range(1, bridge.n_spans)), ends, len(bridge.bearing_supports) > 1)
 
     @classmethod
     def from_meta(cls, found: dict) -> "Layout":

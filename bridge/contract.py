@@ -16,7 +16,7 @@ from typing import Any, Callable
 import numpy as np
 
 from . import checks
-from .capacity import demand_columns, pier_demands
+from .capacity import pier_demands
 from .events import Event
 from .columns import Layout
 from .response import ABUTMENT_COLUMNS, COLUMNS, Response
@@ -172,43 +172,19 @@ def check_problem(bridge, motion, options: SolverOptions) -> None:
                          "bearing at zero force and lifts at the first upward motion, an "
                          "instant set by round-off; give gravity > 0, or switching='none' for "
                          "a bilateral bearing")
-    if options.switching != "none":
-        # a multi-span bridge's bearings' static forces are each solver's statics
-        # (`check_static_forces`); the two-span one has its closed form
-        if not bridge.multi_span:
-            _check_dead_load(bridge)
     if bridge.vertical_damping_ratio > 0.0 and options.damping != "modal":
         raise ValueError(f"Bridge.vertical_damping_ratio = {bridge.vertical_damping_ratio:g} "
                          "is modal damping of the vertical modes: it needs damping='modal', "
                          f"got damping={options.damping!r} (set the ratio to 0 to run it)")
 
 
-def _check_dead_load(bridge) -> None:
-    """A compression-only bearing must be in compression at rest (docs/model.md §4: N_0 > 0).
-
-    N_0 is the girder's sag over 2L less the pier's shortening under the cap and its own
-    weight, over the bearing-girder-pier flexibility (`bridge.capacity.static_bearing_force`).
-    Where the pier shortens more than the girder sags (a short span on a tall, heavy pier)
-    N_0 < 0: the bearing would hold the girder down in tension at rest, which it cannot,
-    and each solver would start from a state the model does not define."""
-    from .capacity import static_bearing_force
-    force = static_bearing_force(bridge)
-    if force > 0.0:
-        return
-    raise ValueError(
-        f"the static bearing force N_0 = {force / 1e3:.4g} kN is not compression (a "
-        "compression-only bearing must carry the dead load at rest): the pier's shortening "
-        f"under the cap ({bridge.cap_mass:.3g} kg) and its own weight over "
-        f"H = {bridge.pier_height:g} m exceeds the girder's sag over 2 x {bridge.span:g} m "
-        "spans; use longer spans, a lighter cap or a shorter pier, or switching='none' for a "
-        "bilateral bearing")
-
-
 def check_static_forces(forces, switching: str, bridge) -> None:
-    """A multi-span bridge's compression-only bearings must each carry a compression at
-    rest (`_check_dead_load` bearing by bearing): `forces` [N] of `bridge`'s bearings
+    """Each compression-only bearing must carry a compression at rest (docs/model.md §4:
+    N_0 > 0), else the solver would start from a state the model does not define:
+    `forces` [N] of `bridge`'s bearings from the solver's own statics
     (`Bridge.bearing_supports`' order: the interior supports', then the abutments' 0 and
-    N), each named by its own support and its own cause."""
+    N), each named by its own support and its own cause. On the paper's bridge the force
+    is the closed form's (`bridge.capacity.static_bearing_force`) to round-off."""
     if switching == "none":
         return
     ends = {0: "the left abutment (support 0)",
@@ -241,58 +217,30 @@ def vertical_zeta(bridge, options: SolverOptions) -> float:
     return bridge.vertical_damping_ratio if options.damping == "modal" else 0.0
 
 
-def assemble_response(solver: str, bridge, motion, options: SolverOptions, dt: float,
-                      time: np.ndarray, columns: dict[str, np.ndarray], events: list[Event],
-                      **meta) -> Response:
-    """The `Response` of one run: the solver's columns, the bearing deformation and the
-    demand-capacity columns (Eq 30, 33) derived the same way for every solver, and the
-    metadata every response carries (solver, options, bridge, motion, events in time
-    order, capacities) followed by the solver's own `meta`."""
-    dcr, capacities = demand_columns(bridge, columns["pier_base_moment"],
-                                     columns["shear_key_force"], columns["contact_force"])
-    located = meta.get("peaks")
-    if located:
-        # the demand-capacity ratios' peaks are their demands' located ones over the capacity
-        for ratio, demand, capacity in (("dcr_moment", "pier_base_moment", "moment_capacity_N_m"),
-                                        ("dcr_shear_key", "shear_key_force",
-                                         "shear_key_capacity_N")):
-            if demand in located and capacities.get(capacity):
-                located[ratio] = {"times": list(located[demand]["times"]),
-                                  "values": [abs(v) / capacities[capacity]
-                                             for v in located[demand]["values"]]}
-    head = {
-        "solver": solver,
-        "options": {**dataclasses.asdict(options), "dt": dt},
-        "bridge": bridge.to_dict(),
-        "motion": motion.describe(),
-        "events": sorted(events, key=lambda ev: ev.time),
-        "layout": Layout((1,), (), False).as_meta(),
-    }
-    return Response.from_arrays(time, {**head, **meta, **capacities},
-                                bearing_y=columns["girder_y"] - columns["pier_top_y"],
-                                **columns, **dcr)
-
-
-#: the per-support columns of a multi-span response that are demands on a pier, and the
-#: capacity each is divided by
+#: the per-support columns that are demands on a pier, and the capacity each is divided by
 DEMANDS = (("dcr_moment", "pier_base_moment", "moment_capacity_N_m"),
            ("dcr_shear_key", "shear_key_force", "shear_key_capacity_N"))
 
 
-def assemble_multispan_response(solver: str, bridge, motion, options: SolverOptions,
-                                dt: float, time: np.ndarray, columns: dict[str, np.ndarray],
-                                events: list[Event], static_force: np.ndarray,
-                                peaks: dict | None = None, totals: dict | None = None,
-                                **meta) -> Response:
-    """`assemble_response` for a multi-span bridge: `columns` by quantity, each (times, k)
-    (one column per bearing, `Bridge.bearing_supports`: the interior supports left to right,
-    then the abutments' on bearings; "state" and "coupling" too), become `<quantity>_<j>`
-    at the interior supports (`bridge.columns.Layout.column`) and
-    `abutment_<quantity>_<j>` at the abutments (`abutment_columns`), with each pier's bearing
-    deformation and demand-capacity ratios (`bridge.capacity.pier_demands`, its bearing's
-    `static_force` [N] setting its static axial load); `peaks`, per quantity a list of the
-    supports' located peaks, likewise; the capacities in meta per support. `totals` are
-    the whole bridge's columns, each (times,), kept under their names (the energies)."""
+def assemble_response(solver: str, bridge, motion, options: SolverOptions, dt: float,
+                      time: np.ndarray, columns: dict[str, np.ndarray], events: list[Event],
+                      static_force: np.ndarray, peaks: dict | None = None,
+                      totals: dict | None = None, **meta) -> Response:
+    """The `Response` of one run of any bridge, the same for every solver.
+
+    `columns` are by quantity, each (times, k): one column per bearing in
+    `Bridge.bearing_supports`' order (the interior supports left to right, then the
+    abutments' on bearings; "state" and "coupling" too). They are named along the bridge's
+    declared layout (`bridge.columns.Layout.of`: `girder_y_2` at a pier, `girder_y` on the
+    paper's one bearing, `abutment_girder_y_0` at an abutment), with each pier's bearing
+    deformation and demand-capacity ratios (Eq 30, 33; `bridge.capacity.pier_demands`, its
+    bearing's `static_force` [N] setting its static axial load) derived the same way for
+    every solver; `peaks`, per quantity a list of the supports' located peaks, likewise;
+    the capacities and static forces in meta as lists, support by support. `totals` are the
+    whole bridge's columns, each (times,), kept under their names (the energies). The meta
+    every response carries (solver, options, bridge, motion, events in time order, layout)
+    is followed by the solver's own `meta`."""
+    layout = Layout.of(bridge)
     k = bridge.n_spans - 1
     columns = dict(columns, bearing_y=columns["girder_y"] - columns["pier_top_y"])
     flat, located, capacities = {}, {}, {}
@@ -302,28 +250,29 @@ def assemble_multispan_response(solver: str, bridge, motion, options: SolverOpti
                                      columns["shear_key_force"][:, j],
                                      columns["contact_force"][:, j])
         for name in COLUMNS:
-            flat[f"{name}_{j + 1}"] = dcr[name][:] if name in dcr else columns[name][:, j]
+            flat[layout.column(name, j + 1)] = (dcr[name][:] if name in dcr
+                                                else columns[name][:, j])
         for name, value in capacity.items():
             capacities.setdefault(name, []).append(value)
         for name, found in (peaks or {}).items():
-            located[f"{name}_{j + 1}"] = found[j]
+            located[layout.column(name, j + 1)] = found[j]
         for ratio, demand, limit in DEMANDS:
-            if f"{demand}_{j + 1}" in located:
-                found = located[f"{demand}_{j + 1}"]
-                located[f"{ratio}_{j + 1}"] = {
+            if layout.column(demand, j + 1) in located:
+                found = located[layout.column(demand, j + 1)]
+                located[layout.column(ratio, j + 1)] = {
                     "times": list(found["times"]),
                     "values": [abs(v) / capacity[limit] for v in found["values"]]}
     # the bearings under the girder ends follow the piers' (`Bridge.bearing_supports`)
     for j, support in enumerate(bridge.bearing_supports[k:], start=k):
         for name in ABUTMENT_COLUMNS:
-            flat[f"abutment_{name}_{support}"] = columns[name][:, j]
+            flat[layout.column(name, support)] = columns[name][:, j]
         for name, found in (peaks or {}).items():
             if name in ABUTMENT_COLUMNS:
-                located[f"abutment_{name}_{support}"] = found[j]
+                located[layout.column(name, support)] = found[j]
     head = {"solver": solver, "options": {**dataclasses.asdict(options), "dt": dt},
             "bridge": bridge.to_dict(), "motion": motion.describe(),
             "events": sorted(events, key=lambda ev: ev.time), "supports": k,
-            "layout": Layout.of(bridge).as_meta(),
+            "layout": layout.as_meta(),
             "static_contact_force_N": [float(f) for f in static_force[:k]]}
     if bridge.abutment_bearings:
         head["static_abutment_force_N"] = [float(f) for f in static_force[k:]]

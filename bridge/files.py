@@ -148,7 +148,8 @@ def _base_values(base: Any, path: Path, lines: dict, seen: tuple[Path, ...]
     baseline = Path(__file__).with_name("baseline.toml")
     if base == "baseline" or base in VARIANTS:
         bridge = Bridge.baseline(None if base == "baseline" else base)
-        values = {k: v for k, v in bridge.to_dict().items() if k != "variant"}
+        # as numbers where they are one, so that the file's own span count broadcasts them
+        values = {k: bridge.compact(k) for k in bridge.to_dict() if k != "variant"}
         own = key_lines(baseline.read_text(encoding="utf-8"))
         changed = VARIANTS.get(base, {})
         origin = {k: _Origin(key_place(baseline, own, "variants", base, k) if k in changed
@@ -322,9 +323,10 @@ def write_bridge(bridge: Bridge, path, description: str = "") -> Path:
              f"name = {_toml_string(bridge.variant)}"]
     if description:
         lines.append(f"description = {_toml_string(description)}")
-    for name, value in bridge.to_dict().items():
+    for name in bridge.to_dict():
         if name == "variant":
             continue
+        value = bridge.compact(name)
         written = ([float(v) for v in value] if isinstance(value, tuple) else float(value))
         lines += ["", f"[bridge.{name}]", f"value = {written!r}",
                   f"unit = {_toml_string(unit[name])}",

@@ -93,23 +93,26 @@ def units(section: str = "bridge") -> dict[str, str]:
 
 @dataclass(frozen=True)
 class Bridge:
-    """Two-span girder on a single pier with one bearing and two shear keys, or a girder
-    continuous over N spans on N - 1 piers.
+    """A girder continuous over N spans on N - 1 piers, each pier with a bearing and two
+    shear keys; the paper's bridge is two spans on one pier.
 
-    Geometry of docs/model.md §1: girder over x in [-span, +span], hinged at both abutments;
-    pier of height `pier_height` fixed at its base, cap mass at its top; bearing at x = 0.
-    y is the horizontal transverse direction, z the vertical one.
+    Geometry of docs/model.md §1: girder from the left abutment over the spans, hinged at
+    both abutments (or on bearings there); each pier fixed at its base, a cap mass at its
+    top, a bearing between cap and girder. y is the horizontal transverse direction, z the
+    vertical one.
 
-    `span` may be a sequence of N >= 2 lengths (left to right), and each parameter of
-    `PER_SUPPORT` a sequence of N - 1 values (one per interior support, in order along the
-    girder) or a number, the same at every support: a multi-span bridge (`multi_span`),
-    whose piers `pier(j)` gives one by one. With numbers only it is the paper's two equal
-    spans, and every result is the two-span model's.
+    Every bridge is the one model of N >= 2 spans on N - 1 piers, typed as it is: `span` is
+    the tuple of the N span lengths (left to right), each parameter of `PER_SUPPORT` the
+    tuple of N - 1 values (one per interior support along the girder, `pier(j)` one pier's),
+    each abutment bearing's the pair (left, right) or None. A number given for any of them
+    is broadcast on construction (`span=40` is two 40 m spans; `pier_height=8` the same at
+    every pier), and `compact` gives it back as a number where it is one. The paper's
+    bridge is `span=(40, 40)` on one pier.
 
-    Parameters
+    Parameters (a per-support one, `PER_SUPPORT`, is a tuple of N - 1: "per pier" below)
     ----------
-    span : float or sequence of float
-        Length L of each of the two spans, or the N span lengths [m].
+    span : tuple of N float (a number: two equal spans)
+        The span lengths, left to right [m]; the paper's L = 40 m twice.
     girder_density : float
         Girder density rho_b [kg/m3].
     girder_modulus : float
@@ -120,51 +123,51 @@ class Bridge:
         Girder second moment of area I_bx for bending in y [m4].
     girder_inertia_vertical : float
         Girder second moment of area I_bz for bending in z [m4].
-    pier_height : float
+    pier_height : per pier
         Pier height H [m].
-    pier_modulus : float
+    pier_modulus : per pier
         Pier Young's modulus E_c [Pa].
-    pier_area : float
+    pier_area : per pier
         Pier cross-section area A_c [m2]; the section is circular.
-    pier_density : float
+    pier_density : per pier
         Pier density rho_c [kg/m3].
-    cap_mass : float
+    cap_mass : per pier
         Lumped cap-beam mass M_a at the pier top [kg].
-    bearing_kh : float
+    bearing_kh : per pier
         Horizontal (y) bearing stiffness K_h [N/m].
-    bearing_kz : float
+    bearing_kz : per pier
         Vertical (z) compression-only bearing stiffness K_z [N/m].
     bearing_damping_ratio : float
         Damping ratio zeta of the horizontal response (paper Eq 15) [-].
     vertical_damping_ratio : float
         Modal damping ratio of the vertical modes of the current contact state [-]; 0 is
         the paper's reading (undamped). Both solvers apply it with damping="modal".
-    shear_key_kp : float
+    shear_key_kp : per pier
         Shear-key cushion stiffness K_p [N/m].
-    shear_key_gap : float
+    shear_key_gap : per pier
         Clear gap d between girder and each shear key [m].
     gravity : float
         Gravitational acceleration g [m/s2].
-    pier_concrete_strength : float
+    pier_concrete_strength : per pier
         Design compressive strength f_c of the pier concrete (Eq 32) [Pa].
-    pier_steel_yield : float
+    pier_steel_yield : per pier
         Design yield strength f_y of the pier's longitudinal bars (Eq 32) [Pa].
-    pier_steel_ratio : float
+    pier_steel_ratio : per pier
         Longitudinal reinforcement ratio A_s / A_c of the pier [-].
-    pier_steel_cover : float
+    pier_steel_cover : per pier
         Distance from the pier surface to the bars' centroid circle, r - r_s [m].
-    shear_key_friction : float
+    shear_key_friction : per pier
         Shear-friction coefficient mu of Eq 37 [-].
-    shear_key_area_vf, shear_key_area_vs : float
+    shear_key_area_vf, shear_key_area_vs : per pier
         Areas of the bars crossing the shear plane and the key-base interface (Eq 37) [m2].
-    shear_key_strength_vf, shear_key_strength_vs : float
+    shear_key_strength_vf, shear_key_strength_vs : per pier
         Their yield strengths (Eq 37) [Pa].
-    abutment_bearing_kh, abutment_bearing_kz : float, pair of float or None
+    abutment_bearing_kh, abutment_bearing_kz : (left, right) or None
         Horizontal and vertical stiffness of a bearing under each girder end [N/m]: a
         number (both abutments) or (left, right). None (the default, both None) is the
         paper's pinned abutments; given, the girder rests on each abutment through a
         bearing like the piers', compression-only vertically, so that it can lift off an
-        abutment too (a multi-span model, `multi_span`).
+        abutment too.
     variant : str
         The set's name: "baseline", a variant of the baseline file, or a bridge file's name
         (informative only: it names reports, it takes no part in equality or cache keys).
@@ -173,35 +176,35 @@ class Bridge:
         `source(name)` answers for every parameter. Informative only, like `variant`.
     """
 
-    span: float
+    span: tuple[float, ...]
     girder_density: float
     girder_modulus: float
     girder_area: float
     girder_inertia_transverse: float
     girder_inertia_vertical: float
-    pier_height: float
-    pier_modulus: float
-    pier_area: float
-    pier_density: float
-    cap_mass: float
-    bearing_kh: float
-    bearing_kz: float
+    pier_height: tuple[float, ...]
+    pier_modulus: tuple[float, ...]
+    pier_area: tuple[float, ...]
+    pier_density: tuple[float, ...]
+    cap_mass: tuple[float, ...]
+    bearing_kh: tuple[float, ...]
+    bearing_kz: tuple[float, ...]
     bearing_damping_ratio: float
     vertical_damping_ratio: float
-    shear_key_kp: float
-    shear_key_gap: float
+    shear_key_kp: tuple[float, ...]
+    shear_key_gap: tuple[float, ...]
     gravity: float
-    pier_concrete_strength: float
-    pier_steel_yield: float
-    pier_steel_ratio: float
-    pier_steel_cover: float
-    shear_key_friction: float
-    shear_key_area_vf: float
-    shear_key_strength_vf: float
-    shear_key_area_vs: float
-    shear_key_strength_vs: float
-    abutment_bearing_kh: float | tuple | None = None
-    abutment_bearing_kz: float | tuple | None = None
+    pier_concrete_strength: tuple[float, ...]
+    pier_steel_yield: tuple[float, ...]
+    pier_steel_ratio: tuple[float, ...]
+    pier_steel_cover: tuple[float, ...]
+    shear_key_friction: tuple[float, ...]
+    shear_key_area_vf: tuple[float, ...]
+    shear_key_strength_vf: tuple[float, ...]
+    shear_key_area_vs: tuple[float, ...]
+    shear_key_strength_vs: tuple[float, ...]
+    abutment_bearing_kh: tuple[float, float] | None = None
+    abutment_bearing_kz: tuple[float, float] | None = None
     variant: str = field(default="custom", compare=False)
     provenance: tuple = field(default=(), compare=False, repr=False)
 
@@ -211,18 +214,22 @@ class Bridge:
                      "shear_key_area_vs")
 
     def __post_init__(self) -> None:
+        # the span count first: it sets how many values each per-support parameter takes
+        sequence = isinstance(self.span, (list, tuple))
+        if sequence and len(self.span) < 2:
+            raise ValueError(f"Bridge.span must be a number (two equal spans) or N >= 2 "
+                             f"span lengths, got {list(self.span)}")
+        spans = len(self.span) if sequence else 2
+        counts = {"span": spans, **{name: spans - 1 for name in PER_SUPPORT},
+                  **{name: 2 for name in ABUTMENT}}
         for f in dataclasses.fields(self):
             if f.name in ("variant", "provenance"):
                 continue
             value = getattr(self, f.name)
             if f.name in ABUTMENT and value is None:
                 continue
-            if f.name in SEQUENCES and isinstance(value, (list, tuple)):
-                if not value:
-                    raise ValueError(f"Bridge.{f.name} must be a number or a non-empty "
-                                     f"sequence, got {value!r}")
-                value = tuple(self._checked(f"{f.name}[{i}]", f.name, v)
-                              for i, v in enumerate(value))
+            if f.name in SEQUENCES:
+                value = self._sequence(f.name, value, counts[f.name])
             else:
                 value = self._checked(f.name, f.name, value)
             object.__setattr__(self, f.name, value)
@@ -235,33 +242,36 @@ class Bridge:
                              f"{', '.join(p + '<folder>' for p in RESERVED_PREFIXES)} pages in "
                              "reports/ are named: its verify page would share their folder; "
                              "name it otherwise")
-        if isinstance(self.span, tuple) and len(self.span) < 2:
-            raise ValueError(f"Bridge.span must be a number (two equal spans) or N >= 2 span "
-                             f"lengths, got {list(self.span)}")
         given = [name for name in ABUTMENT if getattr(self, name) is not None]
         if len(given) == 1:
             missing = next(name for name in ABUTMENT if name not in given)
             raise ValueError(f"Bridge.{missing} is None but Bridge.{given[0]} is given: an "
                              "abutment bearing has both stiffnesses (give both, or neither "
                              "for the pinned abutments)")
-        for name in given:
-            value = getattr(self, name)
-            if isinstance(value, tuple) and len(value) != 2:
-                raise ValueError(f"Bridge.{name} has {len(value)} values; it takes one (both "
-                                 "abutments) or two (left, right)")
-        supports = self.n_spans - 1
-        for name in PER_SUPPORT:
-            value = getattr(self, name)
-            if isinstance(value, tuple) and len(value) != supports:
-                raise ValueError(f"Bridge.{name} has {len(value)} values, one per interior "
-                                 f"support; a bridge of {self.n_spans} spans has {supports}")
-        for j in range(supports):
+        for j in range(self.n_spans - 1):
             pier = self.pier(j + 1)
             radius = math.sqrt(pier.pier_area / math.pi)
             if pier.pier_steel_cover >= radius:
-                where = f"[{j}]" if self.multi_span else ""
+                where = f"[{j}]" if self.n_spans > 2 else ""
                 raise ValueError(f"Bridge.pier_steel_cover{where} must be < the pier radius "
                                  f"{radius:.4g} m, got {pier.pier_steel_cover!r}")
+
+    def _sequence(self, name: str, value, count: int) -> tuple[float, ...]:
+        """Parameter `name` as the tuple of `count` checked values it always is: a number
+        broadcast (the same at every support, or both abutments), a sequence of exactly
+        `count` (one per span, per interior support, or left and right abutment)."""
+        if not isinstance(value, (list, tuple)):
+            return (self._checked(name, name, value),) * count
+        if not value:
+            raise ValueError(f"Bridge.{name} must be a number or a non-empty sequence, got "
+                             f"{value!r}")
+        if len(value) != count:
+            if name in ABUTMENT:
+                raise ValueError(f"Bridge.{name} has {len(value)} values; it takes one (both "
+                                 "abutments) or two (left, right)")
+            raise ValueError(f"Bridge.{name} has {len(value)} values, one per interior "
+                             f"support; a bridge of {self.n_spans} spans has {count}")
+        return tuple(self._checked(f"{name}[{i}]", name, v) for i, v in enumerate(value))
 
     def _checked(self, label: str, name: str, value) -> float:
         """One value of parameter `name` checked as its kind of number (`label` names it in
@@ -283,14 +293,6 @@ class Bridge:
         return checks.positive("Bridge", label, value)
 
     # ---- spans and supports ------------------------------------------------------------
-    @property
-    def multi_span(self) -> bool:
-        """Whether any parameter is a sequence (spans or per-support values) or the
-        abutments are on bearings: the general N-span model, not the paper's two equal spans
-        on one pier (whose symmetric model has pinned abutments)."""
-        return self.abutment_bearings or any(isinstance(getattr(self, name), tuple)
-                                             for name in SEQUENCES)
-
     @property
     def abutment_bearings(self) -> bool:
         """Whether the girder rests on bearings at its abutments (not pinned there)."""
@@ -314,18 +316,17 @@ class Bridge:
             raise IndexError(f"the abutments of a bridge of {self.n_spans} spans are supports "
                              f"0 (left) and {self.n_spans} (right), not {support!r}")
         side = 0 if support == 0 else 1
-        return tuple(v[side] if isinstance(v, tuple) else v
-                     for v in (self.abutment_bearing_kh, self.abutment_bearing_kz))
+        return self.abutment_bearing_kh[side], self.abutment_bearing_kz[side]
 
     @property
     def n_spans(self) -> int:
-        """The number of spans N (2 for a number `span`)."""
-        return len(self.span) if isinstance(self.span, tuple) else 2
+        """The number of spans N."""
+        return len(self.span)
 
     @property
     def spans(self) -> tuple[float, ...]:
-        """The span lengths, left to right [m]."""
-        return self.span if isinstance(self.span, tuple) else (self.span, self.span)
+        """The span lengths, left to right [m] (`span`, by the name a sequence reads)."""
+        return self.span
 
     def open_supports(self, state: str) -> frozenset[int]:
         """The supports whose bearings are open in `state`, numbered along the girder (the
@@ -359,9 +360,7 @@ class Bridge:
             raise IndexError(f"a bridge of {self.n_spans} spans has its piers at supports 1 "
                              f".. {self.n_spans - 1} (0 and {self.n_spans} are the "
                              f"abutments), not {j!r}")
-        return Pier(**{name: (getattr(self, name)[j - 1] if isinstance(getattr(self, name),
-                                                                       tuple)
-                              else getattr(self, name)) for name in PER_SUPPORT})
+        return Pier(**{name: getattr(self, name)[j - 1] for name in PER_SUPPORT})
 
     # ---- construction -------------------------------------------------------------------
     @classmethod
@@ -395,9 +394,23 @@ class Bridge:
         if unknown:
             raise ValueError(f"unknown Bridge parameters {sorted(unknown)}; known: {sorted(names)}")
         changes.setdefault("variant", "custom")
+        # a value the same at every support goes on as that number, so that a change of
+        # the span count broadcasts it to the new supports
+        kept_values = {name: self.compact(name) for name in SEQUENCES
+                       if name not in changes and name != "span"}
         # a changed value no longer has the source it was read with
         kept = tuple((k, s) for k, s in self.provenance if k not in changes)
-        return dataclasses.replace(self, **changes, provenance=kept)
+        return dataclasses.replace(self, **kept_values, **changes, provenance=kept)
+
+    def compact(self, name: str):
+        """Parameter `name` as a person writes it: one number where it is the same at
+        every support (or both abutments, or over two equal spans), else its tuple. It
+        reads back as the same bridge (`Bridge(**...)` broadcasts a number), which a span
+        sequence of N != 2 equal lengths would not, so that one stays a tuple."""
+        value = getattr(self, name)
+        if not isinstance(value, tuple) or len(set(value)) != 1:
+            return value
+        return value if name == "span" and len(value) != 2 else value[0]
 
     def to_dict(self) -> dict[str, Any]:
         """All parameters by name, SI units, and the set's name as "variant" (for result
@@ -419,38 +432,15 @@ class Bridge:
         base = baseline_values("bridge")
         if name not in base:
             raise ValueError(f"unknown Bridge parameter {name!r}")
-        if getattr(self, name) == base[name]:
+        if self.compact(name) == base[name]:
             return sources()[name]
         return f"changed from the baseline's {base[name]:g} {units()[name]}"
 
-    # ---- derived properties (SI; of the two-span bridge, or `pier(j)`'s) ------------------
+    # ---- derived properties (SI; a pier's are `pier(j)`'s) -----------------------------------
     @property
     def girder_mass_per_length(self) -> float:
         """rho_b A_b [kg/m]."""
         return self.girder_density * self.girder_area
-
-    def _only_pier(self, what: str) -> "Pier":
-        """The one pier of a two-span bridge; a multi-span bridge has one per support."""
-        if self.multi_span:
-            raise ValueError(f"Bridge.{what} is a two-span bridge's; a multi-span bridge's "
-                             f"piers are Bridge.pier(j), j = 1 .. {self.n_spans - 1}")
-        return self.pier(1)
-
-    @property
-    def pier_mass_per_length(self) -> float:
-        """rho_c A_c [kg/m] (two-span)."""
-        return self._only_pier("pier_mass_per_length").pier_mass_per_length
-
-    @property
-    def pier_diameter(self) -> float:
-        """Diameter of the circular pier section [m] (two-span)."""
-        return self._only_pier("pier_diameter").pier_diameter
-
-    @property
-    def pier_inertia(self) -> float:
-        """Second moment of area of the circular pier section, A_c^2 / (4 pi) [m4]
-        (two-span)."""
-        return self._only_pier("pier_inertia").pier_inertia
 
     @property
     def total_mass(self) -> float:

@@ -68,6 +68,12 @@ BEYOND_CAPACITY = {
 }
 
 
+def _per_pier(value, i: int) -> float:
+    """Entry i of a per-support parameter as a response's meta holds it: the bridge's tuple
+    (a list once read back from JSON), or one number in a meta written by hand."""
+    return value[i] if isinstance(value, (list, tuple)) else value
+
+
 def capacity_note(column: str, value: float | dict[str, float]) -> str:
     """One sentence for a peak demand-capacity ratio `value` >= 1 of `column` (a
     multi-span response's `<ratio>_<j>` too); `value` may be each solver's, by name, so
@@ -189,10 +195,22 @@ class Response:
         return list(self.piers) if self.multi_span else [None]
 
     def meta_at(self, key: str, support: int | None = None):
-        """A per-pier value of the meta (a capacity) at the pier at `support`: the paper's
-        response holds one number, a multi-span one a list, pier by pier."""
-        value = self.meta[key]
-        return value[support - 1] if isinstance(value, (list, tuple)) else value
+        """A per-pier value of the meta (a capacity, a static force: a list, pier by pier)
+        at the pier at `support`; `support` may be left out on a response of one pier."""
+        return self.meta[key][self._pier_index(support)]
+
+    def parameter_at(self, name: str, support: int | None = None) -> float:
+        """A per-support parameter of the response's bridge (`Bridge.PER_SUPPORT`, in its
+        SI unit) at the pier at `support`; `support` may be left out on one pier."""
+        return _per_pier(self.meta["bridge"][name], self._pier_index(support))
+
+    def _pier_index(self, support: int | None) -> int:
+        """The index of the pier at `support` in a per-pier list (None: the one pier)."""
+        if support is None:
+            if len(self.piers) != 1:
+                raise ValueError(f"say which pier, one of {self.piers}")
+            support = self.piers[0]
+        return self.piers.index(support)
 
     def column(self, quantity: str, support: int | None = None) -> str:
         """The frame's column of `quantity` (a name of `COLUMNS`) at `support` (along the
@@ -212,14 +230,10 @@ class Response:
         bridge = self.meta["bridge"]
         if abutment:
             side = 0 if support == 0 else 1
-            kz = bridge["abutment_bearing_kz"]
             return (self.meta["static_abutment_force_N"][side],
-                    kz[side] if isinstance(kz, (list, tuple)) else kz)
-        static, kz = self.meta["static_contact_force_N"], bridge["bearing_kz"]
-        if support is not None:
-            static = static[support - 1]
-            kz = kz[support - 1] if isinstance(kz, (list, tuple)) else kz
-        return static, kz
+                    _per_pier(bridge["abutment_bearing_kz"], side))
+        return (self.meta_at("static_contact_force_N", support),
+                self.parameter_at("bearing_kz", support))
 
     @property
     def abutment_numbers(self) -> list:

@@ -6,6 +6,7 @@ import sys
 
 from bridge import SWITCHING, VARIANTS, Bridge
 from bridge.baseline import EXCITATION
+from bridge.columns import Layout
 from bridge.response import capacity_note
 from bridge.records import UNITS
 
@@ -98,7 +99,7 @@ def _bridge_file(args):
     # your own targets fit any bridge; the paper's audit is the paper's bridge's
     takes = command in MULTI_SPAN_COMMANDS or (command == "audit" and getattr(args, "targets",
                                                                              None))
-    if found and found.bridge.multi_span and not takes:
+    if found and Layout.of(found.bridge).suffixed and not takes:
         raise ValueError(
             f"{args.bridge}: a bridge of {found.bridge.n_spans} spans (or per-support values): "
             f"`{command}` runs the two-span model's pages and does not take one yet; "

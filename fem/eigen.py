@@ -168,8 +168,6 @@ def periods(bridge, direction: str, state: str, n: int = 5, **mesh) -> np.ndarra
     """
     if direction not in DOF:
         raise ValueError(f"direction must be one of {tuple(DOF)}, got {direction!r}")
-    if not bridge.multi_span and state not in ("contact", "separated"):
-        raise ValueError(f"state must be 'contact' or 'separated', got {state!r}")
     result = modes(bridge, direction, state, n, Mesh(**mesh))
     ops.wipe()
     return result.periods

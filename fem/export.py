@@ -15,6 +15,7 @@ from pathlib import Path
 import openseespy.opensees as ops
 
 from bridge import contract, events, peaks
+from bridge.columns import Layout
 from bridge.contract import check_problem
 from bridge.results import AT_ABUTMENT
 
@@ -119,7 +120,7 @@ def export_script(bridge, motion, path, **options) -> Path:
     ops.wipe()
     run = [f"T_OUT = np.array({plan.t_out.tolist()!r})",
            f"run = run_transient(STEPPER, T_OUT, {plan.substeps}, static)"]
-    if not bridge.multi_span:
+    if not Layout.of(bridge).suffixed:
         return _write(path, "two-span", bridge, motion, options, _namespaces(bridge, model),
                       recorder.lines, run + [
                           "for name in ('girder_y', 'pier_top_y', 'contact_force', "

@@ -1,11 +1,11 @@
 """The OpenSeesPy model generated from a `bridge.Bridge` (docs/model.md §7, paper §4).
 
 3D model (ndm 3, ndf 6). Global axes: X along the girder, Y horizontal transverse (the
-paper's y, bending with I_bx), Z vertical. Girder from x = -L to +L at z = 0, hinged at both
-ends; pier from z = -H (fixed base) to z = 0 under x = 0, with the cap mass lumped at its top
-node. A multi-span bridge (`Bridge.multi_span`) has its girder from x = -span[0] over all
-its spans and a pier, a bearing and shear keys at every interior support, each with its own
-parameters (`Bridge.pier(j)`). The girder's node over a pier and the pier's top node
+paper's y, bending with I_bx), Z vertical. The girder runs at z = 0 from x = -span[0] (its
+first interior support at x = 0) over all its spans, hinged at both ends (or on abutment
+bearings); at every interior support a pier from z = -H (fixed base) to z = 0 with the cap
+mass lumped at its top node, a bearing and shear keys, each with its own parameters
+(`Bridge.pier(j)`). The girder's node over a pier and the pier's top node
 coincide and are joined by the bearing, a zeroLength element: direction 2 (Y) the
 Kelvin-Voigt spring K_h, direction 3 (Z) the vertical spring K_z. It transmits forces only, so the girder is continuous over it and the
 pier top is moment-free, as in the analytic model.
@@ -303,14 +303,21 @@ def _parameters(allot: Tags, tags: list[SupportTags], bearing_kind: str) -> None
                 support.parameters[name] = tag
 
 
+def _mirrored(bridge) -> bool:
+    """Whether the bridge is two equal spans, mirrored about its one pier at x = 0."""
+    return bridge.n_spans == 2 and bridge.span[0] == bridge.span[1]
+
+
 def girder_positions(bridge, mesh: Mesh) -> tuple[list[float], list[int], list[float]]:
-    """The girder nodes' x [m] (the first interior support at x = 0 for two spans, the
-    left abutment at -span[0] in general), the index of the node over each interior
-    support and each span's element count. Each span has elements in proportion to its
-    length, `elements_per_span` for a span of the mean length (and at least 2)."""
+    """The girder nodes' x [m] (the left abutment at -span[0], so that the first interior
+    support is at x = 0), the index of the node over each interior support and each span's
+    element count. Each span has elements in proportion to its length, `elements_per_span`
+    for a span of the mean length (and at least 2)."""
     ne = mesh.elements_per_span
-    if not bridge.multi_span:       # the paper's two spans: the positions as they always were
-        L = bridge.span
+    if _mirrored(bridge):
+        # two equal spans mirror each other node for node about the pier (-L + i L / ne:
+        # the paper's bridge's positions, which the sums below would round differently)
+        L = bridge.span[0]
         return [-L + i * L / ne for i in range(2 * ne + 1)], [ne], [ne, ne]
     spans = bridge.spans
     mean = sum(spans) / len(spans)
@@ -337,8 +344,8 @@ def _nodes(bridge, mesh: Mesh) -> tuple[list[int], list[list[int]], list[int]]:
     npier, piers = mesh.pier_elements, []
     for j, node in enumerate(over):
         H = bridge.pier(j + 1).pier_height
-        # the two-span pier stands at x = 0 exactly, as it always has
-        at = x[node] if bridge.multi_span else 0.0
+        # between two equal spans the pier stands at x = 0 exactly, as the paper's does
+        at = 0.0 if _mirrored(bridge) else x[node]
         pier_nodes = []
         for i in range(npier + 1):
             tag = 1001 + PIER_TAGS * j + i

@@ -22,7 +22,7 @@ import openseespy.opensees as ops
 
 from bridge import GroundMotion, Response, checks
 from bridge.contract import (ResolutionError, Solver, SolverOptions,
-                             assemble_multispan_response, assemble_response, check_problem,
+                             assemble_response, check_problem,
                              check_static_forces, same_separations, vertical_zeta)
 from bridge.columns import support_suffix
 from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
@@ -350,8 +350,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         stepper = plan.stepper(bridge, model, opts)
         damping_info = stepper.apply_modal_damping()
         static = stepper.sample()
-        if bridge.multi_span:     # the paper's bridge has its closed form (`check_problem`)
-            check_static_forces(static["contact_force"], opts.switching, bridge)
+        check_static_forces(static["contact_force"], opts.switching, bridge)
         ground_series(motion, plan.series_grid, loads)
         run = run_transient(stepper, plan.t_out, plan.substeps, static)
     finally:
@@ -361,41 +360,18 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
                           "landing_substeps": plan.landing_substeps,
                           "landing_window_s": plan.landing_window},
                 converged=plan.converged, **damping_info)
-    response = (_multispan_response if bridge.multi_span else _paper_response)(
-        bridge, motion, opts, plan, run, stepper.events, static["contact_force"], meta, start)
+    columns = dict(run.columns,
+                   state=np.where(run.in_contact, "contact", "separated").astype(object),
+                   coupling=np.where(run.coupled, "coupled", "decoupled").astype(object))
+    response = assemble_response(
+        "opensees", bridge, motion, opts, plan.dt, plan.t_out, columns, stepper.events,
+        static["contact_force"], peaks=run.peaks,
+        bearing_dashpot_N_s_per_m=list(plan.dashpots) or None, **meta,
+        wall_time_s=_time.perf_counter() - start)
     if opts.discretisation_check:
         response.meta["converged"] = _checked(bridge, motion, opts, response)
         response.meta["wall_time_s"] = _time.perf_counter() - start
     return response
-
-
-def _paper_response(bridge, motion, opts, plan: Plan, run, events, static_force, meta,
-                    start: float) -> Response:
-    """The paper's two-span bridge's response in its own layout (`bridge.COLUMNS`, one
-    bearing, its events at support 1, its pier)."""
-    columns = {name: values[:, 0] for name, values in run.columns.items()}
-    columns["state"] = np.where(run.in_contact[:, 0], "contact", "separated").astype(object)
-    columns["coupling"] = np.where(run.coupled[:, 0], "coupled", "decoupled").astype(object)
-    return assemble_response(
-        "opensees", bridge, motion, opts, plan.dt, plan.t_out, columns,
-        events,
-        bearing_dashpot_N_s_per_m=plan.dashpots[0] if plan.dashpots else 0.0,
-        peaks={name: found[0] for name, found in run.peaks.items()},
-        static_contact_force_N=float(static_force[0]), **meta,
-        wall_time_s=_time.perf_counter() - start)
-
-
-def _multispan_response(bridge, motion, opts, plan: Plan, run, events, static_force, meta,
-                        start: float) -> Response:
-    """A multi-span bridge's response: a column per interior support and abutment bearing
-    (`bridge.contract.assemble_multispan_response`)."""
-    columns = dict(run.columns,
-                   state=np.where(run.in_contact, "contact", "separated").astype(object),
-                   coupling=np.where(run.coupled, "coupled", "decoupled").astype(object))
-    return assemble_multispan_response(
-        "opensees", bridge, motion, opts, plan.dt, plan.t_out, columns, events, static_force,
-        peaks=run.peaks, bearing_dashpot_N_s_per_m=list(plan.dashpots) or None, **meta,
-        wall_time_s=_time.perf_counter() - start)
 
 
 def cost(bridge, motion: GroundMotion, options: Options) -> float:

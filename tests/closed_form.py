@@ -107,15 +107,23 @@ def members(bridge, direction: str):
     if direction not in ("horizontal", "vertical"):
         raise ValueError(f"direction must be 'horizontal' or 'vertical', got {direction!r}")
     horizontal = direction == "horizontal"
+    span, p = _paper_span(bridge), bridge.pier(1)
     inertia = bridge.girder_inertia_transverse if horizontal else bridge.girder_inertia_vertical
-    girder = Girder(bridge.girder_modulus * inertia, bridge.girder_mass_per_length, bridge.span)
+    girder = Girder(bridge.girder_modulus * inertia, bridge.girder_mass_per_length, span)
     if horizontal:
-        pier = PierBending(bridge.pier_modulus * bridge.pier_inertia,
-                           bridge.pier_mass_per_length, bridge.pier_height, bridge.cap_mass)
+        pier = PierBending(p.pier_modulus * p.pier_inertia, p.pier_mass_per_length,
+                           p.pier_height, p.cap_mass)
     else:
-        pier = PierBar(bridge.pier_modulus * bridge.pier_area, bridge.pier_mass_per_length,
-                       bridge.pier_height, bridge.cap_mass)
-    return girder, pier, bridge.bearing_kh if horizontal else bridge.bearing_kz
+        pier = PierBar(p.pier_modulus * p.pier_area, p.pier_mass_per_length, p.pier_height,
+                       p.cap_mass)
+    return girder, pier, p.bearing_kh if horizontal else p.bearing_kz
+
+
+def _paper_span(bridge) -> float:
+    """The one span length L of a bridge of two equal spans, the closed forms' geometry."""
+    if bridge.n_spans != 2 or bridge.span[0] != bridge.span[1]:
+        raise ValueError(f"the closed forms are two equal spans', not {list(bridge.span)}")
+    return bridge.span[0]
 
 
 
@@ -291,7 +299,7 @@ def _grid_for(bridge, direction: str, n: int) -> tuple[Grid, tuple]:
     # (n+2)-th pole of either member (contact roots interlace those poles).
     omega_max = max(girder.frequencies(n + 2)[-1], pier.frequencies(n + 2)[-1])
     k_max = max(float(girder.wavenumber(omega_max)), float(pier.wavenumber(omega_max)))
-    grid = Grid.for_wavenumber(bridge.span, bridge.pier_height, k_max)
+    grid = Grid.for_wavenumber(_paper_span(bridge), bridge.pier(1).pier_height, k_max)
     return grid, (girder, pier, K)
 
 

@@ -115,20 +115,3 @@ def systematic_bounds(times_s, histories, twins: list, rounding: float) -> dict:
     return {name: rounding * relative * np.max(np.abs(history))
             for name, history in histories.items()}
 
-
-def fresh_caches() -> None:
-    """Empty every cache of the analytic package (`functools.lru_cache`d modes, member
-    stiffnesses, trial spaces, states): a test that compares two solves to the last bit
-    must have both compute their modes in one BLAS state, and a mode cached by an earlier
-    test in another (another thread count, another kernel) differs from a fresh one by
-    round-off."""
-    import importlib
-    import pkgutil
-
-    import analytic
-    for info in pkgutil.iter_modules(analytic.__path__):
-        module = importlib.import_module(f"analytic.{info.name}")
-        for value in vars(module).values():
-            clear = getattr(value, "cache_clear", None)
-            if callable(clear):
-                clear()

@@ -43,7 +43,8 @@ def _state(bridge, engaged) -> str:
 
 
 def test_the_parameters_are_both_or_neither_and_one_or_two_values(baseline):
-    assert not baseline.abutment_bearings and not baseline.multi_span
+    from bridge.columns import Layout
+    assert not baseline.abutment_bearings and not Layout.of(baseline).suffixed
     assert "abutment_bearing_kz" not in baseline.to_dict()       # the paper's dict as it was
     with pytest.raises(ValueError, match="abutment_bearing_kh is None"):
         baseline.replace(abutment_bearing_kz=2e9)
@@ -52,7 +53,7 @@ def test_the_parameters_are_both_or_neither_and_one_or_two_values(baseline):
     with pytest.raises(ValueError, match="abutment_bearing_kz must be > 0"):
         baseline.replace(abutment_bearing_kh=1e9, abutment_bearing_kz=-1.0)
     both = baseline.replace(abutment_bearing_kh=1e9, abutment_bearing_kz=(2e9, 3e9))
-    assert both.multi_span and both.abutment(both.n_spans) == (1e9, 3e9)
+    assert Layout.of(both).suffixed and both.abutment(both.n_spans) == (1e9, 3e9)
     assert both.bearing_supports == (1, 0, 2)
     with pytest.raises(ValueError, match="abutments 0 and 2"):
         both.open_supports("open 3")

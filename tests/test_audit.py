@@ -224,7 +224,8 @@ def test_the_audit_command_on_a_users_targets(tmp_path, capsys, monkeypatch):
     page = (tmp_path / "audit_mine" / "audit.md").read_text()
     assert "## Conflict matrix" in page and "Closed-form pre-checks" not in page
     bridge = read_bridge(tmp_path / "audit_mine" / "audit_bridges" / "h.toml")
-    assert bridge.pier_height == pytest.approx(summary["groups"]["h"]["best"]["pier_height"])
+    assert bridge.pier(1).pier_height == pytest.approx(
+        summary["groups"]["h"]["best"]["pier_height"])
 
 
 @pytest.mark.slow          # 15 s, as the fit above (the README's audit command runs in CI)

@@ -62,7 +62,7 @@ def test_key_states_share_the_space_when_shear_keys_are_on(baseline):
     """A key engaged couples girder and pier top through K_p alone (the bearing open) or
     K_h + K_p (Eq 34): the same space, so the same number of modes, and lossless."""
     space = ms.trial_space(baseline, "horizontal", 5)
-    kh, kp = baseline.bearing_kh, baseline.shear_key_kp
+    kh, kp = baseline.pier(1).bearing_kh, baseline.pier(1).shear_key_kp
     states = [ms.coupled_modes(space, (k,)) for k in (0.0, kh, kp, kh + kp)]
     assert len({m.omega.size for m in states}) == 1
     q = np.random.default_rng(3).normal(size=states[0].omega.size)

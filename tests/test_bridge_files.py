@@ -142,11 +142,12 @@ def test_units_as_a_drawing_gives_them_are_converted_and_kept_as_the_source(tmp_
             '[bridge.bearing_damping_ratio]\nvalue = 3.0\nunit = "%"\n'
             '[bridge]\ngirder_density = 2500.0\n')
     b = read_bridge(_file(tmp_path, text))
-    assert b.pier_height == pytest.approx(9.0, rel=1e-15)
-    assert b.bearing_kh == pytest.approx(3.75e7, rel=1e-15)
-    assert b.pier_modulus == pytest.approx(3.25e10, rel=1e-15)
-    assert b.cap_mass == pytest.approx(1.2e5, rel=1e-15)
-    assert b.span == pytest.approx(30.48, rel=1e-15)
+    pier = b.pier(1)
+    assert pier.pier_height == pytest.approx(9.0, rel=1e-15)
+    assert pier.bearing_kh == pytest.approx(3.75e7, rel=1e-15)
+    assert pier.pier_modulus == pytest.approx(3.25e10, rel=1e-15)
+    assert pier.cap_mass == pytest.approx(1.2e5, rel=1e-15)
+    assert b.span == pytest.approx((30.48, 30.48), rel=1e-15)
     assert b.girder_inertia_vertical == pytest.approx(4.2, rel=1e-14)
     assert b.bearing_damping_ratio == pytest.approx(0.03, rel=1e-15)
     assert b.source("pier_height") == "drawing S-101; given as 9000 mm"

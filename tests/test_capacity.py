@@ -52,7 +52,7 @@ def test_axial_load_beyond_the_squash_load_is_refused():
 
 def test_shear_key_capacity_by_hand(baseline):
     """Eq 37: 1.4 * (3.77e-3 * 360e6 + 2.51e-3 * 360e6) = 1.4 * 2.2608e6 = 3.16512 MN."""
-    assert shear_key_capacity(baseline) == pytest.approx(3.16512e6, rel=1e-12)
+    assert shear_key_capacity(baseline.pier(1)) == pytest.approx(3.16512e6, rel=1e-12)
 
 
 def test_baseline_capacities_and_the_paper(baseline):
@@ -67,21 +67,21 @@ def test_baseline_capacities_and_the_paper(baseline):
 
 def test_static_bearing_force_matches_the_analytic_static_solution(baseline):
     resp = analytic.solve(baseline, GroundMotion.harmonic(0.1, vh=0.0, t_end=0.05))
-    assert resp.meta["static_contact_force_N"] == pytest.approx(static_bearing_force(baseline),
-                                                                rel=1e-10)
+    assert resp.meta_at("static_contact_force_N") == pytest.approx(
+        static_bearing_force(baseline), rel=1e-10)
     paper = baseline.replace(bearing_kz=2e6)
     resp = analytic.solve(paper, GroundMotion.harmonic(0.1, vh=0.0, t_end=0.05))
-    assert resp.meta["static_contact_force_N"] == pytest.approx(static_bearing_force(paper),
-                                                                rel=1e-10)
+    assert resp.meta_at("static_contact_force_N") == pytest.approx(
+        static_bearing_force(paper), rel=1e-10)
 
 
 def test_dcr_columns_are_the_demands_over_the_capacities(baseline):
     resp = analytic.solve(baseline, GroundMotion.harmonic(0.3), shear_keys=True)
     frame, meta = resp.frame, resp.meta
     np.testing.assert_allclose(frame.dcr_moment,
-                               frame.pier_base_moment.abs() / meta["moment_capacity_N_m"])
+                               frame.pier_base_moment.abs() / meta["moment_capacity_N_m"][0])
     np.testing.assert_allclose(frame.dcr_shear_key,
-                               frame.shear_key_force.abs() / meta["shear_key_capacity_N"])
+                               frame.shear_key_force.abs() / meta["shear_key_capacity_N"][0])
     assert frame.dcr_shear_key.max() > 1.0          # T = 0.3 s collides hard (12 MN)
 
 
@@ -90,7 +90,8 @@ def test_capacity_follows_the_axial_load(baseline):
     at the static contact force it is the static M_u."""
     from bridge.capacity import moment_capacity_history
     n0 = static_bearing_force(baseline)
-    m = moment_capacity_history(baseline, np.array([0.0, n0, 3 * n0, 1e9]))
+    m = moment_capacity_history(baseline.pier(1), baseline.gravity,
+                                np.array([0.0, n0, 3 * n0, 1e9]))
     assert m[0] < m[1] < m[2] and m[3] == 0.0          # beyond the squash load: nothing left
     assert m[1] == pytest.approx(moment_capacity(baseline), rel=1e-4)   # the table's interpolation
     resp = analytic.solve(baseline, GroundMotion.harmonic(0.2))

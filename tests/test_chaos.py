@@ -2,7 +2,6 @@
 the analytic solution at T = 0.2 s, V/H = 2 parts from its own twin with the input scaled by
 1 + 1e-6 at 2.59 s of 3 s; its ensemble's statistics bound a solver that bounces the same
 way, and not one that bounces differently."""
-import dataclasses
 
 import pytest
 
@@ -41,7 +40,7 @@ def test_a_bounce_of_other_physics_lies_outside(chaotic):
     """The same case on a bearing 30 % stiffer vertically lands at other rates: its
     statistics after the horizon fall outside the ensemble's range."""
     case, an, twins = chaotic
-    stiffer = dataclasses.replace(case.bridge, bearing_kz=1.3 * case.bridge.bearing_kz)
+    stiffer = case.bridge.replace(bearing_kz=1.3 * case.bridge.pier(1).bearing_kz)
     other = analytic.solve(stiffer, case.motion, **case.options)
     rows = chaos.rows("lift", 0.2, an, other, twins, chaos.predictability(an, twins))
     assert not all(r["within"] for r in rows)

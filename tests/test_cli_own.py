@@ -88,7 +88,7 @@ def test_verify_bridge_writes_its_page_and_passes(tmp_path, capsys):
     assert main(["verify", "--bridge", str(bridge_file), "--out", str(out), "--no-cache",
                  "--quiet"]) == 0
     summary = json.loads((out / "table1.json").read_text())
-    assert summary["pass"] and summary["bridge"]["span"] == 30.0
+    assert summary["pass"] and summary["bridge"]["span"] == [30.0, 30.0]
     assert [r["period_s"] for r in summary["gated"]] == [0.38] * 3
     assert [r["record"] for r in summary["records"]] == ["pulse_H"]
     page = (out / "table1.md").read_text()

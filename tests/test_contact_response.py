@@ -32,7 +32,7 @@ def test_dashpot_option_agrees_with_opensees(baseline):
     first = trial.state_modes(trial.trial_space(baseline, "horizontal", 5), (True,))
     b1, w1 = first.bearing[0, 0], first.omega[0]
     c_h = analytic.bearing_dashpots(baseline)[0]
-    share = baseline.bearing_kh * b1**2 / w1**2
+    share = baseline.pier(1).bearing_kh * b1**2 / w1**2
     assert c_h * b1**2 / (2 * w1) == pytest.approx(baseline.bearing_damping_ratio * share,
                                                    rel=1e-12)
     # the damping it gives lies between none and the modal zeta on every mode
@@ -47,11 +47,11 @@ def test_static_contact_force_equals_opensees_static_solve(baseline):
     fe = fem.solve(baseline, motion, switching="none", elements_per_span=40)
     # two-span continuous girder: the middle reaction is 5/4 q L for a rigid support;
     # the bearing and pier flexibility lower it slightly
-    qL = baseline.girder_mass_per_length * baseline.gravity * baseline.span
-    assert 1.15 * qL < an.meta["static_contact_force_N"] < 1.25 * qL
-    assert an.meta["static_contact_force_N"] == pytest.approx(
-        fe.meta["static_contact_force_N"], rel=1e-8)
-    np.testing.assert_allclose(an.frame.contact_force, an.meta["static_contact_force_N"], rtol=1e-9)
+    qL = baseline.girder_mass_per_length * baseline.gravity * baseline.span[0]
+    static = an.meta_at("static_contact_force_N")
+    assert 1.15 * qL < static < 1.25 * qL
+    assert static == pytest.approx(fe.meta_at("static_contact_force_N"), rel=1e-8)
+    np.testing.assert_allclose(an.frame.contact_force, static, rtol=1e-9)
 
 
 def test_contact_state_is_linear_in_the_motion(baseline):

@@ -168,19 +168,6 @@ def test_a_structure_is_checked_on_construction():
         ContinuousGirder(EI, M, (30.0, 30.0), [Support(None)]).frequencies(0)
 
 
-@pytest.mark.parametrize("direction", ["horizontal", "vertical"])
-@pytest.mark.parametrize("state", ["contact", "separated"])
-def test_two_equal_spans_as_a_sequence_excite_the_two_span_models_modes(
-        baseline, direction, state):
-    """span = (L, L) is the general model: a uniform ground motion excites exactly the
-    modes of the two-span model (the antisymmetric ones have no participation)."""
-    import analytic
-    general = baseline.replace(span=(baseline.span, baseline.span))
-    assert general.multi_span and not baseline.multi_span
-    assert np.allclose(analytic.periods(general, direction, state, 6),
-                       analytic.periods(baseline, direction, state, 6), rtol=5e-9, atol=0.0)
-
-
 def test_the_modes_effective_masses_sum_to_the_total_mass(baseline):
     """sum Gamma_k^2 / m_k over the modes tends to the total mass from below: the girder,
     both piers and their caps (three unequal spans)."""

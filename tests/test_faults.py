@@ -80,7 +80,7 @@ def test_no_dead_load_with_a_unilateral_bearing_is_refused(solve):
 def test_no_dead_load_is_fine_with_a_bilateral_bearing():
     resp = analytic.solve(B.replace(gravity=0.0), GroundMotion.harmonic(0.2, t_end=0.2),
                           switching="none")
-    assert resp.meta["static_contact_force_N"] == pytest.approx(0.0, abs=1e-3)
+    assert resp.meta_at("static_contact_force_N") == pytest.approx(0.0, abs=1e-3)
 
 
 @pytest.mark.parametrize("solve", [analytic.solve, fem.solve])

@@ -11,8 +11,9 @@ from bridge import Bridge, GroundMotion
 
 def test_inertia_loads_sum_to_the_total_mass():
     bridge = Bridge.baseline()
-    total = (2 * bridge.span * bridge.girder_mass_per_length
-             + bridge.pier_height * bridge.pier_mass_per_length + bridge.cap_mass)
+    pier = bridge.pier(1)
+    total = (sum(bridge.span) * bridge.girder_mass_per_length
+             + pier.pier_height * pier.pier_mass_per_length + pier.cap_mass)
     for direction, dof in (("horizontal", 1), ("vertical", 2)):
         loads = fem_solver.inertia_loads(bridge)[direction]
         assert sum(force[dof] for _, force in loads) == pytest.approx(-total, rel=1e-12)

@@ -26,7 +26,7 @@ def scan_roots(f, lo, hi, count, steps=200000):
 def test_separated_girder_is_simply_supported_over_2L(baseline):
     b = baseline
     a = math.sqrt(b.girder_modulus * b.girder_inertia_transverse / b.girder_mass_per_length)
-    girder_periods = [2 * math.pi / (((2 * j - 1) * math.pi / (2 * b.span)) ** 2 * a)
+    girder_periods = [2 * math.pi / (((2 * j - 1) * math.pi / (2 * b.span[0])) ** 2 * a)
                       for j in (1, 2, 3)]
     got = analytic.periods(b, "horizontal", "separated", 10)
     for T in girder_periods:
@@ -38,7 +38,7 @@ def test_cantilever_without_tip_mass_matches_textbook_roots(baseline):
     _, pier, _ = members(b, "horizontal")
     c1 = math.sqrt(pier.EI / pier.m)
     for beta, omega in zip((1.8751040687, 4.6940911330, 7.8547574382), pier.frequencies(3)):
-        assert omega == pytest.approx((beta / b.pier_height) ** 2 * c1, rel=1e-8)
+        assert omega == pytest.approx((beta / b.pier(1).pier_height) ** 2 * c1, rel=1e-8)
 
 
 def test_cantilever_with_tip_mass_solves_its_frequency_equation(baseline):

@@ -79,8 +79,8 @@ def test_static_bearing_forces_carry_the_girders_weight_in_both_models(request, 
     assert np.allclose(abutments, ends, rtol=1e-8, atol=0.0)
 
 
-def test_two_equal_spans_as_a_sequence_have_the_two_span_static_force(baseline):
-    forces, _ = static_reactions(baseline.replace(span=(baseline.span, baseline.span)))
+def test_the_general_statics_give_the_paper_bridges_closed_form_force(baseline):
+    forces, _ = static_reactions(baseline)
     assert forces[0] == pytest.approx(static_bearing_force(baseline), rel=1e-12)
 
 
@@ -126,7 +126,7 @@ def test_a_bridge_file_gives_spans_and_per_support_values(tmp_path):
                     '[bridge]\ncap_mass = [3.0e5, 5.0e5]\n')
     bridge = read_bridge(path)
     assert bridge.spans == (30.0, 40.0, 30.0) and bridge.pier(2).pier_height == 11.0
-    assert bridge.pier(1).cap_mass == 3.0e5 and bridge.pier(2).bearing_kz == bridge.bearing_kz
+    assert bridge.pier(1).cap_mass == 3.0e5 and bridge.pier(2).bearing_kz == bridge.bearing_kz[1]
     assert "given as [8000, 11000] mm" in bridge.source("pier_height")
     path.write_text('base = "baseline"\n[bridge]\nspan = [30.0, 40.0, 30.0]\n'
                     'pier_height = [8.0, 9.0, 10.0]\n')
@@ -144,8 +144,9 @@ def test_a_bridge_checks_its_sequences(baseline):
         baseline.replace(pier_height=(8.0, 9.0))
     with pytest.raises(ValueError, match=r"Bridge.pier_steel_cover\[1\] must be <"):
         baseline.replace(span=(30.0, 40.0, 30.0), pier_steel_cover=(0.05, 5.0))
-    with pytest.raises(ValueError, match=r"pier\(j\)"):
-        baseline.replace(span=(30.0, 40.0, 30.0)).pier_inertia
+    # a pier's own properties are its `pier(j)`'s on every bridge, none the bridge's
+    with pytest.raises(AttributeError):
+        baseline.pier_inertia
 
 
 def test_modes_writes_both_solvers_periods_and_reactions(tmp_path, capsys):

@@ -24,10 +24,11 @@ def _name(engaged):
 
 @pytest.mark.parametrize("direction", ["horizontal", "vertical"])
 def test_two_equal_spans_give_the_two_span_models_ritz_modes(baseline, direction):
-    """span = (L, L): the modes a uniform motion excites are the paper's closed-form ones
-    (Eq 13, 20-25, on the half girder by symmetry), in frequency and participation."""
+    """The paper's bridge in the general model: the modes a uniform motion excites are its
+    closed-form ones (Eq 13, 20-25, on the half girder by symmetry), in frequency and
+    participation."""
     from closed_form import exact_modes, metric_for
-    space = ms.trial_space(baseline.replace(span=(baseline.span, baseline.span)), direction, 5)
+    space = ms.trial_space(baseline, direction, 5)
     metric = metric_for(baseline, direction, 5)
     for state, engaged in (("contact", (True,)), ("separated", (False,))):
         general = ms.state_modes(space, engaged)

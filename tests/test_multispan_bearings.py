@@ -29,7 +29,7 @@ def test_the_dashpots_are_the_two_span_definition_bearing_by_bearing():
     from closed_form import contact_frequencies, members
     two = Bridge.baseline()
     girder, pier, K = members(two, "horizontal")
-    closed = 2.0 * two.bearing_damping_ratio * two.bearing_kh / contact_frequencies(
+    closed = 2.0 * two.bearing_damping_ratio * two.pier(1).bearing_kh / contact_frequencies(
         girder, pier, K, 1)[0]
     assert bearing_dashpots(two)[0] == pytest.approx(closed, rel=1e-12)
     three = bearing_dashpots(THREE)

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import analytic
+import rounding
 from analytic.horizontal import solve_horizontal
 from analytic.vertical import solve_vertical
 from bridge import Bridge, GroundMotion
@@ -64,7 +65,11 @@ def test_the_horizontal_energy_is_constant_between_switches_and_never_gained(ver
     for start, stop in zip(switch[:-1] + 1, switch[1:]):
         if stop - start >= 2:
             assert np.ptp(energy[start:stop + 1]) <= 1e-9 * scale
-    assert np.all(energy[switch + 1] <= energy[switch] + 1e-9 * scale)
+    # a switch's projection rounds the state by the trial space's round-off, the energy
+    # (quadratic in it) by twice that: 5.7e-8 here, where a re-engagement was seen to gain
+    # 1.5e-9 of the energy on one machine, more than the 1e-9 this once allowed
+    gain = 2.0 * rounding.trial_space_rounding(bridge, 5, "horizontal")
+    assert np.all(energy[switch + 1] <= energy[switch] + gain * scale)
 
 
 def test_a_response_carries_the_whole_bridge_energies():

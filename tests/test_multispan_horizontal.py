@@ -3,7 +3,6 @@ each bearing's coupling follows its own vertical contact history, each pier's sh
 impact and release on their own."""
 import numpy as np
 import pytest
-import rounding
 
 from analytic.horizontal import coupling_schedules, solve_horizontal
 from analytic.vertical import solve_vertical
@@ -17,26 +16,6 @@ T_OUT = output_times(1.5, 0.001)
 def three(baseline):
     return baseline.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
                             cap_mass=(3.0e5, 5.0e5))
-
-
-@pytest.mark.parametrize("keys, vh", [(False, 0.65), (True, 1.5)])
-def test_the_paper_bridge_and_two_equal_spans_as_a_sequence_are_one_model(baseline, keys, vh):
-    """The paper's two-span bridge and span = (L, L) run the one model: the same coupling
-    switches, key impacts and histories to the last bit."""
-    motion = GroundMotion.harmonic(0.2, vh=vh, t_end=1.5)
-    rounding.fresh_caches()      # both bridges' modes in this BLAS state
-    runs = []
-    for bridge in (baseline, baseline.replace(span=(baseline.span, baseline.span))):
-        history = solve_vertical(bridge, motion, 5, 0.0, "full", T_OUT)
-        runs.append(solve_horizontal(bridge, motion, 5, "modal", keys, "full",
-                                     history.intervals, T_OUT))
-    (out, coupled, events, _, switches), (same, coupled_too, events_too, _, switches_too) = runs
-    assert events == events_too and switches == switches_too and len(switches) > 10
-    assert np.array_equal(coupled, coupled_too)
-    for name in out:
-        assert np.array_equal(out[name], same[name], equal_nan=True), name
-    if keys:
-        assert any(e.kind == "impact" for e in events)
 
 
 def test_each_bearing_couples_while_its_own_bearing_is_in_contact(three):

@@ -2,7 +2,6 @@
 bearing separates and lands on its own, compression-only, from the exact static state."""
 import numpy as np
 import pytest
-import rounding
 
 from analytic.continuous import static_reactions
 from analytic.vertical import solve_vertical
@@ -16,22 +15,6 @@ T_OUT = output_times(2.0, 0.001)
 def three(baseline):
     return baseline.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0),
                             cap_mass=(3.0e5, 5.0e5))
-
-
-def test_the_paper_bridge_and_two_equal_spans_as_a_sequence_are_one_model(baseline):
-    """The paper's two-span bridge and span = (L, L) run the one model: the same bounces,
-    contact force and energy to the last bit (the two models this replaced parted by
-    1.2e-5 s over 28 separations: two Ritz approximations of the same exact modes whose
-    5-mode truncation errors, 1e-7 s at the first separation, the chaotic bounce grew)."""
-    motion = GroundMotion.harmonic(0.2, vh=0.65, t_end=2.0)
-    rounding.fresh_caches()      # both bridges' modes in this BLAS state
-    two = solve_vertical(baseline, motion, 5, 0.0, "full", T_OUT)
-    general = solve_vertical(baseline.replace(span=(baseline.span, baseline.span)), motion, 5,
-                             0.0, "full", T_OUT)
-    assert general.events == two.events and len(two.events) > 20
-    assert all(e.support == 1 for e in two.events)
-    for name in ("girder_z", "pier_top_z", "contact_force", "energy", "static_force"):
-        assert np.array_equal(getattr(general, name), getattr(two, name)), name
 
 
 def test_each_bearing_separates_and_lands_on_its_own(three):

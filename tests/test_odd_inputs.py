@@ -31,15 +31,16 @@ DATA = Path(__file__).resolve().parent.parent / "bridge" / "data"
 def test_a_bearing_in_tension_at_rest_is_refused_naming_the_static_force(solve):
     short = B.replace(span=5.0)
     assert static_bearing_force(short) < 0.0
-    with pytest.raises(ValueError, match=r"static bearing force N_0 = -13\.3\d* kN is not "
-                                         r"compression.*pier's shortening.*girder's sag"):
+    with pytest.raises(ValueError, match=r"static bearing force is not compression at "
+                                         r"interior support\(s\) 1 \(-13\.3\d* kN\).*pier "
+                                         r"shortens.*girder sags"):
         solve(short, GroundMotion.harmonic(0.2, t_end=0.1))
 
 
 def test_a_bearing_in_tension_at_rest_is_fine_when_bilateral():
     resp = analytic.solve(B.replace(span=5.0), GroundMotion.harmonic(0.2, t_end=0.1),
                           switching="none")
-    assert resp.meta["static_contact_force_N"] == pytest.approx(
+    assert resp.meta_at("static_contact_force_N") == pytest.approx(
         static_bearing_force(B.replace(span=5.0)), rel=1e-6)
 
 

@@ -17,13 +17,29 @@ def test_every_baseline_value_has_unit_and_source():
 
 def test_baseline_matches_design_table(baseline):
     # docs/model.md §2, SI units
-    assert baseline.span == 40.0
+    assert baseline.span == (40.0, 40.0)
     assert baseline.girder_modulus == 12.1e9
     assert baseline.girder_inertia_transverse == 38.0
-    assert baseline.pier_area == 3.09
-    assert baseline.bearing_kh == 2e9 and baseline.bearing_kz == 2e9
-    assert baseline.pier_diameter == pytest.approx(1.984, abs=5e-4)
-    assert baseline.pier_inertia == pytest.approx(0.760, abs=5e-4)
+    pier = baseline.pier(1)
+    assert pier.pier_area == 3.09 and baseline.pier_area == (3.09,)
+    assert pier.bearing_kh == 2e9 and pier.bearing_kz == 2e9
+    assert pier.pier_diameter == pytest.approx(1.984, abs=5e-4)
+    assert pier.pier_inertia == pytest.approx(0.760, abs=5e-4)
+
+
+def test_parameters_are_typed_as_they_are_and_numbers_broadcast(baseline):
+    """Spans are always a tuple of N, per-support values a tuple of N - 1, abutment
+    bearings a pair: a number is broadcast on construction, so the paper's bridge given
+    with numbers and as sequences is one bridge, and `compact` gives the numbers back."""
+    as_sequences = baseline.replace(span=(40.0, 40.0), pier_height=(6.0,))
+    assert as_sequences == baseline.replace() and hash(as_sequences) == hash(baseline)
+    three = baseline.replace(span=(30.0, 40.0, 30.0))
+    assert three.pier_height == (6.0, 6.0) and three.bearing_kz == (2e9, 2e9)
+    assert three.compact("pier_height") == 6.0 and three.compact("span") == (30.0, 40.0, 30.0)
+    assert baseline.compact("span") == 40.0
+    on_bearings = baseline.replace(abutment_bearing_kh=1e9, abutment_bearing_kz=(2e9, 3e9))
+    assert on_bearings.abutment_bearing_kh == (1e9, 1e9)
+    assert on_bearings.compact("abutment_bearing_kz") == (2e9, 3e9)
 
 
 def test_assumed_values_are_flagged():
@@ -36,7 +52,7 @@ def test_assumed_values_are_flagged():
 
 
 def test_paper_literal_variant_prints_2e6():
-    assert Bridge.baseline("paper-literal").bearing_kz == 2e6
+    assert Bridge.baseline("paper-literal").bearing_kz == (2e6,)
     assert "paper-literal" in VARIANTS
 
 
@@ -69,7 +85,7 @@ def test_negative_mass_and_bad_types(baseline):
 
 def test_replace_returns_validated_frozen_copy(baseline):
     other = baseline.replace(span=30.0)
-    assert other.span == 30.0 and baseline.span == 40.0
+    assert other.span == (30.0, 30.0) and baseline.span == (40.0, 40.0)
     with pytest.raises(dataclasses.FrozenInstanceError):
         other.span = 1.0
     assert hash(other) != hash(baseline)
@@ -85,7 +101,7 @@ def test_supports_are_numbered_one_way_along_the_bridge(tmp_path):
     import fem
     from bridge import GroundMotion, Response
     paper = Bridge.baseline()
-    assert paper.pier(1).pier_height == paper.pier_height
+    assert paper.pier_height == (paper.pier(1).pier_height,)
     with pytest.raises(IndexError, match=r"piers at supports 1 \.\. 1 \(0 and 2 are the "
                                          r"abutments\), not 0"):
         paper.pier(0)

@@ -237,8 +237,8 @@ def test_the_key_overlays_draw_the_gap_and_both_capacities(tmp_path):
     b = Bridge.baseline()
     an = analytic.solve(b, GroundMotion.harmonic(0.3, t_end=0.2), shear_keys=True)
     levels = plots.key_levels(an)
-    assert levels["bearing_y"][0] == b.shear_key_gap
-    assert levels["shear_key_force"][0] == pytest.approx(shear_key_capacity(b))
+    assert levels["bearing_y"][0] == b.pier(1).shear_key_gap
+    assert levels["shear_key_force"][0] == pytest.approx(shear_key_capacity(b.pier(1)))
     assert levels["pier_base_moment"][0] == pytest.approx(moment_capacity(b))
     three = b.replace(span=(30.0, 40.0, 30.0), pier_height=(8.0, 11.0))
     multi = analytic.solve(three, GroundMotion.harmonic(0.3, t_end=0.2), shear_keys=True)

@@ -46,9 +46,11 @@ def test_horizontal_fields_are_continuous_across_every_switch(separating):
     switches = separating.meta["horizontal_switches"]
     assert len(switches) == len(separating.events)
     for key in ("girder_u", "girder_v", "pier_top_u", "pier_top_v"):
-        scale = max(abs(s["before"][key]) for s in switches)
+        # each switch's fields per bearing, the paper's one
+        scale = max(abs(s["before"][key][0]) for s in switches)
         for s in switches:
-            assert abs(s["after"][key] - s["before"][key]) <= 1e-6 * scale, (key, s["time"])
+            assert abs(s["after"][key][0] - s["before"][key][0]) <= 1e-6 * scale, \
+                (key, s["time"])
 
 
 def test_energy_is_conserved_across_a_separation_without_damping(baseline):
@@ -100,8 +102,8 @@ def test_vertical_contact_force_matches_opensees_when_it_never_separates(baselin
     an = analytic.solve(baseline, motion, switching="full", dt=0.0005)
     assert an.events == []
     fe = fem.solve(baseline, motion, switching="none", dt=0.0005)
-    dynamic_an = an.frame.contact_force - an.meta["static_contact_force_N"]
-    dynamic_fe = fe.frame.contact_force - fe.meta["static_contact_force_N"]
+    dynamic_an = an.frame.contact_force - an.meta_at("static_contact_force_N")
+    dynamic_fe = fe.frame.contact_force - fe.meta_at("static_contact_force_N")
     assert fe.frame.contact_force.max() == pytest.approx(an.frame.contact_force.max(), rel=0.01)
     assert fe.frame.contact_force.min() == pytest.approx(an.frame.contact_force.min(), rel=0.01)
     assert np.max(np.abs(dynamic_fe - dynamic_an)) < 0.01 * np.max(np.abs(dynamic_an))

@@ -101,7 +101,7 @@ def test_opensees_options_refuse_what_they_cannot_model():
 
 def test_any_real_number_type_is_accepted():
     b = B.replace(span=np.int64(40), cap_mass=np.float32(2e5))
-    assert b.span == 40.0 and type(b.span) is float
+    assert b.span == (40.0, 40.0) and type(b.span[0]) is float
     assert GroundMotion.harmonic(np.float64(0.2), vh=np.int32(0)).vh == 0.0
     assert analytic.Options(n_modes=np.int64(5)).n_modes == 5
 

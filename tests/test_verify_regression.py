@@ -67,6 +67,13 @@ def _decimated(an, fe):
     return frame.join(fe.frame[list(HISTORIES)].iloc[EVERY].add_prefix("fe_")).reset_index()
 
 
+def _kicked(value):
+    """A parameter (a number, or a tuple per support) changed by `rounding.KICK`."""
+    if isinstance(value, tuple):
+        return tuple(v * (1 + rounding.KICK) for v in value)
+    return value * (1 + rounding.KICK)
+
+
 def _round_off(an, case):
     """Per analytic column, the bound on each decimated sample's round-off (tests/rounding.py):
     the larger of the trial space's round-off injected at every landing, amplified as a twin
@@ -79,8 +86,7 @@ def _round_off(an, case):
     histories = {n: an.frame[n] for n in HISTORIES}
     injected = rounding.history_bounds(an.time, histories, {n: twin.frame[n] for n in HISTORIES},
                                        [e.time for e in an.events], per_switch)
-    stiffer = [analytic.solve(case.bridge.replace(**{name: getattr(case.bridge, name)
-                                                     * (1 + rounding.KICK)}),
+    stiffer = [analytic.solve(case.bridge.replace(**{name: _kicked(getattr(case.bridge, name))}),
                               case.motion, modal_check=False, **case.options).frame
                for name in ("girder_modulus", "pier_modulus")]
     systematic = rounding.systematic_bounds(an.time, histories, stiffer, per_switch)
@@ -129,5 +135,5 @@ def test_baseline_catches_a_perturbed_parameter(baseline, num_regression):
     tol = dict(default_tolerance=dict(rtol=2e-5, atol=0.0))     # see the module notes
     num_regression.check(analytic_peaks(baseline), basename="analytic_peaks", **tol)
     with pytest.raises(AssertionError):
-        num_regression.check(analytic_peaks(baseline.replace(cap_mass=1.01 * baseline.cap_mass)),
+        num_regression.check(analytic_peaks(baseline.replace(cap_mass=1.01 * baseline.pier(1).cap_mass)),
                              basename="analytic_peaks", **tol)

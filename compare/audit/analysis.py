@@ -189,13 +189,14 @@ def prechecks(bridge: Bridge) -> list[Precheck]:
     rows = {T: 1e-3 * v["analytic_mm"] for T, v in paper.TABLE1.items()}
     fig11 = paper.FIGURES["fig11"]
     moment = 1e6 * fig11["peak_moment_MN_m"]
+    pier = bridge.pier(1)
     for T in (0.2, 0.4):
-        H = precheck.pier_height_from_moment(moment, rows[T], bridge.pier_modulus,
-                                             bridge.pier_inertia)
+        H = precheck.pier_height_from_moment(moment, rows[T], pier.pier_modulus,
+                                             pier.pier_inertia)
         out.append(Precheck("pier_height", {"period_s": T, "moment_N_m": moment,
-                                            "height_m": H, "pier_height_m": bridge.pier_height}
-                            | _ratio(H, bridge.pier_height)))
-    for K, printed in ((PRINTED_KZ_N_M, True), (bridge.bearing_kz, False)):
+                                            "height_m": H, "pier_height_m": pier.pier_height}
+                            | _ratio(H, pier.pier_height)))
+    for K, printed in ((PRINTED_KZ_N_M, True), (pier.bearing_kz, False)):
         c = precheck.bearing_static(bridge, K)
         out.append(Precheck("bearing", {"kz_N_m": K, "printed": printed, "force_N": c.force,
                                         "rigid_force_N": c.rigid_force,

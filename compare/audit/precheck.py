@@ -122,11 +122,12 @@ def bearing_static(bridge: Bridge, bearing_kz: float | None = None) -> BearingCh
     """The girder (two spans L, hinged at the abutments) on the bearing at midspan, the
     bearing in series with the pier's axial stiffness; the cap mass and the pier's own
     mass are left out (they do not load the bearing)."""
-    K = bridge.bearing_kz if bearing_kz is None else bearing_kz
-    length = 2.0 * bridge.span
+    pier = bridge.pier(1)
+    K = pier.bearing_kz if bearing_kz is None else bearing_kz
+    length = 2.0 * bridge.span[0]
     w = bridge.girder_mass_per_length * bridge.gravity
     EI = bridge.girder_modulus * bridge.girder_inertia_vertical
-    support = 1.0 / (1.0 / K + bridge.pier_height / (bridge.pier_modulus * bridge.pier_area))
+    support = 1.0 / (1.0 / K + pier.pier_height / (pier.pier_modulus * pier.pier_area))
     free = 5 * w * length**4 / (384 * EI)           # midspan, no bearing
     flexibility = length**3 / (48 * EI)             # midspan, per unit point force
     force = free / (flexibility + 1.0 / support)
@@ -136,7 +137,7 @@ def bearing_static(bridge: Bridge, bearing_kz: float | None = None) -> BearingCh
     # deflection is the support's compression (compatibility)
     omega2 = bridge.gravity * np.trapezoid(shape, x) / np.trapezoid(shape**2, x)
     return BearingCheck(K, force, force / K, float(shape[len(x) // 2]),
-                        2 * math.pi / math.sqrt(omega2), 1.25 * w * bridge.span)
+                        2 * math.pi / math.sqrt(omega2), 1.25 * w * bridge.span[0])
 
 
 def stiffness_for_period(bridge: Bridge, period: float) -> float:

@@ -208,11 +208,11 @@ SPAN_LENGTH = ("span",)
 
 
 def check_base(spec: TargetsFile, base: Bridge, where) -> None:
-    """Refuse targets that a multi-span `base` cannot give: a free span length or a target
-    that scans it (`peak_span`), both the paper's one span. On such a bridge a peak
+    """Refuse targets that a `base` of other than two equal spans cannot give: a free span
+    length or a target that scans it (`peak_span`), both the paper's one span length. On such a bridge a peak
     target reads the envelope over its piers (the sweep row's two-span names), and a free
     per-support parameter takes one value at every support."""
-    if not base.multi_span:
+    if base.n_spans == 2 and base.span[0] == base.span[1]:
         return
     spans = [name for name in spec.free if name in SPAN_LENGTH]
     scans = [t.name for t in spec.targets if t.quantity == "peak_span"]

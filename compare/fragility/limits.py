@@ -88,7 +88,7 @@ def _lift(resp: Response, support: int) -> np.ndarray:
     contact): the gap opened beyond the static compression N_static / K_z, since z is from
     equilibrium (an abutment's bearing stands on the ground)."""
     end = support in resp.abutment_numbers
-    static, kz = resp.static_bearing(support if resp.multi_span else None, abutment=end)
+    static, kz = resp.static_bearing(support, abutment=end)
     gap = resp.series("girder_z", support) - (0.0 if end else resp.series("pier_top_z", support))
     return np.maximum(gap - static / kz, 0.0)
 

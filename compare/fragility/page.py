@@ -15,6 +15,7 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from bridge.columns import Layout  # noqa: E402
 from compare.fragility import intensity  # noqa: E402
 from compare.fragility.limits import DEMANDS  # noqa: E402
 
@@ -134,7 +135,7 @@ def _check_sentence(result, ls) -> str:
 
 def _spans(bridge) -> str:
     """What a demand is on a bridge of more than two spans, in a sentence ("" for two)."""
-    if not bridge.multi_span:
+    if not Layout.of(bridge).suffixed:
         return ""
     spans = " + ".join(f"{s:g}" for s in bridge.spans)
     return (f" The bridge has {bridge.n_spans} spans ({spans} m) on {bridge.n_spans - 1} "

@@ -107,9 +107,7 @@ def key_levels(response, support: int | None = None) -> dict[str, tuple[float, s
     """The levels of the key rows, SI, by KEY_ROWS' column: the gap [m] the bearing closes
     before a key is struck, the keys' capacity V_N [N] (Eq 37) and the pier-base capacity
     M_u [N m] (Eq 32), from the response's meta (per interior support on N spans)."""
-    gap = response.meta["bridge"]["shear_key_gap"]
-    return {"bearing_y": (gap[support - 1] if isinstance(gap, (list, tuple)) else gap,
-                          "shear-key gap"),
+    return {"bearing_y": (response.parameter_at("shear_key_gap", support), "shear-key gap"),
             "shear_key_force": (response.meta_at("shear_key_capacity_N", support),
                                 "key capacity V_N"),
             "pier_base_moment": (response.meta_at("moment_capacity_N_m", support),

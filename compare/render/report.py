@@ -49,9 +49,10 @@ def parameter_table(bridge: Bridge) -> str:
     """The parameter set used, SI, with its source; assumed values flagged."""
     unit = problem.units()
     lines = ["| parameter | value | unit | source |", "|---|---|---|---|"]
-    for name, value in bridge.to_dict().items():
+    for name in bridge.to_dict():
         if name == "variant":
             continue
+        value = bridge.compact(name)
         src = bridge.source(name)
         flag = " **(assumed)**" if src.startswith("assumed") else ""
         shown = (", ".join(f"{v:.6g}" for v in value) if isinstance(value, tuple)

@@ -33,6 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from bridge import Bridge, GroundMotion
+from bridge.columns import Layout
 from bridge.parameters import units as bridge_units
 from bridge.files import key_lines, key_place
 from bridge.units import UnitError, to_si
@@ -203,7 +204,7 @@ def check_plot(plot: dict, sweep: Sweep) -> None:
         raise ValueError(f"a sweep plot needs x and y, got {plot}")
     varied = [*sweep.motion, *sweep.bridge, *sweep.options]
     results = list(RESULT_COLUMNS)
-    if sweep.base is not None and sweep.base.multi_span:
+    if sweep.base is not None and Layout.of(sweep.base).suffixed:
         results += [support_key(key, j) for j in range(1, sweep.base.n_spans)
                     for key in SUMMARY_KEYS[:-2]]
     for key, name in plot.items():

@@ -178,11 +178,11 @@ def fig9_10(ctx: Context) -> StudyData:
 def fig11(ctx: Context) -> StudyData:
     """Pier-base moment over excitation periods (V/H = 0.65), beside M_u (Eq 32)."""
     _two_spans(ctx, "fig11", "reads the one pier's moment against its height and capacity")
-    b = ctx.bridge
+    pier = ctx.bridge.pier(1)
     table = ctx.sweep("fig11", motion={"period": PERIODS_11_14}, spot_axis="period")
     return StudyData("fig11", table, bridge={
-        "moment_capacity_N_m": moment_capacity(b), "pier_EI_N_m2": b.pier_modulus * b.pier_inertia,
-        "pier_height_m": b.pier_height})
+        "moment_capacity_N_m": moment_capacity(ctx.bridge),
+        "pier_EI_N_m2": pier.pier_modulus * pier.pier_inertia, "pier_height_m": pier.pier_height})
 
 
 def fig12(ctx: Context) -> StudyData:
@@ -232,8 +232,9 @@ def fig15(ctx: Context) -> StudyData:
                                        "amplitude": [a * G for a in AMPLITUDES_15_G]},
                       options={"shear_keys": [True]}, spot_axis="amplitude")
     table["amplitude_g"] = (table.amplitude / G).round(4)
-    return StudyData("fig15", table,
-                     bridge={"shear_key_capacity_N": shear_key_capacity(ctx.bridge)})
+    # on several piers the envelope of the keys' forces meets the weakest key's capacity
+    weakest = min(shear_key_capacity(ctx.bridge.pier(j)) for j in range(1, ctx.bridge.n_spans))
+    return StudyData("fig15", table, bridge={"shear_key_capacity_N": weakest})
 
 
 STUDIES: dict[str, Callable[[Context], StudyData]] = {

@@ -32,7 +32,8 @@ def states(bridge: Bridge) -> list[str]:
     """The contact states compared: every bearing in contact, every interior support's
     bearing open, and for a multi-span bridge each bearing open alone (an abutment's too,
     on abutment bearings)."""
-    alone = [f"open {j}" for j in sorted(bridge.bearing_supports)] if bridge.multi_span else []
+    bearings = sorted(bridge.bearing_supports)
+    alone = [f"open {j}" for j in bearings] if len(bearings) > 1 else []
     return ["contact", "separated", *alone]
 
 

@@ -37,7 +37,7 @@ def table(results: dict) -> pd.DataFrame:
     rows = []
     for T in PERIODS_S:
         full, linear = results[("full", T)], results[("none", T)]
-        n0 = full.meta["static_contact_force_N"]
+        n0 = full.meta_at("static_contact_force_N")
         rows.append({
             "period_s": float(T),
             "separates": bool(full.event_times("separation")),
