@@ -23,8 +23,7 @@ def notes(response) -> list[str]:
     Empty where nothing is out of bounds."""
     out = []
     # the paper's one bearing (support None in its response) stands on support 1, its pier
-    bearings = [(f"the bearing at support {1 if j is None else j}", j, False)
-                for j in response.support_numbers]
+    bearings = [(f"the bearing at support {j}", j, False) for j in response.piers]
     bearings += [(f"the bearing at abutment {j}", j, True) for j in response.abutment_numbers]
     for name, j, abutment in bearings:
         force, kz = response.static_bearing(j, abutment=abutment)

@@ -188,12 +188,6 @@ class Response:
         the paper's two-span one."""
         return self.layout.suffixed
 
-    @property
-    def support_numbers(self) -> list:
-        """The interior supports a comparison takes one by one: [None] for the two-span
-        model's one pier (`support_suffix` ""), [1, ..., k] for a multi-span bridge's."""
-        return list(self.piers) if self.multi_span else [None]
-
     def meta_at(self, key: str, support: int | None = None):
         """A per-pier value of the meta (a capacity, a static force: a list, pier by pier)
         at the pier at `support`; `support` may be left out on a response of one pier."""

@@ -24,7 +24,6 @@ from bridge import GroundMotion, Response, checks
 from bridge.contract import (ResolutionError, Solver, SolverOptions,
                              assemble_response, check_problem,
                              check_static_forces, same_separations, vertical_zeta)
-from bridge.columns import support_suffix
 from bridge.timegrid import RESOLVED_MODES, check_step, output_times, step_limit
 from bridge.timegrid import default_step as _default_step
 
@@ -242,8 +241,8 @@ def check_agreement(run: Response, finer: Response, dt: float) -> dict:
     bridge, `<quantity>_<j>`, and at each abutment's bearing its girder_y and
     contact_force) and which, and whether their separations match bearing by bearing (the
     same number, the first within `dt` [s]); the separations counted over all bearings."""
-    columns = [c + support_suffix(j) for j in run.support_numbers for c in CHECKED_PEAKS] + [
-        f"abutment_{c}_{j}" for j in run.abutment_numbers for c in ("girder_y", "contact_force")]
+    columns = [run.column(c, j) for j in run.piers for c in CHECKED_PEAKS] + [
+        run.column(c, j) for j in run.abutment_numbers for c in ("girder_y", "contact_force")]
     changes = {c: abs(finer.peak(c) / run.peak(c) - 1.0) if run.peak(c) > 0.0 else 0.0
                for c in columns}
     worst = max(changes, key=changes.get)

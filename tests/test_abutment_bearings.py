@@ -166,7 +166,7 @@ def test_both_solvers_lift_the_girder_off_its_abutments_alike(lifted):
         assert fe.peak(column) == pytest.approx(an.peak(column), rel=tolerance), column
     assert np.all(an.frame["abutment_contact_force_3"] >= -1e-6)
     assert set(an.frame["abutment_state_0"]) == {"contact", "separated"}
-    assert an.abutment_numbers == [0, 3] and an.support_numbers == [1, 2]
+    assert an.abutment_numbers == [0, 3] and an.piers == (1, 2)
     # OpenSees' discretisation check weighs the abutments' bearings too
     moved = Response(frame=fe.frame.assign(abutment_contact_force_3=lambda f: 1.05 * f[
         "abutment_contact_force_3"]), meta={k: v for k, v in fe.meta.items() if k != "peaks"})
@@ -228,7 +228,7 @@ def test_a_records_page_has_a_row_and_an_overlay_per_abutment_bearing(lifted, tm
     from compare.records import analysis
     from compare.render.report import records_section
     an, fe = lifted
-    df = pd.DataFrame([analysis.row("harmonic", an, fe, support=j) for j in an.support_numbers]
+    df = pd.DataFrame([analysis.row("harmonic", an, fe, support=j) for j in an.piers]
                       + [analysis.row("harmonic", an, fe, support=j, abutment=True)
                          for j in an.abutment_numbers])
     ends = df[df.abutment]

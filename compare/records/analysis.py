@@ -232,7 +232,7 @@ def row(name: str, an: Response, fe: Response, twin: Response | None = None,
     horizon, _, whole = metrics.agreed_window(an, fe, dt)
     predictable = (metrics.agreement_horizon(an, twin, tolerance=dt) if twin is not None
                    else float("nan"))
-    out = {"record": name, **({} if support is None else {"support": support}),
+    out = {"record": name, "support": support,
            **({"abutment": abutment} if an.abutment_numbers else {}),
            "duration_s": float(min(an.time[-1], fe.time[-1])), "dt_s": dt,
            "horizon_s": horizon, "whole_record": whole,
@@ -328,7 +328,7 @@ def table(records: list[RecordInput], done: dict[tuple, Response]) -> pd.DataFra
     for r in records:
         an = done[(r.name, "analytic")]
         fe, twin = done[(r.name, "opensees")], done.get((r.name, "perturbed"))
-        rows += [row(r.name, an, fe, twin, support=j) for j in an.support_numbers]
+        rows += [row(r.name, an, fe, twin, support=j) for j in an.piers]
         rows += [row(r.name, an, fe, twin, support=j, abutment=True)
                  for j in an.abutment_numbers]
     return pd.DataFrame(rows)

@@ -209,7 +209,7 @@ def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: lis
     """The shear-key and demand-capacity comparison (paper §3.2); a multi-span bridge's rows
     are per case and interior support, and so are its capacities and overlays."""
     M_u, V_N = keys.moment_capacity_MN_m.iloc[0], keys.shear_key_capacity_MN.iloc[0]
-    supports = sorted(set(keys.support)) if "support" in keys.columns else []
+    supports = sorted(set(keys.support)) if several_supports(keys) else []
     capacities = (f"M_u = {M_u:.2f} MN m (Eq 32 at the static axial load), V_N = {V_N:.2f} MN "
                   "(Eq 37)" if not supports else "; ".join(
                       f"support {int(j)}: M_u = {r.moment_capacity_MN_m:.2f} MN m, V_N = "
@@ -992,7 +992,7 @@ def records_summary(df: pd.DataFrame) -> list[str]:
     failed = set(df[~df.within_tolerance.astype(bool)].record)
     differences = df[[f"{c}_difference_pct" for c in RECORD_QUANTITIES]].abs().max(axis=1)
     worst = df.loc[differences.idxmax()]
-    at = f", support {int(worst.support)}" if "support" in df.columns else ""
+    at = f", support {int(worst.support)}" if several_supports(df) else ""
     lines = [f"{len(records) - len(failed)} of {len(records)} records have every peak within "
              f"{gates.PULSE_TOLERANCE_PCT['pier_top_y']:g} % up to their horizon; the largest "
              f"difference is {differences.max():.2f} % ({worst.record}{at})."]
@@ -1049,15 +1049,14 @@ def records_section(df: pd.DataFrame, responses: dict, motions: dict, out: Path,
     for r in df.itertuples():
         if r.separations_analytic == 0 and r.separations_opensees == 0:
             continue
-        support = int(r.support) if "support" in df.columns else None
-        end = getattr(r, "abutment", False) is True
-        at = "" if support is None else f"_{'abutment' if end else 'support'}{support}"
+        support, end = int(r.support), getattr(r, "abutment", False) is True
+        named = several_supports(df)
+        at = f"_{'abutment' if end else 'support'}{support}" if named else ""
         name = f"record_{r.record}{at}.png"
         parted = not r.whole_record
-        where = "" if support is None else (f", abutment {support}" if end
-                                            else f", interior support {support}")
-        rows = {} if support is None else plots.rows_at(responses[(r.record, "analytic")],
-                                                        support)
+        where = "" if not named else (f", abutment {support}" if end
+                                      else f", interior support {support}")
+        rows = plots.rows_at(responses[(r.record, "analytic")], support) if named else {}
         plots.overlay([responses[(r.record, "analytic")], responses[(r.record, "opensees")]],
                       out / name, f"Record {r.record}{where}",
                       horizon=r.horizon_s if parted else None, motion=motions.get(r.record),
@@ -1068,16 +1067,23 @@ def records_section(df: pd.DataFrame, responses: dict, motions: dict, out: Path,
 
 
 def _per_support(df: pd.DataFrame, columns: dict, after: str | None = None) -> dict:
-    """`columns` with the interior support after the column `after` (default the first)
-    where the rows have one (a multi-span bridge's), and whether it is an abutment where
+    """`columns` with the support after the column `after` (default the first) where the
+    rows are of several supports (`several_supports`), and whether it is an abutment where
     they say."""
-    if "support" not in df.columns:
+    if not several_supports(df):
         return columns
     items = list(columns.items())
     at = 1 if after is None else [name for name, _ in items].index(after) + 1
     # on abutment bearings, whether the row's support is an abutment (0 or N)
     place = [("abutment", ("abutment", 0))] if "abutment" in df.columns else []
     return dict(items[:at] + [("support", ("support", 0))] + place + items[at:])
+
+
+def several_supports(df: pd.DataFrame) -> bool:
+    """Whether rows (each carrying its `support`) are of more than one bearing: only then
+    does a table show the support, a sentence name it, a figure's name carry it (the
+    paper's bridge has one, support 1)."""
+    return "support" in df.columns and (df.support.nunique() > 1 or "abutment" in df.columns)
 
 
 def json_default(x):

@@ -54,9 +54,7 @@ def rows(study: str, period: float, an, fe, twins, horizon: float) -> list[dict]
     layout = an.layout
     out = []
     for support in layout.supports:
-        # the paper's layout names its one bearing's columns without a support
-        where = dict(support=support if layout.suffixed else None,
-                     abutment=support in layout.abutments)
+        where = dict(support=support, abutment=support in layout.abutments)
         ours, theirs = beyond(an, horizon, **where), beyond(fe, horizon, **where)
         ensemble = [beyond(twin, horizon, **where) for twin in twins] + [ours]
         for name in STATISTICS:

@@ -94,7 +94,7 @@ def row(period: float, vh: float, an: Response, fe: Response, twins: dict | None
     capacity = {key: an.meta_at(key, support)
                 for key in ("moment_capacity_N_m", "shear_key_capacity_N")}
     return {
-        "period_s": period, "vh": vh, **({} if support is None else {"support": support}),
+        "period_s": period, "vh": vh, "support": support,
         "collisions_analytic": len(t_an), "collisions_opensees": len(t_fe),
         "regrazes_analytic": merged_an, "regrazes_opensees": merged_fe,
         "first_impact_analytic_s": first_an, "first_impact_opensees_s": first_fe,
@@ -163,5 +163,5 @@ def table(done: dict) -> pd.DataFrame:
     rows = []
     for p, vh in run_cases(done):
         an, fe = done[("keys", "analytic", p, vh)], done[("keys", "opensees", p, vh)]
-        rows += [row(p, vh, an, fe, twins(p, vh), support=j) for j in an.support_numbers]
+        rows += [row(p, vh, an, fe, twins(p, vh), support=j) for j in an.piers]
     return pd.DataFrame(rows)

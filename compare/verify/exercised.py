@@ -55,8 +55,7 @@ def exercised(gated: pd.DataFrame, keys: pd.DataFrame) -> Exercised:
     if not keys.empty:
         key_cases = tuple(dict.fromkeys(zip(keys.period_s, keys.vh)))
         hit = keys[(keys.collisions_analytic > 0) & (keys.collisions_opensees > 0)]
-        supports = hit.support if "support" in hit.columns else [1] * len(hit)
-        closed = tuple(zip(hit.period_s, hit.vh, (int(j) for j in supports)))
+        closed = tuple(zip(hit.period_s, hit.vh, (int(j) for j in hit.support)))
     return Exercised(
         cases=cases(per_support), switched=cases(both), one_solver=cases(either),
         supports=tuple(sorted({int(j) for j in per_support.support})),
