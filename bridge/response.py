@@ -44,20 +44,6 @@ def _missing(names, layout: Layout) -> list[str]:
     return [c for c in layout.pier_columns(COLUMNS) if c not in names]
 
 
-def _inferred_layout(names) -> Layout:
-    """The layout of a frame built by hand without one (the solvers and the results reader
-    declare theirs): the paper's where its columns are unsuffixed, else one pier per
-    `girder_y_<j>` and an abutment per `abutment_contact_force_<j>`."""
-    names = set(names)
-    if "girder_y" in names:
-        return Layout((1,), (), False)
-    piers = sorted(int(n.rsplit("_", 1)[1]) for n in names
-                   if n.startswith("girder_y_") and n.rsplit("_", 1)[1].isdigit())
-    ends = sorted(int(n.rsplit("_", 1)[1]) for n in names
-                  if n.startswith("abutment_contact_force_"))
-    return Layout(tuple(piers), tuple(ends), True)
-
-
 #: what a demand-capacity ratio past 1 means in this elastic model, by column
 BEYOND_CAPACITY = {
     "dcr_moment": "the pier-base moment exceeds M_u; the model's pier is elastic, so past "
@@ -110,7 +96,9 @@ class Response:
 
     def __post_init__(self) -> None:
         if "layout" not in self.meta:
-            self.meta["layout"] = _inferred_layout(self.frame.columns).as_meta()
+            raise ValueError("Response.meta lacks its 'layout' (the supports its columns are "
+                             "of, bridge.columns.Layout.as_meta): a solver's response and "
+                             "the results reader declare it")
         missing = _missing(self.frame.columns, self.layout)
         if missing:
             raise ValueError(f"Response.frame lacks columns {missing}")
@@ -122,8 +110,10 @@ class Response:
         """A response from output times [s] and one array per column (every column of
         `COLUMNS`, SI units; a solver's extra columns, such as the analytic
         `horizontal_energy` [J], follow them)."""
-        layout = (Layout.from_meta(meta["layout"]) if "layout" in meta
-                  else _inferred_layout(columns))
+        if "layout" not in meta:
+            raise ValueError("Response.from_arrays: meta lacks its 'layout' "
+                             "(bridge.columns.Layout.as_meta)")
+        layout = Layout.from_meta(meta["layout"])
         missing = _missing(columns, layout)
         if missing:
             raise ValueError(f"Response.from_arrays lacks columns {missing}")
