@@ -130,7 +130,7 @@ def _reached(bridge, n_modes: int, damping: str) -> list:
 
 
 class MultiHorizontalSystem:
-    """The horizontal states of a multi-span bridge, their watches and switches, for
+    """The horizontal states of a bridge, their watches and switches, for
     `analytic.driver.drive`."""
 
     def __init__(self, bridge, n_modes: int, damping: str, shear_keys: bool,
@@ -373,7 +373,7 @@ class MultiHorizontalSystem:
 
 def solve_horizontal(bridge, motion, n_modes: int, damping: str, shear_keys: bool,
                      switching: str, vertical_intervals, t_out: np.ndarray):
-    """The horizontal response of the multi-span `bridge` from rest: (outputs by name, each
+    """The horizontal response of `bridge` from rest: (outputs by name, each
     (times, k), the energy (times,); which bearings couple at each output time; the shear
     keys' events; the backend that ran; each coupling switch's fields and energies on both
     sides, `MultiHorizontalSystem.snapshot`)."""

@@ -110,9 +110,9 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         `bridge.vertical_damping_ratio` (closed form, as the horizontal ones) with
         damping="modal".
 
-    Every bridge is solved by the one model of `analytic.solve_bridge`; a multi-span
-    bridge's response has each of the columns per interior support (`<quantity>_<j>`), the
-    paper's two-span bridge's its one support's under the plain names.
+    Every bridge is solved by the one model of `analytic.solve_bridge`; its response's
+    columns follow the bridge's layout (`bridge.columns.Layout.of`: per support,
+    `<quantity>_<j>`, on several bearings; under the plain names on one, the paper's).
 
     Returns
     -------

@@ -186,7 +186,7 @@ def _alone(girder: ContinuousGirder) -> ContinuousGirder:
 
 @dataclass(frozen=True)
 class Space:
-    """V for one direction of a multi-span bridge (module docstring).
+    """V for one direction of a bridge (module docstring).
 
     functions : the trial functions, each mass-normalised; grid : their grid and mass
     stiffness : (k,) each bearing's stiffness [N/m] (`ContinuousGirder.contacts`' order)
@@ -243,7 +243,7 @@ class Space:
 
 
 def trial_space(bridge, direction: str, n: int) -> Space:
-    """V for `direction` of the multi-span `bridge` with n exact modes per member and state
+    """V for `direction` of `bridge` with n exact modes per member and state
     (cached per bridge)."""
     return _trial_space(bridge, direction, int(n))
 

@@ -36,7 +36,7 @@ TOTALS = ("energy", "damping_power")
 
 @dataclass
 class MultiVerticalResult:
-    """The vertical response of a multi-span bridge on the output grid, SI units; each
+    """The vertical response of a bridge on the output grid, SI units; each
     per-support array is (times, k), column j the bearing of support
     `Bridge.bearing_supports[j]` (the interior supports, then the abutments' on bearings,
     where the pier top is the ground: 0).
@@ -91,7 +91,7 @@ def _reached(bridge, n_modes: int, damping_ratio: float) -> list:
 
 
 class MultiVerticalSystem:
-    """The vertical states of a multi-span bridge, their watches and switches, for
+    """The vertical states of a bridge, their watches and switches, for
     `analytic.driver.drive`."""
 
     def __init__(self, bridge, n_modes: int, damping_ratio: float, switching: str,
@@ -245,7 +245,7 @@ class MultiVerticalSystem:
 
 def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching: str,
                    t_out: np.ndarray) -> MultiVerticalResult:
-    """The vertical response of the multi-span `bridge` from rest in the static equilibrium
+    """The vertical response of `bridge` from rest in the static equilibrium
     (every bearing in contact), to t_out[-1] [s]."""
     model = MultiVerticalSystem(bridge, n_modes, damping_ratio, switching, t_out)
     q0 = model.q_static

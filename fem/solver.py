@@ -327,9 +327,9 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
         Keywords of `fem.solver.Options`.
 
     Every bridge is built by `fem.model.build` and stepped by one `fem.stepping.Stepper`,
-    each bearing switched on its own. The paper's two-span bridge's response has its own
-    layout (`bridge.COLUMNS`, its one bearing's); a multi-span one a column per interior
-    support (`<quantity>_<j>`) and per abutment bearing.
+    each bearing switched on its own. The response's columns follow the bridge's layout
+    (`bridge.columns.Layout.of`: per support, `<quantity>_<j>`, and per abutment bearing on
+    several bearings; under the plain names on one, the paper's).
 
     Returns
     -------
