@@ -106,7 +106,7 @@ def export_script(bridge, motion, path, **options) -> Path:
     with _recording(recorder):
         model = build(bridge, opts.mesh, dashpot=list(plan.dashpots) or 0.0,
                       shear_keys=opts.shear_keys, bearing_kind=opts.bearing,
-                      friction=opts.friction)
+                      friction=opts.friction, physics=opts.physics)
         apply_gravity(bridge, model)
         recorder.lines.append(
             "STEPPER = Stepper(BRIDGE, MODEL, {!r}, {!r}, {!r}, {!r}, {!r}, "
@@ -188,7 +188,7 @@ def _namespaces(bridge, model) -> list[str]:
     ends = [bridge.abutment(end) for end in (0, bridge.n_spans)] if bridge.abutment_bearings else []
     # the supports numbered along the bridge, as `Bridge.pier` and `Bridge.abutment` take them
     return [f"MODEL = SimpleNamespace(node_mass={model.node_mass!r}, "
-            f"bearing_kind={model.bearing_kind!r}, "
+            f"bearing_kind={model.bearing_kind!r}, nonlinear={model.nonlinear!r}, "
             f"supports=[{', '.join(tags(s) for s in model.supports)}], "
             f"abutments=[{', '.join(tags(s) for s in model.abutments)}])",
             "MODEL.bearings = MODEL.supports + MODEL.abutments",

@@ -27,6 +27,42 @@ ops.logFile(os.devnull, "-noEcho")
 
 MASS_TYPES = ("consistent", "lumped")
 BEARINGS = ("switched", "friction")
+#: the piers' geometry: "linear" (the reduced model's), "pdelta" (`Physics.geometry`)
+GEOMETRIES = ("linear", "pdelta")
+#: Poisson's ratio of the concrete girder and piers [-], for their shear modulus
+#: G = E / (2 (1 + nu)): assumed (docs/model.md §7); it sets only the (held) torsion unless
+#: the members deform in shear
+POISSON_RATIO = 0.2
+#: shear coefficients kappa of the Timoshenko members (shear area kappa A) [-]: the solid
+#: circular pier's Cowper value 6 (1 + nu) / (7 + 6 nu) (Cowper 1966, J. Appl. Mech. 33),
+#: and for the girder, whose section the paper does not give, a rectangle's 5/6 (assumed)
+PIER_SHEAR_COEFFICIENT = 6.0 * (1.0 + POISSON_RATIO) / (7.0 + 6.0 * POISSON_RATIO)
+GIRDER_SHEAR_COEFFICIENT = 5.0 / 6.0
+
+
+@dataclass(frozen=True)
+class Physics:
+    """What the OpenSees model carries of the physics the reduced model leaves out (off by
+    default: the analytic model's, so that agreement proves the solution; on, it measures
+    what the reduced model misses, docs/model.md §7).
+
+    geometry : {"linear", "pdelta"}
+        "pdelta": the piers' P-Delta transformation, their geometric stiffness following
+        the axial load they carry at each instant (the girder's dead load from the gravity
+        step, and what the vertical motion and the bearing's lift-off make of it); the run
+        then iterates (Newton) each step.
+    shear_deformation : bool
+        Timoshenko girder and piers (`ElasticTimoshenkoBeam`, shear areas
+        `PIER_SHEAR_COEFFICIENT` and `GIRDER_SHEAR_COEFFICIENT` times A) in place of
+        Euler-Bernoulli ones.
+    """
+
+    geometry: str = "linear"
+    shear_deformation: bool = False
+
+    def __post_init__(self) -> None:
+        checks.choice("Physics", "geometry", self.geometry, GEOMETRIES)
+        checks.flag("Physics", "shear_deformation", self.shear_deformation)
 
 
 @dataclass(frozen=True)
@@ -67,6 +103,7 @@ class Model:
     bearing : the zeroLength bearing element (None for the separated model)
     shear_keys : side (+1, -1) -> the shear key's zeroLength gap element (empty without keys)
     bearing_kind : "switched" or "friction" (`fem.model.BEARINGS`)
+    physics : what it carries beyond the reduced model (`Physics`)
     node_mass : tributary mass of each node [kg], to classify the eigenmodes
     supports : each interior support's tags, left to right (`SupportTags`); the fields
         above are the first's (the two-span model's one)
@@ -89,6 +126,13 @@ class Model:
     node_mass: dict[int, float] = field(default_factory=dict)
     supports: list = field(default_factory=list)
     abutments: list = field(default_factory=list)
+    physics: Physics = field(default_factory=Physics)
+
+    @property
+    def nonlinear(self) -> bool:
+        """Whether a step must iterate: a friction bearing, or the piers' P-Delta (their
+        stiffness follows their axial load)."""
+        return self.bearing_kind == "friction" or self.physics.geometry == "pdelta"
 
     @property
     def bearings(self) -> list:
@@ -178,9 +222,17 @@ def _fix_supports(girder_nodes: list[int], piers: list[list[int]], ends_free: bo
 
 def _beam(mesh: Mesh, tag: int, i: int, j: int, area: float, modulus: float, shear_modulus: float,
           torsion: float, inertia_y: float, inertia_z: float, transf: int, mass: float,
-          carrier_offset: int) -> None:
-    """An Euler-Bernoulli beam element: elasticBeamColumn stiffness, `mass` [kg/m] lumped
+          carrier_offset: int, shear_area: float | None = None) -> None:
+    """A beam element: elasticBeamColumn stiffness (Euler-Bernoulli) or, with a
+    `shear_area` [m2] (both transverse directions), a Timoshenko one, `mass` [kg/m] lumped
     on it or, for consistent mass, carried by a massless-stiffness twin.
+
+    The Timoshenko member is a forceBeamColumn on an elastic section with its shear
+    coefficients (three Gauss-Legendre points: exact for a prismatic elastic member, its
+    tip flexibility H^3 / 3EI + H / kappa G A to round-off, tests/test_fem_physics.py). An
+    ElasticTimoshenkoBeam would be the shorter choice, but in openseespy 3.7 it leaves out
+    the P-Delta of its transformation (measured: the same stiffness with and without), so
+    shear deformation and P-Delta together would silently be shear alone.
 
     The twin (tag + `carrier_offset`) is an ElasticTimoshenkoBeam with E = 0 (no bending or
     axial stiffness, shear factor phi = 0) and I_y = I_z = 0 (no rotary inertia): its mass
@@ -194,19 +246,26 @@ def _beam(mesh: Mesh, tag: int, i: int, j: int, area: float, modulus: float, she
     the inertia load twice; tests/test_fem_loads.py): `fem.solver` applies -M iota as nodal
     loads instead (`inertia_loads`).
     """
-    if mesh.mass == "lumped":
+    lumped = ("-mass", mass) if mesh.mass == "lumped" else ()
+    if shear_area is None:
         ops.element("elasticBeamColumn", tag, i, j, area, modulus, shear_modulus, torsion,
-                    inertia_y, inertia_z, transf, "-mass", mass)
+                    inertia_y, inertia_z, transf, *lumped)
+    else:
+        kappa = shear_area / area
+        ops.section("Elastic", tag, modulus, area, inertia_z, inertia_y, shear_modulus, torsion,
+                    kappa, kappa)
+        ops.beamIntegration("Legendre", tag, tag, 3)
+        ops.element("forceBeamColumn", tag, i, j, transf, tag, *lumped)
+    if lumped:
         return
-    ops.element("elasticBeamColumn", tag, i, j, area, modulus, shear_modulus, torsion,
-                inertia_y, inertia_z, transf)
     ops.element("ElasticTimoshenkoBeam", tag + carrier_offset, i, j, 0.0, 1.0, area, torsion,
                 0.0, 0.0, 1.0, 1.0, transf, "-mass", mass, "-cMass")
 
 
 def build(bridge, mesh: Mesh, bearing: bool = True, dashpot=0.0,
           shear_keys: bool = False, bearing_kind: str = "switched",
-          friction: float = 10.0, supports: bool = True, open_supports=frozenset()) -> Model:
+          friction: float = 10.0, supports: bool = True, open_supports=frozenset(),
+          physics: Physics = Physics()) -> Model:
     """Wipe the domain and build the model of `bridge`.
 
     Parameters
@@ -233,6 +292,8 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot=0.0,
     open_supports : set of int
         The interior supports (1-based, left to right) whose bearings are open (`bearing`
         False: all of them).
+    physics : Physics
+        What the model carries beyond the reduced model's physics (none by default).
     """
     if bearing_kind not in BEARINGS:
         raise ValueError(f"bearing must be one of {BEARINGS}, got {bearing_kind!r}")
@@ -245,7 +306,7 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot=0.0,
     for j, pier_nodes in enumerate(piers):
         cap = bridge.pier(j + 1).cap_mass
         ops.mass(pier_nodes[-1], cap, cap, cap, 0.0, 0.0, 0.0)
-    girder_elements, pier_elements = _members(bridge, mesh, girder_nodes, piers)
+    girder_elements, pier_elements = _members(bridge, mesh, girder_nodes, piers, physics)
     allot, tags, dashpots = Tags(len(piers)), [], _per_bearing(bridge, dashpot)
     for j, (pier_nodes, girder_node) in enumerate(zip(piers, over)):
         bearing_tag = None
@@ -262,7 +323,7 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot=0.0,
     return Model(mesh, girder_nodes, first.pier_nodes, first.girder_node, first.pier_nodes[-1],
                  first.pier_nodes[0], girder_elements, first.pier_elements,
                  first.pier_elements[0], first.bearing, first.shear_keys, bearing_kind,
-                 _node_mass(bridge, mesh, girder_nodes, piers), tags, ends)
+                 _node_mass(bridge, mesh, girder_nodes, piers), tags, ends, physics)
 
 
 def _per_bearing(bridge, dashpot) -> list[float]:
@@ -355,15 +416,20 @@ def _nodes(bridge, mesh: Mesh) -> tuple[list[int], list[list[int]], list[int]]:
     return girder_nodes, piers, [girder_nodes[i] for i in over]
 
 
-def _members(bridge, mesh: Mesh, girder_nodes: list[int], piers: list[list[int]]
-             ) -> tuple[list[int], list[list[int]]]:
-    """The girder's and each pier's elastic elements (tags)."""
+def _members(bridge, mesh: Mesh, girder_nodes: list[int], piers: list[list[int]],
+             physics: Physics) -> tuple[list[int], list[list[int]]]:
+    """The girder's and each pier's elastic elements (tags), with `physics`' geometry and
+    shear deformation."""
     m_b = bridge.girder_mass_per_length
     carrier = Tags.carrier_offset(len(piers))
-    # girder local y = global Y (bending about local z uses I_bx), local z = global Z
+    # girder local y = global Y (bending about local z uses I_bx), local z = global Z; the
+    # girder carries no axial load (its ends slide nothing along it), so only the piers'
+    # transformation takes P-Delta
     ops.geomTransf("Linear", GIRDER_TRANSF, 0.0, 0.0, 1.0)
-    ops.geomTransf("Linear", PIER_TRANSF, 1.0, 0.0, 0.0)
-    nu = 0.2
+    ops.geomTransf("PDelta" if physics.geometry == "pdelta" else "Linear", PIER_TRANSF,
+                   1.0, 0.0, 0.0)
+    nu = POISSON_RATIO
+    sheared = physics.shear_deformation
     girder_elements = []
     for i in range(len(girder_nodes) - 1):
         tag = 1 + i
@@ -371,7 +437,8 @@ def _members(bridge, mesh: Mesh, girder_nodes: list[int], piers: list[list[int]]
         _beam(mesh, tag, girder_nodes[i], girder_nodes[i + 1], bridge.girder_area,
               bridge.girder_modulus, bridge.girder_modulus / (2 + 2 * nu), J,
               bridge.girder_inertia_vertical, bridge.girder_inertia_transverse,
-              GIRDER_TRANSF, m_b, carrier)
+              GIRDER_TRANSF, m_b, carrier,
+              GIRDER_SHEAR_COEFFICIENT * bridge.girder_area if sheared else None)
         girder_elements.append(tag)
     pier_elements = []
     for j, pier_nodes in enumerate(piers):
@@ -381,7 +448,8 @@ def _members(bridge, mesh: Mesh, girder_nodes: list[int], piers: list[list[int]]
             I = pier.pier_inertia
             _beam(mesh, tag, pier_nodes[i], pier_nodes[i + 1], pier.pier_area,
                   pier.pier_modulus, pier.pier_modulus / (2 + 2 * nu), 2 * I, I, I,
-                  PIER_TRANSF, pier.pier_mass_per_length, carrier)
+                  PIER_TRANSF, pier.pier_mass_per_length, carrier,
+                  PIER_SHEAR_COEFFICIENT * pier.pier_area if sheared else None)
             tags.append(tag)
         pier_elements.append(tags)
     return girder_elements, pier_elements

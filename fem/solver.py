@@ -29,7 +29,7 @@ from bridge.timegrid import default_step as _default_step
 
 from .eigen import contact_period, modes as fe_modes
 from .excitation import ground_series, inertia_loads
-from .model import BEARINGS, Mesh, apply_gravity, build, girder_positions
+from .model import BEARINGS, GEOMETRIES, Mesh, Physics, apply_gravity, build, girder_positions
 from .stepping import NOT_CHECKED, STEPS_PER_CONTACT_PERIOD, Stepper, run_transient
 
 
@@ -71,6 +71,13 @@ class Options(SolverOptions):
         slower) and needs `switching="full"`. It shows what the idealisation costs.
     friction : float
         Coulomb coefficient of the friction bearing [-], 10 by default (it sticks).
+    geometry : {"linear", "pdelta"}
+        "pdelta": the piers carry P-Delta, their geometric stiffness following the axial
+        load at each instant (`fem.model.Physics`); each step then iterates. Off by default:
+        the reduced model's linear geometry.
+    shear_deformation : bool
+        Timoshenko girder and piers (`fem.model.Physics`); off by default (Euler-Bernoulli,
+        as the reduced model).
     discretisation_check : bool
         Test the run's discretisation instead of trusting the step rule: solve again at
         half the analysis step and again on twice the mesh, and compare each with this run
@@ -90,6 +97,8 @@ class Options(SolverOptions):
     max_halvings: int = 6
     bearing: str = "switched"
     friction: float = 10.0
+    geometry: str = "linear"
+    shear_deformation: bool = False
     discretisation_check: bool = False
 
     def __post_init__(self) -> None:
@@ -114,10 +123,17 @@ class Options(SolverOptions):
         object.__setattr__(self, "friction", checks.positive("Options", "friction",
                                                              self.friction))
         checks.flag("Options", "discretisation_check", self.discretisation_check)
+        checks.choice("Options", "geometry", self.geometry, GEOMETRIES)
+        checks.flag("Options", "shear_deformation", self.shear_deformation)
 
     @property
     def mesh(self) -> Mesh:
         return Mesh(self.elements_per_span, self.pier_elements, self.mass)
+
+    @property
+    def physics(self) -> Physics:
+        """What the model carries beyond the reduced model's physics (`fem.model.Physics`)."""
+        return Physics(self.geometry, self.shear_deformation)
 
 
 @dataclass(frozen=True)
@@ -343,7 +359,8 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     plan = Plan.of(bridge, motion, opts)
     loads = inertia_loads(bridge, opts.mesh)
     model = build(bridge, opts.mesh, dashpot=list(plan.dashpots) or 0.0,
-                  shear_keys=opts.shear_keys, bearing_kind=opts.bearing, friction=opts.friction)
+                  shear_keys=opts.shear_keys, bearing_kind=opts.bearing, friction=opts.friction,
+                  physics=opts.physics)
     try:
         apply_gravity(bridge, model)
         stepper = plan.stepper(bridge, model, opts)

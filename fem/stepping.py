@@ -130,7 +130,7 @@ class Stepper:
         ops.constraints("Plain")
         ops.numberer("RCM")
         ops.system("FullGeneral" if self.modal_zeta is not None else "BandGeneral")
-        if self.model.bearing_kind == "friction":     # nonlinear element: iterate
+        if self.model.nonlinear:      # a friction bearing, the piers' P-Delta: iterate
             ops.test("NormDispIncr", 1e-9, 50, 0)
             ops.algorithm("Newton")
         else:

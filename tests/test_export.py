@@ -173,3 +173,25 @@ def test_the_script_of_a_multi_span_bridge_takes_the_bearing_options(baseline, t
         ref = reference.frame[col].to_numpy()
         np.testing.assert_allclose(replay[col], ref, rtol=0,
                                    atol=1e-9 * max(np.max(np.abs(ref)), 1e-12), err_msg=col)
+
+
+def test_the_script_carries_the_physics_options(baseline, tmp_path):
+    """P-Delta and shear deformation together (the piers' transformation, the Timoshenko
+    members' sections, the iterating stepper) replay as fem.solve runs them."""
+    motion = GroundMotion.harmonic(0.2, t_end=0.45)       # the first separation and landing
+    options = {"geometry": "pdelta", "shear_deformation": True}
+    script = fem.export_script(baseline, motion, tmp_path / "physics.py", **options)
+    text = script.read_text()
+    assert "'PDelta'" in text and "'forceBeamColumn'" in text and "nonlinear=True" in text
+    env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin")}
+    out = tmp_path / "histories.csv"
+    run = subprocess.run([sys.executable, str(script), str(out)], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    replay = pd.read_csv(out)
+    reference = fem.solve(baseline, motion, **options)
+    assert reference.events
+    for col in ("girder_y", "pier_top_y", "contact_force", "pier_base_moment"):
+        ref = reference.frame[col].to_numpy()
+        np.testing.assert_allclose(replay[col], ref, rtol=0, atol=1e-9 * np.max(np.abs(ref)),
+                                   err_msg=col)
