@@ -19,7 +19,7 @@ from bridge.columns import Layout
 from bridge.contract import check_problem
 from bridge.results import AT_ABUTMENT
 
-from . import eigen, excitation, model as model_module, solver, stepping
+from . import eigen, excitation, model as model_module, section, solver, stepping
 from .model import apply_gravity, build
 
 LONG_ARGUMENT_LISTS = 50
@@ -50,7 +50,7 @@ class _Recorder:
 
 @contextmanager
 def _recording(recorder: _Recorder):
-    modules = (model_module, solver, excitation)
+    modules = (model_module, section, solver, excitation)
     saved = [m.ops for m in modules]
     try:
         for m in modules:
@@ -106,7 +106,7 @@ def export_script(bridge, motion, path, **options) -> Path:
     with _recording(recorder):
         model = build(bridge, opts.mesh, dashpot=list(plan.dashpots) or 0.0,
                       shear_keys=opts.shear_keys, bearing_kind=opts.bearing,
-                      friction=opts.friction, physics=opts.physics)
+                      friction=opts.friction, physics=opts.carried)
         apply_gravity(bridge, model)
         recorder.lines.append(
             "STEPPER = Stepper(BRIDGE, MODEL, {!r}, {!r}, {!r}, {!r}, {!r}, "

@@ -29,6 +29,10 @@ MASS_TYPES = ("consistent", "lumped")
 BEARINGS = ("switched", "friction")
 #: the piers' geometry: "linear" (the reduced model's), "pdelta" (`Physics.geometry`)
 GEOMETRIES = ("linear", "pdelta")
+#: the piers' material: "elastic" (the reduced model's), "fibre" (`Physics.pier`)
+PIERS = ("elastic", "fibre")
+#: `fem.solver.Options.physics`: each option as set, or every one of them on
+PHYSICS = ("reduced", "full")
 #: Poisson's ratio of the concrete girder and piers [-], for their shear modulus
 #: G = E / (2 (1 + nu)): assumed (docs/model.md §7); it sets only the (held) torsion unless
 #: the members deform in shear
@@ -52,17 +56,22 @@ class Physics:
         step, and what the vertical motion and the bearing's lift-off make of it); the run
         then iterates (Newton) each step.
     shear_deformation : bool
-        Timoshenko girder and piers (`ElasticTimoshenkoBeam`, shear areas
-        `PIER_SHEAR_COEFFICIENT` and `GIRDER_SHEAR_COEFFICIENT` times A) in place of
-        Euler-Bernoulli ones.
+        Timoshenko girder and piers (shear areas `PIER_SHEAR_COEFFICIENT` and
+        `GIRDER_SHEAR_COEFFICIENT` times A) in place of Euler-Bernoulli ones.
+    pier : {"elastic", "fibre"}
+        "fibre": reinforced-concrete piers, force-based elements on the bridge's own fibre
+        section (`fem.section`: confined core, cover, bars), which crack and yield; the
+        run then iterates each step.
     """
 
     geometry: str = "linear"
     shear_deformation: bool = False
+    pier: str = "elastic"
 
     def __post_init__(self) -> None:
         checks.choice("Physics", "geometry", self.geometry, GEOMETRIES)
         checks.flag("Physics", "shear_deformation", self.shear_deformation)
+        checks.choice("Physics", "pier", self.pier, PIERS)
 
 
 @dataclass(frozen=True)
@@ -130,9 +139,10 @@ class Model:
 
     @property
     def nonlinear(self) -> bool:
-        """Whether a step must iterate: a friction bearing, or the piers' P-Delta (their
-        stiffness follows their axial load)."""
-        return self.bearing_kind == "friction" or self.physics.geometry == "pdelta"
+        """Whether a step must iterate: a friction bearing, the piers' P-Delta (their
+        stiffness follows their axial load) or fibre piers."""
+        return (self.bearing_kind == "friction" or self.physics.geometry == "pdelta"
+                or self.physics.pier == "fibre")
 
     @property
     def bearings(self) -> list:
@@ -222,9 +232,11 @@ def _fix_supports(girder_nodes: list[int], piers: list[list[int]], ends_free: bo
 
 def _beam(mesh: Mesh, tag: int, i: int, j: int, area: float, modulus: float, shear_modulus: float,
           torsion: float, inertia_y: float, inertia_z: float, transf: int, mass: float,
-          carrier_offset: int, shear_area: float | None = None) -> None:
-    """A beam element: elasticBeamColumn stiffness (Euler-Bernoulli) or, with a
-    `shear_area` [m2] (both transverse directions), a Timoshenko one, `mass` [kg/m] lumped
+          carrier_offset: int, shear_area: float | None = None,
+          integration: int | None = None) -> None:
+    """A beam element: elasticBeamColumn stiffness (Euler-Bernoulli); with a `shear_area`
+    [m2] (both transverse directions) a Timoshenko one; with an `integration` (a
+    beamIntegration tag, the fibre pier's) a forceBeamColumn on it; `mass` [kg/m] lumped
     on it or, for consistent mass, carried by a massless-stiffness twin.
 
     The Timoshenko member is a forceBeamColumn on an elastic section with its shear
@@ -247,15 +259,17 @@ def _beam(mesh: Mesh, tag: int, i: int, j: int, area: float, modulus: float, she
     loads instead (`inertia_loads`).
     """
     lumped = ("-mass", mass) if mesh.mass == "lumped" else ()
-    if shear_area is None:
-        ops.element("elasticBeamColumn", tag, i, j, area, modulus, shear_modulus, torsion,
-                    inertia_y, inertia_z, transf, *lumped)
-    else:
+    if integration is None and shear_area is not None:
         kappa = shear_area / area
         ops.section("Elastic", tag, modulus, area, inertia_z, inertia_y, shear_modulus, torsion,
                     kappa, kappa)
         ops.beamIntegration("Legendre", tag, tag, 3)
-        ops.element("forceBeamColumn", tag, i, j, transf, tag, *lumped)
+        integration = tag
+    if integration is None:
+        ops.element("elasticBeamColumn", tag, i, j, area, modulus, shear_modulus, torsion,
+                    inertia_y, inertia_z, transf, *lumped)
+    else:
+        ops.element("forceBeamColumn", tag, i, j, transf, integration, *lumped)
     if lumped:
         return
     ops.element("ElasticTimoshenkoBeam", tag + carrier_offset, i, j, 0.0, 1.0, area, torsion,
@@ -443,16 +457,43 @@ def _members(bridge, mesh: Mesh, girder_nodes: list[int], piers: list[list[int]]
     pier_elements = []
     for j, pier_nodes in enumerate(piers):
         pier, tags = bridge.pier(j + 1), []
+        I, G = pier.pier_inertia, pier.pier_modulus / (2 + 2 * nu)
+        shear_area = PIER_SHEAR_COEFFICIENT * pier.pier_area if sheared else None
+        integration = (_fibre_pier(pier, j + 1, G * 2 * I, G * shear_area if sheared else None)
+                       if physics.pier == "fibre" else None)
         for i in range(mesh.pier_elements):
             tag = 1001 + PIER_TAGS * j + i
-            I = pier.pier_inertia
             _beam(mesh, tag, pier_nodes[i], pier_nodes[i + 1], pier.pier_area,
-                  pier.pier_modulus, pier.pier_modulus / (2 + 2 * nu), 2 * I, I, I,
-                  PIER_TRANSF, pier.pier_mass_per_length, carrier,
-                  PIER_SHEAR_COEFFICIENT * pier.pier_area if sheared else None)
+                  pier.pier_modulus, G, 2 * I, I, I, PIER_TRANSF, pier.pier_mass_per_length,
+                  carrier, shear_area, integration)
             tags.append(tag)
         pier_elements.append(tags)
     return girder_elements, pier_elements
+
+
+#: the fibre piers' section and integration tags (pier j's: these + j), past the
+#: Timoshenko members' (which take their elements' tags)
+FIBRE_SECTION_TAGS, SHEAR_SECTION_TAGS = 800_000, 810_000
+#: integration points of a fibre pier element (Gauss-Lobatto: one at each end, where a
+#: cantilever's moment is largest)
+FIBRE_POINTS = 5
+
+
+def _fibre_pier(pier, j: int, torsion: float, shear_stiffness: float | None) -> int:
+    """The fibre section of the pier at support j (`fem.section`), with its elastic shear
+    stiffness kappa G A [N] aggregated where the members deform in shear, and its
+    Gauss-Lobatto integration: returns the integration's tag."""
+    from . import section
+    tag = FIBRE_SECTION_TAGS + j
+    section.define(pier, tag, j, torsion)
+    if shear_stiffness is not None:
+        shear = section.MATERIAL_TAGS + 10 * j + 4
+        ops.uniaxialMaterial("Elastic", shear, shear_stiffness)
+        ops.section("Aggregator", SHEAR_SECTION_TAGS + j, shear, "Vy", shear, "Vz",
+                    "-section", tag)
+        tag = SHEAR_SECTION_TAGS + j
+    ops.beamIntegration("Lobatto", FIBRE_SECTION_TAGS + j, tag, FIBRE_POINTS)
+    return FIBRE_SECTION_TAGS + j
 
 
 def _bearing(pier, allot: Tags, bearing_kind: str, dashpot: float, friction: float,

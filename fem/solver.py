@@ -29,7 +29,7 @@ from bridge.timegrid import default_step as _default_step
 
 from .eigen import contact_period, modes as fe_modes
 from .excitation import ground_series, inertia_loads
-from .model import BEARINGS, GEOMETRIES, Mesh, Physics, apply_gravity, build, girder_positions
+from .model import BEARINGS, GEOMETRIES, PHYSICS, PIERS, Mesh, Physics, apply_gravity, build, girder_positions
 from .stepping import NOT_CHECKED, STEPS_PER_CONTACT_PERIOD, Stepper, run_transient
 
 
@@ -78,6 +78,12 @@ class Options(SolverOptions):
     shear_deformation : bool
         Timoshenko girder and piers (`fem.model.Physics`); off by default (Euler-Bernoulli,
         as the reduced model).
+    pier : {"elastic", "fibre"}
+        "fibre": reinforced-concrete piers on the bridge's own fibre section, which crack
+        and yield (`fem.section`); each step then iterates. "elastic" by default.
+    physics : {"reduced", "full"}
+        "full": every option above on (P-Delta, shear deformation, fibre piers), whatever
+        they are set to; "reduced" (default): each as set.
     discretisation_check : bool
         Test the run's discretisation instead of trusting the step rule: solve again at
         half the analysis step and again on twice the mesh, and compare each with this run
@@ -99,6 +105,8 @@ class Options(SolverOptions):
     friction: float = 10.0
     geometry: str = "linear"
     shear_deformation: bool = False
+    pier: str = "elastic"
+    physics: str = "reduced"
     discretisation_check: bool = False
 
     def __post_init__(self) -> None:
@@ -125,15 +133,20 @@ class Options(SolverOptions):
         checks.flag("Options", "discretisation_check", self.discretisation_check)
         checks.choice("Options", "geometry", self.geometry, GEOMETRIES)
         checks.flag("Options", "shear_deformation", self.shear_deformation)
+        checks.choice("Options", "pier", self.pier, PIERS)
+        checks.choice("Options", "physics", self.physics, PHYSICS)
 
     @property
     def mesh(self) -> Mesh:
         return Mesh(self.elements_per_span, self.pier_elements, self.mass)
 
     @property
-    def physics(self) -> Physics:
-        """What the model carries beyond the reduced model's physics (`fem.model.Physics`)."""
-        return Physics(self.geometry, self.shear_deformation)
+    def carried(self) -> Physics:
+        """What the model carries beyond the reduced model's physics (`fem.model.Physics`):
+        the options one by one, or with physics="full" all of them."""
+        if self.physics == "full":
+            return Physics("pdelta", True, "fibre")
+        return Physics(self.geometry, self.shear_deformation, self.pier)
 
 
 @dataclass(frozen=True)
@@ -360,7 +373,7 @@ def solve(bridge, motion: GroundMotion, **options) -> Response:
     loads = inertia_loads(bridge, opts.mesh)
     model = build(bridge, opts.mesh, dashpot=list(plan.dashpots) or 0.0,
                   shear_keys=opts.shear_keys, bearing_kind=opts.bearing, friction=opts.friction,
-                  physics=opts.physics)
+                  physics=opts.carried)
     try:
         apply_gravity(bridge, model)
         stepper = plan.stepper(bridge, model, opts)

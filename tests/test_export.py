@@ -176,13 +176,18 @@ def test_the_script_of_a_multi_span_bridge_takes_the_bearing_options(baseline, t
 
 
 def test_the_script_carries_the_physics_options(baseline, tmp_path):
-    """P-Delta and shear deformation together (the piers' transformation, the Timoshenko
-    members' sections, the iterating stepper) replay as fem.solve runs them."""
+    """Every option together (physics="full": the piers' P-Delta transformation, the
+    Timoshenko members' sections, the fibre piers' materials and section, the iterating
+    stepper) replays as fem.solve runs it."""
     motion = GroundMotion.harmonic(0.2, t_end=0.45)       # the first separation and landing
-    options = {"geometry": "pdelta", "shear_deformation": True}
+    # a coarse mesh and step: the replay is the point, not the discretisation
+    options = {"physics": "full", "elements_per_span": 10, "pier_elements": 4,
+               "max_step": 5e-4}
     script = fem.export_script(baseline, motion, tmp_path / "physics.py", **options)
     text = script.read_text()
-    assert "'PDelta'" in text and "'forceBeamColumn'" in text and "nonlinear=True" in text
+    for command in ("'PDelta'", "'forceBeamColumn'", "'Concrete02'", "'Steel02'",
+                    "'Aggregator'", "nonlinear=True"):
+        assert command in text, command
     env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin")}
     out = tmp_path / "histories.csv"
     run = subprocess.run([sys.executable, str(script), str(out)], cwd=tmp_path, env=env,
@@ -191,7 +196,9 @@ def test_the_script_carries_the_physics_options(baseline, tmp_path):
     replay = pd.read_csv(out)
     reference = fem.solve(baseline, motion, **options)
     assert reference.events
+    # an iterating model replays to its Newton tolerance (1e-9 m of a displacement
+    # increment), not to the last bit: 5e-9 of the pier-base moment seen
     for col in ("girder_y", "pier_top_y", "contact_force", "pier_base_moment"):
         ref = reference.frame[col].to_numpy()
-        np.testing.assert_allclose(replay[col], ref, rtol=0, atol=1e-9 * np.max(np.abs(ref)),
+        np.testing.assert_allclose(replay[col], ref, rtol=0, atol=1e-7 * np.max(np.abs(ref)),
                                    err_msg=col)
