@@ -33,8 +33,10 @@ def uniform_excitation(motion, t_grid, loads):
 
 
 def cmass_beam(mesh, tag, i, j, area, modulus, shear_modulus, torsion, inertia_y, inertia_z,
-               transf, mass, carrier_offset):
-    """The beam as OpenSees' own elasticBeamColumn -cMass (the former `fem.model._beam`)."""
+               transf, mass, carrier_offset, shear_area=None, integration=None):
+    """The beam as OpenSees' own elasticBeamColumn -cMass (the former `fem.model._beam`;
+    the reduced physics, no shear area or fibre integration)."""
+    assert shear_area is None and integration is None
     ops.element("elasticBeamColumn", tag, i, j, area, modulus, shear_modulus, torsion,
                 inertia_y, inertia_z, transf, "-mass", mass, "-cMass")
 
