@@ -84,8 +84,8 @@ def _acceleration(text: str) -> float:
 
 #: the commands that take a multi-span bridge (docs/multispan.md); the others run the
 #: two-span pages, whose rows and studies are the paper's bridge's
-MULTI_SPAN_COMMANDS = ("case", "export", "external", "fragility", "modes", "records", "study",
-                       "sweep", "verify")
+MULTI_SPAN_COMMANDS = ("case", "envelope", "export", "external", "fragility", "modes",
+                       "records", "study", "sweep", "verify")
 
 
 def _bridge_file(args):
@@ -809,6 +809,55 @@ def _add_fragility(sub) -> None:
     p.set_defaults(func=cmd_fragility)
 
 
+def _add_envelope(sub) -> None:
+    p = sub.add_parser("envelope", help="where the reduced model holds: its error against "
+                       "OpenSees with the physics it leaves out (P-Delta, shear deformation, "
+                       "fibre piers) over the intensity: reports/envelope_T<period>/")
+    p.add_argument("--period", type=float, default=0.2, metavar="T",
+                   help="the harmonic excitation's period [s] (default 0.2, Table 1's)")
+    p.add_argument("--vh", type=float, default=0.65, help="V/H (default 0.65)")
+    p.add_argument("--t-end", type=float, default=1.5, metavar="S",
+                   help="end of each run [s] (default 1.5: the shaking's first 1.5 s)")
+    p.add_argument("--pga", type=float, nargs="+", default=None, metavar="G",
+                   help="the first intensities, horizontal PGA [g] (default 0.05 0.1 0.2 "
+                   "0.4 0.8)")
+    p.add_argument("--rounds", type=int, default=2, metavar="N",
+                   help="rounds of refinement where an error crosses 2, 5 or 10 %% "
+                   "(default 2)")
+    p.add_argument("-o", "--out", default=None, metavar="DIR",
+                   help="where to write (default reports/envelope_T<period>/ for the "
+                   "baseline, reports/<bridge>/envelope_T<period>/ otherwise)")
+    _runner_flags(p)
+    p.set_defaults(func=cmd_envelope)
+
+
+def cmd_envelope(args) -> int:
+    from pathlib import Path
+
+    from bridge import checks
+    from compare import envelope
+    from compare.envelope import page
+    from compare.envelope.analysis import START_PGA_G
+    from compare.run.paths import default_folder
+    checks.positive("envelope", "--period", args.period, "s")
+    checks.non_negative("envelope", "--vh", args.vh)
+    checks.positive("envelope", "--t-end", args.t_end, "s")
+    checks.integer("envelope", "--rounds", args.rounds, 0)
+    start = args.pga or START_PGA_G
+    for g in start:
+        checks.positive("envelope", "--pga", g, "g")
+    bridge = _bridge(args)
+    out = (_writable_folder(args.out, "--out") if args.out
+           else default_folder(Path(f"T{args.period:g}"), bridge, "envelope"))
+    env = envelope.run(bridge, args.period, args.vh, args.t_end, args.rounds, start,
+                       executor=_executor(args), cache=_cache(args), progress=not args.quiet)
+    paths = page.write(env, out)
+    for line in page.first_past(env, 5.0):
+        print(line)
+    print(f"wrote {paths['md']}")
+    return 0
+
+
 def _add_cache(sub) -> None:
     p = sub.add_parser("cache", help="how many results the cache holds (reports/.cache), or "
                        "--clear to remove them; entries are keyed by the case, the solver's "
@@ -935,6 +984,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_runners(sub)
     _add_audit(sub)
     _add_fragility(sub)
+    _add_envelope(sub)
     _add_cache(sub)
     return parser
 

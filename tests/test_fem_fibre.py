@@ -139,8 +139,9 @@ def test_the_fibre_pier_holds_at_its_capacity_where_the_elastic_one_goes_past_it
     elastic pier's goes well past it; the pier top, which the girder and bearing drive,
     moves by little."""
     motion = GroundMotion.harmonic(0.2, t_end=0.4)
-    elastic = fem.solve(BRIDGE, motion)
-    yielding = fem.solve(BRIDGE, motion, pier="fibre")
+    coarse = {"elements_per_span": 10, "pier_elements": 4, "max_step": 5e-4}
+    elastic = fem.solve(BRIDGE, motion, **coarse)
+    yielding = fem.solve(BRIDGE, motion, pier="fibre", **coarse)
     s = fibre.section(PIER)
     capacity = max(_independent_moment(s, AXIAL_N, k) for k in (0.005, 0.01, 0.02))
     assert elastic.peak("pier_base_moment") > 2 * capacity

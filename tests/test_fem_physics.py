@@ -100,7 +100,9 @@ def runs():
     option and without."""
     motion = GroundMotion.harmonic(0.2, t_end=0.8)
     bridge = Bridge.baseline()
-    return {name: fem.solve(bridge, motion, **options) for name, options in (
+    # one coarse mesh and step for all three: the options' effect is the point
+    coarse = {"elements_per_span": 10, "pier_elements": 4, "max_step": 5e-4}
+    return {name: fem.solve(bridge, motion, **coarse, **options) for name, options in (
         ("reduced", {}), ("pdelta", {"geometry": "pdelta"}),
         ("shear", {"shear_deformation": True}))}
 
