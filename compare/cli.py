@@ -187,10 +187,27 @@ def cmd_case(args) -> int:
         options["discretisation_check"] = True
     resp = solvers.get(args.solver).solve(bridge, motion, **options)
     print("\n".join(case_lines(resp)))
+    validity = validity_line(bridge, motion)
+    if validity:
+        print(validity)
     if csv:
         resp.frame.to_csv(csv)
         print(f"wrote {csv}")
     return 0
+
+
+def validity_line(bridge, motion) -> str:
+    """Where a map of the reduced model's validity (`python -m compare envelope`) reaches
+    the case: its estimated error against every omitted physics, or that the case lies
+    outside the map; "" where no map of this bridge, period and V/H exists."""
+    from compare.envelope.inside import inside
+    from compare.envelope.page import LABELS
+    found = inside(bridge, motion)
+    if found.mapped:
+        return (f"validity: {found.why}; the reduced model's error against every omitted "
+                "physics: " + ", ".join(f"{LABELS[q][0]} {e:+.1f} ± {u:.1f} %"
+                                       for q, (e, u) in found.errors.items()))
+    return "" if found.why.startswith("not mapped") else f"validity: {found.why}"
 
 
 #: the arguments that name a command's input files and folders

@@ -15,6 +15,15 @@ def _wipe_opensees():
     ops.wipe()
 
 
+@pytest.fixture(autouse=True)
+def _no_validity_maps(tmp_path_factory, monkeypatch):
+    """Every test looks for the reduced model's validity maps in an empty folder of its own
+    (`compare.envelope.inside.MAPS`), not in reports/, whose maps a developer's runs left:
+    a test's output must not depend on them."""
+    import compare.envelope.inside as inside
+    monkeypatch.setattr(inside, "MAPS", tmp_path_factory.mktemp("maps"))
+
+
 @pytest.fixture(scope="session")
 def baseline() -> Bridge:
     return Bridge.baseline()

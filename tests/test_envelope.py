@@ -35,12 +35,14 @@ def test_a_boundary_is_interpolated_in_log_intensity_or_said_to_lie_outside():
     assert below.loc[10.0, "where"] == "below" and below.loc[10.0, "pga_g"] == 0.1
 
 
-def test_a_small_map_of_the_paper_bridge_shows_its_physics(tmp_path, capsys):
+def test_a_small_map_of_the_paper_bridge_shows_its_physics(tmp_path, capsys, monkeypatch):
     """Two intensities and one round on the paper's stocky pier: P-Delta never moves the
     pier top by 2 %; the fibre pier, which cracks and yields, leaves the elastic pier's
     base moment more than 10 % too high at 0.4 g (the elastic one goes past its capacity);
     the page and its JSON carry the boundaries it found."""
-    out = tmp_path / "envelope"
+    import compare.envelope.inside as inside
+    monkeypatch.setattr(inside, "MAPS", tmp_path)
+    out = tmp_path / "envelope_T0.2"              # where `case` looks for the baseline's map
     assert main(["envelope", "--pga", "0.1", "0.4", "--rounds", "1", "--t-end", "0.6",
                  "--no-cache", "--quiet", "--out", str(out)]) == 0
     samples = pd.read_csv(out / "envelope.csv")
@@ -57,3 +59,31 @@ def test_a_small_map_of_the_paper_bridge_shows_its_physics(tmp_path, capsys):
     assert "## The intensity at which the error leaves each level" in page
     assert (out / "envelope.png").is_file()
     assert "pier-base moment: fibre pier" in capsys.readouterr().out
+    # a case inside the map is given its estimated error; one beyond it is told so
+    capsys.readouterr()
+    assert main(["case", "--period", "0.2", "--amplitude", "0.2g", "--t-end", "0.6"]) == 0
+    said = capsys.readouterr().out
+    assert "validity: inside the map" in said and "pier-base moment +" in said
+    assert main(["case", "--period", "0.2", "--amplitude", "0.6g", "--t-end", "0.6"]) == 0
+    assert "validity: outside the map" in capsys.readouterr().out
+    assert main(["case", "--period", "0.3"]) == 0
+    assert "validity" not in capsys.readouterr().out           # no map at T = 0.3 s
+
+
+def test_a_map_of_another_bridge_or_motion_says_so(tmp_path):
+    from bridge import Bridge, GroundMotion
+    from compare.envelope import inside
+    path = inside.map_file(Bridge.baseline(), 0.2, tmp_path)
+    path.parent.mkdir(parents=True)
+    path.write_text(json.dumps({"bridge": Bridge.baseline().replace(span=30.0).to_dict(),
+                                "vh": 0.65, "samples": []}))
+    motion = GroundMotion.harmonic(0.2, vh=0.65)
+    assert "another bridge" in inside.inside(Bridge.baseline(), motion, tmp_path).why
+    import numpy as np
+    t = np.linspace(0.0, 1.0, 101)
+    record = GroundMotion.sampled(t, np.sin(2 * np.pi * t / 0.2))
+    assert "harmonic motions" in inside.inside(Bridge.baseline(), record, tmp_path).why
+    other_vh = GroundMotion.harmonic(0.2, vh=1.0)
+    path.write_text(json.dumps({"bridge": Bridge.baseline().to_dict(), "vh": 0.65,
+                                "samples": []}))
+    assert "V/H = 0.65" in inside.inside(Bridge.baseline(), other_vh, tmp_path).why

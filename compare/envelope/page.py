@@ -35,6 +35,7 @@ def write(env: Envelope, out: Path) -> dict[str, Path]:
     _figure(env, paths["png"])
     paths["md"].write_text("\n".join(_page(env, samples)) + "\n", encoding="utf-8")
     paths["json"].write_text(json.dumps({
+        "bridge": env.bridge.to_dict(), "samples": env.samples.to_dict("records"),
         "period_s": env.period_s, "vh": env.vh, "t_end_s": env.t_end_s, "runs": env.runs,
         "rounds": env.rounds, "mesh": MESH, "intensities_g": sorted(set(env.samples.pga_g)),
         "boundaries": env.boundaries.to_dict("records"), "notes": env.notes},
