@@ -101,8 +101,10 @@ def _bridge_file(args):
                                                                              None))
     if found and Layout.of(found.bridge).suffixed and not takes:
         raise ValueError(
-            f"{args.bridge}: a bridge of {found.bridge.n_spans} spans (or per-support values): "
-            f"`{command}` runs the two-span model's pages and does not take one yet; "
+            f"{args.bridge}: a bridge of {found.bridge.n_spans} spans"
+            f"{' on abutment bearings' if found.bridge.abutment_bearings else ''}, more than "
+            f"one bearing: `{command}` runs the paper's one-bearing pages and does not take "
+            "one yet; "
             f"{', '.join(MULTI_SPAN_COMMANDS[:-1])} and {MULTI_SPAN_COMMANDS[-1]} do, and "
             "analytic.solve and fem.solve from Python (docs/multispan.md)")
     return found

@@ -11,7 +11,8 @@ PACKAGES = ("bridge", "analytic", "fem", "compare")
 #: 0 runs cases, 1 analyses them, 2 renders pages and figures, 3 is the command line
 LAYERS = {"compare.run": 0, "compare.verify": 1, "compare.records": 1, "compare.audit": 1,
           "compare.fragility": 1, "compare.fragility.page": 2, "compare.render": 2,
-          "compare.studies": 1, "compare.cli": 3, "compare.__main__": 3}
+          "compare.studies": 1, "compare.envelope": 1, "compare.envelope.page": 2,
+          "compare.cli": 3, "compare.__main__": 3}
 #: modules that run a study and write its page: their package entry is a page's
 ENTRIES = {"compare.fragility": 2}
 

@@ -225,8 +225,8 @@ def test_the_shell_takes_a_multi_span_bridge_where_it_can_and_says_where_not(cap
     # the paper's own pages stay on its bridge
     for argv in (["audit"], ["figures"]):
         assert main([*argv, "--bridge", "examples/three-span.toml"]) == 2
-        assert ("does not take one yet; case, export, external, fragility, modes, records, "
-                "study, sweep and verify do") in capsys.readouterr().err
+        assert ("does not take one yet; case, envelope, export, external, fragility, modes, "
+                "records, study, sweep and verify do") in capsys.readouterr().err
 
 
 def test_your_own_targets_fit_a_multi_span_bridge(tmp_path, capsys):
