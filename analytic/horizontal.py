@@ -57,12 +57,17 @@ class MultiHorizontalState:
         return replace(self, offset=(0.0,) * len(self.offset))
 
 
-@lru_cache(maxsize=512)
 def _unloaded(bridge, n_modes: int, damping: str, kind: tuple) -> tuple[Modes, ModalSystem]:
     """A kind of state's Ritz modes and modal equations without its constant loads, built
-    once per bridge and kind."""
-    engaged, key = kind
+    once per trial space and kind (`Space.derived_from`: they live as long as the space
+    whose coordinates they are in)."""
     space = trial_space(bridge, "horizontal", n_modes)
+    return space.derived_from(("horizontal", damping, kind),
+                              lambda: _build_unloaded(bridge, space, damping, kind))
+
+
+def _build_unloaded(bridge, space, damping: str, kind: tuple) -> tuple[Modes, ModalSystem]:
+    engaged, key = kind
     kp = _key_stiffness(bridge)
     coupling = tuple(float(kh * e + p * (s != 0))
                      for kh, p, e, s in zip(space.stiffness, kp, engaged, key))

@@ -37,7 +37,7 @@ abutment).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
@@ -196,6 +196,7 @@ class Space:
         pair shape, -1 otherwise
     gram, orthonormal : m(u_i, u_j) and T with T^T G T = I (`orthonormalize`)
     pinned : how many abutments hold the girder (2 pinned, 0 on bearings)
+    derived : what is built from this space and must not outlive it (`derived_from`)
     """
 
     direction: str
@@ -210,6 +211,19 @@ class Space:
     gram: np.ndarray
     orthonormal: np.ndarray
     pinned: int = 2
+    derived: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def derived_from(self, key, build):
+        """build(), once per `key` for this space: the states' modes and modal equations,
+        whose coordinates are this space's. They are kept on the space, not in a cache of
+        their own, because a space rebuilt after its cache let it go need not have the same
+        near-parallel directions to round-off: modes of the old one used with
+        projections of the new one gained 70 % of the energy at a shear-key impact (a
+        long test session that evicted the paper's space and kept its modes)."""
+        found = self.derived.get(key)
+        if found is None:
+            found = self.derived[key] = build()
+        return found
 
     def relation_rows(self, coupling: np.ndarray) -> np.ndarray:
         """a_S(u_i, u_j), row i from function i's own relation (module docstring), for the

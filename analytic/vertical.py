@@ -71,15 +71,19 @@ class MultiVerticalResult:
     supports: tuple = ()
 
 
-@lru_cache(maxsize=256)
 def _state(bridge, n_modes: int, damping_ratio: float, engaged: tuple[bool, ...]
            ) -> tuple[Modes, ModalSystem]:
     """A state's Ritz modes and modal equations (gravity a constant load -g, the ground
-    one -B''(t)), built once per bridge and state."""
-    modes = state_modes(trial_space(bridge, "vertical", n_modes), engaged)
-    system = ModalSystem.build(modes.omega, np.diag(2.0 * damping_ratio * modes.omega),
-                               -modes.participation, -bridge.gravity * modes.participation)
-    return modes, system
+    one -B''(t)), built once per trial space and state (`Space.derived_from`: they live
+    as long as the space whose coordinates they are in)."""
+    space = trial_space(bridge, "vertical", n_modes)
+
+    def build():
+        modes = state_modes(space, engaged)
+        system = ModalSystem.build(modes.omega, np.diag(2.0 * damping_ratio * modes.omega),
+                                   -modes.participation, -bridge.gravity * modes.participation)
+        return modes, system
+    return space.derived_from(("vertical", damping_ratio, engaged), build)
 
 
 @lru_cache(maxsize=64)

@@ -132,12 +132,11 @@ def test_a_rigid_body_motion_does_not_depend_on_the_frequency_it_is_integrated_a
     runs = []
     for omega in (trial.RIGID_OMEGA, trial.RIGID_OMEGA / 5):
         monkeypatch.setattr(trial, "RIGID_OMEGA", omega)
-        for cache in (vertical._state, vertical._reached,
-                      horizontal._unloaded, horizontal._reached):
+        # the states' modes live on their trial spaces: dropping the spaces drops them
+        for cache in (trial._trial_space, vertical._reached, horizontal._reached):
             cache.cache_clear()
         runs.append(analytic.solve(on_bearings, motion, modal_check=False))
-    for cache in (vertical._state, vertical._reached,
-                  horizontal._unloaded, horizontal._reached):
+    for cache in (trial._trial_space, vertical._reached, horizontal._reached):
         cache.cache_clear()
     a, b = runs
     assert any(sum(state) == 0 for _, _, state in a.meta["contact_intervals"])    # flight

@@ -70,3 +70,23 @@ def test_key_states_share_the_space_when_shear_keys_are_on(baseline):
         np.testing.assert_allclose(ms.project(target, states[0],
                                               ms.project(states[0], target, q)), q,
                                    atol=1e-12 * np.abs(q).max())
+
+
+def test_a_states_modes_never_outlive_the_trial_space_they_are_in(baseline):
+    """The states' modes are kept on their trial space (`Space.derived_from`): a space
+    rebuilt after its cache let it go gets modes of its own, never the old space's, whose
+    coordinates need not be its own to round-off (mixing the two once gained 70 % of the
+    energy at a shear-key impact in a long test session)."""
+    from analytic import horizontal, trial, vertical
+    kind = ((True,), (0,))
+    old = trial.trial_space(baseline, "horizontal", 5)
+    modes_old = horizontal._unloaded(baseline, 5, "none", kind)[0]
+    vertical_old = vertical._state(baseline, 5, 0.0, (True,))[0]
+    assert horizontal._unloaded(baseline, 5, "none", kind)[0] is modes_old
+    trial._trial_space.cache_clear()
+    new = trial.trial_space(baseline, "horizontal", 5)
+    assert new is not old
+    assert horizontal._unloaded(baseline, 5, "none", kind)[0] is not modes_old
+    assert vertical._state(baseline, 5, 0.0, (True,))[0] is not vertical_old
+    assert any(v[0] is horizontal._unloaded(baseline, 5, "none", kind)[0]
+               for v in new.derived.values())
