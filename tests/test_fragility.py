@@ -201,20 +201,25 @@ def test_a_new_scale_factor_builds_no_modes():
     # first enters it: a stripe is a new amplitude, and running the stripes again builds
     # nothing
     import analytic
-    from analytic import horizontal, trial, vertical
+    from analytic import trial
     bridge = Bridge.baseline().replace(vertical_damping_ratio=0.05)
     motion = TINY.records[0].motion
-    caches = (trial._trial_space, vertical._state, horizontal._unloaded)
     factors = (1.0, 0.5, 2.0, 3.0)
     for factor in factors:
         analytic.solve(bridge, motion.scaled(factor), shear_keys=True, modal_check=False)
-    before = [cache.cache_info().misses for cache in caches]
-    assert all(before)                        # the solves built their modes through them
-    space = caches[0].cache_info().misses
+    spaces = [trial.trial_space(bridge, d, 5) for d in ("vertical", "horizontal")]
+    # the states' modes live on their spaces (`Space.derived_from`)
+    built = [dict(space.derived) for space in spaces]
+    assert all(built)
+    misses = trial._trial_space.cache_info().misses
     for factor in factors:
         analytic.solve(bridge, motion.scaled(factor), shear_keys=True, modal_check=False)
-    assert [cache.cache_info().misses for cache in caches] == before
-    assert caches[0].cache_info().misses == space
+    assert trial._trial_space.cache_info().misses == misses
+    assert all(trial.trial_space(bridge, d, 5) is space
+               for d, space in zip(("vertical", "horizontal"), spaces))
+    for space, before in zip(spaces, built):
+        assert space.derived.keys() == before.keys()
+        assert all(space.derived[k] is v for k, v in before.items())
 
 
 @pytest.mark.parametrize("measure", ["pga_v", "sa_t1v"])
