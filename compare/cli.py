@@ -202,8 +202,8 @@ def validity_line(bridge, motion) -> str:
     """Where a map of the reduced model's validity (`python -m compare envelope`) reaches
     the case: its estimated error against every omitted physics, or that the case lies
     outside the map; "" where no map of this bridge, period and V/H exists."""
+    from compare.envelope.analysis import LABELS
     from compare.envelope.inside import inside
-    from compare.envelope.page import LABELS
     found = inside(bridge, motion)
     if found.mapped:
         return (f"validity: {found.why}; the reduced model's error against every omitted "

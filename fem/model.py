@@ -587,6 +587,18 @@ def assembled_matrix(mass: float = 1.0, damping: float = 0.0, stiffness: float =
     return matrix, dofs
 
 
+def static_analysis(tolerance: float = 1e-12, iterations: int = 25) -> None:
+    """A static analysis in one load step, iterated (Newton) to a displacement increment of
+    `tolerance` [m]: what the gravity step runs, and a static check of the model."""
+    ops.constraints("Plain")
+    ops.numberer("RCM")
+    ops.system("BandGeneral")
+    ops.test("NormDispIncr", tolerance, iterations, 0)
+    ops.algorithm("Newton")
+    ops.integrator("LoadControl", 1.0)
+    ops.analysis("Static")
+
+
 def apply_gravity(bridge, model: Model) -> None:
     """Static gravity step (loads held constant afterwards, time reset to 0)."""
     g = bridge.gravity
@@ -600,13 +612,7 @@ def apply_gravity(bridge, model: Model) -> None:
         ops.eleLoad("-ele", *support.pier_elements, "-type", "-beamUniform", 0.0, 0.0,
                     -pier.pier_mass_per_length * g)
         ops.load(support.pier_nodes[-1], 0.0, 0.0, -pier.cap_mass * g, 0.0, 0.0, 0.0)
-    ops.constraints("Plain")
-    ops.numberer("RCM")
-    ops.system("BandGeneral")
-    ops.test("NormDispIncr", 1e-12, 25, 0)
-    ops.algorithm("Newton")
-    ops.integrator("LoadControl", 1.0)
-    ops.analysis("Static")
+    static_analysis()
     code = ops.analyze(1)
     if code != 0:
         raise RuntimeError(f"OpenSees gravity step failed (analyze returned {code})")

@@ -14,6 +14,7 @@ import fem
 from bridge import Bridge, GroundMotion
 from bridge.capacity import moment_capacity, pier_axial_load
 from fem import section as fibre
+from fem.model import static_analysis
 
 BRIDGE = Bridge.baseline()
 PIER = BRIDGE.pier(1)
@@ -85,13 +86,7 @@ def _opensees_moments(curvatures: list[float]) -> list[float]:
     ops.timeSeries("Constant", 1)
     ops.pattern("Plain", 1, 1)
     ops.load(2, -AXIAL_N, 0.0, 0.0, 0.0, 0.0, 0.0)
-    ops.system("BandGeneral")
-    ops.numberer("Plain")
-    ops.constraints("Plain")
-    ops.test("NormDispIncr", 1e-14, 50, 0)
-    ops.algorithm("Newton")
-    ops.integrator("LoadControl", 1.0)
-    ops.analysis("Static")
+    static_analysis(1e-14, 50)
     assert ops.analyze(1) == 0
     ops.loadConst("-time", 0.0)
     ops.timeSeries("Linear", 2)

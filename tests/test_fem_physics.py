@@ -12,7 +12,7 @@ import pytest
 import fem
 from bridge import Bridge, GroundMotion
 from fem.model import (PIER_SHEAR_COEFFICIENT, POISSON_RATIO, Mesh, Physics, apply_gravity,
-                       build)
+                       build, static_analysis)
 
 #: a slender pier under a heavy cap, its own weight negligible: the cap's weight is the
 #: axial load P along the whole height, about a third of the buckling load
@@ -31,13 +31,7 @@ def _pier_top_stiffness(bridge: Bridge, physics: Physics, pier_elements: int) ->
         ops.timeSeries("Constant", 200)
         ops.pattern("Plain", 200, 200)
         ops.load(top, 0.0, LATERAL_N, 0.0, 0.0, 0.0, 0.0)
-        ops.constraints("Plain")
-        ops.numberer("RCM")
-        ops.system("BandGeneral")
-        ops.test("NormDispIncr", 1e-14, 25, 0)
-        ops.algorithm("Newton")
-        ops.integrator("LoadControl", 1.0)
-        ops.analysis("Static")
+        static_analysis(1e-14)
         assert ops.analyze(1) == 0
         return LATERAL_N / (ops.nodeDisp(top, 2) - before)
     finally:

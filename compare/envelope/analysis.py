@@ -27,6 +27,11 @@ from compare.run.cases import Case, run_all
 
 #: the quantities mapped, each the envelope over the piers of its peak |value|
 QUANTITIES = ("pier_top_y", "girder_y", "bearing_y", "contact_force", "pier_base_moment")
+#: how each quantity is named on the page, and its report unit's factor from SI
+LABELS = {"pier_top_y": ("pier top", "mm", 1e3), "girder_y": ("girder", "mm", 1e3),
+          "bearing_y": ("bearing deformation", "mm", 1e3),
+          "contact_force": ("contact force", "MN", 1e-6),
+          "pier_base_moment": ("pier-base moment", "MN·m", 1e-6)}
 #: the error levels whose boundaries are found [%]
 LEVELS_PCT = (2.0, 5.0, 10.0)
 #: each omitted physics alone, and all together (`fem.Options`)

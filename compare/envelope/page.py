@@ -13,15 +13,9 @@ import pandas as pd
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from compare.envelope.analysis import LEVELS_PCT, MESH, OPTIONS, QUANTITIES, Envelope  # noqa: E402
+from compare.envelope.analysis import (LABELS, LEVELS_PCT, MESH, OPTIONS, QUANTITIES,  # noqa: E402
+                                       Envelope)
 from compare.render.report import json_default, markdown_table  # noqa: E402
-
-#: how each quantity is named on the page, and its report unit's factor from SI
-LABELS = {"pier_top_y": ("pier top", "mm", 1e3), "girder_y": ("girder", "mm", 1e3),
-          "bearing_y": ("bearing deformation", "mm", 1e3),
-          "contact_force": ("contact force", "MN", 1e-6),
-          "pier_base_moment": ("pier-base moment", "MN·m", 1e-6)}
-
 
 def write(env: Envelope, out: Path) -> dict[str, Path]:
     """The page, its figure and its tables in `out`; returns their paths by kind."""
