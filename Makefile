@@ -66,7 +66,7 @@ clean:
 # A kernel this processor cannot run (SkylakeX needs AVX-512) is said and skipped.
 ROUNDOFF_TESTS := tests/test_switched.py tests/test_basis.py tests/test_expsum.py tests/test_multispan_compiled.py \
                   tests/test_verify_regression.py tests/test_table1_regression.py tests/test_chaos.py \
-                  tests/test_multispan_energy.py tests/test_shear_keys.py \
+                  tests/test_multispan_energy.py tests/test_shear_keys.py tests/test_replay.py \
                   "tests/test_odd_inputs.py::test_a_chaotic_record_is_checked_up_to_its_own_horizon"
 test-kernels: $(STAMP)
 	@for kernel in Haswell SkylakeX Zen Sandybridge Prescott; do \

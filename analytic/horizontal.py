@@ -306,7 +306,8 @@ class MultiHorizontalSystem:
     @staticmethod
     def state_of(kind: MultiHorizontalState, offsets: np.ndarray) -> MultiHorizontalState:
         """The kind with the bearings at `offsets` [m]."""
-        return replace(kind, offset=tuple(float(v) for v in offsets))
+        # built directly: `dataclasses.replace` was most of a run's bookkeeping at switches
+        return MultiHorizontalState(kind.engaged, kind.key, tuple(offsets.tolist()))
 
     def extend(self, state: MultiHorizontalState, which: int, t: float) -> None:
         """Build the kind that watch `which` (>= 0) or scheduled change -1 - which of
@@ -376,25 +377,53 @@ class MultiHorizontalSystem:
                 q_new, qd_new)
 
 
+@dataclass
+class MultiHorizontalResult:
+    """The horizontal response of a bridge on the output grid, SI units.
+
+    out : the outputs by name (`OUTPUTS`, each (times, k), column j the bearing of support
+        `Bridge.bearing_supports[j]`; the energy (times,) [J])
+    coupled : (times, k) bools, whether each bearing couples girder and pier top
+    events : the shear keys' impacts and releases (`bridge.contract.Event`)
+    backend : which loop ran
+    switches : each coupling switch's time [s] and fields and energies on both sides
+        (`MultiHorizontalSystem.snapshots`)
+    replay : the run's switches, for observing the same solution on other output times
+        (`analytic.switched.SwitchedRun.replay`; None on the numpy driver)
+    """
+
+    out: dict
+    coupled: np.ndarray
+    events: list
+    backend: str
+    switches: list
+    replay: object = None
+
+
 def solve_horizontal(bridge, motion, n_modes: int, damping: str, shear_keys: bool,
-                     switching: str, vertical_intervals, t_out: np.ndarray):
-    """The horizontal response of `bridge` from rest: (outputs by name, each
-    (times, k), the energy (times,); which bearings couple at each output time; the shear
-    keys' events; the backend that ran; each coupling switch's fields and energies on both
-    sides, `MultiHorizontalSystem.snapshot`)."""
+                     switching: str, vertical_intervals, t_out: np.ndarray, replay=None,
+                     snapshots: bool = True) -> MultiHorizontalResult:
+    """The horizontal response of `bridge` from rest, its bearings' coupling following
+    `vertical_intervals` by `switching`. `replay`, the `replay` of a solution of the same
+    case on other output times, observes that solution without rescanning for the keys'
+    switches; `snapshots` False leaves the coupling switches' fields out (`switches` empty)
+    where only the outputs are wanted."""
     model = MultiHorizontalSystem(bridge, n_modes, damping, shear_keys, t_out)
     engaged, schedule = coupling_schedules(vertical_intervals, model.k, switching)
     start = MultiHorizontalState(engaged, (0,) * model.k, (0.0,) * model.k)
     model.add_kind(start)
     r = model.modes(start).omega.size
     done = run(model, motion_segments(motion, "horizontal"), start, np.zeros(r), np.zeros(r),
-               [(t, 2 * j + int(on)) for t, (j, on) in schedule], t_out)
-    before = model.snapshots([s.before for s in done.scheduled],
-                             [s.q_before for s in done.scheduled],
-                             [s.qd_before for s in done.scheduled])
-    after = model.snapshots([s.after for s in done.scheduled],
-                            [s.q_after for s in done.scheduled],
-                            [s.qd_after for s in done.scheduled])
-    switches = [{"time": float(s.time), "before": b, "after": a}
-                for s, b, a in zip(done.scheduled, before, after)]
-    return model.out, model.coupled, done.events, done.backend, switches
+               [(t, 2 * j + int(on)) for t, (j, on) in schedule], t_out, replay)
+    switches = []
+    if snapshots:
+        before = model.snapshots([s.before for s in done.scheduled],
+                                 [s.q_before for s in done.scheduled],
+                                 [s.qd_before for s in done.scheduled])
+        after = model.snapshots([s.after for s in done.scheduled],
+                                [s.q_after for s in done.scheduled],
+                                [s.qd_after for s in done.scheduled])
+        switches = [{"time": float(s.time), "before": b, "after": a}
+                    for s, b, a in zip(done.scheduled, before, after)]
+    return MultiHorizontalResult(model.out, model.coupled, done.events, done.backend,
+                                 switches, done.replay)

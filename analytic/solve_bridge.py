@@ -235,10 +235,12 @@ def _columns(vertical, horizontal: dict, coupled: np.ndarray) -> dict[str, np.nd
             "coupling": np.where(coupled, "coupled", "decoupled").astype(object)}
 
 
-def _locate(bridge, motion, opts, n: int, t_out: np.ndarray, columns: dict, vertical):
+def _locate(bridge, motion, opts, n: int, t_out: np.ndarray, columns: dict, vertical,
+            horizontal):
     """Each support's located peaks of the `analytic.peaks.LOCATED` quantities: the
     candidate windows per support, one refined grid for them all and the same solution
-    observed on it (its switches do not depend on the grid)."""
+    (`vertical`, `horizontal`) observed on it, its switches replayed rather than scanned
+    for again (they do not depend on the grid)."""
     k = columns["girder_y"].shape[1]
     windows = []
     for j in range(k):
@@ -251,11 +253,12 @@ def _locate(bridge, motion, opts, n: int, t_out: np.ndarray, columns: dict, vert
     grid = peaks.refined_grid(t_out, {f"{j} {name}": spans for j, w in enumerate(windows)
                                       for name, spans in w.items()})
     zeta = bridge.vertical_damping_ratio if opts.damping == "modal" else 0.0
-    fine_vertical = solve_vertical(bridge, motion, n, zeta, opts.switching, grid)
-    fine, coupled, _, _, _ = solve_horizontal(bridge, motion, opts.n_modes, opts.damping,
-                                        opts.shear_keys, opts.switching, vertical.intervals,
-                                        grid)
-    fine = _columns(fine_vertical, fine, coupled)
+    fine_vertical = solve_vertical(bridge, motion, n, zeta, opts.switching, grid,
+                                   vertical.replay)
+    fine = solve_horizontal(bridge, motion, opts.n_modes, opts.damping, opts.shear_keys,
+                            opts.switching, vertical.intervals, grid, horizontal.replay,
+                            snapshots=False)
+    fine = _columns(fine_vertical, fine.out, fine.coupled)
     fine["bearing_y"] = fine["girder_y"] - fine["pier_top_y"]
     return {name: [peaks.located(grid, fine[name][:, j], windows[j][name]) for j in range(k)]
             for name in peaks.LOCATED}
@@ -268,22 +271,23 @@ def solve(bridge, motion, opts, dt: float, limits: dict):
     start = _time.perf_counter()
     t_out = output_times(motion.t_end, dt)
     vertical, converged = resolve_vertical(bridge, motion, opts, t_out, limits)
-    horizontal, coupled, key_events, horizontal_backend, switches = solve_horizontal(
-        bridge, motion, opts.n_modes, opts.damping, opts.shear_keys, opts.switching,
-        vertical.intervals, t_out)
-    columns = _columns(vertical, horizontal, coupled)
+    horizontal = solve_horizontal(bridge, motion, opts.n_modes, opts.damping, opts.shear_keys,
+                                  opts.switching, vertical.intervals, t_out)
+    columns = _columns(vertical, horizontal.out, horizontal.coupled)
     located = _locate(bridge, motion, opts, converged["vertical_modes"], t_out, columns,
-                      vertical)
+                      vertical, horizontal)
     return assemble_response(
-        "analytic", bridge, motion, opts, dt, t_out, columns, vertical.events + key_events,
+        "analytic", bridge, motion, opts, dt, t_out, columns,
+        vertical.events + horizontal.events,
         vertical.static_force, peaks=located, converged=converged,
-        totals={"horizontal_energy": horizontal["energy"], "vertical_energy": vertical.energy,
+        totals={"horizontal_energy": horizontal.out["energy"],
+                "vertical_energy": vertical.energy,
                 "vertical_damping_power": vertical.damping_power},
         bearing_dashpot_N_s_per_m=(bearing_dashpots(bridge).tolist()
                                    if opts.damping == "dashpot" else None),
         contact_intervals=[(float(a), float(b), list(s)) for a, b, s in vertical.intervals],
-        horizontal_switches=switches,
-        backend={"vertical": vertical.backend, "horizontal": horizontal_backend},
+        horizontal_switches=horizontal.switches,
+        backend={"vertical": vertical.backend, "horizontal": horizontal.backend},
         wall_time_s=_time.perf_counter() - start)
 
 

@@ -19,6 +19,9 @@ class SwitchedRun:
     """intervals : (t_start [s], t_stop [s], state) of the run (on the compiled path the
     kinds of state, up to the springs' offsets); events : the watched switches
     (`bridge.contract.Event`); scheduled : the scheduled switches (`analytic.driver.Switch`);
+    replay : on the compiled path, the run's switches (`analytic.switched_kernel.Replay`),
+    with which the same run observed on other output times skips the switching scan; None
+    on the numpy driver's;
     backend : "compiled"; else "numpy: <why the compiled loop did not run it>" (numba
     absent or switched off), or "numpy, compiled search: <why>" (the numpy driver with the
     compiled switching search: a motion of two record runs, more switches than the loop's
@@ -28,15 +31,19 @@ class SwitchedRun:
     events: list
     scheduled: list
     backend: str
+    replay: switched_kernel.Replay | None = None
 
 
 def run(model, segments, start, q0: np.ndarray, qd0: np.ndarray, schedule,
-        t_out: np.ndarray) -> SwitchedRun:
+        t_out: np.ndarray, replay: switched_kernel.Replay | None = None) -> SwitchedRun:
     """Integrate `model` (an `analytic.driver.SwitchedSystem`) from `start` with fields
     (q0, qd0) at t = 0 to t_out[-1] [s] over `schedule` ((time [s], change) pairs), its
-    outputs recorded at t_out."""
+    outputs recorded at t_out. `replay` (`SwitchedRun.replay` of a run of the same system,
+    motion, start and schedule) has the compiled loop take its switches from that run
+    instead of scanning for them; the numpy driver scans regardless, to the same switches
+    (tests/test_expsum.py holds the two paths together)."""
     raw = switched_kernel.drive(model, segments, start, np.concatenate([q0, qd0]),
-                                schedule, t_out)
+                                schedule, t_out, replay)
     if isinstance(raw, modal_kernel.Fallback):
         scheduled = []
 
@@ -60,4 +67,4 @@ def run(model, segments, start, q0: np.ndarray, qd0: np.ndarray, schedule,
                                 model.state_of(kinds[k1], after), q, qd, q_new, qd_new))
         before = after
     intervals = [(t0, t1, kinds[k]) for t0, t1, k in raw.intervals]
-    return SwitchedRun(intervals, events, scheduled, "compiled")
+    return SwitchedRun(intervals, events, scheduled, "compiled", raw.replay)

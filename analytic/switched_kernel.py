@@ -66,13 +66,22 @@ Watching = namedtuple("Watching", "W signs levels width h_scan over_budget vecto
 Moves = namedtuple("Moves", "proj after_watch after_schedule springs engaged resets")
 #: the scheduled changes: their times [s] and codes (columns of `after_schedule`)
 Schedule = namedtuple("Schedule", "times changes")
+#: a run's switches for the loop to replay: per state interval the instant it ends [s] and
+#: the watch that ends it (-1: a scheduled change or the end of the run); empty arrays scan
+Switches = namedtuple("Switches", "t which")
+#: nothing to replay: the loop scans for every watched switch
+SCAN = Switches(np.empty(0), np.empty(0, dtype=np.int64))
+#: what a run leaves for observing the same solution on other output times (`drive`): its
+#: `Switches` and its kinds' arrays (`Prepared`, which do not depend on the output times)
+Replay = namedtuple("Replay", "switches prepared")
 #: what the loop fills: Q, QD (nt, r) the fields at the output times, kind (nt,) and offset
-#: (nt, nc) [m] there; per state interval i iv_t0, iv_t1 [s] and iv_kind; per watched switch
+#: (nt, nc) [m] there; per state interval i iv_t0, iv_t1 [s], iv_kind and iv_which (the
+#: watch that ends it, -1 none); per watched switch
 #: ev_t [s], ev_kind (before), ev_which, ev_value and ev_rate of its watch's quantity before
 #: it; per scheduled switch snap (4, r) q, q' before and after, snap_offset (nc,) after and
 #: snap_kind (2,) before and after
-Filled = namedtuple("Filled", "Q QD kind offset iv_t0 iv_t1 iv_kind ev_t ev_kind ev_which "
-                              "ev_value ev_rate snap snap_offset snap_kind")
+Filled = namedtuple("Filled", "Q QD kind offset iv_t0 iv_t1 iv_kind iv_which ev_t ev_kind "
+                              "ev_which ev_value ev_rate snap snap_offset snap_kind")
 #: where the loop stands, read at its start and written where it stops: counters (kind,
 #: next output index, next scheduled change, watched switches, intervals, and 1 where the
 #: interval's first switch is found already: watch counters[6] at t[1]), t [s] and the
@@ -83,10 +92,15 @@ Filled = namedtuple("Filled", "Q QD kind offset iv_t0 iv_t1 iv_kind ev_t ev_kind
 Position = namedtuple("Position", "counters t x offset wanted")
 
 
-def switched_loop(modal, forcing, watching, moves, schedule, t_end, t_out, out, at):
+def switched_loop(modal, forcing, watching, moves, schedule, t_end, t_out, out, at, given):
     """`analytic.driver.drive` from the `Position` at to t_end [s], over the scheduled and
     the watched switches (the records' fields above). Returns (watched switches, state
-    intervals, status)."""
+    intervals, status).
+
+    With the `Switches` of an earlier run (`given`), each interval's watched switch is taken
+    from them instead of scanned for: the switches do not depend on the output times, so the same
+    run observed on other ones repeats the same operations without the scan, which is
+    most of a run's cost."""
     f = forcing
     x = at.x.copy()
     m = modal.lam.shape[1]
@@ -109,6 +123,8 @@ def switched_loop(modal, forcing, watching, moves, schedule, t_end, t_out, out, 
         hit, j = -1.0, -1
         if found:                       # where the last call stopped: its scan's result
             hit, j, found = at.t[1], at.counters[6], False
+        elif ni < given.which.size:
+            hit, j = given.t[ni], given.which[ni]
         elif watching.width[s] > 0 and t_stop > t:
             hit, j = _first_watched(modal, f, watching, s, run_loads, extra, z, t, t_stop)
         tb = hit if j >= 0 else t_stop
@@ -122,7 +138,7 @@ def switched_loop(modal, forcing, watching, moves, schedule, t_end, t_out, out, 
             f.breaks, f.seg_t0, f.steady[s], f.ramp[s], f.d[s], f.mu, f.nterms, f.res[s], t,
             tb, final, z, t_out, oi, modal.cols[s], modal.vals[s], modal.counts[s], out.Q,
             out.QD)
-        _record_interval(out, lo, oi, ni, s, offset, t, tb)
+        _record_interval(out, lo, oi, ni, s, j, offset, t, tb)
         modal_kernel.fields(modal.cols[s], modal.vals[s], modal.counts[s], z, x)
         ni += 1
         if final:
@@ -155,13 +171,13 @@ def _first_watched(modal, f, watching, s, run_loads, extra, z, t, t_stop):
         watching.h_scan[s], z, t, t_stop)
 
 
-def _record_interval(out, lo, oi, n, s, offset, t0, t1):
-    """Interval n, [t0, t1] [s] in kind s: its output rows lo..oi get the kind and the
-    springs' offsets [m]."""
+def _record_interval(out, lo, oi, n, s, j, offset, t0, t1):
+    """Interval n, [t0, t1] [s] in kind s, ended by watch j (-1 none): its output rows
+    lo..oi get the kind and the springs' offsets [m]."""
     out.kind[lo:oi] = s
     for c in range(offset.size):
         out.offset[lo:oi, c] = offset[c]
-    out.iv_t0[n], out.iv_t1[n], out.iv_kind[n] = t0, t1, s
+    out.iv_t0[n], out.iv_t1[n], out.iv_kind[n], out.iv_which[n] = t0, t1, s, j
 
 
 def _next_kind(moves, schedule, s, j, i, final):
@@ -236,6 +252,7 @@ class Prepared:
 
     def __init__(self) -> None:
         self.kinds: list = []
+        self.made: list = []                # the kinds of state whose arrays `kinds` holds
         self.proj: dict = {}
 
     def add(self, d, s: int, segments, t_end: float):
@@ -259,6 +276,7 @@ class Prepared:
             sparse=modal_kernel.sparse_columns(system.V[None, :, 0::2]), W=W, signs=signs,
             levels=levels, width=width, h_scan=d.scan_steps[s] if width else np.inf,
             vectors=vectors))
+        self.made.append(d.kinds[s])
         return None
 
     def projection(self, d, source: int, target: int) -> np.ndarray:
@@ -318,16 +336,21 @@ def prepare(description, segments, t_end: float, cache: Prepared | None = None):
 
 
 #: what `drive` returns: the kinds of state, Q, QD (nt, r), the kind index and spring
-#: offsets (nt, nc) [m] at each output time, the state intervals (t0, t1, kind index), the watched switches (time,
-#: kind index before, which watch, its quantity's value and rate before) and the scheduled
-#: ones (time, q, q', q_new, q'_new, offsets after, kind index before, after)
-Raw = namedtuple("Raw", "kinds Q QD kind offset intervals watched scheduled")
+#: offsets (nt, nc) [m] at each output time, the state intervals (t0, t1, kind index), the
+#: watched switches (time, kind index before, which watch, its quantity's value and rate
+#: before), the scheduled ones (time, q, q', q_new, q'_new, offsets after, kind index
+#: before, after) and the run's `Replay`
+Raw = namedtuple("Raw", "kinds Q QD kind offset intervals watched scheduled replay")
 
 
-def drive(model, segments, start, x0: np.ndarray, schedule, t_out: np.ndarray):
+def drive(model, segments, start, x0: np.ndarray, schedule, t_out: np.ndarray,
+          replay: Replay | None = None):
     """Run the loop for `model` (a system with `describe()`) from the kind `start` with
     fields x0 = [q, q'], over `schedule` ((time [s], change code) pairs): a `Raw`, or a
-    `Fallback` where the loop does not apply (the module docstring).
+    `Fallback` where the loop does not apply (the module docstring). `replay`, the `Raw.replay`
+    of a run of the same system, motion, start and schedule on other output times, gives
+    its switches instead of scanning for them and its kinds' arrays instead of making them
+    again: the same solution, observed on `t_out`.
 
     A system may describe only the kinds it has built: where the loop reaches another, it
     stops, `model.extend` builds that kind, and the loop runs on from where it stopped with
@@ -337,13 +360,17 @@ def drive(model, segments, start, x0: np.ndarray, schedule, t_out: np.ndarray):
     kernel.prepare()
     t_end = float(t_out[-1])
     description = model.describe()
-    cache = Prepared()
+    switches, cache = (SCAN, None) if replay is None else replay
+    if cache is None or description.kinds[:len(cache.made)] != cache.made:
+        # the kinds' arrays are reused only for the same kinds at the same indices
+        cache = Prepared()
     nt, ns, r = t_out.size, len(schedule), x0.size // 2
     nc = len(description.stiffness)
     events = int(MAX_EVENTS_PER_SECOND * max(t_end, 1.0))
     out = Filled(np.full((nt, r), np.nan), np.full((nt, r), np.nan),
                  np.full(nt, -1, dtype=np.int64), np.zeros((nt, nc)),
                  np.empty(events + ns + 1), np.empty(events + ns + 1),
+                 np.empty(events + ns + 1, dtype=np.int64),
                  np.empty(events + ns + 1, dtype=np.int64),
                  np.empty(events), np.empty(events, dtype=np.int64),
                  np.empty(events, dtype=np.int64), np.empty(events), np.empty(events),
@@ -359,7 +386,7 @@ def drive(model, segments, start, x0: np.ndarray, schedule, t_out: np.ndarray):
             return prepared
         modal, forcing, watching, moves = prepared
         ne, ni, status = switched_loop(modal, forcing, watching, moves, plan, t_end, t_out,
-                                       out, at)
+                                       out, at, switches)
         if status != NEW_KIND:
             break
         model.extend(description.kinds[at.wanted[0]], int(at.wanted[1]), float(at.t[1]))
@@ -373,4 +400,5 @@ def drive(model, segments, start, x0: np.ndarray, schedule, t_out: np.ndarray):
     scheduled = [(float(t), *out.snap[n], out.snap_offset[n].copy(), int(out.snap_kind[n, 0]),
                   int(out.snap_kind[n, 1])) for n, (t, _) in enumerate(schedule)]
     return Raw(description.kinds, out.Q, out.QD, out.kind, out.offset, intervals, watched,
-               scheduled)
+               scheduled, Replay(Switches(out.iv_t1[:ni].copy(), out.iv_which[:ni].copy()),
+                                 cache))

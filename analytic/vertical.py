@@ -56,6 +56,8 @@ class MultiVerticalResult:
     damping_power : (times,) what the vertical modal damping dissipates, sum 2 zeta omega_k
         q'_k^2 [W]
     supports : (k,) each column's support (`Bridge.bearing_supports`)
+    replay : the run's switches, for observing the same solution on other output times
+        (`analytic.switched.SwitchedRun.replay`; None on the numpy driver)
     """
 
     intervals: list
@@ -69,6 +71,7 @@ class MultiVerticalResult:
     energy: np.ndarray = None
     damping_power: np.ndarray = None
     supports: tuple = ()
+    replay: object = None
 
 
 def _state(bridge, n_modes: int, damping_ratio: float, engaged: tuple[bool, ...]
@@ -248,15 +251,17 @@ class MultiVerticalSystem:
 
 
 def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching: str,
-                   t_out: np.ndarray) -> MultiVerticalResult:
+                   t_out: np.ndarray, replay=None) -> MultiVerticalResult:
     """The vertical response of `bridge` from rest in the static equilibrium
-    (every bearing in contact), to t_out[-1] [s]."""
+    (every bearing in contact), to t_out[-1] [s]; `replay`, the `replay` of a solution of
+    the same case on other output times, observes that solution without rescanning for
+    its switches."""
     model = MultiVerticalSystem(bridge, n_modes, damping_ratio, switching, t_out)
     q0 = model.q_static
     done = run(model, motion_segments(motion, "vertical"), model.all_contact, q0,
-               np.zeros_like(q0), (), t_out)
+               np.zeros_like(q0), (), t_out, replay)
     return MultiVerticalResult(done.intervals, done.events, model.out["girder_z"],
                                model.out["pier_top_z"], model.out["contact_force"],
                                model.in_contact, model.static_force, done.backend,
                                model.out["energy"], model.out["damping_power"],
-                               model.supports)
+                               model.supports, done.replay)

@@ -277,3 +277,43 @@ def test_the_summary_line_says_an_extrapolated_median_and_an_empty_panel_says_wh
                      tmp_path / "curves.png")
     assert said and "not reached by any of the 12 runs up to IM = 1.5 g" in " ".join(
         said[0].split())
+
+
+def test_a_band_too_wide_to_read_is_drawn_as_its_medians_range_and_the_title_says_it_once(
+        result, monkeypatch, tmp_path):
+    """A fit from a few runs has a 90 % band over most of the panel: shaded, it hides the
+    suite's curves and says only "few runs", so it is drawn as its median's 90 % range at
+    P = 0.5; a narrow band stays shaded. The figure's title names the suite's records once
+    (a suite named "synthetic" was called "synthetic (synthetic)")."""
+    import dataclasses
+
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    grid = np.linspace(0.01, 2.0, 200)
+    drawn = {"fill": 0, "range": []}
+    monkeypatch.setattr(Axes, "fill_between",
+                        lambda self, *a, **k: drawn.__setitem__("fill", drawn["fill"] + 1))
+    monkeypatch.setattr(Axes, "errorbar",
+                        lambda self, x, y, xerr=None, **k: drawn["range"].append((x, xerr)))
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots()
+    rng = np.random.default_rng(1)
+    spread = zip(np.exp(rng.normal(0.0, 0.8, 200)), rng.uniform(0.1, 1.5, 200))
+    wide = analysis.FitSummary("stripes", median=1.0, beta=0.4, median_band=(0.3, 3.0),
+                               draws=[(float(m), float(b)) for m, b in spread])
+    narrow = analysis.FitSummary("stripes", median=1.0, beta=0.4, draws=[
+        (float(m), 0.4) for m in np.exp(rng.normal(0.0, 0.02, 200))])
+    assert page._curve(ax, wide, grid, "C3", "OpenSees subset fit")
+    assert drawn["fill"] == 0 and len(drawn["range"]) == 1
+    x, ((below,), (above,)) = drawn["range"][0]
+    assert x == [1.0] and (below, above) == pytest.approx((0.7, 2.0))
+    assert page._curve(ax, narrow, grid, "C0", "analytic, stripes fit")
+    assert drawn["fill"] == 1 and len(drawn["range"]) == 1
+    plt.close(fig)
+    titles = []
+    monkeypatch.setattr(Figure, "suptitle", lambda self, t, **k: titles.append(t))
+    named = dataclasses.replace(result, suite=dataclasses.replace(
+        result.suite, name="synthetic", synthetic=True))
+    page.plot_curves(named, tmp_path / "curves.png")
+    assert titles[0].count("synthetic") == 1
+    assert f"{len(result.suite.records)} records" in titles[0]

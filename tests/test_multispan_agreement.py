@@ -50,8 +50,9 @@ def runs(request):
     bridge, motion, keys = CASES[request.param]
     t_out = output_times(motion.t_end, DT)
     vertical = solve_vertical(bridge, motion, 10, 0.0, "full", t_out)
-    horizontal, coupled, key_events, _, _ = solve_horizontal(bridge, motion, 10, "modal", keys,
-                                                          "full", vertical.intervals, t_out)
+    solved = solve_horizontal(bridge, motion, 10, "modal", keys, "full", vertical.intervals,
+                              t_out)
+    horizontal, coupled, key_events = solved.out, solved.coupled, solved.events
     fe = _per_support(fem.solve(bridge, motion, dt=DT, max_step=1.25e-4, shear_keys=keys))
     events = sorted(vertical.events + key_events, key=lambda e: e.time)
     return request.param, bridge, motion, t_out, vertical, horizontal, coupled, events, fe

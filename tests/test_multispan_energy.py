@@ -50,8 +50,9 @@ def test_the_horizontal_energy_is_constant_between_switches_and_never_gained(ver
                                                                               shear_keys):
     # a 20 mm gap: the keys strike in the free vibration too
     bridge = THREE.replace(shear_key_gap=0.02) if shear_keys else THREE
-    out, coupled, events, _, _ = solve_horizontal(bridge, MOTION, 5, "none", shear_keys, "full",
-                                               vertical.intervals, T)
+    solved = solve_horizontal(bridge, MOTION, 5, "none", shear_keys, "full",
+                              vertical.intervals, T)
+    out, coupled, events = solved.out, solved.coupled, solved.events
     energy = out["energy"]
     changed = np.any(coupled[1:] != coupled[:-1], axis=1)
     struck = np.zeros(T.size - 1, dtype=bool)

@@ -21,8 +21,9 @@ def three(baseline):
 def test_each_bearing_couples_while_its_own_bearing_is_in_contact(three):
     motion = GroundMotion.harmonic(0.2, vh=1.0, t_end=1.5)
     vertical = solve_vertical(three, motion, 5, 0.0, "full", T_OUT)
-    out, coupled, _, _, _ = solve_horizontal(three, motion, 5, "modal", False, "full",
-                                       vertical.intervals, T_OUT)
+    solved = solve_horizontal(three, motion, 5, "modal", False, "full", vertical.intervals,
+                              T_OUT)
+    out, coupled = solved.out, solved.coupled
     assert (coupled == vertical.in_contact).all()
     assert not (coupled[:, 0] == coupled[:, 1]).all()
     # an open bearing carries no horizontal force
@@ -38,8 +39,9 @@ def test_each_piers_keys_impact_and_release_on_their_own(three):
     both bearings slides out to the keys)."""
     motion = GroundMotion.harmonic(0.3, vh=1.5, t_end=1.5)
     vertical = solve_vertical(three, motion, 5, 0.0, "full", T_OUT)
-    out, _, events, _, _ = solve_horizontal(three, motion, 5, "modal", True, "full",
-                                      vertical.intervals, T_OUT)
+    solved = solve_horizontal(three, motion, 5, "modal", True, "full", vertical.intervals,
+                              T_OUT)
+    out, events = solved.out, solved.events
     assert {e.support for e in events if e.kind == "impact"} == {1, 2}
     assert max(abs(e.residual_m) for e in events) < 1e-10
     assert np.all(out["shear_key_force"] >= -1e-6 * np.abs(out["shear_key_force"]).max())
@@ -49,9 +51,9 @@ def test_with_bilateral_bearings_the_sway_is_linear_in_the_motion(three):
     base = GroundMotion.harmonic(0.3, vh=0.5, t_end=1.0)
     t = output_times(1.0, 0.001)
     history = [(0.0, 1.0, (True, True))]
-    one, _, _, _, _ = solve_horizontal(three, base, 5, "modal", False, "none", history, t)
-    two, _, _, _, _ = solve_horizontal(three, base.scaled(2.0), 5, "modal", False, "none",
-                                       history, t)
+    one = solve_horizontal(three, base, 5, "modal", False, "none", history, t).out
+    two = solve_horizontal(three, base.scaled(2.0), 5, "modal", False, "none", history,
+                           t).out
     for name in ("girder_y", "pier_base_moment"):
         assert np.allclose(two[name], 2.0 * one[name], rtol=0.0,
                            atol=1e-10 * np.abs(one[name]).max())

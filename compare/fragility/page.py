@@ -224,9 +224,16 @@ def _check_section(result) -> list[str]:
     return lines + [md_table(header, rows), ""]
 
 
+#: a 90 % band whose mean height over the panel is more than this fraction of P's range
+#: says little beyond "few runs", and shaded it hides the curves beneath it: such a band is
+#: drawn as the 90 % range of its median instead (an interval at P = 0.5)
+WIDE_BAND = 0.4
+
+
 def _curve(ax, summary, grid, color, label, style="-", band: float = 0.15, **line) -> bool:
     """Draw one fit and its band; an extrapolated one (`FitSummary.extrapolated`) faint and
-    said so in its label. Whether anything was drawn."""
+    said so in its label, a band wider than `WIDE_BAND` as its median's range. Whether
+    anything was drawn."""
     if summary is None or not summary.fitted:
         return False
     from compare.fragility.fit import Lognormal, curve_band
@@ -235,8 +242,17 @@ def _curve(ax, summary, grid, color, label, style="-", band: float = 0.15, **lin
     ax.plot(grid, Lognormal(summary.median, summary.beta).probability(grid),
             linestyle=style, color=color, label=label, **line)
     lo, hi = curve_band(summary.draws, grid)
-    if band and np.all(np.isfinite(lo)) and not summary.extrapolated:
+    if not band or not np.all(np.isfinite(lo)) or summary.extrapolated:
+        return True
+    if np.mean(hi - lo) <= WIDE_BAND or not np.all(np.isfinite(summary.median_band)):
         ax.fill_between(grid, lo, hi, color=color, alpha=band, linewidth=0)
+    else:
+        low, high = summary.median_band
+        ax.errorbar([summary.median], [0.5], xerr=[[summary.median - low],
+                                                     [high - summary.median]],
+                    color=color, fmt="none", capsize=3, lw=1.2, zorder=4,
+                    label=f"{label.split(' (')[0]}: 90 % range of its median "
+                          "(band too wide to shade)")
     return True
 
 
@@ -246,6 +262,15 @@ def _fractions(ax, summary, color, marker, label) -> bool:
     x, k, n = np.array(summary.counts, dtype=float).T
     ax.plot(x, k / n, marker, color=color, linestyle="none", label=label)
     return bool(np.any(k > 0))
+
+
+def _figure_title(result) -> str:
+    """What the curves are of: the suite, its records and whether they are synthetic,
+    each said once (a suite named "synthetic" is not called synthetic twice)."""
+    suite = result.suite
+    kind = ("synthetic records" if suite.synthetic and "synthetic" not in suite.name.lower()
+            else "records")
+    return f"Fragility over the suite {suite.name}: {len(suite.records)} {kind}"
 
 
 def plot_curves(result, path: Path) -> None:
@@ -270,7 +295,8 @@ def plot_curves(result, path: Path) -> None:
         # where the two agree both stay visible
         _curve(ax, ls.check.analytic, grid, "C1", "analytic on the same subset", "-",
                band=0.0, lw=3.5, zorder=1)
-        # a few runs give a wide band: drawn faintly, so that the suite's stays readable
+        # a few runs give a wide band: drawn faintly (or as its median's range, `WIDE_BAND`),
+        # so that the suite's stays readable
         _curve(ax, ls.check.opensees, grid, "C3", "OpenSees subset fit", "-.", band=0.06,
                zorder=3)
         if not any(drawn):
@@ -290,8 +316,7 @@ def plot_curves(result, path: Path) -> None:
         for h, lab in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(lab, h)
     fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=4, fontsize=8)
-    fig.suptitle(f"Fragility, suite {result.suite.name}"
-                 + (" (synthetic)" if result.suite.synthetic else ""))
+    fig.suptitle(_figure_title(result))
     fig.tight_layout(rect=(0, 0.08, 1, 0.97))
     fig.savefig(path, dpi=110)
     plt.close(fig)

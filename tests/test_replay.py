@@ -1,0 +1,58 @@
+"""A run's switches replayed on other output times (`analytic.switched_kernel.Replay`) give
+the same solution observed there: the located peaks' refined pass relies on it. The
+switches do not depend on the output times, so a replayed run must reproduce the run it
+replays at every output time the two share, to the last bits of the modal propagation,
+and a fresh scan on the finer grid must find the same switches to within the scan's own
+round-off."""
+import numpy as np
+import pytest
+
+from analytic import kernel
+from analytic.horizontal import solve_horizontal
+from analytic.vertical import solve_vertical
+from bridge import Bridge, GroundMotion, read_bridge
+from bridge.timegrid import output_times
+
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+COARSE = output_times(2.0, 0.005)
+#: every coarse time and three between each pair: the coarse rows are every fourth
+FINE = output_times(2.0, 0.00125)
+
+#: the two grids carry the fields to each switch in different numbers of output steps, so
+#: their round-off differs (2.4e-13 of the peak here, through the landings that amplify
+#: it); a wrong switch replayed moves the history by its whole size
+ROUNDING = 1e-10
+
+pytestmark = pytest.mark.skipif(not kernel.USE_COMPILED, reason="the compiled loop replays")
+
+
+def _cases():
+    three = read_bridge(ROOT / "examples" / "three-span.toml")
+    return {"paper, T = 0.2 s": (Bridge.baseline(), GroundMotion.harmonic(0.2, t_end=2.0)),
+            "three spans, keys": (three, GroundMotion.harmonic(0.3, vh=1.5, t_end=2.0))}
+
+
+@pytest.mark.parametrize("name", list(_cases()))
+def test_a_replayed_run_is_the_run_observed_elsewhere(name):
+    bridge, motion = _cases()[name]
+    vertical = solve_vertical(bridge, motion, 5, 0.0, "full", COARSE)
+    assert len(vertical.events) >= 4                   # a case that switches
+    again = solve_vertical(bridge, motion, 5, 0.0, "full", FINE, vertical.replay)
+    assert [(e.kind, e.time, e.support) for e in again.events] == \
+        [(e.kind, e.time, e.support) for e in vertical.events]
+    scale = np.abs(vertical.contact_force).max()
+    assert np.max(np.abs(again.contact_force[::4] - vertical.contact_force)) <= ROUNDING * scale
+    horizontal = solve_horizontal(bridge, motion, 5, "modal", True, "full",
+                                  vertical.intervals, COARSE)
+    replayed = solve_horizontal(bridge, motion, 5, "modal", True, "full", vertical.intervals,
+                                FINE, horizontal.replay)
+    for column in ("girder_y", "pier_base_moment", "shear_key_force"):
+        scale = max(np.abs(horizontal.out[column]).max(), 1.0)
+        assert np.max(np.abs(replayed.out[column][::4] - horizontal.out[column])) \
+            <= ROUNDING * scale, column
+    # a fresh scan at the finer grid's own scan step finds the same switches: its times
+    # move by the root finder's round-off only
+    scanned = solve_vertical(bridge, motion, 5, 0.0, "full", FINE)
+    assert [(e.kind, e.support) for e in scanned.events] == \
+        [(e.kind, e.support) for e in vertical.events]
+    assert max(abs(a.time - b.time) for a, b in zip(scanned.events, vertical.events)) < 1e-9
