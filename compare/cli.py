@@ -486,7 +486,8 @@ def cmd_audit(args) -> int:
     from compare.audit import analysis, fit as audit, paper
     from compare.render import audit_page, report
     budget = audit.Budget(starts=args.starts, popsize=args.popsize, maxiter=args.maxiter,
-                          rounds=args.rounds)
+                          rounds=args.rounds, tolerance=args.tolerance / 100.0,
+                          refine_steps=args.refine_steps)
     cache = None if args.no_cache else Path(_cache(args)) / "audit"
     common = dict(budget=budget, executor=_executor(args), cache=cache,
                   progress=not args.quiet, with_alternatives=not args.no_alternatives)
@@ -915,6 +916,13 @@ def _add_audit(sub) -> None:
     p.add_argument("--rounds", type=int, default=defaults.rounds,
                    help="rounds of starts, the generations doubled each round, while fewer "
                    f"than two starts reach the best optimum (default {defaults.rounds})")
+    p.add_argument("--tolerance", type=float, default=100.0 * defaults.tolerance,
+                   metavar="PCT", help="the targets' precision [%%]: each fit goes on until "
+                   "every target is met within it or no step improves it, and says which "
+                   f"(default {100.0 * defaults.tolerance:g})")
+    p.add_argument("--refine-steps", type=int, default=defaults.refine_steps, metavar="N",
+                   help="local steps after each start's evolution (default "
+                   f"{defaults.refine_steps}; 0: none)")
     p.add_argument("--no-pairs", action="store_true",
                    help="skip the joint fits of the conflict matrix")
     p.add_argument("--no-alternatives", action="store_true",

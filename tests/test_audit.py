@@ -1,6 +1,7 @@
 """The audit: a fit recovers parameters from targets the model made itself, the
 closed-form pre-checks against hand-worked values, targets files read, written and refused.
 No test here asserts agreement with the paper."""
+import dataclasses
 import math
 
 import pytest
@@ -255,7 +256,7 @@ def test_a_base_on_the_command_line_is_used_and_named_and_alternatives_can_be_of
     page = (tmp_path / "audit_own" / "audit.md").read_text()
     assert "Base bridge: `short30`" in page
     fitted = read_bridge(tmp_path / "audit_own" / "audit_bridges" / "targets.toml")
-    assert fitted.span == 30.0                       # the base given, not the file's
+    assert fitted.span == (30.0, 30.0)               # the base given, not the file's
 
 
 def test_a_search_budget_is_checked():
@@ -263,15 +264,72 @@ def test_a_search_budget_is_checked():
         audit.Budget(rounds=0)
 
 
-def test_a_fit_whose_starts_disagree_searches_again_and_says_its_budget_was_spent():
-    """One period cannot pin down a pier height and a cap mass (a line of optima): the
-    starts end apart, the search runs its second round of starts, and the result says it
-    did not agree instead of naming one of them as the answer."""
-    target = paper.Target("h period", 0.35, "period", ("horizontal", "contact"))
-    evaluator = audit.Evaluator(Bridge.baseline(), lambda items: sweep.run(
+def _sway_of(bridge):
+    """The first horizontal period of `bridge` and its pier-top peak under a harmonic
+    motion at 0.3 s, bearings bonded: two targets that weigh its pier height and its cap
+    mass differently."""
+    peak = analytic.solve(bridge, GroundMotion.harmonic(0.3, vh=0.0), switching="none")
+    return (paper.Target("h period", float(analytic.periods(bridge, "horizontal", "contact",
+                                                            1)[0]),
+                         "period", ("horizontal", "contact")),
+            paper.Target("pier top", peak.peak("pier_top_y"), "peak", ("pier_top_y",),
+                         dict(period=0.3, vh=0.0), dict(switching="none")))
+
+
+def _evaluator():
+    return audit.Evaluator(Bridge.baseline(), lambda items: sweep.run(
         items, cache=None, progress=False, failures="keep").to_dict(orient="records"))
-    result = audit.fit(evaluator, (target,), {k: audit.BOUNDS[k]
-                                              for k in ("pier_height", "cap_mass")},
+
+
+FREE = {k: audit.BOUNDS[k] for k in ("pier_height", "cap_mass")}
+
+
+def test_a_fit_goes_on_to_the_targets_precision():
+    """Where an evolution stopped short of the targets (the issue's case: 9.375 m and
+    1.95e5 kg for a 9 m pier under a 3e5 kg cap, at percent residuals), the local search
+    (`audit.refine`) carries it on until every target is met within the targets'
+    precision, so that the bridge that made them is found; the targets determine it
+    there (`parameter_spread`)."""
+    made = Bridge.baseline().replace(pier_height=9.0, cap_mass=3e5)
+    targets, evaluator = _sway_of(made), _evaluator()
+    names, start = list(FREE), {"pier_height": 9.375, "cap_mass": 1.95e5}
+    bounds = [(math.log(lo), math.log(hi)) for lo, hi in FREE.values()]
+    before = audit.largest_residual(targets, evaluator.values(targets, [start])[0])
+    assert before > 0.01
+    (cost, best, miss), = audit.refine(evaluator, targets, names, bounds, [(1.0, start)],
+                                       audit.Budget())
+    assert miss <= 1e-3
+    assert best["pier_height"] == pytest.approx(9.0, rel=0.01)
+    assert best["cap_mass"] == pytest.approx(3e5, rel=0.05)
+    spread = audit.parameter_spread(evaluator, targets, names, best, 1e-3)
+    assert max(spread.values()) <= audit.SAME_PARAMETER
+
+
+def test_a_fit_the_targets_do_not_determine_says_so():
+    """One period cannot pin down a pier height and a cap mass (a line of optima): every
+    start meets it, wherever on the line it ends, so the fit says the targets do not
+    determine the parameters rather than naming one of them as the answer, and runs no
+    more starts (more cannot determine what the targets do not)."""
+    target = _sway_of(Bridge.baseline().replace(pier_height=9.0, cap_mass=3e5))[:1]
+    result = audit.fit(_evaluator(), target, FREE,
                        audit.Budget(starts=2, popsize=4, maxiter=3, rounds=2))
-    assert result.rounds == 2 and len(result.starts) == 4
-    assert not result.agreed and result.basin == 1
+    assert result.reached
+    assert result.spread == {"pier_height": math.inf, "cap_mass": math.inf}
+    assert not result.determined and not result.agreed and result.rounds == 1
+
+
+def test_a_fit_that_cannot_meet_its_targets_says_it_did_not():
+    """Two targets no bridge meets at once (the same period asked as two values 20 %
+    apart): the fit ends at the compromise and says it missed the precision."""
+    a, = _sway_of(Bridge.baseline())[:1]
+    targets = (a, dataclasses.replace(a, name="again", value=1.2 * a.value))
+    result = audit.fit(_evaluator(), targets, {"pier_height": audit.BOUNDS["pier_height"]},
+                       audit.Budget(starts=2, popsize=4, maxiter=3, rounds=1))
+    assert not result.reached and result.largest_residual_pct > 5.0
+
+
+def test_a_precision_is_checked():
+    with pytest.raises(ValueError, match=r"Budget\.tolerance must be a relative precision"):
+        audit.Budget(tolerance=0.0)
+    with pytest.raises(ValueError, match=r"Budget\.refine_steps must be an integer >= 0"):
+        audit.Budget(refine_steps=-1)

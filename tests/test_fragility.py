@@ -281,9 +281,10 @@ def test_the_summary_line_says_an_extrapolated_median_and_an_empty_panel_says_wh
 
 def test_a_band_too_wide_to_read_is_drawn_as_its_medians_range_and_the_title_says_it_once(
         result, monkeypatch, tmp_path):
-    """A fit from a few runs has a 90 % band over most of the panel: shaded, it hides the
-    suite's curves and says only "few runs", so it is drawn as its median's 90 % range at
-    P = 0.5; a narrow band stays shaded. The figure's title names the suite's records once
+    """A fit from a few runs has a 90 % band over most of the panel (its median's range
+    over more than half the IM axis): shaded, it hides the suite's curves and says only
+    "few runs", so it is drawn as its median's 90 % range at P = 0.5; a narrow band stays
+    shaded. The figure's title names the suite's records once
     (a suite named "synthetic" was called "synthetic (synthetic)")."""
     import dataclasses
 
@@ -301,8 +302,9 @@ def test_a_band_too_wide_to_read_is_drawn_as_its_medians_range_and_the_title_say
     spread = zip(np.exp(rng.normal(0.0, 0.8, 200)), rng.uniform(0.1, 1.5, 200))
     wide = analysis.FitSummary("stripes", median=1.0, beta=0.4, median_band=(0.3, 3.0),
                                draws=[(float(m), float(b)) for m, b in spread])
-    narrow = analysis.FitSummary("stripes", median=1.0, beta=0.4, draws=[
-        (float(m), 0.4) for m in np.exp(rng.normal(0.0, 0.02, 200))])
+    close = np.exp(rng.normal(0.0, 0.02, 200))
+    narrow = analysis.FitSummary("stripes", median=1.0, beta=0.4, median_band=(0.95, 1.05),
+                                 draws=[(float(m), 0.4) for m in close])
     assert page._curve(ax, wide, grid, "C3", "OpenSees subset fit")
     assert drawn["fill"] == 0 and len(drawn["range"]) == 1
     x, ((below,), (above,)) = drawn["range"][0]

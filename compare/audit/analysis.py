@@ -51,8 +51,15 @@ class AuditResult:
         return audit.rms_pct(joint.cost) - audit.rms_pct(apart)
 
     def loose(self) -> list[str]:
-        """The groups whose search spent its budget before its starts agreed."""
-        return [n for n, gf in self.groups.items() if not gf.best.agreed]
+        """The groups whose search spent its budget before its starts agreed on an optimum
+        their targets determine."""
+        return [n for n, gf in self.groups.items()
+                if gf.best.determined and not gf.best.agreed]
+
+    def undetermined(self) -> list[str]:
+        """The groups whose targets do not determine their free parameters at the targets'
+        precision (`FitResult.determined`)."""
+        return [n for n, gf in self.groups.items() if not gf.best.determined]
 
     def conflicts(self) -> list[tuple[str, str]]:
         """The pairs of groups each met alone that cannot be met together: the joint fit

@@ -40,6 +40,24 @@ SAME_COST = 0.1
 SAME_PARAMETER = 0.05
 
 
+#: The local search that carries each start on to the targets' precision (`refine`): the
+#: forward-difference step of its Jacobian in the log parameters (0.01 %, a tenth of the
+#: default precision), and the dampings, relative to the start's current one, that each
+#: of its steps tries at once (from nearly Gauss-Newton to nearly steepest descent)
+REFINE_STEP_MIN = 1e-4
+DAMPINGS = (0.01, 1.0, 100.0, 1e4)
+#: A start is carried on only where the evolution brought every target within this [-]:
+#: the local search finishes a fit near its targets; one that misses a target by more
+#: is a model that does not meet them, which polishing would not change (the paper's
+#: Table 1 groups miss by 20-60 %), and is said as such
+REFINE_FROM = 0.1
+#: ... and only while a step lowers the cost by at least this fraction [-]
+REFINE_PROGRESS = 1e-3
+#: A scaled J^T J of a condition number beyond this is singular to the forward
+#: differences' round-off (the solver's peaks carry ~1e-10 of it over a 1e-4 step)
+SINGULAR = 1e12
+
+
 #: The search runs the analytic solver without its modal check (half the work of a
 #: switching case); each optimum is then evaluated again with it (`FitResult.cost`).
 SEARCH_OPTIONS = {"modal_check": False}
@@ -57,6 +75,13 @@ class Budget:
     runs `starts` more, each round with twice the generations of the last, up to `rounds`
     rounds in all (at most seven times the first round's work); a fit whose starts still
     disagree says so (`FitResult.agreed`).
+
+    Nor is it done where the evolution stops short of targets it nearly meets: each start
+    within `REFINE_FROM` of them is carried on by a local search (`refine`, up to
+    `refine_steps` steps) until every target is met within `tolerance` (the targets'
+    precision, relative: 0.1 %) or no step improves it; where the best fit meets them, the
+    starts agree only where they meet them at one place, and only if the targets
+    determine that place (`FitResult.reached`, `FitResult.determined`).
     """
 
     starts: int = 3
@@ -66,12 +91,21 @@ class Budget:
     polish: bool = False
     pair_maxiter: int = 4
     rounds: int = 3
+    tolerance: float = 1e-3
+    refine_steps: int = 40
 
     def __post_init__(self) -> None:
         for name in ("starts", "popsize", "maxiter", "pair_maxiter", "rounds"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"Budget.{name} must be an integer >= 1, got {value!r}")
+        if isinstance(self.refine_steps, bool) or not isinstance(self.refine_steps, int) \
+                or self.refine_steps < 0:
+            raise ValueError(f"Budget.refine_steps must be an integer >= 0, got "
+                             f"{self.refine_steps!r}")
+        if not (isinstance(self.tolerance, (int, float)) and 0.0 < self.tolerance < 1.0):
+            raise ValueError(f"Budget.tolerance must be a relative precision in (0, 1), got "
+                             f"{self.tolerance!r}")
 
 
 class Evaluator:
@@ -188,6 +222,17 @@ def relative_residual(target: Target, value) -> float:
     return value / target.value - 1.0
 
 
+def largest_residual(targets, values: list) -> float:
+    """The largest |model / target - 1| [-] over `targets` of one parameter set's values,
+    each target's closest reading; inf where a target has no value."""
+    worst = 0.0
+    for target, vals in zip(targets, values):
+        k, _ = best_reading(target, vals)
+        r = relative_residual(target, vals[k])
+        worst = max(worst, abs(r) if math.isfinite(r) else math.inf)
+    return worst
+
+
 def best_reading(target: Target, values: list) -> tuple[int, float]:
     """The reading (index into `target.columns`, 0 when there is one) closest to the target,
     and its log residual."""
@@ -205,7 +250,11 @@ class FitResult:
     alternative : the discrete choice fitted; evaluations : parameter sets tried; rounds :
     how many rounds of starts it took (`Budget`), `agreed` whether they agree; cost is
     that of the optimum evaluated with the modal check on, search_cost as the search saw it
-    (without, `SEARCH_OPTIONS`)."""
+    (without, `SEARCH_OPTIONS`); tolerance : the targets' precision [-] the search went
+    on to (`Budget.tolerance`), `reached` whether the optimum meets every target within
+    it; spread : per free parameter, how far [-, in its log] the targets leave it at
+    spread_at [-] (`parameter_spread`: their precision, or the fit's miss where it misses
+    them; inf where the targets do not determine it)."""
 
     targets: tuple
     free: dict
@@ -220,11 +269,35 @@ class FitResult:
     evaluations: int = 0
     search_cost: float = float("nan")
     rounds: int = 1
+    tolerance: float = 1e-3
+    spread: dict = field(default_factory=dict)
+    spread_at: float = 1e-3
 
     @property
     def agreed(self) -> bool:
-        """Whether the starts agree (`agreed`)."""
-        return agreed(self.basin, len(self.starts))
+        """Whether the starts agree (`agreed`) on an optimum the targets determine."""
+        return agreed(self.basin, len(self.starts)) and self.determined
+
+    @property
+    def determined(self) -> bool:
+        """Whether the targets determine every free parameter: a change of `spread_at` (their
+        precision, or the fit's miss) in the targets moves none by more than
+        `SAME_PARAMETER` (`spread`; a line of optima, one period for a pier height and a cap
+        mass, does not)."""
+        return all(v <= SAME_PARAMETER for v in self.spread.values())
+
+    @property
+    def reached(self) -> bool:
+        """Whether the optimum, evaluated with the modal check, meets every target within
+        the targets' precision (`tolerance`)."""
+        return all(math.isfinite(r) and abs(r) <= self.tolerance
+                   for r in self.residuals.values())
+
+    @property
+    def largest_residual_pct(self) -> float:
+        """The largest |model / target - 1| at the optimum [%]."""
+        worst = [abs(r) for r in self.residuals.values()]
+        return 100.0 * (max(worst) if worst and all(map(math.isfinite, worst)) else math.inf)
 
     @property
     def rms_pct(self) -> float:
@@ -261,7 +334,7 @@ def fit(evaluator: Evaluator, targets, free: dict[str, tuple[float, float]],
     bounds = [(math.log(lo), math.log(hi)) for lo, hi in free.values()]
     cost = _cost_function(evaluator, targets, names)
     before = evaluator.evaluations
-    starts = []
+    starts, misses = [], []                  # each start's (cost, parameters), its residual
     for rounds in range(1, budget.rounds + 1):
         grow = 2 ** (rounds - 1)
         for k in range(budget.starts):
@@ -273,9 +346,21 @@ def fit(evaluator: Evaluator, targets, free: dict[str, tuple[float, float]],
                 seed=budget.seed + len(starts), polish=budget.polish, init=population,
                 tol=1e-4, vectorized=True, updating="deferred")
             starts.append((float(result.fun), dict(zip(names, np.exp(result.x)))))
+        first = len(starts) - budget.starts
+        starts[first:], misses = _refined(evaluator, targets, names, bounds, starts[first:],
+                                          budget, misses)
         best_cost, best = min(starts, key=lambda s: s[0])
-        if agreed(basin(starts, best_cost, best), len(starts)):
+        spread, sigma = None, budget.tolerance
+        if misses[starts.index((best_cost, best))] <= budget.tolerance:
+            spread = parameter_spread(evaluator, targets, names, best, sigma)
+            if max(spread.values()) > SAME_PARAMETER:
+                break                 # more starts cannot determine what the targets do not
+        if agreed(basin(starts, best_cost, best, misses, budget.tolerance), len(starts)):
             break
+    if spread is None:
+        # a fit that misses its targets pins its parameters only as well as it meets them
+        sigma = max(budget.tolerance, math.sqrt(best_cost))
+        spread = parameter_spread(evaluator, targets, names, best, sigma)
     # the optimum again with the modal check on: the numbers reported are vouched for
     values = Evaluator(evaluator.base, evaluator.run, options={}).values(targets, [best])[0]
     checked_cost = _cost(targets, values)
@@ -286,8 +371,108 @@ def fit(evaluator: Evaluator, targets, free: dict[str, tuple[float, float]],
         residuals[target.name] = relative_residual(target, vals[k])
         readings[target.name] = target.columns[k] if target.columns else target.quantity
     return FitResult(tuple(targets), dict(free), best, checked_cost, out_values, residuals,
-                     readings, starts, basin(starts, best_cost, best), alternative,
-                     evaluator.evaluations - before, best_cost, rounds)
+                     readings, starts,
+                     basin(starts, best_cost, best, misses, budget.tolerance), alternative,
+                     evaluator.evaluations - before, best_cost, rounds, budget.tolerance,
+                     spread, sigma)
+
+
+def parameter_spread(evaluator, targets, names: list[str], best: dict, tolerance: float
+                     ) -> dict[str, float]:
+    """Per free parameter, the standard deviation of its log [-] where each target's log
+    is uncertain by `tolerance` (the targets' precision, or the fit's own miss where that
+    is larger: the least-squares standard error), from the Jacobian J of the targets' log
+    residuals at `best` by forward differences: tolerance sqrt(diag((J^T J)^-1)); inf for
+    every parameter where J^T J is singular (fewer targets that move than free
+    parameters)."""
+    x = np.array([math.log(best[k]) for k in names])
+    points = [x] + [x + REFINE_STEP_MIN * np.eye(len(names))[d] for d in range(len(names))]
+    found = evaluator.values(targets, [dict(zip(names, np.exp(p))) for p in points])
+    r = [np.array([best_reading(t, v)[1] for t, v in zip(targets, vals)]) for vals in found]
+    J = np.array([(r[d + 1] - r[0]) / REFINE_STEP_MIN for d in range(len(names))]).T
+    JtJ = J.T @ J
+    scale = np.sqrt(np.diag(JtJ))
+    if len(targets) < len(names) or np.any(scale == 0) or \
+            np.linalg.cond(JtJ / np.outer(scale, scale)) > SINGULAR:
+        return {k: math.inf for k in names}
+    variance = np.diag(np.linalg.inv(JtJ))
+    return {k: float(tolerance * math.sqrt(max(v, 0.0))) for k, v in zip(names, variance)}
+
+
+def _refined(evaluator, targets, names, bounds, starts, budget, misses):
+    """`refine` of this round's starts, their largest residuals appended to the earlier
+    rounds' `misses`."""
+    done = refine(evaluator, targets, names, bounds, starts, budget)
+    return [(cost, params) for cost, params, _ in done], misses + [m for *_, m in done]
+
+
+def refine(evaluator, targets, names: list[str], bounds, starts: list, budget: Budget
+           ) -> list[tuple[float, dict, float]]:
+    """Each start's (cost, parameters) carried on by Levenberg-Marquardt steps on the
+    targets' log residuals in the log parameters, until its largest residual
+    (`largest_residual`) is within `budget.tolerance`, no damping of the step lowers the
+    cost by `REFINE_PROGRESS`, or `budget.refine_steps` steps are spent; a start whose
+    largest residual is beyond `REFINE_FROM` is left as it is.
+
+    The evolution stops where its generations run out, not where the targets are met (a
+    pier height of 9.375 m and a cap of 1.95e5 kg fitted three peaks of a 9 m, 3e5 kg
+    bridge to 1 %), and its optimum lies in a narrow curved valley (a taller pier with a
+    lighter cap gives nearly the same peaks) that moves along one parameter at a time
+    barely descend. The Jacobian is by forward differences (`REFINE_STEP_MIN` in the log
+    parameter); each step tries `DAMPINGS` at once and keeps the best. Every start's trial
+    points go to the evaluator in one batch per stage, so an executor takes them
+    together. A count target jumps, so its Jacobian is mostly zero: such a fit stops where
+    no step helps, and says it did not reach the precision. Returns (cost, parameters,
+    largest residual) per start."""
+    lo = np.array([b[0] for b in bounds])
+    hi = np.array([b[1] for b in bounds])
+    n = len(names)
+
+    def evaluate(points):
+        found = evaluator.values(targets, [dict(zip(names, np.exp(x))) for x in points])
+        return ([np.array([best_reading(t, v)[1] for t, v in zip(targets, vals)])
+                 for vals in found], [largest_residual(targets, vals) for vals in found])
+
+    X = np.array([[math.log(params[k]) for k in names] for _, params in starts])
+    r, miss = evaluate(X)
+    cost = np.array([float(np.mean(ri ** 2)) for ri in r])
+    damping = np.full(len(X), 1e-3)
+    active = [i for i in range(len(X)) if budget.tolerance < miss[i] <= REFINE_FROM]
+    for _ in range(budget.refine_steps):
+        if not active:
+            break
+        h = np.where(X[active] + REFINE_STEP_MIN <= hi, REFINE_STEP_MIN, -REFINE_STEP_MIN)
+        probes = [X[i] + np.eye(n)[d] * h[a, d] for a, i in enumerate(active) for d in range(n)]
+        r_probe, _ = evaluate(probes)
+        trials = []
+        for a, i in enumerate(active):
+            J = np.array([(r_probe[a * n + d] - r[i]) / h[a, d] for d in range(n)]).T
+            JtJ, g = J.T @ J, J.T @ r[i]
+            for factor in DAMPINGS:
+                lam = damping[i] * factor
+                try:
+                    delta = np.linalg.solve(JtJ + lam * np.diag(np.diag(JtJ) + 1e-12), -g)
+                except np.linalg.LinAlgError:
+                    continue
+                trials.append((i, factor, np.clip(X[i] + delta, lo, hi)))
+        r_trial, miss_trial = evaluate([x for *_, x in trials])
+        still = []
+        for i in active:
+            mine = [(float(np.mean(rt ** 2)), m, factor, x)
+                    for (j, factor, x), rt, m in zip(trials, r_trial, miss_trial) if j == i]
+            best = min(mine, key=lambda t: t[0], default=None)
+            if best is None or best[0] >= cost[i]:
+                continue                  # no damped step lowers the cost: it stops here
+            slow = best[0] > (1.0 - REFINE_PROGRESS) * cost[i]
+            cost[i], miss[i], X[i] = best[0], best[1], best[3]
+            r[i] = next(rt for (j, _, x), rt in zip(trials, r_trial)
+                        if j == i and x is best[3])
+            damping[i] = max(damping[i] * best[2] / 3.0, 1e-9)
+            if miss[i] > budget.tolerance and not slow:
+                still.append(i)
+        active = still
+    return [(float(c), dict(zip(names, np.exp(x))), float(m))
+            for c, x, m in zip(cost, X, miss)]
 
 
 def _population(init: list[dict], names: list[str], bounds, budget: Budget, seed: int):
@@ -306,11 +491,17 @@ def _population(init: list[dict], names: list[str], bounds, budget: Budget, seed
     return np.clip(np.array(rows), lo, hi)
 
 
-def basin(starts: list, best_cost: float, best: dict) -> int:
-    """How many starts reached the best optimum (`SAME_COST`, `SAME_PARAMETER`)."""
+def basin(starts: list, best_cost: float, best: dict, misses: list | None = None,
+          tolerance: float = 0.0) -> int:
+    """How many starts reached the best optimum (`SAME_COST`, `SAME_PARAMETER`); where the
+    best meets the targets within `tolerance` (its largest residual in `misses`, one per
+    start), only those that meet them too: starts agree at the targets' precision, not at
+    whatever cost their search stopped."""
+    at_precision = misses is not None and min(misses, default=math.inf) <= tolerance
     count = 0
-    for cost, params in starts:
-        same_cost = cost <= best_cost + max(SAME_COST * best_cost, 1e-4)
+    for n, (cost, params) in enumerate(starts):
+        same_cost = (misses[n] <= tolerance if at_precision
+                     else cost <= best_cost + max(SAME_COST * best_cost, 1e-4))
         same_place = all(abs(math.log(params[k] / best[k])) <= SAME_PARAMETER for k in best)
         count += bool(same_cost and same_place)
     return count

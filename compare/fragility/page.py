@@ -224,10 +224,10 @@ def _check_section(result) -> list[str]:
     return lines + [md_table(header, rows), ""]
 
 
-#: a 90 % band whose mean height over the panel is more than this fraction of P's range
-#: says little beyond "few runs", and shaded it hides the curves beneath it: such a band is
-#: drawn as the 90 % range of its median instead (an interval at P = 0.5)
-WIDE_BAND = 0.4
+#: a fit whose median's 90 % range spans more than this fraction of the panel's IM axis
+#: says little beyond "few runs", and its band shaded hides the curves beneath it: it is
+#: drawn as that range instead (an interval at P = 0.5)
+WIDE_BAND = 0.5
 
 
 def _curve(ax, summary, grid, color, label, style="-", band: float = 0.15, **line) -> bool:
@@ -244,10 +244,10 @@ def _curve(ax, summary, grid, color, label, style="-", band: float = 0.15, **lin
     lo, hi = curve_band(summary.draws, grid)
     if not band or not np.all(np.isfinite(lo)) or summary.extrapolated:
         return True
-    if np.mean(hi - lo) <= WIDE_BAND or not np.all(np.isfinite(summary.median_band)):
+    low, high = summary.median_band
+    if not (np.isfinite(low) and np.isfinite(high)) or high - low <= WIDE_BAND * grid[-1]:
         ax.fill_between(grid, lo, hi, color=color, alpha=band, linewidth=0)
     else:
-        low, high = summary.median_band
         ax.errorbar([summary.median], [0.5], xerr=[[summary.median - low],
                                                      [high - summary.median]],
                     color=color, fmt="none", capsize=3, lw=1.2, zorder=4,

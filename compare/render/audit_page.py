@@ -124,12 +124,37 @@ def findings(result: AuditResult) -> list[str]:
                      "each group's section says how many reached its best): those parameters "
                      "are not pinned down by their targets, or the search needs more "
                      "(`--starts`, `--maxiter`, `--rounds`).")
+    for name in result.undetermined():
+        spread = result.groups[name].best.spread
+        loose_ones = [k for k, v in spread.items() if v > audit.SAME_PARAMETER]
+        best = result.groups[name].best
+        at = (f"at their precision ({100 * best.tolerance:g} %)" if best.reached else
+              f"at the fit's miss ({100 * best.spread_at:.2g} %)")
+        lines.append(f"- **{name}**: its targets do not determine {', '.join(loose_ones)} "
+                     f"{at}: "
+                     + ("fewer targets move than parameters are free"
+                        if all(np.isinf(spread[k]) for k in loose_ones) else
+                        "a change of the targets within it moves "
+                        + ", ".join(f"{k} by {100 * spread[k]:.0f} %" for k in loose_ones))
+                     + "; the fit is one of many.")
     for a, b in result.conflicts():
         lines.append(f"- **{a}** cannot be met together with **{b}**: jointly the typical "
                      f"miss is {result.pairs[(a, b)].rms_pct:.1f} %, apart "
                      f"{result.groups[a].best.rms_pct:.1f} % and "
                      f"{result.groups[b].best.rms_pct:.1f} %.")
     return lines
+
+
+def _agreement(best: audit.FitResult) -> str:
+    """Whether a fit met its targets at their precision and whether its starts agree on
+    parameters the targets determine, in words."""
+    precision = (f"every target met within {100 * best.tolerance:g} %" if best.reached else
+                 f"the targets' precision ({100 * best.tolerance:g} %) not reached: the "
+                 f"largest residual is {best.largest_residual_pct:.2g} %")
+    if not best.determined:
+        return f"{precision}; the targets do not determine the parameters"
+    return f"{precision}; " + ("agreed" if best.agreed else
+                               "budget spent before the starts agreed")
 
 
 def _group_section(name: str, gf: audit.GroupFit, result: AuditResult) -> list[str]:
@@ -150,8 +175,7 @@ def _group_section(name: str, gf: audit.GroupFit, result: AuditResult) -> list[s
             f"Free: {', '.join(gf.group.free)}. Best: {_fmt_params(best.best)} "
             f"(typical miss {best.rms_pct:.1f} %, {best.basin} of {len(best.starts)} starts "
             f"there after {best.rounds} round{'s' if best.rounds > 1 else ''}, "
-            f"{'agreed' if best.agreed else 'budget spent before the starts agreed'}; "
-            f"alternatives: {alternatives}). Bridge file: "
+            f"{_agreement(best)}; alternatives: {alternatives}). Bridge file: "
             f"[`{result.files.get(name, '')}`]({result.files.get(name, '')}).", "",
             table, "",
             "Out of fit, at this optimum, the other groups' targets furthest off: "
@@ -245,6 +269,9 @@ def summary(result: AuditResult) -> dict:
                         "residuals": best.residuals, "values": best.values,
                         "readings": best.readings, "basin": best.basin,
                         "agreed": best.agreed, "rounds": best.rounds,
+                        "reached": best.reached, "tolerance": best.tolerance,
+                        "determined": best.determined, "spread": best.spread,
+                        "spread_at": best.spread_at,
                         "starts": [{"cost": c, "parameters": p} for c, p in best.starts],
                         "alternative": best.alternative,
                         "alternatives": {f.alternative: f.rms_pct for f in gf.fits},
@@ -263,4 +290,5 @@ def summary(result: AuditResult) -> dict:
             "best": top.best if top else None,
             "best_alternative": top.alternative if top else None,
             "agreed": top.agreed if top else None,
+            "reached": top.reached if top else None,
             "residuals": top.residuals if top else None}
