@@ -558,12 +558,15 @@ def cmd_sweep(args) -> int:
     plot = {**found.plot, **_plot_flags(args.plot)}
     if plot:
         sweep_file.check_plot(plot, grid)
+        plot = sweep_file.plot_keys(plot, grid)
     out = (_writable_file(args.out, "--out") if args.out
            else report.REPORTS / f"sweep_{grid.name}.csv")
     table = run(grid, executor=_executor(args), cache=_cache(args), progress=not args.quiet)
     table = first_periods(grid, table)
     out.parent.mkdir(parents=True, exist_ok=True)
-    table.to_csv(out, index=False, float_format="%.6g")
+    # the file says each input's unit as it says each result's
+    table.rename(columns=sweep_file.csv_columns(grid)).to_csv(out, index=False,
+                                                              float_format="%.6g")
     print(f"{len(table)} cases; wrote {out}")
     if plot:
         figure = plots.sweep_plot(table, plot, sweep_file.varied_units(grid),

@@ -77,7 +77,8 @@ def test_cli_runs_a_toml_sweep(tmp_path, capsys):
     out = tmp_path / "mine.csv"
     assert main(["sweep", str(spec), "--out", str(out), "--quiet", "--no-cache"]) == 0
     table = pd.read_csv(out)
-    assert list(table.period) == [0.1, 0.5]
+    assert list(table.period_s) == [0.1, 0.5]           # each input with its unit
+    assert "n_modes" in table.columns and "period" not in table.columns
     assert sweep_file.read(spec).sweep.name == "mine"
 
 
@@ -190,7 +191,8 @@ def test_the_sweep_command_plots_and_gives_each_row_its_periods(tmp_path):
                  "--plot", "x=period", "y=girder_y_m", "hue=span"]) == 0
     assert out.with_suffix(".png").stat().st_size > 10_000
     table = pd.read_csv(out)
-    for span, group in table.groupby("span"):
+    assert {"period_s", "span_m"} <= set(table.columns)
+    for span, group in table.groupby("span_m"):
         bridge = Bridge.baseline().replace(span=span)
         assert group.T1_horizontal_s.tolist() == pytest.approx(
             [float(analytic.periods(bridge, "horizontal", "contact", 1)[0])] * 2, rel=1e-5)
@@ -219,3 +221,22 @@ def test_a_sweep_plot_says_its_units_and_its_envelope(monkeypatch, tmp_path):
                      {"period": "s", "bearing_kh": "N/m"}, tmp_path / "p.png", "t")
     assert seen["lines"] == ["bearing_kh = 1e+09 N/m", "bearing_kh = 5e+08 N/m"]
     assert "envelope over the supports" in seen["label"]["max_girder_y_m"][0]
+
+
+def test_inputs_are_named_with_their_units_and_a_plot_takes_either_name(tmp_path):
+    """The written table says each varied parameter's SI unit in its name, as the results
+    beside it do (`period_s`, `span_m`, `bearing_kh_N_per_m`; a ratio and a solver option
+    none), and a plot names a parameter either way."""
+    spec = _sweep_file(tmp_path, '[motion]\nperiod = [0.2]\nvh = [0.65]\n[bridge]\n'
+                       'span = [30.0]\nbearing_kh = [2e9]\n[options]\nn_modes = [5]\n')
+    grid = sweep_file.read(spec).sweep
+    assert sweep_file.csv_columns(grid) == {
+        "period": "period_s", "vh": "vh", "span": "span_m",
+        "bearing_kh": "bearing_kh_N_per_m", "n_modes": "n_modes"}
+    for x, hue in (("period", "span"), ("period_s", "span_m")):
+        plot = {"x": x, "y": "girder_y_m", "hue": hue}
+        sweep_file.check_plot(plot, grid)
+        assert sweep_file.plot_keys(plot, grid) == {"x": "period", "y": "girder_y_m",
+                                                    "hue": "span"}
+    with pytest.raises(ValueError, match="not a varied parameter"):
+        sweep_file.check_plot({"x": "period_m", "y": "girder_y_m"}, grid)

@@ -202,6 +202,7 @@ def check_plot(plot: dict, sweep: Sweep) -> None:
     that is neither is refused with the nearest one."""
     if "x" not in plot or "y" not in plot:
         raise ValueError(f"a sweep plot needs x and y, got {plot}")
+    plot = plot_keys(plot, sweep)
     varied = [*sweep.motion, *sweep.bridge, *sweep.options]
     results = list(RESULT_COLUMNS)
     if sweep.base is not None and Layout.of(sweep.base).suffixed:
@@ -213,6 +214,27 @@ def check_plot(plot: dict, sweep: Sweep) -> None:
         if name not in choices:
             raise ValueError(f"sweep plot {key}={name!r}: not a {what} of the sweep"
                              f"{nearest(name, choices)}; {what}s: {', '.join(choices)}")
+
+
+def unit_suffix(unit: str) -> str:
+    """A unit as a column-name suffix, as the result columns carry theirs ("N/m" ->
+    "_N_per_m", "m/s2" -> "_m_per_s2"); none for a ratio or a solver option."""
+    if unit in ("", "1"):
+        return ""
+    return "_" + unit.replace("/", "_per_").replace(" ", "_")
+
+
+def csv_columns(sweep: Sweep) -> dict[str, str]:
+    """Each varied parameter's column name in the written table: its name with its SI unit
+    (`period_s`, `span_m`, `bearing_kh_N_per_m`), as the results beside it say theirs."""
+    return {name: name + unit_suffix(unit) for name, unit in varied_units(sweep).items()}
+
+
+def plot_keys(plot: dict, sweep: Sweep) -> dict:
+    """The plot's keys with a varied parameter named by its column in the written table
+    (`period_s`) read as the parameter (`period`), so that either name draws it."""
+    back = {column: name for name, column in csv_columns(sweep).items()}
+    return {key: back.get(name, name) if key != "y" else name for key, name in plot.items()}
 
 
 def varied_units(sweep: Sweep) -> dict[str, str]:
