@@ -30,6 +30,7 @@ def test_the_first_refined_run_that_matches_to_the_end_is_compared():
     assert out[("dynamic", 0.2)][1] is an and asked == [refine.STEPS_S[0]] == [1.25e-4]
     (row,) = log.to_dict("records")
     assert row["whole_history"] and row["refined_step_s"] == 1.25e-4
+    assert row["refined_mesh"] == "default"
     assert row["default_horizon_s"] < 1.5 and row["horizon_s"] == 1.5
 
 
@@ -40,7 +41,25 @@ def test_a_case_no_refinement_resolves_keeps_its_default_run_and_says_so():
     assert out[("dynamic", 0.2)][1] is fe
     (row,) = log.to_dict("records")
     assert not row["whole_history"] and row["refined_step_s"] != row["refined_step_s"]
-    assert row["steps_tried_s"] == "0.000125, 6.25e-05"
+    assert row["steps_tried_s"] == "0.000125, 6.25e-05, 6.25e-05 on 40/20 elements"
+    assert row["refined_mesh"] == ""
+
+
+def test_the_last_try_doubles_the_mesh():
+    """Where neither finer step matches, the quartered step on twice the elements is tried
+    last, and a match there is kept with its mesh named."""
+    an, fe, case = _pair()
+    asked = []
+
+    def run(cases):
+        asked.extend((c.options["max_step"], c.options.get("elements_per_span"))
+                     for c in cases)
+        return [an if c.options.get("elements_per_span") else fe for c in cases]
+    out, log = refine.refine({("dynamic", 0.2): case}, {("dynamic", 0.2): (an, fe)}, run)
+    assert asked == [(1.25e-4, None), (6.25e-5, None), (6.25e-5, 40)]
+    assert out[("dynamic", 0.2)][1] is an
+    (row,) = log.to_dict("records")
+    assert row["whole_history"] and row["refined_mesh"] == "40/20"
 
 
 def test_a_bridge_files_page_shows_the_refined_run_its_rows_compare(tmp_path):

@@ -786,7 +786,8 @@ def statistics_section(df: pd.DataFrame) -> list[str]:
 REFINE_COLUMNS = {
     "study": ("study", 0), "period_s": ("T [s]", 2),
     "default_horizon_s": ("parted at [s]", 3), "steps_tried_s": ("steps tried [s]", 0),
-    "refined_step_s": ("step used [s]", 6), "horizon_s": ("horizon reached [s]", 3),
+    "refined_step_s": ("step used [s]", 6), "refined_mesh": ("mesh used", 0),
+    "horizon_s": ("horizon reached [s]", 3),
     "whole_history": ("to the end", 0),
 }
 
@@ -798,8 +799,9 @@ def refine_section(df: pd.DataFrame, fem_step_s: float) -> list[str]:
     lines = ["## OpenSees refined where the solvers parted", "",
              f"{len(df)} gated case{'s' if len(df) != 1 else ''} parted from the analytic "
              f"event sequence before the end at OpenSees' default step ({fem_step_s:g} s). "
-             "Each was re-run with the step halved, then quartered (the budget: two refined "
-             "runs per case, the first that matches to the end kept): "
+             "Each was re-run with the step halved, then quartered, then quartered on "
+             "twice the elements (the budget: three refined runs per case, the first that "
+             "matches to the end kept): "
              f"{len(reached)} matched to the end and their rows compare that run over the "
              "whole history" + (f"; {len(left)} did not, and their rows compare the default "
                                 "run up to the horizon, as their verdicts say"
