@@ -625,6 +625,29 @@ def excited_modes(girder: ContinuousGirder, n: int) -> tuple[np.ndarray, np.ndar
     """The n lowest modes a uniform ground motion excites: (omega [rad/s], participation
     m(1, phi) / sqrt(m(phi, phi)) [kg]); a repeated frequency's modes are rotated so that
     one carries all its participation and the others none."""
+    kept = _excited(girder, n)
+    return np.array([w for w, _, _ in kept]), np.array([g for _, g, _ in kept])
+
+
+def excited_shapes(girder: ContinuousGirder, n: int, points: tuple
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """The n lowest excited modes (`excited_modes`) and their exact shapes at `points`
+    (per member, positions [m] along it, as `ContinuousGirder.member_fields` takes them:
+    each span's from its left end, then each pier's from its base): (omega [rad/s],
+    shapes (n, points) normalised to unit length), the mode of a repeated frequency the
+    one that carries its eigenspace's participation. For pairing another solver's modes
+    with these by shape (the modal assurance criterion, `compare.verify.modal`)."""
+    kept = _excited(girder, n)
+    given = tuple((np.asarray(x, dtype=float), np.ones(len(x))) for x in points)
+    shapes = np.array([np.concatenate([f.values for f in girder.member_fields(
+        w, vector, points=given)]) for w, _, vector in kept])
+    return (np.array([w for w, _, _ in kept]),
+            shapes / np.linalg.norm(shapes, axis=1, keepdims=True))
+
+
+def _excited(girder: ContinuousGirder, n: int) -> list[tuple[float, float, np.ndarray]]:
+    """(omega [rad/s], participation [kg], nodal vector of the participating mode) of the
+    n lowest modes a uniform ground motion excites (`excited_modes`)."""
     total = girder.m * girder.length + sum(
         s.pier.m * s.pier.H + s.pier.Ma for s in girder.supports if s.pier is not None)
     count = n + 4
@@ -635,9 +658,10 @@ def excited_modes(girder: ContinuousGirder, n: int) -> tuple[np.ndarray, np.ndar
             repeated = int(np.sum(np.abs(omega - omega[i]) <= 1e-10 * omega[i]))
             if i + repeated == omega.size and count <= 40 * n:
                 break                   # the last frequency may repeat beyond the list
-            gamma = _eigenspace_load(girder, omega[i], girder.mode_vectors(omega[i], repeated))
+            vectors = girder.mode_vectors(omega[i], repeated)
+            gamma, vector = _eigenspace_load(girder, omega[i], vectors)
             if gamma > EXCITED * math.sqrt(total):
-                kept.append((omega[i], gamma))
+                kept.append((float(omega[i]), gamma, vector))
             i += repeated
         if len(kept) >= n or count > 40 * n:
             break
@@ -645,19 +669,23 @@ def excited_modes(girder: ContinuousGirder, n: int) -> tuple[np.ndarray, np.ndar
     if len(kept) < n:
         raise ValueError(f"only {len(kept)} modes excited by a uniform ground motion among the "
                          f"{count} lowest")
-    return np.array([w for w, _ in kept]), np.array([g for _, g in kept])
+    return kept
 
 
-def _eigenspace_load(girder: ContinuousGirder, omega: float, vectors: np.ndarray) -> float:
+def _eigenspace_load(girder: ContinuousGirder, omega: float, vectors: np.ndarray
+                     ) -> tuple[float, np.ndarray]:
     """m(1, phi) [kg] of the unit-mass mode of one frequency omega [rad/s] that carries the
-    whole load of its eigenspace (the nodal `vectors`, (dofs, multiplicity)): the modal
-    masses of one frequency's modes need not be orthogonal, so it is the norm of the loads
-    in the eigenspace's orthonormal basis."""
+    whole load of its eigenspace (the nodal `vectors`, (dofs, multiplicity)), and that
+    mode's nodal vector: the modal masses of one frequency's modes need not be orthogonal,
+    so it is the norm of the loads in the eigenspace's orthonormal basis, and the mode
+    the combination G^-1 loads of the vectors (G their mass Gram matrix)."""
     fields = [girder.member_fields(omega, v) for v in vectors.T]
     loads = np.array([sum(p.m * float(p.weights @ p.values) + p.tip_mass * p.tip for p in f)
                       for f in fields])
     gram = np.array([[_field_overlap(a, b) for b in fields] for a in fields])
-    return math.sqrt(max(float(loads @ np.linalg.solve(gram, loads)), 0.0))
+    combination = np.linalg.solve(gram, loads)
+    return (math.sqrt(max(float(loads @ combination), 0.0)),
+            np.asarray(vectors) @ combination)
 
 
 def _field_overlap(fa: list, fb: list) -> float:

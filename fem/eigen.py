@@ -131,6 +131,13 @@ def damped_modes(model: Model, count: int) -> tuple[int, set[int], set[int]]:
 def modes(bridge, direction: str, state: str, n: int, mesh: Mesh) -> FEModes:
     """The n lowest excited modes of the model in `state` and `direction` (the bearings
     that `Bridge.open_supports(state)` names left out)."""
+    return _kept(bridge, direction, state, n, mesh)[0]
+
+
+def _kept(bridge, direction: str, state: str, n: int, mesh: Mesh
+          ) -> tuple[FEModes, Model, np.ndarray]:
+    """`modes`, the model whose eigen-analysis is left in the domain and every omega of
+    that analysis [rad/s]."""
     opened = bridge.open_supports(state)
     model = build(bridge, mesh, open_supports=opened)
     most = 6 * len(model.node_mass)         # every degree of freedom: all there are
@@ -147,7 +154,70 @@ def modes(bridge, direction: str, state: str, n: int, mesh: Mesh) -> FEModes:
     if idx.size < n:
         raise RuntimeError(f"only {idx.size} {direction} modes excited by a uniform motion found "
                            f"among all {count} modes of the {state} model")
-    return FEModes(omega[idx - 1], idx)
+    return FEModes(omega[idx - 1], idx), model, omega
+
+
+@dataclass(frozen=True)
+class ModeShapes:
+    """Modes of the model kept for one direction, with their shapes on the members' nodes.
+
+    omega : circular frequencies, ascending [rad/s]
+    shapes : (modes, points) each mode's displacement in the direction at `points` [m],
+        normalised to unit length
+    points : per member, the nodes' positions along it [m]: each span's girder nodes from
+        its left end (its end nodes included), then each pier's from its base (its base,
+        fixed, left out), the order of `analytic.continuous.ContinuousGirder.member_fields`
+    """
+
+    omega: np.ndarray
+    shapes: np.ndarray
+    points: tuple
+
+    @property
+    def periods(self) -> np.ndarray:
+        return 2.0 * math.pi / self.omega
+
+
+def _member_nodes(bridge, model: Model) -> list[tuple[list[int], np.ndarray]]:
+    """Each member's nodes and their positions along it [m] (`ModeShapes.points`)."""
+    x = np.array([ops.nodeCoord(node)[0] for node in model.girder_nodes])
+    ends = np.concatenate([[x[0]], x[0] + np.cumsum(bridge.spans)])
+    members = []
+    for i in range(bridge.n_spans):
+        on = [k for k, xk in enumerate(x) if ends[i] - 1e-9 <= xk <= ends[i + 1] + 1e-9]
+        members.append(([model.girder_nodes[k] for k in on], x[on] - ends[i]))
+    for support in model.supports:
+        base = ops.nodeCoord(support.pier_nodes[0])[2]
+        nodes = list(support.pier_nodes[1:])
+        members.append((nodes, np.array([ops.nodeCoord(nd)[2] - base for nd in nodes])))
+    return members
+
+
+def mode_shapes(bridge, direction: str, state: str, n: int, mesh: Mesh) -> ModeShapes:
+    """The n lowest excited modes of the model in `state` and `direction` (`modes`) and
+    their shapes on the members' nodes, for pairing them with the exact modes by shape
+    (`compare.verify.modal`)."""
+    found, model, omega = _kept(bridge, direction, state, n, mesh)
+    members = _member_nodes(bridge, model)
+    dof = DOF[direction] - 1
+    at = [node for nodes, _ in members for node in nodes]
+    massed = list(model.node_mass)
+    mass = np.array([model.node_mass[node] for node in massed])
+    groups = {group[0] + 1: group for group in eigenspaces(omega)}
+    shapes = []
+    for k in found.index:
+        # of a degenerate eigenspace, the combination that carries its participation (the
+        # one mode `classify` kept of it, and the one the exact solver returns)
+        vectors = [np.array([ops.nodeEigenvector(node, g + 1)[dof] for node in at])
+                   for g in groups[int(k)]]
+        loads = [float(mass @ [ops.nodeEigenvector(node, g + 1)[dof] for node in massed])
+                 for g in groups[int(k)]]
+        shapes.append(sum(c * v for c, v in zip(loads, vectors)) if len(vectors) > 1
+                      else vectors[0])
+    ops.wipe()
+    shapes = np.array(shapes)
+    shapes /= np.linalg.norm(shapes, axis=1, keepdims=True)
+    return ModeShapes(found.omega, shapes, tuple(x for _, x in members))
 
 
 def periods(bridge, direction: str, state: str, n: int = 5, **mesh) -> np.ndarray:

@@ -163,7 +163,8 @@ def test_modes_writes_both_solvers_periods_and_reactions(tmp_path, capsys):
                                                         "open 2"}
     page = (tmp_path / "modes.md").read_text()
     assert page.startswith("# Modes of `three-span`: 3 spans (30 + 40 + 30 m)")
-    assert "every difference of the 24 periods is OpenSees' own mesh error" in page
+    assert ("every exact mode of the 24 has its OpenSees partner by shape, and every "
+            "difference of their periods is OpenSees' own mesh error") in page
     assert "| pier 2 |" in page and "| 30, 40, 30 | m |" in page
     assert capsys.readouterr().out.startswith("PASS")
 
@@ -182,7 +183,8 @@ def test_a_period_off_the_mesh_error_fails_and_is_named(three):
     periods["within_mesh_error"] = modal.within_mesh_error(periods)
     wrong = modal.ModalResult(three, periods, result.statics, result.weight_N)
     assert not wrong.passed and list(wrong.outside.index) == [3]
-    assert verdict(wrong).startswith("**FAIL**: 1 of the 16 periods differ by more than "
+    assert verdict(wrong).startswith("**FAIL**: 1 of the 16 exact modes have no OpenSees "
+                                     "partner by shape or differ from it by more than "
                                      "OpenSees' own mesh error (horizontal mode 2")
 
 
@@ -196,20 +198,33 @@ def test_two_free_piers_of_one_height_are_one_excited_mode_in_both_solvers():
     from fem.eigen import eigenspaces
     bridge = Bridge.baseline().replace(span=(30.0, 40.0, 40.0, 30.0),
                                        pier_height=(9.0, 12.0, 9.0))
+    from compare.verify import modal
     exact = analytic.periods(bridge, "horizontal", "separated", 5)
     opensees = fem.periods(bridge, "horizontal", "separated", 5)
     assert opensees == pytest.approx(exact, rel=1e-5)
     assert eigenspaces(np.array([1.0, 2.0, 2.0 * (1 + 1e-12), 3.0])) == [[0], [1, 2], [3]]
+    # and by shape: the eigenspace's participating combination is the exact mode (the
+    # first vector of OpenSees' basis alone had a MAC of 0.13 with it)
+    periods, partner, alone = modal._paired(bridge, "horizontal", "separated", 5, fem.Mesh())
+    assert [number for _, number, _ in partner] == [1, 2, 3, 4, 5] and not alone
+    assert min(mac for *_, mac in partner) > 0.999
 
 
-def test_a_kth_period_that_is_another_mode_on_the_finer_mesh_is_not_mesh_error():
-    """Where the two meshes' k-th modes are different modes (the change on twice the
-    elements beyond `SAME_MODE_PCT`), a difference equal to that change is not OpenSees'
-    mesh error: the artefact of a list shifted on one mesh only."""
+def test_modes_are_paired_by_shape_not_by_their_place_in_the_lists():
+    """The largest modal assurance criterion pairs first, each mode at most once, none
+    below `SAME_MODE_MAC`: a list shifted by a mode the other lacks pairs mode by mode
+    again, and the extra mode is left over, as is an exact mode no OpenSees mode matches."""
     from compare.verify import modal
+    shifted = np.array([[0.99, 0.02, 0.00, 0.01],
+                        [0.01, 0.05, 0.98, 0.00],      # OpenSees' mode 2 is the extra one
+                        [0.00, 0.01, 0.02, 0.97]])
+    assert modal.pairs(shifted) == {0: 0, 1: 2, 2: 3}
+    assert modal.pairs(np.array([[0.95, 0.93], [0.94, 0.20]])) == {0: 0}
+    assert modal.pairs(np.array([[0.5, 0.3]])) == {}
+    # a difference counts as mesh error only with the finer mesh the closer
     table = pd.DataFrame({"period_analytic_s": [0.30, 0.30],
-                          "period_opensees_s": [0.40, 0.300001],
-                          "period_opensees_fine_s": [0.30, 0.3000002]})
+                          "period_opensees_s": [0.3001, 0.300001],
+                          "period_opensees_fine_s": [0.3003, 0.3000002]})
     assert list(modal.within_mesh_error(table)) == [False, True]
 
 
@@ -382,7 +397,7 @@ def test_sweep_runs_a_multi_span_bridge_and_plots_a_supports_result(tmp_path, ca
     assert main(["sweep", str(sweep), "--bridge", "examples/three-span.toml", "--out", str(out),
                  "-q", "--no-cache"]) == 0
     table = pd.read_csv(out)
-    assert list(table.bearing_kz) == [1.0e9, 4.0e9]
+    assert list(table.bearing_kz_N_per_m) == [1.0e9, 4.0e9]
     assert (table.separations == table.separations_1 + table.separations_2).all()
     assert out.with_suffix(".png").exists()
     capsys.readouterr()

@@ -6,9 +6,10 @@ import json
 from pathlib import Path
 
 from compare.render.report import json_default, markdown_table, parameter_table
-from compare.verify.modal import MESH_ERROR_FACTOR, ROUND_OFF_PCT, ModalResult
+from compare.verify.modal import MESH_ERROR_FACTOR, ROUND_OFF_PCT, SAME_MODE_MAC, ModalResult
 
 PERIOD_COLUMNS = {"mode": ("mode", 0), "period_analytic_s": ("analytic T [s]", 5),
+                  "opensees_mode": ("OpenSees mode", 0), "mac": ("MAC", 4),
                   "period_opensees_s": ("OpenSees T [s]", 5),
                   "difference_pct": ("diff. [%]", 5),
                   "mesh_change_pct": ("OpenSees on twice the elements, change [%]", 5),
@@ -34,15 +35,27 @@ def verdict(result: ModalResult) -> str:
     statics = float(result.statics.difference_pct.abs().max())
     head = "PASS" if result.passed else "FAIL"
     outside = result.outside
-    periods = (f"every difference of the {len(result.periods)} periods is OpenSees' own mesh "
-               "error" if outside.empty else
-               f"{len(outside)} of the {len(result.periods)} periods differ by more than "
-               "OpenSees' own mesh error (" + "; ".join(
+    exact = len(result.periods) - len(result.opensees_only)
+    periods = (f"every exact mode of the {exact} has its OpenSees partner by shape, and "
+               "every difference of their periods is OpenSees' own mesh error"
+               if outside.empty else
+               f"{len(outside)} of the {exact} exact modes have no OpenSees partner by shape "
+               "or differ from it by more than OpenSees' own mesh error (" + "; ".join(
                    f"{r.direction} mode {r.mode}, {_state_words(r.state)}: "
-                   f"{r.difference_pct:+.3g} % against a change of {r.mesh_change_pct:+.3g} %"
+                   + ("no OpenSees mode of its shape (best MAC "
+                      f"{r.mac:.2f})" if r.pairing == "analytic only" else
+                      f"{r.difference_pct:+.3g} % against a change of "
+                      f"{r.mesh_change_pct:+.3g} %")
                    for r in outside.itertuples()) + ")")
+    only = result.opensees_only
+    extra = ("" if only.empty else
+             f"; OpenSees also lists {len(only)} mode{'s' if len(only) > 1 else ''} whose "
+             "shape matches no exact mode a uniform motion excites (" + "; ".join(
+                 f"{r.direction}, {_state_words(r.state)}: its mode {r.opensees_mode}, "
+                 f"T = {r.period_opensees_s:.4g} s" for r in only.itertuples())
+             + "), listed as such and not compared")
     return (f"**{head}**: {periods}; the largest, {result.worst_period_pct:.2g} %, is the "
-            f"{where}; the static bearing forces and abutment reactions agree to "
+            f"{where}{extra}; the static bearing forces and abutment reactions agree to "
             f"{statics:.2g} %." + tension_warning(result))
 
 
@@ -76,8 +89,13 @@ def write(result: ModalResult, out: Path, command: str) -> Path:
              "(`analytic.periods`: the exact dynamic stiffness of the continuous girder and the "
              "Wittrick-Williams count, docs/multispan.md); OpenSees' are its model's eigenvalues "
              "(`fem.periods`, the default mesh). Each lists the modes a uniform ground "
-             "motion excites, longest first. *OpenSees on twice the elements* is how much "
-             "its period changes when its elements are doubled; *the mesh's error* says whether "
+             "motion excites, longest first; each exact mode is compared with the OpenSees "
+             "mode of the same shape on OpenSees' nodes (the modal assurance criterion *MAC* "
+             f"at least {SAME_MODE_MAC:g}, the largest first), whatever its place in "
+             "OpenSees' list, and a mode only one solver has is listed as such. "
+             "*OpenSees on twice the elements* is how much "
+             "its period changes when its elements are doubled (the mode of the same "
+             "shape there); *the mesh's error* says whether "
              "the difference from the exact period is that discretisation error (at most "
              f"{MESH_ERROR_FACTOR:.2g} times the change, the finer mesh the closer, or "
              f"below {ROUND_OFF_PCT:g} %).", ""]

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-import analytic
 import fem
-from analytic.continuous import static_reactions
+import fem.eigen
+from analytic.continuous import excited_shapes, static_reactions, structure
 from bridge import Bridge
 
 #: below this the two solvers' periods agree to their eigen-solvers' round-off [%]
@@ -22,10 +22,13 @@ ROUND_OFF_PCT = 1e-5
 #: OpenSees' mesh error is at most this times the change on halving its elements: 4/3 for
 #: the axial bar's h^2 convergence (16/15 for the beams' h^4), with a margin of 1.5
 MESH_ERROR_FACTOR = 1.5 * 4.0 / 3.0
-#: a k-th period that moves by more than this on twice the elements is not the same mode
-#: on the two meshes (one list has a mode the other lacks), whose change says nothing
-#: about the mesh error: the lowest modes move by well under 0.01 % [%]
-SAME_MODE_PCT = 5.0
+#: two modes are the same mode when their shapes on OpenSees' nodes agree to this modal
+#: assurance criterion, (a . b)^2 / (|a|^2 |b|^2): the lowest modes of the bridges measured
+#: pair at 0.999 and above, distinct modes below 0.4
+SAME_MODE_MAC = 0.9
+#: OpenSees' modes listed beyond the n compared: a mode the exact model does not have
+#: shifts its list, so its n-th may be the exact model's (n - 1)-th
+EXTRA_MODES = 3
 
 
 def states(bridge: Bridge) -> list[str]:
@@ -37,24 +40,63 @@ def states(bridge: Bridge) -> list[str]:
     return ["contact", "separated", *alone]
 
 
+def pairs(mac: np.ndarray) -> dict[int, int]:
+    """The modes of one list (rows of `mac`) paired with those of another (columns) by
+    shape: the largest MAC first, each mode at most once, none below `SAME_MODE_MAC`."""
+    found, mac = {}, np.array(mac, dtype=float)
+    while mac.size and np.nanmax(mac) >= SAME_MODE_MAC:
+        i, j = np.unravel_index(int(np.nanargmax(mac)), mac.shape)
+        found[int(i)] = int(j)
+        mac[i, :], mac[:, j] = -1.0, -1.0
+    return found
+
+
+def _paired(bridge, direction: str, state: str, n: int, mesh) -> tuple:
+    """The n exact periods [s] of one direction and state, and OpenSees' on `mesh`: each
+    exact mode's partner (its period [s], its number in OpenSees' list, their MAC; NaN
+    where none), and OpenSees' modes in the compared range that pair with none (number,
+    period [s])."""
+    fe = fem.eigen.mode_shapes(bridge, direction, state, n + EXTRA_MODES, mesh)
+    omega, exact = excited_shapes(structure(bridge, direction, state), n, fe.points)
+    mac = (exact @ fe.shapes.T) ** 2
+    found = pairs(mac)
+    partner = [(fe.periods[found[k]], found[k] + 1, mac[k, found[k]]) if k in found
+               else (np.nan, np.nan, float(np.max(mac[k]))) for k in range(n)]
+    shortest = 2.0 * np.pi / omega[-1]
+    alone = [(j + 1, fe.periods[j]) for j in range(fe.periods.size)
+             if j not in found.values() and fe.periods[j] >= shortest * (1.0 - 1e-9)]
+    return 2.0 * np.pi / omega, partner, alone
+
+
 def period_table(bridge: Bridge, n: int = 5) -> pd.DataFrame:
     """One row per direction, state and mode (1 .. n) that a uniform ground motion excites:
-    both solvers' periods [s], OpenSees' also on twice the elements, their difference [%]
+    both solvers' periods [s], OpenSees' also on twice the elements, each OpenSees mode the
+    one whose shape on its nodes matches the exact mode's (`pairs`: the modal assurance
+    criterion, `mac`), not the one at the same place in its list; their difference [%]
     (OpenSees relative to the exact), OpenSees' change on twice the elements [%] and
-    `within_mesh_error`."""
+    `within_mesh_error`. A mode only OpenSees has within the range of the n exact ones
+    gets a row of its own, `pairing` "OpenSees only" (its exact period NaN); an exact mode
+    OpenSees does not have, "analytic only"."""
     coarse = fem.Mesh()
-    fine = dict(elements_per_span=2 * coarse.elements_per_span,
-                pier_elements=2 * coarse.pier_elements)
+    fine = fem.Mesh(elements_per_span=2 * coarse.elements_per_span,
+                    pier_elements=2 * coarse.pier_elements)
     rows = []
     for direction in ("horizontal", "vertical"):
         for state in states(bridge):
-            exact = analytic.periods(bridge, direction, state, n)
-            opensees = fem.periods(bridge, direction, state, n)
-            finer = fem.periods(bridge, direction, state, n, **fine)
-            for k, (a, f, f2) in enumerate(zip(exact, opensees, finer), start=1):
-                rows.append(dict(direction=direction, state=state, mode=k, period_analytic_s=a,
-                                 period_opensees_s=f, period_opensees_fine_s=f2))
-    table = pd.DataFrame(rows)
+            exact, partner, alone = _paired(bridge, direction, state, n, coarse)
+            _, finer, _ = _paired(bridge, direction, state, n, fine)
+            for k, (a, (f, number, mac), (f2, _, _)) in enumerate(zip(exact, partner, finer),
+                                                                   start=1):
+                rows.append(dict(direction=direction, state=state, mode=k,
+                                 period_analytic_s=a, period_opensees_s=f,
+                                 period_opensees_fine_s=f2, opensees_mode=number, mac=mac,
+                                 pairing="both" if np.isfinite(f) else "analytic only"))
+            for number, f in alone:
+                rows.append(dict(direction=direction, state=state, mode=np.nan,
+                                 period_analytic_s=np.nan, period_opensees_s=f,
+                                 period_opensees_fine_s=np.nan, opensees_mode=number,
+                                 mac=np.nan, pairing="OpenSees only"))
+    table = pd.DataFrame(rows).astype({"mode": "Int64", "opensees_mode": "Int64"})
     table["difference_pct"] = 100.0 * (table.period_opensees_s / table.period_analytic_s - 1.0)
     table["mesh_change_pct"] = 100.0 * (table.period_opensees_s
                                         / table.period_opensees_fine_s - 1.0)
@@ -64,17 +106,16 @@ def period_table(bridge: Bridge, n: int = 5) -> pd.DataFrame:
 
 def within_mesh_error(table: pd.DataFrame) -> pd.Series:
     """Per row, whether the difference from the exact period is OpenSees' own mesh error:
-    at most `MESH_ERROR_FACTOR` times its change on twice the elements with the finer mesh
-    the closer and the two meshes' k-th modes the same mode (a change within
-    `SAME_MODE_PCT`), or below `ROUND_OFF_PCT`. The exact periods are then what the mesh
-    converges to."""
+    at most `MESH_ERROR_FACTOR` times its change on twice the elements, with the finer
+    mesh the closer and the finer mesh's mode the same mode (paired with the same exact
+    mode by shape), or below `ROUND_OFF_PCT`. The exact periods are then what the mesh
+    converges to. A mode only one solver has is not (its difference is NaN)."""
     exact, coarse, fine = (table.period_analytic_s, table.period_opensees_s,
                            table.period_opensees_fine_s)
     difference = (100.0 * (coarse / exact - 1.0)).abs()
     change = (100.0 * (coarse / fine - 1.0)).abs()
     converging = (fine - exact).abs() <= (coarse - exact).abs()
-    same_mode = change <= SAME_MODE_PCT
-    return (difference <= ROUND_OFF_PCT) | (converging & same_mode
+    return (difference <= ROUND_OFF_PCT) | (converging
                                             & (difference <= MESH_ERROR_FACTOR * change))
 
 
@@ -104,7 +145,8 @@ class ModalResult:
 
     @property
     def worst_period_pct(self) -> float:
-        return float(np.max(np.abs(self.periods.difference_pct)))
+        """The largest |difference| of a paired mode's periods [%]."""
+        return float(np.nanmax(np.abs(self.periods.difference_pct)))
 
     @property
     def tensile_bearings(self) -> pd.DataFrame:
@@ -118,8 +160,15 @@ class ModalResult:
 
     @property
     def outside(self) -> pd.DataFrame:
-        """The period rows whose difference is not OpenSees' mesh error."""
-        return self.periods[~self.periods.within_mesh_error]
+        """The exact modes whose OpenSees partner's difference is not its mesh error, or
+        that OpenSees does not have."""
+        exact = self.periods[self.periods.pairing != "OpenSees only"]
+        return exact[~exact.within_mesh_error.astype(bool)]
+
+    @property
+    def opensees_only(self) -> pd.DataFrame:
+        """OpenSees' modes within the compared range that match no exact mode by shape."""
+        return self.periods[self.periods.pairing == "OpenSees only"]
 
     @property
     def carried(self) -> dict[str, float]:
