@@ -5,7 +5,7 @@ into one response (the paper's two-span columns, or a column per support,
 `bridge.columns.Layout.column`).
 
 The modal check (`resolve_vertical`) is made bearing by bearing: the solution with n modes
-per state against one with 2n, the same separations at every bearing (the first of each
+per state against one with 2n, the same separations and re-contacts at every bearing (each
 within one output step) and every landing's peak contact force within `MODAL_TOLERANCE`,
 n doubled up to `MAX_MODES` while they differ and the case refused beyond; a chaotic bounce
 sequence whose whole-record counts differ is compared up to its horizon (`_to_horizon`).
@@ -90,20 +90,22 @@ def landing_change(a, b, t_out: np.ndarray, until: float) -> float:
 
 
 def _agreement(a, b, t_out: np.ndarray, tolerance: float) -> tuple[bool, float]:
-    """Whether two vertical solutions agree bearing by bearing: the same separations at
-    each (the first within an output step), each one's peak contact force and every landing's
-    up to their agreement horizon (`landing_change`) within `tolerance`; and the largest
-    relative change of those peaks [-]."""
+    """Whether two vertical solutions agree bearing by bearing over the whole history: the
+    same separations at each (the first within an output step), every event matched one to
+    one within an output step to the end (`events_horizon`: a late landing that more modes
+    move by more than a step is not resolved, though the counts agree), each one's peak
+    contact force and every landing's (`landing_change`) within `tolerance`; and the
+    largest relative change of those peaks [-]."""
     k = a.contact_force.shape[1]
-    dt = float(t_out[1] - t_out[0])
+    dt, end = float(t_out[1] - t_out[0]), float(t_out[-1])
     same = all(same_separations(*[[e.time for e in s.events if e.kind == "separation"
                                    and e.support == a.supports[j]] for s in (a, b)], dt)
                for j in range(k))
-    horizon = events_horizon(a.events, b.events, dt, float(t_out[-1]))
+    horizon = events_horizon(a.events, b.events, dt, end)
     change = max(float(np.max(np.abs(b.contact_force.max(axis=0)
                                      / a.contact_force.max(axis=0) - 1.0))),
                  landing_change(a, b, t_out, horizon))
-    return same and change <= tolerance, change
+    return same and horizon >= end - 0.5 * dt and change <= tolerance, change
 
 
 def _to_horizon(bridge, motion, opts, zeta: float, first: tuple, second: tuple,

@@ -36,7 +36,7 @@ from .continuous import periods
 #: The most exact modes per state and member the solver takes.
 MAX_MODES = 60
 #: The vertical contact dynamics are resolved with n modes when 2n modes give the same
-#: number of separations, the first within one output step, and a peak contact force
+#: separations and re-contacts, each within one output step, and a peak contact force
 #: within this relative difference [-].
 MODAL_TOLERANCE = 0.02
 #: A solution without separations whose contact force never falls below this fraction of

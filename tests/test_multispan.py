@@ -603,3 +603,24 @@ def test_the_modal_check_compares_every_landing_of_every_bearing():
     assert np.max(a.contact_force[:, 0]) == np.max(b.contact_force[:, 0]) == 10.0
     assert landing_change(a, b, t, 1.0) == pytest.approx(0.08, rel=1e-3)
     assert landing_change(a, b, t, 0.4) == 0.0           # the landing lies past the horizon
+
+
+def test_the_modal_check_matches_every_event_not_only_the_counts(three_span_file):
+    """The three-span example at T = 0.26 s, V/H = 0.65: 5 and 10 modes per state give the
+    same 21 separations bearing by bearing, the first of each within an output step, but
+    a late short contact of bearing 2 separates 2.3 ms apart (2.9896 s against 2.9873 s,
+    beyond the 1.3 ms output step), where 20 and 40 modes agree with 10 to 0.02 ms. The
+    check matches every event one to one, so 5 modes are not accepted: the case runs at
+    10, whose events are those of 20 to within a step."""
+    from compare.verify.table1 import FIXED
+    three = three_span_file
+    an_case, _ = FIXED.cases(three, 0.26)
+    checked = analytic.solve(three, an_case.motion, **an_case.options)
+    converged = checked.meta["converged"]
+    assert converged["verdict"] is True
+    assert (converged["vertical_modes"], converged["check_modes"]) == (10, 20)
+    richer = analytic.solve(three, an_case.motion, **{**an_case.options, "n_modes": 20,
+                                                      "modal_check": False})
+    assert [(e.label) for e in checked.events] == [e.label for e in richer.events]
+    assert max(abs(a.time - b.time) for a, b in zip(checked.events, richer.events)) \
+        < an_case.options["dt"]
