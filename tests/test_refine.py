@@ -88,3 +88,31 @@ def test_a_bridge_files_page_shows_the_refined_run_its_rows_compare(tmp_path):
     page = (out / "table1.md").read_text()
     assert "## OpenSees refined where the solvers parted" in page
     assert "over part of the history" not in summary["verdict"]
+
+
+def test_a_row_compared_over_part_of_a_history_that_is_not_chaotic_is_unresolved():
+    """Where the solvers part before the end, the refinements within the budget do not
+    match and the case is not chaotic (no statistics compared), nothing compares the rest
+    of the history: the row is unresolved with that cause and fails the gate, whatever
+    its peaks over the part compared; a chaotic case's row keeps its verdict, with its
+    statistics after the horizon, and a whole-history row is untouched."""
+    import pandas as pd
+
+    from compare.verify import gates, table1
+    from compare.verify.analysis import _after_horizon
+    rows = pd.DataFrame({
+        "study": ["fixed", "dynamic", "contact"], "period_s": [0.26, 0.2, 0.2],
+        "quantity": ["bearing"] * 3, "verdict": ["exact"] * 3,
+        "whole_history": [False, False, True], "horizon_s": [2.986, 2.5, 3.0],
+        "compared_fraction": [2.986 / 3.0, 2.5 / 3.0, 1.0], "within_tolerance": [True] * 3,
+        "gated_difference_pct": [0.1] * 3, "tolerance_pct": [5.0] * 3,
+        "difference_pct": [0.1] * 3, "signed_difference_pct": [0.1] * 3,
+        "first_separation_within_step": [True] * 3})
+    statistics = pd.DataFrame({"study": ["dynamic"], "period_s": [0.2], "within": [True]})
+    out = table1.with_convergence(_after_horizon(rows, statistics), pd.DataFrame())
+    assert list(out.verdict) == ["unresolved", "exact", "exact"]
+    assert list(out.after_horizon) == ["not compared", "statistics", ""]
+    (failed,) = gates.row_failures(out)
+    assert failed.startswith("fixed, T = 0.26 s, bearing: unresolved: the two solvers' event "
+                             "sequences part at 2.986 s of 3 s")
+    assert "not chaotic" in failed

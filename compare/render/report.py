@@ -339,8 +339,9 @@ def conclusion(gated: pd.DataFrame, budget: pd.DataFrame, responses: dict) -> li
                           f"({share(r.compared_fraction)} % of the history)"
                           for r in parted.itertuples())
         lines.append(f"- The two solvers' event sequences part before the end of the history "
-                     f"({where}): those rows compare their peaks up to that horizon only, and "
-                     "their verdicts say so.")
+                     f"({where}): a chaotic case's rows compare their peaks up to that horizon "
+                     "and its statistics after; any other's are unresolved, since nothing "
+                     "compares the rest of its history.")
     if not budget.empty:
         lines += budget_conclusion(error_budget.judge(budget, responses))
     return lines
@@ -453,8 +454,8 @@ def verdict_words(result) -> str:
             words += (f", {chaotic} chaotic case{'s' if chaotic != 1 else ''} compared to "
                       "the horizon, statistics after")
         if short:
-            words += (f", {short} case{'s' if short != 1 else ''} compared over part of "
-                      "the history")
+            words += (f", {short} case{'s' if short != 1 else ''} unresolved (the solvers "
+                      "part before the end, not chaotic)")
     done = result.exercised
     words += f", {len(done.switched)} of {len(done.cases)} cases switched"
     if not result.keys.empty:

@@ -117,7 +117,11 @@ def _after_horizon(gated: pd.DataFrame, statistics: pd.DataFrame) -> pd.DataFram
     """`gated` with what each row compares after its horizon (`after_horizon`): "" where
     it compares the whole history, "statistics" where its case is chaotic and its
     statistics were compared (`statistics_within` whether they all lie in the ensemble),
-    "not compared" otherwise."""
+    "not compared" otherwise. A row whose window ends before the history does and whose
+    case is not chaotic proves nothing of the rest: its solvers part where neither's
+    refinement within the budget (`refine.TRIES`) nor chaos explains it, so its verdict
+    is "unresolved", with that cause (`unresolved_cause`), whatever its peaks over the
+    part compared."""
     out = gated.copy()
     chaotic = ({} if statistics.empty else
                statistics.groupby(["study", "period_s"]).within.all().to_dict())
@@ -125,6 +129,15 @@ def _after_horizon(gated: pd.DataFrame, statistics: pd.DataFrame) -> pd.DataFram
                             ("statistics" if (r.study, r.period_s) in chaotic else "not compared")
                             for r in out.itertuples()]
     out["statistics_within"] = [chaotic.get((r.study, r.period_s)) for r in out.itertuples()]
+    parted = out.after_horizon == "not compared"
+    out["unresolved_cause"] = ""
+    out.loc[parted, "unresolved_cause"] = [
+        f"the two solvers' event sequences part at {r.horizon_s:.3f} s of "
+        f"{r.horizon_s / r.compared_fraction:.3g} s and OpenSees refined within the budget "
+        f"({len(refine.TRIES)} runs) does not match to the end, while the analytic solution "
+        "matches its own perturbed twins (not chaotic): the rest of the history is not "
+        "compared" for r in out[parted].itertuples()]
+    out.loc[parted, "verdict"] = "unresolved"
     return out
 
 

@@ -89,18 +89,21 @@ def row_failures(gated: pd.DataFrame) -> list[str]:
     tolerance, so no agreement was shown), or where its first separations part."""
     unresolved = [v == "unresolved" for v in gated["verdict"]] if "verdict" in gated \
         else [False] * len(gated)
+    causes = (list(gated["unresolved_cause"]) if "unresolved_cause" in gated
+              else [""] * len(gated))
     # an unresolved row gets that sentence alone: its difference shows nothing either way
     gated = gated.assign(resolved=[not u for u in unresolved],
                          within=[bool(w) or u for w, u in zip(gated["within_tolerance"],
-                                                              unresolved)])
+                                                              unresolved)],
+                         cause=causes)
     return _failed(gated, lambda r: f"{r['study']}, T = {r['period_s']:g} s, {r['quantity']}", (
         ("within", lambda r: f"not acceptable: peak difference {r['difference_pct']:+.2f} %, "
                              f"signed {r['signed_difference_pct']:+.2f} % (tolerance "
                              f"{r['tolerance_pct']:g} %)"),
-        ("resolved", lambda r: f"unresolved: the solvers' numerical error estimate "
-                               f"{r['numerical_error_pct']:.2f} % exceeds the tolerance "
-                               f"{r['tolerance_pct']:g} % (OpenSees converged: "
-                               f"{r['convergence']})"),
+        ("resolved", lambda r: f"unresolved: {r['cause']}" if r["cause"] else
+         f"unresolved: the solvers' numerical error estimate "
+         f"{r['numerical_error_pct']:.2f} % exceeds the tolerance "
+         f"{r['tolerance_pct']:g} % (OpenSees converged: {r['convergence']})"),
         ("first_separation_within_step",
          lambda r: f"{r['separations_analytic']:.0f} analytic against "
                    f"{r['separations_opensees']:.0f} OpenSees separations, first-separation "

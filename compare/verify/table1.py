@@ -252,7 +252,9 @@ def with_convergence(rows_df: pd.DataFrame, conv: pd.DataFrame,
         out.loc[at, "convergence"] = ("yes" if c.converged
                                       else f"no: {c.not_converged_because}")
     if not out.empty:
-        out["verdict"] = [metrics.verdict(r.gated_difference_pct, exact_pct, r.tolerance_pct,
+        # a row its window leaves unresolved (`unresolved_cause`) stays so
+        out["verdict"] = ["unresolved" if getattr(r, "unresolved_cause", "") else
+                          metrics.verdict(r.gated_difference_pct, exact_pct, r.tolerance_pct,
                                           r.numerical_error_pct) for r in out.itertuples()]
     return out
 
