@@ -72,7 +72,8 @@ Switches = namedtuple("Switches", "t which")
 #: nothing to replay: the loop scans for every watched switch
 SCAN = Switches(np.empty(0), np.empty(0, dtype=np.int64))
 #: what a run leaves for observing the same solution on other output times (`drive`): its
-#: `Switches` and its kinds' arrays (`Prepared`, which do not depend on the output times)
+#: `Switches` and its kinds' arrays (`Prepared`). Neither depends on the output times, so
+#: the loop given them repeats the run's operations without its scan, most of its cost
 Replay = namedtuple("Replay", "switches prepared")
 #: what the loop fills: Q, QD (nt, r) the fields at the output times, kind (nt,) and offset
 #: (nt, nc) [m] there; per state interval i iv_t0, iv_t1 [s], iv_kind and iv_which (the
@@ -94,13 +95,9 @@ Position = namedtuple("Position", "counters t x offset wanted")
 
 def switched_loop(modal, forcing, watching, moves, schedule, t_end, t_out, out, at, given):
     """`analytic.driver.drive` from the `Position` at to t_end [s], over the scheduled and
-    the watched switches (the records' fields above). Returns (watched switches, state
-    intervals, status).
-
-    With the `Switches` of an earlier run (`given`), each interval's watched switch is taken
-    from them instead of scanned for: the switches do not depend on the output times, so the same
-    run observed on other ones repeats the same operations without the scan, which is
-    most of a run's cost."""
+    the watched switches (the records' fields above), each interval's watched one scanned
+    for or taken from `given` (`Switches`: see `Replay`). Returns (watched switches, state
+    intervals, status)."""
     f = forcing
     x = at.x.copy()
     m = modal.lam.shape[1]

@@ -48,25 +48,31 @@ def test_a_bounce_of_other_physics_lies_outside(chaotic):
 
 def test_a_parted_rows_verdict_says_statistics_after_where_its_case_is_chaotic():
     """The rows of a chaotic case read "exact to t = X s, statistics after" (and say where
-    the statistics fall outside); a parted case that is not chaotic says over how much of
-    the history it was compared."""
+    the statistics fall outside); a parted case that is not chaotic is unresolved, over
+    how much of the history it was compared said beside it."""
     import pandas as pd
 
     from compare.render.report import shown
     from compare.verify.analysis import _after_horizon
     gated = pd.DataFrame([
         {"study": "lift", "period_s": 0.2, "verdict": "exact", "whole_history": False,
-         "window": "horizon", "compared_to_s": 2.589, "compared_fraction": 0.863},
+         "window": "horizon", "compared_to_s": 2.589, "compared_fraction": 0.863,
+         "horizon_s": 2.589},
         {"study": "fixed", "period_s": 0.2, "verdict": "exact", "whole_history": False,
-         "window": "horizon", "compared_to_s": 1.5, "compared_fraction": 0.5},
+         "window": "horizon", "compared_to_s": 1.5, "compared_fraction": 0.5,
+         "horizon_s": 1.5},
         {"study": "fixed", "period_s": 0.4, "verdict": "exact", "whole_history": True,
-         "window": "horizon", "compared_to_s": 3.0, "compared_fraction": 1.0}])
+         "window": "horizon", "compared_to_s": 3.0, "compared_fraction": 1.0,
+         "horizon_s": 3.0}])
     statistics = pd.DataFrame([{"study": "lift", "period_s": 0.2, "within": True},
                                {"study": "lift", "period_s": 0.2, "within": True}])
     rows = _after_horizon(gated, statistics)
     assert list(rows.after_horizon) == ["statistics", "not compared", ""]
     assert list(shown(rows).verdict_shown) == [
-        "exact to t = 2.589 s, statistics after", "exact, over 50 % of the history", "exact"]
+        "exact to t = 2.589 s, statistics after", "unresolved, over 50 % of the history",
+        "exact"]
+    assert rows.unresolved_cause[1].startswith("the two solvers' event sequences part at "
+                                               "1.500 s of 3 s")
     statistics.loc[1, "within"] = False
     assert shown(_after_horizon(gated, statistics)).verdict_shown[0].endswith(
         "statistics after (outside the ensemble)")

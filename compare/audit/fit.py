@@ -426,7 +426,6 @@ def refine(evaluator, targets, names: list[str], bounds, starts: list, budget: B
     largest residual) per start."""
     lo = np.array([b[0] for b in bounds])
     hi = np.array([b[1] for b in bounds])
-    n = len(names)
 
     def evaluate(points):
         found = evaluator.values(targets, [dict(zip(names, np.exp(x))) for x in points])
@@ -441,38 +440,48 @@ def refine(evaluator, targets, names: list[str], bounds, starts: list, budget: B
     for _ in range(budget.refine_steps):
         if not active:
             break
-        h = np.where(X[active] + REFINE_STEP_MIN <= hi, REFINE_STEP_MIN, -REFINE_STEP_MIN)
-        probes = [X[i] + np.eye(n)[d] * h[a, d] for a, i in enumerate(active) for d in range(n)]
-        r_probe, _ = evaluate(probes)
-        trials = []
-        for a, i in enumerate(active):
-            J = np.array([(r_probe[a * n + d] - r[i]) / h[a, d] for d in range(n)]).T
-            JtJ, g = J.T @ J, J.T @ r[i]
-            for factor in DAMPINGS:
-                lam = damping[i] * factor
-                try:
-                    delta = np.linalg.solve(JtJ + lam * np.diag(np.diag(JtJ) + 1e-12), -g)
-                except np.linalg.LinAlgError:
-                    continue
-                trials.append((i, factor, np.clip(X[i] + delta, lo, hi)))
+        trials = _damped_steps(evaluate, X, r, damping, active, lo, hi)
         r_trial, miss_trial = evaluate([x for *_, x in trials])
         still = []
         for i in active:
-            mine = [(float(np.mean(rt ** 2)), m, factor, x)
+            mine = [(float(np.mean(rt ** 2)), m, factor, x, rt)
                     for (j, factor, x), rt, m in zip(trials, r_trial, miss_trial) if j == i]
             best = min(mine, key=lambda t: t[0], default=None)
             if best is None or best[0] >= cost[i]:
                 continue                  # no damped step lowers the cost: it stops here
             slow = best[0] > (1.0 - REFINE_PROGRESS) * cost[i]
-            cost[i], miss[i], X[i] = best[0], best[1], best[3]
-            r[i] = next(rt for (j, _, x), rt in zip(trials, r_trial)
-                        if j == i and x is best[3])
+            cost[i], miss[i], X[i], r[i] = best[0], best[1], best[3], best[4]
             damping[i] = max(damping[i] * best[2] / 3.0, 1e-9)
             if miss[i] > budget.tolerance and not slow:
                 still.append(i)
         active = still
     return [(float(c), dict(zip(names, np.exp(x))), float(m))
             for c, x, m in zip(cost, X, miss)]
+
+
+def _damped_steps(evaluate, X: np.ndarray, r: list, damping: np.ndarray, active: list,
+                  lo: np.ndarray, hi: np.ndarray) -> list[tuple[int, float, np.ndarray]]:
+    """The Levenberg-Marquardt trial points of the `active` starts (their log parameters
+    rows of X, their log residuals r): each start's Jacobian by forward differences (one
+    batch through `evaluate`), then per damping factor of `DAMPINGS` the point (J^T J +
+    lambda diag(J^T J)) delta = -J^T r leads to, within the bounds: (start, factor,
+    point)."""
+    n = X.shape[1]
+    h = np.where(X[active] + REFINE_STEP_MIN <= hi, REFINE_STEP_MIN, -REFINE_STEP_MIN)
+    probes = [X[i] + np.eye(n)[d] * h[a, d] for a, i in enumerate(active) for d in range(n)]
+    r_probe, _ = evaluate(probes)
+    trials = []
+    for a, i in enumerate(active):
+        J = np.array([(r_probe[a * n + d] - r[i]) / h[a, d] for d in range(n)]).T
+        JtJ, g = J.T @ J, J.T @ r[i]
+        for factor in DAMPINGS:
+            try:
+                delta = np.linalg.solve(
+                    JtJ + damping[i] * factor * np.diag(np.diag(JtJ) + 1e-12), -g)
+            except np.linalg.LinAlgError:
+                continue
+            trials.append((i, factor, np.clip(X[i] + delta, lo, hi)))
+    return trials
 
 
 def _population(init: list[dict], names: list[str], bounds, budget: Budget, seed: int):
