@@ -629,20 +629,23 @@ def excited_modes(girder: ContinuousGirder, n: int) -> tuple[np.ndarray, np.ndar
     return np.array([w for w, _, _ in kept]), np.array([g for _, g, _ in kept])
 
 
-def excited_shapes(girder: ContinuousGirder, n: int, points: tuple
-                   ) -> tuple[np.ndarray, np.ndarray]:
-    """The n lowest excited modes (`excited_modes`) and their exact shapes at `points`
-    (per member, positions [m] along it, as `ContinuousGirder.member_fields` takes them:
-    each span's from its left end, then each pier's from its base): (omega [rad/s],
-    shapes (n, points) normalised to unit length), the mode of a repeated frequency the
-    one that carries its eigenspace's participation. For pairing another solver's modes
-    with these by shape (the modal assurance criterion, `compare.verify.modal`)."""
+def excited_shapes(girder: ContinuousGirder, n: int, *point_sets: tuple
+                   ) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The n lowest excited modes (`excited_modes`) and their exact shapes at each of
+    `point_sets` (per member, positions [m] along it, as `ContinuousGirder.member_fields`
+    takes them: each span's from its left end, then each pier's from its base): (omega
+    [rad/s], per point set the shapes (n, points) normalised to unit length), the mode of
+    a repeated frequency the one that carries its eigenspace's participation. For pairing
+    another solver's modes with these by shape (the modal assurance criterion,
+    `compare.verify.modal`), on one or several meshes of its nodes."""
     kept = _excited(girder, n)
-    given = tuple((np.asarray(x, dtype=float), np.ones(len(x))) for x in points)
-    shapes = np.array([np.concatenate([f.values for f in girder.member_fields(
-        w, vector, points=given)]) for w, _, vector in kept])
-    return (np.array([w for w, _, _ in kept]),
-            shapes / np.linalg.norm(shapes, axis=1, keepdims=True))
+    out = []
+    for points in point_sets:
+        given = tuple((np.asarray(x, dtype=float), np.ones(len(x))) for x in points)
+        shapes = np.array([np.concatenate([f.values for f in girder.member_fields(
+            w, vector, points=given)]) for w, _, vector in kept])
+        out.append(shapes / np.linalg.norm(shapes, axis=1, keepdims=True))
+    return np.array([w for w, _, _ in kept]), out
 
 
 def _excited(girder: ContinuousGirder, n: int) -> list[tuple[float, float, np.ndarray]]:

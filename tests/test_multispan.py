@@ -205,7 +205,8 @@ def test_two_free_piers_of_one_height_are_one_excited_mode_in_both_solvers():
     assert eigenspaces(np.array([1.0, 2.0, 2.0 * (1 + 1e-12), 3.0])) == [[0], [1, 2], [3]]
     # and by shape: the eigenspace's participating combination is the exact mode (the
     # first vector of OpenSees' basis alone had a MAC of 0.13 with it)
-    periods, partner, alone = modal._paired(bridge, "horizontal", "separated", 5, fem.Mesh())
+    periods, [(partner, alone)] = modal._paired(bridge, "horizontal", "separated", 5,
+                                                [fem.Mesh()])
     assert [number for _, number, _ in partner] == [1, 2, 3, 4, 5] and not alone
     assert min(mac for *_, mac in partner) > 0.999
 

@@ -4,6 +4,8 @@ switches do not depend on the output times, so a replayed run must reproduce the
 replays at every output time the two share, to the last bits of the modal propagation,
 and a fresh scan on the finer grid must find the same switches to within the scan's own
 round-off."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -13,7 +15,7 @@ from analytic.vertical import solve_vertical
 from bridge import Bridge, GroundMotion, read_bridge
 from bridge.timegrid import output_times
 
-ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[1]
 COARSE = output_times(2.0, 0.005)
 #: every coarse time and three between each pair: the coarse rows are every fourth
 FINE = output_times(2.0, 0.00125)

@@ -51,21 +51,27 @@ def pairs(mac: np.ndarray) -> dict[int, int]:
     return found
 
 
-def _paired(bridge, direction: str, state: str, n: int, mesh) -> tuple:
-    """The n exact periods [s] of one direction and state, and OpenSees' on `mesh`: each
-    exact mode's partner (its period [s], its number in OpenSees' list, their MAC; NaN
-    where none), and OpenSees' modes in the compared range that pair with none (number,
-    period [s])."""
-    fe = fem.eigen.mode_shapes(bridge, direction, state, n + EXTRA_MODES, mesh)
-    omega, exact = excited_shapes(structure(bridge, direction, state), n, fe.points)
-    mac = (exact @ fe.shapes.T) ** 2
-    found = pairs(mac)
-    partner = [(fe.periods[found[k]], found[k] + 1, mac[k, found[k]]) if k in found
-               else (np.nan, np.nan, float(np.max(mac[k]))) for k in range(n)]
+def _paired(bridge, direction: str, state: str, n: int, meshes) -> tuple:
+    """The n exact periods [s] of one direction and state, and per mesh of `meshes`
+    OpenSees' on it: each exact mode's partner (its period [s], its number in OpenSees'
+    list, their MAC; NaN where none), and OpenSees' modes in the compared range that pair
+    with none (number, period [s]). The exact modes are found once, their shapes taken at
+    each mesh's nodes."""
+    found = [fem.eigen.mode_shapes(bridge, direction, state, n + EXTRA_MODES, mesh)
+             for mesh in meshes]
+    omega, exact = excited_shapes(structure(bridge, direction, state), n,
+                                  *[fe.points for fe in found])
     shortest = 2.0 * np.pi / omega[-1]
-    alone = [(j + 1, fe.periods[j]) for j in range(fe.periods.size)
-             if j not in found.values() and fe.periods[j] >= shortest * (1.0 - 1e-9)]
-    return 2.0 * np.pi / omega, partner, alone
+    out = []
+    for fe, shapes in zip(found, exact):
+        mac = (shapes @ fe.shapes.T) ** 2
+        paired = pairs(mac)
+        partner = [(fe.periods[paired[k]], paired[k] + 1, mac[k, paired[k]]) if k in paired
+                   else (np.nan, np.nan, float(np.max(mac[k]))) for k in range(n)]
+        alone = [(j + 1, fe.periods[j]) for j in range(fe.periods.size)
+                 if j not in paired.values() and fe.periods[j] >= shortest * (1.0 - 1e-9)]
+        out.append((partner, alone))
+    return 2.0 * np.pi / omega, out
 
 
 def period_table(bridge: Bridge, n: int = 5) -> pd.DataFrame:
@@ -83,8 +89,8 @@ def period_table(bridge: Bridge, n: int = 5) -> pd.DataFrame:
     rows = []
     for direction in ("horizontal", "vertical"):
         for state in states(bridge):
-            exact, partner, alone = _paired(bridge, direction, state, n, coarse)
-            _, finer, _ = _paired(bridge, direction, state, n, fine)
+            exact, ((partner, alone), (finer, _)) = _paired(bridge, direction, state, n,
+                                                             (coarse, fine))
             for k, (a, (f, number, mac), (f2, _, _)) in enumerate(zip(exact, partner, finer),
                                                                    start=1):
                 rows.append(dict(direction=direction, state=state, mode=k,
