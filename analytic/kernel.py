@@ -25,6 +25,7 @@ import importlib.util
 import math
 import os
 import shutil
+import sys
 from collections import namedtuple
 from pathlib import Path
 
@@ -529,6 +530,23 @@ COMPILED = {
 }
 
 
+#: whether this process has said that the loops are being compiled
+_ANNOUNCED = False
+
+
+def announce_compilation() -> None:
+    """Say once per process, on stderr, that the compiled loops' cache is empty for these
+    sources (a fresh copy, or changed sources), so that the first solve waits about half a
+    minute for numba. A runner that hands solves to worker processes calls it before it
+    does: there the compiling happens in the workers, which stay silent."""
+    global _ANNOUNCED
+    if _ANNOUNCED or not USE_COMPILED or any(_cache_dir().rglob("*.nbi")):
+        return
+    _ANNOUNCED = True
+    print("analytic: compiling the solver's loops (once for these sources, about half a "
+          "minute)", file=sys.stderr)
+
+
 def prepare() -> None:
     """Set up the compiled loops, once per process, on the first solve that runs them:
     numba's cache directory for these sources (older sources' directories removed), every
@@ -539,7 +557,6 @@ def prepare() -> None:
     if _PREPARED or not USE_COMPILED:
         return
     import importlib
-    import sys
 
     import numba
     here = _cache_dir()
@@ -548,9 +565,8 @@ def prepare() -> None:
             if old != here:
                 shutil.rmtree(old, ignore_errors=True)
     import multiprocessing
-    if not any(here.rglob("*.nbi")) and multiprocessing.parent_process() is None:
-        print("analytic: compiling the solver's loops (once for these sources, about half a "
-              "minute)", file=sys.stderr)
+    if multiprocessing.parent_process() is None:
+        announce_compilation()
     # read by every numba.njit(cache=True) that follows
     numba.config.CACHE_DIR = str(here)
     jit = numba.njit(cache=True, nogil=True)

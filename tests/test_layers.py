@@ -126,3 +126,39 @@ def test_the_first_solve_prepares_the_compiled_loops_once():
     compiled = kernel._KERNEL
     kernel.prepare()
     assert kernel._KERNEL is compiled
+
+
+def test_an_empty_loop_cache_is_said_once(monkeypatch, tmp_path, capsys):
+    """A fresh copy's first solve waits for numba; the user is told so once per process."""
+    from analytic import kernel
+    monkeypatch.setattr(kernel, "USE_COMPILED", True)
+    monkeypatch.setattr(kernel, "_ANNOUNCED", False)
+    monkeypatch.setattr(kernel, "_cache_dir", lambda: tmp_path / "loops")
+    kernel.announce_compilation()
+    kernel.announce_compilation()
+    assert capsys.readouterr().err.count("compiling the solver's loops") == 1
+    filled = tmp_path / "filled"
+    (filled / "sub").mkdir(parents=True)
+    (filled / "sub" / "loop.nbi").write_bytes(b"")
+    monkeypatch.setattr(kernel, "_ANNOUNCED", False)
+    monkeypatch.setattr(kernel, "_cache_dir", lambda: filled)
+    kernel.announce_compilation()
+    assert capsys.readouterr().err == ""
+
+
+def test_a_runner_says_it_before_its_workers_compile(monkeypatch):
+    """The workers compile silently (they are not the main process): the main process
+    says it before it hands out the analytic cases."""
+    from analytic import kernel
+    from bridge import Bridge, GroundMotion
+    from compare.run.cases import Case, run_all
+
+    class Said(Exception):
+        pass
+
+    def said():
+        raise Said
+    monkeypatch.setattr(kernel, "announce_compilation", said)
+    case = Case(Bridge.baseline(), GroundMotion.harmonic(0.2, t_end=0.2), "analytic")
+    with pytest.raises(Said):
+        run_all([case], progress=False)

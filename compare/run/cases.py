@@ -168,6 +168,9 @@ def run_all(cases: list[Case], progress: bool = True, executor: Executor | None 
     todo = sorted((i for i in range(len(cases)) if i not in results),
                   key=lambda i: (cases[i].solver not in solvers.SLOW, -estimated_cost(cases[i])))
     if todo:
+        if any(cases[i].solver == "analytic" for i in todo):
+            from analytic.kernel import announce_compilation
+            announce_compilation()
         with own_pool(executor) as pool:
             futures = {pool.submit(_run, cases[i]): i for i in todo}
             with tqdm(total=len(cases), initial=len(cases) - len(todo), desc=desc,
