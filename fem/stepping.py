@@ -83,6 +83,9 @@ class Stepper:
         must follow; `fem.solver.Options`)
     states, couplings, keys : each bearing's vertical state ("contact", "separated"),
         horizontal coupling and engaged keys by side (set on construction)
+    damped_states : how many states' modes the modal damping was computed for (the first,
+        then one per coupling change, key engaged or released, and vertical switch where
+        the vertical modes are damped)
     """
 
     bridge: object
@@ -100,6 +103,7 @@ class Stepper:
     keys: list = field(default_factory=list)
     events: list = field(default_factory=list)
     refactorizations: int = 0
+    damped_states: int = 0
     late_switches: int = 0
     event_substeps: int = 0
     halvings: int = 0
@@ -149,6 +153,7 @@ class Stepper:
         wanted = (6 * len(self.model.node_mass) if self.modal_count == "all"
                   else self.modal_count)
         count, horizontal, vertical = damped_modes(self.model, wanted)
+        self.damped_states += 1
         ops.modalDamping(*[self.modal_zeta if k in horizontal
                            else self.vertical_zeta if k in vertical else 0.0
                            for k in range(1, count + 1)])
@@ -206,6 +211,8 @@ class Stepper:
             self.keys[j][side] = engage
             self.events.append(Event("impact" if engage else "release", t, side=side,
                                      late=late, support=self.supports[j]))
+            # a key engaged is a state of its own, whose modes the analytic solver damps
+            self.apply_modal_damping()
             self._dirty = True
             return
         state = "separated" if self.states[j] == "contact" else "contact"
@@ -343,7 +350,8 @@ class Stepper:
         return out
 
     def summary(self) -> dict:
-        return {"refactorizations": self.refactorizations, "late_switches": self.late_switches,
+        return {"refactorizations": self.refactorizations, "damped_states": self.damped_states,
+                "late_switches": self.late_switches,
                 "event_substeps": self.event_substeps, "halved_steps": self.halvings}
 
 

@@ -32,3 +32,16 @@ def test_analytic_collisions_match_opensees(keyed_runs):
     assert len(starts_an) == len(starts_fe)
     dt = an.time[1] - an.time[0]
     assert np.max(np.abs(np.subtract(starts_an, starts_fe))) < dt
+
+
+def test_each_key_state_gets_its_own_modal_damping(keyed):
+    """A key engaged adds K_p: a state of its own, whose modes the analytic solver damps
+    with 2 zeta omega (Eq 15). OpenSees computes the modes of each such state too (once at
+    the start, once per coupling change and per key impact or release); with the damping
+    of the state before the impact, the later collisions drifted apart by more than a step
+    on a 27 m span over a 14 m pier."""
+    with_keys, _ = keyed
+    key_switches = sum(e.kind in ("impact", "release") for e in with_keys.events)
+    couplings = sum(e.kind in ("separation", "recontact") for e in with_keys.events)
+    assert key_switches > 0
+    assert with_keys.meta["stepping"]["damped_states"] == 1 + key_switches + couplings

@@ -14,7 +14,8 @@ LAW_TOLERANCE = {"analytic": 1e-9, "opensees": 1e-6}
 @pytest.mark.parametrize("solver", list(SOLVERS))
 def test_key_force_follows_the_cushion_law(baseline, keyed_runs, solver):
     frame = keyed_runs[solver].frame
-    d, kp = baseline.shear_key_gap, baseline.shear_key_kp
+    pier = baseline.pier(1)
+    d, kp = pier.shear_key_gap, pier.shear_key_kp
     expected = kp * np.clip(np.abs(frame.bearing_y) - d, 0.0, None)
     np.testing.assert_allclose(frame.shear_key_force, expected,
                                atol=LAW_TOLERANCE[solver] * expected.max())

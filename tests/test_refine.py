@@ -116,3 +116,38 @@ def test_a_row_compared_over_part_of_a_history_that_is_not_chaotic_is_unresolved
     assert failed.startswith("fixed, T = 0.26 s, bearing: unresolved: the two solvers' event "
                              "sequences part at 2.986 s of 3 s")
     assert "not chaotic" in failed
+
+
+def test_a_key_case_whose_collisions_part_is_refined_until_they_match():
+    """A shear-key case whose collisions do not match at OpenSees' default step is re-run
+    finer; the first run whose collisions match (count, first start, peak force) is the
+    one its row compares, and the log names its step. The stand-in for OpenSees is the
+    analytic solver at V/H 1.6 against 1.5 (the collisions part), the refined one the
+    analytic solution itself."""
+    from compare.verify import demands, gates
+    from compare.verify.analysis import refined_keys
+    bridge = Bridge.baseline()
+    cases = demands.cases(bridge, ((0.2, 1.5),))
+    an = cases[("keys", "analytic", 0.2, 1.5)].run()
+    other = cases[("keys", "opensees", 0.2, 1.5)]
+    fe = analytic.solve(bridge, GroundMotion.harmonic(0.2, vh=1.6),
+                        **{k: v for k, v in other.options.items() if k != "max_step"})
+    done = {("keys", "analytic", 0.2, 1.5): an, ("keys", "opensees", 0.2, 1.5): fe}
+    assert demands.failing(done) == [(0.2, 1.5)]
+    asked = []
+
+    def run(todo):
+        asked.extend(c.options["max_step"] for c in todo)
+        return [fe if c.options["max_step"] == refine.STEPS_S[0] else an for c in todo]
+    keys, log = refined_keys(done, cases, run)
+    assert asked == list(refine.STEPS_S)
+    assert keys[("keys", "opensees", 0.2, 1.5)] is an
+    (row,) = log.to_dict("records")
+    assert row["whole_history"] and row["refined_step_s"] == refine.STEPS_S[1]
+    assert row["vh"] == 1.5 and row["study"] == "keys"
+    assert gates.key_failures(demands.table(keys)) == []
+    from compare.render.report import key_refine_sentence
+    (said, _) = key_refine_sentence(log)
+    assert "T = 0.2 s, V/H = 1.5: matched at a step of 6.25e-05 s, compared below" in said
+    # a case that matches at its default step is not re-run
+    assert refined_keys(keys, cases, run)[1].empty

@@ -128,7 +128,27 @@ KEY_COLUMNS = {
     "dcr_moment_axial_analytic": ("DCR_M at N(t) an", 2),
     "dcr_shear_key_analytic": ("DCR_V an", 2),
     "dcr_shear_key_opensees": ("DCR_V FE", 2),
+    "opensees_step_s": ("FE step [s]", 6),
 }
+
+
+def key_refine_sentence(log: pd.DataFrame) -> list[str]:
+    """What refining OpenSees did for the shear-key cases whose collisions did not match
+    at its default step (`compare.verify.refine`), one clause per case."""
+    if log is None or log.empty:
+        return []
+
+    def clause(r) -> str:
+        where = f"T = {r.period_s:g} s, V/H = {r.vh:g}"
+        if r.whole_history:
+            mesh = "" if r.refined_mesh == "default" else f" on {r.refined_mesh} elements"
+            return f"{where}: matched at a step of {r.refined_step_s:g} s{mesh}, compared below"
+        return (f"{where}: no try matched (tried {r.steps_tried_s} s), the default run is "
+                "compared below")
+    return ["OpenSees refined where the collisions did not match at its default step (the "
+            "step halved, then quartered, then quartered on twice the elements; the first "
+            "run that matches kept): " + "; ".join(clause(r) for r in log.itertuples()) + ".",
+            ""]
 
 
 def _regraze_sentence(keys: pd.DataFrame) -> list[str]:
@@ -205,7 +225,8 @@ def _late_start_sentence(starts: list) -> list[str]:
 
 
 def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: list,
-                with_paper: bool = True, conv: pd.DataFrame | None = None) -> list[str]:
+                with_paper: bool = True, conv: pd.DataFrame | None = None,
+                refined: pd.DataFrame | None = None) -> list[str]:
     """The shear-key and demand-capacity comparison (paper §3.2); a multi-span bridge's rows
     are per case and interior support, and so are its capacities and overlays."""
     M_u, V_N = keys.moment_capacity_MN_m.iloc[0], keys.shear_key_capacity_MN.iloc[0]
@@ -230,7 +251,7 @@ def key_section(keys: pd.DataFrame, key_responses: dict, out: Path, figures: lis
         "one output step; how many of the later starts stay within a step is shown, not "
         "gated). A key that releases and strikes again within one output step is one "
         "collision whose force grazed zero.", "",
-        *_regraze_sentence(keys), *_no_collision_sentence(keys),
+        *key_refine_sentence(refined), *_regraze_sentence(keys), *_no_collision_sentence(keys),
         *_late_start_sentence(late_starts.explain(
             keys, conv if conv is not None else pd.DataFrame())),
         markdown_table(keys, _per_support(keys, KEY_COLUMNS, after="vh")), "",
@@ -875,6 +896,7 @@ def _separation_section(sep: pd.DataFrame, out: Path, figures: list) -> list[str
 #: the result's tables written beside the page and into table1.json: name -> the
 #: `VerifyResult` attribute (table1.csv holds the gated and budget rows)
 TABLES = {"contact_force": "contact", "refinements": "refinements",
+          "key_refinements": "key_refinements",
           "statistics": "statistics", "convergence": "convergence",
           "separation": "separation", "shear_keys": "keys", "records": "records"}
 
@@ -910,7 +932,7 @@ def _page(result, command: str, stamp: str, out: Path, figures: list) -> list[st
                                  result.record_motions, out, figures)
     if not result.keys.empty:
         lines += key_section(result.keys, result.key_responses, out, figures, paper_page,
-                             result.convergence)
+                             result.convergence, result.key_refinements)
     return lines + ["## Parameter set", "", parameter_table(result.bridge), ""]
 
 

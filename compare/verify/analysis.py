@@ -27,6 +27,7 @@ class VerifyResult:
     contact : the contact-force rows of the gated studies (`compare.verify.contact`)
     refinements : a row per gated case whose OpenSees run parted from the analytic one
         before the end, and what refining its step did (`compare.verify.refine`)
+    key_refinements : the same, per shear-key case whose collisions did not match
     statistics : per chaotic case left parted (its analytic solution parts from its own
         perturbed twins), bearing and statistic, OpenSees against the analytic ensemble
         after the horizon (`compare.verify.chaos`)
@@ -45,6 +46,7 @@ class VerifyResult:
     gated: pd.DataFrame
     contact: pd.DataFrame
     refinements: pd.DataFrame
+    key_refinements: pd.DataFrame
     statistics: pd.DataFrame
     budget: pd.DataFrame
     convergence: pd.DataFrame
@@ -141,6 +143,24 @@ def _after_horizon(gated: pd.DataFrame, statistics: pd.DataFrame) -> pd.DataFram
     return out
 
 
+def refined_keys(done: dict, cases: dict, run) -> tuple[dict, pd.DataFrame]:
+    """The shear-key responses `done` (keyed as their `cases`, `demands.cases`) with
+    OpenSees refined where a case's collisions do not match the analytic ones
+    (`refine.refine` to `demands.matched`; `run` runs a list of cases), and the
+    refinements' log (empty where none was needed)."""
+    failing = demands.failing(done) if done else []
+    if not failing:
+        return done, pd.DataFrame()
+    pairs = {("keys", p, vh): (done[("keys", "analytic", p, vh)],
+                               done[("keys", "opensees", p, vh)]) for p, vh in failing}
+    refined, log = refine.refine({key: cases[("keys", "opensees", *key[1:])] for key in pairs},
+                                 pairs, run, matches=demands.matched)
+    out = dict(done)
+    for (_, p, vh), (_, fe) in refined.items():
+        out[("keys", "opensees", p, vh)] = fe
+    return out, log
+
+
 def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = True,
             exact_pct: float = gates.EXACT_PCT, acceptable_pct: float = gates.ACCEPTABLE_PCT,
             cache=None) -> VerifyResult:
@@ -176,6 +196,9 @@ def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = Tru
                                                     cache=cache))
     statistics = _statistics([key for key in parted if not refine.whole(*responses[key])[1]],
                              keyed, responses, progress, cache)
+    keys, key_refinements = refined_keys(
+        {k: done[k] for k in key_cases}, key_cases,
+        lambda todo: run_unique(todo, progress=progress, desc="refine keys", cache=cache))
     levels = dict(exact_pct=exact_pct, acceptable_pct=acceptable_pct,
                   paper_values=plan.paper)
     gated = _after_horizon(table1.table(plan.gated, responses, **levels), statistics)
@@ -190,10 +213,11 @@ def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = Tru
         budget=table1.with_convergence(budget, conv, exact_pct), convergence=conv,
         separation=separation.table({k: done[k] for k in sep_cases}) if sep_cases
         else pd.DataFrame(),
-        keys=demands.table({k: done[k] for k in key_cases}) if key_cases else pd.DataFrame(),
+        keys=demands.table(keys) if keys else pd.DataFrame(),
+        key_refinements=key_refinements,
         records=records.table(list(plan.records), {k: done[k] for k in record_cases})
         if plan.records else pd.DataFrame(),
-        responses=responses, key_responses={k: done[k] for k in key_cases},
+        responses=responses, key_responses=keys,
         record_responses={k: done[k] for k in record_cases},
         record_motions=records.motions(record_cases), exact_pct=exact_pct,
         acceptable_pct=acceptable_pct, wall_time_s=time.perf_counter() - start)

@@ -122,7 +122,29 @@ def row(period: float, vh: float, an: Response, fe: Response, twins: dict | None
         "beyond_capacity": beyond_capacity(an, fe, support=support),
         "moment_capacity_MN_m": 1e-6 * capacity["moment_capacity_N_m"],
         "shear_key_capacity_MN": 1e-6 * capacity["shear_key_capacity_N"],
+        "opensees_step_s": float(fe.meta["options"].get("max_step", float("nan"))),
     }
+
+
+def passes(r) -> bool:
+    """Whether a row passes the shear-key gate (`gates.key_failures`)."""
+    return bool(r["first_impact_within_step"] and r["force_within_tolerance"])
+
+
+def matched(an: Response, fe: Response) -> tuple[float, bool]:
+    """How far two shear-key runs agree: the time [s] up to which their event sequences
+    match within an output step (`metrics.agreement_horizon`), and whether every support's
+    row passes the gate (`passes`): what `compare.verify.refine` refines OpenSees until."""
+    dt = float(an.meta["options"]["dt"])
+    rows = [row(float("nan"), float("nan"), an, fe, support=j) for j in an.piers]
+    return metrics.agreement_horizon(an, fe, dt), all(passes(r) for r in rows)
+
+
+def failing(done: dict) -> list[tuple[float, float]]:
+    """The (T [s], V/H) cases of responses keyed as in `cases` whose rows fail the gate."""
+    return [(p, vh) for p, vh in run_cases(done)
+            if not matched(done[("keys", "analytic", p, vh)],
+                           done[("keys", "opensees", p, vh)])[1]]
 
 
 def where(r) -> str:

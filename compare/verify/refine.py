@@ -10,7 +10,9 @@ halved, then quartered (`STEPS_S`, the convergence study's two finer steps, so t
 paper's page reuses its runs), then quartered on twice the elements (`MESH`, the study's
 finest mesh): within that budget of three refined runs per case (`TRIES`), it compares the
 first refined run whose sequence matches the analytic one to the end. Where none does, the
-row keeps the default run, compared up to the horizon, and says so.
+row keeps the default run, compared up to the horizon, and says so. A shear-key case whose
+collisions do not match (their count, the first start, the peak force) is refined the same
+way, until they do (`compare.verify.demands.matched`).
 """
 from __future__ import annotations
 
@@ -51,17 +53,20 @@ def refined(case: Case, step: float, mesh=None) -> Case:
                 {**case.options, "max_step": step, **elements})
 
 
-def refine(parted: dict, responses: dict, run) -> tuple[dict, pd.DataFrame]:
-    """Refine each parted case: `parted` maps a row key to its OpenSees `Case`, `responses`
-    the key to (analytic, OpenSees), `run` runs a list of cases. Returns the responses with
-    each refined run that matches to the end in place of the default one, and a row per
-    parted case: its default horizon [s], the refinements tried, the step used [s] and the
-    mesh (both NaN / "" where none reached the end) and the horizon reached [s]."""
+def refine(parted: dict, responses: dict, run, matches=whole) -> tuple[dict, pd.DataFrame]:
+    """Refine each parted case: `parted` maps a row key (study, period, ...) to its
+    OpenSees `Case`, `responses` the key to (analytic, OpenSees), `run` runs a list of
+    cases, `matches(an, fe)` says how far two responses agree ([s]) and whether that is
+    enough (default: their event sequences to the end, `whole`). Returns the responses with
+    each refined run that matches in place of the default one, and a row per parted case:
+    its default horizon [s], the refinements tried, the step used [s] and the mesh (both
+    NaN / "" where none matched) and the horizon reached [s]."""
     out = dict(responses)
     log = {}
     for key in parted:
-        horizon = whole(*responses[key])[0]
-        log[key] = {"study": key[0], "period_s": key[1], "default_horizon_s": horizon,
+        horizon = matches(*responses[key])[0]
+        log[key] = {"study": key[0], "period_s": key[1],
+                    **({"vh": key[2]} if len(key) > 2 else {}), "default_horizon_s": horizon,
                     "steps_tried_s": [], "refined_step_s": math.nan, "refined_mesh": "",
                     "horizon_s": horizon, "whole_history": False}
     left = list(parted)
@@ -71,7 +76,7 @@ def refine(parted: dict, responses: dict, run) -> tuple[dict, pd.DataFrame]:
         found = run([refined(parted[key], step, mesh) for key in left])
         for key, fe in zip(left, found):
             an = responses[key][0]
-            horizon, reached = whole(an, fe)
+            horizon, reached = matches(an, fe)
             entry = log[key]
             entry["steps_tried_s"].append(_tried(step, mesh))
             entry["horizon_s"] = max(entry["horizon_s"], horizon)
