@@ -92,6 +92,27 @@ def test_the_gci_earns_its_lower_safety_factor_only_near_the_formal_order():
         == 1.25
 
 
+def test_a_finer_level_takes_the_class_from_the_three_finest():
+    """A drawn bridge's bearing peak over 40, 20 and 10 elements per span (9.759, 9.764,
+    7.025 mm) reads as oscillatory, R = -0.002, and 3 x half the range gives 42 % for the
+    default 20-element run: the 10-element mesh is outside the asymptotic range. With 80
+    elements (9.754 mm) the three finest converge monotonically, at an order far from the
+    formal 4, so F_s = 3 with the formal order gives the default run's GCI against 40."""
+    three = (9.7589, 9.7639, 7.0255)
+    found = metrics.discretisation_uncertainty(three, formal=4.0, default=1)
+    assert found["convergence_class"] == "oscillatory"
+    assert found["uncertainty"] == pytest.approx(3.0 * 0.5 * (9.7639 - 7.0255) / 9.7639)
+    four = (9.7543, *three)
+    found = metrics.discretisation_uncertainty(four, formal=4.0, default=2)
+    assert (found["convergence_class"], found["safety_factor"]) == ("monotone", 3.0)
+    assert found["uncertainty"] == pytest.approx(3.0 * 0.0050 / 9.7639 * 16.0 / 15.0)
+    # the default the coarsest of four (a step study): its GCI against the next finer
+    steps = (9.7386, 9.7768, 9.8292, 9.7639)
+    found = metrics.discretisation_uncertainty(steps, formal=2.0, default=3)
+    assert found["convergence_class"] == "monotone"
+    assert found["uncertainty"] == pytest.approx(3.0 * (9.8292 - 9.7639) / 9.7639 * 4.0 / 3.0)
+
+
 @pytest.mark.parametrize("d, expected", [(0.5, "exact"), (-1.0, "exact"), (3.0, "acceptable"),
                                          (-5.0, "acceptable"), (5.01, "not acceptable"),
                                          (float("nan"), "n/a")])

@@ -151,3 +151,37 @@ def test_a_key_case_whose_collisions_part_is_refined_until_they_match():
     assert "T = 0.2 s, V/H = 1.5: matched at a step of 6.25e-05 s, compared below" in said
     # a case that matches at its default step is not re-run
     assert refined_keys(keys, cases, run)[1].empty
+
+
+def test_a_study_out_of_its_asymptotic_range_that_leaves_a_row_unresolved_gets_a_finer_level():
+    """Only the studies of an unresolved row (its uncertainty beyond its tolerance) that are
+    out of their asymptotic range, or whose own uncertainty is more than half the
+    tolerance, get the finer level; a resolved row, or one a window left unresolved, none."""
+    import pandas as pd
+
+    from compare.verify import convergence, table1
+    gated = pd.DataFrame([
+        dict(study="fixed", period_s=0.26, quantity="bearing", verdict="unresolved",
+             tolerance_pct=5.0, unresolved_cause=""),
+        dict(study="fixed", period_s=0.26, quantity="pier top", verdict="exact",
+             tolerance_pct=2.0, unresolved_cause=""),
+        dict(study="dynamic", period_s=0.5, quantity="bearing", verdict="unresolved",
+             tolerance_pct=5.0, unresolved_cause="the solvers part at 1.2 s"),
+    ])
+    conv = pd.DataFrame([
+        dict(study="fixed", period_s=0.26, quantity="bearing", fe_step_gci_pct=1.0,
+             fe_step_convergence_class="monotone", fe_mesh_error_pct=42.0,
+             fe_mesh_convergence_class="oscillatory"),
+        dict(study="fixed", period_s=0.26, quantity="pier top", fe_step_gci_pct=9.0,
+             fe_step_convergence_class="divergent", fe_mesh_error_pct=0.1,
+             fe_mesh_convergence_class="monotone"),
+        dict(study="dynamic", period_s=0.5, quantity="bearing", fe_step_gci_pct=9.0,
+             fe_step_convergence_class="divergent", fe_mesh_error_pct=9.0,
+             fe_mesh_convergence_class="divergent"),
+    ])
+    assert convergence.to_refine(gated, conv) == {("fixed", 0.26): {"mesh"}}
+    cases = convergence.finer_cases(Bridge.baseline(), table1.FIXED, 0.2, {"mesh", "step"})
+    assert {key: (case.options.get("max_step"), case.options.get("elements_per_span"))
+            for key, case in cases.items()} == {
+        ("fixed", "step", convergence.FINER_STEP_S, 0.2): (3.125e-5, None),
+        ("fixed", "mesh", 80, 0.2): (None, 80)}

@@ -96,6 +96,19 @@ def _convergence(plan: VerifyPlan, done: dict, conv_cases: dict, gated: pd.DataF
                       for study in plan.converge], ignore_index=True)
 
 
+def _finer(bridge: Bridge, plan: VerifyPlan, gated: pd.DataFrame, conv: pd.DataFrame
+           ) -> dict:
+    """The finer level of each convergence study that leaves a gated row unresolved out of
+    its asymptotic range (`convergence.to_refine`): the study's budget is one level more."""
+    if conv.empty:
+        return {}
+    wanted = convergence.to_refine(table1.with_convergence(gated, conv), conv)
+    studies = {study.name: study for study in plan.converge}
+    return {key: case for (name, period), kinds in wanted.items()
+            for key, case in convergence.finer_cases(bridge, studies[name], period,
+                                                     kinds).items()}
+
+
 def _statistics(parted: list, keyed: dict, responses: dict, progress: bool, cache
                 ) -> pd.DataFrame:
     """The statistics rows (`chaos.rows`) of the `parted` cases (study, period) whose
@@ -203,6 +216,12 @@ def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = Tru
                   paper_values=plan.paper)
     gated = _after_horizon(table1.table(plan.gated, responses, **levels), statistics)
     conv = _convergence(plan, done, conv_cases, gated)
+    finer = _finer(bridge, plan, gated, conv)
+    if finer:
+        conv_cases = {**conv_cases, **finer}
+        done.update(zip(finer, run_unique(list(finer.values()), progress=progress,
+                                          desc="refine the convergence study", cache=cache)))
+        conv = _convergence(plan, done, conv_cases, gated)
     budget = table1.table(plan.budget, responses, **levels) if plan.budget else \
         gated.iloc[0:0]
     return VerifyResult(

@@ -8,8 +8,13 @@ F_s = 1.25 only where the observed order lies within 10 % of the formal one, New
 for the step and the Hermite elements' 4 for the mesh; F_s = 3 with the formal order
 otherwise). Where the three values oscillate (the bouncing girder's peaks do: each halving
 shifts the landings) or diverge, no order exists and the uncertainty is 3 times half their
-range (Stern et al. 2001). A row is converged when both studies converge (monotone or to
-round-off) and both estimates are within `gates.CONVERGED_SHARE` of the "exact" level. Analytic: 5, 10, 20 modes per state; its
+range (Stern et al. 2001). Where such a study leaves a gated row unresolved, verify runs
+one finer level of it (`finer_cases`: half the finest step, twice the finest mesh) and the
+class, order and factor of safety come from the three finest levels: a coarse level outside
+the asymptotic range no longer decides them (a drawn bridge's 10-element bearing peak was
+28 % below its 20-, 40- and 80-element ones, which agree to 0.1 %). A row is converged
+when both studies converge (monotone or to round-off) and both estimates are within
+`gates.CONVERGED_SHARE` of the "exact" level. Analytic: 5, 10, 20 modes per state; its
 time integration is exact, so modes are its only discretisation.
 
 For the step study each row also says how the switching instants before its peak (in the
@@ -42,6 +47,22 @@ from compare.verify.table1 import Study
 STEPS_S = (6.25e-5, 1.25e-4, 2.5e-4)
 MESHES = ((40, 20), (20, 10), (10, 5))                 # (per span, pier), fine -> coarse
 MODES = (5, 10, 20)
+#: the finer level of each study that verify adds where a row is left unresolved by a
+#: study out of its asymptotic range (`finer_cases`): half the finest step, twice the
+#: finest mesh; the three finest levels then give the class and the order
+FINER_STEP_S = STEPS_S[0] / 2.0
+FINER_MESH = (2 * MESHES[0][0], 2 * MESHES[0][1])
+#: the classes of a study in its asymptotic range
+ASYMPTOTIC = ("monotone", "round-off")
+
+
+def _step_case(bridge: Bridge, study: Study, period: float, h: float) -> Case:
+    return Case(bridge, study.motion(period), "opensees", {**study.fem_options, "max_step": h})
+
+
+def _mesh_case(bridge: Bridge, study: Study, period: float, mesh: tuple) -> Case:
+    return Case(bridge, study.motion(period), "opensees",
+                {**study.fem_options, "elements_per_span": mesh[0], "pier_elements": mesh[1]})
 
 
 def cases(bridge: Bridge, study: Study) -> dict:
@@ -50,18 +71,46 @@ def cases(bridge: Bridge, study: Study) -> dict:
     column's modes, so that it would no longer be its own number)."""
     out = {}
     for period in study.periods:
-        motion = study.motion(period)
         for h in STEPS_S:
-            out[(study.name, "step", h, period)] = Case(
-                bridge, motion, "opensees", {**study.fem_options, "max_step": h})
-        for per_span, pier in MESHES:
-            out[(study.name, "mesh", per_span, period)] = Case(
-                bridge, motion, "opensees",
-                {**study.fem_options, "elements_per_span": per_span, "pier_elements": pier})
+            out[(study.name, "step", h, period)] = _step_case(bridge, study, period, h)
+        for mesh in MESHES:
+            out[(study.name, "mesh", mesh[0], period)] = _mesh_case(bridge, study, period, mesh)
         for n in MODES:
             out[(study.name, "modes", n, period)] = Case(
-                bridge, motion, "analytic",
+                bridge, study.motion(period), "analytic",
                 {**study.analytic_options, "n_modes": n, "modal_check": False})
+    return out
+
+
+def finer_cases(bridge: Bridge, study: Study, period: float, kinds) -> dict:
+    """The finer level of each of `kinds` ("step", "mesh") at `period`, keyed as `cases`:
+    what refines a study whose three levels are not in their asymptotic range."""
+    out = {}
+    if "step" in kinds:
+        out[(study.name, "step", FINER_STEP_S, period)] = _step_case(bridge, study, period,
+                                                                     FINER_STEP_S)
+    if "mesh" in kinds:
+        out[(study.name, "mesh", FINER_MESH[0], period)] = _mesh_case(bridge, study, period,
+                                                                      FINER_MESH)
+    return out
+
+
+def to_refine(gated: pd.DataFrame, conv: pd.DataFrame) -> dict:
+    """{(study name, period): kinds}: the studies ("step", "mesh") that leave a gated row
+    unresolved (its numerical uncertainty beyond its tolerance, `table1.with_convergence`)
+    while out of their asymptotic range (oscillatory or divergent), or whose own
+    uncertainty alone exceeds half the row's tolerance."""
+    out: dict = {}
+    for r in gated.itertuples():
+        if r.verdict != "unresolved" or getattr(r, "unresolved_cause", ""):
+            continue
+        found = conv[(conv.study == r.study) & (conv.period_s == r.period_s)
+                     & (conv.quantity == r.quantity)]
+        for c in found.itertuples():
+            for kind, pct in (("step", c.fe_step_gci_pct), ("mesh", c.fe_mesh_error_pct)):
+                if getattr(c, f"fe_{kind}_convergence_class") not in ASYMPTOTIC \
+                        or pct > 0.5 * r.tolerance_pct:
+                    out.setdefault((r.study, r.period_s), set()).add(kind)
     return out
 
 
@@ -76,21 +125,24 @@ def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFram
         # sequences part, so that the estimate is the error of the compared number
         until = None if row.whole_history else float(row.horizon_s)
         runs = [results[(study.name, "step", h, period)] for h in STEPS_S]
-        step = [r.peak(column, until) for r in runs]
+        # a finer level where verify added one (`finer_cases`), fine -> coarse
+        steps = [h for h in (FINER_STEP_S, *STEPS_S) if (study.name, "step", h, period) in results]
+        meshes = [m for m in (FINER_MESH, *MESHES) if (study.name, "mesh", m[0], period) in results]
+        step = [results[(study.name, "step", h, period)].peak(column, until) for h in steps]
         window = runs[0].time <= (runs[0].time[-1] if until is None else until)
         peak_time = float(runs[0].time[window][np.argmax(np.abs(
             runs[0].frame[column].to_numpy()[window]))])
         event_order, event_shift, events = metrics.event_convergence(
             *([e.time for e in r.events] for r in runs), until=peak_time)
         mesh = [results[(study.name, "mesh", m, period)].peak(column, until)
-                for m, _ in MESHES]
+                for m, _ in meshes]
         modes = [results[(study.name, "modes", n, period)].peak(column, until)
                  for n in MODES]
-        # the default OpenSees run is the coarsest step and the middle mesh
+        # the default OpenSees run is the coarsest step and the middle mesh of `cases`
         by_step = metrics.discretisation_uncertainty(
-            step, metrics.FORMAL_ORDER["step"], default=2)
+            step, metrics.FORMAL_ORDER["step"], default=len(steps) - 1)
         by_mesh = metrics.discretisation_uncertainty(
-            mesh, metrics.FORMAL_ORDER["mesh"], default=1)
+            mesh, metrics.FORMAL_ORDER["mesh"], default=len(meshes) - 2)
         err_step, err_mesh = by_step["uncertainty"], by_mesh["uncertainty"]
         err_modes = abs(modes[0] - modes[2]) / abs(modes[2])
         diff = row.difference_pct
@@ -108,16 +160,16 @@ def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFram
                           else f" ({found['convergence_class']})")
                        for name, found in (("step", by_step), ("mesh", by_mesh))
                        if 100 * found["uncertainty"] > limit
-                       or found["convergence_class"] not in ("monotone", "round-off")]
+                       or found["convergence_class"] not in ASYMPTOTIC]
         rows.append({
             "study": study.name, "period_s": period, "support": row.support,
             "quantity": label,
-            **{f"fe_step_{h:g}_mm": 1e3 * v for h, v in zip(STEPS_S, step)},
+            **{f"fe_step_{h:g}_mm": 1e3 * v for h, v in zip(steps, step)},
             "fe_step_observed_order": by_step["observed_order"],
             "fe_step_convergence_class": by_step["convergence_class"],
             "fe_step_safety_factor": by_step["safety_factor"],
             "fe_step_gci_pct": 100.0 * err_step,
-            **{f"fe_mesh_{m}_mm": 1e3 * v for (m, _), v in zip(MESHES, mesh)},
+            **{f"fe_mesh_{m}_mm": 1e3 * v for (m, _), v in zip(meshes, mesh)},
             "fe_mesh_observed_order": by_mesh["observed_order"],
             "fe_mesh_convergence_class": by_mesh["convergence_class"],
             "fe_mesh_safety_factor": by_mesh["safety_factor"],

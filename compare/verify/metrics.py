@@ -189,18 +189,22 @@ def safety_factor(kind: str, order: float, formal: float) -> float:
 
 def discretisation_uncertainty(values, formal: float, default: int, ratio: float = 2.0
                                ) -> dict:
-    """The numerical uncertainty [-] of the run values[default] among three solutions fine
-    to coarse by `ratio`, as the GCI's standard gives it [3, 4]: the class, the observed
-    order, the factor of safety and the uncertainty. Monotone near the formal order:
-    Roache's GCI with the observed order and 1.25; monotone elsewhere: the GCI with the
-    formal order and 3 (an observed order far above it would shrink the estimate); round-
-    off: the GCI at the formal order and 1.25; oscillatory or divergent: 3 times half the
-    range of the three values (Stern et al. 2001), since no order exists."""
-    kind = convergence_kind(*values)
-    order = observed_order(*values, ratio=ratio)
+    """The numerical uncertainty [-] of the run values[default] among three or more
+    solutions fine to coarse by `ratio`, as the GCI's standard gives it [3, 4]: the class,
+    the observed order, the factor of safety and the uncertainty, the first three from the
+    three finest solutions (a coarser one may lie outside the asymptotic range that a
+    finer one reaches). Monotone near the formal order: Roache's GCI with the observed
+    order and 1.25; monotone elsewhere: the GCI with the formal order and 3 (an observed
+    order far above it would shrink the estimate); round-off: the GCI at the formal order
+    and 1.25 (each GCI of values[default] against the next finer one); oscillatory or
+    divergent: 3 times half the range of the values down to values[default] (Stern et al.
+    2001), since no order exists."""
+    finest = values[:3]
+    kind = convergence_kind(*finest)
+    order = observed_order(*finest, ratio=ratio)
     safety = safety_factor(kind, order, formal)
     if kind in ("oscillatory", "divergent"):
-        error = oscillatory_uncertainty(values, values[default], safety)
+        error = oscillatory_uncertainty(values[:max(3, default + 1)], values[default], safety)
     else:
         p = order if safety == SAFETY_CONFIRMED and kind == "monotone" else formal
         error = gci_coarse(values[default - 1], values[default], ratio, p, safety)
