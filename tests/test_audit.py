@@ -333,3 +333,26 @@ def test_a_precision_is_checked():
         audit.Budget(tolerance=0.0)
     with pytest.raises(ValueError, match=r"Budget\.refine_steps must be an integer >= 0"):
         audit.Budget(refine_steps=-1)
+
+
+def test_a_fits_cases_are_told_apart_without_a_mode_search_in_the_calling_process(
+        monkeypatch):
+    """Every parameter set of a fit is a bridge not seen before: keying its cases by their
+    resolved options would search its modes in the main process (for the default step),
+    serially, before the workers search them again."""
+    from compare.run import cases as cases_module
+
+    def resolved(case):
+        raise AssertionError("an option resolved in the calling process")
+    monkeypatch.setattr(cases_module, "_resolved", resolved)
+    (group,) = [g for g in paper.GROUPS if g.name == "table1"]
+    asked = []
+
+    def run(items):
+        asked.extend(case for _, case in items)
+        return [{"pier_top_y_m": 0.01} for _ in items]
+    evaluator = audit.Evaluator(Bridge.baseline(), run)
+    params = [{"pier_height": 8.0, "cap_mass": 3e5, "span": 40.0}] * 2
+    values = evaluator.values(group.targets, params)
+    assert len(asked) == len(group.targets)         # the two equal sets' cases run once
+    assert values[0] == values[1] == [[0.01]] * len(group.targets)

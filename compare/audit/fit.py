@@ -23,7 +23,7 @@ from scipy.optimize import differential_evolution
 from bridge import Bridge, GroundMotion
 
 from compare.audit.paper import PEAK_PERIODS_S, PEAK_SPANS_M, SUMMARY_KEYS, Target, TargetGroup
-from compare.run.cases import Case, case_key
+from compare.run.cases import Case, input_key
 
 #: Bounds [SI] of the parameters the paper does not give (docs/model.md §2), fitted on a log scale.
 #: K_z stops at 1e10 N/m: stiffer landings need tens of modes (analytic.solver.MAX_MODES).
@@ -157,7 +157,7 @@ class Evaluator:
                     continue
                 keys = []
                 for case in self._cases(params, target):
-                    key = case_key(case)
+                    key = input_key(case)
                     wanted.setdefault(key, case)
                     keys.append(key)
                 row.append(("cases", keys))

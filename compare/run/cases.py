@@ -104,6 +104,15 @@ def case_key(case: Case) -> tuple:
             tuple(sorted(_resolved(case).items())))
 
 
+def input_key(case: Case) -> tuple:
+    """Identity of a case by its inputs as given, no option resolved: for cases built
+    alike (a fit's, which never spell out a default), as good as `case_key` and free of
+    its default step, which on a bridge not seen before costs a search for its modes in
+    the calling process."""
+    return (case.solver, case.bridge, repr(case.motion.describe()),
+            tuple(sorted(case.options.items())))
+
+
 def paired(bridge: Bridge, motion: GroundMotion, options: dict[str, dict]) -> list[Case]:
     """One case per solver (name -> options) on one output grid: where no solver is given
     `dt`, each gets the finest of their default steps, since a comparison subtracts the
