@@ -2,6 +2,7 @@
 first refined run that matches the analytic sequence to the end replaces the default one;
 where none does within the budget, the default run stays and the log says how far each got."""
 import analytic
+import pytest
 from bridge import Bridge, GroundMotion
 from compare.run.cases import Case
 from compare.verify import refine
@@ -185,3 +186,16 @@ def test_a_study_out_of_its_asymptotic_range_that_leaves_a_row_unresolved_gets_a
             for key, case in cases.items()} == {
         ("fixed", "step", convergence.FINER_STEP_S, 0.2): (3.125e-5, None),
         ("fixed", "mesh", 80, 0.2): (None, 80)}
+
+
+def test_the_analytic_uncertainty_is_that_of_the_modes_the_compared_run_used():
+    """A drawn three-span bridge's bearing peak at 5, 10 and 20 modes: 28.83, 20.83 and
+    20.84 mm. Its compared run had 10 modes (its modal check doubled them), so its
+    uncertainty is 0.07 %, not the 5-mode run's 38 %, which had left the row unresolved."""
+    from compare.verify import convergence
+    modes = [28.8274, 20.8289, 20.8435]
+    assert convergence.modes_error(modes, 5) == pytest.approx((28.8274 - 20.8435) / 20.8435)
+    assert convergence.modes_error(modes, 10) == pytest.approx((20.8435 - 20.8289) / 20.8435)
+    # at the most modes studied or more: the change of the next fewer bounds it
+    assert convergence.modes_error(modes, 20) == convergence.modes_error(modes, 40) \
+        == convergence.modes_error(modes, 10)

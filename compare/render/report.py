@@ -98,7 +98,8 @@ MODES_COLUMNS = {
     "study": ("study", 0), "period_s": ("T [s]", 2), "quantity": ("peak of", 0),
     "analytic_5_modes_mm": ("5 modes [mm]", 3), "analytic_10_modes_mm": ("10 modes [mm]", 3),
     "analytic_20_modes_mm": ("20 modes [mm]", 3),
-    "analytic_modes_error_pct": ("5 vs 20 [%]", 3), "difference_pct": ("an vs FE [%]", 2),
+    "analytic_modes": ("modes run", 0),
+    "analytic_modes_error_pct": ("vs 20 [%]", 3), "difference_pct": ("an vs FE [%]", 2),
     "dominant_error": ("dominant error source", 0),
 }
 SEPARATION_COLUMNS = {

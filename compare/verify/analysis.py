@@ -86,14 +86,23 @@ class VerifyResult:
         return exercised(self.gated, self.keys)
 
 
-def _convergence(plan: VerifyPlan, done: dict, conv_cases: dict, gated: pd.DataFrame
-                 ) -> pd.DataFrame:
+def _convergence(plan: VerifyPlan, done: dict, conv_cases: dict, gated: pd.DataFrame,
+                 responses: dict) -> pd.DataFrame:
+    """The convergence rows of the plan's studies; `responses` the compared runs, whose
+    analytic side says how many modes it used."""
     if not plan.converge:
         return pd.DataFrame(columns=["study", "period_s", "support", "quantity", "converged",
                                      "fe_step_gci_pct", "fe_mesh_error_pct"])
-    return pd.concat([convergence.table(study, {k: done[k] for k in conv_cases},
-                                        gated[gated.study == study.name])
-                      for study in plan.converge], ignore_index=True)
+    return pd.concat([convergence.table(
+        study, {k: done[k] for k in conv_cases}, gated[gated.study == study.name],
+        {p: _modes_used(responses[(study.name, p)][0]) for p in study.periods})
+        for study in plan.converge], ignore_index=True)
+
+
+def _modes_used(an) -> int:
+    """The modes per state an analytic response ran with (its modal check's choice)."""
+    return int(an.meta.get("converged", {}).get("vertical_modes")
+               or an.meta["options"]["n_modes"])
 
 
 def _finer(bridge: Bridge, plan: VerifyPlan, gated: pd.DataFrame, conv: pd.DataFrame
@@ -215,13 +224,13 @@ def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = Tru
     levels = dict(exact_pct=exact_pct, acceptable_pct=acceptable_pct,
                   paper_values=plan.paper)
     gated = _after_horizon(table1.table(plan.gated, responses, **levels), statistics)
-    conv = _convergence(plan, done, conv_cases, gated)
+    conv = _convergence(plan, done, conv_cases, gated, responses)
     finer = _finer(bridge, plan, gated, conv)
     if finer:
         conv_cases = {**conv_cases, **finer}
         done.update(zip(finer, run_unique(list(finer.values()), progress=progress,
                                           desc="refine the convergence study", cache=cache)))
-        conv = _convergence(plan, done, conv_cases, gated)
+        conv = _convergence(plan, done, conv_cases, gated, responses)
     budget = table1.table(plan.budget, responses, **levels) if plan.budget else \
         gated.iloc[0:0]
     return VerifyResult(

@@ -114,10 +114,22 @@ def to_refine(gated: pd.DataFrame, conv: pd.DataFrame) -> dict:
     return out
 
 
-def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFrame:
+def modes_error(modes: list[float], used: int) -> float:
+    """The analytic uncertainty [-] of a peak computed at `used` modes per state, from its
+    values at `MODES`: its change to the most modes studied; at that many or more, the
+    change of the next fewer, which bounds it where the peaks converge with the modes."""
+    finest = modes[-1]
+    if used in MODES[:-1]:
+        return abs(modes[MODES.index(used)] - finest) / abs(finest)
+    return abs(modes[-2] - finest) / abs(finest)
+
+
+def table(study: Study, results: dict, differences: pd.DataFrame,
+          used_modes: dict | None = None) -> pd.DataFrame:
     """One row per row of `differences` (the study's Table 1 rows, `table1.rows`: a period,
     a support and a quantity, whose frame column each names), from responses keyed like
-    `cases`."""
+    `cases`; `used_modes`: period -> the modes per state of the analytic run the rows
+    compare (its modal check may have doubled them; 5 where not given)."""
     rows = []
     for row in differences.itertuples():
         period, column, label = row.period_s, row.column, row.quantity
@@ -144,7 +156,8 @@ def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFram
         by_mesh = metrics.discretisation_uncertainty(
             mesh, metrics.FORMAL_ORDER["mesh"], default=len(meshes) - 2)
         err_step, err_mesh = by_step["uncertainty"], by_mesh["uncertainty"]
-        err_modes = abs(modes[0] - modes[2]) / abs(modes[2])
+        used = (used_modes or {}).get(period, MODES[0])
+        err_modes = modes_error(modes, used)
         diff = row.difference_pct
         estimates = {"OpenSees time step": err_step, "OpenSees mesh": err_mesh,
                      "analytic modes": err_modes}
@@ -179,7 +192,7 @@ def table(study: Study, results: dict, differences: pd.DataFrame) -> pd.DataFram
             "converged": not unconverged,
             "not_converged_because": "; ".join(unconverged),
             **{f"analytic_{n}_modes_mm": 1e3 * v for n, v in zip(MODES, modes)},
-            "analytic_modes_error_pct": 100.0 * err_modes,
+            "analytic_modes": used, "analytic_modes_error_pct": 100.0 * err_modes,
             "difference_pct": diff, "dominant_error": dominant,
             "separations": int(row.separations_analytic),
         })
