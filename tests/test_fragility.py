@@ -319,3 +319,25 @@ def test_a_band_too_wide_to_read_is_drawn_as_its_medians_range_and_the_title_say
     page.plot_curves(named, tmp_path / "curves.png")
     assert titles[0].count("synthetic") == 1
     assert f"{len(result.suite.records)} records" in titles[0]
+
+
+def test_exceedances_past_the_piers_capacity_are_marked_outside_the_models_validity(result):
+    """An exceedance that came only after its run's elastic pier reached M_u (DCR_M = 1) is
+    of a pier the bridge would not have: counted per limit state, and the page says so.
+    The pier's own capacity limit state is reached at that instant, never after it."""
+    stripes = result.runs[(result.runs.purpose == "stripe") & result.runs.error.isna()] \
+        if "error" in result.runs else result.runs[result.runs.purpose == "stripe"]
+    capacity = stripes.t_past_capacity_s.to_numpy(dtype=float)
+    assert np.isfinite(capacity).any(), "no run of the tiny suite passes M_u"
+    marked = 0
+    for ls in result.limit_states:
+        first = stripes[f"t_{ls.name}_s"].to_numpy(dtype=float)
+        hit = np.isfinite(first)
+        assert ls.past_capacity == int(np.sum(np.isfinite(capacity[hit])
+                                              & (first[hit] > capacity[hit])))
+        if ls.demand == "dcr_moment" and ls.threshold == 1.0:
+            assert ls.past_capacity == 0
+        sentence = page._sentence(result, ls)
+        assert ("Outside the reduced model's validity" in sentence) == (ls.past_capacity > 0)
+        marked += ls.past_capacity
+    assert marked > 0

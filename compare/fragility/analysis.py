@@ -69,6 +69,9 @@ class LimitStateResult:
     fits: dict = field(default_factory=dict)
     exceedances: int = 0
     before_horizon: int = 0
+    #: exceedances in the stripes reached only after the run's pier passed its moment
+    #: capacity (DCR_M = 1), where the elastic pier of the model no longer holds
+    past_capacity: int = 0
     check: Check = field(default_factory=Check)
 
 
@@ -296,7 +299,15 @@ def _judge(study: Study, ls: LimitState, table: pd.DataFrame,
     first = ok[f"t_{ls.name}_s"].to_numpy(dtype=float)[hit]
     out.exceedances = int(hit.sum())
     out.before_horizon = int(np.sum(first < ok.horizon_s.to_numpy(dtype=float)[hit]))
+    out.past_capacity = past_capacity(first, ok.t_past_capacity_s.to_numpy(dtype=float)[hit])
     return out
+
+
+def past_capacity(first_s: np.ndarray, capacity_s: np.ndarray) -> int:
+    """How many exceedances (their first times [s]) came after their run's pier reached its
+    moment capacity (times [s], NaN: never): such an exceedance is of an elastic pier the
+    bridge would not have, outside the reduced model's validity."""
+    return int(np.sum(np.isfinite(capacity_s) & (first_s > capacity_s)))
 
 
 def _cloud(study: Study, ls: LimitState, cloud: pd.DataFrame) -> FitSummary:

@@ -121,6 +121,11 @@ def demands(resp: Response) -> dict[str, float]:
                for name, peak in _PEAK.items()}}
 
 
+#: the pier at its moment capacity (DCR_M = 1, Eq 30): past it the elastic pier of both
+#: solvers no longer describes the bridge (it would have yielded)
+PIER_CAPACITY = LimitState("pier-capacity", "dcr_moment", 1.0, "Eq 30: M(0, t) = M_u")
+
+
 def first_exceedance(resp: Response, limit: LimitState) -> float:
     """The time [s] the run first reached `limit` (NaN if it never did): the n-th
     separation's start for a count, else the first output time the demand's history reached

@@ -103,6 +103,12 @@ def _sentence(result, ls) -> str:
     if ls.exceedances:
         text += (f". {ls.before_horizon} of its {ls.exceedances} exceedances in the stripes "
                  "came before their run's predictability horizon")
+    if ls.past_capacity:
+        text += (f". **Outside the reduced model's validity**: {ls.past_capacity} of them "
+                 "came only after the run's pier had reached its moment capacity (DCR_M = 1), "
+                 "where the elastic pier of both solvers no longer describes the bridge (it "
+                 "would have yielded); `python -m compare envelope` maps the error against a "
+                 "fibre pier")
     return text + "."
 
 

@@ -20,7 +20,7 @@ import pandas as pd
 
 from bridge import Bridge
 
-from compare.fragility.limits import DEMANDS, demands, first_exceedance
+from compare.fragility.limits import DEMANDS, PIER_CAPACITY, demands, first_exceedance
 from compare.records.analysis import PERTURBATION
 from compare.run import sweep
 from compare.run.cases import Case, paired, perturbed
@@ -46,12 +46,14 @@ class Measure:
 
     @property
     def keys(self) -> tuple:
-        return (*DEMANDS, *(f"t_{ls.name}_s" for ls in self.limit_states), "horizon_s",
-                "t_end_s", "verdict")
+        return (*DEMANDS, *(f"t_{ls.name}_s" for ls in self.limit_states),
+                "t_past_capacity_s", "horizon_s", "t_end_s", "verdict")
 
     def row(self, resp) -> dict:
         return {**demands(resp),
                 **{f"t_{ls.name}_s": first_exceedance(resp, ls) for ls in self.limit_states},
+                # when the elastic pier first reached its capacity (NaN: never)
+                "t_past_capacity_s": first_exceedance(resp, PIER_CAPACITY),
                 "t_end_s": float(resp.time[-1]), "verdict": _verdict(resp)}
 
     def __call__(self, case: Case) -> dict:
