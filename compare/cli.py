@@ -212,6 +212,26 @@ def validity_line(bridge, motion) -> str:
     return "" if found.why.startswith("not mapped") else f"validity: {found.why}"
 
 
+def sweep_validity(grid) -> str:
+    """Where maps of the reduced model's validity reach a sweep's cases: how many lie
+    inside one (with the largest estimated error among them) and how many beyond it; ""
+    where no case's bridge, period and V/H is mapped (`validity_line` for one case)."""
+    from compare.envelope.inside import inside
+    found = [inside(case.bridge, case.motion) for _, case in grid.iter_cases()]
+    inside_map = [f for f in found if f.mapped]
+    beyond = [f for f in found if not f.mapped and not f.why.startswith("not mapped")]
+    if not inside_map and not beyond:
+        return ""
+    text = f"validity: {len(inside_map)} of {len(found)} cases inside a map of the reduced " \
+           "model's validity"
+    if inside_map:
+        worst = max(abs(e) for f in inside_map for e, _ in f.errors.values())
+        text += f" (largest estimated error {worst:.1f} %)"
+    if beyond:
+        text += f", {len(beyond)} beyond it"
+    return text + f", {len(found) - len(inside_map) - len(beyond)} not mapped"
+
+
 #: the arguments that name a command's input files and folders
 INPUT_FILES = ("record", "vertical", "table", "bridge", "results", "file", "study", "targets")
 INPUT_FOLDERS = ("folder", "suite")
@@ -568,6 +588,9 @@ def cmd_sweep(args) -> int:
     table.rename(columns=sweep_file.csv_columns(grid)).to_csv(out, index=False,
                                                               float_format="%.6g")
     print(f"{len(table)} cases; wrote {out}")
+    said = sweep_validity(grid)
+    if said:
+        print(said)
     if plot:
         figure = plots.sweep_plot(table, plot, sweep_file.varied_units(grid),
                                   out.with_suffix(".png"), f"sweep {grid.name} ({grid.solver})")

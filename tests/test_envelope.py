@@ -68,6 +68,15 @@ def test_a_small_map_of_the_paper_bridge_shows_its_physics(tmp_path, capsys, mon
     assert "validity: outside the map" in capsys.readouterr().out
     assert main(["case", "--period", "0.3"]) == 0
     assert "validity" not in capsys.readouterr().out           # no map at T = 0.3 s
+    # a sweep says how many of its cases the map reaches
+    grid = tmp_path / "grid.toml"
+    grid.write_text('name = "grid"\n[motion]\nperiod = [0.2, 0.3]\n'
+                    'amplitude = [1.96133, 5.8840]\nt_end = [0.6]\n')
+    assert main(["sweep", str(grid), "--no-cache", "--quiet", "--out",
+                 str(tmp_path / "grid.csv")]) == 0
+    assert "validity: 1 of 4 cases inside a map of the reduced model's validity (largest " \
+           "estimated error" in (said := capsys.readouterr().out)
+    assert ", 1 beyond it, 2 not mapped" in said
 
 
 def test_a_map_of_another_bridge_or_motion_says_so(tmp_path):
