@@ -139,17 +139,14 @@ def resonance_times(bridge, repeat: int) -> list[str]:
 
 
 def multispan_times(bridge, repeat: int) -> list[str]:
-    """The analytic solve (median of `repeat`) of the two-span baseline, of the same bridge
-    given as a sequence of two spans (the multi-span path), and of the shipped three-span
-    example, at T = 0.2 s, V/H = 0.65: at 5 and at 10 modes per state without the modal
-    check (the same work per mode on each bridge), and with the check, each bridge at the
-    modes it chooses; a three-span case against the two-span one (the goal is at most three
-    times). Returns the table's lines."""
+    """The analytic solve (median of `repeat`) of the two-span baseline and of the shipped
+    three-span example, at T = 0.2 s, V/H = 0.65: at 5 and at 10 modes per state without
+    the modal check (the same work per mode on each bridge), and with the check, each
+    bridge at the modes it chooses; a three-span case against the two-span one (the goal
+    is at most twice). Returns the table's lines."""
     three = read_bridge(Path(__file__).resolve().parent.parent / "examples" / "three-span.toml")
     case = GroundMotion.harmonic(0.2, vh=0.65)
-    rows = {"two spans (the paper's)": bridge,
-            "two spans as a sequence": bridge.replace(span=(bridge.span, bridge.span)),
-            "three spans (examples/)": three}
+    rows = {"two spans (the paper's)": bridge, "three spans (examples/)": three}
     runs = {"5 modes": dict(n_modes=5, modal_check=False),
             "10 modes": dict(n_modes=10, modal_check=False), "modal check": {}}
     times, chosen = {}, {}
