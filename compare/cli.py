@@ -86,6 +86,8 @@ def _acceleration(text: str) -> float:
 #: two-span pages, whose rows and studies are the paper's bridge's
 MULTI_SPAN_COMMANDS = ("case", "envelope", "export", "external", "fragility", "modes",
                        "records", "study", "sweep", "verify")
+#: a command's other names (argparse gives the name typed)
+ALIASES = {"table1": "verify"}
 
 
 def _bridge_file(args):
@@ -95,7 +97,7 @@ def _bridge_file(args):
     if args.bridge and args.variant:
         raise ValueError("give --variant or --bridge, not both")
     found = read(args.bridge) if args.bridge else None
-    command = getattr(args, "command", None)
+    command = ALIASES.get(getattr(args, "command", None), getattr(args, "command", None))
     # your own targets fit any bridge; the paper's audit is the paper's bridge's
     takes = command in MULTI_SPAN_COMMANDS or (command == "audit" and getattr(args, "targets",
                                                                              None))

@@ -238,6 +238,11 @@ def test_the_shell_takes_a_multi_span_bridge_where_it_can_and_says_where_not(cap
     out = capsys.readouterr().out
     assert "interior support 1:" in out and "interior support 2:" in out
     assert "peak pier-base moment" in out and "check: " in out
+    # verify's other name takes it too
+    from argparse import Namespace
+    from compare.cli import _bridge_file
+    assert _bridge_file(Namespace(command="table1", bridge="examples/three-span.toml",
+                                  variant=None)).bridge.n_spans == 3
     # the paper's own pages stay on its bridge
     for argv in (["audit"], ["figures"]):
         assert main([*argv, "--bridge", "examples/three-span.toml"]) == 2
