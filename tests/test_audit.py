@@ -227,6 +227,12 @@ def test_the_audit_command_on_a_users_targets(tmp_path, capsys, monkeypatch):
     bridge = read_bridge(tmp_path / "audit_mine" / "audit_bridges" / "h.toml")
     assert bridge.pier(1).pier_height == pytest.approx(
         summary["groups"]["h"]["best"]["pier_height"])
+    # with its progress bar, the run says which group it fits and how far it has come
+    capsys.readouterr()
+    assert main(["audit", "--targets", str(path), "--no-cache", "--starts", "1",
+                 "--rounds", "1", "--refine-steps", "0", "--no-pairs"]) == 0
+    said = capsys.readouterr().err
+    assert "h: " in said and "v: " in said and "parameter sets so far" in said
 
 
 @pytest.mark.slow          # 15 s, as the fit above (the README's audit command runs in CI)

@@ -95,8 +95,13 @@ def analyse(groups, base: Bridge, budget: audit.Budget = audit.Budget(),
         evaluator = audit.Evaluator(base, _runner(pool, cache))
         todo = len(groups) + (len(groups) * (len(groups) - 1) // 2 if pairs else 0) + joint
         with tqdm(total=todo, desc=name, unit="fit", disable=not progress) as bar:
+            # a fit takes minutes: the bar says what it fits and how far it has come
+            fitting = [""]
+            evaluator.on_batch = lambda: bar.set_postfix_str(
+                f"{fitting[0]}: {evaluator.evaluations} parameter sets so far")
             fits = {}
             for group in groups:
+                fitting[0] = group.name
                 fits[group.name] = audit.fit_group(evaluator, group, budget, bounds,
                                                    with_alternatives)
                 bar.update()
@@ -126,6 +131,7 @@ def _pairs(evaluator, groups, fits: dict, budget, bounds, joint: bool, bar) -> d
     joined = {}
     for i, a in enumerate(met):
         for b in met[i + 1:]:
+            bar.set_postfix_str(f"{a} with {b}")
             joined[(a, b)] = audit.fit_pair(evaluator, fits[a], fits[b], budget, bounds)
             bar.update()
     return joined

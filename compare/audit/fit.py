@@ -119,6 +119,8 @@ class Evaluator:
         self.run = run
         self.options = dict(SEARCH_OPTIONS if options is None else options)
         self.evaluations = 0
+        #: called after each batch of parameter sets (a progress display's update)
+        self.on_batch = None
 
     def _bridge(self, params: dict, target: Target) -> Bridge:
         # a target's own parameters (a span study's span) win over the fitted ones
@@ -164,6 +166,8 @@ class Evaluator:
             plan.append(row)
         order = list(wanted)
         rows = dict(zip(order, self.run([({}, wanted[k]) for k in order]))) if order else {}
+        if self.on_batch is not None:
+            self.on_batch()
         return [[_read(target, entry, rows) for target, entry in zip(targets, row)]
                 for row in plan]
 
