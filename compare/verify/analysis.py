@@ -105,17 +105,23 @@ def _modes_used(an) -> int:
                or an.meta["options"]["n_modes"])
 
 
-def _finer(bridge: Bridge, plan: VerifyPlan, gated: pd.DataFrame, conv: pd.DataFrame
-           ) -> dict:
-    """The finer level of each convergence study that leaves a gated row unresolved out of
-    its asymptotic range (`convergence.to_refine`): the study's budget is one level more."""
+def _converged(bridge: Bridge, plan: VerifyPlan, done: dict, conv_cases: dict,
+               gated: pd.DataFrame, responses: dict, run) -> pd.DataFrame:
+    """The convergence rows, with one finer level run (by `run`) of each study that leaves
+    a gated row unresolved out of its asymptotic range (`convergence.to_refine`): the
+    study's budget is one level more."""
+    conv = _convergence(plan, done, conv_cases, gated, responses)
     if conv.empty:
-        return {}
+        return conv
     wanted = convergence.to_refine(table1.with_convergence(gated, conv), conv)
     studies = {study.name: study for study in plan.converge}
-    return {key: case for (name, period), kinds in wanted.items()
-            for key, case in convergence.finer_cases(bridge, studies[name], period,
-                                                     kinds).items()}
+    finer = {key: case for (name, period), kinds in wanted.items()
+             for key, case in convergence.finer_cases(bridge, studies[name], period,
+                                                      kinds).items()}
+    if not finer:
+        return conv
+    done = {**done, **dict(zip(finer, run(list(finer.values()))))}
+    return _convergence(plan, done, {**conv_cases, **finer}, gated, responses)
 
 
 def _statistics(parted: list, keyed: dict, responses: dict, progress: bool, cache
@@ -213,24 +219,18 @@ def analyse(bridge: Bridge, plan: VerifyPlan | None = None, progress: bool = Tru
     parted = {(s.name, p): keyed[("fe", s.name, p)] for s in plan.gated
               if s.window == "horizon" for p in s.periods
               if not refine.whole(*responses[(s.name, p)])[1]}
-    responses, refinements = refine.refine(
-        parted, responses, lambda cases: run_unique(cases, progress=progress, desc="refine",
-                                                    cache=cache))
+    def runner(desc):
+        return lambda todo: run_unique(todo, progress=progress, desc=desc, cache=cache)
+    responses, refinements = refine.refine(parted, responses, runner("refine"))
     statistics = _statistics([key for key in parted if not refine.whole(*responses[key])[1]],
                              keyed, responses, progress, cache)
-    keys, key_refinements = refined_keys(
-        {k: done[k] for k in key_cases}, key_cases,
-        lambda todo: run_unique(todo, progress=progress, desc="refine keys", cache=cache))
+    keys, key_refinements = refined_keys({k: done[k] for k in key_cases}, key_cases,
+                                         runner("refine keys"))
     levels = dict(exact_pct=exact_pct, acceptable_pct=acceptable_pct,
                   paper_values=plan.paper)
     gated = _after_horizon(table1.table(plan.gated, responses, **levels), statistics)
-    conv = _convergence(plan, done, conv_cases, gated, responses)
-    finer = _finer(bridge, plan, gated, conv)
-    if finer:
-        conv_cases = {**conv_cases, **finer}
-        done.update(zip(finer, run_unique(list(finer.values()), progress=progress,
-                                          desc="refine the convergence study", cache=cache)))
-        conv = _convergence(plan, done, conv_cases, gated, responses)
+    conv = _converged(bridge, plan, done, conv_cases, gated, responses,
+                      runner("refine the convergence study"))
     budget = table1.table(plan.budget, responses, **levels) if plan.budget else \
         gated.iloc[0:0]
     return VerifyResult(

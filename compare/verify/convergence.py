@@ -124,6 +124,23 @@ def modes_error(modes: list[float], used: int) -> float:
     return abs(modes[-2] - finest) / abs(finest)
 
 
+def _fe_study(study: Study, results: dict, kind: str, period: float, column: str,
+              until: float | None) -> tuple[dict, dict]:
+    """OpenSees' `kind` study ("step" or "mesh") of one row's peak (up to `until` [s], or
+    over the whole history): the default run's uncertainty
+    (`metrics.discretisation_uncertainty`; the default is the coarsest step and the middle
+    mesh of `cases`) and the peak [mm] at each level run, fine to coarse, a finer one
+    where verify added one (`finer_cases`), keyed as the row's columns."""
+    finest = FINER_STEP_S if kind == "step" else FINER_MESH[0]
+    levels = (finest, *(STEPS_S if kind == "step" else (m for m, _ in MESHES)))
+    levels = [level for level in levels if (study.name, kind, level, period) in results]
+    peaks = [results[(study.name, kind, level, period)].peak(column, until)
+             for level in levels]
+    default = len(levels) - (1 if kind == "step" else 2)
+    found = metrics.discretisation_uncertainty(peaks, metrics.FORMAL_ORDER[kind], default)
+    return found, {f"fe_{kind}_{level:g}_mm": 1e3 * value for level, value in zip(levels, peaks)}
+
+
 def table(study: Study, results: dict, differences: pd.DataFrame,
           used_modes: dict | None = None) -> pd.DataFrame:
     """One row per row of `differences` (the study's Table 1 rows, `table1.rows`: a period,
@@ -137,24 +154,15 @@ def table(study: Study, results: dict, differences: pd.DataFrame,
         # sequences part, so that the estimate is the error of the compared number
         until = None if row.whole_history else float(row.horizon_s)
         runs = [results[(study.name, "step", h, period)] for h in STEPS_S]
-        # a finer level where verify added one (`finer_cases`), fine -> coarse
-        steps = [h for h in (FINER_STEP_S, *STEPS_S) if (study.name, "step", h, period) in results]
-        meshes = [m for m in (FINER_MESH, *MESHES) if (study.name, "mesh", m[0], period) in results]
-        step = [results[(study.name, "step", h, period)].peak(column, until) for h in steps]
+        by_step, step_columns = _fe_study(study, results, "step", period, column, until)
+        by_mesh, mesh_columns = _fe_study(study, results, "mesh", period, column, until)
         window = runs[0].time <= (runs[0].time[-1] if until is None else until)
         peak_time = float(runs[0].time[window][np.argmax(np.abs(
             runs[0].frame[column].to_numpy()[window]))])
         event_order, event_shift, events = metrics.event_convergence(
             *([e.time for e in r.events] for r in runs), until=peak_time)
-        mesh = [results[(study.name, "mesh", m, period)].peak(column, until)
-                for m, _ in meshes]
         modes = [results[(study.name, "modes", n, period)].peak(column, until)
                  for n in MODES]
-        # the default OpenSees run is the coarsest step and the middle mesh of `cases`
-        by_step = metrics.discretisation_uncertainty(
-            step, metrics.FORMAL_ORDER["step"], default=len(steps) - 1)
-        by_mesh = metrics.discretisation_uncertainty(
-            mesh, metrics.FORMAL_ORDER["mesh"], default=len(meshes) - 2)
         err_step, err_mesh = by_step["uncertainty"], by_mesh["uncertainty"]
         used = (used_modes or {}).get(period, MODES[0])
         err_modes = modes_error(modes, used)
@@ -169,7 +177,7 @@ def table(study: Study, results: dict, differences: pd.DataFrame,
         # an oscillating or diverging study has no asymptotic range to be converged in,
         # whatever its uncertainty
         unconverged = [f"{name} {100 * found['uncertainty']:.2f} %"
-                       + ("" if found["convergence_class"] in ("monotone", "round-off")
+                       + ("" if found["convergence_class"] in ASYMPTOTIC
                           else f" ({found['convergence_class']})")
                        for name, found in (("step", by_step), ("mesh", by_mesh))
                        if 100 * found["uncertainty"] > limit
@@ -177,12 +185,12 @@ def table(study: Study, results: dict, differences: pd.DataFrame,
         rows.append({
             "study": study.name, "period_s": period, "support": row.support,
             "quantity": label,
-            **{f"fe_step_{h:g}_mm": 1e3 * v for h, v in zip(steps, step)},
+            **step_columns,
             "fe_step_observed_order": by_step["observed_order"],
             "fe_step_convergence_class": by_step["convergence_class"],
             "fe_step_safety_factor": by_step["safety_factor"],
             "fe_step_gci_pct": 100.0 * err_step,
-            **{f"fe_mesh_{m}_mm": 1e3 * v for (m, _), v in zip(meshes, mesh)},
+            **mesh_columns,
             "fe_mesh_observed_order": by_mesh["observed_order"],
             "fe_mesh_convergence_class": by_mesh["convergence_class"],
             "fe_mesh_safety_factor": by_mesh["safety_factor"],
