@@ -20,8 +20,8 @@ from compare.records.analysis import PERTURBATION, QUANTITIES as RECORD_QUANTITI
     failures as record_failures, where as record_name
 from compare.render import plots
 from compare.run.paths import REPORTS
-from compare.verify import budget as error_budget, chaos, demands, gates, late_starts, metrics, \
-    separation
+from compare.verify import budget as error_budget, chaos, convergence, demands, gates, \
+    late_starts, metrics, separation
 from compare.verify.budget import peak_before_separation
 from compare.verify.table1 import GATED as GATED_STUDIES
 
@@ -757,9 +757,13 @@ def _studied(conv: pd.DataFrame, studies=GATED_STUDIES) -> str:
     return text
 
 
-#: the finer levels verify adds where a study leaves a row unresolved, shown where run
-FINER_CONV_COLUMNS = {"fe_step_3.125e-05_mm": ("FE 3.125e-5 s", 3),
-                      "fe_mesh_80_mm": ("FE 80 el", 3)}
+#: the finer levels verify adds where a study leaves a row unresolved, shown where run,
+#: with what each is in words
+FINER_CONV_COLUMNS = {
+    f"fe_step_{convergence.FINER_STEP_S:g}_mm": (f"FE {convergence.FINER_STEP_S:g} s", 3),
+    f"fe_mesh_{convergence.FINER_MESH[0]}_mm": (f"FE {convergence.FINER_MESH[0]} el", 3)}
+FINER_WORDS = (f"the step {convergence.FINER_STEP_S:g} s",
+               f"{convergence.FINER_MESH[0]} elements per span")
 
 
 def _conv_columns(conv: pd.DataFrame) -> dict:
@@ -782,17 +786,17 @@ def _conv_columns(conv: pd.DataFrame) -> dict:
 def _finer_sentence(conv: pd.DataFrame) -> list[str]:
     """Which rows' studies were refined by a level (`compare.verify.convergence.to_refine`)."""
     found = []
-    for column, what in (("fe_step_3.125e-05_mm", "the step 3.125e-5 s"),
-                         ("fe_mesh_80_mm", "80 elements per span")):
+    for column, what in zip(FINER_CONV_COLUMNS, FINER_WORDS):
         if column in conv.columns:
             rows = conv[conv[column].notna()].drop_duplicates(["study", "period_s"])
             found += [f"{r.study} at T = {r.period_s:g} s ({what})" for r in rows.itertuples()]
     if not found:
         return []
-    return [f"Where a study's three levels were out of their asymptotic range (oscillatory or "
-            f"divergent) and left a gated row unresolved, verify ran one finer level and took "
-            f"the class, order and F_s from the three finest (the budget: one level more per "
-            f"study): {'; '.join(found)}.", ""]
+    return [f"Where a study's three levels, out of their asymptotic range (oscillatory or "
+            f"divergent) or with an uncertainty above half the row's tolerance, left a gated "
+            f"row unresolved, verify ran one finer level and took the class, order and F_s "
+            f"from the three finest (the budget: one level more per study): "
+            f"{'; '.join(found)}.", ""]
 
 
 def convergence_section(conv: pd.DataFrame, studies=GATED_STUDIES) -> list[str]:

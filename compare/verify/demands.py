@@ -126,18 +126,15 @@ def row(period: float, vh: float, an: Response, fe: Response, twins: dict | None
     }
 
 
-def passes(r) -> bool:
-    """Whether a row passes the shear-key gate (`gates.key_failures`)."""
-    return bool(r["first_impact_within_step"] and r["force_within_tolerance"])
-
-
 def matched(an: Response, fe: Response) -> tuple[float, bool]:
     """How far two shear-key runs agree: the time [s] up to which their event sequences
     match within an output step (`metrics.agreement_horizon`), and whether every support's
-    row passes the gate (`passes`): what `compare.verify.refine` refines OpenSees until."""
+    row passes the gate (`gates.key_failures`): what `compare.verify.refine` refines
+    OpenSees until."""
     dt = float(an.meta["options"]["dt"])
-    rows = [row(float("nan"), float("nan"), an, fe, support=j) for j in an.piers]
-    return metrics.agreement_horizon(an, fe, dt), all(passes(r) for r in rows)
+    rows = pd.DataFrame([row(float("nan"), float("nan"), an, fe, support=j)
+                         for j in an.piers])
+    return metrics.agreement_horizon(an, fe, dt), not gates.key_failures(rows)
 
 
 def failing(done: dict) -> list[tuple[float, float]]:
