@@ -240,3 +240,21 @@ def test_inputs_are_named_with_their_units_and_a_plot_takes_either_name(tmp_path
                                                     "hue": "span"}
     with pytest.raises(ValueError, match="not a varied parameter"):
         sweep_file.check_plot({"x": "period_m", "y": "girder_y_m"}, grid)
+
+
+def test_a_bridges_cases_go_to_one_worker_together():
+    """Each bridge's cases in one chunk (its modes are then prepared once, in one worker),
+    every case once, each chunk but the last at least the chunk size."""
+    from bridge import Bridge, GroundMotion
+    from compare.run.cases import Case
+    from compare.run.sweep import by_bridge
+    bridges = [Bridge.baseline().replace(pier_height=h) for h in (7.0, 8.0, 9.0, 10.0, 11.0)]
+    items = [({}, Case(b, GroundMotion.harmonic(T), "analytic")) for b in bridges
+             for T in (0.1, 0.2, 0.4)]
+    items = items[1::2] + items[0::2]                  # a bridge's cases apart in the list
+    chunks = by_bridge(items, list(range(len(items))), 8)
+    assert sorted(i for c in chunks for i in c) == list(range(len(items)))
+    assert all(len(c) >= 8 for c in chunks[:-1])
+    for b in bridges:
+        holding = [c for c in chunks if any(items[i][1].bridge == b for i in c)]
+        assert len(holding) == 1

@@ -387,15 +387,33 @@ def _keep(i: int, row, results: dict, failed: dict, cache: Path | None, hashes) 
         write_cached(cache / f"{hashes[i]}.json", row)
 
 
+def by_bridge(items, indices: list[int], chunk: int) -> list[list[int]]:
+    """`indices` of `items` in chunks of at least `chunk` cases (the last may be smaller),
+    each bridge's cases in one chunk: a worker prepares a bridge's modes once for all of
+    its cases (they are cached per process), where a chunk boundary inside a bridge's
+    cases would have two workers prepare them."""
+    groups: dict = {}
+    for i in indices:
+        groups.setdefault(items[i][1].bridge, []).append(i)
+    chunks, current = [], []
+    for group in groups.values():
+        current += group
+        if len(current) >= chunk:
+            chunks.append(current)
+            current = []
+    return chunks + ([current] if current else [])
+
+
 def _compute(items, todo: list[int], pool: Executor, chunk: int, progress: bool, name: str,
              keep, measure) -> None:
     """Run the cases `todo` on `pool`, calling keep(i, row or error message) as each ends.
     Slow solvers' cases go one a task and first, the costliest first, so the pool is not
-    left with a long one at the end; the fast ones in chunks."""
+    left with a long one at the end; the fast ones in chunks of whole bridges
+    (`by_bridge`)."""
     slow = [[i] for i in sorted((i for i in todo if items[i][1].solver in SLOW),
                                 key=lambda i: -estimated_cost(items[i][1]))]
     fast = [i for i in todo if items[i][1].solver not in SLOW]
-    chunks = slow + [fast[k:k + chunk] for k in range(0, len(fast), chunk)]
+    chunks = slow + by_bridge(items, fast, chunk)
     futures = {pool.submit(_run_chunk, [items[i][1] for i in c], measure): c for c in chunks}
     with tqdm(total=len(items), initial=len(items) - len(todo), disable=not progress,
               desc=name, unit="case") as bar:
