@@ -697,11 +697,6 @@ def _field_overlap(fa: list, fb: list) -> float:
                for p, q in zip(fa, fb))
 
 
-def _overlap(girder: ContinuousGirder, omega: float, a: np.ndarray, b: np.ndarray) -> float:
-    """m(phi_a, phi_b) [kg m2] of two modes at one frequency, from their nodal vectors."""
-    return _field_overlap(girder.member_fields(omega, a), girder.member_fields(omega, b))
-
-
 def periods(bridge, direction: str, state: str = "contact", n: int = 5) -> np.ndarray:
     """Periods [s], longest first, of the n lowest modes of `bridge` that a uniform ground
     motion in `direction` excites, in `state` ("contact", "separated", or "open 1,3": the

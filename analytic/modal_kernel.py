@@ -593,16 +593,6 @@ def observe(Q, QD, index, Oq, Oqd, Wq, Cq, Wqd, lin, quad):
             quad[c, t] = acc
 
 
-def observed(Q, QD, index, Oq, Oqd, Wq, Cq, Wqd):
-    """(lin, quad) of `observe` (compiled), rows per observer and a column per output
-    time."""
-    kernel.prepare()
-    lin = np.empty((Oq.shape[1], Q.shape[0]))
-    quad = np.empty((Wq.shape[1], Q.shape[0]))
-    observe(Q, QD, np.asarray(index, dtype=np.int64), Oq, Oqd, Wq, Cq, Wqd, lin, quad)
-    return lin, quad
-
-
 def jit(function):
     """numba's compilation of `function` as the drivers use it (cached on disk; only once
     `analytic.kernel.prepare` has set the cache directory)."""

@@ -104,11 +104,3 @@ def _vertex(t: np.ndarray, u: np.ndarray, t_best: float, u_best: float) -> tuple
     return t1 + s, value
 
 
-def locate(t_out: np.ndarray, columns: dict, intervals, evaluate) -> dict[str, dict]:
-    """The located peaks of every `LOCATED` column: windows from the samples `columns` on
-    `t_out`, the exact solution on the refined grid from evaluate(grid) -> the same columns
-    on `grid`, and each window's peak (`located`)."""
-    spans = windows(t_out, columns, intervals)
-    grid = refined_grid(t_out, spans)
-    fine = evaluate(grid)
-    return {name: located(grid, fine[name], spans[name]) for name in LOCATED}

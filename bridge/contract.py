@@ -18,8 +18,8 @@ import numpy as np
 from . import checks
 from .capacity import pier_demands
 from .events import Event
-from .columns import Layout
-from .response import ABUTMENT_COLUMNS, COLUMNS, Response
+from .columns import ABUTMENT_COLUMNS, Layout
+from .response import COLUMNS, Response
 
 #: Switching policies of the horizontal bearing (see `SolverOptions.switching`).
 SWITCHING = ("none", "paper", "full")

@@ -324,12 +324,6 @@ class GroundMotion:
         out[t >= self.t_end] = self._final(direction)
         return out
 
-    def breakpoints(self, direction: Direction) -> np.ndarray:
-        """Times [s] where the closed form of a component changes, within [0, t_end]."""
-        pts = {0.0, self.t_end}
-        for seg in self.segments(direction):
-            pts.update((seg.t0, seg.t1))
-        return np.array(sorted(p for p in pts if 0.0 <= p <= self.t_end))
 
 
 def _cut(time: np.ndarray, values: np.ndarray, t0: float, t1: float):

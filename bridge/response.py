@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .columns import ABUTMENT_COLUMNS, Layout, split_support
+from .columns import Layout, split_support
 
 #: Columns of every `Response.frame`, SI units. Displacements are relative to the ground;
 #: vertical ones are measured from the static equilibrium under gravity (zero at rest).
@@ -27,14 +27,6 @@ COLUMNS: dict[str, str] = {
     "state": "vertical contact state: 'contact' or 'separated'",
     "coupling": "horizontal bearing: 'coupled' or 'decoupled' (follows `state` by the switching policy)",
 }
-
-
-def abutment_columns(n_spans: int) -> dict[str, str]:
-    """The columns of the bearings under the girder ends of an N-span bridge on abutment
-    bearings: `abutment_<quantity>_<j>`, j the support's number along the girder (0 the
-    left abutment, N the right)."""
-    return {f"abutment_{name}_{j}": f"{text} (abutment {j})"
-            for j in (0, n_spans) for name, text in ABUTMENT_COLUMNS.items()}
 
 
 def _missing(names, layout: Layout) -> list[str]:
@@ -143,7 +135,7 @@ class Response:
         multi-span model's file gives its columns per interior support (`girder_y_2`, ...:
         `bridge.columns.Layout`), as many supports as its highest number, and those of its
         abutments' bearings where it has them (`abutment_contact_force_0`, ...:
-        `abutment_columns`)."""
+        `bridge.columns.ABUTMENT_COLUMNS`)."""
         from .results import read_table
         t, given, read = read_table(path, columns=columns, units=units, time=time)
         nan = np.full(t.size, np.nan)
@@ -222,7 +214,7 @@ class Response:
     @property
     def abutment_numbers(self) -> list:
         """The abutments (0 the left, N the right) whose bearings the response has columns
-        for (`abutment_columns`): none where the abutments are pinned."""
+        for (`abutment_<quantity>_<j>`): none where the abutments are pinned."""
         return list(self.layout.abutments)
 
     @property

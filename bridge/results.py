@@ -36,7 +36,7 @@ SI = {"length": "m", "force": "N", "moment": "N*m"}
 
 
 #: the quantities a result may give at an abutment's bearing (`abutment_<quantity>_<j>`,
-#: `bridge.response.abutment_columns`): the numeric ones of `ABUTMENT_COLUMNS`
+#: `bridge.columns.Layout.column`): the numeric ones of `ABUTMENT_COLUMNS`
 AT_ABUTMENT = tuple(name for name in ABUTMENT_COLUMNS if name in DIMENSIONS)
 _ABUTMENT = re.compile(rf"abutment_({'|'.join(AT_ABUTMENT)})_(\d+)")
 
