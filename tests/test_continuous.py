@@ -207,12 +207,12 @@ def test_a_count_landing_on_a_members_held_frequency_finds_no_phantom():
     nudged = ContinuousGirder(EI, M, tuple(L * (1 + 1e-9) for L in girder.spans),
                               supports).frequencies(60)
     assert np.max(np.abs(nudged / exact - 1)) < 1e-8
-    from analytic.continuous import _overlap
     near = [w for w in exact if abs(w / pole - 1) < 0.05]
     assert len(near) >= 2
     vectors = [girder.mode_vectors(w)[:, 0] for w in near]
     for (a, va), (b, vb) in itertools.combinations(zip(near, vectors), 2):
-        mass = math.sqrt(_overlap(girder, a, va, va) * _overlap(girder, b, vb, vb))
+        mass = math.sqrt(_overlap_pair(girder, a, va, a, va)
+                         * _overlap_pair(girder, b, vb, b, vb))
         assert abs(_overlap_pair(girder, a, va, b, vb)) < 1e-9 * mass
 
 
