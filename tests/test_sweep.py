@@ -258,3 +258,7 @@ def test_a_bridges_cases_go_to_one_worker_together():
     for b in bridges:
         holding = [c for c in chunks if any(items[i][1].bridge == b for i in c)]
         assert len(holding) == 1
+    # one bridge of many cases (a sweep over periods) is shared out, `chunk` at a time
+    many = [({}, Case(bridges[0], GroundMotion.harmonic(0.1 + 0.01 * k), "analytic"))
+            for k in range(20)]
+    assert [len(c) for c in by_bridge(many, list(range(20)), 8)] == [8, 8, 4]

@@ -388,15 +388,20 @@ def _keep(i: int, row, results: dict, failed: dict, cache: Path | None, hashes) 
 
 
 def by_bridge(items, indices: list[int], chunk: int) -> list[list[int]]:
-    """`indices` of `items` in chunks of at least `chunk` cases (the last may be smaller),
-    each bridge's cases in one chunk: a worker prepares a bridge's modes once for all of
-    its cases (they are cached per process), where a chunk boundary inside a bridge's
-    cases would have two workers prepare them."""
+    """`indices` of `items` in chunks of about `chunk` cases that do not cut through a
+    bridge's cases where it has fewer than `chunk`: a worker then prepares such a bridge's
+    modes once for all of them (they are cached per process), where a chunk boundary
+    inside them would have two workers prepare them. A bridge of more cases (a sweep over
+    periods, a fragility study's records) has chunks of its own, `chunk` each, so that
+    every worker takes some."""
     groups: dict = {}
     for i in indices:
         groups.setdefault(items[i][1].bridge, []).append(i)
     chunks, current = [], []
     for group in groups.values():
+        if len(group) > chunk:
+            chunks += [group[k:k + chunk] for k in range(0, len(group), chunk)]
+            continue
         current += group
         if len(current) >= chunk:
             chunks.append(current)
