@@ -703,8 +703,31 @@ def periods(bridge, direction: str, state: str = "contact", n: int = 5) -> np.nd
     bearings of those interior supports open, counted from the left)."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"n (number of modes) must be an integer >= 1, got {n!r}")
-    omega, _ = excited_modes(structure(bridge, direction, state), n)
+    girder = structure(bridge, direction, state)
+    if state == "separated" and not bridge.abutment_bearings:
+        return 2.0 * math.pi / _decoupled_modes(girder, n)
+    omega, _ = excited_modes(girder, n)
     return 2.0 * math.pi / omega
+
+
+def _decoupled_modes(girder: ContinuousGirder, n: int) -> np.ndarray:
+    """The n lowest frequencies [rad/s] a uniform ground motion excites in the state of
+    every bearing open on pinned abutments, from its decoupled members' closed forms, where
+    `excited_modes` would search the whole structure: the girder simply supported over its
+    length (its odd modes; the even ones are antisymmetric and take no load) and each pier
+    a cantilever with its cap (`PierBending` or `PierBar`). A frequency two members share
+    (equal piers) is one eigenspace with one excited mode, as the search counts it. Equal to
+    the search within 1e-12 over the five lowest; higher up, exact where the search drifts
+    by up to 1e-10 (tests/test_continuous.py)."""
+    L = girder.length
+    found = [(j * math.pi / L)**2 * math.sqrt(girder.EI / girder.m)
+             for j in range(1, 2 * n, 2)]
+    found += [float(w) for support in girder.supports for w in support.pier.frequencies(n)]
+    kept: list[float] = []
+    for omega in sorted(found):
+        if not kept or omega - kept[-1] > 1e-10 * omega:
+            kept.append(omega)
+    return np.array(kept[:n])
 
 
 def static_nodal(girder: ContinuousGirder, uniform: float = 1.0, pair: int | None = None

@@ -223,3 +223,23 @@ def _overlap_pair(girder, a, va, b, vb) -> float:
     grid = Grid.of(girder, 1.5 * max(a, b))
     fa, fb = mode_functions(girder, grid, a, va), mode_functions(girder, grid, b, vb)
     return float(grid.gram(fa, fb)[0, 0])
+
+
+@pytest.mark.parametrize("spans, heights", [
+    ((40.0, 40.0), (8.0,)), ((30.0, 40.0, 30.0), (8.0, 11.0)),
+    ((35.0, 45.0, 35.0, 35.0), (9.0, 9.0, 12.0)), ((27.3, 27.3), (13.9,))])
+def test_the_separated_states_closed_forms_are_its_searched_modes(spans, heights):
+    """With every bearing open on pinned abutments the members decouple: the periods
+    come from the girder's and the piers' closed forms, equal to the whole structure's
+    Wittrick-Williams search and its excitation test (equal piers' shared frequency one
+    eigenspace) within 1e-12 over the five lowest, which the output step is made of
+    (higher up the search drifts from the exact (j pi / L)^2 sqrt(EI / m) of the girder: by
+    1.5e-10 at 1241 rad/s on 27.3 m spans, its members' dynamic stiffness ill-conditioned
+    there)."""
+    from analytic.continuous import excited_modes, periods, structure
+    from bridge import Bridge
+    bridge = Bridge.baseline().replace(span=spans, pier_height=heights)
+    for direction in ("horizontal", "vertical"):
+        omega, _ = excited_modes(structure(bridge, direction, "separated"), 5)
+        assert periods(bridge, direction, "separated", 5) == pytest.approx(
+            2.0 * math.pi / omega, rel=1e-12)
