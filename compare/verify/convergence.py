@@ -141,6 +141,26 @@ def _fe_study(study: Study, results: dict, kind: str, period: float, column: str
     return found, {f"fe_{kind}_{level:g}_mm": 1e3 * value for level, value in zip(levels, peaks)}
 
 
+def _dominant(estimates: dict, difference_pct: float) -> str:
+    """The error source that dominates a row: the largest of the numerical `estimates`
+    [-], or the model difference where the solvers differ by more than twice their sum."""
+    if abs(difference_pct) / 100.0 > 2.0 * sum(estimates.values()):
+        return "model difference (beyond both discretisations)"
+    return max(estimates, key=estimates.get)
+
+
+def _unconverged(by_step: dict, by_mesh: dict) -> list[str]:
+    """Why OpenSees' studies of a row are not converged (none: converged): an uncertainty
+    above `gates.CONVERGED_PCT`, or a study out of its asymptotic range (oscillating or
+    diverging), which has none to be converged in, whatever its uncertainty."""
+    return [f"{name} {100 * found['uncertainty']:.2f} %"
+            + ("" if found["convergence_class"] in ASYMPTOTIC
+               else f" ({found['convergence_class']})")
+            for name, found in (("step", by_step), ("mesh", by_mesh))
+            if 100 * found["uncertainty"] > gates.CONVERGED_PCT
+            or found["convergence_class"] not in ASYMPTOTIC]
+
+
 def table(study: Study, results: dict, differences: pd.DataFrame,
           used_modes: dict | None = None) -> pd.DataFrame:
     """One row per row of `differences` (the study's Table 1 rows, `table1.rows`: a period,
@@ -167,21 +187,9 @@ def table(study: Study, results: dict, differences: pd.DataFrame,
         used = (used_modes or {}).get(period, MODES[0])
         err_modes = modes_error(modes, used)
         diff = row.difference_pct
-        estimates = {"OpenSees time step": err_step, "OpenSees mesh": err_mesh,
-                     "analytic modes": err_modes}
-        numerical = sum(estimates.values())
-        dominant = max(estimates, key=estimates.get)
-        if abs(diff) / 100.0 > 2.0 * numerical:
-            dominant = "model difference (beyond both discretisations)"
-        limit = gates.CONVERGED_PCT
-        # an oscillating or diverging study has no asymptotic range to be converged in,
-        # whatever its uncertainty
-        unconverged = [f"{name} {100 * found['uncertainty']:.2f} %"
-                       + ("" if found["convergence_class"] in ASYMPTOTIC
-                          else f" ({found['convergence_class']})")
-                       for name, found in (("step", by_step), ("mesh", by_mesh))
-                       if 100 * found["uncertainty"] > limit
-                       or found["convergence_class"] not in ASYMPTOTIC]
+        dominant = _dominant({"OpenSees time step": err_step, "OpenSees mesh": err_mesh,
+                              "analytic modes": err_modes}, diff)
+        unconverged = _unconverged(by_step, by_mesh)
         rows.append({
             "study": study.name, "period_s": period, "support": row.support,
             "quantity": label,
