@@ -710,6 +710,14 @@ def periods(bridge, direction: str, state: str = "contact", n: int = 5) -> np.nd
     return 2.0 * math.pi / omega
 
 
+def pinned_frequencies(girder: ContinuousGirder, count: int) -> list[float]:
+    """The `count` lowest frequencies [rad/s] of the girder alone, simply supported over
+    its whole length on its pinned abutments (every bearing open): (j pi / L)^2
+    sqrt(EI / m), j = 1 .. count."""
+    return [(j * math.pi / girder.length)**2 * math.sqrt(girder.EI / girder.m)
+            for j in range(1, count + 1)]
+
+
 def _decoupled_modes(girder: ContinuousGirder, n: int) -> np.ndarray:
     """The n lowest frequencies [rad/s] a uniform ground motion excites in the state of
     every bearing open on pinned abutments, from its decoupled members' closed forms, where
@@ -719,9 +727,7 @@ def _decoupled_modes(girder: ContinuousGirder, n: int) -> np.ndarray:
     (equal piers) is one eigenspace with one excited mode, as the search counts it. Equal to
     the search within 1e-12 over the five lowest; higher up, exact where the search drifts
     by up to 1e-10 (tests/test_continuous.py)."""
-    L = girder.length
-    found = [(j * math.pi / L)**2 * math.sqrt(girder.EI / girder.m)
-             for j in range(1, 2 * n, 2)]
+    found = pinned_frequencies(girder, 2 * n)[::2]
     found += [float(w) for support in girder.supports for w in support.pier.frequencies(n)]
     kept: list[float] = []
     for omega in sorted(found):

@@ -45,7 +45,7 @@ import numpy as np
 from bridge.contract import OutsideModelError
 
 from .continuous import (ContinuousGirder, Support, _gauss, _pier_shape, excited_modes,
-                         pier_base, static_nodal, structure)
+                         pier_base, pinned_frequencies, static_nodal, structure)
 
 
 @dataclass(frozen=True)
@@ -276,8 +276,7 @@ def _trial_space(bridge, direction: str, n: int) -> Space:
         separate = alone.frequencies(2 * n + n * len(engaged.supports))
         omega_max = max(contact[-1], separate[-1])
     else:
-        girder_modes = [(j * math.pi / engaged.length)**2 * math.sqrt(engaged.EI / engaged.m)
-                        for j in range(1, 2 * n + 1)]
+        girder_modes = pinned_frequencies(engaged, 2 * n)
         pier_modes = [s.pier.frequencies(n) for s in engaged.supports]
         omega_max = max(contact[-1], girder_modes[-1], *[p[-1] for p in pier_modes])
     grid = Grid.of(engaged, 1.5 * omega_max)

@@ -159,6 +159,9 @@ def test_a_runner_says_it_before_its_workers_compile(monkeypatch):
     def said():
         raise Said
     monkeypatch.setattr(kernel, "announce_compilation", said)
+    from compare.run.sweep import run
     case = Case(Bridge.baseline(), GroundMotion.harmonic(0.2, t_end=0.2), "analytic")
     with pytest.raises(Said):
         run_all([case], progress=False)
+    with pytest.raises(Said):                  # a sweep's runner too
+        run([({}, case)], cache=None, progress=False)

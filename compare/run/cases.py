@@ -82,6 +82,15 @@ def own_pool(executor=None):
     pool.shutdown(cancel_futures=True)
 
 
+def announce(cases) -> None:
+    """Before a runner hands analytic `cases` to worker processes: say in this one that the
+    solver's loops are being compiled, where they are (the workers compile silently,
+    `analytic.kernel.announce_compilation`)."""
+    if any(case.solver == "analytic" for case in cases):
+        from analytic.kernel import announce_compilation
+        announce_compilation()
+
+
 def _run(case: Case) -> Response:
     return case.run()
 
@@ -177,9 +186,7 @@ def run_all(cases: list[Case], progress: bool = True, executor: Executor | None 
     todo = sorted((i for i in range(len(cases)) if i not in results),
                   key=lambda i: (cases[i].solver not in solvers.SLOW, -estimated_cost(cases[i])))
     if todo:
-        if any(cases[i].solver == "analytic" for i in todo):
-            from analytic.kernel import announce_compilation
-            announce_compilation()
+        announce([cases[i] for i in todo])
         with own_pool(executor) as pool:
             futures = {pool.submit(_run, cases[i]): i for i in todo}
             with tqdm(total=len(cases), initial=len(cases) - len(todo), desc=desc,

@@ -27,7 +27,7 @@ from tqdm import tqdm
 from bridge import Bridge, GroundMotion, Response
 
 from compare.run.cache import atomic_write, case_hash, load_entries
-from compare.run.cases import Case, estimated_cost, own_pool
+from compare.run.cases import Case, announce, estimated_cost, own_pool
 from compare.run.paths import DEFAULT_CACHE
 from compare.run.solvers import SLOW, SOLVERS
 
@@ -339,6 +339,7 @@ def run(sweep: Sweep | list[tuple[dict, Case]], executor: Executor | None = None
     todo = [i for i in range(len(items)) if i not in results]
     failed: dict[int, str] = {}
     if todo:
+        announce([items[i][1] for i in todo])
         with own_pool(executor) as pool:
             _compute(items, todo, pool, chunk, progress, name,
                      lambda i, row: _keep(i, row, results, failed, cache, hashes), measure)
