@@ -17,7 +17,12 @@ problems (`ContinuousGirder.inertia`), the points every unfinished frequency ask
 
 A frequency is done when its bracket is `rtol` wide (relative); the upper end is returned,
 as a bisection's would be. The points evaluated are kept per girder (equal girders share
-them), so a later call for more frequencies starts from what the earlier ones found.
+them), so a later call for more frequencies starts from what the earlier ones found. Which
+end a bracket closes on depends on the points evaluated before, so the frequencies are
+found in blocks of `BLOCK`, each from the state its predecessors left: the points, and so
+every frequency to the last bit, are the same whatever calls came before (asked for 5 and
+then 20 frequencies or 20 at once). A bracket a few ulp wide may close on either end, and
+a bouncing girder's landings amplify that ulp to 1e-5 of a contact force.
 """
 from __future__ import annotations
 
@@ -33,6 +38,9 @@ EXPANSION = 8
 #: the guards' distance from the interpolated root, relative to the bracket's width, at
 #: most (the interpolation's error is about width^2 / omega once the bracket is narrow)
 GUARD = 0.01
+
+#: frequencies are found this many at a time (module docstring)
+BLOCK = 16
 
 
 @lru_cache(maxsize=256)
@@ -57,14 +65,18 @@ class Search:
 
     def lowest(self, n: int) -> np.ndarray:
         """The n lowest frequencies [rad/s], each repeated as often as it repeats."""
-        if len(self.found) < n:
-            self._bound(n)
-            done = {}
-            pending = list(range(len(self.found) + 1, n + 1))
-            while pending:
-                pending = self._round(pending, done)
-            self.found += [done[i] for i in range(len(self.found) + 1, n + 1)]
+        while len(self.found) < n:
+            self._block(len(self.found) + BLOCK)
         return np.array(self.found[:n])
+
+    def _block(self, n: int) -> None:
+        """Find the frequencies after those found up to the n-th."""
+        self._bound(n)
+        done = {}
+        pending = list(range(len(self.found) + 1, n + 1))
+        while pending:
+            pending = self._round(pending, done)
+        self.found += [done[i] for i in range(len(self.found) + 1, n + 1)]
 
     def _bound(self, n: int) -> None:
         """Points up to one with J >= n, then a grid below it, uniform in the square root

@@ -243,3 +243,18 @@ def test_the_separated_states_closed_forms_are_its_searched_modes(spans, heights
         omega, _ = excited_modes(structure(bridge, direction, "separated"), 5)
         assert periods(bridge, direction, "separated", 5) == pytest.approx(
             2.0 * math.pi / omega, rel=1e-12)
+
+
+def test_the_frequencies_do_not_depend_on_what_was_asked_before():
+    """A bracket a few ulp wide closes on whichever end the points evaluated before give,
+    and a bouncing girder amplifies that ulp to 1e-5 of a contact force: the search finds
+    its frequencies in blocks, so 5 then 40 frequencies, 9 then 23 then 40, and 40 at once
+    are the same to the last bit."""
+    from analytic.search import Search
+    girder = ContinuousGirder(EI, M, (40.0, 40.0), (Support(bending(8.0), 2.0e9),))
+    at_once = Search(girder, 4e-16).lowest(40)
+    for steps in ((5, 40), (9, 23, 40)):
+        search = Search(girder, 4e-16)
+        for n in steps:
+            found = search.lowest(n)
+        assert np.array_equal(found, at_once)
