@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: verify figures audit fragility test test-all test-kernels explore bench readme clean sysdeps
+.PHONY: verify figures audit fragility envelope test test-all test-kernels explore bench readme clean sysdeps
 
 verify: $(STAMP)
 	$(PY) -m compare verify
@@ -23,6 +23,11 @@ audit: $(STAMP)
 # OpenSees on a subset (reports/fragility_synthetic/; docs/fragility.md).
 fragility: $(STAMP)
 	$(PY) -m compare fragility --study examples/fragility-synthetic.toml $(ARGS)
+
+# Where the reduced model holds on the paper's bridge: its error against OpenSees with the
+# physics it leaves out, over intensity and V/H (reports/envelope_T0.2/; docs/model.md §7).
+envelope: $(STAMP)
+	$(PY) -m compare envelope examples/envelope.toml $(ARGS)
 
 # Two workers, each taking whole test files (their module fixtures run once).
 test: $(STAMP)

@@ -129,15 +129,28 @@ class _Origin:
     source: str
 
 
-def _load(path: Path) -> tuple[dict, dict]:
+def read_toml(path: Path, error=ValueError, known=None) -> tuple[dict, str]:
+    """The tables of the TOML file `path` and its text; `error` (a ValueError) naming the
+    file where it cannot be read, is not TOML, or has top-level keys outside `known`
+    (None: any)."""
     try:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError:
-        raise BridgeFileError(f"{path}: not a text (UTF-8) file") from None
+        raise error(f"{path}: not a text (UTF-8) file") from None
+    except OSError as err:
+        raise error(f"{path}: cannot be read ({err})") from None
     try:
-        spec = tomllib.loads(text)
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        raise BridgeFileError(f"{path}: not a valid TOML file ({err})") from None
+        raise error(f"{path}: not a valid TOML file ({err})") from None
+    unknown = sorted(set(data) - set(known)) if known is not None else []
+    if unknown:
+        raise error(f"{path}: unknown keys {unknown}; known: {sorted(known)}")
+    return data, text
+
+
+def _load(path: Path) -> tuple[dict, dict]:
+    spec, text = read_toml(path, BridgeFileError)
     return spec, key_lines(text)
 
 

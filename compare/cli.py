@@ -860,18 +860,22 @@ def _add_fragility(sub) -> None:
 def _add_envelope(sub) -> None:
     p = sub.add_parser("envelope", help="where the reduced model holds: its error against "
                        "OpenSees with the physics it leaves out (P-Delta, shear deformation, "
-                       "fibre piers) over the intensity: reports/envelope_T<period>/")
-    p.add_argument("--period", type=float, default=0.2, metavar="T",
+                       "fibre piers) over the intensity and V/H: reports/envelope_T<period>/")
+    p.add_argument("spec", nargs="?", default=None, metavar="SPEC",
+                   help="a TOML spec of the map (examples/envelope.toml: bridge, period, vh, "
+                   "pga, t_end, rounds); the flags below replace its entries")
+    p.add_argument("--period", type=float, default=None, metavar="T",
                    help="the harmonic excitation's period [s] (default 0.2, Table 1's)")
-    p.add_argument("--vh", type=float, default=0.65, help="V/H (default 0.65)")
-    p.add_argument("--t-end", type=float, default=1.5, metavar="S",
+    p.add_argument("--vh", type=float, nargs="+", default=None, metavar="V",
+                   help="the V/H values mapped (default 0.65)")
+    p.add_argument("--t-end", type=float, default=None, metavar="S",
                    help="end of each run [s] (default 1.5: the shaking's first 1.5 s)")
     p.add_argument("--pga", type=float, nargs="+", default=None, metavar="G",
                    help="the first intensities, horizontal PGA [g] (default 0.05 0.1 0.2 "
                    "0.4 0.8)")
-    p.add_argument("--rounds", type=int, default=2, metavar="N",
-                   help="rounds of refinement where an error crosses 2, 5 or 10 %% "
-                   "(default 2)")
+    p.add_argument("--rounds", type=int, default=None, metavar="N",
+                   help="rounds of refinement along each V/H where an error crosses 2, 5 or "
+                   "10 %% (default 2)")
     p.add_argument("-o", "--out", default=None, metavar="DIR",
                    help="where to write (default reports/envelope_T<period>/ for the "
                    "baseline, reports/<bridge>/envelope_T<period>/ otherwise)")
@@ -880,24 +884,29 @@ def _add_envelope(sub) -> None:
 
 
 def cmd_envelope(args) -> int:
+    from dataclasses import replace
     from pathlib import Path
 
-    from bridge import checks
+    from bridge.files import read
     from compare import envelope
     from compare.envelope import page
-    from compare.envelope.analysis import START_PGA_G
+    from compare.envelope.spec import Spec
     from compare.run.paths import default_folder
-    checks.positive("envelope", "--period", args.period, "s")
-    checks.non_negative("envelope", "--vh", args.vh)
-    checks.positive("envelope", "--t-end", args.t_end, "s")
-    checks.integer("envelope", "--rounds", args.rounds, 0)
-    start = args.pga or START_PGA_G
-    for g in start:
-        checks.positive("envelope", "--pga", g, "g")
-    bridge = _bridge(args)
+    spec = Spec.from_toml(args.spec) if args.spec else Spec()
+    given = {"period": args.period, "t_end": args.t_end, "rounds": args.rounds,
+             "vh": tuple(args.vh) if args.vh else None,
+             "pga": tuple(args.pga) if args.pga else None}
+    for key, value in given.items():
+        if value is not None:
+            try:
+                spec = replace(spec, **{key: value})
+            except ValueError as err:
+                raise ValueError(f"envelope --{key.replace('_', '-')}: {err}") from None
+    bridge = (_bridge(args) if (args.bridge or args.variant or not spec.bridge)
+              else read(spec.bridge).bridge)
     out = (_writable_folder(args.out, "--out") if args.out
-           else default_folder(Path(f"T{args.period:g}"), bridge, "envelope"))
-    env = envelope.run(bridge, args.period, args.vh, args.t_end, args.rounds, start,
+           else default_folder(Path(f"T{spec.period:g}"), bridge, "envelope"))
+    env = envelope.run(bridge, spec.period, spec.vh, spec.t_end, spec.rounds, spec.pga,
                        executor=_executor(args), cache=_cache(args), progress=not args.quiet)
     paths = page.write(env, out)
     for line in page.first_past(env, 5.0):

@@ -8,10 +8,20 @@ outside it unconfined. Materials: Concrete02 for both concretes (a Hognestad par
 the peak, linear softening to a residual, linear tension softening), Steel02 for the bars
 (Menegotto-Pinto). What the paper does not give is assumed and said here:
 
-* the concrete's peak strain is set so that its initial tangent, 2 f_c / eps_0, is the
-  pier's modulus: the fibre pier starts as stiff as the elastic one (with the design
-  strength the capacities use, 14.3 MPa at 30 GPa, eps_0 = 0.95e-3), so that what it
-  changes is what yielding and cracking do, not a different elastic pier;
+* the concretes' initial tangent E_0 (Concrete02's 2 f / eps_0, which sets each one's
+  peak strain) is E - E_s I_s / I_g, so that the uncracked section's bending stiffness,
+  E_0 I_g of the concrete and E_s I_s of the bars, is the elastic pier's E I_g
+  (`initial_modulus`). About its dead-load state the pier vibrates on Concrete02's
+  unloading and reloading lines, whose slope at these strains is the initial one: a
+  cycle of small curvature gives 0.997 E I_g on the paper's pier. So the fibre pier
+  starts as stiff as the elastic one, and what it changes is what cracking and yielding
+  do, not a different elastic pier. Before, the concretes started at the pier's modulus
+  and the confined core at Mander's peak strain, which on Concrete02's parabola put the
+  core's initial tangent at 48 % of E: the paper's pier started at 61 % of E I_g and
+  the reduced model's base moment was 55 % off at 0.01 g. Now E_0 is 26.5 GPa on the
+  paper's pier (30 GPa, 1 % of steel), the cover's eps_0 1.08e-3 at the design strength's
+  14.3 MPa, the core's peak strain 2 f_cc / E_0, earlier than Mander's (his strength and
+  ultimate strain are kept);
 * the cover's ultimate strain is GB 50010's eps_cu = 0.0033, the code of Eq 32;
 * the spiral's volumetric ratio is 0.5 % (`SPIRAL_RATIO`) of bars of the longitudinal
   bars' yield strength; the core's strength, peak and ultimate strains follow Mander,
@@ -89,22 +99,33 @@ class Section:
 
 def section(pier) -> Section:
     """The fibre section of `pier` (a `Bridge.pier(j)`), SI (module docstring)."""
-    fc, E = pier.pier_concrete_strength, pier.pier_modulus
+    fc = pier.pier_concrete_strength
     radius = math.sqrt(pier.pier_area / math.pi)
-    eps0 = 2.0 * fc / E
+    bar_radius = radius - pier.pier_steel_cover
+    steel_area = pier.pier_steel_ratio * pier.pier_area
     ft = TENSION_RATIO * fc
     ets = ft / TENSION_SOFTENING_STRAIN
-    cover = Concrete(-fc, -eps0, -0.2 * fc, -COVER_ULTIMATE_STRAIN, ft, ets)
-    # Mander: the lateral pressure of the spiral, the confined strength and strains
+    # Mander: the lateral pressure of the spiral, the confined strength and ultimate strain
     fy = pier.pier_steel_yield
     lateral = 0.5 * CONFINEMENT_EFFECTIVENESS * SPIRAL_RATIO * fy
     fcc = fc * (-1.254 + 2.254 * math.sqrt(1.0 + 7.94 * lateral / fc) - 2.0 * lateral / fc)
-    epscc = eps0 * (1.0 + 5.0 * (fcc / fc - 1.0))
     # the spiral's fracture strain 0.09 in Mander's energy balance, as Priestley's 1.4 form
     epscu = 0.004 + 1.4 * SPIRAL_RATIO * fy * 0.09 / fcc
-    core = Concrete(-fcc, -epscc, -0.8 * fcc, -epscu, ft, ets)
-    return Section(radius, radius - pier.pier_steel_cover,
-                   pier.pier_steel_ratio * pier.pier_area, cover, core, Steel(fy))
+    E0 = initial_modulus(pier)
+    cover = Concrete(-fc, -2.0 * fc / E0, -0.2 * fc, -COVER_ULTIMATE_STRAIN, ft, ets)
+    core = Concrete(-fcc, -2.0 * fcc / E0, -0.8 * fcc, -epscu, ft, ets)
+    return Section(radius, bar_radius, steel_area, cover, core, Steel(fy))
+
+
+def initial_modulus(pier) -> float:
+    """The concretes' initial tangent E_0 = E - E_s I_s / I_g [Pa]: the modulus at which
+    the uncracked section, concrete over the whole circle (the bars overlay it) and bars
+    evenly on their circle (I_s = A_s r_b^2 / 2 about any diameter), bends as the elastic
+    pier, E I_g."""
+    r = math.sqrt(pier.pier_area / math.pi)
+    rb = r - pier.pier_steel_cover
+    bars = 0.5 * pier.pier_steel_ratio * pier.pier_area * rb**2
+    return pier.pier_modulus - STEEL_MODULUS * bars / (math.pi * r**4 / 4.0)
 
 
 def define(pier, tag: int, j: int, torsion: float) -> None:

@@ -73,8 +73,8 @@ def _independent_moment(s: fibre.Section, axial: float, curvature: float) -> flo
 
 
 def _opensees_moments(curvatures: list[float]) -> list[float]:
-    """The fibre section's moment [N m] at each curvature [1/m] under the dead load, from
-    a zeroLengthSection in displacement control."""
+    """The fibre section's moment [N m] at each curvature [1/m] in turn under the dead
+    load, from a zeroLengthSection in displacement control."""
     ops.wipe()
     ops.model("basic", "-ndm", 3, "-ndf", 6)
     fibre.define(PIER, 1, 1, 1e12)
@@ -94,8 +94,8 @@ def _opensees_moments(curvatures: list[float]) -> list[float]:
     ops.load(2, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0)
     out, at, step = [], 0.0, 2e-5
     for target in curvatures:
-        while at < target - 1e-12:
-            h = min(step, target - at)
+        while abs(target - at) > 1e-12:
+            h = math.copysign(min(step, abs(target - at)), target - at)
             ops.integrator("DisplacementControl", 2, 5, h)
             assert ops.analyze(1) == 0
             at += h
@@ -115,6 +115,22 @@ def test_the_fibre_section_is_its_section_analysis():
     ours = [_independent_moment(s, AXIAL_N, k) for k in curvatures]
     np.testing.assert_allclose(theirs, ours, rtol=5e-3)
     assert ours[0] < ours[1] < ours[2]
+
+
+def test_the_uncracked_fibre_section_vibrates_as_the_elastic_pier():
+    """Under its dead load, in cycles of a curvature far below cracking, the fibre
+    section's stiffness (concrete and bars, on Concrete02's unloading and reloading lines,
+    once the first cycle has taken each fibre past its dead-load strain) is the elastic
+    pier's E I within the fibres' discretisation (0.5 %; 0.3 % measured):
+    the fibre pier differs from the elastic one only by what cracking and yielding do.
+    Before its concretes' modulus was calibrated it was 61 % of E I."""
+    EI = PIER.pier_modulus * PIER.pier_inertia
+    # the first cycle takes each fibre past its dead-load strain once; the next ones cycle
+    _, down, up, again = _opensees_moments([1e-5, -1e-5, 1e-5, -1e-5])
+    assert (up - down) / 2e-5 == pytest.approx(EI, rel=5e-3)
+    assert (up - again) / 2e-5 == pytest.approx(EI, rel=5e-3)
+    s = fibre.section(PIER)
+    assert s.core.fpc / s.core.epsc0 == pytest.approx(s.cover.fpc / s.cover.epsc0, rel=1e-12)
 
 
 def test_its_capacity_is_eq_32s_with_the_confinement_it_adds():

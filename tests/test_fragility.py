@@ -147,7 +147,7 @@ def test_a_sentence_states_what_its_fit_found(result):
     ("[[limit_state]]\nname = 'x'\ndemand = 'dcr_moment'\nthreshold = 0", "threshold"),
     ("[[limit_state]]\nname = 'x'\ndemand = 'dcr_moment'", "needs name, demand"),
     ("vertical_damping_ratio = 1.5", "vertical_damping_ratio"),
-    ("levels = [", "not valid TOML"),
+    ("levels = [", "not a valid TOML file"),
 ])
 def test_a_bad_study_file_is_refused_naming_file_and_key(tmp_path, text, words):
     path = tmp_path / "study.toml"

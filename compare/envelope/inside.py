@@ -1,13 +1,15 @@
 """Whether a case lies inside a mapped envelope (`compare.envelope.analysis`), and the
 reduced model's error there: `inside(bridge, motion)`.
 
-A map is of one bridge, one harmonic period and one V/H (its envelope.json, where
-`python -m compare envelope` writes it by default); a case is mapped where a map of its
-bridge at its period and V/H exists and its intensity lies within the sampled ones. The
-estimate is the all-physics error interpolated in log intensity between the two sampled
-intensities that bracket the case, and its uncertainty half their difference: between
-two samples the error moves by no more than that where it changes monotonically, which
-the refinement at every crossing makes the likely case.
+A map is of one bridge and one harmonic period over one or several V/H (its envelope.json,
+where `python -m compare envelope` writes it by default); a case is mapped where a map of
+its bridge at its period exists, its V/H lies within the mapped ones and its intensity
+within the sampled ones. The estimate is the all-physics error interpolated in log
+intensity along each of the two mapped V/H that bracket the case (the one it lies on,
+where it does), then linearly between them; its uncertainty is half the spread of the
+samples it was interpolated from: between neighbouring samples the error moves by no more
+than that where it changes monotonically, which the refinement at every crossing makes the
+likely case.
 """
 from __future__ import annotations
 
@@ -15,6 +17,8 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from bridge import Bridge
 from bridge.motion import HarmonicMotion
@@ -58,21 +62,49 @@ def inside(bridge: Bridge, motion, root: Path | None = None) -> Estimate:
     found = json.loads(path.read_text(encoding="utf-8"))
     if Bridge(**{k: v for k, v in found["bridge"].items() if k != "variant"}) != bridge:
         return Estimate(False, f"not mapped: {path} is of another bridge")
-    if not math.isclose(found["vh"], motion.vh):
-        return Estimate(False, f"not mapped: {path} is at V/H = {found['vh']:g}, the case at "
+    mapped = sorted(float(v) for v in np.atleast_1d(found["vh"]))
+    lines = _bracket(mapped, motion.vh)
+    if not lines:
+        return Estimate(False, f"not mapped: {path} is at V/H = "
+                               f"{', '.join(f'{v:g}' for v in mapped)}, the case at "
                                f"{motion.vh:g}")
     pga = motion.amplitude / STANDARD_GRAVITY
-    levels = sorted({s["pga_g"] for s in found["samples"]})
+    # a map written before maps had a V/H axis holds its one V/H beside its samples
+    together = [{"vh": mapped[0], **s} for s in found["samples"] if s["option"] == TOGETHER]
+    levels = sorted({s["pga_g"] for s in together})
     if not levels[0] <= pga <= levels[-1]:
         return Estimate(False, f"outside the map ({path}): PGA {pga:.3g} g beyond its "
                                f"{levels[0]:.3g}-{levels[-1]:.3g} g")
-    errors = {}
-    for q in QUANTITIES:
-        by = {s["pga_g"]: s["error_pct"] for s in found["samples"]
-              if s["option"] == TOGETHER and s["quantity"] == q}
+    errors = {q: estimate(together, q, pga, motion.vh, lines) for q in QUANTITIES}
+    where = (f"V/H {mapped[0]:g}" if len(mapped) == 1
+             else f"V/H {mapped[0]:g}-{mapped[-1]:g}")
+    return Estimate(True, f"inside the map {path} (PGA {pga:.3g} g of "
+                          f"{levels[0]:.3g}-{levels[-1]:.3g} g, {where})", errors)
+
+
+def _bracket(mapped: list[float], vh: float) -> list[float]:
+    """The mapped V/H the case is interpolated between: the one it lies on, or the two
+    either side of it; none outside them."""
+    on = [v for v in mapped if math.isclose(v, vh, rel_tol=1e-9, abs_tol=1e-12)]
+    if on:
+        return on[:1]
+    below, above = [v for v in mapped if v < vh], [v for v in mapped if v > vh]
+    return [below[-1], above[0]] if below and above else []
+
+
+def estimate(samples: list[dict], quantity: str, pga: float, vh: float,
+             lines: list[float]) -> tuple[float, float]:
+    """(error [%], uncertainty [%]) of `quantity` at `pga` [g] and `vh` from `samples` (one
+    option's), along the mapped V/H `lines` (module docstring)."""
+    values, corners = [], []
+    for line in lines:
+        by = {s["pga_g"]: s["error_pct"] for s in samples
+              if s["quantity"] == quantity and math.isclose(s["vh"], line, abs_tol=1e-12)}
         lo = max(g for g in by if g <= pga)
         hi = min(g for g in by if g >= pga)
         share = 0.0 if hi == lo else math.log(pga / lo) / math.log(hi / lo)
-        errors[q] = (by[lo] + share * (by[hi] - by[lo]), abs(by[hi] - by[lo]) / 2.0)
-    return Estimate(True, f"inside the map {path} (PGA {pga:.3g} g of "
-                          f"{levels[0]:.3g}-{levels[-1]:.3g} g)", errors)
+        values.append(by[lo] + share * (by[hi] - by[lo]))
+        corners += [by[lo], by[hi]]
+    share = 0.0 if len(lines) == 1 else (vh - lines[0]) / (lines[1] - lines[0])
+    value = values[0] + share * (values[-1] - values[0])
+    return value, max(max(corners) - value, value - min(corners))

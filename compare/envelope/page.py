@@ -1,6 +1,8 @@
 """The envelope's page (reports/envelope/ for the baseline, reports/<bridge>/envelope/
 otherwise): what the map found, in words from its numbers, a figure of the reduced model's
-error over the intensity per quantity, the boundaries as a table, and every sample."""
+error over the intensity per quantity and V/H (each omitted physics alone and all
+together), over several V/H a contour map of the error with every physics on, the
+boundaries as a table, and every sample."""
 from __future__ import annotations
 
 import json
@@ -8,6 +10,8 @@ from pathlib import Path
 
 import matplotlib
 import matplotlib.ticker
+import matplotlib.tri as mtri
+import numpy as np
 import pandas as pd
 
 matplotlib.use("Agg")
@@ -27,10 +31,14 @@ def write(env: Envelope, out: Path) -> dict[str, Path]:
     samples.to_csv(paths["samples"], index=False)
     env.boundaries.to_csv(paths["boundaries"], index=False)
     _figure(env, paths["png"])
+    if len(env.vh) > 1:
+        paths["map"] = out / "envelope_map.png"
+        _contours(env, paths["map"])
     paths["md"].write_text("\n".join(_page(env, samples)) + "\n", encoding="utf-8")
     paths["json"].write_text(json.dumps({
         "bridge": env.bridge.to_dict(), "samples": env.samples.to_dict("records"),
-        "period_s": env.period_s, "vh": env.vh, "t_end_s": env.t_end_s, "runs": env.runs,
+        "period_s": env.period_s, "vh": list(env.vh), "t_end_s": env.t_end_s,
+        "runs": env.runs,
         "rounds": env.rounds, "mesh": MESH, "intensities_g": sorted(set(env.samples.pga_g)),
         "boundaries": env.boundaries.to_dict("records"), "notes": env.notes},
         indent=2, default=json_default), encoding="utf-8")
@@ -47,10 +55,14 @@ def _reported(samples):
 
 
 def first_past(env: Envelope, level: float) -> list[str]:
-    """Per quantity, the option whose error leaves `level` % at the lowest intensity,
-    in words ("pier-base moment: fibre pier from 0.12 g"), from the boundaries."""
+    """Per quantity, the option whose error leaves `level` % at the lowest intensity over
+    every V/H, in words ("pier-base moment: fibre pier from 0.12 g at V/H = 0.65"), from
+    the boundaries."""
     b = env.boundaries[(env.boundaries.level_pct == level)
                        & (env.boundaries.option != "all together")]
+    if b.empty:
+        return ["the map ran every omitted physics together only: which one is responsible "
+                "takes a map of each alone"]
     lines = []
     for q in QUANTITIES:
         rows = b[b.quantity == q]
@@ -61,22 +73,28 @@ def first_past(env: Envelope, level: float) -> list[str]:
             continue
         r = found.iloc[0]
         at = ("below the smallest intensity sampled, " if r["where"] == "below" else "from ")
-        lines.append(f"{LABELS[q][0]}: {r.option} {at}{r.pga_g:.3g} g")
+        lines.append(f"{LABELS[q][0]}: {r.option} {at}{r.pga_g:.3g} g"
+                     + (f" at V/H = {r.vh:g}" if len(env.vh) > 1 else ""))
     return lines
 
 
 def _page(env: Envelope, samples) -> list[str]:
     together = env.boundaries[env.boundaries.option == "all together"]
-    rows = [{"quantity": LABELS[q][0], **{f"{lv:g} %": _at(together, q, lv)
-                                          for lv in LEVELS_PCT}} for q in QUANTITIES]
+    rows = [{"quantity": LABELS[q][0], "V/H": vh,
+             **{f"{lv:g} %": _at(together[together.vh == vh], q, lv) for lv in LEVELS_PCT}}
+            for q in QUANTITIES for vh in env.vh]
+    shape = (f"V/H = {env.vh[0]:g}" if len(env.vh) == 1 else
+             f"V/H = {', '.join(f'{v:g}' for v in env.vh)}")
     lines = [
         "# Where the reduced model holds", "",
         f"The reduced model's error against OpenSees with the physics it leaves out, over the "
         f"horizontal peak ground acceleration of a harmonic motion (T = {env.period_s:g} s, "
-        f"V/H = {env.vh:g}, to {env.t_end_s:g} s) on bridge {env.bridge.variant}: "
-        f"{env.runs} OpenSees runs over {samples.pga_g.nunique()} intensities "
-        f"({', '.join(f'{g:.3g}' for g in sorted(set(samples.pga_g)))} g), refined in "
-        f"{env.rounds} round(s) where an error crosses {', '.join(f'{v:g}' for v in LEVELS_PCT)} %.",
+        f"{shape}, to {env.t_end_s:g} s) on bridge {env.bridge.variant}: "
+        f"{env.runs} OpenSees runs at {len(samples[['pga_g', 'vh']].drop_duplicates())} "
+        f"points, intensities "
+        f"{', '.join(f'{g:.3g}' for g in sorted(set(samples.pga_g)))} g, refined in "
+        f"{env.rounds} round(s) along each V/H where an error crosses "
+        f"{', '.join(f'{v:g}' for v in LEVELS_PCT)} %.",
         "",
         "Both sides are OpenSees on one mesh and step (" + ", ".join(
             f"{k} = {v:g}" for k, v in MESH.items()) + "): the reduced model's physics, "
@@ -85,12 +103,16 @@ def _page(env: Envelope, samples) -> list[str]:
         "alone. Error = (reduced - full) / full: positive where the reduced model "
         "overestimates.", "",
         "## The intensity at which the error leaves each level, all physics together", "",
-        markdown_table(pd.DataFrame(rows), {"quantity": ("quantity", 0),
+        markdown_table(pd.DataFrame(rows), {"quantity": ("quantity", 0), "V/H": ("V/H", 2),
                                             **{f"{lv:g} %": (f"{lv:g} %", 0)
                                                for lv in LEVELS_PCT}}), "",
         f"Which omitted physics leaves {LEVELS_PCT[1]:g} % first, option by option alone:", "",
         *[f"- {line}" for line in first_past(env, LEVELS_PCT[1])], "",
         "![The reduced model's error over the intensity](envelope.png)", "",
+        *(["Over intensity and V/H, every omitted physics on: the contours are the error "
+           f"levels {', '.join(f'{v:g}' for v in LEVELS_PCT)} %, the dots the points run.",
+           "", "![The reduced model's error over intensity and V/H](envelope_map.png)", ""]
+          if len(env.vh) > 1 else []),
         "Every sample: `envelope.csv` (peaks in mm, MN and MN·m); the boundaries of every "
         "option: `boundaries.csv`.",
     ]
@@ -106,27 +128,78 @@ def _at(boundaries, quantity: str, level: float) -> str:
 
 
 def _figure(env: Envelope, path: Path) -> None:
-    fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(4 * len(QUANTITIES), 3.6),
-                             sharex=True)
+    """The error over the intensity, a row of quantities per V/H, a line per option."""
+    rows = len(env.vh)
+    fig, grid = plt.subplots(rows, len(QUANTITIES), figsize=(4 * len(QUANTITIES), 3.4 * rows),
+                             sharex=True, squeeze=False)
+    for axes, vh in zip(grid, env.vh):
+        at = env.samples[env.samples.vh == vh]
+        for ax, q in zip(axes, QUANTITIES):
+            for option in [o for o in OPTIONS if o in set(at.option)]:
+                line = at[(at.quantity == q) & (at.option == option)].sort_values("pga_g")
+                ax.plot(line.pga_g, line.error_pct, marker="o", ms=3, label=option,
+                        lw=2.2 if option == "all together" else 1.2)
+            for level in LEVELS_PCT:
+                for sign in (1, -1):
+                    ax.axhline(sign * level, color="0.7", lw=0.6, ls="--")
+            ax.set_xscale("log")
+            ax.set_xticks(_ticks(env.samples.pga_g))
+            ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+            ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+            ax.set_title(f"{LABELS[q][0]}, V/H = {vh:g}", fontsize=9)
+        axes[0].set_ylabel("reduced model's error [%]")
+    for ax in grid[-1]:
+        ax.set_xlabel("horizontal PGA [g]")
+    grid[0][-1].legend(fontsize=7)
+    fig.suptitle(f"T = {env.period_s:g} s: the reduced model against OpenSees with the "
+                 "physics it leaves out")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def _ticks(pga) -> list[float]:
+    """A 1-2-5 scale of intensities [g] across the sampled ones (the samples themselves
+    are the markers)."""
+    lo, hi = float(pga.min()) * (1 - 1e-9), float(pga.max()) * (1 + 1e-9)
+    return [g for g in (m * 10.0**e for e in range(-3, 2) for m in (1, 2, 5)) if lo <= g <= hi]
+
+
+def _contours(env: Envelope, path: Path) -> None:
+    """The error with every omitted physics on over log intensity and V/H, a panel per
+    quantity: filled by its value, lines at the levels, a dot per point run."""
+    together = env.samples[env.samples.option == "all together"]
+    fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(3.4 * len(QUANTITIES), 3.6),
+                             sharey=True)
+    # the colours stop at twice the largest level: past it the model is out either way
+    bound = 2.0 * LEVELS_PCT[-1]
     for ax, q in zip(axes, QUANTITIES):
-        for option in OPTIONS:
-            rows = env.samples[(env.samples.quantity == q)
-                               & (env.samples.option == option)].sort_values("pga_g")
-            ax.plot(rows.pga_g, rows.error_pct, marker="o", ms=3, label=option,
-                    lw=2.2 if option == "all together" else 1.2)
-        for level in LEVELS_PCT:
-            for sign in (1, -1):
-                ax.axhline(sign * level, color="0.7", lw=0.6, ls="--")
-        ax.set_xscale("log")
-        ax.set_xticks(sorted(set(env.samples.pga_g)))
-        ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%.3g"))
-        ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+        rows = together[together.quantity == q].dropna(subset=["error_pct"])
+        x, y = np.log10(rows.pga_g.to_numpy()), rows.vh.to_numpy()
+        # V/H scaled to the intensity's span, so that the triangles are not slivers
+        scale = (np.ptp(x) or 1.0) / (np.ptp(y) or 1.0)
+        tri = mtri.Triangulation(x, y * scale)
+        filled = ax.tricontourf(tri, rows.error_pct.clip(-bound, bound),
+                                levels=np.linspace(-bound, bound, 17), cmap="RdBu_r",
+                                extend="both")
+        lines = ax.tricontour(tri, rows.error_pct, levels=sorted(
+            {s * v for v in LEVELS_PCT for s in (-1, 1)}), colors="k", linewidths=0.8)
+        ax.clabel(lines, fmt="%g %%", fontsize=7)
+        ax.plot(x, y * scale, "k.", ms=3, clip_on=False)
+        ticks = np.array(sorted(set(y)))
+        ax.set_yticks(ticks * scale, [f"{v:g}" for v in ticks])
+        pad = 0.04 * (np.ptp(y * scale) or 1.0)
+        ax.set_ylim(y.min() * scale - pad, y.max() * scale + pad)
+        # a 1-2-5 scale across the sampled intensities (the samples themselves are the dots)
+        shown = _ticks(rows.pga_g)
+        ax.set_xticks(np.log10(shown), [f"{g:g}" for g in shown])
         ax.set_title(LABELS[q][0])
         ax.set_xlabel("horizontal PGA [g]")
-    axes[0].set_ylabel("reduced model's error [%]")
-    axes[-1].legend(fontsize=7)
-    fig.suptitle(f"T = {env.period_s:g} s, V/H = {env.vh:g}: the reduced model against "
-                 "OpenSees with the physics it leaves out")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    axes[0].set_ylabel("V/H")
+    fig.suptitle(f"T = {env.period_s:g} s, every omitted physics on: where the reduced "
+                 "model holds")
+    fig.subplots_adjust(top=0.84, bottom=0.16, left=0.05, right=0.92, wspace=0.12)
+    fig.colorbar(filled, cax=fig.add_axes([0.935, 0.16, 0.008, 0.68]),
+                 label="reduced model's error [%]", extend="both")
+    fig.savefig(path, dpi=100)
     plt.close(fig)

@@ -18,10 +18,10 @@ Example::
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from bridge.files import read_toml
 from compare.fragility.intensity import MEASURES, check_measure
 from compare.fragility.limits import DEFAULTS, LimitState
 
@@ -104,15 +104,7 @@ class Study:
     def from_toml(cls, path) -> "Study":
         """A study from its file; relative paths in it are from the file's folder."""
         path = Path(path)
-        try:
-            data = tomllib.loads(path.read_text())
-        except (OSError, UnicodeDecodeError) as err:
-            raise ValueError(f"{path}: cannot read the study file ({err})") from err
-        except tomllib.TOMLDecodeError as err:
-            raise ValueError(f"{path}: not valid TOML ({err})") from err
-        unknown = sorted(set(data) - KEYS)
-        if unknown:
-            raise ValueError(f"{path}: unknown keys {unknown}; known: {sorted(KEYS)}")
+        data, _ = read_toml(path, known=KEYS)
         try:
             return cls(**_arguments(data, path.parent))
         except (TypeError, ValueError) as err:

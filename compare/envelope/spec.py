@@ -1,0 +1,73 @@
+"""What an envelope map samples, read from a TOML spec file (`python -m compare envelope
+SPEC`) and validated on construction, a bad entry named with its file and key.
+
+Example::
+
+    bridge = "three-span.toml"     # a bridge file, from the spec's folder (default: the
+                                   # paper's bridge, or the command's --bridge)
+    period = 0.2                   # the harmonic motion's period [s]
+    vh = [0.0, 0.75, 1.5]          # the V/H values mapped
+    pga = [0.1, 0.2, 0.5]          # the first intensities, horizontal PGA [g]
+    t_end = 1.5                    # each run's end [s]
+    rounds = 1                     # rounds of refinement along each V/H
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from bridge.files import read_toml
+from compare.envelope.analysis import START_PGA_G
+
+KEYS = {"bridge", "period", "vh", "pga", "t_end", "rounds"}
+
+
+@dataclass(frozen=True)
+class Spec:
+    """bridge : a bridge file (None: the command's bridge); period [s]; vh : the V/H
+    values; pga : the first intensities [g]; t_end [s]; rounds : of refinement."""
+
+    bridge: Path | None = None
+    period: float = 0.2
+    vh: tuple = (0.65,)
+    pga: tuple = START_PGA_G
+    t_end: float = 1.5
+    rounds: int = 2
+
+    def __post_init__(self) -> None:
+        for name in ("period", "t_end"):
+            if not _number(getattr(self, name)) or getattr(self, name) <= 0:
+                raise ValueError(f"Spec.{name} must be a number > 0 [s], got "
+                                 f"{getattr(self, name)!r}")
+        for name, low, unit in (("vh", 0.0, "-"), ("pga", 0.0, "g")):
+            values = getattr(self, name)
+            if not values or not all(_number(v) and v >= low for v in values) \
+                    or (name == "pga" and min(values) == 0.0):
+                raise ValueError(f"Spec.{name} must list numbers "
+                                 f"{'> 0' if name == 'pga' else '>= 0'} [{unit}], got "
+                                 f"{list(values)!r}")
+        if isinstance(self.rounds, bool) or not isinstance(self.rounds, int) \
+                or self.rounds < 0:
+            raise ValueError(f"Spec.rounds must be an integer >= 0, got {self.rounds!r}")
+
+    @classmethod
+    def from_toml(cls, path) -> "Spec":
+        """A spec from its file; its bridge file's path is from the file's folder."""
+        path = Path(path)
+        data, _ = read_toml(path, known=KEYS)
+        if "bridge" in data:
+            given = Path(data["bridge"])
+            data["bridge"] = given if given.is_absolute() else path.parent / given
+        for key in ("vh", "pga"):
+            if key in data:
+                data[key] = tuple(data[key]) if isinstance(data[key], list) else (data[key],)
+        try:
+            return cls(**data)
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"{path}: {err}") from err
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) \
+        and math.isfinite(value)
