@@ -352,7 +352,8 @@ def test_nothing_prints_after_the_last_line_of_an_opensees_command():
                          capture_output=True, text=True, cwd=DATA.parent.parent)
     assert run.returncode == 0, run.stderr[-400:]
     assert "Terminating" not in run.stdout + run.stderr
-    assert run.stdout.rstrip().splitlines()[-1].startswith("check:")
+    # its check, or where a map of the reduced model's validity reaches the case, that line
+    assert run.stdout.rstrip().splitlines()[-1].startswith(("check:", "validity:"))
 
 
 def test_a_multi_span_run_too_large_for_opensees_is_refused_at_once():
