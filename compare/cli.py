@@ -874,8 +874,13 @@ def _add_envelope(sub) -> None:
                    help="the first intensities, horizontal PGA [g] (default 0.05 0.1 0.2 "
                    "0.4 0.8)")
     p.add_argument("--rounds", type=int, default=None, metavar="N",
-                   help="rounds of refinement along each V/H where an error crosses 2, 5 or "
+                   help="rounds of refinement along each line where an error crosses 2, 5 or "
                    "10 %% (default 2)")
+    p.add_argument("--parameter", default=None, metavar="NAME",
+                   help="a bridge parameter mapped as well (pier_height, pier_steel_ratio, "
+                   "...; with --values)")
+    p.add_argument("--values", type=float, nargs="+", default=None, metavar="X",
+                   help="the parameter's values, in the bridge file's units (SI)")
     p.add_argument("-o", "--out", default=None, metavar="DIR",
                    help="where to write (default reports/envelope_T<period>/ for the "
                    "baseline, reports/<bridge>/envelope_T<period>/ otherwise)")
@@ -902,12 +907,19 @@ def cmd_envelope(args) -> int:
                 spec = replace(spec, **{key: value})
             except ValueError as err:
                 raise ValueError(f"envelope --{key.replace('_', '-')}: {err}") from None
+    if args.parameter or args.values:
+        try:
+            spec = replace(spec, parameter=args.parameter,
+                           values=tuple(args.values or ()))
+        except ValueError as err:
+            raise ValueError(f"envelope --parameter/--values: {err}") from None
     bridge = (_bridge(args) if (args.bridge or args.variant or not spec.bridge)
               else read(spec.bridge).bridge)
     out = (_writable_folder(args.out, "--out") if args.out
            else default_folder(Path(f"T{spec.period:g}"), bridge, "envelope"))
     env = envelope.run(bridge, spec.period, spec.vh, spec.t_end, spec.rounds, spec.pga,
-                       executor=_executor(args), cache=_cache(args), progress=not args.quiet)
+                       executor=_executor(args), cache=_cache(args), progress=not args.quiet,
+                       parameter=spec.parameter, values=spec.values)
     paths = page.write(env, out)
     for line in page.first_past(env, 5.0):
         print(line)

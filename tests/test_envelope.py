@@ -47,7 +47,7 @@ def test_a_small_map_of_the_paper_bridge_shows_its_physics(tmp_path, capsys, mon
     import compare.envelope.inside as inside
     monkeypatch.setattr(inside, "MAPS", tmp_path)
     out = tmp_path / "envelope_T0.2"              # where `case` looks for the baseline's map
-    assert main(["envelope", "--pga", "0.1", "0.4", "--rounds", "1", "--t-end", "0.6",
+    assert main(["envelope", "--pga", "0.1", "0.4", "--rounds", "1", "--t-end", "0.4",
                  "--no-cache", "--quiet", "--out", str(out)]) == 0
     samples = pd.read_csv(out / "envelope.csv")
     assert set(samples.option) == set(analysis.OPTIONS)

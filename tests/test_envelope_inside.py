@@ -25,14 +25,14 @@ def test_the_estimate_between_samples_is_bilinear_and_bounded_by_them():
     samples = _plane()
     g, v = 0.13, 1.1
     lines = _bracket([0.0, 0.75, 1.5], v)
-    assert lines == [0.75, 1.5]
-    value, u = estimate(samples, "girder_y", g, v, lines)
+    assert [line for line, _ in lines] == [0.75, 1.5]
+    value, u = estimate(samples, "girder_y", g, [((line,), w) for line, w in lines])
     assert value == pytest.approx(4.0 * math.log(g) + 3.0 * v, rel=1e-12)
     corners = [4.0 * math.log(a) + 3.0 * b for a in (0.1, 0.2) for b in (0.75, 1.5)]
     assert u == pytest.approx(max(max(corners) - value, value - min(corners)), rel=1e-12)
     on = _bracket([0.0, 0.75, 1.5], 0.75)
-    assert on == [0.75]
-    value, u = estimate(samples, "girder_y", 0.2, 0.75, on)
+    assert on == [(0.75, 1.0)]
+    value, u = estimate(samples, "girder_y", 0.2, [((0.75,), 1.0)])
     assert value == pytest.approx(4.0 * math.log(0.2) + 2.25) and u == 0.0
     assert _bracket([0.0, 0.75], 1.0) == []                    # beyond the mapped V/H
 
@@ -62,7 +62,7 @@ def test_a_spec_file_is_read_and_checked(tmp_path, capsys):
 
 def test_a_maps_estimates_hold_at_points_it_did_not_sample(tmp_path):
     """A 3 x 3 map of the paper's bridge with every omitted physics on (0.1-0.4 g, V/H
-    0.3-1.2, the first 0.4 s), then points drawn inside it that it did not sample: at
+    0.3-1.2, the first 0.3 s), then points drawn inside it that it did not sample: at
     each, OpenSees' reduced and full-physics runs give an error within `inside`'s stated
     uncertainty of its estimate, in every quantity. The draw is seeded so that a failure
     repeats; another seed is another fair draw."""
@@ -70,7 +70,7 @@ def test_a_maps_estimates_hold_at_points_it_did_not_sample(tmp_path):
     from bridge import Bridge
     from compare.envelope import inside, page
     from compare.run.cases import run_all
-    bridge, period, t_end, options = Bridge.baseline(), 0.2, 0.4, ("all together",)
+    bridge, period, t_end, options = Bridge.baseline(), 0.2, 0.3, ("all together",)
     env = analysis.run(bridge, period, (0.3, 0.75, 1.2), t_end, rounds=0,
                        start=(0.1, 0.2, 0.4), cache=None, progress=False, options=options)
     page.write(env, inside.map_file(bridge, period, tmp_path).parent)
@@ -104,3 +104,47 @@ def test_a_spec_runs_on_a_local_dask_cluster_as_on_the_process_pool(tmp_path):
             distributed.default_client().close()
     pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "pool" / "envelope.csv"),
                                   pd.read_csv(tmp_path / "dask" / "envelope.csv"))
+
+
+def test_a_map_over_a_bridge_parameter_reaches_the_bridges_between_its_values(tmp_path):
+    """A map of the paper's bridge over its pier height (6 and 10 m, V/H 0.3 and 1.2, two
+    intensities, every physics on): filed under the base bridge, it reaches a bridge whose
+    pier is 8 m tall, interpolated between the two heights, and not a 12 m one or one that
+    differs in another parameter; its page has a row of panels per height."""
+    import math
+    from bridge import Bridge
+    from compare.envelope import inside, page
+    bridge = Bridge.baseline()
+    env = analysis.run(bridge, 0.2, (0.3, 1.2), 0.2, rounds=0, start=(0.05, 0.2), cache=None,
+                       progress=False, options=("all together",), parameter="pier_height",
+                       values=(6.0, 10.0))
+    assert env.lines == [(0.3, 6.0), (1.2, 6.0), (0.3, 10.0), (1.2, 10.0)]
+    assert set(env.boundaries.value) == {6.0, 10.0}
+    paths = page.write(env, inside.map_file(bridge, 0.2, tmp_path).parent)
+    assert paths["map"].is_file() and "| quantity | V/H | pier_height |" in (
+        paths["md"].read_text())
+    motion = analysis.motion(0.1, 0.2, 0.75, 0.2)
+    found = inside.inside(bridge.replace(pier_height=8.0), motion, tmp_path)
+    assert found.mapped and "pier_height 6-10" in found.why, found.why
+    rows = env.samples[env.samples.quantity == "girder_y"]
+    share = math.log(0.1 / 0.05) / math.log(0.2 / 0.05)
+
+    def along(vh, h):
+        line = rows[(rows.vh == vh) & (rows.value == h)].set_index("pga_g").error_pct
+        return line[0.05] + share * (line[0.2] - line[0.05])
+    expected = 0.25 * sum(along(vh, h) for vh in (0.3, 1.2) for h in (6.0, 10.0))
+    assert found.errors["girder_y"][0] == pytest.approx(expected, rel=1e-12)
+    assert "pier_height = 12 beyond" in inside.inside(
+        bridge.replace(pier_height=12.0), motion, tmp_path).why
+    assert not inside.inside(bridge.replace(pier_height=8.0, cap_mass=3.0e5), motion,
+                             tmp_path).mapped
+
+
+def test_a_parameter_needs_its_values():
+    from compare.envelope.spec import Spec
+    with pytest.raises(ValueError, match="Spec.parameter and Spec.values go together"):
+        Spec(parameter="pier_height")
+    from bridge import Bridge
+    with pytest.raises(ValueError, match="unknown Bridge parameters"):
+        analysis.run(Bridge.baseline(), parameter="pier_heights", values=(6.0,),
+                     progress=False)

@@ -13,14 +13,17 @@ Sampling: the intensities `START_PGA_G` at each V/H first, then, along each V/H,
 quantity and option whose error crosses one of `LEVELS_PCT` between two neighbouring
 intensities, their geometric mean, for `rounds` rounds. The intensity is refined and the
 V/H is not: the error's levels are crossed as the shaking grows (the piers crack, the
-girder lifts off), while V/H is the few values a design code or a record gives. Each run
+girder lifts off), while V/H is the few values a design code or a record gives. A map may
+also run over the values of one bridge parameter (`parameter`, `values`: the pier's
+height, its steel ratio), each value a bridge of its own with the same intensities and
+V/H, refined as they are. Each run
 is a cached case (`compare.run.cases.run_all`), so a map resumes where it stopped, and runs
 on a Dask cluster as every sweep does.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
@@ -51,10 +54,11 @@ START_PGA_G = (0.05, 0.1, 0.2, 0.4, 0.8)
 
 @dataclass(frozen=True)
 class Envelope:
-    """A map of one bridge at one excitation period over the V/H values `vh`: every sample
-    (`samples`: a row per intensity, V/H, option and quantity with both peaks and the
-    error), the boundaries (`boundaries`: per V/H, option, quantity and level, the smallest
-    intensity past it), and what ran."""
+    """A map of one bridge at one excitation period over the V/H values `vh` (and, where
+    `parameter` names one of the bridge's, over its `values` [SI]): every sample
+    (`samples`: a row per intensity, V/H, value, option and quantity with both peaks and
+    the error), the boundaries (`boundaries`: per V/H, value, option, quantity and level,
+    the smallest intensity past it), and what ran."""
 
     bridge: Bridge
     period_s: float
@@ -65,6 +69,20 @@ class Envelope:
     rounds: int
     runs: int = 0
     notes: list = field(default_factory=list)
+    parameter: str | None = None
+    values: tuple = ()
+
+    @property
+    def lines(self) -> list[tuple]:
+        """The map's lines along the intensity: (V/H,) or (V/H, value), in order."""
+        return [(v,) for v in self.vh] if self.parameter is None else [
+            (v, x) for x in self.values for v in self.vh]
+
+
+def line_keys(samples: pd.DataFrame) -> list[str]:
+    """The columns that name a line along the intensity: "vh", and "value" on a map over
+    a bridge parameter."""
+    return ["vh", "value"] if "value" in samples else ["vh"]
 
 
 def motion(pga_g: float, period: float, vh: float, t_end: float) -> GroundMotion:
@@ -88,72 +106,85 @@ def errors(reduced, full) -> dict[str, float]:
     return out
 
 
+def varied(bridge: Bridge, parameter: str | None, point: tuple) -> Bridge:
+    """The bridge of a point (intensity [g], V/H[, value]): `bridge` with `parameter` at
+    the point's value, where the map runs over one."""
+    return bridge if len(point) < 3 else bridge.replace(**{parameter: point[2]})
+
+
 def _cases(bridge: Bridge, points: list[tuple], period: float, t_end: float,
-           options: tuple) -> list[Case]:
-    """The reduced and each of `options`' OpenSees case at each (intensity [g], V/H) of
-    `points`, in that order."""
-    return [Case(bridge, motion(g, period, vh, t_end), "opensees", {**MESH, **physics})
-            for g, vh in points for physics in ({}, *[OPTIONS[o] for o in options])]
+           options: tuple, parameter: str | None = None) -> list[Case]:
+    """The reduced and each of `options`' OpenSees case at each (intensity [g], V/H[,
+    value of `parameter`]) of `points`, in that order."""
+    return [Case(varied(bridge, parameter, point), motion(point[0], period, point[1], t_end),
+                 "opensees", {**MESH, **physics})
+            for point in points for physics in ({}, *[OPTIONS[o] for o in options])]
 
 
 def _rows(points: list[tuple], responses: list, options: tuple) -> list[dict]:
     """The samples of `points` from their responses (`_cases`' order)."""
     rows, per = [], 1 + len(options)
-    for i, (g, vh) in enumerate(points):
+    for i, point in enumerate(points):
         reduced, *others = responses[i * per:(i + 1) * per]
+        where = {"pga_g": point[0], "vh": point[1],
+                 **({"value": point[2]} if len(point) > 2 else {})}
         for name, full in zip(options, others):
             for q, error in errors(reduced, full).items():
-                rows.append({"pga_g": g, "vh": vh, "option": name, "quantity": q,
+                rows.append({**where, "option": name, "quantity": q,
                              "reduced": peak(reduced, q), "full": peak(full, q),
                              "error_pct": error})
     return rows
 
 
 def crossings(samples: pd.DataFrame) -> list[tuple]:
-    """(intensity [g], V/H) of the geometric means of neighbouring intensities at one V/H
-    between which some option's error in some quantity crosses a level of `LEVELS_PCT`
-    (the next round's points)."""
-    wanted = set()
-    for (vh, _, _), group in samples.groupby(["vh", "option", "quantity"]):
+    """(intensity [g], V/H[, value]) of the geometric means of neighbouring intensities on
+    one line between which some option's error in some quantity crosses a level of
+    `LEVELS_PCT` (the next round's points)."""
+    keys, wanted = line_keys(samples), set()
+    for line, group in samples.groupby([*keys, "option", "quantity"]):
         group = group.sort_values("pga_g")
         g, e = group.pga_g.to_numpy(), np.abs(group.error_pct.to_numpy())
         for k in range(len(g) - 1):
             if any((e[k] - level) * (e[k + 1] - level) < 0 for level in LEVELS_PCT):
-                wanted.add((round(math.sqrt(g[k] * g[k + 1]), 6), float(vh)))
-    return sorted(wanted - set(zip(samples.pga_g.round(6), samples.vh.astype(float))))
+                wanted.add((round(math.sqrt(g[k] * g[k + 1]), 6),
+                            *[float(v) for v in line[:len(keys)]]))
+    done = set(zip(samples.pga_g.round(6), *[samples[k].astype(float) for k in keys]))
+    return sorted(wanted - done)
 
 
 def boundaries(samples: pd.DataFrame) -> pd.DataFrame:
-    """Per V/H, option, quantity and level, the smallest sampled-intensity bracket where
-    |error| first exceeds the level, the boundary interpolated in log intensity inside it;
-    "below" where the smallest intensity already exceeds it, "beyond" where no sample
-    does."""
-    rows = []
-    for (vh, option, quantity), group in samples.groupby(["vh", "option", "quantity"],
-                                                         sort=False):
+    """Per line (V/H[, value]), option, quantity and level, the smallest sampled-intensity
+    bracket where |error| first exceeds the level, the boundary interpolated in log
+    intensity inside it; "below" where the smallest intensity already exceeds it, "beyond"
+    where no sample does."""
+    rows, keys = [], line_keys(samples)
+    for line, group in samples.groupby([*keys, "option", "quantity"], sort=False):
+        *at_line, option, quantity = line
         group = group.sort_values("pga_g")
         g, e = group.pga_g.to_numpy(), np.abs(group.error_pct.to_numpy())
         for level in LEVELS_PCT:
             past = np.flatnonzero(e > level)
             if past.size == 0:
-                at, where = float("nan"), "beyond"
+                at, side = float("nan"), "beyond"
             elif past[0] == 0:
-                at, where = float(g[0]), "below"
+                at, side = float(g[0]), "below"
             else:
                 k = past[0]
                 share = (level - e[k - 1]) / (e[k] - e[k - 1])
                 at = float(math.exp(math.log(g[k - 1]) + share * math.log(g[k] / g[k - 1])))
-                where = "between"
-            rows.append({"vh": vh, "option": option, "quantity": quantity,
-                         "level_pct": level, "pga_g": at, "where": where})
+                side = "between"
+            rows.append({**dict(zip(keys, at_line)), "option": option, "quantity": quantity,
+                         "level_pct": level, "pga_g": at, "where": side})
     return pd.DataFrame(rows)
 
 
 def run(bridge: Bridge, period: float = 0.2, vh=0.65, t_end: float = 1.5,
         rounds: int = 2, start=START_PGA_G, executor=None, cache=None,
-        progress: bool = True, options: tuple = tuple(OPTIONS)) -> Envelope:
+        progress: bool = True, options: tuple = tuple(OPTIONS), parameter: str | None = None,
+        values=()) -> Envelope:
     """The map of `bridge` under a harmonic motion of `period` [s] at each V/H of `vh` (one
-    value or several), for `t_end` [s]: the intensities `start` [g], then `rounds` rounds of
+    value or several), for `t_end` [s], and where `parameter` names one of the bridge's,
+    at each of its `values` [SI]: the intensities `start` [g], then `rounds` rounds of
     refinement (module docstring); `options`, names of `OPTIONS`, the omitted physics
     compared (all by default: a map of "all together" alone, which `inside` reads, costs
     two runs a point instead of five)."""
@@ -161,11 +192,18 @@ def run(bridge: Bridge, period: float = 0.2, vh=0.65, t_end: float = 1.5,
     if unknown or not options:
         raise ValueError(f"envelope options must be some of {list(OPTIONS)}, got "
                          f"{list(options)!r}")
-    values = tuple(sorted({float(v) for v in np.atleast_1d(vh)}))
-    points = [(g, v) for v in values for g in sorted(start)]
+    if (parameter is None) != (len(values) == 0):
+        raise ValueError("envelope: a parameter needs its values, and values their parameter")
+    xs = tuple(sorted({float(x) for x in values}))
+    for x in xs:                 # each value a valid bridge, named in the error if not
+        varied(bridge, parameter, (0.0, 0.0, x))
+    env = Envelope(bridge, period, tuple(sorted({float(v) for v in np.atleast_1d(vh)})),
+                   t_end, pd.DataFrame(), pd.DataFrame(), rounds, parameter=parameter,
+                   values=xs)
+    points = [(g, *line) for line in env.lines for g in sorted(start)]
     samples, runs = pd.DataFrame(), 0
     for round_ in range(rounds + 1):
-        cases = _cases(bridge, points, period, t_end, options)
+        cases = _cases(bridge, points, period, t_end, options, parameter)
         responses = run_all(cases, progress=progress, executor=executor, cache=cache,
                             desc=f"envelope, round {round_}")
         runs += len(cases)
@@ -174,8 +212,9 @@ def run(bridge: Bridge, period: float = 0.2, vh=0.65, t_end: float = 1.5,
         points = crossings(samples)
         if not points:
             break
-    samples = samples.sort_values(["vh", "option", "quantity", "pga_g"], ignore_index=True)
+    samples = samples.sort_values([*line_keys(samples), "option", "quantity", "pga_g"],
+                                  ignore_index=True)
     notes = [] if not points else [
         f"{len(points)} further points would refine a crossing; more --rounds run them"]
-    return Envelope(bridge, period, values, t_end, samples, boundaries(samples), rounds,
-                    runs, notes)
+    return replace(env, samples=samples, boundaries=boundaries(samples), runs=runs,
+                   notes=notes)

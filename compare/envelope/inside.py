@@ -55,19 +55,32 @@ def inside(bridge: Bridge, motion, root: Path | None = None) -> Estimate:
     if not isinstance(motion, HarmonicMotion):
         return Estimate(False, "not mapped: the maps are of harmonic motions")
     path = map_file(bridge, motion.period, root)
-    if not path.is_file():
-        return Estimate(False, f"not mapped: no map of this bridge at T = {motion.period:g} s "
-                               f"(python -m compare envelope --period {motion.period:g} "
-                               f"--vh {motion.vh:g} makes one)")
-    found = json.loads(path.read_text(encoding="utf-8"))
-    if Bridge(**{k: v for k, v in found["bridge"].items() if k != "variant"}) != bridge:
-        return Estimate(False, f"not mapped: {path} is of another bridge")
+    found = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else None
+    if found is None or _base(found) != bridge:
+        # a map over a bridge parameter is filed under its base bridge
+        over = _over_parameter(bridge, motion.period, root)
+        if over is None and found is None:
+            return Estimate(False, f"not mapped: no map of this bridge at T = "
+                                   f"{motion.period:g} s (python -m compare envelope "
+                                   f"--period {motion.period:g} --vh {motion.vh:g} makes one)")
+        if over is None:
+            return Estimate(False, f"not mapped: {path} is of another bridge")
+        path, found = over
+    parameter = found.get("parameter")
     mapped = sorted(float(v) for v in np.atleast_1d(found["vh"]))
-    lines = _bracket(mapped, motion.vh)
-    if not lines:
+    by_vh = _bracket(mapped, motion.vh)
+    if not by_vh:
         return Estimate(False, f"not mapped: {path} is at V/H = "
                                f"{', '.join(f'{v:g}' for v in mapped)}, the case at "
                                f"{motion.vh:g}")
+    corners = [((v,), w) for v, w in by_vh]
+    if parameter:
+        x = _value(bridge, parameter)
+        by_value = _bracket(sorted(found["values"]), x)
+        if not by_value:
+            return Estimate(False, f"outside the map ({path}): {parameter} = {x:g} beyond "
+                                   f"its {min(found['values']):g}-{max(found['values']):g}")
+        corners = [((v, xv), w * wx) for v, w in by_vh for xv, wx in by_value]
     pga = motion.amplitude / STANDARD_GRAVITY
     # a map written before maps had a V/H axis holds its one V/H beside its samples
     together = [{"vh": mapped[0], **s} for s in found["samples"] if s["option"] == TOGETHER]
@@ -75,36 +88,68 @@ def inside(bridge: Bridge, motion, root: Path | None = None) -> Estimate:
     if not levels[0] <= pga <= levels[-1]:
         return Estimate(False, f"outside the map ({path}): PGA {pga:.3g} g beyond its "
                                f"{levels[0]:.3g}-{levels[-1]:.3g} g")
-    errors = {q: estimate(together, q, pga, motion.vh, lines) for q in QUANTITIES}
+    errors = {q: estimate(together, q, pga, corners) for q in QUANTITIES}
     where = (f"V/H {mapped[0]:g}" if len(mapped) == 1
              else f"V/H {mapped[0]:g}-{mapped[-1]:g}")
+    if parameter:
+        where += f", {parameter} {min(found['values']):g}-{max(found['values']):g}"
     return Estimate(True, f"inside the map {path} (PGA {pga:.3g} g of "
                           f"{levels[0]:.3g}-{levels[-1]:.3g} g, {where})", errors)
 
 
-def _bracket(mapped: list[float], vh: float) -> list[float]:
-    """The mapped V/H the case is interpolated between: the one it lies on, or the two
-    either side of it; none outside them."""
-    on = [v for v in mapped if math.isclose(v, vh, rel_tol=1e-9, abs_tol=1e-12)]
+def _base(found: dict) -> Bridge:
+    """The bridge a map's JSON was made of (its base bridge, on a map over a parameter)."""
+    return Bridge(**{k: v for k, v in found["bridge"].items() if k != "variant"})
+
+
+def _value(bridge: Bridge, parameter: str) -> float:
+    """A bridge's value of `parameter`, one number (a per-support one the same at every
+    support; NaN where they differ, which no map over one value reaches)."""
+    value = getattr(bridge, parameter)
+    values = set(np.atleast_1d(value).tolist())
+    return float(values.pop()) if len(values) == 1 else float("nan")
+
+
+def _over_parameter(bridge: Bridge, period: float, root: Path | None):
+    """(path, map) of a map at `period` [s] over a bridge parameter whose base bridge is
+    `bridge` but for that parameter, or None."""
+    for path in sorted(Path(root or MAPS).glob(f"**/envelope_T{period:g}/envelope.json")):
+        found = json.loads(path.read_text(encoding="utf-8"))
+        parameter = found.get("parameter")
+        if parameter and math.isfinite(x := _value(bridge, parameter)) \
+                and _base(found).replace(**{parameter: x}) == bridge.replace(**{parameter: x}):
+            return path, found
+    return None
+
+
+def _bracket(mapped: list[float], x: float) -> list[tuple[float, float]]:
+    """The mapped values (V/H, or a parameter's) the case is interpolated between, each
+    with its linear weight: the one it lies on, or the two either side of it; none
+    outside them."""
+    on = [v for v in mapped if math.isclose(v, x, rel_tol=1e-9, abs_tol=1e-12)]
     if on:
-        return on[:1]
-    below, above = [v for v in mapped if v < vh], [v for v in mapped if v > vh]
-    return [below[-1], above[0]] if below and above else []
+        return [(on[0], 1.0)]
+    below, above = [v for v in mapped if v < x], [v for v in mapped if v > x]
+    if not (below and above):
+        return []
+    share = (x - below[-1]) / (above[0] - below[-1])
+    return [(below[-1], 1.0 - share), (above[0], share)]
 
 
-def estimate(samples: list[dict], quantity: str, pga: float, vh: float,
-             lines: list[float]) -> tuple[float, float]:
-    """(error [%], uncertainty [%]) of `quantity` at `pga` [g] and `vh` from `samples` (one
-    option's), along the mapped V/H `lines` (module docstring)."""
-    values, corners = [], []
-    for line in lines:
+def estimate(samples: list[dict], quantity: str, pga: float,
+             corners: list[tuple[tuple, float]]) -> tuple[float, float]:
+    """(error [%], uncertainty [%]) of `quantity` at `pga` [g] from `samples` (one
+    option's): interpolated in log intensity along each mapped line of `corners` ((V/H,)
+    or (V/H, value), with its weight), then weighted between them; the uncertainty the
+    distance to the farthest sample interpolated from (module docstring)."""
+    value, used = 0.0, []
+    for line, weight in corners:
         by = {s["pga_g"]: s["error_pct"] for s in samples
-              if s["quantity"] == quantity and math.isclose(s["vh"], line, abs_tol=1e-12)}
+              if s["quantity"] == quantity and math.isclose(s["vh"], line[0], abs_tol=1e-12)
+              and (len(line) == 1 or math.isclose(s["value"], line[1], rel_tol=1e-12))}
         lo = max(g for g in by if g <= pga)
         hi = min(g for g in by if g >= pga)
         share = 0.0 if hi == lo else math.log(pga / lo) / math.log(hi / lo)
-        values.append(by[lo] + share * (by[hi] - by[lo]))
-        corners += [by[lo], by[hi]]
-    share = 0.0 if len(lines) == 1 else (vh - lines[0]) / (lines[1] - lines[0])
-    value = values[0] + share * (values[-1] - values[0])
-    return value, max(max(corners) - value, value - min(corners))
+        value += weight * (by[lo] + share * (by[hi] - by[lo]))
+        used += [by[lo], by[hi]]
+    return value, max(max(used) - value, value - min(used))

@@ -9,7 +9,9 @@ Example::
     vh = [0.0, 0.75, 1.5]          # the V/H values mapped
     pga = [0.1, 0.2, 0.5]          # the first intensities, horizontal PGA [g]
     t_end = 1.5                    # each run's end [s]
-    rounds = 1                     # rounds of refinement along each V/H
+    rounds = 1                     # rounds of refinement along each line
+    parameter = "pier_height"      # a bridge parameter mapped as well (none by default)
+    values = [6.0, 10.0]           # its values, in the bridge file's units (SI)
 """
 from __future__ import annotations
 
@@ -20,13 +22,14 @@ from pathlib import Path
 from bridge.files import read_toml
 from compare.envelope.analysis import START_PGA_G
 
-KEYS = {"bridge", "period", "vh", "pga", "t_end", "rounds"}
+KEYS = {"bridge", "period", "vh", "pga", "t_end", "rounds", "parameter", "values"}
 
 
 @dataclass(frozen=True)
 class Spec:
     """bridge : a bridge file (None: the command's bridge); period [s]; vh : the V/H
-    values; pga : the first intensities [g]; t_end [s]; rounds : of refinement."""
+    values; pga : the first intensities [g]; t_end [s]; rounds : of refinement;
+    parameter : a `Bridge` parameter mapped over its `values` [SI] (None: the one bridge)."""
 
     bridge: Path | None = None
     period: float = 0.2
@@ -34,6 +37,8 @@ class Spec:
     pga: tuple = START_PGA_G
     t_end: float = 1.5
     rounds: int = 2
+    parameter: str | None = None
+    values: tuple = ()
 
     def __post_init__(self) -> None:
         for name in ("period", "t_end"):
@@ -50,6 +55,14 @@ class Spec:
         if isinstance(self.rounds, bool) or not isinstance(self.rounds, int) \
                 or self.rounds < 0:
             raise ValueError(f"Spec.rounds must be an integer >= 0, got {self.rounds!r}")
+        if self.parameter is not None and not isinstance(self.parameter, str):
+            raise ValueError(f"Spec.parameter must be a bridge parameter's name, got "
+                             f"{self.parameter!r}")
+        if (self.parameter is None) != (len(self.values) == 0) \
+                or not all(_number(v) for v in self.values):
+            raise ValueError("Spec.parameter and Spec.values go together: a bridge "
+                             "parameter's name and a list of its values [SI], got "
+                             f"{self.parameter!r} and {list(self.values)!r}")
 
     @classmethod
     def from_toml(cls, path) -> "Spec":
@@ -59,7 +72,7 @@ class Spec:
         if "bridge" in data:
             given = Path(data["bridge"])
             data["bridge"] = given if given.is_absolute() else path.parent / given
-        for key in ("vh", "pga"):
+        for key in ("vh", "pga", "values"):
             if key in data:
                 data[key] = tuple(data[key]) if isinstance(data[key], list) else (data[key],)
         try:
