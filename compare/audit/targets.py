@@ -20,12 +20,11 @@ from __future__ import annotations
 import json
 import math
 import re
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 from bridge import COLUMNS, VARIANTS, Bridge
-from bridge.files import NAME_PATTERN, key_lines, read_bridge
+from bridge.files import NAME_PATTERN, key_lines, read_bridge, read_toml
 from bridge.units import UnitError, to_si
 
 from compare.audit.fit import MOTION_FREE
@@ -228,11 +227,7 @@ def read(path) -> TargetsFile:
     path = Path(path)
     if not path.is_file():
         raise TargetsFileError(f"{path}: no such targets file")
-    text = path.read_text(encoding="utf-8")
-    try:
-        spec = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise TargetsFileError(f"{path}: not a valid TOML file ({err})") from None
+    spec, text = read_toml(path, TargetsFileError)
     lines = key_lines(text)
     unknown = sorted(set(spec) - set(TOP_KEYS))
     if unknown:

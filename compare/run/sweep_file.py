@@ -27,7 +27,6 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -35,7 +34,7 @@ from typing import Any
 from bridge import Bridge, GroundMotion
 from bridge.columns import Layout
 from bridge.parameters import units as bridge_units
-from bridge.files import key_lines, key_place
+from bridge.files import key_lines, key_place, read_toml
 from bridge.units import UnitError, to_si
 
 from compare.run import solvers
@@ -149,13 +148,7 @@ def read(path, base=None) -> SweepFile:
     its [bridge] values modify instead of its variant's; its plot is checked against it (a
     multi-span bridge has its supports' result columns)."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-        spec = tomllib.loads(text)
-    except (OSError, UnicodeDecodeError) as err:
-        raise SweepFileError(f"{path}: cannot be read ({err})") from None
-    except tomllib.TOMLDecodeError as err:
-        raise SweepFileError(f"{path}: not a valid TOML file ({err})") from None
+    spec, text = read_toml(path, SweepFileError)
     lines = key_lines(text)
     for key in spec:
         if key not in TOP_KEYS:
