@@ -883,7 +883,8 @@ def _add_envelope(sub) -> None:
                    help="the parameter's values, in the bridge file's units (SI)")
     p.add_argument("-o", "--out", default=None, metavar="DIR",
                    help="where to write (default reports/envelope_T<period>/ for the "
-                   "baseline, reports/<bridge>/envelope_T<period>/ otherwise)")
+                   "baseline, reports/<bridge>/envelope_T<period>/ otherwise; "
+                   "envelope_T<period>_<parameter>/ for a map over a parameter)")
     _runner_flags(p)
     p.set_defaults(func=cmd_envelope)
 
@@ -915,8 +916,10 @@ def cmd_envelope(args) -> int:
             raise ValueError(f"envelope --parameter/--values: {err}") from None
     bridge = (_bridge(args) if (args.bridge or args.variant or not spec.bridge)
               else read(spec.bridge).bridge)
+    # a map over a parameter beside the bridge's own map, not in its place
+    name = f"T{spec.period:g}" + (f"_{spec.parameter}" if spec.parameter else "")
     out = (_writable_folder(args.out, "--out") if args.out
-           else default_folder(Path(f"T{spec.period:g}"), bridge, "envelope"))
+           else default_folder(Path(name), bridge, "envelope"))
     env = envelope.run(bridge, spec.period, spec.vh, spec.t_end, spec.rounds, spec.pga,
                        executor=_executor(args), cache=_cache(args), progress=not args.quiet,
                        parameter=spec.parameter, values=spec.values)

@@ -120,12 +120,15 @@ def test_a_map_over_a_bridge_parameter_reaches_the_bridges_between_its_values(tm
                        values=(6.0, 10.0))
     assert env.lines == [(0.3, 6.0), (1.2, 6.0), (0.3, 10.0), (1.2, 10.0)]
     assert set(env.boundaries.value) == {6.0, 10.0}
-    paths = page.write(env, inside.map_file(bridge, 0.2, tmp_path).parent)
+    # where `envelope` writes a map over a parameter: beside the bridge's own map
+    paths = page.write(env, inside.map_file(bridge, 0.2, tmp_path).parent.with_name(
+        "envelope_T0.2_pier_height"))
     assert paths["map"].is_file() and "| quantity | V/H | pier_height |" in (
         paths["md"].read_text())
     motion = analysis.motion(0.1, 0.2, 0.75, 0.2)
     found = inside.inside(bridge.replace(pier_height=8.0), motion, tmp_path)
     assert found.mapped and "pier_height 6-10" in found.why, found.why
+    assert inside.inside(bridge, motion, tmp_path).mapped     # its own 6 m line
     rows = env.samples[env.samples.quantity == "girder_y"]
     share = math.log(0.1 / 0.05) / math.log(0.2 / 0.05)
 

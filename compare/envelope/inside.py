@@ -112,8 +112,9 @@ def _value(bridge: Bridge, parameter: str) -> float:
 
 def _over_parameter(bridge: Bridge, period: float, root: Path | None):
     """(path, map) of a map at `period` [s] over a bridge parameter whose base bridge is
-    `bridge` but for that parameter, or None."""
-    for path in sorted(Path(root or MAPS).glob(f"**/envelope_T{period:g}/envelope.json")):
+    `bridge` but for that parameter, or None (`envelope` writes such a map to
+    envelope_T<period>_<parameter>/ beside the bridge's own)."""
+    for path in sorted(Path(root or MAPS).glob(f"**/envelope_T{period:g}_*/envelope.json")):
         found = json.loads(path.read_text(encoding="utf-8"))
         parameter = found.get("parameter")
         if parameter and math.isfinite(x := _value(bridge, parameter)) \
