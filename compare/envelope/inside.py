@@ -1,21 +1,25 @@
 """Whether a case lies inside a mapped envelope (`compare.envelope.analysis`), and the
 reduced model's error there: `inside(bridge, motion)`.
 
-A map is of one bridge and one harmonic period over one or several V/H (its envelope.json,
-where `python -m compare envelope` writes it by default); a case is mapped where a map of
-its bridge at its period exists, its V/H lies within the mapped ones and its intensity
-within the sampled ones. The estimate is the all-physics error interpolated in log
-intensity along each of the two mapped V/H that bracket the case (the one it lies on,
-where it does), then linearly between them; its uncertainty is half the spread of the
-samples it was interpolated from: between neighbouring samples the error moves by no more
-than that where it changes monotonically, which the refinement at every crossing makes the
-likely case.
+A map is of one bridge and one harmonic period over one or several V/H, and perhaps over
+the values of one bridge parameter (its envelope.json, where `python -m compare envelope`
+writes it by default: envelope_T<period>/, or envelope_T<period>_<parameter>/ over a
+parameter); a case is mapped where a map of its bridge at its period exists (or one over
+a parameter whose base bridge its bridge is but for that parameter), its V/H (and value)
+lies within the mapped ones and its intensity within the sampled ones. The estimate is
+the all-physics error interpolated in log intensity along each mapped line that brackets
+the case (the V/H either side, or the one it lies on; likewise the values), then linearly
+between the lines; its uncertainty is the distance from the estimate to the farthest of
+the samples it was interpolated from: where the error changes monotonically between
+neighbouring samples, which the refinement at every crossing makes the likely case, it
+lies between them, so no farther than that.
 """
 from __future__ import annotations
 
 import json
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -55,7 +59,7 @@ def inside(bridge: Bridge, motion, root: Path | None = None) -> Estimate:
     if not isinstance(motion, HarmonicMotion):
         return Estimate(False, "not mapped: the maps are of harmonic motions")
     path = map_file(bridge, motion.period, root)
-    found = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else None
+    found = _read(path) if path.is_file() else None
     if found is None or _base(found) != bridge:
         # a map over a bridge parameter is filed under its base bridge
         over = _over_parameter(bridge, motion.period, root)
@@ -97,6 +101,16 @@ def inside(bridge: Bridge, motion, root: Path | None = None) -> Estimate:
                           f"{levels[0]:.3g}-{levels[-1]:.3g} g, {where})", errors)
 
 
+def _read(path: Path) -> dict:
+    """A map's JSON, read once while the file stays as it is (a sweep asks for every case)."""
+    return _read_as_of(path, path.stat().st_mtime_ns)
+
+
+@lru_cache(maxsize=64)
+def _read_as_of(path: Path, mtime_ns: int) -> dict:
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
 def _base(found: dict) -> Bridge:
     """The bridge a map's JSON was made of (its base bridge, on a map over a parameter)."""
     return Bridge(**{k: v for k, v in found["bridge"].items() if k != "variant"})
@@ -115,7 +129,7 @@ def _over_parameter(bridge: Bridge, period: float, root: Path | None):
     `bridge` but for that parameter, or None (`envelope` writes such a map to
     envelope_T<period>_<parameter>/ beside the bridge's own)."""
     for path in sorted(Path(root or MAPS).glob(f"**/envelope_T{period:g}_*/envelope.json")):
-        found = json.loads(path.read_text(encoding="utf-8"))
+        found = _read(path)
         parameter = found.get("parameter")
         if parameter and math.isfinite(x := _value(bridge, parameter)) \
                 and _base(found).replace(**{parameter: x}) == bridge.replace(**{parameter: x}):
