@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .columns import Layout, split_support
+from .columns import Layout
 
 #: Columns of every `Response.frame`, SI units. Displacements are relative to the ground;
 #: vertical ones are measured from the static equilibrium under gravity (zero at rest).
@@ -52,21 +52,16 @@ def _per_pier(value, i: int) -> float:
     return value[i] if isinstance(value, (list, tuple)) else value
 
 
-def capacity_note(column: str, value: float | dict[str, float]) -> str:
-    """One sentence for a peak demand-capacity ratio `value` >= 1 of `column` (a
-    multi-span response's `<ratio>_<j>` too); `value` may be each solver's, by name, so
-    that a page beside a table of both says whose number it quotes."""
+def capacity_note(column: str, ratio: str, value: float | dict[str, float]) -> str:
+    """One sentence for a peak demand-capacity ratio `value` >= 1 of `column`, the
+    `ratio` of `BEYOND_CAPACITY` at some support (`Response.ratio_columns`); `value` may be
+    each solver's, by name, so that a page beside a table of both says whose number it
+    quotes."""
     if isinstance(value, dict):
         said = " and ".join(f"{v:.2f} ({solver})" for solver, v in value.items())
     else:
         said = f"{value:.2f}"
-    return f"{column} = {said}: {BEYOND_CAPACITY[_ratio(column)]}"
-
-
-def _ratio(column: str) -> str | None:
-    """The demand-capacity ratio of `BEYOND_CAPACITY` a column is ("dcr_moment_2" is
-    "dcr_moment" at support 2), or None."""
-    return split_support(column, BEYOND_CAPACITY)[0]
+    return f"{column} = {said}: {BEYOND_CAPACITY[ratio]}"
 
 
 @dataclass
@@ -297,8 +292,15 @@ class Response:
         """The peak demand-capacity ratios that reach 1 (Eq 30, 33), by column: the pier is
         elastic in both solvers, so a demand past its capacity is a number the model gives
         but the pier would not survive, and a page must say so beside it."""
-        ratios = [c for c in self.frame.columns if _ratio(c)]
-        return {c: self.peak(c) for c in ratios if self.peak(c) >= 1.0}
+        return {c: self.peak(c) for c in self.ratio_columns() if self.peak(c) >= 1.0}
+
+    def ratio_columns(self, support: int | None = None) -> dict[str, str]:
+        """The columns of the demand-capacity ratios of `BEYOND_CAPACITY` the response has,
+        each with its ratio ("dcr_moment_2": "dcr_moment"), at `support` or at every pier,
+        named by the layout rather than read back out of the columns' names."""
+        piers = self.piers if support is None else (support,)
+        named = {self.column(ratio, j): ratio for j in piers for ratio in BEYOND_CAPACITY}
+        return {c: ratio for c, ratio in named.items() if c in self.frame.columns}
 
     def event_times(self, kind: str, support: int | None = None) -> list[float]:
         """Times [s] of the events of `kind`, in order: "separation" and "recontact" (the

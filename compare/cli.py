@@ -413,8 +413,8 @@ def _support_lines(resp, j: int, capacity: float) -> list[str]:
     if peak("shear_key_force") > 0.0:
         lines.append(f"peak shear-key force: {peak('shear_key_force') / 1e6:.3f} MN, DCR_V "
                      f"{peak('dcr_shear_key'):.2f}")
-    mine = {resp.column(ratio, j) for ratio in ("dcr_moment", "dcr_shear_key")}
-    lines += [f"beyond capacity: {capacity_note(name, value)}"
+    mine = resp.ratio_columns(j)
+    lines += [f"beyond capacity: {capacity_note(name, mine[name], value)}"
               for name, value in resp.beyond_capacity().items() if name in mine]
     return lines
 

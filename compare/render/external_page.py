@@ -6,7 +6,6 @@ import math
 from pathlib import Path
 
 from bridge import Response
-from bridge.columns import split_support, support_suffix
 from bridge.results import DIMENSIONS
 from compare.verify import gates
 from compare.verify.external import REPORT_UNITS, ExternalResult, failures
@@ -23,18 +22,20 @@ LABELS = {"girder_y": "girder horizontal\nat x = 0 [mm]",
 SCALES = dict(REPORT_UNITS.values())
 
 
-def _label(column: str) -> str:
-    """The overlay label of a column, a multi-span model's with its support."""
-    name, j = split_support(column, DIMENSIONS)
-    label = LABELS[name]
-    if j is None:
+def _label(quantity: str, support: int | None) -> str:
+    """The overlay label of a quantity, on a layout whose columns name their support
+    (`support` not None) with that support."""
+    label = LABELS[quantity]
+    if support is None:
         return label
-    return label.replace("\n", f" {j}\n", 1) if "\n" in label else f"{label}, support {j}"
+    return (label.replace("\n", f" {support}\n", 1) if "\n" in label
+            else f"{label}, support {support}")
 
 
-def _state(column: str) -> str:
-    """The contact-state column of the support `column` is at ("state_2"; "state")."""
-    return "state" + support_suffix(split_support(column, DIMENSIONS)[1])
+def _columns(given: Response) -> dict[str, tuple[str, int]]:
+    """(quantity, support) of every pier column of `given` a row may name, from its
+    layout rather than read back out of the names."""
+    return {given.column(q, j): (q, j) for q in DIMENSIONS for j in given.piers}
 
 
 def _separations(result: ExternalResult) -> str:
@@ -70,12 +71,16 @@ def write(result: ExternalResult, given: Response, reference: Response, out: Pat
     out.mkdir(parents=True, exist_ok=True)
     rows = result.rows
     rows.to_csv(out / "external.csv", index=False, float_format="%.6g")
+    named = _columns(given)
+    shown = [(c, u, *named[c]) for c, u in zip(rows.quantity[:4], rows.unit[:4])]
+    # the paper's layout names its one pier's columns by their quantity alone
+    numbered = given.layout.suffixed
     plots.overlay([reference, given], out / "external.png",
                   f"{given.meta['source']} vs {result.reference_solver}",
-                  rows=[(q, SCALES[u], _label(q))
-                        for q, u in zip(rows.quantity[:4], rows.unit[:4])],
+                  rows=[(c, SCALES[u], _label(q, j if numbered else None))
+                        for c, u, q, j in shown],
                   labels=[result.reference_solver, "your results"], motion=motion,
-                  state=_state(rows.quantity.iloc[0]) if len(rows) else "state")
+                  state=given.column("state", shown[0][3] if shown else given.piers[0]))
     ref = f"peak_{result.reference_solver}"
     lines = [f"# Your results against {result.reference_solver}", "",
              f"{given.meta['source']}: {what}; compared on the file's {len(given.time)} output "

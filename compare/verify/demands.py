@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from bridge import Bridge, GroundMotion, Response
-from bridge.response import BEYOND_CAPACITY, capacity_note
+from bridge.response import capacity_note
 
 from compare.run.cases import paired, perturbed
 from compare.verify import gates, metrics
@@ -159,13 +159,14 @@ def beyond_capacity(*responses: Response, support: int | None = None) -> str:
     number. On a multi-span
     bridge, those of interior `support` alone (its columns `<ratio>_<j>`)."""
     found: dict[str, dict[str, float]] = {}
+    ratios: dict[str, str] = {}
     for resp in responses:
-        mine = None if support is None else {resp.column(ratio, support)
-                                             for ratio in BEYOND_CAPACITY}
+        mine = resp.ratio_columns(support)
+        ratios |= mine
         for column, value in resp.beyond_capacity().items():
-            if mine is None or column in mine:
+            if column in mine:
                 found.setdefault(column, {})[resp.solver] = value
-    return "; ".join(capacity_note(c, v) for c, v in found.items())
+    return "; ".join(capacity_note(c, ratios[c], v) for c, v in found.items())
 
 
 def run_cases(done: dict) -> list[tuple[float, float]]:
