@@ -85,7 +85,7 @@ def _line_of(row) -> tuple:
 
 
 def _line_name(env: Envelope, line: tuple) -> str:
-    """A line in words: "V/H = 0.65", "V/H = 0.65, pier_height = 10 m"."""
+    """A line in words: "V/H = 0.65", "V/H = 0.65, pier_height = 10" (the value in SI)."""
     name = f"V/H = {line[0]:g}"
     return name if len(line) == 1 else f"{name}, {env.parameter} = {line[1]:g}"
 
