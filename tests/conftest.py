@@ -67,3 +67,16 @@ def keyed_runs(baseline, run_cases):
     cases = {name: Case(baseline, motion, name, {"shear_keys": True}) for name in SOLVERS}
     cases["opensees, no keys"] = Case(baseline, motion, "opensees")
     return dict(zip(cases, run_cases(list(cases.values()))))
+
+
+#: the mesh of a map's runs in the tests: both sides of every comparison share it, so the
+#: modelling error it measures is that of `compare.envelope.analysis.MESH` (to 0.05 % of
+#: the paper's base moment with every physics on, 0.2 g) at a fifth of the fibre runs' cost
+COARSE_MAP_MESH = {"elements_per_span": 4, "pier_elements": 2, "max_step": 1e-3}
+
+
+@pytest.fixture
+def coarse_map_mesh(monkeypatch):
+    """Maps drawn on `COARSE_MAP_MESH` while the test runs."""
+    from compare.envelope import analysis
+    monkeypatch.setattr(analysis, "MESH", COARSE_MAP_MESH)

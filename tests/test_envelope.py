@@ -39,7 +39,8 @@ def test_a_boundary_is_interpolated_in_log_intensity_or_said_to_lie_outside():
     assert below.loc[10.0, "where"] == "below" and below.loc[10.0, "pga_g"] == 0.1
 
 
-def test_a_small_map_of_the_paper_bridge_shows_its_physics(tmp_path, capsys, monkeypatch):
+def test_a_small_map_of_the_paper_bridge_shows_its_physics(tmp_path, capsys, monkeypatch,
+                                                          coarse_map_mesh):
     """Two intensities and one round on the paper's stocky pier: P-Delta never moves the
     pier top by 2 %; the fibre pier, which cracks and yields, leaves the elastic pier's
     base moment more than 10 % too high at 0.4 g (the elastic one goes past its capacity);

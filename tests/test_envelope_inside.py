@@ -60,7 +60,7 @@ def test_a_spec_file_is_read_and_checked(tmp_path, capsys):
         assert spec.bridge is None or spec.bridge.is_file()
 
 
-def test_a_maps_estimates_hold_at_points_it_did_not_sample(tmp_path):
+def test_a_maps_estimates_hold_at_points_it_did_not_sample(tmp_path, coarse_map_mesh):
     """A 3 x 3 map of the paper's bridge with every omitted physics on (0.1-0.4 g, V/H
     0.3-1.2, the first 0.3 s), then points drawn inside it that it did not sample: at
     each, OpenSees' reduced and full-physics runs give an error within `inside`'s stated
@@ -76,7 +76,7 @@ def test_a_maps_estimates_hold_at_points_it_did_not_sample(tmp_path):
     page.write(env, inside.map_file(bridge, period, tmp_path).parent)
     rng = np.random.default_rng(20261224)
     points = [(float(np.exp(rng.uniform(np.log(0.1), np.log(0.4)))),
-               float(rng.uniform(0.3, 1.2))) for _ in range(3)]
+               float(rng.uniform(0.3, 1.2))) for _ in range(5)]
     runs = run_all(analysis._cases(bridge, points, period, t_end, options), cache=None,
                    progress=False)
     for i, (g, vh) in enumerate(points):
@@ -87,7 +87,7 @@ def test_a_maps_estimates_hold_at_points_it_did_not_sample(tmp_path):
             assert abs(actual - value) <= u, (g, vh, q, actual, value, u)
 
 
-def test_a_spec_runs_on_a_local_dask_cluster_as_on_the_process_pool(tmp_path):
+def test_a_spec_runs_on_a_local_dask_cluster_as_on_the_process_pool(tmp_path, coarse_map_mesh):
     """The same spec, with `--scheduler ADDRESS` on loopback and without: the same
     samples."""
     distributed = pytest.importorskip("distributed")
@@ -106,7 +106,8 @@ def test_a_spec_runs_on_a_local_dask_cluster_as_on_the_process_pool(tmp_path):
                                   pd.read_csv(tmp_path / "dask" / "envelope.csv"))
 
 
-def test_a_map_over_a_bridge_parameter_reaches_the_bridges_between_its_values(tmp_path):
+def test_a_map_over_a_bridge_parameter_reaches_the_bridges_between_its_values(tmp_path,
+                                                                             coarse_map_mesh):
     """A map of the paper's bridge over its pier height (6 and 10 m, V/H 0.3 and 1.2, two
     intensities, every physics on): filed under the base bridge, it reaches a bridge whose
     pier is 8 m tall, interpolated between the two heights, and not a 12 m one or one that

@@ -181,8 +181,8 @@ def test_the_script_carries_the_physics_options(baseline, tmp_path):
     stepper) replays as fem.solve runs it."""
     motion = GroundMotion.harmonic(0.2, t_end=0.45)       # the first separation and landing
     # a coarse mesh and step: the replay is the point, not the discretisation
-    options = {"physics": "full", "elements_per_span": 10, "pier_elements": 4,
-               "max_step": 5e-4}
+    options = {"physics": "full", "elements_per_span": 4, "pier_elements": 2,
+               "max_step": 1e-3}
     script = fem.export_script(baseline, motion, tmp_path / "physics.py", **options)
     text = script.read_text()
     for command in ("'PDelta'", "'forceBeamColumn'", "'Concrete02'", "'Steel02'",
