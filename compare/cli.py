@@ -863,7 +863,8 @@ def _add_envelope(sub) -> None:
                        "fibre piers) over the intensity and V/H: reports/envelope_T<period>/")
     p.add_argument("spec", nargs="?", default=None, metavar="SPEC",
                    help="a TOML spec of the map (examples/envelope.toml: bridge, period, vh, "
-                   "pga, t_end, rounds); the flags below replace its entries")
+                   "pga, t_end, rounds, parameter and values or a [parameters] table, each "
+                   "mapped in turn); the flags below replace its entries")
     p.add_argument("--period", type=float, default=None, metavar="T",
                    help="the harmonic excitation's period [s] (default 0.2, Table 1's)")
     p.add_argument("--vh", type=float, nargs="+", default=None, metavar="V",
@@ -884,7 +885,8 @@ def _add_envelope(sub) -> None:
     p.add_argument("-o", "--out", default=None, metavar="DIR",
                    help="where to write (default reports/envelope_T<period>/ for the "
                    "baseline, reports/<bridge>/envelope_T<period>/ otherwise; "
-                   "envelope_T<period>_<parameter>/ for a map over a parameter)")
+                   "envelope_T<period>_<parameter>/ for a map over a parameter, one such "
+                   "folder inside DIR for each of a spec's several parameters)")
     _runner_flags(p)
     p.set_defaults(func=cmd_envelope)
 
@@ -911,22 +913,26 @@ def cmd_envelope(args) -> int:
     if args.parameter or args.values:
         try:
             spec = replace(spec, parameter=args.parameter,
-                           values=tuple(args.values or ()))
+                           values=tuple(args.values or ()), parameters=())
         except ValueError as err:
             raise ValueError(f"envelope --parameter/--values: {err}") from None
     bridge = (_bridge(args) if (args.bridge or args.variant or not spec.bridge)
               else read(spec.bridge).bridge)
-    # a map over a parameter beside the bridge's own map, not in its place
-    name = f"T{spec.period:g}" + (f"_{spec.parameter}" if spec.parameter else "")
-    out = (_writable_folder(args.out, "--out") if args.out
-           else default_folder(Path(name), bridge, "envelope"))
-    env = envelope.run(bridge, spec.period, spec.vh, spec.t_end, spec.rounds, spec.pga,
-                       executor=_executor(args), cache=_cache(args), progress=not args.quiet,
-                       parameter=spec.parameter, values=spec.values)
-    paths = page.write(env, out)
-    for line in page.first_past(env, 5.0):
-        print(line)
-    print(f"wrote {paths['md']}")
+    axes = spec.axes()
+    root = _writable_folder(args.out, "--out") if args.out else None
+    executor, cache = _executor(args), _cache(args)
+    for parameter, values in axes:
+        # a map over a parameter beside the bridge's own map, not in its place
+        name = f"T{spec.period:g}" + (f"_{parameter}" if parameter else "")
+        out = (default_folder(Path(name), bridge, "envelope") if root is None
+               else root if len(axes) == 1 else root / f"envelope_{name}")
+        env = envelope.run(bridge, spec.period, spec.vh, spec.t_end, spec.rounds, spec.pga,
+                           executor=executor, cache=cache, progress=not args.quiet,
+                           parameter=parameter, values=values)
+        paths = page.write(env, out)
+        for line in page.first_past(env, 5.0):
+            print(line)
+        print(f"wrote {paths['md']}")
     return 0
 
 

@@ -55,9 +55,15 @@ def test_a_spec_file_is_read_and_checked(tmp_path, capsys):
     assert "envelope --vh: Spec.vh must list numbers >= 0" in capsys.readouterr().err
     from pathlib import Path
     root = Path(__file__).resolve().parents[1] / "examples"
-    for shipped in ("envelope.toml", "envelope-three-span.toml"):
+    for shipped in ("envelope.toml", "envelope-three-span.toml", "envelope-pier-height.toml",
+                    "envelope-parameters.toml"):
         spec = Spec.from_toml(root / shipped)
         assert spec.bridge is None or spec.bridge.is_file()
+    assert [name for name, _ in Spec.from_toml(root / "envelope-parameters.toml").axes()] \
+        == ["pier_height", "pier_steel_ratio"]
+    bad.write_text("parameters = [1.0]\n")
+    with pytest.raises(ValueError, match="parameters must be a table"):
+        Spec.from_toml(bad)
 
 
 def test_a_maps_estimates_hold_at_points_it_did_not_sample(tmp_path, coarse_map_mesh):
@@ -152,3 +158,33 @@ def test_a_parameter_needs_its_values():
     with pytest.raises(ValueError, match="unknown Bridge parameters"):
         analysis.run(Bridge.baseline(), parameter="pier_heights", values=(6.0,),
                      progress=False)
+
+
+def test_a_spec_maps_each_of_several_parameters_alone(tmp_path, coarse_map_mesh):
+    """A `[parameters]` table maps each parameter over its values with the others at the
+    bridge's own, each map filed as a map over that parameter: a bridge between two pier
+    heights is reached by the first, one between two cap masses by the second, and one that
+    differs in both by neither."""
+    from bridge import Bridge
+    from compare.envelope import inside
+    from compare.envelope.spec import Spec
+    spec = tmp_path / "two.toml"
+    spec.write_text("vh = [0.5]\npga = [0.1, 0.2]\nt_end = 0.2\nrounds = 0\n"
+                    "[parameters]\npier_height = [6.0, 10.0]\ncap_mass = [2.0e5, 4.0e5]\n")
+    assert Spec.from_toml(spec).axes() == [("pier_height", (6.0, 10.0)),
+                                          ("cap_mass", (2.0e5, 4.0e5))]
+    assert main(["envelope", str(spec), "--no-cache", "--quiet", "-o",
+                 str(tmp_path / "maps")]) == 0
+    for name in ("pier_height", "cap_mass"):
+        assert (tmp_path / "maps" / f"envelope_T0.2_{name}" / "envelope.md").is_file()
+    base, motion = Bridge.baseline(), analysis.motion(0.15, 0.2, 0.5, 0.2)
+    taller = inside.inside(base.replace(pier_height=8.0), motion, tmp_path)
+    heavier = inside.inside(base.replace(cap_mass=3.0e5), motion, tmp_path)
+    assert taller.mapped and "pier_height 6-10" in taller.why, taller.why
+    assert heavier.mapped and "cap_mass" in heavier.why, heavier.why
+    assert not inside.inside(base.replace(pier_height=8.0, cap_mass=3.0e5), motion,
+                             tmp_path).mapped
+    with pytest.raises(ValueError, match="Spec.parameter and Spec.parameters"):
+        Spec(parameter="pier_height", values=(6.0,), parameters=(("cap_mass", (2e5,)),))
+    with pytest.raises(ValueError, match="Spec.parameters must name each"):
+        Spec(parameters=(("cap_mass", ()),))

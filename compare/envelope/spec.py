@@ -12,6 +12,13 @@ Example::
     rounds = 1                     # rounds of refinement along each line
     parameter = "pier_height"      # a bridge parameter mapped as well (none by default)
     values = [6.0, 10.0]           # its values, in the bridge file's units (SI)
+
+or, for several parameters, each mapped over its values with the others at the bridge's
+own (one map a parameter, each filed as a map over that parameter)::
+
+    [parameters]
+    pier_height = [6.0, 10.0, 14.0]
+    span = [30.0, 50.0]
 """
 from __future__ import annotations
 
@@ -22,14 +29,16 @@ from pathlib import Path
 from bridge.files import read_toml
 from compare.envelope.analysis import START_PGA_G
 
-KEYS = {"bridge", "period", "vh", "pga", "t_end", "rounds", "parameter", "values"}
+KEYS = {"bridge", "period", "vh", "pga", "t_end", "rounds", "parameter", "values",
+        "parameters"}
 
 
 @dataclass(frozen=True)
 class Spec:
     """bridge : a bridge file (None: the command's bridge); period [s]; vh : the V/H
     values; pga : the first intensities [g]; t_end [s]; rounds : of refinement;
-    parameter : a `Bridge` parameter mapped over its `values` [SI] (None: the one bridge)."""
+    parameter : a `Bridge` parameter mapped over its `values` [SI] (None: the one bridge);
+    parameters : several, as (name, values) pairs, each mapped alone (`axes`)."""
 
     bridge: Path | None = None
     period: float = 0.2
@@ -39,6 +48,7 @@ class Spec:
     rounds: int = 2
     parameter: str | None = None
     values: tuple = ()
+    parameters: tuple = ()
 
     def __post_init__(self) -> None:
         for name in ("period", "t_end"):
@@ -63,6 +73,22 @@ class Spec:
             raise ValueError("Spec.parameter and Spec.values go together: a bridge "
                              "parameter's name and a list of its values [SI], got "
                              f"{self.parameter!r} and {list(self.values)!r}")
+        if self.parameters and self.parameter is not None:
+            raise ValueError("Spec.parameter and Spec.parameters: one or the other, got "
+                             f"{self.parameter!r} and {dict(self.parameters)!r}")
+        names = [name for name, _ in self.parameters]
+        if len(set(names)) < len(names) or not all(
+                isinstance(name, str) and values and all(_number(v) for v in values)
+                for name, values in self.parameters):
+            raise ValueError("Spec.parameters must name each bridge parameter once with a "
+                             f"list of its values [SI], got {dict(self.parameters)!r}")
+
+    def axes(self) -> list[tuple[str | None, tuple]]:
+        """The maps the spec asks for, as (parameter, values): the one bridge (None, ()),
+        one parameter, or each of several in turn."""
+        if self.parameters:
+            return list(self.parameters)
+        return [(self.parameter, self.values)]
 
     @classmethod
     def from_toml(cls, path) -> "Spec":
@@ -75,6 +101,13 @@ class Spec:
         for key in ("vh", "pga", "values"):
             if key in data:
                 data[key] = tuple(data[key]) if isinstance(data[key], list) else (data[key],)
+        if "parameters" in data:
+            table = data["parameters"]
+            if not isinstance(table, dict):
+                raise ValueError(f"{path}: parameters must be a table of a bridge "
+                                 f"parameter's values per name, got {table!r}")
+            data["parameters"] = tuple(
+                (name, tuple(v) if isinstance(v, list) else (v,)) for name, v in table.items())
         try:
             return cls(**data)
         except (TypeError, ValueError) as err:
