@@ -139,8 +139,9 @@ class MultiHorizontalSystem:
     `analytic.driver.drive`."""
 
     def __init__(self, bridge, n_modes: int, damping: str, shear_keys: bool,
-                 t_out: np.ndarray):
+                 t_out: np.ndarray, energies: bool = True):
         self.bridge, self.n, self.damping, self.shear_keys = bridge, n_modes, damping, shear_keys
+        self.energies = energies
         self.supports = bridge.bearing_supports
         self.k = len(self.supports)
         self.piers = bridge.n_spans - 1               # the bearings with shear keys
@@ -225,8 +226,8 @@ class MultiHorizontalSystem:
                offset) -> None:
         """The outputs at the output times `mask` in `state` (its kind), from the girder,
         pier top and pier base over each support, each bearing's deformation rate, the
-        modal coordinates q, q' and the bearings' offsets [m]; the energy is `energies`'
-        sum."""
+        modal coordinates q, q' and the bearings' offsets [m]; the energy is `energy_parts`'
+        sum (NaN left where the system is not to observe the energies)."""
         out = self.out
         engaged, key = np.array(state.engaged), np.array(state.key)
         b = girder - top
@@ -236,10 +237,11 @@ class MultiHorizontalSystem:
                                         + self.dashpot * engaged * rate)
         keyed = key != 0
         out["shear_key_force"][mask] = np.where(keyed, self.kp * (key * b - self.gap), 0.0)
-        out["energy"][mask] = sum(self.energies(state, q, qd, b, offset))
+        if self.energies:
+            out["energy"][mask] = sum(self.energy_parts(state, q, qd, b, offset))
         self.coupled[mask] = engaged
 
-    def energies(self, state: MultiHorizontalState, q, qd, b, offset):
+    def energy_parts(self, state: MultiHorizontalState, q, qd, b, offset):
         """Kinetic, the members' strain and the springs' (bearings' and keys') energy [J]
         of modal coordinates q, q' (rows) in `state`'s kind, its bearings' deformations b
         and offsets [m] (rows): the state's stiffness holds K b^2 / 2 about b = 0 for every
@@ -269,7 +271,7 @@ class MultiHorizontalSystem:
             q, qd = np.array([qs[i] for i in rows]), np.array([qds[i] for i in rows])
             offsets = np.array([states[i].offset for i in rows])
             girder, top = q @ f.girder, q @ f.top
-            energy = np.array(self.energies(first, q, qd, girder - top, offsets)).T.tolist()
+            energy = np.array(self.energy_parts(first, q, qd, girder - top, offsets)).T.tolist()
             fields = zip(girder.tolist(), (qd @ f.girder).tolist(), top.tolist(),
                          (qd @ f.top).tolist())
             for i, (u, u_dot, v, v_dot), (kinetic, beam, springs) in zip(rows, fields, energy):
@@ -402,13 +404,13 @@ class MultiHorizontalResult:
 
 def solve_horizontal(bridge, motion, n_modes: int, damping: str, shear_keys: bool,
                      switching: str, vertical_intervals, t_out: np.ndarray, replay=None,
-                     snapshots: bool = True) -> MultiHorizontalResult:
+                     snapshots: bool = True, energies: bool = True) -> MultiHorizontalResult:
     """The horizontal response of `bridge` from rest, its bearings' coupling following
     `vertical_intervals` by `switching`. `replay`, the `replay` of a solution of the same
     case on other output times, observes that solution without rescanning for the keys'
     switches; `snapshots` False leaves the coupling switches' fields out (`switches` empty)
-    where only the outputs are wanted."""
-    model = MultiHorizontalSystem(bridge, n_modes, damping, shear_keys, t_out)
+    and `energies` False the energy NaN, where only the outputs are wanted."""
+    model = MultiHorizontalSystem(bridge, n_modes, damping, shear_keys, t_out, energies)
     engaged, schedule = coupling_schedules(vertical_intervals, model.k, switching)
     start = MultiHorizontalState(engaged, (0,) * model.k, (0.0,) * model.k)
     model.add_kind(start)

@@ -133,7 +133,7 @@ def _to_horizon(bridge, motion, opts, zeta: float, first: tuple, second: tuple,
         # the perturbed twin runs to just past it (a mismatch its end makes comes later)
         grid = t_out[t_out <= min(end, horizon + 3.0 * dt) + 0.5 * dt]
         twin = solve_vertical(bridge, motion.scaled(1.0 + limits["PERTURBATION"]), n, zeta,
-                              opts.switching, grid)
+                              opts.switching, grid, energies=False)
         predictable = events_horizon([e for e in a.events if e.time <= grid[-1]],
                                      twin.events, dt, float(grid[-1]))
         if change > limits["MODAL_TOLERANCE"] and predictable < horizon:
@@ -202,7 +202,8 @@ def resolve_vertical(bridge, motion, opts, t_out: np.ndarray, limits: dict):
                 "their agreement horizon: shorten the motion, or modal_check=False to accept "
                 "it unchecked")
         try:
-            check = solve_vertical(bridge, motion, richer, zeta, opts.switching, t_out)
+            check = solve_vertical(bridge, motion, richer, zeta, opts.switching, t_out,
+                                   energies=False)
         except ArithmeticError as err:
             moved = parted or f"a peak contact force changes by {100 * change:.1f} %"
             raise ResolutionError(
@@ -225,7 +226,10 @@ def resolve_vertical(bridge, motion, opts, t_out: np.ndarray, limits: dict):
             return solution, {"verdict": True, "vertical_modes": n, "check_modes": richer,
                               **found}
         parted = _parted(found, limits["PERTURBATION"])
-        n, solution = richer, check
+        # the richer solution becomes the response: observed again with its energies, on
+        # its own switches (the same solution to the last bit)
+        n, solution = richer, solve_vertical(bridge, motion, richer, zeta, opts.switching,
+                                             t_out, check.replay)
 
 
 def _columns(vertical, horizontal: dict, coupled: np.ndarray) -> dict[str, np.ndarray]:
@@ -256,10 +260,10 @@ def _locate(bridge, motion, opts, n: int, t_out: np.ndarray, columns: dict, vert
                                       for name, spans in w.items()})
     zeta = bridge.vertical_damping_ratio if opts.damping == "modal" else 0.0
     fine_vertical = solve_vertical(bridge, motion, n, zeta, opts.switching, grid,
-                                   vertical.replay)
+                                   vertical.replay, energies=False)
     fine = solve_horizontal(bridge, motion, opts.n_modes, opts.damping, opts.shear_keys,
                             opts.switching, vertical.intervals, grid, horizontal.replay,
-                            snapshots=False)
+                            snapshots=False, energies=False)
     fine = _columns(fine_vertical, fine.out, fine.coupled)
     fine["bearing_y"] = fine["girder_y"] - fine["pier_top_y"]
     return {name: [peaks.located(grid, fine[name][:, j], windows[j][name]) for j in range(k)]

@@ -102,8 +102,9 @@ class MultiVerticalSystem:
     `analytic.driver.drive`."""
 
     def __init__(self, bridge, n_modes: int, damping_ratio: float, switching: str,
-                 t_out: np.ndarray):
+                 t_out: np.ndarray, energies: bool = True):
         self.bridge, self.n, self.zeta = bridge, n_modes, damping_ratio
+        self.energies = energies
         self.supports = bridge.bearing_supports
         self.k = len(self.supports)
         self.kz = np.array(trial_space(bridge, "vertical", n_modes).stiffness)
@@ -174,11 +175,13 @@ class MultiVerticalSystem:
         out["girder_z"][mask] = girder - self.reference[0]
         out["pier_top_z"][mask] = top - self.reference[1]
         out["contact_force"][mask] = np.where(engaged, -self.kz * (girder - top), 0.0)
+        self.in_contact[mask] = engaged
+        if not self.energies:
+            return
         omega, g = modes.omega, self.bridge.gravity
         out["energy"][mask] = (0.5 * np.sum(qd**2 + (omega * q)**2, axis=-1)
                                + g * q @ modes.participation - self.rest_energy)
         out["damping_power"][mask] = np.sum(2.0 * self.zeta * omega * qd**2, axis=-1)
-        self.in_contact[mask] = engaged
 
     def event(self, state, which: int, t: float, value: float, rate: float) -> Event:
         """Bearing `which` (0-based) separating or landing at t [s], its gap [m] and rate
@@ -251,12 +254,16 @@ class MultiVerticalSystem:
 
 
 def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching: str,
-                   t_out: np.ndarray, replay=None) -> MultiVerticalResult:
+                   t_out: np.ndarray, replay=None, energies: bool = True
+                   ) -> MultiVerticalResult:
     """The vertical response of `bridge` from rest in the static equilibrium
     (every bearing in contact), to t_out[-1] [s]; `replay`, the `replay` of a solution of
-    the same case on other output times, observes that solution without rescanning for
-    its switches."""
-    model = MultiVerticalSystem(bridge, n_modes, damping_ratio, switching, t_out)
+    the same case on other output times (or on the same ones: then the same solution to
+    the last bit), observes that solution without rescanning for its switches.
+    `energies` False leaves the energy and the damping power NaN, where only the contact
+    history and the displacements are wanted (the modal check's richer solve, the located
+    peaks' pass): they were a fifth of the observation's cost."""
+    model = MultiVerticalSystem(bridge, n_modes, damping_ratio, switching, t_out, energies)
     q0 = model.q_static
     done = run(model, motion_segments(motion, "vertical"), model.all_contact, q0,
                np.zeros_like(q0), (), t_out, replay)

@@ -33,6 +33,8 @@ def test_a_stiff_bearing_is_refined_until_its_landings_are_resolved():
     verdict = resp.meta["converged"]
     assert verdict["verdict"] and verdict["vertical_modes"] >= 20
     assert "resolve the landings" in verdict["reason"]
+    # the richer solve the check made is the response, its energies observed
+    assert np.isfinite(resp.frame.vertical_energy).all()
     five = analytic.solve(stiff, GroundMotion.harmonic(0.2, t_end=0.6), modal_check=False)
     assert five.meta["converged"] == {"verdict": None, "vertical_modes": 5,
                                       "reason": "not checked (modal_check=False)"}

@@ -58,3 +58,27 @@ def test_a_replayed_run_is_the_run_observed_elsewhere(name):
     assert [(e.kind, e.support) for e in scanned.events] == \
         [(e.kind, e.support) for e in vertical.events]
     assert max(abs(a.time - b.time) for a, b in zip(scanned.events, vertical.events)) < 1e-9
+
+
+def test_a_run_replayed_on_its_own_times_and_one_without_energies_are_that_run():
+    """Replayed on its own output times a run is that run to the last bit (the modal check
+    observes a richer solution that becomes the response so, with its energies); a run
+    that leaves its energies out has every other output the same to the last bit."""
+    bridge, motion = _cases()["paper, T = 0.2 s"]
+    run = solve_vertical(bridge, motion, 5, 0.0, "full", COARSE)
+    bare = solve_vertical(bridge, motion, 5, 0.0, "full", COARSE, energies=False)
+    again = solve_vertical(bridge, motion, 5, 0.0, "full", COARSE, bare.replay)
+    assert np.isnan(bare.energy).all() and np.isnan(bare.damping_power).all()
+    for other in (bare, again):
+        assert other.events == run.events
+        for name in ("girder_z", "pier_top_z", "contact_force", "in_contact"):
+            assert np.array_equal(getattr(other, name), getattr(run, name)), name
+    assert np.array_equal(again.energy, run.energy)
+    assert np.array_equal(again.damping_power, run.damping_power)
+    horizontal = solve_horizontal(bridge, motion, 5, "modal", True, "full", run.intervals,
+                                  COARSE)
+    quiet = solve_horizontal(bridge, motion, 5, "modal", True, "full", run.intervals,
+                             COARSE, energies=False)
+    assert np.isnan(quiet.out["energy"]).all()
+    for column in ("girder_y", "pier_top_y", "pier_base_moment", "shear_key_force"):
+        assert np.array_equal(quiet.out[column], horizontal.out[column]), column
