@@ -2,6 +2,8 @@
 made by hand, the spec file, a map whose estimates must hold at points drawn inside it that
 it did not sample (OpenSees at each), and the same spec on a local Dask cluster. Apart from
 tests/test_envelope.py so that the two files' OpenSees maps run on the two test workers."""
+import math
+
 import pandas as pd
 import pytest
 
@@ -26,15 +28,30 @@ def test_the_estimate_between_samples_is_bilinear_and_bounded_by_them():
     g, v = 0.13, 1.1
     lines = _bracket([0.0, 0.75, 1.5], v)
     assert [line for line, _ in lines] == [0.75, 1.5]
-    value, u = estimate(samples, "girder_y", g, [((line,), w) for line, w in lines])
+    value, u, checked = estimate(samples, "girder_y", g, [((line,), w) for line, w in lines])
     assert value == pytest.approx(4.0 * math.log(g) + 3.0 * v, rel=1e-12)
     corners = [4.0 * math.log(a) + 3.0 * b for a in (0.1, 0.2) for b in (0.75, 1.5)]
     assert u == pytest.approx(max(max(corners) - value, value - min(corners)), rel=1e-12)
+    assert not checked                       # no midpoint sampled: a map before the check
     on = _bracket([0.0, 0.75, 1.5], 0.75)
     assert on == [(0.75, 1.0)]
-    value, u = estimate(samples, "girder_y", 0.2, [((0.75,), 1.0)])
+    value, u, _ = estimate(samples, "girder_y", 0.2, [((0.75,), 1.0)])
     assert value == pytest.approx(4.0 * math.log(0.2) + 2.25) and u == 0.0
     assert _bracket([0.0, 0.75], 1.0) == []                    # beyond the mapped V/H
+
+
+def test_a_peak_between_two_samples_that_the_check_round_found_widens_the_uncertainty():
+    """1 % at 0.1 g and 2 % at 0.4 g, but 10 % at the midpoint the check round sampled:
+    between the midpoint and either end the estimate interpolates through it, and its
+    uncertainty is at least what interpolating across the whole interval missed the
+    midpoint by (8.5 %), where the two samples either side alone would claim 4 %."""
+    from compare.envelope.inside import estimate
+    rows = [{"pga_g": g, "vh": 0.5, "quantity": "girder_y", "error_pct": e, "check": c}
+            for g, e, c in ((0.1, 1.0, False), (0.2, 10.0, True), (0.4, 2.0, False))]
+    value, u, checked = estimate(rows, "girder_y", 0.3, [((0.5,), 1.0)])
+    share = math.log(0.3 / 0.2) / math.log(2.0)
+    assert value == pytest.approx(10.0 - 8.0 * share, rel=1e-12)
+    assert checked and u == pytest.approx(8.5, rel=1e-12)
 
 
 def test_a_spec_file_is_read_and_checked(tmp_path, capsys):
@@ -68,10 +85,12 @@ def test_a_spec_file_is_read_and_checked(tmp_path, capsys):
 
 def test_a_maps_estimates_hold_at_points_it_did_not_sample(tmp_path, coarse_map_mesh):
     """A 3 x 3 map of the paper's bridge with every omitted physics on (0.1-0.4 g, V/H
-    0.3-1.2, the first 0.3 s), then points drawn inside it that it did not sample: at
-    each, OpenSees' reduced and full-physics runs give an error within `inside`'s stated
-    uncertainty of its estimate, in every quantity. The draw is seeded so that a failure
-    repeats; another seed is another fair draw."""
+    0.3-1.2, the first 0.3 s) and its check round, then points drawn inside it that it
+    did not sample: at each, OpenSees' reduced and full-physics runs give an error within
+    `inside`'s stated uncertainty of its estimate, in every quantity. The draw is seeded
+    so that a failure repeats; another seed is another fair draw. Without the check round
+    the fifth point (0.35 g, V/H 0.70) failed: its pier top is 14.4 % off, where the
+    samples at 0.2 and 0.4 g gave 11.7 +- 1.0 % (the error peaks between them)."""
     import numpy as np
     from bridge import Bridge
     from compare.envelope import inside, page
@@ -87,7 +106,7 @@ def test_a_maps_estimates_hold_at_points_it_did_not_sample(tmp_path, coarse_map_
                    progress=False)
     for i, (g, vh) in enumerate(points):
         found = inside.inside(bridge, analysis.motion(g, period, vh, t_end), tmp_path)
-        assert found.mapped, found.why
+        assert found.mapped and found.checked, found.why
         for q, actual in analysis.errors(runs[2 * i], runs[2 * i + 1]).items():
             value, u = found.errors[q]
             assert abs(actual - value) <= u, (g, vh, q, actual, value, u)
@@ -132,16 +151,18 @@ def test_a_map_over_a_bridge_parameter_reaches_the_bridges_between_its_values(tm
         "envelope_T0.2_pier_height"))
     assert paths["map"].is_file() and "| quantity | V/H | pier_height |" in (
         paths["md"].read_text())
-    motion = analysis.motion(0.1, 0.2, 0.75, 0.2)
+    motion = analysis.motion(0.07, 0.2, 0.75, 0.2)
     found = inside.inside(bridge.replace(pier_height=8.0), motion, tmp_path)
     assert found.mapped and "pier_height 6-10" in found.why, found.why
     assert inside.inside(bridge, motion, tmp_path).mapped     # its own 6 m line
     rows = env.samples[env.samples.quantity == "girder_y"]
-    share = math.log(0.1 / 0.05) / math.log(0.2 / 0.05)
+    # between 0.05 g and the check round's 0.1 g, the geometric mean of 0.05 and 0.2 g
+    assert set(rows[rows.check].pga_g) == {0.1}
+    share = math.log(0.07 / 0.05) / math.log(0.1 / 0.05)
 
     def along(vh, h):
         line = rows[(rows.vh == vh) & (rows.value == h)].set_index("pga_g").error_pct
-        return line[0.05] + share * (line[0.2] - line[0.05])
+        return line[0.05] + share * (line[0.1] - line[0.05])
     expected = 0.25 * sum(along(vh, h) for vh in (0.3, 1.2) for h in (6.0, 10.0))
     assert found.errors["girder_y"][0] == pytest.approx(expected, rel=1e-12)
     assert "pier_height = 12 beyond" in inside.inside(

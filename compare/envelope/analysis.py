@@ -11,7 +11,10 @@ measures it as well as a fine one would.
 
 Sampling: the intensities `START_PGA_G` at each V/H first, then, along each V/H, for every
 quantity and option whose error crosses one of `LEVELS_PCT` between two neighbouring
-intensities, their geometric mean, for `rounds` rounds. The intensity is refined and the
+intensities, their geometric mean, for `rounds` rounds; last, a check round: the geometric
+mean of every two neighbouring intensities on every line, every omitted physics on
+(`CHECKED`), so that what interpolating between two samples misses is measured, not
+assumed (`compare.envelope.inside`). The intensity is refined and the
 V/H is not: the error's levels are crossed as the shaking grows (the piers crack, the
 girder lifts off), while V/H is the few values a design code or a record gives. A map may
 also run over the values of one bridge parameter (`parameter`, `values`: the pier's
@@ -50,6 +53,9 @@ OPTIONS = {"P-Delta": {"geometry": "pdelta"},
 MESH = {"elements_per_span": 10, "pier_elements": 4, "max_step": 5e-4}
 #: the first intensities, the horizontal peak ground acceleration [g]
 START_PGA_G = (0.05, 0.1, 0.2, 0.4, 0.8)
+#: the option whose interpolation between samples the check round tests: the one
+#: `compare.envelope.inside` reads
+CHECKED = "all together"
 
 
 @dataclass(frozen=True)
@@ -152,6 +158,18 @@ def crossings(samples: pd.DataFrame) -> list[tuple]:
     return sorted(wanted - done)
 
 
+def midpoints(samples: pd.DataFrame) -> list[tuple]:
+    """(intensity [g], V/H[, value]) of the geometric mean of every two neighbouring
+    intensities on each line: the check round's points."""
+    keys, wanted = line_keys(samples), []
+    for line, group in samples.groupby(keys):
+        line = line if isinstance(line, tuple) else (line,)
+        g = np.sort(group.pga_g.unique())
+        wanted += [(round(math.sqrt(a * b), 6), *[float(v) for v in line])
+                   for a, b in zip(g[:-1], g[1:])]
+    return sorted(wanted)
+
+
 def boundaries(samples: pd.DataFrame) -> pd.DataFrame:
     """Per line (V/H[, value]), option, quantity and level, the smallest sampled-intensity
     bracket where |error| first exceeds the level, the boundary interpolated in log
@@ -212,9 +230,21 @@ def run(bridge: Bridge, period: float = 0.2, vh=0.65, t_end: float = 1.5,
         points = crossings(samples)
         if not points:
             break
-    samples = samples.sort_values([*line_keys(samples), "option", "quantity", "pga_g"],
-                                  ignore_index=True)
     notes = [] if not points else [
         f"{len(points)} further points would refine a crossing; more --rounds run them"]
+    samples = samples.assign(check=False)
+    if CHECKED in options:
+        # every interval's midpoint once more, every physics on: what the interpolation
+        # `inside` makes there misses by, measured (a peak of the error between two
+        # samples is seen by no crossing)
+        checks = midpoints(samples)
+        cases = _cases(bridge, checks, period, t_end, (CHECKED,), parameter)
+        responses = run_all(cases, progress=progress, executor=executor, cache=cache,
+                            desc="envelope, check")
+        runs += len(cases)
+        samples = pd.concat([samples, pd.DataFrame(_rows(checks, responses, (CHECKED,)))
+                            .assign(check=True)], ignore_index=True)
+    samples = samples.sort_values([*line_keys(samples), "option", "quantity", "pga_g"],
+                                  ignore_index=True)
     return replace(env, samples=samples, boundaries=boundaries(samples), runs=runs,
                    notes=notes)

@@ -9,10 +9,18 @@ a parameter whose base bridge its bridge is but for that parameter), its V/H (an
 lies within the mapped ones and its intensity within the sampled ones. The estimate is
 the all-physics error interpolated in log intensity along each mapped line that brackets
 the case (the V/H either side, or the one it lies on; likewise the values), then linearly
-between the lines; its uncertainty is the distance from the estimate to the farthest of
-the samples it was interpolated from: where the error changes monotonically between
-neighbouring samples, which the refinement at every crossing makes the likely case, it
-lies between them, so no farther than that.
+between the lines. Its uncertainty is the larger of two: the distance from the estimate to
+the farthest of the samples it was interpolated from (where the error changes
+monotonically between them it lies between them), and what interpolating across the
+interval the case lies in was measured to miss by. The map's check round sampled the
+midpoint of every interval of its samples (`analysis.midpoints`): each midpoint splits its
+interval in two, and the interpolation between the interval's ends missed the midpoint by
+its defect, which bounds the interpolation's miss on either half wherever the error is
+resolved at half the interval (a smooth error's miss shrinks fourfold). A peak of the
+error between two samples, which no crossing refines, shows as a large defect: on the
+paper's bridge at V/H 0.75 over the first 0.3 s (the tests' map), the pier top's error was
+11.3 % at 0.2 g and 11.9 % at 0.4 g, and 17.7 % at 0.3 g. A map from before the check
+round gives the first alone, and says so (`Estimate.checked`).
 """
 from __future__ import annotations
 
@@ -39,11 +47,14 @@ MAPS = REPORTS
 @dataclass(frozen=True)
 class Estimate:
     """mapped : whether the case lies inside a map; why : which map, or why none reaches
-    it, in words; errors : per quantity, (estimated error [%], its uncertainty [%])."""
+    it, in words; errors : per quantity, (estimated error [%], its uncertainty [%]);
+    checked : whether the map measured its interpolation where the case lies (its check
+    round: the module docstring)."""
 
     mapped: bool
     why: str
     errors: dict = field(default_factory=dict)
+    checked: bool = False
 
 
 def map_file(bridge: Bridge, period: float, root: Path | None = None) -> Path:
@@ -92,13 +103,18 @@ def inside(bridge: Bridge, motion, root: Path | None = None) -> Estimate:
     if not levels[0] <= pga <= levels[-1]:
         return Estimate(False, f"outside the map ({path}): PGA {pga:.3g} g beyond its "
                                f"{levels[0]:.3g}-{levels[-1]:.3g} g")
-    errors = {q: estimate(together, q, pga, corners) for q in QUANTITIES}
+    found_errors = {q: estimate(together, q, pga, corners) for q in QUANTITIES}
+    checked = all(c for *_, c in found_errors.values())
     where = (f"V/H {mapped[0]:g}" if len(mapped) == 1
              else f"V/H {mapped[0]:g}-{mapped[-1]:g}")
     if parameter:
         where += f", {parameter} {min(found['values']):g}-{max(found['values']):g}"
+    unchecked = "" if checked else (
+        "; its interpolation is not checked here (no midpoint sampled), so the uncertainty "
+        "holds only where the error changes monotonically between its samples")
     return Estimate(True, f"inside the map {path} (PGA {pga:.3g} g of "
-                          f"{levels[0]:.3g}-{levels[-1]:.3g} g, {where})", errors)
+                          f"{levels[0]:.3g}-{levels[-1]:.3g} g, {where}){unchecked}",
+                    {q: (e, u) for q, (e, u, _) in found_errors.items()}, checked)
 
 
 def _read(path: Path) -> dict:
@@ -152,19 +168,42 @@ def _bracket(mapped: list[float], x: float) -> list[tuple[float, float]]:
 
 
 def estimate(samples: list[dict], quantity: str, pga: float,
-             corners: list[tuple[tuple, float]]) -> tuple[float, float]:
-    """(error [%], uncertainty [%]) of `quantity` at `pga` [g] from `samples` (one
-    option's): interpolated in log intensity along each mapped line of `corners` ((V/H,)
-    or (V/H, value), with its weight), then weighted between them; the uncertainty the
-    distance to the farthest sample interpolated from (module docstring)."""
-    value, used = 0.0, []
+             corners: list[tuple[tuple, float]]) -> tuple[float, float, bool]:
+    """(error [%], uncertainty [%], checked) of `quantity` at `pga` [g] from `samples`
+    (one option's): interpolated in log intensity along each mapped line of `corners`
+    ((V/H,) or (V/H, value), with its weight), then weighted between them; the
+    uncertainty the larger of the distance to the farthest sample interpolated from and
+    the largest defect of the intervals interpolated across, `checked` whether each had
+    one (module docstring)."""
+    value, used, defect, checked = 0.0, [], 0.0, True
     for line, weight in corners:
-        by = {s["pga_g"]: s["error_pct"] for s in samples
-              if s["quantity"] == quantity and math.isclose(s["vh"], line[0], abs_tol=1e-12)
-              and (len(line) == 1 or math.isclose(s["value"], line[1], rel_tol=1e-12))}
+        rows = [s for s in samples
+                if s["quantity"] == quantity and math.isclose(s["vh"], line[0], abs_tol=1e-12)
+                and (len(line) == 1 or math.isclose(s["value"], line[1], rel_tol=1e-12))]
+        by = {s["pga_g"]: s["error_pct"] for s in rows}
         lo = max(g for g in by if g <= pga)
         hi = min(g for g in by if g >= pga)
         share = 0.0 if hi == lo else math.log(pga / lo) / math.log(hi / lo)
         value += weight * (by[lo] + share * (by[hi] - by[lo]))
         used += [by[lo], by[hi]]
-    return value, max(max(used) - value, value - min(used))
+        if hi != lo:
+            found = _defect(by, {s["pga_g"] for s in rows if s.get("check")}, lo, hi)
+            checked = checked and found is not None
+            defect = max(defect, found or 0.0)
+    return value, max(max(used) - value, value - min(used), defect), checked
+
+
+def _defect(by: dict, checks: set, lo: float, hi: float) -> float | None:
+    """How far [%] interpolating across the interval that the check round split at its
+    midpoint, one of `lo`, `hi` [g], missed the error sampled there (`by`: intensity ->
+    error); None where neither is a check point (the interval not checked)."""
+    middle = lo if lo in checks else hi if hi in checks else None
+    if middle is None:
+        return None
+    grid = sorted(g for g in by if g not in checks)
+    below, above = [g for g in grid if g < middle], [g for g in grid if g > middle]
+    if not (below and above):
+        return None
+    a, b = below[-1], above[0]
+    share = math.log(middle / a) / math.log(b / a)
+    return abs(by[middle] - (by[a] + share * (by[b] - by[a])))

@@ -123,7 +123,7 @@ def _page(env: Envelope, samples) -> list[str]:
         f"points, intensities "
         f"{', '.join(f'{g:.3g}' for g in sorted(set(samples.pga_g)))} g, refined in "
         f"{env.rounds} round(s) along each line where an error crosses "
-        f"{', '.join(f'{v:g}' for v in LEVELS_PCT)} %.",
+        f"{', '.join(f'{v:g}' for v in LEVELS_PCT)} %{_checked(samples)}.",
         "",
         "Both sides are OpenSees on one mesh and step (" + ", ".join(
             f"{k} = {v:g}" for k, v in MESH.items()) + "): the reduced model's physics, "
@@ -149,6 +149,16 @@ def _page(env: Envelope, samples) -> list[str]:
         "option: `boundaries.csv`.",
     ]
     return lines + ([""] + [f"Note: {n}." for n in env.notes] if env.notes else [])
+
+
+def _checked(samples) -> str:
+    """What the check round sampled, in words (`analysis.midpoints`), or "" without one."""
+    if "check" not in samples or not samples.check.any():
+        return ""
+    points = samples[samples.check][["pga_g", *line_keys(samples)]].drop_duplicates()
+    return (f", then checked at the midpoint of every interval, every physics on ({len(points)} "
+            "points: what interpolating between two samples misses, which `inside()` adds to "
+            "its uncertainty)")
 
 
 def _at(boundaries, quantity: str, level: float) -> str:
