@@ -60,9 +60,8 @@ def test_a_small_map_of_the_paper_bridge_shows_its_physics(tmp_path, capsys, mon
     found = json.loads((out / "envelope.json").read_text())
     assert len(found["boundaries"]) == len(analysis.OPTIONS) * 5 * 3
     # every point each option and the reduced model, the check round's the reduced model
-    # and every physics together (the midpoint of each interval along the line)
+    # and every physics together (the midpoint of each interval no round split)
     checks = {s["pga_g"] for s in found["samples"] if s["check"]}
-    assert len(checks) == len(found["intensities_g"]) - len(checks) - 1
     assert found["runs"] == (len(found["intensities_g"]) - len(checks)) * (
         1 + len(analysis.OPTIONS)) + 2 * len(checks)
     page = (out / "envelope.md").read_text()

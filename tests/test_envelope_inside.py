@@ -41,17 +41,20 @@ def test_the_estimate_between_samples_is_bilinear_and_bounded_by_them():
 
 
 def test_a_peak_between_two_samples_that_the_check_round_found_widens_the_uncertainty():
-    """1 % at 0.1 g and 2 % at 0.4 g, but 10 % at the midpoint the check round sampled:
+    """1 % at 0.1 g and 2 % at 0.4 g, but 10 % at the midpoint a later round sampled:
     between the midpoint and either end the estimate interpolates through it, and its
     uncertainty is at least what interpolating across the whole interval missed the
-    midpoint by (8.5 %), where the two samples either side alone would claim 4 %."""
+    midpoint by (8.5 %), where the two samples either side alone would claim 4 %; a
+    sample that split no interval (a second one of the first round) checks nothing."""
     from compare.envelope.inside import estimate
-    rows = [{"pga_g": g, "vh": 0.5, "quantity": "girder_y", "error_pct": e, "check": c}
-            for g, e, c in ((0.1, 1.0, False), (0.2, 10.0, True), (0.4, 2.0, False))]
+    rows = [{"pga_g": g, "vh": 0.5, "quantity": "girder_y", "error_pct": e, "round": r}
+            for g, e, r in ((0.1, 1.0, 0), (0.2, 10.0, 1), (0.4, 2.0, 0))]
     value, u, checked = estimate(rows, "girder_y", 0.3, [((0.5,), 1.0)])
     share = math.log(0.3 / 0.2) / math.log(2.0)
     assert value == pytest.approx(10.0 - 8.0 * share, rel=1e-12)
     assert checked and u == pytest.approx(8.5, rel=1e-12)
+    rows[1]["round"] = 0
+    assert estimate(rows, "girder_y", 0.3, [((0.5,), 1.0)])[2] is False
 
 
 def test_a_spec_file_is_read_and_checked(tmp_path, capsys):

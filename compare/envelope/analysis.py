@@ -12,9 +12,11 @@ measures it as well as a fine one would.
 Sampling: the intensities `START_PGA_G` at each V/H first, then, along each V/H, for every
 quantity and option whose error crosses one of `LEVELS_PCT` between two neighbouring
 intensities, their geometric mean, for `rounds` rounds; last, a check round: the geometric
-mean of every two neighbouring intensities on every line, every omitted physics on
-(`CHECKED`), so that what interpolating between two samples misses is measured, not
-assumed (`compare.envelope.inside`). The intensity is refined and the
+mean of every two neighbouring intensities on a line that no round has split, every
+omitted physics on (`CHECKED`). Each sample keeps the round that added it (`round`), so
+that every interval between two samples has an end that split an earlier interval in two,
+and what interpolating across that one missed there is measured, not assumed
+(`compare.envelope.inside`). The intensity is refined and the
 V/H is not: the error's levels are crossed as the shaking grows (the piers crack, the
 girder lifts off), while V/H is the few values a design code or a record gives. A map may
 also run over the values of one bridge parameter (`parameter`, `values`: the pier's
@@ -158,15 +160,17 @@ def crossings(samples: pd.DataFrame) -> list[tuple]:
     return sorted(wanted - done)
 
 
-def midpoints(samples: pd.DataFrame) -> list[tuple]:
+def unsplit(samples: pd.DataFrame) -> list[tuple]:
     """(intensity [g], V/H[, value]) of the geometric mean of every two neighbouring
-    intensities on each line: the check round's points."""
+    intensities on each line that are both of the first round (no round split them): the
+    check round's points."""
     keys, wanted = line_keys(samples), []
     for line, group in samples.groupby(keys):
         line = line if isinstance(line, tuple) else (line,)
-        g = np.sort(group.pga_g.unique())
-        wanted += [(round(math.sqrt(a * b), 6), *[float(v) for v in line])
-                   for a, b in zip(g[:-1], g[1:])]
+        first = group.groupby("pga_g")["round"].max().sort_index()
+        g, r = first.index.to_numpy(), first.to_numpy()
+        wanted += [(round(math.sqrt(g[k] * g[k + 1]), 6), *[float(v) for v in line])
+                   for k in range(len(g) - 1) if r[k] == 0 and r[k + 1] == 0]
     return sorted(wanted)
 
 
@@ -225,25 +229,25 @@ def run(bridge: Bridge, period: float = 0.2, vh=0.65, t_end: float = 1.5,
         responses = run_all(cases, progress=progress, executor=executor, cache=cache,
                             desc=f"envelope, round {round_}")
         runs += len(cases)
-        samples = pd.concat([samples, pd.DataFrame(_rows(points, responses, options))],
-                            ignore_index=True)
+        samples = pd.concat([samples, pd.DataFrame(_rows(points, responses, options))
+                             .assign(round=round_)], ignore_index=True)
         points = crossings(samples)
         if not points:
             break
     notes = [] if not points else [
         f"{len(points)} further points would refine a crossing; more --rounds run them"]
     samples = samples.assign(check=False)
-    if CHECKED in options:
-        # every interval's midpoint once more, every physics on: what the interpolation
-        # `inside` makes there misses by, measured (a peak of the error between two
-        # samples is seen by no crossing)
-        checks = midpoints(samples)
+    checks = unsplit(samples) if CHECKED in options else []
+    if checks:
+        # the intervals no round split, at their midpoints, every physics on: what the
+        # interpolation `inside` makes across them misses, measured (a peak of the error
+        # between two samples is seen by no crossing)
         cases = _cases(bridge, checks, period, t_end, (CHECKED,), parameter)
         responses = run_all(cases, progress=progress, executor=executor, cache=cache,
                             desc="envelope, check")
         runs += len(cases)
         samples = pd.concat([samples, pd.DataFrame(_rows(checks, responses, (CHECKED,)))
-                            .assign(check=True)], ignore_index=True)
+                            .assign(round=round_ + 1, check=True)], ignore_index=True)
     samples = samples.sort_values([*line_keys(samples), "option", "quantity", "pga_g"],
                                   ignore_index=True)
     return replace(env, samples=samples, boundaries=boundaries(samples), runs=runs,

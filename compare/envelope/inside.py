@@ -12,11 +12,13 @@ the case (the V/H either side, or the one it lies on; likewise the values), then
 between the lines. Its uncertainty is the larger of two: the distance from the estimate to
 the farthest of the samples it was interpolated from (where the error changes
 monotonically between them it lies between them), and what interpolating across the
-interval the case lies in was measured to miss by. The map's check round sampled the
-midpoint of every interval of its samples (`analysis.midpoints`): each midpoint splits its
-interval in two, and the interpolation between the interval's ends missed the midpoint by
-its defect, which bounds the interpolation's miss on either half wherever the error is
-resolved at half the interval (a smooth error's miss shrinks fourfold). A peak of the
+interval the case lies in was measured to miss by. Every sample but the first round's
+split an interval of the samples before it at its geometric mean (a crossing's
+refinement, or the check round, which splits every interval no round split:
+`analysis.unsplit`), so every interval between two samples has an end that did, and
+interpolating across the interval it split missed it by its defect, which bounds the
+interpolation's miss on either half wherever the error is resolved at half the interval
+(a smooth error's miss shrinks fourfold). A peak of the
 error between two samples, which no crossing refines, shows as a large defect: on the
 paper's bridge at V/H 0.75 over the first 0.3 s (the tests' map), the pier top's error was
 11.3 % at 0.2 g and 11.9 % at 0.4 g, and 17.7 % at 0.3 g. A map from before the check
@@ -187,23 +189,25 @@ def estimate(samples: list[dict], quantity: str, pga: float,
         value += weight * (by[lo] + share * (by[hi] - by[lo]))
         used += [by[lo], by[hi]]
         if hi != lo:
-            found = _defect(by, {s["pga_g"] for s in rows if s.get("check")}, lo, hi)
+            found = _defect(by, {s["pga_g"]: s.get("round", 0) for s in rows}, lo, hi)
             checked = checked and found is not None
             defect = max(defect, found or 0.0)
     return value, max(max(used) - value, value - min(used), defect), checked
 
 
-def _defect(by: dict, checks: set, lo: float, hi: float) -> float | None:
-    """How far [%] interpolating across the interval that the check round split at its
-    midpoint, one of `lo`, `hi` [g], missed the error sampled there (`by`: intensity ->
-    error); None where neither is a check point (the interval not checked)."""
-    middle = lo if lo in checks else hi if hi in checks else None
-    if middle is None:
+def _defect(by: dict, rounds: dict, lo: float, hi: float) -> float | None:
+    """How far [%] interpolating across the interval that the later of `lo`, `hi` [g]
+    split missed the error sampled there (`by`, `rounds`: intensity -> error, the round
+    that added it); None where both are of the first round (a map before the check
+    round)."""
+    young, old = (hi, lo) if rounds[hi] > rounds[lo] else (lo, hi)
+    if rounds[young] == 0:
         return None
-    grid = sorted(g for g in by if g not in checks)
-    below, above = [g for g in grid if g < middle], [g for g in grid if g > middle]
-    if not (below and above):
+    # the interval it split: the older end, and the nearest sample beyond it then
+    earlier = [g for g in by if rounds[g] < rounds[young]
+               and (g > young if young > old else g < young)]
+    if not earlier:
         return None
-    a, b = below[-1], above[0]
-    share = math.log(middle / a) / math.log(b / a)
-    return abs(by[middle] - (by[a] + share * (by[b] - by[a])))
+    far = min(earlier, key=lambda g: abs(g - young))
+    share = math.log(young / old) / math.log(far / old)
+    return abs(by[young] - (by[old] + share * (by[far] - by[old])))

@@ -156,9 +156,9 @@ def _checked(samples) -> str:
     if "check" not in samples or not samples.check.any():
         return ""
     points = samples[samples.check][["pga_g", *line_keys(samples)]].drop_duplicates()
-    return (f", then checked at the midpoint of every interval, every physics on ({len(points)} "
-            "points: what interpolating between two samples misses, which `inside()` adds to "
-            "its uncertainty)")
+    return (f", then checked at the midpoint of every interval no round split, every physics "
+            f"on ({len(points)} points: what interpolating between two samples misses, which "
+            "`inside()` adds to its uncertainty)")
 
 
 def _at(boundaries, quantity: str, level: float) -> str:
