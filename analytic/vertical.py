@@ -262,7 +262,7 @@ def solve_vertical(bridge, motion, n_modes: int, damping_ratio: float, switching
     the last bit), observes that solution without rescanning for its switches.
     `energies` False leaves the energy and the damping power NaN, where only the contact
     history and the displacements are wanted (the modal check's richer solve, the located
-    peaks' pass): they were a fifth of the observation's cost."""
+    peaks' pass), which need not pay for them."""
     model = MultiVerticalSystem(bridge, n_modes, damping_ratio, switching, t_out, energies)
     q0 = model.q_static
     done = run(model, motion_segments(motion, "vertical"), model.all_contact, q0,

@@ -18,11 +18,11 @@ refinement, or the check round, which splits every interval no round split:
 `analysis.unsplit`), so every interval between two samples has an end that did, and
 interpolating across the interval it split missed it by its defect, which bounds the
 interpolation's miss on either half wherever the error is resolved at half the interval
-(a smooth error's miss shrinks fourfold). A peak of the
-error between two samples, which no crossing refines, shows as a large defect: on the
-paper's bridge at V/H 0.75 over the first 0.3 s (the tests' map), the pier top's error was
-11.3 % at 0.2 g and 11.9 % at 0.4 g, and 17.7 % at 0.3 g. A map from before the check
-round gives the first alone, and says so (`Estimate.checked`).
+(a smooth error's miss shrinks fourfold). A peak of the error between two samples, which
+no crossing refines, shows as a large defect: on the paper's bridge at V/H 0.75 over the
+first 0.3 s (the tests' map), the pier top's error was 11.3 % at 0.2 g and 11.9 % at
+0.4 g, and 17.7 % at 0.3 g. A map from before the check round gives the first alone, and
+says so (`Estimate.checked`).
 """
 from __future__ import annotations
 
