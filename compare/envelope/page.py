@@ -152,7 +152,7 @@ def _page(env: Envelope, samples) -> list[str]:
 
 
 def _checked(samples) -> str:
-    """What the check round sampled, in words (`analysis.midpoints`), or "" without one."""
+    """What the check round sampled, in words (`analysis.unsplit`), or "" without one."""
     if "check" not in samples or not samples.check.any():
         return ""
     points = samples[samples.check][["pga_g", *line_keys(samples)]].drop_duplicates()
