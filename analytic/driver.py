@@ -64,7 +64,7 @@ class SwitchedSystem(Protocol):
     def state_of(self, kind, offsets: np.ndarray):
         """The state of `kind` with its springs at `offsets` [m]."""
 
-    def record_all(self, index: np.ndarray, offsets: np.ndarray, Q: np.ndarray,
+    def record_all(self, kinds: list, index: np.ndarray, offsets: np.ndarray, Q: np.ndarray,
                    QD: np.ndarray) -> None:
         """`record` of every output time at once, each in its kind kinds[index] with the
         springs' `offsets` [m] there (the compiled loop's fields)."""

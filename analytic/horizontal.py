@@ -281,10 +281,10 @@ class MultiHorizontalSystem:
                           "beam_strain_J": beam, "bearing_strain_J": springs}
         return out
 
-    def record_all(self, index: np.ndarray, offsets: np.ndarray, Q, QD) -> None:
+    def record_all(self, kinds: list, index: np.ndarray, offsets: np.ndarray, Q, QD) -> None:
         """`record` of every output time at once (the compiled loop's fields), each in its
         kind kinds[index] with the bearings' offsets [m] there."""
-        for n, kind in enumerate(self.kinds):
+        for n, kind in enumerate(kinds):
             rows = index == n
             if np.any(rows):
                 modes = self.modes(kind)
@@ -390,7 +390,7 @@ class MultiHorizontalResult:
     backend : which loop ran
     switches : each coupling switch's time [s] and fields and energies on both sides
         (`MultiHorizontalSystem.snapshots`)
-    replay : the run's switches, for observing the same solution on other output times
+    replay : what observing the same solution on other output times needs
         (`analytic.switched.SwitchedRun.replay`; None on the numpy driver)
     """
 

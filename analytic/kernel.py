@@ -526,7 +526,7 @@ COMPILED = {
     "analytic.filters": ("ground_states",),
     "analytic.switched_kernel": ("_first_watched", "_record_interval", "_next_kind", "_stop",
                                  "_record_event", "_constant_loads", "_scheduled_switch",
-                                 "switched_loop"),
+                                 "switched_loop", "observe_loop"),
 }
 
 

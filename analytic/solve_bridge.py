@@ -245,8 +245,8 @@ def _locate(bridge, motion, opts, n: int, t_out: np.ndarray, columns: dict, vert
             horizontal):
     """Each support's located peaks of the `analytic.peaks.LOCATED` quantities: the
     candidate windows per support, one refined grid for them all and the same solution
-    (`vertical`, `horizontal`) observed on it, its switches replayed rather than scanned
-    for again (they do not depend on the grid)."""
+    (`vertical`, `horizontal`) observed on it from its state intervals' starts
+    (`analytic.switched_kernel.observe`: nothing is scanned for or prepared again)."""
     k = columns["girder_y"].shape[1]
     windows = []
     for j in range(k):

@@ -19,9 +19,9 @@ class SwitchedRun:
     """intervals : (t_start [s], t_stop [s], state) of the run (on the compiled path the
     kinds of state, up to the springs' offsets); events : the watched switches
     (`bridge.contract.Event`); scheduled : the scheduled switches (`analytic.driver.Switch`);
-    replay : on the compiled path, the run's switches (`analytic.switched_kernel.Replay`),
-    with which the same run observed on other output times skips the switching scan; None
-    on the numpy driver's;
+    replay : on the compiled path, what observing the same run on other output times needs
+    (`analytic.switched_kernel.Replay`: its switches and each state interval's start);
+    None on the numpy driver's;
     backend : "compiled"; else "numpy: <why the compiled loop did not run it>" (numba
     absent or switched off), or "numpy, compiled search: <why>" (the numpy driver with the
     compiled switching search: a motion of two record runs, more switches than the loop's
@@ -39,9 +39,9 @@ def run(model, segments, start, q0: np.ndarray, qd0: np.ndarray, schedule,
     """Integrate `model` (an `analytic.driver.SwitchedSystem`) from `start` with fields
     (q0, qd0) at t = 0 to t_out[-1] [s] over `schedule` ((time [s], change) pairs), its
     outputs recorded at t_out. `replay` (`SwitchedRun.replay` of a run of the same system,
-    motion, start and schedule) has the compiled loop take its switches from that run
-    instead of scanning for them; the numpy driver scans regardless, to the same switches
-    (tests/test_expsum.py holds the two paths together)."""
+    motion, start and schedule to the same end) observes that run on t_out instead of
+    running it again (`analytic.switched_kernel.observe`); the numpy driver runs it again
+    regardless, to the same switches (tests/test_expsum.py holds the two paths together)."""
     raw = switched_kernel.drive(model, segments, start, np.concatenate([q0, qd0]),
                                 schedule, t_out, replay)
     if isinstance(raw, modal_kernel.Fallback):
@@ -58,7 +58,7 @@ def run(model, segments, start, q0: np.ndarray, qd0: np.ndarray, schedule,
         driver = "numpy, compiled search" if kernel.USE_COMPILED else "numpy"
         return SwitchedRun(intervals, events, scheduled, f"{driver}: {raw.reason}")
     kinds = raw.kinds
-    model.record_all(raw.kind, raw.offset, raw.Q, raw.QD)
+    model.record_all(kinds, raw.kind, raw.offset, raw.Q, raw.QD)
     events = [model.event(kinds[k], which, t, value, rate)
               for t, k, which, value, rate in raw.watched]
     scheduled, before = [], np.zeros(raw.offset.shape[1])

@@ -66,23 +66,25 @@ Watching = namedtuple("Watching", "W signs levels width h_scan over_budget vecto
 Moves = namedtuple("Moves", "proj after_watch after_schedule springs engaged resets")
 #: the scheduled changes: their times [s] and codes (columns of `after_schedule`)
 Schedule = namedtuple("Schedule", "times changes")
-#: a run's switches for the loop to replay: per state interval the instant it ends [s] and
-#: the watch that ends it (-1: a scheduled change or the end of the run); empty arrays scan
-Switches = namedtuple("Switches", "t which")
-#: nothing to replay: the loop scans for every watched switch
-SCAN = Switches(np.empty(0), np.empty(0, dtype=np.int64))
-#: what a run leaves for observing the same solution on other output times (`drive`): its
-#: `Switches` and its kinds' arrays (`Prepared`). Neither depends on the output times, so
-#: the loop given them repeats the run's operations without its scan, most of its cost
-Replay = namedtuple("Replay", "switches prepared")
+#: a run's state intervals as the loop made them: per interval i its start and end t0[i],
+#: t1[i] [s], its kind[i], the fields x[i] = [q, q'] at its start and the springs' offsets
+#: offset[i] [m] during it; n of them. The solution between switches depends on nothing
+#: else, so `observe_loop` evaluates it from these on any output times
+Starts = namedtuple("Starts", "t0 t1 kind x offset n")
+#: what a run leaves for observing the same solution on other output times (`drive`): the
+#: grid-independent part of its `Raw` (kinds, intervals, watched and scheduled switches),
+#: its kinds' arrays (`Modal`, `Forcing`) and its `Starts`
+Replay = namedtuple("Replay", "kinds intervals watched scheduled modal forcing starts")
 #: what the loop fills: Q, QD (nt, r) the fields at the output times, kind (nt,) and offset
-#: (nt, nc) [m] there; per state interval i iv_t0, iv_t1 [s], iv_kind and iv_which (the
-#: watch that ends it, -1 none); per watched switch
+#: (nt, nc) [m] there; per state interval i iv_t0, iv_t1 [s], iv_kind, iv_which (the
+#: watch that ends it, -1 none), iv_x (2r,) the fields at its start and iv_offset (nc,)
+#: the springs' offsets [m] during it; per watched switch
 #: ev_t [s], ev_kind (before), ev_which, ev_value and ev_rate of its watch's quantity before
 #: it; per scheduled switch snap (4, r) q, q' before and after, snap_offset (nc,) after and
 #: snap_kind (2,) before and after
-Filled = namedtuple("Filled", "Q QD kind offset iv_t0 iv_t1 iv_kind iv_which ev_t ev_kind "
-                              "ev_which ev_value ev_rate snap snap_offset snap_kind")
+Filled = namedtuple("Filled", "Q QD kind offset iv_t0 iv_t1 iv_kind iv_which iv_x iv_offset "
+                              "ev_t ev_kind ev_which ev_value ev_rate snap snap_offset "
+                              "snap_kind")
 #: where the loop stands, read at its start and written where it stops: counters (kind,
 #: next output index, next scheduled change, watched switches, intervals, and 1 where the
 #: interval's first switch is found already: watch counters[6] at t[1]), t [s] and the
@@ -93,11 +95,10 @@ Filled = namedtuple("Filled", "Q QD kind offset iv_t0 iv_t1 iv_kind iv_which ev_
 Position = namedtuple("Position", "counters t x offset wanted")
 
 
-def switched_loop(modal, forcing, watching, moves, schedule, t_end, t_out, out, at, given):
+def switched_loop(modal, forcing, watching, moves, schedule, t_end, t_out, out, at):
     """`analytic.driver.drive` from the `Position` at to t_end [s], over the scheduled and
     the watched switches (the records' fields above), each interval's watched one scanned
-    for or taken from `given` (`Switches`: see `Replay`). Returns (watched switches, state
-    intervals, status)."""
+    for. Returns (watched switches, state intervals, status)."""
     f = forcing
     x = at.x.copy()
     m = modal.lam.shape[1]
@@ -120,8 +121,6 @@ def switched_loop(modal, forcing, watching, moves, schedule, t_end, t_out, out, 
         hit, j = -1.0, -1
         if found:                       # where the last call stopped: its scan's result
             hit, j, found = at.t[1], at.counters[6], False
-        elif ni < given.which.size:
-            hit, j = given.t[ni], given.which[ni]
         elif watching.width[s] > 0 and t_stop > t:
             hit, j = _first_watched(modal, f, watching, s, run_loads, extra, z, t, t_stop)
         tb = hit if j >= 0 else t_stop
@@ -135,7 +134,7 @@ def switched_loop(modal, forcing, watching, moves, schedule, t_end, t_out, out, 
             f.breaks, f.seg_t0, f.steady[s], f.ramp[s], f.d[s], f.mu, f.nterms, f.res[s], t,
             tb, final, z, t_out, oi, modal.cols[s], modal.vals[s], modal.counts[s], out.Q,
             out.QD)
-        _record_interval(out, lo, oi, ni, s, j, offset, t, tb)
+        _record_interval(out, lo, oi, ni, s, j, x, offset, t, tb)
         modal_kernel.fields(modal.cols[s], modal.vals[s], modal.counts[s], z, x)
         ni += 1
         if final:
@@ -168,13 +167,45 @@ def _first_watched(modal, f, watching, s, run_loads, extra, z, t, t_stop):
         watching.h_scan[s], z, t, t_stop)
 
 
-def _record_interval(out, lo, oi, n, s, j, offset, t0, t1):
-    """Interval n, [t0, t1] [s] in kind s, ended by watch j (-1 none): its output rows
-    lo..oi get the kind and the springs' offsets [m]."""
+def _record_interval(out, lo, oi, n, s, j, x, offset, t0, t1):
+    """Interval n, [t0, t1] [s] in kind s from the fields x, ended by watch j (-1 none):
+    its output rows lo..oi get the kind and the springs' offsets [m]."""
     out.kind[lo:oi] = s
     for c in range(offset.size):
         out.offset[lo:oi, c] = offset[c]
+        out.iv_offset[n, c] = offset[c]
+    out.iv_x[n, :] = x
     out.iv_t0[n], out.iv_t1[n], out.iv_kind[n], out.iv_which[n] = t0, t1, s, j
+
+
+def observe_loop(modal, forcing, starts, t_out, Q, QD, kind, offset):
+    """The run whose intervals are `starts` (`Starts`) observed on t_out: each interval's
+    fields from its start by the same steps as `switched_loop`'s (`advance_interval` from
+    the same modal state, so on the run's own output times the same values to the last
+    bit), an interval without output times skipped; Q, QD (nt, r), kind (nt,) and offset
+    (nt, nc) [m] filled."""
+    f = forcing
+    m = modal.lam.shape[1]
+    z = np.empty(m, dtype=np.complex128)
+    extra = np.empty(m, dtype=np.complex128)
+    run_loads = np.empty(m, dtype=np.complex128)
+    oi = 0
+    for n in range(starts.n):
+        s, t, tb, final = starts.kind[n], starts.t0[n], starts.t1[n], n == starts.n - 1
+        lo, hi = modal_kernel.output_range(t_out, oi, t, tb, final)
+        if hi == lo:
+            oi = lo
+            continue
+        modal_kernel.from_fields(modal.Vinv[s], starts.x[n], z)
+        _constant_loads(modal.lam[s], modal.unit[s], modal.const[s], starts.offset[n], extra,
+                        run_loads)
+        lo, oi = modal_kernel.advance_interval(
+            modal.lam[s], f.is_run, f.R[s], f.GI[s], f.AB, f.run_t0, f.run_h, run_loads, extra,
+            f.breaks, f.seg_t0, f.steady[s], f.ramp[s], f.d[s], f.mu, f.nterms, f.res[s], t,
+            tb, final, z, t_out, lo, modal.cols[s], modal.vals[s], modal.counts[s], Q, QD)
+        kind[lo:oi] = s
+        for c in range(offset.shape[1]):
+            offset[lo:oi, c] = starts.offset[n, c]
 
 
 def _next_kind(moves, schedule, s, j, i, final):
@@ -249,7 +280,6 @@ class Prepared:
 
     def __init__(self) -> None:
         self.kinds: list = []
-        self.made: list = []                # the kinds of state whose arrays `kinds` holds
         self.proj: dict = {}
 
     def add(self, d, s: int, segments, t_end: float):
@@ -273,7 +303,6 @@ class Prepared:
             sparse=modal_kernel.sparse_columns(system.V[None, :, 0::2]), W=W, signs=signs,
             levels=levels, width=width, h_scan=d.scan_steps[s] if width else np.inf,
             vectors=vectors))
-        self.made.append(d.kinds[s])
         return None
 
     def projection(self, d, source: int, target: int) -> np.ndarray:
@@ -345,9 +374,8 @@ def drive(model, segments, start, x0: np.ndarray, schedule, t_out: np.ndarray,
     """Run the loop for `model` (a system with `describe()`) from the kind `start` with
     fields x0 = [q, q'], over `schedule` ((time [s], change code) pairs): a `Raw`, or a
     `Fallback` where the loop does not apply (the module docstring). `replay`, the `Raw.replay`
-    of a run of the same system, motion, start and schedule on other output times, gives
-    its switches instead of scanning for them and its kinds' arrays instead of making them
-    again: the same solution, observed on `t_out`.
+    of a run of the same system, motion, start and schedule to the same end, observes that
+    run on `t_out` instead (`observe`).
 
     A system may describe only the kinds it has built: where the loop reaches another, it
     stops, `model.extend` builds that kind, and the loop runs on from where it stopped with
@@ -355,35 +383,35 @@ def drive(model, segments, start, x0: np.ndarray, schedule, t_out: np.ndarray,
     if not kernel.USE_COMPILED:
         return modal_kernel.NOT_COMPILED
     kernel.prepare()
+    if replay is not None:
+        return observe(replay, t_out)
     t_end = float(t_out[-1])
     description = model.describe()
-    switches, cache = (SCAN, None) if replay is None else replay
-    if cache is None or description.kinds[:len(cache.made)] != cache.made:
-        # the kinds' arrays are reused only for the same kinds at the same indices
-        cache = Prepared()
+    cache = Prepared()
     nt, ns, r = t_out.size, len(schedule), x0.size // 2
     nc = len(description.stiffness)
     events = int(MAX_EVENTS_PER_SECOND * max(t_end, 1.0))
+    intervals = events + ns + 1
     out = Filled(np.full((nt, r), np.nan), np.full((nt, r), np.nan),
                  np.full(nt, -1, dtype=np.int64), np.zeros((nt, nc)),
-                 np.empty(events + ns + 1), np.empty(events + ns + 1),
-                 np.empty(events + ns + 1, dtype=np.int64),
-                 np.empty(events + ns + 1, dtype=np.int64),
+                 np.empty(intervals), np.empty(intervals),
+                 np.empty(intervals, dtype=np.int64), np.empty(intervals, dtype=np.int64),
+                 np.empty((intervals, 2 * r)), np.empty((intervals, nc)),
                  np.empty(events), np.empty(events, dtype=np.int64),
                  np.empty(events, dtype=np.int64), np.empty(events), np.empty(events),
                  np.empty((ns, 4, r)), np.empty((ns, nc)), np.empty((ns, 2), dtype=np.int64))
     plan = Schedule(np.array([t for t, _ in schedule], dtype=float),
                     np.array([c for _, c in schedule], dtype=np.int64))
     at = Position(np.array([description.kinds.index(start), 0, 0, 0, 0, 0, -1],
-                           dtype=np.int64), np.zeros(2), np.asarray(x0, dtype=float).copy(), np.zeros(nc),
-                  np.zeros(2, dtype=np.int64))
+                           dtype=np.int64), np.zeros(2), np.asarray(x0, dtype=float).copy(),
+                  np.zeros(nc), np.zeros(2, dtype=np.int64))
     while True:
         prepared = prepare(description, segments, t_end, cache)
         if isinstance(prepared, modal_kernel.Fallback):
             return prepared
         modal, forcing, watching, moves = prepared
         ne, ni, status = switched_loop(modal, forcing, watching, moves, plan, t_end, t_out,
-                                       out, at, switches)
+                                       out, at)
         if status != NEW_KIND:
             break
         model.extend(description.kinds[at.wanted[0]], int(at.wanted[1]), float(at.t[1]))
@@ -396,6 +424,22 @@ def drive(model, segments, start, x0: np.ndarray, schedule, t_out: np.ndarray,
                 float(out.ev_value[n]), float(out.ev_rate[n])) for n in range(ne)]
     scheduled = [(float(t), *out.snap[n], out.snap_offset[n].copy(), int(out.snap_kind[n, 0]),
                   int(out.snap_kind[n, 1])) for n, (t, _) in enumerate(schedule)]
-    return Raw(description.kinds, out.Q, out.QD, out.kind, out.offset, intervals, watched,
-               scheduled, Replay(Switches(out.iv_t1[:ni].copy(), out.iv_which[:ni].copy()),
-                                 cache))
+    starts = Starts(out.iv_t0[:ni].copy(), out.iv_t1[:ni].copy(), out.iv_kind[:ni].copy(),
+                    out.iv_x[:ni].copy(), out.iv_offset[:ni].copy(), ni)
+    kinds = list(description.kinds)
+    return Raw(kinds, out.Q, out.QD, out.kind, out.offset, intervals, watched, scheduled,
+               Replay(kinds, intervals, watched, scheduled, modal, forcing, starts))
+
+
+def observe(replay: Replay, t_out: np.ndarray):
+    """The run of `replay` observed on t_out (within the run's span): a `Raw` with its
+    fields there (`observe_loop`) and the run's own switches. Nothing is scanned for and
+    no kind's arrays are made again, so this costs the output evaluation alone; on the
+    run's own output times it is that run to the last bit."""
+    starts = replay.starts
+    nt, r, nc = t_out.size, starts.x.shape[1] // 2, starts.offset.shape[1]
+    Q, QD = np.full((nt, r), np.nan), np.full((nt, r), np.nan)
+    kind, offset = np.full(nt, -1, dtype=np.int64), np.zeros((nt, nc))
+    observe_loop(replay.modal, replay.forcing, starts, t_out, Q, QD, kind, offset)
+    return Raw(replay.kinds, Q, QD, kind, offset, replay.intervals, replay.watched,
+               replay.scheduled, replay)

@@ -56,7 +56,7 @@ class MultiVerticalResult:
     damping_power : (times,) what the vertical modal damping dissipates, sum 2 zeta omega_k
         q'_k^2 [W]
     supports : (k,) each column's support (`Bridge.bearing_supports`)
-    replay : the run's switches, for observing the same solution on other output times
+    replay : what observing the same solution on other output times needs
         (`analytic.switched.SwitchedRun.replay`; None on the numpy driver)
     """
 
@@ -189,10 +189,10 @@ class MultiVerticalSystem:
         return Event("separation" if state[which] else "recontact", t, residual_m=value,
                      rate_m_s=rate, support=self.supports[which])
 
-    def record_all(self, index: np.ndarray, offsets: np.ndarray, Q, QD) -> None:
+    def record_all(self, kinds: list, index: np.ndarray, offsets: np.ndarray, Q, QD) -> None:
         """`record` of every output time at once (the compiled loop's fields), each in its
         state kinds[index]."""
-        for n, state in enumerate(self.kinds):
+        for n, state in enumerate(kinds):
             rows = index == n
             if np.any(rows):
                 f = self.modes(state).functions

@@ -1,9 +1,9 @@
-"""A run's switches replayed on other output times (`analytic.switched_kernel.Replay`) give
-the same solution observed there: the located peaks' refined pass relies on it. The
-switches do not depend on the output times, so a replayed run must reproduce the run it
-replays at every output time the two share, to the last bits of the modal propagation,
-and a fresh scan on the finer grid must find the same switches to within the scan's own
-round-off."""
+"""A run observed on other output times (`analytic.switched_kernel.observe`, from its
+`Replay`) is the same solution there: the located peaks' refined pass relies on it. The
+solution between switches depends only on each state interval's start, so an observed run
+must reproduce the run it observes at every output time the two share, to the round-off
+of the output evaluation, and a fresh scan on the finer grid must find the same switches
+to within the scan's own round-off."""
 from pathlib import Path
 
 import numpy as np
@@ -20,9 +20,9 @@ COARSE = output_times(2.0, 0.005)
 #: every coarse time and three between each pair: the coarse rows are every fourth
 FINE = output_times(2.0, 0.00125)
 
-#: the two grids carry the fields to each switch in different numbers of output steps, so
-#: their round-off differs (2.4e-13 of the peak here, through the landings that amplify
-#: it); a wrong switch replayed moves the history by its whole size
+#: the two grids march the exponentials from output time to output time along different
+#: steps, so their round-off differs; a wrong interval start moves the history by its
+#: whole size
 ROUNDING = 1e-10
 
 pytestmark = pytest.mark.skipif(not kernel.USE_COMPILED, reason="the compiled loop replays")

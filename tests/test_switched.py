@@ -96,8 +96,7 @@ class Contacts:
             self.out[mask] = q @ phi.T
         return record
 
-    def record_all(self, index, offsets, Q, QD):
-        kinds = self.kinds()
+    def record_all(self, kinds, index, offsets, Q, QD):
         for s, kind in enumerate(kinds):
             rows = index == s
             self.out[rows] = Q[rows] @ self.shapes(kind)[1].T
