@@ -338,6 +338,25 @@ def _rise(amp, rate, speed, slope, s, lin_amp, lin_rate):
     return max(0.0, taylor * s + 0.5 * curvature * s * s) + fast
 
 
+def _modulus(z):
+    """|z| as sqrt(re^2 + im^2): the bounds' magnitudes, which carry a 1 % margin and need
+    neither hypot's guard against overflow nor its last bit (hypot was a tenth of a
+    scan's time)."""
+    return math.sqrt(z.real * z.real + z.imag * z.imag)
+
+
+def speeds(f):
+    """Each term's |lambda_k| [1/s], and for a secular term the larger of its two
+    exponents' (`_rise`): fixed for a form, so made once per search."""
+    K = f.exps.size
+    speed = np.empty(K)
+    for k in range(K):
+        speed[k] = _modulus(f.exps[k])
+        if f.secular[k]:
+            speed[k] = max(speed[k], _modulus(f.mus[k]))
+    return speed
+
+
 def _term_bounds(f, e, e_mu, q, p, j, stretch, amp, rate, lin_amp, lin_rate):
     """`_rise`'s bounds of function j's terms on piece q over `stretch` [s] from the point
     whose bases are e (and e^(mus u), e_mu) on piece p, or from piece q's start (u = 0:
@@ -350,20 +369,20 @@ def _term_bounds(f, e, e_mu, q, p, j, stretch, amp, rate, lin_amp, lin_rate):
         else:
             ce = 0.0j if f.secular[k] else f.coef[q, k, j]
         grow = math.exp(lam.real * stretch) if lam.real > 0.0 else 1.0
-        amp[k] = 1.01 * abs(ce) * grow
+        amp[k] = 1.01 * _modulus(ce) * grow
         rate[k] = (ce * lam).real
         lin_amp[k], lin_rate[k] = 0.0, 0.0
         if f.secular[k]:
             b = f.coef[q, k, j] * (e_mu[k] if q == p else 1.0)
             mu = f.mus[k]
-            lin_amp[k] = 1.01 * abs(b) * math.exp(max(lam.real, mu.real, 0.0) * stretch)
+            lin_amp[k] = 1.01 * _modulus(b) * math.exp(max(lam.real, mu.real, 0.0) * stretch)
             lin_rate[k] = b.real
 
 
-def _steps_below(f, e, e_mu, p, tau, cur, width, step, room):
+def _steps_below(f, e, e_mu, p, tau, cur, width, step, room, speed, work):
     """How many scan steps from the point tau just evaluated (values `cur`, bases `e`
     there and e^(mus u) `e_mu`, on piece p) every function provably stays below zero, up
-    to `room`.
+    to `room`; `speed` the terms' `speeds`, `work` (4, K) room for their bounds.
 
     On each piece, from its value at tau (or at the piece's start) the function rises by
     no more than `_rise`, from its terms' bounds (`_term_bounds`), their rates there and
@@ -376,14 +395,7 @@ def _steps_below(f, e, e_mu, p, tau, cur, width, step, room):
     end = tau + L
     pieces = f.coef.shape[0]
     K = f.exps.size
-    amp = np.empty(K)
-    rate = np.empty(K)
-    speed = np.empty(K)
-    lin_amp = np.empty(K)
-    lin_rate = np.empty(K)
-    # |lambda_k|, and for a secular term the larger of its two exponents' (`_rise`)
-    for k in range(K):
-        speed[k] = max(abs(f.exps[k]), abs(f.mus[k])) if f.secular[k] else abs(f.exps[k])
+    amp, rate, lin_amp, lin_rate = work[0], work[1], work[2], work[3]
     best = room
     for j in range(width):
         upper, t_c, q = cur[j], tau, p
@@ -448,6 +460,8 @@ def next_crossing_loop(f, levels, width, step, span, lo, hi, first):
     e = np.empty(K, dtype=np.complex128)
     e_lam = np.empty(K, dtype=np.complex128)
     e_mu = np.empty(K, dtype=np.complex128)
+    speed = speeds(f)
+    work = np.empty((4, K))
     p, since, prev_tau = 0, REANCHOR, 0.0
     pieces = f.coef.shape[0]
     n, jumped = i, False
@@ -477,7 +491,7 @@ def next_crossing_loop(f, levels, width, step, span, lo, hi, first):
         ahead = 0
         if since == 0 and n + 2 < hi:
             ahead = _steps_below(f, e, e_mu, p, tau, cur, width, step,
-                                 min(SKIP_MAX, hi - n))
+                                 min(SKIP_MAX, hi - n), speed, work)
         # a clearance of one step saves nothing: the next point is evaluated either way
         jumped = ahead >= 2
         n += ahead if jumped else 1
@@ -516,7 +530,7 @@ _PREPARED = False
 COMPILED = {
     "analytic.kernel": ("_piece", "secular", "_pair", "_hermite_root", "_bracketed_newton",
                         "_newton", "_graze", "_excursion", "_polish", "_columns", "_bases",
-                        "_columns_at", "_after_switch", "_flagged", "_rise", "_term_bounds",
+                        "_columns_at", "_after_switch", "_flagged", "_rise", "_term_bounds", "_modulus", "speeds",
                         "_steps_below", "_exponentials", "_secular_bases"),
     "analytic.modal_kernel": ("evaluate", "fields", "from_fields", "start", "piece_of",
                               "outputs", "output_range", "run_sample", "run_state", "run_free",

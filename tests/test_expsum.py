@@ -185,8 +185,10 @@ def clearances(seed):
         u = tau - form.start[p]
         e = form.bases(np.array([u]))[0]
         cur = form.evaluate(np.array([tau]))[0]
+        terms = kernel.terms(form)
         yield form, width, tau, step, kernel._steps_below(
-            kernel.terms(form), e, np.exp(form.mus * u), p, tau, cur, width, step, 256)
+            terms, e, np.exp(form.mus * u), p, tau, cur, width, step, 256,
+            kernel.speeds(terms), np.empty((4, form.exps.size)))
 
 
 @pytest.mark.parametrize("seed", range(30))
