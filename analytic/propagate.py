@@ -115,6 +115,9 @@ class ModalSystem:
     # per record run: the ground response at its samples (independent of the constant load,
     # so `with_constant` copies share it)
     _ground: dict = field(default_factory=dict, compare=False, repr=False)
+    # the compiled loop's arrays of this system that do not depend on the motion, by what
+    # they do depend on (`analytic.switched_kernel.Prepared`): shared by `fresh` copies
+    _loop: dict = field(default_factory=dict, compare=False, repr=False)
 
     @classmethod
     def build(cls, omega, damping, load, constant) -> "ModalSystem":
@@ -140,11 +143,11 @@ class ModalSystem:
         """The same system with another constant modal load f0 (no new eigen-solve)."""
         r = self.size
         g0 = self.Vinv @ np.concatenate([np.zeros(r), constant])
-        return replace(self, g0=g0, _particular={})
+        return replace(self, g0=g0, _particular={}, _loop={})
 
     def fresh(self) -> "ModalSystem":
-        """The same system with empty caches: one solve's copy of a system shared between
-        solves (its caches hold work on that solve's motion)."""
+        """The same system with empty caches of work on a motion: one solve's copy of a
+        system shared between solves (the compiled loop's motion-free arrays stay shared)."""
         return replace(self, _particular={}, _ground={})
 
     @property

@@ -58,7 +58,8 @@ Forcing = namedtuple("Forcing", "breaks seg_t0 steady ramp d mu nterms res is_ru
 #: over_budget[s] that scan too fine to run (`analytic.driver.check_budget`), vectors[s, j]
 #: (r,) watch j's quantity, whose value and rate an event records
 Watching = namedtuple("Watching", "W signs levels width h_scan over_budget vectors")
-#: proj[s, s'] (r, r) the projection from kind s into s'; after_watch[s, j] the kind after
+#: proj[s, s'] (r, r) the projection from kind s into s' (zero where no switch leads from s
+#: to s'); after_watch[s, j] the kind after
 #: watch j, after_schedule[s, c] the kind after scheduled change c (-1 either where that kind
 #: is not built yet: the loop stops with NEW_KIND and is called again); per kind the springs'
 #: deformation vectors springs[s, c] (r,) and whether they are engaged[s, c]; resets[c]
@@ -285,24 +286,19 @@ class Prepared:
     def add(self, d, s: int, segments, t_end: float):
         """Kind s of the description d: its forcing parts (`modal_kernel.coefficients`),
         modal arrays, watched functions; a `Fallback` where the loop does not apply."""
-        system, r = d.systems[s], d.rotations[0].shape[1]
+        system = d.systems[s]
         parts = modal_kernel.coefficients([system], segments, t_end)
         if isinstance(parts, modal_kernel.Fallback):
             return parts
-        lam = system.lam[0::2]
-        unit = np.zeros((d.stiffness.size, lam.size), dtype=complex)
-        for c, k in enumerate(d.stiffness):
-            unit[c] = (system.Vinv @ np.concatenate([np.zeros(r), k * d.springs[s, c]])
-                       )[0::2] * d.engaged[s, c]
         watches = d.watches[s]
-        W, signs, levels, width = modal_kernel.watched_arrays(system, watches,
-                                                              max(len(watches), 1))
-        vectors = np.array([watch.vector for watch in watches]).reshape(-1, r)
-        self.kinds.append(dict(
-            parts=parts, lam=lam, Vinv=system.Vinv, const=-system.g0[0::2] / lam, unit=unit,
-            sparse=modal_kernel.sparse_columns(system.V[None, :, 0::2]), W=W, signs=signs,
-            levels=levels, width=width, h_scan=d.scan_steps[s] if width else np.inf,
-            vectors=vectors))
+        # what the motion-free arrays depend on besides the system: its watches and springs
+        key = (tuple((w.sign, w.level, w.vector.tobytes()) for w in watches),
+               d.stiffness.tobytes(), np.asarray(d.springs[s]).tobytes(),
+               np.asarray(d.engaged[s]).tobytes())
+        if key not in system._loop:
+            system._loop[key] = _motion_free(d, s)
+        self.kinds.append(dict(parts=parts, h_scan=d.scan_steps[s] if watches else np.inf,
+                               **system._loop[key]))
         return None
 
     def projection(self, d, source: int, target: int) -> np.ndarray:
@@ -310,6 +306,26 @@ class Prepared:
         if key not in self.proj:
             self.proj[key] = d.rotations[target].T @ d.rotations[source]
         return self.proj[key]
+
+
+def _motion_free(d, s: int) -> dict:
+    """The arrays of kind s of the description d that the motion does not change: its
+    eigenvalues (first of each pair), V^-1, the constant load's steady state, each spring's
+    unit offset load, the eigenvectors' non-zero entries and the watched functions'
+    arrays; made once per system and kept on it (`ModalSystem._loop`)."""
+    system, r = d.systems[s], d.rotations[0].shape[1]
+    lam = system.lam[0::2]
+    unit = np.zeros((d.stiffness.size, lam.size), dtype=complex)
+    for c, k in enumerate(d.stiffness):
+        unit[c] = (system.Vinv @ np.concatenate([np.zeros(r), k * d.springs[s, c]])
+                   )[0::2] * d.engaged[s, c]
+    watches = d.watches[s]
+    W, signs, levels, width = modal_kernel.watched_arrays(system, watches,
+                                                          max(len(watches), 1))
+    vectors = np.array([watch.vector for watch in watches]).reshape(-1, r)
+    return dict(lam=lam, Vinv=system.Vinv, const=-system.g0[0::2] / lam, unit=unit,
+                sparse=modal_kernel.sparse_columns(system.V[None, :, 0::2]), W=W,
+                signs=signs, levels=levels, width=width, vectors=vectors)
 
 
 def _padded(arrays, axis: int, value=0):
@@ -351,13 +367,19 @@ def prepare(description, segments, t_end: float, cache: Prepared | None = None):
                         np.array([k["width"] for k in kinds], dtype=np.int64), h_scan,
                         t_end / h_scan > MAX_SCAN_POINTS,
                         _padded([k["vectors"] for k in kinds], 1))
-    moves = Moves(np.array([[cache.projection(d, source, target) for target in range(len(kinds))]
-                            for source in range(len(kinds))]),
-                  np.array([list(row) + [s] * (size - len(row))
-                            for s, row in enumerate(d.after_watch)], dtype=np.int64),
-                  np.asarray(d.after_schedule, dtype=np.int64).reshape(len(d.kinds), -1),
-                  np.asarray(d.springs, dtype=float), np.asarray(d.engaged, dtype=np.bool_),
-                  np.asarray(d.resets, dtype=np.int64))
+    S = len(kinds)
+    after_watch = np.array([list(row) + [s] * (size - len(row))
+                            for s, row in enumerate(d.after_watch)], dtype=np.int64)
+    after_schedule = np.asarray(d.after_schedule, dtype=np.int64).reshape(S, -1)
+    # only the pairs a switch joins: with k bearings there are 2^k kinds, and all pairs
+    # of them were most of a three-span solve's preparation
+    proj = np.zeros((S, S, *d.rotations[0].shape))
+    for source in range(S):
+        for target in {*after_watch[source].tolist(), *after_schedule[source].tolist()}:
+            if target >= 0:
+                proj[source, target] = cache.projection(d, source, target)
+    moves = Moves(proj, after_watch, after_schedule, np.asarray(d.springs, dtype=float),
+                  np.asarray(d.engaged, dtype=np.bool_), np.asarray(d.resets, dtype=np.int64))
     return modal, Forcing(**parts), watching, moves
 
 
