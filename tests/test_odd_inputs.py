@@ -322,13 +322,16 @@ def test_a_peak_up_to_a_time_takes_the_located_peaks_before_it():
 def test_an_interrupted_command_says_what_it_kept():
     """Ctrl-C in the middle of a run, at a point the run reaches (its progress bar has
     counted the first finished case of several, so OpenSees cases are still running), not
-    after a guessed time: a clock-based wait races the machine's speed."""
+    after a guessed time: a clock-based wait races the machine's speed. The command starts
+    with Ctrl-C at its default, as a shell's foreground command does: pytest started in the
+    background of a script inherits SIGINT ignored, and so would the command."""
     import re
     import signal
     run = subprocess.Popen([sys.executable, "-m", "compare", "records", str(DATA),
                             "--no-cache", "--out", "/tmp/interrupted-records"],
                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                           cwd=DATA.parent.parent, start_new_session=True)
+                           cwd=DATA.parent.parent, start_new_session=True,
+                           preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     seen = b""
     while not (counted := re.search(rb"\b1/(\d+) ", seen)):
         chunk = os.read(run.stderr.fileno(), 4096)
