@@ -364,7 +364,9 @@ class ContinuousGirder:
         and the members' J0 summed (the count of `count` before the matrix's): (n, n) and an
         int, or (m, n, n) and (m,) for m frequencies."""
         w = np.atleast_1d(np.asarray(omega, dtype=float))
-        spans = [span_stiffness(self.EI, self.m, L, w) for L in self.spans]
+        # equal spans (the paper's two) share one matrix
+        unique = {L: span_stiffness(self.EI, self.m, L, w) for L in set(self.spans)}
+        spans = [unique[L] for L in self.spans]
         piers = [(*pier_stiffness(s.pier, w), s.pier.Ma) for s in self.supports
                  if s.pier is not None]
         K = self._assemble([ke for ke, _ in spans], [d - w**2 * Ma for d, _, Ma in piers])
@@ -648,9 +650,12 @@ def excited_shapes(girder: ContinuousGirder, n: int, *point_sets: tuple
     return np.array([w for w, _, _ in kept]), out
 
 
-def _excited(girder: ContinuousGirder, n: int) -> list[tuple[float, float, np.ndarray]]:
-    """(omega [rad/s], participation [kg], nodal vector of the participating mode) of the
-    n lowest modes a uniform ground motion excites (`excited_modes`)."""
+@lru_cache(maxsize=256)
+def _excited(girder: ContinuousGirder, n: int) -> tuple[tuple[float, float, np.ndarray], ...]:
+    """(omega [rad/s], participation [kg], nodal vector of the participating mode, read-only)
+    of the n lowest modes a uniform ground motion excites (`excited_modes`); found once per
+    girder and n, since a new bridge's output step (`periods`) and its trial space ask for
+    the same ones."""
     total = girder.m * girder.length + sum(
         s.pier.m * s.pier.H + s.pier.Ma for s in girder.supports if s.pier is not None)
     count = n + 4
@@ -664,6 +669,7 @@ def _excited(girder: ContinuousGirder, n: int) -> list[tuple[float, float, np.nd
             vectors = girder.mode_vectors(omega[i], repeated)
             gamma, vector = _eigenspace_load(girder, omega[i], vectors)
             if gamma > EXCITED * math.sqrt(total):
+                vector.setflags(write=False)
                 kept.append((float(omega[i]), gamma, vector))
             i += repeated
         if len(kept) >= n or count > 40 * n:
@@ -672,7 +678,7 @@ def _excited(girder: ContinuousGirder, n: int) -> list[tuple[float, float, np.nd
     if len(kept) < n:
         raise ValueError(f"only {len(kept)} modes excited by a uniform ground motion among the "
                          f"{count} lowest")
-    return kept
+    return tuple(kept)
 
 
 def _eigenspace_load(girder: ContinuousGirder, omega: float, vectors: np.ndarray
