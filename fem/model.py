@@ -103,34 +103,19 @@ class Model:
     """Tags of the model built in the OpenSees domain.
 
     mesh : the mesh it was built with
-    girder_nodes, pier_nodes : node tags along the girder (x = -L .. +L) and the pier
-        (base to top)
-    girder_mid, pier_top, pier_base : the girder node over the pier (x = 0), the pier's top
-        and base nodes
-    girder_elements, pier_elements : element tags, in the same order
-    base_element : the pier element at the base (its end forces give M(0, t), Eq 31)
-    bearing : the zeroLength bearing element (None for the separated model)
-    shear_keys : side (+1, -1) -> the shear key's zeroLength gap element (empty without keys)
+    girder_nodes, girder_elements : node and element tags along the girder, left to right
     bearing_kind : "switched" or "friction" (`fem.model.BEARINGS`)
-    physics : what it carries beyond the reduced model (`Physics`)
     node_mass : tributary mass of each node [kg], to classify the eigenmodes
-    supports : each interior support's tags, left to right (`SupportTags`); the fields
-        above are the first's (the two-span model's one)
+    supports : each interior support's tags, left to right (`SupportTags`: its girder node,
+        its pier's nodes and elements from the base, its bearing and shear keys)
     abutments : on abutment bearings, each girder end's (left, right): its "pier" is one
         fixed ground node, with no elements and no shear keys
+    physics : what it carries beyond the reduced model (`Physics`)
     """
 
     mesh: Mesh
     girder_nodes: list[int]
-    pier_nodes: list[int]
-    girder_mid: int
-    pier_top: int
-    pier_base: int
     girder_elements: list[int]
-    pier_elements: list[int]
-    base_element: int
-    bearing: int | None
-    shear_keys: dict
     bearing_kind: str
     node_mass: dict[int, float] = field(default_factory=dict)
     supports: list = field(default_factory=list)
@@ -333,10 +318,7 @@ def build(bridge, mesh: Mesh, bearing: bool = True, dashpot=0.0,
     ends = _abutment_bearings(bridge, allot, girder_nodes, opened, dashpots[len(piers):]) \
         if bridge.abutment_bearings else []
     _parameters(allot, tags + ends, bearing_kind)
-    first = tags[0]
-    return Model(mesh, girder_nodes, first.pier_nodes, first.girder_node, first.pier_nodes[-1],
-                 first.pier_nodes[0], girder_elements, first.pier_elements,
-                 first.pier_elements[0], first.bearing, first.shear_keys, bearing_kind,
+    return Model(mesh, girder_nodes, girder_elements, bearing_kind,
                  _node_mass(bridge, mesh, girder_nodes, piers), tags, ends, physics)
 
 

@@ -26,7 +26,7 @@ def _pier_top_stiffness(bridge: Bridge, physics: Physics, pier_elements: int) ->
     model = build(bridge, Mesh(pier_elements=pier_elements), bearing=False, physics=physics)
     try:
         apply_gravity(bridge, model)
-        top = model.pier_top
+        top = model.supports[0].pier_nodes[-1]
         before = ops.nodeDisp(top, 2)
         ops.timeSeries("Constant", 200)
         ops.pattern("Plain", 200, 200)
