@@ -54,9 +54,19 @@ def refined_grid(t_out: np.ndarray, spans: dict) -> np.ndarray:
     """`REFINE` points per output step inside every window, and the grid's two ends (the
     solution runs from the first time to the last; only these times are observed)."""
     dt = float(t_out[1] - t_out[0]) if t_out.size > 1 else 1.0
-    extra = [np.linspace(a, b, max(int(np.ceil((b - a) / dt * REFINE)), 2) + 1)
-             for found in spans.values() for a, b in found]
-    grid = np.concatenate([t_out[[0, -1]], *extra])
+    ends = np.array([(a, b) for found in spans.values() for a, b in found], dtype=float)
+    if ends.size == 0:
+        return np.unique(t_out[[0, -1]])
+    a, b = ends[:, 0], ends[:, 1]
+    # each window's points as np.linspace(a, b, count) gives them, all windows at once:
+    # k (b - a) / (count - 1) + a, the last one b itself
+    count = np.maximum(np.ceil((b - a) / dt * REFINE).astype(int), 2) + 1
+    last = np.cumsum(count) - 1
+    window = np.repeat(np.arange(a.size), count)
+    k = np.arange(window.size) - np.repeat(last - count + 1, count)
+    points = k * ((b - a) / (count - 1))[window] + a[window]
+    points[last] = b
+    grid = np.concatenate([t_out[[0, -1]], points])
     return np.unique(grid[(grid >= t_out[0]) & (grid <= t_out[-1])])
 
 
