@@ -341,6 +341,30 @@ def test_records_compare_a_multi_span_bridge_support_by_support(tmp_path, capsys
     assert "| record | support |" in page and "1 of 1 records have every peak" in page
 
 
+def test_the_refined_grid_is_each_windows_linspace():
+    """analytic.peaks.refined_grid forms every window's points at once: they are those of
+    np.linspace over each window (REFINE per output step, at least three), to the last bit,
+    on windows of one sample, of several, off the output grid and repeated."""
+    from analytic.peaks import REFINE, refined_grid
+    rng = np.random.default_rng(5)
+    dt = 1e-3
+    t_out = dt * np.arange(1501)
+    for _ in range(200):
+        spans = {}
+        for name in ("girder_y", "contact_force", "shear_key_force"):
+            starts = rng.integers(0, t_out.size, size=rng.integers(0, 6))
+            # on the output grid (a located peak's), or anywhere (a short contact's)
+            ends = [(t_out[i], t_out[min(i + rng.integers(0, 4), t_out.size - 1)])
+                    if rng.random() < 0.5 else tuple(sorted(1.5 * rng.random(2)))
+                    for i in starts]
+            spans[name] = [(float(a), float(b)) for a, b in ends]
+        expected = [np.linspace(a, b, max(int(np.ceil((b - a) / dt * REFINE)), 2) + 1)
+                    for found in spans.values() for a, b in found]
+        grid = np.concatenate([t_out[[0, -1]], *expected])
+        expected = np.unique(grid[(grid >= t_out[0]) & (grid <= t_out[-1])])
+        assert np.array_equal(refined_grid(t_out, spans), expected)
+
+
 def test_a_located_peak_is_never_extrapolated_across_a_gap_of_the_refined_grid():
     """analytic.peaks.located: a window whose largest value is at its edge, next to a grid
     point many output steps away (another window's), gives that value, not the vertex of a
