@@ -860,13 +860,20 @@ def _add_fragility(sub) -> None:
 def _add_envelope(sub) -> None:
     p = sub.add_parser("envelope", help="where the reduced model holds: its error against "
                        "OpenSees with the physics it leaves out (P-Delta, shear deformation, "
-                       "fibre piers) over the intensity and V/H: reports/envelope_T<period>/")
+                       "fibre piers) over the intensity and V/H, of a harmonic motion or a "
+                       "record: reports/envelope_T<period>/ or envelope_record_<name>/")
     p.add_argument("spec", nargs="?", default=None, metavar="SPEC",
                    help="a TOML spec of the map (examples/envelope.toml: bridge, period, vh, "
                    "pga, t_end, rounds, parameter and values or a [parameters] table, each "
                    "mapped in turn); the flags below replace its entries")
     p.add_argument("--period", type=float, default=None, metavar="T",
                    help="the harmonic excitation's period [s] (default 0.2, Table 1's)")
+    p.add_argument("--record", default=None, metavar="FILE.AT2",
+                   help="a record's horizontal AT2 file as the motion instead of a harmonic "
+                   "one: scaled to each intensity's PGA (reports/envelope_record_<name>/)")
+    p.add_argument("--vertical", default=None, metavar="FILE.AT2",
+                   help="the record's vertical AT2 file, scaled to V/H times the "
+                   "horizontal PGA (needed for a V/H above 0)")
     p.add_argument("--vh", type=float, nargs="+", default=None, metavar="V",
                    help="the V/H values mapped (default 0.65)")
     p.add_argument("--t-end", type=float, default=None, metavar="S",
@@ -900,7 +907,18 @@ def cmd_envelope(args) -> int:
     from compare.envelope import page
     from compare.envelope.spec import Spec
     from compare.run.paths import default_folder
+    from compare.envelope.analysis import Record
     spec = Spec.from_toml(args.spec) if args.spec else Spec()
+    if args.period is not None and args.record:
+        raise ValueError("envelope: give --period or --record, not both")
+    if args.period is not None:
+        spec = replace(spec, record=None, vertical=None)
+    if args.record or args.vertical:
+        try:
+            spec = replace(spec, record=Path(args.record) if args.record else spec.record,
+                           vertical=Path(args.vertical) if args.vertical else None)
+        except ValueError as err:
+            raise ValueError(f"envelope --record/--vertical: {err}") from None
     given = {"period": args.period, "t_end": args.t_end, "rounds": args.rounds,
              "vh": tuple(args.vh) if args.vh else None,
              "pga": tuple(args.pga) if args.pga else None}
@@ -923,12 +941,13 @@ def cmd_envelope(args) -> int:
     executor, cache = _executor(args), _cache(args)
     for parameter, values in axes:
         # a map over a parameter beside the bridge's own map, not in its place
-        name = f"T{spec.period:g}" + (f"_{parameter}" if parameter else "")
+        name = spec.motion_name + (f"_{parameter}" if parameter else "")
         out = (default_folder(Path(name), bridge, "envelope") if root is None
                else root if len(axes) == 1 else root / f"envelope_{name}")
+        record = Record(spec.record, spec.vertical) if spec.record else None
         env = envelope.run(bridge, spec.period, spec.vh, spec.t_end, spec.rounds, spec.pga,
                            executor=executor, cache=cache, progress=not args.quiet,
-                           parameter=parameter, values=values)
+                           parameter=parameter, values=values, record=record)
         paths = page.write(env, out)
         for line in page.first_past(env, 5.0):
             print(line)

@@ -100,8 +100,77 @@ def test_a_map_of_another_bridge_or_motion_says_so(tmp_path):
     import numpy as np
     t = np.linspace(0.0, 1.0, 101)
     record = GroundMotion.sampled(t, np.sin(2 * np.pi * t / 0.2))
-    assert "harmonic motions" in inside.inside(Bridge.baseline(), record, tmp_path).why
+    assert "no map of this record" in inside.inside(Bridge.baseline(), record, tmp_path).why
     other_vh = GroundMotion.harmonic(0.2, vh=1.0)
     path.write_text(json.dumps({"bridge": Bridge.baseline().to_dict(), "vh": 0.65,
                                 "samples": []}))
     assert "V/H = 0.65" in inside.inside(Bridge.baseline(), other_vh, tmp_path).why
+
+
+def test_a_record_map_reaches_its_record_at_any_scale_and_no_other_motion(tmp_path,
+                                                                          coarse_map_mesh):
+    """`envelope --record --vertical`: the shipped pulse record, its horizontal scaled to
+    0.1 and 0.4 g and its vertical to V/H 0.3 and 1.0 times that, the first 0.4 s, every
+    physics on. A case of the same record at a sampled point is given that sample's error
+    exactly, whether scaled as the map scales it or read with --pga (which keeps the
+    record's own V/H, 0.65, between the lines); a V/H or a run beyond the map's, another
+    record or a harmonic motion are not given one."""
+    import math
+
+    import numpy as np
+    from bridge import Bridge, GroundMotion
+    from bridge.records import STANDARD_GRAVITY
+    from compare.envelope import inside
+    h, v = "bridge/data/pulse_H.AT2", "bridge/data/pulse_V.AT2"
+    out = tmp_path / "envelope_record_pulse_H"
+    assert main(["envelope", "--record", h, "--vertical", v, "--vh", "0.3", "1.0", "--pga",
+                 "0.1", "0.4", "--t-end", "0.4", "--rounds", "0", "--no-cache", "--quiet",
+                 "-o", str(out)]) == 0
+    found = json.loads((out / "envelope.json").read_text())
+    assert found["record"]["name"] == "pulse_H" and found["period_s"] is None
+    assert "record pulse_H (vertical pulse_V)" in (out / "envelope.md").read_text()
+    samples = pd.DataFrame(found["samples"])
+    record = analysis.Record(h, v)
+    at = record.motion(0.4, 0.3, 0.4)
+    assert float(np.max(np.abs(at.ag_h))) == pytest.approx(0.4 * STANDARD_GRAVITY, rel=1e-12)
+    assert float(np.max(np.abs(at.ag_v))) == pytest.approx(0.12 * STANDARD_GRAVITY, rel=1e-12)
+    estimate = inside.inside(Bridge.baseline(), at, tmp_path)
+    assert estimate.mapped, estimate.why
+    sampled = samples[(samples.option == "all together") & (samples.pga_g == 0.4)
+                      & (samples.vh == 0.3)].set_index("quantity").error_pct
+    for q, (error, u) in estimate.errors.items():
+        assert error == pytest.approx(sampled[q], rel=1e-9, abs=1e-9) and u == 0.0, q
+    read = GroundMotion.from_at2(h, v, pga=0.2 * STANDARD_GRAVITY, t_end=0.4)
+    estimate = inside.inside(Bridge.baseline(), read, tmp_path)
+    assert estimate.mapped and "V/H 0.3-1" in estimate.why, estimate.why
+    assert "PGA 0.2 g" in estimate.why
+    for case, words in ((record.motion(0.2, 1.2, 0.4), "the case at 1.2"),
+                        (record.motion(0.2, 0.5, 1.0), "runs to 1 s, the map's runs to 0.4 s"),
+                        (GroundMotion.pulse(0.5, 0.3, t_end=0.4), "no map of this record"),
+                        (GroundMotion.harmonic(0.2, vh=0.5), "no map of this bridge at T")):
+        estimate = inside.inside(Bridge.baseline(), case, tmp_path)
+        assert not estimate.mapped and words in estimate.why, estimate.why
+    assert not math.isnan(sampled["pier_top_y"])
+
+
+def test_a_record_spec_is_checked(capsys, tmp_path):
+    """A spec file's record files are read from its folder; a vertical file without a
+    record, a V/H above 0 without a vertical component, and a period beside a record are
+    refused, each by name."""
+    from pathlib import Path
+
+    from compare.envelope.spec import Spec
+    spec = tmp_path / "map.toml"
+    spec.write_text('record = "h.AT2"\nvertical = "v.AT2"\nvh = [0.0, 1.0]\n')
+    read = Spec.from_toml(spec)
+    assert (read.record, read.vertical) == (tmp_path / "h.AT2", tmp_path / "v.AT2")
+    spec.write_text('record = "h.AT2"\nperiod = 0.3\nvh = [0.0]\n')
+    with pytest.raises(ValueError, match="period and record: one motion or the other"):
+        Spec.from_toml(spec)
+    with pytest.raises(ValueError, match="Spec.vertical goes with a record"):
+        Spec(vertical=Path("v.AT2"))
+    with pytest.raises(ValueError, match="maps V/H = 0 only"):
+        Spec(record=Path("h.AT2"), vh=(0.0, 0.5))
+    assert Spec(record=Path("h.AT2"), vh=(0.0,)).motion_name == "record_h"
+    assert main(["envelope", "--period", "0.3", "--record", "h.AT2"]) == 2
+    assert "give --period or --record, not both" in capsys.readouterr().err

@@ -1,6 +1,7 @@
 """The reduced model's error against OpenSees with the physics it leaves out, over the
-intensity of a harmonic ground motion and its V/H, sampled where the error crosses its
-levels.
+intensity of a ground motion and its V/H, sampled where the error crosses its levels. The
+motion is a harmonic one of a period, or a record (`Record`): its horizontal component
+scaled to each intensity's PGA, its vertical to V/H times that.
 
 Both sides are OpenSees on one mesh and step (`MESH`): the reduced model's physics (which
 the analytic solver reproduces, `verify`'s page proves by how much) and the same model with
@@ -29,6 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -61,15 +63,78 @@ CHECKED = "all together"
 
 
 @dataclass(frozen=True)
+class Record:
+    """A record a map shakes the bridge with: its horizontal and (optional) vertical AT2
+    files. At each point (intensity [g], V/H) it is cut at the run's end and each
+    component scaled on its own: the horizontal to the intensity's PGA, the vertical to
+    V/H times it, both peaks those of the motion that runs (`motion`)."""
+
+    horizontal: Path
+    vertical: Path | None = None
+
+    @property
+    def name(self) -> str:
+        """The record's name: its horizontal file's stem."""
+        return Path(self.horizontal).stem
+
+    def motion(self, pga_g: float, vh: float, t_end: float) -> GroundMotion:
+        """The record at horizontal PGA `pga_g` [g] and vertical PGA vh times that, to
+        `t_end` [s]."""
+        shape = GroundMotion.from_at2(self.horizontal, self.vertical, t_end=t_end)
+        peak_h, peak_v = (float(np.max(np.abs(a))) for a in (shape.ag_h, shape.ag_v))
+        if vh > 0.0 and peak_v == 0.0:
+            raise ValueError(f"envelope record {self.name}: V/H = {vh:g} needs a vertical "
+                             "component, and it has none before the run's end")
+        pga = pga_g * STANDARD_GRAVITY
+        return replace(shape, ag_h=shape.ag_h * (pga / peak_h),
+                       ag_v=shape.ag_v * (vh * pga / peak_v) if peak_v > 0.0 else shape.ag_v)
+
+    def describe(self) -> str:
+        """The record in words: "record pulse_H (vertical pulse_V)"."""
+        return f"record {self.name}" + (f" (vertical {Path(self.vertical).stem})"
+                                        if self.vertical else "")
+
+
+#: the samples of a record's shape a map keeps (`fingerprint`)
+FINGERPRINT_POINTS = 32
+
+
+def fingerprint(motion) -> dict:
+    """What tells a record's motion at any intensity and V/H (`Record.motion`) from another
+    record's: its sample step [s] and count, and each component divided by its own peak at
+    `FINGERPRINT_POINTS` of its samples spread over it (rounded to 1e-9, far above a
+    rescaling's round-off; none for a component that is zero, a V/H of 0)."""
+    out = {"dt_s": round(float(motion.time[1] - motion.time[0]), 12),
+           "samples": int(motion.time.size)}
+    for name, a in (("horizontal", motion.ag_h), ("vertical", motion.ag_v)):
+        peak = float(np.max(np.abs(a))) if a.size else 0.0
+        at = np.linspace(0, a.size - 1, FINGERPRINT_POINTS).astype(int)
+        out[name] = [round(float(x) / peak, 9) for x in a[at]] if peak > 0.0 else []
+    return out
+
+
+def same_record(a: dict, b: dict) -> bool:
+    """Whether two `fingerprint`s are of one record's motion: the same step and samples,
+    the shapes within 1e-8 of each other (a rescaled record's samples move by round-off
+    only), the vertical's only where both have one (at V/H 0 a motion has none)."""
+    def alike(x, y):
+        return len(x) == len(y) and np.allclose(x, y, rtol=0.0, atol=1e-8)
+    return (a["dt_s"] == b["dt_s"] and a["samples"] == b["samples"]
+            and alike(a["horizontal"], b["horizontal"])
+            and (not (a["vertical"] and b["vertical"]) or alike(a["vertical"], b["vertical"])))
+
+
+@dataclass(frozen=True)
 class Envelope:
-    """A map of one bridge at one excitation period over the V/H values `vh` (and, where
-    `parameter` names one of the bridge's, over its `values` [SI]): every sample
+    """A map of one bridge under one motion, a harmonic one of `period_s` [s] or a record
+    (`record`), over the V/H values `vh` (and, where `parameter` names one of the bridge's,
+    over its `values` [SI]): every sample
     (`samples`: a row per intensity, V/H, value, option and quantity with both peaks and
     the error), the boundaries (`boundaries`: per V/H, value, option, quantity and level,
     the smallest intensity past it), and what ran."""
 
     bridge: Bridge
-    period_s: float
+    period_s: float | None
     vh: tuple
     t_end_s: float
     samples: pd.DataFrame
@@ -79,6 +144,12 @@ class Envelope:
     notes: list = field(default_factory=list)
     parameter: str | None = None
     values: tuple = ()
+    record: Record | None = None
+
+    @property
+    def shaking(self) -> str:
+        """The motion in words: "T = 0.2 s", or "record pulse_H (vertical pulse_V)"."""
+        return self.record.describe() if self.record else f"T = {self.period_s:g} s"
 
     @property
     def lines(self) -> list[tuple]:
@@ -93,9 +164,12 @@ def line_keys(samples: pd.DataFrame) -> list[str]:
     return ["vh", "value"] if "value" in samples else ["vh"]
 
 
-def motion(pga_g: float, period: float, vh: float, t_end: float) -> GroundMotion:
-    """The harmonic motion of one intensity: its horizontal amplitude `pga_g` [g]."""
-    return GroundMotion.harmonic(period, amplitude=pga_g * STANDARD_GRAVITY, vh=vh,
+def motion(pga_g: float, shaking: float | Record, vh: float, t_end: float) -> GroundMotion:
+    """The motion of one intensity: `shaking` a period [s], the harmonic motion of
+    horizontal amplitude `pga_g` [g]; a `Record`, that record at horizontal PGA `pga_g`."""
+    if isinstance(shaking, Record):
+        return shaking.motion(pga_g, vh, t_end)
+    return GroundMotion.harmonic(shaking, amplitude=pga_g * STANDARD_GRAVITY, vh=vh,
                                  duration=min(2.0, t_end), t_end=t_end)
 
 
@@ -120,11 +194,12 @@ def varied(bridge: Bridge, parameter: str | None, point: tuple) -> Bridge:
     return bridge if len(point) < 3 else bridge.replace(**{parameter: point[2]})
 
 
-def _cases(bridge: Bridge, points: list[tuple], period: float, t_end: float,
+def _cases(bridge: Bridge, points: list[tuple], shaking: float | Record, t_end: float,
            options: tuple, parameter: str | None = None) -> list[Case]:
     """The reduced and each of `options`' OpenSees case at each (intensity [g], V/H[,
-    value of `parameter`]) of `points`, in that order."""
-    return [Case(varied(bridge, parameter, point), motion(point[0], period, point[1], t_end),
+    value of `parameter`]) of `points`, in that order, under `shaking` (a harmonic motion's
+    period [s] or a `Record`: `motion`)."""
+    return [Case(varied(bridge, parameter, point), motion(point[0], shaking, point[1], t_end),
                  "opensees", {**MESH, **physics})
             for point in points for physics in ({}, *[OPTIONS[o] for o in options])]
 
@@ -203,9 +278,10 @@ def boundaries(samples: pd.DataFrame) -> pd.DataFrame:
 def run(bridge: Bridge, period: float = 0.2, vh=0.65, t_end: float = 1.5,
         rounds: int = 2, start=START_PGA_G, executor=None, cache=None,
         progress: bool = True, options: tuple = tuple(OPTIONS), parameter: str | None = None,
-        values=()) -> Envelope:
-    """The map of `bridge` under a harmonic motion of `period` [s] at each V/H of `vh` (one
-    value or several), for `t_end` [s], and where `parameter` names one of the bridge's,
+        values=(), record: Record | None = None) -> Envelope:
+    """The map of `bridge` under a harmonic motion of `period` [s], or `record` in its
+    place, at each V/H of `vh` (one value or several), for `t_end` [s], and where
+    `parameter` names one of the bridge's,
     at each of its `values` [SI]: the intensities `start` [g], then `rounds` rounds of
     refinement (module docstring); `options`, names of `OPTIONS`, the omitted physics
     compared (all by default: a map of "all together" alone, which `inside` reads, costs
@@ -219,13 +295,19 @@ def run(bridge: Bridge, period: float = 0.2, vh=0.65, t_end: float = 1.5,
     xs = tuple(sorted({float(x) for x in values}))
     for x in xs:                 # each value a valid bridge, named in the error if not
         varied(bridge, parameter, (0.0, 0.0, x))
-    env = Envelope(bridge, period, tuple(sorted({float(v) for v in np.atleast_1d(vh)})),
+    env = Envelope(bridge, None if record else period,
+                   tuple(sorted({float(v) for v in np.atleast_1d(vh)})),
                    t_end, pd.DataFrame(), pd.DataFrame(), rounds, parameter=parameter,
-                   values=xs)
+                   values=xs, record=record)
+    shaking = record or period
+    if record:
+        # a V/H the record cannot give is refused before any run
+        for v in env.vh:
+            record.motion(1.0, v, t_end)
     points = [(g, *line) for line in env.lines for g in sorted(start)]
     samples, runs = pd.DataFrame(), 0
     for round_ in range(rounds + 1):
-        cases = _cases(bridge, points, period, t_end, options, parameter)
+        cases = _cases(bridge, points, shaking, t_end, options, parameter)
         responses = run_all(cases, progress=progress, executor=executor, cache=cache,
                             desc=f"envelope, round {round_}")
         runs += len(cases)
@@ -242,7 +324,7 @@ def run(bridge: Bridge, period: float = 0.2, vh=0.65, t_end: float = 1.5,
         # the intervals no round split, at their midpoints, every physics on: what the
         # interpolation `inside` makes across them misses, measured (a peak of the error
         # between two samples is seen by no crossing)
-        cases = _cases(bridge, checks, period, t_end, (CHECKED,), parameter)
+        cases = _cases(bridge, checks, shaking, t_end, (CHECKED,), parameter)
         responses = run_all(cases, progress=progress, executor=executor, cache=cache,
                             desc="envelope, check")
         runs += len(cases)

@@ -1,12 +1,15 @@
 """Whether a case lies inside a mapped envelope (`compare.envelope.analysis`), and the
 reduced model's error there: `inside(bridge, motion)`.
 
-A map is of one bridge and one harmonic period over one or several V/H, and perhaps over
-the values of one bridge parameter (its envelope.json, where `python -m compare envelope`
-writes it by default: envelope_T<period>/, or envelope_T<period>_<parameter>/ over a
-parameter); a case is mapped where a map of its bridge at its period exists (or one over
-a parameter whose base bridge its bridge is but for that parameter), its V/H (and value)
-lies within the mapped ones and its intensity within the sampled ones. The estimate is
+A map is of one bridge under one motion, a harmonic period or a record, over one or
+several V/H, and perhaps over the values of one bridge parameter (its envelope.json, where
+`python -m compare envelope` writes it by default: envelope_T<period>/ or
+envelope_record_<name>/, and envelope_T<period>_<parameter>/ over a parameter); a case is
+mapped where a map of its bridge under its motion exists (or one over a parameter whose
+base bridge its bridge is but for that parameter), its V/H (and value) lies within the
+mapped ones and its intensity within the sampled ones. A record's case is the map's record
+at any scale of each component (`analysis.same_record`: its intensity the horizontal PGA,
+its V/H the vertical's over it), run no longer than the map's runs. The estimate is
 the all-physics error interpolated in log intensity along each mapped line that brackets
 the case (the V/H either side, or the one it lies on; likewise the values), then linearly
 between the lines. Its uncertainty is the larger of two: the distance from the estimate to
@@ -35,9 +38,9 @@ from pathlib import Path
 import numpy as np
 
 from bridge import Bridge
-from bridge.motion import HarmonicMotion
+from bridge.motion import HarmonicMotion, SampledMotion
 from bridge.records import STANDARD_GRAVITY
-from compare.envelope.analysis import QUANTITIES
+from compare.envelope.analysis import QUANTITIES, fingerprint, same_record
 from compare.run.paths import REPORTS, default_folder
 
 #: the option whose error a case is given: every omitted physics together
@@ -69,27 +72,29 @@ def map_file(bridge: Bridge, period: float, root: Path | None = None) -> Path:
 def inside(bridge: Bridge, motion, root: Path | None = None) -> Estimate:
     """The reduced model's error for `bridge` under `motion` where a map below `root`
     (default `MAPS`) reaches it (module docstring), else why not."""
-    if not isinstance(motion, HarmonicMotion):
-        return Estimate(False, "not mapped: the maps are of harmonic motions")
-    path = map_file(bridge, motion.period, root)
-    found = _read(path) if path.is_file() else None
-    if found is None or _base(found) != bridge:
-        # a map over a bridge parameter is filed under its base bridge
-        over = _over_parameter(bridge, motion.period, root)
-        if over is None and found is None:
-            return Estimate(False, f"not mapped: no map of this bridge at T = "
-                                   f"{motion.period:g} s (python -m compare envelope "
-                                   f"--period {motion.period:g} --vh {motion.vh:g} makes one)")
-        if over is None:
-            return Estimate(False, f"not mapped: {path} is of another bridge")
-        path, found = over
+    if isinstance(motion, HarmonicMotion):
+        found = _harmonic_map(bridge, motion, root)
+        pga, vh = motion.amplitude / STANDARD_GRAVITY, motion.vh
+    elif isinstance(motion, SampledMotion):
+        found = _record_map(bridge, motion, root)
+        pga = float(np.max(np.abs(motion.ag_h))) / STANDARD_GRAVITY
+        vh = float(np.max(np.abs(motion.ag_v))) / (pga * STANDARD_GRAVITY) if pga else 0.0
+    else:
+        return Estimate(False, f"not mapped: no map is of a {type(motion).__name__}")
+    if isinstance(found, Estimate):
+        return found
+    path, found = found
+    if found.get("record") and motion.t_end > found["t_end_s"] * (1.0 + 1e-9):
+        # a record's strongest shaking may come after the map's runs ended
+        return Estimate(False, f"outside the map ({path}): the case runs to "
+                               f"{motion.t_end:g} s, the map's runs to {found['t_end_s']:g} s")
     parameter = found.get("parameter")
     mapped = sorted(float(v) for v in np.atleast_1d(found["vh"]))
-    by_vh = _bracket(mapped, motion.vh)
+    by_vh = _bracket(mapped, vh)
     if not by_vh:
         return Estimate(False, f"not mapped: {path} is at V/H = "
                                f"{', '.join(f'{v:g}' for v in mapped)}, the case at "
-                               f"{motion.vh:g}")
+                               f"{vh:.3g}")
     corners = [((v,), w) for v, w in by_vh]
     if parameter:
         x = _value(bridge, parameter)
@@ -98,7 +103,6 @@ def inside(bridge: Bridge, motion, root: Path | None = None) -> Estimate:
             return Estimate(False, f"outside the map ({path}): {parameter} = {x:g} beyond "
                                    f"its {min(found['values']):g}-{max(found['values']):g}")
         corners = [((v, xv), w * wx) for v, w in by_vh for xv, wx in by_value]
-    pga = motion.amplitude / STANDARD_GRAVITY
     # a map written before maps had a V/H axis holds its one V/H beside its samples
     together = [{"vh": mapped[0], **s} for s in found["samples"] if s["option"] == TOGETHER]
     levels = sorted({s["pga_g"] for s in together})
@@ -117,6 +121,47 @@ def inside(bridge: Bridge, motion, root: Path | None = None) -> Estimate:
     return Estimate(True, f"inside the map {path} (PGA {pga:.3g} g of "
                           f"{levels[0]:.3g}-{levels[-1]:.3g} g, {where}){unchecked}",
                     {q: (e, u) for q, (e, u, _) in found_errors.items()}, checked)
+
+
+def _harmonic_map(bridge: Bridge, motion: HarmonicMotion, root: Path | None):
+    """(path, map) of the map that reaches `bridge` at the motion's period: its own, or one
+    over a bridge parameter filed under its base bridge; else the `Estimate` that says
+    why none does."""
+    path = map_file(bridge, motion.period, root)
+    found = _read(path) if path.is_file() else None
+    if found is not None and _base(found) == bridge:
+        return path, found
+    over = _over_parameter(bridge, f"T{motion.period:g}", root)
+    if over is not None:
+        return over
+    if found is None:
+        return Estimate(False, f"not mapped: no map of this bridge at T = "
+                               f"{motion.period:g} s (python -m compare envelope "
+                               f"--period {motion.period:g} --vh {motion.vh:g} makes one)")
+    return Estimate(False, f"not mapped: {path} is of another bridge")
+
+
+def _record_map(bridge: Bridge, motion: SampledMotion, root: Path | None):
+    """(path, map) of a record map below `root` whose record the motion is (at any
+    intensity and V/H: `analysis.same_record`) and whose bridge is `bridge`, or whose base
+    bridge it is but for the map's parameter; else the `Estimate` that says why none is."""
+    shape = fingerprint(motion)
+    records = [(path, found) for path in sorted(Path(root or MAPS).glob(
+        "**/envelope_record_*/envelope.json"))
+        if (found := _read(path)).get("record")
+        and same_record(found["record"]["fingerprint"], shape)]
+    for path, found in records:
+        parameter = found.get("parameter")
+        if not parameter and _base(found) == bridge:
+            return path, found
+        if parameter and math.isfinite(x := _value(bridge, parameter)) \
+                and _base(found).replace(**{parameter: x}) == bridge.replace(**{parameter: x}):
+            return path, found
+    if records:
+        return Estimate(False, f"not mapped: the maps of this record ({records[0][0]}) are "
+                               "of other bridges")
+    return Estimate(False, "not mapped: no map of this record (python -m compare envelope "
+                           "--record FILE makes one)")
 
 
 def _read(path: Path) -> dict:
@@ -142,11 +187,11 @@ def _value(bridge: Bridge, parameter: str) -> float:
     return float(values.pop()) if len(values) == 1 else float("nan")
 
 
-def _over_parameter(bridge: Bridge, period: float, root: Path | None):
-    """(path, map) of a map at `period` [s] over a bridge parameter whose base bridge is
-    `bridge` but for that parameter, or None (`envelope` writes such a map to
+def _over_parameter(bridge: Bridge, motion_name: str, root: Path | None):
+    """(path, map) of a map of `motion_name` ("T0.2") over a bridge parameter whose base
+    bridge is `bridge` but for that parameter, or None (`envelope` writes such a map to
     envelope_T<period>_<parameter>/ beside the bridge's own)."""
-    for path in sorted(Path(root or MAPS).glob(f"**/envelope_T{period:g}_*/envelope.json")):
+    for path in sorted(Path(root or MAPS).glob(f"**/envelope_{motion_name}_*/envelope.json")):
         found = _read(path)
         parameter = found.get("parameter")
         if parameter and math.isfinite(x := _value(bridge, parameter)) \

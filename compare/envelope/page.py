@@ -18,7 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from compare.envelope.analysis import (LABELS, LEVELS_PCT, MESH, OPTIONS, QUANTITIES,  # noqa: E402
-                                       Envelope, line_keys)
+                                       Envelope, fingerprint, line_keys)
 from compare.render.report import json_default, markdown_table  # noqa: E402
 
 def write(env: Envelope, out: Path) -> dict[str, Path]:
@@ -37,12 +37,26 @@ def write(env: Envelope, out: Path) -> dict[str, Path]:
     paths["md"].write_text("\n".join(_page(env, samples)) + "\n", encoding="utf-8")
     paths["json"].write_text(json.dumps({
         "bridge": env.bridge.to_dict(), "samples": env.samples.to_dict("records"),
-        "period_s": env.period_s, "vh": list(env.vh), "t_end_s": env.t_end_s,
+        "period_s": env.period_s, "record": _record(env), "vh": list(env.vh),
+        "t_end_s": env.t_end_s,
         "parameter": env.parameter, "values": list(env.values), "runs": env.runs,
         "rounds": env.rounds, "mesh": MESH, "intensities_g": sorted(set(env.samples.pga_g)),
         "boundaries": env.boundaries.to_dict("records"), "notes": env.notes},
         indent=2, default=json_default), encoding="utf-8")
     return paths
+
+
+def _record(env: Envelope) -> dict | None:
+    """A record map's record: its name, files and `analysis.fingerprint` (by which
+    `compare.envelope.inside` knows a case's motion to be this record's); None for a
+    harmonic map."""
+    if env.record is None:
+        return None
+    with_vertical = 1.0 if env.record.vertical else 0.0
+    shape = env.record.motion(1.0, with_vertical, env.t_end_s)
+    return {"name": env.record.name, "horizontal": str(env.record.horizontal),
+            "vertical": None if env.record.vertical is None else str(env.record.vertical),
+            "fingerprint": fingerprint(shape)}
 
 
 def _reported(samples):
@@ -102,6 +116,14 @@ def _contoured(env: Envelope) -> bool:
     return len(env.vh) > 1 or len(env.values) > 1
 
 
+def _motion_words(env: Envelope) -> str:
+    """The map's motion in a sentence."""
+    if env.record is None:
+        return f"a harmonic motion of T = {env.period_s:g} s"
+    return (f"the {env.record.describe()}, its horizontal scaled to each PGA and its "
+            "vertical to V/H times it")
+
+
 def _page(env: Envelope, samples) -> list[str]:
     together = env.boundaries[env.boundaries.option == "all together"]
     rows = [{"quantity": LABELS[q][0], "V/H": line[0],
@@ -116,8 +138,8 @@ def _page(env: Envelope, samples) -> list[str]:
     lines = [
         "# Where the reduced model holds", "",
         f"The reduced model's error against OpenSees with the physics it leaves out, over the "
-        f"horizontal peak ground acceleration of a harmonic motion (T = {env.period_s:g} s, "
-        f"{shape}, to {env.t_end_s:g} s) on bridge {env.bridge.variant}: "
+        f"horizontal peak ground acceleration of {_motion_words(env)}, at {shape}, to "
+        f"{env.t_end_s:g} s, on bridge {env.bridge.variant}: "
         f"{env.runs} OpenSees runs at "
         f"{len(samples[['pga_g', *line_keys(samples)]].drop_duplicates())} "
         f"points, intensities "
@@ -193,7 +215,7 @@ def _figure(env: Envelope, path: Path) -> None:
     for ax in grid[-1]:
         ax.set_xlabel("horizontal PGA [g]")
     grid[0][-1].legend(fontsize=7)
-    fig.suptitle(f"T = {env.period_s:g} s: the reduced model against OpenSees with the "
+    fig.suptitle(f"{env.shaking}: the reduced model against OpenSees with the "
                  "physics it leaves out")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
@@ -233,7 +255,7 @@ def _contours(env: Envelope, path: Path) -> None:
         axes[0].set_ylabel(label)
     for ax in grid[-1]:
         ax.set_xlabel("horizontal PGA [g]")
-    fig.suptitle(f"T = {env.period_s:g} s, every omitted physics on: where the reduced "
+    fig.suptitle(f"{env.shaking}, every omitted physics on: where the reduced "
                  "model holds")
     top, bottom = 1.0 - 0.55 / height, 0.6 / height
     fig.subplots_adjust(top=top, bottom=bottom, left=0.05, right=0.92, wspace=0.12,

@@ -5,7 +5,9 @@ Example::
 
     bridge = "three-span.toml"     # a bridge file, from the spec's folder (default: the
                                    # paper's bridge, or the command's --bridge)
-    period = 0.2                   # the harmonic motion's period [s]
+    period = 0.2                   # the harmonic motion's period [s], or instead
+    # record = "rsn_H.AT2"         # a record's horizontal AT2 file, from the spec's folder,
+    # vertical = "rsn_V.AT2"       # and its vertical one (needed for a V/H above 0)
     vh = [0.0, 0.75, 1.5]          # the V/H values mapped
     pga = [0.1, 0.2, 0.5]          # the first intensities, horizontal PGA [g]
     t_end = 1.5                    # each run's end [s]
@@ -29,13 +31,14 @@ from pathlib import Path
 from bridge.files import read_toml
 from compare.envelope.analysis import START_PGA_G
 
-KEYS = {"bridge", "period", "vh", "pga", "t_end", "rounds", "parameter", "values",
-        "parameters"}
+KEYS = {"bridge", "period", "record", "vertical", "vh", "pga", "t_end", "rounds",
+        "parameter", "values", "parameters"}
 
 
 @dataclass(frozen=True)
 class Spec:
-    """bridge : a bridge file (None: the command's bridge); period [s]; vh : the V/H
+    """bridge : a bridge file (None: the command's bridge); period [s], or record and
+    vertical : a record's AT2 files in its place (`analysis.Record`); vh : the V/H
     values; pga : the first intensities [g]; t_end [s]; rounds : of refinement;
     parameter : a `Bridge` parameter mapped over its `values` [SI] (None: the one bridge);
     parameters : several, as (name, values) pairs, each mapped alone (`axes`)."""
@@ -49,8 +52,17 @@ class Spec:
     parameter: str | None = None
     values: tuple = ()
     parameters: tuple = ()
+    record: Path | None = None
+    vertical: Path | None = None
 
     def __post_init__(self) -> None:
+        if self.vertical is not None and self.record is None:
+            raise ValueError(f"Spec.vertical goes with a record (Spec.record), got "
+                             f"{self.vertical!r} alone")
+        if self.record is not None and self.vertical is None and any(
+                _number(v) and v > 0 for v in self.vh):
+            raise ValueError(f"Spec.vh: a record without a vertical component maps V/H = 0 "
+                             f"only, got {list(self.vh)!r}")
         for name in ("period", "t_end"):
             if not _number(getattr(self, name)) or getattr(self, name) <= 0:
                 raise ValueError(f"Spec.{name} must be a number > 0 [s], got "
@@ -83,6 +95,12 @@ class Spec:
             raise ValueError("Spec.parameters must name each bridge parameter once with a "
                              f"list of its values [SI], got {dict(self.parameters)!r}")
 
+    @property
+    def motion_name(self) -> str:
+        """The map's motion in its folder's name: "T0.2", or "record_<the record's
+        name>"."""
+        return f"T{self.period:g}" if self.record is None else f"record_{Path(self.record).stem}"
+
     def axes(self) -> list[tuple[str | None, tuple]]:
         """The maps the spec asks for, as (parameter, values): the one bridge (None, ()),
         one parameter, or each of several in turn."""
@@ -95,9 +113,12 @@ class Spec:
         """A spec from its file; its bridge file's path is from the file's folder."""
         path = Path(path)
         data, _ = read_toml(path, known=KEYS)
-        if "bridge" in data:
-            given = Path(data["bridge"])
-            data["bridge"] = given if given.is_absolute() else path.parent / given
+        for key in ("bridge", "record", "vertical"):
+            if key in data:
+                given = Path(data[key])
+                data[key] = given if given.is_absolute() else path.parent / given
+        if "record" in data and "period" in data:
+            raise ValueError(f"{path}: period and record: one motion or the other")
         for key in ("vh", "pga", "values"):
             if key in data:
                 data[key] = tuple(data[key]) if isinstance(data[key], list) else (data[key],)
