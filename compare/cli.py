@@ -863,9 +863,10 @@ def _add_envelope(sub) -> None:
                        "fibre piers) over the intensity and V/H, of a harmonic motion or a "
                        "record: reports/envelope_T<period>/ or envelope_record_<name>/")
     p.add_argument("spec", nargs="?", default=None, metavar="SPEC",
-                   help="a TOML spec of the map (examples/envelope.toml: bridge, period, vh, "
-                   "pga, t_end, rounds, parameter and values or a [parameters] table, each "
-                   "mapped in turn); the flags below replace its entries")
+                   help="a TOML spec of the map (examples/envelope.toml: bridge, period or "
+                   "record and vertical, vh, pga, t_end, rounds, parameter and values, a "
+                   "[parameters] table, each mapped in turn, or a [grid] of two); the flags "
+                   "below replace its entries")
     p.add_argument("--period", type=float, default=None, metavar="T",
                    help="the harmonic excitation's period [s] (default 0.2, Table 1's)")
     p.add_argument("--record", default=None, metavar="FILE.AT2",
@@ -893,7 +894,8 @@ def _add_envelope(sub) -> None:
                    help="where to write (default reports/envelope_T<period>/ for the "
                    "baseline, reports/<bridge>/envelope_T<period>/ otherwise; "
                    "envelope_T<period>_<parameter>/ for a map over a parameter, one such "
-                   "folder inside DIR for each of a spec's several parameters)")
+                   "folder inside DIR for each of a spec's several parameters or each map "
+                   "of its grid)")
     _runner_flags(p)
     p.set_defaults(func=cmd_envelope)
 
@@ -931,7 +933,7 @@ def cmd_envelope(args) -> int:
     if args.parameter or args.values:
         try:
             spec = replace(spec, parameter=args.parameter,
-                           values=tuple(args.values or ()), parameters=())
+                           values=tuple(args.values or ()), parameters=(), grid=())
         except ValueError as err:
             raise ValueError(f"envelope --parameter/--values: {err}") from None
     bridge = (_bridge(args) if (args.bridge or args.variant or not spec.bridge)
@@ -939,15 +941,18 @@ def cmd_envelope(args) -> int:
     axes = spec.axes()
     root = _writable_folder(args.out, "--out") if args.out else None
     executor, cache = _executor(args), _cache(args)
-    for parameter, values in axes:
-        # a map over a parameter beside the bridge's own map, not in its place
-        name = spec.motion_name + (f"_{parameter}" if parameter else "")
+    for parameter, values, across in axes:
+        # a map over a parameter beside the bridge's own map, not in its place; on a grid
+        # one such map at each value of the other parameter, which its name says
+        name = spec.motion_name + (f"_{parameter}" if parameter else "") + (
+            f"_at_{across[0]}_{across[1]:g}" if across else "")
         out = (default_folder(Path(name), bridge, "envelope") if root is None
                else root if len(axes) == 1 else root / f"envelope_{name}")
         record = Record(spec.record, spec.vertical) if spec.record else None
-        env = envelope.run(bridge, spec.period, spec.vh, spec.t_end, spec.rounds, spec.pga,
+        base = bridge.replace(**{across[0]: across[1]}) if across else bridge
+        env = envelope.run(base, spec.period, spec.vh, spec.t_end, spec.rounds, spec.pga,
                            executor=executor, cache=cache, progress=not args.quiet,
-                           parameter=parameter, values=values, record=record)
+                           parameter=parameter, values=values, record=record, across=across)
         paths = page.write(env, out)
         for line in page.first_past(env, 5.0):
             print(line)

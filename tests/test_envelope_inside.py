@@ -2,6 +2,7 @@
 made by hand, the spec file, a map whose estimates must hold at points drawn inside it that
 it did not sample (OpenSees at each), and the same spec on a local Dask cluster. Apart from
 tests/test_envelope.py so that the two files' OpenSees maps run on the two test workers."""
+import json
 import math
 
 import pandas as pd
@@ -79,7 +80,7 @@ def test_a_spec_file_is_read_and_checked(tmp_path, capsys):
                     "envelope-parameters.toml"):
         spec = Spec.from_toml(root / shipped)
         assert spec.bridge is None or spec.bridge.is_file()
-    assert [name for name, _ in Spec.from_toml(root / "envelope-parameters.toml").axes()] \
+    assert [name for name, *_ in Spec.from_toml(root / "envelope-parameters.toml").axes()] \
         == ["pier_height", "pier_steel_ratio"]
     bad.write_text("parameters = [1.0]\n")
     with pytest.raises(ValueError, match="parameters must be a table"):
@@ -195,8 +196,8 @@ def test_a_spec_maps_each_of_several_parameters_alone(tmp_path, coarse_map_mesh)
     spec = tmp_path / "two.toml"
     spec.write_text("vh = [0.5]\npga = [0.1, 0.2]\nt_end = 0.2\nrounds = 0\n"
                     "[parameters]\npier_height = [6.0, 10.0]\ncap_mass = [2.0e5, 4.0e5]\n")
-    assert Spec.from_toml(spec).axes() == [("pier_height", (6.0, 10.0)),
-                                          ("cap_mass", (2.0e5, 4.0e5))]
+    assert Spec.from_toml(spec).axes() == [("pier_height", (6.0, 10.0), ()),
+                                          ("cap_mass", (2.0e5, 4.0e5), ())]
     assert main(["envelope", str(spec), "--no-cache", "--quiet", "-o",
                  str(tmp_path / "maps")]) == 0
     for name in ("pier_height", "cap_mass"):
@@ -212,3 +213,46 @@ def test_a_spec_maps_each_of_several_parameters_alone(tmp_path, coarse_map_mesh)
         Spec(parameter="pier_height", values=(6.0,), parameters=(("cap_mass", (2e5,)),))
     with pytest.raises(ValueError, match="Spec.parameters must name each"):
         Spec(parameters=(("cap_mass", ()),))
+
+
+def test_a_grid_over_two_parameters_reaches_the_bridges_between_both(tmp_path, coarse_map_mesh):
+    """A `[grid]` of pier height (6, 10 m) by cap mass (2e5, 4e5 kg): a map over the pier
+    height at each cap mass, filed with the cap mass it holds. A bridge between both
+    values is estimated in the two maps and weighted between them: at a sampled intensity
+    the mean of the four corners' errors, its uncertainty the farthest bound the two maps
+    give; one on a map's cap mass is that map's alone; one beyond the grid is not
+    mapped."""
+    from bridge import Bridge
+    from compare.envelope import inside
+    from compare.envelope.spec import Spec
+    spec = tmp_path / "grid.toml"
+    spec.write_text("vh = [0.5]\npga = [0.2]\nt_end = 0.2\nrounds = 0\n"
+                    "[grid]\npier_height = [6.0, 10.0]\ncap_mass = [2.0e5, 4.0e5]\n")
+    assert Spec.from_toml(spec).axes() == [("pier_height", (6.0, 10.0), ("cap_mass", 2.0e5)),
+                                          ("pier_height", (6.0, 10.0), ("cap_mass", 4.0e5))]
+    assert main(["envelope", str(spec), "--no-cache", "--quiet", "-o",
+                 str(tmp_path / "maps")]) == 0
+    corners = {}
+    for mass in (2.0e5, 4.0e5):
+        found = json.loads((tmp_path / "maps" / f"envelope_T0.2_pier_height_at_cap_mass_{mass:g}"
+                            / "envelope.json").read_text())
+        assert found["across"] == ["cap_mass", mass]
+        for s in found["samples"]:
+            if s["option"] == "all together":
+                corners[(s["value"], mass, s["quantity"])] = s["error_pct"]
+    base, motion = Bridge.baseline(), analysis.motion(0.2, 0.2, 0.5, 0.2)
+    between = inside.inside(base.replace(pier_height=8.0, cap_mass=3.0e5), motion, tmp_path)
+    assert between.mapped and "between the maps of a grid at cap_mass" in between.why, \
+        between.why
+    for q, (error, u) in between.errors.items():
+        per_map = [0.5 * (corners[(6.0, m, q)] + corners[(10.0, m, q)]) for m in (2e5, 4e5)]
+        own = [0.5 * abs(corners[(6.0, m, q)] - corners[(10.0, m, q)]) for m in (2e5, 4e5)]
+        assert error == pytest.approx(0.5 * sum(per_map), rel=1e-12, abs=1e-12), q
+        assert u == pytest.approx(max(o + abs(e - error) for o, e in zip(own, per_map)),
+                                  rel=1e-12, abs=1e-12), q
+    on_one = inside.inside(base.replace(pier_height=8.0, cap_mass=4.0e5), motion, tmp_path)
+    assert on_one.mapped and "cap_mass_400000" in on_one.why, on_one.why
+    assert not inside.inside(base.replace(pier_height=8.0, cap_mass=5.0e5), motion,
+                             tmp_path).mapped
+    with pytest.raises(ValueError, match="Spec.grid must name two bridge parameters"):
+        Spec(grid=(("cap_mass", (2e5,)),))

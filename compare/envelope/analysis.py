@@ -128,7 +128,8 @@ def same_record(a: dict, b: dict) -> bool:
 class Envelope:
     """A map of one bridge under one motion, a harmonic one of `period_s` [s] or a record
     (`record`), over the V/H values `vh` (and, where `parameter` names one of the bridge's,
-    over its `values` [SI]): every sample
+    over its `values` [SI]; on a grid over two parameters, `across` the other one's
+    (name, value) this map holds, its bridge's own): every sample
     (`samples`: a row per intensity, V/H, value, option and quantity with both peaks and
     the error), the boundaries (`boundaries`: per V/H, value, option, quantity and level,
     the smallest intensity past it), and what ran."""
@@ -145,6 +146,7 @@ class Envelope:
     parameter: str | None = None
     values: tuple = ()
     record: Record | None = None
+    across: tuple = ()
 
     @property
     def shaking(self) -> str:
@@ -278,11 +280,12 @@ def boundaries(samples: pd.DataFrame) -> pd.DataFrame:
 def run(bridge: Bridge, period: float = 0.2, vh=0.65, t_end: float = 1.5,
         rounds: int = 2, start=START_PGA_G, executor=None, cache=None,
         progress: bool = True, options: tuple = tuple(OPTIONS), parameter: str | None = None,
-        values=(), record: Record | None = None) -> Envelope:
+        values=(), record: Record | None = None, across: tuple = ()) -> Envelope:
     """The map of `bridge` under a harmonic motion of `period` [s], or `record` in its
     place, at each V/H of `vh` (one value or several), for `t_end` [s], and where
-    `parameter` names one of the bridge's,
-    at each of its `values` [SI]: the intensities `start` [g], then `rounds` rounds of
+    `parameter` names one of the bridge's, at each of its `values` [SI] (on a grid over
+    two, `across` the other one's (name, value), which `bridge` has): the intensities
+    `start` [g], then `rounds` rounds of
     refinement (module docstring); `options`, names of `OPTIONS`, the omitted physics
     compared (all by default: a map of "all together" alone, which `inside` reads, costs
     two runs a point instead of five)."""
@@ -298,7 +301,11 @@ def run(bridge: Bridge, period: float = 0.2, vh=0.65, t_end: float = 1.5,
     env = Envelope(bridge, None if record else period,
                    tuple(sorted({float(v) for v in np.atleast_1d(vh)})),
                    t_end, pd.DataFrame(), pd.DataFrame(), rounds, parameter=parameter,
-                   values=xs, record=record)
+                   values=xs, record=record, across=tuple(across))
+    if across and (parameter in (None, across[0])
+                   or bridge.replace(**{across[0]: across[1]}) != bridge):
+        raise ValueError(f"envelope: a map at {across[0]} = {across[1]:g} on a grid runs "
+                         "over another parameter, on a bridge that has that value")
     shaking = record or period
     if record:
         # a V/H the record cannot give is refused before any run

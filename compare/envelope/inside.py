@@ -9,7 +9,10 @@ mapped where a map of its bridge under its motion exists (or one over a paramete
 base bridge its bridge is but for that parameter), its V/H (and value) lies within the
 mapped ones and its intensity within the sampled ones. A record's case is the map's record
 at any scale of each component (`analysis.same_record`: its intensity the horizontal PGA,
-its V/H the vertical's over it), run no longer than the map's runs. The estimate is
+its V/H the vertical's over it), run no longer than the map's runs. A grid over two
+parameters is a map over the first at each value of the second (its "across"); a bridge
+between two values of the second is estimated in each of those two maps and weighted
+linearly between them, its uncertainty the farthest bound the two give. The estimate is
 the all-physics error interpolated in log intensity along each mapped line that brackets
 the case (the V/H either side, or the one it lies on; likewise the values), then linearly
 between the lines. Its uncertainty is the larger of two: the distance from the estimate to
@@ -83,7 +86,36 @@ def inside(bridge: Bridge, motion, root: Path | None = None) -> Estimate:
         return Estimate(False, f"not mapped: no map is of a {type(motion).__name__}")
     if isinstance(found, Estimate):
         return found
-    path, found = found
+    if isinstance(found, list):
+        return _between(bridge, motion, pga, vh, found)
+    return _in_map(bridge, motion, pga, vh, *found)
+
+
+def _between(bridge: Bridge, motion, pga: float, vh: float, maps: list) -> Estimate:
+    """The estimate between the maps of a grid either side of the case's value of the
+    parameter they hold ((path, map, weight) each): each map's, weighted linearly, its
+    uncertainty the largest of each map's own plus its distance from the weighted value
+    (the farthest bound the two give)."""
+    found = [(_in_map(bridge, motion, pga, vh, path, data), w) for path, data, w in maps]
+    for estimate_, _ in found:
+        if not estimate_.mapped:
+            return estimate_
+    errors = {}
+    for q in QUANTITIES:
+        value = sum(w * e.errors[q][0] for e, w in found)
+        errors[q] = (value, max(e.errors[q][1] + abs(e.errors[q][0] - value)
+                                for e, _ in found))
+    name, values = maps[0][1]["across"][0], [data["across"][1] for _, data, _ in maps]
+    return Estimate(True, f"between the maps of a grid at {name} "
+                          f"{' and '.join(f'{y:g}' for y in values)}: "
+                          + "; ".join(e.why for e, _ in found), errors,
+                    all(e.checked for e, _ in found))
+
+
+def _in_map(bridge: Bridge, motion, pga: float, vh: float, path: Path, found: dict
+            ) -> Estimate:
+    """The estimate for `bridge` at intensity `pga` [g] and `vh` inside one map (`path`,
+    its JSON `found`), or why the case lies outside it."""
     if found.get("record") and motion.t_end > found["t_end_s"] * (1.0 + 1e-9):
         # a record's strongest shaking may come after the map's runs ended
         return Estimate(False, f"outside the map ({path}): the case runs to "
@@ -125,8 +157,9 @@ def inside(bridge: Bridge, motion, root: Path | None = None) -> Estimate:
 
 def _harmonic_map(bridge: Bridge, motion: HarmonicMotion, root: Path | None):
     """(path, map) of the map that reaches `bridge` at the motion's period: its own, or one
-    over a bridge parameter filed under its base bridge; else the `Estimate` that says
-    why none does."""
+    over a bridge parameter filed under its base bridge; the (path, map, weight) of a
+    grid's two maps either side of it (`_on_grid`); else the `Estimate` that says why
+    none does."""
     path = map_file(bridge, motion.period, root)
     found = _read(path) if path.is_file() else None
     if found is not None and _base(found) == bridge:
@@ -134,6 +167,10 @@ def _harmonic_map(bridge: Bridge, motion: HarmonicMotion, root: Path | None):
     over = _over_parameter(bridge, f"T{motion.period:g}", root)
     if over is not None:
         return over
+    grid = _on_grid(bridge, [(q, _read(q)) for q in sorted(Path(root or MAPS).glob(
+        f"**/envelope_T{motion.period:g}_*/envelope.json"))])
+    if grid:
+        return grid
     if found is None:
         return Estimate(False, f"not mapped: no map of this bridge at T = "
                                f"{motion.period:g} s (python -m compare envelope "
@@ -144,7 +181,8 @@ def _harmonic_map(bridge: Bridge, motion: HarmonicMotion, root: Path | None):
 def _record_map(bridge: Bridge, motion: SampledMotion, root: Path | None):
     """(path, map) of a record map below `root` whose record the motion is (at any
     intensity and V/H: `analysis.same_record`) and whose bridge is `bridge`, or whose base
-    bridge it is but for the map's parameter; else the `Estimate` that says why none is."""
+    bridge it is but for the map's parameter; a grid's two maps either side of it
+    (`_on_grid`); else the `Estimate` that says why none is."""
     shape = fingerprint(motion)
     records = [(path, found) for path in sorted(Path(root or MAPS).glob(
         "**/envelope_record_*/envelope.json"))
@@ -157,6 +195,9 @@ def _record_map(bridge: Bridge, motion: SampledMotion, root: Path | None):
         if parameter and math.isfinite(x := _value(bridge, parameter)) \
                 and _base(found).replace(**{parameter: x}) == bridge.replace(**{parameter: x}):
             return path, found
+    grid = _on_grid(bridge, records)
+    if grid:
+        return grid
     if records:
         return Estimate(False, f"not mapped: the maps of this record ({records[0][0]}) are "
                                "of other bridges")
@@ -198,6 +239,28 @@ def _over_parameter(bridge: Bridge, motion_name: str, root: Path | None):
                 and _base(found).replace(**{parameter: x}) == bridge.replace(**{parameter: x}):
             return path, found
     return None
+
+
+def _on_grid(bridge: Bridge, maps: list) -> list:
+    """(path, map, weight) of the maps of a grid (each over one parameter at one value of
+    another, its "across") either side of the case's value of that other parameter, whose
+    base bridge `bridge` is but for the two parameters; [] where none brackets it."""
+    held = {}
+    for path, found in maps:
+        across, parameter = found.get("across"), found.get("parameter")
+        if not across or not parameter:
+            continue
+        name, _ = across
+        x, y = _value(bridge, parameter), _value(bridge, name)
+        if math.isfinite(x) and math.isfinite(y) and (
+                _base(found).replace(**{parameter: x, name: y})
+                == bridge.replace(**{parameter: x, name: y})):
+            held.setdefault((parameter, name), {})[float(across[1])] = (path, found)
+    for (_, name), by_value in held.items():
+        bracket = _bracket(sorted(by_value), _value(bridge, name))
+        if bracket:
+            return [(*by_value[y], w) for y, w in bracket]
+    return []
 
 
 def _bracket(mapped: list[float], x: float) -> list[tuple[float, float]]:

@@ -39,7 +39,8 @@ def write(env: Envelope, out: Path) -> dict[str, Path]:
         "bridge": env.bridge.to_dict(), "samples": env.samples.to_dict("records"),
         "period_s": env.period_s, "record": _record(env), "vh": list(env.vh),
         "t_end_s": env.t_end_s,
-        "parameter": env.parameter, "values": list(env.values), "runs": env.runs,
+        "parameter": env.parameter, "values": list(env.values),
+        "across": list(env.across) or None, "runs": env.runs,
         "rounds": env.rounds, "mesh": MESH, "intensities_g": sorted(set(env.samples.pga_g)),
         "boundaries": env.boundaries.to_dict("records"), "notes": env.notes},
         indent=2, default=json_default), encoding="utf-8")
@@ -111,9 +112,10 @@ def _on(frame: pd.DataFrame, line: tuple) -> pd.DataFrame:
 
 
 def _contoured(env: Envelope) -> bool:
-    """Whether the map has a second axis to draw contours over: several V/H, or several
-    values of its parameter."""
-    return len(env.vh) > 1 or len(env.values) > 1
+    """Whether the map has a second axis to draw contours over (several V/H, or several
+    values of its parameter) and more than one intensity along it (a contour needs an
+    area, not a line of points)."""
+    return (len(env.vh) > 1 or len(env.values) > 1) and env.samples.pga_g.nunique() > 1
 
 
 def _motion_words(env: Envelope) -> str:
@@ -135,6 +137,8 @@ def _page(env: Envelope, samples) -> list[str]:
     if env.parameter:
         shape += (f", the bridge's {env.parameter} at "
                   f"{', '.join(f'{x:g}' for x in env.values)} (SI)")
+    if env.across:
+        shape += f" with its {env.across[0]} at {env.across[1]:g} (one map of a grid)"
     lines = [
         "# Where the reduced model holds", "",
         f"The reduced model's error against OpenSees with the physics it leaves out, over the "

@@ -21,6 +21,14 @@ own (one map a parameter, each filed as a map over that parameter)::
     [parameters]
     pier_height = [6.0, 10.0, 14.0]
     span = [30.0, 50.0]
+
+or a grid over two at once, a map over the first at each value of the second (filed
+each as a map over the first, with the second fixed: `inside` interpolates between
+them)::
+
+    [grid]
+    pier_height = [6.0, 14.0]
+    pier_steel_ratio = [0.01, 0.02]
 """
 from __future__ import annotations
 
@@ -32,7 +40,7 @@ from bridge.files import read_toml
 from compare.envelope.analysis import START_PGA_G
 
 KEYS = {"bridge", "period", "record", "vertical", "vh", "pga", "t_end", "rounds",
-        "parameter", "values", "parameters"}
+        "parameter", "values", "parameters", "grid"}
 
 
 @dataclass(frozen=True)
@@ -41,7 +49,8 @@ class Spec:
     vertical : a record's AT2 files in its place (`analysis.Record`); vh : the V/H
     values; pga : the first intensities [g]; t_end [s]; rounds : of refinement;
     parameter : a `Bridge` parameter mapped over its `values` [SI] (None: the one bridge);
-    parameters : several, as (name, values) pairs, each mapped alone (`axes`)."""
+    parameters : several, as (name, values) pairs, each mapped alone (`axes`); grid :
+    two such pairs, the first mapped at each value of the second (`axes`)."""
 
     bridge: Path | None = None
     period: float = 0.2
@@ -54,8 +63,17 @@ class Spec:
     parameters: tuple = ()
     record: Path | None = None
     vertical: Path | None = None
+    grid: tuple = ()
 
     def __post_init__(self) -> None:
+        if self.grid and (len(self.grid) != 2 or self.grid[0][0] == self.grid[1][0]
+                          or not all(isinstance(name, str) and values
+                                     and all(_number(v) for v in values)
+                                     for name, values in self.grid)):
+            raise ValueError("Spec.grid must name two bridge parameters, each with a list "
+                             f"of its values [SI], got {dict(self.grid)!r}")
+        if self.grid and (self.parameters or self.parameter is not None):
+            raise ValueError("Spec.grid and Spec.parameter(s): one or the other")
         if self.vertical is not None and self.record is None:
             raise ValueError(f"Spec.vertical goes with a record (Spec.record), got "
                              f"{self.vertical!r} alone")
@@ -101,12 +119,17 @@ class Spec:
         name>"."""
         return f"T{self.period:g}" if self.record is None else f"record_{Path(self.record).stem}"
 
-    def axes(self) -> list[tuple[str | None, tuple]]:
-        """The maps the spec asks for, as (parameter, values): the one bridge (None, ()),
-        one parameter, or each of several in turn."""
+    def axes(self) -> list[tuple[str | None, tuple, tuple]]:
+        """The maps the spec asks for, as (parameter, values, across): the one bridge
+        (None, (), ()), one parameter, each of several in turn, or on a grid the first
+        parameter at each value of the second (across: (its name, that value); () where
+        nothing is held)."""
+        if self.grid:
+            (first, xs), (second, ys) = self.grid
+            return [(first, xs, (second, float(y))) for y in ys]
         if self.parameters:
-            return list(self.parameters)
-        return [(self.parameter, self.values)]
+            return [(name, values, ()) for name, values in self.parameters]
+        return [(self.parameter, self.values, ())]
 
     @classmethod
     def from_toml(cls, path) -> "Spec":
@@ -122,13 +145,14 @@ class Spec:
         for key in ("vh", "pga", "values"):
             if key in data:
                 data[key] = tuple(data[key]) if isinstance(data[key], list) else (data[key],)
-        if "parameters" in data:
-            table = data["parameters"]
-            if not isinstance(table, dict):
-                raise ValueError(f"{path}: parameters must be a table of a bridge "
-                                 f"parameter's values per name, got {table!r}")
-            data["parameters"] = tuple(
-                (name, tuple(v) if isinstance(v, list) else (v,)) for name, v in table.items())
+        for key in ("parameters", "grid"):
+            if key in data:
+                table = data[key]
+                if not isinstance(table, dict):
+                    raise ValueError(f"{path}: {key} must be a table of a bridge "
+                                     f"parameter's values per name, got {table!r}")
+                data[key] = tuple((name, tuple(v) if isinstance(v, list) else (v,))
+                                  for name, v in table.items())
         try:
             return cls(**data)
         except (TypeError, ValueError) as err:
