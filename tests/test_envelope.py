@@ -110,7 +110,7 @@ def test_a_map_of_another_bridge_or_motion_says_so(tmp_path):
 def test_a_record_map_reaches_its_record_at_any_scale_and_no_other_motion(tmp_path,
                                                                           coarse_map_mesh):
     """`envelope --record --vertical`: the shipped pulse record, its horizontal scaled to
-    0.1 and 0.4 g and its vertical to V/H 0.3 and 1.0 times that, the first 0.4 s, every
+    0.1 and 0.4 g and its vertical to V/H 0.3 and 1.0 times that, the first 0.3 s, every
     physics on. A case of the same record at a sampled point is given that sample's error
     exactly, whether scaled as the map scales it or read with --pga (which keeps the
     record's own V/H, 0.65, between the lines); a V/H or a run beyond the map's, another
@@ -124,14 +124,14 @@ def test_a_record_map_reaches_its_record_at_any_scale_and_no_other_motion(tmp_pa
     h, v = "bridge/data/pulse_H.AT2", "bridge/data/pulse_V.AT2"
     out = tmp_path / "envelope_record_pulse_H"
     assert main(["envelope", "--record", h, "--vertical", v, "--vh", "0.3", "1.0", "--pga",
-                 "0.1", "0.4", "--t-end", "0.4", "--rounds", "0", "--no-cache", "--quiet",
+                 "0.1", "0.4", "--t-end", "0.3", "--rounds", "0", "--no-cache", "--quiet",
                  "-o", str(out)]) == 0
     found = json.loads((out / "envelope.json").read_text())
     assert found["record"]["name"] == "pulse_H" and found["period_s"] is None
     assert "record pulse_H (vertical pulse_V)" in (out / "envelope.md").read_text()
     samples = pd.DataFrame(found["samples"])
     record = analysis.Record(h, v)
-    at = record.motion(0.4, 0.3, 0.4)
+    at = record.motion(0.4, 0.3, 0.3)
     assert float(np.max(np.abs(at.ag_h))) == pytest.approx(0.4 * STANDARD_GRAVITY, rel=1e-12)
     assert float(np.max(np.abs(at.ag_v))) == pytest.approx(0.12 * STANDARD_GRAVITY, rel=1e-12)
     estimate = inside.inside(Bridge.baseline(), at, tmp_path)
@@ -140,13 +140,13 @@ def test_a_record_map_reaches_its_record_at_any_scale_and_no_other_motion(tmp_pa
                       & (samples.vh == 0.3)].set_index("quantity").error_pct
     for q, (error, u) in estimate.errors.items():
         assert error == pytest.approx(sampled[q], rel=1e-9, abs=1e-9) and u == 0.0, q
-    read = GroundMotion.from_at2(h, v, pga=0.2 * STANDARD_GRAVITY, t_end=0.4)
+    read = GroundMotion.from_at2(h, v, pga=0.2 * STANDARD_GRAVITY, t_end=0.3)
     estimate = inside.inside(Bridge.baseline(), read, tmp_path)
     assert estimate.mapped and "V/H 0.3-1" in estimate.why, estimate.why
     assert "PGA 0.2 g" in estimate.why
-    for case, words in ((record.motion(0.2, 1.2, 0.4), "the case at 1.2"),
-                        (record.motion(0.2, 0.5, 1.0), "runs to 1 s, the map's runs to 0.4 s"),
-                        (GroundMotion.pulse(0.5, 0.3, t_end=0.4), "no map of this record"),
+    for case, words in ((record.motion(0.2, 1.2, 0.3), "the case at 1.2"),
+                        (record.motion(0.2, 0.5, 1.0), "runs to 1 s, the map's runs to 0.3 s"),
+                        (GroundMotion.pulse(0.5, 0.3, t_end=0.3), "no map of this record"),
                         (GroundMotion.harmonic(0.2, vh=0.5), "no map of this bridge at T")):
         estimate = inside.inside(Bridge.baseline(), case, tmp_path)
         assert not estimate.mapped and words in estimate.why, estimate.why

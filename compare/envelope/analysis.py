@@ -65,9 +65,9 @@ CHECKED = "all together"
 @dataclass(frozen=True)
 class Record:
     """A record a map shakes the bridge with: its horizontal and (optional) vertical AT2
-    files. At each point (intensity [g], V/H) it is cut at the run's end and each
-    component scaled on its own: the horizontal to the intensity's PGA, the vertical to
-    V/H times it, both peaks those of the motion that runs (`motion`)."""
+    files. At each point (intensity [g], V/H) it runs to the run's end, each component
+    scaled on its own: the horizontal to the intensity's PGA, the vertical to V/H times
+    it, each peak the record's own (over all its samples, as `inside` reads a case's)."""
 
     horizontal: Path
     vertical: Path | None = None
@@ -84,7 +84,7 @@ class Record:
         peak_h, peak_v = (float(np.max(np.abs(a))) for a in (shape.ag_h, shape.ag_v))
         if vh > 0.0 and peak_v == 0.0:
             raise ValueError(f"envelope record {self.name}: V/H = {vh:g} needs a vertical "
-                             "component, and it has none before the run's end")
+                             "component, and it has none")
         pga = pga_g * STANDARD_GRAVITY
         return replace(shape, ag_h=shape.ag_h * (pga / peak_h),
                        ag_v=shape.ag_v * (vh * pga / peak_v) if peak_v > 0.0 else shape.ag_v)
