@@ -277,6 +277,27 @@ def boundaries(samples: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _check(env: Envelope, options: tuple, values) -> None:
+    """Refuse, before any run, a map `run` cannot draw: options not of `OPTIONS`, a
+    parameter without values (or values without one), a value that is no valid bridge, a
+    grid's map whose bridge does not hold its across value, a V/H its record cannot give."""
+    unknown = sorted(set(options) - set(OPTIONS))
+    if unknown or not options:
+        raise ValueError(f"envelope options must be some of {list(OPTIONS)}, got "
+                         f"{list(options)!r}")
+    if (env.parameter is None) != (len(values) == 0):
+        raise ValueError("envelope: a parameter needs its values, and values their parameter")
+    for x in env.values:         # each value a valid bridge, named in the error if not
+        varied(env.bridge, env.parameter, (0.0, 0.0, x))
+    across = env.across
+    if across and (env.parameter in (None, across[0])
+                   or env.bridge.replace(**{across[0]: across[1]}) != env.bridge):
+        raise ValueError(f"envelope: a map at {across[0]} = {across[1]:g} on a grid runs "
+                         "over another parameter, on a bridge that has that value")
+    for v in env.vh if env.record else ():
+        env.record.motion(1.0, v, env.t_end_s)
+
+
 def run(bridge: Bridge, period: float = 0.2, vh=0.65, t_end: float = 1.5,
         rounds: int = 2, start=START_PGA_G, executor=None, cache=None,
         progress: bool = True, options: tuple = tuple(OPTIONS), parameter: str | None = None,
@@ -285,32 +306,17 @@ def run(bridge: Bridge, period: float = 0.2, vh=0.65, t_end: float = 1.5,
     place, at each V/H of `vh` (one value or several), for `t_end` [s], and where
     `parameter` names one of the bridge's, at each of its `values` [SI] (on a grid over
     two, `across` the other one's (name, value), which `bridge` has): the intensities
-    `start` [g], then `rounds` rounds of
-    refinement (module docstring); `options`, names of `OPTIONS`, the omitted physics
+    `start` [g], then `rounds` rounds of refinement (module docstring); `options`, names
+    of `OPTIONS`, the omitted physics
     compared (all by default: a map of "all together" alone, which `inside` reads, costs
     two runs a point instead of five)."""
-    unknown = sorted(set(options) - set(OPTIONS))
-    if unknown or not options:
-        raise ValueError(f"envelope options must be some of {list(OPTIONS)}, got "
-                         f"{list(options)!r}")
-    if (parameter is None) != (len(values) == 0):
-        raise ValueError("envelope: a parameter needs its values, and values their parameter")
-    xs = tuple(sorted({float(x) for x in values}))
-    for x in xs:                 # each value a valid bridge, named in the error if not
-        varied(bridge, parameter, (0.0, 0.0, x))
     env = Envelope(bridge, None if record else period,
                    tuple(sorted({float(v) for v in np.atleast_1d(vh)})),
                    t_end, pd.DataFrame(), pd.DataFrame(), rounds, parameter=parameter,
-                   values=xs, record=record, across=tuple(across))
-    if across and (parameter in (None, across[0])
-                   or bridge.replace(**{across[0]: across[1]}) != bridge):
-        raise ValueError(f"envelope: a map at {across[0]} = {across[1]:g} on a grid runs "
-                         "over another parameter, on a bridge that has that value")
+                   values=tuple(sorted({float(x) for x in values})), record=record,
+                   across=tuple(across))
+    _check(env, options, values)
     shaking = record or period
-    if record:
-        # a V/H the record cannot give is refused before any run
-        for v in env.vh:
-            record.motion(1.0, v, t_end)
     points = [(g, *line) for line in env.lines for g in sorted(start)]
     samples, runs = pd.DataFrame(), 0
     for round_ in range(rounds + 1):
