@@ -164,13 +164,12 @@ def _harmonic_map(bridge: Bridge, motion: HarmonicMotion, root: Path | None):
     found = _read(path) if path.is_file() else None
     if found is not None and _base(found) == bridge:
         return path, found
-    over = _over_parameter(bridge, f"T{motion.period:g}", root)
-    if over is not None:
+    # maps over a bridge parameter (and a grid's) are filed under their base bridge
+    others = [(q, _read(q)) for q in sorted(Path(root or MAPS).glob(
+        f"**/envelope_T{motion.period:g}_*/envelope.json"))]
+    over = _over_parameter(bridge, others) or _on_grid(bridge, others)
+    if over:
         return over
-    grid = _on_grid(bridge, [(q, _read(q)) for q in sorted(Path(root or MAPS).glob(
-        f"**/envelope_T{motion.period:g}_*/envelope.json"))])
-    if grid:
-        return grid
     if found is None:
         return Estimate(False, f"not mapped: no map of this bridge at T = "
                                f"{motion.period:g} s (python -m compare envelope "
@@ -189,15 +188,11 @@ def _record_map(bridge: Bridge, motion: SampledMotion, root: Path | None):
         if (found := _read(path)).get("record")
         and same_record(found["record"]["fingerprint"], shape)]
     for path, found in records:
-        parameter = found.get("parameter")
-        if not parameter and _base(found) == bridge:
+        if not found.get("parameter") and _base(found) == bridge:
             return path, found
-        if parameter and math.isfinite(x := _value(bridge, parameter)) \
-                and _base(found).replace(**{parameter: x}) == bridge.replace(**{parameter: x}):
-            return path, found
-    grid = _on_grid(bridge, records)
-    if grid:
-        return grid
+    over = _over_parameter(bridge, records) or _on_grid(bridge, records)
+    if over:
+        return over
     if records:
         return Estimate(False, f"not mapped: the maps of this record ({records[0][0]}) are "
                                "of other bridges")
@@ -228,12 +223,12 @@ def _value(bridge: Bridge, parameter: str) -> float:
     return float(values.pop()) if len(values) == 1 else float("nan")
 
 
-def _over_parameter(bridge: Bridge, motion_name: str, root: Path | None):
-    """(path, map) of a map of `motion_name` ("T0.2") over a bridge parameter whose base
-    bridge is `bridge` but for that parameter, or None (`envelope` writes such a map to
-    envelope_T<period>_<parameter>/ beside the bridge's own)."""
-    for path in sorted(Path(root or MAPS).glob(f"**/envelope_{motion_name}_*/envelope.json")):
-        found = _read(path)
+def _over_parameter(bridge: Bridge, maps: list):
+    """(path, map) of the first of `maps` ((path, map) each, of the case's motion) over a
+    bridge parameter whose base bridge is `bridge` but for that parameter, or None
+    (`envelope` writes such a map to envelope_T<period>_<parameter>/ beside the bridge's
+    own)."""
+    for path, found in maps:
         parameter = found.get("parameter")
         if parameter and math.isfinite(x := _value(bridge, parameter)) \
                 and _base(found).replace(**{parameter: x}) == bridge.replace(**{parameter: x}):
