@@ -82,17 +82,23 @@ def _acceleration(text: str) -> float:
         raise argparse.ArgumentTypeError(str(err)) from err
 
 
-#: the commands that take a multi-span bridge (docs/multispan.md); the others run the
-#: two-span pages, whose rows and studies are the paper's bridge's
+#: the commands that take a bridge of more than one bearing (docs/multispan.md); the
+#: others (`PAPERS_OWN`) are the paper's own pages, of its bridge
 MULTI_SPAN_COMMANDS = ("case", "envelope", "export", "external", "fragility", "modes",
                        "records", "study", "sweep", "verify")
+#: the commands that are the paper's own, of its one-bearing bridge, and what does the
+#: same on another bridge
+PAPERS_OWN = {"figures": "regenerates the paper's figures, of its one-bearing bridge (study "
+                         "NAMES --bridge runs a study on yours)",
+              "audit": "fits the paper's own numbers, of its one-bearing bridge (audit "
+                       "--targets FILE --bridge fits your targets on yours)"}
 #: a command's other names (argparse gives the name typed)
 ALIASES = {"table1": "verify"}
 
 
 def _bridge_file(args):
-    """The --bridge file read (`bridge.files.BridgeFile`), or None without one; a
-    multi-span bridge is refused by the commands that do not take one yet."""
+    """The --bridge file read (`bridge.files.BridgeFile`), or None without one; a bridge
+    of more than one bearing is refused by the paper's own commands (`PAPERS_OWN`)."""
     from bridge.files import read
     if args.bridge and args.variant:
         raise ValueError("give --variant or --bridge, not both")
@@ -102,13 +108,13 @@ def _bridge_file(args):
     takes = command in MULTI_SPAN_COMMANDS or (command == "audit" and getattr(args, "targets",
                                                                              None))
     if found and Layout.of(found.bridge).suffixed and not takes:
+        why = PAPERS_OWN.get(command, "is of the paper's bridge")
         raise ValueError(
             f"{args.bridge}: a bridge of {found.bridge.n_spans} spans"
             f"{' on abutment bearings' if found.bridge.abutment_bearings else ''}, more than "
-            f"one bearing: `{command}` runs the paper's one-bearing pages and does not take "
-            "one yet; "
-            f"{', '.join(MULTI_SPAN_COMMANDS[:-1])} and {MULTI_SPAN_COMMANDS[-1]} do, and "
-            "analytic.solve and fem.solve from Python (docs/multispan.md)")
+            f"one bearing: `{command}` {why}; "
+            f"{', '.join(MULTI_SPAN_COMMANDS[:-1])} and {MULTI_SPAN_COMMANDS[-1]} take it, "
+            "and analytic.solve and fem.solve from Python (docs/multispan.md)")
     return found
 
 

@@ -244,10 +244,13 @@ def test_the_shell_takes_a_multi_span_bridge_where_it_can_and_says_where_not(cap
     assert _bridge_file(Namespace(command="table1", bridge="examples/three-span.toml",
                                   variant=None)).bridge.n_spans == 3
     # the paper's own pages stay on its bridge
-    for argv in (["audit"], ["figures"]):
+    for argv, instead in ((["audit"], "audit --targets FILE --bridge"),
+                          (["figures"], "study NAMES --bridge")):
         assert main([*argv, "--bridge", "examples/three-span.toml"]) == 2
-        assert ("does not take one yet; case, envelope, export, external, fragility, modes, "
-                "records, study, sweep and verify do") in capsys.readouterr().err
+        err = capsys.readouterr().err
+        assert "of its one-bearing bridge" in err and instead in err, err
+        assert ("case, envelope, export, external, fragility, modes, records, study, sweep "
+                "and verify take it") in err
 
 
 def test_your_own_targets_fit_a_multi_span_bridge(tmp_path, capsys):
