@@ -174,3 +174,19 @@ def test_a_record_spec_is_checked(capsys, tmp_path):
     assert Spec(record=Path("h.AT2"), vh=(0.0,)).motion_name == "record_h"
     assert main(["envelope", "--period", "0.3", "--record", "h.AT2"]) == 2
     assert "give --period or --record, not both" in capsys.readouterr().err
+
+
+def test_maps_are_looked_for_below_the_root_but_not_in_hidden_folders(tmp_path):
+    """`inside` finds a map's envelope.json in a folder of the map's name at any depth,
+    and does not walk folders whose name starts with a dot (the result cache, a file per
+    case run)."""
+    from compare.envelope.inside import _map_files
+    for folder in ("envelope_T0.2_pier_height", "bridge-a/envelope_T0.2_cap_mass",
+                   ".cache/audit/envelope_T0.2_span", "envelope_T0.3_span",
+                   "envelope_T0.2_empty"):
+        (tmp_path / folder).mkdir(parents=True)
+        if not folder.endswith("empty"):
+            (tmp_path / folder / "envelope.json").write_text("{}")
+    assert _map_files(tmp_path, "envelope_T0.2_*") == [
+        tmp_path / "bridge-a/envelope_T0.2_cap_mass/envelope.json",
+        tmp_path / "envelope_T0.2_pier_height/envelope.json"]

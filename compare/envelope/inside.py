@@ -32,8 +32,10 @@ says so (`Estimate.checked`).
 """
 from __future__ import annotations
 
+import fnmatch
 import json
 import math
+import os
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -165,8 +167,7 @@ def _harmonic_map(bridge: Bridge, motion: HarmonicMotion, root: Path | None):
     if found is not None and _base(found) == bridge:
         return path, found
     # maps over a bridge parameter (and a grid's) are filed under their base bridge
-    others = [(q, _read(q)) for q in sorted(Path(root or MAPS).glob(
-        f"**/envelope_T{motion.period:g}_*/envelope.json"))]
+    others = [(q, _read(q)) for q in _map_files(root, f"envelope_T{motion.period:g}_*")]
     over = _over_parameter(bridge, others) or _on_grid(bridge, others)
     if over:
         return over
@@ -183,10 +184,9 @@ def _record_map(bridge: Bridge, motion: SampledMotion, root: Path | None):
     bridge it is but for the map's parameter; a grid's two maps either side of it
     (`_on_grid`); else the `Estimate` that says why none is."""
     shape = fingerprint(motion)
-    records = [(path, found) for path in sorted(Path(root or MAPS).glob(
-        "**/envelope_record_*/envelope.json"))
-        if (found := _read(path)).get("record")
-        and same_record(found["record"]["fingerprint"], shape)]
+    records = [(path, found) for path in _map_files(root, "envelope_record_*")
+               if (found := _read(path)).get("record")
+               and same_record(found["record"]["fingerprint"], shape)]
     for path, found in records:
         if not found.get("parameter") and _base(found) == bridge:
             return path, found
@@ -198,6 +198,21 @@ def _record_map(bridge: Bridge, motion: SampledMotion, root: Path | None):
                                "of other bridges")
     return Estimate(False, "not mapped: no map of this record (python -m compare envelope "
                            "--record FILE makes one)")
+
+
+def _map_files(root: Path | None, folders: str) -> list[Path]:
+    """The envelope.json of every folder named like `folders` (a glob pattern) below
+    `root` (default `MAPS`), in order; folders whose name starts with a dot are not
+    entered: the result cache (reports/.cache) holds a file per case run, tens of
+    thousands after an audit, and a recursive glob through them cost 44 ms for each case
+    a sweep asked about."""
+    top, found = Path(root or MAPS), []
+    for here, names, files in os.walk(top):
+        names[:] = [n for n in names if not n.startswith(".")]
+        if Path(here) != top and "envelope.json" in files \
+                and fnmatch.fnmatch(Path(here).name, folders):
+            found.append(Path(here) / "envelope.json")
+    return sorted(found)
 
 
 def _read(path: Path) -> dict:
