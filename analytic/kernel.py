@@ -530,8 +530,9 @@ _PREPARED = False
 COMPILED = {
     "analytic.kernel": ("_piece", "secular", "_pair", "_hermite_root", "_bracketed_newton",
                         "_newton", "_graze", "_excursion", "_polish", "_columns", "_bases",
-                        "_columns_at", "_after_switch", "_flagged", "_rise", "_term_bounds", "_modulus", "speeds",
-                        "_steps_below", "_exponentials", "_secular_bases"),
+                        "_columns_at", "_after_switch", "_flagged", "_rise", "_term_bounds",
+                        "_modulus", "speeds", "_steps_below", "_exponentials",
+                        "_secular_bases"),
     "analytic.modal_kernel": ("evaluate", "fields", "from_fields", "start", "piece_of",
                               "outputs", "output_range", "run_sample", "run_state", "run_free",
                               "run_outputs", "run_scan", "segment_scan", "advance_piece",

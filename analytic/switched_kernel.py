@@ -413,12 +413,12 @@ def drive(model, segments, start, x0: np.ndarray, schedule, t_out: np.ndarray,
     nt, ns, r = t_out.size, len(schedule), x0.size // 2
     nc = len(description.stiffness)
     events = int(MAX_EVENTS_PER_SECOND * max(t_end, 1.0))
-    intervals = events + ns + 1
+    most = events + ns + 1                  # state intervals the loop can fill
     out = Filled(np.full((nt, r), np.nan), np.full((nt, r), np.nan),
                  np.full(nt, -1, dtype=np.int64), np.zeros((nt, nc)),
-                 np.empty(intervals), np.empty(intervals),
-                 np.empty(intervals, dtype=np.int64), np.empty(intervals, dtype=np.int64),
-                 np.empty((intervals, 2 * r)), np.empty((intervals, nc)),
+                 np.empty(most), np.empty(most),
+                 np.empty(most, dtype=np.int64), np.empty(most, dtype=np.int64),
+                 np.empty((most, 2 * r)), np.empty((most, nc)),
                  np.empty(events), np.empty(events, dtype=np.int64),
                  np.empty(events, dtype=np.int64), np.empty(events), np.empty(events),
                  np.empty((ns, 4, r)), np.empty((ns, nc)), np.empty((ns, 2), dtype=np.int64))
