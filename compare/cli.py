@@ -224,20 +224,9 @@ def sweep_validity(grid) -> str:
     """Where maps of the reduced model's validity reach a sweep's cases: how many lie
     inside one (with the largest estimated error among them) and how many beyond it; ""
     where no case's bridge, period and V/H is mapped (`validity_line` for one case)."""
-    from compare.envelope.inside import inside
-    found = [inside(case.bridge, case.motion) for _, case in grid.iter_cases()]
-    inside_map = [f for f in found if f.mapped]
-    beyond = [f for f in found if not f.mapped and not f.why.startswith("not mapped")]
-    if not inside_map and not beyond:
-        return ""
-    text = f"validity: {len(inside_map)} of {len(found)} cases inside a map of the reduced " \
-           "model's validity"
-    if inside_map:
-        worst = max(abs(e) for f in inside_map for e, _ in f.errors.values())
-        text += f" (largest estimated error {worst:.1f} %)"
-    if beyond:
-        text += f", {len(beyond)} beyond it"
-    return text + f", {len(found) - len(inside_map) - len(beyond)} not mapped"
+    from compare.envelope.inside import inside, tally
+    said = tally([inside(case.bridge, case.motion) for _, case in grid.iter_cases()]).sentence()
+    return f"validity: {said}" if said else ""
 
 
 #: the arguments that name a command's input files and folders
@@ -469,6 +458,8 @@ def cmd_fragility(args) -> int:
                                   progress=not args.quiet)
     for ls in result.limit_states:
         print(fragility_line(result, ls))
+    if said := result.validity.sentence("runs"):
+        print(f"validity: {said}")
     failures = unexplained(result)
     for line in failures:
         print(f"failed: {line}", file=sys.stderr)

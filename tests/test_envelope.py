@@ -107,8 +107,8 @@ def test_a_map_of_another_bridge_or_motion_says_so(tmp_path):
     assert "V/H = 0.65" in inside.inside(Bridge.baseline(), other_vh, tmp_path).why
 
 
-def test_a_record_map_reaches_its_record_at_any_scale_and_no_other_motion(tmp_path,
-                                                                          coarse_map_mesh):
+def test_a_record_map_reaches_its_record_at_any_scale_and_no_other_motion(
+        tmp_path, coarse_map_mesh, monkeypatch):
     """`envelope --record --vertical`: the shipped pulse record, its horizontal scaled to
     0.1 and 0.4 g and its vertical to V/H 0.3 and 1.0 times that, the first 0.3 s, every
     physics on. A case of the same record at a sampled point is given that sample's error
@@ -151,6 +151,26 @@ def test_a_record_map_reaches_its_record_at_any_scale_and_no_other_motion(tmp_pa
         estimate = inside.inside(Bridge.baseline(), case, tmp_path)
         assert not estimate.mapped and words in estimate.why, estimate.why
     assert not math.isnan(sampled["pier_top_y"])
+    # a fragility study of the record says how many of its runs the map reaches: those
+    # of its first 0.3 s at levels the map sampled between (0.5 g is beyond it), not
+    # those of the whole record (its runs are longer than the map's)
+    from compare.fragility import Study, analysis as fragility, page
+    from compare.fragility.suite import Suite, SuiteRecord
+    monkeypatch.setattr(inside, "MAPS", tmp_path)
+    study = Study(levels=(0.15, 0.3, 0.5), methods=("stripes",), fe_checks=0,
+                            bootstrap=10)
+    for t_end, tallied in ((0.3, (3, 2, 1)), (None, (3, 0, 3))):
+        suite = Suite("pulse", (SuiteRecord(
+            "pulse_H", GroundMotion.from_at2(h, v, t_end=t_end), h),))
+        result = fragility.run(study, Bridge.baseline(), cache=None, progress=False,
+                                        suite=suite)
+        assert (result.validity.cases, result.validity.inside,
+                result.validity.beyond) == tallied, result.validity
+        assert result.to_json()["validity"]["inside"] == tallied[1]
+    text = page.markdown(result, {k: tmp_path / f"x.{k}" for k in (
+        "csv", "curves", "ida", "spectra", "json", "md")})
+    assert "**Validity.** 0 of 3 runs inside a map of the reduced model's validity, 3 " \
+           "beyond it, 0 not mapped" in text
 
 
 def test_a_record_spec_is_checked(capsys, tmp_path):

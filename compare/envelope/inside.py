@@ -67,6 +67,44 @@ class Estimate:
     checked: bool = False
 
 
+@dataclass(frozen=True)
+class Tally:
+    """Where maps reach several cases (a sweep's, a fragility study's runs): how many
+    `cases`, how many lie `inside` a map and how many `beyond` one (a map of the case's
+    bridge and motion exists, but not at its intensity, V/H or length), the rest not
+    mapped; `worst_pct` the largest estimated error [%] of any quantity among the cases
+    inside (NaN where none is)."""
+
+    cases: int
+    inside: int
+    beyond: int
+    worst_pct: float
+
+    @property
+    def not_mapped(self) -> int:
+        return self.cases - self.inside - self.beyond
+
+    def sentence(self, noun: str = "cases") -> str:
+        """The tally in words ("" where no case is mapped or beyond a map)."""
+        if not self.inside and not self.beyond:
+            return ""
+        text = (f"{self.inside} of {self.cases} {noun} inside a map of the reduced model's "
+                "validity")
+        if self.inside:
+            text += f" (largest estimated error {self.worst_pct:.1f} %)"
+        if self.beyond:
+            text += f", {self.beyond} beyond it"
+        return text + f", {self.not_mapped} not mapped"
+
+
+def tally(found: list[Estimate]) -> Tally:
+    """The `Tally` of the estimates `inside` gave for several cases."""
+    within = [f for f in found if f.mapped]
+    beyond = [f for f in found if not f.mapped and not f.why.startswith("not mapped")]
+    worst = max((abs(e) for f in within for e, _ in f.errors.values()), default=math.nan)
+    return Tally(len(found), len(within), len(beyond), float(worst))
+
+
 def map_file(bridge: Bridge, period: float, root: Path | None = None) -> Path:
     """Where `envelope` writes its map of `bridge` at `period` [s] by default, below
     `root` (default `MAPS`)."""

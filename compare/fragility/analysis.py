@@ -89,6 +89,9 @@ class Result:
     limit_states: list
     warnings: list
     refused: list
+    #: where maps of the reduced model's validity reach the stripes' runs
+    #: (`compare.envelope.inside.Tally`; None where it was not asked)
+    validity: object = None
 
     def to_json(self) -> dict:
         """The result without its table of runs, for fragility.json."""
@@ -105,6 +108,7 @@ class Result:
             "fe_discretisation_check": study.fe_check,
             "warnings": self.warnings, "refused_runs": self.refused,
             "limit_states": [_json_limit(ls) for ls in self.limit_states],
+            "validity": None if self.validity is None else asdict(self.validity),
         }
 
 
@@ -184,7 +188,18 @@ def run(study: Study, bridge: Bridge, executor=None, cache=DEFAULT_CACHE,
                 "solver": r.solver, "error": r.error}
                for r in table.itertuples() if isinstance(getattr(r, "error", None), str)]
     return Result(study, bridge, suite, periods, tuple(levels), table, results,
-                  _warnings(study, suite, bridge, results, refused), refused)
+                  _warnings(study, suite, bridge, results, refused), refused,
+                  _validity(bridge, motions, stripes))
+
+
+def _validity(bridge: Bridge, motions: list, stripes: pd.DataFrame):
+    """Where maps of the reduced model's validity (`python -m compare envelope`) reach the
+    stripes' runs, each its record at its scale (`compare.envelope.inside.tally`): a map
+    is of one motion, so a record of the suite is mapped only where a map under that
+    record exists (`envelope --record`)."""
+    from compare.envelope.inside import inside, tally
+    return tally([inside(bridge, motions[int(r)].scaled(float(s)))
+                  for r, s in zip(stripes.record, stripes.scale)])
 
 
 def _with_errors(rows: pd.DataFrame) -> pd.DataFrame:

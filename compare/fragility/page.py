@@ -170,6 +170,7 @@ def markdown(result, paths: dict[str, Path]) -> str:
     if result.warnings:
         lines += ["## Warnings", "", *[f"- {w}" for w in result.warnings], ""]
     lines += ["## Fragilities", "", *[_sentence(result, ls) for ls in result.limit_states], ""]
+    lines += _validity(result)
     header = ["limit state", "reached when", "threshold from"] + \
         [f"{METHOD_NAMES[m]}: median [{unit}] (90 % band), beta" for m in study.methods]
     rows = [[ls.name, ls.description, ls.source] +
@@ -191,6 +192,17 @@ def markdown(result, paths: dict[str, Path]) -> str:
     lines += [f"Files: [{paths['csv'].name}]({paths['csv'].name}) (one row per run, SI), "
               f"[{paths['json'].name}]({paths['json'].name}) (the fits).", ""]
     return "\n".join(lines)
+
+
+def _validity(result) -> list[str]:
+    """Where maps of the reduced model's validity reach the stripes' runs: a paragraph, or
+    none where no run's record is mapped."""
+    said = result.validity.sentence("runs") if result.validity is not None else ""
+    if not said:
+        return []
+    return [f"**Validity.** {said[0].upper()}{said[1:]} (`python -m compare envelope "
+            "--record`: the reduced model's error against every physics it leaves out, "
+            "estimated from the map of the run's record).", ""]
 
 
 def _check_section(result) -> list[str]:
