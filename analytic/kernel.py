@@ -544,6 +544,10 @@ COMPILED = {
                                  "switched_loop", "observe_loop"),
 }
 
+#: the compiled loops that Python calls (the solver, and the tests that check a loop
+#: against its closed form); every other one of `COMPILED` is called from compiled code only
+FROM_PYTHON = ("switched_loop", "observe_loop", "ground_states", "secular", "speeds",
+               "_steps_below")
 
 #: whether this process has said that the loops are being compiled
 _ANNOUNCED = False
@@ -585,10 +589,14 @@ def prepare() -> None:
     # read by every numba.njit(cache=True) that follows
     numba.config.CACHE_DIR = str(here)
     jit = numba.njit(cache=True, nogil=True)
+    # a loop only the compiled loops call needs no wrapper that converts Python objects:
+    # numba builds one per function (a fifth of a cold compile, 44 against 38 s here)
+    inner = numba.njit(cache=True, nogil=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
     for module_name, names in COMPILED.items():
         module = importlib.import_module(module_name)
         for name in names:
-            setattr(module, name, jit(getattr(module, name)))
+            wrap = jit if name in FROM_PYTHON else inner
+            setattr(module, name, wrap(getattr(module, name)))
     _KERNEL = jit(next_crossing_loop)
     _PREPARED = True
 
