@@ -225,7 +225,8 @@ def sweep_validity(grid) -> str:
     inside one (with the largest estimated error among them) and how many beyond it; ""
     where no case's bridge, period and V/H is mapped (`validity_line` for one case)."""
     from compare.envelope.inside import inside, tally
-    said = tally([inside(case.bridge, case.motion) for _, case in grid.iter_cases()]).sentence()
+    found = [inside(case.bridge, case.motion) for _, case in grid.iter_cases()]
+    said = tally(found).sentence()
     return f"validity: {said}" if said else ""
 
 
@@ -862,7 +863,7 @@ def _add_envelope(sub) -> None:
     p.add_argument("spec", nargs="?", default=None, metavar="SPEC",
                    help="a TOML spec of the map (examples/envelope.toml: bridge, period or "
                    "record and vertical, vh, pga, t_end, rounds, parameter and values, a "
-                   "[parameters] table, each mapped in turn, or a [grid] of two); the flags "
+                   "[parameters] table, each mapped in turn, or a [grid] of two or more); the flags "
                    "below replace its entries")
     p.add_argument("--period", type=float, default=None, metavar="T",
                    help="the harmonic excitation's period [s] (default 0.2, Table 1's)")
@@ -940,13 +941,14 @@ def cmd_envelope(args) -> int:
     executor, cache = _executor(args), _cache(args)
     for parameter, values, across in axes:
         # a map over a parameter beside the bridge's own map, not in its place; on a grid
-        # one such map at each value of the other parameter, which its name says
+        # one such map at each combination of the other parameters' values, which its
+        # name says
         name = spec.motion_name + (f"_{parameter}" if parameter else "") + (
-            f"_at_{across[0]}_{across[1]:g}" if across else "")
+            "_at_" + "_".join(f"{held}_{value:g}" for held, value in across) if across else "")
         out = (default_folder(Path(name), bridge, "envelope") if root is None
                else root if len(axes) == 1 else root / f"envelope_{name}")
         record = Record(spec.record, spec.vertical) if spec.record else None
-        base = bridge.replace(**{across[0]: across[1]}) if across else bridge
+        base = bridge.replace(**dict(across)) if across else bridge
         env = envelope.run(base, spec.period, spec.vh, spec.t_end, spec.rounds, spec.pga,
                            executor=executor, cache=cache, progress=not args.quiet,
                            parameter=parameter, values=values, record=record, across=across)

@@ -228,15 +228,16 @@ def test_a_grid_over_two_parameters_reaches_the_bridges_between_both(tmp_path, c
     spec = tmp_path / "grid.toml"
     spec.write_text("vh = [0.5]\npga = [0.2]\nt_end = 0.2\nrounds = 0\n"
                     "[grid]\npier_height = [6.0, 10.0]\ncap_mass = [2.0e5, 4.0e5]\n")
-    assert Spec.from_toml(spec).axes() == [("pier_height", (6.0, 10.0), ("cap_mass", 2.0e5)),
-                                          ("pier_height", (6.0, 10.0), ("cap_mass", 4.0e5))]
+    assert Spec.from_toml(spec).axes() == [
+        ("pier_height", (6.0, 10.0), (("cap_mass", 2.0e5),)),
+        ("pier_height", (6.0, 10.0), (("cap_mass", 4.0e5),))]
     assert main(["envelope", str(spec), "--no-cache", "--quiet", "-o",
                  str(tmp_path / "maps")]) == 0
     corners = {}
     for mass in (2.0e5, 4.0e5):
         found = json.loads((tmp_path / "maps" / f"envelope_T0.2_pier_height_at_cap_mass_{mass:g}"
                             / "envelope.json").read_text())
-        assert found["across"] == ["cap_mass", mass]
+        assert found["across"] == [["cap_mass", mass]]
         for s in found["samples"]:
             if s["option"] == "all together":
                 corners[(s["value"], mass, s["quantity"])] = s["error_pct"]
@@ -254,5 +255,78 @@ def test_a_grid_over_two_parameters_reaches_the_bridges_between_both(tmp_path, c
     assert on_one.mapped and "cap_mass_400000" in on_one.why, on_one.why
     assert not inside.inside(base.replace(pier_height=8.0, cap_mass=5.0e5), motion,
                              tmp_path).mapped
-    with pytest.raises(ValueError, match="Spec.grid must name two bridge parameters"):
+    with pytest.raises(ValueError, match="Spec.grid must name two or more bridge parameters"):
         Spec(grid=(("cap_mass", (2e5,)),))
+
+
+def test_a_grid_over_three_parameters_is_read_multilinearly_between_its_corners(tmp_path):
+    """Maps made by hand of a grid over pier height (6, 10 m) at each cap mass (2e5, 4e5
+    kg) and span (30, 50 m), the all-physics error a plane in pier height, cap mass and
+    span, 1 % uncertain at each map: a bridge inside the grid is the plane's value, its
+    uncertainty the farthest bound the four corners give; a bridge on a corner's cap
+    mass and span is that map's alone; one whose span no map reaches is not mapped, and
+    neither is one where a corner's map is missing. A map of a two-parameter grid written
+    before grids held several parameters (across one [name, value] pair) still reads."""
+    import itertools
+
+    from bridge import Bridge
+    from compare.envelope import inside
+    from compare.envelope.spec import Spec
+    base = Bridge.baseline()
+
+    def plane(h, m, L):
+        return 0.5 * h + 1e-5 * m + 0.1 * L
+
+    def write(mass, span, across=None):
+        folder = tmp_path / f"envelope_T0.2_pier_height_at_cap_mass_{mass:g}_span_{span:g}"
+        folder.mkdir()
+        samples = [{"option": "all together", "pga_g": g, "vh": 0.5, "value": h,
+                    "quantity": q,
+                    "error_pct": plane(h, mass, span) + math.log(g / 0.2) / math.log(2.0)}
+                   for g in (0.1, 0.4) for h in (6.0, 10.0) for q in analysis.QUANTITIES]
+        (folder / "envelope.json").write_text(json.dumps({
+            "bridge": base.replace(cap_mass=mass, span=span).to_dict(), "vh": [0.5],
+            "parameter": "pier_height", "values": [6.0, 10.0], "t_end_s": 0.5,
+            "across": across or [["cap_mass", mass], ["span", span]], "samples": samples}))
+        return folder
+
+    assert Spec(grid=(("pier_height", (6.0, 10.0)), ("cap_mass", (2e5, 4e5)),
+                      ("span", (30.0, 50.0)))).axes()[1] == (
+        "pier_height", (6.0, 10.0), (("cap_mass", 2e5), ("span", 50.0)))
+    with pytest.raises(ValueError, match="each once"):
+        Spec(grid=(("pier_height", (6.0,)), ("span", (30.0,)), ("span", (50.0,))))
+    for mass, span in itertools.product((2e5, 4e5), (30.0, 50.0)):
+        write(mass, span)
+    motion = analysis.motion(0.2, 0.2, 0.5, 0.5)
+    h, m, L = 7.0, 2.5e5, 45.0
+    found = inside.inside(base.replace(pier_height=h, cap_mass=m, span=L), motion, tmp_path)
+    assert found.mapped and "between the maps of a grid at cap_mass 200000 and 400000, " \
+        "span 30 and 50" in found.why, found.why
+    # each corner's map alone: at 0.2 g midway (in log intensity) between its 0.1 and
+    # 0.4 g samples, 1 % from either, and at 7 m a quarter of the way from 6 to 10 m,
+    # 1.5 % from the 10 m line: its farthest sample 2.5 % away
+    corners = [inside.inside(base.replace(pier_height=h, cap_mass=mm, span=LL), motion,
+                             tmp_path) for mm in (2e5, 4e5) for LL in (30.0, 50.0)]
+    for q, (error, u) in found.errors.items():
+        assert error == pytest.approx(plane(h, m, L), rel=1e-9), q
+        assert all(c.errors[q][1] == pytest.approx(2.5, rel=1e-9) for c in corners), q
+        assert u == pytest.approx(max(c.errors[q][1] + abs(c.errors[q][0] - error)
+                                      for c in corners), rel=1e-9), q
+        assert u == pytest.approx(4.5, rel=1e-9), q
+    on = inside.inside(base.replace(pier_height=h, cap_mass=4e5, span=30.0), motion, tmp_path)
+    assert on.mapped and "cap_mass_400000_span_30" in on.why, on.why
+    assert on.errors["girder_y"][0] == pytest.approx(plane(h, 4e5, 30.0), rel=1e-9)
+    assert not inside.inside(base.replace(pier_height=h, cap_mass=m, span=55.0), motion,
+                             tmp_path).mapped
+    import shutil
+    shutil.rmtree(tmp_path / "envelope_T0.2_pier_height_at_cap_mass_400000_span_50")
+    assert not inside.inside(base.replace(pier_height=h, cap_mass=m, span=L), motion,
+                             tmp_path).mapped
+    # a two-parameter grid's map as written before: across one pair
+    for folder in tmp_path.iterdir():
+        shutil.rmtree(folder)
+    for mass in (2e5, 4e5):
+        write(mass, 40.0, across=["cap_mass", mass])
+    old = inside.inside(base.replace(pier_height=h, cap_mass=m, span=40.0), motion, tmp_path)
+    assert old.mapped and "between the maps of a grid at cap_mass" in old.why, old.why
+    assert old.errors["girder_y"][0] == pytest.approx(plane(h, m, 40.0), rel=1e-9)

@@ -128,8 +128,8 @@ def same_record(a: dict, b: dict) -> bool:
 class Envelope:
     """A map of one bridge under one motion, a harmonic one of `period_s` [s] or a record
     (`record`), over the V/H values `vh` (and, where `parameter` names one of the bridge's,
-    over its `values` [SI]; on a grid over two parameters, `across` the other one's
-    (name, value) this map holds, its bridge's own): every sample
+    over its `values` [SI]; on a grid, `across` the (name, value) pairs of the other
+    parameters this map holds, its bridge's own): every sample
     (`samples`: a row per intensity, V/H, value, option and quantity with both peaks and
     the error), the boundaries (`boundaries`: per V/H, value, option, quantity and level,
     the smallest intensity past it), and what ran."""
@@ -289,11 +289,10 @@ def _check(env: Envelope, options: tuple, values) -> None:
         raise ValueError("envelope: a parameter needs its values, and values their parameter")
     for x in env.values:         # each value a valid bridge, named in the error if not
         varied(env.bridge, env.parameter, (0.0, 0.0, x))
-    across = env.across
-    if across and (env.parameter in (None, across[0])
-                   or env.bridge.replace(**{across[0]: across[1]}) != env.bridge):
-        raise ValueError(f"envelope: a map at {across[0]} = {across[1]:g} on a grid runs "
-                         "over another parameter, on a bridge that has that value")
+    for name, value in env.across:
+        if env.parameter in (None, name) or env.bridge.replace(**{name: value}) != env.bridge:
+            raise ValueError(f"envelope: a map at {name} = {value:g} on a grid runs over "
+                             "another parameter, on a bridge that has that value")
     for v in env.vh if env.record else ():
         env.record.motion(1.0, v, env.t_end_s)
 
@@ -304,8 +303,8 @@ def run(bridge: Bridge, period: float = 0.2, vh=0.65, t_end: float = 1.5,
         values=(), record: Record | None = None, across: tuple = ()) -> Envelope:
     """The map of `bridge` under a harmonic motion of `period` [s], or `record` in its
     place, at each V/H of `vh` (one value or several), for `t_end` [s], and where
-    `parameter` names one of the bridge's, at each of its `values` [SI] (on a grid over
-    two, `across` the other one's (name, value), which `bridge` has): the intensities
+    `parameter` names one of the bridge's, at each of its `values` [SI] (on a grid,
+    `across` the (name, value) pairs of the others, which `bridge` has): the intensities
     `start` [g], then `rounds` rounds of refinement (module docstring); `options`, names
     of `OPTIONS`, the omitted physics
     compared (all by default: a map of "all together" alone, which `inside` reads, costs
@@ -314,7 +313,7 @@ def run(bridge: Bridge, period: float = 0.2, vh=0.65, t_end: float = 1.5,
                    tuple(sorted({float(v) for v in np.atleast_1d(vh)})),
                    t_end, pd.DataFrame(), pd.DataFrame(), rounds, parameter=parameter,
                    values=tuple(sorted({float(x) for x in values})), record=record,
-                   across=tuple(across))
+                   across=tuple((str(name), float(value)) for name, value in across))
     _check(env, options, values)
     shaking = record or period
     points = [(g, *line) for line in env.lines for g in sorted(start)]

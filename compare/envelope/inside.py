@@ -9,13 +9,14 @@ mapped where a map of its bridge under its motion exists (or one over a paramete
 base bridge its bridge is but for that parameter), its V/H (and value) lies within the
 mapped ones and its intensity within the sampled ones. A record's case is the map's record
 at any scale of each component (`analysis.same_record`: its intensity the horizontal PGA,
-its V/H the vertical's over it), run no longer than the map's runs. A grid over two
-parameters is a map over the first at each value of the second (its "across"); a bridge
-between two values of the second is estimated in each of those two maps and weighted
-linearly between them, its uncertainty the farthest bound the two give. The estimate is
-the all-physics error interpolated in log intensity along each mapped line that brackets
-the case (the V/H either side, or the one it lies on; likewise the values), then linearly
-between the lines. Its uncertainty is the larger of two: the distance from the estimate to
+its V/H the vertical's over it), run no longer than the map's runs. A grid over
+several parameters is a map over the first at each combination of the others' values
+(its "across"); a bridge between the values of the others is estimated in the maps at the
+corners around it (two for a grid of two parameters, four for three) and weighted
+multilinearly between them, its uncertainty the farthest bound the corners give. The
+estimate is the all-physics error interpolated in log intensity along each mapped line
+that brackets the case (the V/H either side, or the one it lies on; likewise the
+values), then linearly between the lines. Its uncertainty is the larger of two: the distance from the estimate to
 the farthest of the samples it was interpolated from (where the error changes
 monotonically between them it lies between them), and what interpolating across the
 interval the case lies in was measured to miss by. Every sample but the first round's
@@ -33,6 +34,7 @@ says so (`Estimate.checked`).
 from __future__ import annotations
 
 import fnmatch
+import itertools
 import json
 import math
 import os
@@ -132,10 +134,10 @@ def inside(bridge: Bridge, motion, root: Path | None = None) -> Estimate:
 
 
 def _between(bridge: Bridge, motion, pga: float, vh: float, maps: list) -> Estimate:
-    """The estimate between the maps of a grid either side of the case's value of the
-    parameter they hold ((path, map, weight) each): each map's, weighted linearly, its
-    uncertainty the largest of each map's own plus its distance from the weighted value
-    (the farthest bound the two give)."""
+    """The estimate between the maps of a grid at the corners around the case's values of
+    the parameters they hold ((path, map, weight) each): each map's, weighted
+    multilinearly, its uncertainty the largest of each map's own plus its distance from
+    the weighted value (the farthest bound the corners give)."""
     found = [(_in_map(bridge, motion, pga, vh, path, data), w) for path, data, w in maps]
     for estimate_, _ in found:
         if not estimate_.mapped:
@@ -145,9 +147,11 @@ def _between(bridge: Bridge, motion, pga: float, vh: float, maps: list) -> Estim
         value = sum(w * e.errors[q][0] for e, w in found)
         errors[q] = (value, max(e.errors[q][1] + abs(e.errors[q][0] - value)
                                 for e, _ in found))
-    name, values = maps[0][1]["across"][0], [data["across"][1] for _, data, _ in maps]
-    return Estimate(True, f"between the maps of a grid at {name} "
-                          f"{' and '.join(f'{y:g}' for y in values)}: "
+    values = {name: sorted({dict(_held(data))[name] for _, data, _ in maps})
+              for name, _ in _held(maps[0][1])}
+    at = ", ".join(f"{name} {' and '.join(f'{y:g}' for y in ys)}"
+                   for name, ys in values.items())
+    return Estimate(True, f"between the maps of a grid at {at}: "
                           + "; ".join(e.why for e, _ in found), errors,
                     all(e.checked for e, _ in found))
 
@@ -289,25 +293,39 @@ def _over_parameter(bridge: Bridge, maps: list):
     return None
 
 
+def _held(found: dict) -> tuple:
+    """The (name, value) pairs a grid's map holds (its "across"; a map written when grids
+    were of two parameters holds one pair, [name, value])."""
+    across = found.get("across") or ()
+    if across and isinstance(across[0], str):
+        across = [across]
+    return tuple((str(name), float(value)) for name, value in across)
+
+
 def _on_grid(bridge: Bridge, maps: list) -> list:
-    """(path, map, weight) of the maps of a grid (each over one parameter at one value of
-    another, its "across") either side of the case's value of that other parameter, whose
-    base bridge `bridge` is but for the two parameters; [] where none brackets it."""
+    """(path, map, weight) of the maps of a grid (each over one parameter at one
+    combination of the others' values, its "across") at the corners around the case's
+    values of those others, each weighted multilinearly, whose base bridge `bridge` is but
+    for the grid's parameters; [] where no grid's maps surround it."""
     held = {}
     for path, found in maps:
-        across, parameter = found.get("across"), found.get("parameter")
+        across, parameter = _held(found), found.get("parameter")
         if not across or not parameter:
             continue
-        name, _ = across
-        x, y = _value(bridge, parameter), _value(bridge, name)
-        if math.isfinite(x) and math.isfinite(y) and (
-                _base(found).replace(**{parameter: x, name: y})
-                == bridge.replace(**{parameter: x, name: y})):
-            held.setdefault((parameter, name), {})[float(across[1])] = (path, found)
-    for (_, name), by_value in held.items():
-        bracket = _bracket(sorted(by_value), _value(bridge, name))
-        if bracket:
-            return [(*by_value[y], w) for y, w in bracket]
+        names = tuple(name for name, _ in across)
+        at = {name: _value(bridge, name) for name in (parameter, *names)}
+        if all(math.isfinite(x) for x in at.values()) and (
+                _base(found).replace(**at) == bridge.replace(**at)):
+            key = tuple(value for _, value in across)
+            held.setdefault((parameter, names), {})[key] = (path, found)
+    for (_, names), by_values in held.items():
+        brackets = [_bracket(sorted({key[i] for key in by_values}), _value(bridge, name))
+                    for i, name in enumerate(names)]
+        corners = list(itertools.product(*brackets))
+        if brackets and all(brackets) and all(
+                tuple(v for v, _ in corner) in by_values for corner in corners):
+            return [(*by_values[tuple(v for v, _ in corner)], math.prod(w for _, w in corner))
+                    for corner in corners]
     return []
 
 

@@ -40,7 +40,7 @@ def write(env: Envelope, out: Path) -> dict[str, Path]:
         "period_s": env.period_s, "record": _record(env), "vh": list(env.vh),
         "t_end_s": env.t_end_s,
         "parameter": env.parameter, "values": list(env.values),
-        "across": list(env.across) or None, "runs": env.runs,
+        "across": [list(pair) for pair in env.across] or None, "runs": env.runs,
         "rounds": env.rounds, "mesh": MESH, "intensities_g": sorted(set(env.samples.pga_g)),
         "boundaries": env.boundaries.to_dict("records"), "notes": env.notes},
         indent=2, default=json_default), encoding="utf-8")
@@ -138,7 +138,8 @@ def _page(env: Envelope, samples) -> list[str]:
         shape += (f", the bridge's {env.parameter} at "
                   f"{', '.join(f'{x:g}' for x in env.values)} (SI)")
     if env.across:
-        shape += f" with its {env.across[0]} at {env.across[1]:g} (one map of a grid)"
+        held = " and ".join(f"{name} at {value:g}" for name, value in env.across)
+        shape += f" with its {held} (one map of a grid)"
     lines = [
         "# Where the reduced model holds", "",
         f"The reduced model's error against OpenSees with the physics it leaves out, over the "

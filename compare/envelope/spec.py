@@ -22,16 +22,18 @@ own (one map a parameter, each filed as a map over that parameter)::
     pier_height = [6.0, 10.0, 14.0]
     span = [30.0, 50.0]
 
-or a grid over two at once, a map over the first at each value of the second (filed
-each as a map over the first, with the second fixed: `inside` interpolates between
-them)::
+or a grid over two or more at once, a map over the first at each combination of the
+others' values (filed each as a map over the first, with the others fixed: `inside`
+interpolates between them); a grid's maps multiply, 2 x 2 x 2 values are four maps::
 
     [grid]
     pier_height = [6.0, 14.0]
     pier_steel_ratio = [0.01, 0.02]
+    span = [30.0, 50.0]
 """
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -50,7 +52,8 @@ class Spec:
     values; pga : the first intensities [g]; t_end [s]; rounds : of refinement;
     parameter : a `Bridge` parameter mapped over its `values` [SI] (None: the one bridge);
     parameters : several, as (name, values) pairs, each mapped alone (`axes`); grid :
-    two such pairs, the first mapped at each value of the second (`axes`)."""
+    two or more such pairs, the first mapped at each combination of the others' values
+    (`axes`)."""
 
     bridge: Path | None = None
     period: float = 0.2
@@ -66,12 +69,13 @@ class Spec:
     grid: tuple = ()
 
     def __post_init__(self) -> None:
-        if self.grid and (len(self.grid) != 2 or self.grid[0][0] == self.grid[1][0]
+        names = [name for name, _ in self.grid]
+        if self.grid and (len(self.grid) < 2 or len(set(names)) < len(names)
                           or not all(isinstance(name, str) and values
                                      and all(_number(v) for v in values)
                                      for name, values in self.grid)):
-            raise ValueError("Spec.grid must name two bridge parameters, each with a list "
-                             f"of its values [SI], got {dict(self.grid)!r}")
+            raise ValueError("Spec.grid must name two or more bridge parameters, each once "
+                             f"with a list of its values [SI], got {dict(self.grid)!r}")
         if self.grid and (self.parameters or self.parameter is not None):
             raise ValueError("Spec.grid and Spec.parameter(s): one or the other")
         if self.vertical is not None and self.record is None:
@@ -122,11 +126,12 @@ class Spec:
     def axes(self) -> list[tuple[str | None, tuple, tuple]]:
         """The maps the spec asks for, as (parameter, values, across): the one bridge
         (None, (), ()), one parameter, each of several in turn, or on a grid the first
-        parameter at each value of the second (across: (its name, that value); () where
-        nothing is held)."""
+        parameter at each combination of the others' values (across: a (name, value)
+        pair for each other parameter; () where nothing is held)."""
         if self.grid:
-            (first, xs), (second, ys) = self.grid
-            return [(first, xs, (second, float(y))) for y in ys]
+            (first, xs), *others = self.grid
+            return [(first, xs, tuple((name, float(v)) for (name, _), v in zip(others, held)))
+                    for held in itertools.product(*(values for _, values in others))]
         if self.parameters:
             return [(name, values, ()) for name, values in self.parameters]
         return [(self.parameter, self.values, ())]
