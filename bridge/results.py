@@ -168,6 +168,30 @@ def read_table(path, columns: dict[str, str] | None = None,
     if not path.is_file():
         raise ValueError(f"{path}: no such results file")
     table, header_units = _header_units(path, pd.read_csv(path), time)
+    columns = _our_columns(path, table, columns, time)
+    t = table[time].to_numpy(dtype=float)
+    if t.size < 2 or np.any(np.diff(t) <= 0.0):
+        raise ValueError(f"{path}: the times of column {time!r} must increase")
+    units = _column_units(path, columns, units, header_units)
+    _refuse_non_finite(path, table, [time, *columns.values()])
+    data = {}
+    for ours, theirs in columns.items():
+        try:
+            factor = _unit(ours, units.get(ours, SI[DIMENSIONS[quantity(ours)]]))
+        except ValueError as err:
+            where = f"line 1: column {theirs!r}: " if theirs in header_units else ""
+            raise ValueError(f"{path}: {where}{err}") from None
+        data[ours] = table[theirs].to_numpy(dtype=float) * factor
+    events = _derived(t, data, columns)
+    read = {"source": str(path), "columns": columns, "units": units,
+            "events": sorted(events, key=lambda e: e.time), "layout": _layout(columns)}
+    return t, data, read
+
+
+def _our_columns(path: Path, table: pd.DataFrame, columns: dict[str, str] | None,
+                 time: str) -> dict[str, str]:
+    """Our column -> the file's, as given (checked: ours a known quantity, theirs in the
+    file) or, where none are given, every column of the file named as ours."""
     if not columns:
         _refuse_near_misses(path, table.columns, time)
     columns = dict(columns or {c: c for c in table.columns if quantity(str(c))})
@@ -183,9 +207,14 @@ def read_table(path, columns: dict[str, str] | None = None,
     if not columns:
         raise ValueError(f"{path}: none of its columns is one of {', '.join(DIMENSIONS)} "
                          "(name them with columns=)")
-    t = table[time].to_numpy(dtype=float)
-    if t.size < 2 or np.any(np.diff(t) <= 0.0):
-        raise ValueError(f"{path}: the times of column {time!r} must increase")
+    return columns
+
+
+def _column_units(path: Path, columns: dict[str, str], units: dict[str, str] | None,
+                  header_units: dict[str, str]) -> dict[str, str]:
+    """Our column -> the unit its values are in: the one given, or the file's header's
+    (a header that contradicts a given unit, or a unit given for a column not read, is
+    refused)."""
     units = dict(units or {})
     for ours, theirs in columns.items():
         if theirs in header_units:
@@ -197,15 +226,13 @@ def read_table(path, columns: dict[str, str] | None = None,
     if unknown:
         raise ValueError(f"units given for {', '.join(sorted(unknown))}, which the file is not "
                          "read for")
-    _refuse_non_finite(path, table, [time, *columns.values()])
-    data = {}
-    for ours, theirs in columns.items():
-        try:
-            factor = _unit(ours, units.get(ours, SI[DIMENSIONS[quantity(ours)]]))
-        except ValueError as err:
-            where = f"line 1: column {theirs!r}: " if theirs in header_units else ""
-            raise ValueError(f"{path}: {where}{err}") from None
-        data[ours] = table[theirs].to_numpy(dtype=float) * factor
+    return units
+
+
+def _derived(t: np.ndarray, data: dict[str, np.ndarray], columns: dict[str, str]) -> list:
+    """Fill in, at each support the columns give, what follows from them (the bearing's
+    deformation where not given, the contact state, an empty coupling) and return the
+    separations and re-contacts its contact force shows."""
     nan = np.full(t.size, np.nan)
     events = []
     for head, at, support in sorted({_place(c) for c in columns}):
@@ -218,6 +245,4 @@ def read_table(path, columns: dict[str, str] | None = None,
         data[f"{head}coupling{at}"] = np.full(t.size, "", dtype=object)
         if force is not None:
             events += contact_events(t, force, support)
-    read = {"source": str(path), "columns": columns, "units": units,
-            "events": sorted(events, key=lambda e: e.time), "layout": _layout(columns)}
-    return t, data, read
+    return events
