@@ -120,35 +120,39 @@ def export_script(bridge, motion, path, **options) -> Path:
     ops.wipe()
     run = [f"T_OUT = np.array({plan.t_out.tolist()!r})",
            f"run = run_transient(STEPPER, T_OUT, {plan.substeps}, static)"]
+    spans, table = _table_lines(bridge)
+    return _write(path, spans, bridge, motion, options, _namespaces(bridge, model),
+                  recorder.lines, run + table)
+
+
+def _table_lines(bridge) -> tuple[str, list[str]]:
+    """The bridge in the script's header ("two-span", or "3-span (30 + 40 + 30 m)") and
+    the script's last lines: each support's peaks printed, and the `names` and `table` of
+    its columns (the paper's two spans unsuffixed, a multi-span bridge's `<quantity>_<j>`
+    per interior support and `abutment_<quantity>_<j>` per abutment bearing)."""
     if not Layout.of(bridge).suffixed:
-        return _write(path, "two-span", bridge, motion, options, _namespaces(bridge, model),
-                      recorder.lines, run + [
-                          "for name in ('girder_y', 'pier_top_y', 'contact_force', "
-                          "'pier_base_moment'):",
-                          "    print(f'peak {name}: {np.max(np.abs(run.columns[name])):.6g}')",
-                          "print(f'bearing switches: {len(STEPPER.events)}')",
-                          "names = ['time', *COLUMNS]",
-                          "table = np.column_stack([T_OUT] + [run.columns[c][:, 0] "
-                          "for c in COLUMNS])"])
+        return "two-span", [
+            "for name in ('girder_y', 'pier_top_y', 'contact_force', 'pier_base_moment'):",
+            "    print(f'peak {name}: {np.max(np.abs(run.columns[name])):.6g}')",
+            "print(f'bearing switches: {len(STEPPER.events)}')",
+            "names = ['time', *COLUMNS]",
+            "table = np.column_stack([T_OUT] + [run.columns[c][:, 0] for c in COLUMNS])"]
     spans = " + ".join(f"{s:g}" for s in bridge.spans)
-    return _write(path, f"{bridge.n_spans}-span ({spans} m)", bridge, motion, options,
-                  _namespaces(bridge, model), recorder.lines, run + [
-                      "K = len(MODEL.supports)",
-                      "for name in ('girder_y', 'pier_top_y', 'contact_force', "
-                      "'pier_base_moment'):",
-                      "    for j in range(K):",
-                      "        print(f'peak {name}_{j + 1}: "
-                      "{np.max(np.abs(run.columns[name][:, j])):.6g}')",
-                      "print(f'bearing switches: {len(STEPPER.events)}')",
-                      "# the bearings under the girder ends follow the piers' "
-                      "(abutment_<quantity>_<j>, j = 0 and N)",
-                      "ENDS = [(j, BRIDGE.bearing_supports[j], c) for j in range(K, "
-                      f"len(MODEL.bearings)) for c in {AT_ABUTMENT!r}]",
-                      "names = ['time'] + [f'{c}_{j + 1}' for j in range(K) for c in COLUMNS] "
-                      "+ [f'abutment_{c}_{s}' for _, s, c in ENDS]",
-                      "table = np.column_stack([T_OUT] + [run.columns[c][:, j] "
-                      "for j in range(K) for c in COLUMNS] + [run.columns[c][:, j] "
-                      "for j, _, c in ENDS])"])
+    return f"{bridge.n_spans}-span ({spans} m)", [
+        "K = len(MODEL.supports)",
+        "for name in ('girder_y', 'pier_top_y', 'contact_force', 'pier_base_moment'):",
+        "    for j in range(K):",
+        "        print(f'peak {name}_{j + 1}: {np.max(np.abs(run.columns[name][:, j])):.6g}')",
+        "print(f'bearing switches: {len(STEPPER.events)}')",
+        "# the bearings under the girder ends follow the piers' "
+        "(abutment_<quantity>_<j>, j = 0 and N)",
+        "ENDS = [(j, BRIDGE.bearing_supports[j], c) for j in range(K, "
+        f"len(MODEL.bearings)) for c in {AT_ABUTMENT!r}]",
+        "names = ['time'] + [f'{c}_{j + 1}' for j in range(K) for c in COLUMNS] "
+        "+ [f'abutment_{c}_{s}' for _, s, c in ENDS]",
+        "table = np.column_stack([T_OUT] + [run.columns[c][:, j] "
+        "for j in range(K) for c in COLUMNS] + [run.columns[c][:, j] "
+        "for j, _, c in ENDS])"]
 
 
 def _write(path: Path, spans: str, bridge, motion, options: dict, namespaces: list,

@@ -156,23 +156,9 @@ def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=No
         axes = axes[1:]
     shaded = _separated(responses[0], state)
     shade = 0 < len(shaded) <= SHADED_INTERVALS
-    for ax, (col, scale, label) in zip(axes, rows):
-        for a, b in shaded if shade else []:
-            ax.axvspan(a, b, color="0.85", lw=0, zorder=0)
-        for k, resp in enumerate(responses):
-            style = (SOLVER_STYLE.get(resp.solver, {}) if labels is None
-                     else dict(color=f"C{k}", lw=1.2, label=labels[k]))
-            ax.plot(resp.time, resp.frame[col].to_numpy() * scale, **style)
-        if horizon is not None:
-            ax.axvline(horizon, color="k", lw=1.0, ls="--")
-        if col.startswith("contact_force"):
-            low, high = ax.get_ylim()
-            ax.set_ylim(min(low, 0.0), max(high, 0.0))
-        if levels and col in levels:
-            _level(ax, responses, col, scale, *levels[col], legend=ax is not axes[0])
-        ax.set_ylabel(label)
-        ax.ticklabel_format(axis="y", useOffset=False)
-        ax.grid(True, lw=0.3)
+    for ax, row in zip(axes, rows):
+        _history_panel(ax, responses, row, labels, shaded if shade else [], horizon,
+                       levels, legend=ax is not axes[0])
     handles, texts = axes[0].get_legend_handles_labels()
     if shade:
         from matplotlib.patches import Patch
@@ -189,6 +175,30 @@ def overlay(responses, path: Path, title: str, rows=DISPLACEMENT_ROWS, labels=No
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(title)
     return _save(fig, path)
+
+
+def _history_panel(ax, responses, row: tuple, labels, shaded: list, horizon, levels,
+                   legend: bool) -> None:
+    """One panel of `overlay`: the (column, scale, label) `row` of every response over the
+    first one's `shaded` separated intervals, the horizon and the column's `levels`
+    (labelled in the panel's own legend where `legend`)."""
+    col, scale, label = row
+    for a, b in shaded:
+        ax.axvspan(a, b, color="0.85", lw=0, zorder=0)
+    for k, resp in enumerate(responses):
+        style = (SOLVER_STYLE.get(resp.solver, {}) if labels is None
+                 else dict(color=f"C{k}", lw=1.2, label=labels[k]))
+        ax.plot(resp.time, resp.frame[col].to_numpy() * scale, **style)
+    if horizon is not None:
+        ax.axvline(horizon, color="k", lw=1.0, ls="--")
+    if col.startswith("contact_force"):
+        low, high = ax.get_ylim()
+        ax.set_ylim(min(low, 0.0), max(high, 0.0))
+    if levels and col in levels:
+        _level(ax, responses, col, scale, *levels[col], legend=legend)
+    ax.set_ylabel(label)
+    ax.ticklabel_format(axis="y", useOffset=False)
+    ax.grid(True, lw=0.3)
 
 
 def _level(ax, responses, column: str, scale: float, value: float, name: str,
