@@ -16,10 +16,10 @@ corners around it (two for a grid of two parameters, four for three) and weighte
 multilinearly between them, its uncertainty the farthest bound the corners give. The
 estimate is the all-physics error interpolated in log intensity along each mapped line
 that brackets the case (the V/H either side, or the one it lies on; likewise the
-values), then linearly between the lines. Its uncertainty is the larger of two: the distance from the estimate to
-the farthest of the samples it was interpolated from (where the error changes
-monotonically between them it lies between them), and what interpolating across the
-interval the case lies in was measured to miss by. Every sample but the first round's
+values), then linearly between the lines. Its uncertainty is the larger of two: the
+distance from the estimate to the farthest of the samples it was interpolated from (where
+the error changes monotonically between them it lies between them), and what
+interpolating across the interval the case lies in was measured to miss by. Every sample but the first round's
 split an interval of the samples before it at its geometric mean (a crossing's
 refinement, or the check round, which splits every interval no round split:
 `analysis.unsplit`), so every interval between two samples has an end that did, and
@@ -321,11 +321,10 @@ def _on_grid(bridge: Bridge, maps: list) -> list:
     for (_, names), by_values in held.items():
         brackets = [_bracket(sorted({key[i] for key in by_values}), _value(bridge, name))
                     for i, name in enumerate(names)]
-        corners = list(itertools.product(*brackets))
-        if brackets and all(brackets) and all(
-                tuple(v for v, _ in corner) in by_values for corner in corners):
-            return [(*by_values[tuple(v for v, _ in corner)], math.prod(w for _, w in corner))
-                    for corner in corners]
+        corners = [(tuple(v for v, _ in corner), math.prod(w for _, w in corner))
+                   for corner in itertools.product(*brackets)]
+        if all(brackets) and all(key in by_values for key, _ in corners):
+            return [(*by_values[key], weight) for key, weight in corners]
     return []
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -21,6 +22,9 @@ from compare.fragility.limits import DEMANDS, LimitState
 from compare.fragility.study import DEFAULT_STRIPES, SMALL_SUITE, Study
 from compare.run.paths import DEFAULT_CACHE
 from compare.verify import gates
+
+if TYPE_CHECKING:                     # the envelope's modules are imported where they run
+    from compare.envelope.inside import Tally
 
 
 @dataclass
@@ -89,9 +93,9 @@ class Result:
     limit_states: list
     warnings: list
     refused: list
-    #: where maps of the reduced model's validity reach the stripes' runs
-    #: (`compare.envelope.inside.Tally`; None where it was not asked)
-    validity: object = None
+    #: where maps of the reduced model's validity reach the stripes' runs (None on a
+    #: result made without `run`)
+    validity: Tally | None = None
 
     def to_json(self) -> dict:
         """The result without its table of runs, for fragility.json."""
