@@ -21,6 +21,8 @@ Run with `make bench` (or `python bench/benchmark.py`). Prints:
   three-span example's solve phase by phase (vertical solve, modal check, horizontal
   solve, the located peaks' second pass, assembly), and inside the switched solves the
   states' preparation, the compiled loop and the output evaluation;
+* the first baseline solve in a fresh copy of the solver, which compiles its loops, and
+  in a second process, which loads them;
 * peak memory of this process.
 The headline figures are also kept in reports/bench.json, and the page shows each beside
 the previous run's (its commit and date). Never used as a test: timings are printed, not asserted. What it prints is also written
@@ -111,6 +113,34 @@ def fragility_throughput() -> None:
     print(f"{'OpenSees runs per second (one core)':<46}{1.0 / fe:>12.3f}")
     print(f"{'analytic (all cores) / OpenSees (one core)':<46}{runs / walls[0] * fe:>12.0f}")
     record("fragility study, cold", walls[0], "s")
+
+
+#: a baseline solve in a fresh process, timed from before its imports to its end [s]
+FIRST_SOLVE = ("import time; start = time.perf_counter(); import analytic; "
+               "from bridge import Bridge, GroundMotion; "
+               "analytic.solve(Bridge.baseline(), GroundMotion.harmonic(0.2)); "
+               "print(time.perf_counter() - start)")
+
+
+def first_solve_times() -> None:
+    """The first solve in a fresh copy of the solver (analytic/ and bridge/ copied, without
+    their compiled caches), which compiles the solver's loops, and the same solve in a
+    second process, which loads them: what the first command of a fresh clone waits."""
+    import shutil
+    walls = []
+    with tempfile.TemporaryDirectory() as copy:
+        for package in ("analytic", "bridge"):
+            shutil.copytree(ROOT / package, Path(copy) / package,
+                            ignore=shutil.ignore_patterns("__pycache__"))
+        for _ in range(2):
+            done = subprocess.run([sys.executable, "-c", FIRST_SOLVE], cwd=copy,
+                                  env={**os.environ, "PYTHONPATH": copy}, check=True,
+                                  capture_output=True, text=True)
+            walls.append(float(done.stdout.split()[-1]))
+    print("\nFirst baseline solve in a fresh copy of the solver (a new process each)")
+    print(f"{'compiling the loops [s]':<46}{walls[0]:>12.1f}")
+    print(f"{'with the loops compiled [s]':<46}{walls[1]:>12.1f}")
+    record("first solve in a fresh copy, compiling", walls[0], "s")
 
 
 def resonance_times(bridge, repeat: int) -> list[str]:
@@ -302,6 +332,8 @@ def measure(argv=None) -> int:
                         help="skip the 320-run fragility throughput")
     parser.add_argument("--no-verify", action="store_true",
                         help="skip the cold and warm `python -m compare verify`")
+    parser.add_argument("--no-compile", action="store_true",
+                        help="skip the first solve in a fresh copy (it compiles for ~40 s)")
     parser.add_argument("--compile-only", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     # one BLAS thread, as in the workers of every pool (threads only slow small products)
@@ -373,6 +405,8 @@ def measure(argv=None) -> int:
         fragility_throughput()
     if not args.no_verify:
         verify_times()
+    if not args.no_compile:
+        first_solve_times()
     peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(f"\npeak memory of this process: {peak_mib:.0f} MiB")
     return 0
