@@ -28,3 +28,13 @@ def test_the_span_table_runs_on_every_bridge_it_names(benchmark):
     lines = benchmark.multispan_times(Bridge.baseline(), 1)
     assert any(line.startswith("two spans (the paper's)") for line in lines)
     assert any(line.startswith("three spans (examples/)") for line in lines)
+
+
+def test_the_first_solve_runs_in_a_fresh_copy_of_the_solver(benchmark, monkeypatch, capsys):
+    """`first_solve_times` copies analytic/ and bridge/ alone and solves there: the solver
+    needs nothing else of the project (numpy's path here, so that nothing compiles)."""
+    monkeypatch.setenv("BRIDGE_NUMBA", "0")
+    benchmark.first_solve_times()
+    wall, unit = benchmark.FIGURES["first solve in a fresh copy, compiling"]
+    assert wall > 0.0 and unit == "s"
+    assert "with the loops compiled [s]" in capsys.readouterr().out
