@@ -590,7 +590,8 @@ def prepare() -> None:
     numba.config.CACHE_DIR = str(here)
     jit = numba.njit(cache=True, nogil=True)
     # a loop only the compiled loops call needs no wrapper that converts Python objects:
-    # numba builds one per function (a fifth of a cold compile, 44 against 38 s here)
+    # numba builds one per function, a sizeable share of a cold compile (`make bench`
+    # times the first solve in a fresh copy)
     inner = numba.njit(cache=True, nogil=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
     for module_name, names in COMPILED.items():
         module = importlib.import_module(module_name)

@@ -863,8 +863,8 @@ def _add_envelope(sub) -> None:
     p.add_argument("spec", nargs="?", default=None, metavar="SPEC",
                    help="a TOML spec of the map (examples/envelope.toml: bridge, period or "
                    "record and vertical, vh, pga, t_end, rounds, parameter and values, a "
-                   "[parameters] table, each mapped in turn, or a [grid] of two or more); the flags "
-                   "below replace its entries")
+                   "[parameters] table, each mapped in turn, or a [grid] of two or more); "
+                   "the flags below replace its entries")
     p.add_argument("--period", type=float, default=None, metavar="T",
                    help="the harmonic excitation's period [s] (default 0.2, Table 1's)")
     p.add_argument("--record", default=None, metavar="FILE.AT2",
@@ -943,8 +943,9 @@ def cmd_envelope(args) -> int:
         # a map over a parameter beside the bridge's own map, not in its place; on a grid
         # one such map at each combination of the other parameters' values, which its
         # name says
+        held = "_".join(f"{name}_{value:g}" for name, value in across)
         name = spec.motion_name + (f"_{parameter}" if parameter else "") + (
-            "_at_" + "_".join(f"{held}_{value:g}" for held, value in across) if across else "")
+            f"_at_{held}" if across else "")
         out = (default_folder(Path(name), bridge, "envelope") if root is None
                else root if len(axes) == 1 else root / f"envelope_{name}")
         record = Record(spec.record, spec.vertical) if spec.record else None

@@ -19,9 +19,9 @@ that brackets the case (the V/H either side, or the one it lies on; likewise the
 values), then linearly between the lines. Its uncertainty is the larger of two: the
 distance from the estimate to the farthest of the samples it was interpolated from (where
 the error changes monotonically between them it lies between them), and what
-interpolating across the interval the case lies in was measured to miss by. Every sample but the first round's
-split an interval of the samples before it at its geometric mean (a crossing's
-refinement, or the check round, which splits every interval no round split:
+interpolating across the interval the case lies in was measured to miss by. Every sample
+but the first round's split an interval of the samples before it at its geometric mean (a
+crossing's refinement, or the check round, which splits every interval no round split:
 `analysis.unsplit`), so every interval between two samples has an end that did, and
 interpolating across the interval it split missed it by its defect, which bounds the
 interpolation's miss on either half wherever the error is resolved at half the interval
